@@ -1,0 +1,46 @@
+cmake_minimum_required(VERSION 3.25)
+project(Raytracer VERSION 0.1 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(RT_STATS "Count rays, box tests and object tests (costs < 3 % of render time)" ON)
+option(RT_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(RT_NATIVE "Compile for this machine's CPU (-march=native); off keeps the binary portable" OFF)
+
+if(MSVC)
+  add_compile_options(/W4 /permissive- /utf-8)
+else()
+  add_compile_options(-Wall -Wextra -Wpedantic)
+  if(RT_NATIVE)
+    add_compile_options(-march=native)
+  endif()
+endif()
+
+find_package(glm REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+find_package(SFML 2.5 COMPONENTS graphics window system)
+
+# stb_image_write: Debian ships a compiled libstb (pkg-config "stb"); elsewhere
+# (vcpkg, Homebrew) stb is headers only and our image.cpp compiles the implementation.
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(STB IMPORTED_TARGET stb)
+endif()
+if(NOT STB_FOUND)
+  find_path(STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)
+endif()
+
+add_subdirectory(Raytracer)
+
+if(RT_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,34 @@
+# The core library: geometry, scene, loader, renderer, image output. No SFML here.
+add_library(rtcore STATIC
+  core/camera.cpp
+  core/error.cpp
+  core/image.cpp
+  core/plane.cpp
+  core/render.cpp
+  core/scene.cpp
+  core/scene_loader.cpp
+  core/sphere.cpp
+)
+target_include_directories(rtcore PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/core)
+target_link_libraries(rtcore PUBLIC glm::glm Threads::Threads PRIVATE tomlplusplus::tomlplusplus)
+if(STB_FOUND)
+  target_link_libraries(rtcore PRIVATE PkgConfig::STB)
+else()
+  target_include_directories(rtcore PRIVATE ${STB_INCLUDE_DIR})
+  target_compile_definitions(rtcore PRIVATE RT_STB_IMPLEMENTATION)
+endif()
+if(RT_STATS)
+  target_compile_definitions(rtcore PUBLIC RT_STATS=1)
+else()
+  target_compile_definitions(rtcore PUBLIC RT_STATS=0)
+endif()
+
+# The application: command line, headless output (and the preview window later).
+add_library(rtapp STATIC app/options.cpp)
+target_include_directories(rtapp PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/app)
+target_link_libraries(rtapp PUBLIC rtcore PRIVATE CLI11::CLI11)
+
+add_executable(raytracer app/main.cpp)
+target_link_libraries(raytracer PRIVATE rtapp)
+# The tests and scripts find the executable at the top of the build tree.
+set_target_properties(raytracer PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -1,0 +1,127 @@
+// raytracer: loads a scene, applies the command line, renders, writes the image.
+// Every input error surfaces here as an InputError and becomes exit status 1.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <mutex>
+#include <thread>
+
+#include "error.h"
+#include "options.h"
+#include "render.h"
+#include "scene_loader.h"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
+std::string si(double v) {
+    char buf[32];
+    if (v >= 1e9) std::snprintf(buf, sizeof buf, "%.3f G", v / 1e9);
+    else if (v >= 1e6) std::snprintf(buf, sizeof buf, "%.3f M", v / 1e6);
+    else std::snprintf(buf, sizeof buf, "%.0f", v);
+    return buf;
+}
+
+const char* structure_name(rt::Structure s) {
+    switch (s) {
+        case rt::Structure::None: return "none";
+        case rt::Structure::Bvh: return "bvh";
+        case rt::Structure::Mix: return "mix";
+    }
+    return "?";
+}
+
+// A progress line on stderr for renders longer than a second, at most 4 times
+// a second. Runs on worker threads; try_lock keeps them from queueing on it.
+class Progress {
+public:
+    explicit Progress(int tiles) : tiles_(tiles), start_(Clock::now()), last_(start_) {}
+    void tile_done() {
+        const int done = ++done_;
+        std::unique_lock lock(mutex_, std::try_to_lock);
+        if (!lock) return;
+        const auto now = Clock::now();
+        const double elapsed = std::chrono::duration<double>(now - start_).count();
+        if (elapsed < 1.0 || (now - last_ < std::chrono::milliseconds(250) && done < tiles_)) return;
+        last_ = now;
+        shown_ = true;
+        const double left = elapsed * (tiles_ - done) / done;
+        std::fprintf(stderr, "\rrendering %3d%%  %6.1f s elapsed, about %6.1f s left ", 100 * done / tiles_, elapsed, left);
+        std::fflush(stderr);
+    }
+    void finish() {
+        if (shown_) std::fprintf(stderr, "\n");
+    }
+
+private:
+    const int tiles_;
+    std::atomic<int> done_{0};
+    std::mutex mutex_;
+    Clock::time_point start_, last_;
+    bool shown_ = false;
+};
+
+int run(int argc, char** argv) {
+    const rt::app::Options o = rt::app::parse_options(argc, argv);
+    if (o.help) return 0;
+
+    const auto t_load = Clock::now();
+    rt::Scene scene = rt::load_scene(rt::app::resolve_scene(o.scene, argv[0]));
+    rt::app::apply_options(o, scene);
+    scene.prepare();
+    const double load_ms = ms_since(t_load);
+    const double build_ms = 0.0;  // no acceleration structure yet
+
+    const std::string output = o.output.empty() ? scene.name + ".png" : o.output;
+    const rt::RenderSettings& rs = scene.render;
+    const int tile = std::max(1, rs.tile);
+    Progress progress(((rs.width + tile - 1) / tile) * ((rs.height + tile - 1) / tile));
+    const rt::RenderResult result = rt::render(scene, [&](const rt::Tile&) { progress.tile_done(); });
+    progress.finish();
+    rt::write_image(output, result.image, {rs.white, rs.gamma});
+    std::error_code ec;
+    std::cout << "wrote " << std::filesystem::absolute(output, ec).string() << '\n';
+
+    if (o.stats) {
+        const rt::RayStats& s = result.stats;
+        const int threads = rs.threads > 0 ? rs.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+        std::printf("scene          %s: %zu objects (%zu random spheres), %zu lights\n", scene.name.c_str(),
+                    scene.objects().size(), scene.generated_count(), scene.lights.size());
+        std::printf("image          %d x %d, %d spp, depth %d, seed %llu, %s camera\n", rs.width, rs.height, rs.spp,
+                    rs.max_depth, (unsigned long long)rs.seed,
+                    scene.camera.projection == rt::Projection::Perspective ? "perspective" : "orthographic");
+        std::printf("structure      %s\n", structure_name(rs.structure));
+        std::printf("threads        %d\n", threads);
+        std::printf("load ms        %.2f (parse and generate)\n", load_ms);
+        std::printf("build ms       %.3f\n", build_ms);
+        std::printf("render ms      %.1f\n", result.seconds * 1e3);
+        if (RT_STATS) {
+            std::printf("rays           %s (camera %s, shadow %s, reflection %s, refraction %s)\n", si(double(s.rays())).c_str(),
+                        si(double(s.camera)).c_str(), si(double(s.shadow)).c_str(), si(double(s.reflection)).c_str(),
+                        si(double(s.refraction)).c_str());
+            std::printf("box tests      %s\n", si(double(s.box_tests)).c_str());
+            std::printf("object tests   %s\n", si(double(s.object_tests)).c_str());
+            std::printf("Mrays/s        %.2f\n", double(s.rays()) / result.seconds / 1e6);
+        } else {
+            std::printf("counters       compiled out (RT_STATS=OFF)\n");
+        }
+    }
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    try {
+        return run(argc, argv);
+    } catch (const rt::InputError& e) {
+        std::cerr << e.what() << '\n';
+    } catch (const std::exception& e) {
+        std::cerr << "error: " << e.what() << '\n';
+    }
+    return 1;
+}

@@ -1,0 +1,112 @@
+#include "options.h"
+
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include <CLI/CLI.hpp>
+
+#include "error.h"
+#include "image.h"
+
+namespace rt::app {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// CLI11's own range validator prints the type's whole range for open bounds;
+// this one says exactly what is allowed.
+CLI::Validator in_range(long long lo, long long hi) {
+    return CLI::Validator(
+        [lo, hi](std::string& s) -> std::string {
+            long long v = 0;
+            std::istringstream in(s);
+            if (!(in >> v) || !in.eof()) return "must be an integer, not '" + s + "'";
+            if (v < lo || v > hi) return "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], not " + s;
+            return {};
+        },
+        "[" + std::to_string(lo) + ".." + std::to_string(hi) + "]");
+}
+
+}  // namespace
+
+Options parse_options(int argc, const char* const* argv) {
+    Options o;
+    CLI::App cli{"raytracer: a small Whitted-style raytracer.\n"
+                 "Renders SCENE (a TOML file in scenes/, default scenes/default.toml); options override the file."};
+    cli.add_option("scene", o.scene, "scene file, or the name of one in scenes/ (default: default)");
+    cli.add_option("--width", o.width, "image width in pixels")->check(in_range(1, 16384));
+    cli.add_option("--height", o.height, "image height in pixels")->check(in_range(1, 16384));
+    cli.add_option("--spp", o.spp, "samples per pixel (stratified, jittered)")->check(in_range(1, 65536));
+    cli.add_option("--depth", o.depth, "maximum reflection depth")->check(in_range(0, 64));
+    cli.add_option("--seed", o.seed, "seed of every random number (same seed, same image)");
+    cli.add_option("--spheres", o.spheres, "count of the scene's random spheres")->check(in_range(0, 100'000'000));
+    std::string camera, structure;
+    cli.add_option("--camera", camera, "camera model")->check(CLI::IsMember({"perspective", "orthographic"}));
+    cli.add_option("--threads", o.threads, "worker threads (0 = all hardware threads)")->check(in_range(0, 1024));
+    cli.add_option("--structure", structure, "acceleration structure (the BVH modes arrive with the BVH)")
+        ->check(CLI::IsMember({"none"}));
+    cli.add_option("--output,-o", o.output, "output image: .png (tone-mapped) or .pfm (linear float)")
+        ->check(CLI::Validator(
+            [](std::string& s) -> std::string {
+                return supported_image_extension(s) ? std::string() : "must end in .png or .pfm, not '" + s + "'";
+            },
+            "FILE"));
+    cli.add_flag("--headless", o.headless, "render to a file, open no window");
+    cli.add_flag("--stats", o.stats, "print ray counts, box and object tests, and times");
+    try {
+        cli.parse(argc, argv);
+    } catch (const CLI::CallForHelp&) {
+        std::cout << cli.help();
+        o.help = true;
+        return o;
+    } catch (const CLI::ParseError& e) {
+        throw InputError({"<command line>"}, e.what());
+    }
+    if (!camera.empty()) o.camera = camera == "orthographic" ? Projection::Orthographic : Projection::Perspective;
+    if (!structure.empty()) o.structure = Structure::None;
+    return o;
+}
+
+void apply_options(const Options& o, Scene& scene) {
+    RenderSettings& r = scene.render;
+    if (o.width) r.width = *o.width;
+    if (o.height) r.height = *o.height;
+    if (o.spp) r.spp = *o.spp;
+    if (o.depth) r.max_depth = *o.depth;
+    if (o.seed) r.seed = *o.seed;
+    if (o.threads) r.threads = *o.threads;
+    if (o.structure) r.structure = *o.structure;
+    if (o.camera) scene.camera.projection = *o.camera;
+    if (o.spheres) {
+        if (scene.random_spheres.empty())
+            throw InputError({"<command line>"}, "--spheres: the scene has no [[random_spheres]] entry to size");
+        for (RandomSpheres& g : scene.random_spheres) g.count = *o.spheres;
+    }
+}
+
+std::string resolve_scene(const std::string& name, const std::string& argv0) {
+    const std::string wanted = name.empty() ? "default" : name;
+    std::vector<fs::path> candidates{wanted, wanted + ".toml"};
+    // Bare names also resolve against the shipped scenes, wherever we run from.
+    if (fs::path(wanted).parent_path().empty()) {
+        std::error_code ec;
+        fs::path exe = fs::canonical("/proc/self/exe", ec);
+        if (ec) exe = fs::absolute(argv0, ec);
+        std::vector<fs::path> roots{fs::current_path(ec)};
+        for (fs::path d = exe.parent_path(); !d.empty() && d != d.root_path(); d = d.parent_path()) roots.push_back(d);
+        roots.push_back(exe.parent_path().parent_path() / "share" / "raytracer");
+        for (const fs::path& root : roots) {
+            candidates.push_back(root / "scenes" / wanted);
+            candidates.push_back(root / "scenes" / (wanted + ".toml"));
+        }
+    }
+    for (const fs::path& c : candidates) {
+        std::error_code ec;
+        if (fs::is_regular_file(c, ec)) return c.string();
+    }
+    throw InputError({wanted}, "no such scene file (looked for it as given, with .toml, and in the scenes/ folders near the program)");
+}
+
+}  // namespace rt::app

@@ -1,0 +1,36 @@
+#pragma once
+// The command line: parsed into plain Options, then applied over a loaded scene.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "scene.h"
+
+namespace rt::app {
+
+struct Options {
+    std::string scene;                      // path or name; empty = scenes/default
+    std::optional<int> width, height, spp, depth, spheres, threads;
+    std::optional<std::uint64_t> seed;
+    std::optional<Projection> camera;
+    std::optional<Structure> structure;
+    std::string output;                     // .png or .pfm; empty = <scene name>.png in the working directory
+    bool headless = false;                  // never open a window
+    bool stats = false;                     // print counters and times
+    bool help = false;                      // --help was given (already printed)
+};
+
+// Parses argv. Throws InputError (file "<command line>") naming the option and
+// the reason for a bad value; --help prints the usage and sets help.
+Options parse_options(int argc, const char* const* argv);
+
+// Applies the overrides to scene.render, scene.camera and the random-spheres
+// counts. Throws InputError for --spheres on a scene without a generator.
+void apply_options(const Options& options, Scene& scene);
+
+// Finds a scene file: the path as given, with ".toml" appended, or by name in
+// the scenes/ folder next to the executable (or its parents, or the install
+// prefix's share/raytracer/scenes). Throws InputError when none exists.
+std::string resolve_scene(const std::string& name_or_path, const std::string& argv0);
+
+}  // namespace rt::app

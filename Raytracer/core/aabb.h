@@ -1,0 +1,54 @@
+#pragma once
+// Axis-aligned bounding box. An empty box has lo > hi; an unbounded object
+// (a plane) reports infinite extents, which is how the structures recognise it.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <glm/common.hpp>
+#include <glm/vec3.hpp>
+
+namespace rt {
+
+struct Aabb {
+    glm::vec3 lo{std::numeric_limits<float>::infinity()};
+    glm::vec3 hi{-std::numeric_limits<float>::infinity()};
+
+    static Aabb infinite() {
+        constexpr float inf = std::numeric_limits<float>::infinity();
+        return {glm::vec3(-inf), glm::vec3(inf)};
+    }
+    bool empty() const { return lo.x > hi.x || lo.y > hi.y || lo.z > hi.z; }
+    bool bounded() const {
+        return std::isfinite(lo.x) && std::isfinite(lo.y) && std::isfinite(lo.z) &&
+               std::isfinite(hi.x) && std::isfinite(hi.y) && std::isfinite(hi.z);
+    }
+    void expand(const glm::vec3& p) { lo = glm::min(lo, p); hi = glm::max(hi, p); }
+    void expand(const Aabb& b) { lo = glm::min(lo, b.lo); hi = glm::max(hi, b.hi); }
+    glm::vec3 extent() const { return hi - lo; }
+    glm::vec3 centroid() const { return 0.5f * (lo + hi); }
+    float area() const {
+        const glm::vec3 e = extent();
+        return 2.0f * (e.x * e.y + e.y * e.z + e.z * e.x);
+    }
+    int longest_axis() const {
+        const glm::vec3 e = extent();
+        return e.x >= e.y && e.x >= e.z ? 0 : (e.y >= e.z ? 1 : 2);
+    }
+};
+
+// Slab test against [0, tmax]. inv_dir = 1 / dir per component (infinite for
+// axis-parallel rays); the min/max ordering makes NaN from 0 * inf fall out as
+// "no constraint" instead of a false miss. Returns the entry distance or +inf.
+inline float intersect_aabb(const Aabb& b, const glm::vec3& origin, const glm::vec3& inv_dir, float tmax) {
+    float t0 = 0.0f, t1 = tmax;
+    for (int a = 0; a < 3; ++a) {
+        const float tn = (b.lo[a] - origin[a]) * inv_dir[a];
+        const float tf = (b.hi[a] - origin[a]) * inv_dir[a];
+        t0 = std::max(t0, std::min(tn, tf));
+        t1 = std::min(t1, std::max(tn, tf));
+    }
+    return t0 <= t1 ? t0 : std::numeric_limits<float>::infinity();
+}
+
+}  // namespace rt

@@ -1,0 +1,28 @@
+#pragma once
+// The one exception type for bad input (scene files, command-line values). It
+// carries where the problem is; the program's edge catches it, prints what()
+// and exits non-zero. Internal invariants use assert instead.
+#include <stdexcept>
+#include <string>
+
+namespace rt {
+
+struct FileLoc {
+    std::string file;  // path as given, or "<command line>", "<string>"
+    int line = 0;      // 1-based; 0 when the whole file is meant (e.g. it cannot be opened)
+    int column = 0;    // 1-based; 0 when unknown
+};
+
+class InputError : public std::runtime_error {
+public:
+    InputError(FileLoc loc, const std::string& message);
+
+    const FileLoc& loc() const { return loc_; }
+    const std::string& message() const { return message_; }  // without the location prefix
+
+private:
+    FileLoc loc_;
+    std::string message_;
+};
+
+}  // namespace rt

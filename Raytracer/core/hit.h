@@ -1,0 +1,27 @@
+#pragma once
+// Two-stage intersection: traversal keeps only the small Hit; the surface
+// (point, normal, material) is computed once, for the winning hit.
+#include <cstdint>
+#include <limits>
+
+#include <glm/vec3.hpp>
+
+namespace rt {
+
+struct Hit {
+    float t = std::numeric_limits<float>::infinity();  // closest distance so far; the search bound
+    std::uint32_t object = UINT32_MAX;                 // index into Scene::objects()
+    std::uint32_t prim = 0;                            // primitive inside the object (triangle of a mesh)
+    float u = 0.0f, v = 0.0f;                          // parametric coordinates on the primitive
+
+    bool found() const { return object != UINT32_MAX; }
+};
+
+struct SurfacePoint {
+    glm::vec3 p{0.0f};       // hit position
+    glm::vec3 n{0.0f};       // unit geometric normal, facing the side the ray came from
+    bool front = true;       // true when the ray hit the outside (the side the object's normal points to)
+    std::uint32_t material = 0;
+};
+
+}  // namespace rt

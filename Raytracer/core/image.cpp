@@ -1,0 +1,117 @@
+#include "image.h"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#ifdef RT_STB_IMPLEMENTATION
+#define STB_IMAGE_WRITE_IMPLEMENTATION
+#endif
+#include <stb_image_write.h>
+
+#include "error.h"
+
+namespace rt {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string extension(const std::string& path) {
+    std::string e = fs::path(path).extension().string();
+    std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    return e;
+}
+
+// A sibling name unlikely to collide with another writer's.
+fs::path temp_path(const fs::path& target) {
+    std::random_device rd;
+    return target.string() + ".tmp" + std::to_string(rd() % 1000000) + target.extension().string();
+}
+
+void write_png(const fs::path& path, const Image& img, const ToneMap& tm) {
+    std::vector<unsigned char> bytes(std::size_t(img.width) * img.height * 3);
+    for (std::size_t i = 0; i < img.pixels.size(); ++i)
+        for (int c = 0; c < 3; ++c) bytes[3 * i + c] = encode_channel(img.pixels[i][c], tm);
+    if (!stbi_write_png(path.string().c_str(), img.width, img.height, 3, bytes.data(), img.width * 3))
+        throw InputError({path.string()}, "cannot write the PNG file");
+}
+
+void write_pfm(const fs::path& path, const Image& img) {
+    std::ofstream out(path, std::ios::binary);
+    out << "PF\n" << img.width << ' ' << img.height << "\n-1\n";  // negative scale: little-endian
+    std::vector<float> row(std::size_t(img.width) * 3);
+    for (int y = img.height - 1; y >= 0; --y) {
+        for (int x = 0; x < img.width; ++x)
+            for (int c = 0; c < 3; ++c) row[3 * std::size_t(x) + c] = img.at(x, y)[c];
+        if constexpr (std::endian::native == std::endian::big)
+            for (float& f : row) {
+                const std::uint32_t u = std::bit_cast<std::uint32_t>(f);
+                f = std::bit_cast<float>((u >> 24) | ((u >> 8) & 0xff00u) | ((u << 8) & 0xff0000u) | (u << 24));
+            }
+        out.write(reinterpret_cast<const char*>(row.data()), std::streamsize(row.size() * sizeof(float)));
+    }
+    if (!out) throw InputError({path.string()}, "cannot write the PFM file");
+}
+
+}  // namespace
+
+unsigned char encode_channel(float linear, const ToneMap& tm) {
+    if (!(linear > 0.0f)) return 0;  // also NaN
+    const float v = std::pow(linear, 1.0f / tm.gamma) / tm.white;
+    return (unsigned char)(std::min(v, 1.0f) * 255.0f + 0.5f);
+}
+
+bool supported_image_extension(const std::string& path) {
+    const std::string e = extension(path);
+    return e == ".png" || e == ".pfm";
+}
+
+void write_image(const std::string& path, const Image& image, const ToneMap& tm) {
+    const std::string e = extension(path);
+    if (!supported_image_extension(path))
+        throw InputError({path}, "unknown image extension '" + e + "'; allowed: .png, .pfm");
+    const fs::path target(path);
+    const fs::path tmp = temp_path(target);
+    try {
+        if (e == ".png") write_png(tmp, image, tm);
+        else write_pfm(tmp, image);
+        fs::rename(tmp, target);
+    } catch (const fs::filesystem_error& err) {
+        std::error_code ec;
+        fs::remove(tmp, ec);
+        throw InputError({path}, std::string("cannot write the image: ") + err.code().message());
+    } catch (...) {
+        std::error_code ec;
+        fs::remove(tmp, ec);
+        throw;
+    }
+}
+
+Image read_pfm(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw InputError({path}, "cannot open the PFM file");
+    std::string magic;
+    int w = 0, h = 0;
+    float scale = 0;
+    in >> magic >> w >> h >> scale;
+    in.get();  // the single whitespace byte before the raster
+    if (magic != "PF" || w <= 0 || h <= 0 || scale >= 0.0f)
+        throw InputError({path}, "not a little-endian 3-channel PFM file");
+    Image img(w, h);
+    std::vector<float> row(std::size_t(w) * 3);
+    for (int y = h - 1; y >= 0; --y) {
+        in.read(reinterpret_cast<char*>(row.data()), std::streamsize(row.size() * sizeof(float)));
+        if (!in) throw InputError({path}, "truncated PFM file");
+        for (int x = 0; x < w; ++x) img.at(x, y) = {row[3 * std::size_t(x)], row[3 * std::size_t(x) + 1], row[3 * std::size_t(x) + 2]};
+    }
+    return img;
+}
+
+}  // namespace rt

@@ -1,0 +1,41 @@
+#pragma once
+// Linear RGB image and its files. Writers go through a temporary file that is
+// renamed into place, so a failed or interrupted write leaves no partial image.
+#include <string>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+namespace rt {
+
+struct Image {
+    int width = 0, height = 0;
+    std::vector<glm::vec3> pixels;  // row-major, row 0 at the top, linear radiance
+
+    Image() = default;
+    Image(int w, int h) : width(w), height(h), pixels(std::size_t(w) * std::size_t(h), glm::vec3(0.0f)) {}
+    glm::vec3& at(int x, int y) { return pixels[std::size_t(y) * width + x]; }
+    const glm::vec3& at(int x, int y) const { return pixels[std::size_t(y) * width + x]; }
+};
+
+struct ToneMap {
+    float white = 1.0f;  // encoded value that maps to 255
+    float gamma = 2.2f;  // display gamma
+};
+
+// 8-bit value of one linear channel: clamp(L^(1/gamma) / white, 0, 1) * 255,
+// rounded. Negative and NaN radiance map to 0.
+unsigned char encode_channel(float linear, const ToneMap& tm);
+
+// Writes by extension: .png (tone-mapped 8-bit RGB) or .pfm (linear 32-bit
+// float RGB, bottom row first as the format requires). Throws InputError
+// naming the path for an unknown extension or a failed write.
+void write_image(const std::string& path, const Image& image, const ToneMap& tm);
+
+// Reads a PFM written by write_image (3 channels, little-endian). Throws InputError.
+Image read_pfm(const std::string& path);
+
+// True when write_image knows the path's extension.
+bool supported_image_extension(const std::string& path);
+
+}  // namespace rt

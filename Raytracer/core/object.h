@@ -1,0 +1,38 @@
+#pragma once
+// Every scene object stands behind Object. The renderer calls it per object
+// test, never per structure node; the scene packs spheres so that its brute-force
+// loop calls no virtual function at all (see Scene).
+#include <cstdint>
+
+#include "aabb.h"
+#include "hit.h"
+#include "ray.h"
+
+namespace rt {
+
+class Object {
+public:
+    virtual ~Object() = default;
+
+    // Closest intersection with distance in (0, hit.t). On success overwrites
+    // hit.t, hit.prim, hit.u, hit.v (not hit.object: the caller owns the index)
+    // and returns true; otherwise leaves hit untouched.
+    virtual bool intersect(const Ray& ray, Hit& hit) const = 0;
+
+    // True when anything lies at a distance in (0, tmax). May stop at the first.
+    virtual bool occluded(const Ray& ray, float tmax) const {
+        Hit h;
+        h.t = tmax;
+        return intersect(ray, h);
+    }
+
+    // World-space bounds; infinite for unbounded objects.
+    virtual Aabb bounds() const = 0;
+
+    // Surface data for a hit this object reported.
+    virtual SurfacePoint surface(const Ray& ray, const Hit& hit) const = 0;
+
+    std::uint32_t material = 0;  // index into Scene::materials
+};
+
+}  // namespace rt

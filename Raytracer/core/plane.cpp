@@ -1,0 +1,32 @@
+#include "plane.h"
+
+#include <cmath>
+
+#include <glm/geometric.hpp>
+
+namespace rt {
+
+Plane::Plane(const glm::vec3& point, const glm::vec3& normal) : point(point), normal(glm::normalize(normal)) {}
+
+bool Plane::intersect(const Ray& ray, Hit& hit) const {
+    const float denom = glm::dot(normal, ray.dir);
+    // A ray parallel to the plane (denom 0, or so small that t overflows) never
+    // hits it, even when it lies in it: its surface would be seen edge-on.
+    const float dist = glm::dot(point - ray.origin, normal);
+    const float t = dist / denom;
+    if (!(t > 0.0f) || !(t < hit.t) || !std::isfinite(t)) return false;
+    hit.t = t;
+    hit.prim = 0;
+    return true;
+}
+
+SurfacePoint Plane::surface(const Ray& ray, const Hit& hit) const {
+    SurfacePoint s;
+    s.p = ray.at(hit.t);
+    s.front = glm::dot(normal, ray.dir) < 0.0f;
+    s.n = s.front ? normal : -normal;
+    s.material = material;
+    return s;
+}
+
+}  // namespace rt

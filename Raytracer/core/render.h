@@ -1,0 +1,41 @@
+#pragma once
+// Whitted-style light transport and the tiled, multi-threaded image loop.
+#include <atomic>
+#include <functional>
+
+#include <glm/vec3.hpp>
+
+#include "image.h"
+#include "scene.h"
+#include "stats.h"
+
+namespace rt {
+
+struct Tile {
+    int x0, y0, x1, y1;  // pixel rectangle [x0, x1) x [y0, y1)
+};
+
+// Called once per finished tile, from the worker thread that rendered it, so
+// possibly from several threads at once; the tile's pixels are final when it runs.
+using TileCallback = std::function<void(const Tile&)>;
+
+struct RenderResult {
+    Image image;
+    RayStats stats;
+    double seconds = 0.0;    // wall time of the render (not of prepare())
+    bool cancelled = false;  // stopped early through the cancel flag; the image is incomplete
+};
+
+// Renders scene (prepared) with scene.render's settings on scene.render.threads
+// threads. Pixel values depend only on the scene and settings, never on the
+// thread count or the order in which tiles finish. cancel, when given, is
+// polled between tiles.
+RenderResult render(const Scene& scene, const TileCallback& on_tile = {}, const std::atomic<bool>* cancel = nullptr);
+
+// Radiance arriving along ray; depth = bounces taken before this ray.
+glm::vec3 trace(const Scene& scene, const Ray& ray, int depth, RayStats& stats);
+
+// Radiance of one pixel: the mean of its spp jittered samples.
+glm::vec3 render_pixel(const Scene& scene, const Camera& camera, int x, int y, RayStats& stats);
+
+}  // namespace rt

@@ -1,0 +1,59 @@
+#pragma once
+// Counter-based randomness: every number is a pure function of (seed, pixel,
+// sample, dimension), so an image does not depend on thread count or tile order.
+#include <cstdint>
+
+#include <glm/vec2.hpp>
+
+namespace rt {
+
+// SplitMix64's finaliser: a bijective 64-bit mix with full avalanche.
+inline std::uint64_t mix64(std::uint64_t z) {
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return z ^ (z >> 31);
+}
+
+inline std::uint64_t hash(std::uint64_t a, std::uint64_t b) { return mix64(a ^ mix64(b + 0x9e3779b97f4a7c15ull)); }
+
+// Uniform in [0, 1), 24 random bits.
+inline float to_unit_float(std::uint64_t bits) { return float(bits >> 40) * 0x1p-24f; }
+
+// Kensler's correlated multi-jittered sampling ("Correlated Multi-Jittered
+// Sampling", Pixar Technical Memo 13-01): sample s of n in the unit square,
+// stratified in 2-D on an m x k grid and in each 1-D projection, for any n.
+// `pattern` decorrelates pixels.
+namespace detail {
+inline std::uint32_t permute(std::uint32_t i, std::uint32_t l, std::uint32_t p) {
+    std::uint32_t w = l - 1;
+    w |= w >> 1; w |= w >> 2; w |= w >> 4; w |= w >> 8; w |= w >> 16;
+    do {
+        i ^= p; i *= 0xe170893du; i ^= p >> 16; i ^= (i & w) >> 4;
+        i ^= p >> 8; i *= 0x0929eb3fu; i ^= p >> 23; i ^= (i & w) >> 1;
+        i *= 1u | p >> 27; i *= 0x6935fa69u; i ^= (i & w) >> 11; i *= 0x74dcb303u;
+        i ^= (i & w) >> 2; i *= 0x9e501cc3u; i ^= (i & w) >> 2; i *= 0xc860a3dfu;
+        i &= w; i ^= i >> 5;
+    } while (i >= l);
+    return (i + p) % l;
+}
+inline float randfloat(std::uint32_t i, std::uint32_t p) {
+    i ^= p; i ^= i >> 17; i ^= i >> 10; i *= 0xb36534e5u; i ^= i >> 12; i ^= i >> 21;
+    i *= 0x93fc4795u; i ^= 0xdf6e307fu; i ^= i >> 17; i *= 1u | p >> 18;
+    return float(i >> 8) * 0x1p-24f;
+}
+}  // namespace detail
+
+inline glm::vec2 cmj_sample(std::uint32_t s, std::uint32_t n, std::uint32_t pattern) {
+    std::uint32_t m = 1;
+    while ((m + 1) * (m + 1) <= n) ++m;  // m = floor(sqrt(n))
+    const std::uint32_t k = (n + m - 1) / m;
+    s = detail::permute(s, n, pattern * 0x51633e2du);
+    const std::uint32_t sx = detail::permute(s % m, m, pattern * 0x68bc21ebu);
+    const std::uint32_t sy = detail::permute(s / m, k, pattern * 0x02e5be93u);
+    const float jx = detail::randfloat(s, pattern * 0x967a889bu);
+    const float jy = detail::randfloat(s, pattern * 0x368cc8b7u);
+    return {(float(s % m) + (float(sy) + jx) / float(k)) / float(m),
+            (float(s / m) + (float(sx) + jy) / float(m)) / float(k)};
+}
+
+}  // namespace rt

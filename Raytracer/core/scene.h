@@ -1,0 +1,69 @@
+#pragma once
+// A scene is a camera, render settings, materials, objects and lights.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "camera.h"
+#include "hit.h"
+#include "light.h"
+#include "material.h"
+#include "object.h"
+#include "settings.h"
+#include "stats.h"
+
+namespace rt {
+
+// Generator of N spheres with centres uniform in [lo, hi) from std::mt19937
+// (its sequence is fixed by the C++ standard; the float conversion is ours, so
+// every platform gets the same spheres).
+struct RandomSpheres {
+    int count = 0;                 // number of spheres, >= 0
+    std::uint32_t seed = 0;        // mt19937 seed
+    glm::vec3 lo{0.0f}, hi{1.0f};  // region of the centres, lo < hi
+    float radius = 1.0f;           // radius of every sphere, > 0
+    std::uint32_t material = 0;    // index into Scene::materials
+};
+
+class Scene {
+public:
+    CameraSettings camera;
+    RenderSettings render;
+    std::vector<Material> materials;
+    std::vector<PointLight> lights;
+    std::vector<RandomSpheres> random_spheres;  // expanded by prepare()
+    std::string name = "scene";                 // file stem, for default output names
+
+    void add(std::unique_ptr<Object> object);
+
+    // Expands the generators and builds the tracing data. Call after the last
+    // edit and before the first ray; calling it again rebuilds from scratch.
+    void prepare();
+    bool prepared() const { return prepared_; }
+
+    // Closest hit with distance in (0, hit.t): fills hit and returns true.
+    bool intersect(const Ray& ray, Hit& hit, RayStats& stats) const;
+    // Anything at a distance in (0, tmax)?
+    bool occluded(const Ray& ray, float tmax, RayStats& stats) const;
+
+    SurfacePoint surface(const Ray& ray, const Hit& hit) const { return objects_[hit.object]->surface(ray, hit); }
+    const std::vector<std::unique_ptr<Object>>& objects() const { return objects_; }
+    std::size_t generated_count() const { return generated_; }
+
+private:
+    // Spheres packed for the brute-force loop: no virtual call per test.
+    struct PackedSphere {
+        glm::vec3 center;
+        float radius;
+    };
+    std::vector<std::unique_ptr<Object>> objects_;
+    std::size_t explicit_count_ = 0;      // objects added by add(); generated ones follow
+    std::size_t generated_ = 0;
+    std::vector<PackedSphere> spheres_;   // every Sphere object
+    std::vector<std::uint32_t> sphere_ids_;
+    std::vector<std::uint32_t> others_;   // every non-sphere object, tested through Object
+    bool prepared_ = false;
+};
+
+}  // namespace rt

@@ -1,0 +1,322 @@
+#include "scene_loader.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <initializer_list>
+#include <map>
+#include <sstream>
+
+#include <glm/geometric.hpp>
+#include <toml++/toml.h>
+
+#include "error.h"
+#include "plane.h"
+#include "sphere.h"
+
+namespace rt {
+
+namespace {
+
+// Reads one table of a scene file, remembering which keys were used so that a
+// misspelt key is an error rather than a silently ignored default.
+class Reader {
+public:
+    Reader(const toml::table& table, std::string context, const std::string& file)
+        : table_(table), context_(std::move(context)), file_(file) {}
+
+    FileLoc loc(const toml::node& n) const {
+        return {file_, int(n.source().begin.line), int(n.source().begin.column)};
+    }
+    FileLoc loc() const { return loc(table_); }
+    [[noreturn]] void fail(const toml::node& n, const std::string& what) const { throw InputError(loc(n), what); }
+    [[noreturn]] void fail(const std::string& what) const { throw InputError(loc(), what); }
+    // At the key's value when present, else at the table.
+    [[noreturn]] void fail_at(const char* key, const std::string& what) const {
+        if (const toml::node* n = find(key)) fail(*n, what);
+        fail(what);
+    }
+
+    // Every key of the table must be one of `allowed`.
+    void check_keys(std::initializer_list<const char*> allowed) const {
+        for (auto&& [key, node] : table_) {
+            bool ok = false;
+            for (const char* a : allowed) ok = ok || key.str() == a;
+            if (ok) continue;
+            std::string list;
+            for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
+            throw InputError({file_, int(key.source().begin.line), int(key.source().begin.column)},
+                             "unknown key '" + std::string(key.str()) + "' in " + context_ + "; allowed: " + list);
+        }
+    }
+
+    const toml::node* find(const char* key) const { return table_.get(key); }
+    bool has(const char* key) const { return find(key) != nullptr; }
+
+    const toml::node& require(const char* key) const {
+        const toml::node* n = find(key);
+        if (!n) fail(context_ + " needs the key '" + key + "'");
+        return *n;
+    }
+
+    double number(const toml::node& n, const char* key) const {
+        if (!n.is_number()) fail(n, "'" + std::string(key) + "' in " + context_ + " must be a number, not " + type_name(n));
+        const double v = n.is_integer() ? double(n.as_integer()->get()) : n.as_floating_point()->get();
+        if (!std::isfinite(v)) fail(n, "'" + std::string(key) + "' in " + context_ + " must be finite, not " + format(v));
+        return v;
+    }
+    double number(const char* key) const { return number(require(key), key); }
+    double number(const char* key, double fallback) const { return has(key) ? number(key) : fallback; }
+
+    double positive(const char* key, double fallback) const {
+        const double v = number(key, fallback);
+        if (!(v > 0.0)) fail_at(key, "'" + std::string(key) + "' in " + context_ + " must be > 0, not " + format(v));
+        return v;
+    }
+    double non_negative(const char* key, double fallback) const {
+        const double v = number(key, fallback);
+        if (v < 0.0) fail_at(key, "'" + std::string(key) + "' in " + context_ + " must be >= 0, not " + format(v));
+        return v;
+    }
+    double positive(const char* key) const {
+        const double v = number(key);
+        if (!(v > 0.0)) fail_at(key, "'" + std::string(key) + "' in " + context_ + " must be > 0, not " + format(v));
+        return v;
+    }
+
+    std::int64_t integer(const char* key, std::int64_t fallback, std::int64_t lo, std::int64_t hi) const {
+        const toml::node* n = find(key);
+        if (!n) return fallback;
+        if (!n->is_integer())
+            fail(*n, "'" + std::string(key) + "' in " + context_ + " must be an integer, not " + type_name(*n));
+        const std::int64_t v = n->as_integer()->get();
+        if (v < lo || v > hi)
+            fail(*n, "'" + std::string(key) + "' in " + context_ + " must be in [" + std::to_string(lo) + ", " +
+                         std::to_string(hi) + "], not " + std::to_string(v));
+        return v;
+    }
+
+    glm::vec3 vec3(const toml::node& n, const char* key) const {
+        const toml::array* a = n.as_array();
+        if (!a || a->size() != 3)
+            fail(n, "'" + std::string(key) + "' in " + context_ + " must be an array of 3 numbers, like [0, 1, 0]");
+        glm::vec3 v;
+        for (int i = 0; i < 3; ++i) v[i] = float(number(*a->get(std::size_t(i)), key));
+        return v;
+    }
+    glm::vec3 vec3(const char* key) const { return vec3(require(key), key); }
+    glm::vec3 vec3(const char* key, glm::vec3 fallback) const { return has(key) ? vec3(key) : fallback; }
+
+    glm::vec3 direction(const char* key) const {
+        const glm::vec3 v = vec3(key);
+        if (!(glm::length(v) > 0.0f)) fail_at(key, "'" + std::string(key) + "' in " + context_ + " must not be the zero vector");
+        return v;
+    }
+    glm::vec3 color(const char* key, glm::vec3 fallback, float max) const {
+        const glm::vec3 c = vec3(key, fallback);
+        for (int i = 0; i < 3; ++i)
+            if (c[i] < 0.0f || c[i] > max)
+                fail_at(key, "'" + std::string(key) + "' in " + context_ + " must have components in [0, " + format(max) + "]");
+        return c;
+    }
+
+    std::string string(const char* key, const char* fallback = nullptr) const {
+        const toml::node* n = find(key);
+        if (!n) {
+            if (fallback) return fallback;
+            require(key);
+        }
+        if (!n->is_string()) fail(*n, "'" + std::string(key) + "' in " + context_ + " must be a string, not " + type_name(*n));
+        return n->as_string()->get();
+    }
+
+    // One of `choices`; returns its index.
+    int choice(const char* key, std::initializer_list<const char*> choices, int fallback) const {
+        if (!has(key)) return fallback;
+        const std::string s = string(key);
+        int i = 0;
+        std::string list;
+        for (const char* c : choices) {
+            if (s == c) return i;
+            list += std::string(list.empty() ? "" : ", ") + "\"" + c + "\"";
+            ++i;
+        }
+        fail_at(key, "'" + std::string(key) + "' in " + context_ + " must be one of " + list + ", not \"" + s + "\"");
+    }
+
+    static std::string type_name(const toml::node& n) {
+        switch (n.type()) {
+            case toml::node_type::string: return "a string";
+            case toml::node_type::integer: return "an integer";
+            case toml::node_type::floating_point: return "a float";
+            case toml::node_type::boolean: return "a boolean";
+            case toml::node_type::array: return "an array";
+            case toml::node_type::table: return "a table";
+            default: return "a date or time";
+        }
+    }
+    static std::string format(double v) {
+        std::ostringstream s;
+        s << v;
+        return s.str();
+    }
+
+private:
+    const toml::table& table_;
+    std::string context_;
+    const std::string& file_;
+};
+
+const toml::table& as_table(const toml::node& n, const std::string& what, const std::string& file) {
+    if (const toml::table* t = n.as_table()) return *t;
+    throw InputError({file, int(n.source().begin.line), int(n.source().begin.column)}, what + " must be a table");
+}
+
+// [[name]] arrays of tables: calls f(Reader) for each element.
+template <class F>
+void for_each_entry(const toml::table& root, const char* name, const std::string& file, F f) {
+    const toml::node* n = root.get(name);
+    if (!n) return;
+    const toml::array* a = n->as_array();
+    if (!a || !a->is_array_of_tables())
+        throw InputError({file, int(n->source().begin.line), int(n->source().begin.column)},
+                         std::string("'") + name + "' must be written as [[" + name + "]] entries");
+    for (const toml::node& e : *a) f(Reader(*e.as_table(), std::string("[[") + name + "]]", file));
+}
+
+void read_camera(const Reader& r, Scene& scene) {
+    r.check_keys({"type", "position", "look_at", "up", "fov", "focal_distance", "view_height"});
+    CameraSettings& c = scene.camera;
+    c.projection = Projection(r.choice("type", {"perspective", "orthographic"}, 0));
+    c.position = r.vec3("position", c.position);
+    c.look_at = r.vec3("look_at", c.look_at);
+    c.up = r.has("up") ? r.direction("up") : c.up;
+    const glm::vec3 view = c.look_at - c.position;
+    if (!(glm::length(view) > 0.0f))
+        r.fail_at(r.has("look_at") ? "look_at" : "position",
+               "'look_at' equals 'position' in [camera]: the camera has no viewing direction");
+    if (!(glm::length(glm::cross(glm::normalize(view), glm::normalize(c.up))) > 1e-6f))
+        r.fail_at(r.has("up") ? "up" : "look_at",
+               "'up' in [camera] is parallel to the viewing direction (look_at - position); choose any up vector not parallel to it");
+    if (r.has("fov") && r.has("focal_distance"))
+        r.fail_at("focal_distance", "[camera] takes 'fov' or 'focal_distance', not both");
+    if (r.has("fov")) {
+        c.fov = float(r.positive("fov"));
+        if (c.fov >= 180.0f) r.fail_at("fov", "'fov' in [camera] must be below 180 degrees");
+    } else if (r.has("focal_distance")) {
+        c.fov = fov_from_focal_distance(float(r.positive("focal_distance")), scene.render.height);
+    }
+    c.view_height = float(r.non_negative("view_height", 0.0));
+}
+
+void read_render(const Reader& r, RenderSettings& s) {
+    r.check_keys({"width", "height", "spp", "max_depth", "seed", "background", "white", "gamma"});
+    s.width = int(r.integer("width", s.width, 1, 16384));
+    s.height = int(r.integer("height", s.height, 1, 16384));
+    s.spp = int(r.integer("spp", s.spp, 1, 65536));
+    s.max_depth = int(r.integer("max_depth", s.max_depth, 0, 64));
+    s.seed = std::uint64_t(r.integer("seed", std::int64_t(s.seed), 0, INT64_MAX));
+    s.background = r.vec3("background", s.background);
+    for (int i = 0; i < 3; ++i)
+        if (s.background[i] < 0.0f) r.fail_at("background", "'background' in [render] must not be negative");
+    s.white = float(r.positive("white", s.white));
+    s.gamma = float(r.positive("gamma", s.gamma));
+}
+
+std::uint32_t material_ref(const Reader& r, const std::map<std::string, std::uint32_t>& names) {
+    const std::string name = r.string("material");
+    const auto it = names.find(name);
+    if (it != names.end()) return it->second;
+    std::string list;
+    for (const auto& [n, i] : names) list += (list.empty() ? "" : ", ") + n;
+    r.fail_at("material", "unknown material '" + name + "'; defined: " + (list.empty() ? "none" : list));
+}
+
+}  // namespace
+
+Scene parse_scene(std::string_view text, const std::string& source) {
+    toml::table root;
+    try {
+        root = toml::parse(text, source);
+    } catch (const toml::parse_error& e) {
+        throw InputError({source, int(e.source().begin.line), int(e.source().begin.column)},
+                         "syntax error: " + std::string(e.description()));
+    }
+    Scene scene;
+    scene.name = std::filesystem::path(source).stem().string();
+    const Reader top(root, "the scene file", source);
+    top.check_keys({"camera", "render", "materials", "sphere", "plane", "light", "random_spheres"});
+
+    // [render] first: focal_distance in [camera] depends on the height.
+    if (const toml::node* n = root.get("render")) read_render(Reader(as_table(*n, "[render]", source), "[render]", source), scene.render);
+    if (const toml::node* n = root.get("camera")) read_camera(Reader(as_table(*n, "[camera]", source), "[camera]", source), scene);
+
+    std::map<std::string, std::uint32_t> names;
+    if (const toml::node* n = root.get("materials")) {
+        for (auto&& [key, node] : as_table(*n, "[materials]", source)) {
+            const std::string name(key.str());
+            const Reader r(as_table(node, "material '" + name + "'", source), "material '" + name + "'", source);
+            Material m;
+            m.name = name;
+            m.kind = MaterialKind(r.choice("type", {"diffuse", "reflective"}, 0));
+            if (m.kind == MaterialKind::Diffuse) {
+                r.check_keys({"type", "albedo"});
+                m.color = r.color("albedo", m.color, 1.0f);
+            } else {
+                r.check_keys({"type", "tint"});
+                m.color = r.color("tint", glm::vec3(1.0f), 1.0f);
+            }
+            names[name] = std::uint32_t(scene.materials.size());
+            scene.materials.push_back(m);
+        }
+    }
+
+    for_each_entry(root, "sphere", source, [&](const Reader& r) {
+        r.check_keys({"center", "radius", "material"});
+        auto s = std::make_unique<Sphere>(r.vec3("center"), float(r.positive("radius")));
+        s->material = material_ref(r, names);
+        scene.add(std::move(s));
+    });
+    for_each_entry(root, "plane", source, [&](const Reader& r) {
+        r.check_keys({"point", "normal", "material"});
+        auto p = std::make_unique<Plane>(r.vec3("point"), r.direction("normal"));
+        p->material = material_ref(r, names);
+        scene.add(std::move(p));
+    });
+    for_each_entry(root, "light", source, [&](const Reader& r) {
+        r.check_keys({"position", "intensity", "color"});
+        PointLight l;
+        l.position = r.vec3("position");
+        l.intensity = float(r.non_negative("intensity", 1.0));
+        l.color = r.color("color", glm::vec3(1.0f), 1e30f);
+        scene.lights.push_back(l);
+    });
+    for_each_entry(root, "random_spheres", source, [&](const Reader& r) {
+        r.check_keys({"count", "seed", "min", "max", "radius", "material"});
+        RandomSpheres g;
+        g.count = int(r.integer("count", 0, 0, 100'000'000));
+        g.seed = std::uint32_t(r.integer("seed", 0, 0, UINT32_MAX));
+        g.lo = r.vec3("min");
+        g.hi = r.vec3("max");
+        for (int i = 0; i < 3; ++i)
+            if (!(g.lo[i] < g.hi[i])) r.fail_at("max", "'max' in [[random_spheres]] must exceed 'min' in every component");
+        g.radius = float(r.positive("radius"));
+        g.material = material_ref(r, names);
+        scene.random_spheres.push_back(g);
+    });
+    return scene;
+}
+
+Scene load_scene(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) {
+        std::error_code ec;
+        const bool exists = std::filesystem::exists(path, ec);
+        throw InputError({path}, exists ? "cannot read the scene file" : "no such scene file");
+    }
+    std::ostringstream text;
+    text << in.rdbuf();
+    return parse_scene(text.str(), path);
+}
+
+}  // namespace rt

@@ -1,0 +1,30 @@
+#pragma once
+// Per-thread counters, summed after the render. With RT_STATS=0 (the CMake
+// option) the increments compile to nothing and every count reads 0.
+#include <cstdint>
+
+namespace rt {
+
+struct RayStats {
+    std::uint64_t camera = 0;        // primary rays
+    std::uint64_t shadow = 0;        // shadow rays toward lights
+    std::uint64_t reflection = 0;    // mirror rays
+    std::uint64_t refraction = 0;    // transmitted rays (refractive materials)
+    std::uint64_t box_tests = 0;     // ray/box tests in acceleration structures
+    std::uint64_t object_tests = 0;  // ray/object tests
+
+    std::uint64_t rays() const { return camera + shadow + reflection + refraction; }
+    RayStats& operator+=(const RayStats& o) {
+        camera += o.camera; shadow += o.shadow; reflection += o.reflection; refraction += o.refraction;
+        box_tests += o.box_tests; object_tests += o.object_tests;
+        return *this;
+    }
+};
+
+#if RT_STATS
+#define RT_COUNT(stats, field, n) ((stats).field += (n))
+#else
+#define RT_COUNT(stats, field, n) ((void)(stats), (void)(n))
+#endif
+
+}  // namespace rt
