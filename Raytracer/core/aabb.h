@@ -31,15 +31,30 @@ struct Aabb {
         const glm::vec3 e = extent();
         return 2.0f * (e.x * e.y + e.y * e.z + e.z * e.x);
     }
+    // Grown outward by about 8 float ulps of its largest coordinate. Structures
+    // store padded boxes, so no geometry lies on a stored face: a ray running
+    // exactly along a face (where the slab test meets 0 * inf) can then only
+    // miss geometry it would miss anyway.
+    Aabb padded() const {
+        Aabb b = *this;
+        for (int a = 0; a < 3; ++a) {
+            const float d = std::max(std::abs(lo[a]), std::abs(hi[a])) * 0x1p-20f + std::numeric_limits<float>::min();
+            b.lo[a] -= d;
+            b.hi[a] += d;
+        }
+        return b;
+    }
     int longest_axis() const {
         const glm::vec3 e = extent();
         return e.x >= e.y && e.x >= e.z ? 0 : (e.y >= e.z ? 1 : 2);
     }
 };
 
-// Slab test against [0, tmax]. inv_dir = 1 / dir per component (infinite for
-// axis-parallel rays); the min/max ordering makes NaN from 0 * inf fall out as
-// "no constraint" instead of a false miss. Returns the entry distance or +inf.
+// Slab test against [0, tmax]. inv_dir = 1 / dir per component, infinite for
+// axis-parallel rays, which then hit or miss each slab exactly. Only a ray
+// running exactly in a face plane (0 * inf = NaN) is undecided: it may report
+// either, never NaN; padded() boxes make that case harmless. Returns the entry
+// distance or +inf.
 inline float intersect_aabb(const Aabb& b, const glm::vec3& origin, const glm::vec3& inv_dir, float tmax) {
     float t0 = 0.0f, t1 = tmax;
     for (int a = 0; a < 3; ++a) {

@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Installs what is missing (Debian/Ubuntu, as root or through sudo), then
+# configures and builds the Release tree in build/. Safe to run again: it
+# installs nothing that is there and rebuilds only what changed.
+# Usage: scripts/setup.sh [extra packages...]
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+
+packages=(g++ cmake ninja-build pkg-config libsfml-dev libglm-dev libgtest-dev
+          libtomlplusplus-dev libcli11-dev libstb-dev fonts-dejavu-core "$@")
+
+if command -v dpkg-query >/dev/null 2>&1; then
+  missing=()
+  for p in "${packages[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  if [ ${#missing[@]} -gt 0 ]; then
+    echo "setup: installing ${missing[*]}"
+    sudo=""
+    [ "$(id -u)" -ne 0 ] && sudo="sudo"
+    $sudo apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+  fi
+else
+  echo "setup: not a Debian/Ubuntu system; install the dependencies as Setup.md says, then build with CMake." >&2
+fi
+
+generator=()
+command -v ninja >/dev/null 2>&1 && [ ! -f "$root/build/CMakeCache.txt" ] && generator=(-G Ninja)
+cmake -S "$root" -B "$root/build" "${generator[@]}" -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build "$root/build" --parallel

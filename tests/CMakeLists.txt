@@ -1,0 +1,22 @@
+include(GoogleTest)
+
+add_executable(rt_tests
+  test_camera.cpp
+  test_geometry.cpp
+  test_shading.cpp
+  test_render.cpp
+  test_loader.cpp
+  test_app.cpp
+)
+target_link_libraries(rt_tests PRIVATE rtapp GTest::gtest_main)
+if(STB_FOUND)
+  target_link_libraries(rt_tests PRIVATE PkgConfig::STB)
+else()
+  target_include_directories(rt_tests PRIVATE ${STB_INCLUDE_DIR})
+  target_compile_definitions(rt_tests PRIVATE RT_STB_IMAGE_IMPLEMENTATION)
+endif()
+target_compile_definitions(rt_tests PRIVATE
+  RT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  RT_APP_PATH="$<TARGET_FILE:raytracer>")
+add_dependencies(rt_tests raytracer)
+gtest_discover_tests(rt_tests DISCOVERY_TIMEOUT 60)

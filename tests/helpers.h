@@ -1,0 +1,20 @@
+#pragma once
+// Shared by the tests: scenes from TOML text, small renders, tolerances.
+#include <string>
+
+#include "render.h"
+#include "scene_loader.h"
+
+namespace rt::test {
+
+inline Scene scene_from(const std::string& toml) {
+    Scene s = parse_scene(toml, "test.toml");
+    s.prepare();
+    return s;
+}
+
+inline std::string source_path(const std::string& rel) { return std::string(RT_SOURCE_DIR) + "/" + rel; }
+
+inline float rel_err(double a, double b) { return float(std::abs(a - b) / std::max(std::abs(b), 1e-30)); }
+
+}  // namespace rt::test

@@ -1,0 +1,129 @@
+// Scene-file errors: one test per class, each asserting the file, line and
+// column and what the message says is wrong and allowed.
+#include <gtest/gtest.h>
+
+#include "error.h"
+#include "helpers.h"
+
+using namespace rt;
+
+namespace {
+
+// Parses text expecting an InputError; returns it.
+InputError error_of(const std::string& text) {
+    try {
+        parse_scene(text, "bad.toml");
+    } catch (const InputError& e) {
+        return e;
+    }
+    ADD_FAILURE() << "no error for:\n" << text;
+    return InputError({}, "");
+}
+
+const std::string materials = "[materials]\nm = { type = \"diffuse\", albedo = [0.5, 0.5, 0.5] }\n";
+
+void expect_at(const InputError& e, int line, int column, const std::string& words) {
+    EXPECT_EQ(e.loc().file, "bad.toml");
+    EXPECT_EQ(e.loc().line, line) << e.what();
+    if (column) EXPECT_EQ(e.loc().column, column) << e.what();
+    EXPECT_NE(std::string(e.what()).find("bad.toml:" + std::to_string(line) + ":"), std::string::npos) << e.what();
+    EXPECT_NE(e.message().find(words), std::string::npos) << e.what();
+}
+
+}  // namespace
+
+TEST(LoaderErrors, SyntaxError) {
+    expect_at(error_of("[camera]\nfov = 60\n[render\nwidth = 3\n"), 3, 0, "syntax error");
+}
+
+TEST(LoaderErrors, UnknownKeyIsNotIgnored) {
+    const InputError e = error_of(materials + "[[sphere]]\ncenter = [0, 0, 0]\nraduis = 1\nmaterial = \"m\"\n");
+    expect_at(e, 5, 1, "unknown key 'raduis' in [[sphere]]");
+    EXPECT_NE(e.message().find("allowed: center, radius, material"), std::string::npos);
+    expect_at(error_of("[camera]\nfield_of_view = 30\n"), 2, 1, "unknown key 'field_of_view'");
+    expect_at(error_of("[cameras]\n"), 1, 2, "unknown key 'cameras' in the scene file");
+}
+
+TEST(LoaderErrors, WrongType) {
+    expect_at(error_of(materials + "[[sphere]]\ncenter = [0, 0, 0]\nradius = \"big\"\nmaterial = \"m\"\n"), 5, 10,
+              "'radius' in [[sphere]] must be a number, not a string");
+    expect_at(error_of("[render]\nwidth = 10.5\n"), 2, 9, "must be an integer, not a float");
+    expect_at(error_of("[camera]\nposition = [0, 0]\n"), 2, 12, "must be an array of 3 numbers");
+}
+
+TEST(LoaderErrors, NegativeOrZeroRadius) {
+    expect_at(error_of(materials + "[[sphere]]\ncenter = [0, 0, 0]\nradius = -1\nmaterial = \"m\"\n"), 5, 10,
+              "'radius' in [[sphere]] must be > 0, not -1");
+    expect_at(error_of(materials + "[[sphere]]\ncenter = [0, 0, 0]\nradius = 0\nmaterial = \"m\"\n"), 5, 10, "must be > 0");
+}
+
+TEST(LoaderErrors, NaNAndInfinity) {
+    expect_at(error_of(materials + "[[sphere]]\ncenter = [0, 0, 0]\nradius = nan\nmaterial = \"m\"\n"), 5, 10,
+              "must be finite, not nan");
+    expect_at(error_of(materials + "[[sphere]]\ncenter = [inf, 0, 0]\nradius = 1\nmaterial = \"m\"\n"), 4, 11,
+              "'center' in [[sphere]] must be finite, not inf");
+    expect_at(error_of("[[light]]\nposition = [0, 0, 0]\nintensity = -inf\n"), 3, 13, "must be finite");
+}
+
+TEST(LoaderErrors, ZeroLengthDirection) {
+    expect_at(error_of(materials + "[[plane]]\npoint = [0, 0, 0]\nnormal = [0, 0, 0]\nmaterial = \"m\"\n"), 5, 10,
+              "'normal' in [[plane]] must not be the zero vector");
+    expect_at(error_of("[camera]\nposition = [1, 2, 3]\nlook_at = [1, 2, 3]\n"), 3, 11, "no viewing direction");
+}
+
+TEST(LoaderErrors, UpParallelToTheView) {
+    expect_at(error_of("[camera]\nposition = [0, 0, -5]\nlook_at = [0, 0, 0]\nup = [0, 0, 2]\n"), 4, 6,
+              "'up' in [camera] is parallel to the viewing direction");
+    expect_at(error_of("[camera]\nposition = [0, 0, 0]\nlook_at = [0, 7, 0]\nup = [0, -1, 0]\n"), 4, 6, "parallel");
+}
+
+TEST(LoaderErrors, UnknownMaterial) {
+    const InputError e = error_of(materials + "[[sphere]]\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"gold\"\n");
+    expect_at(e, 6, 12, "unknown material 'gold'; defined: m");
+}
+
+TEST(LoaderErrors, MissingRequiredKeyAndBadChoice) {
+    expect_at(error_of(materials + "[[sphere]]\ncenter = [0, 0, 0]\nmaterial = \"m\"\n"), 3, 1, "[[sphere]] needs the key 'radius'");
+    expect_at(error_of("[camera]\ntype = \"fisheye\"\n"), 2, 8, "must be one of \"perspective\", \"orthographic\"");
+}
+
+TEST(LoaderErrors, MissingFile) {
+    try {
+        load_scene("no/such/scene.toml");
+        FAIL() << "no error";
+    } catch (const InputError& e) {
+        EXPECT_EQ(e.loc().file, "no/such/scene.toml");
+        EXPECT_NE(std::string(e.what()).find("no/such/scene.toml: error: no such scene file"), std::string::npos) << e.what();
+    }
+}
+
+TEST(Loader, ReadsTheOriginalScene) {
+    Scene s = load_scene(test::source_path("scenes/original.toml"));
+    EXPECT_EQ(s.render.width, 1000);
+    EXPECT_EQ(s.render.spp, 8);
+    EXPECT_EQ(s.render.max_depth, 3);
+    EXPECT_FLOAT_EQ(s.render.white, 2.0f);
+    EXPECT_FLOAT_EQ(s.camera.fov, 90.0f);
+    EXPECT_EQ(s.lights.size(), 3u);
+    ASSERT_EQ(s.random_spheres.size(), 1u);
+    EXPECT_EQ(s.random_spheres[0].seed, 757617000u);
+    s.random_spheres[0].count = 10;
+    s.prepare();
+    EXPECT_EQ(s.objects().size(), 18u);
+    EXPECT_EQ(s.generated_count(), 10u);
+    for (std::size_t i = 8; i < 18; ++i) {
+        const Aabb b = s.objects()[i]->bounds();
+        EXPECT_NEAR(b.extent().x, 30.0f, 1e-3f);
+        EXPECT_GE(b.centroid().x, -500.0f);
+        EXPECT_LT(b.centroid().z, 1000.0f);
+    }
+    // prepare() again regenerates, it does not append.
+    s.prepare();
+    EXPECT_EQ(s.objects().size(), 18u);
+}
+
+TEST(Loader, FocalDistanceIsTheOriginalsModel) {
+    const Scene s = parse_scene("[render]\nheight = 1000\n[camera]\nfocal_distance = 500\n", "x.toml");
+    EXPECT_NEAR(s.camera.fov, 90.0f, 1e-4f);
+    expect_at(error_of("[camera]\nfov = 60\nfocal_distance = 5\n"), 3, 18, "'fov' or 'focal_distance', not both");
+}

@@ -1,0 +1,140 @@
+// Whole renders: determinism across threads, tiles and seeds; no NaN; and a
+// small golden image per shipped scene.
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+
+#include <gtest/gtest.h>
+#ifdef RT_STB_IMAGE_IMPLEMENTATION
+#define STB_IMAGE_IMPLEMENTATION
+#endif
+#include <stb_image.h>
+
+#include "helpers.h"
+
+using namespace rt;
+
+namespace {
+
+Scene small_original(int spheres) {
+    Scene s = load_scene(test::source_path("scenes/original.toml"));
+    s.random_spheres[0].count = spheres;
+    s.render.width = 48;
+    s.render.height = 40;
+    s.render.spp = 4;
+    s.prepare();
+    return s;
+}
+
+bool same_pixels(const Image& a, const Image& b) {
+    return a.width == b.width && a.height == b.height &&
+           std::memcmp(a.pixels.data(), b.pixels.data(), a.pixels.size() * sizeof(glm::vec3)) == 0;
+}
+
+}  // namespace
+
+TEST(Render, ThreadsAndTilesDoNotChangeAPixel) {
+    Scene s = small_original(60);
+    s.render.threads = 1;
+    const RenderResult one = render(s);
+    s.render.threads = 2;
+    const RenderResult two = render(s);
+    s.render.threads = 3;
+    s.render.tile = 7;
+    const RenderResult odd = render(s);
+    EXPECT_TRUE(same_pixels(one.image, two.image));
+    EXPECT_TRUE(same_pixels(one.image, odd.image));
+    EXPECT_EQ(one.stats.rays(), two.stats.rays());
+    EXPECT_EQ(one.stats.object_tests, odd.stats.object_tests);
+}
+
+TEST(Render, SameSeedSameImageOtherSeedOtherImage) {
+    Scene s = small_original(60);
+    const RenderResult a = render(s);
+    const RenderResult b = render(s);
+    EXPECT_TRUE(same_pixels(a.image, b.image));
+    s.render.seed = 2;
+    const RenderResult c = render(s);
+    EXPECT_FALSE(same_pixels(a.image, c.image));
+    // Only the jitter moved: the images agree on average.
+    double mean_a = 0, mean_c = 0;
+    for (std::size_t i = 0; i < a.image.pixels.size(); ++i) {
+        mean_a += a.image.pixels[i].g;
+        mean_c += c.image.pixels[i].g;
+    }
+    EXPECT_NEAR(mean_a / mean_c, 1.0, 0.02);
+}
+
+TEST(Render, CountsRaysByKind) {
+    Scene s = small_original(0);
+    const RenderResult r = render(s);
+    if (!RT_STATS) GTEST_SKIP() << "counters compiled out";
+    EXPECT_EQ(r.stats.camera, std::uint64_t(48 * 40 * 4));
+    EXPECT_GT(r.stats.shadow, r.stats.camera);  // up to three lights per diffuse hit
+    EXPECT_GT(r.stats.reflection, 0u);
+    EXPECT_EQ(r.stats.refraction, 0u);
+    EXPECT_EQ(r.stats.box_tests, 0u);  // no structure
+    EXPECT_GE(r.stats.object_tests, r.stats.camera * 8);  // every camera ray tests all 8 objects
+}
+
+TEST(Render, NoNaNOrNegativeRadianceReachesTheImage) {
+    for (const char* name : {"scenes/original.toml", "scenes/default.toml"}) {
+        Scene s = load_scene(test::source_path(name));
+        s.render.width = 64;
+        s.render.height = 48;
+        s.render.spp = 2;
+        s.prepare();
+        for (Projection p : {Projection::Perspective, Projection::Orthographic}) {
+            s.camera.projection = p;
+            const RenderResult r = render(s);
+            for (const glm::vec3& px : r.image.pixels)
+                for (int c = 0; c < 3; ++c) ASSERT_TRUE(std::isfinite(px[c]) && px[c] >= 0.0f) << name;
+        }
+    }
+}
+
+TEST(Render, CancelStopsEarly) {
+    Scene s = small_original(0);
+    s.render.threads = 1;
+    s.render.tile = 8;
+    std::atomic<bool> cancel{false};
+    int tiles = 0;
+    const RenderResult r = render(s, [&](const Tile&) { if (++tiles == 2) cancel = true; }, &cancel);
+    EXPECT_TRUE(r.cancelled);
+    EXPECT_EQ(tiles, 2);
+}
+
+// Golden images: tests/golden/NAME.png was rendered by tests/golden/regenerate.sh
+// at these settings. Tolerance: compilers may contract float expressions
+// differently, so a few pixels on edges may move by a step or two.
+class Golden : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(Golden, MatchesTheStoredImage) {
+    const std::string name = GetParam();
+    Scene s = load_scene(test::source_path("scenes/" + name + ".toml"));
+    s.render.width = 96;
+    s.render.height = 72;
+    s.render.spp = 4;
+    s.prepare();
+    const RenderResult r = render(s);
+    int w = 0, h = 0, n = 0;
+    const std::string golden = test::source_path("tests/golden/" + name + ".png");
+    unsigned char* ref = stbi_load(golden.c_str(), &w, &h, &n, 3);
+    ASSERT_NE(ref, nullptr) << golden;
+    ASSERT_EQ(w, 96);
+    ASSERT_EQ(h, 72);
+    const ToneMap tm{s.render.white, s.render.gamma};
+    int off_by_more_than_2 = 0;
+    double sum_abs = 0;
+    for (int i = 0; i < w * h; ++i)
+        for (int c = 0; c < 3; ++c) {
+            const int d = std::abs(int(encode_channel(r.image.pixels[std::size_t(i)][c], tm)) - int(ref[3 * i + c]));
+            sum_abs += d;
+            off_by_more_than_2 += d > 2;
+        }
+    stbi_image_free(ref);
+    EXPECT_LE(off_by_more_than_2, w * h * 3 / 200) << "more than 0.5 % of channels differ by > 2";
+    EXPECT_LT(sum_abs / (w * h * 3), 0.25) << "mean difference in 8-bit steps";
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenes, Golden, ::testing::Values("default", "original"));
