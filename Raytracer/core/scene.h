@@ -52,15 +52,24 @@ public:
     std::size_t generated_count() const { return generated_; }
 
 private:
-    // Spheres packed for the brute-force loop: no virtual call per test.
+    // Spheres packed for the brute-force loop: no virtual call per test, and
+    // the float rejection test of sphere.h on arrays (struct of arrays) that the
+    // compiler vectorises, 8 spheres at a time.
     struct PackedSphere {
         glm::vec3 center;
         float radius;
     };
+    struct SphereArrays {
+        std::vector<float> x, y, z, r2, cc;  // centre, radius^2, |centre|^2 + radius^2
+    };
+    // Calls f(i) for each sphere i whose line test passes, in index order, until f returns true.
+    template <class F>
+    bool for_each_candidate(const Ray& ray, F&& f) const;
     std::vector<std::unique_ptr<Object>> objects_;
     std::size_t explicit_count_ = 0;      // objects added by add(); generated ones follow
     std::size_t generated_ = 0;
     std::vector<PackedSphere> spheres_;   // every Sphere object
+    SphereArrays soa_;
     std::vector<std::uint32_t> sphere_ids_;
     std::vector<std::uint32_t> others_;   // every non-sphere object, tested through Object
     bool prepared_ = false;

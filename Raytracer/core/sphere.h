@@ -1,13 +1,15 @@
 #pragma once
 #include <cmath>
 
+#include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
 #include "object.h"
 
 namespace rt {
 
-// Ray/sphere distance in (0, tmax), or false.
+// Ray/sphere distance in (0, tmax), or false: the float rejection test, then
+// the exact double-precision test.
 //
 // Precision: the textbook quadratic loses most of its digits when the sphere is
 // large relative to the hit distance (b^2 and c nearly cancel). We follow Ray
@@ -16,7 +18,20 @@ namespace rt {
 // c / q (no b - sqrt(...)), and the arithmetic runs in double, so a sphere of
 // radius 1e5 seen from 1e3 to 1e5 units away is hit within float rounding of
 // the exact distance. A ray starting inside the sphere returns the far root.
-inline bool intersect_sphere(const glm::vec3& center, float radius, const Ray& ray, float tmax, float& t_out) {
+//
+// Speed: most tests are misses. The float discriminant r^2 - (|f|^2 - b^2)
+// rejects them first, with a margin of 1e-5 of the largest squared magnitude
+// involved (|o|^2 + |c|^2 + r^2), some ten times its worst rounding error, so
+// it only rejects lines that miss in exact arithmetic too.
+inline bool sphere_candidate(const glm::vec3& center, float radius, const Ray& ray) {
+    const glm::vec3 f = ray.origin - center;
+    const float b = glm::dot(f, ray.dir);
+    const float r2 = radius * radius;
+    const float margin = 1e-5f * (glm::dot(ray.origin, ray.origin) + glm::dot(center, center) + r2);
+    return r2 - (glm::dot(f, f) - b * b) >= -margin;
+}
+
+inline bool intersect_sphere_exact(const glm::vec3& center, float radius, const Ray& ray, float tmax, float& t_out) {
     const double fx = double(ray.origin.x) - center.x;
     const double fy = double(ray.origin.y) - center.y;
     const double fz = double(ray.origin.z) - center.z;
@@ -37,6 +52,10 @@ inline bool intersect_sphere(const glm::vec3& center, float radius, const Ray& r
     if (!(t > 0.0) || !(t < tmax)) return false;
     t_out = float(t);
     return t_out > 0.0f;  // float(t) can round to 0 for t ~ 1e-46
+}
+
+inline bool intersect_sphere(const glm::vec3& center, float radius, const Ray& ray, float tmax, float& t_out) {
+    return sphere_candidate(center, radius, ray) && intersect_sphere_exact(center, radius, ray, tmax, t_out);
 }
 
 class Sphere final : public Object {
