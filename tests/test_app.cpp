@@ -92,6 +92,8 @@ TEST(App, BadOptionValuesNameTheOption) {
         {"--camera fisheye", "--camera"},
         {"--structure octree", "--structure"},
         {"--output out.jpg", "--output: must end in .png or .pfm"},
+        {"--output /no/such/folder/x.png", "--output: the folder /no/such/folder does not exist"},
+        {"--seed -5", "--seed: must be in [0, "},
         {"--no-such-option", "no-such-option"},
     };
     for (const Case& c : cases) {

@@ -10,6 +10,7 @@
 #endif
 #include <stb_image.h>
 
+#include "error.h"
 #include "helpers.h"
 
 using namespace rt;
@@ -138,3 +139,38 @@ TEST_P(Golden, MatchesTheStoredImage) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, Golden, ::testing::Values("default", "original"));
+
+// A write that fails (here: the target is a folder, so the rename fails)
+// throws InputError naming the target and leaves no temporary file behind.
+TEST(ImageFiles, FailedWriteLeavesNothingBehind) {
+    const std::filesystem::path d = std::filesystem::temp_directory_path() / "rt_image_write_test";
+    std::filesystem::remove_all(d);
+    std::filesystem::create_directories(d / "taken.png");
+    Image img(4, 3);
+    try {
+        write_image((d / "taken.png").string(), img, {});
+        FAIL() << "no error";
+    } catch (const InputError& e) {
+        EXPECT_EQ(e.loc().file, (d / "taken.png").string());
+    }
+    int files = 0;
+    for (const auto& e : std::filesystem::directory_iterator(d)) files += e.is_regular_file();
+    EXPECT_EQ(files, 0);
+    // And a good write round-trips through PFM exactly.
+    img.at(1, 2) = {0.25f, 1e-3f, 7.5f};
+    write_image((d / "ok.pfm").string(), img, {});
+    const Image back = read_pfm((d / "ok.pfm").string());
+    EXPECT_TRUE(same_pixels(img, back));
+    std::filesystem::remove_all(d);
+}
+
+TEST(ImageFiles, ToneCurveIsTheOriginals) {
+    const ToneMap tm{2.0f, 2.2f};
+    EXPECT_EQ(encode_channel(0.0f, tm), 0);
+    EXPECT_EQ(encode_channel(-1.0f, tm), 0);
+    EXPECT_EQ(encode_channel(std::nanf(""), tm), 0);
+    EXPECT_EQ(encode_channel(std::pow(2.0f, 2.2f), tm), 255);  // the encoded white point
+    EXPECT_EQ(encode_channel(1e9f, tm), 255);
+    // L = 0.0455 encodes to 31, as a wall pixel of the original's N = 0 image.
+    EXPECT_EQ(encode_channel(0.0455f, tm), 31);
+}

@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <sstream>
 
 #include <CLI/CLI.hpp>
@@ -40,7 +41,8 @@ Options parse_options(int argc, const char* const* argv) {
     cli.add_option("--height", o.height, "image height in pixels")->check(in_range(1, 16384));
     cli.add_option("--spp", o.spp, "samples per pixel (stratified, jittered)")->check(in_range(1, 65536));
     cli.add_option("--depth", o.depth, "maximum reflection depth")->check(in_range(0, 64));
-    cli.add_option("--seed", o.seed, "seed of every random number (same seed, same image)");
+    cli.add_option("--seed", o.seed, "seed of every random number (same seed, same image)")
+        ->check(in_range(0, std::numeric_limits<long long>::max()));
     cli.add_option("--spheres", o.spheres, "count of the scene's random spheres")->check(in_range(0, 100'000'000));
     std::string camera, structure;
     cli.add_option("--camera", camera, "camera model")->check(CLI::IsMember({"perspective", "orthographic"}));
@@ -50,7 +52,11 @@ Options parse_options(int argc, const char* const* argv) {
     cli.add_option("--output,-o", o.output, "output image: .png (tone-mapped) or .pfm (linear float)")
         ->check(CLI::Validator(
             [](std::string& s) -> std::string {
-                return supported_image_extension(s) ? std::string() : "must end in .png or .pfm, not '" + s + "'";
+                if (!supported_image_extension(s)) return "must end in .png or .pfm, not '" + s + "'";
+                std::error_code ec;
+                const fs::path dir = fs::absolute(s, ec).parent_path();
+                if (!fs::is_directory(dir, ec)) return "the folder " + dir.string() + " does not exist";
+                return {};
             },
             "FILE"));
     cli.add_flag("--headless", o.headless, "render to a file, open no window");

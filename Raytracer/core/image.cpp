@@ -35,15 +35,16 @@ fs::path temp_path(const fs::path& target) {
     return target.string() + ".tmp" + std::to_string(rd() % 1000000) + target.extension().string();
 }
 
-void write_png(const fs::path& path, const Image& img, const ToneMap& tm) {
+// `path` is the temporary file; errors name `target`, the file the user asked for.
+void write_png(const fs::path& path, const std::string& target, const Image& img, const ToneMap& tm) {
     std::vector<unsigned char> bytes(std::size_t(img.width) * img.height * 3);
     for (std::size_t i = 0; i < img.pixels.size(); ++i)
         for (int c = 0; c < 3; ++c) bytes[3 * i + c] = encode_channel(img.pixels[i][c], tm);
     if (!stbi_write_png(path.string().c_str(), img.width, img.height, 3, bytes.data(), img.width * 3))
-        throw InputError({path.string()}, "cannot write the PNG file");
+        throw InputError({target}, "cannot write the PNG file");
 }
 
-void write_pfm(const fs::path& path, const Image& img) {
+void write_pfm(const fs::path& path, const std::string& target, const Image& img) {
     std::ofstream out(path, std::ios::binary);
     out << "PF\n" << img.width << ' ' << img.height << "\n-1\n";  // negative scale: little-endian
     std::vector<float> row(std::size_t(img.width) * 3);
@@ -57,7 +58,7 @@ void write_pfm(const fs::path& path, const Image& img) {
             }
         out.write(reinterpret_cast<const char*>(row.data()), std::streamsize(row.size() * sizeof(float)));
     }
-    if (!out) throw InputError({path.string()}, "cannot write the PFM file");
+    if (!out) throw InputError({target}, "cannot write the PFM file");
 }
 
 }  // namespace
@@ -80,8 +81,8 @@ void write_image(const std::string& path, const Image& image, const ToneMap& tm)
     const fs::path target(path);
     const fs::path tmp = temp_path(target);
     try {
-        if (e == ".png") write_png(tmp, image, tm);
-        else write_pfm(tmp, image);
+        if (e == ".png") write_png(tmp, path, image, tm);
+        else write_pfm(tmp, path, image);
         fs::rename(tmp, target);
     } catch (const fs::filesystem_error& err) {
         std::error_code ec;
