@@ -1,5 +1,6 @@
 # The core library: geometry, scene, loader, renderer, image output. No SFML here.
 add_library(rtcore STATIC
+  core/bvh.cpp
   core/camera.cpp
   core/error.cpp
   core/image.cpp

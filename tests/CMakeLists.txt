@@ -7,6 +7,7 @@ add_executable(rt_tests
   test_render.cpp
   test_loader.cpp
   test_app.cpp
+  test_bvh.cpp
 )
 target_link_libraries(rt_tests PRIVATE rtapp GTest::gtest_main)
 if(STB_FOUND)

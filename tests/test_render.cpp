@@ -68,6 +68,8 @@ TEST(Render, SameSeedSameImageOtherSeedOtherImage) {
 
 TEST(Render, CountsRaysByKind) {
     Scene s = small_original(0);
+    s.render.structure = Structure::None;
+    s.prepare();
     const RenderResult r = render(s);
     if (!RT_STATS) GTEST_SKIP() << "counters compiled out";
     EXPECT_EQ(r.stats.camera, std::uint64_t(48 * 40 * 4));

@@ -74,7 +74,7 @@ int run(int argc, char** argv) {
     rt::app::apply_options(o, scene);
     scene.prepare();
     const double load_ms = ms_since(t_load);
-    const double build_ms = 0.0;  // no acceleration structure yet
+    const double build_ms = scene.build_ms();
 
     const std::string output = o.output.empty() ? scene.name + ".png" : o.output;
     const rt::RenderSettings& rs = scene.render;
@@ -94,7 +94,13 @@ int run(int argc, char** argv) {
         std::printf("image          %d x %d, %d spp, depth %d, seed %llu, %s camera\n", rs.width, rs.height, rs.spp,
                     rs.max_depth, (unsigned long long)rs.seed,
                     scene.camera.projection == rt::Projection::Perspective ? "perspective" : "orthographic");
-        std::printf("structure      %s\n", structure_name(rs.structure));
+        std::printf("structure      %s", structure_name(rs.structure));
+        if (rs.structure != rt::Structure::None)
+            std::printf(", %s builder, leaves <= %d, %zu nodes, depth %d, SAH cost %.2f, %zu objects direct, %.1f bytes/object",
+                        rs.bvh.builder == rt::BvhBuilder::Median ? "median" : "sah", rs.bvh.max_leaf,
+                        scene.bvh().nodes().size(), scene.bvh().depth(), scene.bvh().sah_cost(rs.bvh.traversal_cost),
+                        scene.direct_count(), double(scene.structure_bytes()) / double(std::max<std::size_t>(1, scene.objects().size())));
+        std::printf("\n");
         std::printf("threads        %d\n", threads);
         std::printf("load ms        %.2f (parse and generate)\n", load_ms);
         std::printf("build ms       %.3f\n", build_ms);

@@ -44,11 +44,16 @@ Options parse_options(int argc, const char* const* argv) {
     cli.add_option("--seed", o.seed, "seed of every random number (same seed, same image)")
         ->check(in_range(0, std::numeric_limits<long long>::max()));
     cli.add_option("--spheres", o.spheres, "count of the scene's random spheres")->check(in_range(0, 100'000'000));
-    std::string camera, structure;
+    std::string camera, structure, builder;
     cli.add_option("--camera", camera, "camera model")->check(CLI::IsMember({"perspective", "orthographic"}));
     cli.add_option("--threads", o.threads, "worker threads (0 = all hardware threads)")->check(in_range(0, 1024));
-    cli.add_option("--structure", structure, "acceleration structure (the BVH modes arrive with the BVH)")
-        ->check(CLI::IsMember({"none"}));
+    cli.add_option("--structure", structure,
+                   "acceleration structure: none (every ray tests every object), bvh (one BVH over every bounded "
+                   "object), mix (a BVH without the huge and unbounded objects; the default, fastest on the shipped scenes)")
+        ->check(CLI::IsMember({"none", "bvh", "mix"}));
+    cli.add_option("--bvh", builder, "BVH builder: median (the original's split) or sah (binned SAH; the default, faster)")
+        ->check(CLI::IsMember({"median", "sah"}));
+    cli.add_option("--leaf", o.leaf, "most objects per BVH leaf (default 2)")->check(in_range(1, 64));
     cli.add_option("--output,-o", o.output, "output image: .png (tone-mapped) or .pfm (linear float)")
         ->check(CLI::Validator(
             [](std::string& s) -> std::string {
@@ -71,7 +76,9 @@ Options parse_options(int argc, const char* const* argv) {
         throw InputError({"<command line>"}, e.what());
     }
     if (!camera.empty()) o.camera = camera == "orthographic" ? Projection::Orthographic : Projection::Perspective;
-    if (!structure.empty()) o.structure = Structure::None;
+    if (!structure.empty())
+        o.structure = structure == "none" ? Structure::None : structure == "bvh" ? Structure::Bvh : Structure::Mix;
+    if (!builder.empty()) o.builder = builder == "median" ? BvhBuilder::Median : BvhBuilder::Sah;
     return o;
 }
 
@@ -84,6 +91,8 @@ void apply_options(const Options& o, Scene& scene) {
     if (o.seed) r.seed = *o.seed;
     if (o.threads) r.threads = *o.threads;
     if (o.structure) r.structure = *o.structure;
+    if (o.builder) r.bvh.builder = *o.builder;
+    if (o.leaf) r.bvh.max_leaf = *o.leaf;
     if (o.camera) scene.camera.projection = *o.camera;
     if (o.spheres) {
         if (scene.random_spheres.empty())

@@ -14,6 +14,8 @@ struct Options {
     std::optional<std::uint64_t> seed;
     std::optional<Projection> camera;
     std::optional<Structure> structure;
+    std::optional<BvhBuilder> builder;
+    std::optional<int> leaf;
     std::string output;                     // .png or .pfm; empty = <scene name>.png in the working directory
     bool headless = false;                  // never open a window
     bool stats = false;                     // print counters and times

@@ -56,13 +56,11 @@ struct Aabb {
 // either, never NaN; padded() boxes make that case harmless. Returns the entry
 // distance or +inf.
 inline float intersect_aabb(const Aabb& b, const glm::vec3& origin, const glm::vec3& inv_dir, float tmax) {
-    float t0 = 0.0f, t1 = tmax;
-    for (int a = 0; a < 3; ++a) {
-        const float tn = (b.lo[a] - origin[a]) * inv_dir[a];
-        const float tf = (b.hi[a] - origin[a]) * inv_dir[a];
-        t0 = std::max(t0, std::min(tn, tf));
-        t1 = std::min(t1, std::max(tn, tf));
-    }
+    const float tx0 = (b.lo.x - origin.x) * inv_dir.x, tx1 = (b.hi.x - origin.x) * inv_dir.x;
+    const float ty0 = (b.lo.y - origin.y) * inv_dir.y, ty1 = (b.hi.y - origin.y) * inv_dir.y;
+    const float tz0 = (b.lo.z - origin.z) * inv_dir.z, tz1 = (b.hi.z - origin.z) * inv_dir.z;
+    const float t0 = std::max(std::max(std::min(tx0, tx1), std::min(ty0, ty1)), std::max(std::min(tz0, tz1), 0.0f));
+    const float t1 = std::min(std::min(std::max(tx0, tx1), std::max(ty0, ty1)), std::min(std::max(tz0, tz1), tmax));
     return t0 <= t1 ? t0 : std::numeric_limits<float>::infinity();
 }
 

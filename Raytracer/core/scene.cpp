@@ -1,6 +1,10 @@
 #include "scene.h"
 
+#include <algorithm>
+#include <bit>
 #include <cassert>
+#include <chrono>
+#include <cmath>
 #include <random>
 
 #include <glm/geometric.hpp>
@@ -8,6 +12,24 @@
 #include "sphere.h"
 
 namespace rt {
+
+namespace {
+
+// Keep the closer hit; equal distances go to the lower object index.
+inline void consider(Hit& hit, float t, std::uint32_t object) {
+    if (t < hit.t || (t == hit.t && object < hit.object)) hit = {t, object, 0, 0.0f, 0.0f};
+}
+inline void consider(Hit& hit, const Hit& h, std::uint32_t object) {
+    if (h.t < hit.t || (h.t == hit.t && object < hit.object)) hit = {h.t, object, h.prim, h.u, h.v};
+}
+
+// Search bound that also admits a tie with the current closest hit: the next
+// float up (t > 0; infinity stays infinity).
+inline float tie_bound(float t) {
+    return t < INFINITY ? std::bit_cast<float>(std::bit_cast<std::uint32_t>(t) + 1u) : t;
+}
+
+}  // namespace
 
 void Scene::add(std::unique_ptr<Object> object) {
     assert(generated_ == 0 && "add() after prepare(): generated spheres must stay last");
@@ -30,36 +52,69 @@ void Scene::prepare() {
             ++generated_;
         }
     }
-    spheres_.clear();
+
+    const auto start = std::chrono::steady_clock::now();
+    direct_.clear();
     soa_ = {};
-    sphere_ids_.clear();
     others_.clear();
+    tree_.clear();
+
+    // Which objects the tree holds. Unbounded ones (planes) never: a box of
+    // infinities would enclose every node. In mix mode, neither do objects
+    // wider than mix_fraction of the extent of all bounded objects: such a
+    // box overlaps most of the tree and every ray would visit it anyway.
+    Aabb all;
+    for (const auto& o : objects_)
+        if (const Aabb b = o->bounds(); b.bounded()) all.expand(b);
+    const float wide = render.mix_fraction * (all.empty() ? 0.0f : glm::max(all.extent().x, glm::max(all.extent().y, all.extent().z)));
+    std::vector<Aabb> boxes;
     for (std::uint32_t i = 0; i < objects_.size(); ++i) {
-        if (const auto* s = dynamic_cast<const Sphere*>(objects_[i].get())) {
-            spheres_.push_back({s->center, s->radius});
+        const Object& o = *objects_[i];
+        const Aabb b = o.bounds();
+        const auto* s = dynamic_cast<const Sphere*>(&o);
+        const PackedSphere packed{s ? s->center : glm::vec3(0.0f), s ? s->radius : -1.0f, i};
+        bool in_tree = render.structure != Structure::None && b.bounded();
+        if (in_tree && render.structure == Structure::Mix) {
+            const glm::vec3 e = b.extent();
+            in_tree = std::max(e.x, std::max(e.y, e.z)) <= wide;
+        }
+        if (in_tree) {
+            tree_.push_back(packed);
+            boxes.push_back(b);
+        } else if (s) {
+            direct_.push_back(packed);
             soa_.x.push_back(s->center.x);
             soa_.y.push_back(s->center.y);
             soa_.z.push_back(s->center.z);
             soa_.r2.push_back(s->radius * s->radius);
             soa_.cc.push_back(glm::dot(s->center, s->center) + s->radius * s->radius);
-            sphere_ids_.push_back(i);
         } else {
             others_.push_back(i);
         }
     }
+    bvh_ = Bvh(boxes, render.bvh);
+    // Leaf order, so a leaf reads its objects from one contiguous run.
+    std::vector<PackedSphere> ordered(tree_.size());
+    for (std::size_t i = 0; i < tree_.size(); ++i) ordered[i] = tree_[bvh_.prims()[i]];
+    tree_ = std::move(ordered);
+    build_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     prepared_ = true;
+}
+
+std::size_t Scene::structure_bytes() const {
+    return bvh_.memory_bytes() + tree_.size() * sizeof(PackedSphere) + direct_.size() * (sizeof(PackedSphere) + 5 * sizeof(float));
 }
 
 template <class F>
 bool Scene::for_each_candidate(const Ray& ray, F&& f) const {
-    const std::size_t n = spheres_.size();
+    const std::size_t n = direct_.size();
     const glm::vec3 o = ray.origin, d = ray.dir;
     const float oo = glm::dot(o, o);
     const float *xs = soa_.x.data(), *ys = soa_.y.data(), *zs = soa_.z.data(), *r2 = soa_.r2.data(), *cc = soa_.cc.data();
     std::size_t i = 0;
     for (; i + 16 <= n; i += 16) {
-        // The float test of sphere_candidate(), branch-free over a block.
-        float slack[16];  // discriminant plus margin: >= 0 for a candidate
+        // sphere_candidate(), branch-free over a block.
+        float slack[16];  // discriminant plus margin: a candidate unless < 0
         for (int k = 0; k < 16; ++k) {
             const float fx = o.x - xs[i + k], fy = o.y - ys[i + k], fz = o.z - zs[i + k];
             const float b = fx * d.x + fy * d.y + fz * d.z;
@@ -67,38 +122,52 @@ bool Scene::for_each_candidate(const Ray& ray, F&& f) const {
             slack[k] = r2[i + k] - (ff - b * b) + 1e-5f * (oo + cc[i + k]);
         }
         for (int k = 0; k < 16; ++k)
-            if (slack[k] >= 0.0f && f(i + k)) return true;
+            if (!(slack[k] < 0.0f) && f(i + k)) return true;
     }
     for (; i < n; ++i)
-        if (sphere_candidate(spheres_[i].center, spheres_[i].radius, ray) && f(i)) return true;
+        if (sphere_candidate(direct_[i].center, direct_[i].radius, ray) && f(i)) return true;
     return false;
 }
 
 bool Scene::intersect(const Ray& ray, Hit& hit, RayStats& stats) const {
     assert(prepared_);
     const std::uint32_t before = hit.object;
-    RT_COUNT(stats, object_tests, spheres_.size() + others_.size());
+    RT_COUNT(stats, object_tests, direct_.size() + others_.size());
     for_each_candidate(ray, [&](std::size_t i) {
         float t;
-        if (intersect_sphere_exact(spheres_[i].center, spheres_[i].radius, ray, hit.t, t)) {
-            hit.t = t;
-            hit.object = sphere_ids_[i];
-            hit.prim = 0;
-        }
+        if (intersect_sphere_exact(direct_[i].center, direct_[i].radius, ray, tie_bound(hit.t), t)) consider(hit, t, direct_[i].object);
         return false;
     });
-    for (std::uint32_t id : others_)
-        if (objects_[id]->intersect(ray, hit)) hit.object = id;
+    for (std::uint32_t id : others_) {
+        Hit h;
+        h.t = tie_bound(hit.t);
+        if (objects_[id]->intersect(ray, h)) consider(hit, h, id);
+    }
+    if (!bvh_.empty()) {
+        bvh_.closest(ray, hit.t, [&](std::uint32_t i, float tmax) {
+            const PackedSphere& p = tree_[i];
+            if (p.radius >= 0.0f) {
+                float t;
+                if (sphere_candidate(p.center, p.radius, ray) && intersect_sphere_exact(p.center, p.radius, ray, tie_bound(tmax), t))
+                    consider(hit, t, p.object);
+            } else {
+                Hit h;
+                h.t = tie_bound(tmax);
+                if (objects_[p.object]->intersect(ray, h)) consider(hit, h, p.object);
+            }
+            return hit.t;
+        }, stats);
+    }
     return hit.object != before;
 }
 
 bool Scene::occluded(const Ray& ray, float tmax, RayStats& stats) const {
     assert(prepared_);
     // Counted as if tested one by one up to the first blocker.
-    std::size_t tested = spheres_.size();
+    std::size_t tested = direct_.size();
     const bool blocked = for_each_candidate(ray, [&](std::size_t i) {
         float t;
-        if (!intersect_sphere_exact(spheres_[i].center, spheres_[i].radius, ray, tmax, t)) return false;
+        if (!intersect_sphere_exact(direct_[i].center, direct_[i].radius, ray, tmax, t)) return false;
         tested = i + 1;
         return true;
     });
@@ -108,7 +177,12 @@ bool Scene::occluded(const Ray& ray, float tmax, RayStats& stats) const {
         RT_COUNT(stats, object_tests, 1);
         if (objects_[id]->occluded(ray, tmax)) return true;
     }
-    return false;
+    return bvh_.any(ray, tmax, [&](std::uint32_t i) {
+        const PackedSphere& p = tree_[i];
+        if (p.radius < 0.0f) return objects_[p.object]->occluded(ray, tmax);
+        float t;
+        return intersect_sphere(p.center, p.radius, ray, tmax, t);
+    }, stats);
 }
 
 }  // namespace rt

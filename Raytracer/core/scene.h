@@ -1,10 +1,13 @@
 #pragma once
-// A scene is a camera, render settings, materials, objects and lights.
+// A scene is a camera, render settings, materials, objects and lights. After
+// prepare() it answers closest-hit and any-hit queries through the structure
+// that render.structure names.
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "bvh.h"
 #include "camera.h"
 #include "hit.h"
 #include "light.h"
@@ -37,12 +40,15 @@ public:
 
     void add(std::unique_ptr<Object> object);
 
-    // Expands the generators and builds the tracing data. Call after the last
-    // edit and before the first ray; calling it again rebuilds from scratch.
+    // Expands the generators and builds the structure of render.structure
+    // with render.bvh. Call after the last edit and before the first ray;
+    // calling it again rebuilds from scratch.
     void prepare();
     bool prepared() const { return prepared_; }
 
     // Closest hit with distance in (0, hit.t): fills hit and returns true.
+    // Equal distances go to the lower object index, so every structure and
+    // traversal order picks the same object.
     bool intersect(const Ray& ray, Hit& hit, RayStats& stats) const;
     // Anything at a distance in (0, tmax)?
     bool occluded(const Ray& ray, float tmax, RayStats& stats) const;
@@ -51,27 +57,37 @@ public:
     const std::vector<std::unique_ptr<Object>>& objects() const { return objects_; }
     std::size_t generated_count() const { return generated_; }
 
+    // What prepare() built.
+    const Bvh& bvh() const { return bvh_; }
+    std::size_t direct_count() const { return direct_.size() + others_.size(); }  // objects tested outside the tree
+    double build_ms() const { return build_ms_; }
+    std::size_t structure_bytes() const;  // nodes, leaf entries and packed objects
+
 private:
-    // Spheres packed for the brute-force loop: no virtual call per test, and
-    // the float rejection test of sphere.h on arrays (struct of arrays) that the
-    // compiler vectorises, 8 spheres at a time.
+    // Spheres packed for direct tests: no virtual call, and the float
+    // rejection test of sphere.h on arrays the compiler vectorises.
     struct PackedSphere {
         glm::vec3 center;
-        float radius;
+        float radius;          // < 0: not a sphere; test objects_[object] through Object
+        std::uint32_t object;  // index into objects_
     };
     struct SphereArrays {
         std::vector<float> x, y, z, r2, cc;  // centre, radius^2, |centre|^2 + radius^2
     };
-    // Calls f(i) for each sphere i whose line test passes, in index order, until f returns true.
+    // Calls f(i) for each direct sphere i whose line test passes, in index
+    // order, until f returns true.
     template <class F>
     bool for_each_candidate(const Ray& ray, F&& f) const;
+
     std::vector<std::unique_ptr<Object>> objects_;
-    std::size_t explicit_count_ = 0;      // objects added by add(); generated ones follow
+    std::size_t explicit_count_ = 0;    // objects added by add(); generated ones follow
     std::size_t generated_ = 0;
-    std::vector<PackedSphere> spheres_;   // every Sphere object
-    SphereArrays soa_;
-    std::vector<std::uint32_t> sphere_ids_;
-    std::vector<std::uint32_t> others_;   // every non-sphere object, tested through Object
+    std::vector<PackedSphere> direct_;  // spheres tested directly, by every ray
+    SphereArrays soa_;                  // the same, as arrays
+    std::vector<std::uint32_t> others_; // non-sphere objects tested directly (planes, ...)
+    Bvh bvh_;                           // over tree_
+    std::vector<PackedSphere> tree_;    // the tree's objects in leaf order
+    double build_ms_ = 0.0;
     bool prepared_ = false;
 };
 

@@ -4,6 +4,8 @@
 
 #include <glm/vec3.hpp>
 
+#include "bvh.h"
+
 namespace rt {
 
 enum class Structure : std::uint8_t {
@@ -23,7 +25,10 @@ struct RenderSettings {
     float gamma = 2.2f;                     // display gamma of the PNG encoding (PFM stays linear)
     int threads = 0;                        // worker threads; 0 = all hardware threads
     int tile = 32;                          // tile edge in pixels
-    Structure structure = Structure::None;  // acceleration structure for all rays
+    Structure structure = Structure::Mix;   // acceleration structure for all rays (mix: fastest, see README)
+    BvhConfig bvh;                          // builder and leaf size of the BVH (bvh and mix modes)
+    float mix_fraction = 0.25f;             // mix: objects wider than this fraction of the extent of all
+                                            // bounded objects stay out of the tree and are tested directly
 };
 
 }  // namespace rt

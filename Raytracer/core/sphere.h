@@ -22,33 +22,48 @@ namespace rt {
 // Speed: most tests are misses. The float discriminant r^2 - (|f|^2 - b^2)
 // rejects them first, with a margin of 1e-5 of the largest squared magnitude
 // involved (|o|^2 + |c|^2 + r^2), some ten times its worst rounding error, so
-// it only rejects lines that miss in exact arithmetic too.
+// it only rejects lines that miss in exact arithmetic too. Scene's brute-force
+// loop evaluates the same expression over arrays; keep the two identical.
 inline bool sphere_candidate(const glm::vec3& center, float radius, const Ray& ray) {
     const glm::vec3 f = ray.origin - center;
     const float b = glm::dot(f, ray.dir);
     const float r2 = radius * radius;
     const float margin = 1e-5f * (glm::dot(ray.origin, ray.origin) + glm::dot(center, center) + r2);
-    return r2 - (glm::dot(f, f) - b * b) >= -margin;
+    // Rejects only a definite miss: when squares overflow (|o| ~ 1e19), NaN
+    // and infinity leave the decision to the double-precision test.
+    return !(r2 - (glm::dot(f, f) - b * b) + margin < 0.0f);
 }
 
+// Divisions are costly and most candidates still miss, so each case takes
+// the cheapest exit: a sphere behind an outside origin needs no square root,
+// one beyond tmax no division.
 inline bool intersect_sphere_exact(const glm::vec3& center, float radius, const Ray& ray, float tmax, float& t_out) {
     const double fx = double(ray.origin.x) - center.x;
     const double fy = double(ray.origin.y) - center.y;
     const double fz = double(ray.origin.z) - center.z;
     const double dx = ray.dir.x, dy = ray.dir.y, dz = ray.dir.z;
     const double a = dx * dx + dy * dy + dz * dz;
+    const double inv_a = 2.0 - a;  // 1/a to within (a - 1)^2: directions are unit to float rounding
     const double b = -(fx * dx + fy * dy + fz * dz);  // half of -B in a t^2 + B t + C
-    const double k = b / a;
+    const double k = b * inv_a;
     const double lx = fx + k * dx, ly = fy + k * dy, lz = fz + k * dz;
     const double r2 = double(radius) * radius;
     const double disc = r2 - (lx * lx + ly * ly + lz * lz);
     if (disc < 0.0) return false;
+    const double c = fx * fx + fy * fy + fz * fz - r2;  // > 0: the origin is outside
+    if (c > 0.0 && b <= 0.0) return false;             // outside, centre behind: both roots behind
     const double q = b + std::copysign(std::sqrt(a * disc), b);
-    if (q == 0.0) return false;  // origin exactly on the surface at the tangent point
-    const double c = fx * fx + fy * fy + fz * fz - r2;
-    double t0 = c / q, t1 = q / a;
-    if (t0 > t1) std::swap(t0, t1);
-    const double t = t0 > 0.0 ? t0 : t1;
+    double t;
+    if (c > 0.0) {
+        // Outside, ahead: the near root c / q, q > 0.
+        if (c >= double(tmax) * q) return false;
+        t = c / q;
+    } else if (q > 0.0) {
+        t = q * inv_a;  // inside: the far root
+    } else {
+        if (q == 0.0) return false;  // on the surface at a tangent point
+        t = c / q;                   // inside: the far root
+    }
     if (!(t > 0.0) || !(t < tmax)) return false;
     t_out = float(t);
     return t_out > 0.0f;  // float(t) can round to 0 for t ~ 1e-46

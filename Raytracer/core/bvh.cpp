@@ -1,0 +1,151 @@
+#include "bvh.h"
+
+#include <algorithm>
+#include <cassert>
+#include <numeric>
+
+namespace rt {
+
+namespace {
+
+struct Task {
+    std::uint32_t node, begin, end;
+    int depth;
+};
+
+struct Bin {
+    Aabb box;
+    std::uint32_t count = 0;
+};
+
+}  // namespace
+
+Bvh::Bvh(std::span<const Aabb> boxes, const BvhConfig& config) {
+    const auto n = std::uint32_t(boxes.size());
+    if (n == 0) return;
+    assert(config.max_leaf >= 1 && config.bins >= 2 && config.median_below >= 1 && config.median_below <= 32);
+    prims_.resize(n);
+    std::iota(prims_.begin(), prims_.end(), 0u);
+    std::vector<glm::vec3> centroid(n);
+    for (std::uint32_t i = 0; i < n; ++i) centroid[i] = boxes[i].centroid();
+
+    nodes_.reserve(2 * std::size_t(n));
+    nodes_.push_back({});
+    std::vector<Task> work{{0, 0, n, 1}};
+    std::vector<Bin> bins(std::size_t(config.bins));
+    std::vector<float> right_area(std::size_t(config.bins));
+    std::vector<std::uint32_t> right_count(std::size_t(config.bins));
+
+    while (!work.empty()) {
+        const Task task = work.back();
+        work.pop_back();
+        const std::uint32_t count = task.end - task.begin;
+        Aabb box, cbox;
+        for (std::uint32_t i = task.begin; i < task.end; ++i) {
+            box.expand(boxes[prims_[i]]);
+            cbox.expand(centroid[prims_[i]]);
+        }
+        BvhNode& node = nodes_[task.node];
+        node.box = box.padded();
+        node.index = task.begin;
+        node.count = count;
+
+        std::uint32_t mid = 0;  // split point in prims_; 0 = make a leaf
+        const bool median = config.builder == BvhBuilder::Median || task.depth > config.median_below;
+        if (median ? count <= std::uint32_t(config.max_leaf) : count == 1) {
+            mid = 0;
+        } else if (median) {
+            const int axis = box.longest_axis();
+            mid = task.begin + count / 2;
+            std::nth_element(prims_.begin() + task.begin, prims_.begin() + mid, prims_.begin() + task.end,
+                             [&](std::uint32_t a, std::uint32_t b) { return centroid[a][axis] < centroid[b][axis]; });
+        } else {
+            // Binned SAH over all three axes of the centroid bounds.
+            float best_cost = INFINITY;
+            int best_axis = -1, best_split = 0;
+            for (int axis = 0; axis < 3; ++axis) {
+                const float lo = cbox.lo[axis], extent = cbox.hi[axis] - lo;
+                if (!(extent > 0.0f)) continue;
+                const float scale = float(config.bins) / extent;
+                for (Bin& b : bins) b = {};
+                for (std::uint32_t i = task.begin; i < task.end; ++i) {
+                    const int k = std::min(config.bins - 1, int((centroid[prims_[i]][axis] - lo) * scale));
+                    bins[std::size_t(k)].box.expand(boxes[prims_[i]]);
+                    ++bins[std::size_t(k)].count;
+                }
+                Aabb acc;
+                std::uint32_t acc_count = 0;
+                for (int k = config.bins - 1; k > 0; --k) {
+                    acc.expand(bins[std::size_t(k)].box);
+                    acc_count += bins[std::size_t(k)].count;
+                    right_area[std::size_t(k)] = acc_count ? acc.area() : 0.0f;
+                    right_count[std::size_t(k)] = acc_count;
+                }
+                acc = {};
+                acc_count = 0;
+                for (int k = 0; k < config.bins - 1; ++k) {
+                    acc.expand(bins[std::size_t(k)].box);
+                    acc_count += bins[std::size_t(k)].count;
+                    const std::uint32_t rc = right_count[std::size_t(k) + 1];
+                    if (acc_count == 0 || rc == 0) continue;
+                    const float cost = acc.area() * float(acc_count) + right_area[std::size_t(k) + 1] * float(rc);
+                    if (cost < best_cost) {
+                        best_cost = cost;
+                        best_axis = axis;
+                        best_split = k + 1;
+                    }
+                }
+            }
+            const float area = box.area();
+            const float split_cost = config.traversal_cost + (area > 0.0f ? best_cost / area : INFINITY);
+            const bool must_split = count > std::uint32_t(config.max_leaf);
+            if (best_axis >= 0 && (must_split || split_cost < float(count))) {
+                const float lo = cbox.lo[best_axis], scale = float(config.bins) / (cbox.hi[best_axis] - lo);
+                const auto it = std::partition(prims_.begin() + task.begin, prims_.begin() + task.end, [&](std::uint32_t p) {
+                    return std::min(config.bins - 1, int((centroid[p][best_axis] - lo) * scale)) < best_split;
+                });
+                mid = std::uint32_t(it - prims_.begin());
+            } else if (must_split) {
+                // All centroids equal (or no plane helps): halve by index.
+                mid = task.begin + count / 2;
+            }
+        }
+        if (mid == 0 || mid == task.begin || mid == task.end) continue;  // leaf
+        const auto child = std::uint32_t(nodes_.size());
+        nodes_[task.node].index = child;
+        nodes_[task.node].count = 0;
+        nodes_.push_back({});
+        nodes_.push_back({});
+        work.push_back({child + 1, mid, task.end, task.depth + 1});
+        work.push_back({child, task.begin, mid, task.depth + 1});
+    }
+    nodes_.shrink_to_fit();
+}
+
+int Bvh::depth() const {
+    if (nodes_.empty()) return 0;
+    int deepest = 0;
+    std::vector<std::pair<std::uint32_t, int>> stack{{0u, 1}};
+    while (!stack.empty()) {
+        const auto [i, d] = stack.back();
+        stack.pop_back();
+        deepest = std::max(deepest, d);
+        if (!nodes_[i].leaf()) {
+            stack.push_back({nodes_[i].index, d + 1});
+            stack.push_back({nodes_[i].index + 1, d + 1});
+        }
+    }
+    return deepest;
+}
+
+double Bvh::sah_cost(float traversal_cost) const {
+    if (nodes_.empty()) return 0.0;
+    const double root = nodes_[0].box.area();
+    if (!(root > 0.0)) return 0.0;
+    double cost = 0.0;
+    for (const BvhNode& n : nodes_)
+        cost += n.box.area() / root * (n.leaf() ? double(n.count) : double(traversal_cost));
+    return cost;
+}
+
+}  // namespace rt

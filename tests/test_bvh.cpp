@@ -1,0 +1,233 @@
+// The BVH against brute force: closest hits on random rays over random and
+// degenerate scenes, any-hit against closest-hit, tree shape, depth bound,
+// the mix rule, and identical images in every mode.
+#include <cmath>
+#include <cstring>
+#include <random>
+
+#include <glm/geometric.hpp>
+#include <gtest/gtest.h>
+
+#include "helpers.h"
+#include "plane.h"
+#include "sphere.h"
+
+using namespace rt;
+
+namespace {
+
+struct Sph {
+    glm::vec3 c;
+    float r;
+};
+
+Scene make_scene(const std::vector<Sph>& spheres, Structure mode, BvhBuilder builder, int leaf, bool with_plane = false) {
+    Scene s;
+    s.materials.push_back({});
+    for (const Sph& p : spheres) s.add(std::make_unique<Sphere>(p.c, p.r));
+    if (with_plane) s.add(std::make_unique<Plane>(glm::vec3(0, -50, 0), glm::vec3(0.1f, 1, 0)));
+    s.render.structure = mode;
+    s.render.bvh.builder = builder;
+    s.render.bvh.max_leaf = leaf;
+    s.prepare();
+    return s;
+}
+
+// Scenes that break naive builders and traversals.
+std::vector<std::vector<Sph>> test_scenes() {
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> u(-1, 1);
+    std::vector<std::vector<Sph>> scenes;
+    scenes.push_back({});                                  // no objects
+    scenes.push_back({{{0, 0, 0}, 1}});                    // one object
+    scenes.push_back(std::vector<Sph>(40, {{1, 2, 3}, 2}));  // all centroids equal (and ties everywhere)
+    std::vector<Sph> random, mixed, line, nested;
+    for (int i = 0; i < 300; ++i) random.push_back({{u(rng) * 40, u(rng) * 40, u(rng) * 40}, 0.5f + 2 * std::abs(u(rng))});
+    for (int i = 0; i < 200; ++i) mixed.push_back({{u(rng) * 30, u(rng) * 30, u(rng) * 30}, i % 50 == 0 ? 1e5f : 1e-3f + std::abs(u(rng))});
+    mixed.push_back({{0, -101000, 0}, 1e5f});
+    for (int i = 0; i < 100; ++i) line.push_back({{float(i) * 3, 0, 0}, 1});  // on a line, axis-parallel rays meet them
+    for (int i = 0; i < 60; ++i) nested.push_back({{0, 0, 0}, float(i + 1)});  // concentric: rays start inside many
+    scenes.push_back(random);
+    scenes.push_back(mixed);
+    scenes.push_back(line);
+    scenes.push_back(nested);
+    return scenes;
+}
+
+std::vector<Ray> random_rays(int n, std::uint32_t seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> u(-1, 1);
+    std::vector<Ray> rays;
+    for (int i = 0; i < n; ++i) {
+        glm::vec3 o(u(rng) * 60, u(rng) * 60, u(rng) * 60);
+        glm::vec3 d(u(rng), u(rng), u(rng));
+        if (i % 5 == 0) {  // axis-parallel, some along sphere rows and box faces
+            d = glm::vec3(0);
+            d[i % 3] = u(rng) < 0 ? -1.0f : 1.0f;
+            if (i % 10 == 0) o = glm::vec3(std::round(o.x), i % 20 == 0 ? 1.0f : 0.0f, 0.0f);
+        }
+        if (glm::length(d) < 1e-3f) d = {0, 0, 1};
+        rays.push_back({o, glm::normalize(d)});
+    }
+    return rays;
+}
+
+}  // namespace
+
+// Every mode and builder returns the brute-force closest hit (same object,
+// same distance bit for bit) and the same occlusion, on 100,000+ rays.
+TEST(Bvh, ClosestHitEqualsBruteForce) {
+    const auto scenes = test_scenes();
+    const auto rays = random_rays(2600, 5);
+    long checked = 0;
+    for (const auto& spheres : scenes) {
+        for (bool plane : {false, true}) {
+            const Scene brute = make_scene(spheres, Structure::None, BvhBuilder::Median, 1, plane);
+            for (Structure mode : {Structure::Bvh, Structure::Mix})
+                for (BvhBuilder b : {BvhBuilder::Median, BvhBuilder::Sah})
+                    for (int leaf : {1, 4}) {
+                        const Scene s = make_scene(spheres, mode, b, leaf, plane);
+                        for (const Ray& r : rays) {
+                            RayStats st;
+                            Hit ref, got;
+                            const bool a = brute.intersect(r, ref, st), c = s.intersect(r, got, st);
+                            ASSERT_EQ(a, c) << spheres.size() << " spheres, mode " << int(mode) << " builder " << int(b);
+                            ASSERT_EQ(ref.object, got.object);
+                            ASSERT_EQ(std::memcmp(&ref.t, &got.t, sizeof(float)), 0);
+                            for (float tmax : {got.t * 0.5f, got.t * 1.001f, INFINITY}) {
+                                const bool expected = a && got.t < tmax;
+                                ASSERT_EQ(s.occluded(r, tmax, st), expected) << "any-hit disagrees with closest-hit";
+                                ASSERT_EQ(brute.occluded(r, tmax, st), expected);
+                            }
+                            ++checked;
+                        }
+                    }
+        }
+    }
+    EXPECT_GE(checked, 100000);
+}
+
+TEST(Bvh, MedianSplitIsNearlyComplete) {
+    std::mt19937 rng(2);
+    std::uniform_real_distribution<float> u(0, 100);
+    for (int n : {1, 2, 3, 7, 100, 1000, 4097}) {
+        std::vector<Aabb> boxes;
+        for (int i = 0; i < n; ++i) {
+            const glm::vec3 c(u(rng), u(rng), u(rng));
+            boxes.push_back({c - 1.0f, c + 1.0f});
+        }
+        const Bvh bvh(boxes, {BvhBuilder::Median, 1});
+        // Leaves only on the last two levels, left-to-right halves: depth = ceil(log2 n) + 1.
+        int min_leaf = 1 << 30, max_leaf = 0;
+        std::vector<std::pair<std::uint32_t, int>> stack{{0u, 1}};
+        std::size_t prims = 0;
+        while (!stack.empty()) {
+            const auto [i, d] = stack.back();
+            stack.pop_back();
+            const BvhNode& node = bvh.nodes()[i];
+            if (node.leaf()) {
+                min_leaf = std::min(min_leaf, d);
+                max_leaf = std::max(max_leaf, d);
+                EXPECT_EQ(node.count, 1u);
+                prims += node.count;
+            } else {
+                stack.push_back({node.index, d + 1});
+                stack.push_back({node.index + 1, d + 1});
+            }
+        }
+        EXPECT_EQ(prims, std::size_t(n));
+        EXPECT_LE(max_leaf - min_leaf, 1) << n;
+        EXPECT_EQ(bvh.depth(), int(std::ceil(std::log2(double(n)))) + 1) << n;
+        EXPECT_EQ(bvh.nodes().size(), std::size_t(2 * n - 1));
+    }
+}
+
+// Centres spaced geometrically (x = 4^(i/4)) lead binned SAH to peel a few
+// objects per level: about the deepest tree it makes within float range. The
+// median fallback below config.median_below bounds the depth; traversal of the
+// deep tree stays exact.
+TEST(Bvh, DepthNeverExceedsTheTraversalStack) {
+    std::vector<Aabb> boxes;
+    std::vector<Sph> spheres;
+    for (int i = 0; i < 240; ++i) {
+        const float x = float(std::pow(4.0, i / 4.0)), r = x * 1e-3f;
+        boxes.push_back({glm::vec3(x, 0, 0) - r, glm::vec3(x, 0, 0) + r});
+        spheres.push_back({{x, 0, 0}, r});
+    }
+    const Bvh deep(boxes, {BvhBuilder::Sah, 1});
+    EXPECT_GE(deep.depth(), 28) << "the input no longer makes a deep tree; the test lost its point";
+    EXPECT_LE(deep.depth(), Bvh::max_depth);
+    for (int limit : {1, 4, 16}) {
+        BvhConfig c{BvhBuilder::Sah, 1};
+        c.median_below = limit;
+        EXPECT_LE(Bvh(boxes, c).depth(), limit + int(std::ceil(std::log2(240.0))) + 1) << limit;
+    }
+    const Scene s = make_scene(spheres, Structure::Bvh, BvhBuilder::Sah, 1);
+    const Scene brute = make_scene(spheres, Structure::None, BvhBuilder::Sah, 1);
+    std::mt19937 rng(9);
+    std::uniform_real_distribution<float> u(-1, 1);
+    for (int i = 0; i < 5000; ++i) {
+        // Rays along the row from random points, so they cross many levels.
+        const float x = float(std::pow(4.0, 60.0 * (u(rng) + 1) / 2 / 1.0)) * 0.999f;
+        const Ray r{{x, u(rng) * x * 1e-3f, u(rng) * x * 1e-3f}, glm::normalize(glm::vec3(u(rng) < 0 ? -1 : 1, u(rng) * 1e-3f, u(rng) * 1e-3f))};
+        RayStats st;
+        Hit a, b;
+        ASSERT_EQ(brute.intersect(r, a, st), s.intersect(r, b, st)) << r.origin.x << " " << r.origin.y << " " << r.origin.z << " d " << r.dir.x << " " << r.dir.y << " " << r.dir.z << " t " << a.t << " " << b.t << " obj " << a.object << " " << b.object;
+        ASSERT_EQ(a.object, b.object);
+    }
+}
+
+TEST(Bvh, SahTreeIsCheaperThanMedian) {
+    std::vector<Sph> spheres;
+    std::mt19937 rng(4);
+    std::uniform_real_distribution<float> u(0, 1000);
+    for (int i = 0; i < 2000; ++i) spheres.push_back({{u(rng), u(rng) * 0.1f, u(rng)}, 5});
+    const Scene med = make_scene(spheres, Structure::Bvh, BvhBuilder::Median, 1);
+    const Scene sah = make_scene(spheres, Structure::Bvh, BvhBuilder::Sah, 1);
+    EXPECT_LT(sah.bvh().sah_cost(), med.bvh().sah_cost());
+}
+
+// The mix rule on the original scene: the five walls (radius 1e5) are wider
+// than a quarter of the extent of all bounded objects; the mirrors and random
+// spheres are not. Planes never enter a tree.
+TEST(Bvh, MixKeepsHugeAndUnboundedObjectsOutOfTheTree) {
+    Scene s = load_scene(test::source_path("scenes/original.toml"));
+    s.random_spheres[0].count = 50;
+    s.render.structure = Structure::Mix;
+    s.prepare();
+    EXPECT_EQ(s.direct_count(), 5u);
+    EXPECT_EQ(s.bvh().prims().size(), 53u);
+    s.render.structure = Structure::Bvh;
+    s.prepare();
+    EXPECT_EQ(s.direct_count(), 0u);
+    s.render.structure = Structure::None;
+    s.prepare();
+    EXPECT_EQ(s.direct_count(), 58u);
+    EXPECT_TRUE(s.bvh().empty());
+    const Scene p = make_scene({{{0, 0, 0}, 1}, {{5, 0, 0}, 1}}, Structure::Bvh, BvhBuilder::Sah, 1, true);
+    EXPECT_EQ(p.direct_count(), 1u);  // the plane
+}
+
+TEST(Bvh, AllModesAndBuildersRenderTheSameImage) {
+    Scene s = load_scene(test::source_path("scenes/original.toml"));
+    s.render.width = 64;
+    s.render.height = 64;
+    s.render.spp = 2;
+    s.render.structure = Structure::None;
+    s.prepare();
+    const RenderResult ref = render(s);
+    for (Structure mode : {Structure::Bvh, Structure::Mix})
+        for (BvhBuilder b : {BvhBuilder::Median, BvhBuilder::Sah}) {
+            s.render.structure = mode;
+            s.render.bvh.builder = b;
+            s.prepare();
+            const RenderResult r = render(s);
+            EXPECT_EQ(std::memcmp(ref.image.pixels.data(), r.image.pixels.data(), ref.image.pixels.size() * sizeof(glm::vec3)), 0)
+                << "mode " << int(mode) << " builder " << int(b);
+            EXPECT_EQ(r.stats.rays(), ref.stats.rays());
+            if (RT_STATS) {
+                EXPECT_GT(r.stats.box_tests, 0u);
+                EXPECT_LT(r.stats.object_tests * 10, ref.stats.object_tests);
+            }
+        }
+}
