@@ -38,6 +38,7 @@ if(NOT STB_FOUND)
 endif()
 
 add_subdirectory(Raytracer)
+add_subdirectory(bench)
 
 if(RT_BUILD_TESTS)
   find_package(GTest REQUIRED)

@@ -73,8 +73,8 @@ int run(int argc, char** argv) {
     rt::Scene scene = rt::load_scene(rt::app::resolve_scene(o.scene, argv[0]));
     rt::app::apply_options(o, scene);
     scene.prepare();
-    const double load_ms = ms_since(t_load);
     const double build_ms = scene.build_ms();
+    const double load_ms = ms_since(t_load) - build_ms;
 
     const std::string output = o.output.empty() ? scene.name + ".png" : o.output;
     const rt::RenderSettings& rs = scene.render;
@@ -115,6 +115,15 @@ int run(int argc, char** argv) {
         } else {
             std::printf("counters       compiled out (RT_STATS=OFF)\n");
         }
+        // One line of exact figures for scripts (bench/sweep.py reads it).
+        std::printf("raw            objects=%zu random=%zu direct=%zu nodes=%zu depth=%d sah=%.4f structure_bytes=%zu "
+                    "load_ms=%.4f build_ms=%.4f render_ms=%.3f camera=%llu shadow=%llu reflection=%llu refraction=%llu "
+                    "box_tests=%llu object_tests=%llu threads=%d stats=%d\n",
+                    scene.objects().size(), scene.generated_count(), scene.direct_count(), scene.bvh().nodes().size(),
+                    scene.bvh().depth(), scene.bvh().sah_cost(rs.bvh.traversal_cost), scene.structure_bytes(), load_ms,
+                    build_ms, result.seconds * 1e3, (unsigned long long)s.camera, (unsigned long long)s.shadow,
+                    (unsigned long long)s.reflection, (unsigned long long)s.refraction, (unsigned long long)s.box_tests,
+                    (unsigned long long)s.object_tests, threads, int(RT_STATS));
     }
     return 0;
 }

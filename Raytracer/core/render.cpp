@@ -55,16 +55,20 @@ glm::vec3 trace(const Scene& scene, const Ray& ray, int depth, RayStats& stats) 
     return glm::vec3(0.0f);
 }
 
-glm::vec3 render_pixel(const Scene& scene, const Camera& camera, int x, int y, RayStats& stats) {
+Ray camera_ray(const Scene& scene, const Camera& camera, int x, int y, int s) {
     const RenderSettings& rs = scene.render;
     const auto pattern = std::uint32_t(hash(rs.seed, std::uint64_t(y) * std::uint64_t(rs.width) + std::uint64_t(x)));
+    const glm::vec2 j = cmj_sample(std::uint32_t(s), std::uint32_t(rs.spp), pattern);
+    return camera.generate(float(x) + j.x, float(y) + j.y);
+}
+
+glm::vec3 render_pixel(const Scene& scene, const Camera& camera, int x, int y, RayStats& stats) {
     glm::vec3 sum(0.0f);
-    for (int s = 0; s < rs.spp; ++s) {
-        const glm::vec2 j = cmj_sample(std::uint32_t(s), std::uint32_t(rs.spp), pattern);
+    for (int s = 0; s < scene.render.spp; ++s) {
         RT_COUNT(stats, camera, 1);
-        sum += trace(scene, camera.generate(float(x) + j.x, float(y) + j.y), 0, stats);
+        sum += trace(scene, camera_ray(scene, camera, x, y, s), 0, stats);
     }
-    return sum / float(rs.spp);
+    return sum / float(scene.render.spp);
 }
 
 RenderResult render(const Scene& scene, const TileCallback& on_tile, const std::atomic<bool>* cancel) {

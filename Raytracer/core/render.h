@@ -35,6 +35,9 @@ RenderResult render(const Scene& scene, const TileCallback& on_tile = {}, const 
 // Radiance arriving along ray; depth = bounces taken before this ray.
 glm::vec3 trace(const Scene& scene, const Ray& ray, int depth, RayStats& stats);
 
+// Camera ray of sample s of pixel (x, y): jittered by the pixel's CMJ pattern.
+Ray camera_ray(const Scene& scene, const Camera& camera, int x, int y, int s);
+
 // Radiance of one pixel: the mean of its spp jittered samples.
 glm::vec3 render_pixel(const Scene& scene, const Camera& camera, int x, int y, RayStats& stats);
 

@@ -131,6 +131,8 @@ bool Scene::for_each_candidate(const Ray& ray, F&& f) const {
 
 bool Scene::intersect(const Ray& ray, Hit& hit, RayStats& stats) const {
     assert(prepared_);
+    if (log_) [[unlikely]]
+        log_->push_back({ray, hit.t, false});
     const std::uint32_t before = hit.object;
     RT_COUNT(stats, object_tests, direct_.size() + others_.size());
     for_each_candidate(ray, [&](std::size_t i) {
@@ -163,6 +165,8 @@ bool Scene::intersect(const Ray& ray, Hit& hit, RayStats& stats) const {
 
 bool Scene::occluded(const Ray& ray, float tmax, RayStats& stats) const {
     assert(prepared_);
+    if (log_) [[unlikely]]
+        log_->push_back({ray, tmax, true});
     // Counted as if tested one by one up to the first blocker.
     std::size_t tested = direct_.size();
     const bool blocked = for_each_candidate(ray, [&](std::size_t i) {

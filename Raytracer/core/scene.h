@@ -29,6 +29,14 @@ struct RandomSpheres {
     std::uint32_t material = 0;    // index into Scene::materials
 };
 
+// A query as the renderer made it, for replaying the same rays elsewhere
+// (bench/peer.cpp traces them through Embree).
+struct LoggedRay {
+    Ray ray;
+    float tmax;   // search bound
+    bool shadow;  // any-hit (occluded) rather than closest-hit
+};
+
 class Scene {
 public:
     CameraSettings camera;
@@ -56,6 +64,10 @@ public:
     SurfacePoint surface(const Ray& ray, const Hit& hit) const { return objects_[hit.object]->surface(ray, hit); }
     const std::vector<std::unique_ptr<Object>>& objects() const { return objects_; }
     std::size_t generated_count() const { return generated_; }
+
+    // Appends every later query to log (nullptr stops). Not thread-safe:
+    // record with render.threads = 1.
+    void log_rays(std::vector<LoggedRay>* log) const { log_ = log; }
 
     // What prepare() built.
     const Bvh& bvh() const { return bvh_; }
@@ -89,6 +101,7 @@ private:
     std::vector<PackedSphere> tree_;    // the tree's objects in leaf order
     double build_ms_ = 0.0;
     bool prepared_ = false;
+    mutable std::vector<LoggedRay>* log_ = nullptr;
 };
 
 }  // namespace rt

@@ -1,0 +1,10 @@
+# Benchmarks. The Embree peer is optional: built only when Embree 3 is installed.
+find_package(embree 3 QUIET)
+if(embree_FOUND)
+  add_executable(rtpeer peer.cpp)
+  target_link_libraries(rtpeer PRIVATE rtcore embree)
+  set_target_properties(rtpeer PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+  message(STATUS "Embree ${embree_VERSION} found: building bench/rtpeer")
+else()
+  message(STATUS "Embree 3 not found: bench/rtpeer (the side-by-side peer) is skipped")
+endif()

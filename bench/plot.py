@@ -1,0 +1,151 @@
+#!/usr/bin/env python3
+"""Charts of a sweep CSV (bench/sweep.sh): the original's four charts (build
+time, render time, time saved and percent saved against N) plus box and object
+tests per ray, as PNG and SVG beside the CSV. Medians over repeats.
+
+    python3 bench/plot.py bench/results/sweep/sweep.csv
+
+Needs matplotlib (Debian: apt-get install python3-matplotlib). When the
+python3 that runs this lacks it, the script re-runs itself under an
+interpreter that has it (/usr/bin/python3 on these machines).
+"""
+import os
+import subprocess
+import sys
+
+
+def reexec_with_matplotlib():
+    try:
+        import matplotlib  # noqa: F401
+        return
+    except ImportError:
+        pass
+    seen = {os.path.realpath(sys.executable)}
+    for cand in ("/usr/bin/python3", "/usr/local/bin/python3", "/opt/homebrew/bin/python3"):
+        if not os.path.exists(cand) or os.path.realpath(cand) in seen:
+            continue
+        seen.add(os.path.realpath(cand))
+        if subprocess.run([cand, "-c", "import matplotlib"], capture_output=True).returncode == 0:
+            os.execv(cand, [cand, os.path.abspath(__file__)] + sys.argv[1:])
+    sys.exit("plot: matplotlib is missing. Install it: apt-get install python3-matplotlib "
+             "(or pip install matplotlib), then run this again.")
+
+
+reexec_with_matplotlib()
+
+import csv  # noqa: E402
+import statistics  # noqa: E402
+from collections import defaultdict  # noqa: E402
+
+import matplotlib  # noqa: E402
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+LABEL = {"none": "No structure", "bvh": "BVH over everything", "mix": "Mix (huge objects outside the BVH)"}
+STYLE = {"median": "--", "sah": "-", "-": ":"}
+
+
+def load(path):
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    if not rows:
+        sys.exit(f"plot: {path} has no rows")
+    series = defaultdict(lambda: defaultdict(list))  # (mode, builder) -> n -> [row]
+    for r in rows:
+        series[(r["mode"], r["builder"])][int(r["n"])].append(r)
+    return rows, series
+
+
+def med(rows, key, scale=1.0):
+    return statistics.median(float(r[key]) for r in rows) * scale
+
+
+def per_ray(rows, key):
+    return statistics.median(float(r[key]) / max(1.0, float(r["rays"])) for r in rows)
+
+
+def curve(series, key_fn, modes=("none", "bvh", "mix")):
+    for (mode, builder), by_n in sorted(series.items()):
+        if mode not in modes:
+            continue
+        ns = sorted(by_n)
+        yield mode, builder, ns, [key_fn(by_n[n], n, mode, builder) for n in ns]
+
+
+def label(mode, builder):
+    return LABEL.get(mode, mode) + ("" if builder == "-" else f", {builder}")
+
+
+def save(fig, out, name):
+    fig.tight_layout()
+    for ext in ("png", "svg"):
+        fig.savefig(os.path.join(out, f"{name}.{ext}"), dpi=110)
+    plt.close(fig)
+    print(f"plot: wrote {os.path.join(out, name)}.png and .svg")
+
+
+def main():
+    if len(sys.argv) < 2:
+        sys.exit(__doc__)
+    path = sys.argv[1]
+    out = sys.argv[2] if len(sys.argv) > 2 else os.path.dirname(os.path.abspath(path))
+    rows, series = load(path)
+    r0 = rows[0]
+    setting = (f"{r0['width']} x {r0['height']}, {r0['spp']} spp, depth {r0['depth']}, "
+               f"{r0['threads']} threads; median of {max(int(r['repeat']) for r in rows)} runs")
+    none = {n: med(v, "render_ms") for n, v in series.get(("none", "-"), {}).items()}
+
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for mode, builder, ns, ys in curve(series, lambda v, n, m, b: med(v, "build_ms"), ("bvh", "mix")):
+        ax.plot(ns, ys, STYLE.get(builder, "-"), label=label(mode, builder))
+    ax.set(xlabel="random spheres N", ylabel="BVH build time (ms)", title=f"Build time\n{setting}")
+    ax.legend(), ax.grid(alpha=0.3)
+    save(fig, out, "build_time")
+
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for mode, builder, ns, ys in curve(series, lambda v, n, m, b: med(v, "render_ms", 1e-3)):
+        ax.plot(ns, ys, STYLE.get(builder, "-"), label=label(mode, builder))
+    ax.set(xlabel="random spheres N", ylabel="render time (s)", title=f"Render time on the original scene\n{setting}")
+    ax.legend(), ax.grid(alpha=0.3)
+    save(fig, out, "render_time")
+
+    if none:
+        fig, ax = plt.subplots(figsize=(7, 4.5))
+        for mode, builder, ns, ys in curve(series, lambda v, n, m, b: (none.get(n, float("nan")) - med(v, "total_ms")) * 1e-3,
+                                           ("bvh", "mix")):
+            ax.plot(ns, ys, STYLE.get(builder, "-"), label=label(mode, builder))
+        ax.set(xlabel="random spheres N", ylabel="time saved against no structure (s)", title=f"Time saved\n{setting}")
+        ax.legend(), ax.grid(alpha=0.3)
+        save(fig, out, "time_saved")
+
+        fig, ax = plt.subplots(figsize=(7, 4.5))
+        for mode, builder, ns, ys in curve(series, lambda v, n, m, b: 100.0 * (1 - med(v, "total_ms") / none[n]) if none.get(n) else float("nan"),
+                                           ("bvh", "mix")):
+            ax.plot(ns, ys, STYLE.get(builder, "-"), label=label(mode, builder))
+        ax.set(xlabel="random spheres N", ylabel="time saved (% of no structure)", title=f"Percent saved\n{setting}")
+        ax.legend(), ax.grid(alpha=0.3)
+        save(fig, out, "percent_saved")
+
+        fig, ax = plt.subplots(figsize=(7, 4.5))
+        for mode, builder, ns, ys in curve(series, lambda v, n, m, b: none[n] / med(v, "total_ms") if none.get(n) else float("nan"),
+                                           ("bvh", "mix")):
+            ax.plot(ns, ys, STYLE.get(builder, "-"), label=label(mode, builder))
+        ax.set(xlabel="random spheres N", ylabel="speed-up over no structure (x)", title=f"Speed-up\n{setting}")
+        ax.legend(), ax.grid(alpha=0.3)
+        save(fig, out, "speedup")
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
+    for ax, key, name in ((axes[0], "box_tests", "box tests per ray"), (axes[1], "object_tests", "object tests per ray")):
+        for mode, builder, ns, ys in curve(series, lambda v, n, m, b, key=key: per_ray(v, key)):
+            ax.plot(ns, ys, STYLE.get(builder, "-"), label=label(mode, builder))
+        ax.set(xlabel="random spheres N", ylabel=name, title=name.capitalize())
+        ax.grid(alpha=0.3)
+    axes[1].set_yscale("log")
+    axes[0].legend()
+    save(fig, out, "tests_per_ray")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

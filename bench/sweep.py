@@ -1,0 +1,221 @@
+#!/usr/bin/env python3
+"""The batch benchmark sweep (bench/sweep.sh runs this).
+
+Runs `raytracer` once per (repeat, N, mode, builder) as a separate process at
+the original's settings, appends one CSV row per finished run (flushed and
+synced, so an interruption loses at most the run in progress), saves every
+image, shows progress with an estimate of the time left, and on a second call
+with the same output folder skips the rows already there. Standard library only.
+"""
+import argparse
+import csv
+import os
+import platform
+import re
+import shlex
+import subprocess
+import sys
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+
+FIELDS = [
+    "n", "mode", "builder", "leaf", "repeat", "width", "height", "spp", "depth", "threads_arg", "threads",
+    "load_ms", "build_ms", "render_ms", "total_ms",
+    "rays", "camera_rays", "shadow_rays", "reflection_rays", "refraction_rays", "box_tests", "object_tests",
+    "objects", "direct", "nodes", "tree_depth", "sah_cost", "structure_bytes",
+    "image", "scene", "cpu", "cores", "compiler", "flags", "commit", "date",
+]
+KEY = ("n", "mode", "builder", "leaf", "repeat", "width", "height", "spp", "depth", "threads_arg", "scene")
+
+
+def cpu_name():
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
+def build_info(build_dir):
+    """Compiler and flags from the CMake cache of the build that made the app."""
+    compiler, flags = "unknown", "unknown"
+    cache = os.path.join(build_dir, "CMakeCache.txt")
+    if os.path.exists(cache):
+        values = {}
+        with open(cache) as f:
+            for line in f:
+                m = re.match(r"^([A-Za-z_]+):[A-Z]+=(.*)$", line.strip())
+                if m:
+                    values[m.group(1)] = m.group(2)
+        cxx = values.get("CMAKE_CXX_COMPILER", "c++")
+        try:
+            compiler = subprocess.run([cxx, "--version"], capture_output=True, text=True).stdout.splitlines()[0]
+        except (OSError, IndexError):
+            compiler = cxx
+        build_type = values.get("CMAKE_BUILD_TYPE", "")
+        flags = " ".join(x for x in [values.get("CMAKE_CXX_FLAGS", ""),
+                                     values.get("CMAKE_CXX_FLAGS_" + build_type.upper(), ""),
+                                     "RT_NATIVE=" + values.get("RT_NATIVE", "?"),
+                                     "RT_STATS=" + values.get("RT_STATS", "?")] if x)
+    return compiler, flags
+
+
+def commit():
+    try:
+        out = subprocess.run(["git", "-C", ROOT, "describe", "--always", "--dirty"], capture_output=True, text=True)
+        return out.stdout.strip() or "unknown"
+    except OSError:
+        return "unknown"
+
+
+def ensure_app(path):
+    if path:
+        if not os.path.exists(path):
+            sys.exit(f"sweep: no executable at {path}")
+        return os.path.abspath(path), os.path.dirname(os.path.abspath(path))
+    app = os.path.join(ROOT, "build", "raytracer")
+    if not os.path.exists(app):
+        print("sweep: building the app (Release) with scripts/setup.sh", flush=True)
+        subprocess.run(["bash", os.path.join(ROOT, "scripts", "setup.sh")], check=True)
+    return app, os.path.join(ROOT, "build")
+
+
+def parse_raw(stdout):
+    for line in stdout.splitlines():
+        if line.startswith("raw "):
+            return dict(kv.split("=", 1) for kv in line.split()[1:])
+    raise RuntimeError("no 'raw' line in the output of --stats")
+
+
+def fmt_time(s):
+    s = int(s)
+    return f"{s // 3600}h{s // 60 % 60:02d}m" if s >= 3600 else f"{s // 60}m{s % 60:02d}s"
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--app", help="raytracer executable (default: build/raytracer, built when missing)")
+    p.add_argument("--scene", default="original", help="scene name or file (default: original)")
+    p.add_argument("--from", dest="first", type=int, default=0, help="first sphere count (default 0)")
+    p.add_argument("--to", dest="last", type=int, default=700, help="last sphere count (default 700)")
+    p.add_argument("--step", type=int, default=10, help="step of the sphere count (default 10)")
+    p.add_argument("--counts", help="explicit comma-separated sphere counts (overrides --from/--to/--step)")
+    p.add_argument("--modes", default="none,bvh,mix", help="structure modes (default none,bvh,mix)")
+    p.add_argument("--builders", default="median,sah", help="BVH builders for bvh and mix (default median,sah)")
+    p.add_argument("--leaf", type=int, default=0, help="most objects per leaf (default: the app's)")
+    p.add_argument("--repeats", type=int, default=3, help="runs of each configuration (default 3)")
+    p.add_argument("--width", type=int, default=1000)
+    p.add_argument("--height", type=int, default=1000)
+    p.add_argument("--spp", type=int, default=8, help="samples per pixel (default 8)")
+    p.add_argument("--depth", type=int, default=3, help="reflection depth (default 3)")
+    p.add_argument("--threads", type=int, default=0, help="threads per run (default 0: all hardware threads)")
+    p.add_argument("--out", default=os.path.join(HERE, "results", "sweep"), help="output folder (CSV and images)")
+    p.add_argument("--no-images", action="store_true", help="do not keep the images")
+    p.add_argument("--quick", action="store_true",
+                   help="smoke test: N = 0, 350, 700, all modes and builders, 1 repeat, 160 x 160, 2 spp")
+    a = p.parse_args()
+    if a.quick:
+        a.counts, a.repeats, a.width, a.height, a.spp = "0,350,700", 1, 160, 160, 2
+        if a.out == p.get_default("out"):
+            a.out = os.path.join(HERE, "results", "quick")
+
+    counts = [int(x) for x in a.counts.split(",")] if a.counts else list(range(a.first, a.last + 1, a.step))
+    modes = [m for m in a.modes.split(",") if m]
+    builders = [b for b in a.builders.split(",") if b]
+    app, build_dir = ensure_app(a.app)
+    os.makedirs(os.path.join(a.out, "images"), exist_ok=True)
+    csv_path = os.path.join(a.out, "sweep.csv")
+
+    done = set()
+    if os.path.exists(csv_path):
+        with open(csv_path, newline="") as f:
+            for row in csv.DictReader(f):
+                done.add(tuple(row[k] for k in KEY))
+
+    runs = []
+    for rep in range(1, a.repeats + 1):
+        for n in counts:  # modes interleaved at each N, so machine noise hits them alike
+            for mode in modes:
+                for builder in (["-"] if mode == "none" else builders):
+                    key = (str(n), mode, builder, str(a.leaf), str(rep), str(a.width), str(a.height), str(a.spp),
+                           str(a.depth), str(a.threads), a.scene)
+                    if key not in done:
+                        runs.append((n, mode, builder, rep, key))
+    total = len(runs)
+    print(f"sweep: {total} runs to do ({len(done)} already in {csv_path})", flush=True)
+    if total == 0:
+        return 0
+
+    compiler, flags = build_info(build_dir)
+    machine = {"cpu": cpu_name(), "cores": os.cpu_count(), "compiler": compiler, "flags": flags, "commit": commit()}
+    new_file = not os.path.exists(csv_path) or os.path.getsize(csv_path) == 0
+    spent = {}  # seconds per (mode, n) so far, for the estimate
+    start = time.time()
+    with open(csv_path, "a", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=FIELDS)
+        if new_file:
+            w.writeheader()
+        for i, (n, mode, builder, rep, key) in enumerate(runs):
+            name = f"{mode}-{builder}-N{n:07d}-{a.width}x{a.height}-spp{a.spp}-r{rep}.png"
+            image = os.path.join(a.out, "images", name)
+            cmd = [app, a.scene, "--headless", "--stats", "--spheres", str(n), "--structure", mode,
+                   "--width", str(a.width), "--height", str(a.height), "--spp", str(a.spp), "--depth", str(a.depth),
+                   "--threads", str(a.threads), "--output", image]
+            if mode != "none":
+                cmd += ["--bvh", builder]
+            if a.leaf:
+                cmd += ["--leaf", str(a.leaf)]
+            t0 = time.time()
+            proc = subprocess.run(cmd, capture_output=True, text=True)
+            wall = time.time() - t0
+            if proc.returncode != 0:
+                sys.exit(f"sweep: run failed ({proc.returncode}): {shlex.join(cmd)}\n{proc.stderr}")
+            raw = parse_raw(proc.stdout)
+            rays = sum(int(raw[k]) for k in ("camera", "shadow", "reflection", "refraction"))
+            row = {
+                "n": n, "mode": mode, "builder": builder, "leaf": a.leaf, "repeat": rep, "width": a.width,
+                "height": a.height, "spp": a.spp, "depth": a.depth, "threads_arg": a.threads, "threads": raw["threads"],
+                "load_ms": raw["load_ms"], "build_ms": raw["build_ms"], "render_ms": raw["render_ms"],
+                "total_ms": f"{float(raw['build_ms']) + float(raw['render_ms']):.3f}",
+                "rays": rays, "camera_rays": raw["camera"], "shadow_rays": raw["shadow"],
+                "reflection_rays": raw["reflection"], "refraction_rays": raw["refraction"],
+                "box_tests": raw["box_tests"], "object_tests": raw["object_tests"], "objects": raw["objects"],
+                "direct": raw["direct"], "nodes": raw["nodes"], "tree_depth": raw["depth"], "sah_cost": raw["sah"],
+                "structure_bytes": raw["structure_bytes"], "image": "" if a.no_images else os.path.relpath(image, a.out),
+                "scene": a.scene, "date": time.strftime("%Y-%m-%dT%H:%M:%S"), **machine,
+            }
+            w.writerow(row)
+            f.flush()
+            os.fsync(f.fileno())
+            if a.no_images and os.path.exists(image):
+                os.remove(image)
+            spent.setdefault((mode, builder, n), []).append(wall)
+            # Estimate: each remaining run takes what its configuration took so
+            # far, else the mean of its mode scaled by N, else the overall mean.
+            left = 0.0
+            mean_all = (time.time() - start) / (i + 1)
+            for (n2, m2, b2, _, _) in runs[i + 1:]:
+                same = spent.get((m2, b2, n2))
+                if same:
+                    left += sum(same) / len(same)
+                else:
+                    rows = [(nn, sum(v) / len(v)) for (mm, bb, nn), v in spent.items() if mm == m2 and bb == b2]
+                    if rows:
+                        nn, tt = max(rows)
+                        left += tt * (max(n2, 1) / max(nn, 1) if m2 == "none" else 1.0)
+                    else:
+                        left += mean_all
+            print(f"[{i + 1}/{total}] N={n} {mode}/{builder} rep {rep}: {float(raw['render_ms']) / 1e3:.2f} s render, "
+                  f"{float(raw['build_ms']):.3f} ms build; elapsed {fmt_time(time.time() - start)}, "
+                  f"about {fmt_time(left)} left", flush=True)
+    print(f"sweep: wrote {csv_path}", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
