@@ -163,21 +163,31 @@ int main(int argc, char** argv) try {
                 ta = std::min(ta, parallel(set->size(), threads, [&](std::size_t i) { ours((*set)[i], a[i]); }));
                 tb = std::min(tb, parallel(set->size(), threads, [&](std::size_t i) { embree((*set)[i], b[i]); }));
             }
-            std::size_t bad_hit = 0, bad_obj = 0;
+            std::size_t bad_hit = 0, bad_obj = 0, only_ours = 0;
             double max_rel = 0.0;
             for (std::size_t i = 0; i < set->size(); ++i) {
                 if (a[i].hit != b[i].hit) {
                     ++bad_hit;
+                    only_ours += a[i].hit;
                     continue;
                 }
                 if (!a[i].hit || (*set)[i].shadow) continue;
                 if (a[i].id != b[i].id) ++bad_obj;
                 else max_rel = std::max(max_rel, double(std::abs(a[i].t - b[i].t) / a[i].t));
             }
+            // Where Embree alone sees a blocker: its closest hit along that shadow ray.
+            std::size_t self_hits = 0;
+            for (std::size_t i = 0; i < set->size(); ++i) {
+                if (!(*set)[i].shadow || a[i].hit || !b[i].hit) continue;
+                Result c;
+                embree({(*set)[i].ray, (*set)[i].tmax, false}, c);
+                self_hits += c.hit && c.t < 1.0f && spheres[4 * std::size_t(c.id) + 3] >= 1e4f;
+            }
+            if (self_hits) std::printf("       (%zu of Embree's extra blockers are huge spheres less than 1 unit from the ray's origin)\n", self_hits);
             const double ma = double(set->size()) / ta / 1e6, mb = double(set->size()) / tb / 1e6;
             std::printf("%-6s rays %9zu, %d thread%s: ours %7.2f Mrays/s, Embree %7.2f Mrays/s, ours/Embree %.2f; "
-                        "disagree: %zu hit/miss, %zu object, max relative t difference %.1e\n",
-                        kind, set->size(), threads, threads == 1 ? " " : "s", ma, mb, ma / mb, bad_hit, bad_obj, max_rel);
+                        "disagree: %zu hit/miss (%zu hit by ours only), %zu object, max relative t difference %.1e\n",
+                        kind, set->size(), threads, threads == 1 ? " " : "s", ma, mb, ma / mb, bad_hit, only_ours, bad_obj, max_rel);
             if (csv)
                 std::fprintf(csv, "%zu,%s,%s,%s,%zu,%d,%.3f,%.3f,%.4f,%zu,%zu,%.3e,%.4f,%.4f\n", scene.generated_count(), mode.c_str(),
                              builder.c_str(), kind, set->size(), threads, ma, mb, ma / mb, bad_hit, bad_obj, max_rel, our_build_ms,

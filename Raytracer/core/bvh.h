@@ -13,6 +13,13 @@
 #include "ray.h"
 #include "stats.h"
 
+#if defined(__SSE2__) || defined(_M_X64)
+#include <xmmintrin.h>
+#define RT_SSE 1
+#else
+#define RT_SSE 0
+#endif
+
 namespace rt {
 
 enum class BvhBuilder : std::uint8_t {
@@ -80,10 +87,52 @@ inline float box_entry(const Aabb& b, const glm::vec3& o, const glm::vec3& inv, 
     return intersect_aabb(b, o, inv, tmax * box_widen);
 }
 
+// Both children of a node (adjacent in memory) at once: the entry distance of
+// each, +inf for a miss. The SSE path computes exactly the slab test of
+// intersect_aabb, both boxes side by side; elsewhere the scalar one runs twice.
+struct RayBoxes {
+    glm::vec3 origin, inv;
+#if RT_SSE
+    __m128 o, i;
+    explicit RayBoxes(const Ray& r)
+        : origin(r.origin), inv(1.0f / r.dir), o(_mm_setr_ps(origin.x, origin.y, origin.z, 0.0f)),
+          i(_mm_setr_ps(inv.x, inv.y, inv.z, 0.0f)) {}
+#else
+    explicit RayBoxes(const Ray& r) : origin(r.origin), inv(1.0f / r.dir) {}
+#endif
+};
+
+inline void intersect_children(const BvhNode* pair, const RayBoxes& r, float tmax, float& tl, float& tr) {
+    tmax *= box_widen;
+#if RT_SSE
+    // Node layout: lo.xyz at bytes 0..11, hi.xyz at 12..23; lane 3 of each load is unused.
+    const float* l = &pair[0].box.lo.x;
+    const float* h = &pair[1].box.lo.x;
+    const __m128 l_lo = _mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(l), r.o), r.i);
+    const __m128 l_hi = _mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(l + 3), r.o), r.i);
+    const __m128 r_lo = _mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(h), r.o), r.i);
+    const __m128 r_hi = _mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(h + 3), r.o), r.i);
+    const __m128 l_near = _mm_min_ps(l_lo, l_hi), l_far = _mm_max_ps(l_lo, l_hi);
+    const __m128 r_near = _mm_min_ps(r_lo, r_hi), r_far = _mm_max_ps(r_lo, r_hi);
+    // Lanes [x_l, x_r, y_l, y_r] and [z_l, z_r, -, -]: reduce over axes for both boxes.
+    const __m128 n01 = _mm_unpacklo_ps(l_near, r_near), n2 = _mm_unpackhi_ps(l_near, r_near);
+    const __m128 f01 = _mm_unpacklo_ps(l_far, r_far), f2 = _mm_unpackhi_ps(l_far, r_far);
+    const __m128 near = _mm_max_ps(_mm_max_ps(n01, _mm_movehl_ps(n01, n01)), _mm_max_ps(n2, _mm_setzero_ps()));
+    const __m128 far = _mm_min_ps(_mm_min_ps(f01, _mm_movehl_ps(f01, f01)), _mm_min_ps(f2, _mm_set1_ps(tmax)));
+    const __m128 hit = _mm_cmple_ps(near, far);
+    const __m128 t = _mm_or_ps(_mm_and_ps(hit, near), _mm_andnot_ps(hit, _mm_set1_ps(INFINITY)));
+    tl = _mm_cvtss_f32(t);
+    tr = _mm_cvtss_f32(_mm_shuffle_ps(t, t, 1));
+#else
+    tl = intersect_aabb(pair[0].box, r.origin, r.inv, tmax);
+    tr = intersect_aabb(pair[1].box, r.origin, r.inv, tmax);
+#endif
+}
+
 template <class Leaf>
 float Bvh::closest(const Ray& ray, float tmax, Leaf&& leaf, RayStats& stats) const {
     if (nodes_.empty()) return tmax;
-    const glm::vec3 inv = 1.0f / ray.dir;
+    const RayBoxes rb(ray);
     struct Entry {
         std::uint32_t node;
         float t;
@@ -91,8 +140,7 @@ float Bvh::closest(const Ray& ray, float tmax, Leaf&& leaf, RayStats& stats) con
     Entry stack[max_depth];
     int sp = 0;
     RT_COUNT(stats, box_tests, 1);
-    float t_root = box_entry(nodes_[0].box, ray.origin, inv, tmax);
-    if (t_root == INFINITY) return tmax;
+    if (box_entry(nodes_[0].box, rb.origin, rb.inv, tmax) == INFINITY) return tmax;
     std::uint32_t node = 0;
     for (;;) {
         const BvhNode& n = nodes_[node];
@@ -101,8 +149,8 @@ float Bvh::closest(const Ray& ray, float tmax, Leaf&& leaf, RayStats& stats) con
             for (std::uint32_t i = n.index; i < n.index + n.count; ++i) tmax = leaf(i, tmax);
         } else {
             RT_COUNT(stats, box_tests, 2);
-            float tl = box_entry(nodes_[n.index].box, ray.origin, inv, tmax);
-            float tr = box_entry(nodes_[n.index + 1].box, ray.origin, inv, tmax);
+            float tl, tr;
+            intersect_children(&nodes_[n.index], rb, tmax, tl, tr);
             std::uint32_t near = n.index, far = n.index + 1;
             if (tr < tl) {
                 std::swap(tl, tr);
@@ -129,11 +177,11 @@ float Bvh::closest(const Ray& ray, float tmax, Leaf&& leaf, RayStats& stats) con
 template <class Leaf>
 bool Bvh::any(const Ray& ray, float tmax, Leaf&& leaf, RayStats& stats) const {
     if (nodes_.empty()) return false;
-    const glm::vec3 inv = 1.0f / ray.dir;
+    const RayBoxes rb(ray);
     std::uint32_t stack[max_depth];
     int sp = 0;
     RT_COUNT(stats, box_tests, 1);
-    if (box_entry(nodes_[0].box, ray.origin, inv, tmax) == INFINITY) return false;
+    if (box_entry(nodes_[0].box, rb.origin, rb.inv, tmax) == INFINITY) return false;
     std::uint32_t node = 0;
     for (;;) {
         const BvhNode& n = nodes_[node];
@@ -144,8 +192,8 @@ bool Bvh::any(const Ray& ray, float tmax, Leaf&& leaf, RayStats& stats) const {
             }
         } else {
             RT_COUNT(stats, box_tests, 2);
-            const float tl = box_entry(nodes_[n.index].box, ray.origin, inv, tmax);
-            const float tr = box_entry(nodes_[n.index + 1].box, ray.origin, inv, tmax);
+            float tl, tr;
+            intersect_children(&nodes_[n.index], rb, tmax, tl, tr);
             if (tl != INFINITY || tr != INFINITY) {
                 // Nearer first: a blocker is likelier close to the surface.
                 const bool left_first = tl <= tr;

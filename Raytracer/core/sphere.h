@@ -52,6 +52,9 @@ inline bool intersect_sphere_exact(const glm::vec3& center, float radius, const 
     if (disc < 0.0) return false;
     const double c = fx * fx + fy * fy + fz * fz - r2;  // > 0: the origin is outside
     if (c > 0.0 && b <= 0.0) return false;             // outside, centre behind: both roots behind
+    // Outside: the near root c / q >= c / (b + r) since q <= b + r (a ~ 1), so
+    // a sphere wholly beyond tmax needs no square root.
+    if (c > 0.0 && c >= double(tmax) * (b + 1.000001 * radius)) return false;
     const double q = b + std::copysign(std::sqrt(a * disc), b);
     double t;
     if (c > 0.0) {
