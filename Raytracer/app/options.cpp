@@ -53,7 +53,7 @@ Options parse_options(int argc, const char* const* argv) {
         ->check(CLI::IsMember({"none", "bvh", "mix"}));
     cli.add_option("--bvh", builder, "BVH builder: median (the original's split) or sah (binned SAH; the default, faster)")
         ->check(CLI::IsMember({"median", "sah"}));
-    cli.add_option("--leaf", o.leaf, "most objects per BVH leaf (default 2)")->check(in_range(1, 64));
+    cli.add_option("--leaf", o.leaf, "most objects per BVH leaf (default 4)")->check(in_range(1, 64));
     cli.add_option("--output,-o", o.output, "output image: .png (tone-mapped) or .pfm (linear float)")
         ->check(CLI::Validator(
             [](std::string& s) -> std::string {
