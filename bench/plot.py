@@ -10,28 +10,12 @@ python3 that runs this lacks it, the script re-runs itself under an
 interpreter that has it (/usr/bin/python3 on these machines).
 """
 import os
-import subprocess
 import sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from mpl import ensure_matplotlib  # noqa: E402
 
-def reexec_with_matplotlib():
-    try:
-        import matplotlib  # noqa: F401
-        return
-    except ImportError:
-        pass
-    seen = {os.path.realpath(sys.executable)}
-    for cand in ("/usr/bin/python3", "/usr/local/bin/python3", "/opt/homebrew/bin/python3"):
-        if not os.path.exists(cand) or os.path.realpath(cand) in seen:
-            continue
-        seen.add(os.path.realpath(cand))
-        if subprocess.run([cand, "-c", "import matplotlib"], capture_output=True).returncode == 0:
-            os.execv(cand, [cand, os.path.abspath(__file__)] + sys.argv[1:])
-    sys.exit("plot: matplotlib is missing. Install it: apt-get install python3-matplotlib "
-             "(or pip install matplotlib), then run this again.")
-
-
-reexec_with_matplotlib()
+ensure_matplotlib(__file__)
 
 import csv  # noqa: E402
 import statistics  # noqa: E402

@@ -21,3 +21,11 @@ target_compile_definitions(rt_tests PRIVATE
   RT_APP_PATH="$<TARGET_FILE:raytracer>")
 add_dependencies(rt_tests raytracer)
 gtest_discover_tests(rt_tests DISCOVERY_TIMEOUT 60)
+
+# The benchmark pipeline end to end (quick sweep, resume, charts, scale, peer).
+if(TARGET rtpeer)
+  add_test(NAME BenchSmoke COMMAND bash ${PROJECT_SOURCE_DIR}/tests/bench_smoke.sh $<TARGET_FILE:raytracer> $<TARGET_FILE:rtpeer>)
+else()
+  add_test(NAME BenchSmoke COMMAND bash ${PROJECT_SOURCE_DIR}/tests/bench_smoke.sh $<TARGET_FILE:raytracer>)
+endif()
+set_tests_properties(BenchSmoke PROPERTIES TIMEOUT 300)

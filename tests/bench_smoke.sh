@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Smoke test of the whole benchmark pipeline (run by ctest): the quick sweep,
+# its resume, the charts, a tiny scale sweep and, when built, the Embree peer.
+# It asserts that each step works and writes what it should, nothing about speed.
+# Usage: tests/bench_smoke.sh RAYTRACER [RTPEER]
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+app=$1
+peer=${2:-}
+out=$(mktemp -d)
+trap 'rm -rf "$out"' EXIT
+
+bash "$root/bench/sweep.sh" --quick --app "$app" --out "$out/sweep"
+rows=$(($(wc -l < "$out/sweep/sweep.csv") - 1))
+[ "$rows" -eq 15 ] || { echo "expected 15 rows, got $rows"; exit 1; }
+[ "$(ls "$out/sweep/images" | wc -l)" -eq 15 ] || { echo "expected 15 images"; exit 1; }
+bash "$root/bench/sweep.sh" --quick --app "$app" --out "$out/sweep" | grep -q "0 runs to do" || { echo "resume redid rows"; exit 1; }
+
+python3 "$root/bench/plot.py" "$out/sweep/sweep.csv"
+for chart in build_time render_time time_saved percent_saved speedup tests_per_ray; do
+  [ -s "$out/sweep/$chart.png" ] && [ -s "$out/sweep/$chart.svg" ] || { echo "missing chart $chart"; exit 1; }
+done
+
+bash "$root/bench/scale.sh" --app "$app" --counts 1000,2000 --repeats 1 --width 16 --height 16 --out "$out/scale"
+[ -s "$out/scale/cost_per_ray.png" ] && grep -q "per doubling of N" "$out/scale/slopes.txt" || { echo "scale sweep incomplete"; exit 1; }
+
+if [ -n "$peer" ] && [ -x "$peer" ]; then
+  "$peer" "$root/scenes/original.toml" --spheres 50 --width 24 --height 24 --spp 1 --csv "$out/peer.csv" | tee "$out/peer.txt"
+  grep -q "ours/Embree" "$out/peer.txt" && [ "$(wc -l < "$out/peer.csv")" -eq 5 ] || { echo "peer output incomplete"; exit 1; }
+fi
+echo "bench smoke: 1 passed, 0 failed"
