@@ -3,5 +3,5 @@
 # runs every test through ctest. CI runs exactly this (.ci/run).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-"$root/scripts/setup.sh" xvfb xauth python3 python3-matplotlib
+"$root/scripts/setup.sh" xvfb xauth xdotool python3 python3-matplotlib
 ctest --test-dir "$root/build" --output-on-failure --parallel 2

@@ -8,6 +8,7 @@ add_executable(rt_tests
   test_loader.cpp
   test_app.cpp
   test_bvh.cpp
+  test_window.cpp
 )
 target_link_libraries(rt_tests PRIVATE rtapp GTest::gtest_main)
 if(STB_FOUND)
@@ -18,7 +19,8 @@ else()
 endif()
 target_compile_definitions(rt_tests PRIVATE
   RT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  RT_APP_PATH="$<TARGET_FILE:raytracer>")
+  RT_APP_PATH="$<TARGET_FILE:raytracer>"
+  RT_WINDOW=$<BOOL:${SFML_FOUND}>)
 add_dependencies(rt_tests raytracer)
 gtest_discover_tests(rt_tests DISCOVERY_TIMEOUT 60)
 

@@ -25,7 +25,9 @@ const std::string materials = "[materials]\nm = { type = \"diffuse\", albedo = [
 void expect_at(const InputError& e, int line, int column, const std::string& words) {
     EXPECT_EQ(e.loc().file, "bad.toml");
     EXPECT_EQ(e.loc().line, line) << e.what();
-    if (column) EXPECT_EQ(e.loc().column, column) << e.what();
+    if (column) {
+        EXPECT_EQ(e.loc().column, column) << e.what();
+    }
     EXPECT_NE(std::string(e.what()).find("bad.toml:" + std::to_string(line) + ":"), std::string::npos) << e.what();
     EXPECT_NE(e.message().find(words), std::string::npos) << e.what();
 }

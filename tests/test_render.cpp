@@ -176,3 +176,21 @@ TEST(ImageFiles, ToneCurveIsTheOriginals) {
     // L = 0.0455 encodes to 31, as a wall pixel of the original's N = 0 image.
     EXPECT_EQ(encode_channel(0.0455f, tm), 31);
 }
+
+// Progressive passes (1, 1, 2, 4 samples...) leave the same sums as one pass,
+// so the preview's last pass is the headless image bit for bit.
+TEST(Render, ProgressivePassesEqualOneRender) {
+    Scene s = small_original(40);
+    s.render.spp = 7;
+    const RenderResult whole = render(s);
+    Image sums(s.render.width, s.render.height), image(s.render.width, s.render.height);
+    int tiles = 0, starts = 0;
+    for (auto [a, b] : {std::pair{0, 1}, std::pair{1, 2}, std::pair{2, 4}, std::pair{4, 7}}) {
+        const RenderResult r = render_samples(s, a, b, sums, &image, [&](const Tile&) { ++tiles; }, nullptr,
+                                              [&](const Tile&) { ++starts; });
+        EXPECT_FALSE(r.cancelled);
+    }
+    EXPECT_TRUE(same_pixels(whole.image, image));
+    EXPECT_EQ(tiles, starts);
+    EXPECT_GT(tiles, 0);
+}

@@ -11,6 +11,9 @@
 #include "options.h"
 #include "render.h"
 #include "scene_loader.h"
+#if RT_WINDOW
+#include "window.h"
+#endif
 
 namespace {
 
@@ -76,6 +79,14 @@ int run(int argc, char** argv) {
     const double build_ms = scene.build_ms();
     const double load_ms = ms_since(t_load) - build_ms;
 
+#if RT_WINDOW
+    if (!o.headless) {
+        if (rt::app::display_available()) return rt::app::run_window(scene, o);
+        std::cout << "no display: rendering to a file instead of a window" << std::endl;
+    }
+#else
+    if (!o.headless) std::cout << "built without SFML: rendering to a file instead of a window" << std::endl;
+#endif
     const std::string output = o.output.empty() ? scene.name + ".png" : o.output;
     const rt::RenderSettings& rs = scene.render;
     const int tile = std::max(1, rs.tile);

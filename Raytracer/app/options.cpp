@@ -65,6 +65,8 @@ Options parse_options(int argc, const char* const* argv) {
             },
             "FILE"));
     cli.add_flag("--headless", o.headless, "render to a file, open no window");
+    cli.add_flag("--exit-when-done", o.exit_when_done,
+                 "window: close it and exit once the last pass is shown; with --output, save what it shows there");
     cli.add_flag("--stats", o.stats, "print ray counts, box and object tests, and times");
     try {
         cli.parse(argc, argv);
@@ -112,6 +114,9 @@ std::string resolve_scene(const std::string& name, const std::string& argv0) {
         std::vector<fs::path> roots{fs::current_path(ec)};
         for (fs::path d = exe.parent_path(); !d.empty() && d != d.root_path(); d = d.parent_path()) roots.push_back(d);
         roots.push_back(exe.parent_path().parent_path() / "share" / "raytracer");
+#ifdef RT_SOURCE_SCENES
+        roots.push_back(fs::path(RT_SOURCE_SCENES).parent_path());  // a build tree outside the sources
+#endif
         for (const fs::path& root : roots) {
             candidates.push_back(root / "scenes" / wanted);
             candidates.push_back(root / "scenes" / (wanted + ".toml"));

@@ -18,6 +18,7 @@ struct Options {
     std::optional<int> leaf;
     std::string output;                     // .png or .pfm; empty = <scene name>.png in the working directory
     bool headless = false;                  // never open a window
+    bool exit_when_done = false;            // window: close and exit 0 once the last pass is shown (saving it to output)
     bool stats = false;                     // print counters and times
     bool help = false;                      // --help was given (already printed)
 };

@@ -1,6 +1,7 @@
 #include "render.h"
 
 #include <algorithm>
+#include <cassert>
 #include <chrono>
 #include <cmath>
 #include <numbers>
@@ -62,21 +63,14 @@ Ray camera_ray(const Scene& scene, const Camera& camera, int x, int y, int s) {
     return camera.generate(float(x) + j.x, float(y) + j.y);
 }
 
-glm::vec3 render_pixel(const Scene& scene, const Camera& camera, int x, int y, RayStats& stats) {
-    glm::vec3 sum(0.0f);
-    for (int s = 0; s < scene.render.spp; ++s) {
-        RT_COUNT(stats, camera, 1);
-        sum += trace(scene, camera_ray(scene, camera, x, y, s), 0, stats);
-    }
-    return sum / float(scene.render.spp);
-}
-
-RenderResult render(const Scene& scene, const TileCallback& on_tile, const std::atomic<bool>* cancel) {
+RenderResult render_samples(const Scene& scene, int first, int last, Image& sums, Image* image, const TileCallback& on_tile,
+                            const std::atomic<bool>* cancel, const TileCallback& on_start) {
     const RenderSettings& rs = scene.render;
     const auto start = std::chrono::steady_clock::now();
     const Camera camera(scene.camera, rs.width, rs.height);
+    assert(sums.width == rs.width && sums.height == rs.height);
+    assert(!image || (image->width == rs.width && image->height == rs.height));
     RenderResult result;
-    result.image = Image(rs.width, rs.height);
 
     const int tile = std::max(1, rs.tile);
     const int tiles_x = (rs.width + tile - 1) / tile, tiles_y = (rs.height + tile - 1) / tile;
@@ -88,17 +82,28 @@ RenderResult render(const Scene& scene, const TileCallback& on_tile, const std::
     std::atomic<bool> stopped{false};
     struct alignas(64) Counters { RayStats s; };  // one cache line each: no false sharing
     std::vector<Counters> per_thread(std::size_t(threads), Counters{});
+    auto cancelled = [&] { return cancel && cancel->load(std::memory_order_relaxed); };
     auto worker = [&](int id) {
         RayStats& stats = per_thread[std::size_t(id)].s;
         for (int t; (t = next.fetch_add(1, std::memory_order_relaxed)) < tile_count;) {
-            if (cancel && cancel->load(std::memory_order_relaxed)) {
-                stopped = true;
-                return;
-            }
             const Tile r{(t % tiles_x) * tile, (t / tiles_x) * tile, std::min(rs.width, (t % tiles_x + 1) * tile),
                          std::min(rs.height, (t / tiles_x + 1) * tile)};
-            for (int y = r.y0; y < r.y1; ++y)
-                for (int x = r.x0; x < r.x1; ++x) result.image.at(x, y) = render_pixel(scene, camera, x, y, stats);
+            if (on_start) on_start(r);
+            for (int y = r.y0; y < r.y1; ++y) {
+                if (cancelled()) {  // per row: a window closes within a row's time
+                    stopped = true;
+                    return;
+                }
+                for (int x = r.x0; x < r.x1; ++x) {
+                    glm::vec3 sum = sums.at(x, y);
+                    for (int k = first; k < last; ++k) {
+                        RT_COUNT(stats, camera, 1);
+                        sum += trace(scene, camera_ray(scene, camera, x, y, k), 0, stats);
+                    }
+                    sums.at(x, y) = sum;
+                    if (image) image->at(x, y) = sum / float(last);
+                }
+            }
             if (on_tile) on_tile(r);
         }
     };
@@ -110,6 +115,13 @@ RenderResult render(const Scene& scene, const TileCallback& on_tile, const std::
     for (const Counters& c : per_thread) result.stats += c.s;
     result.cancelled = stopped;
     result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return result;
+}
+
+RenderResult render(const Scene& scene, const TileCallback& on_tile, const std::atomic<bool>* cancel) {
+    Image sums(scene.render.width, scene.render.height), image(scene.render.width, scene.render.height);
+    RenderResult result = render_samples(scene, 0, scene.render.spp, sums, &image, on_tile, cancel);
+    result.image = std::move(image);
     return result;
 }
 

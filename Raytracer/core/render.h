@@ -27,9 +27,8 @@ struct RenderResult {
 };
 
 // Renders scene (prepared) with scene.render's settings on scene.render.threads
-// threads. Pixel values depend only on the scene and settings, never on the
-// thread count or the order in which tiles finish. cancel, when given, is
-// polled between tiles.
+// threads: render_samples over [0, spp). Pixel values depend only on the scene
+// and settings, never on the thread count or the order in which tiles finish.
 RenderResult render(const Scene& scene, const TileCallback& on_tile = {}, const std::atomic<bool>* cancel = nullptr);
 
 // Radiance arriving along ray; depth = bounces taken before this ray.
@@ -38,7 +37,15 @@ glm::vec3 trace(const Scene& scene, const Ray& ray, int depth, RayStats& stats);
 // Camera ray of sample s of pixel (x, y): jittered by the pixel's CMJ pattern.
 Ray camera_ray(const Scene& scene, const Camera& camera, int x, int y, int s);
 
-// Radiance of one pixel: the mean of its spp jittered samples.
-glm::vec3 render_pixel(const Scene& scene, const Camera& camera, int x, int y, RayStats& stats);
+// Progressive rendering: adds samples [first, last) of every pixel to sums
+// (linear radiance sums, the image's size), tile by tile, and when image is
+// given writes sums / last into it. A pixel's samples are added in index order,
+// so passes [0, a), [a, b), ... leave the same sums, bit for bit, as one pass
+// [0, b): the last pass of a progressive render equals render(). on_start runs
+// when a worker takes a tile, on_tile when it is done; both may run
+// concurrently on several workers. cancel is polled per row.
+RenderResult render_samples(const Scene& scene, int first, int last, Image& sums, Image* image,
+                            const TileCallback& on_tile = {}, const std::atomic<bool>* cancel = nullptr,
+                            const TileCallback& on_start = {});
 
 }  // namespace rt

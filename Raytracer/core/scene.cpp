@@ -106,7 +106,7 @@ std::size_t Scene::structure_bytes() const {
 }
 
 template <class F>
-bool Scene::for_each_candidate(const Ray& ray, F&& f) const {
+bool Scene::for_each_candidate(const Ray& ray, const float& bound, F&& f) const {
     const std::size_t n = direct_.size();
     const glm::vec3 o = ray.origin, d = ray.dir;
     const float oo = glm::dot(o, o);
@@ -125,7 +125,7 @@ bool Scene::for_each_candidate(const Ray& ray, F&& f) const {
             if (!(slack[k] < 0.0f) && f(i + k)) return true;
     }
     for (; i < n; ++i)
-        if (sphere_candidate(direct_[i].center, direct_[i].radius, ray) && f(i)) return true;
+        if (sphere_candidate(direct_[i].center, direct_[i].radius, ray, tie_bound(bound)) && f(i)) return true;
     return false;
 }
 
@@ -135,7 +135,7 @@ bool Scene::intersect(const Ray& ray, Hit& hit, RayStats& stats) const {
         log_->push_back({ray, hit.t, false});
     const std::uint32_t before = hit.object;
     RT_COUNT(stats, object_tests, direct_.size() + others_.size());
-    for_each_candidate(ray, [&](std::size_t i) {
+    for_each_candidate(ray, hit.t, [&](std::size_t i) {
         float t;
         if (intersect_sphere_exact(direct_[i].center, direct_[i].radius, ray, tie_bound(hit.t), t)) consider(hit, t, direct_[i].object);
         return false;
@@ -150,7 +150,8 @@ bool Scene::intersect(const Ray& ray, Hit& hit, RayStats& stats) const {
             const PackedSphere& p = tree_[i];
             if (p.radius >= 0.0f) {
                 float t;
-                if (sphere_candidate(p.center, p.radius, ray) && intersect_sphere_exact(p.center, p.radius, ray, tie_bound(tmax), t))
+                if (sphere_candidate(p.center, p.radius, ray, tie_bound(tmax)) &&
+                    intersect_sphere_exact(p.center, p.radius, ray, tie_bound(tmax), t))
                     consider(hit, t, p.object);
             } else {
                 Hit h;
@@ -169,7 +170,7 @@ bool Scene::occluded(const Ray& ray, float tmax, RayStats& stats) const {
         log_->push_back({ray, tmax, true});
     // Counted as if tested one by one up to the first blocker.
     std::size_t tested = direct_.size();
-    const bool blocked = for_each_candidate(ray, [&](std::size_t i) {
+    const bool blocked = for_each_candidate(ray, tmax, [&](std::size_t i) {
         float t;
         if (!intersect_sphere_exact(direct_[i].center, direct_[i].radius, ray, tmax, t)) return false;
         tested = i + 1;

@@ -86,10 +86,10 @@ private:
     struct SphereArrays {
         std::vector<float> x, y, z, r2, cc;  // centre, radius^2, |centre|^2 + radius^2
     };
-    // Calls f(i) for each direct sphere i whose line test passes, in index
-    // order, until f returns true.
+    // Calls f(i) for each direct sphere i that may be hit before bound (read
+    // anew for each sphere: f may lower it), in index order, until f returns true.
     template <class F>
-    bool for_each_candidate(const Ray& ray, F&& f) const;
+    bool for_each_candidate(const Ray& ray, const float& bound, F&& f) const;
 
     std::vector<std::unique_ptr<Object>> objects_;
     std::size_t explicit_count_ = 0;    // objects added by add(); generated ones follow

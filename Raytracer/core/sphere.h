@@ -34,9 +34,26 @@ inline bool sphere_candidate(const glm::vec3& center, float radius, const Ray& r
     return !(r2 - (glm::dot(f, f) - b * b) + margin < 0.0f);
 }
 
-// Divisions are costly and most candidates still miss, so each case takes
-// the cheapest exit: a sphere behind an outside origin needs no square root,
-// one beyond tmax no division.
+// The same line test, and for an origin clearly outside the sphere also
+// "wholly behind" (centre behind) and "wholly beyond tmax" (the near root is
+// at least c / (-b + r)), all with the same margin: most tests of the huge
+// walls end here, in float, without the double-precision test.
+inline bool sphere_candidate(const glm::vec3& center, float radius, const Ray& ray, float tmax) {
+    const glm::vec3 f = ray.origin - center;
+    const float b = glm::dot(f, ray.dir);  // the closest approach is at t = -b
+    const float r2 = radius * radius, ff = glm::dot(f, f);
+    const float scale = glm::dot(ray.origin, ray.origin) + glm::dot(center, center) + r2;
+    const float margin = 1e-5f * scale;
+    if (r2 - (ff - b * b) + margin < 0.0f) return false;
+    const float c = ff - r2;
+    if (c > margin) {
+        const float eb = 1e-5f * std::sqrt(scale);  // bound on the error of b
+        if (b > eb) return false;
+        if (c - margin > tmax * (eb - b + radius) * 1.0001f) return false;
+    }
+    return true;
+}
+
 inline bool intersect_sphere_exact(const glm::vec3& center, float radius, const Ray& ray, float tmax, float& t_out) {
     const double fx = double(ray.origin.x) - center.x;
     const double fy = double(ray.origin.y) - center.y;
@@ -73,7 +90,7 @@ inline bool intersect_sphere_exact(const glm::vec3& center, float radius, const 
 }
 
 inline bool intersect_sphere(const glm::vec3& center, float radius, const Ray& ray, float tmax, float& t_out) {
-    return sphere_candidate(center, radius, ray) && intersect_sphere_exact(center, radius, ray, tmax, t_out);
+    return sphere_candidate(center, radius, ray, tmax) && intersect_sphere_exact(center, radius, ray, tmax, t_out);
 }
 
 class Sphere final : public Object {

@@ -1,0 +1,393 @@
+#include "window.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include <SFML/Graphics.hpp>
+#include <glm/geometric.hpp>
+#include <glm/gtc/quaternion.hpp>
+
+
+#include "image.h"
+#include "render.h"
+
+namespace rt::app {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+const char* keys_help =
+    "S  save the image (PNG)        R  restart\n"
+    "O  orthographic / perspective  B  next structure (none, bvh, mix)\n"
+    "+  double samples per pixel    -  halve samples per pixel\n"
+    "drag  orbit the camera         wheel  zoom\n"
+    "H  this help                   Esc  quit";
+
+const char* structure_name(Structure s) { return s == Structure::None ? "none" : s == Structure::Bvh ? "bvh" : "mix"; }
+
+// A finished tile, tone-mapped, on its way from a worker to the window.
+struct TileImage {
+    Tile rect;                        // in window-image pixels
+    std::vector<std::uint8_t> rgba;   // rect's pixels
+};
+
+class Preview {
+public:
+    Preview(Scene& scene, const Options& o) : scene_(scene), o_(o), full_(scene.render) {}
+    ~Preview() { stop(); }
+
+    int run();
+
+private:
+    void start(bool coarse);
+    void stop();
+    void worker(bool coarse, int step);
+    void handle(const sf::Event& e);
+    void upload();
+    void draw();
+    void update_title();
+    void save(const std::string& path);
+    void layout();
+
+    Scene& scene_;
+    Options o_;
+    RenderSettings full_;  // the settings of the real render; coarse passes change a copy
+    sf::RenderWindow window_;
+    sf::Texture texture_;
+    sf::Sprite sprite_;
+    sf::Font font_;
+    bool has_font_ = false, show_help_ = false;
+
+    std::thread thread_;
+    std::atomic<bool> cancel_{false}, finished_{false};
+    std::atomic<int> samples_done_{0};   // samples per pixel in the image so far
+    std::atomic<int> pass_samples_{0};   // samples of the pass in progress
+    std::atomic<int> pass_tiles_done_{0};
+    std::atomic<int> pass_tiles_{1};
+    std::atomic<double> mrays_{0.0};
+    std::mutex mutex_;                   // guards queue_ and in_flight_
+    std::vector<TileImage> queue_;
+    std::vector<Tile> in_flight_;
+    Clock::time_point started_;
+    double finished_seconds_ = 0.0;
+    bool dragging_ = false;
+    sf::Vector2i drag_from_;
+    Clock::time_point last_title_;
+};
+
+void Preview::stop() {
+    cancel_ = true;
+    if (thread_.joinable()) thread_.join();
+    cancel_ = false;
+    std::lock_guard lock(mutex_);
+    in_flight_.clear();
+}
+
+// coarse: one sample on a grid 4 times coarser, for while the camera moves.
+void Preview::start(bool coarse) {
+    stop();
+    {
+        std::lock_guard lock(mutex_);
+        queue_.clear();
+    }
+    finished_ = false;
+    samples_done_ = 0;
+    started_ = Clock::now();
+    const int step = coarse ? 4 : 1;
+    thread_ = std::thread([this, coarse, step] { worker(coarse, step); });
+}
+
+void Preview::worker(bool coarse, int step) {
+    RenderSettings rs = full_;
+    rs.width = std::max(1, full_.width / step);
+    rs.height = std::max(1, full_.height / step);
+    scene_.render = rs;  // the window thread does not read scene_.render while a worker runs
+    const int tile = std::max(1, rs.tile);
+    pass_tiles_ = ((rs.width + tile - 1) / tile) * ((rs.height + tile - 1) / tile);
+    Image sums(rs.width, rs.height), image(rs.width, rs.height);
+    const ToneMap tm{rs.white, rs.gamma};
+    auto scaled = [&](const Tile& t) {
+        return Tile{t.x0 * step, t.y0 * step, std::min(full_.width, t.x1 * step), std::min(full_.height, t.y1 * step)};
+    };
+    auto started = [&](const Tile& t) {
+        std::lock_guard lock(mutex_);
+        in_flight_.push_back(scaled(t));
+    };
+    auto finished = [&](const Tile& t) {
+        // Tone-map here, on the worker: the window thread never reads image,
+        // which the next pass overwrites.
+        TileImage ti;
+        const Tile big = scaled(t);
+        ti.rect = big;
+        ti.rgba.resize(std::size_t(big.x1 - big.x0) * std::size_t(big.y1 - big.y0) * 4);
+        std::size_t i = 0;
+        for (int y = big.y0; y < big.y1; ++y)
+            for (int x = big.x0; x < big.x1; ++x) {
+                const glm::vec3& c = image.at(std::min(x / step, rs.width - 1), std::min(y / step, rs.height - 1));
+                ti.rgba[i++] = encode_channel(c.r, tm);
+                ti.rgba[i++] = encode_channel(c.g, tm);
+                ti.rgba[i++] = encode_channel(c.b, tm);
+                ti.rgba[i++] = 255;
+            }
+        std::lock_guard lock(mutex_);
+        const auto it = std::find_if(in_flight_.begin(), in_flight_.end(),
+                                     [&](const Tile& f) { return f.x0 == big.x0 && f.y0 == big.y0; });
+        if (it != in_flight_.end()) in_flight_.erase(it);
+        queue_.push_back(std::move(ti));
+        ++pass_tiles_done_;
+    };
+    // Passes of 1, 1, 2, 4, ... samples: the whole image at 1 spp first.
+    const int spp = coarse ? 1 : rs.spp;
+    std::uint64_t rays = 0;
+    double seconds = 0;
+    for (int first = 0; first < spp;) {
+        const int last = std::min(spp, std::max(first + 1, 2 * first));
+        pass_samples_ = last - first;
+        pass_tiles_done_ = 0;
+        const RenderResult r = render_samples(scene_, first, last, sums, &image, finished, &cancel_, started);
+        if (r.cancelled) return;
+        rays += r.stats.rays();
+        seconds += r.seconds;
+        mrays_ = seconds > 0 ? double(rays) / seconds / 1e6 : 0.0;
+        samples_done_ = last;
+        first = last;
+    }
+    finished_seconds_ = std::chrono::duration<double>(Clock::now() - started_).count();
+    finished_ = !coarse;
+}
+
+void Preview::layout() {
+    // Fit the image in the window keeping its aspect (letterbox); never stretch.
+    const sf::Vector2u ws = window_.getSize();
+    window_.setView(sf::View(sf::FloatRect(0, 0, float(ws.x), float(ws.y))));
+    const float s = std::min(float(ws.x) / float(full_.width), float(ws.y) / float(full_.height));
+    sprite_.setScale(s, s);
+    sprite_.setPosition(std::round((float(ws.x) - s * float(full_.width)) / 2), std::round((float(ws.y) - s * float(full_.height)) / 2));
+}
+
+void Preview::upload() {
+    std::vector<TileImage> tiles;
+    {
+        std::lock_guard lock(mutex_);
+        tiles.swap(queue_);
+    }
+    for (const TileImage& t : tiles)
+        texture_.update(t.rgba.data(), unsigned(t.rect.x1 - t.rect.x0), unsigned(t.rect.y1 - t.rect.y0), unsigned(t.rect.x0), unsigned(t.rect.y0));
+}
+
+void Preview::draw() {
+    window_.clear(sf::Color(24, 24, 24));
+    window_.draw(sprite_);
+    {
+        std::lock_guard lock(mutex_);
+        const float s = sprite_.getScale().x;
+        for (const Tile& t : in_flight_) {
+            sf::RectangleShape r(sf::Vector2f(float(t.x1 - t.x0) * s - 2, float(t.y1 - t.y0) * s - 2));
+            r.setPosition(sprite_.getPosition() + sf::Vector2f(float(t.x0) * s + 1, float(t.y0) * s + 1));
+            r.setFillColor(sf::Color::Transparent);
+            r.setOutlineColor(sf::Color(255, 200, 40));
+            r.setOutlineThickness(1);
+            window_.draw(r);
+        }
+    }
+    if (show_help_ && has_font_) {
+        sf::Text text(keys_help, font_, 14);
+        text.setPosition(12, 10);
+        const sf::FloatRect b = text.getGlobalBounds();
+        sf::RectangleShape bg(sf::Vector2f(b.width + 16, b.height + 16));
+        bg.setPosition(b.left - 8, b.top - 8);
+        bg.setFillColor(sf::Color(0, 0, 0, 190));
+        window_.draw(bg);
+        window_.draw(text);
+    }
+}
+
+void Preview::update_title() {
+    const double elapsed = finished_ ? finished_seconds_ : std::chrono::duration<double>(Clock::now() - started_).count();
+    const int done = samples_done_;
+    const double pass_part = double(pass_tiles_done_) / std::max(1, pass_tiles_.load()) * pass_samples_;
+    const double fraction = std::min(1.0, (done + (finished_ ? 0.0 : pass_part)) / std::max(1, full_.spp));
+    char buf[512];
+    if (finished_)
+        std::snprintf(buf, sizeof buf, "raytracer: %s | done, %d spp | %.1f s | %.1f Mrays/s | %s/%s | %s | H: keys",
+                      scene_.name.c_str(), full_.spp, elapsed, mrays_.load(), structure_name(full_.structure),
+                      full_.bvh.builder == BvhBuilder::Sah ? "sah" : "median",
+                      scene_.camera.projection == Projection::Perspective ? "perspective" : "orthographic");
+    else
+        std::snprintf(buf, sizeof buf, "raytracer: %s | %3.0f%% | %d/%d spp | %.1f s, about %.1f s left | %.1f Mrays/s | %s/%s | %s | H: keys",
+                      scene_.name.c_str(), 100 * fraction, done, full_.spp, elapsed,
+                      fraction > 0.01 ? elapsed * (1 - fraction) / fraction : 0.0, mrays_.load(),
+                      structure_name(full_.structure), full_.bvh.builder == BvhBuilder::Sah ? "sah" : "median",
+                      scene_.camera.projection == Projection::Perspective ? "perspective" : "orthographic");
+    window_.setTitle(buf);
+}
+
+void Preview::save(const std::string& path) {
+    // What the window shows: the frame just drawn (before display() swaps it
+    // away), overlays included.
+    draw();
+    sf::Texture shot;
+    shot.create(window_.getSize().x, window_.getSize().y);
+    shot.update(window_);
+    const std::string tmp = path + ".tmp.png";
+    if (shot.copyToImage().saveToFile(tmp)) {
+        std::error_code ec;
+        fs::rename(tmp, path, ec);
+        std::cout << "saved " << fs::absolute(path, ec).string() << std::endl;
+    } else {
+        std::cerr << path << ": error: cannot save the image" << std::endl;
+    }
+}
+
+void Preview::handle(const sf::Event& e) {
+    switch (e.type) {
+        case sf::Event::Closed:
+            window_.close();
+            return;
+        case sf::Event::Resized:
+            layout();
+            return;
+        case sf::Event::KeyPressed:
+            switch (e.key.code) {
+                case sf::Keyboard::Escape: window_.close(); return;
+                case sf::Keyboard::S:
+                    upload();
+                    save(o_.output.empty() ? scene_.name + ".png" : o_.output);
+                    return;
+                case sf::Keyboard::R: start(false); return;
+                case sf::Keyboard::H:
+                    show_help_ = !show_help_;
+                    if (!has_font_ && show_help_) std::cout << keys_help << std::endl;
+                    return;
+                case sf::Keyboard::O:
+                    stop();
+                    scene_.camera.projection = scene_.camera.projection == Projection::Perspective ? Projection::Orthographic
+                                                                                                   : Projection::Perspective;
+                    start(false);
+                    return;
+                case sf::Keyboard::B:
+                    stop();
+                    full_.structure = Structure((int(full_.structure) + 1) % 3);
+                    scene_.render = full_;
+                    scene_.prepare();
+                    start(false);
+                    return;
+                case sf::Keyboard::Add: case sf::Keyboard::Equal: case sf::Keyboard::Subtract: case sf::Keyboard::Hyphen:
+                    stop();
+                    full_.spp = (e.key.code == sf::Keyboard::Add || e.key.code == sf::Keyboard::Equal) ? std::min(65536, full_.spp * 2)
+                                                                                                       : std::max(1, full_.spp / 2);
+                    start(false);
+                    return;
+                default: return;
+            }
+        case sf::Event::MouseButtonPressed:
+            if (e.mouseButton.button == sf::Mouse::Left) {
+                dragging_ = true;
+                drag_from_ = {e.mouseButton.x, e.mouseButton.y};
+            }
+            return;
+        case sf::Event::MouseButtonReleased:
+            if (dragging_) {
+                dragging_ = false;
+                start(false);  // the camera stopped: refine
+            }
+            return;
+        case sf::Event::MouseMoved:
+            if (dragging_) {
+                const sf::Vector2i now(e.mouseMove.x, e.mouseMove.y);
+                const float yaw = -0.01f * float(now.x - drag_from_.x), pitch = -0.01f * float(now.y - drag_from_.y);
+                drag_from_ = now;
+                stop();
+                CameraSettings& c = scene_.camera;
+                const glm::vec3 up = glm::normalize(c.up), offset = c.position - c.look_at;
+                const glm::vec3 right = glm::normalize(glm::cross(-offset, up));
+                glm::vec3 moved = glm::angleAxis(yaw, up) * offset;
+                const glm::vec3 pitched = glm::angleAxis(pitch, right) * moved;
+                // Stop short of the poles, where up and the view would become parallel.
+                if (std::abs(glm::dot(glm::normalize(pitched), up)) < 0.98f) moved = pitched;
+                c.position = c.look_at + moved;
+                start(true);
+            }
+            return;
+        case sf::Event::MouseWheelScrolled: {
+            stop();
+            CameraSettings& c = scene_.camera;
+            const float f = std::pow(0.9f, e.mouseWheelScroll.delta);
+            c.position = c.look_at + (c.position - c.look_at) * f;
+            if (c.view_height > 0) c.view_height *= f;
+            start(false);
+            return;
+        }
+        default: return;
+    }
+}
+
+int Preview::run() {
+    // The window fits the image on the desktop; the image keeps its size and aspect.
+    const sf::VideoMode desk = sf::VideoMode::getDesktopMode();
+    const float fit = std::min({1.0f, 0.9f * float(desk.width) / float(full_.width), 0.9f * float(desk.height) / float(full_.height)});
+    window_.create(sf::VideoMode(unsigned(std::max(1.0f, full_.width * fit)), unsigned(std::max(1.0f, full_.height * fit))), "raytracer");
+    window_.setFramerateLimit(60);
+    if (!texture_.create(unsigned(full_.width), unsigned(full_.height))) {
+        std::cerr << "error: cannot create a " << full_.width << " x " << full_.height << " texture" << std::endl;
+        return 1;
+    }
+    std::vector<std::uint8_t> black(std::size_t(full_.width) * std::size_t(full_.height) * 4, 0);
+    for (std::size_t i = 3; i < black.size(); i += 4) black[i] = 255;
+    texture_.update(black.data());
+    sprite_.setTexture(texture_, true);
+    layout();
+    for (const char* f : {"/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf", "/usr/share/fonts/TTF/DejaVuSans.ttf",
+                          "/usr/share/fonts/dejavu-sans-fonts/DejaVuSans.ttf", "/Library/Fonts/Arial.ttf",
+                          "/System/Library/Fonts/Supplemental/Arial.ttf", "C:/Windows/Fonts/arial.ttf"})
+        if (fs::exists(f) && font_.loadFromFile(f)) {
+            has_font_ = true;
+            break;
+        }
+    if (!has_font_)
+        std::cerr << "note: no font found (Debian: apt-get install fonts-dejavu-core); the status is in the title bar and H prints the keys here" << std::endl;
+
+    start(false);
+    while (window_.isOpen()) {
+        for (sf::Event e; window_.pollEvent(e);) handle(e);
+        if (!window_.isOpen()) break;
+        upload();
+        const auto now = Clock::now();
+        if (now - last_title_ > std::chrono::milliseconds(250)) {
+            update_title();
+            last_title_ = now;
+        }
+        if (o_.exit_when_done && finished_) {
+            // The last tiles may have arrived after this frame's upload.
+            thread_.join();
+            upload();
+            update_title();
+            if (!o_.output.empty()) save(o_.output);
+            window_.close();
+            break;
+        }
+        draw();
+        window_.display();
+    }
+    stop();
+    return 0;
+}
+
+}  // namespace
+
+int run_window(Scene& scene, const Options& options) {
+    Preview p(scene, options);
+    return p.run();
+}
+
+}  // namespace rt::app

@@ -1,0 +1,18 @@
+#pragma once
+// The live preview: an SFML window that shows the render tile by tile while
+// worker threads render it, progressively refined. Only this file's thread
+// touches SFML; workers hand finished tiles over through a queue.
+#include "options.h"
+#include "scene.h"
+
+namespace rt::app {
+
+// True when a window can be opened (on X11: a display answers).
+bool display_available();
+
+// Runs the window on scene (loaded, options applied, prepared) until it is
+// closed, or until the last pass is shown with --exit-when-done. Returns the
+// process exit status.
+int run_window(Scene& scene, const Options& options);
+
+}  // namespace rt::app

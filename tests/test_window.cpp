@@ -1,0 +1,116 @@
+// The preview window under Xvfb (xvfb-run, xdotool): what it shows at the end
+// equals the headless render, closing it mid-render exits fast and cleanly,
+// and the scene named on the command line is the one shown. Skipped where the
+// program was built without SFML or Xvfb is missing (CI installs it).
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <stb_image.h>
+
+#include "helpers.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+int sh(const std::string& cmd) {
+    const int rc = std::system(cmd.c_str());
+#ifdef _WIN32
+    return rc;
+#else
+    return WIFEXITED(rc) ? WEXITSTATUS(rc) : 128 + WTERMSIG(rc);
+#endif
+}
+
+bool have_xvfb() { return RT_WINDOW && sh("command -v xvfb-run >/dev/null 2>&1 && command -v xdotool >/dev/null 2>&1") == 0; }
+
+fs::path temp_dir(const std::string& name) {
+    const fs::path d = fs::temp_directory_path() / ("rt_window_" + name);
+    fs::remove_all(d);
+    fs::create_directories(d);
+    return d;
+}
+
+const std::string app = "\"" RT_APP_PATH "\"";
+const std::string xvfb = "xvfb-run -a -s '-screen 0 1024x768x24' ";
+
+// Number of RGB channels that differ between two PNGs of the same size, or -1.
+long differing(const fs::path& a, const fs::path& b) {
+    int wa, ha, na, wb, hb, nb;
+    unsigned char* pa = stbi_load(a.string().c_str(), &wa, &ha, &na, 3);
+    unsigned char* pb = stbi_load(b.string().c_str(), &wb, &hb, &nb, 3);
+    long diff = -1;
+    if (pa && pb && wa == wb && ha == hb) {
+        diff = 0;
+        for (long i = 0; i < long(wa) * ha * 3; ++i) diff += pa[i] != pb[i];
+    }
+    stbi_image_free(pa);
+    stbi_image_free(pb);
+    return diff;
+}
+
+void expect_window_equals_headless(const std::string& scene, const fs::path& d) {
+    const std::string args = scene + " --width 96 --height 72 --spp 4";
+    ASSERT_EQ(sh(xvfb + app + " " + args + " --exit-when-done --output \"" + (d / "window.png").string() + "\" > \"" +
+                 (d / "log.txt").string() + "\" 2>&1"),
+              0);
+    ASSERT_EQ(sh(app + " " + args + " --headless --output \"" + (d / "headless.png").string() + "\" > /dev/null"), 0);
+    EXPECT_EQ(differing(d / "window.png", d / "headless.png"), 0) << "the window's last frame differs from the headless render";
+}
+
+}  // namespace
+
+TEST(Window, LastPassEqualsTheHeadlessRender) {
+    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    expect_window_equals_headless("default", temp_dir("default"));
+}
+
+TEST(Window, ShowsTheSceneGivenOnTheCommandLine) {
+    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    const fs::path d = temp_dir("scene");
+    std::ofstream(d / "green.toml") << "[render]\nbackground = [0.0, 0.6, 0.1]\n[camera]\nposition = [0, 0, -5]\n"
+                                       "[materials]\nm = { type = \"diffuse\", albedo = [0.9, 0.1, 0.1] }\n"
+                                       "[[sphere]]\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"m\"\n"
+                                       "[[light]]\nposition = [0, 0, -5]\nintensity = 20\n";
+    expect_window_equals_headless("\"" + (d / "green.toml").string() + "\"", d);
+    int w, h, n;
+    unsigned char* p = stbi_load((d / "window.png").string().c_str(), &w, &h, &n, 3);
+    ASSERT_NE(p, nullptr);
+    EXPECT_GT(p[1], 150);        // corner: the scene's green background
+    EXPECT_LT(p[0], 20);
+    const long c = 3 * (long(h / 2) * w + w / 2);
+    EXPECT_GT(p[c], 150);        // centre: its red sphere
+    EXPECT_LT(p[c + 1], 80);
+    stbi_image_free(p);
+}
+
+// A long render; Escape once the window is up. The program must exit 0 within a second.
+TEST(Window, EscapeMidRenderExitsWithinASecond) {
+    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    const fs::path d = temp_dir("escape");
+    const std::string script =
+        app + " original --structure none --spp 256 > \"" + (d / "log.txt").string() + "\" 2>&1 & pid=$!\n"
+        "w=$(timeout 20 xdotool search --sync --onlyvisible --name raytracer | head -n 1)\n"
+        "[ -n \"$w\" ] || { kill $pid; echo nowindow > \"" + (d / "result.txt").string() + "\"; exit 0; }\n"
+        "sleep 1\n"
+        "t0=$(date +%s%N)\n"
+        "xdotool mousemove --window $w 20 20 windowfocus --sync $w key Escape\n"
+        "wait $pid; rc=$?\n"
+        "t1=$(date +%s%N)\n"
+        "echo $rc $(( (t1 - t0) / 1000000 )) > \"" + (d / "result.txt").string() + "\"\n";
+    std::ofstream(d / "escape.sh") << script;
+    ASSERT_EQ(sh(xvfb + "bash \"" + (d / "escape.sh").string() + "\""), 0);
+    std::ifstream in(d / "result.txt");
+    std::string first;
+    long ms = -1;
+    in >> first >> ms;
+    ASSERT_NE(first, "nowindow") << "the window never appeared";
+    EXPECT_EQ(first, "0") << "exit status";
+    EXPECT_GE(ms, 0);
+    EXPECT_LT(ms, 1000) << "milliseconds from Escape to exit";
+}
