@@ -5,7 +5,7 @@ Beyond the original's range: the original scene with N random spheres, N from
 1,000 to 1,000,000 on a log scale, their radius shrunk as 15 * (700 / N)^(1/3)
 so that the spheres fill the same fraction of the box as the original's 700
 (otherwise a million spheres of radius 15 would fill it 14 times over and every
-ray would stop at the first). Small images (default 128 x 128, 1 spp): what
+ray would stop at the first). Small images (default 256 x 256, 1 spp): what
 grows here is the cost per ray, not the number of rays.
 
 Writes scale.csv (one row per run, median over repeats in the charts) and,
@@ -52,19 +52,18 @@ def scene_file(out, n):
 
 
 def run(cmd):
-    """Runs cmd; returns its stdout and its own peak resident memory in KiB."""
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    out, err = proc.communicate()
-    rss = 0
-    try:
-        _, _, usage = os.wait4(proc.pid, 0)
-        rss = usage.ru_maxrss
-    except ChildProcessError:  # communicate() reaped it; fall back to the children's maximum
-        import resource
-        rss = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-    if proc.returncode != 0:
-        sys.exit(f"scale: run failed: {' '.join(cmd)}\n{err}")
-    return out, rss
+    """Runs cmd; returns its stdout and its own peak resident memory in KiB
+    (os.wait4 gives the rusage of that child alone)."""
+    import tempfile
+    with tempfile.TemporaryFile(mode="w+") as out, tempfile.TemporaryFile(mode="w+") as err:
+        proc = subprocess.Popen(cmd, stdout=out, stderr=err, text=True)
+        _, status, usage = os.wait4(proc.pid, 0)
+        proc.returncode = os.waitstatus_to_exitcode(status)
+        out.seek(0)
+        err.seek(0)
+        if proc.returncode != 0:
+            sys.exit(f"scale: run failed: {' '.join(cmd)}\n{err.read()}")
+        return out.read(), usage.ru_maxrss
 
 
 def fit(xs, ys):
@@ -170,8 +169,8 @@ def main():
     p.add_argument("--configs", default="none/-,bvh/sah,mix/sah,mix/median", help="mode/builder pairs")
     p.add_argument("--none-max", type=int, default=100000, help="largest N for mode none (its cost is linear)")
     p.add_argument("--repeats", type=int, default=3)
-    p.add_argument("--width", type=int, default=128)
-    p.add_argument("--height", type=int, default=128)
+    p.add_argument("--width", type=int, default=256)
+    p.add_argument("--height", type=int, default=256)
     p.add_argument("--spp", type=int, default=1)
     p.add_argument("--threads", type=int, default=0)
     p.add_argument("--out", default=os.path.join(HERE, "results", "scale"))

@@ -27,11 +27,15 @@ using Clock = std::chrono::steady_clock;
 namespace {
 
 const char* keys_help =
-    "S  save the image (PNG)        R  restart\n"
-    "O  orthographic / perspective  B  next structure (none, bvh, mix)\n"
-    "+  double samples per pixel    -  halve samples per pixel\n"
-    "drag  orbit the camera         wheel  zoom\n"
-    "H  this help                   Esc  quit";
+    "S      save the image (PNG)\n"
+    "R      restart the render\n"
+    "O      orthographic / perspective\n"
+    "B      next structure: none, bvh, mix\n"
+    "+ / -  double / halve the samples per pixel\n"
+    "drag   orbit the camera around its look-at point\n"
+    "wheel  zoom\n"
+    "H      show / hide this help\n"
+    "Esc    quit";
 
 const char* structure_name(Structure s) { return s == Structure::None ? "none" : s == Structure::Bvh ? "bvh" : "mix"; }
 
@@ -80,6 +84,7 @@ private:
     std::vector<Tile> in_flight_;
     Clock::time_point started_;
     double finished_seconds_ = 0.0;
+    std::atomic<double> first_pass_seconds_{0.0};  // when the whole image first showed, at 1 spp
     bool dragging_ = false;
     sf::Vector2i drag_from_;
     Clock::time_point last_title_;
@@ -159,6 +164,7 @@ void Preview::worker(bool coarse, int step) {
         rays += r.stats.rays();
         seconds += r.seconds;
         mrays_ = seconds > 0 ? double(rays) / seconds / 1e6 : 0.0;
+        if (first == 0) first_pass_seconds_ = std::chrono::duration<double>(Clock::now() - started_).count();
         samples_done_ = last;
         first = last;
     }
@@ -373,6 +379,8 @@ int Preview::run() {
             upload();
             update_title();
             if (!o_.output.empty()) save(o_.output);
+            std::printf("first pass (1 spp) shown after %.3f s, last pass (%d spp) after %.3f s: %.1f %%\n", first_pass_seconds_.load(),
+                        full_.spp, finished_seconds_, 100.0 * first_pass_seconds_.load() / std::max(1e-9, finished_seconds_));
             window_.close();
             break;
         }
