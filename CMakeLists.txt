@@ -45,3 +45,8 @@ if(RT_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# `cmake --install build`: the program and its scenes, which it finds in
+# <prefix>/share/raytracer/scenes whatever the working directory.
+install(TARGETS raytracer RUNTIME DESTINATION bin)
+install(DIRECTORY scenes/ DESTINATION share/raytracer/scenes FILES_MATCHING PATTERN "*.toml")
