@@ -78,46 +78,27 @@ def main():
     r0 = rows[0]
     setting = (f"{r0['width']} x {r0['height']}, {r0['spp']} spp, depth {r0['depth']}, "
                f"{r0['threads']} threads; median of {max(int(r['repeat']) for r in rows)} runs")
-    none = {n: med(v, "render_ms") for n, v in series.get(("none", "-"), {}).items()}
+    none = {n: med(v, "total_ms") for n, v in series.get(("none", "-"), {}).items()}
+    nan = float("nan")
 
-    fig, ax = plt.subplots(figsize=(7, 4.5))
-    for mode, builder, ns, ys in curve(series, lambda v, n, m, b: med(v, "build_ms"), ("bvh", "mix")):
-        ax.plot(ns, ys, STYLE.get(builder, "-"), label=label(mode, builder))
-    ax.set(xlabel="random spheres N", ylabel="BVH build time (ms)", title=f"Build time\n{setting}")
-    ax.legend(), ax.grid(alpha=0.3)
-    save(fig, out, "build_time")
+    def chart(name, ylabel, title, value, modes=("none", "bvh", "mix")):
+        """One line per (mode, builder) of value(rows, n) against N."""
+        fig, ax = plt.subplots(figsize=(7, 4.5))
+        for mode, builder, ns, ys in curve(series, lambda v, n, m, b: value(v, n), modes):
+            ax.plot(ns, ys, STYLE.get(builder, "-"), label=label(mode, builder))
+        ax.set(xlabel="random spheres N", ylabel=ylabel, title=f"{title}\n{setting}")
+        ax.legend(), ax.grid(alpha=0.3)
+        save(fig, out, name)
 
-    fig, ax = plt.subplots(figsize=(7, 4.5))
-    for mode, builder, ns, ys in curve(series, lambda v, n, m, b: med(v, "render_ms", 1e-3)):
-        ax.plot(ns, ys, STYLE.get(builder, "-"), label=label(mode, builder))
-    ax.set(xlabel="random spheres N", ylabel="render time (s)", title=f"Render time on the original scene\n{setting}")
-    ax.legend(), ax.grid(alpha=0.3)
-    save(fig, out, "render_time")
-
+    chart("build_time", "BVH build time (ms)", "Build time", lambda v, n: med(v, "build_ms"), ("bvh", "mix"))
+    chart("render_time", "render time (s)", "Render time on the original scene", lambda v, n: med(v, "render_ms", 1e-3))
     if none:
-        fig, ax = plt.subplots(figsize=(7, 4.5))
-        for mode, builder, ns, ys in curve(series, lambda v, n, m, b: (none.get(n, float("nan")) - med(v, "total_ms")) * 1e-3,
-                                           ("bvh", "mix")):
-            ax.plot(ns, ys, STYLE.get(builder, "-"), label=label(mode, builder))
-        ax.set(xlabel="random spheres N", ylabel="time saved against no structure (s)", title=f"Time saved\n{setting}")
-        ax.legend(), ax.grid(alpha=0.3)
-        save(fig, out, "time_saved")
-
-        fig, ax = plt.subplots(figsize=(7, 4.5))
-        for mode, builder, ns, ys in curve(series, lambda v, n, m, b: 100.0 * (1 - med(v, "total_ms") / none[n]) if none.get(n) else float("nan"),
-                                           ("bvh", "mix")):
-            ax.plot(ns, ys, STYLE.get(builder, "-"), label=label(mode, builder))
-        ax.set(xlabel="random spheres N", ylabel="time saved (% of no structure)", title=f"Percent saved\n{setting}")
-        ax.legend(), ax.grid(alpha=0.3)
-        save(fig, out, "percent_saved")
-
-        fig, ax = plt.subplots(figsize=(7, 4.5))
-        for mode, builder, ns, ys in curve(series, lambda v, n, m, b: none[n] / med(v, "total_ms") if none.get(n) else float("nan"),
-                                           ("bvh", "mix")):
-            ax.plot(ns, ys, STYLE.get(builder, "-"), label=label(mode, builder))
-        ax.set(xlabel="random spheres N", ylabel="speed-up over no structure (x)", title=f"Speed-up\n{setting}")
-        ax.legend(), ax.grid(alpha=0.3)
-        save(fig, out, "speedup")
+        chart("time_saved", "time saved against no structure (s)", "Time saved",
+              lambda v, n: (none.get(n, nan) - med(v, "total_ms")) * 1e-3, ("bvh", "mix"))
+        chart("percent_saved", "time saved (% of no structure)", "Percent saved",
+              lambda v, n: 100.0 * (1 - med(v, "total_ms") / none[n]) if none.get(n) else nan, ("bvh", "mix"))
+        chart("speedup", "speed-up over no structure (x)", "Speed-up",
+              lambda v, n: none[n] / med(v, "total_ms") if none.get(n) else nan, ("bvh", "mix"))
 
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
     for ax, key, name in ((axes[0], "box_tests", "box tests per ray"), (axes[1], "object_tests", "object tests per ray")):

@@ -83,7 +83,8 @@ material = "grey"
 // A floor under the inner wall of a huge sphere (radius 1e5, as the original's
 // borders): a light beyond that wall is blocked; the wall sees every shadow ray.
 TEST(Shading, ShadowBlockedByAHugeSphere) {
-    const Scene s = scene_from(R"(
+    auto scene_with_light_at = [](const char* position) {
+        return scene_from(std::string(R"(
 [materials]
 grey = { type = "diffuse", albedo = [0.5, 0.5, 0.5] }
 [[plane]]
@@ -95,27 +96,12 @@ center = [0, 100005, 0]
 radius = 100000
 material = "grey"
 [[light]]
-position = [0, 10, 0]
 intensity = 100
-)");
-    EXPECT_EQ(radiance(s, {{0.5f, 2, 0}, {0, -1, 0}}), glm::vec3(0.0f));
-    // Move the light below the wall: lit, by the formula.
-    Scene lit = scene_from(R"(
-[materials]
-grey = { type = "diffuse", albedo = [0.5, 0.5, 0.5] }
-[[plane]]
-point = [0, 0, 0]
-normal = [0, 1, 0]
-material = "grey"
-[[sphere]]
-center = [0, 100005, 0]
-radius = 100000
-material = "grey"
-[[light]]
-position = [0.5, 4, 0]
-intensity = 100
-)");
-    const glm::vec3 L = radiance(lit, {{0.5f, 2, 0}, {0, -1, 0}});
+position = )") + position + "\n");
+    };
+    EXPECT_EQ(radiance(scene_with_light_at("[0, 10, 0]"), {{0.5f, 2, 0}, {0, -1, 0}}), glm::vec3(0.0f));
+    // The light below the wall: lit, by the formula.
+    const glm::vec3 L = radiance(scene_with_light_at("[0.5, 4, 0]"), {{0.5f, 2, 0}, {0, -1, 0}});
     EXPECT_NEAR(L.x, 0.5f * 100.0f / (pi * 16.0f), 1e-6f);
 }
 
