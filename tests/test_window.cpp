@@ -37,7 +37,11 @@ fs::path temp_dir(const std::string& name) {
 }
 
 const std::string app = "\"" RT_APP_PATH "\"";
-const std::string xvfb = "xvfb-run -a -s '-screen 0 1024x768x24' ";
+// Each test starts its search for a free display elsewhere, so that tests
+// running in parallel do not race for the same server number.
+std::string xvfb(int first_display) {
+    return "xvfb-run -a -n " + std::to_string(first_display) + " -s '-screen 0 1024x768x24' ";
+}
 
 // Number of RGB channels that differ between two PNGs of the same size, or -1.
 long differing(const fs::path& a, const fs::path& b) {
@@ -54,9 +58,9 @@ long differing(const fs::path& a, const fs::path& b) {
     return diff;
 }
 
-void expect_window_equals_headless(const std::string& scene, const fs::path& d) {
+void expect_window_equals_headless(const std::string& scene, const fs::path& d, int display) {
     const std::string args = scene + " --width 96 --height 72 --spp 4";
-    ASSERT_EQ(sh(xvfb + app + " " + args + " --exit-when-done --output \"" + (d / "window.png").string() + "\" > \"" +
+    ASSERT_EQ(sh(xvfb(display) + app + " " + args + " --exit-when-done --output \"" + (d / "window.png").string() + "\" > \"" +
                  (d / "log.txt").string() + "\" 2>&1"),
               0);
     ASSERT_EQ(sh(app + " " + args + " --headless --output \"" + (d / "headless.png").string() + "\" > /dev/null"), 0);
@@ -67,7 +71,7 @@ void expect_window_equals_headless(const std::string& scene, const fs::path& d) 
 
 TEST(Window, LastPassEqualsTheHeadlessRender) {
     if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
-    expect_window_equals_headless("default", temp_dir("default"));
+    expect_window_equals_headless("default", temp_dir("default"), 110);
 }
 
 TEST(Window, ShowsTheSceneGivenOnTheCommandLine) {
@@ -77,7 +81,7 @@ TEST(Window, ShowsTheSceneGivenOnTheCommandLine) {
                                        "[materials]\nm = { type = \"diffuse\", albedo = [0.9, 0.1, 0.1] }\n"
                                        "[[sphere]]\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"m\"\n"
                                        "[[light]]\nposition = [0, 0, -5]\nintensity = 20\n";
-    expect_window_equals_headless("\"" + (d / "green.toml").string() + "\"", d);
+    expect_window_equals_headless("\"" + (d / "green.toml").string() + "\"", d, 130);
     int w, h, n;
     unsigned char* p = stbi_load((d / "window.png").string().c_str(), &w, &h, &n, 3);
     ASSERT_NE(p, nullptr);
@@ -104,7 +108,7 @@ TEST(Window, EscapeMidRenderExitsWithinASecond) {
         "t1=$(date +%s%N)\n"
         "echo $rc $(( (t1 - t0) / 1000000 )) > \"" + (d / "result.txt").string() + "\"\n";
     std::ofstream(d / "escape.sh") << script;
-    ASSERT_EQ(sh(xvfb + "bash \"" + (d / "escape.sh").string() + "\""), 0);
+    ASSERT_EQ(sh(xvfb(150) + "bash \"" + (d / "escape.sh").string() + "\""), 0);
     std::ifstream in(d / "result.txt");
     std::string first;
     long ms = -1;
