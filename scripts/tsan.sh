@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# ThreadSanitizer check of the preview window: builds the app with
+# -fsanitize=thread in build-tsan/, drives a real window under Xvfb (drag,
+# O, B, +, R, H, S, -, wheel, Esc) and prints the races found in our code.
+# Races that TSan reports inside Mesa's software rasterizer (its own threads,
+# at GL context teardown) are suppressed by tests/tsan.supp.
+# Needs what scripts/test.sh installs (xvfb, xdotool).
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+build="$root/build-tsan"
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRT_BUILD_TESTS=OFF \
+      -DCMAKE_CXX_FLAGS=-fsanitize=thread -DCMAKE_EXE_LINKER_FLAGS=-fsanitize=thread >/dev/null
+cmake --build "$build" --target raytracer --parallel
+out=$(mktemp -d)
+cat > "$out/drive.sh" <<EOS
+cd "$out"
+export TSAN_OPTIONS="halt_on_error=0 suppressions=$root/tests/tsan.supp"
+"$build/raytracer" default --width 320 --height 180 --spp 16 > "$out/stdout.txt" 2> "$out/tsan.txt" & pid=\$!
+w=\$(timeout 60 xdotool search --sync --onlyvisible --name raytracer | head -n 1)
+sleep 2
+xdotool mousemove --window \$w 100 100 mousedown 1 mousemove --window \$w 140 110 mousemove --window \$w 180 120 mouseup 1
+sleep 2
+for k in o b plus r h s minus b b; do xdotool windowfocus --sync \$w key \$k; sleep 1.5; done
+xdotool click --window \$w 4; sleep 1
+xdotool windowfocus --sync \$w key Escape
+wait \$pid
+EOS
+status=0
+xvfb-run -a -s '-screen 0 1024x768x24' bash "$out/drive.sh" || status=$?
+races=$(grep -c "WARNING: ThreadSanitizer" "$out/tsan.txt" || true)
+echo "tsan: exit status $status, $races report(s) outside the suppressions; the log is $out/tsan.txt"
+[ "$races" -eq 0 ]
