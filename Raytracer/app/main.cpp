@@ -68,6 +68,48 @@ private:
     bool shown_ = false;
 };
 
+// The --stats block, and one "raw" line of exact figures for scripts
+// (bench/sweep.py and bench/scale.py read it).
+void print_stats(const rt::Scene& scene, const rt::RayStats& s, double seconds, double load_ms, double build_ms) {
+    const rt::RenderSettings& rs = scene.render;
+    const int threads = rs.threads > 0 ? rs.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+    std::printf("scene          %s: %zu objects (%zu random spheres), %zu lights\n", scene.name.c_str(),
+                scene.objects().size(), scene.generated_count(), scene.lights.size());
+    std::printf("image          %d x %d, %d spp, depth %d, seed %llu, %s camera\n", rs.width, rs.height, rs.spp,
+                rs.max_depth, (unsigned long long)rs.seed,
+                scene.camera.projection == rt::Projection::Perspective ? "perspective" : "orthographic");
+    std::printf("structure      %s", structure_name(rs.structure));
+    if (rs.structure != rt::Structure::None)
+        std::printf(", %s builder, leaves <= %d, %zu nodes, depth %d, SAH cost %.2f, %zu objects direct, %.1f bytes/object",
+                    rs.bvh.builder == rt::BvhBuilder::Median ? "median" : "sah", rs.bvh.max_leaf,
+                    scene.bvh().nodes().size(), scene.bvh().depth(), scene.bvh().sah_cost(rs.bvh.traversal_cost),
+                    scene.direct_count(), double(scene.structure_bytes()) / double(std::max<std::size_t>(1, scene.objects().size())));
+    std::printf("\n");
+    std::printf("threads        %d\n", threads);
+    std::printf("load ms        %.2f (parse and generate)\n", load_ms);
+    std::printf("build ms       %.3f\n", build_ms);
+    std::printf("render ms      %.1f\n", seconds * 1e3);
+    if (RT_STATS) {
+        std::printf("rays           %s (camera %s, shadow %s, reflection %s, refraction %s)\n", si(double(s.rays())).c_str(),
+                    si(double(s.camera)).c_str(), si(double(s.shadow)).c_str(), si(double(s.reflection)).c_str(),
+                    si(double(s.refraction)).c_str());
+        std::printf("box tests      %s\n", si(double(s.box_tests)).c_str());
+        std::printf("object tests   %s\n", si(double(s.object_tests)).c_str());
+        std::printf("Mrays/s        %.2f\n", double(s.rays()) / seconds / 1e6);
+    } else {
+        std::printf("counters       compiled out (RT_STATS=OFF)\n");
+    }
+    // One line of exact figures for scripts (bench/sweep.py reads it).
+    std::printf("raw            objects=%zu random=%zu direct=%zu nodes=%zu depth=%d sah=%.4f structure_bytes=%zu "
+                "load_ms=%.4f build_ms=%.4f render_ms=%.3f camera=%llu shadow=%llu reflection=%llu refraction=%llu "
+                "box_tests=%llu object_tests=%llu threads=%d stats=%d\n",
+                scene.objects().size(), scene.generated_count(), scene.direct_count(), scene.bvh().nodes().size(),
+                scene.bvh().depth(), scene.bvh().sah_cost(rs.bvh.traversal_cost), scene.structure_bytes(), load_ms,
+                build_ms, seconds * 1e3, (unsigned long long)s.camera, (unsigned long long)s.shadow,
+                (unsigned long long)s.reflection, (unsigned long long)s.refraction, (unsigned long long)s.box_tests,
+                (unsigned long long)s.object_tests, threads, int(RT_STATS));
+}
+
 int run(int argc, char** argv) {
     const rt::app::Options o = rt::app::parse_options(argc, argv);
     if (o.help) return 0;
@@ -81,7 +123,16 @@ int run(int argc, char** argv) {
 
 #if RT_WINDOW
     if (!o.headless) {
-        if (rt::app::display_available()) return rt::app::run_window(scene, o);
+        if (rt::app::display_available()) {
+            rt::RayStats stats;
+            double seconds = 0.0;
+            const int status = rt::app::run_window(scene, o, stats, seconds);
+            if (o.stats) {
+                if (seconds > 0.0) print_stats(scene, stats, seconds, load_ms, build_ms);
+                else std::printf("stats: no render finished before the window closed\n");
+            }
+            return status;
+        }
         std::cout << "no display: rendering to a file instead of a window" << std::endl;
     }
 #else
@@ -97,45 +148,7 @@ int run(int argc, char** argv) {
     std::error_code ec;
     std::cout << "wrote " << std::filesystem::absolute(output, ec).string() << '\n';
 
-    if (o.stats) {
-        const rt::RayStats& s = result.stats;
-        const int threads = rs.threads > 0 ? rs.threads : int(std::max(1u, std::thread::hardware_concurrency()));
-        std::printf("scene          %s: %zu objects (%zu random spheres), %zu lights\n", scene.name.c_str(),
-                    scene.objects().size(), scene.generated_count(), scene.lights.size());
-        std::printf("image          %d x %d, %d spp, depth %d, seed %llu, %s camera\n", rs.width, rs.height, rs.spp,
-                    rs.max_depth, (unsigned long long)rs.seed,
-                    scene.camera.projection == rt::Projection::Perspective ? "perspective" : "orthographic");
-        std::printf("structure      %s", structure_name(rs.structure));
-        if (rs.structure != rt::Structure::None)
-            std::printf(", %s builder, leaves <= %d, %zu nodes, depth %d, SAH cost %.2f, %zu objects direct, %.1f bytes/object",
-                        rs.bvh.builder == rt::BvhBuilder::Median ? "median" : "sah", rs.bvh.max_leaf,
-                        scene.bvh().nodes().size(), scene.bvh().depth(), scene.bvh().sah_cost(rs.bvh.traversal_cost),
-                        scene.direct_count(), double(scene.structure_bytes()) / double(std::max<std::size_t>(1, scene.objects().size())));
-        std::printf("\n");
-        std::printf("threads        %d\n", threads);
-        std::printf("load ms        %.2f (parse and generate)\n", load_ms);
-        std::printf("build ms       %.3f\n", build_ms);
-        std::printf("render ms      %.1f\n", result.seconds * 1e3);
-        if (RT_STATS) {
-            std::printf("rays           %s (camera %s, shadow %s, reflection %s, refraction %s)\n", si(double(s.rays())).c_str(),
-                        si(double(s.camera)).c_str(), si(double(s.shadow)).c_str(), si(double(s.reflection)).c_str(),
-                        si(double(s.refraction)).c_str());
-            std::printf("box tests      %s\n", si(double(s.box_tests)).c_str());
-            std::printf("object tests   %s\n", si(double(s.object_tests)).c_str());
-            std::printf("Mrays/s        %.2f\n", double(s.rays()) / result.seconds / 1e6);
-        } else {
-            std::printf("counters       compiled out (RT_STATS=OFF)\n");
-        }
-        // One line of exact figures for scripts (bench/sweep.py reads it).
-        std::printf("raw            objects=%zu random=%zu direct=%zu nodes=%zu depth=%d sah=%.4f structure_bytes=%zu "
-                    "load_ms=%.4f build_ms=%.4f render_ms=%.3f camera=%llu shadow=%llu reflection=%llu refraction=%llu "
-                    "box_tests=%llu object_tests=%llu threads=%d stats=%d\n",
-                    scene.objects().size(), scene.generated_count(), scene.direct_count(), scene.bvh().nodes().size(),
-                    scene.bvh().depth(), scene.bvh().sah_cost(rs.bvh.traversal_cost), scene.structure_bytes(), load_ms,
-                    build_ms, result.seconds * 1e3, (unsigned long long)s.camera, (unsigned long long)s.shadow,
-                    (unsigned long long)s.reflection, (unsigned long long)s.refraction, (unsigned long long)s.box_tests,
-                    (unsigned long long)s.object_tests, threads, int(RT_STATS));
-    }
+    if (o.stats) print_stats(scene, result.stats, result.seconds, load_ms, build_ms);
     return 0;
 }
 

@@ -85,6 +85,10 @@ private:
     Clock::time_point started_;
     double finished_seconds_ = 0.0;
     std::atomic<double> first_pass_seconds_{0.0};  // when the whole image first showed, at 1 spp
+public:
+    RayStats last_stats_;        // of the last full render that finished (worker writes, read after join)
+    double last_seconds_ = 0.0;  // its render time, all passes
+private:
     bool dragging_ = false;
     sf::Vector2i drag_from_;
     Clock::time_point last_title_;
@@ -153,7 +157,7 @@ void Preview::worker(bool coarse, int step) {
     };
     // Passes of 1, 1, 2, 4, ... samples: the whole image at 1 spp first.
     const int spp = coarse ? 1 : rs.spp;
-    std::uint64_t rays = 0;
+    RayStats total;
     double seconds = 0;
     for (int first = 0; first < spp;) {
         const int last = std::min(spp, std::max(first + 1, 2 * first));
@@ -161,14 +165,18 @@ void Preview::worker(bool coarse, int step) {
         pass_tiles_done_ = 0;
         const RenderResult r = render_samples(scene_, first, last, sums, &image, finished, &cancel_, started);
         if (r.cancelled) return;
-        rays += r.stats.rays();
+        total += r.stats;
         seconds += r.seconds;
-        mrays_ = seconds > 0 ? double(rays) / seconds / 1e6 : 0.0;
+        mrays_ = seconds > 0 ? double(total.rays()) / seconds / 1e6 : 0.0;
         if (first == 0) first_pass_seconds_ = std::chrono::duration<double>(Clock::now() - started_).count();
         samples_done_ = last;
         first = last;
     }
     finished_seconds_ = std::chrono::duration<double>(Clock::now() - started_).count();
+    if (!coarse) {
+        last_stats_ = total;
+        last_seconds_ = seconds;
+    }
     finished_ = !coarse;
 }
 
@@ -388,14 +396,18 @@ int Preview::run() {
         window_.display();
     }
     stop();
+    scene_.render = full_;  // a coarse pass may have left its own settings there
     return 0;
 }
 
 }  // namespace
 
-int run_window(Scene& scene, const Options& options) {
+int run_window(Scene& scene, const Options& options, RayStats& stats, double& seconds) {
     Preview p(scene, options);
-    return p.run();
+    const int status = p.run();
+    stats = p.last_stats_;
+    seconds = p.last_seconds_;
+    return status;
 }
 
 }  // namespace rt::app

@@ -12,7 +12,8 @@ bool display_available();
 
 // Runs the window on scene (loaded, options applied, prepared) until it is
 // closed, or until the last pass is shown with --exit-when-done. Returns the
-// process exit status.
-int run_window(Scene& scene, const Options& options);
+// process exit status; stats and seconds receive the counters and render time
+// (all passes) of the last render that finished, seconds 0 when none did.
+int run_window(Scene& scene, const Options& options, RayStats& stats, double& seconds);
 
 }  // namespace rt::app
