@@ -116,18 +116,27 @@ def analyse(csv_path, out):
     import matplotlib.pyplot as plt
     r0 = rows[0]
     setting = f"{r0['width']} x {r0['height']}, {r0['spp']} spp, {r0['threads']} threads"
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.6))
+    fig, axes = plt.subplots(1, 3, figsize=(17, 4.6))
     for (mode, builder), by_n in sorted(series.items()):
         ns = sorted(by_n)
         lab = mode if builder == "-" else f"{mode}, {builder}"
+        tests = [(med(by_n[n], "box_tests") + med(by_n[n], "object_tests")) / med(by_n[n], "rays") for n in ns]
         axes[0].plot(ns, [med(by_n[n], "ns_per_ray") for n in ns], "o-", label=lab)
-        axes[1].plot(ns, [(med(by_n[n], "box_tests") + med(by_n[n], "object_tests")) / med(by_n[n], "rays") for n in ns], "o-", label=lab)
+        axes[1].plot(ns, tests, "o-", label=lab)
+        if mode != "none":
+            axes[2].plot(ns, tests, "o-", label=lab)
     for ax, name in ((axes[0], "time per ray (ns)"), (axes[1], "box + object tests per ray")):
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set(xlabel="random spheres N (log)", ylabel=f"{name} (log)", title=f"{name.capitalize()}\n{setting}")
         ax.grid(alpha=0.3, which="both")
         ax.legend()
+    # Linear in log N is a straight line on a log x axis with a linear y axis.
+    axes[2].set_xscale("log")
+    axes[2].set(xlabel="random spheres N (log)", ylabel="box + object tests per ray (linear)",
+                title="With a BVH: tests per ray against log N")
+    axes[2].grid(alpha=0.3, which="both")
+    axes[2].legend()
     fig.tight_layout()
     for ext in ("png", "svg"):
         fig.savefig(os.path.join(out, f"cost_per_ray.{ext}"), dpi=110)
