@@ -33,8 +33,15 @@ find_package(PkgConfig QUIET)
 if(PkgConfig_FOUND)
   pkg_check_modules(STB IMPORTED_TARGET stb)
 endif()
-if(NOT STB_FOUND)
+# rt_stb: what a target links for stb. RT_STB_HEADERS_ONLY asks the one
+# source file that uses each header to compile its implementation.
+add_library(rt_stb INTERFACE)
+if(STB_FOUND)
+  target_link_libraries(rt_stb INTERFACE PkgConfig::STB)
+else()
   find_path(STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)
+  target_include_directories(rt_stb INTERFACE ${STB_INCLUDE_DIR})
+  target_compile_definitions(rt_stb INTERFACE RT_STB_HEADERS_ONLY=1)
 endif()
 
 add_subdirectory(Raytracer)

@@ -6,6 +6,15 @@ import subprocess
 import sys
 
 
+def save_figure(fig, out, name):
+    """Writes fig as out/name.png and out/name.svg and closes it."""
+    import matplotlib.pyplot as plt
+    fig.tight_layout()
+    for ext in ("png", "svg"):
+        fig.savefig(os.path.join(out, f"{name}.{ext}"), dpi=110)
+    plt.close(fig)
+
+
 def ensure_matplotlib(script):
     """Returns when matplotlib imports; else re-runs `script` under an
     interpreter that has it; else exits saying how to get it."""

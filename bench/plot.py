@@ -13,7 +13,7 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from mpl import ensure_matplotlib  # noqa: E402
+from mpl import ensure_matplotlib, save_figure  # noqa: E402
 
 ensure_matplotlib(__file__)
 
@@ -62,10 +62,7 @@ def label(mode, builder):
 
 
 def save(fig, out, name):
-    fig.tight_layout()
-    for ext in ("png", "svg"):
-        fig.savefig(os.path.join(out, f"{name}.{ext}"), dpi=110)
-    plt.close(fig)
+    save_figure(fig, out, name)
     print(f"plot: wrote {os.path.join(out, name)}.png and .svg")
 
 

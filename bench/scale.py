@@ -26,7 +26,7 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
-from mpl import ensure_matplotlib  # noqa: E402
+from mpl import ensure_matplotlib, save_figure  # noqa: E402
 from sweep import ensure_app, parse_raw, cpu_name, build_info, commit  # noqa: E402
 
 FIELDS = ["n", "radius", "mode", "builder", "repeat", "width", "height", "spp", "threads", "build_ms", "render_ms",
@@ -137,10 +137,7 @@ def analyse(csv_path, out):
                 title="With a BVH: tests per ray against log N")
     axes[2].grid(alpha=0.3, which="both")
     axes[2].legend()
-    fig.tight_layout()
-    for ext in ("png", "svg"):
-        fig.savefig(os.path.join(out, f"cost_per_ray.{ext}"), dpi=110)
-    plt.close(fig)
+    save_figure(fig, out, "cost_per_ray")
 
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.6))
     for (mode, builder), by_n in sorted(series.items()):
@@ -163,10 +160,7 @@ def analyse(csv_path, out):
     for ax in axes:
         ax.grid(alpha=0.3, which="both")
         ax.legend()
-    fig.tight_layout()
-    for ext in ("png", "svg"):
-        fig.savefig(os.path.join(out, f"build_and_memory.{ext}"), dpi=110)
-    plt.close(fig)
+    save_figure(fig, out, "build_and_memory")
     print(f"scale: wrote charts to {out}")
 
 

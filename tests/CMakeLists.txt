@@ -10,13 +10,7 @@ add_executable(rt_tests
   test_bvh.cpp
   test_window.cpp
 )
-target_link_libraries(rt_tests PRIVATE rtapp GTest::gtest_main)
-if(STB_FOUND)
-  target_link_libraries(rt_tests PRIVATE PkgConfig::STB)
-else()
-  target_include_directories(rt_tests PRIVATE ${STB_INCLUDE_DIR})
-  target_compile_definitions(rt_tests PRIVATE RT_STB_IMAGE_IMPLEMENTATION)
-endif()
+target_link_libraries(rt_tests PRIVATE rtapp GTest::gtest_main rt_stb)
 target_compile_definitions(rt_tests PRIVATE
   RT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   RT_APP_PATH="$<TARGET_FILE:raytracer>"

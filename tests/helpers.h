@@ -15,6 +15,4 @@ inline Scene scene_from(const std::string& toml) {
 
 inline std::string source_path(const std::string& rel) { return std::string(RT_SOURCE_DIR) + "/" + rel; }
 
-inline float rel_err(double a, double b) { return float(std::abs(a - b) / std::max(std::abs(b), 1e-30)); }
-
 }  // namespace rt::test

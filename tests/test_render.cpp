@@ -5,7 +5,7 @@
 #include <filesystem>
 
 #include <gtest/gtest.h>
-#ifdef RT_STB_IMAGE_IMPLEMENTATION
+#if RT_STB_HEADERS_ONLY
 #define STB_IMAGE_IMPLEMENTATION
 #endif
 #include <stb_image.h>

@@ -29,15 +29,6 @@ std::string si(double v) {
     return buf;
 }
 
-const char* structure_name(rt::Structure s) {
-    switch (s) {
-        case rt::Structure::None: return "none";
-        case rt::Structure::Bvh: return "bvh";
-        case rt::Structure::Mix: return "mix";
-    }
-    return "?";
-}
-
 // A progress line on stderr for renders longer than a second, at most 4 times
 // a second. Runs on worker threads; try_lock keeps them from queueing on it.
 class Progress {
@@ -77,11 +68,11 @@ void print_stats(const rt::Scene& scene, const rt::RayStats& s, double seconds, 
                 scene.objects().size(), scene.generated_count(), scene.lights.size());
     std::printf("image          %d x %d, %d spp, depth %d, seed %llu, %s camera\n", rs.width, rs.height, rs.spp,
                 rs.max_depth, (unsigned long long)rs.seed,
-                scene.camera.projection == rt::Projection::Perspective ? "perspective" : "orthographic");
-    std::printf("structure      %s", structure_name(rs.structure));
+                rt::app::name(scene.camera.projection));
+    std::printf("structure      %s", rt::app::name(rs.structure));
     if (rs.structure != rt::Structure::None)
         std::printf(", %s builder, leaves <= %d, %zu nodes, depth %d, SAH cost %.2f, %zu objects direct, %.1f bytes/object",
-                    rs.bvh.builder == rt::BvhBuilder::Median ? "median" : "sah", rs.bvh.max_leaf,
+                    rt::app::name(rs.bvh.builder), rs.bvh.max_leaf,
                     scene.bvh().nodes().size(), scene.bvh().depth(), scene.bvh().sah_cost(rs.bvh.traversal_cost),
                     scene.direct_count(), double(scene.structure_bytes()) / double(std::max<std::size_t>(1, scene.objects().size())));
     std::printf("\n");

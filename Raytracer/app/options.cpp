@@ -30,7 +30,19 @@ CLI::Validator in_range(long long lo, long long hi) {
         "[" + std::to_string(lo) + ".." + std::to_string(hi) + "]");
 }
 
+// The value of E whose name() is s (s already checked by IsMember).
+template <class E>
+E from_name(const std::string& s, std::initializer_list<E> values) {
+    for (E e : values)
+        if (s == name(e)) return e;
+    return *values.begin();
+}
+
 }  // namespace
+
+const char* name(Structure s) { return s == Structure::None ? "none" : s == Structure::Bvh ? "bvh" : "mix"; }
+const char* name(BvhBuilder b) { return b == BvhBuilder::Median ? "median" : "sah"; }
+const char* name(Projection p) { return p == Projection::Perspective ? "perspective" : "orthographic"; }
 
 Options parse_options(int argc, const char* const* argv) {
     Options o;
@@ -45,14 +57,14 @@ Options parse_options(int argc, const char* const* argv) {
         ->check(in_range(0, std::numeric_limits<long long>::max()));
     cli.add_option("--spheres", o.spheres, "count of the scene's random spheres")->check(in_range(0, 100'000'000));
     std::string camera, structure, builder;
-    cli.add_option("--camera", camera, "camera model")->check(CLI::IsMember({"perspective", "orthographic"}));
+    cli.add_option("--camera", camera, "camera model")->check(CLI::IsMember({name(Projection::Perspective), name(Projection::Orthographic)}));
     cli.add_option("--threads", o.threads, "worker threads (0 = all hardware threads)")->check(in_range(0, 1024));
     cli.add_option("--structure", structure,
                    "acceleration structure: none (every ray tests every object), bvh (one BVH over every bounded "
                    "object), mix (a BVH without the huge and unbounded objects; the default, fastest on the shipped scenes)")
-        ->check(CLI::IsMember({"none", "bvh", "mix"}));
+        ->check(CLI::IsMember({name(Structure::None), name(Structure::Bvh), name(Structure::Mix)}));
     cli.add_option("--bvh", builder, "BVH builder: median (the original's split) or sah (binned SAH; the default, faster)")
-        ->check(CLI::IsMember({"median", "sah"}));
+        ->check(CLI::IsMember({name(BvhBuilder::Median), name(BvhBuilder::Sah)}));
     cli.add_option("--leaf", o.leaf, "most objects per BVH leaf (default 4)")->check(in_range(1, 64));
     cli.add_option("--output,-o", o.output, "output image: .png (tone-mapped) or .pfm (linear float)")
         ->check(CLI::Validator(
@@ -77,10 +89,10 @@ Options parse_options(int argc, const char* const* argv) {
     } catch (const CLI::ParseError& e) {
         throw InputError({"<command line>"}, e.what());
     }
-    if (!camera.empty()) o.camera = camera == "orthographic" ? Projection::Orthographic : Projection::Perspective;
+    if (!camera.empty()) o.camera = from_name(camera, {Projection::Perspective, Projection::Orthographic});
     if (!structure.empty())
-        o.structure = structure == "none" ? Structure::None : structure == "bvh" ? Structure::Bvh : Structure::Mix;
-    if (!builder.empty()) o.builder = builder == "median" ? BvhBuilder::Median : BvhBuilder::Sah;
+        o.structure = from_name(structure, {Structure::None, Structure::Bvh, Structure::Mix});
+    if (!builder.empty()) o.builder = from_name(builder, {BvhBuilder::Median, BvhBuilder::Sah});
     return o;
 }
 

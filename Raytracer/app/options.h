@@ -23,6 +23,12 @@ struct Options {
     bool help = false;                      // --help was given (already printed)
 };
 
+// The names of the choices, as the command line takes them and the title bar
+// and --stats print them.
+const char* name(Structure s);
+const char* name(BvhBuilder b);
+const char* name(Projection p);
+
 // Parses argv. Throws InputError (file "<command line>") naming the option and
 // the reason for a bad value; --help prints the usage and sets help.
 Options parse_options(int argc, const char* const* argv);

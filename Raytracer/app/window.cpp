@@ -37,8 +37,6 @@ const char* keys_help =
     "H      show / hide this help\n"
     "Esc    quit";
 
-const char* structure_name(Structure s) { return s == Structure::None ? "none" : s == Structure::Bvh ? "bvh" : "mix"; }
-
 // A finished tile, tone-mapped, on its way from a worker to the window.
 struct TileImage {
     Tile rect;                        // in window-image pixels
@@ -231,18 +229,15 @@ void Preview::update_title() {
     const int done = samples_done_;
     const double pass_part = double(pass_tiles_done_) / std::max(1, pass_tiles_.load()) * pass_samples_;
     const double fraction = std::min(1.0, (done + (finished_ ? 0.0 : pass_part)) / std::max(1, full_.spp));
-    char buf[512];
+    char progress[160];
     if (finished_)
-        std::snprintf(buf, sizeof buf, "raytracer: %s | done, %d spp | %.1f s | %.1f Mrays/s | %s/%s | %s | H: keys",
-                      scene_.name.c_str(), full_.spp, elapsed, mrays_.load(), structure_name(full_.structure),
-                      full_.bvh.builder == BvhBuilder::Sah ? "sah" : "median",
-                      scene_.camera.projection == Projection::Perspective ? "perspective" : "orthographic");
+        std::snprintf(progress, sizeof progress, "done, %d spp | %.1f s", full_.spp, elapsed);
     else
-        std::snprintf(buf, sizeof buf, "raytracer: %s | %3.0f%% | %d/%d spp | %.1f s, about %.1f s left | %.1f Mrays/s | %s/%s | %s | H: keys",
-                      scene_.name.c_str(), 100 * fraction, done, full_.spp, elapsed,
-                      fraction > 0.01 ? elapsed * (1 - fraction) / fraction : 0.0, mrays_.load(),
-                      structure_name(full_.structure), full_.bvh.builder == BvhBuilder::Sah ? "sah" : "median",
-                      scene_.camera.projection == Projection::Perspective ? "perspective" : "orthographic");
+        std::snprintf(progress, sizeof progress, "%3.0f%% | %d/%d spp | %.1f s, about %.1f s left", 100 * fraction, done,
+                      full_.spp, elapsed, fraction > 0.01 ? elapsed * (1 - fraction) / fraction : 0.0);
+    char buf[512];
+    std::snprintf(buf, sizeof buf, "raytracer: %s | %s | %.1f Mrays/s | %s/%s | %s | H: keys", scene_.name.c_str(), progress,
+                  mrays_.load(), name(full_.structure), name(full_.bvh.builder), name(scene_.camera.projection));
     window_.setTitle(buf);
 }
 

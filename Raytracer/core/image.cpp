@@ -10,7 +10,7 @@
 #include <fstream>
 #include <random>
 
-#ifdef RT_STB_IMPLEMENTATION
+#if RT_STB_HEADERS_ONLY
 #define STB_IMAGE_WRITE_IMPLEMENTATION
 #endif
 #include <stb_image_write.h>

@@ -1,6 +1,5 @@
 #include "plane.h"
 
-#include <cmath>
 
 #include <glm/geometric.hpp>
 
@@ -14,7 +13,7 @@ bool Plane::intersect(const Ray& ray, Hit& hit) const {
     // hits it, even when it lies in it: its surface would be seen edge-on.
     const float dist = glm::dot(point - ray.origin, normal);
     const float t = dist / denom;
-    if (!(t > 0.0f) || !(t < hit.t) || !std::isfinite(t)) return false;
+    if (!(t > 0.0f) || !(t < hit.t)) return false;  // also NaN (0 / 0) and infinity (0 denominator)
     hit.t = t;
     hit.prim = 0;
     return true;

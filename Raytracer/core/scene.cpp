@@ -113,7 +113,8 @@ bool Scene::for_each_candidate(const Ray& ray, const float& bound, F&& f) const 
     const float *xs = soa_.x.data(), *ys = soa_.y.data(), *zs = soa_.z.data(), *r2 = soa_.r2.data(), *cc = soa_.cc.data();
     std::size_t i = 0;
     for (; i + 16 <= n; i += 16) {
-        // sphere_candidate(), branch-free over a block.
+        // The line test of sphere_candidate(), branch-free over a block (the
+        // range test is left to the exact test: blocks serve the many small spheres).
         float slack[16];  // discriminant plus margin: a candidate unless < 0
         for (int k = 0; k < 16; ++k) {
             const float fx = o.x - xs[i + k], fy = o.y - ys[i + k], fz = o.z - zs[i + k];
@@ -150,9 +151,7 @@ bool Scene::intersect(const Ray& ray, Hit& hit, RayStats& stats) const {
             const PackedSphere& p = tree_[i];
             if (p.radius >= 0.0f) {
                 float t;
-                if (sphere_candidate(p.center, p.radius, ray, tie_bound(tmax)) &&
-                    intersect_sphere_exact(p.center, p.radius, ray, tie_bound(tmax), t))
-                    consider(hit, t, p.object);
+                if (intersect_sphere(p.center, p.radius, ray, tie_bound(tmax), t)) consider(hit, t, p.object);
             } else {
                 Hit h;
                 h.t = tie_bound(tmax);

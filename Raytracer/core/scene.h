@@ -52,7 +52,6 @@ public:
     // with render.bvh. Call after the last edit and before the first ray;
     // calling it again rebuilds from scratch.
     void prepare();
-    bool prepared() const { return prepared_; }
 
     // Closest hit with distance in (0, hit.t): fills hit and returns true.
     // Equal distances go to the lower object index, so every structure and

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <initializer_list>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include <glm/geometric.hpp>
@@ -68,19 +69,15 @@ public:
     double number(const char* key) const { return number(require(key), key); }
     double number(const char* key, double fallback) const { return has(key) ? number(key) : fallback; }
 
-    double positive(const char* key, double fallback) const {
-        const double v = number(key, fallback);
+    // The value, required when no fallback is given, checked against 0.
+    double positive(const char* key, std::optional<double> fallback = {}) const {
+        const double v = fallback ? number(key, *fallback) : number(key);
         if (!(v > 0.0)) fail_at(key, "'" + std::string(key) + "' in " + context_ + " must be > 0, not " + format(v));
         return v;
     }
     double non_negative(const char* key, double fallback) const {
         const double v = number(key, fallback);
         if (v < 0.0) fail_at(key, "'" + std::string(key) + "' in " + context_ + " must be >= 0, not " + format(v));
-        return v;
-    }
-    double positive(const char* key) const {
-        const double v = number(key);
-        if (!(v > 0.0)) fail_at(key, "'" + std::string(key) + "' in " + context_ + " must be > 0, not " + format(v));
         return v;
     }
 

@@ -23,21 +23,12 @@ namespace rt {
 // rejects them first, with a margin of 1e-5 of the largest squared magnitude
 // involved (|o|^2 + |c|^2 + r^2), some ten times its worst rounding error, so
 // it only rejects lines that miss in exact arithmetic too. Scene's brute-force
-// loop evaluates the same expression over arrays; keep the two identical.
-inline bool sphere_candidate(const glm::vec3& center, float radius, const Ray& ray) {
-    const glm::vec3 f = ray.origin - center;
-    const float b = glm::dot(f, ray.dir);
-    const float r2 = radius * radius;
-    const float margin = 1e-5f * (glm::dot(ray.origin, ray.origin) + glm::dot(center, center) + r2);
-    // Rejects only a definite miss: when squares overflow (|o| ~ 1e19), NaN
-    // and infinity leave the decision to the double-precision test.
-    return !(r2 - (glm::dot(f, f) - b * b) + margin < 0.0f);
-}
-
-// The same line test, and for an origin clearly outside the sphere also
-// "wholly behind" (centre behind) and "wholly beyond tmax" (the near root is
-// at least c / (-b + r)), all with the same margin: most tests of the huge
-// walls end here, in float, without the double-precision test.
+// loop evaluates the same line test over arrays; keep the two identical.
+// Beyond the line test, for an origin clearly outside the sphere it also
+// rejects "wholly behind" (centre behind) and "wholly beyond tmax" (the near
+// root is at least c / (-b + r)), with the same margin: most tests of the huge
+// walls end here, in float. NaN and infinity (squares overflow for |o| ~ 1e19)
+// reject nothing and leave the decision to the double-precision test.
 inline bool sphere_candidate(const glm::vec3& center, float radius, const Ray& ray, float tmax) {
     const glm::vec3 f = ray.origin - center;
     const float b = glm::dot(f, ray.dir);  // the closest approach is at t = -b
