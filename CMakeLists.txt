@@ -16,6 +16,11 @@ if(MSVC)
   add_compile_options(/W4 /permissive- /utf-8)
 else()
   add_compile_options(-Wall -Wextra -Wpedantic)
+  # GCC 12's -Wrestrict misfires inside std::string's operator+ at -O2 and above
+  # (GCC bug 105651, fixed in 13): it warns on every "literal" + std::string.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    add_compile_options(-Wno-restrict)
+  endif()
   if(RT_NATIVE)
     add_compile_options(-march=native)
   endif()

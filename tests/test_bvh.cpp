@@ -3,6 +3,7 @@
 // the mix rule, and identical images in every mode.
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <random>
 
 #include <glm/geometric.hpp>
@@ -230,4 +231,97 @@ TEST(Bvh, AllModesAndBuildersRenderTheSameImage) {
                 EXPECT_LT(r.stats.object_tests * 10, ref.stats.object_tests);
             }
         }
+}
+
+namespace {
+
+// The tree's invariants: every primitive in exactly one leaf, every node's box
+// holding its children's boxes (interior) or its primitives' boxes (leaf).
+void expect_valid_tree(const Bvh& bvh, const std::vector<Aabb>& boxes, const char* what) {
+    ASSERT_EQ(bvh.prims().size(), boxes.size()) << what;
+    std::vector<int> seen(boxes.size(), 0);
+    auto contains = [](const Aabb& outer, const Aabb& inner) {
+        for (int a = 0; a < 3; ++a)
+            if (!(outer.lo[a] <= inner.lo[a] && inner.hi[a] <= outer.hi[a])) return false;
+        return true;
+    };
+    std::vector<std::uint32_t> stack{0};
+    while (!stack.empty()) {
+        const BvhNode& n = bvh.nodes()[stack.back()];
+        stack.pop_back();
+        if (n.leaf()) {
+            ASSERT_LE(std::size_t(n.index) + n.count, bvh.prims().size()) << what;
+            for (std::uint32_t i = n.index; i < n.index + n.count; ++i) {
+                const std::uint32_t p = bvh.prims()[i];
+                ASSERT_LT(p, boxes.size()) << what;
+                ++seen[p];
+                EXPECT_TRUE(contains(n.box, boxes[p])) << what << ": leaf box misses primitive " << p;
+            }
+        } else {
+            ASSERT_LT(std::size_t(n.index) + 1, bvh.nodes().size()) << what;
+            for (std::uint32_t c : {n.index, n.index + 1}) {
+                EXPECT_TRUE(contains(n.box, bvh.nodes()[c].box)) << what;
+                stack.push_back(c);
+            }
+        }
+    }
+    for (std::size_t p = 0; p < boxes.size(); ++p) EXPECT_EQ(seen[p], 1) << what << ": primitive " << p;
+}
+
+}  // namespace
+
+// Any finite boxes build a valid tree. Before: centroids near the float limit
+// overflowed to infinity, and centroid spans below ~5e-38 overflowed the bin
+// scale; the bin index became NaN, then INT_MIN, and the SAH builder wrote far
+// out of bounds (SIGSEGV).
+TEST(Bvh, BuildersAreTotalOnExtremeFiniteBoxes) {
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<float> u(-1, 1);
+    constexpr float big = 3e38f, fmax = std::numeric_limits<float>::max();
+    std::vector<std::pair<const char*, std::vector<Aabb>>> inputs;
+    auto add = [&](const char* what, auto make) {
+        std::vector<Aabb> b;
+        for (int i = 0; i < 200; ++i) b.push_back(make(i));
+        inputs.emplace_back(what, b);
+    };
+    add("centres spanning -3e38..3e38", [&](int) { const glm::vec3 c(u(rng) * big, u(rng) * big, u(rng) * big); return Aabb{c - 1.0f, c + 1.0f}; });
+    add("boxes touching the float limit", [&](int i) { const float s = i % 2 ? 1.0f : -1.0f; return Aabb{glm::vec3(s * fmax * (0.5f + 0.001f * float(i))), glm::vec3(s * fmax)}; });
+    add("one centre at 3e38, the rest near 0", [&](int i) { const glm::vec3 c = i == 0 ? glm::vec3(big) : glm::vec3(u(rng), u(rng), u(rng)); return Aabb{c - 1.0f, c + 1.0f}; });
+    add("centres spanning 1e-38", [&](int) { const glm::vec3 c(u(rng) * 1e-38f, u(rng) * 1e-38f, u(rng) * 1e-38f); return Aabb{c - 1e-39f, c + 1e-39f}; });
+    add("centres a few denormal steps apart", [&](int i) { const glm::vec3 c(float(i % 7) * 1.4e-45f, 0.0f, float(i % 3) * 1.4e-45f); return Aabb{c, c}; });
+    add("tiny boxes far out", [&](int i) { const glm::vec3 c(1e30f + float(i) * 1e24f, -1e30f, 0.0f); return Aabb{c, c}; });
+    for (const auto& [what, boxes] : inputs)
+        for (BvhBuilder b : {BvhBuilder::Median, BvhBuilder::Sah})
+            for (int leaf : {1, 4}) {
+                const Bvh bvh(boxes, {b, leaf});
+                expect_valid_tree(bvh, boxes, what);
+                EXPECT_LE(bvh.depth(), Bvh::max_depth) << what;
+            }
+}
+
+// The same extremes through a whole scene: each mode agrees with brute force.
+TEST(Bvh, ScenesAtTheFloatLimitMatchBruteForce) {
+    std::mt19937 rng(8);
+    std::uniform_real_distribution<float> u(-1, 1);
+    for (float scale : {3e38f, 1e-37f}) {
+        std::vector<Sph> spheres;
+        for (int i = 0; i < 100; ++i) spheres.push_back({{u(rng) * scale, u(rng) * scale, u(rng) * scale}, scale * 0.01f});
+        const Scene brute = make_scene(spheres, Structure::None, BvhBuilder::Median, 1);
+        for (Structure mode : {Structure::Bvh, Structure::Mix})
+            for (BvhBuilder b : {BvhBuilder::Median, BvhBuilder::Sah}) {
+                const Scene s = make_scene(spheres, mode, b, 4);
+                for (int i = 0; i < 500; ++i) {
+                    // From near one sphere's centre toward another's, so rays hit.
+                    const glm::vec3 from = spheres[std::size_t(i) % 100].c * 0.5f, to = spheres[std::size_t(i * 7 + 3) % 100].c;
+                    const glm::vec3 d = to * 0.5f - from * 0.5f;  // halves: no overflow near the limit
+                    const float len = std::max(std::abs(d.x), std::max(std::abs(d.y), std::abs(d.z)));
+                    if (!(len > 0.0f)) continue;
+                    const Ray r{from, glm::normalize(d / len)};
+                    RayStats st;
+                    Hit a, c;
+                    ASSERT_EQ(brute.intersect(r, a, st), s.intersect(r, c, st)) << scale;
+                    ASSERT_EQ(a.object, c.object) << scale;
+                }
+            }
+    }
 }

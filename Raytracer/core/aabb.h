@@ -26,10 +26,17 @@ struct Aabb {
     void expand(const glm::vec3& p) { lo = glm::min(lo, p); hi = glm::max(hi, p); }
     void expand(const Aabb& b) { lo = glm::min(lo, b.lo); hi = glm::max(hi, b.hi); }
     glm::vec3 extent() const { return hi - lo; }
-    glm::vec3 centroid() const { return 0.5f * (lo + hi); }
+    // Halves first: lo + hi overflows for boxes near the float limit. (The
+    // result equals 0.5f * (lo + hi) bit for bit wherever that does not overflow.)
+    glm::vec3 centroid() const { return 0.5f * lo + 0.5f * hi; }
     float area() const {
         const glm::vec3 e = extent();
         return 2.0f * (e.x * e.y + e.y * e.z + e.z * e.x);
+    }
+    // In double: finite for every finite box (the float area overflows beyond ~1e19).
+    double area_double() const {
+        const double x = double(hi.x) - lo.x, y = double(hi.y) - lo.y, z = double(hi.z) - lo.z;
+        return 2.0 * (x * y + y * z + z * x);
     }
     // Grown outward by about 8 float ulps of its largest coordinate. Structures
     // store padded boxes, so no geometry lies on a stored face: a ray running

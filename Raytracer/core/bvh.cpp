@@ -18,6 +18,12 @@ struct Bin {
     std::uint32_t count = 0;
 };
 
+// Bin of centroid coordinate c in [lo, lo + bins / scale]: in [0, bins - 1]
+// for every finite c in that range (the product may round up to bins).
+inline int bin_of(float c, double lo, double scale, int bins) {
+    return std::min(bins - 1, int((double(c) - lo) * scale));
+}
+
 }  // namespace
 
 Bvh::Bvh(std::span<const Aabb> boxes, const BvhConfig& config) {
@@ -33,7 +39,7 @@ Bvh::Bvh(std::span<const Aabb> boxes, const BvhConfig& config) {
     nodes_.push_back({});
     std::vector<Task> work{{0, 0, n, 1}};
     std::vector<Bin> bins(std::size_t(config.bins));
-    std::vector<float> right_area(std::size_t(config.bins));
+    std::vector<double> right_area(std::size_t(config.bins));
     std::vector<std::uint32_t> right_count(std::size_t(config.bins));
 
     while (!work.empty()) {
@@ -60,16 +66,20 @@ Bvh::Bvh(std::span<const Aabb> boxes, const BvhConfig& config) {
             std::nth_element(prims_.begin() + task.begin, prims_.begin() + mid, prims_.begin() + task.end,
                              [&](std::uint32_t a, std::uint32_t b) { return centroid[a][axis] < centroid[b][axis]; });
         } else {
-            // Binned SAH over all three axes of the centroid bounds.
-            float best_cost = INFINITY;
+            // Binned SAH over all three axes of the centroid bounds. Bin indices
+            // and costs are computed in double: for centroids near the float
+            // limit the float extent overflows, and for spans below ~5e-38 the
+            // float scale bins / extent does; either made the index NaN.
+            double best_cost = INFINITY;
             int best_axis = -1, best_split = 0;
+            double best_lo = 0.0, best_scale = 0.0;
             for (int axis = 0; axis < 3; ++axis) {
-                const float lo = cbox.lo[axis], extent = cbox.hi[axis] - lo;
-                if (!(extent > 0.0f)) continue;
-                const float scale = float(config.bins) / extent;
+                const double lo = cbox.lo[axis], extent = double(cbox.hi[axis]) - lo;
+                if (!(extent > 0.0)) continue;
+                const double scale = double(config.bins) / extent;
                 for (Bin& b : bins) b = {};
                 for (std::uint32_t i = task.begin; i < task.end; ++i) {
-                    const int k = std::min(config.bins - 1, int((centroid[prims_[i]][axis] - lo) * scale));
+                    const int k = bin_of(centroid[prims_[i]][axis], lo, scale, config.bins);
                     bins[std::size_t(k)].box.expand(boxes[prims_[i]]);
                     ++bins[std::size_t(k)].count;
                 }
@@ -78,7 +88,7 @@ Bvh::Bvh(std::span<const Aabb> boxes, const BvhConfig& config) {
                 for (int k = config.bins - 1; k > 0; --k) {
                     acc.expand(bins[std::size_t(k)].box);
                     acc_count += bins[std::size_t(k)].count;
-                    right_area[std::size_t(k)] = acc_count ? acc.area() : 0.0f;
+                    right_area[std::size_t(k)] = acc_count ? acc.area_double() : 0.0;
                     right_count[std::size_t(k)] = acc_count;
                 }
                 acc = {};
@@ -88,21 +98,22 @@ Bvh::Bvh(std::span<const Aabb> boxes, const BvhConfig& config) {
                     acc_count += bins[std::size_t(k)].count;
                     const std::uint32_t rc = right_count[std::size_t(k) + 1];
                     if (acc_count == 0 || rc == 0) continue;
-                    const float cost = acc.area() * float(acc_count) + right_area[std::size_t(k) + 1] * float(rc);
+                    const double cost = acc.area_double() * double(acc_count) + right_area[std::size_t(k) + 1] * double(rc);
                     if (cost < best_cost) {
                         best_cost = cost;
                         best_axis = axis;
                         best_split = k + 1;
+                        best_lo = lo;
+                        best_scale = scale;
                     }
                 }
             }
-            const float area = box.area();
-            const float split_cost = config.traversal_cost + (area > 0.0f ? best_cost / area : INFINITY);
+            const double area = box.area_double();
+            const double split_cost = config.traversal_cost + (area > 0.0 ? best_cost / area : INFINITY);
             const bool must_split = count > std::uint32_t(config.max_leaf);
-            if (best_axis >= 0 && (must_split || split_cost < float(count))) {
-                const float lo = cbox.lo[best_axis], scale = float(config.bins) / (cbox.hi[best_axis] - lo);
+            if (best_axis >= 0 && (must_split || split_cost < double(count))) {
                 const auto it = std::partition(prims_.begin() + task.begin, prims_.begin() + task.end, [&](std::uint32_t p) {
-                    return std::min(config.bins - 1, int((centroid[p][best_axis] - lo) * scale)) < best_split;
+                    return bin_of(centroid[p][best_axis], best_lo, best_scale, config.bins) < best_split;
                 });
                 mid = std::uint32_t(it - prims_.begin());
             } else if (must_split) {
@@ -140,11 +151,11 @@ int Bvh::depth() const {
 
 double Bvh::sah_cost(float traversal_cost) const {
     if (nodes_.empty()) return 0.0;
-    const double root = nodes_[0].box.area();
-    if (!(root > 0.0)) return 0.0;
+    const double root = nodes_[0].box.area_double();
+    if (!(root > 0.0) || !std::isfinite(root)) return 0.0;
     double cost = 0.0;
     for (const BvhNode& n : nodes_)
-        cost += n.box.area() / root * (n.leaf() ? double(n.count) : double(traversal_cost));
+        cost += n.box.area_double() / root * (n.leaf() ? double(n.count) : double(traversal_cost));
     return cost;
 }
 

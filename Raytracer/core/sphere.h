@@ -75,9 +75,10 @@ inline bool intersect_sphere_exact(const glm::vec3& center, float radius, const 
         if (q == 0.0) return false;  // on the surface at a tangent point
         t = c / q;                   // inside: the far root
     }
-    if (!(t > 0.0) || !(t < tmax)) return false;
+    // The contract is a float distance in (0, tmax): float(t) can round to 0
+    // (t ~ 1e-46) or overflow to infinity (t > 3.4e38, near the float limit).
     t_out = float(t);
-    return t_out > 0.0f;  // float(t) can round to 0 for t ~ 1e-46
+    return t_out > 0.0f && t_out < tmax;
 }
 
 inline bool intersect_sphere(const glm::vec3& center, float radius, const Ray& ray, float tmax, float& t_out) {
