@@ -9,6 +9,7 @@ add_library(rtcore STATIC
   core/scene.cpp
   core/scene_loader.cpp
   core/sphere.cpp
+  core/toml_depth.cpp
 )
 target_include_directories(rtcore PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/core)
 target_link_libraries(rtcore PUBLIC glm::glm Threads::Threads PRIVATE tomlplusplus::tomlplusplus rt_stb)

@@ -113,11 +113,15 @@ TEST(Loader, ReadsTheOriginalScene) {
     s.prepare();
     EXPECT_EQ(s.objects().size(), 18u);
     EXPECT_EQ(s.generated_count(), 10u);
+    // Centres in [min, max) = [-500, 500) x [-500, 500) x [0, 1000), radius 15.
+    const glm::vec3 lo(-500, -500, 0), hi(500, 500, 1000);
     for (std::size_t i = 8; i < 18; ++i) {
         const Aabb b = s.objects()[i]->bounds();
-        EXPECT_NEAR(b.extent().x, 30.0f, 1e-3f);
-        EXPECT_GE(b.centroid().x, -500.0f);
-        EXPECT_LT(b.centroid().z, 1000.0f);
+        for (int a = 0; a < 3; ++a) {
+            EXPECT_NEAR(b.extent()[a], 30.0f, 1e-3f) << i << " axis " << a;
+            EXPECT_GE(b.centroid()[a], lo[a]) << i << " axis " << a;
+            EXPECT_LT(b.centroid()[a], hi[a]) << i << " axis " << a;
+        }
     }
     // prepare() again regenerates, it does not append.
     s.prepare();
@@ -128,4 +132,28 @@ TEST(Loader, FocalDistanceIsTheOriginalsModel) {
     const Scene s = parse_scene("[render]\nheight = 1000\n[camera]\nfocal_distance = 500\n", "x.toml");
     EXPECT_NEAR(s.camera.fov, 90.0f, 1e-4f);
     expect_at(error_of("[camera]\nfov = 60\nfocal_distance = 5\n"), 3, 18, "'fov' or 'focal_distance', not both");
+}
+
+// The TOML parser recurses once per key part: a 50,000-part dotted key or a
+// 100,000-part header overflowed its stack (SIGSEGV, no message). Now refused
+// before parsing, with the place.
+TEST(LoaderErrors, DeepKeysAndBracketsAreRefusedBeforeParsing) {
+    std::string dotted = "a";
+    for (int i = 0; i < 50000; ++i) dotted += ".a";
+    expect_at(error_of("# deep\n" + dotted + " = 1\n"), 2, 17, "a dotted key or table header of more than 8 parts");
+    std::string header = "[a";
+    for (int i = 0; i < 100000; ++i) header += " . 'b'";
+    expect_at(error_of(header + "]\n"), 1, 0, "more than 8 parts");
+    std::string arrays = "x = " + std::string(100000, '[') + std::string(100000, ']') + "\n";
+    expect_at(error_of(arrays), 1, 69, "brackets nested more than 64 deep");
+    std::string inline_tables = "x = ";
+    for (int i = 0; i < 70; ++i) inline_tables += "{ a = ";
+    expect_at(error_of(inline_tables + "1" + std::string(70, '}') + "\n"), 1, 0, "nested more than 64 deep");
+    // Dots inside strings and comments are not key parts, and values pass.
+    const Scene s = parse_scene("# a.b.c.d.e.f.g.h.i.j\n[render]\nbackground = [0.5, 0.25, 1.0] # x.y.z.w.v.u.t.s.r\n"
+                                "[materials.'m.a.t.e.r.i.a.l.s.x']\nalbedo = [0.1, 0.2, 0.3]\n", "ok.toml");
+    EXPECT_EQ(s.materials.size(), 1u);
+    EXPECT_EQ(s.render.background.y, 0.25f);
+    // Eight parts pass the guard (and meet the ordinary unknown-key check).
+    expect_at(error_of("render.a.b.c.d.e.f.g = 1\n"), 1, 0, "unknown key 'a' in [render]");
 }

@@ -14,6 +14,7 @@
 #include "error.h"
 #include "plane.h"
 #include "sphere.h"
+#include "toml_depth.h"
 
 namespace rt {
 
@@ -232,6 +233,7 @@ std::uint32_t material_ref(const Reader& r, const std::map<std::string, std::uin
 }  // namespace
 
 Scene parse_scene(std::string_view text, const std::string& source) {
+    check_toml_depth(text, source);
     toml::table root;
     try {
         root = toml::parse(text, source);
