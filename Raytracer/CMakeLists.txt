@@ -1,5 +1,6 @@
 # The core library: geometry, scene, loader, renderer, image output. No SFML here.
 add_library(rtcore STATIC
+  core/atomic_file.cpp
   core/bvh.cpp
   core/camera.cpp
   core/error.cpp
@@ -20,7 +21,7 @@ else()
 endif()
 
 # The application: command line, headless output (and the preview window later).
-add_library(rtapp STATIC app/options.cpp)
+add_library(rtapp STATIC app/options.cpp app/signals.cpp)
 target_include_directories(rtapp PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/app)
 target_link_libraries(rtapp PUBLIC rtcore PRIVATE CLI11::CLI11)
 target_compile_definitions(rtapp PRIVATE RT_SOURCE_SCENES="${PROJECT_SOURCE_DIR}/scenes")

@@ -9,6 +9,7 @@ add_executable(rt_tests
   test_app.cpp
   test_bvh.cpp
   test_window.cpp
+  test_output.cpp
 )
 target_link_libraries(rt_tests PRIVATE rtapp GTest::gtest_main rt_stb)
 target_compile_definitions(rt_tests PRIVATE

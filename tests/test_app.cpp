@@ -3,9 +3,19 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <chrono>
+#include <functional>
 #include <sstream>
+#include <thread>
 
 #include <gtest/gtest.h>
+#ifndef _WIN32
+#include <csignal>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#endif
 
 #include "error.h"
 #include "helpers.h"
@@ -36,8 +46,15 @@ std::string slurp(const fs::path& p) {
     return s.str();
 }
 
-Result run(const std::string& args, const fs::path& dir) {
-    const std::string cmd = "\"" RT_APP_PATH "\" " + args + " >\"" + (dir / "out.txt").string() + "\" 2>\"" +
+// The program under test: this build's, or RT_APP's (to run these tests
+// against another build, an older one included).
+std::string app_path() {
+    const char* e = std::getenv("RT_APP");
+    return e && *e ? e : RT_APP_PATH;
+}
+
+Result run(const std::string& args, const fs::path& dir, const std::string& prefix = "") {
+    const std::string cmd = prefix + "\"" + app_path() + "\" " + args + " >\"" + (dir / "out.txt").string() + "\" 2>\"" +
                             (dir / "err.txt").string() + "\"";
     const int rc = std::system(cmd.c_str());
 #ifdef _WIN32
@@ -89,12 +106,12 @@ TEST(App, BadOptionValuesNameTheOption) {
     } cases[] = {
         {"--width 0", "--width: must be in [1, 16384], not 0"},
         {"--spp many", "--spp: must be an integer, not 'many'"},
-        {"--camera fisheye", "--camera"},
-        {"--structure octree", "--structure"},
-        {"--output out.jpg", "--output: must end in .png or .pfm"},
-        {"--output /no/such/folder/x.png", "--output: the folder /no/such/folder does not exist"},
-        {"--seed -5", "--seed: must be in [0, "},
-        {"--no-such-option", "no-such-option"},
+        {"--camera fisheye", "--camera: fisheye not in {perspective,orthographic}"},
+        {"--structure octree", "--structure: octree not in {none,bvh,mix}"},
+        {"--output out.jpg", "--output: must end in .png or .pfm, not 'out.jpg'"},
+        {"--output /no/such/folder/x.png", "/no/such/folder/x.png: error: the folder /no/such/folder does not exist"},
+        {"--seed -5", "--seed: must be in [0, 9223372036854775807], not -5"},
+        {"--no-such-option", "The following argument was not expected: --no-such-option"},
     };
     for (const Case& c : cases) {
         const Result r = run(std::string("original --headless ") + c.args, d);
@@ -128,3 +145,188 @@ TEST(App, OptionsOverrideTheScene) {
     EXPECT_EQ(s.random_spheres[0].count, 3);
     EXPECT_EQ(s.camera.projection, Projection::Orthographic);
 }
+
+namespace {
+
+const std::string small_scene = "[render]\nwidth = 8\nheight = 8\nspp = 1\n[materials]\nm = {}\n"
+                                "[[sphere]]\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"m\"\n[[light]]\nposition = [0, 0, -5]\n";
+
+}  // namespace
+
+#ifndef _WIN32
+// A full disk (RLIMIT_FSIZE, SIGXFSZ ignored): exit 1 with the system's
+// reason, the old image kept, no temporary file. Before: "wrote ...", exit 0,
+// and a truncated image in place of the old one.
+TEST(App, FullDiskFailsAndKeepsTheOldImage) {
+    const fs::path d = temp_dir();
+    std::ofstream(d / "old.pfm") << "old";
+    // 96 x 96 PFM = 110 KB; the limit is 40 KB.
+    const Result r = run("original --headless --width 96 --height 96 --spp 1 --spheres 5 -o \"" + (d / "old.pfm").string() + "\"",
+                         d, "trap '' XFSZ; ulimit -f 40; ");
+    EXPECT_EQ(r.status, 1) << r.out << r.err;
+    EXPECT_NE(r.err.find("old.pfm: error: cannot write the file: File too large"), std::string::npos) << r.err;
+    EXPECT_EQ(r.out.find("wrote"), std::string::npos) << r.out;
+    EXPECT_EQ(slurp(d / "old.pfm"), "old");
+    for (const auto& e : fs::directory_iterator(d)) EXPECT_EQ(e.path().extension(), e.path().filename() == "old.pfm" ? ".pfm" : ".txt") << e.path();
+}
+#endif
+
+// A scene file named like an image is never overwritten by its own render.
+// Before: scene.png was replaced by the image (by the default output name,
+// the scene's stem + .png, or by -o naming it another way).
+TEST(App, OutputThatIsTheSceneFileIsRefused) {
+    const fs::path d = temp_dir();
+    std::ofstream(d / "scene.png") << small_scene;
+    for (const std::string& extra : {std::string(), " -o \"" + (d / "." / "scene.png").string() + "\""}) {
+        const Result r = run("scene.png --headless" + extra, d, "cd \"" + d.string() + "\" && ");
+        EXPECT_EQ(r.status, 1) << extra;
+        EXPECT_NE(r.err.find("scene.png: error: is the scene file itself; choose another output name"), std::string::npos) << r.err;
+        EXPECT_EQ(slurp(d / "scene.png"), small_scene);
+    }
+}
+
+// Outputs that cannot be written are refused before the render, with the reason.
+TEST(App, UnwritableOutputIsRefusedBeforeRendering) {
+    const fs::path d = temp_dir();
+    std::ofstream(d / "afile") << "x";
+    struct Case {
+        std::string output, words;
+    } cases[] = {
+        {(d / "afile" / "x.png").string(), (d / "afile").string() + " is a file, not a folder"},
+        {(d / (std::string(252, 'n') + ".png")).string(), "cannot create the file: File name too long"},
+#ifdef __linux__
+        {"/proc/x.png", "/proc/x.png: error: cannot create a file in /proc: the folder does not accept new files"},
+#endif
+    };
+    for (const Case& c : cases) {
+        // A render of minutes: the refusal must come before it.
+        const Result r = run("original --headless --spheres 700 -o \"" + c.output + "\"", d);
+        EXPECT_EQ(r.status, 1) << c.output;
+        EXPECT_NE(r.err.find(c.words), std::string::npos) << c.output << " said: " << r.err;
+        EXPECT_EQ(r.err.find("rendering"), std::string::npos) << "rendered before refusing";
+    }
+}
+
+// Each message says what is actually wrong.
+TEST(App, MessagesSayWhatIsWrong) {
+    const fs::path d = temp_dir();
+    fs::create_directories(d / "adir.toml");
+    std::ofstream(d / "afile") << "x";
+#ifndef _WIN32
+    mkfifo((d / "fifo.toml").c_str(), 0600);
+    fs::create_symlink(d / "loop_a.toml", d / "loop_b.toml");
+    fs::create_symlink(d / "loop_b.toml", d / "loop_a.toml");
+#endif
+    struct Case {
+        std::string args, words;
+    } cases[] = {
+        {"\"" + (d / "adir.toml").string() + "\"", "adir.toml is a folder, not a scene file"},
+#ifndef _WIN32
+        {"\"" + (d / "fifo.toml").string() + "\"", "fifo.toml is not a regular file (a FIFO, socket or device)"},
+        {"\"" + (d / "loop_a.toml").string() + "\"", "loop_a.toml: Too many levels of symbolic links"},
+#endif
+        {"original --seed 18446744073709551615", "--seed: must be in [0, 9223372036854775807], not 18446744073709551615"},
+        {"original --output \"" + (d / ".png").string() + "\"", "'.png' is an extension without a name; give the file a name, like image.png"},
+        {"original --output \"" + (d / "afile" / "x.png").string() + "\"", (d / "afile").string() + " is a file, not a folder"},
+    };
+    for (const Case& c : cases) {
+        const Result r = run(c.args + " --headless", d);
+        EXPECT_EQ(r.status, 1) << c.args;
+        EXPECT_NE(r.err.find(c.words), std::string::npos) << c.args << " said: " << r.err;
+    }
+}
+
+#ifndef _WIN32
+namespace {
+
+// The program started in the background with stderr to a file; its pid.
+pid_t spawn(const std::vector<std::string>& args, const fs::path& dir) {
+    const pid_t pid = fork();
+    if (pid == 0) {
+        if (chdir(dir.c_str()) != 0) _exit(126);
+        const int err = open((dir / "err.txt").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        const int out = open((dir / "out.txt").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        dup2(err, 2);
+        dup2(out, 1);
+        std::vector<char*> argv;
+        const std::string app = app_path();
+        argv.push_back(const_cast<char*>(app.c_str()));
+        for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+        argv.push_back(nullptr);
+        execv(app.c_str(), argv.data());
+        _exit(127);
+    }
+    return pid;
+}
+
+// Waits until ready() or the deadline (a guard against hangs, not a timing).
+bool wait_for(const std::function<bool()>& ready, double seconds = 60.0) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    while (std::chrono::steady_clock::now() < end) {
+        if (ready()) return true;
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    return false;
+}
+
+// The exit status as a shell reports it (128 + signal when killed by one); -1 on a hang.
+int wait_exit(pid_t pid, bool& by_signal) {
+    int status = 0;
+    if (!wait_for([&] { return waitpid(pid, &status, WNOHANG) == pid; })) {
+        kill(pid, SIGKILL);
+        waitpid(pid, &status, 0);
+        return -1;
+    }
+    by_signal = WIFSIGNALED(status);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+}  // namespace
+
+// SIGTERM during the render: the handler raises the cancel flag, the render
+// stops within a row, nothing is written, the exit status is 128 + 15.
+TEST(App, SigtermDuringTheRenderExits143AndWritesNothing) {
+    const fs::path d = temp_dir();
+    const pid_t pid = spawn({"original", "--headless", "--threads", "1", "-o", "x.png"}, d);
+    ASSERT_GT(pid, 0);
+    // The progress line shows after a second of rendering: the handlers are in.
+    ASSERT_TRUE(wait_for([&] { return slurp(d / "err.txt").find("rendering") != std::string::npos; }));
+    kill(pid, SIGTERM);
+    bool by_signal = true;
+    EXPECT_EQ(wait_exit(pid, by_signal), 143);
+    EXPECT_FALSE(by_signal) << "killed by the signal, not handled";
+    EXPECT_NE(slurp(d / "err.txt").find("interrupted by SIGTERM: no image written"), std::string::npos);
+    for (const auto& e : fs::directory_iterator(d)) EXPECT_EQ(e.path().extension(), ".txt") << e.path();
+}
+
+// SIGTERM while the image is being written (the temporary file has bytes):
+// the temporary file is removed, the old image kept, exit 143. Before: the
+// default action killed the program and left NAME.tmpNNNNNN.ext behind.
+TEST(App, SigtermDuringTheWriteLeavesNoFile) {
+    const fs::path d = temp_dir();
+    std::ofstream(d / "empty.toml") << "[render]\nwidth = 4096\nheight = 4096\nspp = 1\n";  // a 200 MB PFM, rendered fast
+    std::ofstream(d / "x.pfm") << "old";
+    const pid_t pid = spawn({"empty.toml", "--headless", "-o", "x.pfm"}, d);
+    ASSERT_GT(pid, 0);
+    auto writing = [&] {  // a temporary file with bytes in it (the check before the render leaves an empty one)
+        std::error_code ec;
+        for (const auto& e : fs::directory_iterator(d, ec)) {
+            const std::string n = e.path().filename().string();
+            if (n != "x.pfm" && e.path().extension() != ".txt" && e.path().extension() != ".toml" && fs::file_size(e.path(), ec) > 0)
+                return true;
+        }
+        return false;
+    };
+    const bool caught = wait_for(writing);
+    kill(pid, SIGTERM);
+    ASSERT_TRUE(caught) << "never saw the temporary file";
+    bool by_signal = true;
+    EXPECT_EQ(wait_exit(pid, by_signal), 143);
+    EXPECT_FALSE(by_signal);
+    EXPECT_EQ(slurp(d / "x.pfm"), "old");
+    for (const auto& e : fs::directory_iterator(d)) {
+        const std::string ext = e.path().extension().string();
+        EXPECT_TRUE(ext == ".txt" || ext == ".toml" || e.path().filename() == "x.pfm") << "left behind: " << e.path();
+    }
+}
+#endif

@@ -4,13 +4,16 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <mutex>
 #include <thread>
 
+#include "atomic_file.h"
 #include "error.h"
 #include "options.h"
 #include "render.h"
 #include "scene_loader.h"
+#include "signals.h"
 #if RT_WINDOW
 #include "window.h"
 #endif
@@ -101,41 +104,77 @@ void print_stats(const rt::Scene& scene, const rt::RayStats& s, double seconds, 
                 (unsigned long long)s.object_tests, threads, int(RT_STATS));
 }
 
+// Long preparation (millions of spheres): a line on stderr past the first
+// second, and the signal flag checked on every report.
+rt::ProgressFn prepare_progress() {
+    const auto start = Clock::now();
+    auto last = std::make_shared<Clock::time_point>(start);
+    return [start, last](const char* stage, double fraction) {
+        if (rt::app::cancel_flag()) throw rt::Cancelled();
+        const auto now = Clock::now();
+        if (now - start < std::chrono::seconds(1) || now - *last < std::chrono::milliseconds(250)) return;
+        *last = now;
+        std::fprintf(stderr, "\rpreparing: %s %3.0f%%  %6.1f s elapsed ", stage, 100.0 * fraction,
+                     std::chrono::duration<double>(now - start).count());
+        std::fflush(stderr);
+    };
+}
+
+// The output must not be the scene file, and must be writable before we
+// spend the render's time on it.
+void check_output(const std::string& output, const std::string& scene_path) {
+    std::error_code ec;
+    if (std::filesystem::equivalent(output, scene_path, ec))
+        throw rt::InputError({output}, "is the scene file itself; choose another output name");
+    rt::check_writable(output);
+}
+
 int run(int argc, char** argv) {
+    rt::app::install_signal_handlers();
     const rt::app::Options o = rt::app::parse_options(argc, argv);
     if (o.help) return 0;
 
     const auto t_load = Clock::now();
-    rt::Scene scene = rt::load_scene(rt::app::resolve_scene(o.scene, argv[0]));
+    const std::string scene_path = rt::app::resolve_scene(o.scene, argv[0]);
+    rt::Scene scene = rt::load_scene(scene_path);
     rt::app::apply_options(o, scene);
-    scene.prepare();
-    const double build_ms = scene.build_ms();
-    const double load_ms = ms_since(t_load) - build_ms;
+    const std::string output = o.output.empty() ? scene.name + ".png" : o.output;
 
+    bool window = false;
 #if RT_WINDOW
     if (!o.headless) {
-        if (rt::app::display_available()) {
-            rt::RayStats stats;
-            double seconds = 0.0;
-            const int status = rt::app::run_window(scene, o, stats, seconds);
-            if (o.stats) {
-                if (seconds > 0.0) print_stats(scene, stats, seconds, load_ms, build_ms);
-                else std::printf("stats: no render finished before the window closed\n");
-            }
-            return status;
-        }
-        std::cout << "no display: rendering to a file instead of a window" << std::endl;
+        window = rt::app::display_available();
+        if (!window) std::cout << "no display: rendering to a file instead of a window" << std::endl;
     }
 #else
     if (!o.headless) std::cout << "built without SFML: rendering to a file instead of a window" << std::endl;
 #endif
-    const std::string output = o.output.empty() ? scene.name + ".png" : o.output;
+    if (!window || !o.output.empty()) check_output(output, scene_path);
+
+    scene.prepare(prepare_progress());
+    const double build_ms = scene.build_ms();
+    const double load_ms = ms_since(t_load) - build_ms;
+
+#if RT_WINDOW
+    if (window) {
+        rt::RayStats stats;
+        double seconds = 0.0;
+        const int status = rt::app::run_window(scene, o, stats, seconds);
+        if (o.stats) {
+            if (seconds > 0.0) print_stats(scene, stats, seconds, load_ms, build_ms);
+            else std::printf("stats: no render finished before the window closed\n");
+        }
+        return status;
+    }
+#endif
     const rt::RenderSettings& rs = scene.render;
     const int tile = std::max(1, rs.tile);
     Progress progress(((rs.width + tile - 1) / tile) * ((rs.height + tile - 1) / tile));
-    const rt::RenderResult result = rt::render(scene, [&](const rt::Tile&) { progress.tile_done(); });
+    const rt::RenderResult result =
+        rt::render(scene, [&](const rt::Tile&) { progress.tile_done(); }, &rt::app::cancel_flag());
     progress.finish();
-    rt::write_image(output, result.image, {rs.white, rs.gamma});
+    if (result.cancelled) throw rt::Cancelled();
+    rt::write_image(output, result.image, {rs.white, rs.gamma}, &rt::app::cancel_flag());
     std::error_code ec;
     std::cout << "wrote " << std::filesystem::absolute(output, ec).string() << '\n';
 
@@ -148,6 +187,9 @@ int run(int argc, char** argv) {
 int main(int argc, char** argv) {
     try {
         return run(argc, argv);
+    } catch (const rt::Cancelled&) {
+        std::cerr << "\ninterrupted by " << rt::app::cancel_signal_name() << ": no image written\n";
+        return rt::app::cancelled_status();
     } catch (const rt::InputError& e) {
         std::cerr << e.what() << '\n';
     } catch (const std::exception& e) {

@@ -23,7 +23,13 @@ CLI::Validator in_range(long long lo, long long hi) {
         [lo, hi](std::string& s) -> std::string {
             long long v = 0;
             std::istringstream in(s);
-            if (!(in >> v) || !in.eof()) return "must be an integer, not '" + s + "'";
+            if (!(in >> v) || !in.eof()) {
+                // All digits yet unreadable: too large for any integer we take.
+                const bool digits = !s.empty() && s.find_first_not_of("0123456789", s[0] == '-' ? 1 : 0) == std::string::npos &&
+                                    s != "-";
+                if (digits) return "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], not " + s;
+                return "must be an integer, not '" + s + "'";
+            }
             if (v < lo || v > hi) return "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], not " + s;
             return {};
         },
@@ -55,7 +61,7 @@ Options parse_options(int argc, const char* const* argv) {
     cli.add_option("--depth", o.depth, "maximum reflection depth")->check(in_range(0, 64));
     cli.add_option("--seed", o.seed, "seed of every random number (same seed, same image)")
         ->check(in_range(0, std::numeric_limits<long long>::max()));
-    cli.add_option("--spheres", o.spheres, "count of the scene's random spheres")->check(in_range(0, 100'000'000));
+    cli.add_option("--spheres", o.spheres, "count of the scene's random spheres")->check(in_range(0, max_random_spheres));
     std::string camera, structure, builder;
     cli.add_option("--camera", camera, "camera model")->check(CLI::IsMember({name(Projection::Perspective), name(Projection::Orthographic)}));
     cli.add_option("--threads", o.threads, "worker threads (0 = all hardware threads)")->check(in_range(0, 1024));
@@ -69,10 +75,14 @@ Options parse_options(int argc, const char* const* argv) {
     cli.add_option("--output,-o", o.output, "output image: .png (tone-mapped) or .pfm (linear float)")
         ->check(CLI::Validator(
             [](std::string& s) -> std::string {
-                if (!supported_image_extension(s)) return "must end in .png or .pfm, not '" + s + "'";
-                std::error_code ec;
-                const fs::path dir = fs::absolute(s, ec).parent_path();
-                if (!fs::is_directory(dir, ec)) return "the folder " + dir.string() + " does not exist";
+                // Whether the file can be written is checked after the scene is read (check_writable).
+                const std::string file = fs::path(s).filename().string();
+                if (file.empty() || file == "." || file == "..") return "names a folder, not a file: '" + s + "'";
+                if (!supported_image_extension(s)) {
+                    if (supported_image_extension("x" + file))  // ".png": a dot file, no extension
+                        return "'" + file + "' is an extension without a name; give the file a name, like image" + file;
+                    return "must end in .png or .pfm, not '" + s + "'";
+                }
                 return {};
             },
             "FILE"));
@@ -111,6 +121,11 @@ void apply_options(const Options& o, Scene& scene) {
     if (o.spheres) {
         if (scene.random_spheres.empty())
             throw InputError({"<command line>"}, "--spheres: the scene has no [[random_spheres]] entry to size");
+        const std::int64_t total = std::int64_t(*o.spheres) * std::int64_t(scene.random_spheres.size());
+        if (total > max_random_spheres)
+            throw InputError({"<command line>"}, "--spheres: the scene has " + std::to_string(scene.random_spheres.size()) +
+                                                     " [[random_spheres]] entries, each would make " + std::to_string(*o.spheres) +
+                                                     ": more than " + std::to_string(max_random_spheres) + " in all");
         for (RandomSpheres& g : scene.random_spheres) g.count = *o.spheres;
     }
 }
@@ -134,10 +149,19 @@ std::string resolve_scene(const std::string& name, const std::string& argv0) {
             candidates.push_back(root / "scenes" / (wanted + ".toml"));
         }
     }
+    // A candidate that exists but cannot be a scene (a folder, a FIFO, a
+    // symlink loop) is reported as such when no other candidate is a file.
+    std::string problem;
     for (const fs::path& c : candidates) {
         std::error_code ec;
-        if (fs::is_regular_file(c, ec)) return c.string();
+        const fs::file_status st = fs::status(c, ec);
+        if (fs::is_regular_file(st)) return c.string();
+        if (!problem.empty()) continue;
+        if (ec && ec != std::errc::no_such_file_or_directory) problem = c.string() + ": " + ec.message();
+        else if (fs::is_directory(st)) problem = c.string() + " is a folder, not a scene file";
+        else if (fs::exists(st)) problem = c.string() + " is not a regular file (a FIFO, socket or device)";
     }
+    if (!problem.empty()) throw InputError({wanted}, "cannot read the scene: " + problem);
     throw InputError({wanted}, "no such scene file (looked for it as given, with .toml, and in the scenes/ folders near the program)");
 }
 

@@ -18,6 +18,7 @@
 
 #include "image.h"
 #include "render.h"
+#include "signals.h"
 
 namespace rt::app {
 
@@ -367,8 +368,13 @@ int Preview::run() {
         std::cerr << "note: no font found (Debian: apt-get install fonts-dejavu-core); the status is in the title bar and H prints the keys here" << std::endl;
 
     start(false);
+    int status = 0;
     while (window_.isOpen()) {
         for (sf::Event e; window_.pollEvent(e);) handle(e);
+        if (cancel_flag()) {  // SIGINT, SIGTERM, SIGHUP: close as Esc does, with the signal's status
+            window_.close();
+            status = cancelled_status();
+        }
         if (!window_.isOpen()) break;
         upload();
         const auto now = Clock::now();
@@ -392,7 +398,7 @@ int Preview::run() {
     }
     stop();
     scene_.render = full_;  // a coarse pass may have left its own settings there
-    return 0;
+    return status;
 }
 
 }  // namespace

@@ -26,7 +26,7 @@ inline int bin_of(float c, double lo, double scale, int bins) {
 
 }  // namespace
 
-Bvh::Bvh(std::span<const Aabb> boxes, const BvhConfig& config) {
+Bvh::Bvh(std::span<const Aabb> boxes, const BvhConfig& config, const ProgressFn& progress) {
     const auto n = std::uint32_t(boxes.size());
     if (n == 0) return;
     assert(config.max_leaf >= 1 && config.bins >= 2 && config.median_below >= 1 && config.median_below <= 32);
@@ -42,6 +42,8 @@ Bvh::Bvh(std::span<const Aabb> boxes, const BvhConfig& config) {
     std::vector<double> right_area(std::size_t(config.bins));
     std::vector<std::uint32_t> right_count(std::size_t(config.bins));
 
+    std::uint64_t placed = 0, reported = 0;  // primitives in finished leaves
+    constexpr std::uint64_t report_every = 1 << 16;
     while (!work.empty()) {
         const Task task = work.back();
         work.pop_back();
@@ -121,7 +123,14 @@ Bvh::Bvh(std::span<const Aabb> boxes, const BvhConfig& config) {
                 mid = task.begin + count / 2;
             }
         }
-        if (mid == 0 || mid == task.begin || mid == task.end) continue;  // leaf
+        if (mid == 0 || mid == task.begin || mid == task.end) {  // leaf
+            placed += count;
+            if (progress && placed - reported >= report_every) {
+                reported = placed;
+                progress("building the BVH", double(placed) / double(n));
+            }
+            continue;
+        }
         const auto child = std::uint32_t(nodes_.size());
         nodes_[task.node].index = child;
         nodes_[task.node].count = 0;

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "aabb.h"
+#include "progress.h"
 #include "ray.h"
 #include "stats.h"
 
@@ -51,7 +52,8 @@ public:
     static constexpr int max_depth = 64;
 
     Bvh() = default;
-    Bvh(std::span<const Aabb> boxes, const BvhConfig& config);
+    // progress, when given, hears of the build every 65,536 primitives placed.
+    Bvh(std::span<const Aabb> boxes, const BvhConfig& config, const ProgressFn& progress = {});
 
     bool empty() const { return nodes_.empty(); }
     const std::vector<BvhNode>& nodes() const { return nodes_; }

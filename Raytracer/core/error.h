@@ -1,7 +1,8 @@
 #pragma once
-// The one exception type for bad input (scene files, command-line values). It
-// carries where the problem is; the program's edge catches it, prints what()
-// and exits non-zero. Internal invariants use assert instead.
+// The one exception type for bad input (scene files, command-line values,
+// files that cannot be written). It carries where the problem is; the
+// program's edge catches it, prints what() and exits non-zero. Internal
+// invariants use RT_CHECK (check.h) instead.
 #include <stdexcept>
 #include <string>
 
@@ -23,6 +24,14 @@ public:
 private:
     FileLoc loc_;
     std::string message_;
+};
+
+// Thrown by work that cannot return a partial result (a file write) when the
+// caller's cancel flag is raised: the program's edge turns it into the exit
+// status of the signal that raised the flag.
+class Cancelled : public std::exception {
+public:
+    const char* what() const noexcept override { return "cancelled"; }
 };
 
 }  // namespace rt

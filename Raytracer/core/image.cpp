@@ -8,13 +8,13 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <random>
 
 #if RT_STB_HEADERS_ONLY
 #define STB_IMAGE_WRITE_IMPLEMENTATION
 #endif
 #include <stb_image_write.h>
 
+#include "atomic_file.h"
 #include "error.h"
 
 namespace rt {
@@ -29,24 +29,27 @@ std::string extension(const std::string& path) {
     return e;
 }
 
-// A sibling name unlikely to collide with another writer's.
-fs::path temp_path(const fs::path& target) {
-    std::random_device rd;
-    return target.string() + ".tmp" + std::to_string(rd() % 1000000) + target.extension().string();
+// stb's PNG encoder compresses in memory and hands over the whole file in one
+// call; the callback keeps it (stb is C: no exception may cross it).
+void collect(void* context, void* data, int size) {
+    auto* out = static_cast<std::vector<unsigned char>*>(context);
+    const auto* p = static_cast<const unsigned char*>(data);
+    out->insert(out->end(), p, p + size);
 }
 
-// `path` is the temporary file; errors name `target`, the file the user asked for.
-void write_png(const fs::path& path, const std::string& target, const Image& img, const ToneMap& tm) {
+void write_png(AtomicFile& file, const std::string& target, const Image& img, const ToneMap& tm) {
     std::vector<unsigned char> bytes(std::size_t(img.width) * img.height * 3);
     for (std::size_t i = 0; i < img.pixels.size(); ++i)
         for (int c = 0; c < 3; ++c) bytes[3 * i + c] = encode_channel(img.pixels[i][c], tm);
-    if (!stbi_write_png(path.string().c_str(), img.width, img.height, 3, bytes.data(), img.width * 3))
-        throw InputError({target}, "cannot write the PNG file");
+    std::vector<unsigned char> png;
+    if (!stbi_write_png_to_func(collect, &png, img.width, img.height, 3, bytes.data(), img.width * 3) || png.empty())
+        throw InputError({target}, "cannot encode the PNG image");
+    file.write(png.data(), png.size());
 }
 
-void write_pfm(const fs::path& path, const std::string& target, const Image& img) {
-    std::ofstream out(path, std::ios::binary);
-    out << "PF\n" << img.width << ' ' << img.height << "\n-1\n";  // negative scale: little-endian
+void write_pfm(AtomicFile& file, const Image& img) {
+    const std::string header = "PF\n" + std::to_string(img.width) + ' ' + std::to_string(img.height) + "\n-1\n";  // negative scale: little-endian
+    file.write(header.data(), header.size());
     std::vector<float> row(std::size_t(img.width) * 3);
     for (int y = img.height - 1; y >= 0; --y) {
         for (int x = 0; x < img.width; ++x)
@@ -56,9 +59,8 @@ void write_pfm(const fs::path& path, const std::string& target, const Image& img
                 const std::uint32_t u = std::bit_cast<std::uint32_t>(f);
                 f = std::bit_cast<float>((u >> 24) | ((u >> 8) & 0xff00u) | ((u << 8) & 0xff0000u) | (u << 24));
             }
-        out.write(reinterpret_cast<const char*>(row.data()), std::streamsize(row.size() * sizeof(float)));
+        file.write(row.data(), row.size() * sizeof(float));
     }
-    if (!out) throw InputError({target}, "cannot write the PFM file");
 }
 
 }  // namespace
@@ -74,25 +76,14 @@ bool supported_image_extension(const std::string& path) {
     return e == ".png" || e == ".pfm";
 }
 
-void write_image(const std::string& path, const Image& image, const ToneMap& tm) {
+void write_image(const std::string& path, const Image& image, const ToneMap& tm, const std::atomic<bool>* cancel) {
     const std::string e = extension(path);
     if (!supported_image_extension(path))
         throw InputError({path}, "unknown image extension '" + e + "'; allowed: .png, .pfm");
-    const fs::path target(path);
-    const fs::path tmp = temp_path(target);
-    try {
-        if (e == ".png") write_png(tmp, path, image, tm);
-        else write_pfm(tmp, path, image);
-        fs::rename(tmp, target);
-    } catch (const fs::filesystem_error& err) {
-        std::error_code ec;
-        fs::remove(tmp, ec);
-        throw InputError({path}, std::string("cannot write the image: ") + err.code().message());
-    } catch (...) {
-        std::error_code ec;
-        fs::remove(tmp, ec);
-        throw;
-    }
+    AtomicFile file(path, cancel);
+    if (e == ".png") write_png(file, path, image, tm);
+    else write_pfm(file, image);
+    file.commit();
 }
 
 Image read_pfm(const std::string& path) {

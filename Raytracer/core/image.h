@@ -1,6 +1,7 @@
 #pragma once
-// Linear RGB image and its files. Writers go through a temporary file that is
-// renamed into place, so a failed or interrupted write leaves no partial image.
+// Linear RGB image and its files. Writers go through AtomicFile: a failed or
+// interrupted write leaves no partial image and keeps the old one.
+#include <atomic>
 #include <string>
 #include <vector>
 
@@ -29,8 +30,9 @@ unsigned char encode_channel(float linear, const ToneMap& tm);
 
 // Writes by extension: .png (tone-mapped 8-bit RGB) or .pfm (linear 32-bit
 // float RGB, bottom row first as the format requires). Throws InputError
-// naming the path for an unknown extension or a failed write.
-void write_image(const std::string& path, const Image& image, const ToneMap& tm);
+// naming the path and the reason for an unknown extension or a failed write,
+// and Cancelled when cancel is raised before the file is complete.
+void write_image(const std::string& path, const Image& image, const ToneMap& tm, const std::atomic<bool>* cancel = nullptr);
 
 // Reads a PFM written by write_image (3 channels, little-endian). Throws InputError.
 Image read_pfm(const std::string& path);

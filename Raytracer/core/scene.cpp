@@ -38,18 +38,28 @@ void Scene::add(std::unique_ptr<Object> object) {
     prepared_ = false;
 }
 
-void Scene::prepare() {
+void Scene::prepare(const ProgressFn& progress) {
+    prepared_ = false;
     objects_.resize(explicit_count_);
     generated_ = 0;
+    std::uint64_t total = 0;
+    for (const RandomSpheres& g : random_spheres) total += std::uint64_t(g.count);
+    objects_.reserve(explicit_count_ + total);  // grown once, not doubled: peak memory stays near the estimate
     for (const RandomSpheres& g : random_spheres) {
         std::mt19937 rng(g.seed);
         auto unit = [&rng] { return float(rng() >> 8) * 0x1p-24f; };  // [0, 1), same on every platform
         for (int i = 0; i < g.count; ++i) {
             const glm::vec3 u(unit(), unit(), unit());
-            auto s = std::make_unique<Sphere>(g.lo + u * (g.hi - g.lo), g.radius);
+            // In double only where hi - lo overflows a float (regions spanning
+            // more than 3.4e38): the float formula fixes every shipped scene's spheres.
+            const glm::vec3 span = g.hi - g.lo;
+            const glm::vec3 c = std::isfinite(span.x) && std::isfinite(span.y) && std::isfinite(span.z)
+                                    ? g.lo + u * span
+                                    : glm::vec3(glm::dvec3(g.lo) + glm::dvec3(u) * (glm::dvec3(g.hi) - glm::dvec3(g.lo)));
+            auto s = std::make_unique<Sphere>(c, g.radius);
             s->material = g.material;
             objects_.push_back(std::move(s));
-            ++generated_;
+            if (++generated_ % (1 << 16) == 0 && progress) progress("generating spheres", double(generated_) / double(total));
         }
     }
 
@@ -92,7 +102,8 @@ void Scene::prepare() {
             others_.push_back(i);
         }
     }
-    bvh_ = Bvh(boxes, render.bvh);
+    if (progress && boxes.size() >= (1u << 16)) progress("building the BVH", 0.0);
+    bvh_ = Bvh(boxes, render.bvh, progress);
     // Leaf order, so a leaf reads its objects from one contiguous run.
     std::vector<PackedSphere> ordered(tree_.size());
     for (std::size_t i = 0; i < tree_.size(); ++i) ordered[i] = tree_[bvh_.prims()[i]];

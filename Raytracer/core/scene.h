@@ -13,6 +13,7 @@
 #include "light.h"
 #include "material.h"
 #include "object.h"
+#include "progress.h"
 #include "settings.h"
 #include "stats.h"
 
@@ -21,6 +22,9 @@ namespace rt {
 // Generator of N spheres with centres uniform in [lo, hi) from std::mt19937
 // (its sequence is fixed by the C++ standard; the float conversion is ours, so
 // every platform gets the same spheres).
+// The most random spheres a scene may generate, over all its generators.
+inline constexpr int max_random_spheres = 100'000'000;
+
 struct RandomSpheres {
     int count = 0;                 // number of spheres, >= 0
     std::uint32_t seed = 0;        // mt19937 seed
@@ -50,8 +54,9 @@ public:
 
     // Expands the generators and builds the structure of render.structure
     // with render.bvh. Call after the last edit and before the first ray;
-    // calling it again rebuilds from scratch.
-    void prepare();
+    // calling it again rebuilds from scratch. progress hears of long builds
+    // (see progress.h); when it throws, the scene stays unprepared.
+    void prepare(const ProgressFn& progress = {});
 
     // Closest hit with distance in (0, hit.t): fills hit and returns true.
     // Equal distances go to the lower object index, so every structure and
