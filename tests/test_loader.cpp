@@ -4,6 +4,7 @@
 
 #include "error.h"
 #include "helpers.h"
+#include "plane.h"
 
 using namespace rt;
 
@@ -156,4 +157,45 @@ TEST(LoaderErrors, DeepKeysAndBracketsAreRefusedBeforeParsing) {
     EXPECT_EQ(s.render.background.y, 0.25f);
     // Eight parts pass the guard (and meet the ordinary unknown-key check).
     expect_at(error_of("render.a.b.c.d.e.f.g = 1\n"), 1, 0, "unknown key 'a' in [render]");
+}
+
+// Numbers that fit a double but not the float the renderer stores were
+// accepted and rendered something else (radius 1e300 became infinite, 1e-50
+// became 0, gamma 1e-300 became 0, a background of 1e300 wrote infinities).
+// Now each is refused where it stands.
+TEST(LoaderErrors, NumbersOutsideTheFloatRange) {
+    const std::string sphere = materials + "[[sphere]]\ncenter = [0, 0, 0]\nmaterial = \"m\"\n";
+    expect_at(error_of(sphere + "radius = 1e300\n"), 6, 10, "'radius' in [[sphere]] is too large for 32-bit floats (at most 3.4e38), not 1e+300");
+    expect_at(error_of(sphere + "radius = 1e-50\n"), 6, 10, "'radius' in [[sphere]] is too small for 32-bit floats (it rounds to 0), not 1e-50");
+    expect_at(error_of("[[light]]\nposition = [0, 1e300, 0]\n"), 2, 16, "'position' in [[light]] is too large for 32-bit floats");
+    expect_at(error_of("[render]\ngamma = 1e-300\n"), 2, 9, "'gamma' in [render] is too small for 32-bit floats");
+    expect_at(error_of("[render]\nbackground = [1e300, 0, 0]\n"), 2, 15, "'background' in [render] is too large");
+    expect_at(error_of("[camera]\nposition = [3e38, 0, 0]\nlook_at = [-3e38, 0, 0]\n"), 3, 11,
+              "'look_at' is too far from 'position' in [camera]: their distance overflows 32-bit floats");
+    // The largest floats themselves are fine, and a denormal radius is not zero.
+    const Scene s = parse_scene(sphere + "radius = 1e-40\n[[light]]\nposition = [3.4e38, 0, 0]\n", "ok.toml");
+    EXPECT_GT(s.lights[0].position.x, 3.39e38f);
+}
+
+// Directions are normalised without squaring overflow: a plane normal of
+// [0, 1e20, 0] became NaN; a camera 1e20 from its target was refused as
+// "'up' is parallel".
+TEST(Loader, HugeAndTinyDirectionsNormalise) {
+    for (const char* normal : {"[0, 1e20, 0]", "[0, 1e-30, 0]", "[0, 3e38, 0]"}) {
+        const Scene s = parse_scene(materials + "[[plane]]\npoint = [0, 0, 0]\nmaterial = \"m\"\nnormal = " + normal + "\n", "ok.toml");
+        const auto* p = dynamic_cast<const Plane*>(s.objects()[0].get());
+        ASSERT_NE(p, nullptr);
+        EXPECT_EQ(p->normal, glm::vec3(0, 1, 0)) << normal;
+    }
+    const Scene s = parse_scene("[camera]\nposition = [0, 0, -1e20]\nlook_at = [0, 0, 0]\nup = [0, 1e25, 0]\n", "ok.toml");
+    const Camera cam(s.camera, 4, 4);
+    EXPECT_EQ(cam.forward(), glm::vec3(0, 0, 1));
+    EXPECT_EQ(cam.up(), glm::vec3(0, 1, 0));
+}
+
+// Generators sum to at most 100 million spheres: each alone was capped, but
+// two of 100 million passed.
+TEST(LoaderErrors, GeneratedSpheresAreCappedInAll) {
+    const std::string gen = "[[random_spheres]]\ncount = 60000000\nmin = [0, 0, 0]\nmax = [1, 1, 1]\nradius = 1\nmaterial = \"m\"\n";
+    expect_at(error_of(materials + gen + gen), 10, 9, "the [[random_spheres]] entries make more than 100000000 spheres in all");
 }

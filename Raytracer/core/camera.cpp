@@ -6,14 +6,16 @@
 
 #include <glm/geometric.hpp>
 
+#include "unit_vector.h"
+
 namespace rt {
 
 Camera::Camera(const CameraSettings& s, int width, int height) : projection_(s.projection), position_(s.position) {
     assert(width > 0 && height > 0);
-    forward_ = glm::normalize(s.look_at - s.position);
+    forward_ = unit_vector(s.look_at - s.position);
     // right = forward x up: with up = -y and forward = +z, image x runs along
     // world +x and image y (down) along world +y, as in the original.
-    right_ = glm::normalize(glm::cross(forward_, s.up));
+    right_ = glm::normalize(glm::cross(forward_, unit_vector(s.up)));
     up_ = glm::cross(right_, forward_);
     const float aspect = float(width) / float(height);
     if (projection_ == Projection::Perspective) {

@@ -1,11 +1,12 @@
 #include "plane.h"
 
-
 #include <glm/geometric.hpp>
+
+#include "unit_vector.h"
 
 namespace rt {
 
-Plane::Plane(const glm::vec3& point, const glm::vec3& normal) : point(point), normal(glm::normalize(normal)) {}
+Plane::Plane(const glm::vec3& point, const glm::vec3& normal) : point(point), normal(unit_vector(normal)) {}
 
 bool Plane::intersect(const Ray& ray, Hit& hit) const {
     const float denom = glm::dot(normal, ray.dir);

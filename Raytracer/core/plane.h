@@ -7,7 +7,7 @@ namespace rt {
 // its bounds are infinite, so structures keep it outside their trees.
 class Plane final : public Object {
 public:
-    Plane(const glm::vec3& point, const glm::vec3& normal);  // normal must be non-zero; it is normalised
+    Plane(const glm::vec3& point, const glm::vec3& normal);  // normal: finite, non-zero; normalised without overflow
 
     bool intersect(const Ray& ray, Hit& hit) const override;
     Aabb bounds() const override { return Aabb::infinite(); }

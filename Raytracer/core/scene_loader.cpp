@@ -1,9 +1,12 @@
 #include "scene_loader.h"
 
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <initializer_list>
+#include <limits>
 #include <map>
 #include <optional>
 #include <sstream>
@@ -15,6 +18,7 @@
 #include "plane.h"
 #include "sphere.h"
 #include "toml_depth.h"
+#include "unit_vector.h"
 
 namespace rt {
 
@@ -67,18 +71,30 @@ public:
         if (!std::isfinite(v)) fail(n, "'" + std::string(key) + "' in " + context_ + " must be finite, not " + format(v));
         return v;
     }
-    double number(const char* key) const { return number(require(key), key); }
-    double number(const char* key, double fallback) const { return has(key) ? number(key) : fallback; }
+    // A number as the renderer stores it, a 32-bit float: refused when it
+    // overflows the float range or when a non-zero value rounds to zero
+    // (rather than rendering something else than what the file says).
+    float real(const toml::node& n, const char* key) const {
+        const double v = number(n, key);
+        if (std::abs(v) > double(std::numeric_limits<float>::max()))
+            fail(n, "'" + std::string(key) + "' in " + context_ + " is too large for 32-bit floats (at most 3.4e38), not " + format(v));
+        const float f = float(v);
+        if (v != 0.0 && f == 0.0f)
+            fail(n, "'" + std::string(key) + "' in " + context_ + " is too small for 32-bit floats (it rounds to 0), not " + format(v));
+        return f;
+    }
+    float real(const char* key) const { return real(require(key), key); }
+    float real(const char* key, float fallback) const { return has(key) ? real(key) : fallback; }
 
     // The value, required when no fallback is given, checked against 0.
-    double positive(const char* key, std::optional<double> fallback = {}) const {
-        const double v = fallback ? number(key, *fallback) : number(key);
-        if (!(v > 0.0)) fail_at(key, "'" + std::string(key) + "' in " + context_ + " must be > 0, not " + format(v));
+    float positive(const char* key, std::optional<float> fallback = {}) const {
+        const float v = fallback ? real(key, *fallback) : real(key);
+        if (!(v > 0.0f)) fail_at(key, "'" + std::string(key) + "' in " + context_ + " must be > 0, not " + format(v));
         return v;
     }
-    double non_negative(const char* key, double fallback) const {
-        const double v = number(key, fallback);
-        if (v < 0.0) fail_at(key, "'" + std::string(key) + "' in " + context_ + " must be >= 0, not " + format(v));
+    float non_negative(const char* key, float fallback) const {
+        const float v = real(key, fallback);
+        if (v < 0.0f) fail_at(key, "'" + std::string(key) + "' in " + context_ + " must be >= 0, not " + format(v));
         return v;
     }
 
@@ -99,7 +115,7 @@ public:
         if (!a || a->size() != 3)
             fail(n, "'" + std::string(key) + "' in " + context_ + " must be an array of 3 numbers, like [0, 1, 0]");
         glm::vec3 v;
-        for (int i = 0; i < 3; ++i) v[i] = float(number(*a->get(std::size_t(i)), key));
+        for (int i = 0; i < 3; ++i) v[i] = real(*a->get(std::size_t(i)), key);
         return v;
     }
     glm::vec3 vec3(const char* key) const { return vec3(require(key), key); }
@@ -107,7 +123,7 @@ public:
 
     glm::vec3 direction(const char* key) const {
         const glm::vec3 v = vec3(key);
-        if (!(glm::length(v) > 0.0f)) fail_at(key, "'" + std::string(key) + "' in " + context_ + " must not be the zero vector");
+        if (v == glm::vec3(0.0f)) fail_at(key, "'" + std::string(key) + "' in " + context_ + " must not be the zero vector");
         return v;
     }
     glm::vec3 color(const char* key, glm::vec3 fallback, float max) const {
@@ -189,22 +205,27 @@ void read_camera(const Reader& r, Scene& scene) {
     c.position = r.vec3("position", c.position);
     c.look_at = r.vec3("look_at", c.look_at);
     c.up = r.has("up") ? r.direction("up") : c.up;
-    const glm::vec3 view = c.look_at - c.position;
-    if (!(glm::length(view) > 0.0f))
+    // The view direction in double: look_at - position may overflow a float.
+    const glm::dvec3 view_d = glm::dvec3(c.look_at) - glm::dvec3(c.position);
+    if (view_d == glm::dvec3(0.0))
         r.fail_at(r.has("look_at") ? "look_at" : "position",
                "'look_at' equals 'position' in [camera]: the camera has no viewing direction");
-    if (!(glm::length(glm::cross(glm::normalize(view), glm::normalize(c.up))) > 1e-6f))
+    if (!std::isfinite(float(glm::length(view_d))))
+        r.fail_at(r.has("look_at") ? "look_at" : "position",
+               "'look_at' is too far from 'position' in [camera]: their distance overflows 32-bit floats");
+    const glm::vec3 view(view_d);
+    if (!(glm::length(glm::cross(unit_vector(view), unit_vector(c.up))) > 1e-6f))
         r.fail_at(r.has("up") ? "up" : "look_at",
                "'up' in [camera] is parallel to the viewing direction (look_at - position); choose any up vector not parallel to it");
     if (r.has("fov") && r.has("focal_distance"))
         r.fail_at("focal_distance", "[camera] takes 'fov' or 'focal_distance', not both");
     if (r.has("fov")) {
-        c.fov = float(r.positive("fov"));
+        c.fov = r.positive("fov");
         if (c.fov >= 180.0f) r.fail_at("fov", "'fov' in [camera] must be below 180 degrees");
     } else if (r.has("focal_distance")) {
-        c.fov = fov_from_focal_distance(float(r.positive("focal_distance")), scene.render.height);
+        c.fov = fov_from_focal_distance(r.positive("focal_distance"), scene.render.height);
     }
-    c.view_height = float(r.non_negative("view_height", 0.0));
+    c.view_height = r.non_negative("view_height", 0.0f);
 }
 
 void read_render(const Reader& r, RenderSettings& s) {
@@ -217,8 +238,8 @@ void read_render(const Reader& r, RenderSettings& s) {
     s.background = r.vec3("background", s.background);
     for (int i = 0; i < 3; ++i)
         if (s.background[i] < 0.0f) r.fail_at("background", "'background' in [render] must not be negative");
-    s.white = float(r.positive("white", s.white));
-    s.gamma = float(r.positive("gamma", s.gamma));
+    s.white = r.positive("white", s.white);
+    s.gamma = r.positive("gamma", s.gamma);
 }
 
 std::uint32_t material_ref(const Reader& r, const std::map<std::string, std::uint32_t>& names) {
@@ -272,7 +293,7 @@ Scene parse_scene(std::string_view text, const std::string& source) {
 
     for_each_entry(root, "sphere", source, [&](const Reader& r) {
         r.check_keys({"center", "radius", "material"});
-        auto s = std::make_unique<Sphere>(r.vec3("center"), float(r.positive("radius")));
+        auto s = std::make_unique<Sphere>(r.vec3("center"), r.positive("radius"));
         s->material = material_ref(r, names);
         scene.add(std::move(s));
     });
@@ -286,20 +307,25 @@ Scene parse_scene(std::string_view text, const std::string& source) {
         r.check_keys({"position", "intensity", "color"});
         PointLight l;
         l.position = r.vec3("position");
-        l.intensity = float(r.non_negative("intensity", 1.0));
+        l.intensity = r.non_negative("intensity", 1.0f);
         l.color = r.color("color", glm::vec3(1.0f), 1e30f);
         scene.lights.push_back(l);
     });
+    std::int64_t generated = 0;
     for_each_entry(root, "random_spheres", source, [&](const Reader& r) {
         r.check_keys({"count", "seed", "min", "max", "radius", "material"});
         RandomSpheres g;
-        g.count = int(r.integer("count", 0, 0, 100'000'000));
+        g.count = int(r.integer("count", 0, 0, max_random_spheres));
+        generated += g.count;
+        if (generated > max_random_spheres)
+            r.fail_at("count", "the [[random_spheres]] entries make more than " + std::to_string(max_random_spheres) +
+                                   " spheres in all");
         g.seed = std::uint32_t(r.integer("seed", 0, 0, UINT32_MAX));
         g.lo = r.vec3("min");
         g.hi = r.vec3("max");
         for (int i = 0; i < 3; ++i)
             if (!(g.lo[i] < g.hi[i])) r.fail_at("max", "'max' in [[random_spheres]] must exceed 'min' in every component");
-        g.radius = float(r.positive("radius"));
+        g.radius = r.positive("radius");
         g.material = material_ref(r, names);
         scene.random_spheres.push_back(g);
     });
@@ -307,12 +333,15 @@ Scene parse_scene(std::string_view text, const std::string& source) {
 }
 
 Scene load_scene(const std::string& path) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    const fs::file_status st = fs::status(path, ec);
+    if (ec && ec != std::errc::no_such_file_or_directory) throw InputError({path}, "cannot read the scene file: " + ec.message());
+    if (!fs::exists(st)) throw InputError({path}, "no such scene file");
+    if (fs::is_directory(st)) throw InputError({path}, "is a folder, not a scene file");
+    if (!fs::is_regular_file(st)) throw InputError({path}, "is not a regular file (a FIFO, socket or device)");
     std::ifstream in(path, std::ios::binary);
-    if (!in) {
-        std::error_code ec;
-        const bool exists = std::filesystem::exists(path, ec);
-        throw InputError({path}, exists ? "cannot read the scene file" : "no such scene file");
-    }
+    if (!in) throw InputError({path}, std::string("cannot read the scene file: ") + std::strerror(errno));
     std::ostringstream text;
     text << in.rdbuf();
     return parse_scene(text.str(), path);
