@@ -5,6 +5,7 @@ add_library(rtcore STATIC
   core/camera.cpp
   core/error.cpp
   core/image.cpp
+  core/memory.cpp
   core/plane.cpp
   core/render.cpp
   core/scene.cpp

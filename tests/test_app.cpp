@@ -330,3 +330,17 @@ TEST(App, SigtermDuringTheWriteLeavesNoFile) {
     }
 }
 #endif
+
+#if !defined(_WIN32) && !defined(__SANITIZE_ADDRESS__)
+// Under a memory limit (ulimit -v), 10^8 spheres are refused at once with
+// what they need. Before: a minute of growth, then "error: std::bad_alloc".
+// (AddressSanitizer reserves terabytes of address space: not under it.)
+TEST(App, MemoryLimitIsCheckedBeforeAllocating) {
+    const fs::path d = temp_dir();
+    const Result r = run("original --headless --spheres 100000000", d, "ulimit -v 2000000; ");
+    EXPECT_EQ(r.status, 1) << r.err;
+    EXPECT_NE(r.err.find("error: this render needs about"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("under its address-space limit (RLIMIT_AS, ulimit -v). Lower --spheres"), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("preparing"), std::string::npos) << "started generating before refusing";
+}
+#endif

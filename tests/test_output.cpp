@@ -14,6 +14,8 @@
 #include "atomic_file.h"
 #include "error.h"
 #include "image.h"
+#include "memory.h"
+#include "scene_loader.h"
 
 #ifndef _WIN32
 #include <csignal>
@@ -172,4 +174,28 @@ TEST(Output, CheckWritableSaysWhyNot) {
     check_writable((d / "file").string());
     EXPECT_EQ(slurp(d / "file"), "x");
     EXPECT_EQ(names_in(d), (std::vector<std::string>{"file", "folder.png"}));
+}
+
+// The memory check: the estimate grows with spheres and pixels, and a render
+// over the limit is refused with what it needs and what to lower.
+TEST(Memory, EstimateAndRefusal) {
+    Scene s = parse_scene("[materials]\nm = {}\n[[random_spheres]]\ncount = 100000000\nmin = [0, 0, 0]\nmax = [1, 1, 1]\n"
+                          "radius = 0.1\nmaterial = \"m\"\n[render]\nwidth = 16384\nheight = 16384\n", "big.toml");
+    const MemoryEstimate e = estimate_memory(s, false);
+    EXPECT_EQ(e.objects, 100000000u);
+    EXPECT_GE(e.scene, 100000000ull * 100);
+    EXPECT_GE(e.image, 16384ull * 16384 * 24);  // the sums and the image, 12 bytes a pixel each
+    try {
+        check_memory(e, {4ull << 30, "under a test limit"}, "big.toml");
+        FAIL() << "no error";
+    } catch (const InputError& err) {
+        const std::string m = err.what();
+        EXPECT_NE(m.find("big.toml: error: this render needs about " + format_bytes(e.total())), std::string::npos) << m;
+        EXPECT_NE(m.find("more than this process has left: 4.0 GB under a test limit"), std::string::npos) << m;
+        EXPECT_NE(m.find("Lower --spheres"), std::string::npos) << m;
+    }
+    EXPECT_NO_THROW(check_memory(e, {e.total(), "exactly enough"}, "big.toml"));
+    const MemoryLimit here = memory_limit();
+    EXPECT_GT(here.bytes, 0u);
+    EXPECT_NE(here.source, "(no limit)") << "physical memory always limits";
 }

@@ -10,6 +10,7 @@
 
 #include "atomic_file.h"
 #include "error.h"
+#include "memory.h"
 #include "options.h"
 #include "render.h"
 #include "scene_loader.h"
@@ -106,14 +107,16 @@ void print_stats(const rt::Scene& scene, const rt::RayStats& s, double seconds, 
 
 // Long preparation (millions of spheres): a line on stderr past the first
 // second, and the signal flag checked on every report.
-rt::ProgressFn prepare_progress() {
+// *shown tells whether a line was printed (it then needs its newline).
+rt::ProgressFn prepare_progress(std::shared_ptr<bool> shown) {
     const auto start = Clock::now();
     auto last = std::make_shared<Clock::time_point>(start);
-    return [start, last](const char* stage, double fraction) {
+    return [start, last, shown](const char* stage, double fraction) {
         if (rt::app::cancel_flag()) throw rt::Cancelled();
         const auto now = Clock::now();
         if (now - start < std::chrono::seconds(1) || now - *last < std::chrono::milliseconds(250)) return;
         *last = now;
+        *shown = true;
         std::fprintf(stderr, "\rpreparing: %s %3.0f%%  %6.1f s elapsed ", stage, 100.0 * fraction,
                      std::chrono::duration<double>(now - start).count());
         std::fflush(stderr);
@@ -150,8 +153,11 @@ int run(int argc, char** argv) {
     if (!o.headless) std::cout << "built without SFML: rendering to a file instead of a window" << std::endl;
 #endif
     if (!window || !o.output.empty()) check_output(output, scene_path);
+    rt::check_memory(rt::estimate_memory(scene, window), rt::memory_limit(), scene_path);
 
-    scene.prepare(prepare_progress());
+    const auto shown = std::make_shared<bool>(false);
+    scene.prepare(prepare_progress(shown));
+    if (*shown) std::fprintf(stderr, "\n");
     const double build_ms = scene.build_ms();
     const double load_ms = ms_since(t_load) - build_ms;
 
@@ -192,6 +198,8 @@ int main(int argc, char** argv) {
         return rt::app::cancelled_status();
     } catch (const rt::InputError& e) {
         std::cerr << e.what() << '\n';
+    } catch (const std::bad_alloc&) {
+        std::cerr << "\nerror: out of memory; lower --spheres or --width and --height\n";
     } catch (const std::exception& e) {
         std::cerr << "error: " << e.what() << '\n';
     }

@@ -78,6 +78,7 @@ void Scene::prepare(const ProgressFn& progress) {
         if (const Aabb b = o->bounds(); b.bounded()) all.expand(b);
     const float wide = render.mix_fraction * (all.empty() ? 0.0f : glm::max(all.extent().x, glm::max(all.extent().y, all.extent().z)));
     std::vector<Aabb> boxes;
+    boxes.reserve(render.structure == Structure::None ? 0 : objects_.size());
     for (std::uint32_t i = 0; i < objects_.size(); ++i) {
         const Object& o = *objects_[i];
         const Aabb b = o.bounds();

@@ -1,0 +1,42 @@
+#pragma once
+// What a render will take in memory, and what this process may use, checked
+// before anything large is allocated: a scene of 10^8 spheres or a 16384 x
+// 16384 image otherwise grows for a minute and ends in std::bad_alloc.
+#include <cstdint>
+#include <string>
+
+#include "scene.h"
+
+namespace rt {
+
+struct MemoryEstimate {
+    std::uint64_t objects = 0;  // objects in the scene once generated
+    std::uint64_t scene = 0;    // bytes: objects, structure and build scratch at the build's peak
+    std::uint64_t image = 0;    // bytes: accumulation, image and encoded file
+    std::uint64_t total() const { return scene + image; }
+};
+
+// Peak use of prepare() and one render of scene (options applied, not yet
+// prepared), measured on Linux x86-64 with GCC: about 160 bytes a sphere in a
+// BVH, 100 directly tested, 32 bytes a pixel headless and 40 with the window.
+MemoryEstimate estimate_memory(const Scene& scene, bool window);
+
+struct MemoryLimit {
+    std::uint64_t bytes = UINT64_MAX;  // what is left under the tightest limit that applies
+    std::string source = "(no limit)"; // which limit: "of physical memory", "under its address-space limit (RLIMIT_AS, ...)", ...
+};
+
+// On Linux the least of physical memory, RLIMIT_AS and the cgroup's memory
+// limit (v2 memory.max or v1 memory.limit_in_bytes), less what the process
+// already uses against each; on Windows the smaller of physical memory and
+// the free address space (GlobalMemoryStatusEx).
+MemoryLimit memory_limit();
+
+// Throws InputError (naming source, the scene file) when the estimate exceeds
+// the limit: how much it needs, what the limit is and what to lower.
+void check_memory(const MemoryEstimate& need, const MemoryLimit& limit, const std::string& source);
+
+// "1.5 GB", "320 MB": for messages.
+std::string format_bytes(std::uint64_t bytes);
+
+}  // namespace rt
