@@ -3,7 +3,8 @@
 
 Runs `raytracer` once per (repeat, N, mode, builder) as a separate process at
 the original's settings, appends one CSV row per finished run (flushed and
-synced, so an interruption loses at most the run in progress), saves every
+synced, so an interruption loses at most the run in progress; SIGINT, SIGTERM
+and SIGHUP stop the run in progress cleanly and exit 128 + signal), saves every
 image, shows progress with an estimate of the time left, and on a second call
 with the same output folder skips the rows already there. Standard library only.
 """
@@ -13,6 +14,7 @@ import os
 import platform
 import re
 import shlex
+import signal
 import subprocess
 import sys
 import time
@@ -97,7 +99,31 @@ def fmt_time(s):
     return f"{s // 3600}h{s // 60 % 60:02d}m" if s >= 3600 else f"{s // 60}m{s % 60:02d}s"
 
 
+# SIGINT, SIGTERM and SIGHUP: passed on to the run in progress (which removes
+# its temporary image and exits 128 + signal); the sweep then stops with the
+# same status, every finished row kept.
+STOP = {"signal": 0, "child": None}
+
+
+def on_signal(sig, _frame):
+    STOP["signal"] = sig
+    child = STOP["child"]
+    if child is not None and child.poll() is None:
+        child.send_signal(sig)
+
+
+def run_child(cmd):
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    STOP["child"] = proc
+    out, err = proc.communicate()
+    STOP["child"] = None
+    return proc.returncode, out, err
+
+
 def main():
+    for sig in (signal.SIGINT, signal.SIGTERM, getattr(signal, "SIGHUP", None)):
+        if sig is not None:
+            signal.signal(sig, on_signal)
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--app", help="raytracer executable (default: build/raytracer, built when missing)")
     p.add_argument("--scene", default="original", help="scene name or file (default: original)")
@@ -171,11 +197,16 @@ def main():
             if a.leaf:
                 cmd += ["--leaf", str(a.leaf)]
             t0 = time.time()
-            proc = subprocess.run(cmd, capture_output=True, text=True)
+            if STOP["signal"] == 0:
+                returncode, stdout, stderr = run_child(cmd)
             wall = time.time() - t0
-            if proc.returncode != 0:
-                sys.exit(f"sweep: run failed ({proc.returncode}): {shlex.join(cmd)}\n{proc.stderr}")
-            raw = parse_raw(proc.stdout)
+            if STOP["signal"]:
+                print(f"sweep: stopped by signal {STOP['signal']}; {i} finished rows of this call kept in {csv_path}",
+                      flush=True)
+                return 128 + STOP["signal"]
+            if returncode != 0:
+                sys.exit(f"sweep: run failed ({returncode}): {shlex.join(cmd)}\n{stderr}")
+            raw = parse_raw(stdout)
             rays = sum(int(raw[k]) for k in ("camera", "shadow", "reflection", "refraction"))
             row = {
                 "n": n, "mode": mode, "builder": builder, "leaf": a.leaf, "repeat": rep, "width": a.width,

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Smoke test of the whole benchmark pipeline (run by ctest): the quick sweep,
-# its resume, the charts, a tiny scale sweep and, when built, the Embree peer.
+# its resume, a SIGTERM mid-sweep, the charts, a tiny scale sweep and, when built, the Embree peer.
 # It asserts that each step works and writes what it should, nothing about speed.
 # Usage: tests/bench_smoke.sh RAYTRACER [RTPEER]
 set -euo pipefail
@@ -15,6 +15,16 @@ rows=$(($(wc -l < "$out/sweep/sweep.csv") - 1))
 [ "$rows" -eq 15 ] || { echo "expected 15 rows, got $rows"; exit 1; }
 [ "$(ls "$out/sweep/images" | wc -l)" -eq 15 ] || { echo "expected 15 images"; exit 1; }
 bash "$root/bench/sweep.sh" --quick --app "$app" --out "$out/sweep" | grep -q "0 runs to do" || { echo "resume redid rows"; exit 1; }
+
+# SIGTERM mid-sweep: exit 143, every finished row whole, no temporary image left.
+bash "$root/bench/sweep.sh" --app "$app" --counts 0,0,0,0 --modes none --width 300 --height 300 --spp 4 --threads 1 \
+  --out "$out/stop" > "$out/stop.log" 2>&1 & pid=$!
+for _ in $(seq 600); do [ -f "$out/stop/sweep.csv" ] && [ "$(wc -l < "$out/stop/sweep.csv")" -ge 2 ] && break; sleep 0.05; done
+kill -TERM "$pid"; status=0; wait "$pid" || status=$?
+[ "$status" -eq 143 ] || { echo "sweep stopped with $status, not 143"; cat "$out/stop.log"; exit 1; }
+fields=$(head -n 1 "$out/stop/sweep.csv" | tr ',' '\n' | wc -l)
+awk -F, -v f="$fields" 'NF < f { bad = 1 } END { exit bad }' "$out/stop/sweep.csv" || { echo "a torn row"; exit 1; }
+! ls -a "$out/stop/images" | grep -q '\.tmp$' || { echo "temporary image left"; exit 1; }
 
 python3 "$root/bench/plot.py" "$out/sweep/sweep.csv"
 for chart in build_time render_time time_saved percent_saved speedup tests_per_ray; do
