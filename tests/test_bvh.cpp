@@ -325,3 +325,60 @@ TEST(Bvh, ScenesAtTheFloatLimitMatchBruteForce) {
             }
     }
 }
+
+// Rays from far away (10^3 to 10^7 units) at a small scene: each slab
+// distance is off by up to ~0.3 units at 10^7, so the three slabs' intervals
+// of a box the ray passes through may fail to overlap. Before the far slabs
+// were widened by box_widen, these rays (found by search) missed the box of
+// the sphere they hit.
+TEST(Bvh, FarRaysMatchBruteForce) {
+    struct Case {
+        Sph a, b;
+        glm::vec3 o, d;
+    } found[] = {
+        {{{-0.932600021f, 1.95660996f, -1.33297372f}, 0.697187185f}, {{-0.71871388f, 0.373023748f, -0.784964561f}, 0.695387363f},
+         {6970344.5f, -5090919.5f, -535504.938f}, {-0.805995584f, 0.58867377f, 0.0619213916f}},
+        {{{-0.548318863f, -1.89591956f, 1.15905333f}, 0.741629601f}, {{1.15411067f, -1.33507681f, 0.756020546f}, 0.856289029f},
+         {-6483699.5f, 2987502.0f, 3882561.25f}, {0.797859788f, -0.367630988f, -0.477773339f}},
+        {{{1.99864221f, -0.756921291f, -1.83130336f}, 0.772440791f}, {{-0.905303121f, -1.87907267f, 0.6571455f}, 0.691217422f},
+         {-5238524.0f, -5902425.0f, -4118109.0f}, {0.58848834f, 0.663069904f, 0.462622732f}},
+        {{{0.734832764f, 1.37091279f, -1.84048283f}, 1.07992959f}, {{1.20579863f, -1.70056081f, 0.0137991905f}, 0.630212069f},
+         {-3675555.75f, 1513100.0f, 6261917.5f}, {0.495563388f, -0.204006538f, -0.844273806f}},
+    };
+    auto agree = [](const std::vector<Sph>& spheres, const Ray& r) {
+        const Scene brute = make_scene(spheres, Structure::None, BvhBuilder::Median, 1);
+        const Scene s = make_scene(spheres, Structure::Bvh, BvhBuilder::Sah, 1);
+        RayStats st;
+        Hit a, b;
+        const bool ha = brute.intersect(r, a, st), hb = s.intersect(r, b, st);
+        return ha == hb && a.object == b.object && std::memcmp(&a.t, &b.t, sizeof(float)) == 0 &&
+               s.occluded(r, INFINITY, st) == ha;
+    };
+    for (const Case& c : found) {
+        EXPECT_TRUE(agree({c.a, c.b}, {c.o, c.d})) << c.o.x;
+        // And the scalar slab test alone, as intersect_children uses it off x86.
+        const Aabb box = Aabb{c.a.c - c.a.r, c.a.c + c.a.r}.padded(), box2 = Aabb{c.b.c - c.b.r, c.b.c + c.b.r}.padded();
+        Aabb both = box;
+        both.expand(box2);
+        EXPECT_LT(box_entry(both, c.o, 1.0f / c.d, INFINITY), INFINITY) << c.o.x;
+    }
+    // A wider search of the same kind: two spheres, rays aimed at a surface point from 10^3..10^7 away.
+    std::mt19937 rng(1);
+    std::uniform_real_distribution<float> u(-1, 1);
+    for (int trial = 0; trial < 3000; ++trial) {
+        const float far = std::pow(10.0f, 3 + 4 * std::abs(u(rng)));
+        const std::vector<Sph> spheres{{glm::vec3(u(rng), u(rng), u(rng)) * 2.0f, 0.5f + std::abs(u(rng))},
+                                       {glm::vec3(u(rng), u(rng), u(rng)) * 2.0f, 0.5f + std::abs(u(rng))}};
+        const Scene brute = make_scene(spheres, Structure::None, BvhBuilder::Median, 1);
+        const Scene s = make_scene(spheres, Structure::Bvh, BvhBuilder::Sah, 1);
+        for (int k = 0; k < 20; ++k) {
+            const glm::vec3 d = glm::normalize(glm::vec3(u(rng), u(rng), u(rng)));
+            const Sph& aim = spheres[std::size_t(k % 2)];
+            const Ray r{aim.c + aim.r * glm::normalize(glm::vec3(u(rng), u(rng), u(rng))) - d * far, d};
+            RayStats st;
+            Hit a, b;
+            ASSERT_EQ(brute.intersect(r, a, st), s.intersect(r, b, st)) << "trial " << trial;
+            ASSERT_EQ(a.object, b.object) << "trial " << trial;
+        }
+    }
+}

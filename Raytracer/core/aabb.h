@@ -59,15 +59,17 @@ struct Aabb {
 
 // Slab test against [0, tmax]. inv_dir = 1 / dir per component, infinite for
 // axis-parallel rays, which then hit or miss each slab exactly. Only a ray
-// running exactly in a face plane (0 * inf = NaN) is undecided: it may report
-// either, never NaN; padded() boxes make that case harmless. Returns the entry
-// distance or +inf.
-inline float intersect_aabb(const Aabb& b, const glm::vec3& origin, const glm::vec3& inv_dir, float tmax) {
+// running exactly in a face plane (0 * inf = NaN) is undecided: it reports a
+// miss, never NaN; padded() boxes make that case harmless. far_widen (> 1)
+// multiplies each slab's far distance to absorb rounding (see bvh.h's
+// box_widen); 1 is the plain test. Returns the entry distance or +inf.
+inline float intersect_aabb(const Aabb& b, const glm::vec3& origin, const glm::vec3& inv_dir, float tmax, float far_widen = 1.0f) {
     const float tx0 = (b.lo.x - origin.x) * inv_dir.x, tx1 = (b.hi.x - origin.x) * inv_dir.x;
     const float ty0 = (b.lo.y - origin.y) * inv_dir.y, ty1 = (b.hi.y - origin.y) * inv_dir.y;
     const float tz0 = (b.lo.z - origin.z) * inv_dir.z, tz1 = (b.hi.z - origin.z) * inv_dir.z;
     const float t0 = std::max(std::max(std::min(tx0, tx1), std::min(ty0, ty1)), std::max(std::min(tz0, tz1), 0.0f));
-    const float t1 = std::min(std::min(std::max(tx0, tx1), std::max(ty0, ty1)), std::min(std::max(tz0, tz1), tmax));
+    const float t1 = std::min(std::min(std::max(tx0, tx1) * far_widen, std::max(ty0, ty1) * far_widen),
+                              std::min(std::max(tz0, tz1) * far_widen, tmax));
     return t0 <= t1 ? t0 : std::numeric_limits<float>::infinity();
 }
 

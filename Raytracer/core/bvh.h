@@ -82,16 +82,23 @@ private:
     std::vector<std::uint32_t> prims_;
 };
 
-// Box tests widen the search bound by 1 + 2 gamma(3) (as pbrt's robust slab
-// test does), so float rounding never drops a box that the ray enters before tmax.
+// Robust slab test (pbrt-v4's Bounds3::IntersectP, after Ize, "Robust BVH Ray
+// Traversal"): each slab distance (lo - o) * inv carries a relative error of
+// at most gamma(3), so the far distance of every slab, and the search bound,
+// are widened by 1 + 2 gamma(3). Without the widened slabs, a ray from 10^7
+// units away misses the box of a unit sphere it hits (the slabs' intervals,
+// each off by ~0.3 units, no longer overlap); without the widened bound, the
+// box of a hit just before the current closest one is pruned. Tests:
+// Bvh.FarRaysMatchBruteForce.
 inline constexpr float box_widen = 1.0f + 2.0f * (3.0f * 0x1p-24f) / (1.0f - 3.0f * 0x1p-24f);
 inline float box_entry(const Aabb& b, const glm::vec3& o, const glm::vec3& inv, float tmax) {
-    return intersect_aabb(b, o, inv, tmax * box_widen);
+    return intersect_aabb(b, o, inv, tmax * box_widen, box_widen);
 }
 
 // Both children of a node (adjacent in memory) at once: the entry distance of
 // each, +inf for a miss. The SSE path computes exactly the slab test of
-// intersect_aabb, both boxes side by side; elsewhere the scalar one runs twice.
+// intersect_aabb (far slabs widened), both boxes side by side; elsewhere the
+// scalar one runs twice.
 struct RayBoxes {
     glm::vec3 origin, inv;
 #if RT_SSE
@@ -114,8 +121,9 @@ inline void intersect_children(const BvhNode* pair, const RayBoxes& r, float tma
     const __m128 l_hi = _mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(l + 3), r.o), r.i);
     const __m128 r_lo = _mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(h), r.o), r.i);
     const __m128 r_hi = _mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(h + 3), r.o), r.i);
-    const __m128 l_near = _mm_min_ps(l_lo, l_hi), l_far = _mm_max_ps(l_lo, l_hi);
-    const __m128 r_near = _mm_min_ps(r_lo, r_hi), r_far = _mm_max_ps(r_lo, r_hi);
+    const __m128 widen = _mm_set1_ps(box_widen);
+    const __m128 l_near = _mm_min_ps(l_lo, l_hi), l_far = _mm_mul_ps(_mm_max_ps(l_lo, l_hi), widen);
+    const __m128 r_near = _mm_min_ps(r_lo, r_hi), r_far = _mm_mul_ps(_mm_max_ps(r_lo, r_hi), widen);
     // Lanes [x_l, x_r, y_l, y_r] and [z_l, z_r, -, -]: reduce over axes for both boxes.
     const __m128 n01 = _mm_unpacklo_ps(l_near, r_near), n2 = _mm_unpackhi_ps(l_near, r_near);
     const __m128 f01 = _mm_unpacklo_ps(l_far, r_far), f2 = _mm_unpackhi_ps(l_far, r_far);
@@ -126,8 +134,8 @@ inline void intersect_children(const BvhNode* pair, const RayBoxes& r, float tma
     tl = _mm_cvtss_f32(t);
     tr = _mm_cvtss_f32(_mm_shuffle_ps(t, t, 1));
 #else
-    tl = intersect_aabb(pair[0].box, r.origin, r.inv, tmax);
-    tr = intersect_aabb(pair[1].box, r.origin, r.inv, tmax);
+    tl = intersect_aabb(pair[0].box, r.origin, r.inv, tmax, box_widen);
+    tr = intersect_aabb(pair[1].box, r.origin, r.inv, tmax, box_widen);
 #endif
 }
 
