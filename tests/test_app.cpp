@@ -76,7 +76,7 @@ TEST(App, RendersAPngAndAPfm) {
     EXPECT_EQ(img.width, 16);
     EXPECT_EQ(img.height, 12);
     EXPECT_NE(r.out.find("wrote "), std::string::npos);
-    EXPECT_NE(r.out.find("object tests"), std::string::npos);
+    EXPECT_NE(r.out.find(RT_STATS ? "object tests" : "counters       compiled out (RT_STATS=OFF)"), std::string::npos) << r.out;
     r = run("\"" + scene + "\" --headless --width 16 --height 12 --spp 1 --camera orthographic -o \"" + (d / "b.png").string() + "\"", d);
     ASSERT_EQ(r.status, 0) << r.err;
     EXPECT_TRUE(fs::exists(d / "b.png"));

@@ -158,7 +158,11 @@ TEST(Aabb, AxisParallelRays) {
     const Aabb p = b.padded();
     EXPECT_NEAR(intersect_aabb(p, {1, 0, -5}, 1.0f / glm::vec3(0, 0, 1), INFINITY), 4.0f, 1e-5f);
     EXPECT_NEAR(intersect_aabb(p, {-1, 1, -5}, 1.0f / glm::vec3(0, 0, 1), INFINITY), 4.0f, 1e-5f);
-    EXPECT_FALSE(std::isnan(test({1, 0, -5}, {0, 0, 1})));
+    // The naive (unpadded) box: a ray in its face plane meets 0 * inf = NaN
+    // in that slab, which the min/max order turns into a miss, although the
+    // ray touches the box along the whole face.
+    EXPECT_TRUE(std::isinf(test({1, 0, -5}, {0, 0, 1})));
+    EXPECT_TRUE(std::isinf(test({-1, 1, -5}, {0, 0, 1})));
     EXPECT_FLOAT_EQ(test({0, 0, 0}, {0, 1, 0}), 0.0f);  // inside
     EXPECT_TRUE(std::isinf(test({0, 0, 5}, {0, 0, 1})));  // behind
 }

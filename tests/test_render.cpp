@@ -4,6 +4,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 #if RT_STB_HEADERS_ONLY
 #define STB_IMAGE_IMPLEMENTATION
@@ -12,6 +13,7 @@
 
 #include "error.h"
 #include "helpers.h"
+#include "offset.h"
 
 using namespace rt;
 
@@ -74,8 +76,27 @@ TEST(Render, CountsRaysByKind) {
     if (!RT_STATS) GTEST_SKIP() << "counters compiled out";
     EXPECT_EQ(r.stats.camera, std::uint64_t(48 * 40 * 4));
     EXPECT_GT(r.stats.shadow, r.stats.camera);  // up to three lights per diffuse hit
-    EXPECT_GT(r.stats.reflection, 0u);
-    EXPECT_EQ(r.stats.refraction, 0u);
+    // Reflection rays counted independently: follow every camera ray's chain
+    // of mirrors up to max_depth bounces.
+    std::uint64_t mirrors = 0;
+    const Camera cam(s.camera, s.render.width, s.render.height);
+    RayStats scratch;
+    for (int y = 0; y < s.render.height; ++y)
+        for (int x = 0; x < s.render.width; ++x)
+            for (int k = 0; k < s.render.spp; ++k) {
+                Ray ray = camera_ray(s, cam, x, y, k);
+                for (int depth = 0;; ++depth) {
+                    Hit h;
+                    if (!s.intersect(ray, h, scratch)) break;
+                    const SurfacePoint sp = s.surface(ray, h);
+                    if (s.materials[sp.material].kind != MaterialKind::Reflective || depth >= s.render.max_depth) break;
+                    ++mirrors;
+                    ray = {offset_origin(sp.p, sp.n), glm::reflect(ray.dir, sp.n)};
+                }
+            }
+    EXPECT_GT(mirrors, 0u);
+    EXPECT_EQ(r.stats.reflection, mirrors);
+    EXPECT_EQ(r.stats.rays(), r.stats.camera + r.stats.shadow + r.stats.reflection);
     EXPECT_EQ(r.stats.box_tests, 0u);  // no structure
     EXPECT_GE(r.stats.object_tests, r.stats.camera * 8);  // every camera ray tests all 8 objects
 }

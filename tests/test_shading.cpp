@@ -47,15 +47,23 @@ TEST(Shading, LambertUnderAPointLightMatchesTheFormula) {
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(L[c], expected[c], 1e-6f * expected[c]) << c;
 }
 
+// The cosine clamp, tested where nothing can shadow: a surface point given by
+// hand in a scene with lights and no objects. Lights behind the surface add
+// exactly 0 (without the clamp they add negative light), and no shadow ray is
+// cast toward them; a light in front adds the formula's value.
 TEST(Shading, LightBehindTheSurfaceGivesExactlyZero) {
-    Scene s = scene_from(one_sphere);
-    s.lights[0].position = {0, 0, 10};  // behind the sphere as seen from the hit point
-    const glm::vec3 L = radiance(s, {{0, 0, -5}, {0, 0, 1}});
-    EXPECT_EQ(L, glm::vec3(0.0f));  // not negative
-    // At a grazing point the cosine is ~0 and must stay >= 0.
-    s.lights[0].position = {0, 10, -1};
-    const glm::vec3 g = radiance(s, {{0.999f, 0, -5}, {0, 0, 1}});
-    for (int c = 0; c < 3; ++c) EXPECT_GE(g[c], 0.0f);
+    Scene s = scene_from("[[light]]\nposition = [0, -3, 0]\nintensity = 10\n[[light]]\nposition = [2, -0.001, 0]\nintensity = 10\n");
+    SurfacePoint sp;
+    sp.p = {0, 0, 0};
+    sp.n = {0, 1, 0};
+    RayStats st;
+    EXPECT_EQ(direct_light(s, sp, st), glm::vec3(0.0f));  // both lights below the surface
+    if (RT_STATS) { EXPECT_EQ(st.shadow, 0u); }
+    // The same lights above the surface: the formula, cos = 1 and cos = 0.0005.
+    sp.n = {0, -1, 0};
+    const glm::vec3 L = direct_light(s, sp, st);
+    const float d2 = 4.0f + 1e-6f, cos = 0.001f / std::sqrt(d2);
+    EXPECT_NEAR(L.x, 10.0f / (pi * 9.0f) + 10.0f * cos / (pi * d2), 1e-6f);
 }
 
 TEST(Shading, ShadowBlockedAndUnblocked) {
@@ -68,7 +76,7 @@ material = "grey"
     const Scene s = scene_from(base);  // blocker on the segment from (0,0,-1) to the light
     RayStats st;
     EXPECT_EQ(radiance(s, {{0, 0, -5}, {0, 0, 1}}, &st), glm::vec3(0.0f));
-    EXPECT_EQ(st.shadow, 1u);
+    if (RT_STATS) { EXPECT_EQ(st.shadow, 1u); }
     // The same blocker off the segment: the analytic value again.
     Scene s2 = scene_from(std::string(one_sphere) + R"(
 [[sphere]]
@@ -132,7 +140,7 @@ intensity = 50
     const glm::vec3 to(0, 3, 4);  // wall point (0, 0, -10) to the light
     const float wall = 0.8f * 50.0f * (4.0f / 5.0f) / (pi * 25.0f);
     EXPECT_NEAR(L.x, 0.5f * wall, 1e-5f);
-    EXPECT_EQ(st.reflection, 1u);
+    if (RT_STATS) { EXPECT_EQ(st.reflection, 1u); }
     s.render.max_depth = 0;
     EXPECT_EQ(radiance(s, {{0, 0, -5}, {0, 0, 1}}), glm::vec3(0.0f));
 }
@@ -157,8 +165,26 @@ material = "mirror"
         s.render.max_depth = depth;
         RayStats st;
         const glm::vec3 L = radiance(s, {{0, 0, 5}, glm::normalize(glm::vec3(0.1f, 0, 1))}, &st);
-        EXPECT_EQ(st.reflection, std::uint64_t(depth));
+        if (RT_STATS) { EXPECT_EQ(st.reflection, std::uint64_t(depth)); }
         EXPECT_EQ(L, glm::vec3(0.0f));  // the path never escapes to the white background
+    }
+    // Counted without the counters: a mirror tint of 1/2 halves the radiance
+    // per bounce, and the far mirror replaced by an opening to the white
+    // background ends the path after one bounce at any depth >= 1.
+    Scene open = scene_from(R"(
+[render]
+background = [1, 1, 1]
+[materials]
+half = { type = "reflective", tint = [0.5, 0.5, 0.5] }
+[[plane]]
+point = [0, 0, 0]
+normal = [0, 0, 1]
+material = "half"
+)");
+    for (int depth : {0, 1, 3}) {
+        open.render.max_depth = depth;
+        const glm::vec3 L = radiance(open, {{0, 0, 5}, glm::normalize(glm::vec3(0.1f, 0, -1))});
+        EXPECT_EQ(L.x, depth == 0 ? 0.0f : 0.5f) << depth;
     }
 }
 

@@ -15,9 +15,7 @@
 
 namespace rt {
 
-namespace {
-
-glm::vec3 shade_diffuse(const Scene& scene, const SurfacePoint& sp, const Material& m, RayStats& stats) {
+glm::vec3 direct_light(const Scene& scene, const SurfacePoint& sp, RayStats& stats) {
     glm::vec3 sum(0.0f);
     const glm::vec3 origin = offset_origin(sp.p, sp.n);
     for (const PointLight& light : scene.lights) {
@@ -33,10 +31,8 @@ glm::vec3 shade_diffuse(const Scene& scene, const SurfacePoint& sp, const Materi
         if (scene.occluded({origin, to_light / dist}, dist, stats)) continue;
         sum += light.color * (light.intensity * cos / (std::numbers::pi_v<float> * d2));
     }
-    return m.color * sum;
+    return sum;
 }
-
-}  // namespace
 
 glm::vec3 trace(const Scene& scene, const Ray& ray, int depth, RayStats& stats) {
     Hit hit;
@@ -45,7 +41,7 @@ glm::vec3 trace(const Scene& scene, const Ray& ray, int depth, RayStats& stats) 
     const Material& m = scene.materials[sp.material];
     switch (m.kind) {
         case MaterialKind::Diffuse:
-            return shade_diffuse(scene, sp, m, stats);
+            return m.color * direct_light(scene, sp, stats);
         case MaterialKind::Reflective: {
             if (depth >= scene.render.max_depth) return glm::vec3(0.0f);
             RT_COUNT(stats, reflection, 1);

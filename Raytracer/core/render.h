@@ -31,6 +31,11 @@ struct RenderResult {
 // and settings, never on the thread count or the order in which tiles finish.
 RenderResult render(const Scene& scene, const TileCallback& on_tile = {}, const std::atomic<bool>* cancel = nullptr);
 
+// What the point lights give a diffuse surface at sp, before its albedo:
+// the sum over unoccluded lights of intensity * color * max(0, cos) / (pi d^2).
+// A light behind the surface (cos <= 0) adds exactly 0 and casts no shadow ray.
+glm::vec3 direct_light(const Scene& scene, const SurfacePoint& sp, RayStats& stats);
+
 // Radiance arriving along ray; depth = bounces taken before this ray.
 glm::vec3 trace(const Scene& scene, const Ray& ray, int depth, RayStats& stats);
 
