@@ -10,6 +10,7 @@ add_executable(rt_tests
   test_bvh.cpp
   test_window.cpp
   test_output.cpp
+  test_sampler.cpp
 )
 target_link_libraries(rt_tests PRIVATE rtapp GTest::gtest_main rt_stb)
 target_compile_definitions(rt_tests PRIVATE

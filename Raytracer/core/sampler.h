@@ -1,6 +1,7 @@
 #pragma once
 // Counter-based randomness: every number is a pure function of (seed, pixel,
 // sample, dimension), so an image does not depend on thread count or tile order.
+#include <cmath>
 #include <cstdint>
 
 #include <glm/vec2.hpp>
@@ -20,9 +21,11 @@ inline std::uint64_t hash(std::uint64_t a, std::uint64_t b) { return mix64(a ^ m
 inline float to_unit_float(std::uint64_t bits) { return float(bits >> 40) * 0x1p-24f; }
 
 // Kensler's correlated multi-jittered sampling ("Correlated Multi-Jittered
-// Sampling", Pixar Technical Memo 13-01): sample s of n in the unit square,
-// stratified in 2-D on an m x k grid and in each 1-D projection, for any n.
-// `pattern` decorrelates pixels.
+// Sampling", Pixar Technical Memo 13-01): sample s of n in the unit square on
+// an m x k grid, m = floor(sqrt(n)), k = ceil(n / m). Each sample has its own
+// grid cell and its own 1-D stratum of width 1 / (m k) in x and in y: for
+// n = m k (squares, and n = m (m + 1)) every stratum holds exactly one
+// sample, otherwise at most one. `pattern` decorrelates pixels.
 namespace detail {
 inline std::uint32_t permute(std::uint32_t i, std::uint32_t l, std::uint32_t p) {
     std::uint32_t w = l - 1;
@@ -43,6 +46,17 @@ inline float randfloat(std::uint32_t i, std::uint32_t p) {
 }
 }  // namespace detail
 
+// (a + j) / strata as a float inside stratum a, [a, a + 1) / strata, for j in
+// [0, 1): in float, a + j rounds up to a + 1 once a passes 2^(24 - bits of j)
+// (seen at n = 256 and 1024), so the sum runs in double, and a result rounded
+// across either edge of the stratum steps one float back inside.
+inline float in_stratum(std::uint32_t a, float j, std::uint32_t strata) {
+    float f = float((double(a) + double(j)) / double(strata));
+    if (double(f) * strata >= double(a) + 1.0) f = std::nextafter(f, 0.0f);
+    if (double(f) * strata < double(a)) f = std::nextafter(f, 1.0f);  // j ~ 0 rounded below the lower edge
+    return f;
+}
+
 inline glm::vec2 cmj_sample(std::uint32_t s, std::uint32_t n, std::uint32_t pattern) {
     std::uint32_t m = 1;
     while ((m + 1) * (m + 1) <= n) ++m;  // m = floor(sqrt(n))
@@ -52,8 +66,8 @@ inline glm::vec2 cmj_sample(std::uint32_t s, std::uint32_t n, std::uint32_t patt
     const std::uint32_t sy = detail::permute(s / m, k, pattern * 0x02e5be93u);
     const float jx = detail::randfloat(s, pattern * 0x967a889bu);
     const float jy = detail::randfloat(s, pattern * 0x368cc8b7u);
-    return {(float(s % m) + (float(sy) + jx) / float(k)) / float(m),
-            (float(s / m) + (float(sx) + jy) / float(m)) / float(k)};
+    // x = (s % m + (sy + jx) / k) / m and y = (s / m + (sx + jy) / m) / k.
+    return {in_stratum((s % m) * k + sy, jx, m * k), in_stratum((s / m) * m + sx, jy, m * k)};
 }
 
 }  // namespace rt
