@@ -382,3 +382,69 @@ TEST(Bvh, FarRaysMatchBruteForce) {
         }
     }
 }
+
+// Centres at x = 2^i: binned SAH puts the largest alone in the last bin and
+// the rest in the first, so without the median fallback it peels one object
+// per level (depth n). The fallback below median_below bounds the depth by
+// median_below + ceil(log2 n) + 1, the bound the traversal stack relies on.
+TEST(Bvh, PeelingInputHitsTheMedianFallbackBound) {
+    const int n = 120;  // 2^119 ~ 6.6e35: within float range
+    std::vector<Aabb> boxes;
+    for (int i = 0; i < n; ++i) {
+        const float x = std::ldexp(1.0f, i), r = x * 1e-3f;
+        boxes.push_back({glm::vec3(x, 0, 0) - r, glm::vec3(x, 0, 0) + r});
+    }
+    const int log2n = int(std::ceil(std::log2(double(n))));
+    for (int below : {4, 16, 32}) {
+        BvhConfig c{BvhBuilder::Sah, 1};
+        c.median_below = below;
+        const Bvh bvh(boxes, c);
+        EXPECT_GT(bvh.depth(), below) << "SAH should peel down to the fallback";
+        EXPECT_LE(bvh.depth(), below + log2n + 1) << below;
+        expect_valid_tree(bvh, boxes, "peeling");
+    }
+}
+
+// A tree whose depth needs every entry of a small traversal stack: 2^k boxes
+// under the median builder give depth k + 1 and need k entries. With exactly
+// k, every closest and any hit equals brute force (and RT_DCHECK, on in Debug,
+// and AddressSanitizer would catch a push past the end).
+TEST(Bvh, SmallStackFilledExactly) {
+    constexpr int k = 5;
+    std::mt19937 rng(12);
+    std::uniform_real_distribution<float> u(-10, 10);
+    std::vector<Sph> spheres;
+    std::vector<Aabb> boxes;
+    for (int i = 0; i < (1 << k); ++i) {
+        const Sph s{{u(rng), u(rng), u(rng)}, 0.5f + 0.1f * std::abs(u(rng))};
+        spheres.push_back(s);
+        boxes.push_back(Aabb{s.c - s.r, s.c + s.r}.padded());
+    }
+    const Bvh bvh(boxes, {BvhBuilder::Median, 1});
+    ASSERT_EQ(bvh.depth(), k + 1);
+    const auto rays = random_rays(4000, 21);
+    int hits = 0;
+    for (const Ray& r : rays) {
+        // Brute force over the same spheres.
+        float best = INFINITY;
+        for (const Sph& s : spheres) {
+            float t;
+            if (intersect_sphere(s.c, s.r, r, best, t)) best = t;
+        }
+        RayStats st;
+        const float got = bvh.closest<k>(r, INFINITY, [&](std::uint32_t i, float tmax) {
+            float t;
+            const Sph& s = spheres[bvh.prims()[i]];
+            return intersect_sphere(s.c, s.r, r, tmax, t) ? t : tmax;
+        }, st);
+        ASSERT_EQ(got, best);
+        const bool blocked = bvh.any<k>(r, INFINITY, [&](std::uint32_t i) {
+            float t;
+            const Sph& s = spheres[bvh.prims()[i]];
+            return intersect_sphere(s.c, s.r, r, INFINITY, t);
+        }, st);
+        ASSERT_EQ(blocked, best < INFINITY);
+        hits += best < INFINITY;
+    }
+    EXPECT_GT(hits, 50);
+}

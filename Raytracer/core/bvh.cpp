@@ -1,7 +1,8 @@
 #include "bvh.h"
 
+#include "check.h"
+
 #include <algorithm>
-#include <cassert>
 #include <numeric>
 
 namespace rt {
@@ -29,7 +30,8 @@ inline int bin_of(float c, double lo, double scale, int bins) {
 Bvh::Bvh(std::span<const Aabb> boxes, const BvhConfig& config, const ProgressFn& progress) {
     const auto n = std::uint32_t(boxes.size());
     if (n == 0) return;
-    assert(config.max_leaf >= 1 && config.bins >= 2 && config.median_below >= 1 && config.median_below <= 32);
+    RT_CHECK(config.max_leaf >= 1 && config.bins >= 2 && config.median_below >= 1 && config.median_below <= 32);
+    RT_CHECK(boxes.size() < (std::size_t(1) << 31));
     prims_.resize(n);
     std::iota(prims_.begin(), prims_.end(), 0u);
     std::vector<glm::vec3> centroid(n);
@@ -43,10 +45,12 @@ Bvh::Bvh(std::span<const Aabb> boxes, const BvhConfig& config, const ProgressFn&
     std::vector<std::uint32_t> right_count(std::size_t(config.bins));
 
     std::uint64_t placed = 0, reported = 0;  // primitives in finished leaves
+    int max_task_depth = 0;
     constexpr std::uint64_t report_every = 1 << 16;
     while (!work.empty()) {
         const Task task = work.back();
         work.pop_back();
+        max_task_depth = std::max(max_task_depth, task.depth);
         const std::uint32_t count = task.end - task.begin;
         Aabb box, cbox;
         for (std::uint32_t i = task.begin; i < task.end; ++i) {
@@ -140,6 +144,7 @@ Bvh::Bvh(std::span<const Aabb> boxes, const BvhConfig& config, const ProgressFn&
         work.push_back({child, task.begin, mid, task.depth + 1});
     }
     nodes_.shrink_to_fit();
+    RT_CHECK(max_task_depth <= max_depth);  // what the traversal stack holds (see median_below)
 }
 
 int Bvh::depth() const {

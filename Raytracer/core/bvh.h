@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "aabb.h"
+#include "check.h"
 #include "progress.h"
 #include "ray.h"
 #include "stats.h"
@@ -68,13 +69,15 @@ public:
 
     // Closest hit. leaf(i, tmax) tests primitive prims()[i]; it returns the
     // new closest distance (or tmax when nothing closer). tmax is the search
-    // bound and shrinks as hits are found.
-    template <class Leaf>
+    // bound and shrinks as hits are found. StackSize entries suffice for a
+    // tree of depth StackSize + 1 (one deferred sibling per level); the
+    // builder's trees fit the default. (Tests pass small sizes.)
+    template <int StackSize = max_depth, class Leaf>
     float closest(const Ray& ray, float tmax, Leaf&& leaf, RayStats& stats) const;
 
     // Any hit: leaf(i) returns true when primitive prims()[i] blocks the ray
     // before tmax; traversal stops there.
-    template <class Leaf>
+    template <int StackSize = max_depth, class Leaf>
     bool any(const Ray& ray, float tmax, Leaf&& leaf, RayStats& stats) const;
 
 private:
@@ -139,7 +142,7 @@ inline void intersect_children(const BvhNode* pair, const RayBoxes& r, float tma
 #endif
 }
 
-template <class Leaf>
+template <int StackSize, class Leaf>
 float Bvh::closest(const Ray& ray, float tmax, Leaf&& leaf, RayStats& stats) const {
     if (nodes_.empty()) return tmax;
     const RayBoxes rb(ray);
@@ -147,7 +150,7 @@ float Bvh::closest(const Ray& ray, float tmax, Leaf&& leaf, RayStats& stats) con
         std::uint32_t node;
         float t;
     };
-    Entry stack[max_depth];
+    Entry stack[StackSize];
     int sp = 0;
     RT_COUNT(stats, box_tests, 1);
     if (box_entry(nodes_[0].box, rb.origin, rb.inv, tmax) == INFINITY) return tmax;
@@ -167,7 +170,10 @@ float Bvh::closest(const Ray& ray, float tmax, Leaf&& leaf, RayStats& stats) con
                 std::swap(near, far);
             }
             if (tl != INFINITY) {
-                if (tr != INFINITY) stack[sp++] = {far, tr};
+                if (tr != INFINITY) {
+                    RT_DCHECK(sp < StackSize);
+                    stack[sp++] = {far, tr};
+                }
                 node = near;
                 continue;
             }
@@ -184,11 +190,11 @@ float Bvh::closest(const Ray& ray, float tmax, Leaf&& leaf, RayStats& stats) con
     }
 }
 
-template <class Leaf>
+template <int StackSize, class Leaf>
 bool Bvh::any(const Ray& ray, float tmax, Leaf&& leaf, RayStats& stats) const {
     if (nodes_.empty()) return false;
     const RayBoxes rb(ray);
-    std::uint32_t stack[max_depth];
+    std::uint32_t stack[StackSize];
     int sp = 0;
     RT_COUNT(stats, box_tests, 1);
     if (box_entry(nodes_[0].box, rb.origin, rb.inv, tmax) == INFINITY) return false;
@@ -208,7 +214,10 @@ bool Bvh::any(const Ray& ray, float tmax, Leaf&& leaf, RayStats& stats) const {
                 // Nearer first: a blocker is likelier close to the surface.
                 const bool left_first = tl <= tr;
                 const std::uint32_t first = left_first ? n.index : n.index + 1;
-                if (tl != INFINITY && tr != INFINITY) stack[sp++] = left_first ? n.index + 1 : n.index;
+                if (tl != INFINITY && tr != INFINITY) {
+                    RT_DCHECK(sp < StackSize);
+                    stack[sp++] = left_first ? n.index + 1 : n.index;
+                }
                 node = first;
                 continue;
             }

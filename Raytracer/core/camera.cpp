@@ -1,17 +1,17 @@
 #include "camera.h"
 
-#include <cassert>
 #include <cmath>
 #include <numbers>
 
 #include <glm/geometric.hpp>
 
+#include "check.h"
 #include "unit_vector.h"
 
 namespace rt {
 
 Camera::Camera(const CameraSettings& s, int width, int height) : projection_(s.projection), position_(s.position) {
-    assert(width > 0 && height > 0);
+    RT_CHECK(width > 0 && height > 0);
     forward_ = unit_vector(s.look_at - s.position);
     // right = forward x up: with up = -y and forward = +z, image x runs along
     // world +x and image y (down) along world +y, as in the original.

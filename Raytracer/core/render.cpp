@@ -1,7 +1,6 @@
 #include "render.h"
 
 #include <algorithm>
-#include <cassert>
 #include <chrono>
 #include <cmath>
 #include <numbers>
@@ -10,6 +9,7 @@
 
 #include <glm/geometric.hpp>
 
+#include "check.h"
 #include "offset.h"
 #include "sampler.h"
 
@@ -64,8 +64,8 @@ RenderResult render_samples(const Scene& scene, int first, int last, Image& sums
     const RenderSettings& rs = scene.render;
     const auto start = std::chrono::steady_clock::now();
     const Camera camera(scene.camera, rs.width, rs.height);
-    assert(sums.width == rs.width && sums.height == rs.height);
-    assert(!image || (image->width == rs.width && image->height == rs.height));
+    RT_CHECK(sums.width == rs.width && sums.height == rs.height);
+    RT_CHECK(!image || (image->width == rs.width && image->height == rs.height));
     RenderResult result;
 
     const int tile = std::max(1, rs.tile);

@@ -2,13 +2,13 @@
 
 #include <algorithm>
 #include <bit>
-#include <cassert>
 #include <chrono>
 #include <cmath>
 #include <random>
 
 #include <glm/geometric.hpp>
 
+#include "check.h"
 #include "sphere.h"
 
 namespace rt {
@@ -32,7 +32,7 @@ inline float tie_bound(float t) {
 }  // namespace
 
 void Scene::add(std::unique_ptr<Object> object) {
-    assert(generated_ == 0 && "add() after prepare(): generated spheres must stay last");
+    RT_CHECK(generated_ == 0 && "add() after prepare(): generated spheres must stay last");
     objects_.push_back(std::move(object));
     explicit_count_ = objects_.size();
     prepared_ = false;
@@ -143,7 +143,7 @@ bool Scene::for_each_candidate(const Ray& ray, const float& bound, F&& f) const 
 }
 
 bool Scene::intersect(const Ray& ray, Hit& hit, RayStats& stats) const {
-    assert(prepared_);
+    RT_DCHECK(prepared_);
     if (log_) [[unlikely]]
         log_->push_back({ray, hit.t, false});
     const std::uint32_t before = hit.object;
@@ -176,7 +176,7 @@ bool Scene::intersect(const Ray& ray, Hit& hit, RayStats& stats) const {
 }
 
 bool Scene::occluded(const Ray& ray, float tmax, RayStats& stats) const {
-    assert(prepared_);
+    RT_DCHECK(prepared_);
     if (log_) [[unlikely]]
         log_->push_back({ray, tmax, true});
     // Counted as if tested one by one up to the first blocker.
