@@ -6,6 +6,10 @@
 
 #if defined(__unix__) && !defined(__APPLE__)
 #include <X11/Xlib.h>
+#include <dlfcn.h>
+#include <link.h>
+
+#include <cstring>
 #endif
 
 namespace rt::app {
@@ -25,6 +29,23 @@ bool display_available() {
     return x != nullptr;
 #else
     return true;
+#endif
+}
+
+void keep_gl_driver_loaded() {
+#if defined(__linux__) && defined(__SANITIZE_ADDRESS__)
+    // Mesa's driver (dri/*_dri.so, loaded through libGLX_mesa) keeps a few
+    // hundred bytes to the end. The driver is unloaded before the leak check
+    // runs, so its frames cannot be named and no narrow suppression matches;
+    // marked RTLD_NODELETE it stays mapped, and tests/lsan.supp names it.
+    dl_iterate_phdr(
+        [](dl_phdr_info* info, std::size_t, void*) {
+            const char* name = info->dlpi_name;
+            if (name && (std::strstr(name, "_dri.so") || std::strstr(name, "libGLX_mesa")))
+                dlopen(name, RTLD_NOW | RTLD_NOLOAD | RTLD_NODELETE);  // adds the flag; the handle is not needed
+            return 0;
+        },
+        nullptr);
 #endif
 }
 

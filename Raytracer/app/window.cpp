@@ -348,6 +348,7 @@ int Preview::run() {
     const float fit = std::min({1.0f, 0.9f * float(desk.width) / float(full_.width), 0.9f * float(desk.height) / float(full_.height)});
     window_.create(sf::VideoMode(unsigned(std::max(1.0f, full_.width * fit)), unsigned(std::max(1.0f, full_.height * fit))), "raytracer");
     window_.setFramerateLimit(60);
+    keep_gl_driver_loaded();
     if (!texture_.create(unsigned(full_.width), unsigned(full_.height))) {
         std::cerr << "error: cannot create a " << full_.width << " x " << full_.height << " texture" << std::endl;
         return 1;

@@ -10,6 +10,10 @@ namespace rt::app {
 // True when a window can be opened (on X11: a display answers).
 bool display_available();
 
+// Under AddressSanitizer on Linux: keeps the loaded GL driver mapped until
+// exit, so the leak report can name it (see tests/lsan.supp). Elsewhere nothing.
+void keep_gl_driver_loaded();
+
 // Runs the window on scene (loaded, options applied, prepared) until it is
 // closed, or until the last pass is shown with --exit-when-done. Returns the
 // process exit status; stats and seconds receive the counters and render time
