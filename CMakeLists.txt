@@ -10,6 +10,7 @@ endif()
 
 option(RT_STATS "Count rays, box tests and object tests (costs < 3 % of render time)" ON)
 option(RT_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(RT_FUZZ "Build the libFuzzer target tests/fuzz (Clang only; see scripts/fuzz.sh)" OFF)
 option(RT_NATIVE "Compile for this machine's CPU (-march=native); off keeps the binary portable" OFF)
 
 if(MSVC)
@@ -51,6 +52,13 @@ endif()
 
 add_subdirectory(Raytracer)
 add_subdirectory(bench)
+
+if(RT_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "RT_FUZZ needs Clang (libFuzzer): configure with CXX=clang++")
+  endif()
+  add_subdirectory(tests/fuzz)
+endif()
 
 if(RT_BUILD_TESTS)
   find_package(GTest REQUIRED)

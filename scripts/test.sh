@@ -1,7 +1,48 @@
 #!/usr/bin/env bash
 # Sets up and builds (scripts/setup.sh, plus what the window tests need), then
-# runs every test through ctest. CI runs exactly this (.ci/run).
+# runs every test through ctest: the Release suite, about 10 s.
+#   scripts/test.sh --ci   also runs, each in its own build folder: the suite
+#                          built Debug (RT_DCHECK on), built with RT_STATS=OFF,
+#                          and under AddressSanitizer + UndefinedBehaviorSanitizer;
+#                          the preview under ThreadSanitizer (scripts/tsan.sh);
+#                          and 60 s of fuzzing the scene loader (scripts/fuzz.sh).
+#                          CI runs this form (.ci/run): about 8 minutes on 2 cores.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-"$root/scripts/setup.sh" xvfb xauth xdotool python3 python3-matplotlib
+ci=0
+[ "${1:-}" = "--ci" ] && ci=1
+extra=()
+[ "$ci" = 1 ] && extra=(clang)
+"$root/scripts/setup.sh" xvfb xauth xdotool python3 python3-matplotlib "${extra[@]}"
 ctest --test-dir "$root/build" --output-on-failure --parallel 2
+[ "$ci" = 1 ] || exit 0
+
+# One job: runs it, times it, stops CI at the first failure.
+jobs_passed=0
+job() {
+  local name=$1 start
+  shift
+  start=$(date +%s)
+  echo "ci: $name ..."
+  "$@"
+  echo "ci: $name passed in $(($(date +%s) - start)) s"
+  jobs_passed=$((jobs_passed + 1))
+}
+# The suite in another configuration; tests labelled heavy run in Release only.
+suite() {
+  local dir=$1
+  shift
+  local generator=()
+  [ -f "$root/$dir/CMakeCache.txt" ] || generator=(-G Ninja)
+  cmake -S "$root" -B "$root/$dir" "${generator[@]}" "$@" >/dev/null
+  cmake --build "$root/$dir" --parallel
+  ctest --test-dir "$root/$dir" --output-on-failure --parallel 2 -LE heavy
+}
+sanitize="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
+job "Debug suite" suite build-debug -DCMAKE_BUILD_TYPE=Debug
+job "RT_STATS=OFF suite" suite build-nostats -DCMAKE_BUILD_TYPE=Release -DRT_STATS=OFF
+job "ASan + UBSan suite" env ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+  suite build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS=$sanitize" "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined"
+job "TSan preview" bash "$root/scripts/tsan.sh"
+job "fuzz 60 s" bash "$root/scripts/fuzz.sh" 60
+echo "ci: $jobs_passed passed, 0 failed"

@@ -11,8 +11,10 @@ add_executable(rt_tests
   test_window.cpp
   test_output.cpp
   test_sampler.cpp
+  test_fuzz_regressions.cpp
 )
 target_link_libraries(rt_tests PRIVATE rtapp GTest::gtest_main rt_stb)
+target_include_directories(rt_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(rt_tests PRIVATE
   RT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   RT_APP_PATH="$<TARGET_FILE:raytracer>"
@@ -26,4 +28,5 @@ if(TARGET rtpeer)
 else()
   add_test(NAME BenchSmoke COMMAND bash ${PROJECT_SOURCE_DIR}/tests/bench_smoke.sh $<TARGET_FILE:raytracer>)
 endif()
-set_tests_properties(BenchSmoke PROPERTIES TIMEOUT 300)
+# Heavy: over 2 s; run in the Release suite only (scripts/test.sh --ci skips it elsewhere).
+set_tests_properties(BenchSmoke PROPERTIES TIMEOUT 300 LABELS heavy)

@@ -1,0 +1,10 @@
+// libFuzzer target for the scene loader (scripts/fuzz.sh builds and runs it).
+#include <cstddef>
+#include <cstdint>
+
+#include "fuzz_one.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+    rt::fuzz::run_one({reinterpret_cast<const char*>(data), size});
+    return 0;
+}
