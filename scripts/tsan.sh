@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# ThreadSanitizer check of the preview window: builds the app with
-# -fsanitize=thread in build-tsan/, drives a real window under Xvfb (drag,
-# O, B, +, R, H, S, -, wheel, Esc) and prints the races found in our code.
+# ThreadSanitizer check of the renderer and the preview window: builds the
+# app with -fsanitize=thread in build-tsan/, renders headless on 2 threads,
+# drives a real window under Xvfb (drag, O, B, +, R, H, S, -, wheel, Esc) and
+# prints the races found in our code.
 # Races that TSan reports inside Mesa's software rasterizer (its own threads,
 # at GL context teardown) are suppressed by tests/tsan.supp.
 # Needs what scripts/test.sh installs (xvfb, xdotool).
@@ -15,7 +16,7 @@ out=$(mktemp -d)
 cat > "$out/drive.sh" <<EOS
 cd "$out"
 export TSAN_OPTIONS="halt_on_error=0 suppressions=$root/tests/tsan.supp"
-"$build/raytracer" default --width 320 --height 180 --spp 16 > "$out/stdout.txt" 2> "$out/tsan.txt" & pid=\$!
+"$build/raytracer" default --width 320 --height 180 --spp 16 > "$out/stdout.txt" 2>> "$out/tsan.txt" & pid=\$!
 w=\$(timeout 60 xdotool search --sync --onlyvisible --name raytracer | head -n 1)
 sleep 2
 xdotool mousemove --window \$w 100 100 mousedown 1 mousemove --window \$w 140 110 mousemove --window \$w 180 120 mouseup 1
@@ -26,7 +27,10 @@ xdotool windowfocus --sync \$w key Escape
 wait \$pid
 EOS
 status=0
+TSAN_OPTIONS="halt_on_error=0 suppressions=$root/tests/tsan.supp" "$build/raytracer" original --headless --threads 2 \
+  --spheres 200 --width 96 --height 96 --spp 2 -o "$out/headless.png" > "$out/headless.txt" 2> "$out/tsan.txt" || status=$?
 xvfb-run -a -s '-screen 0 1024x768x24' bash "$out/drive.sh" || status=$?
+# drive.sh appended the window's report to the same log (2>>).
 races=$(grep -c "WARNING: ThreadSanitizer" "$out/tsan.txt" || true)
 echo "tsan: exit status $status, $races report(s) outside the suppressions; the log is $out/tsan.txt"
-[ "$races" -eq 0 ]
+[ "$status" -eq 0 ] && [ "$races" -eq 0 ]
