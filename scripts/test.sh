@@ -41,8 +41,11 @@ suite() {
 sanitize="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
 job "Debug suite" suite build-debug -DCMAKE_BUILD_TYPE=Debug
 job "RT_STATS=OFF suite" suite build-nostats -DCMAKE_BUILD_TYPE=Release -DRT_STATS=OFF
-job "ASan + UBSan suite" env ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+asan_suite() (
+  export ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1 UBSAN_OPTIONS=print_stacktrace=1
   suite build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS=$sanitize" "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined"
+)
+job "ASan + UBSan suite" asan_suite
 job "TSan preview" bash "$root/scripts/tsan.sh"
 job "fuzz 60 s" bash "$root/scripts/fuzz.sh" 60
 echo "ci: $jobs_passed passed, 0 failed"

@@ -52,6 +52,9 @@ Bvh::Bvh(std::span<const Aabb> boxes, const BvhConfig& config, const ProgressFn&
         work.pop_back();
         max_task_depth = std::max(max_task_depth, task.depth);
         const std::uint32_t count = task.end - task.begin;
+        // Large nodes report too: the first splits of a 10^8-object build take
+        // seconds each before any leaf is placed (and a signal waits for a report).
+        if (progress && count >= report_every) progress("building the BVH", double(placed) / double(n));
         Aabb box, cbox;
         for (std::uint32_t i = task.begin; i < task.end; ++i) {
             box.expand(boxes[prims_[i]]);

@@ -53,7 +53,8 @@ public:
     static constexpr int max_depth = 64;
 
     Bvh() = default;
-    // progress, when given, hears of the build every 65,536 primitives placed.
+    // progress, when given, hears of the build every 65,536 primitives placed
+    // in leaves and at every node of 65,536 or more.
     Bvh(std::span<const Aabb> boxes, const BvhConfig& config, const ProgressFn& progress = {});
 
     bool empty() const { return nodes_.empty(); }
