@@ -118,3 +118,59 @@ TEST(Window, EscapeMidRenderExitsWithinASecond) {
     EXPECT_GE(ms, 0);
     EXPECT_LT(ms, 1000) << "milliseconds from Escape to exit";
 }
+
+// S and --exit-when-done --output save the render, not the window: a scene
+// larger than the screen (1200 x 900 on a 1024 x 768 display, so the window
+// is scaled down) saves 1200 x 900, the same PNG as headless byte for byte.
+// Before: the window's own size (and its overlays, letterbox, tile outlines).
+TEST(Window, SaveIsTheRenderAtTheScenesSize) {
+    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    const fs::path d = temp_dir("size");
+    const std::string args = "default --width 1200 --height 900 --spp 1";
+    ASSERT_EQ(sh(xvfb(170) + app + " " + args + " --exit-when-done --output \"" + (d / "window.png").string() + "\" > \"" +
+                 (d / "log.txt").string() + "\" 2>&1"),
+              0);
+    ASSERT_EQ(sh(app + " " + args + " --headless --output \"" + (d / "headless.png").string() + "\" > /dev/null"), 0);
+    int w = 0, h = 0, n = 0;
+    ASSERT_TRUE(stbi_info((d / "window.png").string().c_str(), &w, &h, &n));
+    EXPECT_EQ(w, 1200);
+    EXPECT_EQ(h, 900);
+    std::ifstream a(d / "window.png", std::ios::binary), b(d / "headless.png", std::ios::binary);
+    const std::string pa((std::istreambuf_iterator<char>(a)), {}), pb((std::istreambuf_iterator<char>(b)), {});
+    EXPECT_TRUE(pa == pb) << "not the headless PNG byte for byte";
+}
+
+// S mid-render with the help shown: the file has the scene's size and only
+// the render's pixels (a uniform grey background here, or black where no
+// sample is done yet): no tile outline, no help box. stdout says how many
+// samples it holds.
+TEST(Window, SaveMidRenderHasNoOverlays) {
+    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    const fs::path d = temp_dir("overlay");
+    std::ofstream(d / "grey.toml") << "[render]\nwidth = 300\nheight = 200\nspp = 65536\nbackground = [0.2, 0.2, 0.2]\n";
+    const std::string script =
+        "cd \"" + d.string() + "\"\n" + app + " grey.toml > log.txt 2>&1 & pid=$!\n"
+        "w=$(timeout 20 xdotool search --sync --onlyvisible --name raytracer | head -n 1)\n"
+        "sleep 0.4\n"
+        "xdotool mousemove --window $w 20 20 windowfocus --sync $w key h\n"
+        "sleep 0.2\n"
+        "xdotool windowfocus --sync $w key s\n"
+        "sleep 0.4\n"
+        "xdotool windowfocus --sync $w key Escape\n"
+        "wait $pid\n";
+    std::ofstream(d / "drive.sh") << script;
+    ASSERT_EQ(sh(xvfb(190) + "bash \"" + (d / "drive.sh").string() + "\""), 0);
+    const std::string log = [&] { std::ifstream in(d / "log.txt"); std::stringstream s; s << in.rdbuf(); return s.str(); }();
+    EXPECT_NE(log.find("grey-window.png (mid-render: "), std::string::npos) << log;
+    int w, h, n;
+    unsigned char* p = stbi_load((d / "grey-window.png").string().c_str(), &w, &h, &n, 3);
+    ASSERT_NE(p, nullptr) << log;
+    EXPECT_EQ(w, 300);
+    EXPECT_EQ(h, 200);
+    const unsigned char grey = p[0];
+    EXPECT_GT(grey, 0);
+    long other = 0;
+    for (long i = 0; i < long(w) * h * 3; ++i) other += p[i] != grey && p[i] != 0;
+    EXPECT_EQ(other, 0) << "pixels that are neither the background nor unrendered: overlays";
+    stbi_image_free(p);
+}

@@ -88,7 +88,7 @@ Options parse_options(int argc, const char* const* argv) {
             "FILE"));
     cli.add_flag("--headless", o.headless, "render to a file, open no window");
     cli.add_flag("--exit-when-done", o.exit_when_done,
-                 "window: close it and exit once the last pass is shown; with --output, save what it shows there");
+                 "window: close it and exit once the last pass is shown; with --output, save the render there (as headless)");
     cli.add_flag("--stats", o.stats, "print ray counts, box and object tests, and times");
     try {
         cli.parse(argc, argv);

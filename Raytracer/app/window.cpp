@@ -16,6 +16,7 @@
 #include <glm/gtc/quaternion.hpp>
 
 
+#include "error.h"
 #include "image.h"
 #include "render.h"
 #include "signals.h"
@@ -28,7 +29,7 @@ using Clock = std::chrono::steady_clock;
 namespace {
 
 const char* keys_help =
-    "S      save the image (PNG)\n"
+    "S      save the render (scene size, as headless)\n"
     "R      restart the render\n"
     "O      orthographic / perspective\n"
     "B      next structure: none, bvh, mix\n"
@@ -78,8 +79,10 @@ private:
     std::atomic<int> pass_tiles_done_{0};
     std::atomic<int> pass_tiles_{1};
     std::atomic<double> mrays_{0.0};
-    std::mutex mutex_;                   // guards queue_ and in_flight_
+    std::mutex mutex_;                   // guards queue_, in_flight_, shown_ and shown_coarse_
     std::vector<TileImage> queue_;
+    Image shown_;                        // the render's linear pixels at the scene's size, as the tiles arrive
+    bool shown_coarse_ = false;          // shown_ holds a coarse pass (one sample per 4 x 4 pixels)
     std::vector<Tile> in_flight_;
     Clock::time_point started_;
     double finished_seconds_ = 0.0;
@@ -107,6 +110,8 @@ void Preview::start(bool coarse) {
     {
         std::lock_guard lock(mutex_);
         queue_.clear();
+        shown_ = Image(full_.width, full_.height);  // black until rendered: a save shows what is done
+        shown_coarse_ = coarse;
     }
     finished_ = false;
     samples_done_ = 0;
@@ -148,6 +153,9 @@ void Preview::worker(bool coarse, int step) {
                 ti.rgba[i++] = 255;
             }
         std::lock_guard lock(mutex_);
+        for (int y = big.y0; y < big.y1; ++y)
+            for (int x = big.x0; x < big.x1; ++x)
+                shown_.at(x, y) = image.at(std::min(x / step, rs.width - 1), std::min(y / step, rs.height - 1));
         const auto it = std::find_if(in_flight_.begin(), in_flight_.end(),
                                      [&](const Tile& f) { return f.x0 == big.x0 && f.y0 == big.y0; });
         if (it != in_flight_.end()) in_flight_.erase(it);
@@ -242,20 +250,30 @@ void Preview::update_title() {
     window_.setTitle(buf);
 }
 
+// The render's own pixels at the scene's size, tone-mapped as headless (the
+// same PNG, byte for byte, once the render is complete); never the window's
+// overlays, letterbox or size. Mid-render it saves the samples done so far.
 void Preview::save(const std::string& path) {
-    // What the window shows: the frame just drawn (before display() swaps it
-    // away), overlays included.
-    draw();
-    sf::Texture shot;
-    shot.create(window_.getSize().x, window_.getSize().y);
-    shot.update(window_);
-    const std::string tmp = path + ".tmp.png";
-    if (shot.copyToImage().saveToFile(tmp)) {
+    Image copy;
+    bool coarse;
+    {
+        std::lock_guard lock(mutex_);
+        copy = shown_;
+        coarse = shown_coarse_;
+    }
+    const int done = samples_done_;
+    std::string what;
+    if (coarse) what = "a coarse preview, one sample per 4 x 4 pixels";
+    else if (finished_) what = std::to_string(full_.spp) + " samples per pixel";
+    else
+        what = "mid-render: " + std::to_string(done) + " of " + std::to_string(full_.spp) + " samples per pixel" +
+               (pass_tiles_done_ > 0 ? ", " + std::to_string(done + pass_samples_) + " in the tiles of the pass in progress" : "");
+    try {
+        write_image(path, copy, {full_.white, full_.gamma});
         std::error_code ec;
-        fs::rename(tmp, path, ec);
-        std::cout << "saved " << fs::absolute(path, ec).string() << std::endl;
-    } else {
-        std::cerr << path << ": error: cannot save the image" << std::endl;
+        std::cout << "saved " << fs::absolute(path, ec).string() << " (" << what << ")" << std::endl;
+    } catch (const InputError& e) {
+        std::cerr << e.what() << std::endl;
     }
 }
 
@@ -272,7 +290,7 @@ void Preview::handle(const sf::Event& e) {
                 case sf::Keyboard::Escape: window_.close(); return;
                 case sf::Keyboard::S:
                     upload();
-                    save(o_.output.empty() ? scene_.name + ".png" : o_.output);
+                    save(o_.output.empty() ? scene_.name + "-window.png" : o_.output);
                     return;
                 case sf::Keyboard::R: start(false); return;
                 case sf::Keyboard::H:
