@@ -19,7 +19,10 @@
 
 #include "error.h"
 #include "helpers.h"
+#include "image.h"
 #include "options.h"
+
+#include <stb_image.h>
 
 namespace fs = std::filesystem;
 using namespace rt;
@@ -344,3 +347,54 @@ TEST(App, MemoryLimitIsCheckedBeforeAllocating) {
     EXPECT_EQ(r.err.find("preparing"), std::string::npos) << "started generating before refusing";
 }
 #endif
+
+// Every example command in the README renders an image with no band of pure
+// black rows (run smaller: 192 x 108 or 100 x 100, 1 sample per pixel). Before:
+// the orthographic example of the default scene was black over its bottom 49
+// rows of 540, where the rays started below the floor.
+TEST(App, ReadmeExamplesHaveNoBlackRows) {
+    const fs::path d = temp_dir();
+    std::ifstream in(test::source_path("README.md"));
+    int examples = 0;
+    for (std::string line; std::getline(in, line);) {
+        const std::string prefix = "    build/raytracer ";
+        if (line.rfind(prefix, 0) != 0 || line.find('[') != std::string::npos) continue;  // not the usage line
+        // The example's own words, less the options that size it and name its output.
+        std::istringstream words(line.substr(prefix.size()));
+        std::string args, w, ext = ".png";
+        while (words >> w) {
+            if (w == "--spp" || w == "--width" || w == "--height" || w == "--spheres" || w == "--output" || w == "-o") {
+                std::string value;
+                words >> value;
+                if (w == "--output" || w == "-o") ext = fs::path(value).extension().string();
+                continue;
+            }
+            if (w == "--stats") continue;
+            args += " " + w;
+        }
+        const bool original = args.find("original") != std::string::npos;
+        const fs::path out = d / ("example" + std::to_string(++examples) + ext);
+        const Result r = run(args + " --headless --spp 1 --spheres 20 " + (original ? "--width 100 --height 100" : "--width 192 --height 108") +
+                                 " -o \"" + out.string() + "\"", d);
+        ASSERT_EQ(r.status, 0) << line << ": " << r.err;
+        Image img;
+        if (ext == ".pfm") {
+            img = read_pfm(out.string());
+        } else {
+            int iw, ih, n;
+            unsigned char* p = stbi_load(out.string().c_str(), &iw, &ih, &n, 3);
+            ASSERT_NE(p, nullptr) << line;
+            img = Image(iw, ih);
+            for (std::size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = {float(p[3 * i]), float(p[3 * i + 1]), float(p[3 * i + 2])};
+            stbi_image_free(p);
+        }
+        int black_rows = 0;
+        for (int y = 0; y < img.height; ++y) {
+            bool black = true;
+            for (int x = 0; x < img.width && black; ++x) black = img.at(x, y) == glm::vec3(0.0f);
+            black_rows += black;
+        }
+        EXPECT_EQ(black_rows, 0) << line;
+    }
+    EXPECT_GE(examples, 3) << "the README's examples were not found";
+}
