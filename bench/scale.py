@@ -52,8 +52,10 @@ def scene_file(out, n):
 
 
 def run(cmd):
-    """Runs cmd; returns its stdout and its own peak resident memory in KiB
-    (os.wait4 gives the rusage of that child alone)."""
+    """Runs cmd; returns its stdout and the peak resident memory in KiB that
+    the renderer reports of itself (peak_rss_kb in its raw line, VmHWM). Not
+    os.wait4's ru_maxrss: a child forked from this Python process starts at
+    the parent's size (about 48 MiB with matplotlib loaded) and reports that."""
     import tempfile
     with tempfile.TemporaryFile(mode="w+") as out, tempfile.TemporaryFile(mode="w+") as err:
         proc = subprocess.Popen(cmd, stdout=out, stderr=err, text=True)
@@ -63,7 +65,9 @@ def run(cmd):
         err.seek(0)
         if proc.returncode != 0:
             sys.exit(f"scale: run failed: {' '.join(cmd)}\n{err.read()}")
-        return out.read(), usage.ru_maxrss
+        text = out.read()
+        own = re.search(r"peak_rss_kb=(\d+)", text)
+        return text, int(own.group(1)) if own else usage.ru_maxrss
 
 
 def fit(xs, ys):

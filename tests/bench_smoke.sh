@@ -33,6 +33,13 @@ done
 
 bash "$root/bench/scale.sh" --app "$app" --counts 1000,2000 --repeats 1 --width 16 --height 16 --out "$out/scale"
 [ -s "$out/scale/cost_per_ray.png" ] && grep -q "per doubling of N" "$out/scale/slopes.txt" || { echo "scale sweep incomplete"; exit 1; }
+# The renderer's own peak memory, not the Python parent's (which read 48 MiB for every row).
+/usr/bin/python3 - "$out/scale/scale.csv" <<'PY' || { echo "scale memory is not the renderer's"; exit 1; }
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+peaks = [int(r["max_rss_kb"]) for r in rows]
+sys.exit(0 if rows and 0 < max(peaks) < 20 * 1024 else 1)
+PY
 
 if [ -n "$peer" ] && [ -x "$peer" ]; then
   "$peer" "$root/scenes/original.toml" --spheres 50 --width 24 --height 24 --spp 1 --csv "$out/peer.csv" | tee "$out/peer.txt"

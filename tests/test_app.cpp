@@ -398,3 +398,18 @@ TEST(App, ReadmeExamplesHaveNoBlackRows) {
     }
     EXPECT_GE(examples, 3) << "the README's examples were not found";
 }
+
+// --stats reports the renderer's own peak memory: a tiny render stays under
+// 20 MiB. (bench/scale.sh recorded its Python parent's 48 MiB for every run.)
+TEST(App, StatsReportTheRenderersOwnPeakMemory) {
+    const fs::path d = temp_dir();
+    const Result r = run("original --headless --width 16 --height 16 --spp 1 --spheres 10 --stats -o \"" + (d / "x.png").string() + "\"", d);
+    ASSERT_EQ(r.status, 0) << r.err;
+    const auto at = r.out.find("peak_rss_kb=");
+    ASSERT_NE(at, std::string::npos) << r.out;
+    const long kb = std::stol(r.out.substr(at + 12));
+#ifdef __linux__
+    EXPECT_GT(kb, 0);
+#endif
+    EXPECT_LT(kb, 20 * 1024) << "KiB";
+}

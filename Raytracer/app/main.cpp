@@ -97,12 +97,13 @@ void print_stats(const rt::Scene& scene, const rt::RayStats& s, double seconds, 
     // One line of exact figures for scripts (bench/sweep.py reads it).
     std::printf("raw            objects=%zu random=%zu direct=%zu nodes=%zu depth=%d sah=%.4f structure_bytes=%zu "
                 "load_ms=%.4f build_ms=%.4f render_ms=%.3f camera=%llu shadow=%llu reflection=%llu refraction=%llu "
-                "box_tests=%llu object_tests=%llu threads=%d stats=%d\n",
+                "box_tests=%llu object_tests=%llu threads=%d stats=%d peak_rss_kb=%llu\n",
                 scene.objects().size(), scene.generated_count(), scene.direct_count(), scene.bvh().nodes().size(),
                 scene.bvh().depth(), scene.bvh().sah_cost(rs.bvh.traversal_cost), scene.structure_bytes(), load_ms,
                 build_ms, seconds * 1e3, (unsigned long long)s.camera, (unsigned long long)s.shadow,
                 (unsigned long long)s.reflection, (unsigned long long)s.refraction, (unsigned long long)s.box_tests,
-                (unsigned long long)s.object_tests, threads, int(RT_STATS));
+                (unsigned long long)s.object_tests, threads, int(RT_STATS),
+                (unsigned long long)(rt::peak_resident_bytes() / 1024));
 }
 
 // Long preparation (millions of spheres): a line on stderr past the first

@@ -10,6 +10,7 @@
 #ifdef _WIN32
 #define NOMINMAX
 #include <windows.h>
+#include <psapi.h>
 #else
 #include <sys/resource.h>
 #include <unistd.h>
@@ -113,6 +114,17 @@ MemoryLimit memory_limit() {
 #endif
 #endif
     return m;
+}
+
+std::uint64_t peak_resident_bytes() {
+#ifdef __linux__
+    return status_bytes("VmHWM");
+#elif defined(_WIN32)
+    PROCESS_MEMORY_COUNTERS pmc{};
+    return GetProcessMemoryInfo(GetCurrentProcess(), &pmc, sizeof pmc) ? std::uint64_t(pmc.PeakWorkingSetSize) : 0;
+#else
+    return 0;
+#endif
 }
 
 std::string format_bytes(std::uint64_t bytes) {

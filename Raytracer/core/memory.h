@@ -36,6 +36,11 @@ MemoryLimit memory_limit();
 // the limit: how much it needs, what the limit is and what to lower.
 void check_memory(const MemoryEstimate& need, const MemoryLimit& limit, const std::string& source);
 
+// The peak resident memory of this process so far, in bytes (Linux: VmHWM;
+// Windows: PeakWorkingSetSize); 0 where unknown. The renderer's own figure:
+// a parent's getrusage would report the parent's size for a small child.
+std::uint64_t peak_resident_bytes();
+
 // "1.5 GB", "320 MB": for messages.
 std::string format_bytes(std::uint64_t bytes);
 
