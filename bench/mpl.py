@@ -7,11 +7,14 @@ import sys
 
 
 def save_figure(fig, out, name):
-    """Writes fig as out/name.png and out/name.svg and closes it."""
+    """Writes fig as out/name.png and out/name.svg and closes it. The files
+    are reproducible: no date in either, and the SVG's element ids come from
+    a fixed salt, so redrawing unchanged data changes no tracked file."""
     import matplotlib.pyplot as plt
+    plt.rcParams["svg.hashsalt"] = "raytracer"
     fig.tight_layout()
-    for ext in ("png", "svg"):
-        fig.savefig(os.path.join(out, f"{name}.{ext}"), dpi=110)
+    fig.savefig(os.path.join(out, f"{name}.png"), dpi=110, metadata={"Software": None})
+    fig.savefig(os.path.join(out, f"{name}.svg"), dpi=110, metadata={"Date": None})
     plt.close(fig)
 
 

@@ -67,10 +67,13 @@ def save(fig, out, name):
 
 
 def main():
-    if len(sys.argv) < 2:
-        sys.exit(__doc__)
-    path = sys.argv[1]
-    out = sys.argv[2] if len(sys.argv) > 2 else os.path.dirname(os.path.abspath(path))
+    import argparse
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("csv", help="a sweep CSV (bench/sweep.sh writes bench/results/sweep/sweep.csv)")
+    p.add_argument("out", nargs="?", help="folder for the charts (default: the CSV's folder)")
+    a = p.parse_args()
+    path = a.csv
+    out = a.out or os.path.dirname(os.path.abspath(path))
     rows, series = load(path)
     r0 = rows[0]
     setting = (f"{r0['width']} x {r0['height']}, {r0['spp']} spp, depth {r0['depth']}, "

@@ -9,7 +9,7 @@ ray would stop at the first). Small images (default 256 x 256, 1 spp): what
 grows here is the cost per ray, not the number of rays.
 
 Writes scale.csv (one row per run, median over repeats in the charts) and,
-with matplotlib, the charts cost_per_ray, build_time and memory, and prints
+with matplotlib, the charts cost_per_ray and build_and_memory, and prints
 the fitted slopes: nanoseconds per ray per doubling of N for the BVH (log N
 growth), the log-log slope of the cost per ray without a structure (1 = linear)
 and of the build time (about 1 for N log N over this range).

@@ -6,6 +6,12 @@
 # A finding is written to build-fuzz/findings/ and fails the run: copy it into
 # tests/fuzz/regressions/ (the suite replays that folder), then fix it.
 set -euo pipefail
+usage="Usage: scripts/fuzz.sh [SECONDS]  fuzzes the scene loader for SECONDS (default 60)"
+case "${1:-}" in
+  ""|[0-9]|[0-9]*[0-9]) [ -z "${1:-}" ] || [[ "$1" =~ ^[0-9]+$ ]] || { echo "fuzz.sh: SECONDS must be a number, not $1" >&2; exit 2; } ;;
+  -h|--help) echo "$usage"; exit 0 ;;
+  *) echo "fuzz.sh: unknown argument $1" >&2; echo "$usage" >&2; exit 2 ;;
+esac
 root=$(cd "$(dirname "$0")/.." && pwd)
 seconds=${1:-60}
 build="$root/build-fuzz"

@@ -4,6 +4,13 @@
 # installs nothing that is there and rebuilds only what changed.
 # Usage: scripts/setup.sh [extra packages...]
 set -euo pipefail
+usage="Usage: scripts/setup.sh [PACKAGE...]  installs what is missing (and PACKAGEs), then builds Release in build/"
+for a in "$@"; do
+  case "$a" in
+    -h|--help) echo "$usage"; exit 0 ;;
+    -*) echo "setup.sh: unknown option $a" >&2; echo "$usage" >&2; exit 2 ;;
+  esac
+done
 root=$(cd "$(dirname "$0")/.." && pwd)
 
 packages=(g++ cmake ninja-build pkg-config libsfml-dev libglm-dev libgtest-dev
@@ -28,4 +35,5 @@ fi
 generator=()
 command -v ninja >/dev/null 2>&1 && [ ! -f "$root/build/CMakeCache.txt" ] && generator=(-G Ninja)
 cmake -S "$root" -B "$root/build" "${generator[@]}" -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build "$root/build" --parallel
+# RT_TARGET=raytracer builds the program alone (scripts/render.sh); default: everything.
+cmake --build "$root/build" --parallel ${RT_TARGET:+--target "$RT_TARGET"}

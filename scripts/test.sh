@@ -8,6 +8,12 @@
 #                          and 60 s of fuzzing the scene loader (scripts/fuzz.sh).
 #                          CI runs this form (.ci/run): about 8 minutes on 2 cores.
 set -euo pipefail
+usage="Usage: scripts/test.sh [--ci]  the Release suite; --ci adds the Debug, RT_STATS=OFF, ASan+UBSan, TSan and fuzz jobs"
+case "${1:-}" in
+  ""|--ci) ;;
+  -h|--help) echo "$usage"; exit 0 ;;
+  *) echo "test.sh: unknown argument $1" >&2; echo "$usage" >&2; exit 2 ;;
+esac
 root=$(cd "$(dirname "$0")/.." && pwd)
 ci=0
 [ "${1:-}" = "--ci" ] && ci=1

@@ -7,6 +7,12 @@
 # at GL context teardown) are suppressed by tests/tsan.supp.
 # Needs what scripts/test.sh installs (xvfb, xdotool).
 set -euo pipefail
+usage="Usage: scripts/tsan.sh  the renderer and the preview window under ThreadSanitizer (no arguments)"
+case "${1:-}" in
+  "") ;;
+  -h|--help) echo "$usage"; exit 0 ;;
+  *) echo "tsan.sh: unknown argument $1" >&2; echo "$usage" >&2; exit 2 ;;
+esac
 root=$(cd "$(dirname "$0")/.." && pwd)
 build="$root/build-tsan"
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRT_BUILD_TESTS=OFF \

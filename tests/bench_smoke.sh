@@ -27,6 +27,20 @@ awk -F, -v f="$fields" 'NF < f { bad = 1 } END { exit bad }' "$out/stop/sweep.cs
 ! ls -a "$out/stop/images" | grep -q '\.tmp$' || { echo "temporary image left"; exit 1; }
 
 python3 "$root/bench/plot.py" "$out/sweep/sweep.csv"
+# Charts are reproducible: redrawn from the same CSV, every file is the same.
+mkdir "$out/again" && python3 "$root/bench/plot.py" "$out/sweep/sweep.csv" "$out/again" > /dev/null
+for f in "$out"/again/*; do cmp -s "$f" "$out/sweep/$(basename "$f")" || { echo "chart $(basename "$f") differs when redrawn"; exit 1; }; done
+# Every script answers --help (exit 0) and refuses an unknown option.
+for s in bench/plot.py bench/sweep.py bench/scale.py bench/interrupt.py; do
+  python3 "$root/$s" --help > /dev/null || { echo "$s --help failed"; exit 1; }
+  ! python3 "$root/$s" --no-such-option > /dev/null 2>&1 || { echo "$s took an unknown option"; exit 1; }
+done
+for s in scripts/setup.sh scripts/test.sh scripts/tsan.sh scripts/fuzz.sh scripts/render.sh bench/sweep.sh bench/scale.sh; do
+  bash "$root/$s" --help > /dev/null || { echo "$s --help failed"; exit 1; }
+done
+for s in scripts/setup.sh scripts/test.sh scripts/tsan.sh scripts/fuzz.sh bench/sweep.sh bench/scale.sh; do
+  ! bash "$root/$s" --no-such-option > /dev/null 2>&1 || { echo "$s took an unknown option"; exit 1; }
+done
 for chart in build_time render_time time_saved percent_saved speedup tests_per_ray; do
   [ -s "$out/sweep/$chart.png" ] && [ -s "$out/sweep/$chart.svg" ] || { echo "missing chart $chart"; exit 1; }
 done

@@ -413,3 +413,12 @@ TEST(App, StatsReportTheRenderersOwnPeakMemory) {
 #endif
     EXPECT_LT(kb, 20 * 1024) << "KiB";
 }
+
+// Progress into a file (a CI log) is whole lines, never \r rewrites.
+TEST(App, ProgressIntoAFileIsPlainLines) {
+    const fs::path d = temp_dir();
+    const Result r = run("original --headless --threads 1 --structure none --width 300 --height 300 --spp 8 -o \"" + (d / "x.png").string() + "\"", d);
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_EQ(r.err.find('\r'), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("rendering "), std::string::npos) << "a render over a second reports progress: " << r.err;
+}

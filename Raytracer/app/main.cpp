@@ -7,6 +7,11 @@
 #include <memory>
 #include <mutex>
 #include <thread>
+#ifdef _WIN32
+#include <io.h>
+#else
+#include <unistd.h>
+#endif
 
 #include "atomic_file.h"
 #include "error.h"
@@ -33,8 +38,28 @@ std::string si(double v) {
     return buf;
 }
 
-// A progress line on stderr for renders longer than a second, at most 4 times
-// a second. Runs on worker threads; try_lock keeps them from queueing on it.
+// Progress on stderr: on a terminal one line rewritten in place (\r) at most
+// 4 times a second; into a file or pipe (a CI log) whole lines, the first
+// after a second and then every 5 seconds, never \r.
+bool stderr_is_terminal() {
+#ifdef _WIN32
+    return _isatty(_fileno(stderr)) != 0;
+#else
+    return isatty(fileno(stderr)) != 0;
+#endif
+}
+
+// Whether a progress report is due: first after 1 s, then every `every`.
+bool report_due(Clock::time_point start, Clock::time_point& last, Clock::time_point now, bool terminal) {
+    if (now - start < std::chrono::seconds(1)) return false;
+    const auto every = terminal ? std::chrono::milliseconds(250) : std::chrono::milliseconds(5000);
+    if (last != start && now - last < every) return false;
+    last = now;
+    return true;
+}
+
+// A progress line for renders longer than a second. Runs on worker threads;
+// try_lock keeps them from queueing on it.
 class Progress {
 public:
     explicit Progress(int tiles) : tiles_(tiles), start_(Clock::now()), last_(start_) {}
@@ -43,20 +68,21 @@ public:
         std::unique_lock lock(mutex_, std::try_to_lock);
         if (!lock) return;
         const auto now = Clock::now();
-        const double elapsed = std::chrono::duration<double>(now - start_).count();
-        if (elapsed < 1.0 || (now - last_ < std::chrono::milliseconds(250) && done < tiles_)) return;
-        last_ = now;
+        if (!report_due(start_, last_, now, terminal_) && !(terminal_ && shown_ && done == tiles_)) return;
         shown_ = true;
+        const double elapsed = std::chrono::duration<double>(now - start_).count();
         const double left = elapsed * (tiles_ - done) / done;
-        std::fprintf(stderr, "\rrendering %3d%%  %6.1f s elapsed, about %6.1f s left ", 100 * done / tiles_, elapsed, left);
+        std::fprintf(stderr, terminal_ ? "\rrendering %3d%%  %6.1f s elapsed, about %6.1f s left " : "rendering %d%%, %.1f s elapsed, about %.1f s left\n",
+                     100 * done / tiles_, elapsed, left);
         std::fflush(stderr);
     }
     void finish() {
-        if (shown_) std::fprintf(stderr, "\n");
+        if (shown_ && terminal_) std::fprintf(stderr, "\n");
     }
 
 private:
     const int tiles_;
+    const bool terminal_ = stderr_is_terminal();
     std::atomic<int> done_{0};
     std::mutex mutex_;
     Clock::time_point start_, last_;
@@ -85,9 +111,9 @@ void print_stats(const rt::Scene& scene, const rt::RayStats& s, double seconds, 
     std::printf("build ms       %.3f\n", build_ms);
     std::printf("render ms      %.1f\n", seconds * 1e3);
     if (RT_STATS) {
-        std::printf("rays           %s (camera %s, shadow %s, reflection %s, refraction %s)\n", si(double(s.rays())).c_str(),
-                    si(double(s.camera)).c_str(), si(double(s.shadow)).c_str(), si(double(s.reflection)).c_str(),
-                    si(double(s.refraction)).c_str());
+        // Refraction rays appear with refractive materials; until then the count could only read 0.
+        std::printf("rays           %s (camera %s, shadow %s, reflection %s)\n", si(double(s.rays())).c_str(),
+                    si(double(s.camera)).c_str(), si(double(s.shadow)).c_str(), si(double(s.reflection)).c_str());
         std::printf("box tests      %s\n", si(double(s.box_tests)).c_str());
         std::printf("object tests   %s\n", si(double(s.object_tests)).c_str());
         std::printf("Mrays/s        %.2f\n", double(s.rays()) / seconds / 1e6);
@@ -114,12 +140,11 @@ rt::ProgressFn prepare_progress(std::shared_ptr<bool> shown) {
     auto last = std::make_shared<Clock::time_point>(start);
     return [start, last, shown](const char* stage, double fraction) {
         if (rt::app::cancel_flag()) throw rt::Cancelled();
-        const auto now = Clock::now();
-        if (now - start < std::chrono::seconds(1) || now - *last < std::chrono::milliseconds(250)) return;
-        *last = now;
-        *shown = true;
-        std::fprintf(stderr, "\rpreparing: %s %3.0f%%  %6.1f s elapsed ", stage, 100.0 * fraction,
-                     std::chrono::duration<double>(now - start).count());
+        const bool terminal = stderr_is_terminal();
+        if (!report_due(start, *last, Clock::now(), terminal)) return;
+        *shown = terminal;  // a rewritten line needs its newline at the end
+        std::fprintf(stderr, terminal ? "\rpreparing: %s %3.0f%%  %6.1f s elapsed " : "preparing: %s %.0f%%, %.1f s elapsed\n", stage,
+                     100.0 * fraction, std::chrono::duration<double>(Clock::now() - start).count());
         std::fflush(stderr);
     };
 }

@@ -115,6 +115,7 @@ void Preview::start(bool coarse) {
     }
     finished_ = false;
     samples_done_ = 0;
+    mrays_ = 0.0;  // not the previous render's speed
     started_ = Clock::now();
     const int step = coarse ? 4 : 1;
     thread_ = std::thread([this, coarse, step] { worker(coarse, step); });
@@ -241,9 +242,11 @@ void Preview::update_title() {
     char progress[160];
     if (finished_)
         std::snprintf(progress, sizeof progress, "done, %d spp | %.1f s", full_.spp, elapsed);
+    else if (fraction <= 0.01)  // too early for an estimate
+        std::snprintf(progress, sizeof progress, "%3.0f%% | %d/%d spp | %.1f s, estimating", 100 * fraction, done, full_.spp, elapsed);
     else
         std::snprintf(progress, sizeof progress, "%3.0f%% | %d/%d spp | %.1f s, about %.1f s left", 100 * fraction, done,
-                      full_.spp, elapsed, fraction > 0.01 ? elapsed * (1 - fraction) / fraction : 0.0);
+                      full_.spp, elapsed, elapsed * (1 - fraction) / fraction);
     char buf[512];
     std::snprintf(buf, sizeof buf, "raytracer: %s | %s | %.1f Mrays/s | %s/%s | %s | H: keys", scene_.name.c_str(), progress,
                   mrays_.load(), name(full_.structure), name(full_.bvh.builder), name(scene_.camera.projection));
@@ -407,7 +410,7 @@ int Preview::run() {
             upload();
             update_title();
             if (!o_.output.empty()) save(o_.output);
-            std::printf("first pass (1 spp) shown after %.3f s, last pass (%d spp) after %.3f s: %.1f %%\n", first_pass_seconds_.load(),
+            std::printf("first pass (1 spp) shown after %.3f s, last pass (%d spp) after %.3f s: the first came at %.1f %% of the whole\n", first_pass_seconds_.load(),
                         full_.spp, finished_seconds_, 100.0 * first_pass_seconds_.load() / std::max(1e-9, finished_seconds_));
             window_.close();
             break;
