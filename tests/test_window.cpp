@@ -174,3 +174,39 @@ TEST(Window, SaveMidRenderHasNoOverlays) {
     EXPECT_EQ(other, 0) << "pixels that are neither the background nor unrendered: overlays";
     stbi_image_free(p);
 }
+
+// C after an orbit puts the scene's camera back: the saved render equals the
+// headless one. And the window is centred on the screen (1024 x 768 here).
+TEST(Window, CResetsTheCameraAndTheWindowIsCentred) {
+    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    const fs::path d = temp_dir("reset");
+    const std::string args = "default --width 320 --height 180 --spp 1";
+    const std::string script =
+        "cd \"" + d.string() + "\"\n" + app + " " + args + " > log.txt 2>&1 & pid=$!\n"
+        "w=$(timeout 20 xdotool search --sync --onlyvisible --name raytracer | head -n 1)\n"
+        "sleep 0.3\n"
+        "xdotool getwindowgeometry $w > geometry.txt\n"
+        "xdotool mousemove --window $w 100 100 mousedown 1 mousemove --window $w 160 110 mousemove --window $w 220 120 mouseup 1\n"
+        "sleep 0.3\n"
+        "xdotool windowfocus --sync $w key c\n"
+        "sleep 0.5\n"
+        "xdotool windowfocus --sync $w key s\n"
+        "sleep 0.3\n"
+        "xdotool windowfocus --sync $w key Escape\n"
+        "wait $pid\n";
+    std::ofstream(d / "drive.sh") << script;
+    ASSERT_EQ(sh(xvfb(210) + "bash \"" + (d / "drive.sh").string() + "\""), 0);
+    ASSERT_EQ(sh(app + " " + args + " --headless --output \"" + (d / "headless.png").string() + "\" > /dev/null"), 0);
+    EXPECT_EQ(differing(d / "default-window.png", d / "headless.png"), 0) << "the camera did not return";
+    // "Position: X,Y (screen: 0)" and "Geometry: WxH".
+    std::ifstream g(d / "geometry.txt");
+    std::string text((std::istreambuf_iterator<char>(g)), {});
+    int x = -1, y = -1, w = 0, h = 0;
+    const auto p = text.find("Position: "), q = text.find("Geometry: ");
+    ASSERT_NE(p, std::string::npos) << text;
+    ASSERT_NE(q, std::string::npos) << text;
+    std::sscanf(text.c_str() + p, "Position: %d,%d", &x, &y);
+    std::sscanf(text.c_str() + q, "Geometry: %dx%d", &w, &h);
+    EXPECT_NEAR(x + w / 2, 512, 2) << text;
+    EXPECT_NEAR(y + h / 2, 384, 2) << text;
+}

@@ -28,16 +28,25 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-const char* keys_help =
-    "S      save the render (scene size, as headless)\n"
-    "R      restart the render\n"
-    "O      orthographic / perspective\n"
-    "B      next structure: none, bvh, mix\n"
-    "+ / -  double / halve the samples per pixel\n"
-    "drag   orbit the camera around its look-at point\n"
-    "wheel  zoom\n"
-    "H      show / hide this help\n"
-    "Esc    quit";
+// The keys, as the help overlay (two aligned columns) and stdout show them.
+const char* const keys[][2] = {
+    {"S", "save the render (scene size, as headless)"},
+    {"R", "restart the render"},
+    {"C", "reset the camera to the scene's"},
+    {"O", "orthographic / perspective"},
+    {"B", "next structure: none, bvh, mix"},
+    {"+ / -", "double / halve the samples per pixel (restarts)"},
+    {"drag", "orbit around the look-at point (across the window: 180 degrees)"},
+    {"wheel", "zoom"},
+    {"H", "show / hide this help"},
+    {"Esc", "quit"},
+};
+
+std::string keys_text(bool descriptions) {
+    std::string s;
+    for (const auto& k : keys) s += std::string(s.empty() ? "" : "\n") + (descriptions ? k[1] : k[0]);
+    return s;
+}
 
 // A finished tile, tone-mapped, on its way from a worker to the window.
 struct TileImage {
@@ -47,7 +56,7 @@ struct TileImage {
 
 class Preview {
 public:
-    Preview(Scene& scene, const Options& o) : scene_(scene), o_(o), full_(scene.render) {}
+    Preview(Scene& scene, const Options& o) : scene_(scene), o_(o), full_(scene.render), initial_camera_(scene.camera) {}
     ~Preview() { stop(); }
 
     int run();
@@ -66,6 +75,7 @@ private:
     Scene& scene_;
     Options o_;
     RenderSettings full_;  // the settings of the real render; coarse passes change a copy
+    CameraSettings initial_camera_;  // the scene's camera, for C
     sf::RenderWindow window_;
     sf::Texture texture_;
     sf::Sprite sprite_;
@@ -223,14 +233,17 @@ void Preview::draw() {
         }
     }
     if (show_help_ && has_font_) {
-        sf::Text text(keys_help, font_, 14);
-        text.setPosition(12, 10);
-        const sf::FloatRect b = text.getGlobalBounds();
-        sf::RectangleShape bg(sf::Vector2f(b.width + 16, b.height + 16));
-        bg.setPosition(b.left - 8, b.top - 8);
+        // Two columns: a proportional font cannot align one with spaces.
+        sf::Text names(keys_text(false), font_, 14), what(keys_text(true), font_, 14);
+        names.setPosition(12, 10);
+        what.setPosition(12 + names.getGlobalBounds().width + 14, 10);
+        const sf::FloatRect a = names.getGlobalBounds(), b = what.getGlobalBounds();
+        sf::RectangleShape bg(sf::Vector2f(b.left + b.width - a.left + 16, std::max(a.height, b.height) + 16));
+        bg.setPosition(a.left - 8, a.top - 8);
         bg.setFillColor(sf::Color(0, 0, 0, 190));
         window_.draw(bg);
-        window_.draw(text);
+        window_.draw(names);
+        window_.draw(what);
     }
 }
 
@@ -296,9 +309,19 @@ void Preview::handle(const sf::Event& e) {
                     save(o_.output.empty() ? scene_.name + "-window.png" : o_.output);
                     return;
                 case sf::Keyboard::R: start(false); return;
+                case sf::Keyboard::C:
+                case sf::Keyboard::Home:
+                    stop();
+                    scene_.camera.position = initial_camera_.position;  // the projection (O) stays as chosen
+                    scene_.camera.look_at = initial_camera_.look_at;
+                    scene_.camera.up = initial_camera_.up;
+                    scene_.camera.view_height = initial_camera_.view_height;
+                    start(false);
+                    return;
                 case sf::Keyboard::H:
                     show_help_ = !show_help_;
-                    if (!has_font_ && show_help_) std::cout << keys_help << std::endl;
+                    if (!has_font_ && show_help_)
+                        for (const auto& k : keys) std::printf("%-6s %s\n", k[0], k[1]);
                     return;
                 case sf::Keyboard::O:
                     stop();
@@ -336,7 +359,9 @@ void Preview::handle(const sf::Event& e) {
         case sf::Event::MouseMoved:
             if (dragging_) {
                 const sf::Vector2i now(e.mouseMove.x, e.mouseMove.y);
-                const float yaw = -0.01f * float(now.x - drag_from_.x), pitch = -0.01f * float(now.y - drag_from_.y);
+                // A drag across the window turns the view by 180 degrees.
+                const float per_pixel = 3.14159265f / float(std::max(1u, window_.getSize().x));
+                const float yaw = -per_pixel * float(now.x - drag_from_.x), pitch = -per_pixel * float(now.y - drag_from_.y);
                 drag_from_ = now;
                 stop();
                 CameraSettings& c = scene_.camera;
@@ -369,6 +394,9 @@ int Preview::run() {
     const float fit = std::min({1.0f, 0.9f * float(desk.width) / float(full_.width), 0.9f * float(desk.height) / float(full_.height)});
     window_.create(sf::VideoMode(unsigned(std::max(1.0f, full_.width * fit)), unsigned(std::max(1.0f, full_.height * fit))), "raytracer");
     window_.setFramerateLimit(60);
+    // Centred on the screen: without a window manager SFML's default position
+    // puts a wide window partly off-screen.
+    window_.setPosition({int(desk.width - window_.getSize().x) / 2, int(desk.height - window_.getSize().y) / 2});
     keep_gl_driver_loaded();
     if (!texture_.create(unsigned(full_.width), unsigned(full_.height))) {
         std::cerr << "error: cannot create a " << full_.width << " x " << full_.height << " texture" << std::endl;
