@@ -29,6 +29,23 @@ add_library(rtapp STATIC app/options.cpp app/signals.cpp)
 target_include_directories(rtapp PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/app)
 target_link_libraries(rtapp PUBLIC rtcore PRIVATE CLI11::CLI11)
 target_compile_definitions(rtapp PRIVATE RT_SOURCE_SCENES="${PROJECT_SOURCE_DIR}/scenes")
+# For --version: the commit at configure time, the build type and its flags.
+find_package(Git QUIET)
+set(RT_COMMIT "unknown")
+if(GIT_FOUND)
+  execute_process(COMMAND ${GIT_EXECUTABLE} -C ${PROJECT_SOURCE_DIR} describe --always --dirty
+                  OUTPUT_VARIABLE RT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  if(NOT RT_COMMIT)
+    set(RT_COMMIT "unknown")
+  endif()
+endif()
+string(TOUPPER "${CMAKE_BUILD_TYPE}" rt_build_upper)
+string(STRIP "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${rt_build_upper}}" rt_flags)
+if(RT_NATIVE)
+  string(APPEND rt_flags " -march=native")
+endif()
+target_compile_definitions(rtapp PRIVATE RT_VERSION="${PROJECT_VERSION}" RT_COMMIT="${RT_COMMIT}"
+                           RT_BUILD_TYPE="${CMAKE_BUILD_TYPE}" RT_BUILD_FLAGS="${rt_flags}")
 
 add_executable(raytracer app/main.cpp)
 target_link_libraries(raytracer PRIVATE rtapp)

@@ -114,7 +114,9 @@ TEST(App, BadOptionValuesNameTheOption) {
         {"--output out.jpg", "--output: must end in .png or .pfm, not 'out.jpg'"},
         {"--output /no/such/folder/x.png", "/no/such/folder/x.png: error: the folder /no/such/folder does not exist"},
         {"--seed -5", "--seed: must be in [0, 9223372036854775807], not -5"},
-        {"--no-such-option", "The following argument was not expected: --no-such-option"},
+        {"--no-such-option", "--no-such-option: unknown option (raytracer --help lists them)"},
+        {"--samples 4", "--samples: unknown option; did you mean --spp?"},
+        {"--widht 4", "--widht: unknown option; did you mean --width?"},
     };
     for (const Case& c : cases) {
         const Result r = run(std::string("original --headless ") + c.args, d);
@@ -133,8 +135,13 @@ TEST(App, HelpExitsZeroAndListsTheOptions) {
     const Result r = run("--help", d);
     EXPECT_EQ(r.status, 0);
     for (const char* o : {"--width", "--height", "--spp", "--depth", "--seed", "--spheres", "--camera", "--threads",
-                          "--output", "--headless", "--stats", "--structure"})
+                          "--output", "--headless", "--stats", "--structure", "--version",
+                          "Without --output the image goes to SCENE.png", "Window keys: S save the render"})
         EXPECT_NE(r.out.find(o), std::string::npos) << o;
+    const Result v = run("--version", d);
+    EXPECT_EQ(v.status, 0);
+    EXPECT_EQ(v.out.rfind("raytracer 0.1 (commit ", 0), 0u) << v.out;
+    EXPECT_NE(v.out.find(", flags: "), std::string::npos) << v.out;
 }
 
 TEST(App, OptionsOverrideTheScene) {

@@ -1,9 +1,12 @@
 #include "options.h"
 
+#include <algorithm>
+#include <cstdint>
 #include <filesystem>
 #include <iostream>
 #include <limits>
 #include <sstream>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -44,7 +47,67 @@ E from_name(const std::string& s, std::initializer_list<E> values) {
     return *values.begin();
 }
 
+// Levenshtein distance, for suggesting the option a user meant.
+std::size_t distance(const std::string& a, const std::string& b) {
+    std::vector<std::size_t> row(b.size() + 1);
+    for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+    for (std::size_t i = 1; i <= a.size(); ++i) {
+        std::size_t diag = row[0];
+        row[0] = i;
+        for (std::size_t j = 1; j <= b.size(); ++j) {
+            const std::size_t up = row[j];
+            row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] != b[j - 1])});
+            diag = up;
+        }
+    }
+    return row[b.size()];
+}
+
+// The message for arguments CLI11 could not place: the first unknown option
+// by name, with the nearest known one (or the word a newcomer means by it).
+std::string unexpected(const CLI::App& cli) {
+    const std::vector<std::string> extras = cli.remaining();
+    std::string bad;
+    for (const std::string& e : extras)
+        if (e.size() > 1 && e[0] == '-') {
+            bad = e.substr(0, e.find('='));
+            break;
+        }
+    if (bad.empty()) return "unexpected argument '" + (extras.empty() ? std::string() : extras[0]) + "' (one scene at most)";
+    static const std::pair<const char*, const char*> meant[] = {
+        {"--samples", "--spp"}, {"--samples-per-pixel", "--spp"}, {"--out", "--output"}, {"--scene", "SCENE (no option name)"},
+        {"--builder", "--bvh"}, {"--fov", "fov in the scene's [camera]"}, {"--size", "--width and --height"}};
+    for (const auto& [word, option] : meant)
+        if (bad == word) return bad + ": unknown option; did you mean " + option + "?";
+    std::string best;
+    std::size_t best_d = SIZE_MAX;
+    for (const CLI::Option* opt : cli.get_options())
+        for (const std::string& n : opt->get_lnames()) {
+            const std::size_t d = distance(bad, "--" + n);
+            if (d < best_d) {
+                best_d = d;
+                best = "--" + n;
+            }
+        }
+    if (!best.empty() && best_d <= 3) return bad + ": unknown option; did you mean " + best + "?";
+    return bad + ": unknown option (raytracer --help lists them)";
+}
+
 }  // namespace
+
+std::string version_text() {
+    return std::string("raytracer ") + RT_VERSION + " (commit " + RT_COMMIT + "), built " + RT_BUILD_TYPE + " with " +
+#if defined(__clang__)
+           "clang " + __clang_version__ +
+#elif defined(__GNUC__)
+           "GCC " + __VERSION__ +
+#elif defined(_MSC_VER)
+           "MSVC " + std::to_string(_MSC_VER) +
+#else
+           std::string("an unknown compiler") +
+#endif
+           ", flags: " + RT_BUILD_FLAGS + (RT_STATS ? ", counters on" : ", counters off (RT_STATS=OFF)");
+}
 
 const char* name(Structure s) { return s == Structure::None ? "none" : s == Structure::Bvh ? "bvh" : "mix"; }
 const char* name(BvhBuilder b) { return b == BvhBuilder::Median ? "median" : "sah"; }
@@ -90,14 +153,26 @@ Options parse_options(int argc, const char* const* argv) {
     cli.add_flag("--exit-when-done", o.exit_when_done,
                  "window: close it and exit once the last pass is shown; with --output, save the render there (as headless)");
     cli.add_flag("--stats", o.stats, "print ray counts, box and object tests, and times");
+    bool version = false;
+    cli.add_flag("--version", version, "print the version, commit, compiler and build flags");
+    cli.footer("Without --output the image goes to SCENE.png in the working directory (S in the window: SCENE-window.png).\n"
+               "Window keys: S save the render, R restart, C reset the camera, O orthographic/perspective,\n"
+               "B next structure, + / - double/halve the samples, drag orbit, wheel zoom, H help, Esc quit.");
     try {
         cli.parse(argc, argv);
     } catch (const CLI::CallForHelp&) {
         std::cout << cli.help();
         o.help = true;
         return o;
+    } catch (const CLI::ExtrasError&) {
+        throw InputError({"<command line>"}, unexpected(cli));
     } catch (const CLI::ParseError& e) {
         throw InputError({"<command line>"}, e.what());
+    }
+    if (version) {
+        std::cout << version_text() << '\n';
+        o.help = true;  // printed; nothing to render
+        return o;
     }
     if (!camera.empty()) o.camera = from_name(camera, {Projection::Perspective, Projection::Orthographic});
     if (!structure.empty())

@@ -23,6 +23,9 @@ struct Options {
     bool help = false;                      // --help was given (already printed)
 };
 
+// "raytracer 0.1 (commit abc1234), built Release with GCC 12.2.0, flags: ...".
+std::string version_text();
+
 // The names of the choices, as the command line takes them and the title bar
 // and --stats print them.
 const char* name(Structure s);
