@@ -429,3 +429,15 @@ TEST(App, ProgressIntoAFileIsPlainLines) {
     EXPECT_EQ(r.err.find('\r'), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("rendering "), std::string::npos) << "a render over a second reports progress: " << r.err;
 }
+
+// A scene without lights renders (black where diffuse) but says so; the
+// default intensity lights a surface 10 units away visibly.
+TEST(App, NoLightsIsAWarning) {
+    const fs::path d = temp_dir();
+    std::ofstream(d / "dark.toml") << "[render]\nwidth = 4\nheight = 4\n[materials]\nm = {}\n[[sphere]]\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"m\"\n";
+    const Result r = run("\"" + (d / "dark.toml").string() + "\" --headless -o \"" + (d / "x.png").string() + "\"", d);
+    EXPECT_EQ(r.status, 0);
+    EXPECT_NE(r.err.find("dark.toml: warning: the scene has no [[light]], so every diffuse surface renders black"), std::string::npos) << r.err;
+    const Scene s = parse_scene("[[light]]\nposition = [0, 0, 0]\n", "x.toml");
+    EXPECT_EQ(s.lights[0].intensity, 100.0f);
+}

@@ -8,7 +8,7 @@ namespace rt {
 // intensity * color * max(0, cos) / d^2.
 struct PointLight {
     glm::vec3 position{0.0f};
-    float intensity = 1.0f;    // scalar strength, >= 0
+    float intensity = 100.0f;  // scalar strength, >= 0; 100 lights a white surface 10 units away to 1/pi (about 0.6 on the PNG)
     glm::vec3 color{1.0f};     // RGB colour, each >= 0
 };
 

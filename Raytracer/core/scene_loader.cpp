@@ -307,7 +307,7 @@ Scene parse_scene(std::string_view text, const std::string& source) {
         r.check_keys({"position", "intensity", "color"});
         PointLight l;
         l.position = r.vec3("position");
-        l.intensity = r.non_negative("intensity", 1.0f);
+        l.intensity = r.non_negative("intensity", PointLight{}.intensity);
         l.color = r.color("color", glm::vec3(1.0f), 1e30f);
         scene.lights.push_back(l);
     });
