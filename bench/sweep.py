@@ -10,6 +10,7 @@ with the same output folder skips the rows already there. Standard library only.
 """
 import argparse
 import csv
+import math
 import os
 import platform
 import re
@@ -97,6 +98,32 @@ def parse_raw(stdout):
 def fmt_time(s):
     s = int(s)
     return f"{s // 3600}h{s // 60 % 60:02d}m" if s >= 3600 else f"{s // 60}m{s % 60:02d}s"
+
+
+def expected_cost(mode, n):
+    """Relative cost of one run, the shape of the committed sweep: without a
+    structure, linear in N (the 700 spheres cost about 5 times the walls, shading
+    and camera rays of N = 0); with one, nearly flat (a slowly growing log)."""
+    return 1.0 + n / 150.0 if mode == "none" else 1.0 + 0.25 * math.log2(1.0 + n / 100.0)
+
+
+def estimate_left(spent, remaining):
+    """Seconds left: a configuration already run takes its mean; any other, its
+    expected cost times seconds per unit of cost, fitted over the runs of its
+    mode (else over all runs). spent: {(mode, builder, n): [seconds]}."""
+    def per_unit(rows):
+        cost = sum(expected_cost(m, n) * len(v) for (m, _, n), v in rows)
+        return sum(sum(v) for _, v in rows) / cost if cost else 0.0
+    every = per_unit(spent.items())
+    left = 0.0
+    for n, mode, builder in remaining:
+        same = spent.get((mode, builder, n))
+        if same:
+            left += sum(same) / len(same)
+            continue
+        of_mode = [(k, v) for k, v in spent.items() if k[0] == mode]
+        left += (per_unit(of_mode) if of_mode else every) * expected_cost(mode, n)
+    return left
 
 
 # SIGINT, SIGTERM and SIGHUP: passed on to the run in progress (which removes
@@ -226,21 +253,7 @@ def main():
             if a.no_images and os.path.exists(image):
                 os.remove(image)
             spent.setdefault((mode, builder, n), []).append(wall)
-            # Estimate: each remaining run takes what its configuration took so
-            # far, else the mean of its mode scaled by N, else the overall mean.
-            left = 0.0
-            mean_all = (time.time() - start) / (i + 1)
-            for (n2, m2, b2, _, _) in runs[i + 1:]:
-                same = spent.get((m2, b2, n2))
-                if same:
-                    left += sum(same) / len(same)
-                else:
-                    rows = [(nn, sum(v) / len(v)) for (mm, bb, nn), v in spent.items() if mm == m2 and bb == b2]
-                    if rows:
-                        nn, tt = max(rows)
-                        left += tt * (max(n2, 1) / max(nn, 1) if m2 == "none" else 1.0)
-                    else:
-                        left += mean_all
+            left = estimate_left(spent, [(n2, m2, b2) for (n2, m2, b2, _, _) in runs[i + 1:]])
             print(f"[{i + 1}/{total}] N={n} {mode}/{builder} rep {rep}: {float(raw['render_ms']) / 1e3:.2f} s render, "
                   f"{float(raw['build_ms']):.3f} ms build; elapsed {fmt_time(time.time() - start)}, "
                   f"about {fmt_time(left)} left", flush=True)

@@ -26,6 +26,7 @@ fields=$(head -n 1 "$out/stop/sweep.csv" | tr ',' '\n' | wc -l)
 awk -F, -v f="$fields" 'NF < f { bad = 1 } END { exit bad }' "$out/stop/sweep.csv" || { echo "a torn row"; exit 1; }
 ! ls -a "$out/stop/images" | grep -q '\.tmp$' || { echo "temporary image left"; exit 1; }
 
+python3 "$root/tests/bench/estimate_check.py" "$root" > /dev/null || { python3 "$root/tests/bench/estimate_check.py" "$root"; echo "time-left estimate off"; exit 1; }
 python3 "$root/bench/plot.py" "$out/sweep/sweep.csv"
 # Charts are reproducible: redrawn from the same CSV, every file is the same.
 mkdir "$out/again" && python3 "$root/bench/plot.py" "$out/sweep/sweep.csv" "$out/again" > /dev/null
