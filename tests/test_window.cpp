@@ -210,3 +210,42 @@ TEST(Window, CResetsTheCameraAndTheWindowIsCentred) {
     EXPECT_NEAR(x + w / 2, 512, 2) << text;
     EXPECT_NEAR(y + h / 2, 384, 2) << text;
 }
+
+// Edit, save, see: the window reloads its scene file when it changes (here
+// rewritten by a new file renamed over it, as editors save), and a file that
+// no longer loads keeps the last good image and shows the located error.
+TEST(Window, ReloadsTheSceneFileWhenItChanges) {
+    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    const fs::path d = temp_dir("reload");
+    auto scene = [](const char* rgb) {
+        return std::string("[render]\nwidth = 64\nheight = 48\nspp = 1\nbackground = ") + rgb + "\n";
+    };
+    std::ofstream(d / "live.toml") << scene("[0.0, 0.0, 1.0]");
+    std::ofstream(d / "green.toml") << scene("[0.0, 1.0, 0.0]");
+    std::ofstream(d / "broken.toml") << "[render]\nwidth = -3\n";
+    const std::string script =
+        "cd \"" + d.string() + "\"\n" + app + " live.toml > log.txt 2>&1 & pid=$!\n"
+        "w=$(timeout 20 xdotool search --sync --onlyvisible --name raytracer | head -n 1)\n"
+        "sleep 0.3\n"
+        "mv green.toml live.toml\n"         // a new file renamed over the old one
+        "sleep 0.6\n"
+        "xdotool windowfocus --sync $w key s\n"
+        "sleep 0.2\n"
+        "cp broken.toml live.toml\n"
+        "sleep 0.6\n"
+        "xdotool getwindowname $w > title.txt\n"
+        "xdotool windowfocus --sync $w key Escape\n"
+        "wait $pid\n";
+    std::ofstream(d / "drive.sh") << script;
+    ASSERT_EQ(sh(xvfb(230) + "bash \"" + (d / "drive.sh").string() + "\""), 0);
+    int w, h, n;
+    unsigned char* p = stbi_load((d / "live-window.png").string().c_str(), &w, &h, &n, 3);
+    ASSERT_NE(p, nullptr);
+    EXPECT_EQ(p[0], 0);
+    EXPECT_EQ(p[1], 255) << "the saved render is not the reloaded (green) scene";
+    EXPECT_EQ(p[2], 0);
+    stbi_image_free(p);
+    std::ifstream t(d / "title.txt");
+    const std::string title((std::istreambuf_iterator<char>(t)), {});
+    EXPECT_NE(title.find("live.toml:2:9: error: 'width' in [render] must be in [1, 16384], not -3"), std::string::npos) << title;
+}

@@ -193,7 +193,7 @@ int run(int argc, char** argv) {
     if (window) {
         rt::RayStats stats;
         double seconds = 0.0;
-        const int status = rt::app::run_window(scene, o, stats, seconds);
+        const int status = rt::app::run_window(scene, o, scene_path, stats, seconds);
         if (o.stats) {
             if (seconds > 0.0) print_stats(scene, stats, seconds, load_ms, build_ms);
             else std::printf("stats: no render finished before the window closed\n");

@@ -12,6 +12,9 @@
 #include <vector>
 
 #include <SFML/Graphics.hpp>
+#ifndef _WIN32
+#include <sys/stat.h>
+#endif
 #include <glm/geometric.hpp>
 #include <glm/gtc/quaternion.hpp>
 
@@ -19,6 +22,7 @@
 #include "error.h"
 #include "image.h"
 #include "render.h"
+#include "scene_loader.h"
 #include "signals.h"
 
 namespace rt::app {
@@ -56,7 +60,9 @@ struct TileImage {
 
 class Preview {
 public:
-    Preview(Scene& scene, const Options& o) : scene_(scene), o_(o), full_(scene.render), initial_camera_(scene.camera) {}
+    Preview(Scene& scene, const Options& o, std::string scene_path)
+        : scene_(scene), o_(o), full_(scene.render), initial_camera_(scene.camera), file_camera_(scene.camera),
+          scene_path_(std::move(scene_path)), file_stamp_(stamp()) {}
     ~Preview() { stop(); }
 
     int run();
@@ -69,6 +75,16 @@ private:
     void upload();
     void draw();
     void update_title();
+    // Live reload: the scene file's modification time and size, polled.
+    struct Stamp {
+        fs::file_time_type time{};
+        std::uintmax_t size = 0;
+        std::uint64_t inode = 0;
+        bool operator==(const Stamp&) const = default;
+    };
+    Stamp stamp() const;
+    void reload_if_changed();
+    void size_texture();
     void save(const std::string& path);
     void layout();
 
@@ -76,6 +92,11 @@ private:
     Options o_;
     RenderSettings full_;  // the settings of the real render; coarse passes change a copy
     CameraSettings initial_camera_;  // the scene's camera, for C
+    CameraSettings file_camera_;     // the camera as the file has it: a reload keeps the orbit while this is unchanged
+    std::string scene_path_;
+    Stamp file_stamp_;
+    Clock::time_point last_poll_;
+    std::string load_error_;         // the located error of the last reload that failed, shown until the next save
     sf::RenderWindow window_;
     sf::Texture texture_;
     sf::Sprite sprite_;
@@ -232,6 +253,17 @@ void Preview::draw() {
             window_.draw(r);
         }
     }
+    if (!load_error_.empty() && has_font_) {
+        sf::Text text(load_error_, font_, 14);
+        text.setFillColor(sf::Color(255, 120, 100));
+        text.setPosition(12, float(window_.getSize().y) - 30);
+        const sf::FloatRect b = text.getGlobalBounds();
+        sf::RectangleShape bg(sf::Vector2f(b.width + 16, b.height + 16));
+        bg.setPosition(b.left - 8, b.top - 8);
+        bg.setFillColor(sf::Color(0, 0, 0, 210));
+        window_.draw(bg);
+        window_.draw(text);
+    }
     if (show_help_ && has_font_) {
         // Two columns: a proportional font cannot align one with spaces.
         sf::Text names(keys_text(false), font_, 14), what(keys_text(true), font_, 14);
@@ -261,8 +293,11 @@ void Preview::update_title() {
         std::snprintf(progress, sizeof progress, "%3.0f%% | %d/%d spp | %.1f s, about %.1f s left", 100 * fraction, done,
                       full_.spp, elapsed, elapsed * (1 - fraction) / fraction);
     char buf[512];
-    std::snprintf(buf, sizeof buf, "raytracer: %s | %s | %.1f Mrays/s | %s/%s | %s | H: keys", scene_.name.c_str(), progress,
-                  mrays_.load(), name(full_.structure), name(full_.bvh.builder), name(scene_.camera.projection));
+    if (!load_error_.empty())
+        std::snprintf(buf, sizeof buf, "raytracer: %s (the last good image is shown)", load_error_.c_str());
+    else
+        std::snprintf(buf, sizeof buf, "raytracer: %s | %s | %.1f Mrays/s | %s/%s | %s | H: keys", scene_.name.c_str(), progress,
+                      mrays_.load(), name(full_.structure), name(full_.bvh.builder), name(scene_.camera.projection));
     window_.setTitle(buf);
 }
 
@@ -388,6 +423,67 @@ void Preview::handle(const sf::Event& e) {
     }
 }
 
+Preview::Stamp Preview::stamp() const {
+    std::error_code ec;
+    Stamp s;
+    s.time = fs::last_write_time(scene_path_, ec);
+    s.size = fs::file_size(scene_path_, ec);
+#ifndef _WIN32
+    // The file's identity too: a file renamed over it within the clock's
+    // granularity can have the same time and size.
+    struct stat st {};
+    if (::stat(scene_path_.c_str(), &st) == 0) s.inode = std::uint64_t(st.st_ino);
+#endif
+    return s;
+}
+
+// The texture and the sprite at the render's size (again after a reload that changed it).
+void Preview::size_texture() {
+    if (texture_.getSize() != sf::Vector2u(unsigned(full_.width), unsigned(full_.height))) {
+        texture_.create(unsigned(full_.width), unsigned(full_.height));
+        std::vector<std::uint8_t> black(std::size_t(full_.width) * std::size_t(full_.height) * 4, 0);
+        for (std::size_t i = 3; i < black.size(); i += 4) black[i] = 255;
+        texture_.update(black.data());
+        sprite_.setTexture(texture_, true);
+        layout();
+    }
+}
+
+// Polled four times a second: the modification time and the size, which also
+// catch editors that save by writing a new file and renaming it over.
+void Preview::reload_if_changed() {
+    const auto now = Clock::now();
+    if (now - last_poll_ < std::chrono::milliseconds(250)) return;
+    last_poll_ = now;
+    const auto st = stamp();
+    if (st == file_stamp_) return;
+    file_stamp_ = st;
+    try {
+        Scene fresh = load_scene(scene_path_);
+        apply_options(o_, fresh);
+        const CameraSettings fresh_file_camera = fresh.camera;
+        const CameraSettings& was = file_camera_;
+        const bool camera_unchanged = fresh_file_camera.projection == was.projection && fresh_file_camera.position == was.position &&
+                                      fresh_file_camera.look_at == was.look_at && fresh_file_camera.up == was.up &&
+                                      fresh_file_camera.fov == was.fov && fresh_file_camera.view_height == was.view_height;
+        stop();
+        if (camera_unchanged) fresh.camera = scene_.camera;  // keep the orbit and the projection chosen here
+        else initial_camera_ = fresh.camera;
+        file_camera_ = fresh_file_camera;
+        fresh.render.structure = full_.structure;  // B's choice stays
+        fresh.prepare();
+        scene_ = std::move(fresh);
+        full_ = scene_.render;
+        load_error_.clear();
+        size_texture();
+        std::cout << "reloaded " << scene_path_ << std::endl;
+        start(false);
+    } catch (const InputError& e) {
+        load_error_ = e.what();  // keep rendering (or showing) the last good scene
+        std::cerr << e.what() << std::endl;
+    }
+}
+
 int Preview::run() {
     // The window fits the image on the desktop; the image keeps its size and aspect.
     const sf::VideoMode desk = sf::VideoMode::getDesktopMode();
@@ -421,6 +517,7 @@ int Preview::run() {
     int status = 0;
     while (window_.isOpen()) {
         for (sf::Event e; window_.pollEvent(e);) handle(e);
+        reload_if_changed();
         if (cancel_flag()) {  // SIGINT, SIGTERM, SIGHUP: close as Esc does, with the signal's status
             window_.close();
             status = cancelled_status();
@@ -453,8 +550,8 @@ int Preview::run() {
 
 }  // namespace
 
-int run_window(Scene& scene, const Options& options, RayStats& stats, double& seconds) {
-    Preview p(scene, options);
+int run_window(Scene& scene, const Options& options, const std::string& scene_path, RayStats& stats, double& seconds) {
+    Preview p(scene, options, scene_path);
     const int status = p.run();
     stats = p.last_stats_;
     seconds = p.last_seconds_;

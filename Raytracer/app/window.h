@@ -14,10 +14,14 @@ bool display_available();
 // exit, so the leak report can name it (see tests/lsan.supp). Elsewhere nothing.
 void keep_gl_driver_loaded();
 
-// Runs the window on scene (loaded, options applied, prepared) until it is
-// closed, or until the last pass is shown with --exit-when-done. Returns the
+// Runs the window on scene (loaded from scene_path, options applied,
+// prepared) until it is closed, or until the last pass is shown with
+// --exit-when-done. It watches scene_path: when the file changes it reloads
+// and restarts (keeping the orbit while the file's [camera] is unchanged); a
+// file that no longer loads keeps the last good image and shows the located
+// error in the window until the next save. Returns the
 // process exit status; stats and seconds receive the counters and render time
 // (all passes) of the last render that finished, seconds 0 when none did.
-int run_window(Scene& scene, const Options& options, RayStats& stats, double& seconds);
+int run_window(Scene& scene, const Options& options, const std::string& scene_path, RayStats& stats, double& seconds);
 
 }  // namespace rt::app
