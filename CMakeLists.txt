@@ -69,4 +69,10 @@ endif()
 # `cmake --install build`: the program and its scenes, which it finds in
 # <prefix>/share/raytracer/scenes whatever the working directory.
 install(TARGETS raytracer RUNTIME DESTINATION bin)
-install(DIRECTORY scenes/ DESTINATION share/raytracer/scenes FILES_MATCHING PATTERN "*.toml")
+install(DIRECTORY scenes/ DESTINATION share/raytracer/scenes)  # every file a scene may name, not only *.toml
+# A desktop entry (Open with raytracer on a scene file; the default scene
+# when started from a menu) and its icon.
+if(UNIX AND NOT APPLE)
+  install(FILES Raytracer/app/raytracer.desktop DESTINATION share/applications)
+  install(FILES Raytracer/app/raytracer.png DESTINATION share/icons/hicolor/256x256/apps)
+endif()

@@ -19,7 +19,7 @@ ci=0
 [ "${1:-}" = "--ci" ] && ci=1
 extra=()
 [ "$ci" = 1 ] && extra=(clang)
-"$root/scripts/setup.sh" xvfb xauth xdotool python3 python3-matplotlib "${extra[@]}"
+"$root/scripts/setup.sh" xvfb xauth xdotool python3 python3-matplotlib desktop-file-utils "${extra[@]}"
 ctest --test-dir "$root/build" --output-on-failure --parallel 2
 [ "$ci" = 1 ] || exit 0
 

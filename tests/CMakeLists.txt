@@ -28,5 +28,8 @@ if(TARGET rtpeer)
 else()
   add_test(NAME BenchSmoke COMMAND bash ${PROJECT_SOURCE_DIR}/tests/bench_smoke.sh $<TARGET_FILE:raytracer>)
 endif()
+# cmake --install: the program, scenes, desktop entry and icon, run from elsewhere.
+add_test(NAME Install COMMAND bash ${PROJECT_SOURCE_DIR}/tests/install_check.sh ${PROJECT_BINARY_DIR})
+
 # Heavy: over 2 s; run in the Release suite only (scripts/test.sh --ci skips it elsewhere).
 set_tests_properties(BenchSmoke PROPERTIES TIMEOUT 300 LABELS heavy)

@@ -249,3 +249,26 @@ TEST(Window, ReloadsTheSceneFileWhenItChanges) {
     const std::string title((std::istreambuf_iterator<char>(t)), {});
     EXPECT_NE(title.find("live.toml:2:9: error: 'width' in [render] must be in [1, 16384], not -3"), std::string::npos) << title;
 }
+
+// An error before the render window opens (here a bad scene) is shown in a
+// window too, for a program started by double-click with no terminal; any
+// key closes it and the exit status stays 1.
+TEST(Window, StartupErrorIsShownInAWindow) {
+    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    const fs::path d = temp_dir("startup_error");
+    std::ofstream(d / "bad.toml") << "[render]\nwidth = 0\n";
+    const std::string script =
+        "cd \"" + d.string() + "\"\n" + app + " bad.toml > log.txt 2>&1 & pid=$!\n"
+        "w=$(timeout 20 xdotool search --sync --onlyvisible --name raytracer | head -n 1)\n"
+        "xdotool getwindowname $w > title.txt\n"
+        "xdotool mousemove --window $w 20 20 windowfocus --sync $w key space\n"
+        "wait $pid; echo $? > status.txt\n";
+    std::ofstream(d / "drive.sh") << script;
+    ASSERT_EQ(sh(xvfb(250) + "bash \"" + (d / "drive.sh").string() + "\""), 0);
+    std::ifstream t(d / "title.txt"), st(d / "status.txt");
+    const std::string title((std::istreambuf_iterator<char>(t)), {});
+    int status = -1;
+    st >> status;
+    EXPECT_NE(title.find("raytracer: bad.toml:2:9: error: 'width' in [render] must be in [1, 16384], not 0"), std::string::npos) << title;
+    EXPECT_EQ(status, 1);
+}

@@ -218,6 +218,23 @@ int run(int argc, char** argv) {
 
 }  // namespace
 
+// Whether the command line asks for the window: then an error that stops the
+// program before it opens is shown in a window too (double-clicked, the
+// program has no terminal for stderr).
+bool wants_window(int argc, char** argv) {
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        if (a == "--headless" || a == "--help" || a == "-h" || a == "--version") return false;
+    }
+    return true;
+}
+
+void report_in_window([[maybe_unused]] int argc, [[maybe_unused]] char** argv, [[maybe_unused]] const std::string& message) {
+#if RT_WINDOW
+    if (wants_window(argc, argv) && rt::app::display_available()) rt::app::show_error(message);
+#endif
+}
+
 int main(int argc, char** argv) {
     try {
         return run(argc, argv);
@@ -226,6 +243,7 @@ int main(int argc, char** argv) {
         return rt::app::cancelled_status();
     } catch (const rt::InputError& e) {
         std::cerr << e.what() << '\n';
+        report_in_window(argc, argv, e.what());
     } catch (const std::bad_alloc&) {
         std::cerr << "\nerror: out of memory; lower --spheres or --width and --height\n";
     } catch (const std::exception& e) {

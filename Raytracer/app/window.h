@@ -14,6 +14,11 @@ bool display_available();
 // exit, so the leak report can name it (see tests/lsan.supp). Elsewhere nothing.
 void keep_gl_driver_loaded();
 
+// A small window that shows message (an error that stopped the program
+// before its render window opened) until it is closed or a key is pressed:
+// started from a desktop entry, the program has no terminal for stderr.
+void show_error(const std::string& message);
+
 // Runs the window on scene (loaded from scene_path, options applied,
 // prepared) until it is closed, or until the last pass is shown with
 // --exit-when-done. It watches scene_path: when the file changes it reloads
