@@ -2,7 +2,7 @@
 find_package(embree 3 QUIET)
 if(embree_FOUND)
   add_executable(rtpeer peer.cpp)
-  target_link_libraries(rtpeer PRIVATE rtcore embree)
+  target_link_libraries(rtpeer PRIVATE rtapp embree CLI11::CLI11)
   set_target_properties(rtpeer PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
   message(STATUS "Embree ${embree_VERSION} found: building bench/rtpeer")
 else()

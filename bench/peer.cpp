@@ -4,7 +4,7 @@
 // both on 1 thread and on all, checks that hits agree, and prints Mrays/s.
 //
 //   rtpeer [SCENE] [--spheres N] [--width W] [--height H] [--spp S]
-//          [--structure none|bvh|mix] [--bvh median|sah] [--csv FILE]
+//          [--structure none|bvh|mix] [--bvh median|sah] [--csv FILE]   (rtpeer --help)
 //
 // Embree gets the scene's spheres as its built-in RTC_GEOMETRY_TYPE_SPHERE_POINT
 // (float precision; scenes with other objects are refused). Both run the
@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -23,7 +24,10 @@
 #include <pmmintrin.h>
 #include <xmmintrin.h>
 
+#include <CLI/CLI.hpp>
+
 #include "error.h"
+#include "options.h"
 #include "render.h"
 #include "scene_loader.h"
 #include "sphere.h"
@@ -59,23 +63,33 @@ double parallel(std::size_t n, int threads, F f) {
     return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-std::string arg(int argc, char** argv, const std::string& name, const std::string& fallback) {
-    for (int i = 1; i + 1 < argc; ++i)
-        if (argv[i] == name) return argv[i + 1];
-    return fallback;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) try {
-    std::string scene_path = argc > 1 && argv[1][0] != '-' ? argv[1] : "scenes/original.toml";
+    CLI::App cli{"rtpeer: the same rays through our structure and through Embree 3, on 1 thread and on all;\n"
+                 "checks that the hits agree and prints Mrays/s. SCENE as raytracer finds it (default: original)."};
+    std::string scene_name = "original", mode = "mix", builder = "sah", csv_path;
+    std::optional<int> sphere_count, width, height, spp;
+    cli.add_option("scene", scene_name, "scene file, or the name of one in scenes/ (default: original)");
+    cli.add_option("--spheres", sphere_count, "count of the scene's random spheres")->check(CLI::Range(0, max_random_spheres));
+    cli.add_option("--width", width, "image width in pixels")->check(CLI::Range(1, 16384));
+    cli.add_option("--height", height, "image height in pixels")->check(CLI::Range(1, 16384));
+    cli.add_option("--spp", spp, "samples per pixel")->check(CLI::Range(1, 65536));
+    cli.add_option("--structure", mode, "our structure: none, bvh or mix (default mix)")->check(CLI::IsMember({"none", "bvh", "mix"}));
+    cli.add_option("--bvh", builder, "our builder: median or sah (default sah)")->check(CLI::IsMember({"median", "sah"}));
+    cli.add_option("--csv", csv_path, "also write the figures to this CSV file");
+    try {
+        cli.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        return cli.exit(e);  // --help: usage, exit 0; a bad or unknown option: its message, non-zero
+    }
+    const std::string scene_path = rt::app::resolve_scene(scene_name, argv[0]);
     Scene scene = load_scene(scene_path);
-    if (const std::string n = arg(argc, argv, "--spheres", ""); !n.empty())
-        for (auto& g : scene.random_spheres) g.count = std::stoi(n);
-    scene.render.width = std::stoi(arg(argc, argv, "--width", std::to_string(scene.render.width)));
-    scene.render.height = std::stoi(arg(argc, argv, "--height", std::to_string(scene.render.height)));
-    scene.render.spp = std::stoi(arg(argc, argv, "--spp", std::to_string(scene.render.spp)));
-    const std::string mode = arg(argc, argv, "--structure", "mix"), builder = arg(argc, argv, "--bvh", "sah");
+    if (sphere_count)
+        for (auto& g : scene.random_spheres) g.count = *sphere_count;
+    if (width) scene.render.width = *width;
+    if (height) scene.render.height = *height;
+    if (spp) scene.render.spp = *spp;
     scene.render.structure = mode == "none" ? Structure::None : mode == "bvh" ? Structure::Bvh : Structure::Mix;
     scene.render.bvh.builder = builder == "median" ? BvhBuilder::Median : BvhBuilder::Sah;
     scene.render.threads = 1;
@@ -144,7 +158,7 @@ int main(int argc, char** argv) try {
 
     const int all_threads = int(std::max(1u, std::thread::hardware_concurrency()));
     std::FILE* csv = nullptr;
-    if (const std::string path = arg(argc, argv, "--csv", ""); !path.empty()) {
+    if (const std::string& path = csv_path; !path.empty()) {
         const bool fresh = !std::ifstream(path).good();
         csv = std::fopen(path.c_str(), "a");
         if (fresh && csv)

@@ -57,6 +57,10 @@ sys.exit(0 if rows and 0 < max(peaks) < 20 * 1024 else 1)
 PY
 
 if [ -n "$peer" ] && [ -x "$peer" ]; then
+  # Options as raytracer's: --help exits 0, an unknown option is refused; scenes found by name from anywhere.
+  "$peer" --help > /dev/null || { echo "rtpeer --help failed"; exit 1; }
+  ! "$peer" --no-such-option > /dev/null 2>&1 || { echo "rtpeer took an unknown option"; exit 1; }
+  (cd "$out" && "$peer" original --spheres 5 --width 8 --height 8 --spp 1 > /dev/null) || { echo "rtpeer did not find 'original'"; exit 1; }
   "$peer" "$root/scenes/original.toml" --spheres 50 --width 24 --height 24 --spp 1 --csv "$out/peer.csv" | tee "$out/peer.txt"
   grep -q "ours/Embree" "$out/peer.txt" && [ "$(wc -l < "$out/peer.csv")" -eq 5 ] || { echo "peer output incomplete"; exit 1; }
 fi
