@@ -6,6 +6,32 @@ import subprocess
 import sys
 
 
+# One colour per method in every chart (sweep and scale); the line style
+# tells the mode and bvh's markers are hollow, so a line drawn exactly over
+# another (bvh and mix often coincide) still shows.
+COLORS = {("none", "-"): "tab:gray", ("bvh", "median"): "tab:orange", ("bvh", "sah"): "tab:red",
+          ("mix", "median"): "tab:blue", ("mix", "sah"): "tab:green"}
+LINES = {"none": ":", "bvh": "--", "mix": "-"}
+
+
+def method_style(mode, builder, marker="o"):
+    """Keyword arguments for ax.plot of one method."""
+    kw = {"color": COLORS.get((mode, builder), "black"), "linestyle": LINES.get(mode, "-"), "marker": marker,
+          "markersize": 6 if mode == "bvh" else 3.5}
+    if mode == "bvh":
+        kw["markerfacecolor"] = "none"
+    return kw
+
+
+def legend_outside(ax):
+    """The legend beside the axes, never over the data."""
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, fontsize=8)
+
+
+def runs_text(n):
+    return "one run" if n == 1 else f"median of {n} runs"
+
+
 def save_figure(fig, out, name):
     """Writes fig as out/name.png and out/name.svg and closes it. The files
     are reproducible: no date in either, and the SVG's element ids come from

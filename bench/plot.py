@@ -13,7 +13,7 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from mpl import ensure_matplotlib, save_figure  # noqa: E402
+from mpl import ensure_matplotlib, legend_outside, method_style, runs_text, save_figure  # noqa: E402
 
 ensure_matplotlib(__file__)
 
@@ -27,7 +27,6 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 LABEL = {"none": "No structure", "bvh": "BVH over everything", "mix": "Mix (huge objects outside the BVH)"}
-STYLE = {"median": "--", "sah": "-", "-": ":"}
 
 
 def load(path):
@@ -77,17 +76,18 @@ def main():
     rows, series = load(path)
     r0 = rows[0]
     setting = (f"{r0['width']} x {r0['height']}, {r0['spp']} spp, depth {r0['depth']}, "
-               f"{r0['threads']} threads; median of {max(int(r['repeat']) for r in rows)} runs")
+               f"{r0['threads']} threads; {runs_text(max(int(r['repeat']) for r in rows))}")
     none = {n: med(v, "total_ms") for n, v in series.get(("none", "-"), {}).items()}
     nan = float("nan")
 
     def chart(name, ylabel, title, value, modes=("none", "bvh", "mix")):
         """One line per (mode, builder) of value(rows, n) against N."""
-        fig, ax = plt.subplots(figsize=(7, 4.5))
+        fig, ax = plt.subplots(figsize=(9.5, 4.5))
         for mode, builder, ns, ys in curve(series, lambda v, n, m, b: value(v, n), modes):
-            ax.plot(ns, ys, STYLE.get(builder, "-"), label=label(mode, builder))
+            ax.plot(ns, ys, label=label(mode, builder), **method_style(mode, builder))
         ax.set(xlabel="random spheres N", ylabel=ylabel, title=f"{title}\n{setting}")
-        ax.legend(), ax.grid(alpha=0.3)
+        legend_outside(ax)
+        ax.grid(alpha=0.3)
         save(fig, out, name)
 
     chart("build_time", "BVH build time (ms)", "Build time", lambda v, n: med(v, "build_ms"), ("bvh", "mix"))
@@ -100,14 +100,14 @@ def main():
         chart("speedup", "speed-up over no structure (x)", "Speed-up",
               lambda v, n: none[n] / med(v, "total_ms") if none.get(n) else nan, ("bvh", "mix"))
 
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
+    fig, axes = plt.subplots(1, 2, figsize=(13.5, 4.5))
     for ax, key, name in ((axes[0], "box_tests", "box tests per ray"), (axes[1], "object_tests", "object tests per ray")):
         for mode, builder, ns, ys in curve(series, lambda v, n, m, b, key=key: per_ray(v, key)):
-            ax.plot(ns, ys, STYLE.get(builder, "-"), label=label(mode, builder))
+            ax.plot(ns, ys, label=label(mode, builder), **method_style(mode, builder))
         ax.set(xlabel="random spheres N", ylabel=name, title=name.capitalize())
         ax.grid(alpha=0.3)
     axes[1].set_yscale("log")
-    axes[0].legend()
+    legend_outside(axes[1])
     save(fig, out, "tests_per_ray")
     return 0
 

@@ -26,7 +26,7 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
-from mpl import ensure_matplotlib, save_figure  # noqa: E402
+from mpl import ensure_matplotlib, legend_outside, method_style, save_figure  # noqa: E402
 from sweep import ensure_app, parse_raw, cpu_name, build_info, commit  # noqa: E402
 
 FIELDS = ["n", "radius", "mode", "builder", "repeat", "width", "height", "spp", "threads", "build_ms", "render_ms",
@@ -120,37 +120,36 @@ def analyse(csv_path, out):
     import matplotlib.pyplot as plt
     r0 = rows[0]
     setting = f"{r0['width']} x {r0['height']}, {r0['spp']} spp, {r0['threads']} threads"
-    fig, axes = plt.subplots(1, 3, figsize=(17, 4.6))
+    fig, axes = plt.subplots(1, 3, figsize=(19, 4.6))
     for (mode, builder), by_n in sorted(series.items()):
         ns = sorted(by_n)
         lab = mode if builder == "-" else f"{mode}, {builder}"
         tests = [(med(by_n[n], "box_tests") + med(by_n[n], "object_tests")) / med(by_n[n], "rays") for n in ns]
-        axes[0].plot(ns, [med(by_n[n], "ns_per_ray") for n in ns], "o-", label=lab)
-        axes[1].plot(ns, tests, "o-", label=lab)
+        axes[0].plot(ns, [med(by_n[n], "ns_per_ray") for n in ns], label=lab, **method_style(mode, builder))
+        axes[1].plot(ns, tests, label=lab, **method_style(mode, builder))
         if mode != "none":
-            axes[2].plot(ns, tests, "o-", label=lab)
+            axes[2].plot(ns, tests, label=lab, **method_style(mode, builder))
     for ax, name in ((axes[0], "time per ray (ns)"), (axes[1], "box + object tests per ray")):
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set(xlabel="random spheres N (log)", ylabel=f"{name} (log)", title=f"{name.capitalize()}\n{setting}")
         ax.grid(alpha=0.3, which="both")
-        ax.legend()
     # Linear in log N is a straight line on a log x axis with a linear y axis.
     axes[2].set_xscale("log")
     axes[2].set(xlabel="random spheres N (log)", ylabel="box + object tests per ray (linear)",
                 title="With a BVH: tests per ray against log N")
     axes[2].grid(alpha=0.3, which="both")
-    axes[2].legend()
+    legend_outside(axes[2])
     save_figure(fig, out, "cost_per_ray")
 
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.6))
+    fig, axes = plt.subplots(1, 2, figsize=(14, 4.6))
     for (mode, builder), by_n in sorted(series.items()):
         if mode == "none":
             continue
         ns = sorted(by_n)
         lab = f"{mode}, {builder}"
-        axes[0].plot(ns, [med(by_n[n], "build_ms") for n in ns], "o-", label=lab)
-        axes[1].plot(ns, [med(by_n[n], "bytes_per_object") for n in ns], "o-", label=lab)
+        axes[0].plot(ns, [med(by_n[n], "build_ms") for n in ns], label=lab, **method_style(mode, builder))
+        axes[1].plot(ns, [med(by_n[n], "bytes_per_object") for n in ns], label=lab, **method_style(mode, builder))
     ns_all = sorted({int(r["n"]) for r in rows})
     ref = [n * math.log2(n) for n in ns_all]
     some = [med(v[max(v)], "build_ms") for (m, b), v in series.items() if m != "none"]
@@ -158,12 +157,13 @@ def analyse(csv_path, out):
         scale = max(some) / ref[-1]
         axes[0].plot(ns_all, [x * scale for x in ref], "k:", label="N log N (reference)")
     axes[0].set_xscale("log"), axes[0].set_yscale("log")
-    axes[0].set(xlabel="random spheres N (log)", ylabel="build time (ms, log)", title="BVH build time")
+    axes[0].set(xlabel="random spheres N (log)", ylabel="build time (ms, log)", title="BVH build time (dotted: N log N, scaled)")
     axes[1].set_xscale("log")
     axes[1].set(xlabel="random spheres N (log)", ylabel="structure bytes per object", title="Memory per object")
+    axes[1].set_title("Memory per object (bvh's hollow markers lie on mix's where they coincide)", fontsize=9)
     for ax in axes:
         ax.grid(alpha=0.3, which="both")
-        ax.legend()
+    legend_outside(axes[1])
     save_figure(fig, out, "build_and_memory")
     print(f"scale: wrote charts to {out}")
 
