@@ -65,6 +65,10 @@ void expect_window_equals_headless(const std::string& scene, const fs::path& d, 
               0);
     ASSERT_EQ(sh(app + " " + args + " --headless --output \"" + (d / "headless.png").string() + "\" > /dev/null"), 0);
     EXPECT_EQ(differing(d / "window.png", d / "headless.png"), 0) << "the window's last frame differs from the headless render";
+    std::ifstream log(d / "log.txt");
+    const std::string text((std::istreambuf_iterator<char>(log)), {});
+    EXPECT_NE(text.find("last pass (4 spp) after "), std::string::npos) << text;
+    EXPECT_NE(text.find("s: the first came at "), std::string::npos) << "the percentage says what it is: " << text;
 }
 
 }  // namespace
