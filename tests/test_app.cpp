@@ -419,7 +419,11 @@ TEST(App, StatsReportTheRenderersOwnPeakMemory) {
 #ifdef __linux__
     EXPECT_GT(kb, 0);
 #endif
+#if defined(__SANITIZE_ADDRESS__)
+    EXPECT_LT(kb, 256 * 1024) << "KiB (AddressSanitizer's shadow memory counts too)";
+#else
     EXPECT_LT(kb, 20 * 1024) << "KiB";
+#endif
 }
 
 // Progress into a file (a CI log) is whole lines, never \r rewrites.
