@@ -51,7 +51,7 @@ add_executable(raytracer app/main.cpp)
 target_link_libraries(raytracer PRIVATE rtapp)
 # The preview window, when SFML is there; without it the program renders to files.
 if(SFML_FOUND)
-  target_sources(raytracer PRIVATE app/window.cpp app/display.cpp)
+  target_sources(raytracer PRIVATE app/window.cpp app/error_window.cpp app/display.cpp)
   target_link_libraries(raytracer PRIVATE sfml-graphics sfml-window sfml-system)
   if(UNIX AND NOT APPLE)
     find_package(X11 REQUIRED)
