@@ -68,8 +68,7 @@ inline float intersect_aabb(const Aabb& b, const glm::vec3& origin, const glm::v
     const float ty0 = (b.lo.y - origin.y) * inv_dir.y, ty1 = (b.hi.y - origin.y) * inv_dir.y;
     const float tz0 = (b.lo.z - origin.z) * inv_dir.z, tz1 = (b.hi.z - origin.z) * inv_dir.z;
     const float t0 = std::max(std::max(std::min(tx0, tx1), std::min(ty0, ty1)), std::max(std::min(tz0, tz1), 0.0f));
-    const float t1 = std::min(std::min(std::max(tx0, tx1) * far_widen, std::max(ty0, ty1) * far_widen),
-                              std::min(std::max(tz0, tz1) * far_widen, tmax));
+    const float t1 = std::min(std::min(std::min(std::max(tx0, tx1), std::max(ty0, ty1)), std::max(tz0, tz1)) * far_widen, tmax);
     return t0 <= t1 ? t0 : std::numeric_limits<float>::infinity();
 }
 

@@ -125,14 +125,16 @@ inline void intersect_children(const BvhNode* pair, const RayBoxes& r, float tma
     const __m128 l_hi = _mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(l + 3), r.o), r.i);
     const __m128 r_lo = _mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(h), r.o), r.i);
     const __m128 r_hi = _mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(h + 3), r.o), r.i);
-    const __m128 widen = _mm_set1_ps(box_widen);
-    const __m128 l_near = _mm_min_ps(l_lo, l_hi), l_far = _mm_mul_ps(_mm_max_ps(l_lo, l_hi), widen);
-    const __m128 r_near = _mm_min_ps(r_lo, r_hi), r_far = _mm_mul_ps(_mm_max_ps(r_lo, r_hi), widen);
+    const __m128 l_near = _mm_min_ps(l_lo, l_hi), l_far = _mm_max_ps(l_lo, l_hi);
+    const __m128 r_near = _mm_min_ps(r_lo, r_hi), r_far = _mm_max_ps(r_lo, r_hi);
     // Lanes [x_l, x_r, y_l, y_r] and [z_l, z_r, -, -]: reduce over axes for both boxes.
     const __m128 n01 = _mm_unpacklo_ps(l_near, r_near), n2 = _mm_unpackhi_ps(l_near, r_near);
     const __m128 f01 = _mm_unpacklo_ps(l_far, r_far), f2 = _mm_unpackhi_ps(l_far, r_far);
     const __m128 near = _mm_max_ps(_mm_max_ps(n01, _mm_movehl_ps(n01, n01)), _mm_max_ps(n2, _mm_setzero_ps()));
-    const __m128 far = _mm_min_ps(_mm_min_ps(f01, _mm_movehl_ps(f01, f01)), _mm_min_ps(f2, _mm_set1_ps(tmax)));
+    // The far slab distances widened once after the reduction: w min(a, b, c)
+    // equals min(w a, w b, w c) bit for bit (w > 0, rounding is monotonic).
+    const __m128 far_slabs = _mm_mul_ps(_mm_min_ps(_mm_min_ps(f01, _mm_movehl_ps(f01, f01)), f2), _mm_set1_ps(box_widen));
+    const __m128 far = _mm_min_ps(far_slabs, _mm_set1_ps(tmax));
     const __m128 hit = _mm_cmple_ps(near, far);
     const __m128 t = _mm_or_ps(_mm_and_ps(hit, near), _mm_andnot_ps(hit, _mm_set1_ps(INFINITY)));
     tl = _mm_cvtss_f32(t);
