@@ -1,5 +1,8 @@
 #pragma once
 // Shared by the tests: scenes from TOML text, small renders, tolerances.
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 #include "render.h"
@@ -11,6 +14,14 @@ inline Scene scene_from(const std::string& toml) {
     Scene s = parse_scene(toml, "test.toml");
     s.prepare();
     return s;
+}
+
+// A whole file as text, bytes as they are (empty when it is missing).
+inline std::string read_text(const std::filesystem::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
 }
 
 inline std::string source_path(const std::string& rel) { return std::string(RT_SOURCE_DIR) + "/" + rel; }

@@ -42,12 +42,6 @@ fs::path temp_dir() {
     return d;
 }
 
-std::string slurp(const fs::path& p) {
-    std::ifstream in(p);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
 
 // The program under test: this build's, or RT_APP's (to run these tests
 // against another build, an older one included).
@@ -65,7 +59,7 @@ Result run(const std::string& args, const fs::path& dir, const std::string& pref
 #else
     const int status = WIFEXITED(rc) ? WEXITSTATUS(rc) : 128 + WTERMSIG(rc);
 #endif
-    return {status, slurp(dir / "out.txt"), slurp(dir / "err.txt")};
+    return {status, test::read_text(dir / "out.txt"), test::read_text(dir / "err.txt")};
 }
 
 }  // namespace
@@ -177,7 +171,7 @@ TEST(App, FullDiskFailsAndKeepsTheOldImage) {
     EXPECT_EQ(r.status, 1) << r.out << r.err;
     EXPECT_NE(r.err.find("old.pfm: error: cannot write the file: File too large"), std::string::npos) << r.err;
     EXPECT_EQ(r.out.find("wrote"), std::string::npos) << r.out;
-    EXPECT_EQ(slurp(d / "old.pfm"), "old");
+    EXPECT_EQ(test::read_text(d / "old.pfm"), "old");
     for (const auto& e : fs::directory_iterator(d)) EXPECT_EQ(e.path().extension(), e.path().filename() == "old.pfm" ? ".pfm" : ".txt") << e.path();
 }
 #endif
@@ -192,7 +186,7 @@ TEST(App, OutputThatIsTheSceneFileIsRefused) {
         const Result r = run("scene.png --headless" + extra, d, "cd \"" + d.string() + "\" && ");
         EXPECT_EQ(r.status, 1) << extra;
         EXPECT_NE(r.err.find("scene.png: error: is the scene file itself; choose another output name"), std::string::npos) << r.err;
-        EXPECT_EQ(slurp(d / "scene.png"), small_scene);
+        EXPECT_EQ(test::read_text(d / "scene.png"), small_scene);
     }
 }
 
@@ -301,12 +295,12 @@ TEST(App, SigtermDuringTheRenderExits143AndWritesNothing) {
     const pid_t pid = spawn({"original", "--headless", "--threads", "1", "-o", "x.png"}, d);
     ASSERT_GT(pid, 0);
     // The progress line shows after a second of rendering: the handlers are in.
-    ASSERT_TRUE(wait_for([&] { return slurp(d / "err.txt").find("rendering") != std::string::npos; }));
+    ASSERT_TRUE(wait_for([&] { return test::read_text(d / "err.txt").find("rendering") != std::string::npos; }));
     kill(pid, SIGTERM);
     bool by_signal = true;
     EXPECT_EQ(wait_exit(pid, by_signal), 143);
     EXPECT_FALSE(by_signal) << "killed by the signal, not handled";
-    EXPECT_NE(slurp(d / "err.txt").find("interrupted by SIGTERM: no image written"), std::string::npos);
+    EXPECT_NE(test::read_text(d / "err.txt").find("interrupted by SIGTERM: no image written"), std::string::npos);
     for (const auto& e : fs::directory_iterator(d)) EXPECT_EQ(e.path().extension(), ".txt") << e.path();
 }
 
@@ -334,7 +328,7 @@ TEST(App, SigtermDuringTheWriteLeavesNoFile) {
     bool by_signal = true;
     EXPECT_EQ(wait_exit(pid, by_signal), 143);
     EXPECT_FALSE(by_signal);
-    EXPECT_EQ(slurp(d / "x.pfm"), "old");
+    EXPECT_EQ(test::read_text(d / "x.pfm"), "old");
     for (const auto& e : fs::directory_iterator(d)) {
         const std::string ext = e.path().extension().string();
         EXPECT_TRUE(ext == ".txt" || ext == ".toml" || e.path().filename() == "x.pfm") << "left behind: " << e.path();

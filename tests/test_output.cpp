@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "atomic_file.h"
+#include "helpers.h"
 #include "error.h"
 #include "image.h"
 #include "memory.h"
@@ -39,12 +40,6 @@ fs::path fresh_dir() {
     return d;
 }
 
-std::string slurp(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
 
 std::vector<std::string> names_in(const fs::path& d) {
     std::vector<std::string> v;
@@ -105,7 +100,7 @@ TEST(Output, FullDiskKeepsTheOldFileAndSaysWhy) {
         waitpid(pid, &status, 0);
         ASSERT_TRUE(WIFEXITED(status)) << ext;
         EXPECT_EQ(WEXITSTATUS(status), 0) << ext << ": no error, or not the system's reason";
-        EXPECT_EQ(slurp(target), "the old image") << ext;
+        EXPECT_EQ(test::read_text(target), "the old image") << ext;
         EXPECT_EQ(names_in(d), std::vector<std::string>{target.filename().string()}) << ext << ": a temporary file was left";
     }
 }
@@ -119,7 +114,7 @@ TEST(Output, CancelledWriteLeavesTheOldFile) {
     std::ofstream(target) << "old";
     std::atomic<bool> cancel{true};
     EXPECT_THROW(write_image(target.string(), noise(64, 64), {}, &cancel), Cancelled);
-    EXPECT_EQ(slurp(target), "old");
+    EXPECT_EQ(test::read_text(target), "old");
     EXPECT_EQ(names_in(d), std::vector<std::string>{"image.pfm"});
     cancel = false;
     write_image(target.string(), noise(64, 64), {}, &cancel);
@@ -172,7 +167,7 @@ TEST(Output, CheckWritableSaysWhyNot) {
     // A writable target, existing or not: nothing is left behind, nothing changed.
     check_writable((d / "new.png").string());
     check_writable((d / "file").string());
-    EXPECT_EQ(slurp(d / "file"), "x");
+    EXPECT_EQ(test::read_text(d / "file"), "x");
     EXPECT_EQ(names_in(d), (std::vector<std::string>{"file", "folder.png"}));
 }
 

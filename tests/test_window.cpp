@@ -58,6 +58,19 @@ long differing(const fs::path& a, const fs::path& b) {
     return diff;
 }
 
+
+// Runs the program with args in folder d on an Xvfb display (stdout and
+// stderr to d/log.txt), waits for its window ($w in steps), runs the shell
+// steps, then `after` (by default: wait for it to exit, whose status the
+// shell then returns).
+int drive(const fs::path& d, int display, const std::string& args, const std::string& steps,
+          const std::string& after = "wait $pid\n") {
+    std::ofstream(d / "drive.sh") << "cd \"" + d.string() + "\"\n" + app + " " + args + " > log.txt 2>&1 & pid=$!\n"
+                                     "w=$(timeout 20 xdotool search --sync --onlyvisible --name raytracer | head -n 1)\n" +
+                                         steps + after;
+    return sh(xvfb(display) + "bash \"" + (d / "drive.sh").string() + "\"");
+}
+
 void expect_window_equals_headless(const std::string& scene, const fs::path& d, int display) {
     const std::string args = scene + " --width 96 --height 72 --spp 4";
     ASSERT_EQ(sh(xvfb(display) + app + " " + args + " --exit-when-done --output \"" + (d / "window.png").string() + "\" > \"" +
@@ -65,8 +78,7 @@ void expect_window_equals_headless(const std::string& scene, const fs::path& d, 
               0);
     ASSERT_EQ(sh(app + " " + args + " --headless --output \"" + (d / "headless.png").string() + "\" > /dev/null"), 0);
     EXPECT_EQ(differing(d / "window.png", d / "headless.png"), 0) << "the window's last frame differs from the headless render";
-    std::ifstream log(d / "log.txt");
-    const std::string text((std::istreambuf_iterator<char>(log)), {});
+    const std::string text = rt::test::read_text(d / "log.txt");
     EXPECT_NE(text.find("last pass (4 spp) after "), std::string::npos) << text;
     EXPECT_NE(text.find("s: the first came at "), std::string::npos) << "the percentage says what it is: " << text;
 }
@@ -139,9 +151,7 @@ TEST(Window, SaveIsTheRenderAtTheScenesSize) {
     ASSERT_TRUE(stbi_info((d / "window.png").string().c_str(), &w, &h, &n));
     EXPECT_EQ(w, 1200);
     EXPECT_EQ(h, 900);
-    std::ifstream a(d / "window.png", std::ios::binary), b(d / "headless.png", std::ios::binary);
-    const std::string pa((std::istreambuf_iterator<char>(a)), {}), pb((std::istreambuf_iterator<char>(b)), {});
-    EXPECT_TRUE(pa == pb) << "not the headless PNG byte for byte";
+    EXPECT_TRUE(rt::test::read_text(d / "window.png") == rt::test::read_text(d / "headless.png")) << "not the headless PNG byte for byte";
 }
 
 // S mid-render with the help shown: the file has the scene's size and only
@@ -152,19 +162,15 @@ TEST(Window, SaveMidRenderHasNoOverlays) {
     if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
     const fs::path d = temp_dir("overlay");
     std::ofstream(d / "grey.toml") << "[render]\nwidth = 300\nheight = 200\nspp = 65536\nbackground = [0.2, 0.2, 0.2]\n";
-    const std::string script =
-        "cd \"" + d.string() + "\"\n" + app + " grey.toml > log.txt 2>&1 & pid=$!\n"
-        "w=$(timeout 20 xdotool search --sync --onlyvisible --name raytracer | head -n 1)\n"
+    ASSERT_EQ(drive(d, 190, "grey.toml",
         "sleep 0.4\n"
         "xdotool mousemove --window $w 20 20 windowfocus --sync $w key h\n"
         "sleep 0.2\n"
         "xdotool windowfocus --sync $w key s\n"
         "sleep 0.4\n"
-        "xdotool windowfocus --sync $w key Escape\n"
-        "wait $pid\n";
-    std::ofstream(d / "drive.sh") << script;
-    ASSERT_EQ(sh(xvfb(190) + "bash \"" + (d / "drive.sh").string() + "\""), 0);
-    const std::string log = [&] { std::ifstream in(d / "log.txt"); std::stringstream s; s << in.rdbuf(); return s.str(); }();
+        "xdotool windowfocus --sync $w key Escape\n"),
+              0);
+    const std::string log = rt::test::read_text(d / "log.txt");
     EXPECT_NE(log.find("grey-window.png (mid-render: "), std::string::npos) << log;
     int w, h, n;
     unsigned char* p = stbi_load((d / "grey-window.png").string().c_str(), &w, &h, &n, 3);
@@ -185,9 +191,7 @@ TEST(Window, CResetsTheCameraAndTheWindowIsCentred) {
     if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
     const fs::path d = temp_dir("reset");
     const std::string args = "default --width 320 --height 180 --spp 1";
-    const std::string script =
-        "cd \"" + d.string() + "\"\n" + app + " " + args + " > log.txt 2>&1 & pid=$!\n"
-        "w=$(timeout 20 xdotool search --sync --onlyvisible --name raytracer | head -n 1)\n"
+    ASSERT_EQ(drive(d, 210, args,
         "sleep 0.3\n"
         "xdotool getwindowgeometry $w > geometry.txt\n"
         "xdotool mousemove --window $w 100 100 mousedown 1 mousemove --window $w 160 110 mousemove --window $w 220 120 mouseup 1\n"
@@ -196,15 +200,12 @@ TEST(Window, CResetsTheCameraAndTheWindowIsCentred) {
         "sleep 0.5\n"
         "xdotool windowfocus --sync $w key s\n"
         "sleep 0.3\n"
-        "xdotool windowfocus --sync $w key Escape\n"
-        "wait $pid\n";
-    std::ofstream(d / "drive.sh") << script;
-    ASSERT_EQ(sh(xvfb(210) + "bash \"" + (d / "drive.sh").string() + "\""), 0);
+        "xdotool windowfocus --sync $w key Escape\n"),
+              0);
     ASSERT_EQ(sh(app + " " + args + " --headless --output \"" + (d / "headless.png").string() + "\" > /dev/null"), 0);
     EXPECT_EQ(differing(d / "default-window.png", d / "headless.png"), 0) << "the camera did not return";
     // "Position: X,Y (screen: 0)" and "Geometry: WxH".
-    std::ifstream g(d / "geometry.txt");
-    std::string text((std::istreambuf_iterator<char>(g)), {});
+    const std::string text = rt::test::read_text(d / "geometry.txt");
     int x = -1, y = -1, w = 0, h = 0;
     const auto p = text.find("Position: "), q = text.find("Geometry: ");
     ASSERT_NE(p, std::string::npos) << text;
@@ -227,9 +228,7 @@ TEST(Window, ReloadsTheSceneFileWhenItChanges) {
     std::ofstream(d / "live.toml") << scene("[0.0, 0.0, 1.0]");
     std::ofstream(d / "green.toml") << scene("[0.0, 1.0, 0.0]");
     std::ofstream(d / "broken.toml") << "[render]\nwidth = -3\n";
-    const std::string script =
-        "cd \"" + d.string() + "\"\n" + app + " live.toml > log.txt 2>&1 & pid=$!\n"
-        "w=$(timeout 20 xdotool search --sync --onlyvisible --name raytracer | head -n 1)\n"
+    ASSERT_EQ(drive(d, 230, "live.toml",
         "sleep 0.3\n"
         "mv green.toml live.toml\n"         // a new file renamed over the old one
         "sleep 0.6\n"
@@ -238,10 +237,8 @@ TEST(Window, ReloadsTheSceneFileWhenItChanges) {
         "cp broken.toml live.toml\n"
         "sleep 0.6\n"
         "xdotool getwindowname $w > title.txt\n"
-        "xdotool windowfocus --sync $w key Escape\n"
-        "wait $pid\n";
-    std::ofstream(d / "drive.sh") << script;
-    ASSERT_EQ(sh(xvfb(230) + "bash \"" + (d / "drive.sh").string() + "\""), 0);
+        "xdotool windowfocus --sync $w key Escape\n"),
+              0);
     int w, h, n;
     unsigned char* p = stbi_load((d / "live-window.png").string().c_str(), &w, &h, &n, 3);
     ASSERT_NE(p, nullptr);
@@ -249,8 +246,7 @@ TEST(Window, ReloadsTheSceneFileWhenItChanges) {
     EXPECT_EQ(p[1], 255) << "the saved render is not the reloaded (green) scene";
     EXPECT_EQ(p[2], 0);
     stbi_image_free(p);
-    std::ifstream t(d / "title.txt");
-    const std::string title((std::istreambuf_iterator<char>(t)), {});
+    const std::string title = rt::test::read_text(d / "title.txt");
     EXPECT_NE(title.find("live.toml:2:9: error: 'width' in [render] must be in [1, 16384], not -3"), std::string::npos) << title;
 }
 
@@ -261,18 +257,14 @@ TEST(Window, StartupErrorIsShownInAWindow) {
     if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
     const fs::path d = temp_dir("startup_error");
     std::ofstream(d / "bad.toml") << "[render]\nwidth = 0\n";
-    const std::string script =
-        "cd \"" + d.string() + "\"\n" + app + " bad.toml > log.txt 2>&1 & pid=$!\n"
-        "w=$(timeout 20 xdotool search --sync --onlyvisible --name raytracer | head -n 1)\n"
+    ASSERT_EQ(drive(d, 250, "bad.toml",
         "xdotool getwindowname $w > title.txt\n"
-        "xdotool mousemove --window $w 20 20 windowfocus --sync $w key space\n"
-        "wait $pid; echo $? > status.txt\n";
-    std::ofstream(d / "drive.sh") << script;
-    ASSERT_EQ(sh(xvfb(250) + "bash \"" + (d / "drive.sh").string() + "\""), 0);
-    std::ifstream t(d / "title.txt"), st(d / "status.txt");
-    const std::string title((std::istreambuf_iterator<char>(t)), {});
+        "xdotool mousemove --window $w 20 20 windowfocus --sync $w key space\n",
+        "wait $pid; echo $? > status.txt\n"),
+              0);
+    const std::string title = rt::test::read_text(d / "title.txt");
     int status = -1;
-    st >> status;
+    std::istringstream(rt::test::read_text(d / "status.txt")) >> status;
     EXPECT_NE(title.find("raytracer: bad.toml:2:9: error: 'width' in [render] must be in [1, 16384], not 0"), std::string::npos) << title;
     EXPECT_EQ(status, 1);
 }

@@ -4,7 +4,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
-#include <memory>
 #include <mutex>
 #include <thread>
 #ifdef _WIN32
@@ -134,15 +133,15 @@ void print_stats(const rt::Scene& scene, const rt::RayStats& s, double seconds, 
 
 // Long preparation (millions of spheres): a line on stderr past the first
 // second, and the signal flag checked on every report.
-// *shown tells whether a line was printed (it then needs its newline).
-rt::ProgressFn prepare_progress(std::shared_ptr<bool> shown) {
+// rewritten turns true once a \r line was printed (it then needs its newline).
+// Valid while rewritten lives: prepare() calls it, and returns, before that.
+rt::ProgressFn prepare_progress(bool& rewritten) {
     const auto start = Clock::now();
-    auto last = std::make_shared<Clock::time_point>(start);
-    return [start, last, shown](const char* stage, double fraction) {
+    const bool terminal = stderr_is_terminal();
+    return [start, last = start, terminal, &rewritten](const char* stage, double fraction) mutable {
         if (rt::app::cancel_flag()) throw rt::Cancelled();
-        const bool terminal = stderr_is_terminal();
-        if (!report_due(start, *last, Clock::now(), terminal)) return;
-        *shown = terminal;  // a rewritten line needs its newline at the end
+        if (!report_due(start, last, Clock::now(), terminal)) return;
+        rewritten = terminal;
         std::fprintf(stderr, terminal ? "\rpreparing: %s %3.0f%%  %6.1f s elapsed " : "preparing: %s %.0f%%, %.1f s elapsed\n", stage,
                      100.0 * fraction, std::chrono::duration<double>(Clock::now() - start).count());
         std::fflush(stderr);
@@ -183,9 +182,9 @@ int run(int argc, char** argv) {
     if (!window || !o.output.empty()) check_output(output, scene_path);
     rt::check_memory(rt::estimate_memory(scene, window), rt::memory_limit(), scene_path);
 
-    const auto shown = std::make_shared<bool>(false);
-    scene.prepare(prepare_progress(shown));
-    if (*shown) std::fprintf(stderr, "\n");
+    bool rewritten = false;
+    scene.prepare(prepare_progress(rewritten));
+    if (rewritten) std::fprintf(stderr, "\n");
     const double build_ms = scene.build_ms();
     const double load_ms = ms_since(t_load) - build_ms;
 

@@ -341,8 +341,7 @@ void Preview::handle(const sf::Event& e) {
         case sf::Event::KeyPressed:
             switch (e.key.code) {
                 case sf::Keyboard::Escape: window_.close(); return;
-                case sf::Keyboard::S:
-                    upload();
+                case sf::Keyboard::S:  // the render's own pixels, not the texture: nothing to upload first
                     save(o_.output.empty() ? scene_.name + "-window.png" : o_.output);
                     return;
                 case sf::Keyboard::R: start(false); return;
