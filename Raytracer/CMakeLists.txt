@@ -2,11 +2,14 @@
 add_library(rtcore STATIC
   core/atomic_file.cpp
   core/bvh.cpp
+  core/bvh_build.cpp
   core/camera.cpp
   core/error.cpp
   core/image.cpp
   core/memory.cpp
+  core/direct_light.cpp
   core/plane.cpp
+  core/rect.cpp
   core/render.cpp
   core/scene.cpp
   core/scene_loader.cpp

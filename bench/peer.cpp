@@ -28,6 +28,7 @@
 
 #include "error.h"
 #include "options.h"
+#include "names.h"
 #include "render.h"
 #include "scene_loader.h"
 #include "sphere.h"
@@ -75,8 +76,10 @@ int main(int argc, char** argv) try {
     cli.add_option("--width", width, "image width in pixels")->check(CLI::Range(1, 16384));
     cli.add_option("--height", height, "image height in pixels")->check(CLI::Range(1, 16384));
     cli.add_option("--spp", spp, "samples per pixel")->check(CLI::Range(1, 65536));
-    cli.add_option("--structure", mode, "our structure: none, bvh or mix (default mix)")->check(CLI::IsMember({"none", "bvh", "mix"}));
-    cli.add_option("--bvh", builder, "our builder: median or sah (default sah)")->check(CLI::IsMember({"median", "sah"}));
+    cli.add_option("--structure", mode, "our structure: " + name_list<Structure>() + " (default mix)")
+        ->check(CLI::IsMember(all_names<Structure>()));
+    cli.add_option("--bvh", builder, "our builder: " + name_list<BvhBuilder>() + " (default sah)")
+        ->check(CLI::IsMember(all_names<BvhBuilder>()));
     cli.add_option("--csv", csv_path, "also write the figures to this CSV file");
     try {
         cli.parse(argc, argv);
@@ -90,11 +93,11 @@ int main(int argc, char** argv) try {
     if (width) scene.render.width = *width;
     if (height) scene.render.height = *height;
     if (spp) scene.render.spp = *spp;
-    scene.render.structure = mode == "none" ? Structure::None : mode == "bvh" ? Structure::Bvh : Structure::Mix;
-    scene.render.bvh.builder = builder == "median" ? BvhBuilder::Median : BvhBuilder::Sah;
+    scene.render.structure = from_name<Structure>(mode).value();  // IsMember admitted only the table's names
+    scene.render.bvh.builder = from_name<BvhBuilder>(builder).value();
     scene.render.threads = 1;
     set_ftz();
-    scene.prepare();
+    scene.prepare(scene.render);
     const double our_build_ms = scene.build_ms();
 
     // The rays: camera rays generated as the renderer does, and every query of a real render.
@@ -102,10 +105,10 @@ int main(int argc, char** argv) try {
     std::vector<LoggedRay> camera_rays, all_rays;
     for (int y = 0; y < scene.render.height; ++y)
         for (int x = 0; x < scene.render.width; ++x)
-            for (int s = 0; s < scene.render.spp; ++s) camera_rays.push_back({camera_ray(scene, camera, x, y, s), INFINITY, false});
+            for (int s = 0; s < scene.render.spp; ++s) camera_rays.push_back({camera_ray(scene.render, camera, x, y, s), INFINITY, false});
     all_rays.reserve(camera_rays.size() * 4);
     scene.log_rays(&all_rays);
-    render(scene);
+    render(scene, scene.render);
     scene.log_rays(nullptr);
 
     // Embree: the same spheres, by object index.

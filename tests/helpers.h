@@ -12,7 +12,7 @@ namespace rt::test {
 
 inline Scene scene_from(const std::string& toml) {
     Scene s = parse_scene(toml, "test.toml");
-    s.prepare();
+    s.prepare(s.render);
     return s;
 }
 

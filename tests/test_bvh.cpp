@@ -30,7 +30,7 @@ Scene make_scene(const std::vector<Sph>& spheres, Structure mode, BvhBuilder bui
     s.render.structure = mode;
     s.render.bvh.builder = builder;
     s.render.bvh.max_leaf = leaf;
-    s.prepare();
+    s.prepare(s.render);
     return s;
 }
 
@@ -195,14 +195,14 @@ TEST(Bvh, MixKeepsHugeAndUnboundedObjectsOutOfTheTree) {
     Scene s = load_scene(test::source_path("scenes/original.toml"));
     s.random_spheres[0].count = 50;
     s.render.structure = Structure::Mix;
-    s.prepare();
+    s.prepare(s.render);
     EXPECT_EQ(s.direct_count(), 5u);
     EXPECT_EQ(s.bvh().prims().size(), 53u);
     s.render.structure = Structure::Bvh;
-    s.prepare();
+    s.prepare(s.render);
     EXPECT_EQ(s.direct_count(), 0u);
     s.render.structure = Structure::None;
-    s.prepare();
+    s.prepare(s.render);
     EXPECT_EQ(s.direct_count(), 58u);
     EXPECT_TRUE(s.bvh().empty());
     const Scene p = make_scene({{{0, 0, 0}, 1}, {{5, 0, 0}, 1}}, Structure::Bvh, BvhBuilder::Sah, 1, true);
@@ -215,14 +215,14 @@ TEST(Bvh, AllModesAndBuildersRenderTheSameImage) {
     s.render.height = 64;
     s.render.spp = 2;
     s.render.structure = Structure::None;
-    s.prepare();
-    const RenderResult ref = render(s);
+    s.prepare(s.render);
+    const RenderResult ref = render(s, s.render);
     for (Structure mode : {Structure::Bvh, Structure::Mix})
         for (BvhBuilder b : {BvhBuilder::Median, BvhBuilder::Sah}) {
             s.render.structure = mode;
             s.render.bvh.builder = b;
-            s.prepare();
-            const RenderResult r = render(s);
+            s.prepare(s.render);
+            const RenderResult r = render(s, s.render);
             EXPECT_EQ(std::memcmp(ref.image.pixels.data(), r.image.pixels.data(), ref.image.pixels.size() * sizeof(glm::vec3)), 0)
                 << "mode " << int(mode) << " builder " << int(b);
             EXPECT_EQ(r.stats.rays(), ref.stats.rays());

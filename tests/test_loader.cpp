@@ -111,7 +111,7 @@ TEST(Loader, ReadsTheOriginalScene) {
     ASSERT_EQ(s.random_spheres.size(), 1u);
     EXPECT_EQ(s.random_spheres[0].seed, 757617000u);
     s.random_spheres[0].count = 10;
-    s.prepare();
+    s.prepare(s.render);
     EXPECT_EQ(s.objects().size(), 18u);
     EXPECT_EQ(s.generated_count(), 10u);
     // Centres in [min, max) = [-500, 500) x [-500, 500) x [0, 1000), radius 15.
@@ -125,7 +125,7 @@ TEST(Loader, ReadsTheOriginalScene) {
         }
     }
     // prepare() again regenerates, it does not append.
-    s.prepare();
+    s.prepare(s.render);
     EXPECT_EQ(s.objects().size(), 18u);
 }
 
@@ -154,7 +154,7 @@ TEST(LoaderErrors, DeepKeysAndBracketsAreRefusedBeforeParsing) {
     const Scene s = parse_scene("# a.b.c.d.e.f.g.h.i.j\n[render]\nbackground = [0.5, 0.25, 1.0] # x.y.z.w.v.u.t.s.r\n"
                                 "[materials.'m.a.t.e.r.i.a.l.s.x']\nalbedo = [0.1, 0.2, 0.3]\n", "ok.toml");
     EXPECT_EQ(s.materials.size(), 1u);
-    EXPECT_EQ(s.render.background.y, 0.25f);
+    EXPECT_EQ(s.background.y, 0.25f);
     // Eight parts pass the guard (and meet the ordinary unknown-key check).
     expect_at(error_of("render.a.b.c.d.e.f.g = 1\n"), 1, 0, "unknown key 'a' in [render]");
 }

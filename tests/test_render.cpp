@@ -25,7 +25,7 @@ Scene small_original(int spheres) {
     s.render.width = 48;
     s.render.height = 40;
     s.render.spp = 4;
-    s.prepare();
+    s.prepare(s.render);
     return s;
 }
 
@@ -39,12 +39,12 @@ bool same_pixels(const Image& a, const Image& b) {
 TEST(Render, ThreadsAndTilesDoNotChangeAPixel) {
     Scene s = small_original(60);
     s.render.threads = 1;
-    const RenderResult one = render(s);
+    const RenderResult one = render(s, s.render);
     s.render.threads = 2;
-    const RenderResult two = render(s);
+    const RenderResult two = render(s, s.render);
     s.render.threads = 3;
     s.render.tile = 7;
-    const RenderResult odd = render(s);
+    const RenderResult odd = render(s, s.render);
     EXPECT_TRUE(same_pixels(one.image, two.image));
     EXPECT_TRUE(same_pixels(one.image, odd.image));
     EXPECT_EQ(one.stats.rays(), two.stats.rays());
@@ -53,11 +53,11 @@ TEST(Render, ThreadsAndTilesDoNotChangeAPixel) {
 
 TEST(Render, SameSeedSameImageOtherSeedOtherImage) {
     Scene s = small_original(60);
-    const RenderResult a = render(s);
-    const RenderResult b = render(s);
+    const RenderResult a = render(s, s.render);
+    const RenderResult b = render(s, s.render);
     EXPECT_TRUE(same_pixels(a.image, b.image));
     s.render.seed = 2;
-    const RenderResult c = render(s);
+    const RenderResult c = render(s, s.render);
     EXPECT_FALSE(same_pixels(a.image, c.image));
     // Only the jitter moved: the images agree on average.
     double mean_a = 0, mean_c = 0;
@@ -71,8 +71,8 @@ TEST(Render, SameSeedSameImageOtherSeedOtherImage) {
 TEST(Render, CountsRaysByKind) {
     Scene s = small_original(0);
     s.render.structure = Structure::None;
-    s.prepare();
-    const RenderResult r = render(s);
+    s.prepare(s.render);
+    const RenderResult r = render(s, s.render);
     if (!RT_STATS) GTEST_SKIP() << "counters compiled out";
     EXPECT_EQ(r.stats.camera, std::uint64_t(48 * 40 * 4));
     EXPECT_GT(r.stats.shadow, r.stats.camera);  // up to three lights per diffuse hit
@@ -84,7 +84,7 @@ TEST(Render, CountsRaysByKind) {
     for (int y = 0; y < s.render.height; ++y)
         for (int x = 0; x < s.render.width; ++x)
             for (int k = 0; k < s.render.spp; ++k) {
-                Ray ray = camera_ray(s, cam, x, y, k);
+                Ray ray = camera_ray(s.render, cam, x, y, k);
                 for (int depth = 0;; ++depth) {
                     Hit h;
                     if (!s.intersect(ray, h, scratch)) break;
@@ -107,10 +107,10 @@ TEST(Render, NoNaNOrNegativeRadianceReachesTheImage) {
         s.render.width = 64;
         s.render.height = 48;
         s.render.spp = 2;
-        s.prepare();
+        s.prepare(s.render);
         for (Projection p : {Projection::Perspective, Projection::Orthographic}) {
             s.camera.projection = p;
-            const RenderResult r = render(s);
+            const RenderResult r = render(s, s.render);
             for (const glm::vec3& px : r.image.pixels)
                 for (int c = 0; c < 3; ++c) ASSERT_TRUE(std::isfinite(px[c]) && px[c] >= 0.0f) << name;
         }
@@ -123,7 +123,7 @@ TEST(Render, CancelStopsEarly) {
     s.render.tile = 8;
     std::atomic<bool> cancel{false};
     int tiles = 0;
-    const RenderResult r = render(s, [&](const Tile&) { if (++tiles == 2) cancel = true; }, &cancel);
+    const RenderResult r = render(s, s.render, [&](const Tile&) { if (++tiles == 2) cancel = true; }, &cancel);
     EXPECT_TRUE(r.cancelled);
     EXPECT_EQ(tiles, 2);
 }
@@ -139,8 +139,8 @@ TEST_P(Golden, MatchesTheStoredImage) {
     s.render.width = 96;
     s.render.height = 72;
     s.render.spp = 4;
-    s.prepare();
-    const RenderResult r = render(s);
+    s.prepare(s.render);
+    const RenderResult r = render(s, s.render);
     int w = 0, h = 0, n = 0;
     const std::string golden = test::source_path("tests/golden/" + name + ".png");
     unsigned char* ref = stbi_load(golden.c_str(), &w, &h, &n, 3);
@@ -203,11 +203,11 @@ TEST(ImageFiles, ToneCurveIsTheOriginals) {
 TEST(Render, ProgressivePassesEqualOneRender) {
     Scene s = small_original(40);
     s.render.spp = 7;
-    const RenderResult whole = render(s);
+    const RenderResult whole = render(s, s.render);
     Image sums(s.render.width, s.render.height), image(s.render.width, s.render.height);
     int tiles = 0, starts = 0;
     for (auto [a, b] : {std::pair{0, 1}, std::pair{1, 2}, std::pair{2, 4}, std::pair{4, 7}}) {
-        const RenderResult r = render_samples(s, a, b, sums, &image, [&](const Tile&) { ++tiles; }, nullptr,
+        const RenderResult r = render_samples(s, s.render, a, b, sums, &image, [&](const Tile&) { ++tiles; }, nullptr,
                                               [&](const Tile&) { ++starts; });
         EXPECT_FALSE(r.cancelled);
     }

@@ -90,18 +90,21 @@ private:
 
 // The --stats block, and one "raw" line of exact figures for scripts
 // (bench/sweep.py and bench/scale.py read it).
-void print_stats(const rt::Scene& scene, const rt::RayStats& s, double seconds, double load_ms, double build_ms) {
-    const rt::RenderSettings& rs = scene.render;
+void print_stats(const rt::Scene& scene, const rt::RenderSettings& rs, const rt::RayStats& s, double seconds, double load_ms,
+                 double build_ms) {
     const int threads = rs.threads > 0 ? rs.threads : int(std::max(1u, std::thread::hardware_concurrency()));
-    std::printf("scene          %s: %zu objects (%zu random spheres), %zu lights\n", scene.name.c_str(),
-                scene.objects().size(), scene.generated_count(), scene.lights.size());
+    std::printf("scene          %s: %zu objects (%zu random spheres), %zu point lights, %zu area lights\n", scene.name.c_str(),
+                scene.objects().size(), scene.generated_count(), scene.lights.size(), scene.area_lights.size());
     std::printf("image          %d x %d, %d spp, depth %d, seed %llu, %s camera\n", rs.width, rs.height, rs.spp,
                 rs.max_depth, (unsigned long long)rs.seed,
-                rt::app::name(scene.camera.projection));
-    std::printf("structure      %s", rt::app::name(rs.structure));
+                rt::name(scene.camera.projection));
+    if (!scene.area_lights.empty())
+        std::printf("area lights    %d samples each, %s sampling, %s shadows\n", rs.light_samples, rt::name(rs.light_strategy),
+                    rs.transmissive_shadows ? "transmissive" : "opaque");
+    std::printf("structure      %s", rt::name(rs.structure));
     if (rs.structure != rt::Structure::None)
         std::printf(", %s builder, leaves <= %d, %zu nodes, depth %d, SAH cost %.2f, %zu objects direct, %.1f bytes/object",
-                    rt::app::name(rs.bvh.builder), rs.bvh.max_leaf,
+                    rt::name(rs.bvh.builder), rs.bvh.max_leaf,
                     scene.bvh().nodes().size(), scene.bvh().depth(), scene.bvh().sah_cost(rs.bvh.traversal_cost),
                     scene.direct_count(), double(scene.structure_bytes()) / double(std::max<std::size_t>(1, scene.objects().size())));
     std::printf("\n");
@@ -110,9 +113,9 @@ void print_stats(const rt::Scene& scene, const rt::RayStats& s, double seconds, 
     std::printf("build ms       %.3f\n", build_ms);
     std::printf("render ms      %.1f\n", seconds * 1e3);
     if (RT_STATS) {
-        // Refraction rays appear with refractive materials; until then the count could only read 0.
-        std::printf("rays           %s (camera %s, shadow %s, reflection %s)\n", si(double(s.rays())).c_str(),
-                    si(double(s.camera)).c_str(), si(double(s.shadow)).c_str(), si(double(s.reflection)).c_str());
+        std::printf("rays           %s (camera %s, shadow %s, reflection %s, refraction %s)\n", si(double(s.rays())).c_str(),
+                    si(double(s.camera)).c_str(), si(double(s.shadow)).c_str(), si(double(s.reflection)).c_str(),
+                    si(double(s.refraction)).c_str());
         std::printf("box tests      %s\n", si(double(s.box_tests)).c_str());
         std::printf("object tests   %s\n", si(double(s.object_tests)).c_str());
         std::printf("Mrays/s        %.2f\n", double(s.rays()) / seconds / 1e6);
@@ -183,7 +186,7 @@ int run(int argc, char** argv) {
     rt::check_memory(rt::estimate_memory(scene, window), rt::memory_limit(), scene_path);
 
     bool rewritten = false;
-    scene.prepare(prepare_progress(rewritten));
+    scene.prepare(scene.render, prepare_progress(rewritten));
     if (rewritten) std::fprintf(stderr, "\n");
     const double build_ms = scene.build_ms();
     const double load_ms = ms_since(t_load) - build_ms;
@@ -192,9 +195,10 @@ int run(int argc, char** argv) {
     if (window) {
         rt::RayStats stats;
         double seconds = 0.0;
-        const int status = rt::app::run_window(scene, o, scene_path, stats, seconds);
+        rt::RenderSettings used = scene.render;
+        const int status = rt::app::run_window(scene, o, scene_path, stats, seconds, used);
         if (o.stats) {
-            if (seconds > 0.0) print_stats(scene, stats, seconds, load_ms, build_ms);
+            if (seconds > 0.0) print_stats(scene, used, stats, seconds, load_ms, build_ms);
             else std::printf("stats: no render finished before the window closed\n");
         }
         return status;
@@ -204,14 +208,14 @@ int run(int argc, char** argv) {
     const int tile = std::max(1, rs.tile);
     Progress progress(((rs.width + tile - 1) / tile) * ((rs.height + tile - 1) / tile));
     const rt::RenderResult result =
-        rt::render(scene, [&](const rt::Tile&) { progress.tile_done(); }, &rt::app::cancel_flag());
+        rt::render(scene, rs, [&](const rt::Tile&) { progress.tile_done(); }, &rt::app::cancel_flag());
     progress.finish();
     if (result.cancelled) throw rt::Cancelled();
     rt::write_image(output, result.image, {rs.white, rs.gamma}, &rt::app::cancel_flag());
     std::error_code ec;
     std::cout << "wrote " << std::filesystem::absolute(output, ec).string() << '\n';
 
-    if (o.stats) print_stats(scene, result.stats, result.seconds, load_ms, build_ms);
+    if (o.stats) print_stats(scene, rs, result.stats, result.seconds, load_ms, build_ms);
     return 0;
 }
 

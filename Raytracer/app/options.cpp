@@ -39,14 +39,6 @@ CLI::Validator in_range(long long lo, long long hi) {
         "[" + std::to_string(lo) + ".." + std::to_string(hi) + "]");
 }
 
-// The value of E whose name() is s (s already checked by IsMember).
-template <class E>
-E from_name(const std::string& s, std::initializer_list<E> values) {
-    for (E e : values)
-        if (s == name(e)) return e;
-    return *values.begin();
-}
-
 // Levenshtein distance, for suggesting the option a user meant.
 std::size_t distance(const std::string& a, const std::string& b) {
     std::vector<std::size_t> row(b.size() + 1);
@@ -109,10 +101,6 @@ std::string version_text() {
            ", flags: " + RT_BUILD_FLAGS + (RT_STATS ? ", counters on" : ", counters off (RT_STATS=OFF)");
 }
 
-const char* name(Structure s) { return s == Structure::None ? "none" : s == Structure::Bvh ? "bvh" : "mix"; }
-const char* name(BvhBuilder b) { return b == BvhBuilder::Median ? "median" : "sah"; }
-const char* name(Projection p) { return p == Projection::Perspective ? "perspective" : "orthographic"; }
-
 Options parse_options(int argc, const char* const* argv) {
     Options o;
     CLI::App cli{"raytracer: a small Whitted-style raytracer.\n"
@@ -125,15 +113,21 @@ Options parse_options(int argc, const char* const* argv) {
     cli.add_option("--seed", o.seed, "seed of every random number (same seed, same image)")
         ->check(in_range(0, std::numeric_limits<long long>::max()));
     cli.add_option("--spheres", o.spheres, "count of the scene's random spheres")->check(in_range(0, max_random_spheres));
-    std::string camera, structure, builder;
-    cli.add_option("--camera", camera, "camera model")->check(CLI::IsMember({name(Projection::Perspective), name(Projection::Orthographic)}));
+    std::string camera, structure, builder, strategy;
+    cli.add_option("--camera", camera, "camera model")->check(CLI::IsMember(all_names<Projection>()));
     cli.add_option("--threads", o.threads, "worker threads (0 = all hardware threads)")->check(in_range(0, 1024));
     cli.add_option("--structure", structure,
                    "acceleration structure: none (every ray tests every object), bvh (one BVH over every bounded "
                    "object), mix (a BVH without the huge and unbounded objects; the default, fastest on the shipped scenes)")
-        ->check(CLI::IsMember({name(Structure::None), name(Structure::Bvh), name(Structure::Mix)}));
+        ->check(CLI::IsMember(all_names<Structure>()));
     cli.add_option("--bvh", builder, "BVH builder: median (the original's split) or sah (binned SAH; the default, faster)")
-        ->check(CLI::IsMember({name(BvhBuilder::Median), name(BvhBuilder::Sah)}));
+        ->check(CLI::IsMember(all_names<BvhBuilder>()));
+    cli.add_option("--light-samples", o.light_samples, "shadow samples per area light per shading point (stratified)")
+        ->check(in_range(1, 4096));
+    cli.add_option("--light-strategy", strategy,
+                   "area-light sampling: area (uniform over the light) or solid-angle (uniform over the solid angle it "
+                   "subtends; the default, less noise for large and near lights)")
+        ->check(CLI::IsMember(all_names<LightStrategy>()));
     cli.add_option("--leaf", o.leaf, "most objects per BVH leaf (default 4)")->check(in_range(1, 64));
     cli.add_option("--output,-o", o.output, "output image: .png (tone-mapped) or .pfm (linear float)")
         ->check(CLI::Validator(
@@ -174,10 +168,11 @@ Options parse_options(int argc, const char* const* argv) {
         o.help = true;  // printed; nothing to render
         return o;
     }
-    if (!camera.empty()) o.camera = from_name(camera, {Projection::Perspective, Projection::Orthographic});
-    if (!structure.empty())
-        o.structure = from_name(structure, {Structure::None, Structure::Bvh, Structure::Mix});
-    if (!builder.empty()) o.builder = from_name(builder, {BvhBuilder::Median, BvhBuilder::Sah});
+    // The validators above admit only the table's names.
+    if (!camera.empty()) o.camera = from_name<Projection>(camera);
+    if (!structure.empty()) o.structure = from_name<Structure>(structure);
+    if (!builder.empty()) o.builder = from_name<BvhBuilder>(builder);
+    if (!strategy.empty()) o.light_strategy = from_name<LightStrategy>(strategy);
     return o;
 }
 
@@ -192,6 +187,8 @@ void apply_options(const Options& o, Scene& scene) {
     if (o.structure) r.structure = *o.structure;
     if (o.builder) r.bvh.builder = *o.builder;
     if (o.leaf) r.bvh.max_leaf = *o.leaf;
+    if (o.light_samples) r.light_samples = *o.light_samples;
+    if (o.light_strategy) r.light_strategy = *o.light_strategy;
     if (o.camera) scene.camera.projection = *o.camera;
     if (o.spheres) {
         if (scene.random_spheres.empty())

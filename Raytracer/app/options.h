@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "names.h"
 #include "scene.h"
 
 namespace rt::app {
@@ -15,7 +16,8 @@ struct Options {
     std::optional<Projection> camera;
     std::optional<Structure> structure;
     std::optional<BvhBuilder> builder;
-    std::optional<int> leaf;
+    std::optional<int> leaf, light_samples;
+    std::optional<LightStrategy> light_strategy;
     std::string output;                     // .png or .pfm; empty = <scene name>.png in the working directory
     bool headless = false;                  // never open a window
     bool exit_when_done = false;            // window: close and exit 0 once the last pass is shown (saving it to output)
@@ -25,12 +27,6 @@ struct Options {
 
 // "raytracer 0.1 (commit abc1234), built Release with GCC 12.2.0, flags: ...".
 std::string version_text();
-
-// The names of the choices, as the command line takes them and the title bar
-// and --stats print them.
-const char* name(Structure s);
-const char* name(BvhBuilder b);
-const char* name(Projection p);
 
 // Parses argv. Throws InputError (file "<command line>") naming the option and
 // the reason for a bad value; --help prints the usage and sets help.

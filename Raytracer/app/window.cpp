@@ -42,6 +42,7 @@ const char* const keys[][2] = {
     {"O", "orthographic / perspective"},
     {"B", "next structure: none, bvh, mix"},
     {"+ / -", "double / halve the samples per pixel (restarts)"},
+    {"] / [", "double / halve the light samples per area light (restarts)"},
     {"drag", "orbit around the look-at point (across the window: 180 degrees)"},
     {"wheel", "zoom"},
     {"H", "show / hide this help"},
@@ -68,6 +69,7 @@ public:
     ~Preview() { stop(); }
 
     int run();
+    const RenderSettings& settings() const { return full_; }  // as last rendered (B, + and - change them)
 
 private:
     void start(bool coarse);
@@ -155,14 +157,14 @@ void Preview::start(bool coarse) {
 }
 
 void Preview::worker(bool coarse, int step) {
-    RenderSettings rs = full_;
+    // The pass's own job: the scene is not written to render differently.
+    RenderParams rs = full_;
     rs.width = std::max(1, full_.width / step);
     rs.height = std::max(1, full_.height / step);
-    scene_.render = rs;  // the window thread does not read scene_.render while a worker runs
     const int tile = std::max(1, rs.tile);
     pass_tiles_ = ((rs.width + tile - 1) / tile) * ((rs.height + tile - 1) / tile);
     Image sums(rs.width, rs.height), image(rs.width, rs.height);
-    const ToneMap tm{rs.white, rs.gamma};
+    const ToneMap tm{full_.white, full_.gamma};
     auto scaled = [&](const Tile& t) {
         return Tile{t.x0 * step, t.y0 * step, std::min(full_.width, t.x1 * step), std::min(full_.height, t.y1 * step)};
     };
@@ -197,14 +199,15 @@ void Preview::worker(bool coarse, int step) {
         ++pass_tiles_done_;
     };
     // Passes of 1, 1, 2, 4, ... samples: the whole image at 1 spp first.
-    const int spp = coarse ? 1 : rs.spp;
+    if (coarse) rs.spp = 1;
+    const int spp = rs.spp;
     RayStats total;
     double seconds = 0;
     for (int first = 0; first < spp;) {
         const int last = std::min(spp, std::max(first + 1, 2 * first));
         pass_samples_ = last - first;
         pass_tiles_done_ = 0;
-        const RenderResult r = render_samples(scene_, first, last, sums, &image, finished, &cancel_, started);
+        const RenderResult r = render_samples(scene_, rs, first, last, sums, &image, finished, &cancel_, started);
         if (r.cancelled) return;
         total += r.stats;
         seconds += r.seconds;
@@ -298,8 +301,9 @@ void Preview::update_title() {
     if (!load_error_.empty())
         std::snprintf(buf, sizeof buf, "raytracer: %s (the last good image is shown)", load_error_.c_str());
     else
-        std::snprintf(buf, sizeof buf, "raytracer: %s | %s | %.1f Mrays/s | %s/%s | %s | H: keys", scene_.name.c_str(), progress,
-                      mrays_.load(), name(full_.structure), name(full_.bvh.builder), name(scene_.camera.projection));
+        std::snprintf(buf, sizeof buf, "raytracer: %s | %s | %d light samples | %.1f Mrays/s | %s/%s | %s | H: keys", scene_.name.c_str(),
+                      progress, full_.light_samples, mrays_.load(), name(full_.structure), name(full_.bvh.builder),
+                      name(scene_.camera.projection));
     window_.setTitle(buf);
 }
 
@@ -368,14 +372,19 @@ void Preview::handle(const sf::Event& e) {
                 case sf::Keyboard::B:
                     stop();
                     full_.structure = Structure((int(full_.structure) + 1) % 3);
-                    scene_.render = full_;
-                    scene_.prepare();
+                    scene_.prepare(full_);
                     start(false);
                     return;
                 case sf::Keyboard::Add: case sf::Keyboard::Equal: case sf::Keyboard::Subtract: case sf::Keyboard::Hyphen:
                     stop();
                     full_.spp = (e.key.code == sf::Keyboard::Add || e.key.code == sf::Keyboard::Equal) ? std::min(65536, full_.spp * 2)
                                                                                                        : std::max(1, full_.spp / 2);
+                    start(false);
+                    return;
+                case sf::Keyboard::RBracket: case sf::Keyboard::LBracket:
+                    stop();
+                    full_.light_samples = e.key.code == sf::Keyboard::RBracket ? std::min(4096, full_.light_samples * 2)
+                                                                               : std::max(1, full_.light_samples / 2);
                     start(false);
                     return;
                 default: return;
@@ -471,10 +480,11 @@ void Preview::reload_if_changed() {
         if (camera_unchanged) fresh.camera = scene_.camera;  // keep the orbit and the projection chosen here
         else initial_camera_ = fresh.camera;
         file_camera_ = fresh_file_camera;
-        fresh.render.structure = full_.structure;  // B's choice stays
-        fresh.prepare();
+        const Structure chosen = full_.structure;  // B's choice stays
+        full_ = fresh.render;
+        full_.structure = chosen;
+        fresh.prepare(full_);
         scene_ = std::move(fresh);
-        full_ = scene_.render;
         load_error_.clear();
         size_texture();
         std::cout << "reloaded " << scene_path_ << std::endl;
@@ -539,16 +549,17 @@ int Preview::run() {
         window_.display();
     }
     stop();
-    scene_.render = full_;  // a coarse pass may have left its own settings there
     return status;
 }
 
 }  // namespace
 
-int run_window(Scene& scene, const Options& options, const std::string& scene_path, RayStats& stats, double& seconds) {
+int run_window(Scene& scene, const Options& options, const std::string& scene_path, RayStats& stats, double& seconds,
+               RenderSettings& used) {
     Preview p(scene, options, scene_path);
     const int status = p.run();
     stats = p.last_stats_;
+    used = p.settings();
     seconds = p.last_seconds_;
     return status;
 }

@@ -26,7 +26,9 @@ void show_error(const std::string& message);
 // file that no longer loads keeps the last good image and shows the located
 // error in the window until the next save. Returns the
 // process exit status; stats and seconds receive the counters and render time
-// (all passes) of the last render that finished, seconds 0 when none did.
-int run_window(Scene& scene, const Options& options, const std::string& scene_path, RayStats& stats, double& seconds);
+// (all passes) of the last render that finished, seconds 0 when none did;
+// used the settings last rendered with (the keys change them, never scene.render).
+int run_window(Scene& scene, const Options& options, const std::string& scene_path, RayStats& stats, double& seconds,
+               RenderSettings& used);
 
 }  // namespace rt::app

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "aabb.h"
+#include "bvh_build.h"
 #include "check.h"
 #include "progress.h"
 #include "ray.h"
@@ -23,19 +24,6 @@
 #endif
 
 namespace rt {
-
-enum class BvhBuilder : std::uint8_t {
-    Median,  // the original's: split at the median centroid along the node box's longest axis
-    Sah,     // binned surface area heuristic
-};
-
-struct BvhConfig {
-    BvhBuilder builder = BvhBuilder::Sah;  // how nodes are split
-    int max_leaf = 4;                      // most primitives per leaf (median: leaves hold 1..max_leaf); 4 by measurement
-    int bins = 16;                         // SAH: centroid bins per axis
-    float traversal_cost = 1.0f;           // SAH: cost of visiting a node, relative to one primitive test
-    int median_below = 32;                 // deeper than this, split at the median: depth <= this + log2(n) + 1 <= 64
-};
 
 struct BvhNode {
     Aabb box;              // padded bounds of everything below
@@ -74,12 +62,28 @@ public:
     // tree of depth StackSize + 1 (one deferred sibling per level); the
     // builder's trees fit the default. (Tests pass small sizes.)
     template <int StackSize = max_depth, class Leaf>
-    float closest(const Ray& ray, float tmax, Leaf&& leaf, RayStats& stats) const;
+    float closest(const Ray& ray, float tmax, Leaf&& leaf, RayStats& stats) const {
+        traverse<false, StackSize>(ray, tmax, [&](std::uint32_t i, float& t) {
+            const float before = t;
+            t = leaf(i, t);
+            return t < before;
+        }, stats);
+        return tmax;
+    }
 
     // Any hit: leaf(i) returns true when primitive prims()[i] blocks the ray
     // before tmax; traversal stops there.
     template <int StackSize = max_depth, class Leaf>
-    bool any(const Ray& ray, float tmax, Leaf&& leaf, RayStats& stats) const;
+    bool any(const Ray& ray, float tmax, Leaf&& leaf, RayStats& stats) const {
+        return traverse<true, StackSize>(ray, tmax, [&](std::uint32_t i, float&) { return leaf(i); }, stats);
+    }
+
+    // The one traversal both use (madmann91/bvh's form): leaf(i, tmax) tests
+    // primitive prims()[i] against (0, tmax), lowers tmax to a closer hit and
+    // returns true when it found one. AnyHit stops at the first such leaf;
+    // otherwise the search runs on, pruned by tmax. Returns whether any leaf hit.
+    template <bool AnyHit, int StackSize = max_depth, class Leaf>
+    bool traverse(const Ray& ray, float& tmax, Leaf&& leaf, RayStats& stats) const;
 
 private:
     std::vector<BvhNode> nodes_;
@@ -145,28 +149,37 @@ inline void intersect_children(const BvhNode* pair, const RayBoxes& r, float tma
 #endif
 }
 
-template <int StackSize, class Leaf>
-float Bvh::closest(const Ray& ray, float tmax, Leaf&& leaf, RayStats& stats) const {
-    if (nodes_.empty()) return tmax;
+template <bool AnyHit, int StackSize, class Leaf>
+bool Bvh::traverse(const Ray& ray, float& tmax, Leaf&& leaf, RayStats& stats) const {
+    if (nodes_.empty()) return false;
     const RayBoxes rb(ray);
     struct Entry {
         std::uint32_t node;
-        float t;
+        float t;  // entry distance of its box: popped only while it starts before the closest hit
     };
     Entry stack[StackSize];
     int sp = 0;
+    bool found = false;
     RT_COUNT(stats, box_tests, 1);
-    if (box_entry(nodes_[0].box, rb.origin, rb.inv, tmax) == INFINITY) return tmax;
+    if (box_entry(nodes_[0].box, rb.origin, rb.inv, tmax) == INFINITY) return false;
     std::uint32_t node = 0;
     for (;;) {
         const BvhNode& n = nodes_[node];
         if (n.leaf()) {
-            RT_COUNT(stats, object_tests, n.count);
-            for (std::uint32_t i = n.index; i < n.index + n.count; ++i) tmax = leaf(i, tmax);
+            if constexpr (AnyHit) {
+                for (std::uint32_t i = n.index; i < n.index + n.count; ++i) {
+                    RT_COUNT(stats, object_tests, 1);  // up to the blocker
+                    if (leaf(i, tmax)) return true;
+                }
+            } else {
+                RT_COUNT(stats, object_tests, n.count);
+                for (std::uint32_t i = n.index; i < n.index + n.count; ++i) found |= leaf(i, tmax);
+            }
         } else {
             RT_COUNT(stats, box_tests, 2);
             float tl, tr;
             intersect_children(&nodes_[n.index], rb, tmax, tl, tr);
+            // Nearer child first: it holds the closest hit, or a blocker, more often.
             std::uint32_t near = n.index, far = n.index + 1;
             if (tr < tl) {
                 std::swap(tl, tr);
@@ -183,50 +196,13 @@ float Bvh::closest(const Ray& ray, float tmax, Leaf&& leaf, RayStats& stats) con
         }
         // Pop the next node that still starts before the closest hit.
         for (;;) {
-            if (sp == 0) return tmax;
+            if (sp == 0) return found;
             const Entry e = stack[--sp];
             if (e.t <= tmax * box_widen) {
                 node = e.node;
                 break;
             }
         }
-    }
-}
-
-template <int StackSize, class Leaf>
-bool Bvh::any(const Ray& ray, float tmax, Leaf&& leaf, RayStats& stats) const {
-    if (nodes_.empty()) return false;
-    const RayBoxes rb(ray);
-    std::uint32_t stack[StackSize];
-    int sp = 0;
-    RT_COUNT(stats, box_tests, 1);
-    if (box_entry(nodes_[0].box, rb.origin, rb.inv, tmax) == INFINITY) return false;
-    std::uint32_t node = 0;
-    for (;;) {
-        const BvhNode& n = nodes_[node];
-        if (n.leaf()) {
-            for (std::uint32_t i = n.index; i < n.index + n.count; ++i) {
-                RT_COUNT(stats, object_tests, 1);
-                if (leaf(i)) return true;
-            }
-        } else {
-            RT_COUNT(stats, box_tests, 2);
-            float tl, tr;
-            intersect_children(&nodes_[n.index], rb, tmax, tl, tr);
-            if (tl != INFINITY || tr != INFINITY) {
-                // Nearer first: a blocker is likelier close to the surface.
-                const bool left_first = tl <= tr;
-                const std::uint32_t first = left_first ? n.index : n.index + 1;
-                if (tl != INFINITY && tr != INFINITY) {
-                    RT_DCHECK(sp < StackSize);
-                    stack[sp++] = left_first ? n.index + 1 : n.index;
-                }
-                node = first;
-                continue;
-            }
-        }
-        if (sp == 0) return false;
-        node = stack[--sp];
     }
 }
 

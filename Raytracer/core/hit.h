@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <limits>
 
+#include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
 namespace rt {
@@ -23,5 +24,14 @@ struct SurfacePoint {
     bool front = true;       // true when the ray hit the outside (the side the object's normal points to)
     std::uint32_t material = 0;
 };
+
+// The one face-forward rule for every shape: outward is the shape's unit
+// normal on its outside; the surface point's normal faces the ray instead,
+// and front says whether the ray came from the outside. A ray exactly
+// tangent to the surface (dot = 0) counts as hitting the back.
+inline void face_forward(SurfacePoint& s, const glm::vec3& outward, const glm::vec3& dir) {
+    s.front = glm::dot(outward, dir) < 0.0f;
+    s.n = s.front ? outward : -outward;
+}
 
 }  // namespace rt

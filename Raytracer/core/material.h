@@ -1,6 +1,5 @@
 #pragma once
-// Materials are plain data; the integrator switches on the kind. A later
-// issue adds Refractive (with an index of refraction) beside these.
+// Materials are plain data; the integrator switches on the kind.
 #include <cstdint>
 #include <string>
 
@@ -11,12 +10,17 @@ namespace rt {
 enum class MaterialKind : std::uint8_t {
     Diffuse,     // Lambertian: radiance = albedo / pi * irradiance
     Reflective,  // perfect mirror: radiance = tint * radiance along the mirror direction
+    Dielectric,  // glass, water: Fresnel-weighted reflection and refraction (Snell), Beer-Lambert absorption inside
 };
 
 struct Material {
     std::string name;                          // the name scene files refer to
     MaterialKind kind = MaterialKind::Diffuse;
     glm::vec3 color{0.8f};                     // albedo (Diffuse) or tint (Reflective), each in [0, 1]
+    float ior = 1.5f;                          // Dielectric: index of refraction of the inside, > 0
+    glm::vec3 absorption{0.0f};                // Dielectric: absorption coefficient inside, per world unit, >= 0
+    int priority = 0;                          // Dielectric: where media overlap, the higher priority owns the
+                                               // overlap (Schmidt and Budge); equal: the medium entered last
 };
 
 }  // namespace rt

@@ -76,7 +76,7 @@ MemoryEstimate estimate_memory(const Scene& scene, bool window) {
     MemoryEstimate e;
     e.objects = scene.objects().size();
     for (const RandomSpheres& g : scene.random_spheres) e.objects += std::uint64_t(g.count);
-    const bool tree = scene.render.structure != Structure::None;
+    const bool tree = scene.render.structure != Structure::None;  // the settings main() passes to prepare() and render()
     e.scene = fixed_bytes + e.objects * (tree ? bytes_per_tree_object : bytes_per_direct_object);
     e.image = std::uint64_t(scene.render.width) * std::uint64_t(scene.render.height) * (window ? 40 : 32);
     return e;

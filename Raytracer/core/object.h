@@ -32,7 +32,9 @@ public:
     // Surface data for a hit this object reported.
     virtual SurfacePoint surface(const Ray& ray, const Hit& hit) const = 0;
 
-    std::uint32_t material = 0;  // index into Scene::materials
+    std::uint32_t material = 0;        // index into Scene::materials
+    std::uint32_t light = no_light;    // index into Scene::area_lights when this surface emits
+    static constexpr std::uint32_t no_light = UINT32_MAX;
 };
 
 }  // namespace rt

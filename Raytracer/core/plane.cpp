@@ -23,8 +23,7 @@ bool Plane::intersect(const Ray& ray, Hit& hit) const {
 SurfacePoint Plane::surface(const Ray& ray, const Hit& hit) const {
     SurfacePoint s;
     s.p = ray.at(hit.t);
-    s.front = glm::dot(normal, ray.dir) < 0.0f;
-    s.n = s.front ? normal : -normal;
+    face_forward(s, normal, ray.dir);
     s.material = material;
     return s;
 }

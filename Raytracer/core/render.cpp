@@ -10,58 +10,89 @@
 #include <glm/geometric.hpp>
 
 #include "check.h"
+#include "direct_light.h"
 #include "offset.h"
 #include "sampler.h"
 
 namespace rt {
 
-glm::vec3 direct_light(const Scene& scene, const SurfacePoint& sp, RayStats& stats) {
-    glm::vec3 sum(0.0f);
-    const glm::vec3 origin = offset_origin(sp.p, sp.n);
-    for (const PointLight& light : scene.lights) {
-        const glm::vec3 to = light.position - sp.p;
-        const float d2 = glm::dot(to, to);
-        if (!(d2 > 0.0f)) continue;  // a light on the surface itself lights nothing
-        const glm::vec3 wi = to / std::sqrt(d2);
-        const float cos = glm::dot(sp.n, wi);
-        if (cos <= 0.0f) continue;  // light behind the surface: Lambert's cosine clamps to 0
-        RT_COUNT(stats, shadow, 1);
-        const glm::vec3 to_light = light.position - origin;
-        const float dist = glm::length(to_light);
-        if (scene.occluded({origin, to_light / dist}, dist, stats)) continue;
-        sum += light.color * (light.intensity * cos / (std::numbers::pi_v<float> * d2));
-    }
-    return sum;
-}
-
-glm::vec3 trace(const Scene& scene, const Ray& ray, int depth, RayStats& stats) {
-    Hit hit;
-    if (!scene.intersect(ray, hit, stats)) return scene.render.background;
-    const SurfacePoint sp = scene.surface(ray, hit);
-    const Material& m = scene.materials[sp.material];
-    switch (m.kind) {
-        case MaterialKind::Diffuse:
-            return m.color * direct_light(scene, sp, stats);
-        case MaterialKind::Reflective: {
-            if (depth >= scene.render.max_depth) return glm::vec3(0.0f);
-            RT_COUNT(stats, reflection, 1);
-            const Ray r{offset_origin(sp.p, sp.n), glm::reflect(ray.dir, sp.n)};
-            return m.color * trace(scene, r, depth + 1, stats);
+glm::vec3 trace(const Scene& scene, const RenderParams& params, const Ray& ray_in, int depth, float weight,
+                const Media& media_in, std::uint64_t key, RayStats& stats) {
+    Ray ray = ray_in;
+    Media media = media_in;
+    glm::vec3 through(1.0f);  // absorption of the media passed so far, and false interfaces crossed
+    for (int passes = 0;; ++passes) {
+        Hit hit;
+        const bool found = scene.intersect(ray, hit, stats);
+        if (const int m = media.current(); m >= 0) {
+            const glm::vec3 segment = transmittance(scene.materials[std::size_t(m)].absorption, hit.t);
+            through *= segment;
+            weight *= std::max(segment.x, std::max(segment.y, segment.z));
         }
+        if (!found) return through * scene.background;
+        const Object& object = *scene.objects()[hit.object];
+        const SurfacePoint sp = scene.surface(ray, hit);
+        if (object.light != Object::no_light) {  // emits from its front (both sides when two-sided)
+            const AreaLight& l = scene.area_lights[object.light];
+            return sp.front || l.two_sided ? through * l.radiance : glm::vec3(0.0f);
+        }
+        const Material& m = scene.materials[sp.material];
+        switch (m.kind) {
+            case MaterialKind::Diffuse:
+                return through * m.color * direct_light(scene, params, sp, key, media, stats);
+            case MaterialKind::Reflective: {
+                if (depth >= params.max_depth) return glm::vec3(0.0f);
+                const float w = weight * std::max(m.color.x, std::max(m.color.y, m.color.z));
+                if (w < params.min_weight) return glm::vec3(0.0f);
+                RT_COUNT(stats, reflection, 1);
+                const Ray r{offset_origin(sp.p, sp.n), glm::reflect(ray.dir, sp.n)};
+                return through * m.color * trace(scene, params, r, depth + 1, w, media, hash(key, 1), stats);
+            }
+            case MaterialKind::Dielectric: {
+                const Crossing c = cross(scene.materials, media, sp);
+                if (!c.real) {
+                    // Inside a medium of higher priority this surface is no
+                    // interface: on, unbent, with the media updated (bounded,
+                    // as a false surface could repeat forever in bad input).
+                    if (passes >= 64) return glm::vec3(0.0f);
+                    ray.origin = offset_origin(sp.p, -sp.n);
+                    media = c.after;
+                    continue;
+                }
+                if (depth >= params.max_depth) return glm::vec3(0.0f);
+                // Whitted's split: both rays, weighted by R and 1 - R; no random choice.
+                const float cos_i = -glm::dot(ray.dir, sp.n);
+                const float eta = c.n1 / c.n2;
+                const float R = fresnel_dielectric(cos_i, eta);
+                glm::vec3 sum(0.0f);
+                if (weight * R >= params.min_weight) {
+                    RT_COUNT(stats, reflection, 1);
+                    const Ray r{offset_origin(sp.p, sp.n), glm::reflect(ray.dir, sp.n)};
+                    sum += R * trace(scene, params, r, depth + 1, weight * R, media, hash(key, 1), stats);
+                }
+                glm::vec3 dir;
+                if (R < 1.0f && weight * (1.0f - R) >= params.min_weight && refract(ray.dir, sp.n, eta, dir)) {
+                    RT_COUNT(stats, refraction, 1);
+                    const Ray t{offset_origin(sp.p, -sp.n), dir};
+                    sum += (1.0f - R) * trace(scene, params, t, depth + 1, weight * (1.0f - R), c.after, hash(key, 2), stats);
+                }
+                return through * sum;
+            }
+        }
+        return glm::vec3(0.0f);
     }
-    return glm::vec3(0.0f);
 }
 
-Ray camera_ray(const Scene& scene, const Camera& camera, int x, int y, int s) {
-    const RenderSettings& rs = scene.render;
-    const auto pattern = std::uint32_t(hash(rs.seed, std::uint64_t(y) * std::uint64_t(rs.width) + std::uint64_t(x)));
-    const glm::vec2 j = cmj_sample(std::uint32_t(s), std::uint32_t(rs.spp), pattern);
+Ray camera_ray(const RenderParams& params, const Camera& camera, int x, int y, int s, std::uint64_t* key) {
+    const std::uint64_t pixel = hash(params.seed, std::uint64_t(y) * std::uint64_t(params.width) + std::uint64_t(x));
+    const auto pattern = std::uint32_t(pixel);
+    if (key) *key = hash(pixel ^ 0x70617468ull, std::uint64_t(s));  // "path"
+    const glm::vec2 j = cmj_sample(std::uint32_t(s), std::uint32_t(params.spp), pattern);
     return camera.generate(float(x) + j.x, float(y) + j.y);
 }
 
-RenderResult render_samples(const Scene& scene, int first, int last, Image& sums, Image* image, const TileCallback& on_tile,
-                            const std::atomic<bool>* cancel, const TileCallback& on_start) {
-    const RenderSettings& rs = scene.render;
+RenderResult render_samples(const Scene& scene, const RenderParams& rs, int first, int last, Image& sums, Image* image,
+                            const TileCallback& on_tile, const std::atomic<bool>* cancel, const TileCallback& on_start) {
     const auto start = std::chrono::steady_clock::now();
     const Camera camera(scene.camera, rs.width, rs.height);
     RT_CHECK(sums.width == rs.width && sums.height == rs.height);
@@ -94,7 +125,9 @@ RenderResult render_samples(const Scene& scene, int first, int last, Image& sums
                     glm::vec3 sum = sums.at(x, y);
                     for (int k = first; k < last; ++k) {
                         RT_COUNT(stats, camera, 1);
-                        sum += trace(scene, camera_ray(scene, camera, x, y, k), 0, stats);
+                        std::uint64_t key;
+                        const Ray ray = camera_ray(rs, camera, x, y, k, &key);
+                        sum += trace(scene, rs, ray, key, stats);
                     }
                     sums.at(x, y) = sum;
                     if (image) image->at(x, y) = sum / float(last);
@@ -114,9 +147,9 @@ RenderResult render_samples(const Scene& scene, int first, int last, Image& sums
     return result;
 }
 
-RenderResult render(const Scene& scene, const TileCallback& on_tile, const std::atomic<bool>* cancel) {
-    Image sums(scene.render.width, scene.render.height), image(scene.render.width, scene.render.height);
-    RenderResult result = render_samples(scene, 0, scene.render.spp, sums, &image, on_tile, cancel);
+RenderResult render(const Scene& scene, const RenderParams& params, const TileCallback& on_tile, const std::atomic<bool>* cancel) {
+    Image sums(params.width, params.height), image(params.width, params.height);
+    RenderResult result = render_samples(scene, params, 0, params.spp, sums, &image, on_tile, cancel);
     result.image = std::move(image);
     return result;
 }

@@ -1,12 +1,17 @@
 #pragma once
 // Whitted-style light transport and the tiled, multi-threaded image loop.
+// The job is an argument (RenderParams: size, samples, light samples, seed),
+// the accumulation buffers are the caller's, and the scene is only read.
 #include <atomic>
+#include <cstdint>
 #include <functional>
 
 #include <glm/vec3.hpp>
 
+#include "dielectric.h"
 #include "image.h"
 #include "scene.h"
+#include "settings.h"
 #include "stats.h"
 
 namespace rt {
@@ -26,31 +31,37 @@ struct RenderResult {
     bool cancelled = false;  // stopped early through the cancel flag; the image is incomplete
 };
 
-// Renders scene (prepared) with scene.render's settings on scene.render.threads
-// threads: render_samples over [0, spp). Pixel values depend only on the scene
-// and settings, never on the thread count or the order in which tiles finish.
-RenderResult render(const Scene& scene, const TileCallback& on_tile = {}, const std::atomic<bool>* cancel = nullptr);
+// Renders scene (prepared) as params say, on params.threads threads:
+// render_samples over [0, params.spp). Pixel values depend only on the scene
+// and params (not their threads and tile), never on the order tiles finish.
+RenderResult render(const Scene& scene, const RenderParams& params, const TileCallback& on_tile = {},
+                    const std::atomic<bool>* cancel = nullptr);
 
-// What the point lights give a diffuse surface at sp, before its albedo:
-// the sum over unoccluded lights of intensity * color * max(0, cos) / (pi d^2).
-// A light behind the surface (cos <= 0) adds exactly 0 and casts no shadow ray.
-glm::vec3 direct_light(const Scene& scene, const SurfacePoint& sp, RayStats& stats);
+// Radiance arriving along ray. depth: bounces taken before this ray (mirror
+// and glass together, up to params.max_depth); weight: the share of its
+// pixel this ray carries (branches below params.min_weight are not traced);
+// media: what the ray travels in; key: the path's random stream (each branch
+// hashes its own).
+glm::vec3 trace(const Scene& scene, const RenderParams& params, const Ray& ray, int depth, float weight,
+                const Media& media, std::uint64_t key, RayStats& stats);
+// A camera ray's radiance: depth 0, weight 1, in vacuum.
+inline glm::vec3 trace(const Scene& scene, const RenderParams& params, const Ray& ray, std::uint64_t key, RayStats& stats) {
+    return trace(scene, params, ray, 0, 1.0f, Media{}, key, stats);
+}
 
-// Radiance arriving along ray; depth = bounces taken before this ray.
-glm::vec3 trace(const Scene& scene, const Ray& ray, int depth, RayStats& stats);
-
-// Camera ray of sample s of pixel (x, y): jittered by the pixel's CMJ pattern.
-Ray camera_ray(const Scene& scene, const Camera& camera, int x, int y, int s);
+// Camera ray of sample s of pixel (x, y): jittered by the pixel's CMJ
+// pattern of params.spp samples; key receives the path's random stream.
+Ray camera_ray(const RenderParams& params, const Camera& camera, int x, int y, int s, std::uint64_t* key = nullptr);
 
 // Progressive rendering: adds samples [first, last) of every pixel to sums
-// (linear radiance sums, the image's size), tile by tile, and when image is
-// given writes sums / last into it. A pixel's samples are added in index order,
-// so passes [0, a), [a, b), ... leave the same sums, bit for bit, as one pass
-// [0, b): the last pass of a progressive render equals render(). on_start runs
-// when a worker takes a tile, on_tile when it is done; both may run
-// concurrently on several workers. cancel is polled per row.
-RenderResult render_samples(const Scene& scene, int first, int last, Image& sums, Image* image,
-                            const TileCallback& on_tile = {}, const std::atomic<bool>* cancel = nullptr,
+// (the caller's state: linear radiance sums, params' size), tile by tile,
+// and when image is given writes sums / last into it. A pixel's samples are
+// added in index order, so passes [0, a), [a, b), ... leave the same sums,
+// bit for bit, as one pass [0, b): the last pass of a progressive render
+// equals render(). on_start runs when a worker takes a tile, on_tile when it
+// is done; both may run concurrently on several workers. cancel is polled per row.
+RenderResult render_samples(const Scene& scene, const RenderParams& params, int first, int last, Image& sums,
+                            Image* image, const TileCallback& on_tile = {}, const std::atomic<bool>* cancel = nullptr,
                             const TileCallback& on_start = {});
 
 }  // namespace rt

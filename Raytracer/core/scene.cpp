@@ -38,8 +38,34 @@ void Scene::add(std::unique_ptr<Object> object) {
     prepared_ = false;
 }
 
-void Scene::prepare(const ProgressFn& progress) {
+void Scene::add_light(const Rect& shape, const glm::vec3& radiance, bool two_sided) {
+    auto object = std::make_unique<Rect>(shape);
+    AreaLight l;
+    l.type = LightType::Rect;
+    l.radiance = radiance;
+    l.two_sided = two_sided;
+    l.object = std::uint32_t(objects_.size());
+    l.rect = object.get();
+    object->light = std::uint32_t(area_lights.size());
+    area_lights.push_back(l);
+    add(std::move(object));
+}
+
+void Scene::add_light(const Sphere& shape, const glm::vec3& radiance) {
+    auto object = std::make_unique<Sphere>(shape);
+    AreaLight l;
+    l.type = LightType::Sphere;
+    l.radiance = radiance;
+    l.object = std::uint32_t(objects_.size());
+    l.sphere = object.get();
+    object->light = std::uint32_t(area_lights.size());
+    area_lights.push_back(l);
+    add(std::move(object));
+}
+
+void Scene::prepare(const StructureParams& params, const ProgressFn& progress) {
     prepared_ = false;
+    built_ = params;
     objects_.resize(explicit_count_);
     generated_ = 0;
     std::uint64_t total = 0;
@@ -76,16 +102,16 @@ void Scene::prepare(const ProgressFn& progress) {
     Aabb all;
     for (const auto& o : objects_)
         if (const Aabb b = o->bounds(); b.bounded()) all.expand(b);
-    const float wide = render.mix_fraction * (all.empty() ? 0.0f : glm::max(all.extent().x, glm::max(all.extent().y, all.extent().z)));
+    const float wide = params.mix_fraction * (all.empty() ? 0.0f : glm::max(all.extent().x, glm::max(all.extent().y, all.extent().z)));
     std::vector<Aabb> boxes;
-    boxes.reserve(render.structure == Structure::None ? 0 : objects_.size());
+    boxes.reserve(params.structure == Structure::None ? 0 : objects_.size());
     for (std::uint32_t i = 0; i < objects_.size(); ++i) {
         const Object& o = *objects_[i];
         const Aabb b = o.bounds();
         const auto* s = dynamic_cast<const Sphere*>(&o);
         const PackedSphere packed{s ? s->center : glm::vec3(0.0f), s ? s->radius : -1.0f, i};
-        bool in_tree = render.structure != Structure::None && b.bounded();
-        if (in_tree && render.structure == Structure::Mix) {
+        bool in_tree = params.structure != Structure::None && b.bounded();
+        if (in_tree && params.structure == Structure::Mix) {
             const glm::vec3 e = b.extent();
             in_tree = std::max(e.x, std::max(e.y, e.z)) <= wide;
         }
@@ -104,7 +130,7 @@ void Scene::prepare(const ProgressFn& progress) {
         }
     }
     if (progress && boxes.size() >= (1u << 16)) progress("building the BVH", 0.0);
-    bvh_ = Bvh(boxes, render.bvh, progress);
+    bvh_ = Bvh(boxes, params.bvh, progress);
     // Leaf order, so a leaf reads its objects from one contiguous run.
     std::vector<PackedSphere> ordered(tree_.size());
     for (std::size_t i = 0; i < tree_.size(); ++i) ordered[i] = tree_[bvh_.prims()[i]];

@@ -1,7 +1,7 @@
 #pragma once
 // A scene is a camera, render settings, materials, objects and lights. After
 // prepare() it answers closest-hit and any-hit queries through the structure
-// that render.structure names.
+// that prepare()'s StructureParams name. Rendering reads it and never writes it.
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -14,7 +14,9 @@
 #include "material.h"
 #include "object.h"
 #include "progress.h"
+#include "rect.h"
 #include "settings.h"
+#include "sphere.h"
 #include "stats.h"
 
 namespace rt {
@@ -44,19 +46,25 @@ struct LoggedRay {
 class Scene {
 public:
     CameraSettings camera;
-    RenderSettings render;
+    RenderSettings render;                      // as the file's [render] says; pass it (or a changed copy) to prepare() and render()
+    glm::vec3 background{0.0f};                 // radiance of rays that leave the scene
     std::vector<Material> materials;
     std::vector<PointLight> lights;
+    std::vector<AreaLight> area_lights;         // their surfaces are objects (add_light)
     std::vector<RandomSpheres> random_spheres;  // expanded by prepare()
     std::string name = "scene";                 // file stem, for default output names
 
     void add(std::unique_ptr<Object> object);
+    // An area light over a copy of shape, which becomes one of the objects.
+    // radiance: per channel, >= 0; two_sided: a Rect emits from both sides.
+    void add_light(const Rect& shape, const glm::vec3& radiance, bool two_sided = false);
+    void add_light(const Sphere& shape, const glm::vec3& radiance);
 
-    // Expands the generators and builds the structure of render.structure
-    // with render.bvh. Call after the last edit and before the first ray;
-    // calling it again rebuilds from scratch. progress hears of long builds
-    // (see progress.h); when it throws, the scene stays unprepared.
-    void prepare(const ProgressFn& progress = {});
+    // Expands the generators and builds the structure that params name. Call
+    // after the last edit and before the first ray; calling it again rebuilds
+    // from scratch. progress hears of long builds (see progress.h); when it
+    // throws, the scene stays unprepared.
+    void prepare(const StructureParams& params, const ProgressFn& progress = {});
 
     // Closest hit with distance in (0, hit.t): fills hit and returns true.
     // Equal distances go to the lower object index, so every structure and
@@ -74,6 +82,7 @@ public:
     void log_rays(std::vector<LoggedRay>* log) const { log_ = log; }
 
     // What prepare() built.
+    const StructureParams& structure() const { return built_; }
     const Bvh& bvh() const { return bvh_; }
     std::size_t direct_count() const { return direct_.size() + others_.size(); }  // objects tested outside the tree
     double build_ms() const { return build_ms_; }
@@ -104,6 +113,7 @@ private:
     Bvh bvh_;                           // over tree_
     std::vector<PackedSphere> tree_;    // the tree's objects in leaf order
     double build_ms_ = 0.0;
+    StructureParams built_;
     bool prepared_ = false;
     mutable std::vector<LoggedRay>* log_ = nullptr;
 };

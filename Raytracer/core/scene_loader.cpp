@@ -2,6 +2,7 @@
 
 #include <cerrno>
 #include <cmath>
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -15,6 +16,8 @@
 #include <toml++/toml.h>
 
 #include "error.h"
+#include "names.h"
+#include "rect.h"
 #include "plane.h"
 #include "sphere.h"
 #include "toml_depth.h"
@@ -144,18 +147,20 @@ public:
         return n->as_string()->get();
     }
 
-    // One of `choices`; returns its index.
-    int choice(const char* key, std::initializer_list<const char*> choices, int fallback) const {
+    // One of E's names (names.h).
+    template <class E>
+    E choice(const char* key, E fallback) const {
         if (!has(key)) return fallback;
         const std::string s = string(key);
-        int i = 0;
-        std::string list;
-        for (const char* c : choices) {
-            if (s == c) return i;
-            list += std::string(list.empty() ? "" : ", ") + "\"" + c + "\"";
-            ++i;
-        }
-        fail_at(key, "'" + std::string(key) + "' in " + context_ + " must be one of " + list + ", not \"" + s + "\"");
+        if (const std::optional<E> e = from_name<E>(s)) return *e;
+        fail_at(key, "'" + std::string(key) + "' in " + context_ + " must be one of " + name_list<E>("\"") + ", not \"" + s + "\"");
+    }
+
+    bool boolean(const char* key, bool fallback) const {
+        const toml::node* n = find(key);
+        if (!n) return fallback;
+        if (!n->is_boolean()) fail(*n, "'" + std::string(key) + "' in " + context_ + " must be true or false, not " + type_name(*n));
+        return n->as_boolean()->get();
     }
 
     static std::string type_name(const toml::node& n) {
@@ -201,7 +206,7 @@ void for_each_entry(const toml::table& root, const char* name, const std::string
 void read_camera(const Reader& r, Scene& scene) {
     r.check_keys({"type", "position", "look_at", "up", "fov", "focal_distance", "view_height"});
     CameraSettings& c = scene.camera;
-    c.projection = Projection(r.choice("type", {"perspective", "orthographic"}, 0));
+    c.projection = r.choice("type", c.projection);
     c.position = r.vec3("position", c.position);
     c.look_at = r.vec3("look_at", c.look_at);
     c.up = r.has("up") ? r.direction("up") : c.up;
@@ -228,16 +233,22 @@ void read_camera(const Reader& r, Scene& scene) {
     c.view_height = r.non_negative("view_height", 0.0f);
 }
 
-void read_render(const Reader& r, RenderSettings& s) {
-    r.check_keys({"width", "height", "spp", "max_depth", "seed", "background", "white", "gamma"});
+void read_render(const Reader& r, RenderSettings& s, glm::vec3& background) {
+    r.check_keys({"width", "height", "spp", "max_depth", "seed", "background", "white", "gamma", "light_samples",
+                  "light_strategy", "min_weight", "transmissive_shadows"});
     s.width = int(r.integer("width", s.width, 1, 16384));
     s.height = int(r.integer("height", s.height, 1, 16384));
     s.spp = int(r.integer("spp", s.spp, 1, 65536));
     s.max_depth = int(r.integer("max_depth", s.max_depth, 0, 64));
     s.seed = std::uint64_t(r.integer("seed", std::int64_t(s.seed), 0, INT64_MAX));
-    s.background = r.vec3("background", s.background);
+    s.light_samples = int(r.integer("light_samples", s.light_samples, 1, 4096));
+    s.light_strategy = r.choice("light_strategy", s.light_strategy);
+    s.min_weight = r.non_negative("min_weight", s.min_weight);
+    if (s.min_weight > 1.0f) r.fail_at("min_weight", "'min_weight' in [render] must be at most 1 (the weight of a camera ray)");
+    s.transmissive_shadows = r.boolean("transmissive_shadows", s.transmissive_shadows);
+    background = r.vec3("background", background);
     for (int i = 0; i < 3; ++i)
-        if (s.background[i] < 0.0f) r.fail_at("background", "'background' in [render] must not be negative");
+        if (background[i] < 0.0f) r.fail_at("background", "'background' in [render] must not be negative");
     s.white = r.positive("white", s.white);
     s.gamma = r.positive("gamma", s.gamma);
 }
@@ -249,6 +260,49 @@ std::uint32_t material_ref(const Reader& r, const std::map<std::string, std::uin
     std::string list;
     for (const auto& [n, i] : names) list += (list.empty() ? "" : ", ") + n;
     r.fail_at("material", "unknown material '" + name + "'; defined: " + (list.empty() ? "none" : list));
+}
+
+// [[light]]: a point light by default, or an area light ("rect", "sphere")
+// whose surface becomes an object of the scene.
+void read_light(const Reader& r, Scene& scene) {
+    const LightType type = r.choice("type", LightType::Point);
+    if (type == LightType::Point) {
+        r.check_keys({"type", "position", "intensity", "color"});
+        PointLight l;
+        l.position = r.vec3("position");
+        l.intensity = r.non_negative("intensity", PointLight{}.intensity);
+        l.color = r.color("color", glm::vec3(1.0f), 1e30f);
+        scene.lights.push_back(l);
+        return;
+    }
+    auto emitted = [&] {
+        const float radiance = r.non_negative("radiance", 1.0f);
+        const glm::vec3 e = radiance * r.color("color", glm::vec3(1.0f), 1e30f);
+        if (!std::isfinite(e.x) || !std::isfinite(e.y) || !std::isfinite(e.z))
+            r.fail_at("radiance", "'radiance' x 'color' in [[light]] overflows 32-bit floats");
+        return e;
+    };
+    if (type == LightType::Sphere) {
+        r.check_keys({"type", "center", "radius", "radiance", "color"});
+        const Sphere s(r.vec3("center"), r.positive("radius"));
+        scene.add_light(s, emitted());
+        return;
+    }
+    r.check_keys({"type", "corner", "edge1", "edge2", "radiance", "color", "two_sided"});
+    const glm::vec3 corner = r.vec3("corner"), e1 = r.direction("edge1"), e2 = r.direction("edge2");
+    // Perpendicular within 1e-6 relative (the solid-angle sampler needs a
+    // rectangle); in double, so that the check itself cannot overflow.
+    const glm::dvec3 a(e1), b(e2);
+    const double la = glm::length(a), lb = glm::length(b);
+    if (!(std::abs(glm::dot(a, b)) <= 1e-6 * la * lb))
+        r.fail_at("edge2", "'edge1' and 'edge2' in [[light]] must be perpendicular (a rectangle), within 1e-6 relative; "
+                           "the angle between them is " + Reader::format(std::acos(std::clamp(glm::dot(a, b) / (la * lb), -1.0, 1.0)) * 180.0 / 3.14159265358979) + " degrees");
+    if (!std::isfinite(float(la * lb)) || !(float(la * lb) > 0.0f))
+        r.fail_at("edge2", "the rectangle of [[light]] has an area outside the 32-bit float range");
+    const glm::vec3 far = corner + e1 + e2;
+    if (!std::isfinite(far.x) || !std::isfinite(far.y) || !std::isfinite(far.z))
+        r.fail_at("edge2", "the rectangle of [[light]] reaches beyond the 32-bit float range");
+    scene.add_light(Rect(corner, e1, e2), emitted(), r.boolean("two_sided", false));
 }
 
 }  // namespace
@@ -268,7 +322,7 @@ Scene parse_scene(std::string_view text, const std::string& source) {
     top.check_keys({"camera", "render", "materials", "sphere", "plane", "light", "random_spheres"});
 
     // [render] first: focal_distance in [camera] depends on the height.
-    if (const toml::node* n = root.get("render")) read_render(Reader(as_table(*n, "[render]", source), "[render]", source), scene.render);
+    if (const toml::node* n = root.get("render")) read_render(Reader(as_table(*n, "[render]", source), "[render]", source), scene.render, scene.background);
     if (const toml::node* n = root.get("camera")) read_camera(Reader(as_table(*n, "[camera]", source), "[camera]", source), scene);
 
     std::map<std::string, std::uint32_t> names;
@@ -278,13 +332,22 @@ Scene parse_scene(std::string_view text, const std::string& source) {
             const Reader r(as_table(node, "material '" + name + "'", source), "material '" + name + "'", source);
             Material m;
             m.name = name;
-            m.kind = MaterialKind(r.choice("type", {"diffuse", "reflective"}, 0));
-            if (m.kind == MaterialKind::Diffuse) {
-                r.check_keys({"type", "albedo"});
-                m.color = r.color("albedo", m.color, 1.0f);
-            } else {
-                r.check_keys({"type", "tint"});
-                m.color = r.color("tint", glm::vec3(1.0f), 1.0f);
+            m.kind = r.choice("type", m.kind);
+            switch (m.kind) {
+                case MaterialKind::Diffuse:
+                    r.check_keys({"type", "albedo"});
+                    m.color = r.color("albedo", m.color, 1.0f);
+                    break;
+                case MaterialKind::Reflective:
+                    r.check_keys({"type", "tint"});
+                    m.color = r.color("tint", glm::vec3(1.0f), 1.0f);
+                    break;
+                case MaterialKind::Dielectric:
+                    r.check_keys({"type", "ior", "absorption", "priority"});
+                    m.ior = r.positive("ior");
+                    m.absorption = r.color("absorption", glm::vec3(0.0f), 1e30f);
+                    m.priority = int(r.integer("priority", 0, 0, 1000000));
+                    break;
             }
             names[name] = std::uint32_t(scene.materials.size());
             scene.materials.push_back(m);
@@ -303,14 +366,7 @@ Scene parse_scene(std::string_view text, const std::string& source) {
         p->material = material_ref(r, names);
         scene.add(std::move(p));
     });
-    for_each_entry(root, "light", source, [&](const Reader& r) {
-        r.check_keys({"position", "intensity", "color"});
-        PointLight l;
-        l.position = r.vec3("position");
-        l.intensity = r.non_negative("intensity", PointLight{}.intensity);
-        l.color = r.color("color", glm::vec3(1.0f), 1e30f);
-        scene.lights.push_back(l);
-    });
+    for_each_entry(root, "light", source, [&](const Reader& r) { read_light(r, scene); });
     std::int64_t generated = 0;
     for_each_entry(root, "random_spheres", source, [&](const Reader& r) {
         r.check_keys({"count", "seed", "min", "max", "radius", "material"});

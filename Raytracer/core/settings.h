@@ -1,10 +1,11 @@
 #pragma once
-// Render settings shared by the app, the benchmark and the tests.
+// Settings as plain structs (yocto-gl's params): what to render goes to
+// render() as RenderParams, how to build the structure goes to
+// Scene::prepare() as StructureParams. RenderSettings is what a scene file's
+// [render] table records: both, plus the PNG encoding.
 #include <cstdint>
 
-#include <glm/vec3.hpp>
-
-#include "bvh.h"
+#include "bvh_build.h"
 
 namespace rt {
 
@@ -14,21 +15,36 @@ enum class Structure : std::uint8_t {
     Mix,   // a BVH without the few huge or unbounded objects, which are tested directly
 };
 
-struct RenderSettings {
+// How a point on an area light is chosen for a shadow ray.
+enum class LightStrategy : std::uint8_t {
+    Area,        // uniform over the light's surface
+    SolidAngle,  // uniform over the solid angle the light subtends (sphere cap, spherical rectangle)
+};
+
+struct StructureParams {
+    Structure structure = Structure::Mix;  // acceleration structure for all rays (mix: fastest, see README)
+    BvhConfig bvh;                         // builder and leaf size of the BVH (bvh and mix modes)
+    float mix_fraction = 0.25f;            // mix: objects wider than this fraction of the extent of all
+                                           // bounded objects stay out of the tree and are tested directly
+};
+
+struct RenderParams {
     int width = 640;                        // image width in pixels
     int height = 480;                       // image height in pixels
     int spp = 4;                            // samples per pixel, stratified and jittered inside the pixel
-    int max_depth = 3;                      // most reflection bounces after the camera ray; deeper paths add black
+    int max_depth = 3;                      // most mirror and glass bounces after the camera ray; deeper paths add black
+    int light_samples = 16;                 // shadow samples per area light per shading point (stratified); 16 by measurement
+    LightStrategy light_strategy = LightStrategy::SolidAngle;  // how area lights are sampled; solid angle by measurement
+    float min_weight = 1.0f / 1024.0f;      // glass: a split branch carrying less than this share of its pixel is not traced
+    bool transmissive_shadows = false;      // shadow rays pass glass, attenuated by Fresnel and absorption, unbent
     std::uint64_t seed = 0;                 // every random number derives from (seed, pixel, sample)
-    glm::vec3 background{0.0f};             // radiance of rays that leave the scene
-    float white = 1.0f;                     // encoded white point: PNG value = clamp(L^(1/gamma) / white) * 255
-    float gamma = 2.2f;                     // display gamma of the PNG encoding (PFM stays linear)
     int threads = 0;                        // worker threads; 0 = all hardware threads
     int tile = 32;                          // tile edge in pixels
-    Structure structure = Structure::Mix;   // acceleration structure for all rays (mix: fastest, see README)
-    BvhConfig bvh;                          // builder and leaf size of the BVH (bvh and mix modes)
-    float mix_fraction = 0.25f;             // mix: objects wider than this fraction of the extent of all
-                                            // bounded objects stay out of the tree and are tested directly
+};
+
+struct RenderSettings : RenderParams, StructureParams {
+    float white = 1.0f;  // encoded white point: PNG value = clamp(L^(1/gamma) / white) * 255
+    float gamma = 2.2f;  // display gamma of the PNG encoding (PFM stays linear)
 };
 
 }  // namespace rt

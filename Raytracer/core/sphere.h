@@ -4,7 +4,10 @@
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
+#include <glm/vec2.hpp>
+
 #include "object.h"
+#include "shape_sample.h"
 
 namespace rt {
 
@@ -98,6 +101,18 @@ public:
     }
     Aabb bounds() const override { return {center - glm::vec3(radius), center + glm::vec3(radius)}; }
     SurfacePoint surface(const Ray& ray, const Hit& hit) const override;
+
+    float area() const;
+    // Uniform over the whole surface (half of it faces away from any outside
+    // point); pdf per area.
+    ShapeSample sample_area(const glm::vec2& u) const;
+    // Uniform over the cone of directions from ref that meet the sphere
+    // (pbrt-v4's Sphere::Sample, with its small-angle form), in double: the
+    // point on the visible cap; pdf per steradian. pdf = 0 when ref lies
+    // inside (the outward emitter is not seen from there).
+    ShapeSample sample_solid_angle(const glm::vec3& ref, const glm::vec2& u) const;
+    // The solid angle of that cone, 2 pi (1 - cos theta_max); 0 from inside.
+    double solid_angle(const glm::vec3& ref) const;
 
     glm::vec3 center;
     float radius;  // > 0

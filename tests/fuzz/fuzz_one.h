@@ -30,8 +30,8 @@ inline void run_one(std::string_view text) {
     for (RandomSpheres& g : scene.random_spheres) g.count = std::min(g.count, 40);
     for (Structure s : {Structure::None, Structure::Bvh, Structure::Mix}) {
         r.structure = s;
-        scene.prepare();
-        const RenderResult result = render(scene);
+        scene.prepare(scene.render);
+        const RenderResult result = render(scene, scene.render);
         for (const glm::vec3& p : result.image.pixels)
             RT_CHECK(!(p.x < 0.0f) && !(p.y < 0.0f) && !(p.z < 0.0f));  // NaN may come from NaN input; negative never
     }

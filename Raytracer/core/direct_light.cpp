@@ -1,0 +1,109 @@
+#include "direct_light.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include <glm/geometric.hpp>
+
+#include "offset.h"
+#include "rect.h"
+#include "sampler.h"
+#include "sphere.h"
+
+namespace rt {
+
+glm::vec3 shadow_transmittance(const Scene& scene, const RenderParams& params, const Ray& ray, float tmax,
+                               const Media& media, RayStats& stats) {
+    RT_COUNT(stats, shadow, 1);
+    if (!params.transmissive_shadows) return scene.occluded(ray, tmax, stats) ? glm::vec3(0.0f) : glm::vec3(1.0f);
+    const glm::vec3 target = ray.at(tmax);
+    glm::vec3 t(1.0f);
+    Ray r = ray;
+    float left = tmax;
+    Media in = media;
+    for (int surfaces = 0; surfaces < 64; ++surfaces) {
+        Hit hit;
+        hit.t = left;
+        const bool found = scene.intersect(r, hit, stats);
+        const int m = in.current();
+        if (m >= 0) t *= transmittance(scene.materials[std::size_t(m)].absorption, hit.t < left ? hit.t : left);
+        if (!found) return t;
+        if (scene.objects()[hit.object]->light != Object::no_light) return glm::vec3(0.0f);  // emitters are opaque
+        const SurfacePoint sp = scene.surface(r, hit);
+        const Material& mat = scene.materials[sp.material];
+        if (mat.kind != MaterialKind::Dielectric) return glm::vec3(0.0f);
+        const float eta = mat.ior >= 1.0f ? 1.0f / mat.ior : mat.ior;  // from the less dense side
+        t *= 1.0f - fresnel_dielectric(std::fabs(glm::dot(r.dir, sp.n)), eta);
+        if (std::max(t.x, std::max(t.y, t.z)) <= 0.0f) return glm::vec3(0.0f);
+        if (sp.front) in.enter(sp.material, mat.priority);
+        else in.leave(sp.material);
+        r.origin = offset_origin(sp.p, -sp.n);  // on, unbent, past the surface
+        left = glm::dot(target - r.origin, r.dir);
+        if (!(left > 0.0f)) return t;
+        RT_COUNT(stats, shadow, 1);
+    }
+    return glm::vec3(0.0f);  // more than 64 surfaces: treated as blocked
+}
+
+glm::vec3 sample_area_light(const Scene& scene, const RenderParams& params, const AreaLight& light,
+                            const SurfacePoint& sp, const glm::vec3& origin, const glm::vec2& u,
+                            LightStrategy strategy, const Media& media, RayStats& stats) {
+    const bool area = strategy == LightStrategy::Area;
+    ShapeSample s;
+    if (light.type == LightType::Rect) s = area ? light.rect->sample_area(u) : light.rect->sample_solid_angle(sp.p, u);
+    else s = area ? light.sphere->sample_area(u) : light.sphere->sample_solid_angle(sp.p, u);
+    if (!(s.pdf > 0.0f)) return glm::vec3(0.0f);
+    const glm::vec3 to = s.p - sp.p;
+    const float d2 = glm::dot(to, to);
+    if (!(d2 > 0.0f)) return glm::vec3(0.0f);
+    const glm::vec3 wi = to / std::sqrt(d2);
+    const float cos_s = glm::dot(sp.n, wi);
+    if (cos_s <= 0.0f) return glm::vec3(0.0f);  // below the horizon
+    const float cos_l = -glm::dot(s.n, wi);
+    if (cos_l == 0.0f || (cos_l < 0.0f && !light.two_sided)) return glm::vec3(0.0f);  // its back
+    const float pdf = area ? s.pdf * d2 / std::fabs(cos_l) : s.pdf;  // per steradian
+    if (!(pdf < INFINITY)) return glm::vec3(0.0f);
+    // To a point just off the light toward the receiver: the light's own
+    // surface does not block its shadow ray; everything else does.
+    const glm::vec3 target = offset_origin(s.p, cos_l > 0.0f ? s.n : -s.n);
+    const glm::vec3 path = target - origin;
+    const float dist = glm::length(path);
+    if (!(dist > 0.0f)) return glm::vec3(0.0f);
+    const glm::vec3 t = shadow_transmittance(scene, params, {origin, path / dist}, dist, media, stats);
+    return t * light.radiance * (cos_s / pdf);
+}
+
+glm::vec3 direct_light(const Scene& scene, const RenderParams& params, const SurfacePoint& sp, std::uint64_t key,
+                       const Media& media, RayStats& stats) {
+    glm::vec3 sum(0.0f);
+    const glm::vec3 origin = offset_origin(sp.p, sp.n);
+    for (const PointLight& light : scene.lights) {
+        const glm::vec3 to = light.position - sp.p;
+        const float d2 = glm::dot(to, to);
+        if (!(d2 > 0.0f)) continue;  // a light on the surface itself lights nothing
+        const glm::vec3 wi = to / std::sqrt(d2);
+        const float cos = glm::dot(sp.n, wi);
+        if (cos <= 0.0f) continue;  // light behind the surface: Lambert's cosine clamps to 0
+        const glm::vec3 to_light = light.position - origin;
+        const float dist = glm::length(to_light);
+        const glm::vec3 t = shadow_transmittance(scene, params, {origin, to_light / dist}, dist, media, stats);
+        if (t == glm::vec3(0.0f)) continue;
+        sum += t * light.color * (light.intensity * cos / (std::numbers::pi_v<float> * d2));
+    }
+    const auto n = std::uint32_t(std::max(1, params.light_samples));
+    for (std::size_t i = 0; i < scene.area_lights.size(); ++i) {
+        const AreaLight& light = scene.area_lights[i];
+        // A one-sided rectangle seen from behind gives nothing: no samples.
+        if (light.type == LightType::Rect && !light.two_sided && !(glm::dot(sp.p - light.rect->corner, light.rect->normal) > 0.0f))
+            continue;
+        const auto pattern = std::uint32_t(hash(key, 0x6c69676874ull + i));  // "light"
+        glm::vec3 e(0.0f);
+        for (std::uint32_t j = 0; j < n; ++j)
+            e += sample_area_light(scene, params, light, sp, origin, cmj_sample(j, n, pattern), params.light_strategy, media, stats);
+        sum += e / (std::numbers::pi_v<float> * float(n));
+    }
+    return sum;
+}
+
+}  // namespace rt

@@ -1,0 +1,44 @@
+#pragma once
+// Direct light at a diffuse surface point: point lights exactly, area lights
+// by stratified shadow samples, and shadow rays that glass either blocks or,
+// with RenderParams::transmissive_shadows, attenuates.
+#include <cstdint>
+
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include "dielectric.h"
+#include "hit.h"
+#include "scene.h"
+#include "settings.h"
+#include "stats.h"
+
+namespace rt {
+
+// The fraction of light that arrives along ray over (0, tmax): 0 or 1 when
+// glass blocks like any object; with params.transmissive_shadows each glass
+// surface passed multiplies it by 1 - R (R for incidence from the less dense
+// side at the angle the straight ray makes with the normal: no total
+// internal reflection, no bending; the usual approximation), and each segment
+// inside a medium by its Beer-Lambert absorption. media: where ray starts.
+glm::vec3 shadow_transmittance(const Scene& scene, const RenderParams& params, const Ray& ray, float tmax,
+                               const Media& media, RayStats& stats);
+
+// One sample of the irradiance that area light `light` gives the surface at
+// sp (normal sp.n), from u in [0, 1)^2 mapped to the light by strategy:
+// L cos_s / pdf (pdf per steradian), times the shadow ray's transmittance.
+// Its mean over u is the irradiance E. origin: the shadow rays' start.
+glm::vec3 sample_area_light(const Scene& scene, const RenderParams& params, const AreaLight& light,
+                            const SurfacePoint& sp, const glm::vec3& origin, const glm::vec2& u,
+                            LightStrategy strategy, const Media& media, RayStats& stats);
+
+// What the lights give a diffuse surface at sp, before its albedo: E / pi,
+// E the irradiance. Point lights: the sum over unoccluded lights of
+// intensity * color * max(0, cos) / d^2 (a light behind the surface adds
+// exactly 0 and casts no shadow ray). Area lights: params.light_samples
+// samples each, stratified (CMJ) over the light, the pattern from key and the
+// light's index, so lights, bounces and pixels are decorrelated.
+glm::vec3 direct_light(const Scene& scene, const RenderParams& params, const SurfacePoint& sp, std::uint64_t key,
+                       const Media& media, RayStats& stats);
+
+}  // namespace rt
