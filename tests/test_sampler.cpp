@@ -20,9 +20,9 @@ void grid(std::uint32_t n, std::uint32_t& m, std::uint32_t& k) {
     k = (n + m - 1) / m;
 }
 
-}  // namespace
+using SampleFn = glm::vec2 (*)(std::uint32_t, std::uint32_t, std::uint32_t);
 
-TEST(Sampler, EachSampleHasItsOwnStratumInEveryProjection) {
+void check_strata(SampleFn sample) {
     std::vector<std::uint32_t> counts;
     for (std::uint32_t n = 1; n <= 72; ++n) counts.push_back(n);
     for (std::uint32_t n : {100u, 255u, 256u, 257u, 1000u, 1024u, 4096u}) counts.push_back(n);
@@ -33,7 +33,7 @@ TEST(Sampler, EachSampleHasItsOwnStratumInEveryProjection) {
         for (std::uint32_t pattern = 0; pattern < 64; ++pattern) {
             std::set<std::uint64_t> xs, ys, cells;
             for (std::uint32_t s = 0; s < n; ++s) {
-                const glm::vec2 p = cmj_sample(s, n, pattern * 0x9e3779b9u);
+                const glm::vec2 p = sample(s, n, pattern * 0x9e3779b9u);
                 ASSERT_GE(p.x, 0.0f);
                 ASSERT_LT(p.x, 1.0f);
                 ASSERT_GE(p.y, 0.0f);
@@ -48,6 +48,11 @@ TEST(Sampler, EachSampleHasItsOwnStratumInEveryProjection) {
         }
     }
 }
+
+}  // namespace
+
+TEST(Sampler, EachSampleHasItsOwnStratumInEveryProjection) { check_strata(cmj_sample); }
+TEST(Sampler, MultiJitteredLightSamplesHaveTheSameStrata) { check_strata(mj_sample); }
 
 // Golden values: a change here changes every image (and the golden images).
 TEST(Sampler, PatternsAreStable) {

@@ -100,7 +100,7 @@ glm::vec3 direct_light(const Scene& scene, const RenderParams& params, const Sur
         const auto pattern = std::uint32_t(hash(key, 0x6c69676874ull + i));  // "light"
         glm::vec3 e(0.0f);
         for (std::uint32_t j = 0; j < n; ++j)
-            e += sample_area_light(scene, params, light, sp, origin, cmj_sample(j, n, pattern), params.light_strategy, media, stats);
+            e += sample_area_light(scene, params, light, sp, origin, mj_sample(j, n, pattern), params.light_strategy, media, stats);
         sum += e / (std::numbers::pi_v<float> * float(n));
     }
     return sum;

@@ -36,7 +36,7 @@ glm::vec3 sample_area_light(const Scene& scene, const RenderParams& params, cons
 // E the irradiance. Point lights: the sum over unoccluded lights of
 // intensity * color * max(0, cos) / d^2 (a light behind the surface adds
 // exactly 0 and casts no shadow ray). Area lights: params.light_samples
-// samples each, stratified (CMJ) over the light, the pattern from key and the
+// samples each, stratified over the light (multi-jittered, sampler.h), the pattern from key and the
 // light's index, so lights, bounces and pixels are decorrelated.
 glm::vec3 direct_light(const Scene& scene, const RenderParams& params, const SurfacePoint& sp, std::uint64_t key,
                        const Media& media, RayStats& stats);
