@@ -12,6 +12,7 @@ add_executable(rt_tests
   test_output.cpp
   test_sampler.cpp
   test_lights.cpp
+  test_glass.cpp
   test_fuzz_regressions.cpp
 )
 target_link_libraries(rt_tests PRIVATE rtapp GTest::gtest_main rt_stb)

@@ -199,3 +199,81 @@ TEST(LoaderErrors, GeneratedSpheresAreCappedInAll) {
     const std::string gen = "[[random_spheres]]\ncount = 60000000\nmin = [0, 0, 0]\nmax = [1, 1, 1]\nradius = 1\nmaterial = \"m\"\n";
     expect_at(error_of(materials + gen + gen), 10, 9, "the [[random_spheres]] entries make more than 100000000 spheres in all");
 }
+
+TEST(Loader, ReadsAreaLightsGlassAndTheirRenderKeys) {
+    const Scene s = parse_scene(R"(
+[render]
+light_samples = 9
+light_strategy = "area"
+min_weight = 0.01
+transmissive_shadows = true
+[materials]
+glass = { type = "dielectric", ior = 1.5, absorption = [0.1, 0.2, 0.3], priority = 2 }
+water = { type = "dielectric", ior = 1.33 }
+[[light]]
+position = [0, 5, 0]
+[[light]]
+type = "rect"
+corner = [0, 4, 0]
+edge1 = [1, 0, 0]
+edge2 = [0, 0, 2]
+radiance = 3
+color = [1, 0.5, 0.25]
+two_sided = true
+[[light]]
+type = "sphere"
+center = [1, 2, 3]
+radius = 0.5
+)", "t.toml");
+    EXPECT_EQ(s.render.light_samples, 9);
+    EXPECT_EQ(s.render.light_strategy, LightStrategy::Area);
+    EXPECT_EQ(s.render.min_weight, 0.01f);
+    EXPECT_TRUE(s.render.transmissive_shadows);
+    ASSERT_EQ(s.materials.size(), 2u);
+    EXPECT_EQ(s.materials[0].kind, MaterialKind::Dielectric);
+    EXPECT_EQ(s.materials[0].ior, 1.5f);
+    EXPECT_EQ(s.materials[0].absorption, glm::vec3(0.1f, 0.2f, 0.3f));
+    EXPECT_EQ(s.materials[0].priority, 2);
+    EXPECT_EQ(s.materials[1].absorption, glm::vec3(0.0f));
+    ASSERT_EQ(s.lights.size(), 1u);
+    ASSERT_EQ(s.area_lights.size(), 2u);
+    EXPECT_EQ(s.area_lights[0].type, LightType::Rect);
+    EXPECT_EQ(s.area_lights[0].radiance, glm::vec3(3.0f, 1.5f, 0.75f));
+    EXPECT_TRUE(s.area_lights[0].two_sided);
+    EXPECT_EQ(s.area_lights[1].type, LightType::Sphere);
+    EXPECT_EQ(s.area_lights[1].radiance, glm::vec3(1.0f));
+    // Their surfaces are the scene's objects, marked with their light.
+    ASSERT_EQ(s.objects().size(), 2u);
+    EXPECT_EQ(s.objects()[s.area_lights[1].object]->light, 1u);
+    EXPECT_EQ(s.area_lights[0].rect->normal, glm::vec3(0, -1, 0));  // edge1 x edge2
+}
+
+TEST(LoaderErrors, AreaLightsAndGlassSayWhatIsWrong) {
+    const std::string rect = "[[light]]\ntype = \"rect\"\ncorner = [0, 0, 0]\n";
+    expect_at(error_of("[[light]]\ntype = \"spot\"\n"), 2, 8, "must be one of \"point\", \"rect\", \"sphere\", not \"spot\"");
+    expect_at(error_of(rect + "edge1 = [1, 0, 0]\nedge2 = [1, 1, 0]\n"), 5, 9, "must be perpendicular");
+    expect_at(error_of(rect + "edge1 = [1, 0, 0]\nedge2 = [2e-6, 1, 0]\n"), 5, 9, "must be perpendicular");
+    EXPECT_NO_THROW(parse_scene(rect + "edge1 = [1, 0, 0]\nedge2 = [5e-7, 1, 0]\n", "t.toml"));  // within 1e-6 relative
+    expect_at(error_of(rect + "edge1 = [0, 0, 0]\nedge2 = [0, 1, 0]\n"), 4, 9, "must not be the zero vector");
+    expect_at(error_of(rect + "edge1 = [1, 0, 0]\n"), 1, 1, "needs the key 'edge2'");
+    expect_at(error_of(rect + "edge1 = [1, 0, 0]\nedge2 = [0, 1, 0]\nradiance = -1\n"), 6, 12, "'radiance' in [[light]] must be >= 0");
+    expect_at(error_of(rect + "edge1 = [1, 0, 0]\nedge2 = [0, 1, 0]\nradiance = nan\n"), 6, 12, "must be finite");
+    expect_at(error_of(rect + "edge1 = [1, 0, 0]\nedge2 = [0, 1, 0]\ntwo_sided = 1\n"), 6, 13, "must be true or false, not an integer");
+    expect_at(error_of(rect + "edge1 = [1, 0, 0]\nedge2 = [0, 1, 0]\nposition = [0, 0, 0]\n"), 6, 1, "unknown key 'position'");
+    expect_at(error_of(rect + "edge1 = [1, 0, 0]\nedge2 = [0, 1, 0]\nradiance = 1e30\ncolor = [1e30, 1, 1]\n"), 6, 12,
+              "overflows 32-bit floats");
+    expect_at(error_of("[[light]]\ntype = \"sphere\"\ncenter = [0, 0, 0]\nradius = 0\n"), 4, 10, "must be > 0");
+    expect_at(error_of("[[light]]\ntype = \"sphere\"\ncenter = [0, 0, 0]\nradius = 1\nintensity = 3\n"), 5, 1,
+              "unknown key 'intensity'");
+    expect_at(error_of("[materials]\ng = { type = \"dielectric\" }\n"), 2, 5, "needs the key 'ior'");
+    expect_at(error_of("[materials]\ng = { type = \"dielectric\", ior = 0 }\n"), 2, 34, "'ior' in material 'g' must be > 0");
+    expect_at(error_of("[materials]\ng = { type = \"dielectric\", ior = 1.5, absorption = [0, -1, 0] }\n"), 2, 52,
+              "must have components in [0, 1e+30]");
+    expect_at(error_of("[materials]\ng = { type = \"dielectric\", ior = 1.5, albedo = [1, 1, 1] }\n"), 2, 39, "unknown key 'albedo'");
+    expect_at(error_of("[materials]\ng = { type = \"glass\" }\n"), 2, 14,
+              "must be one of \"diffuse\", \"reflective\", \"dielectric\"");
+    expect_at(error_of("[render]\nlight_samples = 0\n"), 2, 17, "must be in [1, 4096]");
+    expect_at(error_of("[render]\nlight_strategy = \"cosine\"\n"), 2, 18, "must be one of \"area\", \"solid-angle\"");
+    expect_at(error_of("[render]\nmin_weight = 2\n"), 2, 14, "must be at most 1");
+    expect_at(error_of("[render]\ntransmissive_shadows = \"yes\"\n"), 2, 24, "must be true or false, not a string");
+}
