@@ -439,4 +439,9 @@ TEST(App, NoLightsIsAWarning) {
     EXPECT_NE(r.err.find("dark.toml: warning: the scene has no [[light]], so every diffuse surface renders black"), std::string::npos) << r.err;
     const Scene s = parse_scene("[[light]]\nposition = [0, 0, 0]\n", "x.toml");
     EXPECT_EQ(s.lights[0].intensity, 100.0f);
+    // An area light is a light: no warning.
+    std::ofstream(d / "lit.toml") << "[render]\nwidth = 4\nheight = 4\n[[light]]\ntype = \"sphere\"\ncenter = [0, 0, 3]\nradius = 1\n";
+    const Result lit = run("\"" + (d / "lit.toml").string() + "\" --headless -o \"" + (d / "y.png").string() + "\"", d);
+    EXPECT_EQ(lit.status, 0);
+    EXPECT_EQ(lit.err.find("warning"), std::string::npos) << lit.err;
 }

@@ -52,7 +52,13 @@ void check_strata(SampleFn sample) {
 }  // namespace
 
 TEST(Sampler, EachSampleHasItsOwnStratumInEveryProjection) { check_strata(cmj_sample); }
-TEST(Sampler, MultiJitteredLightSamplesHaveTheSameStrata) { check_strata(mj_sample); }
+TEST(Sampler, MultiJitteredLightSamplesHaveTheSameStrata) {
+    check_strata([](std::uint32_t s, std::uint32_t n, std::uint32_t pattern) {
+        glm::vec2 u[max_pattern];
+        mj_pattern(n, pattern, u);
+        return u[s];
+    });
+}
 
 // Golden values: a change here changes every image (and the golden images).
 TEST(Sampler, PatternsAreStable) {

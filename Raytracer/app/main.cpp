@@ -169,7 +169,7 @@ int run(int argc, char** argv) {
     const std::string scene_path = rt::app::resolve_scene(o.scene, argv[0]);
     rt::Scene scene = rt::load_scene(scene_path);
     rt::app::apply_options(o, scene);
-    if (scene.lights.empty())
+    if (scene.lights.empty() && scene.area_lights.empty())
         std::cerr << scene_path << ": warning: the scene has no [[light]], so every diffuse surface renders black\n";
     const std::string output = o.output.empty() ? scene.name + ".png" : o.output;
 

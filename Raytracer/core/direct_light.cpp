@@ -46,13 +46,31 @@ glm::vec3 shadow_transmittance(const Scene& scene, const RenderParams& params, c
     return glm::vec3(0.0f);  // more than 64 surfaces: treated as blocked
 }
 
-glm::vec3 sample_area_light(const Scene& scene, const RenderParams& params, const AreaLight& light,
-                            const SurfacePoint& sp, const glm::vec3& origin, const glm::vec2& u,
-                            LightStrategy strategy, const Media& media, RayStats& stats) {
-    const bool area = strategy == LightStrategy::Area;
-    ShapeSample s;
-    if (light.type == LightType::Rect) s = area ? light.rect->sample_area(u) : light.rect->sample_solid_angle(sp.p, u);
-    else s = area ? light.sphere->sample_area(u) : light.sphere->sample_solid_angle(sp.p, u);
+namespace {
+
+// An area light as one shading point sees it: the strategy's setup
+// (spherical rectangle, cone) done once, then sampled light_samples times.
+struct LightView {
+    const AreaLight& light;
+    bool area;
+    SphericalRect rect;
+    SphereCone cone;
+
+    LightView(const AreaLight& l, const glm::vec3& p, LightStrategy strategy)
+        : light(l), area(strategy == LightStrategy::Area) {
+        if (area) return;
+        if (l.type == LightType::Rect) rect = l.rect->spherical(p);
+        else cone = l.sphere->cone(p);
+    }
+    ShapeSample sample(const glm::vec2& u) const {
+        if (light.type == LightType::Rect) return area ? light.rect->sample_area(u) : light.rect->sample_solid_angle(rect, u);
+        return area ? light.sphere->sample_area(u) : light.sphere->sample_solid_angle(cone, u);
+    }
+};
+
+glm::vec3 shade(const Scene& scene, const RenderParams& params, const LightView& view, const SurfacePoint& sp,
+                const glm::vec3& origin, const glm::vec2& u, const Media& media, RayStats& stats) {
+    const ShapeSample s = view.sample(u);
     if (!(s.pdf > 0.0f)) return glm::vec3(0.0f);
     const glm::vec3 to = s.p - sp.p;
     const float d2 = glm::dot(to, to);
@@ -61,8 +79,8 @@ glm::vec3 sample_area_light(const Scene& scene, const RenderParams& params, cons
     const float cos_s = glm::dot(sp.n, wi);
     if (cos_s <= 0.0f) return glm::vec3(0.0f);  // below the horizon
     const float cos_l = -glm::dot(s.n, wi);
-    if (cos_l == 0.0f || (cos_l < 0.0f && !light.two_sided)) return glm::vec3(0.0f);  // its back
-    const float pdf = area ? s.pdf * d2 / std::fabs(cos_l) : s.pdf;  // per steradian
+    if (cos_l == 0.0f || (cos_l < 0.0f && !view.light.two_sided)) return glm::vec3(0.0f);  // its back
+    const float pdf = view.area ? s.pdf * d2 / std::fabs(cos_l) : s.pdf;  // per steradian
     if (!(pdf < INFINITY)) return glm::vec3(0.0f);
     // To a point just off the light toward the receiver: the light's own
     // surface does not block its shadow ray; everything else does.
@@ -71,7 +89,15 @@ glm::vec3 sample_area_light(const Scene& scene, const RenderParams& params, cons
     const float dist = glm::length(path);
     if (!(dist > 0.0f)) return glm::vec3(0.0f);
     const glm::vec3 t = shadow_transmittance(scene, params, {origin, path / dist}, dist, media, stats);
-    return t * light.radiance * (cos_s / pdf);
+    return t * view.light.radiance * (cos_s / pdf);
+}
+
+}  // namespace
+
+glm::vec3 sample_area_light(const Scene& scene, const RenderParams& params, const AreaLight& light,
+                            const SurfacePoint& sp, const glm::vec3& origin, const glm::vec2& u,
+                            LightStrategy strategy, const Media& media, RayStats& stats) {
+    return shade(scene, params, LightView(light, sp.p, strategy), sp, origin, u, media, stats);
 }
 
 glm::vec3 direct_light(const Scene& scene, const RenderParams& params, const SurfacePoint& sp, std::uint64_t key,
@@ -91,16 +117,17 @@ glm::vec3 direct_light(const Scene& scene, const RenderParams& params, const Sur
         if (t == glm::vec3(0.0f)) continue;
         sum += t * light.color * (light.intensity * cos / (std::numbers::pi_v<float> * d2));
     }
-    const auto n = std::uint32_t(std::max(1, params.light_samples));
+    const auto n = std::uint32_t(std::clamp(params.light_samples, 1, int(max_pattern)));
     for (std::size_t i = 0; i < scene.area_lights.size(); ++i) {
         const AreaLight& light = scene.area_lights[i];
         // A one-sided rectangle seen from behind gives nothing: no samples.
         if (light.type == LightType::Rect && !light.two_sided && !(glm::dot(sp.p - light.rect->corner, light.rect->normal) > 0.0f))
             continue;
-        const auto pattern = std::uint32_t(hash(key, 0x6c69676874ull + i));  // "light"
+        glm::vec2 u[max_pattern];
+        mj_pattern(n, hash(key, 0x6c69676874ull + i), u);  // "light"
+        const LightView view(light, sp.p, params.light_strategy);
         glm::vec3 e(0.0f);
-        for (std::uint32_t j = 0; j < n; ++j)
-            e += sample_area_light(scene, params, light, sp, origin, mj_sample(j, n, pattern), params.light_strategy, media, stats);
+        for (std::uint32_t j = 0; j < n; ++j) e += shade(scene, params, view, sp, origin, u[j], media, stats);
         sum += e / (std::numbers::pi_v<float> * float(n));
     }
     return sum;

@@ -53,16 +53,8 @@ ShapeSample Rect::sample_area(const glm::vec2& u) const {
     return {corner + u.x * edge1 + u.y * edge2, normal, 1.0f / area_};
 }
 
-namespace {
-
-// Urena et al.'s setup of the spherical rectangle seen from ref, in the
-// rectangle's frame (x, y along the edges, z toward ref's side so z0 < 0).
-struct SphericalRect {
-    glm::dvec3 o, x, y, z;
-    double z0, x0, y0, x1, y1, b0, b1, k, solid_angle;
-};
-
-SphericalRect setup(const Rect& r, const glm::vec3& ref) {
+SphericalRect Rect::spherical(const glm::vec3& ref) const {
+    const Rect& r = *this;
     SphericalRect q;
     const glm::dvec3 e1(r.edge1), e2(r.edge2);
     const double l1 = glm::length(e1), l2 = glm::length(e2);
@@ -96,12 +88,7 @@ SphericalRect setup(const Rect& r, const glm::vec3& ref) {
     return q;
 }
 
-}  // namespace
-
-double Rect::solid_angle(const glm::vec3& ref) const { return setup(*this, ref).solid_angle; }
-
-ShapeSample Rect::sample_solid_angle(const glm::vec3& ref, const glm::vec2& u) const {
-    const SphericalRect q = setup(*this, ref);
+ShapeSample Rect::sample_solid_angle(const SphericalRect& q, const glm::vec2& u) const {
     if (!(q.solid_angle > 0.0)) return {};
     // x from u.x: the area of the sub-rectangle [x0, xu] is u.x of the whole.
     const double au = double(u.x) * q.solid_angle + q.k;

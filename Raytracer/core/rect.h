@@ -4,11 +4,22 @@
 // Rectangular area lights are Rects; they sample themselves for shadow rays.
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
+#include <glm/ext/vector_double3.hpp>
+#include <glm/vec3.hpp>
 
 #include "object.h"
 #include "shape_sample.h"
 
 namespace rt {
+
+// The rectangle as seen from a reference point (Urena et al.'s setup, in
+// the rectangle's frame: x, y along the edges, z toward the point's side so
+// z0 < 0): computed once per shading point, then sampled many times.
+struct SphericalRect {
+    glm::dvec3 o, x, y, z;
+    double z0 = 0, x0 = 0, y0 = 0, x1 = 0, y1 = 0, b0 = 0, b1 = 0, k = 0;
+    double solid_angle = 0;  // 0 when the point lies in the rectangle's plane
+};
 
 class Rect final : public Object {
 public:
@@ -27,9 +38,14 @@ public:
     // Rectangles", EGSR 2013), in double; pdf per steradian, 1 / solid angle.
     // u keeps its stratification: the map preserves area. pdf = 0 when ref
     // lies in the rectangle's plane.
-    ShapeSample sample_solid_angle(const glm::vec3& ref, const glm::vec2& u) const;
-    // The solid angle the rectangle subtends from ref (the same computation).
-    double solid_angle(const glm::vec3& ref) const;
+    ShapeSample sample_solid_angle(const glm::vec3& ref, const glm::vec2& u) const {
+        return sample_solid_angle(spherical(ref), u);
+    }
+    // The same in two steps: the setup once per reference point, then each sample.
+    SphericalRect spherical(const glm::vec3& ref) const;
+    ShapeSample sample_solid_angle(const SphericalRect& q, const glm::vec2& u) const;
+    // The solid angle the rectangle subtends from ref.
+    double solid_angle(const glm::vec3& ref) const { return spherical(ref).solid_angle; }
 
     glm::vec3 corner, edge1, edge2;
     glm::vec3 normal;  // unit edge1 x edge2

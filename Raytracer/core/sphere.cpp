@@ -35,31 +35,31 @@ ShapeSample Sphere::sample_area(const glm::vec2& u) const {
     return {center + radius * n, n, 1.0f / area()};
 }
 
-namespace {
-struct Cone {
-    double sin2_max, cos_max, one_minus_cos_max;  // of the cone's half-angle theta_max
-};
 // sin^2 theta_max = r^2 / dc^2; below sin^2(1.5 degrees) 1 - cos theta_max
 // cancels, and sin^2 / 2 (its series) takes over, as in pbrt-v4.
-bool cone(const Sphere& s, const glm::vec3& ref, Cone& c) {
-    const glm::dvec3 d = glm::dvec3(s.center) - glm::dvec3(ref);
-    const double dc2 = glm::dot(d, d), r2 = double(s.radius) * s.radius;
-    if (!(dc2 > r2)) return false;
+SphereCone Sphere::cone(const glm::vec3& ref) const {
+    SphereCone c;
+    const glm::dvec3 d = glm::dvec3(center) - glm::dvec3(ref);
+    const double dc2 = glm::dot(d, d), r2 = double(radius) * radius;
+    if (!(dc2 > r2)) return c;
+    c.outside = true;
+    c.ref = glm::dvec3(ref);
+    c.axis = d / std::sqrt(dc2);
+    orthonormal_basis(c.axis, c.x, c.y);
     c.sin2_max = r2 / dc2;
+    c.sin_max = std::sqrt(c.sin2_max);
     c.cos_max = std::sqrt(std::max(0.0, 1.0 - c.sin2_max));
     c.one_minus_cos_max = c.sin2_max < 0.00068523 ? c.sin2_max / 2.0 : 1.0 - c.cos_max;
-    return true;
+    return c;
 }
-}  // namespace
 
 double Sphere::solid_angle(const glm::vec3& ref) const {
-    Cone c;
-    return cone(*this, ref, c) ? 2.0 * std::numbers::pi * c.one_minus_cos_max : 0.0;
+    const SphereCone c = cone(ref);
+    return c.outside ? 2.0 * std::numbers::pi * c.one_minus_cos_max : 0.0;
 }
 
-ShapeSample Sphere::sample_solid_angle(const glm::vec3& ref, const glm::vec2& u) const {
-    Cone c;
-    if (!cone(*this, ref, c)) return {};
+ShapeSample Sphere::sample_solid_angle(const SphereCone& c, const glm::vec2& u) const {
+    if (!c.outside) return {};
     // A direction in the cone, as the angle theta from its axis...
     double cos_t = (c.cos_max - 1.0) * double(u.x) + 1.0;
     double sin2_t = 1.0 - cos_t * cos_t;
@@ -68,14 +68,10 @@ ShapeSample Sphere::sample_solid_angle(const glm::vec3& ref, const glm::vec2& u)
         cos_t = std::sqrt(1.0 - sin2_t);
     }
     // ...then the point it meets, as the angle alpha at the centre.
-    const double sin_max = std::sqrt(c.sin2_max);
-    const double cos_a = sin2_t / sin_max + cos_t * std::sqrt(std::max(0.0, 1.0 - sin2_t / c.sin2_max));
+    const double cos_a = sin2_t / c.sin_max + cos_t * std::sqrt(std::max(0.0, 1.0 - sin2_t / c.sin2_max));
     const double sin_a = std::sqrt(std::max(0.0, 1.0 - cos_a * cos_a));
     const double phi = 2.0 * std::numbers::pi * double(u.y);
-    const glm::dvec3 w = glm::normalize(glm::dvec3(center) - glm::dvec3(ref));
-    glm::dvec3 x, y;
-    orthonormal_basis(w, x, y);
-    const glm::dvec3 n = -(sin_a * std::cos(phi) * x + sin_a * std::sin(phi) * y + cos_a * w);
+    const glm::dvec3 n = -(sin_a * std::cos(phi) * c.x + sin_a * std::sin(phi) * c.y + cos_a * c.axis);
     return {glm::vec3(glm::dvec3(center) + double(radius) * n), glm::vec3(n),
             float(1.0 / (2.0 * std::numbers::pi * c.one_minus_cos_max))};
 }

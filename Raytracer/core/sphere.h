@@ -4,6 +4,7 @@
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
+#include <glm/ext/vector_double3.hpp>
 #include <glm/vec2.hpp>
 
 #include "object.h"
@@ -88,6 +89,14 @@ inline bool intersect_sphere(const glm::vec3& center, float radius, const Ray& r
     return sphere_candidate(center, radius, ray, tmax) && intersect_sphere_exact(center, radius, ray, tmax, t_out);
 }
 
+// The cone of directions from a reference point that meet a sphere:
+// computed once per shading point, then sampled many times.
+struct SphereCone {
+    glm::dvec3 ref{0.0}, axis{0.0}, x{0.0}, y{0.0};  // axis: unit, toward the centre; x, y complete the frame
+    double sin2_max = 0, sin_max = 0, cos_max = 0, one_minus_cos_max = 0;  // of the half-angle theta_max
+    bool outside = false;  // false: ref inside the sphere (no cone)
+};
+
 class Sphere final : public Object {
 public:
     Sphere(const glm::vec3& center, float radius) : center(center), radius(radius) {}
@@ -110,7 +119,10 @@ public:
     // (pbrt-v4's Sphere::Sample, with its small-angle form), in double: the
     // point on the visible cap; pdf per steradian. pdf = 0 when ref lies
     // inside (the outward emitter is not seen from there).
-    ShapeSample sample_solid_angle(const glm::vec3& ref, const glm::vec2& u) const;
+    ShapeSample sample_solid_angle(const glm::vec3& ref, const glm::vec2& u) const { return sample_solid_angle(cone(ref), u); }
+    // The same in two steps: the cone once per reference point, then each sample.
+    SphereCone cone(const glm::vec3& ref) const;
+    ShapeSample sample_solid_angle(const SphereCone& c, const glm::vec2& u) const;
     // The solid angle of that cone, 2 pi (1 - cos theta_max); 0 from inside.
     double solid_angle(const glm::vec3& ref) const;
 
