@@ -14,6 +14,7 @@ add_library(rtcore STATIC
   core/scene.cpp
   core/scene_loader.cpp
   core/sphere.cpp
+  core/sphere_set.cpp
   core/toml_depth.cpp
 )
 target_include_directories(rtcore PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/core)

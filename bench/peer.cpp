@@ -30,6 +30,7 @@
 #include "options.h"
 #include "names.h"
 #include "render.h"
+#include "sphere_set.h"
 #include "scene_loader.h"
 #include "sphere.h"
 
@@ -112,11 +113,18 @@ int main(int argc, char** argv) try {
     scene.log_rays(nullptr);
 
     // Embree: the same spheres, by object index.
+    // A sphere set's spheres follow one another: (object, prim) maps to first[object] + prim.
     std::vector<float> spheres;
+    std::vector<std::uint32_t> first;
     for (const auto& o : scene.objects()) {
-        const auto* s = dynamic_cast<const Sphere*>(o.get());
-        if (!s) throw std::runtime_error("rtpeer compares sphere scenes only");
-        spheres.insert(spheres.end(), {s->center.x, s->center.y, s->center.z, s->radius});
+        first.push_back(std::uint32_t(spheres.size() / 4));
+        if (const auto* s = dynamic_cast<const Sphere*>(o.get())) {
+            spheres.insert(spheres.end(), {s->center.x, s->center.y, s->center.z, s->radius});
+        } else if (const auto* set = dynamic_cast<const SphereSet*>(o.get())) {
+            for (const glm::vec3& c : set->centers) spheres.insert(spheres.end(), {c.x, c.y, c.z, set->radius});
+        } else {
+            throw std::runtime_error("rtpeer compares sphere scenes only");
+        }
     }
     RTCDevice device = rtcNewDevice(nullptr);
     const auto eb0 = Clock::now();
@@ -138,7 +146,7 @@ int main(int argc, char** argv) try {
             Hit h;
             h.t = r.tmax;
             const bool hit = scene.intersect(r.ray, h, st);
-            out = {hit, h.t, h.object};
+            out = {hit, h.t, hit ? first[h.object] + h.prim : 0};
         }
     };
     auto embree = [&](const LoggedRay& r, Result& out) {

@@ -4,6 +4,7 @@
 
 #include "error.h"
 #include "helpers.h"
+#include "sphere_set.h"
 #include "plane.h"
 
 using namespace rt;
@@ -112,12 +113,16 @@ TEST(Loader, ReadsTheOriginalScene) {
     EXPECT_EQ(s.random_spheres[0].seed, 757617000u);
     s.random_spheres[0].count = 10;
     s.prepare(s.render);
-    EXPECT_EQ(s.objects().size(), 18u);
+    EXPECT_EQ(s.objects().size(), 9u);  // the generator's spheres are one SphereSet
     EXPECT_EQ(s.generated_count(), 10u);
+    EXPECT_EQ(s.primitive_count(), 18u);
+    const auto* set = dynamic_cast<const SphereSet*>(s.objects()[8].get());
+    ASSERT_NE(set, nullptr);
+    ASSERT_EQ(set->centers.size(), 10u);
     // Centres in [min, max) = [-500, 500) x [-500, 500) x [0, 1000), radius 15.
     const glm::vec3 lo(-500, -500, 0), hi(500, 500, 1000);
-    for (std::size_t i = 8; i < 18; ++i) {
-        const Aabb b = s.objects()[i]->bounds();
+    for (std::size_t i = 0; i < 10; ++i) {
+        const Aabb b{set->centers[i] - glm::vec3(set->radius), set->centers[i] + glm::vec3(set->radius)};
         for (int a = 0; a < 3; ++a) {
             EXPECT_NEAR(b.extent()[a], 30.0f, 1e-3f) << i << " axis " << a;
             EXPECT_GE(b.centroid()[a], lo[a]) << i << " axis " << a;
@@ -126,7 +131,8 @@ TEST(Loader, ReadsTheOriginalScene) {
     }
     // prepare() again regenerates, it does not append.
     s.prepare(s.render);
-    EXPECT_EQ(s.objects().size(), 18u);
+    EXPECT_EQ(s.objects().size(), 9u);
+    EXPECT_EQ(s.primitive_count(), 18u);
 }
 
 TEST(Loader, FocalDistanceIsTheOriginalsModel) {

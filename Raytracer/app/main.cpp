@@ -94,7 +94,7 @@ void print_stats(const rt::Scene& scene, const rt::RenderSettings& rs, const rt:
                  double build_ms) {
     const int threads = rs.threads > 0 ? rs.threads : int(std::max(1u, std::thread::hardware_concurrency()));
     std::printf("scene          %s: %zu objects (%zu random spheres), %zu point lights, %zu area lights\n", scene.name.c_str(),
-                scene.objects().size(), scene.generated_count(), scene.lights.size(), scene.area_lights.size());
+                scene.primitive_count(), scene.generated_count(), scene.lights.size(), scene.area_lights.size());
     std::printf("image          %d x %d, %d spp, depth %d, seed %llu, %s camera\n", rs.width, rs.height, rs.spp,
                 rs.max_depth, (unsigned long long)rs.seed,
                 rt::name(scene.camera.projection));
@@ -106,7 +106,7 @@ void print_stats(const rt::Scene& scene, const rt::RenderSettings& rs, const rt:
         std::printf(", %s builder, leaves <= %d, %zu nodes, depth %d, SAH cost %.2f, %zu objects direct, %.1f bytes/object",
                     rt::name(rs.bvh.builder), rs.bvh.max_leaf,
                     scene.bvh().nodes().size(), scene.bvh().depth(), scene.bvh().sah_cost(rs.bvh.traversal_cost),
-                    scene.direct_count(), double(scene.structure_bytes()) / double(std::max<std::size_t>(1, scene.objects().size())));
+                    scene.direct_count(), double(scene.structure_bytes()) / double(std::max<std::size_t>(1, scene.primitive_count())));
     std::printf("\n");
     std::printf("threads        %d\n", threads);
     std::printf("load ms        %.2f (parse and generate)\n", load_ms);
@@ -126,7 +126,7 @@ void print_stats(const rt::Scene& scene, const rt::RenderSettings& rs, const rt:
     std::printf("raw            objects=%zu random=%zu direct=%zu nodes=%zu depth=%d sah=%.4f structure_bytes=%zu "
                 "load_ms=%.4f build_ms=%.4f render_ms=%.3f camera=%llu shadow=%llu reflection=%llu refraction=%llu "
                 "box_tests=%llu object_tests=%llu threads=%d stats=%d peak_rss_kb=%llu\n",
-                scene.objects().size(), scene.generated_count(), scene.direct_count(), scene.bvh().nodes().size(),
+                scene.primitive_count(), scene.generated_count(), scene.direct_count(), scene.bvh().nodes().size(),
                 scene.bvh().depth(), scene.bvh().sah_cost(rs.bvh.traversal_cost), scene.structure_bytes(), load_ms,
                 build_ms, seconds * 1e3, (unsigned long long)s.camera, (unsigned long long)s.shadow,
                 (unsigned long long)s.reflection, (unsigned long long)s.refraction, (unsigned long long)s.box_tests,

@@ -10,17 +10,22 @@
 
 #include "check.h"
 #include "sphere.h"
+#include "sphere_set.h"
 
 namespace rt {
 
 namespace {
 
-// Keep the closer hit; equal distances go to the lower object index.
-inline void consider(Hit& hit, float t, std::uint32_t object) {
-    if (t < hit.t || (t == hit.t && object < hit.object)) hit = {t, object, 0, 0.0f, 0.0f};
+// Keep the closer hit; equal distances go to the lower (object, primitive)
+// index, so every structure and traversal order picks the same one.
+inline bool before(float t, std::uint32_t object, std::uint32_t prim, const Hit& hit) {
+    return t < hit.t || (t == hit.t && (object < hit.object || (object == hit.object && prim < hit.prim)));
+}
+inline void consider(Hit& hit, float t, std::uint32_t object, std::uint32_t prim) {
+    if (before(t, object, prim, hit)) hit = {t, object, prim, 0.0f, 0.0f};
 }
 inline void consider(Hit& hit, const Hit& h, std::uint32_t object) {
-    if (h.t < hit.t || (h.t == hit.t && object < hit.object)) hit = {h.t, object, h.prim, h.u, h.v};
+    if (before(h.t, object, h.prim, hit)) hit = {h.t, object, h.prim, h.u, h.v};
 }
 
 // Search bound that also admits a tie with the current closest hit: the next
@@ -70,8 +75,10 @@ void Scene::prepare(const StructureParams& params, const ProgressFn& progress) {
     generated_ = 0;
     std::uint64_t total = 0;
     for (const RandomSpheres& g : random_spheres) total += std::uint64_t(g.count);
-    objects_.reserve(explicit_count_ + total);  // grown once, not doubled: peak memory stays near the estimate
     for (const RandomSpheres& g : random_spheres) {
+        auto set = std::make_unique<SphereSet>(g.radius);
+        set->material = g.material;
+        set->centers.reserve(std::size_t(g.count));  // grown once, not doubled: peak memory stays near the estimate
         std::mt19937 rng(g.seed);
         auto unit = [&rng] { return float(rng() >> 8) * 0x1p-24f; };  // [0, 1), same on every platform
         for (int i = 0; i < g.count; ++i) {
@@ -82,11 +89,10 @@ void Scene::prepare(const StructureParams& params, const ProgressFn& progress) {
             const glm::vec3 c = std::isfinite(span.x) && std::isfinite(span.y) && std::isfinite(span.z)
                                     ? g.lo + u * span
                                     : glm::vec3(glm::dvec3(g.lo) + glm::dvec3(u) * (glm::dvec3(g.hi) - glm::dvec3(g.lo)));
-            auto s = std::make_unique<Sphere>(c, g.radius);
-            s->material = g.material;
-            objects_.push_back(std::move(s));
+            set->centers.push_back(c);
             if (++generated_ % (1 << 16) == 0 && progress) progress("generating spheres", double(generated_) / double(total));
         }
+        objects_.push_back(std::move(set));
     }
 
     const auto start = std::chrono::steady_clock::now();
@@ -104,12 +110,10 @@ void Scene::prepare(const StructureParams& params, const ProgressFn& progress) {
         if (const Aabb b = o->bounds(); b.bounded()) all.expand(b);
     const float wide = params.mix_fraction * (all.empty() ? 0.0f : glm::max(all.extent().x, glm::max(all.extent().y, all.extent().z)));
     std::vector<Aabb> boxes;
-    boxes.reserve(params.structure == Structure::None ? 0 : objects_.size());
-    for (std::uint32_t i = 0; i < objects_.size(); ++i) {
-        const Object& o = *objects_[i];
-        const Aabb b = o.bounds();
-        const auto* s = dynamic_cast<const Sphere*>(&o);
-        const PackedSphere packed{s ? s->center : glm::vec3(0.0f), s ? s->radius : -1.0f, i};
+    boxes.reserve(params.structure == Structure::None ? 0 : explicit_count_ + total);
+    // One entry per sphere (a set's spheres one by one) or other object.
+    auto place = [&](const Aabb& b, const glm::vec3& center, float radius, std::uint32_t object, std::uint32_t prim) {
+        const PackedSphere packed{center, radius, object, prim};
         bool in_tree = params.structure != Structure::None && b.bounded();
         if (in_tree && params.structure == Structure::Mix) {
             const glm::vec3 e = b.extent();
@@ -118,15 +122,28 @@ void Scene::prepare(const StructureParams& params, const ProgressFn& progress) {
         if (in_tree) {
             tree_.push_back(packed);
             boxes.push_back(b);
-        } else if (s) {
+        } else if (radius >= 0.0f) {
             direct_.push_back(packed);
-            soa_.x.push_back(s->center.x);
-            soa_.y.push_back(s->center.y);
-            soa_.z.push_back(s->center.z);
-            soa_.r2.push_back(s->radius * s->radius);
-            soa_.cc.push_back(glm::dot(s->center, s->center) + s->radius * s->radius);
+            soa_.x.push_back(center.x);
+            soa_.y.push_back(center.y);
+            soa_.z.push_back(center.z);
+            soa_.r2.push_back(radius * radius);
+            soa_.cc.push_back(glm::dot(center, center) + radius * radius);
         } else {
-            others_.push_back(i);
+            others_.push_back(object);
+        }
+    };
+    for (std::uint32_t i = 0; i < objects_.size(); ++i) {
+        const Object& o = *objects_[i];
+        if (const auto* set = dynamic_cast<const SphereSet*>(&o)) {
+            for (std::uint32_t k = 0; k < set->centers.size(); ++k) {
+                const glm::vec3 c = set->centers[k];
+                place({c - glm::vec3(set->radius), c + glm::vec3(set->radius)}, c, set->radius, i, k);
+            }
+        } else if (const auto* s = dynamic_cast<const Sphere*>(&o)) {
+            place(o.bounds(), s->center, s->radius, i, 0);
+        } else {
+            place(o.bounds(), glm::vec3(0.0f), -1.0f, i, 0);
         }
     }
     if (progress && boxes.size() >= (1u << 16)) progress("building the BVH", 0.0);
@@ -176,7 +193,8 @@ bool Scene::intersect(const Ray& ray, Hit& hit, RayStats& stats) const {
     RT_COUNT(stats, object_tests, direct_.size() + others_.size());
     for_each_candidate(ray, hit.t, [&](std::size_t i) {
         float t;
-        if (intersect_sphere_exact(direct_[i].center, direct_[i].radius, ray, tie_bound(hit.t), t)) consider(hit, t, direct_[i].object);
+        if (intersect_sphere_exact(direct_[i].center, direct_[i].radius, ray, tie_bound(hit.t), t))
+            consider(hit, t, direct_[i].object, direct_[i].prim);
         return false;
     });
     for (std::uint32_t id : others_) {
@@ -189,7 +207,7 @@ bool Scene::intersect(const Ray& ray, Hit& hit, RayStats& stats) const {
             const PackedSphere& p = tree_[i];
             if (p.radius >= 0.0f) {
                 float t;
-                if (intersect_sphere(p.center, p.radius, ray, tie_bound(tmax), t)) consider(hit, t, p.object);
+                if (intersect_sphere(p.center, p.radius, ray, tie_bound(tmax), t)) consider(hit, t, p.object, p.prim);
             } else {
                 Hit h;
                 h.t = tie_bound(tmax);

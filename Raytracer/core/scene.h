@@ -75,7 +75,9 @@ public:
 
     SurfacePoint surface(const Ray& ray, const Hit& hit) const { return objects_[hit.object]->surface(ray, hit); }
     const std::vector<std::unique_ptr<Object>>& objects() const { return objects_; }
-    std::size_t generated_count() const { return generated_; }
+    std::size_t generated_count() const { return generated_; }  // spheres in the generators' SphereSets
+    // What the structures hold: every sphere of a set counted on its own (after prepare()).
+    std::size_t primitive_count() const { return tree_.size() + direct_.size() + others_.size(); }
 
     // Appends every later query to log (nullptr stops). Not thread-safe:
     // record with render.threads = 1.
@@ -95,6 +97,7 @@ private:
         glm::vec3 center;
         float radius;          // < 0: not a sphere; test objects_[object] through Object
         std::uint32_t object;  // index into objects_
+        std::uint32_t prim;    // the sphere's index in a SphereSet, else 0
     };
     struct SphereArrays {
         std::vector<float> x, y, z, r2, cc;  // centre, radius^2, |centre|^2 + radius^2

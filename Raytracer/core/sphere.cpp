@@ -10,7 +10,7 @@
 
 namespace rt {
 
-SurfacePoint Sphere::surface(const Ray& ray, const Hit& hit) const {
+SurfacePoint sphere_surface(const glm::vec3& center, const Ray& ray, const Hit& hit, std::uint32_t material) {
     SurfacePoint s;
     s.p = ray.at(hit.t);
     // Normal from the centre in double: for a huge sphere (p - center) in float
@@ -20,6 +20,8 @@ SurfacePoint Sphere::surface(const Ray& ray, const Hit& hit) const {
     s.material = material;
     return s;
 }
+
+SurfacePoint Sphere::surface(const Ray& ray, const Hit& hit) const { return sphere_surface(center, ray, hit, material); }
 
 }  // namespace rt
 

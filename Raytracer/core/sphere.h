@@ -97,6 +97,9 @@ struct SphereCone {
     bool outside = false;  // false: ref inside the sphere (no cone)
 };
 
+// Surface data at a hit on the sphere of this centre (Sphere and SphereSet).
+SurfacePoint sphere_surface(const glm::vec3& center, const Ray& ray, const Hit& hit, std::uint32_t material);
+
 class Sphere final : public Object {
 public:
     Sphere(const glm::vec3& center, float radius) : center(center), radius(radius) {}
