@@ -379,8 +379,9 @@ radiance = 1
 }
 
 // Two facing glass slabs at depth 64: the full split tree would have 2^65
-// rays; with the default min_weight (1/1024) a camera ray costs a bounded
-// number of rays (counted, not timed).
+// rays; with the default min_weight (1/65536) a camera ray costs a bounded
+// number of rays (counted, not timed: 61 for this ray; without pruning the
+// rays that stay between the slabs double at each of the 64 levels).
 TEST(Glass, PruningBoundsTheSplitTree) {
     const Scene s = scene_from(R"(
 [render]
@@ -410,12 +411,16 @@ material = "glass"
     EXPECT_GT(L, 0.99f);
     EXPECT_LE(L, 1.0f);
     if (RT_STATS) {
+        std::printf("facing slabs, depth 64: %llu rays\n", (unsigned long long)(st.reflection + st.refraction));
         EXPECT_LT(st.reflection + st.refraction, 20000u);
         EXPECT_GT(st.reflection + st.refraction, 20u);
     }
 }
 
-// The default pruning changes no 8-bit pixel of the default scene (reduced in size).
+// The default pruning changes no 8-bit pixel of the default scene (reduced in
+// size). At 1/1024 it changed 66 channel values by up to 2 steps: a branch of
+// weight 1/1024 that sees the radiance-5 area light adds 0.005, several steps
+// where the gamma encoding spreads dark values.
 TEST(Glass, PruningChangesNoPixelOfTheDefaultScene) {
     Scene s = load_scene(test::source_path("scenes/default.toml"));
     s.render.width /= 4;

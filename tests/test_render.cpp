@@ -161,7 +161,7 @@ TEST_P(Golden, MatchesTheStoredImage) {
     EXPECT_LT(sum_abs / (w * h * 3), 0.25) << "mean difference in 8-bit steps";
 }
 
-INSTANTIATE_TEST_SUITE_P(Scenes, Golden, ::testing::Values("default", "original"));
+INSTANTIATE_TEST_SUITE_P(Scenes, Golden, ::testing::Values("default", "original", "original-next", "cornell"));
 
 // A write that fails (here: the target is a folder, so the rename fails)
 // throws InputError naming the target and leaves no temporary file behind.

@@ -35,7 +35,7 @@ struct RenderParams {
     int max_depth = 3;                      // most mirror and glass bounces after the camera ray; deeper paths add black
     int light_samples = 16;                 // shadow samples per area light per shading point (stratified); 16 by measurement
     LightStrategy light_strategy = LightStrategy::SolidAngle;  // how area lights are sampled; solid angle by measurement
-    float min_weight = 1.0f / 1024.0f;      // glass: a split branch carrying less than this share of its pixel is not traced
+    float min_weight = 1.0f / 65536.0f;     // glass, mirrors: a branch carrying less than this share of its pixel is not traced
     bool transmissive_shadows = false;      // shadow rays pass glass, attenuated by Fresnel and absorption, unbent
     std::uint64_t seed = 0;                 // every random number derives from (seed, pixel, sample)
     int threads = 0;                        // worker threads; 0 = all hardware threads

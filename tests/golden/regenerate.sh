@@ -6,6 +6,6 @@
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 app=${1:-$here/../../build/raytracer}
-for scene in default original; do
+for scene in default original original-next cornell; do
   "$app" "$here/../../scenes/$scene.toml" --headless --width 96 --height 72 --spp 4 --output "$here/$scene.png"
 done
