@@ -146,7 +146,8 @@ Bvh::Bvh(std::span<const Aabb> boxes, const BvhConfig& config, const ProgressFn&
         work.push_back({child + 1, mid, task.end, task.depth + 1});
         work.push_back({child, task.begin, mid, task.depth + 1});
     }
-    nodes_.shrink_to_fit();
+    // No shrink_to_fit: the reserve beyond size() was never touched (no resident
+    // memory), and the copy would double the nodes at the peak.
     RT_CHECK(max_task_depth <= max_depth);  // what the traversal stack holds (see median_below)
 }
 

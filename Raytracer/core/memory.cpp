@@ -23,8 +23,12 @@ namespace rt {
 namespace {
 
 constexpr std::uint64_t fixed_bytes = 64ull << 20;  // program, libraries, threads' stacks, font, window
-constexpr std::uint64_t bytes_per_tree_object = 160;
-constexpr std::uint64_t bytes_per_direct_object = 104;
+// Peak bytes per sphere, measured with /usr/bin/time -f %M on the original
+// scene at 1 and 4 million spheres (the difference over 3 million): 97 with
+// a BVH (12 the sphere set's centre, 24 its entry, the builder's box,
+// centroid and index, the nodes), 63 tested directly. Rounded up.
+constexpr std::uint64_t bytes_per_tree_object = 104;
+constexpr std::uint64_t bytes_per_direct_object = 68;
 
 #ifdef __linux__
 // The memory limit of this process's cgroup, or UINT64_MAX.

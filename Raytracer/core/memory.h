@@ -17,8 +17,8 @@ struct MemoryEstimate {
 };
 
 // Peak use of prepare() and one render of scene (options applied, not yet
-// prepared), measured on Linux x86-64 with GCC: about 160 bytes a sphere in a
-// BVH, 100 directly tested, 32 bytes a pixel headless and 40 with the window.
+// prepared), measured on Linux x86-64 with GCC: about 100 bytes a sphere in a
+// BVH, 65 directly tested, 32 bytes a pixel headless and 40 with the window.
 MemoryEstimate estimate_memory(const Scene& scene, bool window);
 
 struct MemoryLimit {

@@ -148,10 +148,24 @@ void Scene::prepare(const StructureParams& params, const ProgressFn& progress) {
     }
     if (progress && boxes.size() >= (1u << 16)) progress("building the BVH", 0.0);
     bvh_ = Bvh(boxes, params.bvh, progress);
-    // Leaf order, so a leaf reads its objects from one contiguous run.
-    std::vector<PackedSphere> ordered(tree_.size());
-    for (std::size_t i = 0; i < tree_.size(); ++i) ordered[i] = tree_[bvh_.prims()[i]];
-    tree_ = std::move(ordered);
+    boxes = {};  // freed before the reordering: the peak stays at the build's
+    // Leaf order, so a leaf reads its objects from one contiguous run:
+    // permuted in place, cycle by cycle (a copy would add 24 bytes a sphere to the peak).
+    const std::vector<std::uint32_t>& order = bvh_.prims();
+    std::vector<bool> done(tree_.size(), false);
+    for (std::size_t start = 0; start < tree_.size(); ++start) {
+        if (done[start]) continue;
+        const PackedSphere first = tree_[start];
+        std::size_t i = start;
+        for (;;) {
+            done[i] = true;
+            const std::size_t from = order[i];
+            if (from == start) break;
+            tree_[i] = tree_[from];
+            i = from;
+        }
+        tree_[i] = first;
+    }
     build_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     prepared_ = true;
 }
