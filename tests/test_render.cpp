@@ -102,7 +102,7 @@ TEST(Render, CountsRaysByKind) {
 }
 
 TEST(Render, NoNaNOrNegativeRadianceReachesTheImage) {
-    for (const char* name : {"scenes/original.toml", "scenes/default.toml"}) {
+    for (const char* name : {"scenes/original.toml", "scenes/default.toml", "scenes/original-next.toml", "scenes/cornell.toml"}) {
         Scene s = load_scene(test::source_path(name));
         s.render.width = 64;
         s.render.height = 48;
@@ -214,4 +214,33 @@ TEST(Render, ProgressivePassesEqualOneRender) {
     EXPECT_TRUE(same_pixels(whole.image, image));
     EXPECT_EQ(tiles, starts);
     EXPECT_GT(tiles, 0);
+}
+
+// Area lights and glass keep the images bit-identical across thread counts,
+// tile sizes, structures and builders: every random number comes from the
+// pixel, the sample, the branch and the light, never from the order of work.
+TEST(Render, NewScenesAreBitIdenticalAcrossThreadsTilesStructuresAndBuilders) {
+    for (const char* name : {"scenes/default.toml", "scenes/original-next.toml", "scenes/cornell.toml"}) {
+        Scene s = load_scene(test::source_path(name));
+        s.render.width = 48;
+        s.render.height = 40;
+        s.render.spp = 2;
+        s.render.threads = 1;
+        s.render.structure = Structure::None;
+        s.prepare(s.render);
+        const RenderResult ref = render(s, s.render);
+        for (Structure mode : {Structure::None, Structure::Bvh, Structure::Mix})
+            for (BvhBuilder b : {BvhBuilder::Median, BvhBuilder::Sah})
+                for (int threads : {1, 2}) {
+                    RenderSettings rs = s.render;
+                    rs.structure = mode;
+                    rs.bvh.builder = b;
+                    rs.threads = threads;
+                    rs.tile = threads == 2 ? 7 : 32;
+                    s.prepare(rs);
+                    const RenderResult r = render(s, rs);
+                    EXPECT_EQ(std::memcmp(ref.image.pixels.data(), r.image.pixels.data(), ref.image.pixels.size() * sizeof(glm::vec3)), 0)
+                        << name << ": " << int(mode) << " " << int(b) << " " << threads << " threads";
+                }
+    }
 }

@@ -216,6 +216,34 @@ TEST(Window, CResetsTheCameraAndTheWindowIsCentred) {
     EXPECT_NEAR(y + h / 2, 384, 2) << text;
 }
 
+// ] and [ double and halve the light samples: the title says how many, and
+// the render saved after ] ] [ from 2 is the headless render at 4.
+TEST(Window, BracketsChangeTheLightSamples) {
+    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    const fs::path d = temp_dir("brackets");
+    const std::string args = "default --width 96 --height 54 --spp 1";
+    ASSERT_EQ(drive(d, 220, args + " --light-samples 2",
+        "sleep 0.3\n"
+        "xdotool getwindowname $w > title1.txt\n"
+        "xdotool windowfocus --sync $w key bracketright\n"
+        "sleep 0.2\n"
+        "xdotool windowfocus --sync $w key bracketright\n"
+        "sleep 0.3\n"
+        "xdotool getwindowname $w > title2.txt\n"
+        "xdotool windowfocus --sync $w key bracketleft\n"
+        "sleep 0.5\n"
+        "xdotool getwindowname $w > title3.txt\n"
+        "xdotool windowfocus --sync $w key s\n"
+        "sleep 0.3\n"
+        "xdotool windowfocus --sync $w key Escape\n"),
+              0);
+    EXPECT_NE(rt::test::read_text(d / "title1.txt").find("| 2 light samples |"), std::string::npos) << rt::test::read_text(d / "title1.txt");
+    EXPECT_NE(rt::test::read_text(d / "title2.txt").find("| 8 light samples |"), std::string::npos) << rt::test::read_text(d / "title2.txt");
+    EXPECT_NE(rt::test::read_text(d / "title3.txt").find("| 4 light samples |"), std::string::npos) << rt::test::read_text(d / "title3.txt");
+    ASSERT_EQ(sh(app + " " + args + " --light-samples 4 --headless --output \"" + (d / "headless.png").string() + "\" > /dev/null"), 0);
+    EXPECT_EQ(differing(d / "default-window.png", d / "headless.png"), 0);
+}
+
 // Edit, save, see: the window reloads its scene file when it changes (here
 // rewritten by a new file renamed over it, as editors save), and a file that
 // no longer loads keeps the last good image and shows the located error.

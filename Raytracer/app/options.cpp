@@ -151,7 +151,8 @@ Options parse_options(int argc, const char* const* argv) {
     cli.add_flag("--version", version, "print the version, commit, compiler and build flags");
     cli.footer("Without --output the image goes to SCENE.png in the working directory (S in the window: SCENE-window.png).\n"
                "Window keys: S save the render, R restart, C reset the camera, O orthographic/perspective,\n"
-               "B next structure, + / - double/halve the samples, drag orbit, wheel zoom, H help, Esc quit.");
+               "B next structure, + / - double/halve the samples, ] / [ double/halve the light samples,\n"
+               "drag orbit, wheel zoom, H help, Esc quit.");
     try {
         cli.parse(argc, argv);
     } catch (const CLI::CallForHelp&) {
