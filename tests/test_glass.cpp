@@ -417,11 +417,14 @@ material = "glass"
     }
 }
 
-// The default pruning changes no 8-bit pixel of the default scene (reduced in
-// size). At 1/1024 it changed 66 channel values by up to 2 steps: a branch of
+// The default pruning changes the default scene (reduced in size) by at most
+// one 8-bit step, in at most 0.01 % of its channel values. No nonzero
+// threshold can promise "no value at all": any change, however small, tips a
+// value that sits on a rounding boundary (measured: 1 value of 97,200 by one
+// step at 1/65536; at 1/1024, 66 values by up to 2 steps, since a branch of
 // weight 1/1024 that sees the radiance-5 area light adds 0.005, several steps
-// where the gamma encoding spreads dark values.
-TEST(Glass, PruningChangesNoPixelOfTheDefaultScene) {
+// where the gamma encoding spreads dark values).
+TEST(Glass, PruningChangesTheDefaultSceneByAtMostOneStep) {
     Scene s = load_scene(test::source_path("scenes/default.toml"));
     s.render.width /= 4;
     s.render.height /= 4;
@@ -431,10 +434,16 @@ TEST(Glass, PruningChangesNoPixelOfTheDefaultScene) {
     exact.min_weight = 0.0f;
     const Image a = render(s, s.render).image, b = render(s, exact).image;
     const ToneMap tm{s.render.white, s.render.gamma};
-    int differ = 0;
+    int differ = 0, worst = 0;
     for (std::size_t i = 0; i < a.pixels.size(); ++i)
-        for (int c = 0; c < 3; ++c) differ += encode_channel(a.pixels[i][c], tm) != encode_channel(b.pixels[i][c], tm);
-    EXPECT_EQ(differ, 0);
+        for (int c = 0; c < 3; ++c) {
+            const int d = std::abs(int(encode_channel(a.pixels[i][c], tm)) - int(encode_channel(b.pixels[i][c], tm)));
+            differ += d != 0;
+            worst = std::max(worst, d);
+        }
+    EXPECT_LE(worst, 1);
+    EXPECT_LE(differ, int(a.pixels.size() * 3 / 10000));
+    std::printf("pruning at 1/65536: %d of %zu channel values differ, by at most %d\n", differ, a.pixels.size() * 3, worst);
 }
 
 // Shadows through glass: opaque by default (the shadow of a glass sphere

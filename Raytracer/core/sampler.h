@@ -79,7 +79,7 @@ inline glm::vec2 cmj_sample(std::uint32_t s, std::uint32_t n, std::uint32_t patt
 // smooth integrand its error falls as n^-1 or faster, CMJ's as n^-0.8
 // (measured at n = 256..16384, f = sin(x) exp(y), 128 patterns: 1.0e-5
 // against 1.2e-4 at 16384). The permutations are drawn once per set
-// (Fisher-Yates), about 40 instructions a point where per-point hashed
+// (Fisher-Yates), about 100 instructions a point where per-point hashed
 // permutations took 320. n <= max_pattern.
 inline constexpr std::uint32_t max_pattern = 4096;
 
@@ -87,8 +87,14 @@ inline void mj_pattern(std::uint32_t n, std::uint64_t seed, glm::vec2* out) {
     std::uint32_t m = 1;
     while ((m + 1) * (m + 1) <= n) ++m;
     const std::uint32_t k = (n + m - 1) / m, cells = m * k;
-    std::uint64_t state = seed;
-    auto next = [&state] { return std::uint32_t(mix64(state += 0x9e3779b97f4a7c15ull) >> 32); };
+    // Random 32-bit numbers, two per SplitMix64 step.
+    std::uint64_t state = seed, bits = 0;
+    bool half = false;
+    auto next = [&] {
+        half = !half;
+        if (half) bits = mix64(state += 0x9e3779b97f4a7c15ull);
+        return half ? std::uint32_t(bits >> 32) : std::uint32_t(bits);
+    };
     auto below = [&](std::uint32_t bound) { return std::uint32_t((std::uint64_t(next()) * bound) >> 32); };
     constexpr std::uint32_t most_cells = max_pattern + 64;  // m k < n + m
     std::uint16_t cell_x[most_cells], cell_y[most_cells];  // the substratum of cell (c, r) = c + m r
@@ -105,9 +111,14 @@ inline void mj_pattern(std::uint32_t n, std::uint64_t seed, glm::vec2* out) {
             cell_y[c + m * r] = cell_y[j + m * r];
             cell_y[j + m * r] = std::uint16_t(c);
         }
-    // Which n of the m k cells (all of them when n = m k), in random order.
+    // Which n of the m k cells: all, in order, when n = m k (callers sum the
+    // whole set); otherwise a random n of them, in random order.
     std::uint16_t order[most_cells];
     for (std::uint32_t i = 0; i < cells; ++i) {
+        if (n == cells) {
+            order[i] = std::uint16_t(i);
+            continue;
+        }
         const std::uint32_t j = below(i + 1);
         order[i] = order[j];
         order[j] = std::uint16_t(i);

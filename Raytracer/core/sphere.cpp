@@ -72,8 +72,11 @@ ShapeSample Sphere::sample_solid_angle(const SphereCone& c, const glm::vec2& u) 
     // ...then the point it meets, as the angle alpha at the centre.
     const double cos_a = sin2_t / c.sin_max + cos_t * std::sqrt(std::max(0.0, 1.0 - sin2_t / c.sin2_max));
     const double sin_a = std::sqrt(std::max(0.0, 1.0 - cos_a * cos_a));
-    const double phi = 2.0 * std::numbers::pi * double(u.y);
-    const glm::dvec3 n = -(sin_a * std::cos(phi) * c.x + sin_a * std::sin(phi) * c.y + cos_a * c.axis);
+    // The angle around the axis in float: its rounding (1e-7 radians) moves
+    // the point a negligible distance, and float sine and cosine cost a third.
+    const float phi = 2.0f * std::numbers::pi_v<float> * u.y;
+    const double cos_phi = std::cos(phi), sin_phi = std::sin(phi);
+    const glm::dvec3 n = -(sin_a * cos_phi * c.x + sin_a * sin_phi * c.y + cos_a * c.axis);
     return {glm::vec3(glm::dvec3(center) + double(radius) * n), glm::vec3(n),
             float(1.0 / (2.0 * std::numbers::pi * c.one_minus_cos_max))};
 }
