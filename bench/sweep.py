@@ -153,7 +153,7 @@ def main():
             signal.signal(sig, on_signal)
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--app", help="raytracer executable (default: build/raytracer, built when missing)")
-    p.add_argument("--scene", default="original", help="scene name or file (default: original)")
+    p.add_argument("--scene", default="original", help="scene name or file: original (the default), original-next (its lights as sphere lights, its largest mirror glass), or any")
     p.add_argument("--from", dest="first", type=int, default=0, help="first sphere count (default 0)")
     p.add_argument("--to", dest="last", type=int, default=700, help="last sphere count (default 700)")
     p.add_argument("--step", type=int, default=10, help="step of the sphere count (default 10)")

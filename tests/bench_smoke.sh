@@ -32,7 +32,7 @@ python3 "$root/bench/plot.py" "$out/sweep/sweep.csv"
 mkdir "$out/again" && python3 "$root/bench/plot.py" "$out/sweep/sweep.csv" "$out/again" > /dev/null
 for f in "$out"/again/*; do cmp -s "$f" "$out/sweep/$(basename "$f")" || { echo "chart $(basename "$f") differs when redrawn"; exit 1; }; done
 # Every script answers --help (exit 0) and refuses an unknown option.
-for s in bench/plot.py bench/sweep.py bench/scale.py bench/interrupt.py; do
+for s in bench/plot.py bench/sweep.py bench/scale.py bench/interrupt.py bench/lights.py; do
   python3 "$root/$s" --help > /dev/null || { echo "$s --help failed"; exit 1; }
   ! python3 "$root/$s" --no-such-option > /dev/null 2>&1 || { echo "$s took an unknown option"; exit 1; }
 done
@@ -45,6 +45,13 @@ done
 for chart in build_time render_time time_saved percent_saved speedup tests_per_ray; do
   [ -s "$out/sweep/$chart.png" ] && [ -s "$out/sweep/$chart.svg" ] || { echo "missing chart $chart"; exit 1; }
 done
+
+# The sweep on the scene with area lights and glass, and the light-sampling table.
+bash "$root/bench/sweep.sh" --quick --scene original-next --app "$app" --out "$out/next" > /dev/null
+[ "$(($(wc -l < "$out/next/sweep.csv") - 1))" -ge 5 ] || { echo "original-next sweep incomplete"; exit 1; }
+grep -q original-next "$out/next/sweep.csv" || { echo "original-next sweep does not name its scene"; exit 1; }
+python3 "$root/bench/lights.py" --quick --app "$app" --out "$out/lights" > /dev/null
+[ "$(($(wc -l < "$out/lights/lights.csv") - 1))" -eq 8 ] || { echo "lights table incomplete"; exit 1; }
 
 bash "$root/bench/scale.sh" --app "$app" --counts 1000,2000 --repeats 1 --width 16 --height 16 --out "$out/scale"
 [ -s "$out/scale/cost_per_ray.png" ] && grep -q "per doubling of N" "$out/scale/slopes.txt" || { echo "scale sweep incomplete"; exit 1; }

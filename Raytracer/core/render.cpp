@@ -91,6 +91,34 @@ Ray camera_ray(const RenderParams& params, const Camera& camera, int x, int y, i
     return camera.generate(float(x) + j.x, float(y) + j.y);
 }
 
+namespace {
+
+// Samples [first, last) of tile r's pixels; false when cancelled (polled per
+// row: a window closes within a row's time). Everything read per sample is
+// this call's own copy, on its worker's stack: read through references into
+// the first worker's frame (beside locals it writes per sample), the same
+// values made two threads 1.7 times slower than one (false sharing).
+bool render_tile(const Scene& scene, const RenderParams params, const Camera cam, const Tile r, const int first, const int last,
+                 Image& sums, Image* const image, const std::atomic<bool>* const cancel, RayStats& stats) {
+    for (int y = r.y0; y < r.y1; ++y) {
+        if (cancel && cancel->load(std::memory_order_relaxed)) return false;
+        for (int x = r.x0; x < r.x1; ++x) {
+            glm::vec3 sum = sums.at(x, y);
+            for (int k = first; k < last; ++k) {
+                RT_COUNT(stats, camera, 1);
+                std::uint64_t key;
+                const Ray ray = camera_ray(params, cam, x, y, k, &key);
+                sum += trace(scene, params, ray, key, stats);
+            }
+            sums.at(x, y) = sum;
+            if (image) image->at(x, y) = sum / float(last);
+        }
+    }
+    return true;
+}
+
+}  // namespace
+
 RenderResult render_samples(const Scene& scene, const RenderParams& rs, int first, int last, Image& sums, Image* image,
                             const TileCallback& on_tile, const std::atomic<bool>* cancel, const TileCallback& on_start) {
     const auto start = std::chrono::steady_clock::now();
@@ -109,29 +137,15 @@ RenderResult render_samples(const Scene& scene, const RenderParams& rs, int firs
     std::atomic<bool> stopped{false};
     struct alignas(64) Counters { RayStats s; };  // one cache line each: no false sharing
     std::vector<Counters> per_thread(std::size_t(threads), Counters{});
-    auto cancelled = [&] { return cancel && cancel->load(std::memory_order_relaxed); };
     auto worker = [&](int id) {
         RayStats& stats = per_thread[std::size_t(id)].s;
         for (int t; (t = next.fetch_add(1, std::memory_order_relaxed)) < tile_count;) {
             const Tile r{(t % tiles_x) * tile, (t / tiles_x) * tile, std::min(rs.width, (t % tiles_x + 1) * tile),
                          std::min(rs.height, (t / tiles_x + 1) * tile)};
             if (on_start) on_start(r);
-            for (int y = r.y0; y < r.y1; ++y) {
-                if (cancelled()) {  // per row: a window closes within a row's time
-                    stopped = true;
-                    return;
-                }
-                for (int x = r.x0; x < r.x1; ++x) {
-                    glm::vec3 sum = sums.at(x, y);
-                    for (int k = first; k < last; ++k) {
-                        RT_COUNT(stats, camera, 1);
-                        std::uint64_t key;
-                        const Ray ray = camera_ray(rs, camera, x, y, k, &key);
-                        sum += trace(scene, rs, ray, key, stats);
-                    }
-                    sums.at(x, y) = sum;
-                    if (image) image->at(x, y) = sum / float(last);
-                }
+            if (!render_tile(scene, rs, camera, r, first, last, sums, image, cancel, stats)) {
+                stopped = true;
+                return;
             }
             if (on_tile) on_tile(r);
         }
