@@ -93,7 +93,7 @@ std::string beacon(const glm::dvec3& o, const glm::dvec3& d, double at) {
 
 float radiance(const Scene& s, const Ray& r, RayStats* out = nullptr) {
     RayStats st;
-    const glm::vec3 L = trace(s, s.render, r, 0, st);
+    const glm::vec3 L = trace(s, s.render, r, PathKey{}, st);
     if (out) *out = st;
     return L.x;
 }
@@ -487,7 +487,7 @@ intensity = 100
                 if (glm::length(glm::vec2(sp.p.x, sp.p.z)) > 0.55f) continue;
                 ++in_shadow;
                 RayStats st;
-                black += direct_light(s, s.render, sp, 0, Media{}, st) == glm::vec3(0.0f);
+                black += direct_light(s, s.render, sp, PathKey{}, Media{}, st) == glm::vec3(0.0f);
             }
         ASSERT_GT(in_shadow, 200);
         if (transmissive) {
@@ -502,6 +502,6 @@ intensity = 100
     SurfacePoint sp;
     sp.n = {0, 1, 0};
     RayStats st;
-    const float lit = direct_light(s, s.render, sp, 0, Media{}, st).x;
+    const float lit = direct_light(s, s.render, sp, PathKey{}, Media{}, st).x;
     EXPECT_NEAR(lit, 0.96f * 0.96f * 100.0f / (std::numbers::pi_v<float> * 100.0f), 1e-5f);
 }

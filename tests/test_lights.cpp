@@ -83,7 +83,7 @@ Estimate estimate(const Scene& s, const SurfacePoint& sp, int n, LightStrategy s
     std::vector<double> v;
     for (int k = 0; k < seeds; ++k) {
         RayStats st;
-        v.push_back(double(direct_light(s, p, sp, hash(0x5eed, std::uint64_t(k)), Media{}, st).x) * pi);
+        v.push_back(double(direct_light(s, p, sp, PathKey{hash(0x5eed, std::uint64_t(k)), 0}, Media{}, st).x) * pi);
     }
     Estimate e;
     for (double x : v) e.mean += x / double(seeds);
@@ -241,9 +241,10 @@ TEST(AreaLights, PenumbraUnderAParallelOccluderIsExact) {
     }
 }
 
-// The error's slope against n over fully stratified counts (n = m^2): -1 or
-// steeper for an unoccluded light, -0.75 across a shadow edge, -0.5 for
-// independent samples (within 0.1); the renderer's estimator, 128 seeds.
+// The error's slope against n over fully stratified counts (n = m^2): -1 for
+// an unoccluded light, -0.75 across a shadow edge, -0.5 for independent
+// samples, each within 0.1 (measured -0.996 and -0.991, -0.755 and -0.748
+// for area and solid angle, -0.525); the renderer's estimator, 128 seeds.
 TEST(AreaLights, ErrorFallsWithTheSampleCountAsStratificationPredicts) {
     const std::vector<int> ns{4, 16, 64, 256, 1024};
     const int seeds = 128;
@@ -256,14 +257,12 @@ TEST(AreaLights, ErrorFallsWithTheSampleCountAsStratificationPredicts) {
         for (LightStrategy st : strategies) {
             std::vector<double> e;
             for (int n : ns) e.push_back(estimate(s, sp, n, st, seeds, exact).rmse);
-            // Jittered sampling's -1 at least; the multi-jittered pattern's
-            // 1-D strata make it steeper on this smooth, nearly separable
-            // integrand (measured -1.27 area, -1.38 solid angle).
-            EXPECT_LT(slope(ns, e), -0.9) << "unoccluded, " << name(st);
-            EXPECT_GT(slope(ns, e), -1.5) << "unoccluded, " << name(st);
+            std::printf("slope unoccluded, %s: %.3f\n", name(st), slope(ns, e));
+            EXPECT_NEAR(slope(ns, e), -1.0, 0.1) << "unoccluded, " << name(st);
         }
         std::vector<double> e;
         for (int n : ns) e.push_back(independent_rmse(s, sp, n, seeds, exact));
+        std::printf("slope independent: %.3f\n", slope(ns, e));
         EXPECT_NEAR(slope(ns, e), -0.5, 0.1) << "independent samples";
     }
     // A shadow edge across the light, at an angle to its sides: the occluder
@@ -293,6 +292,7 @@ TEST(AreaLights, ErrorFallsWithTheSampleCountAsStratificationPredicts) {
         for (LightStrategy st : strategies) {
             std::vector<double> e;
             for (int n : ns) e.push_back(estimate(s, sp, n, st, seeds, exact).rmse);
+            std::printf("slope shadow edge, %s: %.3f\n", name(st), slope(ns, e));
             EXPECT_NEAR(slope(ns, e), -0.75, 0.1) << "shadow edge, " << name(st);
         }
     }
@@ -332,7 +332,7 @@ TEST(AreaLights, ASmallSphereLightIsAPointLight) {
     // over the tiny cone) agrees to float rounding; the area estimate (half
     // its samples on the far side) within its sampling error.
     RayStats stats;
-    const double point = double(direct_light(b, b.render, sp, 0, Media{}, stats).x) * pi;
+    const double point = double(direct_light(b, b.render, sp, PathKey{}, Media{}, stats).x) * pi;
     EXPECT_NEAR(estimate(a, sp, 16, LightStrategy::SolidAngle, 8).mean, point, 2e-5 * point);
     const Estimate area = estimate(a, sp, 16, LightStrategy::Area, 64);
     EXPECT_NEAR(area.mean, point, 3.0 * area.stderr_);
@@ -354,9 +354,9 @@ color = [1, 0.5, 0.25]
 )");
     RayStats st;
     // edge1 x edge2 = +z: the front faces +z.
-    EXPECT_EQ(trace(s, s.render, Ray{{0, 0, 5}, {0, 0, -1}}, 0, st), glm::vec3(5.0f, 2.5f, 1.25f));
-    EXPECT_EQ(trace(s, s.render, Ray{{0, 0, -5}, {0, 0, 1}}, 0, st), glm::vec3(0.0f));
-    EXPECT_EQ(trace(s, s.render, Ray{{3, 0, 5}, {0, 0, -1}}, 0, st), glm::vec3(0.1f));
+    EXPECT_EQ(trace(s, s.render, Ray{{0, 0, 5}, {0, 0, -1}}, PathKey{}, st), glm::vec3(5.0f, 2.5f, 1.25f));
+    EXPECT_EQ(trace(s, s.render, Ray{{0, 0, -5}, {0, 0, 1}}, PathKey{}, st), glm::vec3(0.0f));
+    EXPECT_EQ(trace(s, s.render, Ray{{3, 0, 5}, {0, 0, -1}}, PathKey{}, st), glm::vec3(0.1f));
     s = test::scene_from(R"(
 [[light]]
 type = "rect"
@@ -370,8 +370,8 @@ center = [0, 0, -3]
 radius = 0.5
 radiance = 2
 )");
-    EXPECT_EQ(trace(s, s.render, Ray{{0, 0, -1}, {0, 0, 1}}, 0, st), glm::vec3(1.0f));  // the back of a two-sided light
-    EXPECT_EQ(trace(s, s.render, Ray{{0, 0, -9}, {0, 0, 1}}, 0, st), glm::vec3(2.0f));  // the sphere light
+    EXPECT_EQ(trace(s, s.render, Ray{{0, 0, -1}, {0, 0, 1}}, PathKey{}, st), glm::vec3(1.0f));  // the back of a two-sided light
+    EXPECT_EQ(trace(s, s.render, Ray{{0, 0, -9}, {0, 0, 1}}, PathKey{}, st), glm::vec3(2.0f));  // the sphere light
     // A receiver behind a rectangle light that faces away from it (so that
     // light gives it nothing), the sphere light beyond: the rectangle, an
     // object, blocks every shadow ray toward the sphere; without it, light.
@@ -389,7 +389,7 @@ radiance = 2
 )";
     s = test::scene_from(blocked);
     const SurfacePoint sp = point_at({0, 0, 1.5f}, {0, 0, -1});
-    EXPECT_EQ(direct_light(s, s.render, sp, 0, Media{}, st), glm::vec3(0.0f));
+    EXPECT_EQ(direct_light(s, s.render, sp, PathKey{}, Media{}, st), glm::vec3(0.0f));
     s = test::scene_from(std::string(blocked).substr(std::string(blocked).find("[[light]]\ntype = \"sphere\"")));
-    EXPECT_GT(direct_light(s, s.render, sp, 0, Media{}, st).x, 0.01f);
+    EXPECT_GT(direct_light(s, s.render, sp, PathKey{}, Media{}, st).x, 0.01f);
 }

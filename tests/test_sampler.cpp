@@ -52,12 +52,47 @@ void check_strata(SampleFn sample) {
 }  // namespace
 
 TEST(Sampler, EachSampleHasItsOwnStratumInEveryProjection) { check_strata(cmj_sample); }
-TEST(Sampler, MultiJitteredLightSamplesHaveTheSameStrata) {
-    check_strata([](std::uint32_t s, std::uint32_t n, std::uint32_t pattern) {
-        glm::vec2 u[max_pattern];
-        mj_pattern(n, pattern, u);
-        return u[s];
-    });
+// Light samples: with one camera sample per pixel, a shading point's n
+// samples have the strata of a jittered m x k grid, one per cell.
+TEST(Sampler, LightSamplesTakeOneCellEachPerShadingPoint) {
+    for (std::uint32_t n : {1u, 2u, 3u, 4u, 5u, 7u, 9u, 12u, 16u, 30u, 64u, 100u}) {
+        std::uint32_t m, k;
+        grid(n, m, k);
+        for (std::uint64_t key = 0; key < 32; ++key) {
+            std::set<std::uint64_t> cells;
+            for (std::uint32_t j = 0; j < n; ++j) {
+                const glm::vec2 p = light_sample(j, n, 0, 1, mix64(key));
+                ASSERT_TRUE(p.x >= 0.0f && p.x < 1.0f && p.y >= 0.0f && p.y < 1.0f);
+                const auto cell = std::uint64_t(std::floor(double(p.x) * m)) * k + std::uint64_t(std::floor(double(p.y) * k));
+                ASSERT_TRUE(cells.insert(cell).second) << "n " << n << " key " << key << " j " << j;
+            }
+        }
+    }
+}
+
+// And over a pixel's S camera samples, the S n points take one sub-cell each
+// of the fine (m a) x (k b) grid, while each camera sample's n points still
+// take one cell each of the coarse grid.
+TEST(Sampler, LightSamplesAreStratifiedOverThePixelsSamples) {
+    for (std::uint32_t n : {1u, 2u, 4u, 6u, 9u}) {
+        for (std::uint32_t S : {2u, 4u, 5u, 8u, 16u, 20u}) {
+            std::uint32_t m, k, a, b;
+            grid(n, m, k);
+            grid(S, a, b);
+            for (std::uint64_t key = 0; key < 16; ++key) {
+                std::set<std::uint64_t> fine;
+                for (std::uint32_t s = 0; s < S; ++s) {
+                    std::set<std::uint64_t> coarse;
+                    for (std::uint32_t j = 0; j < n; ++j) {
+                        const glm::vec2 p = light_sample(j, n, s, S, mix64(key + 99));
+                        const auto fx = std::uint64_t(std::floor(double(p.x) * m * a)), fy = std::uint64_t(std::floor(double(p.y) * k * b));
+                        ASSERT_TRUE(fine.insert(fx * k * b + fy).second) << "n " << n << " S " << S << " s " << s << " j " << j;
+                        ASSERT_TRUE(coarse.insert((fx / a) * k + fy / b).second) << "n " << n << " S " << S << " s " << s << " j " << j;
+                    }
+                }
+            }
+        }
+    }
 }
 
 // Golden values: a change here changes every image (and the golden images).

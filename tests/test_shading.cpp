@@ -31,7 +31,7 @@ color = [1, 0.5, 2]
 
 glm::vec3 radiance(const Scene& s, const Ray& r, RayStats* out = nullptr) {
     RayStats st;
-    const glm::vec3 L = trace(s, s.render, r, 0, st);
+    const glm::vec3 L = trace(s, s.render, r, PathKey{}, st);
     if (out) *out = st;
     return L;
 }
@@ -58,11 +58,11 @@ TEST(Shading, LightBehindTheSurfaceGivesExactlyZero) {
     sp.p = {0, 0, 0};
     sp.n = {0, 1, 0};
     RayStats st;
-    EXPECT_EQ(direct_light(s, s.render, sp, 0, Media{}, st), glm::vec3(0.0f));  // both lights below the surface
+    EXPECT_EQ(direct_light(s, s.render, sp, PathKey{}, Media{}, st), glm::vec3(0.0f));  // both lights below the surface
     if (RT_STATS) { EXPECT_EQ(st.shadow, 0u); }
     // The same lights above the surface: the formula, cos = 1 and cos = 0.0005.
     sp.n = {0, -1, 0};
-    const glm::vec3 L = direct_light(s, s.render, sp, 0, Media{}, st);
+    const glm::vec3 L = direct_light(s, s.render, sp, PathKey{}, Media{}, st);
     const float d2 = 4.0f + 1e-6f, cos = 0.001f / std::sqrt(d2);
     EXPECT_NEAR(L.x, 10.0f / (pi * 9.0f) + 10.0f * cos / (pi * d2), 1e-6f);
 }

@@ -100,7 +100,7 @@ glm::vec3 sample_area_light(const Scene& scene, const RenderParams& params, cons
     return shade(scene, params, LightView(light, sp.p, strategy), sp, origin, u, media, stats);
 }
 
-glm::vec3 direct_light(const Scene& scene, const RenderParams& params, const SurfacePoint& sp, std::uint64_t key,
+glm::vec3 direct_light(const Scene& scene, const RenderParams& params, const SurfacePoint& sp, PathKey key,
                        const Media& media, RayStats& stats) {
     glm::vec3 sum(0.0f);
     const glm::vec3 origin = offset_origin(sp.p, sp.n);
@@ -117,17 +117,18 @@ glm::vec3 direct_light(const Scene& scene, const RenderParams& params, const Sur
         if (t == glm::vec3(0.0f)) continue;
         sum += t * light.color * (light.intensity * cos / (std::numbers::pi_v<float> * d2));
     }
-    const auto n = std::uint32_t(std::clamp(params.light_samples, 1, int(max_pattern)));
+    const auto n = std::uint32_t(std::max(1, params.light_samples));
+    const auto spp = std::uint32_t(std::max(1, params.spp));
     for (std::size_t i = 0; i < scene.area_lights.size(); ++i) {
         const AreaLight& light = scene.area_lights[i];
         // A one-sided rectangle seen from behind gives nothing: no samples.
         if (light.type == LightType::Rect && !light.two_sided && !(glm::dot(sp.p - light.rect->corner, light.rect->normal) > 0.0f))
             continue;
-        glm::vec2 u[max_pattern];
-        mj_pattern(n, hash(key, 0x6c69676874ull + i), u);  // "light"
+        const std::uint64_t pattern = hash(key.stream, 0x6c69676874ull + i);  // "light"
         const LightView view(light, sp.p, params.light_strategy);
         glm::vec3 e(0.0f);
-        for (std::uint32_t j = 0; j < n; ++j) e += shade(scene, params, view, sp, origin, u[j], media, stats);
+        for (std::uint32_t j = 0; j < n; ++j)
+            e += shade(scene, params, view, sp, origin, light_sample(j, n, key.sample, spp, pattern), media, stats);
         sum += e / (std::numbers::pi_v<float> * float(n));
     }
     return sum;

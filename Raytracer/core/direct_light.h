@@ -9,6 +9,7 @@
 
 #include "dielectric.h"
 #include "hit.h"
+#include "sampler.h"
 #include "scene.h"
 #include "settings.h"
 #include "stats.h"
@@ -36,9 +37,11 @@ glm::vec3 sample_area_light(const Scene& scene, const RenderParams& params, cons
 // E the irradiance. Point lights: the sum over unoccluded lights of
 // intensity * color * max(0, cos) / d^2 (a light behind the surface adds
 // exactly 0 and casts no shadow ray). Area lights: params.light_samples
-// samples each, stratified over the light (multi-jittered, sampler.h), the pattern from key and the
+// samples each, stratified over the light for this shading point and, with
+// the other camera samples of the pixel (key.sample of params.spp), for the
+// pixel (light_sample in sampler.h); the pattern from key.stream and the
 // light's index, so lights, bounces and pixels are decorrelated.
-glm::vec3 direct_light(const Scene& scene, const RenderParams& params, const SurfacePoint& sp, std::uint64_t key,
+glm::vec3 direct_light(const Scene& scene, const RenderParams& params, const SurfacePoint& sp, PathKey key,
                        const Media& media, RayStats& stats);
 
 }  // namespace rt

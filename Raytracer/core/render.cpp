@@ -17,7 +17,7 @@
 namespace rt {
 
 glm::vec3 trace(const Scene& scene, const RenderParams& params, const Ray& ray_in, int depth, float weight,
-                const Media& media_in, std::uint64_t key, RayStats& stats) {
+                const Media& media_in, PathKey key, RayStats& stats) {
     Ray ray = ray_in;
     Media media = media_in;
     glm::vec3 through(1.0f);  // absorption of the media passed so far, and false interfaces crossed
@@ -46,7 +46,7 @@ glm::vec3 trace(const Scene& scene, const RenderParams& params, const Ray& ray_i
                 if (w < params.min_weight) return glm::vec3(0.0f);
                 RT_COUNT(stats, reflection, 1);
                 const Ray r{offset_origin(sp.p, sp.n), glm::reflect(ray.dir, sp.n)};
-                return through * m.color * trace(scene, params, r, depth + 1, w, media, hash(key, 1), stats);
+                return through * m.color * trace(scene, params, r, depth + 1, w, media, key.branch(1), stats);
             }
             case MaterialKind::Dielectric: {
                 const Crossing c = cross(scene.materials, media, sp);
@@ -68,13 +68,13 @@ glm::vec3 trace(const Scene& scene, const RenderParams& params, const Ray& ray_i
                 if (weight * R >= params.min_weight) {
                     RT_COUNT(stats, reflection, 1);
                     const Ray r{offset_origin(sp.p, sp.n), glm::reflect(ray.dir, sp.n)};
-                    sum += R * trace(scene, params, r, depth + 1, weight * R, media, hash(key, 1), stats);
+                    sum += R * trace(scene, params, r, depth + 1, weight * R, media, key.branch(1), stats);
                 }
                 glm::vec3 dir;
                 if (R < 1.0f && weight * (1.0f - R) >= params.min_weight && refract(ray.dir, sp.n, eta, dir)) {
                     RT_COUNT(stats, refraction, 1);
                     const Ray t{offset_origin(sp.p, -sp.n), dir};
-                    sum += (1.0f - R) * trace(scene, params, t, depth + 1, weight * (1.0f - R), c.after, hash(key, 2), stats);
+                    sum += (1.0f - R) * trace(scene, params, t, depth + 1, weight * (1.0f - R), c.after, key.branch(2), stats);
                 }
                 return through * sum;
             }
@@ -83,10 +83,10 @@ glm::vec3 trace(const Scene& scene, const RenderParams& params, const Ray& ray_i
     }
 }
 
-Ray camera_ray(const RenderParams& params, const Camera& camera, int x, int y, int s, std::uint64_t* key) {
+Ray camera_ray(const RenderParams& params, const Camera& camera, int x, int y, int s, PathKey* key) {
     const std::uint64_t pixel = hash(params.seed, std::uint64_t(y) * std::uint64_t(params.width) + std::uint64_t(x));
     const auto pattern = std::uint32_t(pixel);
-    if (key) *key = hash(pixel ^ 0x70617468ull, std::uint64_t(s));  // "path"
+    if (key) *key = {hash(pixel, 0x70617468ull), std::uint32_t(s)};  // "path"
     const glm::vec2 j = cmj_sample(std::uint32_t(s), std::uint32_t(params.spp), pattern);
     return camera.generate(float(x) + j.x, float(y) + j.y);
 }
@@ -106,7 +106,7 @@ bool render_tile(const Scene& scene, const RenderParams params, const Camera cam
             glm::vec3 sum = sums.at(x, y);
             for (int k = first; k < last; ++k) {
                 RT_COUNT(stats, camera, 1);
-                std::uint64_t key;
+                PathKey key;
                 const Ray ray = camera_ray(params, cam, x, y, k, &key);
                 sum += trace(scene, params, ray, key, stats);
             }

@@ -10,6 +10,7 @@
 
 #include "dielectric.h"
 #include "image.h"
+#include "sampler.h"
 #include "scene.h"
 #include "settings.h"
 #include "stats.h"
@@ -41,17 +42,17 @@ RenderResult render(const Scene& scene, const RenderParams& params, const TileCa
 // and glass together, up to params.max_depth); weight: the share of its
 // pixel this ray carries (branches below params.min_weight are not traced);
 // media: what the ray travels in; key: the path's random stream (each branch
-// hashes its own).
+// hashes its own; see PathKey).
 glm::vec3 trace(const Scene& scene, const RenderParams& params, const Ray& ray, int depth, float weight,
-                const Media& media, std::uint64_t key, RayStats& stats);
+                const Media& media, PathKey key, RayStats& stats);
 // A camera ray's radiance: depth 0, weight 1, in vacuum.
-inline glm::vec3 trace(const Scene& scene, const RenderParams& params, const Ray& ray, std::uint64_t key, RayStats& stats) {
+inline glm::vec3 trace(const Scene& scene, const RenderParams& params, const Ray& ray, PathKey key, RayStats& stats) {
     return trace(scene, params, ray, 0, 1.0f, Media{}, key, stats);
 }
 
 // Camera ray of sample s of pixel (x, y): jittered by the pixel's CMJ
 // pattern of params.spp samples; key receives the path's random stream.
-Ray camera_ray(const RenderParams& params, const Camera& camera, int x, int y, int s, std::uint64_t* key = nullptr);
+Ray camera_ray(const RenderParams& params, const Camera& camera, int x, int y, int s, PathKey* key = nullptr);
 
 // Progressive rendering: adds samples [first, last) of every pixel to sums
 // (the caller's state: linear radiance sums, params' size), tile by tile,

@@ -70,65 +70,38 @@ inline glm::vec2 cmj_sample(std::uint32_t s, std::uint32_t n, std::uint32_t patt
     return {in_stratum((s % m) * k + sy, jx, m * k), in_stratum((s / m) * m + sx, jy, m * k)};
 }
 
-// Multi-jittered sampling (Chiu, Shirley and Wang, "Multi-Jittered
-// Sampling", Graphics Gems IV) of a whole set at once, for light samples:
-// the n points of one pattern in out[0, n), on the grid of cmj_sample and
-// with its two properties (own cell of the m x k grid, own 1-D stratum of
-// 1 / (m k) in x and y: exactly one each for n = m k), but every column and
-// row permuted on its own (Kensler's CMJ shares one permutation). Over a
-// smooth integrand its error falls as n^-1 or faster, CMJ's as n^-0.8
-// (measured at n = 256..16384, f = sin(x) exp(y), 128 patterns: 1.0e-5
-// against 1.2e-4 at 16384). The permutations are drawn once per set
-// (Fisher-Yates), about 100 instructions a point where per-point hashed
-// permutations took 320. n <= max_pattern.
-inline constexpr std::uint32_t max_pattern = 4096;
+// The random stream of a path: stream identifies the pixel and the branches
+// taken to this point (mirror, refraction), not the camera sample, which is
+// `sample`; light samples are stratified across a pixel's samples with it.
+struct PathKey {
+    std::uint64_t stream = 0;
+    std::uint32_t sample = 0;
+    PathKey branch(std::uint64_t which) const { return {hash(stream, which), sample}; }
+};
 
-inline void mj_pattern(std::uint32_t n, std::uint64_t seed, glm::vec2* out) {
-    std::uint32_t m = 1;
+// Light samples, stratified at two levels (nested jittering): light sample
+// j of n at camera sample s of S (a pixel's samples). The light's unit square
+// has an m x k grid of cells for the n samples of one shading point (m =
+// floor(sqrt(n)), k = ceil(n / m), as cmj_sample), each cell an a x b grid
+// of sub-cells for the S samples of the pixel (a = floor(sqrt(S)), b =
+// ceil(S / a)). Sample j takes its own cell (n = m k: every cell once); within
+// it camera sample s takes its own sub-cell (a permutation per cell; S = a b:
+// every sub-cell once), jittered. So each shading point's n points are
+// stratified, and a pixel's S n points together are stratified on the fine
+// grid: one shadow ray per shading point at 16 samples per pixel gives 16
+// stratified light samples per pixel. key: the pixel, the branches taken and
+// the light, never the sample (that is s).
+inline glm::vec2 light_sample(std::uint32_t j, std::uint32_t n, std::uint32_t s, std::uint32_t S, std::uint64_t key) {
+    std::uint32_t m = 1, a = 1;
     while ((m + 1) * (m + 1) <= n) ++m;
-    const std::uint32_t k = (n + m - 1) / m, cells = m * k;
-    // Random 32-bit numbers, two per SplitMix64 step.
-    std::uint64_t state = seed, bits = 0;
-    bool half = false;
-    auto next = [&] {
-        half = !half;
-        if (half) bits = mix64(state += 0x9e3779b97f4a7c15ull);
-        return half ? std::uint32_t(bits >> 32) : std::uint32_t(bits);
-    };
-    auto below = [&](std::uint32_t bound) { return std::uint32_t((std::uint64_t(next()) * bound) >> 32); };
-    constexpr std::uint32_t most_cells = max_pattern + 64;  // m k < n + m
-    std::uint16_t cell_x[most_cells], cell_y[most_cells];  // the substratum of cell (c, r) = c + m r
-    // Each column c: a permutation of the rows' x substrata; each row r: of the columns' y substrata.
-    for (std::uint32_t c = 0; c < m; ++c)
-        for (std::uint32_t r = 0; r < k; ++r) {
-            const std::uint32_t j = below(r + 1);
-            cell_x[c + m * r] = cell_x[c + m * j];
-            cell_x[c + m * j] = std::uint16_t(r);
-        }
-    for (std::uint32_t r = 0; r < k; ++r)
-        for (std::uint32_t c = 0; c < m; ++c) {
-            const std::uint32_t j = below(c + 1);
-            cell_y[c + m * r] = cell_y[j + m * r];
-            cell_y[j + m * r] = std::uint16_t(c);
-        }
-    // Which n of the m k cells: all, in order, when n = m k (callers sum the
-    // whole set); otherwise a random n of them, in random order.
-    std::uint16_t order[most_cells];
-    for (std::uint32_t i = 0; i < cells; ++i) {
-        if (n == cells) {
-            order[i] = std::uint16_t(i);
-            continue;
-        }
-        const std::uint32_t j = below(i + 1);
-        order[i] = order[j];
-        order[j] = std::uint16_t(i);
-    }
-    for (std::uint32_t i = 0; i < n; ++i) {
-        const std::uint32_t cell = order[i], c = cell % m, r = cell / m;
-        const std::uint64_t h = mix64(state += 0x9e3779b97f4a7c15ull);
-        out[i] = {in_stratum(c * k + cell_x[cell], to_unit_float(h), cells),
-                  in_stratum(r * m + cell_y[cell], to_unit_float(h << 24), cells)};
-    }
+    while ((a + 1) * (a + 1) <= S) ++a;
+    const std::uint32_t k = (n + m - 1) / m, b = (S + a - 1) / a;
+    const auto p = std::uint32_t(key), q = std::uint32_t(key >> 32);
+    const std::uint32_t cell = n == m * k ? j : detail::permute(j, m * k, p * 0x51633e2du);
+    const std::uint32_t sub = S == 1 ? 0 : detail::permute(s, a * b, (q ^ (cell * 0x9e3779b9u)) * 0x68bc21ebu);
+    const std::uint64_t h = mix64(key ^ (std::uint64_t(j) << 32 | s) * 0x94d049bb133111ebull);
+    return {in_stratum((cell % m) * a + sub % a, to_unit_float(h), m * a),
+            in_stratum((cell / m) * b + sub / a, to_unit_float(h << 24), k * b)};
 }
 
 }  // namespace rt
