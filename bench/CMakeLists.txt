@@ -8,3 +8,8 @@ if(embree_FOUND)
 else()
   message(STATUS "Embree 3 not found: bench/rtpeer (the side-by-side peer) is skipped")
 endif()
+
+# The cost of an area-light sample beside its shadow ray (issue 9's figure).
+add_executable(rtlightcost light_cost.cpp)
+target_link_libraries(rtlightcost PRIVATE rtapp CLI11::CLI11)
+set_target_properties(rtlightcost PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -46,27 +46,19 @@ glm::vec3 shadow_transmittance(const Scene& scene, const RenderParams& params, c
     return glm::vec3(0.0f);  // more than 64 surfaces: treated as blocked
 }
 
+LightView::LightView(const AreaLight& l, const glm::vec3& p, LightStrategy strategy)
+    : light(l), area(strategy == LightStrategy::Area) {
+    if (area) return;
+    if (l.type == LightType::Rect) rect = l.rect->spherical(p);
+    else cone = l.sphere->cone(p);
+}
+
+ShapeSample LightView::sample(const glm::vec2& u) const {
+    if (light.type == LightType::Rect) return area ? light.rect->sample_area(u) : light.rect->sample_solid_angle(rect, u);
+    return area ? light.sphere->sample_area(u) : light.sphere->sample_solid_angle(cone, u);
+}
+
 namespace {
-
-// An area light as one shading point sees it: the strategy's setup
-// (spherical rectangle, cone) done once, then sampled light_samples times.
-struct LightView {
-    const AreaLight& light;
-    bool area;
-    SphericalRect rect;
-    SphereCone cone;
-
-    LightView(const AreaLight& l, const glm::vec3& p, LightStrategy strategy)
-        : light(l), area(strategy == LightStrategy::Area) {
-        if (area) return;
-        if (l.type == LightType::Rect) rect = l.rect->spherical(p);
-        else cone = l.sphere->cone(p);
-    }
-    ShapeSample sample(const glm::vec2& u) const {
-        if (light.type == LightType::Rect) return area ? light.rect->sample_area(u) : light.rect->sample_solid_angle(rect, u);
-        return area ? light.sphere->sample_area(u) : light.sphere->sample_solid_angle(cone, u);
-    }
-};
 
 glm::vec3 shade(const Scene& scene, const RenderParams& params, const LightView& view, const SurfacePoint& sp,
                 const glm::vec3& origin, const glm::vec2& u, const Media& media, RayStats& stats) {

@@ -8,6 +8,8 @@
 #include <glm/vec3.hpp>
 
 #include "dielectric.h"
+#include "rect.h"
+#include "sphere.h"
 #include "hit.h"
 #include "sampler.h"
 #include "scene.h"
@@ -24,6 +26,19 @@ namespace rt {
 // inside a medium by its Beer-Lambert absorption. media: where ray starts.
 glm::vec3 shadow_transmittance(const Scene& scene, const RenderParams& params, const Ray& ray, float tmax,
                                const Media& media, RayStats& stats);
+
+// An area light as one shading point p sees it: the strategy's setup
+// (spherical rectangle, cone) done once, then sampled light_samples times.
+struct LightView {
+    const AreaLight& light;
+    bool area;            // area strategy (no setup)
+    SphericalRect rect;   // solid angle, Rect
+    SphereCone cone;      // solid angle, Sphere
+
+    LightView(const AreaLight& l, const glm::vec3& p, LightStrategy strategy);
+    // u in [0, 1)^2 to a point on the light and its density (ShapeSample).
+    ShapeSample sample(const glm::vec2& u) const;
+};
 
 // One sample of the irradiance that area light `light` gives the surface at
 // sp (normal sp.n), from u in [0, 1)^2 mapped to the light by strategy:

@@ -52,6 +52,9 @@ SphereCone Sphere::cone(const glm::vec3& ref) const {
     c.sin_max = std::sqrt(c.sin2_max);
     c.cos_max = std::sqrt(std::max(0.0, 1.0 - c.sin2_max));
     c.one_minus_cos_max = c.sin2_max < 0.00068523 ? c.sin2_max / 2.0 : 1.0 - c.cos_max;
+    c.inv_sin_max = 1.0 / c.sin_max;
+    c.inv_sin2_max = 1.0 / c.sin2_max;
+    c.pdf = float(1.0 / (2.0 * std::numbers::pi * c.one_minus_cos_max));
     return c;
 }
 
@@ -70,7 +73,7 @@ ShapeSample Sphere::sample_solid_angle(const SphereCone& c, const glm::vec2& u) 
         cos_t = std::sqrt(1.0 - sin2_t);
     }
     // ...then the point it meets, as the angle alpha at the centre.
-    const double cos_a = sin2_t / c.sin_max + cos_t * std::sqrt(std::max(0.0, 1.0 - sin2_t / c.sin2_max));
+    const double cos_a = sin2_t * c.inv_sin_max + cos_t * std::sqrt(std::max(0.0, 1.0 - sin2_t * c.inv_sin2_max));
     const double sin_a = std::sqrt(std::max(0.0, 1.0 - cos_a * cos_a));
     // The angle around the axis in float: its rounding (1e-7 radians) moves
     // the point a negligible distance, and float sine and cosine cost a third.
@@ -78,7 +81,7 @@ ShapeSample Sphere::sample_solid_angle(const SphereCone& c, const glm::vec2& u) 
     const double cos_phi = std::cos(phi), sin_phi = std::sin(phi);
     const glm::dvec3 n = -(sin_a * cos_phi * c.x + sin_a * sin_phi * c.y + cos_a * c.axis);
     return {glm::vec3(glm::dvec3(center) + double(radius) * n), glm::vec3(n),
-            float(1.0 / (2.0 * std::numbers::pi * c.one_minus_cos_max))};
+            c.pdf};
 }
 
 }  // namespace rt

@@ -94,6 +94,8 @@ inline bool intersect_sphere(const glm::vec3& center, float radius, const Ray& r
 struct SphereCone {
     glm::dvec3 ref{0.0}, axis{0.0}, x{0.0}, y{0.0};  // axis: unit, toward the centre; x, y complete the frame
     double sin2_max = 0, sin_max = 0, cos_max = 0, one_minus_cos_max = 0;  // of the half-angle theta_max
+    double inv_sin_max = 0, inv_sin2_max = 0;  // their reciprocals, once per point instead of per sample
+    float pdf = 0;                             // 1 / solid angle
     bool outside = false;  // false: ref inside the sphere (no cone)
 };
 
