@@ -71,7 +71,7 @@ def main():
     ap.add_argument("--repeats", type=int, default=3, help="renders per setting, median time (default 3)")
     a = ap.parse_args()
     app, _ = ensure_app(a.app)
-    size, spp, ref_n, repeats = (48, 1, 64, 1) if a.quick else (320, 4, 4096, a.repeats)
+    size, spp, ref_n, repeats = (48, 1, 64, 1) if a.quick else (320, 4, 1024, a.repeats)
     counts = [1, 4] if a.quick else [1, 4, 16, 64]
     # (file, white, gamma) as the scenes' [render] tables have them.
     scenes = [("default", 1.0, 2.2), ("original-next", 2.0, 2.2)]
