@@ -26,6 +26,7 @@ inline void run_one(std::string_view text) {
     r.height = std::min(r.height, 6);
     r.spp = std::min(r.spp, 2);
     r.max_depth = std::min(r.max_depth, 4);
+    r.light_samples = std::min(r.light_samples, 4);
     r.threads = 1;
     for (RandomSpheres& g : scene.random_spheres) g.count = std::min(g.count, 40);
     for (Structure s : {Structure::None, Structure::Bvh, Structure::Mix}) {
