@@ -27,10 +27,11 @@ Scene make_scene(const std::vector<Sph>& spheres, Structure mode, BvhBuilder bui
     s.materials.push_back({});
     for (const Sph& p : spheres) s.add(std::make_unique<Sphere>(p.c, p.r));
     if (with_plane) s.add(std::make_unique<Plane>(glm::vec3(0, -50, 0), glm::vec3(0.1f, 1, 0)));
-    s.render.structure = mode;
-    s.render.bvh.builder = builder;
-    s.render.bvh.max_leaf = leaf;
-    s.prepare(s.render);
+    StructureParams sp;
+    sp.structure = mode;
+    sp.bvh.builder = builder;
+    sp.bvh.max_leaf = leaf;
+    s.prepare(sp);
     return s;
 }
 
@@ -193,16 +194,17 @@ TEST(Bvh, SahTreeIsCheaperThanMedian) {
 // spheres are not. Planes never enter a tree.
 TEST(Bvh, MixKeepsHugeAndUnboundedObjectsOutOfTheTree) {
     Scene s = load_scene(test::source_path("scenes/original.toml"));
+    RenderSettings rs = s.render;  // what this test renders: the scene keeps its own
     s.random_spheres[0].count = 50;
-    s.render.structure = Structure::Mix;
-    s.prepare(s.render);
+    rs.structure = Structure::Mix;
+    s.prepare(rs);
     EXPECT_EQ(s.direct_count(), 5u);
     EXPECT_EQ(s.bvh().prims().size(), 53u);
-    s.render.structure = Structure::Bvh;
-    s.prepare(s.render);
+    rs.structure = Structure::Bvh;
+    s.prepare(rs);
     EXPECT_EQ(s.direct_count(), 0u);
-    s.render.structure = Structure::None;
-    s.prepare(s.render);
+    rs.structure = Structure::None;
+    s.prepare(rs);
     EXPECT_EQ(s.direct_count(), 58u);
     EXPECT_TRUE(s.bvh().empty());
     const Scene p = make_scene({{{0, 0, 0}, 1}, {{5, 0, 0}, 1}}, Structure::Bvh, BvhBuilder::Sah, 1, true);
@@ -211,18 +213,19 @@ TEST(Bvh, MixKeepsHugeAndUnboundedObjectsOutOfTheTree) {
 
 TEST(Bvh, AllModesAndBuildersRenderTheSameImage) {
     Scene s = load_scene(test::source_path("scenes/original.toml"));
-    s.render.width = 64;
-    s.render.height = 64;
-    s.render.spp = 2;
-    s.render.structure = Structure::None;
-    s.prepare(s.render);
-    const RenderResult ref = render(s, s.render);
+    RenderSettings rs = s.render;  // what this test renders: the scene keeps its own
+    rs.width = 64;
+    rs.height = 64;
+    rs.spp = 2;
+    rs.structure = Structure::None;
+    s.prepare(rs);
+    const RenderResult ref = render(s, rs);
     for (Structure mode : {Structure::Bvh, Structure::Mix})
         for (BvhBuilder b : {BvhBuilder::Median, BvhBuilder::Sah}) {
-            s.render.structure = mode;
-            s.render.bvh.builder = b;
-            s.prepare(s.render);
-            const RenderResult r = render(s, s.render);
+            rs.structure = mode;
+            rs.bvh.builder = b;
+            s.prepare(rs);
+            const RenderResult r = render(s, rs);
             EXPECT_EQ(std::memcmp(ref.image.pixels.data(), r.image.pixels.data(), ref.image.pixels.size() * sizeof(glm::vec3)), 0)
                 << "mode " << int(mode) << " builder " << int(b);
             EXPECT_EQ(r.stats.rays(), ref.stats.rays());

@@ -91,12 +91,14 @@ std::string beacon(const glm::dvec3& o, const glm::dvec3& d, double at) {
     return buf;
 }
 
-float radiance(const Scene& s, const Ray& r, RayStats* out = nullptr) {
+// Radiance along r, as params (the scene's own by default) render it.
+float radiance(const Scene& s, const RenderParams& params, const Ray& r, RayStats* out = nullptr) {
     RayStats st;
-    const glm::vec3 L = trace(s, s.render, r, PathKey{}, st);
+    const glm::vec3 L = trace(s, params, r, PathKey{}, st);
     if (out) *out = st;
     return L.x;
 }
+float radiance(const Scene& s, const Ray& r, RayStats* out = nullptr) { return radiance(s, s.render, r, out); }
 
 constexpr const char* slab = R"(
 [render]
@@ -325,8 +327,9 @@ material = "glass"
     double previous = 1.0;
     for (int depth : {1, 2, 3, 4, 6, 8, 12, 16}) {
         Scene s = scene_from(base);
-        s.render.max_depth = depth;
-        const RenderResult r = render(s, s.render);
+        RenderSettings rs = s.render;  // what this test renders: the scene keeps its own
+        rs.max_depth = depth;
+        const RenderResult r = render(s, rs);
         double shortfall = 0.0, worst = 0.0;
         for (const glm::vec3& p : r.image.pixels) {
             EXPECT_LE(p.x, 1.0f + 1e-5f);
@@ -368,14 +371,14 @@ edge2 = [1000, 0, 0]
 radiance = 1
 )";
     const Ray ray{{0, 0, -1}, glm::vec3(std::sin(theta), 0, std::cos(theta))};
-    Scene one = scene_from(base);
-    one.render.max_depth = 2;
-    EXPECT_NEAR(radiance(one, ray), (1 - R) * (1 - R) * a, 2e-5 * a);  // float rounding
-    Scene all = scene_from(base);
-    all.render.max_depth = 64;
-    EXPECT_NEAR(radiance(all, ray), (1 - R) * (1 - R) * a / (1 - R * R * a * a), 2e-5 * a);
+    const Scene one = scene_from(base);
+    RenderSettings shallow = one.render, deep = one.render;
+    shallow.max_depth = 2;
+    deep.max_depth = 64;
+    EXPECT_NEAR(radiance(one, shallow, ray), (1 - R) * (1 - R) * a, 2e-5 * a);  // float rounding
+    EXPECT_NEAR(radiance(one, deep, ray), (1 - R) * (1 - R) * a / (1 - R * R * a * a), 2e-5 * a);
     // The internal reflections add what the series says beyond one pass.
-    EXPECT_NEAR(radiance(all, ray) - radiance(one, ray), (1 - R) * (1 - R) * a * (R * R * a * a) / (1 - R * R * a * a), 2e-6);
+    EXPECT_NEAR(radiance(one, deep, ray) - radiance(one, shallow, ray), (1 - R) * (1 - R) * a * (R * R * a * a) / (1 - R * R * a * a), 2e-6);
 }
 
 // Two facing glass slabs at depth 64: the full split tree would have 2^65
@@ -426,14 +429,15 @@ material = "glass"
 // where the gamma encoding spreads dark values).
 TEST(Glass, PruningChangesTheDefaultSceneByAtMostOneStep) {
     Scene s = load_scene(test::source_path("scenes/default.toml"));
-    s.render.width /= 4;
-    s.render.height /= 4;
-    s.render.spp = 4;
-    s.prepare(s.render);
-    RenderParams exact = s.render;
+    RenderSettings rs = s.render;  // what this test renders: the scene keeps its own
+    rs.width /= 4;
+    rs.height /= 4;
+    rs.spp = 4;
+    s.prepare(rs);
+    RenderParams exact = rs;
     exact.min_weight = 0.0f;
-    const Image a = render(s, s.render).image, b = render(s, exact).image;
-    const ToneMap tm{s.render.white, s.render.gamma};
+    const Image a = render(s, rs).image, b = render(s, exact).image;
+    const ToneMap tm{rs.white, rs.gamma};
     int differ = 0, worst = 0;
     for (std::size_t i = 0; i < a.pixels.size(); ++i)
         for (int c = 0; c < 3; ++c) {
@@ -477,7 +481,8 @@ intensity = 100
     // or the ones the camera sees through the glass; test the floor directly.
     for (bool transmissive : {false, true}) {
         Scene s = scene_from(base);
-        s.render.transmissive_shadows = transmissive;
+        RenderSettings rs = s.render;  // what this test renders: the scene keeps its own
+        rs.transmissive_shadows = transmissive;
         int black = 0, in_shadow = 0;
         for (int i = 0; i < 21; ++i)
             for (int j = 0; j < 21; ++j) {
@@ -487,7 +492,7 @@ intensity = 100
                 if (glm::length(glm::vec2(sp.p.x, sp.p.z)) > 0.55f) continue;
                 ++in_shadow;
                 RayStats st;
-                black += direct_light(s, s.render, sp, PathKey{}, Media{}, st) == glm::vec3(0.0f);
+                black += direct_light(s, rs, sp, PathKey{}, Media{}, st) == glm::vec3(0.0f);
             }
         ASSERT_GT(in_shadow, 200);
         if (transmissive) {
@@ -498,10 +503,11 @@ intensity = 100
     }
     // Through the centre: two faces at normal incidence, 0.96^2 of the light.
     Scene s = scene_from(base);
-    s.render.transmissive_shadows = true;
+    RenderSettings rs = s.render;
+    rs.transmissive_shadows = true;
     SurfacePoint sp;
     sp.n = {0, 1, 0};
     RayStats st;
-    const float lit = direct_light(s, s.render, sp, PathKey{}, Media{}, st).x;
+    const float lit = direct_light(s, rs, sp, PathKey{}, Media{}, st).x;
     EXPECT_NEAR(lit, 0.96f * 0.96f * 100.0f / (std::numbers::pi_v<float> * 100.0f), 1e-5f);
 }

@@ -38,13 +38,14 @@ bool same_pixels(const Image& a, const Image& b) {
 
 TEST(Render, ThreadsAndTilesDoNotChangeAPixel) {
     Scene s = small_original(60);
-    s.render.threads = 1;
-    const RenderResult one = render(s, s.render);
-    s.render.threads = 2;
-    const RenderResult two = render(s, s.render);
-    s.render.threads = 3;
-    s.render.tile = 7;
-    const RenderResult odd = render(s, s.render);
+    RenderSettings rs = s.render;  // what this test renders: the scene keeps its own
+    rs.threads = 1;
+    const RenderResult one = render(s, rs);
+    rs.threads = 2;
+    const RenderResult two = render(s, rs);
+    rs.threads = 3;
+    rs.tile = 7;
+    const RenderResult odd = render(s, rs);
     EXPECT_TRUE(same_pixels(one.image, two.image));
     EXPECT_TRUE(same_pixels(one.image, odd.image));
     EXPECT_EQ(one.stats.rays(), two.stats.rays());
@@ -53,11 +54,12 @@ TEST(Render, ThreadsAndTilesDoNotChangeAPixel) {
 
 TEST(Render, SameSeedSameImageOtherSeedOtherImage) {
     Scene s = small_original(60);
-    const RenderResult a = render(s, s.render);
-    const RenderResult b = render(s, s.render);
+    RenderSettings rs = s.render;  // what this test renders: the scene keeps its own
+    const RenderResult a = render(s, rs);
+    const RenderResult b = render(s, rs);
     EXPECT_TRUE(same_pixels(a.image, b.image));
-    s.render.seed = 2;
-    const RenderResult c = render(s, s.render);
+    rs.seed = 2;
+    const RenderResult c = render(s, rs);
     EXPECT_FALSE(same_pixels(a.image, c.image));
     // Only the jitter moved: the images agree on average.
     double mean_a = 0, mean_c = 0;
@@ -70,26 +72,27 @@ TEST(Render, SameSeedSameImageOtherSeedOtherImage) {
 
 TEST(Render, CountsRaysByKind) {
     Scene s = small_original(0);
-    s.render.structure = Structure::None;
-    s.prepare(s.render);
-    const RenderResult r = render(s, s.render);
+    RenderSettings rs = s.render;  // what this test renders: the scene keeps its own
+    rs.structure = Structure::None;
+    s.prepare(rs);
+    const RenderResult r = render(s, rs);
     if (!RT_STATS) GTEST_SKIP() << "counters compiled out";
     EXPECT_EQ(r.stats.camera, std::uint64_t(48 * 40 * 4));
     EXPECT_GT(r.stats.shadow, r.stats.camera);  // up to three lights per diffuse hit
     // Reflection rays counted independently: follow every camera ray's chain
     // of mirrors up to max_depth bounces.
     std::uint64_t mirrors = 0;
-    const Camera cam(s.camera, s.render.width, s.render.height);
+    const Camera cam(s.camera, rs.width, rs.height);
     RayStats scratch;
-    for (int y = 0; y < s.render.height; ++y)
-        for (int x = 0; x < s.render.width; ++x)
-            for (int k = 0; k < s.render.spp; ++k) {
-                Ray ray = camera_ray(s.render, cam, x, y, k);
+    for (int y = 0; y < rs.height; ++y)
+        for (int x = 0; x < rs.width; ++x)
+            for (int k = 0; k < rs.spp; ++k) {
+                Ray ray = camera_ray(rs, cam, x, y, k);
                 for (int depth = 0;; ++depth) {
                     Hit h;
                     if (!s.intersect(ray, h, scratch)) break;
                     const SurfacePoint sp = s.surface(ray, h);
-                    if (s.materials[sp.material].kind != MaterialKind::Reflective || depth >= s.render.max_depth) break;
+                    if (s.materials[sp.material].kind != MaterialKind::Reflective || depth >= rs.max_depth) break;
                     ++mirrors;
                     ray = {offset_origin(sp.p, sp.n), glm::reflect(ray.dir, sp.n)};
                 }
@@ -104,13 +107,14 @@ TEST(Render, CountsRaysByKind) {
 TEST(Render, NoNaNOrNegativeRadianceReachesTheImage) {
     for (const char* name : {"scenes/original.toml", "scenes/default.toml", "scenes/original-next.toml", "scenes/cornell.toml"}) {
         Scene s = load_scene(test::source_path(name));
-        s.render.width = 64;
-        s.render.height = 48;
-        s.render.spp = 2;
-        s.prepare(s.render);
+        RenderSettings rs = s.render;  // what this test renders: the scene keeps its own
+        rs.width = 64;
+        rs.height = 48;
+        rs.spp = 2;
+        s.prepare(rs);
         for (Projection p : {Projection::Perspective, Projection::Orthographic}) {
             s.camera.projection = p;
-            const RenderResult r = render(s, s.render);
+            const RenderResult r = render(s, rs);
             for (const glm::vec3& px : r.image.pixels)
                 for (int c = 0; c < 3; ++c) ASSERT_TRUE(std::isfinite(px[c]) && px[c] >= 0.0f) << name;
         }
@@ -119,11 +123,12 @@ TEST(Render, NoNaNOrNegativeRadianceReachesTheImage) {
 
 TEST(Render, CancelStopsEarly) {
     Scene s = small_original(0);
-    s.render.threads = 1;
-    s.render.tile = 8;
+    RenderSettings rs = s.render;  // what this test renders: the scene keeps its own
+    rs.threads = 1;
+    rs.tile = 8;
     std::atomic<bool> cancel{false};
     int tiles = 0;
-    const RenderResult r = render(s, s.render, [&](const Tile&) { if (++tiles == 2) cancel = true; }, &cancel);
+    const RenderResult r = render(s, rs, [&](const Tile&) { if (++tiles == 2) cancel = true; }, &cancel);
     EXPECT_TRUE(r.cancelled);
     EXPECT_EQ(tiles, 2);
 }
@@ -136,18 +141,19 @@ class Golden : public ::testing::TestWithParam<const char*> {};
 TEST_P(Golden, MatchesTheStoredImage) {
     const std::string name = GetParam();
     Scene s = load_scene(test::source_path("scenes/" + name + ".toml"));
-    s.render.width = 96;
-    s.render.height = 72;
-    s.render.spp = 4;
-    s.prepare(s.render);
-    const RenderResult r = render(s, s.render);
+    RenderSettings rs = s.render;  // what this test renders: the scene keeps its own
+    rs.width = 96;
+    rs.height = 72;
+    rs.spp = 4;
+    s.prepare(rs);
+    const RenderResult r = render(s, rs);
     int w = 0, h = 0, n = 0;
     const std::string golden = test::source_path("tests/golden/" + name + ".png");
     unsigned char* ref = stbi_load(golden.c_str(), &w, &h, &n, 3);
     ASSERT_NE(ref, nullptr) << golden;
     ASSERT_EQ(w, 96);
     ASSERT_EQ(h, 72);
-    const ToneMap tm{s.render.white, s.render.gamma};
+    const ToneMap tm{rs.white, rs.gamma};
     int off_by_more_than_2 = 0;
     double sum_abs = 0;
     for (int i = 0; i < w * h; ++i)
@@ -202,12 +208,13 @@ TEST(ImageFiles, ToneCurveIsTheOriginals) {
 // so the preview's last pass is the headless image bit for bit.
 TEST(Render, ProgressivePassesEqualOneRender) {
     Scene s = small_original(40);
-    s.render.spp = 7;
-    const RenderResult whole = render(s, s.render);
-    Image sums(s.render.width, s.render.height), image(s.render.width, s.render.height);
+    RenderSettings rs = s.render;  // what this test renders: the scene keeps its own
+    rs.spp = 7;
+    const RenderResult whole = render(s, rs);
+    Image sums(rs.width, rs.height), image(rs.width, rs.height);
     int tiles = 0, starts = 0;
     for (auto [a, b] : {std::pair{0, 1}, std::pair{1, 2}, std::pair{2, 4}, std::pair{4, 7}}) {
-        const RenderResult r = render_samples(s, s.render, a, b, sums, &image, [&](const Tile&) { ++tiles; }, nullptr,
+        const RenderResult r = render_samples(s, rs, a, b, sums, &image, [&](const Tile&) { ++tiles; }, nullptr,
                                               [&](const Tile&) { ++starts; });
         EXPECT_FALSE(r.cancelled);
     }
@@ -222,23 +229,24 @@ TEST(Render, ProgressivePassesEqualOneRender) {
 TEST(Render, NewScenesAreBitIdenticalAcrossThreadsTilesStructuresAndBuilders) {
     for (const char* name : {"scenes/default.toml", "scenes/original-next.toml", "scenes/cornell.toml"}) {
         Scene s = load_scene(test::source_path(name));
-        s.render.width = 48;
-        s.render.height = 40;
-        s.render.spp = 2;
-        s.render.threads = 1;
-        s.render.structure = Structure::None;
-        s.prepare(s.render);
-        const RenderResult ref = render(s, s.render);
+        RenderSettings rs = s.render;  // what this test renders: the scene keeps its own
+        rs.width = 48;
+        rs.height = 40;
+        rs.spp = 2;
+        rs.threads = 1;
+        rs.structure = Structure::None;
+        s.prepare(rs);
+        const RenderResult ref = render(s, rs);
         for (Structure mode : {Structure::None, Structure::Bvh, Structure::Mix})
             for (BvhBuilder b : {BvhBuilder::Median, BvhBuilder::Sah})
                 for (int threads : {1, 2}) {
-                    RenderSettings rs = s.render;
-                    rs.structure = mode;
-                    rs.bvh.builder = b;
-                    rs.threads = threads;
-                    rs.tile = threads == 2 ? 7 : 32;
-                    s.prepare(rs);
-                    const RenderResult r = render(s, rs);
+                    RenderSettings other = rs;
+                    other.structure = mode;
+                    other.bvh.builder = b;
+                    other.threads = threads;
+                    other.tile = threads == 2 ? 7 : 32;
+                    s.prepare(other);
+                    const RenderResult r = render(s, other);
                     EXPECT_EQ(std::memcmp(ref.image.pixels.data(), r.image.pixels.data(), ref.image.pixels.size() * sizeof(glm::vec3)), 0)
                         << name << ": " << int(mode) << " " << int(b) << " " << threads << " threads";
                 }

@@ -29,12 +29,14 @@ intensity = 100
 color = [1, 0.5, 2]
 )";
 
-glm::vec3 radiance(const Scene& s, const Ray& r, RayStats* out = nullptr) {
+// Radiance along r, as params (the scene's own by default) render it.
+glm::vec3 radiance(const Scene& s, const RenderParams& params, const Ray& r, RayStats* out = nullptr) {
     RayStats st;
-    const glm::vec3 L = trace(s, s.render, r, PathKey{}, st);
+    const glm::vec3 L = trace(s, params, r, PathKey{}, st);
     if (out) *out = st;
     return L;
 }
+glm::vec3 radiance(const Scene& s, const Ray& r, RayStats* out = nullptr) { return radiance(s, s.render, r, out); }
 
 }  // namespace
 
@@ -136,14 +138,15 @@ position = [0, 3, -6]
 intensity = 50
 )";
     Scene s = scene_from(text);
+    RenderSettings rs = s.render;  // what this test renders: the scene keeps its own
     RayStats st;
-    const glm::vec3 L = radiance(s, {{0, 0, -5}, {0, 0, 1}}, &st);
+    const glm::vec3 L = radiance(s, rs, {{0, 0, -5}, {0, 0, 1}}, &st);
     const glm::vec3 to(0, 3, 4);  // wall point (0, 0, -10) to the light
     const float wall = 0.8f * 50.0f * (4.0f / 5.0f) / (pi * 25.0f);
     EXPECT_NEAR(L.x, 0.5f * wall, 1e-5f);
     if (RT_STATS) { EXPECT_EQ(st.reflection, 1u); }
-    s.render.max_depth = 0;
-    EXPECT_EQ(radiance(s, {{0, 0, -5}, {0, 0, 1}}), glm::vec3(0.0f));
+    rs.max_depth = 0;
+    EXPECT_EQ(radiance(s, rs, {{0, 0, -5}, {0, 0, 1}}), glm::vec3(0.0f));
 }
 
 // Two facing mirrors: the ray bounces exactly max_depth times, then stops.
@@ -162,10 +165,11 @@ point = [0, 0, 10]
 normal = [0, 0, -1]
 material = "mirror"
 )");
+    RenderSettings rs = s.render;  // what this test renders: the scene keeps its own
     for (int depth : {0, 1, 3, 7}) {
-        s.render.max_depth = depth;
+        rs.max_depth = depth;
         RayStats st;
-        const glm::vec3 L = radiance(s, {{0, 0, 5}, glm::normalize(glm::vec3(0.1f, 0, 1))}, &st);
+        const glm::vec3 L = radiance(s, rs, {{0, 0, 5}, glm::normalize(glm::vec3(0.1f, 0, 1))}, &st);
         if (RT_STATS) { EXPECT_EQ(st.reflection, std::uint64_t(depth)); }
         EXPECT_EQ(L, glm::vec3(0.0f));  // the path never escapes to the white background
     }
@@ -182,9 +186,10 @@ point = [0, 0, 0]
 normal = [0, 0, 1]
 material = "half"
 )");
+    RenderSettings params = open.render;
     for (int depth : {0, 1, 3}) {
-        open.render.max_depth = depth;
-        const glm::vec3 L = radiance(open, {{0, 0, 5}, glm::normalize(glm::vec3(0.1f, 0, -1))});
+        params.max_depth = depth;
+        const glm::vec3 L = radiance(open, params, {{0, 0, 5}, glm::normalize(glm::vec3(0.1f, 0, -1))});
         EXPECT_EQ(L.x, depth == 0 ? 0.0f : 0.5f) << depth;
     }
 }
