@@ -73,7 +73,9 @@ TEST(App, RendersAPngAndAPfm) {
     EXPECT_EQ(img.width, 16);
     EXPECT_EQ(img.height, 12);
     EXPECT_NE(r.out.find("wrote "), std::string::npos);
-    EXPECT_NE(r.out.find(", refraction"), std::string::npos) << "glass makes refraction rays: their count is printed: " << r.out;
+    if (RT_STATS) {
+        EXPECT_NE(r.out.find(", refraction"), std::string::npos) << "refraction rays (glass) are counted and printed: " << r.out;
+    }
     EXPECT_NE(r.out.find(RT_STATS ? "object tests" : "counters       compiled out (RT_STATS=OFF)"), std::string::npos) << r.out;
     r = run("\"" + scene + "\" --headless --width 16 --height 12 --spp 1 --camera orthographic -o \"" + (d / "b.png").string() + "\"", d);
     ASSERT_EQ(r.status, 0) << r.err;
