@@ -451,3 +451,34 @@ TEST(Bvh, SmallStackFilledExactly) {
     }
     EXPECT_GT(hits, 50);
 }
+
+#if RT_SSE
+// No float lane carries integer bits: the SSE box test once loaded each
+// node's child index (an integer below 2^23, a denormal as a float) into a
+// lane it then subtracted and multiplied, which CPUs with slow denormals
+// handle in microcode at every node. The x86 MXCSR register's DE flag (bit 1)
+// records any denormal operand: a traversal over ordinary boxes sets none.
+TEST(Bvh, TraversalTakesNoDenormalOperand) {
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<float> u(-20.0f, 20.0f);
+    std::vector<Aabb> boxes;
+    for (int i = 0; i < 3000; ++i) {
+        const glm::vec3 c(u(rng), u(rng), u(rng));
+        boxes.push_back(Aabb{c - glm::vec3(0.5f), c + glm::vec3(0.5f)}.padded());
+    }
+    for (BvhBuilder b : {BvhBuilder::Median, BvhBuilder::Sah}) {
+        const Bvh bvh(boxes, {b, 1});
+        const auto rays = random_rays(2000, 9);
+        RayStats st;
+        _mm_setcsr(_mm_getcsr() & ~0x3Fu);  // clear the sticky exception flags
+        float sum = 0.0f;
+        for (const Ray& r : rays) {
+            sum += bvh.closest(r, INFINITY, [](std::uint32_t, float t) { return t; }, st);
+            sum += float(bvh.any(r, 30.0f, [](std::uint32_t i) { return i % 7 == 0; }, st));
+        }
+        const unsigned flags = _mm_getcsr() & 0x3Fu;
+        EXPECT_EQ(flags & 0x2u, 0u) << "a denormal operand (MXCSR DE) during traversal, builder " << int(b) << ", sum " << sum;
+        if (RT_STATS) { EXPECT_GT(st.box_tests, 10000u); }
+    }
+}
+#endif

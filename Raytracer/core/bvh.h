@@ -17,6 +17,7 @@
 #include "stats.h"
 
 #if defined(__SSE2__) || defined(_M_X64)
+#include <emmintrin.h>
 #include <xmmintrin.h>
 #define RT_SSE 1
 #else
@@ -122,13 +123,18 @@ struct RayBoxes {
 inline void intersect_children(const BvhNode* pair, const RayBoxes& r, float tmax, float& tl, float& tr) {
     tmax *= box_widen;
 #if RT_SSE
-    // Node layout: lo.xyz at bytes 0..11, hi.xyz at 12..23; lane 3 of each load is unused.
+    // Node layout: lo.xyz at bytes 0..11, hi.xyz at 12..23, the child index
+    // at 24..27. Lane 3 of each load is unused, and is cleared before any
+    // arithmetic: the hi load's lane 3 is the integer index, a denormal as a
+    // float below 2^23, which some CPUs handle in microcode on every node
+    // (a bitwise AND is not float arithmetic and takes no such assist).
     const float* l = &pair[0].box.lo.x;
     const float* h = &pair[1].box.lo.x;
-    const __m128 l_lo = _mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(l), r.o), r.i);
-    const __m128 l_hi = _mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(l + 3), r.o), r.i);
-    const __m128 r_lo = _mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(h), r.o), r.i);
-    const __m128 r_hi = _mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(h + 3), r.o), r.i);
+    const __m128 xyz = _mm_castsi128_ps(_mm_setr_epi32(-1, -1, -1, 0));
+    const __m128 l_lo = _mm_mul_ps(_mm_sub_ps(_mm_and_ps(_mm_loadu_ps(l), xyz), r.o), r.i);
+    const __m128 l_hi = _mm_mul_ps(_mm_sub_ps(_mm_and_ps(_mm_loadu_ps(l + 3), xyz), r.o), r.i);
+    const __m128 r_lo = _mm_mul_ps(_mm_sub_ps(_mm_and_ps(_mm_loadu_ps(h), xyz), r.o), r.i);
+    const __m128 r_hi = _mm_mul_ps(_mm_sub_ps(_mm_and_ps(_mm_loadu_ps(h + 3), xyz), r.o), r.i);
     const __m128 l_near = _mm_min_ps(l_lo, l_hi), l_far = _mm_max_ps(l_lo, l_hi);
     const __m128 r_near = _mm_min_ps(r_lo, r_hi), r_far = _mm_max_ps(r_lo, r_hi);
     // Lanes [x_l, x_r, y_l, y_r] and [z_l, z_r, -, -]: reduce over axes for both boxes.
