@@ -252,3 +252,32 @@ TEST(Render, NewScenesAreBitIdenticalAcrossThreadsTilesStructuresAndBuilders) {
                 }
     }
 }
+
+// Flush-to-zero and denormals-are-zero in the render threads change no image
+// bit of the shipped scenes (they are on by default: some CPUs take microcode
+// assists on denormal operands), and the caller's float mode is put back.
+TEST(Render, FlushingDenormalsChangesNoImageBit) {
+    for (const char* name : {"scenes/default.toml", "scenes/original.toml", "scenes/original-next.toml", "scenes/cornell.toml"}) {
+        const Scene s = [&] {
+            Scene x = load_scene(test::source_path(name));
+            x.prepare(x.render);
+            return x;
+        }();
+        RenderSettings rs = s.render;
+        rs.width = 64;
+        rs.height = 48;
+        rs.spp = 2;
+        rs.flush_denormals = false;
+        const RenderResult ieee = render(s, rs);
+        rs.flush_denormals = true;
+#if RT_SSE
+        const unsigned before = _mm_getcsr() & 0x8040u;
+#endif
+        const RenderResult flushed = render(s, rs);
+#if RT_SSE
+        EXPECT_EQ(_mm_getcsr() & 0x8040u, before) << "the caller's float mode was not restored";
+#endif
+        EXPECT_EQ(std::memcmp(ieee.image.pixels.data(), flushed.image.pixels.data(), ieee.image.pixels.size() * sizeof(glm::vec3)), 0)
+            << name;
+    }
+}

@@ -93,6 +93,30 @@ Ray camera_ray(const RenderParams& params, const Camera& camera, int x, int y, i
 
 namespace {
 
+// The float mode of the calling thread while it renders: flush-to-zero and
+// denormals-are-zero when asked (MXCSR bits 15 and 6), put back as it was on
+// leaving, so the caller's own arithmetic (the builder, the tests' brute
+// force) keeps IEEE denormals.
+class FloatMode {
+public:
+    explicit FloatMode([[maybe_unused]] bool flush) {
+#if RT_SSE
+        saved_ = _mm_getcsr();
+        if (flush) _mm_setcsr(saved_ | 0x8040u);
+#endif
+    }
+    ~FloatMode() {
+#if RT_SSE
+        _mm_setcsr(saved_);
+#endif
+    }
+    FloatMode(const FloatMode&) = delete;
+    FloatMode& operator=(const FloatMode&) = delete;
+
+private:
+    [[maybe_unused]] unsigned saved_ = 0;
+};
+
 // Samples [first, last) of tile r's pixels; false when cancelled (polled per
 // row: a window closes within a row's time). Everything read per sample is
 // this call's own copy, on its worker's stack: read through references into
@@ -138,6 +162,7 @@ RenderResult render_samples(const Scene& scene, const RenderParams& rs, int firs
     struct alignas(64) Counters { RayStats s; };  // one cache line each: no false sharing
     std::vector<Counters> per_thread(std::size_t(threads), Counters{});
     auto worker = [&](int id) {
+        const FloatMode mode(rs.flush_denormals);
         RayStats& stats = per_thread[std::size_t(id)].s;
         for (int t; (t = next.fetch_add(1, std::memory_order_relaxed)) < tile_count;) {
             const Tile r{(t % tiles_x) * tile, (t / tiles_x) * tile, std::min(rs.width, (t % tiles_x + 1) * tile),

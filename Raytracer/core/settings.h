@@ -40,6 +40,9 @@ struct RenderParams {
     std::uint64_t seed = 0;                 // every random number derives from (seed, pixel, sample)
     int threads = 0;                        // worker threads; 0 = all hardware threads
     int tile = 32;                          // tile edge in pixels
+    bool flush_denormals = true;            // x86: flush-to-zero and denormals-are-zero in the render threads
+                                            // (no image bit changes on the shipped scenes: a test; some CPUs take
+                                            // microcode assists on denormals)
 };
 
 struct RenderSettings : RenderParams, StructureParams {
