@@ -1,9 +1,10 @@
 #pragma once
-// Bounding volume hierarchy over anything with a box: built from boxes and
-// centroids only, so one builder serves spheres, triangles and whole objects.
-// Nodes live in one flat array of 32-byte nodes with siblings side by side;
-// traversal is iterative with a fixed stack, nearer child first, pruned by the
-// closest hit so far, and stops at the first hit for shadow rays.
+// Bounding volume hierarchy over anything with a box: the nodes and their
+// traversal (the builders, over boxes and centroids only, are in
+// bvh_build.h/.cpp). Nodes live in one flat array of 32-byte nodes with
+// siblings side by side; one iterative traversal with a fixed stack, nearer
+// child first, pruned by the closest hit so far, serves closest hits and,
+// stopping at the first hit, shadow rays.
 #include <cmath>
 #include <cstdint>
 #include <span>
