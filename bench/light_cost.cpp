@@ -40,6 +40,7 @@ struct Segment {
 [[gnu::noinline]] std::size_t generate(const Scene& s, const std::vector<SurfacePoint>& points, int n, LightStrategy st,
                                        std::vector<Segment>& out) {
     out.clear();
+    const LightGrid grid(std::uint32_t(n), 1);
     for (std::size_t i = 0; i < points.size(); ++i) {
         const SurfacePoint& sp = points[i];
         const glm::vec3 origin = offset_origin(sp.p, sp.n);
@@ -47,7 +48,7 @@ struct Segment {
             const LightView view(s.area_lights[l], sp.p, st);
             const std::uint64_t pattern = hash(i, l);
             for (int j = 0; j < n; ++j) {
-                const ShapeSample x = view.sample(light_sample(std::uint32_t(j), std::uint32_t(n), 0, 1, pattern));
+                const ShapeSample x = view.sample(light_sample(grid, std::uint32_t(j), 0, pattern));
                 if (!(x.pdf > 0.0f)) continue;
                 const glm::vec3 wi = x.p - sp.p;
                 const float cos_l = -glm::dot(x.n, wi);

@@ -16,6 +16,16 @@ inline Scene scene_from(const std::string& toml) {
     return s;
 }
 
+// Radiance along a camera ray r as params render it (the scene's own
+// settings by default); out receives the ray counts.
+inline glm::vec3 radiance(const Scene& s, const RenderParams& params, const Ray& r, RayStats* out = nullptr) {
+    RayStats st;
+    const glm::vec3 L = trace(s, params, r, PathKey{}, st);
+    if (out) *out = st;
+    return L;
+}
+inline glm::vec3 radiance(const Scene& s, const Ray& r, RayStats* out = nullptr) { return radiance(s, s.render, r, out); }
+
 // A whole file as text, bytes as they are (empty when it is missing).
 inline std::string read_text(const std::filesystem::path& p) {
     std::ifstream in(p, std::ios::binary);

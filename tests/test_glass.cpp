@@ -91,14 +91,11 @@ std::string beacon(const glm::dvec3& o, const glm::dvec3& d, double at) {
     return buf;
 }
 
-// Radiance along r, as params (the scene's own by default) render it.
+// The red channel of test::radiance (the lights and skies here are grey).
 float radiance(const Scene& s, const RenderParams& params, const Ray& r, RayStats* out = nullptr) {
-    RayStats st;
-    const glm::vec3 L = trace(s, params, r, PathKey{}, st);
-    if (out) *out = st;
-    return L.x;
+    return test::radiance(s, params, r, out).x;
 }
-float radiance(const Scene& s, const Ray& r, RayStats* out = nullptr) { return radiance(s, s.render, r, out); }
+float radiance(const Scene& s, const Ray& r, RayStats* out = nullptr) { return test::radiance(s, r, out).x; }
 
 constexpr const char* slab = R"(
 [render]

@@ -61,7 +61,7 @@ TEST(Sampler, LightSamplesTakeOneCellEachPerShadingPoint) {
         for (std::uint64_t key = 0; key < 32; ++key) {
             std::set<std::uint64_t> cells;
             for (std::uint32_t j = 0; j < n; ++j) {
-                const glm::vec2 p = light_sample(j, n, 0, 1, mix64(key));
+                const glm::vec2 p = light_sample(LightGrid(n, 1), j, 0, mix64(key));
                 ASSERT_TRUE(p.x >= 0.0f && p.x < 1.0f && p.y >= 0.0f && p.y < 1.0f);
                 const auto cell = std::uint64_t(std::floor(double(p.x) * m)) * k + std::uint64_t(std::floor(double(p.y) * k));
                 ASSERT_TRUE(cells.insert(cell).second) << "n " << n << " key " << key << " j " << j;
@@ -84,7 +84,7 @@ TEST(Sampler, LightSamplesAreStratifiedOverThePixelsSamples) {
                 for (std::uint32_t s = 0; s < S; ++s) {
                     std::set<std::uint64_t> coarse;
                     for (std::uint32_t j = 0; j < n; ++j) {
-                        const glm::vec2 p = light_sample(j, n, s, S, mix64(key + 99));
+                        const glm::vec2 p = light_sample(LightGrid(n, S), j, s, mix64(key + 99));
                         const auto fx = std::uint64_t(std::floor(double(p.x) * m * a)), fy = std::uint64_t(std::floor(double(p.y) * k * b));
                         ASSERT_TRUE(fine.insert(fx * k * b + fy).second) << "n " << n << " S " << S << " s " << s << " j " << j;
                         ASSERT_TRUE(coarse.insert((fx / a) * k + fy / b).second) << "n " << n << " S " << S << " s " << s << " j " << j;

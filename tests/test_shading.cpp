@@ -10,6 +10,7 @@
 #include "helpers.h"
 
 using namespace rt;
+using rt::test::radiance;
 using rt::test::scene_from;
 
 namespace {
@@ -28,15 +29,6 @@ position = [3, 0, -4]
 intensity = 100
 color = [1, 0.5, 2]
 )";
-
-// Radiance along r, as params (the scene's own by default) render it.
-glm::vec3 radiance(const Scene& s, const RenderParams& params, const Ray& r, RayStats* out = nullptr) {
-    RayStats st;
-    const glm::vec3 L = trace(s, params, r, PathKey{}, st);
-    if (out) *out = st;
-    return L;
-}
-glm::vec3 radiance(const Scene& s, const Ray& r, RayStats* out = nullptr) { return radiance(s, s.render, r, out); }
 
 }  // namespace
 

@@ -109,8 +109,7 @@ glm::vec3 direct_light(const Scene& scene, const RenderParams& params, const Sur
         if (t == glm::vec3(0.0f)) continue;
         sum += t * light.color * (light.intensity * cos / (std::numbers::pi_v<float> * d2));
     }
-    const auto n = std::uint32_t(std::max(1, params.light_samples));
-    const auto spp = std::uint32_t(std::max(1, params.spp));
+    const LightGrid grid(std::uint32_t(std::max(1, params.light_samples)), std::uint32_t(std::max(1, params.spp)));
     for (std::size_t i = 0; i < scene.area_lights.size(); ++i) {
         const AreaLight& light = scene.area_lights[i];
         // A one-sided rectangle seen from behind gives nothing: no samples.
@@ -119,9 +118,9 @@ glm::vec3 direct_light(const Scene& scene, const RenderParams& params, const Sur
         const std::uint64_t pattern = hash(key.stream, 0x6c69676874ull + i);  // "light"
         const LightView view(light, sp.p, params.light_strategy);
         glm::vec3 e(0.0f);
-        for (std::uint32_t j = 0; j < n; ++j)
-            e += shade(scene, params, view, sp, origin, light_sample(j, n, key.sample, spp, pattern), media, stats);
-        sum += e / (std::numbers::pi_v<float> * float(n));
+        for (std::uint32_t j = 0; j < grid.n; ++j)
+            e += shade(scene, params, view, sp, origin, light_sample(grid, j, key.sample, pattern), media, stats);
+        sum += e / (std::numbers::pi_v<float> * float(grid.n));
     }
     return sum;
 }

@@ -25,13 +25,18 @@ struct SurfacePoint {
     std::uint32_t material = 0;
 };
 
-// The one face-forward rule for every shape: outward is the shape's unit
-// normal on its outside; the surface point's normal faces the ray instead,
-// and front says whether the ray came from the outside. A ray exactly
-// tangent to the surface (dot = 0) counts as hitting the back.
-inline void face_forward(SurfacePoint& s, const glm::vec3& outward, const glm::vec3& dir) {
+// The surface point every shape returns, with the one face-forward rule:
+// outward is the shape's unit normal on its outside at p; the point's normal
+// faces the ray (direction dir) instead, and front says whether the ray came
+// from the outside. A ray exactly tangent to the surface (dot = 0) counts as
+// hitting the back.
+inline SurfacePoint oriented_surface(const glm::vec3& p, const glm::vec3& outward, const glm::vec3& dir, std::uint32_t material) {
+    SurfacePoint s;
+    s.p = p;
     s.front = glm::dot(outward, dir) < 0.0f;
     s.n = s.front ? outward : -outward;
+    s.material = material;
+    return s;
 }
 
 }  // namespace rt

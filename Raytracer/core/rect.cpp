@@ -6,6 +6,8 @@
 
 #include <glm/geometric.hpp>
 
+#include "plane.h"
+
 namespace rt {
 
 Rect::Rect(const glm::vec3& corner, const glm::vec3& edge1, const glm::vec3& edge2)
@@ -19,8 +21,8 @@ Rect::Rect(const glm::vec3& corner, const glm::vec3& edge1, const glm::vec3& edg
 }
 
 bool Rect::intersect(const Ray& ray, Hit& hit) const {
-    // The plane first (as Plane does: parallel rays miss), then the edges.
-    const float t = glm::dot(corner - ray.origin, normal) / glm::dot(normal, ray.dir);
+    // The plane first (parallel rays miss, as for Plane), then the edges.
+    const float t = plane_distance(corner, normal, ray);
     if (!(t > 0.0f) || !(t < hit.t)) return false;
     const glm::vec3 q = ray.at(t) - corner;
     const float s = glm::dot(q, s_axis_), u = glm::dot(q, t_axis_);
@@ -42,11 +44,7 @@ Aabb Rect::bounds() const {
 }
 
 SurfacePoint Rect::surface(const Ray& ray, const Hit& hit) const {
-    SurfacePoint s;
-    s.p = ray.at(hit.t);
-    face_forward(s, normal, ray.dir);
-    s.material = material;
-    return s;
+    return oriented_surface(ray.at(hit.t), normal, ray.dir, material);
 }
 
 ShapeSample Rect::sample_area(const glm::vec2& u) const {

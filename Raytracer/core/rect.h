@@ -38,14 +38,9 @@ public:
     // Rectangles", EGSR 2013), in double; pdf per steradian, 1 / solid angle.
     // u keeps its stratification: the map preserves area. pdf = 0 when ref
     // lies in the rectangle's plane.
-    ShapeSample sample_solid_angle(const glm::vec3& ref, const glm::vec2& u) const {
-        return sample_solid_angle(spherical(ref), u);
-    }
-    // The same in two steps: the setup once per reference point, then each sample.
+    // In two steps: the setup once per reference point, then each sample.
     SphericalRect spherical(const glm::vec3& ref) const;
     ShapeSample sample_solid_angle(const SphericalRect& q, const glm::vec2& u) const;
-    // The solid angle the rectangle subtends from ref.
-    double solid_angle(const glm::vec3& ref) const { return spherical(ref).solid_angle; }
 
     glm::vec3 corner, edge1, edge2;
     glm::vec3 normal;  // unit edge1 x edge2

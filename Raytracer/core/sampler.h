@@ -57,10 +57,18 @@ inline float in_stratum(std::uint32_t a, float j, std::uint32_t strata) {
     return f;
 }
 
+// The m x k grid of n samples: m = floor(sqrt(n)), k = ceil(n / m).
+struct Grid {
+    std::uint32_t m = 1, k = 1;
+    explicit Grid(std::uint32_t n) {
+        while ((m + 1) * (m + 1) <= n) ++m;
+        k = (n + m - 1) / m;
+    }
+};
+
 inline glm::vec2 cmj_sample(std::uint32_t s, std::uint32_t n, std::uint32_t pattern) {
-    std::uint32_t m = 1;
-    while ((m + 1) * (m + 1) <= n) ++m;  // m = floor(sqrt(n))
-    const std::uint32_t k = (n + m - 1) / m;
+    const Grid g(n);
+    const std::uint32_t m = g.m, k = g.k;
     s = detail::permute(s, n, pattern * 0x51633e2du);
     const std::uint32_t sx = detail::permute(s % m, m, pattern * 0x68bc21ebu);
     const std::uint32_t sy = detail::permute(s / m, k, pattern * 0x02e5be93u);
@@ -91,11 +99,15 @@ struct PathKey {
 // grid: one shadow ray per shading point at 16 samples per pixel gives 16
 // stratified light samples per pixel. key: the pixel, the branches taken and
 // the light, never the sample (that is s).
-inline glm::vec2 light_sample(std::uint32_t j, std::uint32_t n, std::uint32_t s, std::uint32_t S, std::uint64_t key) {
-    std::uint32_t m = 1, a = 1;
-    while ((m + 1) * (m + 1) <= n) ++m;
-    while ((a + 1) * (a + 1) <= S) ++a;
-    const std::uint32_t k = (n + m - 1) / m, b = (S + a - 1) / a;
+struct LightGrid {
+    std::uint32_t n, S;  // light samples per shading point, camera samples per pixel
+    Grid cells, subs;    // m x k cells, a x b sub-cells
+    LightGrid(std::uint32_t n, std::uint32_t S) : n(n), S(S), cells(n), subs(S) {}
+};
+
+// g once per shading point (not per sample).
+inline glm::vec2 light_sample(const LightGrid& g, std::uint32_t j, std::uint32_t s, std::uint64_t key) {
+    const std::uint32_t n = g.n, S = g.S, m = g.cells.m, k = g.cells.k, a = g.subs.m, b = g.subs.k;
     const auto p = std::uint32_t(key), q = std::uint32_t(key >> 32);
     const std::uint32_t cell = n == m * k ? j : detail::permute(j, m * k, p * 0x51633e2du);
     const std::uint32_t sub = S == 1 ? 0 : detail::permute(s, a * b, (q ^ (cell * 0x9e3779b9u)) * 0x68bc21ebu);

@@ -47,30 +47,29 @@ void Scene::add_light(const Rect& shape, const glm::vec3& radiance, bool two_sid
     auto object = std::make_unique<Rect>(shape);
     AreaLight l;
     l.type = LightType::Rect;
-    l.radiance = radiance;
     l.two_sided = two_sided;
-    l.object = std::uint32_t(objects_.size());
     l.rect = object.get();
-    object->light = std::uint32_t(area_lights.size());
-    area_lights.push_back(l);
-    add(std::move(object));
+    add_emitter(std::move(object), l, radiance);
 }
 
 void Scene::add_light(const Sphere& shape, const glm::vec3& radiance) {
     auto object = std::make_unique<Sphere>(shape);
     AreaLight l;
     l.type = LightType::Sphere;
-    l.radiance = radiance;
-    l.object = std::uint32_t(objects_.size());
     l.sphere = object.get();
+    add_emitter(std::move(object), l, radiance);
+}
+
+void Scene::add_emitter(std::unique_ptr<Object> object, AreaLight light, const glm::vec3& radiance) {
+    light.radiance = radiance;
+    light.object = std::uint32_t(objects_.size());
     object->light = std::uint32_t(area_lights.size());
-    area_lights.push_back(l);
+    area_lights.push_back(light);
     add(std::move(object));
 }
 
 void Scene::prepare(const StructureParams& params, const ProgressFn& progress) {
     prepared_ = false;
-    built_ = params;
     objects_.resize(explicit_count_);
     generated_ = 0;
     std::uint64_t total = 0;

@@ -84,7 +84,6 @@ public:
     void log_rays(std::vector<LoggedRay>* log) const { log_ = log; }
 
     // What prepare() built.
-    const StructureParams& structure() const { return built_; }
     const Bvh& bvh() const { return bvh_; }
     std::size_t direct_count() const { return direct_.size() + others_.size(); }  // objects tested outside the tree
     double build_ms() const { return build_ms_; }
@@ -102,6 +101,9 @@ private:
     struct SphereArrays {
         std::vector<float> x, y, z, r2, cc;  // centre, radius^2, |centre|^2 + radius^2
     };
+    // Adds the surface of an area light and the light (its type and shape
+    // pointer set) that names it, each pointing at the other.
+    void add_emitter(std::unique_ptr<Object> object, AreaLight light, const glm::vec3& radiance);
     // Calls f(i) for each direct sphere i that may be hit before bound (read
     // anew for each sphere: f may lower it), in index order, until f returns true.
     template <class F>
@@ -116,7 +118,6 @@ private:
     Bvh bvh_;                           // over tree_
     std::vector<PackedSphere> tree_;    // the tree's objects in leaf order
     double build_ms_ = 0.0;
-    StructureParams built_;
     bool prepared_ = false;
     mutable std::vector<LoggedRay>* log_ = nullptr;
 };

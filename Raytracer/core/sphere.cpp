@@ -11,14 +11,11 @@
 namespace rt {
 
 SurfacePoint sphere_surface(const glm::vec3& center, const Ray& ray, const Hit& hit, std::uint32_t material) {
-    SurfacePoint s;
-    s.p = ray.at(hit.t);
+    const glm::vec3 p = ray.at(hit.t);
     // Normal from the centre in double: for a huge sphere (p - center) in float
     // would carry the centre's rounding.
-    const glm::dvec3 d = glm::dvec3(s.p) - glm::dvec3(center);
-    face_forward(s, glm::vec3(d / glm::length(d)), ray.dir);
-    s.material = material;
-    return s;
+    const glm::dvec3 d = glm::dvec3(p) - glm::dvec3(center);
+    return oriented_surface(p, glm::vec3(d / glm::length(d)), ray.dir, material);
 }
 
 SurfacePoint Sphere::surface(const Ray& ray, const Hit& hit) const { return sphere_surface(center, ray, hit, material); }
@@ -56,11 +53,6 @@ SphereCone Sphere::cone(const glm::vec3& ref) const {
     c.inv_sin2_max = 1.0 / c.sin2_max;
     c.pdf = float(1.0 / (2.0 * std::numbers::pi * c.one_minus_cos_max));
     return c;
-}
-
-double Sphere::solid_angle(const glm::vec3& ref) const {
-    const SphereCone c = cone(ref);
-    return c.outside ? 2.0 * std::numbers::pi * c.one_minus_cos_max : 0.0;
 }
 
 ShapeSample Sphere::sample_solid_angle(const SphereCone& c, const glm::vec2& u) const {

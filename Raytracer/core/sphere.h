@@ -124,12 +124,9 @@ public:
     // (pbrt-v4's Sphere::Sample, with its small-angle form), in double: the
     // point on the visible cap; pdf per steradian. pdf = 0 when ref lies
     // inside (the outward emitter is not seen from there).
-    ShapeSample sample_solid_angle(const glm::vec3& ref, const glm::vec2& u) const { return sample_solid_angle(cone(ref), u); }
-    // The same in two steps: the cone once per reference point, then each sample.
+    // In two steps: the cone once per reference point, then each sample.
     SphereCone cone(const glm::vec3& ref) const;
     ShapeSample sample_solid_angle(const SphereCone& c, const glm::vec2& u) const;
-    // The solid angle of that cone, 2 pi (1 - cos theta_max); 0 from inside.
-    double solid_angle(const glm::vec3& ref) const;
 
     glm::vec3 center;
     float radius;  // > 0
