@@ -102,3 +102,38 @@ TEST(Sampler, PatternsAreStable) {
     EXPECT_EQ(b, glm::vec2(0x1.a23cbap-1f, 0x1.5735f4p-1f));
     EXPECT_EQ(c, glm::vec2(0x1.7b0f1ep-2f, 0x1.883d8ap-4f));
 }
+
+// CmjPattern precomputes what depends on n and the pattern and replaces the
+// integer divisions by multiplications and compares: it must give Kensler's
+// construction exactly, here written out with % and / per sample, for every
+// n the options allow at the ends of its range (65536 = the most samples per
+// pixel) and for patterns whose permutation keys make i + p wrap around 2^32.
+TEST(Sampler, PrecomputedPatternEqualsTheTextbookFormula) {
+    auto textbook = [](std::uint32_t s, std::uint32_t n, std::uint32_t pattern) {
+        std::uint32_t m, k;
+        grid(n, m, k);
+        s = detail::permute(s, n, pattern * 0x51633e2du);
+        const std::uint32_t sx = detail::permute(s % m, m, pattern * 0x68bc21ebu);
+        const std::uint32_t sy = detail::permute(s / m, k, pattern * 0x02e5be93u);
+        const float jx = detail::randfloat(s, pattern * 0x967a889bu), jy = detail::randfloat(s, pattern * 0x368cc8b7u);
+        return glm::vec2(in_stratum((s % m) * k + sy, jx, m * k), in_stratum((s / m) * m + sx, jy, m * k));
+    };
+    std::vector<std::uint32_t> patterns;
+    for (std::uint32_t i = 0; i < 40; ++i) patterns.push_back(i * 0x9e3779b9u);
+    // pattern = (2^32 - 1) / key mod 2^32 gives that permutation the key
+    // 2^32 - 1 (keys are odd: Newton's iteration inverts them mod 2^32).
+    auto inverse = [](std::uint32_t k) { std::uint32_t x = k; for (int r = 0; r < 5; ++r) x *= 2u - k * x; return x; };
+    for (std::uint32_t key : {0x51633e2du, 0x68bc21ebu, 0x02e5be93u}) {
+        ASSERT_EQ(key * inverse(key), 1u);
+        patterns.push_back(0xffffffffu * inverse(key));
+    }
+    for (std::uint32_t n : {1u, 2u, 3u, 5u, 8u, 16u, 17u, 63u, 64u, 100u, 1000u, 1024u, 65535u, 65536u}) {
+        for (std::uint32_t pattern : patterns) {
+            const CmjPattern fast(n, pattern);
+            const std::uint32_t step = n > 4096 ? 97 : 1;
+            for (std::uint32_t s = 0; s < n; s += step)
+                ASSERT_EQ(fast(s), textbook(s, n, pattern)) << "n " << n << " pattern " << pattern << " s " << s;
+            ASSERT_EQ(fast(n - 1), textbook(n - 1, n, pattern));
+        }
+    }
+}

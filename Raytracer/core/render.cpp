@@ -83,12 +83,20 @@ glm::vec3 trace(const Scene& scene, const RenderParams& params, const Ray& ray_i
     }
 }
 
+PixelRays::PixelRays(const RenderParams& params, int x, int y)
+    : x_(x), y_(y),
+      pixel_(hash(params.seed, std::uint64_t(y) * std::uint64_t(params.width) + std::uint64_t(x))),
+      path_(hash(pixel_, 0x70617468ull)),  // "path"
+      cmj_(std::uint32_t(params.spp), std::uint32_t(pixel_)) {}
+
+Ray PixelRays::ray(const Camera& camera, int s, PathKey* key) const {
+    if (key) *key = {path_, std::uint32_t(s)};
+    const glm::vec2 j = cmj_(std::uint32_t(s));
+    return camera.generate(float(x_) + j.x, float(y_) + j.y);
+}
+
 Ray camera_ray(const RenderParams& params, const Camera& camera, int x, int y, int s, PathKey* key) {
-    const std::uint64_t pixel = hash(params.seed, std::uint64_t(y) * std::uint64_t(params.width) + std::uint64_t(x));
-    const auto pattern = std::uint32_t(pixel);
-    if (key) *key = {hash(pixel, 0x70617468ull), std::uint32_t(s)};  // "path"
-    const glm::vec2 j = cmj_sample(std::uint32_t(s), std::uint32_t(params.spp), pattern);
-    return camera.generate(float(x) + j.x, float(y) + j.y);
+    return PixelRays(params, x, y).ray(camera, s, key);
 }
 
 namespace {
@@ -128,10 +136,11 @@ bool render_tile(const Scene& scene, const RenderParams params, const Camera cam
         if (cancel && cancel->load(std::memory_order_relaxed)) return false;
         for (int x = r.x0; x < r.x1; ++x) {
             glm::vec3 sum = sums.at(x, y);
+            const PixelRays pixel(params, x, y);
             for (int k = first; k < last; ++k) {
                 RT_COUNT(stats, camera, 1);
                 PathKey key;
-                const Ray ray = camera_ray(params, cam, x, y, k, &key);
+                const Ray ray = pixel.ray(cam, k, &key);
                 sum += trace(scene, params, ray, key, stats);
             }
             sums.at(x, y) = sum;

@@ -50,8 +50,21 @@ inline glm::vec3 trace(const Scene& scene, const RenderParams& params, const Ray
     return trace(scene, params, ray, 0, 1.0f, Media{}, key, stats);
 }
 
-// Camera ray of sample s of pixel (x, y): jittered by the pixel's CMJ
-// pattern of params.spp samples; key receives the path's random stream.
+// The camera rays of pixel (x, y): sample s is jittered by the pixel's CMJ
+// pattern of params.spp samples; key receives the path's random stream. What
+// depends on the pixel alone (its hashes and pattern) is computed once here.
+class PixelRays {
+public:
+    PixelRays(const RenderParams& params, int x, int y);
+    Ray ray(const Camera& camera, int s, PathKey* key = nullptr) const;
+
+private:
+    int x_, y_;
+    std::uint64_t pixel_, path_;
+    CmjPattern cmj_;
+};
+
+// PixelRays(params, x, y).ray(camera, s, key).
 Ray camera_ray(const RenderParams& params, const Camera& camera, int x, int y, int s, PathKey* key = nullptr);
 
 // Progressive rendering: adds samples [first, last) of every pixel to sums

@@ -20,16 +20,16 @@ inline std::uint64_t hash(std::uint64_t a, std::uint64_t b) { return mix64(a ^ m
 // Uniform in [0, 1), 24 random bits.
 inline float to_unit_float(std::uint64_t bits) { return float(bits >> 40) * 0x1p-24f; }
 
-// Kensler's correlated multi-jittered sampling ("Correlated Multi-Jittered
-// Sampling", Pixar Technical Memo 13-01): sample s of n in the unit square on
-// an m x k grid, m = floor(sqrt(n)), k = ceil(n / m). Each sample has its own
-// grid cell and its own 1-D stratum of width 1 / (m k) in x and in y: for
-// n = m k (squares, and n = m (m + 1)) every stratum holds exactly one
-// sample, otherwise at most one. `pattern` decorrelates pixels.
 namespace detail {
-inline std::uint32_t permute(std::uint32_t i, std::uint32_t l, std::uint32_t p) {
+// The smallest 2^j - 1 >= l - 1: the mask of permute()'s cycle walk.
+inline std::uint32_t permute_mask(std::uint32_t l) {
     std::uint32_t w = l - 1;
     w |= w >> 1; w |= w >> 2; w |= w >> 4; w |= w >> 8; w |= w >> 16;
+    return w;
+}
+// Kensler's cycle walk: a pseudo-random permutation of [0, l) applied to
+// i < l, before permute()'s final offset. w = permute_mask(l).
+inline std::uint32_t walk(std::uint32_t i, std::uint32_t l, std::uint32_t w, std::uint32_t p) {
     do {
         i ^= p; i *= 0xe170893du; i ^= p >> 16; i ^= (i & w) >> 4;
         i ^= p >> 8; i *= 0x0929eb3fu; i ^= p >> 23; i ^= (i & w) >> 1;
@@ -37,7 +37,10 @@ inline std::uint32_t permute(std::uint32_t i, std::uint32_t l, std::uint32_t p) 
         i ^= (i & w) >> 2; i *= 0x9e501cc3u; i ^= (i & w) >> 2; i *= 0xc860a3dfu;
         i &= w; i ^= i >> 5;
     } while (i >= l);
-    return (i + p) % l;
+    return i;
+}
+inline std::uint32_t permute(std::uint32_t i, std::uint32_t l, std::uint32_t p) {
+    return (walk(i, l, permute_mask(l), p) + p) % l;
 }
 inline float randfloat(std::uint32_t i, std::uint32_t p) {
     i ^= p; i ^= i >> 17; i ^= i >> 10; i *= 0xb36534e5u; i ^= i >> 12; i ^= i >> 21;
@@ -52,8 +55,8 @@ inline float randfloat(std::uint32_t i, std::uint32_t p) {
 // across either edge of the stratum steps one float back inside.
 inline float in_stratum(std::uint32_t a, float j, std::uint32_t strata) {
     float f = float((double(a) + double(j)) / double(strata));
-    if (double(f) * strata >= double(a) + 1.0) f = std::nextafter(f, 0.0f);
-    if (double(f) * strata < double(a)) f = std::nextafter(f, 1.0f);  // j ~ 0 rounded below the lower edge
+    if (double(f) * strata >= double(a) + 1.0) [[unlikely]] f = std::nextafter(f, 0.0f);
+    if (double(f) * strata < double(a)) [[unlikely]] f = std::nextafter(f, 1.0f);  // j ~ 0 rounded below the lower edge
     return f;
 }
 
@@ -66,17 +69,55 @@ struct Grid {
     }
 };
 
-inline glm::vec2 cmj_sample(std::uint32_t s, std::uint32_t n, std::uint32_t pattern) {
-    const Grid g(n);
-    const std::uint32_t m = g.m, k = g.k;
-    s = detail::permute(s, n, pattern * 0x51633e2du);
-    const std::uint32_t sx = detail::permute(s % m, m, pattern * 0x68bc21ebu);
-    const std::uint32_t sy = detail::permute(s / m, k, pattern * 0x02e5be93u);
-    const float jx = detail::randfloat(s, pattern * 0x967a889bu);
-    const float jy = detail::randfloat(s, pattern * 0x368cc8b7u);
-    // x = (s % m + (sy + jx) / k) / m and y = (s / m + (sx + jy) / m) / k.
-    return {in_stratum((s % m) * k + sy, jx, m * k), in_stratum((s / m) * m + sx, jy, m * k)};
-}
+// Kensler's correlated multi-jittered sampling ("Correlated Multi-Jittered
+// Sampling", Pixar Technical Memo 13-01): sample s of n in the unit square on
+// an m x k grid, m = floor(sqrt(n)), k = ceil(n / m). Each sample has its own
+// grid cell and its own 1-D stratum of width 1 / (m k) in x and in y: for
+// n = m k (squares, and n = m (m + 1)) every stratum holds exactly one
+// sample, otherwise at most one. `pattern` decorrelates pixels.
+//
+// CmjPattern: the n samples of one pattern, cmj_sample(s, n, pattern) for s in [0, n),
+// with what depends only on n and the pattern (the grid, the permutations'
+// masks and keys) computed once: a pixel builds one and draws its samples.
+class CmjPattern {
+public:
+    CmjPattern(std::uint32_t n, std::uint32_t pattern)
+        : m_(Grid(n).m), k_(Grid(n).k), inv_m_((std::uint64_t(1) << 32) / m_ + ((std::uint64_t(1) << 32) % m_ != 0)),
+          s_(n, pattern * 0x51633e2du), x_(m_, pattern * 0x68bc21ebu), y_(k_, pattern * 0x02e5be93u),
+          pjx_(pattern * 0x967a889bu), pjy_(pattern * 0x368cc8b7u) {}
+
+    glm::vec2 operator()(std::uint32_t s) const {
+        s = s_(s);
+        // s / m by multiplication: floor(s ceil(2^32 / m) / 2^32) is exact
+        // for s, m <= 2^16 (the error s / 2^32 stays below 1 / m).
+        const auto row = std::uint32_t((std::uint64_t(s) * inv_m_) >> 32), col = s - row * m_;
+        const std::uint32_t sx = x_(col), sy = y_(row);
+        const float jx = detail::randfloat(s, pjx_);
+        const float jy = detail::randfloat(s, pjy_);
+        // x = (s % m + (sy + jx) / k) / m and y = (s / m + (sx + jy) / m) / k.
+        return {in_stratum(col * k_ + sy, jx, m_ * k_), in_stratum(row * m_ + sx, jy, m_ * k_)};
+    }
+
+private:
+    // detail::permute(i, l, p) with its mask and p % l computed once: the
+    // final (i + p) % l as one compare (i < l), unless i + p wraps.
+    struct Permutation {
+        std::uint32_t l, w, p, p_mod_l;
+        Permutation(std::uint32_t l, std::uint32_t p) : l(l), w(detail::permute_mask(l)), p(p), p_mod_l(p % l) {}
+        std::uint32_t operator()(std::uint32_t i) const {
+            i = detail::walk(i, l, w, p);
+            if (i + p < p) [[unlikely]] return (i + p) % l;  // wrapped around 2^32
+            const std::uint32_t r = i + p_mod_l;
+            return r >= l ? r - l : r;
+        }
+    };
+    std::uint32_t m_, k_;
+    std::uint64_t inv_m_;  // ceil(2^32 / m)
+    Permutation s_, x_, y_;
+    std::uint32_t pjx_, pjy_;
+};
+
+inline glm::vec2 cmj_sample(std::uint32_t s, std::uint32_t n, std::uint32_t pattern) { return CmjPattern(n, pattern)(s); }
 
 // The random stream of a path: stream identifies the pixel and the branches
 // taken to this point (mirror, refraction), not the camera sample, which is
