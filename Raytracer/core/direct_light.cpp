@@ -109,6 +109,7 @@ glm::vec3 direct_light(const Scene& scene, const RenderParams& params, const Sur
         if (t == glm::vec3(0.0f)) continue;
         sum += t * light.color * (light.intensity * cos / (std::numbers::pi_v<float> * d2));
     }
+    if (scene.area_lights.empty()) return sum;
     const LightGrid grid(std::uint32_t(std::max(1, params.light_samples)), std::uint32_t(std::max(1, params.spp)));
     for (std::size_t i = 0; i < scene.area_lights.size(); ++i) {
         const AreaLight& light = scene.area_lights[i];

@@ -41,6 +41,12 @@ void write_png(AtomicFile& file, const std::string& target, const Image& img, co
     std::vector<unsigned char> bytes(std::size_t(img.width) * img.height * 3);
     for (std::size_t i = 0; i < img.pixels.size(); ++i)
         for (int c = 0; c < 3; ++c) bytes[3 * i + c] = encode_channel(img.pixels[i][c], tm);
+    // zlib level 1 instead of stb's 8: on the original scene's 1000 x 1000
+    // image the encode takes about 80 ms instead of 110 (Xeon), for a file
+    // 2.5 % larger. stb keeps the level in a global: set once, before any
+    // encode, by a thread-safe static initialisation.
+    static const bool fast_level = (stbi_write_png_compression_level = 1, true);
+    (void)fast_level;
     std::vector<unsigned char> png;
     if (!stbi_write_png_to_func(collect, &png, img.width, img.height, 3, bytes.data(), img.width * 3) || png.empty())
         throw InputError({target}, "cannot encode the PNG image");

@@ -54,16 +54,18 @@ inline bool intersect_sphere_exact(const glm::vec3& center, float radius, const 
     const double fy = double(ray.origin.y) - center.y;
     const double fz = double(ray.origin.z) - center.z;
     const double dx = ray.dir.x, dy = ray.dir.y, dz = ray.dir.z;
+    const double b = -(fx * dx + fy * dy + fz * dz);  // half of -B in a t^2 + B t + C
+    const double r2 = double(radius) * radius;
+    const double c = fx * fx + fy * fy + fz * fz - r2;  // > 0: the origin is outside
+    // First the cheapest rejection (a shadow ray leaving the surface it
+    // starts on ends here, the one case float cannot decide).
+    if (c > 0.0 && b <= 0.0) return false;  // outside, centre behind: both roots behind
     const double a = dx * dx + dy * dy + dz * dz;
     const double inv_a = 2.0 - a;  // 1/a to within (a - 1)^2: directions are unit to float rounding
-    const double b = -(fx * dx + fy * dy + fz * dz);  // half of -B in a t^2 + B t + C
     const double k = b * inv_a;
     const double lx = fx + k * dx, ly = fy + k * dy, lz = fz + k * dz;
-    const double r2 = double(radius) * radius;
     const double disc = r2 - (lx * lx + ly * ly + lz * lz);
     if (disc < 0.0) return false;
-    const double c = fx * fx + fy * fy + fz * fz - r2;  // > 0: the origin is outside
-    if (c > 0.0 && b <= 0.0) return false;             // outside, centre behind: both roots behind
     // Outside: the near root c / q >= c / (b + r) since q <= b + r (a ~ 1), so
     // a sphere wholly beyond tmax needs no square root.
     if (c > 0.0 && c >= double(tmax) * (b + 1.000001 * radius)) return false;
