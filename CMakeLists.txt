@@ -13,10 +13,14 @@ option(RT_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(RT_FUZZ "Build the libFuzzer target tests/fuzz (Clang only; see scripts/fuzz.sh)" OFF)
 option(RT_NATIVE "Compile for this machine's CPU (-march=native); off keeps the binary portable" OFF)
 
+# Images are bit-identical across instruction sets: no fused multiply-add
+# unless the code writes one (contraction would round differently wherever
+# the CPU has FMA, as -march=native builds do). MSVC's default /fp:precise
+# does not contract either.
 if(MSVC)
-  add_compile_options(/W4 /permissive- /utf-8)
+  add_compile_options(/W4 /permissive- /utf-8 /fp:precise)
 else()
-  add_compile_options(-Wall -Wextra -Wpedantic)
+  add_compile_options(-Wall -Wextra -Wpedantic -ffp-contract=off)
   # GCC 12's -Wrestrict misfires inside std::string's operator+ at -O2 and above
   # (GCC bug 105651, fixed in 13): it warns on every "literal" + std::string.
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)

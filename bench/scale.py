@@ -31,7 +31,7 @@ from sweep import ensure_app, parse_raw, cpu_name, build_info, commit  # noqa: E
 
 FIELDS = ["n", "radius", "mode", "builder", "repeat", "width", "height", "spp", "threads", "build_ms", "render_ms",
           "rays", "box_tests", "object_tests", "ns_per_ray", "nodes", "tree_depth", "structure_bytes",
-          "bytes_per_object", "max_rss_kb", "cpu", "compiler", "flags", "commit"]
+          "bytes_per_object", "max_rss_kb", "cpu", "compiler", "flags", "isa", "ftz", "commit"]
 
 
 def scene_file(out, n):
@@ -224,7 +224,7 @@ def main():
                         "ns_per_ray": f"{float(raw['render_ms']) * 1e6 * threads / rays:.2f}",
                         "nodes": raw["nodes"], "tree_depth": raw["depth"], "structure_bytes": raw["structure_bytes"],
                         "bytes_per_object": f"{int(raw['structure_bytes']) / int(raw['objects']):.2f}",
-                        "max_rss_kb": rss, **machine})
+                        "max_rss_kb": rss, "isa": raw.get("isa", ""), "ftz": raw.get("ftz", ""), **machine})
             f.flush()
             os.fsync(f.fileno())
             print(f"[{i + 1}/{len(todo)}] N={n} {mode}/{builder} rep {rep}: {float(raw['render_ms']):.0f} ms render, "

@@ -28,7 +28,7 @@ FIELDS = [
     "load_ms", "build_ms", "render_ms", "total_ms",
     "rays", "camera_rays", "shadow_rays", "reflection_rays", "refraction_rays", "box_tests", "object_tests",
     "objects", "direct", "nodes", "tree_depth", "sah_cost", "structure_bytes",
-    "image", "scene", "cpu", "cores", "compiler", "flags", "commit", "date",
+    "image", "scene", "cpu", "cores", "compiler", "flags", "isa", "ftz", "commit", "date",
 ]
 KEY = ("n", "mode", "builder", "leaf", "repeat", "width", "height", "spp", "depth", "threads_arg", "scene")
 
@@ -245,7 +245,8 @@ def main():
                 "box_tests": raw["box_tests"], "object_tests": raw["object_tests"], "objects": raw["objects"],
                 "direct": raw["direct"], "nodes": raw["nodes"], "tree_depth": raw["depth"], "sah_cost": raw["sah"],
                 "structure_bytes": raw["structure_bytes"], "image": "" if a.no_images else os.path.relpath(image, a.out),
-                "scene": a.scene, "date": time.strftime("%Y-%m-%dT%H:%M:%S"), **machine,
+                "scene": a.scene, "isa": raw.get("isa", ""), "ftz": raw.get("ftz", ""),
+                "date": time.strftime("%Y-%m-%dT%H:%M:%S"), **machine,
             }
             w.writerow(row)
             f.flush()

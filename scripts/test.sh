@@ -3,6 +3,7 @@
 # runs every test through ctest: the Release suite, about 10 s.
 #   scripts/test.sh --ci   also runs, each in its own build folder: the suite
 #                          built Debug (RT_DCHECK on), built with RT_STATS=OFF,
+#                          built for this CPU (RT_NATIVE=ON, -march=native),
 #                          and under AddressSanitizer + UndefinedBehaviorSanitizer;
 #                          the preview under ThreadSanitizer (scripts/tsan.sh);
 #                          and 60 s of fuzzing the scene loader (scripts/fuzz.sh).
@@ -47,6 +48,9 @@ suite() {
 sanitize="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
 job "Debug suite" suite build-debug -DCMAKE_BUILD_TYPE=Debug
 job "RT_STATS=OFF suite" suite build-nostats -DCMAKE_BUILD_TYPE=Release -DRT_STATS=OFF
+# This CPU's instruction set (AVX2, AVX-512 where it has them): the golden
+# images' exact bits (tests/golden/bits.txt) must come out the same.
+job "RT_NATIVE=ON suite" suite build-native -DCMAKE_BUILD_TYPE=Release -DRT_NATIVE=ON
 asan_suite() (
   export ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1 UBSAN_OPTIONS=print_stacktrace=1
   suite build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS=$sanitize" "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined"

@@ -1,8 +1,11 @@
 // Whole renders: determinism across threads, tiles and seeds; no NaN; and a
 // small golden image per shipped scene.
+#include <bit>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
@@ -165,6 +168,25 @@ TEST_P(Golden, MatchesTheStoredImage) {
     stbi_image_free(ref);
     EXPECT_LE(off_by_more_than_2, w * h * 3 / 200) << "more than 0.5 % of channels differ by > 2";
     EXPECT_LT(sum_abs / (w * h * 3), 0.25) << "mean difference in 8-bit steps";
+
+    // And the exact bits: FNV-1a over the linear floats' bytes (little-endian,
+    // top row first), as regenerate.sh computes them into bits.txt. Every
+    // build must give them, whatever its instruction set (RT_NATIVE=ON is
+    // one CI job): the core compiles with -ffp-contract=off, and every lane
+    // of the SIMD code computes what the scalar code computes.
+    std::uint64_t v = 0xcbf29ce484222325ull;
+    for (const glm::vec3& px : r.image.pixels)
+        for (int c = 0; c < 3; ++c) {
+            const auto u = std::bit_cast<std::uint32_t>(px[c]);
+            for (int byte = 0; byte < 4; ++byte) v = (v ^ ((u >> (8 * byte)) & 0xffu)) * 0x100000001b3ull;
+        }
+    std::ifstream bits(test::source_path("tests/golden/bits.txt"));
+    std::string want;
+    for (std::string scene, hex; bits >> scene >> hex;)
+        if (scene == name) want = hex;
+    char got[17];
+    std::snprintf(got, sizeof got, "%016llx", static_cast<unsigned long long>(v));
+    EXPECT_EQ(std::string(got), want) << "the image's bits differ from tests/golden/bits.txt";
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, Golden, ::testing::Values("default", "original", "original-next", "cornell"));

@@ -88,6 +88,24 @@ private:
     bool shown_ = false;
 };
 
+// The widest x86 vector extension this build was compiled for (RT_NATIVE=ON
+// gives this machine's); the benchmarks record it beside every figure.
+const char* instruction_set() {
+#if defined(__AVX512F__)
+    return "avx512";
+#elif defined(__AVX2__)
+    return "avx2";
+#elif defined(__AVX__)
+    return "avx";
+#elif defined(__SSE4_2__)
+    return "sse4.2";
+#elif defined(__SSE2__) || defined(_M_X64)
+    return "sse2";
+#else
+    return "scalar";
+#endif
+}
+
 // The --stats block, and one "raw" line of exact figures for scripts
 // (bench/sweep.py and bench/scale.py read it).
 void print_stats(const rt::Scene& scene, const rt::RenderSettings& rs, const rt::RayStats& s, double seconds, double load_ms,
@@ -108,7 +126,8 @@ void print_stats(const rt::Scene& scene, const rt::RenderSettings& rs, const rt:
                     scene.bvh().nodes().size(), scene.bvh().depth(), scene.bvh().sah_cost(rs.bvh.traversal_cost),
                     scene.direct_count(), double(scene.structure_bytes()) / double(std::max<std::size_t>(1, scene.primitive_count())));
     std::printf("\n");
-    std::printf("threads        %d\n", threads);
+    std::printf("threads        %d (%s build, denormals %s)\n", threads, instruction_set(),
+                rs.flush_denormals ? "flushed to zero" : "kept");
     std::printf("load ms        %.2f (parse and generate)\n", load_ms);
     std::printf("build ms       %.3f\n", build_ms);
     std::printf("render ms      %.1f\n", seconds * 1e3);
@@ -125,13 +144,13 @@ void print_stats(const rt::Scene& scene, const rt::RenderSettings& rs, const rt:
     // One line of exact figures for scripts (bench/sweep.py reads it).
     std::printf("raw            objects=%zu random=%zu direct=%zu nodes=%zu depth=%d sah=%.4f structure_bytes=%zu "
                 "load_ms=%.4f build_ms=%.4f render_ms=%.3f camera=%llu shadow=%llu reflection=%llu refraction=%llu "
-                "box_tests=%llu object_tests=%llu threads=%d stats=%d peak_rss_kb=%llu\n",
+                "box_tests=%llu object_tests=%llu threads=%d stats=%d peak_rss_kb=%llu isa=%s ftz=%d\n",
                 scene.primitive_count(), scene.generated_count(), scene.direct_count(), scene.bvh().nodes().size(),
                 scene.bvh().depth(), scene.bvh().sah_cost(rs.bvh.traversal_cost), scene.structure_bytes(), load_ms,
                 build_ms, seconds * 1e3, (unsigned long long)s.camera, (unsigned long long)s.shadow,
                 (unsigned long long)s.reflection, (unsigned long long)s.refraction, (unsigned long long)s.box_tests,
                 (unsigned long long)s.object_tests, threads, int(RT_STATS),
-                (unsigned long long)(rt::peak_resident_bytes() / 1024));
+                (unsigned long long)(rt::peak_resident_bytes() / 1024), instruction_set(), int(rs.flush_denormals));
 }
 
 // Long preparation (millions of spheres): a line on stderr past the first
