@@ -109,6 +109,58 @@ TEST(Bvh, ClosestHitEqualsBruteForce) {
     EXPECT_GE(checked, 100000);
 }
 
+// Packets (Scene::intersect4, occluded4, over Bvh::traverse4 and the direct
+// objects' four-ray test) answer lane by lane, bit for bit, what one ray at a
+// time answers: the same object, primitive and distance, the same
+// occlusion, whatever lanes are active; lanes not active are left alone.
+// Coherent packets (four nearby rays, as a pixel's samples) and incoherent
+// ones (four unrelated rays), on the scenes above, every mode and builder.
+TEST(Bvh, PacketsEqualSingleRays) {
+    const auto scenes = test_scenes();
+    const auto rays = random_rays(1200, 17);
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<float> jitter(-0.01f, 0.01f);
+    long checked = 0;
+    for (const auto& spheres : scenes)
+        for (bool plane : {false, true})
+            for (Structure mode : {Structure::None, Structure::Bvh, Structure::Mix})
+                for (BvhBuilder b : {BvhBuilder::Median, BvhBuilder::Sah}) {
+                    const Scene s = make_scene(spheres, mode, b, 4, plane);
+                    for (std::size_t i = 0; i + 4 <= rays.size(); i += 4) {
+                        Ray packet[4];
+                        for (int k = 0; k < 4; ++k) {
+                            packet[k] = rays[i + std::size_t(k)];
+                            if (i % 8 == 0 && k > 0) {  // coherent: lane 0's ray, jittered
+                                packet[k].origin = packet[0].origin + glm::vec3(jitter(rng), jitter(rng), jitter(rng));
+                                packet[k].dir = glm::normalize(packet[0].dir + glm::vec3(jitter(rng), jitter(rng), jitter(rng)));
+                            }
+                        }
+                        const unsigned active = 1u + unsigned(i / 4) % 15u;  // every non-empty mask in turn
+                        RayStats st;
+                        Hit got[4], want[4];
+                        got[3].t = want[3].t = 50.0f;  // a bound already lowered
+                        const unsigned found = s.intersect4(packet, got, active, st);
+                        float tmax[4];
+                        for (int k = 0; k < 4; ++k) {
+                            const bool on = (active >> k) & 1u;
+                            const bool a = on && s.intersect(packet[k], want[k], st);
+                            ASSERT_EQ(bool((found >> k) & 1u), a) << spheres.size() << " spheres, mode " << int(mode) << " lane " << k;
+                            ASSERT_EQ(got[k].object, want[k].object);
+                            ASSERT_EQ(got[k].prim, want[k].prim);
+                            ASSERT_EQ(std::memcmp(&got[k].t, &want[k].t, sizeof(float)), 0);
+                            tmax[k] = a ? want[k].t * (k % 2 ? 0.5f : 1.001f) : INFINITY;
+                        }
+                        const unsigned blocked = s.occluded4(packet, tmax, active, st);
+                        for (int k = 0; k < 4; ++k) {
+                            const bool on = (active >> k) & 1u;
+                            ASSERT_EQ(bool((blocked >> k) & 1u), on && s.occluded(packet[k], tmax[k], st)) << "lane " << k;
+                        }
+                        ++checked;
+                    }
+                }
+    EXPECT_GE(checked, 25000);
+}
+
 TEST(Bvh, MedianSplitIsNearlyComplete) {
     std::mt19937 rng(2);
     std::uniform_real_distribution<float> u(0, 100);

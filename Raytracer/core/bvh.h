@@ -5,6 +5,7 @@
 // siblings side by side; one iterative traversal with a fixed stack, nearer
 // child first, pruned by the closest hit so far, serves closest hits and,
 // stopping at the first hit, shadow rays.
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <span>
@@ -86,6 +87,17 @@ public:
     // otherwise the search runs on, pruned by tmax. Returns whether any leaf hit.
     template <bool AnyHit, int StackSize = max_depth, class Leaf>
     bool traverse(const Ray& ray, float& tmax, Leaf&& leaf, RayStats& stats) const;
+
+    // Four rays at once (a packet: coherent rays, such as a pixel's camera
+    // samples, share the node visits): lane k is rays[k] with its own bound
+    // tmax[k], traced when bit k of active is set. leaf(i, k, tmax[k]) tests
+    // primitive prims()[i] for lane k alone, as traverse()'s leaf does for one
+    // ray. A node is visited while any lane may still hit in it. Returns the
+    // lanes whose leaf calls found a hit (AnyHit: lanes stop at their first).
+    // The answers are lane by lane those of traverse(); only the order of
+    // leaves differs, which ties broken by index make invisible.
+    template <bool AnyHit, class Leaf>
+    unsigned traverse4(const Ray* rays, float* tmax, unsigned active, Leaf&& leaf, RayStats& stats) const;
 
 private:
     std::vector<BvhNode> nodes_;
@@ -211,6 +223,120 @@ bool Bvh::traverse(const Ray& ray, float& tmax, Leaf&& leaf, RayStats& stats) co
             }
         }
     }
+}
+
+template <bool AnyHit, class Leaf>
+unsigned Bvh::traverse4(const Ray* rays, float* tmax, unsigned active, Leaf&& leaf, RayStats& stats) const {
+    unsigned found = 0;
+    if (nodes_.empty() || active == 0) return 0;
+#if RT_SSE
+    // Lanes as SSE lanes; an unused lane copies a used one (its answers are
+    // never read), so no lane computes on garbage. Built in registers (four
+    // scalar stores read back as one vector stall on store forwarding).
+    const int first = std::countr_zero(active);
+    const Ray& ra = rays[active & 1u ? 0 : first];
+    const Ray& rb = rays[active & 2u ? 1 : first];
+    const Ray& rc = rays[active & 4u ? 2 : first];
+    const Ray& rd = rays[active & 8u ? 3 : first];
+    const __m128 ox = _mm_setr_ps(ra.origin.x, rb.origin.x, rc.origin.x, rd.origin.x);
+    const __m128 oy = _mm_setr_ps(ra.origin.y, rb.origin.y, rc.origin.y, rd.origin.y);
+    const __m128 oz = _mm_setr_ps(ra.origin.z, rb.origin.z, rc.origin.z, rd.origin.z);
+    const __m128 one = _mm_set1_ps(1.0f);
+    const __m128 ix = _mm_div_ps(one, _mm_setr_ps(ra.dir.x, rb.dir.x, rc.dir.x, rd.dir.x));
+    const __m128 iy = _mm_div_ps(one, _mm_setr_ps(ra.dir.y, rb.dir.y, rc.dir.y, rd.dir.y));
+    const __m128 iz = _mm_div_ps(one, _mm_setr_ps(ra.dir.z, rb.dir.z, rc.dir.z, rd.dir.z));
+    const __m128 widen = _mm_set1_ps(box_widen);
+    __m128 bound = _mm_setzero_ps();  // tmax * box_widen per lane, for the box tests (0 for unused lanes)
+    auto load_bound = [&] {
+        const __m128 t = _mm_setr_ps(active & 1u ? tmax[0] : 0.0f, active & 2u ? tmax[1] : 0.0f,
+                                     active & 4u ? tmax[2] : 0.0f, active & 8u ? tmax[3] : 0.0f);
+        bound = _mm_mul_ps(t, widen);
+    };
+    load_bound();
+    // The slab test of intersect_aabb for four rays and one box: the lanes
+    // that hit, their entry distances in t.
+    auto box = [&](const Aabb& b, __m128& t) {
+        const __m128 x0 = _mm_mul_ps(_mm_sub_ps(_mm_set1_ps(b.lo.x), ox), ix), x1 = _mm_mul_ps(_mm_sub_ps(_mm_set1_ps(b.hi.x), ox), ix);
+        const __m128 y0 = _mm_mul_ps(_mm_sub_ps(_mm_set1_ps(b.lo.y), oy), iy), y1 = _mm_mul_ps(_mm_sub_ps(_mm_set1_ps(b.hi.y), oy), iy);
+        const __m128 z0 = _mm_mul_ps(_mm_sub_ps(_mm_set1_ps(b.lo.z), oz), iz), z1 = _mm_mul_ps(_mm_sub_ps(_mm_set1_ps(b.hi.z), oz), iz);
+        t = _mm_max_ps(_mm_max_ps(_mm_min_ps(x0, x1), _mm_min_ps(y0, y1)), _mm_max_ps(_mm_min_ps(z0, z1), _mm_setzero_ps()));
+        const __m128 far = _mm_min_ps(_mm_mul_ps(_mm_min_ps(_mm_min_ps(_mm_max_ps(x0, x1), _mm_max_ps(y0, y1)), _mm_max_ps(z0, z1)), widen), bound);
+        return unsigned(_mm_movemask_ps(_mm_cmple_ps(t, far)));
+    };
+    struct Entry {
+        __m128 t;            // entry distance of its box, per lane
+        std::uint32_t node;
+        unsigned lanes;      // the lanes that hit its box
+    };
+    Entry stack[max_depth];
+    int sp = 0;
+    __m128 t_root;
+    RT_COUNT(stats, box_tests, std::popcount(active));
+    unsigned lanes = box(nodes_[0].box, t_root) & active;
+    std::uint32_t node = 0;
+    while (lanes) {
+        const BvhNode& n = nodes_[node];
+        if (n.leaf()) {
+            for (unsigned m = lanes; m; m &= m - 1) {
+                const int k = std::countr_zero(m);
+                if constexpr (AnyHit) {
+                    for (std::uint32_t i = n.index; i < n.index + n.count; ++i) {
+                        RT_COUNT(stats, object_tests, 1);  // up to the blocker
+                        if (leaf(i, k, tmax[k])) {
+                            found |= 1u << k;
+                            active &= ~(1u << k);
+                            break;
+                        }
+                    }
+                } else {
+                    RT_COUNT(stats, object_tests, n.count);
+                    for (std::uint32_t i = n.index; i < n.index + n.count; ++i)
+                        if (leaf(i, k, tmax[k])) found |= 1u << k;
+                }
+            }
+            if constexpr (AnyHit) {
+                if (active == 0) return found;
+            }
+            load_bound();
+        } else {
+            RT_COUNT(stats, box_tests, 2 * std::popcount(lanes));
+            __m128 tl, tr;
+            const unsigned ml = box(nodes_[n.index].box, tl) & lanes, mr = box(nodes_[n.index + 1].box, tr) & lanes;
+            if (ml && mr) {
+                // Nearer child first, as the first lane that hits both sees it.
+                const int k = std::countr_zero(ml & mr);
+                alignas(16) float a[4], b[4];
+                _mm_store_ps(a, tl);
+                _mm_store_ps(b, tr);
+                const bool right_first = b[k] < a[k];
+                RT_DCHECK(sp < max_depth);
+                stack[sp++] = right_first ? Entry{tl, n.index, ml} : Entry{tr, n.index + 1, mr};
+                node = right_first ? n.index + 1 : n.index;
+                lanes = right_first ? mr : ml;
+                continue;
+            }
+            if (ml | mr) {
+                node = ml ? n.index : n.index + 1;
+                lanes = ml | mr;
+                continue;
+            }
+        }
+        // Pop the next node that some lane still reaches before its closest hit.
+        lanes = 0;
+        while (sp > 0 && lanes == 0) {
+            const Entry& e = stack[--sp];
+            lanes = e.lanes & active & unsigned(_mm_movemask_ps(_mm_cmple_ps(e.t, bound)));
+            node = e.node;
+        }
+    }
+#else
+    for (unsigned m = active; m; m &= m - 1) {
+        const int k = std::countr_zero(m);
+        if (traverse<AnyHit>(rays[k], tmax[k], [&](std::uint32_t i, float& t) { return leaf(i, k, t); }, stats))
+            found |= 1u << k;
+    }
+#endif
+    return found;
 }
 
 }  // namespace rt

@@ -1,6 +1,7 @@
 #include "direct_light.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <numbers>
 
@@ -92,23 +93,12 @@ glm::vec3 sample_area_light(const Scene& scene, const RenderParams& params, cons
     return shade(scene, params, LightView(light, sp.p, strategy), sp, origin, u, media, stats);
 }
 
-glm::vec3 direct_light(const Scene& scene, const RenderParams& params, const SurfacePoint& sp, PathKey key,
-                       const Media& media, RayStats& stats) {
-    glm::vec3 sum(0.0f);
-    const glm::vec3 origin = offset_origin(sp.p, sp.n);
-    for (const PointLight& light : scene.lights) {
-        const glm::vec3 to = light.position - sp.p;
-        const float d2 = glm::dot(to, to);
-        if (!(d2 > 0.0f)) continue;  // a light on the surface itself lights nothing
-        const glm::vec3 wi = to / std::sqrt(d2);
-        const float cos = glm::dot(sp.n, wi);
-        if (cos <= 0.0f) continue;  // light behind the surface: Lambert's cosine clamps to 0
-        const glm::vec3 to_light = light.position - origin;
-        const float dist = glm::length(to_light);
-        const glm::vec3 t = shadow_transmittance(scene, params, {origin, to_light / dist}, dist, media, stats);
-        if (t == glm::vec3(0.0f)) continue;
-        sum += t * light.color * (light.intensity * cos / (std::numbers::pi_v<float> * d2));
-    }
+namespace {
+
+// The area lights' share of direct_light(), added to sum (the point lights'),
+// in the order direct_light() adds it.
+glm::vec3 add_area_lights(glm::vec3 sum, const Scene& scene, const RenderParams& params, const SurfacePoint& sp,
+                          const glm::vec3& origin, PathKey key, const Media& media, RayStats& stats) {
     if (scene.area_lights.empty()) return sum;
     const LightGrid grid(std::uint32_t(std::max(1, params.light_samples)), std::uint32_t(std::max(1, params.spp)));
     for (std::size_t i = 0; i < scene.area_lights.size(); ++i) {
@@ -124,6 +114,81 @@ glm::vec3 direct_light(const Scene& scene, const RenderParams& params, const Sur
         sum += e / (std::numbers::pi_v<float> * float(grid.n));
     }
     return sum;
+}
+
+// A point light's shadow ray from origin (a surface at p, normal n), and
+// the factor of its colour that the light gives if nothing blocks it
+// (intensity cos / (pi d^2)); false when the light lies behind the surface
+// (or on it): no shadow ray, exactly 0.
+bool point_light_ray(const PointLight& light, const glm::vec3& p, const glm::vec3& n, const glm::vec3& origin, Ray& ray,
+                     float& dist, float& scale) {
+    const glm::vec3 to = light.position - p;
+    const float d2 = glm::dot(to, to);
+    if (!(d2 > 0.0f)) return false;  // a light on the surface itself lights nothing
+    const glm::vec3 wi = to / std::sqrt(d2);
+    const float cos = glm::dot(n, wi);
+    if (cos <= 0.0f) return false;  // light behind the surface: Lambert's cosine clamps to 0
+    const glm::vec3 to_light = light.position - origin;
+    dist = glm::length(to_light);
+    ray = {origin, to_light / dist};
+    scale = light.intensity * cos / (std::numbers::pi_v<float> * d2);
+    return true;
+}
+
+}  // namespace
+
+glm::vec3 direct_light(const Scene& scene, const RenderParams& params, const SurfacePoint& sp, PathKey key,
+                       const Media& media, RayStats& stats) {
+    glm::vec3 sum(0.0f);
+    const glm::vec3 origin = offset_origin(sp.p, sp.n);
+    for (const PointLight& light : scene.lights) {
+        Ray ray;
+        float dist;
+        float scale;
+        if (!point_light_ray(light, sp.p, sp.n, origin, ray, dist, scale)) continue;
+        const glm::vec3 t = shadow_transmittance(scene, params, ray, dist, media, stats);
+        if (t == glm::vec3(0.0f)) continue;
+        sum += t * light.color * scale;
+    }
+    return add_area_lights(sum, scene, params, sp, origin, key, media, stats);
+}
+
+void direct_light4(const Scene& scene, const RenderParams& params, const SurfacePoint* sp, const PathKey* keys,
+                   unsigned lanes, glm::vec3* out, RayStats& stats) {
+    if (params.transmissive_shadows) {  // shadow rays that pass glass go one by one
+        for (unsigned m = lanes; m; m &= m - 1) {
+            const int k = std::countr_zero(m);
+            out[k] = direct_light(scene, params, sp[k], keys[k], Media{}, stats);
+        }
+        return;
+    }
+    glm::vec3 sum[4], origin[4];
+    for (unsigned m = lanes; m; m &= m - 1) {
+        const int k = std::countr_zero(m);
+        sum[k] = glm::vec3(0.0f);
+        origin[k] = offset_origin(sp[k].p, sp[k].n);
+    }
+    for (const PointLight& light : scene.lights) {
+        Ray rays[4];
+        float dist[4] = {0.0f, 0.0f, 0.0f, 0.0f}, scale[4];
+        unsigned cast = 0;
+        for (unsigned m = lanes; m; m &= m - 1) {
+            const int k = std::countr_zero(m);
+            if (point_light_ray(light, sp[k].p, sp[k].n, origin[k], rays[k], dist[k], scale[k])) cast |= 1u << k;
+        }
+        if (cast == 0) continue;
+        RT_COUNT(stats, shadow, std::popcount(cast));
+        const unsigned blocked = scene.occluded4(rays, dist, cast, stats);
+        // As direct_light() computes it, with t = 1 for a ray nothing blocks.
+        for (unsigned m = cast & ~blocked; m; m &= m - 1) {
+            const int k = std::countr_zero(m);
+            sum[k] += glm::vec3(1.0f) * light.color * scale[k];
+        }
+    }
+    for (unsigned m = lanes; m; m &= m - 1) {
+        const int k = std::countr_zero(m);
+        out[k] = add_area_lights(sum[k], scene, params, sp[k], origin[k], keys[k], Media{}, stats);
+    }
 }
 
 }  // namespace rt

@@ -58,5 +58,11 @@ glm::vec3 sample_area_light(const Scene& scene, const RenderParams& params, cons
 // light's index, so lights, bounces and pixels are decorrelated.
 glm::vec3 direct_light(const Scene& scene, const RenderParams& params, const SurfacePoint& sp, PathKey key,
                        const Media& media, RayStats& stats);
+// direct_light() at up to four surface points in vacuum (lane k: sp[k],
+// keys[k], used when bit k of lanes is set; out[k] receives it): each point
+// light's opaque shadow rays from all of them are one packet
+// (Scene::occluded4). Bit for bit four calls of direct_light().
+void direct_light4(const Scene& scene, const RenderParams& params, const SurfacePoint* sp, const PathKey* keys,
+                   unsigned lanes, glm::vec3* out, RayStats& stats);
 
 }  // namespace rt

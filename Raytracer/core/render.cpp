@@ -16,14 +16,24 @@
 
 namespace rt {
 
-glm::vec3 trace(const Scene& scene, const RenderParams& params, const Ray& ray_in, int depth, float weight,
-                const Media& media_in, PathKey key, RayStats& stats) {
+namespace {
+
+// trace(), and when first is given, the first intersection of ray_in
+// already made (scene.intersect's hit; a miss when !first->found()).
+glm::vec3 trace_from(const Scene& scene, const RenderParams& params, const Ray& ray_in, int depth, float weight,
+                     const Media& media_in, PathKey key, RayStats& stats, const Hit* first) {
     Ray ray = ray_in;
     Media media = media_in;
     glm::vec3 through(1.0f);  // absorption of the media passed so far, and false interfaces crossed
     for (int passes = 0;; ++passes) {
         Hit hit;
-        const bool found = scene.intersect(ray, hit, stats);
+        bool found;
+        if (passes == 0 && first) {
+            hit = *first;
+            found = hit.found();
+        } else {
+            found = scene.intersect(ray, hit, stats);
+        }
         if (const int m = media.current(); m >= 0) {
             const glm::vec3 segment = transmittance(scene.materials[std::size_t(m)].absorption, hit.t);
             through *= segment;
@@ -83,6 +93,41 @@ glm::vec3 trace(const Scene& scene, const RenderParams& params, const Ray& ray_i
     }
 }
 
+}  // namespace
+
+glm::vec3 trace(const Scene& scene, const RenderParams& params, const Ray& ray, int depth, float weight,
+                const Media& media, PathKey key, RayStats& stats) {
+    return trace_from(scene, params, ray, depth, weight, media, key, stats, nullptr);
+}
+
+void trace4(const Scene& scene, const RenderParams& params, const Ray* rays, const PathKey* keys, int count,
+            glm::vec3* radiance, RayStats& stats) {
+    RT_CHECK(count >= 1 && count <= 4);
+    const unsigned lanes = (1u << count) - 1u;
+    Hit hits[4];
+    const unsigned found = scene.intersect4(rays, hits, lanes, stats);
+    // Diffuse first hits take their point lights' shadow rays as packets;
+    // every other lane continues alone from its hit, as trace() would.
+    SurfacePoint sp[4];
+    unsigned diffuse = 0;
+    for (int k = 0; k < count; ++k) {
+        if ((found >> k) & 1u && scene.objects()[hits[k].object]->light == Object::no_light) {
+            sp[k] = scene.surface(rays[k], hits[k]);
+            if (scene.materials[sp[k].material].kind == MaterialKind::Diffuse) {
+                diffuse |= 1u << k;
+                continue;
+            }
+        }
+        radiance[k] = trace_from(scene, params, rays[k], 0, 1.0f, Media{}, keys[k], stats, &hits[k]);
+    }
+    if (diffuse == 0) return;
+    glm::vec3 light[4];
+    direct_light4(scene, params, sp, keys, diffuse, light, stats);
+    // trace() returns through * color * light with through = 1: the same bits.
+    for (int k = 0; k < count; ++k)
+        if ((diffuse >> k) & 1u) radiance[k] = glm::vec3(1.0f) * scene.materials[sp[k].material].color * light[k];
+}
+
 PixelRays::PixelRays(const RenderParams& params, int x, int y)
     : x_(x), y_(y),
       pixel_(hash(params.seed, std::uint64_t(y) * std::uint64_t(params.width) + std::uint64_t(x))),
@@ -137,11 +182,17 @@ bool render_tile(const Scene& scene, const RenderParams params, const Camera cam
         for (int x = r.x0; x < r.x1; ++x) {
             glm::vec3 sum = sums.at(x, y);
             const PixelRays pixel(params, x, y);
-            for (int k = first; k < last; ++k) {
-                RT_COUNT(stats, camera, 1);
-                PathKey key;
-                const Ray ray = pixel.ray(cam, k, &key);
-                sum += trace(scene, params, ray, key, stats);
+            for (int k = first; k < last; k += 4) {
+                // Four samples of the pixel at a time, as one packet; added
+                // to the sum in sample order.
+                const int count = std::min(4, last - k);
+                Ray rays[4];
+                PathKey keys[4];
+                for (int j = 0; j < count; ++j) rays[j] = pixel.ray(cam, k + j, &keys[j]);
+                RT_COUNT(stats, camera, count);
+                glm::vec3 radiance[4];
+                trace4(scene, params, rays, keys, count, radiance, stats);
+                for (int j = 0; j < count; ++j) sum += radiance[j];
             }
             sums.at(x, y) = sum;
             if (image) image->at(x, y) = sum / float(last);

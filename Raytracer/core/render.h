@@ -45,6 +45,13 @@ RenderResult render(const Scene& scene, const RenderParams& params, const TileCa
 // hashes its own; see PathKey).
 glm::vec3 trace(const Scene& scene, const RenderParams& params, const Ray& ray, int depth, float weight,
                 const Media& media, PathKey key, RayStats& stats);
+// Camera rays' radiance, count (1 to 4) of them traced together: radiance[k]
+// is bit for bit trace(scene, params, rays[k], keys[k], stats). Their first
+// hits are one packet (Scene::intersect4), and so are the shadow rays toward
+// each point light from those that land on diffuse surfaces; the rest
+// continue one by one.
+void trace4(const Scene& scene, const RenderParams& params, const Ray* rays, const PathKey* keys, int count,
+            glm::vec3* radiance, RayStats& stats);
 // A camera ray's radiance: depth 0, weight 1, in vacuum.
 inline glm::vec3 trace(const Scene& scene, const RenderParams& params, const Ray& ray, PathKey key, RayStats& stats) {
     return trace(scene, params, ray, 0, 1.0f, Media{}, key, stats);

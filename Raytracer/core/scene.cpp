@@ -198,11 +198,58 @@ bool Scene::for_each_candidate(const Ray& ray, const float& bound, F&& f) const 
     return false;
 }
 
-bool Scene::intersect(const Ray& ray, Hit& hit, RayStats& stats) const {
-    RT_DCHECK(prepared_);
-    if (log_) [[unlikely]]
-        log_->push_back({ray, hit.t, false});
-    const std::uint32_t before = hit.object;
+#if RT_SSE
+// Four rays by component, for the direct spheres' float test.
+struct Rays4 {
+    __m128 ox, oy, oz, dx, dy, dz, oo;
+    // Lanes not in active copy a lane that is (never read, never garbage).
+    // Built in registers: four scalar stores read back as one vector would
+    // stall on store forwarding.
+    Rays4(const Ray* rays, unsigned active) {
+        const int first = std::countr_zero(active);
+        const Ray& a = rays[active & 1u ? 0 : first];
+        const Ray& b = rays[active & 2u ? 1 : first];
+        const Ray& c = rays[active & 4u ? 2 : first];
+        const Ray& d = rays[active & 8u ? 3 : first];
+        ox = _mm_setr_ps(a.origin.x, b.origin.x, c.origin.x, d.origin.x);
+        oy = _mm_setr_ps(a.origin.y, b.origin.y, c.origin.y, d.origin.y);
+        oz = _mm_setr_ps(a.origin.z, b.origin.z, c.origin.z, d.origin.z);
+        dx = _mm_setr_ps(a.dir.x, b.dir.x, c.dir.x, d.dir.x);
+        dy = _mm_setr_ps(a.dir.y, b.dir.y, c.dir.y, d.dir.y);
+        dz = _mm_setr_ps(a.dir.z, b.dir.z, c.dir.z, d.dir.z);
+        oo = _mm_setr_ps(glm::dot(a.origin, a.origin), glm::dot(b.origin, b.origin), glm::dot(c.origin, c.origin),
+                         glm::dot(d.origin, d.origin));
+    }
+};
+
+// sphere_candidate() for four rays and one sphere, lane by lane the same
+// operations in the same order (so the same decisions): the lanes that may hit.
+inline unsigned sphere_candidates4(const glm::vec3& center, float radius, const Rays4& r, __m128 tmax) {
+    const __m128 fx = _mm_sub_ps(r.ox, _mm_set1_ps(center.x)), fy = _mm_sub_ps(r.oy, _mm_set1_ps(center.y)),
+                 fz = _mm_sub_ps(r.oz, _mm_set1_ps(center.z));
+    const __m128 b = _mm_add_ps(_mm_add_ps(_mm_mul_ps(fx, r.dx), _mm_mul_ps(fy, r.dy)), _mm_mul_ps(fz, r.dz));
+    const float r2s = radius * radius;
+    const __m128 r2 = _mm_set1_ps(r2s);
+    const __m128 ff = _mm_add_ps(_mm_add_ps(_mm_mul_ps(fx, fx), _mm_mul_ps(fy, fy)), _mm_mul_ps(fz, fz));
+    const __m128 scale = _mm_add_ps(_mm_add_ps(r.oo, _mm_set1_ps(glm::dot(center, center))), r2);
+    const __m128 rel = _mm_set1_ps(1e-5f);
+    const __m128 margin = _mm_mul_ps(rel, scale);
+    const __m128 line = _mm_cmplt_ps(_mm_add_ps(_mm_sub_ps(r2, _mm_sub_ps(ff, _mm_mul_ps(b, b))), margin), _mm_setzero_ps());
+    unsigned reject = unsigned(_mm_movemask_ps(line));
+    if (reject == 15u) return 0;
+    const __m128 c = _mm_sub_ps(ff, r2);
+    const __m128 outside = _mm_cmpgt_ps(c, margin);
+    if (_mm_movemask_ps(outside) != 0) {
+        const __m128 eb = _mm_mul_ps(rel, _mm_sqrt_ps(scale));
+        const __m128 reach = _mm_mul_ps(_mm_mul_ps(tmax, _mm_add_ps(_mm_sub_ps(eb, b), _mm_set1_ps(radius))), _mm_set1_ps(1.0001f));
+        const __m128 away = _mm_or_ps(_mm_cmpgt_ps(b, eb), _mm_cmpgt_ps(_mm_sub_ps(c, margin), reach));
+        reject |= unsigned(_mm_movemask_ps(_mm_and_ps(outside, away)));
+    }
+    return ~reject & 15u;
+}
+#endif
+
+void Scene::intersect_direct(const Ray& ray, Hit& hit, RayStats& stats) const {
     RT_COUNT(stats, object_tests, direct_.size() + others_.size());
     for_each_candidate(ray, hit.t, [&](std::size_t i) {
         float t;
@@ -215,27 +262,134 @@ bool Scene::intersect(const Ray& ray, Hit& hit, RayStats& stats) const {
         h.t = tie_bound(hit.t);
         if (objects_[id]->intersect(ray, h)) consider(hit, h, id);
     }
+}
+
+// The tree's leaf test for the closest hit: lowers hit.t to a hit within
+// the tie bound of tmax.
+inline void Scene::intersect_leaf(std::uint32_t i, const Ray& ray, float tmax, Hit& hit) const {
+    const PackedSphere& p = tree_[i];
+    if (p.radius >= 0.0f) {
+        float t;
+        if (intersect_sphere(p.center, p.radius, ray, tie_bound(tmax), t)) consider(hit, t, p.object, p.prim);
+    } else {
+        Hit h;
+        h.t = tie_bound(tmax);
+        if (objects_[p.object]->intersect(ray, h)) consider(hit, h, p.object);
+    }
+}
+
+bool Scene::intersect(const Ray& ray, Hit& hit, RayStats& stats) const {
+    RT_DCHECK(prepared_);
+    if (log_) [[unlikely]]
+        log_->push_back({ray, hit.t, false});
+    const std::uint32_t before = hit.object;
+    intersect_direct(ray, hit, stats);
     if (!bvh_.empty()) {
         bvh_.closest(ray, hit.t, [&](std::uint32_t i, float tmax) {
-            const PackedSphere& p = tree_[i];
-            if (p.radius >= 0.0f) {
-                float t;
-                if (intersect_sphere(p.center, p.radius, ray, tie_bound(tmax), t)) consider(hit, t, p.object, p.prim);
-            } else {
-                Hit h;
-                h.t = tie_bound(tmax);
-                if (objects_[p.object]->intersect(ray, h)) consider(hit, h, p.object);
-            }
+            intersect_leaf(i, ray, tmax, hit);
             return hit.t;
         }, stats);
     }
     return hit.object != before;
 }
 
-bool Scene::occluded(const Ray& ray, float tmax, RayStats& stats) const {
+void Scene::intersect_direct4(const Ray* rays, Hit* hits, unsigned active, RayStats& stats) const {
+#if RT_SSE
+    // Few direct spheres (the huge walls of a mix structure): each tested
+    // against the four rays at once. Many (no structure): ray by ray, where
+    // the blocked line test over the arrays serves better.
+    if (direct_.size() <= 16) {
+        RT_COUNT(stats, object_tests, std::popcount(active) * (direct_.size() + others_.size()));
+        const Rays4 r(rays, active);
+        for (std::size_t i = 0; i < direct_.size(); ++i) {
+            const __m128 b = _mm_setr_ps(tie_bound(hits[0].t), tie_bound(hits[1].t), tie_bound(hits[2].t), tie_bound(hits[3].t));
+            for (unsigned m = sphere_candidates4(direct_[i].center, direct_[i].radius, r, b) & active; m; m &= m - 1) {
+                const int k = std::countr_zero(m);
+                float t;
+                if (intersect_sphere_exact(direct_[i].center, direct_[i].radius, rays[k], tie_bound(hits[k].t), t))
+                    consider(hits[k], t, direct_[i].object, direct_[i].prim);
+            }
+        }
+        for (unsigned m = active; m; m &= m - 1) {
+            const int k = std::countr_zero(m);
+            for (std::uint32_t id : others_) {
+                Hit h;
+                h.t = tie_bound(hits[k].t);
+                if (objects_[id]->intersect(rays[k], h)) consider(hits[k], h, id);
+            }
+        }
+        return;
+    }
+#endif
+    for (unsigned m = active; m; m &= m - 1) {
+        const int k = std::countr_zero(m);
+        intersect_direct(rays[k], hits[k], stats);
+    }
+}
+
+unsigned Scene::occluded_direct4(const Ray* rays, const float* tmax, unsigned active, RayStats& stats) const {
+    unsigned blocked = 0;
+#if RT_SSE
+    if (direct_.size() <= 16) {
+        const Rays4 r(rays, active);
+        const __m128 bound = _mm_setr_ps(tmax[0], tmax[1], tmax[2], tmax[3]);
+        std::size_t tested[4] = {direct_.size(), direct_.size(), direct_.size(), direct_.size()};
+        for (std::size_t i = 0; i < direct_.size() && (active & ~blocked); ++i) {
+            for (unsigned m = sphere_candidates4(direct_[i].center, direct_[i].radius, r, bound) & active & ~blocked; m; m &= m - 1) {
+                const int k = std::countr_zero(m);
+                float t;
+                if (intersect_sphere_exact(direct_[i].center, direct_[i].radius, rays[k], tmax[k], t)) {
+                    blocked |= 1u << k;
+                    tested[k] = i + 1;
+                }
+            }
+        }
+        for (unsigned m = active; m; m &= m - 1) {
+            const int k = std::countr_zero(m);
+            RT_COUNT(stats, object_tests, tested[k]);
+            if ((blocked >> k) & 1u) continue;
+            for (std::uint32_t id : others_) {
+                RT_COUNT(stats, object_tests, 1);
+                if (objects_[id]->occluded(rays[k], tmax[k])) {
+                    blocked |= 1u << k;
+                    break;
+                }
+            }
+        }
+        return blocked;
+    }
+#endif
+    for (unsigned m = active; m; m &= m - 1) {
+        const int k = std::countr_zero(m);
+        if (occluded_direct(rays[k], tmax[k], stats)) blocked |= 1u << k;
+    }
+    return blocked;
+}
+
+unsigned Scene::intersect4(const Ray* rays, Hit* hits, unsigned active, RayStats& stats) const {
     RT_DCHECK(prepared_);
-    if (log_) [[unlikely]]
-        log_->push_back({ray, tmax, true});
+    std::uint32_t before[4];
+    float tmax[4];
+    for (int k = 0; k < 4; ++k) {
+        before[k] = hits[k].object;
+        if ((active >> k) & 1u && log_) [[unlikely]]
+            log_->push_back({rays[k], hits[k].t, false});
+    }
+    intersect_direct4(rays, hits, active, stats);
+    for (int k = 0; k < 4; ++k) tmax[k] = hits[k].t;
+    bvh_.traverse4<false>(rays, tmax, active, [&](std::uint32_t i, int k, float& t) {
+        intersect_leaf(i, rays[k], t, hits[k]);
+        const bool closer = hits[k].t < t;
+        t = hits[k].t;
+        return closer;
+    }, stats);
+    unsigned found = 0;
+    for (int k = 0; k < 4; ++k)
+        if ((active >> k) & 1u && hits[k].object != before[k]) found |= 1u << k;
+    return found;
+}
+
+bool Scene::occluded_direct(const Ray& ray, float tmax, RayStats& stats) const {
     // Counted as if tested one by one up to the first blocker.
     std::size_t tested = direct_.size();
     const bool blocked = for_each_candidate(ray, tmax, [&](std::size_t i) {
@@ -250,11 +404,36 @@ bool Scene::occluded(const Ray& ray, float tmax, RayStats& stats) const {
         RT_COUNT(stats, object_tests, 1);
         if (objects_[id]->occluded(ray, tmax)) return true;
     }
-    return bvh_.any(ray, tmax, [&](std::uint32_t i) {
-        const PackedSphere& p = tree_[i];
-        if (p.radius < 0.0f) return objects_[p.object]->occluded(ray, tmax);
-        float t;
-        return intersect_sphere(p.center, p.radius, ray, tmax, t);
+    return false;
+}
+
+inline bool Scene::occluded_leaf(std::uint32_t i, const Ray& ray, float tmax) const {
+    const PackedSphere& p = tree_[i];
+    if (p.radius < 0.0f) return objects_[p.object]->occluded(ray, tmax);
+    float t;
+    return intersect_sphere(p.center, p.radius, ray, tmax, t);
+}
+
+bool Scene::occluded(const Ray& ray, float tmax, RayStats& stats) const {
+    RT_DCHECK(prepared_);
+    if (log_) [[unlikely]]
+        log_->push_back({ray, tmax, true});
+    if (occluded_direct(ray, tmax, stats)) return true;
+    return bvh_.any(ray, tmax, [&](std::uint32_t i) { return occluded_leaf(i, ray, tmax); }, stats);
+}
+
+unsigned Scene::occluded4(const Ray* rays, const float* tmax, unsigned active, RayStats& stats) const {
+    RT_DCHECK(prepared_);
+    float bound[4];
+    for (int k = 0; k < 4; ++k) {
+        bound[k] = tmax[k];
+        if ((active >> k) & 1u && log_) [[unlikely]]
+            log_->push_back({rays[k], tmax[k], true});
+    }
+    const unsigned blocked = occluded_direct4(rays, tmax, active, stats);
+    // The bound is the shadow ray's length: any-hit never lowers it.
+    return blocked | bvh_.traverse4<true>(rays, bound, active & ~blocked, [&](std::uint32_t i, int k, float& t) {
+        return occluded_leaf(i, rays[k], t);
     }, stats);
 }
 

@@ -72,6 +72,12 @@ public:
     bool intersect(const Ray& ray, Hit& hit, RayStats& stats) const;
     // Anything at a distance in (0, tmax)?
     bool occluded(const Ray& ray, float tmax, RayStats& stats) const;
+    // Both for four rays at once (a packet; see Bvh::traverse4): lane k is
+    // rays[k], traced when bit k of active is set; lanes not set are left
+    // alone. Returns the lanes that hit (were occluded). Lane by lane, bit for
+    // bit, the answers of intersect() and occluded().
+    unsigned intersect4(const Ray* rays, Hit* hits, unsigned active, RayStats& stats) const;
+    unsigned occluded4(const Ray* rays, const float* tmax, unsigned active, RayStats& stats) const;
 
     SurfacePoint surface(const Ray& ray, const Hit& hit) const { return objects_[hit.object]->surface(ray, hit); }
     const std::vector<std::unique_ptr<Object>>& objects() const { return objects_; }
@@ -108,6 +114,14 @@ private:
     // anew for each sphere: f may lower it), in index order, until f returns true.
     template <class F>
     bool for_each_candidate(const Ray& ray, const float& bound, F&& f) const;
+    // The parts of a query: the objects tested directly, and one leaf entry
+    // of the tree (tree_[i]).
+    void intersect_direct(const Ray& ray, Hit& hit, RayStats& stats) const;
+    bool occluded_direct(const Ray& ray, float tmax, RayStats& stats) const;
+    void intersect_direct4(const Ray* rays, Hit* hits, unsigned active, RayStats& stats) const;
+    unsigned occluded_direct4(const Ray* rays, const float* tmax, unsigned active, RayStats& stats) const;
+    void intersect_leaf(std::uint32_t i, const Ray& ray, float tmax, Hit& hit) const;
+    bool occluded_leaf(std::uint32_t i, const Ray& ray, float tmax) const;
 
     std::vector<std::unique_ptr<Object>> objects_;
     std::size_t explicit_count_ = 0;    // objects added by add(); generated ones follow
