@@ -1,6 +1,7 @@
 // The BVH against brute force: closest hits on random rays over random and
 // degenerate scenes, any-hit against closest-hit, tree shape, depth bound,
 // the mix rule, and identical images in every mode.
+#include <bit>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -534,3 +535,7 @@ TEST(Bvh, TraversalTakesNoDenormalOperand) {
     }
 }
 #endif
+
+TEST(Bvh, LaneCountCountsEveryMask) {
+    for (unsigned m = 0; m < 16; ++m) EXPECT_EQ(lane_count(m), unsigned(std::popcount(m))) << m;
+}

@@ -104,6 +104,10 @@ private:
     std::vector<std::uint32_t> prims_;
 };
 
+// Set bits of a packet's 4-bit lane mask, from a table: std::popcount is a
+// library call on baseline x86-64 (no POPCNT instruction), 5 % of a render.
+inline unsigned lane_count(unsigned lanes) { return (0x4332322132212110ull >> (4 * (lanes & 15u))) & 15u; }
+
 // Robust slab test (pbrt-v4's Bounds3::IntersectP, after Ize, "Robust BVH Ray
 // Traversal"): each slab distance (lo - o) * inv carries a relative error of
 // at most gamma(3), so the far distance of every slab, and the search bound,
@@ -271,7 +275,7 @@ unsigned Bvh::traverse4(const Ray* rays, float* tmax, unsigned active, Leaf&& le
     Entry stack[max_depth];
     int sp = 0;
     __m128 t_root;
-    RT_COUNT(stats, box_tests, std::popcount(active));
+    RT_COUNT(stats, box_tests, lane_count(active));
     unsigned lanes = box(nodes_[0].box, t_root) & active;
     std::uint32_t node = 0;
     while (lanes) {
@@ -299,7 +303,7 @@ unsigned Bvh::traverse4(const Ray* rays, float* tmax, unsigned active, Leaf&& le
             }
             load_bound();
         } else {
-            RT_COUNT(stats, box_tests, 2 * std::popcount(lanes));
+            RT_COUNT(stats, box_tests, 2 * lane_count(lanes));
             __m128 tl, tr;
             const unsigned ml = box(nodes_[n.index].box, tl) & lanes, mr = box(nodes_[n.index + 1].box, tr) & lanes;
             if (ml && mr) {

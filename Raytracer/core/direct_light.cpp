@@ -163,21 +163,54 @@ void direct_light4(const Scene& scene, const RenderParams& params, const Surface
         return;
     }
     glm::vec3 sum[4], origin[4];
-    for (unsigned m = lanes; m; m &= m - 1) {
-        const int k = std::countr_zero(m);
+    const int first = std::countr_zero(lanes);
+    for (int k = 0; k < 4; ++k) {  // lanes not used copy one that is: never read, never garbage
         sum[k] = glm::vec3(0.0f);
-        origin[k] = offset_origin(sp[k].p, sp[k].n);
+        origin[k] = offset_origin(sp[(lanes >> k) & 1u ? k : first].p, sp[(lanes >> k) & 1u ? k : first].n);
     }
+#if RT_SSE
+    __m128 P[3], N[3], O[3];  // the lanes' points, normals and shadow-ray origins by component
+    for (int a = 0; a < 3; ++a) {
+        const SurfacePoint* q[4];
+        for (int k = 0; k < 4; ++k) q[k] = &sp[(lanes >> k) & 1u ? k : first];
+        P[a] = _mm_setr_ps(q[0]->p[a], q[1]->p[a], q[2]->p[a], q[3]->p[a]);
+        N[a] = _mm_setr_ps(q[0]->n[a], q[1]->n[a], q[2]->n[a], q[3]->n[a]);
+        O[a] = _mm_setr_ps(origin[0][a], origin[1][a], origin[2][a], origin[3][a]);
+    }
+#endif
     for (const PointLight& light : scene.lights) {
         Ray rays[4];
         float dist[4] = {0.0f, 0.0f, 0.0f, 0.0f}, scale[4];
         unsigned cast = 0;
+#if RT_SSE
+        // point_light_ray() on the four lanes at once: the same operations
+        // in the same order (sqrt and division are exactly rounded in SSE).
+        const __m128 lx = _mm_set1_ps(light.position.x), ly = _mm_set1_ps(light.position.y), lz = _mm_set1_ps(light.position.z);
+        const __m128 tx = _mm_sub_ps(lx, P[0]), ty = _mm_sub_ps(ly, P[1]), tz = _mm_sub_ps(lz, P[2]);
+        const __m128 d2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(tx, tx), _mm_mul_ps(ty, ty)), _mm_mul_ps(tz, tz));
+        const __m128 len = _mm_sqrt_ps(d2);
+        const __m128 cos = _mm_add_ps(_mm_add_ps(_mm_mul_ps(N[0], _mm_div_ps(tx, len)), _mm_mul_ps(N[1], _mm_div_ps(ty, len))),
+                                      _mm_mul_ps(N[2], _mm_div_ps(tz, len)));
+        const __m128 ux = _mm_sub_ps(lx, O[0]), uy = _mm_sub_ps(ly, O[1]), uz = _mm_sub_ps(lz, O[2]);
+        const __m128 dist4 = _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(ux, ux), _mm_mul_ps(uy, uy)), _mm_mul_ps(uz, uz)));
+        const __m128 scale4 = _mm_div_ps(_mm_mul_ps(_mm_set1_ps(light.intensity), cos),
+                                         _mm_mul_ps(_mm_set1_ps(std::numbers::pi_v<float>), d2));
+        cast = lanes & unsigned(_mm_movemask_ps(_mm_and_ps(_mm_cmpgt_ps(d2, _mm_setzero_ps()), _mm_cmpgt_ps(cos, _mm_setzero_ps()))));
+        alignas(16) float dx[4], dy[4], dz[4];
+        _mm_store_ps(dx, _mm_div_ps(ux, dist4));
+        _mm_store_ps(dy, _mm_div_ps(uy, dist4));
+        _mm_store_ps(dz, _mm_div_ps(uz, dist4));
+        _mm_storeu_ps(dist, dist4);
+        _mm_storeu_ps(scale, scale4);
+        for (int k = 0; k < 4; ++k) rays[k] = {origin[k], {dx[k], dy[k], dz[k]}};
+#else
         for (unsigned m = lanes; m; m &= m - 1) {
             const int k = std::countr_zero(m);
             if (point_light_ray(light, sp[k].p, sp[k].n, origin[k], rays[k], dist[k], scale[k])) cast |= 1u << k;
         }
+#endif
         if (cast == 0) continue;
-        RT_COUNT(stats, shadow, std::popcount(cast));
+        RT_COUNT(stats, shadow, lane_count(cast));
         const unsigned blocked = scene.occluded4(rays, dist, cast, stats);
         // As direct_light() computes it, with t = 1 for a ray nothing blocks.
         for (unsigned m = cast & ~blocked; m; m &= m - 1) {

@@ -299,7 +299,7 @@ void Scene::intersect_direct4(const Ray* rays, Hit* hits, unsigned active, RaySt
     // against the four rays at once. Many (no structure): ray by ray, where
     // the blocked line test over the arrays serves better.
     if (direct_.size() <= 16) {
-        RT_COUNT(stats, object_tests, std::popcount(active) * (direct_.size() + others_.size()));
+        RT_COUNT(stats, object_tests, lane_count(active) * (direct_.size() + others_.size()));
         const Rays4 r(rays, active);
         for (std::size_t i = 0; i < direct_.size(); ++i) {
             const __m128 b = _mm_setr_ps(tie_bound(hits[0].t), tie_bound(hits[1].t), tie_bound(hits[2].t), tie_bound(hits[3].t));
