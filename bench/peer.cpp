@@ -1,19 +1,26 @@
 // rtpeer: the same rays through our structure and through Embree 3, in one
-// process. Records the rays of a render of the scene (camera rays alone, and
-// the whole mix of camera, shadow and reflection rays), traces each set with
-// both on 1 thread and on all, checks that hits agree, and prints Mrays/s.
+// process. Records the rays of a render of the scene (camera rays alone, the
+// render's shadow rays alone, and the whole mix of camera, shadow and
+// reflection rays), traces each set with both on 1 thread and on all, checks
+// that hits agree, and prints Mrays/s. Camera and shadow rays are traced
+// both one at a time and as packets, in the order the renderer makes them
+// (a pixel's samples one after another; the shadow rays of a packet of
+// surface points together): ours four at a time (Scene::intersect4 /
+// occluded4), Embree eight at a time (rtcIntersect8 / rtcOccluded8), Embree
+// at its best.
 //
 //   rtpeer [SCENE] [--spheres N] [--width W] [--height H] [--spp S]
 //          [--structure none|bvh|mix] [--bvh median|sah] [--csv FILE]   (rtpeer --help)
 //
 // Embree gets the scene's spheres as its built-in RTC_GEOMETRY_TYPE_SPHERE_POINT
-// (float precision; scenes with other objects are refused). Both run the
-// single-ray API (rtcIntersect1 / rtcOccluded1 against Scene::intersect /
-// Scene::occluded), one ray at a time, with flush-to-zero set as Embree asks.
+// (float precision; scenes with other objects are refused). The single-ray
+// rows run rtcIntersect1 / rtcOccluded1 against Scene::intersect /
+// Scene::occluded, one ray at a time; all with flush-to-zero set as Embree asks.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <optional>
 #include <string>
@@ -111,6 +118,9 @@ int main(int argc, char** argv) try {
     scene.log_rays(&all_rays);
     render(scene, scene.render);
     scene.log_rays(nullptr);
+    std::vector<LoggedRay> shadow_rays;
+    for (const LoggedRay& r : all_rays)
+        if (r.shadow) shadow_rays.push_back(r);
 
     // Embree: the same spheres, by object index.
     // A sphere set's spheres follow one another: (object, prim) maps to first[object] + prim.
@@ -167,6 +177,56 @@ int main(int argc, char** argv) try {
         }
     };
 
+    // Packets: group g of a set holds rays [w g, w g + w) (fewer at the end), all of one kind.
+    auto ours4 = [&](const std::vector<LoggedRay>& set, std::size_t g, std::vector<Result>& out) {
+        const std::size_t at = 4 * g, n = std::min<std::size_t>(4, set.size() - at);
+        Ray rays[4];
+        float tmax[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+        Hit hits[4];
+        for (std::size_t k = 0; k < n; ++k) {
+            rays[k] = set[at + k].ray;
+            tmax[k] = hits[k].t = set[at + k].tmax;
+        }
+        const unsigned lanes = (1u << n) - 1u;
+        RayStats st;
+        if (set[at].shadow) {
+            const unsigned blocked = scene.occluded4(rays, tmax, lanes, st);
+            for (std::size_t k = 0; k < n; ++k) out[at + k] = {bool((blocked >> k) & 1u), 0.0f, 0};
+        } else {
+            const unsigned found = scene.intersect4(rays, hits, lanes, st);
+            for (std::size_t k = 0; k < n; ++k) {
+                const bool hit = (found >> k) & 1u;
+                out[at + k] = {hit, hits[k].t, hit ? first[hits[k].object] + hits[k].prim : 0};
+            }
+        }
+    };
+    auto embree8 = [&](const std::vector<LoggedRay>& set, std::size_t g, std::vector<Result>& out) {
+        const std::size_t at = 8 * g, n = std::min<std::size_t>(8, set.size() - at);
+        RTCIntersectContext ctx;
+        rtcInitIntersectContext(&ctx);
+        alignas(32) int valid[8];
+        alignas(32) RTCRayHit8 rh{};
+        for (std::size_t k = 0; k < 8; ++k) {
+            valid[k] = k < n ? -1 : 0;
+            const LoggedRay& r = set[at + std::min(k, n - 1)];
+            rh.ray.org_x[k] = r.ray.origin.x, rh.ray.org_y[k] = r.ray.origin.y, rh.ray.org_z[k] = r.ray.origin.z;
+            rh.ray.dir_x[k] = r.ray.dir.x, rh.ray.dir_y[k] = r.ray.dir.y, rh.ray.dir_z[k] = r.ray.dir.z;
+            rh.ray.tnear[k] = 0.0f, rh.ray.time[k] = 0.0f, rh.ray.tfar[k] = r.tmax;
+            rh.ray.mask[k] = 0xffffffffu, rh.ray.id[k] = 0, rh.ray.flags[k] = 0;
+            rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+        }
+        if (set[at].shadow) {
+            rtcOccluded8(valid, escene, &ctx, &rh.ray);
+            for (std::size_t k = 0; k < n; ++k) out[at + k] = {rh.ray.tfar[k] < 0.0f, 0.0f, 0};
+        } else {
+            rtcIntersect8(valid, escene, &ctx, &rh);
+            for (std::size_t k = 0; k < n; ++k) {
+                const bool hit = rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
+                out[at + k] = {hit, rh.ray.tfar[k], rh.hit.primID[k]};
+            }
+        }
+    };
+
     const int all_threads = int(std::max(1u, std::thread::hardware_concurrency()));
     std::FILE* csv = nullptr;
     if (const std::string& path = csv_path; !path.empty()) {
@@ -174,23 +234,32 @@ int main(int argc, char** argv) try {
         csv = std::fopen(path.c_str(), "a");
         if (fresh && csv)
             std::fprintf(csv, "n,structure,builder,rays_kind,rays,threads,ours_mrays,embree_mrays,ratio,disagree_hit,disagree_object,"
-                              "max_rel_t_diff,our_build_ms,embree_build_ms\n");
+                              "max_rel_t_diff,our_build_ms,embree_build_ms,ours4_mrays,embree8_mrays,ratio_packets,"
+                              "ours4_equals_ours\n");
     }
     std::printf("scene %s: %zu spheres; our build %.3f ms (%s/%s), Embree build %.3f ms\n", scene_path.c_str(), spheres.size() / 4,
                 our_build_ms, mode.c_str(), builder.c_str(), embree_build_ms);
-    for (auto* set : {&camera_rays, &all_rays}) {
-        const char* kind = set == &camera_rays ? "camera" : "all";
-        std::vector<Result> a(set->size()), b(set->size());
+    for (auto* set : {&camera_rays, &shadow_rays, &all_rays}) {
+        const char* kind = set == &camera_rays ? "camera" : set == &shadow_rays ? "shadow" : "all";
+        const bool packets = set != &all_rays;  // one kind of query per set
+        std::vector<Result> a(set->size()), b(set->size()), a4(set->size()), b8(set->size());
         for (int threads : {1, all_threads}) {
             // Best of two runs each, alternating, to damp the noise of a shared machine.
-            double ta = 1e30, tb = 1e30;
+            double ta = 1e30, tb = 1e30, ta4 = 1e30, tb8 = 1e30;
             for (int rep = 0; rep < 2; ++rep) {
                 ta = std::min(ta, parallel(set->size(), threads, [&](std::size_t i) { ours((*set)[i], a[i]); }));
                 tb = std::min(tb, parallel(set->size(), threads, [&](std::size_t i) { embree((*set)[i], b[i]); }));
+                if (!packets) continue;
+                ta4 = std::min(ta4, parallel((set->size() + 3) / 4, threads, [&](std::size_t g) { ours4(*set, g, a4); }));
+                tb8 = std::min(tb8, parallel((set->size() + 7) / 8, threads, [&](std::size_t g) { embree8(*set, g, b8); }));
             }
-            std::size_t bad_hit = 0, bad_obj = 0, only_ours = 0;
+            std::size_t bad_hit = 0, bad_obj = 0, only_ours = 0, packet_differs = 0, embree8_differs = 0;
             double max_rel = 0.0;
             for (std::size_t i = 0; i < set->size(); ++i) {
+                if (packets) {
+                    packet_differs += a4[i].hit != a[i].hit || a4[i].id != a[i].id || std::memcmp(&a4[i].t, &a[i].t, sizeof(float)) != 0;
+                    embree8_differs += b8[i].hit != b[i].hit;
+                }
                 if (a[i].hit != b[i].hit) {
                     ++bad_hit;
                     only_ours += a[i].hit;
@@ -213,10 +282,18 @@ int main(int argc, char** argv) try {
             std::printf("%-6s rays %9zu, %d thread%s: ours %7.2f Mrays/s, Embree %7.2f Mrays/s, ours/Embree %.2f; "
                         "disagree: %zu hit/miss (%zu hit by ours only), %zu object, max relative t difference %.1e\n",
                         kind, set->size(), threads, threads == 1 ? " " : "s", ma, mb, ma / mb, bad_hit, only_ours, bad_obj, max_rel);
+            double ma4 = 0.0, mb8 = 0.0;
+            if (packets) {
+                ma4 = double(set->size()) / ta4 / 1e6, mb8 = double(set->size()) / tb8 / 1e6;
+                std::printf("       packets  %d thread%s: ours x4 %7.2f Mrays/s, Embree x8 %7.2f Mrays/s, ours/Embree %.2f; "
+                            "our packets %s our single rays (%zu differ), Embree's x8 and x1 differ in %zu hit/miss\n",
+                            threads, threads == 1 ? " " : "s", ma4, mb8, ma4 / mb8, packet_differs == 0 ? "equal" : "DIFFER from",
+                            packet_differs, embree8_differs);
+            }
             if (csv)
-                std::fprintf(csv, "%zu,%s,%s,%s,%zu,%d,%.3f,%.3f,%.4f,%zu,%zu,%.3e,%.4f,%.4f\n", scene.generated_count(), mode.c_str(),
-                             builder.c_str(), kind, set->size(), threads, ma, mb, ma / mb, bad_hit, bad_obj, max_rel, our_build_ms,
-                             embree_build_ms);
+                std::fprintf(csv, "%zu,%s,%s,%s,%zu,%d,%.3f,%.3f,%.4f,%zu,%zu,%.3e,%.4f,%.4f,%.3f,%.3f,%.4f,%d\n", scene.generated_count(),
+                             mode.c_str(), builder.c_str(), kind, set->size(), threads, ma, mb, ma / mb, bad_hit, bad_obj, max_rel,
+                             our_build_ms, embree_build_ms, ma4, mb8, packets ? ma4 / mb8 : 0.0, packets ? int(packet_differs == 0) : -1);
         }
     }
     if (csv) std::fclose(csv);

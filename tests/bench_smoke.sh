@@ -69,6 +69,8 @@ if [ -n "$peer" ] && [ -x "$peer" ]; then
   ! "$peer" --no-such-option > /dev/null 2>&1 || { echo "rtpeer took an unknown option"; exit 1; }
   (cd "$out" && "$peer" original --spheres 5 --width 8 --height 8 --spp 1 > /dev/null) || { echo "rtpeer did not find 'original'"; exit 1; }
   "$peer" "$root/scenes/original.toml" --spheres 50 --width 24 --height 24 --spp 1 --csv "$out/peer.csv" | tee "$out/peer.txt"
-  grep -q "ours/Embree" "$out/peer.txt" && [ "$(wc -l < "$out/peer.csv")" -eq 5 ] || { echo "peer output incomplete"; exit 1; }
+  # A header and six rows (camera, shadow, all; 1 thread and all); our packets equal our single rays.
+  grep -q "ours/Embree" "$out/peer.txt" && [ "$(wc -l < "$out/peer.csv")" -eq 7 ] || { echo "peer output incomplete"; exit 1; }
+  [ "$(grep -c "our packets equal our single rays" "$out/peer.txt")" -eq 4 ] || { echo "rtpeer: our packets differ from our single rays"; exit 1; }
 fi
 echo "bench smoke: 1 passed, 0 failed"

@@ -247,6 +247,26 @@ inline unsigned sphere_candidates4(const glm::vec3& center, float radius, const 
     }
     return ~reject & 15u;
 }
+
+// The lanes that intersect_sphere_exact() rejects at once, "outside, centre
+// behind" (the wall a shadow ray leaves: the one case the float test cannot
+// decide), two lanes per SSE2 double operation, each lane the exact test's
+// own operations in its order: the same decision.
+inline unsigned leaving4(const glm::vec3& center, float radius, const Rays4& r) {
+    const __m128d cx = _mm_set1_pd(double(center.x)), cy = _mm_set1_pd(double(center.y)), cz = _mm_set1_pd(double(center.z));
+    const __m128d r2 = _mm_set1_pd(double(radius) * radius), zero = _mm_setzero_pd();
+    unsigned mask = 0;
+    for (int half = 0; half < 2; ++half) {
+        auto pick = [half](__m128 v) { return _mm_cvtps_pd(half ? _mm_movehl_ps(v, v) : v); };
+        const __m128d fx = _mm_sub_pd(pick(r.ox), cx), fy = _mm_sub_pd(pick(r.oy), cy), fz = _mm_sub_pd(pick(r.oz), cz);
+        const __m128d dx = pick(r.dx), dy = pick(r.dy), dz = pick(r.dz);
+        // b = -(f . d) <= 0 is f . d >= 0 (NaN: false either way).
+        const __m128d fd = _mm_add_pd(_mm_add_pd(_mm_mul_pd(fx, dx), _mm_mul_pd(fy, dy)), _mm_mul_pd(fz, dz));
+        const __m128d c = _mm_sub_pd(_mm_add_pd(_mm_add_pd(_mm_mul_pd(fx, fx), _mm_mul_pd(fy, fy)), _mm_mul_pd(fz, fz)), r2);
+        mask |= unsigned(_mm_movemask_pd(_mm_and_pd(_mm_cmpgt_pd(c, zero), _mm_cmpge_pd(fd, zero)))) << (2 * half);
+    }
+    return mask;
+}
 #endif
 
 void Scene::intersect_direct(const Ray& ray, Hit& hit, RayStats& stats) const {
@@ -335,7 +355,9 @@ unsigned Scene::occluded_direct4(const Ray* rays, const float* tmax, unsigned ac
         const __m128 bound = _mm_setr_ps(tmax[0], tmax[1], tmax[2], tmax[3]);
         std::size_t tested[4] = {direct_.size(), direct_.size(), direct_.size(), direct_.size()};
         for (std::size_t i = 0; i < direct_.size() && (active & ~blocked); ++i) {
-            for (unsigned m = sphere_candidates4(direct_[i].center, direct_[i].radius, r, bound) & active & ~blocked; m; m &= m - 1) {
+            unsigned m = sphere_candidates4(direct_[i].center, direct_[i].radius, r, bound) & active & ~blocked;
+            if (m) m &= ~leaving4(direct_[i].center, direct_[i].radius, r);
+            for (; m; m &= m - 1) {
                 const int k = std::countr_zero(m);
                 float t;
                 if (intersect_sphere_exact(direct_[i].center, direct_[i].radius, rays[k], tmax[k], t)) {
