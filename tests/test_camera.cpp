@@ -1,7 +1,9 @@
 // Camera rays: centre and corners for both models, in any orientation, and
 // the original's convention (world +y down in the picture).
 #include <cmath>
+#include <cstring>
 #include <numbers>
+#include <random>
 
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
@@ -90,4 +92,31 @@ TEST(Camera, OriginalConventionWorldYPointsDown) {
 
 TEST(Camera, FocalDistanceGivesTheOriginalsFieldOfView) {
     EXPECT_NEAR(fov_from_focal_distance(500, 1000), 90.0f, 1e-4f);
+}
+
+// generate4 (SSE for perspective) gives generate()'s rays bit for bit, for
+// any count of lanes, at random film positions and unusual views.
+TEST(Camera, FourAtOnceEqualsOneAtATime) {
+    std::mt19937 rng(8);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    for (Projection p : {Projection::Perspective, Projection::Orthographic}) {
+        CameraSettings s;
+        s.projection = p;
+        s.position = {1.5f, -2.0f, 30.0f};
+        s.look_at = {-0.25f, 0.5f, 0.0f};
+        s.up = {0.3f, 1.0f, 0.1f};
+        s.fov = 73.0f;
+        const Camera cam(s, 640, 360);
+        for (int trial = 0; trial < 2000; ++trial) {
+            const int count = 1 + trial % 4;
+            float x[4], y[4];
+            for (int k = 0; k < 4; ++k) x[k] = 640.0f * u(rng), y[k] = 360.0f * u(rng);
+            Ray got[4];
+            cam.generate4(x, y, count, got);
+            for (int k = 0; k < count; ++k) {
+                const Ray want = cam.generate(x[k], y[k]);
+                ASSERT_EQ(std::memcmp(&got[k], &want, sizeof(Ray)), 0) << "projection " << int(p) << " lane " << k;
+            }
+        }
+    }
 }

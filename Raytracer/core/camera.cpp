@@ -3,6 +3,10 @@
 #include <cmath>
 #include <numbers>
 
+#if defined(__SSE2__) || defined(_M_X64)
+#include <emmintrin.h>
+#endif
+
 #include <glm/geometric.hpp>
 
 #include "check.h"
@@ -37,6 +41,32 @@ Ray Camera::generate(float x, float y) const {
     if (projection_ == Projection::Perspective)
         return {position_, glm::normalize(forward_ + sx * right_ + sy * up_)};
     return {position_ + sx * right_ + sy * up_, forward_};
+}
+
+void Camera::generate4(const float* x, const float* y, int count, Ray* out) const {
+#if defined(__SSE2__) || defined(_M_X64)
+    if (projection_ == Projection::Perspective) {
+        // generate()'s operations in its order, lane by lane (SSE's division
+        // and square root are exactly rounded, as the scalar ones).
+        float xs[4], ys[4];
+        for (int k = 0; k < 4; ++k) xs[k] = x[k < count ? k : 0], ys[k] = y[k < count ? k : 0];
+        const __m128 two = _mm_set1_ps(2.0f), one = _mm_set1_ps(1.0f);
+        const __m128 X = _mm_setr_ps(xs[0], xs[1], xs[2], xs[3]), Y = _mm_setr_ps(ys[0], ys[1], ys[2], ys[3]);
+        const __m128 sx = _mm_mul_ps(_mm_sub_ps(_mm_mul_ps(_mm_mul_ps(two, X), _mm_set1_ps(inv_w_)), one), _mm_set1_ps(half_w_));
+        const __m128 sy = _mm_mul_ps(_mm_sub_ps(one, _mm_mul_ps(_mm_mul_ps(two, Y), _mm_set1_ps(inv_h_))), _mm_set1_ps(half_h_));
+        __m128 v[3];
+        for (int a = 0; a < 3; ++a)
+            v[a] = _mm_add_ps(_mm_add_ps(_mm_set1_ps(forward_[a]), _mm_mul_ps(sx, _mm_set1_ps(right_[a]))),
+                              _mm_mul_ps(sy, _mm_set1_ps(up_[a])));
+        const __m128 len2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(v[0], v[0]), _mm_mul_ps(v[1], v[1])), _mm_mul_ps(v[2], v[2]));
+        const __m128 inv = _mm_div_ps(one, _mm_sqrt_ps(len2));  // glm::normalize: v * (1 / sqrt(v . v))
+        alignas(16) float d[3][4];
+        for (int a = 0; a < 3; ++a) _mm_store_ps(d[a], _mm_mul_ps(v[a], inv));
+        for (int k = 0; k < count; ++k) out[k] = {position_, {d[0][k], d[1][k], d[2][k]}};
+        return;
+    }
+#endif
+    for (int k = 0; k < count; ++k) out[k] = generate(x[k], y[k]);
 }
 
 float fov_from_focal_distance(float focal_distance, int height) {

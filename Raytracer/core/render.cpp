@@ -140,6 +140,17 @@ Ray PixelRays::ray(const Camera& camera, int s, PathKey* key) const {
     return camera.generate(float(x_) + j.x, float(y_) + j.y);
 }
 
+void PixelRays::rays4(const Camera& camera, int first, int count, Ray* rays, PathKey* keys) const {
+    float xs[4], ys[4];
+    for (int k = 0; k < count; ++k) {
+        keys[k] = {path_, std::uint32_t(first + k)};
+        const glm::vec2 j = cmj_(std::uint32_t(first + k));
+        xs[k] = float(x_) + j.x;
+        ys[k] = float(y_) + j.y;
+    }
+    camera.generate4(xs, ys, count, rays);
+}
+
 Ray camera_ray(const RenderParams& params, const Camera& camera, int x, int y, int s, PathKey* key) {
     return PixelRays(params, x, y).ray(camera, s, key);
 }
@@ -188,7 +199,7 @@ bool render_tile(const Scene& scene, const RenderParams params, const Camera cam
                 const int count = std::min(4, last - k);
                 Ray rays[4];
                 PathKey keys[4];
-                for (int j = 0; j < count; ++j) rays[j] = pixel.ray(cam, k + j, &keys[j]);
+                pixel.rays4(cam, k, count, rays, keys);
                 RT_COUNT(stats, camera, count);
                 glm::vec3 radiance[4];
                 trace4(scene, params, rays, keys, count, radiance, stats);

@@ -64,6 +64,8 @@ class PixelRays {
 public:
     PixelRays(const RenderParams& params, int x, int y);
     Ray ray(const Camera& camera, int s, PathKey* key = nullptr) const;
+    // ray(camera, first + k, keys + k) for k < count (at most 4), bit for bit.
+    void rays4(const Camera& camera, int first, int count, Ray* rays, PathKey* keys) const;
 
 private:
     int x_, y_;
