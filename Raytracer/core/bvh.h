@@ -90,10 +90,12 @@ public:
 
     // Four rays at once (a packet: coherent rays, such as a pixel's camera
     // samples, share the node visits): lane k is rays[k] with its own bound
-    // tmax[k], traced when bit k of active is set. leaf(i, k, tmax[k]) tests
-    // primitive prims()[i] for lane k alone, as traverse()'s leaf does for one
-    // ray. A node is visited while any lane may still hit in it. Returns the
-    // lanes whose leaf calls found a hit (AnyHit: lanes stop at their first).
+    // tmax[k], traced when bit k of active is set. leaf(i, lanes) tests
+    // primitive prims()[i] for the lanes set in lanes, as traverse()'s leaf
+    // does for one ray (lowering tmax[k] to a closer hit), and returns the
+    // lanes it hit. A node is visited while any lane may still hit in it.
+    // Returns the lanes whose leaf calls found a hit (AnyHit: lanes stop at
+    // their first).
     // The answers are lane by lane those of traverse(); only the order of
     // leaves differs, which ties broken by index make invisible.
     template <bool AnyHit, class Leaf>
@@ -281,21 +283,16 @@ unsigned Bvh::traverse4(const Ray* rays, float* tmax, unsigned active, Leaf&& le
     while (lanes) {
         const BvhNode& n = nodes_[node];
         if (n.leaf()) {
-            for (unsigned m = lanes; m; m &= m - 1) {
-                const int k = std::countr_zero(m);
+            // Each primitive for all the lanes at once (a leaf may test
+            // them side by side); a lane's primitives in index order, as in
+            // traverse().
+            for (std::uint32_t i = n.index; i < n.index + n.count && lanes; ++i) {
+                RT_COUNT(stats, object_tests, lane_count(lanes));  // any hit: up to each lane's blocker
+                const unsigned hit = leaf(i, lanes);
+                found |= hit;
                 if constexpr (AnyHit) {
-                    for (std::uint32_t i = n.index; i < n.index + n.count; ++i) {
-                        RT_COUNT(stats, object_tests, 1);  // up to the blocker
-                        if (leaf(i, k, tmax[k])) {
-                            found |= 1u << k;
-                            active &= ~(1u << k);
-                            break;
-                        }
-                    }
-                } else {
-                    RT_COUNT(stats, object_tests, n.count);
-                    for (std::uint32_t i = n.index; i < n.index + n.count; ++i)
-                        if (leaf(i, k, tmax[k])) found |= 1u << k;
+                    active &= ~hit;
+                    lanes &= ~hit;
                 }
             }
             if constexpr (AnyHit) {
@@ -336,7 +333,7 @@ unsigned Bvh::traverse4(const Ray* rays, float* tmax, unsigned active, Leaf&& le
 #else
     for (unsigned m = active; m; m &= m - 1) {
         const int k = std::countr_zero(m);
-        if (traverse<AnyHit>(rays[k], tmax[k], [&](std::uint32_t i, float& t) { return leaf(i, k, t); }, stats))
+        if (traverse<AnyHit>(rays[k], tmax[k], [&](std::uint32_t i, float&) { return leaf(i, 1u << k) != 0; }, stats))
             found |= 1u << k;
     }
 #endif

@@ -399,10 +399,39 @@ unsigned Scene::intersect4(const Ray* rays, Hit* hits, unsigned active, RayStats
     }
     intersect_direct4(rays, hits, active, stats);
     for (int k = 0; k < 4; ++k) tmax[k] = hits[k].t;
-    bvh_.traverse4<false>(rays, tmax, active, [&](std::uint32_t i, int k, float& t) {
-        intersect_leaf(i, rays[k], t, hits[k]);
-        const bool closer = hits[k].t < t;
-        t = hits[k].t;
+#if RT_SSE
+    const Rays4 r(rays, active);
+#endif
+    bvh_.traverse4<false>(rays, tmax, active, [&](std::uint32_t i, unsigned lanes) {
+        const PackedSphere& p = tree_[i];
+        unsigned closer = 0;
+#if RT_SSE
+        // A sphere's float test for the four lanes at once; the exact test
+        // for the lanes it keeps.
+        if (p.radius >= 0.0f) {
+            const __m128 b = _mm_setr_ps(tie_bound(tmax[0]), tie_bound(tmax[1]), tie_bound(tmax[2]), tie_bound(tmax[3]));
+            for (unsigned m = lanes & sphere_candidates4(p.center, p.radius, r, b); m; m &= m - 1) {
+                const int k = std::countr_zero(m);
+                float t;
+                if (intersect_sphere_exact(p.center, p.radius, rays[k], tie_bound(tmax[k]), t)) {
+                    consider(hits[k], t, p.object, p.prim);
+                    if (hits[k].t < tmax[k]) {
+                        closer |= 1u << k;
+                        tmax[k] = hits[k].t;
+                    }
+                }
+            }
+            return closer;
+        }
+#endif
+        for (; lanes; lanes &= lanes - 1) {
+            const int k = std::countr_zero(lanes);
+            intersect_leaf(i, rays[k], tmax[k], hits[k]);
+            if (hits[k].t < tmax[k]) {
+                closer |= 1u << k;
+                tmax[k] = hits[k].t;
+            }
+        }
         return closer;
     }, stats);
     unsigned found = 0;
@@ -454,8 +483,28 @@ unsigned Scene::occluded4(const Ray* rays, const float* tmax, unsigned active, R
     }
     const unsigned blocked = occluded_direct4(rays, tmax, active, stats);
     // The bound is the shadow ray's length: any-hit never lowers it.
-    return blocked | bvh_.traverse4<true>(rays, bound, active & ~blocked, [&](std::uint32_t i, int k, float& t) {
-        return occluded_leaf(i, rays[k], t);
+#if RT_SSE
+    const Rays4 r(rays, active);
+    const __m128 b = _mm_setr_ps(bound[0], bound[1], bound[2], bound[3]);
+#endif
+    return blocked | bvh_.traverse4<true>(rays, bound, active & ~blocked, [&](std::uint32_t i, unsigned lanes) {
+        const PackedSphere& p = tree_[i];
+        unsigned hit = 0;
+#if RT_SSE
+        if (p.radius >= 0.0f) {  // the float test for the four lanes at once, the exact one for those it keeps
+            for (unsigned m = lanes & sphere_candidates4(p.center, p.radius, r, b); m; m &= m - 1) {
+                const int k = std::countr_zero(m);
+                float t;
+                if (intersect_sphere_exact(p.center, p.radius, rays[k], bound[k], t)) hit |= 1u << k;
+            }
+            return hit;
+        }
+#endif
+        for (; lanes; lanes &= lanes - 1) {
+            const int k = std::countr_zero(lanes);
+            if (occluded_leaf(i, rays[k], bound[k])) hit |= 1u << k;
+        }
+        return hit;
     }, stats);
 }
 
