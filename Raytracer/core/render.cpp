@@ -190,6 +190,32 @@ bool render_tile(const Scene& scene, const RenderParams params, const Camera cam
                  Image& sums, Image* const image, const std::atomic<bool>* const cancel, RayStats& stats) {
     for (int y = r.y0; y < r.y1; ++y) {
         if (cancel && cancel->load(std::memory_order_relaxed)) return false;
+        if (last - first < 4) {
+            // Fewer than four samples in this pass (1 spp, the window's first
+            // passes): a packet holds the same sample of four neighbouring
+            // pixels of the row instead. Each pixel's samples still add in order.
+            for (int x = r.x0; x < r.x1; x += 4) {
+                const int count = std::min(4, r.x1 - x);
+                auto at = [&](int j) { return std::min(x + j, r.x1 - 1); };
+                const PixelRays pixel[4] = {{params, at(0), y}, {params, at(1), y}, {params, at(2), y}, {params, at(3), y}};
+                glm::vec3 sum[4];
+                for (int j = 0; j < count; ++j) sum[j] = sums.at(x + j, y);
+                for (int k = first; k < last; ++k) {
+                    Ray rays[4];
+                    PathKey keys[4];
+                    for (int j = 0; j < count; ++j) rays[j] = pixel[j].ray(cam, k, &keys[j]);
+                    RT_COUNT(stats, camera, count);
+                    glm::vec3 radiance[4];
+                    trace4(scene, params, rays, keys, count, radiance, stats);
+                    for (int j = 0; j < count; ++j) sum[j] += radiance[j];
+                }
+                for (int j = 0; j < count; ++j) {
+                    sums.at(x + j, y) = sum[j];
+                    if (image) image->at(x + j, y) = sum[j] / float(last);
+                }
+            }
+            continue;
+        }
         for (int x = r.x0; x < r.x1; ++x) {
             glm::vec3 sum = sums.at(x, y);
             const PixelRays pixel(params, x, y);

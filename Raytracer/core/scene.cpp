@@ -390,6 +390,17 @@ unsigned Scene::occluded_direct4(const Ray* rays, const float* tmax, unsigned ac
 
 unsigned Scene::intersect4(const Ray* rays, Hit* hits, unsigned active, RayStats& stats) const {
     RT_DCHECK(prepared_);
+    // One or two lanes go ray by ray: faster than a packet so empty (at
+    // 1 spp one-lane packets took 1.9 times as long; 2 lanes 7 % longer, 3
+    // lanes 7 % shorter; original scene, N = 700, Xeon).
+    if (lane_count(active) <= 2) {
+        unsigned found = 0;
+        for (unsigned m = active; m; m &= m - 1) {
+            const int k = std::countr_zero(m);
+            if (intersect(rays[k], hits[k], stats)) found |= 1u << k;
+        }
+        return found;
+    }
     std::uint32_t before[4];
     float tmax[4];
     for (int k = 0; k < 4; ++k) {
@@ -475,6 +486,14 @@ bool Scene::occluded(const Ray& ray, float tmax, RayStats& stats) const {
 
 unsigned Scene::occluded4(const Ray* rays, const float* tmax, unsigned active, RayStats& stats) const {
     RT_DCHECK(prepared_);
+    if (lane_count(active) <= 2) {  // as intersect4
+        unsigned blocked = 0;
+        for (unsigned m = active; m; m &= m - 1) {
+            const int k = std::countr_zero(m);
+            if (occluded(rays[k], tmax[k], stats)) blocked |= 1u << k;
+        }
+        return blocked;
+    }
     float bound[4];
     for (int k = 0; k < 4; ++k) {
         bound[k] = tmax[k];
