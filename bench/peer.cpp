@@ -136,17 +136,28 @@ int main(int argc, char** argv) try {
             throw std::runtime_error("rtpeer compares sphere scenes only");
         }
     }
+    // Built twice: on one thread ("threads=1", beside our single-threaded
+    // builder) and on all (the device the rays are traced with).
+    auto build = [&](RTCDevice device, double& ms) {
+        const auto eb0 = Clock::now();
+        RTCScene es = rtcNewScene(device);
+        RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_SPHERE_POINT);
+        auto* vb = static_cast<float*>(
+            rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4, 4 * sizeof(float), spheres.size() / 4));
+        std::copy(spheres.begin(), spheres.end(), vb);
+        rtcCommitGeometry(geom);
+        rtcAttachGeometry(es, geom);
+        rtcReleaseGeometry(geom);
+        rtcCommitScene(es);
+        ms = std::chrono::duration<double, std::milli>(Clock::now() - eb0).count();
+        return es;
+    };
+    double embree_build1_ms = 0.0, embree_build_ms = 0.0;
+    RTCDevice device1 = rtcNewDevice("threads=1");
+    rtcReleaseScene(build(device1, embree_build1_ms));
+    rtcReleaseDevice(device1);
     RTCDevice device = rtcNewDevice(nullptr);
-    const auto eb0 = Clock::now();
-    RTCScene escene = rtcNewScene(device);
-    RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_SPHERE_POINT);
-    auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4, 4 * sizeof(float), spheres.size() / 4));
-    std::copy(spheres.begin(), spheres.end(), vb);
-    rtcCommitGeometry(geom);
-    rtcAttachGeometry(escene, geom);
-    rtcReleaseGeometry(geom);
-    rtcCommitScene(escene);
-    const double embree_build_ms = std::chrono::duration<double, std::milli>(Clock::now() - eb0).count();
+    RTCScene escene = build(device, embree_build_ms);
 
     auto ours = [&](const LoggedRay& r, Result& out) {
         RayStats st;
@@ -235,10 +246,11 @@ int main(int argc, char** argv) try {
         if (fresh && csv)
             std::fprintf(csv, "n,structure,builder,rays_kind,rays,threads,ours_mrays,embree_mrays,ratio,disagree_hit,disagree_object,"
                               "max_rel_t_diff,our_build_ms,embree_build_ms,ours4_mrays,embree8_mrays,ratio_packets,"
-                              "ours4_equals_ours\n");
+                              "ours4_equals_ours,embree_build1_ms\n");
     }
-    std::printf("scene %s: %zu spheres; our build %.3f ms (%s/%s), Embree build %.3f ms\n", scene_path.c_str(), spheres.size() / 4,
-                our_build_ms, mode.c_str(), builder.c_str(), embree_build_ms);
+    std::printf("scene %s: %zu spheres; our build %.3f ms (%s/%s, 1 thread), Embree build %.3f ms on 1 thread, %.3f ms on %d\n",
+                scene_path.c_str(), spheres.size() / 4, our_build_ms, mode.c_str(), builder.c_str(), embree_build1_ms,
+                embree_build_ms, int(std::max(1u, std::thread::hardware_concurrency())));
     for (auto* set : {&camera_rays, &shadow_rays, &all_rays}) {
         const char* kind = set == &camera_rays ? "camera" : set == &shadow_rays ? "shadow" : "all";
         const bool packets = set != &all_rays;  // one kind of query per set
@@ -291,9 +303,10 @@ int main(int argc, char** argv) try {
                             packet_differs, embree8_differs);
             }
             if (csv)
-                std::fprintf(csv, "%zu,%s,%s,%s,%zu,%d,%.3f,%.3f,%.4f,%zu,%zu,%.3e,%.4f,%.4f,%.3f,%.3f,%.4f,%d\n", scene.generated_count(),
-                             mode.c_str(), builder.c_str(), kind, set->size(), threads, ma, mb, ma / mb, bad_hit, bad_obj, max_rel,
-                             our_build_ms, embree_build_ms, ma4, mb8, packets ? ma4 / mb8 : 0.0, packets ? int(packet_differs == 0) : -1);
+                std::fprintf(csv, "%zu,%s,%s,%s,%zu,%d,%.3f,%.3f,%.4f,%zu,%zu,%.3e,%.4f,%.4f,%.3f,%.3f,%.4f,%d,%.4f\n",
+                             scene.generated_count(), mode.c_str(), builder.c_str(), kind, set->size(), threads, ma, mb, ma / mb,
+                             bad_hit, bad_obj, max_rel, our_build_ms, embree_build_ms, ma4, mb8, packets ? ma4 / mb8 : 0.0,
+                             packets ? int(packet_differs == 0) : -1, embree_build1_ms);
         }
     }
     if (csv) std::fclose(csv);
