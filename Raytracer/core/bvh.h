@@ -304,8 +304,10 @@ unsigned Bvh::traverse4(const Ray* rays, float* tmax, unsigned active, Leaf&& le
             __m128 tl, tr;
             const unsigned ml = box(nodes_[n.index].box, tl) & lanes, mr = box(nodes_[n.index + 1].box, tr) & lanes;
             if (ml && mr) {
-                // Nearer child first, as the first lane that hits both sees it.
-                const int k = std::countr_zero(ml & mr);
+                // Nearer child first, as the first lane that hits both sees
+                // it (or, when no lane hits both, the first lane that hits one).
+                const unsigned both = ml & mr;
+                const int k = std::countr_zero(both ? both : ml | mr);
                 alignas(16) float a[4], b[4];
                 _mm_store_ps(a, tl);
                 _mm_store_ps(b, tr);
