@@ -35,10 +35,12 @@ find_package(glm REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED)  # the PNG writer's deflate
 find_package(SFML 2.5 COMPONENTS graphics window system)
 
-# stb_image_write: Debian ships a compiled libstb (pkg-config "stb"); elsewhere
-# (vcpkg, Homebrew) stb is headers only and our image.cpp compiles the implementation.
+# stb_image (the tests read PNGs with it): Debian ships a compiled libstb
+# (pkg-config "stb"); elsewhere (vcpkg, Homebrew) stb is headers only and the
+# test that uses it compiles the implementation.
 find_package(PkgConfig QUIET)
 if(PkgConfig_FOUND)
   pkg_check_modules(STB IMPORTED_TARGET stb)
@@ -49,7 +51,7 @@ add_library(rt_stb INTERFACE)
 if(STB_FOUND)
   target_link_libraries(rt_stb INTERFACE PkgConfig::STB)
 else()
-  find_path(STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)
+  find_path(STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)
   target_include_directories(rt_stb INTERFACE ${STB_INCLUDE_DIR})
   target_compile_definitions(rt_stb INTERFACE RT_STB_HEADERS_ONLY=1)
 endif()

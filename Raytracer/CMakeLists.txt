@@ -18,7 +18,7 @@ add_library(rtcore STATIC
   core/toml_depth.cpp
 )
 target_include_directories(rtcore PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/core)
-target_link_libraries(rtcore PUBLIC glm::glm Threads::Threads PRIVATE tomlplusplus::tomlplusplus rt_stb)
+target_link_libraries(rtcore PUBLIC glm::glm Threads::Threads PRIVATE tomlplusplus::tomlplusplus ZLIB::ZLIB)
 if(WIN32)
   target_link_libraries(rtcore PRIVATE psapi)  # GetProcessMemoryInfo (memory.cpp)
 endif()

@@ -15,7 +15,7 @@ add_executable(rt_tests
   test_glass.cpp
   test_fuzz_regressions.cpp
 )
-target_link_libraries(rt_tests PRIVATE rtapp GTest::gtest_main rt_stb)
+target_link_libraries(rt_tests PRIVATE rtapp GTest::gtest_main rt_stb ZLIB::ZLIB)
 target_include_directories(rt_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(rt_tests PRIVATE
   RT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
@@ -13,6 +14,7 @@
 #define STB_IMAGE_IMPLEMENTATION
 #endif
 #include <stb_image.h>
+#include <zlib.h>
 
 #include "error.h"
 #include "helpers.h"
@@ -190,6 +192,62 @@ TEST_P(Golden, MatchesTheStoredImage) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, Golden, ::testing::Values("default", "original", "original-next", "cornell"));
+
+// Our PNG writer (Sub filter, zlib parts deflated in parallel and joined):
+// stb's decoder reads back exactly encode_channel() of every channel, for
+// sizes from one pixel to images of several parts (and part boundaries at
+// odd rows), with values covering every byte from 0 to 255, NaN and
+// infinity included.
+TEST(ImageFiles, PngRoundTripsEveryByte) {
+    const std::filesystem::path d = std::filesystem::temp_directory_path() / "rt_png_test";
+    std::filesystem::create_directories(d);
+    const ToneMap tm{1.0f, 1.0f};  // linear: value v / 255 encodes to byte v
+    int sizes[][2] = {{1, 1}, {2, 1}, {1, 2}, {3, 5}, {17, 129}, {640, 257}, {1000, 1000}};
+    for (auto [w, h] : sizes) {
+        Image img(w, h);
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x)
+                for (int c = 0; c < 3; ++c) img.at(x, y)[c] = float((x * 7 + y * 13 + c * 101) % 258) / 255.0f;
+        img.at(0, 0) = {NAN, INFINITY, -1.0f};
+        const std::string path = (d / "t.png").string();
+        write_image(path, img, tm);
+        int iw = 0, ih = 0, n = 0;
+        unsigned char* p = stbi_load(path.c_str(), &iw, &ih, &n, 3);
+        ASSERT_NE(p, nullptr) << w << " x " << h << ": " << stbi_failure_reason();
+        ASSERT_EQ(iw, w);
+        ASSERT_EQ(ih, h);
+        int wrong = 0;
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x)
+                for (int c = 0; c < 3; ++c) wrong += p[(std::size_t(y) * w + x) * 3 + c] != encode_channel(img.at(x, y)[c], tm);
+        stbi_image_free(p);
+        EXPECT_EQ(wrong, 0) << w << " x " << h;
+        // stb skips the checksums; zlib checks them: the IDAT stream's Adler-32
+        // (combined from the parts) and every chunk's CRC.
+        std::ifstream f(path, std::ios::binary);
+        const std::vector<unsigned char> png((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+        std::size_t at = 8;
+        bool inflated = false;
+        while (at + 12 <= png.size()) {
+            const std::size_t len = std::size_t(png[at]) << 24 | std::size_t(png[at + 1]) << 16 | std::size_t(png[at + 2]) << 8 | png[at + 3];
+            ASSERT_LE(at + 12 + len, png.size());
+            const unsigned char* type = &png[at + 4];
+            const uLong crc = crc32(crc32(0L, Z_NULL, 0), type, uInt(len + 4));
+            const uLong stored = uLong(png[at + 8 + len]) << 24 | uLong(png[at + 9 + len]) << 16 | uLong(png[at + 10 + len]) << 8 | png[at + 11 + len];
+            EXPECT_EQ(crc, stored) << std::string(reinterpret_cast<const char*>(type), 4);
+            if (std::memcmp(type, "IDAT", 4) == 0) {
+                std::vector<unsigned char> raw(std::size_t(h) * (std::size_t(w) * 3 + 1));
+                uLongf n = uLongf(raw.size());
+                EXPECT_EQ(uncompress(raw.data(), &n, type + 4, uLong(len)), Z_OK) << w << " x " << h;
+                EXPECT_EQ(n, raw.size());
+                inflated = true;
+            }
+            at += 12 + len;
+        }
+        EXPECT_TRUE(inflated);
+    }
+    std::filesystem::remove_all(d);
+}
 
 // A write that fails (here: the target is a folder, so the rename fails)
 // throws InputError naming the target and leaves no temporary file behind.

@@ -9,10 +9,10 @@
 #include <filesystem>
 #include <fstream>
 
-#if RT_STB_HEADERS_ONLY
-#define STB_IMAGE_WRITE_IMPLEMENTATION
-#endif
-#include <stb_image_write.h>
+#include <thread>
+#include <vector>
+
+#include <zlib.h>
 
 #include "atomic_file.h"
 #include "error.h"
@@ -29,27 +29,91 @@ std::string extension(const std::string& path) {
     return e;
 }
 
-// stb's PNG encoder compresses in memory and hands over the whole file in one
-// call; the callback keeps it (stb is C: no exception may cross it).
-void collect(void* context, void* data, int size) {
-    auto* out = static_cast<std::vector<unsigned char>*>(context);
-    const auto* p = static_cast<const unsigned char*>(data);
-    out->insert(out->end(), p, p + size);
+// PNG (RFC 2083): 8-bit RGB rows, each with the "Sub" filter (a byte minus
+// the same channel of the pixel to its left), in one zlib stream of raw
+// deflate parts made in parallel: every part but the last ends in a sync
+// flush (byte-aligned, not final), so their concatenation is one valid
+// stream (as pigz makes it), and the Adler-32 of the whole is combined from
+// the parts'. zlib level 1. On the original scene's 1000 x 1000 image (Xeon)
+// this takes about 24 ms on one thread and 17 ms on two, where stb's encoder
+// took about 80 ms tone map included, for a file about 10 % larger.
+void put32(std::vector<unsigned char>& out, std::uint32_t v) {
+    for (int s = 24; s >= 0; s -= 8) out.push_back((unsigned char)(v >> s));
+}
+
+void put_chunk(std::vector<unsigned char>& out, const char* type, const unsigned char* data, std::size_t n) {
+    put32(out, std::uint32_t(n));
+    const std::size_t at = out.size();
+    out.insert(out.end(), type, type + 4);
+    out.insert(out.end(), data, data + n);
+    put32(out, std::uint32_t(crc32(crc32(0L, Z_NULL, 0), &out[at], uInt(n + 4))));
 }
 
 void write_png(AtomicFile& file, const std::string& target, const Image& img, const ToneMap& tm) {
-    std::vector<unsigned char> bytes(std::size_t(img.width) * img.height * 3);
-    for (std::size_t i = 0; i < img.pixels.size(); ++i)
-        for (int c = 0; c < 3; ++c) bytes[3 * i + c] = encode_channel(img.pixels[i][c], tm);
-    // zlib level 1 instead of stb's 8: on the original scene's 1000 x 1000
-    // image the encode takes about 80 ms instead of 110 (Xeon), for a file
-    // 2.5 % larger. stb keeps the level in a global: set once, before any
-    // encode, by a thread-safe static initialisation.
-    static const bool fast_level = (stbi_write_png_compression_level = 1, true);
-    (void)fast_level;
-    std::vector<unsigned char> png;
-    if (!stbi_write_png_to_func(collect, &png, img.width, img.height, 3, bytes.data(), img.width * 3) || png.empty())
-        throw InputError({target}, "cannot encode the PNG image");
+    const std::size_t stride = std::size_t(img.width) * 3 + 1;  // filter byte, then RGB
+    // The image must fit a PNG chunk (2^31 - 1 bytes); ours are at most 16384 x 16384.
+    if (std::size_t(img.height) * stride > (std::size_t(1) << 31) - (std::size_t(1) << 24))
+        throw InputError({target}, "image too large for one PNG chunk");
+    std::vector<unsigned char> raw(std::size_t(img.height) * stride);
+    const int parts = std::clamp(int(std::thread::hardware_concurrency()), 1, std::max(1, img.height / 64));
+    const auto np = std::size_t(parts);
+    std::vector<std::vector<unsigned char>> packed(np);
+    std::vector<uLong> adler(np);
+    std::vector<int> failed(np, 0);
+    auto part = [&](int k) {
+        const int y0 = int(std::int64_t(img.height) * k / parts), y1 = int(std::int64_t(img.height) * (k + 1) / parts);
+        for (int y = y0; y < y1; ++y) {
+            unsigned char* row = &raw[std::size_t(y) * stride];
+            row[0] = 1;  // Sub
+            for (int x = 0; x < img.width; ++x)
+                for (int c = 0; c < 3; ++c) row[1 + 3 * std::size_t(x) + c] = encode_channel(img.at(x, y)[c], tm);
+            for (std::size_t i = stride - 1; i >= 4; --i) row[i] = (unsigned char)(row[i] - row[i - 3]);
+        }
+        const unsigned char* in = &raw[std::size_t(y0) * stride];
+        const std::size_t n = std::size_t(y1 - y0) * stride;
+        adler[std::size_t(k)] = adler32(adler32(0L, Z_NULL, 0), in, uInt(n));
+        z_stream z{};
+        if (deflateInit2(&z, 1, Z_DEFLATED, -15, 8, Z_DEFAULT_STRATEGY) != Z_OK) {
+            failed[std::size_t(k)] = 1;
+            return;
+        }
+        std::vector<unsigned char>& out = packed[std::size_t(k)];
+        out.resize(deflateBound(&z, uLong(n)) + 16);
+        z.next_in = const_cast<Bytef*>(in);
+        z.avail_in = uInt(n);
+        z.next_out = out.data();
+        z.avail_out = uInt(out.size());
+        const int flush = k + 1 == parts ? Z_FINISH : Z_SYNC_FLUSH;
+        const int r = deflate(&z, flush);
+        failed[std::size_t(k)] = (flush == Z_FINISH ? r != Z_STREAM_END : r != Z_OK) || z.avail_in != 0;
+        out.resize(out.size() - z.avail_out);
+        deflateEnd(&z);
+    };
+    std::vector<std::thread> pool;
+    for (int k = 1; k < parts; ++k) pool.emplace_back(part, k);
+    part(0);
+    for (std::thread& t : pool) t.join();
+    for (int f : failed)
+        if (f) throw InputError({target}, "cannot encode the PNG image");
+
+    std::vector<unsigned char> idat{0x78, 0x01};  // zlib header: deflate, 32 KiB window, fastest
+    uLong sum = adler[0];
+    for (int k = 0; k < parts; ++k) {
+        idat.insert(idat.end(), packed[std::size_t(k)].begin(), packed[std::size_t(k)].end());
+        if (k > 0) {
+            const int y0 = int(std::int64_t(img.height) * k / parts), y1 = int(std::int64_t(img.height) * (k + 1) / parts);
+            sum = adler32_combine(sum, adler[std::size_t(k)], z_off_t(std::size_t(y1 - y0) * stride));
+        }
+    }
+    put32(idat, std::uint32_t(sum));
+    std::vector<unsigned char> png{0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    std::vector<unsigned char> ihdr;
+    put32(ihdr, std::uint32_t(img.width));
+    put32(ihdr, std::uint32_t(img.height));
+    ihdr.insert(ihdr.end(), {8, 2, 0, 0, 0});  // 8 bits, RGB, deflate, adaptive filtering, no interlace
+    put_chunk(png, "IHDR", ihdr.data(), ihdr.size());
+    put_chunk(png, "IDAT", idat.data(), idat.size());
+    put_chunk(png, "IEND", nullptr, 0);
     file.write(png.data(), png.size());
 }
 
