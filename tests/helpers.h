@@ -34,6 +34,16 @@ inline std::string read_text(const std::filesystem::path& p) {
     return s.str();
 }
 
+// What a test renders: a copy of the scene's own settings at another size
+// and sample count (the scene keeps its own).
+inline RenderSettings sized(const RenderSettings& from, int width, int height, int spp) {
+    RenderSettings rs = from;
+    rs.width = width;
+    rs.height = height;
+    rs.spp = spp;
+    return rs;
+}
+
 inline std::string source_path(const std::string& rel) { return std::string(RT_SOURCE_DIR) + "/" + rel; }
 
 }  // namespace rt::test

@@ -266,10 +266,7 @@ TEST(Bvh, MixKeepsHugeAndUnboundedObjectsOutOfTheTree) {
 
 TEST(Bvh, AllModesAndBuildersRenderTheSameImage) {
     Scene s = load_scene(test::source_path("scenes/original.toml"));
-    RenderSettings rs = s.render;  // what this test renders: the scene keeps its own
-    rs.width = 64;
-    rs.height = 64;
-    rs.spp = 2;
+    RenderSettings rs = test::sized(s.render, 64, 64, 2);
     rs.structure = Structure::None;
     s.prepare(rs);
     const RenderResult ref = render(s, rs);

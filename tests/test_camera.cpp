@@ -109,12 +109,12 @@ TEST(Camera, FourAtOnceEqualsOneAtATime) {
         const Camera cam(s, 640, 360);
         for (int trial = 0; trial < 2000; ++trial) {
             const int count = 1 + trial % 4;
-            float x[4], y[4];
-            for (int k = 0; k < 4; ++k) x[k] = 640.0f * u(rng), y[k] = 360.0f * u(rng);
+            glm::vec2 film[4];
+            for (auto& f : film) f = {640.0f * u(rng), 360.0f * u(rng)};
             Ray got[4];
-            cam.generate4(x, y, count, got);
+            cam.generate4(film, count, got);
             for (int k = 0; k < count; ++k) {
-                const Ray want = cam.generate(x[k], y[k]);
+                const Ray want = cam.generate(film[k].x, film[k].y);
                 ASSERT_EQ(std::memcmp(&got[k], &want, sizeof(Ray)), 0) << "projection " << int(p) << " lane " << k;
             }
         }

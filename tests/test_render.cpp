@@ -112,10 +112,7 @@ TEST(Render, CountsRaysByKind) {
 TEST(Render, NoNaNOrNegativeRadianceReachesTheImage) {
     for (const char* name : {"scenes/original.toml", "scenes/default.toml", "scenes/original-next.toml", "scenes/cornell.toml"}) {
         Scene s = load_scene(test::source_path(name));
-        RenderSettings rs = s.render;  // what this test renders: the scene keeps its own
-        rs.width = 64;
-        rs.height = 48;
-        rs.spp = 2;
+        RenderSettings rs = test::sized(s.render, 64, 48, 2);
         s.prepare(rs);
         for (Projection p : {Projection::Perspective, Projection::Orthographic}) {
             s.camera.projection = p;
@@ -146,10 +143,7 @@ class Golden : public ::testing::TestWithParam<const char*> {};
 TEST_P(Golden, MatchesTheStoredImage) {
     const std::string name = GetParam();
     Scene s = load_scene(test::source_path("scenes/" + name + ".toml"));
-    RenderSettings rs = s.render;  // what this test renders: the scene keeps its own
-    rs.width = 96;
-    rs.height = 72;
-    rs.spp = 4;
+    RenderSettings rs = test::sized(s.render, 96, 72, 4);
     s.prepare(rs);
     const RenderResult r = render(s, rs);
     int w = 0, h = 0, n = 0;
@@ -309,10 +303,7 @@ TEST(Render, ProgressivePassesEqualOneRender) {
 TEST(Render, NewScenesAreBitIdenticalAcrossThreadsTilesStructuresAndBuilders) {
     for (const char* name : {"scenes/default.toml", "scenes/original-next.toml", "scenes/cornell.toml"}) {
         Scene s = load_scene(test::source_path(name));
-        RenderSettings rs = s.render;  // what this test renders: the scene keeps its own
-        rs.width = 48;
-        rs.height = 40;
-        rs.spp = 2;
+        RenderSettings rs = test::sized(s.render, 48, 40, 2);
         rs.threads = 1;
         rs.structure = Structure::None;
         s.prepare(rs);
@@ -343,10 +334,7 @@ TEST(Render, FlushingDenormalsChangesNoImageBit) {
             x.prepare(x.render);
             return x;
         }();
-        RenderSettings rs = s.render;
-        rs.width = 64;
-        rs.height = 48;
-        rs.spp = 2;
+        RenderSettings rs = test::sized(s.render, 64, 48, 2);
         rs.flush_denormals = false;
         const RenderResult ieee = render(s, rs);
         rs.flush_denormals = true;

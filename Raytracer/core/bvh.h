@@ -11,6 +11,8 @@
 #include <span>
 #include <vector>
 
+#include <glm/geometric.hpp>
+
 #include "aabb.h"
 #include "bvh_build.h"
 #include "check.h"
@@ -35,6 +37,33 @@ struct BvhNode {
     bool leaf() const { return count != 0; }
 };
 static_assert(sizeof(BvhNode) == 32, "two nodes per cache line");
+
+// Four rays by component for the SSE tests of a packet (the tree's boxes,
+// the spheres'), built once per query. Lanes not in active copy a lane that
+// is (never read, never garbage). Built in registers: four scalar stores
+// read back as one vector would stall on store forwarding.
+struct Rays4 {
+#if RT_SSE
+    __m128 ox, oy, oz, dx, dy, dz, oo;  // origin, direction, |origin|^2
+    Rays4(const Ray* rays, unsigned active) {
+        const int first = std::countr_zero(active);
+        const Ray& a = rays[active & 1u ? 0 : first];
+        const Ray& b = rays[active & 2u ? 1 : first];
+        const Ray& c = rays[active & 4u ? 2 : first];
+        const Ray& d = rays[active & 8u ? 3 : first];
+        ox = _mm_setr_ps(a.origin.x, b.origin.x, c.origin.x, d.origin.x);
+        oy = _mm_setr_ps(a.origin.y, b.origin.y, c.origin.y, d.origin.y);
+        oz = _mm_setr_ps(a.origin.z, b.origin.z, c.origin.z, d.origin.z);
+        dx = _mm_setr_ps(a.dir.x, b.dir.x, c.dir.x, d.dir.x);
+        dy = _mm_setr_ps(a.dir.y, b.dir.y, c.dir.y, d.dir.y);
+        dz = _mm_setr_ps(a.dir.z, b.dir.z, c.dir.z, d.dir.z);
+        oo = _mm_setr_ps(glm::dot(a.origin, a.origin), glm::dot(b.origin, b.origin), glm::dot(c.origin, c.origin),
+                         glm::dot(d.origin, d.origin));
+    }
+#else
+    Rays4(const Ray*, unsigned) {}
+#endif
+};
 
 class Bvh {
 public:
@@ -98,8 +127,9 @@ public:
     // their first).
     // The answers are lane by lane those of traverse(); only the order of
     // leaves differs, which ties broken by index make invisible.
+    // packet: rays as Rays4 (built with active or a superset of it).
     template <bool AnyHit, class Leaf>
-    unsigned traverse4(const Ray* rays, float* tmax, unsigned active, Leaf&& leaf, RayStats& stats) const;
+    unsigned traverse4(const Ray* rays, const Rays4& packet, float* tmax, unsigned active, Leaf&& leaf, RayStats& stats) const;
 
 private:
     std::vector<BvhNode> nodes_;
@@ -232,25 +262,13 @@ bool Bvh::traverse(const Ray& ray, float& tmax, Leaf&& leaf, RayStats& stats) co
 }
 
 template <bool AnyHit, class Leaf>
-unsigned Bvh::traverse4(const Ray* rays, float* tmax, unsigned active, Leaf&& leaf, RayStats& stats) const {
+unsigned Bvh::traverse4([[maybe_unused]] const Ray* rays, [[maybe_unused]] const Rays4& packet, float* tmax, unsigned active, Leaf&& leaf,
+                        RayStats& stats) const {
     unsigned found = 0;
     if (nodes_.empty() || active == 0) return 0;
 #if RT_SSE
-    // Lanes as SSE lanes; an unused lane copies a used one (its answers are
-    // never read), so no lane computes on garbage. Built in registers (four
-    // scalar stores read back as one vector stall on store forwarding).
-    const int first = std::countr_zero(active);
-    const Ray& ra = rays[active & 1u ? 0 : first];
-    const Ray& rb = rays[active & 2u ? 1 : first];
-    const Ray& rc = rays[active & 4u ? 2 : first];
-    const Ray& rd = rays[active & 8u ? 3 : first];
-    const __m128 ox = _mm_setr_ps(ra.origin.x, rb.origin.x, rc.origin.x, rd.origin.x);
-    const __m128 oy = _mm_setr_ps(ra.origin.y, rb.origin.y, rc.origin.y, rd.origin.y);
-    const __m128 oz = _mm_setr_ps(ra.origin.z, rb.origin.z, rc.origin.z, rd.origin.z);
-    const __m128 one = _mm_set1_ps(1.0f);
-    const __m128 ix = _mm_div_ps(one, _mm_setr_ps(ra.dir.x, rb.dir.x, rc.dir.x, rd.dir.x));
-    const __m128 iy = _mm_div_ps(one, _mm_setr_ps(ra.dir.y, rb.dir.y, rc.dir.y, rd.dir.y));
-    const __m128 iz = _mm_div_ps(one, _mm_setr_ps(ra.dir.z, rb.dir.z, rc.dir.z, rd.dir.z));
+    const __m128 ox = packet.ox, oy = packet.oy, oz = packet.oz, one = _mm_set1_ps(1.0f);
+    const __m128 ix = _mm_div_ps(one, packet.dx), iy = _mm_div_ps(one, packet.dy), iz = _mm_div_ps(one, packet.dz);
     const __m128 widen = _mm_set1_ps(box_widen);
     __m128 bound = _mm_setzero_ps();  // tmax * box_widen per lane, for the box tests (0 for unused lanes)
     auto load_bound = [&] {
@@ -297,8 +315,9 @@ unsigned Bvh::traverse4(const Ray* rays, float* tmax, unsigned active, Leaf&& le
             }
             if constexpr (AnyHit) {
                 if (active == 0) return found;
+            } else {
+                load_bound();  // closer hits lowered some lanes' bounds (any-hit bounds never change)
             }
-            load_bound();
         } else {
             RT_COUNT(stats, box_tests, 2 * lane_count(lanes));
             __m128 tl, tr;

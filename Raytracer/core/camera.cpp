@@ -43,15 +43,14 @@ Ray Camera::generate(float x, float y) const {
     return {position_ + sx * right_ + sy * up_, forward_};
 }
 
-void Camera::generate4(const float* x, const float* y, int count, Ray* out) const {
+void Camera::generate4(const glm::vec2* film, int count, Ray* out) const {
 #if defined(__SSE2__) || defined(_M_X64)
     if (projection_ == Projection::Perspective) {
         // generate()'s operations in its order, lane by lane (SSE's division
         // and square root are exactly rounded, as the scalar ones).
-        float xs[4], ys[4];
-        for (int k = 0; k < 4; ++k) xs[k] = x[k < count ? k : 0], ys[k] = y[k < count ? k : 0];
+        auto at = [&](int k) { return film[k < count ? k : 0]; };  // unused lanes copy lane 0
         const __m128 two = _mm_set1_ps(2.0f), one = _mm_set1_ps(1.0f);
-        const __m128 X = _mm_setr_ps(xs[0], xs[1], xs[2], xs[3]), Y = _mm_setr_ps(ys[0], ys[1], ys[2], ys[3]);
+        const __m128 X = _mm_setr_ps(at(0).x, at(1).x, at(2).x, at(3).x), Y = _mm_setr_ps(at(0).y, at(1).y, at(2).y, at(3).y);
         const __m128 sx = _mm_mul_ps(_mm_sub_ps(_mm_mul_ps(_mm_mul_ps(two, X), _mm_set1_ps(inv_w_)), one), _mm_set1_ps(half_w_));
         const __m128 sy = _mm_mul_ps(_mm_sub_ps(one, _mm_mul_ps(_mm_mul_ps(two, Y), _mm_set1_ps(inv_h_))), _mm_set1_ps(half_h_));
         __m128 v[3];
@@ -66,7 +65,7 @@ void Camera::generate4(const float* x, const float* y, int count, Ray* out) cons
         return;
     }
 #endif
-    for (int k = 0; k < count; ++k) out[k] = generate(x[k], y[k]);
+    for (int k = 0; k < count; ++k) out[k] = generate(film[k].x, film[k].y);
 }
 
 float fov_from_focal_distance(float focal_distance, int height) {

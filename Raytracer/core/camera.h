@@ -1,6 +1,7 @@
 #pragma once
 #include <cstdint>
 
+#include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
 #include "ray.h"
@@ -26,9 +27,9 @@ public:
     Camera(const CameraSettings& settings, int width, int height);
 
     Ray generate(float x, float y) const;
-    // generate(x[k], y[k]) for k < count (at most 4) into out, bit for bit;
-    // perspective rays four at a time in SSE.
-    void generate4(const float* x, const float* y, int count, Ray* out) const;
+    // generate(film[k].x, film[k].y) for k < count (at most 4) into out, bit
+    // for bit; perspective rays four at a time in SSE.
+    void generate4(const glm::vec2* film, int count, Ray* out) const;
 
     glm::vec3 forward() const { return forward_; }
     glm::vec3 right() const { return right_; }

@@ -60,8 +60,10 @@ void write_png(AtomicFile& file, const std::string& target, const Image& img, co
     std::vector<std::vector<unsigned char>> packed(np);
     std::vector<uLong> adler(np);
     std::vector<int> failed(np, 0);
+    std::vector<int> rows(np + 1);  // part k holds rows [rows[k], rows[k + 1])
+    for (std::size_t k = 0; k <= np; ++k) rows[k] = int(std::int64_t(img.height) * std::int64_t(k) / parts);
     auto part = [&](int k) {
-        const int y0 = int(std::int64_t(img.height) * k / parts), y1 = int(std::int64_t(img.height) * (k + 1) / parts);
+        const int y0 = rows[std::size_t(k)], y1 = rows[std::size_t(k) + 1];
         for (int y = y0; y < y1; ++y) {
             unsigned char* row = &raw[std::size_t(y) * stride];
             row[0] = 1;  // Sub
@@ -100,10 +102,8 @@ void write_png(AtomicFile& file, const std::string& target, const Image& img, co
     uLong sum = adler[0];
     for (int k = 0; k < parts; ++k) {
         idat.insert(idat.end(), packed[std::size_t(k)].begin(), packed[std::size_t(k)].end());
-        if (k > 0) {
-            const int y0 = int(std::int64_t(img.height) * k / parts), y1 = int(std::int64_t(img.height) * (k + 1) / parts);
-            sum = adler32_combine(sum, adler[std::size_t(k)], z_off_t(std::size_t(y1 - y0) * stride));
-        }
+        if (k > 0)
+            sum = adler32_combine(sum, adler[std::size_t(k)], z_off_t(std::size_t(rows[std::size_t(k) + 1] - rows[std::size_t(k)]) * stride));
     }
     put32(idat, std::uint32_t(sum));
     std::vector<unsigned char> png{0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};

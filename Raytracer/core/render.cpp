@@ -134,21 +134,21 @@ PixelRays::PixelRays(const RenderParams& params, int x, int y)
       path_(hash(pixel_, 0x70617468ull)),  // "path"
       cmj_(std::uint32_t(params.spp), std::uint32_t(pixel_)) {}
 
-Ray PixelRays::ray(const Camera& camera, int s, PathKey* key) const {
+glm::vec2 PixelRays::film(int s, PathKey* key) const {
     if (key) *key = {path_, std::uint32_t(s)};
     const glm::vec2 j = cmj_(std::uint32_t(s));
-    return camera.generate(float(x_) + j.x, float(y_) + j.y);
+    return {float(x_) + j.x, float(y_) + j.y};
+}
+
+Ray PixelRays::ray(const Camera& camera, int s, PathKey* key) const {
+    const glm::vec2 f = film(s, key);
+    return camera.generate(f.x, f.y);
 }
 
 void PixelRays::rays4(const Camera& camera, int first, int count, Ray* rays, PathKey* keys) const {
-    float xs[4], ys[4];
-    for (int k = 0; k < count; ++k) {
-        keys[k] = {path_, std::uint32_t(first + k)};
-        const glm::vec2 j = cmj_(std::uint32_t(first + k));
-        xs[k] = float(x_) + j.x;
-        ys[k] = float(y_) + j.y;
-    }
-    camera.generate4(xs, ys, count, rays);
+    glm::vec2 f[4];
+    for (int k = 0; k < count; ++k) f[k] = film(first + k, &keys[k]);
+    camera.generate4(f, count, rays);
 }
 
 Ray camera_ray(const RenderParams& params, const Camera& camera, int x, int y, int s, PathKey* key) {
@@ -203,7 +203,9 @@ bool render_tile(const Scene& scene, const RenderParams params, const Camera cam
                 for (int k = first; k < last; ++k) {
                     Ray rays[4];
                     PathKey keys[4];
-                    for (int j = 0; j < count; ++j) rays[j] = pixel[j].ray(cam, k, &keys[j]);
+                    glm::vec2 f[4];
+                    for (int j = 0; j < count; ++j) f[j] = pixel[j].film(k, &keys[j]);
+                    cam.generate4(f, count, rays);
                     RT_COUNT(stats, camera, count);
                     glm::vec3 radiance[4];
                     trace4(scene, params, rays, keys, count, radiance, stats);

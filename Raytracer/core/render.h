@@ -66,6 +66,8 @@ public:
     Ray ray(const Camera& camera, int s, PathKey* key = nullptr) const;
     // ray(camera, first + k, keys + k) for k < count (at most 4), bit for bit.
     void rays4(const Camera& camera, int first, int count, Ray* rays, PathKey* keys) const;
+    // Sample s's position on the film (what ray() hands the camera), and its key.
+    glm::vec2 film(int s, PathKey* key) const;
 
 private:
     int x_, y_;

@@ -199,29 +199,6 @@ bool Scene::for_each_candidate(const Ray& ray, const float& bound, F&& f) const 
 }
 
 #if RT_SSE
-// Four rays by component, for the direct spheres' float test.
-struct Rays4 {
-    __m128 ox, oy, oz, dx, dy, dz, oo;
-    // Lanes not in active copy a lane that is (never read, never garbage).
-    // Built in registers: four scalar stores read back as one vector would
-    // stall on store forwarding.
-    Rays4(const Ray* rays, unsigned active) {
-        const int first = std::countr_zero(active);
-        const Ray& a = rays[active & 1u ? 0 : first];
-        const Ray& b = rays[active & 2u ? 1 : first];
-        const Ray& c = rays[active & 4u ? 2 : first];
-        const Ray& d = rays[active & 8u ? 3 : first];
-        ox = _mm_setr_ps(a.origin.x, b.origin.x, c.origin.x, d.origin.x);
-        oy = _mm_setr_ps(a.origin.y, b.origin.y, c.origin.y, d.origin.y);
-        oz = _mm_setr_ps(a.origin.z, b.origin.z, c.origin.z, d.origin.z);
-        dx = _mm_setr_ps(a.dir.x, b.dir.x, c.dir.x, d.dir.x);
-        dy = _mm_setr_ps(a.dir.y, b.dir.y, c.dir.y, d.dir.y);
-        dz = _mm_setr_ps(a.dir.z, b.dir.z, c.dir.z, d.dir.z);
-        oo = _mm_setr_ps(glm::dot(a.origin, a.origin), glm::dot(b.origin, b.origin), glm::dot(c.origin, c.origin),
-                         glm::dot(d.origin, d.origin));
-    }
-};
-
 // sphere_candidate() for four rays and one sphere, lane by lane the same
 // operations in the same order (so the same decisions): the lanes that may hit.
 inline unsigned sphere_candidates4(const glm::vec3& center, float radius, const Rays4& r, __m128 tmax) {
@@ -277,11 +254,23 @@ void Scene::intersect_direct(const Ray& ray, Hit& hit, RayStats& stats) const {
             consider(hit, t, direct_[i].object, direct_[i].prim);
         return false;
     });
+    intersect_others(ray, hit);
+}
+
+void Scene::intersect_others(const Ray& ray, Hit& hit) const {
     for (std::uint32_t id : others_) {
         Hit h;
         h.t = tie_bound(hit.t);
         if (objects_[id]->intersect(ray, h)) consider(hit, h, id);
     }
+}
+
+bool Scene::occluded_others(const Ray& ray, float tmax, RayStats& stats) const {
+    for (std::uint32_t id : others_) {
+        RT_COUNT(stats, object_tests, 1);
+        if (objects_[id]->occluded(ray, tmax)) return true;
+    }
+    return false;
 }
 
 // The tree's leaf test for the closest hit: lowers hit.t to a hit within
@@ -313,14 +302,14 @@ bool Scene::intersect(const Ray& ray, Hit& hit, RayStats& stats) const {
     return hit.object != before;
 }
 
-void Scene::intersect_direct4(const Ray* rays, Hit* hits, unsigned active, RayStats& stats) const {
+void Scene::intersect_direct4(const Ray* rays, [[maybe_unused]] const Rays4& r, Hit* hits, unsigned active,
+                              RayStats& stats) const {
 #if RT_SSE
     // Few direct spheres (the huge walls of a mix structure): each tested
     // against the four rays at once. Many (no structure): ray by ray, where
     // the blocked line test over the arrays serves better.
     if (direct_.size() <= 16) {
         RT_COUNT(stats, object_tests, lane_count(active) * (direct_.size() + others_.size()));
-        const Rays4 r(rays, active);
         for (std::size_t i = 0; i < direct_.size(); ++i) {
             const __m128 b = _mm_setr_ps(tie_bound(hits[0].t), tie_bound(hits[1].t), tie_bound(hits[2].t), tie_bound(hits[3].t));
             for (unsigned m = sphere_candidates4(direct_[i].center, direct_[i].radius, r, b) & active; m; m &= m - 1) {
@@ -330,14 +319,7 @@ void Scene::intersect_direct4(const Ray* rays, Hit* hits, unsigned active, RaySt
                     consider(hits[k], t, direct_[i].object, direct_[i].prim);
             }
         }
-        for (unsigned m = active; m; m &= m - 1) {
-            const int k = std::countr_zero(m);
-            for (std::uint32_t id : others_) {
-                Hit h;
-                h.t = tie_bound(hits[k].t);
-                if (objects_[id]->intersect(rays[k], h)) consider(hits[k], h, id);
-            }
-        }
+        for (unsigned m = active; m; m &= m - 1) intersect_others(rays[std::countr_zero(m)], hits[std::countr_zero(m)]);
         return;
     }
 #endif
@@ -347,11 +329,11 @@ void Scene::intersect_direct4(const Ray* rays, Hit* hits, unsigned active, RaySt
     }
 }
 
-unsigned Scene::occluded_direct4(const Ray* rays, const float* tmax, unsigned active, RayStats& stats) const {
+unsigned Scene::occluded_direct4(const Ray* rays, [[maybe_unused]] const Rays4& r, const float* tmax, unsigned active,
+                                 RayStats& stats) const {
     unsigned blocked = 0;
 #if RT_SSE
     if (direct_.size() <= 16) {
-        const Rays4 r(rays, active);
         const __m128 bound = _mm_setr_ps(tmax[0], tmax[1], tmax[2], tmax[3]);
         std::size_t tested[4] = {direct_.size(), direct_.size(), direct_.size(), direct_.size()};
         for (std::size_t i = 0; i < direct_.size() && (active & ~blocked); ++i) {
@@ -369,14 +351,7 @@ unsigned Scene::occluded_direct4(const Ray* rays, const float* tmax, unsigned ac
         for (unsigned m = active; m; m &= m - 1) {
             const int k = std::countr_zero(m);
             RT_COUNT(stats, object_tests, tested[k]);
-            if ((blocked >> k) & 1u) continue;
-            for (std::uint32_t id : others_) {
-                RT_COUNT(stats, object_tests, 1);
-                if (objects_[id]->occluded(rays[k], tmax[k])) {
-                    blocked |= 1u << k;
-                    break;
-                }
-            }
+            if (!((blocked >> k) & 1u) && occluded_others(rays[k], tmax[k], stats)) blocked |= 1u << k;
         }
         return blocked;
     }
@@ -408,12 +383,10 @@ unsigned Scene::intersect4(const Ray* rays, Hit* hits, unsigned active, RayStats
         if ((active >> k) & 1u && log_) [[unlikely]]
             log_->push_back({rays[k], hits[k].t, false});
     }
-    intersect_direct4(rays, hits, active, stats);
-    for (int k = 0; k < 4; ++k) tmax[k] = hits[k].t;
-#if RT_SSE
     const Rays4 r(rays, active);
-#endif
-    bvh_.traverse4<false>(rays, tmax, active, [&](std::uint32_t i, unsigned lanes) {
+    intersect_direct4(rays, r, hits, active, stats);
+    for (int k = 0; k < 4; ++k) tmax[k] = hits[k].t;
+    bvh_.traverse4<false>(rays, r, tmax, active, [&](std::uint32_t i, unsigned lanes) {
         const PackedSphere& p = tree_[i];
         unsigned closer = 0;
 #if RT_SSE
@@ -461,12 +434,7 @@ bool Scene::occluded_direct(const Ray& ray, float tmax, RayStats& stats) const {
         return true;
     });
     RT_COUNT(stats, object_tests, tested);
-    if (blocked) return true;
-    for (std::uint32_t id : others_) {
-        RT_COUNT(stats, object_tests, 1);
-        if (objects_[id]->occluded(ray, tmax)) return true;
-    }
-    return false;
+    return blocked || occluded_others(ray, tmax, stats);
 }
 
 inline bool Scene::occluded_leaf(std::uint32_t i, const Ray& ray, float tmax) const {
@@ -500,13 +468,13 @@ unsigned Scene::occluded4(const Ray* rays, const float* tmax, unsigned active, R
         if ((active >> k) & 1u && log_) [[unlikely]]
             log_->push_back({rays[k], tmax[k], true});
     }
-    const unsigned blocked = occluded_direct4(rays, tmax, active, stats);
+    const Rays4 r(rays, active);
+    const unsigned blocked = occluded_direct4(rays, r, tmax, active, stats);
     // The bound is the shadow ray's length: any-hit never lowers it.
 #if RT_SSE
-    const Rays4 r(rays, active);
     const __m128 b = _mm_setr_ps(bound[0], bound[1], bound[2], bound[3]);
 #endif
-    return blocked | bvh_.traverse4<true>(rays, bound, active & ~blocked, [&](std::uint32_t i, unsigned lanes) {
+    return blocked | bvh_.traverse4<true>(rays, r, bound, active & ~blocked, [&](std::uint32_t i, unsigned lanes) {
         const PackedSphere& p = tree_[i];
         unsigned hit = 0;
 #if RT_SSE
