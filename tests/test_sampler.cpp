@@ -130,9 +130,13 @@ TEST(Sampler, PrecomputedPatternEqualsTheTextbookFormula) {
     for (std::uint32_t n : {1u, 2u, 3u, 5u, 8u, 16u, 17u, 63u, 64u, 100u, 1000u, 1024u, 65535u, 65536u}) {
         for (std::uint32_t pattern : patterns) {
             const CmjPattern fast(n, pattern);
+            CmjPattern tabulated(n, pattern);
+            tabulated.tabulate(n);  // permutations tabulated where m, k <= 32
             const std::uint32_t step = n > 4096 ? 97 : 1;
-            for (std::uint32_t s = 0; s < n; s += step)
+            for (std::uint32_t s = 0; s < n; s += step) {
                 ASSERT_EQ(fast(s), textbook(s, n, pattern)) << "n " << n << " pattern " << pattern << " s " << s;
+                ASSERT_EQ(tabulated(s), textbook(s, n, pattern)) << "tabulated, n " << n << " pattern " << pattern << " s " << s;
+            }
             ASSERT_EQ(fast(n - 1), textbook(n - 1, n, pattern));
         }
     }

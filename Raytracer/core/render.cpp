@@ -128,11 +128,13 @@ void trace4(const Scene& scene, const RenderParams& params, const Ray* rays, con
         if ((diffuse >> k) & 1u) radiance[k] = glm::vec3(1.0f) * scene.materials[sp[k].material].color * light[k];
 }
 
-PixelRays::PixelRays(const RenderParams& params, int x, int y)
+PixelRays::PixelRays(const RenderParams& params, int x, int y, int draws)
     : x_(x), y_(y),
       pixel_(hash(params.seed, std::uint64_t(y) * std::uint64_t(params.width) + std::uint64_t(x))),
       path_(hash(pixel_, 0x70617468ull)),  // "path"
-      cmj_(std::uint32_t(params.spp), std::uint32_t(pixel_)) {}
+      cmj_(std::uint32_t(params.spp), std::uint32_t(pixel_)) {
+    cmj_.tabulate(std::uint32_t(draws));
+}
 
 glm::vec2 PixelRays::film(int s, PathKey* key) const {
     if (key) *key = {path_, std::uint32_t(s)};
@@ -220,7 +222,7 @@ bool render_tile(const Scene& scene, const RenderParams params, const Camera cam
         }
         for (int x = r.x0; x < r.x1; ++x) {
             glm::vec3 sum = sums.at(x, y);
-            const PixelRays pixel(params, x, y);
+            const PixelRays pixel(params, x, y, last - first);
             for (int k = first; k < last; k += 4) {
                 // Four samples of the pixel at a time, as one packet; added
                 // to the sum in sample order.

@@ -62,7 +62,9 @@ inline glm::vec3 trace(const Scene& scene, const RenderParams& params, const Ray
 // depends on the pixel alone (its hashes and pattern) is computed once here.
 class PixelRays {
 public:
-    PixelRays(const RenderParams& params, int x, int y);
+    // draws: how many samples the caller will take (more than a few and the
+    // pattern's permutations are tabulated once; the samples are the same).
+    PixelRays(const RenderParams& params, int x, int y, int draws = 1);
     Ray ray(const Camera& camera, int s, PathKey* key = nullptr) const;
     // ray(camera, first + k, keys + k) for k < count (at most 4), bit for bit.
     void rays4(const Camera& camera, int first, int count, Ray* rays, PathKey* keys) const;

@@ -91,14 +91,25 @@ public:
         // s / m by multiplication: floor(s ceil(2^32 / m) / 2^32) is exact
         // for s, m <= 2^16 (the error s / 2^32 stays below 1 / m).
         const auto row = std::uint32_t((std::uint64_t(s) * inv_m_) >> 32), col = s - row * m_;
-        const std::uint32_t sx = x_(col), sy = y_(row);
+        const std::uint32_t sx = tabulated_ ? xt_[col] : x_(col), sy = tabulated_ ? yt_[row] : y_(row);
         const float jx = detail::randfloat(s, pjx_);
         const float jy = detail::randfloat(s, pjy_);
         // x = (s % m + (sy + jx) / k) / m and y = (s / m + (sx + jy) / m) / k.
         return {in_stratum(col * k_ + sy, jx, m_ * k_), in_stratum(row * m_ + sx, jy, m_ * k_)};
     }
 
+    // The x and y permutations tabulated (m + k walks once instead of two
+    // per sample), when both fit and the caller draws at least m + k samples:
+    // the same values, so the same samples.
+    void tabulate(std::uint32_t samples) {
+        if (samples < m_ + k_ || m_ > table_size || k_ > table_size) return;
+        for (std::uint32_t i = 0; i < m_; ++i) xt_[i] = std::uint16_t(x_(i));
+        for (std::uint32_t i = 0; i < k_; ++i) yt_[i] = std::uint16_t(y_(i));
+        tabulated_ = true;
+    }
+
 private:
+    static constexpr std::uint32_t table_size = 32;  // m, k <= 32: up to 1024 samples
     // detail::permute(i, l, p) with its mask and p % l computed once: the
     // final (i + p) % l as one compare (i < l), unless i + p wraps.
     struct Permutation {
@@ -115,6 +126,8 @@ private:
     std::uint64_t inv_m_;  // ceil(2^32 / m)
     Permutation s_, x_, y_;
     std::uint32_t pjx_, pjy_;
+    bool tabulated_ = false;
+    std::uint16_t xt_[table_size], yt_[table_size];  // x_(i), y_(i) once tabulated
 };
 
 inline glm::vec2 cmj_sample(std::uint32_t s, std::uint32_t n, std::uint32_t pattern) { return CmjPattern(n, pattern)(s); }
