@@ -211,6 +211,7 @@ TEST(Loader, ReadsAreaLightsGlassAndTheirRenderKeys) {
 [render]
 light_samples = 9
 light_strategy = "area"
+sampler = "sobol"
 min_weight = 0.01
 transmissive_shadows = true
 [materials]
@@ -233,6 +234,8 @@ radius = 0.5
 )", "t.toml");
     EXPECT_EQ(s.render.light_samples, 9);
     EXPECT_EQ(s.render.light_strategy, LightStrategy::Area);
+    EXPECT_EQ(s.render.sampler, SamplerKind::Sobol);
+    EXPECT_EQ(parse_scene("[render]\n", "t.toml").render.sampler, SamplerKind::Cmj);  // the default
     EXPECT_EQ(s.render.min_weight, 0.01f);
     EXPECT_TRUE(s.render.transmissive_shadows);
     ASSERT_EQ(s.materials.size(), 2u);
@@ -281,5 +284,7 @@ TEST(LoaderErrors, AreaLightsAndGlassSayWhatIsWrong) {
     expect_at(error_of("[render]\nlight_samples = 0\n"), 2, 17, "must be in [1, 4096]");
     expect_at(error_of("[render]\nlight_strategy = \"cosine\"\n"), 2, 18, "must be one of \"area\", \"solid-angle\"");
     expect_at(error_of("[render]\nmin_weight = 2\n"), 2, 14, "must be at most 1");
+    expect_at(error_of("[render]\nsampler = \"halton\"\n"), 2, 11, "must be one of \"random\", \"stratified\", \"cmj\", \"sobol\"");
+    expect_at(error_of("[render]\nsampler = 3\n"), 2, 11, "must be");
     expect_at(error_of("[render]\ntransmissive_shadows = \"yes\"\n"), 2, 24, "must be true or false, not a string");
 }

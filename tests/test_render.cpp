@@ -18,6 +18,7 @@
 
 #include "error.h"
 #include "helpers.h"
+#include "names.h"
 #include "offset.h"
 
 using namespace rt;
@@ -295,6 +296,33 @@ TEST(Render, ProgressivePassesEqualOneRender) {
     EXPECT_TRUE(same_pixels(whole.image, image));
     EXPECT_EQ(tiles, starts);
     EXPECT_GT(tiles, 0);
+}
+
+// Every sampler keeps images bit-identical across thread counts and tile
+// sizes; and a progressive sampler (random, sobol) continues: samples [0, 4)
+// of a 4-spp render followed by samples [4, 8) of an 8-spp render leave the
+// 8-spp render's sums, bit for bit (the window's + goes on from them). CMJ
+// and stratified patterns depend on spp: for them the same two passes differ.
+TEST(Render, EverySamplerIsBitIdenticalAndProgressiveOnesContinue) {
+    Scene s = load_scene(test::source_path("scenes/default.toml"));
+    for (SamplerKind kind : {SamplerKind::Random, SamplerKind::Stratified, SamplerKind::Cmj, SamplerKind::Sobol}) {
+        RenderSettings rs = test::sized(s.render, 40, 30, 8);
+        rs.sampler = kind;
+        rs.light_samples = 2;
+        rs.threads = 1;
+        s.prepare(rs);
+        const RenderResult one = render(s, rs);
+        RenderSettings two = rs;
+        two.threads = 2;
+        two.tile = 7;
+        EXPECT_TRUE(same_pixels(one.image, render(s, two).image)) << name(kind);
+        Image sums(rs.width, rs.height), image(rs.width, rs.height);
+        RenderSettings half = rs;
+        half.spp = 4;
+        render_samples(s, half, 0, 4, sums, nullptr);
+        render_samples(s, rs, 4, 8, sums, &image);
+        EXPECT_EQ(same_pixels(one.image, image), progressive(kind)) << name(kind);
+    }
 }
 
 // Area lights and glass keep the images bit-identical across thread counts,

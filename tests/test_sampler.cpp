@@ -2,11 +2,13 @@
 // of width 1 / (m k) in x and in y, and in its own cell of the m x k grid,
 // where m = floor(sqrt(n)) and k = ceil(n / m); for n = m k every stratum holds
 // exactly one sample. And a pattern never changes: images depend on it.
+#include <bit>
 #include <cmath>
 #include <set>
 
 #include <gtest/gtest.h>
 
+#include "names.h"
 #include "sampler.h"
 
 using namespace rt;
@@ -112,7 +114,7 @@ TEST(Sampler, PrecomputedPatternEqualsTheTextbookFormula) {
     auto textbook = [](std::uint32_t s, std::uint32_t n, std::uint32_t pattern) {
         std::uint32_t m, k;
         grid(n, m, k);
-        s = detail::permute(s, n, pattern * 0x51633e2du);
+        s = detail::permute(s, m * k, pattern * 0x51633e2du);  // over m k cells, not n: see sampler.h
         const std::uint32_t sx = detail::permute(s % m, m, pattern * 0x68bc21ebu);
         const std::uint32_t sy = detail::permute(s / m, k, pattern * 0x02e5be93u);
         const float jx = detail::randfloat(s, pattern * 0x967a889bu), jy = detail::randfloat(s, pattern * 0x368cc8b7u);
@@ -139,5 +141,116 @@ TEST(Sampler, PrecomputedPatternEqualsTheTextbookFormula) {
             }
             ASSERT_EQ(fast(n - 1), textbook(n - 1, n, pattern));
         }
+    }
+}
+
+// --- The four samplers behind --sampler ---------------------------------
+
+namespace {
+
+const char* name_of(SamplerKind k) { return name(k); }
+constexpr SamplerKind all_kinds[] = {SamplerKind::Random, SamplerKind::Stratified, SamplerKind::Cmj, SamplerKind::Sobol};
+
+// Points per cell of a cols x rows grid of the unit square.
+std::vector<int> histogram(const std::vector<glm::vec2>& pts, int cols, int rows) {
+    std::vector<int> h(std::size_t(cols * rows), 0);
+    for (const glm::vec2& p : pts) ++h[std::size_t(int(p.y * float(rows)) * cols + int(p.x * float(cols)))];
+    return h;
+}
+
+// Every prefix of 2^j points has one point in each cell of every dyadic
+// grid of 2^j cells (2^a x 2^(j - a)).
+bool prefixes_are_nets(const std::vector<glm::vec2>& pts) {
+    for (std::size_t n = 1; n <= pts.size(); n *= 2) {
+        const int j = std::countr_zero(n);
+        const std::vector<glm::vec2> prefix(pts.begin(), pts.begin() + std::ptrdiff_t(n));
+        for (int a = 0; a <= j; ++a)
+            for (int c : histogram(prefix, 1 << a, 1 << (j - a)))
+                if (c != 1) return false;
+    }
+    return true;
+}
+
+}  // namespace
+
+// Burley's shuffled, scrambled Sobol' points are a (0,2)-sequence: every
+// power-of-two prefix is a (0,m,2)-net, for every seed. Independent random
+// points are not (the naive sampler clumps): the same check fails on them.
+TEST(Sampler, SobolPrefixesAreElementaryNets) {
+    for (std::uint64_t pixel : {0ull, 1ull, 0x123456789abcdefull, ~0ull}) {
+        const PixelSampler sobol(SamplerKind::Sobol, 1024, hash(7, pixel)), random(SamplerKind::Random, 1024, hash(7, pixel));
+        std::vector<glm::vec2> s, r;
+        for (std::uint32_t i = 0; i < 1024; ++i) {
+            s.push_back(sobol(i));
+            r.push_back(random(i));
+        }
+        EXPECT_TRUE(prefixes_are_nets(s)) << "pixel " << pixel;
+        EXPECT_FALSE(prefixes_are_nets(r)) << "pixel " << pixel;
+    }
+    // The light samples' Sobol' points (index s n + j): a pixel's S n samples too.
+    const LightGrid g(4, 256, SamplerKind::Sobol);
+    std::vector<glm::vec2> pts;
+    for (std::uint32_t s = 0; s < 256; ++s)
+        for (std::uint32_t j = 0; j < 4; ++j) pts.push_back(light_sample(g, j, s, 0xfeedfacecafebeefull));
+    EXPECT_TRUE(prefixes_are_nets(pts));
+}
+
+// Jittered stratification: for n = m k, one sample in each cell of the
+// m x k grid; and every sampler keeps every sample inside [0, 1)^2.
+TEST(Sampler, StratifiedPutsOneSampleInEachCell) {
+    for (std::uint32_t n : {1u, 4u, 6u, 12u, 16u, 20u, 64u}) {
+        std::uint32_t m, k;
+        grid(n, m, k);
+        ASSERT_EQ(m * k, n);
+        for (std::uint64_t pixel = 0; pixel < 50; ++pixel) {
+            const PixelSampler st(SamplerKind::Stratified, n, hash(3, pixel));
+            std::vector<glm::vec2> pts;
+            for (std::uint32_t s = 0; s < n; ++s) pts.push_back(st(s));
+            for (int c : histogram(pts, int(m), int(k))) ASSERT_EQ(c, 1) << "n " << n << " pixel " << pixel;
+        }
+    }
+}
+
+// Each sampler is unbiased: over many pixels (and patterns), film and light
+// samples fill the unit square uniformly, also where n leaves cells of the
+// grid empty (stratified and CMJ then choose which per pixel). A bin of
+// an 8 x 8 histogram holds N / 64 points, give or take 5 standard deviations.
+TEST(Sampler, EverySamplerIsUniform) {
+    for (SamplerKind kind : all_kinds)
+        for (std::uint32_t n : {1u, 3u, 5u, 8u, 10u}) {
+            std::vector<glm::vec2> film, light;
+            const LightGrid g(n, 3, kind);
+            for (std::uint64_t pixel = 0; pixel < 4000; ++pixel) {
+                const PixelSampler ps(kind, n, hash(11, pixel));
+                for (std::uint32_t s = 0; s < n; ++s) {
+                    film.push_back(ps(s));
+                    light.push_back(light_sample(g, s % n, s % 3, hash(13, pixel)));
+                }
+            }
+            for (const auto* pts : {&film, &light}) {
+                for (const glm::vec2& p : *pts) {
+                    ASSERT_TRUE(p.x >= 0.0f && p.x < 1.0f && p.y >= 0.0f && p.y < 1.0f) << name_of(kind);
+                }
+                const double expect = double(pts->size()) / 64.0, sd = std::sqrt(expect * (1.0 - 1.0 / 64.0));
+                for (int c : histogram(*pts, 8, 8))
+                    EXPECT_NEAR(double(c), expect, 5.0 * sd) << name_of(kind) << " n " << n << (pts == &film ? " film" : " light");
+            }
+        }
+}
+
+// Progressive samplers: a sample does not depend on how many the pixel will
+// take (spp), nor a light sample on the pixel's camera samples (S), so the
+// window's + goes on from the samples done. CMJ's and the stratified grid's
+// patterns are built for n and change with it (there + restarts).
+TEST(Sampler, ProgressiveSamplersKeepTheirSamplesAsSamplesGrow) {
+    for (SamplerKind kind : all_kinds) {
+        const PixelSampler few(kind, 8, 0x9abcdefull), many(kind, 1024, 0x9abcdefull);
+        const LightGrid g8(4, 8, kind), g1024(4, 1024, kind);
+        bool same = true;
+        for (std::uint32_t s = 0; s < 8; ++s) {
+            same = same && few(s) == many(s);
+            for (std::uint32_t j = 0; j < 4; ++j) same = same && light_sample(g8, j, s, 77) == light_sample(g1024, j, s, 77);
+        }
+        EXPECT_EQ(same, progressive(kind)) << name_of(kind);
     }
 }

@@ -296,3 +296,28 @@ TEST(Window, StartupErrorIsShownInAWindow) {
     EXPECT_NE(title.find("raytracer: bad.toml:2:9: error: 'width' in [render] must be in [1, 16384], not 0"), std::string::npos) << title;
     EXPECT_EQ(status, 1);
 }
+
+// + with a progressive sampler goes on from the samples done instead of
+// starting again: the log says so, and the render saved after + from 2 spp
+// is the headless render at 4 spp, bit for bit.
+TEST(Window, PlusContinuesAProgressiveRender) {
+    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    const fs::path d = temp_dir("plus");
+    const std::string args = "default --width 96 --height 54 --sampler sobol";
+    ASSERT_EQ(drive(d, 240, args + " --spp 2",
+        "until_done() { for i in $(seq 100); do xdotool getwindowname $w | grep -q 'done, '$1' spp' && return; sleep 0.1; done; }\n"
+        "until_done 2\n"
+        "xdotool windowfocus --sync $w key plus\n"
+        "until_done 4\n"
+        "xdotool getwindowname $w > title.txt\n"
+        "xdotool windowfocus --sync $w key s\n"
+        "sleep 0.3\n"
+        "xdotool windowfocus --sync $w key Escape\n"),
+              0);
+    const std::string log = rt::test::read_text(d / "log.txt");
+    EXPECT_NE(log.find("continuing from 2 spp to 4 spp"), std::string::npos) << log;
+    EXPECT_NE(rt::test::read_text(d / "title.txt").find("done, 4 spp"), std::string::npos) << rt::test::read_text(d / "title.txt");
+    EXPECT_NE(rt::test::read_text(d / "title.txt").find("| sobol |"), std::string::npos) << rt::test::read_text(d / "title.txt");
+    ASSERT_EQ(sh(app + " " + args + " --spp 4 --headless --output \"" + (d / "headless.png").string() + "\" > /dev/null"), 0);
+    EXPECT_EQ(differing(d / "default-window.png", d / "headless.png"), 0);
+}

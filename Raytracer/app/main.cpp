@@ -113,9 +113,8 @@ void print_stats(const rt::Scene& scene, const rt::RenderSettings& rs, const rt:
     const int threads = rs.threads > 0 ? rs.threads : int(std::max(1u, std::thread::hardware_concurrency()));
     std::printf("scene          %s: %zu objects (%zu random spheres), %zu point lights, %zu area lights\n", scene.name.c_str(),
                 scene.primitive_count(), scene.generated_count(), scene.lights.size(), scene.area_lights.size());
-    std::printf("image          %d x %d, %d spp, depth %d, seed %llu, %s camera\n", rs.width, rs.height, rs.spp,
-                rs.max_depth, (unsigned long long)rs.seed,
-                rt::name(scene.camera.projection));
+    std::printf("image          %d x %d, %d spp (%s sampler), depth %d, seed %llu, %s camera\n", rs.width, rs.height, rs.spp,
+                rt::name(rs.sampler), rs.max_depth, (unsigned long long)rs.seed, rt::name(scene.camera.projection));
     if (!scene.area_lights.empty())
         std::printf("area lights    %d samples each, %s sampling, %s shadows\n", rs.light_samples, rt::name(rs.light_strategy),
                     rs.transmissive_shadows ? "transmissive" : "opaque");

@@ -113,7 +113,7 @@ Options parse_options(int argc, const char* const* argv) {
     cli.add_option("--seed", o.seed, "seed of every random number (same seed, same image)")
         ->check(in_range(0, std::numeric_limits<long long>::max()));
     cli.add_option("--spheres", o.spheres, "count of the scene's random spheres")->check(in_range(0, max_random_spheres));
-    std::string camera, structure, builder, strategy;
+    std::string camera, structure, builder, strategy, sampler;
     cli.add_option("--camera", camera, "camera model")->check(CLI::IsMember(all_names<Projection>()));
     cli.add_option("--threads", o.threads, "worker threads (0 = all hardware threads)")->check(in_range(0, 1024));
     cli.add_option("--structure", structure,
@@ -128,6 +128,11 @@ Options parse_options(int argc, const char* const* argv) {
                    "area-light sampling: area (uniform over the light) or solid-angle (uniform over the solid angle it "
                    "subtends; the default, less noise for large and near lights)")
         ->check(CLI::IsMember(all_names<LightStrategy>()));
+    cli.add_option("--sampler", sampler,
+                   "how samples are placed in the pixel and on area lights: random (independent), stratified "
+                   "(jittered grid), cmj (correlated multi-jittered; the default) or sobol (Owen-scrambled Sobol'); "
+                   "random and sobol are progressive")
+        ->check(CLI::IsMember(all_names<SamplerKind>()));
     cli.add_option("--leaf", o.leaf, "most objects per BVH leaf (default 4)")->check(in_range(1, 64));
     cli.add_option("--output,-o", o.output, "output image: .png (tone-mapped) or .pfm (linear float)")
         ->check(CLI::Validator(
@@ -174,6 +179,7 @@ Options parse_options(int argc, const char* const* argv) {
     if (!structure.empty()) o.structure = from_name<Structure>(structure);
     if (!builder.empty()) o.builder = from_name<BvhBuilder>(builder);
     if (!strategy.empty()) o.light_strategy = from_name<LightStrategy>(strategy);
+    if (!sampler.empty()) o.sampler = from_name<SamplerKind>(sampler);
     return o;
 }
 
@@ -190,6 +196,7 @@ void apply_options(const Options& o, Scene& scene) {
     if (o.leaf) r.bvh.max_leaf = *o.leaf;
     if (o.light_samples) r.light_samples = *o.light_samples;
     if (o.light_strategy) r.light_strategy = *o.light_strategy;
+    if (o.sampler) r.sampler = *o.sampler;
     if (o.camera) scene.camera.projection = *o.camera;
     if (o.spheres) {
         if (scene.random_spheres.empty())

@@ -41,7 +41,7 @@ const char* const keys[][2] = {
     {"C", "reset the camera to the scene's"},
     {"O", "orthographic / perspective"},
     {"B", "next structure: none, bvh, mix"},
-    {"+ / -", "double / halve the samples per pixel (restarts)"},
+    {"+ / -", "double / halve the samples per pixel (+ continues with random, sobol)"},
     {"] / [", "double / halve the light samples per area light (restarts)"},
     {"drag", "orbit around the look-at point (across the window: 180 degrees)"},
     {"wheel", "zoom"},
@@ -72,9 +72,11 @@ public:
     const RenderSettings& settings() const { return full_; }  // as last rendered (B, + and - change them)
 
 private:
-    void start(bool coarse);
+    // resume: continue from the last complete pass's sums (a progressive
+    // sampler, only spp raised since); otherwise a render from sample 0.
+    void start(bool coarse, bool resume = false);
     void stop();
-    void worker(bool coarse, int step);
+    void worker(bool coarse, int step, bool resume);
     void handle(const sf::Event& e);
     void upload();
     void draw();
@@ -110,6 +112,8 @@ private:
     std::thread thread_;
     std::atomic<bool> cancel_{false}, finished_{false};
     std::atomic<int> samples_done_{0};   // samples per pixel in the image so far
+    Image kept_sums_;                    // the sums after the last complete full-resolution pass (worker writes; read after join)
+    int kept_samples_ = 0;               // the samples in kept_sums_; 0: nothing to resume
     std::atomic<int> pass_samples_{0};   // samples of the pass in progress
     std::atomic<int> pass_tiles_done_{0};
     std::atomic<int> pass_tiles_{1};
@@ -140,30 +144,46 @@ void Preview::stop() {
 }
 
 // coarse: one sample on a grid 4 times coarser, for while the camera moves.
-void Preview::start(bool coarse) {
+void Preview::start(bool coarse, bool resume) {
     stop();
+    resume = resume && !coarse && kept_samples_ > 0 && kept_samples_ <= full_.spp;
+    if (!resume) kept_samples_ = 0;
     {
         std::lock_guard lock(mutex_);
         queue_.clear();
         shown_ = Image(full_.width, full_.height);  // black until rendered: a save shows what is done
         shown_coarse_ = coarse;
+        if (resume) {
+            // The image so far stays on screen (one tile: the whole image).
+            TileImage all;
+            all.rect = {0, 0, full_.width, full_.height};
+            const ToneMap tm{full_.white, full_.gamma};
+            for (int y = 0; y < full_.height; ++y)
+                for (int x = 0; x < full_.width; ++x) {
+                    const glm::vec3 c = kept_sums_.at(x, y) / float(kept_samples_);
+                    shown_.at(x, y) = c;
+                    for (float v : {c.r, c.g, c.b}) all.rgba.push_back(encode_channel(v, tm));
+                    all.rgba.push_back(255);
+                }
+            queue_.push_back(std::move(all));
+        }
     }
     finished_ = false;
-    samples_done_ = 0;
+    samples_done_ = resume ? kept_samples_ : 0;
     mrays_ = 0.0;  // not the previous render's speed
     started_ = Clock::now();
     const int step = coarse ? 4 : 1;
-    thread_ = std::thread([this, coarse, step] { worker(coarse, step); });
+    thread_ = std::thread([this, coarse, step, resume] { worker(coarse, step, resume); });
 }
 
-void Preview::worker(bool coarse, int step) {
+void Preview::worker(bool coarse, int step, bool resume) {
     // The pass's own job: the scene is not written to render differently.
     RenderParams rs = full_;
     rs.width = std::max(1, full_.width / step);
     rs.height = std::max(1, full_.height / step);
     const int tile = std::max(1, rs.tile);
     pass_tiles_ = ((rs.width + tile - 1) / tile) * ((rs.height + tile - 1) / tile);
-    Image sums(rs.width, rs.height), image(rs.width, rs.height);
+    Image sums = resume ? kept_sums_ : Image(rs.width, rs.height), image(rs.width, rs.height);
     const ToneMap tm{full_.white, full_.gamma};
     auto scaled = [&](const Tile& t) {
         return Tile{t.x0 * step, t.y0 * step, std::min(full_.width, t.x1 * step), std::min(full_.height, t.y1 * step)};
@@ -203,7 +223,9 @@ void Preview::worker(bool coarse, int step) {
     const int spp = rs.spp;
     RayStats total;
     double seconds = 0;
-    for (int first = 0; first < spp;) {
+    int first = resume ? kept_samples_ : 0;
+    if (resume) std::printf("continuing from %d spp to %d spp (%s sampler: the samples done stay)\n", first, spp, name(rs.sampler));
+    while (first < spp) {
         const int last = std::min(spp, std::max(first + 1, 2 * first));
         pass_samples_ = last - first;
         pass_tiles_done_ = 0;
@@ -214,6 +236,10 @@ void Preview::worker(bool coarse, int step) {
         mrays_ = seconds > 0 ? double(total.rays()) / seconds / 1e6 : 0.0;
         if (first == 0) first_pass_seconds_ = std::chrono::duration<double>(Clock::now() - started_).count();
         samples_done_ = last;
+        if (!coarse) {
+            kept_sums_ = sums;
+            kept_samples_ = last;
+        }
         first = last;
     }
     finished_seconds_ = std::chrono::duration<double>(Clock::now() - started_).count();
@@ -301,8 +327,8 @@ void Preview::update_title() {
     if (!load_error_.empty())
         std::snprintf(buf, sizeof buf, "raytracer: %s (the last good image is shown)", load_error_.c_str());
     else
-        std::snprintf(buf, sizeof buf, "raytracer: %s | %s | %d light samples | %.1f Mrays/s | %s/%s | %s | H: keys", scene_.name.c_str(),
-                      progress, full_.light_samples, mrays_.load(), name(full_.structure), name(full_.bvh.builder),
+        std::snprintf(buf, sizeof buf, "raytracer: %s | %s | %d light samples | %s | %.1f Mrays/s | %s/%s | %s | H: keys", scene_.name.c_str(),
+                      progress, full_.light_samples, name(full_.sampler), mrays_.load(), name(full_.structure), name(full_.bvh.builder),
                       name(scene_.camera.projection));
     window_.setTitle(buf);
 }
@@ -377,9 +403,12 @@ void Preview::handle(const sf::Event& e) {
                     return;
                 case sf::Keyboard::Add: case sf::Keyboard::Equal: case sf::Keyboard::Subtract: case sf::Keyboard::Hyphen:
                     stop();
-                    full_.spp = (e.key.code == sf::Keyboard::Add || e.key.code == sf::Keyboard::Equal) ? std::min(65536, full_.spp * 2)
-                                                                                                       : std::max(1, full_.spp / 2);
-                    start(false);
+                {
+                    const bool more = e.key.code == sf::Keyboard::Add || e.key.code == sf::Keyboard::Equal;
+                    full_.spp = more ? std::min(65536, full_.spp * 2) : std::max(1, full_.spp / 2);
+                    // A progressive sampler's samples stay valid for more samples: go on from them.
+                    start(false, more && progressive(full_.sampler));
+                }
                     return;
                 case sf::Keyboard::RBracket: case sf::Keyboard::LBracket:
                     stop();

@@ -100,7 +100,7 @@ namespace {
 glm::vec3 add_area_lights(glm::vec3 sum, const Scene& scene, const RenderParams& params, const SurfacePoint& sp,
                           const glm::vec3& origin, PathKey key, const Media& media, RayStats& stats) {
     if (scene.area_lights.empty()) return sum;
-    const LightGrid grid(std::uint32_t(std::max(1, params.light_samples)), std::uint32_t(std::max(1, params.spp)));
+    const LightGrid grid(std::uint32_t(std::max(1, params.light_samples)), std::uint32_t(std::max(1, params.spp)), params.sampler);
     for (std::size_t i = 0; i < scene.area_lights.size(); ++i) {
         const AreaLight& light = scene.area_lights[i];
         // A one-sided rectangle seen from behind gives nothing: no samples.

@@ -132,13 +132,11 @@ PixelRays::PixelRays(const RenderParams& params, int x, int y, int draws)
     : x_(x), y_(y),
       pixel_(hash(params.seed, std::uint64_t(y) * std::uint64_t(params.width) + std::uint64_t(x))),
       path_(hash(pixel_, 0x70617468ull)),  // "path"
-      cmj_(std::uint32_t(params.spp), std::uint32_t(pixel_)) {
-    cmj_.tabulate(std::uint32_t(draws));
-}
+      sampler_(params.sampler, std::uint32_t(params.spp), pixel_, std::uint32_t(draws)) {}
 
 glm::vec2 PixelRays::film(int s, PathKey* key) const {
     if (key) *key = {path_, std::uint32_t(s)};
-    const glm::vec2 j = cmj_(std::uint32_t(s));
+    const glm::vec2 j = sampler_(std::uint32_t(s));
     return {float(x_) + j.x, float(y_) + j.y};
 }
 

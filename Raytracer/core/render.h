@@ -74,7 +74,7 @@ public:
 private:
     int x_, y_;
     std::uint64_t pixel_, path_;
-    CmjPattern cmj_;
+    PixelSampler sampler_;
 };
 
 // PixelRays(params, x, y).ray(camera, s, key).

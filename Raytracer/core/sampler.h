@@ -8,6 +8,19 @@
 
 namespace rt {
 
+// How a pixel's samples and its light samples are placed. Each is seeded
+// per pixel, so images stay bit-identical across threads.
+enum class SamplerKind : std::uint8_t {
+    Random,      // independent uniform samples
+    Stratified,  // jittered: one sample in each cell of an m x k grid
+    Cmj,         // Kensler's correlated multi-jittered sampling, nested light samples (the default)
+    Sobol,       // Owen-scrambled, shuffled Sobol' (0,2)-sequence (Burley 2020)
+};
+
+// Any prefix of the samples is as well placed as the whole: samples
+// already taken stay valid when more are asked for (the window's +).
+constexpr bool progressive(SamplerKind k) { return k == SamplerKind::Random || k == SamplerKind::Sobol; }
+
 // SplitMix64's finaliser: a bijective 64-bit mix with full avalanche.
 inline std::uint64_t mix64(std::uint64_t z) {
     z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
@@ -42,6 +55,30 @@ inline std::uint32_t walk(std::uint32_t i, std::uint32_t l, std::uint32_t w, std
 inline std::uint32_t permute(std::uint32_t i, std::uint32_t l, std::uint32_t p) {
     return (walk(i, l, permute_mask(l), p) + p) % l;
 }
+inline std::uint32_t reverse_bits(std::uint32_t x) {
+    x = (x << 16) | (x >> 16);
+    x = ((x & 0x00ff00ffu) << 8) | ((x & 0xff00ff00u) >> 8);
+    x = ((x & 0x0f0f0f0fu) << 4) | ((x & 0xf0f0f0f0u) >> 4);
+    x = ((x & 0x33333333u) << 2) | ((x & 0xccccccccu) >> 2);
+    return ((x & 0x55555555u) << 1) | ((x & 0xaaaaaaaau) >> 1);
+}
+// Owen scrambling of a 32-bit fraction by a hash (Burley, "Practical
+// Hash-based Owen Scrambling", JCGT 9(4), 2020, after Laine and Karras):
+// each bit flipped by a function of the bits above it, so every dyadic
+// interval maps onto one of its own size.
+inline std::uint32_t owen_scramble(std::uint32_t x, std::uint32_t seed) {
+    x = reverse_bits(x);
+    x += seed;
+    x ^= x * 0x6c50b47cu; x ^= x * 0xb82f1e52u; x ^= x * 0xc7afe638u; x ^= x * 0x8d22f6e6u;
+    return reverse_bits(x);
+}
+// Sobol's second dimension as a 32-bit fraction (the first is the bit reversal of i).
+inline std::uint32_t sobol_y(std::uint32_t i) {
+    std::uint32_t r = 0;
+    for (std::uint32_t v = 1u << 31; i; i >>= 1, v ^= v >> 1)
+        if (i & 1u) r ^= v;
+    return r;
+}
 inline float randfloat(std::uint32_t i, std::uint32_t p) {
     i ^= p; i ^= i >> 17; i ^= i >> 10; i *= 0xb36534e5u; i ^= i >> 12; i ^= i >> 21;
     i *= 0x93fc4795u; i ^= 0xdf6e307fu; i ^= i >> 17; i *= 1u | p >> 18;
@@ -75,6 +112,11 @@ struct Grid {
 // grid cell and its own 1-D stratum of width 1 / (m k) in x and in y: for
 // n = m k (squares, and n = m (m + 1)) every stratum holds exactly one
 // sample, otherwise at most one. `pattern` decorrelates pixels.
+// One change from the memo: the sample index is permuted over all m k cells,
+// not over [0, n), so when n < m k the cells left empty differ from pixel to
+// pixel. Permuted over [0, n), the last cells of the grid are empty in every
+// pixel, and that part of each pixel is never sampled (n = 32: 3 of 35 cells;
+// Sampler.EverySamplerIsUniform). For n = m k nothing changes.
 //
 // CmjPattern: the n samples of one pattern, cmj_sample(s, n, pattern) for s in [0, n),
 // with what depends only on n and the pattern (the grid, the permutations'
@@ -83,7 +125,7 @@ class CmjPattern {
 public:
     CmjPattern(std::uint32_t n, std::uint32_t pattern)
         : m_(Grid(n).m), k_(Grid(n).k), inv_m_((std::uint64_t(1) << 32) / m_ + ((std::uint64_t(1) << 32) % m_ != 0)),
-          s_(n, pattern * 0x51633e2du), x_(m_, pattern * 0x68bc21ebu), y_(k_, pattern * 0x02e5be93u),
+          s_(m_ * k_, pattern * 0x51633e2du), x_(m_, pattern * 0x68bc21ebu), y_(k_, pattern * 0x02e5be93u),
           pjx_(pattern * 0x967a889bu), pjy_(pattern * 0x368cc8b7u) {}
 
     glm::vec2 operator()(std::uint32_t s) const {
@@ -132,6 +174,55 @@ private:
 
 inline glm::vec2 cmj_sample(std::uint32_t s, std::uint32_t n, std::uint32_t pattern) { return CmjPattern(n, pattern)(s); }
 
+// Point i of the 2-D Sobol' (0,2)-sequence, shuffled and scrambled as Burley
+// 2020 does: the index Owen-scrambled (a different order per seed, so two
+// dimensions drawn with different seeds are not correlated) and each
+// coordinate Owen-scrambled. Every prefix of 2^j points has one point in each
+// of the 2^j cells of any dyadic grid of that size (1 x 2^j, ..., 2^j x 1).
+inline glm::vec2 sobol_sample(std::uint32_t i, std::uint32_t seed) {
+    const std::uint32_t index = detail::owen_scramble(i, seed * 0x9e3779b9u + 0x7f4a7c15u);
+    const std::uint32_t x = detail::owen_scramble(detail::reverse_bits(index), seed * 0x2c1b3c6du + 0x297a2d39u);
+    const std::uint32_t y = detail::owen_scramble(detail::sobol_y(index), seed * 0x85ebca6bu + 0xc2b2ae35u);
+    return {float(x >> 8) * 0x1p-24f, float(y >> 8) * 0x1p-24f};
+}
+
+// Sample s of n of one pixel's 2-D film pattern in the unit square, for each
+// kind; `pattern` (the pixel's hash) decorrelates pixels. draws: how many
+// samples the caller takes (CMJ then tabulates its permutations: same values).
+class PixelSampler {
+public:
+    PixelSampler(SamplerKind kind, std::uint32_t n, std::uint64_t pattern, std::uint32_t draws = 1)
+        : kind_(kind), pattern_(pattern), grid_(kind == SamplerKind::Stratified ? n : 1),
+          cmj_(kind == SamplerKind::Cmj ? n : 1, std::uint32_t(pattern)) {
+        if (kind == SamplerKind::Cmj) cmj_.tabulate(draws);
+        full_ = n == grid_.m * grid_.k;
+    }
+
+    glm::vec2 operator()(std::uint32_t s) const {
+        switch (kind_) {
+            case SamplerKind::Cmj: return cmj_(s);
+            case SamplerKind::Sobol: return sobol_sample(s, std::uint32_t(pattern_ >> 32));
+            case SamplerKind::Stratified: {
+                // n of the m k cells: all of them when n = m k, else n chosen per pixel.
+                const std::uint32_t m = grid_.m, k = grid_.k;
+                const std::uint32_t cell = full_ ? s : detail::permute(s, m * k, std::uint32_t(pattern_ >> 32));
+                const std::uint64_t h = mix64(pattern_ ^ (std::uint64_t(s) + 1) * 0xd6e8feb86659fd93ull);
+                return {in_stratum(cell % m, to_unit_float(h), m), in_stratum(cell / m, to_unit_float(h << 24), k)};
+            }
+            case SamplerKind::Random: break;
+        }
+        const std::uint64_t h = mix64(pattern_ ^ (std::uint64_t(s) + 1) * 0xd6e8feb86659fd93ull);
+        return {to_unit_float(h), to_unit_float(h << 24)};
+    }
+
+private:
+    SamplerKind kind_;
+    bool full_ = true;  // stratified: n fills the grid
+    std::uint64_t pattern_;
+    Grid grid_;
+    CmjPattern cmj_;
+};
+
 // The random stream of a path: stream identifies the pixel and the branches
 // taken to this point (mirror, refraction), not the camera sample, which is
 // `sample`; light samples are stratified across a pixel's samples with it.
@@ -153,16 +244,31 @@ struct PathKey {
 // grid: one shadow ray per shading point at 16 samples per pixel gives 16
 // stratified light samples per pixel. key: the pixel, the branches taken and
 // the light, never the sample (that is s).
+//
+// The other samplers place light samples as they place film samples, one
+// pattern per light and path (key): random, independent; stratified, sample
+// j in its own cell of the m x k grid (n of the cells chosen per key when n
+// < m k), jittered, with no nesting across camera samples; Sobol', point s n
+// + j of the sequence, so a pixel's S n samples are a prefix of it and stay
+// well placed as S grows (progressive).
 struct LightGrid {
     std::uint32_t n, S;  // light samples per shading point, camera samples per pixel
     Grid cells, subs;    // m x k cells, a x b sub-cells
-    LightGrid(std::uint32_t n, std::uint32_t S) : n(n), S(S), cells(n), subs(S) {}
+    SamplerKind kind = SamplerKind::Cmj;
+    LightGrid(std::uint32_t n, std::uint32_t S, SamplerKind kind = SamplerKind::Cmj) : n(n), S(S), cells(n), subs(S), kind(kind) {}
 };
 
 // g once per shading point (not per sample).
 inline glm::vec2 light_sample(const LightGrid& g, std::uint32_t j, std::uint32_t s, std::uint64_t key) {
     const std::uint32_t n = g.n, S = g.S, m = g.cells.m, k = g.cells.k, a = g.subs.m, b = g.subs.k;
     const auto p = std::uint32_t(key), q = std::uint32_t(key >> 32);
+    if (g.kind != SamplerKind::Cmj) [[unlikely]] {
+        if (g.kind == SamplerKind::Sobol) return sobol_sample(s * n + j, p ^ q);
+        const std::uint64_t h = mix64(key ^ (std::uint64_t(j) << 32 | s) * 0x94d049bb133111ebull);
+        if (g.kind == SamplerKind::Random) return {to_unit_float(h), to_unit_float(h << 24)};
+        const std::uint32_t cell = n == m * k ? j : detail::permute(j, m * k, p * 0x51633e2du);
+        return {in_stratum(cell % m, to_unit_float(h), m), in_stratum(cell / m, to_unit_float(h << 24), k)};
+    }
     const std::uint32_t cell = n == m * k ? j : detail::permute(j, m * k, p * 0x51633e2du);
     const std::uint32_t sub = S == 1 ? 0 : detail::permute(s, a * b, (q ^ (cell * 0x9e3779b9u)) * 0x68bc21ebu);
     const std::uint64_t h = mix64(key ^ (std::uint64_t(j) << 32 | s) * 0x94d049bb133111ebull);

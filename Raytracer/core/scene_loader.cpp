@@ -235,7 +235,7 @@ void read_camera(const Reader& r, Scene& scene) {
 
 void read_render(const Reader& r, RenderSettings& s, glm::vec3& background) {
     r.check_keys({"width", "height", "spp", "max_depth", "seed", "background", "white", "gamma", "light_samples",
-                  "light_strategy", "min_weight", "transmissive_shadows"});
+                  "light_strategy", "min_weight", "transmissive_shadows", "sampler"});
     s.width = int(r.integer("width", s.width, 1, 16384));
     s.height = int(r.integer("height", s.height, 1, 16384));
     s.spp = int(r.integer("spp", s.spp, 1, 65536));
@@ -243,6 +243,7 @@ void read_render(const Reader& r, RenderSettings& s, glm::vec3& background) {
     s.seed = std::uint64_t(r.integer("seed", std::int64_t(s.seed), 0, INT64_MAX));
     s.light_samples = int(r.integer("light_samples", s.light_samples, 1, 4096));
     s.light_strategy = r.choice("light_strategy", s.light_strategy);
+    s.sampler = r.choice("sampler", s.sampler);
     s.min_weight = r.non_negative("min_weight", s.min_weight);
     if (s.min_weight > 1.0f) r.fail_at("min_weight", "'min_weight' in [render] must be at most 1 (the weight of a camera ray)");
     s.transmissive_shadows = r.boolean("transmissive_shadows", s.transmissive_shadows);

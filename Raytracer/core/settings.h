@@ -6,6 +6,7 @@
 #include <cstdint>
 
 #include "bvh_build.h"
+#include "sampler.h"
 
 namespace rt {
 
@@ -31,7 +32,8 @@ struct StructureParams {
 struct RenderParams {
     int width = 640;                        // image width in pixels
     int height = 480;                       // image height in pixels
-    int spp = 4;                            // samples per pixel, stratified and jittered inside the pixel
+    int spp = 4;                            // samples per pixel, placed inside the pixel by the sampler
+    SamplerKind sampler = SamplerKind::Cmj;  // how the film and light samples are placed (sampler.h)
     int max_depth = 3;                      // most mirror and glass bounces after the camera ray; deeper paths add black
     int light_samples = 16;                 // shadow samples per area light per shading point (stratified); 16 by measurement
     LightStrategy light_strategy = LightStrategy::SolidAngle;  // how area lights are sampled; solid angle by measurement
