@@ -32,14 +32,14 @@ python3 "$root/bench/plot.py" "$out/sweep/sweep.csv"
 mkdir "$out/again" && python3 "$root/bench/plot.py" "$out/sweep/sweep.csv" "$out/again" > /dev/null
 for f in "$out"/again/*; do cmp -s "$f" "$out/sweep/$(basename "$f")" || { echo "chart $(basename "$f") differs when redrawn"; exit 1; }; done
 # Every script answers --help (exit 0) and refuses an unknown option.
-for s in bench/plot.py bench/sweep.py bench/scale.py bench/interrupt.py bench/lights.py; do
+for s in bench/plot.py bench/sweep.py bench/scale.py bench/interrupt.py bench/lights.py bench/accuracy.py bench/accuracy_plot.py; do
   python3 "$root/$s" --help > /dev/null || { echo "$s --help failed"; exit 1; }
   ! python3 "$root/$s" --no-such-option > /dev/null 2>&1 || { echo "$s took an unknown option"; exit 1; }
 done
-for s in scripts/setup.sh scripts/test.sh scripts/tsan.sh scripts/fuzz.sh scripts/render.sh bench/sweep.sh bench/scale.sh; do
+for s in scripts/setup.sh scripts/test.sh scripts/tsan.sh scripts/fuzz.sh scripts/render.sh bench/sweep.sh bench/scale.sh bench/accuracy.sh; do
   bash "$root/$s" --help > /dev/null || { echo "$s --help failed"; exit 1; }
 done
-for s in scripts/setup.sh scripts/test.sh scripts/tsan.sh scripts/fuzz.sh bench/sweep.sh bench/scale.sh; do
+for s in scripts/setup.sh scripts/test.sh scripts/tsan.sh scripts/fuzz.sh bench/sweep.sh bench/scale.sh bench/accuracy.sh; do
   ! bash "$root/$s" --no-such-option > /dev/null 2>&1 || { echo "$s took an unknown option"; exit 1; }
 done
 for chart in build_time render_time time_saved percent_saved speedup tests_per_ray; do
@@ -52,6 +52,22 @@ bash "$root/bench/sweep.sh" --quick --scene original-next --app "$app" --out "$o
 grep -q original-next "$out/next/sweep.csv" || { echo "original-next sweep does not name its scene"; exit 1; }
 python3 "$root/bench/lights.py" --quick --app "$app" --out "$out/lights" > /dev/null
 [ "$(($(wc -l < "$out/lights/lights.csv") - 1))" -eq 8 ] || { echo "lights table incomplete"; exit 1; }
+
+# The accuracy sweep (references, errors, FLIP when it installs), its resume, its charts.
+bash "$root/bench/accuracy.sh" --quick --app "$app" --out "$out/accuracy" > "$out/accuracy.log" || { cat "$out/accuracy.log"; exit 1; }
+[ "$(($(wc -l < "$out/accuracy/accuracy.csv") - 1))" -eq 32 ] || { echo "accuracy sweep incomplete"; exit 1; }
+bash "$root/bench/accuracy.sh" --quick --app "$app" --out "$out/accuracy" | grep -q "0 runs to do" || { echo "accuracy resume redid rows"; exit 1; }
+python3 "$root/bench/accuracy_plot.py" "$out/accuracy/accuracy.csv" > "$out/accuracy/tables.md"
+for chart in error_vs_spp frontier; do
+  [ -s "$out/accuracy/$chart.png" ] && [ -s "$out/accuracy/$chart.svg" ] || { echo "missing accuracy chart $chart"; exit 1; }
+done
+# Errors fall with samples: sobol's RMSE at 8 spp is below its RMSE at 1 spp.
+/usr/bin/python3 - "$out/accuracy/accuracy.csv" <<'PY' || { echo "accuracy: errors do not fall with samples"; exit 1; }
+import csv, sys
+rmse = {int(r["spp"]): float(r["rmse"]) for r in csv.DictReader(open(sys.argv[1]))
+        if r["sampler"] == "sobol" and r["light_samples"] == "1"}
+sys.exit(0 if rmse[8] < 0.5 * rmse[1] else 1)
+PY
 
 bash "$root/bench/scale.sh" --app "$app" --counts 1000,2000 --repeats 1 --width 16 --height 16 --out "$out/scale"
 [ -s "$out/scale/cost_per_ray.png" ] && grep -q "per doubling of N" "$out/scale/slopes.txt" || { echo "scale sweep incomplete"; exit 1; }

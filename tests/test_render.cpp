@@ -329,7 +329,7 @@ TEST(Render, EverySamplerIsBitIdenticalAndProgressiveOnesContinue) {
 // tile sizes, structures and builders: every random number comes from the
 // pixel, the sample, the branch and the light, never from the order of work.
 TEST(Render, NewScenesAreBitIdenticalAcrossThreadsTilesStructuresAndBuilders) {
-    for (const char* name : {"scenes/default.toml", "scenes/original-next.toml", "scenes/cornell.toml"}) {
+    for (const char* name : {"scenes/default.toml", "scenes/original-next.toml", "scenes/cornell.toml", "scenes/glass.toml"}) {
         Scene s = load_scene(test::source_path(name));
         RenderSettings rs = test::sized(s.render, 48, 40, 2);
         rs.threads = 1;

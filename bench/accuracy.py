@@ -1,0 +1,281 @@
+#!/usr/bin/env python3
+"""Errors against a reference, and their cost (bench/accuracy.sh runs this).
+
+For each scene, a reference image: the mean of two renders with the Sobol'
+sampler at --ref-spp samples per pixel and 16 light samples, seeds 1001 and
+1002, at 128 x 128 (refs/SCENE.pfm, kept out of git; refs.csv says what each
+cost). Its own noise is the RMS of half the two renders' difference (the
+standard error of their mean, per pixel and channel).
+
+Then one run per (scene, sampler, samples per pixel, light samples, light
+strategy) as a separate process, seed 1: its render time (the app's own
+`render ms`, load excluded) and its errors against the reference in linear
+radiance, computed here: RMSE, and relative MSE as pbrt and Mitsuba report it
+(per channel (x - r)^2 / (r^2 + 0.01), averaged); and the mean LDR-FLIP of
+the scene's own tone-mapped image, with NVIDIA's flip-evaluator, which the
+first run installs from PyPI into bench/.venv-flip (optional: when that
+fails, or with --no-flip, the column stays empty). One CSV row per run, flushed as it finishes; a second call with the
+same output folder skips the rows already there. Progress and the time left
+are printed. Samples per pixel run 1 to 256 in powers of two (to 1024 for cmj
+and sobol), light samples 1, 4 and 16, with spp x light samples at most
+--budget (default 4096: the costliest corner, 1024 spp at 16 light samples,
+is left out; the README says what the sweep costs).
+
+Standard library only for the runs and metrics; bench/accuracy_plot.py draws
+the charts (matplotlib).
+"""
+import argparse
+import csv
+import math
+import os
+import struct
+import subprocess
+import sys
+import tempfile
+import time
+import tomllib
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+sys.path.insert(0, HERE)
+import sweep  # noqa: E402  (cpu_name, build_info, commit, ensure_app, parse_raw, fmt_time)
+
+SCENES = ["default", "cornell", "original-next", "glass"]
+SAMPLERS = ["random", "stratified", "cmj", "sobol"]
+MAX_SPP = {"random": 256, "stratified": 256, "cmj": 1024, "sobol": 1024}
+LIGHT_SAMPLES = [1, 4, 16]
+STRATEGIES = ["area", "solid-angle"]
+
+FIELDS = ["scene", "sampler", "spp", "light_samples", "light_strategy", "seed", "width", "height",
+          "render_ms", "rays", "rmse", "relmse", "flip", "ref_noise", "ref_spp",
+          "cpu", "threads", "isa", "ftz", "commit", "date"]
+KEY = ("scene", "sampler", "spp", "light_samples", "light_strategy", "seed", "width", "height")
+REF_FIELDS = ["scene", "width", "height", "spp", "light_samples", "seconds", "noise", "mean", "cpu", "commit", "date"]
+
+
+def read_pfm(path):
+    """(width, height, floats) of a colour PFM, rows in file order."""
+    with open(path, "rb") as f:
+        if f.readline().strip() != b"PF":
+            raise ValueError(f"{path}: not a colour PFM")
+        w, h = map(int, f.readline().split())
+        scale = float(f.readline())
+        data = f.read()
+    fmt = ("<" if scale < 0 else ">") + f"{w * h * 3}f"
+    return w, h, struct.unpack(fmt, data[:w * h * 12])
+
+
+def write_pfm(path, w, h, values):
+    with open(path, "wb") as f:
+        f.write(f"PF\n{w} {h}\n-1.0\n".encode())
+        f.write(struct.pack(f"<{len(values)}f", *values))
+
+
+def rmse(x, r):
+    return math.sqrt(sum((a - b) ** 2 for a, b in zip(x, r)) / len(r))
+
+
+def relmse(x, r):
+    return sum((a - b) ** 2 / (b * b + 0.01) for a, b in zip(x, r)) / len(r)
+
+
+def scene_path(name):
+    return name if name.endswith(".toml") else os.path.join(ROOT, "scenes", name + ".toml")
+
+
+def tone_map(scene):
+    """(white, gamma) of the scene's PNG encoding, for LDR-FLIP."""
+    with open(scene_path(scene), "rb") as f:
+        r = tomllib.load(f).get("render", {})
+    return float(r.get("white", 1.0)), float(r.get("gamma", 2.2))
+
+
+VENV = os.path.join(HERE, ".venv-flip")
+VENV_PYTHON = os.path.join(VENV, "bin", "python")
+
+
+def install_flip():
+    """NVIDIA's flip-evaluator (and numpy) from PyPI into bench/.venv-flip,
+    once; on failure the venv is removed and the sweep goes on without FLIP."""
+    if os.path.exists(VENV_PYTHON):
+        return
+    print(f"accuracy: installing flip-evaluator into {VENV}", flush=True)
+    log = VENV + ".log"
+    with open(log, "w") as f:
+        ok = all(subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT).returncode == 0 for cmd in (
+            [sys.executable, "-m", "venv", VENV],
+            [VENV_PYTHON, "-m", "pip", "install", "-q", "flip-evaluator", "numpy"],
+            [VENV_PYTHON, "-c", "import flip_evaluator, numpy"]))
+    if not ok:
+        print(f"accuracy: could not install flip-evaluator (see {log})", flush=True)
+        subprocess.run(["rm", "-rf", VENV])
+
+
+class Flip:
+    """A FLIP worker process (bench/flip_worker.py under the venv's Python),
+    or None when the evaluator is not installed."""
+
+    def __init__(self, python):
+        self.proc = None
+        if not python or not os.path.exists(python):
+            return
+        self.proc = subprocess.Popen([python, os.path.join(HERE, "flip_worker.py")], stdin=subprocess.PIPE,
+                                     stdout=subprocess.PIPE, text=True)
+        if self.proc.stdout.readline().strip() != "ready":
+            self.proc = None
+
+    def __call__(self, ref, test, white, gamma):
+        if self.proc is None:
+            return ""
+        self.proc.stdin.write(f"{ref}\t{test}\t{white}\t{gamma}\n")
+        self.proc.stdin.flush()
+        return self.proc.stdout.readline().strip()
+
+
+def render(app, scene, out, w, h, spp, sampler, ls, strategy, seed, threads):
+    cmd = [app, scene_path(scene), "--headless", "--stats", "--width", str(w), "--height", str(h), "--spp", str(spp),
+           "--sampler", sampler, "--light-samples", str(ls), "--light-strategy", strategy, "--seed", str(seed),
+           "--output", out]
+    if threads:
+        cmd += ["--threads", str(threads)]
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    if p.returncode != 0:
+        raise RuntimeError(f"{' '.join(cmd)} failed ({p.returncode}): {p.stderr.strip()}")
+    return sweep.parse_raw(p.stdout)
+
+
+def plan(scenes, quick, budget):
+    runs = []
+    for scene in scenes:
+        for sampler in SAMPLERS:
+            top = 8 if quick else MAX_SPP[sampler]
+            for ls in ([1, 4] if quick else LIGHT_SAMPLES):
+                for strategy in (["solid-angle"] if quick else STRATEGIES):
+                    spp = 1
+                    while spp <= top and spp * ls <= budget:
+                        runs.append((scene, sampler, spp, ls, strategy))
+                        spp *= 2
+    return runs
+
+
+def cost(run):
+    """Relative cost of a run: camera samples times (shading + light samples), measured on original-next."""
+    _, _, spp, ls, _ = run
+    return spp * (0.5 + ls)
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--app", help="raytracer executable (default: build/raytracer, built when missing)")
+    p.add_argument("--out", default=os.path.join(ROOT, "bench", "results", "accuracy"), help="output folder")
+    p.add_argument("--scenes", default=",".join(SCENES), help="comma-separated scene names or files")
+    p.add_argument("--size", type=int, default=128, help="image width and height (default 128)")
+    p.add_argument("--ref-spp", type=int, default=4096, help="samples per pixel of each of the two reference renders")
+    p.add_argument("--budget", type=int, default=4096, help="largest spp x light samples of a run (default 4096)")
+    p.add_argument("--refs-only", action="store_true", help="make the references, then stop")
+    p.add_argument("--threads", type=int, default=0, help="render threads (default: all)")
+    p.add_argument("--flip-python", default=VENV_PYTHON,
+                   help="a Python with flip-evaluator (default: bench/.venv-flip, made on the first run)")
+    p.add_argument("--no-flip", action="store_true", help="no FLIP column (nothing installed)")
+    p.add_argument("--quick", action="store_true", help="seconds, for CI: cornell at 24 x 24, spp 1 to 8, a small reference")
+    a = p.parse_args()
+
+    app, build_dir = sweep.ensure_app(a.app)
+    scenes = ["cornell"] if a.quick else [s for s in a.scenes.split(",") if s]
+    size = 24 if a.quick else a.size
+    ref_spp = 256 if a.quick else a.ref_spp
+    os.makedirs(os.path.join(a.out, "refs"), exist_ok=True)
+    cpu, stamp, rev = sweep.cpu_name(), time.strftime("%Y-%m-%d"), sweep.commit()
+    if not a.no_flip and a.flip_python == VENV_PYTHON:
+        install_flip()
+    flip = Flip(None if a.no_flip else a.flip_python)
+    if flip.proc is None and not a.no_flip:
+        print(f"accuracy: FLIP not available (no flip-evaluator at {a.flip_python}); the sweep runs without it", flush=True)
+    tmp = tempfile.mkdtemp(prefix="accuracy-")
+
+    # References.
+    refs_csv = os.path.join(a.out, "refs.csv")
+    refs = {}
+    if os.path.exists(refs_csv):
+        with open(refs_csv) as f:
+            for row in csv.DictReader(f):
+                refs[(row["scene"], int(row["width"]), int(row["spp"]))] = row
+    for scene in scenes:
+        path = os.path.join(a.out, "refs", f"{scene}-{size}.pfm")
+        key = (scene, size, ref_spp)
+        if key in refs and os.path.exists(path):
+            continue
+        print(f"accuracy: reference for {scene}: 2 x {ref_spp} spp, 16 light samples, {size} x {size}", flush=True)
+        t0 = time.monotonic()
+        halves = []
+        for seed in (1001, 1002):
+            out = os.path.join(tmp, f"ref-{seed}.pfm")
+            render(app, scene, out, size, size, ref_spp, "sobol", 16, "solid-angle", seed, a.threads)
+            halves.append(read_pfm(out)[2])
+        seconds = time.monotonic() - t0
+        mean = [(x + y) / 2 for x, y in zip(*halves)]
+        noise = math.sqrt(sum(((x - y) / 2) ** 2 for x, y in zip(*halves)) / len(mean))
+        write_pfm(path, size, size, mean)
+        row = {"scene": scene, "width": size, "height": size, "spp": ref_spp, "light_samples": 16,
+               "seconds": f"{seconds:.1f}", "noise": f"{noise:.6g}", "mean": f"{sum(mean) / len(mean):.6g}",
+               "cpu": cpu, "commit": rev, "date": stamp}
+        new = not os.path.exists(refs_csv)
+        with open(refs_csv, "a", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=REF_FIELDS)
+            if new:
+                w.writeheader()
+            w.writerow(row)
+        refs[key] = row
+        print(f"accuracy: reference for {scene} took {seconds:.0f} s, its noise (RMS) {noise:.3g}", flush=True)
+
+    if a.refs_only:
+        return
+    # The sweep.
+    csv_path = os.path.join(a.out, "accuracy.csv")
+    done = set()
+    if os.path.exists(csv_path):
+        with open(csv_path) as f:
+            for row in csv.DictReader(f):
+                done.add(tuple(row[k] for k in KEY))
+    todo = [r for r in plan(scenes, a.quick, a.budget)
+            if (r[0], r[1], str(r[2]), str(r[3]), r[4], "1", str(size), str(size)) not in done]
+    print(f"accuracy: {len(todo)} runs to do", flush=True)
+    new = not os.path.exists(csv_path)
+    f = open(csv_path, "a", newline="")
+    writer = csv.DictWriter(f, fieldnames=FIELDS)
+    if new:
+        writer.writeheader()
+    tone = {s: tone_map(s) for s in scenes}
+    ref_pixels = {s: read_pfm(os.path.join(a.out, "refs", f"{s}-{size}.pfm"))[2] for s in scenes}
+    spent, spent_cost = 0.0, 0.0
+    total_cost = sum(cost(r) for r in todo)
+    for i, run in enumerate(todo):
+        scene, sampler, spp, ls, strategy = run
+        out = os.path.join(tmp, "run.pfm")
+        t0 = time.monotonic()
+        raw = render(app, scene, out, size, size, spp, sampler, ls, strategy, 1, a.threads)
+        pixels = read_pfm(out)[2]
+        ref = ref_pixels[scene]
+        row = {"scene": scene, "sampler": sampler, "spp": spp, "light_samples": ls, "light_strategy": strategy,
+               "seed": 1, "width": size, "height": size, "render_ms": raw["render_ms"],
+               "rays": int(raw["camera"]) + int(raw["shadow"]) + int(raw["reflection"]) + int(raw["refraction"]),
+               "rmse": f"{rmse(pixels, ref):.6g}", "relmse": f"{relmse(pixels, ref):.6g}",
+               "flip": flip(os.path.join(a.out, "refs", f"{scene}-{size}.pfm"), out, *tone[scene]),
+               "ref_noise": refs[(scene, size, ref_spp)]["noise"], "ref_spp": ref_spp,
+               "cpu": cpu, "threads": raw["threads"], "isa": raw.get("isa", ""), "ftz": raw.get("ftz", ""),
+               "commit": rev, "date": stamp}
+        writer.writerow(row)
+        f.flush()
+        os.fsync(f.fileno())
+        spent += time.monotonic() - t0
+        spent_cost += cost(run)
+        left = spent / spent_cost * (total_cost - spent_cost)
+        print(f"[{i + 1}/{len(todo)}] {scene} {sampler} spp {spp} light {ls} {strategy}: rmse {row['rmse']}"
+              f"{', flip ' + row['flip'] if row['flip'] else ''}, {float(raw['render_ms']):.0f} ms; "
+              f"about {sweep.fmt_time(left)} left", flush=True)
+    f.close()
+    print(f"accuracy: wrote {csv_path}; charts: python3 bench/accuracy_plot.py {csv_path}", flush=True)
+
+
+if __name__ == "__main__":
+    main()

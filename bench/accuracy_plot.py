@@ -1,0 +1,182 @@
+#!/usr/bin/env python3
+"""Charts of bench/accuracy.py's CSV: python3 bench/accuracy_plot.py [CSV] [--out DIR]
+
+- error_vs_spp: RMSE against samples per pixel on log-log axes, one line per
+  sampler (1 light sample, solid-angle strategy), each with its fitted slope
+  (least squares on log RMSE over the points at least 10 times the
+  reference's noise; the dotted line marks that floor).
+- frontier: RMSE against render time, every method (sampler, light samples,
+  strategy) a curve over its sample counts, the Pareto front (no other run
+  both faster and more accurate) drawn in black.
+- flip_frontier: the same with mean LDR-FLIP, when the CSV has FLIP values.
+
+Also writes slopes.csv (every method's fitted slope) and front.csv (the runs
+on each scene's front), and prints both as tables.
+"""
+import argparse
+import csv
+import math
+import os
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+import mpl  # noqa: E402
+
+SAMPLER_COLORS = {"random": "tab:gray", "stratified": "tab:orange", "cmj": "tab:blue", "sobol": "tab:green"}
+LS_LINES = {1: "-", 4: "--", 16: ":"}
+STRATEGY_MARKERS = {"solid-angle": "o", "area": "s"}
+
+
+def fit_slope(points):
+    """Least-squares slope of log y against log x; None with fewer than 3 points."""
+    if len(points) < 3:
+        return None
+    xs = [math.log(x) for x, _ in points]
+    ys = [math.log(y) for _, y in points]
+    mx, my = sum(xs) / len(xs), sum(ys) / len(ys)
+    sxx = sum((x - mx) ** 2 for x in xs)
+    return sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sxx if sxx else None
+
+
+def pareto(points):
+    """The points no other point beats in both coordinates (time, error), by time."""
+    front, best = [], math.inf
+    for p in sorted(points, key=lambda p: (p[0], p[1])):
+        if p[1] < best:
+            front.append(p)
+            best = p[1]
+    return front
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("csv", nargs="?", default=os.path.join(HERE, "results", "accuracy", "accuracy.csv"))
+    p.add_argument("--out", help="chart folder (default: the CSV's folder)")
+    a = p.parse_args()
+    mpl.ensure_matplotlib(__file__)
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out = a.out or os.path.dirname(os.path.abspath(a.csv))
+    with open(a.csv) as f:
+        rows = list(csv.DictReader(f))
+    if not rows:
+        sys.exit("accuracy_plot: no rows")
+    for r in rows:
+        r["spp"], r["light_samples"] = int(r["spp"]), int(r["light_samples"])
+        r["seconds"] = float(r["render_ms"]) / 1000.0
+        r["rmse"], r["ref_noise"] = float(r["rmse"]), float(r["ref_noise"])
+        r["flip"] = float(r["flip"]) if r.get("flip") else None
+    scenes = list(dict.fromkeys(r["scene"] for r in rows))
+    setting = (f"\n{rows[0]['width']} x {rows[0]['height']}, seed 1, reference 2 x {rows[0]['ref_spp']} spp Sobol', "
+               f"{rows[0]['cpu']}, {rows[0]['threads']} threads, commit {rows[0]['commit']}")
+
+    def method(r):
+        return (r["sampler"], r["light_samples"], r["light_strategy"])
+
+    def grid(n):
+        cols = min(2, n)
+        rows_ = (n + cols - 1) // cols
+        fig, axes = plt.subplots(rows_, cols, figsize=(6.2 * cols + 2.2, 4.4 * rows_), squeeze=False)
+        for ax in axes.flat[n:]:
+            ax.set_visible(False)
+        return fig, list(axes.flat)
+
+    # Slopes of every method.
+    slopes = []
+    for scene in scenes:
+        for m in dict.fromkeys(method(r) for r in rows if r["scene"] == scene):
+            pts = [(r["spp"], r["rmse"]) for r in rows if r["scene"] == scene and method(r) == m
+                   and r["rmse"] >= 10 * r["ref_noise"]]
+            s = fit_slope(pts)
+            slopes.append({"scene": scene, "sampler": m[0], "light_samples": m[1], "light_strategy": m[2],
+                           "slope": "" if s is None else f"{s:.3f}", "points": len(pts)})
+    with open(os.path.join(out, "slopes.csv"), "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(slopes[0]))
+        w.writeheader()
+        w.writerows(slopes)
+
+    # Error against samples per pixel.
+    fig, axes = grid(len(scenes))
+    for ax, scene in zip(axes, scenes):
+        noise = max(r["ref_noise"] for r in rows if r["scene"] == scene)
+        for sampler, color in SAMPLER_COLORS.items():
+            pts = sorted((r["spp"], r["rmse"]) for r in rows if r["scene"] == scene and r["sampler"] == sampler
+                         and r["light_samples"] == 1 and r["light_strategy"] == "solid-angle")
+            if not pts:
+                continue
+            s = next((x["slope"] for x in slopes if x["scene"] == scene and x["sampler"] == sampler
+                      and x["light_samples"] == 1 and x["light_strategy"] == "solid-angle"), "")
+            ax.plot(*zip(*pts), color=color, marker="o", markersize=3.5, label=f"{sampler}, slope {s or 'n/a'}")
+            ax.annotate(f"{float(s):+.2f}" if s else "", pts[-1], textcoords="offset points", xytext=(4, 0),
+                        fontsize=8, color=color, va="center")
+        ax.axhline(10 * noise, color="black", linestyle=":", linewidth=0.8)
+        ax.annotate("10 x the reference's noise", (1, 10 * noise), textcoords="offset points", xytext=(2, 3), fontsize=7)
+        ax.set_xscale("log", base=2)
+        ax.set_yscale("log")
+        ax.set_xlabel("samples per pixel")
+        ax.set_ylabel("RMSE (linear radiance)")
+        ax.set_title(f"{scene}: 1 light sample, solid angle", fontsize=10)
+        ax.grid(True, which="both", alpha=0.3)
+        mpl.legend_outside(ax)
+    fig.suptitle(f"Error against samples per pixel ({setting})", fontsize=9)
+    mpl.save_figure(fig, out, "error_vs_spp")
+
+    # The speed-accuracy frontier.
+    fronts = []
+    for metric, name, label in (("rmse", "frontier", "RMSE (linear radiance)"), ("flip", "flip_frontier", "mean LDR-FLIP")):
+        if metric == "flip" and not any(r["flip"] is not None for r in rows):
+            continue
+        fig, axes = grid(len(scenes))
+        for ax, scene in zip(axes, scenes):
+            mine = [r for r in rows if r["scene"] == scene and r[metric] is not None and r["seconds"] > 0]
+            for m in dict.fromkeys(method(r) for r in mine):
+                pts = sorted((r["seconds"], r[metric]) for r in mine if method(r) == m)
+                ax.plot(*zip(*pts), color=SAMPLER_COLORS.get(m[0], "black"), linestyle=LS_LINES.get(m[1], "-"),
+                        marker=STRATEGY_MARKERS.get(m[2], "o"), markersize=3, linewidth=0.9, alpha=0.8,
+                        label=f"{m[0]}, {m[1]} light, {m[2]}")
+            front = pareto([(r["seconds"], r[metric], r) for r in mine])
+            xs, ys = [p[0] for p in front], [p[1] for p in front]
+            ax.step(xs, ys, where="post", color="black", linewidth=1.6, label="Pareto front")
+            ax.plot(xs, ys, "k*", markersize=6)
+            if metric == "rmse":
+                for t, e, r in front:
+                    fronts.append({"scene": scene, "seconds": f"{t:.3f}", "rmse": f"{e:.5g}", "sampler": r["sampler"],
+                                   "spp": r["spp"], "light_samples": r["light_samples"],
+                                   "light_strategy": r["light_strategy"]})
+            ax.set_xscale("log")
+            ax.set_yscale("log")
+            ax.set_xlabel("render time (s)")
+            ax.set_ylabel(label)
+            ax.set_title(scene, fontsize=10)
+            ax.grid(True, which="both", alpha=0.3)
+            if ax is axes[0]:
+                mpl.legend_outside(ax)
+        fig.suptitle(f"Speed against accuracy: {label} against render time ({setting})", fontsize=9)
+        mpl.save_figure(fig, out, name)
+    with open(os.path.join(out, "front.csv"), "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(fronts[0]))
+        w.writeheader()
+        w.writerows(fronts)
+
+    print("| scene | sampler | slope at 1 light sample (solid angle) | at 4 | at 16 |")
+    print("|---|---|---|---|---|")
+    for scene in scenes:
+        for sampler in SAMPLER_COLORS:
+            got = {x["light_samples"]: x["slope"] for x in slopes if x["scene"] == scene and x["sampler"] == sampler
+                   and x["light_strategy"] == "solid-angle"}
+            if got:
+                print(f"| {scene} | {sampler} | {got.get(1) or 'n/a'} | {got.get(4) or 'n/a'} | {got.get(16) or 'n/a'} |")
+    print()
+    print("| scene | runs on the front (sampler, spp, light samples, strategy: seconds, RMSE) |")
+    print("|---|---|")
+    for scene in scenes:
+        items = [f"{x['sampler']} {x['spp']} {x['light_samples']} {x['light_strategy']}: {x['seconds']} s, {x['rmse']}"
+                 for x in fronts if x["scene"] == scene]
+        print(f"| {scene} | {'; '.join(items)} |")
+
+
+if __name__ == "__main__":
+    main()
