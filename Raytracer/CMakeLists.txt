@@ -10,6 +10,7 @@ add_library(rtcore STATIC
   core/direct_light.cpp
   core/plane.cpp
   core/rect.cpp
+  core/adaptive.cpp
   core/render.cpp
   core/scene.cpp
   core/scene_loader.cpp

@@ -17,7 +17,8 @@ first run installs from PyPI into bench/.venv-flip (optional: when that
 fails, or with --no-flip, the column stays empty). One CSV row per run, flushed as it finishes; a second call with the
 same output folder skips the rows already there. Progress and the time left
 are printed. Samples per pixel run 1 to 256 in powers of two (to 1024 for cmj
-and sobol), light samples 1, 4 and 16, with spp x light samples at most
+and sobol), light samples 1, 4 and 16, and adaptive sampling (--noise) with
+Sobol' up to 1024 spp at five thresholds, with spp x light samples at most
 --budget (default 4096: the costliest corner, 1024 spp at 16 light samples,
 is left out; the README says what the sweep costs).
 
@@ -46,10 +47,12 @@ MAX_SPP = {"random": 256, "stratified": 256, "cmj": 1024, "sobol": 1024}
 LIGHT_SAMPLES = [1, 4, 16]
 STRATEGIES = ["area", "solid-angle"]
 
-FIELDS = ["scene", "sampler", "spp", "light_samples", "light_strategy", "seed", "width", "height",
-          "render_ms", "rays", "rmse", "relmse", "flip", "ref_noise", "ref_spp",
+NOISES = [0.4, 0.2, 0.1, 0.05, 0.025]  # adaptive sampling's thresholds (sobol, up to 1024 spp)
+
+FIELDS = ["scene", "sampler", "spp", "light_samples", "light_strategy", "noise", "mean_spp", "seed", "width", "height",
+          "render_ms", "rays", "rmse", "relmse", "mean_rel", "flip", "ref_noise", "ref_spp",
           "cpu", "threads", "isa", "ftz", "commit", "date"]
-KEY = ("scene", "sampler", "spp", "light_samples", "light_strategy", "seed", "width", "height")
+KEY = ("scene", "sampler", "spp", "light_samples", "light_strategy", "noise", "seed", "width", "height")
 REF_FIELDS = ["scene", "width", "height", "spp", "light_samples", "seconds", "noise", "mean", "cpu", "commit", "date"]
 
 
@@ -132,10 +135,12 @@ class Flip:
         return self.proc.stdout.readline().strip()
 
 
-def render(app, scene, out, w, h, spp, sampler, ls, strategy, seed, threads):
+def render(app, scene, out, w, h, spp, sampler, ls, strategy, seed, threads, noise=0.0):
     cmd = [app, scene_path(scene), "--headless", "--stats", "--width", str(w), "--height", str(h), "--spp", str(spp),
            "--sampler", sampler, "--light-samples", str(ls), "--light-strategy", strategy, "--seed", str(seed),
            "--output", out]
+    if noise:
+        cmd += ["--noise", str(noise)]
     if threads:
         cmd += ["--threads", str(threads)]
     p = subprocess.run(cmd, capture_output=True, text=True)
@@ -153,15 +158,21 @@ def plan(scenes, quick, budget):
                 for strategy in (["solid-angle"] if quick else STRATEGIES):
                     spp = 1
                     while spp <= top and spp * ls <= budget:
-                        runs.append((scene, sampler, spp, ls, strategy))
+                        runs.append((scene, sampler, spp, ls, strategy, 0.0))
                         spp *= 2
+        # Adaptive sampling: Sobol' up to 1024 spp (64 in --quick), one run per threshold.
+        for ls in ([1] if quick else [1, 4]):
+            top = 64 if quick else min(1024, budget // ls)
+            for noise in (NOISES[:2] if quick else NOISES):
+                runs.append((scene, "sobol", top, ls, "solid-angle", noise))
     return runs
 
 
 def cost(run):
     """Relative cost of a run: camera samples times (shading + light samples), measured on original-next."""
-    _, _, spp, ls, _ = run
-    return spp * (0.5 + ls)
+    _, _, spp, ls, _, noise = run
+    # Adaptive runs stop most pixels early: about 1 / (8 noise) of spp on average (measured on cornell).
+    return (min(spp, 1.0 / (8.0 * noise)) if noise else spp) * (0.5 + ls)
 
 
 def main():
@@ -238,7 +249,7 @@ def main():
             for row in csv.DictReader(f):
                 done.add(tuple(row[k] for k in KEY))
     todo = [r for r in plan(scenes, a.quick, a.budget)
-            if (r[0], r[1], str(r[2]), str(r[3]), r[4], "1", str(size), str(size)) not in done]
+            if (r[0], r[1], str(r[2]), str(r[3]), r[4], str(r[5]), "1", str(size), str(size)) not in done]
     print(f"accuracy: {len(todo)} runs to do", flush=True)
     new = not os.path.exists(csv_path)
     f = open(csv_path, "a", newline="")
@@ -250,16 +261,19 @@ def main():
     spent, spent_cost = 0.0, 0.0
     total_cost = sum(cost(r) for r in todo)
     for i, run in enumerate(todo):
-        scene, sampler, spp, ls, strategy = run
+        scene, sampler, spp, ls, strategy, noise = run
         out = os.path.join(tmp, "run.pfm")
         t0 = time.monotonic()
-        raw = render(app, scene, out, size, size, spp, sampler, ls, strategy, 1, a.threads)
+        raw = render(app, scene, out, size, size, spp, sampler, ls, strategy, 1, a.threads, noise)
         pixels = read_pfm(out)[2]
         ref = ref_pixels[scene]
+        ref_mean = sum(ref) / len(ref)
         row = {"scene": scene, "sampler": sampler, "spp": spp, "light_samples": ls, "light_strategy": strategy,
+               "noise": noise, "mean_spp": raw.get("mean_spp", spp),
                "seed": 1, "width": size, "height": size, "render_ms": raw["render_ms"],
                "rays": int(raw["camera"]) + int(raw["shadow"]) + int(raw["reflection"]) + int(raw["refraction"]),
                "rmse": f"{rmse(pixels, ref):.6g}", "relmse": f"{relmse(pixels, ref):.6g}",
+               "mean_rel": f"{(sum(pixels) / len(pixels) - ref_mean) / ref_mean:.6g}",
                "flip": flip(os.path.join(a.out, "refs", f"{scene}-{size}.pfm"), out, *tone[scene]),
                "ref_noise": refs[(scene, size, ref_spp)]["noise"], "ref_spp": ref_spp,
                "cpu": cpu, "threads": raw["threads"], "isa": raw.get("isa", ""), "ftz": raw.get("ftz", ""),
@@ -270,7 +284,8 @@ def main():
         spent += time.monotonic() - t0
         spent_cost += cost(run)
         left = spent / spent_cost * (total_cost - spent_cost)
-        print(f"[{i + 1}/{len(todo)}] {scene} {sampler} spp {spp} light {ls} {strategy}: rmse {row['rmse']}"
+        adaptive = f" noise {noise} (mean spp {float(row['mean_spp']):.1f})" if noise else ""
+        print(f"[{i + 1}/{len(todo)}] {scene} {sampler} spp {spp} light {ls} {strategy}{adaptive}: rmse {row['rmse']}"
               f"{', flip ' + row['flip'] if row['flip'] else ''}, {float(raw['render_ms']):.0f} ms; "
               f"about {sweep.fmt_time(left)} left", flush=True)
     f.close()

@@ -23,7 +23,8 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import mpl  # noqa: E402
 
-SAMPLER_COLORS = {"random": "tab:gray", "stratified": "tab:orange", "cmj": "tab:blue", "sobol": "tab:green"}
+SAMPLER_COLORS = {"random": "tab:gray", "stratified": "tab:orange", "cmj": "tab:blue", "sobol": "tab:green",
+                  "sobol adaptive": "tab:purple"}
 LS_LINES = {1: "-", 4: "--", 16: ":"}
 STRATEGY_MARKERS = {"solid-angle": "o", "area": "s"}
 
@@ -66,6 +67,10 @@ def main():
         sys.exit("accuracy_plot: no rows")
     for r in rows:
         r["spp"], r["light_samples"] = int(r["spp"]), int(r["light_samples"])
+        r["noise"] = float(r.get("noise") or 0.0)
+        r["mean_spp"] = float(r.get("mean_spp") or r["spp"])
+        if r["noise"]:
+            r["sampler"] = r["sampler"] + " adaptive"
         r["seconds"] = float(r["render_ms"]) / 1000.0
         r["rmse"], r["ref_noise"] = float(r["rmse"]), float(r["ref_noise"])
         r["flip"] = float(r["flip"]) if r.get("flip") else None
@@ -88,7 +93,7 @@ def main():
     slopes = []
     for scene in scenes:
         for m in dict.fromkeys(method(r) for r in rows if r["scene"] == scene):
-            pts = [(r["spp"], r["rmse"]) for r in rows if r["scene"] == scene and method(r) == m
+            pts = [(r["mean_spp"], r["rmse"]) for r in rows if r["scene"] == scene and method(r) == m
                    and r["rmse"] >= 10 * r["ref_noise"]]
             s = fit_slope(pts)
             slopes.append({"scene": scene, "sampler": m[0], "light_samples": m[1], "light_strategy": m[2],
@@ -103,7 +108,7 @@ def main():
     for ax, scene in zip(axes, scenes):
         noise = max(r["ref_noise"] for r in rows if r["scene"] == scene)
         for sampler, color in SAMPLER_COLORS.items():
-            pts = sorted((r["spp"], r["rmse"]) for r in rows if r["scene"] == scene and r["sampler"] == sampler
+            pts = sorted((r["mean_spp"], r["rmse"]) for r in rows if r["scene"] == scene and r["sampler"] == sampler
                          and r["light_samples"] == 1 and r["light_strategy"] == "solid-angle")
             if not pts:
                 continue
@@ -116,7 +121,7 @@ def main():
         ax.annotate("10 x the reference's noise", (1, 10 * noise), textcoords="offset points", xytext=(2, 3), fontsize=7)
         ax.set_xscale("log", base=2)
         ax.set_yscale("log")
-        ax.set_xlabel("samples per pixel")
+        ax.set_xlabel("samples per pixel (adaptive: their mean over the image)")
         ax.set_ylabel("RMSE (linear radiance)")
         ax.set_title(f"{scene}: 1 light sample, solid angle", fontsize=10)
         ax.grid(True, which="both", alpha=0.3)
@@ -161,10 +166,40 @@ def main():
         w.writeheader()
         w.writerows(fronts)
 
+    # Adaptive against uniform Sobol' at equal RMSE: the uniform curve's time
+    # at the adaptive run's RMSE, interpolated on log-log axes.
+    ratios = []
+    for r in rows:
+        if not r["noise"]:
+            continue
+        uni = sorted((u["rmse"], u["seconds"]) for u in rows if u["scene"] == r["scene"] and u["sampler"] == "sobol"
+                     and u["light_samples"] == r["light_samples"] and u["light_strategy"] == r["light_strategy"])
+        t = None
+        for (e1, t1), (e0, t0) in zip(uni, uni[1:]):  # e1 < e0: t1 is the slower, more accurate run
+            if e1 <= r["rmse"] <= e0 and e1 > 0 and e0 > e1:
+                f = (math.log(r["rmse"]) - math.log(e0)) / (math.log(e1) - math.log(e0))
+                t = math.exp(math.log(t0) + f * (math.log(t1) - math.log(t0)))
+                break
+        ratios.append({"scene": r["scene"], "light_samples": r["light_samples"], "noise": r["noise"],
+                       "mean_spp": f"{r['mean_spp']:.1f}", "rmse": f"{r['rmse']:.5g}", "seconds": f"{r['seconds']:.3f}",
+                       "uniform_seconds": "" if t is None else f"{t:.3f}",
+                       "time_ratio": "" if t is None else f"{r['seconds'] / t:.3f}", "mean_rel": r.get("mean_rel", "")})
+    if ratios:
+        with open(os.path.join(out, "adaptive.csv"), "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=list(ratios[0]))
+            w.writeheader()
+            w.writerows(ratios)
+        print("| scene | light samples | noise | mean spp | RMSE | seconds | uniform Sobol' at that RMSE | ratio | image mean vs reference |")
+        print("|---|---|---|---|---|---|---|---|---|")
+        for x in ratios:
+            print(f"| {x['scene']} | {x['light_samples']} | {x['noise']} | {x['mean_spp']} | {x['rmse']} | {x['seconds']} | "
+                  f"{x['uniform_seconds'] or 'out of range'} | {x['time_ratio'] or 'n/a'} | {x['mean_rel']} |")
+        print()
+
     print("| scene | sampler | slope at 1 light sample (solid angle) | at 4 | at 16 |")
     print("|---|---|---|---|---|")
     for scene in scenes:
-        for sampler in SAMPLER_COLORS:
+        for sampler in [k for k in SAMPLER_COLORS if "adaptive" not in k]:
             got = {x["light_samples"]: x["slope"] for x in slopes if x["scene"] == scene and x["sampler"] == sampler
                    and x["light_strategy"] == "solid-angle"}
             if got:

@@ -11,6 +11,7 @@ add_executable(rt_tests
   test_window.cpp
   test_output.cpp
   test_sampler.cpp
+  test_adaptive.cpp
   test_lights.cpp
   test_glass.cpp
   test_fuzz_regressions.cpp

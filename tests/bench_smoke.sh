@@ -55,8 +55,9 @@ python3 "$root/bench/lights.py" --quick --app "$app" --out "$out/lights" > /dev/
 
 # The accuracy sweep (references, errors, FLIP when it installs), its resume, its charts.
 bash "$root/bench/accuracy.sh" --quick --app "$app" --out "$out/accuracy" > "$out/accuracy.log" || { cat "$out/accuracy.log"; exit 1; }
-[ "$(($(wc -l < "$out/accuracy/accuracy.csv") - 1))" -eq 32 ] || { echo "accuracy sweep incomplete"; exit 1; }
-bash "$root/bench/accuracy.sh" --quick --app "$app" --out "$out/accuracy" | grep -q "0 runs to do" || { echo "accuracy resume redid rows"; exit 1; }
+[ "$(($(wc -l < "$out/accuracy/accuracy.csv") - 1))" -eq 34 ] || { echo "accuracy sweep incomplete"; exit 1; }
+bash "$root/bench/accuracy.sh" --quick --app "$app" --out "$out/accuracy" > "$out/accuracy2.log"
+grep -q "0 runs to do" "$out/accuracy2.log" || { echo "accuracy resume redid rows"; exit 1; }
 python3 "$root/bench/accuracy_plot.py" "$out/accuracy/accuracy.csv" > "$out/accuracy/tables.md"
 for chart in error_vs_spp frontier; do
   [ -s "$out/accuracy/$chart.png" ] && [ -s "$out/accuracy/$chart.svg" ] || { echo "missing accuracy chart $chart"; exit 1; }

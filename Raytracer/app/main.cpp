@@ -1,5 +1,6 @@
 // raytracer: loads a scene, applies the command line, renders, writes the image.
 // Every input error surfaces here as an InputError and becomes exit status 1.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -12,6 +13,7 @@
 #include <unistd.h>
 #endif
 
+#include "adaptive.h"
 #include "atomic_file.h"
 #include "error.h"
 #include "memory.h"
@@ -109,7 +111,7 @@ const char* instruction_set() {
 // The --stats block, and one "raw" line of exact figures for scripts
 // (bench/sweep.py and bench/scale.py read it).
 void print_stats(const rt::Scene& scene, const rt::RenderSettings& rs, const rt::RayStats& s, double seconds, double load_ms,
-                 double build_ms) {
+                 double build_ms, const std::vector<std::uint32_t>& samples = {}) {
     const int threads = rs.threads > 0 ? rs.threads : int(std::max(1u, std::thread::hardware_concurrency()));
     std::printf("scene          %s: %zu objects (%zu random spheres), %zu point lights, %zu area lights\n", scene.name.c_str(),
                 scene.primitive_count(), scene.generated_count(), scene.lights.size(), scene.area_lights.size());
@@ -118,6 +120,19 @@ void print_stats(const rt::Scene& scene, const rt::RenderSettings& rs, const rt:
     if (!scene.area_lights.empty())
         std::printf("area lights    %d samples each, %s sampling, %s shadows\n", rs.light_samples, rt::name(rs.light_strategy),
                     rs.transmissive_shadows ? "transmissive" : "opaque");
+    double mean_spp = rs.spp;
+    if (!samples.empty()) {
+        double sum = 0.0;
+        std::size_t early = 0;
+        for (std::uint32_t n : samples) {
+            sum += n;
+            early += n < std::uint32_t(rs.spp);
+        }
+        mean_spp = sum / double(samples.size());
+        std::printf("adaptive       noise %g: %.1f samples per pixel on average (%u to %u), %.1f %% of pixels stopped before %d\n",
+                    double(rs.noise), mean_spp, *std::min_element(samples.begin(), samples.end()),
+                    *std::max_element(samples.begin(), samples.end()), 100.0 * double(early) / double(samples.size()), rs.spp);
+    }
     std::printf("structure      %s", rt::name(rs.structure));
     if (rs.structure != rt::Structure::None)
         std::printf(", %s builder, leaves <= %d, %zu nodes, depth %d, SAH cost %.2f, %zu objects direct, %.1f bytes/object",
@@ -143,13 +158,13 @@ void print_stats(const rt::Scene& scene, const rt::RenderSettings& rs, const rt:
     // One line of exact figures for scripts (bench/sweep.py reads it).
     std::printf("raw            objects=%zu random=%zu direct=%zu nodes=%zu depth=%d sah=%.4f structure_bytes=%zu "
                 "load_ms=%.4f build_ms=%.4f render_ms=%.3f camera=%llu shadow=%llu reflection=%llu refraction=%llu "
-                "box_tests=%llu object_tests=%llu threads=%d stats=%d peak_rss_kb=%llu isa=%s ftz=%d\n",
+                "box_tests=%llu object_tests=%llu threads=%d stats=%d peak_rss_kb=%llu isa=%s ftz=%d mean_spp=%.4f\n",
                 scene.primitive_count(), scene.generated_count(), scene.direct_count(), scene.bvh().nodes().size(),
                 scene.bvh().depth(), scene.bvh().sah_cost(rs.bvh.traversal_cost), scene.structure_bytes(), load_ms,
                 build_ms, seconds * 1e3, (unsigned long long)s.camera, (unsigned long long)s.shadow,
                 (unsigned long long)s.reflection, (unsigned long long)s.refraction, (unsigned long long)s.box_tests,
                 (unsigned long long)s.object_tests, threads, int(RT_STATS),
-                (unsigned long long)(rt::peak_resident_bytes() / 1024), instruction_set(), int(rs.flush_denormals));
+                (unsigned long long)(rt::peak_resident_bytes() / 1024), instruction_set(), int(rs.flush_denormals), mean_spp);
 }
 
 // Long preparation (millions of spheres): a line on stderr past the first
@@ -201,6 +216,7 @@ int run(int argc, char** argv) {
     if (!o.headless) std::cout << "built without SFML: rendering to a file instead of a window" << std::endl;
 #endif
     if (!window || !o.output.empty()) check_output(output, scene_path);
+    if (!o.samples_map.empty()) check_output(o.samples_map, scene_path);
     rt::check_memory(rt::estimate_memory(scene, window), rt::memory_limit(), scene_path);
 
     bool rewritten = false;
@@ -224,7 +240,11 @@ int run(int argc, char** argv) {
 #endif
     const rt::RenderSettings& rs = scene.render;
     const int tile = std::max(1, rs.tile);
-    Progress progress(((rs.width + tile - 1) / tile) * ((rs.height + tile - 1) / tile));
+    // Adaptive passes: the progress counts every pass's tiles as if no pixel stopped (an upper bound).
+    int passes = 1;
+    if (rs.noise > 0.0f)
+        for (int done = 0, n = 0; done < rs.spp; done = rt::adaptive_next(done, rs.spp)) passes = ++n;
+    Progress progress(((rs.width + tile - 1) / tile) * ((rs.height + tile - 1) / tile) * passes);
     const rt::RenderResult result =
         rt::render(scene, rs, [&](const rt::Tile&) { progress.tile_done(); }, &rt::app::cancel_flag());
     progress.finish();
@@ -232,8 +252,14 @@ int run(int argc, char** argv) {
     rt::write_image(output, result.image, {rs.white, rs.gamma}, &rt::app::cancel_flag());
     std::error_code ec;
     std::cout << "wrote " << std::filesystem::absolute(output, ec).string() << '\n';
+    if (!o.samples_map.empty()) {
+        rt::write_image(o.samples_map, rt::samples_heat_map(result.samples, rs.width, rs.height, rs.spp), {1.0f, 1.0f},
+                        &rt::app::cancel_flag());
+        std::cout << "wrote " << std::filesystem::absolute(o.samples_map, ec).string() << " (samples per pixel, 1 to " << rs.spp
+                  << " on a log scale)\n";
+    }
 
-    if (o.stats) print_stats(scene, rs, result.stats, result.seconds, load_ms, build_ms);
+    if (o.stats) print_stats(scene, rs, result.stats, result.seconds, load_ms, build_ms, result.samples);
     return 0;
 }
 

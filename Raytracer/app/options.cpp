@@ -108,7 +108,7 @@ Options parse_options(int argc, const char* const* argv) {
     cli.add_option("scene", o.scene, "scene file, or the name of one in scenes/ (default: default)");
     cli.add_option("--width", o.width, "image width in pixels")->check(in_range(1, 16384));
     cli.add_option("--height", o.height, "image height in pixels")->check(in_range(1, 16384));
-    cli.add_option("--spp", o.spp, "samples per pixel (stratified, jittered)")->check(in_range(1, 65536));
+    cli.add_option("--spp", o.spp, "samples per pixel (placed by --sampler; with --noise the most a pixel takes)")->check(in_range(1, 65536));
     cli.add_option("--depth", o.depth, "maximum reflection depth")->check(in_range(0, 64));
     cli.add_option("--seed", o.seed, "seed of every random number (same seed, same image)")
         ->check(in_range(0, std::numeric_limits<long long>::max()));
@@ -133,6 +133,11 @@ Options parse_options(int argc, const char* const* argv) {
                    "(jittered grid), cmj (correlated multi-jittered; the default) or sobol (Owen-scrambled Sobol'); "
                    "random and sobol are progressive")
         ->check(CLI::IsMember(all_names<SamplerKind>()));
+    cli.add_option("--noise", o.noise,
+                   "adaptive sampling: a pixel stops once its estimated relative error is below this (e.g. 0.02), "
+                   "or at --spp; needs a progressive sampler (--sampler sobol or random)")
+        ->check(CLI::Range(0.0f, 1e30f));
+    cli.add_option("--samples-map", o.samples_map, "with --noise: also write a PNG heat map of the samples each pixel took");
     cli.add_option("--leaf", o.leaf, "most objects per BVH leaf (default 4)")->check(in_range(1, 64));
     cli.add_option("--output,-o", o.output, "output image: .png (tone-mapped) or .pfm (linear float)")
         ->check(CLI::Validator(
@@ -197,6 +202,12 @@ void apply_options(const Options& o, Scene& scene) {
     if (o.light_samples) r.light_samples = *o.light_samples;
     if (o.light_strategy) r.light_strategy = *o.light_strategy;
     if (o.sampler) r.sampler = *o.sampler;
+    if (o.noise) r.noise = *o.noise;
+    if (r.noise > 0.0f && !progressive(r.sampler))
+        throw InputError({"<command line>"}, std::string("--noise: adaptive sampling needs a progressive sampler; add --sampler sobol "
+                                                         "(or random), not ") + name(r.sampler));
+    if (!o.samples_map.empty() && !(r.noise > 0.0f))
+        throw InputError({"<command line>"}, "--samples-map: only adaptive sampling (--noise) varies the samples per pixel");
     if (o.camera) scene.camera.projection = *o.camera;
     if (o.spheres) {
         if (scene.random_spheres.empty())

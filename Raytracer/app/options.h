@@ -19,6 +19,8 @@ struct Options {
     std::optional<int> leaf, light_samples;
     std::optional<LightStrategy> light_strategy;
     std::optional<SamplerKind> sampler;
+    std::optional<float> noise;
+    std::string samples_map;                // adaptive sampling: a PNG heat map of the samples each pixel took
     std::string output;                     // .png or .pfm; empty = <scene name>.png in the working directory
     bool headless = false;                  // never open a window
     bool exit_when_done = false;            // window: close and exit 0 once the last pass is shown (saving it to output)

@@ -20,6 +20,7 @@
 #include <glm/gtc/quaternion.hpp>
 
 
+#include "adaptive.h"
 #include "error.h"
 #include "image.h"
 #include "render.h"
@@ -41,7 +42,7 @@ const char* const keys[][2] = {
     {"C", "reset the camera to the scene's"},
     {"O", "orthographic / perspective"},
     {"B", "next structure: none, bvh, mix"},
-    {"+ / -", "double / halve the samples per pixel (+ continues with random, sobol)"},
+    {"+ / -", "double / halve the samples per pixel (+ continues with random, sobol, unless adaptive)"},
     {"] / [", "double / halve the light samples per area light (restarts)"},
     {"drag", "orbit around the look-at point (across the window: 180 degrees)"},
     {"wheel", "zoom"},
@@ -112,6 +113,7 @@ private:
     std::thread thread_;
     std::atomic<bool> cancel_{false}, finished_{false};
     std::atomic<int> samples_done_{0};   // samples per pixel in the image so far
+    std::atomic<double> converged_{0.0}; // adaptive sampling: the share of pixels that stopped
     Image kept_sums_;                    // the sums after the last complete full-resolution pass (worker writes; read after join)
     int kept_samples_ = 0;               // the samples in kept_sums_; 0: nothing to resume
     std::atomic<int> pass_samples_{0};   // samples of the pass in progress
@@ -146,7 +148,8 @@ void Preview::stop() {
 // coarse: one sample on a grid 4 times coarser, for while the camera moves.
 void Preview::start(bool coarse, bool resume) {
     stop();
-    resume = resume && !coarse && kept_samples_ > 0 && kept_samples_ <= full_.spp;
+    resume = resume && !coarse && kept_samples_ > 0 && kept_samples_ <= full_.spp && !(full_.noise > 0.0f);
+    converged_ = 0.0;
     if (!resume) kept_samples_ = 0;
     {
         std::lock_guard lock(mutex_);
@@ -184,6 +187,10 @@ void Preview::worker(bool coarse, int step, bool resume) {
     const int tile = std::max(1, rs.tile);
     pass_tiles_ = ((rs.width + tile - 1) / tile) * ((rs.height + tile - 1) / tile);
     Image sums = resume ? kept_sums_ : Image(rs.width, rs.height), image(rs.width, rs.height);
+    // Adaptive sampling (not in coarse passes): the passes of render(), with their half-buffers and mask.
+    const bool adaptive = !coarse && full_.noise > 0.0f;
+    AdaptiveState state(adaptive ? rs.width : 0, adaptive ? rs.height : 0);
+    const PassState pass = adaptive ? PassState{&state.odd, &state.active} : PassState{};
     const ToneMap tm{full_.white, full_.gamma};
     auto scaled = [&](const Tile& t) {
         return Tile{t.x0 * step, t.y0 * step, std::min(full_.width, t.x1 * step), std::min(full_.height, t.y1 * step)};
@@ -226,21 +233,27 @@ void Preview::worker(bool coarse, int step, bool resume) {
     int first = resume ? kept_samples_ : 0;
     if (resume) std::printf("continuing from %d spp to %d spp (%s sampler: the samples done stay)\n", first, spp, name(rs.sampler));
     while (first < spp) {
-        const int last = std::min(spp, std::max(first + 1, 2 * first));
+        const int last = adaptive ? adaptive_next(first, spp) : std::min(spp, std::max(first + 1, 2 * first));
         pass_samples_ = last - first;
         pass_tiles_done_ = 0;
-        const RenderResult r = render_samples(scene_, rs, first, last, sums, &image, finished, &cancel_, started);
+        const RenderResult r = render_samples(scene_, rs, first, last, adaptive ? state.sums : sums, &image, finished, &cancel_,
+                                              started, pass);
         if (r.cancelled) return;
+        if (adaptive) {
+            adaptive_update(state, last, rs.noise, rs.noise_floor);
+            converged_ = 1.0 - double(state.active_count) / double(std::max<std::size_t>(1, state.active.size()));
+        }
         total += r.stats;
         seconds += r.seconds;
         mrays_ = seconds > 0 ? double(total.rays()) / seconds / 1e6 : 0.0;
         if (first == 0) first_pass_seconds_ = std::chrono::duration<double>(Clock::now() - started_).count();
         samples_done_ = last;
-        if (!coarse) {
+        if (!coarse && !adaptive) {
             kept_sums_ = sums;
             kept_samples_ = last;
         }
         first = last;
+        if (adaptive && state.active_count == 0) break;
     }
     finished_seconds_ = std::chrono::duration<double>(Clock::now() - started_).count();
     if (!coarse) {
@@ -326,9 +339,15 @@ void Preview::update_title() {
     char buf[512];
     if (!load_error_.empty())
         std::snprintf(buf, sizeof buf, "raytracer: %s (the last good image is shown)", load_error_.c_str());
+    char sampler[96];
+    if (full_.noise > 0.0f)
+        std::snprintf(sampler, sizeof sampler, "%s, noise %g: %.0f%% converged", name(full_.sampler), double(full_.noise),
+                      100.0 * converged_.load());
     else
+        std::snprintf(sampler, sizeof sampler, "%s", name(full_.sampler));
+    if (load_error_.empty())
         std::snprintf(buf, sizeof buf, "raytracer: %s | %s | %d light samples | %s | %.1f Mrays/s | %s/%s | %s | H: keys", scene_.name.c_str(),
-                      progress, full_.light_samples, name(full_.sampler), mrays_.load(), name(full_.structure), name(full_.bvh.builder),
+                      progress, full_.light_samples, sampler, mrays_.load(), name(full_.structure), name(full_.bvh.builder),
                       name(scene_.camera.projection));
     window_.setTitle(buf);
 }

@@ -9,6 +9,7 @@
 
 #include <glm/geometric.hpp>
 
+#include "adaptive.h"
 #include "check.h"
 #include "direct_light.h"
 #include "offset.h"
@@ -187,19 +188,28 @@ private:
 // the first worker's frame (beside locals it writes per sample), the same
 // values made two threads 1.7 times slower than one (false sharing).
 bool render_tile(const Scene& scene, const RenderParams params, const Camera cam, const Tile r, const int first, const int last,
-                 Image& sums, Image* const image, const std::atomic<bool>* const cancel, RayStats& stats) {
+                 Image& sums, Image* const image, const PassState pass, const std::atomic<bool>* const cancel, RayStats& stats) {
+    auto active = [&](int x, int y) { return !pass.active || (*pass.active)[std::size_t(y) * std::size_t(params.width) + std::size_t(x)]; };
     for (int y = r.y0; y < r.y1; ++y) {
         if (cancel && cancel->load(std::memory_order_relaxed)) return false;
         if (last - first < 4) {
             // Fewer than four samples in this pass (1 spp, the window's first
             // passes): a packet holds the same sample of four neighbouring
-            // pixels of the row instead. Each pixel's samples still add in order.
-            for (int x = r.x0; x < r.x1; x += 4) {
-                const int count = std::min(4, r.x1 - x);
-                auto at = [&](int j) { return std::min(x + j, r.x1 - 1); };
-                const PixelRays pixel[4] = {{params, at(0), y}, {params, at(1), y}, {params, at(2), y}, {params, at(3), y}};
-                glm::vec3 sum[4];
-                for (int j = 0; j < count; ++j) sum[j] = sums.at(x + j, y);
+            // (active) pixels of the row instead. Each pixel's samples still add in order.
+            int xs[4], count = 0;
+            for (int x = r.x0; x < r.x1 || count > 0; ++x) {
+                if (x < r.x1) {
+                    if (!active(x, y)) continue;
+                    xs[count++] = x;
+                    if (count < 4 && x + 1 < r.x1) continue;
+                }
+                const PixelRays pixel[4] = {{params, xs[0], y}, {params, xs[std::min(1, count - 1)], y},
+                                            {params, xs[std::min(2, count - 1)], y}, {params, xs[std::min(3, count - 1)], y}};
+                glm::vec3 sum[4], odd[4];
+                for (int j = 0; j < count; ++j) {
+                    sum[j] = sums.at(xs[j], y);
+                    if (pass.odd) odd[j] = pass.odd->at(xs[j], y);
+                }
                 for (int k = first; k < last; ++k) {
                     Ray rays[4];
                     PathKey keys[4];
@@ -209,17 +219,25 @@ bool render_tile(const Scene& scene, const RenderParams params, const Camera cam
                     RT_COUNT(stats, camera, count);
                     glm::vec3 radiance[4];
                     trace4(scene, params, rays, keys, count, radiance, stats);
-                    for (int j = 0; j < count; ++j) sum[j] += radiance[j];
+                    for (int j = 0; j < count; ++j) {
+                        sum[j] += radiance[j];
+                        if (pass.odd && (k & 1)) odd[j] += radiance[j];
+                    }
                 }
                 for (int j = 0; j < count; ++j) {
-                    sums.at(x + j, y) = sum[j];
-                    if (image) image->at(x + j, y) = sum[j] / float(last);
+                    sums.at(xs[j], y) = sum[j];
+                    if (pass.odd) pass.odd->at(xs[j], y) = odd[j];
+                    if (image) image->at(xs[j], y) = sum[j] / float(last);
                 }
+                count = 0;
+                if (x >= r.x1) break;
             }
             continue;
         }
         for (int x = r.x0; x < r.x1; ++x) {
+            if (!active(x, y)) continue;
             glm::vec3 sum = sums.at(x, y);
+            glm::vec3 odd = pass.odd ? pass.odd->at(x, y) : glm::vec3(0.0f);
             const PixelRays pixel(params, x, y, last - first);
             for (int k = first; k < last; k += 4) {
                 // Four samples of the pixel at a time, as one packet; added
@@ -231,9 +249,13 @@ bool render_tile(const Scene& scene, const RenderParams params, const Camera cam
                 RT_COUNT(stats, camera, count);
                 glm::vec3 radiance[4];
                 trace4(scene, params, rays, keys, count, radiance, stats);
-                for (int j = 0; j < count; ++j) sum += radiance[j];
+                for (int j = 0; j < count; ++j) {
+                    sum += radiance[j];
+                    if ((k + j) & 1) odd += radiance[j];
+                }
             }
             sums.at(x, y) = sum;
+            if (pass.odd) pass.odd->at(x, y) = odd;
             if (image) image->at(x, y) = sum / float(last);
         }
     }
@@ -243,11 +265,14 @@ bool render_tile(const Scene& scene, const RenderParams params, const Camera cam
 }  // namespace
 
 RenderResult render_samples(const Scene& scene, const RenderParams& rs, int first, int last, Image& sums, Image* image,
-                            const TileCallback& on_tile, const std::atomic<bool>* cancel, const TileCallback& on_start) {
+                            const TileCallback& on_tile, const std::atomic<bool>* cancel, const TileCallback& on_start,
+                            const PassState& pass) {
     const auto start = std::chrono::steady_clock::now();
     const Camera camera(scene.camera, rs.width, rs.height);
     RT_CHECK(sums.width == rs.width && sums.height == rs.height);
     RT_CHECK(!image || (image->width == rs.width && image->height == rs.height));
+    RT_CHECK(!pass.odd || (pass.odd->width == rs.width && pass.odd->height == rs.height));
+    RT_CHECK(!pass.active || pass.active->size() == std::size_t(rs.width) * std::size_t(rs.height));
     RenderResult result;
 
     const int tile = std::max(1, rs.tile);
@@ -267,7 +292,7 @@ RenderResult render_samples(const Scene& scene, const RenderParams& rs, int firs
             const Tile r{(t % tiles_x) * tile, (t / tiles_x) * tile, std::min(rs.width, (t % tiles_x + 1) * tile),
                          std::min(rs.height, (t / tiles_x + 1) * tile)};
             if (on_start) on_start(r);
-            if (!render_tile(scene, rs, camera, r, first, last, sums, image, cancel, stats)) {
+            if (!render_tile(scene, rs, camera, r, first, last, sums, image, pass, cancel, stats)) {
                 stopped = true;
                 return;
             }
@@ -286,6 +311,27 @@ RenderResult render_samples(const Scene& scene, const RenderParams& rs, int firs
 }
 
 RenderResult render(const Scene& scene, const RenderParams& params, const TileCallback& on_tile, const std::atomic<bool>* cancel) {
+    if (params.noise > 0.0f) {
+        RT_CHECK(progressive(params.sampler));  // the loader and the options refuse the others
+        AdaptiveState state(params.width, params.height);
+        RenderResult result;
+        result.image = Image(params.width, params.height);
+        for (int first = 0; first < params.spp && state.active_count > 0;) {
+            const int last = adaptive_next(first, params.spp);
+            const RenderResult r = render_samples(scene, params, first, last, state.sums, &result.image, on_tile, cancel, {},
+                                                  PassState{&state.odd, &state.active});
+            result.stats += r.stats;
+            result.seconds += r.seconds;
+            if (r.cancelled) {
+                result.cancelled = true;
+                break;
+            }
+            adaptive_update(state, last, params.noise, params.noise_floor);
+            first = last;
+        }
+        result.samples = std::move(state.samples);
+        return result;
+    }
     Image sums(params.width, params.height), image(params.width, params.height);
     RenderResult result = render_samples(scene, params, 0, params.spp, sums, &image, on_tile, cancel);
     result.image = std::move(image);

@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <vector>
 
 #include <glm/vec3.hpp>
 
@@ -27,14 +28,17 @@ using TileCallback = std::function<void(const Tile&)>;
 
 struct RenderResult {
     Image image;
+    std::vector<std::uint32_t> samples;  // adaptive sampling: the samples each pixel took (row-major); else empty
     RayStats stats;
     double seconds = 0.0;    // wall time of the render (not of prepare())
     bool cancelled = false;  // stopped early through the cancel flag; the image is incomplete
 };
 
 // Renders scene (prepared) as params say, on params.threads threads:
-// render_samples over [0, params.spp). Pixel values depend only on the scene
-// and params (not their threads and tile), never on the order tiles finish.
+// render_samples over [0, params.spp); with params.noise > 0, adaptive passes
+// (adaptive.h) until every pixel has converged or has spp samples, on_tile
+// then called for every tile of every pass. Pixel values depend only on the
+// scene and params (not their threads and tile), never on the order tiles finish.
 RenderResult render(const Scene& scene, const RenderParams& params, const TileCallback& on_tile = {},
                     const std::atomic<bool>* cancel = nullptr);
 
@@ -87,8 +91,16 @@ Ray camera_ray(const RenderParams& params, const Camera& camera, int x, int y, i
 // bit for bit, as one pass [0, b): the last pass of a progressive render
 // equals render(). on_start runs when a worker takes a tile, on_tile when it
 // is done; both may run concurrently on several workers. cancel is polled per row.
+// pass (adaptive sampling, adaptive.h): with active, only the pixels marked
+// 1 take this pass's samples (the others keep their sums and image); with
+// odd, the odd-numbered samples are also added to it (the half-buffer whose
+// difference from the even half estimates a pixel's error).
+struct PassState {
+    Image* odd = nullptr;
+    const std::vector<std::uint8_t>* active = nullptr;
+};
 RenderResult render_samples(const Scene& scene, const RenderParams& params, int first, int last, Image& sums,
                             Image* image, const TileCallback& on_tile = {}, const std::atomic<bool>* cancel = nullptr,
-                            const TileCallback& on_start = {});
+                            const TileCallback& on_start = {}, const PassState& pass = {});
 
 }  // namespace rt

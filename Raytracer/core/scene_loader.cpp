@@ -15,6 +15,7 @@
 #include <glm/geometric.hpp>
 #include <toml++/toml.h>
 
+#include "adaptive.h"
 #include "error.h"
 #include "names.h"
 #include "rect.h"
@@ -235,7 +236,7 @@ void read_camera(const Reader& r, Scene& scene) {
 
 void read_render(const Reader& r, RenderSettings& s, glm::vec3& background) {
     r.check_keys({"width", "height", "spp", "max_depth", "seed", "background", "white", "gamma", "light_samples",
-                  "light_strategy", "min_weight", "transmissive_shadows", "sampler"});
+                  "light_strategy", "min_weight", "transmissive_shadows", "sampler", "noise"});
     s.width = int(r.integer("width", s.width, 1, 16384));
     s.height = int(r.integer("height", s.height, 1, 16384));
     s.spp = int(r.integer("spp", s.spp, 1, 65536));
@@ -244,6 +245,10 @@ void read_render(const Reader& r, RenderSettings& s, glm::vec3& background) {
     s.light_samples = int(r.integer("light_samples", s.light_samples, 1, 4096));
     s.light_strategy = r.choice("light_strategy", s.light_strategy);
     s.sampler = r.choice("sampler", s.sampler);
+    s.noise = r.non_negative("noise", s.noise);
+    if (s.noise > 0.0f && !progressive(s.sampler))
+        r.fail_at("noise", std::string("adaptive sampling ('noise' in [render]) needs a progressive sampler: add sampler = \"sobol\" "
+                                       "(or \"random\"), not \"") + name(s.sampler) + "\"");
     s.min_weight = r.non_negative("min_weight", s.min_weight);
     if (s.min_weight > 1.0f) r.fail_at("min_weight", "'min_weight' in [render] must be at most 1 (the weight of a camera ray)");
     s.transmissive_shadows = r.boolean("transmissive_shadows", s.transmissive_shadows);
@@ -252,6 +257,7 @@ void read_render(const Reader& r, RenderSettings& s, glm::vec3& background) {
         if (background[i] < 0.0f) r.fail_at("background", "'background' in [render] must not be negative");
     s.white = r.positive("white", s.white);
     s.gamma = r.positive("gamma", s.gamma);
+    s.noise_floor = one_step_radiance(s.white, s.gamma);
 }
 
 std::uint32_t material_ref(const Reader& r, const std::map<std::string, std::uint32_t>& names) {

@@ -34,6 +34,10 @@ struct RenderParams {
     int height = 480;                       // image height in pixels
     int spp = 4;                            // samples per pixel, placed inside the pixel by the sampler
     SamplerKind sampler = SamplerKind::Cmj;  // how the film and light samples are placed (sampler.h)
+    float noise = 0.0f;                     // adaptive sampling (adaptive.h): a pixel stops once its estimated relative
+                                            // error is below this; 0 = every pixel takes spp samples; needs a progressive sampler
+    float noise_floor = 5.1e-6f;            // adaptive: the radiance of one 8-bit output step (the loader sets it from
+                                            // white and gamma; this is white 1, gamma 2.2)
     int max_depth = 3;                      // most mirror and glass bounces after the camera ray; deeper paths add black
     int light_samples = 16;                 // shadow samples per area light per shading point (stratified); 16 by measurement
     LightStrategy light_strategy = LightStrategy::SolidAngle;  // how area lights are sampled; solid angle by measurement
