@@ -47,7 +47,7 @@ MAX_SPP = {"random": 256, "stratified": 256, "cmj": 1024, "sobol": 1024}
 LIGHT_SAMPLES = [1, 4, 16]
 STRATEGIES = ["area", "solid-angle"]
 
-NOISES = [0.4, 0.2, 0.1, 0.05, 0.025]  # adaptive sampling's thresholds (sobol, up to 1024 spp)
+NOISES = [0.05, 0.02, 0.01, 0.005, 0.0025]  # adaptive sampling's thresholds (sobol, up to 1024 spp)
 
 FIELDS = ["scene", "sampler", "spp", "light_samples", "light_strategy", "noise", "mean_spp", "seed", "width", "height",
           "render_ms", "rays", "rmse", "relmse", "mean_rel", "flip", "ref_noise", "ref_spp",
@@ -171,8 +171,8 @@ def plan(scenes, quick, budget):
 def cost(run):
     """Relative cost of a run: camera samples times (shading + light samples), measured on original-next."""
     _, _, spp, ls, _, noise = run
-    # Adaptive runs stop most pixels early: about 1 / (8 noise) of spp on average (measured on cornell).
-    return (min(spp, 1.0 / (8.0 * noise)) if noise else spp) * (0.5 + ls)
+    # Adaptive runs: at least 64 samples a pixel, most pixels stopping by 1 / noise (measured on cornell).
+    return (min(spp, 64 + 1.0 / noise) if noise else spp) * (0.5 + ls)
 
 
 def main():

@@ -107,7 +107,7 @@ TEST(Adaptive, BitIdenticalAcrossThreadsAndTiles) {
 // is then that value, within rounding of the sums).
 TEST(Adaptive, TinyThresholdIsTheUniformRender) {
     Scene s = load_scene(test::source_path("scenes/cornell.toml"));
-    RenderSettings rs = test::sized(s.render, 24, 24, 32);
+    RenderSettings rs = test::sized(s.render, 24, 24, 256);
     rs.sampler = SamplerKind::Sobol;
     rs.light_samples = 1;
     s.prepare(rs);
@@ -116,7 +116,7 @@ TEST(Adaptive, TinyThresholdIsTheUniformRender) {
     const RenderResult adaptive = render(s, rs);
     int full = 0;
     for (std::size_t i = 0; i < adaptive.samples.size(); ++i) {
-        if (adaptive.samples[i] == 32u) {
+        if (adaptive.samples[i] == 256u) {
             ++full;
             EXPECT_EQ(adaptive.image.pixels[i], uniform.image.pixels[i]) << i;
         } else {
@@ -126,15 +126,16 @@ TEST(Adaptive, TinyThresholdIsTheUniformRender) {
     EXPECT_GT(full, 24 * 24 / 2);
 }
 
-// Passes: 1, 1, 2, 4, 8 to the first decision at 16, then half the samples
-// done each (even), never past spp; and the floor is one 8-bit step.
+// Passes double (pixels stop at powers of two: complete Sobol' nets), never
+// past spp; and the floor is one 8-bit step.
 TEST(Adaptive, PassScheduleAndFloor) {
     std::vector<int> done;
     for (int n = 0; n < 1024; n = adaptive_next(n, 1024)) done.push_back(n);
-    const std::vector<int> start = {0, 1, 2, 4, 8, 16, 24, 36, 54, 82, 124, 186, 280, 420, 630, 946};
+    const std::vector<int> start = {0, 1, 2, 4, 8, 16, 32, 64, 128, 256, 512};
     EXPECT_EQ(done, start);
-    EXPECT_EQ(adaptive_next(946, 1024), 1024);
+    EXPECT_EQ(adaptive_next(512, 1024), 1024);
     EXPECT_EQ(adaptive_next(4, 6), 6);
+    EXPECT_EQ(adaptive_next(64, 100), 100);
     EXPECT_FLOAT_EQ(one_step_radiance(1.0f, 1.0f), 1.0f / 255.0f);
     EXPECT_NEAR(one_step_radiance(1.0f, 2.2f), 5.07e-6f, 1e-8f);
     // A stopped pixel's value encodes as its 8-bit step would: the floor is that step.

@@ -321,3 +321,24 @@ TEST(Window, PlusContinuesAProgressiveRender) {
     ASSERT_EQ(sh(app + " " + args + " --spp 4 --headless --output \"" + (d / "headless.png").string() + "\" > /dev/null"), 0);
     EXPECT_EQ(differing(d / "default-window.png", d / "headless.png"), 0);
 }
+
+// --noise in the window: the same adaptive passes as headless (the saved
+// render is the headless one, bit for bit), and the title shows the share
+// of pixels converged.
+TEST(Window, AdaptiveSamplingAsHeadless) {
+    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    const fs::path d = temp_dir("noise");
+    const std::string args = "cornell --width 64 --height 64 --spp 128 --sampler sobol --light-samples 1 --noise 0.05";
+    ASSERT_EQ(drive(d, 250, args,
+        "for i in $(seq 200); do xdotool getwindowname $w | grep -q 'done, ' && break; sleep 0.1; done\n"
+        "xdotool getwindowname $w > title.txt\n"
+        "xdotool windowfocus --sync $w key s\n"
+        "sleep 0.3\n"
+        "xdotool windowfocus --sync $w key Escape\n"),
+              0);
+    const std::string title = rt::test::read_text(d / "title.txt");
+    EXPECT_NE(title.find("sobol, noise 0.05: "), std::string::npos) << title;
+    EXPECT_NE(title.find("% converged"), std::string::npos) << title;
+    ASSERT_EQ(sh(app + " " + args + " --headless --output \"" + (d / "headless.png").string() + "\" > /dev/null"), 0);
+    EXPECT_EQ(differing(d / "cornell-window.png", d / "headless.png"), 0);
+}

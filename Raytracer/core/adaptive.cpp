@@ -6,7 +6,7 @@
 namespace rt {
 
 int adaptive_next(int done, int spp) {
-    const int next = done < adaptive_min_samples ? std::max(done + 1, 2 * done) : done + ((done / 2 + 1) & ~1);
+    const int next = std::max(done + 1, 2 * done);
     return std::min(spp, next);
 }
 

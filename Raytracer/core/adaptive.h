@@ -22,12 +22,16 @@
 
 namespace rt {
 
-// Pixels decide from this many samples on (fewer give too rough an estimate).
-constexpr int adaptive_min_samples = 16;
+// Pixels decide from this many samples on. Measured (bench/accuracy.py,
+// README): from 16 on, pixels whose first samples all missed a small bright
+// feature stopped with a large error, and the image's RMSE stopped falling
+// (cornell: 0.0060 at a mean of 538 samples, where 64 gives 0.0008 at 597).
+constexpr int adaptive_min_samples = 64;
 
-// The samples of the pass after the first `done`: 1, 1, 2, 4, 8 up to
-// adaptive_min_samples, then passes of half the samples done (rounded to even),
-// so a pixel stops at most 1.5 times later than it could; never past spp.
+// The samples of the pass after the first `done`: 1, 1, 2, 4, ... doubling,
+// never past spp. Pixels stop at powers of two, where a Sobol' pixel's samples
+// are a complete net (stopping at 1.5 times instead measured 1.2 to 1.8 times
+// the RMSE at the same threshold).
 int adaptive_next(int done, int spp);
 
 struct AdaptiveState {
