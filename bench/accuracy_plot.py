@@ -75,8 +75,9 @@ def main():
         r["rmse"], r["ref_noise"] = float(r["rmse"]), float(r["ref_noise"])
         r["flip"] = float(r["flip"]) if r.get("flip") else None
     scenes = list(dict.fromkeys(r["scene"] for r in rows))
-    setting = (f"\n{rows[0]['width']} x {rows[0]['height']}, seed 1, reference 2 x {rows[0]['ref_spp']} spp Sobol', "
-               f"{rows[0]['cpu']}, {rows[0]['threads']} threads, commit {rows[0]['commit']}")
+    commits = ", ".join(dict.fromkeys(r["commit"] for r in rows))
+    setting = (f"\n({rows[0]['width']} x {rows[0]['height']}, seed 1, reference 2 x {rows[0]['ref_spp']} spp Sobol', "
+               f"{rows[0]['cpu']}, {rows[0]['threads']} threads, commits {commits})")
 
     def method(r):
         return (r["sampler"], r["light_samples"], r["light_strategy"])
@@ -126,7 +127,7 @@ def main():
         ax.set_title(f"{scene}: 1 light sample, solid angle", fontsize=10)
         ax.grid(True, which="both", alpha=0.3)
         mpl.legend_outside(ax)
-    fig.suptitle(f"Error against samples per pixel ({setting})", fontsize=9)
+    fig.suptitle(f"Error against samples per pixel{setting}", fontsize=9)
     mpl.save_figure(fig, out, "error_vs_spp")
 
     # The speed-accuracy frontier.
@@ -159,7 +160,7 @@ def main():
             ax.grid(True, which="both", alpha=0.3)
             if ax is axes[0]:
                 mpl.legend_outside(ax)
-        fig.suptitle(f"Speed against accuracy: {label} against render time ({setting})", fontsize=9)
+        fig.suptitle(f"Speed against accuracy: {label} against render time{setting}", fontsize=9)
         mpl.save_figure(fig, out, name)
     with open(os.path.join(out, "front.csv"), "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(fronts[0]))

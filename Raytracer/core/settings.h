@@ -39,7 +39,8 @@ struct RenderParams {
     float noise_floor = 5.1e-6f;            // adaptive: the radiance of one 8-bit output step (the loader sets it from
                                             // white and gamma; this is white 1, gamma 2.2)
     int max_depth = 3;                      // most mirror and glass bounces after the camera ray; deeper paths add black
-    int light_samples = 16;                 // shadow samples per area light per shading point (stratified); 16 by measurement
+    int light_samples = 1;                  // shadow samples per area light per shading point; 1 by the accuracy frontier
+                                            // (README: at equal time, more camera samples beat more light samples)
     LightStrategy light_strategy = LightStrategy::SolidAngle;  // how area lights are sampled; solid angle by measurement
     float min_weight = 1.0f / 65536.0f;     // glass, mirrors: a branch carrying less than this share of its pixel is not traced
     bool transmissive_shadows = false;      // shadow rays pass glass, attenuated by Fresnel and absorption, unbent
