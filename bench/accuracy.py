@@ -29,6 +29,7 @@ import argparse
 import csv
 import math
 import os
+import shutil
 import struct
 import subprocess
 import sys
@@ -240,6 +241,7 @@ def main():
         print(f"accuracy: reference for {scene} took {seconds:.0f} s, its noise (RMS) {noise:.3g}", flush=True)
 
     if a.refs_only:
+        shutil.rmtree(tmp, ignore_errors=True)
         return
     # The sweep.
     csv_path = os.path.join(a.out, "accuracy.csv")
@@ -289,6 +291,7 @@ def main():
               f"{', flip ' + row['flip'] if row['flip'] else ''}, {float(raw['render_ms']):.0f} ms; "
               f"about {sweep.fmt_time(left)} left", flush=True)
     f.close()
+    shutil.rmtree(tmp, ignore_errors=True)
     print(f"accuracy: wrote {csv_path}; charts: python3 bench/accuracy_plot.py {csv_path}", flush=True)
 
 
