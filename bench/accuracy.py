@@ -40,6 +40,7 @@ import tomllib
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
+import slices  # noqa: E402
 import sweep  # noqa: E402  (cpu_name, build_info, commit, ensure_app, parse_raw, fmt_time)
 
 SCENES = ["default", "cornell", "original-next", "glass"]
@@ -190,6 +191,7 @@ def main():
                    help="a Python with flip-evaluator (default: bench/.venv-flip, made on the first run)")
     p.add_argument("--no-flip", action="store_true", help="no FLIP column (nothing installed)")
     p.add_argument("--quick", action="store_true", help="seconds, for CI: cornell at 24 x 24, spp 1 to 8, a small reference")
+    slices.add_option(p)
     a = p.parse_args()
 
     app, build_dir = sweep.ensure_app(a.app)
@@ -250,8 +252,10 @@ def main():
         with open(csv_path) as f:
             for row in csv.DictReader(f):
                 done.add(tuple(row[k] for k in KEY))
-    todo = [r for r in plan(scenes, a.quick, a.budget)
-            if (r[0], r[1], str(r[2]), str(r[3]), r[4], str(r[5]), "1", str(size), str(size)) not in done]
+    every = plan(scenes, a.quick, a.budget)
+    keys = [(r[0], r[1], str(r[2]), str(r[3]), r[4], str(r[5]), "1", str(size), str(size)) for r in every]
+    mine = slices.take(list(zip(every, keys)), keys, a.slice, csv_path, KEY)
+    todo = [r for r, key in mine if key not in done]
     print(f"accuracy: {len(todo)} runs to do", flush=True)
     new = not os.path.exists(csv_path)
     f = open(csv_path, "a", newline="")

@@ -27,6 +27,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
 from mpl import ensure_matplotlib, legend_outside, method_style, save_figure  # noqa: E402
+import slices  # noqa: E402
 from sweep import ensure_app, parse_raw, cpu_name, build_info, commit  # noqa: E402
 
 FIELDS = ["n", "radius", "mode", "builder", "repeat", "width", "height", "spp", "threads", "build_ms", "render_ms",
@@ -182,6 +183,7 @@ def main():
     p.add_argument("--threads", type=int, default=0)
     p.add_argument("--out", default=os.path.join(HERE, "results", "scale"))
     p.add_argument("--plot-only", action="store_true", help="only redraw the charts from scale.csv")
+    slices.add_option(p)
     a = p.parse_args()
     os.makedirs(a.out, exist_ok=True)
     csv_path = os.path.join(a.out, "scale.csv")
@@ -197,8 +199,11 @@ def main():
             done.add((r["n"], r["mode"], r["builder"], r["repeat"]))
     counts = [int(x) for x in a.counts.split(",")]
     configs = [tuple(c.split("/")) for c in a.configs.split(",")]
-    todo = [(rep, n, m, b) for rep in range(1, a.repeats + 1) for n in counts for (m, b) in configs
-            if not (m == "none" and n > a.none_max) and (str(n), m, b, str(rep)) not in done]
+    every = [(rep, n, m, b) for rep in range(1, a.repeats + 1) for n in counts for (m, b) in configs
+             if not (m == "none" and n > a.none_max)]
+    keys = [(str(n), m, b, str(rep)) for (rep, n, m, b) in every]
+    todo = [r for r in slices.take(every, keys, a.slice, csv_path, ("n", "mode", "builder", "repeat"))
+            if (str(r[1]), r[2], r[3], str(r[0])) not in done]
     new = not os.path.exists(csv_path) or os.path.getsize(csv_path) == 0
     start = time.time()
     with open(csv_path, "a", newline="") as f:

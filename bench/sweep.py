@@ -20,6 +20,8 @@ import subprocess
 import sys
 import time
 
+import slices
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 
@@ -171,6 +173,7 @@ def main():
     p.add_argument("--no-images", action="store_true", help="do not keep the images")
     p.add_argument("--quick", action="store_true",
                    help="smoke test: N = 0, 350, 700, all modes and builders, 1 repeat, 160 x 160, 2 spp")
+    slices.add_option(p)
     a = p.parse_args()
     if a.quick:
         a.counts, a.repeats, a.width, a.height, a.spp = "0,350,700", 1, 160, 160, 2
@@ -190,15 +193,15 @@ def main():
             for row in csv.DictReader(f):
                 done.add(tuple(row[k] for k in KEY))
 
-    runs = []
+    plan = []
     for rep in range(1, a.repeats + 1):
         for n in counts:  # modes interleaved at each N, so machine noise hits them alike
             for mode in modes:
                 for builder in (["-"] if mode == "none" else builders):
                     key = (str(n), mode, builder, str(a.leaf), str(rep), str(a.width), str(a.height), str(a.spp),
                            str(a.depth), str(a.threads), a.scene)
-                    if key not in done:
-                        runs.append((n, mode, builder, rep, key))
+                    plan.append((n, mode, builder, rep, key))
+    runs = [r for r in slices.take(plan, [r[4] for r in plan], a.slice, csv_path, KEY) if r[4] not in done]
     total = len(runs)
     print(f"sweep: {total} runs to do ({len(done)} already in {csv_path})", flush=True)
     if total == 0:

@@ -32,7 +32,7 @@ python3 "$root/bench/plot.py" "$out/sweep/sweep.csv"
 mkdir "$out/again" && python3 "$root/bench/plot.py" "$out/sweep/sweep.csv" "$out/again" > /dev/null
 for f in "$out"/again/*; do cmp -s "$f" "$out/sweep/$(basename "$f")" || { echo "chart $(basename "$f") differs when redrawn"; exit 1; }; done
 # Every script answers --help (exit 0) and refuses an unknown option.
-for s in bench/plot.py bench/sweep.py bench/scale.py bench/interrupt.py bench/lights.py bench/accuracy.py bench/accuracy_plot.py; do
+for s in bench/plot.py bench/sweep.py bench/scale.py bench/interrupt.py bench/lights.py bench/accuracy.py bench/accuracy_plot.py bench/merge.py; do
   python3 "$root/$s" --help > /dev/null || { echo "$s --help failed"; exit 1; }
   ! python3 "$root/$s" --no-such-option > /dev/null 2>&1 || { echo "$s took an unknown option"; exit 1; }
 done
@@ -45,6 +45,19 @@ done
 for chart in build_time render_time time_saved percent_saved speedup tests_per_ray; do
   [ -s "$out/sweep/$chart.png" ] && [ -s "$out/sweep/$chart.svg" ] || { echo "missing chart $chart"; exit 1; }
 done
+
+# Slices: three slices of the quick sweep, merged, hold the unsliced sweep's runs (one row each);
+# with a slice left out, merge.py names what is missing and fails.
+for k in 1 2 3; do bash "$root/bench/sweep.sh" --quick --no-images --slice $k/3 --app "$app" --out "$out/slice$k" > /dev/null; done
+python3 "$root/bench/merge.py" "$out"/slice{1,2,3}/sweep.csv > "$out/merged.csv" 2> /dev/null
+/usr/bin/python3 - "$out/merged.csv" "$out/sweep/sweep.csv" <<'PY' || { echo "merged slices differ from the unsliced sweep"; exit 1; }
+import csv, sys
+key = ("n", "mode", "builder", "repeat", "width", "height", "spp")
+a, b = ([tuple(r[k] for k in key) for r in csv.DictReader(open(p))] for p in sys.argv[1:3])
+sys.exit(0 if sorted(a) == sorted(b) and len(a) == len(set(a)) == 15 else 1)
+PY
+! python3 "$root/bench/merge.py" "$out"/slice{1,3}/sweep.csv > /dev/null 2> "$out/merge.err" || { echo "merge.py accepted a missing slice"; exit 1; }
+grep -q "runs missing" "$out/merge.err" || { echo "merge.py did not name the missing runs"; cat "$out/merge.err"; exit 1; }
 
 # The sweep on the scene with area lights and glass, and the light-sampling table.
 bash "$root/bench/sweep.sh" --quick --scene original-next --app "$app" --out "$out/next" > /dev/null

@@ -447,3 +447,51 @@ TEST(App, NoLightsIsAWarning) {
     EXPECT_EQ(lit.status, 0);
     EXPECT_EQ(lit.err.find("warning"), std::string::npos) << lit.err;
 }
+
+// --slice K/N renders a range of the samples to a PFM of sums and a sidecar;
+// --merge of all N equals the unsliced render within float rounding (the
+// slices' sums are added, where one render adds sample by sample: 3e-7
+// measured), for a sampler whose pattern depends on spp (cmj) and a
+// progressive one; slices of another render, a missing or a repeated slice
+// are refused, and nothing is written.
+TEST(App, FourSlicesMergeIntoTheUnslicedRender) {
+    const fs::path d = temp_dir();
+    for (const char* sampler : {"cmj", "sobol"}) {
+        const std::string base = "cornell --width 24 --height 20 --spp 10 --light-samples 2 --sampler " + std::string(sampler);
+        std::string all;
+        for (int k = 1; k <= 4; ++k) {
+            const std::string out = (d / ("s" + std::to_string(k) + ".pfm")).string();
+            const Result r = run(base + " --slice " + std::to_string(k) + "/4 --output \"" + out + "\"", d);
+            ASSERT_EQ(r.status, 0) << r.err;
+            ASSERT_TRUE(fs::exists(out + ".slice"));
+            all += " \"" + out + "\"";
+        }
+        EXPECT_NE(test::read_text(d / "s2.pfm.slice").find("samples 2 5 10"), std::string::npos) << test::read_text(d / "s2.pfm.slice");
+        Result r = run("--merge" + all + " --output \"" + (d / "merged.pfm").string() + "\"", d);
+        ASSERT_EQ(r.status, 0) << r.err;
+        EXPECT_NE(r.out.find("merged 4 slices (10 spp)"), std::string::npos) << r.out;
+        r = run(base + " --headless --output \"" + (d / "one.pfm").string() + "\"", d);
+        ASSERT_EQ(r.status, 0) << r.err;
+        const Image merged = read_pfm((d / "merged.pfm").string()), one = read_pfm((d / "one.pfm").string());
+        ASSERT_EQ(merged.pixels.size(), one.pixels.size());
+        for (std::size_t i = 0; i < one.pixels.size(); ++i)
+            for (int c = 0; c < 3; ++c)
+                ASSERT_NEAR(merged.pixels[i][c], one.pixels[i][c], 1e-6f * std::max(1.0f, one.pixels[i][c])) << sampler << " " << i;
+        // Refused: a slice of another seed, a missing slice, a repeated one.
+        r = run(base + " --seed 9 --slice 3/4 --output \"" + (d / "other.pfm").string() + "\"", d);
+        ASSERT_EQ(r.status, 0) << r.err;
+        const std::string s1 = " \"" + (d / "s1.pfm").string() + "\"", s2 = " \"" + (d / "s2.pfm").string() + "\"",
+                          s4 = " \"" + (d / "s4.pfm").string() + "\"";
+        for (const auto& [inputs, why] : {std::pair{s1 + s2 + " \"" + (d / "other.pfm").string() + "\"" + s4, "belongs to another render"},
+                                         std::pair{s1 + s2 + s4, "missing slice(s) 3 (of 4)"},
+                                         std::pair{s1 + s1 + s2 + s4, "slice 1 is given twice"}}) {
+            fs::remove(d / "bad.png");
+            r = run("--merge" + inputs + " --output \"" + (d / "bad.png").string() + "\"", d);
+            EXPECT_EQ(r.status, 1);
+            EXPECT_NE(r.err.find(why), std::string::npos) << r.err;
+            EXPECT_FALSE(fs::exists(d / "bad.png"));
+        }
+    }
+    EXPECT_EQ(run("cornell --slice 5/4 --output \"" + (d / "x.pfm").string() + "\"", d).status, 1);
+    EXPECT_NE(run("cornell --slice 1/2 --output \"" + (d / "x.png").string() + "\"", d).err.find("give a .pfm --output"), std::string::npos);
+}

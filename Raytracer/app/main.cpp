@@ -21,6 +21,7 @@
 #include "render.h"
 #include "scene_loader.h"
 #include "signals.h"
+#include "slices.h"
 #if RT_WINDOW
 #include "window.h"
 #endif
@@ -197,6 +198,15 @@ int run(int argc, char** argv) {
     rt::app::install_signal_handlers();
     const rt::app::Options o = rt::app::parse_options(argc, argv);
     if (o.help) return 0;
+    if (!o.merge.empty()) {
+        if (o.output.empty()) throw rt::InputError({"<command line>"}, "--merge: give the merged image's --output (.png or .pfm)");
+        check_output(o.output, "");
+        const rt::app::SliceInfo info = rt::app::merge_slices(o.merge, o.output);
+        std::error_code ec;
+        std::cout << "merged " << info.n << " slices (" << info.spp << " spp) into "
+                  << std::filesystem::absolute(o.output, ec).string() << '\n';
+        return 0;
+    }
 
     const auto t_load = Clock::now();
     const std::string scene_path = rt::app::resolve_scene(o.scene, argv[0]);
@@ -204,11 +214,19 @@ int run(int argc, char** argv) {
     rt::app::apply_options(o, scene);
     if (scene.lights.empty() && scene.area_lights.empty())
         std::cerr << scene_path << ": warning: the scene has no [[light]], so every diffuse surface renders black\n";
+    rt::app::Slice slice;
+    if (!o.slice.empty()) {
+        slice = rt::app::parse_slice(o.slice);
+        if (scene.render.noise > 0.0f)
+            throw rt::InputError({"<command line>"}, "--slice: adaptive sampling (--noise) cannot be sliced; its passes depend on all samples");
+        if (o.output.size() < 4 || o.output.substr(o.output.size() - 4) != ".pfm")
+            throw rt::InputError({"<command line>"}, "--slice: give a .pfm --output (the slice's linear sums)");
+    }
     const std::string output = o.output.empty() ? scene.name + ".png" : o.output;
 
     bool window = false;
 #if RT_WINDOW
-    if (!o.headless) {
+    if (!o.headless && slice.n == 0) {
         window = rt::app::display_available();
         if (!window) std::cout << "no display: rendering to a file instead of a window" << std::endl;
     }
@@ -239,6 +257,27 @@ int run(int argc, char** argv) {
     }
 #endif
     const rt::RenderSettings& rs = scene.render;
+    if (slice.n > 0) {
+        rt::app::SliceInfo info;
+        info.scene = rt::app::scene_hash(scene_path, scene);
+        info.k = slice.k;
+        info.n = slice.n;
+        info.spp = rs.spp;
+        info.width = rs.width;
+        info.height = rs.height;
+        info.white = rs.white;
+        info.gamma = rs.gamma;
+        rt::app::slice_range(rs.spp, slice, info.first, info.last);
+        rt::Image sums(rs.width, rs.height);
+        const rt::RenderResult r = rt::render_samples(scene, rs, info.first, info.last, sums, nullptr, {}, &rt::app::cancel_flag());
+        if (r.cancelled) throw rt::Cancelled();
+        rt::app::write_slice(output, sums, info);
+        std::error_code ec;
+        std::cout << "wrote " << std::filesystem::absolute(output, ec).string() << " (slice " << slice.k << " of " << slice.n
+                  << ": samples " << info.first << " to " << info.last << " of " << rs.spp << ", linear sums) and its .slice\n";
+        if (o.stats) print_stats(scene, rs, r.stats, r.seconds, load_ms, build_ms);
+        return 0;
+    }
     const int tile = std::max(1, rs.tile);
     // Adaptive passes: the progress counts every pass's tiles as if no pixel stopped (an upper bound).
     int passes = 1;

@@ -138,6 +138,10 @@ Options parse_options(int argc, const char* const* argv) {
                    "or at --spp; needs a progressive sampler (--sampler sobol or random)")
         ->check(CLI::Range(0.0f, 1e30f));
     cli.add_option("--samples-map", o.samples_map, "with --noise: also write a PNG heat map of the samples each pixel took");
+    cli.add_option("--slice", o.slice,
+                   "K/N: render only the K-th of N ranges of the samples per pixel, to a .pfm of linear sums with a "
+                   "sidecar OUTPUT.slice; join them with --merge (headless)");
+    cli.add_option("--merge", o.merge, "join the --slice outputs of one render (all N of them) into --output, then exit");
     cli.add_option("--leaf", o.leaf, "most objects per BVH leaf (default 4)")->check(in_range(1, 64));
     cli.add_option("--output,-o", o.output, "output image: .png (tone-mapped) or .pfm (linear float)")
         ->check(CLI::Validator(

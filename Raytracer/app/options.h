@@ -21,6 +21,8 @@ struct Options {
     std::optional<SamplerKind> sampler;
     std::optional<float> noise;
     std::string samples_map;                // adaptive sampling: a PNG heat map of the samples each pixel took
+    std::string slice;                      // "K/N": render the K-th of N ranges of the samples to a PFM of sums (slices.h)
+    std::vector<std::string> merge;         // slices to join into --output (no scene is rendered)
     std::string output;                     // .png or .pfm; empty = <scene name>.png in the working directory
     bool headless = false;                  // never open a window
     bool exit_when_done = false;            // window: close and exit 0 once the last pass is shown (saving it to output)
