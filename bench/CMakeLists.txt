@@ -13,3 +13,8 @@ endif()
 add_executable(rtlightcost light_cost.cpp)
 target_link_libraries(rtlightcost PRIVATE rtapp CLI11::CLI11)
 set_target_properties(rtlightcost PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+# Where methods fail: naive against ours (bench/stability.sh charts it).
+add_executable(rtstability stability.cpp)
+target_link_libraries(rtstability PRIVATE rtapp CLI11::CLI11)
+set_target_properties(rtstability PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -1,0 +1,131 @@
+// Where methods fail: the naive method and ours against the parameter that
+// breaks the naive one, as CSV rows for bench/stability.py's charts.
+//   build/rtstability [--rays N] > stability.csv
+// Cases:
+//   huge_sphere   the relative error of the hit distance against the sphere's
+//                 radius (1 to 1e7), the origin 10 units above its surface, for
+//                 the textbook float quadratic and ours (Ray Tracing Gems
+//                 ch. 7 in double behind a float filter), against long double.
+//   acne / leak   secondary rays leaving a sphere of radius s (the scene's
+//                 scale, 1e-4 to 1e6) whose centre lies L from the origin:
+//                 acne, the share of rays leaving outward that hit the sphere
+//                 they leave; leak, the share that miss a shell 1e-3 s outside
+//                 it (a thin gap skipped). Fixed epsilon 1e-4 along the normal
+//                 against our offsets (offset.h).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <glm/geometric.hpp>
+
+#include "offset.h"
+#include "ray.h"
+#include "sphere.h"
+
+using namespace rt;
+
+namespace {
+
+// The textbook quadratic in float: t = -b - sqrt(b^2 - c) (origin outside).
+bool naive_sphere(const glm::vec3& c, float r, const Ray& ray, float& t) {
+    const glm::vec3 f = ray.origin - c;
+    const float b = glm::dot(f, ray.dir), cc = glm::dot(f, f) - r * r;
+    const float disc = b * b - cc;
+    if (disc < 0.0f) return false;
+    t = -b - std::sqrt(disc);
+    if (t <= 0.0f) t = -b + std::sqrt(disc);
+    return t > 0.0f;
+}
+
+// The near root in long double (the reference).
+long double exact_sphere(const glm::vec3& c, float r, const Ray& ray) {
+    const long double fx = (long double)ray.origin.x - c.x, fy = (long double)ray.origin.y - c.y,
+                      fz = (long double)ray.origin.z - c.z;
+    const long double dx = ray.dir.x, dy = ray.dir.y, dz = ray.dir.z;
+    const long double a = dx * dx + dy * dy + dz * dz, b = fx * dx + fy * dy + fz * dz;
+    const long double cc = fx * fx + fy * fy + fz * fz - (long double)r * r;
+    const long double disc = b * b - a * cc;
+    if (disc < 0) return -1;
+    const long double q = -b - std::copysign(std::sqrt(disc), b);
+    return cc / q;  // near root when outside (c > 0, b < 0)
+}
+
+bool ours_sphere(const glm::vec3& c, float r, const Ray& ray, float& t) { return intersect_sphere(c, r, ray, INFINITY, t); }
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    CLI::App cli{"rtstability: naive methods against ours where they fail, as CSV on stdout"};
+    int rays = 2000;
+    cli.add_option("--rays", rays, "rays per point (default 2000)")->check(CLI::Range(10, 10000000));
+    CLI11_PARSE(cli, argc, argv);
+
+    std::mt19937 rng(2026);
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+    std::printf("case,param,distance,method,worst,median,share\n");
+
+    // Huge spheres: the hit distance's relative error against the radius.
+    for (int e = 0; e <= 14; ++e) {
+        const float r = std::pow(10.0f, float(e) / 2.0f);  // 1 to 1e7
+        const glm::vec3 c(0.0f, -r, 0.0f);                 // the top of the sphere at the origin
+        std::vector<double> naive, ours;
+        for (int i = 0; i < rays; ++i) {
+            // 10 units above the top, whatever the radius, aimed within half a radius of it.
+            const glm::vec3 o(u(rng) * 10.0f, 10.0f, u(rng) * 10.0f);
+            const float reach = 0.5f * std::min(r, 10.0f);
+            const glm::vec3 d = glm::normalize(glm::vec3(u(rng) * reach, 0.0f, u(rng) * reach) - o);
+            const Ray ray{o, d};
+            const long double exact = exact_sphere(c, r, ray);
+            if (!(exact > 0)) continue;
+            float t;
+            naive.push_back(naive_sphere(c, r, ray, t) ? double(std::fabs((long double)t - exact) / exact) : 1.0);
+            ours.push_back(ours_sphere(c, r, ray, t) ? double(std::fabs((long double)t - exact) / exact) : 1.0);
+        }
+        if (ours.empty()) continue;  // no ray met the sphere (cannot happen as aimed; guards the indexing)
+        for (auto* v : {&naive, &ours}) {
+            std::sort(v->begin(), v->end());
+            std::printf("huge_sphere,%g,10,%s,%.4g,%.4g,\n", double(r), v == &naive ? "textbook float" : "ours",
+                        v->back(), (*v)[v->size() / 2]);
+        }
+    }
+
+    // Rays leaving a surface: acne and leaks against the scene's scale.
+    for (float far : {0.0f, 1e3f}) {
+        for (int e = -8; e <= 12; ++e) {
+            const float s = std::pow(10.0f, float(e) / 2.0f);  // 1e-4 to 1e6
+            const glm::vec3 c(far * s, 0.5f * s, 0.0f);          // the centre `far` radii from the origin
+            const float shell = s * 1.001f;                      // a thin gap of 1e-3 s outside the surface
+            int acne[2] = {0, 0}, leak[2] = {0, 0}, n = 0;
+            for (int i = 0; i < rays; ++i) {
+                glm::vec3 dir = glm::normalize(glm::vec3(u(rng), u(rng), u(rng)) + glm::vec3(1e-3f));
+                // A point on the sphere: the float rounding of c + s n, as a hit would give.
+                const glm::vec3 nrm = dir;
+                const glm::vec3 p = c + s * nrm;
+                // A direction leaving outward (cosine-like), as a shadow or reflection ray.
+                glm::vec3 out = glm::normalize(nrm + 0.9f * glm::vec3(u(rng), u(rng), u(rng)));
+                if (glm::dot(out, nrm) <= 0.05f) continue;
+                ++n;
+                const glm::vec3 origins[2] = {p + 1e-4f * nrm, offset_origin(p, nrm)};
+                for (int m = 0; m < 2; ++m) {
+                    const Ray ray{origins[m], out};
+                    float t;
+                    // Acne: the ray hits the sphere it leaves (float exact test, as the renderer's).
+                    if (intersect_sphere_exact(c, s, ray, INFINITY, t)) ++acne[m];
+                    // Leak: the origin already lies beyond the shell, so the ray misses the gap's far wall.
+                    const double dist = glm::length(glm::dvec3(origins[m]) - glm::dvec3(c));
+                    if (dist >= double(shell)) ++leak[m];
+                }
+            }
+            if (n == 0) continue;
+            for (int m = 0; m < 2; ++m) {
+                const char* method = m == 0 ? "fixed epsilon 1e-4" : "ours";
+                std::printf("acne,%g,%g,%s,,,%.4g\n", double(s), double(far * s), method, double(acne[m]) / n);
+                std::printf("leak,%g,%g,%s,,,%.4g\n", double(s), double(far * s), method, double(leak[m]) / n);
+            }
+        }
+    }
+    return 0;
+}

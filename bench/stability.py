@@ -1,0 +1,67 @@
+#!/usr/bin/env python3
+"""Charts where methods fail (bench/stability.sh runs this after build/rtstability):
+python3 bench/stability.py CSV [--out DIR]
+
+- huge_sphere: the worst relative error of the hit distance against the
+  sphere's radius, the origin 10 units above it: the textbook float quadratic
+  against ours.
+- offsets: the share of rays leaving a sphere that hit it again (acne) and
+  that skip a gap of 1e-3 of its radius (leaks), against the scene's scale,
+  near the origin and 1000 radii from it: a fixed epsilon against our offsets.
+"""
+import argparse
+import csv
+import os
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+import mpl  # noqa: E402
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("csv")
+    p.add_argument("--out", help="chart folder (default: the CSV's)")
+    a = p.parse_args()
+    mpl.ensure_matplotlib(__file__)
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    out = a.out or os.path.dirname(os.path.abspath(a.csv))
+    rows = list(csv.DictReader(open(a.csv)))
+    colors = {"textbook float": "tab:red", "fixed epsilon 1e-4": "tab:red", "ours": "tab:green"}
+
+    fig, ax = plt.subplots(figsize=(6.5, 4.2))
+    for m in ("textbook float", "ours"):
+        pts = [(float(r["param"]), float(r["worst"])) for r in rows if r["case"] == "huge_sphere" and r["method"] == m]
+        ax.plot(*zip(*pts), marker="o", markersize=3.5, color=colors[m], label=m)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("sphere radius (origin 10 units above it)")
+    ax.set_ylabel("worst relative error of the hit distance")
+    ax.set_title("Huge spheres: textbook float quadratic against ours", fontsize=10)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    mpl.save_figure(fig, out, "huge_sphere")
+
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.2), sharey=True)
+    for ax, far in zip(axes, ("0", "1000")):
+        for case, style in (("acne", "-"), ("leak", "--")):
+            for m in ("fixed epsilon 1e-4", "ours"):
+                pts = [(float(r["param"]), float(r["share"])) for r in rows if r["case"] == case and r["method"] == m
+                       and (float(r["distance"]) == 0) == (far == "0")]
+                ax.plot(*zip(*pts), linestyle=style, marker="o", markersize=3, color=colors[m], label=f"{m}: {case}")
+        ax.set_xscale("log")
+        ax.set_xlabel("scene scale (sphere radius)")
+        ax.set_title("at the origin" if far == "0" else "1000 radii from the origin", fontsize=10)
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0].set_ylabel("share of secondary rays")
+    mpl.legend_outside(axes[1])
+    fig.suptitle("Rays leaving a surface: acne (re-hit the surface) and leaks (skip a gap of 1e-3 of the radius)", fontsize=10)
+    mpl.save_figure(fig, out, "offsets")
+    print(f"stability: wrote {out}/huge_sphere and {out}/offsets (.png, .svg)")
+
+
+if __name__ == "__main__":
+    main()
