@@ -12,6 +12,11 @@
 //                 they leave; leak, the share that miss a shell 1e-3 s outside
 //                 it (a thin gap skipped). Fixed epsilon 1e-4 along the normal
 //                 against our offsets (offset.h).
+//   box_far       false misses of the slab test: rays from distance D (1 to
+//                 1e8) that hit a unit sphere at the origin (exact test) but
+//                 whose box test, bounded by that hit's distance, rejects
+//                 the box: the plain slab test on the exact bounds
+//                 against ours (padded boxes, far distances widened, bvh.h).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -21,6 +26,8 @@
 #include <CLI/CLI.hpp>
 #include <glm/geometric.hpp>
 
+#include "aabb.h"
+#include "bvh.h"
 #include "offset.h"
 #include "ray.h"
 #include "sphere.h"
@@ -89,6 +96,33 @@ int main(int argc, char** argv) {
             std::sort(v->begin(), v->end());
             std::printf("huge_sphere,%g,10,%s,%.4g,%.4g,\n", double(r), v == &naive ? "textbook float" : "ours",
                         v->back(), (*v)[v->size() / 2]);
+        }
+    }
+
+    // Far rays and the boxes of what they hit.
+    {
+        const Aabb exact_box{glm::vec3(-1.0f), glm::vec3(1.0f)};
+        const Aabb padded = exact_box.padded();
+        for (int e = 0; e <= 16; ++e) {
+            const float dist = std::pow(10.0f, float(e) / 2.0f);  // 1 to 1e8
+            int hits = 0, naive_miss = 0, ours_miss = 0;
+            for (int i = 0; i < rays; ++i) {
+                const glm::vec3 from = glm::normalize(glm::vec3(u(rng), u(rng), u(rng)) + glm::vec3(1e-3f)) * (dist + 2.0f);
+                // Aimed at a point near the sphere's silhouette, where box and sphere nearly touch.
+                const glm::vec3 at = glm::normalize(glm::vec3(u(rng), u(rng), u(rng)) + glm::vec3(1e-3f)) * 0.999f;
+                const Ray ray{from, glm::normalize(at - from)};
+                float t;
+                if (!intersect_sphere(glm::vec3(0.0f), 1.0f, ray, INFINITY, t)) continue;
+                ++hits;
+                // A false miss: the box rejects the ray with the hit's own distance as the bound (as a
+                // traversal does once that hit is the closest so far), so the hit is not found again.
+                const glm::vec3 inv = 1.0f / ray.dir;
+                if (intersect_aabb(exact_box, ray.origin, inv, t) == INFINITY) ++naive_miss;
+                if (intersect_aabb(padded, ray.origin, inv, t * box_widen, box_widen) == INFINITY) ++ours_miss;
+            }
+            if (hits == 0) continue;
+            std::printf("box_far,1,%g,plain slab test,,,%.4g\n", double(dist), double(naive_miss) / hits);
+            std::printf("box_far,1,%g,ours,,,%.4g\n", double(dist), double(ours_miss) / hits);
         }
     }
 

@@ -8,6 +8,9 @@ python3 bench/stability.py CSV [--out DIR]
 - offsets: the share of rays leaving a sphere that hit it again (acne) and
   that skip a gap of 1e-3 of its radius (leaks), against the scene's scale,
   near the origin and 1000 radii from it: a fixed epsilon against our offsets.
+- boxes: the share of far rays that hit a unit sphere but whose box the slab
+  test rejects (bounded by that hit), against the distance: the plain test on
+  the exact bounds against ours (padded boxes, widened far distances).
 """
 import argparse
 import csv
@@ -60,7 +63,18 @@ def main():
     mpl.legend_outside(axes[1])
     fig.suptitle("Rays leaving a surface: acne (re-hit the surface) and leaks (skip a gap of 1e-3 of the radius)", fontsize=10)
     mpl.save_figure(fig, out, "offsets")
-    print(f"stability: wrote {out}/huge_sphere and {out}/offsets (.png, .svg)")
+    fig, ax = plt.subplots(figsize=(6.5, 4.2))
+    for m, color in (("plain slab test", "tab:red"), ("ours", "tab:green")):
+        pts = [(float(r["distance"]), float(r["share"])) for r in rows if r["case"] == "box_far" and r["method"] == m]
+        ax.plot(*zip(*pts), marker="o", markersize=3.5, color=color, label=m)
+    ax.set_xscale("log")
+    ax.set_xlabel("distance of the ray's origin (unit sphere at the origin)")
+    ax.set_ylabel("share of hits whose box the test rejects")
+    ax.set_title("Boxes: false misses of the slab test, plain against ours", fontsize=10)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    mpl.save_figure(fig, out, "boxes")
+    print(f"stability: wrote {out}/huge_sphere, offsets and boxes (.png, .svg)")
 
 
 if __name__ == "__main__":
