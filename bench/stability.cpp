@@ -12,6 +12,13 @@
 //                 they leave; leak, the share that miss a shell 1e-3 s outside
 //                 it (a thin gap skipped). Fixed epsilon 1e-4 along the normal
 //                 against our offsets (offset.h).
+//   fresnel       the reflectance's error against the exact Fresnel equations
+//                 in long double, against the angle of incidence (0 to 90
+//                 degrees), into glass (eta 1 / 1.5) and out of it (1.5, total
+//                 internal reflection from 41.8 degrees): Schlick's
+//                 approximation with the incident cosine (as Ray Tracing in
+//                 One Weekend writes it, total internal reflection checked
+//                 apart) against ours (the exact equations in float).
 //   box_far       false misses of the slab test: rays from distance D (1 to
 //                 1e8) that hit a unit sphere at the origin (exact test) but
 //                 whose box test, bounded by that hit's distance, rejects
@@ -28,6 +35,7 @@
 
 #include "aabb.h"
 #include "bvh.h"
+#include "dielectric.h"
 #include "offset.h"
 #include "ray.h"
 #include "sphere.h"
@@ -96,6 +104,31 @@ int main(int argc, char** argv) {
             std::sort(v->begin(), v->end());
             std::printf("huge_sphere,%g,10,%s,%.4g,%.4g,\n", double(r), v == &naive ? "textbook float" : "ours",
                         v->back(), (*v)[v->size() / 2]);
+        }
+    }
+
+    // Fresnel reflectance against the angle of incidence.
+    for (float eta : {1.0f / 1.5f, 1.5f}) {
+        for (int deg10 = 0; deg10 <= 900; deg10 += 5) {
+            const long double th = (long double)deg10 / 10.0L * 3.14159265358979323846L / 180.0L;
+            const long double ci = std::cos(th), s2 = (long double)eta * eta * (1.0L - ci * ci);
+            long double exact = 1.0L;
+            if (s2 < 1.0L) {
+                const long double ct = std::sqrt(1.0L - s2);
+                const long double rs = (eta * ci - ct) / (eta * ci + ct), rp = (ci - eta * ct) / (ci + eta * ct);
+                exact = 0.5L * (rs * rs + rp * rp);
+            }
+            const float cos_i = float(ci);
+            const float ours = fresnel_dielectric(cos_i, eta);
+            // Schlick with the incident cosine; 1 where Snell has no solution.
+            float schlick = 1.0f;
+            if (eta * eta * (1.0f - cos_i * cos_i) < 1.0f) {
+                const float r0 = ((1.0f - 1.0f / eta) / (1.0f + 1.0f / eta)) * ((1.0f - 1.0f / eta) / (1.0f + 1.0f / eta));
+                schlick = r0 + (1.0f - r0) * std::pow(1.0f - cos_i, 5.0f);
+            }
+            std::printf("fresnel,%g,%g,Schlick (incident cosine),%.4g,,\n", deg10 / 10.0, double(eta),
+                        double(std::fabs((long double)schlick - exact)));
+            std::printf("fresnel,%g,%g,ours,%.4g,,\n", deg10 / 10.0, double(eta), double(std::fabs((long double)ours - exact)));
         }
     }
 

@@ -63,6 +63,21 @@ def main():
     mpl.legend_outside(axes[1])
     fig.suptitle("Rays leaving a surface: acne (re-hit the surface) and leaks (skip a gap of 1e-3 of the radius)", fontsize=10)
     mpl.save_figure(fig, out, "offsets")
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.2), sharey=True)
+    for ax, eta, title in zip(axes, ("0.666667", "1.5"), ("into glass (air to 1.5)", "out of glass (1.5 to air)")):
+        for m, color in (("Schlick (incident cosine)", "tab:red"), ("ours", "tab:green")):
+            pts = [(float(r["param"]), max(float(r["worst"]), 1e-12)) for r in rows
+                   if r["case"] == "fresnel" and r["method"] == m and r["distance"] == eta]
+            ax.plot(*zip(*pts), color=color, label=m)
+        ax.set_yscale("log")
+        ax.set_xlabel("angle of incidence (degrees)")
+        ax.set_title(title, fontsize=10)
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0].set_ylabel("|R - exact R| (floored at 1e-12)")
+    axes[1].legend(fontsize=8)
+    fig.suptitle("Fresnel reflectance: error against the exact equations in long double", fontsize=10)
+    mpl.save_figure(fig, out, "fresnel")
+
     fig, ax = plt.subplots(figsize=(6.5, 4.2))
     for m, color in (("plain slab test", "tab:red"), ("ours", "tab:green")):
         pts = [(float(r["distance"]), float(r["share"])) for r in rows if r["case"] == "box_far" and r["method"] == m]
@@ -74,7 +89,7 @@ def main():
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
     mpl.save_figure(fig, out, "boxes")
-    print(f"stability: wrote {out}/huge_sphere, offsets and boxes (.png, .svg)")
+    print(f"stability: wrote {out}/huge_sphere, offsets, fresnel and boxes (.png, .svg)")
 
 
 if __name__ == "__main__":

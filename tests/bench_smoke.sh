@@ -61,13 +61,19 @@ grep -q "runs missing" "$out/merge.err" || { echo "merge.py did not name the mis
 
 # Where methods fail: the stability program and its charts; the naive methods fail where ours hold.
 bash "$root/bench/stability.sh" --rays 50 --out "$out/stability" --app "$(dirname "$app")/rtstability" > /dev/null
-for chart in huge_sphere offsets boxes; do [ -s "$out/stability/$chart.png" ] || { echo "missing stability chart $chart"; exit 1; }; done
+for chart in huge_sphere offsets fresnel boxes; do [ -s "$out/stability/$chart.png" ] || { echo "missing stability chart $chart"; exit 1; }; done
 /usr/bin/python3 - "$out/stability/stability.csv" <<'PY' || { echo "stability: the naive methods did not fail where expected"; exit 1; }
 import csv, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
 huge = {r["method"]: float(r["worst"]) for r in rows if r["case"] == "huge_sphere" and float(r["param"]) > 1e6}
 acne = {r["method"]: float(r["share"]) for r in rows if r["case"] == "acne" and float(r["param"]) >= 1e4 and r["distance"] == "0"}
 boxes = {r["method"]: float(r["share"]) for r in rows if r["case"] == "box_far" and float(r["distance"]) >= 1e8}
+fresnel = {}
+for r in rows:
+    if r["case"] == "fresnel":
+        fresnel[r["method"]] = max(fresnel.get(r["method"], 0.0), float(r["worst"]))
+if not (fresnel["Schlick (incident cosine)"] > 0.1 and fresnel["ours"] < 1e-5):
+    sys.exit(1)
 sys.exit(0 if huge["textbook float"] > 100 * huge["ours"] and acne["fixed epsilon 1e-4"] > 0.1 and acne["ours"] == 0
          and boxes["plain slab test"] > 0.1 and boxes["ours"] == 0 else 1)
 PY
