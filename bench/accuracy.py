@@ -30,7 +30,6 @@ import csv
 import math
 import os
 import shutil
-import struct
 import subprocess
 import sys
 import tempfile
@@ -40,6 +39,7 @@ import tomllib
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
+import pfm  # noqa: E402
 import slices  # noqa: E402
 import sweep  # noqa: E402  (cpu_name, build_info, commit, ensure_app, parse_raw, fmt_time)
 
@@ -56,24 +56,6 @@ FIELDS = ["scene", "sampler", "spp", "light_samples", "light_strategy", "noise",
           "cpu", "threads", "isa", "ftz", "commit", "date"]
 KEY = ("scene", "sampler", "spp", "light_samples", "light_strategy", "noise", "seed", "width", "height")
 REF_FIELDS = ["scene", "width", "height", "spp", "light_samples", "seconds", "noise", "mean", "cpu", "commit", "date"]
-
-
-def read_pfm(path):
-    """(width, height, floats) of a colour PFM, rows in file order."""
-    with open(path, "rb") as f:
-        if f.readline().strip() != b"PF":
-            raise ValueError(f"{path}: not a colour PFM")
-        w, h = map(int, f.readline().split())
-        scale = float(f.readline())
-        data = f.read()
-    fmt = ("<" if scale < 0 else ">") + f"{w * h * 3}f"
-    return w, h, struct.unpack(fmt, data[:w * h * 12])
-
-
-def write_pfm(path, w, h, values):
-    with open(path, "wb") as f:
-        f.write(f"PF\n{w} {h}\n-1.0\n".encode())
-        f.write(struct.pack(f"<{len(values)}f", *values))
 
 
 def rmse(x, r):
@@ -225,11 +207,11 @@ def main():
         for seed in (1001, 1002):
             out = os.path.join(tmp, f"ref-{seed}.pfm")
             render(app, scene, out, size, size, ref_spp, "sobol", 16, "solid-angle", seed, a.threads)
-            halves.append(read_pfm(out)[2])
+            halves.append(pfm.read(out)[2])
         seconds = time.monotonic() - t0
         mean = [(x + y) / 2 for x, y in zip(*halves)]
         noise = math.sqrt(sum(((x - y) / 2) ** 2 for x, y in zip(*halves)) / len(mean))
-        write_pfm(path, size, size, mean)
+        pfm.write(path, size, size, mean)
         row = {"scene": scene, "width": size, "height": size, "spp": ref_spp, "light_samples": 16,
                "seconds": f"{seconds:.1f}", "noise": f"{noise:.6g}", "mean": f"{sum(mean) / len(mean):.6g}",
                "cpu": cpu, "commit": rev, "date": stamp}
@@ -263,7 +245,7 @@ def main():
     if new:
         writer.writeheader()
     tone = {s: tone_map(s) for s in scenes}
-    ref_pixels = {s: read_pfm(os.path.join(a.out, "refs", f"{s}-{size}.pfm"))[2] for s in scenes}
+    ref_pixels = {s: pfm.read(os.path.join(a.out, "refs", f"{s}-{size}.pfm"))[2] for s in scenes}
     spent, spent_cost = 0.0, 0.0
     total_cost = sum(cost(r) for r in todo)
     for i, run in enumerate(todo):
@@ -271,7 +253,7 @@ def main():
         out = os.path.join(tmp, "run.pfm")
         t0 = time.monotonic()
         raw = render(app, scene, out, size, size, spp, sampler, ls, strategy, 1, a.threads, noise)
-        pixels = read_pfm(out)[2]
+        pixels = pfm.read(out)[2]
         ref = ref_pixels[scene]
         ref_mean = sum(ref) / len(ref)
         row = {"scene": scene, "sampler": sampler, "spp": spp, "light_samples": ls, "light_strategy": strategy,

@@ -22,6 +22,7 @@ import sys
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import mpl  # noqa: E402
+from scale import fit  # noqa: E402
 
 SAMPLER_COLORS = {"random": "tab:gray", "stratified": "tab:orange", "cmj": "tab:blue", "sobol": "tab:green",
                   "sobol adaptive": "tab:purple"}
@@ -33,11 +34,8 @@ def fit_slope(points):
     """Least-squares slope of log y against log x; None with fewer than 3 points."""
     if len(points) < 3:
         return None
-    xs = [math.log(x) for x, _ in points]
-    ys = [math.log(y) for _, y in points]
-    mx, my = sum(xs) / len(xs), sum(ys) / len(ys)
-    sxx = sum((x - mx) ** 2 for x in xs)
-    return sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sxx if sxx else None
+    slope, _ = fit([math.log(x) for x, _ in points], [math.log(y) for _, y in points])
+    return None if math.isnan(slope) else slope
 
 
 def pareto(points):

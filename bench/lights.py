@@ -17,7 +17,6 @@ import csv
 import math
 import os
 import statistics
-import struct
 import subprocess
 import sys
 import tempfile
@@ -25,20 +24,11 @@ import tempfile
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
+import pfm  # noqa: E402
 from sweep import ensure_app, parse_raw, cpu_name, commit  # noqa: E402
 
 FIELDS = ["scene", "width", "height", "spp", "strategy", "light_samples", "render_ms", "shadow_rays", "rel_rmse",
           "rmse_steps", "max_steps", "reference_light_samples", "cpu", "commit"]
-
-
-def read_pfm(path):
-    with open(path, "rb") as f:
-        assert f.readline().strip() == b"PF"
-        w, h = map(int, f.readline().split())
-        scale = float(f.readline())
-        fmt = "<" if scale < 0 else ">"
-        data = struct.unpack(fmt + "f" * (w * h * 3), f.read(w * h * 12))
-    return w, h, data
 
 
 def encode(v, white=1.0, gamma=2.2):
@@ -84,7 +74,7 @@ def main():
             ref_path = os.path.join(tmp, f"{scene}-ref.pfm")
             print(f"{scene}: reference, {ref_n} light samples", flush=True)
             render(app, scene, base + ["--light-samples", str(ref_n), "--light-strategy", "solid-angle"], ref_path)
-            w, h, ref = read_pfm(ref_path)
+            w, h, ref = pfm.read(ref_path)
             for strategy in ["area", "solid-angle"]:
                 for n in counts:
                     times, raw = [], None
@@ -92,7 +82,7 @@ def main():
                     for _ in range(repeats):
                         raw = render(app, scene, base + ["--light-samples", str(n), "--light-strategy", strategy], path)
                         times.append(float(raw["render_ms"]))
-                    _, _, img = read_pfm(path)
+                    _, _, img = pfm.read(path)
                     rel, steps, worst = errors(img, ref, white, gamma)
                     row = dict(scene=scene, width=w, height=h, spp=spp, strategy=strategy, light_samples=n,
                                render_ms=f"{statistics.median(times):.1f}", shadow_rays=raw["shadow"],

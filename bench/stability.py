@@ -35,18 +35,25 @@ def main():
     rows = list(csv.DictReader(open(a.csv)))
     colors = {"textbook float": "tab:red", "fixed epsilon 1e-4": "tab:red", "ours": "tab:green"}
 
-    fig, ax = plt.subplots(figsize=(6.5, 4.2))
-    for m in ("textbook float", "ours"):
-        pts = [(float(r["param"]), float(r["worst"])) for r in rows if r["case"] == "huge_sphere" and r["method"] == m]
-        ax.plot(*zip(*pts), marker="o", markersize=3.5, color=colors[m], label=m)
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("sphere radius (origin 10 units above it)")
-    ax.set_ylabel("worst relative error of the hit distance")
-    ax.set_title("Huge spheres: textbook float quadratic against ours", fontsize=10)
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
-    mpl.save_figure(fig, out, "huge_sphere")
+    def naive_against_ours(name, case, naive, x, y, xlabel, ylabel, title, log_y):
+        """One chart of a case: the naive method in red, ours in green, x on a log axis."""
+        fig, ax = plt.subplots(figsize=(6.5, 4.2))
+        for m, color in ((naive, "tab:red"), ("ours", "tab:green")):
+            pts = [(float(r[x]), float(r[y])) for r in rows if r["case"] == case and r["method"] == m]
+            ax.plot(*zip(*pts), marker="o", markersize=3.5, color=color, label=m)
+        ax.set_xscale("log")
+        if log_y:
+            ax.set_yscale("log")
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel(ylabel)
+        ax.set_title(title, fontsize=10)
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=8)
+        mpl.save_figure(fig, out, name)
+
+    naive_against_ours("huge_sphere", "huge_sphere", "textbook float", "param", "worst",
+                       "sphere radius (origin 10 units above it)", "worst relative error of the hit distance",
+                       "Huge spheres: textbook float quadratic against ours", True)
 
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.2), sharey=True)
     for ax, far in zip(axes, ("0", "1000")):
@@ -78,17 +85,9 @@ def main():
     fig.suptitle("Fresnel reflectance: error against the exact equations in long double", fontsize=10)
     mpl.save_figure(fig, out, "fresnel")
 
-    fig, ax = plt.subplots(figsize=(6.5, 4.2))
-    for m, color in (("plain slab test", "tab:red"), ("ours", "tab:green")):
-        pts = [(float(r["distance"]), float(r["share"])) for r in rows if r["case"] == "box_far" and r["method"] == m]
-        ax.plot(*zip(*pts), marker="o", markersize=3.5, color=color, label=m)
-    ax.set_xscale("log")
-    ax.set_xlabel("distance of the ray's origin (unit sphere at the origin)")
-    ax.set_ylabel("share of hits whose box the test rejects")
-    ax.set_title("Boxes: false misses of the slab test, plain against ours", fontsize=10)
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
-    mpl.save_figure(fig, out, "boxes")
+    naive_against_ours("boxes", "box_far", "plain slab test", "distance", "share",
+                       "distance of the ray's origin (unit sphere at the origin)", "share of hits whose box the test rejects",
+                       "Boxes: false misses of the slab test, plain against ours", False)
     print(f"stability: wrote {out}/huge_sphere, offsets, fresnel and boxes (.png, .svg)")
 
 

@@ -62,6 +62,24 @@ struct TileImage {
     std::vector<std::uint8_t> rgba;   // rect's pixels
 };
 
+// rect of the window's image, tone-mapped from image, whose pixel (x / step,
+// y / step) covers window pixel (x, y) (step > 1: a coarse pass).
+TileImage tone_mapped(const Image& image, const Tile& rect, int step, const ToneMap& tm) {
+    TileImage ti;
+    ti.rect = rect;
+    ti.rgba.resize(std::size_t(rect.x1 - rect.x0) * std::size_t(rect.y1 - rect.y0) * 4);
+    std::size_t i = 0;
+    for (int y = rect.y0; y < rect.y1; ++y)
+        for (int x = rect.x0; x < rect.x1; ++x) {
+            const glm::vec3& c = image.at(std::min(x / step, image.width - 1), std::min(y / step, image.height - 1));
+            ti.rgba[i++] = encode_channel(c.r, tm);
+            ti.rgba[i++] = encode_channel(c.g, tm);
+            ti.rgba[i++] = encode_channel(c.b, tm);
+            ti.rgba[i++] = 255;
+        }
+    return ti;
+}
+
 class Preview {
 public:
     Preview(Scene& scene, const Options& o, std::string scene_path)
@@ -158,17 +176,8 @@ void Preview::start(bool coarse, bool resume) {
         shown_coarse_ = coarse;
         if (resume) {
             // The image so far stays on screen (one tile: the whole image).
-            TileImage all;
-            all.rect = {0, 0, full_.width, full_.height};
-            const ToneMap tm{full_.white, full_.gamma};
-            for (int y = 0; y < full_.height; ++y)
-                for (int x = 0; x < full_.width; ++x) {
-                    const glm::vec3 c = kept_sums_.at(x, y) / float(kept_samples_);
-                    shown_.at(x, y) = c;
-                    for (float v : {c.r, c.g, c.b}) all.rgba.push_back(encode_channel(v, tm));
-                    all.rgba.push_back(255);
-                }
-            queue_.push_back(std::move(all));
+            for (std::size_t i = 0; i < shown_.pixels.size(); ++i) shown_.pixels[i] = kept_sums_.pixels[i] / float(kept_samples_);
+            queue_.push_back(tone_mapped(shown_, {0, 0, full_.width, full_.height}, 1, {full_.white, full_.gamma}));
         }
     }
     finished_ = false;
@@ -202,19 +211,8 @@ void Preview::worker(bool coarse, int step, bool resume) {
     auto finished = [&](const Tile& t) {
         // Tone-map here, on the worker: the window thread never reads image,
         // which the next pass overwrites.
-        TileImage ti;
         const Tile big = scaled(t);
-        ti.rect = big;
-        ti.rgba.resize(std::size_t(big.x1 - big.x0) * std::size_t(big.y1 - big.y0) * 4);
-        std::size_t i = 0;
-        for (int y = big.y0; y < big.y1; ++y)
-            for (int x = big.x0; x < big.x1; ++x) {
-                const glm::vec3& c = image.at(std::min(x / step, rs.width - 1), std::min(y / step, rs.height - 1));
-                ti.rgba[i++] = encode_channel(c.r, tm);
-                ti.rgba[i++] = encode_channel(c.g, tm);
-                ti.rgba[i++] = encode_channel(c.b, tm);
-                ti.rgba[i++] = 255;
-            }
+        TileImage ti = tone_mapped(image, big, step, tm);
         std::lock_guard lock(mutex_);
         for (int y = big.y0; y < big.y1; ++y)
             for (int x = big.x0; x < big.x1; ++x)

@@ -97,6 +97,15 @@ inline float in_stratum(std::uint32_t a, float j, std::uint32_t strata) {
     return f;
 }
 
+namespace detail {
+// Two uniform floats in [0, 1) from one 64-bit hash (24 bits each).
+inline glm::vec2 uniform2(std::uint64_t h) { return {to_unit_float(h), to_unit_float(h << 24)}; }
+// A point jittered by h inside cell `cell` (row-major) of an m x k grid.
+inline glm::vec2 jittered(std::uint32_t cell, std::uint32_t m, std::uint32_t k, std::uint64_t h) {
+    return {in_stratum(cell % m, to_unit_float(h), m), in_stratum(cell / m, to_unit_float(h << 24), k)};
+}
+}  // namespace detail
+
 // The m x k grid of n samples: m = floor(sqrt(n)), k = ceil(n / m).
 struct Grid {
     std::uint32_t m = 1, k = 1;
@@ -199,20 +208,13 @@ public:
     }
 
     glm::vec2 operator()(std::uint32_t s) const {
-        switch (kind_) {
-            case SamplerKind::Cmj: return cmj_(s);
-            case SamplerKind::Sobol: return sobol_sample(s, std::uint32_t(pattern_ >> 32));
-            case SamplerKind::Stratified: {
-                // n of the m k cells: all of them when n = m k, else n chosen per pixel.
-                const std::uint32_t m = grid_.m, k = grid_.k;
-                const std::uint32_t cell = full_ ? s : detail::permute(s, m * k, std::uint32_t(pattern_ >> 32));
-                const std::uint64_t h = mix64(pattern_ ^ (std::uint64_t(s) + 1) * 0xd6e8feb86659fd93ull);
-                return {in_stratum(cell % m, to_unit_float(h), m), in_stratum(cell / m, to_unit_float(h << 24), k)};
-            }
-            case SamplerKind::Random: break;
-        }
+        if (kind_ == SamplerKind::Cmj) return cmj_(s);
+        if (kind_ == SamplerKind::Sobol) return sobol_sample(s, std::uint32_t(pattern_ >> 32));
         const std::uint64_t h = mix64(pattern_ ^ (std::uint64_t(s) + 1) * 0xd6e8feb86659fd93ull);
-        return {to_unit_float(h), to_unit_float(h << 24)};
+        if (kind_ == SamplerKind::Random) return detail::uniform2(h);
+        // Stratified: n of the m k cells, all of them when n = m k, else n chosen per pixel.
+        const std::uint32_t cell = full_ ? s : detail::permute(s, grid_.m * grid_.k, std::uint32_t(pattern_ >> 32));
+        return detail::jittered(cell, grid_.m, grid_.k, h);
     }
 
 private:
@@ -262,16 +264,12 @@ struct LightGrid {
 inline glm::vec2 light_sample(const LightGrid& g, std::uint32_t j, std::uint32_t s, std::uint64_t key) {
     const std::uint32_t n = g.n, S = g.S, m = g.cells.m, k = g.cells.k, a = g.subs.m, b = g.subs.k;
     const auto p = std::uint32_t(key), q = std::uint32_t(key >> 32);
-    if (g.kind != SamplerKind::Cmj) [[unlikely]] {
-        if (g.kind == SamplerKind::Sobol) return sobol_sample(s * n + j, p ^ q);
-        const std::uint64_t h = mix64(key ^ (std::uint64_t(j) << 32 | s) * 0x94d049bb133111ebull);
-        if (g.kind == SamplerKind::Random) return {to_unit_float(h), to_unit_float(h << 24)};
-        const std::uint32_t cell = n == m * k ? j : detail::permute(j, m * k, p * 0x51633e2du);
-        return {in_stratum(cell % m, to_unit_float(h), m), in_stratum(cell / m, to_unit_float(h << 24), k)};
-    }
-    const std::uint32_t cell = n == m * k ? j : detail::permute(j, m * k, p * 0x51633e2du);
-    const std::uint32_t sub = S == 1 ? 0 : detail::permute(s, a * b, (q ^ (cell * 0x9e3779b9u)) * 0x68bc21ebu);
+    if (g.kind == SamplerKind::Sobol) [[unlikely]] return sobol_sample(s * n + j, p ^ q);
     const std::uint64_t h = mix64(key ^ (std::uint64_t(j) << 32 | s) * 0x94d049bb133111ebull);
+    if (g.kind == SamplerKind::Random) [[unlikely]] return detail::uniform2(h);
+    const std::uint32_t cell = n == m * k ? j : detail::permute(j, m * k, p * 0x51633e2du);
+    if (g.kind == SamplerKind::Stratified) [[unlikely]] return detail::jittered(cell, m, k, h);
+    const std::uint32_t sub = S == 1 ? 0 : detail::permute(s, a * b, (q ^ (cell * 0x9e3779b9u)) * 0x68bc21ebu);
     return {in_stratum((cell % m) * a + sub % a, to_unit_float(h), m * a),
             in_stratum((cell / m) * b + sub / a, to_unit_float(h << 24), k * b)};
 }
