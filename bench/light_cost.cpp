@@ -43,7 +43,7 @@ struct Segment {
     const LightGrid grid(std::uint32_t(n), 1);
     for (std::size_t i = 0; i < points.size(); ++i) {
         const SurfacePoint& sp = points[i];
-        const glm::vec3 origin = offset_origin(sp.p, sp.n);
+        const glm::vec3 origin = offset_origin(sp.p, sp.n, sp.err);
         for (std::size_t l = 0; l < s.area_lights.size(); ++l) {
             const LightView view(s.area_lights[l], sp.p, st);
             const std::uint64_t pattern = hash(i, l);
@@ -52,10 +52,10 @@ struct Segment {
                 if (!(x.pdf > 0.0f)) continue;
                 const glm::vec3 wi = x.p - sp.p;
                 const float cos_l = -glm::dot(x.n, wi);
-                const glm::vec3 target = offset_origin(x.p, cos_l > 0.0f ? x.n : -x.n);
+                const glm::vec3 target = offset_origin(x.p, cos_l > 0.0f ? x.n : -x.n, x.err);
                 const glm::vec3 path = target - origin;
                 const float dist = glm::length(path);
-                out.push_back({{origin, path / dist}, dist});
+                out.push_back({{origin, path / dist}, dist * (1.0f - 0x1p-18f)});  // as direct_light.cpp's shade()
             }
         }
     }
@@ -74,7 +74,7 @@ struct Segment {
 [[gnu::noinline]] std::size_t point(const std::vector<SurfacePoint>& points, const glm::vec3& light, std::vector<Segment>& out) {
     out.clear();
     for (const SurfacePoint& sp : points) {
-        const glm::vec3 origin = offset_origin(sp.p, sp.n);
+        const glm::vec3 origin = offset_origin(sp.p, sp.n, sp.err);
         const glm::vec3 to = light - origin;
         const float dist = glm::length(to);
         out.push_back({{origin, to / dist}, dist});

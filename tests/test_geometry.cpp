@@ -168,20 +168,23 @@ TEST(Aabb, AxisParallelRays) {
 }
 
 // A ray leaving a surface from the offset origin never re-hits that surface,
-// on a huge sphere far from the origin as on a small one near it; without the
-// offset it does.
+// on a huge sphere far from the origin as on a small one near it, and on
+// spheres from 1e-4 to 1e4 units: leaving outward it misses the sphere, and
+// leaving inward (into glass) it meets the far side, never its own point.
+// Without the offset the huge sphere shadows itself.
 TEST(Offset, NoSelfIntersection) {
     std::mt19937 rng(3);
     std::uniform_real_distribution<float> u(-1, 1);
     for (auto [c, r] : {std::pair{glm::vec3(0, -101000, 500), 1e5f}, std::pair{glm::vec3(0.1f, 0.2f, 0.3f), 0.5f},
-                        std::pair{glm::vec3(3e4f, 0, 0), 15.0f}}) {
+                        std::pair{glm::vec3(3e4f, 0, 0), 15.0f}, std::pair{glm::vec3(1e-4f, 2e-4f, 0), 1e-4f},
+                        std::pair{glm::vec3(1e4f, 3e3f, -2e3f), 4.0f}, std::pair{glm::vec3(0, 0, 0), 1e4f}}) {
         Sphere s(c, r);
-        int self_hits_offset = 0, self_hits_raw = 0;
+        int self_hits_offset = 0, self_hits_raw = 0, inward_short = 0, inward = 0;
         for (int i = 0; i < 2000; ++i) {
             // A camera-like ray toward a random point of the sphere's near side.
             const glm::vec3 n0 = glm::normalize(glm::vec3(u(rng), u(rng), u(rng)));
             const glm::vec3 target = c + r * n0;
-            const glm::vec3 eye = target + (r * 0.5f + 10.0f) * n0 + glm::vec3(u(rng), u(rng), u(rng));
+            const glm::vec3 eye = target + (r * 0.5f + 10.0f * r) * n0 + r * glm::vec3(u(rng), u(rng), u(rng));
             const Ray cam{eye, glm::normalize(target - eye)};
             Hit h;
             if (!s.intersect(cam, h)) continue;
@@ -190,27 +193,67 @@ TEST(Offset, NoSelfIntersection) {
             if (glm::dot(d, sp.n) < 0) d = -d;
             if (glm::dot(d, sp.n) < 1e-3f) continue;  // leave the tangent plane
             float t;
-            self_hits_offset += intersect_sphere(c, r, {offset_origin(sp.p, sp.n), d}, INFINITY, t);
+            self_hits_offset += intersect_sphere(c, r, {offset_origin(sp.p, sp.n, sp.err), d}, INFINITY, t);
             self_hits_raw += intersect_sphere(c, r, {sp.p, d}, INFINITY, t);
+            // Inward: the chord is 2 r cos, so the hit lies at least 2e-3 r away.
+            ++inward;
+            if (!intersect_sphere(c, r, {offset_origin(sp.p, -sp.n, sp.err), -d}, INFINITY, t) || t < 1e-3f * r) ++inward_short;
         }
         EXPECT_EQ(self_hits_offset, 0) << "radius " << r;
+        EXPECT_EQ(inward_short, 0) << "radius " << r << " of " << inward;
         if (r == 1e5f) {
             EXPECT_GT(self_hits_raw, 100);  // without an offset, the huge sphere shadows itself
         }
     }
 }
 
-// Thin gaps: an occluder 1e-3 above a surface near the origin, and 0.05 above a
-// surface 1000 units out, still blocks a shadow ray from the offset origin; a
-// fixed epsilon large enough for the huge spheres (0.1) would jump over both.
+// A tilted plane whose point lies far from the hits: rays leaving it from
+// the offset origin never hit it again. The origin moves a few ulps of its
+// coordinates; the plane test's numerator in float would carry an ulp of
+// |point - origin| (3e3 here) and get the side wrong (plane.h).
+TEST(Offset, LeavingATiltedPlaneFarFromItsPoint) {
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<float> u(-1, 1);
+    Plane plane(glm::vec3(3000.0f, 0.0f, -1000.0f), glm::normalize(glm::vec3(1, 2, 3)));  // its point 3e3 from the hits
+    int self_hits = 0, float_side_wrong = 0;
+    for (int i = 0; i < 20000; ++i) {
+        const glm::vec3 eye(u(rng) * 2000.0f, 3000.0f, u(rng) * 2000.0f);
+        const glm::vec3 at(u(rng) * 1000.0f, u(rng) * 1000.0f, 0.0f);
+        const Ray cam{eye, glm::normalize(at - eye)};
+        Hit h;
+        if (!plane.intersect(cam, h)) continue;
+        const SurfacePoint sp = plane.surface(cam, h);
+        glm::vec3 d = glm::normalize(glm::vec3(u(rng), u(rng), u(rng)));
+        if (glm::dot(d, sp.n) < 0) d = -d;
+        const Ray out{offset_origin(sp.p, sp.n, sp.err), d};
+        self_hits += hit_t(plane, out) > 0.0f;
+        // The same question asked in float: is the new origin on the normal's side?
+        const float side = glm::dot(out.origin - plane.point, plane.normal) * glm::dot(plane.normal, sp.n);
+        const double exact = glm::dot(glm::dvec3(out.origin) - glm::dvec3(plane.point), glm::dvec3(plane.normal)) *
+                             double(glm::dot(plane.normal, sp.n));
+        float_side_wrong += exact > 0.0 && side <= 0.0f;
+    }
+    EXPECT_EQ(self_hits, 0);
+    EXPECT_GT(float_side_wrong, 100);  // the naive float numerator: this many would hit the plane again
+    std::printf("tilted plane: float numerator on the wrong side for %d of 20000 offset origins, ours 0 self-hits\n",
+                float_side_wrong);
+}
+
+// Thin gaps: an occluder 1e-3 of the scene's size above a surface still
+// blocks a shadow ray from the offset origin, from a scene of 1e-4 units at
+// the origin to one of 0.25 units 1000 from it (2^12 ulps of the distance);
+// a fixed epsilon large enough for the huge spheres (0.1) jumps over them,
+// and so did the fixed ulp step this offset replaced (1.5e-5 near the
+// origin: 15 % of a 1e-4 scene).
 TEST(Offset, DoesNotSkipThinGaps) {
-    for (auto [p, gap] : {std::pair{glm::vec3(0.3f, 0.0f, 0.2f), 1e-3f}, std::pair{glm::vec3(400, 1000, 700), 0.05f}}) {
+    for (auto [p, gap] : {std::pair{glm::vec3(3e-5f, 0.0f, 2e-5f), 1e-7f}, std::pair{glm::vec3(0.3f, 0.0f, 0.2f), 1e-3f},
+                          std::pair{glm::vec3(400, 1000, 700), 2.5e-4f}}) {
         const glm::vec3 n(0, 1, 0);
         Plane occluder(p + gap * n, n);
         const glm::vec3 d = glm::normalize(glm::vec3(0.2f, 1, 0.1f));
-        EXPECT_GT(hit_t(occluder, {offset_origin(p, n), d}), 0.0f);
+        const glm::vec3 o = offset_origin(p, n, point_error(p, 0.0));
+        EXPECT_GT(hit_t(occluder, {o, d}), 0.0f) << "gap " << gap;
         EXPECT_LT(hit_t(occluder, {p + 0.1f * n, d}), 0.0f);  // the fixed epsilon skips it
-        const glm::vec3 o = offset_origin(p, n);
         EXPECT_GT(o.y, p.y);  // moved to the side the ray leaves toward
     }
 }

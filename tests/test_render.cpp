@@ -100,7 +100,7 @@ TEST(Render, CountsRaysByKind) {
                     const SurfacePoint sp = s.surface(ray, h);
                     if (s.materials[sp.material].kind != MaterialKind::Reflective || depth >= rs.max_depth) break;
                     ++mirrors;
-                    ray = {offset_origin(sp.p, sp.n), glm::reflect(ray.dir, sp.n)};
+                    ray = {offset_origin(sp.p, sp.n, sp.err), glm::reflect(ray.dir, sp.n)};
                 }
             }
     EXPECT_GT(mirrors, 0u);

@@ -39,7 +39,7 @@ glm::vec3 shadow_transmittance(const Scene& scene, const RenderParams& params, c
         if (std::max(t.x, std::max(t.y, t.z)) <= 0.0f) return glm::vec3(0.0f);
         if (sp.front) in.enter(sp.material, mat.priority);
         else in.leave(sp.material);
-        r.origin = offset_origin(sp.p, -sp.n);  // on, unbent, past the surface
+        r.origin = offset_origin(sp.p, -sp.n, sp.err);  // on, unbent, past the surface
         left = glm::dot(target - r.origin, r.dir);
         if (!(left > 0.0f)) return t;
         RT_COUNT(stats, shadow, 1);
@@ -76,12 +76,16 @@ glm::vec3 shade(const Scene& scene, const RenderParams& params, const LightView&
     const float pdf = view.area ? s.pdf * d2 / std::fabs(cos_l) : s.pdf;  // per steradian
     if (!(pdf < INFINITY)) return glm::vec3(0.0f);
     // To a point just off the light toward the receiver: the light's own
-    // surface does not block its shadow ray; everything else does.
-    const glm::vec3 target = offset_origin(s.p, cos_l > 0.0f ? s.n : -s.n);
+    // surface does not block its shadow ray; everything else does. The
+    // target's step is a few ulps of its coordinates, and the ray's own
+    // rounding (its direction, its length) moves its end by a few ulps of the
+    // distance, which can be more: the ray stops short by 2^-18 of it.
+    const glm::vec3 target = offset_origin(s.p, cos_l > 0.0f ? s.n : -s.n, s.err);
     const glm::vec3 path = target - origin;
-    const float dist = glm::length(path);
+    const float length = glm::length(path);
+    const float dist = length * (1.0f - 0x1p-18f);
     if (!(dist > 0.0f)) return glm::vec3(0.0f);
-    const glm::vec3 t = shadow_transmittance(scene, params, {origin, path / dist}, dist, media, stats);
+    const glm::vec3 t = shadow_transmittance(scene, params, {origin, path / length}, dist, media, stats);
     return t * view.light.radiance * (cos_s / pdf);
 }
 
@@ -140,7 +144,7 @@ bool point_light_ray(const PointLight& light, const glm::vec3& p, const glm::vec
 glm::vec3 direct_light(const Scene& scene, const RenderParams& params, const SurfacePoint& sp, PathKey key,
                        const Media& media, RayStats& stats) {
     glm::vec3 sum(0.0f);
-    const glm::vec3 origin = offset_origin(sp.p, sp.n);
+    const glm::vec3 origin = offset_origin(sp.p, sp.n, sp.err);
     for (const PointLight& light : scene.lights) {
         Ray ray;
         float dist;
@@ -166,7 +170,7 @@ void direct_light4(const Scene& scene, const RenderParams& params, const Surface
     const int first = std::countr_zero(lanes);
     for (int k = 0; k < 4; ++k) {  // lanes not used copy one that is: never read, never garbage
         sum[k] = glm::vec3(0.0f);
-        origin[k] = offset_origin(sp[(lanes >> k) & 1u ? k : first].p, sp[(lanes >> k) & 1u ? k : first].n);
+        origin[k] = offset_origin(sp[(lanes >> k) & 1u ? k : first].p, sp[(lanes >> k) & 1u ? k : first].n, sp[(lanes >> k) & 1u ? k : first].err);
     }
 #if RT_SSE
     __m128 P[3], N[3], O[3];  // the lanes' points, normals and shadow-ray origins by component

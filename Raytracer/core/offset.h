@@ -1,29 +1,51 @@
 #pragma once
-// Origins of secondary rays: Ray Tracing Gems ch. 6, "A Fast and Robust Method
-// for Avoiding Self-Intersection" (Waechter and Binder). The hit point moves
-// along the normal by a fixed number of float ulps, so the step scales with the
-// point's magnitude: large enough to clear the rounding of the hit point far
-// from the origin, small enough (about 1e-5 near the origin, 1.5e-5 relative
-// far from it) not to jump over thin gaps. A fixed epsilon does one or the other.
-#include <bit>
+// Origins of secondary rays, from per-hit error bounds (pbrt-v4, "Physically
+// Based Rendering", 4th ed., section 6.8.6): a shape computes its hit point
+// in double and rounds it, so it knows how far at most the float point lies
+// from the exact surface in each coordinate (SurfacePoint::err). The new
+// ray's origin moves along the normal just past that error box, plus one ulp
+// in each coordinate the normal moves, for the rounding of the move. The
+// step is a few ulps of the point's own coordinates at every scale: no acne,
+// and a gap of 1e-3 of a scene's size is kept from 1e-4 to 1e6 units and far
+// from the origin (bench/stability.sh charts it). The fixed step this
+// replaced (Ray Tracing Gems ch. 6: 256 ulps, or 1.5e-5 absolute near the
+// origin) jumped such gaps in scenes smaller than about 0.03 units.
+#include <cfloat>
 #include <cmath>
-#include <cstdint>
 
+#include <glm/ext/vector_double3.hpp>
+#include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
 namespace rt {
 
-// n: unit normal on the side the new ray leaves toward.
-inline glm::vec3 offset_origin(const glm::vec3& p, const glm::vec3& n) {
-    constexpr float near_origin = 1.0f / 32.0f;  // below this, ulps are too small: step in absolute terms
-    constexpr float float_scale = 1.0f / 65536.0f;
-    constexpr float int_scale = 256.0f;
+// The error bound of p, a double point `exact` rounded to float, when
+// `exact` is itself within exact_err of the true point in each coordinate.
+// One ulp of each coordinate (twice the rounding), and never below 2^-100, so
+// an offset is never a denormal that flush-to-zero would erase.
+inline glm::vec3 point_error(const glm::vec3& p, double exact_err) {
+    glm::vec3 err;
+    for (int a = 0; a < 3; ++a) {
+        const float m = std::fabs(p[a]);
+        const float ulp = std::nextafter(m, INFINITY) - m;
+        err[a] = std::fmax(ulp + float(exact_err) * (1.0f + FLT_EPSILON), 0x1p-100f);
+    }
+    return err;
+}
+
+// The largest magnitude of a double vector's coordinates (error bounds scale with it).
+inline double max_abs(const glm::dvec3& v) { return std::fmax(std::fabs(v.x), std::fmax(std::fabs(v.y), std::fabs(v.z))); }
+
+// n: unit normal on the side the new ray leaves toward; err: the point's bound.
+inline glm::vec3 offset_origin(const glm::vec3& p, const glm::vec3& n, const glm::vec3& err) {
+    const float d = glm::dot(glm::abs(n), err);
     glm::vec3 out;
     for (int a = 0; a < 3; ++a) {
-        const std::int32_t step = std::int32_t(int_scale * n[a]);
-        const std::int32_t bits = std::bit_cast<std::int32_t>(p[a]);
-        const float moved = std::bit_cast<float>(bits + (p[a] < 0.0f ? -step : step));
-        out[a] = std::fabs(p[a]) < near_origin ? p[a] + float_scale * n[a] : moved;
+        if (n[a] == 0.0f) {
+            out[a] = p[a];
+        } else {
+            out[a] = std::nextafter(p[a] + d * n[a], n[a] > 0.0f ? INFINITY : -INFINITY);
+        }
     }
     return out;
 }

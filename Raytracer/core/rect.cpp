@@ -1,11 +1,13 @@
 #include "rect.h"
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <numbers>
 
 #include <glm/geometric.hpp>
 
+#include "offset.h"
 #include "plane.h"
 
 namespace rt {
@@ -44,11 +46,14 @@ Aabb Rect::bounds() const {
 }
 
 SurfacePoint Rect::surface(const Ray& ray, const Hit& hit) const {
-    return oriented_surface(ray.at(hit.t), normal, ray.dir, material);
+    return plane_surface(corner, normal, ray, hit.t, material);
 }
 
 ShapeSample Rect::sample_area(const glm::vec2& u) const {
-    return {corner + u.x * edge1 + u.y * edge2, normal, 1.0f / area_};
+    const glm::dvec3 c(corner), e1(edge1), e2(edge2);
+    const glm::vec3 p(c + double(u.x) * e1 + double(u.y) * e2);
+    // Off the plane of (corner, normal) by the normal's rounding across the edges at most.
+    return {p, normal, 1.0f / area_, point_error(p, 4.0 * FLT_EPSILON * (max_abs(e1) + max_abs(e2)) + 8.0 * DBL_EPSILON * max_abs(c))};
 }
 
 SphericalRect Rect::spherical(const glm::vec3& ref) const {
@@ -101,7 +106,10 @@ ShapeSample Rect::sample_solid_angle(const SphericalRect& q, const glm::vec2& u)
     const double hv = h0 + double(u.y) * (h1 - h0), hv2 = hv * hv;
     const double yv = hv2 < 1.0 - 1e-12 ? std::clamp(hv * d / std::sqrt(1.0 - hv2), q.y0, q.y1) : q.y1;
     const glm::dvec3 p = q.o + xu * q.x + yv * q.y + q.z0 * q.z;
-    return {glm::vec3(p), normal, float(1.0 / q.solid_angle)};
+    const glm::vec3 pf(p);
+    return {pf, normal, float(1.0 / q.solid_angle),
+            point_error(pf, 4.0 * FLT_EPSILON * (glm::length(glm::dvec3(edge1)) + glm::length(glm::dvec3(edge2))) +
+                                16.0 * DBL_EPSILON * (max_abs(p) + max_abs(q.o)))};
 }
 
 }  // namespace rt

@@ -56,7 +56,7 @@ glm::vec3 trace_from(const Scene& scene, const RenderParams& params, const Ray& 
                 const float w = weight * std::max(m.color.x, std::max(m.color.y, m.color.z));
                 if (w < params.min_weight) return glm::vec3(0.0f);
                 RT_COUNT(stats, reflection, 1);
-                const Ray r{offset_origin(sp.p, sp.n), glm::reflect(ray.dir, sp.n)};
+                const Ray r{offset_origin(sp.p, sp.n, sp.err), glm::reflect(ray.dir, sp.n)};
                 return through * m.color * trace(scene, params, r, depth + 1, w, media, key.branch(1), stats);
             }
             case MaterialKind::Dielectric: {
@@ -66,7 +66,7 @@ glm::vec3 trace_from(const Scene& scene, const RenderParams& params, const Ray& 
                     // interface: on, unbent, with the media updated (bounded,
                     // as a false surface could repeat forever in bad input).
                     if (passes >= 64) return glm::vec3(0.0f);
-                    ray.origin = offset_origin(sp.p, -sp.n);
+                    ray.origin = offset_origin(sp.p, -sp.n, sp.err);
                     media = c.after;
                     continue;
                 }
@@ -78,13 +78,13 @@ glm::vec3 trace_from(const Scene& scene, const RenderParams& params, const Ray& 
                 glm::vec3 sum(0.0f);
                 if (weight * R >= params.min_weight) {
                     RT_COUNT(stats, reflection, 1);
-                    const Ray r{offset_origin(sp.p, sp.n), glm::reflect(ray.dir, sp.n)};
+                    const Ray r{offset_origin(sp.p, sp.n, sp.err), glm::reflect(ray.dir, sp.n)};
                     sum += R * trace(scene, params, r, depth + 1, weight * R, media, key.branch(1), stats);
                 }
                 glm::vec3 dir;
                 if (R < 1.0f && weight * (1.0f - R) >= params.min_weight && refract(ray.dir, sp.n, eta, dir)) {
                     RT_COUNT(stats, refraction, 1);
-                    const Ray t{offset_origin(sp.p, -sp.n), dir};
+                    const Ray t{offset_origin(sp.p, -sp.n, sp.err), dir};
                     sum += (1.0f - R) * trace(scene, params, t, depth + 1, weight * (1.0f - R), c.after, key.branch(2), stats);
                 }
                 return through * sum;

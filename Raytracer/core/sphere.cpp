@@ -1,24 +1,36 @@
 #include "sphere.h"
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <numbers>
 
 #include <glm/geometric.hpp>
 
 #include "frame.h"
+#include "offset.h"
 
 namespace rt {
 
-SurfacePoint sphere_surface(const glm::vec3& center, const Ray& ray, const Hit& hit, std::uint32_t material) {
-    const glm::vec3 p = ray.at(hit.t);
-    // Normal from the centre in double: for a huge sphere (p - center) in float
-    // would carry the centre's rounding.
-    const glm::dvec3 d = glm::dvec3(p) - glm::dvec3(center);
-    return oriented_surface(p, glm::vec3(d / glm::length(d)), ray.dir, material);
+SurfacePoint sphere_surface(const glm::vec3& center, float radius, const Ray& ray, const Hit& hit,
+                            std::uint32_t material) {
+    // The ray's point projected onto the sphere in double (as pbrt-v4 does):
+    // the float point is then within its own rounding of the surface, whatever
+    // the error of t. The normal too comes from the centre in double: for a
+    // huge sphere (p - center) in float would carry the centre's rounding.
+    const glm::dvec3 c(center);
+    const glm::vec3 q = ray.at(hit.t);
+    const glm::dvec3 d = glm::dvec3(q) - c;
+    const double len = glm::length(d);
+    if (!(len > 0.0) || !(len < INFINITY)) {  // cannot happen for a hit of a sphere of positive radius; stay finite
+        return oriented_surface(q, point_error(q, 0.0), glm::vec3(0.0f, 0.0f, 1.0f), ray.dir, material);
+    }
+    const glm::dvec3 n = d / len;
+    const glm::vec3 p(c + double(radius) * n);
+    return oriented_surface(p, point_error(p, 8.0 * DBL_EPSILON * (max_abs(c) + radius)), glm::vec3(n), ray.dir, material);
 }
 
-SurfacePoint Sphere::surface(const Ray& ray, const Hit& hit) const { return sphere_surface(center, ray, hit, material); }
+SurfacePoint Sphere::surface(const Ray& ray, const Hit& hit) const { return sphere_surface(center, radius, ray, hit, material); }
 
 }  // namespace rt
 
@@ -31,7 +43,8 @@ ShapeSample Sphere::sample_area(const glm::vec2& u) const {
     const float r = std::sqrt(std::fmax(0.0f, 1.0f - z * z));
     const float phi = 2.0f * std::numbers::pi_v<float> * u.y;
     const glm::vec3 n(r * std::cos(phi), r * std::sin(phi), z);
-    return {center + radius * n, n, 1.0f / area()};
+    const glm::vec3 p(glm::dvec3(center) + double(radius) * glm::normalize(glm::dvec3(n)));
+    return {p, n, 1.0f / area(), point_error(p, 8.0 * DBL_EPSILON * (max_abs(glm::dvec3(center)) + radius))};
 }
 
 // sin^2 theta_max = r^2 / dc^2; below sin^2(1.5 degrees) 1 - cos theta_max
@@ -72,8 +85,8 @@ ShapeSample Sphere::sample_solid_angle(const SphereCone& c, const glm::vec2& u) 
     const float phi = 2.0f * std::numbers::pi_v<float> * u.y;
     const double cos_phi = std::cos(phi), sin_phi = std::sin(phi);
     const glm::dvec3 n = -(sin_a * cos_phi * c.x + sin_a * sin_phi * c.y + cos_a * c.axis);
-    return {glm::vec3(glm::dvec3(center) + double(radius) * n), glm::vec3(n),
-            c.pdf};
+    const glm::vec3 p(glm::dvec3(center) + double(radius) * n);
+    return {p, glm::vec3(n), c.pdf, point_error(p, 8.0 * DBL_EPSILON * (max_abs(glm::dvec3(center)) + radius))};
 }
 
 }  // namespace rt

@@ -102,7 +102,7 @@ struct SphereCone {
 };
 
 // Surface data at a hit on the sphere of this centre (Sphere and SphereSet).
-SurfacePoint sphere_surface(const glm::vec3& center, const Ray& ray, const Hit& hit, std::uint32_t material);
+SurfacePoint sphere_surface(const glm::vec3& center, float radius, const Ray& ray, const Hit& hit, std::uint32_t material);
 
 class Sphere final : public Object {
 public:

@@ -24,7 +24,7 @@ Aabb SphereSet::bounds() const {
 }
 
 SurfacePoint SphereSet::surface(const Ray& ray, const Hit& hit) const {
-    return sphere_surface(centers[hit.prim], ray, hit, material);
+    return sphere_surface(centers[hit.prim], radius, ray, hit, material);
 }
 
 }  // namespace rt
