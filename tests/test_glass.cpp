@@ -3,8 +3,11 @@
 // light placed where the exact ray leaves, and the weight it arrives with),
 // total internal reflection, Beer-Lambert absorption, a uniform sky (energy),
 // the split tree's pruning, and transmissive shadows.
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -507,4 +510,62 @@ intensity = 100
     RayStats st;
     const float lit = direct_light(s, rs, sp, PathKey{}, Media{}, st).x;
     EXPECT_NEAR(lit, 0.96f * 0.96f * 100.0f / (std::numbers::pi_v<float> * 100.0f), 1e-5f);
+}
+
+// Snell's law near the critical angle, where 1 - sin^2 cancels: rays within
+// 1e-5 degrees of it, on both sides, against the law in long double on the
+// same float inputs. Ours (in double) decides total internal reflection right
+// for every ray and bends none by more than 1e-6 radians; Ray Tracing in One
+// Weekend's refract() in float gets both wrong (bench/stability.sh charts it).
+TEST(Glass, RefractionNearTheCriticalAngleFollowsSnell) {
+    auto naive = [](const glm::vec3& uv, const glm::vec3& n, float eta, glm::vec3& out) {
+        const float cos_theta = std::fmin(glm::dot(-uv, n), 1.0f);
+        const float sin_theta = std::sqrt(1.0f - cos_theta * cos_theta);
+        if (eta * sin_theta > 1.0f) return false;
+        const glm::vec3 perp = eta * (uv + cos_theta * n);
+        out = perp - std::sqrt(std::fabs(1.0f - glm::dot(perp, perp))) * n;
+        return true;
+    };
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> u(-1, 1);
+    const float eta = 1.5f;  // glass to air
+    const long double critical = std::asin(1.0L / 1.5L), deg = 3.14159265358979323846L / 180.0L;
+    int wrong[2] = {0, 0}, refracted = 0;
+    double worst[2] = {0, 0};
+    for (int i = 0; i < 20000; ++i) {
+        const long double th = critical + 1e-5L * deg * (long double)u(rng);
+        const glm::vec3 n = glm::normalize(glm::vec3(u(rng), u(rng), u(rng)) + glm::vec3(1e-3f));
+        const glm::vec3 t = glm::normalize(glm::cross(n, glm::normalize(glm::vec3(u(rng), u(rng), u(rng)) + glm::vec3(1e-3f))));
+        const glm::vec3 d = glm::normalize(float(std::sin(th)) * t - float(std::cos(th)) * n);
+        const long double dl = std::sqrt((long double)d.x * d.x + (long double)d.y * d.y + (long double)d.z * d.z);
+        const long double nl = std::sqrt((long double)n.x * n.x + (long double)n.y * n.y + (long double)n.z * n.z);
+        const long double ci = -((long double)d.x * n.x + (long double)d.y * n.y + (long double)d.z * n.z) / (dl * nl);
+        const long double s2 = 1.5L * 1.5L * (1.0L - ci * ci);
+        const bool tir = s2 >= 1.0L;
+        long double e[3] = {0, 0, 0};
+        if (!tir) {
+            const long double k = 1.5L * ci - std::sqrt(1.0L - s2);
+            for (int a = 0; a < 3; ++a) e[a] = 1.5L * d[a] / dl + k * n[a] / nl;
+            ++refracted;
+        }
+        for (int m = 0; m < 2; ++m) {
+            glm::vec3 out;
+            const bool ok = m == 0 ? refract(d, n, eta, out) : naive(d, n, eta, out);
+            if (ok == tir) {
+                ++wrong[m];
+                continue;
+            }
+            if (!ok) continue;
+            const long double ol = std::sqrt((long double)out.x * out.x + (long double)out.y * out.y + (long double)out.z * out.z);
+            const long double c = ((long double)out.x * e[0] + (long double)out.y * e[1] + (long double)out.z * e[2]) / ol;
+            worst[m] = std::max(worst[m], double(std::acos(std::fmin(1.0L, c))));
+        }
+    }
+    std::printf("within 1e-5 degrees of the critical angle (%d of 20000 refract): wrong TIR decisions ours %d, naive %d; "
+                "worst angle ours %.3g rad, naive %.3g rad\n", refracted, wrong[0], wrong[1], worst[0], worst[1]);
+    ASSERT_GT(refracted, 5000);  // both sides of the angle are sampled
+    EXPECT_EQ(wrong[0], 0);
+    EXPECT_LT(worst[0], 1e-6);
+    EXPECT_GT(wrong[1], 100);
+    EXPECT_GT(worst[1], 1e-4);
 }

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <vector>
 
+#include <glm/ext/vector_double3.hpp>
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
@@ -33,13 +34,18 @@ inline float fresnel_dielectric(float cos_i, float eta) {
 
 // Snell's law: the refracted unit direction of unit d through a surface of
 // unit normal n facing d's origin side (dot(d, n) < 0), eta = n1 / n2. False
-// under total internal reflection.
+// under total internal reflection. In double: near the critical angle
+// 1 - sin^2 cancels, and in float the rounding of the cosine alone decided
+// total internal reflection wrongly for a third of the rays within 1e-7
+// degrees of it and bent the rays by up to 6e-4 radians there (as Ray
+// Tracing in One Weekend's refract() does; bench/stability.sh charts both).
 inline bool refract(const glm::vec3& d, const glm::vec3& n, float eta, glm::vec3& out) {
-    const float cos_i = -glm::dot(d, n);
-    const float sin2_t = eta * eta * std::fmax(0.0f, 1.0f - cos_i * cos_i);
-    if (sin2_t >= 1.0f) return false;
-    const float cos_t = std::sqrt(1.0f - sin2_t);
-    out = glm::normalize(eta * d + (eta * cos_i - cos_t) * n);
+    const glm::dvec3 dd = glm::normalize(glm::dvec3(d)), nd = glm::normalize(glm::dvec3(n));
+    const double cos_i = -glm::dot(dd, nd), e = eta;
+    const double sin2_t = e * e * std::fmax(0.0, 1.0 - cos_i * cos_i);
+    if (sin2_t >= 1.0) return false;
+    const double cos_t = std::sqrt(1.0 - sin2_t);
+    out = glm::vec3(glm::normalize(e * dd + (e * cos_i - cos_t) * nd));
     return true;
 }
 
