@@ -536,3 +536,43 @@ TEST(Bvh, TraversalTakesNoDenormalOperand) {
 TEST(Bvh, LaneCountCountsEveryMask) {
     for (unsigned m = 0; m < 16; ++m) EXPECT_EQ(lane_count(m), unsigned(std::popcount(m))) << m;
 }
+
+// A NaN or infinite ray (origin or direction), or a zero direction, never
+// hangs or crashes a traversal and never reports a hit: every test scene
+// (empty, one sphere, equal centroids, huge spheres, a plane), every
+// structure and builder, single rays and packets. The slab test turns NaN
+// into "miss" (aabb.h), and the shapes' range tests admit no NaN distance.
+TEST(Bvh, NaNAndInfiniteRaysMissAndReturn) {
+    const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+    const Ray bad[] = {
+        {{nan, 0, 0}, {0, 0, 1}},        {{0, 0, -50}, {nan, nan, nan}}, {{0, 0, -50}, {0, nan, 1}},
+        {{inf, 0, 0}, {-1, 0, 0}},       {{-inf, inf, 0}, {0, 0, 1}},    {{0, 0, -50}, {inf, 0, 0}},
+        {{0, 0, -50}, {0, 0, 0}},        {{1, 2, 3}, {-0.0f, 0.0f, -0.0f}},
+    };
+    int scenes = 0;
+    for (const auto& spheres : test_scenes()) {
+        for (bool plane : {false, true}) {
+            for (Structure mode : {Structure::None, Structure::Bvh, Structure::Mix}) {
+                for (BvhBuilder b : {BvhBuilder::Median, BvhBuilder::Sah}) {
+                    const Scene s = make_scene(spheres, mode, b, 2, plane);
+                    ++scenes;
+                    RayStats st;
+                    for (const Ray& r : bad) {
+                        Hit h;
+                        EXPECT_FALSE(s.intersect(r, h, st));
+                        EXPECT_FALSE(h.found());
+                        EXPECT_FALSE(s.occluded(r, INFINITY, st));
+                        EXPECT_FALSE(s.occluded(r, 10.0f, st));
+                    }
+                    for (std::size_t i = 0; i + 4 <= std::size(bad); i += 4) {
+                        Hit hits[4];
+                        const float tmax[4] = {INFINITY, 1.0f, INFINITY, 1e30f};
+                        EXPECT_EQ(s.intersect4(&bad[i], hits, 0xFu, st), 0u);
+                        EXPECT_EQ(s.occluded4(&bad[i], tmax, 0xFu, st), 0u);
+                    }
+                }
+            }
+        }
+    }
+    EXPECT_GT(scenes, 20);
+}

@@ -20,6 +20,7 @@
 #include "helpers.h"
 #include "names.h"
 #include "offset.h"
+#include "sphere.h"
 
 using namespace rt;
 
@@ -326,29 +327,36 @@ TEST(Render, EverySamplerIsBitIdenticalAndProgressiveOnesContinue) {
 }
 
 // Area lights and glass keep the images bit-identical across thread counts,
-// tile sizes, structures and builders: every random number comes from the
-// pixel, the sample, the branch and the light, never from the order of work.
+// tile sizes, structures and builders, with every sampler: every random
+// number comes from the pixel, the sample, the branch and the light, never
+// from the order of work. And no NaN, infinity or negative value in any.
 TEST(Render, NewScenesAreBitIdenticalAcrossThreadsTilesStructuresAndBuilders) {
     for (const char* name : {"scenes/default.toml", "scenes/original-next.toml", "scenes/cornell.toml", "scenes/glass.toml"}) {
         Scene s = load_scene(test::source_path(name));
-        RenderSettings rs = test::sized(s.render, 48, 40, 2);
-        rs.threads = 1;
-        rs.structure = Structure::None;
-        s.prepare(rs);
-        const RenderResult ref = render(s, rs);
-        for (Structure mode : {Structure::None, Structure::Bvh, Structure::Mix})
-            for (BvhBuilder b : {BvhBuilder::Median, BvhBuilder::Sah})
-                for (int threads : {1, 2}) {
-                    RenderSettings other = rs;
-                    other.structure = mode;
-                    other.bvh.builder = b;
-                    other.threads = threads;
-                    other.tile = threads == 2 ? 7 : 32;
-                    s.prepare(other);
-                    const RenderResult r = render(s, other);
-                    EXPECT_EQ(std::memcmp(ref.image.pixels.data(), r.image.pixels.data(), ref.image.pixels.size() * sizeof(glm::vec3)), 0)
-                        << name << ": " << int(mode) << " " << int(b) << " " << threads << " threads";
-                }
+        for (SamplerKind kind : {SamplerKind::Random, SamplerKind::Stratified, SamplerKind::Cmj, SamplerKind::Sobol}) {
+            RenderSettings rs = test::sized(s.render, 32, 24, 2);
+            rs.sampler = kind;
+            rs.threads = 1;
+            rs.structure = Structure::None;
+            s.prepare(rs);
+            const RenderResult ref = render(s, rs);
+            for (const glm::vec3& p : ref.image.pixels)
+                ASSERT_TRUE(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && p.x >= 0 && p.y >= 0 && p.z >= 0)
+                    << name << " " << rt::name(kind);
+            for (Structure mode : {Structure::None, Structure::Bvh, Structure::Mix})
+                for (BvhBuilder b : {BvhBuilder::Median, BvhBuilder::Sah})
+                    for (int threads : {1, 2}) {
+                        RenderSettings other = rs;
+                        other.structure = mode;
+                        other.bvh.builder = b;
+                        other.threads = threads;
+                        other.tile = threads == 2 ? 7 : 32;
+                        s.prepare(other);
+                        const RenderResult r = render(s, other);
+                        EXPECT_EQ(std::memcmp(ref.image.pixels.data(), r.image.pixels.data(), ref.image.pixels.size() * sizeof(glm::vec3)), 0)
+                            << name << ": " << rt::name(kind) << " " << int(mode) << " " << int(b) << " " << threads << " threads";
+                    }
+        }
     }
 }
 
@@ -375,5 +383,114 @@ TEST(Render, FlushingDenormalsChangesNoImageBit) {
 #endif
         EXPECT_EQ(std::memcmp(ieee.image.pixels.data(), flushed.image.pixels.data(), ieee.image.pixels.size() * sizeof(glm::vec3)), 0)
             << name;
+    }
+}
+
+namespace {
+
+const char* degenerate_base = R"(
+[render]
+width = 24
+height = 16
+spp = 2
+max_depth = 4
+light_samples = 2
+background = [0, 0, 0]
+[camera]
+position = [0, 1, -6]
+look_at = [0, 0.5, 0]
+[materials]
+white = { type = "diffuse", albedo = [0.8, 0.8, 0.8] }
+[[plane]]
+point = [0, -1, 0]
+normal = [0, 1, 0]
+material = "white"
+)";
+
+// Every value finite and non-negative; returns the image's sum.
+double finite_sum(const Image& img) {
+    double sum = 0;
+    for (const glm::vec3& p : img.pixels)
+        for (int c = 0; c < 3; ++c) {
+            EXPECT_TRUE(std::isfinite(p[c]) && p[c] >= 0.0f) << p[c];
+            sum += p[c];
+        }
+    return sum;
+}
+
+Scene degenerate(const std::string& extra, int copies = 0, Structure structure = Structure::Bvh) {
+    Scene s = parse_scene(std::string(degenerate_base) + extra, "degenerate.toml");
+    for (int i = 0; i < copies; ++i) s.add(std::make_unique<Sphere>(glm::vec3(0.0f, 0.5f, 0.0f), 1.0f));
+    StructureParams sp = s.render;
+    sp.structure = structure;
+    s.prepare(sp);
+    return s;
+}
+
+}  // namespace
+
+// Degenerate scenes render, finite, with the answer they must give:
+// 100,000 identical spheres (every centroid and box equal: no split
+// separates them) and 1,000 at one point give the one sphere's image bit for
+// bit, with every structure; zero objects give the background; extreme
+// aspect ratios render every pixel; a camera inside an opaque sphere sees
+// its unlit inside (black); a light inside an opaque sphere lights nothing
+// outside it; zero-intensity lights light nothing.
+TEST(Render, DegenerateScenes) {
+    const std::string light = "[[light]]\nposition = [2, 4, -3]\nintensity = 60\n";
+    const std::string ball = "[[sphere]]\ncenter = [0, 0.5, 0]\nradius = 1\nmaterial = \"white\"\n";
+    const RenderResult one = render(degenerate(ball + light), degenerate(ball + light).render);
+    const double lit = finite_sum(one.image);
+    EXPECT_GT(lit, 1.0);
+    for (Structure st : {Structure::None, Structure::Bvh, Structure::Mix}) {
+        for (int copies : {999, 99999}) {
+            if (st == Structure::None && copies > 1000) continue;  // brute force over 1e5 spheres: minutes, same answer
+            const Scene many = degenerate(ball + light, copies, st);
+            const RenderResult r = render(many, many.render);
+            EXPECT_EQ(0, std::memcmp(r.image.pixels.data(), one.image.pixels.data(), one.image.pixels.size() * sizeof(glm::vec3)))
+                << copies + 1 << " identical spheres, structure " << int(st);
+        }
+    }
+    // No objects at all (the plane removed): the background, and a warning-free render.
+    {
+        Scene s = parse_scene(R"(
+[render]
+width = 8
+height = 8
+spp = 1
+background = [0.25, 0.5, 1]
+[camera]
+position = [0, 0, -5]
+look_at = [0, 0, 0]
+)", "empty.toml");
+        s.prepare(s.render);
+        const RenderResult r = render(s, s.render);
+        for (const glm::vec3& p : r.image.pixels) EXPECT_EQ(p, glm::vec3(0.25f, 0.5f, 1.0f));
+    }
+    // Extreme aspect ratios: 4096 x 1 and 1 x 4096.
+    for (auto [w, h] : {std::pair{4096, 1}, std::pair{1, 4096}}) {
+        Scene s = degenerate(ball + light);
+        RenderParams p = s.render;
+        p.width = w;
+        p.height = h;
+        const RenderResult r = render(s, p);
+        ASSERT_EQ(r.image.pixels.size(), 4096u);
+        EXPECT_GT(finite_sum(r.image), 0.0);
+    }
+    // The camera inside an opaque sphere: the light outside cannot reach its inside.
+    {
+        const Scene s = degenerate("[[sphere]]\ncenter = [0, 1, -6]\nradius = 2\nmaterial = \"white\"\n" + light);
+        EXPECT_EQ(finite_sum(render(s, s.render).image), 0.0);
+    }
+    // A light inside an opaque sphere: nothing outside it is lit.
+    {
+        const Scene s = degenerate(ball + "[[light]]\nposition = [0, 0.5, 0]\nintensity = 60\n");
+        EXPECT_EQ(finite_sum(render(s, s.render).image), 0.0);
+    }
+    // Zero-intensity point and area lights.
+    {
+        const Scene s = degenerate(ball + "[[light]]\nposition = [2, 4, -3]\nintensity = 0\n"
+                                          "[[light]]\ntype = \"sphere\"\ncenter = [-2, 3, -2]\nradius = 0.5\nradiance = 0\n");
+        EXPECT_EQ(finite_sum(render(s, s.render).image), 0.0);
     }
 }
