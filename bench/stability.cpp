@@ -271,12 +271,12 @@ int main(int argc, char** argv) {
             const char* name;
             const Aabb* box;
         };
-        const Situation cases[] = {{"axis-parallel, inside the slabs", &cube},
-                                   {"axis-parallel, in a face plane", &cube},
-                                   {"-0 and +0 components, in a face plane", &cube},
+        const Situation cases[] = {{"axis-parallel: inside the slabs", &cube},
+                                   {"axis-parallel: in a face plane", &cube},
+                                   {"-0 and +0 components: in a face plane", &cube},
                                    {"starting on a face", &cube},
-                                   {"zero-thickness box, crossing it", &flat},
-                                   {"zero-thickness box, in its plane", &flat}};
+                                   {"zero-thickness box: crossing it", &flat},
+                                   {"zero-thickness box: in its plane", &flat}};
         for (int k = 0; k < 6; ++k) {
             int naive_miss = 0, ours_miss = 0;
             for (int i = 0; i < rays; ++i) {

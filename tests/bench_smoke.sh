@@ -61,7 +61,7 @@ grep -q "runs missing" "$out/merge.err" || { echo "merge.py did not name the mis
 
 # Where methods fail: the stability program and its charts; the naive methods fail where ours hold.
 bash "$root/bench/stability.sh" --rays 50 --out "$out/stability" --app "$(dirname "$app")/rtstability" > /dev/null
-for chart in huge_sphere offsets fresnel boxes; do [ -s "$out/stability/$chart.png" ] || { echo "missing stability chart $chart"; exit 1; }; done
+for chart in huge_sphere offsets refraction fresnel boxes box_cases; do [ -s "$out/stability/$chart.png" ] || { echo "missing stability chart $chart"; exit 1; }; done
 /usr/bin/python3 - "$out/stability/stability.csv" <<'PY' || { echo "stability: the naive methods did not fail where expected"; exit 1; }
 import csv, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
@@ -73,6 +73,17 @@ for r in rows:
     if r["case"] == "fresnel":
         fresnel[r["method"]] = max(fresnel.get(r["method"], 0.0), float(r["worst"]))
 if not (fresnel["Schlick (incident cosine)"] > 0.1 and fresnel["ours"] < 1e-5):
+    sys.exit(1)
+# Leaks: the fixed ulp step skipped gaps in small scenes, ours none at any scale; ours keeps gaps of a few ulps.
+leak = {}
+for r in rows:
+    if r["case"] == "leak":
+        leak[r["method"]] = max(leak.get(r["method"], 0.0), float(r["share"]))
+gap = max(float(r["worst"]) for r in rows if r["case"] == "gap_ulps" and r["method"] == "ours")
+tir = {r["method"]: float(r["share"]) for r in rows if r["case"] == "refract_critical" and float(r["param"]) <= 1e-7}
+flat = {r["method"]: float(r["share"]) for r in rows if r["case"] == "box_case" and r["param"] == "1"}
+if not (leak["ulp step (before)"] > 0.5 and leak["ours"] == 0 and gap < 16 and tir["Ray Tracing in One Weekend"] > 0.1
+        and tir["ours"] == 0 and flat["plain slab test"] > 0.1 and flat["ours"] == 0):
     sys.exit(1)
 sys.exit(0 if huge["textbook float"] > 100 * huge["ours"] and acne["fixed epsilon 1e-4"] > 0.1 and acne["ours"] == 0
          and boxes["plain slab test"] > 0.1 and boxes["ours"] == 0 else 1)
