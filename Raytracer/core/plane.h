@@ -1,4 +1,6 @@
 #pragma once
+#include <cmath>
+
 #include <glm/ext/vector_double3.hpp>
 #include <glm/geometric.hpp>
 
@@ -10,14 +12,21 @@ namespace rt {
 // parallel to the plane (a zero denominator, or one so small that t
 // overflows) gets NaN or infinity, which no range test (t > 0, t < tmax)
 // admits: it never hits the plane, even lying in it (seen edge-on).
-// The numerator (the origin's distance from the plane) is computed in double,
-// where the difference and products are exact: a ray leaving the plane from a
-// point a few ulps off it (offset.h) gets the sign right and does not hit the
-// plane again. In float its rounding, an ulp of |point - origin|, can be the
-// larger when the plane's point lies far from the hit.
+// The numerator (the origin's distance from the plane) decides the side: a
+// ray leaving the plane from a point a few ulps off it (offset.h) must not
+// hit it again. Its float rounding is at most gamma(3) of
+// |point - origin| . |normal|, an ulp of the difference, which can exceed
+// the offset when the plane's point lies far from the hit; within that
+// bound the numerator is recomputed in double, where the differences and
+// products are exact. Rays far from the plane (most) stay in float.
 inline float plane_distance(const glm::vec3& point, const glm::vec3& normal, const Ray& ray) {
-    const glm::dvec3 q = glm::dvec3(point) - glm::dvec3(ray.origin);
-    return float(glm::dot(q, glm::dvec3(normal)) / double(glm::dot(normal, ray.dir)));
+    const glm::vec3 q = point - ray.origin;
+    const float num = glm::dot(q, normal);
+    const float bound = 4e-7f * (std::fabs(q.x * normal.x) + std::fabs(q.y * normal.y) + std::fabs(q.z * normal.z));
+    const float den = glm::dot(normal, ray.dir);
+    if (std::fabs(num) > bound) return num / den;
+    const glm::dvec3 qd = glm::dvec3(point) - glm::dvec3(ray.origin);
+    return float(glm::dot(qd, glm::dvec3(normal)) / double(den));
 }
 
 // The surface point where ray meets that plane: the crossing in double,

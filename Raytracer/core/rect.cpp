@@ -20,6 +20,15 @@ Rect::Rect(const glm::vec3& corner, const glm::vec3& edge1, const glm::vec3& edg
     area_ = float(a);
     s_axis_ = glm::vec3(glm::dvec3(edge1) / glm::dot(glm::dvec3(edge1), glm::dvec3(edge1)));
     t_axis_ = glm::vec3(glm::dvec3(edge2) / glm::dot(glm::dvec3(edge2), glm::dvec3(edge2)));
+    // One bound for every point of the rectangle: the rounding of its largest
+    // coordinates (its corners'), plus how far the normal's rounding lets a
+    // point on the edges lie off the plane of (corner, normal), plus the
+    // double steps' rounding.
+    glm::vec3 far(0.0f);
+    for (const glm::vec3& c : {corner, corner + edge1, corner + edge2, corner + edge1 + edge2})
+        for (int a = 0; a < 3; ++a) far[a] = std::max(far[a], std::fabs(c[a]));
+    const double off_plane = 4.0 * FLT_EPSILON * (glm::length(glm::dvec3(edge1)) + glm::length(glm::dvec3(edge2)));
+    point_err_ = point_error(far * (1.0f + 4.0f * FLT_EPSILON), off_plane + 16.0 * DBL_EPSILON * max_abs(glm::dvec3(far)));
 }
 
 bool Rect::intersect(const Ray& ray, Hit& hit) const {
@@ -53,7 +62,7 @@ ShapeSample Rect::sample_area(const glm::vec2& u) const {
     const glm::dvec3 c(corner), e1(edge1), e2(edge2);
     const glm::vec3 p(c + double(u.x) * e1 + double(u.y) * e2);
     // Off the plane of (corner, normal) by the normal's rounding across the edges at most.
-    return {p, normal, 1.0f / area_, point_error(p, 4.0 * FLT_EPSILON * (max_abs(e1) + max_abs(e2)) + 8.0 * DBL_EPSILON * max_abs(c))};
+    return {p, normal, 1.0f / area_, point_err_};
 }
 
 SphericalRect Rect::spherical(const glm::vec3& ref) const {
@@ -88,6 +97,8 @@ SphericalRect Rect::spherical(const glm::vec3& ref) const {
     q.b1 = n2.z;
     q.k = 2.0 * std::numbers::pi - g2 - g3;
     q.solid_angle = std::max(0.0, g0 + g1 - q.k);
+    // A sample is q.o + x q.x + y q.y + z0 q.z in double: its rounding is a few ulps of those magnitudes.
+    q.err = point_err_ + glm::vec3(float(32.0 * DBL_EPSILON * (max_abs(q.o) + glm::length(d) + l1 + l2)));
     return q;
 }
 
@@ -106,10 +117,7 @@ ShapeSample Rect::sample_solid_angle(const SphericalRect& q, const glm::vec2& u)
     const double hv = h0 + double(u.y) * (h1 - h0), hv2 = hv * hv;
     const double yv = hv2 < 1.0 - 1e-12 ? std::clamp(hv * d / std::sqrt(1.0 - hv2), q.y0, q.y1) : q.y1;
     const glm::dvec3 p = q.o + xu * q.x + yv * q.y + q.z0 * q.z;
-    const glm::vec3 pf(p);
-    return {pf, normal, float(1.0 / q.solid_angle),
-            point_error(pf, 4.0 * FLT_EPSILON * (glm::length(glm::dvec3(edge1)) + glm::length(glm::dvec3(edge2))) +
-                                16.0 * DBL_EPSILON * (max_abs(p) + max_abs(q.o)))};
+    return {glm::vec3(p), normal, float(1.0 / q.solid_angle), q.err};
 }
 
 }  // namespace rt

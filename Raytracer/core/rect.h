@@ -19,6 +19,7 @@ struct SphericalRect {
     glm::dvec3 o, x, y, z;
     double z0 = 0, x0 = 0, y0 = 0, x1 = 0, y1 = 0, b0 = 0, b1 = 0, k = 0;
     double solid_angle = 0;  // 0 when the point lies in the rectangle's plane
+    glm::vec3 err{0.0f};     // bound on a sample point's error (offset.h): the rectangle's, plus the frame's rounding
 };
 
 class Rect final : public Object {
@@ -48,6 +49,7 @@ public:
 private:
     float area_;
     glm::vec3 s_axis_, t_axis_;  // edge / |edge|^2: s = dot(p - corner, s_axis_)
+    glm::vec3 point_err_;        // a bound on the error of any sample point (offset.h), from the corners
 };
 
 }  // namespace rt
