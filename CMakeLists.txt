@@ -36,6 +36,7 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)  # the PNG writer's deflate
+find_package(tinyobjloader REQUIRED)  # OBJ meshes; no version argument: Debian's says "2rc10", which no version request matches
 find_package(SFML 2.5 COMPONENTS graphics window system)
 
 # stb_image (the tests read PNGs with it): Debian ships a compiled libstb

@@ -7,6 +7,8 @@ add_library(rtcore STATIC
   core/error.cpp
   core/image.cpp
   core/memory.cpp
+  core/mesh.cpp
+  core/obj.cpp
   core/direct_light.cpp
   core/plane.cpp
   core/rect.cpp
@@ -19,7 +21,7 @@ add_library(rtcore STATIC
   core/toml_depth.cpp
 )
 target_include_directories(rtcore PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/core)
-target_link_libraries(rtcore PUBLIC glm::glm Threads::Threads PRIVATE tomlplusplus::tomlplusplus ZLIB::ZLIB)
+target_link_libraries(rtcore PUBLIC glm::glm Threads::Threads PRIVATE tomlplusplus::tomlplusplus ZLIB::ZLIB tinyobjloader::tinyobjloader)
 if(WIN32)
   target_link_libraries(rtcore PRIVATE psapi)  # GetProcessMemoryInfo (memory.cpp)
 endif()

@@ -43,7 +43,9 @@ suite() {
   [ -f "$root/$dir/CMakeCache.txt" ] || generator=(-G Ninja)
   cmake -S "$root" -B "$root/$dir" "${generator[@]}" "$@" >/dev/null
   cmake --build "$root/$dir" --parallel
-  ctest --test-dir "$root/$dir" --output-on-failure --parallel 2 -LE heavy
+  # The watertight mesh test shoots a twentieth of its 10 million rays here;
+  # the Release suite above shoots them all.
+  RT_TEST_FEWER_RAYS=1 ctest --test-dir "$root/$dir" --output-on-failure --parallel 2 -LE heavy
 }
 sanitize="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
 job "Debug suite" suite build-debug -DCMAKE_BUILD_TYPE=Debug

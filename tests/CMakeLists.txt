@@ -14,6 +14,7 @@ add_executable(rt_tests
   test_adaptive.cpp
   test_lights.cpp
   test_glass.cpp
+  test_mesh.cpp
   test_fuzz_regressions.cpp
 )
 target_link_libraries(rt_tests PRIVATE rtapp GTest::gtest_main rt_stb ZLIB::ZLIB)

@@ -489,6 +489,7 @@ intensity = 100
                 SurfacePoint sp;
                 sp.p = {(i - 10) * 0.06f, 0.0f, (j - 10) * 0.06f};  // the shadow disc has radius ~0.62
                 sp.n = {0, 1, 0};
+                sp.ns = sp.n;
                 if (glm::length(glm::vec2(sp.p.x, sp.p.z)) > 0.55f) continue;
                 ++in_shadow;
                 RayStats st;
@@ -507,6 +508,7 @@ intensity = 100
     rs.transmissive_shadows = true;
     SurfacePoint sp;
     sp.n = {0, 1, 0};
+    sp.ns = sp.n;
     RayStats st;
     const float lit = direct_light(s, rs, sp, PathKey{}, Media{}, st).x;
     EXPECT_NEAR(lit, 0.96f * 0.96f * 100.0f / (std::numbers::pi_v<float> * 100.0f), 1e-5f);

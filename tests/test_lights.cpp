@@ -119,6 +119,7 @@ SurfacePoint point_at(glm::vec3 p, glm::vec3 n) {
     SurfacePoint sp;
     sp.p = p;
     sp.n = glm::normalize(n);
+    sp.ns = sp.n;
     return sp;
 }
 

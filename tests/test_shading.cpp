@@ -51,11 +51,13 @@ TEST(Shading, LightBehindTheSurfaceGivesExactlyZero) {
     SurfacePoint sp;
     sp.p = {0, 0, 0};
     sp.n = {0, 1, 0};
+    sp.ns = sp.n;
     RayStats st;
     EXPECT_EQ(direct_light(s, s.render, sp, PathKey{}, Media{}, st), glm::vec3(0.0f));  // both lights below the surface
     if (RT_STATS) { EXPECT_EQ(st.shadow, 0u); }
     // The same lights above the surface: the formula, cos = 1 and cos = 0.0005.
     sp.n = {0, -1, 0};
+    sp.ns = sp.n;
     const glm::vec3 L = direct_light(s, s.render, sp, PathKey{}, Media{}, st);
     const float d2 = 4.0f + 1e-6f, cos = 0.001f / std::sqrt(d2);
     EXPECT_NEAR(L.x, 10.0f / (pi * 9.0f) + 10.0f * cos / (pi * d2), 1e-6f);

@@ -118,6 +118,18 @@ void print_stats(const rt::Scene& scene, const rt::RenderSettings& rs, const rt:
                 scene.primitive_count(), scene.generated_count(), scene.lights.size(), scene.area_lights.size());
     std::printf("image          %d x %d, %d spp (%s sampler), depth %d, seed %llu, %s camera\n", rs.width, rs.height, rs.spp,
                 rt::name(rs.sampler), rs.max_depth, (unsigned long long)rs.seed, rt::name(scene.camera.projection));
+    if (const auto meshes = scene.meshes(); !meshes.empty()) {
+        std::size_t vertices = 0, triangles = 0, bytes = 0;
+        for (const rt::TriangleMesh* m : meshes) {
+            vertices += m->positions.size();
+            triangles += m->triangle_count();
+            bytes += m->memory_bytes();
+        }
+        const std::size_t instances = scene.mesh_instances();
+        std::printf("meshes         %zu files, %zu instances: %zu triangles, %zu vertices, %.1f MB (triangles, their BVH), %.1f KB of instances\n",
+                    meshes.size(), instances, triangles, vertices, double(bytes) / 1e6,
+                    double(instances * sizeof(rt::MeshInstance)) / 1e3);
+    }
     if (!scene.area_lights.empty())
         std::printf("area lights    %d samples each, %s sampling, %s shadows\n", rs.light_samples, rt::name(rs.light_strategy),
                     rs.transmissive_shadows ? "transmissive" : "opaque");
@@ -214,6 +226,10 @@ int run(int argc, char** argv) {
     rt::app::apply_options(o, scene);
     if (scene.lights.empty() && scene.area_lights.empty())
         std::cerr << scene_path << ": warning: the scene has no [[light]], so every diffuse surface renders black\n";
+    for (const rt::TriangleMesh* m : scene.meshes())
+        if (m->degenerate > 0)
+            std::cerr << m->path << ": warning: " << m->degenerate << " triangle" << (m->degenerate == 1 ? "" : "s")
+                      << " of zero area (a float cross product of exactly 0) dropped\n";
     rt::app::Slice slice;
     if (!o.slice.empty()) {
         slice = rt::app::parse_slice(o.slice);

@@ -35,7 +35,7 @@ glm::vec3 shadow_transmittance(const Scene& scene, const RenderParams& params, c
         const Material& mat = scene.materials[sp.material];
         if (mat.kind != MaterialKind::Dielectric) return glm::vec3(0.0f);
         const float eta = mat.ior >= 1.0f ? 1.0f / mat.ior : mat.ior;  // from the less dense side
-        t *= 1.0f - fresnel_dielectric(std::fabs(glm::dot(r.dir, sp.n)), eta);
+        t *= 1.0f - fresnel_dielectric(std::fabs(glm::dot(r.dir, sp.ns)), eta);
         if (std::max(t.x, std::max(t.y, t.z)) <= 0.0f) return glm::vec3(0.0f);
         if (sp.front) in.enter(sp.material, mat.priority);
         else in.leave(sp.material);
@@ -69,7 +69,7 @@ glm::vec3 shade(const Scene& scene, const RenderParams& params, const LightView&
     const float d2 = glm::dot(to, to);
     if (!(d2 > 0.0f)) return glm::vec3(0.0f);
     const glm::vec3 wi = to / std::sqrt(d2);
-    const float cos_s = glm::dot(sp.n, wi);
+    const float cos_s = glm::dot(sp.ns, wi);
     if (cos_s <= 0.0f) return glm::vec3(0.0f);  // below the horizon
     const float cos_l = -glm::dot(s.n, wi);
     if (cos_l == 0.0f || (cos_l < 0.0f && !view.light.two_sided)) return glm::vec3(0.0f);  // its back
@@ -149,7 +149,7 @@ glm::vec3 direct_light(const Scene& scene, const RenderParams& params, const Sur
         Ray ray;
         float dist;
         float scale;
-        if (!point_light_ray(light, sp.p, sp.n, origin, ray, dist, scale)) continue;
+        if (!point_light_ray(light, sp.p, sp.ns, origin, ray, dist, scale)) continue;
         const glm::vec3 t = shadow_transmittance(scene, params, ray, dist, media, stats);
         if (t == glm::vec3(0.0f)) continue;
         sum += t * light.color * scale;
@@ -178,7 +178,7 @@ void direct_light4(const Scene& scene, const RenderParams& params, const Surface
         const SurfacePoint* q[4];
         for (int k = 0; k < 4; ++k) q[k] = &sp[(lanes >> k) & 1u ? k : first];
         P[a] = _mm_setr_ps(q[0]->p[a], q[1]->p[a], q[2]->p[a], q[3]->p[a]);
-        N[a] = _mm_setr_ps(q[0]->n[a], q[1]->n[a], q[2]->n[a], q[3]->n[a]);
+        N[a] = _mm_setr_ps(q[0]->ns[a], q[1]->ns[a], q[2]->ns[a], q[3]->ns[a]);
         O[a] = _mm_setr_ps(origin[0][a], origin[1][a], origin[2][a], origin[3][a]);
     }
 #endif
@@ -210,7 +210,7 @@ void direct_light4(const Scene& scene, const RenderParams& params, const Surface
 #else
         for (unsigned m = lanes; m; m &= m - 1) {
             const int k = std::countr_zero(m);
-            if (point_light_ray(light, sp[k].p, sp[k].n, origin[k], rays[k], dist[k], scale[k])) cast |= 1u << k;
+            if (point_light_ray(light, sp[k].p, sp[k].ns, origin[k], rays[k], dist[k], scale[k])) cast |= 1u << k;
         }
 #endif
         if (cast == 0) continue;

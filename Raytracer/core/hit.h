@@ -22,6 +22,7 @@ struct SurfacePoint {
     glm::vec3 p{0.0f};       // hit position
     glm::vec3 err{0.0f};     // bound on |p - the exact surface point| per coordinate (offset.h steps past it)
     glm::vec3 n{0.0f};       // unit geometric normal, facing the side the ray came from
+    glm::vec3 ns{0.0f};      // unit shading normal on the same side: n, or a smooth mesh's interpolated normal (set it with n)
     bool front = true;       // true when the ray hit the outside (the side the object's normal points to)
     std::uint32_t material = 0;
 };
@@ -38,6 +39,7 @@ inline SurfacePoint oriented_surface(const glm::vec3& p, const glm::vec3& err, c
     s.err = err;
     s.front = glm::dot(outward, dir) < 0.0f;
     s.n = s.front ? outward : -outward;
+    s.ns = s.n;
     s.material = material;
     return s;
 }

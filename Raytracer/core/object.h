@@ -5,6 +5,7 @@
 #include <cstdint>
 
 #include "aabb.h"
+#include "bvh_build.h"
 #include "hit.h"
 #include "ray.h"
 
@@ -31,6 +32,10 @@ public:
 
     // Surface data for a hit this object reported.
     virtual SurfacePoint surface(const Ray& ray, const Hit& hit) const = 0;
+
+    // Builds what the object's own queries need (a mesh's BVH, with the
+    // scene's builder settings); Scene::prepare() calls it before bounds().
+    virtual void prepare(const BvhConfig&) {}
 
     std::uint32_t material = 0;        // index into Scene::materials
     std::uint32_t light = no_light;    // index into Scene::area_lights when this surface emits

@@ -56,7 +56,7 @@ glm::vec3 trace_from(const Scene& scene, const RenderParams& params, const Ray& 
                 const float w = weight * std::max(m.color.x, std::max(m.color.y, m.color.z));
                 if (w < params.min_weight) return glm::vec3(0.0f);
                 RT_COUNT(stats, reflection, 1);
-                const Ray r{offset_origin(sp.p, sp.n, sp.err), glm::reflect(ray.dir, sp.n)};
+                const Ray r{offset_origin(sp.p, sp.n, sp.err), glm::reflect(ray.dir, sp.ns)};
                 return through * m.color * trace(scene, params, r, depth + 1, w, media, key.branch(1), stats);
             }
             case MaterialKind::Dielectric: {
@@ -72,17 +72,17 @@ glm::vec3 trace_from(const Scene& scene, const RenderParams& params, const Ray& 
                 }
                 if (depth >= params.max_depth) return glm::vec3(0.0f);
                 // Whitted's split: both rays, weighted by R and 1 - R; no random choice.
-                const float cos_i = -glm::dot(ray.dir, sp.n);
+                const float cos_i = -glm::dot(ray.dir, sp.ns);
                 const float eta = c.n1 / c.n2;
                 const float R = fresnel_dielectric(cos_i, eta);
                 glm::vec3 sum(0.0f);
                 if (weight * R >= params.min_weight) {
                     RT_COUNT(stats, reflection, 1);
-                    const Ray r{offset_origin(sp.p, sp.n, sp.err), glm::reflect(ray.dir, sp.n)};
+                    const Ray r{offset_origin(sp.p, sp.n, sp.err), glm::reflect(ray.dir, sp.ns)};
                     sum += R * trace(scene, params, r, depth + 1, weight * R, media, key.branch(1), stats);
                 }
                 glm::vec3 dir;
-                if (R < 1.0f && weight * (1.0f - R) >= params.min_weight && refract(ray.dir, sp.n, eta, dir)) {
+                if (R < 1.0f && weight * (1.0f - R) >= params.min_weight && refract(ray.dir, sp.ns, eta, dir)) {
                     RT_COUNT(stats, refraction, 1);
                     const Ray t{offset_origin(sp.p, -sp.n, sp.err), dir};
                     sum += (1.0f - R) * trace(scene, params, t, depth + 1, weight * (1.0f - R), c.after, key.branch(2), stats);

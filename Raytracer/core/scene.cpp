@@ -36,6 +36,20 @@ inline float tie_bound(float t) {
 
 }  // namespace
 
+std::vector<const TriangleMesh*> Scene::meshes() const {
+    std::vector<const TriangleMesh*> out;
+    for (const auto& o : objects_)
+        if (const auto* m = dynamic_cast<const MeshInstance*>(o.get()))
+            if (std::find(out.begin(), out.end(), &m->mesh()) == out.end()) out.push_back(&m->mesh());
+    return out;
+}
+
+std::size_t Scene::mesh_instances() const {
+    std::size_t n = 0;
+    for (const auto& o : objects_) n += dynamic_cast<const MeshInstance*>(o.get()) != nullptr;
+    return n;
+}
+
 void Scene::add(std::unique_ptr<Object> object) {
     RT_CHECK(generated_ == 0 && "add() after prepare(): generated spheres must stay last");
     objects_.push_back(std::move(object));
@@ -95,6 +109,7 @@ void Scene::prepare(const StructureParams& params, const ProgressFn& progress) {
     }
 
     const auto start = std::chrono::steady_clock::now();
+    for (const auto& o : objects_) o->prepare(params.bvh);  // a mesh's own BVH, before its bounds are read
     direct_.clear();
     soa_ = {};
     others_.clear();

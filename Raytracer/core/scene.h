@@ -11,6 +11,7 @@
 #include "camera.h"
 #include "hit.h"
 #include "light.h"
+#include "mesh.h"
 #include "material.h"
 #include "object.h"
 #include "progress.h"
@@ -81,6 +82,9 @@ public:
 
     SurfacePoint surface(const Ray& ray, const Hit& hit) const { return objects_[hit.object]->surface(ray, hit); }
     const std::vector<std::unique_ptr<Object>>& objects() const { return objects_; }
+    // The distinct triangle meshes the scene's instances share, in first-use order.
+    std::vector<const TriangleMesh*> meshes() const;
+    std::size_t mesh_instances() const;  // objects that are placed meshes
     std::size_t generated_count() const { return generated_; }  // spheres in the generators' SphereSets
     // What the structures hold: every sphere of a set counted on its own (after prepare()).
     std::size_t primitive_count() const { return tree_.size() + direct_.size() + others_.size(); }

@@ -17,7 +17,9 @@
 
 #include "adaptive.h"
 #include "error.h"
+#include "mesh.h"
 #include "names.h"
+#include "obj.h"
 #include "rect.h"
 #include "plane.h"
 #include "sphere.h"
@@ -326,7 +328,7 @@ Scene parse_scene(std::string_view text, const std::string& source) {
     Scene scene;
     scene.name = std::filesystem::path(source).stem().string();
     const Reader top(root, "the scene file", source);
-    top.check_keys({"camera", "render", "materials", "sphere", "plane", "light", "random_spheres"});
+    top.check_keys({"camera", "render", "materials", "sphere", "plane", "light", "random_spheres", "mesh"});
 
     // [render] first: focal_distance in [camera] depends on the height.
     if (const toml::node* n = root.get("render")) read_render(Reader(as_table(*n, "[render]", source), "[render]", source), scene.render, scene.background);
@@ -374,6 +376,37 @@ Scene parse_scene(std::string_view text, const std::string& source) {
         scene.add(std::move(p));
     });
     for_each_entry(root, "light", source, [&](const Reader& r) { read_light(r, scene); });
+    // Meshes: each file loaded once, however many entries place it.
+    std::map<std::string, std::shared_ptr<TriangleMesh>> meshes;
+    const std::filesystem::path folder = std::filesystem::path(source).parent_path();
+    for_each_entry(root, "mesh", source, [&](const Reader& r) {
+        r.check_keys({"file", "material", "scale", "rotate", "translate", "smooth", "flip_normals"});
+        const std::string file = r.string("file");
+        const std::filesystem::path p = std::filesystem::path(file).is_absolute() ? std::filesystem::path(file) : folder / file;
+        std::error_code ec;
+        std::string key = std::filesystem::weakly_canonical(p, ec).string();
+        if (ec) key = p.string();
+        std::shared_ptr<TriangleMesh>& mesh = meshes[key];
+        if (!mesh) mesh = load_obj(p.string(), r.loc(r.require("file")));
+        Placement place;
+        if (const toml::node* n = r.find("scale")) {
+            if (n->is_number()) place.scale = glm::dvec3(r.real(*n, "scale"));
+            else place.scale = glm::dvec3(r.vec3(*n, "scale"));
+            for (int i = 0; i < 3; ++i)
+                if (place.scale[i] == 0.0) r.fail(*n, "'scale' in [[mesh]] must be non-zero in every component");
+        }
+        place.rotate = glm::dvec3(r.vec3("rotate", glm::vec3(0.0f)));
+        place.translate = glm::dvec3(r.vec3("translate", glm::vec3(0.0f)));
+        const bool smooth = r.boolean("smooth", false);
+        if (smooth && mesh->normals.empty()) mesh->compute_normals();
+        auto instance = std::make_unique<MeshInstance>(mesh, place, smooth, r.boolean("flip_normals", false));
+        const Aabb b = instance->bounds();
+        for (int i = 0; i < 3; ++i)
+            if (!std::isfinite(b.lo[i]) || !std::isfinite(b.hi[i]))
+                r.fail("the placed mesh of [[mesh]] reaches beyond the 32-bit float range");
+        instance->material = material_ref(r, names);
+        scene.add(std::move(instance));
+    });
     std::int64_t generated = 0;
     for_each_entry(root, "random_spheres", source, [&](const Reader& r) {
         r.check_keys({"count", "seed", "min", "max", "radius", "material"});
