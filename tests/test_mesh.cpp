@@ -456,3 +456,37 @@ TEST(Mesh, EveryStructureAndBuilderGivesTheSameBits) {
             }
     }
 }
+
+// [[mesh]] in a scene file: a missing OBJ is reported at the scene's 'file'
+// key, a zero scale at 'scale', an unknown key by name; relative paths are
+// the scene file's folder's.
+TEST(Mesh, SceneEntriesSayWhatIsWrong) {
+    const std::string head = "[materials]\nm = { type = \"diffuse\" }\n";
+    auto error = [&](const std::string& entry) -> InputError {
+        try {
+            parse_scene(head + entry, test::source_path("scenes/x.toml"));
+        } catch (const InputError& e) {
+            return e;
+        }
+        ADD_FAILURE() << entry;
+        return InputError({}, "");
+    };
+    {
+        const InputError e = error("[[mesh]]\nmaterial = \"m\"\nfile = \"models/nothing.obj\"\n");
+        EXPECT_EQ(e.loc().line, 5);
+        EXPECT_NE(e.message().find("no such mesh file"), std::string::npos) << e.what();
+    }
+    {
+        const InputError e = error("[[mesh]]\nfile = \"models/cow.obj\"\nmaterial = \"m\"\nscale = [1, 0, 1]\n");
+        EXPECT_EQ(e.loc().line, 6);
+        EXPECT_NE(e.message().find("non-zero"), std::string::npos) << e.what();
+    }
+    EXPECT_NE(error("[[mesh]]\nfile = \"models/cow.obj\"\nmaterial = \"m\"\nscael = 2\n").message().find("unknown key 'scael'"),
+              std::string::npos);
+    EXPECT_NE(error("[[mesh]]\nfile = \"models/cow.obj\"\nmaterial = \"nope\"\n").message().find("nope"), std::string::npos);
+    // Resolved against scenes/, the folder of the (nominal) scene file.
+    const Scene s = parse_scene(head + "[[mesh]]\nfile = \"models/cow.obj\"\nmaterial = \"m\"\nscale = -2\n",
+                                test::source_path("scenes/x.toml"));
+    ASSERT_EQ(s.meshes().size(), 1u);
+    EXPECT_EQ(s.meshes()[0]->triangle_count(), 5804u);
+}
