@@ -36,10 +36,10 @@ for s in bench/plot.py bench/sweep.py bench/scale.py bench/interrupt.py bench/li
   python3 "$root/$s" --help > /dev/null || { echo "$s --help failed"; exit 1; }
   ! python3 "$root/$s" --no-such-option > /dev/null 2>&1 || { echo "$s took an unknown option"; exit 1; }
 done
-for s in scripts/setup.sh scripts/test.sh scripts/tsan.sh scripts/fuzz.sh scripts/render.sh bench/sweep.sh bench/scale.sh bench/accuracy.sh bench/stability.sh; do
+for s in scripts/setup.sh scripts/test.sh scripts/tsan.sh scripts/fuzz.sh scripts/render.sh bench/sweep.sh bench/scale.sh bench/accuracy.sh bench/stability.sh bench/meshes.sh; do
   bash "$root/$s" --help > /dev/null || { echo "$s --help failed"; exit 1; }
 done
-for s in scripts/setup.sh scripts/test.sh scripts/tsan.sh scripts/fuzz.sh bench/sweep.sh bench/scale.sh bench/accuracy.sh bench/stability.sh; do
+for s in scripts/setup.sh scripts/test.sh scripts/tsan.sh scripts/fuzz.sh bench/sweep.sh bench/scale.sh bench/accuracy.sh bench/stability.sh bench/meshes.sh; do
   ! bash "$root/$s" --no-such-option > /dev/null 2>&1 || { echo "$s took an unknown option"; exit 1; }
 done
 for chart in build_time render_time time_saved percent_saved speedup tests_per_ray; do
@@ -132,5 +132,16 @@ if [ -n "$peer" ] && [ -x "$peer" ]; then
   # A header and six rows (camera, shadow, all; 1 thread and all); our packets equal our single rays.
   grep -q "ours/Embree" "$out/peer.txt" && [ "$(wc -l < "$out/peer.csv")" -eq 7 ] || { echo "peer output incomplete"; exit 1; }
   [ "$(grep -c "our packets equal our single rays" "$out/peer.txt")" -eq 4 ] || { echo "rtpeer: our packets differ from our single rays"; exit 1; }
+  # Meshes beside Embree, and instancing against copies: every row, and the hits agree.
+  bash "$root/bench/meshes.sh" --quick --out "$out/meshes" --app "$app" --peer "$(dirname "$peer")/rtmeshpeer" > "$out/meshes.txt" || { cat "$out/meshes.txt"; exit 1; }
+  [ "$(wc -l < "$out/meshes/peer.csv")" -eq 7 ] && [ "$(wc -l < "$out/meshes/instancing.csv")" -eq 3 ] || { echo "meshes benchmark incomplete"; exit 1; }
+  /usr/bin/python3 - "$out/meshes" <<'PY' || { echo "meshes: hits disagree with Embree, or instancing saved no memory"; exit 1; }
+import csv, sys
+peer = list(csv.DictReader(open(sys.argv[1] + "/peer.csv")))
+inst = {r["scene"]: r for r in csv.DictReader(open(sys.argv[1] + "/instancing.csv"))}
+ok = all(int(r["disagree"]) <= int(r["width"]) * int(r["height"]) * int(r["spp"]) // 10000 + 2 for r in peer)
+ok = ok and inst["instanced"]["meshes"] == "1" and int(inst["copies"]["meshes"]) == 20
+sys.exit(0 if ok else 1)
+PY
 fi
 echo "bench smoke: 1 passed, 0 failed"

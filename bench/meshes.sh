@@ -1,0 +1,68 @@
+#!/usr/bin/env bash
+# Triangle meshes against Embree and instancing against copies:
+#   bench/meshes.sh [--quick] [--out DIR] [--app RAYTRACER] [--peer RTMESHPEER]
+#   (default bench/results/meshes, build/raytracer, build/rtmeshpeer)
+# 1. build/rtmeshpeer on the bunny (framed, and with scenes/bunny.toml's
+#    camera) and on a UV sphere of about 1,000,000 triangles: camera rays at
+#    1000 x 1000, 8 spp on 1 and 2 threads, builds, memory -> OUT/peer.csv.
+# 2. scenes/herd.toml (1,000 instances of one cow) against the same scene
+#    with each entry naming its own copy of the file (1,000 meshes loaded and
+#    built): wall time, load, build and render ms, peak memory, 3 runs each
+#    -> OUT/instancing.csv. The copies go to a temporary folder (180 MB).
+# --quick: 200 x 200, 1 spp, 1 run, a 10,000-triangle sphere, 20 copies (CI).
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+out="$root/bench/results/meshes"
+quick=0
+peer="$root/build/rtmeshpeer"
+app="$root/build/raytracer"
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --quick) quick=1; shift ;;
+    --out) out=$2; shift 2 ;;
+    --app) app=$2; shift 2 ;;
+    --peer) peer=$2; shift 2 ;;
+    -h|--help) sed -n 2,12p "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) echo "meshes.sh: unknown option $1" >&2; exit 2 ;;
+  esac
+done
+[ -x "$peer" ] || { echo "meshes.sh: $peer is missing (it needs Embree: bash scripts/setup.sh libembree-dev)" >&2; exit 1; }
+mkdir -p "$out"
+size=(--width 1000 --height 1000 --spp 8 --runs 3); tris=1000000; copies=1000; runs=3
+[ "$quick" = 1 ] && { size=(--width 200 --height 200 --spp 1 --runs 1); tris=10000; copies=20; runs=1; }
+rm -f "$out/peer.csv"
+"$peer" "${size[@]}" --csv "$out/peer.csv"
+"$peer" "${size[@]}" --camera scene --csv "$out/peer.csv"
+"$peer" "${size[@]}" --model sphere --triangles "$tris" --csv "$out/peer.csv"
+
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+mkdir -p "$tmp/models"
+python3 - "$root/scenes/herd.toml" "$tmp" "$copies" <<'PY'
+import shutil, sys
+src, tmp, copies = sys.argv[1], sys.argv[2], int(sys.argv[3])
+text = open(src).read()
+models = src.rsplit("/", 1)[0] + "/models"
+blocks = text.split("\n[[mesh]]\n")
+head, entries = blocks[0], blocks[1:copies + 1]
+inst, copy = [head], [head]
+for i, e in enumerate(entries):
+    inst.append("\n[[mesh]]\n" + e.replace('file = "models/cow.obj"', f'file = "{models}/cow.obj"'))
+    shutil.copy(f"{models}/cow.obj", f"{tmp}/models/cow{i}.obj")
+    copy.append("\n[[mesh]]\n" + e.replace('file = "models/cow.obj"', f'file = "models/cow{i}.obj"'))
+open(f"{tmp}/instanced.toml", "w").write("".join(inst) + "\n")
+open(f"{tmp}/copies.toml", "w").write("".join(copy) + "\n")
+PY
+cpu=$(lscpu | sed -n 's/^Model name: *//p' | head -1)
+echo "scene,meshes,instances,triangles,run,wall_s,load_ms,build_ms,render_ms,peak_rss_kb,cpu" > "$out/instancing.csv"
+for kind in instanced copies; do
+  for r in $(seq "$runs"); do
+    line=$( { /usr/bin/time -f "wall=%e" "$app" "$tmp/$kind.toml" --headless --threads 2 --output "$tmp/o.png" --stats; } 2>&1 )
+    wall=$(echo "$line" | sed -n 's/^wall=//p')
+    raw=$(echo "$line" | sed -n 's/^raw *//p')
+    meshes=$(echo "$line" | sed -n 's/^meshes *\([0-9]*\) files, \([0-9]*\) instances: \([0-9]*\) triangles.*/\1,\2,\3/p')
+    get() { echo "$raw" | tr ' ' '\n' | sed -n "s/^$1=//p"; }
+    echo "$kind,$meshes,$r,$wall,$(get load_ms),$(get build_ms),$(get render_ms),$(get peak_rss_kb),\"$cpu\"" >> "$out/instancing.csv"
+  done
+done
+echo "meshes: wrote $out/peer.csv and $out/instancing.csv"
