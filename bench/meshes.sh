@@ -9,7 +9,12 @@
 #    with each entry naming its own copy of the file (1,000 meshes loaded and
 #    built): wall time, load, build and render ms, peak memory, 3 runs each
 #    -> OUT/instancing.csv. The copies go to a temporary folder (180 MB).
-# --quick: 200 x 200, 1 spp, 1 run, a 10,000-triangle sphere, 20 copies (CI).
+# 3. The triangle series: UV spheres of 1,000 to 4,000,000 triangles, framed,
+#    500 x 500 camera rays at 4 spp, 1 run each: cost per ray, build time
+#    and memory against the triangle count, ours beside Embree
+#    -> OUT/series.csv and its chart OUT/series.png / .svg (bench/meshes_plot.py).
+# --quick: 200 x 200, 1 spp, 1 run, a 10,000-triangle sphere, 20 copies, a
+#    series of 1,000 and 10,000 triangles (CI).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 out="$root/bench/results/meshes"
@@ -22,7 +27,7 @@ while [ $# -gt 0 ]; do
     --out) out=$2; shift 2 ;;
     --app) app=$2; shift 2 ;;
     --peer) peer=$2; shift 2 ;;
-    -h|--help) sed -n 2,12p "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n 2,17p "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "meshes.sh: unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -65,4 +70,16 @@ for kind in instanced copies; do
     echo "$kind,$meshes,$r,$wall,$(get load_ms),$(get build_ms),$(get render_ms),$(get peak_rss_kb),\"$cpu\"" >> "$out/instancing.csv"
   done
 done
-echo "meshes: wrote $out/peer.csv and $out/instancing.csv"
+series=(1000 10000 100000 1000000 4000000)
+[ "$quick" = 1 ] && series=(1000 10000)
+rm -f "$out/series.csv"
+for n in "${series[@]}"; do
+  if [ "$quick" = 1 ]; then
+    "$peer" --model sphere --triangles "$n" --width 100 --height 100 --spp 1 --runs 1 --csv "$out/series.csv" > /dev/null
+  else
+    "$peer" --model sphere --triangles "$n" --width 500 --height 500 --spp 4 --runs 1 --csv "$out/series.csv" > /dev/null
+  fi
+  echo "series: $n triangles done"
+done
+python3 "$root/bench/meshes_plot.py" "$out/series.csv"
+echo "meshes: wrote $out/peer.csv, $out/instancing.csv, $out/series.csv and its chart"

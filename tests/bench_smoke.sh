@@ -32,7 +32,7 @@ python3 "$root/bench/plot.py" "$out/sweep/sweep.csv"
 mkdir "$out/again" && python3 "$root/bench/plot.py" "$out/sweep/sweep.csv" "$out/again" > /dev/null
 for f in "$out"/again/*; do cmp -s "$f" "$out/sweep/$(basename "$f")" || { echo "chart $(basename "$f") differs when redrawn"; exit 1; }; done
 # Every script answers --help (exit 0) and refuses an unknown option.
-for s in bench/plot.py bench/sweep.py bench/scale.py bench/interrupt.py bench/lights.py bench/accuracy.py bench/accuracy_plot.py bench/merge.py bench/stability.py; do
+for s in bench/plot.py bench/sweep.py bench/scale.py bench/interrupt.py bench/lights.py bench/accuracy.py bench/accuracy_plot.py bench/merge.py bench/stability.py bench/meshes_plot.py; do
   python3 "$root/$s" --help > /dev/null || { echo "$s --help failed"; exit 1; }
   ! python3 "$root/$s" --no-such-option > /dev/null 2>&1 || { echo "$s took an unknown option"; exit 1; }
 done
@@ -134,7 +134,8 @@ if [ -n "$peer" ] && [ -x "$peer" ]; then
   [ "$(grep -c "our packets equal our single rays" "$out/peer.txt")" -eq 4 ] || { echo "rtpeer: our packets differ from our single rays"; exit 1; }
   # Meshes beside Embree, and instancing against copies: every row, and the hits agree.
   bash "$root/bench/meshes.sh" --quick --out "$out/meshes" --app "$app" --peer "$(dirname "$peer")/rtmeshpeer" > "$out/meshes.txt" || { cat "$out/meshes.txt"; exit 1; }
-  [ "$(wc -l < "$out/meshes/peer.csv")" -eq 7 ] && [ "$(wc -l < "$out/meshes/instancing.csv")" -eq 3 ] || { echo "meshes benchmark incomplete"; exit 1; }
+  [ "$(wc -l < "$out/meshes/peer.csv")" -eq 7 ] && [ "$(wc -l < "$out/meshes/instancing.csv")" -eq 3 ] && [ "$(wc -l < "$out/meshes/series.csv")" -eq 5 ] \
+    && [ -s "$out/meshes/series.png" ] || { echo "meshes benchmark incomplete"; exit 1; }
   /usr/bin/python3 - "$out/meshes" <<'PY' || { echo "meshes: hits disagree with Embree, or instancing saved no memory"; exit 1; }
 import csv, sys
 peer = list(csv.DictReader(open(sys.argv[1] + "/peer.csv")))

@@ -351,7 +351,7 @@ TEST(Mesh, NoHitLostOnTheBunnyAtItsRealSize) {
     std::uniform_real_distribution<double> u(0.0, 1.0);
     const glm::dvec3 centre(-0.017, 0.11, 0.0);
     int lost = 0, naive_lost = 0;
-    const int n = 200000;
+    const int n = std::getenv("RT_TEST_FEWER_RAYS") ? 20000 : 200000;  // fewer in the sanitizer and flag jobs (scripts/test.sh)
     for (int i = 0; i < n; ++i) {
         const std::uint32_t t = std::uint32_t(u(rng) * double(mesh->triangle_count())) % std::uint32_t(mesh->triangle_count());
         const std::uint32_t* x = &mesh->indices[3 * t];
@@ -393,7 +393,7 @@ TEST(Mesh, NoHitLostOnTheBunnyAtItsRealSize) {
     std::printf("bunny at its real size: %d of %d hits lost by ours, %d by Moller-Trumbore with |det| > 1e-6\n", lost, n,
                 naive_lost);
     EXPECT_EQ(lost, 0);
-    EXPECT_GT(naive_lost, n / 100);
+    EXPECT_GT(naive_lost, n / 100);  // (125,809 of 200,000 here)
 }
 
 // A mirroring placement (scale [-1, 1, 1]) reverses the world winding but not
@@ -489,4 +489,53 @@ TEST(Mesh, SceneEntriesSayWhatIsWrong) {
                                 test::source_path("scenes/x.toml"));
     ASSERT_EQ(s.meshes().size(), 1u);
     EXPECT_EQ(s.meshes()[0]->triangle_count(), 5804u);
+}
+
+// The mesh's BVH with its four-wide leaf test gives, bit for bit, the hit a
+// brute-force loop of the one-at-a-time test gives (closest, ties to the
+// lower triangle number): distance, triangle and barycentrics, and the same
+// any-hit answers, on rays from all around and grazing ones.
+TEST(Mesh, FourWideLeavesEqualOneAtATimeBruteForce) {
+    std::mt19937 rng(12);
+    std::uniform_real_distribution<float> u(-1, 1);
+    for (const auto& mesh : {icosphere(3), load("spot.obj")}) {
+        mesh->build(BvhConfig{});
+        const MeshInstance inst(mesh, Placement{}, false, false);
+        int hits = 0;
+        const int rays = std::getenv("RT_TEST_FEWER_RAYS") ? 1000 : 4000;
+        for (int i = 0; i < rays; ++i) {
+            const glm::vec3 from = glm::normalize(glm::vec3(u(rng), u(rng), u(rng))) * 3.0f;
+            const glm::vec3 to = glm::vec3(u(rng), u(rng), u(rng)) * (i % 2 ? 0.3f : 1.2f);
+            const Ray ray{from, glm::normalize(to - from)};
+            const float tmax = i % 3 == 0 ? 3.0f : INFINITY;
+            // Brute force, one at a time.
+            const TriangleRay tr(ray);
+            float bt = tmax, bu = 0, bv = 0;
+            std::uint32_t bp = UINT32_MAX;
+            for (std::uint32_t t = 0; t < mesh->triangle_count(); ++t) {
+                const std::uint32_t* x = &mesh->indices[3 * t];
+                float th, uu, vv;
+                if (intersect_triangle(tr, mesh->positions[x[0]], mesh->positions[x[1]], mesh->positions[x[2]],
+                                       bp == UINT32_MAX ? bt : std::nextafter(bt, INFINITY), th, uu, vv) &&
+                    (th < bt || t < bp)) {
+                    bt = th;
+                    bu = uu;
+                    bv = vv;
+                    bp = t;
+                }
+            }
+            Hit h;
+            h.t = tmax;
+            const bool found = inst.intersect(ray, h);
+            ASSERT_EQ(found, bp != UINT32_MAX) << i;
+            EXPECT_EQ(inst.occluded(ray, tmax), found) << i;
+            if (!found) continue;
+            ++hits;
+            EXPECT_EQ(std::memcmp(&h.t, &bt, sizeof(float)), 0) << i;
+            EXPECT_EQ(h.prim, bp) << i;
+            EXPECT_EQ(std::memcmp(&h.u, &bu, sizeof(float)), 0) << i;
+            EXPECT_EQ(std::memcmp(&h.v, &bv, sizeof(float)), 0) << i;
+        }
+        EXPECT_GT(hits, rays / 4) << mesh->path;
+    }
 }

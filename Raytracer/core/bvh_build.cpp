@@ -40,7 +40,7 @@ Bvh::Bvh(std::span<const Aabb> boxes, const BvhConfig& config, const ProgressFn&
     nodes_.reserve(2 * std::size_t(n));
     nodes_.push_back({});
     std::vector<Task> work{{0, 0, n, 1}};
-    std::vector<Bin> bins(std::size_t(config.bins));
+    std::vector<Bin> bins(3 * std::size_t(config.bins));  // per axis
     std::vector<double> right_area(std::size_t(config.bins));
     std::vector<std::uint32_t> right_count(std::size_t(config.bins));
 
@@ -82,29 +82,45 @@ Bvh::Bvh(std::span<const Aabb> boxes, const BvhConfig& config, const ProgressFn&
             double best_cost = INFINITY;
             int best_axis = -1, best_split = 0;
             double best_lo = 0.0, best_scale = 0.0;
+            // One pass over the node's primitives bins them along all three axes
+            // (each box read once, not once per axis).
+            double lo[3], scale[3];
+            bool usable[3];
             for (int axis = 0; axis < 3; ++axis) {
-                const double lo = cbox.lo[axis], extent = double(cbox.hi[axis]) - lo;
-                if (!(extent > 0.0)) continue;
-                const double scale = double(config.bins) / extent;
-                for (Bin& b : bins) b = {};
-                for (std::uint32_t i = task.begin; i < task.end; ++i) {
-                    const int k = bin_of(centroid[prims_[i]][axis], lo, scale, config.bins);
-                    bins[std::size_t(k)].box.expand(boxes[prims_[i]]);
-                    ++bins[std::size_t(k)].count;
+                lo[axis] = cbox.lo[axis];
+                const double extent = double(cbox.hi[axis]) - lo[axis];
+                usable[axis] = extent > 0.0;
+                scale[axis] = usable[axis] ? double(config.bins) / extent : 0.0;
+            }
+            for (Bin& b : bins) b = {};
+            const std::size_t nb = std::size_t(config.bins);
+            for (std::uint32_t i = task.begin; i < task.end; ++i) {
+                const std::uint32_t p = prims_[i];
+                const Aabb& pb = boxes[p];
+                const glm::vec3& c = centroid[p];
+                for (int axis = 0; axis < 3; ++axis) {
+                    if (!usable[axis]) continue;
+                    Bin& b = bins[std::size_t(axis) * nb + std::size_t(bin_of(c[axis], lo[axis], scale[axis], config.bins))];
+                    b.box.expand(pb);
+                    ++b.count;
                 }
+            }
+            for (int axis = 0; axis < 3; ++axis) {
+                if (!usable[axis]) continue;
+                const Bin* ab = &bins[std::size_t(axis) * nb];
                 Aabb acc;
                 std::uint32_t acc_count = 0;
                 for (int k = config.bins - 1; k > 0; --k) {
-                    acc.expand(bins[std::size_t(k)].box);
-                    acc_count += bins[std::size_t(k)].count;
+                    acc.expand(ab[k].box);
+                    acc_count += ab[k].count;
                     right_area[std::size_t(k)] = acc_count ? acc.area_double() : 0.0;
                     right_count[std::size_t(k)] = acc_count;
                 }
                 acc = {};
                 acc_count = 0;
                 for (int k = 0; k < config.bins - 1; ++k) {
-                    acc.expand(bins[std::size_t(k)].box);
-                    acc_count += bins[std::size_t(k)].count;
+                    acc.expand(ab[k].box);
+                    acc_count += ab[k].count;
                     const std::uint32_t rc = right_count[std::size_t(k) + 1];
                     if (acc_count == 0 || rc == 0) continue;
                     const double cost = acc.area_double() * double(acc_count) + right_area[std::size_t(k) + 1] * double(rc);
@@ -112,8 +128,8 @@ Bvh::Bvh(std::span<const Aabb> boxes, const BvhConfig& config, const ProgressFn&
                         best_cost = cost;
                         best_axis = axis;
                         best_split = k + 1;
-                        best_lo = lo;
-                        best_scale = scale;
+                        best_lo = lo[axis];
+                        best_scale = scale[axis];
                     }
                 }
             }

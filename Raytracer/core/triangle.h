@@ -21,6 +21,19 @@
 
 #include "ray.h"
 
+// The float test is inlined into the mesh's traversal loop; its double
+// retest, rare, stays out of line so it does not bloat that loop.
+#if defined(__GNUC__)
+#define RT_ALWAYS_INLINE inline __attribute__((always_inline))
+#define RT_NOINLINE __attribute__((noinline))
+#elif defined(_MSC_VER)
+#define RT_ALWAYS_INLINE __forceinline
+#define RT_NOINLINE __declspec(noinline)
+#else
+#define RT_ALWAYS_INLINE inline
+#define RT_NOINLINE
+#endif
+
 namespace rt {
 
 // What every triangle test of one ray shares: computed once per ray.
@@ -62,7 +75,7 @@ namespace detail {
 // 19 of 200,000 hits on the bunny were lost to the float bound). In double
 // the differences and products are exact or nearly, and the bound is 1e-16
 // of the magnitudes: a ray that truly leaves the plane still gets no hit.
-inline bool intersect_triangle_double(const TriangleRay& r, const glm::vec3& p0, const glm::vec3& p1, const glm::vec3& p2,
+RT_NOINLINE inline bool intersect_triangle_double(const TriangleRay& r, const glm::vec3& p0, const glm::vec3& p1, const glm::vec3& p2,
                                       float tmax, float& t, float& u, float& v) {
     const double o[3] = {r.origin.x, r.origin.y, r.origin.z};
     const double sx = double(r.sx), sy = double(r.sy), sz = double(r.sz);
@@ -101,7 +114,7 @@ inline bool intersect_triangle_double(const TriangleRay& r, const glm::vec3& p0,
 // The hit of triangle (p0, p1, p2) at a distance in (0, tmax): t, and the
 // barycentric coordinates of p1 (u) and p2 (v). Rays of any direction length
 // (t is in units of it); a zero, NaN or infinite direction never hits.
-inline bool intersect_triangle(const TriangleRay& r, const glm::vec3& p0, const glm::vec3& p1, const glm::vec3& p2,
+RT_ALWAYS_INLINE bool intersect_triangle(const TriangleRay& r, const glm::vec3& p0, const glm::vec3& p1, const glm::vec3& p2,
                                float tmax, float& t, float& u, float& v) {
     const glm::vec3 a = p0 - r.origin, b = p1 - r.origin, c = p2 - r.origin;
     const float ax = a[r.kx] - r.sx * a[r.kz], ay = a[r.ky] - r.sy * a[r.kz];
