@@ -491,11 +491,11 @@ TEST(Mesh, SceneEntriesSayWhatIsWrong) {
     EXPECT_EQ(s.meshes()[0]->triangle_count(), 5804u);
 }
 
-// The mesh's BVH with its four-wide leaf test gives, bit for bit, the hit a
-// brute-force loop of the one-at-a-time test gives (closest, ties to the
-// lower triangle number): distance, triangle and barycentrics, and the same
-// any-hit answers, on rays from all around and grazing ones.
-TEST(Mesh, FourWideLeavesEqualOneAtATimeBruteForce) {
+// The mesh's BVH gives, bit for bit, the hit a brute-force loop over every
+// triangle gives (closest, ties to the lower triangle number): distance,
+// triangle and barycentrics, and the same any-hit answers, on rays from all
+// around and grazing ones.
+TEST(Mesh, BvhEqualsBruteForceBitForBit) {
     std::mt19937 rng(12);
     std::uniform_real_distribution<float> u(-1, 1);
     for (const auto& mesh : {icosphere(3), load("spot.obj")}) {

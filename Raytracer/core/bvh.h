@@ -116,12 +116,6 @@ public:
     // otherwise the search runs on, pruned by tmax. Returns whether any leaf hit.
     template <bool AnyHit, int StackSize = max_depth, class Leaf>
     bool traverse(const Ray& ray, float& tmax, Leaf&& leaf, RayStats& stats) const;
-    // The same walk a whole leaf at a time: leaf(first, count, tmax) tests
-    // prims()[first .. first + count) (a mesh tests its leaves' triangles four
-    // at once), lowers tmax to a closer hit and returns whether it found one.
-    // traverse() is this with a loop over the leaf's primitives.
-    template <bool AnyHit, int StackSize = max_depth, class LeafRange>
-    bool traverse_leaves(const Ray& ray, float& tmax, LeafRange&& leaf, RayStats& stats) const;
 
     // Four rays at once (a packet: coherent rays, such as a pixel's camera
     // samples, share the node visits): lane k is rays[k] with its own bound
@@ -212,24 +206,6 @@ inline void intersect_children(const BvhNode* pair, const RayBoxes& r, float tma
 
 template <bool AnyHit, int StackSize, class Leaf>
 bool Bvh::traverse(const Ray& ray, float& tmax, Leaf&& leaf, RayStats& stats) const {
-    return traverse_leaves<AnyHit, StackSize>(ray, tmax, [&](std::uint32_t first, std::uint32_t count, float& t) {
-        if constexpr (AnyHit) {
-            for (std::uint32_t i = first; i < first + count; ++i) {
-                RT_COUNT(stats, object_tests, 1);  // up to the blocker
-                if (leaf(i, t)) return true;
-            }
-            return false;
-        } else {
-            RT_COUNT(stats, object_tests, count);
-            bool found = false;
-            for (std::uint32_t i = first; i < first + count; ++i) found |= leaf(i, t);
-            return found;
-        }
-    }, stats);
-}
-
-template <bool AnyHit, int StackSize, class LeafRange>
-bool Bvh::traverse_leaves(const Ray& ray, float& tmax, LeafRange&& leaf, RayStats& stats) const {
     if (nodes_.empty()) return false;
     const RayBoxes rb(ray);
     struct Entry {
@@ -246,9 +222,13 @@ bool Bvh::traverse_leaves(const Ray& ray, float& tmax, LeafRange&& leaf, RayStat
         const BvhNode& n = nodes_[node];
         if (n.leaf()) {
             if constexpr (AnyHit) {
-                if (leaf(n.index, n.count, tmax)) return true;
+                for (std::uint32_t i = n.index; i < n.index + n.count; ++i) {
+                    RT_COUNT(stats, object_tests, 1);  // up to the blocker
+                    if (leaf(i, tmax)) return true;
+                }
             } else {
-                found |= leaf(n.index, n.count, tmax);
+                RT_COUNT(stats, object_tests, n.count);
+                for (std::uint32_t i = n.index; i < n.index + n.count; ++i) found |= leaf(i, tmax);
             }
         } else {
             RT_COUNT(stats, box_tests, 2);

@@ -1,7 +1,6 @@
 #include "mesh.h"
 
 #include <algorithm>
-#include <bit>
 #include <cfloat>
 #include <cmath>
 #include <numbers>
@@ -9,7 +8,6 @@
 #include <glm/geometric.hpp>
 #include <glm/matrix.hpp>
 
-#include "check.h"
 #include "offset.h"
 #include "triangle.h"
 
@@ -62,13 +60,10 @@ void TriangleMesh::build(const BvhConfig& config) {
         boxes[t] = b.padded();
     }
     bvh = Bvh(boxes, config);
-    RT_CHECK(config.max_leaf <= 4 || n == 0);  // the leaf test reads four triangles at most
-    stride = n + 3;
-    soa.assign(9 * stride, 0.0f);
+    packed.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
         const std::uint32_t t = bvh.prims()[i];
-        for (int k = 0; k < 3; ++k)
-            for (int a = 0; a < 3; ++a) soa[std::size_t(3 * k + a) * stride + i] = positions[indices[3 * t + std::size_t(k)]][a];
+        packed[i] = {positions[indices[3 * t]], positions[indices[3 * t + 1]], positions[indices[3 * t + 2]], t};
     }
     built_ = true;
     config_ = config;
@@ -82,7 +77,7 @@ Aabb TriangleMesh::bounds() const {
 
 std::size_t TriangleMesh::memory_bytes() const {
     return positions.capacity() * sizeof(glm::vec3) + normals.capacity() * sizeof(glm::vec3) +
-           indices.capacity() * sizeof(std::uint32_t) + soa.capacity() * sizeof(float) + bvh.memory_bytes();
+           indices.capacity() * sizeof(std::uint32_t) + packed.capacity() * sizeof(Packed) + bvh.memory_bytes();
 }
 
 glm::dmat3 Placement::linear() const {
@@ -127,94 +122,6 @@ Ray MeshInstance::to_object(const Ray& ray) const {
     return {glm::vec3(inverse_ * (dvec(ray.origin) - translate_)), glm::vec3(inverse_ * dvec(ray.dir))};
 }
 
-namespace {
-
-// The hits among triangles [first, first + count) of leaf order (count <= 4)
-// at distances in (0, tmax): a bit per lane, with t, u, v. Four at once in
-// SSE, each lane the same operations in the same order as
-// intersect_triangle() (so the same bits); a lane whose sign or t float
-// cannot vouch for, or with an edge function of exactly 0, is handed to
-// intersect_triangle() itself (which retests in double).
-unsigned leaf_hits(const TriangleMesh& m, const TriangleRay& r, std::uint32_t first, std::uint32_t count, float tmax, float* t,
-                   float* u, float* v) {
-    const unsigned lanes = (1u << count) - 1u;
-    unsigned hits = 0, retest = 0;
-#if RT_SSE
-    const float* base = m.soa.data() + first;
-    const std::size_t S = m.stride;
-    const __m128 sign = _mm_set1_ps(-0.0f);
-    auto abs = [&](__m128 x) { return _mm_andnot_ps(sign, x); };
-    auto max3 = [](__m128 a, __m128 b, __m128 c) { return _mm_max_ps(_mm_max_ps(a, b), c); };
-    const __m128 okx = _mm_set1_ps(r.origin[r.kx]), oky = _mm_set1_ps(r.origin[r.ky]), okz = _mm_set1_ps(r.origin[r.kz]);
-    const __m128 sx = _mm_set1_ps(r.sx), sy = _mm_set1_ps(r.sy), sz = _mm_set1_ps(r.sz);
-    __m128 X[3], Y[3], Z[3];  // sheared x, y; z as it entered the shear
-    for (int k = 0; k < 3; ++k) {
-        const __m128 ax = _mm_sub_ps(_mm_loadu_ps(base + std::size_t(3 * k + r.kx) * S), okx);
-        const __m128 ay = _mm_sub_ps(_mm_loadu_ps(base + std::size_t(3 * k + r.ky) * S), oky);
-        Z[k] = _mm_sub_ps(_mm_loadu_ps(base + std::size_t(3 * k + r.kz) * S), okz);
-        X[k] = _mm_sub_ps(ax, _mm_mul_ps(sx, Z[k]));
-        Y[k] = _mm_sub_ps(ay, _mm_mul_ps(sy, Z[k]));
-    }
-    const __m128 e0 = _mm_sub_ps(_mm_mul_ps(X[2], Y[1]), _mm_mul_ps(Y[2], X[1]));
-    const __m128 e1 = _mm_sub_ps(_mm_mul_ps(X[0], Y[2]), _mm_mul_ps(Y[0], X[2]));
-    const __m128 e2 = _mm_sub_ps(_mm_mul_ps(X[1], Y[0]), _mm_mul_ps(Y[1], X[0]));
-    const __m128 zero = _mm_setzero_ps();
-    const unsigned exact_zero = unsigned(_mm_movemask_ps(
-        _mm_or_ps(_mm_or_ps(_mm_cmpeq_ps(e0, zero), _mm_cmpeq_ps(e1, zero)), _mm_cmpeq_ps(e2, zero))));
-    const __m128 neg = _mm_or_ps(_mm_or_ps(_mm_cmplt_ps(e0, zero), _mm_cmplt_ps(e1, zero)), _mm_cmplt_ps(e2, zero));
-    const __m128 pos = _mm_or_ps(_mm_or_ps(_mm_cmpgt_ps(e0, zero), _mm_cmpgt_ps(e1, zero)), _mm_cmpgt_ps(e2, zero));
-    const __m128 max_zu = max3(abs(Z[0]), abs(Z[1]), abs(Z[2]));
-    const __m128 max_x = max3(abs(X[0]), abs(X[1]), abs(X[2])), max_y = max3(abs(Y[0]), abs(Y[1]), abs(Y[2]));
-    const __m128 g5 = _mm_set1_ps(float_gamma(5));
-    const __m128 dx = _mm_mul_ps(g5, _mm_add_ps(max_x, max_zu)), dy = _mm_mul_ps(g5, _mm_add_ps(max_y, max_zu));
-    const __m128 de = _mm_mul_ps(_mm_set1_ps(2.0f),
-                                 _mm_add_ps(_mm_add_ps(_mm_mul_ps(_mm_mul_ps(_mm_set1_ps(float_gamma(2)), max_x), max_y), _mm_mul_ps(dy, max_x)),
-                                            _mm_mul_ps(dx, max_y)));
-    const __m128 mixed = _mm_and_ps(neg, pos);
-    const __m128 min_neg = max3(_mm_xor_ps(abs(e0), sign), _mm_xor_ps(abs(e1), sign), _mm_xor_ps(abs(e2), sign));
-    const __m128 certain = _mm_cmplt_ps(min_neg, _mm_xor_ps(de, sign));
-    retest |= unsigned(_mm_movemask_ps(_mm_andnot_ps(certain, mixed)));
-    const __m128 det = _mm_add_ps(_mm_add_ps(e0, e1), e2);
-    __m128 live = _mm_andnot_ps(_mm_or_ps(mixed, _mm_cmpeq_ps(det, zero)), _mm_castsi128_ps(_mm_set1_epi32(-1)));
-    const __m128 az = _mm_mul_ps(sz, Z[0]), bz = _mm_mul_ps(sz, Z[1]), cz = _mm_mul_ps(sz, Z[2]);
-    const __m128 scaled = _mm_add_ps(_mm_add_ps(_mm_mul_ps(e0, az), _mm_mul_ps(e1, bz)), _mm_mul_ps(e2, cz));
-    const __m128 bound = _mm_mul_ps(_mm_set1_ps(tmax), det);
-    const __m128 negdet = _mm_cmplt_ps(det, zero);
-    const __m128 reject_neg = _mm_or_ps(_mm_cmpge_ps(scaled, zero), _mm_cmplt_ps(scaled, bound));
-    const __m128 reject_pos = _mm_or_ps(_mm_cmple_ps(scaled, zero), _mm_cmpgt_ps(scaled, bound));
-    live = _mm_andnot_ps(_mm_or_ps(_mm_and_ps(negdet, reject_neg), _mm_andnot_ps(negdet, reject_pos)), live);
-    const __m128 inv = _mm_div_ps(_mm_set1_ps(1.0f), det);
-    const __m128 tt = _mm_mul_ps(scaled, inv);
-    const __m128 max_z = max3(abs(az), abs(bz), abs(cz)), max_e = max3(abs(e0), abs(e1), abs(e2));
-    const __m128 g3 = _mm_set1_ps(float_gamma(3));
-    const __m128 dz = _mm_mul_ps(g3, max_z);
-    const __m128 dt = _mm_mul_ps(
-        _mm_mul_ps(_mm_set1_ps(3.0f), _mm_add_ps(_mm_add_ps(_mm_mul_ps(_mm_mul_ps(g3, max_e), max_z), _mm_mul_ps(de, max_z)),
-                                                 _mm_mul_ps(dz, max_e))),
-        abs(inv));
-    live = _mm_and_ps(live, _mm_cmplt_ps(tt, _mm_set1_ps(tmax)));
-    const __m128 trusted = _mm_cmpgt_ps(tt, dt);
-    retest |= unsigned(_mm_movemask_ps(_mm_andnot_ps(trusted, live)));
-    hits = unsigned(_mm_movemask_ps(_mm_and_ps(live, trusted)));
-    retest = (retest | exact_zero) & lanes;
-    hits &= lanes & ~retest;
-    _mm_storeu_ps(t, tt);
-    _mm_storeu_ps(u, _mm_mul_ps(e1, inv));
-    _mm_storeu_ps(v, _mm_mul_ps(e2, inv));
-#else
-    retest = lanes;
-#endif
-    for (unsigned k = retest; k; k &= k - 1) {
-        const int i = std::countr_zero(k);
-        if (intersect_triangle(r, m.leaf_vertex(first + std::uint32_t(i), 0), m.leaf_vertex(first + std::uint32_t(i), 1),
-                               m.leaf_vertex(first + std::uint32_t(i), 2), tmax, t[i], u[i], v[i]))
-            hits |= 1u << i;
-    }
-    return hits;
-}
-
-}  // namespace
-
 bool MeshInstance::intersect(const Ray& ray, Hit& hit) const {
     const Ray local = to_object(ray);
     const TriangleRay tr(local);
@@ -222,25 +129,18 @@ bool MeshInstance::intersect(const Ray& ray, Hit& hit) const {
     float best = hit.t, bu = 0.0f, bv = 0.0f;
     std::uint32_t prim = UINT32_MAX;
     RayStats ignored;
-    float bound = hit.t;
-    m.bvh.traverse_leaves<false>(local, bound, [&](std::uint32_t first, std::uint32_t count, float& tmax) {
-        alignas(16) float t[4], u[4], v[4];
+    m.bvh.closest(local, hit.t, [&](std::uint32_t i, float) {
+        const TriangleMesh::Packed& p = m.packed[i];
+        float t, u, v;
         // Strictly closer than the caller's bound; among this mesh's hits, ties by triangle number.
-        const unsigned found = leaf_hits(m, tr, first, count, prim == UINT32_MAX ? best : with_ties(best), t, u, v);
-        bool closer = false;
-        for (unsigned k = found; k; k &= k - 1) {
-            const int i = std::countr_zero(k);
-            const std::uint32_t index = m.bvh.prims()[first + std::uint32_t(i)];
-            if (t[i] < best || (t[i] == best && index < prim)) {
-                best = t[i];
-                bu = u[i];
-                bv = v[i];
-                prim = index;
-                closer = true;
-            }
+        if (intersect_triangle(tr, p.p0, p.p1, p.p2, prim == UINT32_MAX ? best : with_ties(best), t, u, v) &&
+            (t < best || p.index < prim)) {
+            best = t;
+            bu = u;
+            bv = v;
+            prim = p.index;
         }
-        tmax = best;
-        return closer;
+        return best;
     }, ignored);
     if (prim == UINT32_MAX) return false;
     hit.t = best;
@@ -255,10 +155,10 @@ bool MeshInstance::occluded(const Ray& ray, float tmax) const {
     const TriangleRay tr(local);
     const TriangleMesh& m = *mesh_;
     RayStats ignored;
-    float bound = tmax;
-    return m.bvh.traverse_leaves<true>(local, bound, [&](std::uint32_t first, std::uint32_t count, float&) {
-        alignas(16) float t[4], u[4], v[4];
-        return leaf_hits(m, tr, first, count, tmax, t, u, v) != 0;
+    return m.bvh.any(local, tmax, [&](std::uint32_t i) {
+        const TriangleMesh::Packed& p = m.packed[i];
+        float t, u, v;
+        return intersect_triangle(tr, p.p0, p.p1, p.p2, tmax, t, u, v);
     }, ignored);
 }
 

@@ -34,19 +34,14 @@ struct TriangleMesh {
     // an equal config before (instances share one build).
     void build(const BvhConfig& config);
     Aabb bounds() const;                       // object space, of the positions used by triangles
-    std::size_t memory_bytes() const;          // positions, normals, indices, the leaf-order vertices and the BVH
+    std::size_t memory_bytes() const;          // positions, normals, indices, the packed triangles and the BVH
 
-    // The triangles' vertices in the BVH's leaf order, as the hot loop reads
-    // them, four at a time (a leaf holds at most four): nine planes p0.x,
-    // p0.y, p0.z, p1.x, ... p2.z of `stride` floats each (the triangle count
-    // plus 3, so a four-wide load at a leaf's end stays inside); the i-th
-    // triangle of leaf order is bvh.prims()[i] and its vertex k's axis a is
-    // at soa[(3 k + a) stride + i].
-    std::vector<float> soa;
-    std::size_t stride = 0;
-    glm::vec3 leaf_vertex(std::size_t i, int k) const {
-        return {soa[(3 * std::size_t(k)) * stride + i], soa[(3 * std::size_t(k) + 1) * stride + i], soa[(3 * std::size_t(k) + 2) * stride + i]};
-    }
+    // The triangles in the BVH's leaf order, as the hot loop reads them.
+    struct Packed {
+        glm::vec3 p0, p1, p2;
+        std::uint32_t index;  // triangle number in indices
+    };
+    std::vector<Packed> packed;
     Bvh bvh;
 
 private:
