@@ -33,34 +33,18 @@
 
 #include "camera.h"
 #include "error.h"
+#include "peer_threads.h"
 #include "mesh.h"
 #include "options.h"
 #include "render.h"
 #include "scene_loader.h"
 
 using namespace rt;
+using rt::bench::parallel;
+using rt::bench::set_ftz;
 using Clock = std::chrono::steady_clock;
 
 namespace {
-
-void set_ftz() {
-    _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
-    _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
-}
-
-template <class F>
-double parallel(std::size_t n, int threads, F f) {
-    const auto t0 = Clock::now();
-    std::vector<std::thread> pool;
-    for (int k = 0; k < threads; ++k)
-        pool.emplace_back([&, k] {
-            set_ftz();
-            const std::size_t a = n * std::size_t(k) / std::size_t(threads), b = n * std::size_t(k + 1) / std::size_t(threads);
-            for (std::size_t i = a; i < b; ++i) f(i);
-        });
-    for (auto& t : pool) t.join();
-    return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 
 double median(std::vector<double> v) {
     std::sort(v.begin(), v.end());

@@ -34,6 +34,7 @@
 #include <CLI/CLI.hpp>
 
 #include "error.h"
+#include "peer_threads.h"
 #include "options.h"
 #include "names.h"
 #include "render.h"
@@ -42,6 +43,8 @@
 #include "sphere.h"
 
 using namespace rt;
+using rt::bench::parallel;
+using rt::bench::set_ftz;
 using Clock = std::chrono::steady_clock;
 
 namespace {
@@ -51,26 +54,6 @@ struct Result {
     float t;
     std::uint32_t id;  // sphere index (object index for ours, primID for Embree; the same numbering)
 };
-
-void set_ftz() {
-    _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
-    _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
-}
-
-// Runs f(i) for i in [0, n) on `threads` threads; returns seconds.
-template <class F>
-double parallel(std::size_t n, int threads, F f) {
-    const auto t0 = Clock::now();
-    std::vector<std::thread> pool;
-    for (int k = 0; k < threads; ++k)
-        pool.emplace_back([&, k] {
-            set_ftz();
-            const std::size_t a = n * std::size_t(k) / std::size_t(threads), b = n * std::size_t(k + 1) / std::size_t(threads);
-            for (std::size_t i = a; i < b; ++i) f(i);
-        });
-    for (auto& t : pool) t.join();
-    return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 
 }  // namespace
 
