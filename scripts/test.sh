@@ -42,7 +42,10 @@ suite() {
   local generator=()
   [ -f "$root/$dir/CMakeCache.txt" ] || generator=(-G Ninja)
   cmake -S "$root" -B "$root/$dir" "${generator[@]}" "$@" >/dev/null
-  cmake --build "$root/$dir" --parallel
+  # What these suites run: the tests and the program (the bench programs are
+  # built and smoke-tested by the Release suite; compiling them again under
+  # each set of flags cost CI a minute).
+  cmake --build "$root/$dir" --parallel --target rt_tests raytracer
   # The watertight mesh test shoots a twentieth of its 10 million rays here;
   # the Release suite above shoots them all.
   RT_TEST_FEWER_RAYS=1 ctest --test-dir "$root/$dir" --output-on-failure --parallel 2 -LE heavy
