@@ -7,7 +7,7 @@
 #                          and under AddressSanitizer + UndefinedBehaviorSanitizer;
 #                          the preview under ThreadSanitizer (scripts/tsan.sh);
 #                          and 60 s of fuzzing the scene loader (scripts/fuzz.sh).
-#                          CI runs this form (.ci/run): about 9 minutes on 2 cores.
+#                          CI runs this form (.ci/run): about 12 minutes on 2 cores.
 set -euo pipefail
 usage="Usage: scripts/test.sh [--ci]  the Release suite; --ci adds the Debug, RT_STATS=OFF, ASan+UBSan, TSan and fuzz jobs"
 case "${1:-}" in
