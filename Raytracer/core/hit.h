@@ -1,6 +1,7 @@
 #pragma once
 // Two-stage intersection: traversal keeps only the small Hit; the surface
 // (point, normal, material) is computed once, for the winning hit.
+#include <bit>
 #include <cstdint>
 #include <limits>
 
@@ -17,6 +18,14 @@ struct Hit {
 
     bool found() const { return object != UINT32_MAX; }
 };
+
+// Search bound that also admits a tie with the closest hit so far at t: the
+// next float up (t >= 0; infinity stays infinity). Equal distances then go to
+// the lower object (the scene) or triangle (a mesh) number, so every structure
+// and traversal order picks the same hit.
+inline float tie_bound(float t) {
+    return t < std::numeric_limits<float>::infinity() ? std::bit_cast<float>(std::bit_cast<std::uint32_t>(t) + 1u) : t;
+}
 
 struct SurfacePoint {
     glm::vec3 p{0.0f};       // hit position

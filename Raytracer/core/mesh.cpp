@@ -15,11 +15,6 @@ namespace rt {
 
 namespace {
 
-// A search bound that also admits a tie with t (the next float up), as the
-// scene's: equal distances go to the lower triangle number, so every builder
-// picks the same triangle on a shared edge.
-inline float with_ties(float t) { return t < INFINITY ? next_float_up(t) : t; }
-
 glm::dvec3 dvec(const glm::vec3& v) { return glm::dvec3(v); }
 
 }  // namespace
@@ -133,7 +128,7 @@ bool MeshInstance::intersect(const Ray& ray, Hit& hit) const {
         const TriangleMesh::Packed& p = m.packed[i];
         float t, u, v;
         // Strictly closer than the caller's bound; among this mesh's hits, ties by triangle number.
-        if (intersect_triangle(tr, p.p0, p.p1, p.p2, prim == UINT32_MAX ? best : with_ties(best), t, u, v) &&
+        if (intersect_triangle(tr, p.p0, p.p1, p.p2, prim == UINT32_MAX ? best : tie_bound(best), t, u, v) &&
             (t < best || p.index < prim)) {
             best = t;
             bu = u;

@@ -28,12 +28,6 @@ inline void consider(Hit& hit, const Hit& h, std::uint32_t object) {
     if (before(h.t, object, h.prim, hit)) hit = {h.t, object, h.prim, h.u, h.v};
 }
 
-// Search bound that also admits a tie with the current closest hit: the next
-// float up (t > 0; infinity stays infinity).
-inline float tie_bound(float t) {
-    return t < INFINITY ? std::bit_cast<float>(std::bit_cast<std::uint32_t>(t) + 1u) : t;
-}
-
 }  // namespace
 
 std::vector<const TriangleMesh*> Scene::meshes() const {
