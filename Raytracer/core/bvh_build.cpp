@@ -3,26 +3,111 @@
 #include "check.h"
 
 #include <algorithm>
-#include <numeric>
+#include <utility>
 
 namespace rt {
 
 namespace {
 
+// A primitive as the builder moves it: its box's centroid and its index,
+// 16 bytes, partitioned in place so every pass over a node reads its
+// centroids in order (the boxes, read once per node, by index).
+struct Ref {
+    glm::vec3 c;
+    std::uint32_t prim;
+};
+static_assert(sizeof(Ref) == 16, "one vector load");
+
 struct Task {
     std::uint32_t node, begin, end;
     int depth;
+    Aabb box, cbox;  // of the primitives' boxes, and of their centroids
 };
 
-struct Bin {
-    Aabb box;
-    std::uint32_t count = 0;
+// Four floats: lanes x, y, z and one unused. SSE where there is SSE, the
+// same arithmetic lane by lane elsewhere.
+#if RT_SSE
+struct V4 {
+    __m128 v;
+};
+inline V4 load(const float* p) { return {_mm_loadu_ps(p)}; }
+inline V4 set(float x, float y, float z) { return {_mm_setr_ps(x, y, z, 0.0f)}; }
+inline V4 vmin(V4 a, V4 b) { return {_mm_min_ps(a.v, b.v)}; }
+inline V4 vmax(V4 a, V4 b) { return {_mm_max_ps(a.v, b.v)}; }
+// The box's lo and hi: lanes 0 to 2 of two loads within its 24 bytes.
+inline V4 load_lo(const Aabb& b) { return load(&b.lo.x); }
+inline V4 load_hi(const Aabb& b) {
+    const __m128 v = _mm_loadu_ps(&b.lo.z);  // lo.z, hi.x, hi.y, hi.z
+    return {_mm_shuffle_ps(v, v, _MM_SHUFFLE(0, 3, 2, 1))};
+}
+// Bins of a centroid along x, y and z: min(top, int((c - lo) * scale)).
+// Lane 3 of the load is the index's bits, cleared before any arithmetic
+// (as a float a denormal, which some CPUs handle in microcode).
+inline void bins_of(const Ref& r, V4 lo, V4 scale, V4 top, int out[4]) {
+    const __m128 c = _mm_and_ps(_mm_loadu_ps(&r.c.x), _mm_castsi128_ps(_mm_setr_epi32(-1, -1, -1, 0)));
+    const __m128 f = _mm_min_ps(_mm_mul_ps(_mm_sub_ps(c, lo.v), scale.v), top.v);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out), _mm_cvttps_epi32(f));
+}
+inline V4 pick(bool first, V4 a, V4 b) {
+    const __m128 m = _mm_castsi128_ps(_mm_set1_epi32(-int(first)));
+    return {_mm_or_ps(_mm_and_ps(m, a.v), _mm_andnot_ps(m, b.v))};
+}
+inline float lane(V4 a, int k) {
+    alignas(16) float f[4];
+    _mm_store_ps(f, a.v);
+    return f[k];
+}
+#else
+struct V4 {
+    float v[4];
+};
+inline V4 load(const float* p) { return {{p[0], p[1], p[2], 0.0f}}; }
+inline V4 set(float x, float y, float z) { return {{x, y, z, 0.0f}}; }
+inline V4 vmin(V4 a, V4 b) { return {{std::min(a.v[0], b.v[0]), std::min(a.v[1], b.v[1]), std::min(a.v[2], b.v[2]), 0.0f}}; }
+inline V4 vmax(V4 a, V4 b) { return {{std::max(a.v[0], b.v[0]), std::max(a.v[1], b.v[1]), std::max(a.v[2], b.v[2]), 0.0f}}; }
+inline V4 load_lo(const Aabb& b) { return load(&b.lo.x); }
+inline V4 load_hi(const Aabb& b) { return load(&b.hi.x); }
+inline void bins_of(const Ref& r, V4 lo, V4 scale, V4 top, int out[4]) {
+    for (int a = 0; a < 3; ++a) out[a] = int(std::min((r.c[a] - lo.v[a]) * scale.v[a], top.v[a]));
+}
+inline V4 pick(bool first, V4 a, V4 b) { return first ? a : b; }
+inline float lane(V4 a, int k) { return a.v[k]; }
+#endif
+
+struct Box4 {
+    V4 lo = set(INFINITY, INFINITY, INFINITY), hi = set(-INFINITY, -INFINITY, -INFINITY);
+    void expand(V4 l, V4 h) {
+        lo = vmin(lo, l);
+        hi = vmax(hi, h);
+    }
+    void expand(const Box4& b) { expand(b.lo, b.hi); }
+    // expand(p, p) when grow, else nothing, without a branch.
+    void expand_if(bool grow, V4 p) { expand(pick(grow, p, set(INFINITY, INFINITY, INFINITY)), pick(grow, p, set(-INFINITY, -INFINITY, -INFINITY))); }
+    Aabb aabb() const {
+        return {{lane(lo, 0), lane(lo, 1), lane(lo, 2)}, {lane(hi, 0), lane(hi, 1), lane(hi, 2)}};
+    }
 };
 
-// Bin of centroid coordinate c in [lo, lo + bins / scale]: in [0, bins - 1]
-// for every finite c in that range (the product may round up to bins).
+// Bin of centroid coordinate c in [lo, lo + bins / scale], in double: in
+// [0, bins - 1] for every finite c in that range (the product may round up
+// to bins). For nodes whose float extent overflows, or whose float scale
+// bins / extent does (spans below ~5e-38), where the float bins would be NaN.
 inline int bin_of(float c, double lo, double scale, int bins) {
     return std::min(bins - 1, int((double(c) - lo) * scale));
+}
+
+// Bounds of the boxes and of the centroids of refs [begin, end).
+void bounds_of(const std::vector<Ref>& refs, std::span<const Aabb> boxes, std::uint32_t begin, std::uint32_t end, Aabb& box,
+               Aabb& cbox) {
+    Box4 b, c;
+    for (std::uint32_t i = begin; i < end; ++i) {
+        const Aabb& pb = boxes[refs[i].prim];
+        b.expand(load_lo(pb), load_hi(pb));
+        const V4 ci = load(&refs[i].c.x);
+        c.expand(ci, ci);
+    }
+    box = b.aabb();
+    cbox = c.aabb();
 }
 
 }  // namespace
@@ -32,17 +117,20 @@ Bvh::Bvh(std::span<const Aabb> boxes, const BvhConfig& config, const ProgressFn&
     if (n == 0) return;
     RT_CHECK(config.max_leaf >= 1 && config.bins >= 2 && config.median_below >= 1 && config.median_below <= 32);
     RT_CHECK(boxes.size() < (std::size_t(1) << 31));
-    prims_.resize(n);
-    std::iota(prims_.begin(), prims_.end(), 0u);
-    std::vector<glm::vec3> centroid(n);
-    for (std::uint32_t i = 0; i < n; ++i) centroid[i] = boxes[i].centroid();
+    // One spare entry: the last ref's vector load reads 4 bytes past it.
+    std::vector<Ref> refs(std::size_t(n) + 1);
+    for (std::uint32_t i = 0; i < n; ++i) refs[i] = {boxes[i].centroid(), i};
 
     nodes_.reserve(2 * std::size_t(n));
     nodes_.push_back({});
-    std::vector<Task> work{{0, 0, n, 1}};
-    std::vector<Bin> bins(3 * std::size_t(config.bins));  // per axis
-    std::vector<double> right_area(std::size_t(config.bins));
-    std::vector<std::uint32_t> right_count(std::size_t(config.bins));
+    std::vector<Task> work(1);
+    work[0] = {0, 0, n, 1, {}, {}};
+    bounds_of(refs, boxes, 0, n, work[0].box, work[0].cbox);
+    const std::size_t nb = std::size_t(config.bins);
+    std::vector<Box4> bins(3 * nb);  // per axis
+    std::vector<std::uint32_t> bin_count(3 * nb);
+    std::vector<double> right_area(nb);
+    std::vector<std::uint32_t> right_count(nb);
 
     std::uint64_t placed = 0, reported = 0;  // primitives in finished leaves
     int max_task_depth = 0;
@@ -55,81 +143,98 @@ Bvh::Bvh(std::span<const Aabb> boxes, const BvhConfig& config, const ProgressFn&
         // Large nodes report too: the first splits of a 10^8-object build take
         // seconds each before any leaf is placed (and a signal waits for a report).
         if (progress && count >= report_every) progress("building the BVH", double(placed) / double(n));
-        Aabb box, cbox;
-        for (std::uint32_t i = task.begin; i < task.end; ++i) {
-            box.expand(boxes[prims_[i]]);
-            cbox.expand(centroid[prims_[i]]);
-        }
+        const Aabb& box = task.box;
+        const Aabb& cbox = task.cbox;
         BvhNode& node = nodes_[task.node];
         node.box = box.padded();
         node.index = task.begin;
         node.count = count;
 
-        std::uint32_t mid = 0;  // split point in prims_; 0 = make a leaf
+        std::uint32_t mid = 0;  // split point in refs; 0 = make a leaf
+        Task left{0, task.begin, 0, task.depth + 1, {}, {}}, right{0, 0, task.end, task.depth + 1, {}, {}};
+        bool bounded = false;  // left's and right's boxes computed on the way
         const bool median = config.builder == BvhBuilder::Median || task.depth > config.median_below;
         if (median ? count <= std::uint32_t(config.max_leaf) : count == 1) {
             mid = 0;
         } else if (median) {
             const int axis = box.longest_axis();
             mid = task.begin + count / 2;
-            std::nth_element(prims_.begin() + task.begin, prims_.begin() + mid, prims_.begin() + task.end,
-                             [&](std::uint32_t a, std::uint32_t b) { return centroid[a][axis] < centroid[b][axis]; });
+            std::nth_element(refs.begin() + task.begin, refs.begin() + mid, refs.begin() + task.end,
+                             [&](const Ref& a, const Ref& b) { return a.c[axis] < b.c[axis]; });
         } else {
-            // Binned SAH over all three axes of the centroid bounds. Bin indices
-            // and costs are computed in double: for centroids near the float
-            // limit the float extent overflows, and for spans below ~5e-38 the
-            // float scale bins / extent does; either made the index NaN.
-            double best_cost = INFINITY;
-            int best_axis = -1, best_split = 0;
-            double best_lo = 0.0, best_scale = 0.0;
-            // One pass over the node's primitives bins them along all three axes
-            // (each box read once, not once per axis).
-            double lo[3], scale[3];
-            bool usable[3];
+            // Binned SAH over all three axes of the centroid bounds, in one
+            // pass over the node's primitives (each box read once, binned
+            // along every axis). Bins in float where the float extent and
+            // scale are finite, else in double (see bin_of).
+            const int nbins = std::min(config.bins, 4 + int(count / 20));
+            float lo[3], scale[3];
+            double lo_d[3], scale_d[3];
+            bool usable[3], exact = false;
             for (int axis = 0; axis < 3; ++axis) {
                 lo[axis] = cbox.lo[axis];
-                const double extent = double(cbox.hi[axis]) - lo[axis];
+                lo_d[axis] = lo[axis];
+                const double extent = double(cbox.hi[axis]) - lo_d[axis];
                 usable[axis] = extent > 0.0;
-                scale[axis] = usable[axis] ? double(config.bins) / extent : 0.0;
+                scale_d[axis] = usable[axis] ? double(nbins) / extent : 0.0;
+                const float extent_f = cbox.hi[axis] - cbox.lo[axis];
+                scale[axis] = usable[axis] ? float(nbins) / extent_f : 0.0f;
+                if (usable[axis] && !(std::isfinite(extent_f) && std::isfinite(scale[axis]))) exact = true;
             }
-            for (Bin& b : bins) b = {};
-            const std::size_t nb = std::size_t(config.bins);
+            const V4 lo4 = set(lo[0], lo[1], lo[2]), scale4 = set(scale[0], scale[1], scale[2]);
+            const V4 top = set(float(nbins - 1), float(nbins - 1), float(nbins - 1));
+            auto bin = [&](const Ref& r, int out[4]) {
+                if (!exact) return bins_of(r, lo4, scale4, top, out);
+                for (int a = 0; a < 3; ++a) out[a] = usable[a] ? bin_of(r.c[a], lo_d[a], scale_d[a], nbins) : 0;
+            };
+            for (int axis = 0; axis < 3; ++axis) {
+                std::fill_n(bins.begin() + std::ptrdiff_t(std::size_t(axis) * nb), nbins, Box4{});
+                std::fill_n(bin_count.begin() + std::ptrdiff_t(std::size_t(axis) * nb), nbins, 0u);
+            }
             for (std::uint32_t i = task.begin; i < task.end; ++i) {
-                const std::uint32_t p = prims_[i];
-                const Aabb& pb = boxes[p];
-                const glm::vec3& c = centroid[p];
+                alignas(16) int k[4];
+                bin(refs[i], k);
+                const Aabb& pb = boxes[refs[i].prim];
+                const V4 l = load_lo(pb), h = load_hi(pb);
                 for (int axis = 0; axis < 3; ++axis) {
-                    if (!usable[axis]) continue;
-                    Bin& b = bins[std::size_t(axis) * nb + std::size_t(bin_of(c[axis], lo[axis], scale[axis], config.bins))];
-                    b.box.expand(pb);
-                    ++b.count;
+                    const std::size_t at = std::size_t(axis) * nb + std::size_t(k[axis]);
+                    bins[at].expand(l, h);
+                    ++bin_count[at];
                 }
             }
+            double best_cost = INFINITY;
+            int best_axis = -1, best_split = 0;
             for (int axis = 0; axis < 3; ++axis) {
                 if (!usable[axis]) continue;
-                const Bin* ab = &bins[std::size_t(axis) * nb];
-                Aabb acc;
+                const Box4* ab = &bins[std::size_t(axis) * nb];
+                const std::uint32_t* ac = &bin_count[std::size_t(axis) * nb];
+                Box4 acc;
                 std::uint32_t acc_count = 0;
-                for (int k = config.bins - 1; k > 0; --k) {
-                    acc.expand(ab[k].box);
-                    acc_count += ab[k].count;
-                    right_area[std::size_t(k)] = acc_count ? acc.area_double() : 0.0;
+                // An empty bin changes neither side: its split costs what the
+                // one before it does (so the first of them wins), and its
+                // areas are its neighbour's. Small nodes leave most bins empty.
+                double area_acc = 0.0;
+                for (int k = nbins - 1; k > 0; --k) {
+                    if (ac[k] != 0) {
+                        acc.expand(ab[k]);
+                        acc_count += ac[k];
+                        area_acc = acc.aabb().area_double();
+                    }
+                    right_area[std::size_t(k)] = area_acc;
                     right_count[std::size_t(k)] = acc_count;
                 }
                 acc = {};
                 acc_count = 0;
-                for (int k = 0; k < config.bins - 1; ++k) {
-                    acc.expand(ab[k].box);
-                    acc_count += ab[k].count;
+                for (int k = 0; k < nbins - 1; ++k) {
+                    if (ac[k] == 0) continue;
+                    acc.expand(ab[k]);
+                    acc_count += ac[k];
                     const std::uint32_t rc = right_count[std::size_t(k) + 1];
                     if (acc_count == 0 || rc == 0) continue;
-                    const double cost = acc.area_double() * double(acc_count) + right_area[std::size_t(k) + 1] * double(rc);
+                    const double cost = acc.aabb().area_double() * double(acc_count) + right_area[std::size_t(k) + 1] * double(rc);
                     if (cost < best_cost) {
                         best_cost = cost;
                         best_axis = axis;
                         best_split = k + 1;
-                        best_lo = lo[axis];
-                        best_scale = scale[axis];
                     }
                 }
             }
@@ -137,10 +242,35 @@ Bvh::Bvh(std::span<const Aabb> boxes, const BvhConfig& config, const ProgressFn&
             const double split_cost = config.traversal_cost + (area > 0.0 ? best_cost / area : INFINITY);
             const bool must_split = count > std::uint32_t(config.max_leaf);
             if (best_axis >= 0 && (must_split || split_cost < double(count))) {
-                const auto it = std::partition(prims_.begin() + task.begin, prims_.begin() + task.end, [&](std::uint32_t p) {
-                    return bin_of(centroid[p][best_axis], best_lo, best_scale, config.bins) < best_split;
-                });
-                mid = std::uint32_t(it - prims_.begin());
+                // Partition by the chosen plane; the children's boxes are
+                // their bins', their centroid bounds gathered on the way.
+                const Box4* ab = &bins[std::size_t(best_axis) * nb];
+                Box4 lb, rb, lc, rc;
+                for (int k = 0; k < best_split; ++k) lb.expand(ab[k]);
+                for (int k = best_split; k < nbins; ++k) rb.expand(ab[k]);
+                // Lomuto's partition without a branch: [begin, l) goes left,
+                // [l, i) right; swapping a right-going ref with the first
+                // right one keeps that, so every ref swaps (the sides of a
+                // node's refs are a coin toss to the branch predictor).
+                std::uint32_t l = task.begin;
+                for (std::uint32_t i = task.begin; i < task.end; ++i) {
+                    alignas(16) int k[4];
+                    const Ref r = refs[i];
+                    bin(r, k);
+                    const bool goes_left = k[best_axis] < best_split;
+                    const V4 c = load(&r.c.x);
+                    lc.expand_if(goes_left, c);
+                    rc.expand_if(!goes_left, c);
+                    refs[i] = refs[l];
+                    refs[l] = r;
+                    l += goes_left ? 1u : 0u;
+                }
+                mid = l;
+                left.box = lb.aabb();
+                right.box = rb.aabb();
+                left.cbox = lc.aabb();
+                right.cbox = rc.aabb();
+                bounded = true;
             } else if (must_split) {
                 // All centroids equal (or no plane helps): halve by index.
                 mid = task.begin + count / 2;
@@ -154,17 +284,26 @@ Bvh::Bvh(std::span<const Aabb> boxes, const BvhConfig& config, const ProgressFn&
             }
             continue;
         }
+        left.end = right.begin = mid;
+        if (!bounded) {
+            bounds_of(refs, boxes, left.begin, left.end, left.box, left.cbox);
+            bounds_of(refs, boxes, right.begin, right.end, right.box, right.cbox);
+        }
         const auto child = std::uint32_t(nodes_.size());
         nodes_[task.node].index = child;
         nodes_[task.node].count = 0;
         nodes_.push_back({});
         nodes_.push_back({});
-        work.push_back({child + 1, mid, task.end, task.depth + 1});
-        work.push_back({child, task.begin, mid, task.depth + 1});
+        left.node = child;
+        right.node = child + 1;
+        work.push_back(right);
+        work.push_back(left);
     }
     // No shrink_to_fit: the reserve beyond size() was never touched (no resident
     // memory), and the copy would double the nodes at the peak.
     RT_CHECK(max_task_depth <= max_depth);  // what the traversal stack holds (see median_below)
+    prims_.resize(n);
+    for (std::uint32_t i = 0; i < n; ++i) prims_[i] = refs[i].prim;
 }
 
 }  // namespace rt

@@ -24,9 +24,10 @@ namespace {
 
 constexpr std::uint64_t fixed_bytes = 64ull << 20;  // program, libraries, threads' stacks, font, window
 // Peak bytes per sphere, measured with /usr/bin/time -f %M on the original
-// scene at 1 and 4 million spheres (the difference over 3 million): 97 with
+// scene at 1 and 4 million spheres (the difference over 3 million): 101 with
 // a BVH (12 the sphere set's centre, 24 its entry, the builder's box,
-// centroid and index, the nodes), 63 tested directly. Rounded up.
+// centroid and index and, at its end, the index in leaf order, the nodes),
+// 63 tested directly. Rounded up.
 constexpr std::uint64_t bytes_per_tree_object = 104;
 constexpr std::uint64_t bytes_per_direct_object = 68;
 
