@@ -2,8 +2,8 @@
 // same camera rays through our mesh (a MeshInstance: the ray moved into the
 // mesh's space, its BVH, watertight triangles) and through Embree's triangle
 // geometry of the same triangles placed in the world (RTC_BUILD_QUALITY_MEDIUM,
-// its default, rtcIntersect1), on 1 thread and on 2; the build on 1 thread
-// and on 2 (ours is single-threaded); memory per triangle (ours: the mesh's
+// its default, rtcIntersect1), on 1 thread and on 2; both builds on 1 thread
+// and on 2; memory per triangle (ours: the mesh's
 // own arrays and BVH; Embree's: what its memory monitor counts during the
 // build). Checks that the hits agree.
 //
@@ -156,14 +156,17 @@ int main(int argc, char** argv) try {
         for (int x = 0; x < width; ++x)
             for (int s = 0; s < spp; ++s) rays.push_back(camera_ray(rs, camera, x, y, s));
 
-    // Builds: ours (one thread), Embree on 1 and on 2 threads.
-    std::vector<double> ours_build, e1_build, e2_build;
-    for (int r = 0; r < runs; ++r) {
-        auto copy = std::make_shared<TriangleMesh>(*mesh);
-        const auto t0 = Clock::now();
-        copy->build(BvhConfig{});
-        ours_build.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
-    }
+    // Builds: ours and Embree, each on 1 and on 2 threads.
+    std::vector<double> ours_build, ours2_build, e1_build, e2_build;
+    for (int r = 0; r < runs; ++r)
+        for (int threads : {1, 2}) {
+            auto copy = std::make_shared<TriangleMesh>(*mesh);
+            BvhConfig config;
+            config.threads = threads;
+            const auto t0 = Clock::now();
+            copy->build(config);
+            (threads == 1 ? ours_build : ours2_build).push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+        }
     ours.prepare(BvhConfig{});
     // The world-space triangles for Embree, placed in double as ours are.
     const glm::dmat3 L = place.linear();
@@ -257,7 +260,7 @@ int main(int argc, char** argv) try {
         std::printf("%-28s %12.2f %12.2f %8.2f\n", (std::string("Mrays/s, ") + std::to_string(r.threads) + " thread" + (r.threads > 1 ? "s" : "")).c_str(),
                     r.ours_mrays, r.embree_mrays, r.ours_mrays / r.embree_mrays);
     std::printf("%-28s %12.1f %12.1f %8.2f\n", "build ms, 1 thread", median(ours_build), median(e1_build), median(ours_build) / median(e1_build));
-    std::printf("%-28s %12.1f %12.1f %8.2f\n", "build ms, 2 threads", median(ours_build), median(e2_build), median(ours_build) / median(e2_build));
+    std::printf("%-28s %12.1f %12.1f %8.2f\n", "build ms, 2 threads", median(ours2_build), median(e2_build), median(ours2_build) / median(e2_build));
     std::printf("%-28s %12.1f %12.1f %8.2f\n", "bytes per triangle", double(mesh->memory_bytes()) / double(n),
                 double(embree_scene_bytes) / double(n), double(mesh->memory_bytes()) / double(embree_scene_bytes));
     if (!csv_path.empty()) {
@@ -268,7 +271,8 @@ int main(int argc, char** argv) try {
                    "ours_bytes,embree_bytes,disagree,cpu\n";
         for (const Row& r : rows)
             out << model << ',' << n << ',' << (model == "sphere" ? "framed" : camera_mode) << ',' << width << ',' << height << ','
-                << spp << ',' << r.threads << ',' << r.ours_mrays << ',' << r.embree_mrays << ',' << median(ours_build) << ','
+                << spp << ',' << r.threads << ',' << r.ours_mrays << ',' << r.embree_mrays << ','
+                << median(r.threads == 1 ? ours_build : ours2_build) << ','
                 << median(r.threads == 1 ? e1_build : e2_build) << ',' << mesh->memory_bytes() << ',' << embree_scene_bytes << ','
                 << disagree << ",\"" << cpu << "\"\n";
     }

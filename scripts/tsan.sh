@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # ThreadSanitizer check of the renderer and the preview window: builds the
-# app with -fsanitize=thread in build-tsan/, renders headless on 2 threads,
+# app with -fsanitize=thread in build-tsan/, renders headless on 2 threads
+# (the original scene with 20,000 spheres and the bunny: threaded BVH builds),
 # drives a real window under Xvfb (drag, O, B, +, R, H, S, -, wheel, Esc) and
 # prints the races found in our code.
 # Races that TSan reports inside Mesa's software rasterizer (its own threads,
@@ -34,7 +35,11 @@ wait \$pid
 EOS
 status=0
 TSAN_OPTIONS="halt_on_error=0 suppressions=$root/tests/tsan.supp" "$build/raytracer" original --headless --threads 2 \
-  --spheres 200 --width 96 --height 96 --spp 2 -o "$out/headless.png" > "$out/headless.txt" 2> "$out/tsan.txt" || status=$?
+  --spheres 20000 --width 96 --height 96 --spp 2 -o "$out/headless.png" > "$out/headless.txt" 2> "$out/tsan.txt" || status=$?
+# The bunny: its mesh's BVH and the scene's build on 2 threads (20,000 spheres
+# above and 69,451 triangles here are past the size where builds share out).
+TSAN_OPTIONS="halt_on_error=0 suppressions=$root/tests/tsan.supp" "$build/raytracer" bunny --headless --threads 2 \
+  --width 48 --height 48 --spp 1 -o "$out/bunny.png" >> "$out/headless.txt" 2>> "$out/tsan.txt" || status=$?
 xvfb-run -a -s '-screen 0 1024x768x24' bash "$out/drive.sh" || status=$?
 # drive.sh appended the window's report to the same log (2>>).
 races=$(grep -c "WARNING: ThreadSanitizer" "$out/tsan.txt" || true)

@@ -352,6 +352,92 @@ TEST(Bvh, BuildersAreTotalOnExtremeFiniteBoxes) {
             }
 }
 
+// The tree's shape, whatever the layout of its nodes: each node's box, and
+// for a leaf its primitives, in depth-first order.
+std::vector<float> shape(const Bvh& bvh) {
+    std::vector<float> out;
+    std::vector<std::uint32_t> stack{0};
+    while (!stack.empty() && !bvh.nodes().empty()) {
+        const BvhNode& n = bvh.nodes()[stack.back()];
+        stack.pop_back();
+        for (int a = 0; a < 3; ++a) out.insert(out.end(), {n.box.lo[a], n.box.hi[a]});
+        out.push_back(float(n.count));
+        if (n.leaf()) {
+            for (std::uint32_t i = n.index; i < n.index + n.count; ++i) out.push_back(float(bvh.prims()[i]));
+        } else {
+            stack.push_back(n.index + 1);
+            stack.push_back(n.index);
+        }
+    }
+    return out;
+}
+
+// Builds on several threads make the one-thread tree (subtrees are built
+// side by side and appended in a fixed order), valid on inputs large enough
+// to be shared out, clusters, equal centroids and extremes included; a
+// progress callback that throws (as a signal's does) stops the build and
+// reaches the caller.
+TEST(Bvh, ThreadedBuildsMakeTheSameTree) {
+    std::mt19937 rng(8);
+    std::uniform_real_distribution<float> u(-1, 1);
+    std::vector<std::pair<const char*, std::vector<Aabb>>> inputs;
+    auto add = [&](const char* what, int n, auto make) {
+        std::vector<Aabb> b;
+        for (int i = 0; i < n; ++i) b.push_back(make(i));
+        inputs.emplace_back(what, b);
+    };
+    add("uniform", 40000, [&](int) { const glm::vec3 c(u(rng) * 50, u(rng) * 50, u(rng) * 50); return Aabb{c - 0.5f, c + 0.5f}; });
+    add("clusters and equal centroids", 30000, [&](int i) {
+        const glm::vec3 c = i % 3 == 0 ? glm::vec3(7.0f) : glm::vec3(float(i % 5) * 100.0f) + glm::vec3(u(rng), u(rng), u(rng));
+        return Aabb{c - 0.25f, c + 0.25f};
+    });
+    add("centres spanning -3e38..3e38 and 1e-38", 20000, [&](int i) {
+        const float s = i % 2 ? 3e38f : 1e-38f;
+        const glm::vec3 c(u(rng) * s, u(rng) * s, u(rng) * s);
+        return Aabb{c, c};
+    });
+    for (const auto& [what, boxes] : inputs)
+        for (BvhBuilder b : {BvhBuilder::Median, BvhBuilder::Sah}) {
+            BvhConfig c{b, 4};
+            c.threads = 1;
+            const std::vector<float> one = shape(Bvh(boxes, c));
+            for (int threads : {2, 3, 5}) {
+                c.threads = threads;
+                const Bvh bvh(boxes, c);
+                expect_valid_tree(bvh, boxes, what);
+                const std::vector<float> many = shape(bvh);
+                EXPECT_TRUE(one.size() == many.size() && std::memcmp(one.data(), many.data(), one.size() * sizeof(float)) == 0)
+                    << what << ", " << threads << " threads";
+            }
+        }
+    // Throwing at the second report (the top of the tree, on this thread,
+    // before any leaf) and at the first after a leaf (while the subtrees
+    // build side by side: the first thread reports at least once more).
+    std::vector<Aabb> boxes;
+    for (int i = 0; i < 300000; ++i) {
+        const glm::vec3 p(u(rng) * 50, u(rng) * 50, u(rng) * 50);
+        boxes.push_back({p - 0.5f, p + 0.5f});
+    }
+    BvhConfig c;
+    c.threads = 2;
+    int reports = 0;
+    const Bvh counted(boxes, c, [&](const char*, double) { ++reports; });
+    ASSERT_GE(reports, 3);
+    int calls = 0;
+    EXPECT_THROW(Bvh(boxes, c, [&](const char*, double) {
+                     if (++calls == 2) throw std::runtime_error("interrupted");
+                 }),
+                 std::runtime_error);
+    EXPECT_EQ(calls, 2);
+    calls = 0;
+    EXPECT_THROW(Bvh(boxes, c, [&](const char*, double fraction) {
+                     ++calls;
+                     if (fraction > 0.0) throw std::runtime_error("interrupted");
+                 }),
+                 std::runtime_error);
+    EXPECT_GT(calls, 2);
+}
+
 // The same extremes through a whole scene: each mode agrees with brute force.
 TEST(Bvh, ScenesAtTheFloatLimitMatchBruteForce) {
     std::mt19937 rng(8);

@@ -115,7 +115,7 @@ Options parse_options(int argc, const char* const* argv) {
     cli.add_option("--spheres", o.spheres, "count of the scene's random spheres")->check(in_range(0, max_random_spheres));
     std::string camera, structure, builder, strategy, sampler;
     cli.add_option("--camera", camera, "camera model")->check(CLI::IsMember(all_names<Projection>()));
-    cli.add_option("--threads", o.threads, "worker threads (0 = all hardware threads)")->check(in_range(0, 1024));
+    cli.add_option("--threads", o.threads, "threads for the render and the BVH builds (0 = all hardware threads)")->check(in_range(0, 1024));
     cli.add_option("--structure", structure,
                    "acceleration structure: none (every ray tests every object), bvh (one BVH over every bounded "
                    "object), mix (a BVH without the huge and unbounded objects; the default, fastest on the shipped scenes)")
@@ -199,7 +199,7 @@ void apply_options(const Options& o, Scene& scene) {
     if (o.spp) r.spp = *o.spp;
     if (o.depth) r.max_depth = *o.depth;
     if (o.seed) r.seed = *o.seed;
-    if (o.threads) r.threads = *o.threads;
+    if (o.threads) r.threads = r.bvh.threads = *o.threads;
     if (o.structure) r.structure = *o.structure;
     if (o.builder) r.bvh.builder = *o.builder;
     if (o.leaf) r.bvh.max_leaf = *o.leaf;

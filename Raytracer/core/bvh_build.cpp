@@ -3,6 +3,10 @@
 #include "check.h"
 
 #include <algorithm>
+#include <atomic>
+#include <exception>
+#include <mutex>
+#include <thread>
 #include <utility>
 
 namespace rt {
@@ -110,48 +114,31 @@ void bounds_of(const std::vector<Ref>& refs, std::span<const Aabb> boxes, std::u
     cbox = c.aabb();
 }
 
-}  // namespace
 
-Bvh::Bvh(std::span<const Aabb> boxes, const BvhConfig& config, const ProgressFn& progress) {
-    const auto n = std::uint32_t(boxes.size());
-    if (n == 0) return;
-    RT_CHECK(config.max_leaf >= 1 && config.bins >= 2 && config.median_below >= 1 && config.median_below <= 32);
-    RT_CHECK(boxes.size() < (std::size_t(1) << 31));
-    // One spare entry: the last ref's vector load reads 4 bytes past it.
-    std::vector<Ref> refs(std::size_t(n) + 1);
-    for (std::uint32_t i = 0; i < n; ++i) refs[i] = {boxes[i].centroid(), i};
+// Below this many primitives a build stays on one thread (starting threads
+// costs more than it saves).
+constexpr std::uint32_t parallel_from = 1u << 14;
 
-    nodes_.reserve(2 * std::size_t(n));
-    nodes_.push_back({});
-    std::vector<Task> work(1);
-    work[0] = {0, 0, n, 1, {}, {}};
-    bounds_of(refs, boxes, 0, n, work[0].box, work[0].cbox);
-    const std::size_t nb = std::size_t(config.bins);
-    std::vector<Box4> bins(3 * nb);  // per axis
-    std::vector<std::uint32_t> bin_count(3 * nb);
-    std::vector<double> right_area(nb);
-    std::vector<std::uint32_t> right_count(nb);
+// One node's split, with its scratch bins: one per build thread.
+class Splitter {
+public:
+    Splitter(std::span<const Aabb> boxes, const BvhConfig& config, std::vector<Ref>& refs)
+        : boxes(boxes), config(config), refs(refs), nb(std::size_t(config.bins)), bins(3 * nb), bin_count(3 * nb),
+          right_area(nb), right_count(nb) {}
 
-    std::uint64_t placed = 0, reported = 0;  // primitives in finished leaves
-    int max_task_depth = 0;
-    constexpr std::uint64_t report_every = 1 << 16;
-    while (!work.empty()) {
-        const Task task = work.back();
-        work.pop_back();
-        max_task_depth = std::max(max_task_depth, task.depth);
+    // Fills node from task; returns false for a leaf, else left's and
+    // right's ranges, depths and bounds (their node numbers are the caller's).
+    bool split(const Task& task, BvhNode& node, Task& left, Task& right) {
         const std::uint32_t count = task.end - task.begin;
-        // Large nodes report too: the first splits of a 10^8-object build take
-        // seconds each before any leaf is placed (and a signal waits for a report).
-        if (progress && count >= report_every) progress("building the BVH", double(placed) / double(n));
         const Aabb& box = task.box;
         const Aabb& cbox = task.cbox;
-        BvhNode& node = nodes_[task.node];
         node.box = box.padded();
         node.index = task.begin;
         node.count = count;
 
         std::uint32_t mid = 0;  // split point in refs; 0 = make a leaf
-        Task left{0, task.begin, 0, task.depth + 1, {}, {}}, right{0, 0, task.end, task.depth + 1, {}, {}};
+        left = {0, task.begin, 0, task.depth + 1, {}, {}};
+        right = {0, 0, task.end, task.depth + 1, {}, {}};
         bool bounded = false;  // left's and right's boxes computed on the way
         const bool median = config.builder == BvhBuilder::Median || task.depth > config.median_below;
         if (median ? count <= std::uint32_t(config.max_leaf) : count == 1) {
@@ -276,32 +263,157 @@ Bvh::Bvh(std::span<const Aabb> boxes, const BvhConfig& config, const ProgressFn&
                 mid = task.begin + count / 2;
             }
         }
-        if (mid == 0 || mid == task.begin || mid == task.end) {  // leaf
-            placed += count;
-            if (progress && placed - reported >= report_every) {
-                reported = placed;
-                progress("building the BVH", double(placed) / double(n));
-            }
-            continue;
-        }
+        if (mid == 0 || mid == task.begin || mid == task.end) return false;
         left.end = right.begin = mid;
         if (!bounded) {
             bounds_of(refs, boxes, left.begin, left.end, left.box, left.cbox);
             bounds_of(refs, boxes, right.begin, right.end, right.box, right.cbox);
         }
-        const auto child = std::uint32_t(nodes_.size());
-        nodes_[task.node].index = child;
-        nodes_[task.node].count = 0;
-        nodes_.push_back({});
-        nodes_.push_back({});
-        left.node = child;
-        right.node = child + 1;
-        work.push_back(right);
-        work.push_back(left);
+        return true;
+    }
+
+private:
+    std::span<const Aabb> boxes;
+    const BvhConfig& config;
+    std::vector<Ref>& refs;
+    std::size_t nb;
+    std::vector<Box4> bins;  // per axis
+    std::vector<std::uint32_t> bin_count;
+    std::vector<double> right_area;
+    std::vector<std::uint32_t> right_count;
+};
+
+}  // namespace
+
+Bvh::Bvh(std::span<const Aabb> boxes, const BvhConfig& config, const ProgressFn& progress) {
+    const auto n = std::uint32_t(boxes.size());
+    if (n == 0) return;
+    RT_CHECK(config.max_leaf >= 1 && config.bins >= 2 && config.median_below >= 1 && config.median_below <= 32 && config.threads >= 0);
+    RT_CHECK(boxes.size() < (std::size_t(1) << 31));
+    // One spare entry: the last ref's vector load reads 4 bytes past it.
+    std::vector<Ref> refs(std::size_t(n) + 1);
+    for (std::uint32_t i = 0; i < n; ++i) refs[i] = {boxes[i].centroid(), i};
+    const int threads = config.threads > 0 ? config.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+
+    std::atomic<std::uint64_t> placed = 0;  // primitives in finished leaves
+    std::uint64_t reported = 0;
+    std::atomic<int> max_task_depth = 0;
+    constexpr std::uint64_t report_every = 1 << 16;
+    // Builds the subtree of root into nodes, whose entry root.node it fills
+    // (the children it adds go at the end). Nodes of at most defer_below
+    // primitives are not built but left in deferred. Only the calling thread
+    // reports (report: it is the first thread).
+    auto build = [&](Splitter& splitter, const Task& root, std::vector<BvhNode>& nodes, std::uint32_t defer_below,
+                     std::vector<Task>* deferred, bool report, const std::atomic<bool>& stop) {
+        std::vector<Task> work{root};
+        int deepest = 0;
+        std::uint64_t mine = 0;  // placed by this call, not yet in placed
+        while (!work.empty() && !stop.load(std::memory_order_relaxed)) {
+            Task task = work.back();
+            work.pop_back();
+            const std::uint32_t count = task.end - task.begin;
+            if (count <= defer_below) {
+                deferred->push_back(task);
+                continue;
+            }
+            deepest = std::max(deepest, task.depth);
+            // Large nodes report too: the first splits of a 10^8-object build take
+            // seconds each before any leaf is placed (and a signal waits for a report).
+            if (report && progress && count >= report_every) progress("building the BVH", double(placed.load()) / double(n));
+            Task left, right;
+            if (!splitter.split(task, nodes[task.node], left, right)) {
+                // Counted here, shared now and then: one shared counter
+                // bumped by every leaf of two threads cost a third of the time.
+                mine += count;
+                if (mine >= report_every / 16) {
+                    const std::uint64_t now = placed.fetch_add(mine) + mine;
+                    mine = 0;
+                    if (report && progress && now - reported >= report_every) {
+                        reported = now;
+                        progress("building the BVH", double(now) / double(n));
+                    }
+                }
+                continue;
+            }
+            const auto child = std::uint32_t(nodes.size());
+            nodes[task.node].index = child;
+            nodes[task.node].count = 0;
+            nodes.push_back({});
+            nodes.push_back({});
+            left.node = child;
+            right.node = child + 1;
+            work.push_back(right);
+            work.push_back(left);
+        }
+        placed += mine;
+        int seen = max_task_depth.load();
+        while (deepest > seen && !max_task_depth.compare_exchange_weak(seen, deepest)) {
+        }
+    };
+
+    // The top of the tree on this thread; with more threads, subtrees of at
+    // most n / (8 threads) primitives (enough of them to share out unevenly
+    // sized ones) are built side by side, each into nodes of its own, and
+    // appended in a fixed order: the tree is the same for any thread count.
+    nodes_.reserve(2 * std::size_t(n));
+    nodes_.push_back({});
+    Task root{0, 0, n, 1, {}, {}};
+    bounds_of(refs, boxes, 0, n, root.box, root.cbox);
+    const bool parallel = threads > 1 && n >= parallel_from;
+    std::vector<Task> deferred;
+    std::atomic<bool> stop = false;
+    Splitter top(boxes, config, refs);
+    build(top, root, nodes_, parallel ? n / std::uint32_t(8 * threads) : 0, &deferred, true, stop);
+    if (!deferred.empty()) {
+        // Largest first, so the last subtrees to start are small.
+        std::stable_sort(deferred.begin(), deferred.end(),
+                         [](const Task& a, const Task& b) { return a.end - a.begin > b.end - b.begin; });
+        std::vector<std::vector<BvhNode>> parts(deferred.size());
+        std::atomic<std::size_t> next = 0;
+        std::exception_ptr failure;
+        std::mutex failure_mutex;
+        auto worker = [&](bool first) {
+            try {
+                Splitter splitter(boxes, config, refs);
+                for (std::size_t k; (k = next.fetch_add(1)) < deferred.size() && !stop.load();) {
+                    Task t = deferred[k];
+                    t.node = 0;
+                    parts[k].push_back({});
+                    build(splitter, t, parts[k], 0, nullptr, first, stop);
+                }
+                // Once more at the end of this thread's share (the others'
+                // leaves counted so far), so a build of few large subtrees
+                // still hears from the callback while it runs side by side.
+                if (first && progress && !stop.load()) progress("building the BVH", double(placed.load()) / double(n));
+            } catch (...) {  // a progress callback's (a signal), or memory
+                const std::lock_guard lock(failure_mutex);
+                if (!failure) failure = std::current_exception();
+                stop = true;
+            }
+        };
+        {
+            std::vector<std::jthread> pool;
+            for (int t = 1; t < threads; ++t) pool.emplace_back(worker, false);
+            worker(true);
+        }
+        if (failure) std::rethrow_exception(failure);
+        // Each part's root goes where its task was; the rest after the
+        // nodes so far, local node j (j >= 1) at base + j - 1. Each part is
+        // freed once copied: the peak holds one part twice, not all.
+        for (std::size_t k = 0; k < parts.size(); ++k) {
+            const auto base = std::uint32_t(nodes_.size());
+            auto moved = [&](BvhNode b) {
+                if (!b.leaf()) b.index = b.index - 1 + base;
+                return b;
+            };
+            nodes_[deferred[k].node] = moved(parts[k][0]);
+            for (std::size_t j = 1; j < parts[k].size(); ++j) nodes_.push_back(moved(parts[k][j]));
+            parts[k] = {};
+        }
     }
     // No shrink_to_fit: the reserve beyond size() was never touched (no resident
     // memory), and the copy would double the nodes at the peak.
-    RT_CHECK(max_task_depth <= max_depth);  // what the traversal stack holds (see median_below)
+    RT_CHECK(max_task_depth.load() <= max_depth);  // what the traversal stack holds (see median_below)
     prims_.resize(n);
     for (std::uint32_t i = 0; i < n; ++i) prims_[i] = refs[i].prim;
 }

@@ -4,6 +4,7 @@
 #include <cfloat>
 #include <cmath>
 #include <numbers>
+#include <thread>
 
 #include <glm/geometric.hpp>
 #include <glm/matrix.hpp>
@@ -16,6 +17,18 @@ namespace rt {
 namespace {
 
 glm::dvec3 dvec(const glm::vec3& v) { return glm::dvec3(v); }
+
+// f(begin, end) over [0, n) in contiguous parts, one per thread (threads 0:
+// all hardware threads), side by side; small n on this thread alone.
+template <class F>
+void in_parts(std::size_t n, int threads, F&& f) {
+    const std::size_t parts = n < (std::size_t(1) << 14) ? 1
+                              : threads > 0         ? std::size_t(threads)
+                                                    : std::max<std::size_t>(1, std::thread::hardware_concurrency());
+    std::vector<std::jthread> pool;
+    for (std::size_t k = 1; k < parts; ++k) pool.emplace_back([&f, n, parts, k] { f(n * k / parts, n * (k + 1) / parts); });
+    f(0, n / parts);
+}
 
 }  // namespace
 
@@ -49,17 +62,22 @@ void TriangleMesh::build(const BvhConfig& config) {
         return;
     const std::size_t n = triangle_count();
     std::vector<Aabb> boxes(n);
-    for (std::size_t t = 0; t < n; ++t) {
-        Aabb b;
-        for (int k = 0; k < 3; ++k) b.expand(positions[indices[3 * t + std::size_t(k)]]);
-        boxes[t] = b.padded();
-    }
+    in_parts(n, config.threads, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t t = begin; t < end; ++t) {
+            Aabb b;
+            for (int k = 0; k < 3; ++k) b.expand(positions[indices[3 * t + std::size_t(k)]]);
+            boxes[t] = b.padded();
+        }
+    });
     bvh = Bvh(boxes, config);
+    boxes = {};
     packed.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-        const std::uint32_t t = bvh.prims()[i];
-        packed[i] = {positions[indices[3 * t]], positions[indices[3 * t + 1]], positions[indices[3 * t + 2]], t};
-    }
+    in_parts(n, config.threads, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t i = begin; i < end; ++i) {
+            const std::uint32_t t = bvh.prims()[i];
+            packed[i] = {positions[indices[3 * t]], positions[indices[3 * t + 1]], positions[indices[3 * t + 2]], t};
+        }
+    });
     built_ = true;
     config_ = config;
 }
@@ -121,9 +139,9 @@ bool MeshInstance::intersect(const Ray& ray, Hit& hit) const {
     const Ray local = to_object(ray);
     const TriangleRay tr(local);
     const TriangleMesh& m = *mesh_;
+    RayStats ignored;
     float best = hit.t, bu = 0.0f, bv = 0.0f;
     std::uint32_t prim = UINT32_MAX;
-    RayStats ignored;
     m.bvh.closest(local, hit.t, [&](std::uint32_t i, float) {
         const TriangleMesh::Packed& p = m.packed[i];
         float t, u, v;
