@@ -88,6 +88,11 @@ int main(int argc, char** argv) try {
     scene.render.bvh.builder = from_name<BvhBuilder>(builder).value();
     scene.render.threads = 1;
     set_ftz();
+    // Our build on all threads, then on one (the scene the rays use).
+    scene.render.bvh.threads = 0;
+    scene.prepare(scene.render);
+    const double our_build_all_ms = scene.build_ms();
+    scene.render.bvh.threads = 1;
     scene.prepare(scene.render);
     const double our_build_ms = scene.build_ms();
 
@@ -119,8 +124,8 @@ int main(int argc, char** argv) try {
             throw std::runtime_error("rtpeer compares sphere scenes only");
         }
     }
-    // Built twice: on one thread ("threads=1", beside our single-threaded
-    // builder) and on all (the device the rays are traced with).
+    // Built twice: on one thread ("threads=1") and on all (the device the
+    // rays are traced with).
     auto build = [&](RTCDevice device, double& ms) {
         const auto eb0 = Clock::now();
         RTCScene es = rtcNewScene(device);
@@ -231,9 +236,9 @@ int main(int argc, char** argv) try {
                               "max_rel_t_diff,our_build_ms,embree_build_ms,ours4_mrays,embree8_mrays,ratio_packets,"
                               "ours4_equals_ours,embree_build1_ms\n");
     }
-    std::printf("scene %s: %zu spheres; our build %.3f ms (%s/%s, 1 thread), Embree build %.3f ms on 1 thread, %.3f ms on %d\n",
-                scene_path.c_str(), spheres.size() / 4, our_build_ms, mode.c_str(), builder.c_str(), embree_build1_ms,
-                embree_build_ms, int(std::max(1u, std::thread::hardware_concurrency())));
+    std::printf("scene %s: %zu spheres; our build (%s/%s) %.3f ms on 1 thread, %.3f ms on %d; Embree build %.3f ms on 1 thread, %.3f ms on %d\n",
+                scene_path.c_str(), spheres.size() / 4, mode.c_str(), builder.c_str(), our_build_ms, our_build_all_ms, all_threads,
+                embree_build1_ms, embree_build_ms, all_threads);
     for (auto* set : {&camera_rays, &shadow_rays, &all_rays}) {
         const char* kind = set == &camera_rays ? "camera" : set == &shadow_rays ? "shadow" : "all";
         const bool packets = set != &all_rays;  // one kind of query per set
