@@ -9,6 +9,7 @@ add_library(rtcore STATIC
   core/memory.cpp
   core/mesh.cpp
   core/obj.cpp
+  core/path.cpp
   core/direct_light.cpp
   core/plane.cpp
   core/rect.cpp

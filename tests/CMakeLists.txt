@@ -15,6 +15,7 @@ add_executable(rt_tests
   test_lights.cpp
   test_glass.cpp
   test_mesh.cpp
+  test_path.cpp
   test_fuzz_regressions.cpp
 )
 target_link_libraries(rt_tests PRIVATE rtapp GTest::gtest_main rt_stb ZLIB::ZLIB)

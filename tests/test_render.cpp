@@ -327,14 +327,17 @@ TEST(Render, EverySamplerIsBitIdenticalAndProgressiveOnesContinue) {
 }
 
 // Area lights and glass keep the images bit-identical across thread counts,
-// tile sizes, structures and builders, with every sampler: every random
-// number comes from the pixel, the sample, the branch and the light, never
-// from the order of work. And no NaN, infinity or negative value in any.
+// tile sizes, structures and builders, with every sampler and both
+// integrators: every random number comes from the pixel, the sample, the
+// branch (or bounce) and the light, never from the order of work. And no
+// NaN, infinity or negative value in any.
 TEST(Render, NewScenesAreBitIdenticalAcrossThreadsTilesStructuresAndBuilders) {
     for (const char* name : {"scenes/default.toml", "scenes/original-next.toml", "scenes/cornell.toml", "scenes/glass.toml"}) {
         Scene s = load_scene(test::source_path(name));
+        for (Integrator integrator : {Integrator::Whitted, Integrator::Path})
         for (SamplerKind kind : {SamplerKind::Random, SamplerKind::Stratified, SamplerKind::Cmj, SamplerKind::Sobol}) {
             RenderSettings rs = test::sized(s.render, 32, 24, 2);
+            rs.integrator = integrator;
             rs.sampler = kind;
             rs.threads = 1;
             rs.structure = Structure::None;
@@ -342,7 +345,7 @@ TEST(Render, NewScenesAreBitIdenticalAcrossThreadsTilesStructuresAndBuilders) {
             const RenderResult ref = render(s, rs);
             for (const glm::vec3& p : ref.image.pixels)
                 ASSERT_TRUE(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && p.x >= 0 && p.y >= 0 && p.z >= 0)
-                    << name << " " << rt::name(kind);
+                    << name << " " << rt::name(integrator) << " " << rt::name(kind);
             for (Structure mode : {Structure::None, Structure::Bvh, Structure::Mix})
                 for (BvhBuilder b : {BvhBuilder::Median, BvhBuilder::Sah})
                     for (int threads : {1, 2}) {
@@ -354,7 +357,8 @@ TEST(Render, NewScenesAreBitIdenticalAcrossThreadsTilesStructuresAndBuilders) {
                         s.prepare(other);
                         const RenderResult r = render(s, other);
                         EXPECT_EQ(std::memcmp(ref.image.pixels.data(), r.image.pixels.data(), ref.image.pixels.size() * sizeof(glm::vec3)), 0)
-                            << name << ": " << rt::name(kind) << " " << int(mode) << " " << int(b) << " " << threads << " threads";
+                            << name << ": " << rt::name(integrator) << " " << rt::name(kind) << " " << int(mode) << " " << int(b) << " "
+                            << threads << " threads";
                     }
         }
     }

@@ -244,6 +244,28 @@ TEST(Window, BracketsChangeTheLightSamples) {
     EXPECT_EQ(differing(d / "default-window.png", d / "headless.png"), 0);
 }
 
+// I switches between Whitted and path tracing: the title names the
+// integrator, and the render saved after I is the headless path-traced one.
+TEST(Window, ISwitchesTheIntegrator) {
+    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    const fs::path d = temp_dir("integrator");
+    const std::string args = "cornell --width 64 --height 64 --spp 1";
+    ASSERT_EQ(drive(d, 220, args,
+        "sleep 0.3\n"
+        "xdotool getwindowname $w > title1.txt\n"
+        "xdotool windowfocus --sync $w key i\n"
+        "sleep 1.0\n"
+        "xdotool getwindowname $w > title2.txt\n"
+        "xdotool windowfocus --sync $w key s\n"
+        "sleep 0.3\n"
+        "xdotool windowfocus --sync $w key Escape\n"),
+              0);
+    EXPECT_NE(rt::test::read_text(d / "title1.txt").find("| whitted |"), std::string::npos) << rt::test::read_text(d / "title1.txt");
+    EXPECT_NE(rt::test::read_text(d / "title2.txt").find("| path |"), std::string::npos) << rt::test::read_text(d / "title2.txt");
+    ASSERT_EQ(sh(app + " " + args + " --integrator path --headless --output \"" + (d / "headless.png").string() + "\" > /dev/null"), 0);
+    EXPECT_EQ(differing(d / "cornell-window.png", d / "headless.png"), 0);
+}
+
 // Edit, save, see: the window reloads its scene file when it changes (here
 // rewritten by a new file renamed over it, as editors save), and a file that
 // no longer loads keeps the last good image and shows the located error.

@@ -103,13 +103,19 @@ std::string version_text() {
 
 Options parse_options(int argc, const char* const* argv) {
     Options o;
-    CLI::App cli{"raytracer: a small Whitted-style raytracer.\n"
+    std::string integrator;
+    CLI::App cli{"raytracer: a small raytracer, Whitted-style or path tracing.\n"
                  "Renders SCENE (a TOML file in scenes/, default scenes/default.toml); options override the file."};
     cli.add_option("scene", o.scene, "scene file, or the name of one in scenes/ (default: default)");
     cli.add_option("--width", o.width, "image width in pixels")->check(in_range(1, 16384));
     cli.add_option("--height", o.height, "image height in pixels")->check(in_range(1, 16384));
     cli.add_option("--spp", o.spp, "samples per pixel (placed by --sampler; with --noise the most a pixel takes)")->check(in_range(1, 65536));
-    cli.add_option("--depth", o.depth, "maximum reflection depth")->check(in_range(0, 64));
+    cli.add_option("--integrator", integrator,
+                   "light transport: whitted (direct light, mirrors and glass; the default) or path (path tracing: "
+                   "light bounces off diffuse surfaces too)")
+        ->check(CLI::IsMember(all_names<Integrator>()));
+    cli.add_option("--depth", o.depth, "whitted: maximum mirror and glass depth")->check(in_range(0, 64));
+    cli.add_option("--max-bounces", o.max_bounces, "path: most bounces after the camera ray (default 64)")->check(in_range(0, 1024));
     cli.add_option("--seed", o.seed, "seed of every random number (same seed, same image)")
         ->check(in_range(0, std::numeric_limits<long long>::max()));
     cli.add_option("--spheres", o.spheres, "count of the scene's random spheres")->check(in_range(0, max_random_spheres));
@@ -165,7 +171,7 @@ Options parse_options(int argc, const char* const* argv) {
     cli.add_flag("--version", version, "print the version, commit, compiler and build flags");
     cli.footer("Without --output the image goes to SCENE.png in the working directory (S in the window: SCENE-window.png).\n"
                "Window keys: S save the render, R restart, C reset the camera, O orthographic/perspective,\n"
-               "B next structure, + / - double/halve the samples, ] / [ double/halve the light samples,\n"
+               "B next structure, I Whitted/path tracing, + / - double/halve the samples, ] / [ double/halve the light samples,\n"
                "drag orbit, wheel zoom, H help, Esc quit.");
     try {
         cli.parse(argc, argv);
@@ -189,6 +195,7 @@ Options parse_options(int argc, const char* const* argv) {
     if (!builder.empty()) o.builder = from_name<BvhBuilder>(builder);
     if (!strategy.empty()) o.light_strategy = from_name<LightStrategy>(strategy);
     if (!sampler.empty()) o.sampler = from_name<SamplerKind>(sampler);
+    if (!integrator.empty()) o.integrator = from_name<Integrator>(integrator);
     return o;
 }
 
@@ -198,6 +205,8 @@ void apply_options(const Options& o, Scene& scene) {
     if (o.height) r.height = *o.height;
     if (o.spp) r.spp = *o.spp;
     if (o.depth) r.max_depth = *o.depth;
+    if (o.integrator) r.integrator = *o.integrator;
+    if (o.max_bounces) r.max_bounces = *o.max_bounces;
     if (o.seed) r.seed = *o.seed;
     if (o.threads) r.threads = r.bvh.threads = *o.threads;
     if (o.structure) r.structure = *o.structure;

@@ -19,6 +19,8 @@ struct Options {
     std::optional<int> leaf, light_samples;
     std::optional<LightStrategy> light_strategy;
     std::optional<SamplerKind> sampler;
+    std::optional<Integrator> integrator;
+    std::optional<int> max_bounces;
     std::optional<float> noise;
     std::string samples_map;                // adaptive sampling: a PNG heat map of the samples each pixel took
     std::string slice;                      // "K/N": render the K-th of N ranges of the samples to a PFM of sums (slices.h)

@@ -42,6 +42,7 @@ const char* const keys[][2] = {
     {"C", "reset the camera to the scene's"},
     {"O", "orthographic / perspective"},
     {"B", "next structure: none, bvh, mix"},
+    {"I", "Whitted / path tracing"},
     {"+ / -", "double / halve the samples per pixel (+ continues with random, sobol, unless adaptive)"},
     {"] / [", "double / halve the light samples per area light (restarts)"},
     {"drag", "orbit around the look-at point (across the window: 180 degrees)"},
@@ -344,9 +345,9 @@ void Preview::update_title() {
     else
         std::snprintf(sampler, sizeof sampler, "%s", name(full_.sampler));
     if (load_error_.empty())
-        std::snprintf(buf, sizeof buf, "raytracer: %s | %s | %d light samples | %s | %.1f Mrays/s | %s/%s | %s | H: keys", scene_.name.c_str(),
-                      progress, full_.light_samples, sampler, mrays_.load(), name(full_.structure), name(full_.bvh.builder),
-                      name(scene_.camera.projection));
+        std::snprintf(buf, sizeof buf, "raytracer: %s | %s | %s | %d light samples | %s | %.1f Mrays/s | %s/%s | %s | H: keys",
+                      scene_.name.c_str(), name(full_.integrator), progress, full_.light_samples, sampler, mrays_.load(),
+                      name(full_.structure), name(full_.bvh.builder), name(scene_.camera.projection));
     window_.setTitle(buf);
 }
 
@@ -416,6 +417,11 @@ void Preview::handle(const sf::Event& e) {
                     stop();
                     full_.structure = Structure((int(full_.structure) + 1) % 3);
                     scene_.prepare(full_);
+                    start(false);
+                    return;
+                case sf::Keyboard::I:
+                    stop();
+                    full_.integrator = full_.integrator == Integrator::Whitted ? Integrator::Path : Integrator::Whitted;
                     start(false);
                     return;
                 case sf::Keyboard::Add: case sf::Keyboard::Equal: case sf::Keyboard::Subtract: case sf::Keyboard::Hyphen:
@@ -526,9 +532,11 @@ void Preview::reload_if_changed() {
         if (camera_unchanged) fresh.camera = scene_.camera;  // keep the orbit and the projection chosen here
         else initial_camera_ = fresh.camera;
         file_camera_ = fresh_file_camera;
-        const Structure chosen = full_.structure;  // B's choice stays
+        const Structure chosen = full_.structure;  // B's and I's choices stay
+        const Integrator integrator = full_.integrator;
         full_ = fresh.render;
         full_.structure = chosen;
+        full_.integrator = integrator;
         fresh.prepare(full_);
         scene_ = std::move(fresh);
         load_error_.clear();

@@ -59,10 +59,23 @@ ShapeSample LightView::sample(const glm::vec2& u) const {
     return area ? light.sphere->sample_area(u) : light.sphere->sample_solid_angle(cone, u);
 }
 
-namespace {
+float LightView::pdf(const glm::vec3& p, const glm::vec3& q, const glm::vec3& nq) const {
+    if (!area) {
+        if (light.type == LightType::Rect) return rect.solid_angle > 0.0 ? float(1.0 / rect.solid_angle) : 0.0f;
+        return cone.outside ? cone.pdf : 0.0f;
+    }
+    const glm::vec3 to = q - p;
+    const float d2 = glm::dot(to, to);
+    const float cos_l = std::fabs(glm::dot(nq, to)) / std::sqrt(d2);
+    const float per_area = light.type == LightType::Rect ? 1.0f / light.rect->area() : 1.0f / light.sphere->area();
+    const float pdf = per_area * d2 / cos_l;
+    return d2 > 0.0f && pdf < INFINITY ? pdf : 0.0f;
+}
 
-glm::vec3 shade(const Scene& scene, const RenderParams& params, const LightView& view, const SurfacePoint& sp,
-                const glm::vec3& origin, const glm::vec2& u, const Media& media, RayStats& stats) {
+glm::vec3 sample_light_view(const Scene& scene, const RenderParams& params, const LightView& view, const SurfacePoint& sp,
+                            const glm::vec3& origin, const glm::vec2& u, const Media& media, RayStats& stats, float* pdf_out,
+                            float* cos_out) {
+    if (pdf_out) *pdf_out = 0.0f;
     const ShapeSample s = view.sample(u);
     if (!(s.pdf > 0.0f)) return glm::vec3(0.0f);
     const glm::vec3 to = s.p - sp.p;
@@ -75,6 +88,8 @@ glm::vec3 shade(const Scene& scene, const RenderParams& params, const LightView&
     if (cos_l == 0.0f || (cos_l < 0.0f && !view.light.two_sided)) return glm::vec3(0.0f);  // its back
     const float pdf = view.area ? s.pdf * d2 / std::fabs(cos_l) : s.pdf;  // per steradian
     if (!(pdf < INFINITY)) return glm::vec3(0.0f);
+    if (pdf_out) *pdf_out = pdf;
+    if (cos_out) *cos_out = cos_s;
     // To a point just off the light toward the receiver: the light's own
     // surface does not block its shadow ray; everything else does. The
     // target's step is a few ulps of its coordinates, and the ray's own
@@ -89,12 +104,10 @@ glm::vec3 shade(const Scene& scene, const RenderParams& params, const LightView&
     return t * view.light.radiance * (cos_s / pdf);
 }
 
-}  // namespace
-
 glm::vec3 sample_area_light(const Scene& scene, const RenderParams& params, const AreaLight& light,
                             const SurfacePoint& sp, const glm::vec3& origin, const glm::vec2& u,
                             LightStrategy strategy, const Media& media, RayStats& stats) {
-    return shade(scene, params, LightView(light, sp.p, strategy), sp, origin, u, media, stats);
+    return sample_light_view(scene, params, LightView(light, sp.p, strategy), sp, origin, u, media, stats);
 }
 
 namespace {
@@ -114,7 +127,7 @@ glm::vec3 add_area_lights(glm::vec3 sum, const Scene& scene, const RenderParams&
         const LightView view(light, sp.p, params.light_strategy);
         glm::vec3 e(0.0f);
         for (std::uint32_t j = 0; j < grid.n; ++j)
-            e += shade(scene, params, view, sp, origin, light_sample(grid, j, key.sample, pattern), media, stats);
+            e += sample_light_view(scene, params, view, sp, origin, light_sample(grid, j, key.sample, pattern), media, stats);
         sum += e / (std::numbers::pi_v<float> * float(grid.n));
     }
     return sum;
@@ -141,19 +154,22 @@ bool point_light_ray(const PointLight& light, const glm::vec3& p, const glm::vec
 
 }  // namespace
 
+glm::vec3 point_light_term(const Scene& scene, const RenderParams& params, const PointLight& light, const SurfacePoint& sp,
+                           const glm::vec3& origin, const Media& media, RayStats& stats) {
+    Ray ray;
+    float dist;
+    float scale;
+    if (!point_light_ray(light, sp.p, sp.ns, origin, ray, dist, scale)) return glm::vec3(0.0f);
+    const glm::vec3 t = shadow_transmittance(scene, params, ray, dist, media, stats);
+    if (t == glm::vec3(0.0f)) return glm::vec3(0.0f);
+    return t * light.color * scale;
+}
+
 glm::vec3 direct_light(const Scene& scene, const RenderParams& params, const SurfacePoint& sp, PathKey key,
                        const Media& media, RayStats& stats) {
     glm::vec3 sum(0.0f);
     const glm::vec3 origin = offset_origin(sp.p, sp.n, sp.err);
-    for (const PointLight& light : scene.lights) {
-        Ray ray;
-        float dist;
-        float scale;
-        if (!point_light_ray(light, sp.p, sp.ns, origin, ray, dist, scale)) continue;
-        const glm::vec3 t = shadow_transmittance(scene, params, ray, dist, media, stats);
-        if (t == glm::vec3(0.0f)) continue;
-        sum += t * light.color * scale;
-    }
+    for (const PointLight& light : scene.lights) sum += point_light_term(scene, params, light, sp, origin, media, stats);
     return add_area_lights(sum, scene, params, sp, origin, key, media, stats);
 }
 

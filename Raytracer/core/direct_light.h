@@ -38,7 +38,27 @@ struct LightView {
     LightView(const AreaLight& l, const glm::vec3& p, LightStrategy strategy);
     // u in [0, 1)^2 to a point on the light and its density (ShapeSample).
     ShapeSample sample(const glm::vec2& u) const;
+    // The density per steradian, seen from p (the constructor's), with which
+    // sample() picks the direction toward q, a point of the light with
+    // outward normal nq (0 where it never does): what multiple importance
+    // sampling weighs a ray that found q by other means against.
+    float pdf(const glm::vec3& p, const glm::vec3& q, const glm::vec3& nq) const;
 };
+
+// One light sample of a view: the light's radiance L toward sp times
+// cos_s / pdf (pdf per steradian, cos_s the cosine at sp.ns; written to *pdf
+// and *cos_s when given, pdf 0 for no sample) times the shadow ray's
+// transmittance from origin. Its mean over u is the irradiance.
+// sample_area_light(), direct_light() and the path tracer use it.
+glm::vec3 sample_light_view(const Scene& scene, const RenderParams& params, const LightView& view, const SurfacePoint& sp,
+                            const glm::vec3& origin, const glm::vec2& u, const Media& media, RayStats& stats,
+                            float* pdf = nullptr, float* cos_s = nullptr);
+
+// What point light `light` gives the diffuse surface at sp before its albedo
+// (intensity colour max(0, cos) / (pi d^2), times the shadow ray's
+// transmittance from origin): exactly 0, with no shadow ray, from behind.
+glm::vec3 point_light_term(const Scene& scene, const RenderParams& params, const PointLight& light, const SurfacePoint& sp,
+                           const glm::vec3& origin, const Media& media, RayStats& stats);
 
 // One sample of the irradiance that area light `light` gives the surface at
 // sp (normal sp.n), from u in [0, 1)^2 mapped to the light by strategy:

@@ -34,6 +34,10 @@ template <> struct NameTable<LightStrategy> {
     static constexpr std::array<std::pair<LightStrategy, std::string_view>, 2> entries{
         {{LightStrategy::Area, "area"}, {LightStrategy::SolidAngle, "solid-angle"}}};
 };
+template <> struct NameTable<Integrator> {
+    static constexpr std::array<std::pair<Integrator, std::string_view>, 2> entries{
+        {{Integrator::Whitted, "whitted"}, {Integrator::Path, "path"}}};
+};
 template <> struct NameTable<SamplerKind> {
     static constexpr std::array<std::pair<SamplerKind, std::string_view>, 4> entries{
         {{SamplerKind::Random, "random"}, {SamplerKind::Stratified, "stratified"}, {SamplerKind::Cmj, "cmj"}, {SamplerKind::Sobol, "sobol"}}};

@@ -13,6 +13,7 @@
 #include "check.h"
 #include "direct_light.h"
 #include "offset.h"
+#include "path.h"
 #include "sampler.h"
 
 namespace rt {
@@ -104,6 +105,10 @@ glm::vec3 trace(const Scene& scene, const RenderParams& params, const Ray& ray, 
 void trace4(const Scene& scene, const RenderParams& params, const Ray* rays, const PathKey* keys, int count,
             glm::vec3* radiance, RayStats& stats) {
     RT_CHECK(count >= 1 && count <= 4);
+    if (params.integrator == Integrator::Path) {  // incoherent after the first hit: one by one
+        for (int k = 0; k < count; ++k) radiance[k] = trace_path(scene, params, rays[k], keys[k], stats);
+        return;
+    }
     const unsigned lanes = (1u << count) - 1u;
     Hit hits[4];
     const unsigned found = scene.intersect4(rays, hits, lanes, stats);

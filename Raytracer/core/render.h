@@ -1,5 +1,6 @@
 #pragma once
-// Whitted-style light transport and the tiled, multi-threaded image loop.
+// Whitted-style light transport (path tracing: path.h) and the tiled,
+// multi-threaded image loop.
 // The job is an argument (RenderParams: size, samples, light samples, seed),
 // the accumulation buffers are the caller's, and the scene is only read.
 #include <atomic>
@@ -50,7 +51,8 @@ RenderResult render(const Scene& scene, const RenderParams& params, const TileCa
 glm::vec3 trace(const Scene& scene, const RenderParams& params, const Ray& ray, int depth, float weight,
                 const Media& media, PathKey key, RayStats& stats);
 // Camera rays' radiance, count (1 to 4) of them traced together: radiance[k]
-// is bit for bit trace(scene, params, rays[k], keys[k], stats). Their first
+// is bit for bit trace(scene, params, rays[k], keys[k], stats) (with
+// params.integrator path: trace_path(), path.h, one by one). Their first
 // hits are one packet (Scene::intersect4), and so are the shadow rays toward
 // each point light from those that land on diffuse surfaces; the rest
 // continue one by one.

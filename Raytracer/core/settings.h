@@ -22,6 +22,12 @@ enum class LightStrategy : std::uint8_t {
     SolidAngle,  // uniform over the solid angle the light subtends (sphere cap, spherical rectangle)
 };
 
+// How light is carried (render.h, path.h).
+enum class Integrator : std::uint8_t {
+    Whitted,  // direct light at diffuse surfaces, perfect mirrors and glass split by Fresnel: no noise beyond the lights'
+    Path,     // path tracing: light bounced between diffuse surfaces too (colour bleeding, lit ceilings), with noise
+};
+
 struct StructureParams {
     Structure structure = Structure::Mix;  // acceleration structure for all rays (mix: fastest, see README)
     BvhConfig bvh;                         // builder and leaf size of the BVH (bvh and mix modes)
@@ -38,7 +44,10 @@ struct RenderParams {
                                             // error is below this; 0 = every pixel takes spp samples; needs a progressive sampler
     float noise_floor = 5.1e-6f;            // adaptive: the radiance of one 8-bit output step (the loader sets it from
                                             // white and gamma; this is white 1, gamma 2.2)
-    int max_depth = 3;                      // most mirror and glass bounces after the camera ray; deeper paths add black
+    Integrator integrator = Integrator::Whitted;  // Whitted (the default) or path tracing
+    int max_depth = 3;                      // Whitted: most mirror and glass bounces after the camera ray; deeper paths add black
+    int max_bounces = 64;                   // path: most bounce rays after the camera ray, a safety bound (roulette ends paths first)
+    int roulette_from = 3;                  // path: Russian roulette from this bounce on (0: from the first hit)
     int light_samples = 1;                  // shadow samples per area light per shading point; 1 by the accuracy frontier
                                             // (README: at equal time, more camera samples beat more light samples)
     LightStrategy light_strategy = LightStrategy::SolidAngle;  // how area lights are sampled; solid angle by measurement
