@@ -60,7 +60,7 @@ struct Result {
 int main(int argc, char** argv) try {
     CLI::App cli{"rtpeer: the same rays through our structure and through Embree 3, on 1 thread and on all;\n"
                  "checks that the hits agree and prints Mrays/s. SCENE as raytracer finds it (default: original)."};
-    std::string scene_name = "original", mode = "mix", builder = "sah", csv_path;
+    std::string scene_name = "original", mode = "mix", builder = "sah", integrator = "whitted", csv_path;
     std::optional<int> sphere_count, width, height, spp;
     cli.add_option("scene", scene_name, "scene file, or the name of one in scenes/ (default: original)");
     cli.add_option("--spheres", sphere_count, "count of the scene's random spheres")->check(CLI::Range(0, max_random_spheres));
@@ -71,6 +71,8 @@ int main(int argc, char** argv) try {
         ->check(CLI::IsMember(all_names<Structure>()));
     cli.add_option("--bvh", builder, "our builder: " + name_list<BvhBuilder>() + " (default sah)")
         ->check(CLI::IsMember(all_names<BvhBuilder>()));
+    cli.add_option("--integrator", integrator, "the render whose rays are recorded: " + name_list<Integrator>() + " (default whitted)")
+        ->check(CLI::IsMember(all_names<Integrator>()));
     cli.add_option("--csv", csv_path, "also write the figures to this CSV file");
     try {
         cli.parse(argc, argv);
@@ -85,6 +87,7 @@ int main(int argc, char** argv) try {
     if (height) scene.render.height = *height;
     if (spp) scene.render.spp = *spp;
     scene.render.structure = from_name<Structure>(mode).value();  // IsMember admitted only the table's names
+    scene.render.integrator = from_name<Integrator>(integrator).value();
     scene.render.bvh.builder = from_name<BvhBuilder>(builder).value();
     scene.render.threads = 1;
     set_ftz();

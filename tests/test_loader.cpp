@@ -287,4 +287,7 @@ TEST(LoaderErrors, AreaLightsAndGlassSayWhatIsWrong) {
     expect_at(error_of("[render]\nsampler = \"halton\"\n"), 2, 11, "must be one of \"random\", \"stratified\", \"cmj\", \"sobol\"");
     expect_at(error_of("[render]\nsampler = 3\n"), 2, 11, "must be");
     expect_at(error_of("[render]\ntransmissive_shadows = \"yes\"\n"), 2, 24, "must be true or false, not a string");
+    expect_at(error_of("[render]\nintegrator = \"bdpt\"\n"), 2, 14, "must be one of \"whitted\", \"path\", not \"bdpt\"");
+    expect_at(error_of("[render]\nmax_bounces = -1\n"), 2, 15, "must be in [0, 1024]");
+    expect_at(error_of("[render]\nroulette_from = 2000\n"), 2, 17, "must be in [0, 1024]");
 }
