@@ -127,10 +127,7 @@ def render(app, scene, out, w, h, spp, sampler, ls, strategy, seed, threads, noi
         cmd += ["--noise", str(noise)]
     if threads:
         cmd += ["--threads", str(threads)]
-    p = subprocess.run(cmd, capture_output=True, text=True)
-    if p.returncode != 0:
-        raise RuntimeError(f"{' '.join(cmd)} failed ({p.returncode}): {p.stderr.strip()}")
-    return sweep.parse_raw(p.stdout)
+    return sweep.run_stats(cmd)
 
 
 def plan(scenes, quick, budget):

@@ -31,7 +31,6 @@ import argparse
 import csv
 import math
 import os
-import subprocess
 import sys
 import time
 
@@ -65,10 +64,7 @@ def render(app, scene, integrator, out, w, h, spp, seed, threads):
            "--seed", str(seed), "--output", out]
     if threads:
         cmd += ["--threads", str(threads)]
-    p = subprocess.run(cmd, capture_output=True, text=True)
-    if p.returncode != 0:
-        raise RuntimeError(f"{' '.join(cmd)} failed ({p.returncode}): {p.stderr.strip()}")
-    return sweep.parse_raw(p.stdout)
+    return sweep.run_stats(cmd)
 
 
 def reference(app, scene, integrator, refs, w, h, spp, threads, rows, cpu, commit):

@@ -97,6 +97,15 @@ def parse_raw(stdout):
     raise RuntimeError("no 'raw' line in the output of --stats")
 
 
+def run_stats(cmd):
+    """Runs the app's command line cmd (with --stats) and returns its 'raw'
+    figures; raises with the command and its stderr when it fails."""
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    if p.returncode != 0:
+        raise RuntimeError(f"{' '.join(cmd)} failed ({p.returncode}): {p.stderr.strip()}")
+    return parse_raw(p.stdout)
+
+
 def fmt_time(s):
     s = int(s)
     return f"{s // 3600}h{s // 60 % 60:02d}m" if s >= 3600 else f"{s // 60}m{s % 60:02d}s"

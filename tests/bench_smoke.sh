@@ -32,14 +32,14 @@ python3 "$root/bench/plot.py" "$out/sweep/sweep.csv"
 mkdir "$out/again" && python3 "$root/bench/plot.py" "$out/sweep/sweep.csv" "$out/again" > /dev/null
 for f in "$out"/again/*; do cmp -s "$f" "$out/sweep/$(basename "$f")" || { echo "chart $(basename "$f") differs when redrawn"; exit 1; }; done
 # Every script answers --help (exit 0) and refuses an unknown option.
-for s in bench/plot.py bench/sweep.py bench/scale.py bench/interrupt.py bench/lights.py bench/accuracy.py bench/accuracy_plot.py bench/merge.py bench/stability.py bench/meshes_plot.py; do
+for s in bench/plot.py bench/sweep.py bench/scale.py bench/interrupt.py bench/lights.py bench/accuracy.py bench/accuracy_plot.py bench/merge.py bench/stability.py bench/meshes_plot.py bench/integrators.py bench/integrators_plot.py; do
   python3 "$root/$s" --help > /dev/null || { echo "$s --help failed"; exit 1; }
   ! python3 "$root/$s" --no-such-option > /dev/null 2>&1 || { echo "$s took an unknown option"; exit 1; }
 done
-for s in scripts/setup.sh scripts/test.sh scripts/tsan.sh scripts/fuzz.sh scripts/render.sh bench/sweep.sh bench/scale.sh bench/accuracy.sh bench/stability.sh bench/meshes.sh; do
+for s in scripts/setup.sh scripts/test.sh scripts/tsan.sh scripts/fuzz.sh scripts/render.sh bench/sweep.sh bench/scale.sh bench/accuracy.sh bench/stability.sh bench/meshes.sh bench/integrators.sh; do
   bash "$root/$s" --help > /dev/null || { echo "$s --help failed"; exit 1; }
 done
-for s in scripts/setup.sh scripts/test.sh scripts/tsan.sh scripts/fuzz.sh bench/sweep.sh bench/scale.sh bench/accuracy.sh bench/stability.sh bench/meshes.sh; do
+for s in scripts/setup.sh scripts/test.sh scripts/tsan.sh scripts/fuzz.sh bench/sweep.sh bench/scale.sh bench/accuracy.sh bench/stability.sh bench/meshes.sh bench/integrators.sh; do
   ! bash "$root/$s" --no-such-option > /dev/null 2>&1 || { echo "$s took an unknown option"; exit 1; }
 done
 for chart in build_time render_time time_saved percent_saved speedup tests_per_ray; do
@@ -58,6 +58,11 @@ sys.exit(0 if sorted(a) == sorted(b) and len(a) == len(set(a)) == 15 else 1)
 PY
 ! python3 "$root/bench/merge.py" "$out"/slice{1,3}/sweep.csv > /dev/null 2> "$out/merge.err" || { echo "merge.py accepted a missing slice"; exit 1; }
 grep -q "runs missing" "$out/merge.err" || { echo "merge.py did not name the missing runs"; cat "$out/merge.err"; exit 1; }
+
+# Whitted against path tracing: both integrators' runs, the chart, and a crossing on cornell.
+bash "$root/bench/integrators.sh" --quick --out "$out/integrators" --app "$app" > "$out/integrators.txt" || { cat "$out/integrators.txt"; exit 1; }
+[ "$(wc -l < "$out/integrators/integrators.csv")" -eq 17 ] && [ -s "$out/integrators/crossing.png" ] && [ -s "$out/integrators/crossings.csv" ] \
+  || { echo "integrators benchmark incomplete"; exit 1; }
 
 # Where methods fail: the stability program and its charts; the naive methods fail where ours hold.
 bash "$root/bench/stability.sh" --rays 50 --out "$out/stability" --app "$(dirname "$app")/rtstability" > /dev/null

@@ -377,9 +377,15 @@ TEST(App, ReadmeExamplesHaveNoBlackRows) {
             args += " " + w;
         }
         const bool original = args.find("original") != std::string::npos;
+        // --spheres sizes a scene's generator: only where the scene has one.
+        std::istringstream first(args);
+        std::string scene = "default";
+        if (first >> w && w[0] != '-') scene = w;
+        const bool generated = test::read_text(test::source_path("scenes/" + scene + ".toml")).find("[[random_spheres]]") != std::string::npos;
         const fs::path out = d / ("example" + std::to_string(++examples) + ext);
-        const Result r = run(args + " --headless --spp 1 --spheres 20 " + (original ? "--width 100 --height 100" : "--width 192 --height 108") +
-                                 " -o \"" + out.string() + "\"", d);
+        const Result r = run(args + " --headless --spp 1 " + (generated ? "--spheres 20 " : "") +
+                                 (original ? "--width 100 --height 100" : "--width 192 --height 108") + " -o \"" + out.string() + "\"",
+                             d);
         ASSERT_EQ(r.status, 0) << line << ": " << r.err;
         Image img;
         if (ext == ".pfm") {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <vector>
 
 #include <glm/geometric.hpp>
@@ -155,6 +156,11 @@ glm::vec3 trace_path(const Scene& scene, const RenderParams& params, const Ray& 
             if (!lights.empty()) {
                 const glm::vec3 origin = offset_origin(sp.p, sp.n, sp.err);
                 glm::vec3 sum(0.0f);
+                // The last area light's view of this point, set up once for
+                // the samples that pick it (a spherical rectangle's setup
+                // costs about as much as a sample).
+                std::optional<LightView> view;
+                std::size_t viewed = SIZE_MAX;
                 for (std::uint32_t j = 0; j < n; ++j) {
                     glm::vec2 u = vertex_sample(light_grid, j, key, dim_light, bounce);
                     const std::size_t i = lights.pick(u.x);
@@ -164,9 +170,12 @@ glm::vec3 trace_path(const Scene& scene, const RenderParams& params, const Ray& 
                         continue;
                     }
                     if (sampling == Sampling::BounceOnly) continue;
-                    const LightView view(scene.area_lights[i - lights.points()], sp.p, params.light_strategy);
+                    if (viewed != i) {
+                        view.emplace(scene.area_lights[i - lights.points()], sp.p, params.light_strategy);
+                        viewed = i;
+                    }
                     float pdf = 0.0f, cos = 0.0f;
-                    const glm::vec3 e = sample_light_view(scene, params, view, sp, origin, u, media, stats, &pdf, &cos);
+                    const glm::vec3 e = sample_light_view(scene, params, *view, sp, origin, u, media, stats, &pdf, &cos);
                     if (!(pdf > 0.0f)) continue;
                     const float w = last || sampling == Sampling::LightOnly ? 1.0f : power_heuristic(float(n) * p * pdf, cos / pi);
                     sum += e * (w / p);
