@@ -22,6 +22,15 @@ Sobol' up to 1024 spp at five thresholds, with spp x light samples at most
 --budget (default 4096: the costliest corner, 1024 spp at 16 light samples,
 is left out; the README says what the sweep costs).
 
+The integrator is a dimension too (--integrators, default whitted,path):
+path tracing runs with cmj and sobol, 1 and 4 light samples, both strategies,
+1 to 256 spp (no adaptive runs), against a reference of its own made the
+same way with the path tracer and 1 light sample (refs/SCENE-SIZE-path.pfm).
+Every run has two errors: rmse, relmse and flip against its own
+integrator's reference (convergence: what more samples would reach), and
+rmse_truth against the path-traced reference (truth: what the light
+transport should give; for Whitted, its bias shows there).
+
 Standard library only for the runs and metrics; bench/accuracy_plot.py draws
 the charts (matplotlib).
 """
@@ -51,11 +60,17 @@ STRATEGIES = ["area", "solid-angle"]
 
 NOISES = [0.05, 0.02, 0.01, 0.005, 0.0025]  # adaptive sampling's thresholds (sobol, up to 1024 spp)
 
-FIELDS = ["scene", "sampler", "spp", "light_samples", "light_strategy", "noise", "mean_spp", "seed", "width", "height",
-          "render_ms", "rays", "rmse", "relmse", "mean_rel", "flip", "ref_noise", "ref_spp",
-          "cpu", "threads", "isa", "ftz", "commit", "date"]
-KEY = ("scene", "sampler", "spp", "light_samples", "light_strategy", "noise", "seed", "width", "height")
-REF_FIELDS = ["scene", "width", "height", "spp", "light_samples", "seconds", "noise", "mean", "cpu", "commit", "date"]
+INTEGRATORS = ["whitted", "path"]
+PATH_SAMPLERS = ["cmj", "sobol"]
+PATH_LIGHT_SAMPLES = [1, 4]
+PATH_MAX_SPP = 256
+
+FIELDS = ["scene", "integrator", "sampler", "spp", "light_samples", "light_strategy", "noise", "mean_spp", "seed", "width",
+          "height", "render_ms", "rays", "rmse", "relmse", "mean_rel", "flip", "rmse_truth", "ref_noise", "ref_spp",
+          "truth_noise", "cpu", "threads", "isa", "ftz", "commit", "date"]
+KEY = ("scene", "integrator", "sampler", "spp", "light_samples", "light_strategy", "noise", "seed", "width", "height")
+REF_FIELDS = ["scene", "integrator", "width", "height", "spp", "light_samples", "seconds", "noise", "mean", "cpu", "commit",
+              "date"]
 
 
 def rmse(x, r):
@@ -119,10 +134,10 @@ class Flip:
         return self.proc.stdout.readline().strip()
 
 
-def render(app, scene, out, w, h, spp, sampler, ls, strategy, seed, threads, noise=0.0):
+def render(app, scene, out, w, h, spp, sampler, ls, strategy, seed, threads, noise=0.0, integrator="whitted"):
     cmd = [app, scene_path(scene), "--headless", "--stats", "--width", str(w), "--height", str(h), "--spp", str(spp),
            "--sampler", sampler, "--light-samples", str(ls), "--light-strategy", strategy, "--seed", str(seed),
-           "--output", out]
+           "--integrator", integrator, "--output", out]
     if noise:
         cmd += ["--noise", str(noise)]
     if threads:
@@ -130,30 +145,41 @@ def render(app, scene, out, w, h, spp, sampler, ls, strategy, seed, threads, noi
     return sweep.run_stats(cmd)
 
 
-def plan(scenes, quick, budget):
+def plan(scenes, quick, budget, integrators):
+    """Runs as (scene, sampler, spp, light samples, strategy, noise, integrator)."""
     runs = []
     for scene in scenes:
-        for sampler in SAMPLERS:
-            top = 8 if quick else MAX_SPP[sampler]
-            for ls in ([1, 4] if quick else LIGHT_SAMPLES):
-                for strategy in (["solid-angle"] if quick else STRATEGIES):
-                    spp = 1
-                    while spp <= top and spp * ls <= budget:
-                        runs.append((scene, sampler, spp, ls, strategy, 0.0))
-                        spp *= 2
-        # Adaptive sampling: Sobol' up to 1024 spp (64 in --quick), one run per threshold.
-        for ls in ([1] if quick else [1, 4]):
-            top = 64 if quick else min(1024, budget // ls)
-            for noise in (NOISES[:2] if quick else NOISES):
-                runs.append((scene, "sobol", top, ls, "solid-angle", noise))
+        if "whitted" in integrators:
+            for sampler in SAMPLERS:
+                top = 8 if quick else MAX_SPP[sampler]
+                for ls in ([1, 4] if quick else LIGHT_SAMPLES):
+                    for strategy in (["solid-angle"] if quick else STRATEGIES):
+                        spp = 1
+                        while spp <= top and spp * ls <= budget:
+                            runs.append((scene, sampler, spp, ls, strategy, 0.0, "whitted"))
+                            spp *= 2
+            # Adaptive sampling: Sobol' up to 1024 spp (64 in --quick), one run per threshold.
+            for ls in ([1] if quick else [1, 4]):
+                top = 64 if quick else min(1024, budget // ls)
+                for noise in (NOISES[:2] if quick else NOISES):
+                    runs.append((scene, "sobol", top, ls, "solid-angle", noise, "whitted"))
+        if "path" in integrators:
+            for sampler in (["sobol"] if quick else PATH_SAMPLERS):
+                for ls in ([1] if quick else PATH_LIGHT_SAMPLES):
+                    for strategy in (["solid-angle"] if quick else STRATEGIES):
+                        spp = 1
+                        while spp <= (8 if quick else PATH_MAX_SPP) and spp * ls <= budget:
+                            runs.append((scene, sampler, spp, ls, strategy, 0.0, "path"))
+                            spp *= 2
     return runs
 
 
 def cost(run):
-    """Relative cost of a run: camera samples times (shading + light samples), measured on original-next."""
-    _, _, spp, ls, _, noise = run
+    """Relative cost of a run: camera samples times (shading + light samples), measured on original-next;
+    a path about 4 Whitted samples (measured on cornell)."""
+    _, _, spp, ls, _, noise, integrator = run
     # Adaptive runs: at least 64 samples a pixel, most pixels stopping by 1 / noise (measured on cornell).
-    return (min(spp, 64 + 1.0 / noise) if noise else spp) * (0.5 + ls)
+    return (min(spp, 64 + 1.0 / noise) if noise else spp) * (0.5 + ls) * (4 if integrator == "path" else 1)
 
 
 def main():
@@ -169,6 +195,7 @@ def main():
     p.add_argument("--flip-python", default=VENV_PYTHON,
                    help="a Python with flip-evaluator (default: bench/.venv-flip, made on the first run)")
     p.add_argument("--no-flip", action="store_true", help="no FLIP column (nothing installed)")
+    p.add_argument("--integrators", default=",".join(INTEGRATORS), help="comma-separated: whitted, path (default both)")
     p.add_argument("--quick", action="store_true", help="seconds, for CI: cornell at 24 x 24, spp 1 to 8, a small reference")
     slices.add_option(p)
     a = p.parse_args()
@@ -186,40 +213,50 @@ def main():
         print(f"accuracy: FLIP not available (no flip-evaluator at {a.flip_python}); the sweep runs without it", flush=True)
     tmp = tempfile.mkdtemp(prefix="accuracy-")
 
-    # References.
+    # References: Whitted's (16 light samples) and the path tracer's (1 light sample), each the mean of two seeds.
+    integrators = [x for x in a.integrators.split(",") if x]
+    for x in integrators:
+        if x not in INTEGRATORS:
+            sys.exit(f"accuracy: unknown integrator '{x}' (whitted, path)")
     refs_csv = os.path.join(a.out, "refs.csv")
     refs = {}
     if os.path.exists(refs_csv):
         with open(refs_csv) as f:
             for row in csv.DictReader(f):
-                refs[(row["scene"], int(row["width"]), int(row["spp"]))] = row
+                refs[(row["scene"], row.get("integrator") or "whitted", int(row["width"]), int(row["spp"]))] = row
+
+    def ref_path(scene, integrator):
+        return os.path.join(a.out, "refs", f"{scene}-{size}{'' if integrator == 'whitted' else '-path'}.pfm")
+
     for scene in scenes:
-        path = os.path.join(a.out, "refs", f"{scene}-{size}.pfm")
-        key = (scene, size, ref_spp)
-        if key in refs and os.path.exists(path):
-            continue
-        print(f"accuracy: reference for {scene}: 2 x {ref_spp} spp, 16 light samples, {size} x {size}", flush=True)
-        t0 = time.monotonic()
-        halves = []
-        for seed in (1001, 1002):
-            out = os.path.join(tmp, f"ref-{seed}.pfm")
-            render(app, scene, out, size, size, ref_spp, "sobol", 16, "solid-angle", seed, a.threads)
-            halves.append(pfm.read(out)[2])
-        seconds = time.monotonic() - t0
-        mean = [(x + y) / 2 for x, y in zip(*halves)]
-        noise = math.sqrt(sum(((x - y) / 2) ** 2 for x, y in zip(*halves)) / len(mean))
-        pfm.write(path, size, size, mean)
-        row = {"scene": scene, "width": size, "height": size, "spp": ref_spp, "light_samples": 16,
-               "seconds": f"{seconds:.1f}", "noise": f"{noise:.6g}", "mean": f"{sum(mean) / len(mean):.6g}",
-               "cpu": cpu, "commit": rev, "date": stamp}
-        new = not os.path.exists(refs_csv)
-        with open(refs_csv, "a", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=REF_FIELDS)
-            if new:
+        for integrator in ("whitted", "path"):  # both: every run's truth is the path tracer's
+            path = ref_path(scene, integrator)
+            ls = 16 if integrator == "whitted" else 1
+            key = (scene, integrator, size, ref_spp)
+            if key in refs and os.path.exists(path):
+                continue
+            print(f"accuracy: {integrator} reference for {scene}: 2 x {ref_spp} spp, {ls} light samples, {size} x {size}",
+                  flush=True)
+            t0 = time.monotonic()
+            halves = []
+            for seed in (1001, 1002):
+                out = os.path.join(tmp, f"ref-{seed}.pfm")
+                render(app, scene, out, size, size, ref_spp, "sobol", ls, "solid-angle", seed, a.threads, 0.0, integrator)
+                halves.append(pfm.read(out)[2])
+            seconds = time.monotonic() - t0
+            mean = [(x + y) / 2 for x, y in zip(*halves)]
+            noise = math.sqrt(sum(((x - y) / 2) ** 2 for x, y in zip(*halves)) / len(mean))
+            pfm.write(path, size, size, mean)
+            row = {"scene": scene, "integrator": integrator, "width": size, "height": size, "spp": ref_spp,
+                   "light_samples": ls, "seconds": f"{seconds:.1f}", "noise": f"{noise:.6g}",
+                   "mean": f"{sum(mean) / len(mean):.6g}", "cpu": cpu, "commit": rev, "date": stamp}
+            refs[key] = row
+            with open(refs_csv, "w", newline="") as f:  # rewritten whole: older files have no integrator column
+                w = csv.DictWriter(f, fieldnames=REF_FIELDS)
                 w.writeheader()
-            w.writerow(row)
-        refs[key] = row
-        print(f"accuracy: reference for {scene} took {seconds:.0f} s, its noise (RMS) {noise:.3g}", flush=True)
+                for (sc, integ, _, _), r in refs.items():
+                    w.writerow({**{k: r.get(k, "") for k in REF_FIELDS}, "integrator": integ})
+            print(f"accuracy: {integrator} reference for {scene} took {seconds:.0f} s, its noise (RMS) {noise:.3g}", flush=True)
 
     if a.refs_only:
         shutil.rmtree(tmp, ignore_errors=True)
@@ -229,10 +266,14 @@ def main():
     done = set()
     if os.path.exists(csv_path):
         with open(csv_path) as f:
-            for row in csv.DictReader(f):
+            reader = csv.DictReader(f)
+            if reader.fieldnames != FIELDS:
+                sys.exit(f"accuracy: {csv_path} has other columns than this sweep writes (an older sweep's, before "
+                         "the integrator and rmse_truth columns?): move it away, or give another --out")
+            for row in reader:
                 done.add(tuple(row[k] for k in KEY))
-    every = plan(scenes, a.quick, a.budget)
-    keys = [(r[0], r[1], str(r[2]), str(r[3]), r[4], str(r[5]), "1", str(size), str(size)) for r in every]
+    every = plan(scenes, a.quick, a.budget, integrators)
+    keys = [(r[0], r[6], r[1], str(r[2]), str(r[3]), r[4], str(r[5]), "1", str(size), str(size)) for r in every]
     mine = slices.take(list(zip(every, keys)), keys, a.slice, csv_path, KEY)
     todo = [r for r, key in mine if key not in done]
     print(f"accuracy: {len(todo)} runs to do", flush=True)
@@ -242,25 +283,28 @@ def main():
     if new:
         writer.writeheader()
     tone = {s: tone_map(s) for s in scenes}
-    ref_pixels = {s: pfm.read(os.path.join(a.out, "refs", f"{s}-{size}.pfm"))[2] for s in scenes}
+    ref_pixels = {(s, x): pfm.read(ref_path(s, x))[2] for s in scenes for x in ("whitted", "path")}
     spent, spent_cost = 0.0, 0.0
     total_cost = sum(cost(r) for r in todo)
     for i, run in enumerate(todo):
-        scene, sampler, spp, ls, strategy, noise = run
+        scene, sampler, spp, ls, strategy, noise, integrator = run
         out = os.path.join(tmp, "run.pfm")
         t0 = time.monotonic()
-        raw = render(app, scene, out, size, size, spp, sampler, ls, strategy, 1, a.threads, noise)
+        raw = render(app, scene, out, size, size, spp, sampler, ls, strategy, 1, a.threads, noise, integrator)
         pixels = pfm.read(out)[2]
-        ref = ref_pixels[scene]
+        ref = ref_pixels[(scene, integrator)]
         ref_mean = sum(ref) / len(ref)
-        row = {"scene": scene, "sampler": sampler, "spp": spp, "light_samples": ls, "light_strategy": strategy,
+        row = {"scene": scene, "integrator": integrator, "sampler": sampler, "spp": spp, "light_samples": ls,
+               "light_strategy": strategy,
                "noise": noise, "mean_spp": raw.get("mean_spp", spp),
                "seed": 1, "width": size, "height": size, "render_ms": raw["render_ms"],
                "rays": int(raw["camera"]) + int(raw["shadow"]) + int(raw["reflection"]) + int(raw["refraction"]),
                "rmse": f"{rmse(pixels, ref):.6g}", "relmse": f"{relmse(pixels, ref):.6g}",
                "mean_rel": f"{(sum(pixels) / len(pixels) - ref_mean) / ref_mean:.6g}",
-               "flip": flip(os.path.join(a.out, "refs", f"{scene}-{size}.pfm"), out, *tone[scene]),
-               "ref_noise": refs[(scene, size, ref_spp)]["noise"], "ref_spp": ref_spp,
+               "flip": flip(ref_path(scene, integrator), out, *tone[scene]),
+               "rmse_truth": f"{rmse(pixels, ref_pixels[(scene, 'path')]):.6g}",
+               "ref_noise": refs[(scene, integrator, size, ref_spp)]["noise"], "ref_spp": ref_spp,
+               "truth_noise": refs[(scene, "path", size, ref_spp)]["noise"],
                "cpu": cpu, "threads": raw["threads"], "isa": raw.get("isa", ""), "ftz": raw.get("ftz", ""),
                "commit": rev, "date": stamp}
         writer.writerow(row)
@@ -270,7 +314,7 @@ def main():
         spent_cost += cost(run)
         left = spent / spent_cost * (total_cost - spent_cost)
         adaptive = f" noise {noise} (mean spp {float(row['mean_spp']):.1f})" if noise else ""
-        print(f"[{i + 1}/{len(todo)}] {scene} {sampler} spp {spp} light {ls} {strategy}{adaptive}: rmse {row['rmse']}"
+        print(f"[{i + 1}/{len(todo)}] {scene} {integrator} {sampler} spp {spp} light {ls} {strategy}{adaptive}: rmse {row['rmse']}"
               f"{', flip ' + row['flip'] if row['flip'] else ''}, {float(raw['render_ms']):.0f} ms; "
               f"about {sweep.fmt_time(left)} left", flush=True)
     f.close()

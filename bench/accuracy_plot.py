@@ -9,6 +9,11 @@
   strategy) a curve over its sample counts, the Pareto front (no other run
   both faster and more accurate) drawn in black.
 - flip_frontier: the same with mean LDR-FLIP, when the CSV has FLIP values.
+  These three are Whitted's runs, each error against Whitted's own
+  converged reference (convergence), as their titles say.
+- truth_frontier: when the CSV has path-traced runs and rmse_truth, the error
+  against the path-traced reference (truth) over render time: the Pareto
+  front of each integrator's runs, Whitted's flattening at its bias.
 
 Also writes slopes.csv (every method's fitted slope) and front.csv (the runs
 on each scene's front), and prints both as tables.
@@ -72,6 +77,11 @@ def main():
         r["seconds"] = float(r["render_ms"]) / 1000.0
         r["rmse"], r["ref_noise"] = float(r["rmse"]), float(r["ref_noise"])
         r["flip"] = float(r["flip"]) if r.get("flip") else None
+    every = rows
+    for r in every:
+        r["integrator"] = r.get("integrator") or "whitted"
+        r["rmse_truth"] = float(r["rmse_truth"]) if r.get("rmse_truth") else None
+    rows = [r for r in every if r["integrator"] == "whitted"]  # the convergence charts: Whitted's
     scenes = list(dict.fromkeys(r["scene"] for r in rows))
     commits = ", ".join(dict.fromkeys(r["commit"] for r in rows))
     setting = (f"\n({rows[0]['width']} x {rows[0]['height']}, seed 1, reference 2 x {rows[0]['ref_spp']} spp Sobol', "
@@ -125,7 +135,7 @@ def main():
         ax.set_title(f"{scene}: 1 light sample, solid angle", fontsize=10)
         ax.grid(True, which="both", alpha=0.3)
         mpl.legend_outside(ax)
-    fig.suptitle(f"Error against samples per pixel{setting}", fontsize=9)
+    fig.suptitle(f"Whitted: error against its converged reference, over samples per pixel{setting}", fontsize=9)
     mpl.save_figure(fig, out, "error_vs_spp")
 
     # The speed-accuracy frontier.
@@ -158,12 +168,50 @@ def main():
             ax.grid(True, which="both", alpha=0.3)
             if ax is axes[0]:
                 mpl.legend_outside(ax)
-        fig.suptitle(f"Speed against accuracy: {label} against render time{setting}", fontsize=9)
+        fig.suptitle(f"Speed against accuracy, Whitted: {label} against its converged reference, over render time{setting}",
+                     fontsize=9)
         mpl.save_figure(fig, out, name)
     with open(os.path.join(out, "front.csv"), "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(fronts[0]))
         w.writeheader()
         w.writerows(fronts)
+
+    # Against the truth (the path-traced reference): each integrator's front.
+    truth = [r for r in every if r["rmse_truth"] is not None and r["seconds"] > 0 and not r["noise"]]
+    truth_fronts = []
+    if any(r["integrator"] == "path" for r in truth):
+        tscenes = list(dict.fromkeys(r["scene"] for r in truth))
+        fig, axes = grid(len(tscenes))
+        for ax, scene in zip(axes, tscenes):
+            for integrator, color in (("whitted", "tab:orange"), ("path", "tab:blue")):
+                mine = [r for r in truth if r["scene"] == scene and r["integrator"] == integrator]
+                if not mine:
+                    continue
+                ax.plot([r["seconds"] for r in mine], [r["rmse_truth"] for r in mine], ".", color=color, alpha=0.35,
+                        markersize=3)
+                front = pareto([(r["seconds"], r["rmse_truth"], r) for r in mine])
+                ax.step([p[0] for p in front], [p[1] for p in front], where="post", color=color, linewidth=1.6,
+                        label=f"{'Whitted' if integrator == 'whitted' else 'path tracing'}: its front ({len(mine)} runs)")
+                for t, e, r in front:
+                    truth_fronts.append({"scene": scene, "integrator": integrator, "seconds": f"{t:.3f}", "rmse_truth": f"{e:.5g}",
+                                         "sampler": r["sampler"], "spp": r["spp"], "light_samples": r["light_samples"],
+                                         "light_strategy": r["light_strategy"]})
+            noise = max(float(r["truth_noise"]) for r in truth if r["scene"] == scene)
+            ax.axhline(noise, color="gray", linestyle=":", linewidth=0.8, label="the truth's own noise")
+            ax.set_xscale("log")
+            ax.set_yscale("log")
+            ax.set_xlabel("render time (s)")
+            ax.set_ylabel("RMSE against the path-traced truth")
+            ax.set_title(scene, fontsize=10)
+            ax.grid(True, which="both", alpha=0.3)
+            if ax is axes[0]:
+                mpl.legend_outside(ax)
+        fig.suptitle(f"Whitted and path tracing: error against the path-traced truth, over render time{setting}", fontsize=9)
+        mpl.save_figure(fig, out, "truth_frontier")
+        with open(os.path.join(out, "truth_front.csv"), "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=list(truth_fronts[0]))
+            w.writeheader()
+            w.writerows(truth_fronts)
 
     # Adaptive against uniform Sobol' at equal RMSE: the uniform curve's time
     # at the adaptive run's RMSE, interpolated on log-log axes.

@@ -50,12 +50,8 @@ struct Segment {
             for (int j = 0; j < n; ++j) {
                 const ShapeSample x = view.sample(light_sample(grid, std::uint32_t(j), 0, pattern));
                 if (!(x.pdf > 0.0f)) continue;
-                const glm::vec3 wi = x.p - sp.p;
-                const float cos_l = -glm::dot(x.n, wi);
-                const glm::vec3 target = offset_origin(x.p, cos_l > 0.0f ? x.n : -x.n, x.err);
-                const glm::vec3 path = target - origin;
-                const float dist = glm::length(path);
-                out.push_back({{origin, path / dist}, dist * (1.0f - 0x1p-18f)});  // as direct_light.cpp's shade()
+                Segment seg;
+                if (light_shadow_ray(origin, x, -glm::dot(x.n, x.p - sp.p), seg.ray, seg.tmax)) out.push_back(seg);
             }
         }
     }

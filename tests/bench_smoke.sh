@@ -103,19 +103,23 @@ python3 "$root/bench/lights.py" --quick --app "$app" --out "$out/lights" > /dev/
 
 # The accuracy sweep (references, errors, FLIP when it installs), its resume, its charts.
 bash "$root/bench/accuracy.sh" --quick --app "$app" --out "$out/accuracy" > "$out/accuracy.log" || { cat "$out/accuracy.log"; exit 1; }
-[ "$(($(wc -l < "$out/accuracy/accuracy.csv") - 1))" -eq 34 ] || { echo "accuracy sweep incomplete"; exit 1; }
+[ "$(($(wc -l < "$out/accuracy/accuracy.csv") - 1))" -eq 38 ] || { echo "accuracy sweep incomplete"; exit 1; }
 bash "$root/bench/accuracy.sh" --quick --app "$app" --out "$out/accuracy" > "$out/accuracy2.log"
 grep -q "0 runs to do" "$out/accuracy2.log" || { echo "accuracy resume redid rows"; exit 1; }
 python3 "$root/bench/accuracy_plot.py" "$out/accuracy/accuracy.csv" > "$out/accuracy/tables.md"
-for chart in error_vs_spp frontier; do
+for chart in error_vs_spp frontier truth_frontier; do
   [ -s "$out/accuracy/$chart.png" ] && [ -s "$out/accuracy/$chart.svg" ] || { echo "missing accuracy chart $chart"; exit 1; }
 done
-# Errors fall with samples: sobol's RMSE at 8 spp is below its RMSE at 1 spp.
+# Errors fall with samples: sobol's RMSE at 8 spp is below half its RMSE at 1 spp, for each integrator.
 /usr/bin/python3 - "$out/accuracy/accuracy.csv" <<'PY' || { echo "accuracy: errors do not fall with samples"; exit 1; }
 import csv, sys
-rmse = {int(r["spp"]): float(r["rmse"]) for r in csv.DictReader(open(sys.argv[1]))
-        if r["sampler"] == "sobol" and r["light_samples"] == "1"}
-sys.exit(0 if rmse[8] < 0.5 * rmse[1] else 1)
+rows = list(csv.DictReader(open(sys.argv[1])))
+ok = True
+for integrator in ("whitted", "path"):
+    rmse = {int(r["spp"]): float(r["rmse"]) for r in rows
+            if r["integrator"] == integrator and r["sampler"] == "sobol" and r["light_samples"] == "1" and r["noise"] == "0.0"}
+    ok = ok and rmse[8] < 0.5 * rmse[1]
+sys.exit(0 if ok else 1)
 PY
 
 bash "$root/bench/scale.sh" --app "$app" --counts 1000,2000 --repeats 1 --width 16 --height 16 --out "$out/scale"

@@ -146,6 +146,11 @@ void print_stats(const rt::Scene& scene, const rt::RenderSettings& rs, const rt:
                     double(rs.noise), mean_spp, *std::min_element(samples.begin(), samples.end()),
                     *std::max_element(samples.begin(), samples.end()), 100.0 * double(early) / double(samples.size()), rs.spp);
     }
+    if (rs.integrator == rt::Integrator::Path)
+        std::printf("integrator     path (at most %d bounces, roulette from bounce %d; reflection rays below count diffuse bounces too)\n",
+                    rs.max_bounces, rs.roulette_from);
+    else
+        std::printf("integrator     whitted (mirror and glass depth %d)\n", rs.max_depth);
     std::printf("structure      %s", rt::name(rs.structure));
     if (rs.structure != rt::Structure::None)
         std::printf(", %s builder, leaves <= %d, %zu nodes, depth %d, SAH cost %.2f, %zu objects direct, %.1f bytes/object",
@@ -171,13 +176,14 @@ void print_stats(const rt::Scene& scene, const rt::RenderSettings& rs, const rt:
     // One line of exact figures for scripts (bench/sweep.py reads it).
     std::printf("raw            objects=%zu random=%zu direct=%zu nodes=%zu depth=%d sah=%.4f structure_bytes=%zu "
                 "load_ms=%.4f build_ms=%.4f render_ms=%.3f camera=%llu shadow=%llu reflection=%llu refraction=%llu "
-                "box_tests=%llu object_tests=%llu threads=%d stats=%d peak_rss_kb=%llu isa=%s ftz=%d mean_spp=%.4f\n",
+                "box_tests=%llu object_tests=%llu threads=%d stats=%d peak_rss_kb=%llu isa=%s ftz=%d mean_spp=%.4f integrator=%s\n",
                 scene.primitive_count(), scene.generated_count(), scene.direct_count(), scene.bvh().nodes().size(),
                 scene.bvh().depth(), scene.bvh().sah_cost(rs.bvh.traversal_cost), scene.structure_bytes(), load_ms,
                 build_ms, seconds * 1e3, (unsigned long long)s.camera, (unsigned long long)s.shadow,
                 (unsigned long long)s.reflection, (unsigned long long)s.refraction, (unsigned long long)s.box_tests,
                 (unsigned long long)s.object_tests, threads, int(RT_STATS),
-                (unsigned long long)(rt::peak_resident_bytes() / 1024), instruction_set(), int(rs.flush_denormals), mean_spp);
+                (unsigned long long)(rt::peak_resident_bytes() / 1024), instruction_set(), int(rs.flush_denormals), mean_spp,
+                rt::name(rs.integrator));
 }
 
 // Long preparation (millions of spheres): a line on stderr past the first

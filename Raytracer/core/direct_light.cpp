@@ -90,6 +90,14 @@ glm::vec3 sample_light_view(const Scene& scene, const RenderParams& params, cons
     if (!(pdf < INFINITY)) return glm::vec3(0.0f);
     if (pdf_out) *pdf_out = pdf;
     if (cos_out) *cos_out = cos_s;
+    Ray ray;
+    float dist;
+    if (!light_shadow_ray(origin, s, cos_l, ray, dist)) return glm::vec3(0.0f);
+    const glm::vec3 t = shadow_transmittance(scene, params, ray, dist, media, stats);
+    return t * view.light.radiance * (cos_s / pdf);
+}
+
+bool light_shadow_ray(const glm::vec3& origin, const ShapeSample& s, float cos_l, Ray& ray, float& tmax) {
     // To a point just off the light toward the receiver: the light's own
     // surface does not block its shadow ray; everything else does. The
     // target's step is a few ulps of its coordinates, and the ray's own
@@ -98,10 +106,10 @@ glm::vec3 sample_light_view(const Scene& scene, const RenderParams& params, cons
     const glm::vec3 target = offset_origin(s.p, cos_l > 0.0f ? s.n : -s.n, s.err);
     const glm::vec3 path = target - origin;
     const float length = glm::length(path);
-    const float dist = length * (1.0f - 0x1p-18f);
-    if (!(dist > 0.0f)) return glm::vec3(0.0f);
-    const glm::vec3 t = shadow_transmittance(scene, params, {origin, path / length}, dist, media, stats);
-    return t * view.light.radiance * (cos_s / pdf);
+    tmax = length * (1.0f - 0x1p-18f);
+    if (!(tmax > 0.0f)) return false;
+    ray = {origin, path / length};
+    return true;
 }
 
 glm::vec3 sample_area_light(const Scene& scene, const RenderParams& params, const AreaLight& light,

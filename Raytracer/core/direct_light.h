@@ -54,6 +54,13 @@ glm::vec3 sample_light_view(const Scene& scene, const RenderParams& params, cons
                             const glm::vec3& origin, const glm::vec2& u, const Media& media, RayStats& stats,
                             float* pdf = nullptr, float* cos_s = nullptr);
 
+// The shadow ray from origin (a shading point's, offset) to light sample s,
+// whose outward normal s.n meets the direction toward the receiver at
+// cos_l = -dot(s.n, s.p - p): it ends just off the light's surface on the
+// receiver's side, stopping short by 2^-18 of its length. False (no ray)
+// when that length is 0.
+bool light_shadow_ray(const glm::vec3& origin, const ShapeSample& s, float cos_l, Ray& ray, float& tmax);
+
 // What point light `light` gives the diffuse surface at sp before its albedo
 // (intensity colour max(0, cos) / (pi d^2), times the shadow ray's
 // transmittance from origin): exactly 0, with no shadow ray, from behind.
