@@ -77,6 +77,13 @@ def rmse(x, r):
     return math.sqrt(sum((a - b) ** 2 for a, b in zip(x, r)) / len(r))
 
 
+def mean_and_noise(a, b):
+    """Two renders of one image (other seeds): their mean, and its noise, the
+    RMS of half their difference (the standard error of the mean)."""
+    mean = [(x + y) / 2 for x, y in zip(a, b)]
+    return mean, math.sqrt(sum(((x - y) / 2) ** 2 for x, y in zip(a, b)) / len(mean))
+
+
 def relmse(x, r):
     return sum((a - b) ** 2 / (b * b + 0.01) for a, b in zip(x, r)) / len(r)
 
@@ -244,8 +251,7 @@ def main():
                 render(app, scene, out, size, size, ref_spp, "sobol", ls, "solid-angle", seed, a.threads, 0.0, integrator)
                 halves.append(pfm.read(out)[2])
             seconds = time.monotonic() - t0
-            mean = [(x + y) / 2 for x, y in zip(*halves)]
-            noise = math.sqrt(sum(((x - y) / 2) ** 2 for x, y in zip(*halves)) / len(mean))
+            mean, noise = mean_and_noise(*halves)
             pfm.write(path, size, size, mean)
             row = {"scene": scene, "integrator": integrator, "width": size, "height": size, "spp": ref_spp,
                    "light_samples": ls, "seconds": f"{seconds:.1f}", "noise": f"{noise:.6g}",

@@ -29,7 +29,6 @@ Standard library only.
 """
 import argparse
 import csv
-import math
 import os
 import sys
 import time
@@ -38,16 +37,13 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
 import pfm  # noqa: E402
-import sweep  # noqa: E402  (cpu_name, commit, ensure_app, parse_raw)
+import sweep  # noqa: E402  (cpu_name, commit, ensure_app, run_stats)
+from accuracy import mean_and_noise, rmse  # noqa: E402
 
 SCENES = ["cornell", "default"]
 FIELDS = ["scene", "integrator", "spp", "width", "height", "render_ms", "rays", "rmse_truth", "rmse_convergence",
           "truth_noise", "whitted_bias", "cpu", "threads", "commit", "date"]
 REF_FIELDS = ["scene", "integrator", "width", "height", "spp", "seconds", "noise", "mean", "cpu", "commit", "date"]
-
-
-def rmse(x, r):
-    return math.sqrt(sum((a - b) ** 2 for a, b in zip(x, r)) / len(r))
 
 
 def scene_size(name, width):
@@ -81,8 +77,7 @@ def reference(app, scene, integrator, refs, w, h, spp, threads, rows, cpu, commi
         render(app, scene, integrator, out, w, h, spp, seed, threads)
         images.append(pfm.read(out)[2])
         os.remove(out)
-    mean = [(a + b) / 2 for a, b in zip(*images)]
-    noise = math.sqrt(sum(((a - b) / 2) ** 2 for a, b in zip(*images)) / len(mean))
+    mean, noise = mean_and_noise(*images)
     pfm.write(path, w, h, mean)
     row = {"scene": scene, "integrator": integrator, "width": w, "height": h, "spp": spp,
            "seconds": f"{time.time() - t0:.1f}", "noise": f"{noise:.6g}", "mean": f"{sum(mean) / len(mean):.6g}",

@@ -151,42 +151,43 @@ glm::vec3 trace_path(const Scene& scene, const RenderParams& params, const Ray& 
         }
         const bool last = bounce >= params.max_bounces;  // no bounce ray follows this vertex
         const glm::vec2 choice = vertex_sample(one, 0, key, dim_choice, bounce);  // glass's choice, roulette
-        if (m.kind == MaterialKind::Diffuse) {
-            // Light samples: at the last vertex in full (no bounce ray to share with).
-            if (!lights.empty()) {
-                const glm::vec3 origin = offset_origin(sp.p, sp.n, sp.err);
-                glm::vec3 sum(0.0f);
-                // The last area light's view of this point, set up once for
-                // the samples that pick it (a spherical rectangle's setup
-                // costs about as much as a sample).
-                std::optional<LightView> view;
-                std::size_t viewed = SIZE_MAX;
-                for (std::uint32_t j = 0; j < n; ++j) {
-                    glm::vec2 u = vertex_sample(light_grid, j, key, dim_light, bounce);
-                    const std::size_t i = lights.pick(u.x);
-                    const float p = lights.prob(i);
-                    if (i < lights.points()) {
-                        sum += point_light_term(scene, params, scene.lights[i], sp, origin, media, stats) * (pi / p);
-                        continue;
-                    }
-                    if (sampling == Sampling::BounceOnly) continue;
-                    if (viewed != i) {
-                        view.emplace(scene.area_lights[i - lights.points()], sp.p, params.light_strategy);
-                        viewed = i;
-                    }
-                    float pdf = 0.0f, cos = 0.0f;
-                    const glm::vec3 e = sample_light_view(scene, params, *view, sp, origin, u, media, stats, &pdf, &cos);
-                    if (!(pdf > 0.0f)) continue;
-                    const float w = last || sampling == Sampling::LightOnly ? 1.0f : power_heuristic(float(n) * p * pdf, cos / pi);
-                    sum += e * (w / p);
+        // Light samples at a diffuse vertex: at the last vertex in full (no
+        // bounce ray to share with).
+        if (m.kind == MaterialKind::Diffuse && !lights.empty()) {
+            const glm::vec3 origin = offset_origin(sp.p, sp.n, sp.err);
+            glm::vec3 sum(0.0f);
+            // The last area light's view of this point, set up once for
+            // the samples that pick it (a spherical rectangle's setup
+            // costs about as much as a sample).
+            std::optional<LightView> view;
+            std::size_t viewed = SIZE_MAX;
+            for (std::uint32_t j = 0; j < n; ++j) {
+                glm::vec2 u = vertex_sample(light_grid, j, key, dim_light, bounce);
+                const std::size_t i = lights.pick(u.x);
+                const float p = lights.prob(i);
+                if (i < lights.points()) {
+                    sum += point_light_term(scene, params, scene.lights[i], sp, origin, media, stats) * (pi / p);
+                    continue;
                 }
-                // sum / n: irradiance; the surface's radiance m.color / pi of it.
-                radiance += beta * m.color * sum / (pi * float(n));
+                if (sampling == Sampling::BounceOnly) continue;
+                if (viewed != i) {
+                    view.emplace(scene.area_lights[i - lights.points()], sp.p, params.light_strategy);
+                    viewed = i;
+                }
+                float pdf = 0.0f, cos = 0.0f;
+                const glm::vec3 e = sample_light_view(scene, params, *view, sp, origin, u, media, stats, &pdf, &cos);
+                if (!(pdf > 0.0f)) continue;
+                const float w = last || sampling == Sampling::LightOnly ? 1.0f : power_heuristic(float(n) * p * pdf, cos / pi);
+                sum += e * (w / p);
             }
-            if (last) {
-                if (debug) debug->cut += beta;
-                break;
-            }
+            // sum / n: irradiance; the surface's radiance m.color / pi of it.
+            radiance += beta * m.color * sum / (pi * float(n));
+        }
+        if (last) {
+            if (debug) debug->cut += beta;
+            break;
+        }
+        if (m.kind == MaterialKind::Diffuse) {
             const glm::vec3 wi = cosine_direction(sp.ns, vertex_sample(one, 0, key, dim_bounce, bounce));
             const float cos = glm::dot(wi, sp.ns);
             // A smooth mesh's shading normal can send the bounce below the
@@ -199,10 +200,6 @@ glm::vec3 trace_path(const Scene& scene, const RenderParams& params, const Ray& 
             delta = false;
             ray = {offset_origin(sp.p, sp.n, sp.err), wi};
         } else {
-            if (last) {
-                if (debug) debug->cut += beta;
-                break;
-            }
             delta = true;
             if (m.kind == MaterialKind::Reflective) {
                 RT_COUNT(stats, reflection, 1);
