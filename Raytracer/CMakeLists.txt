@@ -6,6 +6,7 @@ add_library(rtcore STATIC
   core/camera.cpp
   core/error.cpp
   core/image.cpp
+  core/input_file.cpp
   core/memory.cpp
   core/mesh.cpp
   core/obj.cpp

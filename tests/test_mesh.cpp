@@ -4,6 +4,7 @@
 // the bunny at its real size against a double-precision reference, mirrored
 // placements, and the same bits from every structure and builder.
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -183,6 +184,95 @@ TEST(Mesh, BadInputSaysWhereAndWhat) {
         EXPECT_EQ(m->degenerate, 1u);
     }
     std::filesystem::remove_all(dir);
+}
+
+// What the number and index checks missed before (issue 21, item 7), each
+// found on its own line: a quad whose index is out of range (tinyobjloader's
+// triangulation dropped it silently: half the mesh, exit 0), "0e999" (strtod
+// reads 0, tinyobjloader 0 x inf = NaN: a hole), lines with leading blanks
+// and CR-only line endings (never checked), "0x10" (16 to strtod, 0 to the
+// loader), relative indices past the start (reported as "vertex -3" for -7,
+// on the file's last line), and faces of too few or too many vertices.
+TEST(Mesh, BadFacesAndNumbersAreFoundOnTheirLine) {
+    const std::filesystem::path dir = std::filesystem::temp_directory_path() / "rt_mesh_faces_test";
+    std::filesystem::create_directories(dir);
+    int n = 0;
+    auto error = [&](const std::string& text) -> InputError {
+        const std::string path = (dir / ("f" + std::to_string(n++) + ".obj")).string();
+        std::ofstream(path, std::ios::binary) << text;
+        try {
+            const auto m = load_obj(path, {"scene.toml", 7, 3});
+            ADD_FAILURE() << "loaded, " << m->triangle_count() << " triangles: " << text;
+        } catch (const InputError& e) {
+            EXPECT_EQ(e.loc().file, path) << e.what();
+            return e;
+        }
+        return InputError({}, "");
+    };
+    const std::string quad = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\n";
+    {
+        const InputError e = error(quad + "f 1 2 3\nf 1 2 4 9\nf 1 2 3\n");
+        EXPECT_EQ(e.loc().line, 6) << e.what();
+        EXPECT_NE(e.message().find("vertex 9, but the file has 4"), std::string::npos) << e.what();
+    }
+    {
+        const InputError e = error(quad + "f 1 2 3 4 5 6 -9\n");  // relative, an n-gon
+        EXPECT_EQ(e.loc().line, 5) << e.what();
+        EXPECT_NE(e.message().find("'-9' names the 9th vertex back, but 4 are defined before this line"), std::string::npos) << e.what();
+    }
+    {
+        const InputError e = error("v 0 0 0\nf -1 -2 -3\nv 1 0 0\nv 0 1 0\n");  // relative to the vertices so far, not the file's
+        EXPECT_EQ(e.loc().line, 2) << e.what();
+        EXPECT_NE(e.message().find("'-2'"), std::string::npos) << e.what();
+    }
+    {
+        const InputError e = error("v 0 0 0\nv 1 0e999 0\nv 0 1 0\nf 1 2 3\n");
+        EXPECT_EQ(e.loc().line, 2) << e.what();
+        EXPECT_NE(e.message().find("not finite"), std::string::npos) << e.what();
+    }
+    {
+        const InputError e = error("v 0 0 0\n   \tv 1 abc 0\nv 0 1 0\nf 1 2 3\n");  // leading blanks
+        EXPECT_EQ(e.loc().line, 2) << e.what();
+        EXPECT_EQ(e.loc().column, 9) << e.what();
+    }
+    {
+        const InputError e = error("v 0 0 0\rv 1 0 0\rv 0 1 0x10\rf 1 2 3\r");  // CR-only endings, hexadecimal
+        EXPECT_EQ(e.loc().line, 3) << e.what();
+        EXPECT_NE(e.message().find("'0x10' is not a decimal number"), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(error(quad + "f 1 2\n").loc().line, 5);
+    EXPECT_EQ(error(quad + "f 1 0 2\n").loc().line, 5);
+    EXPECT_EQ(error(quad + "f 1 2.5 3\n").loc().line, 5);
+    EXPECT_EQ(error(quad + "f 1 2//7 3\n").loc().line, 5);  // a normal the file lacks
+    {
+        std::string big;
+        for (int i = 0; i < 1025; ++i) big += "v " + std::to_string(std::cos(i * 0.0061)) + " " + std::to_string(std::sin(i * 0.0061)) + " 0\n";
+        big += "f";
+        for (int i = 1; i <= 1025; ++i) big += " " + std::to_string(i);
+        const InputError e = error(big + "\n");
+        EXPECT_EQ(e.loc().line, 1026) << e.what();
+        EXPECT_NE(e.message().find("a face of 1025 vertices; at most 1024"), std::string::npos) << e.what();
+    }
+    // What loads: a quad, a pentagon, CR-only and CRLF endings, blanks before
+    // keys, relative indices, an 'mtllib' that names nothing.
+    {
+        const std::string path = (dir / "good.obj").string();
+        std::ofstream(path, std::ios::binary) << "mtllib no_such.mtl\r\n  v 0 0 0\rv 1 0 0\r\n\tv 1 1 0\nv 0 1 0\nv -1 0.5 0\n"
+                                                 "usemtl nothing\nf 1 2 3 4\nf -5 -4 -3 -2 -1\n";
+        const auto m = load_obj(path, {"x"});
+        EXPECT_EQ(m->triangle_count(), 5u);
+        EXPECT_EQ(m->untriangulated, 0u);
+    }
+    std::filesystem::remove_all(dir);
+}
+
+// A raised cancel flag (a signal) stops a mesh's load and its BVH's build:
+// before, neither polled it, and a 100,000-vertex polygon ran for 50 s past SIGTERM.
+TEST(Mesh, LoadAndBuildStopOnTheCancelFlag) {
+    std::atomic<bool> raised{true};
+    EXPECT_THROW(load_obj(model("stanford-bunny.obj"), {"x"}, &raised), Cancelled);
+    Scene s = parse_scene("[materials]\nm = {}\n[[mesh]]\nfile = \"" + model("spot.obj") + "\"\nmaterial = \"m\"\n", "t.toml");
+    EXPECT_THROW(s.prepare(s.render, [](const char*, double) { throw Cancelled(); }), Cancelled);
 }
 
 // The same file placed many times is loaded once: 1,000 instances share one

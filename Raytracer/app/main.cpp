@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <iostream>
 #include <mutex>
+#include <system_error>
 #include <thread>
 #ifdef _WIN32
 #include <io.h>
@@ -212,6 +213,9 @@ void check_output(const std::string& output, const std::string& scene_path) {
     rt::check_writable(output);
 }
 
+// The scene being rendered, for the messages of errors caught at the edge.
+std::string current_scene;
+
 int run(int argc, char** argv) {
     rt::app::install_signal_handlers();
     const rt::app::Options o = rt::app::parse_options(argc, argv);
@@ -219,7 +223,7 @@ int run(int argc, char** argv) {
     if (!o.merge.empty()) {
         if (o.output.empty()) throw rt::InputError({"<command line>"}, "--merge: give the merged image's --output (.png or .pfm)");
         check_output(o.output, "");
-        const rt::app::SliceInfo info = rt::app::merge_slices(o.merge, o.output);
+        const rt::app::SliceInfo info = rt::app::merge_slices(o.merge, o.output, &rt::app::cancel_flag());
         std::error_code ec;
         std::cout << "merged " << info.n << " slices (" << info.spp << " spp) into "
                   << std::filesystem::absolute(o.output, ec).string() << '\n';
@@ -228,14 +232,19 @@ int run(int argc, char** argv) {
 
     const auto t_load = Clock::now();
     const std::string scene_path = rt::app::resolve_scene(o.scene, argv[0]);
-    rt::Scene scene = rt::load_scene(scene_path);
+    current_scene = scene_path;
+    rt::Scene scene = rt::load_scene(scene_path, &rt::app::cancel_flag());
     rt::app::apply_options(o, scene);
     if (scene.lights.empty() && scene.area_lights.empty())
         std::cerr << scene_path << ": warning: the scene has no [[light]], so every diffuse surface renders black\n";
-    for (const rt::TriangleMesh* m : scene.meshes())
+    for (const rt::TriangleMesh* m : scene.meshes()) {
         if (m->degenerate > 0)
             std::cerr << m->path << ": warning: " << m->degenerate << " triangle" << (m->degenerate == 1 ? "" : "s")
                       << " of zero area (a float cross product of exactly 0) dropped\n";
+        if (m->untriangulated > 0)
+            std::cerr << m->path << ": warning: the polygons' triangulation (tinyobjloader's ear clipping) left out "
+                      << m->untriangulated << " of their triangles (n - 2 for n vertices): self-intersecting or folded polygons?\n";
+    }
     rt::app::Slice slice;
     if (!o.slice.empty()) {
         slice = rt::app::parse_slice(o.slice);
@@ -255,8 +264,15 @@ int run(int argc, char** argv) {
 #else
     if (!o.headless) std::cout << "built without SFML: rendering to a file instead of a window" << std::endl;
 #endif
+    // Every output is checked before the render's time is spent on it.
     if (!window || !o.output.empty()) check_output(output, scene_path);
-    if (!o.samples_map.empty()) check_output(o.samples_map, scene_path);
+    if (!o.samples_map.empty()) {
+        std::error_code e1, e2;
+        if (std::filesystem::weakly_canonical(o.samples_map, e1) == std::filesystem::weakly_canonical(output, e2) && !e1 && !e2)
+            throw rt::InputError({o.samples_map}, "--samples-map names the output image's file; give the heat map another name");
+        check_output(o.samples_map, scene_path);
+    }
+    if (slice.n > 0) check_output(output + ".slice", scene_path);
     rt::check_memory(rt::estimate_memory(scene, window), rt::memory_limit(), scene_path);
 
     bool rewritten = false;
@@ -293,7 +309,7 @@ int run(int argc, char** argv) {
         rt::Image sums(rs.width, rs.height);
         const rt::RenderResult r = rt::render_samples(scene, rs, info.first, info.last, sums, nullptr, {}, &rt::app::cancel_flag());
         if (r.cancelled) throw rt::Cancelled();
-        rt::app::write_slice(output, sums, info);
+        rt::app::write_slice(output, sums, info, &rt::app::cancel_flag());
         std::error_code ec;
         std::cout << "wrote " << std::filesystem::absolute(output, ec).string() << " (slice " << slice.k << " of " << slice.n
                   << ": samples " << info.first << " to " << info.last << " of " << rs.spp << ", linear sums) and its .slice\n";
@@ -333,6 +349,8 @@ bool wants_window(int argc, char** argv) {
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "--headless" || a == "--help" || a == "-h" || a == "--version") return false;
+        // Batch work (GNU parallel, a job queue) never opens a window, not even for an error.
+        if (a.rfind("--merge", 0) == 0 || a.rfind("--slice", 0) == 0) return false;
     }
     return true;
 }
@@ -353,7 +371,15 @@ int main(int argc, char** argv) {
         std::cerr << e.what() << '\n';
         report_in_window(argc, argv, e.what());
     } catch (const std::bad_alloc&) {
-        std::cerr << "\nerror: out of memory; lower --spheres or --width and --height\n";
+        // What the memory check before the render could not foresee.
+        std::cerr << "\n" << (current_scene.empty() ? "" : current_scene + ": ")
+                  << "error: out of memory; lower --spheres, the meshes' triangles, --threads, or --width and --height\n";
+    } catch (const std::system_error& e) {
+        if (e.code() == std::errc::resource_unavailable_try_again)
+            std::cerr << (current_scene.empty() ? "" : current_scene + ": ") << "error: cannot start another thread (" << e.what()
+                      << "); lower --threads\n";
+        else
+            std::cerr << "error: " << e.what() << '\n';
     } catch (const std::exception& e) {
         std::cerr << "error: " << e.what() << '\n';
     }

@@ -106,6 +106,19 @@ Options parse_options(int argc, const char* const* argv) {
     std::string integrator;
     CLI::App cli{"raytracer: a small raytracer, Whitted-style or path tracing.\n"
                  "Renders SCENE (a TOML file in scenes/, default scenes/default.toml); options override the file."};
+    // Whether the file can be written is checked after the scene is read (check_writable).
+    const CLI::Validator image_file(
+        [](std::string& s) -> std::string {
+            const std::string file = fs::path(s).filename().string();
+            if (file.empty() || file == "." || file == "..") return "names a folder, not a file: '" + s + "'";
+            if (!supported_image_extension(s)) {
+                if (supported_image_extension("x" + file))  // ".png": a dot file, no extension
+                    return "'" + file + "' is an extension without a name; give the file a name, like image" + file;
+                return "must end in .png or .pfm, not '" + s + "'";
+            }
+            return {};
+        },
+        "FILE");
     cli.add_option("scene", o.scene, "scene file, or the name of one in scenes/ (default: default)");
     cli.add_option("--width", o.width, "image width in pixels")->check(in_range(1, 16384));
     cli.add_option("--height", o.height, "image height in pixels")->check(in_range(1, 16384));
@@ -143,26 +156,14 @@ Options parse_options(int argc, const char* const* argv) {
                    "adaptive sampling: a pixel stops once its estimated relative error is below this (e.g. 0.02), "
                    "or at --spp; needs a progressive sampler (--sampler sobol or random)")
         ->check(CLI::Range(0.0f, 1e30f));
-    cli.add_option("--samples-map", o.samples_map, "with --noise: also write a PNG heat map of the samples each pixel took");
+    cli.add_option("--samples-map", o.samples_map, "with --noise: also write a PNG heat map of the samples each pixel took")
+        ->check(image_file);
     cli.add_option("--slice", o.slice,
                    "K/N: render only the K-th of N ranges of the samples per pixel, to a .pfm of linear sums with a "
                    "sidecar OUTPUT.slice; join them with --merge (headless)");
     cli.add_option("--merge", o.merge, "join the --slice outputs of one render (all N of them) into --output, then exit");
     cli.add_option("--leaf", o.leaf, "most objects per BVH leaf (default 4)")->check(in_range(1, 64));
-    cli.add_option("--output,-o", o.output, "output image: .png (tone-mapped) or .pfm (linear float)")
-        ->check(CLI::Validator(
-            [](std::string& s) -> std::string {
-                // Whether the file can be written is checked after the scene is read (check_writable).
-                const std::string file = fs::path(s).filename().string();
-                if (file.empty() || file == "." || file == "..") return "names a folder, not a file: '" + s + "'";
-                if (!supported_image_extension(s)) {
-                    if (supported_image_extension("x" + file))  // ".png": a dot file, no extension
-                        return "'" + file + "' is an extension without a name; give the file a name, like image" + file;
-                    return "must end in .png or .pfm, not '" + s + "'";
-                }
-                return {};
-            },
-            "FILE"));
+    cli.add_option("--output,-o", o.output, "output image: .png (tone-mapped) or .pfm (linear float)")->check(image_file);
     cli.add_flag("--headless", o.headless, "render to a file, open no window");
     cli.add_flag("--exit-when-done", o.exit_when_done,
                  "window: close it and exit once the last pass is shown; with --output, save the render there (as headless)");
@@ -184,6 +185,9 @@ Options parse_options(int argc, const char* const* argv) {
     } catch (const CLI::ParseError& e) {
         throw InputError({"<command line>"}, e.what());
     }
+    // CLI11's range check lets NaN through (every comparison with it is false).
+    if (o.noise && !(*o.noise >= 0.0f && *o.noise <= 1e30f))
+        throw InputError({"<command line>"}, "--noise: must be a number in [0, 1e30], not " + std::to_string(*o.noise));
     if (version) {
         std::cout << version_text() << '\n';
         o.help = true;  // printed; nothing to render

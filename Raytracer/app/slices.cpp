@@ -1,6 +1,9 @@
 #include "slices.h"
 
 #include <algorithm>
+#include <bit>
+#include <cmath>
+#include <filesystem>
 #include <cstdio>
 #include <fstream>
 #include <iterator>
@@ -8,6 +11,8 @@
 #include <sstream>
 
 #include "atomic_file.h"
+#include "input_file.h"
+#include "memory.h"
 #include "error.h"
 #include "names.h"
 
@@ -37,14 +42,31 @@ std::string sidecar_text(const SliceInfo& i) {
     std::ostringstream out;
     out << "raytracer slice\nscene " << std::hex << i.scene << std::dec << "\nslice " << i.k << " " << i.n << "\nsamples "
         << i.first << " " << i.last << " " << i.spp << "\nsize " << i.width << " " << i.height << "\ntone " << i.white << " "
-        << i.gamma << "\n";
+        << i.gamma << "\npixels " << std::hex << i.pixels << std::dec << "\n";
     return out.str();
 }
 
-SliceInfo read_sidecar(const std::string& pfm) {
+// The FNV-1a hash of an image's floats in the order the PFM stores them
+// (bottom row first, little-endian): the sidecar's "pixels" line, so a PFM
+// and a sidecar from two runs that wrote one output at once cannot pass for a pair.
+std::uint64_t pixels_hash(const Image& img) {
+    std::uint64_t h = 0xcbf29ce484222325ull;
+    for (int y = img.height - 1; y >= 0; --y)
+        for (int x = 0; x < img.width; ++x)
+            for (int c = 0; c < 3; ++c) {
+                const std::uint32_t u = std::bit_cast<std::uint32_t>(img.at(x, y)[c]);
+                for (int b = 0; b < 32; b += 8) h = (h ^ ((u >> b) & 0xffu)) * 0x100000001b3ull;
+            }
+    return h;
+}
+
+SliceInfo read_sidecar(const std::string& pfm, const std::atomic<bool>* cancel) {
     const std::string path = pfm + ".slice";
-    std::ifstream in(path);
-    if (!in) throw InputError({path}, "cannot read the slice's sidecar (is " + pfm + " a --slice output?)");
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) throw InputError({path}, "no sidecar (is " + pfm + " a --slice output?)");
+    InputFile file(path, "the slice's sidecar", cancel);
+    if (file.size() > 4096) throw InputError({path}, "not a raytracer slice sidecar (over 4 KB)");
+    std::istream in(&file);
     std::map<std::string, std::string> lines;
     std::string line;
     std::getline(in, line);
@@ -54,12 +76,14 @@ SliceInfo read_sidecar(const std::string& pfm) {
         if (sp == std::string::npos) throw InputError({path, n, 1}, "expected 'key values'");
         lines[line.substr(0, sp)] = line.substr(sp + 1);
     }
+    file.check();
     SliceInfo i;
     auto field = [&](const char* key) -> std::istringstream {
         const auto it = lines.find(key);
         if (it == lines.end()) throw InputError({path}, std::string("no '") + key + "' line");
         return std::istringstream(it->second);
     };
+    auto ended = [](std::istringstream& f) { return !f.fail() && (f.eof() || (f >> std::ws).eof()); };
     std::istringstream s = field("scene");
     s >> std::hex >> i.scene;
     std::istringstream k = field("slice");
@@ -70,8 +94,16 @@ SliceInfo read_sidecar(const std::string& pfm) {
     sz >> i.width >> i.height;
     std::istringstream t = field("tone");
     t >> i.white >> i.gamma;
-    if (!s || !k || !smp || !sz || !t || i.n < 1 || i.k < 1 || i.k > i.n || i.width < 1 || i.height < 1 || i.first < 0 ||
-        i.last < i.first || i.last > i.spp)
+    std::istringstream px = field("pixels");
+    px >> std::hex >> i.pixels;
+    int first = 0, last = 0;
+    if (ended(k) && i.n >= 1 && i.k >= 1 && i.k <= i.n && i.spp >= 1) slice_range(i.spp, {i.k, i.n}, first, last);
+    // What a --slice run can write: sizes and counts the options allow, the
+    // sample range its slice number gives, a tone map the loader accepts.
+    if (!ended(s) || !ended(k) || !ended(smp) || !ended(sz) || !ended(t) || !ended(px) || i.n < 1 || i.k < 1 || i.k > i.n ||
+        i.width < 1 || i.height < 1 || i.width > 16384 || i.height > 16384 || i.spp < 1 || i.spp > 1 << 20 ||
+        i.first != first || i.last != last || !std::isfinite(i.white) || !(i.white > 0.0f) || !std::isfinite(i.gamma) ||
+        !(i.gamma > 0.0f))
         throw InputError({path}, "malformed slice sidecar");
     return i;
 }
@@ -89,29 +121,45 @@ std::uint64_t scene_hash(const std::string& scene_path, const Scene& scene) {
       << r.light_samples << ' ' << name(r.light_strategy) << ' ' << r.min_weight << ' ' << r.transmissive_shadows << ' '
       << r.noise << ' ' << name(c.projection) << ' ' << c.position.x << ' ' << c.position.y << ' ' << c.position.z << ' '
       << c.look_at.x << ' ' << c.look_at.y << ' ' << c.look_at.z << ' ' << c.up.x << ' ' << c.up.y << ' ' << c.up.z << ' '
-      << c.fov << ' ' << c.view_height;
+      << c.fov << ' ' << c.view_height << ' ' << name(r.integrator) << ' ' << r.max_bounces << ' ' << r.roulette_from << ' '
+      << r.noise_floor << ' ' << r.flush_denormals << ' ' << r.white << ' ' << r.gamma;
     for (const RandomSpheres& g : scene.random_spheres) s << ' ' << g.count;
-    return fnv1a(fnv1a(0xcbf29ce484222325ull, file), s.str());
+    std::uint64_t h = fnv1a(fnv1a(0xcbf29ce484222325ull, file), s.str());
+    // The meshes' files too: an OBJ edited between slices changes the pixels
+    // while the scene file stays the same.
+    for (const TriangleMesh* m : scene.meshes()) {
+        std::ifstream obj(m->path, std::ios::binary);
+        h = fnv1a(h, m->path);
+        h = fnv1a(h, std::string((std::istreambuf_iterator<char>(obj)), std::istreambuf_iterator<char>()));
+    }
+    return h;
 }
 
-void write_slice(const std::string& path, const Image& sums, const SliceInfo& info) {
-    write_image(path, sums, {info.white, info.gamma});
+void write_slice(const std::string& path, const Image& sums, SliceInfo info, const std::atomic<bool>* cancel) {
+    info.pixels = pixels_hash(sums);
+    write_image(path, sums, {info.white, info.gamma}, cancel);
     const std::string text = sidecar_text(info);
-    AtomicFile f(path + ".slice");
+    AtomicFile f(path + ".slice", cancel);
     f.write(text.data(), text.size());
     f.commit();
 }
 
-SliceInfo merge_slices(const std::vector<std::string>& inputs, const std::string& output) {
+SliceInfo merge_slices(const std::vector<std::string>& inputs, const std::string& output, const std::atomic<bool>* cancel) {
     if (inputs.empty()) throw InputError({"<command line>"}, "--merge: no slices given");
+    std::error_code ec;
+    for (const std::string& p : inputs)
+        for (const std::string& f : {p, p + ".slice"})
+            if (std::filesystem::equivalent(output, f, ec))
+                throw InputError({output}, "is " + f + ", one of the files being merged; choose another output name");
     std::vector<std::pair<SliceInfo, std::string>> slices;
-    for (const std::string& p : inputs) slices.emplace_back(read_sidecar(p), p);
+    for (const std::string& p : inputs) slices.emplace_back(read_sidecar(p, cancel), p);
     std::sort(slices.begin(), slices.end(), [](const auto& a, const auto& b) { return a.first.k < b.first.k; });
     const SliceInfo& first = slices.front().first;
     for (std::size_t j = 0; j < slices.size(); ++j) {
         const SliceInfo& i = slices[j].first;
         const std::string& p = slices[j].second;
-        if (i.scene != first.scene || i.n != first.n || i.spp != first.spp || i.width != first.width || i.height != first.height)
+        if (i.scene != first.scene || i.n != first.n || i.spp != first.spp || i.width != first.width || i.height != first.height ||
+            i.white != first.white || i.gamma != first.gamma)
             throw InputError({p}, "belongs to another render than " + slices.front().second +
                                       " (another scene, settings, size or slice count)");
         if (j > 0 && i.k == slices[j - 1].first.k) throw InputError({p}, "slice " + std::to_string(i.k) + " is given twice");
@@ -124,15 +172,31 @@ SliceInfo merge_slices(const std::vector<std::string>& inputs, const std::string
         }
         throw InputError({"<command line>"}, "--merge: missing slice(s) " + missing + " (of " + std::to_string(first.n) + ")");
     }
+    // The sum and one slice at a time, with the PNG's bytes: checked before allocating.
+    const std::uint64_t pixels = std::uint64_t(first.width) * std::uint64_t(first.height);
+    MemoryEstimate need;
+    need.image = pixels * 28;
+    need.scene = 64ull << 20;
+    check_memory(need, memory_limit(), slices.front().second + ".slice");
     Image total(first.width, first.height);
     for (const auto& [info, p] : slices) {
-        const Image part = read_pfm(p);
+        const Image part = read_pfm(p, cancel, pixels * 12);
         if (part.width != first.width || part.height != first.height)
             throw InputError({p}, "its image is not the size its sidecar names");
-        for (std::size_t i = 0; i < total.pixels.size(); ++i) total.pixels[i] += part.pixels[i];
+        if (pixels_hash(part) != info.pixels)
+            throw InputError({p}, "its pixels are not the ones its sidecar describes (was it rewritten, or written by two runs at once?)");
+        for (std::size_t i = 0; i < total.pixels.size(); ++i) {
+            const glm::vec3 v = part.pixels[i];
+            // Sums of radiance: finite and not negative, or the file is not a render's.
+            if (!(v.x >= 0.0f && v.y >= 0.0f && v.z >= 0.0f) || !std::isfinite(v.x + v.y + v.z))
+                throw InputError({p}, "pixel (" + std::to_string(i % std::size_t(first.width)) + ", " +
+                                          std::to_string(i / std::size_t(first.width)) + ") holds a negative, infinite or NaN sum");
+            total.pixels[i] += v;
+        }
+        if (cancel && cancel->load(std::memory_order_relaxed)) throw Cancelled();
     }
     for (glm::vec3& v : total.pixels) v /= float(first.spp);
-    write_image(output, total, {first.white, first.gamma});
+    write_image(output, total, {first.white, first.gamma}, cancel);
     return first;
 }
 

@@ -4,6 +4,7 @@
 // render takes: every sampler draws sample s the same way whatever the
 // range) to a PFM of linear sums, with a sidecar OUT.pfm.slice naming what it
 // belongs to; --merge joins the slices of one render into its image.
+#include <atomic>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -29,21 +30,27 @@ struct SliceInfo {
     std::uint64_t scene = 0;  // FNV-1a of the scene file's bytes and every setting that changes the image
     int k = 0, n = 0, first = 0, last = 0, spp = 0, width = 0, height = 0;
     float white = 1.0f, gamma = 2.2f;  // the PNG encoding of the merged image
+    std::uint64_t pixels = 0;  // FNV-1a of the PFM's floats: the sidecar and its PFM are one run's pair
 };
 
-// The scene's hash for SliceInfo::scene: its file and its settings after the
-// command line (size, samples, sampler, seed, depth, light sampling, camera,
-// structure-independent: the structure and threads do not change a pixel).
+// The scene's hash for SliceInfo::scene: its file, its meshes' files and
+// every setting after the command line that changes a pixel (size, samples,
+// sampler, seed, integrator and its bounds, depth, light sampling, camera,
+// tone map; not the structure and threads, which change no pixel).
 std::uint64_t scene_hash(const std::string& scene_path, const Scene& scene);
 
 // Writes sums (the slice's linear radiance sums) to path (.pfm) and the
-// sidecar path + ".slice", each whole or not at all.
-void write_slice(const std::string& path, const Image& sums, const SliceInfo& info);
+// sidecar path + ".slice" (with the sums' hash), each whole or not at all;
+// Cancelled when cancel is raised before both are written.
+void write_slice(const std::string& path, const Image& sums, SliceInfo info, const std::atomic<bool>* cancel = nullptr);
 
 // Reads the slices, refuses those that do not belong together (another
-// scene or settings, a missing or repeated slice, another size), adds their
-// sums in slice order and writes the mean to output (.png or .pfm).
-// Returns what it merged, for the message.
-SliceInfo merge_slices(const std::vector<std::string>& inputs, const std::string& output);
+// scene or settings, a missing or repeated slice, another size, a PFM that
+// is not its sidecar's), an output that is one of them, a malformed sidecar
+// or PFM (checked before allocating, then the memory check), a negative,
+// infinite or NaN sum; adds their sums in slice order and writes the mean to
+// output (.png or .pfm). Reads only regular files (a FIFO is refused, never
+// waited on) and polls cancel (Cancelled). Returns what it merged.
+SliceInfo merge_slices(const std::vector<std::string>& inputs, const std::string& output, const std::atomic<bool>* cancel = nullptr);
 
 }  // namespace rt::app

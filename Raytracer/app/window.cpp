@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <iostream>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <thread>
 #include <vector>
@@ -23,6 +24,7 @@
 #include "adaptive.h"
 #include "error.h"
 #include "image.h"
+#include "memory.h"
 #include "render.h"
 #include "scene_loader.h"
 #include "signals.h"
@@ -86,7 +88,10 @@ public:
     Preview(Scene& scene, const Options& o, std::string scene_path)
         : scene_(scene), o_(o), full_(scene.render), initial_camera_(scene.camera), file_camera_(scene.camera),
           scene_path_(std::move(scene_path)), file_stamp_(stamp()) {}
-    ~Preview() { stop(); }
+    ~Preview() {
+        stop_loading();
+        stop();
+    }
 
     int run();
     const RenderSettings& settings() const { return full_; }  // as last rendered (B, + and - change them)
@@ -110,8 +115,11 @@ private:
     };
     Stamp stamp() const;
     void reload_if_changed();
+    void start_loading();
+    void stop_loading();
+    void finish_loading();
     void size_texture();
-    void save(const std::string& path);
+    bool save(const std::string& path);
     void layout();
 
     Scene& scene_;
@@ -123,6 +131,17 @@ private:
     Stamp file_stamp_;
     Clock::time_point last_poll_;
     std::string load_error_;         // the located error of the last reload that failed, shown until the next save
+    // Live reload runs on its own thread, so that a slow load (a big mesh,
+    // millions of spheres) leaves the window responsive and Esc stops it.
+    std::thread loader_;
+    std::atomic<bool> load_cancel_{false}, load_done_{false};
+    std::optional<Scene> loaded_;     // the loader's result (read after join)
+    RenderSettings loaded_settings_;  // what it was prepared with
+    std::string loaded_error_;        // or why it failed
+    bool loading_ = false;
+    // The settings a key changed: a reload keeps these and takes the rest from the file.
+    bool chose_structure_ = false, chose_integrator_ = false, chose_spp_ = false, chose_light_samples_ = false,
+         chose_projection_ = false;
     sf::RenderWindow window_;
     sf::Texture texture_;
     sf::Sprite sprite_;
@@ -338,13 +357,15 @@ void Preview::update_title() {
     char buf[512];
     if (!load_error_.empty())
         std::snprintf(buf, sizeof buf, "raytracer: %s (the last good image is shown)", load_error_.c_str());
+    else if (loading_)
+        std::snprintf(buf, sizeof buf, "raytracer: %s | reloading the scene file | %s", scene_.name.c_str(), progress);
     char sampler[96];
     if (full_.noise > 0.0f)
         std::snprintf(sampler, sizeof sampler, "%s, noise %g: %.0f%% converged", name(full_.sampler), double(full_.noise),
                       100.0 * converged_.load());
     else
         std::snprintf(sampler, sizeof sampler, "%s", name(full_.sampler));
-    if (load_error_.empty())
+    if (load_error_.empty() && !loading_)
         std::snprintf(buf, sizeof buf, "raytracer: %s | %s | %s | %d light samples | %s | %.1f Mrays/s | %s/%s | %s | H: keys",
                       scene_.name.c_str(), name(full_.integrator), progress, full_.light_samples, sampler, mrays_.load(),
                       name(full_.structure), name(full_.bvh.builder), name(scene_.camera.projection));
@@ -354,7 +375,7 @@ void Preview::update_title() {
 // The render's own pixels at the scene's size, tone-mapped as headless (the
 // same PNG, byte for byte, once the render is complete); never the window's
 // overlays, letterbox or size. Mid-render it saves the samples done so far.
-void Preview::save(const std::string& path) {
+bool Preview::save(const std::string& path) {
     Image copy;
     bool coarse;
     {
@@ -373,8 +394,10 @@ void Preview::save(const std::string& path) {
         write_image(path, copy, {full_.white, full_.gamma});
         std::error_code ec;
         std::cout << "saved " << fs::absolute(path, ec).string() << " (" << what << ")" << std::endl;
+        return true;
     } catch (const InputError& e) {
         std::cerr << e.what() << std::endl;
+        return false;
     }
 }
 
@@ -409,6 +432,7 @@ void Preview::handle(const sf::Event& e) {
                     return;
                 case sf::Keyboard::O:
                     stop();
+                    chose_projection_ = true;
                     scene_.camera.projection = scene_.camera.projection == Projection::Perspective ? Projection::Orthographic
                                                                                                    : Projection::Perspective;
                     start(false);
@@ -416,12 +440,14 @@ void Preview::handle(const sf::Event& e) {
                 case sf::Keyboard::B:
                     stop();
                     full_.structure = Structure((int(full_.structure) + 1) % 3);
+                    chose_structure_ = true;
                     scene_.prepare(full_);
                     start(false);
                     return;
                 case sf::Keyboard::I:
                     stop();
                     full_.integrator = full_.integrator == Integrator::Whitted ? Integrator::Path : Integrator::Whitted;
+                    chose_integrator_ = true;
                     start(false);
                     return;
                 case sf::Keyboard::Add: case sf::Keyboard::Equal: case sf::Keyboard::Subtract: case sf::Keyboard::Hyphen:
@@ -429,6 +455,7 @@ void Preview::handle(const sf::Event& e) {
                 {
                     const bool more = e.key.code == sf::Keyboard::Add || e.key.code == sf::Keyboard::Equal;
                     full_.spp = more ? std::min(65536, full_.spp * 2) : std::max(1, full_.spp / 2);
+                    chose_spp_ = true;
                     // A progressive sampler's samples stay valid for more samples: go on from them.
                     start(false, more && progressive(full_.sampler));
                 }
@@ -437,6 +464,7 @@ void Preview::handle(const sf::Event& e) {
                     stop();
                     full_.light_samples = e.key.code == sf::Keyboard::RBracket ? std::min(4096, full_.light_samples * 2)
                                                                                : std::max(1, full_.light_samples / 2);
+                    chose_light_samples_ = true;
                     start(false);
                     return;
                 default: return;
@@ -474,10 +502,7 @@ void Preview::handle(const sf::Event& e) {
             return;
         case sf::Event::MouseWheelScrolled: {
             stop();
-            CameraSettings& c = scene_.camera;
-            const float f = std::pow(0.9f, e.mouseWheelScroll.delta);
-            c.position = c.look_at + (c.position - c.look_at) * f;
-            if (c.view_height > 0) c.view_height *= f;
+            zoom(scene_.camera, initial_camera_, std::pow(0.9f, e.mouseWheelScroll.delta));
             start(false);
             return;
         }
@@ -512,41 +537,109 @@ void Preview::size_texture() {
 }
 
 // Polled four times a second: the modification time and the size, which also
-// catch editors that save by writing a new file and renaming it over.
+// catch editors that save by writing a new file and renaming it over. A
+// change while a reload is still loading cancels it and loads again.
 void Preview::reload_if_changed() {
+    if (load_done_) finish_loading();
     const auto now = Clock::now();
     if (now - last_poll_ < std::chrono::milliseconds(250)) return;
     last_poll_ = now;
     const auto st = stamp();
     if (st == file_stamp_) return;
     file_stamp_ = st;
-    try {
-        Scene fresh = load_scene(scene_path_);
-        apply_options(o_, fresh);
-        const CameraSettings fresh_file_camera = fresh.camera;
-        const CameraSettings& was = file_camera_;
-        const bool camera_unchanged = fresh_file_camera.projection == was.projection && fresh_file_camera.position == was.position &&
-                                      fresh_file_camera.look_at == was.look_at && fresh_file_camera.up == was.up &&
-                                      fresh_file_camera.fov == was.fov && fresh_file_camera.view_height == was.view_height;
-        stop();
-        if (camera_unchanged) fresh.camera = scene_.camera;  // keep the orbit and the projection chosen here
-        else initial_camera_ = fresh.camera;
-        file_camera_ = fresh_file_camera;
-        const Structure chosen = full_.structure;  // B's and I's choices stay
-        const Integrator integrator = full_.integrator;
-        full_ = fresh.render;
-        full_.structure = chosen;
-        full_.integrator = integrator;
-        fresh.prepare(full_);
-        scene_ = std::move(fresh);
-        load_error_.clear();
-        size_texture();
-        std::cout << "reloaded " << scene_path_ << std::endl;
-        start(false);
-    } catch (const InputError& e) {
-        load_error_ = e.what();  // keep rendering (or showing) the last good scene
-        std::cerr << e.what() << std::endl;
+    stop_loading();
+    start_loading();
+}
+
+// The loader thread: load, apply the options, check memory as at start (the
+// current scene stays beside the new one until it is swapped in), prepare.
+// Every failure becomes the message shown over the last good image.
+void Preview::start_loading() {
+    // The settings it is prepared with: the file's (options applied), but
+    // what a key chose stays chosen.
+    struct Kept {
+        Structure structure;
+        Integrator integrator;
+        int spp, light_samples;
+        bool structure_chosen, integrator_chosen, spp_chosen, light_samples_chosen;
+    } kept{full_.structure, full_.integrator, full_.spp, full_.light_samples, chose_structure_, chose_integrator_, chose_spp_,
+           chose_light_samples_};
+    load_cancel_ = false;
+    load_done_ = false;
+    loaded_.reset();
+    loaded_error_.clear();
+    loading_ = true;
+    std::cout << "reloading " << scene_path_ << std::endl;
+    loader_ = std::thread([this, kept] {
+        try {
+            Scene fresh = load_scene(scene_path_, &load_cancel_);
+            apply_options(o_, fresh);
+            RenderSettings rs = fresh.render;
+            if (kept.structure_chosen) rs.structure = kept.structure;
+            if (kept.integrator_chosen) rs.integrator = kept.integrator;
+            if (kept.spp_chosen) rs.spp = kept.spp;
+            if (kept.light_samples_chosen) rs.light_samples = kept.light_samples;
+            fresh.render = rs;
+            check_memory(estimate_memory(fresh, true), memory_limit(), scene_path_);
+            fresh.prepare(rs, [this](const char*, double) {
+                if (load_cancel_ || cancel_flag()) throw Cancelled();
+            });
+            loaded_settings_ = rs;
+            loaded_.emplace(std::move(fresh));
+        } catch (const InputError& e) {
+            loaded_error_ = e.what();
+        } catch (const Cancelled&) {
+            loaded_error_.clear();  // stopped: by a newer save, Esc or a signal
+        } catch (const std::bad_alloc&) {
+            loaded_error_ = scene_path_ + ": error: out of memory while loading it; lower --spheres, the meshes' triangles, or --width and --height";
+        } catch (const std::exception& e) {
+            loaded_error_ = scene_path_ + ": error: " + e.what();
+        }
+        load_done_ = true;
+    });
+}
+
+void Preview::stop_loading() {
+    if (!loader_.joinable()) return;
+    load_cancel_ = true;
+    loader_.join();
+    load_done_ = false;
+    loading_ = false;
+    loaded_.reset();
+}
+
+// On the window's thread, once the loader is done: swap the new scene in.
+void Preview::finish_loading() {
+    loader_.join();
+    load_done_ = false;
+    loading_ = false;
+    if (!loaded_) {
+        if (!loaded_error_.empty()) {
+            load_error_ = loaded_error_;  // keep rendering (or showing) the last good scene
+            std::cerr << loaded_error_ << std::endl;
+        }
+        return;
     }
+    Scene& fresh = *loaded_;
+    const CameraSettings fresh_file_camera = fresh.camera;
+    const CameraSettings& was = file_camera_;
+    const bool camera_unchanged = fresh_file_camera.projection == was.projection && fresh_file_camera.position == was.position &&
+                                  fresh_file_camera.look_at == was.look_at && fresh_file_camera.up == was.up &&
+                                  fresh_file_camera.fov == was.fov && fresh_file_camera.view_height == was.view_height;
+    stop();
+    if (camera_unchanged) fresh.camera = scene_.camera;  // keep the orbit and the projection chosen here
+    else {
+        if (chose_projection_) fresh.camera.projection = scene_.camera.projection;
+        initial_camera_ = fresh.camera;
+    }
+    file_camera_ = fresh_file_camera;
+    full_ = loaded_settings_;
+    scene_ = std::move(fresh);
+    loaded_.reset();
+    load_error_.clear();
+    size_texture();
+    std::cout << "reloaded " << scene_path_ << std::endl;
+    start(false);
 }
 
 int Preview::run() {
@@ -593,7 +686,7 @@ int Preview::run() {
             thread_.join();
             upload();
             update_title();
-            if (!o_.output.empty()) save(o_.output);
+            if (!o_.output.empty() && !save(o_.output)) status = 1;  // as headless: a failed write is a failed run
             std::printf("first pass (1 spp) shown after %.3f s, last pass (%d spp) after %.3f s: the first came at %.1f %% of the whole\n", first_pass_seconds_.load(),
                         full_.spp, finished_seconds_, 100.0 * first_pass_seconds_.load() / std::max(1e-9, finished_seconds_));
             window_.close();
@@ -602,6 +695,7 @@ int Preview::run() {
         draw();
         window_.display();
     }
+    stop_loading();
     stop();
     return status;
 }

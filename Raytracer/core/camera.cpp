@@ -1,5 +1,6 @@
 #include "camera.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -70,6 +71,18 @@ void Camera::generate4(const glm::vec2* film, int count, Ray* out) const {
 
 float fov_from_focal_distance(float focal_distance, int height) {
     return 2.0f * std::atan(0.5f * float(height) / focal_distance) * 180.0f / std::numbers::pi_v<float>;
+}
+
+void zoom(CameraSettings& c, const CameraSettings& home, float f) {
+    const glm::vec3 offset = c.position - c.look_at;
+    const float d = glm::length(offset), d0 = glm::length(home.position - home.look_at);
+    if (!(d > 0.0f) || !(d0 > 0.0f) || !(f > 0.0f)) return;
+    const float to = std::clamp(d * f, 1e-3f * d0, 1e3f * d0);
+    c.position = c.look_at + offset * (to / d);
+    if (c.view_height > 0.0f) {
+        const float h0 = home.view_height > 0.0f ? home.view_height : c.view_height;
+        c.view_height = std::clamp(c.view_height * f, 1e-3f * h0, 1e3f * h0);
+    }
 }
 
 }  // namespace rt

@@ -47,4 +47,10 @@ private:
 // pixels from the eye gives an image `height` pixels tall (the original's model).
 float fov_from_focal_distance(float focal_distance, int height);
 
+// The window's wheel zoom: moves c.position toward c.look_at by factor f
+// (and scales c.view_height), kept within 1e-3 and 1e3 times home's
+// distance and view height: no number of clicks puts the eye on its look-at
+// point (a camera the loader refuses, an image gone black) or at infinity.
+void zoom(CameraSettings& c, const CameraSettings& home, float f);
+
 }  // namespace rt

@@ -16,6 +16,7 @@
 
 #include "atomic_file.h"
 #include "error.h"
+#include "input_file.h"
 
 namespace rt {
 
@@ -156,22 +157,55 @@ void write_image(const std::string& path, const Image& image, const ToneMap& tm,
     file.commit();
 }
 
-Image read_pfm(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw InputError({path}, "cannot open the PFM file");
-    std::string magic;
-    int w = 0, h = 0;
-    float scale = 0;
-    in >> magic >> w >> h >> scale;
-    in.get();  // the single whitespace byte before the raster
-    if (magic != "PF" || w <= 0 || h <= 0 || scale >= 0.0f)
-        throw InputError({path}, "not a little-endian 3-channel PFM file");
-    Image img(w, h);
+Image read_pfm(const std::string& path, const std::atomic<bool>* cancel, std::uint64_t max_bytes) {
+    InputFile in(path, "the PFM file", cancel);
+    // The header: "PF", width, height and scale, separated by whitespace,
+    // then one whitespace byte and the raster. Read byte by byte so its
+    // length is known: the raster must fill the rest of the file exactly.
+    std::string token[4];
+    std::uint64_t header = 0;
+    for (int k = 0; k < 4; ++k) {
+        int c = in.sbumpc();
+        ++header;
+        while (c == ' ' || c == '\n' || c == '\r' || c == '\t') c = in.sbumpc(), ++header;
+        while (c != EOF && !(c == ' ' || c == '\n' || c == '\r' || c == '\t') && token[k].size() < 32) {
+            token[k] += char(c);
+            c = in.sbumpc();
+            ++header;
+        }
+        if (c == EOF) break;  // the last token's whitespace byte is counted in header
+    }
+    in.check();
+    auto number = [](const std::string& t, double& v) {
+        char* end = nullptr;
+        v = std::strtod(t.c_str(), &end);
+        return !t.empty() && *end == '\0' && std::isfinite(v);
+    };
+    double w = 0, h = 0, scale = 0;
+    if (token[0] != "PF" || !number(token[1], w) || !number(token[2], h) || !number(token[3], scale) || w != std::floor(w) ||
+        h != std::floor(h) || w < 1 || h < 1 || w > 1e9 || h > 1e9 || !(scale < 0.0))
+        throw InputError({path}, "not a little-endian 3-channel PFM file (its header: 'PF', width, height, a negative scale)");
+    const std::uint64_t raster = std::uint64_t(w) * std::uint64_t(h) * 12;
+    if (in.size() < header || in.size() - header != raster)
+        throw InputError({path}, "the file has " + std::to_string(in.size() < header ? 0 : in.size() - header) + " bytes after its header, where " +
+                                     token[1] + " x " + token[2] + " pixels need " + std::to_string(raster) +
+                                     (in.size() - header < raster ? " (truncated?)" : " (more than one whitespace byte after the header?)"));
+    if (raster > max_bytes)
+        throw InputError({path}, "its " + token[1] + " x " + token[2] + " pixels are more than this program reads (" +
+                                     std::to_string(max_bytes >> 20) + " MB at most)");
+    Image img(static_cast<int>(w), static_cast<int>(h));
     std::vector<float> row(std::size_t(w) * 3);
-    for (int y = h - 1; y >= 0; --y) {
-        in.read(reinterpret_cast<char*>(row.data()), std::streamsize(row.size() * sizeof(float)));
-        if (!in) throw InputError({path}, "truncated PFM file");
-        for (int x = 0; x < w; ++x) img.at(x, y) = {row[3 * std::size_t(x)], row[3 * std::size_t(x) + 1], row[3 * std::size_t(x) + 2]};
+    for (int y = img.height - 1; y >= 0; --y) {
+        if (!in.read(row.data(), row.size() * sizeof(float))) {
+            in.check();
+            throw InputError({path}, "truncated PFM file");
+        }
+        if constexpr (std::endian::native == std::endian::big)
+            for (float& f : row) {
+                const std::uint32_t u = std::bit_cast<std::uint32_t>(f);
+                f = std::bit_cast<float>((u >> 24) | ((u >> 8) & 0xff00u) | ((u << 8) & 0xff0000u) | (u << 24));
+            }
+        for (int x = 0; x < img.width; ++x) img.at(x, y) = {row[3 * std::size_t(x)], row[3 * std::size_t(x) + 1], row[3 * std::size_t(x) + 2]};
     }
     return img;
 }

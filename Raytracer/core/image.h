@@ -2,6 +2,7 @@
 // Linear RGB image and its files. Writers go through AtomicFile: a failed or
 // interrupted write leaves no partial image and keeps the old one.
 #include <atomic>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -34,8 +35,11 @@ unsigned char encode_channel(float linear, const ToneMap& tm);
 // and Cancelled when cancel is raised before the file is complete.
 void write_image(const std::string& path, const Image& image, const ToneMap& tm, const std::atomic<bool>* cancel = nullptr);
 
-// Reads a PFM written by write_image (3 channels, little-endian). Throws InputError.
-Image read_pfm(const std::string& path);
+// Reads a PFM written by write_image (3 channels, little-endian), polling
+// cancel (Cancelled). Throws InputError, before allocating, for a header
+// whose raster does not fill the rest of the file exactly (truncated, or
+// extra bytes) or is over max_bytes; only a regular file is opened.
+Image read_pfm(const std::string& path, const std::atomic<bool>* cancel = nullptr, std::uint64_t max_bytes = UINT64_MAX);
 
 // True when write_image knows the path's extension.
 bool supported_image_extension(const std::string& path);

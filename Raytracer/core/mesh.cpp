@@ -56,11 +56,12 @@ void TriangleMesh::compute_normals() {
     }
 }
 
-void TriangleMesh::build(const BvhConfig& config) {
+void TriangleMesh::build(const BvhConfig& config, const ProgressFn& progress) {
     if (built_ && config_.builder == config.builder && config_.max_leaf == config.max_leaf && config_.bins == config.bins &&
         config_.traversal_cost == config.traversal_cost && config_.median_below == config.median_below)
         return;
     const std::size_t n = triangle_count();
+    if (progress) progress("building a mesh's BVH", 0.0);  // a signal raised while the mesh loaded stops here
     std::vector<Aabb> boxes(n);
     in_parts(n, config.threads, [&](std::size_t begin, std::size_t end) {
         for (std::size_t t = begin; t < end; ++t) {
@@ -69,7 +70,7 @@ void TriangleMesh::build(const BvhConfig& config) {
             boxes[t] = b.padded();
         }
     });
-    bvh = Bvh(boxes, config);
+    bvh = Bvh(boxes, config, progress);
     boxes = {};
     packed.resize(n);
     in_parts(n, config.threads, [&](std::size_t begin, std::size_t end) {

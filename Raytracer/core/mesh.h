@@ -25,6 +25,7 @@ struct TriangleMesh {
     std::vector<glm::vec3> normals;            // per vertex, unit, for smooth shading; empty until needed
     std::vector<std::uint32_t> indices;        // three per triangle; the outside is where (p1 - p0) x (p2 - p0) points
     std::size_t degenerate = 0;                // triangles dropped at load: a float cross product of exactly zero
+    std::size_t untriangulated = 0;            // triangles a polygon's ear clipping did not produce (n - 2 expected)
 
     std::size_t triangle_count() const { return indices.size() / 3; }
     // Angle-weighted vertex normals from the faces (Thuermer and Wuethrich),
@@ -32,7 +33,7 @@ struct TriangleMesh {
     void compute_normals();
     // Builds the BVH over the triangles with config, unless it was built with
     // an equal config before (instances share one build).
-    void build(const BvhConfig& config);
+    void build(const BvhConfig& config, const ProgressFn& progress = {});
     Aabb bounds() const;                       // object space, of the positions used by triangles
     std::size_t memory_bytes() const;          // positions, normals, indices, the packed triangles and the BVH
 
@@ -69,7 +70,7 @@ public:
     bool occluded(const Ray& ray, float tmax) const override;
     Aabb bounds() const override { return bounds_; }
     SurfacePoint surface(const Ray& ray, const Hit& hit) const override;
-    void prepare(const BvhConfig& config) override { mesh_->build(config); }
+    void prepare(const BvhConfig& config, const ProgressFn& progress = {}) override { mesh_->build(config, progress); }
 
     const TriangleMesh& mesh() const { return *mesh_; }
     const std::shared_ptr<TriangleMesh>& shared_mesh() const { return mesh_; }

@@ -7,6 +7,7 @@
 #include "aabb.h"
 #include "bvh_build.h"
 #include "hit.h"
+#include "progress.h"
 #include "ray.h"
 
 namespace rt {
@@ -35,7 +36,8 @@ public:
 
     // Builds what the object's own queries need (a mesh's BVH, with the
     // scene's builder settings); Scene::prepare() calls it before bounds().
-    virtual void prepare(const BvhConfig&) {}
+    // progress hears of a long build and may throw to stop it (progress.h).
+    virtual void prepare(const BvhConfig&, const ProgressFn& = {}) {}
 
     std::uint32_t material = 0;        // index into Scene::materials
     std::uint32_t light = no_light;    // index into Scene::area_lights when this surface emits

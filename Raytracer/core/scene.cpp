@@ -103,7 +103,7 @@ void Scene::prepare(const StructureParams& params, const ProgressFn& progress) {
     }
 
     const auto start = std::chrono::steady_clock::now();
-    for (const auto& o : objects_) o->prepare(params.bvh);  // a mesh's own BVH, before its bounds are read
+    for (const auto& o : objects_) o->prepare(params.bvh, progress);  // a mesh's own BVH, before its bounds are read
     direct_.clear();
     soa_ = {};
     others_.clear();

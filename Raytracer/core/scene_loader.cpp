@@ -320,7 +320,7 @@ void read_light(const Reader& r, Scene& scene) {
 
 }  // namespace
 
-Scene parse_scene(std::string_view text, const std::string& source) {
+Scene parse_scene(std::string_view text, const std::string& source, const std::atomic<bool>* cancel) {
     check_toml_depth(text, source);
     toml::table root;
     try {
@@ -391,7 +391,7 @@ Scene parse_scene(std::string_view text, const std::string& source) {
         std::string key = std::filesystem::weakly_canonical(p, ec).string();
         if (ec) key = p.string();
         std::shared_ptr<TriangleMesh>& mesh = meshes[key];
-        if (!mesh) mesh = load_obj(p.string(), r.loc(r.require("file")));
+        if (!mesh) mesh = load_obj(p.string(), r.loc(r.require("file")), cancel);
         Placement place;
         if (const toml::node* n = r.find("scale")) {
             if (n->is_number()) place.scale = glm::dvec3(r.real(*n, "scale"));
@@ -432,7 +432,7 @@ Scene parse_scene(std::string_view text, const std::string& source) {
     return scene;
 }
 
-Scene load_scene(const std::string& path) {
+Scene load_scene(const std::string& path, const std::atomic<bool>* cancel) {
     namespace fs = std::filesystem;
     std::error_code ec;
     const fs::file_status st = fs::status(path, ec);
@@ -444,7 +444,7 @@ Scene load_scene(const std::string& path) {
     if (!in) throw InputError({path}, std::string("cannot read the scene file: ") + std::strerror(errno));
     std::ostringstream text;
     text << in.rdbuf();
-    return parse_scene(text.str(), path);
+    return parse_scene(text.str(), path, cancel);
 }
 
 }  // namespace rt

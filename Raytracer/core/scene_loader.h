@@ -1,6 +1,7 @@
 #pragma once
 // Scene files: TOML (see scenes/README.md for every key). Every problem throws
 // InputError with the file, line and column, what is wrong and what is allowed.
+#include <atomic>
 #include <string>
 #include <string_view>
 
@@ -9,10 +10,11 @@
 namespace rt {
 
 // Reads and validates a scene file. The scene is not prepared: apply
-// overrides (counts, sizes) first, then call Scene::prepare().
-Scene load_scene(const std::string& path);
+// overrides (counts, sizes) first, then call Scene::prepare(). Mesh files
+// are read polling cancel: raised, it throws Cancelled.
+Scene load_scene(const std::string& path, const std::atomic<bool>* cancel = nullptr);
 
 // The same from text; `source` names it in error messages.
-Scene parse_scene(std::string_view text, const std::string& source);
+Scene parse_scene(std::string_view text, const std::string& source, const std::atomic<bool>* cancel = nullptr);
 
 }  // namespace rt
