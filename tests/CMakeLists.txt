@@ -17,6 +17,7 @@ add_executable(rt_tests
   test_mesh.cpp
   test_path.cpp
   test_fuzz_regressions.cpp
+  test_faults.cpp
 )
 target_link_libraries(rt_tests PRIVATE rtapp GTest::gtest_main rt_stb ZLIB::ZLIB)
 target_include_directories(rt_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

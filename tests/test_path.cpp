@@ -397,6 +397,65 @@ material = "red"
     }
 }
 
+// A lamp in a closed room (six planes) beside a sun 10^12 times as strong
+// outside it: by power alone the lamp's share, below float's 2^-24, was 0,
+// and the room rendered exactly black where Whitted lights it. Every light
+// keeps a share of at least 1/16 over the lights (LightPicker): the path
+// tracer's direct light equals Whitted's.
+TEST(Path, ALampBesideTheSunIsStillChosen) {
+    Scene s = test::scene_from(R"(
+[render]
+width = 8
+height = 8
+spp = 1024
+light_samples = 4
+[camera]
+position = [0, 1.5, -1.5]
+look_at = [0, 0, 0]
+[materials]
+white = { type = "diffuse", albedo = [0.7, 0.7, 0.7] }
+[[plane]]
+point = [0, 0, 0]
+normal = [0, 1, 0]
+material = "white"
+[[plane]]
+point = [0, 2, 0]
+normal = [0, -1, 0]
+material = "white"
+[[plane]]
+point = [-2, 0, 0]
+normal = [1, 0, 0]
+material = "white"
+[[plane]]
+point = [2, 0, 0]
+normal = [-1, 0, 0]
+material = "white"
+[[plane]]
+point = [0, 0, -2]
+normal = [0, 0, 1]
+material = "white"
+[[plane]]
+point = [0, 0, 2]
+normal = [0, 0, -1]
+material = "white"
+[[light]]
+position = [0, 1.8, 0]
+intensity = 1
+[[light]]
+position = [0, 50, 0]
+intensity = 1e12
+)");
+    RenderParams path = s.render, whitted = s.render;
+    path.integrator = Integrator::Path;
+    path.max_bounces = 0;
+    const Compare c = compare(s, path, whitted);
+    std::printf("  closed room: image means path %.5f, Whitted %.5f; largest |difference| %.2f standard errors\n", c.mean_path,
+                c.mean_whitted, c.max_z);
+    EXPECT_GT(c.mean_whitted, 0.01);
+    EXPECT_LT(c.max_z, 4.5);
+    EXPECT_NEAR(c.mean_path, c.mean_whitted, 0.05 * c.mean_whitted);
+}
+
 // Multiple importance sampling on a floor lit by one tiny bright sphere and
 // one huge dim rectangle, both sampled by area (direct light only:
 // max_bounces 1 and nothing above to bounce off). Light samples alone,

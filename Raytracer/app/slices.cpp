@@ -67,16 +67,16 @@ SliceInfo read_sidecar(const std::string& pfm, const std::atomic<bool>* cancel) 
     InputFile file(path, "the slice's sidecar", cancel);
     if (file.size() > 4096) throw InputError({path}, "not a raytracer slice sidecar (over 4 KB)");
     std::istream in(&file);
-    std::map<std::string, std::string> lines;
-    std::string line;
-    std::getline(in, line);
-    if (line != "raytracer slice") throw InputError({path, 1, 1}, "not a raytracer slice sidecar");
-    for (int n = 2; std::getline(in, line); ++n) {
-        const auto sp = line.find(' ');
-        if (sp == std::string::npos) throw InputError({path, n, 1}, "expected 'key values'");
-        lines[line.substr(0, sp)] = line.substr(sp + 1);
-    }
+    std::vector<std::string> text;
+    for (std::string line; std::getline(in, line);) text.push_back(line);
     file.check();
+    if (text.empty() || text[0] != "raytracer slice") throw InputError({path, 1, 1}, "not a raytracer slice sidecar");
+    std::map<std::string, std::string> lines;
+    for (std::size_t n = 1; n < text.size(); ++n) {
+        const auto sp = text[n].find(' ');
+        if (sp == std::string::npos) throw InputError({path, int(n) + 1, 1}, "expected 'key values'");
+        lines[text[n].substr(0, sp)] = text[n].substr(sp + 1);
+    }
     SliceInfo i;
     auto field = [&](const char* key) -> std::istringstream {
         const auto it = lines.find(key);

@@ -20,6 +20,14 @@ namespace rt {
 
 namespace {
 
+// The cancel flag of the render this thread works for (set by render_tile),
+// polled at every mirror and glass branch as well as per row: with
+// min_weight 0 a Whitted tree can hold 2^max_depth branches, and one pixel
+// would otherwise not return before the signal's user gave up.
+thread_local const std::atomic<bool>* branch_cancel = nullptr;
+
+bool branch_cancelled() { return branch_cancel && branch_cancel->load(std::memory_order_relaxed); }
+
 // trace(), and when first is given, the first intersection of ray_in
 // already made (scene.intersect's hit; a miss when !first->found()).
 glm::vec3 trace_from(const Scene& scene, const RenderParams& params, const Ray& ray_in, int depth, float weight,
@@ -53,7 +61,7 @@ glm::vec3 trace_from(const Scene& scene, const RenderParams& params, const Ray& 
             case MaterialKind::Diffuse:
                 return through * m.color * direct_light(scene, params, sp, key, media, stats);
             case MaterialKind::Reflective: {
-                if (depth >= params.max_depth) return glm::vec3(0.0f);
+                if (depth >= params.max_depth || branch_cancelled()) return glm::vec3(0.0f);
                 const float w = weight * std::max(m.color.x, std::max(m.color.y, m.color.z));
                 if (w < params.min_weight) return glm::vec3(0.0f);
                 RT_COUNT(stats, reflection, 1);
@@ -71,7 +79,7 @@ glm::vec3 trace_from(const Scene& scene, const RenderParams& params, const Ray& 
                     media = c.after;
                     continue;
                 }
-                if (depth >= params.max_depth) return glm::vec3(0.0f);
+                if (depth >= params.max_depth || branch_cancelled()) return glm::vec3(0.0f);
                 // Whitted's split: both rays, weighted by R and 1 - R; no random choice.
                 const float cos_i = -glm::dot(ray.dir, sp.ns);
                 const float eta = c.n1 / c.n2;
@@ -194,6 +202,11 @@ private:
 // values made two threads 1.7 times slower than one (false sharing).
 bool render_tile(const Scene& scene, const RenderParams params, const Camera cam, const Tile r, const int first, const int last,
                  Image& sums, Image* const image, const PassState pass, const std::atomic<bool>* const cancel, RayStats& stats) {
+    struct Polled {  // branch_cancel for this call, restored on every return
+        const std::atomic<bool>* was = branch_cancel;
+        explicit Polled(const std::atomic<bool>* c) { branch_cancel = c; }
+        ~Polled() { branch_cancel = was; }
+    } polled(cancel);
     auto active = [&](int x, int y) { return !pass.active || (*pass.active)[std::size_t(y) * std::size_t(params.width) + std::size_t(x)]; };
     for (int y = r.y0; y < r.y1; ++y) {
         if (cancel && cancel->load(std::memory_order_relaxed)) return false;
@@ -264,7 +277,8 @@ bool render_tile(const Scene& scene, const RenderParams params, const Camera cam
             if (image) image->at(x, y) = sum / float(last);
         }
     }
-    return true;
+    // Raised during the last row, the flag may have cut branches short: the tile is not done.
+    return !(cancel && cancel->load(std::memory_order_relaxed));
 }
 
 }  // namespace
