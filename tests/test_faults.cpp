@@ -8,15 +8,18 @@
 #include <sstream>
 #include <string>
 
+#include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 #ifndef _WIN32
 #include <sys/stat.h>
 #endif
 
+#include "camera.h"
 #include "error.h"
 #include "helpers.h"
 #include "image.h"
 #include "process.h"
+#include "scene_loader.h"
 #include "slices.h"
 
 namespace fs = std::filesystem;
@@ -287,4 +290,34 @@ TEST(Faults, NoiseMustBeANumber) {
         EXPECT_EQ(r.status, 1) << v;
         EXPECT_NE(r.err.find("--noise: must be a number in [0, 1e30]"), std::string::npos) << v << ": " << r.err;
     }
+}
+
+// Item 16: a point light's intensity x color overflowed to infinity (the PFM
+// full of +inf); area lights already refused the same product.
+TEST(Faults, APointLightsPowerMustBeAFloat) {
+    try {
+        parse_scene("[[light]]\nposition = [0, 0, 0]\nintensity = 1e30\ncolor = [1e30, 1, 1]\n", "t.toml");
+        ADD_FAILURE() << "accepted";
+    } catch (const InputError& e) {
+        EXPECT_EQ(e.loc().line, 3) << e.what();
+        EXPECT_NE(e.message().find("'intensity' x 'color' in [[light]] overflows 32-bit floats"), std::string::npos) << e.what();
+    }
+    EXPECT_NO_THROW(parse_scene("[[light]]\nposition = [0, 0, 0]\nintensity = 1e30\ncolor = [100, 1, 1]\n", "t.toml"));
+}
+
+// Item 21: about 800 wheel clicks put the camera on its look-at point (a
+// camera the loader refuses; the image went black). The zoom stays within
+// 1e-3 and 1e3 times the scene's distance however many clicks.
+TEST(Faults, TheZoomHasBounds) {
+    CameraSettings home;
+    home.position = {0, 0, -5};
+    CameraSettings c = home;
+    for (int i = 0; i < 5000; ++i) zoom(c, home, 0.9f);
+    EXPECT_NEAR(glm::length(c.position - c.look_at), 5e-3f, 1e-6f);
+    EXPECT_NO_THROW(Camera(c, 16, 16));
+    for (int i = 0; i < 20000; ++i) zoom(c, home, 1.0f / 0.9f);
+    EXPECT_NEAR(glm::length(c.position - c.look_at), 5e3f, 1.0f);
+    c.view_height = home.view_height = 2.0f;
+    for (int i = 0; i < 5000; ++i) zoom(c, home, 0.9f);
+    EXPECT_NEAR(c.view_height, 2e-3f, 1e-6f);
 }

@@ -4,6 +4,7 @@
 // sphere is partly below the horizon; both sampling strategies; the error's
 // slope against the sample count; the point-light limit; visibility.
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <vector>
 
@@ -213,6 +214,39 @@ TEST(AreaLights, SphereIrradianceMatchesTheConeFormulaAndAQuadrature) {
     for (LightStrategy st : strategies) {
         const Estimate e = estimate(s, sp, 64, st, 32, exact);
         EXPECT_NEAR(e.mean, exact, std::max(3.0 * e.stderr_, 2e-4 * exact)) << name(st);
+    }
+}
+
+// A sphere light's direct light at every scale: the same cone of light
+// (radius s, three radii above the point) gives the same irradiance, pi L / 9,
+// for s from 1 to 3e19. Before, it fell to 0 past about 3e18 with area
+// sampling (1 / area below float's normal range, then its area overflowing)
+// and 1e19 with solid-angle sampling (the squared distance overflowing),
+// while bounce rays still saw the light.
+TEST(AreaLights, ASphereLightsLightHoldsAtEveryScale) {
+    const SurfacePoint sp = point_at({0, 0, 0}, {0, 1, 0});
+    for (const LightStrategy strategy : {LightStrategy::Area, LightStrategy::SolidAngle}) {
+        double at_one = 0.0;
+        for (const double scale : {1.0, 1e10, 1e18, 1e19, 3e19}) {
+            char text[256];
+            std::snprintf(text, sizeof text, "[[light]]\ntype = \"sphere\"\ncenter = [0, %.17g, 0]\nradius = %.17g\nradiance = 9\n",
+                          3.0 * scale, scale);
+            const Scene s = test::scene_from(text);
+            RenderParams p;
+            RayStats st;
+            double e = 0.0;
+            const int n = 4096;
+            for (int j = 0; j < n; ++j) {
+                const std::uint64_t h = hash(std::uint64_t(j) * 7919 + 3, std::uint64_t(j));
+                const glm::vec2 u(to_unit_float(h), to_unit_float(mix64(h)));
+                e += double(sample_area_light(s, p, s.area_lights[0], sp, sp.p, u, strategy, Media{}, st).x);
+            }
+            e /= n;
+            if (scale == 1.0) at_one = e;
+            EXPECT_NEAR(e, at_one, 1e-3 * at_one) << name(strategy) << " at scale " << scale;
+            // pi L / 9 = pi: within the estimate's noise (area sampling wastes the far half).
+            EXPECT_NEAR(e, std::numbers::pi, 0.1) << name(strategy) << " at scale " << scale;
+        }
     }
 }
 

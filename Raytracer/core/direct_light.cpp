@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <cfloat>
 #include <cmath>
 #include <numbers>
 
@@ -47,6 +48,17 @@ glm::vec3 shadow_transmittance(const Scene& scene, const RenderParams& params, c
     return glm::vec3(0.0f);  // more than 64 surfaces: treated as blocked
 }
 
+namespace {
+
+// The light's area in double (a sphere's overflows float past radius 5e18).
+double area_of(const AreaLight& l) {
+    if (l.type == LightType::Rect) return double(l.rect->area());
+    const double r = double(l.sphere->radius);
+    return 4.0 * std::numbers::pi * r * r;
+}
+
+}  // namespace
+
 LightView::LightView(const AreaLight& l, const glm::vec3& p, LightStrategy strategy)
     : light(l), area(strategy == LightStrategy::Area) {
     if (area) return;
@@ -66,10 +78,20 @@ float LightView::pdf(const glm::vec3& p, const glm::vec3& q, const glm::vec3& nq
     }
     const glm::vec3 to = q - p;
     const float d2 = glm::dot(to, to);
-    const float cos_l = std::fabs(glm::dot(nq, to)) / std::sqrt(d2);
     const float per_area = light.type == LightType::Rect ? 1.0f / light.rect->area() : 1.0f / light.sphere->area();
-    const float pdf = per_area * d2 / cos_l;
-    return d2 > 0.0f && pdf < INFINITY ? pdf : 0.0f;
+    if (per_area >= FLT_MIN && d2 < INFINITY) {
+        const float cos_l = std::fabs(glm::dot(nq, to)) / std::sqrt(d2);
+        const float pdf = per_area * d2 / cos_l;
+        return d2 > 0.0f && pdf < INFINITY ? pdf : 0.0f;
+    }
+    // In double where float fails: at a sphere light of radius 3e18 and more
+    // 1 / area is below float's normal range (flushed to 0 in the render
+    // threads), its area overflows past 5e18, the squared distance past 1.8e19.
+    const glm::dvec3 dto = glm::dvec3(q) - glm::dvec3(p);
+    const double dd2 = glm::dot(dto, dto);
+    const double cos_l = std::fabs(glm::dot(glm::dvec3(nq), dto)) / std::sqrt(dd2);
+    const float pdf = float(dd2 / (area_of(light) * cos_l));
+    return dd2 > 0.0 && pdf < INFINITY ? pdf : 0.0f;
 }
 
 glm::vec3 sample_light_view(const Scene& scene, const RenderParams& params, const LightView& view, const SurfacePoint& sp,
@@ -77,16 +99,26 @@ glm::vec3 sample_light_view(const Scene& scene, const RenderParams& params, cons
                             float* cos_out) {
     if (pdf_out) *pdf_out = 0.0f;
     const ShapeSample s = view.sample(u);
-    if (!(s.pdf > 0.0f)) return glm::vec3(0.0f);
+    if (!(s.pdf > 0.0f) && !view.area) return glm::vec3(0.0f);
     const glm::vec3 to = s.p - sp.p;
     const float d2 = glm::dot(to, to);
-    if (!(d2 > 0.0f)) return glm::vec3(0.0f);
-    const glm::vec3 wi = to / std::sqrt(d2);
+    glm::vec3 wi;
+    if (d2 < INFINITY) {
+        if (!(d2 > 0.0f)) return glm::vec3(0.0f);
+        wi = to / std::sqrt(d2);
+    } else {  // in double past 1.8e19, where the squared distance overflows float
+        const glm::dvec3 dto = glm::dvec3(s.p) - glm::dvec3(sp.p);
+        wi = glm::vec3(dto / glm::length(dto));
+    }
     const float cos_s = glm::dot(sp.ns, wi);
     if (cos_s <= 0.0f) return glm::vec3(0.0f);  // below the horizon
     const float cos_l = -glm::dot(s.n, wi);
     if (cos_l == 0.0f || (cos_l < 0.0f && !view.light.two_sided)) return glm::vec3(0.0f);  // its back
-    const float pdf = view.area ? s.pdf * d2 / std::fabs(cos_l) : s.pdf;  // per steradian
+    // Per steradian. Area sampling's density comes from LightView::pdf
+    // where float cannot hold it (1 / area below float's normal range, or
+    // the squared distance overflowing): in double there.
+    float pdf = s.pdf;
+    if (view.area) pdf = s.pdf >= FLT_MIN && d2 < INFINITY ? s.pdf * d2 / std::fabs(cos_l) : view.pdf(sp.p, s.p, s.n);
     if (!(pdf < INFINITY)) return glm::vec3(0.0f);
     if (pdf_out) *pdf_out = pdf;
     if (cos_out) *cos_out = cos_s;
@@ -106,6 +138,13 @@ bool light_shadow_ray(const glm::vec3& origin, const ShapeSample& s, float cos_l
     const glm::vec3 target = offset_origin(s.p, cos_l > 0.0f ? s.n : -s.n, s.err);
     const glm::vec3 path = target - origin;
     const float length = glm::length(path);
+    if (!(length < INFINITY)) {  // in double past 1.8e19, where the squared length overflows float
+        const glm::dvec3 dpath = glm::dvec3(target) - glm::dvec3(origin);
+        const double dlength = glm::length(dpath);
+        tmax = float(dlength * (1.0 - 0x1p-18));
+        ray = {origin, glm::vec3(dpath / dlength)};
+        return tmax > 0.0f && tmax < INFINITY;
+    }
     tmax = length * (1.0f - 0x1p-18f);
     if (!(tmax > 0.0f)) return false;
     ray = {origin, path / length};

@@ -285,6 +285,9 @@ void read_light(const Reader& r, Scene& scene) {
         l.position = r.vec3("position");
         l.intensity = r.non_negative("intensity", PointLight{}.intensity);
         l.color = r.color("color", glm::vec3(1.0f), 1e30f);
+        const glm::vec3 e = l.intensity * l.color;  // what the renderer multiplies, as area lights' radiance x color
+        if (!std::isfinite(e.x) || !std::isfinite(e.y) || !std::isfinite(e.z))
+            r.fail_at("intensity", "'intensity' x 'color' in [[light]] overflows 32-bit floats");
         scene.lights.push_back(l);
         return;
     }
