@@ -18,6 +18,7 @@
 #include "error.h"
 #include "helpers.h"
 #include "image.h"
+#include "memory.h"
 #include "process.h"
 #include "scene_loader.h"
 #include "slices.h"
@@ -321,3 +322,40 @@ TEST(Faults, TheZoomHasBounds) {
     for (int i = 0; i < 5000; ++i) zoom(c, home, 0.9f);
     EXPECT_NEAR(c.view_height, 2e-3f, 1e-6f);
 }
+
+// Item 18: the memory check counted a mesh as one object (a 2M-triangle mesh
+// is about 360 MB) and over a limit the message was the unlocated "out of
+// memory; lower --spheres or --width and --height".
+TEST(Faults, TheMemoryCheckCountsTriangles) {
+    Scene s = parse_scene("[materials]\nm = {}\n[[mesh]]\nfile = \"" + source_path("scenes/models/spot.obj") +
+                              "\"\nmaterial = \"m\"\n[[mesh]]\nfile = \"" + source_path("scenes/models/spot.obj") + "\"\nmaterial = \"m\"\n",
+                          "spots.toml");
+    const MemoryEstimate e = estimate_memory(s, false);
+    EXPECT_EQ(e.triangles, s.meshes()[0]->triangle_count()) << "one file, two instances: its triangles once";
+    EXPECT_GE(e.scene, e.triangles * 100);
+    try {
+        check_memory(e, {1 << 20, "under a test limit"}, "spots.toml");
+        ADD_FAILURE() << "no error";
+    } catch (const InputError& err) {
+        EXPECT_NE(std::string(err.what()).find("the meshes' triangles (" + std::to_string(e.triangles)), std::string::npos) << err.what();
+    }
+    try {
+        check_mesh_memory(1000000, 0, 0, 2000000, {100u << 20, "under a test limit"}, "grid.obj");
+        ADD_FAILURE() << "no error";
+    } catch (const InputError& err) {
+        EXPECT_EQ(err.loc().file, "grid.obj");
+        EXPECT_NE(err.message().find("loading this mesh needs about"), std::string::npos) << err.what();
+    }
+}
+
+#if !defined(_WIN32) && !defined(__SANITIZE_ADDRESS__)
+// Item 18: --threads 1024 under an address-space limit said only "Resource
+// temporarily unavailable". (AddressSanitizer reserves terabytes: not under it.)
+TEST(Faults, TooManyThreadsSaysWhatToLower) {
+    const fs::path d = temp_dir();
+    const Result r = run("bunny --headless --threads 1024 --width 8 --height 8 -o " + quoted(d / "b.png"), d, "ulimit -v 2000000; ");
+    EXPECT_EQ(r.status, 1);
+    EXPECT_NE(r.err.find("bunny.toml: error: cannot start another thread"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("lower --threads"), std::string::npos) << r.err;
+}
+#endif

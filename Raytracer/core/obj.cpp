@@ -10,6 +10,7 @@
 #include <tiny_obj_loader.h>
 
 #include "input_file.h"
+#include "memory.h"
 
 namespace rt {
 
@@ -190,6 +191,7 @@ std::shared_ptr<TriangleMesh> load_obj(const std::string& path, const FileLoc& n
     if (fs::is_directory(st)) throw InputError(named_at, "the mesh file " + path + " is a folder");
     if (!fs::is_regular_file(st)) throw InputError(named_at, "the mesh file " + path + " is not a regular file");
     const Scan scan = scan_file(path, named_at, cancel);
+    check_mesh_memory(scan.vertex_line.size(), scan.normal_line.size(), scan.texcoords, scan.triangles, memory_limit(), path);
 
     // The second pass: tinyobjloader reads from our stream, with no material
     // reader, so it opens no other file ('mtllib' is skipped: the scene gives
