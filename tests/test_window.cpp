@@ -36,7 +36,8 @@ fs::path temp_dir(const std::string& name) {
     return d;
 }
 
-const std::string app = "\"" RT_APP_PATH "\"";
+// This build's program, or RT_APP's (to run these tests against another build).
+const std::string app = "\"" + std::string(std::getenv("RT_APP") && *std::getenv("RT_APP") ? std::getenv("RT_APP") : RT_APP_PATH) + "\"";
 // Each test starts its search for a free display elsewhere, so that tests
 // running in parallel do not race for the same server number.
 std::string xvfb(int first_display) {
@@ -63,9 +64,10 @@ long differing(const fs::path& a, const fs::path& b) {
 // stderr to d/log.txt), waits for its window ($w in steps), runs the shell
 // steps, then `after` (by default: wait for it to exit, whose status the
 // shell then returns).
+// limit: shell commands run before the program in its own subshell (a ulimit).
 int drive(const fs::path& d, int display, const std::string& args, const std::string& steps,
-          const std::string& after = "wait $pid\n") {
-    std::ofstream(d / "drive.sh") << "cd \"" + d.string() + "\"\n" + app + " " + args + " > log.txt 2>&1 & pid=$!\n"
+          const std::string& after = "wait $pid\n", const std::string& limit = "") {
+    std::ofstream(d / "drive.sh") << "cd \"" + d.string() + "\"\n(" + limit + "exec " + app + " " + args + ") > log.txt 2>&1 & pid=$!\n"
                                      "w=$(timeout 20 xdotool search --sync --onlyvisible --name raytracer | head -n 1)\n" +
                                          steps + after;
     return sh(xvfb(display) + "bash \"" + (d / "drive.sh").string() + "\"");
@@ -364,3 +366,114 @@ TEST(Window, AdaptiveSamplingAsHeadless) {
     ASSERT_EQ(sh(app + " " + args + " --headless --output \"" + (d / "headless.png").string() + "\" > /dev/null"), 0);
     EXPECT_EQ(differing(d / "cornell-window.png", d / "headless.png"), 0);
 }
+
+namespace {
+
+// Shell steps for drive(): wait (up to 60 s, polling) until the log or the
+// window's title holds a text; "ok" or "timeout" goes to file.
+std::string until_log(const std::string& text, const std::string& file) {
+    return "if timeout 60 bash -c 'until grep -qF -- \"" + text + "\" log.txt; do sleep 0.05; done'; then echo ok > " + file +
+           "; else echo timeout > " + file + "; fi\n";
+}
+std::string until_title(const std::string& text, const std::string& file) {
+    return "if timeout 60 bash -c 'until xdotool getwindowname '$w' | grep -qF -- \"" + text +
+           "\"; do sleep 0.05; done'; then echo ok > " + file + "; else echo timeout > " + file + "; fi\n"
+           "xdotool getwindowname $w >> " + file + "\n";
+}
+bool ok(const fs::path& file) { return rt::test::read_text(file).rfind("ok", 0) == 0; }
+
+const char* const lit_scene = "[render]\nwidth = 48\nheight = 36\nspp = 1\n[camera]\nposition = [0, 0, -5]\n[materials]\nm = {}\n"
+                              "[[sphere]]\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"m\"\n[[light]]\nposition = [0, 2, -5]\n";
+
+}  // namespace
+
+// Issue 21, item 11: a reload took the window's integrator over the file's,
+// though I was never pressed (saving integrator = "path" kept rendering
+// Whitted). The file's value wins until the key is pressed; then the key's.
+TEST(Window, AReloadTakesTheFilesSettingsUnlessAKeyChoseThem) {
+    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    const fs::path d = temp_dir("reload_integrator");
+    std::ofstream(d / "live.toml") << std::string(lit_scene);
+    std::ofstream(d / "path.toml") << std::string(lit_scene).replace(0, 8, "[render]\nintegrator = \"path\"");
+    std::ofstream(d / "path2.toml") << std::string(lit_scene).replace(0, 8, "[render]\nintegrator = \"path\"\nseed = 3");
+    ASSERT_EQ(drive(d, 260, "live.toml",
+        until_title("| whitted |", "t0.txt") +
+        "mv path.toml live.toml\n" + until_log("reloaded", "r1.txt") + until_title("| path |", "t1.txt") +
+        "xdotool windowfocus --sync $w key i\n" + until_title("| whitted |", "t2.txt") +
+        "mv path2.toml live.toml\n" + "if timeout 60 bash -c 'until [ $(grep -c reloaded log.txt) -ge 2 ]; do sleep 0.05; done'; then echo ok > r2.txt; fi\n" +
+        until_title("| whitted |", "t3.txt") +
+        "xdotool windowfocus --sync $w key Escape\n"),
+              0);
+    for (const char* f : {"t0.txt", "r1.txt", "t1.txt", "t2.txt", "r2.txt", "t3.txt"})
+        EXPECT_TRUE(ok(d / f)) << f << ": " << rt::test::read_text(d / f) << rt::test::read_text(d / "log.txt");
+}
+
+#if !defined(__SANITIZE_ADDRESS__)
+// Item 2: a reload that the memory check refuses headless killed the window
+// (std::bad_alloc escaped, exit 1); now it is refused as at start, and the
+// refusal is shown over the last good image. (Under an address-space limit:
+// not with AddressSanitizer, which reserves terabytes.)
+TEST(Window, AReloadTooBigForMemoryIsRefusedInTheWindow) {
+    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    const fs::path d = temp_dir("reload_memory");
+    std::ofstream(d / "live.toml") << lit_scene;
+    std::ofstream(d / "big.toml") << lit_scene << "[[random_spheres]]\ncount = 100000000\nmin = [0, 0, 0]\nmax = [1, 1, 1]\n"
+                                                  "radius = 0.001\nmaterial = \"m\"\n";
+    const int status = drive(d, 270, "live.toml",
+        until_title("| whitted |", "t0.txt") + "mv big.toml live.toml\n" + until_title("this render needs about", "t1.txt") +
+        "xdotool windowfocus --sync $w key Escape\n",
+        "wait $pid; echo $? > status.txt\n", "ulimit -v 4000000; ");
+    ASSERT_EQ(status, 0);
+    EXPECT_TRUE(ok(d / "t1.txt")) << rt::test::read_text(d / "t1.txt") << rt::test::read_text(d / "log.txt");
+    EXPECT_EQ(rt::test::read_text(d / "status.txt"), "0\n") << rt::test::read_text(d / "log.txt");
+}
+#endif
+
+// Item 2: a reload loaded and prepared on the window's thread: a slow one
+// (millions of spheres, a big mesh) froze the window and Esc went unread
+// until it finished. Now it runs beside the window: Esc stops it.
+TEST(Window, EscapeStopsASlowReload) {
+    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    const fs::path d = temp_dir("reload_slow");
+    std::ofstream(d / "live.toml") << lit_scene;
+    std::ofstream(d / "slow.toml") << lit_scene << "[[random_spheres]]\ncount = 5000000\nmin = [0, 0, 0]\nmax = [1, 1, 1]\n"
+                                                   "radius = 0.001\nmaterial = \"m\"\n";
+    const int status = drive(d, 280, "live.toml",
+        until_title("| whitted |", "t0.txt") + "mv slow.toml live.toml\n" + until_log("reloading", "r.txt") +
+        "xdotool windowfocus --sync $w key Escape\n",
+        "wait $pid; echo $? > status.txt\n");
+    ASSERT_EQ(status, 0);
+    const std::string log = rt::test::read_text(d / "log.txt");
+    EXPECT_TRUE(ok(d / "r.txt")) << log;
+    EXPECT_EQ(rt::test::read_text(d / "status.txt"), "0\n") << log;
+    EXPECT_EQ(log.find("reloaded"), std::string::npos) << "the window waited for the reload to finish: " << log;
+}
+
+// Item 13: with a display, an error in --merge or --slice opened the
+// blocking error window, and a batch job hung. Headless work never opens one.
+TEST(Window, BatchWorkNeverOpensAWindow) {
+    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    const fs::path d = temp_dir("batch");
+    std::ofstream(d / "run.sh") << "cd \"" + d.string() + "\"\n"
+                                   "timeout 60 " + app + " --merge missing.pfm --output m.png; echo $? > merge.txt\n"
+                                   "timeout 60 " + app + " cornell --slice 1/2 --output s.png; echo $? > slice.txt\n";
+    ASSERT_EQ(sh(xvfb(290) + "bash \"" + (d / "run.sh").string() + "\" > /dev/null 2>&1"), 0);
+    EXPECT_EQ(rt::test::read_text(d / "merge.txt"), "1\n") << "124: it waited in a window";
+    EXPECT_EQ(rt::test::read_text(d / "slice.txt"), "1\n") << "124: it waited in a window";
+}
+
+#ifndef _WIN32
+// Item 14: --exit-when-done --output exited 0 when the final save failed
+// (here a full disk: RLIMIT_FSIZE with SIGXFSZ ignored); headless exits 1.
+TEST(Window, AFailedFinalSaveExitsOne) {
+    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    const fs::path d = temp_dir("save_fails");
+    std::ofstream(d / "run.sh") << "cd \"" + d.string() + "\"\n"
+                                   "(trap '' XFSZ; ulimit -f 40; exec timeout 60 " + app +
+                                       " original --width 96 --height 96 --spp 1 --spheres 5 --exit-when-done --output x.pfm) > log.txt 2>&1\n"
+                                   "echo $? > status.txt\n";
+    ASSERT_EQ(sh(xvfb(300) + "bash \"" + (d / "run.sh").string() + "\" > /dev/null 2>&1"), 0);
+    EXPECT_EQ(rt::test::read_text(d / "status.txt"), "1\n") << rt::test::read_text(d / "log.txt");
+    EXPECT_NE(rt::test::read_text(d / "log.txt").find("File too large"), std::string::npos) << rt::test::read_text(d / "log.txt");
+}
+#endif
