@@ -10,7 +10,7 @@ endif()
 
 option(RT_STATS "Count rays, box tests and object tests (costs < 3 % of render time)" ON)
 option(RT_BUILD_TESTS "Build the GoogleTest suite" ON)
-option(RT_FUZZ "Build the libFuzzer target tests/fuzz (Clang only; see scripts/fuzz.sh)" OFF)
+option(RT_FUZZ "Build the libFuzzer targets tests/fuzz (Clang only; see scripts/fuzz.sh)" OFF)
 option(RT_NATIVE "Compile for this machine's CPU (-march=native); off keeps the binary portable" OFF)
 
 # Images are bit-identical across instruction sets: no fused multiply-add

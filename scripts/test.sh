@@ -6,7 +6,8 @@
 #                          built for this CPU (RT_NATIVE=ON, -march=native),
 #                          and under AddressSanitizer + UndefinedBehaviorSanitizer;
 #                          the preview under ThreadSanitizer (scripts/tsan.sh);
-#                          and 60 s of fuzzing the scene loader (scripts/fuzz.sh).
+#                          60 s of fuzzing the scene loader with its OBJ files
+#                          and 30 s of --merge's readers (scripts/fuzz.sh).
 #                          CI runs this form (.ci/run): about 12 minutes on 2 cores.
 set -euo pipefail
 usage="Usage: scripts/test.sh [--ci]  the Release suite; --ci adds the Debug, RT_STATS=OFF, ASan+UBSan, TSan and fuzz jobs"
@@ -19,7 +20,7 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 ci=0
 [ "${1:-}" = "--ci" ] && ci=1
 extra=()
-[ "$ci" = 1 ] && extra=(clang libembree-dev)  # Embree stays optional; CI builds and smoke-tests bench/rtpeer with it
+[ "$ci" = 1 ] && extra=(clang libclang-rt-dev libembree-dev)  # Embree stays optional; CI builds and smoke-tests bench/rtpeer with it
 "$root/scripts/setup.sh" xvfb xauth xdotool python3 python3-matplotlib desktop-file-utils "${extra[@]}"
 ctest --test-dir "$root/build" --output-on-failure --parallel 2
 [ "$ci" = 1 ] || exit 0
@@ -62,5 +63,5 @@ asan_suite() (
 )
 job "ASan + UBSan suite" asan_suite
 job "TSan preview" bash "$root/scripts/tsan.sh"
-job "fuzz 60 s" bash "$root/scripts/fuzz.sh" 60
+job "fuzz 60 + 30 s" bash "$root/scripts/fuzz.sh" 60
 echo "ci: $jobs_passed passed, 0 failed"

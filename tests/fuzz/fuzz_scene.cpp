@@ -1,4 +1,4 @@
-// libFuzzer target for the scene loader (scripts/fuzz.sh builds and runs it).
+// libFuzzer target for the scene loader, OBJ files included (scripts/fuzz.sh builds and runs it).
 #include <cstddef>
 #include <cstdint>
 
