@@ -60,6 +60,24 @@ long differing(const fs::path& a, const fs::path& b) {
 }
 
 
+// Shell functions for the steps: each waits (polling, 60 s at most) for a
+// condition and notes a timeout in waits.txt, which the tests check is empty.
+//   rendered N   until N renders have finished ("rendered" lines in the log;
+//                one per full render, none for coarse passes)
+//   saved N      until N saves are done
+//   logged TEXT  until the log holds TEXT
+//   titled TEXT  until the window's title holds TEXT
+const std::string waits = R"(count() { grep -c -- "$1" log.txt 2>/dev/null || true; }
+poll() { for i in $(seq 1200); do if eval "$1"; then return 0; fi; sleep 0.05; done; echo "timeout: $2" >> waits.txt; return 1; }
+rendered() { poll "[ \$(count ^rendered) -ge $1 ]" "rendered $1"; }
+saved() { poll "[ \$(count ^saved) -ge $1 ]" "saved $1"; }
+logged() { local t=$1; poll 'grep -qF -- "$t" log.txt' "logged $1"; }
+titled() { local t=$1; poll 'xdotool getwindowname $w | grep -qF -- "$t"' "titled $1"; }
+)";
+
+// No wait of the steps timed out.
+void expect_no_timeouts(const fs::path& d) { EXPECT_EQ(rt::test::read_text(d / "waits.txt"), "") << rt::test::read_text(d / "log.txt"); }
+
 // Runs the program with args in folder d on an Xvfb display (stdout and
 // stderr to d/log.txt), waits for its window ($w in steps), runs the shell
 // steps, then `after` (by default: wait for it to exit, whose status the
@@ -67,7 +85,7 @@ long differing(const fs::path& a, const fs::path& b) {
 // limit: shell commands run before the program in its own subshell (a ulimit).
 int drive(const fs::path& d, int display, const std::string& args, const std::string& steps,
           const std::string& after = "wait $pid\n", const std::string& limit = "") {
-    std::ofstream(d / "drive.sh") << "cd \"" + d.string() + "\"\n(" + limit + "exec " + app + " " + args + ") > log.txt 2>&1 & pid=$!\n"
+    std::ofstream(d / "drive.sh") << "cd \"" + d.string() + "\"\n" + waits + "(" + limit + "exec " + app + " " + args + ") > log.txt 2>&1 & pid=$!\n"
                                      "w=$(timeout 20 xdotool search --sync --onlyvisible --name raytracer | head -n 1)\n" +
                                          steps + after;
     return sh(xvfb(display) + "bash \"" + (d / "drive.sh").string() + "\"");
@@ -119,7 +137,7 @@ TEST(Window, EscapeMidRenderExitsWithinASecond) {
         app + " original --structure none --spp 256 > \"" + (d / "log.txt").string() + "\" 2>&1 & pid=$!\n"
         "w=$(timeout 20 xdotool search --sync --onlyvisible --name raytracer | head -n 1)\n"
         "[ -n \"$w\" ] || { kill $pid; echo nowindow > \"" + (d / "result.txt").string() + "\"; exit 0; }\n"
-        "sleep 1\n"
+        "for i in $(seq 1200); do xdotool getwindowname $w | grep -q '/256 spp' && break; sleep 0.05; done\n"  // rendering
         "t0=$(date +%s%N)\n"
         "xdotool mousemove --window $w 20 20 windowfocus --sync $w key Escape\n"
         "wait $pid; rc=$?\n"
@@ -165,13 +183,13 @@ TEST(Window, SaveMidRenderHasNoOverlays) {
     const fs::path d = temp_dir("overlay");
     std::ofstream(d / "grey.toml") << "[render]\nwidth = 300\nheight = 200\nspp = 65536\nbackground = [0.2, 0.2, 0.2]\n";
     ASSERT_EQ(drive(d, 190, "grey.toml",
-        "sleep 0.4\n"
+        "titled '/65536 spp'\n"
         "xdotool mousemove --window $w 20 20 windowfocus --sync $w key h\n"
-        "sleep 0.2\n"
-        "xdotool windowfocus --sync $w key s\n"
-        "sleep 0.4\n"
+        "xdotool windowfocus --sync $w key s\n"  // after h: keys are handled in order
+        "saved 1\n"
         "xdotool windowfocus --sync $w key Escape\n"),
               0);
+    expect_no_timeouts(d);
     const std::string log = rt::test::read_text(d / "log.txt");
     EXPECT_NE(log.find("grey-window.png (mid-render: "), std::string::npos) << log;
     int w, h, n;
@@ -194,16 +212,17 @@ TEST(Window, CResetsTheCameraAndTheWindowIsCentred) {
     const fs::path d = temp_dir("reset");
     const std::string args = "default --width 320 --height 180 --spp 1";
     ASSERT_EQ(drive(d, 210, args,
-        "sleep 0.3\n"
+        "rendered 1\n"
         "xdotool getwindowgeometry $w > geometry.txt\n"
         "xdotool mousemove --window $w 100 100 mousedown 1 mousemove --window $w 160 110 mousemove --window $w 220 120 mouseup 1\n"
-        "sleep 0.3\n"
+        "rendered 2\n"  // the full render after the drag
         "xdotool windowfocus --sync $w key c\n"
-        "sleep 0.5\n"
+        "rendered 3\n"
         "xdotool windowfocus --sync $w key s\n"
-        "sleep 0.3\n"
+        "saved 1\n"
         "xdotool windowfocus --sync $w key Escape\n"),
               0);
+    expect_no_timeouts(d);
     ASSERT_EQ(sh(app + " " + args + " --headless --output \"" + (d / "headless.png").string() + "\" > /dev/null"), 0);
     EXPECT_EQ(differing(d / "default-window.png", d / "headless.png"), 0) << "the camera did not return";
     // "Position: X,Y (screen: 0)" and "Geometry: WxH".
@@ -225,20 +244,21 @@ TEST(Window, BracketsChangeTheLightSamples) {
     const fs::path d = temp_dir("brackets");
     const std::string args = "default --width 96 --height 54 --spp 1";
     ASSERT_EQ(drive(d, 220, args + " --light-samples 2",
-        "sleep 0.3\n"
+        "rendered 1\n"
         "xdotool getwindowname $w > title1.txt\n"
         "xdotool windowfocus --sync $w key bracketright\n"
-        "sleep 0.2\n"
+        "rendered 2\n"
         "xdotool windowfocus --sync $w key bracketright\n"
-        "sleep 0.3\n"
+        "rendered 3\n"
         "xdotool getwindowname $w > title2.txt\n"
         "xdotool windowfocus --sync $w key bracketleft\n"
-        "sleep 0.5\n"
+        "rendered 4\n"
         "xdotool getwindowname $w > title3.txt\n"
         "xdotool windowfocus --sync $w key s\n"
-        "sleep 0.3\n"
+        "saved 1\n"
         "xdotool windowfocus --sync $w key Escape\n"),
               0);
+    expect_no_timeouts(d);
     EXPECT_NE(rt::test::read_text(d / "title1.txt").find("| 2 light samples |"), std::string::npos) << rt::test::read_text(d / "title1.txt");
     EXPECT_NE(rt::test::read_text(d / "title2.txt").find("| 8 light samples |"), std::string::npos) << rt::test::read_text(d / "title2.txt");
     EXPECT_NE(rt::test::read_text(d / "title3.txt").find("| 4 light samples |"), std::string::npos) << rt::test::read_text(d / "title3.txt");
@@ -253,15 +273,16 @@ TEST(Window, ISwitchesTheIntegrator) {
     const fs::path d = temp_dir("integrator");
     const std::string args = "cornell --width 64 --height 64 --spp 1";
     ASSERT_EQ(drive(d, 220, args,
-        "sleep 0.3\n"
+        "rendered 1\n"
         "xdotool getwindowname $w > title1.txt\n"
         "xdotool windowfocus --sync $w key i\n"
-        "sleep 1.0\n"
+        "rendered 2\n"
         "xdotool getwindowname $w > title2.txt\n"
         "xdotool windowfocus --sync $w key s\n"
-        "sleep 0.3\n"
+        "saved 1\n"
         "xdotool windowfocus --sync $w key Escape\n"),
               0);
+    expect_no_timeouts(d);
     EXPECT_NE(rt::test::read_text(d / "title1.txt").find("| whitted |"), std::string::npos) << rt::test::read_text(d / "title1.txt");
     EXPECT_NE(rt::test::read_text(d / "title2.txt").find("| path |"), std::string::npos) << rt::test::read_text(d / "title2.txt");
     ASSERT_EQ(sh(app + " " + args + " --integrator path --headless --output \"" + (d / "headless.png").string() + "\" > /dev/null"), 0);
@@ -281,16 +302,17 @@ TEST(Window, ReloadsTheSceneFileWhenItChanges) {
     std::ofstream(d / "green.toml") << scene("[0.0, 1.0, 0.0]");
     std::ofstream(d / "broken.toml") << "[render]\nwidth = -3\n";
     ASSERT_EQ(drive(d, 230, "live.toml",
-        "sleep 0.3\n"
+        "rendered 1\n"
         "mv green.toml live.toml\n"         // a new file renamed over the old one
-        "sleep 0.6\n"
+        "rendered 2\n"
         "xdotool windowfocus --sync $w key s\n"
-        "sleep 0.2\n"
+        "saved 1\n"
         "cp broken.toml live.toml\n"
-        "sleep 0.6\n"
+        "titled 'error:'\n"
         "xdotool getwindowname $w > title.txt\n"
         "xdotool windowfocus --sync $w key Escape\n"),
               0);
+    expect_no_timeouts(d);
     int w, h, n;
     unsigned char* p = stbi_load((d / "live-window.png").string().c_str(), &w, &h, &n, 3);
     ASSERT_NE(p, nullptr);
@@ -329,15 +351,15 @@ TEST(Window, PlusContinuesAProgressiveRender) {
     const fs::path d = temp_dir("plus");
     const std::string args = "default --width 96 --height 54 --sampler sobol";
     ASSERT_EQ(drive(d, 240, args + " --spp 2",
-        "until_done() { for i in $(seq 100); do xdotool getwindowname $w | grep -q 'done, '$1' spp' && return; sleep 0.1; done; }\n"
-        "until_done 2\n"
+        "rendered 1\n"
         "xdotool windowfocus --sync $w key plus\n"
-        "until_done 4\n"
+        "rendered 2\n"
         "xdotool getwindowname $w > title.txt\n"
         "xdotool windowfocus --sync $w key s\n"
-        "sleep 0.3\n"
+        "saved 1\n"
         "xdotool windowfocus --sync $w key Escape\n"),
               0);
+    expect_no_timeouts(d);
     const std::string log = rt::test::read_text(d / "log.txt");
     EXPECT_NE(log.find("continuing from 2 spp to 4 spp"), std::string::npos) << log;
     EXPECT_NE(rt::test::read_text(d / "title.txt").find("done, 4 spp"), std::string::npos) << rt::test::read_text(d / "title.txt");
@@ -354,12 +376,13 @@ TEST(Window, AdaptiveSamplingAsHeadless) {
     const fs::path d = temp_dir("noise");
     const std::string args = "cornell --width 64 --height 64 --spp 128 --sampler sobol --light-samples 1 --noise 0.05";
     ASSERT_EQ(drive(d, 250, args,
-        "for i in $(seq 200); do xdotool getwindowname $w | grep -q 'done, ' && break; sleep 0.1; done\n"
+        "rendered 1\n"
         "xdotool getwindowname $w > title.txt\n"
         "xdotool windowfocus --sync $w key s\n"
-        "sleep 0.3\n"
+        "saved 1\n"
         "xdotool windowfocus --sync $w key Escape\n"),
               0);
+    expect_no_timeouts(d);
     const std::string title = rt::test::read_text(d / "title.txt");
     EXPECT_NE(title.find("sobol, noise 0.05: "), std::string::npos) << title;
     EXPECT_NE(title.find("% converged"), std::string::npos) << title;
@@ -368,19 +391,6 @@ TEST(Window, AdaptiveSamplingAsHeadless) {
 }
 
 namespace {
-
-// Shell steps for drive(): wait (up to 60 s, polling) until the log or the
-// window's title holds a text; "ok" or "timeout" goes to file.
-std::string until_log(const std::string& text, const std::string& file) {
-    return "if timeout 60 bash -c 'until grep -qF -- \"" + text + "\" log.txt; do sleep 0.05; done'; then echo ok > " + file +
-           "; else echo timeout > " + file + "; fi\n";
-}
-std::string until_title(const std::string& text, const std::string& file) {
-    return "if timeout 60 bash -c 'until xdotool getwindowname '$w' | grep -qF -- \"" + text +
-           "\"; do sleep 0.05; done'; then echo ok > " + file + "; else echo timeout > " + file + "; fi\n"
-           "xdotool getwindowname $w >> " + file + "\n";
-}
-bool ok(const fs::path& file) { return rt::test::read_text(file).rfind("ok", 0) == 0; }
 
 const char* const lit_scene = "[render]\nwidth = 48\nheight = 36\nspp = 1\n[camera]\nposition = [0, 0, -5]\n[materials]\nm = {}\n"
                               "[[sphere]]\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"m\"\n[[light]]\nposition = [0, 2, -5]\n";
@@ -397,15 +407,25 @@ TEST(Window, AReloadTakesTheFilesSettingsUnlessAKeyChoseThem) {
     std::ofstream(d / "path.toml") << std::string(lit_scene).replace(0, 8, "[render]\nintegrator = \"path\"");
     std::ofstream(d / "path2.toml") << std::string(lit_scene).replace(0, 8, "[render]\nintegrator = \"path\"\nseed = 3");
     ASSERT_EQ(drive(d, 260, "live.toml",
-        until_title("| whitted |", "t0.txt") +
-        "mv path.toml live.toml\n" + until_log("reloaded", "r1.txt") + until_title("| path |", "t1.txt") +
-        "xdotool windowfocus --sync $w key i\n" + until_title("| whitted |", "t2.txt") +
-        "mv path2.toml live.toml\n" + "if timeout 60 bash -c 'until [ $(grep -c reloaded log.txt) -ge 2 ]; do sleep 0.05; done'; then echo ok > r2.txt; fi\n" +
-        until_title("| whitted |", "t3.txt") +
+        "rendered 1\n"
+        "xdotool getwindowname $w > title0.txt\n"
+        "mv path.toml live.toml\n"
+        "rendered 2\n"
+        "xdotool getwindowname $w > title1.txt\n"
+        "xdotool windowfocus --sync $w key i\n"
+        "rendered 3\n"
+        "mv path2.toml live.toml\n"
+        "rendered 4\n"
+        "xdotool getwindowname $w > title2.txt\n"
         "xdotool windowfocus --sync $w key Escape\n"),
               0);
-    for (const char* f : {"t0.txt", "r1.txt", "t1.txt", "t2.txt", "r2.txt", "t3.txt"})
-        EXPECT_TRUE(ok(d / f)) << f << ": " << rt::test::read_text(d / f) << rt::test::read_text(d / "log.txt");
+    expect_no_timeouts(d);
+    const std::string log = rt::test::read_text(d / "log.txt");
+    EXPECT_NE(rt::test::read_text(d / "title0.txt").find("| whitted |"), std::string::npos) << rt::test::read_text(d / "title0.txt");
+    EXPECT_NE(rt::test::read_text(d / "title1.txt").find("| path |"), std::string::npos)
+        << "the file's integrator lost to the window's: " << rt::test::read_text(d / "title1.txt");
+    EXPECT_NE(rt::test::read_text(d / "title2.txt").find("| whitted |"), std::string::npos)
+        << "I's choice lost to the file: " << rt::test::read_text(d / "title2.txt");
 }
 
 #if !defined(__SANITIZE_ADDRESS__)
@@ -420,11 +440,13 @@ TEST(Window, AReloadTooBigForMemoryIsRefusedInTheWindow) {
     std::ofstream(d / "big.toml") << lit_scene << "[[random_spheres]]\ncount = 100000000\nmin = [0, 0, 0]\nmax = [1, 1, 1]\n"
                                                   "radius = 0.001\nmaterial = \"m\"\n";
     const int status = drive(d, 270, "live.toml",
-        until_title("| whitted |", "t0.txt") + "mv big.toml live.toml\n" + until_title("this render needs about", "t1.txt") +
+        "rendered 1\n"
+        "mv big.toml live.toml\n"
+        "titled 'this render needs about'\n"
         "xdotool windowfocus --sync $w key Escape\n",
         "wait $pid; echo $? > status.txt\n", "ulimit -v 4000000; ");
     ASSERT_EQ(status, 0);
-    EXPECT_TRUE(ok(d / "t1.txt")) << rt::test::read_text(d / "t1.txt") << rt::test::read_text(d / "log.txt");
+    expect_no_timeouts(d);
     EXPECT_EQ(rt::test::read_text(d / "status.txt"), "0\n") << rt::test::read_text(d / "log.txt");
 }
 #endif
@@ -439,12 +461,14 @@ TEST(Window, EscapeStopsASlowReload) {
     std::ofstream(d / "slow.toml") << lit_scene << "[[random_spheres]]\ncount = 5000000\nmin = [0, 0, 0]\nmax = [1, 1, 1]\n"
                                                    "radius = 0.001\nmaterial = \"m\"\n";
     const int status = drive(d, 280, "live.toml",
-        until_title("| whitted |", "t0.txt") + "mv slow.toml live.toml\n" + until_log("reloading", "r.txt") +
+        "rendered 1\n"
+        "mv slow.toml live.toml\n"
+        "logged reloading\n"
         "xdotool windowfocus --sync $w key Escape\n",
         "wait $pid; echo $? > status.txt\n");
     ASSERT_EQ(status, 0);
+    expect_no_timeouts(d);
     const std::string log = rt::test::read_text(d / "log.txt");
-    EXPECT_TRUE(ok(d / "r.txt")) << log;
     EXPECT_EQ(rt::test::read_text(d / "status.txt"), "0\n") << log;
     EXPECT_EQ(log.find("reloaded"), std::string::npos) << "the window waited for the reload to finish: " << log;
 }

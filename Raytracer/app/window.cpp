@@ -171,6 +171,7 @@ public:
     double last_seconds_ = 0.0;  // its render time, all passes
 private:
     bool dragging_ = false;
+    bool reported_ = false;  // the finished render's "rendered" line is printed
     sf::Vector2i drag_from_;
     Clock::time_point last_title_;
 };
@@ -201,6 +202,7 @@ void Preview::start(bool coarse, bool resume) {
         }
     }
     finished_ = false;
+    reported_ = false;
     samples_done_ = resume ? kept_samples_ : 0;
     mrays_ = 0.0;  // not the previous render's speed
     started_ = Clock::now();
@@ -680,6 +682,13 @@ int Preview::run() {
         if (now - last_title_ > std::chrono::milliseconds(250)) {
             update_title();
             last_title_ = now;
+        }
+        if (finished_ && !reported_) {
+            // One line per finished render (not coarse passes), the title
+            // already saying so: scripts and tests wait for it.
+            update_title();
+            reported_ = true;
+            std::cout << "rendered " << full_.spp << " spp in " << finished_seconds_ << " s" << std::endl;
         }
         if (o_.exit_when_done && finished_) {
             // The last tiles may have arrived after this frame's upload.
