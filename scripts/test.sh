@@ -2,13 +2,14 @@
 # Sets up and builds (scripts/setup.sh, plus what the window tests need), then
 # runs every test through ctest: the Release suite, about 10 s.
 #   scripts/test.sh --ci   also runs, each in its own build folder: the suite
-#                          built Debug (RT_DCHECK on), built with RT_STATS=OFF,
-#                          built for this CPU (RT_NATIVE=ON, -march=native),
+#                          built Debug (RT_DCHECK on), built with RT_STATS=OFF
+#                          for this CPU (RT_NATIVE=ON, -march=native),
 #                          and under AddressSanitizer + UndefinedBehaviorSanitizer;
 #                          the preview under ThreadSanitizer (scripts/tsan.sh);
 #                          60 s of fuzzing the scene loader with its OBJ files
 #                          and 30 s of --merge's readers (scripts/fuzz.sh).
-#                          CI runs this form (.ci/run): about 12 minutes on 2 cores.
+#                          CI runs this form (.ci/run): 12 minutes on the Xeon,
+#                          about 20 on the AMD EPYC (2 cores each).
 set -euo pipefail
 usage="Usage: scripts/test.sh [--ci]  the Release suite; --ci adds the Debug, RT_STATS=OFF, ASan+UBSan, TSan and fuzz jobs"
 case "${1:-}" in
@@ -53,13 +54,17 @@ suite() {
 }
 sanitize="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
 job "Debug suite" suite build-debug -DCMAKE_BUILD_TYPE=Debug
-job "RT_STATS=OFF suite" suite build-nostats -DCMAKE_BUILD_TYPE=Release -DRT_STATS=OFF
-# This CPU's instruction set (AVX2, AVX-512 where it has them): the golden
-# images' exact bits (tests/golden/bits.txt) must come out the same.
-job "RT_NATIVE=ON suite" suite build-native -DCMAKE_BUILD_TYPE=Release -DRT_NATIVE=ON
+# One build for two checks (a build of each cost CI two and a half minutes on
+# the AMD EPYC): the counters compiled out (RT_STATS=OFF), and this CPU's
+# instruction set (RT_NATIVE=ON: AVX2, AVX-512 where it has them), under
+# which the golden images' exact bits (tests/golden/bits.txt) must come out
+# the same. The Release suite above has the counters on, at baseline x86-64.
+job "RT_STATS=OFF RT_NATIVE=ON suite" suite build-native -DCMAKE_BUILD_TYPE=Release -DRT_STATS=OFF -DRT_NATIVE=ON
 asan_suite() (
   export ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1 UBSAN_OPTIONS=print_stacktrace=1
-  suite build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS=$sanitize" "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined"
+  # -g1: line tables, all a sanitizer's report needs, at a fraction of full debug info's compile time.
+  suite build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG" \
+    "-DCMAKE_CXX_FLAGS=$sanitize" "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined"
 )
 job "ASan + UBSan suite" asan_suite
 job "TSan preview" bash "$root/scripts/tsan.sh"

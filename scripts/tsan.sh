@@ -2,7 +2,8 @@
 # ThreadSanitizer check of the renderer and the preview window: builds the
 # app with -fsanitize=thread in build-tsan/, renders headless on 2 threads
 # (the original scene with 20,000 spheres and the bunny: threaded BVH builds),
-# drives a real window under Xvfb (drag, O, B, +, R, H, S, -, wheel, Esc) and
+# drives a real window under Xvfb (drag, O, B, +, R, H, S, -, wheel, live
+# reloads: one finished, one slow one cancelled by the next save, Esc) and
 # prints the races found in our code.
 # Races that TSan reports inside Mesa's software rasterizer (its own threads,
 # at GL context teardown) are suppressed by tests/tsan.supp.
@@ -20,16 +21,23 @@ cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRT_BUILD_TESTS=
       -DCMAKE_CXX_FLAGS=-fsanitize=thread -DCMAKE_EXE_LINKER_FLAGS=-fsanitize=thread >/dev/null
 cmake --build "$build" --target raytracer --parallel
 out=$(mktemp -d)
+cp "$root/scenes/default.toml" "$out/live.toml"
 cat > "$out/drive.sh" <<EOS
 cd "$out"
 export TSAN_OPTIONS="halt_on_error=0 suppressions=$root/tests/tsan.supp"
-"$build/raytracer" default --width 320 --height 180 --spp 16 > "$out/stdout.txt" 2>> "$out/tsan.txt" & pid=\$!
+"$build/raytracer" live.toml --width 320 --height 180 --spp 16 > "$out/stdout.txt" 2>> "$out/tsan.txt" & pid=\$!
 w=\$(timeout 60 xdotool search --sync --onlyvisible --name raytracer | head -n 1)
 sleep 2
 xdotool mousemove --window \$w 100 100 mousedown 1 mousemove --window \$w 140 110 mousemove --window \$w 180 120 mouseup 1
 sleep 2
 for k in o b plus r h s minus b b; do xdotool windowfocus --sync \$w key \$k; sleep 1.5; done
 xdotool click --window \$w 4; sleep 1
+# Live reloads on the loader thread beside the render: one that finishes,
+# then a slow one (200,000 more spheres) replaced by the next save.
+cp live.toml next.toml; echo "# saved again" >> next.toml; mv next.toml live.toml; sleep 2
+cp live.toml next.toml; printf '[[random_spheres]]\ncount = 200000\nmin = [-3, 0, 0]\nmax = [3, 2, 6]\nradius = 0.01\nmaterial = "red"\n' >> next.toml
+mv next.toml live.toml; sleep 0.4
+cp "$root/scenes/default.toml" next.toml; mv next.toml live.toml; sleep 2
 xdotool windowfocus --sync \$w key Escape
 wait \$pid
 EOS
