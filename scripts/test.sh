@@ -8,8 +8,8 @@
 #                          the preview under ThreadSanitizer (scripts/tsan.sh);
 #                          60 s of fuzzing the scene loader with its OBJ files
 #                          and 30 s of --merge's readers (scripts/fuzz.sh).
-#                          CI runs this form (.ci/run): 12 minutes on the Xeon,
-#                          about 20 on the AMD EPYC (2 cores each).
+#                          CI runs this form (.ci/run): 19.5 minutes on the AMD
+#                          EPYC family 25 model 1 (2 cores), in a fresh clone.
 set -euo pipefail
 usage="Usage: scripts/test.sh [--ci]  the Release suite; --ci adds the Debug, RT_STATS=OFF, ASan+UBSan, TSan and fuzz jobs"
 case "${1:-}" in
