@@ -213,6 +213,7 @@ TEST(Faults, SigtermDuringAMergeExits143) {
     EXPECT_EQ(wait_exit(pid, by_signal), 143) << read_text(d / "err.txt");
     EXPECT_FALSE(by_signal);
     EXPECT_EQ(read_text(d / "m.pfm"), "old");
+    fs::remove_all(d);  // 200 MB of slices
 }
 #endif
 
