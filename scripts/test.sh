@@ -50,8 +50,9 @@ suite() {
   cmake --build "$root/$dir" --parallel --target rt_tests raytracer
   # The watertight mesh test shoots a twentieth of its 10 million rays here;
   # the Release suite above shoots them all.
-  RT_TEST_FEWER_RAYS=1 ctest --test-dir "$root/$dir" --output-on-failure --parallel 2 -LE heavy
+  RT_TEST_FEWER_RAYS=1 ctest --test-dir "$root/$dir" --output-on-failure --parallel 2 -LE heavy "${ctest_extra[@]}"
 }
+ctest_extra=()
 sanitize="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
 job "Debug suite" suite build-debug -DCMAKE_BUILD_TYPE=Debug
 # One build for two checks (a build of each cost CI two and a half minutes on
@@ -62,6 +63,10 @@ job "Debug suite" suite build-debug -DCMAKE_BUILD_TYPE=Debug
 job "RT_STATS=OFF RT_NATIVE=ON suite" suite build-native -DCMAKE_BUILD_TYPE=Release -DRT_STATS=OFF -DRT_NATIVE=ON
 asan_suite() (
   export ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1 UBSAN_OPTIONS=print_stacktrace=1
+  # LeakSanitizer's own tracer once crashed at a window test's exit ("Tracer
+  # caught signal 11" while it stopped Mesa's threads; exit 1 after a clean
+  # run): a failing test runs once more. A real leak or memory error fails both.
+  ctest_extra=(--repeat until-pass:2)
   # -g1: line tables, all a sanitizer's report needs, at a fraction of full debug info's compile time.
   suite build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG" \
     "-DCMAKE_CXX_FLAGS=$sanitize" "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined"
