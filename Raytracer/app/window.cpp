@@ -138,7 +138,6 @@ private:
     std::optional<Scene> loaded_;     // the loader's result (read after join)
     RenderSettings loaded_settings_;  // what it was prepared with
     std::string loaded_error_;        // or why it failed
-    bool loading_ = false;
     // The settings a key changed: a reload keeps these and takes the rest from the file.
     bool chose_structure_ = false, chose_integrator_ = false, chose_spp_ = false, chose_light_samples_ = false,
          chose_projection_ = false;
@@ -359,7 +358,7 @@ void Preview::update_title() {
     char buf[512];
     if (!load_error_.empty())
         std::snprintf(buf, sizeof buf, "raytracer: %s (the last good image is shown)", load_error_.c_str());
-    else if (loading_)
+    else if (loader_.joinable())  // a reload is loading
         std::snprintf(buf, sizeof buf, "raytracer: %s | reloading the scene file | %s", scene_.name.c_str(), progress);
     char sampler[96];
     if (full_.noise > 0.0f)
@@ -367,7 +366,7 @@ void Preview::update_title() {
                       100.0 * converged_.load());
     else
         std::snprintf(sampler, sizeof sampler, "%s", name(full_.sampler));
-    if (load_error_.empty() && !loading_)
+    if (load_error_.empty() && !loader_.joinable())
         std::snprintf(buf, sizeof buf, "raytracer: %s | %s | %s | %d light samples | %s | %.1f Mrays/s | %s/%s | %s | H: keys",
                       scene_.name.c_str(), name(full_.integrator), progress, full_.light_samples, sampler, mrays_.load(),
                       name(full_.structure), name(full_.bvh.builder), name(scene_.camera.projection));
@@ -570,7 +569,6 @@ void Preview::start_loading() {
     load_done_ = false;
     loaded_.reset();
     loaded_error_.clear();
-    loading_ = true;
     std::cout << "reloading " << scene_path_ << std::endl;
     loader_ = std::thread([this, kept] {
         try {
@@ -606,7 +604,6 @@ void Preview::stop_loading() {
     load_cancel_ = true;
     loader_.join();
     load_done_ = false;
-    loading_ = false;
     loaded_.reset();
 }
 
@@ -614,7 +611,6 @@ void Preview::stop_loading() {
 void Preview::finish_loading() {
     loader_.join();
     load_done_ = false;
-    loading_ = false;
     if (!loaded_) {
         if (!loaded_error_.empty()) {
             load_error_ = loaded_error_;  // keep rendering (or showing) the last good scene

@@ -164,8 +164,7 @@ void scan_line(const std::string& path, const std::string& line, int number, Sca
     scan.triangles += std::size_t(corners - 2);
 }
 
-Scan scan_file(const std::string& path, const FileLoc& named_at, const std::atomic<bool>* cancel) {
-    (void)named_at;
+Scan scan_file(const std::string& path, const std::atomic<bool>* cancel) {
     InputFile file(path, "the mesh file", cancel);
     Scan scan;
     std::string line;
@@ -190,7 +189,7 @@ std::shared_ptr<TriangleMesh> load_obj(const std::string& path, const FileLoc& n
     if (!fs::exists(st)) throw InputError(named_at, "no such mesh file: " + path);
     if (fs::is_directory(st)) throw InputError(named_at, "the mesh file " + path + " is a folder");
     if (!fs::is_regular_file(st)) throw InputError(named_at, "the mesh file " + path + " is not a regular file");
-    const Scan scan = scan_file(path, named_at, cancel);
+    const Scan scan = scan_file(path, cancel);
     check_mesh_memory(scan.vertex_line.size(), scan.normal_line.size(), scan.texcoords, scan.triangles, memory_limit(), path);
 
     // The second pass: tinyobjloader reads from our stream, with no material
