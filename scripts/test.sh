@@ -63,9 +63,13 @@ job "Debug suite" suite build-debug -DCMAKE_BUILD_TYPE=Debug
 job "RT_STATS=OFF RT_NATIVE=ON suite" suite build-native -DCMAKE_BUILD_TYPE=Release -DRT_STATS=OFF -DRT_NATIVE=ON
 asan_suite() (
   export ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1 UBSAN_OPTIONS=print_stacktrace=1
-  # LeakSanitizer's own tracer once crashed at a window test's exit ("Tracer
+  # What the system's X11 and OpenGL libraries keep until exit is not reported.
+  export LSAN_OPTIONS="suppressions=$root/tests/lsan.supp"
+  # LeakSanitizer's own tracer has crashed at a window test's exit ("Tracer
   # caught signal 11" while it stopped Mesa's threads; exit 1 after a clean
-  # run): a failing test runs once more. A real leak or memory error fails both.
+  # run): the window tests run such a run again (tests/test_window.cpp,
+  # on_display), and a failing test runs once more. A real leak or memory
+  # error fails every try.
   ctest_extra=(--repeat until-pass:2)
   # -g1: line tables, all a sanitizer's report needs, at a fraction of full debug info's compile time.
   suite build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG" \

@@ -44,6 +44,29 @@ std::string xvfb(int first_display) {
     return "xvfb-run -a -n " + std::to_string(first_display) + " -s '-screen 0 1024x768x24' ";
 }
 
+// Runs the shell script `script` on an Xvfb display (xvfb-run's own output
+// to d/xvfb.txt; the script sends the program's to d/log.txt) and returns its
+// status. Runs it again, at most twice, when what failed was not the program:
+// Xvfb did not start (another server took the display number between
+// xvfb-run's check and the start), or LeakSanitizer's own tracer crashed while
+// it stopped the threads at exit ("Tracer caught signal 11": Mesa's threads;
+// a leak it finds is a report, "detected memory leaks", and is not retried).
+int on_display(const fs::path& d, int display, const std::string& script) {
+    std::ofstream(d / "x.sh") << "cd \"" + d.string() + "\"\n" + script;
+    int rc = 0;
+    for (int attempt = 0; attempt < 3; ++attempt) {
+        fs::remove(d / "log.txt");
+        rc = sh(xvfb(display + 500 * attempt) + "bash \"" + (d / "x.sh").string() + "\" > \"" + (d / "xvfb.txt").string() + "\" 2>&1");
+        const std::string x = rt::test::read_text(d / "xvfb.txt"), log = rt::test::read_text(d / "log.txt");
+        const bool no_server = x.find("Xvfb failed to start") != std::string::npos;
+        const bool tracer = log.find("LeakSanitizer has encountered a fatal error") != std::string::npos &&
+                            log.find("detected memory leaks") == std::string::npos;
+        if (rc == 0 || !(no_server || tracer)) break;
+        std::fprintf(stderr, "note: %s; running it again\n", no_server ? "Xvfb did not start" : "LeakSanitizer's tracer crashed at exit");
+    }
+    return rc;
+}
+
 // Number of RGB channels that differ between two PNGs of the same size, or -1.
 long differing(const fs::path& a, const fs::path& b) {
     int wa, ha, na, wb, hb, nb;
@@ -85,17 +108,14 @@ void expect_no_timeouts(const fs::path& d) { EXPECT_EQ(rt::test::read_text(d / "
 // limit: shell commands run before the program in its own subshell (a ulimit).
 int drive(const fs::path& d, int display, const std::string& args, const std::string& steps,
           const std::string& after = "wait $pid\n", const std::string& limit = "") {
-    std::ofstream(d / "drive.sh") << "cd \"" + d.string() + "\"\n" + waits + "(" + limit + "exec " + app + " " + args + ") > log.txt 2>&1 & pid=$!\n"
-                                     "w=$(timeout 20 xdotool search --sync --onlyvisible --name raytracer | head -n 1)\n" +
-                                         steps + after;
-    return sh(xvfb(display) + "bash \"" + (d / "drive.sh").string() + "\"");
+    return on_display(d, display, waits + "rm -f waits.txt\n(" + limit + "exec " + app + " " + args + ") > log.txt 2>&1 & pid=$!\n"
+                                  "w=$(timeout 20 xdotool search --sync --onlyvisible --name raytracer | head -n 1)\n" + steps + after);
 }
 
 void expect_window_equals_headless(const std::string& scene, const fs::path& d, int display) {
     const std::string args = scene + " --width 96 --height 72 --spp 4";
-    ASSERT_EQ(sh(xvfb(display) + app + " " + args + " --exit-when-done --output \"" + (d / "window.png").string() + "\" > \"" +
-                 (d / "log.txt").string() + "\" 2>&1"),
-              0);
+    ASSERT_EQ(on_display(d, display, app + " " + args + " --exit-when-done --output window.png > log.txt 2>&1\n"), 0)
+        << rt::test::read_text(d / "xvfb.txt") << rt::test::read_text(d / "log.txt");
     ASSERT_EQ(sh(app + " " + args + " --headless --output \"" + (d / "headless.png").string() + "\" > /dev/null"), 0);
     EXPECT_EQ(differing(d / "window.png", d / "headless.png"), 0) << "the window's last frame differs from the headless render";
     const std::string text = rt::test::read_text(d / "log.txt");
@@ -143,8 +163,7 @@ TEST(Window, EscapeMidRenderExitsWithinASecond) {
         "wait $pid; rc=$?\n"
         "t1=$(date +%s%N)\n"
         "echo $rc $(( (t1 - t0) / 1000000 )) > \"" + (d / "result.txt").string() + "\"\n";
-    std::ofstream(d / "escape.sh") << script;
-    ASSERT_EQ(sh(xvfb(150) + "bash \"" + (d / "escape.sh").string() + "\""), 0);
+    ASSERT_EQ(on_display(d, 150, script), 0) << rt::test::read_text(d / "xvfb.txt");
     std::ifstream in(d / "result.txt");
     std::string first;
     long ms = -1;
@@ -163,9 +182,8 @@ TEST(Window, SaveIsTheRenderAtTheScenesSize) {
     if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
     const fs::path d = temp_dir("size");
     const std::string args = "default --width 1200 --height 900 --spp 1";
-    ASSERT_EQ(sh(xvfb(170) + app + " " + args + " --exit-when-done --output \"" + (d / "window.png").string() + "\" > \"" +
-                 (d / "log.txt").string() + "\" 2>&1"),
-              0);
+    ASSERT_EQ(on_display(d, 170, app + " " + args + " --exit-when-done --output window.png > log.txt 2>&1\n"), 0)
+        << rt::test::read_text(d / "xvfb.txt") << rt::test::read_text(d / "log.txt");
     ASSERT_EQ(sh(app + " " + args + " --headless --output \"" + (d / "headless.png").string() + "\" > /dev/null"), 0);
     int w = 0, h = 0, n = 0;
     ASSERT_TRUE(stbi_info((d / "window.png").string().c_str(), &w, &h, &n));
@@ -478,10 +496,10 @@ TEST(Window, EscapeStopsASlowReload) {
 TEST(Window, BatchWorkNeverOpensAWindow) {
     if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
     const fs::path d = temp_dir("batch");
-    std::ofstream(d / "run.sh") << "cd \"" + d.string() + "\"\n"
-                                   "timeout 60 " + app + " --merge missing.pfm --output m.png; echo $? > merge.txt\n"
+    std::ostringstream run;
+    run << "timeout 60 " + app + " --merge missing.pfm --output m.png; echo $? > merge.txt\n"
                                    "timeout 60 " + app + " cornell --slice 1/2 --output s.png; echo $? > slice.txt\n";
-    ASSERT_EQ(sh(xvfb(290) + "bash \"" + (d / "run.sh").string() + "\" > /dev/null 2>&1"), 0);
+    ASSERT_EQ(on_display(d, 290, run.str()), 0) << rt::test::read_text(d / "xvfb.txt");
     EXPECT_EQ(rt::test::read_text(d / "merge.txt"), "1\n") << "124: it waited in a window";
     EXPECT_EQ(rt::test::read_text(d / "slice.txt"), "1\n") << "124: it waited in a window";
 }
@@ -492,11 +510,11 @@ TEST(Window, BatchWorkNeverOpensAWindow) {
 TEST(Window, AFailedFinalSaveExitsOne) {
     if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
     const fs::path d = temp_dir("save_fails");
-    std::ofstream(d / "run.sh") << "cd \"" + d.string() + "\"\n"
-                                   "(trap '' XFSZ; ulimit -f 40; exec timeout 60 " + app +
+    std::ostringstream run;
+    run << "(trap '' XFSZ; ulimit -f 40; exec timeout 60 " + app +
                                        " original --width 96 --height 96 --spp 1 --spheres 5 --exit-when-done --output x.pfm) > log.txt 2>&1\n"
                                    "echo $? > status.txt\n";
-    ASSERT_EQ(sh(xvfb(300) + "bash \"" + (d / "run.sh").string() + "\" > /dev/null 2>&1"), 0);
+    ASSERT_EQ(on_display(d, 300, run.str()), 0) << rt::test::read_text(d / "xvfb.txt");
     EXPECT_EQ(rt::test::read_text(d / "status.txt"), "1\n") << rt::test::read_text(d / "log.txt");
     EXPECT_NE(rt::test::read_text(d / "log.txt").find("File too large"), std::string::npos) << rt::test::read_text(d / "log.txt");
 }
