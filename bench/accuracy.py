@@ -203,16 +203,44 @@ def main():
                    help="a Python with flip-evaluator (default: bench/.venv-flip, made on the first run)")
     p.add_argument("--no-flip", action="store_true", help="no FLIP column (nothing installed)")
     p.add_argument("--integrators", default=",".join(INTEGRATORS), help="comma-separated: whitted, path (default both)")
-    p.add_argument("--quick", action="store_true", help="seconds, for CI: cornell at 24 x 24, spp 1 to 8, a small reference")
+    p.add_argument("--quick", action="store_true", help="seconds, for CI: cornell at 24 x 24, spp 1 to 8, a small reference; "
+                   "written to bench/results/quick/accuracy unless --out is given")
+    p.add_argument("--append", action="store_true",
+                   help="add to a CSV that holds rows of another size, scene set, CPU or commit (refused without it)")
     slices.add_option(p)
     a = p.parse_args()
 
+    if a.quick and a.out == p.get_default("out"):
+        a.out = sweep.quick_folder("accuracy")
     app, build_dir = sweep.ensure_app(a.app)
     scenes = ["cornell"] if a.quick else [s for s in a.scenes.split(",") if s]
     size = 24 if a.quick else a.size
     ref_spp = 256 if a.quick else a.ref_spp
     os.makedirs(os.path.join(a.out, "refs"), exist_ok=True)
     cpu, stamp, rev = sweep.cpu_name(), time.strftime("%Y-%m-%d"), sweep.commit()
+    integrators = [x for x in a.integrators.split(",") if x]
+    for x in integrators:
+        if x not in INTEGRATORS:
+            sys.exit(f"accuracy: unknown integrator '{x}' (whitted, path)")
+    # The sweep's plan, first: a run that would mix rows is refused before it makes references.
+    csv_path = os.path.join(a.out, "accuracy.csv")
+    done = set()
+    if os.path.exists(csv_path):
+        with open(csv_path) as f:
+            reader = csv.DictReader(f)
+            if reader.fieldnames != FIELDS:
+                sys.exit(f"accuracy: {csv_path} has other columns than this sweep writes (an older sweep's, before "
+                         "the integrator and rmse_truth columns?): move it away, or give another --out")
+            for row in reader:
+                done.add(tuple(row[k] for k in KEY))
+    every = plan(scenes, a.quick, a.budget, integrators)
+    keys = [(r[0], r[6], r[1], str(r[2]), str(r[3]), r[4], str(r[5]), "1", str(size), str(size)) for r in every]
+    mine = slices.take(list(zip(every, keys)), keys, a.slice, csv_path, KEY)
+    todo = [r for r, key in mine if key not in done]
+    print(f"accuracy: {len(todo)} runs to do, into {csv_path}", flush=True)
+    if todo:
+        sweep.refuse_to_mix(csv_path, {"width": size, "height": size, "cpu": cpu, "commit": rev}, "accuracy", scenes=scenes,
+                            append=a.append)
     if not a.no_flip and a.flip_python == VENV_PYTHON:
         install_flip()
     flip = Flip(None if a.no_flip else a.flip_python)
@@ -221,10 +249,6 @@ def main():
     tmp = tempfile.mkdtemp(prefix="accuracy-")
 
     # References: Whitted's (16 light samples) and the path tracer's (1 light sample), each the mean of two seeds.
-    integrators = [x for x in a.integrators.split(",") if x]
-    for x in integrators:
-        if x not in INTEGRATORS:
-            sys.exit(f"accuracy: unknown integrator '{x}' (whitted, path)")
     refs_csv = os.path.join(a.out, "refs.csv")
     refs = {}
     if os.path.exists(refs_csv):
@@ -268,21 +292,6 @@ def main():
         shutil.rmtree(tmp, ignore_errors=True)
         return
     # The sweep.
-    csv_path = os.path.join(a.out, "accuracy.csv")
-    done = set()
-    if os.path.exists(csv_path):
-        with open(csv_path) as f:
-            reader = csv.DictReader(f)
-            if reader.fieldnames != FIELDS:
-                sys.exit(f"accuracy: {csv_path} has other columns than this sweep writes (an older sweep's, before "
-                         "the integrator and rmse_truth columns?): move it away, or give another --out")
-            for row in reader:
-                done.add(tuple(row[k] for k in KEY))
-    every = plan(scenes, a.quick, a.budget, integrators)
-    keys = [(r[0], r[6], r[1], str(r[2]), str(r[3]), r[4], str(r[5]), "1", str(size), str(size)) for r in every]
-    mine = slices.take(list(zip(every, keys)), keys, a.slice, csv_path, KEY)
-    todo = [r for r, key in mine if key not in done]
-    print(f"accuracy: {len(todo)} runs to do", flush=True)
     new = not os.path.exists(csv_path)
     f = open(csv_path, "a", newline="")
     writer = csv.DictWriter(f, fieldnames=FIELDS)

@@ -95,10 +95,14 @@ def main():
     ap.add_argument("--width", type=int, default=96)
     ap.add_argument("--max-spp", type=int, default=256)
     ap.add_argument("--threads", type=int, default=0)
-    ap.add_argument("--quick", action="store_true", help="32 pixels wide, references of 64 spp, runs to 8 spp (a smoke test)")
+    ap.add_argument("--quick", action="store_true", help="32 pixels wide, references of 64 spp, runs to 8 spp (a smoke test), "
+                    "written to bench/results/quick/integrators unless --out is given")
     a = ap.parse_args()
     if a.quick:
         a.ref_spp, a.width, a.max_spp = 64, 32, 8
+        if a.out == ap.get_default("out"):
+            a.out = sweep.quick_folder("integrators")
+    print(f"integrators: writing to {a.out}", flush=True)
     app = sweep.ensure_app(a.app)[0]
     refs = os.path.join(a.out, "refs")
     os.makedirs(refs, exist_ok=True)

@@ -25,7 +25,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
 import pfm  # noqa: E402
-from sweep import ensure_app, parse_raw, cpu_name, commit  # noqa: E402
+from sweep import ensure_app, parse_raw, cpu_name, commit, quick_folder  # noqa: E402
 
 FIELDS = ["scene", "width", "height", "spp", "strategy", "light_samples", "render_ms", "shadow_rays", "rel_rmse",
           "rmse_steps", "max_steps", "reference_light_samples", "cpu", "commit"]
@@ -55,11 +55,15 @@ def errors(img, ref, white, gamma):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--quick", action="store_true", help="tiny images, 1 repeat: a smoke test in seconds")
+    ap.add_argument("--quick", action="store_true", help="tiny images, 1 repeat: a smoke test in seconds, "
+                    "written to bench/results/quick/lights unless --out is given")
     ap.add_argument("--app", help="the raytracer executable (default: build/raytracer, built if missing)")
     ap.add_argument("--out", default=os.path.join(ROOT, "bench", "results", "lights"), help="output folder")
     ap.add_argument("--repeats", type=int, default=3, help="renders per setting, median time (default 3)")
     a = ap.parse_args()
+    if a.quick and a.out == ap.get_default("out"):
+        a.out = quick_folder("lights")
+    print(f"lights: writing to {a.out}", flush=True)
     app, _ = ensure_app(a.app)
     size, spp, ref_n, repeats = (48, 1, 64, 1) if a.quick else (320, 4, 1024, a.repeats)
     counts = [1, 4] if a.quick else [1, 4, 16, 64]

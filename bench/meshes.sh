@@ -14,23 +14,27 @@
 #    and memory against the triangle count, ours beside Embree
 #    -> OUT/series.csv and its chart OUT/series.png / .svg (bench/meshes_plot.py).
 # --quick: 200 x 200, 1 spp, 1 run, a 10,000-triangle sphere, 20 copies, a
-#    series of 1,000 and 10,000 triangles (CI).
+#    series of 1,000 and 10,000 triangles (CI), written to
+#    bench/results/quick/meshes unless --out is given.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 out="$root/bench/results/meshes"
 quick=0
+out_given=0
 peer="$root/build/rtmeshpeer"
 app="$root/build/raytracer"
 while [ $# -gt 0 ]; do
   case "$1" in
     --quick) quick=1; shift ;;
-    --out) out=$2; shift 2 ;;
+    --out) out=$2; out_given=1; shift 2 ;;
     --app) app=$2; shift 2 ;;
     --peer) peer=$2; shift 2 ;;
-    -h|--help) sed -n 2,17p "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n 2,18p "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "meshes.sh: unknown option $1" >&2; exit 2 ;;
   esac
 done
+[ "$quick" = 1 ] && [ "$out_given" = 0 ] && out="$root/bench/results/quick/meshes"
+echo "meshes: writing to $out"
 [ -x "$peer" ] || { echo "meshes.sh: $peer is missing (it needs Embree: bash scripts/setup.sh libembree-dev)" >&2; exit 1; }
 mkdir -p "$out"
 size=(--width 1000 --height 1000 --spp 8 --runs 3); tris=1000000; copies=1000; runs=3

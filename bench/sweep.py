@@ -78,6 +78,36 @@ def commit():
         return "unknown"
 
 
+def quick_folder(name):
+    """Where a --quick run writes unless given --out: bench/results/quick/NAME,
+    which git ignores, so that a smoke run never touches the committed results."""
+    return os.path.join(HERE, "results", "quick", name)
+
+
+def refuse_to_mix(csv_path, run, tool, scenes=None, append=False):
+    """Exits with a message when csv_path already holds rows of another run:
+    a column of `run` ({column: value}: size, CPU, commit...) with another
+    value there, or (scenes given) another set of scenes. Charts drawn from
+    mixed rows would be wrong under their own titles; --append allows it."""
+    if append or not os.path.exists(csv_path):
+        return
+    with open(csv_path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    if not rows:
+        return
+    fix = "give another --out, or --append to add to them anyway"
+    for column, value in run.items():
+        other = sorted({r.get(column, "") for r in rows} - {str(value)})
+        if other:
+            sys.exit(f"{tool}: {csv_path} holds rows of another {column} ({', '.join(other[:3])}), "
+                     f"this run's is {value}: {fix}")
+    if scenes is not None:
+        have = sorted({r.get("scene", "") for r in rows})
+        if have != sorted(scenes):
+            sys.exit(f"{tool}: {csv_path} holds rows of the scenes {', '.join(have)}, this run's are "
+                     f"{', '.join(sorted(scenes))}: {fix}")
+
+
 def ensure_app(path):
     if path:
         if not os.path.exists(path):
@@ -180,14 +210,17 @@ def main():
     p.add_argument("--threads", type=int, default=0, help="threads per run (default 0: all hardware threads)")
     p.add_argument("--out", default=os.path.join(HERE, "results", "sweep"), help="output folder (CSV and images)")
     p.add_argument("--no-images", action="store_true", help="do not keep the images")
+    p.add_argument("--append", action="store_true",
+                   help="add to a CSV that holds rows of another size, scene, CPU or commit (refused without it)")
     p.add_argument("--quick", action="store_true",
-                   help="smoke test: N = 0, 350, 700, all modes and builders, 1 repeat, 160 x 160, 2 spp")
+                   help="smoke test: N = 0, 350, 700, all modes and builders, 1 repeat, 160 x 160, 2 spp; "
+                        "written to bench/results/quick/sweep unless --out is given")
     slices.add_option(p)
     a = p.parse_args()
     if a.quick:
         a.counts, a.repeats, a.width, a.height, a.spp = "0,350,700", 1, 160, 160, 2
         if a.out == p.get_default("out"):
-            a.out = os.path.join(HERE, "results", "quick")
+            a.out = quick_folder("sweep")
 
     counts = [int(x) for x in a.counts.split(",")] if a.counts else list(range(a.first, a.last + 1, a.step))
     modes = [m for m in a.modes.split(",") if m]
@@ -218,6 +251,8 @@ def main():
 
     compiler, flags = build_info(build_dir)
     machine = {"cpu": cpu_name(), "cores": os.cpu_count(), "compiler": compiler, "flags": flags, "commit": commit()}
+    refuse_to_mix(csv_path, {"width": a.width, "height": a.height, "spp": a.spp, "scene": a.scene, "cpu": machine["cpu"],
+                             "commit": machine["commit"]}, "sweep", append=a.append)
     new_file = not os.path.exists(csv_path) or os.path.getsize(csv_path) == 0
     spent = {}  # seconds per (mode, n) so far, for the estimate
     start = time.time()

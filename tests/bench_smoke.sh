@@ -10,7 +10,19 @@ peer=${2:-}
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 
-bash "$root/bench/sweep.sh" --quick --app "$app" --out "$out/sweep"
+# Every --quick writes apart from the committed results: the quick runs below
+# run without --out in a copy of bench/ and scenes/, whose bench/results
+# (outside results/quick, which git ignores) must come out as it went in.
+tree="$out/tree"
+mkdir -p "$tree"
+tar -C "$root" --exclude='.venv-flip*' --exclude=__pycache__ --exclude=bench/results/quick -cf - .gitignore bench scenes | tar -C "$tree" -xf -
+[ -d "$root/bench/.venv-flip" ] && ln -s "$root/bench/.venv-flip" "$tree/bench/.venv-flip"
+results() { (cd "$tree" && find bench/results -path bench/results/quick -prune -o -type f -print | LC_ALL=C sort | xargs sha256sum); }
+results > "$out/results.before"
+q="$tree/bench/results/quick"
+
+bash "$tree/bench/sweep.sh" --quick --app "$app"
+ln -s "$q/sweep" "$out/sweep"
 rows=$(($(wc -l < "$out/sweep/sweep.csv") - 1))
 [ "$rows" -eq 15 ] || { echo "expected 15 rows, got $rows"; exit 1; }
 [ "$(ls "$out/sweep/images" | wc -l)" -eq 15 ] || { echo "expected 15 images"; exit 1; }
@@ -60,7 +72,8 @@ PY
 grep -q "runs missing" "$out/merge.err" || { echo "merge.py did not name the missing runs"; cat "$out/merge.err"; exit 1; }
 
 # Whitted against path tracing: both integrators' runs, the chart, and a crossing on cornell.
-bash "$root/bench/integrators.sh" --quick --out "$out/integrators" --app "$app" > "$out/integrators.txt" || { cat "$out/integrators.txt"; exit 1; }
+bash "$tree/bench/integrators.sh" --quick --app "$app" > "$out/integrators.txt" || { cat "$out/integrators.txt"; exit 1; }
+ln -s "$q/integrators" "$out/integrators"
 [ "$(wc -l < "$out/integrators/integrators.csv")" -eq 17 ] && [ -s "$out/integrators/crossing.png" ] && [ -s "$out/integrators/crossings.csv" ] \
   || { echo "integrators benchmark incomplete"; exit 1; }
 
@@ -98,13 +111,15 @@ PY
 bash "$root/bench/sweep.sh" --quick --scene original-next --app "$app" --out "$out/next" > /dev/null
 [ "$(($(wc -l < "$out/next/sweep.csv") - 1))" -ge 5 ] || { echo "original-next sweep incomplete"; exit 1; }
 grep -q original-next "$out/next/sweep.csv" || { echo "original-next sweep does not name its scene"; exit 1; }
-python3 "$root/bench/lights.py" --quick --app "$app" --out "$out/lights" > /dev/null
+python3 "$tree/bench/lights.py" --quick --app "$app" > /dev/null
+ln -s "$q/lights" "$out/lights"
 [ "$(($(wc -l < "$out/lights/lights.csv") - 1))" -eq 8 ] || { echo "lights table incomplete"; exit 1; }
 
 # The accuracy sweep (references, errors, FLIP when it installs), its resume, its charts.
-bash "$root/bench/accuracy.sh" --quick --app "$app" --out "$out/accuracy" > "$out/accuracy.log" || { cat "$out/accuracy.log"; exit 1; }
+bash "$tree/bench/accuracy.sh" --quick --app "$app" > "$out/accuracy.log" || { cat "$out/accuracy.log"; exit 1; }
+ln -s "$q/accuracy" "$out/accuracy"
 [ "$(($(wc -l < "$out/accuracy/accuracy.csv") - 1))" -eq 38 ] || { echo "accuracy sweep incomplete"; exit 1; }
-bash "$root/bench/accuracy.sh" --quick --app "$app" --out "$out/accuracy" > "$out/accuracy2.log"
+bash "$tree/bench/accuracy.sh" --quick --app "$app" > "$out/accuracy2.log"
 grep -q "0 runs to do" "$out/accuracy2.log" || { echo "accuracy resume redid rows"; exit 1; }
 python3 "$root/bench/accuracy_plot.py" "$out/accuracy/accuracy.csv" > "$out/accuracy/tables.md"
 for chart in error_vs_spp frontier truth_frontier; do
@@ -142,7 +157,8 @@ if [ -n "$peer" ] && [ -x "$peer" ]; then
   grep -q "ours/Embree" "$out/peer.txt" && [ "$(wc -l < "$out/peer.csv")" -eq 7 ] || { echo "peer output incomplete"; exit 1; }
   [ "$(grep -c "our packets equal our single rays" "$out/peer.txt")" -eq 4 ] || { echo "rtpeer: our packets differ from our single rays"; exit 1; }
   # Meshes beside Embree, and instancing against copies: every row, and the hits agree.
-  bash "$root/bench/meshes.sh" --quick --out "$out/meshes" --app "$app" --peer "$(dirname "$peer")/rtmeshpeer" > "$out/meshes.txt" || { cat "$out/meshes.txt"; exit 1; }
+  bash "$tree/bench/meshes.sh" --quick --app "$app" --peer "$(dirname "$peer")/rtmeshpeer" > "$out/meshes.txt" || { cat "$out/meshes.txt"; exit 1; }
+  ln -s "$q/meshes" "$out/meshes"
   [ "$(wc -l < "$out/meshes/peer.csv")" -eq 7 ] && [ "$(wc -l < "$out/meshes/instancing.csv")" -eq 3 ] && [ "$(wc -l < "$out/meshes/series.csv")" -eq 5 ] \
     && [ -s "$out/meshes/series.png" ] || { echo "meshes benchmark incomplete"; exit 1; }
   /usr/bin/python3 - "$out/meshes" <<'PY' || { echo "meshes: hits disagree with Embree, or instancing saved no memory"; exit 1; }
@@ -154,4 +170,15 @@ ok = ok and inst["instanced"]["meshes"] == "1" and int(inst["copies"]["meshes"])
 sys.exit(0 if ok else 1)
 PY
 fi
+
+# The quick runs left the committed results as they were.
+results > "$out/results.after"
+diff "$out/results.before" "$out/results.after" || { echo "a --quick run changed bench/results outside bench/results/quick"; exit 1; }
+# A full run does not add rows of another size to a CSV (unless --append).
+mix=(--counts 0 --modes none --repeats 1 --spp 1 --app "$app" --out "$out/mix")
+bash "$root/bench/sweep.sh" "${mix[@]}" --width 16 --height 16 > /dev/null
+! bash "$root/bench/sweep.sh" "${mix[@]}" --width 20 --height 16 > /dev/null 2> "$out/mix.err" || { echo "sweep mixed two sizes in one CSV"; exit 1; }
+grep -q "holds rows of another width" "$out/mix.err" || { echo "sweep's refusal does not say why"; cat "$out/mix.err"; exit 1; }
+bash "$root/bench/sweep.sh" "${mix[@]}" --width 20 --height 16 --append > /dev/null
+[ "$(($(wc -l < "$out/mix/sweep.csv") - 1))" -eq 2 ] || { echo "sweep --append did not add the row"; exit 1; }
 echo "bench smoke: 1 passed, 0 failed"
