@@ -13,13 +13,18 @@
 //          [--structure none|bvh|mix] [--bvh median|sah] [--csv FILE]   (rtpeer --help)
 //
 // Embree gets the scene's spheres as its built-in RTC_GEOMETRY_TYPE_SPHERE_POINT
-// (float precision; scenes with other objects are refused). The single-ray
+// (float precision; scenes with other objects are refused) and our rays with
+// a tnear scaled to the origin (embree_tnear below). The single-ray
 // rows run rtcIntersect1 / rtcOccluded1 against Scene::intersect /
 // Scene::occluded, one ray at a time; all with flush-to-zero set as Embree asks.
+// Every ratio is printed with the share of rays whose answers differ; over
+// 1 % the two did different work, and rtpeer exits 3 saying so. A line per
+// phase on stderr says how far it is and the time left.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cerrno>
 #include <cstring>
 #include <fstream>
 #include <optional>
@@ -49,6 +54,23 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
+// Embree's tnear for every ray: this fraction of the ray origin's largest
+// coordinate. Embree 3 intersects a sphere in float from the ray's origin,
+// and on a wall that is a sphere of radius 1e5 (the original scene's) its
+// hit distance is off by up to 0.95 units at grazing angles (measured on an
+// AMD EPYC family 25 model 1: up to 2.9e-4 of the origin's magnitude), so a
+// shadow ray that our offset origin takes off the wall finds the wall again
+// (half of all shadow rays there; 0.1 % on the Xeon). A renderer using
+// Embree sets such a tnear; 2^-10 keeps three times that margin. The
+// disagreement left is printed beside every ratio.
+// --embree-tnear sets it (0: Embree's rays start at their origins).
+float embree_tnear_scale = 1.0f / 1024.0f;
+float embree_tnear(const Ray& r) {
+    return embree_tnear_scale * std::max({std::abs(r.origin.x), std::abs(r.origin.y), std::abs(r.origin.z)});
+}
+// Over this share of rays in disagreement, the ratios compare different work: rtpeer fails.
+constexpr double max_disagreement = 0.01;
+
 struct Result {
     bool hit;
     float t;
@@ -74,6 +96,10 @@ int main(int argc, char** argv) try {
     cli.add_option("--integrator", integrator, "the render whose rays are recorded: " + name_list<Integrator>() + " (default whitted)")
         ->check(CLI::IsMember(all_names<Integrator>()));
     cli.add_option("--csv", csv_path, "also write the figures to this CSV file");
+    cli.add_option("--embree-tnear", embree_tnear_scale,
+                   "Embree's tnear as a fraction of the ray origin's largest coordinate (default 2^-10; 0: none)")
+        ->check(CLI::Range(0.0f, 1.0f));
+    std::setvbuf(stdout, nullptr, _IOLBF, 0);  // the figures in order with the progress on stderr
     try {
         cli.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -165,13 +191,13 @@ int main(int argc, char** argv) try {
         RTCIntersectContext ctx;
         rtcInitIntersectContext(&ctx);
         if (r.shadow) {
-            RTCRay ray{r.ray.origin.x, r.ray.origin.y, r.ray.origin.z, 0.0f, r.ray.dir.x, r.ray.dir.y, r.ray.dir.z, 0.0f,
+            RTCRay ray{r.ray.origin.x, r.ray.origin.y, r.ray.origin.z, embree_tnear(r.ray), r.ray.dir.x, r.ray.dir.y, r.ray.dir.z, 0.0f,
                        r.tmax, 0xffffffffu, 0, 0};
             rtcOccluded1(escene, &ctx, &ray);
             out = {ray.tfar < 0.0f, 0.0f, 0};
         } else {
             RTCRayHit rh{};
-            rh.ray = {r.ray.origin.x, r.ray.origin.y, r.ray.origin.z, 0.0f, r.ray.dir.x, r.ray.dir.y, r.ray.dir.z, 0.0f,
+            rh.ray = {r.ray.origin.x, r.ray.origin.y, r.ray.origin.z, embree_tnear(r.ray), r.ray.dir.x, r.ray.dir.y, r.ray.dir.z, 0.0f,
                       r.tmax, 0xffffffffu, 0, 0};
             rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
             rtcIntersect1(escene, &ctx, &rh);
@@ -213,7 +239,7 @@ int main(int argc, char** argv) try {
             const LoggedRay& r = set[at + std::min(k, n - 1)];
             rh.ray.org_x[k] = r.ray.origin.x, rh.ray.org_y[k] = r.ray.origin.y, rh.ray.org_z[k] = r.ray.origin.z;
             rh.ray.dir_x[k] = r.ray.dir.x, rh.ray.dir_y[k] = r.ray.dir.y, rh.ray.dir_z[k] = r.ray.dir.z;
-            rh.ray.tnear[k] = 0.0f, rh.ray.time[k] = 0.0f, rh.ray.tfar[k] = r.tmax;
+            rh.ray.tnear[k] = embree_tnear(r.ray), rh.ray.time[k] = 0.0f, rh.ray.tfar[k] = r.tmax;
             rh.ray.mask[k] = 0xffffffffu, rh.ray.id[k] = 0, rh.ray.flags[k] = 0;
             rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
         }
@@ -232,21 +258,39 @@ int main(int argc, char** argv) try {
     const int all_threads = int(std::max(1u, std::thread::hardware_concurrency()));
     std::FILE* csv = nullptr;
     if (const std::string& path = csv_path; !path.empty()) {
-        const bool fresh = !std::ifstream(path).good();
+        const char* header = "n,structure,builder,rays_kind,rays,threads,ours_mrays,embree_mrays,ratio,disagree_hit,disagree_object,"
+                             "max_rel_t_diff,our_build_ms,embree_build_ms,ours4_mrays,embree8_mrays,ratio_packets,"
+                             "ours4_equals_ours,embree_build1_ms,disagree_packets,embree_tnear";
+        std::string first_line;
+        const bool fresh = !std::getline(std::ifstream(path) >> std::ws, first_line);
+        if (!fresh && first_line != header)
+            throw std::runtime_error(path + " has other columns than this rtpeer writes (an older one's): give another --csv");
         csv = std::fopen(path.c_str(), "a");
-        if (fresh && csv)
-            std::fprintf(csv, "n,structure,builder,rays_kind,rays,threads,ours_mrays,embree_mrays,ratio,disagree_hit,disagree_object,"
-                              "max_rel_t_diff,our_build_ms,embree_build_ms,ours4_mrays,embree8_mrays,ratio_packets,"
-                              "ours4_equals_ours,embree_build1_ms\n");
+        if (!csv) throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
+        if (fresh) std::fprintf(csv, "%s\n", header);
     }
     std::printf("scene %s: %zu spheres; our build (%s/%s) %.3f ms on 1 thread, %.3f ms on %d; Embree build %.3f ms on 1 thread, %.3f ms on %d\n",
                 scene_path.c_str(), spheres.size() / 4, mode.c_str(), builder.c_str(), our_build_ms, our_build_all_ms, all_threads,
                 embree_build1_ms, embree_build_ms, all_threads);
+    // Progress on stderr, a line per phase with the time left: each phase's
+    // work counted as its rays x traces / threads, the seconds per unit so far.
+    double work_total = 0.0, work_done = 0.0;
+    for (auto* set : {&camera_rays, &shadow_rays, &all_rays})
+        for (int threads : {1, all_threads}) work_total += double(set->size()) * (set != &all_rays ? 4 : 2) / threads;
+    const auto traced0 = Clock::now();
+    int phase = 0;
+    double worst = 0.0;  // the largest share of rays in disagreement, any line
+    std::string worst_line;
     for (auto* set : {&camera_rays, &shadow_rays, &all_rays}) {
         const char* kind = set == &camera_rays ? "camera" : set == &shadow_rays ? "shadow" : "all";
         const bool packets = set != &all_rays;  // one kind of query per set
         std::vector<Result> a(set->size()), b(set->size()), a4(set->size()), b8(set->size());
         for (int threads : {1, all_threads}) {
+            const double elapsed = std::chrono::duration<double>(Clock::now() - traced0).count();
+            std::fprintf(stderr, "rtpeer: [%d/6] %s rays on %d thread%s; %.0f s so far, ", ++phase, kind, threads, threads == 1 ? "" : "s", elapsed);
+            if (work_done > 0.0) std::fprintf(stderr, "about %.0f s left\n", elapsed / work_done * (work_total - work_done));
+            else std::fprintf(stderr, "time left known after this phase\n");
+            work_done += double(set->size()) * (packets ? 4 : 2) / threads;
             // Best of two runs each, alternating, to damp the noise of a shared machine.
             double ta = 1e30, tb = 1e30, ta4 = 1e30, tb8 = 1e30;
             for (int rep = 0; rep < 2; ++rep) {
@@ -256,12 +300,13 @@ int main(int argc, char** argv) try {
                 ta4 = std::min(ta4, parallel((set->size() + 3) / 4, threads, [&](std::size_t g) { ours4(*set, g, a4); }));
                 tb8 = std::min(tb8, parallel((set->size() + 7) / 8, threads, [&](std::size_t g) { embree8(*set, g, b8); }));
             }
-            std::size_t bad_hit = 0, bad_obj = 0, only_ours = 0, packet_differs = 0, embree8_differs = 0;
+            std::size_t bad_hit = 0, bad_obj = 0, only_ours = 0, packet_differs = 0, embree8_differs = 0, packets_disagree = 0;
             double max_rel = 0.0;
             for (std::size_t i = 0; i < set->size(); ++i) {
                 if (packets) {
                     packet_differs += a4[i].hit != a[i].hit || a4[i].id != a[i].id || std::memcmp(&a4[i].t, &a[i].t, sizeof(float)) != 0;
                     embree8_differs += b8[i].hit != b[i].hit;
+                    packets_disagree += a4[i].hit != b8[i].hit;
                 }
                 if (a[i].hit != b[i].hit) {
                     ++bad_hit;
@@ -282,27 +327,37 @@ int main(int argc, char** argv) try {
             }
             if (self_hits) std::printf("       (%zu of Embree's extra blockers are huge spheres less than 1 unit from the ray's origin)\n", self_hits);
             const double ma = double(set->size()) / ta / 1e6, mb = double(set->size()) / tb / 1e6;
-            std::printf("%-6s rays %9zu, %d thread%s: ours %7.2f Mrays/s, Embree %7.2f Mrays/s, ours/Embree %.2f; "
-                        "disagree: %zu hit/miss (%zu hit by ours only), %zu object, max relative t difference %.1e\n",
-                        kind, set->size(), threads, threads == 1 ? " " : "s", ma, mb, ma / mb, bad_hit, only_ours, bad_obj, max_rel);
+            const double share = double(bad_hit + bad_obj) / double(std::max<std::size_t>(1, set->size()));
+            std::printf("%-6s rays %9zu, %d thread%s: ours %7.2f Mrays/s, Embree %7.2f Mrays/s, ours/Embree %.2f, disagreement %.3f %%; "
+                        "%zu hit/miss (%zu hit by ours only), %zu object, max relative t difference %.1e\n",
+                        kind, set->size(), threads, threads == 1 ? " " : "s", ma, mb, ma / mb, 100.0 * share, bad_hit, only_ours, bad_obj,
+                        max_rel);
+            if (share > worst) worst = share, worst_line = std::string(kind) + " rays, one at a time";
             double ma4 = 0.0, mb8 = 0.0;
             if (packets) {
                 ma4 = double(set->size()) / ta4 / 1e6, mb8 = double(set->size()) / tb8 / 1e6;
-                std::printf("       packets  %d thread%s: ours x4 %7.2f Mrays/s, Embree x8 %7.2f Mrays/s, ours/Embree %.2f; "
+                const double pshare = double(packets_disagree) / double(std::max<std::size_t>(1, set->size()));
+                std::printf("       packets  %d thread%s: ours x4 %7.2f Mrays/s, Embree x8 %7.2f Mrays/s, ours/Embree %.2f, disagreement %.3f %%; "
                             "our packets %s our single rays (%zu differ), Embree's x8 and x1 differ in %zu hit/miss\n",
-                            threads, threads == 1 ? " " : "s", ma4, mb8, ma4 / mb8, packet_differs == 0 ? "equal" : "DIFFER from",
-                            packet_differs, embree8_differs);
+                            threads, threads == 1 ? " " : "s", ma4, mb8, ma4 / mb8, 100.0 * pshare,
+                            packet_differs == 0 ? "equal" : "DIFFER from", packet_differs, embree8_differs);
+                if (pshare > worst) worst = pshare, worst_line = std::string(kind) + " rays in packets";
             }
             if (csv)
-                std::fprintf(csv, "%zu,%s,%s,%s,%zu,%d,%.3f,%.3f,%.4f,%zu,%zu,%.3e,%.4f,%.4f,%.3f,%.3f,%.4f,%d,%.4f\n",
+                std::fprintf(csv, "%zu,%s,%s,%s,%zu,%d,%.3f,%.3f,%.4f,%zu,%zu,%.3e,%.4f,%.4f,%.3f,%.3f,%.4f,%d,%.4f,%zu,%g\n",
                              scene.generated_count(), mode.c_str(), builder.c_str(), kind, set->size(), threads, ma, mb, ma / mb,
                              bad_hit, bad_obj, max_rel, our_build_ms, embree_build_ms, ma4, mb8, packets ? ma4 / mb8 : 0.0,
-                             packets ? int(packet_differs == 0) : -1, embree_build1_ms);
+                             packets ? int(packet_differs == 0) : -1, embree_build1_ms, packets_disagree, double(embree_tnear_scale));
         }
     }
     if (csv) std::fclose(csv);
     rtcReleaseScene(escene);
     rtcReleaseDevice(device);
+    if (worst > max_disagreement) {
+        std::fprintf(stderr, "rtpeer: ours and Embree disagree on %.2f %% of the %s (more than %.0f %%): the two did different work, "
+                             "so these ratios do not compare them\n", 100.0 * worst, worst_line.c_str(), 100.0 * max_disagreement);
+        return 3;
+    }
     return 0;
 } catch (const std::exception& e) {
     std::fprintf(stderr, "rtpeer: %s\n", e.what());

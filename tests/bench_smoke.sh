@@ -54,6 +54,10 @@ done
 for s in scripts/setup.sh scripts/test.sh scripts/tsan.sh scripts/fuzz.sh bench/sweep.sh bench/scale.sh bench/accuracy.sh bench/stability.sh bench/meshes.sh bench/integrators.sh; do
   ! bash "$root/$s" --no-such-option > /dev/null 2>&1 || { echo "$s took an unknown option"; exit 1; }
 done
+# The README shows every script as a command: each one is executable.
+for s in "$root"/scripts/*.sh "$root"/bench/*.sh "$root"/tests/*.sh "$root"/.ci/run; do
+  [ -x "$s" ] || { echo "${s#"$root"/} is not executable (chmod +x)"; exit 1; }
+done
 for chart in build_time render_time time_saved percent_saved speedup tests_per_ray; do
   [ -s "$out/sweep/$chart.png" ] && [ -s "$out/sweep/$chart.svg" ] || { echo "missing chart $chart"; exit 1; }
 done
@@ -80,6 +84,17 @@ ln -s "$q/integrators" "$out/integrators"
 # Where methods fail: the stability program and its charts; the naive methods fail where ours hold.
 bash "$root/bench/stability.sh" --rays 50 --out "$out/stability" --app "$(dirname "$app")/rtstability" > /dev/null
 for chart in huge_sphere offsets refraction fresnel boxes box_cases; do [ -s "$out/stability/$chart.png" ] || { echo "missing stability chart $chart"; exit 1; }; done
+# The committed stability charts are those of the committed CSV (the program
+# is deterministic): redrawn from it by the matplotlib that drew them, every
+# chart comes out byte for byte (box_cases.png once predated stability.py).
+made_with=$(grep -o "Matplotlib v[0-9.]*" "$root/bench/results/stability/huge_sphere.svg" | head -n 1)
+if [ "$made_with" = "Matplotlib v$(python3 -c 'import matplotlib; print(matplotlib.__version__)')" ]; then
+  mkdir "$out/stability-committed" && cp "$root/bench/results/stability/stability.csv" "$out/stability-committed/"
+  python3 "$root/bench/stability.py" "$out/stability-committed/stability.csv" > /dev/null
+  for f in "$root"/bench/results/stability/*.png "$root"/bench/results/stability/*.svg; do
+    cmp -s "$f" "$out/stability-committed/$(basename "$f")" || { echo "bench/results/stability/$(basename "$f") is not the chart of its CSV: bash bench/stability.sh"; exit 1; }
+  done
+fi
 /usr/bin/python3 - "$out/stability/stability.csv" <<'PY' || { echo "stability: the naive methods did not fail where expected"; exit 1; }
 import csv, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
@@ -152,7 +167,21 @@ if [ -n "$peer" ] && [ -x "$peer" ]; then
   "$peer" --help > /dev/null || { echo "rtpeer --help failed"; exit 1; }
   ! "$peer" --no-such-option > /dev/null 2>&1 || { echo "rtpeer took an unknown option"; exit 1; }
   (cd "$out" && "$peer" original --spheres 5 --width 8 --height 8 --spp 1 > /dev/null) || { echo "rtpeer did not find 'original'"; exit 1; }
-  "$peer" "$root/scenes/original.toml" --spheres 50 --width 24 --height 24 --spp 1 --csv "$out/peer.csv" | tee "$out/peer.txt"
+  "$peer" "$root/scenes/original.toml" --spheres 50 --width 24 --height 24 --spp 1 --csv "$out/peer.csv" 2> "$out/peer.err" | tee "$out/peer.txt"
+  # Progress per phase on stderr; the disagreement beside every ratio.
+  [ "$(grep -c '^rtpeer: \[[1-6]/6\]' "$out/peer.err")" -eq 6 ] || { echo "rtpeer: no progress line per phase"; cat "$out/peer.err"; exit 1; }
+  [ "$(grep -c 'ours/Embree' "$out/peer.txt")" -eq "$(grep -c 'ours/Embree [0-9.]*, disagreement [0-9.]* %' "$out/peer.txt")" ] \
+    || { echo "rtpeer: a ratio without its disagreement"; exit 1; }
+  # With Embree's rays from their origins (no tnear), the self-hits on the walls
+  # are back where float rounding makes them (half the shadow rays on an AMD
+  # EPYC, 0.1 % on the Xeon): rtpeer exits 3 exactly when more than 1 % disagree.
+  status=0; "$peer" original --spheres 50 --width 24 --height 24 --spp 1 --embree-tnear 0 > "$out/peer0.txt" 2> "$out/peer0.err" || status=$?
+  worst=$(grep -o 'disagreement [0-9.]* %' "$out/peer0.txt" | awk '{ if ($2 > m) m = $2 } END { print m + 0 }')
+  if awk -v w="$worst" 'BEGIN { exit !(w > 1) }'; then
+    [ "$status" -eq 3 ] && grep -q "did different work" "$out/peer0.err" || { echo "rtpeer: $worst % disagree, exit $status"; exit 1; }
+  else
+    [ "$status" -eq 0 ] || { echo "rtpeer: $worst % disagree, exit $status"; cat "$out/peer0.err"; exit 1; }
+  fi
   # A header and six rows (camera, shadow, all; 1 thread and all); our packets equal our single rays.
   grep -q "ours/Embree" "$out/peer.txt" && [ "$(wc -l < "$out/peer.csv")" -eq 7 ] || { echo "peer output incomplete"; exit 1; }
   [ "$(grep -c "our packets equal our single rays" "$out/peer.txt")" -eq 4 ] || { echo "rtpeer: our packets differ from our single rays"; exit 1; }
