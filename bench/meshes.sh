@@ -69,7 +69,7 @@ for kind in instanced copies; do
     line=$( { /usr/bin/time -f "wall=%e" "$app" "$tmp/$kind.toml" --headless --threads 2 --output "$tmp/o.png" --stats; } 2>&1 )
     wall=$(echo "$line" | sed -n 's/^wall=//p')
     raw=$(echo "$line" | sed -n 's/^raw *//p')
-    meshes=$(echo "$line" | sed -n 's/^meshes *\([0-9]*\) files, \([0-9]*\) instances: \([0-9]*\) triangles.*/\1,\2,\3/p')
+    meshes=$(echo "$line" | sed -n 's/^meshes *\([0-9]*\) files\{0,1\}, \([0-9]*\) instances\{0,1\}: \([0-9]*\) triangles.*/\1,\2,\3/p')
     get() { echo "$raw" | tr ' ' '\n' | sed -n "s/^$1=//p"; }
     echo "$kind,$meshes,$r,$wall,$(get load_ms),$(get build_ms),$(get render_ms),$(get peak_rss_kb),\"$cpu\"" >> "$out/instancing.csv"
   done

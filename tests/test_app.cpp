@@ -425,3 +425,22 @@ TEST(App, FourSlicesMergeIntoTheUnslicedRender) {
     EXPECT_EQ(run("cornell --slice 5/4 --output \"" + (d / "x.pfm").string() + "\"", d).status, 1);
     EXPECT_NE(run("cornell --slice 1/2 --output \"" + (d / "x.png").string() + "\"", d).err.find("give a .pfm --output"), std::string::npos);
 }
+
+// Issue 22, items 9 and 13: --stats said "depth 3" for a path-traced render
+// (its depth is the bounce limit, on the integrator line), "1 files", and
+// nothing of a mesh's size. Each mesh gets a line with its own bounds and
+// its instances' bounds in the world.
+TEST(App, StatsSayWhatEachMeshIsAndNoWhittedDepthForPaths) {
+    const fs::path d = temp_dir();
+    const Result r = run("herd --headless --stats --width 16 --height 16 --integrator path -o \"" + (d / "x.png").string() + "\"", d);
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.out.find("meshes         1 file, 1000 instances: "), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("cow.obj: 5804 triangles, its own bounds [-4.446, -3.637, -1.701] to [5.998, 2.76, 1.701] (10.4 x 6.4 x 3.4); "
+                         "1000 instances, in the world ["),
+              std::string::npos)
+        << r.out;
+    const auto image = r.out.find("image          ");
+    ASSERT_NE(image, std::string::npos) << r.out;
+    EXPECT_EQ(r.out.substr(image, r.out.find('\n', image) - image).find("depth"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("integrator     path (at most "), std::string::npos) << r.out;
+}

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <stb_image.h>
@@ -98,6 +99,15 @@ logged() { local t=$1; poll 'grep -qF -- "$t" log.txt' "logged $1"; }
 titled() { local t=$1; poll 'xdotool getwindowname $w | grep -qF -- "$t"' "titled $1"; }
 )";
 
+// The log's "rendered N spp in T s: STATE" lines, in order.
+std::vector<std::string> rendered_lines(const fs::path& d) {
+    std::vector<std::string> lines;
+    std::istringstream in(rt::test::read_text(d / "log.txt"));
+    for (std::string line; std::getline(in, line);)
+        if (line.rfind("rendered ", 0) == 0) lines.push_back(line);
+    return lines;
+}
+
 // No wait of the steps timed out.
 void expect_no_timeouts(const fs::path& d) { EXPECT_EQ(rt::test::read_text(d / "waits.txt"), "") << rt::test::read_text(d / "log.txt"); }
 
@@ -157,7 +167,7 @@ TEST(Window, EscapeMidRenderExitsWithinASecond) {
         app + " original --structure none --spp 256 > \"" + (d / "log.txt").string() + "\" 2>&1 & pid=$!\n"
         "w=$(timeout 20 xdotool search --sync --onlyvisible --name raytracer | head -n 1)\n"
         "[ -n \"$w\" ] || { kill $pid; echo nowindow > \"" + (d / "result.txt").string() + "\"; exit 0; }\n"
-        "for i in $(seq 1200); do xdotool getwindowname $w | grep -q '/256 spp' && break; sleep 0.05; done\n"  // rendering
+        "for i in $(seq 1200); do xdotool getwindowname $w | grep -q '| whitted |' && break; sleep 0.05; done\n"  // rendering
         "t0=$(date +%s%N)\n"
         "xdotool mousemove --window $w 20 20 windowfocus --sync $w key Escape\n"
         "wait $pid; rc=$?\n"
@@ -201,7 +211,7 @@ TEST(Window, SaveMidRenderHasNoOverlays) {
     const fs::path d = temp_dir("overlay");
     std::ofstream(d / "grey.toml") << "[render]\nwidth = 300\nheight = 200\nspp = 65536\nbackground = [0.2, 0.2, 0.2]\n";
     ASSERT_EQ(drive(d, 190, "grey.toml",
-        "titled '/65536 spp'\n"
+        "titled '| whitted |'\n"
         "xdotool mousemove --window $w 20 20 windowfocus --sync $w key h\n"
         "xdotool windowfocus --sync $w key s\n"  // after h: keys are handled in order
         "saved 1\n"
@@ -255,7 +265,7 @@ TEST(Window, CResetsTheCameraAndTheWindowIsCentred) {
     EXPECT_NEAR(y + h / 2, 384, 2) << text;
 }
 
-// ] and [ double and halve the light samples: the title says how many, and
+// ] and [ double and halve the light samples: the log says how many, and
 // the render saved after ] ] [ from 2 is the headless render at 4.
 TEST(Window, BracketsChangeTheLightSamples) {
     if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
@@ -263,23 +273,22 @@ TEST(Window, BracketsChangeTheLightSamples) {
     const std::string args = "default --width 96 --height 54 --spp 1";
     ASSERT_EQ(drive(d, 220, args + " --light-samples 2",
         "rendered 1\n"
-        "xdotool getwindowname $w > title1.txt\n"
         "xdotool windowfocus --sync $w key bracketright\n"
         "rendered 2\n"
         "xdotool windowfocus --sync $w key bracketright\n"
         "rendered 3\n"
-        "xdotool getwindowname $w > title2.txt\n"
         "xdotool windowfocus --sync $w key bracketleft\n"
         "rendered 4\n"
-        "xdotool getwindowname $w > title3.txt\n"
         "xdotool windowfocus --sync $w key s\n"
         "saved 1\n"
         "xdotool windowfocus --sync $w key Escape\n"),
               0);
     expect_no_timeouts(d);
-    EXPECT_NE(rt::test::read_text(d / "title1.txt").find("| 2 light samples |"), std::string::npos) << rt::test::read_text(d / "title1.txt");
-    EXPECT_NE(rt::test::read_text(d / "title2.txt").find("| 8 light samples |"), std::string::npos) << rt::test::read_text(d / "title2.txt");
-    EXPECT_NE(rt::test::read_text(d / "title3.txt").find("| 4 light samples |"), std::string::npos) << rt::test::read_text(d / "title3.txt");
+    const std::vector<std::string> r = rendered_lines(d);
+    ASSERT_EQ(r.size(), 4u) << rt::test::read_text(d / "log.txt");
+    EXPECT_NE(r[0].find("| 2 light samples |"), std::string::npos) << r[0];
+    EXPECT_NE(r[2].find("| 8 light samples |"), std::string::npos) << r[2];
+    EXPECT_NE(r[3].find("| 4 light samples |"), std::string::npos) << r[3];
     ASSERT_EQ(sh(app + " " + args + " --light-samples 4 --headless --output \"" + (d / "headless.png").string() + "\" > /dev/null"), 0);
     EXPECT_EQ(differing(d / "default-window.png", d / "headless.png"), 0);
 }
@@ -380,14 +389,17 @@ TEST(Window, PlusContinuesAProgressiveRender) {
     expect_no_timeouts(d);
     const std::string log = rt::test::read_text(d / "log.txt");
     EXPECT_NE(log.find("continuing from 2 spp to 4 spp"), std::string::npos) << log;
-    EXPECT_NE(rt::test::read_text(d / "title.txt").find("done, 4 spp"), std::string::npos) << rt::test::read_text(d / "title.txt");
-    EXPECT_NE(rt::test::read_text(d / "title.txt").find("| sobol |"), std::string::npos) << rt::test::read_text(d / "title.txt");
+    EXPECT_NE(rt::test::read_text(d / "title.txt").find("| done"), std::string::npos) << rt::test::read_text(d / "title.txt");
+    const std::vector<std::string> r = rendered_lines(d);
+    ASSERT_EQ(r.size(), 2u) << log;
+    EXPECT_NE(r[1].find("rendered 4 spp in "), std::string::npos) << r[1];
+    EXPECT_NE(r[1].find("| sobol |"), std::string::npos) << r[1];
     ASSERT_EQ(sh(app + " " + args + " --spp 4 --headless --output \"" + (d / "headless.png").string() + "\" > /dev/null"), 0);
     EXPECT_EQ(differing(d / "default-window.png", d / "headless.png"), 0);
 }
 
 // --noise in the window: the same adaptive passes as headless (the saved
-// render is the headless one, bit for bit), and the title shows the share
+// render is the headless one, bit for bit), and the state shows the share
 // of pixels converged.
 TEST(Window, AdaptiveSamplingAsHeadless) {
     if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
@@ -401,9 +413,10 @@ TEST(Window, AdaptiveSamplingAsHeadless) {
         "xdotool windowfocus --sync $w key Escape\n"),
               0);
     expect_no_timeouts(d);
-    const std::string title = rt::test::read_text(d / "title.txt");
-    EXPECT_NE(title.find("sobol, noise 0.05: "), std::string::npos) << title;
-    EXPECT_NE(title.find("% converged"), std::string::npos) << title;
+    const std::vector<std::string> r = rendered_lines(d);
+    ASSERT_EQ(r.size(), 1u) << rt::test::read_text(d / "log.txt");
+    EXPECT_NE(r[0].find("sobol, noise 0.05: "), std::string::npos) << r[0];
+    EXPECT_NE(r[0].find("% converged"), std::string::npos) << r[0];
     ASSERT_EQ(sh(app + " " + args + " --headless --output \"" + (d / "headless.png").string() + "\" > /dev/null"), 0);
     EXPECT_EQ(differing(d / "cornell-window.png", d / "headless.png"), 0);
 }
@@ -517,5 +530,102 @@ TEST(Window, AFailedFinalSaveExitsOne) {
     ASSERT_EQ(on_display(d, 300, run.str()), 0) << rt::test::read_text(d / "xvfb.txt");
     EXPECT_EQ(rt::test::read_text(d / "status.txt"), "1\n") << rt::test::read_text(d / "log.txt");
     EXPECT_NE(rt::test::read_text(d / "log.txt").find("File too large"), std::string::npos) << rt::test::read_text(d / "log.txt");
+}
+#endif
+
+// Issue 22, item 4: a real title bar cut the 140-character title where the
+// progress was. The title is short (scene, integrator, percentage) and the
+// rest is in the status strip, H and the log's "rendered" line; "1 light
+// sample" in the singular, and no light samples for a scene without area lights.
+TEST(Window, TheTitleIsShortAndTheStateIsInTheLog) {
+    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    const fs::path d = temp_dir("title");
+    std::ofstream(d / "point.toml") << lit_scene;
+    ASSERT_EQ(drive(d, 310, "cornell --width 64 --height 64 --spp 2 --light-samples 1",
+        "rendered 1\n"
+        "xdotool getwindowname $w > title.txt\n"
+        "xdotool windowfocus --sync $w key Escape\n"),
+              0);
+    expect_no_timeouts(d);
+    const std::string title = rt::test::read_text(d / "title.txt");
+    EXPECT_EQ(title, "raytracer: cornell | whitted | done\n");
+    const std::vector<std::string> r = rendered_lines(d);
+    ASSERT_EQ(r.size(), 1u) << rt::test::read_text(d / "log.txt");
+    EXPECT_NE(r[0].find(": whitted | 2 spp | 1 light sample | "), std::string::npos) << r[0];
+    ASSERT_EQ(drive(d, 310, "point.toml", "rendered 1\nxdotool windowfocus --sync $w key Escape\n"), 0);
+    expect_no_timeouts(d);
+    const std::vector<std::string> p = rendered_lines(d);
+    ASSERT_EQ(p.size(), 1u);
+    EXPECT_EQ(p[0].find("light sample"), std::string::npos) << "a scene without area lights: " << p[0];
+}
+
+// Item 5: S saved into the working directory (wherever the desktop started
+// the program). A scene given as a path is saved beside it; one given by
+// name (found in the shipped scenes/) in the working directory, as before.
+TEST(Window, SSavesBesideTheSceneFile) {
+    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    const fs::path d = temp_dir("save_beside");
+    fs::create_directories(d / "scenes");
+    fs::create_directories(d / "elsewhere");
+    std::ofstream(d / "scenes" / "mine.toml") << lit_scene;
+    ASSERT_EQ(drive(d, 320, "\"" + (d / "scenes" / "mine.toml").string() + "\"",
+        "rendered 1\n"
+        "xdotool windowfocus --sync $w key s\n"
+        "saved 1\n"
+        "xdotool windowfocus --sync $w key Escape\n"),
+              0);
+    expect_no_timeouts(d);
+    const std::string log = rt::test::read_text(d / "log.txt");
+    EXPECT_TRUE(fs::exists(d / "scenes" / "mine-window.png")) << log;
+    EXPECT_NE(log.find("saved " + (d / "scenes" / "mine-window.png").string() + " ("), std::string::npos) << log;
+    EXPECT_NE(log.find("P prints this view's [camera]"), std::string::npos) << log;
+}
+
+// Item 8: no way to get an orbited view back into the scene file. P prints
+// the [camera] block; the scene with that block renders (headless) what the
+// window saved, bit for bit.
+TEST(Window, PPrintsTheViewAsACameraBlock) {
+    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    const fs::path d = temp_dir("camera_block");
+    std::ofstream(d / "view.toml") << lit_scene;
+    ASSERT_EQ(drive(d, 330, "view.toml",
+        "rendered 1\n"
+        "xdotool mousemove --window $w 10 10 mousedown 1 mousemove --window $w 20 14 mousemove --window $w 30 18 mouseup 1\n"
+        "rendered 2\n"
+        "xdotool windowfocus --sync $w key p\n"
+        "logged 'look_at = '\n"
+        "xdotool windowfocus --sync $w key s\n"
+        "saved 1\n"
+        "xdotool windowfocus --sync $w key Escape\n"),
+              0);
+    expect_no_timeouts(d);
+    const std::string log = rt::test::read_text(d / "log.txt");
+    const auto at = log.find("[camera]\n");
+    ASSERT_NE(at, std::string::npos) << log;
+    const auto end = log.find("\nsaved ", at);
+    ASSERT_NE(end, std::string::npos) << log;
+    const std::string block = log.substr(at, end + 1 - at);
+    EXPECT_EQ(block.find("position = [0, 0, -5]"), std::string::npos) << "the view did not move: " << block;
+    // The scene with its [camera] table replaced by the printed one.
+    std::string scene = lit_scene;
+    const auto c0 = scene.find("[camera]\n"), c1 = scene.find("[materials]");
+    scene.replace(c0, c1 - c0, block);
+    std::ofstream(d / "pasted.toml") << scene;
+    ASSERT_EQ(sh(app + " \"" + (d / "pasted.toml").string() + "\" --headless --output \"" + (d / "headless.png").string() + "\" > /dev/null"), 0);
+    EXPECT_EQ(differing(d / "view-window.png", d / "headless.png"), 0) << block;
+}
+
+#ifndef _WIN32
+// Item 6: a scene error opened the modal error window even from a terminal,
+// holding the shell until a key was pressed in it. From a terminal (here
+// the pseudo-terminal of script(1)) it exits 1 at once with the message.
+TEST(Window, AnErrorFromATerminalOpensNoWindow) {
+    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    if (sh("command -v script > /dev/null 2>&1") != 0) GTEST_SKIP() << "needs script(1) (util-linux)";
+    const fs::path d = temp_dir("terminal_error");
+    std::ofstream(d / "bad.toml") << "[render]\nwidth = 0\n";
+    ASSERT_EQ(on_display(d, 340, "timeout 60 script -qec '" + app + " bad.toml' /dev/null > log.txt 2>&1; echo $? > status.txt\n"), 0);
+    EXPECT_EQ(rt::test::read_text(d / "status.txt"), "1\n") << "124: it waited in a window; " << rt::test::read_text(d / "log.txt");
+    EXPECT_NE(rt::test::read_text(d / "log.txt").find("bad.toml:2:9: error: 'width'"), std::string::npos) << rt::test::read_text(d / "log.txt");
 }
 #endif

@@ -21,6 +21,7 @@
 #include "options.h"
 #include "render.h"
 #include "scene_loader.h"
+#include "scene_text.h"
 #include "signals.h"
 #include "slices.h"
 #if RT_WINDOW
@@ -117,8 +118,10 @@ void print_stats(const rt::Scene& scene, const rt::RenderSettings& rs, const rt:
     const int threads = rs.threads > 0 ? rs.threads : int(std::max(1u, std::thread::hardware_concurrency()));
     std::printf("scene          %s: %zu objects (%zu random spheres), %zu point lights, %zu area lights\n", scene.name.c_str(),
                 scene.primitive_count(), scene.generated_count(), scene.lights.size(), scene.area_lights.size());
-    std::printf("image          %d x %d, %d spp (%s sampler), depth %d, seed %llu, %s camera\n", rs.width, rs.height, rs.spp,
-                rt::name(rs.sampler), rs.max_depth, (unsigned long long)rs.seed, rt::name(scene.camera.projection));
+    // The integrator's depth is on its own line below (Whitted's mirror and
+    // glass depth, or the path tracer's bounces).
+    std::printf("image          %d x %d, %d spp (%s sampler), seed %llu, %s camera\n", rs.width, rs.height, rs.spp,
+                rt::name(rs.sampler), (unsigned long long)rs.seed, rt::name(scene.camera.projection));
     if (const auto meshes = scene.meshes(); !meshes.empty()) {
         std::size_t vertices = 0, triangles = 0, bytes = 0;
         for (const rt::TriangleMesh* m : meshes) {
@@ -127,9 +130,13 @@ void print_stats(const rt::Scene& scene, const rt::RenderSettings& rs, const rt:
             bytes += m->memory_bytes();
         }
         const std::size_t instances = scene.mesh_instances();
-        std::printf("meshes         %zu files, %zu instances: %zu triangles, %zu vertices, %.1f MB (triangles, their BVH), %.1f KB of instances\n",
-                    meshes.size(), instances, triangles, vertices, double(bytes) / 1e6,
-                    double(instances * sizeof(rt::MeshInstance)) / 1e3);
+        std::printf("meshes         %zu file%s, %zu instance%s: %zu triangles, %zu vertices, %.1f MB (triangles, their BVH), %.1f KB of instances\n",
+                    meshes.size(), meshes.size() == 1 ? "" : "s", instances, instances == 1 ? "" : "s", triangles, vertices,
+                    double(bytes) / 1e6, double(instances * sizeof(rt::MeshInstance)) / 1e3);
+        // Each file's size and where its instances are: a model's units and
+        // origin are whatever its author chose (the bunny is 0.16 tall).
+        for (const rt::Scene::MeshPlacement& p : scene.mesh_placements())
+            std::printf("mesh           %s\n", rt::app::mesh_bounds_text(p).c_str());
     }
     if (!scene.area_lights.empty())
         std::printf("area lights    %d samples each, %s sampling, %s shadows\n", rs.light_samples, rt::name(rs.light_strategy),
@@ -357,7 +364,9 @@ bool wants_window(int argc, char** argv) {
 
 void report_in_window([[maybe_unused]] int argc, [[maybe_unused]] char** argv, [[maybe_unused]] const std::string& message) {
 #if RT_WINDOW
-    if (wants_window(argc, argv) && rt::app::display_available()) rt::app::show_error(message);
+    // Only without a terminal (started from the desktop): from a shell, stderr
+    // has said it, and a modal window would hold the shell until a key.
+    if (wants_window(argc, argv) && !stderr_is_terminal() && rt::app::display_available()) rt::app::show_error(message);
 #endif
 }
 

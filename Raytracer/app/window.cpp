@@ -16,6 +16,7 @@
 #include <SFML/Graphics.hpp>
 #ifndef _WIN32
 #include <sys/stat.h>
+#include <unistd.h>
 #endif
 #include <glm/geometric.hpp>
 #include <glm/gtc/quaternion.hpp>
@@ -27,6 +28,7 @@
 #include "memory.h"
 #include "render.h"
 #include "scene_loader.h"
+#include "scene_text.h"
 #include "signals.h"
 #include "window_text.h"
 
@@ -39,7 +41,8 @@ namespace {
 
 // The keys, as the help overlay (two aligned columns) and stdout show them.
 const char* const keys[][2] = {
-    {"S", "save the render (scene size, as headless)"},
+    {"S", "save the render (scene size, as headless) beside the scene file"},
+    {"P", "print this view's [camera] block, to paste into the scene file"},
     {"R", "restart the render"},
     {"C", "reset the camera to the scene's"},
     {"O", "orthographic / perspective"},
@@ -106,6 +109,15 @@ private:
     void upload();
     void draw();
     void update_title();
+    // The render's settings in one line ("whitted | 16 spp | 2 light samples | ..."),
+    // and its progress ("pass 3: 4/16 spp | 35% | 3.1 s, about 5.2 s left | ...").
+    std::string state_text() const;
+    std::string progress_text() const;
+    double fraction_done() const;
+    // A message over the image for a few seconds (a save, P), red for an error.
+    void notify(const std::string& message, bool error = false);
+    std::string save_path() const;
+    void print_camera();
     // Live reload: the scene file's modification time and size, polled.
     struct Stamp {
         fs::file_time_type time{};
@@ -146,6 +158,9 @@ private:
     sf::Sprite sprite_;
     sf::Font font_;
     bool has_font_ = false, show_help_ = false;
+    std::string notice_;                 // notify()'s message, shown until notice_until_
+    bool notice_error_ = false;
+    Clock::time_point notice_until_;
 
     std::thread thread_;
     std::atomic<bool> cancel_{false}, finished_{false};
@@ -316,20 +331,58 @@ void Preview::draw() {
             window_.draw(r);
         }
     }
-    if (!load_error_.empty() && has_font_) {
-        sf::Text text(load_error_, font_, 14);
-        text.setFillColor(sf::Color(255, 120, 100));
-        text.setPosition(12, float(window_.getSize().y) - 30);
-        const sf::FloatRect b = text.getGlobalBounds();
-        sf::RectangleShape bg(sf::Vector2f(b.width + 16, b.height + 16));
-        bg.setPosition(b.left - 8, b.top - 8);
-        bg.setFillColor(sf::Color(0, 0, 0, 210));
+    if (!has_font_) return;
+    const sf::Vector2u ws = window_.getSize();
+    // About 7.5 pixels per character of DejaVu Sans at 14 pixels.
+    const std::size_t columns = std::max<std::size_t>(20, std::size_t((float(ws.x) - 24.0f) / 7.5f));
+    const float strip = 22.0f;  // the status strip's height, at the bottom
+    auto boxed = [&](sf::Text& text, float bottom, sf::Color fill) {
+        const sf::FloatRect b = text.getLocalBounds();
+        text.setPosition(12.0f, std::round(bottom - b.height - b.top - 8.0f));
+        const sf::FloatRect g = text.getGlobalBounds();
+        sf::RectangleShape bg(sf::Vector2f(g.width + 16, g.height + 16));
+        bg.setPosition(g.left - 8, g.top - 8);
+        bg.setFillColor(fill);
         window_.draw(bg);
         window_.draw(text);
+        return g.top - 8.0f;
+    };
+    float above = float(ws.y) - strip;
+    if (!load_error_.empty()) {
+        sf::Text text(wrap(load_error_, columns), font_, 14);
+        text.setFillColor(sf::Color(255, 120, 100));
+        above = boxed(text, above - 6.0f, sf::Color(0, 0, 0, 210));
     }
-    if (show_help_ && has_font_) {
-        // Two columns: a proportional font cannot align one with spaces.
-        sf::Text names(keys_text(false), font_, 14), what(keys_text(true), font_, 14);
+    if (!notice_.empty() && Clock::now() < notice_until_) {
+        sf::Text text(wrap(notice_, columns), font_, 14);
+        text.setFillColor(notice_error_ ? sf::Color(255, 120, 100) : sf::Color(200, 240, 200));
+        boxed(text, above - 6.0f, sf::Color(0, 0, 0, 210));
+    }
+    // The status strip: a progress bar behind one line of text.
+    sf::RectangleShape band(sf::Vector2f(float(ws.x), strip));
+    band.setPosition(0, float(ws.y) - strip);
+    band.setFillColor(sf::Color(0, 0, 0, 200));
+    window_.draw(band);
+    sf::RectangleShape bar(sf::Vector2f(float(ws.x) * float(fraction_done()), 3.0f));
+    bar.setPosition(0, float(ws.y) - 3.0f);
+    bar.setFillColor(finished_ ? sf::Color(90, 200, 120) : sf::Color(255, 200, 40));
+    window_.draw(bar);
+    sf::Text status(progress_text() + "   H: keys", font_, 13);
+    status.setFillColor(sf::Color(230, 230, 230));
+    status.setPosition(8, float(ws.y) - strip + 2);
+    window_.draw(status);
+    if (show_help_) {
+        // Two columns: a proportional font cannot align one with spaces. The
+        // state first, then the keys.
+        std::string state = "scene\nrender\n", values = scene_path_ + "\n" + state_text() + "\n";
+        for (const Scene::MeshPlacement& m : scene_.mesh_placements()) {
+            state += "mesh\n";
+            values += wrap(mesh_bounds_text(m), std::max<std::size_t>(40, columns - 12)) + "\n";
+            for (std::size_t i = values.rfind(m.mesh->path); (i = values.find('\n', i)) != std::string::npos && i + 1 < values.size(); ++i)
+                state += "\n";  // the mesh's name beside its first line only
+        }
+        state += "\n", values += "\n";
+        sf::Text names(state + keys_text(false), font_, 14), what(values + keys_text(true), font_, 14);
         names.setPosition(12, 10);
         what.setPosition(12 + names.getGlobalBounds().width + 14, 10);
         const sf::FloatRect a = names.getGlobalBounds(), b = what.getGlobalBounds();
@@ -342,35 +395,61 @@ void Preview::draw() {
     }
 }
 
-void Preview::update_title() {
-    const double elapsed = finished_ ? finished_seconds_ : std::chrono::duration<double>(Clock::now() - started_).count();
-    const int done = samples_done_;
+void Preview::notify(const std::string& message, bool error) {
+    notice_ = message;
+    notice_error_ = error;
+    notice_until_ = Clock::now() + std::chrono::seconds(error ? 8 : 4);
+}
+
+std::string Preview::state_text() const {
+    std::string s = std::string(name(full_.integrator)) + " | " + std::to_string(full_.spp) + " spp";
+    if (!scene_.area_lights.empty())
+        s += " | " + std::to_string(full_.light_samples) + (full_.light_samples == 1 ? " light sample" : " light samples");
+    s += std::string(" | ") + name(full_.sampler);
+    if (full_.noise > 0.0f) {
+        char buf[64];
+        std::snprintf(buf, sizeof buf, ", noise %g: %.0f%% converged", double(full_.noise), 100.0 * converged_.load());
+        s += buf;
+    }
+    return s + " | " + name(full_.structure) + (full_.structure == Structure::None ? "" : std::string("/") + name(full_.bvh.builder)) +
+           " | " + name(scene_.camera.projection);
+}
+
+double Preview::fraction_done() const {
+    if (finished_) return 1.0;
     const double pass_part = double(pass_tiles_done_) / std::max(1, pass_tiles_.load()) * pass_samples_;
-    const double fraction = std::min(1.0, (done + (finished_ ? 0.0 : pass_part)) / std::max(1, full_.spp));
-    char progress[160];
+    return std::min(1.0, (samples_done_ + pass_part) / std::max(1, full_.spp));
+}
+
+std::string Preview::progress_text() const {
+    const double elapsed = finished_ ? finished_seconds_ : std::chrono::duration<double>(Clock::now() - started_).count();
+    const double fraction = fraction_done();
+    char buf[200];
     if (finished_)
-        std::snprintf(progress, sizeof progress, "done, %d spp | %.1f s", full_.spp, elapsed);
-    else if (fraction <= 0.01)  // too early for an estimate
-        std::snprintf(progress, sizeof progress, "%3.0f%% | %d/%d spp | %.1f s, estimating", 100 * fraction, done, full_.spp, elapsed);
+        std::snprintf(buf, sizeof buf, "done: %d spp in %.1f s | %.1f Mrays/s", full_.spp, elapsed, mrays_.load());
+    else if (fraction <= 0.0 || elapsed < 0.5)  // nothing to estimate from yet
+        std::snprintf(buf, sizeof buf, "%.0f%% | %d/%d spp | %.1f s | %.1f Mrays/s", 100 * fraction, samples_done_.load(), full_.spp,
+                      elapsed, mrays_.load());
     else
-        std::snprintf(progress, sizeof progress, "%3.0f%% | %d/%d spp | %.1f s, about %.1f s left", 100 * fraction, done,
-                      full_.spp, elapsed, elapsed * (1 - fraction) / fraction);
-    char buf[512];
-    if (!load_error_.empty())
-        std::snprintf(buf, sizeof buf, "raytracer: %s (the last good image is shown)", load_error_.c_str());
-    else if (loader_.joinable())  // a reload is loading
-        std::snprintf(buf, sizeof buf, "raytracer: %s | reloading the scene file | %s", scene_.name.c_str(), progress);
-    char sampler[96];
-    if (full_.noise > 0.0f)
-        std::snprintf(sampler, sizeof sampler, "%s, noise %g: %.0f%% converged", name(full_.sampler), double(full_.noise),
-                      100.0 * converged_.load());
-    else
-        std::snprintf(sampler, sizeof sampler, "%s", name(full_.sampler));
-    if (load_error_.empty() && !loader_.joinable())
-        std::snprintf(buf, sizeof buf, "raytracer: %s | %s | %s | %d light samples | %s | %.1f Mrays/s | %s/%s | %s | H: keys",
-                      scene_.name.c_str(), name(full_.integrator), progress, full_.light_samples, sampler, mrays_.load(),
-                      name(full_.structure), name(full_.bvh.builder), name(scene_.camera.projection));
-    window_.setTitle(buf);
+        std::snprintf(buf, sizeof buf, "%.0f%% | %d/%d spp | %.1f s, about %.1f s left | %.1f Mrays/s", 100 * fraction,
+                      samples_done_.load(), full_.spp, elapsed, elapsed * (1 - fraction) / fraction, mrays_.load());
+    return buf;
+}
+
+// Short, so that a title bar shows it whole: the scene, the integrator and
+// the percentage (the status strip and H say the rest). Without a font the
+// title carries the state and progress too.
+void Preview::update_title() {
+    std::string title;
+    if (!load_error_.empty()) title = "raytracer: " + load_error_ + " (the last good image is shown)";
+    else if (loader_.joinable()) title = "raytracer: " + scene_.name + " | reloading the scene file";
+    else {
+        char pct[32];
+        std::snprintf(pct, sizeof pct, "%.0f%%", 100.0 * fraction_done());
+        title = "raytracer: " + scene_.name + " | " + name(full_.integrator) + " | " + (finished_ ? std::string("done") : std::string(pct));
+        if (!has_font_) title += " | " + progress_text() + " | " + state_text();
+    }
+    window_.setTitle(title);
 }
 
 // The render's own pixels at the scene's size, tone-mapped as headless (the
@@ -394,12 +473,66 @@ bool Preview::save(const std::string& path) {
     try {
         write_image(path, copy, {full_.white, full_.gamma});
         std::error_code ec;
-        std::cout << "saved " << fs::absolute(path, ec).string() << " (" << what << ")" << std::endl;
+        const std::string where = fs::absolute(path, ec).string();
+        std::cout << "saved " << where << " (" << what << "); P prints this view's [camera]" << std::endl;
+        notify("saved " + where + " (" + what + ")\nP prints this view's [camera] to the terminal");
         return true;
     } catch (const InputError& e) {
         std::cerr << e.what() << std::endl;
+        notify(e.what(), true);
         return false;
     }
+}
+
+// Where S saves: --output when given; else SCENE-window.png beside the scene
+// file when it was given as a path (a double-click passes one) and its folder
+// is writable, else in the working directory (a scene named from a terminal,
+// found in the shipped scenes/), else in the pictures folder (XDG_PICTURES_DIR
+// or ~/Pictures), else in the working directory anyway (the error says so).
+std::string Preview::save_path() const {
+    if (!o_.output.empty()) return o_.output;
+    const std::string file = scene_.name + "-window.png";
+    auto writable = [](const fs::path& dir) {
+        std::error_code ec;
+        if (!fs::is_directory(dir, ec)) return false;
+#ifdef _WIN32
+        return true;
+#else
+        return ::access(dir.c_str(), W_OK) == 0;
+#endif
+    };
+    std::vector<fs::path> dirs;
+    std::error_code ec;
+    const bool given_as_path = fs::path(o_.scene).has_parent_path() || fs::is_regular_file(o_.scene, ec);
+    if (given_as_path) dirs.push_back(fs::absolute(scene_path_, ec).parent_path());
+    dirs.push_back(fs::current_path(ec));
+    if (const char* p = std::getenv("XDG_PICTURES_DIR"); p && *p) dirs.emplace_back(p);
+    if (const char* h = std::getenv("HOME"); h && *h) dirs.push_back(fs::path(h) / "Pictures");
+    for (const fs::path& d : dirs)
+        if (!d.empty() && writable(d)) return (d / file).string();
+    return file;
+}
+
+// The current view as a [camera] block that loads back to the same view:
+// every float printed with 9 significant digits, which round-trips it.
+void Preview::print_camera() {
+    const CameraSettings& c = scene_.camera;
+    auto v = [](const glm::vec3& x) {
+        char buf[128];
+        std::snprintf(buf, sizeof buf, "[%.9g, %.9g, %.9g]", double(x.x), double(x.y), double(x.z));
+        return std::string(buf);
+    };
+    char num[32];
+    std::string block = "[camera]\ntype = \"" + std::string(name(c.projection)) + "\"\nposition = " + v(c.position) +
+                        "\nlook_at = " + v(c.look_at) + "\nup = " + v(c.up) + "\n";
+    std::snprintf(num, sizeof num, "%.9g", double(c.fov));
+    block += "fov = " + std::string(num) + "\n";
+    if (c.view_height > 0.0f) {
+        std::snprintf(num, sizeof num, "%.9g", double(c.view_height));
+        block += "view_height = " + std::string(num) + "\n";
+    }
+    std::cout << "# this view, to paste over the [camera] table of " << scene_path_ << "\n" << block << std::flush;
+    notify("printed this view's [camera] block to the terminal (standard output)");
 }
 
 void Preview::handle(const sf::Event& e) {
@@ -414,8 +547,9 @@ void Preview::handle(const sf::Event& e) {
             switch (e.key.code) {
                 case sf::Keyboard::Escape: window_.close(); return;
                 case sf::Keyboard::S:  // the render's own pixels, not the texture: nothing to upload first
-                    save(o_.output.empty() ? scene_.name + "-window.png" : o_.output);
+                    save(save_path());
                     return;
+                case sf::Keyboard::P: print_camera(); return;
                 case sf::Keyboard::R: start(false); return;
                 case sf::Keyboard::C:
                 case sf::Keyboard::Home:
@@ -684,7 +818,7 @@ int Preview::run() {
             // already saying so: scripts and tests wait for it.
             update_title();
             reported_ = true;
-            std::cout << "rendered " << full_.spp << " spp in " << finished_seconds_ << " s" << std::endl;
+            std::cout << "rendered " << full_.spp << " spp in " << finished_seconds_ << " s: " << state_text() << std::endl;
         }
         if (o_.exit_when_done && finished_) {
             // The last tiles may have arrived after this frame's upload.

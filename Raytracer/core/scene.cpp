@@ -38,6 +38,18 @@ std::vector<const TriangleMesh*> Scene::meshes() const {
     return out;
 }
 
+std::vector<Scene::MeshPlacement> Scene::mesh_placements() const {
+    std::vector<MeshPlacement> out;
+    for (const auto& o : objects_)
+        if (const auto* m = dynamic_cast<const MeshInstance*>(o.get())) {
+            auto it = std::find_if(out.begin(), out.end(), [&](const MeshPlacement& p) { return p.mesh == &m->mesh(); });
+            if (it == out.end()) it = out.insert(out.end(), {&m->mesh(), 0, Aabb{}});
+            ++it->instances;
+            it->world.expand(m->bounds());
+        }
+    return out;
+}
+
 std::size_t Scene::mesh_instances() const {
     std::size_t n = 0;
     for (const auto& o : objects_) n += dynamic_cast<const MeshInstance*>(o.get()) != nullptr;

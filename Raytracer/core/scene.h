@@ -85,6 +85,13 @@ public:
     // The distinct triangle meshes the scene's instances share, in first-use order.
     std::vector<const TriangleMesh*> meshes() const;
     std::size_t mesh_instances() const;  // objects that are placed meshes
+    // Per distinct mesh (meshes()' order): its instances and the union of their world-space bounds.
+    struct MeshPlacement {
+        const TriangleMesh* mesh;
+        std::size_t instances;
+        Aabb world;
+    };
+    std::vector<MeshPlacement> mesh_placements() const;
     std::size_t generated_count() const { return generated_; }  // spheres in the generators' SphereSets
     // What the structures hold: every sphere of a set counted on its own (after prepare()).
     std::size_t primitive_count() const { return tree_.size() + direct_.size() + others_.size(); }
