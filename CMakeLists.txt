@@ -82,4 +82,20 @@ install(DIRECTORY scenes/ DESTINATION share/raytracer/scenes)  # every file a sc
 if(UNIX AND NOT APPLE)
   install(FILES Raytracer/app/raytracer.desktop DESTINATION share/applications)
   install(FILES Raytracer/app/raytracer.png DESTINATION share/icons/hicolor/256x256/apps)
+  # The scenes' MIME type; the desktop's caches are refreshed when installing
+  # straight into a prefix (a package's DESTDIR staging leaves that to its
+  # installer).
+  install(FILES Raytracer/app/raytracer-scene.xml DESTINATION share/mime/packages)
+  install(CODE [[
+    if(NOT "$ENV{DESTDIR}")
+      find_program(RT_UPDATE_MIME update-mime-database)
+      find_program(RT_UPDATE_DESKTOP update-desktop-database)
+      if(RT_UPDATE_MIME)
+        execute_process(COMMAND "${RT_UPDATE_MIME}" "${CMAKE_INSTALL_PREFIX}/share/mime" OUTPUT_QUIET ERROR_QUIET)
+      endif()
+      if(RT_UPDATE_DESKTOP)
+        execute_process(COMMAND "${RT_UPDATE_DESKTOP}" "${CMAKE_INSTALL_PREFIX}/share/applications" OUTPUT_QUIET ERROR_QUIET)
+      endif()
+    endif()
+  ]])
 endif()

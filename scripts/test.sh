@@ -22,7 +22,7 @@ ci=0
 [ "${1:-}" = "--ci" ] && ci=1
 extra=()
 [ "$ci" = 1 ] && extra=(clang libclang-rt-dev libembree-dev)  # Embree stays optional; CI builds and smoke-tests bench/rtpeer with it
-"$root/scripts/setup.sh" xvfb xauth xdotool python3 python3-matplotlib desktop-file-utils "${extra[@]}"
+"$root/scripts/setup.sh" xvfb xauth xdotool python3 python3-matplotlib desktop-file-utils xdg-utils shared-mime-info "${extra[@]}"
 ctest --test-dir "$root/build" --output-on-failure --parallel 2
 [ "$ci" = 1 ] || exit 0
 

@@ -14,6 +14,32 @@ for f in bin/raytracer share/raytracer/scenes/default.toml share/raytracer/scene
 done
 if command -v desktop-file-validate > /dev/null; then desktop-file-validate "$prefix/share/applications/raytracer.desktop"; fi
 grep -q '^Exec=raytracer %f$' "$prefix/share/applications/raytracer.desktop"
+# The desktop entry claims the scenes' own MIME type, never every TOML file:
+# with the prefix's MIME database (which the install refreshed) ahead of the
+# system's, a shipped scene and a *.scene.toml file are
+# application/x-raytracer-scene, opened by raytracer.desktop; a Cargo.toml is
+# application/toml, not opened by it.
+[ -f "$prefix/share/mime/packages/raytracer-scene.xml" ] || { echo "not installed: share/mime/packages/raytracer-scene.xml"; exit 1; }
+! grep -q 'application/toml' "$prefix/share/applications/raytracer.desktop" || { echo "the desktop entry claims application/toml"; exit 1; }
+if command -v xdg-mime > /dev/null && command -v update-mime-database > /dev/null && command -v update-desktop-database > /dev/null; then
+  home=$(mktemp -d)
+  files=$(mktemp -d)
+  trap 'rm -rf "$prefix" "$home" "$files"' EXIT
+  export XDG_DATA_DIRS="$prefix/share:/usr/share" XDG_DATA_HOME="$home/data" XDG_CONFIG_HOME="$home/config"
+  [ -f "$prefix/share/mime/mime.cache" ] || { echo "the install did not refresh the MIME database"; exit 1; }
+  printf '[package]\nname = "x"\n' > "$files/Cargo.toml"
+  printf '[render]\nwidth = 8\n' > "$files/mine.scene.toml"
+  for f in "$prefix/share/raytracer/scenes/cornell.toml" "$files/mine.scene.toml"; do
+    type=$(xdg-mime query filetype "$f")
+    [ "$type" = application/x-raytracer-scene ] || { echo "$f is $type, not application/x-raytracer-scene"; exit 1; }
+  done
+  type=$(xdg-mime query filetype "$files/Cargo.toml")
+  [ "$type" = application/toml ] || { echo "Cargo.toml is $type, not application/toml"; exit 1; }
+  [ "$(xdg-mime query default application/x-raytracer-scene)" = raytracer.desktop ] || { echo "scenes do not open with raytracer.desktop"; exit 1; }
+  [ "$(xdg-mime query default application/toml)" != raytracer.desktop ] || { echo "every TOML file opens with raytracer.desktop"; exit 1; }
+else
+  echo "install check: xdg-mime, update-mime-database or update-desktop-database missing: MIME type not checked"
+fi
 cd "$(mktemp -d)"
 "$prefix/bin/raytracer" default --headless --width 32 --height 18 --spp 1 -o x.png > /dev/null
 [ -s x.png ]

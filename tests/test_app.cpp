@@ -65,6 +65,11 @@ TEST(App, MissingSceneFile) {
     const Result r = run("no_such_scene_here --headless", d);
     EXPECT_EQ(r.status, 1);
     EXPECT_NE(r.err.find("no_such_scene_here: error: no such scene file"), std::string::npos) << r.err;
+    // Item 16: the nearest shipped scene, else the list of them.
+    EXPECT_NE(r.err.find("; the scenes shipped with it are bunny, cornell, default, "), std::string::npos) << r.err;
+    const Result near = run("cornel --headless", d);
+    EXPECT_EQ(near.status, 1);
+    EXPECT_NE(near.err.find("cornel: error: no such scene file; did you mean cornell? (looked for it"), std::string::npos) << near.err;
 }
 
 TEST(App, BadOptionValuesNameTheOption) {
@@ -443,4 +448,29 @@ TEST(App, StatsSayWhatEachMeshIsAndNoWhittedDepthForPaths) {
     ASSERT_NE(image, std::string::npos) << r.out;
     EXPECT_EQ(r.out.substr(image, r.out.find('\n', image) - image).find("depth"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("integrator     path (at most "), std::string::npos) << r.out;
+}
+
+// Item 14: a rectangular light turned away from everything (its edges
+// swapped) rendered a black image without a word. It warns, naming the
+// light and the fix; the same light facing the sphere, or two-sided, does not.
+TEST(App, ALightFacingAwayFromEverythingIsAWarning) {
+    const fs::path d = temp_dir();
+    auto scene = [](const std::string& light) {
+        return "[render]\nwidth = 4\nheight = 4\nspp = 1\n[materials]\nm = {}\n[[sphere]]\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"m\"\n"
+               "[[light]]\ntype = \"rect\"\ncorner = [-1, 3, -1]\n" + light;
+    };
+    std::ofstream(d / "away.toml") << scene("edge1 = [0, 0, 2]\nedge2 = [2, 0, 0]\n");  // edge1 x edge2 = +y: up, away from the sphere
+    std::ofstream(d / "down.toml") << scene("edge1 = [2, 0, 0]\nedge2 = [0, 0, 2]\n");
+    std::ofstream(d / "both.toml") << scene("edge1 = [0, 0, 2]\nedge2 = [2, 0, 0]\ntwo_sided = true\n");
+    const Result away = run("\"" + (d / "away.toml").string() + "\" --headless -o \"" + (d / "x.png").string() + "\"", d);
+    EXPECT_EQ(away.status, 0) << away.err;
+    EXPECT_NE(away.err.find("away.toml: warning: the rectangular light at corner [-1, 3, -1] faces away from every object "
+                            "(edge1 x edge2 points to [0, 1, 0]), so it lights nothing: swap its edge1 and edge2"),
+              std::string::npos)
+        << away.err;
+    for (const char* ok : {"down.toml", "both.toml"}) {
+        const Result r = run("\"" + (d / ok).string() + "\" --headless -o \"" + (d / "x.png").string() + "\"", d);
+        EXPECT_EQ(r.status, 0) << r.err;
+        EXPECT_EQ(r.err.find("warning"), std::string::npos) << ok << ": " << r.err;
+    }
 }

@@ -48,6 +48,24 @@ TEST(LoaderErrors, UnknownKeyIsNotIgnored) {
     expect_at(error_of("[cameras]\n"), 1, 2, "unknown key 'cameras' in the scene file");
 }
 
+// Issue 22, item 16: the allowed keys were listed but none suggested. The
+// nearest one is (within three edits), or the one a newcomer's word means.
+TEST(LoaderErrors, AMistypedKeyOrMaterialSuggestsTheNearest) {
+    expect_at(error_of(materials + "[[sphere]]\ncenter = [0, 0, 0]\nraduis = 1\nmaterial = \"m\"\n"), 5, 1,
+              "unknown key 'raduis' in [[sphere]] (did you mean 'radius'?); allowed: center, radius, material");
+    expect_at(error_of("[[lights]]\nposition = [0, 0, 0]\n"), 1, 3, "unknown key 'lights' in the scene file (did you mean 'light'?)");
+    expect_at(error_of("[materials]\nm = { type = \"diffuse\", colour = [1, 1, 1] }\n"), 2, 25,
+              "unknown key 'colour' in material 'm' (did you mean 'albedo'?)");
+    expect_at(error_of("[[light]]\nposition = [0, 0, 0]\ncolour = [1, 1, 1]\n"), 3, 1, "unknown key 'colour' in [[light]] (did you mean 'color'?)");
+    // Nothing near: no suggestion.
+    const InputError far = error_of("[camera]\nfield_of_view = 30\n");
+    EXPECT_EQ(far.message().find("did you mean"), std::string::npos) << far.message();
+    expect_at(error_of("[materials]\ngold = {}\n[[sphere]]\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"glod\"\n"), 6, 12,
+              "unknown material 'glod' (did you mean 'gold'?); defined: gold");
+    expect_at(error_of("[[sphere]]\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"x\"\n"), 4, 12,
+              "unknown material 'x': no materials are defined (add a [materials] table)");
+}
+
 TEST(LoaderErrors, WrongType) {
     expect_at(error_of(materials + "[[sphere]]\ncenter = [0, 0, 0]\nradius = \"big\"\nmaterial = \"m\"\n"), 5, 10,
               "'radius' in [[sphere]] must be a number, not a string");

@@ -498,3 +498,26 @@ look_at = [0, 0, 0]
         EXPECT_EQ(finite_sum(render(s, s.render).image), 0.0);
     }
 }
+
+// Issue 22, items 11 and 12: the first scene is in scenes/README.md whole
+// (the block there is scenes/first.toml byte for byte), and it shows the
+// convention it states: the camera looks along -z, so the red sphere at
+// x = -1.2 is on the left of the image and the mirror at +1.2 on the right.
+TEST(Render, TheFirstSceneIsTheReadmesAndShowsMinusXOnTheLeft) {
+    const std::string file = rt::test::read_text(rt::test::source_path("scenes/first.toml"));
+    const std::string readme = rt::test::read_text(rt::test::source_path("scenes/README.md"));
+    ASSERT_FALSE(file.empty());
+    EXPECT_NE(readme.find("```toml\n" + file + "```"), std::string::npos) << "scenes/README.md's first scene is not scenes/first.toml";
+    Scene s = load_scene(rt::test::source_path("scenes/first.toml"));
+    RenderSettings rs = s.render;
+    rs.width = 64;
+    rs.height = 36;
+    rs.spp = 1;
+    s.prepare(rs);
+    const Image img = render(s, rs).image;
+    // Redness (r - g) summed over each half at the spheres' height.
+    double left = 0.0, right = 0.0;
+    for (int y = 10; y < 26; ++y)
+        for (int x = 0; x < 64; ++x) (x < 32 ? left : right) += img.at(x, y).r - img.at(x, y).g;
+    EXPECT_GT(left, 4.0 * std::max(right, 0.01)) << "left " << left << ", right " << right;
+}

@@ -244,6 +244,7 @@ int run(int argc, char** argv) {
     rt::app::apply_options(o, scene);
     if (scene.lights.empty() && scene.area_lights.empty())
         std::cerr << scene_path << ": warning: the scene has no [[light]], so every diffuse surface renders black\n";
+    for (const std::string& w : rt::app::lights_facing_nothing(scene)) std::cerr << scene_path << ": warning: " << w << '\n';
     for (const rt::TriangleMesh* m : scene.meshes()) {
         if (m->degenerate > 0)
             std::cerr << m->path << ": warning: " << m->degenerate << " triangle" << (m->degenerate == 1 ? "" : "s")

@@ -12,6 +12,7 @@
 
 #include "error.h"
 #include "image.h"
+#include "nearest.h"
 
 namespace rt::app {
 
@@ -39,22 +40,6 @@ CLI::Validator in_range(long long lo, long long hi) {
         "[" + std::to_string(lo) + ".." + std::to_string(hi) + "]");
 }
 
-// Levenshtein distance, for suggesting the option a user meant.
-std::size_t distance(const std::string& a, const std::string& b) {
-    std::vector<std::size_t> row(b.size() + 1);
-    for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-    for (std::size_t i = 1; i <= a.size(); ++i) {
-        std::size_t diag = row[0];
-        row[0] = i;
-        for (std::size_t j = 1; j <= b.size(); ++j) {
-            const std::size_t up = row[j];
-            row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] != b[j - 1])});
-            diag = up;
-        }
-    }
-    return row[b.size()];
-}
-
 // The message for arguments CLI11 could not place: the first unknown option
 // by name, with the nearest known one (or the word a newcomer means by it).
 std::string unexpected(const CLI::App& cli) {
@@ -75,7 +60,7 @@ std::string unexpected(const CLI::App& cli) {
     std::size_t best_d = SIZE_MAX;
     for (const CLI::Option* opt : cli.get_options())
         for (const std::string& n : opt->get_lnames()) {
-            const std::size_t d = distance(bad, "--" + n);
+            const std::size_t d = edit_distance(bad, "--" + n);
             if (d < best_d) {
                 best_d = d;
                 best = "--" + n;
@@ -270,7 +255,24 @@ std::string resolve_scene(const std::string& name, const std::string& argv0) {
         else if (fs::exists(st)) problem = c.string() + " is not a regular file (a FIFO, socket or device)";
     }
     if (!problem.empty()) throw InputError({wanted}, "cannot read the scene: " + problem);
-    throw InputError({wanted}, "no such scene file (looked for it as given, with .toml, and in the scenes/ folders near the program)");
+    // The shipped scenes it could have meant: the nearest name, else all of them.
+    std::vector<std::string> known;
+    for (const fs::path& c : candidates) {
+        std::error_code ec;
+        if (c.parent_path().filename() != "scenes" || !fs::is_directory(c.parent_path(), ec)) continue;
+        for (const auto& e : fs::directory_iterator(c.parent_path(), ec))
+            if (e.path().extension() == ".toml" &&
+                std::find(known.begin(), known.end(), e.path().stem().string()) == known.end())
+                known.push_back(e.path().stem().string());
+    }
+    std::sort(known.begin(), known.end());
+    std::string hint;
+    if (const std::string near = nearest(fs::path(wanted).stem().string(), known); !near.empty()) hint = "; did you mean " + near + "?";
+    else if (!known.empty()) {
+        hint = "; the scenes shipped with it are";
+        for (std::size_t i = 0; i < known.size(); ++i) hint += (i == 0 ? " " : ", ") + known[i];
+    }
+    throw InputError({wanted}, "no such scene file" + hint + " (looked for it as given, with .toml, and in the scenes/ folders near the program)");
 }
 
 }  // namespace rt::app

@@ -374,7 +374,8 @@ void Preview::draw() {
     if (show_help_) {
         // Two columns: a proportional font cannot align one with spaces. The
         // state first, then the keys.
-        std::string state = "scene\nrender\n", values = scene_path_ + "\n" + state_text() + "\n";
+        std::string state = "scene\nrender\nworld\n",
+                    values = scene_path_ + "\n" + state_text() + "\nright-handed, +y up: a camera looking along +z has +x on its left\n";
         for (const Scene::MeshPlacement& m : scene_.mesh_placements()) {
             state += "mesh\n";
             values += wrap(mesh_bounds_text(m), std::max<std::size_t>(40, columns - 12)) + "\n";

@@ -19,6 +19,7 @@
 #include "error.h"
 #include "mesh.h"
 #include "names.h"
+#include "nearest.h"
 #include "obj.h"
 #include "rect.h"
 #include "plane.h"
@@ -57,8 +58,20 @@ public:
             if (ok) continue;
             std::string list;
             for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
+            const std::string k(key.str());
+            std::string near = nearest(k, std::vector<std::string>(allowed.begin(), allowed.end()));
+            // Words a newcomer uses for a key of another name.
+            static const std::pair<const char*, const char*> meant[] = {
+                {"colour", "color"}, {"colour", "albedo"}, {"color", "albedo"}, {"diffuse", "albedo"}, {"pos", "position"},
+                {"origin", "position"}, {"center", "position"}, {"eye", "position"}, {"target", "look_at"}, {"samples", "spp"}};
+            for (const auto& [word, target] : meant)
+                if (near.empty() && k == word && std::find_if(allowed.begin(), allowed.end(), [&](const char* a) {
+                                                     return std::string(a) == target;
+                                                 }) != allowed.end())
+                    near = target;
             throw InputError({file_, int(key.source().begin.line), int(key.source().begin.column)},
-                             "unknown key '" + std::string(key.str()) + "' in " + context_ + "; allowed: " + list);
+                             "unknown key '" + k + "' in " + context_ + (near.empty() ? "" : " (did you mean '" + near + "'?)") +
+                                 "; allowed: " + list);
         }
     }
 
@@ -271,8 +284,14 @@ std::uint32_t material_ref(const Reader& r, const std::map<std::string, std::uin
     const auto it = names.find(name);
     if (it != names.end()) return it->second;
     std::string list;
-    for (const auto& [n, i] : names) list += (list.empty() ? "" : ", ") + n;
-    r.fail_at("material", "unknown material '" + name + "'; defined: " + (list.empty() ? "none" : list));
+    std::vector<std::string> known;
+    for (const auto& [n, i] : names) {
+        list += (list.empty() ? "" : ", ") + n;
+        known.push_back(n);
+    }
+    if (list.empty()) r.fail_at("material", "unknown material '" + name + "': no materials are defined (add a [materials] table)");
+    const std::string near = nearest(name, known);
+    r.fail_at("material", "unknown material '" + name + "'" + (near.empty() ? "" : " (did you mean '" + near + "'?)") + "; defined: " + list);
 }
 
 // [[light]]: a point light by default, or an area light ("rect", "sphere")
