@@ -68,7 +68,7 @@ if(SFML_FOUND)
   endif()
   target_compile_definitions(raytracer PRIVATE RT_WINDOW=1)
 else()
-  message(STATUS "SFML 2.5 not found: raytracer is built without its preview window")
+  message(STATUS "raytracer: SFML 2.5 not found: raytracer is built without its preview window")
   target_compile_definitions(raytracer PRIVATE RT_WINDOW=0)
 endif()
 # The tests and scripts find the executable at the top of the build tree.

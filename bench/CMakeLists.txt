@@ -7,9 +7,9 @@ if(embree_FOUND)
   add_executable(rtmeshpeer mesh_peer.cpp)
   target_link_libraries(rtmeshpeer PRIVATE rtapp embree CLI11::CLI11)
   set_target_properties(rtmeshpeer PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
-  message(STATUS "Embree ${embree_VERSION} found: building bench/rtpeer and bench/rtmeshpeer")
+  message(STATUS "raytracer: Embree ${embree_VERSION} found: building bench/rtpeer and bench/rtmeshpeer")
 else()
-  message(STATUS "Embree 3 not found: bench/rtpeer and bench/rtmeshpeer (the side-by-side peers) are skipped")
+  message(STATUS "raytracer: Embree 3 not found: bench/rtpeer and bench/rtmeshpeer (the side-by-side peers) are skipped")
 endif()
 
 # The cost of an area-light sample beside its shadow ray (issue 9's figure).

@@ -43,6 +43,21 @@ def fit_slope(points):
     return None if math.isnan(slope) else slope
 
 
+def grouped_legend(ax, rows):
+    """The frontier's legend by what each line property means (colour: the
+    sampler, line: the light samples, marker: the strategy) instead of one
+    entry per combination (26 of them)."""
+    from matplotlib.lines import Line2D
+    handles = [Line2D([], [], color=c, label=f"sampler {s}") for s, c in SAMPLER_COLORS.items()
+               if any(r["sampler"] == s for r in rows)]
+    handles += [Line2D([], [], color="black", linestyle=LS_LINES.get(n, "-"), label=f"{n} light sample{'' if n == 1 else 's'}")
+                for n in sorted({r["light_samples"] for r in rows})]
+    handles += [Line2D([], [], color="black", linestyle="none", marker=STRATEGY_MARKERS.get(s, "o"), label=f"{s} strategy")
+                for s in sorted({r["light_strategy"] for r in rows})]
+    handles.append(Line2D([], [], color="black", linewidth=1.6, marker="*", label="Pareto front"))
+    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, fontsize=8)
+
+
 def pareto(points):
     """The points no other point beats in both coordinates (time, error), by time."""
     front, best = [], math.inf
@@ -123,9 +138,8 @@ def main():
                 continue
             s = next((x["slope"] for x in slopes if x["scene"] == scene and x["sampler"] == sampler
                       and x["light_samples"] == 1 and x["light_strategy"] == "solid-angle"), "")
+            # The slope in the legend only: labels at the curves' ends overlapped where the errors are close.
             ax.plot(*zip(*pts), color=color, marker="o", markersize=3.5, label=f"{sampler}, slope {s or 'n/a'}")
-            ax.annotate(f"{float(s):+.2f}" if s else "", pts[-1], textcoords="offset points", xytext=(4, 0),
-                        fontsize=8, color=color, va="center")
         ax.axhline(10 * noise, color="black", linestyle=":", linewidth=0.8)
         ax.annotate("10 x the reference's noise", (1, 10 * noise), textcoords="offset points", xytext=(2, 3), fontsize=7)
         ax.set_xscale("log", base=2)
@@ -149,8 +163,7 @@ def main():
             for m in dict.fromkeys(method(r) for r in mine):
                 pts = sorted((r["seconds"], r[metric]) for r in mine if method(r) == m)
                 ax.plot(*zip(*pts), color=SAMPLER_COLORS.get(m[0], "black"), linestyle=LS_LINES.get(m[1], "-"),
-                        marker=STRATEGY_MARKERS.get(m[2], "o"), markersize=3, linewidth=0.9, alpha=0.8,
-                        label=f"{m[0]}, {m[1]} light, {m[2]}")
+                        marker=STRATEGY_MARKERS.get(m[2], "o"), markersize=3, linewidth=0.9, alpha=0.8)
             front = pareto([(r["seconds"], r[metric], r) for r in mine])
             xs, ys = [p[0] for p in front], [p[1] for p in front]
             ax.step(xs, ys, where="post", color="black", linewidth=1.6, label="Pareto front")
@@ -167,7 +180,7 @@ def main():
             ax.set_title(scene, fontsize=10)
             ax.grid(True, which="both", alpha=0.3)
             if ax is axes[0]:
-                mpl.legend_outside(ax)
+                grouped_legend(ax, [r for r in rows if r[metric] is not None])
         fig.suptitle(f"Speed against accuracy, Whitted: {label} against its converged reference, over render time{setting}",
                      fontsize=9)
         mpl.save_figure(fig, out, name)

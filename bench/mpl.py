@@ -32,13 +32,13 @@ def runs_text(n):
     return "one run" if n == 1 else f"median of {n} runs"
 
 
-def save_figure(fig, out, name):
+def save_figure(fig, out, name, rect=None):
     """Writes fig as out/name.png and out/name.svg and closes it. The files
     are reproducible: no date in either, and the SVG's element ids come from
     a fixed salt, so redrawing unchanged data changes no tracked file."""
     import matplotlib.pyplot as plt
     plt.rcParams["svg.hashsalt"] = "raytracer"
-    fig.tight_layout()
+    fig.tight_layout(rect=rect) if rect else fig.tight_layout()  # rect: room left for a figure legend
     fig.savefig(os.path.join(out, f"{name}.png"), dpi=110, metadata={"Software": None})
     fig.savefig(os.path.join(out, f"{name}.svg"), dpi=110, metadata={"Date": None})
     plt.close(fig)

@@ -75,8 +75,10 @@ def main():
     out = a.out or os.path.dirname(os.path.abspath(path))
     rows, series = load(path)
     r0 = rows[0]
+    cpus = sorted({r.get("cpu", "") for r in rows} - {""})
     setting = (f"{r0['width']} x {r0['height']}, {r0['spp']} spp, depth {r0['depth']}, "
-               f"{r0['threads']} threads; {runs_text(max(int(r['repeat']) for r in rows))}")
+               f"{r0['threads']} threads; {runs_text(max(int(r['repeat']) for r in rows))}"
+               + (f"; {', '.join(cpus)}" if cpus else ""))
     none = {n: med(v, "total_ms") for n, v in series.get(("none", "-"), {}).items()}
     nan = float("nan")
 

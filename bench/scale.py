@@ -120,7 +120,8 @@ def analyse(csv_path, out):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     r0 = rows[0]
-    setting = f"{r0['width']} x {r0['height']}, {r0['spp']} spp, {r0['threads']} threads"
+    cpus = sorted({r.get("cpu", "") for r in rows} - {""})
+    setting = f"{r0['width']} x {r0['height']}, {r0['spp']} spp, {r0['threads']} threads" + (f"; {', '.join(cpus)}" if cpus else "")
     fig, axes = plt.subplots(1, 3, figsize=(19, 4.6))
     for (mode, builder), by_n in sorted(series.items()):
         ns = sorted(by_n)
@@ -138,10 +139,12 @@ def analyse(csv_path, out):
     # Linear in log N is a straight line on a log x axis with a linear y axis.
     axes[2].set_xscale("log")
     axes[2].set(xlabel="random spheres N (log)", ylabel="box + object tests per ray (linear)",
-                title="With a BVH: tests per ray against log N")
+                title="With a BVH: tests per ray against log N\n(none, linear in N, is left out)")
     axes[2].grid(alpha=0.3, which="both")
-    legend_outside(axes[2])
-    save_figure(fig, out, "cost_per_ray")
+    # One legend for the three panels, from the first (which has every method).
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="center right", fontsize=8)
+    save_figure(fig, out, "cost_per_ray", rect=(0, 0, 0.91, 1))
 
     fig, axes = plt.subplots(1, 2, figsize=(14, 4.6))
     for (mode, builder), by_n in sorted(series.items()):
@@ -158,7 +161,8 @@ def analyse(csv_path, out):
         scale = max(some) / ref[-1]
         axes[0].plot(ns_all, [x * scale for x in ref], "k:", label="N log N (reference)")
     axes[0].set_xscale("log"), axes[0].set_yscale("log")
-    axes[0].set(xlabel="random spheres N (log)", ylabel="build time (ms, log)", title="BVH build time (dotted: N log N, scaled)")
+    axes[0].set(xlabel="random spheres N (log)", ylabel="build time (ms, log)",
+                title=f"BVH build time (dotted: N log N, scaled)\n{setting}")
     axes[1].set_xscale("log")
     axes[1].set(xlabel="random spheres N (log)", ylabel="structure bytes per object", title="Memory per object")
     axes[1].set_title("Memory per object (bvh's hollow markers lie on mix's where they coincide)", fontsize=9)

@@ -34,7 +34,10 @@ fi
 
 generator=()
 command -v ninja >/dev/null 2>&1 && [ ! -f "$root/build/CMakeCache.txt" ] && generator=(-G Ninja)
-# CMake's own lines are hidden, but not what it found or skips (rtpeer without Embree, the window without SFML).
-cmake -S "$root" -B "$root/build" "${generator[@]}" -DCMAKE_BUILD_TYPE=Release | { grep -E "found|skipped|not found|without" || true; }
+# CMake's own lines are hidden (its compiler checks, SFML's "Looking for
+# gethostbyname"), but not the project's, which say what it builds or skips
+# (rtpeer without Embree, the window without SFML), nor warnings and errors
+# (on stderr).
+cmake -S "$root" -B "$root/build" "${generator[@]}" -DCMAKE_BUILD_TYPE=Release | { grep -E "^-- raytracer: " | sed 's/^-- //' || true; }
 # RT_TARGET=raytracer builds the program alone (scripts/render.sh); default: everything.
 cmake --build "$root/build" --parallel ${RT_TARGET:+--target "$RT_TARGET"}

@@ -44,7 +44,7 @@ python3 "$root/bench/plot.py" "$out/sweep/sweep.csv"
 mkdir "$out/again" && python3 "$root/bench/plot.py" "$out/sweep/sweep.csv" "$out/again" > /dev/null
 for f in "$out"/again/*; do cmp -s "$f" "$out/sweep/$(basename "$f")" || { echo "chart $(basename "$f") differs when redrawn"; exit 1; }; done
 # Every script answers --help (exit 0) and refuses an unknown option.
-for s in bench/plot.py bench/sweep.py bench/scale.py bench/interrupt.py bench/lights.py bench/accuracy.py bench/accuracy_plot.py bench/merge.py bench/stability.py bench/meshes_plot.py bench/integrators.py bench/integrators_plot.py; do
+for s in bench/plot.py bench/sweep.py bench/scale.py bench/interrupt.py bench/lights.py bench/accuracy.py bench/accuracy_plot.py bench/merge.py bench/stability.py bench/meshes_plot.py bench/integrators.py bench/integrators_plot.py bench/clamp.py; do
   python3 "$root/$s" --help > /dev/null || { echo "$s --help failed"; exit 1; }
   ! python3 "$root/$s" --no-such-option > /dev/null 2>&1 || { echo "$s took an unknown option"; exit 1; }
 done
@@ -80,6 +80,15 @@ bash "$tree/bench/integrators.sh" --quick --app "$app" > "$out/integrators.txt" 
 ln -s "$q/integrators" "$out/integrators"
 [ "$(wc -l < "$out/integrators/integrators.csv")" -eq 17 ] && [ -s "$out/integrators/crossing.png" ] && [ -s "$out/integrators/crossings.csv" ] \
   || { echo "integrators benchmark incomplete"; exit 1; }
+
+# The clamp as a method: every clamp at every sample count, the chart; a clamp of 1 is biased on cornell.
+python3 "$tree/bench/clamp.py" --quick --app "$app" > "$out/clamp.txt" || { cat "$out/clamp.txt"; exit 1; }
+[ "$(wc -l < "$q/clamp/clamp.csv")" -eq 33 ] && [ -s "$q/clamp/clamp.png" ] || { echo "clamp benchmark incomplete"; exit 1; }
+/usr/bin/python3 - "$q/clamp/clamp.csv" <<'PY' || { echo "clamp: a clamp of 1 did not cut cornell's light"; exit 1; }
+import csv, sys
+rows = {(r["scene"], float(r["clamp"]), int(r["spp"])): r for r in csv.DictReader(open(sys.argv[1]))}
+sys.exit(0 if float(rows[("cornell", 1.0, 8)]["bias"]) > float(rows[("cornell", 1.0, 8)]["noise"]) else 1)
+PY
 
 # Where methods fail: the stability program and its charts; the naive methods fail where ours hold.
 bash "$root/bench/stability.sh" --rays 50 --out "$out/stability" --app "$(dirname "$app")/rtstability" > /dev/null

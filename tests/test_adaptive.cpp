@@ -155,3 +155,34 @@ TEST(Adaptive, NeedsAProgressiveSampler) {
     EXPECT_THROW(parse_scene("[render]\nnoise = -1\nsampler = \"sobol\"\n", "t.toml"), InputError);
     EXPECT_EQ(parse_scene("[render]\nnoise = 0.1\nsampler = \"sobol\"\n", "t.toml").render.noise, 0.1f);
 }
+
+// Issue 22, item 19: the samples map had no colour legend. Below a map at
+// least heat_map_legend_min wide: grey, the digits "1" and spp in white,
+// and a bar from the colour of 1 sample to the colour of spp.
+TEST(Adaptive, TheSamplesMapCarriesItsLegend) {
+    const int w = 64, h = 8, spp = 256;
+    std::vector<std::uint32_t> samples(std::size_t(w) * h, 1u);
+    samples[0] = spp;
+    const Image map = samples_heat_map(samples, w, h, spp);
+    ASSERT_EQ(map.width, w);
+    ASSERT_EQ(map.height, h + heat_map_legend);
+    const glm::vec3 one = map.at(1, 0), full = map.at(0, 0);
+    EXPECT_NE(one, full);
+    int white = 0;
+    for (int y = h; y < map.height; ++y)
+        for (int x = 0; x < 8; ++x) white += map.at(x, y) == glm::vec3(1.0f);
+    EXPECT_GT(white, 4) << "no '1' label";
+    // The bar's ends: the colours of 1 and of spp samples, on the row through its middle.
+    const int y = h + 6;
+    int first = -1, last = -1;
+    for (int x = 0; x < w; ++x)
+        if (map.at(x, y) != glm::vec3(0.15f) && map.at(x, y) != glm::vec3(1.0f)) {
+            if (first < 0) first = x;
+            last = x;
+        }
+    ASSERT_GE(first, 0);
+    EXPECT_EQ(map.at(first, y), one);
+    EXPECT_EQ(map.at(last, y), full);
+    // Narrow maps stay as they were: no legend.
+    EXPECT_EQ(samples_heat_map(std::vector<std::uint32_t>(16, 1u), 4, 4, spp).height, 4);
+}

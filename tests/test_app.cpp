@@ -292,8 +292,9 @@ TEST(App, ReadmeExamplesHaveNoBlackRows) {
     for (std::string line; std::getline(in, line);) {
         const std::string prefix = "    build/raytracer ";
         if (line.rfind(prefix, 0) != 0 || line.find('[') != std::string::npos) continue;  // not the usage line
-        // The example's own words, less the options that size it and name its output.
-        std::istringstream words(line.substr(prefix.size()));
+        // The example's own words (a comment after # is the shell's), less the options that size it and name its output.
+        std::istringstream words(line.substr(prefix.size(), line.find(" #") == std::string::npos ? std::string::npos
+                                                                                                   : line.find(" #") - prefix.size()));
         std::string args, w, ext = ".png";
         while (words >> w) {
             if (w == "--spp" || w == "--width" || w == "--height" || w == "--spheres" || w == "--output" || w == "-o") {

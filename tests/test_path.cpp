@@ -564,3 +564,35 @@ TEST(Path, FiniteOnTheShippedScenes) {
             }
         }
 }
+
+// Issue 22, item 17: --clamp L bounds what one contribution after the first
+// bounce adds. Off (0) and a clamp above every contribution are the
+// unclamped render bit for bit; a clamp of almost nothing leaves the direct
+// light at the first hit alone, which on a scene of point lights (no MIS
+// share at the first vertex) is the render with no bounce at all, within
+// the clamp times the contributions a path can add; and a clamp between
+// lowers the image's mean (it removes light) but no pixel goes negative.
+TEST(Path, ClampBoundsWhatABounceAdds) {
+    Scene s = load_scene(test::source_path("scenes/original.toml"));
+    RenderSettings rs = test::sized(s.render, 32, 32, 8);
+    rs.integrator = Integrator::Path;
+    s.prepare(rs);
+    auto image = [&](float clamp, int max_bounces) {
+        RenderSettings r = rs;
+        r.clamp = clamp;
+        r.max_bounces = max_bounces;
+        return render(s, r).image;
+    };
+    const Image off = image(0.0f, 64), huge = image(1e30f, 64), tiny = image(1e-9f, 64), none = image(0.0f, 0), mid = image(0.05f, 64);
+    ASSERT_EQ(std::memcmp(off.pixels.data(), huge.pixels.data(), off.pixels.size() * sizeof(glm::vec3)), 0);
+    double most = 0.0, sum_off = 0.0, sum_mid = 0.0;
+    for (std::size_t i = 0; i < off.pixels.size(); ++i)
+        for (int c = 0; c < 3; ++c) {
+            most = std::max(most, double(std::abs(tiny.pixels[i][c] - none.pixels[i][c])));
+            sum_off += off.pixels[i][c];
+            sum_mid += mid.pixels[i][c];
+            ASSERT_GE(mid.pixels[i][c], 0.0f);
+        }
+    EXPECT_LT(most, 1e-9 * 2 * 65) << "a tiny clamp is not the direct light alone";
+    EXPECT_LT(sum_mid, 0.999 * sum_off) << "a clamp of 0.05 removed no light";
+}

@@ -131,6 +131,8 @@ void expect_window_equals_headless(const std::string& scene, const fs::path& d, 
     const std::string text = rt::test::read_text(d / "log.txt");
     EXPECT_NE(text.find("last pass (4 spp) after "), std::string::npos) << text;
     EXPECT_NE(text.find("s: the first came at "), std::string::npos) << "the percentage says what it is: " << text;
+    // Issue 22, item 18: SFML's note on every start under Xvfb is not shown.
+    EXPECT_EQ(text.find("Setting vertical sync not supported"), std::string::npos) << text;
 }
 
 }  // namespace

@@ -34,6 +34,7 @@ std::string wrap(const std::string& message, std::size_t width) {
 }
 
 void show_error(const std::string& message) {
+    quiet_sfml_notes();
     sf::RenderWindow w(sf::VideoMode(760, 220), "raytracer: " + message.substr(0, 300));
     keep_gl_driver_loaded();
     w.setFramerateLimit(30);

@@ -114,6 +114,10 @@ Options parse_options(int argc, const char* const* argv) {
         ->check(CLI::IsMember(all_names<Integrator>()));
     cli.add_option("--depth", o.depth, "whitted: maximum mirror and glass depth")->check(in_range(0, 64));
     cli.add_option("--max-bounces", o.max_bounces, "path: most bounces after the camera ray (default 64)")->check(in_range(0, 1024));
+    cli.add_option("--clamp", o.clamp,
+                   "path: the largest radiance one contribution after the first bounce may add (fewer bright specks, "
+                   "darker caustics: biased); 0, the default, is off")
+        ->check(CLI::Range(0.0f, 1e30f));
     cli.add_option("--seed", o.seed, "seed of every random number (same seed, same image)")
         ->check(in_range(0, std::numeric_limits<long long>::max()));
     cli.add_option("--spheres", o.spheres, "count of the scene's random spheres")->check(in_range(0, max_random_spheres));
@@ -171,6 +175,8 @@ Options parse_options(int argc, const char* const* argv) {
         throw InputError({"<command line>"}, e.what());
     }
     // CLI11's range check lets NaN through (every comparison with it is false).
+    if (o.clamp && !(*o.clamp >= 0.0f && *o.clamp <= 1e30f))
+        throw InputError({"<command line>"}, "--clamp: must be a number in [0, 1e30], not " + std::to_string(*o.clamp));
     if (o.noise && !(*o.noise >= 0.0f && *o.noise <= 1e30f))
         throw InputError({"<command line>"}, "--noise: must be a number in [0, 1e30], not " + std::to_string(*o.noise));
     if (version) {
@@ -205,6 +211,7 @@ void apply_options(const Options& o, Scene& scene) {
     if (o.light_strategy) r.light_strategy = *o.light_strategy;
     if (o.sampler) r.sampler = *o.sampler;
     if (o.noise) r.noise = *o.noise;
+    if (o.clamp) r.clamp = *o.clamp;
     if (r.noise > 0.0f && !progressive(r.sampler))
         throw InputError({"<command line>"}, std::string("--noise: adaptive sampling needs a progressive sampler; add --sampler sobol "
                                                          "(or random), not ") + name(r.sampler));

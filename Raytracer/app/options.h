@@ -22,6 +22,7 @@ struct Options {
     std::optional<Integrator> integrator;
     std::optional<int> max_bounces;
     std::optional<float> noise;
+    std::optional<float> clamp;
     std::string samples_map;                // adaptive sampling: a PNG heat map of the samples each pixel took
     std::string slice;                      // "K/N": render the K-th of N ranges of the samples to a PFM of sums (slices.h)
     std::vector<std::string> merge;         // slices to join into --output (no scene is rendered)

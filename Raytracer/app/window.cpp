@@ -819,7 +819,9 @@ int Preview::run() {
             // already saying so: scripts and tests wait for it.
             update_title();
             reported_ = true;
-            std::cout << "rendered " << full_.spp << " spp in " << finished_seconds_ << " s: " << state_text() << std::endl;
+            char took[32];
+            std::snprintf(took, sizeof took, "%.2f", finished_seconds_);
+            std::cout << "rendered " << full_.spp << " spp in " << took << " s: " << state_text() << std::endl;
         }
         if (o_.exit_when_done && finished_) {
             // The last tiles may have arrived after this frame's upload.
@@ -837,6 +839,7 @@ int Preview::run() {
     }
     stop_loading();
     stop();
+    keep_gl_driver_loaded();  // what the driver loaded since the window opened
     return status;
 }
 
@@ -844,6 +847,7 @@ int Preview::run() {
 
 int run_window(Scene& scene, const Options& options, const std::string& scene_path, RayStats& stats, double& seconds,
                RenderSettings& used) {
+    quiet_sfml_notes();
     Preview p(scene, options, scene_path);
     const int status = p.run();
     stats = p.last_stats_;

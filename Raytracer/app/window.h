@@ -14,6 +14,11 @@ bool display_available();
 // exit, so the leak report can name it (see tests/lsan.supp). Elsewhere nothing.
 void keep_gl_driver_loaded();
 
+// SFML's messages (sf::err()) go to stderr as before, but for the one it
+// prints on every window start where the driver cannot set vertical sync
+// (Xvfb, Mesa's software driver), which says nothing a user can act on.
+void quiet_sfml_notes();
+
 // A small window that shows message (an error that stopped the program
 // before its render window opened) until it is closed or a key is pressed:
 // started from a desktop entry, the program has no terminal for stderr.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 namespace rt {
 
@@ -16,15 +17,52 @@ AdaptiveState::AdaptiveState(int width, int height)
 
 float one_step_radiance(float white, float gamma) { return std::pow(white / 255.0f, gamma); }
 
+namespace {
+
+// 3 x 5 pixel digits for the heat map's labels: five rows of three bits each.
+constexpr std::uint16_t digit_rows[10][5] = {
+    {7, 5, 5, 5, 7}, {2, 6, 2, 2, 7}, {7, 1, 7, 4, 7}, {7, 1, 7, 1, 7}, {5, 5, 7, 1, 1},
+    {7, 4, 7, 1, 7}, {7, 4, 7, 5, 7}, {7, 1, 1, 1, 1}, {7, 5, 7, 5, 7}, {7, 5, 7, 1, 7}};
+
+// Draws text (digits only) with its top-left corner at (x, y); returns its width.
+int draw_digits(Image& img, const std::string& text, int x, int y, const glm::vec3& color) {
+    for (std::size_t i = 0; i < text.size(); ++i)
+        for (int r = 0; r < 5; ++r)
+            for (int c = 0; c < 3; ++c)
+                if ((digit_rows[text[i] - '0'][r] >> (2 - c)) & 1) {
+                    const int px = x + int(i) * 4 + c, py = y + r;
+                    if (px >= 0 && px < img.width && py >= 0 && py < img.height) img.at(px, py) = color;
+                }
+    return int(text.size()) * 4 - 1;
+}
+
+}  // namespace
+
 Image samples_heat_map(const std::vector<std::uint32_t>& samples, int width, int height, int spp) {
     static const glm::vec3 stops[] = {{0.0f, 0.0f, 0.02f}, {0.34f, 0.06f, 0.43f}, {0.73f, 0.2f, 0.33f},
                                       {0.97f, 0.55f, 0.04f}, {0.99f, 0.99f, 0.64f}};  // after matplotlib's inferno
-    Image out(width, height);
-    const float top = std::log2(float(std::max(2, spp)));
-    for (std::size_t i = 0; i < out.pixels.size() && i < samples.size(); ++i) {
-        const float t = std::clamp(std::log2(float(std::max(1u, samples[i]))) / top, 0.0f, 1.0f) * 4.0f;
+    auto color = [](float t) {  // t in [0, 1]
+        t = std::clamp(t, 0.0f, 1.0f) * 4.0f;
         const int k = std::min(3, int(t));
-        out.pixels[i] = stops[k] + (stops[k + 1] - stops[k]) * (t - float(k));
+        return stops[k] + (stops[k + 1] - stops[k]) * (t - float(k));
+    };
+    const bool legend = width >= heat_map_legend_min;
+    Image out(width, height + (legend ? heat_map_legend : 0));
+    const float top = std::log2(float(std::max(2, spp)));
+    for (std::size_t i = 0; i < std::size_t(width) * std::size_t(height) && i < samples.size(); ++i)
+        out.pixels[i] = color(std::log2(float(std::max(1u, samples[i]))) / top);
+    if (legend) {
+        // Below the map, on grey: "1", the bar on the same log scale, spp.
+        const glm::vec3 grey(0.15f), white(1.0f);
+        for (int y = height; y < out.height; ++y)
+            for (int x = 0; x < width; ++x) out.at(x, y) = grey;
+        const int y0 = height + 4;
+        const std::string right = std::to_string(std::max(1, spp));
+        const int x0 = 3 + draw_digits(out, "1", 3, y0, white) + 3;
+        const int x1 = width - 3 - (int(right.size()) * 4 - 1) - 3;
+        draw_digits(out, right, x1 + 3, y0, white);
+        for (int x = x0; x < x1; ++x)
+            for (int y = y0; y < y0 + 5; ++y) out.at(x, y) = color(float(x - x0) / float(std::max(1, x1 - 1 - x0)));
     }
     return out;
 }

@@ -52,7 +52,11 @@ float one_step_radiance(float white, float gamma);
 
 // Where the samples went: each pixel's count on a log scale from 1 (black)
 // through purple, red and orange to spp (pale yellow), as colours to write
-// with ToneMap{1, 1} (linear = encoded).
+// with ToneMap{1, 1} (linear = encoded). Images at least heat_map_legend_min
+// wide get a legend below them (heat_map_legend rows more): the colour bar
+// from 1 to spp, labelled at its ends.
 Image samples_heat_map(const std::vector<std::uint32_t>& samples, int width, int height, int spp);
+constexpr int heat_map_legend = 13;
+constexpr int heat_map_legend_min = 48;
 
 }  // namespace rt

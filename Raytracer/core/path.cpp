@@ -127,12 +127,19 @@ glm::vec3 trace_path(const Scene& scene, const RenderParams& params, const Ray& 
     glm::vec3 from(0.0f);      // else: the diffuse vertex it left
     float from_pdf = 0.0f;     // and the density of its bounce ray (per steradian)
     int bounce = 0;            // bounce rays taken after the camera ray
+    // What a vertex adds: after the first bounce, at most params.clamp in
+    // its largest channel (scaled down, keeping its colour), when set.
+    const float clamp = params.clamp;
+    auto add = [&](const glm::vec3& c) {
+        const float most = std::max(c.x, std::max(c.y, c.z));
+        radiance += clamp > 0.0f && bounce >= 1 && most > clamp ? c * (clamp / most) : c;
+    };
     for (int passes = 0; passes < 64;) {
         Hit hit;
         const bool found = scene.intersect(ray, hit, stats);
         if (const int m = media.current(); m >= 0) beta *= transmittance(scene.materials[std::size_t(m)].absorption, hit.t);
         if (!found) {
-            radiance += beta * scene.background;
+            add(beta * scene.background);
             break;
         }
         const Object& object = *scene.objects()[hit.object];
@@ -147,7 +154,7 @@ glm::vec3 trace_path(const Scene& scene, const RenderParams& params, const Ray& 
                     const float light_pdf = lights.prob(lights.points() + object.light) * view.pdf(from, sp.p, sp.n);
                     w = power_heuristic(from_pdf, float(n) * light_pdf);
                 }
-                radiance += beta * l.radiance * w;
+                add(beta * l.radiance * w);
             }
             break;
         }
@@ -194,7 +201,7 @@ glm::vec3 trace_path(const Scene& scene, const RenderParams& params, const Ray& 
                 sum += e * (w / p);
             }
             // sum / n: irradiance; the surface's radiance m.color / pi of it.
-            radiance += beta * m.color * sum / (pi * float(n));
+            add(beta * m.color * sum / (pi * float(n)));
         }
         if (last) {
             if (debug) debug->cut += beta;

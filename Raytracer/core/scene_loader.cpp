@@ -252,7 +252,7 @@ void read_camera(const Reader& r, Scene& scene) {
 void read_render(const Reader& r, RenderSettings& s, glm::vec3& background) {
     r.check_keys({"width", "height", "spp", "max_depth", "seed", "background", "white", "gamma", "light_samples",
                   "light_strategy", "min_weight", "transmissive_shadows", "sampler", "noise", "integrator", "max_bounces",
-                  "roulette_from"});
+                  "roulette_from", "clamp"});
     s.width = int(r.integer("width", s.width, 1, 16384));
     s.height = int(r.integer("height", s.height, 1, 16384));
     s.spp = int(r.integer("spp", s.spp, 1, 65536));
@@ -260,6 +260,7 @@ void read_render(const Reader& r, RenderSettings& s, glm::vec3& background) {
     s.integrator = r.choice("integrator", s.integrator);
     s.max_bounces = int(r.integer("max_bounces", s.max_bounces, 0, 1024));
     s.roulette_from = int(r.integer("roulette_from", s.roulette_from, 0, 1024));
+    s.clamp = r.non_negative("clamp", s.clamp);
     s.seed = std::uint64_t(r.integer("seed", std::int64_t(s.seed), 0, INT64_MAX));
     s.light_samples = int(r.integer("light_samples", s.light_samples, 1, 4096));
     s.light_strategy = r.choice("light_strategy", s.light_strategy);

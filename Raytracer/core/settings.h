@@ -48,6 +48,9 @@ struct RenderParams {
     int max_depth = 3;                      // Whitted: most mirror and glass bounces after the camera ray; deeper paths add black
     int max_bounces = 64;                   // path: most bounce rays after the camera ray, a safety bound (roulette ends paths first)
     int roulette_from = 3;                  // path: Russian roulette from this bounce on (0: from the first hit)
+    float clamp = 0.0f;                     // path: the largest radiance (its largest channel) one contribution after the
+                                            // first bounce may add; brighter ones are scaled down to it (biased: darker
+                                            // caustics, fewer bright specks); 0 = off
     int light_samples = 1;                  // shadow samples per area light per shading point; 1 by the accuracy frontier
                                             // (README: at equal time, more camera samples beat more light samples)
     LightStrategy light_strategy = LightStrategy::SolidAngle;  // how area lights are sampled; solid angle by measurement
