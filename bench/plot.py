@@ -110,6 +110,7 @@ def main():
         ax.grid(alpha=0.3)
     axes[1].set_yscale("log")
     legend_outside(axes[1])
+    fig.suptitle(setting, fontsize=9)
     save(fig, out, "tests_per_ray")
     return 0
 
