@@ -3,10 +3,11 @@
 against the path-traced truth at each sample count, and its time.
 
 For each scene (cornell, glass), at 96 pixels wide (the scene's aspect):
-  - the truth: the unclamped path tracer's reference, the mean of two renders
-    with the Sobol' sampler at --ref-spp samples per pixel, 1 light sample,
-    seeds 1001 and 1002 (refs/SCENE.pfm, kept out of git; its noise: the RMS
-    of half the two renders' difference);
+  - the truth: the unclamped path tracer's reference, made as
+    bench/integrators.py makes it: the mean of two renders with the Sobol'
+    sampler at --ref-spp samples per pixel, 1 light sample, seeds 1001 and
+    1002 (refs/SCENE-path.pfm, kept out of git; its noise: the RMS of half
+    the two renders' difference);
   - for each clamp (off, 16, 4, 1) and samples per pixel (1 to 256 in powers
     of two): two renders, seeds 1 and 2, each a separate process. Per run:
     rmse_truth, the RMSE of seed 1's image against the truth (linear
@@ -38,14 +39,14 @@ sys.path.insert(0, HERE)
 import mpl  # noqa: E402
 import pfm  # noqa: E402
 import sweep  # noqa: E402
-from accuracy import mean_and_noise, rmse  # noqa: E402
+from accuracy import rmse  # noqa: E402
+import integrators  # noqa: E402  (the truth: the same reference renders)
 from integrators import scene_size  # noqa: E402
 
 SCENES = ["cornell", "glass"]
 CLAMPS = [0.0, 16.0, 4.0, 1.0]
 FIELDS = ["scene", "clamp", "spp", "width", "height", "render_ms", "rmse_truth", "noise", "bias", "truth_noise", "cpu",
           "threads", "commit", "date"]
-REF_FIELDS = ["scene", "width", "height", "spp", "seconds", "noise", "mean", "cpu", "commit", "date"]
 
 
 def render(app, scene, out, w, h, spp, seed, clamp, threads):
@@ -87,25 +88,8 @@ def main():
     rows = []
     for scene in SCENES:
         w, h = scene_size(scene, a.width)
-        path = os.path.join(refs, f"{scene}-{w}.pfm")
-        known = [r for r in ref_rows if r["scene"] == scene and int(r["width"]) == w and int(r["spp"]) == a.ref_spp]
-        if known and os.path.exists(path):
-            truth, truth_noise = pfm.read(path)[2], float(known[0]["noise"])
-        else:
-            t0 = time.time()
-            images = []
-            for seed in (1001, 1002):
-                out = os.path.join(refs, f"{scene}-{seed}.pfm")
-                render(app, scene, out, w, h, a.ref_spp, seed, 0.0, a.threads)
-                images.append(pfm.read(out)[2])
-                os.remove(out)
-            truth, truth_noise = mean_and_noise(*images)
-            pfm.write(path, w, h, truth)
-            ref_rows = [r for r in ref_rows if not (r["scene"] == scene and int(r["width"]) == w)]
-            ref_rows.append({"scene": scene, "width": w, "height": h, "spp": a.ref_spp, "seconds": f"{time.time() - t0:.1f}",
-                             "noise": f"{truth_noise:.6g}", "mean": f"{sum(truth) / len(truth):.6g}", "cpu": cpu,
-                             "commit": commit, "date": date})
-            print(f"clamp: {scene} truth, 2 x {a.ref_spp} spp: {ref_rows[-1]['seconds']} s, noise {truth_noise:.3g}", flush=True)
+        # The truth as bench/integrators.py makes it (the same renders, cached in refs/).
+        truth, truth_noise = integrators.reference(app, scene, "path", refs, w, h, a.ref_spp, a.threads, ref_rows, cpu, commit)
         for clamp in CLAMPS:
             spp = 1
             while spp <= a.max_spp:
@@ -134,7 +118,7 @@ def main():
         wr.writeheader()
         wr.writerows(rows)
     with open(ref_csv, "w", newline="") as f:
-        wr = csv.DictWriter(f, fieldnames=REF_FIELDS)
+        wr = csv.DictWriter(f, fieldnames=integrators.REF_FIELDS)
         wr.writeheader()
         wr.writerows(ref_rows)
     chart(rows, a.out)
