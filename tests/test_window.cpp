@@ -3,6 +3,8 @@
 // and the scene named on the command line is the one shown. Skipped where the
 // program was built without SFML or Xvfb is missing (CI installs it).
 #include <chrono>
+#include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -41,8 +43,11 @@ fs::path temp_dir(const std::string& name) {
 const std::string app = "\"" + std::string(std::getenv("RT_APP") && *std::getenv("RT_APP") ? std::getenv("RT_APP") : RT_APP_PATH) + "\"";
 // Each test starts its search for a free display elsewhere, so that tests
 // running in parallel do not race for the same server number.
-std::string xvfb(int first_display) {
-    return "xvfb-run -a -n " + std::to_string(first_display) + " -s '-screen 0 1024x768x24' ";
+// fbdir: the server also keeps its screen in fbdir/Xvfb_screen0 (an XWD
+// image), which the steps' `shot` copies.
+std::string xvfb(int first_display, const fs::path& fbdir = {}) {
+    return "xvfb-run -a -n " + std::to_string(first_display) + " -s '-screen 0 1024x768x24" +
+           (fbdir.empty() ? std::string() : " -fbdir " + fbdir.string()) + "' ";
 }
 
 // Runs the shell script `script` on an Xvfb display (xvfb-run's own output
@@ -52,12 +57,13 @@ std::string xvfb(int first_display) {
 // xvfb-run's check and the start), or LeakSanitizer's own tracer crashed while
 // it stopped the threads at exit ("Tracer caught signal 11": Mesa's threads;
 // a leak it finds is a report, "detected memory leaks", and is not retried).
-int on_display(const fs::path& d, int display, const std::string& script) {
-    std::ofstream(d / "x.sh") << "cd \"" + d.string() + "\"\n" + script;
+int on_display(const fs::path& d, int display, const std::string& script, bool screen = false) {
+    if (screen) fs::create_directories(d / "fb");
+    std::ofstream(d / "x.sh") << "cd \"" + d.string() + "\"\nFB=\"" + (d / "fb").string() + "\"\n" + script;
     int rc = 0;
     for (int attempt = 0; attempt < 3; ++attempt) {
         fs::remove(d / "log.txt");
-        rc = sh(xvfb(display + 500 * attempt) + "bash \"" + (d / "x.sh").string() + "\" > \"" + (d / "xvfb.txt").string() + "\" 2>&1");
+        rc = sh(xvfb(display + 500 * attempt, screen ? d / "fb" : fs::path()) + "bash \"" + (d / "x.sh").string() + "\" > \"" + (d / "xvfb.txt").string() + "\" 2>&1");
         const std::string x = rt::test::read_text(d / "xvfb.txt"), log = rt::test::read_text(d / "log.txt");
         const bool no_server = x.find("Xvfb failed to start") != std::string::npos;
         const bool tracer = log.find("LeakSanitizer has encountered a fatal error") != std::string::npos &&
@@ -97,6 +103,7 @@ rendered() { poll "[ \$(count ^rendered) -ge $1 ]" "rendered $1"; }
 saved() { poll "[ \$(count ^saved) -ge $1 ]" "saved $1"; }
 logged() { local t=$1; poll 'grep -qF -- "$t" log.txt' "logged $1"; }
 titled() { local t=$1; poll 'xdotool getwindowname $w | grep -qF -- "$t"' "titled $1"; }
+shot() { sleep 0.2; xdotool getwindowgeometry $w > "$1.geometry"; cp "$FB/Xvfb_screen0" "$1.xwd"; }
 )";
 
 // The log's "rendered N spp in T s: STATE" lines, in order.
@@ -117,9 +124,46 @@ void expect_no_timeouts(const fs::path& d) { EXPECT_EQ(rt::test::read_text(d / "
 // shell then returns).
 // limit: shell commands run before the program in its own subshell (a ulimit).
 int drive(const fs::path& d, int display, const std::string& args, const std::string& steps,
-          const std::string& after = "wait $pid\n", const std::string& limit = "") {
+          const std::string& after = "wait $pid\n", const std::string& limit = "", bool screen = false) {
     return on_display(d, display, waits + "rm -f waits.txt\n(" + limit + "exec " + app + " " + args + ") > log.txt 2>&1 & pid=$!\n"
-                                  "w=$(timeout 20 xdotool search --sync --onlyvisible --name raytracer | head -n 1)\n" + steps + after);
+                                  "w=$(timeout 20 xdotool search --sync --onlyvisible --name raytracer | head -n 1)\n" + steps + after,
+                      screen);
+}
+
+// What the window showed at a step's `shot NAME` (NAME.xwd, the screen, and
+// NAME.geometry, where the window was): its pixels, RGB, row by row.
+struct Shot {
+    int width = 0, height = 0;
+    std::vector<unsigned char> rgb;
+    const unsigned char* at(int x, int y) const { return &rgb[3 * (std::size_t(y) * std::size_t(width) + std::size_t(x))]; }
+};
+Shot read_shot(const fs::path& d, const std::string& name) {
+    Shot s;
+    const std::string xwd = rt::test::read_text(d / (name + ".xwd")), geometry = rt::test::read_text(d / (name + ".geometry"));
+    auto be32 = [&](std::size_t i) {
+        return std::uint32_t((unsigned char)xwd[4 * i]) << 24 | std::uint32_t((unsigned char)xwd[4 * i + 1]) << 16 |
+               std::uint32_t((unsigned char)xwd[4 * i + 2]) << 8 | std::uint32_t((unsigned char)xwd[4 * i + 3]);
+    };
+    if (xwd.size() < 100 || be32(11) != 32) return s;  // 32 bits per pixel, as Xvfb keeps a 24-bit screen
+    const std::size_t header = be32(0), screen_w = be32(4), screen_h = be32(5), byte_order = be32(7), line = be32(12), colors = be32(19);
+    int x = 0, y = 0, w = 0, h = 0;
+    const auto p = geometry.find("Position: "), q = geometry.find("Geometry: ");
+    if (p == std::string::npos || q == std::string::npos) return s;
+    std::sscanf(geometry.c_str() + p, "Position: %d,%d", &x, &y);
+    std::sscanf(geometry.c_str() + q, "Geometry: %dx%d", &w, &h);
+    if (x < 0 || y < 0 || w <= 0 || h <= 0 || std::size_t(x + w) > screen_w || std::size_t(y + h) > screen_h) return s;
+    const std::size_t start = header + 12 * colors;
+    if (xwd.size() < start + line * screen_h) return s;
+    s.width = w, s.height = h;
+    s.rgb.resize(std::size_t(w) * std::size_t(h) * 3);
+    for (int j = 0; j < h; ++j)
+        for (int i = 0; i < w; ++i) {
+            const unsigned char* px = reinterpret_cast<const unsigned char*>(xwd.data()) + start + std::size_t(y + j) * line + 4 * std::size_t(x + i);
+            unsigned char* out = &s.rgb[3 * (std::size_t(j) * std::size_t(w) + std::size_t(i))];
+            if (byte_order == 0) out[0] = px[2], out[1] = px[1], out[2] = px[0];  // LSB first: B G R x
+            else out[0] = px[1], out[1] = px[2], out[2] = px[3];                  // x R G B
+        }
+    return s;
 }
 
 void expect_window_equals_headless(const std::string& scene, const fs::path& d, int display) {
@@ -631,3 +675,83 @@ TEST(Window, AnErrorFromATerminalOpensNoWindow) {
     EXPECT_NE(rt::test::read_text(d / "log.txt").find("bad.toml:2:9: error: 'width'"), std::string::npos) << rt::test::read_text(d / "log.txt");
 }
 #endif
+
+namespace {
+
+// Pixels of s in rows [y0, y1) that pass test(r, g, b).
+template <class Test>
+int count(const Shot& s, int y0, int y1, Test test) {
+    int n = 0;
+    for (int y = std::max(0, y0); y < std::min(s.height, y1); ++y)
+        for (int x = 0; x < s.width; ++x) n += test(s.at(x, y)[0], s.at(x, y)[1], s.at(x, y)[2]);
+    return n;
+}
+
+// The separate bands of rows holding a pixel that passes test: lines of text.
+template <class Test>
+int bands(const Shot& s, Test test) {
+    int n = 0;
+    bool in = false;
+    for (int y = 0; y < s.height; ++y) {
+        const bool has = count(s, y, y + 1, test) > 0;
+        n += has && !in;
+        in = has;
+    }
+    return n;
+}
+
+}  // namespace
+
+// Items 4 and 5, on the screen: the status strip along the bottom (dark,
+// with light text) over a grey scene, and after S a message in the window
+// (pale green text) that was not there before.
+TEST(Window, TheStripAndTheSaveMessageAreOnTheScreen) {
+    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    const fs::path d = temp_dir("strip");
+    std::ofstream(d / "grey.toml") << "[render]\nwidth = 400\nheight = 300\nspp = 65536\nbackground = [0.2, 0.2, 0.2]\n";
+    ASSERT_EQ(drive(d, 350, "grey.toml",
+        "titled '| whitted |'\n"
+        "xdotool mousemove --window $w 390 10\n"
+        "shot before\n"
+        "xdotool windowfocus --sync $w key s\n"
+        "saved 1\n"
+        "shot after\n"
+        "xdotool windowfocus --sync $w key Escape\n", "wait $pid\n", "", true),
+              0);
+    expect_no_timeouts(d);
+    const Shot before = read_shot(d, "before"), after = read_shot(d, "after");
+    ASSERT_GT(before.width, 0) << rt::test::read_text(d / "before.geometry");
+    ASSERT_EQ(after.width, before.width);
+    const int h = before.height;
+    auto dark = [](int r, int g, int b) { return r < 40 && g < 40 && b < 40; };
+    auto light = [](int r, int g, int b) { return r > 180 && g > 180 && b > 180; };
+    auto green = [](int r, int g, int b) { return g > 150 && g > r + 25 && g > b + 25; };
+    // The strip: the bottom 20 rows mostly dark, with text in them; the scene's grey above.
+    EXPECT_GT(count(before, h - 20, h, dark), before.width * 20 / 2);
+    EXPECT_GT(count(before, h - 20, h, light), 20) << "no text in the status strip";
+    EXPECT_EQ(count(before, h / 2, h / 2 + 1, dark), 0) << "the scene's grey is not above the strip";
+    EXPECT_EQ(count(before, 0, h, green), 0);
+    EXPECT_GT(count(after, 0, h, green), 20) << "no message after S";
+}
+
+// Item 7: in a 400-pixel window the reload error stopped mid-message at the
+// window's edge. It wraps: its red text takes several lines.
+TEST(Window, TheReloadErrorWrapsToTheWindow) {
+    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    const fs::path d = temp_dir("wrap");
+    std::ofstream(d / "live.toml") << "[render]\nwidth = 400\nheight = 300\nspp = 1\nbackground = [0.2, 0.2, 0.2]\n";
+    std::ofstream(d / "broken.toml") << "[render]\nwidht = 400\n";
+    ASSERT_EQ(drive(d, 360, "live.toml",
+        "rendered 1\n"
+        "xdotool mousemove --window $w 390 10\n"
+        "cp broken.toml live.toml\n"
+        "titled 'error:'\n"
+        "shot error\n"
+        "xdotool windowfocus --sync $w key Escape\n", "wait $pid\n", "", true),
+              0);
+    expect_no_timeouts(d);
+    const Shot s = read_shot(d, "error");
+    ASSERT_GT(s.width, 0) << rt::test::read_text(d / "error.geometry");
+    auto red = [](int r, int g, int b) { return r > 180 && g < 150 && b < 140; };
+    EXPECT_GE(bands(s, red), 3) << "the error is not wrapped: " << rt::test::read_text(d / "log.txt");
+}
