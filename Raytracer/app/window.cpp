@@ -485,11 +485,12 @@ bool Preview::save(const std::string& path) {
     }
 }
 
-// Where S saves: --output when given; else SCENE-window.png beside the scene
-// file when it was given as a path (a double-click passes one) and its folder
-// is writable, else in the working directory (a scene named from a terminal,
-// found in the shipped scenes/), else in the pictures folder (XDG_PICTURES_DIR
-// or ~/Pictures), else in the working directory anyway (the error says so).
+// Where S saves: --output when given; else SCENE-window.png. A scene given
+// as a path (a double-click passes one): beside it when its folder is
+// writable, else in the pictures folder (XDG_PICTURES_DIR or ~/Pictures),
+// else in the working directory. A scene named from a terminal (found in the
+// shipped scenes/): in the working directory, else the pictures folder. The
+// message says where; with none writable the write's error does.
 std::string Preview::save_path() const {
     if (!o_.output.empty()) return o_.output;
     const std::string file = scene_.name + "-window.png";
@@ -506,9 +507,10 @@ std::string Preview::save_path() const {
     std::error_code ec;
     const bool given_as_path = fs::path(o_.scene).has_parent_path() || fs::is_regular_file(o_.scene, ec);
     if (given_as_path) dirs.push_back(fs::absolute(scene_path_, ec).parent_path());
-    dirs.push_back(fs::current_path(ec));
+    else dirs.push_back(fs::current_path(ec));
     if (const char* p = std::getenv("XDG_PICTURES_DIR"); p && *p) dirs.emplace_back(p);
     if (const char* h = std::getenv("HOME"); h && *h) dirs.push_back(fs::path(h) / "Pictures");
+    if (given_as_path) dirs.push_back(fs::current_path(ec));
     for (const fs::path& d : dirs)
         if (!d.empty() && writable(d)) return (d / file).string();
     return file;

@@ -64,11 +64,10 @@ public:
             static const std::pair<const char*, const char*> meant[] = {
                 {"colour", "color"}, {"colour", "albedo"}, {"color", "albedo"}, {"diffuse", "albedo"}, {"pos", "position"},
                 {"origin", "position"}, {"center", "position"}, {"eye", "position"}, {"target", "look_at"}, {"samples", "spp"}};
-            for (const auto& [word, target] : meant)
-                if (near.empty() && k == word && std::find_if(allowed.begin(), allowed.end(), [&](const char* a) {
-                                                     return std::string(a) == target;
-                                                 }) != allowed.end())
-                    near = target;
+            for (const auto& m : meant)
+                if (near.empty() && k == m.first)
+                    for (const char* a : allowed)
+                        if (std::string(a) == m.second) near = m.second;
             throw InputError({file_, int(key.source().begin.line), int(key.source().begin.column)},
                              "unknown key '" + k + "' in " + context_ + (near.empty() ? "" : " (did you mean '" + near + "'?)") +
                                  "; allowed: " + list);
