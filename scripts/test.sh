@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Sets up and builds (scripts/setup.sh, plus what the window tests need), then
-# runs every test through ctest: the Release suite, about 10 s.
+# runs every test through ctest: the Release suite (199 tests, 74 s of ctest
+# on the AMD EPYC family 25 model 1, 2 cores, the benchmark smoke test 50 s
+# of it; building first takes a few minutes).
 #   scripts/test.sh --ci   also runs, each in its own build folder: the suite
 #                          built Debug (RT_DCHECK on), built with RT_STATS=OFF
 #                          for this CPU (RT_NATIVE=ON, -march=native),
@@ -8,8 +10,8 @@
 #                          the preview under ThreadSanitizer (scripts/tsan.sh);
 #                          60 s of fuzzing the scene loader with its OBJ files
 #                          and 30 s of --merge's readers (scripts/fuzz.sh).
-#                          CI runs this form (.ci/run): 19.5 minutes on the AMD
-#                          EPYC family 25 model 1 (2 cores), in a fresh clone.
+#                          CI runs this form (.ci/run): 15 minutes on that AMD
+#                          EPYC, in a fresh clone (December 18, 2026).
 set -euo pipefail
 usage="Usage: scripts/test.sh [--ci]  the Release suite; --ci adds the Debug, RT_STATS=OFF, ASan+UBSan, TSan and fuzz jobs"
 case "${1:-}" in
