@@ -291,6 +291,17 @@ TEST(Faults, NoiseMustBeANumber) {
         const Result r = run(std::string("cornell --headless --sampler sobol --noise ") + v, d);
         EXPECT_EQ(r.status, 1) << v;
         EXPECT_NE(r.err.find("--noise: must be a number in [0, 1e30]"), std::string::npos) << v << ": " << r.err;
+        // Issue 22's --clamp takes the same check.
+        const Result c = run(std::string("cornell --headless --integrator path --clamp ") + v, d);
+        EXPECT_EQ(c.status, 1) << v;
+        EXPECT_NE(c.err.find("--clamp: must be a number in [0, 1e30]"), std::string::npos) << v << ": " << c.err;
+    }
+    // And [render] clamp is a number >= 0.
+    try {
+        parse_scene("[render]\nclamp = -1\n", "c.toml");
+        ADD_FAILURE() << "clamp = -1 was taken";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("c.toml:2:9: error: 'clamp'"), std::string::npos) << e.what();
     }
 }
 

@@ -160,7 +160,7 @@ Options parse_options(int argc, const char* const* argv) {
     bool version = false;
     cli.add_flag("--version", version, "print the version, commit, compiler and build flags");
     cli.footer("Without --output the image goes to SCENE.png in the working directory (S in the window: SCENE-window.png).\n"
-               "Window keys: S save the render, R restart, C reset the camera, O orthographic/perspective,\n"
+               "Window keys: S save the render, P print the view's [camera], R restart, C reset the camera, O orthographic/perspective,\n"
                "B next structure, I Whitted/path tracing, + / - double/halve the samples, ] / [ double/halve the light samples,\n"
                "drag orbit, wheel zoom, H help, Esc quit.");
     try {
