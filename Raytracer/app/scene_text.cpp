@@ -40,6 +40,11 @@ std::vector<std::string> lights_facing_nothing(const Scene& scene) {
         // The light's own height along its normal, and how far a box reaches in front of it.
         const double own = double(glm::dot(n, r.corner));
         const double slack = 1e-4 * (double(glm::length(r.edge1)) + double(glm::length(r.edge2)));
+        // Whether the box [lo, hi] reaches in front: its farthest corner along n.
+        auto in_front = [&](const glm::vec3& lo, const glm::vec3& hi) {
+            const glm::vec3 far(n.x > 0 ? hi.x : lo.x, n.y > 0 ? hi.y : lo.y, n.z > 0 ? hi.z : lo.z);
+            return double(glm::dot(n, far)) > own + slack;
+        };
         bool reached = false;
         for (std::size_t i = 0; i < scene.objects().size() && !reached; ++i) {
             if (i == light.object) continue;
@@ -56,16 +61,12 @@ std::vector<std::string> lights_facing_nothing(const Scene& scene) {
                 reached = true;
                 continue;
             }
-            // The box's farthest corner along n.
-            const glm::vec3 far(n.x > 0 ? b.hi.x : b.lo.x, n.y > 0 ? b.hi.y : b.lo.y, n.z > 0 ? b.hi.z : b.lo.z);
-            reached = double(glm::dot(n, far)) > own + slack;
+            reached = in_front(b.lo, b.hi);
         }
         // Random spheres are made by prepare(): their region stands for them.
         for (const RandomSpheres& g : scene.random_spheres) {
             if (reached || g.count == 0) continue;
-            const glm::vec3 lo = g.lo - glm::vec3(g.radius), hi = g.hi + glm::vec3(g.radius);
-            const glm::vec3 far(n.x > 0 ? hi.x : lo.x, n.y > 0 ? hi.y : lo.y, n.z > 0 ? hi.z : lo.z);
-            reached = double(glm::dot(n, far)) > own + slack;
+            reached = in_front(g.lo - glm::vec3(g.radius), g.hi + glm::vec3(g.radius));
         }
         if (!reached)
             out.push_back("the rectangular light at corner " + vec(r.corner) + " faces away from every object (edge1 x edge2 points to " +

@@ -16,13 +16,13 @@
 #include <SFML/Graphics.hpp>
 #ifndef _WIN32
 #include <sys/stat.h>
-#include <unistd.h>
 #endif
 #include <glm/geometric.hpp>
 #include <glm/gtc/quaternion.hpp>
 
 
 #include "adaptive.h"
+#include "atomic_file.h"
 #include "error.h"
 #include "image.h"
 #include "memory.h"
@@ -377,10 +377,10 @@ void Preview::draw() {
         std::string state = "scene\nrender\nworld\n",
                     values = scene_path_ + "\n" + state_text() + "\nright-handed, +y up: a camera looking along +z has +x on its left\n";
         for (const Scene::MeshPlacement& m : scene_.mesh_placements()) {
-            state += "mesh\n";
-            values += wrap(mesh_bounds_text(m), std::max<std::size_t>(40, columns - 12)) + "\n";
-            for (std::size_t i = values.rfind(m.mesh->path); (i = values.find('\n', i)) != std::string::npos && i + 1 < values.size(); ++i)
-                state += "\n";  // the mesh's name beside its first line only
+            const std::string text = wrap(mesh_bounds_text(m), std::max<std::size_t>(40, columns - 12));
+            values += text + "\n";
+            // "mesh" beside the text's first line, blank beside the lines it wraps to.
+            state += "mesh\n" + std::string(std::size_t(std::count(text.begin(), text.end(), '\n')), '\n');
         }
         state += "\n", values += "\n";
         sf::Text names(state + keys_text(false), font_, 14), what(values + keys_text(true), font_, 14);
@@ -490,18 +490,18 @@ bool Preview::save(const std::string& path) {
 // writable, else in the pictures folder (XDG_PICTURES_DIR or ~/Pictures),
 // else in the working directory. A scene named from a terminal (found in the
 // shipped scenes/): in the working directory, else the pictures folder. The
-// message says where; with none writable the write's error does.
+// message says where; with none writable the write's error does. Writable
+// as check_writable finds it: a temporary file can be made there.
 std::string Preview::save_path() const {
     if (!o_.output.empty()) return o_.output;
     const std::string file = scene_.name + "-window.png";
-    auto writable = [](const fs::path& dir) {
-        std::error_code ec;
-        if (!fs::is_directory(dir, ec)) return false;
-#ifdef _WIN32
-        return true;
-#else
-        return ::access(dir.c_str(), W_OK) == 0;
-#endif
+    auto writable = [&](const fs::path& dir) {
+        try {
+            check_writable((dir / file).string());
+            return true;
+        } catch (const InputError&) {
+            return false;
+        }
     };
     std::vector<fs::path> dirs;
     std::error_code ec;
@@ -520,20 +520,15 @@ std::string Preview::save_path() const {
 // every float printed with 9 significant digits, which round-trips it.
 void Preview::print_camera() {
     const CameraSettings& c = scene_.camera;
-    auto v = [](const glm::vec3& x) {
-        char buf[128];
-        std::snprintf(buf, sizeof buf, "[%.9g, %.9g, %.9g]", double(x.x), double(x.y), double(x.z));
+    auto num = [](float x) {
+        char buf[32];
+        std::snprintf(buf, sizeof buf, "%.9g", double(x));
         return std::string(buf);
     };
-    char num[32];
+    auto v = [&](const glm::vec3& x) { return "[" + num(x.x) + ", " + num(x.y) + ", " + num(x.z) + "]"; };
     std::string block = "[camera]\ntype = \"" + std::string(name(c.projection)) + "\"\nposition = " + v(c.position) +
-                        "\nlook_at = " + v(c.look_at) + "\nup = " + v(c.up) + "\n";
-    std::snprintf(num, sizeof num, "%.9g", double(c.fov));
-    block += "fov = " + std::string(num) + "\n";
-    if (c.view_height > 0.0f) {
-        std::snprintf(num, sizeof num, "%.9g", double(c.view_height));
-        block += "view_height = " + std::string(num) + "\n";
-    }
+                        "\nlook_at = " + v(c.look_at) + "\nup = " + v(c.up) + "\nfov = " + num(c.fov) + "\n";
+    if (c.view_height > 0.0f) block += "view_height = " + num(c.view_height) + "\n";
     std::cout << "# this view, to paste over the [camera] table of " << scene_path_ << "\n" << block << std::flush;
     notify("printed this view's [camera] block to the terminal (standard output)");
 }
