@@ -1,31 +1,34 @@
-# The core library: geometry, scene, loader, renderer, image output. No SFML here.
+# The core library, in layers (ARCHITECTURE.md): each folder includes only
+# the folders listed before it. No SFML here.
 add_library(rtcore STATIC
-  core/atomic_file.cpp
-  core/bvh.cpp
-  core/bvh_build.cpp
-  core/camera.cpp
-  core/error.cpp
-  core/image.cpp
-  core/input_file.cpp
-  core/memory.cpp
-  core/mesh.cpp
-  core/obj.cpp
-  core/path.cpp
-  core/direct_light.cpp
-  core/plane.cpp
-  core/rect.cpp
-  core/adaptive.cpp
-  core/render.cpp
-  core/scene.cpp
-  core/scene_loader.cpp
-  core/sphere.cpp
-  core/sphere_set.cpp
-  core/toml_depth.cpp
+  core/base/error.cpp
+  core/base/memory.cpp
+  core/bvh/build.cpp
+  core/bvh/bvh.cpp
+  core/geometry/mesh.cpp
+  core/geometry/plane.cpp
+  core/geometry/rect.cpp
+  core/geometry/sphere.cpp
+  core/geometry/sphere_set.cpp
+  core/scene/camera.cpp
+  core/scene/memory_estimate.cpp
+  core/scene/scene.cpp
+  core/integrators/direct_light.cpp
+  core/integrators/path.cpp
+  core/render/adaptive.cpp
+  core/render/image.cpp
+  core/render/render.cpp
+  core/io/atomic_file.cpp
+  core/io/image_file.cpp
+  core/io/input_file.cpp
+  core/io/obj.cpp
+  core/io/scene_loader.cpp
+  core/io/toml_depth.cpp
 )
 target_include_directories(rtcore PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/core)
 target_link_libraries(rtcore PUBLIC glm::glm Threads::Threads PRIVATE tomlplusplus::tomlplusplus ZLIB::ZLIB tinyobjloader::tinyobjloader)
 if(WIN32)
-  target_link_libraries(rtcore PRIVATE psapi)  # GetProcessMemoryInfo (memory.cpp)
+  target_link_libraries(rtcore PRIVATE psapi)  # GetProcessMemoryInfo (base/memory.cpp)
 endif()
 if(RT_STATS)
   target_compile_definitions(rtcore PUBLIC RT_STATS=1)

@@ -19,13 +19,13 @@
 #include <CLI/CLI.hpp>
 #include <glm/geometric.hpp>
 
-#include "direct_light.h"
-#include "error.h"
-#include "names.h"
-#include "offset.h"
+#include "integrators/direct_light.h"
+#include "base/error.h"
+#include "io/names.h"
+#include "math/offset.h"
 #include "options.h"
-#include "render.h"
-#include "scene_loader.h"
+#include "render/render.h"
+#include "io/scene_loader.h"
 
 using namespace rt;
 using Clock = std::chrono::steady_clock;

@@ -32,7 +32,7 @@ FIELDS = ["scene", "width", "height", "spp", "strategy", "light_samples", "rende
 
 
 def encode(v, white=1.0, gamma=2.2):
-    """The PNG encoding of image.cpp: clamp(L^(1/gamma) / white) * 255, rounded."""
+    """The PNG encoding of render/image.cpp: clamp(L^(1/gamma) / white) * 255, rounded."""
     e = (max(v, 0.0) ** (1.0 / gamma)) / white
     return int(min(1.0, e) * 255.0 + 0.5)
 

@@ -31,13 +31,13 @@
 #include <CLI/CLI.hpp>
 #include <glm/geometric.hpp>
 
-#include "camera.h"
-#include "error.h"
+#include "scene/camera.h"
+#include "base/error.h"
 #include "peer_threads.h"
-#include "mesh.h"
+#include "geometry/mesh.h"
 #include "options.h"
-#include "render.h"
-#include "scene_loader.h"
+#include "render/render.h"
+#include "io/scene_loader.h"
 
 using namespace rt;
 using rt::bench::parallel;

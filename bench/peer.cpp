@@ -38,14 +38,14 @@
 
 #include <CLI/CLI.hpp>
 
-#include "error.h"
+#include "base/error.h"
 #include "peer_threads.h"
 #include "options.h"
-#include "names.h"
-#include "render.h"
-#include "sphere_set.h"
-#include "scene_loader.h"
-#include "sphere.h"
+#include "io/names.h"
+#include "render/render.h"
+#include "geometry/sphere_set.h"
+#include "io/scene_loader.h"
+#include "geometry/sphere.h"
 
 using namespace rt;
 using rt::bench::parallel;

@@ -12,7 +12,7 @@
 //                 they leave; leak, the share that miss a shell 1e-3 s outside
 //                 it (a thin gap skipped). Fixed epsilon 1e-4 along the normal,
 //                 the fixed ulp step we used before, and our offsets from
-//                 per-hit error bounds (offset.h).
+//                 per-hit error bounds (math/offset.h).
 //   gap_ulps      the same rays: the largest step off the surface (the
 //                 thinnest gap a method keeps), in ulps of the point's
 //                 largest coordinate.
@@ -29,7 +29,7 @@
 //                 to glass): worst angle (radians) from Snell's law in long
 //                 double on the same float inputs, worst |length - 1|, and the
 //                 share of wrong total-internal-reflection decisions; Ray
-//                 Tracing in One Weekend's refract() against ours (dielectric.h).
+//                 Tracing in One Weekend's refract() against ours (integrators/dielectric.h).
 //   box_case      false misses of the slab test where it divides by zero or
 //                 the box is flat (axis-parallel rays, -0 components, rays in
 //                 a face plane or starting on a face, zero-thickness boxes):
@@ -38,7 +38,7 @@
 //                 1e8) that hit a unit sphere at the origin (exact test) but
 //                 whose box test, bounded by that hit's distance, rejects
 //                 the box: the plain slab test on the exact bounds
-//                 against ours (padded boxes, far distances widened, bvh.h).
+//                 against ours (padded boxes, far distances widened, bvh/bvh.h).
 #include <algorithm>
 #include <bit>
 #include <cstdint>
@@ -50,12 +50,12 @@
 #include <CLI/CLI.hpp>
 #include <glm/geometric.hpp>
 
-#include "aabb.h"
-#include "bvh.h"
-#include "dielectric.h"
-#include "offset.h"
-#include "ray.h"
-#include "sphere.h"
+#include "math/aabb.h"
+#include "bvh/bvh.h"
+#include "integrators/dielectric.h"
+#include "math/offset.h"
+#include "math/ray.h"
+#include "geometry/sphere.h"
 
 using namespace rt;
 

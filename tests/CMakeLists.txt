@@ -1,23 +1,25 @@
 include(GoogleTest)
 
+# The folders mirror Raytracer/core and Raytracer/app.
 add_executable(rt_tests
-  test_camera.cpp
-  test_geometry.cpp
-  test_shading.cpp
-  test_render.cpp
-  test_loader.cpp
-  test_app.cpp
-  test_bvh.cpp
-  test_window.cpp
-  test_output.cpp
-  test_sampler.cpp
-  test_adaptive.cpp
-  test_lights.cpp
-  test_glass.cpp
-  test_mesh.cpp
-  test_path.cpp
-  test_fuzz_regressions.cpp
-  test_faults.cpp
+  test_layers.cpp
+  geometry/test_shapes.cpp
+  geometry/test_mesh.cpp
+  bvh/test_bvh.cpp
+  sampling/test_sampler.cpp
+  scene/test_camera.cpp
+  integrators/test_shading.cpp
+  integrators/test_lights.cpp
+  integrators/test_glass.cpp
+  integrators/test_path.cpp
+  render/test_render.cpp
+  render/test_adaptive.cpp
+  io/test_loader.cpp
+  io/test_image_files.cpp
+  io/test_fuzz_regressions.cpp
+  app/test_app.cpp
+  app/test_faults.cpp
+  app/test_window.cpp
 )
 target_link_libraries(rt_tests PRIVATE rtapp GTest::gtest_main rt_stb ZLIB::ZLIB)
 target_include_directories(rt_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

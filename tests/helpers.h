@@ -5,8 +5,8 @@
 #include <sstream>
 #include <string>
 
-#include "render.h"
-#include "scene_loader.h"
+#include "render/render.h"
+#include "io/scene_loader.h"
 
 namespace rt::test {
 

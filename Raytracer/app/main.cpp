@@ -14,13 +14,13 @@
 #include <unistd.h>
 #endif
 
-#include "adaptive.h"
-#include "atomic_file.h"
-#include "error.h"
-#include "memory.h"
+#include "render/adaptive.h"
+#include "io/atomic_file.h"
+#include "base/error.h"
+#include "scene/memory_estimate.h"
 #include "options.h"
-#include "render.h"
-#include "scene_loader.h"
+#include "render/render.h"
+#include "io/scene_loader.h"
 #include "scene_text.h"
 #include "signals.h"
 #include "slices.h"

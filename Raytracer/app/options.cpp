@@ -10,9 +10,9 @@
 
 #include <CLI/CLI.hpp>
 
-#include "error.h"
-#include "image.h"
-#include "nearest.h"
+#include "base/error.h"
+#include "io/image_file.h"
+#include "base/nearest.h"
 
 namespace rt::app {
 

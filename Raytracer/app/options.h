@@ -4,8 +4,8 @@
 #include <string>
 #include <vector>
 
-#include "names.h"
-#include "scene.h"
+#include "io/names.h"
+#include "scene/scene.h"
 
 namespace rt::app {
 

@@ -2,9 +2,9 @@
 
 #include <cstdio>
 
-#include "mesh.h"
-#include "plane.h"
-#include "rect.h"
+#include "geometry/mesh.h"
+#include "geometry/plane.h"
+#include "geometry/rect.h"
 
 namespace rt::app {
 

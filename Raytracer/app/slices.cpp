@@ -10,11 +10,11 @@
 #include <map>
 #include <sstream>
 
-#include "atomic_file.h"
-#include "input_file.h"
-#include "memory.h"
-#include "error.h"
-#include "names.h"
+#include "io/atomic_file.h"
+#include "io/input_file.h"
+#include "scene/memory_estimate.h"
+#include "base/error.h"
+#include "io/names.h"
 
 namespace rt::app {
 

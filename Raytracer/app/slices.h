@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "image.h"
-#include "scene.h"
+#include "io/image_file.h"
+#include "scene/scene.h"
 
 namespace rt::app {
 

@@ -21,13 +21,13 @@
 #include <glm/gtc/quaternion.hpp>
 
 
-#include "adaptive.h"
-#include "atomic_file.h"
-#include "error.h"
-#include "image.h"
-#include "memory.h"
-#include "render.h"
-#include "scene_loader.h"
+#include "render/adaptive.h"
+#include "io/atomic_file.h"
+#include "base/error.h"
+#include "io/image_file.h"
+#include "scene/memory_estimate.h"
+#include "render/render.h"
+#include "io/scene_loader.h"
 #include "scene_text.h"
 #include "signals.h"
 #include "window_text.h"

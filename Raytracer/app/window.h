@@ -3,7 +3,7 @@
 // worker threads render it, progressively refined. Only this file's thread
 // touches SFML; workers hand finished tiles over through a queue.
 #include "options.h"
-#include "scene.h"
+#include "scene/scene.h"
 
 namespace rt::app {
 

@@ -11,10 +11,10 @@
 #include <string>
 #include <string_view>
 
-#include "error.h"
-#include "image.h"
-#include "render.h"
-#include "scene_loader.h"
+#include "base/error.h"
+#include "io/image_file.h"
+#include "render/render.h"
+#include "io/scene_loader.h"
 #include "slices.h"
 
 namespace rt::fuzz {

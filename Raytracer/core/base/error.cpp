@@ -1,0 +1,19 @@
+#include "base/error.h"
+
+namespace rt {
+
+namespace {
+std::string format(const FileLoc& loc, const std::string& message) {
+    std::string s = loc.file;
+    if (loc.line > 0) {
+        s += ':' + std::to_string(loc.line);
+        if (loc.column > 0) s += ':' + std::to_string(loc.column);
+    }
+    return s + ": error: " + message;
+}
+}  // namespace
+
+InputError::InputError(FileLoc loc, const std::string& message)
+    : std::runtime_error(format(loc, message)), loc_(std::move(loc)), message_(message) {}
+
+}  // namespace rt

@@ -1,0 +1,91 @@
+#pragma once
+// Triangle meshes. A TriangleMesh is one file's triangles with a BVH of
+// their own, loaded and built once however many times the scene places it;
+// a MeshInstance is one placement: an Object holding a transform and a
+// reference to the shared mesh (two levels, as Embree's instances: the
+// scene's structure sees one box per instance, and a ray is moved into the
+// mesh's space, once per instance it reaches, to run the mesh's own BVH).
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <glm/ext/matrix_double3x3.hpp>
+#include <glm/ext/vector_double3.hpp>
+#include <glm/vec3.hpp>
+
+#include "bvh/bvh.h"
+#include "geometry/object.h"
+
+namespace rt {
+
+struct TriangleMesh {
+    std::string path;                          // as the scene names it (messages, --stats)
+    std::vector<glm::vec3> positions;          // object space
+    std::vector<glm::vec3> normals;            // per vertex, unit, for smooth shading; empty until needed
+    std::vector<std::uint32_t> indices;        // three per triangle; the outside is where (p1 - p0) x (p2 - p0) points
+    std::size_t degenerate = 0;                // triangles dropped at load: a float cross product of exactly zero
+    std::size_t untriangulated = 0;            // triangles a polygon's ear clipping did not produce (n - 2 expected)
+
+    std::size_t triangle_count() const { return indices.size() / 3; }
+    // Angle-weighted vertex normals from the faces (Thuermer and Wuethrich),
+    // for smooth shading of a file that has none.
+    void compute_normals();
+    // Builds the BVH over the triangles with config, unless it was built with
+    // an equal config before (instances share one build).
+    void build(const BvhConfig& config, const ProgressFn& progress = {});
+    Aabb bounds() const;                       // object space, of the positions used by triangles
+    std::size_t memory_bytes() const;          // positions, normals, indices, the packed triangles and the BVH
+
+    // The triangles in the BVH's leaf order, as the hot loop reads them.
+    struct Packed {
+        glm::vec3 p0, p1, p2;
+        std::uint32_t index;  // triangle number in indices
+    };
+    std::vector<Packed> packed;
+    Bvh bvh;
+
+private:
+    bool built_ = false;
+    BvhConfig config_;
+};
+
+// Where an instance goes: M = T Rz Ry Rx S, rotations in degrees about the
+// world axes, applied to the mesh's coordinates.
+struct Placement {
+    glm::dvec3 scale{1.0};      // per axis, non-zero; negative mirrors
+    glm::dvec3 rotate{0.0};     // degrees about x, y, z
+    glm::dvec3 translate{0.0};  // world units
+
+    glm::dmat3 linear() const;  // Rz Ry Rx S
+};
+
+class MeshInstance final : public Object {
+public:
+    // smooth: interpolate the mesh's vertex normals for shading (mesh.normals
+    // must be filled); flip_normals: the outside is the other side.
+    MeshInstance(std::shared_ptr<TriangleMesh> mesh, const Placement& placement, bool smooth, bool flip_normals);
+
+    bool intersect(const Ray& ray, Hit& hit) const override;
+    bool occluded(const Ray& ray, float tmax) const override;
+    Aabb bounds() const override { return bounds_; }
+    SurfacePoint surface(const Ray& ray, const Hit& hit) const override;
+    void prepare(const BvhConfig& config, const ProgressFn& progress = {}) override { mesh_->build(config, progress); }
+
+    const TriangleMesh& mesh() const { return *mesh_; }
+    const std::shared_ptr<TriangleMesh>& shared_mesh() const { return mesh_; }
+    // The ray in the mesh's space, computed in double and rounded once (the
+    // origin exact to its own ulp there); its direction is not unit: a
+    // distance along it is the same distance along the world ray.
+    Ray to_object(const Ray& ray) const;
+
+private:
+    std::shared_ptr<TriangleMesh> mesh_;
+    glm::dmat3 linear_, inverse_, normal_;  // M's 3x3 part, its inverse, and the inverse transpose for normals
+    glm::dmat3 abs_linear_;                 // |M| per entry: object-space error bounds to world ones
+    glm::dvec3 translate_;
+    bool smooth_, flip_;
+    Aabb bounds_;
+};
+
+}  // namespace rt

@@ -1,0 +1,47 @@
+#pragma once
+// Every scene object stands behind Object. The renderer calls it per object
+// test, never per structure node; the scene packs spheres so that its brute-force
+// loop calls no virtual function at all (see Scene).
+#include <cstdint>
+
+#include "math/aabb.h"
+#include "bvh/config.h"
+#include "geometry/hit.h"
+#include "base/progress.h"
+#include "math/ray.h"
+
+namespace rt {
+
+class Object {
+public:
+    virtual ~Object() = default;
+
+    // Closest intersection with distance in (0, hit.t). On success overwrites
+    // hit.t, hit.prim, hit.u, hit.v (not hit.object: the caller owns the index)
+    // and returns true; otherwise leaves hit untouched.
+    virtual bool intersect(const Ray& ray, Hit& hit) const = 0;
+
+    // True when anything lies at a distance in (0, tmax). May stop at the first.
+    virtual bool occluded(const Ray& ray, float tmax) const {
+        Hit h;
+        h.t = tmax;
+        return intersect(ray, h);
+    }
+
+    // World-space bounds; infinite for unbounded objects.
+    virtual Aabb bounds() const = 0;
+
+    // Surface data for a hit this object reported.
+    virtual SurfacePoint surface(const Ray& ray, const Hit& hit) const = 0;
+
+    // Builds what the object's own queries need (a mesh's BVH, with the
+    // scene's builder settings); Scene::prepare() calls it before bounds().
+    // progress hears of a long build and may throw to stop it (progress.h).
+    virtual void prepare(const BvhConfig&, const ProgressFn& = {}) {}
+
+    std::uint32_t material = 0;        // index into Scene::materials
+    std::uint32_t light = no_light;    // index into Scene::area_lights when this surface emits
+    static constexpr std::uint32_t no_light = UINT32_MAX;
+};
+
+}  // namespace rt

@@ -1,0 +1,137 @@
+#pragma once
+#include <cmath>
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+#include <glm/ext/vector_double3.hpp>
+#include <glm/vec2.hpp>
+
+#include "geometry/object.h"
+#include "geometry/shape_sample.h"
+
+namespace rt {
+
+// Ray/sphere distance in (0, tmax), or false: the float rejection test, then
+// the exact double-precision test.
+//
+// Precision: the textbook quadratic loses most of its digits when the sphere is
+// large relative to the hit distance (b^2 and c nearly cancel). We follow Ray
+// Tracing Gems ch. 7: the discriminant is r^2 - |l|^2 with l the vector from the
+// centre to the ray's closest point (no b^2 - c), the near root comes from
+// c / q (no b - sqrt(...)), and the arithmetic runs in double, so a sphere of
+// radius 1e5 seen from 1e3 to 1e5 units away is hit within float rounding of
+// the exact distance. A ray starting inside the sphere returns the far root.
+//
+// Speed: most tests are misses. The float discriminant r^2 - (|f|^2 - b^2)
+// rejects them first, with a margin of 1e-5 of the largest squared magnitude
+// involved (|o|^2 + |c|^2 + r^2), some ten times its worst rounding error, so
+// it only rejects lines that miss in exact arithmetic too. Scene's brute-force
+// loop evaluates the same line test over arrays; keep the two identical.
+// Beyond the line test, for an origin clearly outside the sphere it also
+// rejects "wholly behind" (centre behind) and "wholly beyond tmax" (the near
+// root is at least c / (-b + r)), with the same margin: most tests of the huge
+// walls end here, in float. NaN and infinity (squares overflow for |o| ~ 1e19)
+// reject nothing and leave the decision to the double-precision test.
+inline bool sphere_candidate(const glm::vec3& center, float radius, const Ray& ray, float tmax) {
+    const glm::vec3 f = ray.origin - center;
+    const float b = glm::dot(f, ray.dir);  // the closest approach is at t = -b
+    const float r2 = radius * radius, ff = glm::dot(f, f);
+    const float scale = glm::dot(ray.origin, ray.origin) + glm::dot(center, center) + r2;
+    const float margin = 1e-5f * scale;
+    if (r2 - (ff - b * b) + margin < 0.0f) return false;
+    const float c = ff - r2;
+    if (c > margin) {
+        const float eb = 1e-5f * std::sqrt(scale);  // bound on the error of b
+        if (b > eb) return false;
+        if (c - margin > tmax * (eb - b + radius) * 1.0001f) return false;
+    }
+    return true;
+}
+
+inline bool intersect_sphere_exact(const glm::vec3& center, float radius, const Ray& ray, float tmax, float& t_out) {
+    const double fx = double(ray.origin.x) - center.x;
+    const double fy = double(ray.origin.y) - center.y;
+    const double fz = double(ray.origin.z) - center.z;
+    const double dx = ray.dir.x, dy = ray.dir.y, dz = ray.dir.z;
+    const double b = -(fx * dx + fy * dy + fz * dz);  // half of -B in a t^2 + B t + C
+    const double r2 = double(radius) * radius;
+    const double c = fx * fx + fy * fy + fz * fz - r2;  // > 0: the origin is outside
+    // First the cheapest rejection (a shadow ray leaving the surface it
+    // starts on ends here, the one case float cannot decide).
+    if (c > 0.0 && b <= 0.0) return false;  // outside, centre behind: both roots behind
+    const double a = dx * dx + dy * dy + dz * dz;
+    const double inv_a = 2.0 - a;  // 1/a to within (a - 1)^2: directions are unit to float rounding
+    const double k = b * inv_a;
+    const double lx = fx + k * dx, ly = fy + k * dy, lz = fz + k * dz;
+    const double disc = r2 - (lx * lx + ly * ly + lz * lz);
+    if (disc < 0.0) return false;
+    // Outside: the near root c / q >= c / (b + r) since q <= b + r (a ~ 1), so
+    // a sphere wholly beyond tmax needs no square root.
+    if (c > 0.0 && c >= double(tmax) * (b + 1.000001 * radius)) return false;
+    const double q = b + std::copysign(std::sqrt(a * disc), b);
+    double t;
+    if (c > 0.0) {
+        // Outside, ahead: the near root c / q, q > 0.
+        if (c >= double(tmax) * q) return false;
+        t = c / q;
+    } else if (q > 0.0) {
+        t = q * inv_a;  // inside: the far root
+    } else {
+        if (q == 0.0) return false;  // on the surface at a tangent point
+        t = c / q;                   // inside: the far root
+    }
+    // The contract is a float distance in (0, tmax): float(t) can round to 0
+    // (t ~ 1e-46) or overflow to infinity (t > 3.4e38, near the float limit).
+    t_out = float(t);
+    return t_out > 0.0f && t_out < tmax;
+}
+
+inline bool intersect_sphere(const glm::vec3& center, float radius, const Ray& ray, float tmax, float& t_out) {
+    return sphere_candidate(center, radius, ray, tmax) && intersect_sphere_exact(center, radius, ray, tmax, t_out);
+}
+
+// The cone of directions from a reference point that meet a sphere:
+// computed once per shading point, then sampled many times.
+struct SphereCone {
+    glm::dvec3 ref{0.0}, axis{0.0}, x{0.0}, y{0.0};  // axis: unit, toward the centre; x, y complete the frame
+    double sin2_max = 0, sin_max = 0, cos_max = 0, one_minus_cos_max = 0;  // of the half-angle theta_max
+    double inv_sin_max = 0, inv_sin2_max = 0;  // their reciprocals, once per point instead of per sample
+    float pdf = 0;                             // 1 / solid angle
+    bool outside = false;  // false: ref inside the sphere (no cone)
+};
+
+// Surface data at a hit on the sphere of this centre (Sphere and SphereSet).
+SurfacePoint sphere_surface(const glm::vec3& center, float radius, const Ray& ray, const Hit& hit, std::uint32_t material);
+
+class Sphere final : public Object {
+public:
+    Sphere(const glm::vec3& center, float radius) : center(center), radius(radius) {}
+
+    bool intersect(const Ray& ray, Hit& hit) const override {
+        float t;
+        if (!intersect_sphere(center, radius, ray, hit.t, t)) return false;
+        hit.t = t;
+        hit.prim = 0;
+        return true;
+    }
+    Aabb bounds() const override { return {center - glm::vec3(radius), center + glm::vec3(radius)}; }
+    SurfacePoint surface(const Ray& ray, const Hit& hit) const override;
+
+    float area() const;
+    // Uniform over the whole surface (half of it faces away from any outside
+    // point); pdf per area.
+    ShapeSample sample_area(const glm::vec2& u) const;
+    // Uniform over the cone of directions from ref that meet the sphere
+    // (pbrt-v4's Sphere::Sample, with its small-angle form), in double: the
+    // point on the visible cap; pdf per steradian. pdf = 0 when ref lies
+    // inside (the outward emitter is not seen from there).
+    // In two steps: the cone once per reference point, then each sample.
+    SphereCone cone(const glm::vec3& ref) const;
+    ShapeSample sample_solid_angle(const SphereCone& c, const glm::vec2& u) const;
+
+    glm::vec3 center;
+    float radius;  // > 0
+};
+
+}  // namespace rt

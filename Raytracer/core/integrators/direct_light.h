@@ -1,0 +1,95 @@
+#pragma once
+// Direct light at a diffuse surface point: point lights exactly, area lights
+// by stratified shadow samples, and shadow rays that glass either blocks or,
+// with RenderParams::transmissive_shadows, attenuates.
+#include <cstdint>
+
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include "integrators/dielectric.h"
+#include "geometry/rect.h"
+#include "geometry/sphere.h"
+#include "geometry/hit.h"
+#include "sampling/sampler.h"
+#include "scene/scene.h"
+#include "scene/settings.h"
+#include "base/stats.h"
+
+namespace rt {
+
+// The fraction of light that arrives along ray over (0, tmax): 0 or 1 when
+// glass blocks like any object; with params.transmissive_shadows each glass
+// surface passed multiplies it by 1 - R (R for incidence from the less dense
+// side at the angle the straight ray makes with the normal: no total
+// internal reflection, no bending; the usual approximation), and each segment
+// inside a medium by its Beer-Lambert absorption. media: where ray starts.
+glm::vec3 shadow_transmittance(const Scene& scene, const RenderParams& params, const Ray& ray, float tmax,
+                               const Media& media, RayStats& stats);
+
+// An area light as one shading point p sees it: the strategy's setup
+// (spherical rectangle, cone) done once, then sampled light_samples times.
+struct LightView {
+    const AreaLight& light;
+    bool area;            // area strategy (no setup)
+    SphericalRect rect;   // solid angle, Rect
+    SphereCone cone;      // solid angle, Sphere
+
+    LightView(const AreaLight& l, const glm::vec3& p, LightStrategy strategy);
+    // u in [0, 1)^2 to a point on the light and its density (ShapeSample).
+    ShapeSample sample(const glm::vec2& u) const;
+    // The density per steradian, seen from p (the constructor's), with which
+    // sample() picks the direction toward q, a point of the light with
+    // outward normal nq (0 where it never does): what multiple importance
+    // sampling weighs a ray that found q by other means against.
+    float pdf(const glm::vec3& p, const glm::vec3& q, const glm::vec3& nq) const;
+};
+
+// One light sample of a view: the light's radiance L toward sp times
+// cos_s / pdf (pdf per steradian, cos_s the cosine at sp.ns; written to *pdf
+// and *cos_s when given, pdf 0 for no sample) times the shadow ray's
+// transmittance from origin. Its mean over u is the irradiance.
+// sample_area_light(), direct_light() and the path tracer use it.
+glm::vec3 sample_light_view(const Scene& scene, const RenderParams& params, const LightView& view, const SurfacePoint& sp,
+                            const glm::vec3& origin, const glm::vec2& u, const Media& media, RayStats& stats,
+                            float* pdf = nullptr, float* cos_s = nullptr);
+
+// The shadow ray from origin (a shading point's, offset) to light sample s,
+// whose outward normal s.n meets the direction toward the receiver at
+// cos_l = -dot(s.n, s.p - p): it ends just off the light's surface on the
+// receiver's side, stopping short by 2^-18 of its length. False (no ray)
+// when that length is 0.
+bool light_shadow_ray(const glm::vec3& origin, const ShapeSample& s, float cos_l, Ray& ray, float& tmax);
+
+// What point light `light` gives the diffuse surface at sp before its albedo
+// (intensity colour max(0, cos) / (pi d^2), times the shadow ray's
+// transmittance from origin): exactly 0, with no shadow ray, from behind.
+glm::vec3 point_light_term(const Scene& scene, const RenderParams& params, const PointLight& light, const SurfacePoint& sp,
+                           const glm::vec3& origin, const Media& media, RayStats& stats);
+
+// One sample of the irradiance that area light `light` gives the surface at
+// sp (normal sp.n), from u in [0, 1)^2 mapped to the light by strategy:
+// L cos_s / pdf (pdf per steradian), times the shadow ray's transmittance.
+// Its mean over u is the irradiance E. origin: the shadow rays' start.
+glm::vec3 sample_area_light(const Scene& scene, const RenderParams& params, const AreaLight& light,
+                            const SurfacePoint& sp, const glm::vec3& origin, const glm::vec2& u,
+                            LightStrategy strategy, const Media& media, RayStats& stats);
+
+// What the lights give a diffuse surface at sp, before its albedo: E / pi,
+// E the irradiance. Point lights: the sum over unoccluded lights of
+// intensity * color * max(0, cos) / d^2 (a light behind the surface adds
+// exactly 0 and casts no shadow ray). Area lights: params.light_samples
+// samples each, stratified over the light for this shading point and, with
+// the other camera samples of the pixel (key.sample of params.spp), for the
+// pixel (light_sample in sampler.h); the pattern from key.stream and the
+// light's index, so lights, bounces and pixels are decorrelated.
+glm::vec3 direct_light(const Scene& scene, const RenderParams& params, const SurfacePoint& sp, PathKey key,
+                       const Media& media, RayStats& stats);
+// direct_light() at up to four surface points in vacuum (lane k: sp[k],
+// keys[k], used when bit k of lanes is set; out[k] receives it): each point
+// light's opaque shadow rays from all of them are one packet
+// (Scene::occluded4). Bit for bit four calls of direct_light().
+void direct_light4(const Scene& scene, const RenderParams& params, const SurfacePoint* sp, const PathKey* keys,
+                   unsigned lanes, glm::vec3* out, RayStats& stats);
+
+}  // namespace rt

@@ -1,0 +1,257 @@
+#include "integrators/path.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <optional>
+#include <vector>
+
+#include <glm/geometric.hpp>
+
+#include "integrators/dielectric.h"
+#include "integrators/direct_light.h"
+#include "math/offset.h"
+
+namespace rt {
+
+namespace {
+
+constexpr float pi = std::numbers::pi_v<float>;
+
+float mean(const glm::vec3& c) { return (c.x + c.y + c.z) / 3.0f; }
+
+// The scene's lights by power (point lights, then area lights, in the
+// scene's order), for choosing one per light sample. Each light of positive
+// power has probability (1 - e) power / total + e / n (n such lights, e =
+// 1/16): by power alone, a lamp in a closed room beside a sun outside had a
+// share below float's 2^-24 and was never chosen (the room rendered black,
+// a biased estimate); the floor keeps every share far above the sampler's
+// float resolution, and the estimate divides by the same probability.
+class LightPicker {
+public:
+    static constexpr double uniform_part = 1.0 / 16.0;
+
+    explicit LightPicker(const Scene& scene) : points_(scene.lights.size()) {
+        std::vector<double> power;
+        for (const PointLight& l : scene.lights) power.push_back(4.0 * std::numbers::pi * double(l.intensity) * double(mean(l.color)));
+        for (const AreaLight& l : scene.area_lights) {
+            const double area = l.type == LightType::Rect ? double(l.rect->area()) * (l.two_sided ? 2.0 : 1.0) : double(l.sphere->area());
+            power.push_back(std::numbers::pi * area * double(mean(l.radiance)));
+        }
+        double total = 0.0;
+        std::size_t lit = 0;
+        for (double p : power)
+            if (p > 0.0) total += p, ++lit;
+        cdf_.assign(power.size() + 1, 0.0);
+        if (lit == 0) return;
+        const bool by_power = total > 0.0 && std::isfinite(total);
+        double sum = 0.0;
+        for (std::size_t i = 0; i < power.size(); ++i) {
+            if (power[i] > 0.0)
+                sum += by_power ? (1.0 - uniform_part) * power[i] / total + uniform_part / double(lit) : 1.0 / double(lit);
+            cdf_[i + 1] = sum;
+        }
+        for (double& c : cdf_) c /= sum;
+        cdf_.back() = 1.0;
+        any_ = true;
+    }
+    bool empty() const { return !any_; }
+    std::size_t points() const { return points_; }
+    float prob(std::size_t i) const { return float(cdf_[i + 1] - cdf_[i]); }
+    // The light whose share of [0, 1) holds u, with u remapped to [0, 1)
+    // inside that share (so a stratified u stays stratified for the light's own sample).
+    std::size_t pick(float& u) const {
+        const double x = double(u);
+        const auto it = std::upper_bound(cdf_.begin() + 1, cdf_.end(), x);
+        std::size_t i = std::min(std::size_t(it - cdf_.begin()) - 1, cdf_.size() - 2);
+        while (!(cdf_[i + 1] > cdf_[i]) && i + 1 < cdf_.size() - 1) ++i;  // never a light of no power
+        u = std::min(float((x - cdf_[i]) / (cdf_[i + 1] - cdf_[i])), 0x1.fffffep-1f);
+        if (!(u >= 0.0f)) u = 0.0f;
+        return i;
+    }
+
+private:
+    std::vector<double> cdf_;  // cdf_[i]: the probability of the lights before i
+    std::size_t points_;
+    bool any_ = false;
+};
+
+// Veach's power heuristic, a^2 / (a^2 + b^2), for a sample of density a
+// against one of density b, by their ratio: the squares overflow for the
+// densities of a light seen edge-on (1e19 per steradian from area sampling
+// met at grazing angles in scenes/glass.toml: inf / inf made a NaN pixel).
+float power_heuristic(float a, float b) {
+    if (!(a > 0.0f)) return 0.0f;
+    if (!(b > 0.0f)) return 1.0f;
+    if (a >= b) {
+        const float r = b / a;
+        return 1.0f / (1.0f + r * r);
+    }
+    const float r = a / b;
+    return r * r / (1.0f + r * r);
+}
+
+// A cosine-weighted direction about unit n (Malley's method) on a branchless
+// orthonormal basis (Duff et al., "Building an Orthonormal Basis, Revisited", JCGT 2017).
+glm::vec3 cosine_direction(const glm::vec3& n, const glm::vec2& u) {
+    const float sign = std::copysign(1.0f, n.z);
+    const float a = -1.0f / (sign + n.z);
+    const float b = n.x * n.y * a;
+    const glm::vec3 t(1.0f + sign * n.x * n.x * a, sign * b, -sign * n.x);
+    const glm::vec3 s(b, sign + n.y * n.y * a, -n.y);
+    const float r = std::sqrt(u.x), phi = 2.0f * pi * u.y;
+    return glm::normalize(r * std::cos(phi) * t + r * std::sin(phi) * s + std::sqrt(std::max(0.0f, 1.0f - u.x)) * n);
+}
+
+// Sample dimensions of a vertex: one pattern per (path, bounce, use).
+enum : std::uint64_t { dim_light = 0x6c6967687400ull, dim_bounce = 0x626f756e6300ull, dim_choice = 0x63686f696300ull };
+glm::vec2 vertex_sample(const LightGrid& g, std::uint32_t j, PathKey key, std::uint64_t use, int bounce) {
+    return light_sample(g, j, key.sample, hash(key.stream, use + std::uint64_t(bounce)));
+}
+
+}  // namespace
+
+glm::vec3 trace_path(const Scene& scene, const RenderParams& params, const Ray& camera_ray, PathKey key, RayStats& stats,
+                     PathDebug* debug) {
+    using Sampling = PathDebug::Sampling;
+    const Sampling sampling = debug ? debug->sampling : Sampling::Mis;
+    const LightPicker lights(scene);
+    const auto n = std::uint32_t(std::max(1, params.light_samples));
+    const auto S = std::uint32_t(std::max(1, params.spp));
+    const LightGrid light_grid(n, S, params.sampler), one(1, S, params.sampler);
+
+    glm::vec3 radiance(0.0f), beta(1.0f);
+    Ray ray = camera_ray;
+    Media media;
+    bool delta = true;         // the path's last scattering was a camera or a delta surface: emitters hit count in full
+    glm::vec3 from(0.0f);      // else: the diffuse vertex it left
+    float from_pdf = 0.0f;     // and the density of its bounce ray (per steradian)
+    int bounce = 0;            // bounce rays taken after the camera ray
+    // What a vertex adds: after the first bounce, at most params.clamp in
+    // its largest channel (scaled down, keeping its colour), when set.
+    const float clamp = params.clamp;
+    auto add = [&](const glm::vec3& c) {
+        const float most = std::max(c.x, std::max(c.y, c.z));
+        radiance += clamp > 0.0f && bounce >= 1 && most > clamp ? c * (clamp / most) : c;
+    };
+    for (int passes = 0; passes < 64;) {
+        Hit hit;
+        const bool found = scene.intersect(ray, hit, stats);
+        if (const int m = media.current(); m >= 0) beta *= transmittance(scene.materials[std::size_t(m)].absorption, hit.t);
+        if (!found) {
+            add(beta * scene.background);
+            break;
+        }
+        const Object& object = *scene.objects()[hit.object];
+        const SurfacePoint sp = scene.surface(ray, hit);
+        if (object.light != Object::no_light) {  // emits from its front (both sides when two-sided); reflects nothing
+            const AreaLight& l = scene.area_lights[object.light];
+            if (sp.front || l.two_sided) {
+                float w = 1.0f;
+                if (!delta && sampling == Sampling::LightOnly) w = 0.0f;
+                if (!delta && sampling == Sampling::Mis) {
+                    const LightView view(l, from, params.light_strategy);
+                    const float light_pdf = lights.prob(lights.points() + object.light) * view.pdf(from, sp.p, sp.n);
+                    w = power_heuristic(from_pdf, float(n) * light_pdf);
+                }
+                add(beta * l.radiance * w);
+            }
+            break;
+        }
+        const Material& m = scene.materials[sp.material];
+        Crossing crossing;
+        if (m.kind == MaterialKind::Dielectric) {
+            crossing = cross(scene.materials, media, sp);
+            if (!crossing.real) {  // no interface inside a medium of higher priority: on, unbent (as Whitted)
+                ray.origin = offset_origin(sp.p, -sp.n, sp.err);
+                media = crossing.after;
+                ++passes;
+                continue;
+            }
+        }
+        const bool last = bounce >= params.max_bounces;  // no bounce ray follows this vertex
+        const glm::vec2 choice = vertex_sample(one, 0, key, dim_choice, bounce);  // glass's choice, roulette
+        // Light samples at a diffuse vertex: at the last vertex in full (no
+        // bounce ray to share with).
+        if (m.kind == MaterialKind::Diffuse && !lights.empty()) {
+            const glm::vec3 origin = offset_origin(sp.p, sp.n, sp.err);
+            glm::vec3 sum(0.0f);
+            // The last area light's view of this point, set up once for
+            // the samples that pick it (a spherical rectangle's setup
+            // costs about as much as a sample).
+            std::optional<LightView> view;
+            std::size_t viewed = SIZE_MAX;
+            for (std::uint32_t j = 0; j < n; ++j) {
+                glm::vec2 u = vertex_sample(light_grid, j, key, dim_light, bounce);
+                const std::size_t i = lights.pick(u.x);
+                const float p = lights.prob(i);
+                if (i < lights.points()) {
+                    sum += point_light_term(scene, params, scene.lights[i], sp, origin, media, stats) * (pi / p);
+                    continue;
+                }
+                if (sampling == Sampling::BounceOnly) continue;
+                if (viewed != i) {
+                    view.emplace(scene.area_lights[i - lights.points()], sp.p, params.light_strategy);
+                    viewed = i;
+                }
+                float pdf = 0.0f, cos = 0.0f;
+                const glm::vec3 e = sample_light_view(scene, params, *view, sp, origin, u, media, stats, &pdf, &cos);
+                if (!(pdf > 0.0f)) continue;
+                const float w = last || sampling == Sampling::LightOnly ? 1.0f : power_heuristic(float(n) * p * pdf, cos / pi);
+                sum += e * (w / p);
+            }
+            // sum / n: irradiance; the surface's radiance m.color / pi of it.
+            add(beta * m.color * sum / (pi * float(n)));
+        }
+        if (last) {
+            if (debug) debug->cut += beta;
+            break;
+        }
+        if (m.kind == MaterialKind::Diffuse) {
+            const glm::vec3 wi = cosine_direction(sp.ns, vertex_sample(one, 0, key, dim_bounce, bounce));
+            const float cos = glm::dot(wi, sp.ns);
+            // A smooth mesh's shading normal can send the bounce below the
+            // surface itself: that path ends (a small loss, only there).
+            if (!(cos > 0.0f) || !(glm::dot(wi, sp.n) > 0.0f)) break;
+            RT_COUNT(stats, reflection, 1);
+            beta *= m.color;  // albedo / pi * cos / (cos / pi)
+            from = sp.p;
+            from_pdf = cos / pi;
+            delta = false;
+            ray = {offset_origin(sp.p, sp.n, sp.err), wi};
+        } else {
+            delta = true;
+            if (m.kind == MaterialKind::Reflective) {
+                RT_COUNT(stats, reflection, 1);
+                beta *= m.color;
+                ray = {offset_origin(sp.p, sp.n, sp.err), glm::reflect(ray.dir, sp.ns)};
+            } else {
+                // Reflect with probability R, refract with 1 - R: the
+                // throughput is unchanged either way (R / R, (1 - R) / (1 - R)).
+                const float R = fresnel_dielectric(-glm::dot(ray.dir, sp.ns), crossing.n1 / crossing.n2);
+                glm::vec3 dir;
+                if (choice.x >= R && refract(ray.dir, sp.ns, crossing.n1 / crossing.n2, dir)) {
+                    RT_COUNT(stats, refraction, 1);
+                    ray = {offset_origin(sp.p, -sp.n, sp.err), dir};
+                    media = crossing.after;
+                } else {
+                    RT_COUNT(stats, reflection, 1);
+                    ray = {offset_origin(sp.p, sp.n, sp.err), glm::reflect(ray.dir, sp.ns)};
+                }
+            }
+        }
+        // Russian roulette below throughput 1: survivors carry 1 / q more.
+        if (bounce >= params.roulette_from) {
+            const float most = std::max(beta.x, std::max(beta.y, beta.z));
+            if (most < 1.0f) {
+                const float q = std::min(0.95f, most);
+                if (!(choice.y < q)) break;
+                beta /= q;
+            }
+        }
+        ++bounce;
+    }
+    return radiance;
+}
+
+}  // namespace rt

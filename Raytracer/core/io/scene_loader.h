@@ -1,0 +1,20 @@
+#pragma once
+// Scene files: TOML (see scenes/README.md for every key). Every problem throws
+// InputError with the file, line and column, what is wrong and what is allowed.
+#include <atomic>
+#include <string>
+#include <string_view>
+
+#include "scene/scene.h"
+
+namespace rt {
+
+// Reads and validates a scene file. The scene is not prepared: apply
+// overrides (counts, sizes) first, then call Scene::prepare(). Mesh files
+// are read polling cancel: raised, it throws Cancelled.
+Scene load_scene(const std::string& path, const std::atomic<bool>* cancel = nullptr);
+
+// The same from text; `source` names it in error messages.
+Scene parse_scene(std::string_view text, const std::string& source, const std::atomic<bool>* cancel = nullptr);
+
+}  // namespace rt

@@ -1,0 +1,360 @@
+#include "render/render.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+#include <thread>
+#include <vector>
+
+#include <glm/geometric.hpp>
+
+#include "render/adaptive.h"
+#include "base/check.h"
+#include "integrators/direct_light.h"
+#include "math/offset.h"
+#include "integrators/path.h"
+#include "sampling/sampler.h"
+
+namespace rt {
+
+namespace {
+
+// The cancel flag of the render this thread works for (set by render_tile),
+// polled at every mirror and glass branch as well as per row: with
+// min_weight 0 a Whitted tree can hold 2^max_depth branches, and one pixel
+// would otherwise not return before the signal's user gave up.
+thread_local const std::atomic<bool>* branch_cancel = nullptr;
+
+bool branch_cancelled() { return branch_cancel && branch_cancel->load(std::memory_order_relaxed); }
+
+// trace(), and when first is given, the first intersection of ray_in
+// already made (scene.intersect's hit; a miss when !first->found()).
+glm::vec3 trace_from(const Scene& scene, const RenderParams& params, const Ray& ray_in, int depth, float weight,
+                     const Media& media_in, PathKey key, RayStats& stats, const Hit* first) {
+    Ray ray = ray_in;
+    Media media = media_in;
+    glm::vec3 through(1.0f);  // absorption of the media passed so far, and false interfaces crossed
+    for (int passes = 0;; ++passes) {
+        Hit hit;
+        bool found;
+        if (passes == 0 && first) {
+            hit = *first;
+            found = hit.found();
+        } else {
+            found = scene.intersect(ray, hit, stats);
+        }
+        if (const int m = media.current(); m >= 0) {
+            const glm::vec3 segment = transmittance(scene.materials[std::size_t(m)].absorption, hit.t);
+            through *= segment;
+            weight *= std::max(segment.x, std::max(segment.y, segment.z));
+        }
+        if (!found) return through * scene.background;
+        const Object& object = *scene.objects()[hit.object];
+        const SurfacePoint sp = scene.surface(ray, hit);
+        if (object.light != Object::no_light) {  // emits from its front (both sides when two-sided)
+            const AreaLight& l = scene.area_lights[object.light];
+            return sp.front || l.two_sided ? through * l.radiance : glm::vec3(0.0f);
+        }
+        const Material& m = scene.materials[sp.material];
+        switch (m.kind) {
+            case MaterialKind::Diffuse:
+                return through * m.color * direct_light(scene, params, sp, key, media, stats);
+            case MaterialKind::Reflective: {
+                if (depth >= params.max_depth || branch_cancelled()) return glm::vec3(0.0f);
+                const float w = weight * std::max(m.color.x, std::max(m.color.y, m.color.z));
+                if (w < params.min_weight) return glm::vec3(0.0f);
+                RT_COUNT(stats, reflection, 1);
+                const Ray r{offset_origin(sp.p, sp.n, sp.err), glm::reflect(ray.dir, sp.ns)};
+                return through * m.color * trace(scene, params, r, depth + 1, w, media, key.branch(1), stats);
+            }
+            case MaterialKind::Dielectric: {
+                const Crossing c = cross(scene.materials, media, sp);
+                if (!c.real) {
+                    // Inside a medium of higher priority this surface is no
+                    // interface: on, unbent, with the media updated (bounded,
+                    // as a false surface could repeat forever in bad input).
+                    if (passes >= 64) return glm::vec3(0.0f);
+                    ray.origin = offset_origin(sp.p, -sp.n, sp.err);
+                    media = c.after;
+                    continue;
+                }
+                if (depth >= params.max_depth || branch_cancelled()) return glm::vec3(0.0f);
+                // Whitted's split: both rays, weighted by R and 1 - R; no random choice.
+                const float cos_i = -glm::dot(ray.dir, sp.ns);
+                const float eta = c.n1 / c.n2;
+                const float R = fresnel_dielectric(cos_i, eta);
+                glm::vec3 sum(0.0f);
+                if (weight * R >= params.min_weight) {
+                    RT_COUNT(stats, reflection, 1);
+                    const Ray r{offset_origin(sp.p, sp.n, sp.err), glm::reflect(ray.dir, sp.ns)};
+                    sum += R * trace(scene, params, r, depth + 1, weight * R, media, key.branch(1), stats);
+                }
+                glm::vec3 dir;
+                if (R < 1.0f && weight * (1.0f - R) >= params.min_weight && refract(ray.dir, sp.ns, eta, dir)) {
+                    RT_COUNT(stats, refraction, 1);
+                    const Ray t{offset_origin(sp.p, -sp.n, sp.err), dir};
+                    sum += (1.0f - R) * trace(scene, params, t, depth + 1, weight * (1.0f - R), c.after, key.branch(2), stats);
+                }
+                return through * sum;
+            }
+        }
+        return glm::vec3(0.0f);
+    }
+}
+
+}  // namespace
+
+glm::vec3 trace(const Scene& scene, const RenderParams& params, const Ray& ray, int depth, float weight,
+                const Media& media, PathKey key, RayStats& stats) {
+    return trace_from(scene, params, ray, depth, weight, media, key, stats, nullptr);
+}
+
+void trace4(const Scene& scene, const RenderParams& params, const Ray* rays, const PathKey* keys, int count,
+            glm::vec3* radiance, RayStats& stats) {
+    RT_CHECK(count >= 1 && count <= 4);
+    if (params.integrator == Integrator::Path) {  // incoherent after the first hit: one by one
+        for (int k = 0; k < count; ++k) radiance[k] = trace_path(scene, params, rays[k], keys[k], stats);
+        return;
+    }
+    const unsigned lanes = (1u << count) - 1u;
+    Hit hits[4];
+    const unsigned found = scene.intersect4(rays, hits, lanes, stats);
+    // Diffuse first hits take their point lights' shadow rays as packets;
+    // every other lane continues alone from its hit, as trace() would.
+    SurfacePoint sp[4];
+    unsigned diffuse = 0;
+    for (int k = 0; k < count; ++k) {
+        if ((found >> k) & 1u && scene.objects()[hits[k].object]->light == Object::no_light) {
+            sp[k] = scene.surface(rays[k], hits[k]);
+            if (scene.materials[sp[k].material].kind == MaterialKind::Diffuse) {
+                diffuse |= 1u << k;
+                continue;
+            }
+        }
+        radiance[k] = trace_from(scene, params, rays[k], 0, 1.0f, Media{}, keys[k], stats, &hits[k]);
+    }
+    if (diffuse == 0) return;
+    glm::vec3 light[4];
+    direct_light4(scene, params, sp, keys, diffuse, light, stats);
+    // trace() returns through * color * light with through = 1: the same bits.
+    for (int k = 0; k < count; ++k)
+        if ((diffuse >> k) & 1u) radiance[k] = glm::vec3(1.0f) * scene.materials[sp[k].material].color * light[k];
+}
+
+PixelRays::PixelRays(const RenderParams& params, int x, int y, int draws)
+    : x_(x), y_(y),
+      pixel_(hash(params.seed, std::uint64_t(y) * std::uint64_t(params.width) + std::uint64_t(x))),
+      path_(hash(pixel_, 0x70617468ull)),  // "path"
+      sampler_(params.sampler, std::uint32_t(params.spp), pixel_, std::uint32_t(draws)) {}
+
+glm::vec2 PixelRays::film(int s, PathKey* key) const {
+    if (key) *key = {path_, std::uint32_t(s)};
+    const glm::vec2 j = sampler_(std::uint32_t(s));
+    return {float(x_) + j.x, float(y_) + j.y};
+}
+
+Ray PixelRays::ray(const Camera& camera, int s, PathKey* key) const {
+    const glm::vec2 f = film(s, key);
+    return camera.generate(f.x, f.y);
+}
+
+void PixelRays::rays4(const Camera& camera, int first, int count, Ray* rays, PathKey* keys) const {
+    glm::vec2 f[4];
+    for (int k = 0; k < count; ++k) f[k] = film(first + k, &keys[k]);
+    camera.generate4(f, count, rays);
+}
+
+Ray camera_ray(const RenderParams& params, const Camera& camera, int x, int y, int s, PathKey* key) {
+    return PixelRays(params, x, y).ray(camera, s, key);
+}
+
+namespace {
+
+// The float mode of the calling thread while it renders: flush-to-zero and
+// denormals-are-zero when asked (MXCSR bits 15 and 6), put back as it was on
+// leaving, so the caller's own arithmetic (the builder, the tests' brute
+// force) keeps IEEE denormals.
+class FloatMode {
+public:
+    explicit FloatMode([[maybe_unused]] bool flush) {
+#if RT_SSE
+        saved_ = _mm_getcsr();
+        if (flush) _mm_setcsr(saved_ | 0x8040u);
+#endif
+    }
+    ~FloatMode() {
+#if RT_SSE
+        _mm_setcsr(saved_);
+#endif
+    }
+    FloatMode(const FloatMode&) = delete;
+    FloatMode& operator=(const FloatMode&) = delete;
+
+private:
+    [[maybe_unused]] unsigned saved_ = 0;
+};
+
+// Samples [first, last) of tile r's pixels; false when cancelled (polled per
+// row: a window closes within a row's time). Everything read per sample is
+// this call's own copy, on its worker's stack: read through references into
+// the first worker's frame (beside locals it writes per sample), the same
+// values made two threads 1.7 times slower than one (false sharing).
+bool render_tile(const Scene& scene, const RenderParams params, const Camera cam, const Tile r, const int first, const int last,
+                 Image& sums, Image* const image, const PassState pass, const std::atomic<bool>* const cancel, RayStats& stats) {
+    struct Polled {  // branch_cancel for this call, restored on every return
+        const std::atomic<bool>* was = branch_cancel;
+        explicit Polled(const std::atomic<bool>* c) { branch_cancel = c; }
+        ~Polled() { branch_cancel = was; }
+    } polled(cancel);
+    auto active = [&](int x, int y) { return !pass.active || (*pass.active)[std::size_t(y) * std::size_t(params.width) + std::size_t(x)]; };
+    for (int y = r.y0; y < r.y1; ++y) {
+        if (cancel && cancel->load(std::memory_order_relaxed)) return false;
+        if (last - first < 4) {
+            // Fewer than four samples in this pass (1 spp, the window's first
+            // passes): a packet holds the same sample of four neighbouring
+            // (active) pixels of the row instead. Each pixel's samples still add in order.
+            int xs[4], count = 0;
+            for (int x = r.x0; x < r.x1 || count > 0; ++x) {
+                if (x < r.x1) {
+                    if (!active(x, y)) continue;
+                    xs[count++] = x;
+                    if (count < 4 && x + 1 < r.x1) continue;
+                }
+                const PixelRays pixel[4] = {{params, xs[0], y}, {params, xs[std::min(1, count - 1)], y},
+                                            {params, xs[std::min(2, count - 1)], y}, {params, xs[std::min(3, count - 1)], y}};
+                glm::vec3 sum[4], odd[4];
+                for (int j = 0; j < count; ++j) {
+                    sum[j] = sums.at(xs[j], y);
+                    if (pass.odd) odd[j] = pass.odd->at(xs[j], y);
+                }
+                for (int k = first; k < last; ++k) {
+                    Ray rays[4];
+                    PathKey keys[4];
+                    glm::vec2 f[4];
+                    for (int j = 0; j < count; ++j) f[j] = pixel[j].film(k, &keys[j]);
+                    cam.generate4(f, count, rays);
+                    RT_COUNT(stats, camera, count);
+                    glm::vec3 radiance[4];
+                    trace4(scene, params, rays, keys, count, radiance, stats);
+                    for (int j = 0; j < count; ++j) {
+                        sum[j] += radiance[j];
+                        if (pass.odd && (k & 1)) odd[j] += radiance[j];
+                    }
+                }
+                for (int j = 0; j < count; ++j) {
+                    sums.at(xs[j], y) = sum[j];
+                    if (pass.odd) pass.odd->at(xs[j], y) = odd[j];
+                    if (image) image->at(xs[j], y) = sum[j] / float(last);
+                }
+                count = 0;
+                if (x >= r.x1) break;
+            }
+            continue;
+        }
+        for (int x = r.x0; x < r.x1; ++x) {
+            if (!active(x, y)) continue;
+            glm::vec3 sum = sums.at(x, y);
+            glm::vec3 odd = pass.odd ? pass.odd->at(x, y) : glm::vec3(0.0f);
+            const PixelRays pixel(params, x, y, last - first);
+            for (int k = first; k < last; k += 4) {
+                // Four samples of the pixel at a time, as one packet; added
+                // to the sum in sample order.
+                const int count = std::min(4, last - k);
+                Ray rays[4];
+                PathKey keys[4];
+                pixel.rays4(cam, k, count, rays, keys);
+                RT_COUNT(stats, camera, count);
+                glm::vec3 radiance[4];
+                trace4(scene, params, rays, keys, count, radiance, stats);
+                for (int j = 0; j < count; ++j) {
+                    sum += radiance[j];
+                    if ((k + j) & 1) odd += radiance[j];
+                }
+            }
+            sums.at(x, y) = sum;
+            if (pass.odd) pass.odd->at(x, y) = odd;
+            if (image) image->at(x, y) = sum / float(last);
+        }
+    }
+    // Raised during the last row, the flag may have cut branches short: the tile is not done.
+    return !(cancel && cancel->load(std::memory_order_relaxed));
+}
+
+}  // namespace
+
+RenderResult render_samples(const Scene& scene, const RenderParams& rs, int first, int last, Image& sums, Image* image,
+                            const TileCallback& on_tile, const std::atomic<bool>* cancel, const TileCallback& on_start,
+                            const PassState& pass) {
+    const auto start = std::chrono::steady_clock::now();
+    const Camera camera(scene.camera, rs.width, rs.height);
+    RT_CHECK(sums.width == rs.width && sums.height == rs.height);
+    RT_CHECK(!image || (image->width == rs.width && image->height == rs.height));
+    RT_CHECK(!pass.odd || (pass.odd->width == rs.width && pass.odd->height == rs.height));
+    RT_CHECK(!pass.active || pass.active->size() == std::size_t(rs.width) * std::size_t(rs.height));
+    RenderResult result;
+
+    const int tile = std::max(1, rs.tile);
+    const int tiles_x = (rs.width + tile - 1) / tile, tiles_y = (rs.height + tile - 1) / tile;
+    const int tile_count = tiles_x * tiles_y;
+    int threads = rs.threads > 0 ? rs.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+    threads = std::min(threads, tile_count);
+
+    std::atomic<int> next{0};
+    std::atomic<bool> stopped{false};
+    struct alignas(64) Counters { RayStats s; };  // one cache line each: no false sharing
+    std::vector<Counters> per_thread(std::size_t(threads), Counters{});
+    auto worker = [&](int id) {
+        const FloatMode mode(rs.flush_denormals);
+        RayStats& stats = per_thread[std::size_t(id)].s;
+        for (int t; (t = next.fetch_add(1, std::memory_order_relaxed)) < tile_count;) {
+            const Tile r{(t % tiles_x) * tile, (t / tiles_x) * tile, std::min(rs.width, (t % tiles_x + 1) * tile),
+                         std::min(rs.height, (t / tiles_x + 1) * tile)};
+            if (on_start) on_start(r);
+            if (!render_tile(scene, rs, camera, r, first, last, sums, image, pass, cancel, stats)) {
+                stopped = true;
+                return;
+            }
+            if (on_tile) on_tile(r);
+        }
+    };
+    std::vector<std::thread> pool;
+    for (int i = 1; i < threads; ++i) pool.emplace_back(worker, i);
+    worker(0);
+    for (std::thread& th : pool) th.join();
+
+    for (const Counters& c : per_thread) result.stats += c.s;
+    result.cancelled = stopped;
+    result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return result;
+}
+
+RenderResult render(const Scene& scene, const RenderParams& params, const TileCallback& on_tile, const std::atomic<bool>* cancel) {
+    if (params.noise > 0.0f) {
+        RT_CHECK(progressive(params.sampler));  // the loader and the options refuse the others
+        AdaptiveState state(params.width, params.height);
+        RenderResult result;
+        result.image = Image(params.width, params.height);
+        for (int first = 0; first < params.spp && state.active_count > 0;) {
+            const int last = adaptive_next(first, params.spp);
+            const RenderResult r = render_samples(scene, params, first, last, state.sums, &result.image, on_tile, cancel, {},
+                                                  PassState{&state.odd, &state.active});
+            result.stats += r.stats;
+            result.seconds += r.seconds;
+            if (r.cancelled) {
+                result.cancelled = true;
+                break;
+            }
+            adaptive_update(state, last, params.noise, params.noise_floor);
+            first = last;
+        }
+        result.samples = std::move(state.samples);
+        return result;
+    }
+    Image sums(params.width, params.height), image(params.width, params.height);
+    RenderResult result = render_samples(scene, params, 0, params.spp, sums, &image, on_tile, cancel);
+    result.image = std::move(image);
+    return result;
+}
+
+}  // namespace rt

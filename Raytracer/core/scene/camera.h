@@ -1,0 +1,56 @@
+#pragma once
+#include <cstdint>
+
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include "math/ray.h"
+
+namespace rt {
+
+enum class Projection : std::uint8_t { Perspective, Orthographic };
+
+struct CameraSettings {
+    Projection projection = Projection::Perspective;  // which of the two models generate() uses
+    glm::vec3 position{0.0f, 0.0f, -5.0f};           // eye (perspective) or centre of the view (orthographic)
+    glm::vec3 look_at{0.0f};                          // point at the centre of the image; != position
+    glm::vec3 up{0.0f, 1.0f, 0.0f};                   // world direction that points up in the image; not parallel to the view
+    float fov = 60.0f;                                // perspective: vertical field of view in degrees, in (0, 180)
+    float view_height = 0.0f;                         // orthographic: height of the view in world units; 0 = the height
+                                                      // the perspective view has at the look-at distance
+};
+
+// Film coordinates: (x, y) in pixels, x right, y down, (0, 0) the top-left
+// corner of the image and (width, height) the bottom-right one.
+class Camera {
+public:
+    Camera(const CameraSettings& settings, int width, int height);
+
+    Ray generate(float x, float y) const;
+    // generate(film[k].x, film[k].y) for k < count (at most 4) into out, bit
+    // for bit; perspective rays four at a time in SSE.
+    void generate4(const glm::vec2* film, int count, Ray* out) const;
+
+    glm::vec3 forward() const { return forward_; }
+    glm::vec3 right() const { return right_; }
+    glm::vec3 up() const { return up_; }
+    float view_height() const { return 2.0f * half_h_; }  // world units (orthographic) or on the unit-distance plane
+
+private:
+    Projection projection_;
+    glm::vec3 position_, forward_, right_, up_;
+    float half_w_ = 0, half_h_ = 0;  // half extents of the view plane (at distance 1 for perspective)
+    float inv_w_ = 0, inv_h_ = 0;
+};
+
+// Vertical field of view, in degrees, that an image plane `focal_distance`
+// pixels from the eye gives an image `height` pixels tall (the original's model).
+float fov_from_focal_distance(float focal_distance, int height);
+
+// The window's wheel zoom: moves c.position toward c.look_at by factor f
+// (and scales c.view_height), kept within 1e-3 and 1e3 times home's
+// distance and view height: no number of clicks puts the eye on its look-at
+// point (a camera the loader refuses, an image gone black) or at infinity.
+void zoom(CameraSettings& c, const CameraSettings& home, float f);
+
+}  // namespace rt
