@@ -14,7 +14,9 @@ add_library(rtcore STATIC
   core/scene/memory_estimate.cpp
   core/scene/scene.cpp
   core/integrators/direct_light.cpp
+  core/integrators/integrator.cpp
   core/integrators/path.cpp
+  core/integrators/whitted.cpp
   core/render/adaptive.cpp
   core/render/image.cpp
   core/render/render.cpp

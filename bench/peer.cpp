@@ -93,8 +93,8 @@ int main(int argc, char** argv) try {
         ->check(CLI::IsMember(all_names<Structure>()));
     cli.add_option("--bvh", builder, "our builder: " + name_list<BvhBuilder>() + " (default sah)")
         ->check(CLI::IsMember(all_names<BvhBuilder>()));
-    cli.add_option("--integrator", integrator, "the render whose rays are recorded: " + name_list<Integrator>() + " (default whitted)")
-        ->check(CLI::IsMember(all_names<Integrator>()));
+    cli.add_option("--integrator", integrator, "the render whose rays are recorded: " + name_list<IntegratorKind>() + " (default whitted)")
+        ->check(CLI::IsMember(all_names<IntegratorKind>()));
     cli.add_option("--csv", csv_path, "also write the figures to this CSV file");
     cli.add_option("--embree-tnear", embree_tnear_scale,
                    "Embree's tnear as a fraction of the ray origin's largest coordinate (default 2^-10; 0: none)")
@@ -113,7 +113,7 @@ int main(int argc, char** argv) try {
     if (height) scene.render.height = *height;
     if (spp) scene.render.spp = *spp;
     scene.render.structure = from_name<Structure>(mode).value();  // IsMember admitted only the table's names
-    scene.render.integrator = from_name<Integrator>(integrator).value();
+    scene.render.integrator = from_name<IntegratorKind>(integrator).value();
     scene.render.bvh.builder = from_name<BvhBuilder>(builder).value();
     scene.render.threads = 1;
     set_ftz();

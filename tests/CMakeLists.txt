@@ -20,6 +20,8 @@ add_executable(rt_tests
   app/test_app.cpp
   app/test_faults.cpp
   app/test_window.cpp
+  # The integrators' test hooks (integrators/testing.h), built into the tests only.
+  ${PROJECT_SOURCE_DIR}/Raytracer/core/integrators/testing.cpp
 )
 target_link_libraries(rt_tests PRIVATE rtapp GTest::gtest_main rt_stb ZLIB::ZLIB)
 target_include_directories(rt_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

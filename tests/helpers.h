@@ -5,6 +5,7 @@
 #include <sstream>
 #include <string>
 
+#include "integrators/whitted.h"
 #include "render/render.h"
 #include "io/scene_loader.h"
 
@@ -20,7 +21,7 @@ inline Scene scene_from(const std::string& toml) {
 // settings by default); out receives the ray counts.
 inline glm::vec3 radiance(const Scene& s, const RenderParams& params, const Ray& r, RayStats* out = nullptr) {
     RayStats st;
-    const glm::vec3 L = trace(s, params, r, PathKey{}, st);
+    const glm::vec3 L = Whitted(s, params).trace(r, PathKey{}, st);
     if (out) *out = st;
     return L;
 }

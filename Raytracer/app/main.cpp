@@ -154,7 +154,7 @@ void print_stats(const rt::Scene& scene, const rt::RenderSettings& rs, const rt:
                     double(rs.noise), mean_spp, *std::min_element(samples.begin(), samples.end()),
                     *std::max_element(samples.begin(), samples.end()), 100.0 * double(early) / double(samples.size()), rs.spp);
     }
-    if (rs.integrator == rt::Integrator::Path)
+    if (rs.integrator == rt::IntegratorKind::Path)
         std::printf("integrator     path (at most %d bounces, roulette from bounce %d; reflection rays below count diffuse bounces too)\n",
                     rs.max_bounces, rs.roulette_from);
     else

@@ -111,7 +111,7 @@ Options parse_options(int argc, const char* const* argv) {
     cli.add_option("--integrator", integrator,
                    "light transport: whitted (direct light, mirrors and glass; the default) or path (path tracing: "
                    "light bounces off diffuse surfaces too)")
-        ->check(CLI::IsMember(all_names<Integrator>()));
+        ->check(CLI::IsMember(all_names<IntegratorKind>()));
     cli.add_option("--depth", o.depth, "whitted: maximum mirror and glass depth")->check(in_range(0, 64));
     cli.add_option("--max-bounces", o.max_bounces, "path: most bounces after the camera ray (default 64)")->check(in_range(0, 1024));
     cli.add_option("--clamp", o.clamp,
@@ -190,7 +190,7 @@ Options parse_options(int argc, const char* const* argv) {
     if (!builder.empty()) o.builder = from_name<BvhBuilder>(builder);
     if (!strategy.empty()) o.light_strategy = from_name<LightStrategy>(strategy);
     if (!sampler.empty()) o.sampler = from_name<SamplerKind>(sampler);
-    if (!integrator.empty()) o.integrator = from_name<Integrator>(integrator);
+    if (!integrator.empty()) o.integrator = from_name<IntegratorKind>(integrator);
     return o;
 }
 

@@ -19,7 +19,7 @@ struct Options {
     std::optional<int> leaf, light_samples;
     std::optional<LightStrategy> light_strategy;
     std::optional<SamplerKind> sampler;
-    std::optional<Integrator> integrator;
+    std::optional<IntegratorKind> integrator;
     std::optional<int> max_bounces;
     std::optional<float> noise;
     std::optional<float> clamp;

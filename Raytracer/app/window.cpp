@@ -579,7 +579,7 @@ void Preview::handle(const sf::Event& e) {
                     return;
                 case sf::Keyboard::I:
                     stop();
-                    full_.integrator = full_.integrator == Integrator::Whitted ? Integrator::Path : Integrator::Whitted;
+                    full_.integrator = full_.integrator == IntegratorKind::Whitted ? IntegratorKind::Path : IntegratorKind::Whitted;
                     chose_integrator_ = true;
                     start(false);
                     return;
@@ -692,7 +692,7 @@ void Preview::start_loading() {
     // what a key chose stays chosen.
     struct Kept {
         Structure structure;
-        Integrator integrator;
+        IntegratorKind integrator;
         int spp, light_samples;
         bool structure_chosen, integrator_chosen, spp_chosen, light_samples_chosen;
     } kept{full_.structure, full_.integrator, full_.spp, full_.light_samples, chose_structure_, chose_integrator_, chose_spp_,

@@ -11,7 +11,8 @@
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 
-#include "integrators/direct_light.h"
+#include "integrators/testing.h"
+#include "integrators/whitted.h"
 #include "helpers.h"
 #include "io/names.h"
 #include "sampling/sampler.h"
@@ -389,9 +390,9 @@ color = [1, 0.5, 0.25]
 )");
     RayStats st;
     // edge1 x edge2 = +z: the front faces +z.
-    EXPECT_EQ(trace(s, s.render, Ray{{0, 0, 5}, {0, 0, -1}}, PathKey{}, st), glm::vec3(5.0f, 2.5f, 1.25f));
-    EXPECT_EQ(trace(s, s.render, Ray{{0, 0, -5}, {0, 0, 1}}, PathKey{}, st), glm::vec3(0.0f));
-    EXPECT_EQ(trace(s, s.render, Ray{{3, 0, 5}, {0, 0, -1}}, PathKey{}, st), glm::vec3(0.1f));
+    EXPECT_EQ(Whitted(s, s.render).trace(Ray{{0, 0, 5}, {0, 0, -1}}, PathKey{}, st), glm::vec3(5.0f, 2.5f, 1.25f));
+    EXPECT_EQ(Whitted(s, s.render).trace(Ray{{0, 0, -5}, {0, 0, 1}}, PathKey{}, st), glm::vec3(0.0f));
+    EXPECT_EQ(Whitted(s, s.render).trace(Ray{{3, 0, 5}, {0, 0, -1}}, PathKey{}, st), glm::vec3(0.1f));
     s = test::scene_from(R"(
 [[light]]
 type = "rect"
@@ -405,8 +406,8 @@ center = [0, 0, -3]
 radius = 0.5
 radiance = 2
 )");
-    EXPECT_EQ(trace(s, s.render, Ray{{0, 0, -1}, {0, 0, 1}}, PathKey{}, st), glm::vec3(1.0f));  // the back of a two-sided light
-    EXPECT_EQ(trace(s, s.render, Ray{{0, 0, -9}, {0, 0, 1}}, PathKey{}, st), glm::vec3(2.0f));  // the sphere light
+    EXPECT_EQ(Whitted(s, s.render).trace(Ray{{0, 0, -1}, {0, 0, 1}}, PathKey{}, st), glm::vec3(1.0f));  // the back of a two-sided light
+    EXPECT_EQ(Whitted(s, s.render).trace(Ray{{0, 0, -9}, {0, 0, 1}}, PathKey{}, st), glm::vec3(2.0f));  // the sphere light
     // A receiver behind a rectangle light that faces away from it (so that
     // light gives it nothing), the sphere light beyond: the rectangle, an
     // object, blocks every shadow ray toward the sphere; without it, light.

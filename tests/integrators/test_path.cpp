@@ -12,7 +12,8 @@
 
 #include "helpers.h"
 #include "io/names.h"
-#include "integrators/path.h"
+#include "integrators/testing.h"
+#include "integrators/whitted.h"
 
 using namespace rt;
 
@@ -145,12 +146,12 @@ Furnace furnace(Scene& s, const RenderParams& params) {
                 PathKey key;
                 const Ray r = pixel.ray(cam, k, &key);
                 PathDebug debug;
-                const glm::vec3 v = trace_path(s, params, r, key, st, &debug);
+                const glm::vec3 v = trace_path_debug(PathTracer(s, params), r, key, st, debug);
                 f.value.add(mean3(v));
                 f.cut.add(mean3(debug.cut));
                 f.sum.add(mean3(v + debug.cut));
                 if (v + debug.cut != glm::vec3(1.0f)) ++f.not_one;
-                f.whitted += mean3(trace(s, params, r, key, st));
+                f.whitted += mean3(Whitted(s, params).trace(r, key, st));
             }
         }
     f.bounces = double(st.reflection + st.refraction) / double(f.value.n);
@@ -184,7 +185,7 @@ TEST(Path, WhiteFurnaceValuePlusCutIsOne) {
     for (Case& c : cases) {
         make_furnace(c.scene);
         RenderSettings rs = test::sized(c.scene.render, 24, 24, 16);
-        rs.integrator = Integrator::Path;
+        rs.integrator = IntegratorKind::Path;
         c.scene.prepare(rs);
         const Furnace f = furnace(c.scene, rs);
         std::printf("  furnace, %s: value %.4f, cut %.4f, value + cut %.6f +- %.1e; %zu of %zu paths not 1; %.1f bounces a path; "
@@ -219,7 +220,7 @@ radius = 1
 material = "grey"
 )");
     RenderParams rs = s.render;
-    rs.integrator = Integrator::Path;
+    rs.integrator = IntegratorKind::Path;
     const Camera cam(s.camera, rs.width, rs.height);
     for (int from : {1000, 0}) {
         rs.roulette_from = from;
@@ -234,7 +235,7 @@ material = "grey"
                     const Ray r = pixel.ray(cam, k, &key);
                     Hit h;
                     if (!s.intersect(r, h, st)) continue;
-                    const double v = mean3(trace_path(s, rs, r, key, st));
+                    const double v = mean3(PathTracer(s, rs).trace(r, key, st));
                     hits.add(v);
                     killed += v == 0.0;
                     if (from == 1000) {
@@ -276,10 +277,10 @@ Compare compare(const Scene& s, RenderParams path, RenderParams whitted) {
             for (int k = 0; k < path.spp; ++k) {
                 PathKey key;
                 const Ray r = pp.ray(cam, k, &key);
-                a.add(mean3(trace_path(s, path, r, key, st)));
+                a.add(mean3(PathTracer(s, path).trace(r, key, st)));
                 PathKey kw;
                 const Ray rw = pw.ray(cam, k, &kw);
-                b.add(mean3(trace(s, whitted, rw, kw, st)));
+                b.add(mean3(Whitted(s, whitted).trace(rw, kw, st)));
             }
             const double se = std::sqrt(a.se() * a.se() + b.se() * b.se());
             const double d = std::fabs(a.mean() - b.mean());
@@ -383,7 +384,7 @@ material = "red"
     for (const auto& [what, text, bounces] : {std::tuple{"diffuse", diffuse, 0}, std::tuple{"through a mirror", mirror, 1}}) {
         Scene s = test::scene_from(text);
         RenderParams path = s.render, whitted = s.render;
-        path.integrator = Integrator::Path;
+        path.integrator = IntegratorKind::Path;
         path.max_bounces = bounces;
         path.roulette_from = 1000;
         const Compare c = compare(s, path, whitted);
@@ -446,7 +447,7 @@ position = [0, 50, 0]
 intensity = 1e12
 )");
     RenderParams path = s.render, whitted = s.render;
-    path.integrator = Integrator::Path;
+    path.integrator = IntegratorKind::Path;
     path.max_bounces = 0;
     const Compare c = compare(s, path, whitted);
     std::printf("  closed room: image means path %.5f, Whitted %.5f; largest |difference| %.2f standard errors\n", c.mean_path,
@@ -509,7 +510,7 @@ radiance = 0.5
         Stats st[3];
         for (int which = 0; which < 3; ++which) {
             RenderParams p = s.render;
-            p.integrator = Integrator::Path;
+            p.integrator = IntegratorKind::Path;
             p.max_bounces = 1;
             p.roulette_from = 1000;
             // Equal cost: MIS takes one light sample and one bounce ray a
@@ -522,7 +523,7 @@ radiance = 0.5
             for (int k = 0; k < paths; ++k) {
                 PathDebug d;
                 d.sampling = which == 0 ? Sampling::Mis : which == 1 ? Sampling::LightOnly : Sampling::BounceOnly;
-                st[which].add(mean3(trace_path(s, p, down, PathKey{hash(pi, 77), std::uint32_t(k)}, rs, &d)));
+                st[which].add(mean3(trace_path_debug(PathTracer(s, p), down, PathKey{hash(pi, 77), std::uint32_t(k)}, rs, d)));
             }
             // Bounce only: two paths make one equal-cost sample.
             var[pi][which] = which == 2 ? st[which].variance() / 2.0 : st[which].variance();
@@ -553,7 +554,7 @@ TEST(Path, FiniteOnTheShippedScenes) {
         for (LightStrategy strategy : {LightStrategy::Area, LightStrategy::SolidAngle}) {
             Scene s = load_scene(test::source_path(name));
             RenderSettings rs = test::sized(s.render, 40, 30, 4);
-            rs.integrator = Integrator::Path;
+            rs.integrator = IntegratorKind::Path;
             rs.light_strategy = strategy;
             s.prepare(rs);
             const RenderResult r = render(s, rs);
@@ -575,7 +576,7 @@ TEST(Path, FiniteOnTheShippedScenes) {
 TEST(Path, ClampBoundsWhatABounceAdds) {
     Scene s = load_scene(test::source_path("scenes/original.toml"));
     RenderSettings rs = test::sized(s.render, 32, 32, 8);
-    rs.integrator = Integrator::Path;
+    rs.integrator = IntegratorKind::Path;
     s.prepare(rs);
     auto image = [&](float clamp, int max_bounces) {
         RenderSettings r = rs;

@@ -335,7 +335,7 @@ TEST(Render, EverySamplerIsBitIdenticalAndProgressiveOnesContinue) {
 TEST(Render, NewScenesAreBitIdenticalAcrossThreadsTilesStructuresAndBuilders) {
     for (const char* name : {"scenes/default.toml", "scenes/original-next.toml", "scenes/cornell.toml", "scenes/glass.toml"}) {
         Scene s = load_scene(test::source_path(name));
-        for (Integrator integrator : {Integrator::Whitted, Integrator::Path})
+        for (IntegratorKind integrator : {IntegratorKind::Whitted, IntegratorKind::Path})
         for (SamplerKind kind : {SamplerKind::Random, SamplerKind::Stratified, SamplerKind::Cmj, SamplerKind::Sobol}) {
             RenderSettings rs = test::sized(s.render, 32, 24, 2);
             rs.integrator = integrator;

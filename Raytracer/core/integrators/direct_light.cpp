@@ -151,12 +151,6 @@ bool light_shadow_ray(const glm::vec3& origin, const ShapeSample& s, float cos_l
     return true;
 }
 
-glm::vec3 sample_area_light(const Scene& scene, const RenderParams& params, const AreaLight& light,
-                            const SurfacePoint& sp, const glm::vec3& origin, const glm::vec2& u,
-                            LightStrategy strategy, const Media& media, RayStats& stats) {
-    return sample_light_view(scene, params, LightView(light, sp.p, strategy), sp, origin, u, media, stats);
-}
-
 namespace {
 
 // The area lights' share of direct_light(), added to sum (the point lights'),

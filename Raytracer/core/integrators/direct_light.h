@@ -49,7 +49,7 @@ struct LightView {
 // cos_s / pdf (pdf per steradian, cos_s the cosine at sp.ns; written to *pdf
 // and *cos_s when given, pdf 0 for no sample) times the shadow ray's
 // transmittance from origin. Its mean over u is the irradiance.
-// sample_area_light(), direct_light() and the path tracer use it.
+// direct_light() and the path tracer use it.
 glm::vec3 sample_light_view(const Scene& scene, const RenderParams& params, const LightView& view, const SurfacePoint& sp,
                             const glm::vec3& origin, const glm::vec2& u, const Media& media, RayStats& stats,
                             float* pdf = nullptr, float* cos_s = nullptr);
@@ -66,14 +66,6 @@ bool light_shadow_ray(const glm::vec3& origin, const ShapeSample& s, float cos_l
 // transmittance from origin): exactly 0, with no shadow ray, from behind.
 glm::vec3 point_light_term(const Scene& scene, const RenderParams& params, const PointLight& light, const SurfacePoint& sp,
                            const glm::vec3& origin, const Media& media, RayStats& stats);
-
-// One sample of the irradiance that area light `light` gives the surface at
-// sp (normal sp.n), from u in [0, 1)^2 mapped to the light by strategy:
-// L cos_s / pdf (pdf per steradian), times the shadow ray's transmittance.
-// Its mean over u is the irradiance E. origin: the shadow rays' start.
-glm::vec3 sample_area_light(const Scene& scene, const RenderParams& params, const AreaLight& light,
-                            const SurfacePoint& sp, const glm::vec3& origin, const glm::vec2& u,
-                            LightStrategy strategy, const Media& media, RayStats& stats);
 
 // What the lights give a diffuse surface at sp, before its albedo: E / pi,
 // E the irradiance. Point lights: the sum over unoccluded lights of

@@ -1,5 +1,5 @@
 #pragma once
-// Unidirectional path tracing beside Whitted (render.cpp): a camera path
+// Unidirectional path tracing beside Whitted (integrators/whitted.h): a camera path
 // bounces off diffuse surfaces too (cosine-weighted), so light reaches
 // ceilings and bleeds colour. At each diffuse vertex light_samples light
 // samples (next-event estimation: a light chosen in proportion to its power,
@@ -13,30 +13,34 @@
 // survival min(0.95, the throughput's largest component), and only below
 // throughput 1 (a white furnace never fires it); max_bounces bounds a path.
 // The light sampling, Fresnel, media and BVH queries are Whitted's own
-// functions. Every random number comes from (pixel, sample, bounce) through
+// functions (integrators/direct_light.h, integrators/dielectric.h). Every random number comes from (pixel, sample, bounce) through
 // the scene's sampler (light_sample in sampler.h), so images are the same
 // for any thread count, tile order and structure.
 #include <glm/vec3.hpp>
 
-#include "sampling/sampler.h"
-#include "scene/scene.h"
-#include "scene/settings.h"
-#include "base/stats.h"
+#include "integrators/integrator.h"
+#include "integrators/light_picker.h"
 
 namespace rt {
 
-// What tests ask of the path tracer beyond its radiance.
-struct PathDebug {
-    // How emitters reached from diffuse vertices count: both strategies
-    // weighted (the renderer's), light samples alone (bounce rays that hit a
-    // light add nothing), or bounce rays alone (no samples of area lights;
-    // point lights, which bounce rays never hit, are still sampled).
-    enum class Sampling { Mis, LightOnly, BounceOnly } sampling = Sampling::Mis;
-    glm::vec3 cut{0.0f};  // out, added to: the throughput of paths stopped by max_bounces
-};
+struct PathDebug;  // integrators/testing.h
 
-// The radiance along camera ray ray (key: its pixel's stream and sample).
-glm::vec3 trace_path(const Scene& scene, const RenderParams& params, const Ray& ray, PathKey key, RayStats& stats,
-                     PathDebug* debug = nullptr);
+class PathTracer final : public Integrator {
+public:
+    PathTracer(const Scene& scene, const RenderParams& params);
+    // Each ray alone: paths are incoherent after their first hit.
+    void radiance(const Ray* rays, const PathKey* keys, int count, glm::vec3* out, RayStats& stats) const override;
+    // The radiance along camera ray ray (key: its pixel's stream and sample).
+    glm::vec3 trace(const Ray& ray, PathKey key, RayStats& stats) const { return trace(ray, key, stats, nullptr); }
+
+private:
+    friend glm::vec3 trace_path_debug(const PathTracer&, const Ray&, PathKey, RayStats&, PathDebug&);
+    glm::vec3 trace(const Ray& ray, PathKey key, RayStats& stats, PathDebug* debug) const;
+
+    const Scene& scene_;
+    const RenderParams params_;
+    const LightPicker lights_;                // which light each light sample goes to
+    const LightGrid light_grid_, one_;        // light_samples and 1 sample per vertex, over the pixel's spp
+};
 
 }  // namespace rt

@@ -34,9 +34,9 @@ template <> struct NameTable<LightStrategy> {
     static constexpr std::array<std::pair<LightStrategy, std::string_view>, 2> entries{
         {{LightStrategy::Area, "area"}, {LightStrategy::SolidAngle, "solid-angle"}}};
 };
-template <> struct NameTable<Integrator> {
-    static constexpr std::array<std::pair<Integrator, std::string_view>, 2> entries{
-        {{Integrator::Whitted, "whitted"}, {Integrator::Path, "path"}}};
+template <> struct NameTable<IntegratorKind> {
+    static constexpr std::array<std::pair<IntegratorKind, std::string_view>, 2> entries{
+        {{IntegratorKind::Whitted, "whitted"}, {IntegratorKind::Path, "path"}}};
 };
 template <> struct NameTable<SamplerKind> {
     static constexpr std::array<std::pair<SamplerKind, std::string_view>, 4> entries{

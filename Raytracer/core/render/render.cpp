@@ -11,136 +11,10 @@
 
 #include "render/adaptive.h"
 #include "base/check.h"
-#include "integrators/direct_light.h"
-#include "math/offset.h"
-#include "integrators/path.h"
+#include "integrators/integrator.h"
 #include "sampling/sampler.h"
 
 namespace rt {
-
-namespace {
-
-// The cancel flag of the render this thread works for (set by render_tile),
-// polled at every mirror and glass branch as well as per row: with
-// min_weight 0 a Whitted tree can hold 2^max_depth branches, and one pixel
-// would otherwise not return before the signal's user gave up.
-thread_local const std::atomic<bool>* branch_cancel = nullptr;
-
-bool branch_cancelled() { return branch_cancel && branch_cancel->load(std::memory_order_relaxed); }
-
-// trace(), and when first is given, the first intersection of ray_in
-// already made (scene.intersect's hit; a miss when !first->found()).
-glm::vec3 trace_from(const Scene& scene, const RenderParams& params, const Ray& ray_in, int depth, float weight,
-                     const Media& media_in, PathKey key, RayStats& stats, const Hit* first) {
-    Ray ray = ray_in;
-    Media media = media_in;
-    glm::vec3 through(1.0f);  // absorption of the media passed so far, and false interfaces crossed
-    for (int passes = 0;; ++passes) {
-        Hit hit;
-        bool found;
-        if (passes == 0 && first) {
-            hit = *first;
-            found = hit.found();
-        } else {
-            found = scene.intersect(ray, hit, stats);
-        }
-        if (const int m = media.current(); m >= 0) {
-            const glm::vec3 segment = transmittance(scene.materials[std::size_t(m)].absorption, hit.t);
-            through *= segment;
-            weight *= std::max(segment.x, std::max(segment.y, segment.z));
-        }
-        if (!found) return through * scene.background;
-        const Object& object = *scene.objects()[hit.object];
-        const SurfacePoint sp = scene.surface(ray, hit);
-        if (object.light != Object::no_light) {  // emits from its front (both sides when two-sided)
-            const AreaLight& l = scene.area_lights[object.light];
-            return sp.front || l.two_sided ? through * l.radiance : glm::vec3(0.0f);
-        }
-        const Material& m = scene.materials[sp.material];
-        switch (m.kind) {
-            case MaterialKind::Diffuse:
-                return through * m.color * direct_light(scene, params, sp, key, media, stats);
-            case MaterialKind::Reflective: {
-                if (depth >= params.max_depth || branch_cancelled()) return glm::vec3(0.0f);
-                const float w = weight * std::max(m.color.x, std::max(m.color.y, m.color.z));
-                if (w < params.min_weight) return glm::vec3(0.0f);
-                RT_COUNT(stats, reflection, 1);
-                const Ray r{offset_origin(sp.p, sp.n, sp.err), glm::reflect(ray.dir, sp.ns)};
-                return through * m.color * trace(scene, params, r, depth + 1, w, media, key.branch(1), stats);
-            }
-            case MaterialKind::Dielectric: {
-                const Crossing c = cross(scene.materials, media, sp);
-                if (!c.real) {
-                    // Inside a medium of higher priority this surface is no
-                    // interface: on, unbent, with the media updated (bounded,
-                    // as a false surface could repeat forever in bad input).
-                    if (passes >= 64) return glm::vec3(0.0f);
-                    ray.origin = offset_origin(sp.p, -sp.n, sp.err);
-                    media = c.after;
-                    continue;
-                }
-                if (depth >= params.max_depth || branch_cancelled()) return glm::vec3(0.0f);
-                // Whitted's split: both rays, weighted by R and 1 - R; no random choice.
-                const float cos_i = -glm::dot(ray.dir, sp.ns);
-                const float eta = c.n1 / c.n2;
-                const float R = fresnel_dielectric(cos_i, eta);
-                glm::vec3 sum(0.0f);
-                if (weight * R >= params.min_weight) {
-                    RT_COUNT(stats, reflection, 1);
-                    const Ray r{offset_origin(sp.p, sp.n, sp.err), glm::reflect(ray.dir, sp.ns)};
-                    sum += R * trace(scene, params, r, depth + 1, weight * R, media, key.branch(1), stats);
-                }
-                glm::vec3 dir;
-                if (R < 1.0f && weight * (1.0f - R) >= params.min_weight && refract(ray.dir, sp.ns, eta, dir)) {
-                    RT_COUNT(stats, refraction, 1);
-                    const Ray t{offset_origin(sp.p, -sp.n, sp.err), dir};
-                    sum += (1.0f - R) * trace(scene, params, t, depth + 1, weight * (1.0f - R), c.after, key.branch(2), stats);
-                }
-                return through * sum;
-            }
-        }
-        return glm::vec3(0.0f);
-    }
-}
-
-}  // namespace
-
-glm::vec3 trace(const Scene& scene, const RenderParams& params, const Ray& ray, int depth, float weight,
-                const Media& media, PathKey key, RayStats& stats) {
-    return trace_from(scene, params, ray, depth, weight, media, key, stats, nullptr);
-}
-
-void trace4(const Scene& scene, const RenderParams& params, const Ray* rays, const PathKey* keys, int count,
-            glm::vec3* radiance, RayStats& stats) {
-    RT_CHECK(count >= 1 && count <= 4);
-    if (params.integrator == Integrator::Path) {  // incoherent after the first hit: one by one
-        for (int k = 0; k < count; ++k) radiance[k] = trace_path(scene, params, rays[k], keys[k], stats);
-        return;
-    }
-    const unsigned lanes = (1u << count) - 1u;
-    Hit hits[4];
-    const unsigned found = scene.intersect4(rays, hits, lanes, stats);
-    // Diffuse first hits take their point lights' shadow rays as packets;
-    // every other lane continues alone from its hit, as trace() would.
-    SurfacePoint sp[4];
-    unsigned diffuse = 0;
-    for (int k = 0; k < count; ++k) {
-        if ((found >> k) & 1u && scene.objects()[hits[k].object]->light == Object::no_light) {
-            sp[k] = scene.surface(rays[k], hits[k]);
-            if (scene.materials[sp[k].material].kind == MaterialKind::Diffuse) {
-                diffuse |= 1u << k;
-                continue;
-            }
-        }
-        radiance[k] = trace_from(scene, params, rays[k], 0, 1.0f, Media{}, keys[k], stats, &hits[k]);
-    }
-    if (diffuse == 0) return;
-    glm::vec3 light[4];
-    direct_light4(scene, params, sp, keys, diffuse, light, stats);
-    // trace() returns through * color * light with through = 1: the same bits.
-    for (int k = 0; k < count; ++k)
-        if ((diffuse >> k) & 1u) radiance[k] = glm::vec3(1.0f) * scene.materials[sp[k].material].color * light[k];
-}
 
 PixelRays::PixelRays(const RenderParams& params, int x, int y, int draws)
     : x_(x), y_(y),
@@ -200,13 +74,9 @@ private:
 // this call's own copy, on its worker's stack: read through references into
 // the first worker's frame (beside locals it writes per sample), the same
 // values made two threads 1.7 times slower than one (false sharing).
-bool render_tile(const Scene& scene, const RenderParams params, const Camera cam, const Tile r, const int first, const int last,
-                 Image& sums, Image* const image, const PassState pass, const std::atomic<bool>* const cancel, RayStats& stats) {
-    struct Polled {  // branch_cancel for this call, restored on every return
-        const std::atomic<bool>* was = branch_cancel;
-        explicit Polled(const std::atomic<bool>* c) { branch_cancel = c; }
-        ~Polled() { branch_cancel = was; }
-    } polled(cancel);
+bool render_tile(const Integrator& integrator, const RenderParams params, const Camera cam, const Tile r, const int first,
+                 const int last, Image& sums, Image* const image, const PassState pass, const std::atomic<bool>* const cancel,
+                 RayStats& stats) {
     auto active = [&](int x, int y) { return !pass.active || (*pass.active)[std::size_t(y) * std::size_t(params.width) + std::size_t(x)]; };
     for (int y = r.y0; y < r.y1; ++y) {
         if (cancel && cancel->load(std::memory_order_relaxed)) return false;
@@ -236,7 +106,7 @@ bool render_tile(const Scene& scene, const RenderParams params, const Camera cam
                     cam.generate4(f, count, rays);
                     RT_COUNT(stats, camera, count);
                     glm::vec3 radiance[4];
-                    trace4(scene, params, rays, keys, count, radiance, stats);
+                    integrator.radiance(rays, keys, count, radiance, stats);
                     for (int j = 0; j < count; ++j) {
                         sum[j] += radiance[j];
                         if (pass.odd && (k & 1)) odd[j] += radiance[j];
@@ -266,7 +136,7 @@ bool render_tile(const Scene& scene, const RenderParams params, const Camera cam
                 pixel.rays4(cam, k, count, rays, keys);
                 RT_COUNT(stats, camera, count);
                 glm::vec3 radiance[4];
-                trace4(scene, params, rays, keys, count, radiance, stats);
+                integrator.radiance(rays, keys, count, radiance, stats);
                 for (int j = 0; j < count; ++j) {
                     sum += radiance[j];
                     if ((k + j) & 1) odd += radiance[j];
@@ -304,6 +174,7 @@ RenderResult render_samples(const Scene& scene, const RenderParams& rs, int firs
     std::atomic<bool> stopped{false};
     struct alignas(64) Counters { RayStats s; };  // one cache line each: no false sharing
     std::vector<Counters> per_thread(std::size_t(threads), Counters{});
+    const std::unique_ptr<Integrator> integrator = make_integrator(scene, rs, cancel);
     auto worker = [&](int id) {
         const FloatMode mode(rs.flush_denormals);
         RayStats& stats = per_thread[std::size_t(id)].s;
@@ -311,7 +182,7 @@ RenderResult render_samples(const Scene& scene, const RenderParams& rs, int firs
             const Tile r{(t % tiles_x) * tile, (t / tiles_x) * tile, std::min(rs.width, (t % tiles_x + 1) * tile),
                          std::min(rs.height, (t / tiles_x + 1) * tile)};
             if (on_start) on_start(r);
-            if (!render_tile(scene, rs, camera, r, first, last, sums, image, pass, cancel, stats)) {
+            if (!render_tile(*integrator, rs, camera, r, first, last, sums, image, pass, cancel, stats)) {
                 stopped = true;
                 return;
             }

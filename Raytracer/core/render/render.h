@@ -1,7 +1,7 @@
 #pragma once
-// Whitted-style light transport (path tracing: path.h) and the tiled,
-// multi-threaded image loop.
-// The job is an argument (RenderParams: size, samples, light samples, seed),
+// The film loop: camera samples, tiles, worker threads and the passes of
+// adaptive sampling, over whichever integrator the settings name
+// (integrators/integrator.h). The job is an argument (RenderParams: size, samples, light samples, seed),
 // the accumulation buffers are the caller's, and the scene is only read.
 #include <atomic>
 #include <cstdint>
@@ -10,7 +10,6 @@
 
 #include <glm/vec3.hpp>
 
-#include "integrators/dielectric.h"
 #include "render/image.h"
 #include "sampling/sampler.h"
 #include "scene/scene.h"
@@ -42,26 +41,6 @@ struct RenderResult {
 // scene and params (not their threads and tile), never on the order tiles finish.
 RenderResult render(const Scene& scene, const RenderParams& params, const TileCallback& on_tile = {},
                     const std::atomic<bool>* cancel = nullptr);
-
-// Radiance arriving along ray. depth: bounces taken before this ray (mirror
-// and glass together, up to params.max_depth); weight: the share of its
-// pixel this ray carries (branches below params.min_weight are not traced);
-// media: what the ray travels in; key: the path's random stream (each branch
-// hashes its own; see PathKey).
-glm::vec3 trace(const Scene& scene, const RenderParams& params, const Ray& ray, int depth, float weight,
-                const Media& media, PathKey key, RayStats& stats);
-// Camera rays' radiance, count (1 to 4) of them traced together: radiance[k]
-// is bit for bit trace(scene, params, rays[k], keys[k], stats) (with
-// params.integrator path: trace_path(), path.h, one by one). Their first
-// hits are one packet (Scene::intersect4), and so are the shadow rays toward
-// each point light from those that land on diffuse surfaces; the rest
-// continue one by one.
-void trace4(const Scene& scene, const RenderParams& params, const Ray* rays, const PathKey* keys, int count,
-            glm::vec3* radiance, RayStats& stats);
-// A camera ray's radiance: depth 0, weight 1, in vacuum.
-inline glm::vec3 trace(const Scene& scene, const RenderParams& params, const Ray& ray, PathKey key, RayStats& stats) {
-    return trace(scene, params, ray, 0, 1.0f, Media{}, key, stats);
-}
 
 // The camera rays of pixel (x, y): sample s is jittered by the pixel's CMJ
 // pattern of params.spp samples; key receives the path's random stream. What

@@ -22,8 +22,8 @@ enum class LightStrategy : std::uint8_t {
     SolidAngle,  // uniform over the solid angle the light subtends (sphere cap, spherical rectangle)
 };
 
-// How light is carried (render.h, path.h).
-enum class Integrator : std::uint8_t {
+// How light is carried (integrators/whitted.h, integrators/path.h).
+enum class IntegratorKind : std::uint8_t {
     Whitted,  // direct light at diffuse surfaces, perfect mirrors and glass split by Fresnel: no noise beyond the lights'
     Path,     // path tracing: light bounced between diffuse surfaces too (colour bleeding, lit ceilings), with noise
 };
@@ -44,7 +44,7 @@ struct RenderParams {
                                             // error is below this; 0 = every pixel takes spp samples; needs a progressive sampler
     float noise_floor = 5.1e-6f;            // adaptive: the radiance of one 8-bit output step (the loader sets it from
                                             // white and gamma; this is white 1, gamma 2.2)
-    Integrator integrator = Integrator::Whitted;  // Whitted (the default) or path tracing
+    IntegratorKind integrator = IntegratorKind::Whitted;  // Whitted (the default) or path tracing
     int max_depth = 3;                      // Whitted: most mirror and glass bounces after the camera ray; deeper paths add black
     int max_bounces = 64;                   // path: most bounce rays after the camera ray, a safety bound (roulette ends paths first)
     int roulette_from = 3;                  // path: Russian roulette from this bounce on (0: from the first hit)

@@ -1,0 +1,117 @@
+#include "integrators/whitted.h"
+
+#include <algorithm>
+
+#include <glm/geometric.hpp>
+
+#include "base/check.h"
+#include "integrators/direct_light.h"
+#include "math/offset.h"
+
+namespace rt {
+
+glm::vec3 Whitted::trace_from(const Ray& ray_in, int depth, float weight, const Media& media_in, PathKey key, RayStats& stats,
+                              const Hit* first) const {
+    const Scene& scene = scene_;
+    const RenderParams& params = params_;
+    Ray ray = ray_in;
+    Media media = media_in;
+    glm::vec3 through(1.0f);  // absorption of the media passed so far, and false interfaces crossed
+    for (int passes = 0;; ++passes) {
+        Hit hit;
+        bool found;
+        if (passes == 0 && first) {
+            hit = *first;
+            found = hit.found();
+        } else {
+            found = scene.intersect(ray, hit, stats);
+        }
+        if (const int m = media.current(); m >= 0) {
+            const glm::vec3 segment = transmittance(scene.materials[std::size_t(m)].absorption, hit.t);
+            through *= segment;
+            weight *= std::max(segment.x, std::max(segment.y, segment.z));
+        }
+        if (!found) return through * scene.background;
+        const Object& object = *scene.objects()[hit.object];
+        const SurfacePoint sp = scene.surface(ray, hit);
+        if (object.light != Object::no_light) {  // emits from its front (both sides when two-sided)
+            const AreaLight& l = scene.area_lights[object.light];
+            return sp.front || l.two_sided ? through * l.radiance : glm::vec3(0.0f);
+        }
+        const Material& m = scene.materials[sp.material];
+        switch (m.kind) {
+            case MaterialKind::Diffuse:
+                return through * m.color * direct_light(scene, params, sp, key, media, stats);
+            case MaterialKind::Reflective: {
+                if (depth >= params.max_depth || cancelled()) return glm::vec3(0.0f);
+                const float w = weight * std::max(m.color.x, std::max(m.color.y, m.color.z));
+                if (w < params.min_weight) return glm::vec3(0.0f);
+                RT_COUNT(stats, reflection, 1);
+                const Ray r{offset_origin(sp.p, sp.n, sp.err), glm::reflect(ray.dir, sp.ns)};
+                return through * m.color * trace(r, depth + 1, w, media, key.branch(1), stats);
+            }
+            case MaterialKind::Dielectric: {
+                const Crossing c = cross(scene.materials, media, sp);
+                if (!c.real) {
+                    // Inside a medium of higher priority this surface is no
+                    // interface: on, unbent, with the media updated (bounded,
+                    // as a false surface could repeat forever in bad input).
+                    if (passes >= 64) return glm::vec3(0.0f);
+                    ray.origin = offset_origin(sp.p, -sp.n, sp.err);
+                    media = c.after;
+                    continue;
+                }
+                if (depth >= params.max_depth || cancelled()) return glm::vec3(0.0f);
+                // Whitted's split: both rays, weighted by R and 1 - R; no random choice.
+                const float cos_i = -glm::dot(ray.dir, sp.ns);
+                const float eta = c.n1 / c.n2;
+                const float R = fresnel_dielectric(cos_i, eta);
+                glm::vec3 sum(0.0f);
+                if (weight * R >= params.min_weight) {
+                    RT_COUNT(stats, reflection, 1);
+                    const Ray r{offset_origin(sp.p, sp.n, sp.err), glm::reflect(ray.dir, sp.ns)};
+                    sum += R * trace(r, depth + 1, weight * R, media, key.branch(1), stats);
+                }
+                glm::vec3 dir;
+                if (R < 1.0f && weight * (1.0f - R) >= params.min_weight && refract(ray.dir, sp.ns, eta, dir)) {
+                    RT_COUNT(stats, refraction, 1);
+                    const Ray t{offset_origin(sp.p, -sp.n, sp.err), dir};
+                    sum += (1.0f - R) * trace(t, depth + 1, weight * (1.0f - R), c.after, key.branch(2), stats);
+                }
+                return through * sum;
+            }
+        }
+        return glm::vec3(0.0f);
+    }
+}
+
+void Whitted::radiance(const Ray* rays, const PathKey* keys, int count, glm::vec3* radiance, RayStats& stats) const {
+    const Scene& scene = scene_;
+    const RenderParams& params = params_;
+    RT_CHECK(count >= 1 && count <= 4);
+    const unsigned lanes = (1u << count) - 1u;
+    Hit hits[4];
+    const unsigned found = scene.intersect4(rays, hits, lanes, stats);
+    // Diffuse first hits take their point lights' shadow rays as packets;
+    // every other lane continues alone from its hit, as trace() would.
+    SurfacePoint sp[4];
+    unsigned diffuse = 0;
+    for (int k = 0; k < count; ++k) {
+        if ((found >> k) & 1u && scene.objects()[hits[k].object]->light == Object::no_light) {
+            sp[k] = scene.surface(rays[k], hits[k]);
+            if (scene.materials[sp[k].material].kind == MaterialKind::Diffuse) {
+                diffuse |= 1u << k;
+                continue;
+            }
+        }
+        radiance[k] = trace_from(rays[k], 0, 1.0f, Media{}, keys[k], stats, &hits[k]);
+    }
+    if (diffuse == 0) return;
+    glm::vec3 light[4];
+    direct_light4(scene, params, sp, keys, diffuse, light, stats);
+    // trace() returns through * color * light with through = 1: the same bits.
+    for (int k = 0; k < count; ++k)
+        if ((diffuse >> k) & 1u) radiance[k] = glm::vec3(1.0f) * scene.materials[sp[k].material].color * light[k];
+}
+
+}  // namespace rt
