@@ -10,6 +10,7 @@ add_library(rtcore STATIC
   core/geometry/rect.cpp
   core/geometry/sphere.cpp
   core/geometry/sphere_set.cpp
+  core/scene/aggregate.cpp
   core/scene/camera.cpp
   core/scene/memory_estimate.cpp
   core/scene/scene.cpp

@@ -120,10 +120,10 @@ int main(int argc, char** argv) try {
     // Our build on all threads, then on one (the scene the rays use).
     scene.render.bvh.threads = 0;
     scene.prepare(scene.render);
-    const double our_build_all_ms = scene.build_ms();
+    const double our_build_all_ms = scene.aggregate().build_ms();
     scene.render.bvh.threads = 1;
     scene.prepare(scene.render);
-    const double our_build_ms = scene.build_ms();
+    const double our_build_ms = scene.aggregate().build_ms();
 
     // The rays: camera rays generated as the renderer does, and every query of a real render.
     const Camera camera(scene.camera, scene.render.width, scene.render.height);
@@ -132,9 +132,9 @@ int main(int argc, char** argv) try {
         for (int x = 0; x < scene.render.width; ++x)
             for (int s = 0; s < scene.render.spp; ++s) camera_rays.push_back({camera_ray(scene.render, camera, x, y, s), INFINITY, false});
     all_rays.reserve(camera_rays.size() * 4);
-    scene.log_rays(&all_rays);
+    scene.aggregate().log_rays(&all_rays);
     render(scene, scene.render);
-    scene.log_rays(nullptr);
+    scene.aggregate().log_rays(nullptr);
     std::vector<LoggedRay> shadow_rays;
     for (const LoggedRay& r : all_rays)
         if (r.shadow) shadow_rays.push_back(r);

@@ -8,6 +8,7 @@ add_executable(rt_tests
   bvh/test_bvh.cpp
   sampling/test_sampler.cpp
   scene/test_camera.cpp
+  scene/test_scene.cpp
   integrators/test_shading.cpp
   integrators/test_lights.cpp
   integrators/test_glass.cpp

@@ -117,7 +117,7 @@ void print_stats(const rt::Scene& scene, const rt::RenderSettings& rs, const rt:
                  double build_ms, const std::vector<std::uint32_t>& samples = {}) {
     const int threads = rs.threads > 0 ? rs.threads : int(std::max(1u, std::thread::hardware_concurrency()));
     std::printf("scene          %s: %zu objects (%zu random spheres), %zu point lights, %zu area lights\n", scene.name.c_str(),
-                scene.primitive_count(), scene.generated_count(), scene.lights.size(), scene.area_lights.size());
+                scene.aggregate().primitive_count(), scene.generated_count(), scene.lights.size(), scene.area_lights.size());
     // The integrator's depth is on its own line below (Whitted's mirror and
     // glass depth, or the path tracer's bounces).
     std::printf("image          %d x %d, %d spp (%s sampler), seed %llu, %s camera\n", rs.width, rs.height, rs.spp,
@@ -163,8 +163,8 @@ void print_stats(const rt::Scene& scene, const rt::RenderSettings& rs, const rt:
     if (rs.structure != rt::Structure::None)
         std::printf(", %s builder, leaves <= %d, %zu nodes, depth %d, SAH cost %.2f, %zu objects direct, %.1f bytes/object",
                     rt::name(rs.bvh.builder), rs.bvh.max_leaf,
-                    scene.bvh().nodes().size(), scene.bvh().depth(), scene.bvh().sah_cost(rs.bvh.traversal_cost),
-                    scene.direct_count(), double(scene.structure_bytes()) / double(std::max<std::size_t>(1, scene.primitive_count())));
+                    scene.aggregate().bvh().nodes().size(), scene.aggregate().bvh().depth(), scene.aggregate().bvh().sah_cost(rs.bvh.traversal_cost),
+                    scene.aggregate().direct_count(), double(scene.aggregate().structure_bytes()) / double(std::max<std::size_t>(1, scene.aggregate().primitive_count())));
     std::printf("\n");
     std::printf("threads        %d (%s build, denormals %s)\n", threads, instruction_set(),
                 rs.flush_denormals ? "flushed to zero" : "kept");
@@ -185,8 +185,8 @@ void print_stats(const rt::Scene& scene, const rt::RenderSettings& rs, const rt:
     std::printf("raw            objects=%zu random=%zu direct=%zu nodes=%zu depth=%d sah=%.4f structure_bytes=%zu "
                 "load_ms=%.4f build_ms=%.4f render_ms=%.3f camera=%llu shadow=%llu reflection=%llu refraction=%llu "
                 "box_tests=%llu object_tests=%llu threads=%d stats=%d peak_rss_kb=%llu isa=%s ftz=%d mean_spp=%.4f integrator=%s\n",
-                scene.primitive_count(), scene.generated_count(), scene.direct_count(), scene.bvh().nodes().size(),
-                scene.bvh().depth(), scene.bvh().sah_cost(rs.bvh.traversal_cost), scene.structure_bytes(), load_ms,
+                scene.aggregate().primitive_count(), scene.generated_count(), scene.aggregate().direct_count(), scene.aggregate().bvh().nodes().size(),
+                scene.aggregate().bvh().depth(), scene.aggregate().bvh().sah_cost(rs.bvh.traversal_cost), scene.aggregate().structure_bytes(), load_ms,
                 build_ms, seconds * 1e3, (unsigned long long)s.camera, (unsigned long long)s.shadow,
                 (unsigned long long)s.reflection, (unsigned long long)s.refraction, (unsigned long long)s.box_tests,
                 (unsigned long long)s.object_tests, threads, int(RT_STATS),
@@ -286,7 +286,7 @@ int run(int argc, char** argv) {
     bool rewritten = false;
     scene.prepare(scene.render, prepare_progress(rewritten));
     if (rewritten) std::fprintf(stderr, "\n");
-    const double build_ms = scene.build_ms();
+    const double build_ms = scene.aggregate().build_ms();
     const double load_ms = ms_since(t_load) - build_ms;
 
 #if RT_WINDOW

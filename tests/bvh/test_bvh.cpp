@@ -239,7 +239,7 @@ TEST(Bvh, SahTreeIsCheaperThanMedian) {
     for (int i = 0; i < 2000; ++i) spheres.push_back({{u(rng), u(rng) * 0.1f, u(rng)}, 5});
     const Scene med = make_scene(spheres, Structure::Bvh, BvhBuilder::Median, 1);
     const Scene sah = make_scene(spheres, Structure::Bvh, BvhBuilder::Sah, 1);
-    EXPECT_LT(sah.bvh().sah_cost(), med.bvh().sah_cost());
+    EXPECT_LT(sah.aggregate().bvh().sah_cost(), med.aggregate().bvh().sah_cost());
 }
 
 // The mix rule on the original scene: the five walls (radius 1e5) are wider
@@ -251,17 +251,17 @@ TEST(Bvh, MixKeepsHugeAndUnboundedObjectsOutOfTheTree) {
     s.random_spheres[0].count = 50;
     rs.structure = Structure::Mix;
     s.prepare(rs);
-    EXPECT_EQ(s.direct_count(), 5u);
-    EXPECT_EQ(s.bvh().prims().size(), 53u);
+    EXPECT_EQ(s.aggregate().direct_count(), 5u);
+    EXPECT_EQ(s.aggregate().bvh().prims().size(), 53u);
     rs.structure = Structure::Bvh;
     s.prepare(rs);
-    EXPECT_EQ(s.direct_count(), 0u);
+    EXPECT_EQ(s.aggregate().direct_count(), 0u);
     rs.structure = Structure::None;
     s.prepare(rs);
-    EXPECT_EQ(s.direct_count(), 58u);
-    EXPECT_TRUE(s.bvh().empty());
+    EXPECT_EQ(s.aggregate().direct_count(), 58u);
+    EXPECT_TRUE(s.aggregate().bvh().empty());
     const Scene p = make_scene({{{0, 0, 0}, 1}, {{5, 0, 0}, 1}}, Structure::Bvh, BvhBuilder::Sah, 1, true);
-    EXPECT_EQ(p.direct_count(), 1u);  // the plane
+    EXPECT_EQ(p.aggregate().direct_count(), 1u);  // the plane
 }
 
 TEST(Bvh, AllModesAndBuildersRenderTheSameImage) {

@@ -133,7 +133,7 @@ TEST(Loader, ReadsTheOriginalScene) {
     s.prepare(s.render);
     EXPECT_EQ(s.objects().size(), 9u);  // the generator's spheres are one SphereSet
     EXPECT_EQ(s.generated_count(), 10u);
-    EXPECT_EQ(s.primitive_count(), 18u);
+    EXPECT_EQ(s.aggregate().primitive_count(), 18u);
     const auto* set = dynamic_cast<const SphereSet*>(s.objects()[8].get());
     ASSERT_NE(set, nullptr);
     ASSERT_EQ(set->centers.size(), 10u);
@@ -150,7 +150,7 @@ TEST(Loader, ReadsTheOriginalScene) {
     // prepare() again regenerates, it does not append.
     s.prepare(s.render);
     EXPECT_EQ(s.objects().size(), 9u);
-    EXPECT_EQ(s.primitive_count(), 18u);
+    EXPECT_EQ(s.aggregate().primitive_count(), 18u);
 }
 
 TEST(Loader, FocalDistanceIsTheOriginalsModel) {

@@ -73,6 +73,7 @@ public:
     void prepare(const BvhConfig& config, const ProgressFn& progress = {}) override { mesh_->build(config, progress); }
 
     const TriangleMesh& mesh() const { return *mesh_; }
+    const TriangleMesh* placed_mesh() const override { return mesh_.get(); }
     const std::shared_ptr<TriangleMesh>& shared_mesh() const { return mesh_; }
     // The ray in the mesh's space, computed in double and rounded once (the
     // origin exact to its own ulp there); its direction is not unit: a

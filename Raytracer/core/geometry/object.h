@@ -1,7 +1,7 @@
 #pragma once
 // Every scene object stands behind Object. The renderer calls it per object
-// test, never per structure node; the scene packs spheres so that its brute-force
-// loop calls no virtual function at all (see Scene).
+// test, never per structure node; the aggregate packs spheres so that its
+// brute-force loop calls no virtual function at all (scene/aggregate.h).
 #include <cstdint>
 
 #include "math/aabb.h"
@@ -11,6 +11,16 @@
 #include "math/ray.h"
 
 namespace rt {
+
+class TriangleMesh;
+
+// Spheres an object is made of, for the aggregate to pack (no virtual call
+// per sphere test): count centres, one radius.
+struct SphereList {
+    const glm::vec3* centers = nullptr;
+    std::uint32_t count = 0;
+    float radius = 0.0f;
+};
 
 class Object {
 public:
@@ -38,6 +48,12 @@ public:
     // scene's builder settings); Scene::prepare() calls it before bounds().
     // progress hears of a long build and may throw to stop it (progress.h).
     virtual void prepare(const BvhConfig&, const ProgressFn& = {}) {}
+
+    // The spheres this object is, when it is only spheres (a Sphere, a
+    // SphereSet): the aggregate then tests them itself. Empty otherwise.
+    virtual SphereList spheres() const { return {}; }
+    // The mesh this object places, if it is a mesh instance.
+    virtual const TriangleMesh* placed_mesh() const { return nullptr; }
 
     std::uint32_t material = 0;        // index into Scene::materials
     std::uint32_t light = no_light;    // index into Scene::area_lights when this surface emits

@@ -116,6 +116,7 @@ public:
         return true;
     }
     Aabb bounds() const override { return {center - glm::vec3(radius), center + glm::vec3(radius)}; }
+    SphereList spheres() const override { return {&center, 1, radius}; }
     SurfacePoint surface(const Ray& ray, const Hit& hit) const override;
 
     float area() const;

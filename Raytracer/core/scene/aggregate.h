@@ -1,0 +1,103 @@
+#pragma once
+// The scene's intersection structure (pbrt-v4's BVHAggregate, Mitsuba 3's
+// accelerator): built from the scene's objects and StructureParams, it
+// answers closest-hit and any-hit queries. Spheres are packed into it, so
+// its brute-force loop and leaves call no virtual function for them; what
+// it packs it learns through Object::spheres(). The scene owns one and
+// rebuilds only it when the structure changes (Scene::prepare).
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "base/progress.h"
+#include "base/stats.h"
+#include "bvh/bvh.h"
+#include "geometry/hit.h"
+#include "geometry/object.h"
+#include "math/ray.h"
+#include "scene/settings.h"
+
+namespace rt {
+
+// A query as the renderer made it, for replaying the same rays elsewhere
+// (bench/peer.cpp traces them through Embree).
+struct LoggedRay {
+    Ray ray;
+    float tmax;   // search bound
+    bool shadow;  // any-hit (occluded) rather than closest-hit
+};
+
+class Aggregate {
+public:
+    Aggregate() = default;  // empty: finds nothing
+    // Prepares every object (a mesh's own BVH, with params.bvh), then
+    // builds the structure params name over them. objects must outlive the
+    // aggregate and keep their addresses. progress hears of long builds
+    // (see progress.h) and may throw to stop it.
+    Aggregate(const std::vector<std::unique_ptr<Object>>& objects, const StructureParams& params, const ProgressFn& progress = {});
+
+    // Closest hit with distance in (0, hit.t): fills hit and returns true.
+    // Equal distances go to the lower object index, so every structure and
+    // traversal order picks the same object.
+    bool intersect(const Ray& ray, Hit& hit, RayStats& stats) const;
+    // Anything at a distance in (0, tmax)?
+    bool occluded(const Ray& ray, float tmax, RayStats& stats) const;
+    // Both for four rays at once (a packet; see Bvh::traverse4): lane k is
+    // rays[k], traced when bit k of active is set; lanes not set are left
+    // alone. Returns the lanes that hit (were occluded). Lane by lane, bit for
+    // bit, the answers of intersect() and occluded().
+    unsigned intersect4(const Ray* rays, Hit* hits, unsigned active, RayStats& stats) const;
+    unsigned occluded4(const Ray* rays, const float* tmax, unsigned active, RayStats& stats) const;
+
+    // Appends every later query to log (nullptr stops). Not thread-safe:
+    // record with render.threads = 1.
+    void log_rays(std::vector<LoggedRay>* log) const { log_ = log; }
+
+    // What the build made. The entries: every sphere of a set counted on its own.
+    std::size_t primitive_count() const { return tree_.size() + direct_.size() + others_.size(); }
+    const Bvh& bvh() const { return bvh_; }
+    std::size_t direct_count() const { return direct_.size() + others_.size(); }  // objects tested outside the tree
+    double build_ms() const { return build_ms_; }
+    std::size_t structure_bytes() const;  // nodes, leaf entries and packed objects
+
+private:
+    // Spheres packed for direct tests: no virtual call, and the float
+    // rejection test of sphere.h on arrays the compiler vectorises.
+    struct PackedSphere {
+        glm::vec3 center;
+        float radius;          // < 0: not a sphere; test objects_[object] through Object
+        std::uint32_t object;  // index into objects_
+        std::uint32_t prim;    // the sphere's index in a SphereSet, else 0
+    };
+    struct SphereArrays {
+        std::vector<float> x, y, z, r2, cc;  // centre, radius^2, |centre|^2 + radius^2
+    };
+    // Calls f(i) for each direct sphere i that may be hit before bound (read
+    // anew for each sphere: f may lower it), in index order, until f returns true.
+    template <class F>
+    bool for_each_candidate(const Ray& ray, const float& bound, F&& f) const;
+    // The parts of a query: the objects tested directly, and one leaf entry
+    // of the tree (tree_[i]).
+    void intersect_direct(const Ray& ray, Hit& hit, RayStats& stats) const;
+    bool occluded_direct(const Ray& ray, float tmax, RayStats& stats) const;
+    // The same for four rays (rays4: them by component, see Rays4).
+    void intersect_direct4(const Ray* rays, const Rays4& rays4, Hit* hits, unsigned active, RayStats& stats) const;
+    unsigned occluded_direct4(const Ray* rays, const Rays4& rays4, const float* tmax, unsigned active, RayStats& stats) const;
+    // The objects tested directly that are not spheres (planes).
+    void intersect_others(const Ray& ray, Hit& hit) const;
+    bool occluded_others(const Ray& ray, float tmax, RayStats& stats) const;
+    void intersect_leaf(std::uint32_t i, const Ray& ray, float tmax, Hit& hit) const;
+    bool occluded_leaf(std::uint32_t i, const Ray& ray, float tmax) const;
+
+
+    const std::unique_ptr<Object>* objects_ = nullptr;  // the scene's, by index
+    std::vector<PackedSphere> direct_;  // spheres tested directly, by every ray
+    SphereArrays soa_;                  // the same, as arrays
+    std::vector<std::uint32_t> others_; // non-sphere objects tested directly (planes, ...)
+    Bvh bvh_;                           // over tree_
+    std::vector<PackedSphere> tree_;    // the tree's objects in leaf order
+    double build_ms_ = 0.0;
+    mutable std::vector<LoggedRay>* log_ = nullptr;
+};
+
+}  // namespace rt
