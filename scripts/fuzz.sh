@@ -24,8 +24,7 @@ build="$root/build-fuzz"
 # libclang-rt-dev: the sanitizer and fuzzer runtimes, a Recommends of clang that
 # an install without recommends leaves out.
 "$root/scripts/setup.sh" clang libclang-rt-dev >/dev/null
-CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRT_BUILD_TESTS=OFF -DRT_FUZZ=ON \
-  "-DCMAKE_CXX_FLAGS=-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined" >/dev/null
+cmake --preset fuzz -S "$root" >/dev/null  # CMakePresets.json
 cmake --build "$build" --target fuzz_scene fuzz_merge
 mkdir -p "$build/findings"
 status=0

@@ -38,6 +38,9 @@ command -v ninja >/dev/null 2>&1 && [ ! -f "$root/build/CMakeCache.txt" ] && gen
 # gethostbyname"), but not the project's, which say what it builds or skips
 # (rtpeer without Embree, the window without SFML), nor warnings and errors
 # (on stderr).
-cmake -S "$root" -B "$root/build" "${generator[@]}" -DCMAKE_BUILD_TYPE=Release | { grep -E "^-- raytracer: " | sed 's/^-- //' || true; }
+# CI (CI=true) treats warnings as errors, as its other builds do (CMakePresets.json).
+werror=()
+[ "${CI:-}" = true ] && werror=(-DCMAKE_COMPILE_WARNING_AS_ERROR=ON)
+cmake -S "$root" -B "$root/build" "${generator[@]}" -DCMAKE_BUILD_TYPE=Release "${werror[@]}" | { grep -E "^-- raytracer: " | sed 's/^-- //' || true; }
 # RT_TARGET=raytracer builds the program alone (scripts/render.sh); default: everything.
 cmake --build "$root/build" --parallel ${RT_TARGET:+--target "$RT_TARGET"}

@@ -39,30 +39,27 @@ job() {
   echo "ci: $name passed in $(($(date +%s) - start)) s"
   jobs_passed=$((jobs_passed + 1))
 }
-# The suite in another configuration; tests labelled heavy run in Release only.
+# The suite in another configuration (a preset of CMakePresets.json, built in
+# build-PRESET/, warnings as errors); tests labelled heavy run in Release only.
 suite() {
-  local dir=$1
-  shift
-  local generator=()
-  [ -f "$root/$dir/CMakeCache.txt" ] || generator=(-G Ninja)
-  cmake -S "$root" -B "$root/$dir" "${generator[@]}" "$@" >/dev/null
+  local preset=$1
+  cmake --preset "$preset" -S "$root" >/dev/null
   # What these suites run: the tests and the program (the bench programs are
   # built and smoke-tested by the Release suite; compiling them again under
   # each set of flags cost CI a minute).
-  cmake --build "$root/$dir" --parallel --target rt_tests raytracer
+  cmake --build "$root/build-$preset" --parallel --target rt_tests raytracer
   # The watertight mesh test shoots a twentieth of its 10 million rays here;
   # the Release suite above shoots them all.
-  RT_TEST_FEWER_RAYS=1 ctest --test-dir "$root/$dir" --output-on-failure --parallel 2 -LE heavy "${ctest_extra[@]}"
+  RT_TEST_FEWER_RAYS=1 ctest --test-dir "$root/build-$preset" --output-on-failure --parallel 2 -LE heavy "${ctest_extra[@]}"
 }
 ctest_extra=()
-sanitize="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
-job "Debug suite" suite build-debug -DCMAKE_BUILD_TYPE=Debug
+job "Debug suite" suite debug
 # One build for two checks (a build of each cost CI two and a half minutes on
 # the AMD EPYC): the counters compiled out (RT_STATS=OFF), and this CPU's
 # instruction set (RT_NATIVE=ON: AVX2, AVX-512 where it has them), under
 # which the golden images' exact bits (tests/golden/bits.txt) must come out
 # the same. The Release suite above has the counters on, at baseline x86-64.
-job "RT_STATS=OFF RT_NATIVE=ON suite" suite build-native -DCMAKE_BUILD_TYPE=Release -DRT_STATS=OFF -DRT_NATIVE=ON
+job "RT_STATS=OFF RT_NATIVE=ON suite" suite native
 asan_suite() (
   export ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1 UBSAN_OPTIONS=print_stacktrace=1
   # What the system's X11 and OpenGL libraries keep until exit is not reported.
@@ -73,9 +70,9 @@ asan_suite() (
   # on_display), and a failing test runs once more. A real leak or memory
   # error fails every try.
   ctest_extra=(--repeat until-pass:2)
-  # -g1: line tables, all a sanitizer's report needs, at a fraction of full debug info's compile time.
-  suite build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG" \
-    "-DCMAKE_CXX_FLAGS=$sanitize" "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined"
+  # The preset builds with -g1: line tables, all a sanitizer's report needs,
+  # at a fraction of full debug info's compile time.
+  suite asan
 )
 job "ASan + UBSan suite" asan_suite
 job "TSan preview" bash "$root/scripts/tsan.sh"

@@ -17,8 +17,7 @@ case "${1:-}" in
 esac
 root=$(cd "$(dirname "$0")/.." && pwd)
 build="$root/build-tsan"
-cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRT_BUILD_TESTS=OFF \
-      -DCMAKE_CXX_FLAGS=-fsanitize=thread -DCMAKE_EXE_LINKER_FLAGS=-fsanitize=thread >/dev/null
+cmake --preset tsan -S "$root" >/dev/null  # CMakePresets.json
 cmake --build "$build" --target raytracer --parallel
 out=$(mktemp -d)
 cp "$root/scenes/default.toml" "$out/live.toml"
