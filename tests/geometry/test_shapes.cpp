@@ -160,20 +160,21 @@ TEST(Aabb, AxisParallelRays) {
     EXPECT_NEAR(intersect_aabb(p, {1, 0, -5}, 1.0f / glm::vec3(0, 0, 1), INFINITY), 4.0f, 1e-5f);
     EXPECT_NEAR(intersect_aabb(p, {-1, 1, -5}, 1.0f / glm::vec3(0, 0, 1), INFINITY), 4.0f, 1e-5f);
     // The naive (unpadded) box: a ray in its face plane meets 0 * inf = NaN
-    // in that slab, which the min/max order turns into a miss, although the
-    // ray touches the box along the whole face.
-    EXPECT_TRUE(std::isinf(test({1, 0, -5}, {0, 0, 1})));
-    EXPECT_TRUE(std::isinf(test({-1, 1, -5}, {0, 0, 1})));
+    // in that slab; min and max let the other operand through (math/simd.h),
+    // so that slab constrains nothing and the ray enters where the others say.
+    EXPECT_FLOAT_EQ(test({1, 0, -5}, {0, 0, 1}), 4.0f);
+    EXPECT_FLOAT_EQ(test({-1, 1, -5}, {0, 0, 1}), 4.0f);
     EXPECT_FLOAT_EQ(test({0, 0, 0}, {0, 1, 0}), 0.0f);  // inside
     EXPECT_TRUE(std::isinf(test({0, 0, 5}, {0, 0, 1})));  // behind
 }
 
 // The slab test where it divides by zero or the box is flat, about each axis
-// in turn (the plain test's min/max order treats a NaN slab differently on
-// each): rays in a face plane, with -0 or +0 direction components, and rays
+// in turn: rays in a face plane, with -0 or +0 direction components, and rays
 // in the plane of a zero-thickness box (a floor rectangle's) all touch the
-// box. The plain test on the exact box misses them on some axes; the padded
-// box with widened far distances (what the BVH stores and uses) never does.
+// box. The plain test on the exact box misses the ray along an edge with a
+// -0 component on every axis (there both of a slab's distances are NaN or
+// -inf); the padded box with widened far distances (what the BVH stores and
+// uses) never misses one.
 TEST(Aabb, FacePlanesSignedZerosAndFlatBoxes) {
     int plain_misses = 0, ours_misses = 0, rays = 0;
     for (int axis = 0; axis < 3; ++axis) {
@@ -203,7 +204,7 @@ TEST(Aabb, FacePlanesSignedZerosAndFlatBoxes) {
         }
     }
     std::printf("rays touching a box: the plain slab test misses %d of %d, ours %d\n", plain_misses, rays, ours_misses);
-    EXPECT_GE(plain_misses, 5);
+    EXPECT_GE(plain_misses, 3);
 }
 
 // A ray leaving a surface from the offset origin never re-hits that surface,

@@ -48,7 +48,8 @@ TEST(Scene, TheAggregatePacksWhatObjectsSayTheyAre) {
     EXPECT_EQ(set.spheres().count, 2u);
     EXPECT_EQ(set.spheres().radius, 0.5f);
     const Plane plane({0, -1, 0}, {0, 1, 0});
-    EXPECT_EQ(plane.spheres().count, 0u);
+    EXPECT_FALSE(plane.spheres().spheres);
+    EXPECT_TRUE(SphereSet(1.0f).spheres().spheres);  // an empty set is spheres too: the aggregate places none
     EXPECT_EQ(plane.placed_mesh(), nullptr);
 
     Scene s;
@@ -56,6 +57,7 @@ TEST(Scene, TheAggregatePacksWhatObjectsSayTheyAre) {
     s.add(std::make_unique<Sphere>(one));
     s.add(std::make_unique<SphereSet>(set));
     s.add(std::make_unique<Plane>(plane));
+    s.add(std::make_unique<SphereSet>(2.0f));  // no spheres: nothing to test
     StructureParams none;
     none.structure = Structure::None;
     s.prepare(none);

@@ -1,7 +1,7 @@
 #pragma once
 // Bounding volume hierarchy over anything with a box: the nodes and their
 // traversal (the builders, over boxes and centroids only, are in
-// bvh_build.h/.cpp). Nodes live in one flat array of 32-byte nodes with
+// bvh/config.h and bvh/build.cpp). Nodes live in one flat array of 32-byte nodes with
 // siblings side by side; one iterative traversal with a fixed stack, nearer
 // child first, pruned by the closest hit so far, serves closest hits and,
 // stopping at the first hit, shadow rays.
@@ -18,15 +18,9 @@
 #include "base/check.h"
 #include "base/progress.h"
 #include "math/ray.h"
+#include "math/rays.h"
+#include "math/simd.h"
 #include "base/stats.h"
-
-#if defined(__SSE2__) || defined(_M_X64)
-#include <emmintrin.h>
-#include <xmmintrin.h>
-#define RT_SSE 1
-#else
-#define RT_SSE 0
-#endif
 
 namespace rt {
 
@@ -37,33 +31,6 @@ struct BvhNode {
     bool leaf() const { return count != 0; }
 };
 static_assert(sizeof(BvhNode) == 32, "two nodes per cache line");
-
-// Four rays by component for the SSE tests of a packet (the tree's boxes,
-// the spheres'), built once per query. Lanes not in active copy a lane that
-// is (never read, never garbage). Built in registers: four scalar stores
-// read back as one vector would stall on store forwarding.
-struct Rays4 {
-#if RT_SSE
-    __m128 ox, oy, oz, dx, dy, dz, oo;  // origin, direction, |origin|^2
-    Rays4(const Ray* rays, unsigned active) {
-        const int first = std::countr_zero(active);
-        const Ray& a = rays[active & 1u ? 0 : first];
-        const Ray& b = rays[active & 2u ? 1 : first];
-        const Ray& c = rays[active & 4u ? 2 : first];
-        const Ray& d = rays[active & 8u ? 3 : first];
-        ox = _mm_setr_ps(a.origin.x, b.origin.x, c.origin.x, d.origin.x);
-        oy = _mm_setr_ps(a.origin.y, b.origin.y, c.origin.y, d.origin.y);
-        oz = _mm_setr_ps(a.origin.z, b.origin.z, c.origin.z, d.origin.z);
-        dx = _mm_setr_ps(a.dir.x, b.dir.x, c.dir.x, d.dir.x);
-        dy = _mm_setr_ps(a.dir.y, b.dir.y, c.dir.y, d.dir.y);
-        dz = _mm_setr_ps(a.dir.z, b.dir.z, c.dir.z, d.dir.z);
-        oo = _mm_setr_ps(glm::dot(a.origin, a.origin), glm::dot(b.origin, b.origin), glm::dot(c.origin, c.origin),
-                         glm::dot(d.origin, d.origin));
-    }
-#else
-    Rays4(const Ray*, unsigned) {}
-#endif
-};
 
 class Bvh {
 public:
@@ -127,9 +94,9 @@ public:
     // their first).
     // The answers are lane by lane those of traverse(); only the order of
     // leaves differs, which ties broken by index make invisible.
-    // packet: rays as Rays4 (built with active or a superset of it).
+    // packet: the rays by component (built with active or a superset of it).
     template <bool AnyHit, class Leaf>
-    unsigned traverse4(const Ray* rays, const Rays4& packet, float* tmax, unsigned active, Leaf&& leaf, RayStats& stats) const;
+    unsigned traverse4(const Rays<4>& packet, float* tmax, unsigned active, Leaf&& leaf, RayStats& stats) const;
 
 private:
     std::vector<BvhNode> nodes_;
@@ -262,39 +229,29 @@ bool Bvh::traverse(const Ray& ray, float& tmax, Leaf&& leaf, RayStats& stats) co
 }
 
 template <bool AnyHit, class Leaf>
-unsigned Bvh::traverse4([[maybe_unused]] const Ray* rays, [[maybe_unused]] const Rays4& packet, float* tmax, unsigned active, Leaf&& leaf,
-                        RayStats& stats) const {
+unsigned Bvh::traverse4(const Rays<4>& packet, float* tmax, unsigned active, Leaf&& leaf, RayStats& stats) const {
     unsigned found = 0;
     if (nodes_.empty() || active == 0) return 0;
-#if RT_SSE
-    const __m128 ox = packet.ox, oy = packet.oy, oz = packet.oz, one = _mm_set1_ps(1.0f);
-    const __m128 ix = _mm_div_ps(one, packet.dx), iy = _mm_div_ps(one, packet.dy), iz = _mm_div_ps(one, packet.dz);
-    const __m128 widen = _mm_set1_ps(box_widen);
-    __m128 bound = _mm_setzero_ps();  // tmax * box_widen per lane, for the box tests (0 for unused lanes)
+    const Float<4> one = 1.0f;
+    const Vec3<4> o = packet.o;  // a copy: the leaf calls may write memory, which a reference would make it reload
+    const Vec3<4> inv(one / packet.d.x, one / packet.d.y, one / packet.d.z);
+    const Float<4> widen = box_widen;
+    Float<4> bound;  // tmax * box_widen per lane, for the box tests (0 for unused lanes)
     auto load_bound = [&] {
-        const __m128 t = _mm_setr_ps(active & 1u ? tmax[0] : 0.0f, active & 2u ? tmax[1] : 0.0f,
-                                     active & 4u ? tmax[2] : 0.0f, active & 8u ? tmax[3] : 0.0f);
-        bound = _mm_mul_ps(t, widen);
+        bound = Float<4>::from([&](int k) { return (active >> k) & 1u ? tmax[k] : 0.0f; }) * widen;
     };
     load_bound();
-    // The slab test of intersect_aabb for four rays and one box: the lanes
-    // that hit, their entry distances in t.
-    auto box = [&](const Aabb& b, __m128& t) {
-        const __m128 x0 = _mm_mul_ps(_mm_sub_ps(_mm_set1_ps(b.lo.x), ox), ix), x1 = _mm_mul_ps(_mm_sub_ps(_mm_set1_ps(b.hi.x), ox), ix);
-        const __m128 y0 = _mm_mul_ps(_mm_sub_ps(_mm_set1_ps(b.lo.y), oy), iy), y1 = _mm_mul_ps(_mm_sub_ps(_mm_set1_ps(b.hi.y), oy), iy);
-        const __m128 z0 = _mm_mul_ps(_mm_sub_ps(_mm_set1_ps(b.lo.z), oz), iz), z1 = _mm_mul_ps(_mm_sub_ps(_mm_set1_ps(b.hi.z), oz), iz);
-        t = _mm_max_ps(_mm_max_ps(_mm_min_ps(x0, x1), _mm_min_ps(y0, y1)), _mm_max_ps(_mm_min_ps(z0, z1), _mm_setzero_ps()));
-        const __m128 far = _mm_min_ps(_mm_mul_ps(_mm_min_ps(_mm_min_ps(_mm_max_ps(x0, x1), _mm_max_ps(y0, y1)), _mm_max_ps(z0, z1)), widen), bound);
-        return unsigned(_mm_movemask_ps(_mm_cmple_ps(t, far)));
-    };
+    // The slab test of intersect_aabb for the four rays and one box: the
+    // lanes that hit, their entry distances in t.
+    auto box = [&](const Aabb& b, Float<4>& t) { return slab_test<4>(b, o, inv, bound, widen, t).bits(); };
     struct Entry {
-        __m128 t;            // entry distance of its box, per lane
+        Float<4> t;          // entry distance of its box, per lane
         std::uint32_t node;
         unsigned lanes;      // the lanes that hit its box
     };
     Entry stack[max_depth];
     int sp = 0;
-    __m128 t_root;
+    Float<4> t_root;
     RT_COUNT(stats, box_tests, lane_count(active));
     unsigned lanes = box(nodes_[0].box, t_root) & active;
     std::uint32_t node = 0;
@@ -320,17 +277,14 @@ unsigned Bvh::traverse4([[maybe_unused]] const Ray* rays, [[maybe_unused]] const
             }
         } else {
             RT_COUNT(stats, box_tests, 2 * lane_count(lanes));
-            __m128 tl, tr;
+            Float<4> tl, tr;
             const unsigned ml = box(nodes_[n.index].box, tl) & lanes, mr = box(nodes_[n.index + 1].box, tr) & lanes;
             if (ml && mr) {
                 // Nearer child first, as the first lane that hits both sees
                 // it (or, when no lane hits both, the first lane that hits one).
                 const unsigned both = ml & mr;
                 const int k = std::countr_zero(both ? both : ml | mr);
-                alignas(16) float a[4], b[4];
-                _mm_store_ps(a, tl);
-                _mm_store_ps(b, tr);
-                const bool right_first = b[k] < a[k];
+                const bool right_first = tr.lane(k) < tl.lane(k);
                 RT_DCHECK(sp < max_depth);
                 stack[sp++] = right_first ? Entry{tl, n.index, ml} : Entry{tr, n.index + 1, mr};
                 node = right_first ? n.index + 1 : n.index;
@@ -347,17 +301,10 @@ unsigned Bvh::traverse4([[maybe_unused]] const Ray* rays, [[maybe_unused]] const
         lanes = 0;
         while (sp > 0 && lanes == 0) {
             const Entry& e = stack[--sp];
-            lanes = e.lanes & active & unsigned(_mm_movemask_ps(_mm_cmple_ps(e.t, bound)));
+            lanes = e.lanes & active & (e.t <= bound).bits();
             node = e.node;
         }
     }
-#else
-    for (unsigned m = active; m; m &= m - 1) {
-        const int k = std::countr_zero(m);
-        if (traverse<AnyHit>(rays[k], tmax[k], [&](std::uint32_t i, float&) { return leaf(i, 1u << k) != 0; }, stats))
-            found |= 1u << k;
-    }
-#endif
     return found;
 }
 

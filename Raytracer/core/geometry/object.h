@@ -15,8 +15,9 @@ namespace rt {
 class TriangleMesh;
 
 // Spheres an object is made of, for the aggregate to pack (no virtual call
-// per sphere test): count centres, one radius.
+// per sphere test): count centres (maybe none), one radius.
 struct SphereList {
+    bool spheres = false;  // the object is these spheres (false: it is something else)
     const glm::vec3* centers = nullptr;
     std::uint32_t count = 0;
     float radius = 0.0f;
@@ -50,7 +51,7 @@ public:
     virtual void prepare(const BvhConfig&, const ProgressFn& = {}) {}
 
     // The spheres this object is, when it is only spheres (a Sphere, a
-    // SphereSet): the aggregate then tests them itself. Empty otherwise.
+    // SphereSet, of any count): the aggregate then tests them itself.
     virtual SphereList spheres() const { return {}; }
     // The mesh this object places, if it is a mesh instance.
     virtual const TriangleMesh* placed_mesh() const { return nullptr; }

@@ -7,8 +7,11 @@
 #include <glm/ext/vector_double3.hpp>
 #include <glm/vec2.hpp>
 
+#include "base/platform.h"
 #include "geometry/object.h"
 #include "geometry/shape_sample.h"
+#include "math/rays.h"
+#include "math/simd.h"
 
 namespace rt {
 
@@ -26,40 +29,82 @@ namespace rt {
 // Speed: most tests are misses. The float discriminant r^2 - (|f|^2 - b^2)
 // rejects them first, with a margin of 1e-5 of the largest squared magnitude
 // involved (|o|^2 + |c|^2 + r^2), some ten times its worst rounding error, so
-// it only rejects lines that miss in exact arithmetic too. Scene's brute-force
-// loop evaluates the same line test over arrays; keep the two identical.
+// it only rejects lines that miss in exact arithmetic too. The aggregate's
+// brute-force loop runs a line test of its own over arrays first, as a
+// coarser filter before the exact test.
 // Beyond the line test, for an origin clearly outside the sphere it also
 // rejects "wholly behind" (centre behind) and "wholly beyond tmax" (the near
 // root is at least c / (-b + r)), with the same margin: most tests of the huge
 // walls end here, in float. NaN and infinity (squares overflow for |o| ~ 1e19)
 // reject nothing and leave the decision to the double-precision test.
-inline bool sphere_candidate(const glm::vec3& center, float radius, const Ray& ray, float tmax) {
-    const glm::vec3 f = ray.origin - center;
-    const float b = glm::dot(f, ray.dir);  // the closest approach is at t = -b
-    const float r2 = radius * radius, ff = glm::dot(f, f);
-    const float scale = glm::dot(ray.origin, ray.origin) + glm::dot(center, center) + r2;
-    const float margin = 1e-5f * scale;
-    if (r2 - (ff - b * b) + margin < 0.0f) return false;
-    const float c = ff - r2;
-    if (c > margin) {
-        const float eb = 1e-5f * std::sqrt(scale);  // bound on the error of b
-        if (b > eb) return false;
-        if (c - margin > tmax * (eb - b + radius) * 1.0001f) return false;
+// Written once over N rays (math/simd.h): the lanes that may hit.
+template <int N>
+inline Mask<N> sphere_candidates(const glm::vec3& center, float radius, const Rays<N>& r, const Float<N>& tmax) {
+    const Vec3<N> f = r.o - Vec3<N>(center);
+    const Float<N> b = dot(f, r.d);  // the closest approach is at t = -b
+    const float r2s = radius * radius;
+    const Float<N> r2 = r2s, ff = dot(f, f);
+    const Float<N> scale = r.oo + Float<N>(glm::dot(center, center)) + r2;
+    const Float<N> rel = 1e-5f, margin = rel * scale;
+    Mask<N> reject = r2 - (ff - b * b) + margin < Float<N>(0.0f);
+    if (all(reject)) return ~reject;
+    const Float<N> c = ff - r2;
+    const Mask<N> outside = c > margin;
+    if (any(outside)) {
+        const Float<N> eb = rel * sqrt(scale);  // bound on the error of b
+        const Float<N> reach = tmax * (eb - b + Float<N>(radius)) * Float<N>(1.0001f);
+        reject = reject | (outside & ((b > eb) | (c - margin > reach)));
     }
-    return true;
+    return ~reject;
+}
+// One ray: sphere_candidates<1>.
+inline bool sphere_candidate(const glm::vec3& center, float radius, const Ray& ray, float tmax) {
+    return sphere_candidates<1>(center, radius, Rays<1>(ray), tmax).m;
+}
+
+// The start of the exact test, in double, for N lanes (math/simd.h): the
+// origin relative to the centre, f . d (b of the quadratic is its negation)
+// and c. "Leaving" is outside with the centre behind, both roots behind:
+// the cheapest rejection, and the one case the float test cannot decide (a
+// shadow ray leaving the surface it starts on).
+template <int N>
+struct SphereStart {
+    Double<N> fx, fy, fz, fd, r2, c;  // origin - centre; f . d; radius^2; c > 0: the origin is outside
+    SphereStart(const glm::vec3& center, float radius, const Double<N>& ox, const Double<N>& oy, const Double<N>& oz,
+                const Double<N>& dx, const Double<N>& dy, const Double<N>& dz) {
+        auto all = [](double x) { return Double<N>::from([&](int) { return x; }); };
+        fx = ox - all(center.x);
+        fy = oy - all(center.y);
+        fz = oz - all(center.z);
+        fd = fx * dx + fy * dy + fz * dz;
+        r2 = all(double(radius) * radius);
+        c = fx * fx + fy * fy + fz * fz - r2;
+    }
+    // b = -(f . d) <= 0 is f . d >= 0 (NaN: false either way).
+    unsigned leaving() const {
+        const Double<N> zero = Double<N>::from([](int) { return 0.0; });
+        return greater_bits(c, zero) & greater_equal_bits(fd, zero);
+    }
+};
+// The lanes of r (set in lanes) that leave the sphere: SphereStart's test,
+// two lanes per double operation.
+RT_ALWAYS_INLINE unsigned sphere_leaving(const glm::vec3& center, float radius, const Rays<4>& r, unsigned lanes) {
+    unsigned out = 0;
+    for (int half = 0; half < 2; ++half) {
+        if (((lanes >> (2 * half)) & 3u) == 0) continue;
+        const SphereStart<2> s(center, radius, widen_half(r.o.x, half), widen_half(r.o.y, half), widen_half(r.o.z, half),
+                               widen_half(r.d.x, half), widen_half(r.d.y, half), widen_half(r.d.z, half));
+        out |= s.leaving() << (2 * half);
+    }
+    return out & lanes;
 }
 
 inline bool intersect_sphere_exact(const glm::vec3& center, float radius, const Ray& ray, float tmax, float& t_out) {
-    const double fx = double(ray.origin.x) - center.x;
-    const double fy = double(ray.origin.y) - center.y;
-    const double fz = double(ray.origin.z) - center.z;
     const double dx = ray.dir.x, dy = ray.dir.y, dz = ray.dir.z;
-    const double b = -(fx * dx + fy * dy + fz * dz);  // half of -B in a t^2 + B t + C
-    const double r2 = double(radius) * radius;
-    const double c = fx * fx + fy * fy + fz * fz - r2;  // > 0: the origin is outside
-    // First the cheapest rejection (a shadow ray leaving the surface it
-    // starts on ends here, the one case float cannot decide).
-    if (c > 0.0 && b <= 0.0) return false;  // outside, centre behind: both roots behind
+    const SphereStart<1> s(center, radius, {{double(ray.origin.x)}}, {{double(ray.origin.y)}}, {{double(ray.origin.z)}}, {{dx}},
+                           {{dy}}, {{dz}});
+    if (s.leaving()) return false;
+    const double fx = s.fx.v[0], fy = s.fy.v[0], fz = s.fz.v[0], b = -s.fd.v[0], r2 = s.r2.v[0], c = s.c.v[0];
     const double a = dx * dx + dy * dy + dz * dz;
     const double inv_a = 2.0 - a;  // 1/a to within (a - 1)^2: directions are unit to float rounding
     const double k = b * inv_a;
@@ -116,7 +161,7 @@ public:
         return true;
     }
     Aabb bounds() const override { return {center - glm::vec3(radius), center + glm::vec3(radius)}; }
-    SphereList spheres() const override { return {&center, 1, radius}; }
+    SphereList spheres() const override { return {true, &center, 1, radius}; }
     SurfacePoint surface(const Ray& ray, const Hit& hit) const override;
 
     float area() const;

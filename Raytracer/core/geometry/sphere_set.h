@@ -20,7 +20,7 @@ public:
     // spheres one by one through its structure); hit.prim = the sphere's index.
     bool intersect(const Ray& ray, Hit& hit) const override;
     Aabb bounds() const override;
-    SphereList spheres() const override { return {centers.data(), std::uint32_t(centers.size()), radius}; }
+    SphereList spheres() const override { return {true, centers.data(), std::uint32_t(centers.size()), radius}; }
     SurfacePoint surface(const Ray& ray, const Hit& hit) const override;
 
     std::vector<glm::vec3> centers;

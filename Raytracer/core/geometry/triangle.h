@@ -19,20 +19,11 @@
 
 #include <glm/vec3.hpp>
 
+#include "base/platform.h"
 #include "math/ray.h"
 
 // The float test is inlined into the mesh's traversal loop; its double
 // retest, rare, stays out of line so it does not bloat that loop.
-#if defined(__GNUC__)
-#define RT_ALWAYS_INLINE inline __attribute__((always_inline))
-#define RT_NOINLINE __attribute__((noinline))
-#elif defined(_MSC_VER)
-#define RT_ALWAYS_INLINE __forceinline
-#define RT_NOINLINE __declspec(noinline)
-#else
-#define RT_ALWAYS_INLINE inline
-#define RT_NOINLINE
-#endif
 
 namespace rt {
 

@@ -8,6 +8,8 @@
 #include <glm/common.hpp>
 #include <glm/vec3.hpp>
 
+#include "math/simd.h"
+
 namespace rt {
 
 struct Aabb {
@@ -59,17 +61,26 @@ struct Aabb {
 
 // Slab test against [0, tmax]. inv_dir = 1 / dir per component, infinite for
 // axis-parallel rays, which then hit or miss each slab exactly. Only a ray
-// running exactly in a face plane (0 * inf = NaN) is undecided: it reports a
-// miss, never NaN; padded() boxes make that case harmless. far_widen (> 1)
+// running exactly in a face plane (0 * inf = NaN) is undecided: it may
+// report a hit or a miss, never NaN; padded() boxes make either harmless. far_widen (> 1)
 // multiplies each slab's far distance to absorb rounding (see bvh.h's
 // box_widen); 1 is the plain test. Returns the entry distance or +inf.
+// Written once over N rays (math/simd.h) sharing one box: the lanes that
+// hit, with their entry distances in t_entry. min and max take the layer's
+// NaN rule, so a NaN slab distance gives way to the other operand.
+template <int N>
+inline Mask<N> slab_test(const Aabb& b, const Vec3<N>& origin, const Vec3<N>& inv_dir, const Float<N>& tmax,
+                         const Float<N>& far_widen, Float<N>& t_entry) {
+    const Float<N> tx0 = (Float<N>(b.lo.x) - origin.x) * inv_dir.x, tx1 = (Float<N>(b.hi.x) - origin.x) * inv_dir.x;
+    const Float<N> ty0 = (Float<N>(b.lo.y) - origin.y) * inv_dir.y, ty1 = (Float<N>(b.hi.y) - origin.y) * inv_dir.y;
+    const Float<N> tz0 = (Float<N>(b.lo.z) - origin.z) * inv_dir.z, tz1 = (Float<N>(b.hi.z) - origin.z) * inv_dir.z;
+    t_entry = max(max(min(tx0, tx1), min(ty0, ty1)), max(min(tz0, tz1), Float<N>(0.0f)));
+    const Float<N> t1 = min(min(min(max(tx0, tx1), max(ty0, ty1)), max(tz0, tz1)) * far_widen, tmax);
+    return t_entry <= t1;
+}
 inline float intersect_aabb(const Aabb& b, const glm::vec3& origin, const glm::vec3& inv_dir, float tmax, float far_widen = 1.0f) {
-    const float tx0 = (b.lo.x - origin.x) * inv_dir.x, tx1 = (b.hi.x - origin.x) * inv_dir.x;
-    const float ty0 = (b.lo.y - origin.y) * inv_dir.y, ty1 = (b.hi.y - origin.y) * inv_dir.y;
-    const float tz0 = (b.lo.z - origin.z) * inv_dir.z, tz1 = (b.hi.z - origin.z) * inv_dir.z;
-    const float t0 = std::max(std::max(std::min(tx0, tx1), std::min(ty0, ty1)), std::max(std::min(tz0, tz1), 0.0f));
-    const float t1 = std::min(std::min(std::min(std::max(tx0, tx1), std::max(ty0, ty1)), std::max(tz0, tz1)) * far_widen, tmax);
-    return t0 <= t1 ? t0 : std::numeric_limits<float>::infinity();
+    Float<1> t;
+    return slab_test<1>(b, Vec3<1>(origin), Vec3<1>(inv_dir), tmax, Float<1>(far_widen), t).m ? t.v : std::numeric_limits<float>::infinity();
 }
 
 }  // namespace rt

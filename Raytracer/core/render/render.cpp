@@ -11,6 +11,7 @@
 
 #include "render/adaptive.h"
 #include "base/check.h"
+#include "base/platform.h"
 #include "integrators/integrator.h"
 #include "sampling/sampler.h"
 
@@ -44,30 +45,6 @@ Ray camera_ray(const RenderParams& params, const Camera& camera, int x, int y, i
 }
 
 namespace {
-
-// The float mode of the calling thread while it renders: flush-to-zero and
-// denormals-are-zero when asked (MXCSR bits 15 and 6), put back as it was on
-// leaving, so the caller's own arithmetic (the builder, the tests' brute
-// force) keeps IEEE denormals.
-class FloatMode {
-public:
-    explicit FloatMode([[maybe_unused]] bool flush) {
-#if RT_SSE
-        saved_ = _mm_getcsr();
-        if (flush) _mm_setcsr(saved_ | 0x8040u);
-#endif
-    }
-    ~FloatMode() {
-#if RT_SSE
-        _mm_setcsr(saved_);
-#endif
-    }
-    FloatMode(const FloatMode&) = delete;
-    FloatMode& operator=(const FloatMode&) = delete;
-
-private:
-    [[maybe_unused]] unsigned saved_ = 0;
-};
 
 // Samples [first, last) of tile r's pixels; false when cancelled (polled per
 // row: a window closes within a row's time). Everything read per sample is

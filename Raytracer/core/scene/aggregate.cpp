@@ -8,6 +8,7 @@
 #include <glm/geometric.hpp>
 
 #include "base/check.h"
+#include "base/platform.h"
 #include "geometry/sphere.h"
 
 namespace rt {
@@ -44,7 +45,10 @@ Aggregate::Aggregate(const std::vector<std::unique_ptr<Object>>& objects, const 
     const float wide = params.mix_fraction * (all.empty() ? 0.0f : glm::max(all.extent().x, glm::max(all.extent().y, all.extent().z)));
     std::vector<Aabb> boxes;
     std::size_t entries = 0;
-    for (const auto& o : objects) entries += std::max<std::size_t>(1, o->spheres().count);
+    for (const auto& o : objects) {
+        const SphereList s = o->spheres();
+        entries += s.spheres ? s.count : 1;
+    }
     boxes.reserve(params.structure == Structure::None ? 0 : entries);
     // One entry per sphere (a set's spheres one by one) or other object.
     auto place = [&](const Aabb& b, const glm::vec3& center, float radius, std::uint32_t object, std::uint32_t prim) {
@@ -70,7 +74,7 @@ Aggregate::Aggregate(const std::vector<std::unique_ptr<Object>>& objects, const 
     };
     for (std::uint32_t i = 0; i < objects.size(); ++i) {
         const Object& o = *objects[i];
-        if (const SphereList s = o.spheres(); s.count > 0) {
+        if (const SphereList s = o.spheres(); s.spheres) {
             for (std::uint32_t k = 0; k < s.count; ++k) {
                 const glm::vec3 c = s.centers[k];
                 place({c - glm::vec3(s.radius), c + glm::vec3(s.radius)}, c, s.radius, i, k);
@@ -131,54 +135,6 @@ bool Aggregate::for_each_candidate(const Ray& ray, const float& bound, F&& f) co
     return false;
 }
 
-#if RT_SSE
-// sphere_candidate() for four rays and one sphere, lane by lane the same
-// operations in the same order (so the same decisions): the lanes that may hit.
-inline unsigned sphere_candidates4(const glm::vec3& center, float radius, const Rays4& r, __m128 tmax) {
-    const __m128 fx = _mm_sub_ps(r.ox, _mm_set1_ps(center.x)), fy = _mm_sub_ps(r.oy, _mm_set1_ps(center.y)),
-                 fz = _mm_sub_ps(r.oz, _mm_set1_ps(center.z));
-    const __m128 b = _mm_add_ps(_mm_add_ps(_mm_mul_ps(fx, r.dx), _mm_mul_ps(fy, r.dy)), _mm_mul_ps(fz, r.dz));
-    const float r2s = radius * radius;
-    const __m128 r2 = _mm_set1_ps(r2s);
-    const __m128 ff = _mm_add_ps(_mm_add_ps(_mm_mul_ps(fx, fx), _mm_mul_ps(fy, fy)), _mm_mul_ps(fz, fz));
-    const __m128 scale = _mm_add_ps(_mm_add_ps(r.oo, _mm_set1_ps(glm::dot(center, center))), r2);
-    const __m128 rel = _mm_set1_ps(1e-5f);
-    const __m128 margin = _mm_mul_ps(rel, scale);
-    const __m128 line = _mm_cmplt_ps(_mm_add_ps(_mm_sub_ps(r2, _mm_sub_ps(ff, _mm_mul_ps(b, b))), margin), _mm_setzero_ps());
-    unsigned reject = unsigned(_mm_movemask_ps(line));
-    if (reject == 15u) return 0;
-    const __m128 c = _mm_sub_ps(ff, r2);
-    const __m128 outside = _mm_cmpgt_ps(c, margin);
-    if (_mm_movemask_ps(outside) != 0) {
-        const __m128 eb = _mm_mul_ps(rel, _mm_sqrt_ps(scale));
-        const __m128 reach = _mm_mul_ps(_mm_mul_ps(tmax, _mm_add_ps(_mm_sub_ps(eb, b), _mm_set1_ps(radius))), _mm_set1_ps(1.0001f));
-        const __m128 away = _mm_or_ps(_mm_cmpgt_ps(b, eb), _mm_cmpgt_ps(_mm_sub_ps(c, margin), reach));
-        reject |= unsigned(_mm_movemask_ps(_mm_and_ps(outside, away)));
-    }
-    return ~reject & 15u;
-}
-
-// The lanes that intersect_sphere_exact() rejects at once, "outside, centre
-// behind" (the wall a shadow ray leaves: the one case the float test cannot
-// decide), two lanes per SSE2 double operation, each lane the exact test's
-// own operations in its order: the same decision.
-inline unsigned leaving4(const glm::vec3& center, float radius, const Rays4& r) {
-    const __m128d cx = _mm_set1_pd(double(center.x)), cy = _mm_set1_pd(double(center.y)), cz = _mm_set1_pd(double(center.z));
-    const __m128d r2 = _mm_set1_pd(double(radius) * radius), zero = _mm_setzero_pd();
-    unsigned mask = 0;
-    for (int half = 0; half < 2; ++half) {
-        auto pick = [half](__m128 v) { return _mm_cvtps_pd(half ? _mm_movehl_ps(v, v) : v); };
-        const __m128d fx = _mm_sub_pd(pick(r.ox), cx), fy = _mm_sub_pd(pick(r.oy), cy), fz = _mm_sub_pd(pick(r.oz), cz);
-        const __m128d dx = pick(r.dx), dy = pick(r.dy), dz = pick(r.dz);
-        // b = -(f . d) <= 0 is f . d >= 0 (NaN: false either way).
-        const __m128d fd = _mm_add_pd(_mm_add_pd(_mm_mul_pd(fx, dx), _mm_mul_pd(fy, dy)), _mm_mul_pd(fz, dz));
-        const __m128d c = _mm_sub_pd(_mm_add_pd(_mm_add_pd(_mm_mul_pd(fx, fx), _mm_mul_pd(fy, fy)), _mm_mul_pd(fz, fz)), r2);
-        mask |= unsigned(_mm_movemask_pd(_mm_and_pd(_mm_cmpgt_pd(c, zero), _mm_cmpge_pd(fd, zero)))) << (2 * half);
-    }
-    return mask;
-}
-#endif
-
 void Aggregate::intersect_direct(const Ray& ray, Hit& hit, RayStats& stats) const {
     RT_COUNT(stats, object_tests, direct_.size() + others_.size());
     for_each_candidate(ray, hit.t, [&](std::size_t i) {
@@ -198,7 +154,7 @@ void Aggregate::intersect_others(const Ray& ray, Hit& hit) const {
     }
 }
 
-bool Aggregate::occluded_others(const Ray& ray, float tmax, RayStats& stats) const {
+RT_ALWAYS_INLINE bool Aggregate::occluded_others(const Ray& ray, float tmax, RayStats& stats) const {
     for (std::uint32_t id : others_) {
         RT_COUNT(stats, object_tests, 1);
         if (objects_[id]->occluded(ray, tmax)) return true;
@@ -234,17 +190,16 @@ bool Aggregate::intersect(const Ray& ray, Hit& hit, RayStats& stats) const {
     return hit.object != before;
 }
 
-void Aggregate::intersect_direct4(const Ray* rays, [[maybe_unused]] const Rays4& r, Hit* hits, unsigned active,
+void Aggregate::intersect_direct4(const Ray* rays, const Rays<4>& r, Hit* hits, unsigned active,
                               RayStats& stats) const {
-#if RT_SSE
     // Few direct spheres (the huge walls of a mix structure): each tested
     // against the four rays at once. Many (no structure): ray by ray, where
     // the blocked line test over the arrays serves better.
     if (direct_.size() <= 16) {
         RT_COUNT(stats, object_tests, lane_count(active) * (direct_.size() + others_.size()));
         for (std::size_t i = 0; i < direct_.size(); ++i) {
-            const __m128 b = _mm_setr_ps(tie_bound(hits[0].t), tie_bound(hits[1].t), tie_bound(hits[2].t), tie_bound(hits[3].t));
-            for (unsigned m = sphere_candidates4(direct_[i].center, direct_[i].radius, r, b) & active; m; m &= m - 1) {
+            const Float<4> b = Float<4>::from([&](int k) { return tie_bound(hits[k].t); });
+            for (unsigned m = sphere_candidates<4>(direct_[i].center, direct_[i].radius, r, b).bits() & active; m; m &= m - 1) {
                 const int k = std::countr_zero(m);
                 float t;
                 if (intersect_sphere_exact(direct_[i].center, direct_[i].radius, rays[k], tie_bound(hits[k].t), t))
@@ -254,23 +209,21 @@ void Aggregate::intersect_direct4(const Ray* rays, [[maybe_unused]] const Rays4&
         for (unsigned m = active; m; m &= m - 1) intersect_others(rays[std::countr_zero(m)], hits[std::countr_zero(m)]);
         return;
     }
-#endif
     for (unsigned m = active; m; m &= m - 1) {
         const int k = std::countr_zero(m);
         intersect_direct(rays[k], hits[k], stats);
     }
 }
 
-unsigned Aggregate::occluded_direct4(const Ray* rays, [[maybe_unused]] const Rays4& r, const float* tmax, unsigned active,
+unsigned Aggregate::occluded_direct4(const Ray* rays, const Rays<4>& r, const float* tmax, unsigned active,
                                  RayStats& stats) const {
     unsigned blocked = 0;
-#if RT_SSE
     if (direct_.size() <= 16) {
-        const __m128 bound = _mm_setr_ps(tmax[0], tmax[1], tmax[2], tmax[3]);
+        const Float<4> bound = Float<4>::from([&](int k) { return tmax[k]; });
         std::size_t tested[4] = {direct_.size(), direct_.size(), direct_.size(), direct_.size()};
         for (std::size_t i = 0; i < direct_.size() && (active & ~blocked); ++i) {
-            unsigned m = sphere_candidates4(direct_[i].center, direct_[i].radius, r, bound) & active & ~blocked;
-            if (m) m &= ~leaving4(direct_[i].center, direct_[i].radius, r);
+            unsigned m = sphere_candidates<4>(direct_[i].center, direct_[i].radius, r, bound).bits() & active & ~blocked;
+            if (m) m &= ~sphere_leaving(direct_[i].center, direct_[i].radius, r, m);
             for (; m; m &= m - 1) {
                 const int k = std::countr_zero(m);
                 float t;
@@ -287,7 +240,6 @@ unsigned Aggregate::occluded_direct4(const Ray* rays, [[maybe_unused]] const Ray
         }
         return blocked;
     }
-#endif
     for (unsigned m = active; m; m &= m - 1) {
         const int k = std::countr_zero(m);
         if (occluded_direct(rays[k], tmax[k], stats)) blocked |= 1u << k;
@@ -314,18 +266,17 @@ unsigned Aggregate::intersect4(const Ray* rays, Hit* hits, unsigned active, RayS
         if ((active >> k) & 1u && log_) [[unlikely]]
             log_->push_back({rays[k], hits[k].t, false});
     }
-    const Rays4 r(rays, active);
+    const Rays<4> r(rays, active);
     intersect_direct4(rays, r, hits, active, stats);
     for (int k = 0; k < 4; ++k) tmax[k] = hits[k].t;
-    bvh_.traverse4<false>(rays, r, tmax, active, [&](std::uint32_t i, unsigned lanes) {
+    bvh_.traverse4<false>(r, tmax, active, [&](std::uint32_t i, unsigned lanes) {
         const PackedSphere& p = tree_[i];
         unsigned closer = 0;
-#if RT_SSE
         // A sphere's float test for the four lanes at once; the exact test
         // for the lanes it keeps.
         if (p.radius >= 0.0f) {
-            const __m128 b = _mm_setr_ps(tie_bound(tmax[0]), tie_bound(tmax[1]), tie_bound(tmax[2]), tie_bound(tmax[3]));
-            for (unsigned m = lanes & sphere_candidates4(p.center, p.radius, r, b); m; m &= m - 1) {
+            const Float<4> b = Float<4>::from([&](int k) { return tie_bound(tmax[k]); });
+            for (unsigned m = lanes & sphere_candidates<4>(p.center, p.radius, r, b).bits(); m; m &= m - 1) {
                 const int k = std::countr_zero(m);
                 float t;
                 if (intersect_sphere_exact(p.center, p.radius, rays[k], tie_bound(tmax[k]), t)) {
@@ -338,7 +289,6 @@ unsigned Aggregate::intersect4(const Ray* rays, Hit* hits, unsigned active, RayS
             }
             return closer;
         }
-#endif
         for (; lanes; lanes &= lanes - 1) {
             const int k = std::countr_zero(lanes);
             intersect_leaf(i, rays[k], tmax[k], hits[k]);
@@ -397,25 +347,21 @@ unsigned Aggregate::occluded4(const Ray* rays, const float* tmax, unsigned activ
         if ((active >> k) & 1u && log_) [[unlikely]]
             log_->push_back({rays[k], tmax[k], true});
     }
-    const Rays4 r(rays, active);
+    const Rays<4> r(rays, active);
     const unsigned blocked = occluded_direct4(rays, r, tmax, active, stats);
     // The bound is the shadow ray's length: any-hit never lowers it.
-#if RT_SSE
-    const __m128 b = _mm_setr_ps(bound[0], bound[1], bound[2], bound[3]);
-#endif
-    return blocked | bvh_.traverse4<true>(rays, r, bound, active & ~blocked, [&](std::uint32_t i, unsigned lanes) {
+    const Float<4> b = Float<4>::from([&](int k) { return bound[k]; });
+    return blocked | bvh_.traverse4<true>(r, bound, active & ~blocked, [&](std::uint32_t i, unsigned lanes) {
         const PackedSphere& p = tree_[i];
         unsigned hit = 0;
-#if RT_SSE
         if (p.radius >= 0.0f) {  // the float test for the four lanes at once, the exact one for those it keeps
-            for (unsigned m = lanes & sphere_candidates4(p.center, p.radius, r, b); m; m &= m - 1) {
+            for (unsigned m = lanes & sphere_candidates<4>(p.center, p.radius, r, b).bits(); m; m &= m - 1) {
                 const int k = std::countr_zero(m);
                 float t;
                 if (intersect_sphere_exact(p.center, p.radius, rays[k], bound[k], t)) hit |= 1u << k;
             }
             return hit;
         }
-#endif
         for (; lanes; lanes &= lanes - 1) {
             const int k = std::countr_zero(lanes);
             if (occluded_leaf(i, rays[k], bound[k])) hit |= 1u << k;

@@ -80,9 +80,9 @@ private:
     // of the tree (tree_[i]).
     void intersect_direct(const Ray& ray, Hit& hit, RayStats& stats) const;
     bool occluded_direct(const Ray& ray, float tmax, RayStats& stats) const;
-    // The same for four rays (rays4: them by component, see Rays4).
-    void intersect_direct4(const Ray* rays, const Rays4& rays4, Hit* hits, unsigned active, RayStats& stats) const;
-    unsigned occluded_direct4(const Ray* rays, const Rays4& rays4, const float* tmax, unsigned active, RayStats& stats) const;
+    // The same for four rays (rays4: them by component, math/rays.h).
+    void intersect_direct4(const Ray* rays, const Rays<4>& rays4, Hit* hits, unsigned active, RayStats& stats) const;
+    unsigned occluded_direct4(const Ray* rays, const Rays<4>& rays4, const float* tmax, unsigned active, RayStats& stats) const;
     // The objects tested directly that are not spheres (planes).
     void intersect_others(const Ray& ray, Hit& hit) const;
     bool occluded_others(const Ray& ray, float tmax, RayStats& stats) const;

@@ -1,0 +1,281 @@
+#pragma once
+// Width-generic floats, in the style of Embree's vfloat<N> and Mitsuba 3's
+// Float type parameter: a kernel written once over Float<N>, Mask<N> and
+// Vec3<N> is one ray at N = 1 and a packet of N rays at N = 4. Each
+// operation is the IEEE one lane by lane (no fused multiply-add, no
+// approximate reciprocal), so lane k of a packet computes bit for bit what
+// N = 1 computes for ray k: the packet tests prove it (Bvh.PacketsEqualSingleRays,
+// Camera.FourAtOnceEqualsOneAtATime). N = 4 is SSE where the CPU has it
+// (every x86-64), else the portable loop of the primary template, which
+// serves any other N as well; 8 (AVX2) and 16 (AVX-512) are specialisations
+// of the same three types, not new kernels.
+//
+// min and max have one NaN rule at every width, x86's MINPS / MAXPS:
+// min(a, b) = a < b ? a : b and max(a, b) = a > b ? a : b, so a NaN in
+// either operand gives b. The slab test depends on it (math/aabb.h).
+#include <cmath>
+#include <cstdint>
+
+#include <glm/vec3.hpp>
+
+#if defined(__SSE2__) || defined(_M_X64)
+#include <emmintrin.h>
+#include <xmmintrin.h>
+#define RT_SSE 1
+#else
+#define RT_SSE 0
+#endif
+
+namespace rt {
+
+// N lanes of float and of bool: the portable form (a loop per operation,
+// which compilers vectorise where they can). Mask<N> keeps lane k in bit k.
+template <int N>
+struct Float {
+    float v[N];
+    Float() = default;
+    Float(float x) {
+        for (int k = 0; k < N; ++k) v[k] = x;
+    }
+    template <class F>
+    static Float from(F&& f) {  // lane k = f(k)
+        Float r;
+        for (int k = 0; k < N; ++k) r.v[k] = f(k);
+        return r;
+    }
+    float lane(int k) const { return v[k]; }
+    void store(float* out) const {
+        for (int k = 0; k < N; ++k) out[k] = v[k];
+    }
+};
+template <int N>
+struct Mask {
+    unsigned m = 0;
+    unsigned bits() const { return m; }
+};
+
+#define RT_SIMD_LOOP_OP(op)                                       \
+    template <int N>                                              \
+    inline Float<N> operator op(const Float<N>& a, const Float<N>& b) { \
+        Float<N> r;                                               \
+        for (int k = 0; k < N; ++k) r.v[k] = a.v[k] op b.v[k];    \
+        return r;                                                 \
+    }
+RT_SIMD_LOOP_OP(+)
+RT_SIMD_LOOP_OP(-)
+RT_SIMD_LOOP_OP(*)
+RT_SIMD_LOOP_OP(/)
+#undef RT_SIMD_LOOP_OP
+#define RT_SIMD_LOOP_CMP(op)                                      \
+    template <int N>                                              \
+    inline Mask<N> operator op(const Float<N>& a, const Float<N>& b) { \
+        Mask<N> r;                                                \
+        for (int k = 0; k < N; ++k) r.m |= unsigned(a.v[k] op b.v[k]) << k; \
+        return r;                                                 \
+    }
+RT_SIMD_LOOP_CMP(<)
+RT_SIMD_LOOP_CMP(<=)
+RT_SIMD_LOOP_CMP(>)
+RT_SIMD_LOOP_CMP(>=)
+#undef RT_SIMD_LOOP_CMP
+template <int N>
+inline Float<N> sqrt(const Float<N>& a) {
+    return Float<N>::from([&](int k) { return std::sqrt(a.v[k]); });
+}
+template <int N>
+inline Float<N> min(const Float<N>& a, const Float<N>& b) {
+    return Float<N>::from([&](int k) { return a.v[k] < b.v[k] ? a.v[k] : b.v[k]; });
+}
+template <int N>
+inline Float<N> max(const Float<N>& a, const Float<N>& b) {
+    return Float<N>::from([&](int k) { return a.v[k] > b.v[k] ? a.v[k] : b.v[k]; });
+}
+template <int N>
+inline Float<N> select(const Mask<N>& m, const Float<N>& a, const Float<N>& b) {  // lane k: m ? a : b
+    return Float<N>::from([&](int k) { return (m.m >> k) & 1u ? a.v[k] : b.v[k]; });
+}
+template <int N>
+inline Mask<N> operator&(const Mask<N>& a, const Mask<N>& b) { return {a.m & b.m}; }
+template <int N>
+inline Mask<N> operator|(const Mask<N>& a, const Mask<N>& b) { return {a.m | b.m}; }
+template <int N>
+inline Mask<N> operator~(const Mask<N>& a) { return {~a.m & ((1u << N) - 1u)}; }
+
+// One lane: plain float and bool, what the scalar code always was.
+template <>
+struct Float<1> {
+    float v;
+    Float() = default;
+    Float(float x) : v(x) {}
+    template <class F>
+    static Float from(F&& f) { return f(0); }
+    float lane(int) const { return v; }
+    void store(float* out) const { *out = v; }
+};
+template <>
+struct Mask<1> {
+    bool m = false;
+    Mask() = default;
+    Mask(bool b) : m(b) {}
+    unsigned bits() const { return m ? 1u : 0u; }
+};
+inline Float<1> operator+(Float<1> a, Float<1> b) { return a.v + b.v; }
+inline Float<1> operator-(Float<1> a, Float<1> b) { return a.v - b.v; }
+inline Float<1> operator*(Float<1> a, Float<1> b) { return a.v * b.v; }
+inline Float<1> operator/(Float<1> a, Float<1> b) { return a.v / b.v; }
+inline Mask<1> operator<(Float<1> a, Float<1> b) { return a.v < b.v; }
+inline Mask<1> operator<=(Float<1> a, Float<1> b) { return a.v <= b.v; }
+inline Mask<1> operator>(Float<1> a, Float<1> b) { return a.v > b.v; }
+inline Mask<1> operator>=(Float<1> a, Float<1> b) { return a.v >= b.v; }
+inline Float<1> sqrt(Float<1> a) { return std::sqrt(a.v); }
+inline Float<1> min(Float<1> a, Float<1> b) { return a.v < b.v ? a.v : b.v; }
+inline Float<1> max(Float<1> a, Float<1> b) { return a.v > b.v ? a.v : b.v; }
+inline Float<1> select(Mask<1> m, Float<1> a, Float<1> b) { return m.m ? a : b; }
+inline Mask<1> operator&(Mask<1> a, Mask<1> b) { return a.m && b.m; }
+inline Mask<1> operator|(Mask<1> a, Mask<1> b) { return a.m || b.m; }
+inline Mask<1> operator~(Mask<1> a) { return !a.m; }
+
+#if RT_SSE
+// Four lanes of SSE.
+template <>
+struct Float<4> {
+    __m128 v;
+    Float() = default;
+    Float(__m128 x) : v(x) {}
+    Float(float x) : v(_mm_set1_ps(x)) {}
+    template <class F>
+    static Float from(F&& f) { return _mm_setr_ps(f(0), f(1), f(2), f(3)); }
+    float lane(int k) const {
+        alignas(16) float a[4];
+        _mm_store_ps(a, v);
+        return a[k];
+    }
+    void store(float* out) const { _mm_storeu_ps(out, v); }
+};
+template <>
+struct Mask<4> {
+    __m128 m;
+    Mask() = default;
+    Mask(__m128 x) : m(x) {}
+    unsigned bits() const { return unsigned(_mm_movemask_ps(m)); }
+};
+inline Float<4> operator+(Float<4> a, Float<4> b) { return _mm_add_ps(a.v, b.v); }
+inline Float<4> operator-(Float<4> a, Float<4> b) { return _mm_sub_ps(a.v, b.v); }
+inline Float<4> operator*(Float<4> a, Float<4> b) { return _mm_mul_ps(a.v, b.v); }
+inline Float<4> operator/(Float<4> a, Float<4> b) { return _mm_div_ps(a.v, b.v); }
+inline Mask<4> operator<(Float<4> a, Float<4> b) { return _mm_cmplt_ps(a.v, b.v); }
+inline Mask<4> operator<=(Float<4> a, Float<4> b) { return _mm_cmple_ps(a.v, b.v); }
+inline Mask<4> operator>(Float<4> a, Float<4> b) { return _mm_cmpgt_ps(a.v, b.v); }
+inline Mask<4> operator>=(Float<4> a, Float<4> b) { return _mm_cmpge_ps(a.v, b.v); }
+inline Float<4> sqrt(Float<4> a) { return _mm_sqrt_ps(a.v); }
+inline Float<4> min(Float<4> a, Float<4> b) { return _mm_min_ps(a.v, b.v); }
+inline Float<4> max(Float<4> a, Float<4> b) { return _mm_max_ps(a.v, b.v); }
+inline Float<4> select(Mask<4> m, Float<4> a, Float<4> b) { return _mm_or_ps(_mm_and_ps(m.m, a.v), _mm_andnot_ps(m.m, b.v)); }
+inline Mask<4> operator&(Mask<4> a, Mask<4> b) { return _mm_and_ps(a.m, b.m); }
+inline Mask<4> operator|(Mask<4> a, Mask<4> b) { return _mm_or_ps(a.m, b.m); }
+inline Mask<4> operator~(Mask<4> a) { return _mm_xor_ps(a.m, _mm_castsi128_ps(_mm_set1_epi32(-1))); }
+#endif
+
+// N lanes of double, for the exact tests' first steps: the portable loop,
+// and SSE2 at N = 2. Comparisons give lane masks as bits (bit k = lane k).
+template <int N>
+struct Double {
+    double v[N];
+    template <class F>
+    static Double from(F&& f) {
+        Double r;
+        for (int k = 0; k < N; ++k) r.v[k] = f(k);
+        return r;
+    }
+    double lane(int k) const { return v[k]; }
+};
+#define RT_SIMD_LOOP_OP(op)                                                 \
+    template <int N>                                                        \
+    inline Double<N> operator op(const Double<N>& a, const Double<N>& b) { \
+        return Double<N>::from([&](int k) { return a.v[k] op b.v[k]; });    \
+    }
+RT_SIMD_LOOP_OP(+)
+RT_SIMD_LOOP_OP(-)
+RT_SIMD_LOOP_OP(*)
+#undef RT_SIMD_LOOP_OP
+template <int N>
+inline unsigned greater_bits(const Double<N>& a, const Double<N>& b) {
+    unsigned m = 0;
+    for (int k = 0; k < N; ++k) m |= unsigned(a.v[k] > b.v[k]) << k;
+    return m;
+}
+template <int N>
+inline unsigned greater_equal_bits(const Double<N>& a, const Double<N>& b) {
+    unsigned m = 0;
+    for (int k = 0; k < N; ++k) m |= unsigned(a.v[k] >= b.v[k]) << k;
+    return m;
+}
+#if RT_SSE
+template <>
+struct Double<2> {
+    __m128d v;
+    Double() = default;
+    Double(__m128d x) : v(x) {}
+    template <class F>
+    static Double from(F&& f) { return _mm_setr_pd(f(0), f(1)); }
+    double lane(int k) const {
+        alignas(16) double a[2];
+        _mm_store_pd(a, v);
+        return a[k];
+    }
+};
+inline Double<2> operator+(Double<2> a, Double<2> b) { return _mm_add_pd(a.v, b.v); }
+inline Double<2> operator-(Double<2> a, Double<2> b) { return _mm_sub_pd(a.v, b.v); }
+inline Double<2> operator*(Double<2> a, Double<2> b) { return _mm_mul_pd(a.v, b.v); }
+inline unsigned greater_bits(Double<2> a, Double<2> b) { return unsigned(_mm_movemask_pd(_mm_cmpgt_pd(a.v, b.v))); }
+inline unsigned greater_equal_bits(Double<2> a, Double<2> b) { return unsigned(_mm_movemask_pd(_mm_cmpge_pd(a.v, b.v))); }
+#endif
+// Lanes [2 half, 2 half + 1] of a as doubles (exact).
+template <int N>
+inline Double<2> widen_half(const Float<N>& a, int half) {
+    return Double<2>::from([&](int k) { return double(a.lane(2 * half + k)); });
+}
+#if RT_SSE
+template <>
+inline Double<2> widen_half(const Float<4>& a, int half) {
+    return _mm_cvtps_pd(half ? _mm_movehl_ps(a.v, a.v) : a.v);
+}
+#endif
+
+template <int N>
+inline bool any(const Mask<N>& m) { return m.bits() != 0; }
+template <int N>
+inline bool all(const Mask<N>& m) { return m.bits() == (1u << N) - 1u; }
+
+// Three components of N lanes each: N points or directions by component.
+template <int N>
+struct Vec3 {
+    Float<N> x, y, z;
+    Vec3() = default;
+    Vec3(Float<N> x_, Float<N> y_, Float<N> z_) : x(x_), y(y_), z(z_) {}
+    explicit Vec3(const glm::vec3& p) : x(p.x), y(p.y), z(p.z) {}  // every lane the same point
+    Float<N>& operator[](int a) { return a == 0 ? x : (a == 1 ? y : z); }
+    const Float<N>& operator[](int a) const { return a == 0 ? x : (a == 1 ? y : z); }
+    // Lane k = f(k), a glm::vec3.
+    template <class F>
+    static Vec3 from(F&& f) {
+        return {Float<N>::from([&](int k) { return f(k).x; }), Float<N>::from([&](int k) { return f(k).y; }),
+                Float<N>::from([&](int k) { return f(k).z; })};
+    }
+    glm::vec3 lane(int k) const { return {x.lane(k), y.lane(k), z.lane(k)}; }
+};
+template <int N>
+inline Vec3<N> operator+(const Vec3<N>& a, const Vec3<N>& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+template <int N>
+inline Vec3<N> operator-(const Vec3<N>& a, const Vec3<N>& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+template <int N>
+inline Vec3<N> operator*(const Vec3<N>& a, const Float<N>& s) { return {a.x * s, a.y * s, a.z * s}; }
+template <int N>
+inline Vec3<N> operator*(const Float<N>& s, const Vec3<N>& a) { return {s * a.x, s * a.y, s * a.z}; }
+template <int N>
+inline Vec3<N> operator/(const Vec3<N>& a, const Float<N>& s) { return {a.x / s, a.y / s, a.z / s}; }
+// In glm::dot's order: (x x' + y y') + z z'.
+template <int N>
+inline Float<N> dot(const Vec3<N>& a, const Vec3<N>& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+
+}  // namespace rt
