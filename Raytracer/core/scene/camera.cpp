@@ -4,10 +4,6 @@
 #include <cmath>
 #include <numbers>
 
-#if defined(__SSE2__) || defined(_M_X64)
-#include <emmintrin.h>
-#endif
-
 #include <glm/geometric.hpp>
 
 #include "base/check.h"
@@ -36,37 +32,19 @@ Camera::Camera(const CameraSettings& s, int width, int height) : projection_(s.p
     inv_h_ = 1.0f / float(height);
 }
 
-Ray Camera::generate(float x, float y) const {
-    const float sx = (2.0f * x * inv_w_ - 1.0f) * half_w_;  // -half_w .. half_w, left to right
-    const float sy = (1.0f - 2.0f * y * inv_h_) * half_h_;  //  half_h .. -half_h, top to bottom
-    if (projection_ == Projection::Perspective)
-        return {position_, glm::normalize(forward_ + sx * right_ + sy * up_)};
-    return {position_ + sx * right_ + sy * up_, forward_};
-}
-
 void Camera::generate4(const glm::vec2* film, int count, Ray* out) const {
-#if defined(__SSE2__) || defined(_M_X64)
+    auto at = [&](int k) { return film[k < count ? k : 0]; };  // unused lanes copy lane 0
+    Vec3<4> o, d;
+    generate<4>(Float<4>::from([&](int k) { return at(k).x; }), Float<4>::from([&](int k) { return at(k).y; }), o, d);
+    float c[3][4];
+    for (int a = 0; a < 3; ++a) d[a].store(c[a]);
+    for (int k = 0; k < count; ++k) out[k].dir = {c[0][k], c[1][k], c[2][k]};
     if (projection_ == Projection::Perspective) {
-        // generate()'s operations in its order, lane by lane (SSE's division
-        // and square root are exactly rounded, as the scalar ones).
-        auto at = [&](int k) { return film[k < count ? k : 0]; };  // unused lanes copy lane 0
-        const __m128 two = _mm_set1_ps(2.0f), one = _mm_set1_ps(1.0f);
-        const __m128 X = _mm_setr_ps(at(0).x, at(1).x, at(2).x, at(3).x), Y = _mm_setr_ps(at(0).y, at(1).y, at(2).y, at(3).y);
-        const __m128 sx = _mm_mul_ps(_mm_sub_ps(_mm_mul_ps(_mm_mul_ps(two, X), _mm_set1_ps(inv_w_)), one), _mm_set1_ps(half_w_));
-        const __m128 sy = _mm_mul_ps(_mm_sub_ps(one, _mm_mul_ps(_mm_mul_ps(two, Y), _mm_set1_ps(inv_h_))), _mm_set1_ps(half_h_));
-        __m128 v[3];
-        for (int a = 0; a < 3; ++a)
-            v[a] = _mm_add_ps(_mm_add_ps(_mm_set1_ps(forward_[a]), _mm_mul_ps(sx, _mm_set1_ps(right_[a]))),
-                              _mm_mul_ps(sy, _mm_set1_ps(up_[a])));
-        const __m128 len2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(v[0], v[0]), _mm_mul_ps(v[1], v[1])), _mm_mul_ps(v[2], v[2]));
-        const __m128 inv = _mm_div_ps(one, _mm_sqrt_ps(len2));  // glm::normalize: v * (1 / sqrt(v . v))
-        alignas(16) float d[3][4];
-        for (int a = 0; a < 3; ++a) _mm_store_ps(d[a], _mm_mul_ps(v[a], inv));
-        for (int k = 0; k < count; ++k) out[k] = {position_, {d[0][k], d[1][k], d[2][k]}};
+        for (int k = 0; k < count; ++k) out[k].origin = position_;
         return;
     }
-#endif
-    for (int k = 0; k < count; ++k) out[k] = generate(film[k].x, film[k].y);
+    for (int a = 0; a < 3; ++a) o[a].store(c[a]);
+    for (int k = 0; k < count; ++k) out[k].origin = {c[0][k], c[1][k], c[2][k]};
 }
 
 float fov_from_focal_distance(float focal_distance, int height) {

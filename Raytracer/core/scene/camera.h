@@ -5,6 +5,7 @@
 #include <glm/vec3.hpp>
 
 #include "math/ray.h"
+#include "math/simd.h"
 
 namespace rt {
 
@@ -26,9 +27,29 @@ class Camera {
 public:
     Camera(const CameraSettings& settings, int width, int height);
 
-    Ray generate(float x, float y) const;
-    // generate(film[k].x, film[k].y) for k < count (at most 4) into out, bit
-    // for bit; perspective rays four at a time in SSE.
+    // The rays through film points (x, y), N at a time (math/simd.h): one
+    // kernel for a ray and for a packet, lane by lane the same bits.
+    template <int N>
+    void generate(const Float<N>& x, const Float<N>& y, Vec3<N>& origin, Vec3<N>& dir) const {
+        const Float<N> one = 1.0f, two = 2.0f;
+        const Float<N> sx = (two * x * Float<N>(inv_w_) - one) * Float<N>(half_w_);  // -half_w .. half_w, left to right
+        const Float<N> sy = (one - two * y * Float<N>(inv_h_)) * Float<N>(half_h_);   //  half_h .. -half_h, top to bottom
+        const Vec3<N> side = sx * Vec3<N>(right_), lift = sy * Vec3<N>(up_);
+        if (projection_ == Projection::Perspective) {
+            const Vec3<N> v = Vec3<N>(forward_) + side + lift;
+            dir = v * (one / sqrt(dot(v, v)));  // glm::normalize: v * (1 / sqrt(v . v))
+            origin = Vec3<N>(position_);
+        } else {
+            origin = Vec3<N>(position_) + side + lift;
+            dir = Vec3<N>(forward_);
+        }
+    }
+    Ray generate(float x, float y) const {
+        Vec3<1> o, d;
+        generate<1>(x, y, o, d);
+        return {o.lane(0), d.lane(0)};
+    }
+    // generate(film[k].x, film[k].y) for k < count (at most 4) into out, bit for bit.
     void generate4(const glm::vec2* film, int count, Ray* out) const;
 
     glm::vec3 forward() const { return forward_; }
