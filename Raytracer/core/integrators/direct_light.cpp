@@ -8,7 +8,9 @@
 
 #include <glm/geometric.hpp>
 
+#include "base/platform.h"
 #include "math/offset.h"
+#include "math/simd.h"
 #include "geometry/rect.h"
 #include "sampling/sampler.h"
 #include "geometry/sphere.h"
@@ -174,22 +176,39 @@ glm::vec3 add_area_lights(glm::vec3 sum, const Scene& scene, const RenderParams&
     return sum;
 }
 
-// A point light's shadow ray from origin (a surface at p, normal n), and
-// the factor of its colour that the light gives if nothing blocks it
-// (intensity cos / (pi d^2)); false when the light lies behind the surface
-// (or on it): no shadow ray, exactly 0.
-bool point_light_ray(const PointLight& light, const glm::vec3& p, const glm::vec3& n, const glm::vec3& origin, Ray& ray,
-                     float& dist, float& scale) {
-    const glm::vec3 to = light.position - p;
-    const float d2 = glm::dot(to, to);
-    if (!(d2 > 0.0f)) return false;  // a light on the surface itself lights nothing
-    const glm::vec3 wi = to / std::sqrt(d2);
-    const float cos = glm::dot(n, wi);
-    if (cos <= 0.0f) return false;  // light behind the surface: Lambert's cosine clamps to 0
-    const glm::vec3 to_light = light.position - origin;
-    dist = glm::length(to_light);
-    ray = {origin, to_light / dist};
-    scale = light.intensity * cos / (std::numbers::pi_v<float> * d2);
+// What point light `light` gives points p with shading normals n, N at a
+// time (math/simd.h), in two steps so that one point can stop after the
+// first. Step one: the squared distance d2 and the cosine at the point;
+// the lanes lit (d2 > 0: a light on the surface itself lights nothing;
+// cos > 0: Lambert's cosine clamps the back to 0, NaN included).
+template <int N>
+inline Mask<N> point_light_facing(const PointLight& light, const Vec3<N>& p, const Vec3<N>& n, Float<N>& d2, Float<N>& cos) {
+    const Vec3<N> to = Vec3<N>(light.position) - p;
+    d2 = dot(to, to);
+    cos = dot(n, to / sqrt(d2));
+    return (d2 > Float<N>(0.0f)) & (cos > Float<N>(0.0f));
+}
+// Step two: the shadow ray from origin (its direction and length) and the
+// light's share before the surface's albedo, intensity cos / (pi d2).
+template <int N>
+inline void point_light_shadow(const PointLight& light, const Vec3<N>& origin, const Float<N>& d2, const Float<N>& cos,
+                               Vec3<N>& dir, Float<N>& dist, Float<N>& scale) {
+    const Vec3<N> to_light = Vec3<N>(light.position) - origin;
+    dist = sqrt(dot(to_light, to_light));
+    dir = to_light / dist;
+    scale = Float<N>(light.intensity) * cos / (Float<N>(std::numbers::pi_v<float>) * d2);
+}
+// Both steps for one point: false (no shadow ray, exactly 0) when the light
+// lies behind the surface or on it.
+RT_ALWAYS_INLINE bool point_light_ray(const PointLight& light, const glm::vec3& p, const glm::vec3& n, const glm::vec3& origin,
+                                      Ray& ray, float& dist, float& scale) {
+    Float<1> d2, cos, length, share;
+    if (!point_light_facing<1>(light, Vec3<1>(p), Vec3<1>(n), d2, cos).m) return false;
+    Vec3<1> dir;
+    point_light_shadow<1>(light, Vec3<1>(origin), d2, cos, dir, length, share);
+    ray = {origin, dir.lane(0)};
+    dist = length.v;
+    scale = share.v;
     return true;
 }
 
@@ -229,47 +248,24 @@ void direct_light4(const Scene& scene, const RenderParams& params, const Surface
         sum[k] = glm::vec3(0.0f);
         origin[k] = offset_origin(sp[(lanes >> k) & 1u ? k : first].p, sp[(lanes >> k) & 1u ? k : first].n, sp[(lanes >> k) & 1u ? k : first].err);
     }
-#if RT_SSE
-    __m128 P[3], N[3], O[3];  // the lanes' points, normals and shadow-ray origins by component
-    for (int a = 0; a < 3; ++a) {
-        const SurfacePoint* q[4];
-        for (int k = 0; k < 4; ++k) q[k] = &sp[(lanes >> k) & 1u ? k : first];
-        P[a] = _mm_setr_ps(q[0]->p[a], q[1]->p[a], q[2]->p[a], q[3]->p[a]);
-        N[a] = _mm_setr_ps(q[0]->ns[a], q[1]->ns[a], q[2]->ns[a], q[3]->ns[a]);
-        O[a] = _mm_setr_ps(origin[0][a], origin[1][a], origin[2][a], origin[3][a]);
-    }
-#endif
+    const Vec3<4> P = Vec3<4>::from([&](int k) { return sp[(lanes >> k) & 1u ? k : first].p; });
+    const Vec3<4> Ns = Vec3<4>::from([&](int k) { return sp[(lanes >> k) & 1u ? k : first].ns; });
+    const Vec3<4> O = Vec3<4>::from([&](int k) { return origin[k]; });
     for (const PointLight& light : scene.lights) {
         Ray rays[4];
-        float dist[4] = {0.0f, 0.0f, 0.0f, 0.0f}, scale[4];
-        unsigned cast = 0;
-#if RT_SSE
-        // point_light_ray() on the four lanes at once: the same operations
-        // in the same order (sqrt and division are exactly rounded in SSE).
-        const __m128 lx = _mm_set1_ps(light.position.x), ly = _mm_set1_ps(light.position.y), lz = _mm_set1_ps(light.position.z);
-        const __m128 tx = _mm_sub_ps(lx, P[0]), ty = _mm_sub_ps(ly, P[1]), tz = _mm_sub_ps(lz, P[2]);
-        const __m128 d2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(tx, tx), _mm_mul_ps(ty, ty)), _mm_mul_ps(tz, tz));
-        const __m128 len = _mm_sqrt_ps(d2);
-        const __m128 cos = _mm_add_ps(_mm_add_ps(_mm_mul_ps(N[0], _mm_div_ps(tx, len)), _mm_mul_ps(N[1], _mm_div_ps(ty, len))),
-                                      _mm_mul_ps(N[2], _mm_div_ps(tz, len)));
-        const __m128 ux = _mm_sub_ps(lx, O[0]), uy = _mm_sub_ps(ly, O[1]), uz = _mm_sub_ps(lz, O[2]);
-        const __m128 dist4 = _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(ux, ux), _mm_mul_ps(uy, uy)), _mm_mul_ps(uz, uz)));
-        const __m128 scale4 = _mm_div_ps(_mm_mul_ps(_mm_set1_ps(light.intensity), cos),
-                                         _mm_mul_ps(_mm_set1_ps(std::numbers::pi_v<float>), d2));
-        cast = lanes & unsigned(_mm_movemask_ps(_mm_and_ps(_mm_cmpgt_ps(d2, _mm_setzero_ps()), _mm_cmpgt_ps(cos, _mm_setzero_ps()))));
-        alignas(16) float dx[4], dy[4], dz[4];
-        _mm_store_ps(dx, _mm_div_ps(ux, dist4));
-        _mm_store_ps(dy, _mm_div_ps(uy, dist4));
-        _mm_store_ps(dz, _mm_div_ps(uz, dist4));
-        _mm_storeu_ps(dist, dist4);
-        _mm_storeu_ps(scale, scale4);
+        float dist[4], scale[4];
+        // point_light_ray() on the four lanes at once.
+        Float<4> d2, cos, dist4, scale4;
+        const unsigned cast = lanes & point_light_facing<4>(light, P, Ns, d2, cos).bits();
+        Vec3<4> dir;
+        point_light_shadow<4>(light, O, d2, cos, dir, dist4, scale4);
+        float dx[4], dy[4], dz[4];
+        dir.x.store(dx);
+        dir.y.store(dy);
+        dir.z.store(dz);
+        dist4.store(dist);
+        scale4.store(scale);
         for (int k = 0; k < 4; ++k) rays[k] = {origin[k], {dx[k], dy[k], dz[k]}};
-#else
-        for (unsigned m = lanes; m; m &= m - 1) {
-            const int k = std::countr_zero(m);
-            if (point_light_ray(light, sp[k].p, sp[k].ns, origin[k], rays[k], dist[k], scale[k])) cast |= 1u << k;
-        }
-#endif
         if (cast == 0) continue;
         RT_COUNT(stats, shadow, lane_count(cast));
         const unsigned blocked = scene.occluded4(rays, dist, cast, stats);
