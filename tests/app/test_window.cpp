@@ -1,7 +1,8 @@
 // The preview window under Xvfb (xvfb-run, xdotool): what it shows at the end
 // equals the headless render, closing it mid-render exits fast and cleanly,
 // and the scene named on the command line is the one shown. Skipped where the
-// program was built without SFML or Xvfb is missing (CI installs it).
+// program was built without SFML or Xvfb is missing, except on CI (CI=true),
+// where that fails them.
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
@@ -31,6 +32,16 @@ int sh(const std::string& cmd) {
 }
 
 bool have_xvfb() { return RT_WINDOW && sh("command -v xvfb-run >/dev/null 2>&1 && command -v xdotool >/dev/null 2>&1") == 0; }
+
+// The window tests need SFML, xvfb-run and xdotool. CI (CI=true) installs
+// them, so there a missing one fails the test rather than skipping it.
+#define REQUIRE_WINDOW()                                                                            \
+    do {                                                                                            \
+        if (have_xvfb()) break;                                                                     \
+        const char* ci = std::getenv("CI");                                                         \
+        if (ci && std::string(ci) == "true") FAIL() << "CI=true, but SFML, xvfb-run or xdotool is missing"; \
+        GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";                                         \
+    } while (0)
 
 fs::path temp_dir(const std::string& name) {
     const fs::path d = fs::temp_directory_path() / ("rt_window_" + name);
@@ -182,12 +193,12 @@ void expect_window_equals_headless(const std::string& scene, const fs::path& d, 
 }  // namespace
 
 TEST(Window, LastPassEqualsTheHeadlessRender) {
-    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    REQUIRE_WINDOW();
     expect_window_equals_headless("default", temp_dir("default"), 110);
 }
 
 TEST(Window, ShowsTheSceneGivenOnTheCommandLine) {
-    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    REQUIRE_WINDOW();
     const fs::path d = temp_dir("scene");
     std::ofstream(d / "green.toml") << "[render]\nbackground = [0.0, 0.6, 0.1]\n[camera]\nposition = [0, 0, -5]\n"
                                        "[materials]\nm = { type = \"diffuse\", albedo = [0.9, 0.1, 0.1] }\n"
@@ -207,7 +218,7 @@ TEST(Window, ShowsTheSceneGivenOnTheCommandLine) {
 
 // A long render; Escape once the window is up. The program must exit 0 within a second.
 TEST(Window, EscapeMidRenderExitsWithinASecond) {
-    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    REQUIRE_WINDOW();
     const fs::path d = temp_dir("escape");
     const std::string script =
         app + " original --structure none --spp 256 > \"" + (d / "log.txt").string() + "\" 2>&1 & pid=$!\n"
@@ -235,7 +246,7 @@ TEST(Window, EscapeMidRenderExitsWithinASecond) {
 // is scaled down) saves 1200 x 900, the same PNG as headless byte for byte.
 // Before: the window's own size (and its overlays, letterbox, tile outlines).
 TEST(Window, SaveIsTheRenderAtTheScenesSize) {
-    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    REQUIRE_WINDOW();
     const fs::path d = temp_dir("size");
     const std::string args = "default --width 1200 --height 900 --spp 1";
     ASSERT_EQ(on_display(d, 170, app + " " + args + " --exit-when-done --output window.png > log.txt 2>&1\n"), 0)
@@ -253,7 +264,7 @@ TEST(Window, SaveIsTheRenderAtTheScenesSize) {
 // sample is done yet): no tile outline, no help box. stdout says how many
 // samples it holds.
 TEST(Window, SaveMidRenderHasNoOverlays) {
-    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    REQUIRE_WINDOW();
     const fs::path d = temp_dir("overlay");
     std::ofstream(d / "grey.toml") << "[render]\nwidth = 300\nheight = 200\nspp = 65536\nbackground = [0.2, 0.2, 0.2]\n";
     ASSERT_EQ(drive(d, 190, "grey.toml",
@@ -282,7 +293,7 @@ TEST(Window, SaveMidRenderHasNoOverlays) {
 // C after an orbit puts the scene's camera back: the saved render equals the
 // headless one. And the window is centred on the screen (1024 x 768 here).
 TEST(Window, CResetsTheCameraAndTheWindowIsCentred) {
-    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    REQUIRE_WINDOW();
     const fs::path d = temp_dir("reset");
     const std::string args = "default --width 320 --height 180 --spp 1";
     ASSERT_EQ(drive(d, 210, args,
@@ -314,7 +325,7 @@ TEST(Window, CResetsTheCameraAndTheWindowIsCentred) {
 // ] and [ double and halve the light samples: the log says how many, and
 // the render saved after ] ] [ from 2 is the headless render at 4.
 TEST(Window, BracketsChangeTheLightSamples) {
-    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    REQUIRE_WINDOW();
     const fs::path d = temp_dir("brackets");
     const std::string args = "default --width 96 --height 54 --spp 1";
     ASSERT_EQ(drive(d, 220, args + " --light-samples 2",
@@ -342,7 +353,7 @@ TEST(Window, BracketsChangeTheLightSamples) {
 // I switches between Whitted and path tracing: the title names the
 // integrator, and the render saved after I is the headless path-traced one.
 TEST(Window, ISwitchesTheIntegrator) {
-    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    REQUIRE_WINDOW();
     const fs::path d = temp_dir("integrator");
     const std::string args = "cornell --width 64 --height 64 --spp 1";
     ASSERT_EQ(drive(d, 220, args,
@@ -366,7 +377,7 @@ TEST(Window, ISwitchesTheIntegrator) {
 // rewritten by a new file renamed over it, as editors save), and a file that
 // no longer loads keeps the last good image and shows the located error.
 TEST(Window, ReloadsTheSceneFileWhenItChanges) {
-    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    REQUIRE_WINDOW();
     const fs::path d = temp_dir("reload");
     auto scene = [](const char* rgb) {
         return std::string("[render]\nwidth = 64\nheight = 48\nspp = 1\nbackground = ") + rgb + "\n";
@@ -401,7 +412,7 @@ TEST(Window, ReloadsTheSceneFileWhenItChanges) {
 // window too, for a program started by double-click with no terminal; any
 // key closes it and the exit status stays 1.
 TEST(Window, StartupErrorIsShownInAWindow) {
-    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    REQUIRE_WINDOW();
     const fs::path d = temp_dir("startup_error");
     std::ofstream(d / "bad.toml") << "[render]\nwidth = 0\n";
     ASSERT_EQ(drive(d, 250, "bad.toml",
@@ -420,7 +431,7 @@ TEST(Window, StartupErrorIsShownInAWindow) {
 // starting again: the log says so, and the render saved after + from 2 spp
 // is the headless render at 4 spp, bit for bit.
 TEST(Window, PlusContinuesAProgressiveRender) {
-    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    REQUIRE_WINDOW();
     const fs::path d = temp_dir("plus");
     const std::string args = "default --width 96 --height 54 --sampler sobol";
     ASSERT_EQ(drive(d, 240, args + " --spp 2",
@@ -448,7 +459,7 @@ TEST(Window, PlusContinuesAProgressiveRender) {
 // render is the headless one, bit for bit), and the state shows the share
 // of pixels converged.
 TEST(Window, AdaptiveSamplingAsHeadless) {
-    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    REQUIRE_WINDOW();
     const fs::path d = temp_dir("noise");
     const std::string args = "cornell --width 64 --height 64 --spp 128 --sampler sobol --light-samples 1 --noise 0.05";
     ASSERT_EQ(drive(d, 250, args,
@@ -478,7 +489,7 @@ const char* const lit_scene = "[render]\nwidth = 48\nheight = 36\nspp = 1\n[came
 // though I was never pressed (saving integrator = "path" kept rendering
 // Whitted). The file's value wins until the key is pressed; then the key's.
 TEST(Window, AReloadTakesTheFilesSettingsUnlessAKeyChoseThem) {
-    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    REQUIRE_WINDOW();
     const fs::path d = temp_dir("reload_integrator");
     std::ofstream(d / "live.toml") << std::string(lit_scene);
     std::ofstream(d / "path.toml") << std::string(lit_scene).replace(0, 8, "[render]\nintegrator = \"path\"");
@@ -511,7 +522,7 @@ TEST(Window, AReloadTakesTheFilesSettingsUnlessAKeyChoseThem) {
 // refusal is shown over the last good image. (Under an address-space limit:
 // not with AddressSanitizer, which reserves terabytes.)
 TEST(Window, AReloadTooBigForMemoryIsRefusedInTheWindow) {
-    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    REQUIRE_WINDOW();
     const fs::path d = temp_dir("reload_memory");
     std::ofstream(d / "live.toml") << lit_scene;
     std::ofstream(d / "big.toml") << lit_scene << "[[random_spheres]]\ncount = 100000000\nmin = [0, 0, 0]\nmax = [1, 1, 1]\n"
@@ -532,7 +543,7 @@ TEST(Window, AReloadTooBigForMemoryIsRefusedInTheWindow) {
 // (millions of spheres, a big mesh) froze the window and Esc went unread
 // until it finished. Now it runs beside the window: Esc stops it.
 TEST(Window, EscapeStopsASlowReload) {
-    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    REQUIRE_WINDOW();
     const fs::path d = temp_dir("reload_slow");
     std::ofstream(d / "live.toml") << lit_scene;
     std::ofstream(d / "slow.toml") << lit_scene << "[[random_spheres]]\ncount = 5000000\nmin = [0, 0, 0]\nmax = [1, 1, 1]\n"
@@ -553,7 +564,7 @@ TEST(Window, EscapeStopsASlowReload) {
 // Item 13: with a display, an error in --merge or --slice opened the
 // blocking error window, and a batch job hung. Headless work never opens one.
 TEST(Window, BatchWorkNeverOpensAWindow) {
-    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    REQUIRE_WINDOW();
     const fs::path d = temp_dir("batch");
     std::ostringstream run;
     run << "timeout 60 " + app + " --merge missing.pfm --output m.png; echo $? > merge.txt\n"
@@ -567,7 +578,7 @@ TEST(Window, BatchWorkNeverOpensAWindow) {
 // Item 14: --exit-when-done --output exited 0 when the final save failed
 // (here a full disk: RLIMIT_FSIZE with SIGXFSZ ignored); headless exits 1.
 TEST(Window, AFailedFinalSaveExitsOne) {
-    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    REQUIRE_WINDOW();
     const fs::path d = temp_dir("save_fails");
     std::ostringstream run;
     run << "(trap '' XFSZ; ulimit -f 40; exec timeout 60 " + app +
@@ -584,7 +595,7 @@ TEST(Window, AFailedFinalSaveExitsOne) {
 // rest is in the status strip, H and the log's "rendered" line; "1 light
 // sample" in the singular, and no light samples for a scene without area lights.
 TEST(Window, TheTitleIsShortAndTheStateIsInTheLog) {
-    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    REQUIRE_WINDOW();
     const fs::path d = temp_dir("title");
     std::ofstream(d / "point.toml") << lit_scene;
     ASSERT_EQ(drive(d, 310, "cornell --width 64 --height 64 --spp 2 --light-samples 1",
@@ -609,7 +620,7 @@ TEST(Window, TheTitleIsShortAndTheStateIsInTheLog) {
 // the program). A scene given as a path is saved beside it; one given by
 // name (found in the shipped scenes/) in the working directory, as before.
 TEST(Window, SSavesBesideTheSceneFile) {
-    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    REQUIRE_WINDOW();
     const fs::path d = temp_dir("save_beside");
     fs::create_directories(d / "scenes");
     fs::create_directories(d / "elsewhere");
@@ -631,7 +642,7 @@ TEST(Window, SSavesBesideTheSceneFile) {
 // the [camera] block; the scene with that block renders (headless) what the
 // window saved, bit for bit.
 TEST(Window, PPrintsTheViewAsACameraBlock) {
-    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    REQUIRE_WINDOW();
     const fs::path d = temp_dir("camera_block");
     std::ofstream(d / "view.toml") << lit_scene;
     ASSERT_EQ(drive(d, 330, "view.toml",
@@ -666,7 +677,7 @@ TEST(Window, PPrintsTheViewAsACameraBlock) {
 // holding the shell until a key was pressed in it. From a terminal (here
 // the pseudo-terminal of script(1)) it exits 1 at once with the message.
 TEST(Window, AnErrorFromATerminalOpensNoWindow) {
-    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    REQUIRE_WINDOW();
     if (sh("command -v script > /dev/null 2>&1") != 0) GTEST_SKIP() << "needs script(1) (util-linux)";
     const fs::path d = temp_dir("terminal_error");
     std::ofstream(d / "bad.toml") << "[render]\nwidth = 0\n";
@@ -706,7 +717,7 @@ int bands(const Shot& s, Test test) {
 // with light text) over a grey scene, and after S a message in the window
 // (pale green text) that was not there before.
 TEST(Window, TheStripAndTheSaveMessageAreOnTheScreen) {
-    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    REQUIRE_WINDOW();
     const fs::path d = temp_dir("strip");
     std::ofstream(d / "grey.toml") << "[render]\nwidth = 400\nheight = 300\nspp = 65536\nbackground = [0.2, 0.2, 0.2]\n";
     ASSERT_EQ(drive(d, 350, "grey.toml",
@@ -737,7 +748,7 @@ TEST(Window, TheStripAndTheSaveMessageAreOnTheScreen) {
 // Item 7: in a 400-pixel window the reload error stopped mid-message at the
 // window's edge. It wraps: its red text takes several lines.
 TEST(Window, TheReloadErrorWrapsToTheWindow) {
-    if (!have_xvfb()) GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";
+    REQUIRE_WINDOW();
     const fs::path d = temp_dir("wrap");
     std::ofstream(d / "live.toml") << "[render]\nwidth = 400\nheight = 300\nspp = 1\nbackground = [0.2, 0.2, 0.2]\n";
     std::ofstream(d / "broken.toml") << "[render]\nwidht = 400\n";
