@@ -19,13 +19,13 @@
 #include <CLI/CLI.hpp>
 #include <glm/geometric.hpp>
 
-#include "integrators/direct_light.h"
 #include "base/error.h"
+#include "integrators/direct_light.h"
 #include "io/names.h"
+#include "io/scene_loader.h"
 #include "math/offset.h"
 #include "options.h"
 #include "render/render.h"
-#include "io/scene_loader.h"
 
 using namespace rt;
 using Clock = std::chrono::steady_clock;
@@ -67,7 +67,8 @@ struct Segment {
 
 [[gnu::noinline]] std::size_t point_shadow(const Scene& s, const std::vector<Segment>& rays) { return shadow(s, rays); }
 
-[[gnu::noinline]] std::size_t point(const std::vector<SurfacePoint>& points, const glm::vec3& light, std::vector<Segment>& out) {
+[[gnu::noinline]] std::size_t point(const std::vector<SurfacePoint>& points, const glm::vec3& light,
+                                    std::vector<Segment>& out) {
     out.clear();
     for (const SurfacePoint& sp : points) {
         const glm::vec3 origin = offset_origin(sp.p, sp.n, sp.err);
@@ -84,7 +85,8 @@ double median_ns(F&& f, std::size_t count) {
     for (int i = 0; i < 5; ++i) {
         const auto a = Clock::now();
         f();
-        t.push_back(std::chrono::duration<double, std::nano>(Clock::now() - a).count() / double(std::max<std::size_t>(1, count)));
+        t.push_back(std::chrono::duration<double, std::nano>(Clock::now() - a).count() /
+                    double(std::max<std::size_t>(1, count)));
     }
     std::sort(t.begin(), t.end());
     return t[2];
@@ -93,20 +95,24 @@ double median_ns(F&& f, std::size_t count) {
 }  // namespace
 
 int main(int argc, char** argv) try {
-    CLI::App cli{"rtlightcost: the cost of generating an area-light sample beside its shadow ray's, and a point light's"};
+    CLI::App cli{
+        "rtlightcost: the cost of generating an area-light sample beside its shadow ray's, and a point light's"};
     std::string scene_name = "original-next", strategy_name;
     int size = 128, n = 4;
     cli.add_option("scene", scene_name, "scene file, or the name of one in scenes/ (default: original-next)");
-    cli.add_option("--size", size, "camera rays per side for the shading points (default 128)")->check(CLI::Range(1, 4096));
+    cli.add_option("--size", size, "camera rays per side for the shading points (default 128)")
+        ->check(CLI::Range(1, 4096));
     cli.add_option("--light-samples", n, "samples per light per shading point (default 4)")->check(CLI::Range(1, 4096));
-    cli.add_option("--light-strategy", strategy_name, "area or solid-angle (default: the scene's)")->check(CLI::IsMember(all_names<LightStrategy>()));
+    cli.add_option("--light-strategy", strategy_name, "area or solid-angle (default: the scene's)")
+        ->check(CLI::IsMember(all_names<LightStrategy>()));
     try {
         cli.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
         return cli.exit(e);
     }
     Scene s = load_scene(app::resolve_scene(scene_name, argv[0]));
-    const LightStrategy strategy = strategy_name.empty() ? s.render.light_strategy : *from_name<LightStrategy>(strategy_name);
+    const LightStrategy strategy =
+        strategy_name.empty() ? s.render.light_strategy : *from_name<LightStrategy>(strategy_name);
     s.prepare(s.render);
     if (s.area_lights.empty()) throw InputError({scene_name}, "the scene has no area light");
 
@@ -124,8 +130,9 @@ int main(int argc, char** argv) try {
         }
     std::vector<Segment> area_rays, point_rays;
     const std::size_t samples = generate(s, points, n, strategy, area_rays);
-    const glm::vec3 light = s.lights.empty() ? s.area_lights[0].sphere ? s.area_lights[0].sphere->center : s.area_lights[0].rect->corner
-                                             : s.lights[0].position;
+    const glm::vec3 light =
+        s.lights.empty() ? s.area_lights[0].sphere ? s.area_lights[0].sphere->center : s.area_lights[0].rect->corner
+                         : s.lights[0].position;
     point(points, light, point_rays);
     const double gen = median_ns([&] { generate(s, points, n, strategy, area_rays); }, samples);
     const double sh = median_ns([&] { shadow(s, area_rays); }, samples);
@@ -133,8 +140,8 @@ int main(int argc, char** argv) try {
     const double pt_sh = median_ns([&] { point_shadow(s, point_rays); }, point_rays.size());
     std::printf("scene %s: %zu shading points, %zu area lights, %d samples each, %s strategy\n", scene_name.c_str(),
                 points.size(), s.area_lights.size(), n, name(strategy));
-    std::printf("area sample: generate %.1f ns, its shadow ray %.1f ns (generation %.1f %% of the ray), %zu samples\n", gen, sh,
-                100.0 * gen / sh, samples);
+    std::printf("area sample: generate %.1f ns, its shadow ray %.1f ns (generation %.1f %% of the ray), %zu samples\n",
+                gen, sh, 100.0 * gen / sh, samples);
     std::printf("point light: generate %.1f ns, its shadow ray %.1f ns, %zu rays\n", pt, pt_sh, point_rays.size());
     return 0;
 } catch (const InputError& e) {

@@ -31,13 +31,13 @@
 #include <CLI/CLI.hpp>
 #include <glm/geometric.hpp>
 
-#include "scene/camera.h"
 #include "base/error.h"
-#include "peer_threads.h"
 #include "geometry/mesh.h"
-#include "options.h"
-#include "render/render.h"
 #include "io/scene_loader.h"
+#include "options.h"
+#include "peer_threads.h"
+#include "render/render.h"
+#include "scene/camera.h"
 
 using namespace rt;
 using rt::bench::parallel;
@@ -73,7 +73,8 @@ std::shared_ptr<TriangleMesh> uv_sphere(std::size_t n) {
             m->indices.insert(m->indices.end(), {ring(i, j), ring(i, j + 1), ring(i + 1, j)});
             m->indices.insert(m->indices.end(), {ring(i, j + 1), ring(i + 1, j + 1), ring(i + 1, j)});
         }
-    for (int j = 0; j < slices; ++j) m->indices.insert(m->indices.end(), {bottom, ring(stacks - 1, j), ring(stacks - 1, j + 1)});
+    for (int j = 0; j < slices; ++j)
+        m->indices.insert(m->indices.end(), {bottom, ring(stacks - 1, j), ring(stacks - 1, j + 1)});
     return m;
 }
 
@@ -98,8 +99,10 @@ int main(int argc, char** argv) try {
     std::string model = "bunny", camera_mode = "framed", csv_path;
     std::size_t triangles = 1000000;
     int width = 1000, height = 1000, spp = 8, runs = 3;
-    cli.add_option("--model", model, "bunny (scenes/bunny.toml's) or sphere (default bunny)")->check(CLI::IsMember({"bunny", "sphere"}));
-    cli.add_option("--triangles", triangles, "sphere: about this many triangles (default 1,000,000)")->check(CLI::Range(8, 100000000));
+    cli.add_option("--model", model, "bunny (scenes/bunny.toml's) or sphere (default bunny)")
+        ->check(CLI::IsMember({"bunny", "sphere"}));
+    cli.add_option("--triangles", triangles, "sphere: about this many triangles (default 1,000,000)")
+        ->check(CLI::Range(8, 100000000));
     cli.add_option("--camera", camera_mode, "scene (bunny.toml's) or framed (the model filling the frame; default)")
         ->check(CLI::IsMember({"scene", "framed"}));
     cli.add_option("--width", width, "default 1000")->check(CLI::Range(1, 16384));
@@ -118,7 +121,9 @@ int main(int argc, char** argv) try {
     Scene scene = load_scene(rt::app::resolve_scene("bunny", argv[0]));
     const MeshInstance* placed = nullptr;
     for (const auto& o : scene.objects())
-        if (const auto* m = dynamic_cast<const MeshInstance*>(o.get()); m && m->mesh().path.find("bunny") != std::string::npos) placed = m;
+        if (const auto* m = dynamic_cast<const MeshInstance*>(o.get());
+            m && m->mesh().path.find("bunny") != std::string::npos)
+            placed = m;
     if (!placed) throw std::runtime_error("scenes/bunny.toml has no bunny");
     std::shared_ptr<TriangleMesh> mesh;
     Placement place;
@@ -165,7 +170,8 @@ int main(int argc, char** argv) try {
             config.threads = threads;
             const auto t0 = Clock::now();
             copy->build(config);
-            (threads == 1 ? ours_build : ours2_build).push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+            (threads == 1 ? ours_build : ours2_build)
+                .push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
         }
     ours.prepare(BvhConfig{});
     // The world-space triangles for Embree, placed in double as ours are.
@@ -180,11 +186,11 @@ int main(int argc, char** argv) try {
         const auto t0 = Clock::now();
         RTCScene es = rtcNewScene(device);
         RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-        auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float),
-                                                               mesh->positions.size()));
+        auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                               3 * sizeof(float), mesh->positions.size()));
         std::copy(vertices.begin(), vertices.end(), vb);
-        auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned),
-                                                                  mesh->triangle_count()));
+        auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                                  3 * sizeof(unsigned), mesh->triangle_count()));
         std::copy(mesh->indices.begin(), mesh->indices.end(), ib);
         rtcCommitGeometry(g);
         rtcAttachGeometry(es, g);
@@ -221,7 +227,8 @@ int main(int argc, char** argv) try {
         rtcInitIntersectContext(&ctx);
         RTCRayHit rh{};
         const Ray& r = rays[i];
-        rh.ray = {r.origin.x, r.origin.y, r.origin.z, 0.0f, r.dir.x, r.dir.y, r.dir.z, 0.0f, INFINITY, 0xffffffffu, 0, 0};
+        rh.ray = {r.origin.x, r.origin.y, r.origin.z, 0.0f,        r.dir.x, r.dir.y,
+                  r.dir.z,    0.0f,       INFINITY,   0xffffffffu, 0,       0};
         rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
         rtcIntersect1(escene, &ctx, &rh);
         t_embree[i] = rh.hit.geomID != RTC_INVALID_GEOMETRY_ID ? rh.ray.tfar : INFINITY;
@@ -251,30 +258,37 @@ int main(int argc, char** argv) try {
 
     const std::size_t n = mesh->triangle_count();
     const std::string cpu = cpu_model();
-    std::printf("%s, %zu triangles, %s camera, %d x %d, %d spp: %zu rays, %.1f %% hit the mesh; %zu disagree (hit or miss, or t by 1e-4)\n",
-                model.c_str(), n, model == "sphere" ? "framed" : camera_mode.c_str(), width, height, spp, rays.size(),
-                100.0 * double(hits) / double(rays.size()), disagree);
+    std::printf(
+        "%s, %zu triangles, %s camera, %d x %d, %d spp: %zu rays, %.1f %% hit the mesh; %zu disagree (hit or miss, or "
+        "t by 1e-4)\n",
+        model.c_str(), n, model == "sphere" ? "framed" : camera_mode.c_str(), width, height, spp, rays.size(),
+        100.0 * double(hits) / double(rays.size()), disagree);
     std::printf("CPU %s; medians of %d runs\n", cpu.c_str(), runs);
     std::printf("%-28s %12s %12s %8s\n", "", "ours", "Embree 3", "ratio");
     for (const Row& r : rows)
-        std::printf("%-28s %12.2f %12.2f %8.2f\n", (std::string("Mrays/s, ") + std::to_string(r.threads) + " thread" + (r.threads > 1 ? "s" : "")).c_str(),
-                    r.ours_mrays, r.embree_mrays, r.ours_mrays / r.embree_mrays);
-    std::printf("%-28s %12.1f %12.1f %8.2f\n", "build ms, 1 thread", median(ours_build), median(e1_build), median(ours_build) / median(e1_build));
-    std::printf("%-28s %12.1f %12.1f %8.2f\n", "build ms, 2 threads", median(ours2_build), median(e2_build), median(ours2_build) / median(e2_build));
+        std::printf(
+            "%-28s %12.2f %12.2f %8.2f\n",
+            (std::string("Mrays/s, ") + std::to_string(r.threads) + " thread" + (r.threads > 1 ? "s" : "")).c_str(),
+            r.ours_mrays, r.embree_mrays, r.ours_mrays / r.embree_mrays);
+    std::printf("%-28s %12.1f %12.1f %8.2f\n", "build ms, 1 thread", median(ours_build), median(e1_build),
+                median(ours_build) / median(e1_build));
+    std::printf("%-28s %12.1f %12.1f %8.2f\n", "build ms, 2 threads", median(ours2_build), median(e2_build),
+                median(ours2_build) / median(e2_build));
     std::printf("%-28s %12.1f %12.1f %8.2f\n", "bytes per triangle", double(mesh->memory_bytes()) / double(n),
                 double(embree_scene_bytes) / double(n), double(mesh->memory_bytes()) / double(embree_scene_bytes));
     if (!csv_path.empty()) {
         const bool fresh = !std::ifstream(csv_path).good();
         std::ofstream out(csv_path, std::ios::app);
         if (fresh)
-            out << "model,triangles,camera,width,height,spp,threads,ours_mrays,embree_mrays,ours_build_ms,embree_build_ms,"
+            out << "model,triangles,camera,width,height,spp,threads,ours_mrays,embree_mrays,ours_build_ms,embree_build_"
+                   "ms,"
                    "ours_bytes,embree_bytes,disagree,cpu\n";
         for (const Row& r : rows)
-            out << model << ',' << n << ',' << (model == "sphere" ? "framed" : camera_mode) << ',' << width << ',' << height << ','
-                << spp << ',' << r.threads << ',' << r.ours_mrays << ',' << r.embree_mrays << ','
+            out << model << ',' << n << ',' << (model == "sphere" ? "framed" : camera_mode) << ',' << width << ','
+                << height << ',' << spp << ',' << r.threads << ',' << r.ours_mrays << ',' << r.embree_mrays << ','
                 << median(r.threads == 1 ? ours_build : ours2_build) << ','
-                << median(r.threads == 1 ? e1_build : e2_build) << ',' << mesh->memory_bytes() << ',' << embree_scene_bytes << ','
-                << disagree << ",\"" << cpu << "\"\n";
+                << median(r.threads == 1 ? e1_build : e2_build) << ',' << mesh->memory_bytes() << ','
+                << embree_scene_bytes << ',' << disagree << ",\"" << cpu << "\"\n";
     }
     return 0;
 } catch (const std::exception& e) {

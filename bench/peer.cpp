@@ -21,10 +21,10 @@
 // 1 % the two did different work, and rtpeer exits 3 saying so. A line per
 // phase on stderr says how far it is and the time left.
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cerrno>
 #include <cstring>
 #include <fstream>
 #include <optional>
@@ -39,13 +39,13 @@
 #include <CLI/CLI.hpp>
 
 #include "base/error.h"
-#include "peer_threads.h"
-#include "options.h"
-#include "io/names.h"
-#include "render/render.h"
-#include "geometry/sphere_set.h"
-#include "io/scene_loader.h"
 #include "geometry/sphere.h"
+#include "geometry/sphere_set.h"
+#include "io/names.h"
+#include "io/scene_loader.h"
+#include "options.h"
+#include "peer_threads.h"
+#include "render/render.h"
 
 using namespace rt;
 using rt::bench::parallel;
@@ -80,12 +80,14 @@ struct Result {
 }  // namespace
 
 int main(int argc, char** argv) try {
-    CLI::App cli{"rtpeer: the same rays through our structure and through Embree 3, on 1 thread and on all;\n"
-                 "checks that the hits agree and prints Mrays/s. SCENE as raytracer finds it (default: original)."};
+    CLI::App cli{
+        "rtpeer: the same rays through our structure and through Embree 3, on 1 thread and on all;\n"
+        "checks that the hits agree and prints Mrays/s. SCENE as raytracer finds it (default: original)."};
     std::string scene_name = "original", mode = "mix", builder = "sah", integrator = "whitted", csv_path;
     std::optional<int> sphere_count, width, height, spp;
     cli.add_option("scene", scene_name, "scene file, or the name of one in scenes/ (default: original)");
-    cli.add_option("--spheres", sphere_count, "count of the scene's random spheres")->check(CLI::Range(0, max_random_spheres));
+    cli.add_option("--spheres", sphere_count, "count of the scene's random spheres")
+        ->check(CLI::Range(0, max_random_spheres));
     cli.add_option("--width", width, "image width in pixels")->check(CLI::Range(1, 16384));
     cli.add_option("--height", height, "image height in pixels")->check(CLI::Range(1, 16384));
     cli.add_option("--spp", spp, "samples per pixel")->check(CLI::Range(1, 65536));
@@ -93,7 +95,8 @@ int main(int argc, char** argv) try {
         ->check(CLI::IsMember(all_names<Structure>()));
     cli.add_option("--bvh", builder, "our builder: " + name_list<BvhBuilder>() + " (default sah)")
         ->check(CLI::IsMember(all_names<BvhBuilder>()));
-    cli.add_option("--integrator", integrator, "the render whose rays are recorded: " + name_list<IntegratorKind>() + " (default whitted)")
+    cli.add_option("--integrator", integrator,
+                   "the render whose rays are recorded: " + name_list<IntegratorKind>() + " (default whitted)")
         ->check(CLI::IsMember(all_names<IntegratorKind>()));
     cli.add_option("--csv", csv_path, "also write the figures to this CSV file");
     cli.add_option("--embree-tnear", embree_tnear_scale,
@@ -130,7 +133,8 @@ int main(int argc, char** argv) try {
     std::vector<LoggedRay> camera_rays, all_rays;
     for (int y = 0; y < scene.render.height; ++y)
         for (int x = 0; x < scene.render.width; ++x)
-            for (int s = 0; s < scene.render.spp; ++s) camera_rays.push_back({camera_ray(scene.render, camera, x, y, s), INFINITY, false});
+            for (int s = 0; s < scene.render.spp; ++s)
+                camera_rays.push_back({camera_ray(scene.render, camera, x, y, s), INFINITY, false});
     all_rays.reserve(camera_rays.size() * 4);
     scene.aggregate().log_rays(&all_rays);
     render(scene, scene.render);
@@ -159,8 +163,8 @@ int main(int argc, char** argv) try {
         const auto eb0 = Clock::now();
         RTCScene es = rtcNewScene(device);
         RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_SPHERE_POINT);
-        auto* vb = static_cast<float*>(
-            rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4, 4 * sizeof(float), spheres.size() / 4));
+        auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4,
+                                                               4 * sizeof(float), spheres.size() / 4));
         std::copy(spheres.begin(), spheres.end(), vb);
         rtcCommitGeometry(geom);
         rtcAttachGeometry(es, geom);
@@ -191,14 +195,14 @@ int main(int argc, char** argv) try {
         RTCIntersectContext ctx;
         rtcInitIntersectContext(&ctx);
         if (r.shadow) {
-            RTCRay ray{r.ray.origin.x, r.ray.origin.y, r.ray.origin.z, embree_tnear(r.ray), r.ray.dir.x, r.ray.dir.y, r.ray.dir.z, 0.0f,
-                       r.tmax, 0xffffffffu, 0, 0};
+            RTCRay ray{r.ray.origin.x, r.ray.origin.y, r.ray.origin.z, embree_tnear(r.ray), r.ray.dir.x, r.ray.dir.y,
+                       r.ray.dir.z,    0.0f,           r.tmax,         0xffffffffu,         0,           0};
             rtcOccluded1(escene, &ctx, &ray);
             out = {ray.tfar < 0.0f, 0.0f, 0};
         } else {
             RTCRayHit rh{};
-            rh.ray = {r.ray.origin.x, r.ray.origin.y, r.ray.origin.z, embree_tnear(r.ray), r.ray.dir.x, r.ray.dir.y, r.ray.dir.z, 0.0f,
-                      r.tmax, 0xffffffffu, 0, 0};
+            rh.ray = {r.ray.origin.x, r.ray.origin.y, r.ray.origin.z, embree_tnear(r.ray), r.ray.dir.x, r.ray.dir.y,
+                      r.ray.dir.z,    0.0f,           r.tmax,         0xffffffffu,         0,           0};
             rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
             rtcIntersect1(escene, &ctx, &rh);
             out = {rh.hit.geomID != RTC_INVALID_GEOMETRY_ID, rh.ray.tfar, rh.hit.primID};
@@ -258,20 +262,24 @@ int main(int argc, char** argv) try {
     const int all_threads = int(std::max(1u, std::thread::hardware_concurrency()));
     std::FILE* csv = nullptr;
     if (const std::string& path = csv_path; !path.empty()) {
-        const char* header = "n,structure,builder,rays_kind,rays,threads,ours_mrays,embree_mrays,ratio,disagree_hit,disagree_object,"
-                             "max_rel_t_diff,our_build_ms,embree_build_ms,ours4_mrays,embree8_mrays,ratio_packets,"
-                             "ours4_equals_ours,embree_build1_ms,disagree_packets,embree_tnear";
+        const char* header =
+            "n,structure,builder,rays_kind,rays,threads,ours_mrays,embree_mrays,ratio,disagree_hit,disagree_object,"
+            "max_rel_t_diff,our_build_ms,embree_build_ms,ours4_mrays,embree8_mrays,ratio_packets,"
+            "ours4_equals_ours,embree_build1_ms,disagree_packets,embree_tnear";
         std::string first_line;
         const bool fresh = !std::getline(std::ifstream(path) >> std::ws, first_line);
         if (!fresh && first_line != header)
-            throw std::runtime_error(path + " has other columns than this rtpeer writes (an older one's): give another --csv");
+            throw std::runtime_error(path +
+                                     " has other columns than this rtpeer writes (an older one's): give another --csv");
         csv = std::fopen(path.c_str(), "a");
         if (!csv) throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
         if (fresh) std::fprintf(csv, "%s\n", header);
     }
-    std::printf("scene %s: %zu spheres; our build (%s/%s) %.3f ms on 1 thread, %.3f ms on %d; Embree build %.3f ms on 1 thread, %.3f ms on %d\n",
-                scene_path.c_str(), spheres.size() / 4, mode.c_str(), builder.c_str(), our_build_ms, our_build_all_ms, all_threads,
-                embree_build1_ms, embree_build_ms, all_threads);
+    std::printf(
+        "scene %s: %zu spheres; our build (%s/%s) %.3f ms on 1 thread, %.3f ms on %d; Embree build %.3f ms on 1 "
+        "thread, %.3f ms on %d\n",
+        scene_path.c_str(), spheres.size() / 4, mode.c_str(), builder.c_str(), our_build_ms, our_build_all_ms,
+        all_threads, embree_build1_ms, embree_build_ms, all_threads);
     // Progress on stderr, a line per phase with the time left: each phase's
     // work counted as its rays x traces / threads, the seconds per unit so far.
     double work_total = 0.0, work_done = 0.0;
@@ -287,9 +295,12 @@ int main(int argc, char** argv) try {
         std::vector<Result> a(set->size()), b(set->size()), a4(set->size()), b8(set->size());
         for (int threads : {1, all_threads}) {
             const double elapsed = std::chrono::duration<double>(Clock::now() - traced0).count();
-            std::fprintf(stderr, "rtpeer: [%d/6] %s rays on %d thread%s; %.0f s so far, ", ++phase, kind, threads, threads == 1 ? "" : "s", elapsed);
-            if (work_done > 0.0) std::fprintf(stderr, "about %.0f s left\n", elapsed / work_done * (work_total - work_done));
-            else std::fprintf(stderr, "time left known after this phase\n");
+            std::fprintf(stderr, "rtpeer: [%d/6] %s rays on %d thread%s; %.0f s so far, ", ++phase, kind, threads,
+                         threads == 1 ? "" : "s", elapsed);
+            if (work_done > 0.0)
+                std::fprintf(stderr, "about %.0f s left\n", elapsed / work_done * (work_total - work_done));
+            else
+                std::fprintf(stderr, "time left known after this phase\n");
             work_done += double(set->size()) * (packets ? 4 : 2) / threads;
             // Best of two runs each, alternating, to damp the noise of a shared machine.
             double ta = 1e30, tb = 1e30, ta4 = 1e30, tb8 = 1e30;
@@ -297,14 +308,18 @@ int main(int argc, char** argv) try {
                 ta = std::min(ta, parallel(set->size(), threads, [&](std::size_t i) { ours((*set)[i], a[i]); }));
                 tb = std::min(tb, parallel(set->size(), threads, [&](std::size_t i) { embree((*set)[i], b[i]); }));
                 if (!packets) continue;
-                ta4 = std::min(ta4, parallel((set->size() + 3) / 4, threads, [&](std::size_t g) { ours4(*set, g, a4); }));
-                tb8 = std::min(tb8, parallel((set->size() + 7) / 8, threads, [&](std::size_t g) { embree8(*set, g, b8); }));
+                ta4 =
+                    std::min(ta4, parallel((set->size() + 3) / 4, threads, [&](std::size_t g) { ours4(*set, g, a4); }));
+                tb8 = std::min(tb8,
+                               parallel((set->size() + 7) / 8, threads, [&](std::size_t g) { embree8(*set, g, b8); }));
             }
-            std::size_t bad_hit = 0, bad_obj = 0, only_ours = 0, packet_differs = 0, embree8_differs = 0, packets_disagree = 0;
+            std::size_t bad_hit = 0, bad_obj = 0, only_ours = 0, packet_differs = 0, embree8_differs = 0,
+                        packets_disagree = 0;
             double max_rel = 0.0;
             for (std::size_t i = 0; i < set->size(); ++i) {
                 if (packets) {
-                    packet_differs += a4[i].hit != a[i].hit || a4[i].id != a[i].id || std::memcmp(&a4[i].t, &a[i].t, sizeof(float)) != 0;
+                    packet_differs += a4[i].hit != a[i].hit || a4[i].id != a[i].id ||
+                                      std::memcmp(&a4[i].t, &a[i].t, sizeof(float)) != 0;
                     embree8_differs += b8[i].hit != b[i].hit;
                     packets_disagree += a4[i].hit != b8[i].hit;
                 }
@@ -314,8 +329,10 @@ int main(int argc, char** argv) try {
                     continue;
                 }
                 if (!a[i].hit || (*set)[i].shadow) continue;
-                if (a[i].id != b[i].id) ++bad_obj;
-                else max_rel = std::max(max_rel, double(std::abs(a[i].t - b[i].t) / a[i].t));
+                if (a[i].id != b[i].id)
+                    ++bad_obj;
+                else
+                    max_rel = std::max(max_rel, double(std::abs(a[i].t - b[i].t) / a[i].t));
             }
             // Where Embree alone sees a blocker: its closest hit along that shadow ray.
             std::size_t self_hits = 0;
@@ -325,37 +342,49 @@ int main(int argc, char** argv) try {
                 embree({(*set)[i].ray, (*set)[i].tmax, false}, c);
                 self_hits += c.hit && c.t < 1.0f && spheres[4 * std::size_t(c.id) + 3] >= 1e4f;
             }
-            if (self_hits) std::printf("       (%zu of Embree's extra blockers are huge spheres less than 1 unit from the ray's origin)\n", self_hits);
+            if (self_hits)
+                std::printf(
+                    "       (%zu of Embree's extra blockers are huge spheres less than 1 unit from the ray's origin)\n",
+                    self_hits);
             const double ma = double(set->size()) / ta / 1e6, mb = double(set->size()) / tb / 1e6;
             const double share = double(bad_hit + bad_obj) / double(std::max<std::size_t>(1, set->size()));
-            std::printf("%-6s rays %9zu, %d thread%s: ours %7.2f Mrays/s, Embree %7.2f Mrays/s, ours/Embree %.2f, disagreement %.3f %%; "
-                        "%zu hit/miss (%zu hit by ours only), %zu object, max relative t difference %.1e\n",
-                        kind, set->size(), threads, threads == 1 ? " " : "s", ma, mb, ma / mb, 100.0 * share, bad_hit, only_ours, bad_obj,
-                        max_rel);
+            std::printf(
+                "%-6s rays %9zu, %d thread%s: ours %7.2f Mrays/s, Embree %7.2f Mrays/s, ours/Embree %.2f, disagreement "
+                "%.3f %%; "
+                "%zu hit/miss (%zu hit by ours only), %zu object, max relative t difference %.1e\n",
+                kind, set->size(), threads, threads == 1 ? " " : "s", ma, mb, ma / mb, 100.0 * share, bad_hit,
+                only_ours, bad_obj, max_rel);
             if (share > worst) worst = share, worst_line = std::string(kind) + " rays, one at a time";
             double ma4 = 0.0, mb8 = 0.0;
             if (packets) {
                 ma4 = double(set->size()) / ta4 / 1e6, mb8 = double(set->size()) / tb8 / 1e6;
                 const double pshare = double(packets_disagree) / double(std::max<std::size_t>(1, set->size()));
-                std::printf("       packets  %d thread%s: ours x4 %7.2f Mrays/s, Embree x8 %7.2f Mrays/s, ours/Embree %.2f, disagreement %.3f %%; "
-                            "our packets %s our single rays (%zu differ), Embree's x8 and x1 differ in %zu hit/miss\n",
-                            threads, threads == 1 ? " " : "s", ma4, mb8, ma4 / mb8, 100.0 * pshare,
-                            packet_differs == 0 ? "equal" : "DIFFER from", packet_differs, embree8_differs);
+                std::printf(
+                    "       packets  %d thread%s: ours x4 %7.2f Mrays/s, Embree x8 %7.2f Mrays/s, ours/Embree %.2f, "
+                    "disagreement %.3f %%; "
+                    "our packets %s our single rays (%zu differ), Embree's x8 and x1 differ in %zu hit/miss\n",
+                    threads, threads == 1 ? " " : "s", ma4, mb8, ma4 / mb8, 100.0 * pshare,
+                    packet_differs == 0 ? "equal" : "DIFFER from", packet_differs, embree8_differs);
                 if (pshare > worst) worst = pshare, worst_line = std::string(kind) + " rays in packets";
             }
             if (csv)
-                std::fprintf(csv, "%zu,%s,%s,%s,%zu,%d,%.3f,%.3f,%.4f,%zu,%zu,%.3e,%.4f,%.4f,%.3f,%.3f,%.4f,%d,%.4f,%zu,%g\n",
-                             scene.generated_count(), mode.c_str(), builder.c_str(), kind, set->size(), threads, ma, mb, ma / mb,
-                             bad_hit, bad_obj, max_rel, our_build_ms, embree_build_ms, ma4, mb8, packets ? ma4 / mb8 : 0.0,
-                             packets ? int(packet_differs == 0) : -1, embree_build1_ms, packets_disagree, double(embree_tnear_scale));
+                std::fprintf(
+                    csv, "%zu,%s,%s,%s,%zu,%d,%.3f,%.3f,%.4f,%zu,%zu,%.3e,%.4f,%.4f,%.3f,%.3f,%.4f,%d,%.4f,%zu,%g\n",
+                    scene.generated_count(), mode.c_str(), builder.c_str(), kind, set->size(), threads, ma, mb, ma / mb,
+                    bad_hit, bad_obj, max_rel, our_build_ms, embree_build_ms, ma4, mb8, packets ? ma4 / mb8 : 0.0,
+                    packets ? int(packet_differs == 0) : -1, embree_build1_ms, packets_disagree,
+                    double(embree_tnear_scale));
         }
     }
     if (csv) std::fclose(csv);
     rtcReleaseScene(escene);
     rtcReleaseDevice(device);
     if (worst > max_disagreement) {
-        std::fprintf(stderr, "rtpeer: ours and Embree disagree on %.2f %% of the %s (more than %.0f %%): the two did different work, "
-                             "so these ratios do not compare them\n", 100.0 * worst, worst_line.c_str(), 100.0 * max_disagreement);
+        std::fprintf(
+            stderr,
+            "rtpeer: ours and Embree disagree on %.2f %% of the %s (more than %.0f %%): the two did different work, "
+            "so these ratios do not compare them\n",
+            100.0 * worst, worst_line.c_str(), 100.0 * max_disagreement);
         return 3;
     }
     return 0;

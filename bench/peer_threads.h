@@ -26,7 +26,8 @@ double parallel(std::size_t n, int threads, F f) {
     for (int k = 0; k < threads; ++k)
         pool.emplace_back([&, k] {
             set_ftz();
-            const std::size_t a = n * std::size_t(k) / std::size_t(threads), b = n * std::size_t(k + 1) / std::size_t(threads);
+            const std::size_t a = n * std::size_t(k) / std::size_t(threads),
+                              b = n * std::size_t(k + 1) / std::size_t(threads);
             for (std::size_t i = a; i < b; ++i) f(i);
         });
     for (auto& t : pool) t.join();

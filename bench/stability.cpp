@@ -41,8 +41,8 @@
 //                 against ours (padded boxes, far distances widened, bvh/bvh.h).
 #include <algorithm>
 #include <bit>
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <random>
 #include <vector>
@@ -50,12 +50,12 @@
 #include <CLI/CLI.hpp>
 #include <glm/geometric.hpp>
 
-#include "math/aabb.h"
 #include "bvh/bvh.h"
+#include "geometry/sphere.h"
 #include "integrators/dielectric.h"
+#include "math/aabb.h"
 #include "math/offset.h"
 #include "math/ray.h"
-#include "geometry/sphere.h"
 
 using namespace rt;
 
@@ -111,7 +111,9 @@ bool naive_refract(const glm::vec3& uv, const glm::vec3& n, float eta, glm::vec3
     return true;
 }
 
-bool ours_sphere(const glm::vec3& c, float r, const Ray& ray, float& t) { return intersect_sphere(c, r, ray, INFINITY, t); }
+bool ours_sphere(const glm::vec3& c, float r, const Ray& ray, float& t) {
+    return intersect_sphere(c, r, ray, INFINITY, t);
+}
 
 }  // namespace
 
@@ -166,12 +168,14 @@ int main(int argc, char** argv) {
             // Schlick with the incident cosine; 1 where Snell has no solution.
             float schlick = 1.0f;
             if (eta * eta * (1.0f - cos_i * cos_i) < 1.0f) {
-                const float r0 = ((1.0f - 1.0f / eta) / (1.0f + 1.0f / eta)) * ((1.0f - 1.0f / eta) / (1.0f + 1.0f / eta));
+                const float r0 =
+                    ((1.0f - 1.0f / eta) / (1.0f + 1.0f / eta)) * ((1.0f - 1.0f / eta) / (1.0f + 1.0f / eta));
                 schlick = r0 + (1.0f - r0) * std::pow(1.0f - cos_i, 5.0f);
             }
             std::printf("fresnel,%g,%g,Schlick (incident cosine),%.4g,,\n", deg10 / 10.0, double(eta),
                         double(std::fabs((long double)schlick - exact)));
-            std::printf("fresnel,%g,%g,ours,%.4g,,\n", deg10 / 10.0, double(eta), double(std::fabs((long double)ours - exact)));
+            std::printf("fresnel,%g,%g,ours,%.4g,,\n", deg10 / 10.0, double(eta),
+                        double(std::fabs((long double)ours - exact)));
         }
     }
 
@@ -183,7 +187,8 @@ int main(int argc, char** argv) {
             const float dist = std::pow(10.0f, float(e) / 2.0f);  // 1 to 1e8
             int hits = 0, naive_miss = 0, ours_miss = 0;
             for (int i = 0; i < rays; ++i) {
-                const glm::vec3 from = glm::normalize(glm::vec3(u(rng), u(rng), u(rng)) + glm::vec3(1e-3f)) * (dist + 2.0f);
+                const glm::vec3 from =
+                    glm::normalize(glm::vec3(u(rng), u(rng), u(rng)) + glm::vec3(1e-3f)) * (dist + 2.0f);
                 // Aimed at a point near the sphere's silhouette, where box and sphere nearly touch.
                 const glm::vec3 at = glm::normalize(glm::vec3(u(rng), u(rng), u(rng)) + glm::vec3(1e-3f)) * 0.999f;
                 const Ray ray{from, glm::normalize(at - from)};
@@ -217,11 +222,13 @@ int main(int argc, char** argv) {
                 // The angle within `below` of the limit, the plane of incidence turned at random.
                 const long double th = limit - below * (0.5L + 0.5L * (long double)u(rng));
                 const glm::vec3 nrm = glm::normalize(glm::vec3(u(rng), u(rng), u(rng)) + glm::vec3(1e-3f));
-                glm::vec3 tangent = glm::normalize(glm::cross(nrm, glm::normalize(glm::vec3(u(rng), u(rng), u(rng)) + glm::vec3(1e-3f))));
+                glm::vec3 tangent = glm::normalize(
+                    glm::cross(nrm, glm::normalize(glm::vec3(u(rng), u(rng), u(rng)) + glm::vec3(1e-3f))));
                 const glm::vec3 d = glm::normalize(float(std::sin(th)) * tangent - float(std::cos(th)) * nrm);
                 // The exact refraction of these float d and n.
                 const long double dx = d.x, dy = d.y, dz = d.z, nx = nrm.x, ny = nrm.y, nz = nrm.z;
-                const long double dl = std::sqrt(dx * dx + dy * dy + dz * dz), nl = std::sqrt(nx * nx + ny * ny + nz * nz);
+                const long double dl = std::sqrt(dx * dx + dy * dy + dz * dz),
+                                  nl = std::sqrt(nx * nx + ny * ny + nz * nz);
                 const long double ci = -(dx * nx + dy * ny + dz * nz) / (dl * nl);
                 const long double s2 = (long double)eta * eta * (1.0L - ci * ci);
                 if (!(ci > 0)) continue;
@@ -242,7 +249,8 @@ int main(int argc, char** argv) {
                         continue;
                     }
                     if (!ok) continue;
-                    const long double tl = std::sqrt((long double)t.x * t.x + (long double)t.y * t.y + (long double)t.z * t.z);
+                    const long double tl =
+                        std::sqrt((long double)t.x * t.x + (long double)t.y * t.y + (long double)t.z * t.z);
                     const long double c = (t.x * ex + t.y * ey + t.z * ez) / tl;
                     const double ang = double(std::atan2(std::sqrt(std::fmax(0.0L, 1.0L - c * c)), c));
                     worst[m] = std::max(worst[m], std::isfinite(ang) ? ang : 1e9);
@@ -253,8 +261,8 @@ int main(int argc, char** argv) {
             for (int m = 0; m < 2; ++m) {
                 const char* method = m == 0 ? "Ray Tracing in One Weekend" : "ours";
                 const char* where = side == 0 ? "critical" : "grazing";
-                std::printf("refract_%s,%g,%g,%s,%.4g,%.4g,%.4g\n", where, std::pow(10.0, e), double(eta), method, worst[m],
-                            worst_len[m], double(wrong_tir[m]) / n);
+                std::printf("refract_%s,%g,%g,%s,%.4g,%.4g,%.4g\n", where, std::pow(10.0, e), double(eta), method,
+                            worst[m], worst_len[m], double(wrong_tir[m]) / n);
             }
         }
     }
@@ -271,20 +279,27 @@ int main(int argc, char** argv) {
             const char* name;
             const Aabb* box;
         };
-        const Situation cases[] = {{"axis-parallel: inside the slabs", &cube},
-                                   {"axis-parallel: in a face plane", &cube},
-                                   {"-0 and +0 components: in a face plane", &cube},
-                                   {"starting on a face", &cube},
-                                   {"zero-thickness box: crossing it", &flat},
-                                   {"zero-thickness box: in its plane", &flat}};
+        const Situation cases[] = {
+            {"axis-parallel: inside the slabs", &cube},       {"axis-parallel: in a face plane", &cube},
+            {"-0 and +0 components: in a face plane", &cube}, {"starting on a face", &cube},
+            {"zero-thickness box: crossing it", &flat},       {"zero-thickness box: in its plane", &flat}};
         for (int k = 0; k < 6; ++k) {
             int naive_miss = 0, ours_miss = 0;
             for (int i = 0; i < rays; ++i) {
                 glm::vec3 o, d;
                 switch (k) {
-                    case 0: o = {u(rng), u(rng), -5.0f}; d = {0.0f, 0.0f, 1.0f}; break;
-                    case 1: o = {pick(1.0f), u(rng), -5.0f}; d = {0.0f, 0.0f, 1.0f}; break;
-                    case 2: o = {pick(1.0f), pick(1.0f), pick(5.0f)}; d = {pick(0.0f), pick(0.0f), o.z > 0 ? -1.0f : 1.0f}; break;
+                    case 0:
+                        o = {u(rng), u(rng), -5.0f};
+                        d = {0.0f, 0.0f, 1.0f};
+                        break;
+                    case 1:
+                        o = {pick(1.0f), u(rng), -5.0f};
+                        d = {0.0f, 0.0f, 1.0f};
+                        break;
+                    case 2:
+                        o = {pick(1.0f), pick(1.0f), pick(5.0f)};
+                        d = {pick(0.0f), pick(0.0f), o.z > 0 ? -1.0f : 1.0f};
+                        break;
                     case 3: {
                         o = {pick(1.0f), u(rng), u(rng)};
                         d = glm::normalize(glm::vec3(u(rng), u(rng), u(rng)) + glm::vec3(1e-3f));
@@ -307,7 +322,9 @@ int main(int argc, char** argv) {
                 // The same situation about each axis in turn (the plain test's
                 // min/max order treats a NaN slab differently on each).
                 const int shift = i % 3;
-                auto turn = [shift](glm::vec3 v) { return glm::vec3(v[shift], v[(shift + 1) % 3], v[(shift + 2) % 3]); };
+                auto turn = [shift](glm::vec3 v) {
+                    return glm::vec3(v[shift], v[(shift + 1) % 3], v[(shift + 2) % 3]);
+                };
                 const Aabb box{turn(cases[k].box->lo), turn(cases[k].box->hi)};
                 o = turn(o);
                 d = turn(d);
@@ -324,10 +341,11 @@ int main(int argc, char** argv) {
     for (float far : {0.0f, 1e3f}) {
         for (int e = -8; e <= 12; ++e) {
             const float s = std::pow(10.0f, float(e) / 2.0f);  // 1e-4 to 1e6
-            const glm::vec3 c(far * s, 0.5f * s, 0.0f);          // the centre `far` radii from the origin
-            const float shell = s * 1.001f;                      // a thin gap of 1e-3 s outside the surface
+            const glm::vec3 c(far * s, 0.5f * s, 0.0f);        // the centre `far` radii from the origin
+            const float shell = s * 1.001f;                    // a thin gap of 1e-3 s outside the surface
             int acne[3] = {0, 0, 0}, leak[3] = {0, 0, 0}, n = 0;
-            double thinnest[3] = {0, 0, 0};  // the largest step off the surface, in ulps of the point's largest coordinate
+            double thinnest[3] = {0, 0,
+                                  0};  // the largest step off the surface, in ulps of the point's largest coordinate
             for (int i = 0; i < rays; ++i) {
                 const glm::vec3 nrm = glm::normalize(glm::vec3(u(rng), u(rng), u(rng)) + glm::vec3(1e-3f));
                 // A hit as the renderer makes it: a ray from outside toward c + s n, and its surface point.

@@ -6,8 +6,8 @@
 #include <string>
 
 #include "integrators/whitted.h"
-#include "render/render.h"
 #include "io/scene_loader.h"
+#include "render/render.h"
 
 namespace rt::test {
 
@@ -25,7 +25,9 @@ inline glm::vec3 radiance(const Scene& s, const RenderParams& params, const Ray&
     if (out) *out = st;
     return L;
 }
-inline glm::vec3 radiance(const Scene& s, const Ray& r, RayStats* out = nullptr) { return radiance(s, s.render, r, out); }
+inline glm::vec3 radiance(const Scene& s, const Ray& r, RayStats* out = nullptr) {
+    return radiance(s, s.render, r, out);
+}
 
 // A whole file as text, bytes as they are (empty when it is missing).
 inline std::string read_text(const std::filesystem::path& p) {

@@ -12,10 +12,10 @@
 
 #include <gtest/gtest.h>
 #ifndef _WIN32
-#include <csignal>
 #include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <csignal>
 #endif
 
 #include "helpers.h"
@@ -30,13 +30,13 @@ struct Result {
 };
 
 inline fs::path temp_dir() {
-    const fs::path d = fs::temp_directory_path() / ("rt_app_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-                                                    ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    const fs::path d = fs::temp_directory_path() /
+                       ("rt_app_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
+                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(d);
     fs::create_directories(d);
     return d;
 }
-
 
 // The program under test: this build's, or RT_APP's (to run these tests
 // against another build, an older one included).
@@ -46,8 +46,8 @@ inline std::string app_path() {
 }
 
 inline Result run(const std::string& args, const fs::path& dir, const std::string& prefix = "") {
-    const std::string cmd = prefix + "\"" + app_path() + "\" " + args + " >\"" + (dir / "out.txt").string() + "\" 2>\"" +
-                            (dir / "err.txt").string() + "\"";
+    const std::string cmd = prefix + "\"" + app_path() + "\" " + args + " >\"" + (dir / "out.txt").string() +
+                            "\" 2>\"" + (dir / "err.txt").string() + "\"";
     const int rc = std::system(cmd.c_str());
 #ifdef _WIN32
     const int status = rc;

@@ -20,8 +20,8 @@ namespace {
 namespace fs = std::filesystem;
 
 // Lowest first. A folder may include itself and those before it.
-const std::vector<std::string> layers = {"base",      "math",        "bvh",    "geometry", "sampling",
-                                         "scene",     "integrators", "render", "io"};
+const std::vector<std::string> layers = {"base",  "math",        "bvh",    "geometry", "sampling",
+                                         "scene", "integrators", "render", "io"};
 
 int layer_of(const std::string& folder) {
     const auto it = std::find(layers.begin(), layers.end(), folder);
@@ -52,10 +52,14 @@ std::vector<std::string> breaches(const Sources& files) {
                 continue;
             }
             const int theirs = layer_of(target.substr(0, slash));
-            if (theirs < 0) out.push_back(path + " includes " + target + ", which is in no layer of the core");
-            else if (theirs > own) out.push_back(path + " includes " + target + ", a layer above its own");
-            if (files.count(target)) edges[path].push_back(target);
-            else out.push_back(path + " includes " + target + ", which does not exist");
+            if (theirs < 0)
+                out.push_back(path + " includes " + target + ", which is in no layer of the core");
+            else if (theirs > own)
+                out.push_back(path + " includes " + target + ", a layer above its own");
+            if (files.count(target))
+                edges[path].push_back(target);
+            else
+                out.push_back(path + " includes " + target + ", which does not exist");
         }
     }
     // Cycles, by depth-first search: a file met again while still open.
@@ -101,7 +105,8 @@ TEST(Layers, EveryCoreIncludeRunsDownward) {
     ASSERT_GT(files.size(), 40u) << "the core was not found under " << rt::test::source_path("Raytracer/core");
     std::set<std::string> seen;
     for (const auto& entry : files) seen.insert(entry.first.substr(0, entry.first.find('/')));
-    EXPECT_EQ(seen, std::set<std::string>(layers.begin(), layers.end())) << "every layer has files, and only layers are folders";
+    EXPECT_EQ(seen, std::set<std::string>(layers.begin(), layers.end()))
+        << "every layer has files, and only layers are folders";
     const std::vector<std::string> found = breaches(files);
     std::string all;
     for (const std::string& b : found) all += "  " + b + "\n";
@@ -111,14 +116,15 @@ TEST(Layers, EveryCoreIncludeRunsDownward) {
 // The checker itself finds each kind of breach (so the test above could fail).
 TEST(Layers, TheCheckFindsEachKindOfBreach) {
     const Sources bad = {
-        {"base/a.h", "#include \"scene/s.h\"\n"},             // upward
-        {"scene/s.h", "#include \"scene/t.h\"\n"},            // cycle s -> t -> s
+        {"base/a.h", "#include \"scene/s.h\"\n"},   // upward
+        {"scene/s.h", "#include \"scene/t.h\"\n"},  // cycle s -> t -> s
         {"scene/t.h", "#include \"scene/s.h\"\n#include <SFML/Window.hpp>\n"},
         {"math/m.h", "#include \"m2.h\"\n#include \"app/window.h\"\n"},  // no folder; not a layer
     };
     const std::vector<std::string> found = breaches(bad);
     auto has = [&](const std::string& part) {
-        return std::any_of(found.begin(), found.end(), [&](const std::string& b) { return b.find(part) != std::string::npos; });
+        return std::any_of(found.begin(), found.end(),
+                           [&](const std::string& b) { return b.find(part) != std::string::npos; });
     };
     EXPECT_TRUE(has("base/a.h includes scene/s.h, a layer above its own"));
     EXPECT_TRUE(has("cycle: scene/s.h -> scene/t.h -> scene/s.h"));

@@ -49,8 +49,9 @@ void keep_gl_driver_loaded() {
         [](dl_phdr_info* info, std::size_t, void*) {
             const char* name = info->dlpi_name;
             // Mesa's driver and what it loads (its LLVM, gallium and glapi).
-            if (name && (std::strstr(name, "_dri.so") || std::strstr(name, "libGLX_mesa") || std::strstr(name, "libgallium") ||
-                         std::strstr(name, "libLLVM") || std::strstr(name, "libglapi")))
+            if (name &&
+                (std::strstr(name, "_dri.so") || std::strstr(name, "libGLX_mesa") || std::strstr(name, "libgallium") ||
+                 std::strstr(name, "libLLVM") || std::strstr(name, "libglapi")))
                 dlopen(name, RTLD_NOW | RTLD_NOLOAD | RTLD_NODELETE);  // adds the flag; the handle is not needed
             return 0;
         },

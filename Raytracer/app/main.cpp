@@ -14,13 +14,13 @@
 #include <unistd.h>
 #endif
 
-#include "render/adaptive.h"
-#include "io/atomic_file.h"
 #include "base/error.h"
-#include "scene/memory_estimate.h"
-#include "options.h"
-#include "render/render.h"
+#include "io/atomic_file.h"
 #include "io/scene_loader.h"
+#include "options.h"
+#include "render/adaptive.h"
+#include "render/render.h"
+#include "scene/memory_estimate.h"
 #include "scene_text.h"
 #include "signals.h"
 #include "slices.h"
@@ -36,9 +36,12 @@ double ms_since(Clock::time_point t) { return std::chrono::duration<double, std:
 
 std::string si(double v) {
     char buf[32];
-    if (v >= 1e9) std::snprintf(buf, sizeof buf, "%.3f G", v / 1e9);
-    else if (v >= 1e6) std::snprintf(buf, sizeof buf, "%.3f M", v / 1e6);
-    else std::snprintf(buf, sizeof buf, "%.0f", v);
+    if (v >= 1e9)
+        std::snprintf(buf, sizeof buf, "%.3f G", v / 1e9);
+    else if (v >= 1e6)
+        std::snprintf(buf, sizeof buf, "%.3f M", v / 1e6);
+    else
+        std::snprintf(buf, sizeof buf, "%.0f", v);
     return buf;
 }
 
@@ -76,7 +79,9 @@ public:
         shown_ = true;
         const double elapsed = std::chrono::duration<double>(now - start_).count();
         const double left = elapsed * (tiles_ - done) / done;
-        std::fprintf(stderr, terminal_ ? "\rrendering %3d%%  %6.1f s elapsed, about %6.1f s left " : "rendering %d%%, %.1f s elapsed, about %.1f s left\n",
+        std::fprintf(stderr,
+                     terminal_ ? "\rrendering %3d%%  %6.1f s elapsed, about %6.1f s left "
+                               : "rendering %d%%, %.1f s elapsed, about %.1f s left\n",
                      100 * done / tiles_, elapsed, left);
         std::fflush(stderr);
     }
@@ -113,11 +118,12 @@ const char* instruction_set() {
 
 // The --stats block, and one "raw" line of exact figures for scripts
 // (bench/sweep.py and bench/scale.py read it).
-void print_stats(const rt::Scene& scene, const rt::RenderSettings& rs, const rt::RayStats& s, double seconds, double load_ms,
-                 double build_ms, const std::vector<std::uint32_t>& samples = {}) {
+void print_stats(const rt::Scene& scene, const rt::RenderSettings& rs, const rt::RayStats& s, double seconds,
+                 double load_ms, double build_ms, const std::vector<std::uint32_t>& samples = {}) {
     const int threads = rs.threads > 0 ? rs.threads : int(std::max(1u, std::thread::hardware_concurrency()));
-    std::printf("scene          %s: %zu objects (%zu random spheres), %zu point lights, %zu area lights\n", scene.name.c_str(),
-                scene.aggregate().primitive_count(), scene.generated_count(), scene.lights.size(), scene.area_lights.size());
+    std::printf("scene          %s: %zu objects (%zu random spheres), %zu point lights, %zu area lights\n",
+                scene.name.c_str(), scene.aggregate().primitive_count(), scene.generated_count(), scene.lights.size(),
+                scene.area_lights.size());
     // The integrator's depth is on its own line below (Whitted's mirror and
     // glass depth, or the path tracer's bounces).
     std::printf("image          %d x %d, %d spp (%s sampler), seed %llu, %s camera\n", rs.width, rs.height, rs.spp,
@@ -130,17 +136,19 @@ void print_stats(const rt::Scene& scene, const rt::RenderSettings& rs, const rt:
             bytes += m->memory_bytes();
         }
         const std::size_t instances = scene.mesh_instances();
-        std::printf("meshes         %zu file%s, %zu instance%s: %zu triangles, %zu vertices, %.1f MB (triangles, their BVH), %.1f KB of instances\n",
-                    meshes.size(), meshes.size() == 1 ? "" : "s", instances, instances == 1 ? "" : "s", triangles, vertices,
-                    double(bytes) / 1e6, double(instances * sizeof(rt::MeshInstance)) / 1e3);
+        std::printf(
+            "meshes         %zu file%s, %zu instance%s: %zu triangles, %zu vertices, %.1f MB (triangles, their BVH), "
+            "%.1f KB of instances\n",
+            meshes.size(), meshes.size() == 1 ? "" : "s", instances, instances == 1 ? "" : "s", triangles, vertices,
+            double(bytes) / 1e6, double(instances * sizeof(rt::MeshInstance)) / 1e3);
         // Each file's size and where its instances are: a model's units and
         // origin are whatever its author chose (the bunny is 0.16 tall).
         for (const rt::Scene::MeshPlacement& p : scene.mesh_placements())
             std::printf("mesh           %s\n", rt::app::mesh_bounds_text(p).c_str());
     }
     if (!scene.area_lights.empty())
-        std::printf("area lights    %d samples each, %s sampling, %s shadows\n", rs.light_samples, rt::name(rs.light_strategy),
-                    rs.transmissive_shadows ? "transmissive" : "opaque");
+        std::printf("area lights    %d samples each, %s sampling, %s shadows\n", rs.light_samples,
+                    rt::name(rs.light_strategy), rs.transmissive_shadows ? "transmissive" : "opaque");
     double mean_spp = rs.spp;
     if (!samples.empty()) {
         double sum = 0.0;
@@ -150,21 +158,28 @@ void print_stats(const rt::Scene& scene, const rt::RenderSettings& rs, const rt:
             early += n < std::uint32_t(rs.spp);
         }
         mean_spp = sum / double(samples.size());
-        std::printf("adaptive       noise %g: %.1f samples per pixel on average (%u to %u), %.1f %% of pixels stopped before %d\n",
-                    double(rs.noise), mean_spp, *std::min_element(samples.begin(), samples.end()),
-                    *std::max_element(samples.begin(), samples.end()), 100.0 * double(early) / double(samples.size()), rs.spp);
+        std::printf(
+            "adaptive       noise %g: %.1f samples per pixel on average (%u to %u), %.1f %% of pixels stopped before "
+            "%d\n",
+            double(rs.noise), mean_spp, *std::min_element(samples.begin(), samples.end()),
+            *std::max_element(samples.begin(), samples.end()), 100.0 * double(early) / double(samples.size()), rs.spp);
     }
     if (rs.integrator == rt::IntegratorKind::Path)
-        std::printf("integrator     path (at most %d bounces, roulette from bounce %d; reflection rays below count diffuse bounces too)\n",
-                    rs.max_bounces, rs.roulette_from);
+        std::printf(
+            "integrator     path (at most %d bounces, roulette from bounce %d; reflection rays below count diffuse "
+            "bounces too)\n",
+            rs.max_bounces, rs.roulette_from);
     else
         std::printf("integrator     whitted (mirror and glass depth %d)\n", rs.max_depth);
     std::printf("structure      %s", rt::name(rs.structure));
     if (rs.structure != rt::Structure::None)
-        std::printf(", %s builder, leaves <= %d, %zu nodes, depth %d, SAH cost %.2f, %zu objects direct, %.1f bytes/object",
-                    rt::name(rs.bvh.builder), rs.bvh.max_leaf,
-                    scene.aggregate().bvh().nodes().size(), scene.aggregate().bvh().depth(), scene.aggregate().bvh().sah_cost(rs.bvh.traversal_cost),
-                    scene.aggregate().direct_count(), double(scene.aggregate().structure_bytes()) / double(std::max<std::size_t>(1, scene.aggregate().primitive_count())));
+        std::printf(
+            ", %s builder, leaves <= %d, %zu nodes, depth %d, SAH cost %.2f, %zu objects direct, %.1f bytes/object",
+            rt::name(rs.bvh.builder), rs.bvh.max_leaf, scene.aggregate().bvh().nodes().size(),
+            scene.aggregate().bvh().depth(), scene.aggregate().bvh().sah_cost(rs.bvh.traversal_cost),
+            scene.aggregate().direct_count(),
+            double(scene.aggregate().structure_bytes()) /
+                double(std::max<std::size_t>(1, scene.aggregate().primitive_count())));
     std::printf("\n");
     std::printf("threads        %d (%s build, denormals %s)\n", threads, instruction_set(),
                 rs.flush_denormals ? "flushed to zero" : "kept");
@@ -172,9 +187,9 @@ void print_stats(const rt::Scene& scene, const rt::RenderSettings& rs, const rt:
     std::printf("build ms       %.3f\n", build_ms);
     std::printf("render ms      %.1f\n", seconds * 1e3);
     if (RT_STATS) {
-        std::printf("rays           %s (camera %s, shadow %s, reflection %s, refraction %s)\n", si(double(s.rays())).c_str(),
-                    si(double(s.camera)).c_str(), si(double(s.shadow)).c_str(), si(double(s.reflection)).c_str(),
-                    si(double(s.refraction)).c_str());
+        std::printf("rays           %s (camera %s, shadow %s, reflection %s, refraction %s)\n",
+                    si(double(s.rays())).c_str(), si(double(s.camera)).c_str(), si(double(s.shadow)).c_str(),
+                    si(double(s.reflection)).c_str(), si(double(s.refraction)).c_str());
         std::printf("box tests      %s\n", si(double(s.box_tests)).c_str());
         std::printf("object tests   %s\n", si(double(s.object_tests)).c_str());
         std::printf("Mrays/s        %.2f\n", double(s.rays()) / seconds / 1e6);
@@ -182,16 +197,18 @@ void print_stats(const rt::Scene& scene, const rt::RenderSettings& rs, const rt:
         std::printf("counters       compiled out (RT_STATS=OFF)\n");
     }
     // One line of exact figures for scripts (bench/sweep.py reads it).
-    std::printf("raw            objects=%zu random=%zu direct=%zu nodes=%zu depth=%d sah=%.4f structure_bytes=%zu "
-                "load_ms=%.4f build_ms=%.4f render_ms=%.3f camera=%llu shadow=%llu reflection=%llu refraction=%llu "
-                "box_tests=%llu object_tests=%llu threads=%d stats=%d peak_rss_kb=%llu isa=%s ftz=%d mean_spp=%.4f integrator=%s\n",
-                scene.aggregate().primitive_count(), scene.generated_count(), scene.aggregate().direct_count(), scene.aggregate().bvh().nodes().size(),
-                scene.aggregate().bvh().depth(), scene.aggregate().bvh().sah_cost(rs.bvh.traversal_cost), scene.aggregate().structure_bytes(), load_ms,
-                build_ms, seconds * 1e3, (unsigned long long)s.camera, (unsigned long long)s.shadow,
-                (unsigned long long)s.reflection, (unsigned long long)s.refraction, (unsigned long long)s.box_tests,
-                (unsigned long long)s.object_tests, threads, int(RT_STATS),
-                (unsigned long long)(rt::peak_resident_bytes() / 1024), instruction_set(), int(rs.flush_denormals), mean_spp,
-                rt::name(rs.integrator));
+    std::printf(
+        "raw            objects=%zu random=%zu direct=%zu nodes=%zu depth=%d sah=%.4f structure_bytes=%zu "
+        "load_ms=%.4f build_ms=%.4f render_ms=%.3f camera=%llu shadow=%llu reflection=%llu refraction=%llu "
+        "box_tests=%llu object_tests=%llu threads=%d stats=%d peak_rss_kb=%llu isa=%s ftz=%d mean_spp=%.4f "
+        "integrator=%s\n",
+        scene.aggregate().primitive_count(), scene.generated_count(), scene.aggregate().direct_count(),
+        scene.aggregate().bvh().nodes().size(), scene.aggregate().bvh().depth(),
+        scene.aggregate().bvh().sah_cost(rs.bvh.traversal_cost), scene.aggregate().structure_bytes(), load_ms, build_ms,
+        seconds * 1e3, (unsigned long long)s.camera, (unsigned long long)s.shadow, (unsigned long long)s.reflection,
+        (unsigned long long)s.refraction, (unsigned long long)s.box_tests, (unsigned long long)s.object_tests, threads,
+        int(RT_STATS), (unsigned long long)(rt::peak_resident_bytes() / 1024), instruction_set(),
+        int(rs.flush_denormals), mean_spp, rt::name(rs.integrator));
 }
 
 // Long preparation (millions of spheres): a line on stderr past the first
@@ -205,8 +222,9 @@ rt::ProgressFn prepare_progress(bool& rewritten) {
         if (rt::app::cancel_flag()) throw rt::Cancelled();
         if (!report_due(start, last, Clock::now(), terminal)) return;
         rewritten = terminal;
-        std::fprintf(stderr, terminal ? "\rpreparing: %s %3.0f%%  %6.1f s elapsed " : "preparing: %s %.0f%%, %.1f s elapsed\n", stage,
-                     100.0 * fraction, std::chrono::duration<double>(Clock::now() - start).count());
+        std::fprintf(stderr,
+                     terminal ? "\rpreparing: %s %3.0f%%  %6.1f s elapsed " : "preparing: %s %.0f%%, %.1f s elapsed\n",
+                     stage, 100.0 * fraction, std::chrono::duration<double>(Clock::now() - start).count());
         std::fflush(stderr);
     };
 }
@@ -228,7 +246,8 @@ int run(int argc, char** argv) {
     const rt::app::Options o = rt::app::parse_options(argc, argv);
     if (o.help) return 0;
     if (!o.merge.empty()) {
-        if (o.output.empty()) throw rt::InputError({"<command line>"}, "--merge: give the merged image's --output (.png or .pfm)");
+        if (o.output.empty())
+            throw rt::InputError({"<command line>"}, "--merge: give the merged image's --output (.png or .pfm)");
         check_output(o.output, "");
         const rt::app::SliceInfo info = rt::app::merge_slices(o.merge, o.output, &rt::app::cancel_flag());
         std::error_code ec;
@@ -244,20 +263,24 @@ int run(int argc, char** argv) {
     rt::app::apply_options(o, scene);
     if (scene.lights.empty() && scene.area_lights.empty())
         std::cerr << scene_path << ": warning: the scene has no [[light]], so every diffuse surface renders black\n";
-    for (const std::string& w : rt::app::lights_facing_nothing(scene)) std::cerr << scene_path << ": warning: " << w << '\n';
+    for (const std::string& w : rt::app::lights_facing_nothing(scene))
+        std::cerr << scene_path << ": warning: " << w << '\n';
     for (const rt::TriangleMesh* m : scene.meshes()) {
         if (m->degenerate > 0)
             std::cerr << m->path << ": warning: " << m->degenerate << " triangle" << (m->degenerate == 1 ? "" : "s")
                       << " of zero area (a float cross product of exactly 0) dropped\n";
         if (m->untriangulated > 0)
             std::cerr << m->path << ": warning: the polygons' triangulation (tinyobjloader's ear clipping) left out "
-                      << m->untriangulated << " of their triangles (n - 2 for n vertices): self-intersecting or folded polygons?\n";
+                      << m->untriangulated
+                      << " of their triangles (n - 2 for n vertices): self-intersecting or folded polygons?\n";
     }
     rt::app::Slice slice;
     if (!o.slice.empty()) {
         slice = rt::app::parse_slice(o.slice);
         if (scene.render.noise > 0.0f)
-            throw rt::InputError({"<command line>"}, "--slice: adaptive sampling (--noise) cannot be sliced; its passes depend on all samples");
+            throw rt::InputError(
+                {"<command line>"},
+                "--slice: adaptive sampling (--noise) cannot be sliced; its passes depend on all samples");
         if (o.output.size() < 4 || o.output.substr(o.output.size() - 4) != ".pfm")
             throw rt::InputError({"<command line>"}, "--slice: give a .pfm --output (the slice's linear sums)");
     }
@@ -276,8 +299,10 @@ int run(int argc, char** argv) {
     if (!window || !o.output.empty()) check_output(output, scene_path);
     if (!o.samples_map.empty()) {
         std::error_code e1, e2;
-        if (std::filesystem::weakly_canonical(o.samples_map, e1) == std::filesystem::weakly_canonical(output, e2) && !e1 && !e2)
-            throw rt::InputError({o.samples_map}, "--samples-map names the output image's file; give the heat map another name");
+        if (std::filesystem::weakly_canonical(o.samples_map, e1) == std::filesystem::weakly_canonical(output, e2) &&
+            !e1 && !e2)
+            throw rt::InputError({o.samples_map},
+                                 "--samples-map names the output image's file; give the heat map another name");
         check_output(o.samples_map, scene_path);
     }
     if (slice.n > 0) check_output(output + ".slice", scene_path);
@@ -296,8 +321,10 @@ int run(int argc, char** argv) {
         rt::RenderSettings used = scene.render;
         const int status = rt::app::run_window(scene, o, scene_path, stats, seconds, used);
         if (o.stats) {
-            if (seconds > 0.0) print_stats(scene, used, stats, seconds, load_ms, build_ms);
-            else std::printf("stats: no render finished before the window closed\n");
+            if (seconds > 0.0)
+                print_stats(scene, used, stats, seconds, load_ms, build_ms);
+            else
+                std::printf("stats: no render finished before the window closed\n");
         }
         return status;
     }
@@ -315,12 +342,14 @@ int run(int argc, char** argv) {
         info.gamma = rs.gamma;
         rt::app::slice_range(rs.spp, slice, info.first, info.last);
         rt::Image sums(rs.width, rs.height);
-        const rt::RenderResult r = rt::render_samples(scene, rs, info.first, info.last, sums, nullptr, {}, &rt::app::cancel_flag());
+        const rt::RenderResult r =
+            rt::render_samples(scene, rs, info.first, info.last, sums, nullptr, {}, &rt::app::cancel_flag());
         if (r.cancelled) throw rt::Cancelled();
         rt::app::write_slice(output, sums, info, &rt::app::cancel_flag());
         std::error_code ec;
-        std::cout << "wrote " << std::filesystem::absolute(output, ec).string() << " (slice " << slice.k << " of " << slice.n
-                  << ": samples " << info.first << " to " << info.last << " of " << rs.spp << ", linear sums) and its .slice\n";
+        std::cout << "wrote " << std::filesystem::absolute(output, ec).string() << " (slice " << slice.k << " of "
+                  << slice.n << ": samples " << info.first << " to " << info.last << " of " << rs.spp
+                  << ", linear sums) and its .slice\n";
         if (o.stats) print_stats(scene, rs, r.stats, r.seconds, load_ms, build_ms);
         return 0;
     }
@@ -330,8 +359,8 @@ int run(int argc, char** argv) {
     if (rs.noise > 0.0f)
         for (int done = 0, n = 0; done < rs.spp; done = rt::adaptive_next(done, rs.spp)) passes = ++n;
     Progress progress(((rs.width + tile - 1) / tile) * ((rs.height + tile - 1) / tile) * passes);
-    const rt::RenderResult result =
-        rt::render(scene, rs, [&](const rt::Tile&) { progress.tile_done(); }, &rt::app::cancel_flag());
+    const rt::RenderResult result = rt::render(
+        scene, rs, [&](const rt::Tile&) { progress.tile_done(); }, &rt::app::cancel_flag());
     progress.finish();
     if (result.cancelled) throw rt::Cancelled();
     rt::write_image(output, result.image, {rs.white, rs.gamma}, &rt::app::cancel_flag());
@@ -340,8 +369,8 @@ int run(int argc, char** argv) {
     if (!o.samples_map.empty()) {
         rt::write_image(o.samples_map, rt::samples_heat_map(result.samples, rs.width, rs.height, rs.spp), {1.0f, 1.0f},
                         &rt::app::cancel_flag());
-        std::cout << "wrote " << std::filesystem::absolute(o.samples_map, ec).string() << " (samples per pixel, 1 to " << rs.spp
-                  << " on a log scale)\n";
+        std::cout << "wrote " << std::filesystem::absolute(o.samples_map, ec).string() << " (samples per pixel, 1 to "
+                  << rs.spp << " on a log scale)\n";
     }
 
     if (o.stats) print_stats(scene, rs, result.stats, result.seconds, load_ms, build_ms, result.samples);
@@ -363,7 +392,8 @@ bool wants_window(int argc, char** argv) {
     return true;
 }
 
-void report_in_window([[maybe_unused]] int argc, [[maybe_unused]] char** argv, [[maybe_unused]] const std::string& message) {
+void report_in_window([[maybe_unused]] int argc, [[maybe_unused]] char** argv,
+                      [[maybe_unused]] const std::string& message) {
 #if RT_WINDOW
     // Only without a terminal (started from the desktop): from a shell, stderr
     // has said it, and a modal window would hold the shell until a key.
@@ -382,12 +412,14 @@ int main(int argc, char** argv) {
         report_in_window(argc, argv, e.what());
     } catch (const std::bad_alloc&) {
         // What the memory check before the render could not foresee.
-        std::cerr << "\n" << (current_scene.empty() ? "" : current_scene + ": ")
-                  << "error: out of memory; lower --spheres, the meshes' triangles, --threads, or --width and --height\n";
+        std::cerr
+            << "\n"
+            << (current_scene.empty() ? "" : current_scene + ": ")
+            << "error: out of memory; lower --spheres, the meshes' triangles, --threads, or --width and --height\n";
     } catch (const std::system_error& e) {
         if (e.code() == std::errc::resource_unavailable_try_again)
-            std::cerr << (current_scene.empty() ? "" : current_scene + ": ") << "error: cannot start another thread (" << e.what()
-                      << "); lower --threads\n";
+            std::cerr << (current_scene.empty() ? "" : current_scene + ": ") << "error: cannot start another thread ("
+                      << e.what() << "); lower --threads\n";
         else
             std::cerr << "error: " << e.what() << '\n';
     } catch (const std::exception& e) {

@@ -11,8 +11,8 @@
 #include <CLI/CLI.hpp>
 
 #include "base/error.h"
-#include "io/image_file.h"
 #include "base/nearest.h"
+#include "io/image_file.h"
 
 namespace rt::app {
 
@@ -29,12 +29,14 @@ CLI::Validator in_range(long long lo, long long hi) {
             std::istringstream in(s);
             if (!(in >> v) || !in.eof()) {
                 // All digits yet unreadable: too large for any integer we take.
-                const bool digits = !s.empty() && s.find_first_not_of("0123456789", s[0] == '-' ? 1 : 0) == std::string::npos &&
+                const bool digits = !s.empty() &&
+                                    s.find_first_not_of("0123456789", s[0] == '-' ? 1 : 0) == std::string::npos &&
                                     s != "-";
                 if (digits) return "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], not " + s;
                 return "must be an integer, not '" + s + "'";
             }
-            if (v < lo || v > hi) return "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], not " + s;
+            if (v < lo || v > hi)
+                return "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], not " + s;
             return {};
         },
         "[" + std::to_string(lo) + ".." + std::to_string(hi) + "]");
@@ -50,10 +52,15 @@ std::string unexpected(const CLI::App& cli) {
             bad = e.substr(0, e.find('='));
             break;
         }
-    if (bad.empty()) return "unexpected argument '" + (extras.empty() ? std::string() : extras[0]) + "' (one scene at most)";
-    static const std::pair<const char*, const char*> meant[] = {
-        {"--samples", "--spp"}, {"--samples-per-pixel", "--spp"}, {"--out", "--output"}, {"--scene", "SCENE (no option name)"},
-        {"--builder", "--bvh"}, {"--fov", "fov in the scene's [camera]"}, {"--size", "--width and --height"}};
+    if (bad.empty())
+        return "unexpected argument '" + (extras.empty() ? std::string() : extras[0]) + "' (one scene at most)";
+    static const std::pair<const char*, const char*> meant[] = {{"--samples", "--spp"},
+                                                                {"--samples-per-pixel", "--spp"},
+                                                                {"--out", "--output"},
+                                                                {"--scene", "SCENE (no option name)"},
+                                                                {"--builder", "--bvh"},
+                                                                {"--fov", "fov in the scene's [camera]"},
+                                                                {"--size", "--width and --height"}};
     for (const auto& [word, option] : meant)
         if (bad == word) return bad + ": unknown option; did you mean " + option + "?";
     std::string best;
@@ -89,8 +96,9 @@ std::string version_text() {
 Options parse_options(int argc, const char* const* argv) {
     Options o;
     std::string integrator;
-    CLI::App cli{"raytracer: a small raytracer, Whitted-style or path tracing.\n"
-                 "Renders SCENE (a TOML file in scenes/, default scenes/default.toml); options override the file."};
+    CLI::App cli{
+        "raytracer: a small raytracer, Whitted-style or path tracing.\n"
+        "Renders SCENE (a TOML file in scenes/, default scenes/default.toml); options override the file."};
     // Whether the file can be written is checked after the scene is read (check_writable).
     const CLI::Validator image_file(
         [](std::string& s) -> std::string {
@@ -107,28 +115,34 @@ Options parse_options(int argc, const char* const* argv) {
     cli.add_option("scene", o.scene, "scene file, or the name of one in scenes/ (default: default)");
     cli.add_option("--width", o.width, "image width in pixels")->check(in_range(1, 16384));
     cli.add_option("--height", o.height, "image height in pixels")->check(in_range(1, 16384));
-    cli.add_option("--spp", o.spp, "samples per pixel (placed by --sampler; with --noise the most a pixel takes)")->check(in_range(1, 65536));
+    cli.add_option("--spp", o.spp, "samples per pixel (placed by --sampler; with --noise the most a pixel takes)")
+        ->check(in_range(1, 65536));
     cli.add_option("--integrator", integrator,
                    "light transport: whitted (direct light, mirrors and glass; the default) or path (path tracing: "
                    "light bounces off diffuse surfaces too)")
         ->check(CLI::IsMember(all_names<IntegratorKind>()));
     cli.add_option("--depth", o.depth, "whitted: maximum mirror and glass depth")->check(in_range(0, 64));
-    cli.add_option("--max-bounces", o.max_bounces, "path: most bounces after the camera ray (default 64)")->check(in_range(0, 1024));
+    cli.add_option("--max-bounces", o.max_bounces, "path: most bounces after the camera ray (default 64)")
+        ->check(in_range(0, 1024));
     cli.add_option("--clamp", o.clamp,
                    "path: the largest radiance one contribution after the first bounce may add (fewer bright specks, "
                    "darker caustics: biased); 0, the default, is off")
         ->check(CLI::Range(0.0f, 1e30f));
     cli.add_option("--seed", o.seed, "seed of every random number (same seed, same image)")
         ->check(in_range(0, std::numeric_limits<long long>::max()));
-    cli.add_option("--spheres", o.spheres, "count of the scene's random spheres")->check(in_range(0, max_random_spheres));
+    cli.add_option("--spheres", o.spheres, "count of the scene's random spheres")
+        ->check(in_range(0, max_random_spheres));
     std::string camera, structure, builder, strategy, sampler;
     cli.add_option("--camera", camera, "camera model")->check(CLI::IsMember(all_names<Projection>()));
-    cli.add_option("--threads", o.threads, "threads for the render and the BVH builds (0 = all hardware threads)")->check(in_range(0, 1024));
-    cli.add_option("--structure", structure,
-                   "acceleration structure: none (every ray tests every object), bvh (one BVH over every bounded "
-                   "object), mix (a BVH without the huge and unbounded objects; the default, fastest on the shipped scenes)")
+    cli.add_option("--threads", o.threads, "threads for the render and the BVH builds (0 = all hardware threads)")
+        ->check(in_range(0, 1024));
+    cli.add_option(
+           "--structure", structure,
+           "acceleration structure: none (every ray tests every object), bvh (one BVH over every bounded "
+           "object), mix (a BVH without the huge and unbounded objects; the default, fastest on the shipped scenes)")
         ->check(CLI::IsMember(all_names<Structure>()));
-    cli.add_option("--bvh", builder, "BVH builder: median (the original's split) or sah (binned SAH; the default, faster)")
+    cli.add_option("--bvh", builder,
+                   "BVH builder: median (the original's split) or sah (binned SAH; the default, faster)")
         ->check(CLI::IsMember(all_names<BvhBuilder>()));
     cli.add_option("--light-samples", o.light_samples, "shadow samples per area light per shading point (stratified)")
         ->check(in_range(1, 4096));
@@ -145,24 +159,31 @@ Options parse_options(int argc, const char* const* argv) {
                    "adaptive sampling: a pixel stops once its estimated relative error is below this (e.g. 0.02), "
                    "or at --spp; needs a progressive sampler (--sampler sobol or random)")
         ->check(CLI::Range(0.0f, 1e30f));
-    cli.add_option("--samples-map", o.samples_map, "with --noise: also write a PNG heat map of the samples each pixel took")
+    cli.add_option("--samples-map", o.samples_map,
+                   "with --noise: also write a PNG heat map of the samples each pixel took")
         ->check(image_file);
     cli.add_option("--slice", o.slice,
                    "K/N: render only the K-th of N ranges of the samples per pixel, to a .pfm of linear sums with a "
                    "sidecar OUTPUT.slice; join them with --merge (headless)");
-    cli.add_option("--merge", o.merge, "join the --slice outputs of one render (all N of them) into --output, then exit");
+    cli.add_option("--merge", o.merge,
+                   "join the --slice outputs of one render (all N of them) into --output, then exit");
     cli.add_option("--leaf", o.leaf, "most objects per BVH leaf (default 4)")->check(in_range(1, 64));
-    cli.add_option("--output,-o", o.output, "output image: .png (tone-mapped) or .pfm (linear float)")->check(image_file);
+    cli.add_option("--output,-o", o.output, "output image: .png (tone-mapped) or .pfm (linear float)")
+        ->check(image_file);
     cli.add_flag("--headless", o.headless, "render to a file, open no window");
-    cli.add_flag("--exit-when-done", o.exit_when_done,
-                 "window: close it and exit once the last pass is shown; with --output, save the render there (as headless)");
+    cli.add_flag(
+        "--exit-when-done", o.exit_when_done,
+        "window: close it and exit once the last pass is shown; with --output, save the render there (as headless)");
     cli.add_flag("--stats", o.stats, "print ray counts, box and object tests, and times");
     bool version = false;
     cli.add_flag("--version", version, "print the version, commit, compiler and build flags");
-    cli.footer("Without --output the image goes to SCENE.png in the working directory (S in the window: SCENE-window.png).\n"
-               "Window keys: S save the render, P print the view's [camera], R restart, C reset the camera, O orthographic/perspective,\n"
-               "B next structure, I Whitted/path tracing, + / - double/halve the samples, ] / [ double/halve the light samples,\n"
-               "drag orbit, wheel zoom, H help, Esc quit.");
+    cli.footer(
+        "Without --output the image goes to SCENE.png in the working directory (S in the window: SCENE-window.png).\n"
+        "Window keys: S save the render, P print the view's [camera], R restart, C reset the camera, O "
+        "orthographic/perspective,\n"
+        "B next structure, I Whitted/path tracing, + / - double/halve the samples, ] / [ double/halve the light "
+        "samples,\n"
+        "drag orbit, wheel zoom, H help, Esc quit.");
     try {
         cli.parse(argc, argv);
     } catch (const CLI::CallForHelp&) {
@@ -213,19 +234,23 @@ void apply_options(const Options& o, Scene& scene) {
     if (o.noise) r.noise = *o.noise;
     if (o.clamp) r.clamp = *o.clamp;
     if (r.noise > 0.0f && !progressive(r.sampler))
-        throw InputError({"<command line>"}, std::string("--noise: adaptive sampling needs a progressive sampler; add --sampler sobol "
-                                                         "(or random), not ") + name(r.sampler));
+        throw InputError({"<command line>"},
+                         std::string("--noise: adaptive sampling needs a progressive sampler; add --sampler sobol "
+                                     "(or random), not ") +
+                             name(r.sampler));
     if (!o.samples_map.empty() && !(r.noise > 0.0f))
-        throw InputError({"<command line>"}, "--samples-map: only adaptive sampling (--noise) varies the samples per pixel");
+        throw InputError({"<command line>"},
+                         "--samples-map: only adaptive sampling (--noise) varies the samples per pixel");
     if (o.camera) scene.camera.projection = *o.camera;
     if (o.spheres) {
         if (scene.random_spheres.empty())
             throw InputError({"<command line>"}, "--spheres: the scene has no [[random_spheres]] entry to size");
         const std::int64_t total = std::int64_t(*o.spheres) * std::int64_t(scene.random_spheres.size());
         if (total > max_random_spheres)
-            throw InputError({"<command line>"}, "--spheres: the scene has " + std::to_string(scene.random_spheres.size()) +
-                                                     " [[random_spheres]] entries, each would make " + std::to_string(*o.spheres) +
-                                                     ": more than " + std::to_string(max_random_spheres) + " in all");
+            throw InputError({"<command line>"},
+                             "--spheres: the scene has " + std::to_string(scene.random_spheres.size()) +
+                                 " [[random_spheres]] entries, each would make " + std::to_string(*o.spheres) +
+                                 ": more than " + std::to_string(max_random_spheres) + " in all");
         for (RandomSpheres& g : scene.random_spheres) g.count = *o.spheres;
     }
 }
@@ -257,9 +282,12 @@ std::string resolve_scene(const std::string& name, const std::string& argv0) {
         const fs::file_status st = fs::status(c, ec);
         if (fs::is_regular_file(st)) return c.string();
         if (!problem.empty()) continue;
-        if (ec && ec != std::errc::no_such_file_or_directory) problem = c.string() + ": " + ec.message();
-        else if (fs::is_directory(st)) problem = c.string() + " is a folder, not a scene file";
-        else if (fs::exists(st)) problem = c.string() + " is not a regular file (a FIFO, socket or device)";
+        if (ec && ec != std::errc::no_such_file_or_directory)
+            problem = c.string() + ": " + ec.message();
+        else if (fs::is_directory(st))
+            problem = c.string() + " is a folder, not a scene file";
+        else if (fs::exists(st))
+            problem = c.string() + " is not a regular file (a FIFO, socket or device)";
     }
     if (!problem.empty()) throw InputError({wanted}, "cannot read the scene: " + problem);
     // The shipped scenes it could have meant: the nearest name, else all of them.
@@ -274,12 +302,15 @@ std::string resolve_scene(const std::string& name, const std::string& argv0) {
     }
     std::sort(known.begin(), known.end());
     std::string hint;
-    if (const std::string near = nearest(fs::path(wanted).stem().string(), known); !near.empty()) hint = "; did you mean " + near + "?";
+    if (const std::string near = nearest(fs::path(wanted).stem().string(), known); !near.empty())
+        hint = "; did you mean " + near + "?";
     else if (!known.empty()) {
         hint = "; the scenes shipped with it are";
         for (std::size_t i = 0; i < known.size(); ++i) hint += (i == 0 ? " " : ", ") + known[i];
     }
-    throw InputError({wanted}, "no such scene file" + hint + " (looked for it as given, with .toml, and in the scenes/ folders near the program)");
+    throw InputError({wanted},
+                     "no such scene file" + hint +
+                         " (looked for it as given, with .toml, and in the scenes/ folders near the program)");
 }
 
 }  // namespace rt::app

@@ -10,7 +10,7 @@
 namespace rt::app {
 
 struct Options {
-    std::string scene;                      // path or name; empty = scenes/default
+    std::string scene;  // path or name; empty = scenes/default
     std::optional<int> width, height, spp, depth, spheres, threads;
     std::optional<std::uint64_t> seed;
     std::optional<Projection> camera;
@@ -23,14 +23,14 @@ struct Options {
     std::optional<int> max_bounces;
     std::optional<float> noise;
     std::optional<float> clamp;
-    std::string samples_map;                // adaptive sampling: a PNG heat map of the samples each pixel took
-    std::string slice;                      // "K/N": render the K-th of N ranges of the samples to a PFM of sums (slices.h)
-    std::vector<std::string> merge;         // slices to join into --output (no scene is rendered)
-    std::string output;                     // .png or .pfm; empty = <scene name>.png in the working directory
-    bool headless = false;                  // never open a window
-    bool exit_when_done = false;            // window: close and exit 0 once the last pass is shown (saving it to output)
-    bool stats = false;                     // print counters and times
-    bool help = false;                      // --help was given (already printed)
+    std::string samples_map;         // adaptive sampling: a PNG heat map of the samples each pixel took
+    std::string slice;               // "K/N": render the K-th of N ranges of the samples to a PFM of sums (slices.h)
+    std::vector<std::string> merge;  // slices to join into --output (no scene is rendered)
+    std::string output;              // .png or .pfm; empty = <scene name>.png in the working directory
+    bool headless = false;           // never open a window
+    bool exit_when_done = false;     // window: close and exit 0 once the last pass is shown (saving it to output)
+    bool stats = false;              // print counters and times
+    bool help = false;               // --help was given (already printed)
 };
 
 // "raytracer 0.1 (commit abc1234), built Release with GCC 12.2.0, flags: ...".

@@ -27,8 +27,9 @@ std::string box(const Aabb& b) {
 }  // namespace
 
 std::string mesh_bounds_text(const Scene::MeshPlacement& p) {
-    return p.mesh->path + ": " + std::to_string(p.mesh->triangle_count()) + " triangles, its own bounds " + box(p.mesh->bounds()) +
-           "; " + std::to_string(p.instances) + (p.instances == 1 ? " instance" : " instances") + ", in the world " + box(p.world);
+    return p.mesh->path + ": " + std::to_string(p.mesh->triangle_count()) + " triangles, its own bounds " +
+           box(p.mesh->bounds()) + "; " + std::to_string(p.instances) +
+           (p.instances == 1 ? " instance" : " instances") + ", in the world " + box(p.world);
 }
 
 std::vector<std::string> lights_facing_nothing(const Scene& scene) {
@@ -69,8 +70,9 @@ std::vector<std::string> lights_facing_nothing(const Scene& scene) {
             reached = in_front(g.lo - glm::vec3(g.radius), g.hi + glm::vec3(g.radius));
         }
         if (!reached)
-            out.push_back("the rectangular light at corner " + vec(r.corner) + " faces away from every object (edge1 x edge2 points to " +
-                          vec(n) + "), so it lights nothing: swap its edge1 and edge2, or add two_sided = true");
+            out.push_back("the rectangular light at corner " + vec(r.corner) +
+                          " faces away from every object (edge1 x edge2 points to " + vec(n) +
+                          "), so it lights nothing: swap its edge1 and edge2, or add two_sided = true");
     }
     return out;
 }

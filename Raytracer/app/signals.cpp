@@ -36,12 +36,16 @@ int cancel_signal() { return which; }
 
 const char* cancel_signal_name() {
     switch (which) {
-        case SIGINT: return "SIGINT";
-        case SIGTERM: return "SIGTERM";
+        case SIGINT:
+            return "SIGINT";
+        case SIGTERM:
+            return "SIGTERM";
 #ifdef SIGHUP
-        case SIGHUP: return "SIGHUP";
+        case SIGHUP:
+            return "SIGHUP";
 #endif
-        default: return "a signal";
+        default:
+            return "a signal";
     }
 }
 

@@ -3,25 +3,26 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
-#include <filesystem>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <map>
 #include <sstream>
 
+#include "base/error.h"
 #include "io/atomic_file.h"
 #include "io/input_file.h"
-#include "scene/memory_estimate.h"
-#include "base/error.h"
 #include "io/names.h"
+#include "scene/memory_estimate.h"
 
 namespace rt::app {
 
 Slice parse_slice(const std::string& text) {
     Slice s;
     char slash = 0, extra = 0;
-    if (std::sscanf(text.c_str(), "%d%c%d%c", &s.k, &slash, &s.n, &extra) != 3 || slash != '/' || s.n < 1 || s.k < 1 || s.k > s.n)
+    if (std::sscanf(text.c_str(), "%d%c%d%c", &s.k, &slash, &s.n, &extra) != 3 || slash != '/' || s.n < 1 || s.k < 1 ||
+        s.k > s.n)
         throw InputError({"<command line>"}, "--slice: '" + text + "' is not K/N with 1 <= K <= N (as 2/4)");
     return s;
 }
@@ -40,9 +41,9 @@ std::uint64_t fnv1a(std::uint64_t h, const std::string& bytes) {
 
 std::string sidecar_text(const SliceInfo& i) {
     std::ostringstream out;
-    out << "raytracer slice\nscene " << std::hex << i.scene << std::dec << "\nslice " << i.k << " " << i.n << "\nsamples "
-        << i.first << " " << i.last << " " << i.spp << "\nsize " << i.width << " " << i.height << "\ntone " << i.white << " "
-        << i.gamma << "\npixels " << std::hex << i.pixels << std::dec << "\n";
+    out << "raytracer slice\nscene " << std::hex << i.scene << std::dec << "\nslice " << i.k << " " << i.n
+        << "\nsamples " << i.first << " " << i.last << " " << i.spp << "\nsize " << i.width << " " << i.height
+        << "\ntone " << i.white << " " << i.gamma << "\npixels " << std::hex << i.pixels << std::dec << "\n";
     return out.str();
 }
 
@@ -100,10 +101,10 @@ SliceInfo read_sidecar(const std::string& pfm, const std::atomic<bool>* cancel) 
     if (ended(k) && i.n >= 1 && i.k >= 1 && i.k <= i.n && i.spp >= 1) slice_range(i.spp, {i.k, i.n}, first, last);
     // What a --slice run can write: sizes and counts the options allow, the
     // sample range its slice number gives, a tone map the loader accepts.
-    if (!ended(s) || !ended(k) || !ended(smp) || !ended(sz) || !ended(t) || !ended(px) || i.n < 1 || i.k < 1 || i.k > i.n ||
-        i.width < 1 || i.height < 1 || i.width > 16384 || i.height > 16384 || i.spp < 1 || i.spp > 1 << 20 ||
-        i.first != first || i.last != last || !std::isfinite(i.white) || !(i.white > 0.0f) || !std::isfinite(i.gamma) ||
-        !(i.gamma > 0.0f))
+    if (!ended(s) || !ended(k) || !ended(smp) || !ended(sz) || !ended(t) || !ended(px) || i.n < 1 || i.k < 1 ||
+        i.k > i.n || i.width < 1 || i.height < 1 || i.width > 16384 || i.height > 16384 || i.spp < 1 ||
+        i.spp > 1 << 20 || i.first != first || i.last != last || !std::isfinite(i.white) || !(i.white > 0.0f) ||
+        !std::isfinite(i.gamma) || !(i.gamma > 0.0f))
         throw InputError({path}, "malformed slice sidecar");
     return i;
 }
@@ -117,12 +118,13 @@ std::uint64_t scene_hash(const std::string& scene_path, const Scene& scene) {
     const CameraSettings& c = scene.camera;
     std::ostringstream s;
     s.precision(9);
-    s << r.width << ' ' << r.height << ' ' << r.spp << ' ' << r.max_depth << ' ' << r.seed << ' ' << name(r.sampler) << ' '
-      << r.light_samples << ' ' << name(r.light_strategy) << ' ' << r.min_weight << ' ' << r.transmissive_shadows << ' '
-      << r.noise << ' ' << name(c.projection) << ' ' << c.position.x << ' ' << c.position.y << ' ' << c.position.z << ' '
-      << c.look_at.x << ' ' << c.look_at.y << ' ' << c.look_at.z << ' ' << c.up.x << ' ' << c.up.y << ' ' << c.up.z << ' '
-      << c.fov << ' ' << c.view_height << ' ' << name(r.integrator) << ' ' << r.max_bounces << ' ' << r.roulette_from << ' '
-      << r.clamp << ' ' << r.noise_floor << ' ' << r.flush_denormals << ' ' << r.white << ' ' << r.gamma;
+    s << r.width << ' ' << r.height << ' ' << r.spp << ' ' << r.max_depth << ' ' << r.seed << ' ' << name(r.sampler)
+      << ' ' << r.light_samples << ' ' << name(r.light_strategy) << ' ' << r.min_weight << ' ' << r.transmissive_shadows
+      << ' ' << r.noise << ' ' << name(c.projection) << ' ' << c.position.x << ' ' << c.position.y << ' '
+      << c.position.z << ' ' << c.look_at.x << ' ' << c.look_at.y << ' ' << c.look_at.z << ' ' << c.up.x << ' '
+      << c.up.y << ' ' << c.up.z << ' ' << c.fov << ' ' << c.view_height << ' ' << name(r.integrator) << ' '
+      << r.max_bounces << ' ' << r.roulette_from << ' ' << r.clamp << ' ' << r.noise_floor << ' ' << r.flush_denormals
+      << ' ' << r.white << ' ' << r.gamma;
     for (const RandomSpheres& g : scene.random_spheres) s << ' ' << g.count;
     std::uint64_t h = fnv1a(fnv1a(0xcbf29ce484222325ull, file), s.str());
     // The meshes' files too: an OBJ edited between slices changes the pixels
@@ -144,7 +146,8 @@ void write_slice(const std::string& path, const Image& sums, SliceInfo info, con
     f.commit();
 }
 
-SliceInfo merge_slices(const std::vector<std::string>& inputs, const std::string& output, const std::atomic<bool>* cancel) {
+SliceInfo merge_slices(const std::vector<std::string>& inputs, const std::string& output,
+                       const std::atomic<bool>* cancel) {
     if (inputs.empty()) throw InputError({"<command line>"}, "--merge: no slices given");
     std::error_code ec;
     for (const std::string& p : inputs)
@@ -158,19 +161,23 @@ SliceInfo merge_slices(const std::vector<std::string>& inputs, const std::string
     for (std::size_t j = 0; j < slices.size(); ++j) {
         const SliceInfo& i = slices[j].first;
         const std::string& p = slices[j].second;
-        if (i.scene != first.scene || i.n != first.n || i.spp != first.spp || i.width != first.width || i.height != first.height ||
-            i.white != first.white || i.gamma != first.gamma)
+        if (i.scene != first.scene || i.n != first.n || i.spp != first.spp || i.width != first.width ||
+            i.height != first.height || i.white != first.white || i.gamma != first.gamma)
             throw InputError({p}, "belongs to another render than " + slices.front().second +
                                       " (another scene, settings, size or slice count)");
-        if (j > 0 && i.k == slices[j - 1].first.k) throw InputError({p}, "slice " + std::to_string(i.k) + " is given twice");
+        if (j > 0 && i.k == slices[j - 1].first.k)
+            throw InputError({p}, "slice " + std::to_string(i.k) + " is given twice");
     }
     if (int(slices.size()) != first.n) {
         std::string missing;
         for (int k = 1, j = 0; k <= first.n; ++k) {
-            if (j < int(slices.size()) && slices[std::size_t(j)].first.k == k) ++j;
-            else missing += (missing.empty() ? "" : ", ") + std::to_string(k);
+            if (j < int(slices.size()) && slices[std::size_t(j)].first.k == k)
+                ++j;
+            else
+                missing += (missing.empty() ? "" : ", ") + std::to_string(k);
         }
-        throw InputError({"<command line>"}, "--merge: missing slice(s) " + missing + " (of " + std::to_string(first.n) + ")");
+        throw InputError({"<command line>"},
+                         "--merge: missing slice(s) " + missing + " (of " + std::to_string(first.n) + ")");
     }
     // The sum and one slice at a time, with the PNG's bytes: checked before allocating.
     const std::uint64_t pixels = std::uint64_t(first.width) * std::uint64_t(first.height);
@@ -184,13 +191,16 @@ SliceInfo merge_slices(const std::vector<std::string>& inputs, const std::string
         if (part.width != first.width || part.height != first.height)
             throw InputError({p}, "its image is not the size its sidecar names");
         if (pixels_hash(part) != info.pixels)
-            throw InputError({p}, "its pixels are not the ones its sidecar describes (was it rewritten, or written by two runs at once?)");
+            throw InputError({p},
+                             "its pixels are not the ones its sidecar describes (was it rewritten, or written by two "
+                             "runs at once?)");
         for (std::size_t i = 0; i < total.pixels.size(); ++i) {
             const glm::vec3 v = part.pixels[i];
             // Sums of radiance: finite and not negative, or the file is not a render's.
             if (!(v.x >= 0.0f && v.y >= 0.0f && v.z >= 0.0f) || !std::isfinite(v.x + v.y + v.z))
                 throw InputError({p}, "pixel (" + std::to_string(i % std::size_t(first.width)) + ", " +
-                                          std::to_string(i / std::size_t(first.width)) + ") holds a negative, infinite or NaN sum");
+                                          std::to_string(i / std::size_t(first.width)) +
+                                          ") holds a negative, infinite or NaN sum");
             total.pixels[i] += v;
         }
         if (cancel && cancel->load(std::memory_order_relaxed)) throw Cancelled();

@@ -30,7 +30,7 @@ struct SliceInfo {
     std::uint64_t scene = 0;  // FNV-1a of the scene file's bytes and every setting that changes the image
     int k = 0, n = 0, first = 0, last = 0, spp = 0, width = 0, height = 0;
     float white = 1.0f, gamma = 2.2f;  // the PNG encoding of the merged image
-    std::uint64_t pixels = 0;  // FNV-1a of the PFM's floats: the sidecar and its PFM are one run's pair
+    std::uint64_t pixels = 0;          // FNV-1a of the PFM's floats: the sidecar and its PFM are one run's pair
 };
 
 // The scene's hash for SliceInfo::scene: its file, its meshes' files and
@@ -51,6 +51,7 @@ void write_slice(const std::string& path, const Image& sums, SliceInfo info, con
 // infinite or NaN sum; adds their sums in slice order and writes the mean to
 // output (.png or .pfm). Reads only regular files (a FIFO is refused, never
 // waited on) and polls cancel (Cancelled). Returns what it merged.
-SliceInfo merge_slices(const std::vector<std::string>& inputs, const std::string& output, const std::atomic<bool>* cancel = nullptr);
+SliceInfo merge_slices(const std::vector<std::string>& inputs, const std::string& output,
+                       const std::atomic<bool>* cancel = nullptr);
 
 }  // namespace rt::app

@@ -20,14 +20,13 @@
 #include <glm/geometric.hpp>
 #include <glm/gtc/quaternion.hpp>
 
-
-#include "render/adaptive.h"
-#include "io/atomic_file.h"
 #include "base/error.h"
+#include "io/atomic_file.h"
 #include "io/image_file.h"
-#include "scene/memory_estimate.h"
-#include "render/render.h"
 #include "io/scene_loader.h"
+#include "render/adaptive.h"
+#include "render/render.h"
+#include "scene/memory_estimate.h"
 #include "scene_text.h"
 #include "signals.h"
 #include "window_text.h"
@@ -64,8 +63,8 @@ std::string keys_text(bool descriptions) {
 
 // A finished tile, tone-mapped, on its way from a worker to the window.
 struct TileImage {
-    Tile rect;                        // in window-image pixels
-    std::vector<std::uint8_t> rgba;   // rect's pixels
+    Tile rect;                       // in window-image pixels
+    std::vector<std::uint8_t> rgba;  // rect's pixels
 };
 
 // rect of the window's image, tone-mapped from image, whose pixel (x / step,
@@ -89,8 +88,13 @@ TileImage tone_mapped(const Image& image, const Tile& rect, int step, const Tone
 class Preview {
 public:
     Preview(Scene& scene, const Options& o, std::string scene_path)
-        : scene_(scene), o_(o), full_(scene.render), initial_camera_(scene.camera), file_camera_(scene.camera),
-          scene_path_(std::move(scene_path)), file_stamp_(stamp()) {}
+        : scene_(scene),
+          o_(o),
+          full_(scene.render),
+          initial_camera_(scene.camera),
+          file_camera_(scene.camera),
+          scene_path_(std::move(scene_path)),
+          file_stamp_(stamp()) {}
     ~Preview() {
         stop_loading();
         stop();
@@ -136,13 +140,13 @@ private:
 
     Scene& scene_;
     Options o_;
-    RenderSettings full_;  // the settings of the real render; coarse passes change a copy
+    RenderSettings full_;            // the settings of the real render; coarse passes change a copy
     CameraSettings initial_camera_;  // the scene's camera, for C
     CameraSettings file_camera_;     // the camera as the file has it: a reload keeps the orbit while this is unchanged
     std::string scene_path_;
     Stamp file_stamp_;
     Clock::time_point last_poll_;
-    std::string load_error_;         // the located error of the last reload that failed, shown until the next save
+    std::string load_error_;  // the located error of the last reload that failed, shown until the next save
     // Live reload runs on its own thread, so that a slow load (a big mesh,
     // millions of spheres) leaves the window responsive and Esc stops it.
     std::thread loader_;
@@ -158,24 +162,24 @@ private:
     sf::Sprite sprite_;
     sf::Font font_;
     bool has_font_ = false, show_help_ = false;
-    std::string notice_;                 // notify()'s message, shown until notice_until_
+    std::string notice_;  // notify()'s message, shown until notice_until_
     bool notice_error_ = false;
     Clock::time_point notice_until_;
 
     std::thread thread_;
     std::atomic<bool> cancel_{false}, finished_{false};
-    std::atomic<int> samples_done_{0};   // samples per pixel in the image so far
-    std::atomic<double> converged_{0.0}; // adaptive sampling: the share of pixels that stopped
-    Image kept_sums_;                    // the sums after the last complete full-resolution pass (worker writes; read after join)
-    int kept_samples_ = 0;               // the samples in kept_sums_; 0: nothing to resume
-    std::atomic<int> pass_samples_{0};   // samples of the pass in progress
+    std::atomic<int> samples_done_{0};    // samples per pixel in the image so far
+    std::atomic<double> converged_{0.0};  // adaptive sampling: the share of pixels that stopped
+    Image kept_sums_;       // the sums after the last complete full-resolution pass (worker writes; read after join)
+    int kept_samples_ = 0;  // the samples in kept_sums_; 0: nothing to resume
+    std::atomic<int> pass_samples_{0};  // samples of the pass in progress
     std::atomic<int> pass_tiles_done_{0};
     std::atomic<int> pass_tiles_{1};
     std::atomic<double> mrays_{0.0};
-    std::mutex mutex_;                   // guards queue_, in_flight_, shown_ and shown_coarse_
+    std::mutex mutex_;  // guards queue_, in_flight_, shown_ and shown_coarse_
     std::vector<TileImage> queue_;
-    Image shown_;                        // the render's linear pixels at the scene's size, as the tiles arrive
-    bool shown_coarse_ = false;          // shown_ holds a coarse pass (one sample per 4 x 4 pixels)
+    Image shown_;                // the render's linear pixels at the scene's size, as the tiles arrive
+    bool shown_coarse_ = false;  // shown_ holds a coarse pass (one sample per 4 x 4 pixels)
     std::vector<Tile> in_flight_;
     Clock::time_point started_;
     double finished_seconds_ = 0.0;
@@ -211,7 +215,8 @@ void Preview::start(bool coarse, bool resume) {
         shown_coarse_ = coarse;
         if (resume) {
             // The image so far stays on screen (one tile: the whole image).
-            for (std::size_t i = 0; i < shown_.pixels.size(); ++i) shown_.pixels[i] = kept_sums_.pixels[i] / float(kept_samples_);
+            for (std::size_t i = 0; i < shown_.pixels.size(); ++i)
+                shown_.pixels[i] = kept_sums_.pixels[i] / float(kept_samples_);
             queue_.push_back(tone_mapped(shown_, {0, 0, full_.width, full_.height}, 1, {full_.white, full_.gamma}));
         }
     }
@@ -265,13 +270,15 @@ void Preview::worker(bool coarse, int step, bool resume) {
     RayStats total;
     double seconds = 0;
     int first = resume ? kept_samples_ : 0;
-    if (resume) std::printf("continuing from %d spp to %d spp (%s sampler: the samples done stay)\n", first, spp, name(rs.sampler));
+    if (resume)
+        std::printf("continuing from %d spp to %d spp (%s sampler: the samples done stay)\n", first, spp,
+                    name(rs.sampler));
     while (first < spp) {
         const int last = adaptive ? adaptive_next(first, spp) : std::min(spp, std::max(first + 1, 2 * first));
         pass_samples_ = last - first;
         pass_tiles_done_ = 0;
-        const RenderResult r = render_samples(scene_, rs, first, last, adaptive ? state.sums : sums, &image, finished, &cancel_,
-                                              started, pass);
+        const RenderResult r = render_samples(scene_, rs, first, last, adaptive ? state.sums : sums, &image, finished,
+                                              &cancel_, started, pass);
         if (r.cancelled) return;
         if (adaptive) {
             adaptive_update(state, last, rs.noise, rs.noise_floor);
@@ -303,7 +310,8 @@ void Preview::layout() {
     window_.setView(sf::View(sf::FloatRect(0, 0, float(ws.x), float(ws.y))));
     const float s = std::min(float(ws.x) / float(full_.width), float(ws.y) / float(full_.height));
     sprite_.setScale(s, s);
-    sprite_.setPosition(std::round((float(ws.x) - s * float(full_.width)) / 2), std::round((float(ws.y) - s * float(full_.height)) / 2));
+    sprite_.setPosition(std::round((float(ws.x) - s * float(full_.width)) / 2),
+                        std::round((float(ws.y) - s * float(full_.height)) / 2));
 }
 
 void Preview::upload() {
@@ -313,7 +321,8 @@ void Preview::upload() {
         tiles.swap(queue_);
     }
     for (const TileImage& t : tiles)
-        texture_.update(t.rgba.data(), unsigned(t.rect.x1 - t.rect.x0), unsigned(t.rect.y1 - t.rect.y0), unsigned(t.rect.x0), unsigned(t.rect.y0));
+        texture_.update(t.rgba.data(), unsigned(t.rect.x1 - t.rect.x0), unsigned(t.rect.y1 - t.rect.y0),
+                        unsigned(t.rect.x0), unsigned(t.rect.y0));
 }
 
 void Preview::draw() {
@@ -375,7 +384,8 @@ void Preview::draw() {
         // Two columns: a proportional font cannot align one with spaces. The
         // state first, then the keys.
         std::string state = "scene\nrender\nworld\n",
-                    values = scene_path_ + "\n" + state_text() + "\nright-handed, +y up: a camera looking along +z has +x on its left\n";
+                    values = scene_path_ + "\n" + state_text() +
+                             "\nright-handed, +y up: a camera looking along +z has +x on its left\n";
         for (const Scene::MeshPlacement& m : scene_.mesh_placements()) {
             const std::string text = wrap(mesh_bounds_text(m), std::max<std::size_t>(40, columns - 12));
             values += text + "\n";
@@ -405,15 +415,17 @@ void Preview::notify(const std::string& message, bool error) {
 std::string Preview::state_text() const {
     std::string s = std::string(name(full_.integrator)) + " | " + std::to_string(full_.spp) + " spp";
     if (!scene_.area_lights.empty())
-        s += " | " + std::to_string(full_.light_samples) + (full_.light_samples == 1 ? " light sample" : " light samples");
+        s += " | " + std::to_string(full_.light_samples) +
+             (full_.light_samples == 1 ? " light sample" : " light samples");
     s += std::string(" | ") + name(full_.sampler);
     if (full_.noise > 0.0f) {
         char buf[64];
         std::snprintf(buf, sizeof buf, ", noise %g: %.0f%% converged", double(full_.noise), 100.0 * converged_.load());
         s += buf;
     }
-    return s + " | " + name(full_.structure) + (full_.structure == Structure::None ? "" : std::string("/") + name(full_.bvh.builder)) +
-           " | " + name(scene_.camera.projection);
+    return s + " | " + name(full_.structure) +
+           (full_.structure == Structure::None ? "" : std::string("/") + name(full_.bvh.builder)) + " | " +
+           name(scene_.camera.projection);
 }
 
 double Preview::fraction_done() const {
@@ -423,14 +435,15 @@ double Preview::fraction_done() const {
 }
 
 std::string Preview::progress_text() const {
-    const double elapsed = finished_ ? finished_seconds_ : std::chrono::duration<double>(Clock::now() - started_).count();
+    const double elapsed =
+        finished_ ? finished_seconds_ : std::chrono::duration<double>(Clock::now() - started_).count();
     const double fraction = fraction_done();
     char buf[200];
     if (finished_)
         std::snprintf(buf, sizeof buf, "done: %d spp in %.1f s | %.1f Mrays/s", full_.spp, elapsed, mrays_.load());
     else if (fraction <= 0.0 || elapsed < 0.5)  // nothing to estimate from yet
-        std::snprintf(buf, sizeof buf, "%.0f%% | %d/%d spp | %.1f s | %.1f Mrays/s", 100 * fraction, samples_done_.load(), full_.spp,
-                      elapsed, mrays_.load());
+        std::snprintf(buf, sizeof buf, "%.0f%% | %d/%d spp | %.1f s | %.1f Mrays/s", 100 * fraction,
+                      samples_done_.load(), full_.spp, elapsed, mrays_.load());
     else
         std::snprintf(buf, sizeof buf, "%.0f%% | %d/%d spp | %.1f s, about %.1f s left | %.1f Mrays/s", 100 * fraction,
                       samples_done_.load(), full_.spp, elapsed, elapsed * (1 - fraction) / fraction, mrays_.load());
@@ -442,12 +455,15 @@ std::string Preview::progress_text() const {
 // title carries the state and progress too.
 void Preview::update_title() {
     std::string title;
-    if (!load_error_.empty()) title = "raytracer: " + load_error_ + " (the last good image is shown)";
-    else if (loader_.joinable()) title = "raytracer: " + scene_.name + " | reloading the scene file";
+    if (!load_error_.empty())
+        title = "raytracer: " + load_error_ + " (the last good image is shown)";
+    else if (loader_.joinable())
+        title = "raytracer: " + scene_.name + " | reloading the scene file";
     else {
         char pct[32];
         std::snprintf(pct, sizeof pct, "%.0f%%", 100.0 * fraction_done());
-        title = "raytracer: " + scene_.name + " | " + name(full_.integrator) + " | " + (finished_ ? std::string("done") : std::string(pct));
+        title = "raytracer: " + scene_.name + " | " + name(full_.integrator) + " | " +
+                (finished_ ? std::string("done") : std::string(pct));
         if (!has_font_) title += " | " + progress_text() + " | " + state_text();
     }
     window_.setTitle(title);
@@ -466,11 +482,15 @@ bool Preview::save(const std::string& path) {
     }
     const int done = samples_done_;
     std::string what;
-    if (coarse) what = "a coarse preview, one sample per 4 x 4 pixels";
-    else if (finished_) what = std::to_string(full_.spp) + " samples per pixel";
+    if (coarse)
+        what = "a coarse preview, one sample per 4 x 4 pixels";
+    else if (finished_)
+        what = std::to_string(full_.spp) + " samples per pixel";
     else
         what = "mid-render: " + std::to_string(done) + " of " + std::to_string(full_.spp) + " samples per pixel" +
-               (pass_tiles_done_ > 0 ? ", " + std::to_string(done + pass_samples_) + " in the tiles of the pass in progress" : "");
+               (pass_tiles_done_ > 0
+                    ? ", " + std::to_string(done + pass_samples_) + " in the tiles of the pass in progress"
+                    : "");
     try {
         write_image(path, copy, {full_.white, full_.gamma});
         std::error_code ec;
@@ -506,8 +526,10 @@ std::string Preview::save_path() const {
     std::vector<fs::path> dirs;
     std::error_code ec;
     const bool given_as_path = fs::path(o_.scene).has_parent_path() || fs::is_regular_file(o_.scene, ec);
-    if (given_as_path) dirs.push_back(fs::absolute(scene_path_, ec).parent_path());
-    else dirs.push_back(fs::current_path(ec));
+    if (given_as_path)
+        dirs.push_back(fs::absolute(scene_path_, ec).parent_path());
+    else
+        dirs.push_back(fs::current_path(ec));
     if (const char* p = std::getenv("XDG_PICTURES_DIR"); p && *p) dirs.emplace_back(p);
     if (const char* h = std::getenv("HOME"); h && *h) dirs.push_back(fs::path(h) / "Pictures");
     if (given_as_path) dirs.push_back(fs::current_path(ec));
@@ -543,12 +565,18 @@ void Preview::handle(const sf::Event& e) {
             return;
         case sf::Event::KeyPressed:
             switch (e.key.code) {
-                case sf::Keyboard::Escape: window_.close(); return;
+                case sf::Keyboard::Escape:
+                    window_.close();
+                    return;
                 case sf::Keyboard::S:  // the render's own pixels, not the texture: nothing to upload first
                     save(save_path());
                     return;
-                case sf::Keyboard::P: print_camera(); return;
-                case sf::Keyboard::R: start(false); return;
+                case sf::Keyboard::P:
+                    print_camera();
+                    return;
+                case sf::Keyboard::R:
+                    start(false);
+                    return;
                 case sf::Keyboard::C:
                 case sf::Keyboard::Home:
                     stop();
@@ -566,8 +594,9 @@ void Preview::handle(const sf::Event& e) {
                 case sf::Keyboard::O:
                     stop();
                     chose_projection_ = true;
-                    scene_.camera.projection = scene_.camera.projection == Projection::Perspective ? Projection::Orthographic
-                                                                                                   : Projection::Perspective;
+                    scene_.camera.projection = scene_.camera.projection == Projection::Perspective
+                                                   ? Projection::Orthographic
+                                                   : Projection::Perspective;
                     start(false);
                     return;
                 case sf::Keyboard::B:
@@ -579,28 +608,34 @@ void Preview::handle(const sf::Event& e) {
                     return;
                 case sf::Keyboard::I:
                     stop();
-                    full_.integrator = full_.integrator == IntegratorKind::Whitted ? IntegratorKind::Path : IntegratorKind::Whitted;
+                    full_.integrator =
+                        full_.integrator == IntegratorKind::Whitted ? IntegratorKind::Path : IntegratorKind::Whitted;
                     chose_integrator_ = true;
                     start(false);
                     return;
-                case sf::Keyboard::Add: case sf::Keyboard::Equal: case sf::Keyboard::Subtract: case sf::Keyboard::Hyphen:
+                case sf::Keyboard::Add:
+                case sf::Keyboard::Equal:
+                case sf::Keyboard::Subtract:
+                case sf::Keyboard::Hyphen:
                     stop();
-                {
-                    const bool more = e.key.code == sf::Keyboard::Add || e.key.code == sf::Keyboard::Equal;
-                    full_.spp = more ? std::min(65536, full_.spp * 2) : std::max(1, full_.spp / 2);
-                    chose_spp_ = true;
-                    // A progressive sampler's samples stay valid for more samples: go on from them.
-                    start(false, more && progressive(full_.sampler));
-                }
+                    {
+                        const bool more = e.key.code == sf::Keyboard::Add || e.key.code == sf::Keyboard::Equal;
+                        full_.spp = more ? std::min(65536, full_.spp * 2) : std::max(1, full_.spp / 2);
+                        chose_spp_ = true;
+                        // A progressive sampler's samples stay valid for more samples: go on from them.
+                        start(false, more && progressive(full_.sampler));
+                    }
                     return;
-                case sf::Keyboard::RBracket: case sf::Keyboard::LBracket:
+                case sf::Keyboard::RBracket:
+                case sf::Keyboard::LBracket:
                     stop();
                     full_.light_samples = e.key.code == sf::Keyboard::RBracket ? std::min(4096, full_.light_samples * 2)
                                                                                : std::max(1, full_.light_samples / 2);
                     chose_light_samples_ = true;
                     start(false);
                     return;
-                default: return;
+                default:
+                    return;
             }
         case sf::Event::MouseButtonPressed:
             if (e.mouseButton.button == sf::Mouse::Left) {
@@ -619,7 +654,8 @@ void Preview::handle(const sf::Event& e) {
                 const sf::Vector2i now(e.mouseMove.x, e.mouseMove.y);
                 // A drag across the window turns the view by 180 degrees.
                 const float per_pixel = 3.14159265f / float(std::max(1u, window_.getSize().x));
-                const float yaw = -per_pixel * float(now.x - drag_from_.x), pitch = -per_pixel * float(now.y - drag_from_.y);
+                const float yaw = -per_pixel * float(now.x - drag_from_.x),
+                            pitch = -per_pixel * float(now.y - drag_from_.y);
                 drag_from_ = now;
                 stop();
                 CameraSettings& c = scene_.camera;
@@ -639,7 +675,8 @@ void Preview::handle(const sf::Event& e) {
             start(false);
             return;
         }
-        default: return;
+        default:
+            return;
     }
 }
 
@@ -695,8 +732,8 @@ void Preview::start_loading() {
         IntegratorKind integrator;
         int spp, light_samples;
         bool structure_chosen, integrator_chosen, spp_chosen, light_samples_chosen;
-    } kept{full_.structure, full_.integrator, full_.spp, full_.light_samples, chose_structure_, chose_integrator_, chose_spp_,
-           chose_light_samples_};
+    } kept{full_.structure,  full_.integrator,  full_.spp,  full_.light_samples,
+           chose_structure_, chose_integrator_, chose_spp_, chose_light_samples_};
     load_cancel_ = false;
     load_done_ = false;
     loaded_.reset();
@@ -723,7 +760,9 @@ void Preview::start_loading() {
         } catch (const Cancelled&) {
             loaded_error_.clear();  // stopped: by a newer save, Esc or a signal
         } catch (const std::bad_alloc&) {
-            loaded_error_ = scene_path_ + ": error: out of memory while loading it; lower --spheres, the meshes' triangles, or --width and --height";
+            loaded_error_ = scene_path_ +
+                            ": error: out of memory while loading it; lower --spheres, the meshes' triangles, or "
+                            "--width and --height";
         } catch (const std::exception& e) {
             loaded_error_ = scene_path_ + ": error: " + e.what();
         }
@@ -753,11 +792,13 @@ void Preview::finish_loading() {
     Scene& fresh = *loaded_;
     const CameraSettings fresh_file_camera = fresh.camera;
     const CameraSettings& was = file_camera_;
-    const bool camera_unchanged = fresh_file_camera.projection == was.projection && fresh_file_camera.position == was.position &&
+    const bool camera_unchanged = fresh_file_camera.projection == was.projection &&
+                                  fresh_file_camera.position == was.position &&
                                   fresh_file_camera.look_at == was.look_at && fresh_file_camera.up == was.up &&
                                   fresh_file_camera.fov == was.fov && fresh_file_camera.view_height == was.view_height;
     stop();
-    if (camera_unchanged) fresh.camera = scene_.camera;  // keep the orbit and the projection chosen here
+    if (camera_unchanged)
+        fresh.camera = scene_.camera;  // keep the orbit and the projection chosen here
     else {
         if (chose_projection_) fresh.camera.projection = scene_.camera.projection;
         initial_camera_ = fresh.camera;
@@ -775,8 +816,11 @@ void Preview::finish_loading() {
 int Preview::run() {
     // The window fits the image on the desktop; the image keeps its size and aspect.
     const sf::VideoMode desk = sf::VideoMode::getDesktopMode();
-    const float fit = std::min({1.0f, 0.9f * float(desk.width) / float(full_.width), 0.9f * float(desk.height) / float(full_.height)});
-    window_.create(sf::VideoMode(unsigned(std::max(1.0f, full_.width * fit)), unsigned(std::max(1.0f, full_.height * fit))), "raytracer");
+    const float fit = std::min(
+        {1.0f, 0.9f * float(desk.width) / float(full_.width), 0.9f * float(desk.height) / float(full_.height)});
+    window_.create(
+        sf::VideoMode(unsigned(std::max(1.0f, full_.width * fit)), unsigned(std::max(1.0f, full_.height * fit))),
+        "raytracer");
     window_.setFramerateLimit(60);
     // Centred on the screen: without a window manager SFML's default position
     // puts a wide window partly off-screen.
@@ -793,7 +837,9 @@ int Preview::run() {
     layout();
     has_font_ = load_font(font_);
     if (!has_font_)
-        std::cerr << "note: no font found (Debian: apt-get install fonts-dejavu-core); the status is in the title bar and H prints the keys here" << std::endl;
+        std::cerr << "note: no font found (Debian: apt-get install fonts-dejavu-core); the status is in the title bar "
+                     "and H prints the keys here"
+                  << std::endl;
 
     start(false);
     int status = 0;
@@ -826,8 +872,11 @@ int Preview::run() {
             upload();
             update_title();
             if (!o_.output.empty() && !save(o_.output)) status = 1;  // as headless: a failed write is a failed run
-            std::printf("first pass (1 spp) shown after %.3f s, last pass (%d spp) after %.3f s: the first came at %.1f %% of the whole\n", first_pass_seconds_.load(),
-                        full_.spp, finished_seconds_, 100.0 * first_pass_seconds_.load() / std::max(1e-9, finished_seconds_));
+            std::printf(
+                "first pass (1 spp) shown after %.3f s, last pass (%d spp) after %.3f s: the first came at %.1f %% of "
+                "the whole\n",
+                first_pass_seconds_.load(), full_.spp, finished_seconds_,
+                100.0 * first_pass_seconds_.load() / std::max(1e-9, finished_seconds_));
             window_.close();
             break;
         }

@@ -1,27 +1,27 @@
 // The executable end to end: exit status, messages naming the option or the
 // file position, and no partial image left behind.
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <chrono>
 #include <functional>
 #include <sstream>
 #include <thread>
 
 #include <gtest/gtest.h>
 #ifndef _WIN32
-#include <csignal>
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <csignal>
 #endif
 
 #include "base/error.h"
 #include "helpers.h"
-#include "process.h"
 #include "io/image_file.h"
 #include "options.h"
+#include "process.h"
 
 #include <stb_image.h>
 
@@ -29,31 +29,36 @@ namespace fs = std::filesystem;
 using namespace rt;
 using namespace rt::test;
 
-namespace {
-
-}  // namespace
+namespace {}  // namespace
 
 TEST(App, RendersAPngAndAPfm) {
     const fs::path d = temp_dir();
     const std::string scene = test::source_path("scenes/original.toml");
-    Result r = run("\"" + scene + "\" --headless --width 16 --height 12 --spp 1 --spheres 5 --output \"" + (d / "a.pfm").string() + "\" --stats", d);
+    Result r = run("\"" + scene + "\" --headless --width 16 --height 12 --spp 1 --spheres 5 --output \"" +
+                       (d / "a.pfm").string() + "\" --stats",
+                   d);
     ASSERT_EQ(r.status, 0) << r.err;
     const Image img = read_pfm((d / "a.pfm").string());
     EXPECT_EQ(img.width, 16);
     EXPECT_EQ(img.height, 12);
     EXPECT_NE(r.out.find("wrote "), std::string::npos);
     if (RT_STATS) {
-        EXPECT_NE(r.out.find(", refraction"), std::string::npos) << "refraction rays (glass) are counted and printed: " << r.out;
+        EXPECT_NE(r.out.find(", refraction"), std::string::npos)
+            << "refraction rays (glass) are counted and printed: " << r.out;
     }
-    EXPECT_NE(r.out.find(RT_STATS ? "object tests" : "counters       compiled out (RT_STATS=OFF)"), std::string::npos) << r.out;
-    r = run("\"" + scene + "\" --headless --width 16 --height 12 --spp 1 --camera orthographic -o \"" + (d / "b.png").string() + "\"", d);
+    EXPECT_NE(r.out.find(RT_STATS ? "object tests" : "counters       compiled out (RT_STATS=OFF)"), std::string::npos)
+        << r.out;
+    r = run("\"" + scene + "\" --headless --width 16 --height 12 --spp 1 --camera orthographic -o \"" +
+                (d / "b.png").string() + "\"",
+            d);
     ASSERT_EQ(r.status, 0) << r.err;
     EXPECT_TRUE(fs::exists(d / "b.png"));
 }
 
 TEST(App, SceneErrorExitsNonZeroWithTheLineAndWritesNothing) {
     const fs::path d = temp_dir();
-    std::ofstream(d / "bad.toml") << "[materials]\nm = { type = \"diffuse\" }\n[[sphere]]\ncenter = [0, 0, 0]\nradius = -2\nmaterial = \"m\"\n";
+    std::ofstream(d / "bad.toml")
+        << "[materials]\nm = { type = \"diffuse\" }\n[[sphere]]\ncenter = [0, 0, 0]\nradius = -2\nmaterial = \"m\"\n";
     const Result r = run("\"" + (d / "bad.toml").string() + "\" --headless -o \"" + (d / "x.png").string() + "\"", d);
     EXPECT_EQ(r.status, 1);
     EXPECT_NE(r.err.find("bad.toml:5:10: error: 'radius' in [[sphere]] must be > 0"), std::string::npos) << r.err;
@@ -69,7 +74,9 @@ TEST(App, MissingSceneFile) {
     EXPECT_NE(r.err.find("; the scenes shipped with it are bunny, cornell, default, "), std::string::npos) << r.err;
     const Result near = run("cornel --headless", d);
     EXPECT_EQ(near.status, 1);
-    EXPECT_NE(near.err.find("cornel: error: no such scene file; did you mean cornell? (looked for it"), std::string::npos) << near.err;
+    EXPECT_NE(near.err.find("cornel: error: no such scene file; did you mean cornell? (looked for it"),
+              std::string::npos)
+        << near.err;
 }
 
 TEST(App, BadOptionValuesNameTheOption) {
@@ -116,7 +123,8 @@ TEST(App, HelpExitsZeroAndListsTheOptions) {
 }
 
 TEST(App, OptionsOverrideTheScene) {
-    const char* argv[] = {"raytracer", "original", "--width", "20", "--spheres", "3", "--camera", "orthographic", "--seed", "9"};
+    const char* argv[] = {"raytracer", "original", "--width",      "20",     "--spheres",
+                          "3",         "--camera", "orthographic", "--seed", "9"};
     const app::Options o = app::parse_options(10, argv);
     Scene s = load_scene(app::resolve_scene(o.scene, RT_APP_PATH));
     app::apply_options(o, s);
@@ -129,8 +137,9 @@ TEST(App, OptionsOverrideTheScene) {
 
 namespace {
 
-const std::string small_scene = "[render]\nwidth = 8\nheight = 8\nspp = 1\n[materials]\nm = {}\n"
-                                "[[sphere]]\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"m\"\n[[light]]\nposition = [0, 0, -5]\n";
+const std::string small_scene =
+    "[render]\nwidth = 8\nheight = 8\nspp = 1\n[materials]\nm = {}\n"
+    "[[sphere]]\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"m\"\n[[light]]\nposition = [0, 0, -5]\n";
 
 }  // namespace
 
@@ -142,13 +151,15 @@ TEST(App, FullDiskFailsAndKeepsTheOldImage) {
     const fs::path d = temp_dir();
     std::ofstream(d / "old.pfm") << "old";
     // 96 x 96 PFM = 110 KB; the limit is 40 KB.
-    const Result r = run("original --headless --width 96 --height 96 --spp 1 --spheres 5 -o \"" + (d / "old.pfm").string() + "\"",
-                         d, "trap '' XFSZ; ulimit -f 40; ");
+    const Result r =
+        run("original --headless --width 96 --height 96 --spp 1 --spheres 5 -o \"" + (d / "old.pfm").string() + "\"", d,
+            "trap '' XFSZ; ulimit -f 40; ");
     EXPECT_EQ(r.status, 1) << r.out << r.err;
     EXPECT_NE(r.err.find("old.pfm: error: cannot write the file: File too large"), std::string::npos) << r.err;
     EXPECT_EQ(r.out.find("wrote"), std::string::npos) << r.out;
     EXPECT_EQ(test::read_text(d / "old.pfm"), "old");
-    for (const auto& e : fs::directory_iterator(d)) EXPECT_EQ(e.path().extension(), e.path().filename() == "old.pfm" ? ".pfm" : ".txt") << e.path();
+    for (const auto& e : fs::directory_iterator(d))
+        EXPECT_EQ(e.path().extension(), e.path().filename() == "old.pfm" ? ".pfm" : ".txt") << e.path();
 }
 #endif
 
@@ -161,7 +172,9 @@ TEST(App, OutputThatIsTheSceneFileIsRefused) {
     for (const std::string& extra : {std::string(), " -o \"" + (d / "." / "scene.png").string() + "\""}) {
         const Result r = run("scene.png --headless" + extra, d, "cd \"" + d.string() + "\" && ");
         EXPECT_EQ(r.status, 1) << extra;
-        EXPECT_NE(r.err.find("scene.png: error: is the scene file itself; choose another output name"), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find("scene.png: error: is the scene file itself; choose another output name"),
+                  std::string::npos)
+            << r.err;
         EXPECT_EQ(test::read_text(d / "scene.png"), small_scene);
     }
 }
@@ -206,9 +219,12 @@ TEST(App, MessagesSayWhatIsWrong) {
         {"\"" + (d / "fifo.toml").string() + "\"", "fifo.toml is not a regular file (a FIFO, socket or device)"},
         {"\"" + (d / "loop_a.toml").string() + "\"", "loop_a.toml: Too many levels of symbolic links"},
 #endif
-        {"original --seed 18446744073709551615", "--seed: must be in [0, 9223372036854775807], not 18446744073709551615"},
-        {"original --output \"" + (d / ".png").string() + "\"", "'.png' is an extension without a name; give the file a name, like image.png"},
-        {"original --output \"" + (d / "afile" / "x.png").string() + "\"", (d / "afile").string() + " is a file, not a folder"},
+        {"original --seed 18446744073709551615",
+         "--seed: must be in [0, 9223372036854775807], not 18446744073709551615"},
+        {"original --output \"" + (d / ".png").string() + "\"",
+         "'.png' is an extension without a name; give the file a name, like image.png"},
+        {"original --output \"" + (d / "afile" / "x.png").string() + "\"",
+         (d / "afile").string() + " is a file, not a folder"},
     };
     for (const Case& c : cases) {
         const Result r = run(c.args + " --headless", d);
@@ -240,7 +256,8 @@ TEST(App, SigtermDuringTheRenderExits143AndWritesNothing) {
 // default action killed the program and left NAME.tmpNNNNNN.ext behind.
 TEST(App, SigtermDuringTheWriteLeavesNoFile) {
     const fs::path d = temp_dir();
-    std::ofstream(d / "empty.toml") << "[render]\nwidth = 4096\nheight = 4096\nspp = 1\n";  // a 200 MB PFM, rendered fast
+    std::ofstream(d / "empty.toml")
+        << "[render]\nwidth = 4096\nheight = 4096\nspp = 1\n";  // a 200 MB PFM, rendered fast
     std::ofstream(d / "x.pfm") << "old";
     const pid_t pid = spawn({"empty.toml", "--headless", "-o", "x.pfm"}, d);
     ASSERT_GT(pid, 0);
@@ -248,7 +265,8 @@ TEST(App, SigtermDuringTheWriteLeavesNoFile) {
         std::error_code ec;
         for (const auto& e : fs::directory_iterator(d, ec)) {
             const std::string n = e.path().filename().string();
-            if (n != "x.pfm" && e.path().extension() != ".txt" && e.path().extension() != ".toml" && fs::file_size(e.path(), ec) > 0)
+            if (n != "x.pfm" && e.path().extension() != ".txt" && e.path().extension() != ".toml" &&
+                fs::file_size(e.path(), ec) > 0)
                 return true;
         }
         return false;
@@ -276,7 +294,8 @@ TEST(App, MemoryLimitIsCheckedBeforeAllocating) {
     const Result r = run("original --headless --spheres 100000000", d, "ulimit -v 2000000; ");
     EXPECT_EQ(r.status, 1) << r.err;
     EXPECT_NE(r.err.find("error: this render needs about"), std::string::npos) << r.err;
-    EXPECT_NE(r.err.find("under its address-space limit (RLIMIT_AS, ulimit -v). Lower --spheres"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("under its address-space limit (RLIMIT_AS, ulimit -v). Lower --spheres"), std::string::npos)
+        << r.err;
     EXPECT_EQ(r.err.find("preparing"), std::string::npos) << "started generating before refusing";
 }
 #endif
@@ -292,9 +311,10 @@ TEST(App, ReadmeExamplesHaveNoBlackRows) {
     for (std::string line; std::getline(in, line);) {
         const std::string prefix = "    build/raytracer ";
         if (line.rfind(prefix, 0) != 0 || line.find('[') != std::string::npos) continue;  // not the usage line
-        // The example's own words (a comment after # is the shell's), less the options that size it and name its output.
-        std::istringstream words(line.substr(prefix.size(), line.find(" #") == std::string::npos ? std::string::npos
-                                                                                                   : line.find(" #") - prefix.size()));
+        // The example's own words (a comment after # is the shell's), less the options that size it and name its
+        // output.
+        std::istringstream words(line.substr(
+            prefix.size(), line.find(" #") == std::string::npos ? std::string::npos : line.find(" #") - prefix.size()));
         std::string args, w, ext = ".png";
         while (words >> w) {
             if (w == "--spp" || w == "--width" || w == "--height" || w == "--spheres" || w == "--output" || w == "-o") {
@@ -311,10 +331,13 @@ TEST(App, ReadmeExamplesHaveNoBlackRows) {
         std::istringstream first(args);
         std::string scene = "default";
         if (first >> w && w[0] != '-') scene = w;
-        const bool generated = test::read_text(test::source_path("scenes/" + scene + ".toml")).find("[[random_spheres]]") != std::string::npos;
+        const bool generated =
+            test::read_text(test::source_path("scenes/" + scene + ".toml")).find("[[random_spheres]]") !=
+            std::string::npos;
         const fs::path out = d / ("example" + std::to_string(++examples) + ext);
         const Result r = run(args + " --headless --spp 1 " + (generated ? "--spheres 20 " : "") +
-                                 (original ? "--width 100 --height 100" : "--width 192 --height 108") + " -o \"" + out.string() + "\"",
+                                 (original ? "--width 100 --height 100" : "--width 192 --height 108") + " -o \"" +
+                                 out.string() + "\"",
                              d);
         ASSERT_EQ(r.status, 0) << line << ": " << r.err;
         Image img;
@@ -325,7 +348,8 @@ TEST(App, ReadmeExamplesHaveNoBlackRows) {
             unsigned char* p = stbi_load(out.string().c_str(), &iw, &ih, &n, 3);
             ASSERT_NE(p, nullptr) << line;
             img = Image(iw, ih);
-            for (std::size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = {float(p[3 * i]), float(p[3 * i + 1]), float(p[3 * i + 2])};
+            for (std::size_t i = 0; i < img.pixels.size(); ++i)
+                img.pixels[i] = {float(p[3 * i]), float(p[3 * i + 1]), float(p[3 * i + 2])};
             stbi_image_free(p);
         }
         int black_rows = 0;
@@ -343,7 +367,9 @@ TEST(App, ReadmeExamplesHaveNoBlackRows) {
 // 20 MiB. (bench/scale.sh recorded its Python parent's 48 MiB for every run.)
 TEST(App, StatsReportTheRenderersOwnPeakMemory) {
     const fs::path d = temp_dir();
-    const Result r = run("original --headless --width 16 --height 16 --spp 1 --spheres 10 --stats -o \"" + (d / "x.png").string() + "\"", d);
+    const Result r = run(
+        "original --headless --width 16 --height 16 --spp 1 --spheres 10 --stats -o \"" + (d / "x.png").string() + "\"",
+        d);
     ASSERT_EQ(r.status, 0) << r.err;
     const auto at = r.out.find("peak_rss_kb=");
     ASSERT_NE(at, std::string::npos) << r.out;
@@ -361,7 +387,9 @@ TEST(App, StatsReportTheRenderersOwnPeakMemory) {
 // Progress into a file (a CI log) is whole lines, never \r rewrites.
 TEST(App, ProgressIntoAFileIsPlainLines) {
     const fs::path d = temp_dir();
-    const Result r = run("original --headless --threads 1 --structure none --width 300 --height 300 --spp 8 -o \"" + (d / "x.png").string() + "\"", d);
+    const Result r = run("original --headless --threads 1 --structure none --width 300 --height 300 --spp 8 -o \"" +
+                             (d / "x.png").string() + "\"",
+                         d);
     ASSERT_EQ(r.status, 0) << r.err;
     EXPECT_EQ(r.err.find('\r'), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("rendering "), std::string::npos) << "a render over a second reports progress: " << r.err;
@@ -371,14 +399,18 @@ TEST(App, ProgressIntoAFileIsPlainLines) {
 // default intensity lights a surface 10 units away visibly.
 TEST(App, NoLightsIsAWarning) {
     const fs::path d = temp_dir();
-    std::ofstream(d / "dark.toml") << "[render]\nwidth = 4\nheight = 4\n[materials]\nm = {}\n[[sphere]]\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"m\"\n";
+    std::ofstream(d / "dark.toml") << "[render]\nwidth = 4\nheight = 4\n[materials]\nm = {}\n[[sphere]]\ncenter = [0, "
+                                      "0, 0]\nradius = 1\nmaterial = \"m\"\n";
     const Result r = run("\"" + (d / "dark.toml").string() + "\" --headless -o \"" + (d / "x.png").string() + "\"", d);
     EXPECT_EQ(r.status, 0);
-    EXPECT_NE(r.err.find("dark.toml: warning: the scene has no [[light]], so every diffuse surface renders black"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("dark.toml: warning: the scene has no [[light]], so every diffuse surface renders black"),
+              std::string::npos)
+        << r.err;
     const Scene s = parse_scene("[[light]]\nposition = [0, 0, 0]\n", "x.toml");
     EXPECT_EQ(s.lights[0].intensity, 100.0f);
     // An area light is a light: no warning.
-    std::ofstream(d / "lit.toml") << "[render]\nwidth = 4\nheight = 4\n[[light]]\ntype = \"sphere\"\ncenter = [0, 0, 3]\nradius = 1\n";
+    std::ofstream(d / "lit.toml")
+        << "[render]\nwidth = 4\nheight = 4\n[[light]]\ntype = \"sphere\"\ncenter = [0, 0, 3]\nradius = 1\n";
     const Result lit = run("\"" + (d / "lit.toml").string() + "\" --headless -o \"" + (d / "y.png").string() + "\"", d);
     EXPECT_EQ(lit.status, 0);
     EXPECT_EQ(lit.err.find("warning"), std::string::npos) << lit.err;
@@ -393,7 +425,8 @@ TEST(App, NoLightsIsAWarning) {
 TEST(App, FourSlicesMergeIntoTheUnslicedRender) {
     const fs::path d = temp_dir();
     for (const char* sampler : {"cmj", "sobol"}) {
-        const std::string base = "cornell --width 24 --height 20 --spp 10 --light-samples 2 --sampler " + std::string(sampler);
+        const std::string base =
+            "cornell --width 24 --height 20 --spp 10 --light-samples 2 --sampler " + std::string(sampler);
         std::string all;
         for (int k = 1; k <= 4; ++k) {
             const std::string out = (d / ("s" + std::to_string(k) + ".pfm")).string();
@@ -402,7 +435,8 @@ TEST(App, FourSlicesMergeIntoTheUnslicedRender) {
             ASSERT_TRUE(fs::exists(out + ".slice"));
             all += " \"" + out + "\"";
         }
-        EXPECT_NE(test::read_text(d / "s2.pfm.slice").find("samples 2 5 10"), std::string::npos) << test::read_text(d / "s2.pfm.slice");
+        EXPECT_NE(test::read_text(d / "s2.pfm.slice").find("samples 2 5 10"), std::string::npos)
+            << test::read_text(d / "s2.pfm.slice");
         Result r = run("--merge" + all + " --output \"" + (d / "merged.pfm").string() + "\"", d);
         ASSERT_EQ(r.status, 0) << r.err;
         EXPECT_NE(r.out.find("merged 4 slices (10 spp)"), std::string::npos) << r.out;
@@ -412,15 +446,17 @@ TEST(App, FourSlicesMergeIntoTheUnslicedRender) {
         ASSERT_EQ(merged.pixels.size(), one.pixels.size());
         for (std::size_t i = 0; i < one.pixels.size(); ++i)
             for (int c = 0; c < 3; ++c)
-                ASSERT_NEAR(merged.pixels[i][c], one.pixels[i][c], 1e-6f * std::max(1.0f, one.pixels[i][c])) << sampler << " " << i;
+                ASSERT_NEAR(merged.pixels[i][c], one.pixels[i][c], 1e-6f * std::max(1.0f, one.pixels[i][c]))
+                    << sampler << " " << i;
         // Refused: a slice of another seed, a missing slice, a repeated one.
         r = run(base + " --seed 9 --slice 3/4 --output \"" + (d / "other.pfm").string() + "\"", d);
         ASSERT_EQ(r.status, 0) << r.err;
         const std::string s1 = " \"" + (d / "s1.pfm").string() + "\"", s2 = " \"" + (d / "s2.pfm").string() + "\"",
                           s4 = " \"" + (d / "s4.pfm").string() + "\"";
-        for (const auto& [inputs, why] : {std::pair{s1 + s2 + " \"" + (d / "other.pfm").string() + "\"" + s4, "belongs to another render"},
-                                         std::pair{s1 + s2 + s4, "missing slice(s) 3 (of 4)"},
-                                         std::pair{s1 + s1 + s2 + s4, "slice 1 is given twice"}}) {
+        for (const auto& [inputs, why] :
+             {std::pair{s1 + s2 + " \"" + (d / "other.pfm").string() + "\"" + s4, "belongs to another render"},
+              std::pair{s1 + s2 + s4, "missing slice(s) 3 (of 4)"},
+              std::pair{s1 + s1 + s2 + s4, "slice 1 is given twice"}}) {
             fs::remove(d / "bad.png");
             r = run("--merge" + inputs + " --output \"" + (d / "bad.png").string() + "\"", d);
             EXPECT_EQ(r.status, 1);
@@ -429,7 +465,9 @@ TEST(App, FourSlicesMergeIntoTheUnslicedRender) {
         }
     }
     EXPECT_EQ(run("cornell --slice 5/4 --output \"" + (d / "x.pfm").string() + "\"", d).status, 1);
-    EXPECT_NE(run("cornell --slice 1/2 --output \"" + (d / "x.png").string() + "\"", d).err.find("give a .pfm --output"), std::string::npos);
+    EXPECT_NE(
+        run("cornell --slice 1/2 --output \"" + (d / "x.png").string() + "\"", d).err.find("give a .pfm --output"),
+        std::string::npos);
 }
 
 // Issue 22, items 9 and 13: --stats said "depth 3" for a path-traced render
@@ -438,10 +476,12 @@ TEST(App, FourSlicesMergeIntoTheUnslicedRender) {
 // its instances' bounds in the world.
 TEST(App, StatsSayWhatEachMeshIsAndNoWhittedDepthForPaths) {
     const fs::path d = temp_dir();
-    const Result r = run("herd --headless --stats --width 16 --height 16 --integrator path -o \"" + (d / "x.png").string() + "\"", d);
+    const Result r = run(
+        "herd --headless --stats --width 16 --height 16 --integrator path -o \"" + (d / "x.png").string() + "\"", d);
     ASSERT_EQ(r.status, 0) << r.err;
     EXPECT_NE(r.out.find("meshes         1 file, 1000 instances: "), std::string::npos) << r.out;
-    EXPECT_NE(r.out.find("cow.obj: 5804 triangles, its own bounds [-4.446, -3.637, -1.701] to [5.998, 2.76, 1.701] (10.4 x 6.4 x 3.4); "
+    EXPECT_NE(r.out.find("cow.obj: 5804 triangles, its own bounds [-4.446, -3.637, -1.701] to [5.998, 2.76, 1.701] "
+                         "(10.4 x 6.4 x 3.4); "
                          "1000 instances, in the world ["),
               std::string::npos)
         << r.out;
@@ -457,17 +497,22 @@ TEST(App, StatsSayWhatEachMeshIsAndNoWhittedDepthForPaths) {
 TEST(App, ALightFacingAwayFromEverythingIsAWarning) {
     const fs::path d = temp_dir();
     auto scene = [](const std::string& light) {
-        return "[render]\nwidth = 4\nheight = 4\nspp = 1\n[materials]\nm = {}\n[[sphere]]\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"m\"\n"
-               "[[light]]\ntype = \"rect\"\ncorner = [-1, 3, -1]\n" + light;
+        return "[render]\nwidth = 4\nheight = 4\nspp = 1\n[materials]\nm = {}\n[[sphere]]\ncenter = [0, 0, 0]\nradius "
+               "= 1\nmaterial = \"m\"\n"
+               "[[light]]\ntype = \"rect\"\ncorner = [-1, 3, -1]\n" +
+               light;
     };
-    std::ofstream(d / "away.toml") << scene("edge1 = [0, 0, 2]\nedge2 = [2, 0, 0]\n");  // edge1 x edge2 = +y: up, away from the sphere
+    std::ofstream(d / "away.toml") << scene(
+        "edge1 = [0, 0, 2]\nedge2 = [2, 0, 0]\n");  // edge1 x edge2 = +y: up, away from the sphere
     std::ofstream(d / "down.toml") << scene("edge1 = [2, 0, 0]\nedge2 = [0, 0, 2]\n");
     std::ofstream(d / "both.toml") << scene("edge1 = [0, 0, 2]\nedge2 = [2, 0, 0]\ntwo_sided = true\n");
-    const Result away = run("\"" + (d / "away.toml").string() + "\" --headless -o \"" + (d / "x.png").string() + "\"", d);
+    const Result away =
+        run("\"" + (d / "away.toml").string() + "\" --headless -o \"" + (d / "x.png").string() + "\"", d);
     EXPECT_EQ(away.status, 0) << away.err;
-    EXPECT_NE(away.err.find("away.toml: warning: the rectangular light at corner [-1, 3, -1] faces away from every object "
-                            "(edge1 x edge2 points to [0, 1, 0]), so it lights nothing: swap its edge1 and edge2"),
-              std::string::npos)
+    EXPECT_NE(
+        away.err.find("away.toml: warning: the rectangular light at corner [-1, 3, -1] faces away from every object "
+                      "(edge1 x edge2 points to [0, 1, 0]), so it lights nothing: swap its edge1 and edge2"),
+        std::string::npos)
         << away.err;
     for (const char* ok : {"down.toml", "both.toml"}) {
         const Result r = run("\"" + (d / ok).string() + "\" --headless -o \"" + (d / "x.png").string() + "\"", d);

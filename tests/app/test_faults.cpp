@@ -8,19 +8,19 @@
 #include <sstream>
 #include <string>
 
-#include <glm/geometric.hpp>
 #include <gtest/gtest.h>
+#include <glm/geometric.hpp>
 #ifndef _WIN32
 #include <sys/stat.h>
 #endif
 
-#include "scene/camera.h"
 #include "base/error.h"
 #include "helpers.h"
 #include "io/image_file.h"
-#include "scene/memory_estimate.h"
-#include "process.h"
 #include "io/scene_loader.h"
+#include "process.h"
+#include "scene/camera.h"
+#include "scene/memory_estimate.h"
 #include "slices.h"
 
 namespace fs = std::filesystem;
@@ -47,7 +47,8 @@ void write(const fs::path& p, const std::string& text) { std::ofstream(p, std::i
 TEST(Faults, AnObjOpensNoOtherFile) {
     const fs::path d = temp_dir();
     ASSERT_EQ(mkfifo((d / "hang.mtl").c_str(), 0644), 0);
-    for (const std::string& lib : {std::string("hang.mtl"), std::string("../../../../../../../../../../../../dev/zero")}) {
+    for (const std::string& lib :
+         {std::string("hang.mtl"), std::string("../../../../../../../../../../../../dev/zero")}) {
         write(d / "tri.obj", "mtllib " + lib + "\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl x\nf 1 2 3\n");
         write(d / "scene.toml", lit_triangle);
         const pid_t pid = spawn({"scene.toml", "--headless", "-o", "x.png"}, d);
@@ -57,7 +58,8 @@ TEST(Faults, AnObjOpensNoOtherFile) {
         fs::remove(d / "x.png");
     }
     // A mesh file that is itself a FIFO is refused at once.
-    write(d / "scene.toml", std::string(lit_triangle).replace(std::string(lit_triangle).find("tri.obj"), 7, "hang.mtl"));
+    write(d / "scene.toml",
+          std::string(lit_triangle).replace(std::string(lit_triangle).find("tri.obj"), 7, "hang.mtl"));
     const pid_t pid = spawn({"scene.toml", "--headless", "-o", "x.png"}, d);
     bool by_signal = false;
     EXPECT_EQ(wait_exit(pid, by_signal), 1);
@@ -79,17 +81,20 @@ TEST(Faults, APfmHeaderMustMatchTheFile) {
         return "read";
     };
     write(d / "huge.pfm", "PF\n20000 20000\n-1\n");
-    EXPECT_NE(error(d / "huge.pfm").find("has 0 bytes after its header, where 20000 x 20000 pixels need 4800000000"), std::string::npos)
+    EXPECT_NE(error(d / "huge.pfm").find("has 0 bytes after its header, where 20000 x 20000 pixels need 4800000000"),
+              std::string::npos)
         << error(d / "huge.pfm");
     write(d / "max.pfm", "PF\n2147483647 2147483647\n-1\n");
-    EXPECT_NE(error(d / "max.pfm").find("not a little-endian 3-channel PFM file"), std::string::npos) << error(d / "max.pfm");
+    EXPECT_NE(error(d / "max.pfm").find("not a little-endian 3-channel PFM file"), std::string::npos)
+        << error(d / "max.pfm");
     Image img(2, 2);
     img.at(1, 0) = {1.0f, 2.0f, 3.0f};
     write_image((d / "good.pfm").string(), img, {});
     const std::string good = read_text(d / "good.pfm");
     EXPECT_EQ(read_pfm((d / "good.pfm").string()).at(1, 0), img.at(1, 0));
     write(d / "spaced.pfm", std::string(good).insert(good.find("-1\n") + 3, "\n"));
-    EXPECT_NE(error(d / "spaced.pfm").find("more than one whitespace byte after the header?"), std::string::npos) << error(d / "spaced.pfm");
+    EXPECT_NE(error(d / "spaced.pfm").find("more than one whitespace byte after the header?"), std::string::npos)
+        << error(d / "spaced.pfm");
     write(d / "short.pfm", good.substr(0, good.size() - 4));
     EXPECT_NE(error(d / "short.pfm").find("(truncated?)"), std::string::npos) << error(d / "short.pfm");
 }
@@ -144,8 +149,9 @@ TEST(Faults, MergeRefusesWhatIsNotOneRendersSlices) {
 
     // Edited sidecars: a size that would allocate 19 GB, a tone of 0, a sample range that is not the slice's.
     const std::string sidecar = read_text(d / "a.pfm.slice");
-    for (const auto& [from, to] : {std::pair{"size 12 12", "size 40000 40000"}, std::pair{"tone 1 2.2", "tone 0 2.2"},
-                                  std::pair{"samples 0 1 2", "samples 0 2 2"}, std::pair{"size 12 12", "size 12 12 junk"}}) {
+    for (const auto& [from, to] :
+         {std::pair{"size 12 12", "size 40000 40000"}, std::pair{"tone 1 2.2", "tone 0 2.2"},
+          std::pair{"samples 0 1 2", "samples 0 2 2"}, std::pair{"size 12 12", "size 12 12 junk"}}) {
         std::string edited = sidecar;
         ASSERT_NE(edited.find(from), std::string::npos) << edited;
         edited.replace(edited.find(from), std::strlen(from), to);
@@ -185,7 +191,8 @@ TEST(Faults, MergeNeverWaitsOnAFifo) {
     const pid_t pid = spawn({"--merge", "x.pfm", "--output", "m.png"}, d);
     bool by_signal = false;
     EXPECT_EQ(wait_exit(pid, by_signal), 1);
-    EXPECT_NE(read_text(d / "err.txt").find("x.pfm.slice: error: the slice's sidecar is not a regular file"), std::string::npos)
+    EXPECT_NE(read_text(d / "err.txt").find("x.pfm.slice: error: the slice's sidecar is not a regular file"),
+              std::string::npos)
         << read_text(d / "err.txt");
 }
 
@@ -195,7 +202,8 @@ TEST(Faults, SigtermDuringAMergeExits143) {
     const fs::path d = temp_dir();
     write(d / "empty.toml", "[render]\nwidth = 4096\nheight = 2048\nspp = 2\n");  // 100 MB slices, rendered fast
     for (const char* k : {"1/2", "2/2"}) {
-        const Result r = run("empty.toml --slice " + std::string(k) + " -o s" + k[0] + ".pfm", d, "cd " + quoted(d) + " && ");
+        const Result r =
+            run("empty.toml --slice " + std::string(k) + " -o s" + k[0] + ".pfm", d, "cd " + quoted(d) + " && ");
         ASSERT_EQ(r.status, 0) << r.err;
     }
     write(d / "m.pfm", "old");
@@ -223,10 +231,11 @@ TEST(Faults, SigtermDuringAMergeExits143) {
 // still running 10 minutes after SIGTERM. Now every branch polls it.
 TEST(Faults, SigtermStopsAPixelThatWouldNeverFinish) {
     const fs::path d = temp_dir();
-    write(d / "deep.toml", "[render]\nwidth = 4\nheight = 4\nspp = 1\nmax_depth = 64\nmin_weight = 0\n"
-                           "[camera]\nposition = [0, 0, -3]\n[materials]\nglass = { type = \"dielectric\", ior = 1.5 }\n"
-                           "[[sphere]]\ncenter = [0, 0, 0]\nradius = 1.5\nmaterial = \"glass\"\n"
-                           "[[sphere]]\ncenter = [0, 0, 0]\nradius = 0.7\nmaterial = \"glass\"\n");
+    write(d / "deep.toml",
+          "[render]\nwidth = 4\nheight = 4\nspp = 1\nmax_depth = 64\nmin_weight = 0\n"
+          "[camera]\nposition = [0, 0, -3]\n[materials]\nglass = { type = \"dielectric\", ior = 1.5 }\n"
+          "[[sphere]]\ncenter = [0, 0, 0]\nradius = 1.5\nmaterial = \"glass\"\n"
+          "[[sphere]]\ncenter = [0, 0, 0]\nradius = 0.7\nmaterial = \"glass\"\n");
     const pid_t pid = spawn({"deep.toml", "--headless", "--threads", "1", "-o", "x.png"}, d);
     ASSERT_GT(pid, 0);
     // No tile finishes, so no progress line: half a second of CPU time says
@@ -313,7 +322,8 @@ TEST(Faults, APointLightsPowerMustBeAFloat) {
         ADD_FAILURE() << "accepted";
     } catch (const InputError& e) {
         EXPECT_EQ(e.loc().line, 3) << e.what();
-        EXPECT_NE(e.message().find("'intensity' x 'color' in [[light]] overflows 32-bit floats"), std::string::npos) << e.what();
+        EXPECT_NE(e.message().find("'intensity' x 'color' in [[light]] overflows 32-bit floats"), std::string::npos)
+            << e.what();
     }
     EXPECT_NO_THROW(parse_scene("[[light]]\nposition = [0, 0, 0]\nintensity = 1e30\ncolor = [100, 1, 1]\n", "t.toml"));
 }
@@ -340,7 +350,8 @@ TEST(Faults, TheZoomHasBounds) {
 // memory; lower --spheres or --width and --height".
 TEST(Faults, TheMemoryCheckCountsTriangles) {
     Scene s = parse_scene("[materials]\nm = {}\n[[mesh]]\nfile = \"" + source_path("scenes/models/spot.obj") +
-                              "\"\nmaterial = \"m\"\n[[mesh]]\nfile = \"" + source_path("scenes/models/spot.obj") + "\"\nmaterial = \"m\"\n",
+                              "\"\nmaterial = \"m\"\n[[mesh]]\nfile = \"" + source_path("scenes/models/spot.obj") +
+                              "\"\nmaterial = \"m\"\n",
                           "spots.toml");
     const MemoryEstimate e = estimate_memory(s, false);
     EXPECT_EQ(e.triangles, s.meshes()[0]->triangle_count()) << "one file, two instances: its triangles once";
@@ -349,7 +360,9 @@ TEST(Faults, TheMemoryCheckCountsTriangles) {
         check_memory(e, {1 << 20, "under a test limit"}, "spots.toml");
         ADD_FAILURE() << "no error";
     } catch (const InputError& err) {
-        EXPECT_NE(std::string(err.what()).find("the meshes' triangles (" + std::to_string(e.triangles)), std::string::npos) << err.what();
+        EXPECT_NE(std::string(err.what()).find("the meshes' triangles (" + std::to_string(e.triangles)),
+                  std::string::npos)
+            << err.what();
     }
     try {
         check_mesh_memory(1000000, 0, 0, 2000000, {100u << 20, "under a test limit"}, "grid.obj");
@@ -365,7 +378,8 @@ TEST(Faults, TheMemoryCheckCountsTriangles) {
 // temporarily unavailable". (AddressSanitizer reserves terabytes: not under it.)
 TEST(Faults, TooManyThreadsSaysWhatToLower) {
     const fs::path d = temp_dir();
-    const Result r = run("bunny --headless --threads 1024 --width 8 --height 8 -o " + quoted(d / "b.png"), d, "ulimit -v 2000000; ");
+    const Result r =
+        run("bunny --headless --threads 1024 --width 8 --height 8 -o " + quoted(d / "b.png"), d, "ulimit -v 2000000; ");
     EXPECT_EQ(r.status, 1);
     EXPECT_NE(r.err.find("bunny.toml: error: cannot start another thread"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("lower --threads"), std::string::npos) << r.err;

@@ -31,16 +31,18 @@ int sh(const std::string& cmd) {
 #endif
 }
 
-bool have_xvfb() { return RT_WINDOW && sh("command -v xvfb-run >/dev/null 2>&1 && command -v xdotool >/dev/null 2>&1") == 0; }
+bool have_xvfb() {
+    return RT_WINDOW && sh("command -v xvfb-run >/dev/null 2>&1 && command -v xdotool >/dev/null 2>&1") == 0;
+}
 
 // The window tests need SFML, xvfb-run and xdotool. CI (CI=true) installs
 // them, so there a missing one fails the test rather than skipping it.
-#define REQUIRE_WINDOW()                                                                            \
-    do {                                                                                            \
-        if (have_xvfb()) break;                                                                     \
-        const char* ci = std::getenv("CI");                                                         \
+#define REQUIRE_WINDOW()                                                                                    \
+    do {                                                                                                    \
+        if (have_xvfb()) break;                                                                             \
+        const char* ci = std::getenv("CI");                                                                 \
         if (ci && std::string(ci) == "true") FAIL() << "CI=true, but SFML, xvfb-run or xdotool is missing"; \
-        GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";                                         \
+        GTEST_SKIP() << "needs SFML, xvfb-run and xdotool";                                                 \
     } while (0)
 
 fs::path temp_dir(const std::string& name) {
@@ -51,7 +53,8 @@ fs::path temp_dir(const std::string& name) {
 }
 
 // This build's program, or RT_APP's (to run these tests against another build).
-const std::string app = "\"" + std::string(std::getenv("RT_APP") && *std::getenv("RT_APP") ? std::getenv("RT_APP") : RT_APP_PATH) + "\"";
+const std::string app =
+    "\"" + std::string(std::getenv("RT_APP") && *std::getenv("RT_APP") ? std::getenv("RT_APP") : RT_APP_PATH) + "\"";
 // Each test starts its search for a free display elsewhere, so that tests
 // running in parallel do not race for the same server number.
 // fbdir: the server also keeps its screen in fbdir/Xvfb_screen0 (an XWD
@@ -74,13 +77,15 @@ int on_display(const fs::path& d, int display, const std::string& script, bool s
     int rc = 0;
     for (int attempt = 0; attempt < 3; ++attempt) {
         fs::remove(d / "log.txt");
-        rc = sh(xvfb(display + 500 * attempt, screen ? d / "fb" : fs::path()) + "bash \"" + (d / "x.sh").string() + "\" > \"" + (d / "xvfb.txt").string() + "\" 2>&1");
+        rc = sh(xvfb(display + 500 * attempt, screen ? d / "fb" : fs::path()) + "bash \"" + (d / "x.sh").string() +
+                "\" > \"" + (d / "xvfb.txt").string() + "\" 2>&1");
         const std::string x = rt::test::read_text(d / "xvfb.txt"), log = rt::test::read_text(d / "log.txt");
         const bool no_server = x.find("Xvfb failed to start") != std::string::npos;
         const bool tracer = log.find("LeakSanitizer has encountered a fatal error") != std::string::npos &&
                             log.find("detected memory leaks") == std::string::npos;
         if (rc == 0 || !(no_server || tracer)) break;
-        std::fprintf(stderr, "note: %s; running it again\n", no_server ? "Xvfb did not start" : "LeakSanitizer's tracer crashed at exit");
+        std::fprintf(stderr, "note: %s; running it again\n",
+                     no_server ? "Xvfb did not start" : "LeakSanitizer's tracer crashed at exit");
     }
     return rc;
 }
@@ -99,7 +104,6 @@ long differing(const fs::path& a, const fs::path& b) {
     stbi_image_free(pb);
     return diff;
 }
-
 
 // Shell functions for the steps: each waits (polling, 60 s at most) for a
 // condition and notes a timeout in waits.txt, which the tests check is empty.
@@ -127,7 +131,9 @@ std::vector<std::string> rendered_lines(const fs::path& d) {
 }
 
 // No wait of the steps timed out.
-void expect_no_timeouts(const fs::path& d) { EXPECT_EQ(rt::test::read_text(d / "waits.txt"), "") << rt::test::read_text(d / "log.txt"); }
+void expect_no_timeouts(const fs::path& d) {
+    EXPECT_EQ(rt::test::read_text(d / "waits.txt"), "") << rt::test::read_text(d / "log.txt");
+}
 
 // Runs the program with args in folder d on an Xvfb display (stdout and
 // stderr to d/log.txt), waits for its window ($w in steps), runs the shell
@@ -136,8 +142,11 @@ void expect_no_timeouts(const fs::path& d) { EXPECT_EQ(rt::test::read_text(d / "
 // limit: shell commands run before the program in its own subshell (a ulimit).
 int drive(const fs::path& d, int display, const std::string& args, const std::string& steps,
           const std::string& after = "wait $pid\n", const std::string& limit = "", bool screen = false) {
-    return on_display(d, display, waits + "rm -f waits.txt\n(" + limit + "exec " + app + " " + args + ") > log.txt 2>&1 & pid=$!\n"
-                                  "w=$(timeout 20 xdotool search --sync --onlyvisible --name raytracer | head -n 1)\n" + steps + after,
+    return on_display(d, display,
+                      waits + "rm -f waits.txt\n(" + limit + "exec " + app + " " + args +
+                          ") > log.txt 2>&1 & pid=$!\n"
+                          "w=$(timeout 20 xdotool search --sync --onlyvisible --name raytracer | head -n 1)\n" +
+                          steps + after,
                       screen);
 }
 
@@ -146,17 +155,21 @@ int drive(const fs::path& d, int display, const std::string& args, const std::st
 struct Shot {
     int width = 0, height = 0;
     std::vector<unsigned char> rgb;
-    const unsigned char* at(int x, int y) const { return &rgb[3 * (std::size_t(y) * std::size_t(width) + std::size_t(x))]; }
+    const unsigned char* at(int x, int y) const {
+        return &rgb[3 * (std::size_t(y) * std::size_t(width) + std::size_t(x))];
+    }
 };
 Shot read_shot(const fs::path& d, const std::string& name) {
     Shot s;
-    const std::string xwd = rt::test::read_text(d / (name + ".xwd")), geometry = rt::test::read_text(d / (name + ".geometry"));
+    const std::string xwd = rt::test::read_text(d / (name + ".xwd")),
+                      geometry = rt::test::read_text(d / (name + ".geometry"));
     auto be32 = [&](std::size_t i) {
         return std::uint32_t((unsigned char)xwd[4 * i]) << 24 | std::uint32_t((unsigned char)xwd[4 * i + 1]) << 16 |
                std::uint32_t((unsigned char)xwd[4 * i + 2]) << 8 | std::uint32_t((unsigned char)xwd[4 * i + 3]);
     };
     if (xwd.size() < 100 || be32(11) != 32) return s;  // 32 bits per pixel, as Xvfb keeps a 24-bit screen
-    const std::size_t header = be32(0), screen_w = be32(4), screen_h = be32(5), byte_order = be32(7), line = be32(12), colors = be32(19);
+    const std::size_t header = be32(0), screen_w = be32(4), screen_h = be32(5), byte_order = be32(7), line = be32(12),
+                      colors = be32(19);
     int x = 0, y = 0, w = 0, h = 0;
     const auto p = geometry.find("Position: "), q = geometry.find("Geometry: ");
     if (p == std::string::npos || q == std::string::npos) return s;
@@ -169,10 +182,13 @@ Shot read_shot(const fs::path& d, const std::string& name) {
     s.rgb.resize(std::size_t(w) * std::size_t(h) * 3);
     for (int j = 0; j < h; ++j)
         for (int i = 0; i < w; ++i) {
-            const unsigned char* px = reinterpret_cast<const unsigned char*>(xwd.data()) + start + std::size_t(y + j) * line + 4 * std::size_t(x + i);
+            const unsigned char* px = reinterpret_cast<const unsigned char*>(xwd.data()) + start +
+                                      std::size_t(y + j) * line + 4 * std::size_t(x + i);
             unsigned char* out = &s.rgb[3 * (std::size_t(j) * std::size_t(w) + std::size_t(i))];
-            if (byte_order == 0) out[0] = px[2], out[1] = px[1], out[2] = px[0];  // LSB first: B G R x
-            else out[0] = px[1], out[1] = px[2], out[2] = px[3];                  // x R G B
+            if (byte_order == 0)
+                out[0] = px[2], out[1] = px[1], out[2] = px[0];  // LSB first: B G R x
+            else
+                out[0] = px[1], out[1] = px[2], out[2] = px[3];  // x R G B
         }
     return s;
 }
@@ -182,7 +198,8 @@ void expect_window_equals_headless(const std::string& scene, const fs::path& d, 
     ASSERT_EQ(on_display(d, display, app + " " + args + " --exit-when-done --output window.png > log.txt 2>&1\n"), 0)
         << rt::test::read_text(d / "xvfb.txt") << rt::test::read_text(d / "log.txt");
     ASSERT_EQ(sh(app + " " + args + " --headless --output \"" + (d / "headless.png").string() + "\" > /dev/null"), 0);
-    EXPECT_EQ(differing(d / "window.png", d / "headless.png"), 0) << "the window's last frame differs from the headless render";
+    EXPECT_EQ(differing(d / "window.png", d / "headless.png"), 0)
+        << "the window's last frame differs from the headless render";
     const std::string text = rt::test::read_text(d / "log.txt");
     EXPECT_NE(text.find("last pass (4 spp) after "), std::string::npos) << text;
     EXPECT_NE(text.find("s: the first came at "), std::string::npos) << "the percentage says what it is: " << text;
@@ -208,10 +225,10 @@ TEST(Window, ShowsTheSceneGivenOnTheCommandLine) {
     int w, h, n;
     unsigned char* p = stbi_load((d / "window.png").string().c_str(), &w, &h, &n, 3);
     ASSERT_NE(p, nullptr);
-    EXPECT_GT(p[1], 150);        // corner: the scene's green background
+    EXPECT_GT(p[1], 150);  // corner: the scene's green background
     EXPECT_LT(p[0], 20);
     const long c = 3 * (long(h / 2) * w + w / 2);
-    EXPECT_GT(p[c], 150);        // centre: its red sphere
+    EXPECT_GT(p[c], 150);  // centre: its red sphere
     EXPECT_LT(p[c + 1], 80);
     stbi_image_free(p);
 }
@@ -220,16 +237,20 @@ TEST(Window, ShowsTheSceneGivenOnTheCommandLine) {
 TEST(Window, EscapeMidRenderExitsWithinASecond) {
     REQUIRE_WINDOW();
     const fs::path d = temp_dir("escape");
-    const std::string script =
-        app + " original --structure none --spp 256 > \"" + (d / "log.txt").string() + "\" 2>&1 & pid=$!\n"
-        "w=$(timeout 20 xdotool search --sync --onlyvisible --name raytracer | head -n 1)\n"
-        "[ -n \"$w\" ] || { kill $pid; echo nowindow > \"" + (d / "result.txt").string() + "\"; exit 0; }\n"
-        "for i in $(seq 1200); do xdotool getwindowname $w | grep -q '| whitted |' && break; sleep 0.05; done\n"  // rendering
-        "t0=$(date +%s%N)\n"
-        "xdotool mousemove --window $w 20 20 windowfocus --sync $w key Escape\n"
-        "wait $pid; rc=$?\n"
-        "t1=$(date +%s%N)\n"
-        "echo $rc $(( (t1 - t0) / 1000000 )) > \"" + (d / "result.txt").string() + "\"\n";
+    const std::string script = app + " original --structure none --spp 256 > \"" + (d / "log.txt").string() +
+                               "\" 2>&1 & pid=$!\n"
+                               "w=$(timeout 20 xdotool search --sync --onlyvisible --name raytracer | head -n 1)\n"
+                               "[ -n \"$w\" ] || { kill $pid; echo nowindow > \"" +
+                               (d / "result.txt").string() +
+                               "\"; exit 0; }\n"
+                               "for i in $(seq 1200); do xdotool getwindowname $w | grep -q '| whitted |' && break; "
+                               "sleep 0.05; done\n"  // rendering
+                               "t0=$(date +%s%N)\n"
+                               "xdotool mousemove --window $w 20 20 windowfocus --sync $w key Escape\n"
+                               "wait $pid; rc=$?\n"
+                               "t1=$(date +%s%N)\n"
+                               "echo $rc $(( (t1 - t0) / 1000000 )) > \"" +
+                               (d / "result.txt").string() + "\"\n";
     ASSERT_EQ(on_display(d, 150, script), 0) << rt::test::read_text(d / "xvfb.txt");
     std::ifstream in(d / "result.txt");
     std::string first;
@@ -256,7 +277,8 @@ TEST(Window, SaveIsTheRenderAtTheScenesSize) {
     ASSERT_TRUE(stbi_info((d / "window.png").string().c_str(), &w, &h, &n));
     EXPECT_EQ(w, 1200);
     EXPECT_EQ(h, 900);
-    EXPECT_TRUE(rt::test::read_text(d / "window.png") == rt::test::read_text(d / "headless.png")) << "not the headless PNG byte for byte";
+    EXPECT_TRUE(rt::test::read_text(d / "window.png") == rt::test::read_text(d / "headless.png"))
+        << "not the headless PNG byte for byte";
 }
 
 // S mid-render with the help shown: the file has the scene's size and only
@@ -266,13 +288,14 @@ TEST(Window, SaveIsTheRenderAtTheScenesSize) {
 TEST(Window, SaveMidRenderHasNoOverlays) {
     REQUIRE_WINDOW();
     const fs::path d = temp_dir("overlay");
-    std::ofstream(d / "grey.toml") << "[render]\nwidth = 300\nheight = 200\nspp = 65536\nbackground = [0.2, 0.2, 0.2]\n";
+    std::ofstream(d / "grey.toml")
+        << "[render]\nwidth = 300\nheight = 200\nspp = 65536\nbackground = [0.2, 0.2, 0.2]\n";
     ASSERT_EQ(drive(d, 190, "grey.toml",
-        "titled '| whitted |'\n"
-        "xdotool mousemove --window $w 20 20 windowfocus --sync $w key h\n"
-        "xdotool windowfocus --sync $w key s\n"  // after h: keys are handled in order
-        "saved 1\n"
-        "xdotool windowfocus --sync $w key Escape\n"),
+                    "titled '| whitted |'\n"
+                    "xdotool mousemove --window $w 20 20 windowfocus --sync $w key h\n"
+                    "xdotool windowfocus --sync $w key s\n"  // after h: keys are handled in order
+                    "saved 1\n"
+                    "xdotool windowfocus --sync $w key Escape\n"),
               0);
     expect_no_timeouts(d);
     const std::string log = rt::test::read_text(d / "log.txt");
@@ -297,15 +320,16 @@ TEST(Window, CResetsTheCameraAndTheWindowIsCentred) {
     const fs::path d = temp_dir("reset");
     const std::string args = "default --width 320 --height 180 --spp 1";
     ASSERT_EQ(drive(d, 210, args,
-        "rendered 1\n"
-        "xdotool getwindowgeometry $w > geometry.txt\n"
-        "xdotool mousemove --window $w 100 100 mousedown 1 mousemove --window $w 160 110 mousemove --window $w 220 120 mouseup 1\n"
-        "rendered 2\n"  // the full render after the drag
-        "xdotool windowfocus --sync $w key c\n"
-        "rendered 3\n"
-        "xdotool windowfocus --sync $w key s\n"
-        "saved 1\n"
-        "xdotool windowfocus --sync $w key Escape\n"),
+                    "rendered 1\n"
+                    "xdotool getwindowgeometry $w > geometry.txt\n"
+                    "xdotool mousemove --window $w 100 100 mousedown 1 mousemove --window $w 160 110 mousemove "
+                    "--window $w 220 120 mouseup 1\n"
+                    "rendered 2\n"  // the full render after the drag
+                    "xdotool windowfocus --sync $w key c\n"
+                    "rendered 3\n"
+                    "xdotool windowfocus --sync $w key s\n"
+                    "saved 1\n"
+                    "xdotool windowfocus --sync $w key Escape\n"),
               0);
     expect_no_timeouts(d);
     ASSERT_EQ(sh(app + " " + args + " --headless --output \"" + (d / "headless.png").string() + "\" > /dev/null"), 0);
@@ -329,16 +353,16 @@ TEST(Window, BracketsChangeTheLightSamples) {
     const fs::path d = temp_dir("brackets");
     const std::string args = "default --width 96 --height 54 --spp 1";
     ASSERT_EQ(drive(d, 220, args + " --light-samples 2",
-        "rendered 1\n"
-        "xdotool windowfocus --sync $w key bracketright\n"
-        "rendered 2\n"
-        "xdotool windowfocus --sync $w key bracketright\n"
-        "rendered 3\n"
-        "xdotool windowfocus --sync $w key bracketleft\n"
-        "rendered 4\n"
-        "xdotool windowfocus --sync $w key s\n"
-        "saved 1\n"
-        "xdotool windowfocus --sync $w key Escape\n"),
+                    "rendered 1\n"
+                    "xdotool windowfocus --sync $w key bracketright\n"
+                    "rendered 2\n"
+                    "xdotool windowfocus --sync $w key bracketright\n"
+                    "rendered 3\n"
+                    "xdotool windowfocus --sync $w key bracketleft\n"
+                    "rendered 4\n"
+                    "xdotool windowfocus --sync $w key s\n"
+                    "saved 1\n"
+                    "xdotool windowfocus --sync $w key Escape\n"),
               0);
     expect_no_timeouts(d);
     const std::vector<std::string> r = rendered_lines(d);
@@ -346,7 +370,9 @@ TEST(Window, BracketsChangeTheLightSamples) {
     EXPECT_NE(r[0].find("| 2 light samples |"), std::string::npos) << r[0];
     EXPECT_NE(r[2].find("| 8 light samples |"), std::string::npos) << r[2];
     EXPECT_NE(r[3].find("| 4 light samples |"), std::string::npos) << r[3];
-    ASSERT_EQ(sh(app + " " + args + " --light-samples 4 --headless --output \"" + (d / "headless.png").string() + "\" > /dev/null"), 0);
+    ASSERT_EQ(sh(app + " " + args + " --light-samples 4 --headless --output \"" + (d / "headless.png").string() +
+                 "\" > /dev/null"),
+              0);
     EXPECT_EQ(differing(d / "default-window.png", d / "headless.png"), 0);
 }
 
@@ -357,19 +383,23 @@ TEST(Window, ISwitchesTheIntegrator) {
     const fs::path d = temp_dir("integrator");
     const std::string args = "cornell --width 64 --height 64 --spp 1";
     ASSERT_EQ(drive(d, 220, args,
-        "rendered 1\n"
-        "xdotool getwindowname $w > title1.txt\n"
-        "xdotool windowfocus --sync $w key i\n"
-        "rendered 2\n"
-        "xdotool getwindowname $w > title2.txt\n"
-        "xdotool windowfocus --sync $w key s\n"
-        "saved 1\n"
-        "xdotool windowfocus --sync $w key Escape\n"),
+                    "rendered 1\n"
+                    "xdotool getwindowname $w > title1.txt\n"
+                    "xdotool windowfocus --sync $w key i\n"
+                    "rendered 2\n"
+                    "xdotool getwindowname $w > title2.txt\n"
+                    "xdotool windowfocus --sync $w key s\n"
+                    "saved 1\n"
+                    "xdotool windowfocus --sync $w key Escape\n"),
               0);
     expect_no_timeouts(d);
-    EXPECT_NE(rt::test::read_text(d / "title1.txt").find("| whitted |"), std::string::npos) << rt::test::read_text(d / "title1.txt");
-    EXPECT_NE(rt::test::read_text(d / "title2.txt").find("| path |"), std::string::npos) << rt::test::read_text(d / "title2.txt");
-    ASSERT_EQ(sh(app + " " + args + " --integrator path --headless --output \"" + (d / "headless.png").string() + "\" > /dev/null"), 0);
+    EXPECT_NE(rt::test::read_text(d / "title1.txt").find("| whitted |"), std::string::npos)
+        << rt::test::read_text(d / "title1.txt");
+    EXPECT_NE(rt::test::read_text(d / "title2.txt").find("| path |"), std::string::npos)
+        << rt::test::read_text(d / "title2.txt");
+    ASSERT_EQ(sh(app + " " + args + " --integrator path --headless --output \"" + (d / "headless.png").string() +
+                 "\" > /dev/null"),
+              0);
     EXPECT_EQ(differing(d / "cornell-window.png", d / "headless.png"), 0);
 }
 
@@ -386,15 +416,15 @@ TEST(Window, ReloadsTheSceneFileWhenItChanges) {
     std::ofstream(d / "green.toml") << scene("[0.0, 1.0, 0.0]");
     std::ofstream(d / "broken.toml") << "[render]\nwidth = -3\n";
     ASSERT_EQ(drive(d, 230, "live.toml",
-        "rendered 1\n"
-        "mv green.toml live.toml\n"         // a new file renamed over the old one
-        "rendered 2\n"
-        "xdotool windowfocus --sync $w key s\n"
-        "saved 1\n"
-        "cp broken.toml live.toml\n"
-        "titled 'error:'\n"
-        "xdotool getwindowname $w > title.txt\n"
-        "xdotool windowfocus --sync $w key Escape\n"),
+                    "rendered 1\n"
+                    "mv green.toml live.toml\n"  // a new file renamed over the old one
+                    "rendered 2\n"
+                    "xdotool windowfocus --sync $w key s\n"
+                    "saved 1\n"
+                    "cp broken.toml live.toml\n"
+                    "titled 'error:'\n"
+                    "xdotool getwindowname $w > title.txt\n"
+                    "xdotool windowfocus --sync $w key Escape\n"),
               0);
     expect_no_timeouts(d);
     int w, h, n;
@@ -405,7 +435,8 @@ TEST(Window, ReloadsTheSceneFileWhenItChanges) {
     EXPECT_EQ(p[2], 0);
     stbi_image_free(p);
     const std::string title = rt::test::read_text(d / "title.txt");
-    EXPECT_NE(title.find("live.toml:2:9: error: 'width' in [render] must be in [1, 16384], not -3"), std::string::npos) << title;
+    EXPECT_NE(title.find("live.toml:2:9: error: 'width' in [render] must be in [1, 16384], not -3"), std::string::npos)
+        << title;
 }
 
 // An error before the render window opens (here a bad scene) is shown in a
@@ -416,14 +447,16 @@ TEST(Window, StartupErrorIsShownInAWindow) {
     const fs::path d = temp_dir("startup_error");
     std::ofstream(d / "bad.toml") << "[render]\nwidth = 0\n";
     ASSERT_EQ(drive(d, 250, "bad.toml",
-        "xdotool getwindowname $w > title.txt\n"
-        "xdotool mousemove --window $w 20 20 windowfocus --sync $w key space\n",
-        "wait $pid; echo $? > status.txt\n"),
+                    "xdotool getwindowname $w > title.txt\n"
+                    "xdotool mousemove --window $w 20 20 windowfocus --sync $w key space\n",
+                    "wait $pid; echo $? > status.txt\n"),
               0);
     const std::string title = rt::test::read_text(d / "title.txt");
     int status = -1;
     std::istringstream(rt::test::read_text(d / "status.txt")) >> status;
-    EXPECT_NE(title.find("raytracer: bad.toml:2:9: error: 'width' in [render] must be in [1, 16384], not 0"), std::string::npos) << title;
+    EXPECT_NE(title.find("raytracer: bad.toml:2:9: error: 'width' in [render] must be in [1, 16384], not 0"),
+              std::string::npos)
+        << title;
     EXPECT_EQ(status, 1);
 }
 
@@ -435,23 +468,25 @@ TEST(Window, PlusContinuesAProgressiveRender) {
     const fs::path d = temp_dir("plus");
     const std::string args = "default --width 96 --height 54 --sampler sobol";
     ASSERT_EQ(drive(d, 240, args + " --spp 2",
-        "rendered 1\n"
-        "xdotool windowfocus --sync $w key plus\n"
-        "rendered 2\n"
-        "xdotool getwindowname $w > title.txt\n"
-        "xdotool windowfocus --sync $w key s\n"
-        "saved 1\n"
-        "xdotool windowfocus --sync $w key Escape\n"),
+                    "rendered 1\n"
+                    "xdotool windowfocus --sync $w key plus\n"
+                    "rendered 2\n"
+                    "xdotool getwindowname $w > title.txt\n"
+                    "xdotool windowfocus --sync $w key s\n"
+                    "saved 1\n"
+                    "xdotool windowfocus --sync $w key Escape\n"),
               0);
     expect_no_timeouts(d);
     const std::string log = rt::test::read_text(d / "log.txt");
     EXPECT_NE(log.find("continuing from 2 spp to 4 spp"), std::string::npos) << log;
-    EXPECT_NE(rt::test::read_text(d / "title.txt").find("| done"), std::string::npos) << rt::test::read_text(d / "title.txt");
+    EXPECT_NE(rt::test::read_text(d / "title.txt").find("| done"), std::string::npos)
+        << rt::test::read_text(d / "title.txt");
     const std::vector<std::string> r = rendered_lines(d);
     ASSERT_EQ(r.size(), 2u) << log;
     EXPECT_NE(r[1].find("rendered 4 spp in "), std::string::npos) << r[1];
     EXPECT_NE(r[1].find("| sobol |"), std::string::npos) << r[1];
-    ASSERT_EQ(sh(app + " " + args + " --spp 4 --headless --output \"" + (d / "headless.png").string() + "\" > /dev/null"), 0);
+    ASSERT_EQ(
+        sh(app + " " + args + " --spp 4 --headless --output \"" + (d / "headless.png").string() + "\" > /dev/null"), 0);
     EXPECT_EQ(differing(d / "default-window.png", d / "headless.png"), 0);
 }
 
@@ -463,11 +498,11 @@ TEST(Window, AdaptiveSamplingAsHeadless) {
     const fs::path d = temp_dir("noise");
     const std::string args = "cornell --width 64 --height 64 --spp 128 --sampler sobol --light-samples 1 --noise 0.05";
     ASSERT_EQ(drive(d, 250, args,
-        "rendered 1\n"
-        "xdotool getwindowname $w > title.txt\n"
-        "xdotool windowfocus --sync $w key s\n"
-        "saved 1\n"
-        "xdotool windowfocus --sync $w key Escape\n"),
+                    "rendered 1\n"
+                    "xdotool getwindowname $w > title.txt\n"
+                    "xdotool windowfocus --sync $w key s\n"
+                    "saved 1\n"
+                    "xdotool windowfocus --sync $w key Escape\n"),
               0);
     expect_no_timeouts(d);
     const std::vector<std::string> r = rendered_lines(d);
@@ -480,8 +515,9 @@ TEST(Window, AdaptiveSamplingAsHeadless) {
 
 namespace {
 
-const char* const lit_scene = "[render]\nwidth = 48\nheight = 36\nspp = 1\n[camera]\nposition = [0, 0, -5]\n[materials]\nm = {}\n"
-                              "[[sphere]]\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"m\"\n[[light]]\nposition = [0, 2, -5]\n";
+const char* const lit_scene =
+    "[render]\nwidth = 48\nheight = 36\nspp = 1\n[camera]\nposition = [0, 0, -5]\n[materials]\nm = {}\n"
+    "[[sphere]]\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"m\"\n[[light]]\nposition = [0, 2, -5]\n";
 
 }  // namespace
 
@@ -493,23 +529,25 @@ TEST(Window, AReloadTakesTheFilesSettingsUnlessAKeyChoseThem) {
     const fs::path d = temp_dir("reload_integrator");
     std::ofstream(d / "live.toml") << std::string(lit_scene);
     std::ofstream(d / "path.toml") << std::string(lit_scene).replace(0, 8, "[render]\nintegrator = \"path\"");
-    std::ofstream(d / "path2.toml") << std::string(lit_scene).replace(0, 8, "[render]\nintegrator = \"path\"\nseed = 3");
+    std::ofstream(d / "path2.toml") << std::string(lit_scene).replace(0, 8,
+                                                                      "[render]\nintegrator = \"path\"\nseed = 3");
     ASSERT_EQ(drive(d, 260, "live.toml",
-        "rendered 1\n"
-        "xdotool getwindowname $w > title0.txt\n"
-        "mv path.toml live.toml\n"
-        "rendered 2\n"
-        "xdotool getwindowname $w > title1.txt\n"
-        "xdotool windowfocus --sync $w key i\n"
-        "rendered 3\n"
-        "mv path2.toml live.toml\n"
-        "rendered 4\n"
-        "xdotool getwindowname $w > title2.txt\n"
-        "xdotool windowfocus --sync $w key Escape\n"),
+                    "rendered 1\n"
+                    "xdotool getwindowname $w > title0.txt\n"
+                    "mv path.toml live.toml\n"
+                    "rendered 2\n"
+                    "xdotool getwindowname $w > title1.txt\n"
+                    "xdotool windowfocus --sync $w key i\n"
+                    "rendered 3\n"
+                    "mv path2.toml live.toml\n"
+                    "rendered 4\n"
+                    "xdotool getwindowname $w > title2.txt\n"
+                    "xdotool windowfocus --sync $w key Escape\n"),
               0);
     expect_no_timeouts(d);
     const std::string log = rt::test::read_text(d / "log.txt");
-    EXPECT_NE(rt::test::read_text(d / "title0.txt").find("| whitted |"), std::string::npos) << rt::test::read_text(d / "title0.txt");
+    EXPECT_NE(rt::test::read_text(d / "title0.txt").find("| whitted |"), std::string::npos)
+        << rt::test::read_text(d / "title0.txt");
     EXPECT_NE(rt::test::read_text(d / "title1.txt").find("| path |"), std::string::npos)
         << "the file's integrator lost to the window's: " << rt::test::read_text(d / "title1.txt");
     EXPECT_NE(rt::test::read_text(d / "title2.txt").find("| whitted |"), std::string::npos)
@@ -525,14 +563,15 @@ TEST(Window, AReloadTooBigForMemoryIsRefusedInTheWindow) {
     REQUIRE_WINDOW();
     const fs::path d = temp_dir("reload_memory");
     std::ofstream(d / "live.toml") << lit_scene;
-    std::ofstream(d / "big.toml") << lit_scene << "[[random_spheres]]\ncount = 100000000\nmin = [0, 0, 0]\nmax = [1, 1, 1]\n"
-                                                  "radius = 0.001\nmaterial = \"m\"\n";
+    std::ofstream(d / "big.toml") << lit_scene
+                                  << "[[random_spheres]]\ncount = 100000000\nmin = [0, 0, 0]\nmax = [1, 1, 1]\n"
+                                     "radius = 0.001\nmaterial = \"m\"\n";
     const int status = drive(d, 270, "live.toml",
-        "rendered 1\n"
-        "mv big.toml live.toml\n"
-        "titled 'this render needs about'\n"
-        "xdotool windowfocus --sync $w key Escape\n",
-        "wait $pid; echo $? > status.txt\n", "ulimit -v 4000000; ");
+                             "rendered 1\n"
+                             "mv big.toml live.toml\n"
+                             "titled 'this render needs about'\n"
+                             "xdotool windowfocus --sync $w key Escape\n",
+                             "wait $pid; echo $? > status.txt\n", "ulimit -v 4000000; ");
     ASSERT_EQ(status, 0);
     expect_no_timeouts(d);
     EXPECT_EQ(rt::test::read_text(d / "status.txt"), "0\n") << rt::test::read_text(d / "log.txt");
@@ -546,14 +585,15 @@ TEST(Window, EscapeStopsASlowReload) {
     REQUIRE_WINDOW();
     const fs::path d = temp_dir("reload_slow");
     std::ofstream(d / "live.toml") << lit_scene;
-    std::ofstream(d / "slow.toml") << lit_scene << "[[random_spheres]]\ncount = 5000000\nmin = [0, 0, 0]\nmax = [1, 1, 1]\n"
-                                                   "radius = 0.001\nmaterial = \"m\"\n";
+    std::ofstream(d / "slow.toml") << lit_scene
+                                   << "[[random_spheres]]\ncount = 5000000\nmin = [0, 0, 0]\nmax = [1, 1, 1]\n"
+                                      "radius = 0.001\nmaterial = \"m\"\n";
     const int status = drive(d, 280, "live.toml",
-        "rendered 1\n"
-        "mv slow.toml live.toml\n"
-        "logged reloading\n"
-        "xdotool windowfocus --sync $w key Escape\n",
-        "wait $pid; echo $? > status.txt\n");
+                             "rendered 1\n"
+                             "mv slow.toml live.toml\n"
+                             "logged reloading\n"
+                             "xdotool windowfocus --sync $w key Escape\n",
+                             "wait $pid; echo $? > status.txt\n");
     ASSERT_EQ(status, 0);
     expect_no_timeouts(d);
     const std::string log = rt::test::read_text(d / "log.txt");
@@ -567,8 +607,10 @@ TEST(Window, BatchWorkNeverOpensAWindow) {
     REQUIRE_WINDOW();
     const fs::path d = temp_dir("batch");
     std::ostringstream run;
-    run << "timeout 60 " + app + " --merge missing.pfm --output m.png; echo $? > merge.txt\n"
-                                   "timeout 60 " + app + " cornell --slice 1/2 --output s.png; echo $? > slice.txt\n";
+    run << "timeout 60 " + app +
+               " --merge missing.pfm --output m.png; echo $? > merge.txt\n"
+               "timeout 60 " +
+               app + " cornell --slice 1/2 --output s.png; echo $? > slice.txt\n";
     ASSERT_EQ(on_display(d, 290, run.str()), 0) << rt::test::read_text(d / "xvfb.txt");
     EXPECT_EQ(rt::test::read_text(d / "merge.txt"), "1\n") << "124: it waited in a window";
     EXPECT_EQ(rt::test::read_text(d / "slice.txt"), "1\n") << "124: it waited in a window";
@@ -582,11 +624,12 @@ TEST(Window, AFailedFinalSaveExitsOne) {
     const fs::path d = temp_dir("save_fails");
     std::ostringstream run;
     run << "(trap '' XFSZ; ulimit -f 40; exec timeout 60 " + app +
-                                       " original --width 96 --height 96 --spp 1 --spheres 5 --exit-when-done --output x.pfm) > log.txt 2>&1\n"
-                                   "echo $? > status.txt\n";
+               " original --width 96 --height 96 --spp 1 --spheres 5 --exit-when-done --output x.pfm) > log.txt 2>&1\n"
+               "echo $? > status.txt\n";
     ASSERT_EQ(on_display(d, 300, run.str()), 0) << rt::test::read_text(d / "xvfb.txt");
     EXPECT_EQ(rt::test::read_text(d / "status.txt"), "1\n") << rt::test::read_text(d / "log.txt");
-    EXPECT_NE(rt::test::read_text(d / "log.txt").find("File too large"), std::string::npos) << rt::test::read_text(d / "log.txt");
+    EXPECT_NE(rt::test::read_text(d / "log.txt").find("File too large"), std::string::npos)
+        << rt::test::read_text(d / "log.txt");
 }
 #endif
 
@@ -599,9 +642,9 @@ TEST(Window, TheTitleIsShortAndTheStateIsInTheLog) {
     const fs::path d = temp_dir("title");
     std::ofstream(d / "point.toml") << lit_scene;
     ASSERT_EQ(drive(d, 310, "cornell --width 64 --height 64 --spp 2 --light-samples 1",
-        "rendered 1\n"
-        "xdotool getwindowname $w > title.txt\n"
-        "xdotool windowfocus --sync $w key Escape\n"),
+                    "rendered 1\n"
+                    "xdotool getwindowname $w > title.txt\n"
+                    "xdotool windowfocus --sync $w key Escape\n"),
               0);
     expect_no_timeouts(d);
     const std::string title = rt::test::read_text(d / "title.txt");
@@ -626,10 +669,10 @@ TEST(Window, SSavesBesideTheSceneFile) {
     fs::create_directories(d / "elsewhere");
     std::ofstream(d / "scenes" / "mine.toml") << lit_scene;
     ASSERT_EQ(drive(d, 320, "\"" + (d / "scenes" / "mine.toml").string() + "\"",
-        "rendered 1\n"
-        "xdotool windowfocus --sync $w key s\n"
-        "saved 1\n"
-        "xdotool windowfocus --sync $w key Escape\n"),
+                    "rendered 1\n"
+                    "xdotool windowfocus --sync $w key s\n"
+                    "saved 1\n"
+                    "xdotool windowfocus --sync $w key Escape\n"),
               0);
     expect_no_timeouts(d);
     const std::string log = rt::test::read_text(d / "log.txt");
@@ -646,14 +689,15 @@ TEST(Window, PPrintsTheViewAsACameraBlock) {
     const fs::path d = temp_dir("camera_block");
     std::ofstream(d / "view.toml") << lit_scene;
     ASSERT_EQ(drive(d, 330, "view.toml",
-        "rendered 1\n"
-        "xdotool mousemove --window $w 10 10 mousedown 1 mousemove --window $w 20 14 mousemove --window $w 30 18 mouseup 1\n"
-        "rendered 2\n"
-        "xdotool windowfocus --sync $w key p\n"
-        "logged 'look_at = '\n"
-        "xdotool windowfocus --sync $w key s\n"
-        "saved 1\n"
-        "xdotool windowfocus --sync $w key Escape\n"),
+                    "rendered 1\n"
+                    "xdotool mousemove --window $w 10 10 mousedown 1 mousemove --window $w 20 14 mousemove --window $w "
+                    "30 18 mouseup 1\n"
+                    "rendered 2\n"
+                    "xdotool windowfocus --sync $w key p\n"
+                    "logged 'look_at = '\n"
+                    "xdotool windowfocus --sync $w key s\n"
+                    "saved 1\n"
+                    "xdotool windowfocus --sync $w key Escape\n"),
               0);
     expect_no_timeouts(d);
     const std::string log = rt::test::read_text(d / "log.txt");
@@ -668,7 +712,9 @@ TEST(Window, PPrintsTheViewAsACameraBlock) {
     const auto c0 = scene.find("[camera]\n"), c1 = scene.find("[materials]");
     scene.replace(c0, c1 - c0, block);
     std::ofstream(d / "pasted.toml") << scene;
-    ASSERT_EQ(sh(app + " \"" + (d / "pasted.toml").string() + "\" --headless --output \"" + (d / "headless.png").string() + "\" > /dev/null"), 0);
+    ASSERT_EQ(sh(app + " \"" + (d / "pasted.toml").string() + "\" --headless --output \"" +
+                 (d / "headless.png").string() + "\" > /dev/null"),
+              0);
     EXPECT_EQ(differing(d / "view-window.png", d / "headless.png"), 0) << block;
 }
 
@@ -681,9 +727,14 @@ TEST(Window, AnErrorFromATerminalOpensNoWindow) {
     if (sh("command -v script > /dev/null 2>&1") != 0) GTEST_SKIP() << "needs script(1) (util-linux)";
     const fs::path d = temp_dir("terminal_error");
     std::ofstream(d / "bad.toml") << "[render]\nwidth = 0\n";
-    ASSERT_EQ(on_display(d, 340, "timeout 60 script -qec '" + app + " bad.toml' /dev/null > log.txt 2>&1; echo $? > status.txt\n"), 0);
-    EXPECT_EQ(rt::test::read_text(d / "status.txt"), "1\n") << "124: it waited in a window; " << rt::test::read_text(d / "log.txt");
-    EXPECT_NE(rt::test::read_text(d / "log.txt").find("bad.toml:2:9: error: 'width'"), std::string::npos) << rt::test::read_text(d / "log.txt");
+    ASSERT_EQ(
+        on_display(d, 340,
+                   "timeout 60 script -qec '" + app + " bad.toml' /dev/null > log.txt 2>&1; echo $? > status.txt\n"),
+        0);
+    EXPECT_EQ(rt::test::read_text(d / "status.txt"), "1\n")
+        << "124: it waited in a window; " << rt::test::read_text(d / "log.txt");
+    EXPECT_NE(rt::test::read_text(d / "log.txt").find("bad.toml:2:9: error: 'width'"), std::string::npos)
+        << rt::test::read_text(d / "log.txt");
 }
 #endif
 
@@ -719,15 +770,17 @@ int bands(const Shot& s, Test test) {
 TEST(Window, TheStripAndTheSaveMessageAreOnTheScreen) {
     REQUIRE_WINDOW();
     const fs::path d = temp_dir("strip");
-    std::ofstream(d / "grey.toml") << "[render]\nwidth = 400\nheight = 300\nspp = 65536\nbackground = [0.2, 0.2, 0.2]\n";
+    std::ofstream(d / "grey.toml")
+        << "[render]\nwidth = 400\nheight = 300\nspp = 65536\nbackground = [0.2, 0.2, 0.2]\n";
     ASSERT_EQ(drive(d, 350, "grey.toml",
-        "titled '| whitted |'\n"
-        "xdotool mousemove --window $w 390 10\n"
-        "shot before\n"
-        "xdotool windowfocus --sync $w key s\n"
-        "saved 1\n"
-        "shot after\n"
-        "xdotool windowfocus --sync $w key Escape\n", "wait $pid\n", "", true),
+                    "titled '| whitted |'\n"
+                    "xdotool mousemove --window $w 390 10\n"
+                    "shot before\n"
+                    "xdotool windowfocus --sync $w key s\n"
+                    "saved 1\n"
+                    "shot after\n"
+                    "xdotool windowfocus --sync $w key Escape\n",
+                    "wait $pid\n", "", true),
               0);
     expect_no_timeouts(d);
     const Shot before = read_shot(d, "before"), after = read_shot(d, "after");
@@ -753,12 +806,13 @@ TEST(Window, TheReloadErrorWrapsToTheWindow) {
     std::ofstream(d / "live.toml") << "[render]\nwidth = 400\nheight = 300\nspp = 1\nbackground = [0.2, 0.2, 0.2]\n";
     std::ofstream(d / "broken.toml") << "[render]\nwidht = 400\n";
     ASSERT_EQ(drive(d, 360, "live.toml",
-        "rendered 1\n"
-        "xdotool mousemove --window $w 390 10\n"
-        "cp broken.toml live.toml\n"
-        "titled 'error:'\n"
-        "shot error\n"
-        "xdotool windowfocus --sync $w key Escape\n", "wait $pid\n", "", true),
+                    "rendered 1\n"
+                    "xdotool mousemove --window $w 390 10\n"
+                    "cp broken.toml live.toml\n"
+                    "titled 'error:'\n"
+                    "shot error\n"
+                    "xdotool windowfocus --sync $w key Escape\n",
+                    "wait $pid\n", "", true),
               0);
     expect_no_timeouts(d);
     const Shot s = read_shot(d, "error");

@@ -7,12 +7,12 @@
 #include <limits>
 #include <random>
 
-#include <glm/geometric.hpp>
 #include <gtest/gtest.h>
+#include <glm/geometric.hpp>
 
-#include "helpers.h"
 #include "geometry/plane.h"
 #include "geometry/sphere.h"
+#include "helpers.h"
 
 using namespace rt;
 
@@ -23,7 +23,8 @@ struct Sph {
     float r;
 };
 
-Scene make_scene(const std::vector<Sph>& spheres, Structure mode, BvhBuilder builder, int leaf, bool with_plane = false) {
+Scene make_scene(const std::vector<Sph>& spheres, Structure mode, BvhBuilder builder, int leaf,
+                 bool with_plane = false) {
     Scene s;
     s.materials.push_back({});
     for (const Sph& p : spheres) s.add(std::make_unique<Sphere>(p.c, p.r));
@@ -41,12 +42,14 @@ std::vector<std::vector<Sph>> test_scenes() {
     std::mt19937 rng(11);
     std::uniform_real_distribution<float> u(-1, 1);
     std::vector<std::vector<Sph>> scenes;
-    scenes.push_back({});                                  // no objects
-    scenes.push_back({{{0, 0, 0}, 1}});                    // one object
+    scenes.push_back({});                                    // no objects
+    scenes.push_back({{{0, 0, 0}, 1}});                      // one object
     scenes.push_back(std::vector<Sph>(40, {{1, 2, 3}, 2}));  // all centroids equal (and ties everywhere)
     std::vector<Sph> random, mixed, line, nested;
-    for (int i = 0; i < 300; ++i) random.push_back({{u(rng) * 40, u(rng) * 40, u(rng) * 40}, 0.5f + 2 * std::abs(u(rng))});
-    for (int i = 0; i < 200; ++i) mixed.push_back({{u(rng) * 30, u(rng) * 30, u(rng) * 30}, i % 50 == 0 ? 1e5f : 1e-3f + std::abs(u(rng))});
+    for (int i = 0; i < 300; ++i)
+        random.push_back({{u(rng) * 40, u(rng) * 40, u(rng) * 40}, 0.5f + 2 * std::abs(u(rng))});
+    for (int i = 0; i < 200; ++i)
+        mixed.push_back({{u(rng) * 30, u(rng) * 30, u(rng) * 30}, i % 50 == 0 ? 1e5f : 1e-3f + std::abs(u(rng))});
     mixed.push_back({{0, -101000, 0}, 1e5f});
     for (int i = 0; i < 100; ++i) line.push_back({{float(i) * 3, 0, 0}, 1});  // on a line, axis-parallel rays meet them
     for (int i = 0; i < 60; ++i) nested.push_back({{0, 0, 0}, float(i + 1)});  // concentric: rays start inside many
@@ -94,7 +97,8 @@ TEST(Bvh, ClosestHitEqualsBruteForce) {
                             RayStats st;
                             Hit ref, got;
                             const bool a = brute.intersect(r, ref, st), c = s.intersect(r, got, st);
-                            ASSERT_EQ(a, c) << spheres.size() << " spheres, mode " << int(mode) << " builder " << int(b);
+                            ASSERT_EQ(a, c)
+                                << spheres.size() << " spheres, mode " << int(mode) << " builder " << int(b);
                             ASSERT_EQ(ref.object, got.object);
                             ASSERT_EQ(std::memcmp(&ref.t, &got.t, sizeof(float)), 0);
                             for (float tmax : {got.t * 0.5f, got.t * 1.001f, INFINITY}) {
@@ -133,7 +137,8 @@ TEST(Bvh, PacketsEqualSingleRays) {
                             packet[k] = rays[i + std::size_t(k)];
                             if (i % 8 == 0 && k > 0) {  // coherent: lane 0's ray, jittered
                                 packet[k].origin = packet[0].origin + glm::vec3(jitter(rng), jitter(rng), jitter(rng));
-                                packet[k].dir = glm::normalize(packet[0].dir + glm::vec3(jitter(rng), jitter(rng), jitter(rng)));
+                                packet[k].dir =
+                                    glm::normalize(packet[0].dir + glm::vec3(jitter(rng), jitter(rng), jitter(rng)));
                             }
                         }
                         const unsigned active = 1u + unsigned(i / 4) % 15u;  // every non-empty mask in turn
@@ -145,7 +150,8 @@ TEST(Bvh, PacketsEqualSingleRays) {
                         for (int k = 0; k < 4; ++k) {
                             const bool on = (active >> k) & 1u;
                             const bool a = on && s.intersect(packet[k], want[k], st);
-                            ASSERT_EQ(bool((found >> k) & 1u), a) << spheres.size() << " spheres, mode " << int(mode) << " lane " << k;
+                            ASSERT_EQ(bool((found >> k) & 1u), a)
+                                << spheres.size() << " spheres, mode " << int(mode) << " lane " << k;
                             ASSERT_EQ(got[k].object, want[k].object);
                             ASSERT_EQ(got[k].prim, want[k].prim);
                             ASSERT_EQ(std::memcmp(&got[k].t, &want[k].t, sizeof(float)), 0);
@@ -154,7 +160,8 @@ TEST(Bvh, PacketsEqualSingleRays) {
                         const unsigned blocked = s.occluded4(packet, tmax, active, st);
                         for (int k = 0; k < 4; ++k) {
                             const bool on = (active >> k) & 1u;
-                            ASSERT_EQ(bool((blocked >> k) & 1u), on && s.occluded(packet[k], tmax[k], st)) << "lane " << k;
+                            ASSERT_EQ(bool((blocked >> k) & 1u), on && s.occluded(packet[k], tmax[k], st))
+                                << "lane " << k;
                         }
                         ++checked;
                     }
@@ -224,10 +231,13 @@ TEST(Bvh, DepthNeverExceedsTheTraversalStack) {
     for (int i = 0; i < 5000; ++i) {
         // Rays along the row from random points, so they cross many levels.
         const float x = float(std::pow(4.0, 60.0 * (u(rng) + 1) / 2 / 1.0)) * 0.999f;
-        const Ray r{{x, u(rng) * x * 1e-3f, u(rng) * x * 1e-3f}, glm::normalize(glm::vec3(u(rng) < 0 ? -1 : 1, u(rng) * 1e-3f, u(rng) * 1e-3f))};
+        const Ray r{{x, u(rng) * x * 1e-3f, u(rng) * x * 1e-3f},
+                    glm::normalize(glm::vec3(u(rng) < 0 ? -1 : 1, u(rng) * 1e-3f, u(rng) * 1e-3f))};
         RayStats st;
         Hit a, b;
-        ASSERT_EQ(brute.intersect(r, a, st), s.intersect(r, b, st)) << r.origin.x << " " << r.origin.y << " " << r.origin.z << " d " << r.dir.x << " " << r.dir.y << " " << r.dir.z << " t " << a.t << " " << b.t << " obj " << a.object << " " << b.object;
+        ASSERT_EQ(brute.intersect(r, a, st), s.intersect(r, b, st))
+            << r.origin.x << " " << r.origin.y << " " << r.origin.z << " d " << r.dir.x << " " << r.dir.y << " "
+            << r.dir.z << " t " << a.t << " " << b.t << " obj " << a.object << " " << b.object;
         ASSERT_EQ(a.object, b.object);
     }
 }
@@ -276,7 +286,9 @@ TEST(Bvh, AllModesAndBuildersRenderTheSameImage) {
             rs.bvh.builder = b;
             s.prepare(rs);
             const RenderResult r = render(s, rs);
-            EXPECT_EQ(std::memcmp(ref.image.pixels.data(), r.image.pixels.data(), ref.image.pixels.size() * sizeof(glm::vec3)), 0)
+            EXPECT_EQ(std::memcmp(ref.image.pixels.data(), r.image.pixels.data(),
+                                  ref.image.pixels.size() * sizeof(glm::vec3)),
+                      0)
                 << "mode " << int(mode) << " builder " << int(b);
             EXPECT_EQ(r.stats.rays(), ref.stats.rays());
             if (RT_STATS) {
@@ -337,12 +349,30 @@ TEST(Bvh, BuildersAreTotalOnExtremeFiniteBoxes) {
         for (int i = 0; i < 200; ++i) b.push_back(make(i));
         inputs.emplace_back(what, b);
     };
-    add("centres spanning -3e38..3e38", [&](int) { const glm::vec3 c(u(rng) * big, u(rng) * big, u(rng) * big); return Aabb{c - 1.0f, c + 1.0f}; });
-    add("boxes touching the float limit", [&](int i) { const float s = i % 2 ? 1.0f : -1.0f; return Aabb{glm::vec3(s * fmax * (0.5f + 0.001f * float(i))), glm::vec3(s * fmax)}; });
-    add("one centre at 3e38, the rest near 0", [&](int i) { const glm::vec3 c = i == 0 ? glm::vec3(big) : glm::vec3(u(rng), u(rng), u(rng)); return Aabb{c - 1.0f, c + 1.0f}; });
-    add("centres spanning 1e-38", [&](int) { const glm::vec3 c(u(rng) * 1e-38f, u(rng) * 1e-38f, u(rng) * 1e-38f); return Aabb{c - 1e-39f, c + 1e-39f}; });
-    add("centres a few denormal steps apart", [&](int i) { const glm::vec3 c(float(i % 7) * 1.4e-45f, 0.0f, float(i % 3) * 1.4e-45f); return Aabb{c, c}; });
-    add("tiny boxes far out", [&](int i) { const glm::vec3 c(1e30f + float(i) * 1e24f, -1e30f, 0.0f); return Aabb{c, c}; });
+    add("centres spanning -3e38..3e38", [&](int) {
+        const glm::vec3 c(u(rng) * big, u(rng) * big, u(rng) * big);
+        return Aabb{c - 1.0f, c + 1.0f};
+    });
+    add("boxes touching the float limit", [&](int i) {
+        const float s = i % 2 ? 1.0f : -1.0f;
+        return Aabb{glm::vec3(s * fmax * (0.5f + 0.001f * float(i))), glm::vec3(s * fmax)};
+    });
+    add("one centre at 3e38, the rest near 0", [&](int i) {
+        const glm::vec3 c = i == 0 ? glm::vec3(big) : glm::vec3(u(rng), u(rng), u(rng));
+        return Aabb{c - 1.0f, c + 1.0f};
+    });
+    add("centres spanning 1e-38", [&](int) {
+        const glm::vec3 c(u(rng) * 1e-38f, u(rng) * 1e-38f, u(rng) * 1e-38f);
+        return Aabb{c - 1e-39f, c + 1e-39f};
+    });
+    add("centres a few denormal steps apart", [&](int i) {
+        const glm::vec3 c(float(i % 7) * 1.4e-45f, 0.0f, float(i % 3) * 1.4e-45f);
+        return Aabb{c, c};
+    });
+    add("tiny boxes far out", [&](int i) {
+        const glm::vec3 c(1e30f + float(i) * 1e24f, -1e30f, 0.0f);
+        return Aabb{c, c};
+    });
     for (const auto& [what, boxes] : inputs)
         for (BvhBuilder b : {BvhBuilder::Median, BvhBuilder::Sah})
             for (int leaf : {1, 4}) {
@@ -386,9 +416,13 @@ TEST(Bvh, ThreadedBuildsMakeTheSameTree) {
         for (int i = 0; i < n; ++i) b.push_back(make(i));
         inputs.emplace_back(what, b);
     };
-    add("uniform", 40000, [&](int) { const glm::vec3 c(u(rng) * 50, u(rng) * 50, u(rng) * 50); return Aabb{c - 0.5f, c + 0.5f}; });
+    add("uniform", 40000, [&](int) {
+        const glm::vec3 c(u(rng) * 50, u(rng) * 50, u(rng) * 50);
+        return Aabb{c - 0.5f, c + 0.5f};
+    });
     add("clusters and equal centroids", 30000, [&](int i) {
-        const glm::vec3 c = i % 3 == 0 ? glm::vec3(7.0f) : glm::vec3(float(i % 5) * 100.0f) + glm::vec3(u(rng), u(rng), u(rng));
+        const glm::vec3 c =
+            i % 3 == 0 ? glm::vec3(7.0f) : glm::vec3(float(i % 5) * 100.0f) + glm::vec3(u(rng), u(rng), u(rng));
         return Aabb{c - 0.25f, c + 0.25f};
     });
     add("centres spanning -3e38..3e38 and 1e-38", 20000, [&](int i) {
@@ -406,7 +440,8 @@ TEST(Bvh, ThreadedBuildsMakeTheSameTree) {
                 const Bvh bvh(boxes, c);
                 expect_valid_tree(bvh, boxes, what);
                 const std::vector<float> many = shape(bvh);
-                EXPECT_TRUE(one.size() == many.size() && std::memcmp(one.data(), many.data(), one.size() * sizeof(float)) == 0)
+                EXPECT_TRUE(one.size() == many.size() &&
+                            std::memcmp(one.data(), many.data(), one.size() * sizeof(float)) == 0)
                     << what << ", " << threads << " threads";
             }
         }
@@ -424,16 +459,18 @@ TEST(Bvh, ThreadedBuildsMakeTheSameTree) {
     const Bvh counted(boxes, c, [&](const char*, double) { ++reports; });
     ASSERT_GE(reports, 3);
     int calls = 0;
-    EXPECT_THROW(Bvh(boxes, c, [&](const char*, double) {
-                     if (++calls == 2) throw std::runtime_error("interrupted");
-                 }),
+    EXPECT_THROW(Bvh(boxes, c,
+                     [&](const char*, double) {
+                         if (++calls == 2) throw std::runtime_error("interrupted");
+                     }),
                  std::runtime_error);
     EXPECT_EQ(calls, 2);
     calls = 0;
-    EXPECT_THROW(Bvh(boxes, c, [&](const char*, double fraction) {
-                     ++calls;
-                     if (fraction > 0.0) throw std::runtime_error("interrupted");
-                 }),
+    EXPECT_THROW(Bvh(boxes, c,
+                     [&](const char*, double fraction) {
+                         ++calls;
+                         if (fraction > 0.0) throw std::runtime_error("interrupted");
+                     }),
                  std::runtime_error);
     EXPECT_GT(calls, 2);
 }
@@ -444,14 +481,16 @@ TEST(Bvh, ScenesAtTheFloatLimitMatchBruteForce) {
     std::uniform_real_distribution<float> u(-1, 1);
     for (float scale : {3e38f, 1e-37f}) {
         std::vector<Sph> spheres;
-        for (int i = 0; i < 100; ++i) spheres.push_back({{u(rng) * scale, u(rng) * scale, u(rng) * scale}, scale * 0.01f});
+        for (int i = 0; i < 100; ++i)
+            spheres.push_back({{u(rng) * scale, u(rng) * scale, u(rng) * scale}, scale * 0.01f});
         const Scene brute = make_scene(spheres, Structure::None, BvhBuilder::Median, 1);
         for (Structure mode : {Structure::Bvh, Structure::Mix})
             for (BvhBuilder b : {BvhBuilder::Median, BvhBuilder::Sah}) {
                 const Scene s = make_scene(spheres, mode, b, 4);
                 for (int i = 0; i < 500; ++i) {
                     // From near one sphere's centre toward another's, so rays hit.
-                    const glm::vec3 from = spheres[std::size_t(i) % 100].c * 0.5f, to = spheres[std::size_t(i * 7 + 3) % 100].c;
+                    const glm::vec3 from = spheres[std::size_t(i) % 100].c * 0.5f,
+                                    to = spheres[std::size_t(i * 7 + 3) % 100].c;
                     const glm::vec3 d = to * 0.5f - from * 0.5f;  // halves: no overflow near the limit
                     const float len = std::max(std::abs(d.x), std::max(std::abs(d.y), std::abs(d.z)));
                     if (!(len > 0.0f)) continue;
@@ -475,14 +514,22 @@ TEST(Bvh, FarRaysMatchBruteForce) {
         Sph a, b;
         glm::vec3 o, d;
     } found[] = {
-        {{{-0.932600021f, 1.95660996f, -1.33297372f}, 0.697187185f}, {{-0.71871388f, 0.373023748f, -0.784964561f}, 0.695387363f},
-         {6970344.5f, -5090919.5f, -535504.938f}, {-0.805995584f, 0.58867377f, 0.0619213916f}},
-        {{{-0.548318863f, -1.89591956f, 1.15905333f}, 0.741629601f}, {{1.15411067f, -1.33507681f, 0.756020546f}, 0.856289029f},
-         {-6483699.5f, 2987502.0f, 3882561.25f}, {0.797859788f, -0.367630988f, -0.477773339f}},
-        {{{1.99864221f, -0.756921291f, -1.83130336f}, 0.772440791f}, {{-0.905303121f, -1.87907267f, 0.6571455f}, 0.691217422f},
-         {-5238524.0f, -5902425.0f, -4118109.0f}, {0.58848834f, 0.663069904f, 0.462622732f}},
-        {{{0.734832764f, 1.37091279f, -1.84048283f}, 1.07992959f}, {{1.20579863f, -1.70056081f, 0.0137991905f}, 0.630212069f},
-         {-3675555.75f, 1513100.0f, 6261917.5f}, {0.495563388f, -0.204006538f, -0.844273806f}},
+        {{{-0.932600021f, 1.95660996f, -1.33297372f}, 0.697187185f},
+         {{-0.71871388f, 0.373023748f, -0.784964561f}, 0.695387363f},
+         {6970344.5f, -5090919.5f, -535504.938f},
+         {-0.805995584f, 0.58867377f, 0.0619213916f}},
+        {{{-0.548318863f, -1.89591956f, 1.15905333f}, 0.741629601f},
+         {{1.15411067f, -1.33507681f, 0.756020546f}, 0.856289029f},
+         {-6483699.5f, 2987502.0f, 3882561.25f},
+         {0.797859788f, -0.367630988f, -0.477773339f}},
+        {{{1.99864221f, -0.756921291f, -1.83130336f}, 0.772440791f},
+         {{-0.905303121f, -1.87907267f, 0.6571455f}, 0.691217422f},
+         {-5238524.0f, -5902425.0f, -4118109.0f},
+         {0.58848834f, 0.663069904f, 0.462622732f}},
+        {{{0.734832764f, 1.37091279f, -1.84048283f}, 1.07992959f},
+         {{1.20579863f, -1.70056081f, 0.0137991905f}, 0.630212069f},
+         {-3675555.75f, 1513100.0f, 6261917.5f},
+         {0.495563388f, -0.204006538f, -0.844273806f}},
     };
     auto agree = [](const std::vector<Sph>& spheres, const Ray& r) {
         const Scene brute = make_scene(spheres, Structure::None, BvhBuilder::Median, 1);
@@ -496,7 +543,8 @@ TEST(Bvh, FarRaysMatchBruteForce) {
     for (const Case& c : found) {
         EXPECT_TRUE(agree({c.a, c.b}, {c.o, c.d})) << c.o.x;
         // And the scalar slab test alone, as intersect_children uses it off x86.
-        const Aabb box = Aabb{c.a.c - c.a.r, c.a.c + c.a.r}.padded(), box2 = Aabb{c.b.c - c.b.r, c.b.c + c.b.r}.padded();
+        const Aabb box = Aabb{c.a.c - c.a.r, c.a.c + c.a.r}.padded(),
+                   box2 = Aabb{c.b.c - c.b.r, c.b.c + c.b.r}.padded();
         Aabb both = box;
         both.expand(box2);
         EXPECT_LT(box_entry(both, c.o, 1.0f / c.d, INFINITY), INFINITY) << c.o.x;
@@ -571,17 +619,23 @@ TEST(Bvh, SmallStackFilledExactly) {
             if (intersect_sphere(s.c, s.r, r, best, t)) best = t;
         }
         RayStats st;
-        const float got = bvh.closest<k>(r, INFINITY, [&](std::uint32_t i, float tmax) {
-            float t;
-            const Sph& s = spheres[bvh.prims()[i]];
-            return intersect_sphere(s.c, s.r, r, tmax, t) ? t : tmax;
-        }, st);
+        const float got = bvh.closest<k>(
+            r, INFINITY,
+            [&](std::uint32_t i, float tmax) {
+                float t;
+                const Sph& s = spheres[bvh.prims()[i]];
+                return intersect_sphere(s.c, s.r, r, tmax, t) ? t : tmax;
+            },
+            st);
         ASSERT_EQ(got, best);
-        const bool blocked = bvh.any<k>(r, INFINITY, [&](std::uint32_t i) {
-            float t;
-            const Sph& s = spheres[bvh.prims()[i]];
-            return intersect_sphere(s.c, s.r, r, INFINITY, t);
-        }, st);
+        const bool blocked = bvh.any<k>(
+            r, INFINITY,
+            [&](std::uint32_t i) {
+                float t;
+                const Sph& s = spheres[bvh.prims()[i]];
+                return intersect_sphere(s.c, s.r, r, INFINITY, t);
+            },
+            st);
         ASSERT_EQ(blocked, best < INFINITY);
         hits += best < INFINITY;
     }
@@ -609,12 +663,17 @@ TEST(Bvh, TraversalTakesNoDenormalOperand) {
         _mm_setcsr(_mm_getcsr() & ~0x3Fu);  // clear the sticky exception flags
         float sum = 0.0f;
         for (const Ray& r : rays) {
-            sum += bvh.closest(r, INFINITY, [](std::uint32_t, float t) { return t; }, st);
-            sum += float(bvh.any(r, 30.0f, [](std::uint32_t i) { return i % 7 == 0; }, st));
+            sum += bvh.closest(
+                r, INFINITY, [](std::uint32_t, float t) { return t; }, st);
+            sum += float(bvh.any(
+                r, 30.0f, [](std::uint32_t i) { return i % 7 == 0; }, st));
         }
         const unsigned flags = _mm_getcsr() & 0x3Fu;
-        EXPECT_EQ(flags & 0x2u, 0u) << "a denormal operand (MXCSR DE) during traversal, builder " << int(b) << ", sum " << sum;
-        if (RT_STATS) { EXPECT_GT(st.box_tests, 10000u); }
+        EXPECT_EQ(flags & 0x2u, 0u) << "a denormal operand (MXCSR DE) during traversal, builder " << int(b) << ", sum "
+                                    << sum;
+        if (RT_STATS) {
+            EXPECT_GT(st.box_tests, 10000u);
+        }
     }
 }
 #endif
@@ -631,9 +690,9 @@ TEST(Bvh, LaneCountCountsEveryMask) {
 TEST(Bvh, NaNAndInfiniteRaysMissAndReturn) {
     const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
     const Ray bad[] = {
-        {{nan, 0, 0}, {0, 0, 1}},        {{0, 0, -50}, {nan, nan, nan}}, {{0, 0, -50}, {0, nan, 1}},
-        {{inf, 0, 0}, {-1, 0, 0}},       {{-inf, inf, 0}, {0, 0, 1}},    {{0, 0, -50}, {inf, 0, 0}},
-        {{0, 0, -50}, {0, 0, 0}},        {{1, 2, 3}, {-0.0f, 0.0f, -0.0f}},
+        {{nan, 0, 0}, {0, 0, 1}},  {{0, 0, -50}, {nan, nan, nan}},    {{0, 0, -50}, {0, nan, 1}},
+        {{inf, 0, 0}, {-1, 0, 0}}, {{-inf, inf, 0}, {0, 0, 1}},       {{0, 0, -50}, {inf, 0, 0}},
+        {{0, 0, -50}, {0, 0, 0}},  {{1, 2, 3}, {-0.0f, 0.0f, -0.0f}},
     };
     int scenes = 0;
     for (const auto& spheres : test_scenes()) {

@@ -13,8 +13,8 @@
 
 #include "base/error.h"
 #include "io/image_file.h"
-#include "render/render.h"
 #include "io/scene_loader.h"
+#include "render/render.h"
 #include "slices.h"
 
 namespace rt::fuzz {
@@ -45,7 +45,8 @@ inline void put_file(const std::string& name, std::string_view bytes, bool prese
 }
 
 // The part of input before the line "#" + marker, and the part after it.
-inline std::pair<std::string_view, std::string_view> split(std::string_view input, std::string_view marker, bool& found) {
+inline std::pair<std::string_view, std::string_view> split(std::string_view input, std::string_view marker,
+                                                           bool& found) {
     const std::string sep = "\n#" + std::string(marker) + "\n";
     const auto at = input.find(sep);
     found = at != std::string_view::npos;
@@ -107,12 +108,10 @@ inline void run_merge(std::string_view input) {
     }
     try {
         read_pfm(inputs[0], nullptr, std::uint64_t(1) << 24);
-    } catch (const InputError&) {
-    }
+    } catch (const InputError&) {}
     try {
         app::merge_slices(inputs, (work_dir() / "merged.pfm").string());
-    } catch (const InputError&) {
-    }
+    } catch (const InputError&) {}
 }
 
 }  // namespace rt::fuzz

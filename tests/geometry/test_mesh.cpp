@@ -16,14 +16,14 @@
 #include <string>
 #include <vector>
 
-#include <glm/geometric.hpp>
 #include <gtest/gtest.h>
+#include <glm/geometric.hpp>
 
 #include "base/error.h"
-#include "helpers.h"
 #include "geometry/mesh.h"
-#include "io/obj.h"
 #include "geometry/triangle.h"
+#include "helpers.h"
+#include "io/obj.h"
 
 using namespace rt;
 
@@ -39,10 +39,11 @@ std::shared_ptr<TriangleMesh> load(const char* name) { return load_obj(model(nam
 std::shared_ptr<TriangleMesh> icosphere(int levels) {
     auto m = std::make_shared<TriangleMesh>();
     const float t = (1.0f + std::sqrt(5.0f)) / 2.0f;
-    std::vector<glm::vec3> p = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                                {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
-    std::vector<std::uint32_t> f = {0, 11, 5, 0, 5, 1, 0, 1, 7, 0, 7, 10, 0, 10, 11, 1, 5, 9, 5, 11, 4, 11, 10, 2, 10, 7, 6, 7, 1, 8,
-                                    3, 9, 4, 3, 4, 2, 3, 2, 6, 3, 6, 8, 3, 8, 9, 4, 9, 5, 2, 4, 11, 6, 2, 10, 8, 6, 7, 9, 8, 1};
+    std::vector<glm::vec3> p = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
+                                {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
+    std::vector<std::uint32_t> f = {0, 11, 5,  0, 5,  1, 0, 1, 7, 0, 7,  10, 0, 10, 11, 1, 5, 9, 5, 11,
+                                    4, 11, 10, 2, 10, 7, 6, 7, 1, 8, 3,  9,  4, 3,  4,  2, 3, 2, 6, 3,
+                                    6, 8,  3,  8, 9,  4, 9, 5, 2, 4, 11, 6,  2, 10, 8,  6, 7, 9, 8, 1};
     for (auto& v : p) v = glm::normalize(v);
     for (int l = 0; l < levels; ++l) {
         std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t> mid;
@@ -55,7 +56,8 @@ std::shared_ptr<TriangleMesh> icosphere(int levels) {
         };
         std::vector<std::uint32_t> g;
         for (std::size_t i = 0; i < f.size(); i += 3) {
-            const std::uint32_t a = f[i], b = f[i + 1], c = f[i + 2], ab = middle(a, b), bc = middle(b, c), ca = middle(c, a);
+            const std::uint32_t a = f[i], b = f[i + 1], c = f[i + 2], ab = middle(a, b), bc = middle(b, c),
+                                ca = middle(c, a);
             g.insert(g.end(), {a, ab, ca, b, bc, ab, c, ca, bc, ab, bc, ca});
         }
         f = std::move(g);
@@ -94,7 +96,8 @@ glm::vec3 rounded(const glm::dvec3& v) {
 }
 
 // The exact answer's stand-in: Moller-Trumbore in double, no threshold.
-bool double_hit(const glm::dvec3& o, const glm::dvec3& d, const glm::dvec3& p0, const glm::dvec3& p1, const glm::dvec3& p2, double& t) {
+bool double_hit(const glm::dvec3& o, const glm::dvec3& d, const glm::dvec3& p0, const glm::dvec3& p1,
+                const glm::dvec3& p2, double& t) {
     const glm::dvec3 e1 = p1 - p0, e2 = p2 - p0, pv = glm::cross(d, e2);
     const double det = glm::dot(e1, pv);
     if (det == 0.0) return false;
@@ -114,7 +117,8 @@ TEST(Mesh, LoadsTheModels) {
         const char* file;
         std::size_t vertices, triangles;
     };
-    for (const Want& w : {Want{"stanford-bunny.obj", 35947, 69451}, Want{"spot.obj", 2930, 5856}, Want{"cow.obj", 2903, 5804}}) {
+    for (const Want& w :
+         {Want{"stanford-bunny.obj", 35947, 69451}, Want{"spot.obj", 2930, 5856}, Want{"cow.obj", 2903, 5804}}) {
         const auto m = load(w.file);
         EXPECT_EQ(m->positions.size(), w.vertices) << w.file;
         EXPECT_EQ(m->triangle_count(), w.triangles) << w.file;
@@ -176,10 +180,12 @@ TEST(Mesh, BadInputSaysWhereAndWhat) {
     }
     {  // no faces at all, and only degenerate ones
         EXPECT_NE(error(write("empty.obj", "v 0 0 0\nv 1 0 0\n")).message().find("no faces"), std::string::npos);
-        EXPECT_NE(error(write("flat.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n")).message().find("zero area"), std::string::npos);
+        EXPECT_NE(error(write("flat.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n")).message().find("zero area"),
+                  std::string::npos);
     }
     {  // degenerate triangles dropped and counted; a quad triangulated
-        const auto m = load_obj(write("mixed.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nv 2 0 0\nf 1 2 4 3\nf 1 2 5\n"), {"x"});
+        const auto m =
+            load_obj(write("mixed.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nv 2 0 0\nf 1 2 4 3\nf 1 2 5\n"), {"x"});
         EXPECT_EQ(m->triangle_count(), 2u);
         EXPECT_EQ(m->degenerate, 1u);
     }
@@ -218,10 +224,13 @@ TEST(Mesh, BadFacesAndNumbersAreFoundOnTheirLine) {
     {
         const InputError e = error(quad + "f 1 2 3 4 5 6 -9\n");  // relative, an n-gon
         EXPECT_EQ(e.loc().line, 5) << e.what();
-        EXPECT_NE(e.message().find("'-9' names the 9th vertex back, but 4 are defined before this line"), std::string::npos) << e.what();
+        EXPECT_NE(e.message().find("'-9' names the 9th vertex back, but 4 are defined before this line"),
+                  std::string::npos)
+            << e.what();
     }
     {
-        const InputError e = error("v 0 0 0\nf -1 -2 -3\nv 1 0 0\nv 0 1 0\n");  // relative to the vertices so far, not the file's
+        const InputError e =
+            error("v 0 0 0\nf -1 -2 -3\nv 1 0 0\nv 0 1 0\n");  // relative to the vertices so far, not the file's
         EXPECT_EQ(e.loc().line, 2) << e.what();
         EXPECT_NE(e.message().find("'-2'"), std::string::npos) << e.what();
     }
@@ -246,7 +255,8 @@ TEST(Mesh, BadFacesAndNumbersAreFoundOnTheirLine) {
     EXPECT_EQ(error(quad + "f 1 2//7 3\n").loc().line, 5);  // a normal the file lacks
     {
         std::string big;
-        for (int i = 0; i < 1025; ++i) big += "v " + std::to_string(std::cos(i * 0.0061)) + " " + std::to_string(std::sin(i * 0.0061)) + " 0\n";
+        for (int i = 0; i < 1025; ++i)
+            big += "v " + std::to_string(std::cos(i * 0.0061)) + " " + std::to_string(std::sin(i * 0.0061)) + " 0\n";
         big += "f";
         for (int i = 1; i <= 1025; ++i) big += " " + std::to_string(i);
         const InputError e = error(big + "\n");
@@ -257,8 +267,9 @@ TEST(Mesh, BadFacesAndNumbersAreFoundOnTheirLine) {
     // keys, relative indices, an 'mtllib' that names nothing.
     {
         const std::string path = (dir / "good.obj").string();
-        std::ofstream(path, std::ios::binary) << "mtllib no_such.mtl\r\n  v 0 0 0\rv 1 0 0\r\n\tv 1 1 0\nv 0 1 0\nv -1 0.5 0\n"
-                                                 "usemtl nothing\nf 1 2 3 4\nf -5 -4 -3 -2 -1\n";
+        std::ofstream(path, std::ios::binary)
+            << "mtllib no_such.mtl\r\n  v 0 0 0\rv 1 0 0\r\n\tv 1 1 0\nv 0 1 0\nv -1 0.5 0\n"
+               "usemtl nothing\nf 1 2 3 4\nf -5 -4 -3 -2 -1\n";
         const auto m = load_obj(path, {"x"});
         EXPECT_EQ(m->triangle_count(), 5u);
         EXPECT_EQ(m->untriangulated, 0u);
@@ -271,14 +282,16 @@ TEST(Mesh, BadFacesAndNumbersAreFoundOnTheirLine) {
 TEST(Mesh, LoadAndBuildStopOnTheCancelFlag) {
     std::atomic<bool> raised{true};
     EXPECT_THROW(load_obj(model("stanford-bunny.obj"), {"x"}, &raised), Cancelled);
-    Scene s = parse_scene("[materials]\nm = {}\n[[mesh]]\nfile = \"" + model("spot.obj") + "\"\nmaterial = \"m\"\n", "t.toml");
+    Scene s = parse_scene("[materials]\nm = {}\n[[mesh]]\nfile = \"" + model("spot.obj") + "\"\nmaterial = \"m\"\n",
+                          "t.toml");
     EXPECT_THROW(s.prepare(s.render, [](const char*, double) { throw Cancelled(); }), Cancelled);
 }
 
 // The same file placed many times is loaded once: 1,000 instances share one
 // mesh and cost a transform each.
 TEST(Mesh, InstancesShareOneMesh) {
-    std::string toml = "[camera]\nposition = [0, 5, -20]\nlook_at = [0, 0, 0]\n[materials]\nm = { type = \"diffuse\" }\n";
+    std::string toml =
+        "[camera]\nposition = [0, 5, -20]\nlook_at = [0, 0, 0]\n[materials]\nm = { type = \"diffuse\" }\n";
     for (int i = 0; i < 1000; ++i)
         toml += "[[mesh]]\nfile = \"" + model("cow.obj") + "\"\nmaterial = \"m\"\nscale = 0.1\ntranslate = [" +
                 std::to_string(i % 40) + ", 0, " + std::to_string(i / 40) + "]\n";
@@ -289,8 +302,8 @@ TEST(Mesh, InstancesShareOneMesh) {
     const auto* first = dynamic_cast<const MeshInstance*>(s.objects()[0].get());
     ASSERT_NE(first, nullptr);
     EXPECT_EQ(first->shared_mesh().use_count(), 1000);
-    std::printf("1,000 cows: one mesh of %.0f KB, %zu bytes per instance\n", double(s.meshes()[0]->memory_bytes()) / 1e3,
-                sizeof(MeshInstance));
+    std::printf("1,000 cows: one mesh of %.0f KB, %zu bytes per instance\n",
+                double(s.meshes()[0]->memory_bytes()) / 1e3, sizeof(MeshInstance));
 }
 
 // Watertightness: rays aimed at the shared edges and vertices of closed
@@ -325,7 +338,8 @@ TEST(Mesh, WatertightOnSharedEdgesAndVertices) {
         std::vector<std::vector<std::uint32_t>> fans(mesh->positions.size());
         for (std::uint32_t t = 0; t < mesh->triangle_count(); ++t)
             for (int k = 0; k < 3; ++k) {
-                const std::uint32_t a = mesh->indices[3 * t + std::uint32_t(k)], b = mesh->indices[3 * t + std::uint32_t(k + 1) % 3];
+                const std::uint32_t a = mesh->indices[3 * t + std::uint32_t(k)],
+                                    b = mesh->indices[3 * t + std::uint32_t(k + 1) % 3];
                 edges[std::minmax(a, b)].push_back(t);
                 fans[a].push_back(t);
             }
@@ -334,7 +348,8 @@ TEST(Mesh, WatertightOnSharedEdgesAndVertices) {
             ASSERT_EQ(tris.size(), 2u) << mesh->path << " is not closed";
             edge_list.push_back(e);
         }
-        for (auto [scale, far] : {std::pair{1e-4, 0.0}, std::pair{1.0, 0.0}, std::pair{1e4, 0.0}, std::pair{1.0, 1e4}, std::pair{1e4, 1e4}}) {
+        for (auto [scale, far] : {std::pair{1e-4, 0.0}, std::pair{1.0, 0.0}, std::pair{1e4, 0.0}, std::pair{1.0, 1e4},
+                                  std::pair{1e4, 1e4}}) {
             Placement place;
             place.scale = glm::dvec3(scale);
             place.rotate = {10, 20, 30};
@@ -344,7 +359,8 @@ TEST(Mesh, WatertightOnSharedEdgesAndVertices) {
             for (int inside = 0; inside < 2; ++inside) {
                 for (int i = 0; i < rays_per_group; ++i) {
                     // A point on an edge (3 in 4) or a vertex (1 in 4), and the triangles around it.
-                    std::vector<std::uint32_t> around, near;  // the triangles at the point; with their neighbours around its vertices
+                    std::vector<std::uint32_t> around,
+                        near;  // the triangles at the point; with their neighbours around its vertices
                     glm::dvec3 q;
                     if (i % 4 != 3) {
                         const auto& e = edge_list[std::size_t(u(rng) * double(edge_list.size())) % edge_list.size()];
@@ -370,7 +386,8 @@ TEST(Mesh, WatertightOnSharedEdgesAndVertices) {
                     const glm::dvec3 jitter(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5);
                     // Just inside: 1e-4 of the size, or 64 ulps of the coordinates where that is more (1e4 out).
                     const double depth = std::max(1e-4 * scale, 64.0 * 0x1p-23 * (far + 1.2 * scale));
-                    const glm::dvec3 from = inside ? qw - nw * depth : qw + (nw * (0.5 + 2.5 * u(rng)) + jitter) * scale;
+                    const glm::dvec3 from =
+                        inside ? qw - nw * depth : qw + (nw * (0.5 + 2.5 * u(rng)) + jitter) * scale;
                     // Aimed from the rounded origin, so the ray passes the point within its direction's rounding.
                     const glm::vec3 origin = rounded(from);
                     const Ray ray{origin, rounded(glm::normalize(qw - dv(origin)))};
@@ -379,8 +396,9 @@ TEST(Mesh, WatertightOnSharedEdgesAndVertices) {
                     int sign = 0;
                     for (std::uint32_t t : around) {
                         const std::uint32_t* x = &mesh->indices[3 * t];
-                        const glm::dvec3 n = glm::normalize(N * glm::cross(dv(mesh->positions[x[1]]) - dv(mesh->positions[x[0]]),
-                                                                           dv(mesh->positions[x[2]]) - dv(mesh->positions[x[0]])));
+                        const glm::dvec3 n =
+                            glm::normalize(N * glm::cross(dv(mesh->positions[x[1]]) - dv(mesh->positions[x[0]]),
+                                                          dv(mesh->positions[x[2]]) - dv(mesh->positions[x[0]])));
                         const double c = glm::dot(n, dv(ray.dir));
                         const int sg = c > 1e-3 ? 1 : c < -1e-3 ? -1 : 0;
                         if (sg == 0 || (sign != 0 && sg != sign)) same = false;
@@ -392,7 +410,8 @@ TEST(Mesh, WatertightOnSharedEdgesAndVertices) {
                     bool ours = false, naive = false, exact = false;
                     for (std::uint32_t t : near) {
                         const std::uint32_t* x = &mesh->indices[3 * t];
-                        const glm::vec3 &a = mesh->positions[x[0]], &b = mesh->positions[x[1]], &c = mesh->positions[x[2]];
+                        const glm::vec3 &a = mesh->positions[x[0]], &b = mesh->positions[x[1]],
+                                        &c = mesh->positions[x[2]];
                         float th, uu, vv;
                         double td;
                         ours |= intersect_triangle(tr, a, b, c, INFINITY, th, uu, vv);
@@ -417,8 +436,10 @@ TEST(Mesh, WatertightOnSharedEdgesAndVertices) {
             }
         }
     }
-    std::printf("watertight: %lld rays at shared edges and vertices; passed through: ours %lld, float Moller-Trumbore %lld; "
-                "through the whole instance: %lld of %lld missed\n", counted, ours_leaks, naive_leaks, misses_full, full);
+    std::printf(
+        "watertight: %lld rays at shared edges and vertices; passed through: ours %lld, float Moller-Trumbore %lld; "
+        "through the whole instance: %lld of %lld missed\n",
+        counted, ours_leaks, naive_leaks, misses_full, full);
     if (all) {
         EXPECT_GE(counted, 10'000'000);
     }
@@ -441,9 +462,11 @@ TEST(Mesh, NoHitLostOnTheBunnyAtItsRealSize) {
     std::uniform_real_distribution<double> u(0.0, 1.0);
     const glm::dvec3 centre(-0.017, 0.11, 0.0);
     int lost = 0, naive_lost = 0;
-    const int n = std::getenv("RT_TEST_FEWER_RAYS") ? 20000 : 200000;  // fewer in the sanitizer and flag jobs (scripts/test.sh)
+    const int n =
+        std::getenv("RT_TEST_FEWER_RAYS") ? 20000 : 200000;  // fewer in the sanitizer and flag jobs (scripts/test.sh)
     for (int i = 0; i < n; ++i) {
-        const std::uint32_t t = std::uint32_t(u(rng) * double(mesh->triangle_count())) % std::uint32_t(mesh->triangle_count());
+        const std::uint32_t t =
+            std::uint32_t(u(rng) * double(mesh->triangle_count())) % std::uint32_t(mesh->triangle_count());
         const std::uint32_t* x = &mesh->indices[3 * t];
         double b1 = u(rng), b2 = u(rng);
         if (b1 + b2 > 1.0) {
@@ -473,15 +496,19 @@ TEST(Mesh, NoHitLostOnTheBunnyAtItsRealSize) {
         if (!ok && lost < 4) {
             const TriangleRay tr(inst.to_object(ray));
             float tt = -1, uu, vv;
-            const bool alone = intersect_triangle(tr, mesh->positions[x[0]], mesh->positions[x[1]], mesh->positions[x[2]], INFINITY, tt, uu, vv);
-            std::printf("lost: alone %d t %.9g want %.9g inst %.9g prim %u (aimed %u) b %g %g o %a %a %a d %a %a %a\n", int(alone), double(tt), want, double(h.t), h.prim, t, b1, b2, ray.origin.x, ray.origin.y, ray.origin.z, ray.dir.x, ray.dir.y, ray.dir.z);
+            const bool alone = intersect_triangle(tr, mesh->positions[x[0]], mesh->positions[x[1]],
+                                                  mesh->positions[x[2]], INFINITY, tt, uu, vv);
+            std::printf("lost: alone %d t %.9g want %.9g inst %.9g prim %u (aimed %u) b %g %g o %a %a %a d %a %a %a\n",
+                        int(alone), double(tt), want, double(h.t), h.prim, t, b1, b2, ray.origin.x, ray.origin.y,
+                        ray.origin.z, ray.dir.x, ray.dir.y, ray.dir.z);
         }
         lost += !ok;
         float tn;
-        naive_lost += !moller_trumbore(ray, mesh->positions[x[0]], mesh->positions[x[1]], mesh->positions[x[2]], 1e-6f, tn);
+        naive_lost +=
+            !moller_trumbore(ray, mesh->positions[x[0]], mesh->positions[x[1]], mesh->positions[x[2]], 1e-6f, tn);
     }
-    std::printf("bunny at its real size: %d of %d hits lost by ours, %d by Moller-Trumbore with |det| > 1e-6\n", lost, n,
-                naive_lost);
+    std::printf("bunny at its real size: %d of %d hits lost by ours, %d by Moller-Trumbore with |det| > 1e-6\n", lost,
+                n, naive_lost);
     EXPECT_EQ(lost, 0);
     EXPECT_GT(naive_lost, n / 100);  // (125,809 of 200,000 here)
 }
@@ -541,7 +568,9 @@ TEST(Mesh, EveryStructureAndBuilderGivesTheSameBits) {
                 other.tile = 7;
                 s.prepare(other);
                 const RenderResult r = render(s, other);
-                EXPECT_EQ(std::memcmp(ref.image.pixels.data(), r.image.pixels.data(), ref.image.pixels.size() * sizeof(glm::vec3)), 0)
+                EXPECT_EQ(std::memcmp(ref.image.pixels.data(), r.image.pixels.data(),
+                                      ref.image.pixels.size() * sizeof(glm::vec3)),
+                          0)
                     << name << ": " << int(mode) << " " << int(b);
             }
     }
@@ -571,9 +600,12 @@ TEST(Mesh, SceneEntriesSayWhatIsWrong) {
         EXPECT_EQ(e.loc().line, 6);
         EXPECT_NE(e.message().find("non-zero"), std::string::npos) << e.what();
     }
-    EXPECT_NE(error("[[mesh]]\nfile = \"models/cow.obj\"\nmaterial = \"m\"\nscael = 2\n").message().find("unknown key 'scael'"),
+    EXPECT_NE(error("[[mesh]]\nfile = \"models/cow.obj\"\nmaterial = \"m\"\nscael = 2\n")
+                  .message()
+                  .find("unknown key 'scael'"),
               std::string::npos);
-    EXPECT_NE(error("[[mesh]]\nfile = \"models/cow.obj\"\nmaterial = \"nope\"\n").message().find("nope"), std::string::npos);
+    EXPECT_NE(error("[[mesh]]\nfile = \"models/cow.obj\"\nmaterial = \"nope\"\n").message().find("nope"),
+              std::string::npos);
     // Resolved against scenes/, the folder of the (nominal) scene file.
     const Scene s = parse_scene(head + "[[mesh]]\nfile = \"models/cow.obj\"\nmaterial = \"m\"\nscale = -2\n",
                                 test::source_path("scenes/x.toml"));

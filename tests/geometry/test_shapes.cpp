@@ -4,14 +4,14 @@
 #include <cstdio>
 #include <random>
 
-#include <glm/geometric.hpp>
 #include <gtest/gtest.h>
+#include <glm/geometric.hpp>
 
-#include "math/aabb.h"
 #include "bvh/bvh.h"
-#include "math/offset.h"
 #include "geometry/plane.h"
 #include "geometry/sphere.h"
+#include "math/aabb.h"
+#include "math/offset.h"
 
 using namespace rt;
 
@@ -85,7 +85,7 @@ TEST(Sphere, BehindTheRayIsMissed) {
 
 TEST(Sphere, OriginOnTheSurface) {
     Sphere s({0, 0, 0}, 1);
-    EXPECT_LT(hit_t(s, {{0, 0, -1}, {0, 0, -1}}), 0.0f);   // leaving: nothing
+    EXPECT_LT(hit_t(s, {{0, 0, -1}, {0, 0, -1}}), 0.0f);          // leaving: nothing
     EXPECT_NEAR(hit_t(s, {{0, 0, -1}, {0, 0, 1}}), 2.0f, 1e-6f);  // entering: far side
 }
 
@@ -120,7 +120,7 @@ TEST(Sphere, HugeSphereIsHitAtTheRightPlace) {
             EXPECT_LE(std::abs(on), 4.0 * (std::nextafter(m, INFINITY) - m)) << "distance " << dist;
         }
     }
-    EXPECT_LT(worst_ours, 1.2e-7);  // 2 ulps of float: the rounding of t itself
+    EXPECT_LT(worst_ours, 1.2e-7);            // 2 ulps of float: the rounding of t itself
     EXPECT_GT(worst_naive, 20 * worst_ours);  // where the textbook formula breaks
     std::printf("worst relative distance error: ours %.2e, textbook float %.2e\n", worst_ours, worst_naive);
     RecordProperty("worst_relative_error_ours", std::to_string(worst_ours));
@@ -140,9 +140,9 @@ TEST(Plane, Hits) {
 
 TEST(Plane, EdgeCases) {
     Plane p({0, 0, 0}, {0, 1, 0});
-    EXPECT_LT(hit_t(p, {{0, 1, 0}, {1, 0, 0}}), 0.0f);   // parallel above
-    EXPECT_LT(hit_t(p, {{0, 0, 0}, {1, 0, 0}}), 0.0f);   // inside the plane: edge-on, no NaN hit
-    EXPECT_LT(hit_t(p, {{0, 1, 0}, {0, 1, 0}}), 0.0f);   // pointing away
+    EXPECT_LT(hit_t(p, {{0, 1, 0}, {1, 0, 0}}), 0.0f);  // parallel above
+    EXPECT_LT(hit_t(p, {{0, 0, 0}, {1, 0, 0}}), 0.0f);  // inside the plane: edge-on, no NaN hit
+    EXPECT_LT(hit_t(p, {{0, 1, 0}, {0, 1, 0}}), 0.0f);  // pointing away
     const glm::vec3 grazing = glm::normalize(glm::vec3(1, -1e-6f, 0));
     EXPECT_NEAR(hit_t(p, {{0, 1, 0}, grazing}), 1e6f, 1e2f);  // grazing: far but finite
     EXPECT_FALSE(p.bounds().bounded());
@@ -164,7 +164,7 @@ TEST(Aabb, AxisParallelRays) {
     // so that slab constrains nothing and the ray enters where the others say.
     EXPECT_FLOAT_EQ(test({1, 0, -5}, {0, 0, 1}), 4.0f);
     EXPECT_FLOAT_EQ(test({-1, 1, -5}, {0, 0, 1}), 4.0f);
-    EXPECT_FLOAT_EQ(test({0, 0, 0}, {0, 1, 0}), 0.0f);  // inside
+    EXPECT_FLOAT_EQ(test({0, 0, 0}, {0, 1, 0}), 0.0f);    // inside
     EXPECT_TRUE(std::isinf(test({0, 0, 5}, {0, 0, 1})));  // behind
 }
 
@@ -237,7 +237,8 @@ TEST(Offset, NoSelfIntersection) {
             self_hits_raw += intersect_sphere(c, r, {sp.p, d}, INFINITY, t);
             // Inward: the chord is 2 r cos, so the hit lies at least 2e-3 r away.
             ++inward;
-            if (!intersect_sphere(c, r, {offset_origin(sp.p, -sp.n, sp.err), -d}, INFINITY, t) || t < 1e-3f * r) ++inward_short;
+            if (!intersect_sphere(c, r, {offset_origin(sp.p, -sp.n, sp.err), -d}, INFINITY, t) || t < 1e-3f * r)
+                ++inward_short;
         }
         EXPECT_EQ(self_hits_offset, 0) << "radius " << r;
         EXPECT_EQ(inward_short, 0) << "radius " << r << " of " << inward;
@@ -286,14 +287,15 @@ TEST(Offset, LeavingATiltedPlaneFarFromItsPoint) {
 // and so did the fixed ulp step this offset replaced (1.5e-5 near the
 // origin: 15 % of a 1e-4 scene).
 TEST(Offset, DoesNotSkipThinGaps) {
-    for (auto [p, gap] : {std::pair{glm::vec3(3e-5f, 0.0f, 2e-5f), 1e-7f}, std::pair{glm::vec3(0.3f, 0.0f, 0.2f), 1e-3f},
-                          std::pair{glm::vec3(400, 1000, 700), 2.5e-4f}}) {
+    for (auto [p, gap] :
+         {std::pair{glm::vec3(3e-5f, 0.0f, 2e-5f), 1e-7f}, std::pair{glm::vec3(0.3f, 0.0f, 0.2f), 1e-3f},
+          std::pair{glm::vec3(400, 1000, 700), 2.5e-4f}}) {
         const glm::vec3 n(0, 1, 0);
         Plane occluder(p + gap * n, n);
         const glm::vec3 d = glm::normalize(glm::vec3(0.2f, 1, 0.1f));
         const glm::vec3 o = offset_origin(p, n, point_error(p, 0.0));
         EXPECT_GT(hit_t(occluder, {o, d}), 0.0f) << "gap " << gap;
         EXPECT_LT(hit_t(occluder, {p + 0.1f * n, d}), 0.0f);  // the fixed epsilon skips it
-        EXPECT_GT(o.y, p.y);  // moved to the side the ray leaves toward
+        EXPECT_GT(o.y, p.y);                                  // moved to the side the ray leaves toward
     }
 }

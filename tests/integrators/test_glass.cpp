@@ -11,12 +11,12 @@
 #include <string>
 #include <vector>
 
-#include <glm/geometric.hpp>
 #include <gtest/gtest.h>
+#include <glm/geometric.hpp>
 
+#include "helpers.h"
 #include "integrators/dielectric.h"
 #include "integrators/direct_light.h"
-#include "helpers.h"
 #include "io/image_file.h"
 
 using namespace rt;
@@ -89,8 +89,9 @@ Path follow(glm::dvec3 o, glm::dvec3 d, const std::vector<Interface>& faces) {
 std::string beacon(const glm::dvec3& o, const glm::dvec3& d, double at) {
     const glm::dvec3 c = o + at * d;
     char buf[256];
-    std::snprintf(buf, sizeof buf, "[[light]]\ntype = \"sphere\"\ncenter = [%.9g, %.9g, %.9g]\nradius = 0.001\nradiance = 1000\n", c.x, c.y,
-                  c.z);
+    std::snprintf(buf, sizeof buf,
+                  "[[light]]\ntype = \"sphere\"\ncenter = [%.9g, %.9g, %.9g]\nradius = 0.001\nradiance = 1000\n", c.x,
+                  c.y, c.z);
     return buf;
 }
 
@@ -142,7 +143,8 @@ TEST(Fresnel, MatchesTheEquationsAndTheirLimits) {
         EXPECT_GT(fresnel_dielectric(1e-4f, 1.0f / n), 0.999f);
     }
     glm::vec3 out;
-    EXPECT_FALSE(refract(glm::normalize(glm::vec3(0.9f, 0, 0.3f)), {0, 0, -1}, 1.5f, out));  // beyond the critical angle
+    EXPECT_FALSE(
+        refract(glm::normalize(glm::vec3(0.9f, 0, 0.3f)), {0, 0, -1}, 1.5f, out));  // beyond the critical angle
 }
 
 // Through a slab the ray leaves parallel to where it came in, displaced by
@@ -192,8 +194,11 @@ material = "glass"
 TEST(Glass, AHollowSphereIsGlassAroundAir) {
     const double n = 1.5;
     const glm::dvec3 o(0.5, 0.1, -5), d(0, 0, 1);
-    const Path p = follow(o, d, {{true, {0, 0, 0}, 1, {}, 1, n}, {true, {0, 0, 0}, 0.9, {}, n, 1},
-                                 {true, {0, 0, 0}, 0.9, {}, 1, n}, {true, {0, 0, 0}, 1, {}, n, 1}});
+    const Path p = follow(o, d,
+                          {{true, {0, 0, 0}, 1, {}, 1, n},
+                           {true, {0, 0, 0}, 0.9, {}, n, 1},
+                           {true, {0, 0, 0}, 0.9, {}, 1, n},
+                           {true, {0, 0, 0}, 1, {}, n, 1}});
     const std::string base = R"(
 [render]
 max_depth = 8
@@ -221,8 +226,10 @@ material = "air"
 // shared face refracts 1.5 -> 1.33, not 1.5 -> 1 and 1 -> 1.33.
 TEST(Glass, TouchingGlassAndWaterRefractAtTheirRatio) {
     const glm::dvec3 o(0, 0, -2), d(std::sin(0.7), 0, std::cos(0.7));
-    const Path p = follow(o, d, {{false, {0, 0, 0}, 0, {0, 0, 1}, 1, 1.5}, {false, {0, 0, 1}, 0, {0, 0, 1}, 1.5, 1.33},
-                                 {false, {0, 0, 2}, 0, {0, 0, 1}, 1.33, 1}});
+    const Path p = follow(o, d,
+                          {{false, {0, 0, 0}, 0, {0, 0, 1}, 1, 1.5},
+                           {false, {0, 0, 1}, 0, {0, 0, 1}, 1.5, 1.33},
+                           {false, {0, 0, 2}, 0, {0, 0, 1}, 1.33, 1}});
     const std::string base = R"(
 [render]
 max_depth = 8
@@ -378,7 +385,8 @@ radiance = 1
     EXPECT_NEAR(radiance(one, shallow, ray), (1 - R) * (1 - R) * a, 2e-5 * a);  // float rounding
     EXPECT_NEAR(radiance(one, deep, ray), (1 - R) * (1 - R) * a / (1 - R * R * a * a), 2e-5 * a);
     // The internal reflections add what the series says beyond one pass.
-    EXPECT_NEAR(radiance(one, deep, ray) - radiance(one, shallow, ray), (1 - R) * (1 - R) * a * (R * R * a * a) / (1 - R * R * a * a), 2e-6);
+    EXPECT_NEAR(radiance(one, deep, ray) - radiance(one, shallow, ray),
+                (1 - R) * (1 - R) * a * (R * R * a * a) / (1 - R * R * a * a), 2e-6);
 }
 
 // Two facing glass slabs at depth 64: the full split tree would have 2^65
@@ -447,7 +455,8 @@ TEST(Glass, PruningChangesTheDefaultSceneByAtMostOneStep) {
         }
     EXPECT_LE(worst, 1);
     EXPECT_LE(differ, int(a.pixels.size() * 3 / 10000));
-    std::printf("pruning at 1/65536: %d of %zu channel values differ, by at most %d\n", differ, a.pixels.size() * 3, worst);
+    std::printf("pruning at 1/65536: %d of %zu channel values differ, by at most %d\n", differ, a.pixels.size() * 3,
+                worst);
 }
 
 // Shadows through glass: opaque by default (the shadow of a glass sphere
@@ -537,7 +546,8 @@ TEST(Glass, RefractionNearTheCriticalAngleFollowsSnell) {
     for (int i = 0; i < 20000; ++i) {
         const long double th = critical + 1e-5L * deg * (long double)u(rng);
         const glm::vec3 n = glm::normalize(glm::vec3(u(rng), u(rng), u(rng)) + glm::vec3(1e-3f));
-        const glm::vec3 t = glm::normalize(glm::cross(n, glm::normalize(glm::vec3(u(rng), u(rng), u(rng)) + glm::vec3(1e-3f))));
+        const glm::vec3 t =
+            glm::normalize(glm::cross(n, glm::normalize(glm::vec3(u(rng), u(rng), u(rng)) + glm::vec3(1e-3f))));
         const glm::vec3 d = glm::normalize(float(std::sin(th)) * t - float(std::cos(th)) * n);
         const long double dl = std::sqrt((long double)d.x * d.x + (long double)d.y * d.y + (long double)d.z * d.z);
         const long double nl = std::sqrt((long double)n.x * n.x + (long double)n.y * n.y + (long double)n.z * n.z);
@@ -558,13 +568,17 @@ TEST(Glass, RefractionNearTheCriticalAngleFollowsSnell) {
                 continue;
             }
             if (!ok) continue;
-            const long double ol = std::sqrt((long double)out.x * out.x + (long double)out.y * out.y + (long double)out.z * out.z);
-            const long double c = ((long double)out.x * e[0] + (long double)out.y * e[1] + (long double)out.z * e[2]) / ol;
+            const long double ol =
+                std::sqrt((long double)out.x * out.x + (long double)out.y * out.y + (long double)out.z * out.z);
+            const long double c =
+                ((long double)out.x * e[0] + (long double)out.y * e[1] + (long double)out.z * e[2]) / ol;
             worst[m] = std::max(worst[m], double(std::acos(std::fmin(1.0L, c))));
         }
     }
-    std::printf("within 1e-5 degrees of the critical angle (%d of 20000 refract): wrong TIR decisions ours %d, naive %d; "
-                "worst angle ours %.3g rad, naive %.3g rad\n", refracted, wrong[0], wrong[1], worst[0], worst[1]);
+    std::printf(
+        "within 1e-5 degrees of the critical angle (%d of 20000 refract): wrong TIR decisions ours %d, naive %d; "
+        "worst angle ours %.3g rad, naive %.3g rad\n",
+        refracted, wrong[0], wrong[1], worst[0], worst[1]);
     ASSERT_GT(refracted, 5000);  // both sides of the angle are sampled
     EXPECT_EQ(wrong[0], 0);
     EXPECT_LT(worst[0], 1e-6);

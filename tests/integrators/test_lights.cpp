@@ -8,12 +8,12 @@
 #include <numbers>
 #include <vector>
 
-#include <glm/geometric.hpp>
 #include <gtest/gtest.h>
+#include <glm/geometric.hpp>
 
+#include "helpers.h"
 #include "integrators/testing.h"
 #include "integrators/whitted.h"
-#include "helpers.h"
 #include "io/names.h"
 #include "sampling/sampler.h"
 
@@ -78,7 +78,8 @@ struct Estimate {
 // The renderer's own estimator (direct_light: n stratified samples per
 // light) at sp for a white surface, times pi: the irradiance. seeds
 // independent keys; rmse against exact when given.
-Estimate estimate(const Scene& s, const SurfacePoint& sp, int n, LightStrategy strategy, int seeds, double exact = 0.0) {
+Estimate estimate(const Scene& s, const SurfacePoint& sp, int n, LightStrategy strategy, int seeds,
+                  double exact = 0.0) {
     RenderParams p;
     p.light_samples = n;
     p.light_strategy = strategy;
@@ -109,7 +110,8 @@ double independent_rmse(const Scene& s, const SurfacePoint& sp, int n, int seeds
         for (int j = 0; j < n; ++j) {
             const std::uint64_t h = hash(std::uint64_t(k) * 7919 + 3, std::uint64_t(j));
             const glm::vec2 u(to_unit_float(h), to_unit_float(mix64(h)));
-            e += sample_area_light(s, p, s.area_lights[0], sp, sp.p + 1e-4f * sp.n, u, LightStrategy::Area, Media{}, st);
+            e +=
+                sample_area_light(s, p, s.area_lights[0], sp, sp.p + 1e-4f * sp.n, u, LightStrategy::Area, Media{}, st);
         }
         const double x = double(e.x) / n;
         sum += (x - exact) * (x - exact);
@@ -210,7 +212,8 @@ TEST(AreaLights, SphereIrradianceMatchesTheConeFormulaAndAQuadrature) {
             const glm::dvec3 w = q - glm::dvec3(sp.p);
             const double d2 = glm::dot(w, w);
             const double cs = glm::dot(glm::dvec3(sp.n), w) / std::sqrt(d2), cl = -glm::dot(nn, w) / std::sqrt(d2);
-            if (cs > 0 && cl > 0) exact += L * cs * cl / d2 * double(radius) * radius * std::sin(th) * (pi / steps) * (pi / steps);
+            if (cs > 0 && cl > 0)
+                exact += L * cs * cl / d2 * double(radius) * radius * std::sin(th) * (pi / steps) * (pi / steps);
         }
     for (LightStrategy st : strategies) {
         const Estimate e = estimate(s, sp, 64, st, 32, exact);
@@ -230,7 +233,8 @@ TEST(AreaLights, ASphereLightsLightHoldsAtEveryScale) {
         double at_one = 0.0;
         for (const double scale : {1.0, 1e10, 1e18, 1e19, 3e19}) {
             char text[256];
-            std::snprintf(text, sizeof text, "[[light]]\ntype = \"sphere\"\ncenter = [0, %.17g, 0]\nradius = %.17g\nradiance = 9\n",
+            std::snprintf(text, sizeof text,
+                          "[[light]]\ntype = \"sphere\"\ncenter = [0, %.17g, 0]\nradius = %.17g\nradiance = 9\n",
                           3.0 * scale, scale);
             const Scene s = test::scene_from(text);
             RenderParams p;
@@ -258,7 +262,8 @@ TEST(AreaLights, PenumbraUnderAParallelOccluderIsExact) {
     Scene s;
     s.materials.push_back({});
     s.add_light(Rect({-1.0f, 4.0f, -1.0f}, {2.0f, 0.0f, 0.0f}, {0.0f, 0.0f, 2.0f}), glm::vec3(1.0f));
-    auto occ = std::make_unique<Rect>(glm::vec3(0.3f, 2.0f, -0.4f), glm::vec3(0.8f, 0.0f, 0.0f), glm::vec3(0.0f, 0.0f, 0.8f));
+    auto occ =
+        std::make_unique<Rect>(glm::vec3(0.3f, 2.0f, -0.4f), glm::vec3(0.8f, 0.0f, 0.0f), glm::vec3(0.0f, 0.0f, 0.8f));
     s.add(std::move(occ));
     s.prepare(s.render);
     const Polygon light = rect_polygon({-1.0f, 4.0f, -1.0f}, {2.0f, 0.0f, 0.0f}, {0.0f, 0.0f, 2.0f});
@@ -406,8 +411,10 @@ center = [0, 0, -3]
 radius = 0.5
 radiance = 2
 )");
-    EXPECT_EQ(Whitted(s, s.render).trace(Ray{{0, 0, -1}, {0, 0, 1}}, PathKey{}, st), glm::vec3(1.0f));  // the back of a two-sided light
-    EXPECT_EQ(Whitted(s, s.render).trace(Ray{{0, 0, -9}, {0, 0, 1}}, PathKey{}, st), glm::vec3(2.0f));  // the sphere light
+    EXPECT_EQ(Whitted(s, s.render).trace(Ray{{0, 0, -1}, {0, 0, 1}}, PathKey{}, st),
+              glm::vec3(1.0f));  // the back of a two-sided light
+    EXPECT_EQ(Whitted(s, s.render).trace(Ray{{0, 0, -9}, {0, 0, 1}}, PathKey{}, st),
+              glm::vec3(2.0f));  // the sphere light
     // A receiver behind a rectangle light that faces away from it (so that
     // light gives it nothing), the sphere light beyond: the rectangle, an
     // object, blocks every shadow ray toward the sphere; without it, light.

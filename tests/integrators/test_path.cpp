@@ -11,9 +11,9 @@
 #include <gtest/gtest.h>
 
 #include "helpers.h"
-#include "io/names.h"
 #include "integrators/testing.h"
 #include "integrators/whitted.h"
+#include "io/names.h"
 
 using namespace rt;
 
@@ -130,9 +130,9 @@ material = "glass"
 
 struct Furnace {
     Stats value, cut, sum;
-    std::size_t not_one = 0;     // paths whose value + cut is not exactly 1
-    double bounces = 0;          // mean bounce rays per path
-    double whitted = 0;          // Whitted's image mean, for the record
+    std::size_t not_one = 0;  // paths whose value + cut is not exactly 1
+    double bounces = 0;       // mean bounce rays per path
+    double whitted = 0;       // Whitted's image mean, for the record
 };
 
 Furnace furnace(Scene& s, const RenderParams& params) {
@@ -188,9 +188,11 @@ TEST(Path, WhiteFurnaceValuePlusCutIsOne) {
         rs.integrator = IntegratorKind::Path;
         c.scene.prepare(rs);
         const Furnace f = furnace(c.scene, rs);
-        std::printf("  furnace, %s: value %.4f, cut %.4f, value + cut %.6f +- %.1e; %zu of %zu paths not 1; %.1f bounces a path; "
-                    "Whitted's mean %.3f\n",
-                    c.what, f.value.mean(), f.cut.mean(), f.sum.mean(), f.sum.se(), f.not_one, f.value.n, f.bounces, f.whitted);
+        std::printf(
+            "  furnace, %s: value %.4f, cut %.4f, value + cut %.6f +- %.1e; %zu of %zu paths not 1; %.1f bounces a "
+            "path; "
+            "Whitted's mean %.3f\n",
+            c.what, f.value.mean(), f.cut.mean(), f.sum.mean(), f.sum.se(), f.not_one, f.value.n, f.bounces, f.whitted);
         EXPECT_EQ(f.not_one, 0u) << c.what;
         EXPECT_NEAR(f.sum.mean(), 1.0, 3.0 * f.sum.se() + 1e-12) << c.what;
         EXPECT_LT(f.whitted, 0.9) << c.what << ": Whitted is wrong here (black diffuse surfaces)";
@@ -243,12 +245,15 @@ material = "grey"
                     }
                 }
             }
-        std::printf("  albedo 0.8, roulette from bounce %d: mean %.4f +- %.4f over %zu hits, %zu paths ended by roulette\n", from,
-                    hits.mean(), hits.se(), hits.n, killed);
+        std::printf(
+            "  albedo 0.8, roulette from bounce %d: mean %.4f +- %.4f over %zu hits, %zu paths ended by roulette\n",
+            from, hits.mean(), hits.se(), hits.n, killed);
         ASSERT_GT(hits.n, 1000u);
         EXPECT_NEAR(hits.mean(), double(0.8f), 3.0 * hits.se() + 1e-9) << from;
-        if (from == 0) EXPECT_GT(killed, hits.n / 10) << "roulette did not fire";
-        else EXPECT_EQ(killed, 0u);
+        if (from == 0)
+            EXPECT_GT(killed, hits.n / 10) << "roulette did not fire";
+        else
+            EXPECT_EQ(killed, 0u);
     }
 }
 
@@ -257,7 +262,7 @@ namespace {
 // Per pixel, the path tracer's and Whitted's means over spp samples each,
 // and the standard error of their difference.
 struct Compare {
-    double max_z = 0;   // largest |difference| / its standard error over pixels
+    double max_z = 0;  // largest |difference| / its standard error over pixels
     double mean_path = 0, mean_whitted = 0;
     int pixels = 0;
     struct {
@@ -381,17 +386,20 @@ center = [0, 4, 2.5]
 radius = 0.8
 material = "red"
 )" + lights;
-    for (const auto& [what, text, bounces] : {std::tuple{"diffuse", diffuse, 0}, std::tuple{"through a mirror", mirror, 1}}) {
+    for (const auto& [what, text, bounces] :
+         {std::tuple{"diffuse", diffuse, 0}, std::tuple{"through a mirror", mirror, 1}}) {
         Scene s = test::scene_from(text);
         RenderParams path = s.render, whitted = s.render;
         path.integrator = IntegratorKind::Path;
         path.max_bounces = bounces;
         path.roulette_from = 1000;
         const Compare c = compare(s, path, whitted);
-        std::printf("  %s: image means path %.5f, Whitted %.5f; largest |difference| %.2f standard errors over %d pixels (at %d, %d: "
-                    "%.5f +- %.5f against %.5f +- %.5f)\n",
-                    what, c.mean_path, c.mean_whitted, c.max_z, c.pixels, c.worst.x, c.worst.y, c.worst.path, c.worst.se_path,
-                    c.worst.whitted, c.worst.se_whitted);
+        std::printf(
+            "  %s: image means path %.5f, Whitted %.5f; largest |difference| %.2f standard errors over %d pixels (at "
+            "%d, %d: "
+            "%.5f +- %.5f against %.5f +- %.5f)\n",
+            what, c.mean_path, c.mean_whitted, c.max_z, c.pixels, c.worst.x, c.worst.y, c.worst.path, c.worst.se_path,
+            c.worst.whitted, c.worst.se_whitted);
         EXPECT_GT(c.mean_whitted, 0.01) << what << ": the scene is dark; the test lost its point";
         // 144 pixels: the largest of 144 |z| is below 4.5 but for a 1e-3 chance.
         EXPECT_LT(c.max_z, 4.5) << what;
@@ -450,8 +458,8 @@ intensity = 1e12
     path.integrator = IntegratorKind::Path;
     path.max_bounces = 0;
     const Compare c = compare(s, path, whitted);
-    std::printf("  closed room: image means path %.5f, Whitted %.5f; largest |difference| %.2f standard errors\n", c.mean_path,
-                c.mean_whitted, c.max_z);
+    std::printf("  closed room: image means path %.5f, Whitted %.5f; largest |difference| %.2f standard errors\n",
+                c.mean_path, c.mean_whitted, c.max_z);
     EXPECT_GT(c.mean_whitted, 0.01);
     EXPECT_LT(c.max_z, 4.5);
     EXPECT_NEAR(c.mean_path, c.mean_whitted, 0.05 * c.mean_whitted);
@@ -500,7 +508,8 @@ radiance = 0.5
     Scene s = test::scene_from(text);
     // Points on the floor: two under the tiny light, two under the huge one
     // far from the tiny one, one between.
-    const glm::vec3 points[] = {{2.0f, 0, 0.3f}, {1.7f, 0, -0.2f}, {-6.0f, 0, 5.0f}, {-12.0f, 0, -9.0f}, {0.0f, 0, 0.0f}};
+    const glm::vec3 points[] = {
+        {2.0f, 0, 0.3f}, {1.7f, 0, -0.2f}, {-6.0f, 0, 5.0f}, {-12.0f, 0, -9.0f}, {0.0f, 0, 0.0f}};
     using Sampling = PathDebug::Sampling;
     constexpr int samples = 16384;
     double var[std::size(points)][3], mean[std::size(points)][3];
@@ -523,24 +532,28 @@ radiance = 0.5
             for (int k = 0; k < paths; ++k) {
                 PathDebug d;
                 d.sampling = which == 0 ? Sampling::Mis : which == 1 ? Sampling::LightOnly : Sampling::BounceOnly;
-                st[which].add(mean3(trace_path_debug(PathTracer(s, p), down, PathKey{hash(pi, 77), std::uint32_t(k)}, rs, d)));
+                st[which].add(
+                    mean3(trace_path_debug(PathTracer(s, p), down, PathKey{hash(pi, 77), std::uint32_t(k)}, rs, d)));
             }
             // Bounce only: two paths make one equal-cost sample.
             var[pi][which] = which == 2 ? st[which].variance() / 2.0 : st[which].variance();
             mean[pi][which] = st[which].mean();
-            std::printf("  point %zu, %-11s: mean %.5f +- %.5f, variance of an equal-cost sample %.4g\n", pi, names[which],
-                        st[which].mean(), st[which].se(), var[pi][which]);
+            std::printf("  point %zu, %-11s: mean %.5f +- %.5f, variance of an equal-cost sample %.4g\n", pi,
+                        names[which], st[which].mean(), st[which].se(), var[pi][which]);
         }
         for (int which = 1; which < 3; ++which)
-            EXPECT_NEAR(st[which].mean(), st[0].mean(), 4.0 * std::hypot(st[which].se(), st[0].se())) << pi << " " << names[which];
+            EXPECT_NEAR(st[which].mean(), st[0].mean(), 4.0 * std::hypot(st[which].se(), st[0].se()))
+                << pi << " " << names[which];
         for (int which = 0; which < 3; ++which) {
             absolute[which] += var[pi][which];
             relative[which] += var[pi][which] / (mean[pi][0] * mean[pi][0]);
         }
     }
-    std::printf("  summed over the points: relative variance MIS %.4g, light only %.4g, bounce only %.4g; absolute variance %.4g, "
-                "%.4g, %.4g\n",
-                relative[0], relative[1], relative[2], absolute[0], absolute[1], absolute[2]);
+    std::printf(
+        "  summed over the points: relative variance MIS %.4g, light only %.4g, bounce only %.4g; absolute variance "
+        "%.4g, "
+        "%.4g, %.4g\n",
+        relative[0], relative[1], relative[2], absolute[0], absolute[1], absolute[2]);
     for (std::size_t pi : {0, 1}) EXPECT_LT(var[pi][0], var[pi][2]) << "under the tiny light, point " << pi;
     for (std::size_t pi : {2, 3}) EXPECT_LT(var[pi][0], var[pi][1]) << "under the huge light, point " << pi;
     EXPECT_LE(relative[0], 1.1 * std::min(relative[1], relative[2]));
@@ -550,7 +563,8 @@ radiance = 0.5
 // scenes with glass and area lights (grazing refraction, lights behind
 // surfaces, the camera inside nothing), on either light strategy.
 TEST(Path, FiniteOnTheShippedScenes) {
-    for (const char* name : {"scenes/cornell.toml", "scenes/glass.toml", "scenes/default.toml", "scenes/original-next.toml"})
+    for (const char* name :
+         {"scenes/cornell.toml", "scenes/glass.toml", "scenes/default.toml", "scenes/original-next.toml"})
         for (LightStrategy strategy : {LightStrategy::Area, LightStrategy::SolidAngle}) {
             Scene s = load_scene(test::source_path(name));
             RenderSettings rs = test::sized(s.render, 40, 30, 4);
@@ -560,8 +574,10 @@ TEST(Path, FiniteOnTheShippedScenes) {
             const RenderResult r = render(s, rs);
             for (std::size_t i = 0; i < r.image.pixels.size(); ++i) {
                 const glm::vec3& p = r.image.pixels[i];
-                ASSERT_TRUE(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && p.x >= 0 && p.y >= 0 && p.z >= 0)
-                    << name << " " << rt::name(strategy) << ": pixel " << i % 40 << ", " << i / 40 << " is " << p.x << " " << p.y << " " << p.z;
+                ASSERT_TRUE(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && p.x >= 0 && p.y >= 0 &&
+                            p.z >= 0)
+                    << name << " " << rt::name(strategy) << ": pixel " << i % 40 << ", " << i / 40 << " is " << p.x
+                    << " " << p.y << " " << p.z;
             }
         }
 }
@@ -584,7 +600,8 @@ TEST(Path, ClampBoundsWhatABounceAdds) {
         r.max_bounces = max_bounces;
         return render(s, r).image;
     };
-    const Image off = image(0.0f, 64), huge = image(1e30f, 64), tiny = image(1e-9f, 64), none = image(0.0f, 0), mid = image(0.05f, 64);
+    const Image off = image(0.0f, 64), huge = image(1e30f, 64), tiny = image(1e-9f, 64), none = image(0.0f, 0),
+                mid = image(0.05f, 64);
     ASSERT_EQ(std::memcmp(off.pixels.data(), huge.pixels.data(), off.pixels.size() * sizeof(glm::vec3)), 0);
     double most = 0.0, sum_off = 0.0, sum_mid = 0.0;
     for (std::size_t i = 0; i < off.pixels.size(); ++i)

@@ -3,11 +3,11 @@
 #include <cmath>
 #include <numbers>
 
-#include <glm/geometric.hpp>
 #include <gtest/gtest.h>
+#include <glm/geometric.hpp>
 
-#include "integrators/direct_light.h"
 #include "helpers.h"
+#include "integrators/direct_light.h"
 
 using namespace rt;
 using rt::test::radiance;
@@ -47,14 +47,17 @@ TEST(Shading, LambertUnderAPointLightMatchesTheFormula) {
 // exactly 0 (without the clamp they add negative light), and no shadow ray is
 // cast toward them; a light in front adds the formula's value.
 TEST(Shading, LightBehindTheSurfaceGivesExactlyZero) {
-    Scene s = scene_from("[[light]]\nposition = [0, -3, 0]\nintensity = 10\n[[light]]\nposition = [2, -0.001, 0]\nintensity = 10\n");
+    Scene s = scene_from(
+        "[[light]]\nposition = [0, -3, 0]\nintensity = 10\n[[light]]\nposition = [2, -0.001, 0]\nintensity = 10\n");
     SurfacePoint sp;
     sp.p = {0, 0, 0};
     sp.n = {0, 1, 0};
     sp.ns = sp.n;
     RayStats st;
     EXPECT_EQ(direct_light(s, s.render, sp, PathKey{}, Media{}, st), glm::vec3(0.0f));  // both lights below the surface
-    if (RT_STATS) { EXPECT_EQ(st.shadow, 0u); }
+    if (RT_STATS) {
+        EXPECT_EQ(st.shadow, 0u);
+    }
     // The same lights above the surface: the formula, cos = 1 and cos = 0.0005.
     sp.n = {0, -1, 0};
     sp.ns = sp.n;
@@ -73,7 +76,9 @@ material = "grey"
     const Scene s = scene_from(base);  // blocker on the segment from (0,0,-1) to the light
     RayStats st;
     EXPECT_EQ(radiance(s, {{0, 0, -5}, {0, 0, 1}}, &st), glm::vec3(0.0f));
-    if (RT_STATS) { EXPECT_EQ(st.shadow, 1u); }
+    if (RT_STATS) {
+        EXPECT_EQ(st.shadow, 1u);
+    }
     // The same blocker off the segment: the analytic value again.
     Scene s2 = scene_from(std::string(one_sphere) + R"(
 [[sphere]]
@@ -102,7 +107,8 @@ radius = 100000
 material = "grey"
 [[light]]
 intensity = 100
-position = )") + position + "\n");
+position = )") + position +
+                          "\n");
     };
     EXPECT_EQ(radiance(scene_with_light_at("[0, 10, 0]"), {{0.5f, 2, 0}, {0, -1, 0}}), glm::vec3(0.0f));
     // The light below the wall: lit, by the formula.
@@ -138,7 +144,9 @@ intensity = 50
     const glm::vec3 to(0, 3, 4);  // wall point (0, 0, -10) to the light
     const float wall = 0.8f * 50.0f * (4.0f / 5.0f) / (pi * 25.0f);
     EXPECT_NEAR(L.x, 0.5f * wall, 1e-5f);
-    if (RT_STATS) { EXPECT_EQ(st.reflection, 1u); }
+    if (RT_STATS) {
+        EXPECT_EQ(st.reflection, 1u);
+    }
     rs.max_depth = 0;
     EXPECT_EQ(radiance(s, rs, {{0, 0, -5}, {0, 0, 1}}), glm::vec3(0.0f));
 }
@@ -164,7 +172,9 @@ material = "mirror"
         rs.max_depth = depth;
         RayStats st;
         const glm::vec3 L = radiance(s, rs, {{0, 0, 5}, glm::normalize(glm::vec3(0.1f, 0, 1))}, &st);
-        if (RT_STATS) { EXPECT_EQ(st.reflection, std::uint64_t(depth)); }
+        if (RT_STATS) {
+            EXPECT_EQ(st.reflection, std::uint64_t(depth));
+        }
         EXPECT_EQ(L, glm::vec3(0.0f));  // the path never escapes to the white background
     }
     // Counted without the counters: a mirror tint of 1/2 halves the radiance

@@ -11,20 +11,20 @@
 
 #include <gtest/gtest.h>
 
-#include "io/atomic_file.h"
-#include "helpers.h"
 #include "base/error.h"
+#include "helpers.h"
+#include "io/atomic_file.h"
 #include "io/image_file.h"
-#include "scene/memory_estimate.h"
 #include "io/scene_loader.h"
+#include "scene/memory_estimate.h"
 
 #ifndef _WIN32
-#include <csignal>
 #include <fcntl.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <csignal>
 #endif
 
 namespace fs = std::filesystem;
@@ -39,7 +39,6 @@ fs::path fresh_dir() {
     fs::create_directories(d);
     return d;
 }
-
 
 std::vector<std::string> names_in(const fs::path& d) {
     std::vector<std::string> v;
@@ -92,7 +91,8 @@ TEST(Output, FullDiskKeepsTheOldFileAndSaysWhy) {
             const rlimit lim{rlim_t(size - 100), rlim_t(size - 100)};
             setrlimit(RLIMIT_FSIZE, &lim);
             const std::string e = error_of([&] { write_image(target.string(), img, {}); });
-            const bool ok = e.find(target.string() + ": error: cannot write the file: " + std::strerror(EFBIG)) != std::string::npos;
+            const bool ok = e.find(target.string() + ": error: cannot write the file: " + std::strerror(EFBIG)) !=
+                            std::string::npos;
             if (!ok) std::fprintf(stderr, "said: %s\n", e.c_str());
             _exit(ok ? 0 : 1);
         }
@@ -101,7 +101,8 @@ TEST(Output, FullDiskKeepsTheOldFileAndSaysWhy) {
         ASSERT_TRUE(WIFEXITED(status)) << ext;
         EXPECT_EQ(WEXITSTATUS(status), 0) << ext << ": no error, or not the system's reason";
         EXPECT_EQ(test::read_text(target), "the old image") << ext;
-        EXPECT_EQ(names_in(d), std::vector<std::string>{target.filename().string()}) << ext << ": a temporary file was left";
+        EXPECT_EQ(names_in(d), std::vector<std::string>{target.filename().string()})
+            << ext << ": a temporary file was left";
     }
 }
 #endif
@@ -174,8 +175,10 @@ TEST(Output, CheckWritableSaysWhyNot) {
 // The memory check: the estimate grows with spheres and pixels, and a render
 // over the limit is refused with what it needs and what to lower.
 TEST(Memory, EstimateAndRefusal) {
-    Scene s = parse_scene("[materials]\nm = {}\n[[random_spheres]]\ncount = 100000000\nmin = [0, 0, 0]\nmax = [1, 1, 1]\n"
-                          "radius = 0.1\nmaterial = \"m\"\n[render]\nwidth = 16384\nheight = 16384\n", "big.toml");
+    Scene s = parse_scene(
+        "[materials]\nm = {}\n[[random_spheres]]\ncount = 100000000\nmin = [0, 0, 0]\nmax = [1, 1, 1]\n"
+        "radius = 0.1\nmaterial = \"m\"\n[render]\nwidth = 16384\nheight = 16384\n",
+        "big.toml");
     const MemoryEstimate e = estimate_memory(s, false);
     EXPECT_EQ(e.objects, 100000000u);
     EXPECT_GE(e.scene, 100000000ull * 100);
@@ -185,7 +188,8 @@ TEST(Memory, EstimateAndRefusal) {
         FAIL() << "no error";
     } catch (const InputError& err) {
         const std::string m = err.what();
-        EXPECT_NE(m.find("big.toml: error: this render needs about " + format_bytes(e.total())), std::string::npos) << m;
+        EXPECT_NE(m.find("big.toml: error: this render needs about " + format_bytes(e.total())), std::string::npos)
+            << m;
         EXPECT_NE(m.find("more than this process has left: 4.0 GB under a test limit"), std::string::npos) << m;
         EXPECT_NE(m.find("Lower --spheres"), std::string::npos) << m;
     }

@@ -3,9 +3,9 @@
 #include <gtest/gtest.h>
 
 #include "base/error.h"
-#include "helpers.h"
-#include "geometry/sphere_set.h"
 #include "geometry/plane.h"
+#include "geometry/sphere_set.h"
+#include "helpers.h"
 
 using namespace rt;
 
@@ -53,15 +53,17 @@ TEST(LoaderErrors, UnknownKeyIsNotIgnored) {
 TEST(LoaderErrors, AMistypedKeyOrMaterialSuggestsTheNearest) {
     expect_at(error_of(materials + "[[sphere]]\ncenter = [0, 0, 0]\nraduis = 1\nmaterial = \"m\"\n"), 5, 1,
               "unknown key 'raduis' in [[sphere]] (did you mean 'radius'?); allowed: center, radius, material");
-    expect_at(error_of("[[lights]]\nposition = [0, 0, 0]\n"), 1, 3, "unknown key 'lights' in the scene file (did you mean 'light'?)");
+    expect_at(error_of("[[lights]]\nposition = [0, 0, 0]\n"), 1, 3,
+              "unknown key 'lights' in the scene file (did you mean 'light'?)");
     expect_at(error_of("[materials]\nm = { type = \"diffuse\", colour = [1, 1, 1] }\n"), 2, 25,
               "unknown key 'colour' in material 'm' (did you mean 'albedo'?)");
-    expect_at(error_of("[[light]]\nposition = [0, 0, 0]\ncolour = [1, 1, 1]\n"), 3, 1, "unknown key 'colour' in [[light]] (did you mean 'color'?)");
+    expect_at(error_of("[[light]]\nposition = [0, 0, 0]\ncolour = [1, 1, 1]\n"), 3, 1,
+              "unknown key 'colour' in [[light]] (did you mean 'color'?)");
     // Nothing near: no suggestion.
     const InputError far = error_of("[camera]\nfield_of_view = 30\n");
     EXPECT_EQ(far.message().find("did you mean"), std::string::npos) << far.message();
-    expect_at(error_of("[materials]\ngold = {}\n[[sphere]]\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"glod\"\n"), 6, 12,
-              "unknown material 'glod' (did you mean 'gold'?); defined: gold");
+    expect_at(error_of("[materials]\ngold = {}\n[[sphere]]\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"glod\"\n"), 6,
+              12, "unknown material 'glod' (did you mean 'gold'?); defined: gold");
     expect_at(error_of("[[sphere]]\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"x\"\n"), 4, 12,
               "unknown material 'x': no materials are defined (add a [materials] table)");
 }
@@ -76,7 +78,8 @@ TEST(LoaderErrors, WrongType) {
 TEST(LoaderErrors, NegativeOrZeroRadius) {
     expect_at(error_of(materials + "[[sphere]]\ncenter = [0, 0, 0]\nradius = -1\nmaterial = \"m\"\n"), 5, 10,
               "'radius' in [[sphere]] must be > 0, not -1");
-    expect_at(error_of(materials + "[[sphere]]\ncenter = [0, 0, 0]\nradius = 0\nmaterial = \"m\"\n"), 5, 10, "must be > 0");
+    expect_at(error_of(materials + "[[sphere]]\ncenter = [0, 0, 0]\nradius = 0\nmaterial = \"m\"\n"), 5, 10,
+              "must be > 0");
 }
 
 TEST(LoaderErrors, NaNAndInfinity) {
@@ -105,7 +108,8 @@ TEST(LoaderErrors, UnknownMaterial) {
 }
 
 TEST(LoaderErrors, MissingRequiredKeyAndBadChoice) {
-    expect_at(error_of(materials + "[[sphere]]\ncenter = [0, 0, 0]\nmaterial = \"m\"\n"), 3, 1, "[[sphere]] needs the key 'radius'");
+    expect_at(error_of(materials + "[[sphere]]\ncenter = [0, 0, 0]\nmaterial = \"m\"\n"), 3, 1,
+              "[[sphere]] needs the key 'radius'");
     expect_at(error_of("[camera]\ntype = \"fisheye\"\n"), 2, 8, "must be one of \"perspective\", \"orthographic\"");
 }
 
@@ -115,7 +119,8 @@ TEST(LoaderErrors, MissingFile) {
         FAIL() << "no error";
     } catch (const InputError& e) {
         EXPECT_EQ(e.loc().file, "no/such/scene.toml");
-        EXPECT_NE(std::string(e.what()).find("no/such/scene.toml: error: no such scene file"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("no/such/scene.toml: error: no such scene file"), std::string::npos)
+            << e.what();
     }
 }
 
@@ -175,8 +180,10 @@ TEST(LoaderErrors, DeepKeysAndBracketsAreRefusedBeforeParsing) {
     for (int i = 0; i < 70; ++i) inline_tables += "{ a = ";
     expect_at(error_of(inline_tables + "1" + std::string(70, '}') + "\n"), 1, 0, "nested more than 64 deep");
     // Dots inside strings and comments are not key parts, and values pass.
-    const Scene s = parse_scene("# a.b.c.d.e.f.g.h.i.j\n[render]\nbackground = [0.5, 0.25, 1.0] # x.y.z.w.v.u.t.s.r\n"
-                                "[materials.'m.a.t.e.r.i.a.l.s.x']\nalbedo = [0.1, 0.2, 0.3]\n", "ok.toml");
+    const Scene s = parse_scene(
+        "# a.b.c.d.e.f.g.h.i.j\n[render]\nbackground = [0.5, 0.25, 1.0] # x.y.z.w.v.u.t.s.r\n"
+        "[materials.'m.a.t.e.r.i.a.l.s.x']\nalbedo = [0.1, 0.2, 0.3]\n",
+        "ok.toml");
     EXPECT_EQ(s.materials.size(), 1u);
     EXPECT_EQ(s.background.y, 0.25f);
     // Eight parts pass the guard (and meet the ordinary unknown-key check).
@@ -189,9 +196,12 @@ TEST(LoaderErrors, DeepKeysAndBracketsAreRefusedBeforeParsing) {
 // Now each is refused where it stands.
 TEST(LoaderErrors, NumbersOutsideTheFloatRange) {
     const std::string sphere = materials + "[[sphere]]\ncenter = [0, 0, 0]\nmaterial = \"m\"\n";
-    expect_at(error_of(sphere + "radius = 1e300\n"), 6, 10, "'radius' in [[sphere]] is too large for 32-bit floats (at most 3.4e38), not 1e+300");
-    expect_at(error_of(sphere + "radius = 1e-50\n"), 6, 10, "'radius' in [[sphere]] is too small for 32-bit floats (it rounds to 0), not 1e-50");
-    expect_at(error_of("[[light]]\nposition = [0, 1e300, 0]\n"), 2, 16, "'position' in [[light]] is too large for 32-bit floats");
+    expect_at(error_of(sphere + "radius = 1e300\n"), 6, 10,
+              "'radius' in [[sphere]] is too large for 32-bit floats (at most 3.4e38), not 1e+300");
+    expect_at(error_of(sphere + "radius = 1e-50\n"), 6, 10,
+              "'radius' in [[sphere]] is too small for 32-bit floats (it rounds to 0), not 1e-50");
+    expect_at(error_of("[[light]]\nposition = [0, 1e300, 0]\n"), 2, 16,
+              "'position' in [[light]] is too large for 32-bit floats");
     expect_at(error_of("[render]\ngamma = 1e-300\n"), 2, 9, "'gamma' in [render] is too small for 32-bit floats");
     expect_at(error_of("[render]\nbackground = [1e300, 0, 0]\n"), 2, 15, "'background' in [render] is too large");
     expect_at(error_of("[camera]\nposition = [3e38, 0, 0]\nlook_at = [-3e38, 0, 0]\n"), 3, 11,
@@ -206,12 +216,14 @@ TEST(LoaderErrors, NumbersOutsideTheFloatRange) {
 // "'up' is parallel".
 TEST(Loader, HugeAndTinyDirectionsNormalise) {
     for (const char* normal : {"[0, 1e20, 0]", "[0, 1e-30, 0]", "[0, 3e38, 0]"}) {
-        const Scene s = parse_scene(materials + "[[plane]]\npoint = [0, 0, 0]\nmaterial = \"m\"\nnormal = " + normal + "\n", "ok.toml");
+        const Scene s = parse_scene(
+            materials + "[[plane]]\npoint = [0, 0, 0]\nmaterial = \"m\"\nnormal = " + normal + "\n", "ok.toml");
         const auto* p = dynamic_cast<const Plane*>(s.objects()[0].get());
         ASSERT_NE(p, nullptr);
         EXPECT_EQ(p->normal, glm::vec3(0, 1, 0)) << normal;
     }
-    const Scene s = parse_scene("[camera]\nposition = [0, 0, -1e20]\nlook_at = [0, 0, 0]\nup = [0, 1e25, 0]\n", "ok.toml");
+    const Scene s =
+        parse_scene("[camera]\nposition = [0, 0, -1e20]\nlook_at = [0, 0, 0]\nup = [0, 1e25, 0]\n", "ok.toml");
     const Camera cam(s.camera, 4, 4);
     EXPECT_EQ(cam.forward(), glm::vec3(0, 0, 1));
     EXPECT_EQ(cam.up(), glm::vec3(0, 1, 0));
@@ -220,8 +232,10 @@ TEST(Loader, HugeAndTinyDirectionsNormalise) {
 // Generators sum to at most 100 million spheres: each alone was capped, but
 // two of 100 million passed.
 TEST(LoaderErrors, GeneratedSpheresAreCappedInAll) {
-    const std::string gen = "[[random_spheres]]\ncount = 60000000\nmin = [0, 0, 0]\nmax = [1, 1, 1]\nradius = 1\nmaterial = \"m\"\n";
-    expect_at(error_of(materials + gen + gen), 10, 9, "the [[random_spheres]] entries make more than 100000000 spheres in all");
+    const std::string gen =
+        "[[random_spheres]]\ncount = 60000000\nmin = [0, 0, 0]\nmax = [1, 1, 1]\nradius = 1\nmaterial = \"m\"\n";
+    expect_at(error_of(materials + gen + gen), 10, 9,
+              "the [[random_spheres]] entries make more than 100000000 spheres in all");
 }
 
 TEST(Loader, ReadsAreaLightsGlassAndTheirRenderKeys) {
@@ -249,7 +263,8 @@ two_sided = true
 type = "sphere"
 center = [1, 2, 3]
 radius = 0.5
-)", "t.toml");
+)",
+                                "t.toml");
     EXPECT_EQ(s.render.light_samples, 9);
     EXPECT_EQ(s.render.light_strategy, LightStrategy::Area);
     EXPECT_EQ(s.render.sampler, SamplerKind::Sobol);
@@ -277,35 +292,43 @@ radius = 0.5
 
 TEST(LoaderErrors, AreaLightsAndGlassSayWhatIsWrong) {
     const std::string rect = "[[light]]\ntype = \"rect\"\ncorner = [0, 0, 0]\n";
-    expect_at(error_of("[[light]]\ntype = \"spot\"\n"), 2, 8, "must be one of \"point\", \"rect\", \"sphere\", not \"spot\"");
+    expect_at(error_of("[[light]]\ntype = \"spot\"\n"), 2, 8,
+              "must be one of \"point\", \"rect\", \"sphere\", not \"spot\"");
     expect_at(error_of(rect + "edge1 = [1, 0, 0]\nedge2 = [1, 1, 0]\n"), 5, 9, "must be perpendicular");
     expect_at(error_of(rect + "edge1 = [1, 0, 0]\nedge2 = [2e-6, 1, 0]\n"), 5, 9, "must be perpendicular");
     EXPECT_NO_THROW(parse_scene(rect + "edge1 = [1, 0, 0]\nedge2 = [5e-7, 1, 0]\n", "t.toml"));  // within 1e-6 relative
     expect_at(error_of(rect + "edge1 = [0, 0, 0]\nedge2 = [0, 1, 0]\n"), 4, 9, "must not be the zero vector");
     expect_at(error_of(rect + "edge1 = [1, 0, 0]\n"), 1, 1, "needs the key 'edge2'");
-    expect_at(error_of(rect + "edge1 = [1, 0, 0]\nedge2 = [0, 1, 0]\nradiance = -1\n"), 6, 12, "'radiance' in [[light]] must be >= 0");
+    expect_at(error_of(rect + "edge1 = [1, 0, 0]\nedge2 = [0, 1, 0]\nradiance = -1\n"), 6, 12,
+              "'radiance' in [[light]] must be >= 0");
     expect_at(error_of(rect + "edge1 = [1, 0, 0]\nedge2 = [0, 1, 0]\nradiance = nan\n"), 6, 12, "must be finite");
-    expect_at(error_of(rect + "edge1 = [1, 0, 0]\nedge2 = [0, 1, 0]\ntwo_sided = 1\n"), 6, 13, "must be true or false, not an integer");
-    expect_at(error_of(rect + "edge1 = [1, 0, 0]\nedge2 = [0, 1, 0]\nposition = [0, 0, 0]\n"), 6, 1, "unknown key 'position'");
+    expect_at(error_of(rect + "edge1 = [1, 0, 0]\nedge2 = [0, 1, 0]\ntwo_sided = 1\n"), 6, 13,
+              "must be true or false, not an integer");
+    expect_at(error_of(rect + "edge1 = [1, 0, 0]\nedge2 = [0, 1, 0]\nposition = [0, 0, 0]\n"), 6, 1,
+              "unknown key 'position'");
     expect_at(error_of(rect + "edge1 = [1, 0, 0]\nedge2 = [0, 1, 0]\nradiance = 1e30\ncolor = [1e30, 1, 1]\n"), 6, 12,
               "overflows 32-bit floats");
     expect_at(error_of("[[light]]\ntype = \"sphere\"\ncenter = [0, 0, 0]\nradius = 0\n"), 4, 10, "must be > 0");
     expect_at(error_of("[[light]]\ntype = \"sphere\"\ncenter = [0, 0, 0]\nradius = 1\nintensity = 3\n"), 5, 1,
               "unknown key 'intensity'");
     expect_at(error_of("[materials]\ng = { type = \"dielectric\" }\n"), 2, 5, "needs the key 'ior'");
-    expect_at(error_of("[materials]\ng = { type = \"dielectric\", ior = 0 }\n"), 2, 34, "'ior' in material 'g' must be > 0");
+    expect_at(error_of("[materials]\ng = { type = \"dielectric\", ior = 0 }\n"), 2, 34,
+              "'ior' in material 'g' must be > 0");
     expect_at(error_of("[materials]\ng = { type = \"dielectric\", ior = 1.5, absorption = [0, -1, 0] }\n"), 2, 52,
               "must have components in [0, 1e+30]");
-    expect_at(error_of("[materials]\ng = { type = \"dielectric\", ior = 1.5, albedo = [1, 1, 1] }\n"), 2, 39, "unknown key 'albedo'");
+    expect_at(error_of("[materials]\ng = { type = \"dielectric\", ior = 1.5, albedo = [1, 1, 1] }\n"), 2, 39,
+              "unknown key 'albedo'");
     expect_at(error_of("[materials]\ng = { type = \"glass\" }\n"), 2, 14,
               "must be one of \"diffuse\", \"reflective\", \"dielectric\"");
     expect_at(error_of("[render]\nlight_samples = 0\n"), 2, 17, "must be in [1, 4096]");
     expect_at(error_of("[render]\nlight_strategy = \"cosine\"\n"), 2, 18, "must be one of \"area\", \"solid-angle\"");
     expect_at(error_of("[render]\nmin_weight = 2\n"), 2, 14, "must be at most 1");
-    expect_at(error_of("[render]\nsampler = \"halton\"\n"), 2, 11, "must be one of \"random\", \"stratified\", \"cmj\", \"sobol\"");
+    expect_at(error_of("[render]\nsampler = \"halton\"\n"), 2, 11,
+              "must be one of \"random\", \"stratified\", \"cmj\", \"sobol\"");
     expect_at(error_of("[render]\nsampler = 3\n"), 2, 11, "must be");
     expect_at(error_of("[render]\ntransmissive_shadows = \"yes\"\n"), 2, 24, "must be true or false, not a string");
-    expect_at(error_of("[render]\nintegrator = \"bdpt\"\n"), 2, 14, "must be one of \"whitted\", \"path\", not \"bdpt\"");
+    expect_at(error_of("[render]\nintegrator = \"bdpt\"\n"), 2, 14,
+              "must be one of \"whitted\", \"path\", not \"bdpt\"");
     expect_at(error_of("[render]\nmax_bounces = -1\n"), 2, 15, "must be in [0, 1024]");
     expect_at(error_of("[render]\nroulette_from = 2000\n"), 2, 17, "must be in [0, 1024]");
 }

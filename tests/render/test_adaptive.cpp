@@ -6,9 +6,9 @@
 
 #include <gtest/gtest.h>
 
-#include "render/adaptive.h"
 #include "base/error.h"
 #include "helpers.h"
+#include "render/adaptive.h"
 
 using namespace rt;
 
@@ -46,7 +46,9 @@ TEST(Adaptive, FlatPixelsStopEarlyAndEdgesContinue) {
     const Scene s = test::scene_from(silhouette);
     const RenderResult r = render(s, s.render);
     ASSERT_EQ(r.samples.size(), std::size_t(32 * 32));
-    auto n = [&](int x, int y) { return r.samples[std::size_t(std::clamp(y, 0, 31)) * 32 + std::size_t(std::clamp(x, 0, 31))]; };
+    auto n = [&](int x, int y) {
+        return r.samples[std::size_t(std::clamp(y, 0, 31)) * 32 + std::size_t(std::clamp(x, 0, 31))];
+    };
     int early = 0, late = 0;
     for (int y = 0; y < 32; ++y)
         for (int x = 0; x < 32; ++x) {
@@ -59,7 +61,8 @@ TEST(Adaptive, FlatPixelsStopEarlyAndEdgesContinue) {
             // A pixel that stopped among neighbours that all stopped is flat: exactly sky or sphere.
             bool alone = true;
             for (int dy = -1; dy <= 1; ++dy)
-                for (int dx = -1; dx <= 1; ++dx) alone = alone && n(x + dx, y + dy) == std::uint32_t(adaptive_min_samples);
+                for (int dx = -1; dx <= 1; ++dx)
+                    alone = alone && n(x + dx, y + dy) == std::uint32_t(adaptive_min_samples);
             const float c = r.image.at(x, y).x;
             if (alone) {
                 EXPECT_TRUE(c == 0.0f || c == 1.0f) << x << "," << y << ": " << c;
@@ -89,7 +92,8 @@ TEST(Adaptive, BitIdenticalAcrossThreadsAndTiles) {
         rs.threads = 2;
         rs.tile = 7;
         const RenderResult b = render(s, rs);
-        EXPECT_EQ(std::memcmp(a.image.pixels.data(), b.image.pixels.data(), a.image.pixels.size() * sizeof(glm::vec3)), 0);
+        EXPECT_EQ(std::memcmp(a.image.pixels.data(), b.image.pixels.data(), a.image.pixels.size() * sizeof(glm::vec3)),
+                  0);
         EXPECT_EQ(a.samples, b.samples);
         std::uint32_t lo = ~0u, hi = 0;
         for (std::uint32_t n : a.samples) {
@@ -97,7 +101,7 @@ TEST(Adaptive, BitIdenticalAcrossThreadsAndTiles) {
             hi = std::max(hi, n);
         }
         EXPECT_EQ(lo, std::uint32_t(adaptive_min_samples));  // the flat walls
-        EXPECT_EQ(hi, 128u);                                  // edges and glass run to spp
+        EXPECT_EQ(hi, 128u);                                 // edges and glass run to spp
     }
 }
 
@@ -120,7 +124,8 @@ TEST(Adaptive, TinyThresholdIsTheUniformRender) {
             ++full;
             EXPECT_EQ(adaptive.image.pixels[i], uniform.image.pixels[i]) << i;
         } else {
-            for (int c = 0; c < 3; ++c) EXPECT_NEAR(adaptive.image.pixels[i][c], uniform.image.pixels[i][c], 1e-6f) << i;
+            for (int c = 0; c < 3; ++c)
+                EXPECT_NEAR(adaptive.image.pixels[i][c], uniform.image.pixels[i][c], 1e-6f) << i;
         }
     }
     EXPECT_GT(full, 24 * 24 / 2);

@@ -8,8 +8,8 @@
 #include <fstream>
 #include <iterator>
 
-#include <glm/geometric.hpp>
 #include <gtest/gtest.h>
+#include <glm/geometric.hpp>
 #if RT_STB_HEADERS_ONLY
 #define STB_IMAGE_IMPLEMENTATION
 #endif
@@ -17,11 +17,11 @@
 #include <zlib.h>
 
 #include "base/error.h"
+#include "geometry/sphere.h"
 #include "helpers.h"
 #include "io/image_file.h"
 #include "io/names.h"
 #include "math/offset.h"
-#include "geometry/sphere.h"
 
 using namespace rt;
 
@@ -108,12 +108,13 @@ TEST(Render, CountsRaysByKind) {
     EXPECT_GT(mirrors, 0u);
     EXPECT_EQ(r.stats.reflection, mirrors);
     EXPECT_EQ(r.stats.rays(), r.stats.camera + r.stats.shadow + r.stats.reflection);
-    EXPECT_EQ(r.stats.box_tests, 0u);  // no structure
+    EXPECT_EQ(r.stats.box_tests, 0u);                     // no structure
     EXPECT_GE(r.stats.object_tests, r.stats.camera * 8);  // every camera ray tests all 8 objects
 }
 
 TEST(Render, NoNaNOrNegativeRadianceReachesTheImage) {
-    for (const char* name : {"scenes/original.toml", "scenes/default.toml", "scenes/original-next.toml", "scenes/cornell.toml"}) {
+    for (const char* name :
+         {"scenes/original.toml", "scenes/default.toml", "scenes/original-next.toml", "scenes/cornell.toml"}) {
         Scene s = load_scene(test::source_path(name));
         RenderSettings rs = test::sized(s.render, 64, 48, 2);
         s.prepare(rs);
@@ -133,7 +134,12 @@ TEST(Render, CancelStopsEarly) {
     rs.tile = 8;
     std::atomic<bool> cancel{false};
     int tiles = 0;
-    const RenderResult r = render(s, rs, [&](const Tile&) { if (++tiles == 2) cancel = true; }, &cancel);
+    const RenderResult r = render(
+        s, rs,
+        [&](const Tile&) {
+            if (++tiles == 2) cancel = true;
+        },
+        &cancel);
     EXPECT_TRUE(r.cancelled);
     EXPECT_EQ(tiles, 2);
 }
@@ -216,7 +222,8 @@ TEST(ImageFiles, PngRoundTripsEveryByte) {
         int wrong = 0;
         for (int y = 0; y < h; ++y)
             for (int x = 0; x < w; ++x)
-                for (int c = 0; c < 3; ++c) wrong += p[(std::size_t(y) * w + x) * 3 + c] != encode_channel(img.at(x, y)[c], tm);
+                for (int c = 0; c < 3; ++c)
+                    wrong += p[(std::size_t(y) * w + x) * 3 + c] != encode_channel(img.at(x, y)[c], tm);
         stbi_image_free(p);
         EXPECT_EQ(wrong, 0) << w << " x " << h;
         // stb skips the checksums; zlib checks them: the IDAT stream's Adler-32
@@ -226,11 +233,13 @@ TEST(ImageFiles, PngRoundTripsEveryByte) {
         std::size_t at = 8;
         bool inflated = false;
         while (at + 12 <= png.size()) {
-            const std::size_t len = std::size_t(png[at]) << 24 | std::size_t(png[at + 1]) << 16 | std::size_t(png[at + 2]) << 8 | png[at + 3];
+            const std::size_t len = std::size_t(png[at]) << 24 | std::size_t(png[at + 1]) << 16 |
+                                    std::size_t(png[at + 2]) << 8 | png[at + 3];
             ASSERT_LE(at + 12 + len, png.size());
             const unsigned char* type = &png[at + 4];
             const uLong crc = crc32(crc32(0L, Z_NULL, 0), type, uInt(len + 4));
-            const uLong stored = uLong(png[at + 8 + len]) << 24 | uLong(png[at + 9 + len]) << 16 | uLong(png[at + 10 + len]) << 8 | png[at + 11 + len];
+            const uLong stored = uLong(png[at + 8 + len]) << 24 | uLong(png[at + 9 + len]) << 16 |
+                                 uLong(png[at + 10 + len]) << 8 | png[at + 11 + len];
             EXPECT_EQ(crc, stored) << std::string(reinterpret_cast<const char*>(type), 4);
             if (std::memcmp(type, "IDAT", 4) == 0) {
                 std::vector<unsigned char> raw(std::size_t(h) * (std::size_t(w) * 3 + 1));
@@ -291,8 +300,8 @@ TEST(Render, ProgressivePassesEqualOneRender) {
     Image sums(rs.width, rs.height), image(rs.width, rs.height);
     int tiles = 0, starts = 0;
     for (auto [a, b] : {std::pair{0, 1}, std::pair{1, 2}, std::pair{2, 4}, std::pair{4, 7}}) {
-        const RenderResult r = render_samples(s, rs, a, b, sums, &image, [&](const Tile&) { ++tiles; }, nullptr,
-                                              [&](const Tile&) { ++starts; });
+        const RenderResult r = render_samples(
+            s, rs, a, b, sums, &image, [&](const Tile&) { ++tiles; }, nullptr, [&](const Tile&) { ++starts; });
         EXPECT_FALSE(r.cancelled);
     }
     EXPECT_TRUE(same_pixels(whole.image, image));
@@ -333,35 +342,40 @@ TEST(Render, EverySamplerIsBitIdenticalAndProgressiveOnesContinue) {
 // branch (or bounce) and the light, never from the order of work. And no
 // NaN, infinity or negative value in any.
 TEST(Render, NewScenesAreBitIdenticalAcrossThreadsTilesStructuresAndBuilders) {
-    for (const char* name : {"scenes/default.toml", "scenes/original-next.toml", "scenes/cornell.toml", "scenes/glass.toml"}) {
+    for (const char* name :
+         {"scenes/default.toml", "scenes/original-next.toml", "scenes/cornell.toml", "scenes/glass.toml"}) {
         Scene s = load_scene(test::source_path(name));
         for (IntegratorKind integrator : {IntegratorKind::Whitted, IntegratorKind::Path})
-        for (SamplerKind kind : {SamplerKind::Random, SamplerKind::Stratified, SamplerKind::Cmj, SamplerKind::Sobol}) {
-            RenderSettings rs = test::sized(s.render, 32, 24, 2);
-            rs.integrator = integrator;
-            rs.sampler = kind;
-            rs.threads = 1;
-            rs.structure = Structure::None;
-            s.prepare(rs);
-            const RenderResult ref = render(s, rs);
-            for (const glm::vec3& p : ref.image.pixels)
-                ASSERT_TRUE(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && p.x >= 0 && p.y >= 0 && p.z >= 0)
-                    << name << " " << rt::name(integrator) << " " << rt::name(kind);
-            for (Structure mode : {Structure::None, Structure::Bvh, Structure::Mix})
-                for (BvhBuilder b : {BvhBuilder::Median, BvhBuilder::Sah})
-                    for (int threads : {1, 2}) {
-                        RenderSettings other = rs;
-                        other.structure = mode;
-                        other.bvh.builder = b;
-                        other.threads = threads;
-                        other.tile = threads == 2 ? 7 : 32;
-                        s.prepare(other);
-                        const RenderResult r = render(s, other);
-                        EXPECT_EQ(std::memcmp(ref.image.pixels.data(), r.image.pixels.data(), ref.image.pixels.size() * sizeof(glm::vec3)), 0)
-                            << name << ": " << rt::name(integrator) << " " << rt::name(kind) << " " << int(mode) << " " << int(b) << " "
-                            << threads << " threads";
-                    }
-        }
+            for (SamplerKind kind :
+                 {SamplerKind::Random, SamplerKind::Stratified, SamplerKind::Cmj, SamplerKind::Sobol}) {
+                RenderSettings rs = test::sized(s.render, 32, 24, 2);
+                rs.integrator = integrator;
+                rs.sampler = kind;
+                rs.threads = 1;
+                rs.structure = Structure::None;
+                s.prepare(rs);
+                const RenderResult ref = render(s, rs);
+                for (const glm::vec3& p : ref.image.pixels)
+                    ASSERT_TRUE(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && p.x >= 0 &&
+                                p.y >= 0 && p.z >= 0)
+                        << name << " " << rt::name(integrator) << " " << rt::name(kind);
+                for (Structure mode : {Structure::None, Structure::Bvh, Structure::Mix})
+                    for (BvhBuilder b : {BvhBuilder::Median, BvhBuilder::Sah})
+                        for (int threads : {1, 2}) {
+                            RenderSettings other = rs;
+                            other.structure = mode;
+                            other.bvh.builder = b;
+                            other.threads = threads;
+                            other.tile = threads == 2 ? 7 : 32;
+                            s.prepare(other);
+                            const RenderResult r = render(s, other);
+                            EXPECT_EQ(std::memcmp(ref.image.pixels.data(), r.image.pixels.data(),
+                                                  ref.image.pixels.size() * sizeof(glm::vec3)),
+                                      0)
+                                << name << ": " << rt::name(integrator) << " " << rt::name(kind) << " " << int(mode)
+                                << " " << int(b) << " " << threads << " threads";
+                        }
+            }
     }
 }
 
@@ -369,7 +383,8 @@ TEST(Render, NewScenesAreBitIdenticalAcrossThreadsTilesStructuresAndBuilders) {
 // bit of the shipped scenes (they are on by default: some CPUs take microcode
 // assists on denormal operands), and the caller's float mode is put back.
 TEST(Render, FlushingDenormalsChangesNoImageBit) {
-    for (const char* name : {"scenes/default.toml", "scenes/original.toml", "scenes/original-next.toml", "scenes/cornell.toml"}) {
+    for (const char* name :
+         {"scenes/default.toml", "scenes/original.toml", "scenes/original-next.toml", "scenes/cornell.toml"}) {
         const Scene s = [&] {
             Scene x = load_scene(test::source_path(name));
             x.prepare(x.render);
@@ -386,7 +401,9 @@ TEST(Render, FlushingDenormalsChangesNoImageBit) {
 #if RT_SSE
         EXPECT_EQ(_mm_getcsr() & 0x8040u, before) << "the caller's float mode was not restored";
 #endif
-        EXPECT_EQ(std::memcmp(ieee.image.pixels.data(), flushed.image.pixels.data(), ieee.image.pixels.size() * sizeof(glm::vec3)), 0)
+        EXPECT_EQ(std::memcmp(ieee.image.pixels.data(), flushed.image.pixels.data(),
+                              ieee.image.pixels.size() * sizeof(glm::vec3)),
+                  0)
             << name;
     }
 }
@@ -452,7 +469,8 @@ TEST(Render, DegenerateScenes) {
             if (st == Structure::None && copies > 1000) continue;  // brute force over 1e5 spheres: minutes, same answer
             const Scene many = degenerate(ball + light, copies, st);
             const RenderResult r = render(many, many.render);
-            EXPECT_EQ(0, std::memcmp(r.image.pixels.data(), one.image.pixels.data(), one.image.pixels.size() * sizeof(glm::vec3)))
+            EXPECT_EQ(0, std::memcmp(r.image.pixels.data(), one.image.pixels.data(),
+                                     one.image.pixels.size() * sizeof(glm::vec3)))
                 << copies + 1 << " identical spheres, structure " << int(st);
         }
     }
@@ -467,7 +485,8 @@ background = [0.25, 0.5, 1]
 [camera]
 position = [0, 0, -5]
 look_at = [0, 0, 0]
-)", "empty.toml");
+)",
+                              "empty.toml");
         s.prepare(s.render);
         const RenderResult r = render(s, s.render);
         for (const glm::vec3& p : r.image.pixels) EXPECT_EQ(p, glm::vec3(0.25f, 0.5f, 1.0f));
@@ -494,8 +513,9 @@ look_at = [0, 0, 0]
     }
     // Zero-intensity point and area lights.
     {
-        const Scene s = degenerate(ball + "[[light]]\nposition = [2, 4, -3]\nintensity = 0\n"
-                                          "[[light]]\ntype = \"sphere\"\ncenter = [-2, 3, -2]\nradius = 0.5\nradiance = 0\n");
+        const Scene s = degenerate(ball +
+                                   "[[light]]\nposition = [2, 4, -3]\nintensity = 0\n"
+                                   "[[light]]\ntype = \"sphere\"\ncenter = [-2, 3, -2]\nradius = 0.5\nradiance = 0\n");
         EXPECT_EQ(finite_sum(render(s, s.render).image), 0.0);
     }
 }
@@ -508,7 +528,8 @@ TEST(Render, TheFirstSceneIsTheReadmesAndShowsMinusXOnTheLeft) {
     const std::string file = rt::test::read_text(rt::test::source_path("scenes/first.toml"));
     const std::string readme = rt::test::read_text(rt::test::source_path("scenes/README.md"));
     ASSERT_FALSE(file.empty());
-    EXPECT_NE(readme.find("```toml\n" + file + "```"), std::string::npos) << "scenes/README.md's first scene is not scenes/first.toml";
+    EXPECT_NE(readme.find("```toml\n" + file + "```"), std::string::npos)
+        << "scenes/README.md's first scene is not scenes/first.toml";
     Scene s = load_scene(rt::test::source_path("scenes/first.toml"));
     RenderSettings rs = s.render;
     rs.width = 64;

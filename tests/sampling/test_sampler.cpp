@@ -41,11 +41,16 @@ void check_strata(SampleFn sample) {
                 ASSERT_GE(p.y, 0.0f);
                 ASSERT_LT(p.y, 1.0f);
                 // double(p) * strata is exact: 24 bits times at most 2^13.
-                const auto sx = std::uint64_t(std::floor(double(p.x) * strata)), sy = std::uint64_t(std::floor(double(p.y) * strata));
-                const auto cell = std::uint64_t(std::floor(double(p.x) * m)) * k + std::uint64_t(std::floor(double(p.y) * k));
-                ASSERT_TRUE(xs.insert(sx).second) << "n " << n << " pattern " << pattern << " s " << s << ": x stratum " << sx << " taken";
-                ASSERT_TRUE(ys.insert(sy).second) << "n " << n << " pattern " << pattern << " s " << s << ": y stratum " << sy << " taken";
-                ASSERT_TRUE(cells.insert(cell).second) << "n " << n << " pattern " << pattern << " s " << s << ": cell taken";
+                const auto sx = std::uint64_t(std::floor(double(p.x) * strata)),
+                           sy = std::uint64_t(std::floor(double(p.y) * strata));
+                const auto cell =
+                    std::uint64_t(std::floor(double(p.x) * m)) * k + std::uint64_t(std::floor(double(p.y) * k));
+                ASSERT_TRUE(xs.insert(sx).second)
+                    << "n " << n << " pattern " << pattern << " s " << s << ": x stratum " << sx << " taken";
+                ASSERT_TRUE(ys.insert(sy).second)
+                    << "n " << n << " pattern " << pattern << " s " << s << ": y stratum " << sy << " taken";
+                ASSERT_TRUE(cells.insert(cell).second)
+                    << "n " << n << " pattern " << pattern << " s " << s << ": cell taken";
             }
         }
     }
@@ -65,7 +70,8 @@ TEST(Sampler, LightSamplesTakeOneCellEachPerShadingPoint) {
             for (std::uint32_t j = 0; j < n; ++j) {
                 const glm::vec2 p = light_sample(LightGrid(n, 1), j, 0, mix64(key));
                 ASSERT_TRUE(p.x >= 0.0f && p.x < 1.0f && p.y >= 0.0f && p.y < 1.0f);
-                const auto cell = std::uint64_t(std::floor(double(p.x) * m)) * k + std::uint64_t(std::floor(double(p.y) * k));
+                const auto cell =
+                    std::uint64_t(std::floor(double(p.x) * m)) * k + std::uint64_t(std::floor(double(p.y) * k));
                 ASSERT_TRUE(cells.insert(cell).second) << "n " << n << " key " << key << " j " << j;
             }
         }
@@ -87,9 +93,12 @@ TEST(Sampler, LightSamplesAreStratifiedOverThePixelsSamples) {
                     std::set<std::uint64_t> coarse;
                     for (std::uint32_t j = 0; j < n; ++j) {
                         const glm::vec2 p = light_sample(LightGrid(n, S), j, s, mix64(key + 99));
-                        const auto fx = std::uint64_t(std::floor(double(p.x) * m * a)), fy = std::uint64_t(std::floor(double(p.y) * k * b));
-                        ASSERT_TRUE(fine.insert(fx * k * b + fy).second) << "n " << n << " S " << S << " s " << s << " j " << j;
-                        ASSERT_TRUE(coarse.insert((fx / a) * k + fy / b).second) << "n " << n << " S " << S << " s " << s << " j " << j;
+                        const auto fx = std::uint64_t(std::floor(double(p.x) * m * a)),
+                                   fy = std::uint64_t(std::floor(double(p.y) * k * b));
+                        ASSERT_TRUE(fine.insert(fx * k * b + fy).second)
+                            << "n " << n << " S " << S << " s " << s << " j " << j;
+                        ASSERT_TRUE(coarse.insert((fx / a) * k + fy / b).second)
+                            << "n " << n << " S " << S << " s " << s << " j " << j;
                     }
                 }
             }
@@ -124,7 +133,11 @@ TEST(Sampler, PrecomputedPatternEqualsTheTextbookFormula) {
     for (std::uint32_t i = 0; i < 40; ++i) patterns.push_back(i * 0x9e3779b9u);
     // pattern = (2^32 - 1) / key mod 2^32 gives that permutation the key
     // 2^32 - 1 (keys are odd: Newton's iteration inverts them mod 2^32).
-    auto inverse = [](std::uint32_t k) { std::uint32_t x = k; for (int r = 0; r < 5; ++r) x *= 2u - k * x; return x; };
+    auto inverse = [](std::uint32_t k) {
+        std::uint32_t x = k;
+        for (int r = 0; r < 5; ++r) x *= 2u - k * x;
+        return x;
+    };
     for (std::uint32_t key : {0x51633e2du, 0x68bc21ebu, 0x02e5be93u}) {
         ASSERT_EQ(key * inverse(key), 1u);
         patterns.push_back(0xffffffffu * inverse(key));
@@ -137,7 +150,8 @@ TEST(Sampler, PrecomputedPatternEqualsTheTextbookFormula) {
             const std::uint32_t step = n > 4096 ? 97 : 1;
             for (std::uint32_t s = 0; s < n; s += step) {
                 ASSERT_EQ(fast(s), textbook(s, n, pattern)) << "n " << n << " pattern " << pattern << " s " << s;
-                ASSERT_EQ(tabulated(s), textbook(s, n, pattern)) << "tabulated, n " << n << " pattern " << pattern << " s " << s;
+                ASSERT_EQ(tabulated(s), textbook(s, n, pattern))
+                    << "tabulated, n " << n << " pattern " << pattern << " s " << s;
             }
             ASSERT_EQ(fast(n - 1), textbook(n - 1, n, pattern));
         }
@@ -149,7 +163,8 @@ TEST(Sampler, PrecomputedPatternEqualsTheTextbookFormula) {
 namespace {
 
 const char* name_of(SamplerKind k) { return name(k); }
-constexpr SamplerKind all_kinds[] = {SamplerKind::Random, SamplerKind::Stratified, SamplerKind::Cmj, SamplerKind::Sobol};
+constexpr SamplerKind all_kinds[] = {SamplerKind::Random, SamplerKind::Stratified, SamplerKind::Cmj,
+                                     SamplerKind::Sobol};
 
 // Points per cell of a cols x rows grid of the unit square.
 std::vector<int> histogram(const std::vector<glm::vec2>& pts, int cols, int rows) {
@@ -178,7 +193,8 @@ bool prefixes_are_nets(const std::vector<glm::vec2>& pts) {
 // points are not (the naive sampler clumps): the same check fails on them.
 TEST(Sampler, SobolPrefixesAreElementaryNets) {
     for (std::uint64_t pixel : {0ull, 1ull, 0x123456789abcdefull, ~0ull}) {
-        const PixelSampler sobol(SamplerKind::Sobol, 1024, hash(7, pixel)), random(SamplerKind::Random, 1024, hash(7, pixel));
+        const PixelSampler sobol(SamplerKind::Sobol, 1024, hash(7, pixel)),
+            random(SamplerKind::Random, 1024, hash(7, pixel));
         std::vector<glm::vec2> s, r;
         for (std::uint32_t i = 0; i < 1024; ++i) {
             s.push_back(sobol(i));
@@ -233,7 +249,8 @@ TEST(Sampler, EverySamplerIsUniform) {
                 }
                 const double expect = double(pts->size()) / 64.0, sd = std::sqrt(expect * (1.0 - 1.0 / 64.0));
                 for (int c : histogram(*pts, 8, 8))
-                    EXPECT_NEAR(double(c), expect, 5.0 * sd) << name_of(kind) << " n " << n << (pts == &film ? " film" : " light");
+                    EXPECT_NEAR(double(c), expect, 5.0 * sd)
+                        << name_of(kind) << " n " << n << (pts == &film ? " film" : " light");
             }
         }
 }
@@ -249,7 +266,8 @@ TEST(Sampler, ProgressiveSamplersKeepTheirSamplesAsSamplesGrow) {
         bool same = true;
         for (std::uint32_t s = 0; s < 8; ++s) {
             same = same && few(s) == many(s);
-            for (std::uint32_t j = 0; j < 4; ++j) same = same && light_sample(g8, j, s, 77) == light_sample(g1024, j, s, 77);
+            for (std::uint32_t j = 0; j < 4; ++j)
+                same = same && light_sample(g8, j, s, 77) == light_sample(g1024, j, s, 77);
         }
         EXPECT_EQ(same, progressive(kind)) << name_of(kind);
     }

@@ -33,7 +33,9 @@ TEST(Scene, PrepareAgainRebuildsOnlyTheAggregate) {
         EXPECT_EQ(s.generated_count(), 300u);
     }
     const RenderResult again = render(s, rs);
-    EXPECT_EQ(std::memcmp(mix.image.pixels.data(), again.image.pixels.data(), mix.image.pixels.size() * sizeof(glm::vec3)), 0);
+    EXPECT_EQ(
+        std::memcmp(mix.image.pixels.data(), again.image.pixels.data(), mix.image.pixels.size() * sizeof(glm::vec3)),
+        0);
 }
 
 // Spheres, sets of spheres and other objects reach the aggregate through

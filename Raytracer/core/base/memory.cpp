@@ -9,13 +9,13 @@
 
 #ifdef _WIN32
 #define NOMINMAX
-#include <windows.h>
+#include <windows.h>  // before psapi.h, which needs its types
+
 #include <psapi.h>
 #else
 #include <sys/resource.h>
 #include <unistd.h>
 #endif
-
 
 namespace rt {
 
@@ -35,7 +35,8 @@ std::uint64_t cgroup_limit() {
         if (controllers.empty()) {
             files = {"/sys/fs/cgroup" + path + "/memory.max", "/sys/fs/cgroup/memory.max"};
         } else if (("," + controllers + ",").find(",memory,") != std::string::npos) {
-            files = {"/sys/fs/cgroup/memory" + path + "/memory.limit_in_bytes", "/sys/fs/cgroup/memory/memory.limit_in_bytes"};
+            files = {"/sys/fs/cgroup/memory" + path + "/memory.limit_in_bytes",
+                     "/sys/fs/cgroup/memory/memory.limit_in_bytes"};
         }
         for (const std::string& f : files) {
             std::ifstream lim(f);
@@ -85,7 +86,8 @@ MemoryLimit memory_limit() {
 #ifdef __linux__
     const std::uint64_t rss = status_bytes("VmRSS");
     // Address space: what is mapped now, and glibc's 64 MB heap reserve for each worker thread.
-    const std::uint64_t mapped = status_bytes("VmSize") + 64ull * 1024 * 1024 * std::max(1u, std::thread::hardware_concurrency());
+    const std::uint64_t mapped =
+        status_bytes("VmSize") + 64ull * 1024 * 1024 * std::max(1u, std::thread::hardware_concurrency());
 #else
     const std::uint64_t rss = 0, mapped = 0;
 #endif
@@ -114,8 +116,10 @@ std::uint64_t peak_resident_bytes() {
 
 std::string format_bytes(std::uint64_t bytes) {
     char buf[32];
-    if (bytes >= (1ull << 30)) std::snprintf(buf, sizeof buf, "%.1f GB", double(bytes) / double(1ull << 30));
-    else std::snprintf(buf, sizeof buf, "%.0f MB", double(bytes) / double(1ull << 20));
+    if (bytes >= (1ull << 30))
+        std::snprintf(buf, sizeof buf, "%.1f GB", double(bytes) / double(1ull << 30));
+    else
+        std::snprintf(buf, sizeof buf, "%.0f MB", double(bytes) / double(1ull << 20));
     return buf;
 }
 

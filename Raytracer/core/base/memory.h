@@ -8,7 +8,8 @@ namespace rt {
 
 struct MemoryLimit {
     std::uint64_t bytes = UINT64_MAX;  // what is left under the tightest limit that applies
-    std::string source = "(no limit)"; // which limit: "of physical memory", "under its address-space limit (RLIMIT_AS, ...)", ...
+    std::string source =
+        "(no limit)";  // which limit: "of physical memory", "under its address-space limit (RLIMIT_AS, ...)", ...
 };
 
 // On Linux the least of physical memory, RLIMIT_AS and the cgroup's memory

@@ -27,7 +27,8 @@ inline std::size_t edit_distance(const std::string& a, const std::string& b) {
 
 // The word of known nearest to word, when at most max_distance edits away
 // (and fewer than word's length: "x" suggests nothing); else empty.
-inline std::string nearest(const std::string& word, const std::vector<std::string>& known, std::size_t max_distance = 3) {
+inline std::string nearest(const std::string& word, const std::vector<std::string>& known,
+                           std::size_t max_distance = 3) {
     std::string best;
     std::size_t best_d = max_distance + 1;
     for (const std::string& k : known) {

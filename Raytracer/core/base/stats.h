@@ -15,8 +15,12 @@ struct RayStats {
 
     std::uint64_t rays() const { return camera + shadow + reflection + refraction; }
     RayStats& operator+=(const RayStats& o) {
-        camera += o.camera; shadow += o.shadow; reflection += o.reflection; refraction += o.refraction;
-        box_tests += o.box_tests; object_tests += o.object_tests;
+        camera += o.camera;
+        shadow += o.shadow;
+        reflection += o.reflection;
+        refraction += o.refraction;
+        box_tests += o.box_tests;
+        object_tests += o.object_tests;
         return *this;
     }
 };

@@ -67,8 +67,12 @@ struct V4 {
 };
 inline V4 load(const float* p) { return {{p[0], p[1], p[2], 0.0f}}; }
 inline V4 set(float x, float y, float z) { return {{x, y, z, 0.0f}}; }
-inline V4 vmin(V4 a, V4 b) { return {{std::min(a.v[0], b.v[0]), std::min(a.v[1], b.v[1]), std::min(a.v[2], b.v[2]), 0.0f}}; }
-inline V4 vmax(V4 a, V4 b) { return {{std::max(a.v[0], b.v[0]), std::max(a.v[1], b.v[1]), std::max(a.v[2], b.v[2]), 0.0f}}; }
+inline V4 vmin(V4 a, V4 b) {
+    return {{std::min(a.v[0], b.v[0]), std::min(a.v[1], b.v[1]), std::min(a.v[2], b.v[2]), 0.0f}};
+}
+inline V4 vmax(V4 a, V4 b) {
+    return {{std::max(a.v[0], b.v[0]), std::max(a.v[1], b.v[1]), std::max(a.v[2], b.v[2]), 0.0f}};
+}
 inline V4 load_lo(const Aabb& b) { return load(&b.lo.x); }
 inline V4 load_hi(const Aabb& b) { return load(&b.hi.x); }
 inline void bins_of(const Ref& r, V4 lo, V4 scale, V4 top, int out[4]) {
@@ -86,10 +90,10 @@ struct Box4 {
     }
     void expand(const Box4& b) { expand(b.lo, b.hi); }
     // expand(p, p) when grow, else nothing, without a branch.
-    void expand_if(bool grow, V4 p) { expand(pick(grow, p, set(INFINITY, INFINITY, INFINITY)), pick(grow, p, set(-INFINITY, -INFINITY, -INFINITY))); }
-    Aabb aabb() const {
-        return {{lane(lo, 0), lane(lo, 1), lane(lo, 2)}, {lane(hi, 0), lane(hi, 1), lane(hi, 2)}};
+    void expand_if(bool grow, V4 p) {
+        expand(pick(grow, p, set(INFINITY, INFINITY, INFINITY)), pick(grow, p, set(-INFINITY, -INFINITY, -INFINITY)));
     }
+    Aabb aabb() const { return {{lane(lo, 0), lane(lo, 1), lane(lo, 2)}, {lane(hi, 0), lane(hi, 1), lane(hi, 2)}}; }
 };
 
 // Bin of centroid coordinate c in [lo, lo + bins / scale], in double: in
@@ -101,8 +105,8 @@ inline int bin_of(float c, double lo, double scale, int bins) {
 }
 
 // Bounds of the boxes and of the centroids of refs [begin, end).
-void bounds_of(const std::vector<Ref>& refs, std::span<const Aabb> boxes, std::uint32_t begin, std::uint32_t end, Aabb& box,
-               Aabb& cbox) {
+void bounds_of(const std::vector<Ref>& refs, std::span<const Aabb> boxes, std::uint32_t begin, std::uint32_t end,
+               Aabb& box, Aabb& cbox) {
     Box4 b, c;
     for (std::uint32_t i = begin; i < end; ++i) {
         const Aabb& pb = boxes[refs[i].prim];
@@ -114,7 +118,6 @@ void bounds_of(const std::vector<Ref>& refs, std::span<const Aabb> boxes, std::u
     cbox = c.aabb();
 }
 
-
 // Below this many primitives a build stays on one thread (starting threads
 // costs more than it saves).
 constexpr std::uint32_t parallel_from = 1u << 14;
@@ -123,8 +126,14 @@ constexpr std::uint32_t parallel_from = 1u << 14;
 class Splitter {
 public:
     Splitter(std::span<const Aabb> boxes, const BvhConfig& config, std::vector<Ref>& refs)
-        : boxes(boxes), config(config), refs(refs), nb(std::size_t(config.bins)), bins(3 * nb), bin_count(3 * nb),
-          right_area(nb), right_count(nb) {}
+        : boxes(boxes),
+          config(config),
+          refs(refs),
+          nb(std::size_t(config.bins)),
+          bins(3 * nb),
+          bin_count(3 * nb),
+          right_area(nb),
+          right_count(nb) {}
 
     // Fills node from task; returns false for a leaf, else left's and
     // right's ranges, depths and bounds (their node numbers are the caller's).
@@ -217,7 +226,8 @@ public:
                     acc_count += ac[k];
                     const std::uint32_t rc = right_count[std::size_t(k) + 1];
                     if (acc_count == 0 || rc == 0) continue;
-                    const double cost = acc.aabb().area_double() * double(acc_count) + right_area[std::size_t(k) + 1] * double(rc);
+                    const double cost =
+                        acc.aabb().area_double() * double(acc_count) + right_area[std::size_t(k) + 1] * double(rc);
                     if (cost < best_cost) {
                         best_cost = cost;
                         best_axis = axis;
@@ -288,7 +298,8 @@ private:
 Bvh::Bvh(std::span<const Aabb> boxes, const BvhConfig& config, const ProgressFn& progress) {
     const auto n = std::uint32_t(boxes.size());
     if (n == 0) return;
-    RT_CHECK(config.max_leaf >= 1 && config.bins >= 2 && config.median_below >= 1 && config.median_below <= 32 && config.threads >= 0);
+    RT_CHECK(config.max_leaf >= 1 && config.bins >= 2 && config.median_below >= 1 && config.median_below <= 32 &&
+             config.threads >= 0);
     RT_CHECK(boxes.size() < (std::size_t(1) << 31));
     // One spare entry: the last ref's vector load reads 4 bytes past it.
     std::vector<Ref> refs(std::size_t(n) + 1);
@@ -319,7 +330,8 @@ Bvh::Bvh(std::span<const Aabb> boxes, const BvhConfig& config, const ProgressFn&
             deepest = std::max(deepest, task.depth);
             // Large nodes report too: the first splits of a 10^8-object build take
             // seconds each before any leaf is placed (and a signal waits for a report).
-            if (report && progress && count >= report_every) progress("building the BVH", double(placed.load()) / double(n));
+            if (report && progress && count >= report_every)
+                progress("building the BVH", double(placed.load()) / double(n));
             Task left, right;
             if (!splitter.split(task, nodes[task.node], left, right)) {
                 // Counted here, shared now and then: one shared counter
@@ -347,8 +359,7 @@ Bvh::Bvh(std::span<const Aabb> boxes, const BvhConfig& config, const ProgressFn&
         }
         placed += mine;
         int seen = max_task_depth.load();
-        while (deepest > seen && !max_task_depth.compare_exchange_weak(seen, deepest)) {
-        }
+        while (deepest > seen && !max_task_depth.compare_exchange_weak(seen, deepest)) {}
     };
 
     // The top of the tree on this thread; with more threads, subtrees of at

@@ -13,21 +13,21 @@
 
 #include <glm/geometric.hpp>
 
-#include "math/aabb.h"
-#include "bvh/config.h"
 #include "base/check.h"
 #include "base/progress.h"
+#include "base/stats.h"
+#include "bvh/config.h"
+#include "math/aabb.h"
 #include "math/ray.h"
 #include "math/rays.h"
 #include "math/simd.h"
-#include "base/stats.h"
 
 namespace rt {
 
 struct BvhNode {
-    Aabb box;              // padded bounds of everything below
-    std::uint32_t index;   // interior: first of two adjacent children; leaf: first entry of Bvh::prims
-    std::uint32_t count;   // 0 for an interior node, else the number of primitives in the leaf
+    Aabb box;             // padded bounds of everything below
+    std::uint32_t index;  // interior: first of two adjacent children; leaf: first entry of Bvh::prims
+    std::uint32_t count;  // 0 for an interior node, else the number of primitives in the leaf
     bool leaf() const { return count != 0; }
 };
 static_assert(sizeof(BvhNode) == 32, "two nodes per cache line");
@@ -62,11 +62,14 @@ public:
     // builder's trees fit the default. (Tests pass small sizes.)
     template <int StackSize = max_depth, class Leaf>
     float closest(const Ray& ray, float tmax, Leaf&& leaf, RayStats& stats) const {
-        traverse<false, StackSize>(ray, tmax, [&](std::uint32_t i, float& t) {
-            const float before = t;
-            t = leaf(i, t);
-            return t < before;
-        }, stats);
+        traverse<false, StackSize>(
+            ray, tmax,
+            [&](std::uint32_t i, float& t) {
+                const float before = t;
+                t = leaf(i, t);
+                return t < before;
+            },
+            stats);
         return tmax;
     }
 
@@ -74,7 +77,8 @@ public:
     // before tmax; traversal stops there.
     template <int StackSize = max_depth, class Leaf>
     bool any(const Ray& ray, float tmax, Leaf&& leaf, RayStats& stats) const {
-        return traverse<true, StackSize>(ray, tmax, [&](std::uint32_t i, float&) { return leaf(i); }, stats);
+        return traverse<true, StackSize>(
+            ray, tmax, [&](std::uint32_t i, float&) { return leaf(i); }, stats);
     }
 
     // The one traversal both use (madmann91/bvh's form): leaf(i, tmax) tests
@@ -129,7 +133,9 @@ struct RayBoxes {
 #if RT_SSE
     __m128 o, i;
     explicit RayBoxes(const Ray& r)
-        : origin(r.origin), inv(1.0f / r.dir), o(_mm_setr_ps(origin.x, origin.y, origin.z, 0.0f)),
+        : origin(r.origin),
+          inv(1.0f / r.dir),
+          o(_mm_setr_ps(origin.x, origin.y, origin.z, 0.0f)),
           i(_mm_setr_ps(inv.x, inv.y, inv.z, 0.0f)) {}
 #else
     explicit RayBoxes(const Ray& r) : origin(r.origin), inv(1.0f / r.dir) {}
@@ -159,7 +165,8 @@ inline void intersect_children(const BvhNode* pair, const RayBoxes& r, float tma
     const __m128 near = _mm_max_ps(_mm_max_ps(n01, _mm_movehl_ps(n01, n01)), _mm_max_ps(n2, _mm_setzero_ps()));
     // The far slab distances widened once after the reduction: w min(a, b, c)
     // equals min(w a, w b, w c) bit for bit (w > 0, rounding is monotonic).
-    const __m128 far_slabs = _mm_mul_ps(_mm_min_ps(_mm_min_ps(f01, _mm_movehl_ps(f01, f01)), f2), _mm_set1_ps(box_widen));
+    const __m128 far_slabs =
+        _mm_mul_ps(_mm_min_ps(_mm_min_ps(f01, _mm_movehl_ps(f01, f01)), f2), _mm_set1_ps(box_widen));
     const __m128 far = _mm_min_ps(far_slabs, _mm_set1_ps(tmax));
     const __m128 hit = _mm_cmple_ps(near, far);
     const __m128 t = _mm_or_ps(_mm_and_ps(hit, near), _mm_andnot_ps(hit, _mm_set1_ps(INFINITY)));
@@ -245,9 +252,9 @@ unsigned Bvh::traverse4(const Rays<4>& packet, float* tmax, unsigned active, Lea
     // lanes that hit, their entry distances in t.
     auto box = [&](const Aabb& b, Float<4>& t) { return slab_test<4>(b, o, inv, bound, widen, t).bits(); };
     struct Entry {
-        Float<4> t;          // entry distance of its box, per lane
+        Float<4> t;  // entry distance of its box, per lane
         std::uint32_t node;
-        unsigned lanes;      // the lanes that hit its box
+        unsigned lanes;  // the lanes that hit its box
     };
     Entry stack[max_depth];
     int sp = 0;

@@ -28,11 +28,12 @@ inline float tie_bound(float t) {
 }
 
 struct SurfacePoint {
-    glm::vec3 p{0.0f};       // hit position
-    glm::vec3 err{0.0f};     // bound on |p - the exact surface point| per coordinate (offset.h steps past it)
-    glm::vec3 n{0.0f};       // unit geometric normal, facing the side the ray came from
-    glm::vec3 ns{0.0f};      // unit shading normal on the same side: n, or a smooth mesh's interpolated normal (set it with n)
-    bool front = true;       // true when the ray hit the outside (the side the object's normal points to)
+    glm::vec3 p{0.0f};    // hit position
+    glm::vec3 err{0.0f};  // bound on |p - the exact surface point| per coordinate (offset.h steps past it)
+    glm::vec3 n{0.0f};    // unit geometric normal, facing the side the ray came from
+    glm::vec3 ns{
+        0.0f};  // unit shading normal on the same side: n, or a smooth mesh's interpolated normal (set it with n)
+    bool front = true;  // true when the ray hit the outside (the side the object's normal points to)
     std::uint32_t material = 0;
 };
 
@@ -41,8 +42,8 @@ struct SurfacePoint {
 // faces the ray (direction dir) instead, and front says whether the ray came
 // from the outside. A ray exactly tangent to the surface (dot = 0) counts as
 // hitting the back.
-inline SurfacePoint oriented_surface(const glm::vec3& p, const glm::vec3& err, const glm::vec3& outward, const glm::vec3& dir,
-                                     std::uint32_t material) {
+inline SurfacePoint oriented_surface(const glm::vec3& p, const glm::vec3& err, const glm::vec3& outward,
+                                     const glm::vec3& dir, std::uint32_t material) {
     SurfacePoint s;
     s.p = p;
     s.err = err;

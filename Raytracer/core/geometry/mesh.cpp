@@ -9,8 +9,8 @@
 #include <glm/geometric.hpp>
 #include <glm/matrix.hpp>
 
-#include "math/offset.h"
 #include "geometry/triangle.h"
+#include "math/offset.h"
 
 namespace rt {
 
@@ -23,10 +23,11 @@ glm::dvec3 dvec(const glm::vec3& v) { return glm::dvec3(v); }
 template <class F>
 void in_parts(std::size_t n, int threads, F&& f) {
     const std::size_t parts = n < (std::size_t(1) << 14) ? 1
-                              : threads > 0         ? std::size_t(threads)
-                                                    : std::max<std::size_t>(1, std::thread::hardware_concurrency());
+                              : threads > 0              ? std::size_t(threads)
+                                            : std::max<std::size_t>(1, std::thread::hardware_concurrency());
     std::vector<std::jthread> pool;
-    for (std::size_t k = 1; k < parts; ++k) pool.emplace_back([&f, n, parts, k] { f(n * k / parts, n * (k + 1) / parts); });
+    for (std::size_t k = 1; k < parts; ++k)
+        pool.emplace_back([&f, n, parts, k] { f(n * k / parts, n * (k + 1) / parts); });
     f(0, n / parts);
 }
 
@@ -57,8 +58,9 @@ void TriangleMesh::compute_normals() {
 }
 
 void TriangleMesh::build(const BvhConfig& config, const ProgressFn& progress) {
-    if (built_ && config_.builder == config.builder && config_.max_leaf == config.max_leaf && config_.bins == config.bins &&
-        config_.traversal_cost == config.traversal_cost && config_.median_below == config.median_below)
+    if (built_ && config_.builder == config.builder && config_.max_leaf == config.max_leaf &&
+        config_.bins == config.bins && config_.traversal_cost == config.traversal_cost &&
+        config_.median_below == config.median_below)
         return;
     const std::size_t n = triangle_count();
     if (progress) progress("building a mesh's BVH", 0.0);  // a signal raised while the mesh loaded stops here
@@ -107,7 +109,8 @@ glm::dmat3 Placement::linear() const {
     return rz * ry * rx * s;
 }
 
-MeshInstance::MeshInstance(std::shared_ptr<TriangleMesh> mesh, const Placement& placement, bool smooth, bool flip_normals)
+MeshInstance::MeshInstance(std::shared_ptr<TriangleMesh> mesh, const Placement& placement, bool smooth,
+                           bool flip_normals)
     : mesh_(std::move(mesh)), smooth_(smooth), flip_(flip_normals) {
     linear_ = placement.linear();
     translate_ = placement.translate;
@@ -143,19 +146,22 @@ bool MeshInstance::intersect(const Ray& ray, Hit& hit) const {
     RayStats ignored;
     float best = hit.t, bu = 0.0f, bv = 0.0f;
     std::uint32_t prim = UINT32_MAX;
-    m.bvh.closest(local, hit.t, [&](std::uint32_t i, float) {
-        const TriangleMesh::Packed& p = m.packed[i];
-        float t, u, v;
-        // Strictly closer than the caller's bound; among this mesh's hits, ties by triangle number.
-        if (intersect_triangle(tr, p.p0, p.p1, p.p2, prim == UINT32_MAX ? best : tie_bound(best), t, u, v) &&
-            (t < best || p.index < prim)) {
-            best = t;
-            bu = u;
-            bv = v;
-            prim = p.index;
-        }
-        return best;
-    }, ignored);
+    m.bvh.closest(
+        local, hit.t,
+        [&](std::uint32_t i, float) {
+            const TriangleMesh::Packed& p = m.packed[i];
+            float t, u, v;
+            // Strictly closer than the caller's bound; among this mesh's hits, ties by triangle number.
+            if (intersect_triangle(tr, p.p0, p.p1, p.p2, prim == UINT32_MAX ? best : tie_bound(best), t, u, v) &&
+                (t < best || p.index < prim)) {
+                best = t;
+                bu = u;
+                bv = v;
+                prim = p.index;
+            }
+            return best;
+        },
+        ignored);
     if (prim == UINT32_MAX) return false;
     hit.t = best;
     hit.prim = prim;
@@ -169,11 +175,14 @@ bool MeshInstance::occluded(const Ray& ray, float tmax) const {
     const TriangleRay tr(local);
     const TriangleMesh& m = *mesh_;
     RayStats ignored;
-    return m.bvh.any(local, tmax, [&](std::uint32_t i) {
-        const TriangleMesh::Packed& p = m.packed[i];
-        float t, u, v;
-        return intersect_triangle(tr, p.p0, p.p1, p.p2, tmax, t, u, v);
-    }, ignored);
+    return m.bvh.any(
+        local, tmax,
+        [&](std::uint32_t i) {
+            const TriangleMesh::Packed& p = m.packed[i];
+            float t, u, v;
+            return intersect_triangle(tr, p.p0, p.p1, p.p2, tmax, t, u, v);
+        },
+        ignored);
 }
 
 SurfacePoint MeshInstance::surface(const Ray& ray, const Hit& hit) const {
@@ -190,9 +199,11 @@ SurfacePoint MeshInstance::surface(const Ray& ray, const Hit& hit) const {
     // rounding of a ray origin moved back into the mesh's space (an ulp of
     // the object-space point, carried out by |M|), which a secondary ray
     // meets when its origin is transformed back.
-    const glm::dvec3 obj_round = dvec(point_error(glm::vec3(local), 16.0 * DBL_EPSILON * max_abs(glm::abs(p0) + glm::abs(p1) + glm::abs(p2))));
+    const glm::dvec3 obj_round =
+        dvec(point_error(glm::vec3(local), 16.0 * DBL_EPSILON * max_abs(glm::abs(p0) + glm::abs(p1) + glm::abs(p2))));
     const glm::dvec3 carried = abs_linear_ * obj_round;
-    const glm::vec3 err = point_error(p, 16.0 * DBL_EPSILON * (max_abs(world) + max_abs(translate_))) + glm::vec3(carried);
+    const glm::vec3 err =
+        point_error(p, 16.0 * DBL_EPSILON * (max_abs(world) + max_abs(translate_))) + glm::vec3(carried);
     // Outward: the object-space face normal by the inverse transpose (a mirroring
     // placement reverses the world winding, not the outside).
     glm::dvec3 n = normal_ * glm::cross(p1 - p0, p2 - p0);
@@ -201,7 +212,8 @@ SurfacePoint MeshInstance::surface(const Ray& ray, const Hit& hit) const {
     if (flip_) n = -n;
     SurfacePoint s = oriented_surface(p, err, glm::vec3(n), ray.dir, material);
     if (smooth_ && !m.normals.empty()) {
-        const glm::dvec3 sn = normal_ * (b0 * dvec(m.normals[v[0]]) + b1 * dvec(m.normals[v[1]]) + b2 * dvec(m.normals[v[2]]));
+        const glm::dvec3 sn =
+            normal_ * (b0 * dvec(m.normals[v[0]]) + b1 * dvec(m.normals[v[1]]) + b2 * dvec(m.normals[v[2]]));
         const double sl = glm::length(sn);
         if (sl > 0.0) {
             glm::vec3 ns(sn / sl);

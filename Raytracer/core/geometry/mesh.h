@@ -20,12 +20,12 @@
 namespace rt {
 
 struct TriangleMesh {
-    std::string path;                          // as the scene names it (messages, --stats)
-    std::vector<glm::vec3> positions;          // object space
-    std::vector<glm::vec3> normals;            // per vertex, unit, for smooth shading; empty until needed
-    std::vector<std::uint32_t> indices;        // three per triangle; the outside is where (p1 - p0) x (p2 - p0) points
-    std::size_t degenerate = 0;                // triangles dropped at load: a float cross product of exactly zero
-    std::size_t untriangulated = 0;            // triangles a polygon's ear clipping did not produce (n - 2 expected)
+    std::string path;                    // as the scene names it (messages, --stats)
+    std::vector<glm::vec3> positions;    // object space
+    std::vector<glm::vec3> normals;      // per vertex, unit, for smooth shading; empty until needed
+    std::vector<std::uint32_t> indices;  // three per triangle; the outside is where (p1 - p0) x (p2 - p0) points
+    std::size_t degenerate = 0;          // triangles dropped at load: a float cross product of exactly zero
+    std::size_t untriangulated = 0;      // triangles a polygon's ear clipping did not produce (n - 2 expected)
 
     std::size_t triangle_count() const { return indices.size() / 3; }
     // Angle-weighted vertex normals from the faces (Thuermer and Wuethrich),
@@ -34,8 +34,8 @@ struct TriangleMesh {
     // Builds the BVH over the triangles with config, unless it was built with
     // an equal config before (instances share one build).
     void build(const BvhConfig& config, const ProgressFn& progress = {});
-    Aabb bounds() const;                       // object space, of the positions used by triangles
-    std::size_t memory_bytes() const;          // positions, normals, indices, the packed triangles and the BVH
+    Aabb bounds() const;               // object space, of the positions used by triangles
+    std::size_t memory_bytes() const;  // positions, normals, indices, the packed triangles and the BVH
 
     // The triangles in the BVH's leaf order, as the hot loop reads them.
     struct Packed {

@@ -4,10 +4,10 @@
 // brute-force loop calls no virtual function at all (scene/aggregate.h).
 #include <cstdint>
 
-#include "math/aabb.h"
+#include "base/progress.h"
 #include "bvh/config.h"
 #include "geometry/hit.h"
-#include "base/progress.h"
+#include "math/aabb.h"
 #include "math/ray.h"
 
 namespace rt {
@@ -56,8 +56,8 @@ public:
     // The mesh this object places, if it is a mesh instance.
     virtual const TriangleMesh* placed_mesh() const { return nullptr; }
 
-    std::uint32_t material = 0;        // index into Scene::materials
-    std::uint32_t light = no_light;    // index into Scene::area_lights when this surface emits
+    std::uint32_t material = 0;      // index into Scene::materials
+    std::uint32_t light = no_light;  // index into Scene::area_lights when this surface emits
     static constexpr std::uint32_t no_light = UINT32_MAX;
 };
 

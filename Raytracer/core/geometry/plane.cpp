@@ -19,12 +19,14 @@ bool Plane::intersect(const Ray& ray, Hit& hit) const {
     return true;
 }
 
-SurfacePoint plane_surface(const glm::vec3& point, const glm::vec3& normal, const Ray& ray, float t, std::uint32_t material) {
+SurfacePoint plane_surface(const glm::vec3& point, const glm::vec3& normal, const Ray& ray, float t,
+                           std::uint32_t material) {
     const glm::dvec3 q(point), n(normal), o(ray.origin), d(ray.dir);
     const double td = glm::dot(q - o, n) / glm::dot(n, d);
     glm::dvec3 x = o + td * d;
     x -= n * (glm::dot(x - q, n) / glm::dot(n, n));
-    if (!(max_abs(x) < 3e38)) {  // a crossing the float test found but double places beyond float's range: keep the float one
+    if (!(max_abs(x) <
+          3e38)) {  // a crossing the float test found but double places beyond float's range: keep the float one
         const glm::vec3 p = ray.at(t);
         return oriented_surface(p, point_error(p, 0.0), normal, ray.dir, material);
     }
@@ -34,6 +36,8 @@ SurfacePoint plane_surface(const glm::vec3& point, const glm::vec3& normal, cons
     return oriented_surface(p, point_error(p, e), normal, ray.dir, material);
 }
 
-SurfacePoint Plane::surface(const Ray& ray, const Hit& hit) const { return plane_surface(point, normal, ray, hit.t, material); }
+SurfacePoint Plane::surface(const Ray& ray, const Hit& hit) const {
+    return plane_surface(point, normal, ray, hit.t, material);
+}
 
 }  // namespace rt

@@ -31,7 +31,8 @@ inline float plane_distance(const glm::vec3& point, const glm::vec3& normal, con
 
 // The surface point where ray meets that plane: the crossing in double,
 // projected onto the plane, rounded, with its error bound (offset.h).
-SurfacePoint plane_surface(const glm::vec3& point, const glm::vec3& normal, const Ray& ray, float t, std::uint32_t material);
+SurfacePoint plane_surface(const glm::vec3& point, const glm::vec3& normal, const Ray& ray, float t,
+                           std::uint32_t material);
 
 // An infinite, two-sided plane through `point` with unit `normal`. Unbounded:
 // its bounds are infinite, so structures keep it outside their trees.

@@ -7,8 +7,8 @@
 
 #include <glm/geometric.hpp>
 
-#include "math/offset.h"
 #include "geometry/plane.h"
+#include "math/offset.h"
 
 namespace rt {
 
@@ -28,7 +28,8 @@ Rect::Rect(const glm::vec3& corner, const glm::vec3& edge1, const glm::vec3& edg
     for (const glm::vec3& c : {corner, corner + edge1, corner + edge2, corner + edge1 + edge2})
         for (int a = 0; a < 3; ++a) far[a] = std::max(far[a], std::fabs(c[a]));
     const double off_plane = 4.0 * FLT_EPSILON * (glm::length(glm::dvec3(edge1)) + glm::length(glm::dvec3(edge2)));
-    point_err_ = point_error(far * (1.0f + 4.0f * FLT_EPSILON), off_plane + 16.0 * DBL_EPSILON * max_abs(glm::dvec3(far)));
+    point_err_ =
+        point_error(far * (1.0f + 4.0f * FLT_EPSILON), off_plane + 16.0 * DBL_EPSILON * max_abs(glm::dvec3(far)));
 }
 
 bool Rect::intersect(const Ray& ray, Hit& hit) const {
@@ -91,7 +92,9 @@ SphericalRect Rect::spherical(const glm::vec3& ref) const {
     const glm::dvec3 v00(q.x0, q.y0, q.z0), v01(q.x0, q.y1, q.z0), v10(q.x1, q.y0, q.z0), v11(q.x1, q.y1, q.z0);
     const glm::dvec3 n0 = glm::normalize(glm::cross(v00, v10)), n1 = glm::normalize(glm::cross(v10, v11));
     const glm::dvec3 n2 = glm::normalize(glm::cross(v11, v01)), n3 = glm::normalize(glm::cross(v01, v00));
-    auto angle = [](const glm::dvec3& a, const glm::dvec3& b) { return std::acos(std::clamp(-glm::dot(a, b), -1.0, 1.0)); };
+    auto angle = [](const glm::dvec3& a, const glm::dvec3& b) {
+        return std::acos(std::clamp(-glm::dot(a, b), -1.0, 1.0));
+    };
     const double g0 = angle(n0, n1), g1 = angle(n1, n2), g2 = angle(n2, n3), g3 = angle(n3, n0);
     q.b0 = n0.z;
     q.b1 = n2.z;

@@ -2,9 +2,8 @@
 // A parallelogram with perpendicular edges (a rectangle): corner + s edge1 +
 // t edge2 for s, t in [0, 1]. Its outside is the side edge1 x edge2 points to.
 // Rectangular area lights are Rects; they sample themselves for shadow rays.
-#include <glm/vec2.hpp>
-#include <glm/vec3.hpp>
 #include <glm/ext/vector_double3.hpp>
+#include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
 #include "geometry/object.h"

@@ -27,10 +27,13 @@ SurfacePoint sphere_surface(const glm::vec3& center, float radius, const Ray& ra
     }
     const glm::dvec3 n = d / len;
     const glm::vec3 p(c + double(radius) * n);
-    return oriented_surface(p, point_error(p, 8.0 * DBL_EPSILON * (max_abs(c) + radius)), glm::vec3(n), ray.dir, material);
+    return oriented_surface(p, point_error(p, 8.0 * DBL_EPSILON * (max_abs(c) + radius)), glm::vec3(n), ray.dir,
+                            material);
 }
 
-SurfacePoint Sphere::surface(const Ray& ray, const Hit& hit) const { return sphere_surface(center, radius, ray, hit, material); }
+SurfacePoint Sphere::surface(const Ray& ray, const Hit& hit) const {
+    return sphere_surface(center, radius, ray, hit, material);
+}
 
 }  // namespace rt
 

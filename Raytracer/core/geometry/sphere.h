@@ -92,8 +92,9 @@ RT_ALWAYS_INLINE unsigned sphere_leaving(const glm::vec3& center, float radius, 
     unsigned out = 0;
     for (int half = 0; half < 2; ++half) {
         if (((lanes >> (2 * half)) & 3u) == 0) continue;
-        const SphereStart<2> s(center, radius, widen_half(r.o.x, half), widen_half(r.o.y, half), widen_half(r.o.z, half),
-                               widen_half(r.d.x, half), widen_half(r.d.y, half), widen_half(r.d.z, half));
+        const SphereStart<2> s(center, radius, widen_half(r.o.x, half), widen_half(r.o.y, half),
+                               widen_half(r.o.z, half), widen_half(r.d.x, half), widen_half(r.d.y, half),
+                               widen_half(r.d.z, half));
         out |= s.leaving() << (2 * half);
     }
     return out & lanes;
@@ -101,8 +102,8 @@ RT_ALWAYS_INLINE unsigned sphere_leaving(const glm::vec3& center, float radius, 
 
 inline bool intersect_sphere_exact(const glm::vec3& center, float radius, const Ray& ray, float tmax, float& t_out) {
     const double dx = ray.dir.x, dy = ray.dir.y, dz = ray.dir.z;
-    const SphereStart<1> s(center, radius, {{double(ray.origin.x)}}, {{double(ray.origin.y)}}, {{double(ray.origin.z)}}, {{dx}},
-                           {{dy}}, {{dz}});
+    const SphereStart<1> s(center, radius, {{double(ray.origin.x)}}, {{double(ray.origin.y)}}, {{double(ray.origin.z)}},
+                           {{dx}}, {{dy}}, {{dz}});
     if (s.leaving()) return false;
     const double fx = s.fx.v[0], fy = s.fy.v[0], fz = s.fz.v[0], b = -s.fd.v[0], r2 = s.r2.v[0], c = s.c.v[0];
     const double a = dx * dx + dy * dy + dz * dz;
@@ -143,11 +144,12 @@ struct SphereCone {
     double sin2_max = 0, sin_max = 0, cos_max = 0, one_minus_cos_max = 0;  // of the half-angle theta_max
     double inv_sin_max = 0, inv_sin2_max = 0;  // their reciprocals, once per point instead of per sample
     float pdf = 0;                             // 1 / solid angle
-    bool outside = false;  // false: ref inside the sphere (no cone)
+    bool outside = false;                      // false: ref inside the sphere (no cone)
 };
 
 // Surface data at a hit on the sphere of this centre (Sphere and SphereSet).
-SurfacePoint sphere_surface(const glm::vec3& center, float radius, const Ray& ray, const Hit& hit, std::uint32_t material);
+SurfacePoint sphere_surface(const glm::vec3& center, float radius, const Ray& ray, const Hit& hit,
+                            std::uint32_t material);
 
 class Sphere final : public Object {
 public:

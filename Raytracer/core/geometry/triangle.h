@@ -30,8 +30,8 @@ namespace rt {
 // What every triangle test of one ray shares: computed once per ray.
 struct TriangleRay {
     glm::vec3 origin;
-    int kx = 0, ky = 1, kz = 2;     // the axes: kz where |dir| is largest, kx and ky keeping the winding
-    float sx = 0, sy = 0, sz = 1;   // the shear taking dir to +z
+    int kx = 0, ky = 1, kz = 2;    // the axes: kz where |dir| is largest, kx and ky keeping the winding
+    float sx = 0, sy = 0, sz = 1;  // the shear taking dir to +z
 
     explicit TriangleRay(const Ray& ray) : origin(ray.origin) {
         const float ax = std::fabs(ray.dir.x), ay = std::fabs(ray.dir.y), az = std::fabs(ray.dir.z);
@@ -66,14 +66,15 @@ namespace detail {
 // 19 of 200,000 hits on the bunny were lost to the float bound). In double
 // the differences and products are exact or nearly, and the bound is 1e-16
 // of the magnitudes: a ray that truly leaves the plane still gets no hit.
-RT_NOINLINE inline bool intersect_triangle_double(const TriangleRay& r, const glm::vec3& p0, const glm::vec3& p1, const glm::vec3& p2,
-                                      float tmax, float& t, float& u, float& v) {
+RT_NOINLINE inline bool intersect_triangle_double(const TriangleRay& r, const glm::vec3& p0, const glm::vec3& p1,
+                                                  const glm::vec3& p2, float tmax, float& t, float& u, float& v) {
     const double o[3] = {r.origin.x, r.origin.y, r.origin.z};
     const double sx = double(r.sx), sy = double(r.sy), sz = double(r.sz);
     double x[3], y[3], z[3], zu[3];
     const glm::vec3* p[3] = {&p0, &p1, &p2};
     for (int i = 0; i < 3; ++i) {
-        const double ax = double((*p[i])[r.kx]) - o[r.kx], ay = double((*p[i])[r.ky]) - o[r.ky], az = double((*p[i])[r.kz]) - o[r.kz];
+        const double ax = double((*p[i])[r.kx]) - o[r.kx], ay = double((*p[i])[r.ky]) - o[r.ky],
+                     az = double((*p[i])[r.kz]) - o[r.kz];
         x[i] = ax - sx * az;
         y[i] = ay - sy * az;
         z[i] = sz * az;
@@ -105,8 +106,8 @@ RT_NOINLINE inline bool intersect_triangle_double(const TriangleRay& r, const gl
 // The hit of triangle (p0, p1, p2) at a distance in (0, tmax): t, and the
 // barycentric coordinates of p1 (u) and p2 (v). Rays of any direction length
 // (t is in units of it); a zero, NaN or infinite direction never hits.
-RT_ALWAYS_INLINE bool intersect_triangle(const TriangleRay& r, const glm::vec3& p0, const glm::vec3& p1, const glm::vec3& p2,
-                               float tmax, float& t, float& u, float& v) {
+RT_ALWAYS_INLINE bool intersect_triangle(const TriangleRay& r, const glm::vec3& p0, const glm::vec3& p1,
+                                         const glm::vec3& p2, float tmax, float& t, float& u, float& v) {
     const glm::vec3 a = p0 - r.origin, b = p1 - r.origin, c = p2 - r.origin;
     const float ax = a[r.kx] - r.sx * a[r.kz], ay = a[r.ky] - r.sy * a[r.kz];
     const float bx = b[r.kx] - r.sx * b[r.kz], by = b[r.ky] - r.sy * b[r.kz];

@@ -89,10 +89,10 @@ struct Media {
 
 // What a ray meets at a dielectric surface.
 struct Crossing {
-    bool real = true;    // false: the surface lies inside a medium of higher priority, and the ray passes unbent
-    float n1 = 1.0f;     // index on the side the ray comes from
-    float n2 = 1.0f;     // index on the side it goes to
-    Media after;         // the media once across
+    bool real = true;  // false: the surface lies inside a medium of higher priority, and the ray passes unbent
+    float n1 = 1.0f;   // index on the side the ray comes from
+    float n2 = 1.0f;   // index on the side it goes to
+    Media after;       // the media once across
 };
 
 // The surface sp (of a Dielectric material) crossed from media: entering
@@ -105,8 +105,10 @@ inline Crossing cross(const std::vector<Material>& materials, const Media& media
     c.after = media;
     const int before = media.current();
     const bool started_inside = !sp.front && !media.contains(sp.material);
-    if (sp.front) c.after.enter(sp.material, m.priority);
-    else c.after.leave(sp.material);
+    if (sp.front)
+        c.after.enter(sp.material, m.priority);
+    else
+        c.after.leave(sp.material);
     const int after = c.after.current();
     c.real = before < 0 || m.priority >= materials[std::size_t(before)].priority || started_inside;
     c.n1 = started_inside ? m.ior : before < 0 ? 1.0f : materials[std::size_t(before)].ior;

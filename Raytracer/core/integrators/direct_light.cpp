@@ -9,11 +9,11 @@
 #include <glm/geometric.hpp>
 
 #include "base/platform.h"
+#include "geometry/rect.h"
+#include "geometry/sphere.h"
 #include "math/offset.h"
 #include "math/simd.h"
-#include "geometry/rect.h"
 #include "sampling/sampler.h"
-#include "geometry/sphere.h"
 
 namespace rt {
 
@@ -40,8 +40,10 @@ glm::vec3 shadow_transmittance(const Scene& scene, const RenderParams& params, c
         const float eta = mat.ior >= 1.0f ? 1.0f / mat.ior : mat.ior;  // from the less dense side
         t *= 1.0f - fresnel_dielectric(std::fabs(glm::dot(r.dir, sp.ns)), eta);
         if (std::max(t.x, std::max(t.y, t.z)) <= 0.0f) return glm::vec3(0.0f);
-        if (sp.front) in.enter(sp.material, mat.priority);
-        else in.leave(sp.material);
+        if (sp.front)
+            in.enter(sp.material, mat.priority);
+        else
+            in.leave(sp.material);
         r.origin = offset_origin(sp.p, -sp.n, sp.err);  // on, unbent, past the surface
         left = glm::dot(target - r.origin, r.dir);
         if (!(left > 0.0f)) return t;
@@ -64,12 +66,15 @@ double area_of(const AreaLight& l) {
 LightView::LightView(const AreaLight& l, const glm::vec3& p, LightStrategy strategy)
     : light(l), area(strategy == LightStrategy::Area) {
     if (area) return;
-    if (l.type == LightType::Rect) rect = l.rect->spherical(p);
-    else cone = l.sphere->cone(p);
+    if (l.type == LightType::Rect)
+        rect = l.rect->spherical(p);
+    else
+        cone = l.sphere->cone(p);
 }
 
 ShapeSample LightView::sample(const glm::vec2& u) const {
-    if (light.type == LightType::Rect) return area ? light.rect->sample_area(u) : light.rect->sample_solid_angle(rect, u);
+    if (light.type == LightType::Rect)
+        return area ? light.rect->sample_area(u) : light.rect->sample_solid_angle(rect, u);
     return area ? light.sphere->sample_area(u) : light.sphere->sample_solid_angle(cone, u);
 }
 
@@ -96,9 +101,9 @@ float LightView::pdf(const glm::vec3& p, const glm::vec3& q, const glm::vec3& nq
     return dd2 > 0.0 && pdf < INFINITY ? pdf : 0.0f;
 }
 
-glm::vec3 sample_light_view(const Scene& scene, const RenderParams& params, const LightView& view, const SurfacePoint& sp,
-                            const glm::vec3& origin, const glm::vec2& u, const Media& media, RayStats& stats, float* pdf_out,
-                            float* cos_out) {
+glm::vec3 sample_light_view(const Scene& scene, const RenderParams& params, const LightView& view,
+                            const SurfacePoint& sp, const glm::vec3& origin, const glm::vec2& u, const Media& media,
+                            RayStats& stats, float* pdf_out, float* cos_out) {
     if (pdf_out) *pdf_out = 0.0f;
     const ShapeSample s = view.sample(u);
     if (!(s.pdf > 0.0f) && !view.area) return glm::vec3(0.0f);
@@ -160,17 +165,20 @@ namespace {
 glm::vec3 add_area_lights(glm::vec3 sum, const Scene& scene, const RenderParams& params, const SurfacePoint& sp,
                           const glm::vec3& origin, PathKey key, const Media& media, RayStats& stats) {
     if (scene.area_lights.empty()) return sum;
-    const LightGrid grid(std::uint32_t(std::max(1, params.light_samples)), std::uint32_t(std::max(1, params.spp)), params.sampler);
+    const LightGrid grid(std::uint32_t(std::max(1, params.light_samples)), std::uint32_t(std::max(1, params.spp)),
+                         params.sampler);
     for (std::size_t i = 0; i < scene.area_lights.size(); ++i) {
         const AreaLight& light = scene.area_lights[i];
         // A one-sided rectangle seen from behind gives nothing: no samples.
-        if (light.type == LightType::Rect && !light.two_sided && !(glm::dot(sp.p - light.rect->corner, light.rect->normal) > 0.0f))
+        if (light.type == LightType::Rect && !light.two_sided &&
+            !(glm::dot(sp.p - light.rect->corner, light.rect->normal) > 0.0f))
             continue;
         const std::uint64_t pattern = hash(key.stream, 0x6c69676874ull + i);  // "light"
         const LightView view(light, sp.p, params.light_strategy);
         glm::vec3 e(0.0f);
         for (std::uint32_t j = 0; j < grid.n; ++j)
-            e += sample_light_view(scene, params, view, sp, origin, light_sample(grid, j, key.sample, pattern), media, stats);
+            e += sample_light_view(scene, params, view, sp, origin, light_sample(grid, j, key.sample, pattern), media,
+                                   stats);
         sum += e / (std::numbers::pi_v<float> * float(grid.n));
     }
     return sum;
@@ -182,7 +190,8 @@ glm::vec3 add_area_lights(glm::vec3 sum, const Scene& scene, const RenderParams&
 // the lanes lit (d2 > 0: a light on the surface itself lights nothing;
 // cos > 0: Lambert's cosine clamps the back to 0, NaN included).
 template <int N>
-inline Mask<N> point_light_facing(const PointLight& light, const Vec3<N>& p, const Vec3<N>& n, Float<N>& d2, Float<N>& cos) {
+inline Mask<N> point_light_facing(const PointLight& light, const Vec3<N>& p, const Vec3<N>& n, Float<N>& d2,
+                                  Float<N>& cos) {
     const Vec3<N> to = Vec3<N>(light.position) - p;
     d2 = dot(to, to);
     cos = dot(n, to / sqrt(d2));
@@ -200,8 +209,8 @@ inline void point_light_shadow(const PointLight& light, const Vec3<N>& origin, c
 }
 // Both steps for one point: false (no shadow ray, exactly 0) when the light
 // lies behind the surface or on it.
-RT_ALWAYS_INLINE bool point_light_ray(const PointLight& light, const glm::vec3& p, const glm::vec3& n, const glm::vec3& origin,
-                                      Ray& ray, float& dist, float& scale) {
+RT_ALWAYS_INLINE bool point_light_ray(const PointLight& light, const glm::vec3& p, const glm::vec3& n,
+                                      const glm::vec3& origin, Ray& ray, float& dist, float& scale) {
     Float<1> d2, cos, length, share;
     if (!point_light_facing<1>(light, Vec3<1>(p), Vec3<1>(n), d2, cos).m) return false;
     Vec3<1> dir;
@@ -214,8 +223,8 @@ RT_ALWAYS_INLINE bool point_light_ray(const PointLight& light, const glm::vec3& 
 
 }  // namespace
 
-glm::vec3 point_light_term(const Scene& scene, const RenderParams& params, const PointLight& light, const SurfacePoint& sp,
-                           const glm::vec3& origin, const Media& media, RayStats& stats) {
+glm::vec3 point_light_term(const Scene& scene, const RenderParams& params, const PointLight& light,
+                           const SurfacePoint& sp, const glm::vec3& origin, const Media& media, RayStats& stats) {
     Ray ray;
     float dist;
     float scale;
@@ -229,7 +238,8 @@ glm::vec3 direct_light(const Scene& scene, const RenderParams& params, const Sur
                        const Media& media, RayStats& stats) {
     glm::vec3 sum(0.0f);
     const glm::vec3 origin = offset_origin(sp.p, sp.n, sp.err);
-    for (const PointLight& light : scene.lights) sum += point_light_term(scene, params, light, sp, origin, media, stats);
+    for (const PointLight& light : scene.lights)
+        sum += point_light_term(scene, params, light, sp, origin, media, stats);
     return add_area_lights(sum, scene, params, sp, origin, key, media, stats);
 }
 
@@ -246,7 +256,8 @@ void direct_light4(const Scene& scene, const RenderParams& params, const Surface
     const int first = std::countr_zero(lanes);
     for (int k = 0; k < 4; ++k) {  // lanes not used copy one that is: never read, never garbage
         sum[k] = glm::vec3(0.0f);
-        origin[k] = offset_origin(sp[(lanes >> k) & 1u ? k : first].p, sp[(lanes >> k) & 1u ? k : first].n, sp[(lanes >> k) & 1u ? k : first].err);
+        origin[k] = offset_origin(sp[(lanes >> k) & 1u ? k : first].p, sp[(lanes >> k) & 1u ? k : first].n,
+                                  sp[(lanes >> k) & 1u ? k : first].err);
     }
     const Vec3<4> P = Vec3<4>::from([&](int k) { return sp[(lanes >> k) & 1u ? k : first].p; });
     const Vec3<4> Ns = Vec3<4>::from([&](int k) { return sp[(lanes >> k) & 1u ? k : first].ns; });

@@ -7,14 +7,14 @@
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
-#include "integrators/dielectric.h"
+#include "base/stats.h"
+#include "geometry/hit.h"
 #include "geometry/rect.h"
 #include "geometry/sphere.h"
-#include "geometry/hit.h"
+#include "integrators/dielectric.h"
 #include "sampling/sampler.h"
 #include "scene/scene.h"
 #include "scene/settings.h"
-#include "base/stats.h"
 
 namespace rt {
 
@@ -31,9 +31,9 @@ glm::vec3 shadow_transmittance(const Scene& scene, const RenderParams& params, c
 // (spherical rectangle, cone) done once, then sampled light_samples times.
 struct LightView {
     const AreaLight& light;
-    bool area;            // area strategy (no setup)
-    SphericalRect rect;   // solid angle, Rect
-    SphereCone cone;      // solid angle, Sphere
+    bool area;           // area strategy (no setup)
+    SphericalRect rect;  // solid angle, Rect
+    SphereCone cone;     // solid angle, Sphere
 
     LightView(const AreaLight& l, const glm::vec3& p, LightStrategy strategy);
     // u in [0, 1)^2 to a point on the light and its density (ShapeSample).
@@ -50,9 +50,9 @@ struct LightView {
 // and *cos_s when given, pdf 0 for no sample) times the shadow ray's
 // transmittance from origin. Its mean over u is the irradiance.
 // direct_light() and the path tracer use it.
-glm::vec3 sample_light_view(const Scene& scene, const RenderParams& params, const LightView& view, const SurfacePoint& sp,
-                            const glm::vec3& origin, const glm::vec2& u, const Media& media, RayStats& stats,
-                            float* pdf = nullptr, float* cos_s = nullptr);
+glm::vec3 sample_light_view(const Scene& scene, const RenderParams& params, const LightView& view,
+                            const SurfacePoint& sp, const glm::vec3& origin, const glm::vec2& u, const Media& media,
+                            RayStats& stats, float* pdf = nullptr, float* cos_s = nullptr);
 
 // The shadow ray from origin (a shading point's, offset) to light sample s,
 // whose outward normal s.n meets the direction toward the receiver at
@@ -64,8 +64,8 @@ bool light_shadow_ray(const glm::vec3& origin, const ShapeSample& s, float cos_l
 // What point light `light` gives the diffuse surface at sp before its albedo
 // (intensity colour max(0, cos) / (pi d^2), times the shadow ray's
 // transmittance from origin): exactly 0, with no shadow ray, from behind.
-glm::vec3 point_light_term(const Scene& scene, const RenderParams& params, const PointLight& light, const SurfacePoint& sp,
-                           const glm::vec3& origin, const Media& media, RayStats& stats);
+glm::vec3 point_light_term(const Scene& scene, const RenderParams& params, const PointLight& light,
+                           const SurfacePoint& sp, const glm::vec3& origin, const Media& media, RayStats& stats);
 
 // What the lights give a diffuse surface at sp, before its albedo: E / pi,
 // E the irradiance. Point lights: the sum over unoccluded lights of

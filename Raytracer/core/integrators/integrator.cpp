@@ -5,10 +5,13 @@
 
 namespace rt {
 
-std::unique_ptr<Integrator> make_integrator(const Scene& scene, const RenderParams& params, const std::atomic<bool>* cancel) {
+std::unique_ptr<Integrator> make_integrator(const Scene& scene, const RenderParams& params,
+                                            const std::atomic<bool>* cancel) {
     switch (params.integrator) {
-        case IntegratorKind::Whitted: return std::make_unique<Whitted>(scene, params, cancel);
-        case IntegratorKind::Path: return std::make_unique<PathTracer>(scene, params);
+        case IntegratorKind::Whitted:
+            return std::make_unique<Whitted>(scene, params, cancel);
+        case IntegratorKind::Path:
+            return std::make_unique<PathTracer>(scene, params);
     }
     return std::make_unique<Whitted>(scene, params, cancel);
 }

@@ -26,9 +26,11 @@ public:
 
     explicit LightPicker(const Scene& scene) : points_(scene.lights.size()) {
         std::vector<double> power;
-        for (const PointLight& l : scene.lights) power.push_back(4.0 * std::numbers::pi * double(l.intensity) * double(mean(l.color)));
+        for (const PointLight& l : scene.lights)
+            power.push_back(4.0 * std::numbers::pi * double(l.intensity) * double(mean(l.color)));
         for (const AreaLight& l : scene.area_lights) {
-            const double area = l.type == LightType::Rect ? double(l.rect->area()) * (l.two_sided ? 2.0 : 1.0) : double(l.sphere->area());
+            const double area = l.type == LightType::Rect ? double(l.rect->area()) * (l.two_sided ? 2.0 : 1.0)
+                                                          : double(l.sphere->area());
             power.push_back(std::numbers::pi * area * double(mean(l.radiance)));
         }
         double total = 0.0;
@@ -41,7 +43,8 @@ public:
         double sum = 0.0;
         for (std::size_t i = 0; i < power.size(); ++i) {
             if (power[i] > 0.0)
-                sum += by_power ? (1.0 - uniform_part) * power[i] / total + uniform_part / double(lit) : 1.0 / double(lit);
+                sum +=
+                    by_power ? (1.0 - uniform_part) * power[i] / total + uniform_part / double(lit) : 1.0 / double(lit);
             cdf_[i + 1] = sum;
         }
         for (double& c : cdf_) c /= sum;

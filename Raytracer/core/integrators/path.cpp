@@ -56,8 +56,11 @@ glm::vec2 vertex_sample(const LightGrid& g, std::uint32_t j, PathKey key, std::u
 }  // namespace
 
 PathTracer::PathTracer(const Scene& scene, const RenderParams& params)
-    : scene_(scene), params_(params), lights_(scene),
-      light_grid_(std::uint32_t(std::max(1, params.light_samples)), std::uint32_t(std::max(1, params.spp)), params.sampler),
+    : scene_(scene),
+      params_(params),
+      lights_(scene),
+      light_grid_(std::uint32_t(std::max(1, params.light_samples)), std::uint32_t(std::max(1, params.spp)),
+                  params.sampler),
       one_(1, std::uint32_t(std::max(1, params.spp)), params.sampler) {}
 
 void PathTracer::radiance(const Ray* rays, const PathKey* keys, int count, glm::vec3* out, RayStats& stats) const {
@@ -77,10 +80,10 @@ glm::vec3 PathTracer::trace(const Ray& camera_ray, PathKey key, RayStats& stats,
     glm::vec3 radiance(0.0f), beta(1.0f);
     Ray ray = camera_ray;
     Media media;
-    bool delta = true;         // the path's last scattering was a camera or a delta surface: emitters hit count in full
-    glm::vec3 from(0.0f);      // else: the diffuse vertex it left
-    float from_pdf = 0.0f;     // and the density of its bounce ray (per steradian)
-    int bounce = 0;            // bounce rays taken after the camera ray
+    bool delta = true;      // the path's last scattering was a camera or a delta surface: emitters hit count in full
+    glm::vec3 from(0.0f);   // else: the diffuse vertex it left
+    float from_pdf = 0.0f;  // and the density of its bounce ray (per steradian)
+    int bounce = 0;         // bounce rays taken after the camera ray
     // What a vertex adds: after the first bounce, at most params.clamp in
     // its largest channel (scaled down, keeping its colour), when set.
     const float clamp = params.clamp;
@@ -91,7 +94,8 @@ glm::vec3 PathTracer::trace(const Ray& camera_ray, PathKey key, RayStats& stats,
     for (int passes = 0; passes < 64;) {
         Hit hit;
         const bool found = scene.intersect(ray, hit, stats);
-        if (const int m = media.current(); m >= 0) beta *= transmittance(scene.materials[std::size_t(m)].absorption, hit.t);
+        if (const int m = media.current(); m >= 0)
+            beta *= transmittance(scene.materials[std::size_t(m)].absorption, hit.t);
         if (!found) {
             add(beta * scene.background);
             break;
@@ -123,7 +127,7 @@ glm::vec3 PathTracer::trace(const Ray& camera_ray, PathKey key, RayStats& stats,
                 continue;
             }
         }
-        const bool last = bounce >= params.max_bounces;  // no bounce ray follows this vertex
+        const bool last = bounce >= params.max_bounces;                           // no bounce ray follows this vertex
         const glm::vec2 choice = vertex_sample(one, 0, key, dim_choice, bounce);  // glass's choice, roulette
         // Light samples at a diffuse vertex: at the last vertex in full (no
         // bounce ray to share with).
@@ -151,7 +155,8 @@ glm::vec3 PathTracer::trace(const Ray& camera_ray, PathKey key, RayStats& stats,
                 float pdf = 0.0f, cos = 0.0f;
                 const glm::vec3 e = sample_light_view(scene, params, *view, sp, origin, u, media, stats, &pdf, &cos);
                 if (!(pdf > 0.0f)) continue;
-                const float w = last || sampling == Sampling::LightOnly ? 1.0f : power_heuristic(float(n) * p * pdf, cos / pi);
+                const float w =
+                    last || sampling == Sampling::LightOnly ? 1.0f : power_heuristic(float(n) * p * pdf, cos / pi);
                 sum += e * (w / p);
             }
             // sum / n: irradiance; the surface's radiance m.color / pi of it.

@@ -13,9 +13,9 @@
 // survival min(0.95, the throughput's largest component), and only below
 // throughput 1 (a white furnace never fires it); max_bounces bounds a path.
 // The light sampling, Fresnel, media and BVH queries are Whitted's own
-// functions (integrators/direct_light.h, integrators/dielectric.h). Every random number comes from (pixel, sample, bounce) through
-// the scene's sampler (light_sample in sampler.h), so images are the same
-// for any thread count, tile order and structure.
+// functions (integrators/direct_light.h, integrators/dielectric.h). Every random number comes from (pixel, sample,
+// bounce) through the scene's sampler (light_sample in sampler.h), so images are the same for any thread count, tile
+// order and structure.
 #include <glm/vec3.hpp>
 
 #include "integrators/integrator.h"
@@ -39,8 +39,8 @@ private:
 
     const Scene& scene_;
     const RenderParams params_;
-    const LightPicker lights_;                // which light each light sample goes to
-    const LightGrid light_grid_, one_;        // light_samples and 1 sample per vertex, over the pixel's spp
+    const LightPicker lights_;          // which light each light sample goes to
+    const LightGrid light_grid_, one_;  // light_samples and 1 sample per vertex, over the pixel's spp
 };
 
 }  // namespace rt

@@ -10,8 +10,8 @@
 
 namespace rt {
 
-glm::vec3 Whitted::trace_from(const Ray& ray_in, int depth, float weight, const Media& media_in, PathKey key, RayStats& stats,
-                              const Hit* first) const {
+glm::vec3 Whitted::trace_from(const Ray& ray_in, int depth, float weight, const Media& media_in, PathKey key,
+                              RayStats& stats, const Hit* first) const {
     const Scene& scene = scene_;
     const RenderParams& params = params_;
     Ray ray = ray_in;

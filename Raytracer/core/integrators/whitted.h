@@ -36,7 +36,9 @@ public:
         return trace_from(ray, depth, weight, media, key, stats, nullptr);
     }
     // A camera ray's radiance: depth 0, weight 1, in vacuum.
-    glm::vec3 trace(const Ray& ray, PathKey key, RayStats& stats) const { return trace(ray, 0, 1.0f, Media{}, key, stats); }
+    glm::vec3 trace(const Ray& ray, PathKey key, RayStats& stats) const {
+        return trace(ray, 0, 1.0f, Media{}, key, stats);
+    }
 
 private:
     // trace(), and when first is given, the first intersection of ray

@@ -91,7 +91,8 @@ AtomicFile::AtomicFile(const std::string& target, const std::atomic<bool>* cance
         std::error_code ec;
         // Linux's /proc and /sys answer ENOENT for a new name in a folder that exists.
         if (err == ENOENT && fs::is_directory(folder, ec))
-            throw InputError({target_}, "cannot create a file in " + folder.string() + ": the folder does not accept new files");
+            throw InputError({target_},
+                             "cannot create a file in " + folder.string() + ": the folder does not accept new files");
         throw InputError({target_}, "cannot create a file in " + folder.string() + ": " + reason(err));
     }
 }
@@ -159,7 +160,8 @@ void check_writable(const std::string& target) {
             }
             if (p == p.parent_path()) break;
         }
-        throw InputError({target}, "the folder " + fs::absolute(folder, ec).lexically_normal().string() + " does not exist");
+        throw InputError({target},
+                         "the folder " + fs::absolute(folder, ec).lexically_normal().string() + " does not exist");
     }
     if (!fs::is_directory(st)) throw InputError({target}, folder.string() + " is a file, not a folder");
     { AtomicFile probe(target); }  // creates and removes the temporary file

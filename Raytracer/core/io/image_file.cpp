@@ -14,8 +14,8 @@
 
 #include <zlib.h>
 
-#include "io/atomic_file.h"
 #include "base/error.h"
+#include "io/atomic_file.h"
 #include "io/input_file.h"
 
 namespace rt {
@@ -104,7 +104,8 @@ void write_png(AtomicFile& file, const std::string& target, const Image& img, co
     for (int k = 0; k < parts; ++k) {
         idat.insert(idat.end(), packed[std::size_t(k)].begin(), packed[std::size_t(k)].end());
         if (k > 0)
-            sum = adler32_combine(sum, adler[std::size_t(k)], z_off_t(std::size_t(rows[std::size_t(k) + 1] - rows[std::size_t(k)]) * stride));
+            sum = adler32_combine(sum, adler[std::size_t(k)],
+                                  z_off_t(std::size_t(rows[std::size_t(k) + 1] - rows[std::size_t(k)]) * stride));
     }
     put32(idat, std::uint32_t(sum));
     std::vector<unsigned char> png{0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
@@ -119,7 +120,8 @@ void write_png(AtomicFile& file, const std::string& target, const Image& img, co
 }
 
 void write_pfm(AtomicFile& file, const Image& img) {
-    const std::string header = "PF\n" + std::to_string(img.width) + ' ' + std::to_string(img.height) + "\n-1\n";  // negative scale: little-endian
+    const std::string header = "PF\n" + std::to_string(img.width) + ' ' + std::to_string(img.height) +
+                               "\n-1\n";  // negative scale: little-endian
     file.write(header.data(), header.size());
     std::vector<float> row(std::size_t(img.width) * 3);
     for (int y = img.height - 1; y >= 0; --y) {
@@ -146,8 +148,10 @@ void write_image(const std::string& path, const Image& image, const ToneMap& tm,
     if (!supported_image_extension(path))
         throw InputError({path}, "unknown image extension '" + e + "'; allowed: .png, .pfm");
     AtomicFile file(path, cancel);
-    if (e == ".png") write_png(file, path, image, tm);
-    else write_pfm(file, image);
+    if (e == ".png")
+        write_png(file, path, image, tm);
+    else
+        write_pfm(file, image);
     file.commit();
 }
 
@@ -176,14 +180,18 @@ Image read_pfm(const std::string& path, const std::atomic<bool>* cancel, std::ui
         return !t.empty() && *end == '\0' && std::isfinite(v);
     };
     double w = 0, h = 0, scale = 0;
-    if (token[0] != "PF" || !number(token[1], w) || !number(token[2], h) || !number(token[3], scale) || w != std::floor(w) ||
-        h != std::floor(h) || w < 1 || h < 1 || w > 1e9 || h > 1e9 || !(scale < 0.0))
-        throw InputError({path}, "not a little-endian 3-channel PFM file (its header: 'PF', width, height, a negative scale)");
+    if (token[0] != "PF" || !number(token[1], w) || !number(token[2], h) || !number(token[3], scale) ||
+        w != std::floor(w) || h != std::floor(h) || w < 1 || h < 1 || w > 1e9 || h > 1e9 || !(scale < 0.0))
+        throw InputError({path},
+                         "not a little-endian 3-channel PFM file (its header: 'PF', width, height, a negative scale)");
     const std::uint64_t raster = std::uint64_t(w) * std::uint64_t(h) * 12;
     if (in.size() < header || in.size() - header != raster)
-        throw InputError({path}, "the file has " + std::to_string(in.size() < header ? 0 : in.size() - header) + " bytes after its header, where " +
-                                     token[1] + " x " + token[2] + " pixels need " + std::to_string(raster) +
-                                     (in.size() - header < raster ? " (truncated?)" : " (more than one whitespace byte after the header?)"));
+        throw InputError(
+            {path},
+            "the file has " + std::to_string(in.size() < header ? 0 : in.size() - header) +
+                " bytes after its header, where " + token[1] + " x " + token[2] + " pixels need " +
+                std::to_string(raster) +
+                (in.size() - header < raster ? " (truncated?)" : " (more than one whitespace byte after the header?)"));
     if (raster > max_bytes)
         throw InputError({path}, "its " + token[1] + " x " + token[2] + " pixels are more than this program reads (" +
                                      std::to_string(max_bytes >> 20) + " MB at most)");
@@ -199,7 +207,8 @@ Image read_pfm(const std::string& path, const std::atomic<bool>* cancel, std::ui
                 const std::uint32_t u = std::bit_cast<std::uint32_t>(f);
                 f = std::bit_cast<float>((u >> 24) | ((u >> 8) & 0xff00u) | ((u << 8) & 0xff0000u) | (u << 24));
             }
-        for (int x = 0; x < img.width; ++x) img.at(x, y) = {row[3 * std::size_t(x)], row[3 * std::size_t(x) + 1], row[3 * std::size_t(x) + 2]};
+        for (int x = 0; x < img.width; ++x)
+            img.at(x, y) = {row[3 * std::size_t(x)], row[3 * std::size_t(x) + 1], row[3 * std::size_t(x) + 2]};
     }
     return img;
 }

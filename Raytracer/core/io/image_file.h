@@ -14,13 +14,15 @@ namespace rt {
 // float RGB, bottom row first as the format requires). Throws InputError
 // naming the path and the reason for an unknown extension or a failed write,
 // and Cancelled when cancel is raised before the file is complete.
-void write_image(const std::string& path, const Image& image, const ToneMap& tm, const std::atomic<bool>* cancel = nullptr);
+void write_image(const std::string& path, const Image& image, const ToneMap& tm,
+                 const std::atomic<bool>* cancel = nullptr);
 
 // Reads a PFM written by write_image (3 channels, little-endian), polling
 // cancel (Cancelled). Throws InputError, before allocating, for a header
 // whose raster does not fill the rest of the file exactly (truncated, or
 // extra bytes) or is over max_bytes; only a regular file is opened.
-Image read_pfm(const std::string& path, const std::atomic<bool>* cancel = nullptr, std::uint64_t max_bytes = UINT64_MAX);
+Image read_pfm(const std::string& path, const std::atomic<bool>* cancel = nullptr,
+               std::uint64_t max_bytes = UINT64_MAX);
 
 // True when write_image knows the path's extension.
 bool supported_image_extension(const std::string& path);

@@ -1,10 +1,10 @@
 #include "io/input_file.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
-#include <fcntl.h>
-#include <sys/stat.h>
 #ifdef _WIN32
 #include <io.h>
 #else
@@ -20,13 +20,16 @@ namespace {
 std::string noun(const char* what) { return std::strncmp(what, "the ", 4) == 0 ? what + 4 : what; }
 }  // namespace
 
-InputFile::InputFile(const std::string& path, const char* what, const std::atomic<bool>* cancel) : path_(path), cancel_(cancel) {
+InputFile::InputFile(const std::string& path, const char* what, const std::atomic<bool>* cancel)
+    : path_(path), cancel_(cancel) {
 #ifdef _WIN32
     struct _stat64 st {};
     if (::_stat64(path.c_str(), &st) != 0)
-        throw InputError({path}, errno == ENOENT ? "no such " + noun(what) : std::string("cannot read ") + what + ": " + std::strerror(errno));
+        throw InputError({path}, errno == ENOENT ? "no such " + noun(what)
+                                                 : std::string("cannot read ") + what + ": " + std::strerror(errno));
     if ((st.st_mode & _S_IFMT) == _S_IFDIR) throw InputError({path}, std::string(what) + " is a folder");
-    if ((st.st_mode & _S_IFMT) != _S_IFREG) throw InputError({path}, std::string(what) + " is not a regular file (a FIFO, socket or device)");
+    if ((st.st_mode & _S_IFMT) != _S_IFREG)
+        throw InputError({path}, std::string(what) + " is not a regular file (a FIFO, socket or device)");
     fd_ = ::_open(path.c_str(), _O_RDONLY | _O_BINARY);
     if (fd_ < 0) throw InputError({path}, std::string("cannot read ") + what + ": " + std::strerror(errno));
     size_ = std::uintmax_t(st.st_size);
@@ -46,7 +49,8 @@ InputFile::InputFile(const std::string& path, const char* what, const std::atomi
         const bool dir = S_ISDIR(st.st_mode);
         ::close(fd_);
         fd_ = -1;
-        throw InputError({path}, std::string(what) + (dir ? " is a folder" : " is not a regular file (a FIFO, socket or device)"));
+        throw InputError(
+            {path}, std::string(what) + (dir ? " is a folder" : " is not a regular file (a FIFO, socket or device)"));
     }
     size_ = std::uintmax_t(st.st_size);
 #endif

@@ -18,35 +18,48 @@ namespace rt {
 template <class E>
 struct NameTable;  // entries: (value, name) for every value of E, in declaration order
 
-template <> struct NameTable<Projection> {
+template <>
+struct NameTable<Projection> {
     static constexpr std::array<std::pair<Projection, std::string_view>, 2> entries{
         {{Projection::Perspective, "perspective"}, {Projection::Orthographic, "orthographic"}}};
 };
-template <> struct NameTable<Structure> {
+template <>
+struct NameTable<Structure> {
     static constexpr std::array<std::pair<Structure, std::string_view>, 3> entries{
         {{Structure::None, "none"}, {Structure::Bvh, "bvh"}, {Structure::Mix, "mix"}}};
 };
-template <> struct NameTable<BvhBuilder> {
+template <>
+struct NameTable<BvhBuilder> {
     static constexpr std::array<std::pair<BvhBuilder, std::string_view>, 2> entries{
         {{BvhBuilder::Median, "median"}, {BvhBuilder::Sah, "sah"}}};
 };
-template <> struct NameTable<LightStrategy> {
+template <>
+struct NameTable<LightStrategy> {
     static constexpr std::array<std::pair<LightStrategy, std::string_view>, 2> entries{
         {{LightStrategy::Area, "area"}, {LightStrategy::SolidAngle, "solid-angle"}}};
 };
-template <> struct NameTable<IntegratorKind> {
+template <>
+struct NameTable<IntegratorKind> {
     static constexpr std::array<std::pair<IntegratorKind, std::string_view>, 2> entries{
         {{IntegratorKind::Whitted, "whitted"}, {IntegratorKind::Path, "path"}}};
 };
-template <> struct NameTable<SamplerKind> {
+template <>
+struct NameTable<SamplerKind> {
     static constexpr std::array<std::pair<SamplerKind, std::string_view>, 4> entries{
-        {{SamplerKind::Random, "random"}, {SamplerKind::Stratified, "stratified"}, {SamplerKind::Cmj, "cmj"}, {SamplerKind::Sobol, "sobol"}}};
+        {{SamplerKind::Random, "random"},
+         {SamplerKind::Stratified, "stratified"},
+         {SamplerKind::Cmj, "cmj"},
+         {SamplerKind::Sobol, "sobol"}}};
 };
-template <> struct NameTable<MaterialKind> {
+template <>
+struct NameTable<MaterialKind> {
     static constexpr std::array<std::pair<MaterialKind, std::string_view>, 3> entries{
-        {{MaterialKind::Diffuse, "diffuse"}, {MaterialKind::Reflective, "reflective"}, {MaterialKind::Dielectric, "dielectric"}}};
+        {{MaterialKind::Diffuse, "diffuse"},
+         {MaterialKind::Reflective, "reflective"},
+         {MaterialKind::Dielectric, "dielectric"}}};
 };
-template <> struct NameTable<LightType> {
+template <>
+struct NameTable<LightType> {
     static constexpr std::array<std::pair<LightType, std::string_view>, 3> entries{
         {{LightType::Point, "point"}, {LightType::Rect, "rect"}, {LightType::Sphere, "sphere"}}};
 };
@@ -77,7 +90,8 @@ template <class E>
 std::string name_list(std::string_view quote = "") {
     std::string out;
     for (const auto& entry : NameTable<E>::entries)
-        out += std::string(out.empty() ? "" : ", ") + std::string(quote) + std::string(entry.second) + std::string(quote);
+        out +=
+            std::string(out.empty() ? "" : ", ") + std::string(quote) + std::string(entry.second) + std::string(quote);
     return out;
 }
 

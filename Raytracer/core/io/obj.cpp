@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <istream>
 
-#include <glm/geometric.hpp>
 #include <tiny_obj_loader.h>
+#include <glm/geometric.hpp>
 
 #include "io/input_file.h"
 #include "scene/memory_estimate.h"
@@ -107,7 +107,8 @@ void scan_line(const std::string& path, const std::string& line, int number, Sca
             if (end == p) throw InputError(at(p), std::string(what) + " needs three numbers");
             const std::string token(p, end);
             const double x = std::strtod(token.c_str(), nullptr);
-            if (!decimal(p, end)) throw InputError(at(p), "'" + token + "' is not a decimal number (" + what + " needs three)");
+            if (!decimal(p, end))
+                throw InputError(at(p), "'" + token + "' is not a decimal number (" + what + " needs three)");
             if (!std::isfinite(x) || std::fabs(x) > 3.4e38)
                 throw InputError(at(p), "'" + token + "' is beyond the 32-bit float range");
             p = end;
@@ -133,23 +134,29 @@ void scan_line(const std::string& path, const std::string& line, int number, Sca
         int n = 1;
         for (const char* q = p; q < end; ++q)
             if (*q == '/') {
-                if (n == 3) throw InputError(at(p), "'" + token + "' is not a vertex reference (v, v/vt, v//vn or v/vt/vn)");
+                if (n == 3)
+                    throw InputError(at(p), "'" + token + "' is not a vertex reference (v, v/vt, v//vn or v/vt/vn)");
                 ends[n - 1] = q;
                 parts[n] = q + 1;
                 ends[n] = end;
                 ++n;
             }
-        const long long counts[3] = {(long long)scan.vertex_line.size(), (long long)scan.texcoords, (long long)scan.normal_line.size()};
+        const long long counts[3] = {(long long)scan.vertex_line.size(), (long long)scan.texcoords,
+                                     (long long)scan.normal_line.size()};
         const char* names[3] = {"vertex", "texture coordinate", "normal"};
         for (int k = 0; k < n; ++k) {
             if (k == 1 && n == 3 && parts[1] == ends[1]) continue;  // v//vn
             long long i = 0;
             if (!integer(parts[k], ends[k], i))
-                throw InputError(at(parts[k]), "'" + token + "' is not a vertex reference (v, v/vt, v//vn or v/vt/vn, each an integer)");
-            if (i == 0) throw InputError(at(parts[k]), std::string("a face names ") + names[k] + " 0; OBJ counts from 1");
+                throw InputError(
+                    at(parts[k]),
+                    "'" + token + "' is not a vertex reference (v, v/vt, v//vn or v/vt/vn, each an integer)");
+            if (i == 0)
+                throw InputError(at(parts[k]), std::string("a face names ") + names[k] + " 0; OBJ counts from 1");
             if (i < 0 && -i > counts[k])
-                throw InputError(at(parts[k]), "'" + std::string(parts[k], ends[k]) + "' names the " + std::to_string(-i) +
-                                                   ordinal_suffix(-i) + " " + names[k] + " back, but " + std::to_string(counts[k]) +
+                throw InputError(at(parts[k]), "'" + std::string(parts[k], ends[k]) + "' names the " +
+                                                   std::to_string(-i) + ordinal_suffix(-i) + " " + names[k] +
+                                                   " back, but " + std::to_string(counts[k]) +
                                                    (counts[k] == 1 ? " is" : " are") + " defined before this line");
             if (k == 0 && i > scan.max_v) scan.max_v = i, scan.max_v_at = at(parts[k]);
             if (k == 2 && i > scan.max_vn) scan.max_vn = i, scan.max_vn_at = at(parts[k]);
@@ -159,7 +166,8 @@ void scan_line(const std::string& path, const std::string& line, int number, Sca
     }
     if (corners < 3) throw InputError(at(p), "a face needs at least 3 vertices, not " + std::to_string(corners));
     if (corners > max_polygon_vertices)
-        throw InputError(at(start), "a face of " + std::to_string(corners) + " vertices; at most " + std::to_string(max_polygon_vertices) +
+        throw InputError(at(start), "a face of " + std::to_string(corners) + " vertices; at most " +
+                                        std::to_string(max_polygon_vertices) +
                                         " are triangulated (the time grows with the square of the count)");
     scan.triangles += std::size_t(corners - 2);
 }
@@ -172,8 +180,8 @@ Scan scan_file(const std::string& path, const std::atomic<bool>* cancel) {
     file.check();
     auto beyond = [&](long long max, std::size_t count, const FileLoc& where, const char* what) {
         if (max > (long long)count)
-            throw InputError(where, std::string("a face names ") + what + " " + std::to_string(max) + ", but the file has " +
-                                        std::to_string(count));
+            throw InputError(where, std::string("a face names ") + what + " " + std::to_string(max) +
+                                        ", but the file has " + std::to_string(count));
     };
     beyond(scan.max_v, scan.vertex_line.size(), scan.max_v_at, "vertex");
     beyond(scan.max_vn, scan.normal_line.size(), scan.max_vn_at, "normal");
@@ -182,7 +190,8 @@ Scan scan_file(const std::string& path, const std::atomic<bool>* cancel) {
 
 }  // namespace
 
-std::shared_ptr<TriangleMesh> load_obj(const std::string& path, const FileLoc& named_at, const std::atomic<bool>* cancel) {
+std::shared_ptr<TriangleMesh> load_obj(const std::string& path, const FileLoc& named_at,
+                                       const std::atomic<bool>* cancel) {
     namespace fs = std::filesystem;
     std::error_code ec;
     const fs::file_status st = fs::status(path, ec);
@@ -190,7 +199,8 @@ std::shared_ptr<TriangleMesh> load_obj(const std::string& path, const FileLoc& n
     if (fs::is_directory(st)) throw InputError(named_at, "the mesh file " + path + " is a folder");
     if (!fs::is_regular_file(st)) throw InputError(named_at, "the mesh file " + path + " is not a regular file");
     const Scan scan = scan_file(path, cancel);
-    check_mesh_memory(scan.vertex_line.size(), scan.normal_line.size(), scan.texcoords, scan.triangles, memory_limit(), path);
+    check_mesh_memory(scan.vertex_line.size(), scan.normal_line.size(), scan.texcoords, scan.triangles, memory_limit(),
+                      path);
 
     // The second pass: tinyobjloader reads from our stream, with no material
     // reader, so it opens no other file ('mtllib' is skipped: the scene gives
@@ -208,8 +218,9 @@ std::shared_ptr<TriangleMesh> load_obj(const std::string& path, const FileLoc& n
     }
     const std::size_t nv = attrib.vertices.size() / 3, nn = attrib.normals.size() / 3;
     if (nv != scan.vertex_line.size() || nn != scan.normal_line.size())
-        throw InputError({path}, "tinyobjloader read " + std::to_string(nv) + " vertices and " + std::to_string(nn) + " normals where the file has " +
-                                     std::to_string(scan.vertex_line.size()) + " 'v' and " + std::to_string(scan.normal_line.size()) + " 'vn' lines");
+        throw InputError({path}, "tinyobjloader read " + std::to_string(nv) + " vertices and " + std::to_string(nn) +
+                                     " normals where the file has " + std::to_string(scan.vertex_line.size()) +
+                                     " 'v' and " + std::to_string(scan.normal_line.size()) + " 'vn' lines");
     auto poll = [&](std::size_t i) {
         if ((i & 0xffff) == 0 && cancel && cancel->load(std::memory_order_relaxed)) throw Cancelled();
     };
@@ -222,13 +233,15 @@ std::shared_ptr<TriangleMesh> load_obj(const std::string& path, const FileLoc& n
         // The scan vouched for each number's text; tinyobjloader's own
         // conversion can still overflow (0e999: 0 x 10^999 = NaN).
         if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
-            throw InputError({path, int(scan.vertex_line[i]), 0}, "tinyobjloader reads this vertex as not finite (an exponent beyond the float range?)");
+            throw InputError({path, int(scan.vertex_line[i]), 0},
+                             "tinyobjloader reads this vertex as not finite (an exponent beyond the float range?)");
         mesh->positions[i] = p;
     }
     for (std::size_t i = 0; i < nn; ++i)
         for (int k = 0; k < 3; ++k)
             if (!std::isfinite(attrib.normals[3 * i + std::size_t(k)]))
-                throw InputError({path, int(scan.normal_line[i]), 0}, "tinyobjloader reads this normal as not finite (an exponent beyond the float range?)");
+                throw InputError({path, int(scan.normal_line[i]), 0},
+                                 "tinyobjloader reads this normal as not finite (an exponent beyond the float range?)");
 
     bool every_normal = nn > 0;
     std::vector<glm::vec3> normal_sum(nn > 0 ? nv : 0, glm::vec3(0.0f));
@@ -241,14 +254,20 @@ std::shared_ptr<TriangleMesh> load_obj(const std::string& path, const FileLoc& n
             for (int k = 0; k < 3; ++k) {
                 const int i = idx[c + std::size_t(k)].vertex_index;
                 // The scan checked every index; tinyobjloader resolved them.
-                if (i < 0 || std::size_t(i) >= nv) throw InputError({path}, "tinyobjloader resolved a face to vertex " + std::to_string(i + 1) + " of " + std::to_string(nv));
+                if (i < 0 || std::size_t(i) >= nv)
+                    throw InputError({path}, "tinyobjloader resolved a face to vertex " + std::to_string(i + 1) +
+                                                 " of " + std::to_string(nv));
                 v[k] = std::uint32_t(i);
                 const int n = idx[c + std::size_t(k)].normal_index;
-                if (n < 0 || std::size_t(n) >= nn) every_normal = false;
-                else normal_sum[v[k]] += glm::vec3(attrib.normals[3 * std::size_t(n)], attrib.normals[3 * std::size_t(n) + 1],
-                                                   attrib.normals[3 * std::size_t(n) + 2]);
+                if (n < 0 || std::size_t(n) >= nn)
+                    every_normal = false;
+                else
+                    normal_sum[v[k]] +=
+                        glm::vec3(attrib.normals[3 * std::size_t(n)], attrib.normals[3 * std::size_t(n) + 1],
+                                  attrib.normals[3 * std::size_t(n) + 2]);
             }
-            const glm::vec3 cross = glm::cross(mesh->positions[v[1]] - mesh->positions[v[0]], mesh->positions[v[2]] - mesh->positions[v[0]]);
+            const glm::vec3 cross = glm::cross(mesh->positions[v[1]] - mesh->positions[v[0]],
+                                               mesh->positions[v[2]] - mesh->positions[v[0]]);
             if (cross == glm::vec3(0.0f)) {
                 ++mesh->degenerate;
                 continue;
@@ -260,7 +279,8 @@ std::shared_ptr<TriangleMesh> load_obj(const std::string& path, const FileLoc& n
     // onto a line): what it did not cover is counted, not hidden.
     if (triangles < scan.triangles) mesh->untriangulated = scan.triangles - triangles;
     if (mesh->indices.empty())
-        throw InputError({path, 0, 0}, mesh->degenerate > 0 ? "every triangle of the mesh has zero area (" + std::to_string(mesh->degenerate) + ")"
+        throw InputError({path, 0, 0}, mesh->degenerate > 0 ? "every triangle of the mesh has zero area (" +
+                                                                  std::to_string(mesh->degenerate) + ")"
                                                             : "the mesh has no faces");
     mesh->indices.shrink_to_fit();
     if (every_normal) {

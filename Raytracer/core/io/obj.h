@@ -27,6 +27,7 @@ constexpr int max_polygon_vertices = 1024;
 // dropped and counted in mesh.degenerate (no area tolerance: that would drop
 // slivers and open holes). Vertex normals are kept only when every corner of
 // every triangle names one.
-std::shared_ptr<TriangleMesh> load_obj(const std::string& path, const FileLoc& named_at, const std::atomic<bool>* cancel = nullptr);
+std::shared_ptr<TriangleMesh> load_obj(const std::string& path, const FileLoc& named_at,
+                                       const std::atomic<bool>* cancel = nullptr);
 
 }  // namespace rt

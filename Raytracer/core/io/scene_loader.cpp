@@ -1,8 +1,8 @@
 #include "io/scene_loader.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
-#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -12,20 +12,20 @@
 #include <optional>
 #include <sstream>
 
-#include <glm/geometric.hpp>
 #include <toml++/toml.h>
+#include <glm/geometric.hpp>
 
-#include "render/adaptive.h"
 #include "base/error.h"
-#include "geometry/mesh.h"
-#include "io/names.h"
 #include "base/nearest.h"
-#include "io/obj.h"
-#include "geometry/rect.h"
+#include "geometry/mesh.h"
 #include "geometry/plane.h"
+#include "geometry/rect.h"
 #include "geometry/sphere.h"
+#include "io/names.h"
+#include "io/obj.h"
 #include "io/toml_depth.h"
 #include "math/unit_vector.h"
+#include "render/adaptive.h"
 
 namespace rt {
 
@@ -38,9 +38,7 @@ public:
     Reader(const toml::table& table, std::string context, const std::string& file)
         : table_(table), context_(std::move(context)), file_(file) {}
 
-    FileLoc loc(const toml::node& n) const {
-        return {file_, int(n.source().begin.line), int(n.source().begin.column)};
-    }
+    FileLoc loc(const toml::node& n) const { return {file_, int(n.source().begin.line), int(n.source().begin.column)}; }
     FileLoc loc() const { return loc(table_); }
     [[noreturn]] void fail(const toml::node& n, const std::string& what) const { throw InputError(loc(n), what); }
     [[noreturn]] void fail(const std::string& what) const { throw InputError(loc(), what); }
@@ -62,15 +60,16 @@ public:
             std::string near = nearest(k, std::vector<std::string>(allowed.begin(), allowed.end()));
             // Words a newcomer uses for a key of another name.
             static const std::pair<const char*, const char*> meant[] = {
-                {"colour", "color"}, {"colour", "albedo"}, {"color", "albedo"}, {"diffuse", "albedo"}, {"pos", "position"},
-                {"origin", "position"}, {"center", "position"}, {"eye", "position"}, {"target", "look_at"}, {"samples", "spp"}};
+                {"colour", "color"},   {"colour", "albedo"},   {"color", "albedo"},    {"diffuse", "albedo"},
+                {"pos", "position"},   {"origin", "position"}, {"center", "position"}, {"eye", "position"},
+                {"target", "look_at"}, {"samples", "spp"}};
             for (const auto& m : meant)
                 if (near.empty() && k == m.first)
                     for (const char* a : allowed)
                         if (std::string(a) == m.second) near = m.second;
             throw InputError({file_, int(key.source().begin.line), int(key.source().begin.column)},
-                             "unknown key '" + k + "' in " + context_ + (near.empty() ? "" : " (did you mean '" + near + "'?)") +
-                                 "; allowed: " + list);
+                             "unknown key '" + k + "' in " + context_ +
+                                 (near.empty() ? "" : " (did you mean '" + near + "'?)") + "; allowed: " + list);
         }
     }
 
@@ -84,9 +83,11 @@ public:
     }
 
     double number(const toml::node& n, const char* key) const {
-        if (!n.is_number()) fail(n, "'" + std::string(key) + "' in " + context_ + " must be a number, not " + type_name(n));
+        if (!n.is_number())
+            fail(n, "'" + std::string(key) + "' in " + context_ + " must be a number, not " + type_name(n));
         const double v = n.is_integer() ? double(n.as_integer()->get()) : n.as_floating_point()->get();
-        if (!std::isfinite(v)) fail(n, "'" + std::string(key) + "' in " + context_ + " must be finite, not " + format(v));
+        if (!std::isfinite(v))
+            fail(n, "'" + std::string(key) + "' in " + context_ + " must be finite, not " + format(v));
         return v;
     }
     // A number as the renderer stores it, a 32-bit float: refused when it
@@ -95,10 +96,12 @@ public:
     float real(const toml::node& n, const char* key) const {
         const double v = number(n, key);
         if (std::abs(v) > double(std::numeric_limits<float>::max()))
-            fail(n, "'" + std::string(key) + "' in " + context_ + " is too large for 32-bit floats (at most 3.4e38), not " + format(v));
+            fail(n, "'" + std::string(key) + "' in " + context_ +
+                        " is too large for 32-bit floats (at most 3.4e38), not " + format(v));
         const float f = float(v);
         if (v != 0.0 && f == 0.0f)
-            fail(n, "'" + std::string(key) + "' in " + context_ + " is too small for 32-bit floats (it rounds to 0), not " + format(v));
+            fail(n, "'" + std::string(key) + "' in " + context_ +
+                        " is too small for 32-bit floats (it rounds to 0), not " + format(v));
         return f;
     }
     float real(const char* key) const { return real(require(key), key); }
@@ -141,14 +144,16 @@ public:
 
     glm::vec3 direction(const char* key) const {
         const glm::vec3 v = vec3(key);
-        if (v == glm::vec3(0.0f)) fail_at(key, "'" + std::string(key) + "' in " + context_ + " must not be the zero vector");
+        if (v == glm::vec3(0.0f))
+            fail_at(key, "'" + std::string(key) + "' in " + context_ + " must not be the zero vector");
         return v;
     }
     glm::vec3 color(const char* key, glm::vec3 fallback, float max) const {
         const glm::vec3 c = vec3(key, fallback);
         for (int i = 0; i < 3; ++i)
             if (c[i] < 0.0f || c[i] > max)
-                fail_at(key, "'" + std::string(key) + "' in " + context_ + " must have components in [0, " + format(max) + "]");
+                fail_at(key, "'" + std::string(key) + "' in " + context_ + " must have components in [0, " +
+                                 format(max) + "]");
         return c;
     }
 
@@ -158,7 +163,8 @@ public:
             if (fallback) return fallback;
             require(key);
         }
-        if (!n->is_string()) fail(*n, "'" + std::string(key) + "' in " + context_ + " must be a string, not " + type_name(*n));
+        if (!n->is_string())
+            fail(*n, "'" + std::string(key) + "' in " + context_ + " must be a string, not " + type_name(*n));
         return n->as_string()->get();
     }
 
@@ -168,25 +174,34 @@ public:
         if (!has(key)) return fallback;
         const std::string s = string(key);
         if (const std::optional<E> e = from_name<E>(s)) return *e;
-        fail_at(key, "'" + std::string(key) + "' in " + context_ + " must be one of " + name_list<E>("\"") + ", not \"" + s + "\"");
+        fail_at(key, "'" + std::string(key) + "' in " + context_ + " must be one of " + name_list<E>("\"") +
+                         ", not \"" + s + "\"");
     }
 
     bool boolean(const char* key, bool fallback) const {
         const toml::node* n = find(key);
         if (!n) return fallback;
-        if (!n->is_boolean()) fail(*n, "'" + std::string(key) + "' in " + context_ + " must be true or false, not " + type_name(*n));
+        if (!n->is_boolean())
+            fail(*n, "'" + std::string(key) + "' in " + context_ + " must be true or false, not " + type_name(*n));
         return n->as_boolean()->get();
     }
 
     static std::string type_name(const toml::node& n) {
         switch (n.type()) {
-            case toml::node_type::string: return "a string";
-            case toml::node_type::integer: return "an integer";
-            case toml::node_type::floating_point: return "a float";
-            case toml::node_type::boolean: return "a boolean";
-            case toml::node_type::array: return "an array";
-            case toml::node_type::table: return "a table";
-            default: return "a date or time";
+            case toml::node_type::string:
+                return "a string";
+            case toml::node_type::integer:
+                return "an integer";
+            case toml::node_type::floating_point:
+                return "a float";
+            case toml::node_type::boolean:
+                return "a boolean";
+            case toml::node_type::array:
+                return "an array";
+            case toml::node_type::table:
+                return "a table";
+            default:
+                return "a date or time";
         }
     }
     static std::string format(double v) {
@@ -229,14 +244,15 @@ void read_camera(const Reader& r, Scene& scene) {
     const glm::dvec3 view_d = glm::dvec3(c.look_at) - glm::dvec3(c.position);
     if (view_d == glm::dvec3(0.0))
         r.fail_at(r.has("look_at") ? "look_at" : "position",
-               "'look_at' equals 'position' in [camera]: the camera has no viewing direction");
+                  "'look_at' equals 'position' in [camera]: the camera has no viewing direction");
     if (!std::isfinite(float(glm::length(view_d))))
         r.fail_at(r.has("look_at") ? "look_at" : "position",
-               "'look_at' is too far from 'position' in [camera]: their distance overflows 32-bit floats");
+                  "'look_at' is too far from 'position' in [camera]: their distance overflows 32-bit floats");
     const glm::vec3 view(view_d);
     if (!(glm::length(glm::cross(unit_vector(view), unit_vector(c.up))) > 1e-6f))
         r.fail_at(r.has("up") ? "up" : "look_at",
-               "'up' in [camera] is parallel to the viewing direction (look_at - position); choose any up vector not parallel to it");
+                  "'up' in [camera] is parallel to the viewing direction (look_at - position); choose any up vector "
+                  "not parallel to it");
     if (r.has("fov") && r.has("focal_distance"))
         r.fail_at("focal_distance", "[camera] takes 'fov' or 'focal_distance', not both");
     if (r.has("fov")) {
@@ -250,8 +266,8 @@ void read_camera(const Reader& r, Scene& scene) {
 
 void read_render(const Reader& r, RenderSettings& s, glm::vec3& background) {
     r.check_keys({"width", "height", "spp", "max_depth", "seed", "background", "white", "gamma", "light_samples",
-                  "light_strategy", "min_weight", "transmissive_shadows", "sampler", "noise", "integrator", "max_bounces",
-                  "roulette_from", "clamp"});
+                  "light_strategy", "min_weight", "transmissive_shadows", "sampler", "noise", "integrator",
+                  "max_bounces", "roulette_from", "clamp"});
     s.width = int(r.integer("width", s.width, 1, 16384));
     s.height = int(r.integer("height", s.height, 1, 16384));
     s.spp = int(r.integer("spp", s.spp, 1, 65536));
@@ -266,10 +282,14 @@ void read_render(const Reader& r, RenderSettings& s, glm::vec3& background) {
     s.sampler = r.choice("sampler", s.sampler);
     s.noise = r.non_negative("noise", s.noise);
     if (s.noise > 0.0f && !progressive(s.sampler))
-        r.fail_at("noise", std::string("adaptive sampling ('noise' in [render]) needs a progressive sampler: add sampler = \"sobol\" "
-                                       "(or \"random\"), not \"") + name(s.sampler) + "\"");
+        r.fail_at(
+            "noise",
+            std::string("adaptive sampling ('noise' in [render]) needs a progressive sampler: add sampler = \"sobol\" "
+                        "(or \"random\"), not \"") +
+                name(s.sampler) + "\"");
     s.min_weight = r.non_negative("min_weight", s.min_weight);
-    if (s.min_weight > 1.0f) r.fail_at("min_weight", "'min_weight' in [render] must be at most 1 (the weight of a camera ray)");
+    if (s.min_weight > 1.0f)
+        r.fail_at("min_weight", "'min_weight' in [render] must be at most 1 (the weight of a camera ray)");
     s.transmissive_shadows = r.boolean("transmissive_shadows", s.transmissive_shadows);
     background = r.vec3("background", background);
     for (int i = 0; i < 3; ++i)
@@ -289,9 +309,11 @@ std::uint32_t material_ref(const Reader& r, const std::map<std::string, std::uin
         list += (list.empty() ? "" : ", ") + n;
         known.push_back(n);
     }
-    if (list.empty()) r.fail_at("material", "unknown material '" + name + "': no materials are defined (add a [materials] table)");
+    if (list.empty())
+        r.fail_at("material", "unknown material '" + name + "': no materials are defined (add a [materials] table)");
     const std::string near = nearest(name, known);
-    r.fail_at("material", "unknown material '" + name + "'" + (near.empty() ? "" : " (did you mean '" + near + "'?)") + "; defined: " + list);
+    r.fail_at("material", "unknown material '" + name + "'" + (near.empty() ? "" : " (did you mean '" + near + "'?)") +
+                              "; defined: " + list);
 }
 
 // [[light]]: a point light by default, or an area light ("rect", "sphere")
@@ -330,8 +352,12 @@ void read_light(const Reader& r, Scene& scene) {
     const glm::dvec3 a(e1), b(e2);
     const double la = glm::length(a), lb = glm::length(b);
     if (!(std::abs(glm::dot(a, b)) <= 1e-6 * la * lb))
-        r.fail_at("edge2", "'edge1' and 'edge2' in [[light]] must be perpendicular (a rectangle), within 1e-6 relative; "
-                           "the angle between them is " + Reader::format(std::acos(std::clamp(glm::dot(a, b) / (la * lb), -1.0, 1.0)) * 180.0 / 3.14159265358979) + " degrees");
+        r.fail_at("edge2",
+                  "'edge1' and 'edge2' in [[light]] must be perpendicular (a rectangle), within 1e-6 relative; "
+                  "the angle between them is " +
+                      Reader::format(std::acos(std::clamp(glm::dot(a, b) / (la * lb), -1.0, 1.0)) * 180.0 /
+                                     3.14159265358979) +
+                      " degrees");
     if (!std::isfinite(float(la * lb)) || !(float(la * lb) > 0.0f))
         r.fail_at("edge2", "the rectangle of [[light]] has an area outside the 32-bit float range");
     const glm::vec3 far = corner + e1 + e2;
@@ -357,8 +383,10 @@ Scene parse_scene(std::string_view text, const std::string& source, const std::a
     top.check_keys({"camera", "render", "materials", "sphere", "plane", "light", "random_spheres", "mesh"});
 
     // [render] first: focal_distance in [camera] depends on the height.
-    if (const toml::node* n = root.get("render")) read_render(Reader(as_table(*n, "[render]", source), "[render]", source), scene.render, scene.background);
-    if (const toml::node* n = root.get("camera")) read_camera(Reader(as_table(*n, "[camera]", source), "[camera]", source), scene);
+    if (const toml::node* n = root.get("render"))
+        read_render(Reader(as_table(*n, "[render]", source), "[render]", source), scene.render, scene.background);
+    if (const toml::node* n = root.get("camera"))
+        read_camera(Reader(as_table(*n, "[camera]", source), "[camera]", source), scene);
 
     std::map<std::string, std::uint32_t> names;
     if (const toml::node* n = root.get("materials")) {
@@ -408,7 +436,8 @@ Scene parse_scene(std::string_view text, const std::string& source, const std::a
     for_each_entry(root, "mesh", source, [&](const Reader& r) {
         r.check_keys({"file", "material", "scale", "rotate", "translate", "smooth", "flip_normals"});
         const std::string file = r.string("file");
-        const std::filesystem::path p = std::filesystem::path(file).is_absolute() ? std::filesystem::path(file) : folder / file;
+        const std::filesystem::path p =
+            std::filesystem::path(file).is_absolute() ? std::filesystem::path(file) : folder / file;
         std::error_code ec;
         std::string key = std::filesystem::weakly_canonical(p, ec).string();
         if (ec) key = p.string();
@@ -416,8 +445,10 @@ Scene parse_scene(std::string_view text, const std::string& source, const std::a
         if (!mesh) mesh = load_obj(p.string(), r.loc(r.require("file")), cancel);
         Placement place;
         if (const toml::node* n = r.find("scale")) {
-            if (n->is_number()) place.scale = glm::dvec3(r.real(*n, "scale"));
-            else place.scale = glm::dvec3(r.vec3(*n, "scale"));
+            if (n->is_number())
+                place.scale = glm::dvec3(r.real(*n, "scale"));
+            else
+                place.scale = glm::dvec3(r.vec3(*n, "scale"));
             for (int i = 0; i < 3; ++i)
                 if (place.scale[i] == 0.0) r.fail(*n, "'scale' in [[mesh]] must be non-zero in every component");
         }
@@ -446,7 +477,8 @@ Scene parse_scene(std::string_view text, const std::string& source, const std::a
         g.lo = r.vec3("min");
         g.hi = r.vec3("max");
         for (int i = 0; i < 3; ++i)
-            if (!(g.lo[i] < g.hi[i])) r.fail_at("max", "'max' in [[random_spheres]] must exceed 'min' in every component");
+            if (!(g.lo[i] < g.hi[i]))
+                r.fail_at("max", "'max' in [[random_spheres]] must exceed 'min' in every component");
         g.radius = r.positive("radius");
         g.material = material_ref(r, names);
         scene.random_spheres.push_back(g);
@@ -458,7 +490,8 @@ Scene load_scene(const std::string& path, const std::atomic<bool>* cancel) {
     namespace fs = std::filesystem;
     std::error_code ec;
     const fs::file_status st = fs::status(path, ec);
-    if (ec && ec != std::errc::no_such_file_or_directory) throw InputError({path}, "cannot read the scene file: " + ec.message());
+    if (ec && ec != std::errc::no_such_file_or_directory)
+        throw InputError({path}, "cannot read the scene file: " + ec.message());
     if (!fs::exists(st)) throw InputError({path}, "no such scene file");
     if (fs::is_directory(st)) throw InputError({path}, "is a folder, not a scene file");
     if (!fs::is_regular_file(st)) throw InputError({path}, "is not a regular file (a FIFO, socket or device)");

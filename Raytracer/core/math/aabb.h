@@ -22,11 +22,17 @@ struct Aabb {
     }
     bool empty() const { return lo.x > hi.x || lo.y > hi.y || lo.z > hi.z; }
     bool bounded() const {
-        return std::isfinite(lo.x) && std::isfinite(lo.y) && std::isfinite(lo.z) &&
-               std::isfinite(hi.x) && std::isfinite(hi.y) && std::isfinite(hi.z);
+        return std::isfinite(lo.x) && std::isfinite(lo.y) && std::isfinite(lo.z) && std::isfinite(hi.x) &&
+               std::isfinite(hi.y) && std::isfinite(hi.z);
     }
-    void expand(const glm::vec3& p) { lo = glm::min(lo, p); hi = glm::max(hi, p); }
-    void expand(const Aabb& b) { lo = glm::min(lo, b.lo); hi = glm::max(hi, b.hi); }
+    void expand(const glm::vec3& p) {
+        lo = glm::min(lo, p);
+        hi = glm::max(hi, p);
+    }
+    void expand(const Aabb& b) {
+        lo = glm::min(lo, b.lo);
+        hi = glm::max(hi, b.hi);
+    }
     glm::vec3 extent() const { return hi - lo; }
     // Halves first: lo + hi overflows for boxes near the float limit. (The
     // result equals 0.5f * (lo + hi) bit for bit wherever that does not overflow.)
@@ -78,9 +84,12 @@ inline Mask<N> slab_test(const Aabb& b, const Vec3<N>& origin, const Vec3<N>& in
     const Float<N> t1 = min(min(min(max(tx0, tx1), max(ty0, ty1)), max(tz0, tz1)) * far_widen, tmax);
     return t_entry <= t1;
 }
-inline float intersect_aabb(const Aabb& b, const glm::vec3& origin, const glm::vec3& inv_dir, float tmax, float far_widen = 1.0f) {
+inline float intersect_aabb(const Aabb& b, const glm::vec3& origin, const glm::vec3& inv_dir, float tmax,
+                            float far_widen = 1.0f) {
     Float<1> t;
-    return slab_test<1>(b, Vec3<1>(origin), Vec3<1>(inv_dir), tmax, Float<1>(far_widen), t).m ? t.v : std::numeric_limits<float>::infinity();
+    return slab_test<1>(b, Vec3<1>(origin), Vec3<1>(inv_dir), tmax, Float<1>(far_widen), t).m
+               ? t.v
+               : std::numeric_limits<float>::infinity();
 }
 
 }  // namespace rt

@@ -54,24 +54,24 @@ struct Mask {
     unsigned bits() const { return m; }
 };
 
-#define RT_SIMD_LOOP_OP(op)                                       \
-    template <int N>                                              \
+#define RT_SIMD_LOOP_OP(op)                                             \
+    template <int N>                                                    \
     inline Float<N> operator op(const Float<N>& a, const Float<N>& b) { \
-        Float<N> r;                                               \
-        for (int k = 0; k < N; ++k) r.v[k] = a.v[k] op b.v[k];    \
-        return r;                                                 \
+        Float<N> r;                                                     \
+        for (int k = 0; k < N; ++k) r.v[k] = a.v[k] op b.v[k];          \
+        return r;                                                       \
     }
 RT_SIMD_LOOP_OP(+)
 RT_SIMD_LOOP_OP(-)
 RT_SIMD_LOOP_OP(*)
 RT_SIMD_LOOP_OP(/)
 #undef RT_SIMD_LOOP_OP
-#define RT_SIMD_LOOP_CMP(op)                                      \
-    template <int N>                                              \
-    inline Mask<N> operator op(const Float<N>& a, const Float<N>& b) { \
-        Mask<N> r;                                                \
+#define RT_SIMD_LOOP_CMP(op)                                                \
+    template <int N>                                                        \
+    inline Mask<N> operator op(const Float<N>& a, const Float<N>& b) {      \
+        Mask<N> r;                                                          \
         for (int k = 0; k < N; ++k) r.m |= unsigned(a.v[k] op b.v[k]) << k; \
-        return r;                                                 \
+        return r;                                                           \
     }
 RT_SIMD_LOOP_CMP(<)
 RT_SIMD_LOOP_CMP(<=)
@@ -95,11 +95,17 @@ inline Float<N> select(const Mask<N>& m, const Float<N>& a, const Float<N>& b) {
     return Float<N>::from([&](int k) { return (m.m >> k) & 1u ? a.v[k] : b.v[k]; });
 }
 template <int N>
-inline Mask<N> operator&(const Mask<N>& a, const Mask<N>& b) { return {a.m & b.m}; }
+inline Mask<N> operator&(const Mask<N>& a, const Mask<N>& b) {
+    return {a.m & b.m};
+}
 template <int N>
-inline Mask<N> operator|(const Mask<N>& a, const Mask<N>& b) { return {a.m | b.m}; }
+inline Mask<N> operator|(const Mask<N>& a, const Mask<N>& b) {
+    return {a.m | b.m};
+}
 template <int N>
-inline Mask<N> operator~(const Mask<N>& a) { return {~a.m & ((1u << N) - 1u)}; }
+inline Mask<N> operator~(const Mask<N>& a) {
+    return {~a.m & ((1u << N) - 1u)};
+}
 
 // One lane: plain float and bool, what the scalar code always was.
 template <>
@@ -108,7 +114,9 @@ struct Float<1> {
     Float() = default;
     Float(float x) : v(x) {}
     template <class F>
-    static Float from(F&& f) { return f(0); }
+    static Float from(F&& f) {
+        return f(0);
+    }
     float lane(int) const { return v; }
     void store(float* out) const { *out = v; }
 };
@@ -144,7 +152,9 @@ struct Float<4> {
     Float(__m128 x) : v(x) {}
     Float(float x) : v(_mm_set1_ps(x)) {}
     template <class F>
-    static Float from(F&& f) { return _mm_setr_ps(f(0), f(1), f(2), f(3)); }
+    static Float from(F&& f) {
+        return _mm_setr_ps(f(0), f(1), f(2), f(3));
+    }
     float lane(int k) const {
         alignas(16) float a[4];
         _mm_store_ps(a, v);
@@ -170,7 +180,9 @@ inline Mask<4> operator>=(Float<4> a, Float<4> b) { return _mm_cmpge_ps(a.v, b.v
 inline Float<4> sqrt(Float<4> a) { return _mm_sqrt_ps(a.v); }
 inline Float<4> min(Float<4> a, Float<4> b) { return _mm_min_ps(a.v, b.v); }
 inline Float<4> max(Float<4> a, Float<4> b) { return _mm_max_ps(a.v, b.v); }
-inline Float<4> select(Mask<4> m, Float<4> a, Float<4> b) { return _mm_or_ps(_mm_and_ps(m.m, a.v), _mm_andnot_ps(m.m, b.v)); }
+inline Float<4> select(Mask<4> m, Float<4> a, Float<4> b) {
+    return _mm_or_ps(_mm_and_ps(m.m, a.v), _mm_andnot_ps(m.m, b.v));
+}
 inline Mask<4> operator&(Mask<4> a, Mask<4> b) { return _mm_and_ps(a.m, b.m); }
 inline Mask<4> operator|(Mask<4> a, Mask<4> b) { return _mm_or_ps(a.m, b.m); }
 inline Mask<4> operator~(Mask<4> a) { return _mm_xor_ps(a.m, _mm_castsi128_ps(_mm_set1_epi32(-1))); }
@@ -189,10 +201,10 @@ struct Double {
     }
     double lane(int k) const { return v[k]; }
 };
-#define RT_SIMD_LOOP_OP(op)                                                 \
-    template <int N>                                                        \
+#define RT_SIMD_LOOP_OP(op)                                                \
+    template <int N>                                                       \
     inline Double<N> operator op(const Double<N>& a, const Double<N>& b) { \
-        return Double<N>::from([&](int k) { return a.v[k] op b.v[k]; });    \
+        return Double<N>::from([&](int k) { return a.v[k] op b.v[k]; });   \
     }
 RT_SIMD_LOOP_OP(+)
 RT_SIMD_LOOP_OP(-)
@@ -217,7 +229,9 @@ struct Double<2> {
     Double() = default;
     Double(__m128d x) : v(x) {}
     template <class F>
-    static Double from(F&& f) { return _mm_setr_pd(f(0), f(1)); }
+    static Double from(F&& f) {
+        return _mm_setr_pd(f(0), f(1));
+    }
     double lane(int k) const {
         alignas(16) double a[2];
         _mm_store_pd(a, v);
@@ -228,7 +242,9 @@ inline Double<2> operator+(Double<2> a, Double<2> b) { return _mm_add_pd(a.v, b.
 inline Double<2> operator-(Double<2> a, Double<2> b) { return _mm_sub_pd(a.v, b.v); }
 inline Double<2> operator*(Double<2> a, Double<2> b) { return _mm_mul_pd(a.v, b.v); }
 inline unsigned greater_bits(Double<2> a, Double<2> b) { return unsigned(_mm_movemask_pd(_mm_cmpgt_pd(a.v, b.v))); }
-inline unsigned greater_equal_bits(Double<2> a, Double<2> b) { return unsigned(_mm_movemask_pd(_mm_cmpge_pd(a.v, b.v))); }
+inline unsigned greater_equal_bits(Double<2> a, Double<2> b) {
+    return unsigned(_mm_movemask_pd(_mm_cmpge_pd(a.v, b.v)));
+}
 #endif
 // Lanes [2 half, 2 half + 1] of a as doubles (exact).
 template <int N>
@@ -243,9 +259,13 @@ inline Double<2> widen_half(const Float<4>& a, int half) {
 #endif
 
 template <int N>
-inline bool any(const Mask<N>& m) { return m.bits() != 0; }
+inline bool any(const Mask<N>& m) {
+    return m.bits() != 0;
+}
 template <int N>
-inline bool all(const Mask<N>& m) { return m.bits() == (1u << N) - 1u; }
+inline bool all(const Mask<N>& m) {
+    return m.bits() == (1u << N) - 1u;
+}
 
 // Three components of N lanes each: N points or directions by component.
 template <int N>
@@ -265,17 +285,29 @@ struct Vec3 {
     glm::vec3 lane(int k) const { return {x.lane(k), y.lane(k), z.lane(k)}; }
 };
 template <int N>
-inline Vec3<N> operator+(const Vec3<N>& a, const Vec3<N>& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+inline Vec3<N> operator+(const Vec3<N>& a, const Vec3<N>& b) {
+    return {a.x + b.x, a.y + b.y, a.z + b.z};
+}
 template <int N>
-inline Vec3<N> operator-(const Vec3<N>& a, const Vec3<N>& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+inline Vec3<N> operator-(const Vec3<N>& a, const Vec3<N>& b) {
+    return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
 template <int N>
-inline Vec3<N> operator*(const Vec3<N>& a, const Float<N>& s) { return {a.x * s, a.y * s, a.z * s}; }
+inline Vec3<N> operator*(const Vec3<N>& a, const Float<N>& s) {
+    return {a.x * s, a.y * s, a.z * s};
+}
 template <int N>
-inline Vec3<N> operator*(const Float<N>& s, const Vec3<N>& a) { return {s * a.x, s * a.y, s * a.z}; }
+inline Vec3<N> operator*(const Float<N>& s, const Vec3<N>& a) {
+    return {s * a.x, s * a.y, s * a.z};
+}
 template <int N>
-inline Vec3<N> operator/(const Vec3<N>& a, const Float<N>& s) { return {a.x / s, a.y / s, a.z / s}; }
+inline Vec3<N> operator/(const Vec3<N>& a, const Float<N>& s) {
+    return {a.x / s, a.y / s, a.z / s};
+}
 // In glm::dot's order: (x x' + y y') + z z'.
 template <int N>
-inline Float<N> dot(const Vec3<N>& a, const Vec3<N>& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+inline Float<N> dot(const Vec3<N>& a, const Vec3<N>& b) {
+    return a.x * b.x + a.y * b.y + a.z * b.z;
+}
 
 }  // namespace rt

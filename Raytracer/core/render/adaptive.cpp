@@ -12,17 +12,20 @@ int adaptive_next(int done, int spp) {
 }
 
 AdaptiveState::AdaptiveState(int width, int height)
-    : sums(width, height), odd(width, height), active(std::size_t(width) * std::size_t(height), 1),
-      samples(std::size_t(width) * std::size_t(height), 0), active_count(active.size()) {}
+    : sums(width, height),
+      odd(width, height),
+      active(std::size_t(width) * std::size_t(height), 1),
+      samples(std::size_t(width) * std::size_t(height), 0),
+      active_count(active.size()) {}
 
 float one_step_radiance(float white, float gamma) { return std::pow(white / 255.0f, gamma); }
 
 namespace {
 
 // 3 x 5 pixel digits for the heat map's labels: five rows of three bits each.
-constexpr std::uint16_t digit_rows[10][5] = {
-    {7, 5, 5, 5, 7}, {2, 6, 2, 2, 7}, {7, 1, 7, 4, 7}, {7, 1, 7, 1, 7}, {5, 5, 7, 1, 1},
-    {7, 4, 7, 1, 7}, {7, 4, 7, 5, 7}, {7, 1, 1, 1, 1}, {7, 5, 7, 5, 7}, {7, 5, 7, 1, 7}};
+constexpr std::uint16_t digit_rows[10][5] = {{7, 5, 5, 5, 7}, {2, 6, 2, 2, 7}, {7, 1, 7, 4, 7}, {7, 1, 7, 1, 7},
+                                             {5, 5, 7, 1, 1}, {7, 4, 7, 1, 7}, {7, 4, 7, 5, 7}, {7, 1, 1, 1, 1},
+                                             {7, 5, 7, 5, 7}, {7, 5, 7, 1, 7}};
 
 // Draws text (digits only) with its top-left corner at (x, y); returns its width.
 int draw_digits(Image& img, const std::string& text, int x, int y, const glm::vec3& color) {
@@ -39,9 +42,12 @@ int draw_digits(Image& img, const std::string& text, int x, int y, const glm::ve
 }  // namespace
 
 Image samples_heat_map(const std::vector<std::uint32_t>& samples, int width, int height, int spp) {
-    static const glm::vec3 stops[] = {{0.0f, 0.0f, 0.02f}, {0.34f, 0.06f, 0.43f}, {0.73f, 0.2f, 0.33f},
-                                      {0.97f, 0.55f, 0.04f}, {0.99f, 0.99f, 0.64f}};  // after matplotlib's inferno
-    auto color = [](float t) {  // t in [0, 1]
+    static const glm::vec3 stops[] = {{0.0f, 0.0f, 0.02f},
+                                      {0.34f, 0.06f, 0.43f},
+                                      {0.73f, 0.2f, 0.33f},
+                                      {0.97f, 0.55f, 0.04f},
+                                      {0.99f, 0.99f, 0.64f}};  // after matplotlib's inferno
+    auto color = [](float t) {                                 // t in [0, 1]
         t = std::clamp(t, 0.0f, 1.0f) * 4.0f;
         const int k = std::min(3, int(t));
         return stops[k] + (stops[k + 1] - stops[k]) * (t - float(k));

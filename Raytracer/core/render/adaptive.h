@@ -35,9 +35,9 @@ constexpr int adaptive_min_samples = 64;
 int adaptive_next(int done, int spp);
 
 struct AdaptiveState {
-    Image sums, odd;                      // all samples' and odd samples' radiance sums
-    std::vector<std::uint8_t> active;     // 1: the pixel still takes samples
-    std::vector<std::uint32_t> samples;   // the samples each pixel has taken
+    Image sums, odd;                     // all samples' and odd samples' radiance sums
+    std::vector<std::uint8_t> active;    // 1: the pixel still takes samples
+    std::vector<std::uint32_t> samples;  // the samples each pixel has taken
     std::size_t active_count = 0;
     AdaptiveState(int width, int height);
 };

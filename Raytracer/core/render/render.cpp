@@ -9,16 +9,17 @@
 
 #include <glm/geometric.hpp>
 
-#include "render/adaptive.h"
 #include "base/check.h"
 #include "base/platform.h"
 #include "integrators/integrator.h"
+#include "render/adaptive.h"
 #include "sampling/sampler.h"
 
 namespace rt {
 
 PixelRays::PixelRays(const RenderParams& params, int x, int y, int draws)
-    : x_(x), y_(y),
+    : x_(x),
+      y_(y),
       pixel_(hash(params.seed, std::uint64_t(y) * std::uint64_t(params.width) + std::uint64_t(x))),
       path_(hash(pixel_, 0x70617468ull)),  // "path"
       sampler_(params.sampler, std::uint32_t(params.spp), pixel_, std::uint32_t(draws)) {}
@@ -51,10 +52,12 @@ namespace {
 // this call's own copy, on its worker's stack: read through references into
 // the first worker's frame (beside locals it writes per sample), the same
 // values made two threads 1.7 times slower than one (false sharing).
-bool render_tile(const Integrator& integrator, const RenderParams params, const Camera cam, const Tile r, const int first,
-                 const int last, Image& sums, Image* const image, const PassState pass, const std::atomic<bool>* const cancel,
-                 RayStats& stats) {
-    auto active = [&](int x, int y) { return !pass.active || (*pass.active)[std::size_t(y) * std::size_t(params.width) + std::size_t(x)]; };
+bool render_tile(const Integrator& integrator, const RenderParams params, const Camera cam, const Tile r,
+                 const int first, const int last, Image& sums, Image* const image, const PassState pass,
+                 const std::atomic<bool>* const cancel, RayStats& stats) {
+    auto active = [&](int x, int y) {
+        return !pass.active || (*pass.active)[std::size_t(y) * std::size_t(params.width) + std::size_t(x)];
+    };
     for (int y = r.y0; y < r.y1; ++y) {
         if (cancel && cancel->load(std::memory_order_relaxed)) return false;
         if (last - first < 4) {
@@ -68,8 +71,10 @@ bool render_tile(const Integrator& integrator, const RenderParams params, const 
                     xs[count++] = x;
                     if (count < 4 && x + 1 < r.x1) continue;
                 }
-                const PixelRays pixel[4] = {{params, xs[0], y}, {params, xs[std::min(1, count - 1)], y},
-                                            {params, xs[std::min(2, count - 1)], y}, {params, xs[std::min(3, count - 1)], y}};
+                const PixelRays pixel[4] = {{params, xs[0], y},
+                                            {params, xs[std::min(1, count - 1)], y},
+                                            {params, xs[std::min(2, count - 1)], y},
+                                            {params, xs[std::min(3, count - 1)], y}};
                 glm::vec3 sum[4], odd[4];
                 for (int j = 0; j < count; ++j) {
                     sum[j] = sums.at(xs[j], y);
@@ -149,7 +154,9 @@ RenderResult render_samples(const Scene& scene, const RenderParams& rs, int firs
 
     std::atomic<int> next{0};
     std::atomic<bool> stopped{false};
-    struct alignas(64) Counters { RayStats s; };  // one cache line each: no false sharing
+    struct alignas(64) Counters {
+        RayStats s;
+    };  // one cache line each: no false sharing
     std::vector<Counters> per_thread(std::size_t(threads), Counters{});
     const std::unique_ptr<Integrator> integrator = make_integrator(scene, rs, cancel);
     auto worker = [&](int id) {
@@ -177,7 +184,8 @@ RenderResult render_samples(const Scene& scene, const RenderParams& rs, int firs
     return result;
 }
 
-RenderResult render(const Scene& scene, const RenderParams& params, const TileCallback& on_tile, const std::atomic<bool>* cancel) {
+RenderResult render(const Scene& scene, const RenderParams& params, const TileCallback& on_tile,
+                    const std::atomic<bool>* cancel) {
     if (params.noise > 0.0f) {
         RT_CHECK(progressive(params.sampler));  // the loader and the options refuse the others
         AdaptiveState state(params.width, params.height);
@@ -185,8 +193,8 @@ RenderResult render(const Scene& scene, const RenderParams& params, const TileCa
         result.image = Image(params.width, params.height);
         for (int first = 0; first < params.spp && state.active_count > 0;) {
             const int last = adaptive_next(first, params.spp);
-            const RenderResult r = render_samples(scene, params, first, last, state.sums, &result.image, on_tile, cancel, {},
-                                                  PassState{&state.odd, &state.active});
+            const RenderResult r = render_samples(scene, params, first, last, state.sums, &result.image, on_tile,
+                                                  cancel, {}, PassState{&state.odd, &state.active});
             result.stats += r.stats;
             result.seconds += r.seconds;
             if (r.cancelled) {

@@ -10,11 +10,11 @@
 
 #include <glm/vec3.hpp>
 
+#include "base/stats.h"
 #include "render/image.h"
 #include "sampling/sampler.h"
 #include "scene/scene.h"
 #include "scene/settings.h"
-#include "base/stats.h"
 
 namespace rt {
 

@@ -37,18 +37,35 @@ namespace detail {
 // The smallest 2^j - 1 >= l - 1: the mask of permute()'s cycle walk.
 inline std::uint32_t permute_mask(std::uint32_t l) {
     std::uint32_t w = l - 1;
-    w |= w >> 1; w |= w >> 2; w |= w >> 4; w |= w >> 8; w |= w >> 16;
+    w |= w >> 1;
+    w |= w >> 2;
+    w |= w >> 4;
+    w |= w >> 8;
+    w |= w >> 16;
     return w;
 }
 // Kensler's cycle walk: a pseudo-random permutation of [0, l) applied to
 // i < l, before permute()'s final offset. w = permute_mask(l).
 inline std::uint32_t walk(std::uint32_t i, std::uint32_t l, std::uint32_t w, std::uint32_t p) {
     do {
-        i ^= p; i *= 0xe170893du; i ^= p >> 16; i ^= (i & w) >> 4;
-        i ^= p >> 8; i *= 0x0929eb3fu; i ^= p >> 23; i ^= (i & w) >> 1;
-        i *= 1u | p >> 27; i *= 0x6935fa69u; i ^= (i & w) >> 11; i *= 0x74dcb303u;
-        i ^= (i & w) >> 2; i *= 0x9e501cc3u; i ^= (i & w) >> 2; i *= 0xc860a3dfu;
-        i &= w; i ^= i >> 5;
+        i ^= p;
+        i *= 0xe170893du;
+        i ^= p >> 16;
+        i ^= (i & w) >> 4;
+        i ^= p >> 8;
+        i *= 0x0929eb3fu;
+        i ^= p >> 23;
+        i ^= (i & w) >> 1;
+        i *= 1u | p >> 27;
+        i *= 0x6935fa69u;
+        i ^= (i & w) >> 11;
+        i *= 0x74dcb303u;
+        i ^= (i & w) >> 2;
+        i *= 0x9e501cc3u;
+        i ^= (i & w) >> 2;
+        i *= 0xc860a3dfu;
+        i &= w;
+        i ^= i >> 5;
     } while (i >= l);
     return i;
 }
@@ -69,7 +86,10 @@ inline std::uint32_t reverse_bits(std::uint32_t x) {
 inline std::uint32_t owen_scramble(std::uint32_t x, std::uint32_t seed) {
     x = reverse_bits(x);
     x += seed;
-    x ^= x * 0x6c50b47cu; x ^= x * 0xb82f1e52u; x ^= x * 0xc7afe638u; x ^= x * 0x8d22f6e6u;
+    x ^= x * 0x6c50b47cu;
+    x ^= x * 0xb82f1e52u;
+    x ^= x * 0xc7afe638u;
+    x ^= x * 0x8d22f6e6u;
     return reverse_bits(x);
 }
 // Sobol's second dimension as a 32-bit fraction (the first is the bit reversal of i).
@@ -80,8 +100,16 @@ inline std::uint32_t sobol_y(std::uint32_t i) {
     return r;
 }
 inline float randfloat(std::uint32_t i, std::uint32_t p) {
-    i ^= p; i ^= i >> 17; i ^= i >> 10; i *= 0xb36534e5u; i ^= i >> 12; i ^= i >> 21;
-    i *= 0x93fc4795u; i ^= 0xdf6e307fu; i ^= i >> 17; i *= 1u | p >> 18;
+    i ^= p;
+    i ^= i >> 17;
+    i ^= i >> 10;
+    i *= 0xb36534e5u;
+    i ^= i >> 12;
+    i ^= i >> 21;
+    i *= 0x93fc4795u;
+    i ^= 0xdf6e307fu;
+    i ^= i >> 17;
+    i *= 1u | p >> 18;
     return float(i >> 8) * 0x1p-24f;
 }
 }  // namespace detail
@@ -92,8 +120,10 @@ inline float randfloat(std::uint32_t i, std::uint32_t p) {
 // across either edge of the stratum steps one float back inside.
 inline float in_stratum(std::uint32_t a, float j, std::uint32_t strata) {
     float f = float((double(a) + double(j)) / double(strata));
-    if (double(f) * strata >= double(a) + 1.0) [[unlikely]] f = std::nextafter(f, 0.0f);
-    if (double(f) * strata < double(a)) [[unlikely]] f = std::nextafter(f, 1.0f);  // j ~ 0 rounded below the lower edge
+    if (double(f) * strata >= double(a) + 1.0) [[unlikely]]
+        f = std::nextafter(f, 0.0f);
+    if (double(f) * strata < double(a)) [[unlikely]]
+        f = std::nextafter(f, 1.0f);  // j ~ 0 rounded below the lower edge
     return f;
 }
 
@@ -133,9 +163,14 @@ struct Grid {
 class CmjPattern {
 public:
     CmjPattern(std::uint32_t n, std::uint32_t pattern)
-        : m_(Grid(n).m), k_(Grid(n).k), inv_m_((std::uint64_t(1) << 32) / m_ + ((std::uint64_t(1) << 32) % m_ != 0)),
-          s_(m_ * k_, pattern * 0x51633e2du), x_(m_, pattern * 0x68bc21ebu), y_(k_, pattern * 0x02e5be93u),
-          pjx_(pattern * 0x967a889bu), pjy_(pattern * 0x368cc8b7u) {}
+        : m_(Grid(n).m),
+          k_(Grid(n).k),
+          inv_m_((std::uint64_t(1) << 32) / m_ + ((std::uint64_t(1) << 32) % m_ != 0)),
+          s_(m_ * k_, pattern * 0x51633e2du),
+          x_(m_, pattern * 0x68bc21ebu),
+          y_(k_, pattern * 0x02e5be93u),
+          pjx_(pattern * 0x967a889bu),
+          pjy_(pattern * 0x368cc8b7u) {}
 
     glm::vec2 operator()(std::uint32_t s) const {
         s = s_(s);
@@ -168,7 +203,8 @@ private:
         Permutation(std::uint32_t l, std::uint32_t p) : l(l), w(detail::permute_mask(l)), p(p), p_mod_l(p % l) {}
         std::uint32_t operator()(std::uint32_t i) const {
             i = detail::walk(i, l, w, p);
-            if (i + p < p) [[unlikely]] return (i + p) % l;  // wrapped around 2^32
+            if (i + p < p) [[unlikely]]
+                return (i + p) % l;  // wrapped around 2^32
             const std::uint32_t r = i + p_mod_l;
             return r >= l ? r - l : r;
         }
@@ -181,7 +217,9 @@ private:
     std::uint16_t xt_[table_size], yt_[table_size];  // x_(i), y_(i) once tabulated
 };
 
-inline glm::vec2 cmj_sample(std::uint32_t s, std::uint32_t n, std::uint32_t pattern) { return CmjPattern(n, pattern)(s); }
+inline glm::vec2 cmj_sample(std::uint32_t s, std::uint32_t n, std::uint32_t pattern) {
+    return CmjPattern(n, pattern)(s);
+}
 
 // Point i of the 2-D Sobol' (0,2)-sequence, shuffled and scrambled as Burley
 // 2020 does: the index Owen-scrambled (a different order per seed, so two
@@ -201,7 +239,9 @@ inline glm::vec2 sobol_sample(std::uint32_t i, std::uint32_t seed) {
 class PixelSampler {
 public:
     PixelSampler(SamplerKind kind, std::uint32_t n, std::uint64_t pattern, std::uint32_t draws = 1)
-        : kind_(kind), pattern_(pattern), grid_(kind == SamplerKind::Stratified ? n : 1),
+        : kind_(kind),
+          pattern_(pattern),
+          grid_(kind == SamplerKind::Stratified ? n : 1),
           cmj_(kind == SamplerKind::Cmj ? n : 1, std::uint32_t(pattern)) {
         if (kind == SamplerKind::Cmj) cmj_.tabulate(draws);
         full_ = n == grid_.m * grid_.k;
@@ -257,18 +297,22 @@ struct LightGrid {
     std::uint32_t n, S;  // light samples per shading point, camera samples per pixel
     Grid cells, subs;    // m x k cells, a x b sub-cells
     SamplerKind kind = SamplerKind::Cmj;
-    LightGrid(std::uint32_t n, std::uint32_t S, SamplerKind kind = SamplerKind::Cmj) : n(n), S(S), cells(n), subs(S), kind(kind) {}
+    LightGrid(std::uint32_t n, std::uint32_t S, SamplerKind kind = SamplerKind::Cmj)
+        : n(n), S(S), cells(n), subs(S), kind(kind) {}
 };
 
 // g once per shading point (not per sample).
 inline glm::vec2 light_sample(const LightGrid& g, std::uint32_t j, std::uint32_t s, std::uint64_t key) {
     const std::uint32_t n = g.n, S = g.S, m = g.cells.m, k = g.cells.k, a = g.subs.m, b = g.subs.k;
     const auto p = std::uint32_t(key), q = std::uint32_t(key >> 32);
-    if (g.kind == SamplerKind::Sobol) [[unlikely]] return sobol_sample(s * n + j, p ^ q);
+    if (g.kind == SamplerKind::Sobol) [[unlikely]]
+        return sobol_sample(s * n + j, p ^ q);
     const std::uint64_t h = mix64(key ^ (std::uint64_t(j) << 32 | s) * 0x94d049bb133111ebull);
-    if (g.kind == SamplerKind::Random) [[unlikely]] return detail::uniform2(h);
+    if (g.kind == SamplerKind::Random) [[unlikely]]
+        return detail::uniform2(h);
     const std::uint32_t cell = n == m * k ? j : detail::permute(j, m * k, p * 0x51633e2du);
-    if (g.kind == SamplerKind::Stratified) [[unlikely]] return detail::jittered(cell, m, k, h);
+    if (g.kind == SamplerKind::Stratified) [[unlikely]]
+        return detail::jittered(cell, m, k, h);
     const std::uint32_t sub = S == 1 ? 0 : detail::permute(s, a * b, (q ^ (cell * 0x9e3779b9u)) * 0x68bc21ebu);
     return {in_stratum((cell % m) * a + sub % a, to_unit_float(h), m * a),
             in_stratum((cell / m) * b + sub / a, to_unit_float(h << 24), k * b)};

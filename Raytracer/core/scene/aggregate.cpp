@@ -42,7 +42,8 @@ Aggregate::Aggregate(const std::vector<std::unique_ptr<Object>>& objects, const 
     Aabb all;
     for (const auto& o : objects)
         if (const Aabb b = o->bounds(); b.bounded()) all.expand(b);
-    const float wide = params.mix_fraction * (all.empty() ? 0.0f : glm::max(all.extent().x, glm::max(all.extent().y, all.extent().z)));
+    const float wide =
+        params.mix_fraction * (all.empty() ? 0.0f : glm::max(all.extent().x, glm::max(all.extent().y, all.extent().z)));
     std::vector<Aabb> boxes;
     std::size_t entries = 0;
     for (const auto& o : objects) {
@@ -107,7 +108,8 @@ Aggregate::Aggregate(const std::vector<std::unique_ptr<Object>>& objects, const 
 }
 
 std::size_t Aggregate::structure_bytes() const {
-    return bvh_.memory_bytes() + tree_.size() * sizeof(PackedSphere) + direct_.size() * (sizeof(PackedSphere) + 5 * sizeof(float));
+    return bvh_.memory_bytes() + tree_.size() * sizeof(PackedSphere) +
+           direct_.size() * (sizeof(PackedSphere) + 5 * sizeof(float));
 }
 
 template <class F>
@@ -115,7 +117,8 @@ bool Aggregate::for_each_candidate(const Ray& ray, const float& bound, F&& f) co
     const std::size_t n = direct_.size();
     const glm::vec3 o = ray.origin, d = ray.dir;
     const float oo = glm::dot(o, o);
-    const float *xs = soa_.x.data(), *ys = soa_.y.data(), *zs = soa_.z.data(), *r2 = soa_.r2.data(), *cc = soa_.cc.data();
+    const float *xs = soa_.x.data(), *ys = soa_.y.data(), *zs = soa_.z.data(), *r2 = soa_.r2.data(),
+                *cc = soa_.cc.data();
     std::size_t i = 0;
     for (; i + 16 <= n; i += 16) {
         // The line test of sphere_candidate(), branch-free over a block (the
@@ -182,16 +185,19 @@ bool Aggregate::intersect(const Ray& ray, Hit& hit, RayStats& stats) const {
     const std::uint32_t before = hit.object;
     intersect_direct(ray, hit, stats);
     if (!bvh_.empty()) {
-        bvh_.closest(ray, hit.t, [&](std::uint32_t i, float tmax) {
-            intersect_leaf(i, ray, tmax, hit);
-            return hit.t;
-        }, stats);
+        bvh_.closest(
+            ray, hit.t,
+            [&](std::uint32_t i, float tmax) {
+                intersect_leaf(i, ray, tmax, hit);
+                return hit.t;
+            },
+            stats);
     }
     return hit.object != before;
 }
 
 void Aggregate::intersect_direct4(const Ray* rays, const Rays<4>& r, Hit* hits, unsigned active,
-                              RayStats& stats) const {
+                                  RayStats& stats) const {
     // Few direct spheres (the huge walls of a mix structure): each tested
     // against the four rays at once. Many (no structure): ray by ray, where
     // the blocked line test over the arrays serves better.
@@ -199,7 +205,8 @@ void Aggregate::intersect_direct4(const Ray* rays, const Rays<4>& r, Hit* hits, 
         RT_COUNT(stats, object_tests, lane_count(active) * (direct_.size() + others_.size()));
         for (std::size_t i = 0; i < direct_.size(); ++i) {
             const Float<4> b = Float<4>::from([&](int k) { return tie_bound(hits[k].t); });
-            for (unsigned m = sphere_candidates<4>(direct_[i].center, direct_[i].radius, r, b).bits() & active; m; m &= m - 1) {
+            for (unsigned m = sphere_candidates<4>(direct_[i].center, direct_[i].radius, r, b).bits() & active; m;
+                 m &= m - 1) {
                 const int k = std::countr_zero(m);
                 float t;
                 if (intersect_sphere_exact(direct_[i].center, direct_[i].radius, rays[k], tie_bound(hits[k].t), t))
@@ -216,13 +223,14 @@ void Aggregate::intersect_direct4(const Ray* rays, const Rays<4>& r, Hit* hits, 
 }
 
 unsigned Aggregate::occluded_direct4(const Ray* rays, const Rays<4>& r, const float* tmax, unsigned active,
-                                 RayStats& stats) const {
+                                     RayStats& stats) const {
     unsigned blocked = 0;
     if (direct_.size() <= 16) {
         const Float<4> bound = Float<4>::from([&](int k) { return tmax[k]; });
         std::size_t tested[4] = {direct_.size(), direct_.size(), direct_.size(), direct_.size()};
         for (std::size_t i = 0; i < direct_.size() && (active & ~blocked); ++i) {
-            unsigned m = sphere_candidates<4>(direct_[i].center, direct_[i].radius, r, bound).bits() & active & ~blocked;
+            unsigned m =
+                sphere_candidates<4>(direct_[i].center, direct_[i].radius, r, bound).bits() & active & ~blocked;
             if (m) m &= ~sphere_leaving(direct_[i].center, direct_[i].radius, r, m);
             for (; m; m &= m - 1) {
                 const int k = std::countr_zero(m);
@@ -269,36 +277,39 @@ unsigned Aggregate::intersect4(const Ray* rays, Hit* hits, unsigned active, RayS
     const Rays<4> r(rays, active);
     intersect_direct4(rays, r, hits, active, stats);
     for (int k = 0; k < 4; ++k) tmax[k] = hits[k].t;
-    bvh_.traverse4<false>(r, tmax, active, [&](std::uint32_t i, unsigned lanes) {
-        const PackedSphere& p = tree_[i];
-        unsigned closer = 0;
-        // A sphere's float test for the four lanes at once; the exact test
-        // for the lanes it keeps.
-        if (p.radius >= 0.0f) {
-            const Float<4> b = Float<4>::from([&](int k) { return tie_bound(tmax[k]); });
-            for (unsigned m = lanes & sphere_candidates<4>(p.center, p.radius, r, b).bits(); m; m &= m - 1) {
-                const int k = std::countr_zero(m);
-                float t;
-                if (intersect_sphere_exact(p.center, p.radius, rays[k], tie_bound(tmax[k]), t)) {
-                    consider(hits[k], t, p.object, p.prim);
-                    if (hits[k].t < tmax[k]) {
-                        closer |= 1u << k;
-                        tmax[k] = hits[k].t;
+    bvh_.traverse4<false>(
+        r, tmax, active,
+        [&](std::uint32_t i, unsigned lanes) {
+            const PackedSphere& p = tree_[i];
+            unsigned closer = 0;
+            // A sphere's float test for the four lanes at once; the exact test
+            // for the lanes it keeps.
+            if (p.radius >= 0.0f) {
+                const Float<4> b = Float<4>::from([&](int k) { return tie_bound(tmax[k]); });
+                for (unsigned m = lanes & sphere_candidates<4>(p.center, p.radius, r, b).bits(); m; m &= m - 1) {
+                    const int k = std::countr_zero(m);
+                    float t;
+                    if (intersect_sphere_exact(p.center, p.radius, rays[k], tie_bound(tmax[k]), t)) {
+                        consider(hits[k], t, p.object, p.prim);
+                        if (hits[k].t < tmax[k]) {
+                            closer |= 1u << k;
+                            tmax[k] = hits[k].t;
+                        }
                     }
+                }
+                return closer;
+            }
+            for (; lanes; lanes &= lanes - 1) {
+                const int k = std::countr_zero(lanes);
+                intersect_leaf(i, rays[k], tmax[k], hits[k]);
+                if (hits[k].t < tmax[k]) {
+                    closer |= 1u << k;
+                    tmax[k] = hits[k].t;
                 }
             }
             return closer;
-        }
-        for (; lanes; lanes &= lanes - 1) {
-            const int k = std::countr_zero(lanes);
-            intersect_leaf(i, rays[k], tmax[k], hits[k]);
-            if (hits[k].t < tmax[k]) {
-                closer |= 1u << k;
-                tmax[k] = hits[k].t;
-            }
-        }
-        return closer;
-    }, stats);
+        },
+        stats);
     unsigned found = 0;
     for (int k = 0; k < 4; ++k)
         if ((active >> k) & 1u && hits[k].object != before[k]) found |= 1u << k;
@@ -329,7 +340,8 @@ bool Aggregate::occluded(const Ray& ray, float tmax, RayStats& stats) const {
     if (log_) [[unlikely]]
         log_->push_back({ray, tmax, true});
     if (occluded_direct(ray, tmax, stats)) return true;
-    return bvh_.any(ray, tmax, [&](std::uint32_t i) { return occluded_leaf(i, ray, tmax); }, stats);
+    return bvh_.any(
+        ray, tmax, [&](std::uint32_t i) { return occluded_leaf(i, ray, tmax); }, stats);
 }
 
 unsigned Aggregate::occluded4(const Ray* rays, const float* tmax, unsigned active, RayStats& stats) const {
@@ -351,23 +363,28 @@ unsigned Aggregate::occluded4(const Ray* rays, const float* tmax, unsigned activ
     const unsigned blocked = occluded_direct4(rays, r, tmax, active, stats);
     // The bound is the shadow ray's length: any-hit never lowers it.
     const Float<4> b = Float<4>::from([&](int k) { return bound[k]; });
-    return blocked | bvh_.traverse4<true>(r, bound, active & ~blocked, [&](std::uint32_t i, unsigned lanes) {
-        const PackedSphere& p = tree_[i];
-        unsigned hit = 0;
-        if (p.radius >= 0.0f) {  // the float test for the four lanes at once, the exact one for those it keeps
-            for (unsigned m = lanes & sphere_candidates<4>(p.center, p.radius, r, b).bits(); m; m &= m - 1) {
-                const int k = std::countr_zero(m);
-                float t;
-                if (intersect_sphere_exact(p.center, p.radius, rays[k], bound[k], t)) hit |= 1u << k;
-            }
-            return hit;
-        }
-        for (; lanes; lanes &= lanes - 1) {
-            const int k = std::countr_zero(lanes);
-            if (occluded_leaf(i, rays[k], bound[k])) hit |= 1u << k;
-        }
-        return hit;
-    }, stats);
+    return blocked |
+           bvh_.traverse4<true>(
+               r, bound, active & ~blocked,
+               [&](std::uint32_t i, unsigned lanes) {
+                   const PackedSphere& p = tree_[i];
+                   unsigned hit = 0;
+                   if (p.radius >=
+                       0.0f) {  // the float test for the four lanes at once, the exact one for those it keeps
+                       for (unsigned m = lanes & sphere_candidates<4>(p.center, p.radius, r, b).bits(); m; m &= m - 1) {
+                           const int k = std::countr_zero(m);
+                           float t;
+                           if (intersect_sphere_exact(p.center, p.radius, rays[k], bound[k], t)) hit |= 1u << k;
+                       }
+                       return hit;
+                   }
+                   for (; lanes; lanes &= lanes - 1) {
+                       const int k = std::countr_zero(lanes);
+                       if (occluded_leaf(i, rays[k], bound[k])) hit |= 1u << k;
+                   }
+                   return hit;
+               },
+               stats);
 }
 
 }  // namespace rt

@@ -34,7 +34,8 @@ public:
     // builds the structure params name over them. objects must outlive the
     // aggregate and keep their addresses. progress hears of long builds
     // (see progress.h) and may throw to stop it.
-    Aggregate(const std::vector<std::unique_ptr<Object>>& objects, const StructureParams& params, const ProgressFn& progress = {});
+    Aggregate(const std::vector<std::unique_ptr<Object>>& objects, const StructureParams& params,
+              const ProgressFn& progress = {});
 
     // Closest hit with distance in (0, hit.t): fills hit and returns true.
     // Equal distances go to the lower object index, so every structure and
@@ -82,20 +83,20 @@ private:
     bool occluded_direct(const Ray& ray, float tmax, RayStats& stats) const;
     // The same for four rays (rays4: them by component, math/rays.h).
     void intersect_direct4(const Ray* rays, const Rays<4>& rays4, Hit* hits, unsigned active, RayStats& stats) const;
-    unsigned occluded_direct4(const Ray* rays, const Rays<4>& rays4, const float* tmax, unsigned active, RayStats& stats) const;
+    unsigned occluded_direct4(const Ray* rays, const Rays<4>& rays4, const float* tmax, unsigned active,
+                              RayStats& stats) const;
     // The objects tested directly that are not spheres (planes).
     void intersect_others(const Ray& ray, Hit& hit) const;
     bool occluded_others(const Ray& ray, float tmax, RayStats& stats) const;
     void intersect_leaf(std::uint32_t i, const Ray& ray, float tmax, Hit& hit) const;
     bool occluded_leaf(std::uint32_t i, const Ray& ray, float tmax) const;
 
-
     const std::unique_ptr<Object>* objects_ = nullptr;  // the scene's, by index
-    std::vector<PackedSphere> direct_;  // spheres tested directly, by every ray
-    SphereArrays soa_;                  // the same, as arrays
-    std::vector<std::uint32_t> others_; // non-sphere objects tested directly (planes, ...)
-    Bvh bvh_;                           // over tree_
-    std::vector<PackedSphere> tree_;    // the tree's objects in leaf order
+    std::vector<PackedSphere> direct_;                  // spheres tested directly, by every ray
+    SphereArrays soa_;                                  // the same, as arrays
+    std::vector<std::uint32_t> others_;                 // non-sphere objects tested directly (planes, ...)
+    Bvh bvh_;                                           // over tree_
+    std::vector<PackedSphere> tree_;                    // the tree's objects in leaf order
     double build_ms_ = 0.0;
     mutable std::vector<LoggedRay>* log_ = nullptr;
 };

@@ -23,8 +23,9 @@ Camera::Camera(const CameraSettings& s, int width, int height) : projection_(s.p
         half_h_ = std::tan(0.5f * s.fov * std::numbers::pi_v<float> / 180.0f);
     } else {
         const float dist = glm::length(s.look_at - s.position);
-        const float h = s.view_height > 0.0f ? s.view_height
-                                             : 2.0f * dist * std::tan(0.5f * s.fov * std::numbers::pi_v<float> / 180.0f);
+        const float h = s.view_height > 0.0f
+                            ? s.view_height
+                            : 2.0f * dist * std::tan(0.5f * s.fov * std::numbers::pi_v<float> / 180.0f);
         half_h_ = 0.5f * h;
     }
     half_w_ = half_h_ * aspect;

@@ -13,12 +13,12 @@ enum class Projection : std::uint8_t { Perspective, Orthographic };
 
 struct CameraSettings {
     Projection projection = Projection::Perspective;  // which of the two models generate() uses
-    glm::vec3 position{0.0f, 0.0f, -5.0f};           // eye (perspective) or centre of the view (orthographic)
+    glm::vec3 position{0.0f, 0.0f, -5.0f};            // eye (perspective) or centre of the view (orthographic)
     glm::vec3 look_at{0.0f};                          // point at the centre of the image; != position
-    glm::vec3 up{0.0f, 1.0f, 0.0f};                   // world direction that points up in the image; not parallel to the view
-    float fov = 60.0f;                                // perspective: vertical field of view in degrees, in (0, 180)
-    float view_height = 0.0f;                         // orthographic: height of the view in world units; 0 = the height
-                                                      // the perspective view has at the look-at distance
+    glm::vec3 up{0.0f, 1.0f, 0.0f};  // world direction that points up in the image; not parallel to the view
+    float fov = 60.0f;               // perspective: vertical field of view in degrees, in (0, 180)
+    float view_height = 0.0f;        // orthographic: height of the view in world units; 0 = the height
+                                     // the perspective view has at the look-at distance
 };
 
 // Film coordinates: (x, y) in pixels, x right, y down, (0, 0) the top-left
@@ -33,7 +33,8 @@ public:
     void generate(const Float<N>& x, const Float<N>& y, Vec3<N>& origin, Vec3<N>& dir) const {
         const Float<N> one = 1.0f, two = 2.0f;
         const Float<N> sx = (two * x * Float<N>(inv_w_) - one) * Float<N>(half_w_);  // -half_w .. half_w, left to right
-        const Float<N> sy = (one - two * y * Float<N>(inv_h_)) * Float<N>(half_h_);   //  half_h .. -half_h, top to bottom
+        const Float<N> sy =
+            (one - two * y * Float<N>(inv_h_)) * Float<N>(half_h_);  //  half_h .. -half_h, top to bottom
         const Vec3<N> side = sx * Vec3<N>(right_), lift = sy * Vec3<N>(up_);
         if (projection_ == Projection::Perspective) {
             const Vec3<N> v = Vec3<N>(forward_) + side + lift;

@@ -16,8 +16,9 @@ enum class LightType : std::uint8_t {
 // intensity * color * max(0, cos) / d^2.
 struct PointLight {
     glm::vec3 position{0.0f};
-    float intensity = 100.0f;  // scalar strength, >= 0; 100 lights a white surface 10 units away to 1/pi (about 0.6 on the PNG)
-    glm::vec3 color{1.0f};     // RGB colour, each >= 0
+    float intensity =
+        100.0f;  // scalar strength, >= 0; 100 lights a white surface 10 units away to 1/pi (about 0.6 on the PNG)
+    glm::vec3 color{1.0f};  // RGB colour, each >= 0
 };
 
 class Rect;
@@ -28,10 +29,10 @@ class Sphere;
 // object of the scene, so rays see it and it blocks other lights' shadow rays.
 struct AreaLight {
     LightType type = LightType::Rect;
-    glm::vec3 radiance{1.0f};     // emitted radiance per channel (the file's radiance x color), each >= 0
-    bool two_sided = false;       // Rect: emits from both sides
-    std::uint32_t object = 0;     // its surface in Scene::objects()
-    const Rect* rect = nullptr;   // that object, when type == Rect
+    glm::vec3 radiance{1.0f};        // emitted radiance per channel (the file's radiance x color), each >= 0
+    bool two_sided = false;          // Rect: emits from both sides
+    std::uint32_t object = 0;        // its surface in Scene::objects()
+    const Rect* rect = nullptr;      // that object, when type == Rect
     const Sphere* sphere = nullptr;  // that object, when type == Sphere
 };
 

@@ -14,13 +14,13 @@ enum class MaterialKind : std::uint8_t {
 };
 
 struct Material {
-    std::string name;                          // the name scene files refer to
+    std::string name;  // the name scene files refer to
     MaterialKind kind = MaterialKind::Diffuse;
-    glm::vec3 color{0.8f};                     // albedo (Diffuse) or tint (Reflective), each in [0, 1]
-    float ior = 1.5f;                          // Dielectric: index of refraction of the inside, > 0
-    glm::vec3 absorption{0.0f};                // Dielectric: absorption coefficient inside, per world unit, >= 0
-    int priority = 0;                          // Dielectric: where media overlap, the higher priority owns the
-                                               // overlap (Schmidt and Budge); equal: the medium entered last
+    glm::vec3 color{0.8f};       // albedo (Diffuse) or tint (Reflective), each in [0, 1]
+    float ior = 1.5f;            // Dielectric: index of refraction of the inside, > 0
+    glm::vec3 absorption{0.0f};  // Dielectric: absorption coefficient inside, per world unit, >= 0
+    int priority = 0;            // Dielectric: where media overlap, the higher priority owns the
+                                 // overlap (Schmidt and Budge); equal: the medium entered last
 };
 
 }  // namespace rt

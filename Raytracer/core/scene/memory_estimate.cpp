@@ -27,23 +27,26 @@ MemoryEstimate estimate_memory(const Scene& scene, bool window) {
     MemoryEstimate e;
     e.objects = scene.objects().size();
     for (const RandomSpheres& g : scene.random_spheres) e.objects += std::uint64_t(g.count);
-    const bool tree = scene.render.structure != Structure::None;  // the settings main() passes to prepare() and render()
+    const bool tree =
+        scene.render.structure != Structure::None;  // the settings main() passes to prepare() and render()
     for (const TriangleMesh* m : scene.meshes()) e.triangles += m->triangle_count();
-    e.scene = fixed_bytes + e.objects * (tree ? bytes_per_tree_object : bytes_per_direct_object) + e.triangles * bytes_per_triangle;
+    e.scene = fixed_bytes + e.objects * (tree ? bytes_per_tree_object : bytes_per_direct_object) +
+              e.triangles * bytes_per_triangle;
     e.image = std::uint64_t(scene.render.width) * std::uint64_t(scene.render.height) * (window ? 40 : 32);
     return e;
 }
 
 void check_memory(const MemoryEstimate& need, const MemoryLimit& limit, const std::string& source) {
     if (need.total() <= limit.bytes) return;
-    throw InputError({source}, "this render needs about " + format_bytes(need.total()) + " (" + std::to_string(need.objects) +
-                                   " objects: " + format_bytes(need.scene) + "; image: " + format_bytes(need.image) +
-                                   "), more than this process has left: " + format_bytes(limit.bytes) + " " + limit.source +
-                                   ". Lower --spheres (about " + std::to_string(bytes_per_tree_object) + " bytes a sphere)" +
-                                   (need.triangles > 0 ? ", the meshes' triangles (" + std::to_string(need.triangles) + ", about " +
-                                                             std::to_string(bytes_per_triangle) + " bytes each)"
-                                                       : std::string()) +
-                                   " or --width and --height (32 bytes a pixel)");
+    throw InputError(
+        {source}, "this render needs about " + format_bytes(need.total()) + " (" + std::to_string(need.objects) +
+                      " objects: " + format_bytes(need.scene) + "; image: " + format_bytes(need.image) +
+                      "), more than this process has left: " + format_bytes(limit.bytes) + " " + limit.source +
+                      ". Lower --spheres (about " + std::to_string(bytes_per_tree_object) + " bytes a sphere)" +
+                      (need.triangles > 0 ? ", the meshes' triangles (" + std::to_string(need.triangles) + ", about " +
+                                                std::to_string(bytes_per_triangle) + " bytes each)"
+                                          : std::string()) +
+                      " or --width and --height (32 bytes a pixel)");
 }
 
 void check_mesh_memory(std::uint64_t vertices, std::uint64_t normals, std::uint64_t texcoords, std::uint64_t triangles,
@@ -57,8 +60,9 @@ void check_mesh_memory(std::uint64_t vertices, std::uint64_t normals, std::uint6
     const std::uint64_t need = vertices * 40 + normals * 28 + texcoords * 8 + triangles * 150;
     if (need <= limit.bytes) return;
     throw InputError({path}, "loading this mesh needs about " + format_bytes(need) + " (" + std::to_string(triangles) +
-                                 " triangles, " + std::to_string(vertices) + " vertices), more than this process has left: " +
-                                 format_bytes(limit.bytes) + " " + limit.source + ". Use a smaller mesh (fewer triangles)");
+                                 " triangles, " + std::to_string(vertices) +
+                                 " vertices), more than this process has left: " + format_bytes(limit.bytes) + " " +
+                                 limit.source + ". Use a smaller mesh (fewer triangles)");
 }
 
 }  // namespace rt

@@ -11,10 +11,10 @@
 namespace rt {
 
 struct MemoryEstimate {
-    std::uint64_t objects = 0;  // objects in the scene once generated
+    std::uint64_t objects = 0;    // objects in the scene once generated
     std::uint64_t triangles = 0;  // of the meshes' files, each counted once however many instances place it
-    std::uint64_t scene = 0;    // bytes: objects, structure and build scratch at the build's peak
-    std::uint64_t image = 0;    // bytes: accumulation, image and encoded file
+    std::uint64_t scene = 0;      // bytes: objects, structure and build scratch at the build's peak
+    std::uint64_t image = 0;      // bytes: accumulation, image and encoded file
     std::uint64_t total() const { return scene + image; }
 };
 

@@ -70,7 +70,8 @@ void Scene::add_emitter(std::unique_ptr<Object> object, AreaLight light, const g
 
 void Scene::expand_generators(const ProgressFn& progress) {
     if (expanded_) return;
-    std::vector<std::unique_ptr<Object>> made;  // appended once all are made: a cancelled expansion leaves no part behind
+    std::vector<std::unique_ptr<Object>>
+        made;  // appended once all are made: a cancelled expansion leaves no part behind
     std::size_t generated = 0;
     std::uint64_t total = 0;
     for (const RandomSpheres& g : random_spheres) total += std::uint64_t(g.count);
@@ -85,11 +86,13 @@ void Scene::expand_generators(const ProgressFn& progress) {
             // In double only where hi - lo overflows a float (regions spanning
             // more than 3.4e38): the float formula fixes every shipped scene's spheres.
             const glm::vec3 span = g.hi - g.lo;
-            const glm::vec3 c = std::isfinite(span.x) && std::isfinite(span.y) && std::isfinite(span.z)
-                                    ? g.lo + u * span
-                                    : glm::vec3(glm::dvec3(g.lo) + glm::dvec3(u) * (glm::dvec3(g.hi) - glm::dvec3(g.lo)));
+            const glm::vec3 c =
+                std::isfinite(span.x) && std::isfinite(span.y) && std::isfinite(span.z)
+                    ? g.lo + u * span
+                    : glm::vec3(glm::dvec3(g.lo) + glm::dvec3(u) * (glm::dvec3(g.hi) - glm::dvec3(g.lo)));
             set->centers.push_back(c);
-            if (++generated % (1 << 16) == 0 && progress) progress("generating spheres", double(generated) / double(total));
+            if (++generated % (1 << 16) == 0 && progress)
+                progress("generating spheres", double(generated) / double(total));
         }
         made.push_back(std::move(set));
     }

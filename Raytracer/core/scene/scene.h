@@ -8,18 +8,18 @@
 #include <string>
 #include <vector>
 
-#include "scene/camera.h"
-#include "geometry/hit.h"
-#include "scene/light.h"
-#include "geometry/mesh.h"
-#include "scene/material.h"
-#include "geometry/object.h"
 #include "base/progress.h"
-#include "scene/aggregate.h"
-#include "geometry/rect.h"
-#include "scene/settings.h"
-#include "geometry/sphere.h"
 #include "base/stats.h"
+#include "geometry/hit.h"
+#include "geometry/mesh.h"
+#include "geometry/object.h"
+#include "geometry/rect.h"
+#include "geometry/sphere.h"
+#include "scene/aggregate.h"
+#include "scene/camera.h"
+#include "scene/light.h"
+#include "scene/material.h"
+#include "scene/settings.h"
 
 namespace rt {
 
@@ -40,8 +40,8 @@ struct RandomSpheres {
 class Scene {
 public:
     CameraSettings camera;
-    RenderSettings render;                      // as the file's [render] says; pass it (or a changed copy) to prepare() and render()
-    glm::vec3 background{0.0f};                 // radiance of rays that leave the scene
+    RenderSettings render;       // as the file's [render] says; pass it (or a changed copy) to prepare() and render()
+    glm::vec3 background{0.0f};  // radiance of rays that leave the scene
     std::vector<Material> materials;
     std::vector<PointLight> lights;
     std::vector<AreaLight> area_lights;         // their surfaces are objects (add_light)
@@ -99,7 +99,7 @@ private:
     std::size_t generated_ = 0;  // spheres the generators made
     bool expanded_ = false;      // the generators have been expanded
     bool prepared_ = false;
-    Aggregate aggregate_;        // over objects_, as the last prepare() asked
+    Aggregate aggregate_;  // over objects_, as the last prepare() asked
 };
 
 }  // namespace rt

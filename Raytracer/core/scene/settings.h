@@ -24,7 +24,8 @@ enum class LightStrategy : std::uint8_t {
 
 // How light is carried (integrators/whitted.h, integrators/path.h).
 enum class IntegratorKind : std::uint8_t {
-    Whitted,  // direct light at diffuse surfaces, perfect mirrors and glass split by Fresnel: no noise beyond the lights'
+    Whitted,  // direct light at diffuse surfaces, perfect mirrors and glass split by Fresnel: no noise beyond the
+              // lights'
     Path,     // path tracing: light bounced between diffuse surfaces too (colour bleeding, lit ceilings), with noise
 };
 
@@ -36,32 +37,34 @@ struct StructureParams {
 };
 
 struct RenderParams {
-    int width = 640;                        // image width in pixels
-    int height = 480;                       // image height in pixels
-    int spp = 4;                            // samples per pixel, placed inside the pixel by the sampler
+    int width = 640;                         // image width in pixels
+    int height = 480;                        // image height in pixels
+    int spp = 4;                             // samples per pixel, placed inside the pixel by the sampler
     SamplerKind sampler = SamplerKind::Cmj;  // how the film and light samples are placed (sampler.h)
-    float noise = 0.0f;                     // adaptive sampling (adaptive.h): a pixel stops once its estimated relative
-                                            // error is below this; 0 = every pixel takes spp samples; needs a progressive sampler
-    float noise_floor = 5.1e-6f;            // adaptive: the radiance of one 8-bit output step (the loader sets it from
-                                            // white and gamma; this is white 1, gamma 2.2)
+    float noise = 0.0f;           // adaptive sampling (adaptive.h): a pixel stops once its estimated relative
+                                  // error is below this; 0 = every pixel takes spp samples; needs a progressive sampler
+    float noise_floor = 5.1e-6f;  // adaptive: the radiance of one 8-bit output step (the loader sets it from
+                                  // white and gamma; this is white 1, gamma 2.2)
     IntegratorKind integrator = IntegratorKind::Whitted;  // Whitted (the default) or path tracing
-    int max_depth = 3;                      // Whitted: most mirror and glass bounces after the camera ray; deeper paths add black
-    int max_bounces = 64;                   // path: most bounce rays after the camera ray, a safety bound (roulette ends paths first)
-    int roulette_from = 3;                  // path: Russian roulette from this bounce on (0: from the first hit)
-    float clamp = 0.0f;                     // path: the largest radiance (its largest channel) one contribution after the
-                                            // first bounce may add; brighter ones are scaled down to it (biased: darker
-                                            // caustics, fewer bright specks); 0 = off
-    int light_samples = 1;                  // shadow samples per area light per shading point; 1 by the accuracy frontier
-                                            // (README: at equal time, more camera samples beat more light samples)
-    LightStrategy light_strategy = LightStrategy::SolidAngle;  // how area lights are sampled; solid angle by measurement
-    float min_weight = 1.0f / 65536.0f;     // glass, mirrors: a branch carrying less than this share of its pixel is not traced
-    bool transmissive_shadows = false;      // shadow rays pass glass, attenuated by Fresnel and absorption, unbent
-    std::uint64_t seed = 0;                 // every random number derives from (seed, pixel, sample)
-    int threads = 0;                        // worker threads; 0 = all hardware threads
-    int tile = 32;                          // tile edge in pixels
-    bool flush_denormals = true;            // x86: flush-to-zero and denormals-are-zero in the render threads
-                                            // (no image bit changes on the shipped scenes: a test; some CPUs take
-                                            // microcode assists on denormals)
+    int max_depth = 3;      // Whitted: most mirror and glass bounces after the camera ray; deeper paths add black
+    int max_bounces = 64;   // path: most bounce rays after the camera ray, a safety bound (roulette ends paths first)
+    int roulette_from = 3;  // path: Russian roulette from this bounce on (0: from the first hit)
+    float clamp = 0.0f;     // path: the largest radiance (its largest channel) one contribution after the
+                            // first bounce may add; brighter ones are scaled down to it (biased: darker
+                            // caustics, fewer bright specks); 0 = off
+    int light_samples = 1;  // shadow samples per area light per shading point; 1 by the accuracy frontier
+                            // (README: at equal time, more camera samples beat more light samples)
+    LightStrategy light_strategy =
+        LightStrategy::SolidAngle;  // how area lights are sampled; solid angle by measurement
+    float min_weight =
+        1.0f / 65536.0f;  // glass, mirrors: a branch carrying less than this share of its pixel is not traced
+    bool transmissive_shadows = false;  // shadow rays pass glass, attenuated by Fresnel and absorption, unbent
+    std::uint64_t seed = 0;             // every random number derives from (seed, pixel, sample)
+    int threads = 0;                    // worker threads; 0 = all hardware threads
+    int tile = 32;                      // tile edge in pixels
+    bool flush_denormals = true;        // x86: flush-to-zero and denormals-are-zero in the render threads
+                                        // (no image bit changes on the shipped scenes: a test; some CPUs take
+                                        // microcode assists on denormals)
 };
 
 struct RenderSettings : RenderParams, StructureParams {
