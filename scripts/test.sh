@@ -3,7 +3,8 @@
 # runs every test through ctest: the Release suite (199 tests, 74 s of ctest
 # on the AMD EPYC family 25 model 1, 2 cores, the benchmark smoke test 50 s
 # of it; building first takes a few minutes).
-#   scripts/test.sh --ci   also runs, each in its own build folder: the suite
+#   scripts/test.sh --ci   also runs clang-format's and clang-tidy's checks
+#                          (scripts/tidy.sh) and, each in its own build folder: the suite
 #                          built Debug (RT_DCHECK on), built with RT_STATS=OFF
 #                          for this CPU (RT_NATIVE=ON, -march=native),
 #                          and under AddressSanitizer + UndefinedBehaviorSanitizer;
@@ -13,7 +14,7 @@
 #                          CI runs this form (.ci/run): 15 minutes on that AMD
 #                          EPYC, in a fresh clone (December 18, 2026).
 set -euo pipefail
-usage="Usage: scripts/test.sh [--ci]  the Release suite; --ci adds the Debug, RT_STATS=OFF, ASan+UBSan, TSan and fuzz jobs"
+usage="Usage: scripts/test.sh [--ci]  the Release suite; --ci adds the static checks and the Debug, RT_STATS=OFF, ASan+UBSan, TSan and fuzz jobs"
 case "${1:-}" in
   ""|--ci) ;;
   -h|--help) echo "$usage"; exit 0 ;;
@@ -23,7 +24,7 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 ci=0
 [ "${1:-}" = "--ci" ] && ci=1
 extra=()
-[ "$ci" = 1 ] && extra=(clang libclang-rt-dev libembree-dev)  # Embree stays optional; CI builds and smoke-tests bench/rtpeer with it
+[ "$ci" = 1 ] && extra=(clang libclang-rt-dev libembree-dev clang-format clang-tidy)  # Embree stays optional; CI builds and smoke-tests bench/rtpeer with it
 "$root/scripts/setup.sh" xvfb xauth xdotool python3 python3-matplotlib desktop-file-utils xdg-utils shared-mime-info "${extra[@]}"
 ctest --test-dir "$root/build" --output-on-failure --parallel 2
 [ "$ci" = 1 ] || exit 0
@@ -53,6 +54,7 @@ suite() {
   RT_TEST_FEWER_RAYS=1 ctest --test-dir "$root/build-$preset" --output-on-failure --parallel 2 -LE heavy "${ctest_extra[@]}"
 }
 ctest_extra=()
+job "static checks" bash "$root/scripts/tidy.sh"
 job "Debug suite" suite debug
 # One build for two checks (a build of each cost CI two and a half minutes on
 # the AMD EPYC): the counters compiled out (RT_STATS=OFF), and this CPU's

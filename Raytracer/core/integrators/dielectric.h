@@ -80,7 +80,7 @@ struct Media {
     void leave(std::uint32_t material) {  // the latest entry of material; none: nothing
         for (int i = count - 1; i >= 0; --i)
             if (entries[std::size_t(i)].material == material) {
-                for (int j = i; j + 1 < count; ++j) entries[std::size_t(j)] = entries[std::size_t(j + 1)];
+                for (int j = i; j + 1 < count; ++j) entries[std::size_t(j)] = entries[std::size_t(j) + 1];
                 --count;
                 return;
             }

@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Static checks of the core (CI): clang-format's layout on every C++ file,
+# then clang-tidy's small set (.clang-tidy: likely bugs, needless copies) on
+# each of Raytracer/core's sources, with build/compile_commands.json. Any
+# finding fails. Needs clang-format and clang-tidy (scripts/test.sh --ci
+# installs them) and a configured build/ (scripts/setup.sh).
+set -euo pipefail
+usage="Usage: scripts/tidy.sh  clang-format and clang-tidy checks of the C++ sources (no arguments)"
+case "${1:-}" in
+  "") ;;
+  -h|--help) echo "$usage"; exit 0 ;;
+  *) echo "tidy.sh: unknown argument $1" >&2; echo "$usage" >&2; exit 2 ;;
+esac
+root=$(cd "$(dirname "$0")/.." && pwd)
+cd "$root"
+git ls-files '*.cpp' '*.h' | xargs clang-format --dry-run --Werror
+echo "tidy: clang-format: every file as .clang-format lays it out"
+[ -f build/compile_commands.json ] || { echo "tidy.sh: build/compile_commands.json is missing: run scripts/setup.sh" >&2; exit 2; }
+# Two at a time, as many as the machine has cores.
+git ls-files 'Raytracer/core/*.cpp' | xargs -P "$(nproc)" -n 1 clang-tidy -p build --quiet 2>/dev/null
+echo "tidy: clang-tidy: no finding in Raytracer/core"
