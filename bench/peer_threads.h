@@ -3,8 +3,8 @@
 // float mode Embree asks for, and a loop split over threads.
 #include <chrono>
 #include <cstddef>
-#include <thread>
-#include <vector>
+
+#include "base/parallel.h"
 
 #include <pmmintrin.h>
 #include <xmmintrin.h>
@@ -17,20 +17,17 @@ inline void set_ftz() {
     _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
 }
 
-// Runs f(i) for i in [0, n) on `threads` threads (contiguous ranges, each
-// thread with set_ftz()); returns seconds.
+// Runs f(i) for i in [0, n) on `threads` workers (contiguous ranges, each
+// with set_ftz(); base/parallel.h); returns seconds.
 template <class F>
 double parallel(std::size_t n, int threads, F f) {
     const auto t0 = std::chrono::steady_clock::now();
-    std::vector<std::thread> pool;
-    for (int k = 0; k < threads; ++k)
-        pool.emplace_back([&, k] {
-            set_ftz();
-            const std::size_t a = n * std::size_t(k) / std::size_t(threads),
-                              b = n * std::size_t(k + 1) / std::size_t(threads);
-            for (std::size_t i = a; i < b; ++i) f(i);
-        });
-    for (auto& t : pool) t.join();
+    parallel_parts(n, threads, [&](std::size_t a, std::size_t b) {
+        const unsigned saved = _mm_getcsr();  // part 0 runs on the caller, whose mode stays its own
+        set_ftz();
+        for (std::size_t i = a; i < b; ++i) f(i);
+        _mm_setcsr(saved);
+    });
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 

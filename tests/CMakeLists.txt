@@ -3,6 +3,7 @@ include(GoogleTest)
 # The folders mirror Raytracer/core and Raytracer/app.
 add_executable(rt_tests
   test_layers.cpp
+  base/test_parallel.cpp
   geometry/test_shapes.cpp
   geometry/test_mesh.cpp
   bvh/test_bvh.cpp

@@ -15,6 +15,7 @@
 #endif
 
 #include "base/error.h"
+#include "base/parallel.h"
 #include "io/atomic_file.h"
 #include "io/scene_loader.h"
 #include "options.h"
@@ -120,7 +121,7 @@ const char* instruction_set() {
 // (bench/sweep.py and bench/scale.py read it).
 void print_stats(const rt::Scene& scene, const rt::RenderSettings& rs, const rt::RayStats& s, double seconds,
                  double load_ms, double build_ms, const std::vector<std::uint32_t>& samples = {}) {
-    const int threads = rs.threads > 0 ? rs.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+    const int threads = rt::worker_count(rs.threads);
     std::printf("scene          %s: %zu objects (%zu random spheres), %zu point lights, %zu area lights\n",
                 scene.name.c_str(), scene.aggregate().primitive_count(), scene.generated_count(), scene.lights.size(),
                 scene.area_lights.size());
@@ -363,12 +364,12 @@ int run(int argc, char** argv) {
         scene, rs, [&](const rt::Tile&) { progress.tile_done(); }, &rt::app::cancel_flag());
     progress.finish();
     if (result.cancelled) throw rt::Cancelled();
-    rt::write_image(output, result.image, {rs.white, rs.gamma}, &rt::app::cancel_flag());
+    rt::write_image(output, result.image, {rs.white, rs.gamma}, &rt::app::cancel_flag(), rs.threads);
     std::error_code ec;
     std::cout << "wrote " << std::filesystem::absolute(output, ec).string() << '\n';
     if (!o.samples_map.empty()) {
         rt::write_image(o.samples_map, rt::samples_heat_map(result.samples, rs.width, rs.height, rs.spp), {1.0f, 1.0f},
-                        &rt::app::cancel_flag());
+                        &rt::app::cancel_flag(), rs.threads);
         std::cout << "wrote " << std::filesystem::absolute(o.samples_map, ec).string() << " (samples per pixel, 1 to "
                   << rs.spp << " on a log scale)\n";
     }

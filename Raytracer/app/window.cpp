@@ -492,7 +492,7 @@ bool Preview::save(const std::string& path) {
                     ? ", " + std::to_string(done + pass_samples_) + " in the tiles of the pass in progress"
                     : "");
     try {
-        write_image(path, copy, {full_.white, full_.gamma});
+        write_image(path, copy, {full_.white, full_.gamma}, nullptr, full_.threads);
         std::error_code ec;
         const std::string where = fs::absolute(path, ec).string();
         std::cout << "saved " << where << " (" << what << "); P prints this view's [camera]" << std::endl;

@@ -1,6 +1,7 @@
 #include "bvh/bvh.h"
 
 #include "base/check.h"
+#include "base/parallel.h"
 
 #include <algorithm>
 #include <atomic>
@@ -304,7 +305,7 @@ Bvh::Bvh(std::span<const Aabb> boxes, const BvhConfig& config, const ProgressFn&
     // One spare entry: the last ref's vector load reads 4 bytes past it.
     std::vector<Ref> refs(std::size_t(n) + 1);
     for (std::uint32_t i = 0; i < n; ++i) refs[i] = {boxes[i].centroid(), i};
-    const int threads = config.threads > 0 ? config.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+    const int threads = worker_count(config.threads);
 
     std::atomic<std::uint64_t> placed = 0;  // primitives in finished leaves
     std::uint64_t reported = 0;
@@ -402,11 +403,7 @@ Bvh::Bvh(std::span<const Aabb> boxes, const BvhConfig& config, const ProgressFn&
                 stop = true;
             }
         };
-        {
-            std::vector<std::jthread> pool;
-            for (int t = 1; t < threads; ++t) pool.emplace_back(worker, false);
-            worker(true);
-        }
+        run_workers(threads, [&](int k) { worker(k == 0); });
         if (failure) std::rethrow_exception(failure);
         // Each part's root goes where its task was; the rest after the
         // nodes so far, local node j (j >= 1) at base + j - 1. Each part is

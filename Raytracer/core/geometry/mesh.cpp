@@ -4,11 +4,11 @@
 #include <cfloat>
 #include <cmath>
 #include <numbers>
-#include <thread>
 
 #include <glm/geometric.hpp>
 #include <glm/matrix.hpp>
 
+#include "base/parallel.h"
 #include "geometry/triangle.h"
 #include "math/offset.h"
 
@@ -18,17 +18,11 @@ namespace {
 
 glm::dvec3 dvec(const glm::vec3& v) { return glm::dvec3(v); }
 
-// f(begin, end) over [0, n) in contiguous parts, one per thread (threads 0:
-// all hardware threads), side by side; small n on this thread alone.
+// f(begin, end) over [0, n) in contiguous parts, one per worker of the
+// threads setting (base/parallel.h); small n on this thread alone.
 template <class F>
 void in_parts(std::size_t n, int threads, F&& f) {
-    const std::size_t parts = n < (std::size_t(1) << 14) ? 1
-                              : threads > 0              ? std::size_t(threads)
-                                            : std::max<std::size_t>(1, std::thread::hardware_concurrency());
-    std::vector<std::jthread> pool;
-    for (std::size_t k = 1; k < parts; ++k)
-        pool.emplace_back([&f, n, parts, k] { f(n * k / parts, n * (k + 1) / parts); });
-    f(0, n / parts);
+    parallel_parts(n, n < (std::size_t(1) << 14) ? 1 : worker_count(threads), f);
 }
 
 }  // namespace

@@ -9,12 +9,12 @@
 #include <filesystem>
 #include <fstream>
 
-#include <thread>
 #include <vector>
 
 #include <zlib.h>
 
 #include "base/error.h"
+#include "base/parallel.h"
 #include "io/atomic_file.h"
 #include "io/input_file.h"
 
@@ -50,13 +50,13 @@ void put_chunk(std::vector<unsigned char>& out, const char* type, const unsigned
     put32(out, std::uint32_t(crc32(crc32(0L, Z_NULL, 0), &out[at], uInt(n + 4))));
 }
 
-void write_png(AtomicFile& file, const std::string& target, const Image& img, const ToneMap& tm) {
+void write_png(AtomicFile& file, const std::string& target, const Image& img, const ToneMap& tm, int threads) {
     const std::size_t stride = std::size_t(img.width) * 3 + 1;  // filter byte, then RGB
     // The image must fit a PNG chunk (2^31 - 1 bytes); ours are at most 16384 x 16384.
     if (std::size_t(img.height) * stride > (std::size_t(1) << 31) - (std::size_t(1) << 24))
         throw InputError({target}, "image too large for one PNG chunk");
     std::vector<unsigned char> raw(std::size_t(img.height) * stride);
-    const int parts = std::clamp(int(std::thread::hardware_concurrency()), 1, std::max(1, img.height / 64));
+    const int parts = std::clamp(worker_count(threads), 1, std::max(1, img.height / 64));
     const auto np = std::size_t(parts);
     std::vector<std::vector<unsigned char>> packed(np);
     std::vector<uLong> adler(np);
@@ -92,10 +92,7 @@ void write_png(AtomicFile& file, const std::string& target, const Image& img, co
         out.resize(out.size() - z.avail_out);
         deflateEnd(&z);
     };
-    std::vector<std::thread> pool;
-    for (int k = 1; k < parts; ++k) pool.emplace_back(part, k);
-    part(0);
-    for (std::thread& t : pool) t.join();
+    run_workers(parts, part);
     for (int f : failed)
         if (f) throw InputError({target}, "cannot encode the PNG image");
 
@@ -143,13 +140,14 @@ bool supported_image_extension(const std::string& path) {
     return e == ".png" || e == ".pfm";
 }
 
-void write_image(const std::string& path, const Image& image, const ToneMap& tm, const std::atomic<bool>* cancel) {
+void write_image(const std::string& path, const Image& image, const ToneMap& tm, const std::atomic<bool>* cancel,
+                 int threads) {
     const std::string e = extension(path);
     if (!supported_image_extension(path))
         throw InputError({path}, "unknown image extension '" + e + "'; allowed: .png, .pfm");
     AtomicFile file(path, cancel);
     if (e == ".png")
-        write_png(file, path, image, tm);
+        write_png(file, path, image, tm, threads);
     else
         write_pfm(file, image);
     file.commit();

@@ -13,9 +13,10 @@ namespace rt {
 // Writes by extension: .png (tone-mapped 8-bit RGB) or .pfm (linear 32-bit
 // float RGB, bottom row first as the format requires). Throws InputError
 // naming the path and the reason for an unknown extension or a failed write,
-// and Cancelled when cancel is raised before the file is complete.
+// and Cancelled when cancel is raised before the file is complete. threads:
+// the PNG encoder's workers, as --threads (base/parallel.h).
 void write_image(const std::string& path, const Image& image, const ToneMap& tm,
-                 const std::atomic<bool>* cancel = nullptr);
+                 const std::atomic<bool>* cancel = nullptr, int threads = 0);
 
 // Reads a PFM written by write_image (3 channels, little-endian), polling
 // cancel (Cancelled). Throws InputError, before allocating, for a header

@@ -4,12 +4,12 @@
 #include <chrono>
 #include <cmath>
 #include <numbers>
-#include <thread>
 #include <vector>
 
 #include <glm/geometric.hpp>
 
 #include "base/check.h"
+#include "base/parallel.h"
 #include "base/platform.h"
 #include "integrators/integrator.h"
 #include "render/adaptive.h"
@@ -149,8 +149,7 @@ RenderResult render_samples(const Scene& scene, const RenderParams& rs, int firs
     const int tile = std::max(1, rs.tile);
     const int tiles_x = (rs.width + tile - 1) / tile, tiles_y = (rs.height + tile - 1) / tile;
     const int tile_count = tiles_x * tiles_y;
-    int threads = rs.threads > 0 ? rs.threads : int(std::max(1u, std::thread::hardware_concurrency()));
-    threads = std::min(threads, tile_count);
+    const int threads = std::min(worker_count(rs.threads), tile_count);
 
     std::atomic<int> next{0};
     std::atomic<bool> stopped{false};
@@ -173,10 +172,7 @@ RenderResult render_samples(const Scene& scene, const RenderParams& rs, int firs
             if (on_tile) on_tile(r);
         }
     };
-    std::vector<std::thread> pool;
-    for (int i = 1; i < threads; ++i) pool.emplace_back(worker, i);
-    worker(0);
-    for (std::thread& th : pool) th.join();
+    run_workers(threads, worker);
 
     for (const Counters& c : per_thread) result.stats += c.s;
     result.cancelled = stopped;
