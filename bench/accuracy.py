@@ -20,7 +20,7 @@ are printed. Samples per pixel run 1 to 256 in powers of two (to 1024 for cmj
 and sobol), light samples 1, 4 and 16, and adaptive sampling (--noise) with
 Sobol' up to 1024 spp at five thresholds, with spp x light samples at most
 --budget (default 4096: the costliest corner, 1024 spp at 16 light samples,
-is left out; the README says what the sweep costs).
+is left out; docs/benchmarks.md says what the sweep costs).
 
 The integrator is a dimension too (--integrators, default whitted,path):
 path tracing runs with cmj and sobol, 1 and 4 light samples, both strategies,

@@ -54,7 +54,7 @@ done
 for s in scripts/setup.sh scripts/test.sh scripts/tsan.sh scripts/fuzz.sh bench/sweep.sh bench/scale.sh bench/accuracy.sh bench/stability.sh bench/meshes.sh bench/integrators.sh; do
   ! bash "$root/$s" --no-such-option > /dev/null 2>&1 || { echo "$s took an unknown option"; exit 1; }
 done
-# The README shows every script as a command: each one is executable.
+# bench/README.md shows every script as a command: each one is executable.
 for s in "$root"/scripts/*.sh "$root"/bench/*.sh "$root"/tests/*.sh "$root"/.ci/run; do
   [ -x "$s" ] || { echo "${s#"$root"/} is not executable (chmod +x)"; exit 1; }
 done

@@ -300,13 +300,16 @@ TEST(App, MemoryLimitIsCheckedBeforeAllocating) {
 }
 #endif
 
-// Every example command in the README renders an image with no band of pure
+// Every example command in the README and docs/ renders an image with no band of pure
 // black rows (run smaller: 192 x 108 or 100 x 100, 1 sample per pixel). Before:
 // the orthographic example of the default scene was black over its bottom 49
 // rows of 540, where the rays started below the floor.
 TEST(App, ReadmeExamplesHaveNoBlackRows) {
     const fs::path d = temp_dir();
-    std::ifstream in(test::source_path("README.md"));
+    std::string text;
+    for (const char* doc : {"README.md", "docs/rendering.md", "docs/benchmarks.md", "docs/accuracy.md"})
+        text += test::read_text(test::source_path(doc)) + "\n";
+    std::istringstream in(text);
     int examples = 0;
     for (std::string line; std::getline(in, line);) {
         const std::string prefix = "    build/raytracer ";

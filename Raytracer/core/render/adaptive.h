@@ -23,7 +23,7 @@
 namespace rt {
 
 // Pixels decide from this many samples on. Measured (bench/accuracy.py,
-// README): from 16 on, pixels whose first samples all missed a small bright
+// docs/benchmarks.md): from 16 on, pixels whose first samples all missed a small bright
 // feature stopped with a large error, and the image's RMSE stopped falling
 // (cornell: 0.0060 at a mean of 538 samples, where 64 gives 0.0008 at 597).
 constexpr int adaptive_min_samples = 64;

@@ -30,7 +30,7 @@ enum class IntegratorKind : std::uint8_t {
 };
 
 struct StructureParams {
-    Structure structure = Structure::Mix;  // acceleration structure for all rays (mix: fastest, see README)
+    Structure structure = Structure::Mix;  // acceleration structure for all rays (mix: fastest, docs/benchmarks.md)
     BvhConfig bvh;                         // builder and leaf size of the BVH (bvh and mix modes)
     float mix_fraction = 0.25f;            // mix: objects wider than this fraction of the extent of all
                                            // bounded objects stay out of the tree and are tested directly
@@ -53,7 +53,7 @@ struct RenderParams {
                             // first bounce may add; brighter ones are scaled down to it (biased: darker
                             // caustics, fewer bright specks); 0 = off
     int light_samples = 1;  // shadow samples per area light per shading point; 1 by the accuracy frontier
-                            // (README: at equal time, more camera samples beat more light samples)
+                            // (docs/benchmarks.md: at equal time, more camera samples beat more light samples)
     LightStrategy light_strategy =
         LightStrategy::SolidAngle;  // how area lights are sampled; solid angle by measurement
     float min_weight =
