@@ -20,6 +20,7 @@ add_library(rtcore STATIC
   core/integrators/whitted.cpp
   core/render/adaptive.cpp
   core/render/image.cpp
+  core/render/progressive.cpp
   core/render/render.cpp
   core/io/atomic_file.cpp
   core/io/image_file.cpp

@@ -16,6 +16,7 @@ add_executable(rt_tests
   integrators/test_path.cpp
   render/test_render.cpp
   render/test_adaptive.cpp
+  render/test_progressive.cpp
   io/test_loader.cpp
   io/test_image_files.cpp
   io/test_fuzz_regressions.cpp

@@ -20,6 +20,7 @@
 #include "io/scene_loader.h"
 #include "options.h"
 #include "render/adaptive.h"
+#include "render/progressive.h"
 #include "render/render.h"
 #include "scene/memory_estimate.h"
 #include "scene_text.h"
@@ -356,9 +357,7 @@ int run(int argc, char** argv) {
     }
     const int tile = std::max(1, rs.tile);
     // Adaptive passes: the progress counts every pass's tiles as if no pixel stopped (an upper bound).
-    int passes = 1;
-    if (rs.noise > 0.0f)
-        for (int done = 0, n = 0; done < rs.spp; done = rt::adaptive_next(done, rs.spp)) passes = ++n;
+    const int passes = rt::ProgressiveRender::pass_count(rs, rt::Schedule::Whole);
     Progress progress(((rs.width + tile - 1) / tile) * ((rs.height + tile - 1) / tile) * passes);
     const rt::RenderResult result = rt::render(
         scene, rs, [&](const rt::Tile&) { progress.tile_done(); }, &rt::app::cancel_flag());

@@ -25,6 +25,7 @@
 #include "io/image_file.h"
 #include "io/scene_loader.h"
 #include "render/adaptive.h"
+#include "render/progressive.h"
 #include "render/render.h"
 #include "scene/memory_estimate.h"
 #include "scene_text.h"
@@ -236,11 +237,7 @@ void Preview::worker(bool coarse, int step, bool resume) {
     rs.height = std::max(1, full_.height / step);
     const int tile = std::max(1, rs.tile);
     pass_tiles_ = ((rs.width + tile - 1) / tile) * ((rs.height + tile - 1) / tile);
-    Image sums = resume ? kept_sums_ : Image(rs.width, rs.height), image(rs.width, rs.height);
-    // Adaptive sampling (not in coarse passes): the passes of render(), with their half-buffers and mask.
-    const bool adaptive = !coarse && full_.noise > 0.0f;
-    AdaptiveState state(adaptive ? rs.width : 0, adaptive ? rs.height : 0);
-    const PassState pass = adaptive ? PassState{&state.odd, &state.active} : PassState{};
+    Image image(rs.width, rs.height);
     const ToneMap tm{full_.white, full_.gamma};
     auto scaled = [&](const Tile& t) {
         return Tile{t.x0 * step, t.y0 * step, std::min(full_.width, t.x1 * step), std::min(full_.height, t.y1 * step)};
@@ -265,36 +262,35 @@ void Preview::worker(bool coarse, int step, bool resume) {
         ++pass_tiles_done_;
     };
     // Passes of 1, 1, 2, 4, ... samples: the whole image at 1 spp first.
-    if (coarse) rs.spp = 1;
+    // Adaptive sampling (not in coarse passes) takes render()'s passes.
+    if (coarse) {
+        rs.spp = 1;
+        rs.noise = 0.0f;
+    }
     const int spp = rs.spp;
+    const int from = resume ? kept_samples_ : 0;
+    ProgressiveRender passes(rs, Schedule::Doubling, from, resume ? kept_sums_ : Image{});
     RayStats total;
     double seconds = 0;
-    int first = resume ? kept_samples_ : 0;
     if (resume)
-        std::printf("continuing from %d spp to %d spp (%s sampler: the samples done stay)\n", first, spp,
+        std::printf("continuing from %d spp to %d spp (%s sampler: the samples done stay)\n", from, spp,
                     name(rs.sampler));
-    while (first < spp) {
-        const int last = adaptive ? adaptive_next(first, spp) : std::min(spp, std::max(first + 1, 2 * first));
-        pass_samples_ = last - first;
+    while (!passes.done()) {
+        const int first = passes.samples_done();
+        pass_samples_ = passes.next_last() - first;
         pass_tiles_done_ = 0;
-        const RenderResult r = render_samples(scene_, rs, first, last, adaptive ? state.sums : sums, &image, finished,
-                                              &cancel_, started, pass);
+        const RenderResult r = passes.next_pass(scene_, image, finished, &cancel_, started);
         if (r.cancelled) return;
-        if (adaptive) {
-            adaptive_update(state, last, rs.noise, rs.noise_floor);
-            converged_ = 1.0 - double(state.active_count) / double(std::max<std::size_t>(1, state.active.size()));
-        }
+        if (passes.adaptive()) converged_ = passes.converged();
         total += r.stats;
         seconds += r.seconds;
         mrays_ = seconds > 0 ? double(total.rays()) / seconds / 1e6 : 0.0;
         if (first == 0) first_pass_seconds_ = std::chrono::duration<double>(Clock::now() - started_).count();
-        samples_done_ = last;
-        if (!coarse && !adaptive) {
-            kept_sums_ = sums;
-            kept_samples_ = last;
+        samples_done_ = passes.samples_done();
+        if (!coarse && !passes.adaptive()) {
+            kept_sums_ = passes.sums();
+            kept_samples_ = passes.samples_done();
         }
-        first = last;
-        if (adaptive && state.active_count == 0) break;
     }
     finished_seconds_ = std::chrono::duration<double>(Clock::now() - started_).count();
     if (!coarse) {

@@ -12,7 +12,7 @@
 #include "base/parallel.h"
 #include "base/platform.h"
 #include "integrators/integrator.h"
-#include "render/adaptive.h"
+#include "render/progressive.h"
 #include "sampling/sampler.h"
 
 namespace rt {
@@ -182,30 +182,19 @@ RenderResult render_samples(const Scene& scene, const RenderParams& rs, int firs
 
 RenderResult render(const Scene& scene, const RenderParams& params, const TileCallback& on_tile,
                     const std::atomic<bool>* cancel) {
-    if (params.noise > 0.0f) {
-        RT_CHECK(progressive(params.sampler));  // the loader and the options refuse the others
-        AdaptiveState state(params.width, params.height);
-        RenderResult result;
-        result.image = Image(params.width, params.height);
-        for (int first = 0; first < params.spp && state.active_count > 0;) {
-            const int last = adaptive_next(first, params.spp);
-            const RenderResult r = render_samples(scene, params, first, last, state.sums, &result.image, on_tile,
-                                                  cancel, {}, PassState{&state.odd, &state.active});
-            result.stats += r.stats;
-            result.seconds += r.seconds;
-            if (r.cancelled) {
-                result.cancelled = true;
-                break;
-            }
-            adaptive_update(state, last, params.noise, params.noise_floor);
-            first = last;
+    ProgressiveRender passes(params, Schedule::Whole);
+    RenderResult result;
+    result.image = Image(params.width, params.height);
+    while (!passes.done()) {
+        const RenderResult r = passes.next_pass(scene, result.image, on_tile, cancel);
+        result.stats += r.stats;
+        result.seconds += r.seconds;
+        if (r.cancelled) {
+            result.cancelled = true;
+            break;
         }
-        result.samples = std::move(state.samples);
-        return result;
     }
-    Image sums(params.width, params.height), image(params.width, params.height);
-    RenderResult result = render_samples(scene, params, 0, params.spp, sums, &image, on_tile, cancel);
-    result.image = std::move(image);
+    if (passes.adaptive()) result.samples = passes.take_samples();
     return result;
 }
 

@@ -1,0 +1,76 @@
+// The passes of a render (render/progressive.h): the schedules, that any
+// schedule ends in render()'s image bit for bit, and that a pass cancelled
+// before it starts is not counted.
+#include <atomic>
+#include <cstring>
+
+#include <gtest/gtest.h>
+
+#include "helpers.h"
+#include "io/names.h"
+#include "render/progressive.h"
+
+using namespace rt;
+
+namespace {
+
+bool same_bits(const Image& a, const Image& b) {
+    return a.width == b.width && a.height == b.height &&
+           std::memcmp(a.pixels.data(), b.pixels.data(), a.pixels.size() * sizeof(glm::vec3)) == 0;
+}
+
+}  // namespace
+
+TEST(Progressive, SchedulesCountTheirPasses) {
+    RenderParams p;
+    p.spp = 8;
+    EXPECT_EQ(ProgressiveRender::pass_count(p, Schedule::Whole), 1);
+    EXPECT_EQ(ProgressiveRender::pass_count(p, Schedule::Doubling), 4);  // 1, 1, 2, 4
+    p.spp = 9;
+    EXPECT_EQ(ProgressiveRender::pass_count(p, Schedule::Doubling), 5);  // 1, 1, 2, 4, 1
+    p.spp = 256;
+    p.sampler = SamplerKind::Sobol;
+    p.noise = 0.01f;
+    int adaptive = 0;
+    for (int done = 0; done < p.spp; done = adaptive_next(done, p.spp)) ++adaptive;
+    EXPECT_EQ(ProgressiveRender::pass_count(p, Schedule::Whole), adaptive);
+    EXPECT_EQ(ProgressiveRender::pass_count(p, Schedule::Doubling), adaptive);
+}
+
+TEST(Progressive, EverySchedulesLastPassIsTheRender) {
+    Scene s = load_scene(test::source_path("scenes/cornell.toml"));
+    for (SamplerKind sampler : {SamplerKind::Sobol, SamplerKind::Random}) {
+        RenderSettings rs = test::sized(s.render, 24, 24, 8);
+        rs.sampler = sampler;
+        s.prepare(rs);
+        const RenderResult whole = render(s, rs);
+        ProgressiveRender passes(rs, Schedule::Doubling);
+        Image image(rs.width, rs.height);
+        int count = 0;
+        while (!passes.done()) {
+            EXPECT_FALSE(passes.next_pass(s, image).cancelled);
+            ++count;
+        }
+        EXPECT_EQ(count, 4);
+        EXPECT_EQ(passes.samples_done(), 8);
+        EXPECT_TRUE(same_bits(image, whole.image)) << name(sampler);
+    }
+}
+
+TEST(Progressive, APassCancelledBeforeItStartsIsNotCounted) {
+    Scene s = load_scene(test::source_path("scenes/cornell.toml"));
+    const RenderSettings rs = test::sized(s.render, 16, 16, 4);
+    s.prepare(rs);
+    ProgressiveRender passes(rs, Schedule::Doubling);
+    Image image(rs.width, rs.height);
+    ASSERT_FALSE(passes.next_pass(s, image).cancelled);
+    const Image before = passes.sums();
+    const std::atomic<bool> cancel{true};
+    EXPECT_TRUE(passes.next_pass(s, image, {}, &cancel).cancelled);
+    EXPECT_EQ(passes.samples_done(), 1);
+    EXPECT_EQ(passes.next_last(), 2);
+    EXPECT_TRUE(same_bits(passes.sums(), before));
+    // The pass is taken again in full: the render's image at the end.
+    while (!passes.done()) ASSERT_FALSE(passes.next_pass(s, image).cancelled);
+    EXPECT_TRUE(same_bits(image, render(s, rs).image));
+}
