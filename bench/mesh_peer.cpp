@@ -150,7 +150,7 @@ int main(int argc, char** argv) try {
         cs.position = c + glm::vec3(0.0f, 0.1f * size, -0.95f * size);
         cs.up = {0.0f, 1.0f, 0.0f};
     }
-    RenderSettings rs = scene.render;
+    SceneSettings rs = scene.render;
     rs.width = width;
     rs.height = height;
     rs.spp = spp;
@@ -166,14 +166,14 @@ int main(int argc, char** argv) try {
     for (int r = 0; r < runs; ++r)
         for (int threads : {1, 2}) {
             auto copy = std::make_shared<TriangleMesh>(*mesh);
-            BvhConfig config;
+            BvhSettings config;
             config.threads = threads;
             const auto t0 = Clock::now();
             copy->build(config);
             (threads == 1 ? ours_build : ours2_build)
                 .push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
         }
-    ours.prepare(BvhConfig{});
+    ours.prepare(BvhSettings{});
     // The world-space triangles for Embree, placed in double as ours are.
     const glm::dmat3 L = place.linear();
     std::vector<float> vertices;

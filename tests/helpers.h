@@ -19,7 +19,7 @@ inline Scene scene_from(const std::string& toml) {
 
 // Radiance along a camera ray r as params render it (the scene's own
 // settings by default); out receives the ray counts.
-inline glm::vec3 radiance(const Scene& s, const RenderParams& params, const Ray& r, RayStats* out = nullptr) {
+inline glm::vec3 radiance(const Scene& s, const RenderSettings& params, const Ray& r, RayStats* out = nullptr) {
     RayStats st;
     const glm::vec3 L = Whitted(s, params).trace(r, PathKey{}, st);
     if (out) *out = st;
@@ -39,8 +39,8 @@ inline std::string read_text(const std::filesystem::path& p) {
 
 // What a test renders: a copy of the scene's own settings at another size
 // and sample count (the scene keeps its own).
-inline RenderSettings sized(const RenderSettings& from, int width, int height, int spp) {
-    RenderSettings rs = from;
+inline SceneSettings sized(const SceneSettings& from, int width, int height, int spp) {
+    SceneSettings rs = from;
     rs.width = width;
     rs.height = height;
     rs.spp = spp;

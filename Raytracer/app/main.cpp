@@ -120,7 +120,7 @@ const char* instruction_set() {
 
 // The --stats block, and one "raw" line of exact figures for scripts
 // (bench/sweep.py and bench/scale.py read it).
-void print_stats(const rt::Scene& scene, const rt::RenderSettings& rs, const rt::RayStats& s, double seconds,
+void print_stats(const rt::Scene& scene, const rt::SceneSettings& rs, const rt::RayStats& s, double seconds,
                  double load_ms, double build_ms, const std::vector<std::uint32_t>& samples = {}) {
     const int threads = rt::worker_count(rs.threads);
     std::printf("scene          %s: %zu objects (%zu random spheres), %zu point lights, %zu area lights\n",
@@ -320,7 +320,7 @@ int run(int argc, char** argv) {
     if (window) {
         rt::RayStats stats;
         double seconds = 0.0;
-        rt::RenderSettings used = scene.render;
+        rt::SceneSettings used = scene.render;
         const int status = rt::app::run_window(scene, o, scene_path, stats, seconds, used);
         if (o.stats) {
             if (seconds > 0.0)
@@ -331,7 +331,7 @@ int run(int argc, char** argv) {
         return status;
     }
 #endif
-    const rt::RenderSettings& rs = scene.render;
+    const rt::SceneSettings& rs = scene.render;
     if (slice.n > 0) {
         rt::app::SliceInfo info;
         info.scene = rt::app::scene_hash(scene_path, scene);

@@ -216,7 +216,7 @@ Options parse_options(int argc, const char* const* argv) {
 }
 
 void apply_options(const Options& o, Scene& scene) {
-    RenderSettings& r = scene.render;
+    SceneSettings& r = scene.render;
     if (o.width) r.width = *o.width;
     if (o.height) r.height = *o.height;
     if (o.spp) r.spp = *o.spp;

@@ -114,7 +114,7 @@ SliceInfo read_sidecar(const std::string& pfm, const std::atomic<bool>* cancel) 
 std::uint64_t scene_hash(const std::string& scene_path, const Scene& scene) {
     std::ifstream in(scene_path, std::ios::binary);
     const std::string file((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    const RenderSettings& r = scene.render;
+    const SceneSettings& r = scene.render;
     const CameraSettings& c = scene.camera;
     std::ostringstream s;
     s.precision(9);

@@ -102,7 +102,7 @@ public:
     }
 
     int run();
-    const RenderSettings& settings() const { return full_; }  // as last rendered (B, + and - change them)
+    const SceneSettings& settings() const { return full_; }  // as last rendered (B, + and - change them)
 
 private:
     // resume: continue from the last complete pass's sums (a progressive
@@ -141,7 +141,7 @@ private:
 
     Scene& scene_;
     Options o_;
-    RenderSettings full_;            // the settings of the real render; coarse passes change a copy
+    SceneSettings full_;             // the settings of the real render; coarse passes change a copy
     CameraSettings initial_camera_;  // the scene's camera, for C
     CameraSettings file_camera_;     // the camera as the file has it: a reload keeps the orbit while this is unchanged
     std::string scene_path_;
@@ -152,9 +152,9 @@ private:
     // millions of spheres) leaves the window responsive and Esc stops it.
     std::thread loader_;
     std::atomic<bool> load_cancel_{false}, load_done_{false};
-    std::optional<Scene> loaded_;     // the loader's result (read after join)
-    RenderSettings loaded_settings_;  // what it was prepared with
-    std::string loaded_error_;        // or why it failed
+    std::optional<Scene> loaded_;    // the loader's result (read after join)
+    SceneSettings loaded_settings_;  // what it was prepared with
+    std::string loaded_error_;       // or why it failed
     // The settings a key changed: a reload keeps these and takes the rest from the file.
     bool chose_structure_ = false, chose_integrator_ = false, chose_spp_ = false, chose_light_samples_ = false,
          chose_projection_ = false;
@@ -232,7 +232,7 @@ void Preview::start(bool coarse, bool resume) {
 
 void Preview::worker(bool coarse, int step, bool resume) {
     // The pass's own job: the scene is not written to render differently.
-    RenderParams rs = full_;
+    RenderSettings rs = full_;
     rs.width = std::max(1, full_.width / step);
     rs.height = std::max(1, full_.height / step);
     const int tile = std::max(1, rs.tile);
@@ -739,7 +739,7 @@ void Preview::start_loading() {
         try {
             Scene fresh = load_scene(scene_path_, &load_cancel_);
             apply_options(o_, fresh);
-            RenderSettings rs = fresh.render;
+            SceneSettings rs = fresh.render;
             if (kept.structure_chosen) rs.structure = kept.structure;
             if (kept.integrator_chosen) rs.integrator = kept.integrator;
             if (kept.spp_chosen) rs.spp = kept.spp;
@@ -888,7 +888,7 @@ int Preview::run() {
 }  // namespace
 
 int run_window(Scene& scene, const Options& options, const std::string& scene_path, RayStats& stats, double& seconds,
-               RenderSettings& used) {
+               SceneSettings& used) {
     quiet_sfml_notes();
     Preview p(scene, options, scene_path);
     const int status = p.run();

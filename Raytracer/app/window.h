@@ -34,6 +34,6 @@ void show_error(const std::string& message);
 // (all passes) of the last render that finished, seconds 0 when none did;
 // used the settings last rendered with (the keys change them, never scene.render).
 int run_window(Scene& scene, const Options& options, const std::string& scene_path, RayStats& stats, double& seconds,
-               RenderSettings& used);
+               SceneSettings& used);
 
 }  // namespace rt::app

@@ -29,7 +29,7 @@ Scene make_scene(const std::vector<Sph>& spheres, Structure mode, BvhBuilder bui
     s.materials.push_back({});
     for (const Sph& p : spheres) s.add(std::make_unique<Sphere>(p.c, p.r));
     if (with_plane) s.add(std::make_unique<Plane>(glm::vec3(0, -50, 0), glm::vec3(0.1f, 1, 0)));
-    StructureParams sp;
+    StructureSettings sp;
     sp.structure = mode;
     sp.bvh.builder = builder;
     sp.bvh.max_leaf = leaf;
@@ -220,7 +220,7 @@ TEST(Bvh, DepthNeverExceedsTheTraversalStack) {
     EXPECT_GE(deep.depth(), 28) << "the input no longer makes a deep tree; the test lost its point";
     EXPECT_LE(deep.depth(), Bvh::max_depth);
     for (int limit : {1, 4, 16}) {
-        BvhConfig c{BvhBuilder::Sah, 1};
+        BvhSettings c{BvhBuilder::Sah, 1};
         c.median_below = limit;
         EXPECT_LE(Bvh(boxes, c).depth(), limit + int(std::ceil(std::log2(240.0))) + 1) << limit;
     }
@@ -257,7 +257,7 @@ TEST(Bvh, SahTreeIsCheaperThanMedian) {
 // spheres are not. Planes never enter a tree.
 TEST(Bvh, MixKeepsHugeAndUnboundedObjectsOutOfTheTree) {
     Scene s = load_scene(test::source_path("scenes/original.toml"));
-    RenderSettings rs = s.render;  // what this test renders: the scene keeps its own
+    SceneSettings rs = s.render;  // what this test renders: the scene keeps its own
     s.random_spheres[0].count = 50;
     rs.structure = Structure::Mix;
     s.prepare(rs);
@@ -276,7 +276,7 @@ TEST(Bvh, MixKeepsHugeAndUnboundedObjectsOutOfTheTree) {
 
 TEST(Bvh, AllModesAndBuildersRenderTheSameImage) {
     Scene s = load_scene(test::source_path("scenes/original.toml"));
-    RenderSettings rs = test::sized(s.render, 64, 64, 2);
+    SceneSettings rs = test::sized(s.render, 64, 64, 2);
     rs.structure = Structure::None;
     s.prepare(rs);
     const RenderResult ref = render(s, rs);
@@ -432,7 +432,7 @@ TEST(Bvh, ThreadedBuildsMakeTheSameTree) {
     });
     for (const auto& [what, boxes] : inputs)
         for (BvhBuilder b : {BvhBuilder::Median, BvhBuilder::Sah}) {
-            BvhConfig c{b, 4};
+            BvhSettings c{b, 4};
             c.threads = 1;
             const std::vector<float> one = shape(Bvh(boxes, c));
             for (int threads : {2, 3, 5}) {
@@ -453,7 +453,7 @@ TEST(Bvh, ThreadedBuildsMakeTheSameTree) {
         const glm::vec3 p(u(rng) * 50, u(rng) * 50, u(rng) * 50);
         boxes.push_back({p - 0.5f, p + 0.5f});
     }
-    BvhConfig c;
+    BvhSettings c;
     c.threads = 2;
     int reports = 0;
     const Bvh counted(boxes, c, [&](const char*, double) { ++reports; });
@@ -583,7 +583,7 @@ TEST(Bvh, PeelingInputHitsTheMedianFallbackBound) {
     }
     const int log2n = int(std::ceil(std::log2(double(n))));
     for (int below : {4, 16, 32}) {
-        BvhConfig c{BvhBuilder::Sah, 1};
+        BvhSettings c{BvhBuilder::Sah, 1};
         c.median_below = below;
         const Bvh bvh(boxes, c);
         EXPECT_GT(bvh.depth(), below) << "SAH should peel down to the fallback";

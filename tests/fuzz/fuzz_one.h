@@ -69,7 +69,7 @@ inline void run_one(std::string_view input) {
     } catch (const InputError&) {
         return;
     }
-    RenderSettings& r = scene.render;
+    SceneSettings& r = scene.render;
     r.width = std::min(r.width, 6);
     r.height = std::min(r.height, 6);
     r.spp = std::min(r.spp, 2);

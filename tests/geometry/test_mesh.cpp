@@ -332,7 +332,7 @@ TEST(Mesh, WatertightOnSharedEdgesAndVertices) {
     long long counted = 0, ours_leaks = 0, naive_leaks = 0, misses_full = 0, full = 0;
     for (int which = 0; which < 2; ++which) {
         const std::shared_ptr<TriangleMesh> mesh = which == 0 ? icosphere(3) : load("spot.obj");
-        mesh->build(BvhConfig{});
+        mesh->build(BvhSettings{});
         // Edges to their two triangles, vertices to their fans.
         std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::uint32_t>> edges;
         std::vector<std::vector<std::uint32_t>> fans(mesh->positions.size());
@@ -456,7 +456,7 @@ TEST(Mesh, WatertightOnSharedEdgesAndVertices) {
 // triangles are about 1e-6.
 TEST(Mesh, NoHitLostOnTheBunnyAtItsRealSize) {
     const auto mesh = load("stanford-bunny.obj");
-    mesh->build(BvhConfig{});
+    mesh->build(BvhSettings{});
     const MeshInstance inst(mesh, Placement{}, false, false);
     std::mt19937 rng(9);
     std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -521,7 +521,7 @@ TEST(Mesh, MirroringKeepsTheOutside) {
     Placement mirrored;
     mirrored.scale = {-1.0, 1.0, 1.0};
     MeshInstance a(mesh, Placement{}, false, false), b(mesh, mirrored, false, false);
-    a.prepare(BvhConfig{});
+    a.prepare(BvhSettings{});
     std::mt19937 rng(4);
     std::uniform_real_distribution<float> u(-1, 1);
     for (int i = 0; i < 1000; ++i) {
@@ -548,7 +548,7 @@ TEST(Mesh, MirroringKeepsTheOutside) {
 TEST(Mesh, EveryStructureAndBuilderGivesTheSameBits) {
     for (const char* name : {"scenes/bunny.toml", "scenes/herd.toml"}) {
         Scene s = load_scene(test::source_path(name));
-        RenderSettings rs = test::sized(s.render, 48, 27, 2);
+        SceneSettings rs = test::sized(s.render, 48, 27, 2);
         rs.threads = 1;
         rs.structure = Structure::None;
         s.prepare(rs);
@@ -561,7 +561,7 @@ TEST(Mesh, EveryStructureAndBuilderGivesTheSameBits) {
         EXPECT_GT(sum, 1.0) << name;
         for (Structure mode : {Structure::Bvh, Structure::Mix})
             for (BvhBuilder b : {BvhBuilder::Median, BvhBuilder::Sah}) {
-                RenderSettings other = rs;
+                SceneSettings other = rs;
                 other.structure = mode;
                 other.bvh.builder = b;
                 other.threads = 2;
@@ -621,7 +621,7 @@ TEST(Mesh, BvhEqualsBruteForceBitForBit) {
     std::mt19937 rng(12);
     std::uniform_real_distribution<float> u(-1, 1);
     for (const auto& mesh : {icosphere(3), load("spot.obj")}) {
-        mesh->build(BvhConfig{});
+        mesh->build(BvhSettings{});
         const MeshInstance inst(mesh, Placement{}, false, false);
         int hits = 0;
         const int rays = std::getenv("RT_TEST_FEWER_RAYS") ? 1000 : 4000;

@@ -96,7 +96,7 @@ std::string beacon(const glm::dvec3& o, const glm::dvec3& d, double at) {
 }
 
 // The red channel of test::radiance (the lights and skies here are grey).
-float radiance(const Scene& s, const RenderParams& params, const Ray& r, RayStats* out = nullptr) {
+float radiance(const Scene& s, const RenderSettings& params, const Ray& r, RayStats* out = nullptr) {
     return test::radiance(s, params, r, out).x;
 }
 float radiance(const Scene& s, const Ray& r, RayStats* out = nullptr) { return test::radiance(s, r, out).x; }
@@ -334,7 +334,7 @@ material = "glass"
     double previous = 1.0;
     for (int depth : {1, 2, 3, 4, 6, 8, 12, 16}) {
         Scene s = scene_from(base);
-        RenderSettings rs = s.render;  // what this test renders: the scene keeps its own
+        SceneSettings rs = s.render;  // what this test renders: the scene keeps its own
         rs.max_depth = depth;
         const RenderResult r = render(s, rs);
         double shortfall = 0.0, worst = 0.0;
@@ -379,7 +379,7 @@ radiance = 1
 )";
     const Ray ray{{0, 0, -1}, glm::vec3(std::sin(theta), 0, std::cos(theta))};
     const Scene one = scene_from(base);
-    RenderSettings shallow = one.render, deep = one.render;
+    SceneSettings shallow = one.render, deep = one.render;
     shallow.max_depth = 2;
     deep.max_depth = 64;
     EXPECT_NEAR(radiance(one, shallow, ray), (1 - R) * (1 - R) * a, 2e-5 * a);  // float rounding
@@ -437,12 +437,12 @@ material = "glass"
 // where the gamma encoding spreads dark values).
 TEST(Glass, PruningChangesTheDefaultSceneByAtMostOneStep) {
     Scene s = load_scene(test::source_path("scenes/default.toml"));
-    RenderSettings rs = s.render;  // what this test renders: the scene keeps its own
+    SceneSettings rs = s.render;  // what this test renders: the scene keeps its own
     rs.width /= 4;
     rs.height /= 4;
     rs.spp = 4;
     s.prepare(rs);
-    RenderParams exact = rs;
+    RenderSettings exact = rs;
     exact.min_weight = 0.0f;
     const Image a = render(s, rs).image, b = render(s, exact).image;
     const ToneMap tm{rs.white, rs.gamma};
@@ -490,7 +490,7 @@ intensity = 100
     // or the ones the camera sees through the glass; test the floor directly.
     for (bool transmissive : {false, true}) {
         Scene s = scene_from(base);
-        RenderSettings rs = s.render;  // what this test renders: the scene keeps its own
+        SceneSettings rs = s.render;  // what this test renders: the scene keeps its own
         rs.transmissive_shadows = transmissive;
         int black = 0, in_shadow = 0;
         for (int i = 0; i < 21; ++i)
@@ -513,7 +513,7 @@ intensity = 100
     }
     // Through the centre: two faces at normal incidence, 0.96^2 of the light.
     Scene s = scene_from(base);
-    RenderSettings rs = s.render;
+    SceneSettings rs = s.render;
     rs.transmissive_shadows = true;
     SurfacePoint sp;
     sp.n = {0, 1, 0};

@@ -80,7 +80,7 @@ struct Estimate {
 // independent keys; rmse against exact when given.
 Estimate estimate(const Scene& s, const SurfacePoint& sp, int n, LightStrategy strategy, int seeds,
                   double exact = 0.0) {
-    RenderParams p;
+    RenderSettings p;
     p.light_samples = n;
     p.light_strategy = strategy;
     std::vector<double> v;
@@ -102,7 +102,7 @@ Estimate estimate(const Scene& s, const SurfacePoint& sp, int n, LightStrategy s
 
 // The same, with n independent uniform samples (no stratification).
 double independent_rmse(const Scene& s, const SurfacePoint& sp, int n, int seeds, double exact) {
-    RenderParams p;
+    RenderSettings p;
     double sum = 0.0;
     for (int k = 0; k < seeds; ++k) {
         RayStats st;
@@ -237,7 +237,7 @@ TEST(AreaLights, ASphereLightsLightHoldsAtEveryScale) {
                           "[[light]]\ntype = \"sphere\"\ncenter = [0, %.17g, 0]\nradius = %.17g\nradiance = 9\n",
                           3.0 * scale, scale);
             const Scene s = test::scene_from(text);
-            RenderParams p;
+            RenderSettings p;
             RayStats st;
             double e = 0.0;
             const int n = 4096;

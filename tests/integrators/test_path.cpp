@@ -135,7 +135,7 @@ struct Furnace {
     double whitted = 0;       // Whitted's image mean, for the record
 };
 
-Furnace furnace(Scene& s, const RenderParams& params) {
+Furnace furnace(Scene& s, const RenderSettings& params) {
     Furnace f;
     RayStats st;
     const Camera cam(s.camera, params.width, params.height);
@@ -184,7 +184,7 @@ TEST(Path, WhiteFurnaceValuePlusCutIsOne) {
     cases.push_back({"nested glass", parse_scene(nested_glass, "nested.toml")});
     for (Case& c : cases) {
         make_furnace(c.scene);
-        RenderSettings rs = test::sized(c.scene.render, 24, 24, 16);
+        SceneSettings rs = test::sized(c.scene.render, 24, 24, 16);
         rs.integrator = IntegratorKind::Path;
         c.scene.prepare(rs);
         const Furnace f = furnace(c.scene, rs);
@@ -221,7 +221,7 @@ center = [0, 0, 0]
 radius = 1
 material = "grey"
 )");
-    RenderParams rs = s.render;
+    RenderSettings rs = s.render;
     rs.integrator = IntegratorKind::Path;
     const Camera cam(s.camera, rs.width, rs.height);
     for (int from : {1000, 0}) {
@@ -271,7 +271,7 @@ struct Compare {
     } worst;  // the pixel of max_z
 };
 
-Compare compare(const Scene& s, RenderParams path, RenderParams whitted) {
+Compare compare(const Scene& s, RenderSettings path, RenderSettings whitted) {
     Compare c;
     RayStats st;
     const Camera cam(s.camera, path.width, path.height);
@@ -389,7 +389,7 @@ material = "red"
     for (const auto& [what, text, bounces] :
          {std::tuple{"diffuse", diffuse, 0}, std::tuple{"through a mirror", mirror, 1}}) {
         Scene s = test::scene_from(text);
-        RenderParams path = s.render, whitted = s.render;
+        RenderSettings path = s.render, whitted = s.render;
         path.integrator = IntegratorKind::Path;
         path.max_bounces = bounces;
         path.roulette_from = 1000;
@@ -454,7 +454,7 @@ intensity = 1
 position = [0, 50, 0]
 intensity = 1e12
 )");
-    RenderParams path = s.render, whitted = s.render;
+    RenderSettings path = s.render, whitted = s.render;
     path.integrator = IntegratorKind::Path;
     path.max_bounces = 0;
     const Compare c = compare(s, path, whitted);
@@ -518,7 +518,7 @@ radiance = 0.5
     for (std::size_t pi = 0; pi < std::size(points); ++pi) {
         Stats st[3];
         for (int which = 0; which < 3; ++which) {
-            RenderParams p = s.render;
+            RenderSettings p = s.render;
             p.integrator = IntegratorKind::Path;
             p.max_bounces = 1;
             p.roulette_from = 1000;
@@ -567,7 +567,7 @@ TEST(Path, FiniteOnTheShippedScenes) {
          {"scenes/cornell.toml", "scenes/glass.toml", "scenes/default.toml", "scenes/original-next.toml"})
         for (LightStrategy strategy : {LightStrategy::Area, LightStrategy::SolidAngle}) {
             Scene s = load_scene(test::source_path(name));
-            RenderSettings rs = test::sized(s.render, 40, 30, 4);
+            SceneSettings rs = test::sized(s.render, 40, 30, 4);
             rs.integrator = IntegratorKind::Path;
             rs.light_strategy = strategy;
             s.prepare(rs);
@@ -591,11 +591,11 @@ TEST(Path, FiniteOnTheShippedScenes) {
 // lowers the image's mean (it removes light) but no pixel goes negative.
 TEST(Path, ClampBoundsWhatABounceAdds) {
     Scene s = load_scene(test::source_path("scenes/original.toml"));
-    RenderSettings rs = test::sized(s.render, 32, 32, 8);
+    SceneSettings rs = test::sized(s.render, 32, 32, 8);
     rs.integrator = IntegratorKind::Path;
     s.prepare(rs);
     auto image = [&](float clamp, int max_bounces) {
-        RenderSettings r = rs;
+        SceneSettings r = rs;
         r.clamp = clamp;
         r.max_bounces = max_bounces;
         return render(s, r).image;

@@ -138,7 +138,7 @@ position = [0, 3, -6]
 intensity = 50
 )";
     Scene s = scene_from(text);
-    RenderSettings rs = s.render;  // what this test renders: the scene keeps its own
+    SceneSettings rs = s.render;  // what this test renders: the scene keeps its own
     RayStats st;
     const glm::vec3 L = radiance(s, rs, {{0, 0, -5}, {0, 0, 1}}, &st);
     const glm::vec3 to(0, 3, 4);  // wall point (0, 0, -10) to the light
@@ -167,7 +167,7 @@ point = [0, 0, 10]
 normal = [0, 0, -1]
 material = "mirror"
 )");
-    RenderSettings rs = s.render;  // what this test renders: the scene keeps its own
+    SceneSettings rs = s.render;  // what this test renders: the scene keeps its own
     for (int depth : {0, 1, 3, 7}) {
         rs.max_depth = depth;
         RayStats st;
@@ -190,7 +190,7 @@ point = [0, 0, 0]
 normal = [0, 0, 1]
 material = "half"
 )");
-    RenderSettings params = open.render;
+    SceneSettings params = open.render;
     for (int depth : {0, 1, 3}) {
         params.max_depth = depth;
         const glm::vec3 L = radiance(open, params, {{0, 0, 5}, glm::normalize(glm::vec3(0.1f, 0, -1))});

@@ -82,7 +82,7 @@ TEST(Adaptive, FlatPixelsStopEarlyAndEdgesContinue) {
 TEST(Adaptive, BitIdenticalAcrossThreadsAndTiles) {
     Scene s = load_scene(test::source_path("scenes/cornell.toml"));
     for (SamplerKind kind : {SamplerKind::Sobol, SamplerKind::Random}) {
-        RenderSettings rs = test::sized(s.render, 40, 40, 128);
+        SceneSettings rs = test::sized(s.render, 40, 40, 128);
         rs.sampler = kind;
         rs.noise = 0.05f;
         rs.light_samples = 1;
@@ -111,7 +111,7 @@ TEST(Adaptive, BitIdenticalAcrossThreadsAndTiles) {
 // is then that value, within rounding of the sums).
 TEST(Adaptive, TinyThresholdIsTheUniformRender) {
     Scene s = load_scene(test::source_path("scenes/cornell.toml"));
-    RenderSettings rs = test::sized(s.render, 24, 24, 256);
+    SceneSettings rs = test::sized(s.render, 24, 24, 256);
     rs.sampler = SamplerKind::Sobol;
     rs.light_samples = 1;
     s.prepare(rs);

@@ -22,7 +22,7 @@ bool same_bits(const Image& a, const Image& b) {
 }  // namespace
 
 TEST(Progressive, SchedulesCountTheirPasses) {
-    RenderParams p;
+    RenderSettings p;
     p.spp = 8;
     EXPECT_EQ(ProgressiveRender::pass_count(p, Schedule::Whole), 1);
     EXPECT_EQ(ProgressiveRender::pass_count(p, Schedule::Doubling), 4);  // 1, 1, 2, 4
@@ -40,7 +40,7 @@ TEST(Progressive, SchedulesCountTheirPasses) {
 TEST(Progressive, EverySchedulesLastPassIsTheRender) {
     Scene s = load_scene(test::source_path("scenes/cornell.toml"));
     for (SamplerKind sampler : {SamplerKind::Sobol, SamplerKind::Random}) {
-        RenderSettings rs = test::sized(s.render, 24, 24, 8);
+        SceneSettings rs = test::sized(s.render, 24, 24, 8);
         rs.sampler = sampler;
         s.prepare(rs);
         const RenderResult whole = render(s, rs);
@@ -59,7 +59,7 @@ TEST(Progressive, EverySchedulesLastPassIsTheRender) {
 
 TEST(Progressive, APassCancelledBeforeItStartsIsNotCounted) {
     Scene s = load_scene(test::source_path("scenes/cornell.toml"));
-    const RenderSettings rs = test::sized(s.render, 16, 16, 4);
+    const SceneSettings rs = test::sized(s.render, 16, 16, 4);
     s.prepare(rs);
     ProgressiveRender passes(rs, Schedule::Doubling);
     Image image(rs.width, rs.height);

@@ -46,7 +46,7 @@ bool same_pixels(const Image& a, const Image& b) {
 
 TEST(Render, ThreadsAndTilesDoNotChangeAPixel) {
     Scene s = small_original(60);
-    RenderSettings rs = s.render;  // what this test renders: the scene keeps its own
+    SceneSettings rs = s.render;  // what this test renders: the scene keeps its own
     rs.threads = 1;
     const RenderResult one = render(s, rs);
     rs.threads = 2;
@@ -62,7 +62,7 @@ TEST(Render, ThreadsAndTilesDoNotChangeAPixel) {
 
 TEST(Render, SameSeedSameImageOtherSeedOtherImage) {
     Scene s = small_original(60);
-    RenderSettings rs = s.render;  // what this test renders: the scene keeps its own
+    SceneSettings rs = s.render;  // what this test renders: the scene keeps its own
     const RenderResult a = render(s, rs);
     const RenderResult b = render(s, rs);
     EXPECT_TRUE(same_pixels(a.image, b.image));
@@ -80,7 +80,7 @@ TEST(Render, SameSeedSameImageOtherSeedOtherImage) {
 
 TEST(Render, CountsRaysByKind) {
     Scene s = small_original(0);
-    RenderSettings rs = s.render;  // what this test renders: the scene keeps its own
+    SceneSettings rs = s.render;  // what this test renders: the scene keeps its own
     rs.structure = Structure::None;
     s.prepare(rs);
     const RenderResult r = render(s, rs);
@@ -116,7 +116,7 @@ TEST(Render, NoNaNOrNegativeRadianceReachesTheImage) {
     for (const char* name :
          {"scenes/original.toml", "scenes/default.toml", "scenes/original-next.toml", "scenes/cornell.toml"}) {
         Scene s = load_scene(test::source_path(name));
-        RenderSettings rs = test::sized(s.render, 64, 48, 2);
+        SceneSettings rs = test::sized(s.render, 64, 48, 2);
         s.prepare(rs);
         for (Projection p : {Projection::Perspective, Projection::Orthographic}) {
             s.camera.projection = p;
@@ -129,7 +129,7 @@ TEST(Render, NoNaNOrNegativeRadianceReachesTheImage) {
 
 TEST(Render, CancelStopsEarly) {
     Scene s = small_original(0);
-    RenderSettings rs = s.render;  // what this test renders: the scene keeps its own
+    SceneSettings rs = s.render;  // what this test renders: the scene keeps its own
     rs.threads = 1;
     rs.tile = 8;
     std::atomic<bool> cancel{false};
@@ -152,7 +152,7 @@ class Golden : public ::testing::TestWithParam<const char*> {};
 TEST_P(Golden, MatchesTheStoredImage) {
     const std::string name = GetParam();
     Scene s = load_scene(test::source_path("scenes/" + name + ".toml"));
-    RenderSettings rs = test::sized(s.render, 96, 72, 4);
+    SceneSettings rs = test::sized(s.render, 96, 72, 4);
     s.prepare(rs);
     const RenderResult r = render(s, rs);
     int w = 0, h = 0, n = 0;
@@ -294,7 +294,7 @@ TEST(ImageFiles, ToneCurveIsTheOriginals) {
 // so the preview's last pass is the headless image bit for bit.
 TEST(Render, ProgressivePassesEqualOneRender) {
     Scene s = small_original(40);
-    RenderSettings rs = s.render;  // what this test renders: the scene keeps its own
+    SceneSettings rs = s.render;  // what this test renders: the scene keeps its own
     rs.spp = 7;
     const RenderResult whole = render(s, rs);
     Image sums(rs.width, rs.height), image(rs.width, rs.height);
@@ -317,18 +317,18 @@ TEST(Render, ProgressivePassesEqualOneRender) {
 TEST(Render, EverySamplerIsBitIdenticalAndProgressiveOnesContinue) {
     Scene s = load_scene(test::source_path("scenes/default.toml"));
     for (SamplerKind kind : {SamplerKind::Random, SamplerKind::Stratified, SamplerKind::Cmj, SamplerKind::Sobol}) {
-        RenderSettings rs = test::sized(s.render, 40, 30, 8);
+        SceneSettings rs = test::sized(s.render, 40, 30, 8);
         rs.sampler = kind;
         rs.light_samples = 2;
         rs.threads = 1;
         s.prepare(rs);
         const RenderResult one = render(s, rs);
-        RenderSettings two = rs;
+        SceneSettings two = rs;
         two.threads = 2;
         two.tile = 7;
         EXPECT_TRUE(same_pixels(one.image, render(s, two).image)) << name(kind);
         Image sums(rs.width, rs.height), image(rs.width, rs.height);
-        RenderSettings half = rs;
+        SceneSettings half = rs;
         half.spp = 4;
         render_samples(s, half, 0, 4, sums, nullptr);
         render_samples(s, rs, 4, 8, sums, &image);
@@ -348,7 +348,7 @@ TEST(Render, NewScenesAreBitIdenticalAcrossThreadsTilesStructuresAndBuilders) {
         for (IntegratorKind integrator : {IntegratorKind::Whitted, IntegratorKind::Path})
             for (SamplerKind kind :
                  {SamplerKind::Random, SamplerKind::Stratified, SamplerKind::Cmj, SamplerKind::Sobol}) {
-                RenderSettings rs = test::sized(s.render, 32, 24, 2);
+                SceneSettings rs = test::sized(s.render, 32, 24, 2);
                 rs.integrator = integrator;
                 rs.sampler = kind;
                 rs.threads = 1;
@@ -362,7 +362,7 @@ TEST(Render, NewScenesAreBitIdenticalAcrossThreadsTilesStructuresAndBuilders) {
                 for (Structure mode : {Structure::None, Structure::Bvh, Structure::Mix})
                     for (BvhBuilder b : {BvhBuilder::Median, BvhBuilder::Sah})
                         for (int threads : {1, 2}) {
-                            RenderSettings other = rs;
+                            SceneSettings other = rs;
                             other.structure = mode;
                             other.bvh.builder = b;
                             other.threads = threads;
@@ -390,7 +390,7 @@ TEST(Render, FlushingDenormalsChangesNoImageBit) {
             x.prepare(x.render);
             return x;
         }();
-        RenderSettings rs = test::sized(s.render, 64, 48, 2);
+        SceneSettings rs = test::sized(s.render, 64, 48, 2);
         rs.flush_denormals = false;
         const RenderResult ieee = render(s, rs);
         rs.flush_denormals = true;
@@ -443,7 +443,7 @@ double finite_sum(const Image& img) {
 Scene degenerate(const std::string& extra, int copies = 0, Structure structure = Structure::Bvh) {
     Scene s = parse_scene(std::string(degenerate_base) + extra, "degenerate.toml");
     for (int i = 0; i < copies; ++i) s.add(std::make_unique<Sphere>(glm::vec3(0.0f, 0.5f, 0.0f), 1.0f));
-    StructureParams sp = s.render;
+    StructureSettings sp = s.render;
     sp.structure = structure;
     s.prepare(sp);
     return s;
@@ -494,7 +494,7 @@ look_at = [0, 0, 0]
     // Extreme aspect ratios: 4096 x 1 and 1 x 4096.
     for (auto [w, h] : {std::pair{4096, 1}, std::pair{1, 4096}}) {
         Scene s = degenerate(ball + light);
-        RenderParams p = s.render;
+        RenderSettings p = s.render;
         p.width = w;
         p.height = h;
         const RenderResult r = render(s, p);
@@ -531,7 +531,7 @@ TEST(Render, TheFirstSceneIsTheReadmesAndShowsMinusXOnTheLeft) {
     EXPECT_NE(readme.find("```toml\n" + file + "```"), std::string::npos)
         << "scenes/README.md's first scene is not scenes/first.toml";
     Scene s = load_scene(rt::test::source_path("scenes/first.toml"));
-    RenderSettings rs = s.render;
+    SceneSettings rs = s.render;
     rs.width = 64;
     rs.height = 36;
     rs.spp = 1;

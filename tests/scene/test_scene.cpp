@@ -18,7 +18,7 @@ using namespace rt;
 TEST(Scene, PrepareAgainRebuildsOnlyTheAggregate) {
     Scene s = load_scene(test::source_path("scenes/original.toml"));
     s.random_spheres[0].count = 300;
-    RenderSettings rs = test::sized(s.render, 48, 48, 1);
+    SceneSettings rs = test::sized(s.render, 48, 48, 1);
     s.prepare(rs);
     ASSERT_EQ(s.generated_count(), 300u);
     const std::size_t objects = s.objects().size();
@@ -60,7 +60,7 @@ TEST(Scene, TheAggregatePacksWhatObjectsSayTheyAre) {
     s.add(std::make_unique<SphereSet>(set));
     s.add(std::make_unique<Plane>(plane));
     s.add(std::make_unique<SphereSet>(2.0f));  // no spheres: nothing to test
-    StructureParams none;
+    StructureSettings none;
     none.structure = Structure::None;
     s.prepare(none);
     EXPECT_EQ(s.aggregate().primitive_count(), 4u);  // 1 + 2 spheres + the plane

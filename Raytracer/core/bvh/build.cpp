@@ -126,7 +126,7 @@ constexpr std::uint32_t parallel_from = 1u << 14;
 // One node's split, with its scratch bins: one per build thread.
 class Splitter {
 public:
-    Splitter(std::span<const Aabb> boxes, const BvhConfig& config, std::vector<Ref>& refs)
+    Splitter(std::span<const Aabb> boxes, const BvhSettings& config, std::vector<Ref>& refs)
         : boxes(boxes),
           config(config),
           refs(refs),
@@ -285,7 +285,7 @@ public:
 
 private:
     std::span<const Aabb> boxes;
-    const BvhConfig& config;
+    const BvhSettings& config;
     std::vector<Ref>& refs;
     std::size_t nb;
     std::vector<Box4> bins;  // per axis
@@ -296,7 +296,7 @@ private:
 
 }  // namespace
 
-Bvh::Bvh(std::span<const Aabb> boxes, const BvhConfig& config, const ProgressFn& progress) {
+Bvh::Bvh(std::span<const Aabb> boxes, const BvhSettings& config, const ProgressFn& progress) {
     const auto n = std::uint32_t(boxes.size());
     if (n == 0) return;
     RT_CHECK(config.max_leaf >= 1 && config.bins >= 2 && config.median_below >= 1 && config.median_below <= 32 &&

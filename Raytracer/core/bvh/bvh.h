@@ -42,7 +42,7 @@ public:
     Bvh() = default;
     // progress, when given, hears of the build every 65,536 primitives placed
     // in leaves and at every node of 65,536 or more.
-    Bvh(std::span<const Aabb> boxes, const BvhConfig& config, const ProgressFn& progress = {});
+    Bvh(std::span<const Aabb> boxes, const BvhSettings& config, const ProgressFn& progress = {});
 
     bool empty() const { return nodes_.empty(); }
     const std::vector<BvhNode>& nodes() const { return nodes_; }

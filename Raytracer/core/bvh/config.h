@@ -12,7 +12,7 @@ enum class BvhBuilder : std::uint8_t {
     Sah,     // binned surface area heuristic
 };
 
-struct BvhConfig {
+struct BvhSettings {
     BvhBuilder builder = BvhBuilder::Sah;  // how nodes are split
     int max_leaf = 4;  // most primitives per leaf (median: leaves hold 1..max_leaf); 4 by measurement
     int bins = 16;  // SAH: centroid bins per axis (a node of n primitives uses min(bins, 4 + n / 20), as Embree does)

@@ -51,7 +51,7 @@ void TriangleMesh::compute_normals() {
     }
 }
 
-void TriangleMesh::build(const BvhConfig& config, const ProgressFn& progress) {
+void TriangleMesh::build(const BvhSettings& config, const ProgressFn& progress) {
     if (built_ && config_.builder == config.builder && config_.max_leaf == config.max_leaf &&
         config_.bins == config.bins && config_.traversal_cost == config.traversal_cost &&
         config_.median_below == config.median_below)

@@ -33,7 +33,7 @@ struct TriangleMesh {
     void compute_normals();
     // Builds the BVH over the triangles with config, unless it was built with
     // an equal config before (instances share one build).
-    void build(const BvhConfig& config, const ProgressFn& progress = {});
+    void build(const BvhSettings& config, const ProgressFn& progress = {});
     Aabb bounds() const;               // object space, of the positions used by triangles
     std::size_t memory_bytes() const;  // positions, normals, indices, the packed triangles and the BVH
 
@@ -47,7 +47,7 @@ struct TriangleMesh {
 
 private:
     bool built_ = false;
-    BvhConfig config_;
+    BvhSettings config_;
 };
 
 // Where an instance goes: M = T Rz Ry Rx S, rotations in degrees about the
@@ -70,7 +70,9 @@ public:
     bool occluded(const Ray& ray, float tmax) const override;
     Aabb bounds() const override { return bounds_; }
     SurfacePoint surface(const Ray& ray, const Hit& hit) const override;
-    void prepare(const BvhConfig& config, const ProgressFn& progress = {}) override { mesh_->build(config, progress); }
+    void prepare(const BvhSettings& config, const ProgressFn& progress = {}) override {
+        mesh_->build(config, progress);
+    }
 
     const TriangleMesh& mesh() const { return *mesh_; }
     const TriangleMesh* placed_mesh() const override { return mesh_.get(); }

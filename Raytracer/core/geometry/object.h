@@ -48,7 +48,7 @@ public:
     // Builds what the object's own queries need (a mesh's BVH, with the
     // scene's builder settings); Scene::prepare() calls it before bounds().
     // progress hears of a long build and may throw to stop it (progress.h).
-    virtual void prepare(const BvhConfig&, const ProgressFn& = {}) {}
+    virtual void prepare(const BvhSettings&, const ProgressFn& = {}) {}
 
     // The spheres this object is, when it is only spheres (a Sphere, a
     // SphereSet, of any count): the aggregate then tests them itself.

@@ -17,7 +17,7 @@
 
 namespace rt {
 
-glm::vec3 shadow_transmittance(const Scene& scene, const RenderParams& params, const Ray& ray, float tmax,
+glm::vec3 shadow_transmittance(const Scene& scene, const RenderSettings& params, const Ray& ray, float tmax,
                                const Media& media, RayStats& stats) {
     RT_COUNT(stats, shadow, 1);
     if (!params.transmissive_shadows) return scene.occluded(ray, tmax, stats) ? glm::vec3(0.0f) : glm::vec3(1.0f);
@@ -101,7 +101,7 @@ float LightView::pdf(const glm::vec3& p, const glm::vec3& q, const glm::vec3& nq
     return dd2 > 0.0 && pdf < INFINITY ? pdf : 0.0f;
 }
 
-glm::vec3 sample_light_view(const Scene& scene, const RenderParams& params, const LightView& view,
+glm::vec3 sample_light_view(const Scene& scene, const RenderSettings& params, const LightView& view,
                             const SurfacePoint& sp, const glm::vec3& origin, const glm::vec2& u, const Media& media,
                             RayStats& stats, float* pdf_out, float* cos_out) {
     if (pdf_out) *pdf_out = 0.0f;
@@ -162,7 +162,7 @@ namespace {
 
 // The area lights' share of direct_light(), added to sum (the point lights'),
 // in the order direct_light() adds it.
-glm::vec3 add_area_lights(glm::vec3 sum, const Scene& scene, const RenderParams& params, const SurfacePoint& sp,
+glm::vec3 add_area_lights(glm::vec3 sum, const Scene& scene, const RenderSettings& params, const SurfacePoint& sp,
                           const glm::vec3& origin, PathKey key, const Media& media, RayStats& stats) {
     if (scene.area_lights.empty()) return sum;
     const LightGrid grid(std::uint32_t(std::max(1, params.light_samples)), std::uint32_t(std::max(1, params.spp)),
@@ -223,7 +223,7 @@ RT_ALWAYS_INLINE bool point_light_ray(const PointLight& light, const glm::vec3& 
 
 }  // namespace
 
-glm::vec3 point_light_term(const Scene& scene, const RenderParams& params, const PointLight& light,
+glm::vec3 point_light_term(const Scene& scene, const RenderSettings& params, const PointLight& light,
                            const SurfacePoint& sp, const glm::vec3& origin, const Media& media, RayStats& stats) {
     Ray ray;
     float dist;
@@ -234,7 +234,7 @@ glm::vec3 point_light_term(const Scene& scene, const RenderParams& params, const
     return t * light.color * scale;
 }
 
-glm::vec3 direct_light(const Scene& scene, const RenderParams& params, const SurfacePoint& sp, PathKey key,
+glm::vec3 direct_light(const Scene& scene, const RenderSettings& params, const SurfacePoint& sp, PathKey key,
                        const Media& media, RayStats& stats) {
     glm::vec3 sum(0.0f);
     const glm::vec3 origin = offset_origin(sp.p, sp.n, sp.err);
@@ -243,7 +243,7 @@ glm::vec3 direct_light(const Scene& scene, const RenderParams& params, const Sur
     return add_area_lights(sum, scene, params, sp, origin, key, media, stats);
 }
 
-void direct_light4(const Scene& scene, const RenderParams& params, const SurfacePoint* sp, const PathKey* keys,
+void direct_light4(const Scene& scene, const RenderSettings& params, const SurfacePoint* sp, const PathKey* keys,
                    unsigned lanes, glm::vec3* out, RayStats& stats) {
     if (params.transmissive_shadows) {  // shadow rays that pass glass go one by one
         for (unsigned m = lanes; m; m &= m - 1) {

@@ -1,7 +1,7 @@
 #pragma once
 // Direct light at a diffuse surface point: point lights exactly, area lights
 // by stratified shadow samples, and shadow rays that glass either blocks or,
-// with RenderParams::transmissive_shadows, attenuates.
+// with RenderSettings::transmissive_shadows, attenuates.
 #include <cstdint>
 
 #include <glm/vec2.hpp>
@@ -24,7 +24,7 @@ namespace rt {
 // side at the angle the straight ray makes with the normal: no total
 // internal reflection, no bending; the usual approximation), and each segment
 // inside a medium by its Beer-Lambert absorption. media: where ray starts.
-glm::vec3 shadow_transmittance(const Scene& scene, const RenderParams& params, const Ray& ray, float tmax,
+glm::vec3 shadow_transmittance(const Scene& scene, const RenderSettings& params, const Ray& ray, float tmax,
                                const Media& media, RayStats& stats);
 
 // An area light as one shading point p sees it: the strategy's setup
@@ -50,7 +50,7 @@ struct LightView {
 // and *cos_s when given, pdf 0 for no sample) times the shadow ray's
 // transmittance from origin. Its mean over u is the irradiance.
 // direct_light() and the path tracer use it.
-glm::vec3 sample_light_view(const Scene& scene, const RenderParams& params, const LightView& view,
+glm::vec3 sample_light_view(const Scene& scene, const RenderSettings& params, const LightView& view,
                             const SurfacePoint& sp, const glm::vec3& origin, const glm::vec2& u, const Media& media,
                             RayStats& stats, float* pdf = nullptr, float* cos_s = nullptr);
 
@@ -64,7 +64,7 @@ bool light_shadow_ray(const glm::vec3& origin, const ShapeSample& s, float cos_l
 // What point light `light` gives the diffuse surface at sp before its albedo
 // (intensity colour max(0, cos) / (pi d^2), times the shadow ray's
 // transmittance from origin): exactly 0, with no shadow ray, from behind.
-glm::vec3 point_light_term(const Scene& scene, const RenderParams& params, const PointLight& light,
+glm::vec3 point_light_term(const Scene& scene, const RenderSettings& params, const PointLight& light,
                            const SurfacePoint& sp, const glm::vec3& origin, const Media& media, RayStats& stats);
 
 // What the lights give a diffuse surface at sp, before its albedo: E / pi,
@@ -75,13 +75,13 @@ glm::vec3 point_light_term(const Scene& scene, const RenderParams& params, const
 // the other camera samples of the pixel (key.sample of params.spp), for the
 // pixel (light_sample in sampler.h); the pattern from key.stream and the
 // light's index, so lights, bounces and pixels are decorrelated.
-glm::vec3 direct_light(const Scene& scene, const RenderParams& params, const SurfacePoint& sp, PathKey key,
+glm::vec3 direct_light(const Scene& scene, const RenderSettings& params, const SurfacePoint& sp, PathKey key,
                        const Media& media, RayStats& stats);
 // direct_light() at up to four surface points in vacuum (lane k: sp[k],
 // keys[k], used when bit k of lanes is set; out[k] receives it): each point
 // light's opaque shadow rays from all of them are one packet
 // (Scene::occluded4). Bit for bit four calls of direct_light().
-void direct_light4(const Scene& scene, const RenderParams& params, const SurfacePoint* sp, const PathKey* keys,
+void direct_light4(const Scene& scene, const RenderSettings& params, const SurfacePoint* sp, const PathKey* keys,
                    unsigned lanes, glm::vec3* out, RayStats& stats);
 
 }  // namespace rt

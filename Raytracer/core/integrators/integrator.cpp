@@ -5,7 +5,7 @@
 
 namespace rt {
 
-std::unique_ptr<Integrator> make_integrator(const Scene& scene, const RenderParams& params,
+std::unique_ptr<Integrator> make_integrator(const Scene& scene, const RenderSettings& params,
                                             const std::atomic<bool>* cancel) {
     switch (params.integrator) {
         case IntegratorKind::Whitted:

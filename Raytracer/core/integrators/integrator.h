@@ -32,7 +32,7 @@ public:
 // The integrator params.integrator names, for scene (prepared), polling
 // cancel (when given) wherever one camera ray's work can grow long. All
 // three must outlive it.
-std::unique_ptr<Integrator> make_integrator(const Scene& scene, const RenderParams& params,
+std::unique_ptr<Integrator> make_integrator(const Scene& scene, const RenderSettings& params,
                                             const std::atomic<bool>* cancel = nullptr);
 
 }  // namespace rt

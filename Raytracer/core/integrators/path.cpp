@@ -55,7 +55,7 @@ glm::vec2 vertex_sample(const LightGrid& g, std::uint32_t j, PathKey key, std::u
 
 }  // namespace
 
-PathTracer::PathTracer(const Scene& scene, const RenderParams& params)
+PathTracer::PathTracer(const Scene& scene, const RenderSettings& params)
     : scene_(scene),
       params_(params),
       lights_(scene),
@@ -69,7 +69,7 @@ void PathTracer::radiance(const Ray* rays, const PathKey* keys, int count, glm::
 
 glm::vec3 PathTracer::trace(const Ray& camera_ray, PathKey key, RayStats& stats, PathDebug* debug) const {
     const Scene& scene = scene_;
-    const RenderParams& params = params_;
+    const RenderSettings& params = params_;
     const LightPicker& lights = lights_;
     const LightGrid& light_grid = light_grid_;
     const LightGrid& one = one_;

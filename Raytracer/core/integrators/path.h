@@ -4,7 +4,7 @@
 // ceilings and bleeds colour. At each diffuse vertex light_samples light
 // samples (next-event estimation: a light chosen in proportion to its power,
 // the choice's probability in every density; point lights exactly, area
-// lights by the sampling strategy of RenderParams::light_strategy); an area
+// lights by the sampling strategy of RenderSettings::light_strategy); an area
 // light that a bounce ray hits instead counts with the power heuristic's
 // weight against those light samples (multiple importance sampling, Veach
 // 1997, with their count in the weights). Mirrors and glass are delta
@@ -27,7 +27,7 @@ struct PathDebug;  // integrators/testing.h
 
 class PathTracer final : public Integrator {
 public:
-    PathTracer(const Scene& scene, const RenderParams& params);
+    PathTracer(const Scene& scene, const RenderSettings& params);
     // Each ray alone: paths are incoherent after their first hit.
     void radiance(const Ray* rays, const PathKey* keys, int count, glm::vec3* out, RayStats& stats) const override;
     // The radiance along camera ray ray (key: its pixel's stream and sample).
@@ -38,7 +38,7 @@ private:
     glm::vec3 trace(const Ray& ray, PathKey key, RayStats& stats, PathDebug* debug) const;
 
     const Scene& scene_;
-    const RenderParams params_;
+    const RenderSettings params_;
     const LightPicker lights_;          // which light each light sample goes to
     const LightGrid light_grid_, one_;  // light_samples and 1 sample per vertex, over the pixel's spp
 };

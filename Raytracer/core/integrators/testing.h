@@ -25,7 +25,7 @@ glm::vec3 trace_path_debug(const PathTracer& path, const Ray& ray, PathKey key, 
 // sp (normal sp.n), from u in [0, 1)^2 mapped to the light by strategy:
 // L cos_s / pdf (pdf per steradian), times the shadow ray's transmittance.
 // Its mean over u is the irradiance E. origin: the shadow rays' start.
-glm::vec3 sample_area_light(const Scene& scene, const RenderParams& params, const AreaLight& light,
+glm::vec3 sample_area_light(const Scene& scene, const RenderSettings& params, const AreaLight& light,
                             const SurfacePoint& sp, const glm::vec3& origin, const glm::vec2& u, LightStrategy strategy,
                             const Media& media, RayStats& stats);
 

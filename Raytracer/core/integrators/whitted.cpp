@@ -13,7 +13,7 @@ namespace rt {
 glm::vec3 Whitted::trace_from(const Ray& ray_in, int depth, float weight, const Media& media_in, PathKey key,
                               RayStats& stats, const Hit* first) const {
     const Scene& scene = scene_;
-    const RenderParams& params = params_;
+    const RenderSettings& params = params_;
     Ray ray = ray_in;
     Media media = media_in;
     glm::vec3 through(1.0f);  // absorption of the media passed so far, and false interfaces crossed
@@ -87,7 +87,7 @@ glm::vec3 Whitted::trace_from(const Ray& ray_in, int depth, float weight, const 
 
 void Whitted::radiance(const Ray* rays, const PathKey* keys, int count, glm::vec3* radiance, RayStats& stats) const {
     const Scene& scene = scene_;
-    const RenderParams& params = params_;
+    const RenderSettings& params = params_;
     RT_CHECK(count >= 1 && count <= 4);
     const unsigned lanes = (1u << count) - 1u;
     Hit hits[4];

@@ -18,7 +18,7 @@ public:
     // cancel, when given, is polled at every mirror and glass branch: with
     // min_weight 0 a Whitted tree can hold 2^max_depth branches, and one
     // pixel would otherwise not return before the user gave up.
-    Whitted(const Scene& scene, const RenderParams& params, const std::atomic<bool>* cancel = nullptr)
+    Whitted(const Scene& scene, const RenderSettings& params, const std::atomic<bool>* cancel = nullptr)
         : scene_(scene), params_(params), cancel_(cancel) {}
 
     // Up to four camera rays: their first hits are one packet
@@ -48,7 +48,7 @@ private:
     bool cancelled() const { return cancel_ && cancel_->load(std::memory_order_relaxed); }
 
     const Scene& scene_;
-    const RenderParams params_;
+    const RenderSettings params_;
     const std::atomic<bool>* cancel_;
 };
 

@@ -264,7 +264,7 @@ void read_camera(const Reader& r, Scene& scene) {
     c.view_height = r.non_negative("view_height", 0.0f);
 }
 
-void read_render(const Reader& r, RenderSettings& s, glm::vec3& background) {
+void read_render(const Reader& r, SceneSettings& s, glm::vec3& background) {
     r.check_keys({"width", "height", "spp", "max_depth", "seed", "background", "white", "gamma", "light_samples",
                   "light_strategy", "min_weight", "transmissive_shadows", "sampler", "noise", "integrator",
                   "max_bounces", "roulette_from", "clamp"});

@@ -7,7 +7,7 @@
 
 namespace rt {
 
-ProgressiveRender::ProgressiveRender(const RenderParams& params, Schedule schedule, int first, Image sums)
+ProgressiveRender::ProgressiveRender(const RenderSettings& params, Schedule schedule, int first, Image sums)
     : params_(params),
       schedule_(schedule),
       adaptive_(params.noise > 0.0f),
@@ -46,7 +46,7 @@ double ProgressiveRender::converged() const {
     return 1.0 - double(state_.active_count) / double(std::max<std::size_t>(1, state_.active.size()));
 }
 
-int ProgressiveRender::pass_count(const RenderParams& params, Schedule schedule) {
+int ProgressiveRender::pass_count(const RenderSettings& params, Schedule schedule) {
     int n = 0;
     for (int done = 0; done < params.spp; done = next(done, params.spp, params.noise > 0.0f, schedule)) ++n;
     return n;

@@ -22,7 +22,7 @@ public:
     // `first` on with the sums of the samples before it (an empty image:
     // from 0). Adaptive when params.noise > 0, which needs a progressive
     // sampler, and then from 0 only.
-    ProgressiveRender(const RenderParams& params, Schedule schedule, int first = 0, Image sums = {});
+    ProgressiveRender(const RenderSettings& params, Schedule schedule, int first = 0, Image sums = {});
 
     bool done() const;                           // every pixel has its samples, or has converged
     int samples_done() const { return first_; }  // of every active pixel
@@ -44,12 +44,12 @@ public:
 
     // How many passes a render of params by schedule takes at most (every
     // pixel active to the end): what a progress count plans for.
-    static int pass_count(const RenderParams& params, Schedule schedule);
+    static int pass_count(const RenderSettings& params, Schedule schedule);
 
 private:
     static int next(int first, int spp, bool adaptive, Schedule schedule);
 
-    RenderParams params_;
+    RenderSettings params_;
     Schedule schedule_;
     bool adaptive_;
     int first_;

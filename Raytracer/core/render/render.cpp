@@ -17,7 +17,7 @@
 
 namespace rt {
 
-PixelRays::PixelRays(const RenderParams& params, int x, int y, int draws)
+PixelRays::PixelRays(const RenderSettings& params, int x, int y, int draws)
     : x_(x),
       y_(y),
       pixel_(hash(params.seed, std::uint64_t(y) * std::uint64_t(params.width) + std::uint64_t(x))),
@@ -41,7 +41,7 @@ void PixelRays::rays4(const Camera& camera, int first, int count, Ray* rays, Pat
     camera.generate4(f, count, rays);
 }
 
-Ray camera_ray(const RenderParams& params, const Camera& camera, int x, int y, int s, PathKey* key) {
+Ray camera_ray(const RenderSettings& params, const Camera& camera, int x, int y, int s, PathKey* key) {
     return PixelRays(params, x, y).ray(camera, s, key);
 }
 
@@ -52,7 +52,7 @@ namespace {
 // this call's own copy, on its worker's stack: read through references into
 // the first worker's frame (beside locals it writes per sample), the same
 // values made two threads 1.7 times slower than one (false sharing).
-bool render_tile(const Integrator& integrator, const RenderParams params, const Camera cam, const Tile r,
+bool render_tile(const Integrator& integrator, const RenderSettings params, const Camera cam, const Tile r,
                  const int first, const int last, Image& sums, Image* const image, const PassState pass,
                  const std::atomic<bool>* const cancel, RayStats& stats) {
     auto active = [&](int x, int y) {
@@ -135,9 +135,9 @@ bool render_tile(const Integrator& integrator, const RenderParams params, const 
 
 }  // namespace
 
-RenderResult render_samples(const Scene& scene, const RenderParams& rs, int first, int last, Image& sums, Image* image,
-                            const TileCallback& on_tile, const std::atomic<bool>* cancel, const TileCallback& on_start,
-                            const PassState& pass) {
+RenderResult render_samples(const Scene& scene, const RenderSettings& rs, int first, int last, Image& sums,
+                            Image* image, const TileCallback& on_tile, const std::atomic<bool>* cancel,
+                            const TileCallback& on_start, const PassState& pass) {
     const auto start = std::chrono::steady_clock::now();
     const Camera camera(scene.camera, rs.width, rs.height);
     RT_CHECK(sums.width == rs.width && sums.height == rs.height);
@@ -180,7 +180,7 @@ RenderResult render_samples(const Scene& scene, const RenderParams& rs, int firs
     return result;
 }
 
-RenderResult render(const Scene& scene, const RenderParams& params, const TileCallback& on_tile,
+RenderResult render(const Scene& scene, const RenderSettings& params, const TileCallback& on_tile,
                     const std::atomic<bool>* cancel) {
     ProgressiveRender passes(params, Schedule::Whole);
     RenderResult result;

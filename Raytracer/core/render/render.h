@@ -1,7 +1,7 @@
 #pragma once
 // The film loop: camera samples, tiles, worker threads and the passes of
 // adaptive sampling, over whichever integrator the settings name
-// (integrators/integrator.h). The job is an argument (RenderParams: size, samples, light samples, seed),
+// (integrators/integrator.h). The job is an argument (RenderSettings: size, samples, light samples, seed),
 // the accumulation buffers are the caller's, and the scene is only read.
 #include <atomic>
 #include <cstdint>
@@ -39,7 +39,7 @@ struct RenderResult {
 // (adaptive.h) until every pixel has converged or has spp samples, on_tile
 // then called for every tile of every pass. Pixel values depend only on the
 // scene and params (not their threads and tile), never on the order tiles finish.
-RenderResult render(const Scene& scene, const RenderParams& params, const TileCallback& on_tile = {},
+RenderResult render(const Scene& scene, const RenderSettings& params, const TileCallback& on_tile = {},
                     const std::atomic<bool>* cancel = nullptr);
 
 // The camera rays of pixel (x, y): sample s is jittered by the pixel's CMJ
@@ -49,7 +49,7 @@ class PixelRays {
 public:
     // draws: how many samples the caller will take (more than a few and the
     // pattern's permutations are tabulated once; the samples are the same).
-    PixelRays(const RenderParams& params, int x, int y, int draws = 1);
+    PixelRays(const RenderSettings& params, int x, int y, int draws = 1);
     Ray ray(const Camera& camera, int s, PathKey* key = nullptr) const;
     // ray(camera, first + k, keys + k) for k < count (at most 4), bit for bit.
     void rays4(const Camera& camera, int first, int count, Ray* rays, PathKey* keys) const;
@@ -63,7 +63,7 @@ private:
 };
 
 // PixelRays(params, x, y).ray(camera, s, key).
-Ray camera_ray(const RenderParams& params, const Camera& camera, int x, int y, int s, PathKey* key = nullptr);
+Ray camera_ray(const RenderSettings& params, const Camera& camera, int x, int y, int s, PathKey* key = nullptr);
 
 // Progressive rendering: adds samples [first, last) of every pixel to sums
 // (the caller's state: linear radiance sums, params' size), tile by tile,
@@ -80,7 +80,7 @@ struct PassState {
     Image* odd = nullptr;
     const std::vector<std::uint8_t>* active = nullptr;
 };
-RenderResult render_samples(const Scene& scene, const RenderParams& params, int first, int last, Image& sums,
+RenderResult render_samples(const Scene& scene, const RenderSettings& params, int first, int last, Image& sums,
                             Image* image, const TileCallback& on_tile = {}, const std::atomic<bool>* cancel = nullptr,
                             const TileCallback& on_start = {}, const PassState& pass = {});
 

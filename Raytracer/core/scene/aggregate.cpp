@@ -29,7 +29,7 @@ inline void consider(Hit& hit, const Hit& h, std::uint32_t object) {
 
 }  // namespace
 
-Aggregate::Aggregate(const std::vector<std::unique_ptr<Object>>& objects, const StructureParams& params,
+Aggregate::Aggregate(const std::vector<std::unique_ptr<Object>>& objects, const StructureSettings& params,
                      const ProgressFn& progress)
     : objects_(objects.data()) {
     const auto start = std::chrono::steady_clock::now();

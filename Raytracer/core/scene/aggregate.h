@@ -1,6 +1,6 @@
 #pragma once
 // The scene's intersection structure (pbrt-v4's BVHAggregate, Mitsuba 3's
-// accelerator): built from the scene's objects and StructureParams, it
+// accelerator): built from the scene's objects and StructureSettings, it
 // answers closest-hit and any-hit queries. Spheres are packed into it, so
 // its brute-force loop and leaves call no virtual function for them; what
 // it packs it learns through Object::spheres(). The scene owns one and
@@ -34,7 +34,7 @@ public:
     // builds the structure params name over them. objects must outlive the
     // aggregate and keep their addresses. progress hears of long builds
     // (see progress.h) and may throw to stop it.
-    Aggregate(const std::vector<std::unique_ptr<Object>>& objects, const StructureParams& params,
+    Aggregate(const std::vector<std::unique_ptr<Object>>& objects, const StructureSettings& params,
               const ProgressFn& progress = {});
 
     // Closest hit with distance in (0, hit.t): fills hit and returns true.

@@ -101,7 +101,7 @@ void Scene::expand_generators(const ProgressFn& progress) {
     expanded_ = true;
 }
 
-void Scene::prepare(const StructureParams& params, const ProgressFn& progress) {
+void Scene::prepare(const StructureSettings& params, const ProgressFn& progress) {
     prepared_ = false;
     expand_generators(progress);
     aggregate_ = Aggregate(objects_, params, progress);

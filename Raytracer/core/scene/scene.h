@@ -1,7 +1,7 @@
 #pragma once
 // A scene is a camera, render settings, materials, objects and lights. After
 // prepare() it answers closest-hit and any-hit queries through its aggregate
-// (scene/aggregate.h), the structure that prepare()'s StructureParams name.
+// (scene/aggregate.h), the structure that prepare()'s StructureSettings name.
 // Rendering reads it and never writes it.
 #include <cstdint>
 #include <memory>
@@ -40,7 +40,7 @@ struct RandomSpheres {
 class Scene {
 public:
     CameraSettings camera;
-    RenderSettings render;       // as the file's [render] says; pass it (or a changed copy) to prepare() and render()
+    SceneSettings render;        // as the file's [render] says; pass it (or a changed copy) to prepare() and render()
     glm::vec3 background{0.0f};  // radiance of rays that leave the scene
     std::vector<Material> materials;
     std::vector<PointLight> lights;
@@ -62,7 +62,7 @@ public:
     // name. Call after the last edit and before the first ray; calling it
     // again rebuilds the aggregate only. progress hears of long builds (see
     // progress.h); when it throws, the scene stays unprepared.
-    void prepare(const StructureParams& params, const ProgressFn& progress = {});
+    void prepare(const StructureSettings& params, const ProgressFn& progress = {});
 
     // The aggregate's queries (scene/aggregate.h), after prepare().
     bool intersect(const Ray& ray, Hit& hit, RayStats& stats) const { return aggregate_.intersect(ray, hit, stats); }

@@ -1,8 +1,9 @@
 #pragma once
-// Settings as plain structs (yocto-gl's params): what to render goes to
-// render() as RenderParams, how to build the structure goes to
-// Scene::prepare() as StructureParams. RenderSettings is what a scene file's
-// [render] table records: both, plus the PNG encoding.
+// Settings as plain structs (yocto-gl's params), one word for all of them:
+// what to render goes to render() as RenderSettings, how to build the
+// structure goes to Scene::prepare() as StructureSettings (its BVH's as
+// BvhSettings), the view as CameraSettings. SceneSettings is what a scene
+// file's [render] table records: render and structure, plus the PNG encoding.
 #include <cstdint>
 
 #include "bvh/config.h"
@@ -29,14 +30,14 @@ enum class IntegratorKind : std::uint8_t {
     Path,     // path tracing: light bounced between diffuse surfaces too (colour bleeding, lit ceilings), with noise
 };
 
-struct StructureParams {
+struct StructureSettings {
     Structure structure = Structure::Mix;  // acceleration structure for all rays (mix: fastest, docs/benchmarks.md)
-    BvhConfig bvh;                         // builder and leaf size of the BVH (bvh and mix modes)
+    BvhSettings bvh;                       // builder and leaf size of the BVH (bvh and mix modes)
     float mix_fraction = 0.25f;            // mix: objects wider than this fraction of the extent of all
                                            // bounded objects stay out of the tree and are tested directly
 };
 
-struct RenderParams {
+struct RenderSettings {
     int width = 640;                         // image width in pixels
     int height = 480;                        // image height in pixels
     int spp = 4;                             // samples per pixel, placed inside the pixel by the sampler
@@ -67,7 +68,7 @@ struct RenderParams {
                                         // microcode assists on denormals)
 };
 
-struct RenderSettings : RenderParams, StructureParams {
+struct SceneSettings : RenderSettings, StructureSettings {
     float white = 1.0f;  // encoded white point: PNG value = clamp(L^(1/gamma) / white) * 255
     float gamma = 2.2f;  // display gamma of the PNG encoding (PFM stays linear)
 };
