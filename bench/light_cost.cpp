@@ -130,9 +130,9 @@ int main(int argc, char** argv) try {
         }
     std::vector<Segment> area_rays, point_rays;
     const std::size_t samples = generate(s, points, n, strategy, area_rays);
-    const glm::vec3 light =
-        s.lights.empty() ? s.area_lights[0].sphere ? s.area_lights[0].sphere->center : s.area_lights[0].rect->corner
-                         : s.lights[0].position;
+    const glm::vec3 light = s.point_lights.empty() ? s.area_lights[0].sphere() ? s.area_lights[0].sphere()->center
+                                                                               : s.area_lights[0].rect()->corner
+                                                   : s.point_lights[0].position;
     point(points, light, point_rays);
     const double gen = median_ns([&] { generate(s, points, n, strategy, area_rays); }, samples);
     const double sh = median_ns([&] { shadow(s, area_rays); }, samples);

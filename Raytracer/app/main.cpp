@@ -124,8 +124,8 @@ void print_stats(const rt::Scene& scene, const rt::SceneSettings& rs, const rt::
                  double load_ms, double build_ms, const std::vector<std::uint32_t>& samples = {}) {
     const int threads = rt::worker_count(rs.threads);
     std::printf("scene          %s: %zu objects (%zu random spheres), %zu point lights, %zu area lights\n",
-                scene.name.c_str(), scene.aggregate().primitive_count(), scene.generated_count(), scene.lights.size(),
-                scene.area_lights.size());
+                scene.name.c_str(), scene.aggregate().primitive_count(), scene.generated_count(),
+                scene.point_lights.size(), scene.area_lights.size());
     // The integrator's depth is on its own line below (Whitted's mirror and
     // glass depth, or the path tracer's bounces).
     std::printf("image          %d x %d, %d spp (%s sampler), seed %llu, %s camera\n", rs.width, rs.height, rs.spp,
@@ -263,7 +263,7 @@ int run(int argc, char** argv) {
     current_scene = scene_path;
     rt::Scene scene = rt::load_scene(scene_path, &rt::app::cancel_flag());
     rt::app::apply_options(o, scene);
-    if (scene.lights.empty() && scene.area_lights.empty())
+    if (scene.point_lights.empty() && scene.area_lights.empty())
         std::cerr << scene_path << ": warning: the scene has no [[light]], so every diffuse surface renders black\n";
     for (const std::string& w : rt::app::lights_facing_nothing(scene))
         std::cerr << scene_path << ": warning: " << w << '\n';

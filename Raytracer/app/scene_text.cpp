@@ -35,8 +35,8 @@ std::string mesh_bounds_text(const Scene::MeshPlacement& p) {
 std::vector<std::string> lights_facing_nothing(const Scene& scene) {
     std::vector<std::string> out;
     for (const AreaLight& light : scene.area_lights) {
-        if (light.type != LightType::Rect || light.two_sided || !light.rect) continue;
-        const Rect& r = *light.rect;
+        if (!light.rect() || light.two_sided) continue;
+        const Rect& r = *light.rect();
         const glm::vec3 n = r.normal;
         // The light's own height along its normal, and how far a box reaches in front of it.
         const double own = double(glm::dot(n, r.corner));

@@ -410,7 +410,7 @@ TEST(App, NoLightsIsAWarning) {
               std::string::npos)
         << r.err;
     const Scene s = parse_scene("[[light]]\nposition = [0, 0, 0]\n", "x.toml");
-    EXPECT_EQ(s.lights[0].intensity, 100.0f);
+    EXPECT_EQ(s.point_lights[0].intensity, 100.0f);
     // An area light is a light: no warning.
     std::ofstream(d / "lit.toml")
         << "[render]\nwidth = 4\nheight = 4\n[[light]]\ntype = \"sphere\"\ncenter = [0, 0, 3]\nradius = 1\n";

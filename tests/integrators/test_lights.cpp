@@ -364,7 +364,7 @@ TEST(AreaLights, ASmallSphereLightIsAPointLight) {
     const float r = 0.01f, L = 50.0f;
     Scene a, b;
     a.add_light(Sphere({1.0f, 10.0f, 2.0f}, r), glm::vec3(L));
-    b.lights.push_back({{1.0f, 10.0f, 2.0f}, L * float(pi) * r * r, glm::vec3(1.0f)});
+    b.point_lights.push_back({{1.0f, 10.0f, 2.0f}, L * float(pi) * r * r, glm::vec3(1.0f)});
     a.prepare(a.render);
     b.prepare(b.render);
     const SurfacePoint sp = point_at({0, 0, 0}, {0.2f, 1, 0});

@@ -42,7 +42,7 @@ void make_furnace(Scene& s) {
         if (m.kind != MaterialKind::Dielectric) m.color = glm::vec3(1.0f);
         m.absorption = glm::vec3(0.0f);
     }
-    s.lights.clear();
+    s.point_lights.clear();
     s.background = glm::vec3(1.0f);
 }
 

@@ -131,7 +131,7 @@ TEST(Loader, ReadsTheOriginalScene) {
     EXPECT_EQ(s.render.max_depth, 3);
     EXPECT_FLOAT_EQ(s.render.white, 2.0f);
     EXPECT_FLOAT_EQ(s.camera.fov, 90.0f);
-    EXPECT_EQ(s.lights.size(), 3u);
+    EXPECT_EQ(s.point_lights.size(), 3u);
     ASSERT_EQ(s.random_spheres.size(), 1u);
     EXPECT_EQ(s.random_spheres[0].seed, 757617000u);
     s.random_spheres[0].count = 10;
@@ -208,7 +208,7 @@ TEST(LoaderErrors, NumbersOutsideTheFloatRange) {
               "'look_at' is too far from 'position' in [camera]: their distance overflows 32-bit floats");
     // The largest floats themselves are fine, and a denormal radius is not zero.
     const Scene s = parse_scene(sphere + "radius = 1e-40\n[[light]]\nposition = [3.4e38, 0, 0]\n", "ok.toml");
-    EXPECT_GT(s.lights[0].position.x, 3.39e38f);
+    EXPECT_GT(s.point_lights[0].position.x, 3.39e38f);
 }
 
 // Directions are normalised without squaring overflow: a plane normal of
@@ -277,17 +277,17 @@ radius = 0.5
     EXPECT_EQ(s.materials[0].absorption, glm::vec3(0.1f, 0.2f, 0.3f));
     EXPECT_EQ(s.materials[0].priority, 2);
     EXPECT_EQ(s.materials[1].absorption, glm::vec3(0.0f));
-    ASSERT_EQ(s.lights.size(), 1u);
+    ASSERT_EQ(s.point_lights.size(), 1u);
     ASSERT_EQ(s.area_lights.size(), 2u);
-    EXPECT_EQ(s.area_lights[0].type, LightType::Rect);
+    EXPECT_NE(s.area_lights[0].rect(), nullptr);
     EXPECT_EQ(s.area_lights[0].radiance, glm::vec3(3.0f, 1.5f, 0.75f));
     EXPECT_TRUE(s.area_lights[0].two_sided);
-    EXPECT_EQ(s.area_lights[1].type, LightType::Sphere);
+    EXPECT_NE(s.area_lights[1].sphere(), nullptr);
     EXPECT_EQ(s.area_lights[1].radiance, glm::vec3(1.0f));
     // Their surfaces are the scene's objects, marked with their light.
     ASSERT_EQ(s.objects().size(), 2u);
     EXPECT_EQ(s.objects()[s.area_lights[1].object]->light, 1u);
-    EXPECT_EQ(s.area_lights[0].rect->normal, glm::vec3(0, -1, 0));  // edge1 x edge2
+    EXPECT_EQ(s.area_lights[0].rect()->normal, glm::vec3(0, -1, 0));  // edge1 x edge2
 }
 
 TEST(LoaderErrors, AreaLightsAndGlassSayWhatIsWrong) {

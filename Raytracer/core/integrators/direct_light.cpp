@@ -56,8 +56,8 @@ namespace {
 
 // The light's area in double (a sphere's overflows float past radius 5e18).
 double area_of(const AreaLight& l) {
-    if (l.type == LightType::Rect) return double(l.rect->area());
-    const double r = double(l.sphere->radius);
+    if (l.rect()) return double(l.rect()->area());
+    const double r = double(l.sphere()->radius);
     return 4.0 * std::numbers::pi * r * r;
 }
 
@@ -66,26 +66,25 @@ double area_of(const AreaLight& l) {
 LightView::LightView(const AreaLight& l, const glm::vec3& p, LightStrategy strategy)
     : light(l), area(strategy == LightStrategy::Area) {
     if (area) return;
-    if (l.type == LightType::Rect)
-        rect = l.rect->spherical(p);
+    if (l.rect())
+        rect = l.rect()->spherical(p);
     else
-        cone = l.sphere->cone(p);
+        cone = l.sphere()->cone(p);
 }
 
 ShapeSample LightView::sample(const glm::vec2& u) const {
-    if (light.type == LightType::Rect)
-        return area ? light.rect->sample_area(u) : light.rect->sample_solid_angle(rect, u);
-    return area ? light.sphere->sample_area(u) : light.sphere->sample_solid_angle(cone, u);
+    if (light.rect()) return area ? light.rect()->sample_area(u) : light.rect()->sample_solid_angle(rect, u);
+    return area ? light.sphere()->sample_area(u) : light.sphere()->sample_solid_angle(cone, u);
 }
 
 float LightView::pdf(const glm::vec3& p, const glm::vec3& q, const glm::vec3& nq) const {
     if (!area) {
-        if (light.type == LightType::Rect) return rect.solid_angle > 0.0 ? float(1.0 / rect.solid_angle) : 0.0f;
+        if (light.rect()) return rect.solid_angle > 0.0 ? float(1.0 / rect.solid_angle) : 0.0f;
         return cone.outside ? cone.pdf : 0.0f;
     }
     const glm::vec3 to = q - p;
     const float d2 = glm::dot(to, to);
-    const float per_area = light.type == LightType::Rect ? 1.0f / light.rect->area() : 1.0f / light.sphere->area();
+    const float per_area = light.rect() ? 1.0f / light.rect()->area() : 1.0f / light.sphere()->area();
     if (per_area >= FLT_MIN && d2 < INFINITY) {
         const float cos_l = std::fabs(glm::dot(nq, to)) / std::sqrt(d2);
         const float pdf = per_area * d2 / cos_l;
@@ -170,8 +169,7 @@ glm::vec3 add_area_lights(glm::vec3 sum, const Scene& scene, const RenderSetting
     for (std::size_t i = 0; i < scene.area_lights.size(); ++i) {
         const AreaLight& light = scene.area_lights[i];
         // A one-sided rectangle seen from behind gives nothing: no samples.
-        if (light.type == LightType::Rect && !light.two_sided &&
-            !(glm::dot(sp.p - light.rect->corner, light.rect->normal) > 0.0f))
+        if (light.rect() && !light.two_sided && !(glm::dot(sp.p - light.rect()->corner, light.rect()->normal) > 0.0f))
             continue;
         const std::uint64_t pattern = hash(key.stream, 0x6c69676874ull + i);  // "light"
         const LightView view(light, sp.p, params.light_strategy);
@@ -238,7 +236,7 @@ glm::vec3 direct_light(const Scene& scene, const RenderSettings& params, const S
                        const Media& media, RayStats& stats) {
     glm::vec3 sum(0.0f);
     const glm::vec3 origin = offset_origin(sp.p, sp.n, sp.err);
-    for (const PointLight& light : scene.lights)
+    for (const PointLight& light : scene.point_lights)
         sum += point_light_term(scene, params, light, sp, origin, media, stats);
     return add_area_lights(sum, scene, params, sp, origin, key, media, stats);
 }
@@ -262,7 +260,7 @@ void direct_light4(const Scene& scene, const RenderSettings& params, const Surfa
     const Vec3<4> P = Vec3<4>::from([&](int k) { return sp[(lanes >> k) & 1u ? k : first].p; });
     const Vec3<4> Ns = Vec3<4>::from([&](int k) { return sp[(lanes >> k) & 1u ? k : first].ns; });
     const Vec3<4> O = Vec3<4>::from([&](int k) { return origin[k]; });
-    for (const PointLight& light : scene.lights) {
+    for (const PointLight& light : scene.point_lights) {
         Ray rays[4];
         float dist[4], scale[4];
         // point_light_ray() on the four lanes at once.

@@ -24,13 +24,13 @@ class LightPicker {
 public:
     static constexpr double uniform_part = 1.0 / 16.0;
 
-    explicit LightPicker(const Scene& scene) : points_(scene.lights.size()) {
+    explicit LightPicker(const Scene& scene) : points_(scene.point_lights.size()) {
         std::vector<double> power;
-        for (const PointLight& l : scene.lights)
+        for (const PointLight& l : scene.point_lights)
             power.push_back(4.0 * std::numbers::pi * double(l.intensity) * double(mean(l.color)));
         for (const AreaLight& l : scene.area_lights) {
-            const double area = l.type == LightType::Rect ? double(l.rect->area()) * (l.two_sided ? 2.0 : 1.0)
-                                                          : double(l.sphere->area());
+            const double area =
+                l.rect() ? double(l.rect()->area()) * (l.two_sided ? 2.0 : 1.0) : double(l.sphere()->area());
             power.push_back(std::numbers::pi * area * double(mean(l.radiance)));
         }
         double total = 0.0;

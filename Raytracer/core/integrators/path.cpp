@@ -144,7 +144,7 @@ glm::vec3 PathTracer::trace(const Ray& camera_ray, PathKey key, RayStats& stats,
                 const std::size_t i = lights.pick(u.x);
                 const float p = lights.prob(i);
                 if (i < lights.points()) {
-                    sum += point_light_term(scene, params, scene.lights[i], sp, origin, media, stats) * (pi / p);
+                    sum += point_light_term(scene, params, scene.point_lights[i], sp, origin, media, stats) * (pi / p);
                     continue;
                 }
                 if (sampling == Sampling::BounceOnly) continue;

@@ -329,7 +329,7 @@ void read_light(const Reader& r, Scene& scene) {
         const glm::vec3 e = l.intensity * l.color;  // what the renderer multiplies, as area lights' radiance x color
         if (!std::isfinite(e.x) || !std::isfinite(e.y) || !std::isfinite(e.z))
             r.fail_at("intensity", "'intensity' x 'color' in [[light]] overflows 32-bit floats");
-        scene.lights.push_back(l);
+        scene.point_lights.push_back(l);
         return;
     }
     auto emitted = [&] {

@@ -1,10 +1,12 @@
 #pragma once
 #include <cstdint>
+#include <variant>
 
 #include <glm/vec3.hpp>
 
 namespace rt {
 
+// The kinds a scene file's [[light]] names (its type key).
 enum class LightType : std::uint8_t {
     Point,   // PointLight
     Rect,    // AreaLight over a Rect
@@ -28,12 +30,14 @@ class Sphere;
 // edge1 x edge2 points to, or both) or a Sphere (outward). Its surface is an
 // object of the scene, so rays see it and it blocks other lights' shadow rays.
 struct AreaLight {
-    LightType type = LightType::Rect;
-    glm::vec3 radiance{1.0f};        // emitted radiance per channel (the file's radiance x color), each >= 0
-    bool two_sided = false;          // Rect: emits from both sides
-    std::uint32_t object = 0;        // its surface in Scene::objects()
-    const Rect* rect = nullptr;      // that object, when type == Rect
-    const Sphere* sphere = nullptr;  // that object, when type == Sphere
+    std::variant<const Rect*, const Sphere*> shape;  // its surface, one of the scene's objects
+    glm::vec3 radiance{1.0f};  // emitted radiance per channel (the file's radiance x color), each >= 0
+    bool two_sided = false;    // Rect: emits from both sides
+    std::uint32_t object = 0;  // its surface's index in Scene::objects()
+
+    // The shape, when it is of that kind; else nullptr.
+    const Rect* rect() const { return shape.index() == 0 ? std::get<0>(shape) : nullptr; }
+    const Sphere* sphere() const { return shape.index() == 1 ? std::get<1>(shape) : nullptr; }
 };
 
 }  // namespace rt

@@ -46,17 +46,15 @@ void Scene::add(std::unique_ptr<Object> object) {
 void Scene::add_light(const Rect& shape, const glm::vec3& radiance, bool two_sided) {
     auto object = std::make_unique<Rect>(shape);
     AreaLight l;
-    l.type = LightType::Rect;
     l.two_sided = two_sided;
-    l.rect = object.get();
+    l.shape = static_cast<const Rect*>(object.get());
     add_emitter(std::move(object), l, radiance);
 }
 
 void Scene::add_light(const Sphere& shape, const glm::vec3& radiance) {
     auto object = std::make_unique<Sphere>(shape);
     AreaLight l;
-    l.type = LightType::Sphere;
-    l.sphere = object.get();
+    l.shape = static_cast<const Sphere*>(object.get());
     add_emitter(std::move(object), l, radiance);
 }
 

@@ -43,7 +43,7 @@ public:
     SceneSettings render;        // as the file's [render] says; pass it (or a changed copy) to prepare() and render()
     glm::vec3 background{0.0f};  // radiance of rays that leave the scene
     std::vector<Material> materials;
-    std::vector<PointLight> lights;
+    std::vector<PointLight> point_lights;
     std::vector<AreaLight> area_lights;         // their surfaces are objects (add_light)
     std::vector<RandomSpheres> random_spheres;  // expanded once, by the first prepare() (or expand_generators())
     std::string name = "scene";                 // file stem, for default output names
