@@ -35,9 +35,8 @@ std::string extension(const std::string& path) {
 // deflate parts made in parallel: every part but the last ends in a sync
 // flush (byte-aligned, not final), so their concatenation is one valid
 // stream (as pigz makes it), and the Adler-32 of the whole is combined from
-// the parts'. zlib level 1. On the original scene's 1000 x 1000 image (Xeon)
-// this takes about 24 ms on one thread and 17 ms on two, where stb's encoder
-// took about 80 ms tone map included, for a file about 10 % larger.
+// the parts'. zlib level 1: a few times faster than stb's encoder, for a
+// slightly larger file (docs/benchmarks.md, "Figures behind the code").
 void put32(std::vector<unsigned char>& out, std::uint32_t v) {
     for (int s = 24; s >= 0; s -= 8) out.push_back((unsigned char)(v >> s));
 }

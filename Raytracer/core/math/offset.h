@@ -7,9 +7,9 @@
 // in each coordinate the normal moves, for the rounding of the move. The
 // step is a few ulps of the point's own coordinates at every scale: no acne,
 // and a gap of 1e-3 of a scene's size is kept from 1e-4 to 1e6 units and far
-// from the origin (bench/stability.sh charts it). The fixed step this
-// replaced (Ray Tracing Gems ch. 6: 256 ulps, or 1.5e-5 absolute near the
-// origin) jumped such gaps in scenes smaller than about 0.03 units.
+// from the origin (bench/stability.sh charts it), where a fixed step (Ray
+// Tracing Gems ch. 6: 256 ulps, or 1.5e-5 absolute near the origin) jumps
+// such gaps in small scenes.
 #include <bit>
 #include <cfloat>
 #include <cmath>

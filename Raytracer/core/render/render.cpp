@@ -50,8 +50,8 @@ namespace {
 // Samples [first, last) of tile r's pixels; false when cancelled (polled per
 // row: a window closes within a row's time). Everything read per sample is
 // this call's own copy, on its worker's stack: read through references into
-// the first worker's frame (beside locals it writes per sample), the same
-// values made two threads 1.7 times slower than one (false sharing).
+// the first worker's frame, beside locals it writes per sample, the same
+// values share cache lines with those writes (false sharing).
 bool render_tile(const Integrator& integrator, const RenderSettings params, const Camera cam, const Tile r,
                  const int first, const int last, Image& sums, Image* const image, const PassState pass,
                  const std::atomic<bool>* const cancel, RayStats& stats) {

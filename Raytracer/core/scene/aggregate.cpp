@@ -256,9 +256,8 @@ unsigned Aggregate::occluded_direct4(const Ray* rays, const Rays<4>& r, const fl
 }
 
 unsigned Aggregate::intersect4(const Ray* rays, Hit* hits, unsigned active, RayStats& stats) const {
-    // One or two lanes go ray by ray: faster than a packet so empty (at
-    // 1 spp one-lane packets took 1.9 times as long; 2 lanes 7 % longer, 3
-    // lanes 7 % shorter; original scene, N = 700, Xeon).
+    // One or two lanes go ray by ray: a packet so empty costs more than the
+    // rays alone (measured: docs/benchmarks.md, "Figures behind the code").
     if (lane_count(active) <= 2) {
         unsigned found = 0;
         for (unsigned m = active; m; m &= m - 1) {
