@@ -12,7 +12,7 @@
 
 namespace rt {
 
-class TriangleMesh;
+struct TriangleMesh;
 
 // Spheres an object is made of, for the aggregate to pack (no virtual call
 // per sphere test): count centres (maybe none), one radius.
