@@ -4,6 +4,7 @@ include(GoogleTest)
 add_executable(rt_tests
   test_layers.cpp
   base/test_parallel.cpp
+  math/test_aabb.cpp
   geometry/test_shapes.cpp
   geometry/test_mesh.cpp
   bvh/test_bvh.cpp

@@ -1,5 +1,6 @@
 #pragma once
 // Shared by the tests: scenes from TOML text, small renders, tolerances.
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -27,6 +28,13 @@ inline glm::vec3 radiance(const Scene& s, const RenderSettings& params, const Ra
 }
 inline glm::vec3 radiance(const Scene& s, const Ray& r, RayStats* out = nullptr) {
     return radiance(s, s.render, r, out);
+}
+
+// Two images the same, bit for bit (sizes and every float's bits): the one
+// test of "the same image" the suite uses.
+inline bool same_bits(const Image& a, const Image& b) {
+    return a.width == b.width && a.height == b.height &&
+           std::memcmp(a.pixels.data(), b.pixels.data(), a.pixels.size() * sizeof(glm::vec3)) == 0;
 }
 
 // A whole file as text, bytes as they are (empty when it is missing).

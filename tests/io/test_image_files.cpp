@@ -1,4 +1,5 @@
-// Output files: a failed, interrupted or impossible write keeps the old file,
+// Image files and output files: our PNG writer read back by stb and zlib,
+// PFM round trips, the tone curve; a failed, interrupted or impossible write keeps the old file,
 // leaves no temporary file and says why; the program checks its output before
 // it renders, and exits with 128 + the signal when one stops it.
 #include <atomic>
@@ -10,6 +11,8 @@
 #include <thread>
 
 #include <gtest/gtest.h>
+#include <stb_image.h>
+#include <zlib.h>
 
 #include "base/error.h"
 #include "helpers.h"
@@ -197,4 +200,98 @@ TEST(Memory, EstimateAndRefusal) {
     const MemoryLimit here = memory_limit();
     EXPECT_GT(here.bytes, 0u);
     EXPECT_NE(here.source, "(no limit)") << "physical memory always limits";
+}
+
+// Our PNG writer (Sub filter, zlib parts deflated in parallel and joined):
+// stb's decoder reads back exactly encode_channel() of every channel, for
+// sizes from one pixel to images of several parts (and part boundaries at
+// odd rows), with values covering every byte from 0 to 255, NaN and
+// infinity included.
+TEST(ImageFiles, PngRoundTripsEveryByte) {
+    const std::filesystem::path d = std::filesystem::temp_directory_path() / "rt_png_test";
+    std::filesystem::create_directories(d);
+    const ToneMap tm{1.0f, 1.0f};  // linear: value v / 255 encodes to byte v
+    int sizes[][2] = {{1, 1}, {2, 1}, {1, 2}, {3, 5}, {17, 129}, {640, 257}, {1000, 1000}};
+    for (auto [w, h] : sizes) {
+        Image img(w, h);
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x)
+                for (int c = 0; c < 3; ++c) img.at(x, y)[c] = float((x * 7 + y * 13 + c * 101) % 258) / 255.0f;
+        img.at(0, 0) = {NAN, INFINITY, -1.0f};
+        const std::string path = (d / "t.png").string();
+        write_image(path, img, tm);
+        int iw = 0, ih = 0, n = 0;
+        unsigned char* p = stbi_load(path.c_str(), &iw, &ih, &n, 3);
+        ASSERT_NE(p, nullptr) << w << " x " << h << ": " << stbi_failure_reason();
+        ASSERT_EQ(iw, w);
+        ASSERT_EQ(ih, h);
+        int wrong = 0;
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x)
+                for (int c = 0; c < 3; ++c)
+                    wrong += p[(std::size_t(y) * w + x) * 3 + c] != encode_channel(img.at(x, y)[c], tm);
+        stbi_image_free(p);
+        EXPECT_EQ(wrong, 0) << w << " x " << h;
+        // stb skips the checksums; zlib checks them: the IDAT stream's Adler-32
+        // (combined from the parts) and every chunk's CRC.
+        std::ifstream f(path, std::ios::binary);
+        const std::vector<unsigned char> png((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+        std::size_t at = 8;
+        bool inflated = false;
+        while (at + 12 <= png.size()) {
+            const std::size_t len = std::size_t(png[at]) << 24 | std::size_t(png[at + 1]) << 16 |
+                                    std::size_t(png[at + 2]) << 8 | png[at + 3];
+            ASSERT_LE(at + 12 + len, png.size());
+            const unsigned char* type = &png[at + 4];
+            const uLong crc = crc32(crc32(0L, Z_NULL, 0), type, uInt(len + 4));
+            const uLong stored = uLong(png[at + 8 + len]) << 24 | uLong(png[at + 9 + len]) << 16 |
+                                 uLong(png[at + 10 + len]) << 8 | png[at + 11 + len];
+            EXPECT_EQ(crc, stored) << std::string(reinterpret_cast<const char*>(type), 4);
+            if (std::memcmp(type, "IDAT", 4) == 0) {
+                std::vector<unsigned char> raw(std::size_t(h) * (std::size_t(w) * 3 + 1));
+                uLongf n = uLongf(raw.size());
+                EXPECT_EQ(uncompress(raw.data(), &n, type + 4, uLong(len)), Z_OK) << w << " x " << h;
+                EXPECT_EQ(n, raw.size());
+                inflated = true;
+            }
+            at += 12 + len;
+        }
+        EXPECT_TRUE(inflated);
+    }
+    std::filesystem::remove_all(d);
+}
+
+// A write that fails (here: the target is a folder, so the rename fails)
+// throws InputError naming the target and leaves no temporary file behind.
+TEST(ImageFiles, FailedWriteLeavesNothingBehind) {
+    const std::filesystem::path d = std::filesystem::temp_directory_path() / "rt_image_write_test";
+    std::filesystem::remove_all(d);
+    std::filesystem::create_directories(d / "taken.png");
+    Image img(4, 3);
+    try {
+        write_image((d / "taken.png").string(), img, {});
+        FAIL() << "no error";
+    } catch (const InputError& e) {
+        EXPECT_EQ(e.loc().file, (d / "taken.png").string());
+    }
+    int files = 0;
+    for (const auto& e : std::filesystem::directory_iterator(d)) files += e.is_regular_file();
+    EXPECT_EQ(files, 0);
+    // And a good write round-trips through PFM exactly.
+    img.at(1, 2) = {0.25f, 1e-3f, 7.5f};
+    write_image((d / "ok.pfm").string(), img, {});
+    const Image back = read_pfm((d / "ok.pfm").string());
+    EXPECT_TRUE(test::same_bits(img, back));
+    std::filesystem::remove_all(d);
+}
+
+TEST(ImageFiles, ToneCurveIsTheOriginals) {
+    const ToneMap tm{2.0f, 2.2f};
+    EXPECT_EQ(encode_channel(0.0f, tm), 0);
+    EXPECT_EQ(encode_channel(-1.0f, tm), 0);
+    EXPECT_EQ(encode_channel(std::nanf(""), tm), 0);
+    EXPECT_EQ(encode_channel(std::pow(2.0f, 2.2f), tm), 255);  // the encoded white point
+    EXPECT_EQ(encode_channel(1e9f, tm), 255);
+    // L = 0.0455 encodes to 31, as a wall pixel of the original's N = 0 image.
+    EXPECT_EQ(encode_channel(0.0455f, tm), 31);
 }

@@ -12,15 +12,6 @@
 
 using namespace rt;
 
-namespace {
-
-bool same_bits(const Image& a, const Image& b) {
-    return a.width == b.width && a.height == b.height &&
-           std::memcmp(a.pixels.data(), b.pixels.data(), a.pixels.size() * sizeof(glm::vec3)) == 0;
-}
-
-}  // namespace
-
 TEST(Progressive, SchedulesCountTheirPasses) {
     RenderSettings p;
     p.spp = 8;
@@ -53,7 +44,7 @@ TEST(Progressive, EverySchedulesLastPassIsTheRender) {
         }
         EXPECT_EQ(count, 4);
         EXPECT_EQ(passes.samples_done(), 8);
-        EXPECT_TRUE(same_bits(image, whole.image)) << name(sampler);
+        EXPECT_TRUE(test::same_bits(image, whole.image)) << name(sampler);
     }
 }
 
@@ -69,8 +60,8 @@ TEST(Progressive, APassCancelledBeforeItStartsIsNotCounted) {
     EXPECT_TRUE(passes.next_pass(s, image, {}, &cancel).cancelled);
     EXPECT_EQ(passes.samples_done(), 1);
     EXPECT_EQ(passes.next_last(), 2);
-    EXPECT_TRUE(same_bits(passes.sums(), before));
+    EXPECT_TRUE(test::same_bits(passes.sums(), before));
     // The pass is taken again in full: the render's image at the end.
     while (!passes.done()) ASSERT_FALSE(passes.next_pass(s, image).cancelled);
-    EXPECT_TRUE(same_bits(image, render(s, rs).image));
+    EXPECT_TRUE(test::same_bits(image, render(s, rs).image));
 }
