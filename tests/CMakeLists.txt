@@ -11,6 +11,7 @@ add_executable(rt_tests
   sampling/test_sampler.cpp
   scene/test_camera.cpp
   scene/test_scene.cpp
+  scene/test_aggregate.cpp
   integrators/test_shading.cpp
   integrators/test_lights.cpp
   integrators/test_glass.cpp

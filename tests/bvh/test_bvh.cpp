@@ -1,6 +1,6 @@
-// The BVH against brute force: closest hits on random rays over random and
-// degenerate scenes, any-hit against closest-hit, tree shape, depth bound,
-// the mix rule, and identical images in every mode.
+// The BVH itself: tree shape, depth bound, builders on extreme boxes,
+// threaded builds, the traversal stack and its float operands. Queries
+// through the scene's aggregate are tests/scene/test_aggregate.cpp.
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -10,164 +10,15 @@
 #include <gtest/gtest.h>
 #include <glm/geometric.hpp>
 
-#include "geometry/plane.h"
-#include "geometry/sphere.h"
 #include "helpers.h"
+#include "sphere_scenes.h"
 
 using namespace rt;
 
-namespace {
-
-struct Sph {
-    glm::vec3 c;
-    float r;
-};
-
-Scene make_scene(const std::vector<Sph>& spheres, Structure mode, BvhBuilder builder, int leaf,
-                 bool with_plane = false) {
-    Scene s;
-    s.materials.push_back({});
-    for (const Sph& p : spheres) s.add(std::make_unique<Sphere>(p.c, p.r));
-    if (with_plane) s.add(std::make_unique<Plane>(glm::vec3(0, -50, 0), glm::vec3(0.1f, 1, 0)));
-    StructureSettings sp;
-    sp.structure = mode;
-    sp.bvh.builder = builder;
-    sp.bvh.max_leaf = leaf;
-    s.prepare(sp);
-    return s;
-}
-
-// Scenes that break naive builders and traversals.
-std::vector<std::vector<Sph>> test_scenes() {
-    std::mt19937 rng(11);
-    std::uniform_real_distribution<float> u(-1, 1);
-    std::vector<std::vector<Sph>> scenes;
-    scenes.push_back({});                                    // no objects
-    scenes.push_back({{{0, 0, 0}, 1}});                      // one object
-    scenes.push_back(std::vector<Sph>(40, {{1, 2, 3}, 2}));  // all centroids equal (and ties everywhere)
-    std::vector<Sph> random, mixed, line, nested;
-    for (int i = 0; i < 300; ++i)
-        random.push_back({{u(rng) * 40, u(rng) * 40, u(rng) * 40}, 0.5f + 2 * std::abs(u(rng))});
-    for (int i = 0; i < 200; ++i)
-        mixed.push_back({{u(rng) * 30, u(rng) * 30, u(rng) * 30}, i % 50 == 0 ? 1e5f : 1e-3f + std::abs(u(rng))});
-    mixed.push_back({{0, -101000, 0}, 1e5f});
-    for (int i = 0; i < 100; ++i) line.push_back({{float(i) * 3, 0, 0}, 1});  // on a line, axis-parallel rays meet them
-    for (int i = 0; i < 60; ++i) nested.push_back({{0, 0, 0}, float(i + 1)});  // concentric: rays start inside many
-    scenes.push_back(random);
-    scenes.push_back(mixed);
-    scenes.push_back(line);
-    scenes.push_back(nested);
-    return scenes;
-}
-
-std::vector<Ray> random_rays(int n, std::uint32_t seed) {
-    std::mt19937 rng(seed);
-    std::uniform_real_distribution<float> u(-1, 1);
-    std::vector<Ray> rays;
-    for (int i = 0; i < n; ++i) {
-        glm::vec3 o(u(rng) * 60, u(rng) * 60, u(rng) * 60);
-        glm::vec3 d(u(rng), u(rng), u(rng));
-        if (i % 5 == 0) {  // axis-parallel, some along sphere rows and box faces
-            d = glm::vec3(0);
-            d[i % 3] = u(rng) < 0 ? -1.0f : 1.0f;
-            if (i % 10 == 0) o = glm::vec3(std::round(o.x), i % 20 == 0 ? 1.0f : 0.0f, 0.0f);
-        }
-        if (glm::length(d) < 1e-3f) d = {0, 0, 1};
-        rays.push_back({o, glm::normalize(d)});
-    }
-    return rays;
-}
-
-}  // namespace
-
-// Every mode and builder returns the brute-force closest hit (same object,
-// same distance bit for bit) and the same occlusion, on 100,000+ rays.
-TEST(Bvh, ClosestHitEqualsBruteForce) {
-    const auto scenes = test_scenes();
-    const auto rays = random_rays(2600, 5);
-    long checked = 0;
-    for (const auto& spheres : scenes) {
-        for (bool plane : {false, true}) {
-            const Scene brute = make_scene(spheres, Structure::None, BvhBuilder::Median, 1, plane);
-            for (Structure mode : {Structure::Bvh, Structure::Mix})
-                for (BvhBuilder b : {BvhBuilder::Median, BvhBuilder::Sah})
-                    for (int leaf : {1, 4}) {
-                        const Scene s = make_scene(spheres, mode, b, leaf, plane);
-                        for (const Ray& r : rays) {
-                            RayStats st;
-                            Hit ref, got;
-                            const bool a = brute.intersect(r, ref, st), c = s.intersect(r, got, st);
-                            ASSERT_EQ(a, c)
-                                << spheres.size() << " spheres, mode " << int(mode) << " builder " << int(b);
-                            ASSERT_EQ(ref.object, got.object);
-                            ASSERT_EQ(std::memcmp(&ref.t, &got.t, sizeof(float)), 0);
-                            for (float tmax : {got.t * 0.5f, got.t * 1.001f, INFINITY}) {
-                                const bool expected = a && got.t < tmax;
-                                ASSERT_EQ(s.occluded(r, tmax, st), expected) << "any-hit disagrees with closest-hit";
-                                ASSERT_EQ(brute.occluded(r, tmax, st), expected);
-                            }
-                            ++checked;
-                        }
-                    }
-        }
-    }
-    EXPECT_GE(checked, 100000);
-}
-
-// Packets (Scene::intersect4, occluded4, over Bvh::traverse4 and the direct
-// objects' four-ray test) answer lane by lane, bit for bit, what one ray at a
-// time answers: the same object, primitive and distance, the same
-// occlusion, whatever lanes are active; lanes not active are left alone.
-// Coherent packets (four nearby rays, as a pixel's samples) and incoherent
-// ones (four unrelated rays), on the scenes above, every mode and builder.
-TEST(Bvh, PacketsEqualSingleRays) {
-    const auto scenes = test_scenes();
-    const auto rays = random_rays(1200, 17);
-    std::mt19937 rng(3);
-    std::uniform_real_distribution<float> jitter(-0.01f, 0.01f);
-    long checked = 0;
-    for (const auto& spheres : scenes)
-        for (bool plane : {false, true})
-            for (Structure mode : {Structure::None, Structure::Bvh, Structure::Mix})
-                for (BvhBuilder b : {BvhBuilder::Median, BvhBuilder::Sah}) {
-                    const Scene s = make_scene(spheres, mode, b, 4, plane);
-                    for (std::size_t i = 0; i + 4 <= rays.size(); i += 4) {
-                        Ray packet[4];
-                        for (int k = 0; k < 4; ++k) {
-                            packet[k] = rays[i + std::size_t(k)];
-                            if (i % 8 == 0 && k > 0) {  // coherent: lane 0's ray, jittered
-                                packet[k].origin = packet[0].origin + glm::vec3(jitter(rng), jitter(rng), jitter(rng));
-                                packet[k].dir =
-                                    glm::normalize(packet[0].dir + glm::vec3(jitter(rng), jitter(rng), jitter(rng)));
-                            }
-                        }
-                        const unsigned active = 1u + unsigned(i / 4) % 15u;  // every non-empty mask in turn
-                        RayStats st;
-                        Hit got[4], want[4];
-                        got[3].t = want[3].t = 50.0f;  // a bound already lowered
-                        const unsigned found = s.intersect4(packet, got, active, st);
-                        float tmax[4];
-                        for (int k = 0; k < 4; ++k) {
-                            const bool on = (active >> k) & 1u;
-                            const bool a = on && s.intersect(packet[k], want[k], st);
-                            ASSERT_EQ(bool((found >> k) & 1u), a)
-                                << spheres.size() << " spheres, mode " << int(mode) << " lane " << k;
-                            ASSERT_EQ(got[k].object, want[k].object);
-                            ASSERT_EQ(got[k].prim, want[k].prim);
-                            ASSERT_EQ(std::memcmp(&got[k].t, &want[k].t, sizeof(float)), 0);
-                            tmax[k] = a ? want[k].t * (k % 2 ? 0.5f : 1.001f) : INFINITY;
-                        }
-                        const unsigned blocked = s.occluded4(packet, tmax, active, st);
-                        for (int k = 0; k < 4; ++k) {
-                            const bool on = (active >> k) & 1u;
-                            ASSERT_EQ(bool((blocked >> k) & 1u), on && s.occluded(packet[k], tmax[k], st))
-                                << "lane " << k;
-                        }
-                        ++checked;
-                    }
-                }
-    EXPECT_GE(checked, 25000);
-}
+using test::make_scene;
+using test::random_rays;
+using test::Sph;
+using test::test_scenes;
 
 TEST(Bvh, MedianSplitIsNearlyComplete) {
     std::mt19937 rng(2);
@@ -240,62 +91,6 @@ TEST(Bvh, DepthNeverExceedsTheTraversalStack) {
             << r.dir.z << " t " << a.t << " " << b.t << " obj " << a.object << " " << b.object;
         ASSERT_EQ(a.object, b.object);
     }
-}
-
-TEST(Bvh, SahTreeIsCheaperThanMedian) {
-    std::vector<Sph> spheres;
-    std::mt19937 rng(4);
-    std::uniform_real_distribution<float> u(0, 1000);
-    for (int i = 0; i < 2000; ++i) spheres.push_back({{u(rng), u(rng) * 0.1f, u(rng)}, 5});
-    const Scene med = make_scene(spheres, Structure::Bvh, BvhBuilder::Median, 1);
-    const Scene sah = make_scene(spheres, Structure::Bvh, BvhBuilder::Sah, 1);
-    EXPECT_LT(sah.aggregate().bvh().sah_cost(), med.aggregate().bvh().sah_cost());
-}
-
-// The mix rule on the original scene: the five walls (radius 1e5) are wider
-// than a quarter of the extent of all bounded objects; the mirrors and random
-// spheres are not. Planes never enter a tree.
-TEST(Bvh, MixKeepsHugeAndUnboundedObjectsOutOfTheTree) {
-    Scene s = load_scene(test::source_path("scenes/original.toml"));
-    SceneSettings rs = s.render;  // what this test renders: the scene keeps its own
-    s.random_spheres[0].count = 50;
-    rs.structure = Structure::Mix;
-    s.prepare(rs);
-    EXPECT_EQ(s.aggregate().direct_count(), 5u);
-    EXPECT_EQ(s.aggregate().bvh().prims().size(), 53u);
-    rs.structure = Structure::Bvh;
-    s.prepare(rs);
-    EXPECT_EQ(s.aggregate().direct_count(), 0u);
-    rs.structure = Structure::None;
-    s.prepare(rs);
-    EXPECT_EQ(s.aggregate().direct_count(), 58u);
-    EXPECT_TRUE(s.aggregate().bvh().empty());
-    const Scene p = make_scene({{{0, 0, 0}, 1}, {{5, 0, 0}, 1}}, Structure::Bvh, BvhBuilder::Sah, 1, true);
-    EXPECT_EQ(p.aggregate().direct_count(), 1u);  // the plane
-}
-
-TEST(Bvh, AllModesAndBuildersRenderTheSameImage) {
-    Scene s = load_scene(test::source_path("scenes/original.toml"));
-    SceneSettings rs = test::sized(s.render, 64, 64, 2);
-    rs.structure = Structure::None;
-    s.prepare(rs);
-    const RenderResult ref = render(s, rs);
-    for (Structure mode : {Structure::Bvh, Structure::Mix})
-        for (BvhBuilder b : {BvhBuilder::Median, BvhBuilder::Sah}) {
-            rs.structure = mode;
-            rs.bvh.builder = b;
-            s.prepare(rs);
-            const RenderResult r = render(s, rs);
-            EXPECT_EQ(std::memcmp(ref.image.pixels.data(), r.image.pixels.data(),
-                                  ref.image.pixels.size() * sizeof(glm::vec3)),
-                      0)
-                << "mode " << int(mode) << " builder " << int(b);
-            EXPECT_EQ(r.stats.rays(), ref.stats.rays());
-            if (RT_STATS) {
-                EXPECT_GT(r.stats.box_tests, 0u);
-                EXPECT_LT(r.stats.object_tests * 10, ref.stats.object_tests);
-            }
-        }
 }
 
 namespace {
@@ -475,101 +270,6 @@ TEST(Bvh, ThreadedBuildsMakeTheSameTree) {
     EXPECT_GT(calls, 2);
 }
 
-// The same extremes through a whole scene: each mode agrees with brute force.
-TEST(Bvh, ScenesAtTheFloatLimitMatchBruteForce) {
-    std::mt19937 rng(8);
-    std::uniform_real_distribution<float> u(-1, 1);
-    for (float scale : {3e38f, 1e-37f}) {
-        std::vector<Sph> spheres;
-        for (int i = 0; i < 100; ++i)
-            spheres.push_back({{u(rng) * scale, u(rng) * scale, u(rng) * scale}, scale * 0.01f});
-        const Scene brute = make_scene(spheres, Structure::None, BvhBuilder::Median, 1);
-        for (Structure mode : {Structure::Bvh, Structure::Mix})
-            for (BvhBuilder b : {BvhBuilder::Median, BvhBuilder::Sah}) {
-                const Scene s = make_scene(spheres, mode, b, 4);
-                for (int i = 0; i < 500; ++i) {
-                    // From near one sphere's centre toward another's, so rays hit.
-                    const glm::vec3 from = spheres[std::size_t(i) % 100].c * 0.5f,
-                                    to = spheres[std::size_t(i * 7 + 3) % 100].c;
-                    const glm::vec3 d = to * 0.5f - from * 0.5f;  // halves: no overflow near the limit
-                    const float len = std::max(std::abs(d.x), std::max(std::abs(d.y), std::abs(d.z)));
-                    if (!(len > 0.0f)) continue;
-                    const Ray r{from, glm::normalize(d / len)};
-                    RayStats st;
-                    Hit a, c;
-                    ASSERT_EQ(brute.intersect(r, a, st), s.intersect(r, c, st)) << scale;
-                    ASSERT_EQ(a.object, c.object) << scale;
-                }
-            }
-    }
-}
-
-// Rays from far away (10^3 to 10^7 units) at a small scene: each slab
-// distance is off by up to ~0.3 units at 10^7, so the three slabs' intervals
-// of a box the ray passes through may fail to overlap. Before the far slabs
-// were widened by box_widen, these rays (found by search) missed the box of
-// the sphere they hit.
-TEST(Bvh, FarRaysMatchBruteForce) {
-    struct Case {
-        Sph a, b;
-        glm::vec3 o, d;
-    } found[] = {
-        {{{-0.932600021f, 1.95660996f, -1.33297372f}, 0.697187185f},
-         {{-0.71871388f, 0.373023748f, -0.784964561f}, 0.695387363f},
-         {6970344.5f, -5090919.5f, -535504.938f},
-         {-0.805995584f, 0.58867377f, 0.0619213916f}},
-        {{{-0.548318863f, -1.89591956f, 1.15905333f}, 0.741629601f},
-         {{1.15411067f, -1.33507681f, 0.756020546f}, 0.856289029f},
-         {-6483699.5f, 2987502.0f, 3882561.25f},
-         {0.797859788f, -0.367630988f, -0.477773339f}},
-        {{{1.99864221f, -0.756921291f, -1.83130336f}, 0.772440791f},
-         {{-0.905303121f, -1.87907267f, 0.6571455f}, 0.691217422f},
-         {-5238524.0f, -5902425.0f, -4118109.0f},
-         {0.58848834f, 0.663069904f, 0.462622732f}},
-        {{{0.734832764f, 1.37091279f, -1.84048283f}, 1.07992959f},
-         {{1.20579863f, -1.70056081f, 0.0137991905f}, 0.630212069f},
-         {-3675555.75f, 1513100.0f, 6261917.5f},
-         {0.495563388f, -0.204006538f, -0.844273806f}},
-    };
-    auto agree = [](const std::vector<Sph>& spheres, const Ray& r) {
-        const Scene brute = make_scene(spheres, Structure::None, BvhBuilder::Median, 1);
-        const Scene s = make_scene(spheres, Structure::Bvh, BvhBuilder::Sah, 1);
-        RayStats st;
-        Hit a, b;
-        const bool ha = brute.intersect(r, a, st), hb = s.intersect(r, b, st);
-        return ha == hb && a.object == b.object && std::memcmp(&a.t, &b.t, sizeof(float)) == 0 &&
-               s.occluded(r, INFINITY, st) == ha;
-    };
-    for (const Case& c : found) {
-        EXPECT_TRUE(agree({c.a, c.b}, {c.o, c.d})) << c.o.x;
-        // And the scalar slab test alone, as intersect_children uses it off x86.
-        const Aabb box = Aabb{c.a.c - c.a.r, c.a.c + c.a.r}.padded(),
-                   box2 = Aabb{c.b.c - c.b.r, c.b.c + c.b.r}.padded();
-        Aabb both = box;
-        both.expand(box2);
-        EXPECT_LT(box_entry(both, c.o, 1.0f / c.d, INFINITY), INFINITY) << c.o.x;
-    }
-    // A wider search of the same kind: two spheres, rays aimed at a surface point from 10^3..10^7 away.
-    std::mt19937 rng(1);
-    std::uniform_real_distribution<float> u(-1, 1);
-    for (int trial = 0; trial < 3000; ++trial) {
-        const float far = std::pow(10.0f, 3 + 4 * std::abs(u(rng)));
-        const std::vector<Sph> spheres{{glm::vec3(u(rng), u(rng), u(rng)) * 2.0f, 0.5f + std::abs(u(rng))},
-                                       {glm::vec3(u(rng), u(rng), u(rng)) * 2.0f, 0.5f + std::abs(u(rng))}};
-        const Scene brute = make_scene(spheres, Structure::None, BvhBuilder::Median, 1);
-        const Scene s = make_scene(spheres, Structure::Bvh, BvhBuilder::Sah, 1);
-        for (int k = 0; k < 20; ++k) {
-            const glm::vec3 d = glm::normalize(glm::vec3(u(rng), u(rng), u(rng)));
-            const Sph& aim = spheres[std::size_t(k % 2)];
-            const Ray r{aim.c + aim.r * glm::normalize(glm::vec3(u(rng), u(rng), u(rng))) - d * far, d};
-            RayStats st;
-            Hit a, b;
-            ASSERT_EQ(brute.intersect(r, a, st), s.intersect(r, b, st)) << "trial " << trial;
-            ASSERT_EQ(a.object, b.object) << "trial " << trial;
-        }
-    }
-}
-
 // Centres at x = 2^i: binned SAH puts the largest alone in the last bin and
 // the rest in the first, so without the median fallback it peels one object
 // per level (depth n). The fallback below median_below bounds the depth by
@@ -680,44 +380,4 @@ TEST(Bvh, TraversalTakesNoDenormalOperand) {
 
 TEST(Bvh, LaneCountCountsEveryMask) {
     for (unsigned m = 0; m < 16; ++m) EXPECT_EQ(lane_count(m), unsigned(std::popcount(m))) << m;
-}
-
-// A NaN or infinite ray (origin or direction), or a zero direction, never
-// hangs or crashes a traversal and never reports a hit: every test scene
-// (empty, one sphere, equal centroids, huge spheres, a plane), every
-// structure and builder, single rays and packets. The slab test turns NaN
-// into "miss" (math/aabb.h), and the shapes' range tests admit no NaN distance.
-TEST(Bvh, NaNAndInfiniteRaysMissAndReturn) {
-    const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
-    const Ray bad[] = {
-        {{nan, 0, 0}, {0, 0, 1}},  {{0, 0, -50}, {nan, nan, nan}},    {{0, 0, -50}, {0, nan, 1}},
-        {{inf, 0, 0}, {-1, 0, 0}}, {{-inf, inf, 0}, {0, 0, 1}},       {{0, 0, -50}, {inf, 0, 0}},
-        {{0, 0, -50}, {0, 0, 0}},  {{1, 2, 3}, {-0.0f, 0.0f, -0.0f}},
-    };
-    int scenes = 0;
-    for (const auto& spheres : test_scenes()) {
-        for (bool plane : {false, true}) {
-            for (Structure mode : {Structure::None, Structure::Bvh, Structure::Mix}) {
-                for (BvhBuilder b : {BvhBuilder::Median, BvhBuilder::Sah}) {
-                    const Scene s = make_scene(spheres, mode, b, 2, plane);
-                    ++scenes;
-                    RayStats st;
-                    for (const Ray& r : bad) {
-                        Hit h;
-                        EXPECT_FALSE(s.intersect(r, h, st));
-                        EXPECT_FALSE(h.found());
-                        EXPECT_FALSE(s.occluded(r, INFINITY, st));
-                        EXPECT_FALSE(s.occluded(r, 10.0f, st));
-                    }
-                    for (std::size_t i = 0; i + 4 <= std::size(bad); i += 4) {
-                        Hit hits[4];
-                        const float tmax[4] = {INFINITY, 1.0f, INFINITY, 1e30f};
-                        EXPECT_EQ(s.intersect4(&bad[i], hits, 0xFu, st), 0u);
-                        EXPECT_EQ(s.occluded4(&bad[i], tmax, 0xFu, st), 0u);
-                    }
-                }
-            }
-        }
-    }
-    EXPECT_GT(scenes, 20);
 }

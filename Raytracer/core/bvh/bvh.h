@@ -118,7 +118,7 @@ inline unsigned lane_count(unsigned lanes) { return (0x4332322132212110ull >> (4
 // units away misses the box of a unit sphere it hits (the slabs' intervals,
 // each off by ~0.3 units, no longer overlap); without the widened bound, the
 // box of a hit just before the current closest one is pruned. Tests:
-// Bvh.FarRaysMatchBruteForce.
+// Aggregate.FarRaysMatchBruteForce.
 inline constexpr float box_widen = 1.0f + 2.0f * (3.0f * 0x1p-24f) / (1.0f - 3.0f * 0x1p-24f);
 inline float box_entry(const Aabb& b, const glm::vec3& o, const glm::vec3& inv, float tmax) {
     return intersect_aabb(b, o, inv, tmax * box_widen, box_widen);

@@ -4,7 +4,7 @@
 // Vec3<N> is one ray at N = 1 and a packet of N rays at N = 4. Each
 // operation is the IEEE one lane by lane (no fused multiply-add, no
 // approximate reciprocal), so lane k of a packet computes bit for bit what
-// N = 1 computes for ray k: the packet tests prove it (Bvh.PacketsEqualSingleRays,
+// N = 1 computes for ray k: the packet tests prove it (Aggregate.PacketsEqualSingleRays,
 // Camera.FourAtOnceEqualsOneAtATime). N = 4 is SSE where the CPU has it
 // (every x86-64), else the portable loop of the primary template, which
 // serves any other N as well; 8 (AVX2) and 16 (AVX-512) are specialisations
