@@ -16,6 +16,9 @@ cd "$root"
 git ls-files '*.cpp' '*.h' | xargs clang-format --dry-run --Werror
 echo "tidy: clang-format: every file as .clang-format lays it out"
 [ -f build/compile_commands.json ] || { echo "tidy.sh: build/compile_commands.json is missing: run scripts/setup.sh" >&2; exit 2; }
-# Two at a time, as many as the machine has cores.
-git ls-files 'Raytracer/core/*.cpp' | xargs -P "$(nproc)" -n 1 clang-tidy -p build --quiet 2>/dev/null
+# As many at a time as the machine has cores. The build's GCC-only flags
+# (-Wno-restrict) are unknown to clang-tidy's Clang: an error under CI's
+# -Werror, unless that warning is off.
+git ls-files 'Raytracer/core/*.cpp' |
+  xargs -P "$(nproc)" -n 1 clang-tidy -p build --quiet --extra-arg=-Wno-unknown-warning-option 2>/dev/null
 echo "tidy: clang-tidy: no finding in Raytracer/core"
