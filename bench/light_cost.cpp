@@ -110,10 +110,12 @@ int main(int argc, char** argv) try {
     } catch (const CLI::ParseError& e) {
         return cli.exit(e);
     }
-    Scene s = load_scene(app::resolve_scene(scene_name, argv[0]));
+    SceneFile file = load_scene(app::resolve_scene(scene_name, argv[0]));
+    Scene& s = file.scene;
+    SceneSettings& settings = file.render;
     const LightStrategy strategy =
-        strategy_name.empty() ? s.render.light_strategy : *from_name<LightStrategy>(strategy_name);
-    s.prepare(s.render);
+        strategy_name.empty() ? settings.light_strategy : *from_name<LightStrategy>(strategy_name);
+    s.prepare(settings);
     if (s.area_lights.empty()) throw InputError({scene_name}, "the scene has no area light");
 
     // The diffuse points the camera sees.

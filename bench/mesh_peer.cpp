@@ -118,7 +118,9 @@ int main(int argc, char** argv) try {
     set_ftz();
 
     // The mesh and its placement, and the camera.
-    Scene scene = load_scene(rt::app::resolve_scene("bunny", argv[0]));
+    SceneFile file = load_scene(rt::app::resolve_scene("bunny", argv[0]));
+    Scene& scene = file.scene;
+    SceneSettings& settings = file.render;
     const MeshInstance* placed = nullptr;
     for (const auto& o : scene.objects())
         if (const auto* m = dynamic_cast<const MeshInstance*>(o.get());
@@ -150,7 +152,7 @@ int main(int argc, char** argv) try {
         cs.position = c + glm::vec3(0.0f, 0.1f * size, -0.95f * size);
         cs.up = {0.0f, 1.0f, 0.0f};
     }
-    SceneSettings rs = scene.render;
+    SceneSettings rs = settings;
     rs.width = width;
     rs.height = height;
     rs.spp = spp;

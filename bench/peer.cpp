@@ -109,35 +109,37 @@ int main(int argc, char** argv) try {
         return cli.exit(e);  // --help: usage, exit 0; a bad or unknown option: its message, non-zero
     }
     const std::string scene_path = rt::app::resolve_scene(scene_name, argv[0]);
-    Scene scene = load_scene(scene_path);
+    SceneFile file = load_scene(scene_path);
+    Scene& scene = file.scene;
+    SceneSettings& settings = file.render;
     if (sphere_count)
         for (auto& g : scene.random_spheres) g.count = *sphere_count;
-    if (width) scene.render.width = *width;
-    if (height) scene.render.height = *height;
-    if (spp) scene.render.spp = *spp;
-    scene.render.structure = from_name<Structure>(mode).value();  // IsMember admitted only the table's names
-    scene.render.integrator = from_name<IntegratorKind>(integrator).value();
-    scene.render.bvh.builder = from_name<BvhBuilder>(builder).value();
-    scene.render.threads = 1;
+    if (width) settings.width = *width;
+    if (height) settings.height = *height;
+    if (spp) settings.spp = *spp;
+    settings.structure = from_name<Structure>(mode).value();  // IsMember admitted only the table's names
+    settings.integrator = from_name<IntegratorKind>(integrator).value();
+    settings.bvh.builder = from_name<BvhBuilder>(builder).value();
+    settings.threads = 1;
     set_ftz();
     // Our build on all threads, then on one (the scene the rays use).
-    scene.render.bvh.threads = 0;
-    scene.prepare(scene.render);
+    settings.bvh.threads = 0;
+    scene.prepare(settings);
     const double our_build_all_ms = scene.aggregate().build_ms();
-    scene.render.bvh.threads = 1;
-    scene.prepare(scene.render);
+    settings.bvh.threads = 1;
+    scene.prepare(settings);
     const double our_build_ms = scene.aggregate().build_ms();
 
     // The rays: camera rays generated as the renderer does, and every query of a real render.
-    const Camera camera(scene.camera, scene.render.width, scene.render.height);
+    const Camera camera(scene.camera, settings.width, settings.height);
     std::vector<LoggedRay> camera_rays, all_rays;
-    for (int y = 0; y < scene.render.height; ++y)
-        for (int x = 0; x < scene.render.width; ++x)
-            for (int s = 0; s < scene.render.spp; ++s)
-                camera_rays.push_back({camera_ray(scene.render, camera, x, y, s), INFINITY, false});
+    for (int y = 0; y < settings.height; ++y)
+        for (int x = 0; x < settings.width; ++x)
+            for (int s = 0; s < settings.spp; ++s)
+                camera_rays.push_back({camera_ray(settings, camera, x, y, s), INFINITY, false});
     all_rays.reserve(camera_rays.size() * 4);
     scene.aggregate().log_rays(&all_rays);
-    render(scene, scene.render);
+    render(scene, settings);
     scene.aggregate().log_rays(nullptr);
     std::vector<LoggedRay> shadow_rays;
     for (const LoggedRay& r : all_rays)

@@ -12,21 +12,30 @@
 
 namespace rt::test {
 
-inline Scene scene_from(const std::string& toml) {
-    Scene s = parse_scene(toml, "test.toml");
+// A scene file held as one value, the tests' convenience: the scene with
+// its file's settings beside it (s.render), so that a test reads
+// render(s, s.render) as before the loader returned the two apart.
+struct Loaded : Scene {
+    SceneSettings render;
+    Loaded() = default;
+    Loaded(SceneFile&& f) : Scene(std::move(f.scene)), render(f.render) {}  // NOLINT: implicit by design
+};
+
+inline Loaded scene_from(const std::string& toml) {
+    Loaded s = parse_scene(toml, "test.toml");
     s.prepare(s.render);
     return s;
 }
 
-// Radiance along a camera ray r as params render it (the scene's own
-// settings by default); out receives the ray counts.
+// Radiance along a camera ray r as Whitted with params renders it (the
+// file's settings by default); out receives the ray counts.
 inline glm::vec3 radiance(const Scene& s, const RenderSettings& params, const Ray& r, RayStats* out = nullptr) {
     RayStats st;
     const glm::vec3 L = Whitted(s, params).trace(r, PathKey{}, st);
     if (out) *out = st;
     return L;
 }
-inline glm::vec3 radiance(const Scene& s, const Ray& r, RayStats* out = nullptr) {
+inline glm::vec3 radiance(const Loaded& s, const Ray& r, RayStats* out = nullptr) {
     return radiance(s, s.render, r, out);
 }
 

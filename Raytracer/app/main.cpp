@@ -261,8 +261,10 @@ int run(int argc, char** argv) {
     const auto t_load = Clock::now();
     const std::string scene_path = rt::app::resolve_scene(o.scene, argv[0]);
     current_scene = scene_path;
-    rt::Scene scene = rt::load_scene(scene_path, &rt::app::cancel_flag());
-    rt::app::apply_options(o, scene);
+    rt::SceneFile file = rt::load_scene(scene_path, &rt::app::cancel_flag());
+    rt::app::apply_options(o, file);
+    rt::Scene& scene = file.scene;
+    const rt::SceneSettings& settings = file.render;
     if (scene.point_lights.empty() && scene.area_lights.empty())
         std::cerr << scene_path << ": warning: the scene has no [[light]], so every diffuse surface renders black\n";
     for (const std::string& w : rt::app::lights_facing_nothing(scene))
@@ -279,7 +281,7 @@ int run(int argc, char** argv) {
     rt::app::Slice slice;
     if (!o.slice.empty()) {
         slice = rt::app::parse_slice(o.slice);
-        if (scene.render.noise > 0.0f)
+        if (settings.noise > 0.0f)
             throw rt::InputError(
                 {"<command line>"},
                 "--slice: adaptive sampling (--noise) cannot be sliced; its passes depend on all samples");
@@ -308,10 +310,10 @@ int run(int argc, char** argv) {
         check_output(o.samples_map, scene_path);
     }
     if (slice.n > 0) check_output(output + ".slice", scene_path);
-    rt::check_memory(rt::estimate_memory(scene, window), rt::memory_limit(), scene_path);
+    rt::check_memory(rt::estimate_memory(scene, settings, window), rt::memory_limit(), scene_path);
 
     bool rewritten = false;
-    scene.prepare(scene.render, prepare_progress(rewritten));
+    scene.prepare(settings, prepare_progress(rewritten));
     if (rewritten) std::fprintf(stderr, "\n");
     const double build_ms = scene.aggregate().build_ms();
     const double load_ms = ms_since(t_load) - build_ms;
@@ -320,7 +322,7 @@ int run(int argc, char** argv) {
     if (window) {
         rt::RayStats stats;
         double seconds = 0.0;
-        rt::SceneSettings used = scene.render;
+        rt::SceneSettings used = settings;
         const int status = rt::app::run_window(scene, o, scene_path, stats, seconds, used);
         if (o.stats) {
             if (seconds > 0.0)
@@ -331,10 +333,10 @@ int run(int argc, char** argv) {
         return status;
     }
 #endif
-    const rt::SceneSettings& rs = scene.render;
+    const rt::SceneSettings& rs = settings;
     if (slice.n > 0) {
         rt::app::SliceInfo info;
-        info.scene = rt::app::scene_hash(scene_path, scene);
+        info.scene = rt::app::scene_hash(scene_path, scene, rs);
         info.k = slice.k;
         info.n = slice.n;
         info.spp = rs.spp;

@@ -215,8 +215,9 @@ Options parse_options(int argc, const char* const* argv) {
     return o;
 }
 
-void apply_options(const Options& o, Scene& scene) {
-    SceneSettings& r = scene.render;
+void apply_options(const Options& o, SceneFile& file) {
+    Scene& scene = file.scene;
+    SceneSettings& r = file.render;
     if (o.width) r.width = *o.width;
     if (o.height) r.height = *o.height;
     if (o.spp) r.spp = *o.spp;

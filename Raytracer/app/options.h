@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "io/names.h"
+#include "io/scene_loader.h"
 #include "scene/scene.h"
 
 namespace rt::app {
@@ -40,9 +41,10 @@ std::string version_text();
 // the reason for a bad value; --help prints the usage and sets help.
 Options parse_options(int argc, const char* const* argv);
 
-// Applies the overrides to scene.render, scene.camera and the random-spheres
-// counts. Throws InputError for --spheres on a scene without a generator.
-void apply_options(const Options& options, Scene& scene);
+// Applies the overrides to the file's settings, its scene's camera and its
+// random-spheres counts. Throws InputError for --spheres on a scene without
+// a generator.
+void apply_options(const Options& options, SceneFile& file);
 
 // Finds a scene file: the path as given, with ".toml" appended, or by name in
 // the scenes/ folder next to the executable (or its parents, or the install

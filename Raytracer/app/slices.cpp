@@ -111,10 +111,10 @@ SliceInfo read_sidecar(const std::string& pfm, const std::atomic<bool>* cancel) 
 
 }  // namespace
 
-std::uint64_t scene_hash(const std::string& scene_path, const Scene& scene) {
+std::uint64_t scene_hash(const std::string& scene_path, const Scene& scene, const SceneSettings& settings) {
     std::ifstream in(scene_path, std::ios::binary);
     const std::string file((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    const SceneSettings& r = scene.render;
+    const SceneSettings& r = settings;
     const CameraSettings& c = scene.camera;
     std::ostringstream s;
     s.precision(9);

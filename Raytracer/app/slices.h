@@ -37,7 +37,7 @@ struct SliceInfo {
 // every setting after the command line that changes a pixel (size, samples,
 // sampler, seed, integrator and its bounds, depth, light sampling, camera,
 // tone map; not the structure and threads, which change no pixel).
-std::uint64_t scene_hash(const std::string& scene_path, const Scene& scene);
+std::uint64_t scene_hash(const std::string& scene_path, const Scene& scene, const SceneSettings& settings);
 
 // Writes sums (the slice's linear radiance sums) to path (.pfm) and the
 // sidecar path + ".slice" (with the sums' hash), each whole or not at all;

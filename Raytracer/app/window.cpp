@@ -88,10 +88,10 @@ TileImage tone_mapped(const Image& image, const Tile& rect, int step, const Tone
 
 class Preview {
 public:
-    Preview(Scene& scene, const Options& o, std::string scene_path)
+    Preview(Scene& scene, const SceneSettings& settings, const Options& o, std::string scene_path)
         : scene_(scene),
           o_(o),
-          full_(scene.render),
+          full_(settings),
           initial_camera_(scene.camera),
           file_camera_(scene.camera),
           scene_path_(std::move(scene_path)),
@@ -737,15 +737,15 @@ void Preview::start_loading() {
     std::cout << "reloading " << scene_path_ << std::endl;
     loader_ = std::thread([this, kept] {
         try {
-            Scene fresh = load_scene(scene_path_, &load_cancel_);
-            apply_options(o_, fresh);
-            SceneSettings rs = fresh.render;
+            SceneFile file = load_scene(scene_path_, &load_cancel_);
+            apply_options(o_, file);
+            Scene& fresh = file.scene;
+            SceneSettings rs = file.render;
             if (kept.structure_chosen) rs.structure = kept.structure;
             if (kept.integrator_chosen) rs.integrator = kept.integrator;
             if (kept.spp_chosen) rs.spp = kept.spp;
             if (kept.light_samples_chosen) rs.light_samples = kept.light_samples;
-            fresh.render = rs;
-            check_memory(estimate_memory(fresh, true), memory_limit(), scene_path_);
+            check_memory(estimate_memory(fresh, rs, true), memory_limit(), scene_path_);
             fresh.prepare(rs, [this](const char*, double) {
                 if (load_cancel_ || cancel_flag()) throw Cancelled();
             });
@@ -890,7 +890,7 @@ int Preview::run() {
 int run_window(Scene& scene, const Options& options, const std::string& scene_path, RayStats& stats, double& seconds,
                SceneSettings& used) {
     quiet_sfml_notes();
-    Preview p(scene, options, scene_path);
+    Preview p(scene, used, options, scene_path);
     const int status = p.run();
     stats = p.last_stats_;
     used = p.settings();

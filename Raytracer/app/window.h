@@ -25,14 +25,14 @@ void quiet_sfml_notes();
 void show_error(const std::string& message);
 
 // Runs the window on scene (loaded from scene_path, options applied,
-// prepared) until it is closed, or until the last pass is shown with
+// prepared with used, the settings it starts from) until it is closed, or until the last pass is shown with
 // --exit-when-done. It watches scene_path: when the file changes it reloads
 // and restarts (keeping the orbit while the file's [camera] is unchanged); a
 // file that no longer loads keeps the last good image and shows the located
 // error in the window until the next save. Returns the
 // process exit status; stats and seconds receive the counters and render time
 // (all passes) of the last render that finished, seconds 0 when none did;
-// used the settings last rendered with (the keys change them, never scene.render).
+// used receives the settings last rendered with (the keys change them).
 int run_window(Scene& scene, const Options& options, const std::string& scene_path, RayStats& stats, double& seconds,
                SceneSettings& used);
 

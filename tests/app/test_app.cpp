@@ -126,13 +126,13 @@ TEST(App, OptionsOverrideTheScene) {
     const char* argv[] = {"raytracer", "original", "--width",      "20",     "--spheres",
                           "3",         "--camera", "orthographic", "--seed", "9"};
     const app::Options o = app::parse_options(10, argv);
-    Scene s = load_scene(app::resolve_scene(o.scene, RT_APP_PATH));
-    app::apply_options(o, s);
-    EXPECT_EQ(s.render.width, 20);
-    EXPECT_EQ(s.render.height, 1000);
-    EXPECT_EQ(s.render.seed, 9u);
-    EXPECT_EQ(s.random_spheres[0].count, 3);
-    EXPECT_EQ(s.camera.projection, Projection::Orthographic);
+    SceneFile f = load_scene(app::resolve_scene(o.scene, RT_APP_PATH));
+    app::apply_options(o, f);
+    EXPECT_EQ(f.render.width, 20);
+    EXPECT_EQ(f.render.height, 1000);
+    EXPECT_EQ(f.render.seed, 9u);
+    EXPECT_EQ(f.scene.random_spheres[0].count, 3);
+    EXPECT_EQ(f.scene.camera.projection, Projection::Orthographic);
 }
 
 namespace {
@@ -409,7 +409,7 @@ TEST(App, NoLightsIsAWarning) {
     EXPECT_NE(r.err.find("dark.toml: warning: the scene has no [[light]], so every diffuse surface renders black"),
               std::string::npos)
         << r.err;
-    const Scene s = parse_scene("[[light]]\nposition = [0, 0, 0]\n", "x.toml");
+    const test::Loaded s = parse_scene("[[light]]\nposition = [0, 0, 0]\n", "x.toml");
     EXPECT_EQ(s.point_lights[0].intensity, 100.0f);
     // An area light is a light: no warning.
     std::ofstream(d / "lit.toml")

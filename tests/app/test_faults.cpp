@@ -349,11 +349,11 @@ TEST(Faults, TheZoomHasBounds) {
 // is about 360 MB) and over a limit the message was the unlocated "out of
 // memory; lower --spheres or --width and --height".
 TEST(Faults, TheMemoryCheckCountsTriangles) {
-    Scene s = parse_scene("[materials]\nm = {}\n[[mesh]]\nfile = \"" + source_path("scenes/models/spot.obj") +
-                              "\"\nmaterial = \"m\"\n[[mesh]]\nfile = \"" + source_path("scenes/models/spot.obj") +
-                              "\"\nmaterial = \"m\"\n",
-                          "spots.toml");
-    const MemoryEstimate e = estimate_memory(s, false);
+    test::Loaded s = parse_scene("[materials]\nm = {}\n[[mesh]]\nfile = \"" + source_path("scenes/models/spot.obj") +
+                                     "\"\nmaterial = \"m\"\n[[mesh]]\nfile = \"" +
+                                     source_path("scenes/models/spot.obj") + "\"\nmaterial = \"m\"\n",
+                                 "spots.toml");
+    const MemoryEstimate e = estimate_memory(s, s.render, false);
     EXPECT_EQ(e.triangles, s.meshes()[0]->triangle_count()) << "one file, two instances: its triangles once";
     EXPECT_GE(e.scene, e.triangles * 100);
     try {

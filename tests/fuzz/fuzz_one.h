@@ -63,13 +63,14 @@ inline void run_one(std::string_view input) {
     bool has_obj = false;
     const auto [text, obj] = split(input, "OBJ", has_obj);
     put_file("fuzz.obj", obj, has_obj);
-    Scene scene;
+    SceneFile file;
     try {
-        scene = parse_scene(text, (work_dir() / "fuzz.toml").string());
+        file = parse_scene(text, (work_dir() / "fuzz.toml").string());
     } catch (const InputError&) {
         return;
     }
-    SceneSettings& r = scene.render;
+    Scene& scene = file.scene;
+    SceneSettings& r = file.render;
     r.width = std::min(r.width, 6);
     r.height = std::min(r.height, 6);
     r.spp = std::min(r.spp, 2);
@@ -81,8 +82,8 @@ inline void run_one(std::string_view input) {
     for (RandomSpheres& g : scene.random_spheres) g.count = std::min(g.count, 40);
     for (Structure s : {Structure::None, Structure::Bvh, Structure::Mix}) {
         r.structure = s;
-        scene.prepare(scene.render);
-        const RenderResult result = render(scene, scene.render);
+        scene.prepare(r);
+        const RenderResult result = render(scene, r);
         for (const glm::vec3& p : result.image.pixels)
             RT_CHECK(!(p.x < 0.0f) && !(p.y < 0.0f) && !(p.z < 0.0f));  // NaN may come from NaN input; negative never
     }

@@ -282,8 +282,8 @@ TEST(Mesh, BadFacesAndNumbersAreFoundOnTheirLine) {
 TEST(Mesh, LoadAndBuildStopOnTheCancelFlag) {
     std::atomic<bool> raised{true};
     EXPECT_THROW(load_obj(model("stanford-bunny.obj"), {"x"}, &raised), Cancelled);
-    Scene s = parse_scene("[materials]\nm = {}\n[[mesh]]\nfile = \"" + model("spot.obj") + "\"\nmaterial = \"m\"\n",
-                          "t.toml");
+    test::Loaded s = parse_scene(
+        "[materials]\nm = {}\n[[mesh]]\nfile = \"" + model("spot.obj") + "\"\nmaterial = \"m\"\n", "t.toml");
     EXPECT_THROW(s.prepare(s.render, [](const char*, double) { throw Cancelled(); }), Cancelled);
 }
 
@@ -295,7 +295,7 @@ TEST(Mesh, InstancesShareOneMesh) {
     for (int i = 0; i < 1000; ++i)
         toml += "[[mesh]]\nfile = \"" + model("cow.obj") + "\"\nmaterial = \"m\"\nscale = 0.1\ntranslate = [" +
                 std::to_string(i % 40) + ", 0, " + std::to_string(i / 40) + "]\n";
-    Scene s = parse_scene(toml, "herd.toml");
+    test::Loaded s = parse_scene(toml, "herd.toml");
     s.prepare(s.render);
     ASSERT_EQ(s.meshes().size(), 1u);
     EXPECT_EQ(s.mesh_instances(), 1000u);
@@ -547,7 +547,7 @@ TEST(Mesh, MirroringKeepsTheOutside) {
 // mesh's own BVH is built by the same builder as the scene's).
 TEST(Mesh, EveryStructureAndBuilderGivesTheSameBits) {
     for (const char* name : {"scenes/bunny.toml", "scenes/herd.toml"}) {
-        Scene s = load_scene(test::source_path(name));
+        test::Loaded s = load_scene(test::source_path(name));
         SceneSettings rs = test::sized(s.render, 48, 27, 2);
         rs.threads = 1;
         rs.structure = Structure::None;
@@ -607,8 +607,8 @@ TEST(Mesh, SceneEntriesSayWhatIsWrong) {
     EXPECT_NE(error("[[mesh]]\nfile = \"models/cow.obj\"\nmaterial = \"nope\"\n").message().find("nope"),
               std::string::npos);
     // Resolved against scenes/, the folder of the (nominal) scene file.
-    const Scene s = parse_scene(head + "[[mesh]]\nfile = \"models/cow.obj\"\nmaterial = \"m\"\nscale = -2\n",
-                                test::source_path("scenes/x.toml"));
+    const test::Loaded s = parse_scene(head + "[[mesh]]\nfile = \"models/cow.obj\"\nmaterial = \"m\"\nscale = -2\n",
+                                       test::source_path("scenes/x.toml"));
     ASSERT_EQ(s.meshes().size(), 1u);
     EXPECT_EQ(s.meshes()[0]->triangle_count(), 5804u);
 }

@@ -96,10 +96,10 @@ std::string beacon(const glm::dvec3& o, const glm::dvec3& d, double at) {
 }
 
 // The red channel of test::radiance (the lights and skies here are grey).
-float radiance(const Scene& s, const RenderSettings& params, const Ray& r, RayStats* out = nullptr) {
+float red(const Scene& s, const RenderSettings& params, const Ray& r, RayStats* out = nullptr) {
     return test::radiance(s, params, r, out).x;
 }
-float radiance(const Scene& s, const Ray& r, RayStats* out = nullptr) { return test::radiance(s, r, out).x; }
+float red(const test::Loaded& s, const Ray& r, RayStats* out = nullptr) { return test::radiance(s, r, out).x; }
 
 constexpr const char* slab = R"(
 [render]
@@ -160,13 +160,13 @@ TEST(Glass, ASlabDisplacesARayByTheTextbookAmount) {
     const glm::dvec3 w = p.o - o;
     EXPECT_NEAR(glm::length(w - glm::dot(w, glm::normalize(d)) * glm::normalize(d)), shift, 1e-12);
     const double R = fresnel(std::cos(theta), 1, n);
-    const Scene s = scene_from(std::string(slab) + beacon(p.o, p.d, 3.0));
+    const test::Loaded s = scene_from(std::string(slab) + beacon(p.o, p.d, 3.0));
     const Ray ray{glm::vec3(o), glm::vec3(glm::normalize(d))};
-    EXPECT_NEAR(radiance(s, ray), 1000.0 * (1 - R) * (1 - R), 1e-3);
+    EXPECT_NEAR(red(s, ray), 1000.0 * (1 - R) * (1 - R), 1e-3);
     EXPECT_NEAR(p.weight, (1 - R) * (1 - R), 1e-12);  // the same R at both faces
     // A light on the undeviated line is not seen.
-    const Scene miss = scene_from(std::string(slab) + beacon(o, glm::normalize(d), 6.0));
-    EXPECT_EQ(radiance(miss, ray), 0.0f);
+    const test::Loaded miss = scene_from(std::string(slab) + beacon(o, glm::normalize(d), 6.0));
+    EXPECT_EQ(red(miss, ray), 0.0f);
 }
 
 // Into a sphere and out: the deviation 2 (theta_i - theta_t) of Snell's angles.
@@ -176,7 +176,7 @@ TEST(Glass, ASphereBendsARayBySnellsAngles) {
     const Path p = follow(o, d, {{true, {0, 0, 0}, 1, {}, 1, n}, {true, {0, 0, 0}, 1, {}, n, 1}});
     const double ti = std::asin(b), tt = std::asin(b / n);
     EXPECT_NEAR(std::acos(glm::dot(p.d, d)), 2 * (ti - tt), 1e-12);
-    const Scene s = scene_from(R"(
+    const test::Loaded s = scene_from(R"(
 [render]
 max_depth = 8
 [materials]
@@ -186,7 +186,7 @@ center = [0, 0, 0]
 radius = 1
 material = "glass"
 )" + beacon(p.o, p.d, 4.0));
-    EXPECT_NEAR(radiance(s, {glm::vec3(o), glm::vec3(d)}), 1000.0 * p.weight, 2e-3);
+    EXPECT_NEAR(red(s, {glm::vec3(o), glm::vec3(d)}), 1000.0 * p.weight, 2e-3);
 }
 
 // A hollow sphere: glass of radius 1 holding a sphere of air (ior 1) of
@@ -214,8 +214,8 @@ center = [0, 0, 0]
 radius = 0.9
 material = "air"
 )";
-    const Scene s = scene_from(base + beacon(p.o, p.d, 4.0));
-    EXPECT_NEAR(radiance(s, {glm::vec3(o), glm::vec3(d)}), 1000.0 * p.weight, 2e-3);
+    const test::Loaded s = scene_from(base + beacon(p.o, p.d, 4.0));
+    EXPECT_NEAR(red(s, {glm::vec3(o), glm::vec3(d)}), 1000.0 * p.weight, 2e-3);
     // The solid sphere bends the same ray elsewhere: the air sphere matters.
     const Path solid = follow(o, d, {{true, {0, 0, 0}, 1, {}, 1, n}, {true, {0, 0, 0}, 1, {}, n, 1}});
     EXPECT_GT(glm::length(solid.o + 4.0 * solid.d - (p.o + 4.0 * p.d)), 0.05);
@@ -253,8 +253,8 @@ point = [0, 0, 2]
 normal = [0, 0, 1]
 material = "water"
 )";
-    const Scene s = scene_from(base + beacon(p.o, p.d, 3.0));
-    EXPECT_NEAR(radiance(s, {glm::vec3(o), glm::vec3(glm::normalize(d))}), 1000.0 * p.weight, 2e-3);
+    const test::Loaded s = scene_from(base + beacon(p.o, p.d, 3.0));
+    EXPECT_NEAR(red(s, {glm::vec3(o), glm::vec3(glm::normalize(d))}), 1000.0 * p.weight, 2e-3);
 }
 
 // Beyond the critical angle all the light reflects inside: a ray in a glass
@@ -266,14 +266,14 @@ TEST(Glass, TotalInternalReflectionReflectsEverything) {
     const glm::dvec3 hit = o + (0.5 / std::cos(th)) * d, back(d.x, 0, -d.z);
     // Leaves through the front face z = 0 at 60 degrees too: TIR there as
     // well, so put the light inside the slab, on the first reflected leg.
-    const Scene s = scene_from(std::string(slab) + beacon(hit, back, 0.2));
-    EXPECT_NEAR(radiance(s, {glm::vec3(o), glm::vec3(d)}), 1000.0f, 1e-3);
+    const test::Loaded s = scene_from(std::string(slab) + beacon(hit, back, 0.2));
+    EXPECT_NEAR(red(s, {glm::vec3(o), glm::vec3(d)}), 1000.0f, 1e-3);
 }
 
 // A camera inside a glass sphere sees out (the stack starts empty: leaving
 // the sphere says the path began inside it).
 TEST(Glass, ACameraInsideAGlassSphereSeesOut) {
-    const Scene s = scene_from(R"(
+    const test::Loaded s = scene_from(R"(
 [render]
 width = 8
 height = 8
@@ -297,7 +297,7 @@ material = "glass"
     const glm::dvec3 o(0.3, 0, 0), d(0, 0, 1);
     const Path p = follow(o, d, {{true, {0, 0, 0}, 2, {}, 1.5, 1}});
     EXPECT_GT(std::acos(glm::dot(p.d, d)), 0.07);
-    const Scene b = scene_from(R"(
+    const test::Loaded b = scene_from(R"(
 [materials]
 glass = { type = "dielectric", ior = 1.5 }
 [[sphere]]
@@ -305,7 +305,7 @@ center = [0, 0, 0]
 radius = 2
 material = "glass"
 )" + beacon(p.o, p.d, 3.0));
-    EXPECT_NEAR(radiance(b, {glm::vec3(o), glm::vec3(d)}), 1000.0 * p.weight, 2e-3);
+    EXPECT_NEAR(red(b, {glm::vec3(o), glm::vec3(d)}), 1000.0 * p.weight, 2e-3);
 }
 
 // Energy: under a uniform sky of radiance 1 and no lights, a clear glass
@@ -333,7 +333,7 @@ material = "glass"
 )";
     double previous = 1.0;
     for (int depth : {1, 2, 3, 4, 6, 8, 12, 16}) {
-        Scene s = scene_from(base);
+        test::Loaded s = scene_from(base);
         SceneSettings rs = s.render;  // what this test renders: the scene keeps its own
         rs.max_depth = depth;
         const RenderResult r = render(s, rs);
@@ -378,14 +378,14 @@ edge2 = [1000, 0, 0]
 radiance = 1
 )";
     const Ray ray{{0, 0, -1}, glm::vec3(std::sin(theta), 0, std::cos(theta))};
-    const Scene one = scene_from(base);
+    const test::Loaded one = scene_from(base);
     SceneSettings shallow = one.render, deep = one.render;
     shallow.max_depth = 2;
     deep.max_depth = 64;
-    EXPECT_NEAR(radiance(one, shallow, ray), (1 - R) * (1 - R) * a, 2e-5 * a);  // float rounding
-    EXPECT_NEAR(radiance(one, deep, ray), (1 - R) * (1 - R) * a / (1 - R * R * a * a), 2e-5 * a);
+    EXPECT_NEAR(red(one, shallow, ray), (1 - R) * (1 - R) * a, 2e-5 * a);  // float rounding
+    EXPECT_NEAR(red(one, deep, ray), (1 - R) * (1 - R) * a / (1 - R * R * a * a), 2e-5 * a);
     // The internal reflections add what the series says beyond one pass.
-    EXPECT_NEAR(radiance(one, deep, ray) - radiance(one, shallow, ray),
+    EXPECT_NEAR(red(one, deep, ray) - red(one, shallow, ray),
                 (1 - R) * (1 - R) * a * (R * R * a * a) / (1 - R * R * a * a), 2e-6);
 }
 
@@ -394,7 +394,7 @@ radiance = 1
 // number of rays (counted, not timed: 61 for this ray; without pruning the
 // rays that stay between the slabs double at each of the 64 levels).
 TEST(Glass, PruningBoundsTheSplitTree) {
-    const Scene s = scene_from(R"(
+    const test::Loaded s = scene_from(R"(
 [render]
 max_depth = 64
 background = [1, 1, 1]
@@ -418,7 +418,7 @@ normal = [0, 0, 1]
 material = "glass"
 )");
     RayStats st;
-    const float L = radiance(s, {{0, 0, 1}, glm::normalize(glm::vec3(0.3f, 0.1f, 1))}, &st);
+    const float L = red(s, {{0, 0, 1}, glm::normalize(glm::vec3(0.3f, 0.1f, 1))}, &st);
     EXPECT_GT(L, 0.99f);
     EXPECT_LE(L, 1.0f);
     if (RT_STATS) {
@@ -436,7 +436,7 @@ material = "glass"
 // weight 1/1024 that sees the radiance-5 area light adds 0.005, several steps
 // where the gamma encoding spreads dark values).
 TEST(Glass, PruningChangesTheDefaultSceneByAtMostOneStep) {
-    Scene s = load_scene(test::source_path("scenes/default.toml"));
+    test::Loaded s = load_scene(test::source_path("scenes/default.toml"));
     SceneSettings rs = s.render;  // what this test renders: the scene keeps its own
     rs.width /= 4;
     rs.height /= 4;
@@ -489,7 +489,7 @@ intensity = 100
     // The floor points in the shadow: seen past the sphere's rim from the camera,
     // or the ones the camera sees through the glass; test the floor directly.
     for (bool transmissive : {false, true}) {
-        Scene s = scene_from(base);
+        test::Loaded s = scene_from(base);
         SceneSettings rs = s.render;  // what this test renders: the scene keeps its own
         rs.transmissive_shadows = transmissive;
         int black = 0, in_shadow = 0;
@@ -512,7 +512,7 @@ intensity = 100
         }
     }
     // Through the centre: two faces at normal incidence, 0.96^2 of the light.
-    Scene s = scene_from(base);
+    test::Loaded s = scene_from(base);
     SceneSettings rs = s.render;
     rs.transmissive_shadows = true;
     SurfacePoint sp;

@@ -141,8 +141,8 @@ double slope(const std::vector<int>& ns, const std::vector<double>& rmse) {
 constexpr LightStrategy strategies[] = {LightStrategy::Area, LightStrategy::SolidAngle};
 
 // A 2 x 1.5 light at height 3 facing down, radiance 2.
-Scene rect_scene() {
-    Scene s;
+test::Loaded rect_scene() {
+    test::Loaded s;
     s.add_light(Rect({-1.0f, 3.0f, -0.75f}, {2.0f, 0.0f, 0.0f}, {0.0f, 0.0f, 1.5f}), glm::vec3(2.0f));
     s.prepare(s.render);
     return s;
@@ -159,7 +159,7 @@ TEST(AreaLights, RectangleFacesTheSideOfItsEdgesCross) {
 // On axis, off axis, and partly below the horizon (a tilted receiver):
 // the mean of 32 seeds within 3 standard errors of Lambert's formula, both strategies.
 TEST(AreaLights, RectangleIrradianceMatchesLambertsPolygonFormula) {
-    const Scene s = rect_scene();
+    const test::Loaded s = rect_scene();
     const Polygon light = rect_polygon({-1.0f, 3.0f, -0.75f}, {2.0f, 0.0f, 0.0f}, {0.0f, 0.0f, 1.5f});
     struct Case {
         glm::vec3 p, n;
@@ -181,7 +181,7 @@ TEST(AreaLights, RectangleIrradianceMatchesLambertsPolygonFormula) {
 }
 
 TEST(AreaLights, SphereIrradianceMatchesTheConeFormulaAndAQuadrature) {
-    Scene s;
+    test::Loaded s;
     const glm::vec3 centre(0.5f, 4.0f, 0.0f);
     const float radius = 1.2f, L = 3.0f;
     s.add_light(Sphere(centre, radius), glm::vec3(L));
@@ -236,7 +236,7 @@ TEST(AreaLights, ASphereLightsLightHoldsAtEveryScale) {
             std::snprintf(text, sizeof text,
                           "[[light]]\ntype = \"sphere\"\ncenter = [0, %.17g, 0]\nradius = %.17g\nradiance = 9\n",
                           3.0 * scale, scale);
-            const Scene s = test::scene_from(text);
+            const test::Loaded s = test::scene_from(text);
             RenderSettings p;
             RayStats st;
             double e = 0.0;
@@ -259,7 +259,7 @@ TEST(AreaLights, ASphereLightsLightHoldsAtEveryScale) {
 // light is the light minus the occluder's projection from the receiver onto
 // the light's plane, E = E(light) - E(light and projection).
 TEST(AreaLights, PenumbraUnderAParallelOccluderIsExact) {
-    Scene s;
+    test::Loaded s;
     s.materials.push_back({});
     s.add_light(Rect({-1.0f, 4.0f, -1.0f}, {2.0f, 0.0f, 0.0f}, {0.0f, 0.0f, 2.0f}), glm::vec3(1.0f));
     auto occ =
@@ -291,7 +291,7 @@ TEST(AreaLights, ErrorFallsWithTheSampleCountAsStratificationPredicts) {
     const int seeds = 128;
     // Unoccluded.
     {
-        const Scene s = rect_scene();
+        const test::Loaded s = rect_scene();
         const SurfacePoint sp = point_at({0.4f, 0, 0.3f}, {0, 1, 0});
         const double exact = lambert(rect_polygon({-1.0f, 3.0f, -0.75f}, {2.0f, 0.0f, 0.0f}, {0.0f, 0.0f, 1.5f}),
                                      glm::dvec3(sp.p), glm::dvec3(sp.n), 2.0);
@@ -309,7 +309,7 @@ TEST(AreaLights, ErrorFallsWithTheSampleCountAsStratificationPredicts) {
     // A shadow edge across the light, at an angle to its sides: the occluder
     // is a large square turned by 30 degrees, covering part of the light.
     {
-        Scene s;
+        test::Loaded s;
         s.materials.push_back({});
         s.add_light(Rect({-1.0f, 4.0f, -1.0f}, {2.0f, 0.0f, 0.0f}, {0.0f, 0.0f, 2.0f}), glm::vec3(1.0f));
         // Seen from the receiver at the origin its edge crosses the light
@@ -341,9 +341,9 @@ TEST(AreaLights, ErrorFallsWithTheSampleCountAsStratificationPredicts) {
 
 // Large and near: the solid-angle strategy has the lower error at equal samples.
 TEST(AreaLights, SolidAngleSamplingBeatsAreaSamplingForLargeNearLights) {
-    Scene s;
+    test::Loaded s;
     s.add_light(Rect({-3.0f, 0.5f, -3.0f}, {6.0f, 0.0f, 0.0f}, {0.0f, 0.0f, 6.0f}), glm::vec3(1.0f));
-    Scene sph;
+    test::Loaded sph;
     sph.add_light(Sphere({0.0f, 1.6f, 0.0f}, 1.5f), glm::vec3(1.0f));
     s.prepare(s.render);
     sph.prepare(sph.render);
@@ -362,7 +362,7 @@ TEST(AreaLights, SolidAngleSamplingBeatsAreaSamplingForLargeNearLights) {
 // point light of intensity L pi r^2 does.
 TEST(AreaLights, ASmallSphereLightIsAPointLight) {
     const float r = 0.01f, L = 50.0f;
-    Scene a, b;
+    test::Loaded a, b;
     a.add_light(Sphere({1.0f, 10.0f, 2.0f}, r), glm::vec3(L));
     b.point_lights.push_back({{1.0f, 10.0f, 2.0f}, L * float(pi) * r * r, glm::vec3(1.0f)});
     a.prepare(a.render);
@@ -382,7 +382,7 @@ TEST(AreaLights, ASmallSphereLightIsAPointLight) {
 // Lights are geometry: a camera ray sees the front (black from behind unless
 // two-sided), and a light's surface blocks another light's shadow rays.
 TEST(AreaLights, LightsAreVisibleFromTheFrontAndBlockOtherLights) {
-    Scene s = test::scene_from(R"(
+    test::Loaded s = test::scene_from(R"(
 [render]
 background = [0.1, 0.1, 0.1]
 [[light]]

@@ -172,12 +172,12 @@ Furnace furnace(Scene& s, const RenderSettings& params) {
 TEST(Path, WhiteFurnaceValuePlusCutIsOne) {
     struct Case {
         const char* what;
-        Scene scene;
+        test::Loaded scene;
     };
     std::vector<Case> cases;
     cases.push_back({"cornell without its light", parse_scene(cornell_dark, "cornell-dark.toml")});
     {
-        Scene s = load_scene(test::source_path("scenes/original.toml"));
+        test::Loaded s = load_scene(test::source_path("scenes/original.toml"));
         s.random_spheres[0].count = 100;
         cases.push_back({"the original's open box", std::move(s)});
     }
@@ -204,7 +204,7 @@ TEST(Path, WhiteFurnaceValuePlusCutIsOne) {
 // escapes, carrying 0.8), and 0.8 in expectation with it from the first
 // hit (survival 0.8, the survivors carrying 1).
 TEST(Path, RussianRouletteKeepsTheExpectation) {
-    Scene s = test::scene_from(R"(
+    test::Loaded s = test::scene_from(R"(
 [render]
 width = 16
 height = 16
@@ -388,7 +388,7 @@ material = "red"
 )" + lights;
     for (const auto& [what, text, bounces] :
          {std::tuple{"diffuse", diffuse, 0}, std::tuple{"through a mirror", mirror, 1}}) {
-        Scene s = test::scene_from(text);
+        test::Loaded s = test::scene_from(text);
         RenderSettings path = s.render, whitted = s.render;
         path.integrator = IntegratorKind::Path;
         path.max_bounces = bounces;
@@ -412,7 +412,7 @@ material = "red"
 // keeps a share of at least 1/16 over the lights (LightPicker): the path
 // tracer's direct light equals Whitted's.
 TEST(Path, ALampBesideTheSunIsStillChosen) {
-    Scene s = test::scene_from(R"(
+    test::Loaded s = test::scene_from(R"(
 [render]
 width = 8
 height = 8
@@ -505,7 +505,7 @@ edge1 = [40, 0, 0]
 edge2 = [0, 0, 40]
 radiance = 0.5
 )";
-    Scene s = test::scene_from(text);
+    test::Loaded s = test::scene_from(text);
     // Points on the floor: two under the tiny light, two under the huge one
     // far from the tiny one, one between.
     const glm::vec3 points[] = {
@@ -566,7 +566,7 @@ TEST(Path, FiniteOnTheShippedScenes) {
     for (const char* name :
          {"scenes/cornell.toml", "scenes/glass.toml", "scenes/default.toml", "scenes/original-next.toml"})
         for (LightStrategy strategy : {LightStrategy::Area, LightStrategy::SolidAngle}) {
-            Scene s = load_scene(test::source_path(name));
+            test::Loaded s = load_scene(test::source_path(name));
             SceneSettings rs = test::sized(s.render, 40, 30, 4);
             rs.integrator = IntegratorKind::Path;
             rs.light_strategy = strategy;
@@ -590,7 +590,7 @@ TEST(Path, FiniteOnTheShippedScenes) {
 // the clamp times the contributions a path can add; and a clamp between
 // lowers the image's mean (it removes light) but no pixel goes negative.
 TEST(Path, ClampBoundsWhatABounceAdds) {
-    Scene s = load_scene(test::source_path("scenes/original.toml"));
+    test::Loaded s = load_scene(test::source_path("scenes/original.toml"));
     SceneSettings rs = test::sized(s.render, 32, 32, 8);
     rs.integrator = IntegratorKind::Path;
     s.prepare(rs);

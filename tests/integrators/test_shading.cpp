@@ -34,7 +34,7 @@ color = [1, 0.5, 2]
 
 // L = albedo * I * color * cos(theta) / (pi * d^2) at the point (0, 0, -1).
 TEST(Shading, LambertUnderAPointLightMatchesTheFormula) {
-    const Scene s = scene_from(one_sphere);
+    const test::Loaded s = scene_from(one_sphere);
     const glm::vec3 L = radiance(s, {{0, 0, -5}, {0, 0, 1}});
     const glm::vec3 to(3, 0, -3);
     const float d2 = glm::dot(to, to), cos = glm::dot(glm::vec3(0, 0, -1), glm::normalize(to));
@@ -47,7 +47,7 @@ TEST(Shading, LambertUnderAPointLightMatchesTheFormula) {
 // exactly 0 (without the clamp they add negative light), and no shadow ray is
 // cast toward them; a light in front adds the formula's value.
 TEST(Shading, LightBehindTheSurfaceGivesExactlyZero) {
-    Scene s = scene_from(
+    test::Loaded s = scene_from(
         "[[light]]\nposition = [0, -3, 0]\nintensity = 10\n[[light]]\nposition = [2, -0.001, 0]\nintensity = 10\n");
     SurfacePoint sp;
     sp.p = {0, 0, 0};
@@ -73,14 +73,14 @@ center = [1.5, 0, -2.5]
 radius = 0.3
 material = "grey"
 )";
-    const Scene s = scene_from(base);  // blocker on the segment from (0,0,-1) to the light
+    const test::Loaded s = scene_from(base);  // blocker on the segment from (0,0,-1) to the light
     RayStats st;
     EXPECT_EQ(radiance(s, {{0, 0, -5}, {0, 0, 1}}, &st), glm::vec3(0.0f));
     if (RT_STATS) {
         EXPECT_EQ(st.shadow, 1u);
     }
     // The same blocker off the segment: the analytic value again.
-    Scene s2 = scene_from(std::string(one_sphere) + R"(
+    test::Loaded s2 = scene_from(std::string(one_sphere) + R"(
 [[sphere]]
 center = [1.5, 2, -2.5]
 radius = 0.3
@@ -137,7 +137,7 @@ material = "wall"
 position = [0, 3, -6]
 intensity = 50
 )";
-    Scene s = scene_from(text);
+    test::Loaded s = scene_from(text);
     SceneSettings rs = s.render;  // what this test renders: the scene keeps its own
     RayStats st;
     const glm::vec3 L = radiance(s, rs, {{0, 0, -5}, {0, 0, 1}}, &st);
@@ -153,7 +153,7 @@ intensity = 50
 
 // Two facing mirrors: the ray bounces exactly max_depth times, then stops.
 TEST(Shading, DepthLimitBoundsTheRecursion) {
-    Scene s = scene_from(R"(
+    test::Loaded s = scene_from(R"(
 [render]
 background = [1, 1, 1]
 [materials]
@@ -180,7 +180,7 @@ material = "mirror"
     // Counted without the counters: a mirror tint of 1/2 halves the radiance
     // per bounce, and the far mirror replaced by an opening to the white
     // background ends the path after one bounce at any depth >= 1.
-    Scene open = scene_from(R"(
+    test::Loaded open = scene_from(R"(
 [render]
 background = [1, 1, 1]
 [materials]
@@ -199,6 +199,6 @@ material = "half"
 }
 
 TEST(Shading, MissesSeeTheBackground) {
-    Scene s = scene_from(std::string(one_sphere) + "[render]\nbackground = [0.1, 0.2, 0.3]\n");
+    test::Loaded s = scene_from(std::string(one_sphere) + "[render]\nbackground = [0.1, 0.2, 0.3]\n");
     EXPECT_EQ(radiance(s, {{0, 0, -5}, {0, 1, 0}}), glm::vec3(0.1f, 0.2f, 0.3f));
 }

@@ -49,7 +49,7 @@ TEST(FuzzRegressions, TheSeedsReachTheirReaders) {
         const auto [text, obj] = rt::fuzz::split(input, "OBJ", found);
         ASSERT_TRUE(found);
         rt::fuzz::put_file("fuzz.obj", obj, true);
-        const rt::Scene s = rt::parse_scene(text, (rt::fuzz::work_dir() / "fuzz.toml").string());
+        const rt::test::Loaded s = rt::parse_scene(text, (rt::fuzz::work_dir() / "fuzz.toml").string());
         EXPECT_EQ(s.meshes().size(), 1u);
         EXPECT_EQ(s.meshes()[0]->triangle_count(), 5u);
     });

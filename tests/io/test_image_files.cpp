@@ -178,11 +178,11 @@ TEST(Output, CheckWritableSaysWhyNot) {
 // The memory check: the estimate grows with spheres and pixels, and a render
 // over the limit is refused with what it needs and what to lower.
 TEST(Memory, EstimateAndRefusal) {
-    Scene s = parse_scene(
+    test::Loaded s = parse_scene(
         "[materials]\nm = {}\n[[random_spheres]]\ncount = 100000000\nmin = [0, 0, 0]\nmax = [1, 1, 1]\n"
         "radius = 0.1\nmaterial = \"m\"\n[render]\nwidth = 16384\nheight = 16384\n",
         "big.toml");
-    const MemoryEstimate e = estimate_memory(s, false);
+    const MemoryEstimate e = estimate_memory(s, s.render, false);
     EXPECT_EQ(e.objects, 100000000u);
     EXPECT_GE(e.scene, 100000000ull * 100);
     EXPECT_GE(e.image, 16384ull * 16384 * 24);  // the sums and the image, 12 bytes a pixel each

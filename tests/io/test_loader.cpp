@@ -125,7 +125,7 @@ TEST(LoaderErrors, MissingFile) {
 }
 
 TEST(Loader, ReadsTheOriginalScene) {
-    Scene s = load_scene(test::source_path("scenes/original.toml"));
+    test::Loaded s = load_scene(test::source_path("scenes/original.toml"));
     EXPECT_EQ(s.render.width, 1000);
     EXPECT_EQ(s.render.spp, 8);
     EXPECT_EQ(s.render.max_depth, 3);
@@ -159,7 +159,7 @@ TEST(Loader, ReadsTheOriginalScene) {
 }
 
 TEST(Loader, FocalDistanceIsTheOriginalsModel) {
-    const Scene s = parse_scene("[render]\nheight = 1000\n[camera]\nfocal_distance = 500\n", "x.toml");
+    const test::Loaded s = parse_scene("[render]\nheight = 1000\n[camera]\nfocal_distance = 500\n", "x.toml");
     EXPECT_NEAR(s.camera.fov, 90.0f, 1e-4f);
     expect_at(error_of("[camera]\nfov = 60\nfocal_distance = 5\n"), 3, 18, "'fov' or 'focal_distance', not both");
 }
@@ -180,7 +180,7 @@ TEST(LoaderErrors, DeepKeysAndBracketsAreRefusedBeforeParsing) {
     for (int i = 0; i < 70; ++i) inline_tables += "{ a = ";
     expect_at(error_of(inline_tables + "1" + std::string(70, '}') + "\n"), 1, 0, "nested more than 64 deep");
     // Dots inside strings and comments are not key parts, and values pass.
-    const Scene s = parse_scene(
+    const test::Loaded s = parse_scene(
         "# a.b.c.d.e.f.g.h.i.j\n[render]\nbackground = [0.5, 0.25, 1.0] # x.y.z.w.v.u.t.s.r\n"
         "[materials.'m.a.t.e.r.i.a.l.s.x']\nalbedo = [0.1, 0.2, 0.3]\n",
         "ok.toml");
@@ -207,7 +207,7 @@ TEST(LoaderErrors, NumbersOutsideTheFloatRange) {
     expect_at(error_of("[camera]\nposition = [3e38, 0, 0]\nlook_at = [-3e38, 0, 0]\n"), 3, 11,
               "'look_at' is too far from 'position' in [camera]: their distance overflows 32-bit floats");
     // The largest floats themselves are fine, and a denormal radius is not zero.
-    const Scene s = parse_scene(sphere + "radius = 1e-40\n[[light]]\nposition = [3.4e38, 0, 0]\n", "ok.toml");
+    const test::Loaded s = parse_scene(sphere + "radius = 1e-40\n[[light]]\nposition = [3.4e38, 0, 0]\n", "ok.toml");
     EXPECT_GT(s.point_lights[0].position.x, 3.39e38f);
 }
 
@@ -216,13 +216,13 @@ TEST(LoaderErrors, NumbersOutsideTheFloatRange) {
 // "'up' is parallel".
 TEST(Loader, HugeAndTinyDirectionsNormalise) {
     for (const char* normal : {"[0, 1e20, 0]", "[0, 1e-30, 0]", "[0, 3e38, 0]"}) {
-        const Scene s = parse_scene(
+        const test::Loaded s = parse_scene(
             materials + "[[plane]]\npoint = [0, 0, 0]\nmaterial = \"m\"\nnormal = " + normal + "\n", "ok.toml");
         const auto* p = dynamic_cast<const Plane*>(s.objects()[0].get());
         ASSERT_NE(p, nullptr);
         EXPECT_EQ(p->normal, glm::vec3(0, 1, 0)) << normal;
     }
-    const Scene s =
+    const test::Loaded s =
         parse_scene("[camera]\nposition = [0, 0, -1e20]\nlook_at = [0, 0, 0]\nup = [0, 1e25, 0]\n", "ok.toml");
     const Camera cam(s.camera, 4, 4);
     EXPECT_EQ(cam.forward(), glm::vec3(0, 0, 1));
@@ -239,7 +239,7 @@ TEST(LoaderErrors, GeneratedSpheresAreCappedInAll) {
 }
 
 TEST(Loader, ReadsAreaLightsGlassAndTheirRenderKeys) {
-    const Scene s = parse_scene(R"(
+    const test::Loaded s = parse_scene(R"(
 [render]
 light_samples = 9
 light_strategy = "area"
@@ -264,7 +264,7 @@ type = "sphere"
 center = [1, 2, 3]
 radius = 0.5
 )",
-                                "t.toml");
+                                       "t.toml");
     EXPECT_EQ(s.render.light_samples, 9);
     EXPECT_EQ(s.render.light_strategy, LightStrategy::Area);
     EXPECT_EQ(s.render.sampler, SamplerKind::Sobol);

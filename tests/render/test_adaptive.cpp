@@ -43,7 +43,7 @@ material = "black"
 // on the edge, and their 3 x 3 neighbours through the pooled estimate, go on.
 // The value of a stopped flat pixel is exact (0 or 1).
 TEST(Adaptive, FlatPixelsStopEarlyAndEdgesContinue) {
-    const Scene s = test::scene_from(silhouette);
+    const test::Loaded s = test::scene_from(silhouette);
     const RenderResult r = render(s, s.render);
     ASSERT_EQ(r.samples.size(), std::size_t(32 * 32));
     auto n = [&](int x, int y) {
@@ -80,7 +80,7 @@ TEST(Adaptive, FlatPixelsStopEarlyAndEdgesContinue) {
 // Decisions depend on the buffers alone: the same image and the same counts
 // on 1 and 2 threads and any tile size, for both progressive samplers.
 TEST(Adaptive, BitIdenticalAcrossThreadsAndTiles) {
-    Scene s = load_scene(test::source_path("scenes/cornell.toml"));
+    test::Loaded s = load_scene(test::source_path("scenes/cornell.toml"));
     for (SamplerKind kind : {SamplerKind::Sobol, SamplerKind::Random}) {
         SceneSettings rs = test::sized(s.render, 40, 40, 128);
         rs.sampler = kind;
@@ -110,7 +110,7 @@ TEST(Adaptive, BitIdenticalAcrossThreadsAndTiles) {
 // same order); only pixels whose samples were all equal stopped (their mean
 // is then that value, within rounding of the sums).
 TEST(Adaptive, TinyThresholdIsTheUniformRender) {
-    Scene s = load_scene(test::source_path("scenes/cornell.toml"));
+    test::Loaded s = load_scene(test::source_path("scenes/cornell.toml"));
     SceneSettings rs = test::sized(s.render, 24, 24, 256);
     rs.sampler = SamplerKind::Sobol;
     rs.light_samples = 1;

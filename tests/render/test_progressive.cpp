@@ -29,7 +29,7 @@ TEST(Progressive, SchedulesCountTheirPasses) {
 }
 
 TEST(Progressive, EverySchedulesLastPassIsTheRender) {
-    Scene s = load_scene(test::source_path("scenes/cornell.toml"));
+    test::Loaded s = load_scene(test::source_path("scenes/cornell.toml"));
     for (SamplerKind sampler : {SamplerKind::Sobol, SamplerKind::Random}) {
         SceneSettings rs = test::sized(s.render, 24, 24, 8);
         rs.sampler = sampler;
@@ -49,7 +49,7 @@ TEST(Progressive, EverySchedulesLastPassIsTheRender) {
 }
 
 TEST(Progressive, APassCancelledBeforeItStartsIsNotCounted) {
-    Scene s = load_scene(test::source_path("scenes/cornell.toml"));
+    test::Loaded s = load_scene(test::source_path("scenes/cornell.toml"));
     const SceneSettings rs = test::sized(s.render, 16, 16, 4);
     s.prepare(rs);
     ProgressiveRender passes(rs, Schedule::Doubling);

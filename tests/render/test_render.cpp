@@ -27,8 +27,8 @@ using namespace rt;
 
 namespace {
 
-Scene small_original(int spheres) {
-    Scene s = load_scene(test::source_path("scenes/original.toml"));
+test::Loaded small_original(int spheres) {
+    test::Loaded s = load_scene(test::source_path("scenes/original.toml"));
     s.random_spheres[0].count = spheres;
     s.render.width = 48;
     s.render.height = 40;
@@ -40,7 +40,7 @@ Scene small_original(int spheres) {
 }  // namespace
 
 TEST(Render, ThreadsAndTilesDoNotChangeAPixel) {
-    Scene s = small_original(60);
+    test::Loaded s = small_original(60);
     SceneSettings rs = s.render;  // what this test renders: the scene keeps its own
     rs.threads = 1;
     const RenderResult one = render(s, rs);
@@ -56,7 +56,7 @@ TEST(Render, ThreadsAndTilesDoNotChangeAPixel) {
 }
 
 TEST(Render, SameSeedSameImageOtherSeedOtherImage) {
-    Scene s = small_original(60);
+    test::Loaded s = small_original(60);
     SceneSettings rs = s.render;  // what this test renders: the scene keeps its own
     const RenderResult a = render(s, rs);
     const RenderResult b = render(s, rs);
@@ -74,7 +74,7 @@ TEST(Render, SameSeedSameImageOtherSeedOtherImage) {
 }
 
 TEST(Render, CountsRaysByKind) {
-    Scene s = small_original(0);
+    test::Loaded s = small_original(0);
     SceneSettings rs = s.render;  // what this test renders: the scene keeps its own
     rs.structure = Structure::None;
     s.prepare(rs);
@@ -110,7 +110,7 @@ TEST(Render, CountsRaysByKind) {
 TEST(Render, NoNaNOrNegativeRadianceReachesTheImage) {
     for (const char* name :
          {"scenes/original.toml", "scenes/default.toml", "scenes/original-next.toml", "scenes/cornell.toml"}) {
-        Scene s = load_scene(test::source_path(name));
+        test::Loaded s = load_scene(test::source_path(name));
         SceneSettings rs = test::sized(s.render, 64, 48, 2);
         s.prepare(rs);
         for (Projection p : {Projection::Perspective, Projection::Orthographic}) {
@@ -123,7 +123,7 @@ TEST(Render, NoNaNOrNegativeRadianceReachesTheImage) {
 }
 
 TEST(Render, CancelStopsEarly) {
-    Scene s = small_original(0);
+    test::Loaded s = small_original(0);
     SceneSettings rs = s.render;  // what this test renders: the scene keeps its own
     rs.threads = 1;
     rs.tile = 8;
@@ -146,7 +146,7 @@ class Golden : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(Golden, MatchesTheStoredImage) {
     const std::string name = GetParam();
-    Scene s = load_scene(test::source_path("scenes/" + name + ".toml"));
+    test::Loaded s = load_scene(test::source_path("scenes/" + name + ".toml"));
     SceneSettings rs = test::sized(s.render, 96, 72, 4);
     s.prepare(rs);
     const RenderResult r = render(s, rs);
@@ -194,7 +194,7 @@ INSTANTIATE_TEST_SUITE_P(Scenes, Golden, ::testing::Values("default", "original"
 // Progressive passes (1, 1, 2, 4 samples...) leave the same sums as one pass,
 // so the preview's last pass is the headless image bit for bit.
 TEST(Render, ProgressivePassesEqualOneRender) {
-    Scene s = small_original(40);
+    test::Loaded s = small_original(40);
     SceneSettings rs = s.render;  // what this test renders: the scene keeps its own
     rs.spp = 7;
     const RenderResult whole = render(s, rs);
@@ -216,7 +216,7 @@ TEST(Render, ProgressivePassesEqualOneRender) {
 // 8-spp render's sums, bit for bit (the window's + goes on from them). CMJ
 // and stratified patterns depend on spp: for them the same two passes differ.
 TEST(Render, EverySamplerIsBitIdenticalAndProgressiveOnesContinue) {
-    Scene s = load_scene(test::source_path("scenes/default.toml"));
+    test::Loaded s = load_scene(test::source_path("scenes/default.toml"));
     for (SamplerKind kind : {SamplerKind::Random, SamplerKind::Stratified, SamplerKind::Cmj, SamplerKind::Sobol}) {
         SceneSettings rs = test::sized(s.render, 40, 30, 8);
         rs.sampler = kind;
@@ -245,7 +245,7 @@ TEST(Render, EverySamplerIsBitIdenticalAndProgressiveOnesContinue) {
 TEST(Render, NewScenesAreBitIdenticalAcrossThreadsTilesStructuresAndBuilders) {
     for (const char* name :
          {"scenes/default.toml", "scenes/original-next.toml", "scenes/cornell.toml", "scenes/glass.toml"}) {
-        Scene s = load_scene(test::source_path(name));
+        test::Loaded s = load_scene(test::source_path(name));
         for (IntegratorKind integrator : {IntegratorKind::Whitted, IntegratorKind::Path})
             for (SamplerKind kind :
                  {SamplerKind::Random, SamplerKind::Stratified, SamplerKind::Cmj, SamplerKind::Sobol}) {
@@ -286,8 +286,8 @@ TEST(Render, NewScenesAreBitIdenticalAcrossThreadsTilesStructuresAndBuilders) {
 TEST(Render, FlushingDenormalsChangesNoImageBit) {
     for (const char* name :
          {"scenes/default.toml", "scenes/original.toml", "scenes/original-next.toml", "scenes/cornell.toml"}) {
-        const Scene s = [&] {
-            Scene x = load_scene(test::source_path(name));
+        const test::Loaded s = [&] {
+            test::Loaded x = load_scene(test::source_path(name));
             x.prepare(x.render);
             return x;
         }();
@@ -341,8 +341,8 @@ double finite_sum(const Image& img) {
     return sum;
 }
 
-Scene degenerate(const std::string& extra, int copies = 0, Structure structure = Structure::Bvh) {
-    Scene s = parse_scene(std::string(degenerate_base) + extra, "degenerate.toml");
+test::Loaded degenerate(const std::string& extra, int copies = 0, Structure structure = Structure::Bvh) {
+    test::Loaded s = parse_scene(std::string(degenerate_base) + extra, "degenerate.toml");
     for (int i = 0; i < copies; ++i) s.add(std::make_unique<Sphere>(glm::vec3(0.0f, 0.5f, 0.0f), 1.0f));
     StructureSettings sp = s.render;
     sp.structure = structure;
@@ -368,7 +368,7 @@ TEST(Render, DegenerateScenes) {
     for (Structure st : {Structure::None, Structure::Bvh, Structure::Mix}) {
         for (int copies : {999, 99999}) {
             if (st == Structure::None && copies > 1000) continue;  // brute force over 1e5 spheres: minutes, same answer
-            const Scene many = degenerate(ball + light, copies, st);
+            const test::Loaded many = degenerate(ball + light, copies, st);
             const RenderResult r = render(many, many.render);
             EXPECT_EQ(0, std::memcmp(r.image.pixels.data(), one.image.pixels.data(),
                                      one.image.pixels.size() * sizeof(glm::vec3)))
@@ -377,7 +377,7 @@ TEST(Render, DegenerateScenes) {
     }
     // No objects at all (the plane removed): the background, and a warning-free render.
     {
-        Scene s = parse_scene(R"(
+        test::Loaded s = parse_scene(R"(
 [render]
 width = 8
 height = 8
@@ -387,14 +387,14 @@ background = [0.25, 0.5, 1]
 position = [0, 0, -5]
 look_at = [0, 0, 0]
 )",
-                              "empty.toml");
+                                     "empty.toml");
         s.prepare(s.render);
         const RenderResult r = render(s, s.render);
         for (const glm::vec3& p : r.image.pixels) EXPECT_EQ(p, glm::vec3(0.25f, 0.5f, 1.0f));
     }
     // Extreme aspect ratios: 4096 x 1 and 1 x 4096.
     for (auto [w, h] : {std::pair{4096, 1}, std::pair{1, 4096}}) {
-        Scene s = degenerate(ball + light);
+        test::Loaded s = degenerate(ball + light);
         RenderSettings p = s.render;
         p.width = w;
         p.height = h;
@@ -404,19 +404,21 @@ look_at = [0, 0, 0]
     }
     // The camera inside an opaque sphere: the light outside cannot reach its inside.
     {
-        const Scene s = degenerate("[[sphere]]\ncenter = [0, 1, -6]\nradius = 2\nmaterial = \"white\"\n" + light);
+        const test::Loaded s =
+            degenerate("[[sphere]]\ncenter = [0, 1, -6]\nradius = 2\nmaterial = \"white\"\n" + light);
         EXPECT_EQ(finite_sum(render(s, s.render).image), 0.0);
     }
     // A light inside an opaque sphere: nothing outside it is lit.
     {
-        const Scene s = degenerate(ball + "[[light]]\nposition = [0, 0.5, 0]\nintensity = 60\n");
+        const test::Loaded s = degenerate(ball + "[[light]]\nposition = [0, 0.5, 0]\nintensity = 60\n");
         EXPECT_EQ(finite_sum(render(s, s.render).image), 0.0);
     }
     // Zero-intensity point and area lights.
     {
-        const Scene s = degenerate(ball +
-                                   "[[light]]\nposition = [2, 4, -3]\nintensity = 0\n"
-                                   "[[light]]\ntype = \"sphere\"\ncenter = [-2, 3, -2]\nradius = 0.5\nradiance = 0\n");
+        const test::Loaded s =
+            degenerate(ball +
+                       "[[light]]\nposition = [2, 4, -3]\nintensity = 0\n"
+                       "[[light]]\ntype = \"sphere\"\ncenter = [-2, 3, -2]\nradius = 0.5\nradiance = 0\n");
         EXPECT_EQ(finite_sum(render(s, s.render).image), 0.0);
     }
 }
@@ -431,7 +433,7 @@ TEST(Render, TheFirstSceneIsTheReadmesAndShowsMinusXOnTheLeft) {
     ASSERT_FALSE(file.empty());
     EXPECT_NE(readme.find("```toml\n" + file + "```"), std::string::npos)
         << "scenes/README.md's first scene is not scenes/first.toml";
-    Scene s = load_scene(rt::test::source_path("scenes/first.toml"));
+    test::Loaded s = load_scene(rt::test::source_path("scenes/first.toml"));
     SceneSettings rs = s.render;
     rs.width = 64;
     rs.height = 36;

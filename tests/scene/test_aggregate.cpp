@@ -123,7 +123,7 @@ TEST(Aggregate, SahTreeIsCheaperThanMedian) {
 // than a quarter of the extent of all bounded objects; the mirrors and random
 // spheres are not. Planes never enter a tree.
 TEST(Aggregate, MixKeepsHugeAndUnboundedObjectsOutOfTheTree) {
-    Scene s = load_scene(test::source_path("scenes/original.toml"));
+    test::Loaded s = load_scene(test::source_path("scenes/original.toml"));
     SceneSettings rs = s.render;  // what this test renders: the scene keeps its own
     s.random_spheres[0].count = 50;
     rs.structure = Structure::Mix;
@@ -142,7 +142,7 @@ TEST(Aggregate, MixKeepsHugeAndUnboundedObjectsOutOfTheTree) {
 }
 
 TEST(Aggregate, AllModesAndBuildersRenderTheSameImage) {
-    Scene s = load_scene(test::source_path("scenes/original.toml"));
+    test::Loaded s = load_scene(test::source_path("scenes/original.toml"));
     SceneSettings rs = test::sized(s.render, 64, 64, 2);
     rs.structure = Structure::None;
     s.prepare(rs);

@@ -16,7 +16,7 @@ using namespace rt;
 // generated spheres are the scene's, made once, not made again (they were,
 // on every prepare, until the aggregate became its own class).
 TEST(Scene, PrepareAgainRebuildsOnlyTheAggregate) {
-    Scene s = load_scene(test::source_path("scenes/original.toml"));
+    test::Loaded s = load_scene(test::source_path("scenes/original.toml"));
     s.random_spheres[0].count = 300;
     SceneSettings rs = test::sized(s.render, 48, 48, 1);
     s.prepare(rs);
@@ -54,7 +54,7 @@ TEST(Scene, TheAggregatePacksWhatObjectsSayTheyAre) {
     EXPECT_TRUE(SphereSet(1.0f).spheres().spheres);  // an empty set is spheres too: the aggregate places none
     EXPECT_EQ(plane.placed_mesh(), nullptr);
 
-    Scene s;
+    test::Loaded s;
     s.materials.push_back({});
     s.add(std::make_unique<Sphere>(one));
     s.add(std::make_unique<SphereSet>(set));

@@ -233,7 +233,7 @@ void for_each_entry(const toml::table& root, const char* name, const std::string
     for (const toml::node& e : *a) f(Reader(*e.as_table(), std::string("[[") + name + "]]", file));
 }
 
-void read_camera(const Reader& r, Scene& scene) {
+void read_camera(const Reader& r, Scene& scene, const SceneSettings& settings) {
     r.check_keys({"type", "position", "look_at", "up", "fov", "focal_distance", "view_height"});
     CameraSettings& c = scene.camera;
     c.projection = r.choice("type", c.projection);
@@ -259,7 +259,7 @@ void read_camera(const Reader& r, Scene& scene) {
         c.fov = r.positive("fov");
         if (c.fov >= 180.0f) r.fail_at("fov", "'fov' in [camera] must be below 180 degrees");
     } else if (r.has("focal_distance")) {
-        c.fov = fov_from_focal_distance(r.positive("focal_distance"), scene.render.height);
+        c.fov = fov_from_focal_distance(r.positive("focal_distance"), settings.height);
     }
     c.view_height = r.non_negative("view_height", 0.0f);
 }
@@ -368,7 +368,7 @@ void read_light(const Reader& r, Scene& scene) {
 
 }  // namespace
 
-Scene parse_scene(std::string_view text, const std::string& source, const std::atomic<bool>* cancel) {
+SceneFile parse_scene(std::string_view text, const std::string& source, const std::atomic<bool>* cancel) {
     check_toml_depth(text, source);
     toml::table root;
     try {
@@ -377,16 +377,17 @@ Scene parse_scene(std::string_view text, const std::string& source, const std::a
         throw InputError({source, int(e.source().begin.line), int(e.source().begin.column)},
                          "syntax error: " + std::string(e.description()));
     }
-    Scene scene;
+    SceneFile file;
+    Scene& scene = file.scene;
     scene.name = std::filesystem::path(source).stem().string();
     const Reader top(root, "the scene file", source);
     top.check_keys({"camera", "render", "materials", "sphere", "plane", "light", "random_spheres", "mesh"});
 
     // [render] first: focal_distance in [camera] depends on the height.
     if (const toml::node* n = root.get("render"))
-        read_render(Reader(as_table(*n, "[render]", source), "[render]", source), scene.render, scene.background);
+        read_render(Reader(as_table(*n, "[render]", source), "[render]", source), file.render, scene.background);
     if (const toml::node* n = root.get("camera"))
-        read_camera(Reader(as_table(*n, "[camera]", source), "[camera]", source), scene);
+        read_camera(Reader(as_table(*n, "[camera]", source), "[camera]", source), scene, file.render);
 
     std::map<std::string, std::uint32_t> names;
     if (const toml::node* n = root.get("materials")) {
@@ -483,10 +484,10 @@ Scene parse_scene(std::string_view text, const std::string& source, const std::a
         g.material = material_ref(r, names);
         scene.random_spheres.push_back(g);
     });
-    return scene;
+    return file;
 }
 
-Scene load_scene(const std::string& path, const std::atomic<bool>* cancel) {
+SceneFile load_scene(const std::string& path, const std::atomic<bool>* cancel) {
     namespace fs = std::filesystem;
     std::error_code ec;
     const fs::file_status st = fs::status(path, ec);

@@ -23,16 +23,15 @@ constexpr std::uint64_t bytes_per_triangle = 120;
 
 }  // namespace
 
-MemoryEstimate estimate_memory(const Scene& scene, bool window) {
+MemoryEstimate estimate_memory(const Scene& scene, const SceneSettings& settings, bool window) {
     MemoryEstimate e;
     e.objects = scene.objects().size();
     for (const RandomSpheres& g : scene.random_spheres) e.objects += std::uint64_t(g.count);
-    const bool tree =
-        scene.render.structure != Structure::None;  // the settings main() passes to prepare() and render()
+    const bool tree = settings.structure != Structure::None;
     for (const TriangleMesh* m : scene.meshes()) e.triangles += m->triangle_count();
     e.scene = fixed_bytes + e.objects * (tree ? bytes_per_tree_object : bytes_per_direct_object) +
               e.triangles * bytes_per_triangle;
-    e.image = std::uint64_t(scene.render.width) * std::uint64_t(scene.render.height) * (window ? 40 : 32);
+    e.image = std::uint64_t(settings.width) * std::uint64_t(settings.height) * (window ? 40 : 32);
     return e;
 }
 

@@ -7,6 +7,7 @@
 
 #include "base/memory.h"
 #include "scene/scene.h"
+#include "scene/settings.h"
 
 namespace rt {
 
@@ -18,11 +19,11 @@ struct MemoryEstimate {
     std::uint64_t total() const { return scene + image; }
 };
 
-// Peak use of prepare() and one render of scene (options applied, not yet
+// Peak use of prepare() and one render of scene by settings (options applied, not yet
 // prepared; its meshes loaded), measured on Linux x86-64 with GCC: about 100
 // bytes a sphere in a BVH, 65 directly tested, 120 a mesh triangle for its
 // BVH and packed copy, 32 bytes a pixel headless and 40 with the window.
-MemoryEstimate estimate_memory(const Scene& scene, bool window);
+MemoryEstimate estimate_memory(const Scene& scene, const SceneSettings& settings, bool window);
 
 // Throws InputError (naming source, the scene file) when the estimate exceeds
 // the limit: how much it needs, what the limit is and what to lower.

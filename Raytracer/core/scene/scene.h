@@ -1,5 +1,6 @@
 #pragma once
-// A scene is a camera, render settings, materials, objects and lights. After
+// A scene is a camera, materials, objects and lights: what to render (how to
+// render it, the settings, is a value of its own: SceneSettings). After
 // prepare() it answers closest-hit and any-hit queries through its aggregate
 // (scene/aggregate.h), the structure that prepare()'s StructureSettings name.
 // Rendering reads it and never writes it.
@@ -40,7 +41,6 @@ struct RandomSpheres {
 class Scene {
 public:
     CameraSettings camera;
-    SceneSettings render;        // as the file's [render] says; pass it (or a changed copy) to prepare() and render()
     glm::vec3 background{0.0f};  // radiance of rays that leave the scene
     std::vector<Material> materials;
     std::vector<PointLight> point_lights;
