@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <regex>
 #include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -31,18 +31,37 @@ int layer_of(const std::string& folder) {
 // A core file's path under Raytracer/core ("scene/scene.h") and its text.
 using Sources = std::map<std::string, std::string>;
 
+// The includes of a file's text, in order: ('<' or '"', the name). (Not
+// std::regex: GCC 12 warns inside it under the sanitizers' -O2, and CI
+// builds with warnings as errors.)
+std::vector<std::pair<char, std::string>> includes(const std::string& text) {
+    std::vector<std::pair<char, std::string>> out;
+    std::istringstream in(text);
+    for (std::string line; std::getline(in, line);) {
+        std::size_t i = line.find_first_not_of(" \t");
+        if (i == std::string::npos || line[i] != '#') continue;
+        i = line.find_first_not_of(" \t", i + 1);
+        if (i == std::string::npos || line.compare(i, 7, "include") != 0) continue;
+        i = line.find_first_not_of(" \t", i + 7);
+        if (i == std::string::npos || (line[i] != '<' && line[i] != '"')) continue;
+        const char close = line[i] == '<' ? '>' : '"';
+        const std::size_t end = line.find(close, i + 1);
+        if (end == std::string::npos) continue;
+        out.push_back({line[i], line.substr(i + 1, end - i - 1)});
+    }
+    return out;
+}
+
 // Every breach of the rule, one line each ("bvh/bvh.h includes scene/scene.h").
 std::vector<std::string> breaches(const Sources& files) {
     std::vector<std::string> out;
-    const std::regex include(R"re(#\s*include\s*([<"])([^>"]+)[>"])re");
     std::map<std::string, std::vector<std::string>> edges;
     for (const auto& [path, text] : files) {
         const std::string folder = path.substr(0, path.find('/'));
         const int own = layer_of(folder);
         if (own < 0) out.push_back(path + " is in no layer");
-        for (auto it = std::sregex_iterator(text.begin(), text.end(), include); it != std::sregex_iterator(); ++it) {
-            const std::string target = (*it)[2];
-            if ((*it)[1] == "<") {
+        for (const auto& [open, target] : includes(text)) {
+            if (open == '<') {
                 if (target.rfind("SFML/", 0) == 0) out.push_back(path + " includes SFML (<" + target + ">)");
                 continue;
             }
