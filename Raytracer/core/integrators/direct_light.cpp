@@ -11,6 +11,7 @@
 #include "base/platform.h"
 #include "geometry/rect.h"
 #include "geometry/sphere.h"
+#include "integrators/vertex.h"
 #include "math/offset.h"
 #include "math/simd.h"
 #include "sampling/sampler.h"
@@ -26,14 +27,13 @@ glm::vec3 shadow_transmittance(const Scene& scene, const RenderSettings& params,
     Ray r = ray;
     float left = tmax;
     Media in = media;
-    for (int surfaces = 0; surfaces < 64; ++surfaces) {
+    for (int surfaces = 0; surfaces < max_passes; ++surfaces) {
         Hit hit;
         hit.t = left;
         const bool found = scene.intersect(r, hit, stats);
-        const int m = in.current();
-        if (m >= 0) t *= transmittance(scene.materials[std::size_t(m)].absorption, hit.t < left ? hit.t : left);
+        if (glm::vec3 segment; absorbs(scene, in, hit.t < left ? hit.t : left, segment)) t *= segment;
         if (!found) return t;
-        if (scene.objects()[hit.object]->light != Object::no_light) return glm::vec3(0.0f);  // emitters are opaque
+        if (emitter(scene, hit) != Object::no_light) return glm::vec3(0.0f);  // emitters are opaque
         const SurfacePoint sp = scene.surface(r, hit);
         const Material& mat = scene.materials[sp.material];
         if (mat.kind != MaterialKind::Dielectric) return glm::vec3(0.0f);
@@ -49,7 +49,7 @@ glm::vec3 shadow_transmittance(const Scene& scene, const RenderSettings& params,
         if (!(left > 0.0f)) return t;
         RT_COUNT(stats, shadow, 1);
     }
-    return glm::vec3(0.0f);  // more than 64 surfaces: treated as blocked
+    return glm::vec3(0.0f);  // more than max_passes surfaces: treated as blocked
 }
 
 namespace {

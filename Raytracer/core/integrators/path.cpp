@@ -12,6 +12,7 @@
 #include "integrators/direct_light.h"
 #include "integrators/light_picker.h"
 #include "integrators/testing.h"  // PathDebug
+#include "integrators/vertex.h"
 #include "math/offset.h"
 
 namespace rt {
@@ -91,25 +92,24 @@ glm::vec3 PathTracer::trace(const Ray& camera_ray, PathKey key, RayStats& stats,
         const float most = std::max(c.x, std::max(c.y, c.z));
         radiance += clamp > 0.0f && bounce >= 1 && most > clamp ? c * (clamp / most) : c;
     };
-    for (int passes = 0; passes < 64;) {
-        Hit hit;
-        const bool found = scene.intersect(ray, hit, stats);
-        if (const int m = media.current(); m >= 0)
-            beta *= transmittance(scene.materials[std::size_t(m)].absorption, hit.t);
-        if (!found) {
+    int passes = 0;  // surfaces that were no interface, over the whole path
+    Vertex v;
+    const SurfacePoint& sp = v.sp;
+    for (;;) {
+        next_vertex(scene, ray, media, beta, nullptr, passes, stats, v);
+        if (v.kind == Vertex::Kind::Miss) {
             add(beta * scene.background);
             break;
         }
-        const Object& object = *scene.objects()[hit.object];
-        const SurfacePoint sp = scene.surface(ray, hit);
-        if (object.light != Object::no_light) {  // emits from its front (both sides when two-sided); reflects nothing
-            const AreaLight& l = scene.area_lights[object.light];
+        if (v.kind == Vertex::Kind::Lost) break;
+        if (v.kind == Vertex::Kind::Emitter) {  // emits from its front (both sides when two-sided); reflects nothing
+            const AreaLight& l = scene.area_lights[v.light];
             if (sp.front || l.two_sided) {
                 float w = 1.0f;
                 if (!delta && sampling == Sampling::LightOnly) w = 0.0f;
                 if (!delta && sampling == Sampling::Mis) {
                     const LightView view(l, from, params.light_strategy);
-                    const float light_pdf = lights.prob(lights.points() + object.light) * view.pdf(from, sp.p, sp.n);
+                    const float light_pdf = lights.prob(lights.points() + v.light) * view.pdf(from, sp.p, sp.n);
                     w = power_heuristic(from_pdf, float(n) * light_pdf);
                 }
                 add(beta * l.radiance * w);
@@ -117,16 +117,7 @@ glm::vec3 PathTracer::trace(const Ray& camera_ray, PathKey key, RayStats& stats,
             break;
         }
         const Material& m = scene.materials[sp.material];
-        Crossing crossing;
-        if (m.kind == MaterialKind::Dielectric) {
-            crossing = cross(scene.materials, media, sp);
-            if (!crossing.real) {  // no interface inside a medium of higher priority: on, unbent (as Whitted)
-                ray.origin = offset_origin(sp.p, -sp.n, sp.err);
-                media = crossing.after;
-                ++passes;
-                continue;
-            }
-        }
+        const Crossing* crossing = v.crossing ? &*v.crossing : nullptr;           // glass only
         const bool last = bounce >= params.max_bounces;                           // no bounce ray follows this vertex
         const glm::vec2 choice = vertex_sample(one, 0, key, dim_choice, bounce);  // glass's choice, roulette
         // Light samples at a diffuse vertex: at the last vertex in full (no
@@ -187,12 +178,12 @@ glm::vec3 PathTracer::trace(const Ray& camera_ray, PathKey key, RayStats& stats,
             } else {
                 // Reflect with probability R, refract with 1 - R: the
                 // throughput is unchanged either way (R / R, (1 - R) / (1 - R)).
-                const float R = fresnel_dielectric(-glm::dot(ray.dir, sp.ns), crossing.n1 / crossing.n2);
+                const float R = fresnel_dielectric(-glm::dot(ray.dir, sp.ns), crossing->n1 / crossing->n2);
                 glm::vec3 dir;
-                if (choice.x >= R && refract(ray.dir, sp.ns, crossing.n1 / crossing.n2, dir)) {
+                if (choice.x >= R && refract(ray.dir, sp.ns, crossing->n1 / crossing->n2, dir)) {
                     RT_COUNT(stats, refraction, 1);
                     ray = {offset_origin(sp.p, -sp.n, sp.err), dir};
-                    media = crossing.after;
+                    media = crossing->after;
                 } else {
                     RT_COUNT(stats, reflection, 1);
                     ray = {offset_origin(sp.p, sp.n, sp.err), glm::reflect(ray.dir, sp.ns)};

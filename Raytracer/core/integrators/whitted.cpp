@@ -6,6 +6,7 @@
 
 #include "base/check.h"
 #include "integrators/direct_light.h"
+#include "integrators/vertex.h"
 #include "math/offset.h"
 
 namespace rt {
@@ -16,73 +17,57 @@ glm::vec3 Whitted::trace_from(const Ray& ray_in, int depth, float weight, const 
     const RenderSettings& params = params_;
     Ray ray = ray_in;
     Media media = media_in;
-    glm::vec3 through(1.0f);  // absorption of the media passed so far, and false interfaces crossed
-    for (int passes = 0;; ++passes) {
-        Hit hit;
-        bool found;
-        if (passes == 0 && first) {
-            hit = *first;
-            found = hit.found();
-        } else {
-            found = scene.intersect(ray, hit, stats);
-        }
-        if (const int m = media.current(); m >= 0) {
-            const glm::vec3 segment = transmittance(scene.materials[std::size_t(m)].absorption, hit.t);
-            through *= segment;
-            weight *= std::max(segment.x, std::max(segment.y, segment.z));
-        }
-        if (!found) return through * scene.background;
-        const Object& object = *scene.objects()[hit.object];
-        const SurfacePoint sp = scene.surface(ray, hit);
-        if (object.light != Object::no_light) {  // emits from its front (both sides when two-sided)
-            const AreaLight& l = scene.area_lights[object.light];
+    glm::vec3 through(1.0f);  // absorption of the media passed so far
+    int passes = 0;
+    Vertex v;
+    const SurfacePoint& sp = v.sp;
+    switch (next_vertex(scene, ray, media, through, &weight, passes, stats, v, first)) {
+        case Vertex::Kind::Miss:
+            return through * scene.background;
+        case Vertex::Kind::Lost:
+            return glm::vec3(0.0f);
+        case Vertex::Kind::Emitter: {  // emits from its front (both sides when two-sided)
+            const AreaLight& l = scene.area_lights[v.light];
             return sp.front || l.two_sided ? through * l.radiance : glm::vec3(0.0f);
         }
-        const Material& m = scene.materials[sp.material];
-        switch (m.kind) {
-            case MaterialKind::Diffuse:
-                return through * m.color * direct_light(scene, params, sp, key, media, stats);
-            case MaterialKind::Reflective: {
-                if (depth >= params.max_depth || cancelled()) return glm::vec3(0.0f);
-                const float w = weight * std::max(m.color.x, std::max(m.color.y, m.color.z));
-                if (w < params.min_weight) return glm::vec3(0.0f);
+        case Vertex::Kind::Surface:
+            break;
+    }
+    const Material& m = scene.materials[sp.material];
+    switch (m.kind) {
+        case MaterialKind::Diffuse:
+            return through * m.color * direct_light(scene, params, sp, key, media, stats);
+        case MaterialKind::Reflective: {
+            if (depth >= params.max_depth || cancelled()) return glm::vec3(0.0f);
+            const float w = weight * std::max(m.color.x, std::max(m.color.y, m.color.z));
+            if (w < params.min_weight) return glm::vec3(0.0f);
+            RT_COUNT(stats, reflection, 1);
+            const Ray r{offset_origin(sp.p, sp.n, sp.err), glm::reflect(ray.dir, sp.ns)};
+            return through * m.color * trace(r, depth + 1, w, media, key.branch(1), stats);
+        }
+        case MaterialKind::Dielectric: {
+            if (depth >= params.max_depth || cancelled()) return glm::vec3(0.0f);
+            // Whitted's split: both rays, weighted by R and 1 - R; no random choice.
+            const Crossing& c = *v.crossing;
+            const float cos_i = -glm::dot(ray.dir, sp.ns);
+            const float eta = c.n1 / c.n2;
+            const float R = fresnel_dielectric(cos_i, eta);
+            glm::vec3 sum(0.0f);
+            if (weight * R >= params.min_weight) {
                 RT_COUNT(stats, reflection, 1);
                 const Ray r{offset_origin(sp.p, sp.n, sp.err), glm::reflect(ray.dir, sp.ns)};
-                return through * m.color * trace(r, depth + 1, w, media, key.branch(1), stats);
+                sum += R * trace(r, depth + 1, weight * R, media, key.branch(1), stats);
             }
-            case MaterialKind::Dielectric: {
-                const Crossing c = cross(scene.materials, media, sp);
-                if (!c.real) {
-                    // Inside a medium of higher priority this surface is no
-                    // interface: on, unbent, with the media updated (bounded,
-                    // as a false surface could repeat forever in bad input).
-                    if (passes >= 64) return glm::vec3(0.0f);
-                    ray.origin = offset_origin(sp.p, -sp.n, sp.err);
-                    media = c.after;
-                    continue;
-                }
-                if (depth >= params.max_depth || cancelled()) return glm::vec3(0.0f);
-                // Whitted's split: both rays, weighted by R and 1 - R; no random choice.
-                const float cos_i = -glm::dot(ray.dir, sp.ns);
-                const float eta = c.n1 / c.n2;
-                const float R = fresnel_dielectric(cos_i, eta);
-                glm::vec3 sum(0.0f);
-                if (weight * R >= params.min_weight) {
-                    RT_COUNT(stats, reflection, 1);
-                    const Ray r{offset_origin(sp.p, sp.n, sp.err), glm::reflect(ray.dir, sp.ns)};
-                    sum += R * trace(r, depth + 1, weight * R, media, key.branch(1), stats);
-                }
-                glm::vec3 dir;
-                if (R < 1.0f && weight * (1.0f - R) >= params.min_weight && refract(ray.dir, sp.ns, eta, dir)) {
-                    RT_COUNT(stats, refraction, 1);
-                    const Ray t{offset_origin(sp.p, -sp.n, sp.err), dir};
-                    sum += (1.0f - R) * trace(t, depth + 1, weight * (1.0f - R), c.after, key.branch(2), stats);
-                }
-                return through * sum;
+            glm::vec3 dir;
+            if (R < 1.0f && weight * (1.0f - R) >= params.min_weight && refract(ray.dir, sp.ns, eta, dir)) {
+                RT_COUNT(stats, refraction, 1);
+                const Ray t{offset_origin(sp.p, -sp.n, sp.err), dir};
+                sum += (1.0f - R) * trace(t, depth + 1, weight * (1.0f - R), c.after, key.branch(2), stats);
             }
+            return through * sum;
         }
-        return glm::vec3(0.0f);
     }
+    return glm::vec3(0.0f);
 }
 
 void Whitted::radiance(const Ray* rays, const PathKey* keys, int count, glm::vec3* radiance, RayStats& stats) const {
