@@ -313,7 +313,7 @@ def main():
                "light_strategy": strategy,
                "noise": noise, "mean_spp": raw.get("mean_spp", spp),
                "seed": 1, "width": size, "height": size, "render_ms": raw["render_ms"],
-               "rays": int(raw["camera"]) + int(raw["shadow"]) + int(raw["reflection"]) + int(raw["refraction"]),
+               "rays": int(raw["camera"]) + int(raw["shadow"]) + int(raw.get("bounce", 0)) + int(raw["reflection"]) + int(raw["refraction"]),
                "rmse": f"{rmse(pixels, ref):.6g}", "relmse": f"{relmse(pixels, ref):.6g}",
                "mean_rel": f"{(sum(pixels) / len(pixels) - ref_mean) / ref_mean:.6g}",
                "flip": flip(ref_path(scene, integrator), out, *tone[scene]),

@@ -126,7 +126,7 @@ def main():
                 os.remove(out)
                 rows.append({"scene": scene, "integrator": integrator, "spp": spp, "width": w, "height": h,
                              "render_ms": raw.get("render_ms", ""),
-                             "rays": sum(int(raw.get(k, 0)) for k in ("camera", "shadow", "reflection", "refraction")),
+                             "rays": sum(int(raw.get(k, 0)) for k in ("camera", "shadow", "bounce", "reflection", "refraction")),
                              "rmse_truth": f"{rmse(img, truth):.6g}",
                              "rmse_convergence": f"{rmse(img, truth if integrator == 'path' else whitted):.6g}",
                              "truth_noise": f"{truth_noise:.6g}", "whitted_bias": f"{bias:.6g}", "cpu": cpu, "threads": raw.get("threads", ""),

@@ -61,7 +61,7 @@ def profile(binary, spheres):
         m = re.match(r"\s*([0-9.]+)%\s+\[[.k]\]\s+(.*)", line)
         if m:
             shares[part_of(m.group(2))] += float(m.group(1)) / 100.0
-    rays = sum(int(raw[k]) for k in ("camera", "shadow", "reflection", "refraction"))
+    rays = sum(int(raw.get(k, 0)) for k in ("camera", "shadow", "bounce", "reflection", "refraction"))
     return shares, rays
 
 

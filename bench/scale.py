@@ -223,7 +223,7 @@ def main():
                 cmd += ["--bvh", builder]
             out, rss = run(cmd)
             raw = parse_raw(out)
-            rays = sum(int(raw[k]) for k in ("camera", "shadow", "reflection", "refraction"))
+            rays = sum(int(raw.get(k, 0)) for k in ("camera", "shadow", "bounce", "reflection", "refraction"))
             threads = int(raw["threads"])
             w.writerow({"n": n, "radius": f"{radius:.6g}", "mode": mode, "builder": builder, "repeat": rep,
                         "width": a.width, "height": a.height, "spp": a.spp, "threads": threads,

@@ -281,7 +281,7 @@ def main():
             if returncode != 0:
                 sys.exit(f"sweep: run failed ({returncode}): {shlex.join(cmd)}\n{stderr}")
             raw = parse_raw(stdout)
-            rays = sum(int(raw[k]) for k in ("camera", "shadow", "reflection", "refraction"))
+            rays = sum(int(raw.get(k, 0)) for k in ("camera", "shadow", "bounce", "reflection", "refraction"))
             row = {
                 "n": n, "mode": mode, "builder": builder, "leaf": a.leaf, "repeat": rep, "width": a.width,
                 "height": a.height, "spp": a.spp, "depth": a.depth, "threads_arg": a.threads, "threads": raw["threads"],

@@ -167,10 +167,8 @@ void print_stats(const rt::Scene& scene, const rt::SceneSettings& rs, const rt::
             *std::max_element(samples.begin(), samples.end()), 100.0 * double(early) / double(samples.size()), rs.spp);
     }
     if (rs.integrator == rt::IntegratorKind::Path)
-        std::printf(
-            "integrator     path (at most %d bounces, roulette from bounce %d; reflection rays below count diffuse "
-            "bounces too)\n",
-            rs.max_bounces, rs.roulette_from);
+        std::printf("integrator     path (at most %d bounces, roulette from bounce %d)\n", rs.max_bounces,
+                    rs.roulette_from);
     else
         std::printf("integrator     whitted (mirror and glass depth %d)\n", rs.max_depth);
     std::printf("structure      %s", rt::name(rs.structure));
@@ -189,9 +187,9 @@ void print_stats(const rt::Scene& scene, const rt::SceneSettings& rs, const rt::
     std::printf("build ms       %.3f\n", build_ms);
     std::printf("render ms      %.1f\n", seconds * 1e3);
     if (RT_STATS) {
-        std::printf("rays           %s (camera %s, shadow %s, reflection %s, refraction %s)\n",
+        std::printf("rays           %s (camera %s, shadow %s, bounce %s, reflection %s, refraction %s)\n",
                     si(double(s.rays())).c_str(), si(double(s.camera)).c_str(), si(double(s.shadow)).c_str(),
-                    si(double(s.reflection)).c_str(), si(double(s.refraction)).c_str());
+                    si(double(s.bounce)).c_str(), si(double(s.reflection)).c_str(), si(double(s.refraction)).c_str());
         std::printf("box tests      %s\n", si(double(s.box_tests)).c_str());
         std::printf("object tests   %s\n", si(double(s.object_tests)).c_str());
         std::printf("Mrays/s        %.2f\n", double(s.rays()) / seconds / 1e6);
@@ -201,16 +199,17 @@ void print_stats(const rt::Scene& scene, const rt::SceneSettings& rs, const rt::
     // One line of exact figures for scripts (bench/sweep.py reads it).
     std::printf(
         "raw            objects=%zu random=%zu direct=%zu nodes=%zu depth=%d sah=%.4f structure_bytes=%zu "
-        "load_ms=%.4f build_ms=%.4f render_ms=%.3f camera=%llu shadow=%llu reflection=%llu refraction=%llu "
+        "load_ms=%.4f build_ms=%.4f render_ms=%.3f camera=%llu shadow=%llu bounce=%llu reflection=%llu refraction=%llu "
         "box_tests=%llu object_tests=%llu threads=%d stats=%d peak_rss_kb=%llu isa=%s ftz=%d mean_spp=%.4f "
         "integrator=%s\n",
         scene.aggregate().primitive_count(), scene.generated_count(), scene.aggregate().direct_count(),
         scene.aggregate().bvh().nodes().size(), scene.aggregate().bvh().depth(),
         scene.aggregate().bvh().sah_cost(rs.bvh.traversal_cost), scene.aggregate().structure_bytes(), load_ms, build_ms,
-        seconds * 1e3, (unsigned long long)s.camera, (unsigned long long)s.shadow, (unsigned long long)s.reflection,
-        (unsigned long long)s.refraction, (unsigned long long)s.box_tests, (unsigned long long)s.object_tests, threads,
-        int(RT_STATS), (unsigned long long)(rt::peak_resident_bytes() / 1024), instruction_set(),
-        int(rs.flush_denormals), mean_spp, rt::name(rs.integrator));
+        seconds * 1e3, (unsigned long long)s.camera, (unsigned long long)s.shadow, (unsigned long long)s.bounce,
+        (unsigned long long)s.reflection, (unsigned long long)s.refraction, (unsigned long long)s.box_tests,
+        (unsigned long long)s.object_tests, threads, int(RT_STATS),
+        (unsigned long long)(rt::peak_resident_bytes() / 1024), instruction_set(), int(rs.flush_denormals), mean_spp,
+        rt::name(rs.integrator));
 }
 
 // Long preparation (millions of spheres): a line on stderr past the first

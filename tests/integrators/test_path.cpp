@@ -154,7 +154,7 @@ Furnace furnace(Scene& s, const RenderSettings& params) {
                 f.whitted += mean3(Whitted(s, params).trace(r, key, st));
             }
         }
-    f.bounces = double(st.reflection + st.refraction) / double(f.value.n);
+    f.bounces = double(st.bounce + st.reflection + st.refraction) / double(f.value.n);
     f.whitted /= double(f.value.n);
     return f;
 }
@@ -613,4 +613,49 @@ TEST(Path, ClampBoundsWhatABounceAdds) {
         }
     EXPECT_LT(most, 1e-9 * 2 * 65) << "a tiny clamp is not the direct light alone";
     EXPECT_LT(sum_mid, 0.999 * sum_off) << "a clamp of 0.05 removed no light";
+}
+
+// The path tracer's bounces off diffuse surfaces are counted as `bounce`,
+// apart from the mirror rays (`reflection`): a scene of diffuse surfaces and
+// one mirror sphere has both, Whitted takes no bounce, and the total counts
+// each kind once.
+TEST(Path, DiffuseBouncesAreCountedApartFromMirrorRays) {
+    if (!RT_STATS) GTEST_SKIP() << "counters compiled out";
+    test::Loaded s = parse_scene(R"(
+[render]
+width = 16
+height = 16
+spp = 4
+[camera]
+position = [0, 2, -5]
+look_at = [0, 0.5, 0]
+fov = 50
+[materials]
+white = { type = "diffuse", albedo = [0.7, 0.7, 0.7] }
+mirror = { type = "reflective", tint = [0.9, 0.9, 0.9] }
+[[plane]]
+point = [0, 0, 0]
+normal = [0, 1, 0]
+material = "white"
+[[sphere]]
+center = [0, 0.7, 0.5]
+radius = 0.7
+material = "mirror"
+[[light]]
+position = [-2, 4, -2]
+intensity = 60
+)",
+                                 "bounces.toml");
+    SceneSettings rs = s.render;
+    s.prepare(rs);
+    rs.integrator = IntegratorKind::Whitted;
+    const RayStats whitted = render(s, rs).stats;
+    EXPECT_EQ(whitted.bounce, 0u);
+    EXPECT_GT(whitted.reflection, 0u);
+    rs.integrator = IntegratorKind::Path;
+    const RayStats path = render(s, rs).stats;
+    EXPECT_GT(path.bounce, path.camera / 2) << "most camera rays meet the diffuse floor and bounce";
+    EXPECT_GT(path.reflection, 0u);
+    EXPECT_LT(path.reflection, path.bounce) << "diffuse bounces are counted as mirror rays";
+    EXPECT_EQ(path.rays(), path.camera + path.shadow + path.bounce + path.reflection + path.refraction);
 }

@@ -163,7 +163,7 @@ glm::vec3 PathTracer::trace(const Ray& camera_ray, PathKey key, RayStats& stats,
             // A smooth mesh's shading normal can send the bounce below the
             // surface itself: that path ends (a small loss, only there).
             if (!(cos > 0.0f) || !(glm::dot(wi, sp.n) > 0.0f)) break;
-            RT_COUNT(stats, reflection, 1);
+            RT_COUNT(stats, bounce, 1);
             beta *= m.color;  // albedo / pi * cos / (cos / pi)
             from = sp.p;
             from_pdf = cos / pi;
