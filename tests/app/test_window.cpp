@@ -3,6 +3,7 @@
 // and the scene named on the command line is the one shown. Skipped where the
 // program was built without SFML or Xvfb is missing, except on CI (CI=true),
 // where that fails them.
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
@@ -11,6 +12,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -112,13 +114,20 @@ long differing(const fs::path& a, const fs::path& b) {
 //   saved N      until N saves are done
 //   logged TEXT  until the log holds TEXT
 //   titled TEXT  until the window's title holds TEXT
+//   shot NAME    copies the screen to NAME.xwd (where the window is to
+//                NAME.geometry) until the test's check of the copy passes
+//                (drive_shots: it answers NAME.ok, or removes the copy for
+//                another); the screen may lag the title by a frame or more
 const std::string waits = R"(count() { grep -c -- "$1" log.txt 2>/dev/null || true; }
 poll() { for i in $(seq 1200); do if eval "$1"; then return 0; fi; sleep 0.05; done; echo "timeout: $2" >> waits.txt; return 1; }
 rendered() { poll "[ \$(count ^rendered) -ge $1 ]" "rendered $1"; }
 saved() { poll "[ \$(count ^saved) -ge $1 ]" "saved $1"; }
 logged() { local t=$1; poll 'grep -qF -- "$t" log.txt' "logged $1"; }
 titled() { local t=$1; poll 'xdotool getwindowname $w | grep -qF -- "$t"' "titled $1"; }
-shot() { sleep 0.2; xdotool getwindowgeometry $w > "$1.geometry"; cp "$FB/Xvfb_screen0" "$1.xwd"; }
+shot() { for i in $(seq 1200); do
+  xdotool getwindowgeometry $w > "$1.geometry"; cp "$FB/Xvfb_screen0" "$1.tmp" && mv "$1.tmp" "$1.xwd"
+  for j in $(seq 200); do [ -f "$1.ok" ] && return 0; [ -f "$1.xwd" ] || break; sleep 0.05; done
+done; echo "timeout: shot $1" >> waits.txt; return 1; }
 )";
 
 // The log's "rendered N spp in T s: STATE" lines, in order.
@@ -161,8 +170,8 @@ struct Shot {
 };
 Shot read_shot(const fs::path& d, const std::string& name) {
     Shot s;
-    const std::string xwd = rt::test::read_text(d / (name + ".xwd")),
-                      geometry = rt::test::read_text(d / (name + ".geometry"));
+    const fs::path kept = fs::exists(d / (name + ".xwd")) ? d / (name + ".xwd") : d / (name + ".last.xwd");
+    const std::string xwd = rt::test::read_text(kept), geometry = rt::test::read_text(d / (name + ".geometry"));
     auto be32 = [&](std::size_t i) {
         return std::uint32_t((unsigned char)xwd[4 * i]) << 24 | std::uint32_t((unsigned char)xwd[4 * i + 1]) << 16 |
                std::uint32_t((unsigned char)xwd[4 * i + 2]) << 8 | std::uint32_t((unsigned char)xwd[4 * i + 3]);
@@ -762,6 +771,39 @@ int bands(const Shot& s, Test test) {
     return n;
 }
 
+// drive() with the steps' `shot NAME` answered: while the steps run, each
+// copy of the screen is checked with ready(NAME, shot) and kept (NAME.ok)
+// once it passes; a copy that does not pass is set aside as NAME.last.xwd
+// (what read_shot reads if none passes) and the step copies the screen again.
+template <class Ready>
+int drive_shots(const fs::path& d, int display, const std::string& args, const std::string& steps, Ready ready) {
+    std::atomic<bool> done{false};
+    int rc = 0;
+    std::thread run([&] {
+        rc = drive(d, display, args, steps, "wait $pid\n", "", true);
+        done = true;
+    });
+    while (!done) {
+        for (const auto& e : fs::directory_iterator(d)) {
+            const std::string file = e.path().filename().string();
+            if (file.size() <= 4 || file.compare(file.size() - 4, 4, ".xwd") != 0 ||
+                file.find(".last.") != std::string::npos)
+                continue;
+            const std::string name = file.substr(0, file.size() - 4);
+            if (fs::exists(d / (name + ".ok"))) continue;
+            if (ready(name, read_shot(d, name))) {
+                std::ofstream(d / (name + ".ok")) << "ready\n";
+            } else {
+                std::error_code ec;
+                fs::rename(d / file, d / (name + ".last.xwd"), ec);
+            }
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));  // a poll's interval, not a wait for a state
+    }
+    run.join();
+    return rc;
+}
+
 }  // namespace
 
 // Items 4 and 5, on the screen: the status strip along the bottom (dark,
@@ -772,24 +814,31 @@ TEST(Window, TheStripAndTheSaveMessageAreOnTheScreen) {
     const fs::path d = temp_dir("strip");
     std::ofstream(d / "grey.toml")
         << "[render]\nwidth = 400\nheight = 300\nspp = 65536\nbackground = [0.2, 0.2, 0.2]\n";
-    ASSERT_EQ(drive(d, 350, "grey.toml",
-                    "titled '| whitted |'\n"
-                    "xdotool mousemove --window $w 390 10\n"
-                    "shot before\n"
-                    "xdotool windowfocus --sync $w key s\n"
-                    "saved 1\n"
-                    "shot after\n"
-                    "xdotool windowfocus --sync $w key Escape\n",
-                    "wait $pid\n", "", true),
+    auto dark = [](int r, int g, int b) { return r < 40 && g < 40 && b < 40; };
+    auto light = [](int r, int g, int b) { return r > 180 && g > 180 && b > 180; };
+    auto green = [](int r, int g, int b) { return g > 150 && g > r + 25 && g > b + 25; };
+    // A copy is taken once it shows what the step waits for: the strip's
+    // text before S, the message after it.
+    auto ready = [&](const std::string& name, const Shot& s) {
+        if (s.width == 0) return false;
+        if (name == "before") return count(s, s.height - 20, s.height, light) > 20;
+        return count(s, 0, s.height, green) > 20;
+    };
+    ASSERT_EQ(drive_shots(d, 350, "grey.toml",
+                          "titled '| whitted |'\n"
+                          "xdotool mousemove --window $w 390 10\n"
+                          "shot before\n"
+                          "xdotool windowfocus --sync $w key s\n"
+                          "saved 1\n"
+                          "shot after\n"
+                          "xdotool windowfocus --sync $w key Escape\n",
+                          ready),
               0);
     expect_no_timeouts(d);
     const Shot before = read_shot(d, "before"), after = read_shot(d, "after");
     ASSERT_GT(before.width, 0) << rt::test::read_text(d / "before.geometry");
     ASSERT_EQ(after.width, before.width);
     const int h = before.height;
-    auto dark = [](int r, int g, int b) { return r < 40 && g < 40 && b < 40; };
-    auto light = [](int r, int g, int b) { return r > 180 && g > 180 && b > 180; };
-    auto green = [](int r, int g, int b) { return g > 150 && g > r + 25 && g > b + 25; };
     // The strip: the bottom 20 rows mostly dark, with text in them; the scene's grey above.
     EXPECT_GT(count(before, h - 20, h, dark), before.width * 20 / 2);
     EXPECT_GT(count(before, h - 20, h, light), 20) << "no text in the status strip";
@@ -805,18 +854,20 @@ TEST(Window, TheReloadErrorWrapsToTheWindow) {
     const fs::path d = temp_dir("wrap");
     std::ofstream(d / "live.toml") << "[render]\nwidth = 400\nheight = 300\nspp = 1\nbackground = [0.2, 0.2, 0.2]\n";
     std::ofstream(d / "broken.toml") << "[render]\nwidht = 400\n";
-    ASSERT_EQ(drive(d, 360, "live.toml",
-                    "rendered 1\n"
-                    "xdotool mousemove --window $w 390 10\n"
-                    "cp broken.toml live.toml\n"
-                    "titled 'error:'\n"
-                    "shot error\n"
-                    "xdotool windowfocus --sync $w key Escape\n",
-                    "wait $pid\n", "", true),
+    auto red = [](int r, int g, int b) { return r > 180 && g < 150 && b < 140; };
+    // A copy is taken once the error's red text is on the screen.
+    auto ready = [&](const std::string&, const Shot& s) { return s.width > 0 && count(s, 0, s.height, red) > 20; };
+    ASSERT_EQ(drive_shots(d, 360, "live.toml",
+                          "rendered 1\n"
+                          "xdotool mousemove --window $w 390 10\n"
+                          "cp broken.toml live.toml\n"
+                          "titled 'error:'\n"
+                          "shot error\n"
+                          "xdotool windowfocus --sync $w key Escape\n",
+                          ready),
               0);
     expect_no_timeouts(d);
     const Shot s = read_shot(d, "error");
     ASSERT_GT(s.width, 0) << rt::test::read_text(d / "error.geometry");
-    auto red = [](int r, int g, int b) { return r > 180 && g < 150 && b < 140; };
     EXPECT_GE(bands(s, red), 3) << "the error is not wrapped: " << rt::test::read_text(d / "log.txt");
 }
