@@ -27,6 +27,7 @@ add_library(rtcore STATIC
   core/io/input_file.cpp
   core/io/obj.cpp
   core/io/scene_loader.cpp
+  core/io/setting_table.cpp
   core/io/toml_depth.cpp
 )
 target_include_directories(rtcore PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/core)

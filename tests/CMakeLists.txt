@@ -24,6 +24,7 @@ add_executable(rt_tests
   io/test_fuzz_regressions.cpp
   app/test_app.cpp
   app/test_faults.cpp
+  app/test_setting_table.cpp
   app/test_window.cpp
   # The integrators' test hooks (integrators/testing.h), built into the tests only.
   ${PROJECT_SOURCE_DIR}/Raytracer/core/integrators/testing.cpp

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <limits>
@@ -13,6 +14,7 @@
 #include "base/error.h"
 #include "base/nearest.h"
 #include "io/image_file.h"
+#include "io/setting_table.h"
 
 namespace rt::app {
 
@@ -40,6 +42,20 @@ CLI::Validator in_range(long long lo, long long hi) {
             return {};
         },
         "[" + std::to_string(lo) + ".." + std::to_string(hi) + "]");
+}
+
+// A real row's range; unlike CLI11's Range, NaN is refused (every comparison
+// with it is false).
+CLI::Validator real_in(const RealSetting& row) {
+    return CLI::Validator(
+        [lo = row.min, hi = row.max, range = range_text(row)](std::string& s) -> std::string {
+            char* end = nullptr;
+            const float v = std::strtof(s.c_str(), &end);
+            if (s.empty() || end != s.c_str() + s.size() || !(v >= lo && v <= hi))
+                return "must be a number in " + range + ", not " + s;
+            return {};
+        },
+        range_text(row));
 }
 
 // The message for arguments CLI11 could not place: the first unknown option
@@ -113,29 +129,23 @@ Options parse_options(int argc, const char* const* argv) {
         },
         "FILE");
     cli.add_option("scene", o.scene, "scene file, or the name of one in scenes/ (default: default)");
-    cli.add_option("--width", o.width, "image width in pixels")->check(in_range(1, 16384));
-    cli.add_option("--height", o.height, "image height in pixels")->check(in_range(1, 16384));
-    cli.add_option("--spp", o.spp, "samples per pixel (placed by --sampler; with --noise the most a pixel takes)")
-        ->check(in_range(1, 65536));
+    // The numbers: io/setting_table.h's rows, their ranges shared with the loader.
+    o.integers.resize(integer_settings().size());
+    o.reals.resize(real_settings().size());
+    for (std::size_t i = 0; i < integer_settings().size(); ++i)
+        if (const IntegerSetting& row = integer_settings()[i]; row.flag)
+            cli.add_option(row.flag, o.integers[i], row.help)->check(in_range(row.min, row.max));
+    for (std::size_t i = 0; i < real_settings().size(); ++i)
+        if (const RealSetting& row = real_settings()[i]; row.flag)
+            cli.add_option(row.flag, o.reals[i], row.help)->check(real_in(row));
     cli.add_option("--integrator", integrator,
                    "light transport: whitted (direct light, mirrors and glass; the default) or path (path tracing: "
                    "light bounces off diffuse surfaces too)")
         ->check(CLI::IsMember(all_names<IntegratorKind>()));
-    cli.add_option("--depth", o.depth, "whitted: maximum mirror and glass depth")->check(in_range(0, 64));
-    cli.add_option("--max-bounces", o.max_bounces, "path: most bounces after the camera ray (default 64)")
-        ->check(in_range(0, 1024));
-    cli.add_option("--clamp", o.clamp,
-                   "path: the largest radiance one contribution after the first bounce may add (fewer bright specks, "
-                   "darker caustics: biased); 0, the default, is off")
-        ->check(CLI::Range(0.0f, 1e30f));
-    cli.add_option("--seed", o.seed, "seed of every random number (same seed, same image)")
-        ->check(in_range(0, std::numeric_limits<long long>::max()));
     cli.add_option("--spheres", o.spheres, "count of the scene's random spheres")
         ->check(in_range(0, max_random_spheres));
     std::string camera, structure, builder, strategy, sampler;
     cli.add_option("--camera", camera, "camera model")->check(CLI::IsMember(all_names<Projection>()));
-    cli.add_option("--threads", o.threads, "threads for the render and the BVH builds (0 = all hardware threads)")
-        ->check(in_range(0, 1024));
     cli.add_option(
            "--structure", structure,
            "acceleration structure: none (every ray tests every object), bvh (one BVH over every bounded "
@@ -144,8 +154,6 @@ Options parse_options(int argc, const char* const* argv) {
     cli.add_option("--bvh", builder,
                    "BVH builder: median (the original's split) or sah (binned SAH; the default, faster)")
         ->check(CLI::IsMember(all_names<BvhBuilder>()));
-    cli.add_option("--light-samples", o.light_samples, "shadow samples per area light per shading point (stratified)")
-        ->check(in_range(1, 4096));
     cli.add_option("--light-strategy", strategy,
                    "area-light sampling: area (uniform over the light) or solid-angle (uniform over the solid angle it "
                    "subtends; the default, less noise for large and near lights)")
@@ -155,10 +163,6 @@ Options parse_options(int argc, const char* const* argv) {
                    "(jittered grid), cmj (correlated multi-jittered; the default) or sobol (Owen-scrambled Sobol'); "
                    "random and sobol are progressive")
         ->check(CLI::IsMember(all_names<SamplerKind>()));
-    cli.add_option("--noise", o.noise,
-                   "adaptive sampling: a pixel stops once its estimated relative error is below this (e.g. 0.02), "
-                   "or at --spp; needs a progressive sampler (--sampler sobol or random)")
-        ->check(CLI::Range(0.0f, 1e30f));
     cli.add_option("--samples-map", o.samples_map,
                    "with --noise: also write a PNG heat map of the samples each pixel took")
         ->check(image_file);
@@ -167,7 +171,6 @@ Options parse_options(int argc, const char* const* argv) {
                    "sidecar OUTPUT.slice; join them with --merge (headless)");
     cli.add_option("--merge", o.merge,
                    "join the --slice outputs of one render (all N of them) into --output, then exit");
-    cli.add_option("--leaf", o.leaf, "most objects per BVH leaf (default 4)")->check(in_range(1, 64));
     cli.add_option("--output,-o", o.output, "output image: .png (tone-mapped) or .pfm (linear float)")
         ->check(image_file);
     cli.add_flag("--headless", o.headless, "render to a file, open no window");
@@ -195,11 +198,6 @@ Options parse_options(int argc, const char* const* argv) {
     } catch (const CLI::ParseError& e) {
         throw InputError({"<command line>"}, e.what());
     }
-    // CLI11's range check lets NaN through (every comparison with it is false).
-    if (o.clamp && !(*o.clamp >= 0.0f && *o.clamp <= 1e30f))
-        throw InputError({"<command line>"}, "--clamp: must be a number in [0, 1e30], not " + std::to_string(*o.clamp));
-    if (o.noise && !(*o.noise >= 0.0f && *o.noise <= 1e30f))
-        throw InputError({"<command line>"}, "--noise: must be a number in [0, 1e30], not " + std::to_string(*o.noise));
     if (version) {
         std::cout << version_text() << '\n';
         o.help = true;  // printed; nothing to render
@@ -218,27 +216,17 @@ Options parse_options(int argc, const char* const* argv) {
 void apply_options(const Options& o, SceneFile& file) {
     Scene& scene = file.scene;
     SceneSettings& r = file.render;
-    if (o.width) r.width = *o.width;
-    if (o.height) r.height = *o.height;
-    if (o.spp) r.spp = *o.spp;
-    if (o.depth) r.max_depth = *o.depth;
+    for (std::size_t i = 0; i < o.integers.size(); ++i)
+        if (o.integers[i]) integer_settings()[i].set(r, *o.integers[i]);
+    for (std::size_t i = 0; i < o.reals.size(); ++i)
+        if (o.reals[i]) real_settings()[i].set(r, *o.reals[i]);
     if (o.integrator) r.integrator = *o.integrator;
-    if (o.max_bounces) r.max_bounces = *o.max_bounces;
-    if (o.seed) r.seed = *o.seed;
-    if (o.threads) r.threads = r.bvh.threads = *o.threads;
     if (o.structure) r.structure = *o.structure;
     if (o.builder) r.bvh.builder = *o.builder;
-    if (o.leaf) r.bvh.max_leaf = *o.leaf;
-    if (o.light_samples) r.light_samples = *o.light_samples;
     if (o.light_strategy) r.light_strategy = *o.light_strategy;
     if (o.sampler) r.sampler = *o.sampler;
-    if (o.noise) r.noise = *o.noise;
-    if (o.clamp) r.clamp = *o.clamp;
-    if (r.noise > 0.0f && !progressive(r.sampler))
-        throw InputError({"<command line>"},
-                         std::string("--noise: adaptive sampling needs a progressive sampler; add --sampler sobol "
-                                     "(or random), not ") +
-                             name(r.sampler));
+    if (const std::string conflict = settings_conflict(r); !conflict.empty())
+        throw InputError({"<command line>"}, "--noise: " + conflict + "; add --sampler sobol (or random)");
     if (!o.samples_map.empty() && !(r.noise > 0.0f))
         throw InputError({"<command line>"},
                          "--samples-map: only adaptive sampling (--noise) varies the samples per pixel");

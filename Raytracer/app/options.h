@@ -1,5 +1,6 @@
 #pragma once
 // The command line: parsed into plain Options, then applied over a loaded scene.
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -11,19 +12,16 @@
 namespace rt::app {
 
 struct Options {
-    std::string scene;  // path or name; empty = scenes/default
-    std::optional<int> width, height, spp, depth, spheres, threads;
-    std::optional<std::uint64_t> seed;
+    std::string scene;                                  // path or name; empty = scenes/default
+    std::vector<std::optional<std::int64_t>> integers;  // by row of integer_settings() (io/setting_table.h)
+    std::vector<std::optional<float>> reals;            // by row of real_settings()
+    std::optional<int> spheres;                         // count of each [[random_spheres]] entry
     std::optional<Projection> camera;
     std::optional<Structure> structure;
     std::optional<BvhBuilder> builder;
-    std::optional<int> leaf, light_samples;
     std::optional<LightStrategy> light_strategy;
     std::optional<SamplerKind> sampler;
     std::optional<IntegratorKind> integrator;
-    std::optional<int> max_bounces;
-    std::optional<float> noise;
-    std::optional<float> clamp;
     std::string samples_map;         // adaptive sampling: a PNG heat map of the samples each pixel took
     std::string slice;               // "K/N": render the K-th of N ranges of the samples to a PFM of sums (slices.h)
     std::vector<std::string> merge;  // slices to join into --output (no scene is rendered)

@@ -322,7 +322,7 @@ TEST(LoaderErrors, AreaLightsAndGlassSayWhatIsWrong) {
               "must be one of \"diffuse\", \"reflective\", \"dielectric\"");
     expect_at(error_of("[render]\nlight_samples = 0\n"), 2, 17, "must be in [1, 4096]");
     expect_at(error_of("[render]\nlight_strategy = \"cosine\"\n"), 2, 18, "must be one of \"area\", \"solid-angle\"");
-    expect_at(error_of("[render]\nmin_weight = 2\n"), 2, 14, "must be at most 1");
+    expect_at(error_of("[render]\nmin_weight = 2\n"), 2, 14, "must be in [0, 1], not 2");
     expect_at(error_of("[render]\nsampler = \"halton\"\n"), 2, 11,
               "must be one of \"random\", \"stratified\", \"cmj\", \"sobol\"");
     expect_at(error_of("[render]\nsampler = 3\n"), 2, 11, "must be");

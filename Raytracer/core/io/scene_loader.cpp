@@ -23,6 +23,7 @@
 #include "geometry/sphere.h"
 #include "io/names.h"
 #include "io/obj.h"
+#include "io/setting_table.h"
 #include "io/toml_depth.h"
 #include "math/unit_vector.h"
 #include "render/adaptive.h"
@@ -49,7 +50,8 @@ public:
     }
 
     // Every key of the table must be one of `allowed`.
-    void check_keys(std::initializer_list<const char*> allowed) const {
+    void check_keys(std::initializer_list<const char*> allowed) const { check_keys(std::vector<const char*>(allowed)); }
+    void check_keys(const std::vector<const char*>& allowed) const {
         for (auto&& [key, node] : table_) {
             bool ok = false;
             for (const char* a : allowed) ok = ok || key.str() == a;
@@ -265,31 +267,30 @@ void read_camera(const Reader& r, Scene& scene, const SceneSettings& settings) {
 }
 
 void read_render(const Reader& r, SceneSettings& s, glm::vec3& background) {
-    r.check_keys({"width", "height", "spp", "max_depth", "seed", "background", "white", "gamma", "light_samples",
-                  "light_strategy", "min_weight", "transmissive_shadows", "sampler", "noise", "integrator",
-                  "max_bounces", "roulette_from", "clamp"});
-    s.width = int(r.integer("width", s.width, 1, 16384));
-    s.height = int(r.integer("height", s.height, 1, 16384));
-    s.spp = int(r.integer("spp", s.spp, 1, 65536));
-    s.max_depth = int(r.integer("max_depth", s.max_depth, 0, 64));
+    std::vector<const char*> keys;
+    for (const IntegerSetting& row : integer_settings())
+        if (row.key) keys.push_back(row.key);
+    for (const RealSetting& row : real_settings())
+        if (row.key) keys.push_back(row.key);
+    keys.insert(keys.end(),
+                {"background", "white", "gamma", "light_strategy", "transmissive_shadows", "sampler", "integrator"});
+    r.check_keys(keys);
+    // The numbers: io/setting_table.h's rows, their ranges shared with the command line.
+    for (const IntegerSetting& row : integer_settings())
+        if (row.key) row.set(s, r.integer(row.key, row.get(s), row.min, row.max));
+    for (const RealSetting& row : real_settings())
+        if (row.key && r.has(row.key)) {
+            const float v = r.real(row.key);
+            if (!(v >= row.min && v <= row.max))
+                r.fail_at(row.key, "'" + std::string(row.key) + "' in [render] must be in " + range_text(row) +
+                                       ", not " + Reader::format(double(v)));
+            row.set(s, v);
+        }
     s.integrator = r.choice("integrator", s.integrator);
-    s.max_bounces = int(r.integer("max_bounces", s.max_bounces, 0, 1024));
-    s.roulette_from = int(r.integer("roulette_from", s.roulette_from, 0, 1024));
-    s.clamp = r.non_negative("clamp", s.clamp);
-    s.seed = std::uint64_t(r.integer("seed", std::int64_t(s.seed), 0, INT64_MAX));
-    s.light_samples = int(r.integer("light_samples", s.light_samples, 1, 4096));
     s.light_strategy = r.choice("light_strategy", s.light_strategy);
     s.sampler = r.choice("sampler", s.sampler);
-    s.noise = r.non_negative("noise", s.noise);
-    if (s.noise > 0.0f && !progressive(s.sampler))
-        r.fail_at(
-            "noise",
-            std::string("adaptive sampling ('noise' in [render]) needs a progressive sampler: add sampler = \"sobol\" "
-                        "(or \"random\"), not \"") +
-                name(s.sampler) + "\"");
-    s.min_weight = r.non_negative("min_weight", s.min_weight);
-    if (s.min_weight > 1.0f)
-        r.fail_at("min_weight", "'min_weight' in [render] must be at most 1 (the weight of a camera ray)");
+    if (const std::string conflict = settings_conflict(s); !conflict.empty())
+        r.fail_at("noise", "'noise' in [render]: " + conflict + "; add sampler = \"sobol\" (or \"random\")");
     s.transmissive_shadows = r.boolean("transmissive_shadows", s.transmissive_shadows);
     background = r.vec3("background", background);
     for (int i = 0; i < 3; ++i)
