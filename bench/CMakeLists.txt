@@ -1,7 +1,12 @@
 # Benchmarks. The Embree peer is optional: built only when Embree 3 is installed.
 find_package(embree 3 QUIET)
 if(embree_FOUND)
-  add_executable(rtpeer peer.cpp)
+  # The peer replays the renderer's own queries: it links the recording
+  # build of the aggregate (scene/ray_log.h), whose objects come before the
+  # core library on the link line and so stand in for its aggregate.
+  add_executable(rtpeer peer.cpp ${PROJECT_SOURCE_DIR}/Raytracer/core/scene/aggregate.cpp)
+  set_source_files_properties(${PROJECT_SOURCE_DIR}/Raytracer/core/scene/aggregate.cpp TARGET_DIRECTORY rtpeer
+                              PROPERTIES COMPILE_DEFINITIONS RT_RAY_LOG=1)
   target_link_libraries(rtpeer PRIVATE rtapp embree CLI11::CLI11)
   set_target_properties(rtpeer PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
   add_executable(rtmeshpeer mesh_peer.cpp)

@@ -46,6 +46,7 @@
 #include "options.h"
 #include "peer_threads.h"
 #include "render/render.h"
+#include "scene/ray_log.h"
 
 using namespace rt;
 using rt::bench::parallel;
@@ -138,9 +139,14 @@ int main(int argc, char** argv) try {
             for (int s = 0; s < settings.spp; ++s)
                 camera_rays.push_back({camera_ray(settings, camera, x, y, s), INFINITY, false});
     all_rays.reserve(camera_rays.size() * 4);
-    scene.aggregate().log_rays(&all_rays);
+    log_rays(&all_rays);  // this program's aggregate is the recording build (scene/ray_log.h)
     render(scene, settings);
-    scene.aggregate().log_rays(nullptr);
+    log_rays(nullptr);
+    // A render's queries hold at least its camera rays: fewer means the
+    // core's own aggregate, which records nothing, was linked in place of the recording build.
+    if (all_rays.size() < camera_rays.size())
+        throw std::runtime_error("the ray log holds " + std::to_string(all_rays.size()) + " queries for " +
+                                 std::to_string(camera_rays.size()) + " camera rays: not the recording build");
     std::vector<LoggedRay> shadow_rays;
     for (const LoggedRay& r : all_rays)
         if (r.shadow) shadow_rays.push_back(r);

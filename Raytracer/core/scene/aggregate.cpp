@@ -10,8 +10,24 @@
 #include "base/check.h"
 #include "base/platform.h"
 #include "geometry/sphere.h"
+#include "scene/ray_log.h"
 
 namespace rt {
+
+// The recording build (scene/ray_log.h): every query appends itself to the
+// log while one is set. The renderer's build expands RT_LOG_RAY to nothing.
+#ifndef RT_RAY_LOG
+#define RT_RAY_LOG 0
+#endif
+#if RT_RAY_LOG
+namespace {
+std::vector<LoggedRay>* ray_log = nullptr;
+}  // namespace
+void log_rays(std::vector<LoggedRay>* log) { ray_log = log; }
+#define RT_LOG_RAY(ray, tmax, shadow) (ray_log ? ray_log->push_back({ray, tmax, shadow}) : void())
+#else
+#define RT_LOG_RAY(ray, tmax, shadow) ((void)0)
+#endif
 
 namespace {
 
@@ -180,8 +196,7 @@ inline void Aggregate::intersect_leaf(std::uint32_t i, const Ray& ray, float tma
 }
 
 bool Aggregate::intersect(const Ray& ray, Hit& hit, RayStats& stats) const {
-    if (log_) [[unlikely]]
-        log_->push_back({ray, hit.t, false});
+    RT_LOG_RAY(ray, hit.t, false);
     const std::uint32_t before = hit.object;
     intersect_direct(ray, hit, stats);
     if (!bvh_.empty()) {
@@ -270,8 +285,7 @@ unsigned Aggregate::intersect4(const Ray* rays, Hit* hits, unsigned active, RayS
     float tmax[4];
     for (int k = 0; k < 4; ++k) {
         before[k] = hits[k].object;
-        if ((active >> k) & 1u && log_) [[unlikely]]
-            log_->push_back({rays[k], hits[k].t, false});
+        if ((active >> k) & 1u) RT_LOG_RAY(rays[k], hits[k].t, false);
     }
     const Rays<4> r(rays, active);
     intersect_direct4(rays, r, hits, active, stats);
@@ -336,8 +350,7 @@ inline bool Aggregate::occluded_leaf(std::uint32_t i, const Ray& ray, float tmax
 }
 
 bool Aggregate::occluded(const Ray& ray, float tmax, RayStats& stats) const {
-    if (log_) [[unlikely]]
-        log_->push_back({ray, tmax, true});
+    RT_LOG_RAY(ray, tmax, true);
     if (occluded_direct(ray, tmax, stats)) return true;
     return bvh_.any(
         ray, tmax, [&](std::uint32_t i) { return occluded_leaf(i, ray, tmax); }, stats);
@@ -355,8 +368,7 @@ unsigned Aggregate::occluded4(const Ray* rays, const float* tmax, unsigned activ
     float bound[4];
     for (int k = 0; k < 4; ++k) {
         bound[k] = tmax[k];
-        if ((active >> k) & 1u && log_) [[unlikely]]
-            log_->push_back({rays[k], tmax[k], true});
+        if ((active >> k) & 1u) RT_LOG_RAY(rays[k], tmax[k], true);
     }
     const Rays<4> r(rays, active);
     const unsigned blocked = occluded_direct4(rays, r, tmax, active, stats);

@@ -19,14 +19,6 @@
 
 namespace rt {
 
-// A query as the renderer made it, for replaying the same rays elsewhere
-// (bench/peer.cpp traces them through Embree).
-struct LoggedRay {
-    Ray ray;
-    float tmax;   // search bound
-    bool shadow;  // any-hit (occluded) rather than closest-hit
-};
-
 class Aggregate {
 public:
     Aggregate() = default;  // empty: finds nothing
@@ -49,10 +41,6 @@ public:
     // bit, the answers of intersect() and occluded().
     unsigned intersect4(const Ray* rays, Hit* hits, unsigned active, RayStats& stats) const;
     unsigned occluded4(const Ray* rays, const float* tmax, unsigned active, RayStats& stats) const;
-
-    // Appends every later query to log (nullptr stops). Not thread-safe:
-    // record with render.threads = 1.
-    void log_rays(std::vector<LoggedRay>* log) const { log_ = log; }
 
     // What the build made. The entries: every sphere of a set counted on its own.
     std::size_t primitive_count() const { return tree_.size() + direct_.size() + others_.size(); }
@@ -98,7 +86,6 @@ private:
     Bvh bvh_;                                           // over tree_
     std::vector<PackedSphere> tree_;                    // the tree's objects in leaf order
     double build_ms_ = 0.0;
-    mutable std::vector<LoggedRay>* log_ = nullptr;
 };
 
 }  // namespace rt
