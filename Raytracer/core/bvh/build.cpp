@@ -2,6 +2,7 @@
 
 #include "base/check.h"
 #include "base/parallel.h"
+#include "math/simd.h"
 
 #include <algorithm>
 #include <atomic>
@@ -29,72 +30,38 @@ struct Task {
     Aabb box, cbox;  // of the primitives' boxes, and of their centroids
 };
 
-// Four floats: lanes x, y, z and one unused. SSE where there is SSE, the
-// same arithmetic lane by lane elsewhere.
-#if RT_SSE
-struct V4 {
-    __m128 v;
-};
-inline V4 load(const float* p) { return {_mm_loadu_ps(p)}; }
-inline V4 set(float x, float y, float z) { return {_mm_setr_ps(x, y, z, 0.0f)}; }
-inline V4 vmin(V4 a, V4 b) { return {_mm_min_ps(a.v, b.v)}; }
-inline V4 vmax(V4 a, V4 b) { return {_mm_max_ps(a.v, b.v)}; }
-// The box's lo and hi: lanes 0 to 2 of two loads within its 24 bytes.
-inline V4 load_lo(const Aabb& b) { return load(&b.lo.x); }
-inline V4 load_hi(const Aabb& b) {
-    const __m128 v = _mm_loadu_ps(&b.lo.z);  // lo.z, hi.x, hi.y, hi.z
-    return {_mm_shuffle_ps(v, v, _MM_SHUFFLE(0, 3, 2, 1))};
+// One box or point per vector (math/simd.h's Float<4>): lanes x, y, z and
+// one unused, which the loads fill with whatever follows the three floats.
+using V4 = Float<4>;
+inline V4 set(float x, float y, float z) {
+    return V4::from([&](int k) { return k == 0 ? x : k == 1 ? y : k == 2 ? z : 0.0f; });
 }
+// The box's lo and hi: lanes 0 to 2 of two loads within its 24 bytes.
+inline V4 load_lo(const Aabb& b) { return V4::load(&b.lo.x); }
+inline V4 load_hi(const Aabb& b) { return shuffle<1, 2, 3, 0>(V4::load(&b.lo.z)); }  // from lo.z, hi.x, hi.y, hi.z
 // Bins of a centroid along x, y and z: min(top, int((c - lo) * scale)).
 // Lane 3 of the load is the index's bits, cleared before any arithmetic
 // (as a float a denormal, which some CPUs handle in microcode).
 inline void bins_of(const Ref& r, V4 lo, V4 scale, V4 top, int out[4]) {
-    const __m128 c = _mm_and_ps(_mm_loadu_ps(&r.c.x), _mm_castsi128_ps(_mm_setr_epi32(-1, -1, -1, 0)));
-    const __m128 f = _mm_min_ps(_mm_mul_ps(_mm_sub_ps(c, lo.v), scale.v), top.v);
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(out), _mm_cvttps_epi32(f));
+    const V4 c = select(Mask<4>::from([](int k) { return k < 3; }), V4::load(&r.c.x), V4(0.0f));
+    truncate(min((c - lo) * scale, top), out);
 }
 inline V4 pick(bool first, V4 a, V4 b) {
-    const __m128 m = _mm_castsi128_ps(_mm_set1_epi32(-int(first)));
-    return {_mm_or_ps(_mm_and_ps(m, a.v), _mm_andnot_ps(m, b.v))};
+    return select(Mask<4>::from([&](int) { return first; }), a, b);
 }
-inline float lane(V4 a, int k) {
-    alignas(16) float f[4];
-    _mm_store_ps(f, a.v);
-    return f[k];
-}
-#else
-struct V4 {
-    float v[4];
-};
-inline V4 load(const float* p) { return {{p[0], p[1], p[2], 0.0f}}; }
-inline V4 set(float x, float y, float z) { return {{x, y, z, 0.0f}}; }
-inline V4 vmin(V4 a, V4 b) {
-    return {{std::min(a.v[0], b.v[0]), std::min(a.v[1], b.v[1]), std::min(a.v[2], b.v[2]), 0.0f}};
-}
-inline V4 vmax(V4 a, V4 b) {
-    return {{std::max(a.v[0], b.v[0]), std::max(a.v[1], b.v[1]), std::max(a.v[2], b.v[2]), 0.0f}};
-}
-inline V4 load_lo(const Aabb& b) { return load(&b.lo.x); }
-inline V4 load_hi(const Aabb& b) { return load(&b.hi.x); }
-inline void bins_of(const Ref& r, V4 lo, V4 scale, V4 top, int out[4]) {
-    for (int a = 0; a < 3; ++a) out[a] = int(std::min((r.c[a] - lo.v[a]) * scale.v[a], top.v[a]));
-}
-inline V4 pick(bool first, V4 a, V4 b) { return first ? a : b; }
-inline float lane(V4 a, int k) { return a.v[k]; }
-#endif
 
 struct Box4 {
     V4 lo = set(INFINITY, INFINITY, INFINITY), hi = set(-INFINITY, -INFINITY, -INFINITY);
     void expand(V4 l, V4 h) {
-        lo = vmin(lo, l);
-        hi = vmax(hi, h);
+        lo = min(lo, l);
+        hi = max(hi, h);
     }
     void expand(const Box4& b) { expand(b.lo, b.hi); }
     // expand(p, p) when grow, else nothing, without a branch.
     void expand_if(bool grow, V4 p) {
         expand(pick(grow, p, set(INFINITY, INFINITY, INFINITY)), pick(grow, p, set(-INFINITY, -INFINITY, -INFINITY)));
     }
-    Aabb aabb() const { return {{lane(lo, 0), lane(lo, 1), lane(lo, 2)}, {lane(hi, 0), lane(hi, 1), lane(hi, 2)}}; }
+    Aabb aabb() const { return {{lo.lane(0), lo.lane(1), lo.lane(2)}, {hi.lane(0), hi.lane(1), hi.lane(2)}}; }
 };
 
 // Bin of centroid coordinate c in [lo, lo + bins / scale], in double: in
@@ -112,7 +79,7 @@ void bounds_of(const std::vector<Ref>& refs, std::span<const Aabb> boxes, std::u
     for (std::uint32_t i = begin; i < end; ++i) {
         const Aabb& pb = boxes[refs[i].prim];
         b.expand(load_lo(pb), load_hi(pb));
-        const V4 ci = load(&refs[i].c.x);
+        const V4 ci = V4::load(&refs[i].c.x);
         c.expand(ci, ci);
     }
     box = b.aabb();
@@ -256,7 +223,7 @@ public:
                     const Ref r = refs[i];
                     bin(r, k);
                     const bool goes_left = k[best_axis] < best_split;
-                    const V4 c = load(&r.c.x);
+                    const V4 c = V4::load(&r.c.x);
                     lc.expand_if(goes_left, c);
                     rc.expand_if(!goes_left, c);
                     refs[i] = refs[l];

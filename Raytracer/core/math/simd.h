@@ -43,6 +43,11 @@ struct Float {
         for (int k = 0; k < N; ++k) r.v[k] = f(k);
         return r;
     }
+    static Float load(const float* p) {  // lane k = p[k]
+        Float r;
+        for (int k = 0; k < N; ++k) r.v[k] = p[k];
+        return r;
+    }
     float lane(int k) const { return v[k]; }
     void store(float* out) const {
         for (int k = 0; k < N; ++k) out[k] = v[k];
@@ -51,6 +56,12 @@ struct Float {
 template <int N>
 struct Mask {
     unsigned m = 0;
+    template <class F>
+    static Mask from(F&& f) {  // lane k = f(k)
+        Mask r;
+        for (int k = 0; k < N; ++k) r.m |= unsigned(bool(f(k))) << k;
+        return r;
+    }
     unsigned bits() const { return m; }
 };
 
@@ -94,6 +105,11 @@ template <int N>
 inline Float<N> select(const Mask<N>& m, const Float<N>& a, const Float<N>& b) {  // lane k: m ? a : b
     return Float<N>::from([&](int k) { return (m.m >> k) & 1u ? a.v[k] : b.v[k]; });
 }
+// out[k] = lane k rounded toward zero, for lanes in int's range.
+template <int N>
+inline void truncate(const Float<N>& a, int* out) {
+    for (int k = 0; k < N; ++k) out[k] = int(a.v[k]);
+}
 template <int N>
 inline Mask<N> operator&(const Mask<N>& a, const Mask<N>& b) {
     return {a.m & b.m};
@@ -117,6 +133,7 @@ struct Float<1> {
     static Float from(F&& f) {
         return f(0);
     }
+    static Float load(const float* p) { return *p; }
     float lane(int) const { return v; }
     void store(float* out) const { *out = v; }
 };
@@ -125,8 +142,13 @@ struct Mask<1> {
     bool m = false;
     Mask() = default;
     Mask(bool b) : m(b) {}
+    template <class F>
+    static Mask from(F&& f) {
+        return bool(f(0));
+    }
     unsigned bits() const { return m ? 1u : 0u; }
 };
+inline void truncate(Float<1> a, int* out) { *out = int(a.v); }
 inline Float<1> operator+(Float<1> a, Float<1> b) { return a.v + b.v; }
 inline Float<1> operator-(Float<1> a, Float<1> b) { return a.v - b.v; }
 inline Float<1> operator*(Float<1> a, Float<1> b) { return a.v * b.v; }
@@ -155,6 +177,7 @@ struct Float<4> {
     static Float from(F&& f) {
         return _mm_setr_ps(f(0), f(1), f(2), f(3));
     }
+    static Float load(const float* p) { return _mm_loadu_ps(p); }
     float lane(int k) const {
         alignas(16) float a[4];
         _mm_store_ps(a, v);
@@ -167,8 +190,18 @@ struct Mask<4> {
     __m128 m;
     Mask() = default;
     Mask(__m128 x) : m(x) {}
+    template <class F>
+    static Mask from(F&& f) {
+        return _mm_castsi128_ps(_mm_setr_epi32(-int(bool(f(0))), -int(bool(f(1))), -int(bool(f(2))), -int(bool(f(3)))));
+    }
     unsigned bits() const { return unsigned(_mm_movemask_ps(m)); }
 };
+inline void truncate(Float<4> a, int* out) { _mm_storeu_si128(reinterpret_cast<__m128i*>(out), _mm_cvttps_epi32(a.v)); }
+// Lanes rearranged: lane 0 = a's lane A, lane 1 = lane B, and so on (SHUFPS).
+template <int A, int B, int C, int D>
+inline Float<4> shuffle(Float<4> a) {
+    return _mm_shuffle_ps(a.v, a.v, _MM_SHUFFLE(D, C, B, A));
+}
 inline Float<4> operator+(Float<4> a, Float<4> b) { return _mm_add_ps(a.v, b.v); }
 inline Float<4> operator-(Float<4> a, Float<4> b) { return _mm_sub_ps(a.v, b.v); }
 inline Float<4> operator*(Float<4> a, Float<4> b) { return _mm_mul_ps(a.v, b.v); }
@@ -186,6 +219,12 @@ inline Float<4> select(Mask<4> m, Float<4> a, Float<4> b) {
 inline Mask<4> operator&(Mask<4> a, Mask<4> b) { return _mm_and_ps(a.m, b.m); }
 inline Mask<4> operator|(Mask<4> a, Mask<4> b) { return _mm_or_ps(a.m, b.m); }
 inline Mask<4> operator~(Mask<4> a) { return _mm_xor_ps(a.m, _mm_castsi128_ps(_mm_set1_epi32(-1))); }
+#else
+template <int A, int B, int C, int D>
+inline Float<4> shuffle(const Float<4>& a) {
+    constexpr int from[4] = {A, B, C, D};
+    return Float<4>::from([&](int k) { return a.v[from[k]]; });
+}
 #endif
 
 // N lanes of double, for the exact tests' first steps: the portable loop,
