@@ -42,7 +42,7 @@ else()
 endif()
 
 # The application: command line, headless output (and the preview window later).
-add_library(rtapp STATIC app/options.cpp app/scene_text.cpp app/signals.cpp app/slices.cpp)
+add_library(rtapp STATIC app/options.cpp app/report.cpp app/scene_text.cpp app/signals.cpp app/slices.cpp)
 target_include_directories(rtapp PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/app)
 target_link_libraries(rtapp PUBLIC rtcore PRIVATE CLI11::CLI11)
 target_compile_definitions(rtapp PRIVATE RT_SOURCE_SCENES="${PROJECT_SOURCE_DIR}/scenes")

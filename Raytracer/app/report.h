@@ -1,0 +1,21 @@
+#pragma once
+// What --stats prints: the scene, the settings used, the structure built,
+// the times and the ray counts, then one "raw" line of exact figures for
+// the benchmark scripts (bench/sweep.py, bench/scale.py and others read it).
+#include <cstdint>
+#include <vector>
+
+#include "base/stats.h"
+#include "io/scene_loader.h"
+
+namespace rt::app {
+
+// samples: adaptive sampling's samples per pixel (empty: every pixel took spp).
+void print_stats(const Scene& scene, const SceneSettings& settings, const RayStats& stats, double seconds,
+                 double load_ms, double build_ms, const std::vector<std::uint32_t>& samples = {});
+
+// The widest x86 vector extension this build was compiled for (RT_NATIVE=ON
+// gives this machine's); the benchmarks record it beside every figure.
+const char* instruction_set();
+
+}  // namespace rt::app
