@@ -72,10 +72,8 @@ glm::vec3 PathTracer::trace(const Ray& camera_ray, PathKey key, RayStats& stats,
     const Scene& scene = scene_;
     const RenderSettings& params = params_;
     const LightPicker& lights = lights_;
-    const LightGrid& light_grid = light_grid_;
     const LightGrid& one = one_;
-    using Sampling = PathDebug::Sampling;
-    const Sampling sampling = debug ? debug->sampling : Sampling::Mis;
+    const PathSampling sampling = debug ? debug->sampling : PathSampling::Mis;
     const auto n = std::uint32_t(std::max(1, params.light_samples));
 
     glm::vec3 radiance(0.0f), beta(1.0f);
@@ -104,16 +102,8 @@ glm::vec3 PathTracer::trace(const Ray& camera_ray, PathKey key, RayStats& stats,
         if (v.kind == Vertex::Kind::Lost) break;
         if (v.kind == Vertex::Kind::Emitter) {  // emits from its front (both sides when two-sided); reflects nothing
             const AreaLight& l = scene.area_lights[v.light];
-            if (sp.front || l.two_sided) {
-                float w = 1.0f;
-                if (!delta && sampling == Sampling::LightOnly) w = 0.0f;
-                if (!delta && sampling == Sampling::Mis) {
-                    const LightView view(l, from, params.light_strategy);
-                    const float light_pdf = lights.prob(lights.points() + v.light) * view.pdf(from, sp.p, sp.n);
-                    w = power_heuristic(from_pdf, float(n) * light_pdf);
-                }
-                add(beta * l.radiance * w);
-            }
+            if (sp.front || l.two_sided)
+                add(beta * l.radiance * (delta ? 1.0f : bounce_weight(v.light, from, from_pdf, sp.p, sp.n, sampling)));
             break;
         }
         const Material& m = scene.materials[sp.material];
@@ -123,35 +113,8 @@ glm::vec3 PathTracer::trace(const Ray& camera_ray, PathKey key, RayStats& stats,
         // Light samples at a diffuse vertex: at the last vertex in full (no
         // bounce ray to share with).
         if (m.kind == MaterialKind::Diffuse && !lights.empty()) {
-            const glm::vec3 origin = offset_origin(sp.p, sp.n, sp.err);
-            glm::vec3 sum(0.0f);
-            // The last area light's view of this point, set up once for
-            // the samples that pick it (a spherical rectangle's setup
-            // costs about as much as a sample).
-            std::optional<LightView> view;
-            std::size_t viewed = SIZE_MAX;
-            for (std::uint32_t j = 0; j < n; ++j) {
-                glm::vec2 u = vertex_sample(light_grid, j, key, dim_light, bounce);
-                const std::size_t i = lights.pick(u.x);
-                const float p = lights.prob(i);
-                if (i < lights.points()) {
-                    sum += point_light_term(scene, params, scene.point_lights[i], sp, origin, media, stats) * (pi / p);
-                    continue;
-                }
-                if (sampling == Sampling::BounceOnly) continue;
-                if (viewed != i) {
-                    view.emplace(scene.area_lights[i - lights.points()], sp.p, params.light_strategy);
-                    viewed = i;
-                }
-                float pdf = 0.0f, cos = 0.0f;
-                const glm::vec3 e = sample_light_view(scene, params, *view, sp, origin, u, media, stats, &pdf, &cos);
-                if (!(pdf > 0.0f)) continue;
-                const float w =
-                    last || sampling == Sampling::LightOnly ? 1.0f : power_heuristic(float(n) * p * pdf, cos / pi);
-                sum += e * (w / p);
-            }
             // sum / n: irradiance; the surface's radiance m.color / pi of it.
-            add(beta * m.color * sum / (pi * float(n)));
+            add(beta * m.color * light_samples(sp, media, key, bounce, last, sampling, stats) / (pi * float(n)));
         }
         if (last) {
             if (debug) debug->cut += beta;
@@ -202,6 +165,51 @@ glm::vec3 PathTracer::trace(const Ray& camera_ray, PathKey key, RayStats& stats,
         ++bounce;
     }
     return radiance;
+}
+
+float PathTracer::bounce_weight(std::uint32_t light, const glm::vec3& from, float from_pdf, const glm::vec3& p,
+                                const glm::vec3& n, PathSampling sampling) const {
+    if (sampling == PathSampling::LightOnly) return 0.0f;
+    if (sampling == PathSampling::BounceOnly) return 1.0f;
+    const LightView view(scene_.area_lights[light], from, params_.light_strategy);
+    const float light_pdf = lights_.prob(lights_.points() + light) * view.pdf(from, p, n);
+    return power_heuristic(from_pdf, float(std::max(1, params_.light_samples)) * light_pdf);
+}
+
+glm::vec3 PathTracer::light_samples(const SurfacePoint& sp, const Media& media, PathKey key, int bounce, bool last,
+                                    PathSampling sampling, RayStats& stats) const {
+    const Scene& scene = scene_;
+    const RenderSettings& params = params_;
+    const LightPicker& lights = lights_;
+    const auto n = std::uint32_t(std::max(1, params.light_samples));
+    const glm::vec3 origin = offset_origin(sp.p, sp.n, sp.err);
+    glm::vec3 sum(0.0f);
+    // The last area light's view of this point, set up once for the
+    // samples that pick it (a spherical rectangle's setup costs about as
+    // much as a sample).
+    std::optional<LightView> view;
+    std::size_t viewed = SIZE_MAX;
+    for (std::uint32_t j = 0; j < n; ++j) {
+        glm::vec2 u = vertex_sample(light_grid_, j, key, dim_light, bounce);
+        const std::size_t i = lights.pick(u.x);
+        const float p = lights.prob(i);
+        if (i < lights.points()) {
+            sum += point_light_term(scene, params, scene.point_lights[i], sp, origin, media, stats) * (pi / p);
+            continue;
+        }
+        if (sampling == PathSampling::BounceOnly) continue;
+        if (viewed != i) {
+            view.emplace(scene.area_lights[i - lights.points()], sp.p, params.light_strategy);
+            viewed = i;
+        }
+        float pdf = 0.0f, cos = 0.0f;
+        const glm::vec3 e = sample_light_view(scene, params, *view, sp, origin, u, media, stats, &pdf, &cos);
+        if (!(pdf > 0.0f)) continue;
+        const float w =
+            last || sampling == PathSampling::LightOnly ? 1.0f : power_heuristic(float(n) * p * pdf, cos / pi);
+        sum += e * (w / p);
+    }
+    return sum;
 }
 
 }  // namespace rt

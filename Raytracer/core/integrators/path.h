@@ -16,14 +16,24 @@
 // functions (integrators/direct_light.h, integrators/dielectric.h). Every random number comes from (pixel, sample,
 // bounce) through the scene's sampler (light_sample in sampler.h), so images are the same for any thread count, tile
 // order and structure.
+#include <cstdint>
+
 #include <glm/vec3.hpp>
 
+#include "integrators/dielectric.h"  // Media
 #include "integrators/integrator.h"
 #include "integrators/light_picker.h"
 
 namespace rt {
 
 struct PathDebug;  // integrators/testing.h
+
+// How emitters reached from diffuse vertices count: both strategies weighted
+// (the renderer's), light samples alone (bounce rays that hit a light add
+// nothing), or bounce rays alone (no samples of area lights; point lights,
+// which bounce rays never hit, are still sampled). The tests choose the
+// other two (integrators/testing.h).
+enum class PathSampling : std::uint8_t { Mis, LightOnly, BounceOnly };
 
 class PathTracer final : public Integrator {
 public:
@@ -36,6 +46,16 @@ public:
 private:
     friend glm::vec3 trace_path_debug(const PathTracer&, const Ray&, PathKey, RayStats&, PathDebug&);
     glm::vec3 trace(const Ray& ray, PathKey key, RayStats& stats, PathDebug* debug) const;
+    // The sum of the light samples at diffuse vertex sp, each its light's
+    // irradiance estimate divided by its choice's probability (their mean
+    // over the samples is the irradiance); last: no bounce ray follows, so
+    // the light samples count in full.
+    glm::vec3 light_samples(const SurfacePoint& sp, const Media& media, PathKey key, int bounce, bool last,
+                            PathSampling sampling, RayStats& stats) const;
+    // The weight of area light `light`, met at p (normal n) by the bounce ray
+    // that left from with density from_pdf, against its light samples.
+    float bounce_weight(std::uint32_t light, const glm::vec3& from, float from_pdf, const glm::vec3& p,
+                        const glm::vec3& n, PathSampling sampling) const;
 
     const Scene& scene_;
     const RenderSettings params_;

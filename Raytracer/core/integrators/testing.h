@@ -10,11 +10,8 @@
 namespace rt {
 
 struct PathDebug {
-    // How emitters reached from diffuse vertices count: both strategies
-    // weighted (the renderer's), light samples alone (bounce rays that hit a
-    // light add nothing), or bounce rays alone (no samples of area lights;
-    // point lights, which bounce rays never hit, are still sampled).
-    enum class Sampling { Mis, LightOnly, BounceOnly } sampling = Sampling::Mis;
+    using Sampling = PathSampling;  // integrators/path.h
+    Sampling sampling = Sampling::Mis;
     glm::vec3 cut{0.0f};  // out, added to: the throughput of paths stopped by max_bounces
 };
 
