@@ -120,28 +120,21 @@ void check_output(const std::string& output, const std::string& scene_path) {
 // The scene being rendered, for the messages of errors caught at the edge.
 std::string current_scene;
 
-int run(int argc, char** argv) {
-    rt::app::install_signal_handlers();
-    const rt::app::Options o = rt::app::parse_options(argc, argv);
-    if (o.help) return 0;
-    if (!o.merge.empty()) {
-        if (o.output.empty())
-            throw rt::InputError({"<command line>"}, "--merge: give the merged image's --output (.png or .pfm)");
-        check_output(o.output, "");
-        const rt::app::SliceInfo info = rt::app::merge_slices(o.merge, o.output, &rt::app::cancel_flag());
-        std::error_code ec;
-        std::cout << "merged " << info.n << " slices (" << info.spp << " spp) into "
-                  << std::filesystem::absolute(o.output, ec).string() << '\n';
-        return 0;
-    }
+// --merge: joins the slices into --output.
+int merge(const rt::app::Options& o) {
+    if (o.output.empty())
+        throw rt::InputError({"<command line>"}, "--merge: give the merged image's --output (.png or .pfm)");
+    check_output(o.output, "");
+    const rt::app::SliceInfo info = rt::app::merge_slices(o.merge, o.output, &rt::app::cancel_flag());
+    std::error_code ec;
+    std::cout << "merged " << info.n << " slices (" << info.spp << " spp) into "
+              << std::filesystem::absolute(o.output, ec).string() << '\n';
+    return 0;
+}
 
-    const auto t_load = Clock::now();
-    const std::string scene_path = rt::app::resolve_scene(o.scene, argv[0]);
-    current_scene = scene_path;
-    rt::SceneFile file = rt::load_scene(scene_path, &rt::app::cancel_flag());
-    rt::app::apply_options(o, file);
-    rt::Scene& scene = file.scene;
-    const rt::SceneSettings& settings = file.render;
+// What a scene that loads may still get wrong: no light, lights that face
+// nothing, meshes whose faces were dropped. Warnings on stderr.
+void warn_about(const rt::Scene& scene, const std::string& scene_path) {
     if (scene.point_lights.empty() && scene.area_lights.empty())
         std::cerr << scene_path << ": warning: the scene has no [[light]], so every diffuse surface renders black\n";
     for (const std::string& w : rt::app::lights_facing_nothing(scene))
@@ -155,28 +148,24 @@ int run(int argc, char** argv) {
                       << m->untriangulated
                       << " of their triangles (n - 2 for n vertices): self-intersecting or folded polygons?\n";
     }
-    rt::app::Slice slice;
-    if (!o.slice.empty()) {
-        slice = rt::app::parse_slice(o.slice);
-        if (settings.noise > 0.0f)
-            throw rt::InputError(
-                {"<command line>"},
-                "--slice: adaptive sampling (--noise) cannot be sliced; its passes depend on all samples");
-        if (o.output.size() < 4 || o.output.substr(o.output.size() - 4) != ".pfm")
-            throw rt::InputError({"<command line>"}, "--slice: give a .pfm --output (the slice's linear sums)");
-    }
-    const std::string output = o.output.empty() ? scene.name + ".png" : o.output;
+}
 
-    bool window = false;
-#if RT_WINDOW
-    if (!o.headless && slice.n == 0) {
-        window = rt::app::display_available();
-        if (!window) std::cout << "no display: rendering to a file instead of a window" << std::endl;
-    }
-#else
-    if (!o.headless) std::cout << "built without SFML: rendering to a file instead of a window" << std::endl;
-#endif
-    // Every output is checked before the render's time is spent on it.
+// --slice K/N, checked against the settings (empty n: no slice).
+rt::app::Slice slice_of(const rt::app::Options& o, const rt::SceneSettings& settings) {
+    rt::app::Slice slice;
+    if (o.slice.empty()) return slice;
+    slice = rt::app::parse_slice(o.slice);
+    if (settings.noise > 0.0f)
+        throw rt::InputError({"<command line>"},
+                             "--slice: adaptive sampling (--noise) cannot be sliced; its passes depend on all samples");
+    if (o.output.size() < 4 || o.output.substr(o.output.size() - 4) != ".pfm")
+        throw rt::InputError({"<command line>"}, "--slice: give a .pfm --output (the slice's linear sums)");
+    return slice;
+}
+
+// Every file the run will write is checked before the render's time is spent on it.
+void check_outputs(const rt::app::Options& o, const std::string& output, bool window, bool sliced,
+                   const std::string& scene_path) {
     if (!window || !o.output.empty()) check_output(output, scene_path);
     if (!o.samples_map.empty()) {
         std::error_code e1, e2;
@@ -186,54 +175,43 @@ int run(int argc, char** argv) {
                                  "--samples-map names the output image's file; give the heat map another name");
         check_output(o.samples_map, scene_path);
     }
-    if (slice.n > 0) check_output(output + ".slice", scene_path);
-    rt::check_memory(rt::estimate_memory(scene, settings, window), rt::memory_limit(), scene_path);
+    if (sliced) check_output(output + ".slice", scene_path);
+}
 
-    bool rewritten = false;
-    scene.prepare(settings, prepare_progress(rewritten));
-    if (rewritten) std::fprintf(stderr, "\n");
-    const double build_ms = scene.aggregate().build_ms();
-    const double load_ms = ms_since(t_load) - build_ms;
+// Load and build times, for --stats.
+struct Times {
+    double load_ms = 0.0, build_ms = 0.0;
+};
 
-#if RT_WINDOW
-    if (window) {
-        rt::RayStats stats;
-        double seconds = 0.0;
-        rt::SceneSettings used = settings;
-        const int status = rt::app::run_window(scene, o, scene_path, stats, seconds, used);
-        if (o.stats) {
-            if (seconds > 0.0)
-                rt::app::print_stats(scene, used, stats, seconds, load_ms, build_ms);
-            else
-                std::printf("stats: no render finished before the window closed\n");
-        }
-        return status;
-    }
-#endif
-    const rt::SceneSettings& rs = settings;
-    if (slice.n > 0) {
-        rt::app::SliceInfo info;
-        info.scene = rt::app::scene_hash(scene_path, scene, rs);
-        info.k = slice.k;
-        info.n = slice.n;
-        info.spp = rs.spp;
-        info.width = rs.width;
-        info.height = rs.height;
-        info.white = rs.white;
-        info.gamma = rs.gamma;
-        rt::app::slice_range(rs.spp, slice, info.first, info.last);
-        rt::Image sums(rs.width, rs.height);
-        const rt::RenderResult r =
-            rt::render_samples(scene, rs, info.first, info.last, sums, nullptr, {}, &rt::app::cancel_flag());
-        if (r.cancelled) throw rt::Cancelled();
-        rt::app::write_slice(output, sums, info, &rt::app::cancel_flag());
-        std::error_code ec;
-        std::cout << "wrote " << std::filesystem::absolute(output, ec).string() << " (slice " << slice.k << " of "
-                  << slice.n << ": samples " << info.first << " to " << info.last << " of " << rs.spp
-                  << ", linear sums) and its .slice\n";
-        if (o.stats) rt::app::print_stats(scene, rs, r.stats, r.seconds, load_ms, build_ms);
-        return 0;
-    }
+// Renders samples [first, last) of the slice to output (a PFM of sums) and its sidecar.
+int render_slice(const rt::app::Options& o, const rt::Scene& scene, const rt::SceneSettings& rs,
+                 const rt::app::Slice& slice, const std::string& output, const std::string& scene_path, Times times) {
+    rt::app::SliceInfo info;
+    info.scene = rt::app::scene_hash(scene_path, scene, rs);
+    info.k = slice.k;
+    info.n = slice.n;
+    info.spp = rs.spp;
+    info.width = rs.width;
+    info.height = rs.height;
+    info.white = rs.white;
+    info.gamma = rs.gamma;
+    rt::app::slice_range(rs.spp, slice, info.first, info.last);
+    rt::Image sums(rs.width, rs.height);
+    const rt::RenderResult r =
+        rt::render_samples(scene, rs, info.first, info.last, sums, nullptr, {}, &rt::app::cancel_flag());
+    if (r.cancelled) throw rt::Cancelled();
+    rt::app::write_slice(output, sums, info, &rt::app::cancel_flag());
+    std::error_code ec;
+    std::cout << "wrote " << std::filesystem::absolute(output, ec).string() << " (slice " << slice.k << " of "
+              << slice.n << ": samples " << info.first << " to " << info.last << " of " << rs.spp
+              << ", linear sums) and its .slice\n";
+    if (o.stats) rt::app::print_stats(scene, rs, r.stats, r.seconds, times.load_ms, times.build_ms);
+    return 0;
+}
+
+// The headless render: progress on stderr, the image (and the samples map) written.
+int render_to_file(const rt::app::Options& o, const rt::Scene& scene, const rt::SceneSettings& rs,
+                   const std::string& output, Times times) {
     const int tile = std::max(1, rs.tile);
     // Adaptive passes: the progress counts every pass's tiles as if no pixel stopped (an upper bound).
     const int passes = rt::ProgressiveRender::pass_count(rs, rt::Schedule::Whole);
@@ -251,9 +229,64 @@ int run(int argc, char** argv) {
         std::cout << "wrote " << std::filesystem::absolute(o.samples_map, ec).string() << " (samples per pixel, 1 to "
                   << rs.spp << " on a log scale)\n";
     }
-
-    if (o.stats) rt::app::print_stats(scene, rs, result.stats, result.seconds, load_ms, build_ms, result.samples);
+    if (o.stats)
+        rt::app::print_stats(scene, rs, result.stats, result.seconds, times.load_ms, times.build_ms, result.samples);
     return 0;
+}
+
+int run(int argc, char** argv) {
+    rt::app::install_signal_handlers();
+    const rt::app::Options o = rt::app::parse_options(argc, argv);
+    if (o.help) return 0;
+    if (!o.merge.empty()) return merge(o);
+
+    const auto t_load = Clock::now();
+    const std::string scene_path = rt::app::resolve_scene(o.scene, argv[0]);
+    current_scene = scene_path;
+    rt::SceneFile file = rt::load_scene(scene_path, &rt::app::cancel_flag());
+    rt::app::apply_options(o, file);
+    rt::Scene& scene = file.scene;
+    const rt::SceneSettings& settings = file.render;
+    warn_about(scene, scene_path);
+    const rt::app::Slice slice = slice_of(o, settings);
+    const std::string output = o.output.empty() ? scene.name + ".png" : o.output;
+
+    bool window = false;
+#if RT_WINDOW
+    if (!o.headless && slice.n == 0) {
+        window = rt::app::display_available();
+        if (!window) std::cout << "no display: rendering to a file instead of a window" << std::endl;
+    }
+#else
+    if (!o.headless) std::cout << "built without SFML: rendering to a file instead of a window" << std::endl;
+#endif
+    check_outputs(o, output, window, slice.n > 0, scene_path);
+    rt::check_memory(rt::estimate_memory(scene, settings, window), rt::memory_limit(), scene_path);
+
+    bool rewritten = false;
+    scene.prepare(settings, prepare_progress(rewritten));
+    if (rewritten) std::fprintf(stderr, "\n");
+    Times times;
+    times.build_ms = scene.aggregate().build_ms();
+    times.load_ms = ms_since(t_load) - times.build_ms;
+
+#if RT_WINDOW
+    if (window) {
+        rt::RayStats stats;
+        double seconds = 0.0;
+        rt::SceneSettings used = settings;
+        const int status = rt::app::run_window(scene, o, scene_path, stats, seconds, used);
+        if (o.stats) {
+            if (seconds > 0.0)
+                rt::app::print_stats(scene, used, stats, seconds, times.load_ms, times.build_ms);
+            else
+                std::printf("stats: no render finished before the window closed\n");
+        }
+        return status;
+    }
+#endif
+    if (slice.n > 0) return render_slice(o, scene, settings, slice, output, scene_path, times);
+    return render_to_file(o, scene, settings, output, times);
 }
 
 }  // namespace
