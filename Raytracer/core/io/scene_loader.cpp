@@ -369,6 +369,89 @@ void read_light(const Reader& r, Scene& scene) {
 
 }  // namespace
 
+// One entry of [materials].
+Material read_material(const Reader& r, const std::string& name) {
+    Material m;
+    m.name = name;
+    m.kind = r.choice("type", m.kind);
+    switch (m.kind) {
+        case MaterialKind::Diffuse:
+            r.check_keys({"type", "albedo"});
+            m.color = r.color("albedo", m.color, 1.0f);
+            break;
+        case MaterialKind::Reflective:
+            r.check_keys({"type", "tint"});
+            m.color = r.color("tint", glm::vec3(1.0f), 1.0f);
+            break;
+        case MaterialKind::Dielectric:
+            r.check_keys({"type", "ior", "absorption", "priority"});
+            m.ior = r.positive("ior");
+            m.absorption = r.color("absorption", glm::vec3(0.0f), 1e30f);
+            m.priority = int(r.integer("priority", 0, 0, 1000000));
+            break;
+    }
+    return m;
+}
+
+// Meshes already loaded, by canonical path: each file is read once, however
+// many [[mesh]] entries place it.
+using MeshFiles = std::map<std::string, std::shared_ptr<TriangleMesh>>;
+
+// One [[mesh]] entry: its OBJ file (relative to the scene's folder) placed.
+std::unique_ptr<MeshInstance> read_mesh(const Reader& r, const std::filesystem::path& folder, MeshFiles& meshes,
+                                        const std::map<std::string, std::uint32_t>& names,
+                                        const std::atomic<bool>* cancel) {
+    r.check_keys({"file", "material", "scale", "rotate", "translate", "smooth", "flip_normals"});
+    const std::string file = r.string("file");
+    const std::filesystem::path p =
+        std::filesystem::path(file).is_absolute() ? std::filesystem::path(file) : folder / file;
+    std::error_code ec;
+    std::string key = std::filesystem::weakly_canonical(p, ec).string();
+    if (ec) key = p.string();
+    std::shared_ptr<TriangleMesh>& mesh = meshes[key];
+    if (!mesh) mesh = load_obj(p.string(), r.loc(r.require("file")), cancel);
+    Placement place;
+    if (const toml::node* n = r.find("scale")) {
+        if (n->is_number())
+            place.scale = glm::dvec3(r.real(*n, "scale"));
+        else
+            place.scale = glm::dvec3(r.vec3(*n, "scale"));
+        for (int i = 0; i < 3; ++i)
+            if (place.scale[i] == 0.0) r.fail(*n, "'scale' in [[mesh]] must be non-zero in every component");
+    }
+    place.rotate = glm::dvec3(r.vec3("rotate", glm::vec3(0.0f)));
+    place.translate = glm::dvec3(r.vec3("translate", glm::vec3(0.0f)));
+    const bool smooth = r.boolean("smooth", false);
+    if (smooth && mesh->normals.empty()) mesh->compute_normals();
+    auto instance = std::make_unique<MeshInstance>(mesh, place, smooth, r.boolean("flip_normals", false));
+    const Aabb b = instance->bounds();
+    for (int i = 0; i < 3; ++i)
+        if (!std::isfinite(b.lo[i]) || !std::isfinite(b.hi[i]))
+            r.fail("the placed mesh of [[mesh]] reaches beyond the 32-bit float range");
+    instance->material = material_ref(r, names);
+    return instance;
+}
+
+// One [[random_spheres]] entry; generated: the spheres of the entries so far.
+RandomSpheres read_random_spheres(const Reader& r, const std::map<std::string, std::uint32_t>& names,
+                                  std::int64_t& generated) {
+    r.check_keys({"count", "seed", "min", "max", "radius", "material"});
+    RandomSpheres g;
+    g.count = int(r.integer("count", 0, 0, max_random_spheres));
+    generated += g.count;
+    if (generated > max_random_spheres)
+        r.fail_at("count", "the [[random_spheres]] entries make more than " + std::to_string(max_random_spheres) +
+                               " spheres in all");
+    g.seed = std::uint32_t(r.integer("seed", 0, 0, UINT32_MAX));
+    g.lo = r.vec3("min");
+    g.hi = r.vec3("max");
+    for (int i = 0; i < 3; ++i)
+        if (!(g.lo[i] < g.hi[i])) r.fail_at("max", "'max' in [[random_spheres]] must exceed 'min' in every component");
+    g.radius = r.positive("radius");
+    g.material = material_ref(r, names);
+    return g;
+}
+
 SceneFile parse_scene(std::string_view text, const std::string& source, const std::atomic<bool>* cancel) {
     check_toml_depth(text, source);
     toml::table root;
@@ -395,27 +478,8 @@ SceneFile parse_scene(std::string_view text, const std::string& source, const st
         for (auto&& [key, node] : as_table(*n, "[materials]", source)) {
             const std::string name(key.str());
             const Reader r(as_table(node, "material '" + name + "'", source), "material '" + name + "'", source);
-            Material m;
-            m.name = name;
-            m.kind = r.choice("type", m.kind);
-            switch (m.kind) {
-                case MaterialKind::Diffuse:
-                    r.check_keys({"type", "albedo"});
-                    m.color = r.color("albedo", m.color, 1.0f);
-                    break;
-                case MaterialKind::Reflective:
-                    r.check_keys({"type", "tint"});
-                    m.color = r.color("tint", glm::vec3(1.0f), 1.0f);
-                    break;
-                case MaterialKind::Dielectric:
-                    r.check_keys({"type", "ior", "absorption", "priority"});
-                    m.ior = r.positive("ior");
-                    m.absorption = r.color("absorption", glm::vec3(0.0f), 1e30f);
-                    m.priority = int(r.integer("priority", 0, 0, 1000000));
-                    break;
-            }
             names[name] = std::uint32_t(scene.materials.size());
-            scene.materials.push_back(m);
+            scene.materials.push_back(read_material(r, name));
         }
     }
 
@@ -432,59 +496,13 @@ SceneFile parse_scene(std::string_view text, const std::string& source, const st
         scene.add(std::move(p));
     });
     for_each_entry(root, "light", source, [&](const Reader& r) { read_light(r, scene); });
-    // Meshes: each file loaded once, however many entries place it.
-    std::map<std::string, std::shared_ptr<TriangleMesh>> meshes;
+    MeshFiles meshes;
     const std::filesystem::path folder = std::filesystem::path(source).parent_path();
-    for_each_entry(root, "mesh", source, [&](const Reader& r) {
-        r.check_keys({"file", "material", "scale", "rotate", "translate", "smooth", "flip_normals"});
-        const std::string file = r.string("file");
-        const std::filesystem::path p =
-            std::filesystem::path(file).is_absolute() ? std::filesystem::path(file) : folder / file;
-        std::error_code ec;
-        std::string key = std::filesystem::weakly_canonical(p, ec).string();
-        if (ec) key = p.string();
-        std::shared_ptr<TriangleMesh>& mesh = meshes[key];
-        if (!mesh) mesh = load_obj(p.string(), r.loc(r.require("file")), cancel);
-        Placement place;
-        if (const toml::node* n = r.find("scale")) {
-            if (n->is_number())
-                place.scale = glm::dvec3(r.real(*n, "scale"));
-            else
-                place.scale = glm::dvec3(r.vec3(*n, "scale"));
-            for (int i = 0; i < 3; ++i)
-                if (place.scale[i] == 0.0) r.fail(*n, "'scale' in [[mesh]] must be non-zero in every component");
-        }
-        place.rotate = glm::dvec3(r.vec3("rotate", glm::vec3(0.0f)));
-        place.translate = glm::dvec3(r.vec3("translate", glm::vec3(0.0f)));
-        const bool smooth = r.boolean("smooth", false);
-        if (smooth && mesh->normals.empty()) mesh->compute_normals();
-        auto instance = std::make_unique<MeshInstance>(mesh, place, smooth, r.boolean("flip_normals", false));
-        const Aabb b = instance->bounds();
-        for (int i = 0; i < 3; ++i)
-            if (!std::isfinite(b.lo[i]) || !std::isfinite(b.hi[i]))
-                r.fail("the placed mesh of [[mesh]] reaches beyond the 32-bit float range");
-        instance->material = material_ref(r, names);
-        scene.add(std::move(instance));
-    });
+    for_each_entry(root, "mesh", source,
+                   [&](const Reader& r) { scene.add(read_mesh(r, folder, meshes, names, cancel)); });
     std::int64_t generated = 0;
-    for_each_entry(root, "random_spheres", source, [&](const Reader& r) {
-        r.check_keys({"count", "seed", "min", "max", "radius", "material"});
-        RandomSpheres g;
-        g.count = int(r.integer("count", 0, 0, max_random_spheres));
-        generated += g.count;
-        if (generated > max_random_spheres)
-            r.fail_at("count", "the [[random_spheres]] entries make more than " + std::to_string(max_random_spheres) +
-                                   " spheres in all");
-        g.seed = std::uint32_t(r.integer("seed", 0, 0, UINT32_MAX));
-        g.lo = r.vec3("min");
-        g.hi = r.vec3("max");
-        for (int i = 0; i < 3; ++i)
-            if (!(g.lo[i] < g.hi[i]))
-                r.fail_at("max", "'max' in [[random_spheres]] must exceed 'min' in every component");
-        g.radius = r.positive("radius");
-        g.material = material_ref(r, names);
-        scene.random_spheres.push_back(g);
-    });
+    for_each_entry(root, "random_spheres", source,
+                   [&](const Reader& r) { scene.random_spheres.push_back(read_random_spheres(r, names, generated)); });
     return file;
 }
 
