@@ -1,20 +1,21 @@
 #!/usr/bin/env bash
 # Sets up and builds (scripts/setup.sh, plus what the window tests need), then
-# runs every test through ctest: the Release suite (199 tests, 74 s of ctest
-# on the AMD EPYC family 25 model 1, 2 cores, the benchmark smoke test 50 s
-# of it; building first takes a few minutes).
+# runs every test through ctest: the Release suite (214 tests, about 70 s of
+# ctest on the AMD EPYC family 25 model 1, 2 cores, its longest test, the
+# watertight mesh's 10 million rays, most of it; building first takes a few
+# minutes).
 #   scripts/test.sh --ci   also runs clang-format's and clang-tidy's checks
-#                          (scripts/tidy.sh) and, each in its own build folder: the suite
-#                          built Debug (RT_DCHECK on), built with RT_STATS=OFF
-#                          for this CPU (RT_NATIVE=ON, -march=native),
-#                          and under AddressSanitizer + UndefinedBehaviorSanitizer;
-#                          the preview under ThreadSanitizer (scripts/tsan.sh);
-#                          60 s of fuzzing the scene loader with its OBJ files
-#                          and 30 s of --merge's readers (scripts/fuzz.sh).
-#                          CI runs this form (.ci/run): 15 minutes on that AMD
-#                          EPYC, in a fresh clone (December 18, 2026).
+#                          (scripts/tidy.sh); the suite again in build-asan/
+#                          under AddressSanitizer + UndefinedBehaviorSanitizer
+#                          with RT_DCHECK's checks on, the counters compiled
+#                          out (RT_STATS=OFF) and this CPU's instruction set
+#                          (RT_NATIVE=ON, -march=native); the preview under
+#                          ThreadSanitizer (scripts/tsan.sh); 30 s of fuzzing
+#                          the scene loader with its OBJ files and 15 s of
+#                          --merge's readers (scripts/fuzz.sh).
+#                          CI runs this form (.ci/run) in a fresh clone.
 set -euo pipefail
-usage="Usage: scripts/test.sh [--ci]  the Release suite; --ci adds the static checks and the Debug, RT_STATS=OFF, ASan+UBSan, TSan and fuzz jobs"
+usage="Usage: scripts/test.sh [--ci]  the Release suite; --ci adds the static checks and the sanitizer (ASan+UBSan, RT_DCHECK, RT_STATS=OFF, -march=native), TSan and fuzz jobs"
 case "${1:-}" in
   ""|--ci) ;;
   -h|--help) echo "$usage"; exit 0 ;;
@@ -55,13 +56,13 @@ suite() {
 }
 ctest_extra=()
 job "static checks" bash "$root/scripts/tidy.sh"
-job "Debug suite" suite debug
-# One build for two checks (a build of each cost CI two and a half minutes on
-# the AMD EPYC): the counters compiled out (RT_STATS=OFF), and this CPU's
-# instruction set (RT_NATIVE=ON: AVX2, AVX-512 where it has them), under
-# which the golden images' exact bits (tests/golden/bits.txt) must come out
-# the same. The Release suite above has the counters on, at baseline x86-64.
-job "RT_STATS=OFF RT_NATIVE=ON suite" suite native
+# One build for four checks (a build of each cost CI two and a half to six
+# minutes on the AMD EPYC): AddressSanitizer and UndefinedBehaviorSanitizer;
+# RT_DCHECK's checks (compiled without NDEBUG, as a Debug build has them);
+# the counters compiled out (RT_STATS=OFF); and this CPU's instruction set
+# (RT_NATIVE=ON: AVX2, AVX-512 where it has them), under which the golden
+# images' exact bits (tests/golden/bits.txt) must come out the same. The
+# Release suite above has the counters on, at baseline x86-64.
 asan_suite() (
   export ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1 UBSAN_OPTIONS=print_stacktrace=1
   # What the system's X11 and OpenGL libraries keep until exit is not reported.
@@ -76,7 +77,10 @@ asan_suite() (
   # at a fraction of full debug info's compile time.
   suite asan
 )
-job "ASan + UBSan suite" asan_suite
+job "ASan + UBSan, RT_DCHECK, RT_STATS=OFF, RT_NATIVE=ON suite" asan_suite
 job "TSan preview" bash "$root/scripts/tsan.sh"
-job "fuzz 60 + 30 s" bash "$root/scripts/fuzz.sh" 60
+# Half a minute finds what a change to the loader breaks early (the seeds
+# and kept regressions replay in the suite); longer runs are by hand:
+# scripts/fuzz.sh 600.
+job "fuzz 30 + 15 s" bash "$root/scripts/fuzz.sh" 30
 echo "ci: $jobs_passed passed, 0 failed"
