@@ -15,6 +15,7 @@ add_executable(rt_tests
   integrators/test_shading.cpp
   integrators/test_lights.cpp
   integrators/test_glass.cpp
+  integrators/test_integrator.cpp
   integrators/test_path.cpp
   render/test_render.cpp
   render/test_adaptive.cpp

@@ -3,7 +3,8 @@
 // film loop (render/render.h) knows this interface only, and
 // make_integrator() is the one place that chooses one (pbrt-v4's
 // Integrator::Create, Mitsuba 3's sample()). A third integrator is a new
-// file pair here and one line in make_integrator (ARCHITECTURE.md).
+// file pair here and one case in make_integrator, with its name
+// (ARCHITECTURE.md; tests/integrators/test_integrator.cpp renders one).
 #include <atomic>
 #include <memory>
 

@@ -138,6 +138,13 @@ bool render_tile(const Integrator& integrator, const RenderSettings params, cons
 RenderResult render_samples(const Scene& scene, const RenderSettings& rs, int first, int last, Image& sums,
                             Image* image, const TileCallback& on_tile, const std::atomic<bool>* cancel,
                             const TileCallback& on_start, const PassState& pass) {
+    const std::unique_ptr<Integrator> integrator = make_integrator(scene, rs, cancel);
+    return render_samples(*integrator, scene, rs, first, last, sums, image, on_tile, cancel, on_start, pass);
+}
+
+RenderResult render_samples(const Integrator& integrator, const Scene& scene, const RenderSettings& rs, int first,
+                            int last, Image& sums, Image* image, const TileCallback& on_tile,
+                            const std::atomic<bool>* cancel, const TileCallback& on_start, const PassState& pass) {
     const auto start = std::chrono::steady_clock::now();
     const Camera camera(scene.camera, rs.width, rs.height);
     RT_CHECK(sums.width == rs.width && sums.height == rs.height);
@@ -157,7 +164,6 @@ RenderResult render_samples(const Scene& scene, const RenderSettings& rs, int fi
         RayStats s;
     };  // one cache line each: no false sharing
     std::vector<Counters> per_thread(std::size_t(threads), Counters{});
-    const std::unique_ptr<Integrator> integrator = make_integrator(scene, rs, cancel);
     auto worker = [&](int id) {
         const FloatMode mode(rs.flush_denormals);
         RayStats& stats = per_thread[std::size_t(id)].s;
@@ -165,7 +171,7 @@ RenderResult render_samples(const Scene& scene, const RenderSettings& rs, int fi
             const Tile r{(t % tiles_x) * tile, (t / tiles_x) * tile, std::min(rs.width, (t % tiles_x + 1) * tile),
                          std::min(rs.height, (t / tiles_x + 1) * tile)};
             if (on_start) on_start(r);
-            if (!render_tile(*integrator, rs, camera, r, first, last, sums, image, pass, cancel, stats)) {
+            if (!render_tile(integrator, rs, camera, r, first, last, sums, image, pass, cancel, stats)) {
                 stopped = true;
                 return;
             }

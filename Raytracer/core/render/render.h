@@ -18,6 +18,8 @@
 
 namespace rt {
 
+class Integrator;  // integrators/integrator.h
+
 struct Tile {
     int x0, y0, x1, y1;  // pixel rectangle [x0, x1) x [y0, y1)
 };
@@ -83,5 +85,11 @@ struct PassState {
 RenderResult render_samples(const Scene& scene, const RenderSettings& params, int first, int last, Image& sums,
                             Image* image, const TileCallback& on_tile = {}, const std::atomic<bool>* cancel = nullptr,
                             const TileCallback& on_start = {}, const PassState& pass = {});
+// The same with integrator in place of the one params.integrator names
+// (make_integrator's): the film loop knows only the Integrator interface.
+RenderResult render_samples(const Integrator& integrator, const Scene& scene, const RenderSettings& params, int first,
+                            int last, Image& sums, Image* image, const TileCallback& on_tile = {},
+                            const std::atomic<bool>* cancel = nullptr, const TileCallback& on_start = {},
+                            const PassState& pass = {});
 
 }  // namespace rt
