@@ -387,16 +387,26 @@ TEST(App, StatsReportTheRenderersOwnPeakMemory) {
 #endif
 }
 
-// Progress into a file (a CI log) is whole lines, never \r rewrites.
+// Progress into a file (a CI log) is whole lines, never \r rewrites. The
+// render is long on any machine (256 spp without a structure); the test
+// waits for its first progress line, then stops it.
+#ifndef _WIN32
 TEST(App, ProgressIntoAFileIsPlainLines) {
     const fs::path d = temp_dir();
-    const Result r = run("original --headless --threads 1 --structure none --width 300 --height 300 --spp 8 -o \"" +
-                             (d / "x.png").string() + "\"",
-                         d);
-    ASSERT_EQ(r.status, 0) << r.err;
-    EXPECT_EQ(r.err.find('\r'), std::string::npos) << r.err;
-    EXPECT_NE(r.err.find("rendering "), std::string::npos) << "a render over a second reports progress: " << r.err;
+    const pid_t pid = spawn({"original", "--headless", "--threads", "1", "--structure", "none", "--width", "300",
+                             "--height", "300", "--spp", "256", "-o", (d / "x.png").string()},
+                            d);
+    ASSERT_GT(pid, 0);
+    const bool reported =
+        wait_for([&] { return test::read_text(d / "err.txt").find("rendering ") != std::string::npos; });
+    kill(pid, SIGTERM);
+    bool by_signal = true;
+    EXPECT_EQ(wait_exit(pid, by_signal), 143);
+    const std::string err = test::read_text(d / "err.txt");
+    EXPECT_TRUE(reported) << "a render over a second reports progress: " << err;
+    EXPECT_EQ(err.find('\r'), std::string::npos) << err;
 }
+#endif
 
 // A scene without lights renders (black where diffuse) but says so; the
 // default intensity lights a surface 10 units away visibly.

@@ -3,6 +3,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -243,13 +244,16 @@ TEST(Render, EverySamplerIsBitIdenticalAndProgressiveOnesContinue) {
 // branch (or bounce) and the light, never from the order of work. And no
 // NaN, infinity or negative value in any.
 TEST(Render, NewScenesAreBitIdenticalAcrossThreadsTilesStructuresAndBuilders) {
+    // A quarter of the pixels in the sanitizer job (scripts/test.sh), where
+    // this test took 38 s; two tiles still cut the image on 2 threads.
+    const bool fewer = std::getenv("RT_TEST_FEWER_RAYS") != nullptr;
     for (const char* name :
          {"scenes/default.toml", "scenes/original-next.toml", "scenes/cornell.toml", "scenes/glass.toml"}) {
         test::Loaded s = load_scene(test::source_path(name));
         for (IntegratorKind integrator : {IntegratorKind::Whitted, IntegratorKind::Path})
             for (SamplerKind kind :
                  {SamplerKind::Random, SamplerKind::Stratified, SamplerKind::Cmj, SamplerKind::Sobol}) {
-                SceneSettings rs = test::sized(s.render, 32, 24, 2);
+                SceneSettings rs = test::sized(s.render, fewer ? 16 : 32, fewer ? 12 : 24, 2);
                 rs.integrator = integrator;
                 rs.sampler = kind;
                 rs.threads = 1;
