@@ -107,7 +107,7 @@ glm::vec3 PathTracer::trace(const Ray& camera_ray, PathKey key, RayStats& stats,
             break;
         }
         const Material& m = scene.materials[sp.material];
-        const Crossing* crossing = v.crossing ? &*v.crossing : nullptr;           // glass only
+        const Crossing* crossing = &v.crossing;                                   // read for glass only
         const bool last = bounce >= params.max_bounces;                           // no bounce ray follows this vertex
         const glm::vec2 choice = vertex_sample(one, 0, key, dim_choice, bounce);  // glass's choice, roulette
         // Light samples at a diffuse vertex: at the last vertex in full (no

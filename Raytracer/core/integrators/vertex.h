@@ -8,7 +8,7 @@
 // rule, takes the segment's absorption (absorbed) and the emitter test.
 #include <algorithm>
 #include <cstdint>
-#include <optional>
+#include <new>
 
 #include <glm/vec3.hpp>
 
@@ -44,9 +44,19 @@ struct Vertex {
     };
     Kind kind = Kind::Miss;
     std::uint32_t light = Object::no_light;  // Emitter: the scene's area light
-    Hit hit;
-    SurfacePoint sp;                   // Emitter, Surface
-    std::optional<Crossing> crossing;  // Surface of a Dielectric material: the interface's indices, the media beyond
+    // Written by next_vertex, not filled before (each is constructed in
+    // place, the point as the shape returns it): a vertex step is a few
+    // dozen instructions, and filling and copying these cost a fifth of them.
+    union {
+        Hit hit;
+    };
+    union {
+        SurfacePoint sp;  // Emitter, Surface
+    };
+    union {
+        Crossing crossing;  // Surface of a Dielectric material (only): the interface's indices, the media beyond
+    };
+    Vertex() {}  // NOLINT(modernize-use-equals-default): leaves hit, sp and crossing to next_vertex
 };
 
 // Most surfaces that are no interface one caller's passes may count (bad
@@ -66,11 +76,11 @@ RT_ALWAYS_INLINE Vertex::Kind next_vertex(const Scene& scene, Ray& ray, Media& m
     for (;; ++passes) {
         bool found;
         if (first) {
-            v.hit = *first;
+            new (&v.hit) Hit(*first);
             found = v.hit.found();
             first = nullptr;
         } else {
-            v.hit = Hit{};
+            new (&v.hit) Hit{};
             found = scene.intersect(ray, v.hit, stats);
         }
         if (glm::vec3 segment; absorbs(scene, media, v.hit.t, segment)) {
@@ -78,12 +88,11 @@ RT_ALWAYS_INLINE Vertex::Kind next_vertex(const Scene& scene, Ray& ray, Media& m
             if (weight) *weight *= std::max(segment.x, std::max(segment.y, segment.z));
         }
         if (!found) return v.kind = Vertex::Kind::Miss;
-        v.sp = scene.surface(ray, v.hit);
+        new (&v.sp) SurfacePoint(scene.surface(ray, v.hit));
         v.light = emitter(scene, v.hit);
         if (v.light != Object::no_light) return v.kind = Vertex::Kind::Emitter;
-        v.crossing.reset();
         if (scene.materials[v.sp.material].kind != MaterialKind::Dielectric) return v.kind = Vertex::Kind::Surface;
-        const Crossing& c = v.crossing.emplace(cross(scene.materials, media, v.sp));
+        const Crossing& c = *new (&v.crossing) Crossing(cross(scene.materials, media, v.sp));
         if (c.real) return v.kind = Vertex::Kind::Surface;
         if (passes >= max_passes) return v.kind = Vertex::Kind::Lost;
         ray.origin = offset_origin(v.sp.p, -v.sp.n, v.sp.err);  // on, unbent, past the surface

@@ -48,7 +48,7 @@ glm::vec3 Whitted::trace_from(const Ray& ray_in, int depth, float weight, const 
         case MaterialKind::Dielectric: {
             if (depth >= params.max_depth || cancelled()) return glm::vec3(0.0f);
             // Whitted's split: both rays, weighted by R and 1 - R; no random choice.
-            const Crossing& c = *v.crossing;
+            const Crossing& c = v.crossing;
             const float cos_i = -glm::dot(ray.dir, sp.ns);
             const float eta = c.n1 / c.n2;
             const float R = fresnel_dielectric(cos_i, eta);
