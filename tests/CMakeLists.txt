@@ -5,6 +5,7 @@ add_executable(rt_tests
   test_layers.cpp
   base/test_parallel.cpp
   math/test_aabb.cpp
+  math/test_simd.cpp
   geometry/test_shapes.cpp
   geometry/test_mesh.cpp
   bvh/test_bvh.cpp
