@@ -26,3 +26,12 @@ set_target_properties(rtlightcost PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_
 add_executable(rtstability stability.cpp)
 target_link_libraries(rtstability PRIVATE rtapp CLI11::CLI11)
 set_target_properties(rtstability PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+# The width layer beside Google Highway on one kernel (optional: libhwy-dev).
+find_package(hwy QUIET)
+if(hwy_FOUND)
+  add_executable(rtsimdpeer simd_peer.cpp)
+  target_include_directories(rtsimdpeer PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # Highway re-includes the file per target
+  target_link_libraries(rtsimdpeer PRIVATE rtcore hwy::hwy)
+  set_target_properties(rtsimdpeer PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+endif()
