@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Sets up and builds (scripts/setup.sh, plus what the window tests need), then
-# runs every test through ctest: the Release suite (214 tests, about 70 s of
+# runs every test through ctest: the Release suite (216 tests, about 70 s of
 # ctest on the AMD EPYC family 25 model 1, 2 cores, its longest test, the
 # watertight mesh's 10 million rays, most of it; building first takes a few
 # minutes).
