@@ -261,6 +261,121 @@ private:
     std::vector<std::uint32_t> right_count;
 };
 
+// What one build's threads share: the count of primitives in finished
+// leaves (for progress), the deepest task, and the callback.
+struct BuildProgress {
+    static constexpr std::uint64_t report_every = 1 << 16;
+    const ProgressFn& progress;
+    double n;                               // primitives in all
+    std::atomic<std::uint64_t> placed = 0;  // primitives in finished leaves
+    std::uint64_t reported = 0;             // placed at the last report (the reporting thread's)
+    std::atomic<int> max_task_depth = 0;
+};
+
+// Builds the subtree of root into nodes, whose entry root.node it fills
+// (the children it adds go at the end). Nodes of at most defer_below
+// primitives are not built but left in deferred. Only the calling thread
+// reports (report: it is the first thread).
+void build_subtree(Splitter& splitter, const Task& root, std::vector<BvhNode>& nodes, std::uint32_t defer_below,
+                   std::vector<Task>* deferred, bool report, const std::atomic<bool>& stop, BuildProgress& shared) {
+    constexpr std::uint64_t report_every = BuildProgress::report_every;
+    const ProgressFn& progress = shared.progress;
+    std::vector<Task> work{root};
+    int deepest = 0;
+    std::uint64_t mine = 0;  // placed by this call, not yet in shared.placed
+    while (!work.empty() && !stop.load(std::memory_order_relaxed)) {
+        Task task = work.back();
+        work.pop_back();
+        const std::uint32_t count = task.end - task.begin;
+        if (count <= defer_below) {
+            deferred->push_back(task);
+            continue;
+        }
+        deepest = std::max(deepest, task.depth);
+        // Large nodes report too: the first splits of a 10^8-object build take
+        // seconds each before any leaf is placed (and a signal waits for a report).
+        if (report && progress && count >= report_every)
+            progress("building the BVH", double(shared.placed.load()) / shared.n);
+        Task left, right;
+        if (!splitter.split(task, nodes[task.node], left, right)) {
+            // Counted here, shared now and then: one shared counter
+            // bumped by every leaf of two threads cost a third of the time.
+            mine += count;
+            if (mine >= report_every / 16) {
+                const std::uint64_t now = shared.placed.fetch_add(mine) + mine;
+                mine = 0;
+                if (report && progress && now - shared.reported >= report_every) {
+                    shared.reported = now;
+                    progress("building the BVH", double(now) / shared.n);
+                }
+            }
+            continue;
+        }
+        const auto child = std::uint32_t(nodes.size());
+        nodes[task.node].index = child;
+        nodes[task.node].count = 0;
+        nodes.push_back({});
+        nodes.push_back({});
+        left.node = child;
+        right.node = child + 1;
+        work.push_back(right);
+        work.push_back(left);
+    }
+    shared.placed += mine;
+    int seen = shared.max_task_depth.load();
+    while (deepest > seen && !shared.max_task_depth.compare_exchange_weak(seen, deepest)) {}
+}
+
+// Builds the deferred subtrees side by side on threads threads, each into
+// parts[k] (its root at parts[k][0]); the first exception stops them all
+// and is rethrown.
+void build_parts(std::span<const Aabb> boxes, const BvhSettings& config, std::vector<Ref>& refs,
+                 const std::vector<Task>& deferred, std::vector<std::vector<BvhNode>>& parts, int threads,
+                 std::atomic<bool>& stop, BuildProgress& shared) {
+    std::atomic<std::size_t> next = 0;
+    std::exception_ptr failure;
+    std::mutex failure_mutex;
+    auto worker = [&](bool first) {
+        try {
+            Splitter splitter(boxes, config, refs);
+            for (std::size_t k; (k = next.fetch_add(1)) < deferred.size() && !stop.load();) {
+                Task t = deferred[k];
+                t.node = 0;
+                parts[k].push_back({});
+                build_subtree(splitter, t, parts[k], 0, nullptr, first, stop, shared);
+            }
+            // Once more at the end of this thread's share (the others'
+            // leaves counted so far), so a build of few large subtrees
+            // still hears from the callback while it runs side by side.
+            if (first && shared.progress && !stop.load())
+                shared.progress("building the BVH", double(shared.placed.load()) / shared.n);
+        } catch (...) {  // a progress callback's (a signal), or memory
+            const std::lock_guard lock(failure_mutex);
+            if (!failure) failure = std::current_exception();
+            stop = true;
+        }
+    };
+    run_workers(threads, [&](int k) { worker(k == 0); });
+    if (failure) std::rethrow_exception(failure);
+}
+
+// Each part's root goes where its task was; the rest after the nodes so
+// far, local node j (j >= 1) at base + j - 1. Each part is freed once
+// copied: the peak holds one part twice, not all.
+void append_parts(std::vector<BvhNode>& nodes, const std::vector<Task>& deferred,
+                  std::vector<std::vector<BvhNode>>& parts) {
+    for (std::size_t k = 0; k < parts.size(); ++k) {
+        const auto base = std::uint32_t(nodes.size());
+        auto moved = [&](BvhNode b) {
+            if (!b.leaf()) b.index = b.index - 1 + base;
+            return b;
+        };
+        nodes[deferred[k].node] = moved(parts[k][0]);
+        for (std::size_t j = 1; j < parts[k].size(); ++j) nodes.push_back(moved(parts[k][j]));
+        parts[k] = {};
+    }
+}
+
 }  // namespace
 
 Bvh::Bvh(std::span<const Aabb> boxes, const BvhSettings& config, const ProgressFn& progress) {
@@ -273,62 +388,7 @@ Bvh::Bvh(std::span<const Aabb> boxes, const BvhSettings& config, const ProgressF
     std::vector<Ref> refs(std::size_t(n) + 1);
     for (std::uint32_t i = 0; i < n; ++i) refs[i] = {boxes[i].centroid(), i};
     const int threads = worker_count(config.threads);
-
-    std::atomic<std::uint64_t> placed = 0;  // primitives in finished leaves
-    std::uint64_t reported = 0;
-    std::atomic<int> max_task_depth = 0;
-    constexpr std::uint64_t report_every = 1 << 16;
-    // Builds the subtree of root into nodes, whose entry root.node it fills
-    // (the children it adds go at the end). Nodes of at most defer_below
-    // primitives are not built but left in deferred. Only the calling thread
-    // reports (report: it is the first thread).
-    auto build = [&](Splitter& splitter, const Task& root, std::vector<BvhNode>& nodes, std::uint32_t defer_below,
-                     std::vector<Task>* deferred, bool report, const std::atomic<bool>& stop) {
-        std::vector<Task> work{root};
-        int deepest = 0;
-        std::uint64_t mine = 0;  // placed by this call, not yet in placed
-        while (!work.empty() && !stop.load(std::memory_order_relaxed)) {
-            Task task = work.back();
-            work.pop_back();
-            const std::uint32_t count = task.end - task.begin;
-            if (count <= defer_below) {
-                deferred->push_back(task);
-                continue;
-            }
-            deepest = std::max(deepest, task.depth);
-            // Large nodes report too: the first splits of a 10^8-object build take
-            // seconds each before any leaf is placed (and a signal waits for a report).
-            if (report && progress && count >= report_every)
-                progress("building the BVH", double(placed.load()) / double(n));
-            Task left, right;
-            if (!splitter.split(task, nodes[task.node], left, right)) {
-                // Counted here, shared now and then: one shared counter
-                // bumped by every leaf of two threads cost a third of the time.
-                mine += count;
-                if (mine >= report_every / 16) {
-                    const std::uint64_t now = placed.fetch_add(mine) + mine;
-                    mine = 0;
-                    if (report && progress && now - reported >= report_every) {
-                        reported = now;
-                        progress("building the BVH", double(now) / double(n));
-                    }
-                }
-                continue;
-            }
-            const auto child = std::uint32_t(nodes.size());
-            nodes[task.node].index = child;
-            nodes[task.node].count = 0;
-            nodes.push_back({});
-            nodes.push_back({});
-            left.node = child;
-            right.node = child + 1;
-            work.push_back(right);
-            work.push_back(left);
-        }
-        placed += mine;
-        int seen = max_task_depth.load();
-        while (deepest > seen && !max_task_depth.compare_exchange_weak(seen, deepest)) {}
-    };
+    BuildProgress shared{progress, double(n)};
 
     // The top of the tree on this thread; with more threads, subtrees of at
     // most n / (8 threads) primitives (enough of them to share out unevenly
@@ -342,55 +402,19 @@ Bvh::Bvh(std::span<const Aabb> boxes, const BvhSettings& config, const ProgressF
     std::vector<Task> deferred;
     std::atomic<bool> stop = false;
     Splitter top(boxes, config, refs);
-    build(top, root, nodes_, parallel ? n / std::uint32_t(8 * threads) : 0, &deferred, true, stop);
+    build_subtree(top, root, nodes_, parallel ? n / std::uint32_t(8 * threads) : 0, &deferred, true, stop, shared);
     if (!deferred.empty()) {
         // Largest first, so the last subtrees to start are small.
         std::stable_sort(deferred.begin(), deferred.end(),
                          [](const Task& a, const Task& b) { return a.end - a.begin > b.end - b.begin; });
         std::vector<std::vector<BvhNode>> parts(deferred.size());
-        std::atomic<std::size_t> next = 0;
-        std::exception_ptr failure;
-        std::mutex failure_mutex;
-        auto worker = [&](bool first) {
-            try {
-                Splitter splitter(boxes, config, refs);
-                for (std::size_t k; (k = next.fetch_add(1)) < deferred.size() && !stop.load();) {
-                    Task t = deferred[k];
-                    t.node = 0;
-                    parts[k].push_back({});
-                    build(splitter, t, parts[k], 0, nullptr, first, stop);
-                }
-                // Once more at the end of this thread's share (the others'
-                // leaves counted so far), so a build of few large subtrees
-                // still hears from the callback while it runs side by side.
-                if (first && progress && !stop.load()) progress("building the BVH", double(placed.load()) / double(n));
-            } catch (...) {  // a progress callback's (a signal), or memory
-                const std::lock_guard lock(failure_mutex);
-                if (!failure) failure = std::current_exception();
-                stop = true;
-            }
-        };
-        run_workers(threads, [&](int k) { worker(k == 0); });
-        if (failure) std::rethrow_exception(failure);
-        // Each part's root goes where its task was; the rest after the
-        // nodes so far, local node j (j >= 1) at base + j - 1. Each part is
-        // freed once copied: the peak holds one part twice, not all.
-        for (std::size_t k = 0; k < parts.size(); ++k) {
-            const auto base = std::uint32_t(nodes_.size());
-            auto moved = [&](BvhNode b) {
-                if (!b.leaf()) b.index = b.index - 1 + base;
-                return b;
-            };
-            nodes_[deferred[k].node] = moved(parts[k][0]);
-            for (std::size_t j = 1; j < parts[k].size(); ++j) nodes_.push_back(moved(parts[k][j]));
-            parts[k] = {};
-        }
+        build_parts(boxes, config, refs, deferred, parts, threads, stop, shared);
+        append_parts(nodes_, deferred, parts);
     }
     // No shrink_to_fit: the reserve beyond size() was never touched (no resident
     // memory), and the copy would double the nodes at the peak.
-    RT_CHECK(max_task_depth.load() <= max_depth);  // what the traversal stack holds (see median_below)
+    RT_CHECK(shared.max_task_depth.load() <= max_depth);  // what the traversal stack holds (see median_below)
     prims_.resize(n);
     for (std::uint32_t i = 0; i < n; ++i) prims_[i] = refs[i].prim;
 }
-
 }  // namespace rt
