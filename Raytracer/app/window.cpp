@@ -111,6 +111,8 @@ private:
     void stop();
     void worker(bool coarse, int step, bool resume);
     void handle(const sf::Event& e);
+    void handle_key(sf::Keyboard::Key key);  // the keys of --help's footer and the H overlay
+    void orbit(const sf::Vector2i& now);     // a drag to now turns the camera about its look_at
     void upload();
     void draw();
     void update_title();
@@ -551,6 +553,98 @@ void Preview::print_camera() {
     notify("printed this view's [camera] block to the terminal (standard output)");
 }
 
+void Preview::handle_key(sf::Keyboard::Key key) {
+    switch (key) {
+        case sf::Keyboard::Escape:
+            window_.close();
+            return;
+        case sf::Keyboard::S:  // the render's own pixels, not the texture: nothing to upload first
+            save(save_path());
+            return;
+        case sf::Keyboard::P:
+            print_camera();
+            return;
+        case sf::Keyboard::R:
+            start(false);
+            return;
+        case sf::Keyboard::C:
+        case sf::Keyboard::Home:
+            stop();
+            scene_.camera.position = initial_camera_.position;  // the projection (O) stays as chosen
+            scene_.camera.look_at = initial_camera_.look_at;
+            scene_.camera.up = initial_camera_.up;
+            scene_.camera.view_height = initial_camera_.view_height;
+            start(false);
+            return;
+        case sf::Keyboard::H:
+            show_help_ = !show_help_;
+            if (!has_font_ && show_help_)
+                for (const auto& k : keys) std::printf("%-6s %s\n", k[0], k[1]);
+            return;
+        case sf::Keyboard::O:
+            stop();
+            chose_projection_ = true;
+            scene_.camera.projection = scene_.camera.projection == Projection::Perspective ? Projection::Orthographic
+                                                                                           : Projection::Perspective;
+            start(false);
+            return;
+        case sf::Keyboard::B:
+            stop();
+            full_.structure = Structure((int(full_.structure) + 1) % 3);
+            chose_structure_ = true;
+            scene_.prepare(full_);
+            start(false);
+            return;
+        case sf::Keyboard::I:
+            stop();
+            full_.integrator =
+                full_.integrator == IntegratorKind::Whitted ? IntegratorKind::Path : IntegratorKind::Whitted;
+            chose_integrator_ = true;
+            start(false);
+            return;
+        case sf::Keyboard::Add:
+        case sf::Keyboard::Equal:
+        case sf::Keyboard::Subtract:
+        case sf::Keyboard::Hyphen:
+            stop();
+            {
+                const bool more = key == sf::Keyboard::Add || key == sf::Keyboard::Equal;
+                full_.spp = more ? std::min(65536, full_.spp * 2) : std::max(1, full_.spp / 2);
+                chose_spp_ = true;
+                // A progressive sampler's samples stay valid for more samples: go on from them.
+                start(false, more && progressive(full_.sampler));
+            }
+            return;
+        case sf::Keyboard::RBracket:
+        case sf::Keyboard::LBracket:
+            stop();
+            full_.light_samples = key == sf::Keyboard::RBracket ? std::min(4096, full_.light_samples * 2)
+                                                                : std::max(1, full_.light_samples / 2);
+            chose_light_samples_ = true;
+            start(false);
+            return;
+        default:
+            return;
+    }
+}
+
+void Preview::orbit(const sf::Vector2i& now) {
+    // A drag across the window turns the view by 180 degrees.
+    const float per_pixel = 3.14159265f / float(std::max(1u, window_.getSize().x));
+    const float yaw = -per_pixel * float(now.x - drag_from_.x), pitch = -per_pixel * float(now.y - drag_from_.y);
+    drag_from_ = now;
+    stop();
+    CameraSettings& c = scene_.camera;
+    const glm::vec3 up = glm::normalize(c.up), offset = c.position - c.look_at;
+    const glm::vec3 right = glm::normalize(glm::cross(-offset, up));
+    glm::vec3 moved = glm::angleAxis(yaw, up) * offset;
+    const glm::vec3 pitched = glm::angleAxis(pitch, right) * moved;
+    // Stop short of the poles, where up and the view would become parallel.
+    if (std::abs(glm::dot(glm::normalize(pitched), up)) < 0.98f) moved = pitched;
+    c.position = c.look_at + moved;
+    start(true);
+}
+
 void Preview::handle(const sf::Event& e) {
     switch (e.type) {
         case sf::Event::Closed:
@@ -560,79 +654,8 @@ void Preview::handle(const sf::Event& e) {
             layout();
             return;
         case sf::Event::KeyPressed:
-            switch (e.key.code) {
-                case sf::Keyboard::Escape:
-                    window_.close();
-                    return;
-                case sf::Keyboard::S:  // the render's own pixels, not the texture: nothing to upload first
-                    save(save_path());
-                    return;
-                case sf::Keyboard::P:
-                    print_camera();
-                    return;
-                case sf::Keyboard::R:
-                    start(false);
-                    return;
-                case sf::Keyboard::C:
-                case sf::Keyboard::Home:
-                    stop();
-                    scene_.camera.position = initial_camera_.position;  // the projection (O) stays as chosen
-                    scene_.camera.look_at = initial_camera_.look_at;
-                    scene_.camera.up = initial_camera_.up;
-                    scene_.camera.view_height = initial_camera_.view_height;
-                    start(false);
-                    return;
-                case sf::Keyboard::H:
-                    show_help_ = !show_help_;
-                    if (!has_font_ && show_help_)
-                        for (const auto& k : keys) std::printf("%-6s %s\n", k[0], k[1]);
-                    return;
-                case sf::Keyboard::O:
-                    stop();
-                    chose_projection_ = true;
-                    scene_.camera.projection = scene_.camera.projection == Projection::Perspective
-                                                   ? Projection::Orthographic
-                                                   : Projection::Perspective;
-                    start(false);
-                    return;
-                case sf::Keyboard::B:
-                    stop();
-                    full_.structure = Structure((int(full_.structure) + 1) % 3);
-                    chose_structure_ = true;
-                    scene_.prepare(full_);
-                    start(false);
-                    return;
-                case sf::Keyboard::I:
-                    stop();
-                    full_.integrator =
-                        full_.integrator == IntegratorKind::Whitted ? IntegratorKind::Path : IntegratorKind::Whitted;
-                    chose_integrator_ = true;
-                    start(false);
-                    return;
-                case sf::Keyboard::Add:
-                case sf::Keyboard::Equal:
-                case sf::Keyboard::Subtract:
-                case sf::Keyboard::Hyphen:
-                    stop();
-                    {
-                        const bool more = e.key.code == sf::Keyboard::Add || e.key.code == sf::Keyboard::Equal;
-                        full_.spp = more ? std::min(65536, full_.spp * 2) : std::max(1, full_.spp / 2);
-                        chose_spp_ = true;
-                        // A progressive sampler's samples stay valid for more samples: go on from them.
-                        start(false, more && progressive(full_.sampler));
-                    }
-                    return;
-                case sf::Keyboard::RBracket:
-                case sf::Keyboard::LBracket:
-                    stop();
-                    full_.light_samples = e.key.code == sf::Keyboard::RBracket ? std::min(4096, full_.light_samples * 2)
-                                                                               : std::max(1, full_.light_samples / 2);
-                    chose_light_samples_ = true;
-                    start(false);
-                    return;
-                default:
-                    return;
-            }
+            handle_key(e.key.code);
+            return;
         case sf::Event::MouseButtonPressed:
             if (e.mouseButton.button == sf::Mouse::Left) {
                 dragging_ = true;
@@ -646,24 +669,7 @@ void Preview::handle(const sf::Event& e) {
             }
             return;
         case sf::Event::MouseMoved:
-            if (dragging_) {
-                const sf::Vector2i now(e.mouseMove.x, e.mouseMove.y);
-                // A drag across the window turns the view by 180 degrees.
-                const float per_pixel = 3.14159265f / float(std::max(1u, window_.getSize().x));
-                const float yaw = -per_pixel * float(now.x - drag_from_.x),
-                            pitch = -per_pixel * float(now.y - drag_from_.y);
-                drag_from_ = now;
-                stop();
-                CameraSettings& c = scene_.camera;
-                const glm::vec3 up = glm::normalize(c.up), offset = c.position - c.look_at;
-                const glm::vec3 right = glm::normalize(glm::cross(-offset, up));
-                glm::vec3 moved = glm::angleAxis(yaw, up) * offset;
-                const glm::vec3 pitched = glm::angleAxis(pitch, right) * moved;
-                // Stop short of the poles, where up and the view would become parallel.
-                if (std::abs(glm::dot(glm::normalize(pitched), up)) < 0.98f) moved = pitched;
-                c.position = c.look_at + moved;
-                start(true);
-            }
+            if (dragging_) orbit({e.mouseMove.x, e.mouseMove.y});
             return;
         case sf::Event::MouseWheelScrolled: {
             stop();
