@@ -47,15 +47,16 @@ CLI::Validator in_range(long long lo, long long hi) {
 // A real row's range; unlike CLI11's Range, NaN is refused (every comparison
 // with it is false).
 CLI::Validator real_in(const RealSetting& row) {
+    const std::string range = range_text(row);
     return CLI::Validator(
-        [lo = row.min, hi = row.max, range = range_text(row)](std::string& s) -> std::string {
+        [&row, range](std::string& s) -> std::string {
             char* end = nullptr;
             const float v = std::strtof(s.c_str(), &end);
-            if (s.empty() || end != s.c_str() + s.size() || !(v >= lo && v <= hi))
+            if (s.empty() || end != s.c_str() + s.size() || !admits(row, v))
                 return "must be a number in " + range + ", not " + s;
             return {};
         },
-        range_text(row));
+        range);
 }
 
 // The message for arguments CLI11 could not place: the first unknown option

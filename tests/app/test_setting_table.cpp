@@ -55,22 +55,21 @@ Applied in_the_file(const char* key, const std::string& value) {
 TEST(SettingTable, FileAndCommandLineTakeTheSameRange) {
     int both = 0;
     for (const IntegerSetting& row : integer_settings()) {
+        // The row's maximum is taken and the value below its minimum refused, by name.
+        auto expect_range = [&](const Applied& at_max, const Applied& under) {
+            EXPECT_FALSE(at_max.refused) << at_max.message;
+            EXPECT_EQ(row.get(at_max.settings), row.max);
+            EXPECT_TRUE(under.refused);
+            EXPECT_NE(under.message.find("must be in " + range_text(row)), std::string::npos) << under.message;
+        };
         const std::string max = std::to_string(row.max), below = std::to_string(row.min - 1);
         if (row.key) {
             SCOPED_TRACE(row.key);
-            const Applied at_max = in_the_file(row.key, max), under = in_the_file(row.key, below);
-            EXPECT_FALSE(at_max.refused) << at_max.message;
-            EXPECT_EQ(row.get(at_max.settings), row.max);
-            EXPECT_TRUE(under.refused);
-            EXPECT_NE(under.message.find("must be in " + range_text(row)), std::string::npos) << under.message;
+            expect_range(in_the_file(row.key, max), in_the_file(row.key, below));
         }
         if (row.flag) {
             SCOPED_TRACE(row.flag);
-            const Applied at_max = on_the_command_line(row.flag, max), under = on_the_command_line(row.flag, below);
-            EXPECT_FALSE(at_max.refused) << at_max.message;
-            EXPECT_EQ(row.get(at_max.settings), row.max);
-            EXPECT_TRUE(under.refused);
-            EXPECT_NE(under.message.find("must be in " + range_text(row)), std::string::npos) << under.message;
+            expect_range(on_the_command_line(row.flag, max), on_the_command_line(row.flag, below));
         }
         both += row.key && row.flag;
     }

@@ -6,8 +6,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <exception>
-#include <mutex>
 #include <thread>
 #include <utility>
 
@@ -327,14 +325,12 @@ void build_subtree(Splitter& splitter, const Task& root, std::vector<BvhNode>& n
 }
 
 // Builds the deferred subtrees side by side on threads threads, each into
-// parts[k] (its root at parts[k][0]); the first exception stops them all
-// and is rethrown.
+// parts[k] (its root at parts[k][0]); an exception stops them all, and
+// run_workers rethrows the first.
 void build_parts(std::span<const Aabb> boxes, const BvhSettings& config, std::vector<Ref>& refs,
                  const std::vector<Task>& deferred, std::vector<std::vector<BvhNode>>& parts, int threads,
                  std::atomic<bool>& stop, BuildProgress& shared) {
     std::atomic<std::size_t> next = 0;
-    std::exception_ptr failure;
-    std::mutex failure_mutex;
     auto worker = [&](bool first) {
         try {
             Splitter splitter(boxes, config, refs);
@@ -349,14 +345,12 @@ void build_parts(std::span<const Aabb> boxes, const BvhSettings& config, std::ve
             // still hears from the callback while it runs side by side.
             if (first && shared.progress && !stop.load())
                 shared.progress("building the BVH", double(shared.placed.load()) / shared.n);
-        } catch (...) {  // a progress callback's (a signal), or memory
-            const std::lock_guard lock(failure_mutex);
-            if (!failure) failure = std::current_exception();
+        } catch (...) {  // a progress callback's (a signal), or memory: the other workers stop too
             stop = true;
+            throw;
         }
     };
     run_workers(threads, [&](int k) { worker(k == 0); });
-    if (failure) std::rethrow_exception(failure);
 }
 
 // Each part's root goes where its task was; the rest after the nodes so

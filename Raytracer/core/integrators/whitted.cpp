@@ -82,7 +82,7 @@ void Whitted::radiance(const Ray* rays, const PathKey* keys, int count, glm::vec
     SurfacePoint sp[4];
     unsigned diffuse = 0;
     for (int k = 0; k < count; ++k) {
-        if ((found >> k) & 1u && scene.objects()[hits[k].object]->light == Object::no_light) {
+        if ((found >> k) & 1u && emitter(scene, hits[k]) == Object::no_light) {
             sp[k] = scene.surface(rays[k], hits[k]);
             if (scene.materials[sp[k].material].kind == MaterialKind::Diffuse) {
                 diffuse |= 1u << k;

@@ -281,7 +281,7 @@ void read_render(const Reader& r, SceneSettings& s, glm::vec3& background) {
     for (const RealSetting& row : real_settings())
         if (row.key && r.has(row.key)) {
             const float v = r.real(row.key);
-            if (!(v >= row.min && v <= row.max))
+            if (!admits(row, v))
                 r.fail_at(row.key, "'" + std::string(row.key) + "' in [render] must be in " + range_text(row) +
                                        ", not " + Reader::format(double(v)));
             row.set(s, v);

@@ -29,6 +29,9 @@ struct RealSetting {
     void (*set)(SceneSettings&, float);
 };
 
+// Whether v is in row's range (NaN is not).
+inline bool admits(const RealSetting& row, float v) { return v >= row.min && v <= row.max; }
+
 std::span<const IntegerSetting> integer_settings();
 std::span<const RealSetting> real_settings();
 
