@@ -13,6 +13,7 @@ option(RT_STATS "Count rays, box tests and object tests (costs < 3 % of render t
 option(RT_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(RT_FUZZ "Build the libFuzzer targets tests/fuzz (Clang only; see scripts/fuzz.sh)" OFF)
 option(RT_NATIVE "Compile for this machine's CPU (-march=native); off keeps the binary portable" OFF)
+option(RT_ISA_VARIANTS "Also compile the program for AVX2 and AVX-512, chosen at start from the CPU (x86-64, GCC or Clang)" ON)
 
 # Images are bit-identical across instruction sets: no fused multiply-add
 # unless the code writes one (contraction would round differently wherever

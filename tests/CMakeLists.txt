@@ -28,6 +28,7 @@ add_executable(rt_tests
   app/test_faults.cpp
   app/test_setting_table.cpp
   app/test_window.cpp
+  app/test_isa.cpp
   # The integrators' test hooks (integrators/testing.h), built into the tests only.
   ${PROJECT_SOURCE_DIR}/Raytracer/core/integrators/testing.cpp
 )
@@ -36,6 +37,7 @@ target_include_directories(rt_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(rt_tests PRIVATE
   RT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   RT_APP_PATH="$<TARGET_FILE:raytracer>"
+  RT_ISA_LIST="${RT_ISA_LIST}"
   RT_WINDOW=$<BOOL:${SFML_FOUND}>)
 add_dependencies(rt_tests raytracer)
 gtest_discover_tests(rt_tests DISCOVERY_TIMEOUT 60)
@@ -45,6 +47,16 @@ if(TARGET rtpeer)
   add_test(NAME BenchSmoke COMMAND bash ${PROJECT_SOURCE_DIR}/tests/bench_smoke.sh $<TARGET_FILE:raytracer> $<TARGET_FILE:rtpeer>)
 else()
   add_test(NAME BenchSmoke COMMAND bash ${PROJECT_SOURCE_DIR}/tests/bench_smoke.sh $<TARGET_FILE:raytracer>)
+endif()
+# The copies for each instruction set: the baseline never runs a wide copy's code.
+if(RT_ISAS AND UNIX AND NOT APPLE)
+  find_package(Python3 COMPONENTS Interpreter)
+  find_program(RT_NM nm)
+  find_program(RT_OBJDUMP objdump)
+  if(Python3_FOUND AND RT_NM AND RT_OBJDUMP)
+    add_test(NAME IsaSymbols COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/isa_symbols.py
+             $<TARGET_FILE:raytracer> ${PROJECT_BINARY_DIR}/Raytracer ${RT_ISAS})
+  endif()
 endif()
 # cmake --install: the program, scenes, desktop entry and icon, run from elsewhere.
 add_test(NAME Install COMMAND bash ${PROJECT_SOURCE_DIR}/tests/install_check.sh ${PROJECT_BINARY_DIR})

@@ -289,8 +289,6 @@ int run(int argc, char** argv) {
     return render_to_file(o, scene, settings, output, times);
 }
 
-}  // namespace
-
 // Whether the command line asks for the window: then an error that stops the
 // program before it opens is shown in a window too (double-clicked, the
 // program has no terminal for stderr).
@@ -313,7 +311,11 @@ void report_in_window([[maybe_unused]] int argc, [[maybe_unused]] char** argv,
 #endif
 }
 
-int main(int argc, char** argv) {
+}  // namespace
+
+namespace rt::app {
+
+int program(int argc, char** argv) {
     try {
         return run(argc, argv);
     } catch (const rt::Cancelled&) {
@@ -339,3 +341,5 @@ int main(int argc, char** argv) {
     }
     return 1;
 }
+
+}  // namespace rt::app

@@ -11,6 +11,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "report.h"
+
 #include "base/error.h"
 #include "base/nearest.h"
 #include "io/image_file.h"
@@ -107,7 +109,8 @@ std::string version_text() {
 #else
            std::string("an unknown compiler") +
 #endif
-           ", flags: " + RT_BUILD_FLAGS + (RT_STATS ? ", counters on" : ", counters off (RT_STATS=OFF)");
+           ", flags: " + RT_BUILD_FLAGS + (RT_STATS ? ", counters on" : ", counters off (RT_STATS=OFF)") +
+           "\ninstruction set " + isa_text() + "; this binary holds " + RT_ISA_LIST;
 }
 
 Options parse_options(int argc, const char* const* argv) {
@@ -178,6 +181,12 @@ Options parse_options(int argc, const char* const* argv) {
     cli.add_flag(
         "--exit-when-done", o.exit_when_done,
         "window: close it and exit once the last pass is shown; with --output, save the render there (as headless)");
+    std::string isa;  // read by app/isa_main.cpp before this copy started; named here for --help and its check
+    cli.add_option("--isa", isa,
+                   std::string("instruction set of the copy to run (default: the widest this CPU runs; also RT_ISA); "
+                               "this binary holds ") +
+                       RT_ISA_LIST)
+        ->check(CLI::IsMember({"sse2", "avx2", "avx512"}));
     cli.add_flag("--stats", o.stats, "print ray counts, box and object tests, and times");
     bool version = false;
     cli.add_flag("--version", version, "print the version, commit, compiler and build flags");

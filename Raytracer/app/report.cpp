@@ -7,11 +7,14 @@
 #include "base/memory.h"
 #include "base/parallel.h"
 #include "io/names.h"
+#include "isa.h"
 #include "scene_text.h"
 
 namespace rt::app {
 
 namespace {
+
+const char* isa_how = "";  // set_isa_choice's
 
 // 1234567 as "1.235 M".
 std::string si(double v) {
@@ -41,6 +44,16 @@ const char* instruction_set() {
 #else
     return "scalar";
 #endif
+}
+
+void set_isa_choice(const char* how) { isa_how = how; }
+const char* isa_choice() { return isa_how; }
+
+std::string isa_text() {
+    const std::string how = isa_choice();
+    if (how.empty()) return instruction_set();
+    return std::string(instruction_set()) +
+           (how == "widest" ? " (the widest copy this CPU runs)" : " (from " + how + ")");
 }
 
 void print_stats(const rt::Scene& scene, const rt::SceneSettings& rs, const rt::RayStats& s, double seconds,
@@ -104,7 +117,7 @@ void print_stats(const rt::Scene& scene, const rt::SceneSettings& rs, const rt::
             double(scene.aggregate().structure_bytes()) /
                 double(std::max<std::size_t>(1, scene.aggregate().primitive_count())));
     std::printf("\n");
-    std::printf("threads        %d (%s build, denormals %s)\n", threads, instruction_set(),
+    std::printf("threads        %d (%s, denormals %s)\n", threads, isa_text().c_str(),
                 rs.flush_denormals ? "flushed to zero" : "kept");
     std::printf("load ms        %.2f (parse and generate)\n", load_ms);
     std::printf("build ms       %.3f\n", build_ms);

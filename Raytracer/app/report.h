@@ -3,6 +3,7 @@
 // the times and the ray counts, then one "raw" line of exact figures for
 // the benchmark scripts (bench/sweep.py, bench/scale.py and others read it).
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "base/stats.h"
@@ -17,5 +18,8 @@ void print_stats(const Scene& scene, const SceneSettings& settings, const RaySta
 // The widest x86 vector extension this build was compiled for (RT_NATIVE=ON
 // gives this machine's); the benchmarks record it beside every figure.
 const char* instruction_set();
+// instruction_set() and how the dispatcher chose it (app/isa.h):
+// "avx2 (the widest copy this CPU runs)", "sse2 (from --isa)".
+std::string isa_text();
 
 }  // namespace rt::app

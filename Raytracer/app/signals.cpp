@@ -10,9 +10,13 @@ std::atomic<bool> cancel{false};
 volatile std::sig_atomic_t which = 0;
 static_assert(std::atomic<bool>::is_always_lock_free, "the flag is set from a signal handler");
 
-extern "C" void on_signal(int sig) {
+// C linkage for the C library, internal linkage so each copy of the
+// program (app/isa.h) has its own.
+extern "C" {
+static void on_signal(int sig) {
     which = sig;
     cancel.store(true, std::memory_order_relaxed);
+}
 }
 
 }  // namespace
