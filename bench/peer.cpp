@@ -5,8 +5,8 @@
 // that hits agree, and prints Mrays/s. Camera and shadow rays are traced
 // both one at a time and as packets, in the order the renderer makes them
 // (a pixel's samples one after another; the shadow rays of a packet of
-// surface points together): ours four at a time (Scene::intersect4 /
-// occluded4), Embree eight at a time (rtcIntersect8 / rtcOccluded8), Embree
+// surface points together): ours packet_width at a time (Scene::intersect_packet /
+// occluded_packet), Embree eight at a time (rtcIntersect8 / rtcOccluded8), Embree
 // at its best.
 //
 //   rtpeer [SCENE] [--spheres N] [--width W] [--height H] [--spp S]
@@ -218,11 +218,12 @@ int main(int argc, char** argv) try {
     };
 
     // Packets: group g of a set holds rays [w g, w g + w) (fewer at the end), all of one kind.
+    constexpr std::size_t P = packet_width;  // this copy's packets (math/simd.h)
     auto ours4 = [&](const std::vector<LoggedRay>& set, std::size_t g, std::vector<Result>& out) {
-        const std::size_t at = 4 * g, n = std::min<std::size_t>(4, set.size() - at);
-        Ray rays[4];
-        float tmax[4] = {0.0f, 0.0f, 0.0f, 0.0f};
-        Hit hits[4];
+        const std::size_t at = P * g, n = std::min<std::size_t>(P, set.size() - at);
+        Ray rays[P];
+        float tmax[P] = {};
+        Hit hits[P];
         for (std::size_t k = 0; k < n; ++k) {
             rays[k] = set[at + k].ray;
             tmax[k] = hits[k].t = set[at + k].tmax;
@@ -230,10 +231,10 @@ int main(int argc, char** argv) try {
         const unsigned lanes = (1u << n) - 1u;
         RayStats st;
         if (set[at].shadow) {
-            const unsigned blocked = scene.occluded4(rays, tmax, lanes, st);
+            const unsigned blocked = scene.occluded_packet(rays, tmax, lanes, st);
             for (std::size_t k = 0; k < n; ++k) out[at + k] = {bool((blocked >> k) & 1u), 0.0f, 0};
         } else {
-            const unsigned found = scene.intersect4(rays, hits, lanes, st);
+            const unsigned found = scene.intersect_packet(rays, hits, lanes, st);
             for (std::size_t k = 0; k < n; ++k) {
                 const bool hit = (found >> k) & 1u;
                 out[at + k] = {hit, hits[k].t, hit ? first[hits[k].object] + hits[k].prim : 0};
@@ -316,8 +317,8 @@ int main(int argc, char** argv) try {
                 ta = std::min(ta, parallel(set->size(), threads, [&](std::size_t i) { ours((*set)[i], a[i]); }));
                 tb = std::min(tb, parallel(set->size(), threads, [&](std::size_t i) { embree((*set)[i], b[i]); }));
                 if (!packets) continue;
-                ta4 =
-                    std::min(ta4, parallel((set->size() + 3) / 4, threads, [&](std::size_t g) { ours4(*set, g, a4); }));
+                ta4 = std::min(
+                    ta4, parallel((set->size() + P - 1) / P, threads, [&](std::size_t g) { ours4(*set, g, a4); }));
                 tb8 = std::min(tb8,
                                parallel((set->size() + 7) / 8, threads, [&](std::size_t g) { embree8(*set, g, b8); }));
             }
@@ -368,10 +369,10 @@ int main(int argc, char** argv) try {
                 ma4 = double(set->size()) / ta4 / 1e6, mb8 = double(set->size()) / tb8 / 1e6;
                 const double pshare = double(packets_disagree) / double(std::max<std::size_t>(1, set->size()));
                 std::printf(
-                    "       packets  %d thread%s: ours x4 %7.2f Mrays/s, Embree x8 %7.2f Mrays/s, ours/Embree %.2f, "
+                    "       packets  %d thread%s: ours x%d %7.2f Mrays/s, Embree x8 %7.2f Mrays/s, ours/Embree %.2f, "
                     "disagreement %.3f %%; "
                     "our packets %s our single rays (%zu differ), Embree's x8 and x1 differ in %zu hit/miss\n",
-                    threads, threads == 1 ? " " : "s", ma4, mb8, ma4 / mb8, 100.0 * pshare,
+                    threads, threads == 1 ? " " : "s", int(P), ma4, mb8, ma4 / mb8, 100.0 * pshare,
                     packet_differs == 0 ? "equal" : "DIFFER from", packet_differs, embree8_differs);
                 if (pshare > worst) worst = pshare, worst_line = std::string(kind) + " rays in packets";
             }

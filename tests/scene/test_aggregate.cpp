@@ -54,13 +54,16 @@ TEST(Aggregate, ClosestHitEqualsBruteForce) {
     EXPECT_GE(checked, 100000);
 }
 
-// Packets (Scene::intersect4, occluded4, over Bvh::traverse4 and the direct
-// objects' four-ray test) answer lane by lane, bit for bit, what one ray at a
-// time answers: the same object, primitive and distance, the same
-// occlusion, whatever lanes are active; lanes not active are left alone.
-// Coherent packets (four nearby rays, as a pixel's samples) and incoherent
-// ones (four unrelated rays), on the scenes above, every mode and builder.
+// Packets (Scene::intersect_packet, occluded_packet, over
+// Bvh::traverse_packet and the direct objects' packet test) answer lane by
+// lane, bit for bit, what one ray at a time answers: the same object,
+// primitive and distance, the same occlusion, whatever lanes are active;
+// lanes not active are left alone. Coherent packets (nearby rays, as a
+// pixel's samples) and incoherent ones (unrelated rays), on the scenes
+// above, every mode and builder, at this copy's packet width (4, or 8 in
+// rt_tests_avx2).
 TEST(Aggregate, PacketsEqualSingleRays) {
+    constexpr int P = packet_width;
     const auto scenes = test_scenes();
     const auto rays = random_rays(1200, 17);
     std::mt19937 rng(3);
@@ -71,23 +74,24 @@ TEST(Aggregate, PacketsEqualSingleRays) {
             for (Structure mode : {Structure::None, Structure::Bvh, Structure::Mix})
                 for (BvhBuilder b : {BvhBuilder::Median, BvhBuilder::Sah}) {
                     const Scene s = make_scene(spheres, mode, b, 4, plane);
-                    for (std::size_t i = 0; i + 4 <= rays.size(); i += 4) {
-                        Ray packet[4];
-                        for (int k = 0; k < 4; ++k) {
+                    for (std::size_t i = 0; i + P <= rays.size(); i += P) {
+                        Ray packet[P];
+                        for (int k = 0; k < P; ++k) {
                             packet[k] = rays[i + std::size_t(k)];
-                            if (i % 8 == 0 && k > 0) {  // coherent: lane 0's ray, jittered
+                            if (i % (2 * P) == 0 && k > 0) {  // coherent: lane 0's ray, jittered
                                 packet[k].origin = packet[0].origin + glm::vec3(jitter(rng), jitter(rng), jitter(rng));
                                 packet[k].dir =
                                     glm::normalize(packet[0].dir + glm::vec3(jitter(rng), jitter(rng), jitter(rng)));
                             }
                         }
-                        const unsigned active = 1u + unsigned(i / 4) % 15u;  // every non-empty mask in turn
+                        const unsigned active =
+                            1u + unsigned(i / P) % ((1u << P) - 1u);  // every non-empty mask in turn
                         RayStats st;
-                        Hit got[4], want[4];
+                        Hit got[P], want[P];
                         got[3].t = want[3].t = 50.0f;  // a bound already lowered
-                        const unsigned found = s.intersect4(packet, got, active, st);
-                        float tmax[4];
-                        for (int k = 0; k < 4; ++k) {
+                        const unsigned found = s.intersect_packet(packet, got, active, st);
+                        float tmax[P];
+                        for (int k = 0; k < P; ++k) {
                             const bool on = (active >> k) & 1u;
                             const bool a = on && s.intersect(packet[k], want[k], st);
                             ASSERT_EQ(bool((found >> k) & 1u), a)
@@ -97,8 +101,8 @@ TEST(Aggregate, PacketsEqualSingleRays) {
                             ASSERT_EQ(std::memcmp(&got[k].t, &want[k].t, sizeof(float)), 0);
                             tmax[k] = a ? want[k].t * (k % 2 ? 0.5f : 1.001f) : INFINITY;
                         }
-                        const unsigned blocked = s.occluded4(packet, tmax, active, st);
-                        for (int k = 0; k < 4; ++k) {
+                        const unsigned blocked = s.occluded_packet(packet, tmax, active, st);
+                        for (int k = 0; k < P; ++k) {
                             const bool on = (active >> k) & 1u;
                             ASSERT_EQ(bool((blocked >> k) & 1u), on && s.occluded(packet[k], tmax[k], st))
                                 << "lane " << k;
@@ -106,7 +110,7 @@ TEST(Aggregate, PacketsEqualSingleRays) {
                         ++checked;
                     }
                 }
-    EXPECT_GE(checked, 25000);
+    EXPECT_GE(checked, 100000 / P);
 }
 
 TEST(Aggregate, SahTreeIsCheaperThanMedian) {
@@ -288,10 +292,16 @@ TEST(Aggregate, NaNAndInfiniteRaysMissAndReturn) {
                         EXPECT_FALSE(s.occluded(r, 10.0f, st));
                     }
                     for (std::size_t i = 0; i + 4 <= std::size(bad); i += 4) {
-                        Hit hits[4];
-                        const float tmax[4] = {INFINITY, 1.0f, INFINITY, 1e30f};
-                        EXPECT_EQ(s.intersect4(&bad[i], hits, 0xFu, st), 0u);
-                        EXPECT_EQ(s.occluded4(&bad[i], tmax, 0xFu, st), 0u);
+                        Hit hits[packet_width];
+                        float tmax[packet_width] = {INFINITY, 1.0f, INFINITY, 1e30f};
+                        Ray four[packet_width];
+                        for (int k = 0; k < packet_width; ++k) {
+                            four[k] = bad[i + std::size_t(k % 4)];
+                            tmax[k] = tmax[k % 4];
+                        }
+                        const unsigned all = (1u << packet_width) - 1u;
+                        EXPECT_EQ(s.intersect_packet(four, hits, all, st), 0u);
+                        EXPECT_EQ(s.occluded_packet(four, tmax, all, st), 0u);
                     }
                 }
             }

@@ -94,9 +94,10 @@ TEST(Camera, FocalDistanceGivesTheOriginalsFieldOfView) {
     EXPECT_NEAR(fov_from_focal_distance(500, 1000), 90.0f, 1e-4f);
 }
 
-// generate4 (SSE for perspective) gives generate()'s rays bit for bit, for
-// any count of lanes, at random film positions and unusual views.
-TEST(Camera, FourAtOnceEqualsOneAtATime) {
+// generate_packet (SSE or AVX for perspective) gives generate()'s rays bit
+// for bit, for any count of lanes, at random film positions and unusual views.
+TEST(Camera, APacketEqualsOneAtATime) {
+    constexpr int P = packet_width;
     std::mt19937 rng(8);
     std::uniform_real_distribution<float> u(0.0f, 1.0f);
     for (Projection p : {Projection::Perspective, Projection::Orthographic}) {
@@ -108,11 +109,11 @@ TEST(Camera, FourAtOnceEqualsOneAtATime) {
         s.fov = 73.0f;
         const Camera cam(s, 640, 360);
         for (int trial = 0; trial < 2000; ++trial) {
-            const int count = 1 + trial % 4;
-            glm::vec2 film[4];
+            const int count = 1 + trial % P;
+            glm::vec2 film[P];
             for (auto& f : film) f = {640.0f * u(rng), 360.0f * u(rng)};
-            Ray got[4];
-            cam.generate4(film, count, got);
+            Ray got[P];
+            cam.generate_packet(film, count, got);
             for (int k = 0; k < count; ++k) {
                 const Ray want = cam.generate(film[k].x, film[k].y);
                 ASSERT_EQ(std::memcmp(&got[k], &want, sizeof(Ray)), 0) << "projection " << int(p) << " lane " << k;

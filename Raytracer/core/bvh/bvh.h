@@ -88,8 +88,8 @@ public:
     template <bool AnyHit, int StackSize = max_depth, class Leaf>
     bool traverse(const Ray& ray, float& tmax, Leaf&& leaf, RayStats& stats) const;
 
-    // Four rays at once (a packet: coherent rays, such as a pixel's camera
-    // samples, share the node visits): lane k is rays[k] with its own bound
+    // N rays at once (a packet: coherent rays, such as a pixel's camera
+    // samples, share the node visits; N = packet_width, math/simd.h): lane k is rays[k] with its own bound
     // tmax[k], traced when bit k of active is set. leaf(i, lanes) tests
     // primitive prims()[i] for the lanes set in lanes, as traverse()'s leaf
     // does for one ray (lowering tmax[k] to a closer hit), and returns the
@@ -99,17 +99,13 @@ public:
     // The answers are lane by lane those of traverse(); only the order of
     // leaves differs, which ties broken by index make invisible.
     // packet: the rays by component (built with active or a superset of it).
-    template <bool AnyHit, class Leaf>
-    unsigned traverse4(const Rays<4>& packet, float* tmax, unsigned active, Leaf&& leaf, RayStats& stats) const;
+    template <bool AnyHit, int N, class Leaf>
+    unsigned traverse_packet(const Rays<N>& packet, float* tmax, unsigned active, Leaf&& leaf, RayStats& stats) const;
 
 private:
     std::vector<BvhNode> nodes_;
     std::vector<std::uint32_t> prims_;
 };
-
-// Set bits of a packet's 4-bit lane mask, from a table: std::popcount is a
-// library call on baseline x86-64 (no POPCNT instruction), 5 % of a render.
-inline unsigned lane_count(unsigned lanes) { return (0x4332322132212110ull >> (4 * (lanes & 15u))) & 15u; }
 
 // Robust slab test (pbrt-v4's Bounds3::IntersectP, after Ize, "Robust BVH Ray
 // Traversal"): each slab distance (lo - o) * inv carries a relative error of
@@ -235,30 +231,30 @@ bool Bvh::traverse(const Ray& ray, float& tmax, Leaf&& leaf, RayStats& stats) co
     }
 }
 
-template <bool AnyHit, class Leaf>
-unsigned Bvh::traverse4(const Rays<4>& packet, float* tmax, unsigned active, Leaf&& leaf, RayStats& stats) const {
+template <bool AnyHit, int N, class Leaf>
+unsigned Bvh::traverse_packet(const Rays<N>& packet, float* tmax, unsigned active, Leaf&& leaf, RayStats& stats) const {
     unsigned found = 0;
     if (nodes_.empty() || active == 0) return 0;
-    const Float<4> one = 1.0f;
-    const Vec3<4> o = packet.o;  // a copy: the leaf calls may write memory, which a reference would make it reload
-    const Vec3<4> inv(one / packet.d.x, one / packet.d.y, one / packet.d.z);
-    const Float<4> widen = box_widen;
-    Float<4> bound;  // tmax * box_widen per lane, for the box tests (0 for unused lanes)
+    const Float<N> one = 1.0f;
+    const Vec3<N> o = packet.o;  // a copy: the leaf calls may write memory, which a reference would make it reload
+    const Vec3<N> inv(one / packet.d.x, one / packet.d.y, one / packet.d.z);
+    const Float<N> widen = box_widen;
+    Float<N> bound;  // tmax * box_widen per lane, for the box tests (0 for unused lanes)
     auto load_bound = [&] {
-        bound = Float<4>::from([&](int k) { return (active >> k) & 1u ? tmax[k] : 0.0f; }) * widen;
+        bound = Float<N>::from([&](int k) { return (active >> k) & 1u ? tmax[k] : 0.0f; }) * widen;
     };
     load_bound();
-    // The slab test of intersect_aabb for the four rays and one box: the
+    // The slab test of intersect_aabb for the N rays and one box: the
     // lanes that hit, their entry distances in t.
-    auto box = [&](const Aabb& b, Float<4>& t) { return slab_test<4>(b, o, inv, bound, widen, t).bits(); };
+    auto box = [&](const Aabb& b, Float<N>& t) { return slab_test<N>(b, o, inv, bound, widen, t).bits(); };
     struct Entry {
-        Float<4> t;  // entry distance of its box, per lane
+        Float<N> t;  // entry distance of its box, per lane
         std::uint32_t node;
         unsigned lanes;  // the lanes that hit its box
     };
     Entry stack[max_depth];
     int sp = 0;
-    Float<4> t_root;
+    Float<N> t_root;
     RT_COUNT(stats, box_tests, lane_count(active));
     unsigned lanes = box(nodes_[0].box, t_root) & active;
     std::uint32_t node = 0;
@@ -284,7 +280,7 @@ unsigned Bvh::traverse4(const Rays<4>& packet, float* tmax, unsigned active, Lea
             }
         } else {
             RT_COUNT(stats, box_tests, 2 * lane_count(lanes));
-            Float<4> tl, tr;
+            Float<N> tl, tr;
             const unsigned ml = box(nodes_[n.index].box, tl) & lanes, mr = box(nodes_[n.index + 1].box, tr) & lanes;
             if (ml && mr) {
                 // Nearer child first, as the first lane that hits both sees

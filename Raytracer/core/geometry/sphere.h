@@ -88,9 +88,10 @@ struct SphereStart {
 };
 // The lanes of r (set in lanes) that leave the sphere: SphereStart's test,
 // two lanes per double operation.
-RT_ALWAYS_INLINE unsigned sphere_leaving(const glm::vec3& center, float radius, const Rays<4>& r, unsigned lanes) {
+template <int N>
+RT_ALWAYS_INLINE unsigned sphere_leaving(const glm::vec3& center, float radius, const Rays<N>& r, unsigned lanes) {
     unsigned out = 0;
-    for (int half = 0; half < 2; ++half) {
+    for (int half = 0; half < N / 2; ++half) {
         if (((lanes >> (2 * half)) & 3u) == 0) continue;
         const SphereStart<2> s(center, radius, widen_half(r.o.x, half), widen_half(r.o.y, half),
                                widen_half(r.o.z, half), widen_half(r.d.x, half), widen_half(r.d.y, half),

@@ -241,8 +241,8 @@ glm::vec3 direct_light(const Scene& scene, const RenderSettings& params, const S
     return add_area_lights(sum, scene, params, sp, origin, key, media, stats);
 }
 
-void direct_light4(const Scene& scene, const RenderSettings& params, const SurfacePoint* sp, const PathKey* keys,
-                   unsigned lanes, glm::vec3* out, RayStats& stats) {
+void direct_light_packet(const Scene& scene, const RenderSettings& params, const SurfacePoint* sp, const PathKey* keys,
+                         unsigned lanes, glm::vec3* out, RayStats& stats) {
     if (params.transmissive_shadows) {  // shadow rays that pass glass go one by one
         for (unsigned m = lanes; m; m &= m - 1) {
             const int k = std::countr_zero(m);
@@ -250,34 +250,35 @@ void direct_light4(const Scene& scene, const RenderSettings& params, const Surfa
         }
         return;
     }
-    glm::vec3 sum[4], origin[4];
+    constexpr int W = packet_width;
+    glm::vec3 sum[W], origin[W];
     const int first = std::countr_zero(lanes);
-    for (int k = 0; k < 4; ++k) {  // lanes not used copy one that is: never read, never garbage
+    for (int k = 0; k < W; ++k) {  // lanes not used copy one that is: never read, never garbage
         sum[k] = glm::vec3(0.0f);
         origin[k] = offset_origin(sp[(lanes >> k) & 1u ? k : first].p, sp[(lanes >> k) & 1u ? k : first].n,
                                   sp[(lanes >> k) & 1u ? k : first].err);
     }
-    const Vec3<4> P = Vec3<4>::from([&](int k) { return sp[(lanes >> k) & 1u ? k : first].p; });
-    const Vec3<4> Ns = Vec3<4>::from([&](int k) { return sp[(lanes >> k) & 1u ? k : first].ns; });
-    const Vec3<4> O = Vec3<4>::from([&](int k) { return origin[k]; });
+    const Vec3<W> P = Vec3<W>::from([&](int k) { return sp[(lanes >> k) & 1u ? k : first].p; });
+    const Vec3<W> Ns = Vec3<W>::from([&](int k) { return sp[(lanes >> k) & 1u ? k : first].ns; });
+    const Vec3<W> O = Vec3<W>::from([&](int k) { return origin[k]; });
     for (const PointLight& light : scene.point_lights) {
-        Ray rays[4];
-        float dist[4], scale[4];
-        // point_light_ray() on the four lanes at once.
-        Float<4> d2, cos, dist4, scale4;
-        const unsigned cast = lanes & point_light_facing<4>(light, P, Ns, d2, cos).bits();
-        Vec3<4> dir;
-        point_light_shadow<4>(light, O, d2, cos, dir, dist4, scale4);
-        float dx[4], dy[4], dz[4];
+        Ray rays[W];
+        float dist[W], scale[W];
+        // point_light_ray() on all lanes at once.
+        Float<W> d2, cos, dist4, scale4;
+        const unsigned cast = lanes & point_light_facing<W>(light, P, Ns, d2, cos).bits();
+        Vec3<W> dir;
+        point_light_shadow<W>(light, O, d2, cos, dir, dist4, scale4);
+        float dx[W], dy[W], dz[W];
         dir.x.store(dx);
         dir.y.store(dy);
         dir.z.store(dz);
         dist4.store(dist);
         scale4.store(scale);
-        for (int k = 0; k < 4; ++k) rays[k] = {origin[k], {dx[k], dy[k], dz[k]}};
+        for (int k = 0; k < W; ++k) rays[k] = {origin[k], {dx[k], dy[k], dz[k]}};
         if (cast == 0) continue;
         RT_COUNT(stats, shadow, lane_count(cast));
-        const unsigned blocked = scene.occluded4(rays, dist, cast, stats);
+        const unsigned blocked = scene.occluded_packet(rays, dist, cast, stats);
         // As direct_light() computes it, with t = 1 for a ray nothing blocks.
         for (unsigned m = cast & ~blocked; m; m &= m - 1) {
             const int k = std::countr_zero(m);

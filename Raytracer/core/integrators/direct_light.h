@@ -77,11 +77,11 @@ glm::vec3 point_light_term(const Scene& scene, const RenderSettings& params, con
 // light's index, so lights, bounces and pixels are decorrelated.
 glm::vec3 direct_light(const Scene& scene, const RenderSettings& params, const SurfacePoint& sp, PathKey key,
                        const Media& media, RayStats& stats);
-// direct_light() at up to four surface points in vacuum (lane k: sp[k],
+// direct_light() at up to packet_width (math/simd.h) surface points in vacuum (lane k: sp[k],
 // keys[k], used when bit k of lanes is set; out[k] receives it): each point
 // light's opaque shadow rays from all of them are one packet
-// (Scene::occluded4). Bit for bit four calls of direct_light().
-void direct_light4(const Scene& scene, const RenderSettings& params, const SurfacePoint* sp, const PathKey* keys,
-                   unsigned lanes, glm::vec3* out, RayStats& stats);
+// (Scene::occluded_packet). Bit for bit one call of direct_light() per lane.
+void direct_light_packet(const Scene& scene, const RenderSettings& params, const SurfacePoint* sp, const PathKey* keys,
+                         unsigned lanes, glm::vec3* out, RayStats& stats);
 
 }  // namespace rt

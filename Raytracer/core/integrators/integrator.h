@@ -24,7 +24,7 @@ namespace rt {
 class alignas(64) Integrator {
 public:
     virtual ~Integrator() = default;
-    // The radiance of count (1 to 4) camera rays traced together (a pixel's
+    // The radiance of count (1 to packet_width, math/simd.h) camera rays traced together (a pixel's
     // samples or a row's pixels): out[k] for rays[k], whose random stream is
     // keys[k]. Each out[k] is what tracing rays[k] alone gives, bit for bit.
     virtual void radiance(const Ray* rays, const PathKey* keys, int count, glm::vec3* out, RayStats& stats) const = 0;

@@ -73,13 +73,14 @@ glm::vec3 Whitted::trace_from(const Ray& ray_in, int depth, float weight, const 
 void Whitted::radiance(const Ray* rays, const PathKey* keys, int count, glm::vec3* radiance, RayStats& stats) const {
     const Scene& scene = scene_;
     const RenderSettings& params = params_;
-    RT_CHECK(count >= 1 && count <= 4);
+    constexpr int P = packet_width;
+    RT_CHECK(count >= 1 && count <= P);
     const unsigned lanes = (1u << count) - 1u;
-    Hit hits[4];
-    const unsigned found = scene.intersect4(rays, hits, lanes, stats);
+    Hit hits[P];
+    const unsigned found = scene.intersect_packet(rays, hits, lanes, stats);
     // Diffuse first hits take their point lights' shadow rays as packets;
     // every other lane continues alone from its hit, as trace() would.
-    SurfacePoint sp[4];
+    SurfacePoint sp[P];
     unsigned diffuse = 0;
     for (int k = 0; k < count; ++k) {
         if ((found >> k) & 1u && emitter(scene, hits[k]) == Object::no_light) {
@@ -92,8 +93,8 @@ void Whitted::radiance(const Ray* rays, const PathKey* keys, int count, glm::vec
         radiance[k] = trace_from(rays[k], 0, 1.0f, Media{}, keys[k], stats, &hits[k]);
     }
     if (diffuse == 0) return;
-    glm::vec3 light[4];
-    direct_light4(scene, params, sp, keys, diffuse, light, stats);
+    glm::vec3 light[P];
+    direct_light_packet(scene, params, sp, keys, diffuse, light, stats);
     // trace() returns through * color * light with through = 1: the same bits.
     for (int k = 0; k < count; ++k)
         if ((diffuse >> k) & 1u) radiance[k] = glm::vec3(1.0f) * scene.materials[sp[k].material].color * light[k];

@@ -22,7 +22,7 @@ public:
         : scene_(scene), params_(params), cancel_(cancel) {}
 
     // Up to four camera rays: their first hits are one packet
-    // (Scene::intersect4), and so are the shadow rays toward each point
+    // (Scene::intersect_packet), and so are the shadow rays toward each point
     // light from those that land on diffuse surfaces; the rest continue one
     // by one. out[k] is trace(rays[k], keys[k], stats), bit for bit.
     void radiance(const Ray* rays, const PathKey* keys, int count, glm::vec3* out, RayStats& stats) const override;

@@ -25,8 +25,20 @@
 #else
 #define RT_SSE 0
 #endif
+#if defined(__AVX2__)
+#include <immintrin.h>
+#define RT_AVX 1
+#else
+#define RT_AVX 0
+#endif
 
 namespace rt {
+
+// The packet width of this copy of the program (app/isa.h): the lanes of
+// one vector register of floats, 8 where the copy is compiled for AVX2 (and
+// for AVX-512, which runs the same 8 lanes), else 4. Camera rays and
+// shadow rays travel in packets of this many; the answers do not depend on it.
+inline constexpr int packet_width = RT_AVX ? 8 : 4;
 
 // N lanes of float and of bool: the portable form (a loop per operation,
 // which compilers vectorise where they can). Mask<N> keeps lane k in bit k.
@@ -219,6 +231,58 @@ inline Float<4> select(Mask<4> m, Float<4> a, Float<4> b) {
 inline Mask<4> operator&(Mask<4> a, Mask<4> b) { return _mm_and_ps(a.m, b.m); }
 inline Mask<4> operator|(Mask<4> a, Mask<4> b) { return _mm_or_ps(a.m, b.m); }
 inline Mask<4> operator~(Mask<4> a) { return _mm_xor_ps(a.m, _mm_castsi128_ps(_mm_set1_epi32(-1))); }
+#if RT_AVX
+// Eight lanes of AVX: the same operations as SSE's four, lane by lane.
+template <>
+struct Float<8> {
+    __m256 v;
+    Float() = default;
+    Float(__m256 x) : v(x) {}
+    Float(float x) : v(_mm256_set1_ps(x)) {}
+    template <class F>
+    static Float from(F&& f) {
+        return _mm256_setr_ps(f(0), f(1), f(2), f(3), f(4), f(5), f(6), f(7));
+    }
+    static Float load(const float* p) { return _mm256_loadu_ps(p); }
+    float lane(int k) const {
+        alignas(32) float a[8];
+        _mm256_store_ps(a, v);
+        return a[k];
+    }
+    void store(float* out) const { _mm256_storeu_ps(out, v); }
+};
+template <>
+struct Mask<8> {
+    __m256 m;
+    Mask() = default;
+    Mask(__m256 x) : m(x) {}
+    template <class F>
+    static Mask from(F&& f) {
+        return _mm256_castsi256_ps(_mm256_setr_epi32(-int(bool(f(0))), -int(bool(f(1))), -int(bool(f(2))),
+                                                     -int(bool(f(3))), -int(bool(f(4))), -int(bool(f(5))),
+                                                     -int(bool(f(6))), -int(bool(f(7)))));
+    }
+    unsigned bits() const { return unsigned(_mm256_movemask_ps(m)); }
+};
+inline void truncate(Float<8> a, int* out) {
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out), _mm256_cvttps_epi32(a.v));
+}
+inline Float<8> operator+(Float<8> a, Float<8> b) { return _mm256_add_ps(a.v, b.v); }
+inline Float<8> operator-(Float<8> a, Float<8> b) { return _mm256_sub_ps(a.v, b.v); }
+inline Float<8> operator*(Float<8> a, Float<8> b) { return _mm256_mul_ps(a.v, b.v); }
+inline Float<8> operator/(Float<8> a, Float<8> b) { return _mm256_div_ps(a.v, b.v); }
+inline Mask<8> operator<(Float<8> a, Float<8> b) { return _mm256_cmp_ps(a.v, b.v, _CMP_LT_OQ); }
+inline Mask<8> operator<=(Float<8> a, Float<8> b) { return _mm256_cmp_ps(a.v, b.v, _CMP_LE_OQ); }
+inline Mask<8> operator>(Float<8> a, Float<8> b) { return _mm256_cmp_ps(a.v, b.v, _CMP_GT_OQ); }
+inline Mask<8> operator>=(Float<8> a, Float<8> b) { return _mm256_cmp_ps(a.v, b.v, _CMP_GE_OQ); }
+inline Float<8> sqrt(Float<8> a) { return _mm256_sqrt_ps(a.v); }
+inline Float<8> min(Float<8> a, Float<8> b) { return _mm256_min_ps(a.v, b.v); }
+inline Float<8> max(Float<8> a, Float<8> b) { return _mm256_max_ps(a.v, b.v); }
+inline Float<8> select(Mask<8> m, Float<8> a, Float<8> b) { return _mm256_blendv_ps(b.v, a.v, m.m); }
+inline Mask<8> operator&(Mask<8> a, Mask<8> b) { return _mm256_and_ps(a.m, b.m); }
+inline Mask<8> operator|(Mask<8> a, Mask<8> b) { return _mm256_or_ps(a.m, b.m); }
+inline Mask<8> operator~(Mask<8> a) { return _mm256_xor_ps(a.m, _mm256_castsi256_ps(_mm256_set1_epi32(-1))); }
+#endif
 #else
 template <int A, int B, int C, int D>
 inline Float<4> shuffle(const Float<4>& a) {
@@ -296,6 +360,25 @@ inline Double<2> widen_half(const Float<4>& a, int half) {
     return _mm_cvtps_pd(half ? _mm_movehl_ps(a.v, a.v) : a.v);
 }
 #endif
+#if RT_AVX
+template <>
+inline Double<2> widen_half(const Float<8>& a, int half) {
+    const __m128 q = (half & 2) ? _mm256_extractf128_ps(a.v, 1) : _mm256_castps256_ps128(a.v);
+    return _mm_cvtps_pd((half & 1) ? _mm_movehl_ps(q, q) : q);
+}
+#endif
+
+// The set bits of a lane mask (at most 8 lanes): the POPCNT instruction
+// where the copy has it, else a table per four lanes (std::popcount is a
+// library call on baseline x86-64, 5 % of a render).
+inline unsigned lane_count(unsigned lanes) {
+#if defined(__POPCNT__)
+    return unsigned(__builtin_popcount(lanes));
+#else
+    constexpr unsigned long long nibble = 0x4332322132212110ull;
+    return unsigned(((nibble >> (4 * (lanes & 15u))) & 15u) + ((nibble >> (4 * ((lanes >> 4) & 15u))) & 15u));
+#endif
+}
 
 template <int N>
 inline bool any(const Mask<N>& m) {

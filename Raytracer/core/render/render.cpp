@@ -1,9 +1,11 @@
 #include "render/render.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <numbers>
+#include <utility>
 #include <vector>
 
 #include <glm/geometric.hpp>
@@ -35,10 +37,10 @@ Ray PixelRays::ray(const Camera& camera, int s, PathKey* key) const {
     return camera.generate(f.x, f.y);
 }
 
-void PixelRays::rays4(const Camera& camera, int first, int count, Ray* rays, PathKey* keys) const {
-    glm::vec2 f[4];
+void PixelRays::rays_packet(const Camera& camera, int first, int count, Ray* rays, PathKey* keys) const {
+    glm::vec2 f[packet_width];
     for (int k = 0; k < count; ++k) f[k] = film(first + k, &keys[k]);
-    camera.generate4(f, count, rays);
+    camera.generate_packet(f, count, rays);
 }
 
 Ray camera_ray(const RenderSettings& params, const Camera& camera, int x, int y, int s, PathKey* key) {
@@ -46,6 +48,15 @@ Ray camera_ray(const RenderSettings& params, const Camera& camera, int x, int y,
 }
 
 namespace {
+
+constexpr int P = packet_width;  // camera rays per packet (math/simd.h)
+
+// The pixels (xs[j], y) for j < count; the slots past count repeat the last.
+template <std::size_t... J>
+std::array<PixelRays, sizeof...(J)> row_pixels(const RenderSettings& params, const int* xs, int count, int y,
+                                               std::index_sequence<J...>) {
+    return {PixelRays(params, xs[std::min(int(J), count - 1)], y)...};
+}
 
 // Samples [first, last) of tile r's pixels; false when cancelled (polled per
 // row: a window closes within a row's time). Everything read per sample is
@@ -60,34 +71,32 @@ bool render_tile(const Integrator& integrator, const RenderSettings params, cons
     };
     for (int y = r.y0; y < r.y1; ++y) {
         if (cancel && cancel->load(std::memory_order_relaxed)) return false;
-        if (last - first < 4) {
-            // Fewer than four samples in this pass (1 spp, the window's first
-            // passes): a packet holds the same sample of four neighbouring
-            // (active) pixels of the row instead. Each pixel's samples still add in order.
-            int xs[4], count = 0;
+        if (last - first < P) {
+            // Fewer samples in this pass than a packet holds (1 spp, the
+            // window's first passes): a packet holds the same sample of
+            // neighbouring (active) pixels of the row instead. Each pixel's
+            // samples still add in order.
+            int xs[P], count = 0;
             for (int x = r.x0; x < r.x1 || count > 0; ++x) {
                 if (x < r.x1) {
                     if (!active(x, y)) continue;
                     xs[count++] = x;
-                    if (count < 4 && x + 1 < r.x1) continue;
+                    if (count < P && x + 1 < r.x1) continue;
                 }
-                const PixelRays pixel[4] = {{params, xs[0], y},
-                                            {params, xs[std::min(1, count - 1)], y},
-                                            {params, xs[std::min(2, count - 1)], y},
-                                            {params, xs[std::min(3, count - 1)], y}};
-                glm::vec3 sum[4], odd[4];
+                const auto pixel = row_pixels(params, xs, count, y, std::make_index_sequence<P>());
+                glm::vec3 sum[P], odd[P];
                 for (int j = 0; j < count; ++j) {
                     sum[j] = sums.at(xs[j], y);
                     if (pass.odd) odd[j] = pass.odd->at(xs[j], y);
                 }
                 for (int k = first; k < last; ++k) {
-                    Ray rays[4];
-                    PathKey keys[4];
-                    glm::vec2 f[4];
+                    Ray rays[P];
+                    PathKey keys[P];
+                    glm::vec2 f[P];
                     for (int j = 0; j < count; ++j) f[j] = pixel[j].film(k, &keys[j]);
-                    cam.generate4(f, count, rays);
+                    cam.generate_packet(f, count, rays);
                     RT_COUNT(stats, camera, count);
-                    glm::vec3 radiance[4];
+                    glm::vec3 radiance[P];
                     integrator.radiance(rays, keys, count, radiance, stats);
                     for (int j = 0; j < count; ++j) {
                         sum[j] += radiance[j];
@@ -109,15 +118,15 @@ bool render_tile(const Integrator& integrator, const RenderSettings params, cons
             glm::vec3 sum = sums.at(x, y);
             glm::vec3 odd = pass.odd ? pass.odd->at(x, y) : glm::vec3(0.0f);
             const PixelRays pixel(params, x, y, last - first);
-            for (int k = first; k < last; k += 4) {
-                // Four samples of the pixel at a time, as one packet; added
-                // to the sum in sample order.
-                const int count = std::min(4, last - k);
-                Ray rays[4];
-                PathKey keys[4];
-                pixel.rays4(cam, k, count, rays, keys);
+            for (int k = first; k < last; k += P) {
+                // A packet of the pixel's samples at a time; added to the
+                // sum in sample order.
+                const int count = std::min(P, last - k);
+                Ray rays[P];
+                PathKey keys[P];
+                pixel.rays_packet(cam, k, count, rays, keys);
                 RT_COUNT(stats, camera, count);
-                glm::vec3 radiance[4];
+                glm::vec3 radiance[P];
                 integrator.radiance(rays, keys, count, radiance, stats);
                 for (int j = 0; j < count; ++j) {
                     sum += radiance[j];

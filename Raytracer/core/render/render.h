@@ -53,8 +53,8 @@ public:
     // pattern's permutations are tabulated once; the samples are the same).
     PixelRays(const RenderSettings& params, int x, int y, int draws = 1);
     Ray ray(const Camera& camera, int s, PathKey* key = nullptr) const;
-    // ray(camera, first + k, keys + k) for k < count (at most 4), bit for bit.
-    void rays4(const Camera& camera, int first, int count, Ray* rays, PathKey* keys) const;
+    // ray(camera, first + k, keys + k) for k < count (at most packet_width), bit for bit.
+    void rays_packet(const Camera& camera, int first, int count, Ray* rays, PathKey* keys) const;
     // Sample s's position on the film (what ray() hands the camera), and its key.
     glm::vec2 film(int s, PathKey* key) const;
 

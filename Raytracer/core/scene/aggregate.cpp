@@ -31,6 +31,8 @@ void log_rays(std::vector<LoggedRay>* log) { ray_log = log; }
 
 namespace {
 
+constexpr int P = packet_width;  // lanes of a packet (math/simd.h)
+
 // Keep the closer hit; equal distances go to the lower (object, primitive)
 // index, so every structure and traversal order picks the same one.
 inline bool before(float t, std::uint32_t object, std::uint32_t prim, const Hit& hit) {
@@ -211,16 +213,16 @@ bool Aggregate::intersect(const Ray& ray, Hit& hit, RayStats& stats) const {
     return hit.object != before;
 }
 
-void Aggregate::intersect_direct4(const Ray* rays, const Rays<4>& r, Hit* hits, unsigned active,
-                                  RayStats& stats) const {
+void Aggregate::intersect_direct_packet(const Ray* rays, const Rays<P>& r, Hit* hits, unsigned active,
+                                        RayStats& stats) const {
     // Few direct spheres (the huge walls of a mix structure): each tested
     // against the four rays at once. Many (no structure): ray by ray, where
     // the blocked line test over the arrays serves better.
     if (direct_.size() <= 16) {
         RT_COUNT(stats, object_tests, lane_count(active) * (direct_.size() + others_.size()));
         for (std::size_t i = 0; i < direct_.size(); ++i) {
-            const Float<4> b = Float<4>::from([&](int k) { return tie_bound(hits[k].t); });
-            for (unsigned m = sphere_candidates<4>(direct_[i].center, direct_[i].radius, r, b).bits() & active; m;
+            const Float<P> b = Float<P>::from([&](int k) { return tie_bound(hits[k].t); });
+            for (unsigned m = sphere_candidates<P>(direct_[i].center, direct_[i].radius, r, b).bits() & active; m;
                  m &= m - 1) {
                 const int k = std::countr_zero(m);
                 float t;
@@ -237,15 +239,16 @@ void Aggregate::intersect_direct4(const Ray* rays, const Rays<4>& r, Hit* hits, 
     }
 }
 
-unsigned Aggregate::occluded_direct4(const Ray* rays, const Rays<4>& r, const float* tmax, unsigned active,
-                                     RayStats& stats) const {
+unsigned Aggregate::occluded_direct_packet(const Ray* rays, const Rays<P>& r, const float* tmax, unsigned active,
+                                           RayStats& stats) const {
     unsigned blocked = 0;
     if (direct_.size() <= 16) {
-        const Float<4> bound = Float<4>::from([&](int k) { return tmax[k]; });
-        std::size_t tested[4] = {direct_.size(), direct_.size(), direct_.size(), direct_.size()};
+        const Float<P> bound = Float<P>::from([&](int k) { return tmax[k]; });
+        std::size_t tested[P];
+        for (std::size_t& n : tested) n = direct_.size();
         for (std::size_t i = 0; i < direct_.size() && (active & ~blocked); ++i) {
             unsigned m =
-                sphere_candidates<4>(direct_[i].center, direct_[i].radius, r, bound).bits() & active & ~blocked;
+                sphere_candidates<P>(direct_[i].center, direct_[i].radius, r, bound).bits() & active & ~blocked;
             if (m) m &= ~sphere_leaving(direct_[i].center, direct_[i].radius, r, m);
             for (; m; m &= m - 1) {
                 const int k = std::countr_zero(m);
@@ -270,7 +273,7 @@ unsigned Aggregate::occluded_direct4(const Ray* rays, const Rays<4>& r, const fl
     return blocked;
 }
 
-unsigned Aggregate::intersect4(const Ray* rays, Hit* hits, unsigned active, RayStats& stats) const {
+unsigned Aggregate::intersect_packet(const Ray* rays, Hit* hits, unsigned active, RayStats& stats) const {
     // One or two lanes go ray by ray: a packet so empty costs more than the
     // rays alone (measured: docs/benchmarks.md, "Figures behind the code").
     if (lane_count(active) <= 2) {
@@ -281,25 +284,25 @@ unsigned Aggregate::intersect4(const Ray* rays, Hit* hits, unsigned active, RayS
         }
         return found;
     }
-    std::uint32_t before[4];
-    float tmax[4];
-    for (int k = 0; k < 4; ++k) {
+    std::uint32_t before[P];
+    float tmax[P];
+    for (int k = 0; k < P; ++k) {
         before[k] = hits[k].object;
         if ((active >> k) & 1u) RT_LOG_RAY(rays[k], hits[k].t, false);
     }
-    const Rays<4> r(rays, active);
-    intersect_direct4(rays, r, hits, active, stats);
-    for (int k = 0; k < 4; ++k) tmax[k] = hits[k].t;
-    bvh_.traverse4<false>(
+    const Rays<P> r(rays, active);
+    intersect_direct_packet(rays, r, hits, active, stats);
+    for (int k = 0; k < P; ++k) tmax[k] = hits[k].t;
+    bvh_.traverse_packet<false>(
         r, tmax, active,
         [&](std::uint32_t i, unsigned lanes) {
             const PackedSphere& p = tree_[i];
             unsigned closer = 0;
-            // A sphere's float test for the four lanes at once; the exact test
+            // A sphere's float test for the packet's lanes at once; the exact test
             // for the lanes it keeps.
             if (p.radius >= 0.0f) {
-                const Float<4> b = Float<4>::from([&](int k) { return tie_bound(tmax[k]); });
-                for (unsigned m = lanes & sphere_candidates<4>(p.center, p.radius, r, b).bits(); m; m &= m - 1) {
+                const Float<P> b = Float<P>::from([&](int k) { return tie_bound(tmax[k]); });
+                for (unsigned m = lanes & sphere_candidates<P>(p.center, p.radius, r, b).bits(); m; m &= m - 1) {
                     const int k = std::countr_zero(m);
                     float t;
                     if (intersect_sphere_exact(p.center, p.radius, rays[k], tie_bound(tmax[k]), t)) {
@@ -324,7 +327,7 @@ unsigned Aggregate::intersect4(const Ray* rays, Hit* hits, unsigned active, RayS
         },
         stats);
     unsigned found = 0;
-    for (int k = 0; k < 4; ++k)
+    for (int k = 0; k < P; ++k)
         if ((active >> k) & 1u && hits[k].object != before[k]) found |= 1u << k;
     return found;
 }
@@ -356,8 +359,8 @@ bool Aggregate::occluded(const Ray& ray, float tmax, RayStats& stats) const {
         ray, tmax, [&](std::uint32_t i) { return occluded_leaf(i, ray, tmax); }, stats);
 }
 
-unsigned Aggregate::occluded4(const Ray* rays, const float* tmax, unsigned active, RayStats& stats) const {
-    if (lane_count(active) <= 2) {  // as intersect4
+unsigned Aggregate::occluded_packet(const Ray* rays, const float* tmax, unsigned active, RayStats& stats) const {
+    if (lane_count(active) <= 2) {  // as intersect_packet
         unsigned blocked = 0;
         for (unsigned m = active; m; m &= m - 1) {
             const int k = std::countr_zero(m);
@@ -365,24 +368,23 @@ unsigned Aggregate::occluded4(const Ray* rays, const float* tmax, unsigned activ
         }
         return blocked;
     }
-    float bound[4];
-    for (int k = 0; k < 4; ++k) {
+    float bound[P];
+    for (int k = 0; k < P; ++k) {
         bound[k] = tmax[k];
         if ((active >> k) & 1u) RT_LOG_RAY(rays[k], tmax[k], true);
     }
-    const Rays<4> r(rays, active);
-    const unsigned blocked = occluded_direct4(rays, r, tmax, active, stats);
+    const Rays<P> r(rays, active);
+    const unsigned blocked = occluded_direct_packet(rays, r, tmax, active, stats);
     // The bound is the shadow ray's length: any-hit never lowers it.
-    const Float<4> b = Float<4>::from([&](int k) { return bound[k]; });
+    const Float<P> b = Float<P>::from([&](int k) { return bound[k]; });
     return blocked |
-           bvh_.traverse4<true>(
+           bvh_.traverse_packet<true>(
                r, bound, active & ~blocked,
                [&](std::uint32_t i, unsigned lanes) {
                    const PackedSphere& p = tree_[i];
                    unsigned hit = 0;
-                   if (p.radius >=
-                       0.0f) {  // the float test for the four lanes at once, the exact one for those it keeps
-                       for (unsigned m = lanes & sphere_candidates<4>(p.center, p.radius, r, b).bits(); m; m &= m - 1) {
+                   if (p.radius >= 0.0f) {  // the float test for all lanes at once, the exact one for those it keeps
+                       for (unsigned m = lanes & sphere_candidates<P>(p.center, p.radius, r, b).bits(); m; m &= m - 1) {
                            const int k = std::countr_zero(m);
                            float t;
                            if (intersect_sphere_exact(p.center, p.radius, rays[k], bound[k], t)) hit |= 1u << k;

@@ -15,6 +15,7 @@
 #include "geometry/hit.h"
 #include "geometry/object.h"
 #include "math/ray.h"
+#include "math/rays.h"
 #include "scene/settings.h"
 
 namespace rt {
@@ -35,12 +36,13 @@ public:
     bool intersect(const Ray& ray, Hit& hit, RayStats& stats) const;
     // Anything at a distance in (0, tmax)?
     bool occluded(const Ray& ray, float tmax, RayStats& stats) const;
-    // Both for four rays at once (a packet; see Bvh::traverse4): lane k is
+    // Both for up to packet_width rays at once (a packet, math/simd.h; see
+    // Bvh::traverse_packet): lane k is
     // rays[k], traced when bit k of active is set; lanes not set are left
     // alone. Returns the lanes that hit (were occluded). Lane by lane, bit for
     // bit, the answers of intersect() and occluded().
-    unsigned intersect4(const Ray* rays, Hit* hits, unsigned active, RayStats& stats) const;
-    unsigned occluded4(const Ray* rays, const float* tmax, unsigned active, RayStats& stats) const;
+    unsigned intersect_packet(const Ray* rays, Hit* hits, unsigned active, RayStats& stats) const;
+    unsigned occluded_packet(const Ray* rays, const float* tmax, unsigned active, RayStats& stats) const;
 
     // What the build made. The entries: every sphere of a set counted on its own.
     std::size_t primitive_count() const { return tree_.size() + direct_.size() + others_.size(); }
@@ -69,10 +71,11 @@ private:
     // of the tree (tree_[i]).
     void intersect_direct(const Ray& ray, Hit& hit, RayStats& stats) const;
     bool occluded_direct(const Ray& ray, float tmax, RayStats& stats) const;
-    // The same for four rays (rays4: them by component, math/rays.h).
-    void intersect_direct4(const Ray* rays, const Rays<4>& rays4, Hit* hits, unsigned active, RayStats& stats) const;
-    unsigned occluded_direct4(const Ray* rays, const Rays<4>& rays4, const float* tmax, unsigned active,
-                              RayStats& stats) const;
+    // The same for a packet (packet: the rays by component, math/rays.h).
+    void intersect_direct_packet(const Ray* rays, const Rays<packet_width>& packet, Hit* hits, unsigned active,
+                                 RayStats& stats) const;
+    unsigned occluded_direct_packet(const Ray* rays, const Rays<packet_width>& packet, const float* tmax,
+                                    unsigned active, RayStats& stats) const;
     // The objects tested directly that are not spheres (planes).
     void intersect_others(const Ray& ray, Hit& hit) const;
     bool occluded_others(const Ray& ray, float tmax, RayStats& stats) const;

@@ -33,11 +33,12 @@ Camera::Camera(const CameraSettings& s, int width, int height) : projection_(s.p
     inv_h_ = 1.0f / float(height);
 }
 
-void Camera::generate4(const glm::vec2* film, int count, Ray* out) const {
+void Camera::generate_packet(const glm::vec2* film, int count, Ray* out) const {
+    constexpr int P = packet_width;
     auto at = [&](int k) { return film[k < count ? k : 0]; };  // unused lanes copy lane 0
-    Vec3<4> o, d;
-    generate<4>(Float<4>::from([&](int k) { return at(k).x; }), Float<4>::from([&](int k) { return at(k).y; }), o, d);
-    float c[3][4];
+    Vec3<P> o, d;
+    generate<P>(Float<P>::from([&](int k) { return at(k).x; }), Float<P>::from([&](int k) { return at(k).y; }), o, d);
+    float c[3][P];
     for (int a = 0; a < 3; ++a) d[a].store(c[a]);
     for (int k = 0; k < count; ++k) out[k].dir = {c[0][k], c[1][k], c[2][k]};
     if (projection_ == Projection::Perspective) {

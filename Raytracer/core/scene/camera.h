@@ -50,8 +50,9 @@ public:
         generate<1>(x, y, o, d);
         return {o.lane(0), d.lane(0)};
     }
-    // generate(film[k].x, film[k].y) for k < count (at most 4) into out, bit for bit.
-    void generate4(const glm::vec2* film, int count, Ray* out) const;
+    // generate(film[k].x, film[k].y) for k < count (at most packet_width,
+    // math/simd.h) into out, bit for bit.
+    void generate_packet(const glm::vec2* film, int count, Ray* out) const;
 
     glm::vec3 forward() const { return forward_; }
     glm::vec3 right() const { return right_; }

@@ -67,11 +67,11 @@ public:
     // The aggregate's queries (scene/aggregate.h), after prepare().
     bool intersect(const Ray& ray, Hit& hit, RayStats& stats) const { return aggregate_.intersect(ray, hit, stats); }
     bool occluded(const Ray& ray, float tmax, RayStats& stats) const { return aggregate_.occluded(ray, tmax, stats); }
-    unsigned intersect4(const Ray* rays, Hit* hits, unsigned active, RayStats& stats) const {
-        return aggregate_.intersect4(rays, hits, active, stats);
+    unsigned intersect_packet(const Ray* rays, Hit* hits, unsigned active, RayStats& stats) const {
+        return aggregate_.intersect_packet(rays, hits, active, stats);
     }
-    unsigned occluded4(const Ray* rays, const float* tmax, unsigned active, RayStats& stats) const {
-        return aggregate_.occluded4(rays, tmax, active, stats);
+    unsigned occluded_packet(const Ray* rays, const float* tmax, unsigned active, RayStats& stats) const {
+        return aggregate_.occluded_packet(rays, tmax, active, stats);
     }
     // What the last prepare() built: its counts, its BVH, the ray log.
     const Aggregate& aggregate() const { return aggregate_; }
