@@ -129,6 +129,8 @@ else()
   endforeach()
 endif()
 set(RT_ISAS "${RT_ISAS}" PARENT_SCOPE)
+set(rt_avx2_flags "${rt_avx2_flags}" PARENT_SCOPE)  # for the tests compiled into each copy
+set(rt_avx512_flags "${rt_avx512_flags}" PARENT_SCOPE)
 set(RT_ISA_LIST "${rt_isa_list}" PARENT_SCOPE)  # for the tests
 
 # The baseline variant: what the tests, benchmarks and fuzzers link.

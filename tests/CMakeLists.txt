@@ -48,6 +48,34 @@ if(TARGET rtpeer)
 else()
   add_test(NAME BenchSmoke COMMAND bash ${PROJECT_SOURCE_DIR}/tests/bench_smoke.sh $<TARGET_FILE:raytracer>)
 endif()
+# The kernels' own tests compiled into each wide copy (namespace and flags
+# as the copy's, app/isa.h): packets of 8 against single rays, the width
+# layer, the golden bits in-process. Skipped (exit 77) on a CPU without the
+# copy's instructions; one ctest entry each, since listing the tests would
+# run the copy's static constructors.
+if(RT_ISAS AND NOT MSVC)
+  foreach(isa IN LISTS RT_ISAS)
+    add_executable(rt_tests_${isa}
+      math/test_simd.cpp
+      bvh/test_bvh.cpp
+      scene/test_camera.cpp
+      scene/test_aggregate.cpp
+      render/test_render.cpp
+      ${PROJECT_SOURCE_DIR}/Raytracer/core/integrators/testing.cpp)
+    target_compile_options(rt_tests_${isa} PRIVATE ${rt_${isa}_flags})
+    target_compile_definitions(rt_tests_${isa} PRIVATE rt=rt_${isa} RT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    # The entry is the baseline's: no flags, no renaming.
+    add_library(rt_tests_main_${isa} OBJECT isa_tests_main.cpp)
+    target_compile_definitions(rt_tests_main_${isa} PRIVATE RT_TEST_ISA="${isa}")
+    target_include_directories(rt_tests_main_${isa} PRIVATE ${PROJECT_SOURCE_DIR}/Raytracer/app)
+    target_link_libraries(rt_tests_main_${isa} PRIVATE GTest::gtest)
+    target_link_libraries(rt_tests_${isa} PRIVATE rt_tests_main_${isa} rtapp_${isa} GTest::gtest rt_stb ZLIB::ZLIB)
+    target_include_directories(rt_tests_${isa} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    add_test(NAME IsaTests.${isa} COMMAND rt_tests_${isa})
+    set_tests_properties(IsaTests.${isa} PROPERTIES SKIP_RETURN_CODE 77)
+  endforeach()
+endif()
+
 # The copies for each instruction set: the baseline never runs a wide copy's code.
 if(RT_ISAS AND UNIX AND NOT APPLE)
   find_package(Python3 COMPONENTS Interpreter)

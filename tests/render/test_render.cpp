@@ -53,7 +53,12 @@ TEST(Render, ThreadsAndTilesDoNotChangeAPixel) {
     EXPECT_TRUE(test::same_bits(one.image, two.image));
     EXPECT_TRUE(test::same_bits(one.image, odd.image));
     EXPECT_EQ(one.stats.rays(), two.stats.rays());
-    EXPECT_EQ(one.stats.object_tests, odd.stats.object_tests);
+    EXPECT_EQ(one.stats.rays(), odd.stats.rays());
+    // The work too, for the same tiles. (Other tiles may group other pixels
+    // into a packet when spp is below the packet width, as it is here in
+    // the 8-lane copies, and a packet's node and leaf tests count per packet.)
+    EXPECT_EQ(one.stats.object_tests, two.stats.object_tests);
+    EXPECT_EQ(one.stats.box_tests, two.stats.box_tests);
 }
 
 TEST(Render, SameSeedSameImageOtherSeedOtherImage) {
