@@ -37,6 +37,7 @@
 #include "options.h"
 #include "peer_threads.h"
 #include "render/render.h"
+#include "report.h"
 #include "scene/camera.h"
 
 using namespace rt;
@@ -265,7 +266,7 @@ int main(int argc, char** argv) try {
         "t by 1e-4)\n",
         model.c_str(), n, model == "sphere" ? "framed" : camera_mode.c_str(), width, height, spp, rays.size(),
         100.0 * double(hits) / double(rays.size()), disagree);
-    std::printf("CPU %s; medians of %d runs\n", cpu.c_str(), runs);
+    std::printf("CPU %s; ours compiled for %s; medians of %d runs\n", cpu.c_str(), rt::app::instruction_set(), runs);
     std::printf("%-28s %12s %12s %8s\n", "", "ours", "Embree 3", "ratio");
     for (const Row& r : rows)
         std::printf(

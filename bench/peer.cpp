@@ -46,6 +46,7 @@
 #include "options.h"
 #include "peer_threads.h"
 #include "render/render.h"
+#include "report.h"
 #include "scene/ray_log.h"
 
 using namespace rt;
@@ -285,10 +286,10 @@ int main(int argc, char** argv) try {
         if (fresh) std::fprintf(csv, "%s\n", header);
     }
     std::printf(
-        "scene %s: %zu spheres; our build (%s/%s) %.3f ms on 1 thread, %.3f ms on %d; Embree build %.3f ms on 1 "
-        "thread, %.3f ms on %d\n",
-        scene_path.c_str(), spheres.size() / 4, mode.c_str(), builder.c_str(), our_build_ms, our_build_all_ms,
-        all_threads, embree_build1_ms, embree_build_ms, all_threads);
+        "scene %s: %zu spheres; ours compiled for %s, packets of %d; our build (%s/%s) %.3f ms on 1 thread, %.3f ms "
+        "on %d; Embree build %.3f ms on 1 thread, %.3f ms on %d\n",
+        scene_path.c_str(), spheres.size() / 4, rt::app::instruction_set(), packet_width, mode.c_str(), builder.c_str(),
+        our_build_ms, our_build_all_ms, all_threads, embree_build1_ms, embree_build_ms, all_threads);
     // Progress on stderr, a line per phase with the time left: each phase's
     // work counted as its rays x traces / threads, the seconds per unit so far.
     double work_total = 0.0, work_done = 0.0;

@@ -10,6 +10,8 @@
 #include <gtest/gtest.h>
 #include <glm/geometric.hpp>
 
+#include "bvh/wide.h"
+#include "geometry/sphere.h"
 #include "helpers.h"
 #include "sphere_scenes.h"
 
@@ -381,3 +383,62 @@ TEST(Bvh, TraversalTakesNoDenormalOperand) {
 TEST(Bvh, LaneCountCountsEveryMask) {
     for (unsigned m = 0; m < 16; ++m) EXPECT_EQ(lane_count(m), unsigned(std::popcount(m))) << m;
 }
+
+// The wide tree (bvh/wide.h) at 4 and 8 children finds what the binary tree
+// it was collapsed from finds, closest and any hit, on the scenes that break
+// naive traversals, every builder and leaf size: the same primitive at the
+// same distance (ties by index), the same blocked or not.
+template <int W>
+void wide_equals_binary() {
+    const auto rays = random_rays(600, 29);
+    long checked = 0;
+    for (const auto& spheres : test_scenes())
+        for (BvhBuilder b : {BvhBuilder::Median, BvhBuilder::Sah})
+            for (int leaf : {1, 4}) {
+                std::vector<Aabb> boxes;
+                for (const Sph& s : spheres) boxes.push_back(Aabb{s.c - glm::vec3(s.r), s.c + glm::vec3(s.r)}.padded());
+                BvhSettings config;
+                config.builder = b;
+                config.max_leaf = leaf;
+                const Bvh bvh(boxes, config);
+                const WideBvh<W> wide(bvh);
+                EXPECT_EQ(wide.empty(), bvh.empty());
+                for (const Ray& ray : rays) {
+                    RayStats st;
+                    auto closest = [&](auto&& traverse) {
+                        float tmax = INFINITY;
+                        std::uint32_t best = UINT32_MAX;
+                        traverse(tmax, [&](std::uint32_t i, float& t) {
+                            const Sph& s = spheres[bvh.prims()[i]];
+                            float hit;
+                            if (!intersect_sphere(s.c, s.r, ray, t * 1.0000001f, hit) || hit > t) return false;
+                            if (hit < t || (hit == t && bvh.prims()[i] < best)) {
+                                t = hit;
+                                best = bvh.prims()[i];
+                                return true;
+                            }
+                            return false;
+                        });
+                        return std::pair{tmax, best};
+                    };
+                    const auto want = closest([&](float& t, auto&& f) { bvh.traverse<false>(ray, t, f, st); });
+                    const auto got = closest([&](float& t, auto&& f) { wide.template traverse<false>(ray, t, f, st); });
+                    ASSERT_EQ(got.second, want.second) << W << " wide";
+                    ASSERT_EQ(std::memcmp(&got.first, &want.first, sizeof(float)), 0);
+                    const float len = std::isfinite(want.first) ? want.first * 0.999f : 30.0f;
+                    auto blocked = [&](std::uint32_t i, float&) {
+                        const Sph& s = spheres[bvh.prims()[i]];
+                        float hit;
+                        return intersect_sphere(s.c, s.r, ray, len, hit);
+                    };
+                    float t1 = len, t2 = len;
+                    ASSERT_EQ(wide.template traverse<true>(ray, t1, blocked, st),
+                              bvh.traverse<true>(ray, t2, blocked, st));
+                    ++checked;
+                }
+            }
+    EXPECT_GT(checked, 8000);
+}
+
+TEST(WideBvh, FourWideFindsWhatTheBinaryTreeFinds) { wide_equals_binary<4>(); }
+TEST(WideBvh, EightWideFindsWhatTheBinaryTreeFinds) { wide_equals_binary<8>(); }

@@ -74,15 +74,22 @@ struct Aabb {
 // Written once over N rays (math/simd.h) sharing one box: the lanes that
 // hit, with their entry distances in t_entry. min and max take the layer's
 // NaN rule, so a NaN slab distance gives way to the other operand.
+// Lane k: box (lo, hi) lane k against ray lane k; one box for N rays
+// (a packet) and one ray for N boxes (a wide node, bvh/wide.h) both run it.
 template <int N>
-inline Mask<N> slab_test(const Aabb& b, const Vec3<N>& origin, const Vec3<N>& inv_dir, const Float<N>& tmax,
-                         const Float<N>& far_widen, Float<N>& t_entry) {
-    const Float<N> tx0 = (Float<N>(b.lo.x) - origin.x) * inv_dir.x, tx1 = (Float<N>(b.hi.x) - origin.x) * inv_dir.x;
-    const Float<N> ty0 = (Float<N>(b.lo.y) - origin.y) * inv_dir.y, ty1 = (Float<N>(b.hi.y) - origin.y) * inv_dir.y;
-    const Float<N> tz0 = (Float<N>(b.lo.z) - origin.z) * inv_dir.z, tz1 = (Float<N>(b.hi.z) - origin.z) * inv_dir.z;
+inline Mask<N> slab_test(const Vec3<N>& lo, const Vec3<N>& hi, const Vec3<N>& origin, const Vec3<N>& inv_dir,
+                         const Float<N>& tmax, const Float<N>& far_widen, Float<N>& t_entry) {
+    const Float<N> tx0 = (lo.x - origin.x) * inv_dir.x, tx1 = (hi.x - origin.x) * inv_dir.x;
+    const Float<N> ty0 = (lo.y - origin.y) * inv_dir.y, ty1 = (hi.y - origin.y) * inv_dir.y;
+    const Float<N> tz0 = (lo.z - origin.z) * inv_dir.z, tz1 = (hi.z - origin.z) * inv_dir.z;
     t_entry = max(max(min(tx0, tx1), min(ty0, ty1)), max(min(tz0, tz1), Float<N>(0.0f)));
     const Float<N> t1 = min(min(min(max(tx0, tx1), max(ty0, ty1)), max(tz0, tz1)) * far_widen, tmax);
     return t_entry <= t1;
+}
+template <int N>
+inline Mask<N> slab_test(const Aabb& b, const Vec3<N>& origin, const Vec3<N>& inv_dir, const Float<N>& tmax,
+                         const Float<N>& far_widen, Float<N>& t_entry) {
+    return slab_test<N>(Vec3<N>(b.lo), Vec3<N>(b.hi), origin, inv_dir, tmax, far_widen, t_entry);
 }
 inline float intersect_aabb(const Aabb& b, const glm::vec3& origin, const glm::vec3& inv_dir, float tmax,
                             float far_widen = 1.0f) {

@@ -1,14 +1,16 @@
 #pragma once
 // Width-generic floats, in the style of Embree's vfloat<N> and Mitsuba 3's
 // Float type parameter: a kernel written once over Float<N>, Mask<N> and
-// Vec3<N> is one ray at N = 1 and a packet of N rays at N = 4. Each
+// Vec3<N> is one ray at N = 1, a packet of N rays at N = 4 or 8, or one ray
+// against N boxes (bvh/wide.h). Each
 // operation is the IEEE one lane by lane (no fused multiply-add, no
 // approximate reciprocal), so lane k of a packet computes bit for bit what
 // N = 1 computes for ray k: the packet tests prove it (Aggregate.PacketsEqualSingleRays,
-// Camera.FourAtOnceEqualsOneAtATime). N = 4 is SSE where the CPU has it
-// (every x86-64), else the portable loop of the primary template, which
-// serves any other N as well; 8 (AVX2) and 16 (AVX-512) are specialisations
-// of the same three types, not new kernels.
+// Camera.APacketEqualsOneAtATime). N = 4 is SSE where the CPU has it
+// (every x86-64), N = 8 is AVX in the copies compiled for AVX2 and AVX-512
+// (app/isa.h), and the portable loop of the primary template serves any
+// other N; each is a specialisation of the same three types, not a new
+// kernel. (16 lanes of AVX-512 are not written: the avx512 copy runs 8.)
 //
 // min and max have one NaN rule at every width, x86's MINPS / MAXPS:
 // min(a, b) = a < b ? a : b and max(a, b) = a > b ? a : b, so a NaN in

@@ -12,6 +12,7 @@
 #include "base/progress.h"
 #include "base/stats.h"
 #include "bvh/bvh.h"
+#include "bvh/wide.h"
 #include "geometry/hit.h"
 #include "geometry/object.h"
 #include "math/ray.h"
@@ -86,7 +87,8 @@ private:
     std::vector<PackedSphere> direct_;                  // spheres tested directly, by every ray
     SphereArrays soa_;                                  // the same, as arrays
     std::vector<std::uint32_t> others_;                 // non-sphere objects tested directly (planes, ...)
-    Bvh bvh_;                                           // over tree_
+    Bvh bvh_;                                           // over tree_: packets traverse it
+    WideBvh<packet_width> wide_;                        // bvh_ collapsed: single rays traverse it
     std::vector<PackedSphere> tree_;                    // the tree's objects in leaf order
     double build_ms_ = 0.0;
 };
