@@ -13,12 +13,13 @@ if(embree_FOUND)
   target_link_libraries(rtmeshpeer PRIVATE rtapp embree CLI11::CLI11)
   set_target_properties(rtmeshpeer PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
   # The same peers compiled into each wide copy (app/isa.h): rtpeer_avx2,
-  # rtmeshpeer_avx2 and so on, for figures per instruction set.
+  # rtmeshpeer_avx2 and so on, for figures per instruction set. Built on
+  # request (ninja -C build rtpeer_avx2), not by default: CI does not run them.
   foreach(isa IN LISTS RT_ISAS)
-    add_executable(rtpeer_${isa} peer.cpp ${PROJECT_SOURCE_DIR}/Raytracer/core/scene/aggregate.cpp)
+    add_executable(rtpeer_${isa} EXCLUDE_FROM_ALL peer.cpp ${PROJECT_SOURCE_DIR}/Raytracer/core/scene/aggregate.cpp)
     set_source_files_properties(${PROJECT_SOURCE_DIR}/Raytracer/core/scene/aggregate.cpp TARGET_DIRECTORY rtpeer_${isa}
                                 PROPERTIES COMPILE_DEFINITIONS RT_RAY_LOG=1)
-    add_executable(rtmeshpeer_${isa} mesh_peer.cpp)
+    add_executable(rtmeshpeer_${isa} EXCLUDE_FROM_ALL mesh_peer.cpp)
     foreach(peer rtpeer_${isa} rtmeshpeer_${isa})
       target_compile_options(${peer} PRIVATE ${rt_${isa}_flags})
       target_compile_definitions(${peer} PRIVATE rt=rt_${isa})

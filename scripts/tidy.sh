@@ -19,6 +19,15 @@ echo "tidy: clang-format: every file as .clang-format lays it out"
 # As many at a time as the machine has cores. The build's GCC-only flags
 # (-Wno-restrict) are unknown to clang-tidy's Clang: an error under CI's
 # -Werror, unless that warning is off.
+# The baseline copy's commands only: the wide copies compile the same files
+# again (app/isa.h), which would triple the time for the same findings.
+db=$(mktemp -d)
+trap 'rm -rf "$db"' EXIT
+python3 - build/compile_commands.json "$db/compile_commands.json" <<'PY'
+import json, re, sys
+entries = json.load(open(sys.argv[1]))
+json.dump([e for e in entries if not re.search(r"_avx\w*\.dir/", e.get("output", "") + e["command"])], open(sys.argv[2], "w"))
+PY
 git ls-files 'Raytracer/core/*.cpp' |
-  xargs -P "$(nproc)" -n 1 clang-tidy -p build --quiet --extra-arg=-Wno-unknown-warning-option 2>/dev/null
+  xargs -P "$(nproc)" -n 1 clang-tidy -p "$db" --quiet --extra-arg=-Wno-unknown-warning-option 2>/dev/null
 echo "tidy: clang-tidy: no finding in Raytracer/core"

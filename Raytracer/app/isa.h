@@ -16,6 +16,19 @@ enum class Isa { sse2, avx2, avx512 };
 inline constexpr const char* isa_names[] = {"sse2", "avx2", "avx512"};
 inline constexpr int isa_count = 3;
 
+// What this translation unit is compiled for: the baseline copy's name
+// (sse2, unless the build is RT_NATIVE's one copy for this machine).
+inline constexpr Isa compiled_isa() {
+#if defined(__AVX512F__) && defined(__AVX512VL__) && defined(__AVX512BW__) && defined(__AVX512DQ__) && \
+    defined(__AVX512CD__)
+    return Isa::avx512;
+#elif defined(__AVX2__) && defined(__FMA__) && defined(__BMI__) && defined(__BMI2__) && defined(__POPCNT__)
+    return Isa::avx2;
+#else
+    return Isa::sse2;
+#endif
+}
+
 // Whether this CPU, and the operating system (which must save the wide
 // registers: __builtin_cpu_supports checks XGETBV), run code compiled for
 // isa: the features the CMake flags of its variant enable.

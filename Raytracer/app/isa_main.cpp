@@ -34,10 +34,13 @@ namespace {
 
 using rt::app::Isa;
 
+// The baseline copy is the one compiled with this file's flags: sse2, or
+// what -march=native gave an RT_NATIVE build (its only copy).
 bool built(Isa isa) {
+    if (isa == rt::app::compiled_isa()) return true;
     switch (isa) {
         case Isa::sse2:
-            return true;
+            return false;
         case Isa::avx2:
             return RT_HAS_AVX2 != 0;
         case Isa::avx512:
@@ -55,21 +58,22 @@ std::string runnable() {
 }
 
 int start(Isa isa, int argc, char** argv, const char* how) {
-    switch (isa) {
+    if (isa != rt::app::compiled_isa()) {
 #if RT_HAS_AVX512
-        case Isa::avx512:
+        if (isa == Isa::avx512) {
             rt_avx512::app::set_isa_choice(how);
             return rt_avx512::app::program(argc, argv);
+        }
 #endif
 #if RT_HAS_AVX2
-        case Isa::avx2:
+        if (isa == Isa::avx2) {
             rt_avx2::app::set_isa_choice(how);
             return rt_avx2::app::program(argc, argv);
+        }
 #endif
-        default:
-            rt::app::set_isa_choice(how);
-            return rt::app::program(argc, argv);
     }
+    rt::app::set_isa_choice(how);
+    return rt::app::program(argc, argv);
 }
 
 }  // namespace
@@ -77,9 +81,9 @@ int start(Isa isa, int argc, char** argv, const char* how) {
 int main(int argc, char** argv) {
     const rt::app::IsaRequest want = rt::app::isa_request(argc, argv);
     if (want.source.empty()) {
-        for (int i = rt::app::isa_count - 1; i > 0; --i)
+        for (int i = rt::app::isa_count - 1; i >= 0; --i)
             if (built(Isa(i)) && rt::app::cpu_has(Isa(i))) return start(Isa(i), argc, argv, "widest");
-        return start(Isa::sse2, argc, argv, "widest");
+        return start(rt::app::compiled_isa(), argc, argv, "widest");
     }
     for (int i = 0; i < rt::app::isa_count; ++i) {
         if (want.name != rt::app::isa_names[i]) continue;

@@ -31,11 +31,8 @@ std::string si(double v) {
 }  // namespace
 
 const char* instruction_set() {
-#if defined(__AVX512F__)
-    return "avx512";
-#elif defined(__AVX2__)
-    return "avx2";
-#elif defined(__AVX__)
+    if (compiled_isa() != Isa::sse2) return isa_names[int(compiled_isa())];  // a wide copy, or RT_NATIVE's
+#if defined(__AVX__)
     return "avx";
 #elif defined(__SSE4_2__)
     return "sse4.2";

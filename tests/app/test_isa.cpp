@@ -43,10 +43,14 @@ std::string fnv_bits(const Image& image) {
     return got;
 }
 
+// The copies this build holds: RT_ISA_LIST ("sse2, avx2, avx512"), or an
+// RT_NATIVE build's one copy, named by the flags this file shares with it.
 bool built(const std::string& isa) {
-    const std::string list = RT_ISA_LIST;  // "sse2, avx2, avx512"
+    const std::string list = RT_ISA_LIST;
+    if (list.find("RT_NATIVE") != std::string::npos) return isa == app::isa_names[int(app::compiled_isa())];
     return list.find(isa) != std::string::npos;
 }
+const std::string baseline = app::isa_names[int(app::compiled_isa())];  // sse2, unless RT_NATIVE
 
 }  // namespace
 
@@ -66,7 +70,7 @@ TEST_P(IsaGolden, EveryCopyThisCpuRunsGivesTheGoldenBits) {
         EXPECT_EQ(fnv_bits(read_pfm(out.string())), golden_bits(scene)) << isa << " copy, scene " << scene;
         ++ran;
     }
-    EXPECT_GE(ran, 1);  // sse2 always
+    EXPECT_GE(ran, 1);  // the baseline copy always
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, IsaGolden, ::testing::Values("default", "original", "original-next", "cornell"));
@@ -85,6 +89,13 @@ TEST(Isa, ACopyTheCpuCannotRunIsRefusedBeforeItStarts) {
         EXPECT_EQ(e.status, 1);
         EXPECT_NE(e.err.find("error: RT_ISA " + isa + ": this CPU cannot run it"), std::string::npos) << e.err;
     }
+    for (int i = 0; i < app::isa_count; ++i) {
+        const std::string isa = app::isa_names[i];
+        if (built(isa)) continue;  // an RT_NATIVE build holds one copy
+        const Result r = run("--isa " + isa + " --version", d);
+        EXPECT_EQ(r.status, 1);
+        EXPECT_NE(r.err.find("this build has no " + isa + " copy"), std::string::npos) << r.err;
+    }
     const Result u = run("--isa avx3 --version", d);
     EXPECT_EQ(u.status, 1);
     EXPECT_NE(u.err.find("unknown instruction set; choose sse2, avx2 or avx512"), std::string::npos) << u.err;
@@ -92,19 +103,22 @@ TEST(Isa, ACopyTheCpuCannotRunIsRefusedBeforeItStarts) {
 
 TEST(Isa, VersionAndStatsNameTheCopyAndHowItWasChosen) {
     const fs::path d = temp_dir();
-    const Result v = run("--isa sse2 --version", d);
+    const Result v = run("--isa " + baseline + " --version", d);
     EXPECT_EQ(v.status, 0);
-    EXPECT_NE(v.out.find("instruction set sse2 (from --isa); this binary holds sse2"), std::string::npos) << v.out;
-    const Result e = run("--version", d, "RT_ISA=sse2 ");
-    EXPECT_NE(e.out.find("instruction set sse2 (from RT_ISA)"), std::string::npos) << e.out;
+    EXPECT_NE(v.out.find("instruction set " + baseline + " (from --isa); this binary holds " + RT_ISA_LIST),
+              std::string::npos)
+        << v.out;
+    const Result e = run("--version", d, "RT_ISA=" + baseline + " ");
+    EXPECT_NE(e.out.find("instruction set " + baseline + " (from RT_ISA)"), std::string::npos) << e.out;
     // --isa wins over RT_ISA; --stats names the copy in its threads line and raw line.
-    const Result s = run("--isa=sse2 --stats --headless --width 8 --height 8 -o \"" + (d / "x.png").string() + "\"", d,
-                         "RT_ISA=avx3 ");
+    const Result s =
+        run("--isa=" + baseline + " --stats --headless --width 8 --height 8 -o \"" + (d / "x.png").string() + "\"", d,
+            "RT_ISA=avx3 ");
     EXPECT_EQ(s.status, 0) << s.err;
-    EXPECT_NE(s.out.find("(sse2 (from --isa), denormals"), std::string::npos) << s.out;
-    EXPECT_NE(s.out.find(" isa=sse2 "), std::string::npos) << s.out;
+    EXPECT_NE(s.out.find("(" + baseline + " (from --isa), denormals"), std::string::npos) << s.out;
+    EXPECT_NE(s.out.find(" isa=" + baseline + " "), std::string::npos) << s.out;
     // Without a request: the widest copy the CPU runs.
-    std::string widest = "sse2";
+    std::string widest = baseline;
     for (int i = 0; i < app::isa_count; ++i)
         if (built(app::isa_names[i]) && app::cpu_has(app::Isa(i))) widest = app::isa_names[i];
     const Result w = run("--version", d);
