@@ -104,8 +104,8 @@ Aggregate::Aggregate(const std::vector<std::unique_ptr<Object>>& objects, const 
     }
     if (progress && boxes.size() >= (1u << 16)) progress("building the BVH", 0.0);
     bvh_ = Bvh(boxes, params.bvh, progress);
-    wide_ = WideBvh<packet_width>(bvh_);
     boxes = {};  // freed before the reordering: the peak stays at the build's
+    if constexpr (wide_single_rays) wide_ = WideBvh<packet_width>(bvh_);
     // Leaf order, so a leaf reads its objects from one contiguous run:
     // permuted in place, cycle by cycle (a copy would add 24 bytes a sphere to the peak).
     const std::vector<std::uint32_t>& order = bvh_.prims();
@@ -202,15 +202,24 @@ bool Aggregate::intersect(const Ray& ray, Hit& hit, RayStats& stats) const {
     RT_LOG_RAY(ray, hit.t, false);
     const std::uint32_t before = hit.object;
     intersect_direct(ray, hit, stats);
-    if (!wide_.empty()) {
+    if (bvh_.empty()) return hit.object != before;
+    if constexpr (wide_single_rays) {
         float tmax = hit.t;
         wide_.traverse<false>(
             ray, tmax,
             [&](std::uint32_t i, float& t) {
-                const float before = t;
+                const float before_t = t;
                 intersect_leaf(i, ray, t, hit);
                 t = hit.t;
-                return t < before;
+                return t < before_t;
+            },
+            stats);
+    } else {
+        bvh_.closest(
+            ray, hit.t,
+            [&](std::uint32_t i, float tmax) {
+                intersect_leaf(i, ray, tmax, hit);
+                return hit.t;
             },
             stats);
     }
@@ -359,9 +368,14 @@ inline bool Aggregate::occluded_leaf(std::uint32_t i, const Ray& ray, float tmax
 bool Aggregate::occluded(const Ray& ray, float tmax, RayStats& stats) const {
     RT_LOG_RAY(ray, tmax, true);
     if (occluded_direct(ray, tmax, stats)) return true;
-    float bound = tmax;  // any-hit never lowers it
-    return wide_.traverse<true>(
-        ray, bound, [&](std::uint32_t i, float&) { return occluded_leaf(i, ray, tmax); }, stats);
+    if constexpr (wide_single_rays) {
+        float bound = tmax;  // any-hit never lowers it
+        return wide_.traverse<true>(
+            ray, bound, [&](std::uint32_t i, float&) { return occluded_leaf(i, ray, tmax); }, stats);
+    } else {
+        return bvh_.any(
+            ray, tmax, [&](std::uint32_t i) { return occluded_leaf(i, ray, tmax); }, stats);
+    }
 }
 
 unsigned Aggregate::occluded_packet(const Ray* rays, const float* tmax, unsigned active, RayStats& stats) const {

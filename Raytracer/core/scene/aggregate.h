@@ -87,9 +87,13 @@ private:
     std::vector<PackedSphere> direct_;                  // spheres tested directly, by every ray
     SphereArrays soa_;                                  // the same, as arrays
     std::vector<std::uint32_t> others_;                 // non-sphere objects tested directly (planes, ...)
-    Bvh bvh_;                                           // over tree_: packets traverse it
-    WideBvh<packet_width> wide_;                        // bvh_ collapsed: single rays traverse it
-    std::vector<PackedSphere> tree_;                    // the tree's objects in leaf order
+    // Single rays traverse bvh_ collapsed to 8 children where the copy has
+    // 8 lanes; at 4 the wide tree measured slower than the binary one
+    // (docs/benchmarks.md, "Eight wide"). Packets traverse bvh_.
+    static constexpr bool wide_single_rays = packet_width >= 8;
+    Bvh bvh_;                         // over tree_
+    WideBvh<packet_width> wide_;      // bvh_ collapsed (empty unless wide_single_rays)
+    std::vector<PackedSphere> tree_;  // the tree's objects in leaf order
     double build_ms_ = 0.0;
 };
 
