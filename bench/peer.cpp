@@ -220,7 +220,7 @@ int main(int argc, char** argv) try {
 
     // Packets: group g of a set holds rays [w g, w g + w) (fewer at the end), all of one kind.
     constexpr std::size_t P = packet_width;  // this copy's packets (math/simd.h)
-    auto ours4 = [&](const std::vector<LoggedRay>& set, std::size_t g, std::vector<Result>& out) {
+    auto ours_packets = [&](const std::vector<LoggedRay>& set, std::size_t g, std::vector<Result>& out) {
         const std::size_t at = P * g, n = std::min<std::size_t>(P, set.size() - at);
         Ray rays[P];
         float tmax[P] = {};
@@ -318,8 +318,8 @@ int main(int argc, char** argv) try {
                 ta = std::min(ta, parallel(set->size(), threads, [&](std::size_t i) { ours((*set)[i], a[i]); }));
                 tb = std::min(tb, parallel(set->size(), threads, [&](std::size_t i) { embree((*set)[i], b[i]); }));
                 if (!packets) continue;
-                ta4 = std::min(
-                    ta4, parallel((set->size() + P - 1) / P, threads, [&](std::size_t g) { ours4(*set, g, a4); }));
+                ta4 = std::min(ta4, parallel((set->size() + P - 1) / P, threads,
+                                             [&](std::size_t g) { ours_packets(*set, g, a4); }));
                 tb8 = std::min(tb8,
                                parallel((set->size() + 7) / 8, threads, [&](std::size_t g) { embree8(*set, g, b8); }));
             }

@@ -34,7 +34,7 @@ private:
 }  // namespace
 
 TEST(Integrator, AThirdOneNeedsOnlyTheInterface) {
-    test::Loaded s = parse_scene(R"(
+    test::Loaded s = test::scene_from(R"(
 [render]
 width = 15
 height = 15
@@ -49,9 +49,7 @@ m = { type = "diffuse", albedo = [0.5, 0.5, 0.5] }
 center = [0, 0, 0]
 radius = 1
 material = "m"
-)",
-                                 "normals.toml");
-    s.prepare(s.render);
+)");
     Image sums(s.render.width, s.render.height), image(s.render.width, s.render.height);
     const RenderResult r = render_samples(Normals(s), s, s.render, 0, s.render.spp, sums, &image);
     ASSERT_FALSE(r.cancelled);

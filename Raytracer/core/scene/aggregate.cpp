@@ -203,26 +203,18 @@ bool Aggregate::intersect(const Ray& ray, Hit& hit, RayStats& stats) const {
     const std::uint32_t before = hit.object;
     intersect_direct(ray, hit, stats);
     if (bvh_.empty()) return hit.object != before;
-    if constexpr (wide_single_rays) {
-        float tmax = hit.t;
-        wide_.traverse<false>(
-            ray, tmax,
-            [&](std::uint32_t i, float& t) {
-                const float before_t = t;
-                intersect_leaf(i, ray, t, hit);
-                t = hit.t;
-                return t < before_t;
-            },
-            stats);
-    } else {
-        bvh_.closest(
-            ray, hit.t,
-            [&](std::uint32_t i, float tmax) {
-                intersect_leaf(i, ray, tmax, hit);
-                return hit.t;
-            },
-            stats);
-    }
+    // Bvh::traverse's leaf contract, which the wide tree shares.
+    auto leaf = [&](std::uint32_t i, float& tmax) {
+        const float bound = tmax;
+        intersect_leaf(i, ray, tmax, hit);
+        tmax = hit.t;
+        return tmax < bound;
+    };
+    float tmax = hit.t;
+    if constexpr (wide_single_rays)
+        wide_.traverse<false>(ray, tmax, leaf, stats);
+    else
+        bvh_.traverse<false>(ray, tmax, leaf, stats);
     return hit.object != before;
 }
 
@@ -368,14 +360,12 @@ inline bool Aggregate::occluded_leaf(std::uint32_t i, const Ray& ray, float tmax
 bool Aggregate::occluded(const Ray& ray, float tmax, RayStats& stats) const {
     RT_LOG_RAY(ray, tmax, true);
     if (occluded_direct(ray, tmax, stats)) return true;
-    if constexpr (wide_single_rays) {
-        float bound = tmax;  // any-hit never lowers it
-        return wide_.traverse<true>(
-            ray, bound, [&](std::uint32_t i, float&) { return occluded_leaf(i, ray, tmax); }, stats);
-    } else {
-        return bvh_.any(
-            ray, tmax, [&](std::uint32_t i) { return occluded_leaf(i, ray, tmax); }, stats);
-    }
+    auto leaf = [&](std::uint32_t i, float&) { return occluded_leaf(i, ray, tmax); };
+    float bound = tmax;  // any-hit never lowers it
+    if constexpr (wide_single_rays)
+        return wide_.traverse<true>(ray, bound, leaf, stats);
+    else
+        return bvh_.traverse<true>(ray, bound, leaf, stats);
 }
 
 unsigned Aggregate::occluded_packet(const Ray* rays, const float* tmax, unsigned active, RayStats& stats) const {
