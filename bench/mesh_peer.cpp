@@ -79,12 +79,21 @@ std::shared_ptr<TriangleMesh> uv_sphere(std::size_t n) {
     return m;
 }
 
+// The model name with its family and model numbers ("AMD EPYC (family 25,
+// model 1)"): machines here share a model name across generations.
 std::string cpu_model() {
     std::ifstream in("/proc/cpuinfo");
-    std::string line;
-    while (std::getline(in, line))
-        if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
-    return "unknown";
+    std::string line, name = "unknown", family, model;
+    auto value = [&] { return line.substr(line.find(':') + 2); };
+    while (std::getline(in, line) && (name == "unknown" || family.empty() || model.empty())) {
+        if (line.rfind("model name", 0) == 0)
+            name = value();
+        else if (line.rfind("cpu family", 0) == 0)
+            family = value();
+        else if (line.rfind("model\t", 0) == 0)
+            model = value();
+    }
+    return family.empty() || model.empty() ? name : name + " (family " + family + ", model " + model + ")";
 }
 
 std::size_t embree_bytes = 0;
@@ -285,13 +294,13 @@ int main(int argc, char** argv) try {
         if (fresh)
             out << "model,triangles,camera,width,height,spp,threads,ours_mrays,embree_mrays,ours_build_ms,embree_build_"
                    "ms,"
-                   "ours_bytes,embree_bytes,disagree,cpu\n";
+                   "ours_bytes,embree_bytes,disagree,cpu,isa\n";
         for (const Row& r : rows)
             out << model << ',' << n << ',' << (model == "sphere" ? "framed" : camera_mode) << ',' << width << ','
                 << height << ',' << spp << ',' << r.threads << ',' << r.ours_mrays << ',' << r.embree_mrays << ','
                 << median(r.threads == 1 ? ours_build : ours2_build) << ','
                 << median(r.threads == 1 ? e1_build : e2_build) << ',' << mesh->memory_bytes() << ','
-                << embree_scene_bytes << ',' << disagree << ",\"" << cpu << "\"\n";
+                << embree_scene_bytes << ',' << disagree << ",\"" << cpu << "\"," << rt::app::instruction_set() << '\n';
     }
     return 0;
 } catch (const std::exception& e) {

@@ -1,6 +1,8 @@
 #!/usr/bin/env python3
 """The triangle series of bench/meshes.sh: cost per camera ray, build time and
-memory per triangle against the triangle count, ours beside Embree 3.
+memory per triangle against the triangle count, ours beside Embree 3: the
+chart series, or with rows of more than one instruction-set copy (the isa
+column) one chart per copy, series_ISA.
 python3 bench/meshes_plot.py SERIES.csv [--out DIR]   (default: the CSV's folder)"""
 import argparse
 import csv
@@ -22,7 +24,15 @@ def main():
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     out = a.out or os.path.dirname(os.path.abspath(a.csv))
-    rows = [r for r in csv.DictReader(open(a.csv)) if r["threads"] == "1"]
+    every = [r for r in csv.DictReader(open(a.csv)) if r["threads"] == "1"]
+    isas = sorted({r.get("isa", "") for r in every}, key=lambda i: {"sse2": 0, "avx2": 1, "avx512": 2}.get(i, 9))
+    for isa in isas:
+        name = f"series_{isa}" if len(isas) > 1 else "series"
+        chart([r for r in every if r.get("isa", "") == isa], isa, out, name, plt)
+        print(f"meshes_plot: wrote {out}/{name}.png and .svg")
+
+
+def chart(rows, isa, out, name, plt):
     rows.sort(key=lambda r: int(r["triangles"]))
     n = [int(r["triangles"]) for r in rows]
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
@@ -39,9 +49,9 @@ def main():
         ax.legend(fontsize=8)
     axes[1].set_yscale("log")
     cpu = rows[0]["cpu"] if rows else ""
-    fig.suptitle(f"Triangle meshes against their size, ours beside Embree 3 ({cpu}, one run each)", fontsize=10)
-    mpl.save_figure(fig, out, "series")
-    print(f"meshes_plot: wrote {out}/series.png and .svg")
+    copy = f", our {isa} copy" if isa else ""
+    fig.suptitle(f"Triangle meshes against their size, ours beside Embree 3 ({cpu}{copy}, one run each)", fontsize=10)
+    mpl.save_figure(fig, out, name)
 
 
 if __name__ == "__main__":

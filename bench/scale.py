@@ -9,7 +9,10 @@ ray would stop at the first). Small images (default 256 x 256, 1 spp): what
 grows here is the cost per ray, not the number of rays.
 
 Writes scale.csv (one row per run, median over repeats in the charts) and,
-with matplotlib, the charts cost_per_ray and build_and_memory, and prints
+with matplotlib, the charts cost_per_ray and build_and_memory (one pair per
+instruction set when the CSV holds more than one, as with --isa all:
+cost_per_ray_avx2 and so on, and speedup_by_isa, each copy's time per ray
+over the sse2 copy's), and prints
 the fitted slopes: nanoseconds per ray per doubling of N for the BVH (log N
 growth), the log-log slope of the cost per ray without a structure (1 = linear)
 and of the build time (about 1 for N log N over this range).
@@ -28,7 +31,7 @@ ROOT = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
 from mpl import ensure_matplotlib, legend_outside, method_style, save_figure  # noqa: E402
 import slices  # noqa: E402
-from sweep import ensure_app, parse_raw, cpu_name, build_info, commit  # noqa: E402
+from sweep import ensure_app, parse_raw, cpu_name, build_info, commit, isa_list  # noqa: E402
 
 FIELDS = ["n", "radius", "mode", "builder", "repeat", "width", "height", "spp", "threads", "build_ms", "render_ms",
           "rays", "box_tests", "object_tests", "ns_per_ray", "nodes", "tree_depth", "structure_bytes",
@@ -81,15 +84,71 @@ def fit(xs, ys):
 
 
 def analyse(csv_path, out):
+    every_row = list(csv.DictReader(open(csv_path, newline="")))
+    isas = sorted({r.get("isa", "") for r in every_row}, key=lambda i: ISA_ORDER.get(i, 9))
+    lines = []
+    for isa in isas:
+        rows = [r for r in every_row if r.get("isa", "") == isa]
+        suffix = f"_{isa}" if len(isas) > 1 else ""
+        lines += analyse_isa(rows, out, isa, suffix)
+    if len(isas) > 1:
+        lines += speedup_by_isa(every_row, isas, out)
+    with open(os.path.join(out, "slopes.txt"), "w") as f:
+        f.write("\n".join(lines) + "\n")
+    print(f"scale: wrote charts to {out}")
+
+
+ISA_ORDER = {"sse2": 0, "avx2": 1, "avx512": 2}
+
+
+def med(v, k):
     import statistics
+    return statistics.median(float(r[k]) for r in v)
+
+
+def speedup_by_isa(rows, isas, out):
+    """Each copy's median time per ray over the first copy's (sse2), per
+    structure and N, as a chart and one line per copy and structure."""
     from collections import defaultdict
-    rows = list(csv.DictReader(open(csv_path, newline="")))
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    by = defaultdict(lambda: defaultdict(list))
+    for r in rows:
+        by[(r["mode"], r["builder"], r.get("isa", ""))][int(r["n"])].append(r)
+    base = isas[0]
+    lines = []
+    fig, ax = plt.subplots(figsize=(9, 4.6))
+    for (mode, builder, isa), by_n in sorted(by.items()):
+        if isa == base or (mode, builder, base) not in by:
+            continue
+        ref = by[(mode, builder, base)]
+        ns = sorted(n for n in by_n if n in ref)
+        if not ns:
+            continue
+        ratio = [med(ref[n], "ns_per_ray") / med(by_n[n], "ns_per_ray") for n in ns]
+        lab = (mode if builder == "-" else f"{mode}, {builder}") + f": {isa}"
+        ax.plot(ns, ratio, label=lab, **method_style(mode, builder))
+        lines.append(f"{isa} over {base}, {mode}/{builder}: time per ray {min(ratio):.2f} to {max(ratio):.2f} "
+                     f"times faster (N = {ns[0]} to {ns[-1]})")
+    cpus = sorted({r.get("cpu", "") for r in rows} - {""})
+    ax.set_xscale("log")
+    ax.axhline(1.0, color="k", lw=0.8)
+    ax.set(xlabel="random spheres N (log)", ylabel=f"time per ray of {base} / of the copy",
+           title=f"Speed-up of each instruction set's copy over {base}\n{', '.join(cpus)}")
+    ax.grid(alpha=0.3, which="both")
+    legend_outside(ax)
+    save_figure(fig, out, "speedup_by_isa")
+    for l in lines:
+        print("scale: " + l)
+    return lines
+
+
+def analyse_isa(rows, out, isa, suffix):
+    from collections import defaultdict
     series = defaultdict(lambda: defaultdict(list))
     for r in rows:
         series[(r["mode"], r["builder"])][int(r["n"])].append(r)
-
-    def med(v, k):
-        return statistics.median(float(r[k]) for r in v)
 
     lines = []
     for (mode, builder), by_n in sorted(series.items()):
@@ -101,27 +160,26 @@ def analyse(csv_path, out):
         if mode == "none":
             s, _ = fit([math.log(n) for n in ns], [math.log(c) for c in cost])
             st, _ = fit([math.log(n) for n in ns], [math.log(t) for t in tests])
-            lines.append(f"{mode}: cost per ray grows as N^{s:.2f} (tests per ray as N^{st:.2f}); 1.00 is linear")
+            lines.append(f"{isa}{' ' if isa else ''}{mode}: cost per ray grows as N^{s:.2f} (tests per ray as N^{st:.2f}); 1.00 is linear")
         else:
             s, _ = fit([math.log2(n) for n in ns], cost)
             st, _ = fit([math.log2(n) for n in ns], tests)
             sl, _ = fit([math.log(n) for n in ns], [math.log(c) for c in cost])
             b, _ = fit([math.log(n) for n in ns], [math.log(max(1e-6, med(by_n[n], "build_ms"))) for n in ns])
             mem = med(by_n[ns[-1]], "bytes_per_object")
-            lines.append(f"{mode}/{builder}: +{s:.1f} ns and +{st:.2f} tests per ray per doubling of N "
+            lines.append(f"{isa}{' ' if isa else ''}{mode}/{builder}: +{s:.1f} ns and +{st:.2f} tests per ray per doubling of N "
                          f"(log-log slope of the cost {sl:.2f}); build time grows as N^{b:.2f}; "
                          f"{mem:.0f} structure bytes per object at N = {ns[-1]}")
     for l in lines:
         print("scale: " + l)
-    with open(os.path.join(out, "slopes.txt"), "w") as f:
-        f.write("\n".join(lines) + "\n")
 
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     r0 = rows[0]
     cpus = sorted({r.get("cpu", "") for r in rows} - {""})
-    setting = f"{r0['width']} x {r0['height']}, {r0['spp']} spp, {r0['threads']} threads" + (f"; {', '.join(cpus)}" if cpus else "")
+    setting = (f"{r0['width']} x {r0['height']}, {r0['spp']} spp, {r0['threads']} threads" +
+               (f"; {', '.join(cpus)}" if cpus else "") + (f", {isa} copy" if isa else ""))
     fig, axes = plt.subplots(1, 3, figsize=(19, 4.6))
     for (mode, builder), by_n in sorted(series.items()):
         ns = sorted(by_n)
@@ -144,7 +202,7 @@ def analyse(csv_path, out):
     # One legend for the three panels, from the first (which has every method).
     handles, labels = axes[0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="center right", fontsize=8)
-    save_figure(fig, out, "cost_per_ray", rect=(0, 0, 0.91, 1))
+    save_figure(fig, out, "cost_per_ray" + suffix, rect=(0, 0, 0.91, 1))
 
     fig, axes = plt.subplots(1, 2, figsize=(14, 4.6))
     for (mode, builder), by_n in sorted(series.items()):
@@ -169,8 +227,8 @@ def analyse(csv_path, out):
     for ax in axes:
         ax.grid(alpha=0.3, which="both")
     legend_outside(axes[1])
-    save_figure(fig, out, "build_and_memory")
-    print(f"scale: wrote charts to {out}")
+    save_figure(fig, out, "build_and_memory" + suffix)
+    return lines
 
 
 def main():
@@ -185,6 +243,8 @@ def main():
     p.add_argument("--height", type=int, default=256)
     p.add_argument("--spp", type=int, default=1)
     p.add_argument("--threads", type=int, default=0)
+    p.add_argument("--isa", default="", help="instruction-set copies to run, as sse2,avx2 or all (every copy this CPU "
+                   "runs; each is a column value and a chart); default: the app's own choice, the widest")
     p.add_argument("--out", default=os.path.join(HERE, "results", "scale"))
     p.add_argument("--plot-only", action="store_true", help="only redraw the charts from scale.csv")
     slices.add_option(p)
@@ -200,27 +260,31 @@ def main():
     done = set()
     if os.path.exists(csv_path):
         for r in csv.DictReader(open(csv_path, newline="")):
-            done.add((r["n"], r["mode"], r["builder"], r["repeat"]))
+            done.add((r["n"], r["mode"], r["builder"], r["repeat"], r.get("isa", "") if a.isa else ""))
     counts = [int(x) for x in a.counts.split(",")]
     configs = [tuple(c.split("/")) for c in a.configs.split(",")]
-    every = [(rep, n, m, b) for rep in range(1, a.repeats + 1) for n in counts for (m, b) in configs
-             if not (m == "none" and n > a.none_max)]
-    keys = [(str(n), m, b, str(rep)) for (rep, n, m, b) in every]
-    todo = [r for r in slices.take(every, keys, a.slice, csv_path, ("n", "mode", "builder", "repeat"))
-            if (str(r[1]), r[2], r[3], str(r[0])) not in done]
+    isas = isa_list(app, a.isa)
+    every = [(rep, n, m, b, isa) for rep in range(1, a.repeats + 1) for n in counts for (m, b) in configs
+             for isa in isas if not (m == "none" and n > a.none_max)]
+    keys = [(str(n), m, b, str(rep)) + ((isa,) if a.isa else ()) for (rep, n, m, b, isa) in every]
+    fields = ("n", "mode", "builder", "repeat") + (("isa",) if a.isa else ())
+    todo = [r for r in slices.take(every, keys, a.slice, csv_path, fields)
+            if (str(r[1]), r[2], r[3], str(r[0]), r[4]) not in done]
     new = not os.path.exists(csv_path) or os.path.getsize(csv_path) == 0
     start = time.time()
     with open(csv_path, "a", newline="") as f:
         w = csv.DictWriter(f, fieldnames=FIELDS)
         if new:
             w.writeheader()
-        for i, (rep, n, mode, builder) in enumerate(todo):
+        for i, (rep, n, mode, builder, isa) in enumerate(todo):
             scene, radius = scene_file(a.out, n)
             cmd = [app, scene, "--headless", "--stats", "--structure", mode, "--width", str(a.width), "--height",
                    str(a.height), "--spp", str(a.spp), "--threads", str(a.threads), "--output",
                    os.path.join(a.out, "last.png")]
             if mode != "none":
                 cmd += ["--bvh", builder]
+            if isa:
+                cmd += ["--isa", isa]
             out, rss = run(cmd)
             raw = parse_raw(out)
             rays = sum(int(raw.get(k, 0)) for k in ("camera", "shadow", "bounce", "reflection", "refraction"))
@@ -236,7 +300,7 @@ def main():
                         "max_rss_kb": rss, "isa": raw.get("isa", ""), "ftz": raw.get("ftz", ""), **machine})
             f.flush()
             os.fsync(f.fileno())
-            print(f"[{i + 1}/{len(todo)}] N={n} {mode}/{builder} rep {rep}: {float(raw['render_ms']):.0f} ms render, "
+            print(f"[{i + 1}/{len(todo)}] N={n} {mode}/{builder}{' ' + isa if isa else ''} rep {rep}: {float(raw['render_ms']):.0f} ms render, "
                   f"{float(raw['build_ms']):.1f} ms build, {rss / 1024:.0f} MiB peak; "
                   f"{time.time() - start:.0f} s elapsed", flush=True)
     analyse(csv_path, a.out)

@@ -36,14 +36,24 @@ KEY = ("n", "mode", "builder", "leaf", "repeat", "width", "height", "spp", "dept
 
 
 def cpu_name():
+    """The model name with its family and model numbers, as "AMD EPYC (family
+    25, model 1)": these machines share a model name across generations."""
+    info = {}
     try:
         with open("/proc/cpuinfo") as f:
             for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
+                key, _, value = line.partition(":")
+                key = key.strip()
+                if key in ("model name", "cpu family", "model") and key not in info:
+                    info[key] = value.strip()
+                if not line.strip():
+                    break
     except OSError:
         pass
-    return platform.processor() or platform.machine()
+    name = info.get("model name") or platform.processor() or platform.machine()
+    if "cpu family" in info and "model" in info:
+        name += f" (family {info['cpu family']}, model {info['model']})"
+    return name
 
 
 def build_info(build_dir):
@@ -118,6 +128,23 @@ def ensure_app(path):
         print("sweep: building the app (Release) with scripts/setup.sh", flush=True)
         subprocess.run(["bash", os.path.join(ROOT, "scripts", "setup.sh")], check=True)
     return app, os.path.join(ROOT, "build")
+
+
+def isa_list(app, spec):
+    """The copies (app/isa.h) a benchmark runs: spec is "" (the app's own
+    choice, no --isa given), "all" (every copy this CPU runs, asked of the
+    app: it refuses the others) or a comma-separated list, each checked."""
+    if not spec:
+        return [""]
+    names = ["sse2", "avx2", "avx512"] if spec == "all" else [x.strip() for x in spec.split(",") if x.strip()]
+    runs = []
+    for isa in names:
+        p = subprocess.run([app, "--isa", isa, "--version"], capture_output=True, text=True)
+        if p.returncode == 0:
+            runs.append(isa)
+        elif spec != "all":
+            sys.exit(f"--isa {isa}: {p.stderr.strip() or 'refused by ' + app}")
+    return runs
 
 
 def parse_raw(stdout):

@@ -163,6 +163,21 @@ PY
 
 bash "$root/bench/scale.sh" --app "$app" --counts 1000,2000 --repeats 1 --width 16 --height 16 --out "$out/scale"
 [ -s "$out/scale/cost_per_ray.png" ] && grep -q "per doubling of N" "$out/scale/slopes.txt" || { echo "scale sweep incomplete"; exit 1; }
+# --isa all: rows of every copy this CPU runs, each named in the isa column,
+# and with two or more a chart pair per copy and the speed-up chart.
+copies=$(for i in sse2 avx2 avx512; do "$app" --isa "$i" --version > /dev/null 2>&1 && echo "$i"; done | tr '\n' ' ')
+bash "$root/bench/scale.sh" --app "$app" --counts 1000,2000 --configs mix/sah --repeats 1 --width 16 --height 16 --isa all \
+  --out "$out/scale-isa" > /dev/null
+/usr/bin/python3 - "$out/scale-isa" $copies <<'PY' || { echo "scale --isa all: not a row and a chart per copy"; exit 1; }
+import csv, os, sys
+out, copies = sys.argv[1], sys.argv[2:]
+rows = list(csv.DictReader(open(out + "/scale.csv")))
+ok = sorted(r["isa"] for r in rows) == sorted(copies * 2)
+if len(copies) > 1:
+    names = [f"cost_per_ray_{i}.png" for i in copies] + [f"build_and_memory_{i}.png" for i in copies] + ["speedup_by_isa.png"]
+    ok = ok and all(os.path.getsize(os.path.join(out, n)) > 0 for n in names)
+sys.exit(0 if ok else 1)
+PY
 # The renderer's own peak memory, not the Python parent's (which read 48 MiB for every row).
 /usr/bin/python3 - "$out/scale/scale.csv" <<'PY' || { echo "scale memory is not the renderer's"; exit 1; }
 import csv, sys
