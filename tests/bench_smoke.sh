@@ -165,7 +165,8 @@ bash "$root/bench/scale.sh" --app "$app" --counts 1000,2000 --repeats 1 --width 
 [ -s "$out/scale/cost_per_ray.png" ] && grep -q "per doubling of N" "$out/scale/slopes.txt" || { echo "scale sweep incomplete"; exit 1; }
 # --isa all: rows of every copy this CPU runs, each named in the isa column,
 # and with two or more a chart pair per copy and the speed-up chart.
-copies=$(for i in sse2 avx2 avx512; do "$app" --isa "$i" --version > /dev/null 2>&1 && echo "$i"; done | tr '\n' ' ')
+copies=""
+for i in sse2 avx2 avx512; do "$app" --isa "$i" --version > /dev/null 2>&1 && copies="$copies $i"; done
 bash "$root/bench/scale.sh" --app "$app" --counts 1000,2000 --configs mix/sah --repeats 1 --width 16 --height 16 --isa all \
   --out "$out/scale-isa" > /dev/null
 /usr/bin/python3 - "$out/scale-isa" $copies <<'PY' || { echo "scale --isa all: not a row and a chart per copy"; exit 1; }
