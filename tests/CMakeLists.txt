@@ -8,6 +8,7 @@ add_executable(rt_tests
   math/test_simd.cpp
   geometry/test_shapes.cpp
   geometry/test_mesh.cpp
+  geometry/test_triangle.cpp
   bvh/test_bvh.cpp
   sampling/test_sampler.cpp
   scene/test_camera.cpp
@@ -57,6 +58,8 @@ if(RT_ISAS AND NOT MSVC)
   foreach(isa IN LISTS RT_ISAS)
     add_executable(rt_tests_${isa}
       math/test_simd.cpp
+      geometry/test_triangle.cpp
+      geometry/test_mesh.cpp
       bvh/test_bvh.cpp
       scene/test_camera.cpp
       scene/test_aggregate.cpp

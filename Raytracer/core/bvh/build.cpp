@@ -101,6 +101,12 @@ public:
           right_area(nb),
           right_count(nb) {}
 
+    // A leaf's test cost in blocks of config.block primitives (the SAH's unit).
+    double blocks(std::uint32_t n) const {
+        const auto b = std::uint32_t(config.block);
+        return double((n + b - 1) / b);
+    }
+
     // Fills node from task; returns false for a leaf, else left's and
     // right's ranges, depths and bounds (their node numbers are the caller's).
     bool split(const Task& task, BvhNode& node, Task& left, Task& right) {
@@ -193,7 +199,7 @@ public:
                     const std::uint32_t rc = right_count[std::size_t(k) + 1];
                     if (acc_count == 0 || rc == 0) continue;
                     const double cost =
-                        acc.aabb().area_double() * double(acc_count) + right_area[std::size_t(k) + 1] * double(rc);
+                        acc.aabb().area_double() * blocks(acc_count) + right_area[std::size_t(k) + 1] * blocks(rc);
                     if (cost < best_cost) {
                         best_cost = cost;
                         best_axis = axis;
@@ -204,7 +210,7 @@ public:
             const double area = box.area_double();
             const double split_cost = config.traversal_cost + (area > 0.0 ? best_cost / area : INFINITY);
             const bool must_split = count > std::uint32_t(config.max_leaf);
-            if (best_axis >= 0 && (must_split || split_cost < double(count))) {
+            if (best_axis >= 0 && (must_split || split_cost < blocks(count))) {
                 // Partition by the chosen plane; the children's boxes are
                 // their bins', their centroid bounds gathered on the way.
                 const Box4* ab = &bins[std::size_t(best_axis) * nb];
@@ -375,8 +381,8 @@ void append_parts(std::vector<BvhNode>& nodes, const std::vector<Task>& deferred
 Bvh::Bvh(std::span<const Aabb> boxes, const BvhSettings& config, const ProgressFn& progress) {
     const auto n = std::uint32_t(boxes.size());
     if (n == 0) return;
-    RT_CHECK(config.max_leaf >= 1 && config.bins >= 2 && config.median_below >= 1 && config.median_below <= 32 &&
-             config.threads >= 0);
+    RT_CHECK(config.max_leaf >= 1 && config.block >= 1 && config.bins >= 2 && config.median_below >= 1 &&
+             config.median_below <= 32 && config.threads >= 0);
     RT_CHECK(boxes.size() < (std::size_t(1) << 31));
     // One spare entry: the last ref's vector load reads 4 bytes past it.
     std::vector<Ref> refs(std::size_t(n) + 1);

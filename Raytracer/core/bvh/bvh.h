@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdint>
 #include <span>
+#include <type_traits>
 #include <vector>
 
 #include <glm/geometric.hpp>
@@ -46,6 +47,15 @@ public:
 
     bool empty() const { return nodes_.empty(); }
     const std::vector<BvhNode>& nodes() const { return nodes_; }
+    // Gives each leaf a new first entry, f(first, count): the owner then
+    // keeps the leaf's primitives where it says (as Embree's primitive
+    // blocks; TriangleMesh's blocks of 4), and traversal passes that
+    // number to its leaf. prims() keeps the build's order.
+    template <class F>
+    void renumber_leaves(F&& f) {
+        for (BvhNode& n : nodes_)
+            if (n.leaf()) n.index = f(n.index, n.count);
+    }
     // Leaf order: prims()[node.index + i] is the index into the build's boxes.
     const std::vector<std::uint32_t>& prims() const { return prims_; }
 
@@ -85,6 +95,8 @@ public:
     // primitive prims()[i] against (0, tmax), lowers tmax to a closer hit and
     // returns true when it found one. AnyHit stops at the first such leaf;
     // otherwise the search runs on, pruned by tmax. Returns whether any leaf hit.
+    // A leaf that takes (first, count, tmax, stats) instead tests a whole
+    // leaf's entries in one call, and counts its own object tests.
     template <bool AnyHit, int StackSize = max_depth, class Leaf>
     bool traverse(const Ray& ray, float& tmax, Leaf&& leaf, RayStats& stats) const;
 
@@ -191,7 +203,12 @@ bool Bvh::traverse(const Ray& ray, float& tmax, Leaf&& leaf, RayStats& stats) co
     for (;;) {
         const BvhNode& n = nodes_[node];
         if (n.leaf()) {
-            if constexpr (AnyHit) {
+            if constexpr (std::is_invocable_r_v<bool, Leaf&, std::uint32_t, std::uint32_t, float&, RayStats&>) {
+                if (leaf(n.index, n.count, tmax, stats)) {
+                    if constexpr (AnyHit) return true;
+                    found = true;
+                }
+            } else if constexpr (AnyHit) {
                 for (std::uint32_t i = n.index; i < n.index + n.count; ++i) {
                     RT_COUNT(stats, object_tests, 1);  // up to the blocker
                     if (leaf(i, tmax)) return true;

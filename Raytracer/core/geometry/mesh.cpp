@@ -1,6 +1,7 @@
 #include "geometry/mesh.h"
 
 #include <algorithm>
+#include <bit>
 #include <cfloat>
 #include <cmath>
 #include <numbers>
@@ -66,13 +67,32 @@ void TriangleMesh::build(const BvhSettings& config, const ProgressFn& progress) 
             boxes[t] = b.padded();
         }
     });
-    bvh = Bvh(boxes, config, progress);
+    BvhSettings blocked = config;
+    blocked.block = 4;  // the leaves are tested 4 triangles at a time
+    bvh = Bvh(boxes, blocked, progress);
     boxes = {};
-    packed.resize(n);
-    in_parts(n, config.threads, [&](std::size_t begin, std::size_t end) {
-        for (std::size_t i = begin; i < end; ++i) {
-            const std::uint32_t t = bvh.prims()[i];
-            packed[i] = {positions[indices[3 * t]], positions[indices[3 * t + 1]], positions[indices[3 * t + 2]], t};
+    // Each leaf's blocks, in the leaves' order in the node array.
+    struct Leaf {
+        std::uint32_t first, count, block;
+    };
+    std::vector<Leaf> leaves;
+    std::uint32_t block_count = 0;
+    bvh.renumber_leaves([&](std::uint32_t first, std::uint32_t count) {
+        leaves.push_back({first, count, block_count});
+        block_count += (count + 3) / 4;
+        return (block_count - (count + 3) / 4) * 4;
+    });
+    blocks.assign(block_count, TriangleBlock{});
+    in_parts(leaves.size(), config.threads, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t l = begin; l < end; ++l) {
+            const Leaf& leaf = leaves[l];
+            for (std::uint32_t j = 0; j < leaf.count; ++j) {
+                TriangleBlock& b = blocks[leaf.block + j / 4];
+                const std::uint32_t t = bvh.prims()[leaf.first + j], lane = j % 4;
+                for (int v = 0; v < 3; ++v)
+                    for (int a = 0; a < 3; ++a) b.p[v][a][lane] = positions[indices[3 * t + std::size_t(v)]][a];
+                b.index[lane] = t;
+            }
         }
     });
     built_ = true;
@@ -87,7 +107,7 @@ Aabb TriangleMesh::bounds() const {
 
 std::size_t TriangleMesh::memory_bytes() const {
     return positions.capacity() * sizeof(glm::vec3) + normals.capacity() * sizeof(glm::vec3) +
-           indices.capacity() * sizeof(std::uint32_t) + packed.capacity() * sizeof(Packed) + bvh.memory_bytes();
+           indices.capacity() * sizeof(std::uint32_t) + blocks.capacity() * sizeof(TriangleBlock) + bvh.memory_bytes();
 }
 
 glm::dmat3 Placement::linear() const {
@@ -140,22 +160,47 @@ bool MeshInstance::intersect(const Ray& ray, Hit& hit) const {
     RayStats ignored;
     float best = hit.t, bu = 0.0f, bv = 0.0f;
     std::uint32_t prim = UINT32_MAX;
-    m.bvh.closest(
-        local, hit.t,
-        [&](std::uint32_t i, float) {
-            const TriangleMesh::Packed& p = m.packed[i];
-            float t, u, v;
-            // Strictly closer than the caller's bound; among this mesh's hits, ties by triangle number.
-            if (intersect_triangle(tr, p.p0, p.p1, p.p2, prim == UINT32_MAX ? best : tie_bound(best), t, u, v) &&
-                (t < best || p.index < prim)) {
-                best = t;
-                bu = u;
-                bv = v;
-                prim = p.index;
+    // Strictly closer than the caller's bound; among this mesh's hits, ties
+    // by triangle number. A block's lanes in order, each with the bound the
+    // triangle-at-a-time loop would give it: the block's answer where that is
+    // the bound it was tested with, intersect_triangle where not (a hit
+    // earlier in the leaf lowered it, or the lane was slow). A miss at a
+    // bound is a miss at any lower one.
+    auto leaf = [&](std::uint32_t first, std::uint32_t count, float& tmax, RayStats&) {
+        const float before = best;
+        const TriangleMesh::TriangleBlock* b = &m.blocks[first / 4];
+        for (std::uint32_t done = 0; done < count; done += 4, ++b) {
+            const unsigned valid = count - done >= 4 ? 0xFu : (1u << (count - done)) - 1u;
+            const float tested = prim == UINT32_MAX ? best : tie_bound(best);
+            TriangleLanes<4> lanes;
+            intersect_triangles<4>(tr, b->p, tested, lanes);
+            for (unsigned v = valid; v; v &= v - 1) {
+                const int k = std::countr_zero(v);
+                const float bound = prim == UINT32_MAX ? best : tie_bound(best);
+                const bool slow = (lanes.slow >> k) & 1u, hit_k = (lanes.hit >> k) & 1u;
+                float t, u, w;
+                bool ok;
+                if (bound == tested && !slow) {
+                    ok = hit_k;
+                    t = lanes.t[k], u = lanes.u[k], w = lanes.v[k];
+                } else if (bound <= tested && !slow && !hit_k) {
+                    ok = false;
+                } else {
+                    ok = intersect_triangle(tr, b->vertex(0, k), b->vertex(1, k), b->vertex(2, k), bound, t, u, w);
+                }
+                if (ok && (t < best || b->index[k] < prim)) {
+                    best = t;
+                    bu = u;
+                    bv = w;
+                    prim = b->index[k];
+                }
             }
-            return best;
-        },
-        ignored);
+        }
+        tmax = best;
+        return best < before;
+    };
+    float tmax = hit.t;
+    m.bvh.traverse<false>(local, tmax, leaf, ignored);
     if (prim == UINT32_MAX) return false;
     hit.t = best;
     hit.prim = prim;
@@ -169,14 +214,24 @@ bool MeshInstance::occluded(const Ray& ray, float tmax) const {
     const TriangleRay tr(local);
     const TriangleMesh& m = *mesh_;
     RayStats ignored;
-    return m.bvh.any(
-        local, tmax,
-        [&](std::uint32_t i) {
-            const TriangleMesh::Packed& p = m.packed[i];
-            float t, u, v;
-            return intersect_triangle(tr, p.p0, p.p1, p.p2, tmax, t, u, v);
-        },
-        ignored);
+    auto leaf = [&](std::uint32_t first, std::uint32_t count, float&, RayStats&) {
+        const TriangleMesh::TriangleBlock* b = &m.blocks[first / 4];
+        for (std::uint32_t done = 0; done < count; done += 4, ++b) {
+            const unsigned valid = count - done >= 4 ? 0xFu : (1u << (count - done)) - 1u;
+            TriangleLanes<4> lanes;
+            intersect_triangles<4>(tr, b->p, tmax, lanes);
+            if (lanes.hit & valid) return true;
+            for (unsigned v = lanes.slow & valid; v; v &= v - 1) {
+                const int k = std::countr_zero(v);
+                float t, u, w;
+                if (intersect_triangle(tr, b->vertex(0, k), b->vertex(1, k), b->vertex(2, k), tmax, t, u, w))
+                    return true;
+            }
+        }
+        return false;
+    };
+    float bound = tmax;
+    return m.bvh.traverse<true>(local, bound, leaf, ignored);
 }
 
 SurfacePoint MeshInstance::surface(const Ray& ray, const Hit& hit) const {

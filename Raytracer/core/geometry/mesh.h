@@ -37,12 +37,16 @@ struct TriangleMesh {
     Aabb bounds() const;               // object space, of the positions used by triangles
     std::size_t memory_bytes() const;  // positions, normals, indices, the packed triangles and the BVH
 
-    // The triangles in the BVH's leaf order, as the hot loop reads them.
-    struct Packed {
-        glm::vec3 p0, p1, p2;
-        std::uint32_t index;  // triangle number in indices
+    // The triangles as the hot loop reads them: each leaf of the BVH in
+    // blocks of 4, side by side (intersect_triangles<4>, triangle.h), its
+    // first block at the leaf's entry / 4 (Bvh::renumber_leaves). A leaf of
+    // 1 to 3 triangles pads its block; padding lanes are never read.
+    struct TriangleBlock {
+        float p[3][3][4];        // vertex, axis, lane
+        std::uint32_t index[4];  // triangle number in indices
+        glm::vec3 vertex(int v, int lane) const { return {p[v][0][lane], p[v][1][lane], p[v][2][lane]}; }
     };
-    std::vector<Packed> packed;
+    std::vector<TriangleBlock> blocks;
     Bvh bvh;
 
 private:

@@ -21,6 +21,7 @@
 
 #include "base/platform.h"
 #include "math/ray.h"
+#include "math/simd.h"
 
 // The float test is inlined into the mesh's traversal loop; its double
 // retest, rare, stays out of line so it does not bloat that loop.
@@ -151,6 +152,66 @@ RT_ALWAYS_INLINE bool intersect_triangle(const TriangleRay& r, const glm::vec3& 
     u = e1 * inv;
     v = e2 * inv;
     return true;
+}
+
+// W triangles side by side, one ray: intersect_triangle's float test, lane by
+// lane in the same operations and order (the build contracts nothing:
+// -ffp-contract=off), so a lane it decides gets the same answer bit for bit
+// (Embree's Triangle4/8 leaves; tested in TriangleLanes.*). The lanes it
+// cannot decide are those intersect_triangle sends to double (an edge
+// function of zero, a sign within its rounding, t within its own error of
+// 0): they come back as slow, and the caller runs intersect_triangle on each.
+// p: vertex, axis, lane (mesh.h's TriangleBlock).
+template <int W>
+struct TriangleLanes {
+    unsigned hit = 0, slow = 0;          // lanes hit in (0, tmax); lanes left to intersect_triangle
+    alignas(32) float t[W], u[W], v[W];  // of the hit lanes, as intersect_triangle's
+};
+
+template <int W>
+RT_ALWAYS_INLINE void intersect_triangles(const TriangleRay& r, const float (&p)[3][3][W], float tmax,
+                                          TriangleLanes<W>& out) {
+    using F = Float<W>;
+    using M = Mask<W>;
+    const F zero(0.0f), sx(r.sx), sy(r.sy), sz(r.sz), bound(tmax);
+    const F ox(r.origin[r.kx]), oy(r.origin[r.ky]), oz(r.origin[r.kz]);
+    auto at = [&](int vertex, int axis) { return F::load(p[vertex][axis]); };
+    auto max3 = [](F a, F b, F c) { return max(max(a, b), c); };  // max_of's order
+    const F a_z = at(0, r.kz) - oz, b_z = at(1, r.kz) - oz, c_z = at(2, r.kz) - oz;
+    const F ax = (at(0, r.kx) - ox) - sx * a_z, ay = (at(0, r.ky) - oy) - sy * a_z;
+    const F bx = (at(1, r.kx) - ox) - sx * b_z, by = (at(1, r.ky) - oy) - sy * b_z;
+    const F cx = (at(2, r.kx) - ox) - sx * c_z, cy = (at(2, r.ky) - oy) - sy * c_z;
+    const F e0 = cx * by - cy * bx, e1 = ax * cy - ay * cx, e2 = bx * ay - by * ax;
+    auto is_zero = [&](F e) { return (e <= zero) & (e >= zero); };
+    M slow = is_zero(e0) | is_zero(e1) | is_zero(e2);
+    const F max_zu = max3(abs(a_z), abs(b_z), abs(c_z));
+    const F max_x = max3(abs(ax), abs(bx), abs(cx)), max_y = max3(abs(ay), abs(by), abs(cy));
+    const F dx = F(float_gamma(5)) * (max_x + max_zu), dy = F(float_gamma(5)) * (max_y + max_zu);
+    const F de = F(2.0f) * (F(float_gamma(2)) * max_x * max_y + dy * max_x + dx * max_y);
+    // Mixed signs: a miss when every sign is certain, else slow. (0 - x is
+    // -x up to the sign of a zero, which no comparison below sees.)
+    const M mixed = ((e0 < zero) | (e1 < zero) | (e2 < zero)) & ((e0 > zero) | (e1 > zero) | (e2 > zero));
+    slow = slow | (mixed & ~(max3(zero - abs(e0), zero - abs(e1), zero - abs(e2)) < zero - de));
+    const F det = e0 + e1 + e2;
+    M live = ~slow & ~mixed & ((det < zero) | (det > zero));  // det != 0, not NaN
+    const F az = sz * a_z, bz = sz * b_z, cz = sz * c_z;
+    const F scaled = e0 * az + e1 * bz + e2 * cz;
+    const F reach = bound * det;
+    const M negative = det < zero;
+    live = live &
+           ~((negative & ((scaled >= zero) | (scaled < reach))) | (~negative & ((scaled <= zero) | (scaled > reach))));
+    const F inv = F(1.0f) / det;
+    const F tt = scaled * inv;
+    const F max_z = max3(abs(az), abs(bz), abs(cz)), max_e = max3(abs(e0), abs(e1), abs(e2));
+    const F dz = F(float_gamma(3)) * max_z;
+    const F dt = F(3.0f) * (F(float_gamma(3)) * max_e * max_z + de * max_z + dz * max_e) * abs(inv);
+    live = live & (tt < bound);
+    const M trusted = tt > dt;
+    out.hit = (live & trusted).bits();
+    out.slow = (slow | (live & ~trusted)).bits();
+    tt.store(out.t);
+    (e1 * inv).store(out.u);
+    (e2 * inv).store(out.v);
 }
 
 }  // namespace rt

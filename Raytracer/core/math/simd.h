@@ -116,6 +116,10 @@ inline Float<N> max(const Float<N>& a, const Float<N>& b) {
     return Float<N>::from([&](int k) { return a.v[k] > b.v[k] ? a.v[k] : b.v[k]; });
 }
 template <int N>
+inline Float<N> abs(const Float<N>& a) {  // std::fabs per lane: the sign bit cleared
+    return Float<N>::from([&](int k) { return std::fabs(a.v[k]); });
+}
+template <int N>
 inline Float<N> select(const Mask<N>& m, const Float<N>& a, const Float<N>& b) {  // lane k: m ? a : b
     return Float<N>::from([&](int k) { return (m.m >> k) & 1u ? a.v[k] : b.v[k]; });
 }
@@ -174,6 +178,7 @@ inline Mask<1> operator>=(Float<1> a, Float<1> b) { return a.v >= b.v; }
 inline Float<1> sqrt(Float<1> a) { return std::sqrt(a.v); }
 inline Float<1> min(Float<1> a, Float<1> b) { return a.v < b.v ? a.v : b.v; }
 inline Float<1> max(Float<1> a, Float<1> b) { return a.v > b.v ? a.v : b.v; }
+inline Float<1> abs(Float<1> a) { return std::fabs(a.v); }
 inline Float<1> select(Mask<1> m, Float<1> a, Float<1> b) { return m.m ? a : b; }
 inline Mask<1> operator&(Mask<1> a, Mask<1> b) { return a.m && b.m; }
 inline Mask<1> operator|(Mask<1> a, Mask<1> b) { return a.m || b.m; }
@@ -227,6 +232,7 @@ inline Mask<4> operator>=(Float<4> a, Float<4> b) { return _mm_cmpge_ps(a.v, b.v
 inline Float<4> sqrt(Float<4> a) { return _mm_sqrt_ps(a.v); }
 inline Float<4> min(Float<4> a, Float<4> b) { return _mm_min_ps(a.v, b.v); }
 inline Float<4> max(Float<4> a, Float<4> b) { return _mm_max_ps(a.v, b.v); }
+inline Float<4> abs(Float<4> a) { return _mm_andnot_ps(_mm_set1_ps(-0.0f), a.v); }
 inline Float<4> select(Mask<4> m, Float<4> a, Float<4> b) {
     return _mm_or_ps(_mm_and_ps(m.m, a.v), _mm_andnot_ps(m.m, b.v));
 }
@@ -280,6 +286,7 @@ inline Mask<8> operator>=(Float<8> a, Float<8> b) { return _mm256_cmp_ps(a.v, b.
 inline Float<8> sqrt(Float<8> a) { return _mm256_sqrt_ps(a.v); }
 inline Float<8> min(Float<8> a, Float<8> b) { return _mm256_min_ps(a.v, b.v); }
 inline Float<8> max(Float<8> a, Float<8> b) { return _mm256_max_ps(a.v, b.v); }
+inline Float<8> abs(Float<8> a) { return _mm256_andnot_ps(_mm256_set1_ps(-0.0f), a.v); }
 inline Float<8> select(Mask<8> m, Float<8> a, Float<8> b) { return _mm256_blendv_ps(b.v, a.v, m.m); }
 inline Mask<8> operator&(Mask<8> a, Mask<8> b) { return _mm256_and_ps(a.m, b.m); }
 inline Mask<8> operator|(Mask<8> a, Mask<8> b) { return _mm256_or_ps(a.m, b.m); }
