@@ -104,7 +104,8 @@ public:
     // A leaf's test cost in blocks of config.block primitives (the SAH's unit).
     double blocks(std::uint32_t n) const {
         const auto b = std::uint32_t(config.block);
-        return double((n + b - 1) / b);
+        const std::uint32_t whole = (n + b - 1) / b;  // rounded up: a block is tested whole
+        return double(whole);
     }
 
     // Fills node from task; returns false for a leaf, else left's and
