@@ -44,7 +44,7 @@ python3 "$root/bench/plot.py" "$out/sweep/sweep.csv"
 mkdir "$out/again" && python3 "$root/bench/plot.py" "$out/sweep/sweep.csv" "$out/again" > /dev/null
 for f in "$out"/again/*; do cmp -s "$f" "$out/sweep/$(basename "$f")" || { echo "chart $(basename "$f") differs when redrawn"; exit 1; }; done
 # Every script answers --help (exit 0) and refuses an unknown option.
-for s in bench/plot.py bench/sweep.py bench/scale.py bench/interrupt.py bench/lights.py bench/accuracy.py bench/accuracy_plot.py bench/merge.py bench/stability.py bench/meshes_plot.py bench/integrators.py bench/integrators_plot.py bench/clamp.py; do
+for s in bench/plot.py bench/sweep.py bench/scale.py bench/interrupt.py bench/lights.py bench/accuracy.py bench/accuracy_plot.py bench/merge.py bench/stability.py bench/meshes_plot.py bench/integrators.py bench/integrators_plot.py bench/clamp.py bench/mitsuba_depth.py; do
   python3 "$root/$s" --help > /dev/null || { echo "$s --help failed"; exit 1; }
   ! python3 "$root/$s" --no-such-option > /dev/null 2>&1 || { echo "$s took an unknown option"; exit 1; }
 done

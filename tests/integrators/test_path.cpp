@@ -257,6 +257,72 @@ material = "grey"
     }
 }
 
+// The bounce bound cuts scattering, not what the last vertex sees. With
+// max_bounces 0 (no bounce after the first hit), under a sky of 1: a convex
+// diffuse sphere of albedo 0.8 reads 0.8 (its final ray always escapes) and
+// a mirror of tint 0.8 reads 0.8 (it sees the sky); a mirror facing a
+// two-sided rectangle light of radiance 2 reads 1.6 where its ray comes
+// straight back. So Mitsuba 3 renders them at max_depth 2. Before, the last
+// vertex took light samples only, and all three read 0.
+TEST(Path, TheBounceBoundKeepsWhatTheLastVertexSees) {
+    const std::string head = R"(
+[render]
+width = 9
+height = 9
+spp = 16
+max_bounces = 0
+integrator = "path"
+[camera]
+position = [0, 0, -5]
+look_at = [0, 0, 0]
+fov = 30
+[materials]
+grey = { type = "diffuse", albedo = [0.8, 0.8, 0.8] }
+mirror = { type = "reflective", tint = [0.8, 0.8, 0.8] }
+)";
+    struct Case {
+        const char* what;
+        std::string scene;
+        float expect;
+        bool centre_only;  // the pixel whose ray meets the sphere head-on
+    };
+    const Case cases[] = {
+        {"a diffuse sphere under the sky", head + "[[sphere]]\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"grey\"\n",
+         0.8f, false},
+        {"a mirror under the sky", head + "[[sphere]]\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"mirror\"\n", 0.8f,
+         false},
+        {"a mirror facing a light",
+         head + "[[sphere]]\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"mirror\"\n[[light]]\ntype = \"rect\"\n"
+                "corner = [-20, -20, -10]\nedge1 = [40, 0, 0]\nedge2 = [0, 40, 0]\nradiance = 2\ntwo_sided = true\n",
+         0.8f * 2.0f, true},
+    };
+    for (const Case& c : cases) {
+        std::string text = c.scene;
+        if (!c.centre_only) text.insert(text.find("[camera]"), "background = [1, 1, 1]\n");
+        test::Loaded s = test::scene_from(text);
+        const RenderSettings rs = s.render;
+        const Camera cam(s.camera, rs.width, rs.height);
+        const PathTracer path(s, rs);
+        RayStats st;
+        int checked = 0;
+        for (int y = 0; y < rs.height; ++y)
+            for (int x = 0; x < rs.width; ++x) {
+                if (c.centre_only && (x != rs.width / 2 || y != rs.height / 2)) continue;
+                const PixelRays pixel(rs, x, y);
+                for (int k = 0; k < rs.spp; ++k) {
+                    PathKey key;
+                    const Ray r = pixel.ray(cam, k, &key);
+                    Hit h;
+                    if (!s.intersect(r, h, st)) continue;
+                    const glm::vec3 v = path.trace(r, key, st);
+                    EXPECT_EQ(v, glm::vec3(c.expect)) << c.what << ": pixel " << x << " " << y << " sample " << k;
+                    ++checked;
+                }
+            }
+        EXPECT_GT(checked, c.centre_only ? rs.spp - 1 : 200) << c.what;
+    }
+}
+
 namespace {
 
 // Per pixel, the path tracer's and Whitted's means over spp samples each,

@@ -91,6 +91,12 @@ glm::vec3 PathTracer::trace(const Ray& camera_ray, PathKey key, RayStats& stats,
         radiance += clamp > 0.0f && bounce >= 1 && most > clamp ? c * (clamp / most) : c;
     };
     int passes = 0;  // surfaces that were no interface, over the whole path
+    // The ray from the vertex at the bounce bound: it scatters no more, but
+    // what it sees without scattering again (the background, an emitter
+    // after a mirror or glass) still counts, so a path's longest form has
+    // max_bounces + 2 segments, as Mitsuba 3's max_depth = max_bounces + 2
+    // and pbrt-v4's maxdepth = max_bounces + 1 count it (docs/rendering.md).
+    bool final_ray = false;
     Vertex v;
     const SurfacePoint& sp = v.sp;
     for (;;) {
@@ -102,23 +108,28 @@ glm::vec3 PathTracer::trace(const Ray& camera_ray, PathKey key, RayStats& stats,
         if (v.kind == Vertex::Kind::Lost) break;
         if (v.kind == Vertex::Kind::Emitter) {  // emits from its front (both sides when two-sided); reflects nothing
             const AreaLight& l = scene.area_lights[v.light];
-            if (sp.front || l.two_sided)
-                add(beta * l.radiance * (delta ? 1.0f : bounce_weight(v.light, from, from_pdf, sp.p, sp.n, sampling)));
+            // From the last diffuse vertex the light samples took full
+            // weight, so its bounce ray takes what they left: all of it
+            // when they sample no area light (BounceOnly), else nothing.
+            const float w = delta       ? 1.0f
+                            : final_ray ? (sampling == PathSampling::BounceOnly ? 1.0f : 0.0f)
+                                        : bounce_weight(v.light, from, from_pdf, sp.p, sp.n, sampling);
+            if ((sp.front || l.two_sided) && w > 0.0f) add(beta * l.radiance * w);
+            break;
+        }
+        if (final_ray) {
+            if (debug) debug->cut += beta;
             break;
         }
         const Material& m = scene.materials[sp.material];
         const Crossing* crossing = &v.crossing;                                   // read for glass only
-        const bool last = bounce >= params.max_bounces;                           // no bounce ray follows this vertex
+        const bool last = bounce >= params.max_bounces;                           // its ray is the final one
         const glm::vec2 choice = vertex_sample(one, 0, key, dim_choice, bounce);  // glass's choice, roulette
         // Light samples at a diffuse vertex: at the last vertex in full (no
         // bounce ray to share with).
         if (m.kind == MaterialKind::Diffuse && !lights.empty()) {
             // sum / n: irradiance; the surface's radiance m.color / pi of it.
             add(beta * m.color * light_samples(sp, media, key, bounce, last, sampling, stats) / (pi * float(n)));
-        }
-        if (last) {
-            if (debug) debug->cut += beta;
-            break;
         }
         if (m.kind == MaterialKind::Diffuse) {
             const glm::vec3 wi = cosine_direction(sp.ns, vertex_sample(one, 0, key, dim_bounce, bounce));
@@ -162,6 +173,7 @@ glm::vec3 PathTracer::trace(const Ray& camera_ray, PathKey key, RayStats& stats,
                 beta /= q;
             }
         }
+        final_ray = last;
         ++bounce;
     }
     return radiance;

@@ -12,7 +12,8 @@ namespace rt {
 struct PathDebug {
     using Sampling = PathSampling;  // integrators/path.h
     Sampling sampling = Sampling::Mis;
-    glm::vec3 cut{0.0f};  // out, added to: the throughput of paths stopped by max_bounces
+    glm::vec3 cut{
+        0.0f};  // out, added to: the throughput of paths stopped by max_bounces (their final ray hit a surface)
 };
 
 // PathTracer::trace, counting strategies as debug says.

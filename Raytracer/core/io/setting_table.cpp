@@ -22,7 +22,9 @@ const IntegerSetting integers[] = {
     {"spp", "--spp", 1, 65536, "samples per pixel (placed by --sampler; with --noise the most a pixel takes)",
      RT_INT(spp)},
     {"max_depth", "--depth", 0, 64, "whitted: maximum mirror and glass depth", RT_INT(max_depth)},
-    {"max_bounces", "--max-bounces", 0, 1024, "path: most bounces after the camera ray (default 64)",
+    {"max_bounces", "--max-bounces", 0, 1024,
+     "path: most bounces after the camera ray (default 64); the last one's ray still sees the sky, and lights after a "
+     "mirror or glass (Mitsuba 3's max_depth = this + 2)",
      RT_INT(max_bounces)},
     {"roulette_from", nullptr, 0, 1024, "path: Russian roulette from this bounce on", RT_INT(roulette_from)},
     {"seed", "--seed", 0, std::numeric_limits<std::int64_t>::max(),
