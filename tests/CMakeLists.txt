@@ -54,8 +54,26 @@ endif()
 # layer, the golden bits in-process. Skipped (exit 77) on a CPU without the
 # copy's instructions; one ctest entry each, since listing the tests would
 # run the copy's static constructors.
+# A copy's tests are built only where this machine's CPU can run them (read
+# from /proc/cpuinfo at configure time; built everywhere else): on a CPU
+# without AVX-512 the avx512 binary would only ever be skipped, and it is
+# 80 CPU-seconds of CI's build.
+set(rt_cpu_flags "")
+if(EXISTS /proc/cpuinfo)
+  file(STRINGS /proc/cpuinfo rt_cpu_flags REGEX "^flags" LIMIT_COUNT 1)
+endif()
+set(rt_cpu_avx512 TRUE)
+foreach(f avx512f avx512vl avx512bw avx512dq avx512cd)  # the copy's flags (Raytracer/CMakeLists.txt)
+  if(rt_cpu_flags AND NOT rt_cpu_flags MATCHES " ${f}( |$)")
+    set(rt_cpu_avx512 FALSE)
+  endif()
+endforeach()
 if(RT_ISAS AND NOT MSVC)
   foreach(isa IN LISTS RT_ISAS)
+    if(isa STREQUAL "avx512" AND NOT rt_cpu_avx512)
+      message(STATUS "raytracer: this CPU has no AVX-512: rt_tests_avx512 (the avx512 copy's kernel tests) is not built")
+      continue()
+    endif()
     add_executable(rt_tests_${isa}
       math/test_simd.cpp
       geometry/test_triangle.cpp
