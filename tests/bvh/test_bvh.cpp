@@ -321,18 +321,22 @@ TEST(Bvh, SmallStackFilledExactly) {
             if (intersect_sphere(s.c, s.r, r, best, t)) best = t;
         }
         RayStats st;
-        const float got = bvh.closest<k>(
-            r, INFINITY,
-            [&](std::uint32_t i, float tmax) {
+        float got = INFINITY;
+        bvh.traverse<false, k>(
+            r, got,
+            [&](std::uint32_t i, float& tmax) {
                 float t;
                 const Sph& s = spheres[bvh.prims()[i]];
-                return intersect_sphere(s.c, s.r, r, tmax, t) ? t : tmax;
+                if (!intersect_sphere(s.c, s.r, r, tmax, t)) return false;
+                tmax = t;
+                return true;
             },
             st);
         ASSERT_EQ(got, best);
-        const bool blocked = bvh.any<k>(
-            r, INFINITY,
-            [&](std::uint32_t i) {
+        float bound = INFINITY;
+        const bool blocked = bvh.traverse<true, k>(
+            r, bound,
+            [&](std::uint32_t i, float&) {
                 float t;
                 const Sph& s = spheres[bvh.prims()[i]];
                 return intersect_sphere(s.c, s.r, r, INFINITY, t);
@@ -365,10 +369,12 @@ TEST(Bvh, TraversalTakesNoDenormalOperand) {
         _mm_setcsr(_mm_getcsr() & ~0x3Fu);  // clear the sticky exception flags
         float sum = 0.0f;
         for (const Ray& r : rays) {
-            sum += bvh.closest(
-                r, INFINITY, [](std::uint32_t, float t) { return t; }, st);
-            sum += float(bvh.any(
-                r, 30.0f, [](std::uint32_t i) { return i % 7 == 0; }, st));
+            float tmax = INFINITY, bound = 30.0f;
+            bvh.traverse<false>(
+                r, tmax, [](std::uint32_t, float&) { return false; }, st);
+            sum += tmax;
+            sum += float(bvh.traverse<true>(
+                r, bound, [](std::uint32_t i, float&) { return i % 7 == 0; }, st));
         }
         const unsigned flags = _mm_getcsr() & 0x3Fu;
         EXPECT_EQ(flags & 0x2u, 0u) << "a denormal operand (MXCSR DE) during traversal, builder " << int(b) << ", sum "

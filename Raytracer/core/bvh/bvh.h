@@ -65,36 +65,13 @@ public:
     double sah_cost(float traversal_cost = 1.0f) const;
     std::size_t memory_bytes() const { return nodes_.size() * sizeof(BvhNode) + prims_.size() * sizeof(std::uint32_t); }
 
-    // Closest hit. leaf(i, tmax) tests primitive prims()[i]; it returns the
-    // new closest distance (or tmax when nothing closer). tmax is the search
-    // bound and shrinks as hits are found. StackSize entries suffice for a
-    // tree of depth StackSize + 1 (one deferred sibling per level); the
-    // builder's trees fit the default. (Tests pass small sizes.)
-    template <int StackSize = max_depth, class Leaf>
-    float closest(const Ray& ray, float tmax, Leaf&& leaf, RayStats& stats) const {
-        traverse<false, StackSize>(
-            ray, tmax,
-            [&](std::uint32_t i, float& t) {
-                const float before = t;
-                t = leaf(i, t);
-                return t < before;
-            },
-            stats);
-        return tmax;
-    }
-
-    // Any hit: leaf(i) returns true when primitive prims()[i] blocks the ray
-    // before tmax; traversal stops there.
-    template <int StackSize = max_depth, class Leaf>
-    bool any(const Ray& ray, float tmax, Leaf&& leaf, RayStats& stats) const {
-        return traverse<true, StackSize>(
-            ray, tmax, [&](std::uint32_t i, float&) { return leaf(i); }, stats);
-    }
-
-    // The one traversal both use (madmann91/bvh's form): leaf(i, tmax) tests
-    // primitive prims()[i] against (0, tmax), lowers tmax to a closer hit and
-    // returns true when it found one. AnyHit stops at the first such leaf;
-    // otherwise the search runs on, pruned by tmax. Returns whether any leaf hit.
+    // The traversal of closest and any hits (madmann91/bvh's form): leaf(i,
+    // tmax) tests primitive prims()[i] against (0, tmax), lowers tmax to a
+    // closer hit and returns true when it found one. AnyHit stops at the
+    // first such leaf; otherwise the search runs on, pruned by tmax. Returns
+    // whether any leaf hit. StackSize entries suffice for a tree of depth
+    // StackSize + 1 (one deferred sibling per level); the builder's trees
+    // fit the default. (Tests pass small sizes.)
     // A leaf that takes (first, count, tmax, stats) instead tests a whole
     // leaf's entries in one call, and counts its own object tests.
     template <bool AnyHit, int StackSize = max_depth, class Leaf>

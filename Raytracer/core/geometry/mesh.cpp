@@ -19,6 +19,12 @@ namespace {
 
 glm::dvec3 dvec(const glm::vec3& v) { return glm::dvec3(v); }
 
+// The lanes of a leaf's block that hold its triangles: count of them from
+// the leaf's start, this block starting at done.
+unsigned block_lanes(std::uint32_t count, std::uint32_t done) {
+    return count - done >= 4 ? 0xFu : (1u << (count - done)) - 1u;
+}
+
 // f(begin, end) over [0, n) in contiguous parts, one per worker of the
 // threads setting (base/parallel.h); small n on this thread alone.
 template <class F>
@@ -79,8 +85,9 @@ void TriangleMesh::build(const BvhSettings& config, const ProgressFn& progress) 
     std::uint32_t block_count = 0;
     bvh.renumber_leaves([&](std::uint32_t first, std::uint32_t count) {
         leaves.push_back({first, count, block_count});
+        const std::uint32_t at = block_count * 4;
         block_count += (count + 3) / 4;
-        return (block_count - (count + 3) / 4) * 4;
+        return at;
     });
     blocks.assign(block_count, TriangleBlock{});
     in_parts(leaves.size(), config.threads, [&](std::size_t begin, std::size_t end) {
@@ -170,7 +177,7 @@ bool MeshInstance::intersect(const Ray& ray, Hit& hit) const {
         const float before = best;
         const TriangleMesh::TriangleBlock* b = &m.blocks[first / 4];
         for (std::uint32_t done = 0; done < count; done += 4, ++b) {
-            const unsigned valid = count - done >= 4 ? 0xFu : (1u << (count - done)) - 1u;
+            const unsigned valid = block_lanes(count, done);
             const float tested = prim == UINT32_MAX ? best : tie_bound(best);
             TriangleLanes<4> lanes;
             intersect_triangles<4>(tr, b->p, tested, lanes);
@@ -217,7 +224,7 @@ bool MeshInstance::occluded(const Ray& ray, float tmax) const {
     auto leaf = [&](std::uint32_t first, std::uint32_t count, float&, RayStats&) {
         const TriangleMesh::TriangleBlock* b = &m.blocks[first / 4];
         for (std::uint32_t done = 0; done < count; done += 4, ++b) {
-            const unsigned valid = count - done >= 4 ? 0xFu : (1u << (count - done)) - 1u;
+            const unsigned valid = block_lanes(count, done);
             TriangleLanes<4> lanes;
             intersect_triangles<4>(tr, b->p, tmax, lanes);
             if (lanes.hit & valid) return true;

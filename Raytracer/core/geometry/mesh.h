@@ -35,7 +35,7 @@ struct TriangleMesh {
     // an equal config before (instances share one build).
     void build(const BvhSettings& config, const ProgressFn& progress = {});
     Aabb bounds() const;               // object space, of the positions used by triangles
-    std::size_t memory_bytes() const;  // positions, normals, indices, the packed triangles and the BVH
+    std::size_t memory_bytes() const;  // positions, normals, indices, the triangle blocks and the BVH
 
     // The triangles as the hot loop reads them: each leaf of the BVH in
     // blocks of 4, side by side (intersect_triangles<4>, triangle.h), its
