@@ -2,6 +2,7 @@
 // nothing else, and the aggregate learns what it packs through Object.
 #include <cstring>
 #include <memory>
+#include <random>
 
 #include <gtest/gtest.h>
 
@@ -71,4 +72,39 @@ TEST(Scene, TheAggregatePacksWhatObjectsSayTheyAre) {
     EXPECT_EQ(hit.object, 1u);
     EXPECT_EQ(hit.prim, 1u);  // the set's second sphere
     EXPECT_FLOAT_EQ(hit.t, 4.5f);
+}
+
+// A generated centre takes three draws of std::mt19937, z, then y, then x,
+// each (rng() >> 8) 2^-24, so every compiler makes the same spheres. They
+// were drawn as the arguments of one constructor, whose order C++ leaves
+// unspecified: GCC drew them right to left, Clang left to right, and a Clang
+// build placed default.toml's 36 spheres elsewhere (found beside Mitsuba 3,
+// whose translation, bench/mitsuba_compare.py, draws them in this order).
+TEST(Scene, RandomSpheresDrawZThenYThenXOnEveryCompiler) {
+    Scene s;
+    s.materials.push_back(Material{});
+    RandomSpheres g;
+    g.count = 2;
+    g.seed = 2024;
+    g.lo = glm::vec3(-4.0f, 0.0f, 10.0f);
+    g.hi = glm::vec3(4.0f, 2.0f, 14.0f);
+    s.random_spheres.push_back(g);
+    s.expand_generators();
+    std::mt19937 rng(2024);
+    auto unit = [&rng] { return float(rng() >> 8) * 0x1p-24f; };
+    const auto* set = dynamic_cast<const SphereSet*>(s.objects().back().get());
+    ASSERT_NE(set, nullptr);
+    ASSERT_EQ(set->centers.size(), 2u);
+    for (const glm::vec3& c : set->centers) {
+        const float uz = unit();
+        const float uy = unit();
+        const float ux = unit();
+        EXPECT_EQ(c.x, g.lo.x + ux * (g.hi.x - g.lo.x));
+        EXPECT_EQ(c.y, g.lo.y + uy * (g.hi.y - g.lo.y));
+        EXPECT_EQ(c.z, g.lo.z + uz * (g.hi.z - g.lo.z));
+    }
+    // The first centre's draws, from the standard's sequence (the generator
+    // itself is fixed by the standard): written out, so a change of order
+    // fails here even where the loop above would follow it.
+    EXPECT_EQ(set->centers[0], glm::vec3(-4.0f + 0.69910872f * 8.0f, 0.757153332f * 2.0f, 10.0f + 0.588014483f * 4.0f));
 }

@@ -80,7 +80,15 @@ void Scene::expand_generators(const ProgressFn& progress) {
         std::mt19937 rng(g.seed);
         auto unit = [&rng] { return float(rng() >> 8) * 0x1p-24f; };  // [0, 1), same on every platform
         for (int i = 0; i < g.count; ++i) {
-            const glm::vec3 u(unit(), unit(), unit());
+            // Three draws per centre, z first, then y, then x: one statement
+            // each, as the order of a constructor's arguments is unspecified
+            // (GCC evaluated them right to left, Clang left to right, so the
+            // two made other spheres; this is GCC's order, which the shipped
+            // images were made with).
+            const float uz = unit();
+            const float uy = unit();
+            const float ux = unit();
+            const glm::vec3 u(ux, uy, uz);
             // In double only where hi - lo overflows a float (regions spanning
             // more than 3.4e38): the float formula fixes every shipped scene's spheres.
             const glm::vec3 span = g.hi - g.lo;

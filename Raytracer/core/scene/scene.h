@@ -25,8 +25,9 @@
 namespace rt {
 
 // Generator of N spheres with centres uniform in [lo, hi) from std::mt19937
-// (its sequence is fixed by the C++ standard; the float conversion is ours, so
-// every platform gets the same spheres).
+// (its sequence is fixed by the C++ standard; the float conversion and the
+// order of the draws, z, y, x per centre, are ours, so every platform and
+// compiler gets the same spheres).
 // The most random spheres a scene may generate, over all its generators.
 inline constexpr int max_random_spheres = 100'000'000;
 
