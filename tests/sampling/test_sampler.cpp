@@ -6,6 +6,8 @@
 #include <cmath>
 #include <set>
 
+#include <random>
+
 #include <gtest/gtest.h>
 
 #include "io/names.h"
@@ -209,6 +211,24 @@ TEST(Sampler, SobolPrefixesAreElementaryNets) {
     for (std::uint32_t s = 0; s < 256; ++s)
         for (std::uint32_t j = 0; j < 4; ++j) pts.push_back(light_sample(g, j, s, 0xfeedfacecafebeefull));
     EXPECT_TRUE(prefixes_are_nets(pts));
+}
+
+// sobol_sample skips the bit reversals that cancel and reads Sobol's second
+// dimension from byte tables: the same bits as the composition it replaces,
+// owen_scramble(reverse_bits(index)) and owen_scramble(sobol_y(index)) with
+// sobol_y's loop over the bits of the index, for indices of every length.
+TEST(Sampler, SobolEqualsTheTextbookComposition) {
+    std::mt19937 rng(11);
+    for (int k = 0; k < 200000; ++k) {
+        const std::uint32_t i = k < 70000 ? std::uint32_t(k) : std::uint32_t(rng()) >> (rng() % 32);
+        const std::uint32_t seed = std::uint32_t(rng());
+        const std::uint32_t index = detail::owen_scramble(i, seed * 0x9e3779b9u + 0x7f4a7c15u);
+        const std::uint32_t x = detail::owen_scramble(detail::reverse_bits(index), seed * 0x2c1b3c6du + 0x297a2d39u);
+        const std::uint32_t y = detail::owen_scramble(detail::sobol_y(index), seed * 0x85ebca6bu + 0xc2b2ae35u);
+        ASSERT_EQ(detail::sobol_y_reversed(i), detail::reverse_bits(detail::sobol_y(i))) << i;
+        ASSERT_EQ(sobol_sample(i, seed), glm::vec2(float(x >> 8) * 0x1p-24f, float(y >> 8) * 0x1p-24f))
+            << "index " << i << ", seed " << seed;
+    }
 }
 
 // Jittered stratification: for n = m k, one sample in each cell of the

@@ -72,7 +72,7 @@ inline std::uint32_t walk(std::uint32_t i, std::uint32_t l, std::uint32_t w, std
 inline std::uint32_t permute(std::uint32_t i, std::uint32_t l, std::uint32_t p) {
     return (walk(i, l, permute_mask(l), p) + p) % l;
 }
-inline std::uint32_t reverse_bits(std::uint32_t x) {
+constexpr std::uint32_t reverse_bits(std::uint32_t x) {
     x = (x << 16) | (x >> 16);
     x = ((x & 0x00ff00ffu) << 8) | ((x & 0xff00ff00u) >> 8);
     x = ((x & 0x0f0f0f0fu) << 4) | ((x & 0xf0f0f0f0u) >> 4);
@@ -82,22 +82,44 @@ inline std::uint32_t reverse_bits(std::uint32_t x) {
 // Owen scrambling of a 32-bit fraction by a hash (Burley, "Practical
 // Hash-based Owen Scrambling", JCGT 9(4), 2020, after Laine and Karras):
 // each bit flipped by a function of the bits above it, so every dyadic
-// interval maps onto one of its own size.
-inline std::uint32_t owen_scramble(std::uint32_t x, std::uint32_t seed) {
-    x = reverse_bits(x);
+// interval maps onto one of its own size. owen_core works on the reversed
+// bits (the highest bit of the fraction is bit 0), so a caller holding them
+// reversed skips the two reversals.
+constexpr std::uint32_t owen_core(std::uint32_t x, std::uint32_t seed) {
     x += seed;
     x ^= x * 0x6c50b47cu;
     x ^= x * 0xb82f1e52u;
     x ^= x * 0xc7afe638u;
     x ^= x * 0x8d22f6e6u;
-    return reverse_bits(x);
+    return x;
 }
-// Sobol's second dimension as a 32-bit fraction (the first is the bit reversal of i).
-inline std::uint32_t sobol_y(std::uint32_t i) {
+constexpr std::uint32_t owen_scramble(std::uint32_t x, std::uint32_t seed) {
+    return reverse_bits(owen_core(reverse_bits(x), seed));
+}
+// Sobol's second dimension as a 32-bit fraction (the first is the bit
+// reversal of i): bit k of i adds column v_k, v_0 = 2^31, v_{k+1} = v_k ^ (v_k >> 1).
+constexpr std::uint32_t sobol_y(std::uint32_t i) {
     std::uint32_t r = 0;
     for (std::uint32_t v = 1u << 31; i; i >>= 1, v ^= v >> 1)
         if (i & 1u) r ^= v;
     return r;
+}
+// reverse_bits(sobol_y(i)) a byte of i at a time: table b holds the XOR of
+// the reversed columns of byte b's set bits (4 KiB, made at compile time).
+// The same bits as the loop, without its branch per bit of i.
+struct SobolYTables {
+    std::uint32_t t[4][256];
+};
+constexpr SobolYTables make_sobol_y_tables() {
+    SobolYTables m{};
+    for (std::uint32_t b = 0; b < 4; ++b)
+        for (std::uint32_t byte = 0; byte < 256; ++byte) m.t[b][byte] = reverse_bits(sobol_y(byte << (8 * b)));
+    return m;
+}
+inline constexpr SobolYTables sobol_y_tables = make_sobol_y_tables();
+inline std::uint32_t sobol_y_reversed(std::uint32_t i) {
+    const auto& t = sobol_y_tables.t;
+    return t[0][i & 255u] ^ t[1][(i >> 8) & 255u] ^ t[2][(i >> 16) & 255u] ^ t[3][i >> 24];
 }
 inline float randfloat(std::uint32_t i, std::uint32_t p) {
     i ^= p;
@@ -228,8 +250,11 @@ inline glm::vec2 cmj_sample(std::uint32_t s, std::uint32_t n, std::uint32_t patt
 // of the 2^j cells of any dyadic grid of that size (1 x 2^j, ..., 2^j x 1).
 inline glm::vec2 sobol_sample(std::uint32_t i, std::uint32_t seed) {
     const std::uint32_t index = detail::owen_scramble(i, seed * 0x9e3779b9u + 0x7f4a7c15u);
-    const std::uint32_t x = detail::owen_scramble(detail::reverse_bits(index), seed * 0x2c1b3c6du + 0x297a2d39u);
-    const std::uint32_t y = detail::owen_scramble(detail::sobol_y(index), seed * 0x85ebca6bu + 0xc2b2ae35u);
+    // x = owen_scramble(reverse_bits(index)), y = owen_scramble(sobol_y(index)),
+    // each without the reversals that cancel.
+    const std::uint32_t x = detail::reverse_bits(detail::owen_core(index, seed * 0x2c1b3c6du + 0x297a2d39u));
+    const std::uint32_t y =
+        detail::reverse_bits(detail::owen_core(detail::sobol_y_reversed(index), seed * 0x85ebca6bu + 0xc2b2ae35u));
     return {float(x >> 8) * 0x1p-24f, float(y >> 8) * 0x1p-24f};
 }
 
