@@ -122,9 +122,15 @@ glm::vec3 PathTracer::trace(const Ray& camera_ray, PathKey key, RayStats& stats,
             break;
         }
         const Material& m = scene.materials[sp.material];
-        const Crossing* crossing = &v.crossing;                                   // read for glass only
-        const bool last = bounce >= params.max_bounces;                           // its ray is the final one
-        const glm::vec2 choice = vertex_sample(one, 0, key, dim_choice, bounce);  // glass's choice, roulette
+        const Crossing* crossing = &v.crossing;          // read for glass only
+        const bool last = bounce >= params.max_bounces;  // its ray is the final one
+        // Glass's choice (x) and roulette's (y), drawn where the first of them
+        // is needed: a diffuse vertex before roulette_from needs neither.
+        std::optional<glm::vec2> drawn;
+        const auto choice = [&]() -> glm::vec2 {
+            if (!drawn) drawn = vertex_sample(one, 0, key, dim_choice, bounce);
+            return *drawn;
+        };
         // Light samples at a diffuse vertex: at the last vertex in full (no
         // bounce ray to share with).
         if (m.kind == MaterialKind::Diffuse && !lights.empty()) {
@@ -154,7 +160,7 @@ glm::vec3 PathTracer::trace(const Ray& camera_ray, PathKey key, RayStats& stats,
                 // throughput is unchanged either way (R / R, (1 - R) / (1 - R)).
                 const float R = fresnel_dielectric(-glm::dot(ray.dir, sp.ns), crossing->n1 / crossing->n2);
                 glm::vec3 dir;
-                if (choice.x >= R && refract(ray.dir, sp.ns, crossing->n1 / crossing->n2, dir)) {
+                if (choice().x >= R && refract(ray.dir, sp.ns, crossing->n1 / crossing->n2, dir)) {
                     RT_COUNT(stats, refraction, 1);
                     ray = {offset_origin(sp.p, -sp.n, sp.err), dir};
                     media = crossing->after;
@@ -169,7 +175,7 @@ glm::vec3 PathTracer::trace(const Ray& camera_ray, PathKey key, RayStats& stats,
             const float most = std::max(beta.x, std::max(beta.y, beta.z));
             if (most < 1.0f) {
                 const float q = std::min(0.95f, most);
-                if (!(choice.y < q)) break;
+                if (!(choice().y < q)) break;
                 beta /= q;
             }
         }
