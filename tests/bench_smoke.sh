@@ -15,8 +15,9 @@ trap 'rm -rf "$out"' EXIT
 # (outside results/quick, which git ignores) must come out as it went in.
 tree="$out/tree"
 mkdir -p "$tree"
-tar -C "$root" --exclude='.venv-flip*' --exclude=__pycache__ --exclude=bench/results/quick -cf - .gitignore bench scenes | tar -C "$tree" -xf -
+tar -C "$root" --exclude='.venv-flip*' --exclude='.venv-mitsuba*' --exclude=__pycache__ --exclude=bench/results/quick -cf - .gitignore bench scenes | tar -C "$tree" -xf -
 [ -d "$root/bench/.venv-flip" ] && ln -s "$root/bench/.venv-flip" "$tree/bench/.venv-flip"
+[ -d "$root/bench/.venv-mitsuba" ] && ln -s "$root/bench/.venv-mitsuba" "$tree/bench/.venv-mitsuba"
 results() { (cd "$tree" && find bench/results -path bench/results/quick -prune -o -type f -print | LC_ALL=C sort | xargs sha256sum); }
 results > "$out/results.before"
 q="$tree/bench/results/quick"
@@ -44,14 +45,14 @@ python3 "$root/bench/plot.py" "$out/sweep/sweep.csv"
 mkdir "$out/again" && python3 "$root/bench/plot.py" "$out/sweep/sweep.csv" "$out/again" > /dev/null
 for f in "$out"/again/*; do cmp -s "$f" "$out/sweep/$(basename "$f")" || { echo "chart $(basename "$f") differs when redrawn"; exit 1; }; done
 # Every script answers --help (exit 0) and refuses an unknown option.
-for s in bench/plot.py bench/sweep.py bench/scale.py bench/interrupt.py bench/lights.py bench/accuracy.py bench/accuracy_plot.py bench/merge.py bench/stability.py bench/meshes_plot.py bench/integrators.py bench/integrators_plot.py bench/clamp.py bench/mitsuba_depth.py; do
+for s in bench/plot.py bench/sweep.py bench/scale.py bench/interrupt.py bench/lights.py bench/accuracy.py bench/accuracy_plot.py bench/merge.py bench/stability.py bench/meshes_plot.py bench/integrators.py bench/integrators_plot.py bench/clamp.py bench/mitsuba_depth.py bench/mitsuba_compare.py; do
   python3 "$root/$s" --help > /dev/null || { echo "$s --help failed"; exit 1; }
   ! python3 "$root/$s" --no-such-option > /dev/null 2>&1 || { echo "$s took an unknown option"; exit 1; }
 done
-for s in scripts/setup.sh scripts/test.sh scripts/tsan.sh scripts/fuzz.sh scripts/render.sh bench/sweep.sh bench/scale.sh bench/accuracy.sh bench/stability.sh bench/meshes.sh bench/integrators.sh; do
+for s in scripts/setup.sh scripts/test.sh scripts/tsan.sh scripts/fuzz.sh scripts/render.sh bench/sweep.sh bench/scale.sh bench/accuracy.sh bench/stability.sh bench/meshes.sh bench/integrators.sh bench/mitsuba.sh; do
   bash "$root/$s" --help > /dev/null || { echo "$s --help failed"; exit 1; }
 done
-for s in scripts/setup.sh scripts/test.sh scripts/tsan.sh scripts/fuzz.sh bench/sweep.sh bench/scale.sh bench/accuracy.sh bench/stability.sh bench/meshes.sh bench/integrators.sh; do
+for s in scripts/setup.sh scripts/test.sh scripts/tsan.sh scripts/fuzz.sh bench/sweep.sh bench/scale.sh bench/accuracy.sh bench/stability.sh bench/meshes.sh bench/integrators.sh bench/mitsuba.sh; do
   ! bash "$root/$s" --no-such-option > /dev/null 2>&1 || { echo "$s took an unknown option"; exit 1; }
 done
 # bench/README.md shows every script as a command: each one is executable.
@@ -223,6 +224,21 @@ ok = all(int(r["disagree"]) <= int(r["width"]) * int(r["height"]) * int(r["spp"]
 ok = ok and inst["instanced"]["meshes"] == "1" and int(inst["copies"]["meshes"]) == 20
 sys.exit(0 if ok else 1)
 PY
+fi
+
+# Beside Mitsuba 3 (optional: the first run installs it from PyPI; where it
+# cannot, mitsuba.sh says so and exits 0): the translation test, a diffuse
+# floor under a rectangular light, direct light only, must agree within noise.
+bash "$tree/bench/mitsuba.sh" --quick --app "$app" > "$out/mitsuba.log" 2>&1 || { cat "$out/mitsuba.log"; echo "ours and Mitsuba 3 differ on direct-rect"; exit 1; }
+if grep -q "^mitsuba: skipped" "$out/mitsuba.log"; then
+  cat "$out/mitsuba.log"
+else
+  grep -q "^direct-rect: .*: agrees$" "$out/mitsuba.log" || { cat "$out/mitsuba.log"; echo "no agreement line for direct-rect"; exit 1; }
+  [ "$(($(wc -l < "$q/mitsuba/agreement.csv") - 1))" -eq 1 ] && [ -s "$q/mitsuba/agreement.md" ] || { echo "mitsuba: no CSV or table"; exit 1; }
+  # What has no counterpart is said, not compared: a glass plane (a half-space of glass).
+  printf '[materials]\nglass = { type = "dielectric", ior = 1.5 }\n[[plane]]\npoint = [0, 0, 0]\nnormal = [0, 1, 0]\nmaterial = "glass"\n' > "$out/glass-plane.toml"
+  bash "$tree/bench/mitsuba.sh" --scenes "$out/glass-plane.toml" --size 8 --spp 1 --app "$app" --out "$out/mitsuba-none" > "$out/mitsuba-none.log" 2>&1 || { cat "$out/mitsuba-none.log"; exit 1; }
+  grep -q "^glass-plane: not compared: no counterpart for a dielectric plane" "$out/mitsuba-none.log" || { cat "$out/mitsuba-none.log"; echo "mitsuba: a glass plane was not refused"; exit 1; }
 fi
 
 # The quick runs left the committed results as they were.
