@@ -26,7 +26,11 @@ ci=0
 [ "${1:-}" = "--ci" ] && ci=1
 extra=()
 [ "$ci" = 1 ] && extra=(clang libclang-rt-dev libembree-dev clang-format clang-tidy)  # Embree stays optional; CI builds and smoke-tests bench/rtpeer with it
-"$root/scripts/setup.sh" xvfb xauth xdotool python3 python3-matplotlib desktop-file-utils xdg-utils shared-mime-info "${extra[@]}"
+# libfile-mimeinfo-perl: xdg-mime's lookup in the shared MIME database
+# outside a desktop session (its mimetype command; without it xdg-mime asks
+# file(1), which knows no scene type), for the install test.
+"$root/scripts/setup.sh" xvfb xauth xdotool python3 python3-matplotlib desktop-file-utils xdg-utils shared-mime-info \
+  libfile-mimeinfo-perl "${extra[@]}"
 ctest --test-dir "$root/build" --output-on-failure --parallel 2
 [ "$ci" = 1 ] || exit 0
 

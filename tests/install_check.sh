@@ -21,7 +21,11 @@ grep -q '^Exec=raytracer %f$' "$prefix/share/applications/raytracer.desktop"
 # application/toml, not opened by it.
 [ -f "$prefix/share/mime/packages/raytracer-scene.xml" ] || { echo "not installed: share/mime/packages/raytracer-scene.xml"; exit 1; }
 ! grep -q 'application/toml' "$prefix/share/applications/raytracer.desktop" || { echo "the desktop entry claims application/toml"; exit 1; }
-if command -v xdg-mime > /dev/null && command -v update-mime-database > /dev/null && command -v update-desktop-database > /dev/null; then
+# Outside a desktop session xdg-mime reads the MIME database through
+# mimetype (libfile-mimeinfo-perl, which scripts/test.sh installs); without
+# it, it asks file(1), which knows only its own types.
+if command -v xdg-mime > /dev/null && command -v update-mime-database > /dev/null && command -v update-desktop-database > /dev/null \
+   && { [ -n "${XDG_CURRENT_DESKTOP:-}" ] || command -v mimetype > /dev/null; }; then
   home=$(mktemp -d)
   files=$(mktemp -d)
   trap 'rm -rf "$prefix" "$home" "$files"' EXIT
@@ -38,7 +42,7 @@ if command -v xdg-mime > /dev/null && command -v update-mime-database > /dev/nul
   [ "$(xdg-mime query default application/x-raytracer-scene)" = raytracer.desktop ] || { echo "scenes do not open with raytracer.desktop"; exit 1; }
   [ "$(xdg-mime query default application/toml)" != raytracer.desktop ] || { echo "every TOML file opens with raytracer.desktop"; exit 1; }
 else
-  echo "install check: xdg-mime, update-mime-database or update-desktop-database missing: MIME type not checked"
+  echo "install check: xdg-mime, update-mime-database, update-desktop-database or (outside a desktop) mimetype missing: MIME type not checked"
 fi
 cd "$(mktemp -d)"
 "$prefix/bin/raytracer" default --headless --width 32 --height 18 --spp 1 -o x.png > /dev/null
