@@ -48,6 +48,7 @@ import tomllib
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
+import pfm  # noqa: E402
 import sweep  # noqa: E402  (cpu_name, commit, parse_raw)
 
 SHIPPED = ["first", "default", "cornell", "glass", "original", "original-next", "bunny", "herd"]
@@ -289,14 +290,16 @@ def fov_from_focal_distance(f, height):
     return math.degrees(2.0 * math.atan(height / 2.0 / f))
 
 
-def load(path, spheres=None):
+def load(path):
     with open(path, "rb") as f:
         return tomllib.load(f), os.path.dirname(os.path.abspath(path))
 
 
-def translate(doc, folder, mi, width, height, spp, seed, spheres=None, camera_type=None):
+def translate(doc, folder, mi, width, height, spp, seed):
     """Mitsuba 3's scene dictionary for our scene document doc (tomllib's),
-    at width x height, spp, seed. Raises NoCounterpart for what has none.
+    at width x height, spp and the sampler's seed (which mi.render's seed=
+    does not replace: both pick the samples). Raises NoCounterpart for what
+    has none.
 
     What maps to what:
     - the camera: perspective with fov_axis "y" (ours is vertical), or
@@ -330,9 +333,8 @@ def translate(doc, folder, mi, width, height, spp, seed, spheres=None, camera_ty
     r = doc.get("render", {})
     cam = doc.get("camera", {})
     mats = doc.get("materials", {})
-    for key in ("clamp",):
-        if float(r.get(key, 0)) != 0:
-            raise NoCounterpart(f"[render] {key}: a biased path tracer; rendered with it 0 here")
+    if float(r.get("clamp", 0)) != 0:
+        raise NoCounterpart("[render] clamp: a biased path tracer")
     scene = {"type": "scene"}
 
     def rgb(v):
@@ -348,7 +350,7 @@ def translate(doc, folder, mi, width, height, spp, seed, spheres=None, camera_ty
     extent = max(1.0, max(math.dist(a, b) for a in pts for b in pts))
 
     # Camera.
-    kind = camera_type or cam.get("type", "perspective")
+    kind = cam.get("type", "perspective")
     eye, target, up = cam.get("position", [0, 0, -5]), cam.get("look_at", [0, 0, 0]), cam.get("up", [0, 1, 0])
     to_world = T().look_at(origin=eye, target=target, up=up)
     film = {"type": "hdrfilm", "width": width, "height": height, "rfilter": {"type": "box"}, "pixel_format": "rgb"}
@@ -404,9 +406,6 @@ def translate(doc, folder, mi, width, height, spp, seed, spheres=None, camera_ty
     # Spheres, with nested dielectrics resolved by containment.
     spheres_in = [dict(s) for s in doc.get("sphere", [])]
     for g in doc.get("random_spheres", []):
-        g = dict(g)
-        if spheres is not None:
-            g["count"] = spheres
         for c in random_spheres(g):
             spheres_in.append({"center": c, "radius": f32(g["radius"]), "material": g["material"]})
     glass = [s for s in spheres_in if mats.get(s["material"], {}).get("type") == "dielectric"]
@@ -538,22 +537,17 @@ def translate(doc, folder, mi, width, height, spp, seed, spheres=None, camera_ty
 # --- rendering --------------------------------------------------------------------------------------------------------
 
 def read_pfm(np, path):
-    with open(path, "rb") as f:
-        assert f.readline().strip() == b"PF", path
-        w, h = map(int, f.readline().split())
-        scale = float(f.readline())
-        data = np.frombuffer(f.read(w * h * 12), dtype="<f4" if scale < 0 else ">f4")
-    return data.reshape(h, w, 3)[::-1].astype(np.float64)  # rows bottom to top in the file
+    """bench/pfm.py's image as an h x w x 3 array, rows top to bottom."""
+    w, h, values = pfm.read(path)
+    return np.array(values, dtype=np.float64).reshape(h, w, 3)[::-1]
 
 
 def write_pfm(np, path, img):
     h, w, _ = img.shape
-    with open(path, "wb") as f:
-        f.write(f"PF\n{w} {h}\n-1.0\n".encode())
-        f.write(np.ascontiguousarray(img[::-1], dtype="<f4").tobytes())
+    pfm.write(path, w, h, img[::-1].astype(np.float32).ravel().tolist())
 
 
-def ours(app, scene_file, out, w, h, spp, seed, sampler="random", light_samples=None, threads=0, clamp_zero=True):
+def ours(app, scene_file, out, w, h, spp, seed, sampler="random", light_samples=None, threads=0):
     cmd = [app, scene_file, "--headless", "--stats", "--integrator", "path", "--sampler", sampler, "--width", str(w),
            "--height", str(h), "--spp", str(spp), "--seed", str(seed), "--output", out]
     if light_samples:
@@ -563,10 +557,10 @@ def ours(app, scene_file, out, w, h, spp, seed, sampler="random", light_samples=
     return sweep.run_stats(cmd)
 
 
-def theirs(mi, np, scene_dict, spp, seed):
-    """Mitsuba's image (rows top to bottom) and the seconds of its render
-    call, the image read back (which makes the JIT variants finish)."""
-    scene = mi.load_dict(scene_dict)
+def theirs(mi, np, scene, spp, seed):
+    """Mitsuba's image of the loaded scene (rows top to bottom) and the
+    seconds of its render call, the image read back (which makes the JIT
+    variants finish)."""
     t0 = time.perf_counter()
     img = np.array(mi.render(scene, spp=spp, seed=seed), dtype=np.float64)
     return img[:, :, :3], time.perf_counter() - t0
@@ -650,7 +644,7 @@ def compare_scene(a, mi, np, path, name, size, spp, tmp):
     """One row of the table: both renderers, two seeds each, compared."""
     doc, folder = load(path)
     try:
-        dicts = [translate(doc, folder, mi, size, size, spp, seed) for seed in (1, 2)]
+        scenes = [mi.load_dict(translate(doc, folder, mi, size, size, spp, seed)) for seed in (1, 2)]
     except NoCounterpart as e:
         return {"verdict": f"not compared: no counterpart for {e}"}
     imgs, t_ours, t_mi = [], 0.0, 0.0
@@ -659,8 +653,8 @@ def compare_scene(a, mi, np, path, name, size, spp, tmp):
         raw = ours(a.app, path, out, size, size, spp, seed)
         t_ours += float(raw["render_ms"]) / 1000
         imgs.append(read_pfm(np, out))
-    for d, seed in zip(dicts, (1, 2)):
-        img, t = theirs(mi, np, d, spp, seed)
+    for scene, seed in zip(scenes, (1, 2)):
+        img, t = theirs(mi, np, scene, spp, seed)
         t_mi += t
         imgs.append(img)
     c = compare(np, *imgs)

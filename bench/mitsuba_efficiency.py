@@ -21,6 +21,7 @@ ours / Mitsuba per scene, threads and spp) to --out.
 import csv
 import math
 import os
+import shutil
 import statistics
 import tempfile
 import time
@@ -87,11 +88,11 @@ def run(a, mi, np):
                 se = float(((img - ref) ** 2).mean()) - noise ** 2
                 return math.sqrt(max(se, 0.0)), math.sqrt(max(se, 0.0)) / scale
 
+            scene_mi = mi.load_dict(mc.translate(doc, folder, mi, size, size, 256, 1))  # spp= set per render
             for n in threads:
                 dr.set_thread_count(n)
                 for spp in spps:
                     out = os.path.join(tmp, f"{scene}.pfm")
-                    scene_mi = mi.load_dict(mc.translate(doc, folder, mi, size, size, min(spp, 256), 1))
                     t_ours, t_mi = [], []
                     for rep in range(a.repeats):  # alternated, the median kept: the machine is shared
                         raw = mc.ours(a.app, path, out, size, size, spp, 1, sampler="sobol", light_samples=1, threads=n)
@@ -124,6 +125,7 @@ def run(a, mi, np):
                     print(f"{scene}, {n} thread{'s' if n > 1 else ''}, {spp} spp: ours {float(o['rel_error']):.4f} in "
                           f"{float(o['seconds']):.3f} s, Mitsuba {variant} {float(m['rel_error']):.4f} in "
                           f"{float(m['seconds']):.3f} s: efficiency ratio {ratio:.2f}", flush=True)
+    shutil.rmtree(tmp, ignore_errors=True)
     write_table(rows, os.path.join(a.out, "efficiency.md"), variant)
     print(f"mitsuba: wrote {csv_path} and efficiency.md")
     return 0
