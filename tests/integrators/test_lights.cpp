@@ -156,6 +156,39 @@ TEST(AreaLights, RectangleFacesTheSideOfItsEdgesCross) {
     EXPECT_FLOAT_EQ(r.area(), 3.0f);
 }
 
+// The solid angle of the spherical rectangle (Rect::spherical) against the
+// closed form sum of +- atan(x y / (h r)) over the corners, in long double,
+// from near to 10^6 sizes away, on and off axis. Ureña et al.'s form, four
+// corner angles by acos summed less 2 pi, left 9e-5 of it at 10^6 (its
+// digits cancel against 2 pi); the two triangles' Van Oosterom-Strackee
+// halves keep them.
+TEST(AreaLights, RectangleSolidAngleKeepsItsDigitsFarAway) {
+    const Rect r({0.0f, 0.0f, 0.0f}, {1.0f, 0.0f, 0.0f}, {0.0f, 1.0f, 0.0f});  // normal +z
+    auto exact = [](long double px, long double py, long double h) {
+        auto f = [&](long double x, long double y) {
+            return std::atan(x * y / (h * std::sqrt(x * x + y * y + h * h)));
+        };
+        const long double x0 = -px, x1 = 1 - px, y0 = -py, y1 = 1 - py;
+        return f(x1, y1) - f(x0, y1) - f(x1, y0) + f(x0, y0);
+    };
+    int cases = 0;
+    for (const float h : {0.01f, 0.5f, 3.0f, 100.0f, 1e4f, 1e6f})
+        for (const glm::vec2 foot : {glm::vec2(0.5f, 0.5f), glm::vec2(0.1f, 0.9f), glm::vec2(7.0f, -3.0f)})
+            for (const float side : {1.0f, -1.0f}) {  // in front and behind: the same solid angle
+                const glm::vec3 p(foot.x, foot.y, side * h);
+                const double want = double(exact(p.x, p.y, std::fabs(p.z)));
+                const double got = r.spherical(p).solid_angle;
+                EXPECT_NEAR(got, want, 1e-12 * want) << "at " << p.x << ", " << p.y << ", " << p.z;
+                EXPECT_EQ(r.behind(p), side < 0.0f);
+                ++cases;
+            }
+    EXPECT_EQ(cases, 36);
+    // In its plane: no solid angle, and not behind (a point there is lit by neither side).
+    EXPECT_EQ(r.spherical({0.5f, 0.5f, 0.0f}).solid_angle, 0.0);
+    EXPECT_FALSE(r.behind({0.5f, 0.5f, 0.0f}));
+    EXPECT_FALSE(r.behind({0.5f, 0.5f, -1e-9f}));  // within rounding of the plane
+}
+
 // On axis, off axis, and partly below the horizon (a tilted receiver):
 // the mean of 32 seeds within 3 standard errors of Lambert's formula, both strategies.
 TEST(AreaLights, RectangleIrradianceMatchesLambertsPolygonFormula) {

@@ -66,6 +66,15 @@ ShapeSample Rect::sample_area(const glm::vec2& u) const {
     return {p, normal, 1.0f / area_, point_err_};
 }
 
+bool Rect::behind(const glm::vec3& p) const {
+    const glm::dvec3 pd(p), c(corner);
+    const double d = glm::dot(pd - c, glm::dvec3(normal));
+    // The sample's and the direction's float rounding: a few ulps of the largest magnitudes.
+    const double margin = 64.0 * FLT_EPSILON *
+                          (max_abs(pd) + max_abs(c) + glm::length(glm::dvec3(edge1)) + glm::length(glm::dvec3(edge2)));
+    return d < -margin;
+}
+
 SphericalRect Rect::spherical(const glm::vec3& ref) const {
     const Rect& r = *this;
     SphericalRect q;
@@ -89,17 +98,39 @@ SphericalRect Rect::spherical(const glm::vec3& ref) const {
         q.solid_angle = 0.0;
         return q;
     }
-    const glm::dvec3 v00(q.x0, q.y0, q.z0), v01(q.x0, q.y1, q.z0), v10(q.x1, q.y0, q.z0), v11(q.x1, q.y1, q.z0);
-    const glm::dvec3 n0 = glm::normalize(glm::cross(v00, v10)), n1 = glm::normalize(glm::cross(v10, v11));
-    const glm::dvec3 n2 = glm::normalize(glm::cross(v11, v01)), n3 = glm::normalize(glm::cross(v01, v00));
-    auto angle = [](const glm::dvec3& a, const glm::dvec3& b) {
-        return std::acos(std::clamp(-glm::dot(a, b), -1.0, 1.0));
-    };
-    const double g0 = angle(n0, n1), g1 = angle(n1, n2), g2 = angle(n2, n3), g3 = angle(n3, n0);
-    q.b0 = n0.z;
-    q.b1 = n2.z;
-    q.k = 2.0 * std::numbers::pi - g2 - g3;
-    q.solid_angle = std::max(0.0, g0 + g1 - q.k);
+    // The solid angle, as two triangles (v00, v10, v11) and (v00, v11, v01),
+    // each by Van Oosterom and Strackee's formula (IEEE Trans. Biomed. Eng.
+    // 30(2), 1983): tan(omega / 2) = |a . (b x c)| / (|a||b||c| + (a . b)|c|
+    // + (a . c)|b| + (b . c)|a|). Both triple products are |z0| l1 l2. The
+    // halves add as the angle of a complex product, in [0, pi): one atan2,
+    // with no cancellation against 2 pi (acos of the four corner angles lost
+    // the digits of a far light's solid angle to it).
+    const double z2 = q.z0 * q.z0, az = -q.z0;
+    const double x0 = q.x0, x1 = q.x1, y0 = q.y0, y1 = q.y1;
+    const double d00 = std::sqrt(x0 * x0 + y0 * y0 + z2), d10 = std::sqrt(x1 * x1 + y0 * y0 + z2);
+    const double d11 = std::sqrt(x1 * x1 + y1 * y1 + z2), d01 = std::sqrt(x0 * x0 + y1 * y1 + z2);
+    const double a00_11 = x0 * x1 + y0 * y1 + z2;
+    const double den1 =
+        d00 * d10 * d11 + (x0 * x1 + y0 * y0 + z2) * d11 + a00_11 * d10 + (x1 * x1 + y0 * y1 + z2) * d00;
+    const double den2 =
+        d00 * d11 * d01 + a00_11 * d01 + (x0 * x0 + y0 * y1 + z2) * d11 + (x0 * x1 + y1 * y1 + z2) * d00;
+    const double num = az * l1 * l2;
+    double half = std::atan2(num * (den1 + den2), den1 * den2 - num * num);
+    if (half < 0.0) half = half < -0.5 * std::numbers::pi ? half + 2.0 * std::numbers::pi : 0.0;  // rounding at 0 or pi
+    q.solid_angle = 2.0 * half;
+    // The sampling's start angle k = 2 pi - g2 - g3 (g2, g3 the interior
+    // angles at (x0, y1) and (x0, y0)), kept as its cosine and sine: the
+    // edges' great circles have normals (0, -z0, y1) / |.|, (z0, 0, -x0) / |.|
+    // and (0, z0, -y0) / |.|, so cos g2 = x0 y1 / (.), sin g2 = |z0| |v01| / (.),
+    // cos g3 = -x0 y0 / (.), sin g3 = |z0| |v00| / (.), over positive factors
+    // that the complex product's modulus divides out.
+    const double c2 = x0 * y1, s2 = az * d01, c3 = -x0 * y0, s3 = az * d00;
+    const double c23 = c2 * c3 - s2 * s3, s23 = s2 * c3 + c2 * s3;
+    const double m23 = std::sqrt(c23 * c23 + s23 * s23);  // no overflow: float coordinates to the 4th power
+    q.cos_k = c23 / m23;                                  // cos(2 pi - g) = cos g, sin(2 pi - g) = -sin g
+    q.sin_k = -s23 / m23;
+    q.b0 = -y0 / std::sqrt(z2 + y0 * y0);  // the z of the unit normals of the edges y = y0 and y = y1
+    q.b1 = y1 / std::sqrt(z2 + y1 * y1);
     // A sample is q.o + x q.x + y q.y + z0 q.z in double: its rounding is a few ulps of those magnitudes.
     q.err = point_err_ + glm::vec3(float(32.0 * DBL_EPSILON * (max_abs(q.o) + glm::length(d) + l1 + l2)));
     return q;
@@ -108,8 +139,10 @@ SphericalRect Rect::spherical(const glm::vec3& ref) const {
 ShapeSample Rect::sample_solid_angle(const SphericalRect& q, const glm::vec2& u) const {
     if (!(q.solid_angle > 0.0)) return {};
     // x from u.x: the area of the sub-rectangle [x0, xu] is u.x of the whole.
-    const double au = double(u.x) * q.solid_angle + q.k;
-    const double fu = (std::cos(au) * q.b0 - q.b1) / std::sin(au);
+    // au = k + u.x solid_angle, by its cosine and sine.
+    const double a = double(u.x) * q.solid_angle, ca = std::cos(a), sa = std::sin(a);
+    const double cos_au = q.cos_k * ca - q.sin_k * sa, sin_au = q.sin_k * ca + q.cos_k * sa;
+    const double fu = (cos_au * q.b0 - q.b1) / sin_au;
     double cu = std::copysign(1.0, fu) / std::sqrt(fu * fu + q.b0 * q.b0);
     cu = std::clamp(cu, -1.0, 1.0);
     double xu = -(cu * q.z0) / std::sqrt(std::max(1e-300, 1.0 - cu * cu));

@@ -16,9 +16,10 @@ namespace rt {
 // z0 < 0): computed once per shading point, then sampled many times.
 struct SphericalRect {
     glm::dvec3 o, x, y, z;
-    double z0 = 0, x0 = 0, y0 = 0, x1 = 0, y1 = 0, b0 = 0, b1 = 0, k = 0;
-    double solid_angle = 0;  // 0 when the point lies in the rectangle's plane
-    glm::vec3 err{0.0f};     // bound on a sample point's error (offset.h): the rectangle's, plus the frame's rounding
+    double z0 = 0, x0 = 0, y0 = 0, x1 = 0, y1 = 0, b0 = 0, b1 = 0;
+    double cos_k = 1, sin_k = 0;  // the start angle of the sampling's x (Urena et al.'s k)
+    double solid_angle = 0;       // 0 when the point lies in the rectangle's plane
+    glm::vec3 err{0.0f};  // bound on a sample point's error (offset.h): the rectangle's, plus the frame's rounding
 };
 
 class Rect final : public Object {
@@ -40,6 +41,10 @@ public:
     // lies in the rectangle's plane.
     // In two steps: the setup once per reference point, then each sample.
     SphericalRect spherical(const glm::vec3& ref) const;
+    // p lies behind the rectangle's plane (against its normal) by more than
+    // float rounding can move a point sampled on it: from p every such point
+    // is seen from its back (one-sided lights give p nothing).
+    bool behind(const glm::vec3& p) const;
     ShapeSample sample_solid_angle(const SphericalRect& q, const glm::vec2& u) const;
 
     glm::vec3 corner, edge1, edge2;

@@ -4,6 +4,7 @@
 #include <bit>
 #include <cfloat>
 #include <cmath>
+#include <new>
 #include <numbers>
 
 #include <glm/geometric.hpp>
@@ -65,11 +66,13 @@ double area_of(const AreaLight& l) {
 
 LightView::LightView(const AreaLight& l, const glm::vec3& p, LightStrategy strategy)
     : light(l), area(strategy == LightStrategy::Area) {
-    if (area) return;
+    // Every sample would be its back (sample_light_view's cos_l < 0): skip the setup.
+    unseen = l.rect() && !l.two_sided && l.rect()->behind(p);
+    if (area || unseen) return;
     if (l.rect())
-        rect = l.rect()->spherical(p);
+        ::new (&rect) SphericalRect(l.rect()->spherical(p));
     else
-        cone = l.sphere()->cone(p);
+        ::new (&cone) SphereCone(l.sphere()->cone(p));
 }
 
 ShapeSample LightView::sample(const glm::vec2& u) const {
@@ -79,7 +82,7 @@ ShapeSample LightView::sample(const glm::vec2& u) const {
 
 float LightView::pdf(const glm::vec3& p, const glm::vec3& q, const glm::vec3& nq) const {
     if (!area) {
-        if (light.rect()) return rect.solid_angle > 0.0 ? float(1.0 / rect.solid_angle) : 0.0f;
+        if (light.rect()) return !unseen && rect.solid_angle > 0.0 ? float(1.0 / rect.solid_angle) : 0.0f;
         return cone.outside ? cone.pdf : 0.0f;
     }
     const glm::vec3 to = q - p;
@@ -104,6 +107,7 @@ glm::vec3 sample_light_view(const Scene& scene, const RenderSettings& params, co
                             const SurfacePoint& sp, const glm::vec3& origin, const glm::vec2& u, const Media& media,
                             RayStats& stats, float* pdf_out, float* cos_out) {
     if (pdf_out) *pdf_out = 0.0f;
+    if (view.unseen) return glm::vec3(0.0f);
     const ShapeSample s = view.sample(u);
     if (!(s.pdf > 0.0f) && !view.area) return glm::vec3(0.0f);
     const glm::vec3 to = s.p - sp.p;

@@ -31,9 +31,16 @@ glm::vec3 shadow_transmittance(const Scene& scene, const RenderSettings& params,
 // (spherical rectangle, cone) done once, then sampled light_samples times.
 struct LightView {
     const AreaLight& light;
-    bool area;           // area strategy (no setup)
-    SphericalRect rect;  // solid angle, Rect
-    SphereCone cone;     // solid angle, Sphere
+    bool area;            // area strategy (no setup)
+    bool unseen = false;  // a one-sided rect seen from behind (Rect::behind): no setup, every sample gives 0
+    // The solid-angle setup, the one the light's shape needs, constructed
+    // only then (not for area sampling or unseen lights): these are about
+    // 360 bytes, and zeroing both for every shading point measured 3 % of
+    // the path tracer's time on scenes/cornell.toml.
+    union {
+        SphericalRect rect;  // solid angle, Rect
+        SphereCone cone;     // solid angle, Sphere
+    };
 
     LightView(const AreaLight& l, const glm::vec3& p, LightStrategy strategy);
     // u in [0, 1)^2 to a point on the light and its density (ShapeSample).
