@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 #include <glm/geometric.hpp>
 
+#include "geometry/plane.h"
 #include "helpers.h"
 #include "sphere_scenes.h"
 
@@ -269,6 +270,58 @@ TEST(Aggregate, FarRaysMatchBruteForce) {
 // (empty, one sphere, equal centroids, huge spheres, a plane), every
 // structure and builder, single rays and packets. The slab test turns NaN
 // into "miss" (math/aabb.h), and the shapes' range tests admit no NaN distance.
+// Planes are tested a block of packet_width at a time, not through
+// Plane::intersect: the hits are the ones testing each plane in turn finds,
+// bit for bit, with blocks partly filled (1 to 19 planes) and rays that start
+// on a plane (where the distance is recomputed in double).
+TEST(Aggregate, PlaneBlocksFindWhatEachPlaneFinds) {
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> u(-1, 1);
+    long checked = 0, near = 0;
+    for (int planes : {1, 3, 8, 9, 19}) {
+        Scene s;
+        s.materials.push_back({});
+        std::vector<Plane> each;
+        for (int i = 0; i < planes; ++i) {
+            const glm::vec3 p(u(rng) * 20, u(rng) * 20, u(rng) * 20), n(u(rng), u(rng), u(rng) + 0.01f);
+            s.add(std::make_unique<Plane>(p, n));
+            each.emplace_back(p, n);
+        }
+        if (planes == 19) s.add(std::make_unique<Plane>(each[4].point, each[4].normal));  // a tie, to the lower index
+        s.prepare(StructureSettings{});
+        const std::size_t count = s.objects().size();
+        for (int i = 0; i < 4000; ++i) {
+            Ray r{{u(rng) * 40, u(rng) * 40, u(rng) * 40}, glm::normalize(glm::vec3(u(rng), u(rng), u(rng) + 0.01f))};
+            if (i % 4 == 0) {  // from a point on one of them, a few ulps off it either way
+                const Plane& p = each[std::size_t(i / 4) % each.size()];
+                const glm::vec3 a = glm::normalize(glm::cross(p.normal, glm::vec3(0.3f, 0.5f, 0.7f)));
+                r.origin = p.point + a * (u(rng) * 30.0f);
+                ++near;
+            }
+            Hit want;
+            for (std::uint32_t k = 0; k < count; ++k) {  // what the aggregate did before the blocks
+                Hit h;
+                h.t = tie_bound(want.t);
+                if (s.objects()[k]->intersect(r, h) && (h.t < want.t || (h.t == want.t && k < want.object)))
+                    want = {h.t, k, h.prim, h.u, h.v};
+            }
+            RayStats st;
+            Hit got;
+            ASSERT_EQ(s.intersect(r, got, st), want.found()) << planes << " planes, ray " << i;
+            ASSERT_EQ(got.object, want.object) << planes << " planes, ray " << i;
+            ASSERT_EQ(std::bit_cast<std::uint32_t>(got.t), std::bit_cast<std::uint32_t>(want.t));
+            for (const float tmax : {1.0f, 10.0f, INFINITY}) {
+                bool any = false;
+                for (std::uint32_t k = 0; k < count; ++k) any = any || s.objects()[k]->occluded(r, tmax);
+                ASSERT_EQ(s.occluded(r, tmax, st), any) << planes << " planes, ray " << i << ", tmax " << tmax;
+            }
+            ++checked;
+        }
+    }
+    EXPECT_EQ(checked, 20000);
+    EXPECT_EQ(near, 5000);
+}
+
 TEST(Aggregate, NaNAndInfiniteRaysMissAndReturn) {
     const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
     const Ray bad[] = {

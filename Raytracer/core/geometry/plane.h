@@ -5,6 +5,7 @@
 #include <glm/geometric.hpp>
 
 #include "geometry/object.h"
+#include "math/simd.h"
 
 namespace rt {
 
@@ -19,14 +20,31 @@ namespace rt {
 // the offset when the plane's point lies far from the hit; within that
 // bound the numerator is recomputed in double, where the differences and
 // products are exact. Rays far from the plane (most) stay in float.
+// The same for N planes at once (lane k: plane k; math/simd.h), lane by
+// lane the bits of the one-plane form, which is this at N = 1.
+template <int N>
+inline Float<N> plane_distance(const Vec3<N>& point, const Vec3<N>& normal, const Ray& ray) {
+    const Vec3<N> q = point - Vec3<N>(ray.origin);
+    const Float<N> num = dot(q, normal);
+    const Float<N> bound = Float<N>(4e-7f) * (abs(q.x * normal.x) + abs(q.y * normal.y) + abs(q.z * normal.z));
+    const Float<N> den = dot(normal, Vec3<N>(ray.dir));
+    Float<N> t = num / den;
+    // Lanes near their plane (or NaN): the numerator in double.
+    if (const unsigned near = (~(abs(num) > bound)).bits() & ((1u << N) - 1u); near != 0) [[unlikely]] {
+        float out[N];
+        t.store(out);
+        for (int k = 0; k < N; ++k)
+            if ((near >> k) & 1u) {
+                const glm::dvec3 p(point.x.lane(k), point.y.lane(k), point.z.lane(k));
+                const glm::dvec3 n(normal.x.lane(k), normal.y.lane(k), normal.z.lane(k));
+                out[k] = float(glm::dot(p - glm::dvec3(ray.origin), n) / double(den.lane(k)));
+            }
+        t = Float<N>::load(out);
+    }
+    return t;
+}
 inline float plane_distance(const glm::vec3& point, const glm::vec3& normal, const Ray& ray) {
-    const glm::vec3 q = point - ray.origin;
-    const float num = glm::dot(q, normal);
-    const float bound = 4e-7f * (std::fabs(q.x * normal.x) + std::fabs(q.y * normal.y) + std::fabs(q.z * normal.z));
-    const float den = glm::dot(normal, ray.dir);
-    if (std::fabs(num) > bound) return num / den;
-    const glm::dvec3 qd = glm::dvec3(point) - glm::dvec3(ray.origin);
-    return float(glm::dot(qd, glm::dvec3(normal)) / double(den));
+    return plane_distance<1>(Vec3<1>(point), Vec3<1>(normal), ray).lane(0);
 }
 
 // The surface point where ray meets that plane: the crossing in double,

@@ -9,6 +9,7 @@
 
 #include "base/check.h"
 #include "base/platform.h"
+#include "geometry/plane.h"
 #include "geometry/sphere.h"
 #include "scene/ray_log.h"
 
@@ -40,6 +41,9 @@ inline bool before(float t, std::uint32_t object, std::uint32_t prim, const Hit&
 }
 inline void consider(Hit& hit, float t, std::uint32_t object, std::uint32_t prim) {
     if (before(t, object, prim, hit)) hit = {t, object, prim, 0.0f, 0.0f};
+}
+inline Vec3<P> load(const float (&v)[3][P]) {
+    return {Float<P>::load(v[0]), Float<P>::load(v[1]), Float<P>::load(v[2])};
 }
 inline void consider(Hit& hit, const Hit& h, std::uint32_t object) {
     if (before(h.t, object, h.prim, hit)) hit = {h.t, object, h.prim, h.u, h.v};
@@ -87,6 +91,17 @@ Aggregate::Aggregate(const std::vector<std::unique_ptr<Object>>& objects, const 
             soa_.z.push_back(center.z);
             soa_.r2.push_back(radius * radius);
             soa_.cc.push_back(glm::dot(center, center) + radius * radius);
+        } else if (const auto* plane = dynamic_cast<const Plane*>(objects[object].get())) {
+            if (plane_count_ % P == 0) planes_.emplace_back();
+            PlaneBlock& b = planes_.back();
+            const int k = b.count = int(plane_count_++ % P) + 1;
+            for (int lane = k - 1; lane < P; ++lane) {  // this lane and the spare ones after it
+                b.object[lane] = object;
+                for (int a = 0; a < 3; ++a) {
+                    b.point[a][lane] = plane->point[a];
+                    b.normal[a][lane] = plane->normal[a];
+                }
+            }
         } else {
             others_.push_back(object);
         }
@@ -158,7 +173,7 @@ bool Aggregate::for_each_candidate(const Ray& ray, const float& bound, F&& f) co
 }
 
 void Aggregate::intersect_direct(const Ray& ray, Hit& hit, RayStats& stats) const {
-    RT_COUNT(stats, object_tests, direct_.size() + others_.size());
+    RT_COUNT(stats, object_tests, direct_.size() + plane_count_ + others_.size());
     for_each_candidate(ray, hit.t, [&](std::size_t i) {
         float t;
         if (intersect_sphere_exact(direct_[i].center, direct_[i].radius, ray, tie_bound(hit.t), t))
@@ -169,6 +184,14 @@ void Aggregate::intersect_direct(const Ray& ray, Hit& hit, RayStats& stats) cons
 }
 
 void Aggregate::intersect_others(const Ray& ray, Hit& hit) const {
+    for (const PlaneBlock& b : planes_) {  // Plane::intersect, a block at a time
+        const Float<P> t = plane_distance<P>(load(b.point), load(b.normal), ray);
+        // Against the bound on entry: consider() rejects what a closer hit in the block rules out.
+        for (unsigned m = ((t > Float<P>(0.0f)) & (t < Float<P>(tie_bound(hit.t)))).bits(); m; m &= m - 1) {
+            const int k = std::countr_zero(m);
+            consider(hit, t.lane(k), b.object[k], 0);
+        }
+    }
     for (std::uint32_t id : others_) {
         Hit h;
         h.t = tie_bound(hit.t);
@@ -177,6 +200,11 @@ void Aggregate::intersect_others(const Ray& ray, Hit& hit) const {
 }
 
 RT_ALWAYS_INLINE bool Aggregate::occluded_others(const Ray& ray, float tmax, RayStats& stats) const {
+    for (const PlaneBlock& b : planes_) {
+        RT_COUNT(stats, object_tests, b.count);
+        const Float<P> t = plane_distance<P>(load(b.point), load(b.normal), ray);
+        if (((t > Float<P>(0.0f)) & (t < Float<P>(tmax))).bits()) return true;
+    }
     for (std::uint32_t id : others_) {
         RT_COUNT(stats, object_tests, 1);
         if (objects_[id]->occluded(ray, tmax)) return true;
@@ -224,7 +252,7 @@ void Aggregate::intersect_direct_packet(const Ray* rays, const Rays<P>& r, Hit* 
     // against the four rays at once. Many (no structure): ray by ray, where
     // the blocked line test over the arrays serves better.
     if (direct_.size() <= 16) {
-        RT_COUNT(stats, object_tests, lane_count(active) * (direct_.size() + others_.size()));
+        RT_COUNT(stats, object_tests, lane_count(active) * (direct_.size() + plane_count_ + others_.size()));
         for (std::size_t i = 0; i < direct_.size(); ++i) {
             const Float<P> b = Float<P>::from([&](int k) { return tie_bound(hits[k].t); });
             for (unsigned m = sphere_candidates<P>(direct_[i].center, direct_[i].radius, r, b).bits() & active; m;

@@ -17,6 +17,7 @@
 #include "geometry/object.h"
 #include "math/ray.h"
 #include "math/rays.h"
+#include "math/simd.h"
 #include "scene/settings.h"
 
 namespace rt {
@@ -46,9 +47,11 @@ public:
     unsigned occluded_packet(const Ray* rays, const float* tmax, unsigned active, RayStats& stats) const;
 
     // What the build made. The entries: every sphere of a set counted on its own.
-    std::size_t primitive_count() const { return tree_.size() + direct_.size() + others_.size(); }
+    std::size_t primitive_count() const { return tree_.size() + direct_.size() + plane_count_ + others_.size(); }
     const Bvh& bvh() const { return bvh_; }
-    std::size_t direct_count() const { return direct_.size() + others_.size(); }  // objects tested outside the tree
+    std::size_t direct_count() const {  // objects tested outside the tree
+        return direct_.size() + plane_count_ + others_.size();
+    }
     double build_ms() const { return build_ms_; }
     std::size_t structure_bytes() const;  // nodes, leaf entries and packed objects
 
@@ -60,6 +63,15 @@ private:
         float radius;          // < 0: not a sphere; test objects_[object] through Object
         std::uint32_t object;  // index into objects_
         std::uint32_t prim;    // the sphere's index in a SphereSet, else 0
+    };
+    // Planes, tested directly packet_width at a time with no virtual call
+    // (geometry/plane.h's plane_distance, as Plane::intersect does: the
+    // same hits, bit for bit). A last block's spare lanes repeat its last
+    // plane, which finds what that plane finds.
+    struct PlaneBlock {
+        float point[3][packet_width], normal[3][packet_width];  // by component, then lane
+        std::uint32_t object[packet_width];                     // index into objects_
+        int count;                                              // the planes in it, the rest repeats
     };
     struct SphereArrays {
         std::vector<float> x, y, z, r2, cc;  // centre, radius^2, |centre|^2 + radius^2
@@ -77,7 +89,7 @@ private:
                                  RayStats& stats) const;
     unsigned occluded_direct_packet(const Ray* rays, const Rays<packet_width>& packet, const float* tmax,
                                     unsigned active, RayStats& stats) const;
-    // The objects tested directly that are not spheres (planes).
+    // The objects tested directly that are not spheres (planes, then the rest).
     void intersect_others(const Ray& ray, Hit& hit) const;
     bool occluded_others(const Ray& ray, float tmax, RayStats& stats) const;
     void intersect_leaf(std::uint32_t i, const Ray& ray, float tmax, Hit& hit) const;
@@ -86,7 +98,9 @@ private:
     const std::unique_ptr<Object>* objects_ = nullptr;  // the scene's, by index
     std::vector<PackedSphere> direct_;                  // spheres tested directly, by every ray
     SphereArrays soa_;                                  // the same, as arrays
-    std::vector<std::uint32_t> others_;                 // non-sphere objects tested directly (planes, ...)
+    std::vector<PlaneBlock> planes_;                    // planes (all tested directly)
+    std::size_t plane_count_ = 0;
+    std::vector<std::uint32_t> others_;  // other objects tested directly, through Object
     // Single rays traverse bvh_ collapsed to 8 children where the copy has
     // 8 lanes; at 4 the wide tree measured slower than the binary one
     // (docs/benchmarks.md, "Eight wide"). Packets traverse bvh_.
