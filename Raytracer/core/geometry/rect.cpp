@@ -30,6 +30,12 @@ Rect::Rect(const glm::vec3& corner, const glm::vec3& edge1, const glm::vec3& edg
     const double off_plane = 4.0 * FLT_EPSILON * (glm::length(glm::dvec3(edge1)) + glm::length(glm::dvec3(edge2)));
     point_err_ =
         point_error(far * (1.0f + 4.0f * FLT_EPSILON), off_plane + 16.0 * DBL_EPSILON * max_abs(glm::dvec3(far)));
+    const glm::dvec3 e1(edge1), e2(edge2);
+    length1_ = glm::length(e1);
+    length2_ = glm::length(e2);
+    frame_x_ = e1 / length1_;
+    frame_y_ = e2 / length2_;
+    frame_z_ = glm::cross(frame_x_, frame_y_);
 }
 
 bool Rect::intersect(const Ray& ray, Hit& hit) const {
@@ -78,12 +84,11 @@ bool Rect::behind(const glm::vec3& p) const {
 SphericalRect Rect::spherical(const glm::vec3& ref) const {
     const Rect& r = *this;
     SphericalRect q;
-    const glm::dvec3 e1(r.edge1), e2(r.edge2);
-    const double l1 = glm::length(e1), l2 = glm::length(e2);
+    const double l1 = r.length1_, l2 = r.length2_;
     q.o = glm::dvec3(ref);
-    q.x = e1 / l1;
-    q.y = e2 / l2;
-    q.z = glm::cross(q.x, q.y);
+    q.x = r.frame_x_;
+    q.y = r.frame_y_;
+    q.z = r.frame_z_;
     const glm::dvec3 d = glm::dvec3(r.corner) - q.o;
     q.z0 = glm::dot(d, q.z);
     if (q.z0 > 0.0) {
@@ -129,7 +134,9 @@ SphericalRect Rect::spherical(const glm::vec3& ref) const {
     const double m23 = std::sqrt(c23 * c23 + s23 * s23);  // no overflow: float coordinates to the 4th power
     q.cos_k = c23 / m23;                                  // cos(2 pi - g) = cos g, sin(2 pi - g) = -sin g
     q.sin_k = -s23 / m23;
+    q.pdf = float(1.0 / q.solid_angle);
     q.b0 = -y0 / std::sqrt(z2 + y0 * y0);  // the z of the unit normals of the edges y = y0 and y = y1
+    q.b0_sq_minus_1 = -z2 / (z2 + y0 * y0);
     q.b1 = y1 / std::sqrt(z2 + y1 * y1);
     // A sample is q.o + x q.x + y q.y + z0 q.z in double: its rounding is a few ulps of those magnitudes.
     q.err = point_err_ + glm::vec3(float(32.0 * DBL_EPSILON * (max_abs(q.o) + glm::length(d) + l1 + l2)));
@@ -143,17 +150,23 @@ ShapeSample Rect::sample_solid_angle(const SphericalRect& q, const glm::vec2& u)
     const double a = double(u.x) * q.solid_angle, ca = std::cos(a), sa = std::sin(a);
     const double cos_au = q.cos_k * ca - q.sin_k * sa, sin_au = q.sin_k * ca + q.cos_k * sa;
     const double fu = (cos_au * q.b0 - q.b1) / sin_au;
-    double cu = std::copysign(1.0, fu) / std::sqrt(fu * fu + q.b0 * q.b0);
-    cu = std::clamp(cu, -1.0, 1.0);
-    double xu = -(cu * q.z0) / std::sqrt(std::max(1e-300, 1.0 - cu * cu));
-    xu = std::isfinite(xu) ? std::clamp(xu, q.x0, q.x1) : (u.x < 0.5f ? q.x0 : q.x1);
+    // Urena et al.'s cu = sign(fu) / sqrt(fu^2 + b0^2) and xu = -cu z0 /
+    // sqrt(1 - cu^2) in one step: xu = -sign(fu) z0 / sqrt(fu^2 + b0^2 - 1),
+    // b0^2 - 1 = -z0^2 / (z0^2 + y0^2) from the setup. A sum at or below 0
+    // (rounding where xu runs off to infinity) takes the edge fu's sign points to.
+    const double f2 = fu * fu + q.b0_sq_minus_1;
+    double xu = std::copysign(q.z0, fu) / std::sqrt(f2);  // z0 < 0: -sign(fu) z0 = copysign(|z0|, fu)
+    if (std::isnan(fu))
+        xu = u.x < 0.5f ? q.x0 : q.x1;
+    else
+        xu = f2 > 0.0 ? std::clamp(xu, q.x0, q.x1) : (fu > 0.0 ? q.x1 : q.x0);
     // y from u.y, uniform in the height h = y / sqrt(x^2 + y^2 + z^2) along that column.
-    const double d = std::sqrt(xu * xu + q.z0 * q.z0);
-    const double h0 = q.y0 / std::sqrt(d * d + q.y0 * q.y0), h1 = q.y1 / std::sqrt(d * d + q.y1 * q.y1);
+    const double d2 = xu * xu + q.z0 * q.z0, d = std::sqrt(d2);
+    const double h0 = q.y0 / std::sqrt(d2 + q.y0 * q.y0), h1 = q.y1 / std::sqrt(d2 + q.y1 * q.y1);
     const double hv = h0 + double(u.y) * (h1 - h0), hv2 = hv * hv;
     const double yv = hv2 < 1.0 - 1e-12 ? std::clamp(hv * d / std::sqrt(1.0 - hv2), q.y0, q.y1) : q.y1;
     const glm::dvec3 p = q.o + xu * q.x + yv * q.y + q.z0 * q.z;
-    return {glm::vec3(p), normal, float(1.0 / q.solid_angle), q.err};
+    return {glm::vec3(p), normal, q.pdf, q.err};
 }
 
 }  // namespace rt

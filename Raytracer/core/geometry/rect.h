@@ -18,7 +18,9 @@ struct SphericalRect {
     glm::dvec3 o, x, y, z;
     double z0 = 0, x0 = 0, y0 = 0, x1 = 0, y1 = 0, b0 = 0, b1 = 0;
     double cos_k = 1, sin_k = 0;  // the start angle of the sampling's x (Urena et al.'s k)
+    double b0_sq_minus_1 = 0;     // b0^2 - 1, without its cancellation
     double solid_angle = 0;       // 0 when the point lies in the rectangle's plane
+    float pdf = 0;                // float(1 / solid_angle) when solid_angle > 0
     glm::vec3 err{0.0f};  // bound on a sample point's error (offset.h): the rectangle's, plus the frame's rounding
 };
 
@@ -54,6 +56,10 @@ private:
     float area_;
     glm::vec3 s_axis_, t_axis_;  // edge / |edge|^2: s = dot(p - corner, s_axis_)
     glm::vec3 point_err_;        // a bound on the error of any sample point (offset.h), from the corners
+    // spherical()'s frame, the same for every reference point: the unit
+    // edges and their cross product (before its turn toward the point), the edges' lengths.
+    glm::dvec3 frame_x_, frame_y_, frame_z_;
+    double length1_, length2_;
 };
 
 }  // namespace rt

@@ -82,7 +82,7 @@ ShapeSample LightView::sample(const glm::vec2& u) const {
 
 float LightView::pdf(const glm::vec3& p, const glm::vec3& q, const glm::vec3& nq) const {
     if (!area) {
-        if (light.rect()) return !unseen && rect.solid_angle > 0.0 ? float(1.0 / rect.solid_angle) : 0.0f;
+        if (light.rect()) return !unseen && rect.solid_angle > 0.0 ? rect.pdf : 0.0f;
         return cone.outside ? cone.pdf : 0.0f;
     }
     const glm::vec3 to = q - p;
