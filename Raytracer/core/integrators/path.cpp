@@ -1,9 +1,12 @@
 #include "integrators/path.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <new>
 #include <numbers>
 #include <optional>
+#include <type_traits>
 #include <vector>
 
 #include <glm/geometric.hpp>
@@ -49,9 +52,21 @@ glm::vec3 cosine_direction(const glm::vec3& n, const glm::vec2& u) {
 }
 
 // Sample dimensions of a vertex: one pattern per (path, bounce, use).
-enum : std::uint64_t { dim_light = 0x6c6967687400ull, dim_bounce = 0x626f756e6300ull, dim_choice = 0x63686f696300ull };
-glm::vec2 vertex_sample(const LightGrid& g, std::uint32_t j, PathKey key, std::uint64_t use, int bounce) {
-    return light_sample(g, j, key.sample, hash(key.stream, use + std::uint64_t(bounce)));
+enum Use { dim_light, dim_bounce, dim_choice };
+constexpr std::uint64_t use_key[3] = {0x6c6967687400ull, 0x626f756e6300ull, 0x63686f696300ull};  // "light", ...
+// The inner half of hash(stream, use_key + bounce), the same for every path,
+// tabulated for the bounces most paths reach.
+constexpr int tabulated_bounces = 64;
+constexpr auto dim_table = [] {
+    std::array<std::array<std::uint64_t, tabulated_bounces>, 3> t{};
+    for (int u = 0; u < 3; ++u)
+        for (int b = 0; b < tabulated_bounces; ++b) t[u][b] = hash_inner(use_key[u] + std::uint64_t(b));
+    return t;
+}();
+glm::vec2 vertex_sample(const LightGrid& g, std::uint32_t j, PathKey key, Use use, int bounce) {
+    const std::uint64_t inner = bounce < tabulated_bounces ? dim_table[use][std::size_t(bounce)]
+                                                           : hash_inner(use_key[use] + std::uint64_t(bounce));
+    return light_sample(g, j, key.sample, mix64(key.stream ^ inner));  // hash(key.stream, use_key + bounce)
 }
 
 }  // namespace
@@ -204,8 +219,11 @@ glm::vec3 PathTracer::light_samples(const SurfacePoint& sp, const Media& media, 
     glm::vec3 sum(0.0f);
     // The last area light's view of this point, set up once for the
     // samples that pick it (a spherical rectangle's setup costs about as
-    // much as a sample).
-    std::optional<LightView> view;
+    // much as a sample). In raw storage: GCC 12 zeroed a std::optional's
+    // 216 bytes on every call (1.5 % of the path tracer's time on cornell).
+    alignas(LightView) unsigned char storage[sizeof(LightView)];
+    const LightView* view = nullptr;  // in storage once set; trivially destructible
+    static_assert(std::is_trivially_destructible_v<LightView>);
     std::size_t viewed = SIZE_MAX;
     for (std::uint32_t j = 0; j < n; ++j) {
         glm::vec2 u = vertex_sample(light_grid_, j, key, dim_light, bounce);
@@ -217,7 +235,7 @@ glm::vec3 PathTracer::light_samples(const SurfacePoint& sp, const Media& media, 
         }
         if (sampling == PathSampling::BounceOnly) continue;
         if (viewed != i) {
-            view.emplace(scene.area_lights[i - lights.points()], sp.p, params.light_strategy);
+            view = ::new (storage) LightView(scene.area_lights[i - lights.points()], sp.p, params.light_strategy);
             viewed = i;
         }
         float pdf = 0.0f, cos = 0.0f;

@@ -22,13 +22,15 @@ enum class SamplerKind : std::uint8_t {
 constexpr bool progressive(SamplerKind k) { return k == SamplerKind::Random || k == SamplerKind::Sobol; }
 
 // SplitMix64's finaliser: a bijective 64-bit mix with full avalanche.
-inline std::uint64_t mix64(std::uint64_t z) {
+constexpr std::uint64_t mix64(std::uint64_t z) {
     z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
     z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
     return z ^ (z >> 31);
 }
 
-inline std::uint64_t hash(std::uint64_t a, std::uint64_t b) { return mix64(a ^ mix64(b + 0x9e3779b97f4a7c15ull)); }
+// hash(a, b) = mix64(a ^ hash_inner(b)): a caller with few b tabulates the inner half.
+constexpr std::uint64_t hash_inner(std::uint64_t b) { return mix64(b + 0x9e3779b97f4a7c15ull); }
+constexpr std::uint64_t hash(std::uint64_t a, std::uint64_t b) { return mix64(a ^ hash_inner(b)); }
 
 // Uniform in [0, 1), 24 random bits.
 inline float to_unit_float(std::uint64_t bits) { return float(bits >> 40) * 0x1p-24f; }
