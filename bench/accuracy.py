@@ -22,7 +22,7 @@ Sobol' up to 1024 spp at five thresholds, with spp x light samples at most
 --budget (default 4096: the costliest corner, 1024 spp at 16 light samples,
 is left out; docs/benchmarks.md says what the sweep costs).
 
-The integrator is a dimension too (--integrators, default whitted,path):
+The integrator is a dimension too (--integrators, default whitted,path,mitsuba):
 path tracing runs with cmj and sobol, 1 and 4 light samples, both strategies,
 1 to 256 spp (no adaptive runs), against a reference of its own made the
 same way with the path tracer and 1 light sample (refs/SCENE-SIZE-path.pfm).
@@ -30,6 +30,15 @@ Every run has two errors: rmse, relmse and flip against its own
 integrator's reference (convergence: what more samples would reach), and
 rmse_truth against the path-traced reference (truth: what the light
 transport should give; for Whitted, its bias shows there).
+
+"mitsuba" is Mitsuba 3's path tracer on the same scene files, translated by
+bench/mitsuba_compare.py, 1 to 256 spp with its independent sampler: its
+llvm_ad_rgb variant where an LLVM the JIT can use is found, else scalar_rgb
+(the isa column names it), on the same threads, timed on its render call
+after an untimed one that compiles the kernel, its errors against the same
+path-traced reference (sampler "independent", light strategy "mitsuba": its
+own). bench/mitsuba.sh --env installs it into bench/.venv-mitsuba the first
+time; where it cannot, the sweep says so and runs without those rows.
 
 Standard library only for the runs and metrics; bench/accuracy_plot.py draws
 the charts (matplotlib).
@@ -60,7 +69,7 @@ STRATEGIES = ["area", "solid-angle"]
 
 NOISES = [0.05, 0.02, 0.01, 0.005, 0.0025]  # adaptive sampling's thresholds (sobol, up to 1024 spp)
 
-INTEGRATORS = ["whitted", "path"]
+INTEGRATORS = ["whitted", "path", "mitsuba"]
 PATH_SAMPLERS = ["cmj", "sobol"]
 PATH_LIGHT_SAMPLES = [1, 4]
 PATH_MAX_SPP = 256
@@ -141,6 +150,38 @@ class Flip:
         return self.proc.stdout.readline().strip()
 
 
+class Mitsuba:
+    """Mitsuba 3's path tracer in a worker process (bench/mitsuba_worker.py
+    under bench/.venv-mitsuba's Python, set up by bench/mitsuba.sh --env), or
+    None (proc) where it cannot be installed or started; why is in `why`."""
+
+    def __init__(self):
+        self.proc, self.variant, self.why = None, "", ""
+        env = subprocess.run(["bash", os.path.join(HERE, "mitsuba.sh"), "--env"], capture_output=True, text=True)
+        found = dict(line.split("=", 1) for line in env.stdout.splitlines() if "=" in line)
+        if not found.get("python"):
+            self.why = (env.stdout + env.stderr).strip().splitlines()[-1:] or ["bench/mitsuba.sh --env failed"]
+            self.why = self.why[0]
+            return
+        environ = dict(os.environ)
+        if found.get("llvm"):
+            environ["DRJIT_LIBLLVM_PATH"] = found["llvm"]
+        self.proc = subprocess.Popen([found["python"], os.path.join(HERE, "mitsuba_worker.py")], stdin=subprocess.PIPE,
+                                     stdout=subprocess.PIPE, text=True, env=environ)
+        ready = self.proc.stdout.readline().split()
+        if ready[:1] != ["ready"]:
+            self.proc, self.why = None, "its worker did not start"
+            return
+        self.variant = ready[1]
+
+    def __call__(self, scene, size, spp, seed, threads, out):
+        """Seconds of the timed render (the image in out), or a string: why not."""
+        self.proc.stdin.write(f"{scene}\t{size}\t{spp}\t{seed}\t{threads}\t{out}\n")
+        self.proc.stdin.flush()
+        answer = self.proc.stdout.readline().strip()
+        return answer if not answer or answer.startswith("error") else float(answer)
+
+
 def render(app, scene, out, w, h, spp, sampler, ls, strategy, seed, threads, noise=0.0, integrator="whitted"):
     cmd = [app, scene_path(scene), "--headless", "--stats", "--width", str(w), "--height", str(h), "--spp", str(spp),
            "--sampler", sampler, "--light-samples", str(ls), "--light-strategy", strategy, "--seed", str(seed),
@@ -178,6 +219,9 @@ def plan(scenes, quick, budget, integrators):
                         while spp <= (8 if quick else PATH_MAX_SPP) and spp * ls <= budget:
                             runs.append((scene, sampler, spp, ls, strategy, 0.0, "path"))
                             spp *= 2
+        if "mitsuba" in integrators:  # --quick: one run (each spp compiles a kernel)
+            for spp in [8] if quick else [1 << k for k in range(PATH_MAX_SPP.bit_length())]:
+                runs.append((scene, "independent", spp, 1, "mitsuba", 0.0, "mitsuba"))
     return runs
 
 
@@ -186,7 +230,7 @@ def cost(run):
     a path about 4 Whitted samples (measured on cornell)."""
     _, _, spp, ls, _, noise, integrator = run
     # Adaptive runs: at least 64 samples a pixel, most pixels stopping by 1 / noise (measured on cornell).
-    return (min(spp, 64 + 1.0 / noise) if noise else spp) * (0.5 + ls) * (4 if integrator == "path" else 1)
+    return (min(spp, 64 + 1.0 / noise) if noise else spp) * (0.5 + ls) * (1 if integrator == "whitted" else 4)
 
 
 def main():
@@ -202,7 +246,8 @@ def main():
     p.add_argument("--flip-python", default=VENV_PYTHON,
                    help="a Python with flip-evaluator (default: bench/.venv-flip, made on the first run)")
     p.add_argument("--no-flip", action="store_true", help="no FLIP column (nothing installed)")
-    p.add_argument("--integrators", default=",".join(INTEGRATORS), help="comma-separated: whitted, path (default both)")
+    p.add_argument("--integrators", default=",".join(INTEGRATORS),
+                   help="comma-separated: whitted, path, mitsuba (default all three)")
     p.add_argument("--quick", action="store_true", help="seconds, for CI: cornell at 24 x 24, spp 1 to 8, a small reference; "
                    "written to bench/results/quick/accuracy unless --out is given")
     p.add_argument("--append", action="store_true",
@@ -221,7 +266,13 @@ def main():
     integrators = [x for x in a.integrators.split(",") if x]
     for x in integrators:
         if x not in INTEGRATORS:
-            sys.exit(f"accuracy: unknown integrator '{x}' (whitted, path)")
+            sys.exit(f"accuracy: unknown integrator '{x}' (whitted, path, mitsuba)")
+    mitsuba = None
+    if "mitsuba" in integrators:
+        mitsuba = Mitsuba()
+        if mitsuba.proc is None:
+            print(f"accuracy: Mitsuba 3 skipped ({mitsuba.why}); the sweep runs without it", flush=True)
+            integrators.remove("mitsuba")
     # The sweep's plan, first: a run that would mix rows is refused before it makes references.
     csv_path = os.path.join(a.out, "accuracy.csv")
     done = set()
@@ -259,8 +310,9 @@ def main():
     def ref_path(scene, integrator):
         return os.path.join(a.out, "refs", f"{scene}-{size}{'' if integrator == 'whitted' else '-path'}.pfm")
 
+    kinds = ["whitted", "path"] if "whitted" in integrators else ["path"]  # the path tracer's always: every run's truth
     for scene in scenes:
-        for integrator in ("whitted", "path"):  # both: every run's truth is the path tracer's
+        for integrator in kinds:
             path = ref_path(scene, integrator)
             ls = 16 if integrator == "whitted" else 1
             key = (scene, integrator, size, ref_spp)
@@ -298,27 +350,37 @@ def main():
     if new:
         writer.writeheader()
     tone = {s: tone_map(s) for s in scenes}
-    ref_pixels = {(s, x): pfm.read(ref_path(s, x))[2] for s in scenes for x in ("whitted", "path")}
+    ref_pixels = {(s, x): pfm.read(ref_path(s, x))[2] for s in scenes for x in kinds}
     spent, spent_cost = 0.0, 0.0
     total_cost = sum(cost(r) for r in todo)
     for i, run in enumerate(todo):
         scene, sampler, spp, ls, strategy, noise, integrator = run
         out = os.path.join(tmp, "run.pfm")
         t0 = time.monotonic()
-        raw = render(app, scene, out, size, size, spp, sampler, ls, strategy, 1, a.threads, noise, integrator)
+        if integrator == "mitsuba":
+            secs = mitsuba(scene_path(scene), size, spp, 1, a.threads, out)
+            if not isinstance(secs, float):
+                print(f"[{i + 1}/{len(todo)}] {scene} mitsuba spp {spp}: not rendered ({secs or 'no answer'})", flush=True)
+                continue
+            raw = {"render_ms": f"{secs * 1000:.3f}", "threads": a.threads or os.cpu_count(), "isa": mitsuba.variant,
+                   "ftz": ""}
+        else:
+            raw = render(app, scene, out, size, size, spp, sampler, ls, strategy, 1, a.threads, noise, integrator)
         pixels = pfm.read(out)[2]
-        ref = ref_pixels[(scene, integrator)]
+        conv = "path" if integrator == "mitsuba" else integrator  # the reference of its own light transport
+        ref = ref_pixels[(scene, conv)]
         ref_mean = sum(ref) / len(ref)
         row = {"scene": scene, "integrator": integrator, "sampler": sampler, "spp": spp, "light_samples": ls,
                "light_strategy": strategy,
                "noise": noise, "mean_spp": raw.get("mean_spp", spp),
                "seed": 1, "width": size, "height": size, "render_ms": raw["render_ms"],
-               "rays": int(raw["camera"]) + int(raw["shadow"]) + int(raw.get("bounce", 0)) + int(raw["reflection"]) + int(raw["refraction"]),
+               "rays": "" if integrator == "mitsuba" else int(raw["camera"]) + int(raw["shadow"]) + int(raw.get("bounce", 0)) +
+               int(raw["reflection"]) + int(raw["refraction"]),
                "rmse": f"{rmse(pixels, ref):.6g}", "relmse": f"{relmse(pixels, ref):.6g}",
                "mean_rel": f"{(sum(pixels) / len(pixels) - ref_mean) / ref_mean:.6g}",
-               "flip": flip(ref_path(scene, integrator), out, *tone[scene]),
+               "flip": flip(ref_path(scene, conv), out, *tone[scene]),
                "rmse_truth": f"{rmse(pixels, ref_pixels[(scene, 'path')]):.6g}",
-               "ref_noise": refs[(scene, integrator, size, ref_spp)]["noise"], "ref_spp": ref_spp,
+               "ref_noise": refs[(scene, conv, size, ref_spp)]["noise"], "ref_spp": ref_spp,
                "truth_noise": refs[(scene, "path", size, ref_spp)]["noise"],
                "cpu": cpu, "threads": raw["threads"], "isa": raw.get("isa", ""), "ftz": raw.get("ftz", ""),
                "commit": rev, "date": stamp}

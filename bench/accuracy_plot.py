@@ -13,7 +13,8 @@
   converged reference (convergence), as their titles say.
 - truth_frontier: when the CSV has path-traced runs and rmse_truth, the error
   against the path-traced reference (truth) over render time: the Pareto
-  front of each integrator's runs, Whitted's flattening at its bias.
+  front of each integrator's runs, Whitted's flattening at its bias, and
+  Mitsuba 3's path tracer's where the CSV has its rows (the variant named).
 
 Also writes slopes.csv (every method's fitted slope) and front.csv (the runs
 on each scene's front), and prints both as tables.
@@ -98,9 +99,10 @@ def main():
         r["rmse_truth"] = float(r["rmse_truth"]) if r.get("rmse_truth") else None
     rows = [r for r in every if r["integrator"] == "whitted"]  # the convergence charts: Whitted's
     scenes = list(dict.fromkeys(r["scene"] for r in rows))
-    commits = ", ".join(dict.fromkeys(r["commit"] for r in rows))
-    setting = (f"\n({rows[0]['width']} x {rows[0]['height']}, seed 1, reference 2 x {rows[0]['ref_spp']} spp Sobol', "
-               f"{rows[0]['cpu']}, {rows[0]['threads']} threads, commits {commits})")
+    commits = ", ".join(dict.fromkeys(r["commit"] for r in rows or every))
+    first = (rows or every)[0]
+    setting = (f"\n({first['width']} x {first['height']}, seed 1, reference 2 x {first['ref_spp']} spp Sobol', "
+               f"{first['cpu']}, {first['threads']} threads, commits {commits})")
 
     def method(r):
         return (r["sampler"], r["light_samples"], r["light_strategy"])
@@ -112,6 +114,54 @@ def main():
         for ax in axes.flat[n:]:
             ax.set_visible(False)
         return fig, list(axes.flat)
+
+    def truth_chart():
+        # Against the truth (the path-traced reference): each integrator's front.
+        truth = [r for r in every if r["rmse_truth"] is not None and r["seconds"] > 0 and not r["noise"]]
+        truth_fronts = []
+        if any(r["integrator"] == "path" for r in truth):
+            tscenes = list(dict.fromkeys(r["scene"] for r in truth))
+            fig, axes = grid(len(tscenes))
+            for ax, scene in zip(axes, tscenes):
+                for integrator, color in (("whitted", "tab:orange"), ("path", "tab:blue"), ("mitsuba", "tab:green")):
+                    mine = [r for r in truth if r["scene"] == scene and r["integrator"] == integrator]
+                    if not mine:
+                        continue
+                    who = {"whitted": "Whitted", "path": "path tracing",
+                           "mitsuba": f"Mitsuba 3 {mine[0].get('isa') or ''}, path".replace("  ", " ")}[integrator]
+                    ax.plot([r["seconds"] for r in mine], [r["rmse_truth"] for r in mine], ".", color=color, alpha=0.35,
+                            markersize=3)
+                    front = pareto([(r["seconds"], r["rmse_truth"], r) for r in mine])
+                    ax.step([p[0] for p in front], [p[1] for p in front], where="post", color=color, linewidth=1.6,
+                            label=f"{who}: its front ({len(mine)} runs)")
+                    for t, e, r in front:
+                        truth_fronts.append({"scene": scene, "integrator": integrator, "seconds": f"{t:.3f}", "rmse_truth": f"{e:.5g}",
+                                             "sampler": r["sampler"], "spp": r["spp"], "light_samples": r["light_samples"],
+                                             "light_strategy": r["light_strategy"]})
+                noise = max(float(r["truth_noise"]) for r in truth if r["scene"] == scene)
+                ax.axhline(noise, color="gray", linestyle=":", linewidth=0.8, label="the truth's own noise")
+                ax.set_xscale("log")
+                ax.set_yscale("log")
+                ax.set_xlabel("render time (s)")
+                ax.set_ylabel("RMSE against the path-traced truth")
+                ax.set_title(scene, fontsize=10)
+                ax.grid(True, which="both", alpha=0.3)
+                if ax is axes[0]:
+                    mpl.legend_outside(ax)
+            names = [n for i, n in (("whitted", "Whitted"), ("path", "path tracing"), ("mitsuba", "Mitsuba 3"))
+                     if any(r["integrator"] == i for r in truth)]
+            title = names[0] if len(names) == 1 else ", ".join(names[:-1]) + " and " + names[-1]
+            title = title[0].upper() + title[1:]
+            fig.suptitle(f"{title}: error against the path-traced truth, over render time{setting}", fontsize=9)
+            mpl.save_figure(fig, out, "truth_frontier")
+            with open(os.path.join(out, "truth_front.csv"), "w", newline="") as f:
+                w = csv.DictWriter(f, fieldnames=list(truth_fronts[0]))
+                w.writeheader()
+                w.writerows(truth_fronts)
+
+    if not rows:  # no Whitted runs (a sweep of path tracing and Mitsuba): the truth's chart only
+        truth_chart()
+        return
 
     # Slopes of every method.
     slopes = []
@@ -189,42 +239,7 @@ def main():
         w.writeheader()
         w.writerows(fronts)
 
-    # Against the truth (the path-traced reference): each integrator's front.
-    truth = [r for r in every if r["rmse_truth"] is not None and r["seconds"] > 0 and not r["noise"]]
-    truth_fronts = []
-    if any(r["integrator"] == "path" for r in truth):
-        tscenes = list(dict.fromkeys(r["scene"] for r in truth))
-        fig, axes = grid(len(tscenes))
-        for ax, scene in zip(axes, tscenes):
-            for integrator, color in (("whitted", "tab:orange"), ("path", "tab:blue")):
-                mine = [r for r in truth if r["scene"] == scene and r["integrator"] == integrator]
-                if not mine:
-                    continue
-                ax.plot([r["seconds"] for r in mine], [r["rmse_truth"] for r in mine], ".", color=color, alpha=0.35,
-                        markersize=3)
-                front = pareto([(r["seconds"], r["rmse_truth"], r) for r in mine])
-                ax.step([p[0] for p in front], [p[1] for p in front], where="post", color=color, linewidth=1.6,
-                        label=f"{'Whitted' if integrator == 'whitted' else 'path tracing'}: its front ({len(mine)} runs)")
-                for t, e, r in front:
-                    truth_fronts.append({"scene": scene, "integrator": integrator, "seconds": f"{t:.3f}", "rmse_truth": f"{e:.5g}",
-                                         "sampler": r["sampler"], "spp": r["spp"], "light_samples": r["light_samples"],
-                                         "light_strategy": r["light_strategy"]})
-            noise = max(float(r["truth_noise"]) for r in truth if r["scene"] == scene)
-            ax.axhline(noise, color="gray", linestyle=":", linewidth=0.8, label="the truth's own noise")
-            ax.set_xscale("log")
-            ax.set_yscale("log")
-            ax.set_xlabel("render time (s)")
-            ax.set_ylabel("RMSE against the path-traced truth")
-            ax.set_title(scene, fontsize=10)
-            ax.grid(True, which="both", alpha=0.3)
-            if ax is axes[0]:
-                mpl.legend_outside(ax)
-        fig.suptitle(f"Whitted and path tracing: error against the path-traced truth, over render time{setting}", fontsize=9)
-        mpl.save_figure(fig, out, "truth_frontier")
-        with open(os.path.join(out, "truth_front.csv"), "w", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=list(truth_fronts[0]))
-            w.writeheader()
-            w.writerows(truth_fronts)
+    truth_chart()
 
     # Adaptive against uniform Sobol' at equal RMSE: the uniform curve's time
     # at the adaptive run's RMSE, interpolated on log-log axes.

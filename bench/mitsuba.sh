@@ -12,17 +12,21 @@
 #                  libllvm19; 15 aborts), else scalar_rgb
 #   --out DIR      where the CSV and tables go (default bench/results/mitsuba,
 #                  bench/results/quick/mitsuba with --quick)
+#   --env          install if needed, then print python=PATH and llvm=PATH
+#                  (empty: none found) and stop; bench/accuracy.py runs
+#                  Mitsuba's path tracer through it
 # Also --scenes, --size, --spp, --app, --variant, --keep, and for
 # --efficiency --threads, --repeats, --ref-spp: passed to
 # bench/mitsuba_compare.py, whose --help says what each does.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(dirname "$here")
-usage="Usage: bench/mitsuba.sh [--quick] [--efficiency] [--out DIR] [--scenes A,B] [--size N] [--spp N] [--app PATH]"
-args=() quick=0 out=""
+usage="Usage: bench/mitsuba.sh [--quick] [--efficiency] [--env] [--out DIR] [--scenes A,B] [--size N] [--spp N] [--app PATH]"
+args=() quick=0 out="" env_only=0
 while [ $# -gt 0 ]; do
   case "$1" in
-    -h|--help) echo "$usage"; sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) echo "$usage"; sed -n '2,21p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --env) env_only=1 ;;
     --quick) quick=1; args+=("$1") ;;
     --out) out=$2; shift ;;
     --out=*) out=${1#--out=} ;;
@@ -55,6 +59,8 @@ if [ -z "${DRJIT_LIBLLVM_PATH:-}" ]; then
     if [ "${v:-0}" -ge 16 ]; then export DRJIT_LIBLLVM_PATH=$lib; break; fi
   done
 fi
+
+if [ "$env_only" = 1 ]; then echo "python=$py"; echo "llvm=${DRJIT_LIBLLVM_PATH:-}"; exit 0; fi
 
 app="$root/build/raytracer"
 [ -x "$app" ] || printf '%s\n' "${args[@]}" | grep -q -- '--app' || { echo "mitsuba: building $app"; bash "$root/scripts/setup.sh" > /dev/null; }

@@ -547,6 +547,18 @@ def write_pfm(np, path, img):
     pfm.write(path, w, h, img[::-1].astype(np.float32).ravel().tolist())
 
 
+def vectorised_variant(mi):
+    """Sets Mitsuba's llvm_ad_rgb variant where its JIT finds an LLVM it can
+    use, else scalar_rgb; returns the one set."""
+    try:
+        mi.set_variant("llvm_ad_rgb")
+        return "llvm_ad_rgb"
+    except Exception as e:  # no LLVM the JIT can use
+        print(f"mitsuba: llvm_ad_rgb does not run here ({e}); scalar_rgb instead", file=sys.stderr, flush=True)
+        mi.set_variant("scalar_rgb")
+        return "scalar_rgb"
+
+
 def ours(app, scene_file, out, w, h, spp, seed, sampler="random", light_samples=None, threads=0):
     cmd = [app, scene_file, "--headless", "--stats", "--integrator", "path", "--sampler", sampler, "--width", str(w),
            "--height", str(h), "--spp", str(spp), "--seed", str(seed), "--output", out]

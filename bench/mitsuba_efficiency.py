@@ -59,12 +59,7 @@ def run(a, mi, np):
     import drjit as dr
     variant = a.variant
     if variant == "scalar_rgb":  # the default of the agreement: here the vectorised one where it runs
-        try:
-            mi.set_variant("llvm_ad_rgb")
-            variant = "llvm_ad_rgb"
-        except Exception as e:  # no LLVM the JIT can use
-            print(f"mitsuba: llvm_ad_rgb does not run here ({e}); timing scalar_rgb", flush=True)
-            mi.set_variant("scalar_rgb")
+        variant = mc.vectorised_variant(mi)
     scenes = a.scenes.split(",") if a.scenes else mc.EFFICIENCY_SCENES
     size = a.size
     threads = [int(t) for t in a.threads.split(",")]

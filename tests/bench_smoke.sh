@@ -143,7 +143,20 @@ ln -s "$q/lights" "$out/lights"
 # The accuracy sweep (references, errors, FLIP when it installs), its resume, its charts.
 bash "$tree/bench/accuracy.sh" --quick --app "$app" > "$out/accuracy.log" || { cat "$out/accuracy.log"; exit 1; }
 ln -s "$q/accuracy" "$out/accuracy"
-[ "$(($(wc -l < "$out/accuracy/accuracy.csv") - 1))" -eq 38 ] || { echo "accuracy sweep incomplete"; exit 1; }
+# 38 runs of ours, and one of Mitsuba 3's path tracer where it installs (the sweep says when it cannot).
+want=39; grep -q "^accuracy: Mitsuba 3 skipped" "$out/accuracy.log" && want=38
+[ "$(($(wc -l < "$out/accuracy/accuracy.csv") - 1))" -eq "$want" ] || { cat "$out/accuracy.log"; echo "accuracy sweep incomplete"; exit 1; }
+if [ "$want" = 39 ]; then  # Mitsuba's row: its variant named, its error against the same truth finite and below 1 spp's of ours
+  /usr/bin/python3 - "$out/accuracy/accuracy.csv" <<'PY' || { echo "accuracy: no sound Mitsuba row"; exit 1; }
+import csv, math, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+m = [r for r in rows if r["integrator"] == "mitsuba"]
+ours1 = [float(r["rmse_truth"]) for r in rows if r["integrator"] == "path" and r["spp"] == "1"]
+ok = len(m) == 1 and m[0]["isa"] in ("llvm_ad_rgb", "scalar_rgb") and float(m[0]["render_ms"]) > 0
+ok = ok and math.isfinite(float(m[0]["rmse_truth"])) and float(m[0]["rmse_truth"]) < min(ours1)
+sys.exit(0 if ok else 1)
+PY
+fi
 bash "$tree/bench/accuracy.sh" --quick --app "$app" > "$out/accuracy2.log"
 grep -q "0 runs to do" "$out/accuracy2.log" || { echo "accuracy resume redid rows"; exit 1; }
 python3 "$root/bench/accuracy_plot.py" "$out/accuracy/accuracy.csv" > "$out/accuracy/tables.md"
