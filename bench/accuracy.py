@@ -160,8 +160,8 @@ class Mitsuba:
         env = subprocess.run(["bash", os.path.join(HERE, "mitsuba.sh"), "--env"], capture_output=True, text=True)
         found = dict(line.split("=", 1) for line in env.stdout.splitlines() if "=" in line)
         if not found.get("python"):
-            self.why = (env.stdout + env.stderr).strip().splitlines()[-1:] or ["bench/mitsuba.sh --env failed"]
-            self.why = self.why[0]
+            said = (env.stdout + env.stderr).strip().splitlines()
+            self.why = said[-1] if said else "bench/mitsuba.sh --env failed"
             return
         environ = dict(os.environ)
         if found.get("llvm"):

@@ -96,10 +96,10 @@ def run(a, mi, np):
                         while done < spp:
                             part = min(256, spp - done)
                             if rep == 0:
-                                np.array(mi.render(scene_mi, spp=part, seed=1 + k))  # the JIT compiles its kernel
-                            t0 = time.perf_counter()
-                            img = img + np.array(mi.render(scene_mi, spp=part, seed=1 + k), dtype=np.float64)[:, :, :3] * part
-                            secs += time.perf_counter() - t0
+                                mc.theirs(mi, np, scene_mi, part, 1 + k)  # the JIT compiles its kernel
+                            chunk, s = mc.theirs(mi, np, scene_mi, part, 1 + k)
+                            img = img + chunk * part
+                            secs += s
                             done += part
                             k += 1
                         t_mi.append(secs)

@@ -12,7 +12,6 @@ end of its input."""
 import gc
 import os
 import sys
-import time
 
 import drjit as dr
 import mitsuba as mi
@@ -42,9 +41,7 @@ for line in sys.stdin:
         continue
     scene = scenes[(path, size)]
     dr.set_thread_count(threads or os.cpu_count() or 1)
-    np.array(mi.render(scene, spp=spp, seed=seed))  # untimed: the kernel's compile
-    t0 = time.perf_counter()
-    img = np.array(mi.render(scene, spp=spp, seed=seed), dtype=np.float64)[:, :, :3]
-    seconds = time.perf_counter() - t0
+    mc.theirs(mi, np, scene, spp, seed)  # untimed: the kernel's compile
+    img, seconds = mc.theirs(mi, np, scene, spp, seed)
     mc.write_pfm(np, out, img)
     print(f"{seconds:.6f}", flush=True)

@@ -14,12 +14,18 @@ namespace rt {
 
 Rect::Rect(const glm::vec3& corner, const glm::vec3& edge1, const glm::vec3& edge2)
     : corner(corner), edge1(edge1), edge2(edge2) {
-    const glm::dvec3 c = glm::cross(glm::dvec3(edge1), glm::dvec3(edge2));
+    const glm::dvec3 e1(edge1), e2(edge2);
+    const glm::dvec3 c = glm::cross(e1, e2);
     const double a = glm::length(c);
     normal = glm::vec3(c / a);
     area_ = float(a);
-    s_axis_ = glm::vec3(glm::dvec3(edge1) / glm::dot(glm::dvec3(edge1), glm::dvec3(edge1)));
-    t_axis_ = glm::vec3(glm::dvec3(edge2) / glm::dot(glm::dvec3(edge2), glm::dvec3(edge2)));
+    s_axis_ = glm::vec3(e1 / glm::dot(e1, e1));
+    t_axis_ = glm::vec3(e2 / glm::dot(e2, e2));
+    length1_ = glm::length(e1);
+    length2_ = glm::length(e2);
+    frame_x_ = e1 / length1_;
+    frame_y_ = e2 / length2_;
+    frame_z_ = glm::cross(frame_x_, frame_y_);
     // One bound for every point of the rectangle: the rounding of its largest
     // coordinates (its corners'), plus how far the normal's rounding lets a
     // point on the edges lie off the plane of (corner, normal), plus the
@@ -27,15 +33,9 @@ Rect::Rect(const glm::vec3& corner, const glm::vec3& edge1, const glm::vec3& edg
     glm::vec3 far(0.0f);
     for (const glm::vec3& c : {corner, corner + edge1, corner + edge2, corner + edge1 + edge2})
         for (int a = 0; a < 3; ++a) far[a] = std::max(far[a], std::fabs(c[a]));
-    const double off_plane = 4.0 * FLT_EPSILON * (glm::length(glm::dvec3(edge1)) + glm::length(glm::dvec3(edge2)));
+    const double off_plane = 4.0 * FLT_EPSILON * (length1_ + length2_);
     point_err_ =
         point_error(far * (1.0f + 4.0f * FLT_EPSILON), off_plane + 16.0 * DBL_EPSILON * max_abs(glm::dvec3(far)));
-    const glm::dvec3 e1(edge1), e2(edge2);
-    length1_ = glm::length(e1);
-    length2_ = glm::length(e2);
-    frame_x_ = e1 / length1_;
-    frame_y_ = e2 / length2_;
-    frame_z_ = glm::cross(frame_x_, frame_y_);
 }
 
 bool Rect::intersect(const Ray& ray, Hit& hit) const {
@@ -76,8 +76,7 @@ bool Rect::behind(const glm::vec3& p) const {
     const glm::dvec3 pd(p), c(corner);
     const double d = glm::dot(pd - c, glm::dvec3(normal));
     // The sample's and the direction's float rounding: a few ulps of the largest magnitudes.
-    const double margin = 64.0 * FLT_EPSILON *
-                          (max_abs(pd) + max_abs(c) + glm::length(glm::dvec3(edge1)) + glm::length(glm::dvec3(edge2)));
+    const double margin = 64.0 * FLT_EPSILON * (max_abs(pd) + max_abs(c) + length1_ + length2_);
     return d < -margin;
 }
 
@@ -86,17 +85,14 @@ SphericalRect Rect::spherical(const glm::vec3& ref) const {
     SphericalRect q;
     const double l1 = r.length1_, l2 = r.length2_;
     q.o = glm::dvec3(ref);
-    q.x = r.frame_x_;
-    q.y = r.frame_y_;
-    q.z = r.frame_z_;
     const glm::dvec3 d = glm::dvec3(r.corner) - q.o;
-    q.z0 = glm::dot(d, q.z);
-    if (q.z0 > 0.0) {
-        q.z = -q.z;
+    q.z0 = glm::dot(d, r.frame_z_);
+    if (q.z0 > 0.0) {  // the frame's z turned toward the point
+        q.z_sign = -1.0;
         q.z0 = -q.z0;
     }
-    q.x0 = glm::dot(d, q.x);
-    q.y0 = glm::dot(d, q.y);
+    q.x0 = glm::dot(d, r.frame_x_);
+    q.y0 = glm::dot(d, r.frame_y_);
     q.x1 = q.x0 + l1;
     q.y1 = q.y0 + l2;
     if (!(q.z0 < 0.0)) {  // ref in the rectangle's plane: it sees the rectangle edge-on
@@ -165,7 +161,8 @@ ShapeSample Rect::sample_solid_angle(const SphericalRect& q, const glm::vec2& u)
     const double h0 = q.y0 / std::sqrt(d2 + q.y0 * q.y0), h1 = q.y1 / std::sqrt(d2 + q.y1 * q.y1);
     const double hv = h0 + double(u.y) * (h1 - h0), hv2 = hv * hv;
     const double yv = hv2 < 1.0 - 1e-12 ? std::clamp(hv * d / std::sqrt(1.0 - hv2), q.y0, q.y1) : q.y1;
-    const glm::dvec3 p = q.o + xu * q.x + yv * q.y + q.z0 * q.z;
+    // z0 (z_sign frame_z_) as (z0 z_sign) frame_z_: the same bits (a sign is exact).
+    const glm::dvec3 p = q.o + xu * frame_x_ + yv * frame_y_ + (q.z0 * q.z_sign) * frame_z_;
     return {glm::vec3(p), normal, q.pdf, q.err};
 }
 

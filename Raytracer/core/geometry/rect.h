@@ -13,9 +13,11 @@ namespace rt {
 
 // The rectangle as seen from a reference point (Urena et al.'s setup, in
 // the rectangle's frame: x, y along the edges, z toward the point's side so
-// z0 < 0): computed once per shading point, then sampled many times.
+// z0 < 0; the frame is the Rect's, z times z_sign): computed once per
+// shading point, then sampled many times.
 struct SphericalRect {
-    glm::dvec3 o, x, y, z;
+    glm::dvec3 o;       // the reference point
+    double z_sign = 1;  // -1 where the Rect's z is turned toward the point
     double z0 = 0, x0 = 0, y0 = 0, x1 = 0, y1 = 0, b0 = 0, b1 = 0;
     double cos_k = 1, sin_k = 0;  // the start angle of the sampling's x (Urena et al.'s k)
     double b0_sq_minus_1 = 0;     // b0^2 - 1, without its cancellation
