@@ -199,6 +199,82 @@ center = [0, 1, 0]
 radius = 0.5
 material = "air"
 """,
+    # White rough metal spheres, GGX alpha = 0.04, 0.25 and 0.81 (roughness
+    # 0.2, 0.5, 0.9), under a sky, a rectangular light and a point light, on
+    # a diffuse floor: the microfacet model, its light samples and its MIS.
+    "rough-metal": """
+[render]
+background = [0.3, 0.35, 0.4]
+[camera]
+position = [0, 1.6, -6]
+look_at = [0, 0.7, 0]
+fov = 40
+[materials]
+floor = { type = "diffuse", albedo = [0.5, 0.5, 0.5] }
+r2 = { type = "reflective", roughness = 0.2 }
+r5 = { type = "reflective", roughness = 0.5 }
+r9 = { type = "reflective", roughness = 0.9 }
+[[plane]]
+point = [0, 0, 0]
+normal = [0, 1, 0]
+material = "floor"
+[[sphere]]
+center = [-1.6, 0.7, 0]
+radius = 0.7
+material = "r2"
+[[sphere]]
+center = [0, 0.7, 0]
+radius = 0.7
+material = "r5"
+[[sphere]]
+center = [1.6, 0.7, 0]
+radius = 0.7
+material = "r9"
+[[light]]
+type = "rect"
+corner = [-1, 3, -2]
+edge1 = [2, 0, 0]
+edge2 = [0, 0, 1.5]
+radiance = 4
+[[light]]
+position = [3, 3, -3]
+intensity = 30
+""",
+    # A thin lens focused on the middle of three spheres at 3, 5 and 9 units
+    # from the eye: the plane in focus and the circles of confusion.
+    "lens": """
+[render]
+background = [0.6, 0.7, 0.8]
+[camera]
+position = [0, 1, -5]
+look_at = [0, 1, 0]
+fov = 40
+aperture = 0.15
+[materials]
+floor = { type = "diffuse", albedo = [0.5, 0.5, 0.5] }
+red = { type = "diffuse", albedo = [0.8, 0.2, 0.2] }
+green = { type = "diffuse", albedo = [0.2, 0.8, 0.2] }
+blue = { type = "diffuse", albedo = [0.2, 0.2, 0.8] }
+[[plane]]
+point = [0, 0, 0]
+normal = [0, 1, 0]
+material = "floor"
+[[sphere]]
+center = [-0.9, 0.5, -2]
+radius = 0.5
+material = "red"
+[[sphere]]
+center = [0, 0.6, 0]
+radius = 0.6
+material = "green"
+[[sphere]]
+center = [1.6, 1, 4]
+radius = 1
+material = "blue"
+[[light]]
+position = [2, 5, -3]
+intensity = 60
+""",
 }
 
 
@@ -304,7 +380,8 @@ def translate(doc, folder, mi, width, height, spp, seed):
     What maps to what:
     - the camera: perspective with fov_axis "y" (ours is vertical), or
       focal_distance turned into that fov with the file's height; look_at with
-      the same up; orthographic with its view height; a box filter of one
+      the same up, a thin lens (aperture, focus_distance) as thinlens, whose
+      plane in focus is ours; orthographic with its view height; a box filter of one
       pixel (each sample counts in its own pixel, as ours);
     - a plane: two-sided rectangles out to 10^5 times the scene's extent (an
       infinite one has no counterpart; the sky hidden by the rim is far below
@@ -316,7 +393,10 @@ def translate(doc, folder, mi, width, height, spp, seed):
       shape group;
     - diffuse: diffuse, two-sided (ours shades both sides); reflective: a
       conductor with material "none" and specular_reflectance = tint,
-      two-sided; dielectric: both indices explicit, the outside one from the
+      two-sided; with roughness r a roughconductor, GGX of alpha = r^2
+      sampled by visible normals, when the tint is white (ours is Schlick's
+      Fresnel from f0 = tint, Mitsuba's "none" a constant: they agree for
+      white only); dielectric: both indices explicit, the outside one from the
       dielectric sphere that contains it (glass inside glass; overlaps other
       than nesting have no counterpart), absorption as a purely absorbing
       homogeneous medium inside (then volpath instead of path);
@@ -362,6 +442,10 @@ def translate(doc, folder, mi, width, height, spp, seed):
             fov = float(cam.get("fov", 60))
         scene["sensor"] = {"type": "perspective", "fov": fov, "fov_axis": "y", "to_world": to_world,
                            "near_clip": 1e-4 * extent, "far_clip": 1e6 * extent, "film": film, "sampler": sampler}
+        if float(cam.get("aperture", 0)) > 0:
+            # Both focus on the plane at focus_distance along the view axis.
+            scene["sensor"].update(type="thinlens", aperture_radius=float(cam["aperture"]),
+                                   focus_distance=float(cam.get("focus_distance", math.dist(eye, target))))
     else:
         vh = float(cam.get("view_height", 0))
         if vh == 0:
@@ -381,8 +465,18 @@ def translate(doc, folder, mi, width, height, spp, seed):
         if t == "diffuse":
             return {"type": "twosided", "bsdf": {"type": "diffuse", "reflectance": rgb(m.get("albedo", [0.8] * 3))}}
         if t == "reflective":
-            return {"type": "twosided", "bsdf": {"type": "conductor", "material": "none",
-                                                 "specular_reflectance": rgb(m.get("tint", [0.8] * 3))}}
+            tint = m.get("tint", [1.0] * 3)
+            roughness = float(m.get("roughness", 0))
+            if roughness == 0:
+                return {"type": "twosided", "bsdf": {"type": "conductor", "material": "none",
+                                                     "specular_reflectance": rgb(tint)}}
+            # Ours: Schlick's Fresnel with f0 = tint; Mitsuba's "none": F = 1
+            # times specular_reflectance. The two agree for a white tint only.
+            if any(float(x) != 1.0 for x in tint):
+                raise NoCounterpart(f"material {name!r}: a tinted rough conductor (Schlick's Fresnel)")
+            return {"type": "twosided", "bsdf": {"type": "roughconductor", "material": "none",
+                                                 "distribution": "ggx", "alpha": roughness * roughness,
+                                                 "sample_visible": True}}
         raise NoCounterpart(f"material {name!r}: type {t!r}")
 
     def medium(name):

@@ -16,6 +16,7 @@ add_executable(rt_tests
   scene/test_aggregate.cpp
   integrators/test_shading.cpp
   integrators/test_lights.cpp
+  integrators/test_ggx.cpp
   integrators/test_glass.cpp
   integrators/test_integrator.cpp
   integrators/test_path.cpp

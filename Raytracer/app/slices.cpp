@@ -124,7 +124,7 @@ std::uint64_t scene_hash(const std::string& scene_path, const Scene& scene, cons
       << c.position.z << ' ' << c.look_at.x << ' ' << c.look_at.y << ' ' << c.look_at.z << ' ' << c.up.x << ' '
       << c.up.y << ' ' << c.up.z << ' ' << c.fov << ' ' << c.view_height << ' ' << name(r.integrator) << ' '
       << r.max_bounces << ' ' << r.roulette_from << ' ' << r.clamp << ' ' << r.noise_floor << ' ' << r.flush_denormals
-      << ' ' << r.white << ' ' << r.gamma;
+      << ' ' << r.white << ' ' << r.gamma << ' ' << c.aperture << ' ' << c.focus_distance;
     for (const RandomSpheres& g : scene.random_spheres) s << ' ' << g.count;
     std::uint64_t h = fnv1a(fnv1a(0xcbf29ce484222325ull, file), s.str());
     // The meshes' files too: an OBJ edited between slices changes the pixels

@@ -549,6 +549,8 @@ void Preview::print_camera() {
     std::string block = "[camera]\ntype = \"" + std::string(name(c.projection)) + "\"\nposition = " + v(c.position) +
                         "\nlook_at = " + v(c.look_at) + "\nup = " + v(c.up) + "\nfov = " + num(c.fov) + "\n";
     if (c.view_height > 0.0f) block += "view_height = " + num(c.view_height) + "\n";
+    if (c.aperture > 0.0f) block += "aperture = " + num(c.aperture) + "\n";
+    if (c.focus_distance > 0.0f) block += "focus_distance = " + num(c.focus_distance) + "\n";
     std::cout << "# this view, to paste over the [camera] table of " << scene_path_ << "\n" << block << std::flush;
     notify("printed this view's [camera] block to the terminal (standard output)");
 }
@@ -794,10 +796,11 @@ void Preview::finish_loading() {
     Scene& fresh = *loaded_;
     const CameraSettings fresh_file_camera = fresh.camera;
     const CameraSettings& was = file_camera_;
-    const bool camera_unchanged = fresh_file_camera.projection == was.projection &&
-                                  fresh_file_camera.position == was.position &&
-                                  fresh_file_camera.look_at == was.look_at && fresh_file_camera.up == was.up &&
-                                  fresh_file_camera.fov == was.fov && fresh_file_camera.view_height == was.view_height;
+    const bool camera_unchanged =
+        fresh_file_camera.projection == was.projection && fresh_file_camera.position == was.position &&
+        fresh_file_camera.look_at == was.look_at && fresh_file_camera.up == was.up &&
+        fresh_file_camera.fov == was.fov && fresh_file_camera.view_height == was.view_height &&
+        fresh_file_camera.aperture == was.aperture && fresh_file_camera.focus_distance == was.focus_distance;
     stop();
     if (camera_unchanged)
         fresh.camera = scene_.camera;  // keep the orbit and the projection chosen here

@@ -164,6 +164,23 @@ TEST(Loader, FocalDistanceIsTheOriginalsModel) {
     expect_at(error_of("[camera]\nfov = 60\nfocal_distance = 5\n"), 3, 18, "'fov' or 'focal_distance', not both");
 }
 
+TEST(Loader, RoughnessOfAConductor) {
+    const test::Loaded s = parse_scene("[materials]\nm = { type = \"reflective\", roughness = 0.25 }\n", "x.toml");
+    EXPECT_EQ(s.materials.back().roughness, 0.25f);
+    expect_at(error_of("[materials]\nm = { type = \"reflective\", roughness = 1.5 }\n"), 2, 40, "must be in [0, 1]");
+    expect_at(error_of("[materials]\nm = { type = \"diffuse\", roughness = 0.5 }\n"), 2, 0, "roughness");
+}
+
+TEST(Loader, ThinLensKeys) {
+    const test::Loaded s =
+        parse_scene("[camera]\nposition = [0, 0, -5]\naperture = 0.1\nfocus_distance = 3\n", "x.toml");
+    EXPECT_EQ(s.camera.aperture, 0.1f);
+    EXPECT_EQ(s.camera.focus_distance, 3.0f);
+    expect_at(error_of("[camera]\ntype = \"orthographic\"\naperture = 0.5\n"), 3, 12, "has no lens");
+    expect_at(error_of("[camera]\naperture = -1\n"), 2, 12, "must be >= 0");
+    expect_at(error_of("[camera]\nfocus_distance = 0\n"), 2, 18, "must be > 0");
+}
+
 // The TOML parser recurses once per key part: a 50,000-part dotted key or a
 // 100,000-part header overflowed its stack (SIGSEGV, no message). Now refused
 // before parsing, with the place.

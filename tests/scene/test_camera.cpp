@@ -121,3 +121,71 @@ TEST(Camera, APacketEqualsOneAtATime) {
         }
     }
 }
+
+// The thin lens. A point on the plane in focus is met by every ray through
+// its film point, whatever the lens sample (within float rounding). The rays
+// of the image's centre, from lens radius a toward the axis point at the focus
+// distance f, cross the plane at distance z at radius a |z - f| / f: a point
+// there is seen spread over that disc (the thin lens's circle of confusion,
+// measured in the object's plane).
+TEST(Camera, ThinLensKeepsThePlaneInFocusSharp) {
+    for (const View& v : views) {
+        CameraSettings s{Projection::Perspective, v.position, v.look_at, v.up, 50.0f, 0.0f};
+        s.aperture = 0.3f;
+        s.focus_distance = 7.0f;
+        const Camera cam(s, 64, 48);
+        ASSERT_TRUE(cam.has_lens());
+        std::mt19937 rng(5);
+        std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+        for (int film = 0; film < 20; ++film) {
+            const float x = 64.0f * unit(rng), y = 48.0f * unit(rng);
+            const Ray pin = cam.generate(x, y);
+            const glm::vec3 sharp = pin.at(7.0f / glm::dot(pin.dir, cam.forward()));
+            for (int k = 0; k < 50; ++k) {
+                Ray r = pin;
+                cam.through_lens(r, {unit(rng), unit(rng)});
+                EXPECT_NEAR(glm::length(r.dir), 1.0f, 1e-6f);
+                // Within the lens disc about the eye, in the lens plane.
+                EXPECT_LE(glm::length(r.origin - v.position), 0.3f * (1.0f + 1e-5f));
+                EXPECT_NEAR(glm::dot(r.origin - v.position, cam.forward()), 0.0f, 1e-5f);
+                const glm::vec3 met = r.at(glm::dot(sharp - r.origin, r.dir));
+                expect_vec(met, sharp, 4e-6f * glm::length(sharp - v.position) + 1e-6f);
+            }
+        }
+    }
+}
+
+TEST(Camera, ThinLensBlursByTheCircleOfConfusion) {
+    CameraSettings s{Projection::Perspective, {0, 0, 0}, {0, 0, 1}, {0, 1, 0}, 40.0f, 0.0f};
+    s.aperture = 0.25f;  // focus_distance 0: the look-at distance, 1
+    s.look_at = {0, 0, 4};
+    const Camera cam(s, 32, 32);
+    const Ray pin = cam.generate(16.0f, 16.0f);  // along the axis
+    for (const float z : {1.0f, 2.0f, 3.0f, 6.0f, 12.0f}) {
+        const float want = 0.25f * std::fabs(z - 4.0f) / 4.0f;
+        float most = 0.0f;
+        double mean_r2 = 0.0;
+        const int n = 64;
+        for (int i = 0; i < n; ++i)
+            for (int j = 0; j < n; ++j) {
+                Ray r = pin;
+                cam.through_lens(r, {(float(i) + 0.5f) / n, (float(j) + 0.5f) / n});
+                const glm::vec3 q = r.at((z - r.origin.z) / r.dir.z);
+                const float rad = std::hypot(q.x, q.y);
+                most = std::max(most, rad);
+                mean_r2 += double(rad) * rad / (n * n);
+            }
+        // The disc's edge, and its uniform fill (mean r^2 = R^2 / 2: the
+        // concentric map keeps areas).
+        EXPECT_NEAR(most, want * (1.0f - 1.0f / n), want * 1e-3f + 1e-6f) << z;
+        EXPECT_NEAR(mean_r2, 0.5 * want * want, 0.01 * want * want) << z;
+    }
+}
+
+TEST(Camera, APinholeAndAnOrthographicViewHaveNoLens) {
+    CameraSettings s;
+    EXPECT_FALSE(Camera(s, 8, 8).has_lens());
+    s.aperture = 0.1f;
+    s.projection = Projection::Orthographic;  // the loader refuses this; --camera orthographic drops the lens
+    EXPECT_FALSE(Camera(s, 8, 8).has_lens());
+}

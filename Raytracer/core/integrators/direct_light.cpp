@@ -105,7 +105,7 @@ float LightView::pdf(const glm::vec3& p, const glm::vec3& q, const glm::vec3& nq
 
 glm::vec3 sample_light_view(const Scene& scene, const RenderSettings& params, const LightView& view,
                             const SurfacePoint& sp, const glm::vec3& origin, const glm::vec2& u, const Media& media,
-                            RayStats& stats, float* pdf_out, float* cos_out) {
+                            RayStats& stats, float* pdf_out, float* cos_out, glm::vec3* wi_out) {
     if (pdf_out) *pdf_out = 0.0f;
     if (view.unseen) return glm::vec3(0.0f);
     const ShapeSample s = view.sample(u);
@@ -132,6 +132,7 @@ glm::vec3 sample_light_view(const Scene& scene, const RenderSettings& params, co
     if (!(pdf < INFINITY)) return glm::vec3(0.0f);
     if (pdf_out) *pdf_out = pdf;
     if (cos_out) *cos_out = cos_s;
+    if (wi_out) *wi_out = wi;
     Ray ray;
     float dist;
     if (!light_shadow_ray(origin, s, cos_l, ray, dist)) return glm::vec3(0.0f);

@@ -54,12 +54,13 @@ struct LightView {
 
 // One light sample of a view: the light's radiance L toward sp times
 // cos_s / pdf (pdf per steradian, cos_s the cosine at sp.ns; written to *pdf
-// and *cos_s when given, pdf 0 for no sample) times the shadow ray's
-// transmittance from origin. Its mean over u is the irradiance.
+// and *cos_s when given, pdf 0 for no sample; the unit direction toward the
+// sample to *wi) times the shadow ray's transmittance from origin. Its mean
+// over u is the irradiance.
 // direct_light() and the path tracer use it.
 glm::vec3 sample_light_view(const Scene& scene, const RenderSettings& params, const LightView& view,
                             const SurfacePoint& sp, const glm::vec3& origin, const glm::vec2& u, const Media& media,
-                            RayStats& stats, float* pdf = nullptr, float* cos_s = nullptr);
+                            RayStats& stats, float* pdf = nullptr, float* cos_s = nullptr, glm::vec3* wi = nullptr);
 
 // The shadow ray from origin (a shading point's, offset) to light sample s,
 // whose outward normal s.n meets the direction toward the receiver at

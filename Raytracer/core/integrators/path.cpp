@@ -13,6 +13,7 @@
 
 #include "integrators/dielectric.h"
 #include "integrators/direct_light.h"
+#include "integrators/ggx.h"
 #include "integrators/light_picker.h"
 #include "integrators/testing.h"  // PathDebug
 #include "integrators/vertex.h"
@@ -68,6 +69,36 @@ glm::vec2 vertex_sample(const LightGrid& g, std::uint32_t j, PathKey key, Use us
                                                            : hash_inner(use_key[use] + std::uint64_t(bounce));
     return light_sample(g, j, key.sample, mix64(key.stream ^ inner));  // hash(key.stream, use_key + bounce)
 }
+
+// What light_samples weighs a light sample arriving along wi by. The cosine
+// lobe of a diffuse vertex: the sample's irradiance as it is (the caller
+// scales the sum by albedo / pi), against the cosine-weighted bounce.
+struct CosineLobe {
+    static constexpr bool needs_wi = false;
+    glm::vec3 point(const glm::vec3& term, const glm::vec3& /*light*/) const { return term; }
+    glm::vec3 area(const glm::vec3& e, const glm::vec3& /*wi*/) const { return e; }
+    float pdf(const glm::vec3& /*wi*/, float cos) const { return cos / pi; }
+};
+
+// A rough conductor's lobe (integrators/ggx.h) about the shading normal:
+// the samples' irradiance times the BRDF, against the visible-normal bounce.
+struct ConductorLobe {
+    static constexpr bool needs_wi = true;
+    ggx::Local frame;
+    glm::vec3 p, wo;  // the vertex; wo in frame, wo.z > 0
+    float alpha;
+    glm::vec3 tint;
+    // term: the point light's intensity x cos / (pi d^2) (point_light_term),
+    // which the caller scales by pi / (the light's choice probability).
+    glm::vec3 point(const glm::vec3& term, const glm::vec3& light) const {
+        if (term == glm::vec3(0.0f)) return term;
+        return term * ggx::conductor_f(wo, frame.to(glm::normalize(light - p)), alpha, tint);
+    }
+    glm::vec3 area(const glm::vec3& e, const glm::vec3& wi) const {
+        return e * ggx::conductor_f(wo, frame.to(wi), alpha, tint);
+    }
+    float pdf(const glm::vec3& wi, float /*cos*/) const { return ggx::conductor_pdf(wo, frame.to(wi), alpha); }
+};
 
 }  // namespace
 
@@ -150,9 +181,29 @@ glm::vec3 PathTracer::trace(const Ray& camera_ray, PathKey key, RayStats& stats,
         // bounce ray to share with).
         if (m.kind == MaterialKind::Diffuse && !lights.empty()) {
             // sum / n: irradiance; the surface's radiance m.color / pi of it.
-            add(beta * m.color * light_samples(sp, media, key, bounce, last, sampling, stats) / (pi * float(n)));
+            add(beta * m.color * light_samples(sp, media, key, bounce, last, sampling, stats, CosineLobe{}) /
+                (pi * float(n)));
         }
-        if (m.kind == MaterialKind::Diffuse) {
+        if (m.kind == MaterialKind::Reflective && m.roughness > 0.0f) {
+            // A rough conductor: light samples and one bounce drawn from the
+            // visible normals, weighed against each other as at a diffuse vertex.
+            const ggx::Local frame(sp.ns);
+            const ConductorLobe lobe{frame, sp.p, frame.to(-ray.dir), ggx::alpha_of(m.roughness), m.color};
+            if (!(lobe.wo.z > 0.0f)) break;  // a smooth mesh's shading normal facing away: the path ends
+            if (!lights.empty())
+                add(beta * light_samples(sp, media, key, bounce, last, sampling, stats, lobe) / float(n));
+            ggx::Sampled b;
+            if (!ggx::conductor_sample(lobe.wo, lobe.alpha, m.color, vertex_sample(one, 0, key, dim_bounce, bounce), b))
+                break;
+            const glm::vec3 wi = lobe.frame.from(b.wi);
+            if (!(glm::dot(wi, sp.n) > 0.0f)) break;
+            RT_COUNT(stats, reflection, 1);
+            beta *= b.weight;
+            from = sp.p;
+            from_pdf = b.pdf;
+            delta = false;
+            ray = {offset_origin(sp.p, sp.n, sp.err), wi};
+        } else if (m.kind == MaterialKind::Diffuse) {
             const glm::vec3 wi = cosine_direction(sp.ns, vertex_sample(one, 0, key, dim_bounce, bounce));
             const float cos = glm::dot(wi, sp.ns);
             // A smooth mesh's shading normal can send the bounce below the
@@ -209,8 +260,9 @@ float PathTracer::bounce_weight(std::uint32_t light, const glm::vec3& from, floa
     return power_heuristic(from_pdf, float(std::max(1, params_.light_samples)) * light_pdf);
 }
 
+template <class Lobe>
 glm::vec3 PathTracer::light_samples(const SurfacePoint& sp, const Media& media, PathKey key, int bounce, bool last,
-                                    PathSampling sampling, RayStats& stats) const {
+                                    PathSampling sampling, RayStats& stats, const Lobe& lobe) const {
     const Scene& scene = scene_;
     const RenderSettings& params = params_;
     const LightPicker& lights = lights_;
@@ -230,7 +282,8 @@ glm::vec3 PathTracer::light_samples(const SurfacePoint& sp, const Media& media, 
         const std::size_t i = lights.pick(u.x);
         const float p = lights.prob(i);
         if (i < lights.points()) {
-            sum += point_light_term(scene, params, scene.point_lights[i], sp, origin, media, stats) * (pi / p);
+            const PointLight& l = scene.point_lights[i];
+            sum += lobe.point(point_light_term(scene, params, l, sp, origin, media, stats), l.position) * (pi / p);
             continue;
         }
         if (sampling == PathSampling::BounceOnly) continue;
@@ -239,11 +292,13 @@ glm::vec3 PathTracer::light_samples(const SurfacePoint& sp, const Media& media, 
             viewed = i;
         }
         float pdf = 0.0f, cos = 0.0f;
-        const glm::vec3 e = sample_light_view(scene, params, *view, sp, origin, u, media, stats, &pdf, &cos);
+        glm::vec3 wi(0.0f);
+        const glm::vec3 e = sample_light_view(scene, params, *view, sp, origin, u, media, stats, &pdf, &cos,
+                                              Lobe::needs_wi ? &wi : nullptr);
         if (!(pdf > 0.0f)) continue;
         const float w =
-            last || sampling == PathSampling::LightOnly ? 1.0f : power_heuristic(float(n) * p * pdf, cos / pi);
-        sum += e * (w / p);
+            last || sampling == PathSampling::LightOnly ? 1.0f : power_heuristic(float(n) * p * pdf, lobe.pdf(wi, cos));
+        sum += lobe.area(e, wi) * (w / p);
     }
     return sum;
 }

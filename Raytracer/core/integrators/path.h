@@ -46,12 +46,14 @@ public:
 private:
     friend glm::vec3 trace_path_debug(const PathTracer&, const Ray&, PathKey, RayStats&, PathDebug&);
     glm::vec3 trace(const Ray& ray, PathKey key, RayStats& stats, PathDebug* debug) const;
-    // The sum of the light samples at diffuse vertex sp, each its light's
-    // irradiance estimate divided by its choice's probability (their mean
-    // over the samples is the irradiance); last: no bounce ray follows, so
-    // the light samples count in full.
+    // The sum of the light samples at vertex sp, each its light's estimate
+    // divided by its choice's probability, weighed by lobe (path.cpp: at a
+    // diffuse vertex the irradiance, whose mean over the samples the caller
+    // turns into radiance; at a rough one the reflected radiance itself);
+    // last: no bounce ray follows, so the light samples count in full.
+    template <class Lobe>
     glm::vec3 light_samples(const SurfacePoint& sp, const Media& media, PathKey key, int bounce, bool last,
-                            PathSampling sampling, RayStats& stats) const;
+                            PathSampling sampling, RayStats& stats, const Lobe& lobe) const;
     // The weight of area light `light`, met at p (normal n) by the bounce ray
     // that left from with density from_pdf, against its light samples.
     float bounce_weight(std::uint32_t light, const glm::vec3& from, float from_pdf, const glm::vec3& p,

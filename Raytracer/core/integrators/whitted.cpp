@@ -6,6 +6,7 @@
 
 #include "base/check.h"
 #include "integrators/direct_light.h"
+#include "integrators/ggx.h"
 #include "integrators/vertex.h"
 #include "math/offset.h"
 
@@ -38,6 +39,7 @@ glm::vec3 Whitted::trace_from(const Ray& ray_in, int depth, float weight, const 
         case MaterialKind::Diffuse:
             return through * m.color * direct_light(scene, params, sp, key, media, stats);
         case MaterialKind::Reflective: {
+            if (m.roughness > 0.0f) return through * rough_reflection(ray, sp, m, depth, weight, media, key, stats);
             if (depth >= params.max_depth || cancelled()) return glm::vec3(0.0f);
             const float w = weight * std::max(m.color.x, std::max(m.color.y, m.color.z));
             if (w < params.min_weight) return glm::vec3(0.0f);
@@ -68,6 +70,39 @@ glm::vec3 Whitted::trace_from(const Ray& ray_in, int depth, float weight, const 
         }
     }
     return glm::vec3(0.0f);
+}
+
+glm::vec3 Whitted::rough_reflection(const Ray& ray, const SurfacePoint& sp, const Material& m, int depth, float weight,
+                                    const Media& media, PathKey key, RayStats& stats) const {
+    const Scene& scene = scene_;
+    const RenderSettings& params = params_;
+    const ggx::Local frame(sp.ns);
+    const glm::vec3 wo = frame.to(-ray.dir);
+    if (!(wo.z > 0.0f)) return glm::vec3(0.0f);  // a smooth mesh's shading normal facing away
+    const float alpha = ggx::alpha_of(m.roughness);
+    const glm::vec3 origin = offset_origin(sp.p, sp.n, sp.err);
+    // Point lights, which no sampled ray can hit, by their shadow rays:
+    // intensity x cos / d^2 (point_light_term's pi d^2 undone) x the BRDF.
+    glm::vec3 sum(0.0f);
+    for (const PointLight& l : scene.point_lights) {
+        const glm::vec3 term = point_light_term(scene, params, l, sp, origin, media, stats);
+        if (term != glm::vec3(0.0f))
+            sum += term * ggx::pi * ggx::conductor_f(wo, frame.to(glm::normalize(l.position - sp.p)), alpha, m.color);
+    }
+    if (depth >= params.max_depth || cancelled()) return sum;
+    // Everything else along one direction drawn from the visible normals,
+    // stratified over the pixel's camera samples (Cook et al. 1984).
+    const LightGrid one(1, std::uint32_t(std::max(1, params.spp)), params.sampler);
+    ggx::Sampled b;
+    if (!ggx::conductor_sample(wo, alpha, m.color,
+                               light_sample(one, 0, key.sample, hash(key.stream, 0x726f756768ull)),  // "rough"
+                               b))
+        return sum;
+    const glm::vec3 wi = frame.from(b.wi);
+    const float w = weight * std::max(b.weight.x, std::max(b.weight.y, b.weight.z));
+    if (!(glm::dot(wi, sp.n) > 0.0f) || w < params.min_weight) return sum;
+    RT_COUNT(stats, reflection, 1);
+    return sum + b.weight * trace(Ray{origin, wi}, depth + 1, w, media, key.branch(1), stats);
 }
 
 void Whitted::radiance(const Ray* rays, const PathKey* keys, int count, glm::vec3* radiance, RayStats& stats) const {

@@ -3,7 +3,8 @@
 // direct light of every light (integrators/direct_light.h), at a mirror its
 // reflection, at glass both the reflected and the refracted ray weighted by
 // Fresnel's R and 1 - R; no random choice anywhere but the light samples,
-// so its only noise is theirs.
+// so its only noise is theirs (and, at a rough conductor, the one reflected
+// ray's that each camera sample draws).
 #include <atomic>
 
 #include <glm/vec3.hpp>
@@ -45,6 +46,12 @@ private:
     // already made (a miss when !first->found()).
     glm::vec3 trace_from(const Ray& ray, int depth, float weight, const Media& media, PathKey key, RayStats& stats,
                          const Hit* first) const;
+    // A rough conductor (integrators/ggx.h) at sp, met by ray: the point
+    // lights' highlights and one reflected ray drawn from the visible normals
+    // with its weight F G2 / G1 (distribution ray tracing, Cook et al. 1984):
+    // its noise falls as the pixel's samples grow.
+    glm::vec3 rough_reflection(const Ray& ray, const SurfacePoint& sp, const Material& m, int depth, float weight,
+                               const Media& media, PathKey key, RayStats& stats) const;
     bool cancelled() const { return cancel_ && cancel_->load(std::memory_order_relaxed); }
 
     const Scene& scene_;

@@ -115,6 +115,12 @@ public:
         if (!(v > 0.0f)) fail_at(key, "'" + std::string(key) + "' in " + context_ + " must be > 0, not " + format(v));
         return v;
     }
+    float fraction(const char* key, float fallback) const {  // in [0, 1]
+        const float v = real(key, fallback);
+        if (!(v >= 0.0f && v <= 1.0f))
+            fail_at(key, "'" + std::string(key) + "' in " + context_ + " must be in [0, 1], not " + format(v));
+        return v;
+    }
     float non_negative(const char* key, float fallback) const {
         const float v = real(key, fallback);
         if (v < 0.0f) fail_at(key, "'" + std::string(key) + "' in " + context_ + " must be >= 0, not " + format(v));
@@ -236,7 +242,8 @@ void for_each_entry(const toml::table& root, const char* name, const std::string
 }
 
 void read_camera(const Reader& r, Scene& scene, const SceneSettings& settings) {
-    r.check_keys({"type", "position", "look_at", "up", "fov", "focal_distance", "view_height"});
+    r.check_keys(
+        {"type", "position", "look_at", "up", "fov", "focal_distance", "view_height", "aperture", "focus_distance"});
     CameraSettings& c = scene.camera;
     c.projection = r.choice("type", c.projection);
     c.position = r.vec3("position", c.position);
@@ -264,6 +271,11 @@ void read_camera(const Reader& r, Scene& scene, const SceneSettings& settings) {
         c.fov = fov_from_focal_distance(r.positive("focal_distance"), settings.height);
     }
     c.view_height = r.non_negative("view_height", 0.0f);
+    c.aperture = r.non_negative("aperture", 0.0f);
+    c.focus_distance = r.has("focus_distance") ? r.positive("focus_distance") : 0.0f;
+    if (c.projection == Projection::Orthographic && c.aperture > 0.0f)
+        r.fail_at("aperture",
+                  "an orthographic [camera] has no lens: 'aperture' needs type = \"perspective\" (or remove it)");
 }
 
 void read_render(const Reader& r, SceneSettings& s, glm::vec3& background) {
@@ -380,8 +392,9 @@ Material read_material(const Reader& r, const std::string& name) {
             m.color = r.color("albedo", m.color, 1.0f);
             break;
         case MaterialKind::Reflective:
-            r.check_keys({"type", "tint"});
+            r.check_keys({"type", "tint", "roughness"});
             m.color = r.color("tint", glm::vec3(1.0f), 1.0f);
+            m.roughness = r.fraction("roughness", 0.0f);
             break;
         case MaterialKind::Dielectric:
             r.check_keys({"type", "ior", "absorption", "priority"});

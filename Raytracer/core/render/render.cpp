@@ -20,7 +20,8 @@
 namespace rt {
 
 PixelRays::PixelRays(const RenderSettings& params, int x, int y, int draws)
-    : x_(x),
+    : params_(&params),
+      x_(x),
       y_(y),
       pixel_(hash(params.seed, std::uint64_t(y) * std::uint64_t(params.width) + std::uint64_t(x))),
       path_(hash(pixel_, 0x70617468ull)),  // "path"
@@ -32,15 +33,35 @@ glm::vec2 PixelRays::film(int s, PathKey* key) const {
     return {float(x_) + j.x, float(y_) + j.y};
 }
 
+namespace {
+
+// The thin lens's sample for each ray (Camera::through_lens): a pattern over
+// the pixel's params.spp camera samples, as a bounce's is (light_sample in
+// sampler.h), in its own dimension of the path's stream ("lens"). A pinhole
+// camera leaves the rays alone.
+void focus_rays(const RenderSettings& params, const Camera& camera, Ray* rays, const PathKey* keys, int count) {
+    if (!camera.has_lens()) return;
+    const LightGrid one(1, std::uint32_t(std::max(1, params.spp)), params.sampler);
+    for (int k = 0; k < count; ++k)
+        camera.through_lens(rays[k], light_sample(one, 0, keys[k].sample, hash(keys[k].stream, 0x6c656e73ull)));
+}
+
+}  // namespace
+
 Ray PixelRays::ray(const Camera& camera, int s, PathKey* key) const {
-    const glm::vec2 f = film(s, key);
-    return camera.generate(f.x, f.y);
+    PathKey k;
+    const glm::vec2 f = film(s, &k);
+    if (key) *key = k;
+    Ray r = camera.generate(f.x, f.y);
+    focus_rays(*params_, camera, &r, &k, 1);
+    return r;
 }
 
 void PixelRays::rays_packet(const Camera& camera, int first, int count, Ray* rays, PathKey* keys) const {
     glm::vec2 f[packet_width];
     for (int k = 0; k < count; ++k) f[k] = film(first + k, &keys[k]);
     camera.generate_packet(f, count, rays);
+    focus_rays(*params_, camera, rays, keys, count);
 }
 
 Ray camera_ray(const RenderSettings& params, const Camera& camera, int x, int y, int s, PathKey* key) {
@@ -95,6 +116,7 @@ bool render_tile(const Integrator& integrator, const RenderSettings params, cons
                     glm::vec2 f[P];
                     for (int j = 0; j < count; ++j) f[j] = pixel[j].film(k, &keys[j]);
                     cam.generate_packet(f, count, rays);
+                    focus_rays(params, cam, rays, keys, count);
                     RT_COUNT(stats, camera, count);
                     glm::vec3 radiance[P];
                     integrator.radiance(rays, keys, count, radiance, stats);

@@ -59,6 +59,7 @@ public:
     glm::vec2 film(int s, PathKey* key) const;
 
 private:
+    const RenderSettings* params_;  // the caller's, alive while this is
     int x_, y_;
     std::uint64_t pixel_, path_;
     PixelSampler sampler_;

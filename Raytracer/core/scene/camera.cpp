@@ -29,6 +29,10 @@ Camera::Camera(const CameraSettings& s, int width, int height) : projection_(s.p
         half_h_ = 0.5f * h;
     }
     half_w_ = half_h_ * aspect;
+    if (projection_ == Projection::Perspective && s.aperture > 0.0f) {
+        lens_radius_ = s.aperture;
+        focus_ = s.focus_distance > 0.0f ? s.focus_distance : glm::length(s.look_at - s.position);
+    }
     inv_w_ = 1.0f / float(width);
     inv_h_ = 1.0f / float(height);
 }
@@ -47,6 +51,24 @@ void Camera::generate_packet(const glm::vec2* film, int count, Ray* out) const {
     }
     for (int a = 0; a < 3; ++a) o[a].store(c[a]);
     for (int k = 0; k < count; ++k) out[k].origin = {c[0][k], c[1][k], c[2][k]};
+}
+
+void Camera::through_lens(Ray& ray, const glm::vec2& u) const {
+    // Shirley and Chiu, "A Low Distortion Map Between Disk and Square" (1997):
+    // equal areas of the square to equal areas of the disc.
+    const float a = 2.0f * u.x - 1.0f, b = 2.0f * u.y - 1.0f;
+    float r = 0.0f, phi = 0.0f;
+    constexpr float quarter = 0.25f * std::numbers::pi_v<float>;
+    if (a * a > b * b) {
+        r = a;
+        phi = quarter * (b / a);
+    } else if (b != 0.0f) {
+        r = b;
+        phi = 2.0f * quarter - quarter * (a / b);
+    }
+    const glm::vec3 lens = position_ + (lens_radius_ * r) * (std::cos(phi) * right_ + std::sin(phi) * up_);
+    const glm::vec3 focus = ray.origin + ray.dir * (focus_ / glm::dot(ray.dir, forward_));
+    ray = {lens, glm::normalize(focus - lens)};
 }
 
 float fov_from_focal_distance(float focal_distance, int height) {

@@ -19,6 +19,8 @@ struct CameraSettings {
     float fov = 60.0f;               // perspective: vertical field of view in degrees, in (0, 180)
     float view_height = 0.0f;        // orthographic: height of the view in world units; 0 = the height
                                      // the perspective view has at the look-at distance
+    float aperture = 0.0f;           // perspective: radius of the thin lens in world units; 0 = a pinhole
+    float focus_distance = 0.0f;     // perspective: distance along the view of the plane in focus; 0 = look_at's
 };
 
 // Film coordinates: (x, y) in pixels, x right, y down, (0, 0) the top-left
@@ -50,6 +52,15 @@ public:
         generate<1>(x, y, o, d);
         return {o.lane(0), d.lane(0)};
     }
+    // A thin lens (Kolb et al. 1995; pbrt-v4 section 5.2.3): when
+    // has_lens(), ray, one of generate()'s, moves to the lens point that u
+    // in [0, 1)^2 picks (Shirley and Chiu's concentric map onto the disc of
+    // radius aperture about the eye) and turns toward the point where it met
+    // the plane in focus, distance focus_distance along the view. Points on
+    // that plane stay sharp; the rest blur into discs (the circle of confusion).
+    bool has_lens() const { return lens_radius_ > 0.0f; }
+    void through_lens(Ray& ray, const glm::vec2& u) const;
+
     // generate(film[k].x, film[k].y) for k < count (at most packet_width,
     // math/simd.h) into out, bit for bit.
     void generate_packet(const glm::vec2* film, int count, Ray* out) const;
@@ -64,6 +75,7 @@ private:
     glm::vec3 position_, forward_, right_, up_;
     float half_w_ = 0, half_h_ = 0;  // half extents of the view plane (at distance 1 for perspective)
     float inv_w_ = 0, inv_h_ = 0;
+    float lens_radius_ = 0, focus_ = 0;  // the thin lens: radius, distance of the plane in focus
 };
 
 // Vertical field of view, in degrees, that an image plane `focal_distance`

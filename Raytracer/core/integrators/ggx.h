@@ -1,0 +1,131 @@
+#pragma once
+// Rough surfaces: the GGX (Trowbridge-Reitz) distribution of microfacet
+// normals with Smith's height-correlated masking-shadowing (Heitz,
+// "Understanding the Masking-Shadowing Function in Microfacet-Based BRDFs",
+// JCGT 3(2), 2014), sampled by its visible normals (Heitz, "Sampling the GGX
+// Distribution of Visible Normals", JCGT 7(4), 2018), and the rough conductor
+// made of it (Walter et al., "Microfacet Models for Refraction through Rough
+// Surfaces", EGSR 2007, eq. 20). Every direction is in the shading frame
+// (Local): the macro normal is +z, and the directions point away from the
+// surface. Isotropic: one alpha for both tangent directions.
+//
+// The scene's `roughness` r is mapped to alpha = r^2, as glTF, the Disney
+// BRDF and pbrt-v4's remapped roughness do: a row of spheres from 0 to 1 then
+// looks evenly spaced. Mitsuba 3's `alpha` is this alpha.
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include <glm/geometric.hpp>
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include "math/frame.h"
+
+namespace rt::ggx {
+
+constexpr float pi = std::numbers::pi_v<float>;
+
+inline float alpha_of(float roughness) { return roughness * roughness; }
+
+// The orthonormal frame about a unit normal n, with to() and from() local.
+struct Local {
+    glm::vec3 x, y, z;
+    explicit Local(const glm::vec3& n) : z(n) { orthonormal_basis(z, x, y); }
+    glm::vec3 to(const glm::vec3& w) const { return {glm::dot(w, x), glm::dot(w, y), glm::dot(w, z)}; }
+    glm::vec3 from(const glm::vec3& w) const { return w.x * x + w.y * y + w.z * z; }
+};
+
+// D(h): the density of microfacet normals per unit projected area of the
+// macro surface (its integral of D(h) h.z over the hemisphere is 1).
+inline float D(const glm::vec3& h, float alpha) {
+    if (!(h.z > 0.0f)) return 0.0f;
+    const float a2 = alpha * alpha;
+    const float e = (h.x * h.x + h.y * h.y) / a2 + h.z * h.z;
+    return 1.0f / (pi * a2 * e * e);
+}
+
+// Smith's Lambda for direction w: G1(w) = 1 / (1 + Lambda(w)).
+inline float Lambda(const glm::vec3& w, float alpha) {
+    const float cos2 = w.z * w.z;
+    if (!(cos2 > 0.0f)) return INFINITY;
+    const float tan2 = std::max(0.0f, 1.0f - cos2) / cos2;
+    return 0.5f * (std::sqrt(1.0f + alpha * alpha * tan2) - 1.0f);
+}
+inline float G1(const glm::vec3& w, float alpha) { return 1.0f / (1.0f + Lambda(w, alpha)); }
+// Height-correlated masking-shadowing of the pair (Heitz 2014, eq. 99).
+inline float G2(const glm::vec3& wo, const glm::vec3& wi, float alpha) {
+    return 1.0f / (1.0f + Lambda(wo, alpha) + Lambda(wi, alpha));
+}
+
+// The density of the normals visible from wo (wo.z > 0):
+// D_wo(h) = G1(wo) max(0, wo . h) D(h) / wo.z, per steradian of h.
+inline float visible_pdf(const glm::vec3& wo, const glm::vec3& h, float alpha) {
+    return G1(wo, alpha) * std::max(0.0f, glm::dot(wo, h)) * D(h, alpha) / wo.z;
+}
+
+// A normal drawn from D_wo for u in [0, 1)^2 (Heitz 2018, listing 1): the
+// view stretched to alpha 1, a point of the projected hemisphere, back.
+inline glm::vec3 sample_visible(const glm::vec3& wo, float alpha, const glm::vec2& u) {
+    const glm::vec3 v = glm::normalize(glm::vec3(alpha * wo.x, alpha * wo.y, wo.z));
+    const float len2 = v.x * v.x + v.y * v.y;
+    const glm::vec3 t1 = len2 > 0.0f ? glm::vec3(-v.y, v.x, 0.0f) / std::sqrt(len2) : glm::vec3(1.0f, 0.0f, 0.0f);
+    const glm::vec3 t2 = glm::cross(v, t1);
+    const float r = std::sqrt(u.x), phi = 2.0f * pi * u.y;
+    const float p1 = r * std::cos(phi);
+    const float s = 0.5f * (1.0f + v.z);
+    const float p2 = (1.0f - s) * std::sqrt(std::max(0.0f, 1.0f - p1 * p1)) + s * r * std::sin(phi);
+    const glm::vec3 nh = p1 * t1 + p2 * t2 + std::sqrt(std::max(0.0f, 1.0f - p1 * p1 - p2 * p2)) * v;
+    return glm::normalize(glm::vec3(alpha * nh.x, alpha * nh.y, std::max(0.0f, nh.z)));
+}
+
+// Schlick's approximation of a conductor's Fresnel reflectance with f0 its
+// reflectance at normal incidence (Schlick 1994): tint is taken for f0.
+inline glm::vec3 schlick(const glm::vec3& f0, float cos) {
+    const float m = 1.0f - std::clamp(cos, 0.0f, 1.0f);
+    const float m2 = m * m;
+    return f0 + (glm::vec3(1.0f) - f0) * (m2 * m2 * m);
+}
+
+// The rough conductor's BRDF f(wo, wi), both above the surface, else 0:
+// F(wo . h) D(h) G2(wo, wi) / (4 wo.z wi.z), h the half vector.
+inline glm::vec3 conductor_f(const glm::vec3& wo, const glm::vec3& wi, float alpha, const glm::vec3& tint) {
+    if (!(wo.z > 0.0f) || !(wi.z > 0.0f)) return glm::vec3(0.0f);
+    const glm::vec3 s = wo + wi;
+    const float l = glm::length(s);
+    if (!(l > 0.0f)) return glm::vec3(0.0f);
+    const glm::vec3 h = s / l;
+    return schlick(tint, glm::dot(wo, h)) * (D(h, alpha) * G2(wo, wi, alpha) / (4.0f * wo.z * wi.z));
+}
+
+// The density per steradian of wi with which conductor_sample draws it:
+// D_wo(h) / (4 wo . h) = G1(wo) D(h) / (4 wo.z).
+inline float conductor_pdf(const glm::vec3& wo, const glm::vec3& wi, float alpha) {
+    if (!(wo.z > 0.0f) || !(wi.z > 0.0f)) return 0.0f;
+    const glm::vec3 s = wo + wi;
+    const float l = glm::length(s);
+    if (!(l > 0.0f)) return 0.0f;
+    return G1(wo, alpha) * D(s / l, alpha) / (4.0f * wo.z);
+}
+
+// A reflected direction for wo.z > 0: wi, its density (conductor_pdf) and
+// f wi.z / pdf = F G2 / G1(wo). False when wi falls below the surface (the
+// sample is lost: that is the single-scattering model's energy loss).
+struct Sampled {
+    glm::vec3 wi;
+    glm::vec3 weight;
+    float pdf;
+};
+inline bool conductor_sample(const glm::vec3& wo, float alpha, const glm::vec3& tint, const glm::vec2& u,
+                             Sampled& out) {
+    const glm::vec3 h = sample_visible(wo, alpha, u);
+    const float oh = glm::dot(wo, h);
+    out.wi = 2.0f * oh * h - wo;
+    if (!(out.wi.z > 0.0f) || !(oh > 0.0f)) return false;
+    const float lo = Lambda(wo, alpha), li = Lambda(out.wi, alpha);
+    out.weight = schlick(tint, oh) * ((1.0f + lo) / (1.0f + lo + li));
+    out.pdf = D(h, alpha) / ((1.0f + lo) * 4.0f * wo.z);
+    return out.pdf > 0.0f;
+}
+
+}  // namespace rt::ggx
