@@ -40,6 +40,12 @@ find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)  # the PNG writer's deflate
 find_package(tinyobjloader REQUIRED)  # OBJ meshes; no version argument: Debian's says "2rc10", which no version request matches
 find_package(SFML 2.5 COMPONENTS graphics window system)
+# OpenEXR images (--output x.exr, --merge): Debian's libopenexr-dev, which
+# scripts/setup.sh installs; without it the program refuses .exr and says why.
+find_package(OpenEXR 3 CONFIG QUIET)
+if(NOT OpenEXR_FOUND)
+  message(STATUS "raytracer: no OpenEXR found (libopenexr-dev): .exr images are refused")
+endif()
 
 # stb_image (the tests read PNGs with it): Debian ships a compiled libstb
 # (pkg-config "stb"); elsewhere (vcpkg, Homebrew) stb is headers only and the

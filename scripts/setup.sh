@@ -14,7 +14,7 @@ done
 root=$(cd "$(dirname "$0")/.." && pwd)
 
 packages=(g++ cmake ninja-build pkg-config libsfml-dev libglm-dev libgtest-dev
-          libtomlplusplus-dev libcli11-dev libstb-dev zlib1g-dev libtinyobjloader-dev fonts-dejavu-core "$@")
+          libtomlplusplus-dev libcli11-dev libstb-dev zlib1g-dev libtinyobjloader-dev libopenexr-dev fonts-dejavu-core "$@")
 
 if command -v dpkg-query >/dev/null 2>&1; then
   missing=()

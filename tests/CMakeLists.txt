@@ -50,6 +50,13 @@ if(TARGET rtpeer)
 else()
   add_test(NAME BenchSmoke COMMAND bash ${PROJECT_SOURCE_DIR}/tests/bench_smoke.sh $<TARGET_FILE:raytracer>)
 endif()
+# bench/pfm.py's OpenEXR reader against the renderer's files (skipped without OpenEXR).
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_FOUND)
+  add_test(NAME BenchExrReader COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/bench/exr_check.py
+           $<TARGET_FILE:raytracer> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(BenchExrReader PROPERTIES SKIP_RETURN_CODE 77)
+endif()
 # The kernels' own tests compiled into each wide copy (namespace and flags
 # as the copy's, app/isa.h): packets of 8 against single rays, the width
 # layer, the golden bits in-process. Skipped (exit 77) on a CPU without the

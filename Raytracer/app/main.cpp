@@ -125,7 +125,7 @@ int merge(const rt::app::Options& o) {
     if (o.output.empty())
         throw rt::InputError({"<command line>"}, "--merge: give the merged image's --output (.png or .pfm)");
     check_output(o.output, "");
-    const rt::app::SliceInfo info = rt::app::merge_slices(o.merge, o.output, &rt::app::cancel_flag());
+    const rt::app::SliceInfo info = rt::app::merge_slices(o.merge, o.output, &rt::app::cancel_flag(), o.exr);
     std::error_code ec;
     std::cout << "merged " << info.n << " slices (" << info.spp << " spp) into "
               << std::filesystem::absolute(o.output, ec).string() << '\n';
@@ -158,8 +158,10 @@ rt::app::Slice slice_of(const rt::app::Options& o, const rt::SceneSettings& sett
     if (settings.noise > 0.0f)
         throw rt::InputError({"<command line>"},
                              "--slice: adaptive sampling (--noise) cannot be sliced; its passes depend on all samples");
-    if (o.output.size() < 4 || o.output.substr(o.output.size() - 4) != ".pfm")
-        throw rt::InputError({"<command line>"}, "--slice: give a .pfm --output (the slice's linear sums)");
+    const std::string ext = std::filesystem::path(o.output).extension().string();
+    if (ext != ".pfm" && ext != ".exr")
+        throw rt::InputError({"<command line>"},
+                             "--slice: give a .pfm or .exr --output (the slice's linear sums, 32-bit float)");
     return slice;
 }
 
@@ -220,7 +222,7 @@ int render_to_file(const rt::app::Options& o, const rt::Scene& scene, const rt::
         scene, rs, [&](const rt::Tile&) { progress.tile_done(); }, &rt::app::cancel_flag());
     progress.finish();
     if (result.cancelled) throw rt::Cancelled();
-    rt::write_image(output, result.image, {rs.white, rs.gamma}, &rt::app::cancel_flag(), rs.threads);
+    rt::write_image(output, result.image, {rs.white, rs.gamma}, &rt::app::cancel_flag(), rs.threads, o.exr);
     std::error_code ec;
     std::cout << "wrote " << std::filesystem::absolute(output, ec).string() << '\n';
     if (!o.samples_map.empty()) {

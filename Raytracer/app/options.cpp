@@ -127,7 +127,9 @@ Options parse_options(int argc, const char* const* argv) {
             if (!supported_image_extension(s)) {
                 if (supported_image_extension("x" + file))  // ".png": a dot file, no extension
                     return "'" + file + "' is an extension without a name; give the file a name, like image" + file;
-                return "must end in .png or .pfm, not '" + s + "'";
+                if (fs::path(s).extension() == ".exr" && !exr_supported())
+                    return std::string("'") + s + "': " + no_exr_message;
+                return "must end in .png, .pfm or .exr, not '" + s + "'";
             }
             return {};
         },
@@ -175,8 +177,14 @@ Options parse_options(int argc, const char* const* argv) {
                    "sidecar OUTPUT.slice; join them with --merge (headless)");
     cli.add_option("--merge", o.merge,
                    "join the --slice outputs of one render (all N of them) into --output, then exit");
-    cli.add_option("--output,-o", o.output, "output image: .png (tone-mapped) or .pfm (linear float)")
+    cli.add_option("--output,-o", o.output,
+                   "output image: .png (tone-mapped), .pfm (linear float) or .exr (OpenEXR, linear; --exr-type)")
         ->check(image_file);
+    std::string exr_type = "float";
+    cli.add_option("--exr-type", exr_type,
+                   "how an .exr --output stores each channel: float (32 bits, every bit kept; the default) or half "
+                   "(16 bits, the nearest half)")
+        ->check(CLI::IsMember({"float", "half"}));
     cli.add_flag("--headless", o.headless, "render to a file, open no window");
     cli.add_flag(
         "--exit-when-done", o.exit_when_done,
@@ -213,6 +221,7 @@ Options parse_options(int argc, const char* const* argv) {
         o.help = true;  // printed; nothing to render
         return o;
     }
+    o.exr = exr_type == "half" ? ExrPixel::Half : ExrPixel::Float;
     // The validators above admit only the table's names.
     if (!camera.empty()) o.camera = from_name<Projection>(camera);
     if (!structure.empty()) o.structure = from_name<Structure>(structure);

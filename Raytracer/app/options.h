@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "io/exr.h"
 #include "io/names.h"
 #include "io/scene_loader.h"
 #include "scene/scene.h"
@@ -25,7 +26,8 @@ struct Options {
     std::string samples_map;         // adaptive sampling: a PNG heat map of the samples each pixel took
     std::string slice;               // "K/N": render the K-th of N ranges of the samples to a PFM of sums (slices.h)
     std::vector<std::string> merge;  // slices to join into --output (no scene is rendered)
-    std::string output;              // .png or .pfm; empty = <scene name>.png in the working directory
+    std::string output;              // .png, .pfm or .exr; empty = <scene name>.png in the working directory
+    ExrPixel exr = ExrPixel::Float;  // --exr-type: how an .exr output stores each channel
     bool headless = false;           // never open a window
     bool exit_when_done = false;     // window: close and exit 0 once the last pass is shown (saving it to output)
     bool stats = false;              // print counters and times

@@ -147,7 +147,7 @@ void write_slice(const std::string& path, const Image& sums, SliceInfo info, con
 }
 
 SliceInfo merge_slices(const std::vector<std::string>& inputs, const std::string& output,
-                       const std::atomic<bool>* cancel) {
+                       const std::atomic<bool>* cancel, ExrPixel exr) {
     if (inputs.empty()) throw InputError({"<command line>"}, "--merge: no slices given");
     std::error_code ec;
     for (const std::string& p : inputs)
@@ -187,7 +187,7 @@ SliceInfo merge_slices(const std::vector<std::string>& inputs, const std::string
     check_memory(need, memory_limit(), slices.front().second + ".slice");
     Image total(first.width, first.height);
     for (const auto& [info, p] : slices) {
-        const Image part = read_pfm(p, cancel, pixels * 12);
+        const Image part = read_linear_image(p, cancel, pixels * 12);
         if (part.width != first.width || part.height != first.height)
             throw InputError({p}, "its image is not the size its sidecar names");
         if (pixels_hash(part) != info.pixels)
@@ -206,7 +206,7 @@ SliceInfo merge_slices(const std::vector<std::string>& inputs, const std::string
         if (cancel && cancel->load(std::memory_order_relaxed)) throw Cancelled();
     }
     for (glm::vec3& v : total.pixels) v /= float(first.spp);
-    write_image(output, total, {first.white, first.gamma}, cancel);
+    write_image(output, total, {first.white, first.gamma}, cancel, 0, exr);
     return first;
 }
 

@@ -49,9 +49,10 @@ void write_slice(const std::string& path, const Image& sums, SliceInfo info, con
 // is not its sidecar's), an output that is one of them, a malformed sidecar
 // or PFM (checked before allocating, then the memory check), a negative,
 // infinite or NaN sum; adds their sums in slice order and writes the mean to
-// output (.png or .pfm). Reads only regular files (a FIFO is refused, never
+// output (.png, .pfm, or .exr stored as exr says). Slices are .pfm or .exr
+// files (32-bit float sums, write_slice's). Reads only regular files (a FIFO is refused, never
 // waited on) and polls cancel (Cancelled). Returns what it merged.
 SliceInfo merge_slices(const std::vector<std::string>& inputs, const std::string& output,
-                       const std::atomic<bool>* cancel = nullptr);
+                       const std::atomic<bool>* cancel = nullptr, ExrPixel exr = ExrPixel::Float);
 
 }  // namespace rt::app

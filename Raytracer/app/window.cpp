@@ -490,7 +490,7 @@ bool Preview::save(const std::string& path) {
                     ? ", " + std::to_string(done + pass_samples_) + " in the tiles of the pass in progress"
                     : "");
     try {
-        write_image(path, copy, {full_.white, full_.gamma}, nullptr, full_.threads);
+        write_image(path, copy, {full_.white, full_.gamma}, nullptr, full_.threads, o_.exr);
         std::error_code ec;
         const std::string where = fs::absolute(path, ec).string();
         std::cout << "saved " << where << " (" << what << "); P prints this view's [camera]" << std::endl;

@@ -89,7 +89,7 @@ TEST(App, BadOptionValuesNameTheOption) {
         {"--spp many", "--spp: must be an integer, not 'many'"},
         {"--camera fisheye", "--camera: fisheye not in {perspective,orthographic}"},
         {"--structure octree", "--structure: octree not in {none,bvh,mix}"},
-        {"--output out.jpg", "--output: must end in .png or .pfm, not 'out.jpg'"},
+        {"--output out.jpg", "--output: must end in .png, .pfm or .exr, not 'out.jpg'"},
         {"--output /no/such/folder/x.png", "/no/such/folder/x.png: error: the folder /no/such/folder does not exist"},
         {"--seed -5", "--seed: must be in [0, 9223372036854775807], not -5"},
         {"--no-such-option", "--no-such-option: unknown option (raytracer --help lists them)"},
@@ -344,8 +344,8 @@ TEST(App, ReadmeExamplesHaveNoBlackRows) {
                              d);
         ASSERT_EQ(r.status, 0) << line << ": " << r.err;
         Image img;
-        if (ext == ".pfm") {
-            img = read_pfm(out.string());
+        if (ext == ".pfm" || ext == ".exr") {
+            img = read_linear_image(out.string());
         } else {
             int iw, ih, n;
             unsigned char* p = stbi_load(out.string().c_str(), &iw, &ih, &n, 3);
@@ -478,9 +478,9 @@ TEST(App, FourSlicesMergeIntoTheUnslicedRender) {
         }
     }
     EXPECT_EQ(run("cornell --slice 5/4 --output \"" + (d / "x.pfm").string() + "\"", d).status, 1);
-    EXPECT_NE(
-        run("cornell --slice 1/2 --output \"" + (d / "x.png").string() + "\"", d).err.find("give a .pfm --output"),
-        std::string::npos);
+    EXPECT_NE(run("cornell --slice 1/2 --output \"" + (d / "x.png").string() + "\"", d)
+                  .err.find("give a .pfm or .exr --output"),
+              std::string::npos);
 }
 
 // Issue 22, items 9 and 13: --stats said "depth 3" for a path-traced render
@@ -532,4 +532,40 @@ TEST(App, ALightFacingAwayFromEverythingIsAWarning) {
         EXPECT_EQ(r.status, 0) << r.err;
         EXPECT_EQ(r.err.find("warning"), std::string::npos) << ok << ": " << r.err;
     }
+}
+
+// --output x.exr: the render's floats, bit for bit the PFM's (float), or
+// their halves (--exr-type half, close to them); slices written as .exr
+// merge as .pfm ones do; a bad --exr-type is refused.
+TEST(App, ExrOutputAndExrSlices) {
+    if (!exr_supported()) GTEST_SKIP() << no_exr_message;
+    const fs::path d = temp_dir();
+    const std::string base = "first --width 20 --height 16 --spp 4 --headless";
+    for (const char* f : {"a.pfm", "a.exr", "h.exr"}) {
+        const Result r = run(
+            base + " --output \"" + (d / f).string() + "\"" + (std::string(f) == "h.exr" ? " --exr-type half" : ""), d);
+        ASSERT_EQ(r.status, 0) << r.err;
+    }
+    const Image pfm = read_pfm((d / "a.pfm").string()), exr = read_linear_image((d / "a.exr").string()),
+                half = read_linear_image((d / "h.exr").string());
+    ASSERT_EQ(exr.pixels.size(), pfm.pixels.size());
+    EXPECT_TRUE(test::same_bits(exr, pfm));
+    for (std::size_t i = 0; i < pfm.pixels.size(); ++i)
+        for (int c = 0; c < 3; ++c) ASSERT_NEAR(half.pixels[i][c], pfm.pixels[i][c], 1e-3f * pfm.pixels[i][c]) << i;
+    std::string all;
+    for (int k = 1; k <= 2; ++k) {
+        const std::string out = (d / ("s" + std::to_string(k) + ".exr")).string();
+        const Result r = run(base + " --slice " + std::to_string(k) + "/2 --output \"" + out + "\"", d);
+        ASSERT_EQ(r.status, 0) << r.err;
+        all += " \"" + out + "\"";
+    }
+    Result r = run("--merge" + all + " --output \"" + (d / "m.exr").string() + "\"", d);
+    ASSERT_EQ(r.status, 0) << r.err;
+    const Image merged = read_linear_image((d / "m.exr").string());
+    for (std::size_t i = 0; i < pfm.pixels.size(); ++i)
+        for (int c = 0; c < 3; ++c)
+            ASSERT_NEAR(merged.pixels[i][c], pfm.pixels[i][c], 1e-6f * std::max(1.0f, pfm.pixels[i][c])) << i;
+    r = run(base + " --output \"" + (d / "b.exr").string() + "\" --exr-type double", d);
+    EXPECT_EQ(r.status, 1) << r.err;
+    EXPECT_NE(r.err.find("--exr-type: double not in {float,half}"), std::string::npos) << r.err;
 }

@@ -284,7 +284,7 @@ TEST(Faults, EveryOutputIsCheckedBeforeTheRender) {
     EXPECT_FALSE(fs::exists(d / "out.png"));
     r = run(base + " --output " + quoted(d / "out.png") + " --samples-map " + quoted(d / "map.jpg"), d);
     EXPECT_EQ(r.status, 1);
-    EXPECT_NE(r.err.find("--samples-map: must end in .png or .pfm"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("--samples-map: must end in .png, .pfm or .exr"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(d / "out.png"));
     fs::create_directories(d / "s.pfm.slice");
     r = run("cornell --width 8 --height 8 --spp 2 --slice 1/2 --output " + quoted(d / "s.pfm"), d);

@@ -3,7 +3,9 @@
 // leaves no temporary file and says why; the program checks its output before
 // it renders, and exits with 128 + the signal when one stops it.
 #include <atomic>
+#include <bit>
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -295,3 +297,110 @@ TEST(ImageFiles, ToneCurveIsTheOriginals) {
     // L = 0.0455 encodes to 31, as a wall pixel of the original's N = 0 image.
     EXPECT_EQ(encode_channel(0.0455f, tm), 31);
 }
+
+// OpenEXR (io/exr.h): float channels keep every bit of every float (NaN
+// payloads, infinities, denormals, -0 included); half channels hold the
+// nearest half of each value (ties to the even one; past 65520 infinity),
+// checked against the two halves on either side; the image reads back the
+// right way up; a file that is not EXR, or too large, is refused by name.
+#if RT_HAVE_OPENEXR
+namespace {
+
+// A half's value from its bits (IEEE 754 binary16), in double.
+double half_value(std::uint16_t h) {
+    const int e = (h >> 10) & 31, m = h & 1023;
+    const double s = (h & 0x8000) ? -1.0 : 1.0;
+    if (e == 31) return m ? NAN : s * INFINITY;
+    return s * (e ? std::ldexp(1024 + m, e - 25) : std::ldexp(m, -24));
+}
+
+// The nearest half of x by search over every finite half: the reference.
+double nearest_half(float x) {
+    double best = half_value(0x7c00), gap = INFINITY;  // beyond the largest half's reach: infinity
+    std::uint16_t best_bits = 0x7c00;
+    for (std::uint32_t b = 0; b < 0x7c00; ++b) {
+        const double v = half_value(std::uint16_t(b)) * (x < 0 ? -1 : 1);
+        const double d = std::fabs(v - double(x));
+        if (d < gap || (d == gap && (b & 1) == 0 && (best_bits & 1))) {
+            gap = d;
+            best = v;
+            best_bits = std::uint16_t(b);
+        }
+    }
+    // Past 65504 + half its last step (65520) the value rounds to infinity.
+    if (std::fabs(double(x)) >= 65520.0) return x < 0 ? -INFINITY : INFINITY;
+    return best;
+}
+
+}  // namespace
+
+TEST(ImageFiles, ExrFloatKeepsEveryBit) {
+    const fs::path d = fresh_dir();
+    Image img(37, 23);
+    std::uint32_t x = 7;
+    for (glm::vec3& p : img.pixels)
+        for (int c = 0; c < 3; ++c) p[c] = std::bit_cast<float>(x = x * 1664525u + 1013904223u);
+    const float special[] = {0.0f,
+                             -0.0f,
+                             INFINITY,
+                             -INFINITY,
+                             0x1p-149f,
+                             -0x1p-130f,
+                             3.4e38f,
+                             std::bit_cast<float>(0x7fc01234u),
+                             std::bit_cast<float>(0xffa00001u)};
+    for (std::size_t i = 0; i < std::size(special); ++i) img.pixels[i] = glm::vec3(special[i]);
+    img.at(36, 22) = {1.0f, 2.0f, 3.0f};  // the last pixel: bottom right
+    write_image((d / "a.exr").string(), img, {}, nullptr, 0, ExrPixel::Float);
+    const Image back = read_linear_image((d / "a.exr").string());
+    ASSERT_EQ(back.width, 37);
+    ASSERT_EQ(back.height, 23);
+    EXPECT_EQ(std::memcmp(back.pixels.data(), img.pixels.data(), img.pixels.size() * sizeof(glm::vec3)), 0);
+    EXPECT_EQ(back.at(36, 22), glm::vec3(1.0f, 2.0f, 3.0f));
+    EXPECT_EQ(names_in(d), std::vector<std::string>{"a.exr"});
+}
+
+TEST(ImageFiles, ExrHalfIsTheNearestHalf) {
+    const fs::path d = fresh_dir();
+    std::vector<float> values = {0.0f,     1.0f,     65504.0f,   65519.0f,        65520.0f,          1e6f,
+                                 0x1p-24f, 0x1p-25f, 0x1.8p-24f, 1.0f + 0x1p-11f, 1.0f + 0x1.8p-10f, -2.5f,
+                                 0.1f,     1e-8f,    -1e-5f};  // ties among them
+    std::uint32_t x = 3;
+    while (values.size() < 600) {  // spread over the half range's exponents
+        x = x * 1664525u + 1013904223u;
+        values.push_back(std::ldexp(float(x >> 8) * 0x1p-24f, int(x % 44) - 27) * ((x >> 7) & 1 ? -1.0f : 1.0f));
+    }
+    Image img(int(values.size()) / 3, 3);
+    for (std::size_t i = 0; i < values.size(); ++i) img.pixels[i / 3][int(i % 3)] = values[i];
+    write_image((d / "h.exr").string(), img, {}, nullptr, 0, ExrPixel::Half);
+    const Image back = read_linear_image((d / "h.exr").string());
+    ASSERT_EQ(back.pixels.size(), img.pixels.size());
+    for (std::size_t i = 0; i < values.size(); ++i) {
+        const double want = nearest_half(values[i]), got = back.pixels[i / 3][int(i % 3)];
+        EXPECT_EQ(got, want) << "value " << values[i];
+    }
+}
+
+TEST(ImageFiles, ExrThatIsNotOneIsRefusedByName) {
+    const fs::path d = fresh_dir();
+    std::ofstream(d / "bad.exr") << "not an exr file at all";
+    try {
+        read_linear_image((d / "bad.exr").string());
+        ADD_FAILURE() << "no error";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("bad.exr"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("not a readable OpenEXR file"), std::string::npos) << e.what();
+    }
+    write_image((d / "big.exr").string(), noise(64, 64), {});
+    try {
+        read_linear_image((d / "big.exr").string(), nullptr, 1000);
+        ADD_FAILURE() << "no error";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("more than this program reads"), std::string::npos) << e.what();
+    }
+    // A truncated file: the first half of a good one.
+    const std::string good = test::read_text(d / "big.exr");
+    std::ofstream(d / "cut.exr", std::ios::binary) << good.substr(0, good.size() / 2);
+    EXPECT_THROW(read_linear_image((d / "cut.exr").string()), InputError);
+}
+#endif

@@ -134,22 +134,59 @@ void write_pfm(AtomicFile& file, const Image& img) {
 
 }  // namespace
 
+bool exr_supported() { return RT_HAVE_OPENEXR != 0; }
+
 bool supported_image_extension(const std::string& path) {
     const std::string e = extension(path);
-    return e == ".png" || e == ".pfm";
+    return e == ".png" || e == ".pfm" || (e == ".exr" && exr_supported());
 }
 
 void write_image(const std::string& path, const Image& image, const ToneMap& tm, const std::atomic<bool>* cancel,
-                 int threads) {
+                 int threads, [[maybe_unused]] ExrPixel exr) {
     const std::string e = extension(path);
+    if (e == ".exr" && !exr_supported()) throw InputError({path}, no_exr_message);
     if (!supported_image_extension(path))
-        throw InputError({path}, "unknown image extension '" + e + "'; allowed: .png, .pfm");
+        throw InputError({path}, "unknown image extension '" + e + "'; allowed: .png, .pfm, .exr");
+#if RT_HAVE_OPENEXR
+    // Encoded before the file is created: a failure leaves nothing behind.
+    if (e == ".exr") {
+        const std::vector<char> bytes = encode_exr(path, image, exr);
+        AtomicFile file(path, cancel);
+        file.write(bytes.data(), bytes.size());
+        file.commit();
+        return;
+    }
+#endif
     AtomicFile file(path, cancel);
     if (e == ".png")
         write_png(file, path, image, tm, threads);
     else
         write_pfm(file, image);
     file.commit();
+}
+
+Image read_linear_image(const std::string& path, const std::atomic<bool>* cancel, std::uint64_t max_bytes) {
+    const std::string e = extension(path);
+    if (e == ".pfm") return read_pfm(path, cancel, max_bytes);
+    if (e != ".exr") throw InputError({path}, "not a linear image: its name must end in .pfm or .exr");
+#if RT_HAVE_OPENEXR
+    InputFile in(path, "the OpenEXR file", cancel);
+    // A compressed file is smaller than its pixels: a file larger than they
+    // may be (plus its headers) is refused unread.
+    if (max_bytes < UINT64_MAX - (1u << 20) && in.size() > max_bytes + (1u << 20))
+        throw InputError({path}, "the file is larger than this program reads (" + std::to_string(max_bytes >> 20) +
+                                     " MB of pixels at most)");
+    std::vector<char> bytes(in.size());
+    if (!in.read(bytes.data(), bytes.size())) {
+        in.check();
+        throw InputError({path}, "truncated OpenEXR file");
+    }
+    return decode_exr(path, bytes, max_bytes);
+#else
+    (void)cancel;
+    (void)max_bytes;
+    throw InputError({path}, no_exr_message);
+#endif
 }
 
 Image read_pfm(const std::string& path, const std::atomic<bool>* cancel, std::uint64_t max_bytes) {
