@@ -55,7 +55,8 @@ if(PkgConfig_FOUND)
   pkg_check_modules(STB IMPORTED_TARGET stb)
 endif()
 # rt_stb: what a target links for stb. RT_STB_HEADERS_ONLY asks the one
-# source file that uses each header to compile its implementation.
+# source file that uses each header to compile its implementation
+# (Raytracer/core/io/texture_file.cpp, for stb_image).
 add_library(rt_stb INTERFACE)
 if(STB_FOUND)
   target_link_libraries(rt_stb INTERFACE PkgConfig::STB)

@@ -25,6 +25,7 @@ set(RT_CORE_SOURCES
   core/io/atomic_file.cpp
   core/io/image_file.cpp
   core/io/exr.cpp
+  core/io/texture_file.cpp
   core/io/input_file.cpp
   core/io/obj.cpp
   core/io/scene_loader.cpp
@@ -60,7 +61,7 @@ endif()
 function(rt_variant suffix flags defines)
   add_library(rtcore${suffix} STATIC ${RT_CORE_SOURCES})
   target_include_directories(rtcore${suffix} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/core)
-  target_link_libraries(rtcore${suffix} PUBLIC glm::glm Threads::Threads PRIVATE tomlplusplus::tomlplusplus ZLIB::ZLIB tinyobjloader::tinyobjloader)
+  target_link_libraries(rtcore${suffix} PUBLIC glm::glm Threads::Threads PRIVATE tomlplusplus::tomlplusplus ZLIB::ZLIB tinyobjloader::tinyobjloader rt_stb)
   if(OpenEXR_FOUND)
     target_link_libraries(rtcore${suffix} PRIVATE OpenEXR::OpenEXR)
     target_compile_definitions(rtcore${suffix} PUBLIC RT_HAVE_OPENEXR=1)

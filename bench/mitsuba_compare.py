@@ -462,6 +462,8 @@ def translate(doc, folder, mi, width, height, spp, seed):
             raise NoCounterpart(f"material {name!r} is not in [materials]")
         m = mats[name]
         t = m.get("type")
+        if isinstance(m.get("albedo"), dict) or isinstance(m.get("tint"), dict):
+            raise NoCounterpart(f"material {name!r}: a texture (not translated yet)")
         if t == "diffuse":
             return {"type": "twosided", "bsdf": {"type": "diffuse", "reflectance": rgb(m.get("albedo", [0.8] * 3))}}
         if t == "reflective":

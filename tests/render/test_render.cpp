@@ -10,12 +10,9 @@
 #include <iterator>
 
 #include <gtest/gtest.h>
-#include <glm/geometric.hpp>
-#if RT_STB_HEADERS_ONLY
-#define STB_IMAGE_IMPLEMENTATION
-#endif
-#include <stb_image.h>
+#include <stb_image.h>  // its implementation, where stb is headers only, is core/io/texture_file.cpp's
 #include <zlib.h>
+#include <glm/geometric.hpp>
 
 #include "base/error.h"
 #include "geometry/sphere.h"

@@ -114,7 +114,8 @@ Aabb TriangleMesh::bounds() const {
 
 std::size_t TriangleMesh::memory_bytes() const {
     return positions.capacity() * sizeof(glm::vec3) + normals.capacity() * sizeof(glm::vec3) +
-           indices.capacity() * sizeof(std::uint32_t) + blocks.capacity() * sizeof(TriangleBlock) + bvh.memory_bytes();
+           indices.capacity() * sizeof(std::uint32_t) + corner_uv.capacity() * sizeof(glm::vec2) +
+           blocks.capacity() * sizeof(TriangleBlock) + bvh.memory_bytes();
 }
 
 glm::dmat3 Placement::linear() const {
@@ -239,6 +240,13 @@ bool MeshInstance::occluded(const Ray& ray, float tmax) const {
     };
     float bound = tmax;
     return m.bvh.traverse<true>(local, bound, leaf, ignored);
+}
+
+glm::vec2 MeshInstance::uv(const Hit& hit, const SurfacePoint&) const {
+    const TriangleMesh& m = *mesh_;
+    if (m.corner_uv.empty()) return {hit.u, hit.v};
+    const glm::vec2* c = &m.corner_uv[3 * std::size_t(hit.prim)];
+    return (1.0f - hit.u - hit.v) * c[0] + hit.u * c[1] + hit.v * c[2];
 }
 
 SurfacePoint MeshInstance::surface(const Ray& ray, const Hit& hit) const {

@@ -12,6 +12,7 @@
 
 #include <glm/ext/matrix_double3x3.hpp>
 #include <glm/ext/vector_double3.hpp>
+#include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
 #include "bvh/bvh.h"
@@ -24,6 +25,8 @@ struct TriangleMesh {
     std::vector<glm::vec3> positions;    // object space
     std::vector<glm::vec3> normals;      // per vertex, unit, for smooth shading; empty until needed
     std::vector<std::uint32_t> indices;  // three per triangle; the outside is where (p1 - p0) x (p2 - p0) points
+    std::vector<glm::vec2> corner_uv;    // three per triangle, as indices: the file's (vt u, 1 - vt v), so v = 0
+                                         // is an image's top row as everywhere; empty unless every corner has one
     std::size_t degenerate = 0;          // triangles dropped at load: a float cross product of exactly zero
     std::size_t untriangulated = 0;      // triangles a polygon's ear clipping did not produce (n - 2 expected)
 
@@ -35,7 +38,7 @@ struct TriangleMesh {
     // an equal config before (instances share one build).
     void build(const BvhSettings& config, const ProgressFn& progress = {});
     Aabb bounds() const;               // object space, of the positions used by triangles
-    std::size_t memory_bytes() const;  // positions, normals, indices, the triangle blocks and the BVH
+    std::size_t memory_bytes() const;  // positions, normals, indices, corner uvs, the triangle blocks and the BVH
 
     // The triangles as the hot loop reads them: each leaf of the BVH in
     // blocks of 4, side by side (intersect_triangles<4>, triangle.h), its
@@ -74,6 +77,8 @@ public:
     bool occluded(const Ray& ray, float tmax) const override;
     Aabb bounds() const override { return bounds_; }
     SurfacePoint surface(const Ray& ray, const Hit& hit) const override;
+    // The corners' (u, v) interpolated, or without them the barycentrics (hit.u, hit.v).
+    glm::vec2 uv(const Hit& hit, const SurfacePoint& sp) const override;
     void prepare(const BvhSettings& config, const ProgressFn& progress = {}) override {
         mesh_->build(config, progress);
     }

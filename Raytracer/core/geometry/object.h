@@ -4,6 +4,8 @@
 // brute-force loop calls no virtual function at all (scene/aggregate.h).
 #include <cstdint>
 
+#include <glm/vec2.hpp>
+
 #include "base/progress.h"
 #include "bvh/config.h"
 #include "geometry/hit.h"
@@ -44,6 +46,12 @@ public:
 
     // Surface data for a hit this object reported.
     virtual SurfacePoint surface(const Ray& ray, const Hit& hit) const = 0;
+
+    // The surface's texture coordinates at a hit this object reported, sp its
+    // surface(): analytic on spheres and planes, the file's vt on a mesh;
+    // by default the primitive's (hit.u, hit.v). Asked only of textured
+    // materials, so the hot loop never pays for it.
+    virtual glm::vec2 uv(const Hit& hit, const SurfacePoint& /*sp*/) const { return {hit.u, hit.v}; }
 
     // Builds what the object's own queries need (a mesh's BVH, with the
     // scene's builder settings); Scene::prepare() calls it before bounds().

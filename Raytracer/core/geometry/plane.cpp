@@ -4,6 +4,9 @@
 
 #include <glm/geometric.hpp>
 
+#include <glm/ext/vector_double3.hpp>
+
+#include "math/frame.h"
 #include "math/offset.h"
 #include "math/unit_vector.h"
 
@@ -34,6 +37,13 @@ SurfacePoint plane_surface(const glm::vec3& point, const glm::vec3& normal, cons
     const double e = 16.0 * DBL_EPSILON * (max_abs(x) + max_abs(q) + max_abs(o));
     const glm::vec3 p(x);
     return oriented_surface(p, point_error(p, e), normal, ray.dir, material);
+}
+
+glm::vec2 Plane::uv(const Hit&, const SurfacePoint& sp) const {
+    glm::vec3 t, s;
+    orthonormal_basis(normal, t, s);
+    const glm::dvec3 d = glm::dvec3(sp.p) - glm::dvec3(point);
+    return {float(glm::dot(d, glm::dvec3(t))), float(glm::dot(d, glm::dvec3(s)))};
 }
 
 SurfacePoint Plane::surface(const Ray& ray, const Hit& hit) const {

@@ -61,6 +61,10 @@ public:
     bool intersect(const Ray& ray, Hit& hit) const override;
     Aabb bounds() const override { return Aabb::infinite(); }
     SurfacePoint surface(const Ray& ray, const Hit& hit) const override;
+    // World units from point along the first two axes of the normal's frame
+    // (orthonormal_basis, math/frame.h): for normal +y, u along +x and v
+    // along -z. No seam; a texture repeats.
+    glm::vec2 uv(const Hit& hit, const SurfacePoint& sp) const override;
 
     glm::vec3 point;
     glm::vec3 normal;

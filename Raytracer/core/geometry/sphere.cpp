@@ -31,6 +31,15 @@ SurfacePoint sphere_surface(const glm::vec3& center, float radius, const Ray& ra
                             material);
 }
 
+glm::vec2 sphere_uv(const glm::vec3& center, float radius, const glm::vec3& p) {
+    const glm::dvec3 d = (glm::dvec3(p) - glm::dvec3(center)) / double(radius);
+    double phi = std::atan2(d.z, d.x);
+    if (phi < 0.0) phi += 2.0 * std::numbers::pi;
+    const double theta = std::acos(std::clamp(d.y, -1.0, 1.0));
+    const float u = float(phi / (2.0 * std::numbers::pi));  // rounds to 1 just below 2 pi: that is 0
+    return {u < 1.0f ? u : 0.0f, float(theta / std::numbers::pi)};
+}
+
 SurfacePoint Sphere::surface(const Ray& ray, const Hit& hit) const {
     return sphere_surface(center, radius, ray, hit, material);
 }

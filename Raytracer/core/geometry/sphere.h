@@ -151,6 +151,12 @@ struct SphereCone {
 // Surface data at a hit on the sphere of this centre (Sphere and SphereSet).
 SurfacePoint sphere_surface(const glm::vec3& center, float radius, const Ray& ray, const Hit& hit,
                             std::uint32_t material);
+// A sphere's (u, v) at p, the direction d = (p - center) / radius in
+// spherical angles: u = phi / 2 pi, phi = atan2(d.z, d.x) taken in [0, 2 pi)
+// (u = 0 toward +x, 0.25 toward +z; the seam where u wraps from 1 to 0 is the
+// half circle toward +x); v = theta / pi, theta = acos(d.y) (v = 0 at the +y
+// pole, 1 at the -y pole).
+glm::vec2 sphere_uv(const glm::vec3& center, float radius, const glm::vec3& p);
 
 class Sphere final : public Object {
 public:
@@ -166,6 +172,7 @@ public:
     Aabb bounds() const override { return {center - glm::vec3(radius), center + glm::vec3(radius)}; }
     SphereList spheres() const override { return {true, &center, 1, radius}; }
     SurfacePoint surface(const Ray& ray, const Hit& hit) const override;
+    glm::vec2 uv(const Hit&, const SurfacePoint& sp) const override { return sphere_uv(center, radius, sp.p); }
 
     float area() const;
     // Uniform over the whole surface (half of it faces away from any outside

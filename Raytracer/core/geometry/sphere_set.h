@@ -9,6 +9,7 @@
 #include <glm/vec3.hpp>
 
 #include "geometry/object.h"
+#include "geometry/sphere.h"
 
 namespace rt {
 
@@ -22,6 +23,9 @@ public:
     Aabb bounds() const override;
     SphereList spheres() const override { return {true, centers.data(), std::uint32_t(centers.size()), radius}; }
     SurfacePoint surface(const Ray& ray, const Hit& hit) const override;
+    glm::vec2 uv(const Hit& hit, const SurfacePoint& sp) const override {
+        return sphere_uv(centers[hit.prim], radius, sp.p);
+    }
 
     std::vector<glm::vec3> centers;
     float radius;  // > 0, of every sphere

@@ -168,8 +168,9 @@ glm::vec3 PathTracer::trace(const Ray& camera_ray, PathKey key, RayStats& stats,
             break;
         }
         const Material& m = scene.materials[sp.material];
-        const Crossing* crossing = &v.crossing;          // read for glass only
-        const bool last = bounce >= params.max_bounces;  // its ray is the final one
+        const glm::vec3 color = scene.color(m, v.hit, sp);  // albedo or tint here
+        const Crossing* crossing = &v.crossing;             // read for glass only
+        const bool last = bounce >= params.max_bounces;     // its ray is the final one
         // Glass's choice (x) and roulette's (y), drawn where the first of them
         // is needed: a diffuse vertex before roulette_from needs neither.
         std::optional<glm::vec2> drawn;
@@ -180,20 +181,20 @@ glm::vec3 PathTracer::trace(const Ray& camera_ray, PathKey key, RayStats& stats,
         // Light samples at a diffuse vertex: at the last vertex in full (no
         // bounce ray to share with).
         if (m.kind == MaterialKind::Diffuse && !lights.empty()) {
-            // sum / n: irradiance; the surface's radiance m.color / pi of it.
-            add(beta * m.color * light_samples(sp, media, key, bounce, last, sampling, stats, CosineLobe{}) /
+            // sum / n: irradiance; the surface's radiance color / pi of it.
+            add(beta * color * light_samples(sp, media, key, bounce, last, sampling, stats, CosineLobe{}) /
                 (pi * float(n)));
         }
         if (m.kind == MaterialKind::Reflective && m.roughness > 0.0f) {
             // A rough conductor: light samples and one bounce drawn from the
             // visible normals, weighed against each other as at a diffuse vertex.
             const ggx::Local frame(sp.ns);
-            const ConductorLobe lobe{frame, sp.p, frame.to(-ray.dir), ggx::alpha_of(m.roughness), m.color};
+            const ConductorLobe lobe{frame, sp.p, frame.to(-ray.dir), ggx::alpha_of(m.roughness), color};
             if (!(lobe.wo.z > 0.0f)) break;  // a smooth mesh's shading normal facing away: the path ends
             if (!lights.empty())
                 add(beta * light_samples(sp, media, key, bounce, last, sampling, stats, lobe) / float(n));
             ggx::Sampled b;
-            if (!ggx::conductor_sample(lobe.wo, lobe.alpha, m.color, vertex_sample(one, 0, key, dim_bounce, bounce), b))
+            if (!ggx::conductor_sample(lobe.wo, lobe.alpha, color, vertex_sample(one, 0, key, dim_bounce, bounce), b))
                 break;
             const glm::vec3 wi = lobe.frame.from(b.wi);
             if (!(glm::dot(wi, sp.n) > 0.0f)) break;
@@ -210,7 +211,7 @@ glm::vec3 PathTracer::trace(const Ray& camera_ray, PathKey key, RayStats& stats,
             // surface itself: that path ends (a small loss, only there).
             if (!(cos > 0.0f) || !(glm::dot(wi, sp.n) > 0.0f)) break;
             RT_COUNT(stats, bounce, 1);
-            beta *= m.color;  // albedo / pi * cos / (cos / pi)
+            beta *= color;  // albedo / pi * cos / (cos / pi)
             from = sp.p;
             from_pdf = cos / pi;
             delta = false;
@@ -219,7 +220,7 @@ glm::vec3 PathTracer::trace(const Ray& camera_ray, PathKey key, RayStats& stats,
             delta = true;
             if (m.kind == MaterialKind::Reflective) {
                 RT_COUNT(stats, reflection, 1);
-                beta *= m.color;
+                beta *= color;
                 ray = {offset_origin(sp.p, sp.n, sp.err), glm::reflect(ray.dir, sp.ns)};
             } else {
                 // Reflect with probability R, refract with 1 - R: the

@@ -35,17 +35,19 @@ glm::vec3 Whitted::trace_from(const Ray& ray_in, int depth, float weight, const 
             break;
     }
     const Material& m = scene.materials[sp.material];
+    const glm::vec3 color = m.kind == MaterialKind::Dielectric ? m.color : scene.color(m, v.hit, sp);
     switch (m.kind) {
         case MaterialKind::Diffuse:
-            return through * m.color * direct_light(scene, params, sp, key, media, stats);
+            return through * color * direct_light(scene, params, sp, key, media, stats);
         case MaterialKind::Reflective: {
-            if (m.roughness > 0.0f) return through * rough_reflection(ray, sp, m, depth, weight, media, key, stats);
+            if (m.roughness > 0.0f)
+                return through * rough_reflection(ray, sp, m.roughness, color, depth, weight, media, key, stats);
             if (depth >= params.max_depth || cancelled()) return glm::vec3(0.0f);
-            const float w = weight * std::max(m.color.x, std::max(m.color.y, m.color.z));
+            const float w = weight * std::max(color.x, std::max(color.y, color.z));
             if (w < params.min_weight) return glm::vec3(0.0f);
             RT_COUNT(stats, reflection, 1);
             const Ray r{offset_origin(sp.p, sp.n, sp.err), glm::reflect(ray.dir, sp.ns)};
-            return through * m.color * trace(r, depth + 1, w, media, key.branch(1), stats);
+            return through * color * trace(r, depth + 1, w, media, key.branch(1), stats);
         }
         case MaterialKind::Dielectric: {
             if (depth >= params.max_depth || cancelled()) return glm::vec3(0.0f);
@@ -72,14 +74,14 @@ glm::vec3 Whitted::trace_from(const Ray& ray_in, int depth, float weight, const 
     return glm::vec3(0.0f);
 }
 
-glm::vec3 Whitted::rough_reflection(const Ray& ray, const SurfacePoint& sp, const Material& m, int depth, float weight,
-                                    const Media& media, PathKey key, RayStats& stats) const {
+glm::vec3 Whitted::rough_reflection(const Ray& ray, const SurfacePoint& sp, float roughness, const glm::vec3& tint,
+                                    int depth, float weight, const Media& media, PathKey key, RayStats& stats) const {
     const Scene& scene = scene_;
     const RenderSettings& params = params_;
     const ggx::Local frame(sp.ns);
     const glm::vec3 wo = frame.to(-ray.dir);
     if (!(wo.z > 0.0f)) return glm::vec3(0.0f);  // a smooth mesh's shading normal facing away
-    const float alpha = ggx::alpha_of(m.roughness);
+    const float alpha = ggx::alpha_of(roughness);
     const glm::vec3 origin = offset_origin(sp.p, sp.n, sp.err);
     // Point lights, which no sampled ray can hit, by their shadow rays:
     // intensity x cos / d^2 (point_light_term's pi d^2 undone) x the BRDF.
@@ -87,14 +89,14 @@ glm::vec3 Whitted::rough_reflection(const Ray& ray, const SurfacePoint& sp, cons
     for (const PointLight& l : scene.point_lights) {
         const glm::vec3 term = point_light_term(scene, params, l, sp, origin, media, stats);
         if (term != glm::vec3(0.0f))
-            sum += term * ggx::pi * ggx::conductor_f(wo, frame.to(glm::normalize(l.position - sp.p)), alpha, m.color);
+            sum += term * ggx::pi * ggx::conductor_f(wo, frame.to(glm::normalize(l.position - sp.p)), alpha, tint);
     }
     if (depth >= params.max_depth || cancelled()) return sum;
     // Everything else along one direction drawn from the visible normals,
     // stratified over the pixel's camera samples (Cook et al. 1984).
     const LightGrid one(1, std::uint32_t(std::max(1, params.spp)), params.sampler);
     ggx::Sampled b;
-    if (!ggx::conductor_sample(wo, alpha, m.color,
+    if (!ggx::conductor_sample(wo, alpha, tint,
                                light_sample(one, 0, key.sample, hash(key.stream, 0x726f756768ull)),  // "rough"
                                b))
         return sum;
@@ -132,7 +134,8 @@ void Whitted::radiance(const Ray* rays, const PathKey* keys, int count, glm::vec
     direct_light_packet(scene, params, sp, keys, diffuse, light, stats);
     // trace() returns through * color * light with through = 1: the same bits.
     for (int k = 0; k < count; ++k)
-        if ((diffuse >> k) & 1u) radiance[k] = glm::vec3(1.0f) * scene.materials[sp[k].material].color * light[k];
+        if ((diffuse >> k) & 1u)
+            radiance[k] = glm::vec3(1.0f) * scene.color(scene.materials[sp[k].material], hits[k], sp[k]) * light[k];
 }
 
 }  // namespace rt

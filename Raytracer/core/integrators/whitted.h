@@ -46,12 +46,12 @@ private:
     // already made (a miss when !first->found()).
     glm::vec3 trace_from(const Ray& ray, int depth, float weight, const Media& media, PathKey key, RayStats& stats,
                          const Hit* first) const;
-    // A rough conductor (integrators/ggx.h) at sp, met by ray: the point
+    // A rough conductor (integrators/ggx.h; tint its colour at the hit) at sp, met by ray: the point
     // lights' highlights and one reflected ray drawn from the visible normals
     // with its weight F G2 / G1 (distribution ray tracing, Cook et al. 1984):
     // its noise falls as the pixel's samples grow.
-    glm::vec3 rough_reflection(const Ray& ray, const SurfacePoint& sp, const Material& m, int depth, float weight,
-                               const Media& media, PathKey key, RayStats& stats) const;
+    glm::vec3 rough_reflection(const Ray& ray, const SurfacePoint& sp, float roughness, const glm::vec3& tint,
+                               int depth, float weight, const Media& media, PathKey key, RayStats& stats) const;
     bool cancelled() const { return cancel_ && cancel_->load(std::memory_order_relaxed); }
 
     const Scene& scene_;

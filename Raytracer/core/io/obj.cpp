@@ -244,6 +244,8 @@ std::shared_ptr<TriangleMesh> load_obj(const std::string& path, const FileLoc& n
                                  "tinyobjloader reads this normal as not finite (an exponent beyond the float range?)");
 
     bool every_normal = nn > 0;
+    const std::size_t nt = attrib.texcoords.size() / 2;
+    bool every_uv = nt > 0;
     std::vector<glm::vec3> normal_sum(nn > 0 ? nv : 0, glm::vec3(0.0f));
     std::size_t triangles = 0;
     for (const tinyobj::shape_t& shape : shapes) {
@@ -273,6 +275,18 @@ std::shared_ptr<TriangleMesh> load_obj(const std::string& path, const FileLoc& n
                 continue;
             }
             mesh->indices.insert(mesh->indices.end(), {v[0], v[1], v[2]});
+            for (int k = 0; k < 3 && every_uv; ++k) {
+                const int t = idx[c + std::size_t(k)].texcoord_index;
+                if (t < 0 || std::size_t(t) >= nt) {
+                    every_uv = false;
+                    break;
+                }
+                const glm::vec2 uv(attrib.texcoords[2 * std::size_t(t)],
+                                   1.0f - attrib.texcoords[2 * std::size_t(t) + 1]);
+                if (!std::isfinite(uv.x) || !std::isfinite(uv.y))
+                    throw InputError({path}, "tinyobjloader reads a texture coordinate as not finite");
+                mesh->corner_uv.push_back(uv);
+            }
         }
     }
     // Ear clipping gives up on some polygons (self-intersecting, or folded
@@ -283,6 +297,10 @@ std::shared_ptr<TriangleMesh> load_obj(const std::string& path, const FileLoc& n
                                                                   std::to_string(mesh->degenerate) + ")"
                                                             : "the mesh has no faces");
     mesh->indices.shrink_to_fit();
+    if (!every_uv || mesh->corner_uv.size() != mesh->indices.size())
+        mesh->corner_uv = {};  // some corner without vt: the barycentrics serve (MeshInstance::uv)
+    else
+        mesh->corner_uv.shrink_to_fit();
     if (every_normal) {
         mesh->normals.resize(nv);
         for (std::size_t i = 0; i < nv; ++i) {

@@ -24,6 +24,7 @@
 #include "io/names.h"
 #include "io/obj.h"
 #include "io/setting_table.h"
+#include "io/texture_file.h"
 #include "io/toml_depth.h"
 #include "math/unit_vector.h"
 #include "render/adaptive.h"
@@ -381,19 +382,68 @@ void read_light(const Reader& r, Scene& scene) {
 
 }  // namespace
 
+// Image files already loaded as textures, by canonical path.
+using TextureFiles = std::map<std::string, std::shared_ptr<const TextureImage>>;
+
+// What the loader keeps across [materials] entries for their textures.
+struct TextureContext {
+    Scene& scene;
+    const std::filesystem::path& folder;  // image paths are relative to the scene's folder
+    TextureFiles& files;
+    const std::atomic<bool>* cancel;
+};
+
+// A colour key of a material: [r, g, b] in [0, 1], or a texture in its place
+// (an inline table: texture = "checker" with scale, a, b; texture = "image"
+// with file), which is added to scene.textures and its index returned in
+// texture (else -1).
+glm::vec3 read_albedo(const Reader& r, const char* key, glm::vec3 fallback, TextureContext& tc, std::int32_t& texture) {
+    texture = -1;
+    const toml::node* n = r.find(key);
+    if (!n || !n->is_table()) return r.color(key, fallback, 1.0f);
+    const FileLoc where = r.loc();  // t reads its file name from here
+    const Reader t(*n->as_table(), "the texture of '" + std::string(key) + "'", where.file);
+    Texture tex;
+    const std::string kind = t.string("texture");
+    if (kind == "checker") {
+        t.check_keys({"texture", "scale", "a", "b"});
+        tex.kind = Texture::Kind::Checker;
+        tex.scale = t.positive("scale", 1.0f);
+        tex.a = t.color("a", tex.a, 1.0f);
+        tex.b = t.color("b", tex.b, 1.0f);
+    } else if (kind == "image") {
+        t.check_keys({"texture", "file"});
+        tex.kind = Texture::Kind::Image;
+        const std::string file = t.string("file");
+        const std::filesystem::path p =
+            std::filesystem::path(file).is_absolute() ? std::filesystem::path(file) : tc.folder / file;
+        std::error_code ec;
+        std::string canonical = std::filesystem::weakly_canonical(p, ec).string();
+        if (ec) canonical = p.string();
+        std::shared_ptr<const TextureImage>& image = tc.files[canonical];
+        if (!image) image = load_texture_image(p.string(), t.loc(t.require("file")), tc.cancel);
+        tex.image = image;
+    } else {
+        t.fail_at("texture", "'texture' must be \"checker\" or \"image\", not \"" + kind + "\"");
+    }
+    texture = std::int32_t(tc.scene.textures.size());
+    tc.scene.textures.push_back(std::move(tex));
+    return fallback;
+}
+
 // One entry of [materials].
-Material read_material(const Reader& r, const std::string& name) {
+Material read_material(const Reader& r, const std::string& name, TextureContext& tc) {
     Material m;
     m.name = name;
     m.kind = r.choice("type", m.kind);
     switch (m.kind) {
         case MaterialKind::Diffuse:
             r.check_keys({"type", "albedo"});
-            m.color = r.color("albedo", m.color, 1.0f);
+            m.color = read_albedo(r, "albedo", m.color, tc, m.texture);
             break;
         case MaterialKind::Reflective:
             r.check_keys({"type", "tint", "roughness"});
-            m.color = r.color("tint", glm::vec3(1.0f), 1.0f);
+            m.color = read_albedo(r, "tint", glm::vec3(1.0f), tc, m.texture);
             m.roughness = r.fraction("roughness", 0.0f);
             break;
         case MaterialKind::Dielectric:
@@ -487,12 +537,15 @@ SceneFile parse_scene(std::string_view text, const std::string& source, const st
         read_camera(Reader(as_table(*n, "[camera]", source), "[camera]", source), scene, file.render);
 
     std::map<std::string, std::uint32_t> names;
+    const std::filesystem::path folder = std::filesystem::path(source).parent_path();
+    TextureFiles texture_files;
+    TextureContext textures{scene, folder, texture_files, cancel};
     if (const toml::node* n = root.get("materials")) {
         for (auto&& [key, node] : as_table(*n, "[materials]", source)) {
             const std::string name(key.str());
             const Reader r(as_table(node, "material '" + name + "'", source), "material '" + name + "'", source);
             names[name] = std::uint32_t(scene.materials.size());
-            scene.materials.push_back(read_material(r, name));
+            scene.materials.push_back(read_material(r, name, textures));
         }
     }
 
@@ -510,7 +563,6 @@ SceneFile parse_scene(std::string_view text, const std::string& source, const st
     });
     for_each_entry(root, "light", source, [&](const Reader& r) { read_light(r, scene); });
     MeshFiles meshes;
-    const std::filesystem::path folder = std::filesystem::path(source).parent_path();
     for_each_entry(root, "mesh", source,
                    [&](const Reader& r) { scene.add(read_mesh(r, folder, meshes, names, cancel)); });
     std::int64_t generated = 0;

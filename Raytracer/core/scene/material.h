@@ -21,6 +21,8 @@ struct Material {
     float roughness = 0.0f;      // Reflective: GGX roughness in [0, 1], alpha = roughness^2; 0 = smooth
     float ior = 1.5f;            // Dielectric: index of refraction of the inside, > 0
     glm::vec3 absorption{0.0f};  // Dielectric: absorption coefficient inside, per world unit, >= 0
+    std::int32_t texture = -1;   // Diffuse, Reflective: the albedo or tint from Scene::textures[texture]
+                                 // at the hit's (u, v) instead of color; -1 = color
     int priority = 0;            // Dielectric: where media overlap, the higher priority owns the
                                  // overlap (Schmidt and Budge); equal: the medium entered last
 };

@@ -21,6 +21,7 @@
 #include "scene/light.h"
 #include "scene/material.h"
 #include "scene/settings.h"
+#include "scene/texture.h"
 
 namespace rt {
 
@@ -44,6 +45,7 @@ public:
     CameraSettings camera;
     glm::vec3 background{0.0f};  // radiance of rays that leave the scene
     std::vector<Material> materials;
+    std::vector<Texture> textures;  // Material::texture's
     std::vector<PointLight> point_lights;
     std::vector<AreaLight> area_lights;         // their surfaces are objects (add_light)
     std::vector<RandomSpheres> random_spheres;  // expanded once, by the first prepare() (or expand_generators())
@@ -78,6 +80,12 @@ public:
     const Aggregate& aggregate() const { return aggregate_; }
 
     SurfacePoint surface(const Ray& ray, const Hit& hit) const { return objects_[hit.object]->surface(ray, hit); }
+    // Material m's albedo or tint at a hit (sp: its surface point): its
+    // texture at the hit's (u, v), or its colour.
+    glm::vec3 color(const Material& m, const Hit& hit, const SurfacePoint& sp) const {
+        if (m.texture < 0) return m.color;
+        return textures[std::size_t(m.texture)].eval(objects_[hit.object]->uv(hit, sp));
+    }
     const std::vector<std::unique_ptr<Object>>& objects() const { return objects_; }
     // The distinct triangle meshes the scene's instances share, in first-use order.
     std::vector<const TriangleMesh*> meshes() const;
