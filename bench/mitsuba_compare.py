@@ -429,6 +429,8 @@ def translate(doc, folder, mi, width, height, spp, seed):
     pts += [l.get("position", l.get("center", l.get("corner", [0, 0, 0]))) for l in doc.get("light", [])]
     extent = max(1.0, max(math.dist(a, b) for a in pts for b in pts))
 
+    if "environment" in doc:
+        raise NoCounterpart("[environment] (not translated yet)")
     # Camera.
     kind = cam.get("type", "perspective")
     eye, target, up = cam.get("position", [0, 0, -5]), cam.get("look_at", [0, 0, 0]), cam.get("up", [0, 1, 0])

@@ -15,6 +15,7 @@ add_executable(rt_tests
   scene/test_scene.cpp
   scene/test_aggregate.cpp
   scene/test_texture.cpp
+  scene/test_environment.cpp
   integrators/test_shading.cpp
   integrators/test_lights.cpp
   integrators/test_ggx.cpp

@@ -140,6 +140,29 @@ glm::vec3 sample_light_view(const Scene& scene, const RenderSettings& params, co
     return t * view.light.radiance * (cos_s / pdf);
 }
 
+glm::vec3 sample_environment(const Scene& scene, const RenderSettings& params, const SurfacePoint& sp,
+                             const glm::vec3& origin, const glm::vec2& u, const Media& media, RayStats& stats,
+                             float* pdf_out, float* cos_out, glm::vec3* wi_out) {
+    *pdf_out = 0.0f;
+    glm::vec3 wi;
+    float pdf = 0.0f;
+    if (!scene.environment->sample(u, wi, pdf)) return glm::vec3(0.0f);
+    const float cos_s = glm::dot(sp.ns, wi);
+    if (cos_s <= 0.0f || !(glm::dot(sp.n, wi) > 0.0f)) return glm::vec3(0.0f);  // below the horizon
+    *pdf_out = pdf;
+    *cos_out = cos_s;
+    *wi_out = wi;
+    const Ray ray{origin, wi};
+    glm::vec3 t;
+    if (params.transmissive_shadows) {
+        t = shadow_transmittance(scene, params, ray, 1e30f, media, stats);  // to infinity, in effect
+    } else {
+        RT_COUNT(stats, shadow, 1);
+        t = scene.occluded(ray, INFINITY, stats) ? glm::vec3(0.0f) : glm::vec3(1.0f);
+    }
+    return t * scene.environment->radiance(wi) * (cos_s / pdf);
+}
+
 bool light_shadow_ray(const glm::vec3& origin, const ShapeSample& s, float cos_l, Ray& ray, float& tmax) {
     // To a point just off the light toward the receiver: the light's own
     // surface does not block its shadow ray; everything else does. The
@@ -164,10 +187,28 @@ bool light_shadow_ray(const glm::vec3& origin, const ShapeSample& s, float cos_l
 
 namespace {
 
-// The area lights' share of direct_light(), added to sum (the point lights'),
-// in the order direct_light() adds it.
+// The environment's share of direct_light() (before the albedo: E / pi),
+// params.light_samples shadow rays from its importance sampling.
+glm::vec3 environment_light(const Scene& scene, const RenderSettings& params, const SurfacePoint& sp,
+                            const glm::vec3& origin, PathKey key, const Media& media, RayStats& stats) {
+    const LightGrid grid(std::uint32_t(std::max(1, params.light_samples)), std::uint32_t(std::max(1, params.spp)),
+                         params.sampler);
+    const std::uint64_t pattern = hash(key.stream, 0x656e76ull);  // "env"
+    glm::vec3 e(0.0f);
+    for (std::uint32_t j = 0; j < grid.n; ++j) {
+        float pdf = 0.0f, cos = 0.0f;
+        glm::vec3 wi;
+        e += sample_environment(scene, params, sp, origin, light_sample(grid, j, key.sample, pattern), media, stats,
+                                &pdf, &cos, &wi);
+    }
+    return e / (std::numbers::pi_v<float> * float(grid.n));
+}
+
+// The area lights' and the environment's share of direct_light(), added to
+// sum (the point lights'), in the order direct_light() adds it.
 glm::vec3 add_area_lights(glm::vec3 sum, const Scene& scene, const RenderSettings& params, const SurfacePoint& sp,
                           const glm::vec3& origin, PathKey key, const Media& media, RayStats& stats) {
+    if (scene.environment) sum += environment_light(scene, params, sp, origin, key, media, stats);
     if (scene.area_lights.empty()) return sum;
     const LightGrid grid(std::uint32_t(std::max(1, params.light_samples)), std::uint32_t(std::max(1, params.spp)),
                          params.sampler);

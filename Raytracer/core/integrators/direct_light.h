@@ -62,6 +62,14 @@ glm::vec3 sample_light_view(const Scene& scene, const RenderSettings& params, co
                             const SurfacePoint& sp, const glm::vec3& origin, const glm::vec2& u, const Media& media,
                             RayStats& stats, float* pdf = nullptr, float* cos_s = nullptr, glm::vec3* wi = nullptr);
 
+// One sample of the environment light (Scene::environment, which must be set)
+// at sp: its radiance along the sampled direction times cos_s / pdf times the
+// shadow ray's transmittance (to infinity) from origin; *pdf (0 for no
+// sample), *cos_s and *wi as sample_light_view's. Its mean is the irradiance.
+glm::vec3 sample_environment(const Scene& scene, const RenderSettings& params, const SurfacePoint& sp,
+                             const glm::vec3& origin, const glm::vec2& u, const Media& media, RayStats& stats,
+                             float* pdf, float* cos_s, glm::vec3* wi);
+
 // The shadow ray from origin (a shading point's, offset) to light sample s,
 // whose outward normal s.n meets the direction toward the receiver at
 // cos_l = -dot(s.n, s.p - p): it ends just off the light's surface on the
@@ -76,6 +84,7 @@ glm::vec3 point_light_term(const Scene& scene, const RenderSettings& params, con
                            const SurfacePoint& sp, const glm::vec3& origin, const Media& media, RayStats& stats);
 
 // What the lights give a diffuse surface at sp, before its albedo: E / pi,
+// the environment's (when set) by params.light_samples samples of it,
 // E the irradiance. Point lights: the sum over unoccluded lights of
 // intensity * color * max(0, cos) / d^2 (a light behind the surface adds
 // exactly 0 and casts no shadow ray). Area lights: params.light_samples

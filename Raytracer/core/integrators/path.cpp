@@ -53,14 +53,15 @@ glm::vec3 cosine_direction(const glm::vec3& n, const glm::vec2& u) {
 }
 
 // Sample dimensions of a vertex: one pattern per (path, bounce, use).
-enum Use { dim_light, dim_bounce, dim_choice };
-constexpr std::uint64_t use_key[3] = {0x6c6967687400ull, 0x626f756e6300ull, 0x63686f696300ull};  // "light", ...
+enum Use { dim_light, dim_bounce, dim_choice, dim_env };
+constexpr std::uint64_t use_key[4] = {0x6c6967687400ull, 0x626f756e6300ull, 0x63686f696300ull,
+                                      0x656e76000000ull};  // "light", "bounc", "choic", "env"
 // The inner half of hash(stream, use_key + bounce), the same for every path,
 // tabulated for the bounces most paths reach.
 constexpr int tabulated_bounces = 64;
 constexpr auto dim_table = [] {
-    std::array<std::array<std::uint64_t, tabulated_bounces>, 3> t{};
-    for (int u = 0; u < 3; ++u)
+    std::array<std::array<std::uint64_t, tabulated_bounces>, 4> t{};
+    for (int u = 0; u < 4; ++u)
         for (int b = 0; b < tabulated_bounces; ++b) t[u][b] = hash_inner(use_key[u] + std::uint64_t(b));
     return t;
 }();
@@ -148,7 +149,20 @@ glm::vec3 PathTracer::trace(const Ray& camera_ray, PathKey key, RayStats& stats,
     for (;;) {
         next_vertex(scene, ray, media, beta, nullptr, passes, stats, v);
         if (v.kind == Vertex::Kind::Miss) {
-            add(beta * scene.background);
+            if (!scene.environment) {
+                add(beta * scene.background);
+                break;
+            }
+            // The environment, weighed against its light samples as an
+            // emitter is (bounce_weight), in full after a delta scattering.
+            const float w = delta       ? 1.0f
+                            : final_ray ? (sampling == PathSampling::BounceOnly ? 1.0f : 0.0f)
+                            : sampling == PathSampling::LightOnly
+                                ? 0.0f
+                                : (sampling == PathSampling::BounceOnly
+                                       ? 1.0f
+                                       : power_heuristic(from_pdf, float(n) * scene.environment->pdf(ray.dir)));
+            if (w > 0.0f) add(beta * scene.environment->radiance(ray.dir) * w);
             break;
         }
         if (v.kind == Vertex::Kind::Lost) break;
@@ -180,7 +194,8 @@ glm::vec3 PathTracer::trace(const Ray& camera_ray, PathKey key, RayStats& stats,
         };
         // Light samples at a diffuse vertex: at the last vertex in full (no
         // bounce ray to share with).
-        if (m.kind == MaterialKind::Diffuse && !lights.empty()) {
+        const bool lit = !lights.empty() || scene.environment;  // anything for light samples to find
+        if (m.kind == MaterialKind::Diffuse && lit) {
             // sum / n: irradiance; the surface's radiance color / pi of it.
             add(beta * color * light_samples(sp, media, key, bounce, last, sampling, stats, CosineLobe{}) /
                 (pi * float(n)));
@@ -191,8 +206,7 @@ glm::vec3 PathTracer::trace(const Ray& camera_ray, PathKey key, RayStats& stats,
             const ggx::Local frame(sp.ns);
             const ConductorLobe lobe{frame, sp.p, frame.to(-ray.dir), ggx::alpha_of(m.roughness), color};
             if (!(lobe.wo.z > 0.0f)) break;  // a smooth mesh's shading normal facing away: the path ends
-            if (!lights.empty())
-                add(beta * light_samples(sp, media, key, bounce, last, sampling, stats, lobe) / float(n));
+            if (lit) add(beta * light_samples(sp, media, key, bounce, last, sampling, stats, lobe) / float(n));
             ggx::Sampled b;
             if (!ggx::conductor_sample(lobe.wo, lobe.alpha, color, vertex_sample(one, 0, key, dim_bounce, bounce), b))
                 break;
@@ -278,7 +292,21 @@ glm::vec3 PathTracer::light_samples(const SurfacePoint& sp, const Media& media, 
     const LightView* view = nullptr;  // in storage once set; trivially destructible
     static_assert(std::is_trivially_destructible_v<LightView>);
     std::size_t viewed = SIZE_MAX;
-    for (std::uint32_t j = 0; j < n; ++j) {
+    // The environment, when set: n samples of its own, each weighed
+    // against the lobe's bounce (power heuristic) as an area light's are.
+    if (scene.environment && sampling != PathSampling::BounceOnly)
+        for (std::uint32_t j = 0; j < n; ++j) {
+            float pdf = 0.0f, cos = 0.0f;
+            glm::vec3 wi(0.0f);
+            const glm::vec3 e =
+                sample_environment(scene, params, sp, origin, vertex_sample(light_grid_, j, key, dim_env, bounce),
+                                   media, stats, &pdf, &cos, &wi);
+            if (!(pdf > 0.0f)) continue;
+            const float w =
+                last || sampling == PathSampling::LightOnly ? 1.0f : power_heuristic(float(n) * pdf, lobe.pdf(wi, cos));
+            sum += lobe.area(e, wi) * w;
+        }
+    for (std::uint32_t j = 0; j < n && !lights.empty(); ++j) {
         glm::vec2 u = vertex_sample(light_grid_, j, key, dim_light, bounce);
         const std::size_t i = lights.pick(u.x);
         const float p = lights.prob(i);

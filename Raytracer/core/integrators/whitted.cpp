@@ -24,7 +24,7 @@ glm::vec3 Whitted::trace_from(const Ray& ray_in, int depth, float weight, const 
     const SurfacePoint& sp = v.sp;
     switch (next_vertex(scene, ray, media, through, &weight, passes, stats, v, first)) {
         case Vertex::Kind::Miss:
-            return through * scene.background;
+            return through * scene.sky(ray.dir);
         case Vertex::Kind::Lost:
             return glm::vec3(0.0f);
         case Vertex::Kind::Emitter: {  // emits from its front (both sides when two-sided)

@@ -21,6 +21,7 @@
 #include "geometry/plane.h"
 #include "geometry/rect.h"
 #include "geometry/sphere.h"
+#include "io/image_file.h"
 #include "io/names.h"
 #include "io/obj.h"
 #include "io/setting_table.h"
@@ -528,13 +529,48 @@ SceneFile parse_scene(std::string_view text, const std::string& source, const st
     Scene& scene = file.scene;
     scene.name = std::filesystem::path(source).stem().string();
     const Reader top(root, "the scene file", source);
-    top.check_keys({"camera", "render", "materials", "sphere", "plane", "light", "random_spheres", "mesh"});
+    top.check_keys(
+        {"camera", "render", "materials", "sphere", "plane", "light", "random_spheres", "mesh", "environment"});
 
     // [render] first: focal_distance in [camera] depends on the height.
     if (const toml::node* n = root.get("render"))
         read_render(Reader(as_table(*n, "[render]", source), "[render]", source), file.render, scene.background);
     if (const toml::node* n = root.get("camera"))
         read_camera(Reader(as_table(*n, "[camera]", source), "[camera]", source), scene, file.render);
+
+    if (const toml::node* n = root.get("environment")) {
+        const Reader r(as_table(*n, "[environment]", source), "[environment]", source);
+        r.check_keys({"file", "strength", "rotate"});
+        if (const toml::node* render = root.get("render");
+            render && render->is_table() && render->as_table()->contains("background"))
+            r.fail("[environment] gives the light of every direction: remove 'background' from [render]");
+        const std::string file = r.string("file");
+        const std::filesystem::path p = std::filesystem::path(file).is_absolute()
+                                            ? std::filesystem::path(file)
+                                            : std::filesystem::path(source).parent_path() / file;
+        std::shared_ptr<const TextureImage> image;
+        std::string ext = p.extension().string();
+        std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+        if (ext == ".exr" || ext == ".pfm") {
+            Image im;
+            try {
+                im = read_linear_image(p.string(), cancel, std::uint64_t(max_texture_texels) * 12);
+            } catch (const InputError& e) {
+                r.fail_at("file", "the environment " + p.string() + ": " + e.message());
+            }
+            auto t = std::make_shared<TextureImage>();
+            t->width = im.width;
+            t->height = im.height;
+            t->texels = std::move(im.pixels);
+            image = t;
+        } else {
+            image = load_texture_image(p.string(), r.loc(r.require("file")), cancel);
+        }
+        for (const glm::vec3& c : image->texels)
+            if (!(c.x >= 0.0f && c.y >= 0.0f && c.z >= 0.0f) || !std::isfinite(c.x + c.y + c.z))
+                r.fail_at("file", "the environment " + p.string() + " holds a negative, infinite or NaN texel");
+        scene.environment = std::make_shared<Environment>(image, r.positive("strength", 1.0f), r.real("rotate", 0.0f));
+    }
 
     std::map<std::string, std::uint32_t> names;
     const std::filesystem::path folder = std::filesystem::path(source).parent_path();

@@ -18,6 +18,7 @@
 #include "geometry/sphere.h"
 #include "scene/aggregate.h"
 #include "scene/camera.h"
+#include "scene/environment.h"
 #include "scene/light.h"
 #include "scene/material.h"
 #include "scene/settings.h"
@@ -43,7 +44,8 @@ struct RandomSpheres {
 class Scene {
 public:
     CameraSettings camera;
-    glm::vec3 background{0.0f};  // radiance of rays that leave the scene
+    glm::vec3 background{0.0f};                      // radiance of rays that leave the scene, without environment
+    std::shared_ptr<const Environment> environment;  // when set: the radiance of rays that leave, and a light
     std::vector<Material> materials;
     std::vector<Texture> textures;  // Material::texture's
     std::vector<PointLight> point_lights;
@@ -80,6 +82,8 @@ public:
     const Aggregate& aggregate() const { return aggregate_; }
 
     SurfacePoint surface(const Ray& ray, const Hit& hit) const { return objects_[hit.object]->surface(ray, hit); }
+    // The radiance of a ray that leaves the scene along unit dir.
+    glm::vec3 sky(const glm::vec3& dir) const { return environment ? environment->radiance(dir) : background; }
     // Material m's albedo or tint at a hit (sp: its surface point): its
     // texture at the hit's (u, v), or its colour.
     glm::vec3 color(const Material& m, const Hit& hit, const SurfacePoint& sp) const {
