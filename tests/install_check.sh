@@ -8,7 +8,7 @@ build=$1
 prefix=$(mktemp -d)
 trap 'rm -rf "$prefix"' EXIT
 cmake --install "$build" --prefix "$prefix" > /dev/null
-for f in bin/raytracer share/raytracer/scenes/default.toml share/raytracer/scenes/original.toml share/raytracer/scenes/README.md share/raytracer/scenes/models/spot.obj \
+for f in bin/raytracer share/raytracer/scenes/default.toml share/raytracer/scenes/original.toml share/raytracer/scenes/README.md share/raytracer/scenes/models/spot.obj share/raytracer/scenes/maps/sky.hdr \
          share/applications/raytracer.desktop share/icons/hicolor/256x256/apps/raytracer.png; do
   [ -e "$prefix/$f" ] || { echo "not installed: $f"; exit 1; }
 done
