@@ -459,6 +459,16 @@ def translate(doc, folder, mi, width, height, spp, seed):
                            "near_clip": 1e-4 * extent, "far_clip": 1e6 * extent, "film": film, "sampler": sampler}
 
     # Materials.
+    def glass_bsdf(m, ext):
+        """Smooth glass as dielectric; rough (roughness r) as roughdielectric,
+        GGX of alpha = r^2 by visible normals (Mitsuba's masking-shadowing is
+        the separable one, ours height-correlated: docs/mitsuba.md)."""
+        r = float(m.get("roughness", 0))
+        if r == 0:
+            return {"type": "dielectric", "int_ior": float(m["ior"]), "ext_ior": ext}
+        return {"type": "roughdielectric", "int_ior": float(m["ior"]), "ext_ior": ext, "distribution": "ggx",
+                "alpha": r * r, "sample_visible": True}
+
     def surface(name):
         if name not in mats:
             raise NoCounterpart(f"material {name!r} is not in [materials]")
@@ -529,7 +539,7 @@ def translate(doc, folder, mi, width, height, spp, seed):
             if around is not None and int(mats[around["material"]].get("priority", 0)) > pri:
                 continue  # the medium around it owns the overlap: no interface
             ext = float(mats[around["material"]]["ior"]) if around is not None else 1.0
-            shape["bsdf"] = {"type": "dielectric", "int_ior": float(m["ior"]), "ext_ior": ext}
+            shape["bsdf"] = glass_bsdf(m, ext)
             inside = medium(name)
             if inside:
                 shape["interior"] = inside
@@ -582,8 +592,7 @@ def translate(doc, folder, mi, width, height, spp, seed):
         groups.setdefault(key, []).append(M)
     for gi, ((path, name, smooth, flip), placements) in enumerate(groups.items()):
         mat = mats.get(name, {})
-        bsdf = ({"type": "dielectric", "int_ior": float(mat["ior"]), "ext_ior": 1.0}
-                if mat.get("type") == "dielectric" else surface(name))
+        bsdf = glass_bsdf(mat, 1.0) if mat.get("type") == "dielectric" else surface(name)
         obj = {"type": "obj", "filename": path, "face_normals": not smooth, "flip_normals": flip, "bsdf": bsdf}
         if len(placements) == 1:
             add(dict(obj, to_world=placements[0]))

@@ -352,3 +352,173 @@ radiance = 4
             EXPECT_GT(mean[0], 0.001);
         }
 }
+
+// Rough glass: the sampled directions, reflected and refracted, follow
+// dielectric_pdf (chi-square over both hemispheres, each in the warped cells
+// of the conductor's test about its own pole), each sample's weight is
+// f |cos| / pdf, and the energy a facet keeps is 1 - single scattering's loss:
+// below 1, and the mean weight equal to the quadrature of f |cos|.
+TEST(Ggx, RoughGlassSamplingMatchesItsDensity) {
+    constexpr int nt = 16, np = 32, sub = 8, samples = 300000;
+    for (const float eta : {1.0f / 1.5f, 1.5f})
+        for (const float r : {0.3f, 0.6f, 1.0f})
+            for (const float deg : {0.0f, 45.0f, 80.0f}) {
+                const float alpha = ggx::alpha_of(r);
+                const double a2 = 2.0 * alpha;
+                const glm::vec3 wo = view_at(deg);
+                // Cells: hemisphere k (0 up, 1 down), i in the warped angle from its pole, j in phi.
+                std::vector<double> want(2 * nt * np + 1, 0.0), got(2 * nt * np + 1, 0.0);
+                double inside = 0.0, albedo_q = 0.0;
+                for (int k = 0; k < 2; ++k)
+                    for (int i = 0; i < nt; ++i)
+                        for (int j = 0; j < np; ++j) {
+                            double cell = 0.0, fc = 0.0;
+                            for (int a = 0; a < sub; ++a)
+                                for (int b = 0; b < sub; ++b) {
+                                    const double s = (i + (a + 0.5) / sub) / nt, x = s / (1 - s);
+                                    const double t = std::atan(a2 * x);
+                                    const double dt = a2 / (1 + a2 * a2 * x * x) / ((1 - s) * (1 - s));
+                                    const double phi = 2 * pi * (j + (b + 0.5) / sub) / np;
+                                    const glm::vec3 wi = from_angles(k == 0 ? t : pi - t, phi);
+                                    const double jac = std::sin(t) * dt;
+                                    cell += ggx::dielectric_pdf(wo, wi, alpha, eta) * jac;
+                                    fc += ggx::dielectric_f(wo, wi, alpha, eta) * std::fabs(wi.z) * jac;
+                                }
+                            const double norm = (1.0 / nt) * (2 * pi / np) / (sub * sub);
+                            want[(k * nt + i) * np + j] = cell * norm * samples;
+                            inside += want[(k * nt + i) * np + j];
+                            albedo_q += fc * norm;
+                        }
+                want[2 * nt * np] = std::max(0.0, samples - inside);
+                std::mt19937 rng(13);
+                std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+                double worst = 0.0, sum = 0.0;
+                for (int n = 0; n < samples; ++n) {
+                    ggx::DielectricSampled s;
+                    if (!ggx::dielectric_sample(wo, alpha, eta, {unit(rng), unit(rng)}, unit(rng), s)) {
+                        got[2 * nt * np] += 1;
+                        continue;
+                    }
+                    sum += s.weight;
+                    const int k = s.wi.z > 0 ? 0 : 1;
+                    const double x = std::tan(std::acos(std::fabs(double(s.wi.z)))) / a2;
+                    const int i = std::min(nt - 1, int(x / (1 + x) * nt));
+                    double phi = std::atan2(double(s.wi.y), double(s.wi.x));
+                    if (phi < 0) phi += 2 * pi;
+                    const int j = std::min(np - 1, int(phi / (2 * pi) * np));
+                    got[(k * nt + i) * np + j] += 1;
+                    const float w = ggx::dielectric_f(wo, s.wi, alpha, eta) * std::fabs(s.wi.z) / s.pdf;
+                    worst = std::max(worst, std::fabs(double(w) - s.weight) / s.weight);
+                    // To float rounding of the refracted direction (2e-3 seen at 45 degrees).
+                    EXPECT_NEAR(s.pdf, ggx::dielectric_pdf(wo, s.wi, alpha, eta), 1e-2f * s.pdf);
+                }
+                EXPECT_LT(worst, 1e-2) << "weight against f |cos| / pdf";
+                double chi2 = 0.0, pool_want = 0.0, pool_got = 0.0;
+                int dof = -1;
+                for (std::size_t c = 0; c < want.size(); ++c) {
+                    if (want[c] < 5.0) {
+                        pool_want += want[c];
+                        pool_got += got[c];
+                        continue;
+                    }
+                    chi2 += (got[c] - want[c]) * (got[c] - want[c]) / want[c];
+                    ++dof;
+                }
+                if (pool_want >= 5.0) {
+                    chi2 += (pool_got - pool_want) * (pool_got - pool_want) / pool_want;
+                    ++dof;
+                }
+                const double bound = dof + 6.0 * std::sqrt(2.0 * dof), mean = sum / samples;
+                std::printf(
+                    "  eta %.3f, roughness %.1f, incidence %2.0f: chi2 %.0f on %d dof (bound %.0f); kept %.4f "
+                    "(quadrature %.4f)\n",
+                    eta, r, deg, chi2, dof, bound, mean, albedo_q);
+                EXPECT_LT(chi2, bound) << eta << " " << r << " " << deg;
+                EXPECT_LE(mean, 1.0);
+                EXPECT_NEAR(mean, albedo_q, 5e-3) << eta << " " << r << " " << deg;
+            }
+}
+
+// A rough glass sphere under a uniform sky of 1, seen at its centre: smooth,
+// every path leaves to the sky with weight 1 (the image is 1 exactly); rough,
+// it keeps what single scattering keeps. The reference is a random walk
+// written here, not the renderer: a ray enters at the sphere's near pole,
+// each crossing or reflection drawn by dielectric_sample in the frame of the
+// sphere's normal, its weights multiplied, until it leaves (the sky: 1) or is
+// lost. Both integrators must match it within the noise.
+double walk_through_sphere(float alpha, int paths) {
+    std::mt19937 rng(21);
+    std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+    double kept = 0.0;
+    for (int k = 0; k < paths; ++k) {
+        glm::dvec3 p(0, 0, -1), d(0, 0, 1);
+        bool inside = false;
+        double w = 1.0;
+        for (int bounce = 0; bounce < 64; ++bounce) {
+            const glm::vec3 n = glm::vec3(inside ? -p : p);  // facing the ray
+            const ggx::Local frame(glm::normalize(n));
+            ggx::DielectricSampled s;
+            if (!ggx::dielectric_sample(frame.to(glm::vec3(-d)), alpha, inside ? 1.5f : 1.0f / 1.5f,
+                                        {unit(rng), unit(rng)}, unit(rng), s)) {
+                w = 0.0;
+                break;
+            }
+            w *= s.weight;
+            d = glm::normalize(glm::dvec3(frame.from(s.wi)));
+            if (!s.reflected) inside = !inside;
+            if (!inside) break;                // out to the sky (a reflection outside leaves too: a sphere is convex)
+            p = p - 2.0 * glm::dot(p, d) * d;  // the chord to the sphere's far side
+        }
+        kept += inside ? 0.0 : w;
+    }
+    return kept / paths;
+}
+
+TEST(Ggx, RoughGlassSphereUnderAUniformSkyKeepsWhatSingleScatteringKeeps) {
+    for (const float r : {0.0f, 0.3f, 0.6f}) {
+        const std::string text = R"(
+[render]
+width = 8
+height = 8
+spp = 256
+max_depth = 64
+background = [1, 1, 1]
+[camera]
+type = "orthographic"
+position = [0, 0, -5]
+look_at = [0, 0, 0]
+view_height = 0.05
+[materials]
+glass = { type = "dielectric", ior = 1.5, roughness = )" +
+                                 std::to_string(r) + R"( }
+[[sphere]]
+center = [0, 0, 0]
+radius = 1
+material = "glass"
+)";
+        const double walk = r > 0.0f ? walk_through_sphere(ggx::alpha_of(r), 200000) : 1.0;
+        for (const IntegratorKind kind : {IntegratorKind::Whitted, IntegratorKind::Path}) {
+            test::Loaded s = test::scene_from(text);
+            SceneSettings rs = s.render;
+            rs.integrator = kind;
+            rs.roulette_from = 1000;
+            s.prepare(rs);
+            const RenderResult res = render(s, rs);
+            double sum = 0.0, sum2 = 0.0;
+            for (const glm::vec3& p : res.image.pixels) {
+                sum += p.x;
+                sum2 += double(p.x) * p.x;
+            }
+            const double n = double(res.image.pixels.size());
+            const double mean = sum / n, se = std::sqrt(std::max(0.0, sum2 / n - mean * mean) / n);
+            std::printf("  roughness %.1f, %s: %.5f +- %.5f; the walk %.5f\n", r,
+                        kind == IntegratorKind::Path ? "path" : "Whitted", mean, se, walk);
+            if (r == 0.0f) {
+                EXPECT_NEAR(mean, 1.0, 1e-5);
+                continue;
+            }
+            EXPECT_LT(mean, 1.0);
+            EXPECT_NEAR(mean, walk, 4.0 * se + 2e-3) << r;
+        }
+    }
+}

@@ -20,6 +20,7 @@
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
+#include "integrators/dielectric.h"
 #include "math/frame.h"
 
 namespace rt::ggx {
@@ -125,6 +126,99 @@ inline bool conductor_sample(const glm::vec3& wo, float alpha, const glm::vec3& 
     const float lo = Lambda(wo, alpha), li = Lambda(out.wi, alpha);
     out.weight = schlick(tint, oh) * ((1.0f + lo) / (1.0f + lo + li));
     out.pdf = D(h, alpha) / ((1.0f + lo) * 4.0f * wo.z);
+    return out.pdf > 0.0f;
+}
+
+// Rough glass (Walter et al. 2007): reflection and transmission through the
+// same GGX microfacets, each facet's exact Fresnel reflectance F(wo . h)
+// (fresnel_dielectric, integrators/dielectric.h) choosing between them. eta = n1 / n2, n1 the index on
+// wo's side (+z). Radiance is not scaled by (n1 / n2)^2 on transmission, as
+// for smooth glass here (scenes/README.md), so both lobes' sampled weights
+// are G2 / G1(wo), and a rough slab conserves energy but for what single
+// scattering loses.
+//
+// f(wo, wi) for wi on either side (wo.z > 0): reflection F D G2 / (4 wo.z
+// wi.z); transmission (1 - F) D G2 |wo.h| |wi.h| / (wo.z |wi.z| (n1 wo.h /
+// n2 + wi.h)^2) with h = -(eta wo + wi), normalised and turned to +z (Walter
+// eq. 21 without the eta^2).
+inline float dielectric_f(const glm::vec3& wo, const glm::vec3& wi, float alpha, float eta) {
+    if (!(wo.z > 0.0f) || wi.z == 0.0f) return 0.0f;
+    if (wi.z > 0.0f) {
+        const glm::vec3 s = wo + wi;
+        const float l = glm::length(s);
+        if (!(l > 0.0f)) return 0.0f;
+        const glm::vec3 h = s / l;
+        return fresnel_dielectric(glm::dot(wo, h), eta) * D(h, alpha) * G2(wo, wi, alpha) / (4.0f * wo.z * wi.z);
+    }
+    glm::vec3 h = -(eta * wo + wi);
+    const float l = glm::length(h);
+    if (!(l > 0.0f)) return 0.0f;
+    h /= l;
+    if (h.z < 0.0f) h = -h;
+    const float oh = glm::dot(wo, h), ih = glm::dot(wi, h);
+    if (!(oh > 0.0f) || !(ih < 0.0f)) return 0.0f;  // both on the facet's proper sides
+    const float denom = eta * oh + ih;
+    return (1.0f - fresnel_dielectric(oh, eta)) * D(h, alpha) * G2(wo, -wi, alpha) * oh * -ih /
+           (wo.z * -wi.z * denom * denom);
+}
+
+// The density per steradian with which dielectric_sample draws wi:
+// reflection F D_wo(h) / (4 wo.h); transmission (1 - F) D_wo(h) |wi.h| /
+// (eta wo.h + wi.h)^2.
+inline float dielectric_pdf(const glm::vec3& wo, const glm::vec3& wi, float alpha, float eta) {
+    if (!(wo.z > 0.0f) || wi.z == 0.0f) return 0.0f;
+    if (wi.z > 0.0f) {
+        const glm::vec3 s = wo + wi;
+        const float l = glm::length(s);
+        if (!(l > 0.0f)) return 0.0f;
+        const glm::vec3 h = s / l;
+        const float oh = glm::dot(wo, h);
+        return fresnel_dielectric(oh, eta) * visible_pdf(wo, h, alpha) / (4.0f * oh);
+    }
+    glm::vec3 h = -(eta * wo + wi);
+    const float l = glm::length(h);
+    if (!(l > 0.0f)) return 0.0f;
+    h /= l;
+    if (h.z < 0.0f) h = -h;
+    const float oh = glm::dot(wo, h), ih = glm::dot(wi, h);
+    if (!(oh > 0.0f) || !(ih < 0.0f)) return 0.0f;
+    const float denom = eta * oh + ih;
+    return (1.0f - fresnel_dielectric(oh, eta)) * visible_pdf(wo, h, alpha) * -ih / (denom * denom);
+}
+
+// A direction for wo.z > 0 through rough glass: a visible normal h drawn
+// from u, then reflection with probability F(wo . h) (u_choice < F), else
+// refraction through h; weight G2 / G1(wo). False when wi falls on the wrong
+// side of the macro surface (lost: single scattering's loss).
+struct DielectricSampled {
+    glm::vec3 wi;
+    float weight;
+    float pdf;
+    bool reflected;
+};
+inline bool dielectric_sample(const glm::vec3& wo, float alpha, float eta, const glm::vec2& u, float u_choice,
+                              DielectricSampled& out) {
+    const glm::vec3 h = sample_visible(wo, alpha, u);
+    const float oh = glm::dot(wo, h);
+    if (!(oh > 0.0f)) return false;
+    const float F = fresnel_dielectric(oh, eta);
+    const float vis = visible_pdf(wo, h, alpha);
+    const float lo = Lambda(wo, alpha);
+    if (u_choice < F) {
+        out.wi = 2.0f * oh * h - wo;
+        if (!(out.wi.z > 0.0f)) return false;
+        out.reflected = true;
+        out.pdf = F * vis / (4.0f * oh);
+        out.weight = (1.0f + lo) / (1.0f + lo + Lambda(out.wi, alpha));
+        return out.pdf > 0.0f;
+    }
+    if (!refract(-wo, h, eta, out.wi)) return false;  // Snell through the facet (F = 1 beyond the critical angle)
+    if (!(out.wi.z < 0.0f)) return false;
+    out.reflected = false;
+    const float ih = glm::dot(out.wi, h);
+    const float denom = eta * oh + ih;
+    out.pdf = (1.0f - F) * vis * -ih / (denom * denom);
+    out.weight = (1.0f + lo) / (1.0f + lo + Lambda(out.wi, alpha));
     return out.pdf > 0.0f;
 }
 

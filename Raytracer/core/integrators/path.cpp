@@ -101,6 +101,23 @@ struct ConductorLobe {
     float pdf(const glm::vec3& wi, float /*cos*/) const { return ggx::conductor_pdf(wo, frame.to(wi), alpha); }
 };
 
+// Rough glass's lobe on the ray's side (integrators/ggx.h): the light
+// samples' irradiance times the BSDF, against the bounce's density.
+struct DielectricLobe {
+    static constexpr bool needs_wi = true;
+    ggx::Local frame;
+    glm::vec3 p, wo;   // the vertex; wo in frame, wo.z > 0
+    float alpha, eta;  // eta = n1 / n2 across the surface from wo's side
+    glm::vec3 point(const glm::vec3& term, const glm::vec3& light) const {
+        if (term == glm::vec3(0.0f)) return term;
+        return term * ggx::dielectric_f(wo, frame.to(glm::normalize(light - p)), alpha, eta);
+    }
+    glm::vec3 area(const glm::vec3& e, const glm::vec3& wi) const {
+        return e * ggx::dielectric_f(wo, frame.to(wi), alpha, eta);
+    }
+    float pdf(const glm::vec3& wi, float /*cos*/) const { return ggx::dielectric_pdf(wo, frame.to(wi), alpha, eta); }
+};
+
 }  // namespace
 
 PathTracer::PathTracer(const Scene& scene, const RenderSettings& params)
@@ -230,6 +247,36 @@ glm::vec3 PathTracer::trace(const Ray& camera_ray, PathKey key, RayStats& stats,
             from_pdf = cos / pi;
             delta = false;
             ray = {offset_origin(sp.p, sp.n, sp.err), wi};
+        } else if (m.kind == MaterialKind::Dielectric && m.roughness > 0.0f) {
+            // Rough glass: light samples on the ray's side (a shadow ray
+            // into the glass is below the horizon), one bounce drawn from the
+            // visible normals, reflected or refracted by the facet's Fresnel.
+            const ggx::Local frame(sp.ns);
+            const DielectricLobe lobe{frame, sp.p, frame.to(-ray.dir), ggx::alpha_of(m.roughness),
+                                      crossing->n1 / crossing->n2};
+            if (!(lobe.wo.z > 0.0f)) break;
+            if (lit) add(beta * light_samples(sp, media, key, bounce, last, sampling, stats, lobe) / float(n));
+            ggx::DielectricSampled b;
+            if (!ggx::dielectric_sample(lobe.wo, lobe.alpha, lobe.eta, vertex_sample(one, 0, key, dim_bounce, bounce),
+                                        choice().x, b))
+                break;
+            const glm::vec3 wi = lobe.frame.from(b.wi);
+            if (b.reflected != (glm::dot(wi, sp.n) > 0.0f)) break;  // a shading normal's wrong side: lost
+            beta *= b.weight;
+            from = sp.p;
+            from_pdf = b.pdf;
+            if (b.reflected) {
+                RT_COUNT(stats, reflection, 1);
+                delta = false;
+                ray = {offset_origin(sp.p, sp.n, sp.err), wi};
+            } else {
+                // No light sample reaches through: what the refracted ray
+                // finds counts in full.
+                RT_COUNT(stats, refraction, 1);
+                delta = true;
+                ray = {offset_origin(sp.p, -sp.n, sp.err), wi};
+                media = crossing->after;
+            }
         } else {
             delta = true;
             if (m.kind == MaterialKind::Reflective) {

@@ -50,6 +50,8 @@ glm::vec3 Whitted::trace_from(const Ray& ray_in, int depth, float weight, const 
             return through * color * trace(r, depth + 1, w, media, key.branch(1), stats);
         }
         case MaterialKind::Dielectric: {
+            if (m.roughness > 0.0f)
+                return through * rough_glass(ray, sp, m.roughness, v.crossing, depth, weight, media, key, stats);
             if (depth >= params.max_depth || cancelled()) return glm::vec3(0.0f);
             // Whitted's split: both rays, weighted by R and 1 - R; no random choice.
             const Crossing& c = v.crossing;
@@ -105,6 +107,41 @@ glm::vec3 Whitted::rough_reflection(const Ray& ray, const SurfacePoint& sp, floa
     if (!(glm::dot(wi, sp.n) > 0.0f) || w < params.min_weight) return sum;
     RT_COUNT(stats, reflection, 1);
     return sum + b.weight * trace(Ray{origin, wi}, depth + 1, w, media, key.branch(1), stats);
+}
+
+glm::vec3 Whitted::rough_glass(const Ray& ray, const SurfacePoint& sp, float roughness, const Crossing& c, int depth,
+                               float weight, const Media& media, PathKey key, RayStats& stats) const {
+    const Scene& scene = scene_;
+    const RenderSettings& params = params_;
+    const ggx::Local frame(sp.ns);
+    const glm::vec3 wo = frame.to(-ray.dir);
+    if (!(wo.z > 0.0f)) return glm::vec3(0.0f);
+    const float alpha = ggx::alpha_of(roughness), eta = c.n1 / c.n2;
+    const glm::vec3 origin = offset_origin(sp.p, sp.n, sp.err);
+    glm::vec3 sum(0.0f);  // the point lights on the ray's side, as at a rough conductor
+    for (const PointLight& l : scene.point_lights) {
+        const glm::vec3 term = point_light_term(scene, params, l, sp, origin, media, stats);
+        if (term != glm::vec3(0.0f))
+            sum += term * ggx::pi * ggx::dielectric_f(wo, frame.to(glm::normalize(l.position - sp.p)), alpha, eta);
+    }
+    if (depth >= params.max_depth || cancelled()) return sum;
+    // One reflected or refracted ray, the choice and the facet from the
+    // pixel's patterns: Whitted's split becomes one branch per camera sample.
+    const LightGrid one(1, std::uint32_t(std::max(1, params.spp)), params.sampler);
+    const glm::vec2 u = light_sample(one, 0, key.sample, hash(key.stream, 0x726f756768ull));       // "rough"
+    const float choice = light_sample(one, 0, key.sample, hash(key.stream, 0x63686f696365ull)).x;  // "choice"
+    ggx::DielectricSampled b;
+    if (!ggx::dielectric_sample(wo, alpha, eta, u, choice, b)) return sum;
+    const glm::vec3 wi = frame.from(b.wi);
+    const float w = weight * b.weight;
+    if (b.reflected != (glm::dot(wi, sp.n) > 0.0f) || w < params.min_weight) return sum;
+    if (b.reflected) {
+        RT_COUNT(stats, reflection, 1);
+        return sum + b.weight * trace(Ray{origin, wi}, depth + 1, w, media, key.branch(1), stats);
+    }
+    RT_COUNT(stats, refraction, 1);
+    return sum +
+           b.weight * trace(Ray{offset_origin(sp.p, -sp.n, sp.err), wi}, depth + 1, w, c.after, key.branch(2), stats);
 }
 
 void Whitted::radiance(const Ray* rays, const PathKey* keys, int count, glm::vec3* radiance, RayStats& stats) const {

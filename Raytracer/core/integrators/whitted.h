@@ -52,6 +52,11 @@ private:
     // its noise falls as the pixel's samples grow.
     glm::vec3 rough_reflection(const Ray& ray, const SurfacePoint& sp, float roughness, const glm::vec3& tint,
                                int depth, float weight, const Media& media, PathKey key, RayStats& stats) const;
+    // Rough glass (integrators/ggx.h) at sp, crossing c: the point lights'
+    // highlights on the ray's side and one reflected or refracted ray, chosen
+    // by the facet's Fresnel reflectance, with its weight G2 / G1.
+    glm::vec3 rough_glass(const Ray& ray, const SurfacePoint& sp, float roughness, const Crossing& c, int depth,
+                          float weight, const Media& media, PathKey key, RayStats& stats) const;
     bool cancelled() const { return cancel_ && cancel_->load(std::memory_order_relaxed); }
 
     const Scene& scene_;

@@ -448,8 +448,9 @@ Material read_material(const Reader& r, const std::string& name, TextureContext&
             m.roughness = r.fraction("roughness", 0.0f);
             break;
         case MaterialKind::Dielectric:
-            r.check_keys({"type", "ior", "absorption", "priority"});
+            r.check_keys({"type", "ior", "absorption", "priority", "roughness"});
             m.ior = r.positive("ior");
+            m.roughness = r.fraction("roughness", 0.0f);
             m.absorption = r.color("absorption", glm::vec3(0.0f), 1e30f);
             m.priority = int(r.integer("priority", 0, 0, 1000000));
             break;

@@ -18,7 +18,7 @@ struct Material {
     std::string name;  // the name scene files refer to
     MaterialKind kind = MaterialKind::Diffuse;
     glm::vec3 color{0.8f};       // albedo (Diffuse) or tint (Reflective), each in [0, 1]
-    float roughness = 0.0f;      // Reflective: GGX roughness in [0, 1], alpha = roughness^2; 0 = smooth
+    float roughness = 0.0f;      // Reflective, Dielectric: GGX roughness in [0, 1], alpha = roughness^2; 0 = smooth
     float ior = 1.5f;            // Dielectric: index of refraction of the inside, > 0
     glm::vec3 absorption{0.0f};  // Dielectric: absorption coefficient inside, per world unit, >= 0
     std::int32_t texture = -1;   // Diffuse, Reflective: the albedo or tint from Scene::textures[texture]
