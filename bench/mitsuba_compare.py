@@ -275,6 +275,67 @@ material = "blue"
 position = [2, 5, -3]
 intensity = 60
 """,
+    # Diffuse spheres on a floor under an environment map (sky_map): the
+    # map's orientation, its importance sampling and MIS. The camera looks
+    # down: the map itself is not in view, for Mitsuba blends its texels
+    # bilinearly where ours are constant (environment(), docs/mitsuba.md).
+    "env-diffuse": """
+[camera]
+position = [0, 4, -4]
+look_at = [0, 0.4, 0.3]
+fov = 45
+[environment]
+file = "env-sky.pfm"
+rotate = 30
+[materials]
+floor = { type = "diffuse", albedo = [0.5, 0.5, 0.5] }
+red = { type = "diffuse", albedo = [0.8, 0.3, 0.2] }
+white = { type = "diffuse", albedo = [0.8, 0.8, 0.8] }
+[[plane]]
+point = [0, 0, 0]
+normal = [0, 1, 0]
+material = "floor"
+[[sphere]]
+center = [-1, 0.7, 0]
+radius = 0.7
+material = "red"
+[[sphere]]
+center = [1, 0.7, 0.5]
+radius = 0.7
+material = "white"
+""",
+    # White rough metal (roughness 0.3, 0.7) and rough glass (0.3) under the
+    # same map: the issue's comparison of rough materials under one light.
+    "env-rough": """
+[camera]
+position = [0, 4, -4]
+look_at = [0, 0.4, 0.3]
+fov = 45
+[environment]
+file = "env-sky.pfm"
+rotate = 30
+[materials]
+floor = { type = "diffuse", albedo = [0.5, 0.5, 0.5] }
+m3 = { type = "reflective", roughness = 0.3 }
+m7 = { type = "reflective", roughness = 0.7 }
+g3 = { type = "dielectric", ior = 1.5, roughness = 0.3 }
+[[plane]]
+point = [0, 0, 0]
+normal = [0, 1, 0]
+material = "floor"
+[[sphere]]
+center = [-1.5, 0.6, 0]
+radius = 0.6
+material = "m3"
+[[sphere]]
+center = [0, 0.6, 0]
+radius = 0.6
+material = "m7"
+[[sphere]]
+center = [1.5, 0.6, 0]
+radius = 0.6
+material = "g3"
+""",
 }
 
 
@@ -371,6 +432,51 @@ def load(path):
         return tomllib.load(f), os.path.dirname(os.path.abspath(path))
 
 
+def environment(env, folder):
+    """[environment] as Mitsuba's envmap. Ours reads the nearest texel and
+    maps u = atan2(z, x) / 2 pi; Mitsuba interpolates bilinearly and maps u =
+    atan2(x, -z) / 2 pi. So the map goes over 4 x 4 times as many texels (each
+    of ours repeated: bilinear blending then reaches only a quarter-texel band
+    at each edge of ours), and to_world turns it by rotate - 90 degrees about
+    +y. Only a .pfm map is translated (the script reads it)."""
+    from mitsuba import ScalarTransform4f as T
+    path = os.path.join(folder, env["file"])
+    if not path.lower().endswith(".pfm"):
+        raise NoCounterpart("[environment] from a file other than .pfm")
+    w, h, values = pfm.read(path)
+    k = 16
+    big = []
+    for y in range(h):  # pfm rows bottom to top, kept so
+        row = []
+        for x in range(w):
+            row += list(values[3 * (y * w + x):3 * (y * w + x) + 3]) * k
+        big += row * k
+    out = os.path.join(folder, "mitsuba-" + os.path.basename(path))
+    pfm.write(out, w * k, h * k, big)
+    return {"type": "envmap", "filename": out, "scale": float(env.get("strength", 1.0)),
+            "to_world": T().rotate([0, 1, 0], float(env.get("rotate", 0.0)) - 90.0)}
+
+
+def sky_map(path, w=64, h=32):
+    """The environment of the env-* scenes, written as a PFM: a smooth sky
+    brighter toward +x and the zenith, a dim ground, and a warm patch of
+    2 x 2 texels up toward -z: asymmetric, so a wrong orientation shows."""
+    values = []
+    for y in reversed(range(h)):  # PFM rows bottom to top
+        theta = math.pi * (y + 0.5) / h
+        for x in range(w):
+            phi = 2 * math.pi * (x + 0.5) / w
+            d = (math.sin(theta) * math.cos(phi), math.cos(theta), math.sin(theta) * math.sin(phi))
+            if d[1] < 0:
+                c = (0.15, 0.13, 0.1)
+            else:
+                c = (0.4 + 0.3 * d[0] + 0.3 * d[1], 0.5 + 0.2 * d[0] + 0.3 * d[1], 0.8 + 0.2 * d[1])
+            if 8 <= y < 10 and 44 <= x < 46:
+                c = (30.0, 24.0, 15.0)
+            values += c
+    pfm.write(path, w, h, values)
+
+
 def translate(doc, folder, mi, width, height, spp, seed):
     """Mitsuba 3's scene dictionary for our scene document doc (tomllib's),
     at width x height, spp and the sampler's seed (which mi.render's seed=
@@ -430,7 +536,7 @@ def translate(doc, folder, mi, width, height, spp, seed):
     extent = max(1.0, max(math.dist(a, b) for a in pts for b in pts))
 
     if "environment" in doc:
-        raise NoCounterpart("[environment] (not translated yet)")
+        scene["environment"] = environment(doc["environment"], folder)
     # Camera.
     kind = cam.get("type", "perspective")
     eye, target, up = cam.get("position", [0, 0, -5]), cam.get("look_at", [0, 0, 0]), cam.get("up", [0, 1, 0])
@@ -746,6 +852,8 @@ def scene_file(name, tmp):
         path = os.path.join(tmp, name + ".toml")
         with open(path, "w") as g:
             g.write("# raytracer scene\n" + ANALYTIC[name])
+        if "env-sky.pfm" in ANALYTIC[name]:
+            sky_map(os.path.join(tmp, "env-sky.pfm"))
         return path, name, None
     if name in DERIVED:
         base, change = DERIVED[name]
