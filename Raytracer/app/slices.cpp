@@ -127,13 +127,17 @@ std::uint64_t scene_hash(const std::string& scene_path, const Scene& scene, cons
       << ' ' << r.white << ' ' << r.gamma << ' ' << c.aperture << ' ' << c.focus_distance;
     for (const RandomSpheres& g : scene.random_spheres) s << ' ' << g.count;
     std::uint64_t h = fnv1a(fnv1a(0xcbf29ce484222325ull, file), s.str());
-    // The meshes' files too: an OBJ edited between slices changes the pixels
-    // while the scene file stays the same.
-    for (const TriangleMesh* m : scene.meshes()) {
-        std::ifstream obj(m->path, std::ios::binary);
-        h = fnv1a(h, m->path);
-        h = fnv1a(h, std::string((std::istreambuf_iterator<char>(obj)), std::istreambuf_iterator<char>()));
-    }
+    // The meshes', textures' and environment's files too: one edited
+    // between slices changes the pixels while the scene file stays the same.
+    auto add_file = [&](const std::string& path) {
+        std::ifstream f(path, std::ios::binary);
+        h = fnv1a(h, path);
+        h = fnv1a(h, std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>()));
+    };
+    for (const TriangleMesh* m : scene.meshes()) add_file(m->path);
+    for (const Texture& t : scene.textures)
+        if (t.image) add_file(t.image->path);
+    if (scene.environment) add_file(scene.environment->image().path);
     return h;
 }
 

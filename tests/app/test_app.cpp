@@ -570,3 +570,33 @@ TEST(App, ExrOutputAndExrSlices) {
     EXPECT_EQ(r.status, 1) << r.err;
     EXPECT_NE(r.err.find("--exr-type: double not in {float,half}"), std::string::npos) << r.err;
 }
+
+// A slice remembers the files its scene reads: a texture or environment map
+// edited between the slices makes them another render's, refused by --merge.
+TEST(App, SlicesOfAnEditedTextureOrMapDoNotMerge) {
+    const fs::path d = temp_dir();
+    auto write_ppm = [&](const char* name, unsigned char v) {
+        std::ofstream f(d / name, std::ios::binary);
+        f << "P6\n2 2\n255\n";
+        for (int i = 0; i < 12; ++i) f.put(char(v));
+    };
+    for (const char* edited : {"wood.ppm", "sky.ppm"}) {
+        write_ppm("wood.ppm", 100);
+        write_ppm("sky.ppm", 200);
+        std::ofstream(d / "t.toml") << "[render]\nwidth = 8\nheight = 6\nspp = 4\n[environment]\nfile = \"sky.ppm\"\n"
+                                       "[materials]\nm = { type = \"diffuse\", albedo = { texture = \"image\", "
+                                       "file = \"wood.ppm\" } }\n[[sphere]]\ncenter = [0, 0, 0]\nradius = 1\n"
+                                       "material = \"m\"\n";
+        const std::string scene = "\"" + (d / "t.toml").string() + "\"";
+        Result r = run(scene + " --slice 1/2 --output \"" + (d / "a.pfm").string() + "\"", d);
+        ASSERT_EQ(r.status, 0) << r.err;
+        write_ppm(edited, 50);
+        r = run(scene + " --slice 2/2 --output \"" + (d / "b.pfm").string() + "\"", d);
+        ASSERT_EQ(r.status, 0) << r.err;
+        r = run("--merge \"" + (d / "a.pfm").string() + "\" \"" + (d / "b.pfm").string() + "\" --output \"" +
+                    (d / "m.pfm").string() + "\"",
+                d);
+        EXPECT_EQ(r.status, 1) << edited;
+        EXPECT_NE(r.err.find("belongs to another render"), std::string::npos) << edited << ": " << r.err;
+    }
+}

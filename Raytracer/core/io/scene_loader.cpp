@@ -560,6 +560,7 @@ SceneFile parse_scene(std::string_view text, const std::string& source, const st
                 r.fail_at("file", "the environment " + p.string() + ": " + e.message());
             }
             auto t = std::make_shared<TextureImage>();
+            t->path = p.string();
             t->width = im.width;
             t->height = im.height;
             t->texels = std::move(im.pixels);

@@ -48,6 +48,7 @@ std::shared_ptr<TextureImage> load_texture_image(const std::string& path, const 
         fail(std::string("not an image stb_image reads (") + stbi_failure_reason() + ")");
     if (w < 1 || h < 1 || (long long)w * h > max_texture_texels) fail("more than 16384 x 16384 texels");
     auto image = std::make_shared<TextureImage>();
+    image->path = path;
     image->width = w;
     image->height = h;
     image->texels.resize(std::size_t(w) * std::size_t(h));

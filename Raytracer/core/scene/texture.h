@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include <glm/vec2.hpp>
@@ -18,6 +19,7 @@ inline float srgb_to_linear(float c) { return c <= 0.04045f ? c / 12.92f : std::
 
 // Linear texels, row 0 the top of the picture (v = 0).
 struct TextureImage {
+    std::string path;  // the file it was read from (messages; --slice's scene hash)
     int width = 0, height = 0;
     std::vector<glm::vec3> texels;  // row-major
     const glm::vec3& at(int x, int y) const { return texels[std::size_t(y) * std::size_t(width) + std::size_t(x)]; }
