@@ -49,6 +49,31 @@ double hemisphere(float alpha, int ns, int nphi, G g) {
     return sum;
 }
 
+// Pearson's chi-square of counts got against expected counts want, the
+// cells expecting fewer than 5 pooled into one (dropped, with their samples
+// checked to be few, when the pool itself expects fewer than 5); dof: the
+// cells counted less one.
+double chi_square(const std::vector<double>& want, const std::vector<double>& got, int& dof) {
+    double chi2 = 0.0, pool_want = 0.0, pool_got = 0.0;
+    dof = -1;
+    for (std::size_t c = 0; c < want.size(); ++c) {
+        if (want[c] < 5.0) {
+            pool_want += want[c];
+            pool_got += got[c];
+            continue;
+        }
+        chi2 += (got[c] - want[c]) * (got[c] - want[c]) / want[c];
+        ++dof;
+    }
+    if (pool_want >= 5.0) {
+        chi2 += (pool_got - pool_want) * (pool_got - pool_want) / pool_want;
+        ++dof;
+    } else {
+        EXPECT_LT(pool_got, 30.0) << "samples where the density says almost none";
+    }
+    return chi2;
+}
+
 const float roughnesses[] = {0.1f, 0.3f, 0.5f, 0.75f, 1.0f};
 const float incidences[] = {0.0f, 30.0f, 60.0f, 80.0f, 89.0f};  // degrees from the normal
 
@@ -140,23 +165,8 @@ TEST(Ggx, ConductorSamplingMatchesItsDensity) {
                 worst_weight = std::max(worst_weight, std::fabs(double(w - s.weight.x)) / s.weight.x);
             }
             EXPECT_LT(worst_weight, 1e-3) << "weight against f cos / pdf";
-            double chi2 = 0.0, pool_want = 0.0, pool_got = 0.0;
-            int dof = -1;
-            for (std::size_t c = 0; c < want.size(); ++c) {
-                if (want[c] < 5.0) {
-                    pool_want += want[c];
-                    pool_got += got[c];
-                    continue;
-                }
-                chi2 += (got[c] - want[c]) * (got[c] - want[c]) / want[c];
-                ++dof;
-            }
-            if (pool_want >= 5.0) {
-                chi2 += (pool_got - pool_want) * (pool_got - pool_want) / pool_want;
-                ++dof;
-            } else {
-                EXPECT_LT(pool_got, 30.0) << "samples where the density says almost none";
-            }
+            int dof = 0;
+            const double chi2 = chi_square(want, got, dof);
             // A chi-square of dof degrees of freedom exceeds dof + 6 sqrt(2 dof) with a chance near 1e-6.
             const double bound = dof + 6.0 * std::sqrt(2.0 * dof);
             std::printf("  roughness %.1f, incidence %2.0f: chi2 %.0f on %d dof (bound %.0f), lost %.4f\n", r, deg,
@@ -413,21 +423,8 @@ TEST(Ggx, RoughGlassSamplingMatchesItsDensity) {
                     EXPECT_NEAR(s.pdf, ggx::dielectric_pdf(wo, s.wi, alpha, eta), 1e-2f * s.pdf);
                 }
                 EXPECT_LT(worst, 1e-2) << "weight against f |cos| / pdf";
-                double chi2 = 0.0, pool_want = 0.0, pool_got = 0.0;
-                int dof = -1;
-                for (std::size_t c = 0; c < want.size(); ++c) {
-                    if (want[c] < 5.0) {
-                        pool_want += want[c];
-                        pool_got += got[c];
-                        continue;
-                    }
-                    chi2 += (got[c] - want[c]) * (got[c] - want[c]) / want[c];
-                    ++dof;
-                }
-                if (pool_want >= 5.0) {
-                    chi2 += (pool_got - pool_want) * (pool_got - pool_want) / pool_want;
-                    ++dof;
-                }
+                int dof = 0;
+                const double chi2 = chi_square(want, got, dof);
                 const double bound = dof + 6.0 * std::sqrt(2.0 * dof), mean = sum / samples;
                 std::printf(
                     "  eta %.3f, roughness %.1f, incidence %2.0f: chi2 %.0f on %d dof (bound %.0f); kept %.4f "

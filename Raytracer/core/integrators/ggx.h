@@ -141,49 +141,48 @@ inline bool conductor_sample(const glm::vec3& wo, float alpha, const glm::vec3& 
 // wi.z); transmission (1 - F) D G2 |wo.h| |wi.h| / (wo.z |wi.z| (n1 wo.h /
 // n2 + wi.h)^2) with h = -(eta wo + wi), normalised and turned to +z (Walter
 // eq. 21 without the eta^2).
-inline float dielectric_f(const glm::vec3& wo, const glm::vec3& wi, float alpha, float eta) {
-    if (!(wo.z > 0.0f) || wi.z == 0.0f) return 0.0f;
-    if (wi.z > 0.0f) {
-        const glm::vec3 s = wo + wi;
-        const float l = glm::length(s);
-        if (!(l > 0.0f)) return 0.0f;
-        const glm::vec3 h = s / l;
-        return fresnel_dielectric(glm::dot(wo, h), eta) * D(h, alpha) * G2(wo, wi, alpha) / (4.0f * wo.z * wi.z);
-    }
-    glm::vec3 h = -(eta * wo + wi);
+// The facet normal that takes wo to wi through rough glass (wo.z > 0, eta =
+// n1 / n2): the half vector of a reflection (wi.z > 0), or of a refraction,
+// -(eta wo + wi) turned to +z, with wo and wi on the facet's proper sides.
+// False where no facet does.
+struct GlassFacet {
+    glm::vec3 h;
+    float oh, ih;  // wo . h, wi . h
+    bool reflected;
+};
+inline bool glass_facet(const glm::vec3& wo, const glm::vec3& wi, float eta, GlassFacet& f) {
+    if (!(wo.z > 0.0f) || wi.z == 0.0f) return false;
+    f.reflected = wi.z > 0.0f;
+    glm::vec3 h = f.reflected ? wo + wi : -(eta * wo + wi);
     const float l = glm::length(h);
-    if (!(l > 0.0f)) return 0.0f;
+    if (!(l > 0.0f)) return false;
     h /= l;
     if (h.z < 0.0f) h = -h;
-    const float oh = glm::dot(wo, h), ih = glm::dot(wi, h);
-    if (!(oh > 0.0f) || !(ih < 0.0f)) return 0.0f;  // both on the facet's proper sides
-    const float denom = eta * oh + ih;
-    return (1.0f - fresnel_dielectric(oh, eta)) * D(h, alpha) * G2(wo, -wi, alpha) * oh * -ih /
-           (wo.z * -wi.z * denom * denom);
+    f.h = h;
+    f.oh = glm::dot(wo, h);
+    f.ih = glm::dot(wi, h);
+    return f.oh > 0.0f && (f.reflected || f.ih < 0.0f);
+}
+
+inline float dielectric_f(const glm::vec3& wo, const glm::vec3& wi, float alpha, float eta) {
+    GlassFacet f;
+    if (!glass_facet(wo, wi, eta, f)) return 0.0f;
+    const float F = fresnel_dielectric(f.oh, eta), d = D(f.h, alpha), g = G2(wo, wi, alpha);
+    if (f.reflected) return F * d * g / (4.0f * wo.z * wi.z);
+    const float denom = eta * f.oh + f.ih;
+    return (1.0f - F) * d * g * f.oh * -f.ih / (wo.z * -wi.z * denom * denom);
 }
 
 // The density per steradian with which dielectric_sample draws wi:
 // reflection F D_wo(h) / (4 wo.h); transmission (1 - F) D_wo(h) |wi.h| /
 // (eta wo.h + wi.h)^2.
 inline float dielectric_pdf(const glm::vec3& wo, const glm::vec3& wi, float alpha, float eta) {
-    if (!(wo.z > 0.0f) || wi.z == 0.0f) return 0.0f;
-    if (wi.z > 0.0f) {
-        const glm::vec3 s = wo + wi;
-        const float l = glm::length(s);
-        if (!(l > 0.0f)) return 0.0f;
-        const glm::vec3 h = s / l;
-        const float oh = glm::dot(wo, h);
-        return fresnel_dielectric(oh, eta) * visible_pdf(wo, h, alpha) / (4.0f * oh);
-    }
-    glm::vec3 h = -(eta * wo + wi);
-    const float l = glm::length(h);
-    if (!(l > 0.0f)) return 0.0f;
-    h /= l;
-    if (h.z < 0.0f) h = -h;
-    const float oh = glm::dot(wo, h), ih = glm::dot(wi, h);
-    if (!(oh > 0.0f) || !(ih < 0.0f)) return 0.0f;
-    const float denom = eta * oh + ih;
-    return (1.0f - fresnel_dielectric(oh, eta)) * visible_pdf(wo, h, alpha) * -ih / (denom * denom);
+    GlassFacet f;
+    if (!glass_facet(wo, wi, eta, f)) return 0.0f;
+    const float F = fresnel_dielectric(f.oh, eta), vis = visible_pdf(wo, f.h, alpha);
+    if (f.reflected) return F * vis / (4.0f * f.oh);
+    const float denom = eta * f.oh + f.ih;
+    return (1.0f - F) * vis * -f.ih / (denom * denom);
 }
 
 // A direction for wo.z > 0 through rough glass: a visible normal h drawn
