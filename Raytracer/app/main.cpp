@@ -132,10 +132,11 @@ int merge(const rt::app::Options& o) {
     return 0;
 }
 
-// What a scene that loads may still get wrong: no light, lights that face
+// What a scene that loads may still get wrong: no light (an environment map
+// is one), lights that face
 // nothing, meshes whose faces were dropped. Warnings on stderr.
 void warn_about(const rt::Scene& scene, const std::string& scene_path) {
-    if (scene.point_lights.empty() && scene.area_lights.empty())
+    if (scene.point_lights.empty() && scene.area_lights.empty() && !scene.environment)
         std::cerr << scene_path << ": warning: the scene has no [[light]], so every diffuse surface renders black\n";
     for (const std::string& w : rt::app::lights_facing_nothing(scene))
         std::cerr << scene_path << ": warning: " << w << '\n';

@@ -428,6 +428,15 @@ TEST(App, NoLightsIsAWarning) {
     const Result lit = run("\"" + (d / "lit.toml").string() + "\" --headless -o \"" + (d / "y.png").string() + "\"", d);
     EXPECT_EQ(lit.status, 0);
     EXPECT_EQ(lit.err.find("warning"), std::string::npos) << lit.err;
+    // So is an environment map.
+    Image sky(4, 2);
+    for (glm::vec3& p : sky.pixels) p = glm::vec3(1.0f);
+    write_image((d / "sky.pfm").string(), sky, {});
+    std::ofstream(d / "sky.toml") << "[render]\nwidth = 4\nheight = 4\n[environment]\nfile = \"sky.pfm\"\n[materials]\n"
+                                     "m = {}\n[[sphere]]\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"m\"\n";
+    const Result env = run("\"" + (d / "sky.toml").string() + "\" --headless -o \"" + (d / "z.png").string() + "\"", d);
+    EXPECT_EQ(env.status, 0) << env.err;
+    EXPECT_EQ(env.err.find("warning"), std::string::npos) << env.err;
 }
 
 // --slice K/N renders a range of the samples to a PFM of sums and a sidecar;
