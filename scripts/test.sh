@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # Sets up and builds (scripts/setup.sh, plus what the window tests need), then
-# runs every test through ctest: the Release suite (231 tests, 131 s of
-# ctest on the AMD EPYC family 25 model 1, 2 cores, December 23, 2026, its
-# longest test the benchmark pipeline's smoke test, 96 s with Mitsuba 3's
-# first install; building first takes a few minutes).
+# runs every test through ctest: the Release suite (265 tests, 94 s of
+# ctest on the AMD EPYC family 25 model 1, 2 cores, December 24, 2026, in a
+# fresh clone, its longest test the benchmark pipeline's smoke test;
+# building first takes a few minutes).
 #   scripts/test.sh --ci   also runs clang-format's and clang-tidy's checks
 #                          (scripts/tidy.sh); the suite again in build-asan/
 #                          under AddressSanitizer + UndefinedBehaviorSanitizer
