@@ -287,6 +287,20 @@ TEST(App, SigtermDuringTheWriteLeavesNoFile) {
 #endif
 
 #if !defined(_WIN32) && !defined(__SANITIZE_ADDRESS__)
+// A texture whose header claims 16384 x 16384 texels, under a memory limit
+// of 2 GB: refused by name before its 3.2 GB of floats are allocated (they
+// were, and the allocation failed).
+TEST(App, AHugeTextureUnderAMemoryLimitIsRefusedByName) {
+    const fs::path d = temp_dir();
+    std::ofstream(d / "huge.ppm", std::ios::binary) << "P6\n16384 16384\n255\n" << std::string(64, '\x7f');
+    std::ofstream(d / "t.toml") << "[render]\nwidth = 4\nheight = 4\n[materials]\nm = { type = \"diffuse\", albedo = "
+                                   "{ texture = \"image\", file = \"huge.ppm\" } }\n";
+    const Result r = run("\"" + (d / "t.toml").string() + "\" --headless -o \"" + (d / "x.png").string() + "\"", d,
+                         "ulimit -v 2000000; ");
+    EXPECT_EQ(r.status, 1) << r.err;
+    EXPECT_NE(r.err.find("huge.ppm: its 16384 x 16384 texels need about"), std::string::npos) << r.err;
+}
+
 // Under a memory limit (ulimit -v), 10^8 spheres are refused at once with
 // what they need. Before: a minute of growth, then "error: std::bad_alloc".
 // (AddressSanitizer reserves terabytes of address space: not under it.)

@@ -9,6 +9,7 @@
 #endif
 #include <stb_image.h>
 
+#include "base/memory.h"
 #include "io/input_file.h"
 
 namespace rt {
@@ -47,12 +48,20 @@ std::shared_ptr<TextureImage> load_texture_image(const std::string& path, const 
     if (!stbi_info_from_memory(bytes.data(), int(bytes.size()), &w, &h, &n))
         fail(std::string("not an image stb_image reads (") + stbi_failure_reason() + ")");
     if (w < 1 || h < 1 || (long long)w * h > max_texture_texels) fail("more than 16384 x 16384 texels");
+    // Before anything of its size is allocated: our floats (12 bytes a
+    // texel) beside stb's decoded buffer (3 bytes, or 12 for .hdr).
+    const bool hdr = stbi_is_hdr_from_memory(bytes.data(), int(bytes.size())) != 0;
+    const std::uint64_t need = std::uint64_t(w) * std::uint64_t(h) * (hdr ? 24u : 15u);
+    if (const MemoryLimit limit = memory_limit(); need > limit.bytes)
+        fail("its " + std::to_string(w) + " x " + std::to_string(h) + " texels need about " +
+             std::to_string(need >> 20) + " MB, more than this process has left: " + std::to_string(limit.bytes >> 20) +
+             " MB " + limit.source);
     auto image = std::make_shared<TextureImage>();
     image->path = path;
     image->width = w;
     image->height = h;
     image->texels.resize(std::size_t(w) * std::size_t(h));
-    if (stbi_is_hdr_from_memory(bytes.data(), int(bytes.size()))) {
+    if (hdr) {
         float* f = stbi_loadf_from_memory(bytes.data(), int(bytes.size()), &w, &h, &n, 3);
         if (!f) fail(std::string("cannot decode it (") + stbi_failure_reason() + ")");
         for (std::size_t i = 0; i < image->texels.size(); ++i)
