@@ -28,6 +28,7 @@ set(RT_CORE_SOURCES
   core/io/texture_file.cpp
   core/io/input_file.cpp
   core/io/obj.cpp
+  core/io/mtl.cpp
   core/io/scene_loader.cpp
   core/io/setting_table.cpp
   core/io/toml_depth.cpp

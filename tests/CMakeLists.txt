@@ -26,6 +26,7 @@ add_executable(rt_tests
   render/test_adaptive.cpp
   render/test_progressive.cpp
   io/test_loader.cpp
+  io/test_mtl.cpp
   io/test_image_files.cpp
   io/test_fuzz_regressions.cpp
   app/test_app.cpp

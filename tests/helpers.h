@@ -6,6 +6,8 @@
 #include <sstream>
 #include <string>
 
+#include <gtest/gtest.h>
+
 #include "integrators/whitted.h"
 #include "io/scene_loader.h"
 #include "render/render.h"
@@ -62,6 +64,16 @@ inline SceneSettings sized(const SceneSettings& from, int width, int height, int
     rs.height = height;
     rs.spp = spp;
     return rs;
+}
+
+// An empty folder of the running test's own: the temporary folder / prefix
+// + the test's name, emptied first.
+inline std::filesystem::path fresh_dir(const std::string& prefix) {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    const std::filesystem::path d = std::filesystem::temp_directory_path() / (prefix + info->name());
+    std::filesystem::remove_all(d);
+    std::filesystem::create_directories(d);
+    return d;
 }
 
 inline std::string source_path(const std::string& rel) { return std::string(RT_SOURCE_DIR) + "/" + rel; }

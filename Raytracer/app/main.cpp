@@ -132,10 +132,12 @@ int merge(const rt::app::Options& o) {
     return 0;
 }
 
-// What a scene that loads may still get wrong: no light (an environment map
-// is one), lights that face
-// nothing, meshes whose faces were dropped. Warnings on stderr.
-void warn_about(const rt::Scene& scene, const std::string& scene_path) {
+// What a scene that loads may still get wrong: the loader's warnings (an
+// .mtl statement not read), no light (an environment map is one), lights
+// that face nothing, meshes whose faces were dropped. Warnings on stderr.
+void warn_about(const rt::SceneFile& file, const std::string& scene_path) {
+    const rt::Scene& scene = file.scene;
+    for (const rt::Warning& w : file.warnings) std::cerr << w.text() << '\n';
     if (scene.point_lights.empty() && scene.area_lights.empty() && !scene.environment)
         std::cerr << scene_path << ": warning: the scene has no [[light]], so every diffuse surface renders black\n";
     for (const std::string& w : rt::app::lights_facing_nothing(scene))
@@ -250,7 +252,7 @@ int run(int argc, char** argv) {
     rt::app::apply_options(o, file);
     rt::Scene& scene = file.scene;
     const rt::SceneSettings& settings = file.render;
-    warn_about(scene, scene_path);
+    warn_about(file, scene_path);
     const rt::app::Slice slice = slice_of(o, settings);
     const std::string output = o.output.empty() ? scene.name + ".png" : o.output;
 

@@ -134,7 +134,10 @@ std::uint64_t scene_hash(const std::string& scene_path, const Scene& scene, cons
         h = fnv1a(h, path);
         h = fnv1a(h, std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>()));
     };
-    for (const TriangleMesh* m : scene.meshes()) add_file(m->path);
+    for (const TriangleMesh* m : scene.meshes()) {
+        add_file(m->path);
+        for (const std::string& f : m->material_files) add_file(f);
+    }
     for (const Texture& t : scene.textures)
         if (t.image) add_file(t.image->path);
     if (scene.environment) add_file(scene.environment->image().path);

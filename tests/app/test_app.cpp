@@ -623,3 +623,30 @@ TEST(App, SlicesOfAnEditedTextureOrMapDoNotMerge) {
         EXPECT_NE(r.err.find("belongs to another render"), std::string::npos) << edited << ": " << r.err;
     }
 }
+
+// A mesh's .mtl: its warnings reach stderr with their line, and an .mtl
+// edited between --slice runs keeps the slices apart (the scene hash reads
+// it, as it reads the OBJ).
+TEST(App, AnMtlWarnsOnStderrAndItsEditsKeepSlicesApart) {
+    const fs::path d = temp_dir();
+    auto write_mtl = [&](const char* kd) {
+        std::ofstream(d / "m.mtl") << "newmtl red\nKd " << kd << "\nmap_Bump b.png\n";
+    };
+    write_mtl("0.9 0.1 0.1");
+    std::ofstream(d / "q.obj") << "mtllib m.mtl\nv -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nusemtl red\nf 1 2 3 4\n";
+    std::ofstream(d / "t.toml") << "[render]\nwidth = 8\nheight = 6\nspp = 4\nbackground = [1, 1, 1]\n"
+                                   "[camera]\nposition = [0, 0, 3]\nlook_at = [0, 0, 0]\n"
+                                   "[[mesh]]\nfile = \"q.obj\"\nmaterials = \"mtl\"\n";
+    const std::string scene = "\"" + (d / "t.toml").string() + "\"";
+    Result r = run(scene + " --slice 1/2 --output \"" + (d / "a.pfm").string() + "\"", d);
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.err.find((d / "m.mtl").string() + ":3:1: warning: 'map_Bump' is not read"), std::string::npos) << r.err;
+    write_mtl("0.1 0.9 0.1");
+    r = run(scene + " --slice 2/2 --output \"" + (d / "b.pfm").string() + "\"", d);
+    ASSERT_EQ(r.status, 0) << r.err;
+    r = run("--merge \"" + (d / "a.pfm").string() + "\" \"" + (d / "b.pfm").string() + "\" --output \"" +
+                (d / "m.pfm").string() + "\"",
+            d);
+    EXPECT_EQ(r.status, 1);
+    EXPECT_NE(r.err.find("belongs to another render"), std::string::npos) << r.err;
+}

@@ -58,11 +58,15 @@ inline std::pair<std::string_view, std::string_view> split(std::string_view inpu
 // small (sizes, samples, depth and generated counts capped) so that the
 // values it holds reach the camera, the structures and the shading. After
 // a line "#OBJ" the input holds an OBJ file, written as fuzz.obj beside the
-// scene, where a [[mesh]] entry's file = "fuzz.obj" finds it.
+// scene, where a [[mesh]] entry's file = "fuzz.obj" finds it; after a line
+// "#MTL" inside that part, a material file, written as fuzz.mtl (for
+// "mtllib fuzz.mtl" and materials = "mtl").
 inline void run_one(std::string_view input) {
-    bool has_obj = false;
-    const auto [text, obj] = split(input, "OBJ", has_obj);
+    bool has_obj = false, has_mtl = false;
+    const auto [text, rest] = split(input, "OBJ", has_obj);
+    const auto [obj, mtl] = split(rest, "MTL", has_mtl);
     put_file("fuzz.obj", obj, has_obj);
+    put_file("fuzz.mtl", mtl, has_mtl);
     SceneFile file;
     try {
         file = parse_scene(text, (work_dir() / "fuzz.toml").string());

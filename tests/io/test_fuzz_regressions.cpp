@@ -41,17 +41,24 @@ TEST(FuzzRegressions, EveryKeptInputRunsCleanly) {
     EXPECT_GE(replay("tests/fuzz/seeds", ".slice", rt::fuzz::run_merge), 2);
 }
 
-// The seeds reach what they are for: the mesh seed's OBJ loads (a fuzzer
-// mutating it starts inside the OBJ reader), and the one-slice merge seed merges.
+// The seeds reach what they are for: the mesh seeds' OBJ loads (a fuzzer
+// mutating it starts inside the OBJ reader), the material seed's .mtl too, and the one-slice merge seed merges.
 TEST(FuzzRegressions, TheSeedsReachTheirReaders) {
     replay("tests/fuzz/seeds", ".toml", [](const std::string& input) {
         bool found = false;
-        const auto [text, obj] = rt::fuzz::split(input, "OBJ", found);
+        const auto [text, rest] = rt::fuzz::split(input, "OBJ", found);
         ASSERT_TRUE(found);
+        bool has_mtl = false;
+        const auto [obj, mtl] = rt::fuzz::split(rest, "MTL", has_mtl);
         rt::fuzz::put_file("fuzz.obj", obj, true);
+        rt::fuzz::put_file("fuzz.mtl", mtl, has_mtl);
         const rt::test::Loaded s = rt::parse_scene(text, (rt::fuzz::work_dir() / "fuzz.toml").string());
         EXPECT_EQ(s.meshes().size(), 1u);
         EXPECT_EQ(s.meshes()[0]->triangle_count(), 5u);
+        // The material seed reaches the .mtl reader: its three materials beside [materials]' one.
+        if (has_mtl) {
+            EXPECT_EQ(s.materials.size(), 4u);
+        }
     });
     const std::filesystem::path merged = rt::fuzz::work_dir() / "merged.pfm";
     std::filesystem::remove(merged);

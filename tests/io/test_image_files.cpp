@@ -37,13 +37,7 @@ using namespace rt;
 
 namespace {
 
-fs::path fresh_dir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    const fs::path d = fs::temp_directory_path() / (std::string("rt_output_") + info->name());
-    fs::remove_all(d);
-    fs::create_directories(d);
-    return d;
-}
+fs::path fresh_dir() { return test::fresh_dir("rt_output_"); }
 
 std::vector<std::string> names_in(const fs::path& d) {
     std::vector<std::string> v;

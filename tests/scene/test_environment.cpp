@@ -50,13 +50,7 @@ std::size_t texel_of(const glm::vec3& d, int w, int h) {
     return std::size_t(y) * std::size_t(w) + std::size_t(x);
 }
 
-fs::path fresh_dir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    const fs::path d = fs::temp_directory_path() / (std::string("rt_env_") + info->name());
-    fs::remove_all(d);
-    fs::create_directories(d);
-    return d;
-}
+fs::path fresh_dir() { return test::fresh_dir("rt_env_"); }
 
 }  // namespace
 

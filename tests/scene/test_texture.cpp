@@ -23,13 +23,7 @@ using namespace rt;
 
 namespace {
 
-fs::path fresh_dir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    const fs::path d = fs::temp_directory_path() / (std::string("rt_texture_") + info->name());
-    fs::remove_all(d);
-    fs::create_directories(d);
-    return d;
-}
+fs::path fresh_dir() { return test::fresh_dir("rt_texture_"); }
 
 // A binary PPM (P6) of w x h pixels, which stb_image reads: known bytes.
 void write_ppm(const fs::path& p, int w, int h, const std::vector<unsigned char>& rgb) {

@@ -14,6 +14,14 @@ struct FileLoc {
     int column = 0;    // 1-based; 0 when unknown
 };
 
+// Input that loads but may not render as meant (a statement not read, a
+// value clamped): said on stderr by the program's edge, where and what.
+struct Warning {
+    FileLoc at;
+    std::string message;
+    std::string text() const;  // "file:line:column: warning: message", as InputError's what()
+};
+
 class InputError : public std::runtime_error {
 public:
     InputError(FileLoc loc, const std::string& message);

@@ -115,7 +115,8 @@ Aabb TriangleMesh::bounds() const {
 std::size_t TriangleMesh::memory_bytes() const {
     return positions.capacity() * sizeof(glm::vec3) + normals.capacity() * sizeof(glm::vec3) +
            indices.capacity() * sizeof(std::uint32_t) + corner_uv.capacity() * sizeof(glm::vec2) +
-           blocks.capacity() * sizeof(TriangleBlock) + bvh.memory_bytes();
+           triangle_material.capacity() * sizeof(std::uint16_t) + blocks.capacity() * sizeof(TriangleBlock) +
+           bvh.memory_bytes();
 }
 
 glm::dmat3 Placement::linear() const {
@@ -274,7 +275,8 @@ SurfacePoint MeshInstance::surface(const Ray& ray, const Hit& hit) const {
     const double len = glm::length(n);
     n = len > 0.0 ? n / len : glm::dvec3(0.0, 0.0, 1.0);
     if (flip_) n = -n;
-    SurfacePoint s = oriented_surface(p, err, glm::vec3(n), ray.dir, material);
+    const std::uint32_t mat = slots_.empty() ? material : slots_[m.triangle_material[hit.prim]];
+    SurfacePoint s = oriented_surface(p, err, glm::vec3(n), ray.dir, mat);
     if (smooth_ && !m.normals.empty()) {
         const glm::dvec3 sn =
             normal_ * (b0 * dvec(m.normals[v[0]]) + b1 * dvec(m.normals[v[1]]) + b2 * dvec(m.normals[v[2]]));

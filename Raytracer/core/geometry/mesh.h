@@ -27,8 +27,11 @@ struct TriangleMesh {
     std::vector<std::uint32_t> indices;  // three per triangle; the outside is where (p1 - p0) x (p2 - p0) points
     std::vector<glm::vec2> corner_uv;    // three per triangle, as indices: the file's (vt u, 1 - vt v), so v = 0
                                          // is an image's top row as everywhere; empty unless every corner has one
-    std::size_t degenerate = 0;          // triangles dropped at load: a float cross product of exactly zero
-    std::size_t untriangulated = 0;      // triangles a polygon's ear clipping did not produce (n - 2 expected)
+    std::vector<std::uint16_t> triangle_material;  // per triangle, a slot of MeshInstance's materials (0: the
+                                                   // instance's own); empty when every triangle takes the instance's
+    std::vector<std::string> material_files;       // the .mtl files its slots were read from (--slice's scene hash)
+    std::size_t degenerate = 0;                    // triangles dropped at load: a float cross product of exactly zero
+    std::size_t untriangulated = 0;  // triangles a polygon's ear clipping did not produce (n - 2 expected)
 
     std::size_t triangle_count() const { return indices.size() / 3; }
     // Angle-weighted vertex normals from the faces (Thuermer and Wuethrich),
@@ -83,6 +86,11 @@ public:
         mesh_->build(config, progress);
     }
 
+    // The scene's material for each slot of the mesh's triangle_material
+    // (slot 0: the faces before any usemtl). Empty: every triangle takes
+    // `material`. Each slot the mesh uses must be there.
+    void set_slot_materials(std::vector<std::uint32_t> slots) { slots_ = std::move(slots); }
+
     const TriangleMesh& mesh() const { return *mesh_; }
     const TriangleMesh* placed_mesh() const override { return mesh_.get(); }
     const std::shared_ptr<TriangleMesh>& shared_mesh() const { return mesh_; }
@@ -96,6 +104,7 @@ private:
     glm::dmat3 linear_, inverse_, normal_;  // M's 3x3 part, its inverse, and the inverse transpose for normals
     glm::dmat3 abs_linear_;                 // |M| per entry: object-space error bounds to world ones
     glm::dvec3 translate_;
+    std::vector<std::uint32_t> slots_;  // set_slot_materials
     bool smooth_, flip_;
     Aabb bounds_;
 };

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #ifdef _WIN32
 #include <io.h>
 #else
@@ -19,6 +20,16 @@ namespace {
 // "the mesh file" -> "mesh file", for "no such mesh file".
 std::string noun(const char* what) { return std::strncmp(what, "the ", 4) == 0 ? what + 4 : what; }
 }  // namespace
+
+void require_regular_file(const std::string& path, const FileLoc& named_at, const std::string& what) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    const fs::file_status st = fs::status(path, ec);
+    if (!fs::exists(st)) throw InputError(named_at, "no such " + what + " file: " + path);
+    if (fs::is_directory(st)) throw InputError(named_at, "the " + what + " file " + path + " is a folder");
+    if (!fs::is_regular_file(st))
+        throw InputError(named_at, "the " + what + " file " + path + " is not a regular file");
+}
 
 InputFile::InputFile(const std::string& path, const char* what, const std::atomic<bool>* cancel)
     : path_(path), cancel_(cancel) {

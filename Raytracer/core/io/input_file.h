@@ -10,7 +10,14 @@
 #include <streambuf>
 #include <string>
 
+#include "base/error.h"
+
 namespace rt {
+
+// Throws InputError at named_at (the key or line that names the file) when
+// path is missing, a folder or not a regular file; what names it ("mesh":
+// "no such mesh file: PATH", "the mesh file PATH is a folder").
+void require_regular_file(const std::string& path, const FileLoc& named_at, const std::string& what);
 
 class InputFile : public std::streambuf {
 public:

@@ -1,14 +1,18 @@
 #include "io/obj.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <istream>
+#include <map>
+#include <optional>
 
 #include <tiny_obj_loader.h>
 #include <glm/geometric.hpp>
 
+#include "base/nearest.h"
 #include "io/input_file.h"
 #include "scene/memory_estimate.h"
 
@@ -86,6 +90,12 @@ struct Scan {
     std::size_t texcoords = 0, triangles = 0;
     long long max_v = 0, max_vn = 0;
     FileLoc max_v_at, max_vn_at;
+    struct Named {
+        std::string name;      // a file of mtllib, the material of usemtl ("" when it names none)
+        FileLoc at;            // where it is written
+        bool one_word = true;  // usemtl: nothing follows the name (tinyobjloader reads only the first word)
+    };
+    std::vector<Named> mtllibs, usemtls;
 };
 
 // Checks one line of the file: the checks tinyobjloader does not make (it
@@ -118,6 +128,28 @@ void scan_line(const std::string& path, const std::string& line, int number, Sca
     }
     if (p[0] == 'v' && p[1] == 't' && blank(p[2])) {
         ++scan.texcoords;
+        return;
+    }
+    const bool mtllib = std::strncmp(p, "mtllib", 6) == 0 && blank(p[6]);
+    // As tinyobjloader: "usemtl" at the line's start, then the name's first word.
+    if (mtllib || std::strncmp(p, "usemtl", 6) == 0) {
+        const bool lib = mtllib;
+        const char* q = p + 6;
+        for (;;) {
+            while (blank(*q)) ++q;
+            if (*q == '\0') break;
+            const char* end = token_end(q);
+            if (lib) {
+                scan.mtllibs.push_back({std::string(q, end), at(q)});
+            } else if (scan.usemtls.empty() || scan.usemtls.back().at.line != number) {
+                scan.usemtls.push_back({std::string(q, end), at(q)});
+            } else {
+                scan.usemtls.back().one_word = false;
+            }
+            q = end;
+        }
+        if (!lib && (scan.usemtls.empty() || scan.usemtls.back().at.line != number))
+            scan.usemtls.push_back({"", at(p)});
         return;
     }
     if (!(p[0] == 'f' && blank(p[1]))) return;  // comments, groups, materials, lines, points: not read
@@ -172,6 +204,71 @@ void scan_line(const std::string& path, const std::string& line, int number, Sca
     scan.triangles += std::size_t(corners - 2);
 }
 
+// tinyobjloader's view of the materials: their names, in our order, so
+// that its per-triangle material_ids are our indices. Called at the first
+// mtllib line (we read every file before); later calls find the map filled.
+class MaterialNames final : public tinyobj::MaterialReader {
+public:
+    explicit MaterialNames(const std::vector<MtlMaterial>& m) : materials_(m) {}
+    bool operator()(const std::string&, std::vector<tinyobj::material_t>* materials, std::map<std::string, int>* names,
+                    std::string*, std::string*) override {
+        if (!names->empty()) return true;
+        for (const MtlMaterial& m : materials_) {
+            (*names)[m.name] = int(materials->size());
+            materials->emplace_back().name = m.name;
+        }
+        return true;
+    }
+
+private:
+    const std::vector<MtlMaterial>& materials_;
+};
+
+// For materials = "mtl": reads every mtllib file (relative to the OBJ's
+// folder, each once, in order; the first definition of a name is kept) and
+// checks that every usemtl names one of their materials.
+void read_materials(const std::string& path, const Scan& scan, const FileLoc& named_at, ObjMaterials& out,
+                    std::vector<std::string>& files, const std::atomic<bool>* cancel) {
+    namespace fs = std::filesystem;
+    if (scan.mtllibs.empty())
+        throw InputError(named_at, "materials = \"mtl\", but " + path + " names no .mtl (it has no mtllib line)");
+    const fs::path folder = fs::path(path).parent_path();
+    std::map<std::string, std::size_t> index;
+    for (const Scan::Named& lib : scan.mtllibs) {
+        const fs::path p = fs::path(lib.name).is_absolute() ? fs::path(lib.name) : folder / lib.name;
+        if (std::find(files.begin(), files.end(), p.string()) != files.end()) continue;
+        files.push_back(p.string());
+        for (MtlMaterial& m : read_mtl(p.string(), lib.at, out.warnings, cancel)) {
+            if (const auto it = index.find(m.name); it != index.end()) {
+                out.warnings.push_back({m.at, "material '" + m.name + "' is defined in " +
+                                                  out.materials[it->second].at.file + " too; that one is used"});
+                continue;
+            }
+            index[m.name] = out.materials.size();
+            out.materials.push_back(std::move(m));
+        }
+    }
+    if (out.materials.size() > max_obj_materials)
+        throw InputError(named_at, path + " names " + std::to_string(out.materials.size()) + " materials; at most " +
+                                       std::to_string(max_obj_materials) + " are read");
+    std::vector<std::string> names;
+    for (const MtlMaterial& m : out.materials) names.push_back(m.name);
+    const int first_lib = scan.mtllibs.front().at.line;
+    for (const Scan::Named& u : scan.usemtls) {
+        if (u.name.empty()) throw InputError(u.at, "usemtl needs a material name");
+        if (!u.one_word) throw InputError(u.at, "a material name is one word (tinyobjloader reads only the first)");
+        if (u.at.line < first_lib)
+            throw InputError(u.at, "usemtl before the file's first mtllib (line " + std::to_string(first_lib) +
+                                       "): name the .mtl first");
+        if (index.count(u.name)) continue;
+        const std::string near = nearest(u.name, names);
+        throw InputError(u.at, "unknown material '" + u.name + "'" +
+                                   (names.empty()  ? ": the .mtl files define none"
+                                    : near.empty() ? ""
+                                                   : " (did you mean '" + near + "'?)"));
+    }
+}
+
 Scan scan_file(const std::string& path, const std::atomic<bool>* cancel) {
     InputFile file(path, "the mesh file", cancel);
     Scan scan;
@@ -191,20 +288,19 @@ Scan scan_file(const std::string& path, const std::atomic<bool>* cancel) {
 }  // namespace
 
 std::shared_ptr<TriangleMesh> load_obj(const std::string& path, const FileLoc& named_at,
-                                       const std::atomic<bool>* cancel) {
-    namespace fs = std::filesystem;
-    std::error_code ec;
-    const fs::file_status st = fs::status(path, ec);
-    if (!fs::exists(st)) throw InputError(named_at, "no such mesh file: " + path);
-    if (fs::is_directory(st)) throw InputError(named_at, "the mesh file " + path + " is a folder");
-    if (!fs::is_regular_file(st)) throw InputError(named_at, "the mesh file " + path + " is not a regular file");
+                                       const std::atomic<bool>* cancel, ObjMaterials* materials_out) {
+    require_regular_file(path, named_at, "mesh");
     const Scan scan = scan_file(path, cancel);
     check_mesh_memory(scan.vertex_line.size(), scan.normal_line.size(), scan.texcoords, scan.triangles, memory_limit(),
                       path);
 
-    // The second pass: tinyobjloader reads from our stream, with no material
-    // reader, so it opens no other file ('mtllib' is skipped: the scene gives
-    // each mesh its material).
+    std::vector<std::string> material_files;
+    if (materials_out) read_materials(path, scan, named_at, *materials_out, material_files, cancel);
+
+    // The second pass: tinyobjloader reads from our stream. It opens no other
+    // file: without materials_out it has no material reader ('mtllib' is
+    // skipped: the scene gives the mesh its material); with it, a reader
+    // that names the materials read above.
     tinyobj::attrib_t attrib;
     std::vector<tinyobj::shape_t> shapes;
     std::vector<tinyobj::material_t> materials;
@@ -212,7 +308,10 @@ std::shared_ptr<TriangleMesh> load_obj(const std::string& path, const FileLoc& n
     {
         InputFile file(path, "the mesh file", cancel);
         std::istream in(&file);
-        const bool ok = tinyobj::LoadObj(&attrib, &shapes, &materials, &warning, &error, &in, nullptr, true, false);
+        std::optional<MaterialNames> names;
+        if (materials_out) names.emplace(materials_out->materials);
+        const bool ok = tinyobj::LoadObj(&attrib, &shapes, &materials, &warning, &error, &in, names ? &*names : nullptr,
+                                         true, false);
         file.check();
         if (!ok) throw InputError({path}, "cannot read the mesh: " + error.substr(0, error.find('\n')));
     }
@@ -226,6 +325,7 @@ std::shared_ptr<TriangleMesh> load_obj(const std::string& path, const FileLoc& n
     };
     auto mesh = std::make_shared<TriangleMesh>();
     mesh->path = path;
+    mesh->material_files = std::move(material_files);
     mesh->positions.resize(nv);
     for (std::size_t i = 0; i < nv; ++i) {
         poll(i);
@@ -275,6 +375,15 @@ std::shared_ptr<TriangleMesh> load_obj(const std::string& path, const FileLoc& n
                 continue;
             }
             mesh->indices.insert(mesh->indices.end(), {v[0], v[1], v[2]});
+            if (materials_out) {
+                const std::size_t f = c / 3;
+                const int id = f < shape.mesh.material_ids.size() ? shape.mesh.material_ids[f] : -1;
+                // The usemtl check above vouched for every name: -1 is a face before any usemtl.
+                if (id >= int(materials_out->materials.size()))
+                    throw InputError({path}, "tinyobjloader gave a face material " + std::to_string(id) + " of " +
+                                                 std::to_string(materials_out->materials.size()));
+                mesh->triangle_material.push_back(std::uint16_t(id + 1));
+            }
             for (int k = 0; k < 3 && every_uv; ++k) {
                 const int t = idx[c + std::size_t(k)].texcoord_index;
                 if (t < 0 || std::size_t(t) >= nt) {

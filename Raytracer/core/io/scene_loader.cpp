@@ -394,6 +394,20 @@ struct TextureContext {
     const std::atomic<bool>* cancel;
 };
 
+// An image file (relative to folder) as a texture's picture, read once
+// however many textures show it; where: the key that names it.
+std::shared_ptr<const TextureImage> image_file(const std::filesystem::path& folder, const std::string& file,
+                                               const FileLoc& where, TextureContext& tc) {
+    const std::filesystem::path p =
+        std::filesystem::path(file).is_absolute() ? std::filesystem::path(file) : folder / file;
+    std::error_code ec;
+    std::string canonical = std::filesystem::weakly_canonical(p, ec).string();
+    if (ec) canonical = p.string();
+    std::shared_ptr<const TextureImage>& image = tc.files[canonical];
+    if (!image) image = load_texture_image(p.string(), where, tc.cancel);
+    return image;
+}
+
 // A colour key of a material: [r, g, b] in [0, 1], or a texture in its place
 // (an inline table: texture = "checker" with scale, a, b; texture = "image"
 // with file), which is added to scene.textures and its index returned in
@@ -415,15 +429,7 @@ glm::vec3 read_albedo(const Reader& r, const char* key, glm::vec3 fallback, Text
     } else if (kind == "image") {
         t.check_keys({"texture", "file"});
         tex.kind = Texture::Kind::Image;
-        const std::string file = t.string("file");
-        const std::filesystem::path p =
-            std::filesystem::path(file).is_absolute() ? std::filesystem::path(file) : tc.folder / file;
-        std::error_code ec;
-        std::string canonical = std::filesystem::weakly_canonical(p, ec).string();
-        if (ec) canonical = p.string();
-        std::shared_ptr<const TextureImage>& image = tc.files[canonical];
-        if (!image) image = load_texture_image(p.string(), t.loc(t.require("file")), tc.cancel);
-        tex.image = image;
+        tex.image = image_file(tc.folder, t.string("file"), t.loc(t.require("file")), tc);
     } else {
         t.fail_at("texture", "'texture' must be \"checker\" or \"image\", not \"" + kind + "\"");
     }
@@ -458,23 +464,82 @@ Material read_material(const Reader& r, const std::string& name, TextureContext&
     return m;
 }
 
-// Meshes already loaded, by canonical path: each file is read once, however
-// many [[mesh]] entries place it.
-using MeshFiles = std::map<std::string, std::shared_ptr<TriangleMesh>>;
+// One material of an OBJ's .mtl as ours (scenes/README.md states each
+// rule): transparent (d < 1) is glass of index Ni (1.5 without one);
+// metallic (Pm >= 0.5) is a conductor tinted by Kd or map_Kd; a black Kd
+// with a non-black Ks and no map_Kd is a conductor tinted by Ks; anything
+// else is diffuse, of albedo map_Kd, else Kd. Roughness is Pr, else from
+// Ns as Blender's OBJ importer reads it, 1 - sqrt(Ns / 1000); without
+// either the surface is smooth.
+Material from_mtl(const MtlMaterial& m, TextureContext& tc) {
+    Material out;
+    out.name = m.name + " (" + m.at.file + ")";
+    const float roughness = m.pr >= 0.0f   ? m.pr
+                            : m.ns >= 0.0f ? 1.0f - std::sqrt(std::min(m.ns, 1000.0f) / 1000.0f)
+                                           : 0.0f;
+    auto map = [&] {
+        Texture t;
+        t.kind = Texture::Kind::Image;
+        t.image = image_file(std::filesystem::path(m.at.file).parent_path(), m.map_kd, m.map_kd_at, tc);
+        out.texture = std::int32_t(tc.scene.textures.size());
+        tc.scene.textures.push_back(std::move(t));
+    };
+    if (m.d < 1.0f) {
+        out.kind = MaterialKind::Dielectric;
+        out.ior = m.ni > 0.0f ? m.ni : 1.5f;
+        out.roughness = roughness;
+    } else if (m.pm >= 0.5f || (m.ks != glm::vec3(0.0f) && m.kd == glm::vec3(0.0f) && m.map_kd.empty())) {
+        out.kind = MaterialKind::Reflective;
+        out.color = m.pm >= 0.5f ? m.kd : m.ks;
+        out.roughness = roughness;
+        if (m.pm >= 0.5f && !m.map_kd.empty()) map();
+    } else {
+        out.kind = MaterialKind::Diffuse;
+        out.color = m.kd;
+        if (!m.map_kd.empty()) map();
+    }
+    return out;
+}
+
+// Meshes already loaded, by canonical path (and whether their .mtl was
+// read): each file is read once, however many [[mesh]] entries place it.
+struct MeshFile {
+    std::shared_ptr<TriangleMesh> mesh;
+    std::vector<std::uint32_t> slots;  // materials = "mtl": the scene's material of each slot from 1 (slots[0] unused)
+    std::size_t unnamed = 0;           // materials = "mtl": triangles before any usemtl
+};
+using MeshFiles = std::map<std::string, MeshFile>;
 
 // One [[mesh]] entry: its OBJ file (relative to the scene's folder) placed.
-std::unique_ptr<MeshInstance> read_mesh(const Reader& r, const std::filesystem::path& folder, MeshFiles& meshes,
-                                        const std::map<std::string, std::uint32_t>& names,
-                                        const std::atomic<bool>* cancel) {
-    r.check_keys({"file", "material", "scale", "rotate", "translate", "smooth", "flip_normals"});
+std::unique_ptr<MeshInstance> read_mesh(const Reader& r, MeshFiles& meshes,
+                                        const std::map<std::string, std::uint32_t>& names, TextureContext& tc,
+                                        std::vector<Warning>& warnings) {
+    r.check_keys({"file", "material", "materials", "scale", "rotate", "translate", "smooth", "flip_normals"});
     const std::string file = r.string("file");
     const std::filesystem::path p =
-        std::filesystem::path(file).is_absolute() ? std::filesystem::path(file) : folder / file;
+        std::filesystem::path(file).is_absolute() ? std::filesystem::path(file) : tc.folder / file;
+    const bool mtl = r.find("materials") != nullptr;
+    if (mtl && r.string("materials") != "mtl")
+        r.fail_at("materials",
+                  "'materials' can only be \"mtl\" (the OBJ's own .mtl files), not \"" + r.string("materials") + "\"");
     std::error_code ec;
     std::string key = std::filesystem::weakly_canonical(p, ec).string();
     if (ec) key = p.string();
-    std::shared_ptr<TriangleMesh>& mesh = meshes[key];
-    if (!mesh) mesh = load_obj(p.string(), r.loc(r.require("file")), cancel);
+    MeshFile& entry = meshes[key + (mtl ? "\n.mtl" : "")];
+    if (!entry.mesh && !mtl) entry.mesh = load_obj(p.string(), r.loc(r.require("file")), tc.cancel);
+    if (!entry.mesh && mtl) {
+        ObjMaterials read;
+        entry.mesh = load_obj(p.string(), r.loc(r.require("file")), tc.cancel, &read);
+        warnings.insert(warnings.end(), read.warnings.begin(), read.warnings.end());
+        entry.slots.push_back(0);
+        for (const MtlMaterial& m : read.materials) {
+            entry.slots.push_back(std::uint32_t(tc.scene.materials.size()));
+            tc.scene.materials.push_back(from_mtl(m, tc));
+        }
+        entry.unnamed = std::size_t(
+            std::count(entry.mesh->triangle_material.begin(), entry.mesh->triangle_material.end(), std::uint16_t(0)));
+    }
+    const std::shared_ptr<TriangleMesh>& mesh = entry.mesh;
     Placement place;
     if (const toml::node* n = r.find("scale")) {
         if (n->is_number())
@@ -493,7 +558,21 @@ std::unique_ptr<MeshInstance> read_mesh(const Reader& r, const std::filesystem::
     for (int i = 0; i < 3; ++i)
         if (!std::isfinite(b.lo[i]) || !std::isfinite(b.hi[i]))
             r.fail("the placed mesh of [[mesh]] reaches beyond the 32-bit float range");
-    instance->material = material_ref(r, names);
+    if (!mtl) {
+        instance->material = material_ref(r, names);
+        return instance;
+    }
+    std::vector<std::uint32_t> slots = entry.slots;
+    if (r.find("material")) {
+        slots[0] = material_ref(r, names);
+    } else if (entry.unnamed > 0) {
+        r.fail_at("file", std::to_string(entry.unnamed) + " triangle" + (entry.unnamed == 1 ? "" : "s") + " of " +
+                              p.string() + " come before any usemtl: give this [[mesh]] a 'material' for them");
+    } else {
+        slots[0] = slots.size() > 1 ? slots[1] : 0;  // no triangle takes it
+    }
+    instance->material = slots[0];
+    instance->set_slot_materials(std::move(slots));
     return instance;
 }
 
@@ -602,7 +681,7 @@ SceneFile parse_scene(std::string_view text, const std::string& source, const st
     for_each_entry(root, "light", source, [&](const Reader& r) { read_light(r, scene); });
     MeshFiles meshes;
     for_each_entry(root, "mesh", source,
-                   [&](const Reader& r) { scene.add(read_mesh(r, folder, meshes, names, cancel)); });
+                   [&](const Reader& r) { scene.add(read_mesh(r, meshes, names, textures, file.warnings)); });
     std::int64_t generated = 0;
     for_each_entry(root, "random_spheres", source,
                    [&](const Reader& r) { scene.random_spheres.push_back(read_random_spheres(r, names, generated)); });

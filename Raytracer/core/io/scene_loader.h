@@ -4,7 +4,9 @@
 #include <atomic>
 #include <string>
 #include <string_view>
+#include <vector>
 
+#include "base/error.h"
 #include "scene/scene.h"
 #include "scene/settings.h"
 
@@ -16,6 +18,7 @@ namespace rt {
 struct SceneFile {
     Scene scene;
     SceneSettings render;
+    std::vector<Warning> warnings;  // what loads but may not render as meant (an .mtl statement not read, ...)
 };
 
 // Reads and validates a scene file. The scene is not prepared: apply
