@@ -71,7 +71,8 @@ TEST(App, MissingSceneFile) {
     EXPECT_EQ(r.status, 1);
     EXPECT_NE(r.err.find("no_such_scene_here: error: no such scene file"), std::string::npos) << r.err;
     // Item 16: the nearest shipped scene, else the list of them.
-    EXPECT_NE(r.err.find("; the scenes shipped with it are bunny, bunny-sky, cornell, default, "), std::string::npos)
+    EXPECT_NE(r.err.find("; the scenes shipped with it are blocks, bunny, bunny-sky, cornell, default, "),
+              std::string::npos)
         << r.err;
     const Result near = run("cornel --headless", d);
     EXPECT_EQ(near.status, 1);

@@ -629,8 +629,9 @@ radiance = 0.5
 // scenes with glass and area lights (grazing refraction, lights behind
 // surfaces, the camera inside nothing), on either light strategy.
 TEST(Path, FiniteOnTheShippedScenes) {
-    for (const char* name : {"scenes/cornell.toml", "scenes/glass.toml", "scenes/default.toml",
-                             "scenes/original-next.toml", "scenes/materials.toml", "scenes/bunny-sky.toml"})
+    for (const char* name :
+         {"scenes/cornell.toml", "scenes/glass.toml", "scenes/default.toml", "scenes/original-next.toml",
+          "scenes/materials.toml", "scenes/bunny-sky.toml", "scenes/blocks.toml"})
         for (LightStrategy strategy : {LightStrategy::Area, LightStrategy::SolidAngle}) {
             test::Loaded s = load_scene(test::source_path(name));
             SceneSettings rs = test::sized(s.render, 40, 30, 4);
