@@ -684,6 +684,8 @@ def translate(doc, folder, mi, width, height, spp, seed):
     # Meshes; repeated files become instances of a shape group.
     groups = {}
     for m in doc.get("mesh", []):
+        if m.get("materials") == "mtl":
+            raise NoCounterpart("a mesh's own .mtl materials (not translated yet)")
         if mats.get(m["material"], {}).get("type") == "dielectric" and medium(m["material"]):
             raise NoCounterpart("an absorbing mesh")
         sc = m.get("scale", 1)
@@ -710,6 +712,8 @@ def translate(doc, folder, mi, width, height, spp, seed):
     # Lights.
     for l in doc.get("light", []):
         t = l.get("type", "point")
+        if isinstance(l.get("color"), dict):
+            raise NoCounterpart("a light's colour from a texture (not translated yet)")
         color = [float(x) for x in l.get("color", [1, 1, 1])]
         if t == "point":
             i = float(l.get("intensity", 100))

@@ -12,6 +12,7 @@
 #include <glm/geometric.hpp>
 
 #include "helpers.h"
+#include "integrators/integrator.h"
 #include "integrators/testing.h"
 #include "integrators/whitted.h"
 #include "io/names.h"
@@ -468,4 +469,81 @@ radiance = 2
     EXPECT_EQ(direct_light(s, s.render, sp, PathKey{}, Media{}, st), glm::vec3(0.0f));
     s = test::scene_from(std::string(blocked).substr(std::string(blocked).find("[[light]]\ntype = \"sphere\"")));
     EXPECT_GT(direct_light(s, s.render, sp, PathKey{}, Media{}, st).x, 0.01f);
+}
+
+// A textured area light: seen directly, each point shows radiance times its
+// texture at the point's (u, v) (Rect: along edge1 and edge2; Sphere: the
+// sphere's formula), in both integrators; and its light samples give the
+// irradiance of Lambert's formula summed over the checker's cells, each of
+// its own radiance, by both strategies.
+TEST(AreaLights, ATexturedLightEmitsItsTexture) {
+    const char* text = R"(
+[render]
+background = [0, 0, 0]
+[materials]
+white = { albedo = [1, 1, 1] }
+[[light]]
+type = "rect"
+corner = [-1, 3, -0.75]
+edge1 = [2, 0, 0]
+edge2 = [0, 0, 1.5]
+radiance = 2
+color = { texture = "checker", scale = 2, a = [1, 0.5, 0.25], b = [0.1, 0.2, 0.9] }
+[[light]]
+type = "sphere"
+center = [10, 0, 0]
+radius = 1
+radiance = 3
+color = { texture = "checker", scale = 4, a = [0.9, 0.9, 0.1], b = [0.2, 0.6, 0.3] }
+)";
+    test::Loaded s = test::scene_from(text);
+    ASSERT_EQ(s.area_lights.size(), 2u);
+    ASSERT_GE(s.area_lights[0].texture, 0);
+    const Texture& rect_tex = s.textures.at(std::size_t(s.area_lights[0].texture));
+    const Texture& sphere_tex = s.textures.at(std::size_t(s.area_lights[1].texture));
+    // Seen from below, away from the cells' edges: u = (x + 1) / 2, v = (z + 0.75) / 1.5.
+    for (const IntegratorKind kind : {IntegratorKind::Whitted, IntegratorKind::Path})
+        for (const float x : {-0.7f, -0.2f, 0.3f, 0.8f})
+            for (const float z : {-0.5f, 0.1f, 0.6f}) {
+                RenderSettings rs = s.render;
+                rs.integrator = kind;
+                const Ray ray{{x, 0.0f, z}, {0.0f, 1.0f, 0.0f}};
+                const PathKey key{7, 0};
+                glm::vec3 L;
+                RayStats st;
+                make_integrator(s, rs)->radiance(&ray, &key, 1, &L, st);
+                const glm::vec3 want = 2.0f * rect_tex.eval({(x + 1.0f) / 2.0f, (z + 0.75f) / 1.5f});
+                for (int c = 0; c < 3; ++c) EXPECT_NEAR(L[c], want[c], 1e-5f) << name(kind) << " " << x << " " << z;
+            }
+    // The sphere light, toward its centre from several directions.
+    for (const glm::vec3 dir : {glm::vec3(1, 0.3f, 0.2f), glm::vec3(-0.4f, 1, 0.7f), glm::vec3(0.2f, -0.8f, -1)}) {
+        const glm::vec3 n = glm::normalize(dir), from = glm::vec3(10, 0, 0) + 3.0f * n;
+        const Ray ray{from, -n};
+        const PathKey key{7, 0};
+        glm::vec3 L;
+        RayStats st;
+        RenderSettings rs = s.render;
+        rs.integrator = IntegratorKind::Path;
+        make_integrator(s, rs)->radiance(&ray, &key, 1, &L, st);
+        const glm::vec3 want = 3.0f * sphere_tex.eval(sphere_uv({10, 0, 0}, 1.0f, glm::vec3(10, 0, 0) + n));
+        for (int c = 0; c < 3; ++c) EXPECT_NEAR(L[c], want[c], 1e-5f) << dir.x;
+    }
+    // The irradiance: the 2 x 2 cells of the rect light, each by Lambert's formula.
+    test::Loaded only =
+        test::scene_from(std::string(text).substr(0, std::string(text).find("[[light]]\ntype = \"sphere\"")));
+    for (const glm::vec3 p : {glm::vec3(0, 0, 0), glm::vec3(1.3f, 0.4f, -0.9f), glm::vec3(-2, 0.5f, 1)}) {
+        const SurfacePoint sp = point_at(p, {0, 1, 0});
+        double exact = 0.0;
+        for (int i = 0; i < 2; ++i)
+            for (int j = 0; j < 2; ++j) {
+                const Polygon cell =
+                    rect_polygon({-1.0f + float(i), 3.0f, -0.75f + 0.75f * float(j)}, {1, 0, 0}, {0, 0, 0.75f});
+                const float radiance = 2.0f * rect_tex.eval({0.25f + 0.5f * float(i), 0.25f + 0.5f * float(j)}).x;
+                exact += lambert(cell, glm::dvec3(sp.p), glm::dvec3(sp.n), double(radiance));
+            }
+        for (LightStrategy st : strategies) {
+            const Estimate e = estimate(only, sp, 16, st, 64, exact);
+            EXPECT_NEAR(e.mean, exact, std::max(4.0 * e.stderr_, 1e-6 * exact)) << p.x << ", " << name(st);
+        }
+    }
 }

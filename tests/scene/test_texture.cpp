@@ -229,4 +229,11 @@ TEST(Texture, LoaderRefusesWhatItCannotUse) {
         error_of("[materials]\nm = { type = \"diffuse\", albedo = { texture = \"image\", file = \"none.png\" } }\n")
             .find("bad.toml:2:"),
         std::string::npos);
+    // A point light has no surface, so no (u, v); an area light's colour takes a texture.
+    EXPECT_NE(error_of("[[light]]\nposition = [0, 1, 0]\ncolor = { texture = \"checker\" }\n")
+                  .find("a point light has no surface for a texture"),
+              std::string::npos);
+    EXPECT_EQ(error_of("[[light]]\ntype = \"sphere\"\ncenter = [0, 1, 0]\nradius = 1\n"
+                       "color = { texture = \"checker\", a = [1, 1, 1], b = [0, 0, 0] }\n"),
+              "no error");
 }

@@ -36,6 +36,12 @@ public:
     SurfacePoint surface(const Ray& ray, const Hit& hit) const override;
 
     float area() const { return area_; }
+    // (s, t) of the point corner + s edge1 + t edge2 nearest p: a hit's (hit.u, hit.v), a texture's (u, v).
+    glm::vec2 uv_at(const glm::vec3& p) const {
+        const glm::vec3 d = p - corner;
+        return {d.x * s_axis_.x + d.y * s_axis_.y + d.z * s_axis_.z,
+                d.x * t_axis_.x + d.y * t_axis_.y + d.z * t_axis_.z};
+    }
     // Uniform over the area: u in [0, 1)^2 maps to corner + u.x edge1 + u.y edge2; pdf per area.
     ShapeSample sample_area(const glm::vec2& u) const;
     // Uniform over the solid angle the rectangle subtends from ref (Urena,

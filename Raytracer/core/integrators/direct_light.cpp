@@ -137,7 +137,7 @@ glm::vec3 sample_light_view(const Scene& scene, const RenderSettings& params, co
     float dist;
     if (!light_shadow_ray(origin, s, cos_l, ray, dist)) return glm::vec3(0.0f);
     const glm::vec3 t = shadow_transmittance(scene, params, ray, dist, media, stats);
-    return t * view.light.radiance * (cos_s / pdf);
+    return t * scene.emitted(view.light, s.p) * (cos_s / pdf);
 }
 
 glm::vec3 sample_environment(const Scene& scene, const RenderSettings& params, const SurfacePoint& sp,

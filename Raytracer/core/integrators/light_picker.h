@@ -31,7 +31,9 @@ public:
         for (const AreaLight& l : scene.area_lights) {
             const double area =
                 l.rect() ? double(l.rect()->area()) * (l.two_sided ? 2.0 : 1.0) : double(l.sphere()->area());
-            power.push_back(std::numbers::pi * area * double(mean(l.radiance)));
+            const glm::vec3 radiance =
+                l.texture < 0 ? l.radiance : l.radiance * scene.textures[std::size_t(l.texture)].mean();
+            power.push_back(std::numbers::pi * area * double(mean(radiance)));
         }
         double total = 0.0;
         std::size_t lit = 0;

@@ -191,7 +191,7 @@ glm::vec3 PathTracer::trace(const Ray& camera_ray, PathKey key, RayStats& stats,
             const float w = delta       ? 1.0f
                             : final_ray ? (sampling == PathSampling::BounceOnly ? 1.0f : 0.0f)
                                         : bounce_weight(v.light, from, from_pdf, sp.p, sp.n, sampling);
-            if ((sp.front || l.two_sided) && w > 0.0f) add(beta * l.radiance * w);
+            if ((sp.front || l.two_sided) && w > 0.0f) add(beta * scene.emitted(l, sp.p) * w);
             break;
         }
         if (final_ray) {

@@ -29,7 +29,7 @@ glm::vec3 Whitted::trace_from(const Ray& ray_in, int depth, float weight, const 
             return glm::vec3(0.0f);
         case Vertex::Kind::Emitter: {  // emits from its front (both sides when two-sided)
             const AreaLight& l = scene.area_lights[v.light];
-            return sp.front || l.two_sided ? through * l.radiance : glm::vec3(0.0f);
+            return sp.front || l.two_sided ? through * scene.emitted(l, sp.p) : glm::vec3(0.0f);
         }
         case Vertex::Kind::Surface:
             break;

@@ -331,56 +331,6 @@ std::uint32_t material_ref(const Reader& r, const std::map<std::string, std::uin
                               "; defined: " + list);
 }
 
-// [[light]]: a point light by default, or an area light ("rect", "sphere")
-// whose surface becomes an object of the scene.
-void read_light(const Reader& r, Scene& scene) {
-    const LightType type = r.choice("type", LightType::Point);
-    if (type == LightType::Point) {
-        r.check_keys({"type", "position", "intensity", "color"});
-        PointLight l;
-        l.position = r.vec3("position");
-        l.intensity = r.non_negative("intensity", PointLight{}.intensity);
-        l.color = r.color("color", glm::vec3(1.0f), 1e30f);
-        const glm::vec3 e = l.intensity * l.color;  // what the renderer multiplies, as area lights' radiance x color
-        if (!std::isfinite(e.x) || !std::isfinite(e.y) || !std::isfinite(e.z))
-            r.fail_at("intensity", "'intensity' x 'color' in [[light]] overflows 32-bit floats");
-        scene.point_lights.push_back(l);
-        return;
-    }
-    auto emitted = [&] {
-        const float radiance = r.non_negative("radiance", 1.0f);
-        const glm::vec3 e = radiance * r.color("color", glm::vec3(1.0f), 1e30f);
-        if (!std::isfinite(e.x) || !std::isfinite(e.y) || !std::isfinite(e.z))
-            r.fail_at("radiance", "'radiance' x 'color' in [[light]] overflows 32-bit floats");
-        return e;
-    };
-    if (type == LightType::Sphere) {
-        r.check_keys({"type", "center", "radius", "radiance", "color"});
-        const Sphere s(r.vec3("center"), r.positive("radius"));
-        scene.add_light(s, emitted());
-        return;
-    }
-    r.check_keys({"type", "corner", "edge1", "edge2", "radiance", "color", "two_sided"});
-    const glm::vec3 corner = r.vec3("corner"), e1 = r.direction("edge1"), e2 = r.direction("edge2");
-    // Perpendicular within 1e-6 relative (the solid-angle sampler needs a
-    // rectangle); in double, so that the check itself cannot overflow.
-    const glm::dvec3 a(e1), b(e2);
-    const double la = glm::length(a), lb = glm::length(b);
-    if (!(std::abs(glm::dot(a, b)) <= 1e-6 * la * lb))
-        r.fail_at("edge2",
-                  "'edge1' and 'edge2' in [[light]] must be perpendicular (a rectangle), within 1e-6 relative; "
-                  "the angle between them is " +
-                      Reader::format(std::acos(std::clamp(glm::dot(a, b) / (la * lb), -1.0, 1.0)) * 180.0 /
-                                     3.14159265358979) +
-                      " degrees");
-    if (!std::isfinite(float(la * lb)) || !(float(la * lb) > 0.0f))
-        r.fail_at("edge2", "the rectangle of [[light]] has an area outside the 32-bit float range");
-    const glm::vec3 far = corner + e1 + e2;
-    if (!std::isfinite(far.x) || !std::isfinite(far.y) || !std::isfinite(far.z))
-        r.fail_at("edge2", "the rectangle of [[light]] reaches beyond the 32-bit float range");
-    scene.add_light(Rect(corner, e1, e2), emitted(), r.boolean("two_sided", false));
-}
-
 }  // namespace
 
 // Image files already loaded as textures, by canonical path.
@@ -408,14 +358,16 @@ std::shared_ptr<const TextureImage> image_file(const std::filesystem::path& fold
     return image;
 }
 
-// A colour key of a material: [r, g, b] in [0, 1], or a texture in its place
-// (an inline table: texture = "checker" with scale, a, b; texture = "image"
-// with file), which is added to scene.textures and its index returned in
-// texture (else -1).
-glm::vec3 read_albedo(const Reader& r, const char* key, glm::vec3 fallback, TextureContext& tc, std::int32_t& texture) {
+// A colour key of a material or an area light: [r, g, b] in [0, max], or a
+// texture in its place (an inline table: texture = "checker" with scale, a,
+// b in [0, 1]; texture = "image" with file), which is added to
+// scene.textures and its index returned in texture (else -1; fallback is
+// returned then).
+glm::vec3 read_albedo(const Reader& r, const char* key, glm::vec3 fallback, TextureContext& tc, std::int32_t& texture,
+                      float max = 1.0f) {
     texture = -1;
     const toml::node* n = r.find(key);
-    if (!n || !n->is_table()) return r.color(key, fallback, 1.0f);
+    if (!n || !n->is_table()) return r.color(key, fallback, max);
     const FileLoc where = r.loc();  // t reads its file name from here
     const Reader t(*n->as_table(), "the texture of '" + std::string(key) + "'", where.file);
     Texture tex;
@@ -462,6 +414,61 @@ Material read_material(const Reader& r, const std::string& name, TextureContext&
             break;
     }
     return m;
+}
+
+// [[light]]: a point light by default, or an area light ("rect", "sphere")
+// whose surface becomes an object of the scene.
+void read_light(const Reader& r, Scene& scene, TextureContext& tc) {
+    const LightType type = r.choice("type", LightType::Point);
+    if (type == LightType::Point) {
+        r.check_keys({"type", "position", "intensity", "color"});
+        PointLight l;
+        l.position = r.vec3("position");
+        l.intensity = r.non_negative("intensity", PointLight{}.intensity);
+        if (const toml::node* n = r.find("color"); n && n->is_table())
+            r.fail(*n, "a point light has no surface for a texture: give 'color' as [r, g, b]");
+        l.color = r.color("color", glm::vec3(1.0f), 1e30f);
+        const glm::vec3 e = l.intensity * l.color;  // what the renderer multiplies, as area lights' radiance x color
+        if (!std::isfinite(e.x) || !std::isfinite(e.y) || !std::isfinite(e.z))
+            r.fail_at("intensity", "'intensity' x 'color' in [[light]] overflows 32-bit floats");
+        scene.point_lights.push_back(l);
+        return;
+    }
+    std::int32_t texture = -1;
+    auto emitted = [&] {
+        const float radiance = r.non_negative("radiance", 1.0f);
+        const glm::vec3 e = radiance * read_albedo(r, "color", glm::vec3(1.0f), tc, texture, 1e30f);
+        if (!std::isfinite(e.x) || !std::isfinite(e.y) || !std::isfinite(e.z))
+            r.fail_at("radiance", "'radiance' x 'color' in [[light]] overflows 32-bit floats");
+        return e;
+    };
+    if (type == LightType::Sphere) {
+        r.check_keys({"type", "center", "radius", "radiance", "color"});
+        const Sphere s(r.vec3("center"), r.positive("radius"));
+        scene.add_light(s, emitted());
+        scene.area_lights.back().texture = texture;
+        return;
+    }
+    r.check_keys({"type", "corner", "edge1", "edge2", "radiance", "color", "two_sided"});
+    const glm::vec3 corner = r.vec3("corner"), e1 = r.direction("edge1"), e2 = r.direction("edge2");
+    // Perpendicular within 1e-6 relative (the solid-angle sampler needs a
+    // rectangle); in double, so that the check itself cannot overflow.
+    const glm::dvec3 a(e1), b(e2);
+    const double la = glm::length(a), lb = glm::length(b);
+    if (!(std::abs(glm::dot(a, b)) <= 1e-6 * la * lb))
+        r.fail_at("edge2",
+                  "'edge1' and 'edge2' in [[light]] must be perpendicular (a rectangle), within 1e-6 relative; "
+                  "the angle between them is " +
+                      Reader::format(std::acos(std::clamp(glm::dot(a, b) / (la * lb), -1.0, 1.0)) * 180.0 /
+                                     3.14159265358979) +
+                      " degrees");
+    if (!std::isfinite(float(la * lb)) || !(float(la * lb) > 0.0f))
+        r.fail_at("edge2", "the rectangle of [[light]] has an area outside the 32-bit float range");
+    const glm::vec3 far = corner + e1 + e2;
+    if (!std::isfinite(far.x) || !std::isfinite(far.y) || !std::isfinite(far.z))
+        r.fail_at("edge2", "the rectangle of [[light]] reaches beyond the 32-bit float range");
+    scene.add_light(Rect(corner, e1, e2), emitted(), r.boolean("two_sided", false));
+    scene.area_lights.back().texture = texture;
 }
 
 // One material of an OBJ's .mtl as ours (scenes/README.md states each
@@ -678,7 +685,7 @@ SceneFile parse_scene(std::string_view text, const std::string& source, const st
         p->material = material_ref(r, names);
         scene.add(std::move(p));
     });
-    for_each_entry(root, "light", source, [&](const Reader& r) { read_light(r, scene); });
+    for_each_entry(root, "light", source, [&](const Reader& r) { read_light(r, scene, textures); });
     MeshFiles meshes;
     for_each_entry(root, "mesh", source,
                    [&](const Reader& r) { scene.add(read_mesh(r, meshes, names, textures, file.warnings)); });

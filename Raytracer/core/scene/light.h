@@ -31,9 +31,10 @@ class Sphere;
 // object of the scene, so rays see it and it blocks other lights' shadow rays.
 struct AreaLight {
     std::variant<const Rect*, const Sphere*> shape;  // its surface, one of the scene's objects
-    glm::vec3 radiance{1.0f};  // emitted radiance per channel (the file's radiance x color), each >= 0
-    bool two_sided = false;    // Rect: emits from both sides
-    std::uint32_t object = 0;  // its surface's index in Scene::objects()
+    glm::vec3 radiance{1.0f};   // emitted radiance per channel (the file's radiance x color), each >= 0
+    std::int32_t texture = -1;  // radiance times Scene::textures[texture] at the surface's (u, v); -1 = uniform
+    bool two_sided = false;     // Rect: emits from both sides
+    std::uint32_t object = 0;   // its surface's index in Scene::objects()
 
     // The shape, when it is of that kind; else nullptr.
     const Rect* rect() const { return shape.index() == 0 ? std::get<0>(shape) : nullptr; }

@@ -43,6 +43,11 @@ void Scene::add(std::unique_ptr<Object> object) {
     prepared_ = false;
 }
 
+glm::vec3 Scene::textured_emission(const AreaLight& l, const glm::vec3& p) const {
+    const glm::vec2 uv = l.rect() ? l.rect()->uv_at(p) : sphere_uv(l.sphere()->center, l.sphere()->radius, p);
+    return l.radiance * textures[std::size_t(l.texture)].eval(uv);
+}
+
 void Scene::add_light(const Rect& shape, const glm::vec3& radiance, bool two_sided) {
     auto object = std::make_unique<Rect>(shape);
     AreaLight l;

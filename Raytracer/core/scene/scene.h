@@ -90,6 +90,11 @@ public:
         if (m.texture < 0) return m.color;
         return textures[std::size_t(m.texture)].eval(objects_[hit.object]->uv(hit, sp));
     }
+    // Area light l's radiance at p on its surface: l.radiance, times its
+    // texture at p's (u, v) (Rect::uv_at, sphere_uv) when it has one.
+    glm::vec3 emitted(const AreaLight& l, const glm::vec3& p) const {
+        return l.texture < 0 ? l.radiance : textured_emission(l, p);
+    }
     const std::vector<std::unique_ptr<Object>>& objects() const { return objects_; }
     // The distinct triangle meshes the scene's instances share, in first-use order.
     std::vector<const TriangleMesh*> meshes() const;
@@ -104,6 +109,7 @@ public:
     std::size_t generated_count() const { return generated_; }  // spheres in the generators' SphereSets
 
 private:
+    glm::vec3 textured_emission(const AreaLight& l, const glm::vec3& p) const;
     // Adds the surface of an area light and the light (its type and shape
     // pointer set) that names it, each pointing at the other.
     void add_emitter(std::unique_ptr<Object> object, AreaLight light, const glm::vec3& radiance);

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include <glm/ext/vector_double3.hpp>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
@@ -34,6 +35,14 @@ struct Texture {
     float scale = 1.0f;                         // Checker: cells per unit of u and of v, > 0
     glm::vec3 a{0.8f}, b{0.2f};                 // Checker: the two colours
     std::shared_ptr<const TextureImage> image;  // Image
+
+    // The mean over (u, v) in [0, 1)^2: a light's power for the light picker.
+    glm::vec3 mean() const {
+        if (kind == Kind::Checker) return 0.5f * (a + b);
+        glm::dvec3 sum(0.0);
+        for (const glm::vec3& t : image->texels) sum += glm::dvec3(t);
+        return glm::vec3(sum / double(image->texels.size()));
+    }
 
     glm::vec3 eval(const glm::vec2& uv) const {
         if (kind == Kind::Checker) {
