@@ -191,6 +191,7 @@ std::vector<MtlMaterial> read_mtl(const std::string& path, const FileLoc& named_
     }
     file.check();
     std::vector<Unread> in_order;
+    in_order.reserve(unread.size());
     for (const auto& [key, u] : unread) in_order.push_back(u);
     std::sort(in_order.begin(), in_order.end(), [](const Unread& a, const Unread& b) {
         return a.first.line != b.first.line ? a.first.line < b.first.line : a.first.column < b.first.column;
