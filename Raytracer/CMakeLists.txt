@@ -19,6 +19,7 @@ set(RT_CORE_SOURCES
   core/integrators/path.cpp
   core/integrators/whitted.cpp
   core/render/adaptive.cpp
+  core/render/budget.cpp
   core/render/image.cpp
   core/render/progressive.cpp
   core/render/render.cpp

@@ -25,6 +25,7 @@ add_executable(rt_tests
   render/test_render.cpp
   render/test_adaptive.cpp
   render/test_progressive.cpp
+  render/test_budget.cpp
   io/test_loader.cpp
   io/test_mtl.cpp
   io/test_image_files.cpp

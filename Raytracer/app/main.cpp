@@ -2,6 +2,7 @@
 // Every input error surfaces here as an InputError and becomes exit status 1.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -20,6 +21,7 @@
 #include "io/scene_loader.h"
 #include "options.h"
 #include "render/adaptive.h"
+#include "render/budget.h"
 #include "render/progressive.h"
 #include "render/render.h"
 #include "report.h"
@@ -216,14 +218,21 @@ int render_slice(const rt::app::Options& o, const rt::Scene& scene, const rt::Sc
 
 // The headless render: progress on stderr, the image (and the samples map) written.
 int render_to_file(const rt::app::Options& o, const rt::Scene& scene, const rt::SceneSettings& rs,
-                   const std::string& output, Times times) {
+                   const std::string& output, Times times, double deadline) {
     const int tile = std::max(1, rs.tile);
     // Adaptive passes: the progress counts every pass's tiles as if no pixel stopped (an upper bound).
-    const int passes = rt::ProgressiveRender::pass_count(rs, rt::Schedule::Whole);
+    int passes = rt::ProgressiveRender::pass_count(rs, rt::Schedule::Whole);
+    if (deadline > 0.0) passes = 1 + int(std::ceil(std::log2(double(rs.spp))));  // render_until's doubling passes
     Progress progress(((rs.width + tile - 1) / tile) * ((rs.height + tile - 1) / tile) * passes);
-    const rt::RenderResult result = rt::render(
-        scene, rs, [&](const rt::Tile&) { progress.tile_done(); }, &rt::app::cancel_flag());
+    const auto on_tile = [&](const rt::Tile&) { progress.tile_done(); };
+    int done = rs.spp;
+    const rt::RenderResult result = deadline > 0.0
+                                        ? rt::render_until(scene, rs, deadline, done, on_tile, &rt::app::cancel_flag())
+                                        : rt::render(scene, rs, on_tile, &rt::app::cancel_flag());
     progress.finish();
+    if (done < rs.spp)
+        std::cout << "time budget: stopped at " << done << " of the " << rs.spp << " spp chosen (a pass more would "
+                  << "have ended past the budget)\n";
     if (result.cancelled) throw rt::Cancelled();
     rt::write_image(output, result.image, {rs.white, rs.gamma}, &rt::app::cancel_flag(), rs.threads, o.exr);
     std::error_code ec;
@@ -254,6 +263,11 @@ int run(int argc, char** argv) {
     const rt::SceneSettings& settings = file.render;
     warn_about(file, scene_path);
     const rt::app::Slice slice = slice_of(o, settings);
+    if (slice.n > 0 && (settings.time > 0.0f || settings.error > 0.0f))
+        throw rt::InputError({"<command line>"},
+                             "--slice with a budget (--time, --error, or the scene's [render] "
+                             "time or error): each slice would choose on its own; give the "
+                             "method and --spp instead");
     const std::string output = o.output.empty() ? scene.name + ".png" : o.output;
 
     bool window = false;
@@ -274,6 +288,19 @@ int run(int argc, char** argv) {
     Times times;
     times.build_ms = scene.aggregate().build_ms();
     times.load_ms = ms_since(t_load) - times.build_ms;
+    double deadline = 0.0;  // --time: seconds left for the render itself
+    if (settings.time > 0.0f || settings.error > 0.0f) {
+        // The budget: pilots choose the method and spp (render/budget.h).
+        rt::BudgetSettings budget;
+        budget.time = settings.time > 0.0f ? std::max(0.0f, settings.time - float(ms_since(t_load)) / 1000.0f) : 0.0f;
+        budget.error = settings.error;
+        if (settings.time > 0.0f && !(budget.time > 0.0f)) budget.time = 1e-6f;  // loading took it all: 1 spp
+        const rt::BudgetChoice choice = rt::choose_by_budget(scene, settings, budget, &rt::app::cancel_flag());
+        std::cout << "chose " << rt::choice_line(choice, budget) << std::endl;
+        if (o.explain) std::cout << rt::explain_text(choice, budget);
+        file.render = choice.settings;
+        if (settings.time > 0.0f) deadline = std::max(1e-6, double(settings.time) - double(ms_since(t_load)) / 1000.0);
+    }
 
 #if RT_WINDOW
     if (window) {
@@ -291,7 +318,7 @@ int run(int argc, char** argv) {
     }
 #endif
     if (slice.n > 0) return render_slice(o, scene, settings, slice, output, scene_path, times);
-    return render_to_file(o, scene, settings, output, times);
+    return render_to_file(o, scene, settings, output, times, deadline);
 }
 
 // Whether the command line asks for the window: then an error that stops the

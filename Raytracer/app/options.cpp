@@ -196,6 +196,8 @@ Options parse_options(int argc, const char* const* argv) {
                        RT_ISA_LIST)
         ->check(CLI::IsMember({"sse2", "avx2", "avx512"}));
     cli.add_flag("--stats", o.stats, "print ray counts, box and object tests, and times");
+    cli.add_flag("--explain", o.explain,
+                 "with --time or --error: print every method weighed, with its measured noise, bias and cost");
     bool version = false;
     cli.add_flag("--version", version, "print the version, commit, compiler and build flags");
     cli.footer(
@@ -244,6 +246,31 @@ void apply_options(const Options& o, SceneFile& file) {
     if (o.builder) r.bvh.builder = *o.builder;
     if (o.light_strategy) r.light_strategy = *o.light_strategy;
     if (o.sampler) r.sampler = *o.sampler;
+    if (r.time > 0.0f || r.error > 0.0f) {
+        // The budget chooses these; the scene file's own are only where it starts.
+        const char* budget = r.time > 0.0f ? "--time" : "--error";
+        if (r.time > 0.0f && r.error > 0.0f)
+            throw InputError({"<command line>"}, "--time and --error: give a time budget or an error target, not both");
+        auto given = [&](const char* key) {
+            for (std::size_t i = 0; i < o.integers.size(); ++i)
+                if (o.integers[i] && integer_settings()[i].key && std::string(integer_settings()[i].key) == key)
+                    return true;
+            for (std::size_t i = 0; i < o.reals.size(); ++i)
+                if (o.reals[i] && real_settings()[i].key && std::string(real_settings()[i].key) == key) return true;
+            return false;
+        };
+        const std::pair<bool, const char*> chosen[] = {
+            {o.integrator.has_value(), "--integrator"},  {given("spp"), "--spp"},
+            {given("light_samples"), "--light-samples"}, {o.light_strategy.has_value(), "--light-strategy"},
+            {o.sampler.has_value(), "--sampler"},        {given("noise"), "--noise"}};
+        for (const auto& [set, flag] : chosen)
+            if (set)
+                throw InputError({"<command line>"}, std::string(flag) + " with " + budget + ": " + budget +
+                                                         " chooses the method and the samples itself; drop " + flag +
+                                                         " or " + budget);
+    } else if (o.explain) {
+        throw InputError({"<command line>"}, "--explain: only --time or --error weighs methods to explain");
+    }
     if (const std::string conflict = settings_conflict(r); !conflict.empty())
         throw InputError({"<command line>"}, "--noise: " + conflict + "; add --sampler sobol (or random)");
     if (!o.samples_map.empty() && !(r.noise > 0.0f))

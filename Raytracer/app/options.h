@@ -31,6 +31,7 @@ struct Options {
     bool headless = false;           // never open a window
     bool exit_when_done = false;     // window: close and exit 0 once the last pass is shown (saving it to output)
     bool stats = false;              // print counters and times
+    bool explain = false;            // --time, --error: print the candidates weighed
     bool help = false;               // --help was given (already printed)
 };
 

@@ -651,3 +651,38 @@ TEST(App, AnMtlWarnsOnStderrAndItsEditsKeepSlicesApart) {
     EXPECT_EQ(r.status, 1);
     EXPECT_NE(r.err.find("belongs to another render"), std::string::npos) << r.err;
 }
+
+// --time and --error (render/budget.h): the options a budget chooses itself
+// are refused beside it, each by name; a budget says what it chose; one too
+// small for anything still writes an image of one sample per pixel.
+TEST(App, ABudgetRefusesWhatItChoosesAndSaysWhatItChose) {
+    const fs::path d = temp_dir();
+    for (const char* clash : {"--spp 4", "--integrator path", "--light-samples 2", "--light-strategy area",
+                              "--sampler cmj", "--noise 0.1"}) {
+        const Result r = run(std::string("first --headless --time 1 ") + clash, d);
+        EXPECT_EQ(r.status, 1) << clash;
+        const std::string flag = std::string(clash).substr(0, std::string(clash).find(' '));
+        EXPECT_NE(r.err.find(flag + " with --time"), std::string::npos) << r.err;
+    }
+    Result r = run("first --headless --time 1 --error 0.1", d);
+    EXPECT_EQ(r.status, 1);
+    EXPECT_NE(r.err.find("not both"), std::string::npos) << r.err;
+    r = run("first --headless --explain", d);
+    EXPECT_EQ(r.status, 1);
+    EXPECT_NE(r.err.find("--explain: only --time or --error"), std::string::npos) << r.err;
+    std::ofstream(d / "both.toml") << "[render]\ntime = 1\nerror = 0.1\n";
+    r = run("\"" + (d / "both.toml").string() + "\" --headless", d);
+    EXPECT_EQ(r.status, 1);
+    EXPECT_NE(r.err.find("both.toml:3:9: error: 'time' and 'error'"), std::string::npos) << r.err;
+    // The scene file's own settings are where a budget starts, not a conflict.
+    r = run(
+        "first --headless --width 32 --height 24 --error 0.05 --explain --output \"" + (d / "e.png").string() + "\"",
+        d);
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.out.find("chose path tracing, sobol, "), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("candidates (pilots of 8 spp"), std::string::npos) << r.out;
+    r = run("first --headless --width 32 --height 24 --time 0.000001 --output \"" + (d / "t.png").string() + "\"", d);
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.out.find("leaves no time after the pilots: 1 sample per pixel"), std::string::npos) << r.out;
+    EXPECT_TRUE(fs::exists(d / "t.png"));
+}

@@ -24,8 +24,9 @@ struct Applied {
 };
 Applied on_the_command_line(const char* flag, const std::string& value) {
     Applied a;
-    // With a progressive sampler, which --noise needs.
-    const std::vector<const char*> argv = {"raytracer", "--sampler", "sobol", flag, value.c_str()};
+    // --noise with a progressive sampler, which it needs (a budget refuses an explicit one).
+    std::vector<const char*> argv = {"raytracer", flag, value.c_str()};
+    if (std::string(flag) == "--noise") argv.insert(argv.end(), {"--sampler", "sobol"});
     try {
         const app::Options o = app::parse_options(int(argv.size()), argv.data());
         SceneFile file = parse_scene("", "empty.toml");
@@ -96,7 +97,7 @@ TEST(SettingTable, FileAndCommandLineTakeTheSameRange) {
         }
         both += row.key && row.flag;
     }
-    EXPECT_EQ(both, 9) << "the rows the file and the command line share";
+    EXPECT_EQ(both, 11) << "the rows the file and the command line share";
 }
 
 // Adaptive sampling's need for a progressive sampler is one rule, said by

@@ -303,6 +303,8 @@ void read_render(const Reader& r, SceneSettings& s, glm::vec3& background) {
     s.integrator = r.choice("integrator", s.integrator);
     s.light_strategy = r.choice("light_strategy", s.light_strategy);
     s.sampler = r.choice("sampler", s.sampler);
+    if (s.time > 0.0f && s.error > 0.0f)
+        r.fail_at("error", "'time' and 'error' in [render]: give a time budget or an error target, not both");
     if (const std::string conflict = settings_conflict(s); !conflict.empty())
         r.fail_at("noise", "'noise' in [render]: " + conflict + "; add sampler = \"sobol\" (or \"random\")");
     s.transmissive_shadows = r.boolean("transmissive_shadows", s.transmissive_shadows);

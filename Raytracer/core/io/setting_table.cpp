@@ -49,6 +49,15 @@ const RealSetting reals[] = {
      "adaptive sampling: a pixel stops once its estimated relative error is below this (e.g. 0.02), or at --spp; "
      "needs a progressive sampler (--sampler sobol or random)",
      RT_REAL(noise)},
+    {"time", "--time", 0.0f, 1e6f,
+     "render to a time budget in seconds (pilots included): the renderer chooses the integrator, light samples, "
+     "light strategy and spp from pilot renders; not with --error, --integrator, --spp, --light-samples, "
+     "--light-strategy, --sampler or --noise",
+     RT_REAL(time)},
+    {"error", "--error", 0.0f, 1.0f,
+     "render to an error target, the relative RMSE (e.g. 0.01): the cheapest method and spp the pilots predict "
+     "to meet it; not with --time or the options --time excludes",
+     RT_REAL(error)},
     {"min_weight", nullptr, 0.0f, 1.0f,
      "glass, mirrors: a branch carrying less than this share of its pixel is not traced", RT_REAL(min_weight)},
 };
@@ -78,6 +87,7 @@ std::string range_text(const RealSetting& s) {
 }
 
 std::string settings_conflict(const SceneSettings& s) {
+    if (s.time > 0.0f && s.error > 0.0f) return "a time budget and an error target do not go together: give one";
     if (s.noise > 0.0f && !progressive(s.sampler))
         return std::string("adaptive sampling needs a progressive sampler (sobol or random), not ") + name(s.sampler);
     return {};

@@ -40,7 +40,8 @@ std::string range_text(const IntegerSetting& s);
 std::string range_text(const RealSetting& s);
 
 // Why settings that are each in range do not go together, or "" when they
-// do: adaptive sampling (noise > 0) needs a progressive sampler. The loader
+// do: adaptive sampling (noise > 0) needs a progressive sampler; a time
+// budget and an error target exclude each other. The loader
 // and the command line each say where the conflict came from.
 std::string settings_conflict(const SceneSettings& s);
 

@@ -69,6 +69,8 @@ struct RenderSettings {
 };
 
 struct SceneSettings : RenderSettings, StructureSettings {
+    float time = 0.0f;   // a time budget in seconds: the renderer chooses the method and spp (render/budget.h); 0 = off
+    float error = 0.0f;  // an error target (relative RMSE): the cheapest method and spp predicted to meet it; 0 = off
     float white = 1.0f;  // encoded white point: PNG value = clamp(L^(1/gamma) / white) * 255
     float gamma = 2.2f;  // display gamma of the PNG encoding (PFM stays linear)
 };

@@ -1,0 +1,315 @@
+#include "render/budget.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "base/check.h"
+#include "base/error.h"
+#include "render/render.h"
+#include "sampling/sampler.h"
+
+namespace rt {
+
+namespace {
+
+// The most samples per pixel a budget may choose (the --spp row's maximum).
+constexpr int max_budget_spp = 65536;
+
+// A pilot: the mean and the variance of the mean (per channel) of the
+// pixels of its patches, at the image's own resolution.
+struct Pilot {
+    std::vector<glm::vec3> mean, variance;  // per pilot pixel, patch by patch (pilot_patch^2 pixels each)
+    double work = 0.0, seconds = 0.0;
+};
+
+constexpr int pilot_patch = 4;  // patches of 4 x 4 pixels: their means estimate a smooth bias with less noise
+
+// The pilot pixels: patches on a grid over the image, each jittered in its
+// cell by the seed, as (x, y) of each patch's top-left pixel.
+std::vector<glm::ivec2> pilot_patches(int width, int height, int pixels, std::uint64_t seed) {
+    const int wanted = std::max(1, pixels / (pilot_patch * pilot_patch));
+    int gx = std::max(1, int(std::lround(std::sqrt(double(wanted) * width / height))));
+    gx = std::clamp(gx, 1, std::max(1, width / pilot_patch));
+    const int gy = std::clamp(wanted / gx, 1, std::max(1, height / pilot_patch));
+    std::vector<glm::ivec2> out;
+    for (int j = 0; j < gy; ++j)
+        for (int i = 0; i < gx; ++i) {
+            const int x0 = i * width / gx, x1 = (i + 1) * width / gx, y0 = j * height / gy, y1 = (j + 1) * height / gy;
+            const std::uint64_t h = hash(seed, std::uint64_t(j) * 65536u + std::uint64_t(i));
+            const int rx = std::max(1, x1 - x0 - pilot_patch + 1), ry = std::max(1, y1 - y0 - pilot_patch + 1);
+            out.push_back({x0 + int(h % std::uint64_t(rx)), y0 + int((h >> 32) % std::uint64_t(ry))});
+        }
+    return out;
+}
+
+Pilot run_pilot(const Scene& scene, const RenderSettings& p, const std::vector<glm::ivec2>& patches,
+                const std::atomic<bool>* cancel) {
+    Image sums(p.width, p.height), odd(p.width, p.height);
+    std::vector<std::uint8_t> active(std::size_t(p.width) * std::size_t(p.height), 0);
+    auto each = [&](auto&& f) {
+        for (const glm::ivec2& c : patches)
+            for (int y = c.y; y < std::min(p.height, c.y + pilot_patch); ++y)
+                for (int x = c.x; x < std::min(p.width, c.x + pilot_patch); ++x) f(std::size_t(y) * p.width + x);
+    };
+    each([&](std::size_t i) { active[i] = 1; });
+    PassState pass;
+    pass.odd = &odd;
+    pass.active = &active;
+    const auto t0 = std::chrono::steady_clock::now();
+    const RenderResult r = render_samples(scene, p, 0, p.spp, sums, nullptr, {}, cancel, {}, pass);
+    if (r.cancelled) throw Cancelled();
+    Pilot out;
+    out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    out.work = double(r.stats.box_tests + r.stats.object_tests + r.stats.rays());
+    if (!(out.work > 0.0)) out.work = out.seconds;  // a build without counters (RT_STATS=0): time is the work
+    const float half = float(p.spp / 2);
+    each([&](std::size_t i) {
+        const glm::vec3 o = odd.pixels[i], e = sums.pixels[i] - o;
+        const glm::vec3 d = (e / half - o / half) * 0.5f;
+        out.mean.push_back(sums.pixels[i] / float(p.spp));
+        out.variance.push_back(d * d);
+    });
+    return out;
+}
+
+double mean_of(const std::vector<glm::vec3>& v) {
+    double s = 0.0;
+    for (const glm::vec3& p : v) s += double(p.x) + double(p.y) + double(p.z);
+    return s / (3.0 * double(v.size()));
+}
+
+std::string percent(double x) {
+    char b[32];
+    std::snprintf(b, sizeof b, x >= 0.1 ? "%.1f %%" : "%.2f %%", 100.0 * x);
+    return b;
+}
+
+std::string seconds_text(double s) {
+    char b[32];
+    std::snprintf(b, sizeof b, s >= 10.0 ? "%.0f s" : s >= 1.0 ? "%.1f s" : "%.2f s", s);
+    return b;
+}
+
+}  // namespace
+
+std::string method_text(const BudgetCandidate& c) {
+    std::string s = c.integrator == IntegratorKind::Whitted ? "Whitted" : "path tracing";
+    s += ", sobol, " + std::to_string(c.light_samples) + " light sample" + (c.light_samples == 1 ? "" : "s") + ", ";
+    s += c.light_strategy == LightStrategy::SolidAngle ? "solid angle" : "area";
+    return s;
+}
+
+BudgetChoice choose_by_budget(const Scene& scene, const SceneSettings& base, const BudgetSettings& budget,
+                              const std::atomic<bool>* cancel) {
+    RT_CHECK((budget.time > 0.0f) != (budget.error > 0.0f));
+    RT_CHECK(budget.pilot_spp >= 2 && budget.pilot_spp % 2 == 0 && budget.pilot_pixels >= 1);
+    BudgetChoice out;
+    out.settings = base;
+    const std::vector<glm::ivec2> patches = pilot_patches(base.width, base.height, budget.pilot_pixels, base.seed);
+
+    // The candidates: each integrator with 1 and 4 light samples by either strategy.
+    for (const IntegratorKind kind : {IntegratorKind::Path, IntegratorKind::Whitted})
+        for (const int ls : {1, 4})
+            for (const LightStrategy st : {LightStrategy::SolidAngle, LightStrategy::Area}) {
+                BudgetCandidate c;
+                c.integrator = kind;
+                c.light_samples = ls;
+                c.light_strategy = st;
+                out.candidates.push_back(c);
+            }
+    std::vector<Pilot> pilots;
+    double total_work = 0.0;
+    for (std::size_t k = 0; k < out.candidates.size(); ++k) {
+        BudgetCandidate& c = out.candidates[k];
+        RenderSettings p = base;
+        p.spp = budget.pilot_spp;
+        // Independent samples: the half-buffers then estimate the variance
+        // exactly (a stratified pilot's halves overstate it, and with the
+        // truth's variance overstated the bias came out low: cornell 27 %
+        // measured where a reference shows 37 %).
+        p.sampler = SamplerKind::Random;
+        p.noise = 0.0f;
+        p.integrator = c.integrator;
+        p.light_samples = c.light_samples;
+        p.light_strategy = c.light_strategy;
+        p.seed = hash(base.seed, 0xb0d6e7ull + k);  // independent pilots: the bias estimate needs them apart
+        pilots.push_back(run_pilot(scene, p, patches, cancel));
+        const Pilot& pl = pilots.back();
+        c.pilot_seconds = pl.seconds;
+        c.work_per_spp = pl.work / budget.pilot_spp * double(base.width) * double(base.height) / double(pl.mean.size());
+        out.pilot_seconds += pl.seconds;
+        total_work += pl.work;
+    }
+    out.seconds_per_work = budget.seconds_per_work > 0.0 ? budget.seconds_per_work : out.pilot_seconds / total_work;
+
+    // The truth: the mean of the path-traced pilots, and its per-pixel variance.
+    const std::size_t n = pilots[0].mean.size();
+    std::vector<glm::vec3> truth(n, glm::vec3(0.0f)), truth_var(n, glm::vec3(0.0f));
+    int paths = 0;
+    for (const BudgetCandidate& c : out.candidates) paths += c.integrator == IntegratorKind::Path;
+    for (std::size_t k = 0; k < out.candidates.size(); ++k) {
+        if (out.candidates[k].integrator != IntegratorKind::Path) continue;
+        for (std::size_t i = 0; i < n; ++i) {
+            truth[i] += pilots[k].mean[i] / float(paths);
+            truth_var[i] += pilots[k].variance[i] / float(paths * paths);
+        }
+    }
+    const double m = mean_of(truth);
+    const double norm = m > 0.0 ? 1.0 / (m * m) : 0.0;
+
+    const std::size_t per_patch = std::size_t(pilot_patch * pilot_patch);
+    for (std::size_t k = 0; k < out.candidates.size(); ++k) {
+        BudgetCandidate& c = out.candidates[k];
+        const Pilot& pl = pilots[k];
+        double var = 0.0;
+        for (const glm::vec3& v : pl.variance) var += double(v.x) + double(v.y) + double(v.z);
+        c.variance = var / (3.0 * double(n)) * budget.pilot_spp * norm;
+        if (c.integrator != IntegratorKind::Whitted) continue;
+        // Per patch and channel, x = (w - t)^2 - var(w) - var(t) of the
+        // patch means: unbiased for the squared bias of the patch's mean (a
+        // smooth bias is the pixels'), with 16 times less noise than per pixel.
+        double sum = 0.0, sum2 = 0.0, dsum = 0.0, dsum2 = 0.0;
+        std::size_t count = 0;
+        for (std::size_t b = 0; b + per_patch <= n; b += per_patch)
+            for (int ch = 0; ch < 3; ++ch) {
+                double w = 0.0, t = 0.0, vw = 0.0, vt = 0.0;
+                for (std::size_t i = b; i < b + per_patch; ++i) {
+                    w += double(pl.mean[i][ch]);
+                    t += double(truth[i][ch]);
+                    vw += double(pl.variance[i][ch]);
+                    vt += double(truth_var[i][ch]);
+                }
+                const double q = double(per_patch), d = (w - t) / q;
+                const double x = d * d - (vw + vt) / (q * q);
+                sum += x;
+                sum2 += x * x;
+                dsum += d;
+                dsum2 += d * d;
+                ++count;
+            }
+        const double cn = double(count), dof = std::max(1.0, cn - 1.0);
+        const double mean = sum / cn, se = std::sqrt(std::max(0.0, sum2 / cn - mean * mean) / dof);
+        // The mean difference: its square is a lower bound of the squared
+        // bias (Jensen) with far less noise, where Whitted misses light everywhere.
+        const double dmean = dsum / cn, dse = std::sqrt(std::max(0.0, dsum2 / cn - dmean * dmean) / dof);
+        c.bias2_measured = mean * norm;
+        c.bias2_se = se * norm;
+        // Counted: the estimate where it stands 2 standard errors above 0
+        // (a lower bound chose Whitted on cornell, where a reference shows
+        // its error twice path tracing's); else what the mean difference is
+        // sure of, 2 standard errors below it.
+        const double sure_mean = std::max(0.0, std::fabs(dmean) - 2.0 * dse);
+        c.bias2 = (mean > 2.0 * se ? mean : sure_mean * sure_mean) * norm;
+    }
+
+    // The choice.
+    const double left = budget.time > 0.0f ? double(budget.time) - out.pilot_seconds : 0.0;
+    std::size_t best = 0;
+    for (std::size_t k = 0; k < out.candidates.size(); ++k) {
+        BudgetCandidate& c = out.candidates[k];
+        const double per_spp = c.work_per_spp * out.seconds_per_work;
+        if (budget.time > 0.0f) {
+            c.spp = int(std::clamp(std::floor(left / per_spp), 1.0, double(max_budget_spp)));
+        } else {
+            const double room = double(budget.error) * double(budget.error) - c.bias2;
+            c.meets = room > 0.0 && c.variance / room <= double(max_budget_spp);
+            c.spp =
+                c.meets ? int(std::clamp(std::ceil(c.variance / room), 1.0, double(max_budget_spp))) : max_budget_spp;
+        }
+        c.predicted_error = std::sqrt(c.bias2 + c.variance / c.spp);
+        c.predicted_seconds = per_spp * c.spp;
+        const BudgetCandidate& b = out.candidates[best];
+        const bool better = budget.time > 0.0f   ? c.predicted_error < b.predicted_error
+                            : c.meets != b.meets ? c.meets
+                            : c.meets            ? c.predicted_seconds < b.predicted_seconds
+                                                 : c.predicted_error < b.predicted_error;
+        if (k > 0 && better) best = k;
+    }
+    out.chosen = best;
+    const BudgetCandidate& c = out.candidates[best];
+    out.too_small = budget.time > 0.0f && left < c.work_per_spp * out.seconds_per_work;
+    out.unmet = budget.error > 0.0f && !c.meets;
+    out.settings.integrator = c.integrator;
+    out.settings.light_samples = c.light_samples;
+    out.settings.light_strategy = c.light_strategy;
+    out.settings.sampler = SamplerKind::Sobol;
+    out.settings.noise = 0.0f;
+    out.settings.spp = c.spp;
+    return out;
+}
+
+RenderResult render_until(const Scene& scene, const RenderSettings& settings, double deadline, int& samples_done,
+                          const TileCallback& on_tile, const std::atomic<bool>* cancel) {
+    RT_CHECK(progressive(settings.sampler));
+    const auto t0 = std::chrono::steady_clock::now();
+    auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+    Image sums(settings.width, settings.height);
+    RenderResult total;
+    int done = 0;
+    while (done < settings.spp) {
+        int next = std::min(settings.spp, std::max(1, 2 * done));
+        if (done > 0) {
+            // The last pass takes what the time left holds at the rate so far.
+            const double rate = elapsed() / done, left = deadline - elapsed();
+            if (rate * (next - done) > left) next = done + int(std::min(double(next - done), std::floor(left / rate)));
+            if (next <= done) break;
+        }
+        RenderResult r = render_samples(scene, settings, done, next, sums, nullptr, on_tile, cancel);
+        total.stats += r.stats;
+        if (r.cancelled) {
+            total.cancelled = true;
+            break;
+        }
+        done = next;
+    }
+    samples_done = done;
+    total.image = Image(settings.width, settings.height);
+    for (std::size_t i = 0; i < sums.pixels.size(); ++i)
+        total.image.pixels[i] = sums.pixels[i] / float(std::max(done, 1));
+    total.seconds = elapsed();
+    return total;
+}
+
+std::string choice_line(const BudgetChoice& ch, const BudgetSettings& budget) {
+    const BudgetCandidate& c = ch.candidates[ch.chosen];
+    std::string s = method_text(c) + ", " + std::to_string(c.spp) + " spp: estimated error " +
+                    percent(c.predicted_error) + " at " + seconds_text(c.predicted_seconds + ch.pilot_seconds) +
+                    " (pilots " + seconds_text(ch.pilot_seconds) + ")";
+    // What the other integrator's best would have given, or Whitted's bias.
+    double whitted_bias = -1.0;
+    for (const BudgetCandidate& o : ch.candidates)
+        if (o.integrator == IntegratorKind::Whitted)
+            whitted_bias = std::max(whitted_bias, std::sqrt(std::max(0.0, o.bias2_measured)));
+    if (whitted_bias >= 0.0) s += "; Whitted's bias here is " + percent(whitted_bias);
+    if (ch.too_small)
+        s += "; the budget of " + seconds_text(budget.time) + " leaves no time after the pilots: 1 sample per pixel";
+    if (ch.unmet) s += "; no method reaches " + percent(budget.error) + " within 65536 spp: the least error instead";
+    return s;
+}
+
+std::string explain_text(const BudgetChoice& ch, const BudgetSettings& budget) {
+    std::string s = "candidates (pilots of " + std::to_string(ch.candidates.empty() ? 0 : budget.pilot_spp) +
+                    " spp; errors relative to the mean radiance):\n";
+    char line[256];
+    std::snprintf(line, sizeof line, "  %-50s %10s %18s %8s %7s %8s %8s\n", "method", "variance", "bias", "pilot s",
+                  "spp", "error", "time");
+    s += line;
+    for (std::size_t k = 0; k < ch.candidates.size(); ++k) {
+        const BudgetCandidate& c = ch.candidates[k];
+        const std::string bias =
+            c.integrator == IntegratorKind::Whitted
+                ? percent(std::sqrt(std::max(0.0, c.bias2_measured))) + " (" + percent(std::sqrt(c.bias2)) + ")"
+                : "0";
+        std::snprintf(line, sizeof line, "%s %-50s %10.4g %18s %8.3f %7d %8s %8s\n", k == ch.chosen ? "*" : " ",
+                      method_text(c).c_str(), c.variance, bias.c_str(), c.pilot_seconds, c.spp,
+                      percent(c.predicted_error).c_str(), seconds_text(c.predicted_seconds).c_str());
+        s += line;
+    }
+    s += "  (bias: as measured, and in brackets as counted: the estimate where it is 2 standard errors above 0, else "
+         "the part of the mean difference 2 standard errors below it)\n";
+    return s;
+}
+
+}  // namespace rt
