@@ -84,7 +84,11 @@ def main():
                          "error": f"{rel_rmse(pfm.read(img)[2], r):.4g}", "ref_noise": f"{ref_noise:.3g}"})
             print(rows[-1], flush=True)
     os.remove(os.path.join(a.out, "run.pfm"))
-    cpu = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), "?")
+    info = {}
+    for line in open("/proc/cpuinfo"):
+        k, _, v = line.partition(":")
+        info.setdefault(k.strip(), v.strip())
+    cpu = f"{info.get('model name', '?')} (family {info.get('cpu family', '?')}, model {info.get('model', '?')})"
     fields = ["scene", "budget", "wall_s", "method", "spp", "predicted", "error", "ref_noise"]
     with open(os.path.join(a.out, "budget.csv"), "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=fields)
