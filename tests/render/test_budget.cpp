@@ -54,12 +54,17 @@ TEST(Budget, TheChoiceIsTheSeeds) {
     b.seconds_per_work = 1e-8;  // a fixed cost scale: the pilots' counts alone decide
     const BudgetChoice one = choose_by_budget(s, s.render, b), two = choose_by_budget(s, s.render, b);
     ASSERT_EQ(one.candidates.size(), two.candidates.size());
-    EXPECT_EQ(one.chosen, two.chosen);
-    EXPECT_EQ(one.settings.spp, two.settings.spp);
     for (std::size_t k = 0; k < one.candidates.size(); ++k) {
         EXPECT_EQ(one.candidates[k].variance, two.candidates[k].variance) << k;
         EXPECT_EQ(one.candidates[k].bias2, two.candidates[k].bias2) << k;
-        EXPECT_EQ(one.candidates[k].work_per_spp, two.candidates[k].work_per_spp) << k;
+    }
+    // The cost is a count of the work where counters are compiled in; a
+    // build without them (RT_STATS=OFF) times the pilots instead.
+    if (RT_STATS) {
+        EXPECT_EQ(one.chosen, two.chosen);
+        EXPECT_EQ(one.settings.spp, two.settings.spp);
+        for (std::size_t k = 0; k < one.candidates.size(); ++k)
+            EXPECT_EQ(one.candidates[k].work_per_spp, two.candidates[k].work_per_spp) << k;
     }
     // Another seed measures other pilots.
     SceneSettings other = s.render;
