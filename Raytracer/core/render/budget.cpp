@@ -64,7 +64,7 @@ Pilot run_pilot(const Scene& scene, const RenderSettings& p, const std::vector<g
     out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     out.work = double(r.stats.box_tests + r.stats.object_tests + r.stats.rays());
     if (!(out.work > 0.0)) out.work = out.seconds;  // a build without counters (RT_STATS=0): time is the work
-    const float half = float(p.spp / 2);
+    const float half = 0.5f * float(p.spp);         // spp is even
     each([&](std::size_t i) {
         const glm::vec3 o = odd.pixels[i], e = sums.pixels[i] - o;
         const glm::vec3 d = (e / half - o / half) * 0.5f;
@@ -159,7 +159,7 @@ BudgetChoice choose_by_budget(const Scene& scene, const SceneSettings& base, con
     const double m = mean_of(truth);
     const double norm = m > 0.0 ? 1.0 / (m * m) : 0.0;
 
-    const std::size_t per_patch = std::size_t(pilot_patch * pilot_patch);
+    const std::size_t per_patch = std::size_t(pilot_patch) * std::size_t(pilot_patch);
     for (std::size_t k = 0; k < out.candidates.size(); ++k) {
         BudgetCandidate& c = out.candidates[k];
         const Pilot& pl = pilots[k];
