@@ -21,6 +21,20 @@ namespace {
 std::string noun(const char* what) { return std::strncmp(what, "the ", 4) == 0 ? what + 4 : what; }
 }  // namespace
 
+bool next_line(std::streambuf& in, std::string& line) {
+    line.clear();
+    for (;;) {
+        const int c = in.sbumpc();
+        if (c == '\n') return true;
+        if (c == '\r') {
+            if (in.sgetc() == '\n') in.sbumpc();
+            return true;
+        }
+        if (c == std::char_traits<char>::eof()) return !line.empty();
+        line += char(c);
+    }
+}
+
 void require_regular_file(const std::string& path, const FileLoc& named_at, const std::string& what) {
     namespace fs = std::filesystem;
     std::error_code ec;

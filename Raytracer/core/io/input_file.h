@@ -19,6 +19,11 @@ namespace rt {
 // "no such mesh file: PATH", "the mesh file PATH is a folder").
 void require_regular_file(const std::string& path, const FileLoc& named_at, const std::string& what);
 
+// The next line of in, cut as tinyobjloader's safeGetline cuts them (at
+// \n, \r or \r\n), so the OBJ and .mtl readers count lines as it does.
+// False at the end.
+bool next_line(std::streambuf& in, std::string& line);
+
 class InputFile : public std::streambuf {
 public:
     // Opens path (what names it in messages: "the mesh file", "the PFM file").

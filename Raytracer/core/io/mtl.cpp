@@ -67,22 +67,7 @@ std::vector<MtlMaterial> read_mtl(const std::string& path, const FileLoc& named_
     bool skipping = false;  // inside a second definition of a name: its statements are dropped
     std::string line;
     int number = 0;
-    for (;;) {
-        // Lines end at \n, \r or \r\n, as the OBJ reader counts them.
-        line.clear();
-        bool any = false;
-        for (;;) {
-            const int c = file.sbumpc();
-            if (c == std::char_traits<char>::eof()) break;
-            any = true;
-            if (c == '\n') break;
-            if (c == '\r') {
-                if (file.sgetc() == '\n') file.sbumpc();
-                break;
-            }
-            line += char(c);
-        }
-        if (!any) break;
+    while (next_line(file, line)) {
         ++number;
         if ((number & 0xfff) == 0 && cancel && cancel->load(std::memory_order_relaxed)) throw Cancelled();
         if (const std::size_t hash = line.find('#'); hash != std::string::npos) line.resize(hash);

@@ -22,22 +22,6 @@ namespace {
 
 bool blank(char c) { return c == ' ' || c == '\t'; }
 
-// The next line as tinyobjloader's safeGetline cuts them (at \n, \r or
-// \r\n), so the line numbers here are the ones it counts. False at the end.
-bool next_line(std::streambuf& in, std::string& line) {
-    line.clear();
-    for (;;) {
-        const int c = in.sbumpc();
-        if (c == '\n') return true;
-        if (c == '\r') {
-            if (in.sgetc() == '\n') in.sbumpc();
-            return true;
-        }
-        if (c == std::char_traits<char>::eof()) return !line.empty();
-        line += char(c);
-    }
-}
-
 // A decimal number as tinyobjloader's tryParseDouble reads one, and nothing
 // else in its token: [+-] (digits [. digits] | . digits) [(e|E) [+-] digits].
 // (It reads "0x10" as 0 and "1.5abc" as 1.5; strtod reads the first as 16.)
