@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <iostream>
 #include <mutex>
+#include <optional>
 #include <system_error>
 #include <thread>
 #ifdef _WIN32
@@ -217,20 +218,41 @@ int render_slice(const rt::app::Options& o, const rt::Scene& scene, const rt::Sc
 }
 
 // The headless render: progress on stderr, the image (and the samples map) written.
+// --error renders up to this many times the spp the pilots planned, while
+// the running estimate stays above the target.
+constexpr int error_spp_factor = 8;
+
 int render_to_file(const rt::app::Options& o, const rt::Scene& scene, const rt::SceneSettings& rs,
-                   const std::string& output, Times times, double deadline) {
+                   const std::string& output, Times times, double deadline, const rt::BudgetChoice* by_error) {
     const int tile = std::max(1, rs.tile);
     // Adaptive passes: the progress counts every pass's tiles as if no pixel stopped (an upper bound).
     int passes = rt::ProgressiveRender::pass_count(rs, rt::Schedule::Whole);
     if (deadline > 0.0) passes = 1 + int(std::ceil(std::log2(double(rs.spp))));  // render_until's doubling passes
+    // render_to_error's passes in two streams: from an eighth of the plan to 8 times it, doubling at most.
+    if (by_error) passes = 2 * (1 + int(std::ceil(std::log2(8.0 * error_spp_factor))));
     Progress progress(((rs.width + tile - 1) / tile) * ((rs.height + tile - 1) / tile) * passes);
     const auto on_tile = [&](const rt::Tile&) { progress.tile_done(); };
     int done = rs.spp;
-    const rt::RenderResult result = deadline > 0.0
-                                        ? rt::render_until(scene, rs, deadline, done, on_tile, &rt::app::cancel_flag())
-                                        : rt::render(scene, rs, on_tile, &rt::app::cancel_flag());
+    rt::RenderResult result;
+    std::string error_line;
+    if (by_error) {
+        const int most = std::min(65536, std::max(2, error_spp_factor * rs.spp));
+        rt::ErrorRender e = rt::render_to_error(scene, rs, *by_error, rs.error, most, on_tile, &rt::app::cancel_flag());
+        result = std::move(e.result);
+        done = e.samples;
+        char est[64];
+        std::snprintf(est, sizeof est, "%.3g %%", 100.0 * e.estimate);
+        error_line = std::string("error target: ") + (e.met ? "met, " : "not met, ") + "estimated " + est + " at " +
+                     std::to_string(done) + " spp (the pilots planned " + std::to_string(rs.spp) +
+                     (e.met ? "" : "; the most allowed is 8 times that") + ")\n";
+    } else if (deadline > 0.0) {
+        result = rt::render_until(scene, rs, deadline, done, on_tile, &rt::app::cancel_flag());
+    } else {
+        result = rt::render(scene, rs, on_tile, &rt::app::cancel_flag());
+    }
     progress.finish();
-    if (done < rs.spp)
+    std::cout << error_line;
+    if (deadline > 0.0 && done < rs.spp)
         std::cout << "time budget: stopped at " << done << " of the " << rs.spp << " spp chosen (a pass more would "
                   << "have ended past the budget)\n";
     if (result.cancelled) throw rt::Cancelled();
@@ -243,8 +265,11 @@ int render_to_file(const rt::app::Options& o, const rt::Scene& scene, const rt::
         std::cout << "wrote " << std::filesystem::absolute(o.samples_map, ec).string() << " (samples per pixel, 1 to "
                   << rs.spp << " on a log scale)\n";
     }
-    if (o.stats)
-        rt::app::print_stats(scene, rs, result.stats, result.seconds, times.load_ms, times.build_ms, result.samples);
+    if (o.stats) {
+        rt::SceneSettings taken = rs;  // a budget's render may stop short of the spp chosen, or go past it
+        taken.spp = done;
+        rt::app::print_stats(scene, taken, result.stats, result.seconds, times.load_ms, times.build_ms, result.samples);
+    }
     return 0;
 }
 
@@ -288,7 +313,9 @@ int run(int argc, char** argv) {
     Times times;
     times.build_ms = scene.aggregate().build_ms();
     times.load_ms = ms_since(t_load) - times.build_ms;
-    double deadline = 0.0;  // --time: seconds left for the render itself
+    double deadline = 0.0;                     // --time: seconds left for the render itself
+    std::optional<rt::BudgetChoice> by_error;  // --error: the choice the render checks its estimate with
+    std::string chosen;                        // what the budget chose, in one line
     if (settings.time > 0.0f || settings.error > 0.0f) {
         // The budget: pilots choose the method and spp (render/budget.h).
         rt::BudgetSettings budget;
@@ -296,9 +323,11 @@ int run(int argc, char** argv) {
         budget.error = settings.error;
         if (settings.time > 0.0f && !(budget.time > 0.0f)) budget.time = 1e-6f;  // loading took it all: 1 spp
         const rt::BudgetChoice choice = rt::choose_by_budget(scene, settings, budget, &rt::app::cancel_flag());
-        std::cout << "chose " << rt::choice_line(choice, budget) << std::endl;
+        chosen = rt::choice_line(choice, budget);
+        std::cout << "chose " << chosen << std::endl;
         if (o.explain) std::cout << rt::explain_text(choice, budget);
         file.render = choice.settings;
+        if (settings.error > 0.0f) by_error = choice;
         if (settings.time > 0.0f) deadline = std::max(1e-6, double(settings.time) - double(ms_since(t_load)) / 1000.0);
     }
 
@@ -307,7 +336,7 @@ int run(int argc, char** argv) {
         rt::RayStats stats;
         double seconds = 0.0;
         rt::SceneSettings used = settings;
-        const int status = rt::app::run_window(scene, o, scene_path, stats, seconds, used);
+        const int status = rt::app::run_window(scene, o, scene_path, stats, seconds, used, chosen);
         if (o.stats) {
             if (seconds > 0.0)
                 rt::app::print_stats(scene, used, stats, seconds, times.load_ms, times.build_ms);
@@ -318,7 +347,7 @@ int run(int argc, char** argv) {
     }
 #endif
     if (slice.n > 0) return render_slice(o, scene, settings, slice, output, scene_path, times);
-    return render_to_file(o, scene, settings, output, times, deadline);
+    return render_to_file(o, scene, settings, output, times, deadline, by_error ? &*by_error : nullptr);
 }
 
 // Whether the command line asks for the window: then an error that stops the

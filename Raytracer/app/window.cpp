@@ -88,10 +88,12 @@ TileImage tone_mapped(const Image& image, const Tile& rect, int step, const Tone
 
 class Preview {
 public:
-    Preview(Scene& scene, const SceneSettings& settings, const Options& o, std::string scene_path)
+    Preview(Scene& scene, const SceneSettings& settings, const Options& o, std::string scene_path, std::string chosen)
         : scene_(scene),
           o_(o),
           full_(settings),
+          chosen_(std::move(chosen)),
+          chosen_for_(settings),
           initial_camera_(scene.camera),
           file_camera_(scene.camera),
           scene_path_(std::move(scene_path)),
@@ -143,7 +145,14 @@ private:
 
     Scene& scene_;
     Options o_;
-    SceneSettings full_;             // the settings of the real render; coarse passes change a copy
+    SceneSettings full_;        // the settings of the real render; coarse passes change a copy
+    std::string chosen_;        // what a budget chose (choice_line), empty without one
+    SceneSettings chosen_for_;  // the settings it chose: chosen_ is shown while full_ renders them
+    bool showing_choice() const {
+        return !chosen_.empty() && full_.integrator == chosen_for_.integrator &&
+               full_.light_samples == chosen_for_.light_samples && full_.light_strategy == chosen_for_.light_strategy &&
+               full_.spp == chosen_for_.spp && full_.sampler == chosen_for_.sampler;
+    }
     CameraSettings initial_camera_;  // the scene's camera, for C
     CameraSettings file_camera_;     // the camera as the file has it: a reload keeps the orbit while this is unchanged
     std::string scene_path_;
@@ -342,7 +351,8 @@ void Preview::draw() {
     const sf::Vector2u ws = window_.getSize();
     // About 7.5 pixels per character of DejaVu Sans at 14 pixels.
     const std::size_t columns = std::max<std::size_t>(20, std::size_t((float(ws.x) - 24.0f) / 7.5f));
-    const float strip = 22.0f;  // the status strip's height, at the bottom
+    const bool choice = showing_choice();
+    const float strip = choice ? 40.0f : 22.0f;  // the status strip's height, at the bottom: two lines with a budget
     auto boxed = [&](sf::Text& text, float bottom, sf::Color fill) {
         const sf::FloatRect b = text.getLocalBounds();
         text.setPosition(12.0f, std::round(bottom - b.height - b.top - 8.0f));
@@ -378,6 +388,12 @@ void Preview::draw() {
     status.setFillColor(sf::Color(230, 230, 230));
     status.setPosition(8, float(ws.y) - strip + 2);
     window_.draw(status);
+    if (choice) {
+        sf::Text why("chose " + chosen_, font_, 13);
+        why.setFillColor(sf::Color(200, 220, 255));
+        why.setPosition(8, float(ws.y) - strip + 20);
+        window_.draw(why);
+    }
     if (show_help_) {
         // Two columns: a proportional font cannot align one with spaces. The
         // state first, then the keys.
@@ -460,9 +476,14 @@ void Preview::update_title() {
     else {
         char pct[32];
         std::snprintf(pct, sizeof pct, "%.0f%%", 100.0 * fraction_done());
-        title = "raytracer: " + scene_.name + " | " + name(full_.integrator) + " | " +
-                (finished_ ? std::string("done") : std::string(pct));
-        if (!has_font_) title += " | " + progress_text() + " | " + state_text();
+        title = "raytracer: " + scene_.name + " | " + name(full_.integrator) +
+                (showing_choice() ? std::string(full_.time > 0.0f ? " (chosen for --time)" : " (chosen for --error)")
+                                  : std::string()) +
+                " | " + (finished_ ? std::string("done") : std::string(pct));
+        if (!has_font_) {
+            title += " | " + progress_text() + " | " + state_text();
+            if (showing_choice()) title += " | chose " + chosen_;
+        }
     }
     window_.setTitle(title);
 }
@@ -897,9 +918,9 @@ int Preview::run() {
 }  // namespace
 
 int run_window(Scene& scene, const Options& options, const std::string& scene_path, RayStats& stats, double& seconds,
-               SceneSettings& used) {
+               SceneSettings& used, const std::string& chosen) {
     quiet_sfml_notes();
-    Preview p(scene, used, options, scene_path);
+    Preview p(scene, used, options, scene_path, chosen);
     const int status = p.run();
     stats = p.last_stats_;
     used = p.settings();

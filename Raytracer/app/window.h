@@ -33,7 +33,9 @@ void show_error(const std::string& message);
 // process exit status; stats and seconds receive the counters and render time
 // (all passes) of the last render that finished, seconds 0 when none did;
 // used receives the settings last rendered with (the keys change them).
+// chosen: what a budget (--time, --error) chose, as choice_line says it;
+// the status strip and the title show it while the settings are the chosen ones.
 int run_window(Scene& scene, const Options& options, const std::string& scene_path, RayStats& stats, double& seconds,
-               SceneSettings& used);
+               SceneSettings& used, const std::string& chosen = {});
 
 }  // namespace rt::app

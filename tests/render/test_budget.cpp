@@ -2,9 +2,12 @@
 // same inputs choose the same method and spp), a scene where Whitted is
 // exact picks Whitted, cornell under a long budget picks path tracing (its
 // Whitted bias is measured), a budget too small for any pass still renders
-// one sample per pixel and says so, render_until stops at its deadline with
-// the image of the samples it took, and the options that conflict with a
-// budget are refused.
+// one sample per pixel and says so, the pilots take their share of a time
+// budget, the scene file's own method is weighed, render_until stops at its
+// deadline with the image of the samples it took, and an error target's
+// render stops where its estimate meets the target. (The app's refusals of
+// options that conflict with a budget: tests/app/test_app.cpp.)
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -132,4 +135,100 @@ TEST(Budget, RenderUntilIsTheSamplesItTook) {
     for (std::size_t i = 0; i < whole.image.pixels.size(); ++i)
         for (int c = 0; c < 3; ++c)
             ASSERT_NEAR(all.image.pixels[i][c], whole.image.pixels[i][c], 1e-5f * (1.0f + whole.image.pixels[i][c]));
+}
+
+// The pilots' first round costs what it costs; the second takes only what
+// pilot_share of a time budget holds (at a fixed cost scale, a count).
+// An error target takes every pilot pixel.
+TEST(Budget, PilotsTakeTheirShareOfATimeBudget) {
+    const test::Loaded s = cornell();
+    BudgetSettings b;
+    b.time = 1e-3f;  // a thousandth of a second: the first round (about 10 ms) is all
+    const BudgetChoice small = choose_by_budget(s, s.render, b);
+    EXPECT_EQ(small.pilot_pixels, b.pilot_first);
+    b.time = 1e4f;
+    const BudgetChoice large = choose_by_budget(s, s.render, b);
+    EXPECT_EQ(large.pilot_pixels, b.pilot_pixels);
+    b.time = 0.0f;
+    b.error = 0.05f;
+    EXPECT_EQ(choose_by_budget(s, s.render, b).pilot_pixels, b.pilot_pixels);
+    // In between, at a fixed cost scale (a count of the work, where
+    // counters are compiled in): the second round takes what the share
+    // leaves, twice the first round's cost here.
+    if (!RT_STATS) return;
+    b.seconds_per_work = 1e-8;
+    b.error = 0.0f;
+    double first_round = 0.0;
+    for (const BudgetCandidate& c : small.candidates)
+        first_round += c.work_per_spp * b.pilot_spp * small.pilot_pixels / (64.0 * 64.0) * b.seconds_per_work;
+    b.time = float(3.0 * first_round / double(b.pilot_share));
+    const BudgetChoice mid = choose_by_budget(s, s.render, b);
+    EXPECT_NEAR(mid.pilot_pixels, 3 * b.pilot_first, 16) << explain_text(mid, b);
+}
+
+// The scene file's method is its starting point: cornell's 8 light samples
+// (Whitted) are weighed beside the eight others, and marked.
+TEST(Budget, TheScenesOwnMethodIsWeighed) {
+    const test::Loaded s = cornell();
+    ASSERT_EQ(s.render.light_samples, 8);
+    BudgetSettings b;
+    b.error = 0.05f;
+    b.seconds_per_work = 1e-8;
+    const BudgetChoice c = choose_by_budget(s, s.render, b);
+    ASSERT_EQ(c.candidates.size(), 9u);
+    EXPECT_TRUE(c.candidates.back().own);
+    EXPECT_EQ(c.candidates.back().light_samples, 8);
+    EXPECT_EQ(c.candidates.back().integrator, s.render.integrator);
+    for (std::size_t k = 0; k + 1 < c.candidates.size(); ++k) EXPECT_FALSE(c.candidates[k].own) << k;
+    EXPECT_NE(explain_text(c, b).find("+Whitted, sobol, 8 light samples"), std::string::npos) << explain_text(c, b);
+    // One of the eight when it is among them: no ninth.
+    SceneSettings one = s.render;
+    one.light_samples = 4;
+    const BudgetChoice d = choose_by_budget(s, one, b);
+    EXPECT_EQ(d.candidates.size(), 8u);
+    EXPECT_EQ(std::count_if(d.candidates.begin(), d.candidates.end(), [](const BudgetCandidate& k) { return k.own; }),
+              1);
+}
+
+// --error's render stops when the two streams' estimate meets the target,
+// and that estimate is the error against a converged image.
+TEST(Budget, AnErrorTargetStopsWhereItsEstimateMeetsIt) {
+    test::Loaded s = cornell();
+    s.render.width = s.render.height = 16;
+    s.render.tile = 4;                           // 16 tiles: both threads
+    s.render.integrator = IntegratorKind::Path;  // the truth
+    BudgetSettings b;
+    b.error = 0.12f;
+    b.seconds_per_work = 1e-8;
+    const BudgetChoice c = choose_by_budget(s, s.render, b);
+    const ErrorRender e = render_to_error(s, c.settings, c, b.error, 8 * c.settings.spp);
+    EXPECT_TRUE(e.met) << e.estimate;
+    EXPECT_LE(e.estimate, b.error);
+    EXPECT_GE(e.samples, 2);
+    EXPECT_LE(e.samples, 8 * c.settings.spp);
+    // The error against a reference of 2048 spp (its own error about a
+    // twentieth of the target's).
+    SceneSettings ref = test::sized(s.render, 16, 16, 2048);
+    ref.sampler = SamplerKind::Sobol;
+    const RenderResult truth = render(s, ref);
+    double sq = 0.0, mean = 0.0;
+    for (std::size_t i = 0; i < truth.image.pixels.size(); ++i)
+        for (int ch = 0; ch < 3; ++ch) {
+            const double d = double(e.result.image.pixels[i][ch]) - double(truth.image.pixels[i][ch]);
+            sq += d * d;
+            mean += double(truth.image.pixels[i][ch]);
+        }
+    const double n = 3.0 * double(truth.image.pixels.size());
+    const double achieved = std::sqrt(sq / n) / (mean / n);
+    // Measured: 0.103 where 0.111 was estimated (the reference's own noise included).
+    EXPECT_LT(achieved, 1.5 * b.error) << "estimated " << e.estimate << " at " << e.samples << " spp";
+    EXPECT_GT(achieved, 0.5 * e.estimate) << "at " << e.samples << " spp";
+    // Where Whitted's bias alone exceeds the target, the render goes to its
+    // most samples and says the target is not met.
+    BudgetChoice w = c;
+    w.candidates[w.chosen].bias2 = 0.1 * 0.1;
+    const ErrorRender u = render_to_error(s, c.settings, w, 0.05, 16);
+    EXPECT_FALSE(u.met);
+    EXPECT_EQ(u.samples, 16);
+    EXPECT_GE(u.estimate, 0.1);
 }

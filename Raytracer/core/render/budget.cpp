@@ -41,6 +41,9 @@ std::vector<glm::ivec2> pilot_patches(int width, int height, int pixels, std::ui
             const int rx = std::max(1, x1 - x0 - pilot_patch + 1), ry = std::max(1, y1 - y0 - pilot_patch + 1);
             out.push_back({x0 + int(h % std::uint64_t(rx)), y0 + int((h >> 32) % std::uint64_t(ry))});
         }
+    // A seeded shuffle (Fisher-Yates): any prefix is a random subset of the
+    // cells, so the first round sees the whole image.
+    for (std::size_t i = out.size(); i > 1; --i) std::swap(out[i - 1], out[hash(seed, 0x5bu + i) % i]);
     return out;
 }
 
@@ -72,6 +75,13 @@ Pilot run_pilot(const Scene& scene, const RenderSettings& p, const std::vector<g
         out.variance.push_back(d * d);
     });
     return out;
+}
+
+void append(Pilot& a, const Pilot& b) {
+    a.mean.insert(a.mean.end(), b.mean.begin(), b.mean.end());
+    a.variance.insert(a.variance.end(), b.variance.begin(), b.variance.end());
+    a.work += b.work;
+    a.seconds += b.seconds;
 }
 
 double mean_of(const std::vector<glm::vec3>& v) {
@@ -109,7 +119,8 @@ BudgetChoice choose_by_budget(const Scene& scene, const SceneSettings& base, con
     out.settings = base;
     const std::vector<glm::ivec2> patches = pilot_patches(base.width, base.height, budget.pilot_pixels, base.seed);
 
-    // The candidates: each integrator with 1 and 4 light samples by either strategy.
+    // The candidates: each integrator with 1 and 4 light samples by either
+    // strategy, and the scene file's own method (its starting point).
     for (const IntegratorKind kind : {IntegratorKind::Path, IntegratorKind::Whitted})
         for (const int ls : {1, 4})
             for (const LightStrategy st : {LightStrategy::SolidAngle, LightStrategy::Area}) {
@@ -117,91 +128,137 @@ BudgetChoice choose_by_budget(const Scene& scene, const SceneSettings& base, con
                 c.integrator = kind;
                 c.light_samples = ls;
                 c.light_strategy = st;
+                c.own = kind == base.integrator && ls == base.light_samples && st == base.light_strategy;
                 out.candidates.push_back(c);
             }
-    std::vector<Pilot> pilots;
+    if (std::none_of(out.candidates.begin(), out.candidates.end(), [](const BudgetCandidate& c) { return c.own; })) {
+        BudgetCandidate c;
+        c.integrator = base.integrator;
+        c.light_samples = base.light_samples;
+        c.light_strategy = base.light_strategy;
+        c.own = true;
+        out.candidates.push_back(c);
+    }
+    // One round of pilots: every candidate over patches [from, to).
+    std::vector<Pilot> pilots(out.candidates.size());
+    auto round = [&](std::size_t from, std::size_t to) {
+        const std::vector<glm::ivec2> part(patches.begin() + std::ptrdiff_t(from),
+                                           patches.begin() + std::ptrdiff_t(to));
+        double work = 0.0, seconds = 0.0;
+        for (std::size_t k = 0; k < out.candidates.size(); ++k) {
+            const BudgetCandidate& c = out.candidates[k];
+            RenderSettings p = base;
+            p.spp = budget.pilot_spp;
+            // Independent samples: the half-buffers then estimate the variance
+            // exactly (a stratified pilot's halves overstate it, and with the
+            // truth's variance overstated the bias came out low: cornell 27 %
+            // measured where a reference shows 37 %).
+            p.sampler = SamplerKind::Random;
+            p.noise = 0.0f;
+            p.integrator = c.integrator;
+            p.light_samples = c.light_samples;
+            p.light_strategy = c.light_strategy;
+            // Independent pilots (the bias estimate needs them apart), and
+            // each round's samples apart from the other's.
+            p.seed = hash(base.seed, 0xb0d6e7ull + k + 1000u * from);
+            const Pilot pl = run_pilot(scene, p, part, cancel);
+            work += pl.work;
+            seconds += pl.seconds;
+            append(pilots[k], pl);
+        }
+        out.pilot_seconds += seconds;
+        // What the round cost: seconds, or the fixed scale's (deterministic) figure.
+        return budget.seconds_per_work > 0.0 ? work * budget.seconds_per_work : seconds;
+    };
+    const std::size_t first =
+        std::min(patches.size(), std::size_t(std::max(1, budget.pilot_first / (pilot_patch * pilot_patch))));
+    const double spent = round(0, first), patch_cost = spent / double(first);
+    std::size_t more = patches.size() - first;
+    if (budget.time > 0.0f) {
+        const double room = double(budget.pilot_share) * double(budget.time) - spent;
+        more = std::min(more, std::size_t(std::max(0.0, std::floor(room / patch_cost))));
+    }
+    if (more > 0) round(first, first + more);
+    out.pilot_pixels = int(pilots[0].mean.size());
     double total_work = 0.0;
     for (std::size_t k = 0; k < out.candidates.size(); ++k) {
         BudgetCandidate& c = out.candidates[k];
-        RenderSettings p = base;
-        p.spp = budget.pilot_spp;
-        // Independent samples: the half-buffers then estimate the variance
-        // exactly (a stratified pilot's halves overstate it, and with the
-        // truth's variance overstated the bias came out low: cornell 27 %
-        // measured where a reference shows 37 %).
-        p.sampler = SamplerKind::Random;
-        p.noise = 0.0f;
-        p.integrator = c.integrator;
-        p.light_samples = c.light_samples;
-        p.light_strategy = c.light_strategy;
-        p.seed = hash(base.seed, 0xb0d6e7ull + k);  // independent pilots: the bias estimate needs them apart
-        pilots.push_back(run_pilot(scene, p, patches, cancel));
-        const Pilot& pl = pilots.back();
+        const Pilot& pl = pilots[k];
         c.pilot_seconds = pl.seconds;
         c.work_per_spp = pl.work / budget.pilot_spp * double(base.width) * double(base.height) / double(pl.mean.size());
-        out.pilot_seconds += pl.seconds;
         total_work += pl.work;
     }
     out.seconds_per_work = budget.seconds_per_work > 0.0 ? budget.seconds_per_work : out.pilot_seconds / total_work;
 
-    // The truth: the mean of the path-traced pilots, and its per-pixel variance.
+    // Each integrator's pilots pooled: the mean of its candidates' pilot
+    // images, and that mean's per-pixel variance. Its light samples and
+    // strategy change the noise, not the expectation, so Whitted's bias is
+    // one figure, measured against path tracing's pooled image, the truth.
     const std::size_t n = pilots[0].mean.size();
-    std::vector<glm::vec3> truth(n, glm::vec3(0.0f)), truth_var(n, glm::vec3(0.0f));
-    int paths = 0;
-    for (const BudgetCandidate& c : out.candidates) paths += c.integrator == IntegratorKind::Path;
-    for (std::size_t k = 0; k < out.candidates.size(); ++k) {
-        if (out.candidates[k].integrator != IntegratorKind::Path) continue;
-        for (std::size_t i = 0; i < n; ++i) {
-            truth[i] += pilots[k].mean[i] / float(paths);
-            truth_var[i] += pilots[k].variance[i] / float(paths * paths);
+    auto pooled = [&](IntegratorKind kind, std::vector<glm::vec3>& mean, std::vector<glm::vec3>& var) {
+        mean.assign(n, glm::vec3(0.0f));
+        var.assign(n, glm::vec3(0.0f));
+        const float count = float(std::count_if(out.candidates.begin(), out.candidates.end(),
+                                                [&](const BudgetCandidate& c) { return c.integrator == kind; }));
+        for (std::size_t k = 0; k < out.candidates.size(); ++k) {
+            if (out.candidates[k].integrator != kind) continue;
+            for (std::size_t i = 0; i < n; ++i) {
+                mean[i] += pilots[k].mean[i] / count;
+                var[i] += pilots[k].variance[i] / (count * count);
+            }
         }
-    }
+    };
+    std::vector<glm::vec3> truth, truth_var, whitted, whitted_var;
+    pooled(IntegratorKind::Path, truth, truth_var);
+    pooled(IntegratorKind::Whitted, whitted, whitted_var);
     const double m = mean_of(truth);
+    out.mean = m;
     const double norm = m > 0.0 ? 1.0 / (m * m) : 0.0;
 
+    // Per patch and channel, x = (w - t)^2 - var(w) - var(t) of the patch
+    // means: unbiased for the squared bias of the patch's mean (a smooth
+    // bias is the pixels'), with 16 times less noise than per pixel.
     const std::size_t per_patch = std::size_t(pilot_patch) * std::size_t(pilot_patch);
+    double sum = 0.0, sum2 = 0.0, dsum = 0.0, dsum2 = 0.0;
+    std::size_t count = 0;
+    for (std::size_t b = 0; b + per_patch <= n; b += per_patch)
+        for (int ch = 0; ch < 3; ++ch) {
+            double w = 0.0, t = 0.0, vw = 0.0, vt = 0.0;
+            for (std::size_t i = b; i < b + per_patch; ++i) {
+                w += double(whitted[i][ch]);
+                t += double(truth[i][ch]);
+                vw += double(whitted_var[i][ch]);
+                vt += double(truth_var[i][ch]);
+            }
+            const double q = double(per_patch), d = (w - t) / q;
+            const double x = d * d - (vw + vt) / (q * q);
+            sum += x;
+            sum2 += x * x;
+            dsum += d;
+            dsum2 += d * d;
+            ++count;
+        }
+    const double cn = double(std::max<std::size_t>(count, 1)), dof = std::max(1.0, cn - 1.0);
+    const double bmean = sum / cn, bse = std::sqrt(std::max(0.0, sum2 / cn - bmean * bmean) / dof);
+    // The mean difference: its square is a lower bound of the squared bias
+    // (Jensen) with far less noise, where Whitted misses light everywhere.
+    const double dmean = dsum / cn, dse = std::sqrt(std::max(0.0, dsum2 / cn - dmean * dmean) / dof);
+    // Counted: the estimate where it stands 2 standard errors above 0 (a
+    // lower bound chose Whitted on cornell, where a reference shows its
+    // error twice path tracing's); else what the mean difference is sure
+    // of, 2 standard errors below it.
+    const double sure_mean = std::max(0.0, std::fabs(dmean) - 2.0 * dse);
+    const double counted = (bmean > 2.0 * bse ? bmean : sure_mean * sure_mean) * norm;
+
     for (std::size_t k = 0; k < out.candidates.size(); ++k) {
         BudgetCandidate& c = out.candidates[k];
-        const Pilot& pl = pilots[k];
         double var = 0.0;
-        for (const glm::vec3& v : pl.variance) var += double(v.x) + double(v.y) + double(v.z);
+        for (const glm::vec3& v : pilots[k].variance) var += double(v.x) + double(v.y) + double(v.z);
         c.variance = var / (3.0 * double(n)) * budget.pilot_spp * norm;
         if (c.integrator != IntegratorKind::Whitted) continue;
-        // Per patch and channel, x = (w - t)^2 - var(w) - var(t) of the
-        // patch means: unbiased for the squared bias of the patch's mean (a
-        // smooth bias is the pixels'), with 16 times less noise than per pixel.
-        double sum = 0.0, sum2 = 0.0, dsum = 0.0, dsum2 = 0.0;
-        std::size_t count = 0;
-        for (std::size_t b = 0; b + per_patch <= n; b += per_patch)
-            for (int ch = 0; ch < 3; ++ch) {
-                double w = 0.0, t = 0.0, vw = 0.0, vt = 0.0;
-                for (std::size_t i = b; i < b + per_patch; ++i) {
-                    w += double(pl.mean[i][ch]);
-                    t += double(truth[i][ch]);
-                    vw += double(pl.variance[i][ch]);
-                    vt += double(truth_var[i][ch]);
-                }
-                const double q = double(per_patch), d = (w - t) / q;
-                const double x = d * d - (vw + vt) / (q * q);
-                sum += x;
-                sum2 += x * x;
-                dsum += d;
-                dsum2 += d * d;
-                ++count;
-            }
-        const double cn = double(count), dof = std::max(1.0, cn - 1.0);
-        const double mean = sum / cn, se = std::sqrt(std::max(0.0, sum2 / cn - mean * mean) / dof);
-        // The mean difference: its square is a lower bound of the squared
-        // bias (Jensen) with far less noise, where Whitted misses light everywhere.
-        const double dmean = dsum / cn, dse = std::sqrt(std::max(0.0, dsum2 / cn - dmean * dmean) / dof);
-        c.bias2_measured = mean * norm;
-        c.bias2_se = se * norm;
-        // Counted: the estimate where it stands 2 standard errors above 0
-        // (a lower bound chose Whitted on cornell, where a reference shows
-        // its error twice path tracing's); else what the mean difference is
-        // sure of, 2 standard errors below it.
-        const double sure_mean = std::max(0.0, std::fabs(dmean) - 2.0 * dse);
-        c.bias2 = (mean > 2.0 * se ? mean : sure_mean * sure_mean) * norm;
+        c.bias2_measured = bmean * norm;
+        c.bias2_se = bse * norm;
+        c.bias2 = counted;
     }
 
     // The choice.
@@ -272,6 +329,48 @@ RenderResult render_until(const Scene& scene, const RenderSettings& settings, do
     return total;
 }
 
+ErrorRender render_to_error(const Scene& scene, const RenderSettings& settings, const BudgetChoice& choice,
+                            double target, int max_spp, const TileCallback& on_tile, const std::atomic<bool>* cancel) {
+    RT_CHECK(progressive(settings.sampler) && target > 0.0 && max_spp >= 2);
+    const auto t0 = std::chrono::steady_clock::now();
+    const BudgetCandidate& c = choice.candidates[choice.chosen];
+    RenderSettings a = settings, b = settings;
+    a.spp = b.spp = std::max(1, max_spp / 2);
+    b.seed = hash(settings.seed, 0xe770ull);
+    Image sa(settings.width, settings.height), sb(settings.width, settings.height);
+    const double norm = choice.mean > 0.0 ? 1.0 / (choice.mean * choice.mean) : 0.0;
+    const double room = target * target - c.bias2;
+    ErrorRender out;
+    int done = 0, next = std::clamp(settings.spp / 8, 1, a.spp);  // a quarter of the plan, in each stream
+    while (true) {
+        for (auto [p, sums] : {std::pair{&a, &sa}, std::pair{&b, &sb}}) {
+            const RenderResult r = render_samples(scene, *p, done, next, *sums, nullptr, on_tile, cancel);
+            out.result.stats += r.stats;
+            if (r.cancelled) out.result.cancelled = true;
+        }
+        if (out.result.cancelled) break;
+        done = next;
+        double var = 0.0;  // of the two streams' mean: E[((A - B) / 2)^2] = var(A) / 2
+        for (std::size_t i = 0; i < sa.pixels.size(); ++i) {
+            const glm::vec3 d = (sa.pixels[i] - sb.pixels[i]) / (2.0f * float(done));
+            var += double(d.x) * d.x + double(d.y) * d.y + double(d.z) * d.z;
+        }
+        var = var / (3.0 * double(sa.pixels.size())) * norm;
+        out.estimate = std::sqrt(c.bias2 + var);
+        out.met = out.estimate <= target;
+        if (out.met || done >= a.spp) break;
+        // The variance falls as 1 / samples (Sobol' at least as fast).
+        const double need = room > 0.0 ? std::ceil(1.05 * double(done) * var / room) : 2.0 * done;
+        next = int(std::clamp(need, double(done + 1), double(std::min(2 * done, a.spp))));
+    }
+    out.samples = 2 * done;
+    out.result.image = Image(settings.width, settings.height);
+    for (std::size_t i = 0; i < sa.pixels.size(); ++i)
+        out.result.image.pixels[i] = (sa.pixels[i] + sb.pixels[i]) / float(std::max(1, out.samples));
+    out.result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return out;
+}
+
 std::string choice_line(const BudgetChoice& ch, const BudgetSettings& budget) {
     const BudgetCandidate& c = ch.candidates[ch.chosen];
     std::string s = method_text(c) + ", " + std::to_string(c.spp) + " spp: estimated error " +
@@ -291,9 +390,10 @@ std::string choice_line(const BudgetChoice& ch, const BudgetSettings& budget) {
 
 std::string explain_text(const BudgetChoice& ch, const BudgetSettings& budget) {
     std::string s = "candidates (pilots of " + std::to_string(ch.candidates.empty() ? 0 : budget.pilot_spp) +
-                    " spp; errors relative to the mean radiance):\n";
+                    " spp at " + std::to_string(ch.pilot_pixels) +
+                    " pixels each; errors relative to the mean radiance; the scene's own method marked +):\n";
     char line[256];
-    std::snprintf(line, sizeof line, "  %-50s %10s %18s %8s %7s %8s %8s\n", "method", "variance", "bias", "pilot s",
+    std::snprintf(line, sizeof line, "   %-50s %10s %18s %8s %7s %8s %8s\n", "method", "variance", "bias", "pilot s",
                   "spp", "error", "time");
     s += line;
     for (std::size_t k = 0; k < ch.candidates.size(); ++k) {
@@ -302,8 +402,8 @@ std::string explain_text(const BudgetChoice& ch, const BudgetSettings& budget) {
             c.integrator == IntegratorKind::Whitted
                 ? percent(std::sqrt(std::max(0.0, c.bias2_measured))) + " (" + percent(std::sqrt(c.bias2)) + ")"
                 : "0";
-        std::snprintf(line, sizeof line, "%s %-50s %10.4g %18s %8.3f %7d %8s %8s\n", k == ch.chosen ? "*" : " ",
-                      method_text(c).c_str(), c.variance, bias.c_str(), c.pilot_seconds, c.spp,
+        std::snprintf(line, sizeof line, "%s%s%-50s %10.4g %18s %8.3f %7d %8s %8s\n", k == ch.chosen ? "*" : " ",
+                      c.own ? "+" : " ", method_text(c).c_str(), c.variance, bias.c_str(), c.pilot_seconds, c.spp,
                       percent(c.predicted_error).c_str(), seconds_text(c.predicted_seconds).c_str());
         s += line;
     }

@@ -4,10 +4,15 @@
 // from short pilot renders of the scene, instead of the user reading the
 // accuracy charts.
 //
-// Each candidate renders a pilot: pilot_pixels pixels of the image at its
-// own resolution (patches of 4 x 4 on a jittered grid, the same for every
-// candidate), pilot_spp independent (random sampler) samples, a seed of its
-// own; the render then uses Sobol'. Its noise is the
+// The candidates: Whitted and path tracing, each with 1 and 4 light samples
+// by either light strategy, and the scene file's own method where it is
+// none of these. Each renders a pilot: pixels of the image at its
+// own resolution (patches of 4 x 4 on a jittered grid, in an order the seed
+// shuffles, the same for every candidate), pilot_spp independent (random
+// sampler) samples, a seed of its own; the render then uses Sobol'. The
+// pilots run in two rounds: pilot_first pixels each, then, as many more
+// (up to pilot_pixels) as the first round's time says fit in pilot_share of
+// a time budget (all of them for an error target). Its noise is the
 // half-buffer estimate adaptive sampling uses (adaptive.h): per pixel d =
 // (mean of even samples - mean of odd) / 2, whose square estimates the
 // variance of the pixel's mean; times the sample count it is the variance
@@ -41,7 +46,9 @@ namespace rt {
 struct BudgetSettings {
     float time = 0.0f;              // seconds (wall clock, this machine) for pilots and render; 0 = no time budget
     float error = 0.0f;             // target relative RMSE (0.01 = 1 %); 0 = no error target
-    int pilot_pixels = 2304;        // pixels each pilot renders, in 4 x 4 patches spread over the image
+    int pilot_pixels = 2304;        // the most pixels each pilot renders, in 4 x 4 patches spread over the image
+    int pilot_first = 256;          // the pixels of the first round of pilots, whose time says how many more fit
+    float pilot_share = 0.1f;       // --time: the share of the budget the pilots may take after their first round
     int pilot_spp = 8;              // pilot samples per pixel, even (the half-buffers)
     double seconds_per_work = 0.0;  // the cost scale; 0 = measured from the pilots (tests fix it)
 };
@@ -51,6 +58,7 @@ struct BudgetCandidate {
     IntegratorKind integrator = IntegratorKind::Path;
     int light_samples = 1;
     LightStrategy light_strategy = LightStrategy::SolidAngle;
+    bool own = false;             // the scene file's own method (weighed too when not among the others)
     double variance = 0.0;        // relative variance of one sample per pixel (error^2 x samples)
     double bias2 = 0.0;           // relative squared bias counted (0 unless significant)
     double bias2_measured = 0.0;  // its estimate as measured, and that estimate's standard error
@@ -68,6 +76,8 @@ struct BudgetChoice {
     std::vector<BudgetCandidate> candidates;  // in the order weighed
     std::size_t chosen = 0;                   // index into candidates
     double pilot_seconds = 0.0;               // all pilots' wall time
+    int pilot_pixels = 0;                     // the pixels each pilot rendered (pilot_first and what the budget held)
+    double mean = 0.0;                        // the path-traced pilots' mean radiance: errors are relative to it
     double seconds_per_work = 0.0;            // the cost scale used
     bool too_small = false;                   // --time: the time left after the pilots holds less than 1 spp
     bool unmet = false;                       // --error: no candidate meets the target; the least error is chosen
@@ -92,6 +102,27 @@ BudgetChoice choose_by_budget(const Scene& scene, const SceneSettings& base, con
 // mean of the samples taken; samples_done says how many.
 RenderResult render_until(const Scene& scene, const RenderSettings& settings, double deadline, int& samples_done,
                           const TileCallback& on_tile = {}, const std::atomic<bool>* cancel = nullptr);
+
+// --error's render: the chosen method as two independent Sobol' streams
+// (scrambled by the seed and by another), in passes, until the estimated
+// error meets target or each stream has max_spp / 2 samples per pixel. The
+// two streams' difference estimates the variance of their mean (independent
+// replicates of a randomized quasi-Monte Carlo estimate; Owen 1997,
+// L'Ecuyer and Lemieux 2002), which one Sobol' render's half-buffers
+// overstate: its even and odd samples fall in different strata. The
+// estimate is sqrt(bias2 + variance / mean^2), with bias2 and mean from
+// the pilots (choice). The first pass is a quarter of settings.spp (the
+// pilots' plan); each next one is what the estimate says the target needs,
+// 5 % more, at most doubling the samples so far.
+struct ErrorRender {
+    RenderResult result;    // the image: the mean of both streams' samples
+    int samples = 0;        // samples per pixel taken (both streams)
+    double estimate = 0.0;  // the last estimated relative error
+    bool met = false;       // estimate <= target
+};
+ErrorRender render_to_error(const Scene& scene, const RenderSettings& settings, const BudgetChoice& choice,
+                            double target, int max_spp, const TileCallback& on_tile = {},
+                            const std::atomic<bool>* cancel = nullptr);
 
 // One line: what was chosen and why ("path tracing, sobol, 1 light sample,
 // solid angle, 512 spp: estimated error 0.8 % at 4.1 s; Whitted's bias
