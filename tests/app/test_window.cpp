@@ -668,6 +668,22 @@ TEST(Window, TheTitleIsShortAndTheStateIsInTheLog) {
     EXPECT_EQ(p[0].find("light sample"), std::string::npos) << "a scene without area lights: " << p[0];
 }
 
+// A budget's choice is in the title (and the status strip) while its
+// settings render.
+TEST(Window, TheTitleSaysABudgetChoseTheMethod) {
+    REQUIRE_WINDOW();
+    const fs::path d = temp_dir("budget_title");
+    ASSERT_EQ(drive(d, 310, "cornell --width 64 --height 64 --error 0.3",
+                    "rendered 1\n"
+                    "xdotool getwindowname $w > title.txt\n"
+                    "xdotool windowfocus --sync $w key Escape\n"),
+              0);
+    expect_no_timeouts(d);
+    const std::string title = rt::test::read_text(d / "title.txt");
+    EXPECT_NE(title.find(" (chosen for --error) | done"), std::string::npos) << title;
+    EXPECT_NE(rt::test::read_text(d / "log.txt").find("chose "), std::string::npos);
+}
+
 // Item 5: S saved into the working directory (wherever the desktop started
 // the program). A scene given as a path is saved beside it; one given by
 // name (found in the shipped scenes/) in the working directory, as before.
