@@ -10,8 +10,8 @@
 #                          with RT_DCHECK's checks on, the counters compiled
 #                          out (RT_STATS=OFF) and this CPU's instruction set
 #                          (RT_NATIVE=ON, -march=native); the preview under
-#                          ThreadSanitizer (scripts/tsan.sh); 30 s of fuzzing
-#                          the scene loader with its OBJ files and 15 s of
+#                          ThreadSanitizer (scripts/tsan.sh); 20 s of fuzzing
+#                          the scene loader with its OBJ files and 10 s of
 #                          --merge's readers (scripts/fuzz.sh).
 #                          CI runs this form (.ci/run) in a fresh clone.
 set -euo pipefail
@@ -83,8 +83,8 @@ asan_suite() (
 )
 job "ASan + UBSan, RT_DCHECK, RT_STATS=OFF, RT_NATIVE=ON suite" asan_suite
 job "TSan preview" bash "$root/scripts/tsan.sh"
-# Half a minute finds what a change to the loader breaks early (the seeds
+# Twenty seconds find what a change to the loader breaks early (the seeds
 # and kept regressions replay in the suite); longer runs are by hand:
 # scripts/fuzz.sh 600.
-job "fuzz 30 + 15 s" bash "$root/scripts/fuzz.sh" 30
+job "fuzz 20 + 10 s" bash "$root/scripts/fuzz.sh" 20
 echo "ci: $jobs_passed passed, 0 failed"

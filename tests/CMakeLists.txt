@@ -46,6 +46,11 @@ target_compile_definitions(rt_tests PRIVATE
   RT_ISA_LIST="${RT_ISA_LIST}"
   RT_WINDOW=$<BOOL:${SFML_FOUND}>)
 add_dependencies(rt_tests raytracer)
+# The headers most test files start with, parsed once per test binary (a
+# precompiled header) instead of once per file: the test binaries' build
+# was a third parsing these.
+set(rt_test_pch <gtest/gtest.h> <algorithm> <cmath> <filesystem> <fstream> <random> <string> <vector> <glm/glm.hpp>)
+target_precompile_headers(rt_tests PRIVATE ${rt_test_pch})
 gtest_discover_tests(rt_tests DISCOVERY_TIMEOUT 60)
 
 # The benchmark pipeline end to end (quick sweep, resume, charts, scale, peer).
@@ -54,6 +59,10 @@ if(TARGET rtpeer)
 else()
   add_test(NAME BenchSmoke COMMAND bash ${PROJECT_SOURCE_DIR}/tests/bench_smoke.sh $<TARGET_FILE:raytracer>)
 endif()
+# The longest tests first (ctest --parallel runs in descending COST where no
+# timings of an earlier run exist, as in a fresh clone): the smoke test,
+# started last, had run 78 s alone at the end of the suite.
+set_tests_properties(BenchSmoke PROPERTIES COST 1000)
 # bench/pfm.py's OpenEXR reader against the renderer's files (skipped without OpenEXR).
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_FOUND)
@@ -96,6 +105,7 @@ if(RT_ISAS AND NOT MSVC)
       render/test_render.cpp
       ${PROJECT_SOURCE_DIR}/Raytracer/core/integrators/testing.cpp)
     target_compile_options(rt_tests_${isa} PRIVATE ${rt_${isa}_flags})
+    target_precompile_headers(rt_tests_${isa} PRIVATE ${rt_test_pch})
     target_compile_definitions(rt_tests_${isa} PRIVATE rt=rt_${isa} RT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     # The entry is the baseline's: no flags, no renaming.
     add_library(rt_tests_main_${isa} OBJECT isa_tests_main.cpp)
@@ -105,6 +115,7 @@ if(RT_ISAS AND NOT MSVC)
     target_link_libraries(rt_tests_${isa} PRIVATE rt_tests_main_${isa} rtapp_${isa} GTest::gtest rt_stb ZLIB::ZLIB)
     target_include_directories(rt_tests_${isa} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
     add_test(NAME IsaTests.${isa} COMMAND rt_tests_${isa})
+    set_tests_properties(IsaTests.${isa} PROPERTIES COST 500)
     set_tests_properties(IsaTests.${isa} PROPERTIES SKIP_RETURN_CODE 77)
   endforeach()
 endif()

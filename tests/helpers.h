@@ -76,6 +76,16 @@ inline std::filesystem::path fresh_dir(const std::string& prefix) {
     return d;
 }
 
+// A path in double quotes, for a command line. (Built by appending:
+// "\"" + string&& inlined makes GCC 12 warn of a memcpy past the largest
+// object, a false positive.)
+inline std::string quoted(const std::filesystem::path& p) {
+    std::string s(1, '"');
+    s += p.string();
+    s += '"';
+    return s;
+}
+
 inline std::string source_path(const std::string& rel) { return std::string(RT_SOURCE_DIR) + "/" + rel; }
 
 }  // namespace rt::test

@@ -33,8 +33,6 @@ const char* const lit_triangle =
     "[render]\nwidth = 12\nheight = 12\nspp = 1\n[camera]\nposition = [0.3, 0.3, 3]\nlook_at = [0.3, 0.3, 0]\n"
     "[materials]\nm = {}\n[[light]]\nposition = [0, 0, 3]\n[[mesh]]\nfile = \"tri.obj\"\nmaterial = \"m\"\n";
 
-std::string quoted(const fs::path& p) { return "\"" + p.string() + "\""; }
-
 // A file's bytes replaced by text.
 void write(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }
 

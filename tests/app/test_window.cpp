@@ -230,7 +230,7 @@ TEST(Window, ShowsTheSceneGivenOnTheCommandLine) {
                                        "[materials]\nm = { type = \"diffuse\", albedo = [0.9, 0.1, 0.1] }\n"
                                        "[[sphere]]\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"m\"\n"
                                        "[[light]]\nposition = [0, 0, -5]\nintensity = 20\n";
-    expect_window_equals_headless("\"" + (d / "green.toml").string() + "\"", d, 130);
+    expect_window_equals_headless(rt::test::quoted(d / "green.toml"), d, 130);
     int w, h, n;
     unsigned char* p = stbi_load((d / "window.png").string().c_str(), &w, &h, &n, 3);
     ASSERT_NE(p, nullptr);
@@ -693,7 +693,7 @@ TEST(Window, SSavesBesideTheSceneFile) {
     fs::create_directories(d / "scenes");
     fs::create_directories(d / "elsewhere");
     std::ofstream(d / "scenes" / "mine.toml") << lit_scene;
-    ASSERT_EQ(drive(d, 320, "\"" + (d / "scenes" / "mine.toml").string() + "\"",
+    ASSERT_EQ(drive(d, 320, rt::test::quoted(d / "scenes" / "mine.toml"),
                     "rendered 1\n"
                     "xdotool windowfocus --sync $w key s\n"
                     "saved 1\n"

@@ -258,7 +258,10 @@ TEST(Mesh, BadFacesAndNumbersAreFoundOnTheirLine) {
         for (int i = 0; i < 1025; ++i)
             big += "v " + std::to_string(std::cos(i * 0.0061)) + " " + std::to_string(std::sin(i * 0.0061)) + " 0\n";
         big += "f";
-        for (int i = 1; i <= 1025; ++i) big += " " + std::to_string(i);
+        for (int i = 1; i <= 1025; ++i) {
+            big += ' ';
+            big += std::to_string(i);
+        }
         const InputError e = error(big + "\n");
         EXPECT_EQ(e.loc().line, 1026) << e.what();
         EXPECT_NE(e.message().find("a face of 1025 vertices; at most 1024"), std::string::npos) << e.what();
