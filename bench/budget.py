@@ -1,17 +1,24 @@
 #!/usr/bin/env python3
-"""--time against the scene's own settings at the same time (bench/budget.sh
-runs this).
+"""--time and --error against an oracle and the scene's own settings
+(bench/budget.sh runs this).
 
-Per scene, at 128 x 128: a path-traced reference (Sobol', --ref-spp samples,
-seed 1001; refs/ in the output folder, remade only when missing), the
-scene file's own settings (their wall time is measured), and --time at that
-same wall time and at each --budgets value. Each image's error is the
-relative RMSE against the reference: sqrt(mean((x - r)^2)) / mean(r) over
-pixels and channels (the reference's own noise is in it; ref_noise says how
-much, from a second reference of another seed). Wall times are the whole
-process's (load, pilots and render). One CSV row per run: scene, budget,
-wall seconds, method, spp, the error the pilots predicted, the error
-achieved; and a Markdown table beside it. Standard library only.
+Per scene, at --size x --size:
+- a path-traced reference (Sobol', --ref-spp samples, seeds 1001 and 1002,
+  averaged; refs/ in the output folder, remade only when missing);
+- the oracle's sweep: each of the methods --time weighs (Whitted and path
+  tracing, 1 and 4 light samples, either light strategy, Sobol') and the
+  scene file's own settings, at 1, 2, 4, ... spp until a run takes longer
+  than the largest budget; its frontier at time T is the least error of any
+  run that took at most T (an oracle that knows the whole sweep);
+- the scene file's own settings as they are, and --time at that same wall
+  time and at each --budgets value;
+- --error at each --targets value.
+Each image's error is the relative RMSE against the reference:
+sqrt(mean((x - r)^2)) / mean(r) over pixels and channels (the reference's
+own noise is in it; ref_noise says how much, from the two seeds' halves).
+Wall times are the whole process's (load, pilots and render), one run each.
+Writes frontier.csv (every run of the sweep), budget.csv and budget.md (the
+tables) and budget.png/.svg (the chart) into --out.
 """
 import argparse
 import csv
@@ -23,10 +30,15 @@ import sys
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import mpl  # noqa: E402
 import pfm  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SCENES = ["first", "cornell", "glass", "default", "original-next", "materials"]
+# What --time weighs (render/budget.cpp), as command-line options; "own" is the scene file's settings.
+METHODS = [(f"{i} {ls} {st}", ["--integrator", i, "--light-samples", str(ls), "--light-strategy", st,
+                               "--sampler", "sobol"])
+           for i in ("path", "whitted") for ls in (1, 4) for st in ("solid-angle", "area")] + [("own", [])]
 
 
 def run(app, args):
@@ -43,19 +55,110 @@ def rel_rmse(x, r):
     return math.sqrt(sum((a - b) ** 2 for a, b in zip(x, r)) / len(r)) / mean if mean > 0 else float("nan")
 
 
+def short(method):
+    """'path tracing, sobol, 1 light sample, solid angle' or a sweep key -> 'path 1 solid-angle'."""
+    if method in ("own", "scene file's"):
+        return "own"
+    m = re.match(r"(path tracing|Whitted), sobol, (\d+) light samples?, (solid angle|area)", method)
+    if m:
+        return f"{'path' if m.group(1) == 'path tracing' else 'whitted'} {m.group(2)} {m.group(3).replace(' ', '-')}"
+    return method
+
+
+def oracle_error(points, t):
+    best = None
+    for p in points:
+        if p["wall_s"] <= t and (best is None or p["error"] < best["error"]):
+            best = p
+    return best
+
+
+def oracle_time(points, e):
+    best = None
+    for p in points:
+        if p["error"] <= e and (best is None or p["wall_s"] < best["wall_s"]):
+            best = p
+    return best
+
+
+def chart(out, scenes, frontier, results):
+    mpl.ensure_matplotlib(__file__)
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    cols = min(3, len(scenes))
+    rows = (len(scenes) + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(5.2 * cols, 4.0 * rows), squeeze=False)
+    colors = {"path": "tab:blue", "whitted": "tab:orange", "own": "tab:gray"}
+    for ax, scene in zip(axes.flat, scenes):
+        pts = [p for p in frontier if p["scene"] == scene]
+        for key, _ in METHODS:
+            line = sorted((p for p in pts if p["method"] == key), key=lambda p: p["wall_s"])
+            if not line:
+                continue
+            kind = key.split()[0]
+            style = "-" if "solid-angle" in key else "--" if "area" in key else ":"
+            ax.plot([p["wall_s"] for p in line], [p["error"] for p in line], style, color=colors[kind],
+                    alpha=0.35 if key.split()[1:2] == ["4"] else 0.6, linewidth=1)
+        env, best = [], None  # the oracle's front: the least error of any run within the time
+        for p in sorted(pts, key=lambda p: p["wall_s"]):
+            if best is None or p["error"] < best:
+                best = p["error"]
+                env.append((p["wall_s"], best))
+        if env:
+            ax.step([t for t, _ in env], [e for _, e in env], where="post", color="black", linewidth=2,
+                    label="oracle (best run within the time)")
+        for r in results:
+            if r["scene"] != scene or r["error"] == "":
+                continue
+            if r["kind"] == "own":
+                ax.plot(float(r["wall_s"]), float(r["error"]), "s", color="tab:gray", markersize=7,
+                        label="scene file's settings")
+                continue
+            kind = short(r["method"]).split()[0]
+            marker = "o" if r["kind"] == "time" else "^"
+            ax.plot(float(r["wall_s"]), float(r["error"]), marker, color=colors.get(kind, "black"), markersize=8,
+                    markeredgecolor="black")
+            ax.annotate(short(r["method"]).replace("solid-angle", "SA"), (float(r["wall_s"]), float(r["error"])),
+                        textcoords="offset points", xytext=(5, 4), fontsize=7)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_title(scene, fontsize=10)
+        ax.set_xlabel("wall time (s)")
+        ax.set_ylabel("relative RMSE")
+        ax.grid(True, which="both", alpha=0.2)
+    for ax in list(axes.flat)[len(scenes):]:
+        ax.axis("off")
+    from matplotlib.lines import Line2D
+    handles = [Line2D([], [], color="tab:blue", label="path tracing (solid: solid angle, dashed: area)"),
+               Line2D([], [], color="tab:orange", label="Whitted"),
+               Line2D([], [], color="tab:gray", linestyle=":", label="scene file's settings, more spp"),
+               Line2D([], [], color="black", linewidth=2, label="oracle: least error within the time"),
+               Line2D([], [], marker="o", linestyle="", color="white", markeredgecolor="black", label="--time"),
+               Line2D([], [], marker="^", linestyle="", color="white", markeredgecolor="black", label="--error"),
+               Line2D([], [], marker="s", linestyle="", color="tab:gray", label="scene file's settings")]
+    fig.legend(handles=handles, loc="lower center", ncol=4, fontsize=8)
+    mpl.save_figure(fig, out, "budget", rect=(0, 0.07, 1, 1))
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--app", default=os.path.join(ROOT, "build", "raytracer"))
     ap.add_argument("--out", default=os.path.join(ROOT, "bench", "results", "budget"))
     ap.add_argument("--scenes", default=",".join(SCENES))
     ap.add_argument("--budgets", default="1,10", help="seconds, comma-separated (default 1,10)")
+    ap.add_argument("--targets", default="0.3,0.1", help="--error targets, comma-separated (default 0.3,0.1)")
     ap.add_argument("--size", type=int, default=128)
     ap.add_argument("--ref-spp", type=int, default=4096)
     a = ap.parse_args()
     os.makedirs(os.path.join(a.out, "refs"), exist_ok=True)
     size = ["--width", str(a.size), "--height", str(a.size), "--headless"]
-    rows = []
-    for scene in a.scenes.split(","):
+    budgets = [float(b) for b in a.budgets.split(",")]
+    targets = [float(e) for e in a.targets.split(",")]
+    img = os.path.join(a.out, "run.pfm")
+    frontier, results = [], []
+    scenes = a.scenes.split(",")
+    for scene in scenes:
         refs = []
         for seed in (1001, 1002):
             ref = os.path.join(a.out, "refs", f"{scene}-{a.size}-{a.ref_spp}-{seed}.pfm")
@@ -67,40 +170,103 @@ def main():
         r = [(x + y) / 2 for x, y in zip(*refs)]
         mean = sum(r) / len(r)
         ref_noise = math.sqrt(sum(((x - y) / 2) ** 2 for x, y in zip(*refs)) / len(r)) / mean
-        img = os.path.join(a.out, "run.pfm")
+
+        def error_of():
+            return rel_rmse(pfm.read(img)[2], r)
+
+        # The oracle's sweep.
+        for key, opts in METHODS:
+            spp = 1
+            while spp <= 65536:
+                wall, _ = run(a.app, [scene] + size + opts + ["--spp", str(spp), "--output", img])
+                frontier.append({"scene": scene, "method": key, "spp": spp, "wall_s": wall, "error": error_of()})
+                if wall > max(budgets):
+                    break
+                spp *= 2
+            print(f"budget: {scene} {key}: {len([p for p in frontier if p['scene'] == scene and p['method'] == key])}"
+                  " runs", flush=True)
+        pts = [p for p in frontier if p["scene"] == scene]
+
+        def row(kind, budget, wall, method, spp, predicted, error, oracle):
+            return {"scene": scene, "kind": kind, "budget": budget, "wall_s": f"{wall:.2f}", "method": method,
+                    "spp": spp, "predicted": predicted, "error": f"{error:.4g}", "ref_noise": f"{ref_noise:.3g}",
+                    "oracle_method": short(oracle["method"]) if oracle else "",
+                    "oracle_spp": oracle["spp"] if oracle else "",
+                    "oracle_s": f"{oracle['wall_s']:.2f}" if oracle else "",
+                    "oracle_error": f"{oracle['error']:.4g}" if oracle else ""}
+
         own_wall, _ = run(a.app, [scene] + size + ["--output", img])
-        rows.append({"scene": scene, "budget": "own settings", "wall_s": f"{own_wall:.2f}", "method": "scene file's",
-                     "spp": "", "predicted": "", "error": f"{rel_rmse(pfm.read(img)[2], r):.4g}",
-                     "ref_noise": f"{ref_noise:.3g}"})
-        print(rows[-1], flush=True)
-        for budget in [own_wall] + [float(b) for b in a.budgets.split(",")]:
+        own_error = error_of()
+        results.append(row("own", "", own_wall, "scene file's", "", "", own_error, oracle_error(pts, own_wall)))
+        print(results[-1], flush=True)
+        for budget in [own_wall] + budgets:
             wall, out = run(a.app, [scene] + size + ["--time", f"{budget:.3f}", "--output", img])
             m = re.search(r"chose (.*?), (\d+) spp: estimated error ([\d.]+) %", out)
             stopped = re.search(r"stopped at (\d+) of", out)
-            rows.append({"scene": scene, "budget": f"{budget:.2f}", "wall_s": f"{wall:.2f}",
-                         "method": m.group(1) if m else "?",
-                         "spp": stopped.group(1) if stopped else (m.group(2) if m else ""),
-                         "predicted": f"{float(m.group(3)) / 100:.4g}" if m else "",
-                         "error": f"{rel_rmse(pfm.read(img)[2], r):.4g}", "ref_noise": f"{ref_noise:.3g}"})
-            print(rows[-1], flush=True)
-    os.remove(os.path.join(a.out, "run.pfm"))
+            results.append(row("time", f"{budget:.2f}", wall, m.group(1) if m else "?",
+                               stopped.group(1) if stopped else (m.group(2) if m else ""),
+                               f"{float(m.group(3)) / 100:.4g}" if m else "", error_of(), oracle_error(pts, budget)))
+            results[-1]["own_error"] = f"{own_error:.4g}" if budget == own_wall else ""
+            print(results[-1], flush=True)
+        for target in targets:
+            wall, out = run(a.app, [scene] + size + ["--error", f"{target}", "--output", img])
+            m = re.search(r"chose (.*?), (\d+) spp:", out)
+            e = re.search(r"error target: (met|not met), estimated ([\d.e+-]+) % at (\d+) spp", out)
+            results.append(row("error", f"{target}", wall, m.group(1) if m else "?", e.group(3) if e else "",
+                               f"{float(e.group(2)) / 100:.4g}" if e else "", error_of(), oracle_time(pts, target)))
+            print(results[-1], flush=True)
+    os.remove(img)
+
     info = {}
     for line in open("/proc/cpuinfo"):
         k, _, v = line.partition(":")
         info.setdefault(k.strip(), v.strip())
     cpu = f"{info.get('model name', '?')} (family {info.get('cpu family', '?')}, model {info.get('model', '?')})"
-    fields = ["scene", "budget", "wall_s", "method", "spp", "predicted", "error", "ref_noise"]
-    with open(os.path.join(a.out, "budget.csv"), "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=fields)
+    commit = subprocess.run(["git", "-C", ROOT, "rev-parse", "--short", "HEAD"], capture_output=True,
+                            text=True).stdout.strip()
+    with open(os.path.join(a.out, "frontier.csv"), "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=["scene", "method", "spp", "wall_s", "error"])
         w.writeheader()
-        w.writerows(rows)
+        for p in frontier:
+            w.writerow({**p, "wall_s": f"{p['wall_s']:.3f}", "error": f"{p['error']:.4g}"})
+    fields = ["scene", "kind", "budget", "wall_s", "method", "spp", "predicted", "error", "ref_noise", "own_error",
+              "oracle_method", "oracle_spp", "oracle_s", "oracle_error"]
+    with open(os.path.join(a.out, "budget.csv"), "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=fields, restval="")
+        w.writeheader()
+        w.writerows(results)
+
+    def ratio(x, y):
+        return f"{float(x) / float(y):.2f}" if x not in ("", None) and y not in ("", None) and float(y) > 0 else ""
+
     with open(os.path.join(a.out, "budget.md"), "w") as f:
-        f.write(f"--time beside the scene's own settings, {a.size} x {a.size}, reference {a.ref_spp} spp x 2 seeds; "
-                f"{cpu}; {time.strftime('%Y-%m-%d')}.\n\n| " + " | ".join(fields) + " |\n|" + "---|" * len(fields) +
-                "\n")
-        for row in rows:
-            f.write("| " + " | ".join(row[k] for k in fields) + " |\n")
-    print(f"budget: wrote {a.out}/budget.csv and budget.md")
+        f.write(f"{a.size} x {a.size}, reference {a.ref_spp} spp x 2 seeds (path, Sobol'); {cpu}, "
+                f"{os.cpu_count()} threads; commit {commit}; {time.strftime('%Y-%m-%d')}. One run each; wall "
+                "times are whole processes. The oracle: the least error of any run of the sweep (8 methods and "
+                "the scene file's own settings at 1, 2, 4, ... spp) within the time; for --error the least time "
+                "of any run within the error.\n\n")
+        f.write("--time\n\n| scene | budget s | wall s | chose | spp | predicted | error | oracle (method, spp) | "
+                "error / oracle's | scene file's own at that time |\n|---|---|---|---|---|---|---|---|---|---|\n")
+        for x in results:
+            if x["kind"] != "time":
+                continue
+            orc = f"{x['oracle_error']} ({x['oracle_method']}, {x['oracle_spp']})" if x["oracle_error"] else "none"
+            f.write(f"| {x['scene']} | {x['budget']} | {x['wall_s']} | {short(x['method'])} | {x['spp']} | "
+                    f"{x['predicted']} | {x['error']} | {orc} | {ratio(x['error'], x['oracle_error'])} | "
+                    f"{x.get('own_error', '')} |\n")
+        f.write("\n--error\n\n| scene | target | wall s | chose | spp | estimated | achieved | achieved / target | "
+                "oracle's time (method, spp) | time / oracle's |\n|---|---|---|---|---|---|---|---|---|---|\n")
+        for x in results:
+            if x["kind"] != "error":
+                continue
+            orc = f"{x['oracle_s']} ({x['oracle_method']}, {x['oracle_spp']})" if x["oracle_s"] else "none in the sweep"
+            f.write(f"| {x['scene']} | {x['budget']} | {x['wall_s']} | {short(x['method'])} | {x['spp']} | "
+                    f"{x['predicted']} | {x['error']} | {ratio(x['error'], x['budget'])} | {orc} | "
+                    f"{ratio(x['wall_s'], x['oracle_s'])} |\n")
+        f.write("\nReference noise per scene: " + ", ".join(
+            f"{s} {next(x['ref_noise'] for x in results if x['scene'] == s)}" for s in scenes) + ".\n")
+    chart(a.out, scenes, frontier, results)
+    print(f"budget: wrote {a.out}/budget.csv, budget.md, frontier.csv and budget.png")
 
 
 if __name__ == "__main__":

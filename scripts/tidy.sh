@@ -25,8 +25,13 @@ db=$(mktemp -d)
 trap 'rm -rf "$db"' EXIT
 python3 - build/compile_commands.json "$db/compile_commands.json" <<'PY'
 import json, re, sys
-entries = json.load(open(sys.argv[1]))
-json.dump([e for e in entries if not re.search(r"_avx\w*\.dir/", e.get("output", "") + e["command"])], open(sys.argv[2], "w"))
+entries = [e for e in json.load(open(sys.argv[1])) if not re.search(r"_avx\w*\.dir/", e.get("output", "") + e["command"])]
+# The test binaries' precompiled header is GCC's, which Clang cannot read
+# (a core file compiled into rt_tests carries it): without it the file
+# includes what it needs itself.
+for e in entries:
+    e["command"] = re.sub(r" -Winvalid-pch| -include \S*cmake_pch\.hxx", "", e["command"])
+json.dump(entries, open(sys.argv[2], "w"))
 PY
 git ls-files 'Raytracer/core/*.cpp' |
   xargs -P "$(nproc)" -n 1 clang-tidy -p "$db" --quiet --extra-arg=-Wno-unknown-warning-option 2>/dev/null

@@ -55,8 +55,8 @@ const RealSetting reals[] = {
      "--light-strategy, --sampler or --noise",
      RT_REAL(time)},
     {"error", "--error", 0.0f, 1.0f,
-     "render to an error target, the relative RMSE (e.g. 0.01): the cheapest method and spp the pilots predict "
-     "to meet it; not with --time or the options --time excludes",
+     "render to an error target, the relative RMSE (e.g. 0.01): the method the pilots predict cheapest, rendered "
+     "until its running estimate meets the target; not with --time or the options --time excludes",
      RT_REAL(error)},
     {"min_weight", nullptr, 0.0f, 1.0f,
      "glass, mirrors: a branch carrying less than this share of its pixel is not traced", RT_REAL(min_weight)},
