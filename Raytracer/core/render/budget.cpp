@@ -139,6 +139,9 @@ BudgetChoice choose_by_budget(const Scene& scene, const SceneSettings& base, con
         c.own = true;
         out.candidates.push_back(c);
     }
+    // A fixed cost scale applies to counts of work; a build without
+    // counters (RT_STATS=0) measures its work in seconds, which it keeps.
+    const double fixed_scale = RT_STATS ? budget.seconds_per_work : 0.0;
     // One round of pilots: every candidate over patches [from, to).
     std::vector<Pilot> pilots(out.candidates.size());
     auto round = [&](std::size_t from, std::size_t to) {
@@ -168,7 +171,7 @@ BudgetChoice choose_by_budget(const Scene& scene, const SceneSettings& base, con
         }
         out.pilot_seconds += seconds;
         // What the round cost: seconds, or the fixed scale's (deterministic) figure.
-        return budget.seconds_per_work > 0.0 ? work * budget.seconds_per_work : seconds;
+        return fixed_scale > 0.0 ? work * fixed_scale : seconds;
     };
     const std::size_t first =
         std::min(patches.size(), std::size_t(std::max(1, budget.pilot_first / (pilot_patch * pilot_patch))));
@@ -188,7 +191,7 @@ BudgetChoice choose_by_budget(const Scene& scene, const SceneSettings& base, con
         c.work_per_spp = pl.work / budget.pilot_spp * double(base.width) * double(base.height) / double(pl.mean.size());
         total_work += pl.work;
     }
-    out.seconds_per_work = budget.seconds_per_work > 0.0 ? budget.seconds_per_work : out.pilot_seconds / total_work;
+    out.seconds_per_work = fixed_scale > 0.0 ? fixed_scale : out.pilot_seconds / total_work;
 
     // Each integrator's pilots pooled: the mean of its candidates' pilot
     // images, and that mean's per-pixel variance. Its light samples and

@@ -50,7 +50,7 @@ struct BudgetSettings {
     int pilot_first = 256;          // the pixels of the first round of pilots, whose time says how many more fit
     float pilot_share = 0.1f;       // --time: the share of the budget the pilots may take after their first round
     int pilot_spp = 8;              // pilot samples per pixel, even (the half-buffers)
-    double seconds_per_work = 0.0;  // the cost scale; 0 = measured from the pilots (tests fix it)
+    double seconds_per_work = 0.0;  // the cost scale; 0 = measured from the pilots (tests fix it; not without counters)
 };
 
 // One method the renderer weighed, with what its pilot measured.
