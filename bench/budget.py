@@ -18,7 +18,9 @@ sqrt(mean((x - r)^2)) / mean(r) over pixels and channels (the reference's
 own noise is in it; ref_noise says how much, from the two seeds' halves).
 Wall times are the whole process's (load, pilots and render), one run each.
 Writes frontier.csv (every run of the sweep), budget.csv and budget.md (the
-tables) and budget.png/.svg (the chart) into --out.
+tables) and budget.png/.svg (the chart) into --out. --frontier takes the
+sweep from an earlier frontier.csv (a change to the choice leaves the
+methods' renders as they were).
 """
 import argparse
 import csv
@@ -82,7 +84,6 @@ def oracle_time(points, e):
 
 
 def chart(out, scenes, frontier, results):
-    mpl.ensure_matplotlib(__file__)
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -150,7 +151,15 @@ def main():
     ap.add_argument("--targets", default="0.3,0.1", help="--error targets, comma-separated (default 0.3,0.1)")
     ap.add_argument("--size", type=int, default=128)
     ap.add_argument("--ref-spp", type=int, default=4096)
+    ap.add_argument("--frontier", help="take the oracle's sweep from this frontier.csv (of the same size and "
+                    "machine) instead of running it: its methods render what they did")
     a = ap.parse_args()
+    mpl.ensure_matplotlib(__file__)  # first: it may run this script again under another Python
+    kept = []
+    if a.frontier:
+        with open(a.frontier) as f:
+            kept = [{"scene": x["scene"], "method": x["method"], "spp": int(x["spp"]), "wall_s": float(x["wall_s"]),
+                     "error": float(x["error"])} for x in csv.DictReader(f)]
     os.makedirs(os.path.join(a.out, "refs"), exist_ok=True)
     size = ["--width", str(a.size), "--height", str(a.size), "--headless"]
     budgets = [float(b) for b in a.budgets.split(",")]
@@ -175,7 +184,9 @@ def main():
             return rel_rmse(pfm.read(img)[2], r)
 
         # The oracle's sweep.
-        for key, opts in METHODS:
+        if any(p["scene"] == scene for p in kept):
+            frontier += [p for p in kept if p["scene"] == scene]
+        for key, opts in METHODS if not any(p["scene"] == scene for p in kept) else []:
             spp = 1
             while spp <= 65536:
                 wall, _ = run(a.app, [scene] + size + opts + ["--spp", str(spp), "--output", img])

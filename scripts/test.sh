@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # Sets up and builds (scripts/setup.sh, plus what the window tests need), then
-# runs every test through ctest: the Release suite (265 tests, 94 s of
+# runs every test through ctest: the Release suite (284 tests, 77 s of
 # ctest on the AMD EPYC family 25 model 1, 2 cores, December 24, 2026, in a
-# fresh clone, its longest test the benchmark pipeline's smoke test;
-# building first takes a few minutes).
+# fresh clone, its longest test the benchmark pipeline's smoke test, which
+# starts first; building first takes a few minutes).
 #   scripts/test.sh --ci   also runs clang-format's and clang-tidy's checks
 #                          (scripts/tidy.sh); the suite again in build-asan/
 #                          under AddressSanitizer + UndefinedBehaviorSanitizer

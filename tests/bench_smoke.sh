@@ -139,6 +139,11 @@ grep -q original-next "$out/next/sweep.csv" || { echo "original-next sweep does 
 python3 "$tree/bench/lights.py" --quick --app "$app" > /dev/null
 ln -s "$q/lights" "$out/lights"
 [ "$(($(wc -l < "$out/lights/lights.csv") - 1))" -eq 8 ] || { echo "lights table incomplete"; exit 1; }
+# Rendering to a budget beside its oracle: the tables and the chart.
+bash "$tree/bench/budget.sh" --quick --app "$app" > "$out/budget.log" || { cat "$out/budget.log"; exit 1; }
+grep -q "^| cornell | 0.30 |" "$q/budget/budget.md" || { cat "$q/budget/budget.md"; echo "no --time row"; exit 1; }
+grep -q "^| cornell | 0.5 |" "$q/budget/budget.md" || { cat "$q/budget/budget.md"; echo "no --error row"; exit 1; }
+[ -s "$q/budget/budget.png" ] && [ -s "$q/budget/frontier.csv" ] || { echo "no budget chart or frontier"; exit 1; }
 
 # The accuracy sweep (references, errors, FLIP when it installs), its resume, its charts.
 bash "$tree/bench/accuracy.sh" --quick --app "$app" > "$out/accuracy.log" || { cat "$out/accuracy.log"; exit 1; }

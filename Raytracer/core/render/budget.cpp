@@ -246,12 +246,13 @@ BudgetChoice choose_by_budget(const Scene& scene, const SceneSettings& base, con
     // The mean difference: its square is a lower bound of the squared bias
     // (Jensen) with far less noise, where Whitted misses light everywhere.
     const double dmean = dsum / cn, dse = std::sqrt(std::max(0.0, dsum2 / cn - dmean * dmean) / dof);
-    // Counted: the estimate where it stands 2 standard errors above 0 (a
-    // lower bound chose Whitted on cornell, where a reference shows its
-    // error twice path tracing's); else what the mean difference is sure
-    // of, 2 standard errors below it.
+    // Counted: the estimate itself (unbiased), at least what the mean
+    // difference is sure of, 2 standard errors below it. Counting only an
+    // estimate 2 standard errors above 0 chose Whitted on cornell at 1 s
+    // from 850 pilot pixels (error 0.39 where path tracing's was 0.23): a
+    // bias wrongly counted never averages away, noise wrongly counted does.
     const double sure_mean = std::max(0.0, std::fabs(dmean) - 2.0 * dse);
-    const double counted = (bmean > 2.0 * bse ? bmean : sure_mean * sure_mean) * norm;
+    const double counted = std::max({0.0, bmean, sure_mean * sure_mean}) * norm;
 
     for (std::size_t k = 0; k < out.candidates.size(); ++k) {
         BudgetCandidate& c = out.candidates[k];
@@ -341,8 +342,6 @@ ErrorRender render_to_error(const Scene& scene, const RenderSettings& settings, 
     a.spp = b.spp = std::max(1, max_spp / 2);
     b.seed = hash(settings.seed, 0xe770ull);
     Image sa(settings.width, settings.height), sb(settings.width, settings.height);
-    const double norm = choice.mean > 0.0 ? 1.0 / (choice.mean * choice.mean) : 0.0;
-    const double room = target * target - c.bias2;
     ErrorRender out;
     int done = 0, next = std::clamp(settings.spp / 8, 1, a.spp);  // a quarter of the plan, in each stream
     while (true) {
@@ -353,13 +352,22 @@ ErrorRender render_to_error(const Scene& scene, const RenderSettings& settings, 
         }
         if (out.result.cancelled) break;
         done = next;
-        double var = 0.0;  // of the two streams' mean: E[((A - B) / 2)^2] = var(A) / 2
+        double var = 0.0, sum = 0.0;  // of the two streams' mean: E[((A - B) / 2)^2] = var(A) / 2
         for (std::size_t i = 0; i < sa.pixels.size(); ++i) {
             const glm::vec3 d = (sa.pixels[i] - sb.pixels[i]) / (2.0f * float(done));
             var += double(d.x) * d.x + double(d.y) * d.y + double(d.z) * d.z;
+            const glm::vec3 t = sa.pixels[i] + sb.pixels[i];
+            sum += double(t.x) + double(t.y) + double(t.z);
         }
-        var = var / (3.0 * double(sa.pixels.size())) * norm;
-        out.estimate = std::sqrt(c.bias2 + var);
+        const double n3 = 3.0 * double(sa.pixels.size());
+        // Relative to the image's own mean: the pilots' patches may hold a
+        // small bright light more or less often than the image does (on
+        // cornell their mean put the estimate at 0.30 where the error was 0.46).
+        const double m = sum / (2.0 * double(done) * n3), mm = m > 0.0 ? m * m : 0.0;
+        const double bias2 = mm > 0.0 ? c.bias2 * choice.mean * choice.mean / mm : 0.0;
+        var = mm > 0.0 ? var / n3 / mm : 0.0;
+        const double room = target * target - bias2;
+        out.estimate = std::sqrt(bias2 + var);
         out.met = out.estimate <= target;
         if (out.met || done >= a.spp) break;
         // The variance falls as 1 / samples (Sobol' at least as fast).
@@ -410,8 +418,8 @@ std::string explain_text(const BudgetChoice& ch, const BudgetSettings& budget) {
                       percent(c.predicted_error).c_str(), seconds_text(c.predicted_seconds).c_str());
         s += line;
     }
-    s += "  (bias: as measured, and in brackets as counted: the estimate where it is 2 standard errors above 0, else "
-         "the part of the mean difference 2 standard errors below it)\n";
+    s += "  (bias: as measured, and in brackets as counted: the estimate, at least the part of the mean difference "
+         "2 standard errors below it)\n";
     return s;
 }
 

@@ -19,11 +19,11 @@
 // of one sample, so the error after N samples is predicted as variance / N
 // (independent samples; Sobol' converges faster, so this overstates the
 // error of long renders). Its bias: the path-traced pilots
-// together are an unbiased image of the full light transport; against
-// their mean, a Whitted pilot's squared difference per patch mean, less
-// both means' variance, estimates Whitted's squared bias (counted where it
-// stands 2 standard errors above 0, else the square of what the images'
-// mean difference is sure of; path tracing's is 0). Its cost: the
+// together are an unbiased image of the full light transport, the Whitted
+// pilots together Whitted's; their squared difference per patch mean, less
+// both means' variance, estimates Whitted's squared bias (counted as
+// estimated, at least the square of what the images' mean difference is
+// sure of; path tracing's is 0). Its cost: the
 // pilot's work (box and object tests plus rays, a deterministic count)
 // per sample per pixel, scaled to the full image, in seconds by the ratio
 // of all pilots' wall time to their work.
