@@ -47,9 +47,11 @@ std::vector<glm::ivec2> pilot_patches(int width, int height, int pixels, std::ui
     return out;
 }
 
+// Two independent streams of p.spp / 2 samples each (p.seed's and
+// another's scramble of p.sampler): their difference estimates the
+// variance of the pixel's mean at p.spp samples.
 Pilot run_pilot(const Scene& scene, const RenderSettings& p, const std::vector<glm::ivec2>& patches,
                 const std::atomic<bool>* cancel) {
-    Image sums(p.width, p.height), odd(p.width, p.height);
     std::vector<std::uint8_t> active(std::size_t(p.width) * std::size_t(p.height), 0);
     auto each = [&](auto&& f) {
         for (const glm::ivec2& c : patches)
@@ -58,20 +60,24 @@ Pilot run_pilot(const Scene& scene, const RenderSettings& p, const std::vector<g
     };
     each([&](std::size_t i) { active[i] = 1; });
     PassState pass;
-    pass.odd = &odd;
     pass.active = &active;
-    const auto t0 = std::chrono::steady_clock::now();
-    const RenderResult r = render_samples(scene, p, 0, p.spp, sums, nullptr, {}, cancel, {}, pass);
-    if (r.cancelled) throw Cancelled();
+    RenderSettings q[2] = {p, p};
+    q[0].spp = q[1].spp = p.spp / 2;  // spp is even
+    q[1].seed = hash(p.seed, 0x5eedull);
+    Image sums[2] = {Image(p.width, p.height), Image(p.width, p.height)};
     Pilot out;
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int k = 0; k < 2; ++k) {
+        const RenderResult r = render_samples(scene, q[k], 0, q[k].spp, sums[k], nullptr, {}, cancel, {}, pass);
+        if (r.cancelled) throw Cancelled();
+        out.work += double(r.stats.box_tests + r.stats.object_tests + r.stats.rays());
+    }
     out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    out.work = double(r.stats.box_tests + r.stats.object_tests + r.stats.rays());
     if (!(out.work > 0.0)) out.work = out.seconds;  // a build without counters (RT_STATS=0): time is the work
-    const float half = 0.5f * float(p.spp);         // spp is even
+    const float half = float(q[0].spp);
     each([&](std::size_t i) {
-        const glm::vec3 o = odd.pixels[i], e = sums.pixels[i] - o;
-        const glm::vec3 d = (e / half - o / half) * 0.5f;
-        out.mean.push_back(sums.pixels[i] / float(p.spp));
+        const glm::vec3 d = (sums[0].pixels[i] / half - sums[1].pixels[i] / half) * 0.5f;
+        out.mean.push_back((sums[0].pixels[i] + sums[1].pixels[i]) / float(2 * q[0].spp));
         out.variance.push_back(d * d);
     });
     return out;
@@ -152,11 +158,13 @@ BudgetChoice choose_by_budget(const Scene& scene, const SceneSettings& base, con
             const BudgetCandidate& c = out.candidates[k];
             RenderSettings p = base;
             p.spp = budget.pilot_spp;
-            // Independent samples: the half-buffers then estimate the variance
-            // exactly (a stratified pilot's halves overstate it, and with the
-            // truth's variance overstated the bias came out low: cornell 27 %
-            // measured where a reference shows 37 %).
-            p.sampler = SamplerKind::Random;
+            // Sobol', as the render: two independent streams measure its
+            // variance at pilot_spp samples, which is far below independent
+            // samples' where bright emitters' edges dominate (original-next:
+            // 13 times). One stream's even and odd halves would overstate it
+            // (different strata), and with the truth's variance overstated
+            // the bias came out low: cornell 27 % where a reference shows 37 %.
+            p.sampler = SamplerKind::Sobol;
             p.noise = 0.0f;
             p.integrator = c.integrator;
             p.light_samples = c.light_samples;
@@ -214,7 +222,25 @@ BudgetChoice choose_by_budget(const Scene& scene, const SceneSettings& base, con
     std::vector<glm::vec3> truth, truth_var, whitted, whitted_var;
     pooled(IntegratorKind::Path, truth, truth_var);
     pooled(IntegratorKind::Whitted, whitted, whitted_var);
-    const double m = mean_of(truth);
+    // What errors are relative to: the image's mean radiance, from the
+    // whole image at a quarter of its size and 4 samples (path tracing).
+    // The pilots' patches may hold a small bright light more or less often
+    // than the image does: on cornell at 0.3 s their 256 pixels' mean made
+    // the predicted error 2.3 % where 50 % came out.
+    RenderSettings whole = base;
+    whole.width = std::max(1, base.width / 4);
+    whole.height = std::max(1, base.height / 4);
+    whole.integrator = IntegratorKind::Path;
+    whole.sampler = SamplerKind::Sobol;
+    whole.spp = 4;
+    whole.noise = 0.0f;
+    whole.light_samples = 1;
+    whole.seed = hash(base.seed, 0x3ea7ull);
+    const auto t_whole = std::chrono::steady_clock::now();
+    const RenderResult quarter = render(scene, whole, {}, cancel);
+    if (quarter.cancelled) throw Cancelled();
+    out.pilot_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t_whole).count();
+    const double m = mean_of(quarter.image.pixels);
     out.mean = m;
     const double norm = m > 0.0 ? 1.0 / (m * m) : 0.0;
 
@@ -246,13 +272,14 @@ BudgetChoice choose_by_budget(const Scene& scene, const SceneSettings& base, con
     // The mean difference: its square is a lower bound of the squared bias
     // (Jensen) with far less noise, where Whitted misses light everywhere.
     const double dmean = dsum / cn, dse = std::sqrt(std::max(0.0, dsum2 / cn - dmean * dmean) / dof);
-    // Counted: the estimate itself (unbiased), at least what the mean
-    // difference is sure of, 2 standard errors below it. Counting only an
-    // estimate 2 standard errors above 0 chose Whitted on cornell at 1 s
-    // from 850 pilot pixels (error 0.39 where path tracing's was 0.23): a
-    // bias wrongly counted never averages away, noise wrongly counted does.
+    // Counted: the estimate where it stands a standard error above 0, at
+    // least what the mean difference is sure of, 2 standard errors below
+    // it. Counting only an estimate 2 standard errors above 0 chose Whitted
+    // on cornell at 1 s from 850 pilot pixels (error 0.39 where path
+    // tracing's was 0.23): a bias wrongly left out never averages away.
+    // Counting every estimate above 0 counted noise where Whitted is exact.
     const double sure_mean = std::max(0.0, std::fabs(dmean) - 2.0 * dse);
-    const double counted = std::max({0.0, bmean, sure_mean * sure_mean}) * norm;
+    const double counted = std::max(bmean > bse ? bmean : 0.0, sure_mean * sure_mean) * norm;
 
     for (std::size_t k = 0; k < out.candidates.size(); ++k) {
         BudgetCandidate& c = out.candidates[k];
@@ -418,8 +445,8 @@ std::string explain_text(const BudgetChoice& ch, const BudgetSettings& budget) {
                       percent(c.predicted_error).c_str(), seconds_text(c.predicted_seconds).c_str());
         s += line;
     }
-    s += "  (bias: as measured, and in brackets as counted: the estimate, at least the part of the mean difference "
-         "2 standard errors below it)\n";
+    s += "  (bias: as measured, and in brackets as counted: the estimate where it is a standard error above 0, at "
+         "least the part of the mean difference 2 standard errors below it)\n";
     return s;
 }
 

@@ -8,28 +8,29 @@
 // by either light strategy, and the scene file's own method where it is
 // none of these. Each renders a pilot: pixels of the image at its
 // own resolution (patches of 4 x 4 on a jittered grid, in an order the seed
-// shuffles, the same for every candidate), pilot_spp independent (random
-// sampler) samples, a seed of its own; the render then uses Sobol'. The
-// pilots run in two rounds: pilot_first pixels each, then, as many more
-// (up to pilot_pixels) as the first round's time says fit in pilot_share of
-// a time budget (all of them for an error target). Its noise is the
-// half-buffer estimate adaptive sampling uses (adaptive.h): per pixel d =
-// (mean of even samples - mean of odd) / 2, whose square estimates the
-// variance of the pixel's mean; times the sample count it is the variance
+// shuffles, the same for every candidate), pilot_spp Sobol' samples as two
+// independent streams (two scrambles), a seed of its own; the render uses
+// Sobol' too. The pilots run in two rounds: pilot_first pixels each, then
+// as many more (up to pilot_pixels) as the first round's time says fit in
+// pilot_share of a time budget (all of them for an error target). Its
+// noise: the two streams' difference estimates the variance of the pixel's
+// mean at pilot_spp samples (independent replicates of a randomized
+// quasi-Monte Carlo estimate); times pilot_spp it is taken as the variance
 // of one sample, so the error after N samples is predicted as variance / N
-// (independent samples; Sobol' converges faster, so this overstates the
+// (Sobol' often converges faster, so this overstates the
 // error of long renders). Its bias: the path-traced pilots
 // together are an unbiased image of the full light transport, the Whitted
 // pilots together Whitted's; their squared difference per patch mean, less
-// both means' variance, estimates Whitted's squared bias (counted as
-// estimated, at least the square of what the images' mean difference is
-// sure of; path tracing's is 0). Its cost: the
+// both means' variance, estimates Whitted's squared bias (counted where it
+// stands a standard error above 0, at least the square of what the images'
+// mean difference is sure of; path tracing's is 0). Its cost: the
 // pilot's work (box and object tests plus rays, a deterministic count)
 // per sample per pixel, scaled to the full image, in seconds by the ratio
 // of all pilots' wall time to their work.
 //
 // Errors are relative: the RMSE over pixels and channels divided by the
-// mean radiance of the path-traced pilots. Predicted error after N
+// image's mean radiance, from a path-traced render of the whole image at a
+// quarter of its size and 4 samples per pixel. Predicted error after N
 // samples: sqrt(bias^2 + variance / N). --time picks the least predicted
 // error in the time left after the pilots; --error the least time whose
 // predicted error meets the target.
@@ -110,8 +111,8 @@ RenderResult render_until(const Scene& scene, const RenderSettings& settings, do
 // replicates of a randomized quasi-Monte Carlo estimate; Owen 1997,
 // L'Ecuyer and Lemieux 2002), which one Sobol' render's half-buffers
 // overstate: its even and odd samples fall in different strata. The
-// estimate is sqrt(bias2 + variance / mean^2), with bias2 and mean from
-// the pilots (choice). The first pass is a quarter of settings.spp (the
+// estimate is sqrt(bias^2 + variance) / mean, with the bias from the
+// pilots (choice) and the mean the render's own. The first pass is a quarter of settings.spp (the
 // pilots' plan); each next one is what the estimate says the target needs,
 // 5 % more, at most doubling the samples so far.
 struct ErrorRender {
