@@ -67,20 +67,20 @@ def short(method):
     return method
 
 
+def best(points, within, rank):
+    """The run of points that `within` admits with the least `rank` (None if none)."""
+    admitted = [p for p in points if within(p)]
+    return min(admitted, key=rank) if admitted else None
+
+
 def oracle_error(points, t):
-    best = None
-    for p in points:
-        if p["wall_s"] <= t and (best is None or p["error"] < best["error"]):
-            best = p
-    return best
+    """The oracle at time t: the least error of any run within t."""
+    return best(points, lambda p: p["wall_s"] <= t, lambda p: p["error"])
 
 
 def oracle_time(points, e):
-    best = None
-    for p in points:
-        if p["error"] <= e and (best is None or p["wall_s"] < best["wall_s"]):
-            best = p
-    return best
+    """The oracle for error e: the least time of any run within e."""
+    return best(points, lambda p: p["error"] <= e, lambda p: p["wall_s"])
 
 
 def chart(out, scenes, frontier, results):

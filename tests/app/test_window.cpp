@@ -642,6 +642,22 @@ TEST(Window, AFailedFinalSaveExitsOne) {
 }
 #endif
 
+namespace {
+
+// The window's title once its first render is shown, args on the command
+// line (the window then closed with Esc); "" when the drive failed.
+std::string title_when_rendered(const fs::path& d, const std::string& args) {
+    const int status = drive(d, 310, args,
+                             "rendered 1\n"
+                             "xdotool getwindowname $w > title.txt\n"
+                             "xdotool windowfocus --sync $w key Escape\n");
+    EXPECT_EQ(status, 0) << args;
+    expect_no_timeouts(d);
+    return status == 0 ? rt::test::read_text(d / "title.txt") : std::string();
+}
+
+}  // namespace
+
 // Issue 22, item 4: a real title bar cut the 140-character title where the
 // progress was. The title is short (scene, integrator, percentage) and the
 // rest is in the status strip, H and the log's "rendered" line; "1 light
@@ -650,13 +666,7 @@ TEST(Window, TheTitleIsShortAndTheStateIsInTheLog) {
     REQUIRE_WINDOW();
     const fs::path d = temp_dir("title");
     std::ofstream(d / "point.toml") << lit_scene;
-    ASSERT_EQ(drive(d, 310, "cornell --width 64 --height 64 --spp 2 --light-samples 1",
-                    "rendered 1\n"
-                    "xdotool getwindowname $w > title.txt\n"
-                    "xdotool windowfocus --sync $w key Escape\n"),
-              0);
-    expect_no_timeouts(d);
-    const std::string title = rt::test::read_text(d / "title.txt");
+    const std::string title = title_when_rendered(d, "cornell --width 64 --height 64 --spp 2 --light-samples 1");
     EXPECT_EQ(title, "raytracer: cornell | whitted | done\n");
     const std::vector<std::string> r = rendered_lines(d);
     ASSERT_EQ(r.size(), 1u) << rt::test::read_text(d / "log.txt");
@@ -673,13 +683,7 @@ TEST(Window, TheTitleIsShortAndTheStateIsInTheLog) {
 TEST(Window, TheTitleSaysABudgetChoseTheMethod) {
     REQUIRE_WINDOW();
     const fs::path d = temp_dir("budget_title");
-    ASSERT_EQ(drive(d, 310, "cornell --width 64 --height 64 --error 0.3",
-                    "rendered 1\n"
-                    "xdotool getwindowname $w > title.txt\n"
-                    "xdotool windowfocus --sync $w key Escape\n"),
-              0);
-    expect_no_timeouts(d);
-    const std::string title = rt::test::read_text(d / "title.txt");
+    const std::string title = title_when_rendered(d, "cornell --width 64 --height 64 --error 0.3");
     EXPECT_NE(title.find(" (chosen for --error) | done"), std::string::npos) << title;
     EXPECT_NE(rt::test::read_text(d / "log.txt").find("chose "), std::string::npos);
 }
