@@ -86,6 +86,14 @@ inline std::string quoted(const std::filesystem::path& p) {
     return s;
 }
 
-inline std::string source_path(const std::string& rel) { return std::string(RT_SOURCE_DIR) + "/" + rel; }
+// Built by appending, as quoted() is: std::string(RT_SOURCE_DIR) + "/" + rel
+// warned the same false positive where the checkout's path is 16 characters
+// long (CI's /check/work/main).
+inline std::string source_path(const std::string& rel) {
+    std::string s(RT_SOURCE_DIR);
+    s += '/';
+    s += rel;
+    return s;
+}
 
 }  // namespace rt::test
