@@ -86,11 +86,14 @@ inline std::string quoted(const std::filesystem::path& p) {
     return s;
 }
 
-// Built by appending, as quoted() is: std::string(RT_SOURCE_DIR) + "/" + rel
-// warned the same false positive where the checkout's path is 16 characters
-// long (CI's /check/work/main).
+// The root is a static, its length unknown where this is inlined: with
+// RT_SOURCE_DIR's literal GCC 12 folded the concatenation and warned of a
+// memcpy past a temporary's end (-Warray-bounds, a false positive), at one
+// checkout's path length or another (CI's /check/work/main, or this one
+// where a caller built a path from the result).
 inline std::string source_path(const std::string& rel) {
-    std::string s(RT_SOURCE_DIR);
+    static const std::string root = RT_SOURCE_DIR;
+    std::string s = root;
     s += '/';
     s += rel;
     return s;
