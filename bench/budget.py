@@ -61,10 +61,20 @@ def short(method):
     """'path tracing, sobol, 1 light sample, solid angle' or a sweep key -> 'path 1 solid-angle'."""
     if method in ("own", "scene file's"):
         return "own"
+    if method.startswith("-> "):
+        return "-> " + short(method[3:])
     m = re.match(r"(path tracing|Whitted), sobol, (\d+) light samples?, (solid angle|area)", method)
     if m:
         return f"{'path' if m.group(1) == 'path tracing' else 'whitted'} {m.group(2)} {m.group(3).replace(' ', '-')}"
     return method
+
+
+def method_of(chose, out):
+    """The method that made the image: the chosen one, or the one the render switched to (marked "->")."""
+    sw = re.search(r"switched from .*? to (.*?) after \d+ spp", out)
+    if sw:
+        return "-> " + sw.group(1)
+    return chose.group(1) if chose else "?"
 
 
 def best(points, within, rank):
@@ -116,7 +126,7 @@ def chart(out, scenes, frontier, results):
                 ax.plot(float(r["wall_s"]), float(r["error"]), "s", color="tab:gray", markersize=7,
                         label="scene file's settings")
                 continue
-            kind = short(r["method"]).split()[0]
+            kind = short(r["method"]).replace("-> ", "").split()[0]
             marker = "o" if r["kind"] == "time" else "^"
             ax.plot(float(r["wall_s"]), float(r["error"]), marker, color=colors.get(kind, "black"), markersize=8,
                     markeredgecolor="black")
@@ -213,17 +223,20 @@ def main():
         for budget in [own_wall] + budgets:
             wall, out = run(a.app, [scene] + size + ["--time", f"{budget:.3f}", "--output", img])
             m = re.search(r"chose (.*?), (\d+) spp: estimated error ([\d.]+) %", out)
-            stopped = re.search(r"stopped at (\d+) of", out)
-            results.append(row("time", f"{budget:.2f}", wall, m.group(1) if m else "?",
-                               stopped.group(1) if stopped else (m.group(2) if m else ""),
+            taken = re.search(r"time budget: (\d+) spp", out)
+            results.append(row("time", f"{budget:.2f}", wall, method_of(m, out), taken.group(1) if taken else "",
                                f"{float(m.group(3)) / 100:.4g}" if m else "", error_of(), oracle_error(pts, budget)))
-            results[-1]["own_error"] = f"{own_error:.4g}" if budget == own_wall else ""
+            # The scene file's own settings at that time: as they are at
+            # their own time, else their best run of the sweep within it.
+            own_then = oracle_error([p for p in pts if p["method"] == "own"], budget)
+            results[-1]["own_error"] = (f"{own_error:.4g}" if budget == own_wall
+                                        else f"{own_then['error']:.4g}" if own_then else "")
             print(results[-1], flush=True)
         for target in targets:
             wall, out = run(a.app, [scene] + size + ["--error", f"{target}", "--output", img])
             m = re.search(r"chose (.*?), (\d+) spp:", out)
             e = re.search(r"error target: (met|not met), estimated ([\d.e+-]+) % at (\d+) spp", out)
-            results.append(row("error", f"{target}", wall, m.group(1) if m else "?", e.group(3) if e else "",
+            results.append(row("error", f"{target}", wall, method_of(m, out), e.group(3) if e else "",
                                f"{float(e.group(2)) / 100:.4g}" if e else "", error_of(), oracle_time(pts, target)))
             print(results[-1], flush=True)
     os.remove(img)

@@ -222,39 +222,55 @@ int render_slice(const rt::app::Options& o, const rt::Scene& scene, const rt::Sc
 // the running estimate stays above the target.
 constexpr int error_spp_factor = 8;
 
+// A budget's choice and what it was asked (--time, --error).
+struct Budgeted {
+    rt::BudgetChoice choice;
+    rt::BudgetSettings budget;
+    double deadline = 0.0;  // --time: seconds left for the render itself
+};
+
 int render_to_file(const rt::app::Options& o, const rt::Scene& scene, const rt::SceneSettings& rs,
-                   const std::string& output, Times times, double deadline, const rt::BudgetChoice* by_error) {
+                   const std::string& output, Times times, const Budgeted* by_budget) {
     const int tile = std::max(1, rs.tile);
     // Adaptive passes: the progress counts every pass's tiles as if no pixel stopped (an upper bound).
     int passes = rt::ProgressiveRender::pass_count(rs, rt::Schedule::Whole);
-    if (deadline > 0.0) passes = 1 + int(std::ceil(std::log2(double(rs.spp))));  // render_until's doubling passes
-    // render_to_error's passes in two streams: from an eighth of the plan to 8 times it, doubling at most.
-    if (by_error) passes = 2 * (1 + int(std::ceil(std::log2(8.0 * error_spp_factor))));
+    // A budget's passes in two streams: doubling from 1 (a time) or from an
+    // eighth of the plan to 8 times it (a target).
+    if (by_budget)
+        passes = 2 * (1 + int(std::ceil(std::log2(by_budget->deadline > 0.0 ? double(std::max(1, rs.spp))
+                                                                            : 8.0 * error_spp_factor))));
     Progress progress(((rs.width + tile - 1) / tile) * ((rs.height + tile - 1) / tile) * passes);
     const auto on_tile = [&](const rt::Tile&) { progress.tile_done(); };
     int done = rs.spp;
     rt::RenderResult result;
-    std::string error_line;
-    if (by_error) {
-        const int most = std::min(65536, std::max(2, error_spp_factor * rs.spp));
-        rt::ErrorRender e = rt::render_to_error(scene, rs, *by_error, rs.error, most, on_tile, &rt::app::cancel_flag());
-        result = std::move(e.result);
-        done = e.samples;
+    std::string budget_lines;
+    if (by_budget) {
+        const bool by_time = by_budget->budget.time > 0.0f;
+        const int most = by_time ? 65536 : std::min(65536, std::max(2, error_spp_factor * rs.spp));
+        rt::BudgetRender b = rt::render_to_budget(scene, by_budget->choice, by_budget->budget, by_budget->deadline,
+                                                  most, on_tile, &rt::app::cancel_flag());
+        result = std::move(b.result);
+        done = b.samples;
+        const std::string sw = rt::switch_line(by_budget->choice, b, by_budget->budget);
+        if (!sw.empty()) budget_lines += sw + "\n";
         char est[64];
-        std::snprintf(est, sizeof est, "%.3g %%", 100.0 * e.estimate);
-        error_line = std::string("error target: ") + (e.met ? "met, " : "not met, ") + "estimated " + est + " at " +
-                     std::to_string(done) + " spp (the pilots planned " + std::to_string(rs.spp) +
-                     (e.met ? "" : "; the most allowed is 8 times that") + ")\n";
-    } else if (deadline > 0.0) {
-        result = rt::render_until(scene, rs, deadline, done, on_tile, &rt::app::cancel_flag());
+        std::snprintf(est, sizeof est, "%.3g %%", 100.0 * b.estimate);
+        if (by_time) {
+            budget_lines += "time budget: " + std::to_string(done) + " spp" +
+                            (done >= 2 ? std::string(", estimated error ") + est : std::string()) +
+                            " (the pilots planned " + std::to_string(rs.spp) +
+                            (b.switched ? " of the method first chosen" : "") + ")\n";
+        } else {
+            budget_lines += std::string("error target: ") + (b.met ? "met, " : "not met, ") + "estimated " + est +
+                            " at " + std::to_string(done) + " spp (the pilots planned " + std::to_string(rs.spp) +
+                            (b.switched ? " of the method first chosen" : "") +
+                            (b.met ? "" : "; the most allowed is 8 times that") + ")\n";
+        }
     } else {
         result = rt::render(scene, rs, on_tile, &rt::app::cancel_flag());
     }
     progress.finish();
-    std::cout << error_line;
-    if (deadline > 0.0 && done < rs.spp)
-        std::cout << "time budget: stopped at " << done << " of the " << rs.spp << " spp chosen (a pass more would "
-                  << "have ended past the budget)\n";
+    std::cout << budget_lines;
     if (result.cancelled) throw rt::Cancelled();
     rt::write_image(output, result.image, {rs.white, rs.gamma}, &rt::app::cancel_flag(), rs.threads, o.exr);
     std::error_code ec;
@@ -313,9 +329,8 @@ int run(int argc, char** argv) {
     Times times;
     times.build_ms = scene.aggregate().build_ms();
     times.load_ms = ms_since(t_load) - times.build_ms;
-    double deadline = 0.0;                     // --time: seconds left for the render itself
-    std::optional<rt::BudgetChoice> by_error;  // --error: the choice the render checks its estimate with
-    std::string chosen;                        // what the budget chose, in one line
+    std::optional<Budgeted> by_budget;  // --time, --error: what the render checks its estimate with
+    std::string chosen;                 // what the budget chose, in one line
     if (settings.time > 0.0f || settings.error > 0.0f) {
         // The budget: pilots choose the method and spp (render/budget.h).
         rt::BudgetSettings budget;
@@ -327,8 +342,9 @@ int run(int argc, char** argv) {
         std::cout << "chose " << chosen << std::endl;
         if (o.explain) std::cout << rt::explain_text(choice, budget);
         file.render = choice.settings;
-        if (settings.error > 0.0f) by_error = choice;
-        if (settings.time > 0.0f) deadline = std::max(1e-6, double(settings.time) - double(ms_since(t_load)) / 1000.0);
+        by_budget = Budgeted{choice, budget, 0.0};
+        if (settings.time > 0.0f)
+            by_budget->deadline = std::max(1e-6, double(settings.time) - double(ms_since(t_load)) / 1000.0);
     }
 
 #if RT_WINDOW
@@ -336,7 +352,12 @@ int run(int argc, char** argv) {
         rt::RayStats stats;
         double seconds = 0.0;
         rt::SceneSettings used = settings;
-        const int status = rt::app::run_window(scene, o, scene_path, stats, seconds, used, chosen);
+        rt::app::ChosenBudget chose;
+        if (by_budget) {
+            const rt::BudgetCandidate& c = by_budget->choice.candidates[by_budget->choice.chosen];
+            chose = {chosen, by_budget->deadline, c.variance, c.bias2};
+        }
+        const int status = rt::app::run_window(scene, o, scene_path, stats, seconds, used, chose);
         if (o.stats) {
             if (seconds > 0.0)
                 rt::app::print_stats(scene, used, stats, seconds, times.load_ms, times.build_ms);
@@ -347,7 +368,7 @@ int run(int argc, char** argv) {
     }
 #endif
     if (slice.n > 0) return render_slice(o, scene, settings, slice, output, scene_path, times);
-    return render_to_file(o, scene, settings, output, times, deadline, by_error ? &*by_error : nullptr);
+    return render_to_file(o, scene, settings, output, times, by_budget ? &*by_budget : nullptr);
 }
 
 // Whether the command line asks for the window: then an error that stops the

@@ -88,7 +88,7 @@ TileImage tone_mapped(const Image& image, const Tile& rect, int step, const Tone
 
 class Preview {
 public:
-    Preview(Scene& scene, const SceneSettings& settings, const Options& o, std::string scene_path, std::string chosen)
+    Preview(Scene& scene, const SceneSettings& settings, const Options& o, std::string scene_path, ChosenBudget chosen)
         : scene_(scene),
           o_(o),
           full_(settings),
@@ -105,6 +105,7 @@ public:
 
     int run();
     const SceneSettings& settings() const { return full_; }  // as last rendered (B, + and - change them)
+    int cut_at() const { return cut_at_; }                   // where a time budget stopped it; 0: it did not
 
 private:
     // resume: continue from the last complete pass's sums (a progressive
@@ -122,6 +123,9 @@ private:
     // and its progress ("pass 3: 4/16 spp | 35% | 3.1 s, about 5.2 s left | ...").
     std::string state_text() const;
     std::string progress_text() const;
+    // A budget's figures while its choice renders (empty otherwise): the
+    // estimated error at the samples done, and where a time budget stopped it.
+    std::string budget_text() const;
     double fraction_done() const;
     // A message over the image for a few seconds (a save, P), red for an error.
     void notify(const std::string& message, bool error = false);
@@ -146,10 +150,10 @@ private:
     Scene& scene_;
     Options o_;
     SceneSettings full_;        // the settings of the real render; coarse passes change a copy
-    std::string chosen_;        // what a budget chose (choice_line), empty without one
+    ChosenBudget chosen_;       // what a budget chose, its line empty without one
     SceneSettings chosen_for_;  // the settings it chose: chosen_ is shown while full_ renders them
     bool showing_choice() const {
-        return !chosen_.empty() && full_.integrator == chosen_for_.integrator &&
+        return !chosen_.line.empty() && full_.integrator == chosen_for_.integrator &&
                full_.light_samples == chosen_for_.light_samples && full_.light_strategy == chosen_for_.light_strategy &&
                full_.spp == chosen_for_.spp && full_.sampler == chosen_for_.sampler;
     }
@@ -181,6 +185,7 @@ private:
     std::thread thread_;
     std::atomic<bool> cancel_{false}, finished_{false};
     std::atomic<int> samples_done_{0};    // samples per pixel in the image so far
+    std::atomic<int> cut_at_{0};          // the samples a time budget stopped the render at; 0: not stopped
     std::atomic<double> converged_{0.0};  // adaptive sampling: the share of pixels that stopped
     Image kept_sums_;       // the sums after the last complete full-resolution pass (worker writes; read after join)
     int kept_samples_ = 0;  // the samples in kept_sums_; 0: nothing to resume
@@ -235,6 +240,7 @@ void Preview::start(bool coarse, bool resume) {
     finished_ = false;
     reported_ = false;
     samples_done_ = resume ? kept_samples_ : 0;
+    cut_at_ = 0;
     mrays_ = 0.0;  // not the previous render's speed
     started_ = Clock::now();
     const int step = coarse ? 4 : 1;
@@ -286,8 +292,24 @@ void Preview::worker(bool coarse, int step, bool resume) {
     if (resume)
         std::printf("continuing from %d spp to %d spp (%s sampler: the samples done stay)\n", from, spp,
                     name(rs.sampler));
+    // A time budget's render stops at its seconds: the pass that the rate so
+    // far says would end later is cut to what fits (render_to_budget's rule).
+    const bool timed = !coarse && showing_choice() && chosen_.seconds > 0.0 && !passes.adaptive();
+    const auto t_render = Clock::now();
     while (!passes.done()) {
         const int first = passes.samples_done();
+        if (timed && first > 0) {
+            const double spent = std::chrono::duration<double>(Clock::now() - t_render).count();
+            const double rate = spent / first, left = chosen_.seconds - spent;
+            const int last = passes.next_last();
+            if (rate * (last - first) > left) {
+                const int fits = first + int(std::min(double(last - first),
+                                                      std::floor(std::max(0.0, left) / std::max(rate, 1e-12))));
+                passes.stop_at(fits);
+                cut_at_ = fits;
+                if (passes.done()) break;
+            }
+        }
         pass_samples_ = passes.next_last() - first;
         pass_tiles_done_ = 0;
         const RenderResult r = passes.next_pass(scene_, image, finished, &cancel_, started);
@@ -389,7 +411,7 @@ void Preview::draw() {
     status.setPosition(8, float(ws.y) - strip + 2);
     window_.draw(status);
     if (choice) {
-        sf::Text why("chose " + chosen_, font_, 13);
+        sf::Text why("chose " + chosen_.line, font_, 13);
         why.setFillColor(sf::Color(200, 220, 255));
         why.setPosition(8, float(ws.y) - strip + 20);
         window_.draw(why);
@@ -445,7 +467,7 @@ std::string Preview::state_text() const {
 double Preview::fraction_done() const {
     if (finished_) return 1.0;
     const double pass_part = double(pass_tiles_done_) / std::max(1, pass_tiles_.load()) * pass_samples_;
-    return std::min(1.0, (samples_done_ + pass_part) / std::max(1, full_.spp));
+    return std::min(1.0, (samples_done_ + pass_part) / std::max(1, cut_at_ ? cut_at_.load() : full_.spp));
 }
 
 std::string Preview::progress_text() const {
@@ -454,14 +476,30 @@ std::string Preview::progress_text() const {
     const double fraction = fraction_done();
     char buf[200];
     if (finished_)
-        std::snprintf(buf, sizeof buf, "done: %d spp in %.1f s | %.1f Mrays/s", full_.spp, elapsed, mrays_.load());
+        std::snprintf(buf, sizeof buf, "done: %d spp in %.1f s | %.1f Mrays/s", cut_at_ ? cut_at_.load() : full_.spp,
+                      elapsed, mrays_.load());
     else if (fraction <= 0.0 || elapsed < 0.5)  // nothing to estimate from yet
         std::snprintf(buf, sizeof buf, "%.0f%% | %d/%d spp | %.1f s | %.1f Mrays/s", 100 * fraction,
                       samples_done_.load(), full_.spp, elapsed, mrays_.load());
     else
         std::snprintf(buf, sizeof buf, "%.0f%% | %d/%d spp | %.1f s, about %.1f s left | %.1f Mrays/s", 100 * fraction,
                       samples_done_.load(), full_.spp, elapsed, elapsed * (1 - fraction) / fraction, mrays_.load());
-    return buf;
+    return buf + budget_text();
+}
+
+std::string Preview::budget_text() const {
+    if (!showing_choice()) return {};
+    // The pilots' model at the samples done (render/budget.h): the window
+    // renders one stream, whose half-buffers would overstate Sobol's noise.
+    const double e = std::sqrt(chosen_.bias2 + chosen_.variance / double(std::max(1, samples_done_.load())));
+    char buf[160];
+    std::snprintf(buf, sizeof buf, " | estimated error %.3g %%", 100.0 * e);
+    std::string s = buf;
+    if (cut_at_ > 0) {
+        std::snprintf(buf, sizeof buf, " | time budget: stopped at %d of the %d spp chosen", cut_at_.load(), full_.spp);
+        s += buf;
+    }
+    return s;
 }
 
 // Short, so that a title bar shows it whole: the scene, the integrator and
@@ -482,7 +520,7 @@ void Preview::update_title() {
                 " | " + (finished_ ? std::string("done") : std::string(pct));
         if (!has_font_) {
             title += " | " + progress_text() + " | " + state_text();
-            if (showing_choice()) title += " | chose " + chosen_;
+            if (showing_choice()) title += " | chose " + chosen_.line;
         }
     }
     window_.setTitle(title);
@@ -890,7 +928,8 @@ int Preview::run() {
             reported_ = true;
             char took[32];
             std::snprintf(took, sizeof took, "%.2f", finished_seconds_);
-            std::cout << "rendered " << full_.spp << " spp in " << took << " s: " << state_text() << std::endl;
+            std::cout << "rendered " << (cut_at_ ? cut_at_.load() : full_.spp) << " spp in " << took
+                      << " s: " << state_text() << budget_text() << std::endl;
         }
         if (o_.exit_when_done && finished_) {
             // The last tiles may have arrived after this frame's upload.
@@ -901,7 +940,7 @@ int Preview::run() {
             std::printf(
                 "first pass (1 spp) shown after %.3f s, last pass (%d spp) after %.3f s: the first came at %.1f %% of "
                 "the whole\n",
-                first_pass_seconds_.load(), full_.spp, finished_seconds_,
+                first_pass_seconds_.load(), cut_at_ ? cut_at_.load() : full_.spp, finished_seconds_,
                 100.0 * first_pass_seconds_.load() / std::max(1e-9, finished_seconds_));
             window_.close();
             break;
@@ -918,12 +957,13 @@ int Preview::run() {
 }  // namespace
 
 int run_window(Scene& scene, const Options& options, const std::string& scene_path, RayStats& stats, double& seconds,
-               SceneSettings& used, const std::string& chosen) {
+               SceneSettings& used, const ChosenBudget& chosen) {
     quiet_sfml_notes();
     Preview p(scene, used, options, scene_path, chosen);
     const int status = p.run();
     stats = p.last_stats_;
     used = p.settings();
+    if (p.cut_at() > 0) used.spp = p.cut_at();  // a time budget stopped it short
     seconds = p.last_seconds_;
     return status;
 }

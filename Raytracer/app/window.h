@@ -33,9 +33,17 @@ void show_error(const std::string& message);
 // process exit status; stats and seconds receive the counters and render time
 // (all passes) of the last render that finished, seconds 0 when none did;
 // used receives the settings last rendered with (the keys change them).
-// chosen: what a budget (--time, --error) chose, as choice_line says it;
-// the status strip and the title show it while the settings are the chosen ones.
+// chosen: what a budget (--time, --error) chose; while the settings are the
+// chosen ones, the status strip and the title say so, the status and the
+// "rendered" line give the pilots' estimate of the error at the samples
+// done, and a time budget's render stops at its seconds.
+struct ChosenBudget {
+    std::string line;       // what was chosen and why (choice_line); empty: no budget
+    double seconds = 0.0;   // --time: the render's seconds (what load and pilots left); 0: no time
+    double variance = 0.0;  // the chosen method's relative variance of one sample,
+    double bias2 = 0.0;     // and its squared bias, as the pilots measured them
+};
 int run_window(Scene& scene, const Options& options, const std::string& scene_path, RayStats& stats, double& seconds,
-               SceneSettings& used, const std::string& chosen = {});
+               SceneSettings& used, const ChosenBudget& chosen = {});
 
 }  // namespace rt::app

@@ -679,13 +679,20 @@ TEST(Window, TheTitleIsShortAndTheStateIsInTheLog) {
 }
 
 // A budget's choice is in the title (and the status strip) while its
-// settings render.
+// settings render, and the "rendered" line (as the status) gives the
+// estimated error at the samples done.
 TEST(Window, TheTitleSaysABudgetChoseTheMethod) {
     REQUIRE_WINDOW();
-    const fs::path d = temp_dir("budget_title");
-    const std::string title = title_when_rendered(d, "cornell --width 64 --height 64 --error 0.3");
-    EXPECT_NE(title.find(" (chosen for --error) | done"), std::string::npos) << title;
-    EXPECT_NE(rt::test::read_text(d / "log.txt").find("chose "), std::string::npos);
+    for (const std::string budget : {"--error 0.3", "--time 1"}) {
+        const fs::path d = temp_dir("budget_title");
+        const std::string title = title_when_rendered(d, "cornell --width 64 --height 64 " + budget);
+        const std::string kind = budget.substr(0, budget.find(' '));
+        EXPECT_NE(title.find(" (chosen for " + kind + ") | done"), std::string::npos) << title;
+        EXPECT_NE(rt::test::read_text(d / "log.txt").find("chose "), std::string::npos);
+        const std::vector<std::string> r = rendered_lines(d);
+        ASSERT_EQ(r.size(), 1u) << rt::test::read_text(d / "log.txt");
+        EXPECT_NE(r[0].find(" | estimated error "), std::string::npos) << r[0];
+    }
 }
 
 // Item 5: S saved into the working directory (wherever the desktop started

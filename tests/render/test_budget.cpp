@@ -3,9 +3,10 @@
 // exact picks Whitted, cornell under a long budget picks path tracing (its
 // Whitted bias is measured), a budget too small for any pass still renders
 // one sample per pixel and says so, the pilots take their share of a time
-// budget, the scene file's own method is weighed, render_until stops at its
-// deadline with the image of the samples it took, and an error target's
-// render stops where its estimate meets the target. (The app's refusals of
+// budget, the scene file's own method is weighed, a budget's image is its
+// two streams' mean, an error target's render stops where its estimate
+// meets the target, and a render whose error misses the prediction
+// switches to the method then predicted better. (The app's refusals of
 // options that conflict with a budget: tests/app/test_app.cpp.)
 #include <algorithm>
 #include <cmath>
@@ -115,26 +116,32 @@ TEST(Budget, ABudgetTooSmallStillRendersOneSamplePerPixel) {
     EXPECT_TRUE(c.too_small);
     EXPECT_EQ(c.settings.spp, 1);
     EXPECT_NE(choice_line(c, b).find("1 sample per pixel"), std::string::npos) << choice_line(c, b);
-    int done = 0;
-    const RenderResult r = render_until(s, c.settings, 0.0, done);
-    EXPECT_EQ(done, 1);
-    ASSERT_EQ(r.image.pixels.size(), std::size_t(64 * 64));
+    const BudgetRender r = render_to_budget(s, c, b, 0.0, 65536);
+    EXPECT_EQ(r.samples, 1);
+    EXPECT_FALSE(r.switched);
+    ASSERT_EQ(r.result.image.pixels.size(), std::size_t(64 * 64));
 }
 
-// Passes of 1, 1, 2, 4, ... samples: without a deadline in reach, all of
-// them, and the image is render()'s of the same samples.
-TEST(Budget, RenderUntilIsTheSamplesItTook) {
+// A budget's image is the mean of its two streams: the seed's Sobol'
+// scramble and another's, each render()'s of the same samples.
+TEST(Budget, ABudgetsImageIsItsTwoStreamsMean) {
     test::Loaded s = cornell();
-    SceneSettings rs = test::sized(s.render, 32, 32, 16);
-    rs.sampler = SamplerKind::Sobol;
-    rs.integrator = IntegratorKind::Path;
-    int done = 0;
-    const RenderResult all = render_until(s, rs, 1e9, done);
-    EXPECT_EQ(done, 16);
-    const RenderResult whole = render(s, rs);
-    for (std::size_t i = 0; i < whole.image.pixels.size(); ++i)
-        for (int c = 0; c < 3; ++c)
-            ASSERT_NEAR(all.image.pixels[i][c], whole.image.pixels[i][c], 1e-5f * (1.0f + whole.image.pixels[i][c]));
+    s.render.width = s.render.height = 16;
+    BudgetSettings b;
+    b.error = 1e-6f;  // out of reach: the render goes to its most samples
+    b.seconds_per_work = 1e-8;
+    const BudgetChoice c = choose_by_budget(s, s.render, b);
+    const BudgetRender r = render_to_budget(s, c, b, 0.0, 16);
+    EXPECT_FALSE(r.met);
+    ASSERT_EQ(r.samples, 16);
+    SceneSettings one = test::sized(c.settings, 16, 16, 8), two = one;
+    two.seed = hash(one.seed, 0xe770ull);
+    const RenderResult x = render(s, one), y = render(s, two);
+    for (std::size_t i = 0; i < x.image.pixels.size(); ++i)
+        for (int ch = 0; ch < 3; ++ch) {
+            const float want = (x.image.pixels[i][ch] + y.image.pixels[i][ch]) / 2.0f;
+            ASSERT_NEAR(r.result.image.pixels[i][ch], want, 1e-5f * (1.0f + want)) << i;
+        }
 }
 
 // The pilots' first round costs what it costs; the second takes only what
@@ -201,8 +208,9 @@ TEST(Budget, AnErrorTargetStopsWhereItsEstimateMeetsIt) {
     b.error = 0.12f;
     b.seconds_per_work = 1e-8;
     const BudgetChoice c = choose_by_budget(s, s.render, b);
-    const ErrorRender e = render_to_error(s, c.settings, c, b.error, 8 * c.settings.spp);
+    const BudgetRender e = render_to_budget(s, c, b, 0.0, 8 * c.settings.spp);
     EXPECT_TRUE(e.met) << e.estimate;
+    EXPECT_FALSE(e.switched) << switch_line(c, e, b);
     EXPECT_LE(e.estimate, b.error);
     EXPECT_GE(e.samples, 2);
     EXPECT_LE(e.samples, 8 * c.settings.spp);
@@ -227,8 +235,80 @@ TEST(Budget, AnErrorTargetStopsWhereItsEstimateMeetsIt) {
     // most samples and says the target is not met.
     BudgetChoice w = c;
     w.candidates[w.chosen].bias2 = 0.1 * 0.1;
-    const ErrorRender u = render_to_error(s, c.settings, w, 0.05, 16);
+    BudgetSettings tight = b;
+    tight.error = 0.05f;
+    const BudgetRender u = render_to_budget(s, w, tight, 0.0, 16);
     EXPECT_FALSE(u.met);
     EXPECT_EQ(u.samples, 16);
     EXPECT_GE(u.estimate, 0.1);
+}
+
+// Where the render's error is far above what the pilots predicted at
+// their own samples, the render predicts every method again with what it
+// measured, and switches to path tracing where it is now predicted better:
+// for a target the least time to it, for a time the least error in the
+// time left (far off here: the render stops at its most samples first).
+// Here every method's variance is understated a hundredfold, on the plane
+// where Whitted is exact and chosen; the miss is at the pilots' own pixels
+// (at 16 x 16 they are the image), so it scales Whitted's figures alone.
+TEST(Budget, AMissedPredictionSwitchesToPathTracing) {
+    test::Loaded s = test::scene_from(plane_scene);
+    s.render.width = s.render.height = 16;
+    s.render.tile = 4;
+    for (const bool by_time : {false, true}) {
+        BudgetSettings b;
+        (by_time ? b.time : b.error) = by_time ? 1e4f : 0.003f;
+        b.seconds_per_work = 1e-8;
+        BudgetChoice c = choose_by_budget(s, s.render, b);
+        if (!by_time) {  // where Whitted is exact, chosen for a target
+            ASSERT_EQ(c.candidates[c.chosen].integrator, IntegratorKind::Whitted) << explain_text(c, b);
+        } else {  // and for a time as if (its bias 0.09 % loses to path tracing at 1e4 s)
+            c.chosen = 4;
+            ASSERT_EQ(c.candidates[c.chosen].integrator, IntegratorKind::Whitted) << explain_text(c, b);
+        }
+        for (BudgetCandidate& k : c.candidates) k.variance /= 100.0;
+        c.settings.spp = 32;  // a first pass of the pilots' 8 samples (4 per stream), then the check
+        const BudgetRender r = render_to_budget(s, c, b, by_time ? 1e4 : 0.0, by_time ? 64 : 4096);
+        ASSERT_TRUE(r.switched) << by_time << " estimated " << r.estimate << " at " << r.samples << "\n"
+                                << explain_text(c, b);
+        EXPECT_EQ(c.candidates[r.method].integrator, IntegratorKind::Path);
+        EXPECT_GT(r.missed_estimate, b.switch_factor * r.missed_predicted);
+        const std::string line = switch_line(c, r, b);
+        EXPECT_EQ(line.rfind("switched from Whitted", 0), 0u) << line;
+        EXPECT_NE(line.find(" to path tracing"), std::string::npos) << line;
+        // The image is the new method's alone: for the time, its 64 samples
+        // (the most allowed); for the target, what meets it.
+        if (by_time) {
+            EXPECT_EQ(r.samples, 64);
+        } else {
+            EXPECT_TRUE(r.met) << r.estimate;
+        }
+        // With the pilots' own figures the same render keeps its method.
+        const BudgetChoice honest = choose_by_budget(s, s.render, b);
+        const BudgetRender kept = render_to_budget(s, honest, b, by_time ? 1e4 : 0.0, 64);
+        EXPECT_FALSE(kept.switched) << switch_line(honest, kept, b);
+    }
+}
+
+// Never to Whitted: on cornell with path tracing's variance understated a
+// hundredfold and a Whitted made exact by hand, the render keeps path
+// tracing. Whitted's bias is measured against path tracing's pilots, and
+// such a miss says they missed light (on glass they put it at 29 %, where
+// Whitted's error came out at 100 %).
+TEST(Budget, ASwitchNeverGoesToWhitted) {
+    test::Loaded s = cornell();
+    s.render.width = s.render.height = 16;
+    s.render.tile = 4;
+    s.render.integrator = IntegratorKind::Path;
+    BudgetSettings b;
+    b.error = 0.3f;
+    b.seconds_per_work = 1e-8;
+    BudgetChoice c = choose_by_budget(s, s.render, b);
+    ASSERT_EQ(c.candidates[c.chosen].integrator, IntegratorKind::Path) << explain_text(c, b);
+    c.candidates[c.chosen].variance /= 100.0;
+    c.settings.spp = 64;
+    for (BudgetCandidate& k : c.candidates)
+        if (k.integrator == IntegratorKind::Whitted) k.bias2 = 0.0;
+    const BudgetRender r = render_to_budget(s, c, b, 0.0, 4096);
+    EXPECT_EQ(c.candidates[r.method].integrator, IntegratorKind::Path) << switch_line(c, r, b);
 }

@@ -1,6 +1,7 @@
 // The passes of a render (render/progressive.h): the schedules, that any
-// schedule ends in render()'s image bit for bit, and that a pass cancelled
-// before it starts is not counted.
+// schedule ends in render()'s image bit for bit, that a pass cancelled
+// before it starts is not counted, and that a render stopped short (a time
+// budget's) ends at the samples it was cut to.
 #include <atomic>
 #include <cstring>
 
@@ -64,4 +65,28 @@ TEST(Progressive, APassCancelledBeforeItStartsIsNotCounted) {
     // The pass is taken again in full: the render's image at the end.
     while (!passes.done()) ASSERT_FALSE(passes.next_pass(s, image).cancelled);
     EXPECT_TRUE(test::same_bits(image, render(s, rs).image));
+}
+
+// A time budget cuts the last pass: stopped at 5 of 16 samples after two
+// passes, the passes go on to 4 and 5 and end there, with the image of
+// samples 0 to 5 (a progressive sampler: any prefix is a sample set).
+TEST(Progressive, ARenderStoppedShortEndsAtItsCut) {
+    test::Loaded s = load_scene(test::source_path("scenes/cornell.toml"));
+    SceneSettings rs = test::sized(s.render, 16, 16, 16);
+    rs.sampler = SamplerKind::Sobol;
+    s.prepare(rs);
+    ProgressiveRender passes(rs, Schedule::Doubling);
+    Image image(rs.width, rs.height);
+    for (int k = 0; k < 2; ++k) ASSERT_FALSE(passes.next_pass(s, image).cancelled);
+    passes.stop_at(5);
+    EXPECT_EQ(passes.next_last(), 4);
+    ASSERT_FALSE(passes.next_pass(s, image).cancelled);
+    EXPECT_EQ(passes.next_last(), 5);
+    ASSERT_FALSE(passes.next_pass(s, image).cancelled);
+    EXPECT_TRUE(passes.done());
+    EXPECT_EQ(passes.samples_done(), 5);
+    Image sums(rs.width, rs.height);
+    ASSERT_FALSE(render_samples(s, rs, 0, 5, sums, nullptr).cancelled);
+    for (std::size_t i = 0; i < sums.pixels.size(); ++i)
+        for (int c = 0; c < 3; ++c) ASSERT_NEAR(image.pixels[i][c], sums.pixels[i][c] / 5.0f, 1e-6f) << i;
 }

@@ -50,13 +50,15 @@ const RealSetting reals[] = {
      "needs a progressive sampler (--sampler sobol or random)",
      RT_REAL(noise)},
     {"time", "--time", 0.0f, 1e6f,
-     "render to a time budget in seconds (pilots included): the renderer chooses the integrator, light samples, "
-     "light strategy and spp from pilot renders; not with --error, --integrator, --spp, --light-samples, "
+     "render to a time budget in seconds (pilots included): the renderer chooses the integrator, light samples "
+     "and light strategy from pilot renders, renders until the time, and switches method once where its measured "
+     "error is over twice the prediction; not with --error, --integrator, --spp, --light-samples, "
      "--light-strategy, --sampler or --noise",
      RT_REAL(time)},
     {"error", "--error", 0.0f, 1.0f,
      "render to an error target, the relative RMSE (e.g. 0.01): the method the pilots predict cheapest, rendered "
-     "until its running estimate meets the target; not with --time or the options --time excludes",
+     "until its running estimate meets the target (switching method once, as --time); not with --time or the "
+     "options --time excludes",
      RT_REAL(error)},
     {"min_weight", nullptr, 0.0f, 1.0f,
      "glass, mirrors: a branch carrying less than this share of its pixel is not traced", RT_REAL(min_weight)},

@@ -1,6 +1,8 @@
 #include "render/budget.h"
 
 #include <algorithm>
+#include <array>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -50,14 +52,19 @@ std::vector<glm::ivec2> pilot_patches(int width, int height, int pixels, std::ui
 // Two independent streams of p.spp / 2 samples each (p.seed's and
 // another's scramble of p.sampler): their difference estimates the
 // variance of the pixel's mean at p.spp samples.
+// Calls f with the index (y * width + x) of each pixel of the patches, patch
+// by patch: the order of a pilot's pixels.
+template <class F>
+void each_pixel(const std::vector<glm::ivec2>& patches, int width, int height, F&& f) {
+    for (const glm::ivec2& c : patches)
+        for (int y = c.y; y < std::min(height, c.y + pilot_patch); ++y)
+            for (int x = c.x; x < std::min(width, c.x + pilot_patch); ++x) f(std::size_t(y) * width + x);
+}
+
 Pilot run_pilot(const Scene& scene, const RenderSettings& p, const std::vector<glm::ivec2>& patches,
                 const std::atomic<bool>* cancel) {
     std::vector<std::uint8_t> active(std::size_t(p.width) * std::size_t(p.height), 0);
-    auto each = [&](auto&& f) {
-        for (const glm::ivec2& c : patches)
-            for (int y = c.y; y < std::min(p.height, c.y + pilot_patch); ++y)
-                for (int x = c.x; x < std::min(p.width, c.x + pilot_patch); ++x) f(std::size_t(y) * p.width + x);
-    };
+    auto each = [&](auto&& f) { each_pixel(patches, p.width, p.height, f); };
     each([&](std::size_t i) { active[i] = 1; });
     PassState pass;
     pass.active = &active;
@@ -191,6 +198,8 @@ BudgetChoice choose_by_budget(const Scene& scene, const SceneSettings& base, con
     }
     if (more > 0) round(first, first + more);
     out.pilot_pixels = int(pilots[0].mean.size());
+    each_pixel(std::vector<glm::ivec2>(patches.begin(), patches.begin() + std::ptrdiff_t(first + more)), base.width,
+               base.height, [&](std::size_t i) { out.pilot_at.push_back(i); });
     double total_work = 0.0;
     for (std::size_t k = 0; k < out.candidates.size(); ++k) {
         BudgetCandidate& c = out.candidates[k];
@@ -328,85 +337,231 @@ BudgetChoice choose_by_budget(const Scene& scene, const SceneSettings& base, con
     return out;
 }
 
-RenderResult render_until(const Scene& scene, const RenderSettings& settings, double deadline, int& samples_done,
-                          const TileCallback& on_tile, const std::atomic<bool>* cancel) {
-    RT_CHECK(progressive(settings.sampler));
-    const auto t0 = std::chrono::steady_clock::now();
-    auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
-    Image sums(settings.width, settings.height);
-    RenderResult total;
-    int done = 0;
-    while (done < settings.spp) {
-        int next = std::min(settings.spp, std::max(1, 2 * done));
-        if (done > 0) {
-            // The last pass takes what the time left holds at the rate so far.
-            const double rate = elapsed() / done, left = deadline - elapsed();
-            if (rate * (next - done) > left) next = done + int(std::min(double(next - done), std::floor(left / rate)));
-            if (next <= done) break;
-        }
-        RenderResult r = render_samples(scene, settings, done, next, sums, nullptr, on_tile, cancel);
-        total.stats += r.stats;
-        if (r.cancelled) {
-            total.cancelled = true;
-            break;
-        }
-        done = next;
-    }
-    samples_done = done;
-    total.image = Image(settings.width, settings.height);
-    for (std::size_t i = 0; i < sums.pixels.size(); ++i)
-        total.image.pixels[i] = sums.pixels[i] / float(std::max(done, 1));
-    total.seconds = elapsed();
-    return total;
-}
+namespace {
 
-ErrorRender render_to_error(const Scene& scene, const RenderSettings& settings, const BudgetChoice& choice,
-                            double target, int max_spp, const TileCallback& on_tile, const std::atomic<bool>* cancel) {
-    RT_CHECK(progressive(settings.sampler) && target > 0.0 && max_spp >= 2);
-    const auto t0 = std::chrono::steady_clock::now();
-    const BudgetCandidate& c = choice.candidates[choice.chosen];
-    RenderSettings a = settings, b = settings;
-    a.spp = b.spp = std::max(1, max_spp / 2);
-    b.seed = hash(settings.seed, 0xe770ull);
-    Image sa(settings.width, settings.height), sb(settings.width, settings.height);
-    ErrorRender out;
-    int done = 0, next = std::clamp(settings.spp / 8, 1, a.spp);  // a quarter of the plan, in each stream
-    while (true) {
-        for (auto [p, sums] : {std::pair{&a, &sa}, std::pair{&b, &sb}}) {
-            const RenderResult r = render_samples(scene, *p, done, next, *sums, nullptr, on_tile, cancel);
-            out.result.stats += r.stats;
-            if (r.cancelled) out.result.cancelled = true;
-        }
-        if (out.result.cancelled) break;
-        done = next;
-        double var = 0.0, sum = 0.0;  // of the two streams' mean: E[((A - B) / 2)^2] = var(A) / 2
-        for (std::size_t i = 0; i < sa.pixels.size(); ++i) {
-            const glm::vec3 d = (sa.pixels[i] - sb.pixels[i]) / (2.0f * float(done));
+// Two independent streams of one method's samples (the seed's scramble and
+// another's), each summed over its samples so far.
+struct Streams {
+    std::array<RenderSettings, 2> p;
+    std::array<Image, 2> sums;
+    std::array<int, 2> done{0, 0};
+
+    explicit Streams(const RenderSettings& s) : p{s, s}, sums{Image(s.width, s.height), Image(s.width, s.height)} {
+        p[1].seed = hash(s.seed, 0xe770ull);
+    }
+    // Samples [done, last) of stream k; false where cancelled.
+    bool add(int k, int last, const Scene& scene, RayStats& stats, const TileCallback& on_tile,
+             const std::atomic<bool>* cancel) {
+        const RenderResult r = render_samples(scene, p[k], done[k], last, sums[k], nullptr, on_tile, cancel);
+        stats += r.stats;
+        if (r.cancelled) return false;
+        done[k] = last;
+        return true;
+    }
+    // The variance of their mean per pixel and channel over the pixels at
+    // (indices), with both at the same count.
+    double variance_at(const std::vector<std::size_t>& at) const {
+        const float n = float(done[0]);
+        double var = 0.0;
+        for (const std::size_t i : at) {
+            const glm::vec3 d = (sums[0].pixels[i] - sums[1].pixels[i]) / (2.0f * n);
             var += double(d.x) * d.x + double(d.y) * d.y + double(d.z) * d.z;
-            const glm::vec3 t = sa.pixels[i] + sb.pixels[i];
+        }
+        return at.empty() ? 0.0 : var / (3.0 * double(at.size()));
+    }
+    // With both at the same count: the variance of their mean per pixel and
+    // channel, E[((A - B) / 2)^2] = var(A) / 2, and the mean radiance.
+    void measure(double& variance, double& mean) const {
+        const float n = float(done[0]);
+        double var = 0.0, sum = 0.0;
+        for (std::size_t i = 0; i < sums[0].pixels.size(); ++i) {
+            const glm::vec3 d = (sums[0].pixels[i] - sums[1].pixels[i]) / (2.0f * n);
+            var += double(d.x) * d.x + double(d.y) * d.y + double(d.z) * d.z;
+            const glm::vec3 t = sums[0].pixels[i] + sums[1].pixels[i];
             sum += double(t.x) + double(t.y) + double(t.z);
         }
-        const double n3 = 3.0 * double(sa.pixels.size());
+        const double n3 = 3.0 * double(sums[0].pixels.size());
+        variance = var / n3;
+        mean = sum / (2.0 * double(n) * n3);
+    }
+    Image image() const {
+        Image out(p[0].width, p[0].height);
+        const float n = float(std::max(1, done[0] + done[1]));
+        for (std::size_t i = 0; i < out.pixels.size(); ++i) out.pixels[i] = (sums[0].pixels[i] + sums[1].pixels[i]) / n;
+        return out;
+    }
+};
+
+// The measured render: what it says of the method rendering and the time.
+struct Measured {
+    std::size_t method;  // the candidate rendering
+    double variance;     // its variance of one sample, as the pilots' (relative to choice.mean^2)
+    double variance_at;  // the same over the pilots' pixels alone
+    double rate;         // its seconds per sample per pixel
+    int samples;         // its samples per pixel so far
+    double left;         // a time budget's seconds left
+    double target2;      // an error target's square, relative to choice.mean^2
+};
+
+// The candidate predicted best once the render has measured one, every cost
+// scaled by the measured rate. Its miss has two parts: at the pilots' own
+// pixels (light paths their samples missed: the measured method's
+// integrator's), and the image against those pixels (what the patches
+// missed, a bright emitter's edge: every method's).
+std::size_t rechoose(const BudgetChoice& choice, const Measured& m, bool by_time) {
+    const BudgetCandidate& c = choice.candidates[m.method];
+    const double place = m.variance_at > 0.0 ? m.variance / m.variance_at : 1.0;
+    const double scale = m.variance / c.variance;
+    const double cost_scale = m.rate / (c.work_per_spp * choice.seconds_per_work);
+    std::size_t best = m.method;
+    double best_figure = -1.0;
+    for (std::size_t k = 0; k < choice.candidates.size(); ++k) {
+        const BudgetCandidate& o = choice.candidates[k];
+        const bool self = k == m.method;
+        // Never to Whitted: its bias is measured against the path-traced
+        // pilots, and a miss shows the pilots missed light (on glass they
+        // put it at 29 % where 100 % came out).
+        if (!self && o.integrator == IntegratorKind::Whitted) continue;
+        const double var = self ? m.variance : o.variance * (o.integrator == c.integrator ? scale : place);
+        const double per_spp = self ? m.rate : o.work_per_spp * choice.seconds_per_work * cost_scale;
+        const double kept = self ? double(m.samples) : 0.0;  // its own samples stay
+        double figure = 0.0;                                 // error for a time, seconds for a target
+        if (by_time) {
+            const double spp = kept + m.left / per_spp;
+            if (spp < 2.0) continue;
+            figure = std::sqrt(o.bias2 + var / spp);
+        } else {
+            const double room = m.target2 - o.bias2;
+            if (!(room > 0.0)) continue;
+            figure = std::max(0.0, var / room - kept) * per_spp;
+        }
+        if (best_figure < 0.0 || figure < best_figure) {
+            best = k;
+            best_figure = figure;
+        }
+    }
+    return best;
+}
+
+}  // namespace
+
+BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, const BudgetSettings& budget,
+                              double deadline, int max_spp, const TileCallback& on_tile,
+                              const std::atomic<bool>* cancel) {
+    const bool by_time = budget.time > 0.0f;
+    RT_CHECK(by_time != (budget.error > 0.0f) && max_spp >= 2 && progressive(choice.settings.sampler));
+    const auto t0 = std::chrono::steady_clock::now();
+    auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+    const int most = max_spp / 2;  // per stream
+    auto streams_of = [&](const BudgetCandidate& c) {
+        RenderSettings s = choice.settings;
+        s.integrator = c.integrator;
+        s.light_samples = c.light_samples;
+        s.light_strategy = c.light_strategy;
+        s.spp = most;
+        return Streams(s);
+    };
+    BudgetRender out;
+    out.method = choice.chosen;
+    Streams s = streams_of(choice.candidates[out.method]);
+    double started = 0.0;  // when the method rendering began
+    // The first pass: 1 sample (a time); for a target, the largest power of
+    // two within a quarter of the plan, at least the pilots' samples (the
+    // check's).
+    auto first_of = [&](double plan) {
+        if (by_time) return 1;
+        const int quarter = int(std::clamp(plan / 8.0, 1.0, double(most)));
+        return std::min(most, std::max(budget.pilot_spp / 2, int(std::bit_floor(unsigned(quarter)))));
+    };
+    int next = first_of(double(choice.settings.spp));
+    bool checked = false, cancelled = false;
+    const double target = double(budget.error);
+    while (true) {
+        if (!s.add(0, next, scene, out.result.stats, on_tile, cancel)) {
+            cancelled = true;
+            break;
+        }
+        if (by_time && next == 1 && elapsed() >= deadline) break;  // the time held 1 sample per pixel
+        if (!s.add(1, next, scene, out.result.stats, on_tile, cancel)) {
+            cancelled = true;
+            break;
+        }
+        const int done = next;
+        double var = 0.0, m = 0.0;
+        s.measure(var, m);
         // Relative to the image's own mean: the pilots' patches may hold a
         // small bright light more or less often than the image does (on
         // cornell their mean put the estimate at 0.30 where the error was 0.46).
-        const double m = sum / (2.0 * double(done) * n3), mm = m > 0.0 ? m * m : 0.0;
-        const double bias2 = mm > 0.0 ? c.bias2 * choice.mean * choice.mean / mm : 0.0;
-        var = mm > 0.0 ? var / n3 / mm : 0.0;
-        const double room = target * target - bias2;
-        out.estimate = std::sqrt(bias2 + var);
-        out.met = out.estimate <= target;
-        if (out.met || done >= a.spp) break;
-        // The variance falls as 1 / samples (Sobol' at least as fast).
-        const double need = room > 0.0 ? std::ceil(1.05 * double(done) * var / room) : 2.0 * done;
-        next = int(std::clamp(need, double(done + 1), double(std::min(2 * done, a.spp))));
+        const double conv = m > 0.0 ? choice.mean * choice.mean / (m * m) : 0.0;
+        const BudgetCandidate& c = choice.candidates[out.method];
+        const double bias2 = c.bias2 * conv, rel_var = m > 0.0 ? var / (m * m) : 0.0;
+        out.estimate = std::sqrt(bias2 + rel_var);
+        out.met = !by_time && out.estimate <= target;
+        if (out.met || done >= most) break;
+        const double predicted = std::sqrt((c.bias2 + c.variance / (2.0 * done)) * conv);
+        // Once, at a power of two per stream, the pilots' own samples per
+        // pixel or more: Sobol's variance falls faster than 1 / samples
+        // between powers of two, so below the pilots' count the prediction
+        // is low by design (original-next's Whitted at 2 spp: 397 % where 19
+        // % was predicted, and 15 % came out at 46 spp), and between powers
+        // of two it is low too (6 per stream on the plane: twice the error).
+        if (!checked && 2 * done >= budget.pilot_spp && std::has_single_bit(unsigned(done)) && predicted > 0.0 &&
+            c.variance > 0.0 && conv > 0.0) {
+            checked = true;
+            if (out.estimate > double(budget.switch_factor) * predicted) {
+                const double per_spp = 2.0 * done / (choice.mean * choice.mean);  // to the pilots' figures
+                const Measured now{.method = out.method,
+                                   .variance = rel_var * 2.0 * done / conv,
+                                   .variance_at = s.variance_at(choice.pilot_at) * per_spp,
+                                   .rate = (elapsed() - started) / (2.0 * done),
+                                   .samples = 2 * done,
+                                   .left = deadline - elapsed(),
+                                   .target2 = target * target / conv};
+                const std::size_t k = rechoose(choice, now, by_time);
+                if (k != out.method) {
+                    out.switched = true;
+                    out.missed_at = 2 * done;
+                    out.missed_estimate = out.estimate;
+                    out.missed_predicted = predicted;
+                    out.method = k;
+                    s = streams_of(choice.candidates[k]);
+                    started = elapsed();
+                    const BudgetCandidate& n = choice.candidates[k];
+                    const double room = now.target2 - n.bias2;
+                    next = first_of(room > 0.0 ? n.variance / room : 2.0);
+                    continue;
+                }
+            }
+        }
+        if (by_time) {
+            // The last pass takes what the time left holds at the rate so far.
+            next = std::min(most, 2 * done);
+            const double rate = (elapsed() - started) / done, left = deadline - elapsed();
+            if (rate * (next - done) > left) next = done + int(std::min(double(next - done), std::floor(left / rate)));
+            if (next <= done) break;
+        } else {
+            // The variance falls as 1 / samples (Sobol' at least as fast).
+            const double room = target * target - bias2;
+            const double need = room > 0.0 ? std::ceil(1.05 * double(done) * rel_var / room) : 2.0 * done;
+            next = int(std::clamp(need, double(done + 1), double(std::min(2 * done, most))));
+        }
     }
-    out.samples = 2 * done;
-    out.result.image = Image(settings.width, settings.height);
-    for (std::size_t i = 0; i < sa.pixels.size(); ++i)
-        out.result.image.pixels[i] = (sa.pixels[i] + sb.pixels[i]) / float(std::max(1, out.samples));
-    out.result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    out.result.cancelled = cancelled;
+    out.samples = s.done[0] + s.done[1];
+    out.result.image = s.image();
+    out.result.seconds = elapsed();
     return out;
+}
+
+std::string switch_line(const BudgetChoice& ch, const BudgetRender& r, const BudgetSettings& budget) {
+    if (!r.switched) return {};
+    char factor[16];
+    std::snprintf(factor, sizeof factor, "%g", double(budget.switch_factor));
+    return "switched from " + method_text(ch.candidates[ch.chosen]) + " to " + method_text(ch.candidates[r.method]) +
+           " after " + std::to_string(r.missed_at) + " spp: its estimated error " + percent(r.missed_estimate) +
+           " was more than " + factor + " times the pilots' " + percent(r.missed_predicted) + ", and " +
+           method_text(ch.candidates[r.method]) + " was predicted " +
+           (budget.time > 0.0f ? "more accurate in the time left" : "faster to the target");
 }
 
 std::string choice_line(const BudgetChoice& ch, const BudgetSettings& budget) {

@@ -52,6 +52,7 @@ struct BudgetSettings {
     float pilot_share = 0.1f;       // --time: the share of the budget the pilots may take after their first round
     int pilot_spp = 8;              // pilot samples per pixel, even (the half-buffers)
     double seconds_per_work = 0.0;  // the cost scale; 0 = measured from the pilots (tests fix it; not without counters)
+    float switch_factor = 2.0f;     // the render changes method where its error is this many times the prediction
 };
 
 // One method the renderer weighed, with what its pilot measured.
@@ -78,6 +79,7 @@ struct BudgetChoice {
     std::size_t chosen = 0;                   // index into candidates
     double pilot_seconds = 0.0;               // all pilots' wall time
     int pilot_pixels = 0;                     // the pixels each pilot rendered (pilot_first and what the budget held)
+    std::vector<std::size_t> pilot_at;        // which: their indices (y * width + x), in the pilots' order
     double mean = 0.0;                        // the path-traced pilots' mean radiance: errors are relative to it
     double seconds_per_work = 0.0;            // the cost scale used
     bool too_small = false;                   // --time: the time left after the pilots holds less than 1 spp
@@ -95,35 +97,60 @@ std::string method_text(const BudgetCandidate& c);
 BudgetChoice choose_by_budget(const Scene& scene, const SceneSettings& base, const BudgetSettings& budget,
                               const std::atomic<bool>* cancel = nullptr);
 
-// Renders settings.spp samples (a progressive sampler: any prefix of a
-// pixel's samples is a sample set) in passes of doubling length; the pass
-// that the measured rate says would end after deadline seconds from the
-// call is cut to what fits, and the render stops there; at least one
-// sample per pixel. The result's image is the
-// mean of the samples taken; samples_done says how many.
-RenderResult render_until(const Scene& scene, const RenderSettings& settings, double deadline, int& samples_done,
-                          const TileCallback& on_tile = {}, const std::atomic<bool>* cancel = nullptr);
-
-// --error's render: the chosen method as two independent Sobol' streams
-// (scrambled by the seed and by another), in passes, until the estimated
-// error meets target or each stream has max_spp / 2 samples per pixel. The
-// two streams' difference estimates the variance of their mean (independent
-// replicates of a randomized quasi-Monte Carlo estimate; Owen 1997,
-// L'Ecuyer and Lemieux 2002), which one Sobol' render's half-buffers
-// overstate: its even and odd samples fall in different strata. The
-// estimate is sqrt(bias^2 + variance) / mean, with the bias from the
-// pilots (choice) and the mean the render's own. The first pass is a quarter of settings.spp (the
-// pilots' plan); each next one is what the estimate says the target needs,
-// 5 % more, at most doubling the samples so far.
-struct ErrorRender {
-    RenderResult result;    // the image: the mean of both streams' samples
-    int samples = 0;        // samples per pixel taken (both streams)
-    double estimate = 0.0;  // the last estimated relative error
-    bool met = false;       // estimate <= target
+// What a budget's render did (render_to_budget).
+struct BudgetRender {
+    RenderResult result;            // the image: the mean of both streams' samples
+    int samples = 0;                // samples per pixel in the image (both streams)
+    double estimate = 0.0;          // the last estimated relative error (0 where only 1 sample per pixel ran)
+    bool met = false;               // an error target: estimate <= the target
+    std::size_t method = 0;         // the candidate that made the image: choice.chosen unless it switched
+    bool switched = false;          // the first method's error missed its prediction and another was predicted better
+    int missed_at = 0;              // where it switched: the first method's samples per pixel,
+    double missed_estimate = 0.0;   // its estimated error there,
+    double missed_predicted = 0.0;  // and what the pilots had predicted at those samples
 };
-ErrorRender render_to_error(const Scene& scene, const RenderSettings& settings, const BudgetChoice& choice,
-                            double target, int max_spp, const TileCallback& on_tile = {},
-                            const std::atomic<bool>* cancel = nullptr);
+
+// The render of a budget's choice, as two independent Sobol' streams
+// (scrambled by the seed and by another) in passes. The two streams'
+// difference estimates the variance of their mean (independent replicates
+// of a randomized quasi-Monte Carlo estimate; Owen 1997, L'Ecuyer and
+// Lemieux 2002), which one Sobol' render's half-buffers overstate: its even
+// and odd samples fall in different strata. The estimated error after a
+// pass is sqrt(bias^2 + variance) / mean, the bias from the pilots, the
+// mean the render's own.
+// - A time budget (budget.time > 0): passes of 1, 1, 2, 4, ... samples
+//   per stream until deadline seconds from the call; the pass the rate so
+//   far says would end later is cut to what fits (the first sample of the
+//   first stream always runs: at least 1 sample per pixel), and the render
+//   stops at max_spp.
+// - An error target: the first pass is the largest power of two within a
+//   quarter of choice.settings.spp (the pilots' plan), at least the
+//   pilots' samples; each next one is what the estimate says the target
+//   needs, 5 % more, at most doubling the samples so far; the render stops
+//   when the estimate meets budget.error, or at max_spp.
+// - The check: after the first pass of budget.pilot_spp samples or more
+//   that ends at a power of two per stream (between them, and below the
+//   pilots' count, Sobol's variance is above the pilots' 1 / samples
+//   extrapolation by design), where the estimate exceeds the pilots'
+//   prediction at those samples by more than budget.switch_factor, every
+//   candidate is predicted again with what the render measured. The miss
+//   at the pilots' own pixels scales the variances of the chosen method's
+//   integrator (light paths its samples missed); the image's against those
+//   pixels scales every method's (what the patches missed); the costs
+//   scale by the render's measured rate. For a time: the least error in
+//   the time left (the samples so far kept for the method itself); for a
+//   target: the least time to it. Where a path tracer wins, the render
+//   starts again with it (once), its samples discarded: the two methods'
+//   images have different means. A switch never goes to Whitted, whose
+//   bias the pilots measured against path tracing's pilots, shown by such a
+//   miss to have missed light.
+BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, const BudgetSettings& budget,
+                              double deadline, int max_spp, const TileCallback& on_tile = {},
+                              const std::atomic<bool>* cancel = nullptr);
+
+// The log's line for a switch ("switched from A to B after N spp: ..."),
+// empty without one.
+std::string switch_line(const BudgetChoice& choice, const BudgetRender& r, const BudgetSettings& budget);
 
 // One line: what was chosen and why ("path tracing, sobol, 1 light sample,
 // solid angle, 512 spp: estimated error 0.8 % at 4.1 s; Whitted's bias

@@ -12,6 +12,7 @@ ProgressiveRender::ProgressiveRender(const RenderSettings& params, Schedule sche
       schedule_(schedule),
       adaptive_(params.noise > 0.0f),
       first_(first),
+      end_(params.spp),
       sums_(sums.width > 0 ? std::move(sums) : Image(params.width, params.height)),
       state_(adaptive_ ? params.width : 0, adaptive_ ? params.height : 0) {
     RT_CHECK(!adaptive_ || progressive(params.sampler));  // the loader and the options refuse the others
@@ -25,9 +26,9 @@ int ProgressiveRender::next(int first, int spp, bool adaptive, Schedule schedule
     return std::min(spp, std::max(first + 1, 2 * first));
 }
 
-bool ProgressiveRender::done() const { return first_ >= params_.spp || (adaptive_ && state_.active_count == 0); }
+bool ProgressiveRender::done() const { return first_ >= end_ || (adaptive_ && state_.active_count == 0); }
 
-int ProgressiveRender::next_last() const { return next(first_, params_.spp, adaptive_, schedule_); }
+int ProgressiveRender::next_last() const { return next(first_, end_, adaptive_, schedule_); }
 
 RenderResult ProgressiveRender::next_pass(const Scene& scene, Image& image, const TileCallback& on_tile,
                                           const std::atomic<bool>* cancel, const TileCallback& on_start) {
@@ -39,6 +40,11 @@ RenderResult ProgressiveRender::next_pass(const Scene& scene, Image& image, cons
     if (adaptive_) adaptive_update(state_, last, params_.noise, params_.noise_floor);
     first_ = last;
     return r;
+}
+
+void ProgressiveRender::stop_at(int spp) {
+    RT_CHECK(spp >= first_ && spp <= end_);
+    end_ = spp;  // params_ keep their spp: a sampler's patterns may depend on it
 }
 
 double ProgressiveRender::converged() const {

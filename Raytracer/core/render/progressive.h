@@ -36,6 +36,10 @@ public:
     RenderResult next_pass(const Scene& scene, Image& image, const TileCallback& on_tile = {},
                            const std::atomic<bool>* cancel = nullptr, const TileCallback& on_start = {});
 
+    // The render ends at spp samples (from samples_done() up to the planned
+    // count): a time budget's last pass cut to what the time left holds.
+    void stop_at(int spp);
+
     const Image& sums() const { return adaptive_ ? state_.sums : sums_; }
     bool adaptive() const { return adaptive_; }
     // Adaptive: the share of pixels that have converged, and the samples each took.
@@ -53,6 +57,7 @@ private:
     Schedule schedule_;
     bool adaptive_;
     int first_;
+    int end_;  // the samples it ends at: params_.spp unless stop_at cut it
     Image sums_;
     AdaptiveState state_;
 };
