@@ -20,7 +20,8 @@ Wall times are the whole process's (load, pilots and render), one run each.
 Writes frontier.csv (every run of the sweep), budget.csv and budget.md (the
 tables) and budget.png/.svg (the chart) into --out. --frontier takes the
 sweep from an earlier frontier.csv (a change to the choice leaves the
-methods' renders as they were).
+methods' renders as they were); --extend carries some of its methods on to
+a longer budget.
 """
 import argparse
 import csv
@@ -163,6 +164,10 @@ def main():
     ap.add_argument("--ref-spp", type=int, default=4096)
     ap.add_argument("--frontier", help="take the oracle's sweep from this frontier.csv (of the same size and "
                     "machine) instead of running it: its methods render what they did")
+    ap.add_argument("--extend", default="", help="with --frontier: these sweep methods (comma-separated keys, "
+                    "e.g. 'path 1 solid-angle') go on doubling their spp past the kept sweep's last run until a run "
+                    "takes longer than the largest budget (an oracle for a longer budget that knows those methods "
+                    "beyond the kept sweep)")
     a = ap.parse_args()
     mpl.ensure_matplotlib(__file__)  # first: it may run this script again under another Python
     kept = []
@@ -173,7 +178,7 @@ def main():
     os.makedirs(os.path.join(a.out, "refs"), exist_ok=True)
     size = ["--width", str(a.size), "--height", str(a.size), "--headless"]
     budgets = [float(b) for b in a.budgets.split(",")]
-    targets = [float(e) for e in a.targets.split(",")]
+    targets = [float(e) for e in a.targets.split(",") if e]
     img = os.path.join(a.out, "run.pfm")
     frontier, results = [], []
     scenes = a.scenes.split(",")
@@ -196,6 +201,15 @@ def main():
         # The oracle's sweep.
         if any(p["scene"] == scene for p in kept):
             frontier += [p for p in kept if p["scene"] == scene]
+            for key, opts in [(k, o) for k, o in METHODS if k in a.extend.split(",")]:
+                done = [p for p in frontier if p["scene"] == scene and p["method"] == key]
+                spp = 2 * max((p["spp"] for p in done), default=0) or 1
+                while spp <= 65536 and not any(p["wall_s"] > max(budgets) for p in done):
+                    wall, _ = run(a.app, [scene] + size + opts + ["--spp", str(spp), "--output", img])
+                    done.append({"scene": scene, "method": key, "spp": spp, "wall_s": wall, "error": error_of()})
+                    frontier.append(done[-1])
+                    spp *= 2
+                print(f"budget: {scene} {key}: extended to {len(done)} runs", flush=True)
         for key, opts in METHODS if not any(p["scene"] == scene for p in kept) else []:
             spp = 1
             while spp <= 65536:

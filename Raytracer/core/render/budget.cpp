@@ -358,31 +358,30 @@ struct Streams {
         done[k] = last;
         return true;
     }
-    // The variance of their mean per pixel and channel over the pixels at
-    // (indices), with both at the same count.
+    // Pixel i's squared difference of the two means over its channels, with
+    // both at the same count: E[((A - B) / 2)^2] = var(A) / 2, the variance
+    // of their mean.
+    double diff2(std::size_t i) const {
+        const glm::vec3 d = (sums[0].pixels[i] - sums[1].pixels[i]) / (2.0f * float(done[0]));
+        return double(d.x) * d.x + double(d.y) * d.y + double(d.z) * d.z;
+    }
+    // That variance per pixel and channel over the pixels at (indices).
     double variance_at(const std::vector<std::size_t>& at) const {
-        const float n = float(done[0]);
         double var = 0.0;
-        for (const std::size_t i : at) {
-            const glm::vec3 d = (sums[0].pixels[i] - sums[1].pixels[i]) / (2.0f * n);
-            var += double(d.x) * d.x + double(d.y) * d.y + double(d.z) * d.z;
-        }
+        for (const std::size_t i : at) var += diff2(i);
         return at.empty() ? 0.0 : var / (3.0 * double(at.size()));
     }
-    // With both at the same count: the variance of their mean per pixel and
-    // channel, E[((A - B) / 2)^2] = var(A) / 2, and the mean radiance.
+    // That variance over the image, and its mean radiance.
     void measure(double& variance, double& mean) const {
-        const float n = float(done[0]);
         double var = 0.0, sum = 0.0;
         for (std::size_t i = 0; i < sums[0].pixels.size(); ++i) {
-            const glm::vec3 d = (sums[0].pixels[i] - sums[1].pixels[i]) / (2.0f * n);
-            var += double(d.x) * d.x + double(d.y) * d.y + double(d.z) * d.z;
+            var += diff2(i);
             const glm::vec3 t = sums[0].pixels[i] + sums[1].pixels[i];
             sum += double(t.x) + double(t.y) + double(t.z);
         }
         const double n3 = 3.0 * double(sums[0].pixels.size());
         variance = var / n3;
-        mean = sum / (2.0 * double(n) * n3);
+        mean = sum / (2.0 * double(done[0]) * n3);
     }
     Image image() const {
         Image out(p[0].width, p[0].height);
@@ -466,12 +465,11 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
     Streams s = streams_of(choice.candidates[out.method]);
     double started = 0.0;  // when the method rendering began
     // The first pass: 1 sample (a time); for a target, the largest power of
-    // two within a quarter of the plan, at least the pilots' samples (the
-    // check's).
+    // two within a quarter of the plan (the check below wants a power of
+    // two; a plan of 32 spp or more has it at the pilots' samples or more).
     auto first_of = [&](double plan) {
         if (by_time) return 1;
-        const int quarter = int(std::clamp(plan / 8.0, 1.0, double(most)));
-        return std::min(most, std::max(budget.pilot_spp / 2, int(std::bit_floor(unsigned(quarter)))));
+        return int(std::bit_floor(unsigned(std::clamp(plan / 8.0, 1.0, double(most)))));
     };
     int next = first_of(double(choice.settings.spp));
     bool checked = false, cancelled = false;

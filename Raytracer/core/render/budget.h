@@ -124,10 +124,10 @@ struct BudgetRender {
 //   first stream always runs: at least 1 sample per pixel), and the render
 //   stops at max_spp.
 // - An error target: the first pass is the largest power of two within a
-//   quarter of choice.settings.spp (the pilots' plan), at least the
-//   pilots' samples; each next one is what the estimate says the target
-//   needs, 5 % more, at most doubling the samples so far; the render stops
-//   when the estimate meets budget.error, or at max_spp.
+//   quarter of choice.settings.spp (the pilots' plan); each next one is
+//   what the estimate says the target needs, 5 % more, at most doubling
+//   the samples so far; the render stops when the estimate meets
+//   budget.error, or at max_spp.
 // - The check: after the first pass of budget.pilot_spp samples or more
 //   that ends at a power of two per stream (between them, and below the
 //   pilots' count, Sobol's variance is above the pilots' 1 / samples
