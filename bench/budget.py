@@ -282,7 +282,10 @@ def main():
                 f"{os.cpu_count()} threads; commit {commit}; {time.strftime('%Y-%m-%d')}. One run each; wall "
                 "times are whole processes. The oracle: the least error of any run of the sweep (8 methods and "
                 "the scene file's own settings at 1, 2, 4, ... spp) within the time; for --error the least time "
-                "of any run within the error.\n\n")
+                "of any run within the error. The sweep: "
+                + (f"kept from an earlier run ({os.path.basename(a.frontier)}"
+                   + (f"; extended here: {a.extend}" if a.extend else "") + ")" if a.frontier else "this run's")
+                + ". A method marked -> is what the render switched to.\n\n")
         f.write("--time\n\n| scene | budget s | wall s | chose | spp | predicted | error | oracle (method, spp) | "
                 "error / oracle's | scene file's own at that time |\n|---|---|---|---|---|---|---|---|---|---|\n")
         for x in results:
