@@ -286,24 +286,27 @@ def main():
                 + (f"kept from an earlier run ({os.path.basename(a.frontier)}"
                    + (f"; extended here: {a.extend}" if a.extend else "") + ")" if a.frontier else "this run's")
                 + ". A method marked -> is what the render switched to.\n\n")
-        f.write("--time\n\n| scene | budget s | wall s | chose | spp | predicted | error | oracle (method, spp) | "
-                "error / oracle's | scene file's own at that time |\n|---|---|---|---|---|---|---|---|---|---|\n")
-        for x in results:
-            if x["kind"] != "time":
-                continue
-            orc = f"{x['oracle_error']} ({x['oracle_method']}, {x['oracle_spp']})" if x["oracle_error"] else "none"
-            f.write(f"| {x['scene']} | {x['budget']} | {x['wall_s']} | {short(x['method'])} | {x['spp']} | "
-                    f"{x['predicted']} | {x['error']} | {orc} | {ratio(x['error'], x['oracle_error'])} | "
-                    f"{x.get('own_error', '')} |\n")
-        f.write("\n--error\n\n| scene | target | wall s | chose | spp | estimated | achieved | achieved / target | "
-                "oracle's time (method, spp) | time / oracle's |\n|---|---|---|---|---|---|---|---|---|---|\n")
-        for x in results:
-            if x["kind"] != "error":
-                continue
-            orc = f"{x['oracle_s']} ({x['oracle_method']}, {x['oracle_spp']})" if x["oracle_s"] else "none in the sweep"
-            f.write(f"| {x['scene']} | {x['budget']} | {x['wall_s']} | {short(x['method'])} | {x['spp']} | "
-                    f"{x['predicted']} | {x['error']} | {ratio(x['error'], x['budget'])} | {orc} | "
-                    f"{ratio(x['wall_s'], x['oracle_s'])} |\n")
+        def table(title, kind, columns, cells):
+            f.write(f"{title}\n\n| " + " | ".join(columns) + " |\n|" + "---|" * len(columns) + "\n")
+            for x in results:
+                if x["kind"] == kind:
+                    f.write("| " + " | ".join(str(c) for c in cells(x)) + " |\n")
+
+        def common(x):
+            return [x["scene"], x["budget"], x["wall_s"], short(x["method"]), x["spp"], x["predicted"], x["error"]]
+
+        table("--time", "time", ["scene", "budget s", "wall s", "chose", "spp", "predicted", "error",
+                                 "oracle (method, spp)", "error / oracle's", "scene file's own at that time"],
+              lambda x: common(x) + [
+                  f"{x['oracle_error']} ({x['oracle_method']}, {x['oracle_spp']})" if x["oracle_error"] else "none",
+                  ratio(x["error"], x["oracle_error"]), x.get("own_error", "")])
+        f.write("\n")
+        table("--error", "error", ["scene", "target", "wall s", "chose", "spp", "estimated", "achieved",
+                                   "achieved / target", "oracle's time (method, spp)", "time / oracle's"],
+              lambda x: common(x) + [
+                  ratio(x["error"], x["budget"]),
+                  f"{x['oracle_s']} ({x['oracle_method']}, {x['oracle_spp']})" if x["oracle_s"] else
+                  "none in the sweep", ratio(x["wall_s"], x["oracle_s"])])
         f.write("\nReference noise per scene: " + ", ".join(
             f"{s} {next(x['ref_noise'] for x in results if x['scene'] == s)}" for s in scenes) + ".\n")
     chart(a.out, scenes, frontier, results)

@@ -106,6 +106,7 @@ public:
     int run();
     const SceneSettings& settings() const { return full_; }  // as last rendered (B, + and - change them)
     int cut_at() const { return cut_at_; }                   // where a time budget stopped it; 0: it did not
+    int planned_spp() const { return cut_at_ ? cut_at_.load() : full_.spp; }  // the spp it ends at
 
 private:
     // resume: continue from the last complete pass's sums (a progressive
@@ -300,11 +301,8 @@ void Preview::worker(bool coarse, int step, bool resume) {
         const int first = passes.samples_done();
         if (timed && first > 0) {
             const double spent = std::chrono::duration<double>(Clock::now() - t_render).count();
-            const double rate = spent / first, left = chosen_.seconds - spent;
-            const int last = passes.next_last();
-            if (rate * (last - first) > left) {
-                const int fits = first + int(std::min(double(last - first),
-                                                      std::floor(std::max(0.0, left) / std::max(rate, 1e-12))));
+            const int last = passes.next_last(), fits = samples_in_time(first, last, spent, chosen_.seconds - spent);
+            if (fits < last) {
                 passes.stop_at(fits);
                 cut_at_ = fits;
                 if (passes.done()) break;
@@ -467,7 +465,7 @@ std::string Preview::state_text() const {
 double Preview::fraction_done() const {
     if (finished_) return 1.0;
     const double pass_part = double(pass_tiles_done_) / std::max(1, pass_tiles_.load()) * pass_samples_;
-    return std::min(1.0, (samples_done_ + pass_part) / std::max(1, cut_at_ ? cut_at_.load() : full_.spp));
+    return std::min(1.0, (samples_done_ + pass_part) / std::max(1, planned_spp()));
 }
 
 std::string Preview::progress_text() const {
@@ -476,8 +474,7 @@ std::string Preview::progress_text() const {
     const double fraction = fraction_done();
     char buf[200];
     if (finished_)
-        std::snprintf(buf, sizeof buf, "done: %d spp in %.1f s | %.1f Mrays/s", cut_at_ ? cut_at_.load() : full_.spp,
-                      elapsed, mrays_.load());
+        std::snprintf(buf, sizeof buf, "done: %d spp in %.1f s | %.1f Mrays/s", planned_spp(), elapsed, mrays_.load());
     else if (fraction <= 0.0 || elapsed < 0.5)  // nothing to estimate from yet
         std::snprintf(buf, sizeof buf, "%.0f%% | %d/%d spp | %.1f s | %.1f Mrays/s", 100 * fraction,
                       samples_done_.load(), full_.spp, elapsed, mrays_.load());
@@ -928,8 +925,8 @@ int Preview::run() {
             reported_ = true;
             char took[32];
             std::snprintf(took, sizeof took, "%.2f", finished_seconds_);
-            std::cout << "rendered " << (cut_at_ ? cut_at_.load() : full_.spp) << " spp in " << took
-                      << " s: " << state_text() << budget_text() << std::endl;
+            std::cout << "rendered " << planned_spp() << " spp in " << took << " s: " << state_text() << budget_text()
+                      << std::endl;
         }
         if (o_.exit_when_done && finished_) {
             // The last tiles may have arrived after this frame's upload.
@@ -940,7 +937,7 @@ int Preview::run() {
             std::printf(
                 "first pass (1 spp) shown after %.3f s, last pass (%d spp) after %.3f s: the first came at %.1f %% of "
                 "the whole\n",
-                first_pass_seconds_.load(), cut_at_ ? cut_at_.load() : full_.spp, finished_seconds_,
+                first_pass_seconds_.load(), planned_spp(), finished_seconds_,
                 100.0 * first_pass_seconds_.load() / std::max(1e-9, finished_seconds_));
             window_.close();
             break;

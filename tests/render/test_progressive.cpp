@@ -90,3 +90,12 @@ TEST(Progressive, ARenderStoppedShortEndsAtItsCut) {
     for (std::size_t i = 0; i < sums.pixels.size(); ++i)
         for (int c = 0; c < 3; ++c) ASSERT_NEAR(image.pixels[i][c], sums.pixels[i][c] / 5.0f, 1e-6f) << i;
 }
+
+// The cut itself: 4 samples took 1 s (0.25 s each); a pass to 8 fits in 2 s,
+// in 0.5 s only 2 more fit, and with the time gone none does.
+TEST(Progressive, ATimedPassIsCutToWhatFits) {
+    EXPECT_EQ(samples_in_time(4, 8, 1.0, 2.0), 8);
+    EXPECT_EQ(samples_in_time(4, 8, 1.0, 0.5), 6);
+    EXPECT_EQ(samples_in_time(4, 8, 1.0, -1.0), 4);
+    EXPECT_EQ(samples_in_time(4, 8, 0.0, -1.0), 4);  // no time measured yet: no division by zero
+}

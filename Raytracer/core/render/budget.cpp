@@ -9,6 +9,7 @@
 
 #include "base/check.h"
 #include "base/error.h"
+#include "render/progressive.h"
 #include "render/render.h"
 #include "sampling/sampler.h"
 
@@ -533,9 +534,8 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
         }
         if (by_time) {
             // The last pass takes what the time left holds at the rate so far.
-            next = std::min(most, 2 * done);
-            const double rate = (elapsed() - started) / done, left = deadline - elapsed();
-            if (rate * (next - done) > left) next = done + int(std::min(double(next - done), std::floor(left / rate)));
+            const double now = elapsed();
+            next = samples_in_time(done, std::min(most, 2 * done), now - started, deadline - now);
             if (next <= done) break;
         } else {
             // The variance falls as 1 / samples (Sobol' at least as fast).

@@ -1,11 +1,18 @@
 #include "render/progressive.h"
 
 #include <algorithm>
+#include <cmath>
 #include <utility>
 
 #include "base/check.h"
 
 namespace rt {
+
+int samples_in_time(int done, int next, double spent, double left) {
+    const double rate = done > 0 ? std::max(spent / done, 1e-12) : 0.0;
+    if (!(rate * (next - done) > left)) return next;
+    return done + int(std::min(double(next - done), std::floor(std::max(0.0, left) / rate)));
+}
 
 ProgressiveRender::ProgressiveRender(const RenderSettings& params, Schedule schedule, int first, Image sums)
     : params_(params),

@@ -16,6 +16,12 @@ enum class Schedule {
     Doubling,  // 1, 1, 2, 4, ... samples a pass, doubling up to spp (the window); adaptive: the same as Whole
 };
 
+// Where a pass from `done` samples toward `next` may end with `left`
+// seconds to go, at the rate so far (`spent` seconds for `done` samples):
+// next where it fits, else what fits, at the least done (nothing fits). A
+// time budget's last pass, cut (render_to_budget, the window).
+int samples_in_time(int done, int next, double spent, double left);
+
 class ProgressiveRender {
 public:
     // A render of params (size, samples, noise) by schedule, from sample
