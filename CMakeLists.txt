@@ -11,6 +11,7 @@ endif()
 
 option(RT_STATS "Count rays, box tests and object tests (costs < 3 % of render time)" ON)
 option(RT_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(RT_UNITY_TESTS "Compile the test files in batches (CMake's unity build): a third less CPU time for the tests' fresh build" ON)
 option(RT_FUZZ "Build the libFuzzer targets tests/fuzz (Clang only; see scripts/fuzz.sh)" OFF)
 option(RT_NATIVE "Compile for this machine's CPU (-march=native); off keeps the binary portable" OFF)
 option(RT_ISA_VARIANTS "Also compile the program for AVX2 and AVX-512, chosen at start from the CPU (x86-64, GCC or Clang)" ON)

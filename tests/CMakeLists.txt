@@ -51,6 +51,17 @@ add_dependencies(rt_tests raytracer)
 # was a third parsing these.
 set(rt_test_pch <gtest/gtest.h> <algorithm> <cmath> <filesystem> <fstream> <random> <string> <vector> <glm/glm.hpp>)
 target_precompile_headers(rt_tests PRIVATE ${rt_test_pch})
+# In batches of a few files, one translation unit each (RT_UNITY_TESTS): the
+# code each file instantiates from the same headers is compiled once per
+# batch, not once per file; under the sanitizers this was most of the suite's
+# build. The files keep their helpers' names apart (a batch shares one
+# anonymous namespace and every using-directive).
+if(RT_UNITY_TESTS)
+  set_target_properties(rt_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 4)
+  # Compiled alone, so that its command stays in compile_commands.json for clang-tidy.
+  set_source_files_properties(${PROJECT_SOURCE_DIR}/Raytracer/core/integrators/testing.cpp
+                              TARGET_DIRECTORY rt_tests PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+endif()
 gtest_discover_tests(rt_tests DISCOVERY_TIMEOUT 60)
 
 # The benchmark pipeline end to end (quick sweep, resume, charts, scale, peer).
@@ -106,6 +117,11 @@ if(RT_ISAS AND NOT MSVC)
       ${PROJECT_SOURCE_DIR}/Raytracer/core/integrators/testing.cpp)
     target_compile_options(rt_tests_${isa} PRIVATE ${rt_${isa}_flags})
     target_precompile_headers(rt_tests_${isa} PRIVATE ${rt_test_pch})
+    if(RT_UNITY_TESTS)
+      set_target_properties(rt_tests_${isa} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 4)
+      set_source_files_properties(${PROJECT_SOURCE_DIR}/Raytracer/core/integrators/testing.cpp
+                                  TARGET_DIRECTORY rt_tests_${isa} PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+    endif()
     target_compile_definitions(rt_tests_${isa} PRIVATE rt=rt_${isa} RT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     # The entry is the baseline's: no flags, no renaming.
     add_library(rt_tests_main_${isa} OBJECT isa_tests_main.cpp)

@@ -3,6 +3,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <sstream>
 #include <string>
 
@@ -13,6 +14,8 @@
 #include "render/render.h"
 
 namespace rt::test {
+
+inline constexpr double pi = std::numbers::pi;
 
 // A scene file held as one value, the tests' convenience: the scene with
 // its file's settings beside it (s.render), so that a test reads
@@ -54,6 +57,13 @@ inline std::string read_text(const std::filesystem::path& p) {
     std::stringstream s;
     s << in.rdbuf();
     return s.str();
+}
+
+// Writes text to p, bytes as they are; returns p as a string (for a scene's
+// text that names the file).
+inline std::string write_text(const std::filesystem::path& p, const std::string& text) {
+    std::ofstream(p, std::ios::binary) << text;
+    return p.string();
 }
 
 // What a test renders: a copy of the scene's own settings at another size

@@ -34,7 +34,6 @@ const char* const lit_triangle =
     "[materials]\nm = {}\n[[light]]\nposition = [0, 0, 3]\n[[mesh]]\nfile = \"tri.obj\"\nmaterial = \"m\"\n";
 
 // A file's bytes replaced by text.
-void write(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }
 
 }  // namespace
 
@@ -47,8 +46,8 @@ TEST(Faults, AnObjOpensNoOtherFile) {
     ASSERT_EQ(mkfifo((d / "hang.mtl").c_str(), 0644), 0);
     for (const std::string& lib :
          {std::string("hang.mtl"), std::string("../../../../../../../../../../../../dev/zero")}) {
-        write(d / "tri.obj", "mtllib " + lib + "\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl x\nf 1 2 3\n");
-        write(d / "scene.toml", lit_triangle);
+        write_text(d / "tri.obj", "mtllib " + lib + "\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl x\nf 1 2 3\n");
+        write_text(d / "scene.toml", lit_triangle);
         const pid_t pid = spawn({"scene.toml", "--headless", "-o", "x.png"}, d);
         bool by_signal = false;
         EXPECT_EQ(wait_exit(pid, by_signal), 0) << lib << ": " << read_text(d / "err.txt");
@@ -56,8 +55,8 @@ TEST(Faults, AnObjOpensNoOtherFile) {
         fs::remove(d / "x.png");
     }
     // A mesh file that is itself a FIFO is refused at once.
-    write(d / "scene.toml",
-          std::string(lit_triangle).replace(std::string(lit_triangle).find("tri.obj"), 7, "hang.mtl"));
+    write_text(d / "scene.toml",
+               std::string(lit_triangle).replace(std::string(lit_triangle).find("tri.obj"), 7, "hang.mtl"));
     const pid_t pid = spawn({"scene.toml", "--headless", "-o", "x.png"}, d);
     bool by_signal = false;
     EXPECT_EQ(wait_exit(pid, by_signal), 1);
@@ -78,11 +77,11 @@ TEST(Faults, APfmHeaderMustMatchTheFile) {
         }
         return "read";
     };
-    write(d / "huge.pfm", "PF\n20000 20000\n-1\n");
+    write_text(d / "huge.pfm", "PF\n20000 20000\n-1\n");
     EXPECT_NE(error(d / "huge.pfm").find("has 0 bytes after its header, where 20000 x 20000 pixels need 4800000000"),
               std::string::npos)
         << error(d / "huge.pfm");
-    write(d / "max.pfm", "PF\n2147483647 2147483647\n-1\n");
+    write_text(d / "max.pfm", "PF\n2147483647 2147483647\n-1\n");
     EXPECT_NE(error(d / "max.pfm").find("not a little-endian 3-channel PFM file"), std::string::npos)
         << error(d / "max.pfm");
     Image img(2, 2);
@@ -90,10 +89,10 @@ TEST(Faults, APfmHeaderMustMatchTheFile) {
     write_image((d / "good.pfm").string(), img, {});
     const std::string good = read_text(d / "good.pfm");
     EXPECT_EQ(read_pfm((d / "good.pfm").string()).at(1, 0), img.at(1, 0));
-    write(d / "spaced.pfm", std::string(good).insert(good.find("-1\n") + 3, "\n"));
+    write_text(d / "spaced.pfm", std::string(good).insert(good.find("-1\n") + 3, "\n"));
     EXPECT_NE(error(d / "spaced.pfm").find("more than one whitespace byte after the header?"), std::string::npos)
         << error(d / "spaced.pfm");
-    write(d / "short.pfm", good.substr(0, good.size() - 4));
+    write_text(d / "short.pfm", good.substr(0, good.size() - 4));
     EXPECT_NE(error(d / "short.pfm").find("(truncated?)"), std::string::npos) << error(d / "short.pfm");
 }
 
@@ -105,8 +104,8 @@ TEST(Faults, APfmHeaderMustMatchTheFile) {
 // sidecar's size allocated what it claimed; a NaN sum or a tone of 0 passed.
 TEST(Faults, MergeRefusesWhatIsNotOneRendersSlices) {
     const fs::path d = temp_dir();
-    write(d / "tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
-    write(d / "scene.toml", lit_triangle);
+    write_text(d / "tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+    write_text(d / "scene.toml", lit_triangle);
     auto slice = [&](const std::string& name, const std::string& k, const std::string& extra = "") {
         const Result r = run(quoted(d / "scene.toml") + " --spp 2 --slice " + k + " -o " + quoted(d / name) + extra, d);
         ASSERT_EQ(r.status, 0) << r.err;
@@ -122,7 +121,7 @@ TEST(Faults, MergeRefusesWhatIsNotOneRendersSlices) {
     Result r = merge(quoted(d / "a.pfm") + " " + quoted(d / "path.pfm"));
     EXPECT_EQ(r.status, 1);
     EXPECT_NE(r.err.find("belongs to another render"), std::string::npos) << r.err;
-    write(d / "tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1.5 0\nf 1 2 3\n");
+    write_text(d / "tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1.5 0\nf 1 2 3\n");
     slice("edited.pfm", "2/2");
     r = merge(quoted(d / "a.pfm") + " " + quoted(d / "edited.pfm"));
     EXPECT_EQ(r.status, 1);
@@ -153,12 +152,12 @@ TEST(Faults, MergeRefusesWhatIsNotOneRendersSlices) {
         std::string edited = sidecar;
         ASSERT_NE(edited.find(from), std::string::npos) << edited;
         edited.replace(edited.find(from), std::strlen(from), to);
-        write(d / "a.pfm.slice", edited);
+        write_text(d / "a.pfm.slice", edited);
         r = merge(both);
         EXPECT_EQ(r.status, 1) << to;
         EXPECT_NE(r.err.find("malformed slice sidecar"), std::string::npos) << to << ": " << r.err;
     }
-    write(d / "a.pfm.slice", sidecar);
+    write_text(d / "a.pfm.slice", sidecar);
     ASSERT_EQ(merge(both).status, 0);
 
     // Sums that no render makes, in a slice whose sidecar matches them.
@@ -185,7 +184,7 @@ TEST(Faults, MergeRefusesWhatIsNotOneRendersSlices) {
 TEST(Faults, MergeNeverWaitsOnAFifo) {
     const fs::path d = temp_dir();
     ASSERT_EQ(mkfifo((d / "x.pfm.slice").c_str(), 0644), 0);
-    write(d / "x.pfm", "PF\n1 1\n-1\n");
+    write_text(d / "x.pfm", "PF\n1 1\n-1\n");
     const pid_t pid = spawn({"--merge", "x.pfm", "--output", "m.png"}, d);
     bool by_signal = false;
     EXPECT_EQ(wait_exit(pid, by_signal), 1);
@@ -198,13 +197,13 @@ TEST(Faults, MergeNeverWaitsOnAFifo) {
 // now the write stops between chunks: exit 143, the old output kept.
 TEST(Faults, SigtermDuringAMergeExits143) {
     const fs::path d = temp_dir();
-    write(d / "empty.toml", "[render]\nwidth = 4096\nheight = 2048\nspp = 2\n");  // 100 MB slices, rendered fast
+    write_text(d / "empty.toml", "[render]\nwidth = 4096\nheight = 2048\nspp = 2\n");  // 100 MB slices, rendered fast
     for (const char* k : {"1/2", "2/2"}) {
         const Result r =
             run("empty.toml --slice " + std::string(k) + " -o s" + k[0] + ".pfm", d, "cd " + quoted(d) + " && ");
         ASSERT_EQ(r.status, 0) << r.err;
     }
-    write(d / "m.pfm", "old");
+    write_text(d / "m.pfm", "old");
     const pid_t pid = spawn({"--merge", "s1.pfm", "s2.pfm", "--output", "m.pfm"}, d);
     auto writing = [&] {  // the merged image's temporary file has bytes
         std::error_code ec;
@@ -229,11 +228,11 @@ TEST(Faults, SigtermDuringAMergeExits143) {
 // still running 10 minutes after SIGTERM. Now every branch polls it.
 TEST(Faults, SigtermStopsAPixelThatWouldNeverFinish) {
     const fs::path d = temp_dir();
-    write(d / "deep.toml",
-          "[render]\nwidth = 4\nheight = 4\nspp = 1\nmax_depth = 64\nmin_weight = 0\n"
-          "[camera]\nposition = [0, 0, -3]\n[materials]\nglass = { type = \"dielectric\", ior = 1.5 }\n"
-          "[[sphere]]\ncenter = [0, 0, 0]\nradius = 1.5\nmaterial = \"glass\"\n"
-          "[[sphere]]\ncenter = [0, 0, 0]\nradius = 0.7\nmaterial = \"glass\"\n");
+    write_text(d / "deep.toml",
+               "[render]\nwidth = 4\nheight = 4\nspp = 1\nmax_depth = 64\nmin_weight = 0\n"
+               "[camera]\nposition = [0, 0, -3]\n[materials]\nglass = { type = \"dielectric\", ior = 1.5 }\n"
+               "[[sphere]]\ncenter = [0, 0, 0]\nradius = 1.5\nmaterial = \"glass\"\n"
+               "[[sphere]]\ncenter = [0, 0, 0]\nradius = 0.7\nmaterial = \"glass\"\n");
     const pid_t pid = spawn({"deep.toml", "--headless", "--threads", "1", "-o", "x.png"}, d);
     ASSERT_GT(pid, 0);
     // No tile finishes, so no progress line: half a second of CPU time says

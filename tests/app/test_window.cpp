@@ -55,7 +55,7 @@ fs::path temp_dir(const std::string& name) {
 }
 
 // This build's program, or RT_APP's (to run these tests against another build).
-const std::string app =
+const std::string app_cmd =
     "\"" + std::string(std::getenv("RT_APP") && *std::getenv("RT_APP") ? std::getenv("RT_APP") : RT_APP_PATH) + "\"";
 // Each test starts its search for a free display elsewhere, so that tests
 // running in parallel do not race for the same server number.
@@ -152,7 +152,7 @@ void expect_no_timeouts(const fs::path& d) {
 int drive(const fs::path& d, int display, const std::string& args, const std::string& steps,
           const std::string& after = "wait $pid\n", const std::string& limit = "", bool screen = false) {
     return on_display(d, display,
-                      waits + "rm -f waits.txt\n(" + limit + "exec " + app + " " + args +
+                      waits + "rm -f waits.txt\n(" + limit + "exec " + app_cmd + " " + args +
                           ") > log.txt 2>&1 & pid=$!\n"
                           "w=$(timeout 20 xdotool search --sync --onlyvisible --name raytracer | head -n 1)\n" +
                           steps + after,
@@ -204,9 +204,11 @@ Shot read_shot(const fs::path& d, const std::string& name) {
 
 void expect_window_equals_headless(const std::string& scene, const fs::path& d, int display) {
     const std::string args = scene + " --width 96 --height 72 --spp 4";
-    ASSERT_EQ(on_display(d, display, app + " " + args + " --exit-when-done --output window.png > log.txt 2>&1\n"), 0)
+    ASSERT_EQ(on_display(d, display, app_cmd + " " + args + " --exit-when-done --output window.png > log.txt 2>&1\n"),
+              0)
         << rt::test::read_text(d / "xvfb.txt") << rt::test::read_text(d / "log.txt");
-    ASSERT_EQ(sh(app + " " + args + " --headless --output \"" + (d / "headless.png").string() + "\" > /dev/null"), 0);
+    ASSERT_EQ(sh(app_cmd + " " + args + " --headless --output \"" + (d / "headless.png").string() + "\" > /dev/null"),
+              0);
     EXPECT_EQ(differing(d / "window.png", d / "headless.png"), 0)
         << "the window's last frame differs from the headless render";
     const std::string text = rt::test::read_text(d / "log.txt");
@@ -246,7 +248,7 @@ TEST(Window, ShowsTheSceneGivenOnTheCommandLine) {
 TEST(Window, EscapeMidRenderExitsWithinASecond) {
     REQUIRE_WINDOW();
     const fs::path d = temp_dir("escape");
-    const std::string script = app + " original --structure none --spp 256 > \"" + (d / "log.txt").string() +
+    const std::string script = app_cmd + " original --structure none --spp 256 > \"" + (d / "log.txt").string() +
                                "\" 2>&1 & pid=$!\n"
                                "w=$(timeout 20 xdotool search --sync --onlyvisible --name raytracer | head -n 1)\n"
                                "[ -n \"$w\" ] || { kill $pid; echo nowindow > \"" +
@@ -279,9 +281,10 @@ TEST(Window, SaveIsTheRenderAtTheScenesSize) {
     REQUIRE_WINDOW();
     const fs::path d = temp_dir("size");
     const std::string args = "default --width 1200 --height 900 --spp 1";
-    ASSERT_EQ(on_display(d, 170, app + " " + args + " --exit-when-done --output window.png > log.txt 2>&1\n"), 0)
+    ASSERT_EQ(on_display(d, 170, app_cmd + " " + args + " --exit-when-done --output window.png > log.txt 2>&1\n"), 0)
         << rt::test::read_text(d / "xvfb.txt") << rt::test::read_text(d / "log.txt");
-    ASSERT_EQ(sh(app + " " + args + " --headless --output \"" + (d / "headless.png").string() + "\" > /dev/null"), 0);
+    ASSERT_EQ(sh(app_cmd + " " + args + " --headless --output \"" + (d / "headless.png").string() + "\" > /dev/null"),
+              0);
     int w = 0, h = 0, n = 0;
     ASSERT_TRUE(stbi_info((d / "window.png").string().c_str(), &w, &h, &n));
     EXPECT_EQ(w, 1200);
@@ -341,7 +344,8 @@ TEST(Window, CResetsTheCameraAndTheWindowIsCentred) {
                     "xdotool windowfocus --sync $w key Escape\n"),
               0);
     expect_no_timeouts(d);
-    ASSERT_EQ(sh(app + " " + args + " --headless --output \"" + (d / "headless.png").string() + "\" > /dev/null"), 0);
+    ASSERT_EQ(sh(app_cmd + " " + args + " --headless --output \"" + (d / "headless.png").string() + "\" > /dev/null"),
+              0);
     EXPECT_EQ(differing(d / "default-window.png", d / "headless.png"), 0) << "the camera did not return";
     // "Position: X,Y (screen: 0)" and "Geometry: WxH".
     const std::string text = rt::test::read_text(d / "geometry.txt");
@@ -379,7 +383,7 @@ TEST(Window, BracketsChangeTheLightSamples) {
     EXPECT_NE(r[0].find("| 2 light samples |"), std::string::npos) << r[0];
     EXPECT_NE(r[2].find("| 8 light samples |"), std::string::npos) << r[2];
     EXPECT_NE(r[3].find("| 4 light samples |"), std::string::npos) << r[3];
-    ASSERT_EQ(sh(app + " " + args + " --light-samples 4 --headless --output \"" + (d / "headless.png").string() +
+    ASSERT_EQ(sh(app_cmd + " " + args + " --light-samples 4 --headless --output \"" + (d / "headless.png").string() +
                  "\" > /dev/null"),
               0);
     EXPECT_EQ(differing(d / "default-window.png", d / "headless.png"), 0);
@@ -406,7 +410,7 @@ TEST(Window, ISwitchesTheIntegrator) {
         << rt::test::read_text(d / "title1.txt");
     EXPECT_NE(rt::test::read_text(d / "title2.txt").find("| path |"), std::string::npos)
         << rt::test::read_text(d / "title2.txt");
-    ASSERT_EQ(sh(app + " " + args + " --integrator path --headless --output \"" + (d / "headless.png").string() +
+    ASSERT_EQ(sh(app_cmd + " " + args + " --integrator path --headless --output \"" + (d / "headless.png").string() +
                  "\" > /dev/null"),
               0);
     EXPECT_EQ(differing(d / "cornell-window.png", d / "headless.png"), 0);
@@ -419,7 +423,11 @@ TEST(Window, ReloadsTheSceneFileWhenItChanges) {
     REQUIRE_WINDOW();
     const fs::path d = temp_dir("reload");
     auto scene = [](const char* rgb) {
-        return std::string("[render]\nwidth = 64\nheight = 48\nspp = 1\nbackground = ") + rgb + "\n";
+        // Appended: "literal" + rgb + "\n" inlined here made GCC 12 warn of a
+        // memcpy past the string (a false -Warray-bounds, as in helpers.h).
+        std::string s = "[render]\nwidth = 64\nheight = 48\nspp = 1\nbackground = ";
+        s.append(rgb).append("\n");
+        return s;
     };
     std::ofstream(d / "live.toml") << scene("[0.0, 0.0, 1.0]");
     std::ofstream(d / "green.toml") << scene("[0.0, 1.0, 0.0]");
@@ -495,7 +503,8 @@ TEST(Window, PlusContinuesAProgressiveRender) {
     EXPECT_NE(r[1].find("rendered 4 spp in "), std::string::npos) << r[1];
     EXPECT_NE(r[1].find("| sobol |"), std::string::npos) << r[1];
     ASSERT_EQ(
-        sh(app + " " + args + " --spp 4 --headless --output \"" + (d / "headless.png").string() + "\" > /dev/null"), 0);
+        sh(app_cmd + " " + args + " --spp 4 --headless --output \"" + (d / "headless.png").string() + "\" > /dev/null"),
+        0);
     EXPECT_EQ(differing(d / "default-window.png", d / "headless.png"), 0);
 }
 
@@ -518,7 +527,8 @@ TEST(Window, AdaptiveSamplingAsHeadless) {
     ASSERT_EQ(r.size(), 1u) << rt::test::read_text(d / "log.txt");
     EXPECT_NE(r[0].find("sobol, noise 0.05: "), std::string::npos) << r[0];
     EXPECT_NE(r[0].find("% converged"), std::string::npos) << r[0];
-    ASSERT_EQ(sh(app + " " + args + " --headless --output \"" + (d / "headless.png").string() + "\" > /dev/null"), 0);
+    ASSERT_EQ(sh(app_cmd + " " + args + " --headless --output \"" + (d / "headless.png").string() + "\" > /dev/null"),
+              0);
     EXPECT_EQ(differing(d / "cornell-window.png", d / "headless.png"), 0);
 }
 
@@ -616,10 +626,10 @@ TEST(Window, BatchWorkNeverOpensAWindow) {
     REQUIRE_WINDOW();
     const fs::path d = temp_dir("batch");
     std::ostringstream run;
-    run << "timeout 60 " + app +
+    run << "timeout 60 " + app_cmd +
                " --merge missing.pfm --output m.png; echo $? > merge.txt\n"
                "timeout 60 " +
-               app + " cornell --slice 1/2 --output s.png; echo $? > slice.txt\n";
+               app_cmd + " cornell --slice 1/2 --output s.png; echo $? > slice.txt\n";
     ASSERT_EQ(on_display(d, 290, run.str()), 0) << rt::test::read_text(d / "xvfb.txt");
     EXPECT_EQ(rt::test::read_text(d / "merge.txt"), "1\n") << "124: it waited in a window";
     EXPECT_EQ(rt::test::read_text(d / "slice.txt"), "1\n") << "124: it waited in a window";
@@ -632,7 +642,7 @@ TEST(Window, AFailedFinalSaveExitsOne) {
     REQUIRE_WINDOW();
     const fs::path d = temp_dir("save_fails");
     std::ostringstream run;
-    run << "(trap '' XFSZ; ulimit -f 40; exec timeout 60 " + app +
+    run << "(trap '' XFSZ; ulimit -f 40; exec timeout 60 " + app_cmd +
                " original --width 96 --height 96 --spp 1 --spheres 5 --exit-when-done --output x.pfm) > log.txt 2>&1\n"
                "echo $? > status.txt\n";
     ASSERT_EQ(on_display(d, 300, run.str()), 0) << rt::test::read_text(d / "xvfb.txt");
@@ -748,7 +758,7 @@ TEST(Window, PPrintsTheViewAsACameraBlock) {
     const auto c0 = scene.find("[camera]\n"), c1 = scene.find("[materials]");
     scene.replace(c0, c1 - c0, block);
     std::ofstream(d / "pasted.toml") << scene;
-    ASSERT_EQ(sh(app + " \"" + (d / "pasted.toml").string() + "\" --headless --output \"" +
+    ASSERT_EQ(sh(app_cmd + " \"" + (d / "pasted.toml").string() + "\" --headless --output \"" +
                  (d / "headless.png").string() + "\" > /dev/null"),
               0);
     EXPECT_EQ(differing(d / "view-window.png", d / "headless.png"), 0) << block;
@@ -763,10 +773,10 @@ TEST(Window, AnErrorFromATerminalOpensNoWindow) {
     if (sh("command -v script > /dev/null 2>&1") != 0) GTEST_SKIP() << "needs script(1) (util-linux)";
     const fs::path d = temp_dir("terminal_error");
     std::ofstream(d / "bad.toml") << "[render]\nwidth = 0\n";
-    ASSERT_EQ(
-        on_display(d, 340,
-                   "timeout 60 script -qec '" + app + " bad.toml' /dev/null > log.txt 2>&1; echo $? > status.txt\n"),
-        0);
+    ASSERT_EQ(on_display(
+                  d, 340,
+                  "timeout 60 script -qec '" + app_cmd + " bad.toml' /dev/null > log.txt 2>&1; echo $? > status.txt\n"),
+              0);
     EXPECT_EQ(rt::test::read_text(d / "status.txt"), "1\n")
         << "124: it waited in a window; " << rt::test::read_text(d / "log.txt");
     EXPECT_NE(rt::test::read_text(d / "log.txt").find("bad.toml:2:9: error: 'width'"), std::string::npos)

@@ -25,7 +25,7 @@ struct Case {
     glm::vec3 p0, p1, p2;
 };
 
-bool same_bits(float a, float b) { return std::memcmp(&a, &b, sizeof(float)) == 0; }
+bool bits_equal(float a, float b) { return std::memcmp(&a, &b, sizeof(float)) == 0; }
 
 // Tests the cases W at a time against intersect_triangle on each; returns
 // the lanes left slow. Every lane it decides must agree in hit, t, u and v.
@@ -57,9 +57,9 @@ int check(const Ray& ray, const std::vector<Case>& cases, float tmax, int& hits)
             const bool lane_hit = (lanes.hit >> k) & 1u;
             EXPECT_EQ(lane_hit, hit) << "case " << first + std::size_t(k);
             if (!hit || !lane_hit) continue;
-            EXPECT_TRUE(same_bits(lanes.t[k], t)) << lanes.t[k] << " against " << t;
-            EXPECT_TRUE(same_bits(lanes.u[k], u)) << lanes.u[k] << " against " << u;
-            EXPECT_TRUE(same_bits(lanes.v[k], v)) << lanes.v[k] << " against " << v;
+            EXPECT_TRUE(bits_equal(lanes.t[k], t)) << lanes.t[k] << " against " << t;
+            EXPECT_TRUE(bits_equal(lanes.u[k], u)) << lanes.u[k] << " against " << u;
+            EXPECT_TRUE(bits_equal(lanes.v[k], v)) << lanes.v[k] << " against " << v;
         }
     }
     return slow;

@@ -26,7 +26,7 @@ using namespace rt;
 
 namespace {
 
-constexpr double pi = std::numbers::pi;
+using test::pi;
 
 glm::vec3 from_angles(double theta, double phi) {
     return {float(std::sin(theta) * std::cos(phi)), float(std::sin(theta) * std::sin(phi)), float(std::cos(theta))};

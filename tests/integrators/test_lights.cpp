@@ -22,7 +22,8 @@ using namespace rt;
 
 namespace {
 
-constexpr double pi = std::numbers::pi;
+using test::pi;
+
 using Polygon = std::vector<glm::dvec3>;
 
 // Lambert's formula: the irradiance at x (normal n) from a convex polygon of

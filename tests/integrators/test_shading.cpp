@@ -15,7 +15,7 @@ using rt::test::scene_from;
 
 namespace {
 
-constexpr float pi = std::numbers::pi_v<float>;
+constexpr float pi_f = std::numbers::pi_v<float>;
 
 const char* one_sphere = R"(
 [materials]
@@ -38,7 +38,7 @@ TEST(Shading, LambertUnderAPointLightMatchesTheFormula) {
     const glm::vec3 L = radiance(s, {{0, 0, -5}, {0, 0, 1}});
     const glm::vec3 to(3, 0, -3);
     const float d2 = glm::dot(to, to), cos = glm::dot(glm::vec3(0, 0, -1), glm::normalize(to));
-    const glm::vec3 expected = glm::vec3(0.5f, 0.25f, 1.0f) * 100.0f * glm::vec3(1, 0.5f, 2) * cos / (pi * d2);
+    const glm::vec3 expected = glm::vec3(0.5f, 0.25f, 1.0f) * 100.0f * glm::vec3(1, 0.5f, 2) * cos / (pi_f * d2);
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(L[c], expected[c], 1e-6f * expected[c]) << c;
 }
 
@@ -63,7 +63,7 @@ TEST(Shading, LightBehindTheSurfaceGivesExactlyZero) {
     sp.ns = sp.n;
     const glm::vec3 L = direct_light(s, s.render, sp, PathKey{}, Media{}, st);
     const float d2 = 4.0f + 1e-6f, cos = 0.001f / std::sqrt(d2);
-    EXPECT_NEAR(L.x, 10.0f / (pi * 9.0f) + 10.0f * cos / (pi * d2), 1e-6f);
+    EXPECT_NEAR(L.x, 10.0f / (pi_f * 9.0f) + 10.0f * cos / (pi_f * d2), 1e-6f);
 }
 
 TEST(Shading, ShadowBlockedAndUnblocked) {
@@ -113,7 +113,7 @@ position = )") + position +
     EXPECT_EQ(radiance(scene_with_light_at("[0, 10, 0]"), {{0.5f, 2, 0}, {0, -1, 0}}), glm::vec3(0.0f));
     // The light below the wall: lit, by the formula.
     const glm::vec3 L = radiance(scene_with_light_at("[0.5, 4, 0]"), {{0.5f, 2, 0}, {0, -1, 0}});
-    EXPECT_NEAR(L.x, 0.5f * 100.0f / (pi * 16.0f), 1e-6f);
+    EXPECT_NEAR(L.x, 0.5f * 100.0f / (pi_f * 16.0f), 1e-6f);
 }
 
 // A grey mirror at the origin reflects the camera ray back to a lit diffuse
@@ -142,7 +142,7 @@ intensity = 50
     RayStats st;
     const glm::vec3 L = radiance(s, rs, {{0, 0, -5}, {0, 0, 1}}, &st);
     const glm::vec3 to(0, 3, 4);  // wall point (0, 0, -10) to the light
-    const float wall = 0.8f * 50.0f * (4.0f / 5.0f) / (pi * 25.0f);
+    const float wall = 0.8f * 50.0f * (4.0f / 5.0f) / (pi_f * 25.0f);
     EXPECT_NEAR(L.x, 0.5f * wall, 1e-5f);
     if (RT_STATS) {
         EXPECT_EQ(st.reflection, 1u);

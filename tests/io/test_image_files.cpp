@@ -37,7 +37,7 @@ using namespace rt;
 
 namespace {
 
-fs::path fresh_dir() { return test::fresh_dir("rt_output_"); }
+fs::path output_dir() { return test::fresh_dir("rt_output_"); }
 
 std::vector<std::string> names_in(const fs::path& d) {
     std::vector<std::string> v;
@@ -73,7 +73,7 @@ std::string error_of(const std::function<void()>& f) {
 // was renamed over the good one with exit 0.
 TEST(Output, FullDiskKeepsTheOldFileAndSaysWhy) {
     for (const char* ext : {".pfm", ".png"}) {
-        const fs::path d = fresh_dir();
+        const fs::path d = output_dir();
         const fs::path target = d / (std::string("image") + ext);
         std::ofstream(target) << "the old image";
         const Image img = noise(96, 64);
@@ -109,7 +109,7 @@ TEST(Output, FullDiskKeepsTheOldFileAndSaysWhy) {
 // The cancel flag (raised by a signal) stops a write between chunks: no new
 // file, the old one kept, no temporary file.
 TEST(Output, CancelledWriteLeavesTheOldFile) {
-    const fs::path d = fresh_dir();
+    const fs::path d = output_dir();
     const fs::path target = d / "image.pfm";
     std::ofstream(target) << "old";
     std::atomic<bool> cancel{true};
@@ -125,7 +125,7 @@ TEST(Output, CancelledWriteLeavesTheOldFile) {
 // longest most file systems take) is written. Before, the temporary name was
 // the target's plus up to 14 bytes, so names of 242 to 255 bytes failed.
 TEST(Output, EveryLegalNameCanBeWritten) {
-    const fs::path d = fresh_dir();
+    const fs::path d = output_dir();
     const std::string name = std::string(251, 'n') + ".pfm";
     ASSERT_EQ(name.size(), 255u);
     write_image((d / name).string(), noise(4, 4), {});
@@ -135,7 +135,7 @@ TEST(Output, EveryLegalNameCanBeWritten) {
 
 // check_writable says, before any render, why an output cannot be written.
 TEST(Output, CheckWritableSaysWhyNot) {
-    const fs::path d = fresh_dir();
+    const fs::path d = output_dir();
     std::ofstream(d / "file") << "x";
     fs::create_directories(d / "folder.png");
     struct Case {
@@ -329,7 +329,7 @@ double nearest_half(float x) {
 }  // namespace
 
 TEST(ImageFiles, ExrFloatKeepsEveryBit) {
-    const fs::path d = fresh_dir();
+    const fs::path d = output_dir();
     Image img(37, 23);
     std::uint32_t x = 7;
     for (glm::vec3& p : img.pixels)
@@ -355,7 +355,7 @@ TEST(ImageFiles, ExrFloatKeepsEveryBit) {
 }
 
 TEST(ImageFiles, ExrHalfIsTheNearestHalf) {
-    const fs::path d = fresh_dir();
+    const fs::path d = output_dir();
     std::vector<float> values = {0.0f,     1.0f,     65504.0f,   65519.0f,        65520.0f,          1e6f,
                                  0x1p-24f, 0x1p-25f, 0x1.8p-24f, 1.0f + 0x1p-11f, 1.0f + 0x1.8p-10f, -2.5f,
                                  0.1f,     1e-8f,    -1e-5f};  // ties among them
@@ -376,7 +376,7 @@ TEST(ImageFiles, ExrHalfIsTheNearestHalf) {
 }
 
 TEST(ImageFiles, ExrThatIsNotOneIsRefusedByName) {
-    const fs::path d = fresh_dir();
+    const fs::path d = output_dir();
     std::ofstream(d / "bad.exr") << "not an exr file at all";
     try {
         read_linear_image((d / "bad.exr").string());

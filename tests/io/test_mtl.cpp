@@ -24,12 +24,9 @@ using namespace rt;
 
 namespace {
 
-fs::path fresh_dir() { return test::fresh_dir("rt_mtl_"); }
+using test::write_text;
 
-std::string write(const fs::path& p, const std::string& text) {
-    std::ofstream(p, std::ios::binary) << text;
-    return p.string();
-}
+fs::path mtl_dir() { return test::fresh_dir("rt_mtl_"); }
 
 InputError mtl_error(const std::string& path) {
     std::vector<Warning> w;
@@ -76,19 +73,20 @@ const Material& material_at(const test::Loaded& s, float x, float y) {
 // Every statement we read lands in its field; those we do not are warned
 // once each with their count; Ka, illum and Tf pass silently.
 TEST(Mtl, ReadsEachStatementAndWarnsOnceForTheRest) {
-    const fs::path d = fresh_dir();
-    const std::string p = write(d / "m.mtl",
-                                "# a comment\n"
-                                "newmtl a\n"
-                                "Ka 1 1 1\nKd 0.1 0.2 0.3  # trailing comment\nKs 0.5\nNs 250\nNi 1.45\nd 1\nillum 2\n"
-                                "map_Bump bump.png\n"
-                                "newmtl b\n"
-                                "kd 2 0.5 0.5\nPr 0.3\nPm 1\nTr 0.25\nTf 1 1 1\nKe 1 0 0\n"
-                                "map_Kd -s 2 2 1 -clamp on wood.png\n"
-                                "map_Bump other.png\nrefl sphere.png\nmap_Bump third.png\n"
-                                "newmtl c\n"
-                                "map_Kd my wood.png\n"
-                                "newmtl a\nKd 0 0 0\n");
+    const fs::path d = mtl_dir();
+    const std::string p =
+        write_text(d / "m.mtl",
+                   "# a comment\n"
+                   "newmtl a\n"
+                   "Ka 1 1 1\nKd 0.1 0.2 0.3  # trailing comment\nKs 0.5\nNs 250\nNi 1.45\nd 1\nillum 2\n"
+                   "map_Bump bump.png\n"
+                   "newmtl b\n"
+                   "kd 2 0.5 0.5\nPr 0.3\nPm 1\nTr 0.25\nTf 1 1 1\nKe 1 0 0\n"
+                   "map_Kd -s 2 2 1 -clamp on wood.png\n"
+                   "map_Bump other.png\nrefl sphere.png\nmap_Bump third.png\n"
+                   "newmtl c\n"
+                   "map_Kd my wood.png\n"
+                   "newmtl a\nKd 0 0 0\n");
     std::vector<Warning> w;
     const std::vector<MtlMaterial> m = read_mtl(p, {"x.obj", 1, 1}, w);
     ASSERT_EQ(m.size(), 3u);
@@ -133,7 +131,7 @@ TEST(Mtl, ReadsEachStatementAndWarnsOnceForTheRest) {
 // Bad values are refused at their line and column; a missing file at the
 // mtllib line that names it.
 TEST(Mtl, BadStatementsSayWhere) {
-    const fs::path d = fresh_dir();
+    const fs::path d = mtl_dir();
     struct Case {
         const char* text;
         int line, column;
@@ -156,7 +154,7 @@ TEST(Mtl, BadStatementsSayWhere) {
         {"newmtl a\nmap_Kd\n", 2, 1, "needs an image file"},
     };
     for (const Case& c : cases) {
-        const std::string p = write(d / "bad.mtl", c.text);
+        const std::string p = write_text(d / "bad.mtl", c.text);
         const InputError e = mtl_error(p);
         EXPECT_EQ(e.loc().file, p) << c.text;
         EXPECT_EQ(e.loc().line, c.line) << c.text << e.what();
@@ -175,20 +173,21 @@ TEST(Mtl, BadStatementsSayWhere) {
 // Each mapping rule of scenes/README.md, from the statements a file gives
 // to our material's kind, colour, index and roughness.
 TEST(Mtl, EachRuleGivesItsMaterial) {
-    const fs::path d = fresh_dir();
+    const fs::path d = mtl_dir();
     {
         std::ofstream f(d / "wood.ppm", std::ios::binary);
         f << "P6\n1 1\n255\n" << char(255) << char(0) << char(0);
     }
-    write(d / "m.mtl",
-          "newmtl blender_default\nNs 250\nKa 1 1 1\nKd 0.8 0.8 0.8\nKs 0.5 0.5 0.5\nKe 0 0 0\nNi 1.45\nd 1\nillum 2\n"
-          "newmtl steel\nKd 0 0 0\nKs 0.6 0.6 0.7\nNs 1000\n"
-          "newmtl gold\nKd 1 0.8 0.3\nPm 1\nPr 0.2\n"
-          "newmtl water\nKd 1 1 1\nNi 1.33\nd 0.2\nNs 0\n"
-          "newmtl glass\nTr 0.9\n"
-          "newmtl wood\nKd 0 0 0\nKs 0.5 0.5 0.5\nmap_Kd wood.ppm\n");
-    write(d / "row.obj", quads_obj({"blender_default", "steel", "gold", "water", "glass", "wood"}));
-    write(d / "t.toml", "[materials]\nm = {}\n[[mesh]]\nfile = \"row.obj\"\nmaterials = \"mtl\"\n");
+    write_text(
+        d / "m.mtl",
+        "newmtl blender_default\nNs 250\nKa 1 1 1\nKd 0.8 0.8 0.8\nKs 0.5 0.5 0.5\nKe 0 0 0\nNi 1.45\nd 1\nillum 2\n"
+        "newmtl steel\nKd 0 0 0\nKs 0.6 0.6 0.7\nNs 1000\n"
+        "newmtl gold\nKd 1 0.8 0.3\nPm 1\nPr 0.2\n"
+        "newmtl water\nKd 1 1 1\nNi 1.33\nd 0.2\nNs 0\n"
+        "newmtl glass\nTr 0.9\n"
+        "newmtl wood\nKd 0 0 0\nKs 0.5 0.5 0.5\nmap_Kd wood.ppm\n");
+    write_text(d / "row.obj", quads_obj({"blender_default", "steel", "gold", "water", "glass", "wood"}));
+    write_text(d / "t.toml", "[materials]\nm = {}\n[[mesh]]\nfile = \"row.obj\"\nmaterials = \"mtl\"\n");
     const test::Loaded s = load_scene((d / "t.toml").string());
     // [materials]' m, then the six in the file's order
     ASSERT_EQ(s.materials.size(), 7u);
@@ -216,9 +215,9 @@ TEST(Mtl, EachRuleGivesItsMaterial) {
     ASSERT_GE(wood.texture, 0);
     EXPECT_EQ(s.textures.at(std::size_t(wood.texture)).image->texels.at(0), glm::vec3(1.0f, 0.0f, 0.0f));
     // Ns 250 as Blender reads it: 1 - sqrt(0.25) = 0.5.
-    write(d / "m.mtl", "newmtl m\nKd 0 0 0\nKs 1 1 1\nNs 250\n");
-    write(d / "one.obj", quads_obj({"m"}));
-    write(d / "t.toml", "[[mesh]]\nfile = \"one.obj\"\nmaterials = \"mtl\"\n");
+    write_text(d / "m.mtl", "newmtl m\nKd 0 0 0\nKs 1 1 1\nNs 250\n");
+    write_text(d / "one.obj", quads_obj({"m"}));
+    write_text(d / "t.toml", "[[mesh]]\nfile = \"one.obj\"\nmaterials = \"mtl\"\n");
     const test::Loaded one = load_scene((d / "t.toml").string());
     ASSERT_EQ(one.materials.size(), 1u);
     EXPECT_FLOAT_EQ(one.materials[0].roughness, 0.5f);
@@ -229,10 +228,10 @@ TEST(Mtl, EachRuleGivesItsMaterial) {
 // entry's own, in the surface the integrators read and in a rendered image;
 // the same file placed without materials = "mtl" is one material throughout.
 TEST(Mtl, EveryTriangleTakesItsMaterial) {
-    const fs::path d = fresh_dir();
-    write(d / "m.mtl", "newmtl red\nKd 0.9 0.1 0.1\nnewmtl green\nKd 0.1 0.9 0.1\n");
-    write(d / "row.obj", quads_obj({"", "red", "green", "red"}));
-    write(d / "t.toml", R"(
+    const fs::path d = mtl_dir();
+    write_text(d / "m.mtl", "newmtl red\nKd 0.9 0.1 0.1\nnewmtl green\nKd 0.1 0.9 0.1\n");
+    write_text(d / "row.obj", quads_obj({"", "red", "green", "red"}));
+    write_text(d / "t.toml", R"(
 [render]
 background = [1, 1, 1]
 max_bounces = 0
@@ -284,11 +283,11 @@ translate = [0, 10, 0]
 
 // What the loader refuses, each at the place to change.
 TEST(Mtl, TheLoaderRefusesWhatItCannotMap) {
-    const fs::path d = fresh_dir();
-    write(d / "m.mtl", "newmtl red\nKd 0.9 0.1 0.1\nnewmtl green\nKd 0.1 0.9 0.1\n");
+    const fs::path d = mtl_dir();
+    write_text(d / "m.mtl", "newmtl red\nKd 0.9 0.1 0.1\nnewmtl green\nKd 0.1 0.9 0.1\n");
     auto error = [&](const std::string& obj, const std::string& entry = "materials = \"mtl\"\n") -> InputError {
-        write(d / "x.obj", obj);
-        write(d / "t.toml", "[materials]\nm = {}\n[[mesh]]\nfile = \"x.obj\"\n" + entry);
+        write_text(d / "x.obj", obj);
+        write_text(d / "t.toml", "[materials]\nm = {}\n[[mesh]]\nfile = \"x.obj\"\n" + entry);
         try {
             load_scene((d / "t.toml").string());
         } catch (const InputError& e) {
@@ -345,22 +344,22 @@ TEST(Mtl, TheLoaderRefusesWhatItCannotMap) {
     }
     // Every face named, no entry material needed; the usemtl lines are
     // ignored without materials = "mtl" (the entry's material throughout).
-    write(d / "x.obj", quads_obj({"red", "green"}));
-    write(d / "t.toml", "[[mesh]]\nfile = \"x.obj\"\nmaterials = \"mtl\"\n");
+    write_text(d / "x.obj", quads_obj({"red", "green"}));
+    write_text(d / "t.toml", "[[mesh]]\nfile = \"x.obj\"\nmaterials = \"mtl\"\n");
     EXPECT_EQ(load_scene(toml).scene.materials.size(), 2u);
-    write(d / "t.toml", "[materials]\nm = {}\n[[mesh]]\nfile = \"x.obj\"\nmaterial = \"m\"\n");
+    write_text(d / "t.toml", "[materials]\nm = {}\n[[mesh]]\nfile = \"x.obj\"\nmaterial = \"m\"\n");
     EXPECT_EQ(load_scene(toml).scene.materials.size(), 1u);
 }
 
 // The .mtl's warnings reach the scene file's list, once per file however
 // many entries place it.
 TEST(Mtl, WarningsReachTheSceneFileOnce) {
-    const fs::path d = fresh_dir();
-    write(d / "m.mtl", "newmtl red\nKd 0.9 0.1 0.1\nmap_Bump b.png\n");
-    write(d / "x.obj", quads_obj({"red"}));
-    write(d / "t.toml",
-          "[[mesh]]\nfile = \"x.obj\"\nmaterials = \"mtl\"\n[[mesh]]\nfile = \"x.obj\"\n"
-          "materials = \"mtl\"\ntranslate = [0, 2, 0]\n");
+    const fs::path d = mtl_dir();
+    write_text(d / "m.mtl", "newmtl red\nKd 0.9 0.1 0.1\nmap_Bump b.png\n");
+    write_text(d / "x.obj", quads_obj({"red"}));
+    write_text(d / "t.toml",
+               "[[mesh]]\nfile = \"x.obj\"\nmaterials = \"mtl\"\n[[mesh]]\nfile = \"x.obj\"\n"
+               "materials = \"mtl\"\ntranslate = [0, 2, 0]\n");
     const SceneFile f = load_scene((d / "t.toml").string());
     ASSERT_EQ(f.warnings.size(), 1u);
     EXPECT_EQ(f.warnings[0].at.file, (d / "m.mtl").string());

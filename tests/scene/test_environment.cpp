@@ -29,7 +29,7 @@ using namespace rt;
 
 namespace {
 
-constexpr double pi = std::numbers::pi;
+using test::pi;
 
 std::shared_ptr<TextureImage> map_of(int w, int h, std::uint32_t seed) {
     auto im = std::make_shared<TextureImage>();
@@ -50,7 +50,7 @@ std::size_t texel_of(const glm::vec3& d, int w, int h) {
     return std::size_t(y) * std::size_t(w) + std::size_t(x);
 }
 
-fs::path fresh_dir() { return test::fresh_dir("rt_env_"); }
+fs::path env_dir() { return test::fresh_dir("rt_env_"); }
 
 }  // namespace
 
@@ -127,7 +127,7 @@ TEST(Environment, DensityIntegratesToOneAndRotationTurnsTheMap) {
 // A constant map of radiance c renders as background = c does, within the
 // noise of the two images (path tracing, light samples and bounces MIS-weighted).
 TEST(Environment, AConstantMapEqualsTheBackground) {
-    const fs::path d = fresh_dir();
+    const fs::path d = env_dir();
     Image sky(8, 4);
     for (glm::vec3& p : sky.pixels) p = {0.6f, 0.7f, 0.9f};
     write_image((d / "sky.pfm").string(), sky, {});
@@ -244,7 +244,7 @@ material = "floor"
 }
 
 TEST(Environment, LoaderKeysAndRefusals) {
-    const fs::path d = fresh_dir();
+    const fs::path d = env_dir();
     Image sky(4, 2);
     for (glm::vec3& p : sky.pixels) p = glm::vec3(1.0f);
     write_image((d / "sky.pfm").string(), sky, {});

@@ -23,7 +23,7 @@ using namespace rt;
 
 namespace {
 
-fs::path fresh_dir() { return test::fresh_dir("rt_texture_"); }
+fs::path texture_dir() { return test::fresh_dir("rt_texture_"); }
 
 // A binary PPM (P6) of w x h pixels, which stb_image reads: known bytes.
 void write_ppm(const fs::path& p, int w, int h, const std::vector<unsigned char>& rgb) {
@@ -62,7 +62,7 @@ TEST(Texture, SrgbDecodesByTheFormula) {
     for (int i = 0; i < 256; ++i)
         EXPECT_NEAR(srgb_to_linear(float(i) / 255.0f), srgb_formula(i / 255.0), 2e-7 + 1e-6 * srgb_formula(i / 255.0))
             << i;
-    const fs::path d = fresh_dir();
+    const fs::path d = texture_dir();
     std::vector<unsigned char> bytes(256 * 3);
     for (int i = 0; i < 256; ++i) bytes[3 * i] = bytes[3 * i + 1] = bytes[3 * i + 2] = (unsigned char)i;
     write_ppm(d / "ramp.ppm", 256, 1, bytes);
@@ -75,7 +75,7 @@ TEST(Texture, SrgbDecodesByTheFormula) {
 // for sizes whose centres are exact in float (powers of two), and to float
 // rounding otherwise. Between two centres it is their mean.
 TEST(Texture, ImageTexelCentresSampleBack) {
-    const fs::path d = fresh_dir();
+    const fs::path d = texture_dir();
     std::mt19937 rng(2);
     for (const auto& [w, h] : {std::pair{4, 8}, std::pair{5, 3}}) {
         std::vector<unsigned char> bytes(std::size_t(w * h * 3));
@@ -119,7 +119,7 @@ TEST(Texture, ImageTexelCentresSampleBack) {
 // path tracer sees (under a uniform sky, one bounce: the albedo itself) is
 // the one floor(4 u) + floor(4 v) names.
 TEST(Texture, CheckerCellsLandWhereTheFormulaSays) {
-    const fs::path d = fresh_dir();
+    const fs::path d = texture_dir();
     // A unit quad in z = 0 from two triangles, with vt running 0..1 over it
     // (OBJ's v up; ours down), and the same without vt.
     std::ofstream(d / "quad.obj") << "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n"
