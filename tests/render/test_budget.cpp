@@ -5,8 +5,9 @@
 // one sample per pixel and says so, the pilots take their share of a time
 // budget, the scene file's own method is weighed, a budget's image is its
 // two streams' mean, an error target's render stops where its estimate
-// meets the target, and a render whose error misses the prediction
-// switches to the method then predicted better. (The app's refusals of
+// meets the target, a render whose error misses the prediction switches
+// to the method then predicted better, and a path tracer's miss puts
+// Whitted on trial against the render's image. (The app's refusals of
 // options that conflict with a budget: tests/app/test_app.cpp.)
 #include <algorithm>
 #include <cmath>
@@ -47,6 +48,19 @@ test::Loaded cornell() {
     s.render.height = 64;
     s.prepare(s.render);
     return s;
+}
+
+// A budget's image is its two streams' mean: one's samples (the settings'
+// seed) and the other's (the seed's second scramble), spp each.
+void expect_two_streams(const Image& got, const Scene& s, const SceneSettings& one) {
+    SceneSettings two = one;
+    two.seed = hash(one.seed, 0xe770ull);
+    const RenderResult x = render(s, one), y = render(s, two);
+    for (std::size_t i = 0; i < x.image.pixels.size(); ++i)
+        for (int ch = 0; ch < 3; ++ch) {
+            const float want = (x.image.pixels[i][ch] + y.image.pixels[i][ch]) / 2.0f;
+            ASSERT_NEAR(got.pixels[i][ch], want, 1e-5f * (1.0f + want)) << i;
+        }
 }
 
 }  // namespace
@@ -134,14 +148,7 @@ TEST(Budget, ABudgetsImageIsItsTwoStreamsMean) {
     const BudgetRender r = render_to_budget(s, c, b, 0.0, 16);
     EXPECT_FALSE(r.met);
     ASSERT_EQ(r.samples, 16);
-    SceneSettings one = test::sized(c.settings, 16, 16, 8), two = one;
-    two.seed = hash(one.seed, 0xe770ull);
-    const RenderResult x = render(s, one), y = render(s, two);
-    for (std::size_t i = 0; i < x.image.pixels.size(); ++i)
-        for (int ch = 0; ch < 3; ++ch) {
-            const float want = (x.image.pixels[i][ch] + y.image.pixels[i][ch]) / 2.0f;
-            ASSERT_NEAR(r.result.image.pixels[i][ch], want, 1e-5f * (1.0f + want)) << i;
-        }
+    expect_two_streams(r.result.image, s, test::sized(c.settings, 16, 16, 8));
 }
 
 // The pilots' first round costs what it costs; the second takes only what
@@ -290,12 +297,13 @@ TEST(Budget, AMissedPredictionSwitchesToPathTracing) {
     }
 }
 
-// Never to Whitted: on cornell with path tracing's variance understated a
-// hundredfold and a Whitted made exact by hand, the render keeps path
-// tracing. Whitted's bias is measured against path tracing's pilots, and
-// such a miss says they missed light (on glass they put it at 29 %, where
+// Whitted on trial: on cornell with path tracing's variance understated a
+// hundredfold and a Whitted made exact by hand, the render tries Whitted,
+// measures its bias against the render's image, and keeps path tracing.
+// The pilots measure Whitted's bias against path tracing's pilots, and such
+// a miss says they missed light (on glass they put it at 29 %, where
 // Whitted's error came out at 100 %).
-TEST(Budget, ASwitchNeverGoesToWhitted) {
+TEST(Budget, AWhittedOnTrialIsMeasuredAgainstTheRender) {
     test::Loaded s = cornell();
     s.render.width = s.render.height = 16;
     s.render.tile = 4;
@@ -311,4 +319,42 @@ TEST(Budget, ASwitchNeverGoesToWhitted) {
         if (k.integrator == IntegratorKind::Whitted) k.bias2 = 0.0;
     const BudgetRender r = render_to_budget(s, c, b, 0.0, 4096);
     EXPECT_EQ(c.candidates[r.method].integrator, IntegratorKind::Path) << switch_line(c, r, b);
+    // Whitted's bias here is 32 % (its render at 1024 spp against path
+    // tracing's at 16384); the trial found it where the pilots' figure was 0.
+    EXPECT_GT(r.trial_bias, 0.15);
+}
+
+// Where Whitted is exact (the plane) and a path tracer chosen by hand
+// misses its prediction, the trial finds Whitted's bias near 0 and the
+// render goes on with Whitted, the trial's samples kept: the image is
+// Whitted's two streams' mean.
+TEST(Budget, AWhittedTrialCanTakeOver) {
+    test::Loaded s = test::scene_from(plane_scene);
+    s.render.width = s.render.height = 16;
+    s.render.tile = 4;
+    BudgetSettings b;
+    b.error = 0.003f;
+    b.seconds_per_work = 1e-8;
+    BudgetChoice c = choose_by_budget(s, s.render, b);
+    c.chosen = 0;
+    ASSERT_EQ(c.candidates[c.chosen].integrator, IntegratorKind::Path) << explain_text(c, b);
+    for (BudgetCandidate& k : c.candidates)
+        if (k.integrator == IntegratorKind::Path) k.variance /= 100.0;
+    c.settings.spp = 32;  // a first pass of the pilots' 8 samples (4 per stream), then the check
+    const BudgetRender r = render_to_budget(s, c, b, 0.0, 4096);
+    ASSERT_TRUE(r.switched) << r.estimate << " at " << r.samples << "\n" << explain_text(c, b);
+    const BudgetCandidate& w = c.candidates[r.method];
+    EXPECT_EQ(w.integrator, IntegratorKind::Whitted);
+    EXPECT_GE(r.trial_bias, 0.0);
+    EXPECT_LT(r.trial_bias, 0.01);
+    EXPECT_TRUE(r.met) << r.estimate;
+    const std::string line = switch_line(c, r, b);
+    EXPECT_EQ(line.rfind("switched from path tracing", 0), 0u) << line;
+    EXPECT_NE(line.find("on trial"), std::string::npos) << line;
+    ASSERT_EQ(r.samples % 2, 0);
+    SceneSettings one = test::sized(c.settings, 16, 16, r.samples / 2);
+    one.integrator = w.integrator;
+    one.light_samples = w.light_samples;
+    one.light_strategy = w.light_strategy;
+    expect_two_streams(r.result.image, s, one);
 }

@@ -116,6 +116,47 @@ std::string seconds_text(double s) {
     return b;
 }
 
+// Whitted's squared bias from patches of pixels where both Whitted's and
+// path tracing's images are known with their variances. Per patch and
+// channel, x = (w - t)^2 - var(w) - var(t) of the patch means: unbiased for
+// the squared bias of the patch's mean (a smooth bias is the pixels'), with
+// q times less noise than per pixel.
+struct PatchBias {
+    double sum = 0.0, sum2 = 0.0, dsum = 0.0, dsum2 = 0.0;
+    std::size_t count = 0;
+    // One patch's channel: the sums over its q pixels of Whitted's and the
+    // truth's means and of their variances.
+    void add(double w, double t, double vw, double vt, double q) {
+        const double d = (w - t) / q, x = d * d - (vw + vt) / (q * q);
+        sum += x;
+        sum2 += x * x;
+        dsum += d;
+        dsum2 += d * d;
+        ++count;
+    }
+    double cn() const { return double(std::max<std::size_t>(count, 1)); }
+    double dof() const { return std::max(1.0, cn() - 1.0); }
+    double mean() const { return sum / cn(); }
+    double se() const { return std::sqrt(std::max(0.0, sum2 / cn() - mean() * mean()) / dof()); }
+    // Counted: the estimate where it stands a standard error above 0, at
+    // least what the mean difference is sure of, 2 standard errors below
+    // it (its square is a lower bound of the squared bias, by Jensen, with
+    // far less noise, where Whitted misses light everywhere). Counting only
+    // an estimate 2 standard errors above 0 chose Whitted on cornell at 1 s
+    // from 850 pilot pixels (error 0.39 where path tracing's was 0.23): a
+    // bias wrongly left out never averages away. Counting every estimate
+    // above 0 counted noise where Whitted is exact.
+    double counted() const {
+        const double dmean = dsum / cn(), dse = std::sqrt(std::max(0.0, dsum2 / cn() - dmean * dmean) / dof());
+        const double sure_mean = std::max(0.0, std::fabs(dmean) - 2.0 * dse);
+        return std::max(mean() > se() ? mean() : 0.0, sure_mean * sure_mean);
+    }
+    // An upper figure: the estimate 2 standard errors up, for a switch to
+    // Whitted on trial, which a bias counted low would make for good (on
+    // cornell at 16 x 16 the count was 19 % where the bias is 32 %).
+    double upper() const { return std::max(counted(), mean() + 2.0 * se()); }
+};
+
 }  // namespace
 
 std::string method_text(const BudgetCandidate& c) {
@@ -254,12 +295,9 @@ BudgetChoice choose_by_budget(const Scene& scene, const SceneSettings& base, con
     out.mean = m;
     const double norm = m > 0.0 ? 1.0 / (m * m) : 0.0;
 
-    // Per patch and channel, x = (w - t)^2 - var(w) - var(t) of the patch
-    // means: unbiased for the squared bias of the patch's mean (a smooth
-    // bias is the pixels'), with 16 times less noise than per pixel.
+    // Whitted's bias over the pilots' patches (pilot_patch^2 pixels each).
     const std::size_t per_patch = std::size_t(pilot_patch) * std::size_t(pilot_patch);
-    double sum = 0.0, sum2 = 0.0, dsum = 0.0, dsum2 = 0.0;
-    std::size_t count = 0;
+    PatchBias bias;
     for (std::size_t b = 0; b + per_patch <= n; b += per_patch)
         for (int ch = 0; ch < 3; ++ch) {
             double w = 0.0, t = 0.0, vw = 0.0, vt = 0.0;
@@ -269,27 +307,9 @@ BudgetChoice choose_by_budget(const Scene& scene, const SceneSettings& base, con
                 vw += double(whitted_var[i][ch]);
                 vt += double(truth_var[i][ch]);
             }
-            const double q = double(per_patch), d = (w - t) / q;
-            const double x = d * d - (vw + vt) / (q * q);
-            sum += x;
-            sum2 += x * x;
-            dsum += d;
-            dsum2 += d * d;
-            ++count;
+            bias.add(w, t, vw, vt, double(per_patch));
         }
-    const double cn = double(std::max<std::size_t>(count, 1)), dof = std::max(1.0, cn - 1.0);
-    const double bmean = sum / cn, bse = std::sqrt(std::max(0.0, sum2 / cn - bmean * bmean) / dof);
-    // The mean difference: its square is a lower bound of the squared bias
-    // (Jensen) with far less noise, where Whitted misses light everywhere.
-    const double dmean = dsum / cn, dse = std::sqrt(std::max(0.0, dsum2 / cn - dmean * dmean) / dof);
-    // Counted: the estimate where it stands a standard error above 0, at
-    // least what the mean difference is sure of, 2 standard errors below
-    // it. Counting only an estimate 2 standard errors above 0 chose Whitted
-    // on cornell at 1 s from 850 pilot pixels (error 0.39 where path
-    // tracing's was 0.23): a bias wrongly left out never averages away.
-    // Counting every estimate above 0 counted noise where Whitted is exact.
-    const double sure_mean = std::max(0.0, std::fabs(dmean) - 2.0 * dse);
-    const double counted = std::max(bmean > bse ? bmean : 0.0, sure_mean * sure_mean) * norm;
+    const double counted = bias.counted() * norm;
 
     for (std::size_t k = 0; k < out.candidates.size(); ++k) {
         BudgetCandidate& c = out.candidates[k];
@@ -297,8 +317,8 @@ BudgetChoice choose_by_budget(const Scene& scene, const SceneSettings& base, con
         for (const glm::vec3& v : pilots[k].variance) var += double(v.x) + double(v.y) + double(v.z);
         c.variance = var / (3.0 * double(n)) * budget.pilot_spp * norm;
         if (c.integrator != IntegratorKind::Whitted) continue;
-        c.bias2_measured = bmean * norm;
-        c.bias2_se = bse * norm;
+        c.bias2_measured = bias.mean() * norm;
+        c.bias2_se = bias.se() * norm;
         c.bias2 = counted;
     }
 
@@ -366,6 +386,14 @@ struct Streams {
         const glm::vec3 d = (sums[0].pixels[i] - sums[1].pixels[i]) / (2.0f * float(done[0]));
         return double(d.x) * d.x + double(d.y) * d.y + double(d.z) * d.z;
     }
+    // Pixel i's mean of both streams in channel ch, and that mean's variance.
+    double pixel_mean(std::size_t i, int ch) const {
+        return (double(sums[0].pixels[i][ch]) + double(sums[1].pixels[i][ch])) / (2.0 * double(done[0]));
+    }
+    double pixel_variance(std::size_t i, int ch) const {
+        const double d = (double(sums[0].pixels[i][ch]) - double(sums[1].pixels[i][ch])) / (2.0 * double(done[0]));
+        return d * d;
+    }
     // That variance per pixel and channel over the pixels at (indices).
     double variance_at(const std::vector<std::size_t>& at) const {
         double var = 0.0;
@@ -392,6 +420,29 @@ struct Streams {
     }
 };
 
+// Whitted's squared bias over the whole image, its streams w against a path
+// tracer's t at the same pixels (patches of pilot_patch^2 pixels), as
+// PatchBias::upper; -1 for an image too small for one patch.
+double image_bias2(const Streams& w, const Streams& t) {
+    const int width = t.p[0].width, height = t.p[0].height;
+    PatchBias b;
+    for (int y0 = 0; y0 + pilot_patch <= height; y0 += pilot_patch)
+        for (int x0 = 0; x0 + pilot_patch <= width; x0 += pilot_patch)
+            for (int ch = 0; ch < 3; ++ch) {
+                double sw = 0.0, st = 0.0, vw = 0.0, vt = 0.0;
+                for (int y = y0; y < y0 + pilot_patch; ++y)
+                    for (int x = x0; x < x0 + pilot_patch; ++x) {
+                        const std::size_t i = std::size_t(y) * std::size_t(width) + std::size_t(x);
+                        sw += w.pixel_mean(i, ch);
+                        st += t.pixel_mean(i, ch);
+                        vw += w.pixel_variance(i, ch);
+                        vt += t.pixel_variance(i, ch);
+                    }
+                b.add(sw, st, vw, vt, double(pilot_patch * pilot_patch));
+            }
+    return b.count > 0 ? b.upper() : -1.0;
+}
+
 // The measured render: what it says of the method rendering and the time.
 struct Measured {
     std::size_t method;  // the candidate rendering
@@ -408,7 +459,11 @@ struct Measured {
 // pixels (light paths their samples missed: the measured method's
 // integrator's), and the image against those pixels (what the patches
 // missed, a bright emitter's edge: every method's).
-std::size_t rechoose(const BudgetChoice& choice, const Measured& m, bool by_time) {
+struct Rechosen {
+    std::size_t method;  // the candidate predicted best
+    double figure;       // its predicted error in the time left (a time) or seconds to the target; < 0: none
+};
+Rechosen rechoose(const BudgetChoice& choice, const Measured& m, bool by_time) {
     const BudgetCandidate& c = choice.candidates[m.method];
     const double place = m.variance_at > 0.0 ? m.variance / m.variance_at : 1.0;
     const double scale = m.variance / c.variance;
@@ -418,9 +473,10 @@ std::size_t rechoose(const BudgetChoice& choice, const Measured& m, bool by_time
     for (std::size_t k = 0; k < choice.candidates.size(); ++k) {
         const BudgetCandidate& o = choice.candidates[k];
         const bool self = k == m.method;
-        // Never to Whitted: its bias is measured against the path-traced
+        // Never to Whitted here: its bias is measured against the path-traced
         // pilots, and a miss shows the pilots missed light (on glass they
-        // put it at 29 % where 100 % came out).
+        // put it at 29 % where 100 % came out). Whitted goes on trial instead
+        // (whitted_for_trial), its bias measured against the render's image.
         if (!self && o.integrator == IntegratorKind::Whitted) continue;
         const double var = self ? m.variance : o.variance * (o.integrator == c.integrator ? scale : place);
         const double per_spp = self ? m.rate : o.work_per_spp * choice.seconds_per_work * cost_scale;
@@ -440,7 +496,42 @@ std::size_t rechoose(const BudgetChoice& choice, const Measured& m, bool by_time
             best_figure = figure;
         }
     }
-    return best;
+    return {best, best_figure};
+}
+
+// The Whitted candidate worth a trial after a path tracer's miss: the
+// least variance times cost by the pilots (the image's miss against their
+// pixels applied), where its pilots' bias (a floor: they missed light) and
+// that variance could still beat the path tracer's figure after a trial of
+// m.samples; choice.candidates.size() for none.
+std::size_t whitted_for_trial(const BudgetChoice& choice, const Measured& m, double path_figure, bool by_time) {
+    const BudgetCandidate& c = choice.candidates[m.method];
+    const double place = m.variance_at > 0.0 ? m.variance / m.variance_at : 1.0;
+    const double cost_scale = m.rate / (c.work_per_spp * choice.seconds_per_work);
+    std::size_t best = choice.candidates.size();
+    double best_product = 0.0;
+    for (std::size_t k = 0; k < choice.candidates.size(); ++k) {
+        const BudgetCandidate& o = choice.candidates[k];
+        if (o.integrator != IntegratorKind::Whitted) continue;
+        const double product = o.variance * o.work_per_spp;
+        if (best == choice.candidates.size() || product < best_product) {
+            best = k;
+            best_product = product;
+        }
+    }
+    if (best == choice.candidates.size() || !(path_figure >= 0.0)) return best;
+    const BudgetCandidate& o = choice.candidates[best];
+    const double per_spp = o.work_per_spp * choice.seconds_per_work * cost_scale, var = o.variance * place;
+    const double trial = double(m.samples) * per_spp;
+    if (by_time) {
+        if (trial >= m.left) return choice.candidates.size();
+        const double spp = double(m.samples) + (m.left - trial) / per_spp;
+        return std::sqrt(o.bias2 + var / spp) < path_figure ? best : choice.candidates.size();
+    }
+    const double room = m.target2 - o.bias2;
+    if (!(room > 0.0)) return choice.candidates.size();
+    return trial + std::max(0.0, var / room - double(m.samples)) * per_spp < path_figure ? best
+                                                                                         : choice.candidates.size();
 }
 
 }  // namespace
@@ -473,6 +564,9 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
         return int(std::bit_floor(unsigned(std::clamp(plan / 8.0, 1.0, double(most)))));
     };
     int next = first_of(double(choice.settings.spp));
+    // The rendering method's squared bias (relative to choice.mean^2): the
+    // pilots', or what a trial measured.
+    double method_bias2 = choice.candidates[out.method].bias2;
     bool checked = false, cancelled = false;
     const double target = double(budget.error);
     while (true) {
@@ -493,11 +587,11 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
         // cornell their mean put the estimate at 0.30 where the error was 0.46).
         const double conv = m > 0.0 ? choice.mean * choice.mean / (m * m) : 0.0;
         const BudgetCandidate& c = choice.candidates[out.method];
-        const double bias2 = c.bias2 * conv, rel_var = m > 0.0 ? var / (m * m) : 0.0;
+        const double bias2 = method_bias2 * conv, rel_var = m > 0.0 ? var / (m * m) : 0.0;
         out.estimate = std::sqrt(bias2 + rel_var);
         out.met = !by_time && out.estimate <= target;
         if (out.met || done >= most) break;
-        const double predicted = std::sqrt((c.bias2 + c.variance / (2.0 * done)) * conv);
+        const double predicted = std::sqrt((method_bias2 + c.variance / (2.0 * done)) * conv);
         // Once, at a power of two per stream, the pilots' own samples per
         // pixel or more: Sobol's variance falls faster than 1 / samples
         // between powers of two, so below the pilots' count the prediction
@@ -516,7 +610,66 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
                                    .samples = 2 * done,
                                    .left = deadline - elapsed(),
                                    .target2 = target * target / conv};
-                const std::size_t k = rechoose(choice, now, by_time);
+                const std::size_t k = rechoose(choice, now, by_time).method;
+                // A path tracer that missed, with no better path tracer: Whitted
+                // on trial, its bias measured against this render's image.
+                if (k == out.method && c.integrator == IntegratorKind::Path) {
+                    const Rechosen path = rechoose(choice, now, by_time);
+                    const std::size_t kw = whitted_for_trial(choice, now, path.figure, by_time);
+                    if (kw < choice.candidates.size()) {
+                        const double t_start = elapsed();
+                        Streams w = streams_of(choice.candidates[kw]);
+                        if (!w.add(0, done, scene, out.result.stats, on_tile, cancel) ||
+                            !w.add(1, done, scene, out.result.stats, on_tile, cancel)) {
+                            cancelled = true;
+                            break;
+                        }
+                        const double trial_seconds = elapsed() - t_start;
+                        double wv = 0.0, wm = 0.0;
+                        w.measure(wv, wm);
+                        // Relative to this render's mean, as the estimate.
+                        const double b2 = image_bias2(w, s), wb2 = b2 / (m * m);
+                        const double wvar = wv * 2.0 * done / (m * m), rate = trial_seconds / (2.0 * done);
+                        Measured later = now;
+                        later.left = deadline - elapsed();
+                        const double path_figure = rechoose(choice, later, by_time).figure;
+                        bool better = false;
+                        double next_need = 0.0;
+                        if (b2 >= 0.0 && by_time) {
+                            const double spp = 2.0 * done + std::max(0.0, later.left) / rate;
+                            better = path_figure < 0.0 || std::sqrt(wb2 + wvar / spp) < path_figure * std::sqrt(conv);
+                        } else if (b2 >= 0.0) {
+                            const double room = target * target - wb2;
+                            next_need = room > 0.0 ? wvar / room : 0.0;
+                            better = room > 0.0 &&
+                                     (path_figure < 0.0 || std::max(0.0, next_need - 2.0 * done) * rate < path_figure);
+                        }
+                        out.trial_bias = b2 >= 0.0 ? std::sqrt(wb2) : -1.0;
+                        if (better) {
+                            out.switched = true;
+                            out.missed_at = 2 * done;
+                            out.missed_estimate = out.estimate;
+                            out.missed_predicted = predicted;
+                            out.method = kw;
+                            method_bias2 = wb2 / conv;
+                            started = t_start;
+                            s = std::move(w);
+                            // Its samples stay: the next pass as any method's at this count.
+                            out.estimate = std::sqrt(wb2 + wvar / (2.0 * done));
+                            if (by_time) {
+                                const double at = elapsed();
+                                next = samples_in_time(done, std::min(most, 2 * done), at - started, deadline - at);
+                                if (next <= done) break;
+                            } else {
+                                out.met = out.estimate <= target;
+                                if (out.met) break;
+                                next = int(std::clamp(std::ceil(1.05 * next_need / 2.0), double(done + 1),
+                                                      double(std::min(2 * done, most))));
+                            }
+                            continue;
+                        }
+                    }
+                }
                 if (k != out.method) {
                     out.switched = true;
                     out.missed_at = 2 * done;
@@ -559,7 +712,9 @@ std::string switch_line(const BudgetChoice& ch, const BudgetRender& r, const Bud
            " after " + std::to_string(r.missed_at) + " spp: its estimated error " + percent(r.missed_estimate) +
            " was more than " + factor + " times the pilots' " + percent(r.missed_predicted) + ", and " +
            method_text(ch.candidates[r.method]) + " was predicted " +
-           (budget.time > 0.0f ? "more accurate in the time left" : "faster to the target");
+           (budget.time > 0.0f ? "more accurate in the time left" : "faster to the target") +
+           (r.trial_bias >= 0.0 ? " (on trial: its bias against the render's image " + percent(r.trial_bias) + ")"
+                                : "");
 }
 
 std::string choice_line(const BudgetChoice& ch, const BudgetSettings& budget) {

@@ -108,6 +108,7 @@ struct BudgetRender {
     int missed_at = 0;              // where it switched: the first method's samples per pixel,
     double missed_estimate = 0.0;   // its estimated error there,
     double missed_predicted = 0.0;  // and what the pilots had predicted at those samples
+    double trial_bias = -1.0;       // Whitted's bias measured on trial against the render's image; < 0: no trial
 };
 
 // The render of a budget's choice, as two independent Sobol' streams
@@ -141,9 +142,16 @@ struct BudgetRender {
 //   the time left (the samples so far kept for the method itself); for a
 //   target: the least time to it. Where a path tracer wins, the render
 //   starts again with it (once), its samples discarded: the two methods'
-//   images have different means. A switch never goes to Whitted, whose
-//   bias the pilots measured against path tracing's pilots, shown by such a
-//   miss to have missed light.
+//   images have different means. The pilots' figures never switch to
+//   Whitted: they measured its bias against path tracing's pilots, shown by
+//   such a miss to have missed light. Where a path tracer missed and no
+//   other path tracer wins, the Whitted candidate with the least variance
+//   times cost goes on trial if its pilots' bias (a floor) and variance
+//   could beat the path tracer: it renders the same samples per stream,
+//   its bias is measured against the render's image over the whole image
+//   (patches of 4 x 4 pixels, as the pilots'), and where it is predicted
+//   better with that bias it takes over with its samples kept; otherwise
+//   the trial's time is lost.
 BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, const BudgetSettings& budget,
                               double deadline, int max_spp, const TileCallback& on_tile = {},
                               const std::atomic<bool>* cancel = nullptr);
