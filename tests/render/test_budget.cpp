@@ -50,6 +50,15 @@ test::Loaded cornell() {
     return s;
 }
 
+// The settings at 16 x 16 and spp samples with candidate c's method.
+SceneSettings with_method(const SceneSettings& from, const BudgetCandidate& c, int spp) {
+    SceneSettings out = test::sized(from, 16, 16, spp);
+    out.integrator = c.integrator;
+    out.light_samples = c.light_samples;
+    out.light_strategy = c.light_strategy;
+    return out;
+}
+
 // A budget's image is its two streams' mean: one's samples (the settings'
 // seed) and the other's (the seed's second scramble), spp each.
 void expect_two_streams(const Image& got, const Scene& s, const SceneSettings& one) {
@@ -352,9 +361,33 @@ TEST(Budget, AWhittedTrialCanTakeOver) {
     EXPECT_EQ(line.rfind("switched from path tracing", 0), 0u) << line;
     EXPECT_NE(line.find("on trial"), std::string::npos) << line;
     ASSERT_EQ(r.samples % 2, 0);
-    SceneSettings one = test::sized(c.settings, 16, 16, r.samples / 2);
-    one.integrator = w.integrator;
-    one.light_samples = w.light_samples;
-    one.light_strategy = w.light_strategy;
-    expect_two_streams(r.result.image, s, one);
+    expect_two_streams(r.result.image, s, with_method(c.settings, w, r.samples / 2));
+}
+
+// Whitted chosen with a bias the pilots understated (set to 0 by hand on
+// cornell, where it is 32 %): its render does not miss its prediction, but
+// a path tracer on trial at 1 sample per stream measures the bias, and
+// the render goes on with the path tracer, the trial's samples kept.
+TEST(Budget, APathTracerOnTrialChecksWhittedsBias) {
+    test::Loaded s = cornell();
+    s.render.width = s.render.height = 16;
+    s.render.tile = 4;
+    BudgetSettings b;
+    b.time = 1e4f;
+    b.seconds_per_work = 1e-8;
+    BudgetChoice c = choose_by_budget(s, s.render, b);
+    c.chosen = 4;
+    ASSERT_EQ(c.candidates[c.chosen].integrator, IntegratorKind::Whitted) << explain_text(c, b);
+    for (BudgetCandidate& k : c.candidates)
+        if (k.integrator == IntegratorKind::Whitted) k.bias2 = 0.0;
+    const BudgetRender r = render_to_budget(s, c, b, 1e4, 64);
+    ASSERT_TRUE(r.switched) << r.estimate << " at " << r.samples << "\n" << explain_text(c, b);
+    EXPECT_FALSE(r.missed);
+    const BudgetCandidate& p = c.candidates[r.method];
+    EXPECT_EQ(p.integrator, IntegratorKind::Path);
+    EXPECT_GT(r.trial_bias, 0.15);
+    const std::string line = switch_line(c, r, b);
+    EXPECT_NE(line.find("on trial, Whitted's bias against the path tracer's image was"), std::string::npos) << line;
+    ASSERT_EQ(r.samples, 64);
+    expect_two_streams(r.result.image, s, with_method(c.settings, p, 32));
 }

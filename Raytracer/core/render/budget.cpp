@@ -421,9 +421,9 @@ struct Streams {
 };
 
 // Whitted's squared bias over the whole image, its streams w against a path
-// tracer's t at the same pixels (patches of pilot_patch^2 pixels), as
-// PatchBias::upper; -1 for an image too small for one patch.
-double image_bias2(const Streams& w, const Streams& t) {
+// tracer's t at the same pixels, in patches of pilot_patch^2 pixels (none
+// counted in an image too small for one).
+PatchBias image_bias(const Streams& w, const Streams& t) {
     const int width = t.p[0].width, height = t.p[0].height;
     PatchBias b;
     for (int y0 = 0; y0 + pilot_patch <= height; y0 += pilot_patch)
@@ -440,7 +440,7 @@ double image_bias2(const Streams& w, const Streams& t) {
                     }
                 b.add(sw, st, vw, vt, double(pilot_patch * pilot_patch));
             }
-    return b.count > 0 ? b.upper() : -1.0;
+    return b;
 }
 
 // The measured render: what it says of the method rendering and the time.
@@ -499,39 +499,73 @@ Rechosen rechoose(const BudgetChoice& choice, const Measured& m, bool by_time) {
     return {best, best_figure};
 }
 
-// The Whitted candidate worth a trial after a path tracer's miss: the
-// least variance times cost by the pilots (the image's miss against their
-// pixels applied), where its pilots' bias (a floor: they missed light) and
-// that variance could still beat the path tracer's figure after a trial of
-// m.samples; choice.candidates.size() for none.
-std::size_t whitted_for_trial(const BudgetChoice& choice, const Measured& m, double path_figure, bool by_time) {
-    const BudgetCandidate& c = choice.candidates[m.method];
-    const double place = m.variance_at > 0.0 ? m.variance / m.variance_at : 1.0;
-    const double cost_scale = m.rate / (c.work_per_spp * choice.seconds_per_work);
+// The candidate of the other integrator with the least variance times
+// cost by the pilots; choice.candidates.size() for none.
+std::size_t most_efficient(const BudgetChoice& choice, IntegratorKind kind) {
     std::size_t best = choice.candidates.size();
-    double best_product = 0.0;
     for (std::size_t k = 0; k < choice.candidates.size(); ++k) {
         const BudgetCandidate& o = choice.candidates[k];
-        if (o.integrator != IntegratorKind::Whitted) continue;
-        const double product = o.variance * o.work_per_spp;
-        if (best == choice.candidates.size() || product < best_product) {
+        if (o.integrator != kind) continue;
+        if (best == choice.candidates.size() ||
+            o.variance * o.work_per_spp < choice.candidates[best].variance * choice.candidates[best].work_per_spp)
             best = k;
-            best_product = product;
-        }
     }
-    if (best == choice.candidates.size() || !(path_figure >= 0.0)) return best;
-    const BudgetCandidate& o = choice.candidates[best];
+    return best;
+}
+
+// A trial at the check: the other integrator's best candidate renders the
+// same image, and Whitted's bias is measured between the two.
+struct TrialPlan {
+    std::size_t method;  // the candidate on trial; choice.candidates.size() for no trial
+    int samples;         // its samples per stream
+};
+
+// - A path tracer that missed (and no other path tracer is predicted
+//   better): Whitted on trial at the render's samples, where its pilots'
+//   bias (a floor: they missed light) and variance, the image's miss
+//   against the pilots' pixels applied, could still beat path_figure (the
+//   path tracer's prediction, as rechoose's) after the trial.
+// - Whitted, from its first pass: a path tracer on trial at 1 sample per
+//   stream, where that costs at most trial_share of the time left and
+//   trial_cost more predicted error (a time), or trial_share of the time
+//   so far and the pilots' time to the target; nothing else checks the
+//   bias the pilots measured (glass: 29 %, where Whitted's error is 100 %).
+//   A trial of 2 path-traced samples in 0.28 s on original-next left
+//   Whitted 12 spp where 16 had given 0.59 (0.80 came out).
+constexpr double trial_cost = 1.05, trial_share = 0.1;
+TrialPlan plan_trial(const BudgetChoice& choice, const Measured& m, double path_figure, bool missed, bool by_time) {
+    const BudgetCandidate& c = choice.candidates[m.method];
+    const std::size_t none = choice.candidates.size();
+    const double place = m.variance_at > 0.0 ? m.variance / m.variance_at : 1.0;
+    const double cost_scale = m.rate / (c.work_per_spp * choice.seconds_per_work);
+    if (c.integrator == IntegratorKind::Whitted) {
+        const std::size_t k = most_efficient(choice, IntegratorKind::Path);
+        if (k == none) return {none, 0};
+        const double trial = 2.0 * choice.candidates[k].work_per_spp * choice.seconds_per_work * cost_scale;
+        const TrialPlan yes{k, 1}, no{none, 0};
+        if (by_time) {
+            if (trial > trial_share * m.left) return no;
+            auto error = [&](double left) { return std::sqrt(c.bias2 + c.variance / (m.samples + left / m.rate)); };
+            return error(m.left - trial) <= trial_cost * error(m.left) ? yes : no;
+        }
+        const double room = m.target2 - c.bias2;
+        const double to_go = room > 0.0 ? std::max(0.0, c.variance / room - double(m.samples)) * m.rate : 0.0;
+        return trial <= trial_share * (to_go + double(m.samples) * m.rate) ? yes : no;
+    }
+    const std::size_t k = most_efficient(choice, IntegratorKind::Whitted);
+    if (!missed || k == none || !(path_figure >= 0.0)) return {none, 0};
+    const BudgetCandidate& o = choice.candidates[k];
     const double per_spp = o.work_per_spp * choice.seconds_per_work * cost_scale, var = o.variance * place;
     const double trial = double(m.samples) * per_spp;
+    const TrialPlan yes{k, m.samples / 2};
     if (by_time) {
-        if (trial >= m.left) return choice.candidates.size();
+        if (trial >= m.left) return {none, 0};
         const double spp = double(m.samples) + (m.left - trial) / per_spp;
-        return std::sqrt(o.bias2 + var / spp) < path_figure ? best : choice.candidates.size();
+        return std::sqrt(o.bias2 + var / spp) < path_figure ? yes : TrialPlan{none, 0};
     }
     const double room = m.target2 - o.bias2;
-    if (!(room > 0.0)) return choice.candidates.size();
-    return trial + std::max(0.0, var / room - double(m.samples)) * per_spp < path_figure ? best
-                                                                                         : choice.candidates.size();
+    if (!(room > 0.0)) return {none, 0};
+    return trial + std::max(0.0, var / room - double(m.samples)) * per_spp < path_figure ? yes : TrialPlan{none, 0};
 }
 
 }  // namespace
@@ -567,7 +601,7 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
     // The rendering method's squared bias (relative to choice.mean^2): the
     // pilots', or what a trial measured.
     double method_bias2 = choice.candidates[out.method].bias2;
-    bool checked = false, cancelled = false;
+    bool checked = false, tried = false, cancelled = false;
     const double target = double(budget.error);
     while (true) {
         if (!s.add(0, next, scene, out.result.stats, on_tile, cancel)) {
@@ -598,89 +632,105 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
         // is low by design (original-next's Whitted at 2 spp: 397 % where 19
         // % was predicted, and 15 % came out at 46 spp), and between powers
         // of two it is low too (6 per stream on the plane: twice the error).
-        if (!checked && 2 * done >= budget.pilot_spp && std::has_single_bit(unsigned(done)) && predicted > 0.0 &&
-            c.variance > 0.0 && conv > 0.0) {
+        const double per_spp = 2.0 * done / (choice.mean * choice.mean);  // to the pilots' figures
+        const Measured now{.method = out.method,
+                           .variance = conv > 0.0 ? rel_var * 2.0 * done / conv : 0.0,
+                           .variance_at = s.variance_at(choice.pilot_at) * per_spp,
+                           .rate = (elapsed() - started) / (2.0 * done),
+                           .samples = 2 * done,
+                           .left = deadline - elapsed(),
+                           .target2 = conv > 0.0 ? target * target / conv : 0.0};
+        const bool check_now = !checked && 2 * done >= budget.pilot_spp && std::has_single_bit(unsigned(done)) &&
+                               predicted > 0.0 && c.variance > 0.0 && conv > 0.0;
+        bool missed = false;
+        Rechosen again{out.method, -1.0};
+        if (check_now) {
             checked = true;
-            if (out.estimate > double(budget.switch_factor) * predicted) {
-                const double per_spp = 2.0 * done / (choice.mean * choice.mean);  // to the pilots' figures
-                const Measured now{.method = out.method,
-                                   .variance = rel_var * 2.0 * done / conv,
-                                   .variance_at = s.variance_at(choice.pilot_at) * per_spp,
-                                   .rate = (elapsed() - started) / (2.0 * done),
-                                   .samples = 2 * done,
-                                   .left = deadline - elapsed(),
-                                   .target2 = target * target / conv};
-                const std::size_t k = rechoose(choice, now, by_time).method;
-                // A path tracer that missed, with no better path tracer: Whitted
-                // on trial, its bias measured against this render's image.
-                if (k == out.method && c.integrator == IntegratorKind::Path) {
-                    const Rechosen path = rechoose(choice, now, by_time);
-                    const std::size_t kw = whitted_for_trial(choice, now, path.figure, by_time);
-                    if (kw < choice.candidates.size()) {
-                        const double t_start = elapsed();
-                        Streams w = streams_of(choice.candidates[kw]);
-                        if (!w.add(0, done, scene, out.result.stats, on_tile, cancel) ||
-                            !w.add(1, done, scene, out.result.stats, on_tile, cancel)) {
-                            cancelled = true;
-                            break;
-                        }
-                        const double trial_seconds = elapsed() - t_start;
-                        double wv = 0.0, wm = 0.0;
-                        w.measure(wv, wm);
-                        // Relative to this render's mean, as the estimate.
-                        const double b2 = image_bias2(w, s), wb2 = b2 / (m * m);
-                        const double wvar = wv * 2.0 * done / (m * m), rate = trial_seconds / (2.0 * done);
-                        Measured later = now;
-                        later.left = deadline - elapsed();
-                        const double path_figure = rechoose(choice, later, by_time).figure;
-                        bool better = false;
-                        double next_need = 0.0;
-                        if (b2 >= 0.0 && by_time) {
-                            const double spp = 2.0 * done + std::max(0.0, later.left) / rate;
-                            better = path_figure < 0.0 || std::sqrt(wb2 + wvar / spp) < path_figure * std::sqrt(conv);
-                        } else if (b2 >= 0.0) {
-                            const double room = target * target - wb2;
-                            next_need = room > 0.0 ? wvar / room : 0.0;
-                            better = room > 0.0 &&
-                                     (path_figure < 0.0 || std::max(0.0, next_need - 2.0 * done) * rate < path_figure);
-                        }
-                        out.trial_bias = b2 >= 0.0 ? std::sqrt(wb2) : -1.0;
-                        if (better) {
-                            out.switched = true;
-                            out.missed_at = 2 * done;
-                            out.missed_estimate = out.estimate;
-                            out.missed_predicted = predicted;
-                            out.method = kw;
-                            method_bias2 = wb2 / conv;
-                            started = t_start;
-                            s = std::move(w);
-                            // Its samples stay: the next pass as any method's at this count.
-                            out.estimate = std::sqrt(wb2 + wvar / (2.0 * done));
-                            if (by_time) {
-                                const double at = elapsed();
-                                next = samples_in_time(done, std::min(most, 2 * done), at - started, deadline - at);
-                                if (next <= done) break;
-                            } else {
-                                out.met = out.estimate <= target;
-                                if (out.met) break;
-                                next = int(std::clamp(std::ceil(1.05 * next_need / 2.0), double(done + 1),
-                                                      double(std::min(2 * done, most))));
-                            }
-                            continue;
-                        }
-                    }
+            missed = out.estimate > double(budget.switch_factor) * predicted;
+            again = rechoose(choice, now, by_time);
+            if (missed && again.method != out.method) {
+                out.switched = out.missed = true;
+                out.missed_at = 2 * done;
+                out.missed_estimate = out.estimate;
+                out.missed_predicted = predicted;
+                out.method = again.method;
+                s = streams_of(choice.candidates[again.method]);
+                started = elapsed();
+                const BudgetCandidate& n = choice.candidates[again.method];
+                const double room = now.target2 - n.bias2;
+                next = first_of(room > 0.0 ? n.variance / room : 2.0);
+                continue;
+            }
+        }
+        // A trial, once: Whitted's bias checked by a path tracer from the
+        // first pass on; a path tracer's miss at the check tries Whitted.
+        const bool whitted = c.integrator == IntegratorKind::Whitted;
+        if (!tried && conv > 0.0 && m > 0.0 && (whitted || (check_now && missed))) {
+            tried = true;
+            const TrialPlan plan = plan_trial(choice, now, again.figure, missed, by_time);
+            if (plan.method < choice.candidates.size()) {
+                const BudgetCandidate& o = choice.candidates[plan.method];
+                const double t_start = elapsed();
+                Streams t = streams_of(o);
+                if (!t.add(0, plan.samples, scene, out.result.stats, on_tile, cancel) ||
+                    !t.add(1, plan.samples, scene, out.result.stats, on_tile, cancel)) {
+                    cancelled = true;
+                    break;
                 }
-                if (k != out.method) {
+                // Each method's figures relative to this render's mean, as the estimate.
+                const double at = elapsed(), left = deadline - at, trial_rate = (at - t_start) / (2.0 * plan.samples);
+                const bool whitted_on_trial = o.integrator == IntegratorKind::Whitted;
+                const PatchBias pb = whitted_on_trial ? image_bias(t, s) : image_bias(s, t);
+                // Into Whitted, its bias two standard errors up; out of it, as counted.
+                const double wb2 = pb.count == 0 ? -1.0 : (whitted_on_trial ? pb.upper() : pb.counted()) / (m * m);
+                double tv = 0.0, tm = 0.0;
+                t.measure(tv, tm);
+                // The trial's variance of one sample: Whitted's measured; a
+                // path tracer's at 1 sample per stream is Sobol' at its worst,
+                // so the pilots' figure with the image's miss applied.
+                // Before the check (Whitted's first pass), the pilots' variances
+                // stand: Sobol's at 1 or 2 samples per stream is above its rate.
+                const double place = check_now && now.variance_at > 0.0 ? now.variance / now.variance_at : 1.0;
+                const double t_var = whitted_on_trial ? tv * 2.0 * plan.samples / (m * m) : o.variance * place * conv;
+                const double t_b2 = whitted_on_trial ? wb2 : 0.0, c_b2 = whitted_on_trial ? 0.0 : wb2;
+                const double c_var = check_now ? rel_var * 2.0 * done : c.variance * conv, c_rate = now.rate;
+                // error in the time left (a time) or seconds to the target of
+                // a method at spp samples so far.
+                auto figure = [&](double b2, double var, double spp, double rate) {
+                    if (by_time) return std::sqrt(b2 + var / (spp + std::max(0.0, left) / rate));
+                    const double room = target * target - b2;
+                    return room > 0.0 ? std::max(0.0, var / room - spp) * rate : -1.0;
+                };
+                const double mine = figure(c_b2, c_var, 2.0 * done, c_rate);
+                const double theirs = figure(t_b2, t_var, 2.0 * plan.samples, trial_rate);
+                // Said relative to the path tracer's mean, the truth's.
+                const double truth_mean = whitted_on_trial ? m : tm;
+                out.trial_bias = wb2 >= 0.0 && truth_mean > 0.0 ? std::sqrt(wb2) * m / truth_mean : -1.0;
+                out.tried = plan.method;
+                out.tried_at = 2 * done;
+                if (wb2 >= 0.0 && theirs >= 0.0 && (mine < 0.0 || theirs < mine)) {
                     out.switched = true;
+                    out.missed = missed;
                     out.missed_at = 2 * done;
                     out.missed_estimate = out.estimate;
                     out.missed_predicted = predicted;
-                    out.method = k;
-                    s = streams_of(choice.candidates[k]);
-                    started = elapsed();
-                    const BudgetCandidate& n = choice.candidates[k];
-                    const double room = now.target2 - n.bias2;
-                    next = first_of(room > 0.0 ? n.variance / room : 2.0);
+                    out.method = plan.method;
+                    method_bias2 = t_b2 / conv;
+                    started = t_start;
+                    s = std::move(t);
+                    // Its samples stay: the next pass as any method's at this count.
+                    const int d = plan.samples;
+                    out.estimate = std::sqrt(t_b2 + t_var / (2.0 * d));
+                    if (by_time) {
+                        next = samples_in_time(d, std::min(most, 2 * d), elapsed() - started, deadline - elapsed());
+                        if (next <= d) break;
+                    } else {
+                        out.met = out.estimate <= target;
+                        if (out.met) break;
+                        const double room = target * target - t_b2;
+                        next = int(std::clamp(std::ceil(1.05 * t_var / (2.0 * room)), double(d + 1),
+                                              double(std::min(2 * d, most))));
+                    }
                     continue;
                 }
             }
@@ -705,16 +755,30 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
 }
 
 std::string switch_line(const BudgetChoice& ch, const BudgetRender& r, const BudgetSettings& budget) {
+    if (!r.switched && r.trial_bias >= 0.0) {
+        const BudgetCandidate &kept = ch.candidates[r.method], &tried = ch.candidates[r.tried];
+        const BudgetCandidate& w = kept.integrator == IntegratorKind::Whitted ? kept : tried;
+        return "kept " + method_text(kept) + " after a trial of " + method_text(tried) + " at " +
+               std::to_string(r.tried_at) + " spp: Whitted's bias against the path tracer's image " +
+               percent(r.trial_bias) + " (the pilots': " + percent(std::sqrt(std::max(0.0, w.bias2))) + ")";
+    }
     if (!r.switched) return {};
     char factor[16];
     std::snprintf(factor, sizeof factor, "%g", double(budget.switch_factor));
-    return "switched from " + method_text(ch.candidates[ch.chosen]) + " to " + method_text(ch.candidates[r.method]) +
-           " after " + std::to_string(r.missed_at) + " spp: its estimated error " + percent(r.missed_estimate) +
-           " was more than " + factor + " times the pilots' " + percent(r.missed_predicted) + ", and " +
-           method_text(ch.candidates[r.method]) + " was predicted " +
-           (budget.time > 0.0f ? "more accurate in the time left" : "faster to the target") +
-           (r.trial_bias >= 0.0 ? " (on trial: its bias against the render's image " + percent(r.trial_bias) + ")"
-                                : "");
+    const BudgetCandidate &from = ch.candidates[ch.chosen], &to = ch.candidates[r.method];
+    std::string s = "switched from " + method_text(from) + " to " + method_text(to) + " after " +
+                    std::to_string(r.missed_at) + " spp: ";
+    if (r.missed)
+        s += "its estimated error " + percent(r.missed_estimate) + " was more than " + factor + " times the pilots' " +
+             percent(r.missed_predicted) + ", and ";
+    else
+        s += "on trial, Whitted's bias against the path tracer's image was " + percent(r.trial_bias) +
+             " where the pilots had put it at " + percent(std::sqrt(std::max(0.0, from.bias2))) + ", and ";
+    s += method_text(to) + " was predicted " +
+         (budget.time > 0.0f ? "more accurate in the time left" : "faster to the target");
+    if (r.missed && r.trial_bias >= 0.0 && to.integrator == IntegratorKind::Whitted)
+        s += " (on trial: its bias against the render's image " + percent(r.trial_bias) + ")";
+    return s;
 }
 
 std::string choice_line(const BudgetChoice& ch, const BudgetSettings& budget) {

@@ -104,11 +104,15 @@ struct BudgetRender {
     double estimate = 0.0;          // the last estimated relative error (0 where only 1 sample per pixel ran)
     bool met = false;               // an error target: estimate <= the target
     std::size_t method = 0;         // the candidate that made the image: choice.chosen unless it switched
-    bool switched = false;          // the first method's error missed its prediction and another was predicted better
+    bool switched = false;          // another method took over: after a miss, or a trial (below)
+    bool missed = false;            // the check found the estimate over switch_factor times the prediction
     int missed_at = 0;              // where it switched: the first method's samples per pixel,
     double missed_estimate = 0.0;   // its estimated error there,
     double missed_predicted = 0.0;  // and what the pilots had predicted at those samples
-    double trial_bias = -1.0;       // Whitted's bias measured on trial against the render's image; < 0: no trial
+    double trial_bias =
+        -1.0;               // Whitted's bias measured on a trial (Whitted's image against a path tracer's); < 0: none
+    std::size_t tried = 0;  // the candidate on trial,
+    int tried_at = 0;       // at the render's samples per pixel then
 };
 
 // The render of a budget's choice, as two independent Sobol' streams
@@ -144,20 +148,26 @@ struct BudgetRender {
 //   starts again with it (once), its samples discarded: the two methods'
 //   images have different means. The pilots' figures never switch to
 //   Whitted: they measured its bias against path tracing's pilots, shown by
-//   such a miss to have missed light. Where a path tracer missed and no
-//   other path tracer wins, the Whitted candidate with the least variance
-//   times cost goes on trial if its pilots' bias (a floor) and variance
-//   could beat the path tracer: it renders the same samples per stream,
-//   its bias is measured against the render's image over the whole image
-//   (patches of 4 x 4 pixels, as the pilots'), and where it is predicted
-//   better with that bias it takes over with its samples kept; otherwise
-//   the trial's time is lost.
+//   such a miss to have missed light.
+// - Trials, once: the other integrator's candidate with the least
+//   variance times cost renders the same image, and Whitted's bias is
+//   measured between the two over the whole image (patches of 4 x 4
+//   pixels, as the pilots'). A path tracer that missed at the check, with
+//   no better path tracer, tries Whitted at its own samples, where Whitted's
+//   pilots' bias (a floor) and variance could still win; the bias is taken
+//   two standard errors up. A Whitted render, after its first pass, tries
+//   a path tracer at 1 sample per stream, where that costs at most a tenth
+//   of the time left and 5 % more predicted error (a tenth of the time for
+//   a target): nothing else checks the bias the pilots measured. Where the
+//   method on trial is then predicted better, it goes on with the trial's
+//   samples kept; otherwise the trial's time is lost.
 BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, const BudgetSettings& budget,
                               double deadline, int max_spp, const TileCallback& on_tile = {},
                               const std::atomic<bool>* cancel = nullptr);
 
-// The log's line for a switch ("switched from A to B after N spp: ..."),
-// empty without one.
+// The log's line for a switch ("switched from A to B after N spp: ...") or
+// a trial that kept the method ("kept A after a trial of B ..."), empty
+// without either.
 std::string switch_line(const BudgetChoice& choice, const BudgetRender& r, const BudgetSettings& budget);
 
 // One line: what was chosen and why ("path tracing, sobol, 1 light sample,
