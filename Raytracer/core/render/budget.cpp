@@ -50,9 +50,69 @@ std::vector<glm::ivec2> pilot_patches(int width, int height, int pixels, std::ui
     return out;
 }
 
-// Two independent streams of p.spp / 2 samples each (p.seed's and
-// another's scramble of p.sampler): their difference estimates the
-// variance of the pixel's mean at p.spp samples.
+// Two independent streams of one method's samples (the seed's scramble and
+// another's, hash(seed, salt)), each summed over its samples so far, at
+// the pixels pass.active marks (all without it).
+struct Streams {
+    std::array<RenderSettings, 2> p;
+    std::array<Image, 2> sums;
+    std::array<int, 2> done{0, 0};
+    PassState pass;
+
+    explicit Streams(const RenderSettings& s, std::uint64_t salt = 0xe770ull, const PassState& only = {})
+        : p{s, s}, sums{Image(s.width, s.height), Image(s.width, s.height)}, pass(only) {
+        p[1].seed = hash(s.seed, salt);
+    }
+    // Samples [done, last) of stream k; false where cancelled.
+    bool add(int k, int last, const Scene& scene, RayStats& stats, const TileCallback& on_tile,
+             const std::atomic<bool>* cancel) {
+        const RenderResult r = render_samples(scene, p[k], done[k], last, sums[k], nullptr, on_tile, cancel, {}, pass);
+        stats += r.stats;
+        if (r.cancelled) return false;
+        done[k] = last;
+        return true;
+    }
+    // Pixel i's squared difference of the two means over its channels, with
+    // both at the same count: E[((A - B) / 2)^2] = var(A) / 2, the variance
+    // of their mean.
+    double diff2(std::size_t i) const {
+        const glm::vec3 d = (sums[0].pixels[i] - sums[1].pixels[i]) / (2.0f * float(done[0]));
+        return double(d.x) * d.x + double(d.y) * d.y + double(d.z) * d.z;
+    }
+    // Pixel i's mean of both streams in channel ch, and that mean's variance.
+    double pixel_mean(std::size_t i, int ch) const {
+        return (double(sums[0].pixels[i][ch]) + double(sums[1].pixels[i][ch])) / (2.0 * double(done[0]));
+    }
+    double pixel_variance(std::size_t i, int ch) const {
+        const double d = (double(sums[0].pixels[i][ch]) - double(sums[1].pixels[i][ch])) / (2.0 * double(done[0]));
+        return d * d;
+    }
+    // That variance per pixel and channel over the pixels at (indices).
+    double variance_at(const std::vector<std::size_t>& at) const {
+        double var = 0.0;
+        for (const std::size_t i : at) var += diff2(i);
+        return at.empty() ? 0.0 : var / (3.0 * double(at.size()));
+    }
+    // That variance over the image, and its mean radiance.
+    void measure(double& variance, double& mean) const {
+        double var = 0.0, sum = 0.0;
+        for (std::size_t i = 0; i < sums[0].pixels.size(); ++i) {
+            var += diff2(i);
+            const glm::vec3 t = sums[0].pixels[i] + sums[1].pixels[i];
+            sum += double(t.x) + double(t.y) + double(t.z);
+        }
+        const double n3 = 3.0 * double(sums[0].pixels.size());
+        variance = var / n3;
+        mean = sum / (2.0 * double(done[0]) * n3);
+    }
+    Image image() const {
+        Image out(p[0].width, p[0].height);
+        const float n = float(std::max(1, done[0] + done[1]));
+        for (std::size_t i = 0; i < out.pixels.size(); ++i) out.pixels[i] = (sums[0].pixels[i] + sums[1].pixels[i]) / n;
+        return out;
+    }
+};
+
 // Calls f with the index (y * width + x) of each pixel of the patches, patch
 // by patch: the order of a pilot's pixels.
 template <class F>
@@ -62,6 +122,9 @@ void each_pixel(const std::vector<glm::ivec2>& patches, int width, int height, F
             for (int x = c.x; x < std::min(width, c.x + pilot_patch); ++x) f(std::size_t(y) * width + x);
 }
 
+// A pilot: two independent streams of p.spp / 2 samples each at the
+// patches' pixels (p.seed's and another's scramble of p.sampler), whose
+// difference estimates the variance of the pixel's mean at p.spp samples.
 Pilot run_pilot(const Scene& scene, const RenderSettings& p, const std::vector<glm::ivec2>& patches,
                 const std::atomic<bool>* cancel) {
     std::vector<std::uint8_t> active(std::size_t(p.width) * std::size_t(p.height), 0);
@@ -69,24 +132,20 @@ Pilot run_pilot(const Scene& scene, const RenderSettings& p, const std::vector<g
     each([&](std::size_t i) { active[i] = 1; });
     PassState pass;
     pass.active = &active;
-    RenderSettings q[2] = {p, p};
-    q[0].spp = q[1].spp = p.spp / 2;  // spp is even
-    q[1].seed = hash(p.seed, 0x5eedull);
-    Image sums[2] = {Image(p.width, p.height), Image(p.width, p.height)};
+    RenderSettings q = p;
+    q.spp = p.spp / 2;  // spp is even
+    Streams st(q, 0x5eedull, pass);
+    RayStats stats;
     Pilot out;
     const auto t0 = std::chrono::steady_clock::now();
-    for (int k = 0; k < 2; ++k) {
-        const RenderResult r = render_samples(scene, q[k], 0, q[k].spp, sums[k], nullptr, {}, cancel, {}, pass);
-        if (r.cancelled) throw Cancelled();
-        out.work += double(r.stats.box_tests + r.stats.object_tests + r.stats.rays());
-    }
+    for (int k = 0; k < 2; ++k)
+        if (!st.add(k, q.spp, scene, stats, {}, cancel)) throw Cancelled();
     out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    out.work = double(stats.box_tests + stats.object_tests + stats.rays());
     if (!(out.work > 0.0)) out.work = out.seconds;  // a build without counters (RT_STATS=0): time is the work
-    const float half = float(q[0].spp);
     each([&](std::size_t i) {
-        const glm::vec3 d = (sums[0].pixels[i] / half - sums[1].pixels[i] / half) * 0.5f;
-        out.mean.push_back((sums[0].pixels[i] + sums[1].pixels[i]) / float(2 * q[0].spp));
-        out.variance.push_back(d * d);
+        out.mean.emplace_back(st.pixel_mean(i, 0), st.pixel_mean(i, 1), st.pixel_mean(i, 2));
+        out.variance.emplace_back(st.pixel_variance(i, 0), st.pixel_variance(i, 1), st.pixel_variance(i, 2));
     });
     return out;
 }
@@ -359,66 +418,6 @@ BudgetChoice choose_by_budget(const Scene& scene, const SceneSettings& base, con
 }
 
 namespace {
-
-// Two independent streams of one method's samples (the seed's scramble and
-// another's), each summed over its samples so far.
-struct Streams {
-    std::array<RenderSettings, 2> p;
-    std::array<Image, 2> sums;
-    std::array<int, 2> done{0, 0};
-
-    explicit Streams(const RenderSettings& s) : p{s, s}, sums{Image(s.width, s.height), Image(s.width, s.height)} {
-        p[1].seed = hash(s.seed, 0xe770ull);
-    }
-    // Samples [done, last) of stream k; false where cancelled.
-    bool add(int k, int last, const Scene& scene, RayStats& stats, const TileCallback& on_tile,
-             const std::atomic<bool>* cancel) {
-        const RenderResult r = render_samples(scene, p[k], done[k], last, sums[k], nullptr, on_tile, cancel);
-        stats += r.stats;
-        if (r.cancelled) return false;
-        done[k] = last;
-        return true;
-    }
-    // Pixel i's squared difference of the two means over its channels, with
-    // both at the same count: E[((A - B) / 2)^2] = var(A) / 2, the variance
-    // of their mean.
-    double diff2(std::size_t i) const {
-        const glm::vec3 d = (sums[0].pixels[i] - sums[1].pixels[i]) / (2.0f * float(done[0]));
-        return double(d.x) * d.x + double(d.y) * d.y + double(d.z) * d.z;
-    }
-    // Pixel i's mean of both streams in channel ch, and that mean's variance.
-    double pixel_mean(std::size_t i, int ch) const {
-        return (double(sums[0].pixels[i][ch]) + double(sums[1].pixels[i][ch])) / (2.0 * double(done[0]));
-    }
-    double pixel_variance(std::size_t i, int ch) const {
-        const double d = (double(sums[0].pixels[i][ch]) - double(sums[1].pixels[i][ch])) / (2.0 * double(done[0]));
-        return d * d;
-    }
-    // That variance per pixel and channel over the pixels at (indices).
-    double variance_at(const std::vector<std::size_t>& at) const {
-        double var = 0.0;
-        for (const std::size_t i : at) var += diff2(i);
-        return at.empty() ? 0.0 : var / (3.0 * double(at.size()));
-    }
-    // That variance over the image, and its mean radiance.
-    void measure(double& variance, double& mean) const {
-        double var = 0.0, sum = 0.0;
-        for (std::size_t i = 0; i < sums[0].pixels.size(); ++i) {
-            var += diff2(i);
-            const glm::vec3 t = sums[0].pixels[i] + sums[1].pixels[i];
-            sum += double(t.x) + double(t.y) + double(t.z);
-        }
-        const double n3 = 3.0 * double(sums[0].pixels.size());
-        variance = var / n3;
-        mean = sum / (2.0 * double(done[0]) * n3);
-    }
-    Image image() const {
-        Image out(p[0].width, p[0].height);
-        const float n = float(std::max(1, done[0] + done[1]));
-        for (std::size_t i = 0; i < out.pixels.size(); ++i) out.pixels[i] = (sums[0].pixels[i] + sums[1].pixels[i]) / n;
-        return out;
-    }
-};
 
 // Whitted's squared bias over the whole image, its streams w against a path
 // tracer's t at the same pixels, in patches of pilot_patch^2 pixels (none
