@@ -45,7 +45,11 @@ target_compile_definitions(rt_tests PRIVATE
   RT_APP_PATH="$<TARGET_FILE:raytracer>"
   RT_ISA_LIST="${RT_ISA_LIST}"
   RT_WINDOW=$<BOOL:${SFML_FOUND}>)
-add_dependencies(rt_tests raytracer)
+# The app tests run the program: its link waits for it (a file dependency
+# of the link step alone, so that the test files compile beside the core;
+# add_dependencies held every test object back until the program was
+# linked, leaving a core idle for a build's last app files).
+set_property(TARGET rt_tests APPEND PROPERTY LINK_DEPENDS $<TARGET_FILE:raytracer>)
 # The headers most test files start with, parsed once per test binary (a
 # precompiled header) instead of once per file: the test binaries' build
 # was a third parsing these.

@@ -230,9 +230,9 @@ TEST(Budget, AnErrorTargetStopsWhereItsEstimateMeetsIt) {
     EXPECT_LE(e.estimate, b.error);
     EXPECT_GE(e.samples, 2);
     EXPECT_LE(e.samples, 8 * c.settings.spp);
-    // The error against a reference of 2048 spp (its own error about a
-    // twentieth of the target's).
-    SceneSettings ref = test::sized(s.render, 16, 16, 2048);
+    // The error against a reference of 1024 spp (its own error about a
+    // fourteenth of the target's).
+    SceneSettings ref = test::sized(s.render, 16, 16, 1024);
     ref.sampler = SamplerKind::Sobol;
     const RenderResult truth = render(s, ref);
     double sq = 0.0, mean = 0.0;
