@@ -280,7 +280,15 @@ TEST(Window, EscapeMidRenderExitsWithinASecond) {
 TEST(Window, SaveIsTheRenderAtTheScenesSize) {
     REQUIRE_WINDOW();
     const fs::path d = temp_dir("size");
-    const std::string args = "default --width 1200 --height 900 --spp 1";
+    // Larger than the screen (1024 x 768), and quick to render: one sphere
+    // on a grey background (the default scene took 30 s of CI's sanitizer
+    // suite at this size).
+    std::ofstream(d / "big.toml") << "[render]\nwidth = 1200\nheight = 900\nspp = 1\nbackground = [0.2, 0.2, 0.2]\n"
+                                     "[materials]\nred = { albedo = [0.8, 0.1, 0.1] }\n"
+                                     "[camera]\nposition = [0, 0, -5]\nlook_at = [0, 0, 0]\n"
+                                     "[[sphere]]\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"red\"\n"
+                                     "[[light]]\nposition = [2, 3, -4]\nintensity = 30\n";
+    const std::string args = "\"" + (d / "big.toml").string() + "\"";
     ASSERT_EQ(on_display(d, 170, app_cmd + " " + args + " --exit-when-done --output window.png > log.txt 2>&1\n"), 0)
         << rt::test::read_text(d / "xvfb.txt") << rt::test::read_text(d / "log.txt");
     ASSERT_EQ(sh(app_cmd + " " + args + " --headless --output \"" + (d / "headless.png").string() + "\" > /dev/null"),

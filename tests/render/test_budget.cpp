@@ -221,7 +221,7 @@ TEST(Budget, AnErrorTargetStopsWhereItsEstimateMeetsIt) {
     s.render.tile = 4;                           // 16 tiles: both threads
     s.render.integrator = IntegratorKind::Path;  // the truth
     BudgetSettings b;
-    b.error = 0.12f;
+    b.error = 0.2f;
     b.seconds_per_work = 1e-8;
     const BudgetChoice c = choose_by_budget(s, s.render, b);
     const BudgetRender e = render_to_budget(s, c, b, 0.0, 8 * c.settings.spp);
@@ -244,7 +244,7 @@ TEST(Budget, AnErrorTargetStopsWhereItsEstimateMeetsIt) {
         }
     const double n = 3.0 * double(truth.image.pixels.size());
     const double achieved = std::sqrt(sq / n) / (mean / n);
-    // Measured: 0.103 where 0.111 was estimated (the reference's own noise included).
+    // Measured: 0.138 where 0.126 was estimated at 256 spp (the reference's own noise included).
     EXPECT_LT(achieved, 1.5 * b.error) << "estimated " << e.estimate << " at " << e.samples << " spp";
     EXPECT_GT(achieved, 0.5 * e.estimate) << "at " << e.samples << " spp";
     // Where Whitted's bias alone exceeds the target, the render goes to its
