@@ -451,6 +451,12 @@ struct Measured {
     int samples;         // its samples per pixel so far
     double left;         // a time budget's seconds left
     double target2;      // an error target's square, relative to choice.mean^2
+    // The image's miss against the pilots' pixels (what the patches missed).
+    double place() const { return variance_at > 0.0 ? variance / variance_at : 1.0; }
+    // The measured rate against the pilots' cost of candidate c.
+    double cost_scale(const BudgetChoice& ch, const BudgetCandidate& c) const {
+        return rate / (c.work_per_spp * ch.seconds_per_work);
+    }
 };
 
 // The candidate predicted best once the render has measured one, every cost
@@ -464,9 +470,7 @@ struct Rechosen {
 };
 Rechosen rechoose(const BudgetChoice& choice, const Measured& m, bool by_time) {
     const BudgetCandidate& c = choice.candidates[m.method];
-    const double place = m.variance_at > 0.0 ? m.variance / m.variance_at : 1.0;
-    const double scale = m.variance / c.variance;
-    const double cost_scale = m.rate / (c.work_per_spp * choice.seconds_per_work);
+    const double place = m.place(), scale = m.variance / c.variance, cost_scale = m.cost_scale(choice, c);
     std::size_t best = m.method;
     double best_figure = -1.0;
     for (std::size_t k = 0; k < choice.candidates.size(); ++k) {
@@ -535,8 +539,7 @@ constexpr double trial_cost = 1.05, trial_share = 0.1;
 TrialPlan plan_trial(const BudgetChoice& choice, const Measured& m, double path_figure, bool missed, bool by_time) {
     const BudgetCandidate& c = choice.candidates[m.method];
     const std::size_t none = choice.candidates.size();
-    const double place = m.variance_at > 0.0 ? m.variance / m.variance_at : 1.0;
-    const double cost_scale = m.rate / (c.work_per_spp * choice.seconds_per_work);
+    const double place = m.place(), cost_scale = m.cost_scale(choice, c);
     if (c.integrator == IntegratorKind::Whitted) {
         const std::size_t k = most_efficient(choice, IntegratorKind::Path);
         if (k == none) return {none, 0};
@@ -689,7 +692,7 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
                 // so the pilots' figure with the image's miss applied.
                 // Before the check (Whitted's first pass), the pilots' variances
                 // stand: Sobol's at 1 or 2 samples per stream is above its rate.
-                const double place = check_now && now.variance_at > 0.0 ? now.variance / now.variance_at : 1.0;
+                const double place = check_now ? now.place() : 1.0;
                 const double t_var = whitted_on_trial ? tv * 2.0 * plan.samples / (m * m) : o.variance * place * conv;
                 const double t_b2 = whitted_on_trial ? wb2 : 0.0, c_b2 = whitted_on_trial ? 0.0 : wb2;
                 const double c_var = check_now ? rel_var * 2.0 * done : c.variance * conv, c_rate = now.rate;
