@@ -680,7 +680,14 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
                     break;
                 }
                 // Each method's figures relative to this render's mean, as the estimate.
-                const double at = elapsed(), left = deadline - at, trial_rate = (at - t_start) / (2.0 * plan.samples);
+                // The trial's cost per sample is plan_trial's (the pilots' cost
+                // scaled by the render's measured rate): a trial of a few
+                // samples is too short to time (on a 16 x 16 plane the
+                // render's rate came out 1.1 to 2 times the trial's in thirty
+                // runs, where the counts say 1.48), and with counters the
+                // decision is then the seed's.
+                const double at = elapsed(), left = deadline - at;
+                const double trial_rate = o.work_per_spp * choice.seconds_per_work * now.cost_scale(choice, c);
                 const bool whitted_on_trial = o.integrator == IntegratorKind::Whitted;
                 const PatchBias pb = whitted_on_trial ? image_bias(t, s) : image_bias(s, t);
                 // Into Whitted, its bias two standard errors up; out of it, as counted.
