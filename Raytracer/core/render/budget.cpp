@@ -605,6 +605,16 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
     double method_bias2 = choice.candidates[out.method].bias2;
     bool checked = false, tried = false, cancelled = false;
     const double target = double(budget.error);
+    // Another method takes over at `at` samples per pixel (after a miss at
+    // the check, or a trial); its streams are the caller's to set.
+    auto switch_to = [&](std::size_t k, bool missed, int at, double predicted) {
+        out.switched = true;
+        out.missed = missed;
+        out.missed_at = at;
+        out.missed_estimate = out.estimate;
+        out.missed_predicted = predicted;
+        out.method = k;
+    };
     while (true) {
         if (!s.add(0, next, scene, out.result.stats, on_tile, cancel)) {
             cancelled = true;
@@ -634,16 +644,22 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
         // is low by design (original-next's Whitted at 2 spp: 397 % where 19
         // % was predicted, and 15 % came out at 46 spp), and between powers
         // of two it is low too (6 per stream on the plane: twice the error).
-        const double per_spp = 2.0 * done / (choice.mean * choice.mean);  // to the pilots' figures
-        const Measured now{.method = out.method,
-                           .variance = conv > 0.0 ? rel_var * 2.0 * done / conv : 0.0,
-                           .variance_at = s.variance_at(choice.pilot_at) * per_spp,
-                           .rate = (elapsed() - started) / (2.0 * done),
-                           .samples = 2 * done,
-                           .left = deadline - elapsed(),
-                           .target2 = conv > 0.0 ? target * target / conv : 0.0};
         const bool check_now = !checked && 2 * done >= budget.pilot_spp && std::has_single_bit(unsigned(done)) &&
                                predicted > 0.0 && c.variance > 0.0 && conv > 0.0;
+        // A trial, once: Whitted's bias checked by a path tracer from the
+        // first pass on; a path tracer's miss at the check tries Whitted.
+        const bool whitted = c.integrator == IntegratorKind::Whitted;
+        const bool may_try = !tried && conv > 0.0 && m > 0.0;
+        const double per_spp = 2.0 * done / (choice.mean * choice.mean);  // to the pilots' figures
+        const Measured now = check_now || (may_try && whitted)
+                                 ? Measured{.method = out.method,
+                                            .variance = rel_var * 2.0 * done / conv,
+                                            .variance_at = s.variance_at(choice.pilot_at) * per_spp,
+                                            .rate = (elapsed() - started) / (2.0 * done),
+                                            .samples = 2 * done,
+                                            .left = deadline - elapsed(),
+                                            .target2 = target * target / conv}
+                                 : Measured{};
         bool missed = false;
         Rechosen again{out.method, -1.0};
         if (check_now) {
@@ -651,11 +667,7 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
             missed = out.estimate > double(budget.switch_factor) * predicted;
             again = rechoose(choice, now, by_time);
             if (missed && again.method != out.method) {
-                out.switched = out.missed = true;
-                out.missed_at = 2 * done;
-                out.missed_estimate = out.estimate;
-                out.missed_predicted = predicted;
-                out.method = again.method;
+                switch_to(again.method, true, 2 * done, predicted);
                 s = streams_of(choice.candidates[again.method]);
                 started = elapsed();
                 const BudgetCandidate& n = choice.candidates[again.method];
@@ -664,10 +676,7 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
                 continue;
             }
         }
-        // A trial, once: Whitted's bias checked by a path tracer from the
-        // first pass on; a path tracer's miss at the check tries Whitted.
-        const bool whitted = c.integrator == IntegratorKind::Whitted;
-        if (!tried && conv > 0.0 && m > 0.0 && (whitted || (check_now && missed))) {
+        if (may_try && (whitted || (check_now && missed))) {
             tried = true;
             const TrialPlan plan = plan_trial(choice, now, again.figure, missed, by_time);
             if (plan.method < choice.candidates.size()) {
@@ -718,12 +727,7 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
                 out.tried = plan.method;
                 out.tried_at = 2 * done;
                 if (wb2 >= 0.0 && theirs >= 0.0 && (mine < 0.0 || theirs < mine)) {
-                    out.switched = true;
-                    out.missed = missed;
-                    out.missed_at = 2 * done;
-                    out.missed_estimate = out.estimate;
-                    out.missed_predicted = predicted;
-                    out.method = plan.method;
+                    switch_to(plan.method, missed, 2 * done, predicted);
                     method_bias2 = t_b2 / conv;
                     started = t_start;
                     s = std::move(t);
