@@ -36,6 +36,13 @@ set(RT_CORE_SOURCES
 )
 # The application: command line, headless output (and the preview window later).
 set(RT_APP_SOURCES app/options.cpp app/report.cpp app/scene_text.cpp app/signals.cpp app/slices.cpp)
+# The command line is parsed once, and CLI11's templates made options.cpp
+# the longest compile of the program in every build (on the AMD EPYC: 14.5 s
+# at -O3, 52 s under the sanitizers at -O2; 8.8 s and 44 s at -O1, in each
+# of the program's copies). A later -O wins with GCC and Clang.
+if(NOT MSVC)
+  set_source_files_properties(app/options.cpp PROPERTIES COMPILE_OPTIONS -O1)
+endif()
 
 # For --version: the commit at configure time, the build type and its flags.
 find_package(Git QUIET)
