@@ -53,9 +53,14 @@ if ! "$py" -c "import mitsuba, numpy" 2> /dev/null; then
 fi
 
 # Dr.Jit's LLVM backend needs LLVM 16 or later; the newest one found is used.
+# RT_LLVM_LIBS: the libraries to choose from instead of those installed (the
+# smoke test's). A name without a version (llvm-14-dev's libLLVM.so) is
+# passed over: its grep finds no digits, which under pipefail had stopped
+# the script where no LLVM 16 or later sorted before it.
 if [ -z "${DRJIT_LIBLLVM_PATH:-}" ]; then
-  for lib in $(ls /usr/lib/*-linux-gnu/libLLVM*.so* /usr/lib/llvm-*/lib/libLLVM*.so* 2> /dev/null | sort -V -r); do
-    v=$(basename "$lib" | grep -o '[0-9]\+' | head -n 1)
+  llvm_libs=${RT_LLVM_LIBS-$(ls /usr/lib/*-linux-gnu/libLLVM*.so* /usr/lib/llvm-*/lib/libLLVM*.so* 2> /dev/null || true)}
+  for lib in $(printf '%s\n' $llvm_libs | sort -V -r); do
+    v=$(basename "$lib" | grep -o '[0-9]\+' | head -n 1 || true)
     if [ "${v:-0}" -ge 16 ]; then export DRJIT_LIBLLVM_PATH=$lib; break; fi
   done
 fi

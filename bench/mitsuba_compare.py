@@ -765,8 +765,15 @@ def write_pfm(np, path, img):
 
 
 def vectorised_variant(mi):
-    """Sets Mitsuba's llvm_ad_rgb variant where its JIT finds an LLVM it can
-    use, else scalar_rgb; returns the one set."""
+    """Sets Mitsuba's llvm_ad_rgb variant where bench/mitsuba.sh found an LLVM
+    its JIT can use (16 or later, in DRJIT_LIBLLVM_PATH), else scalar_rgb;
+    returns the one set. Without that path Dr.Jit looks for an LLVM of its
+    own, and one of 15 or older sets the variant, then aborts the process
+    at its first kernel (LLVM ERROR: Cannot select ... fminimum)."""
+    if not os.environ.get("DRJIT_LIBLLVM_PATH"):
+        print("mitsuba: no LLVM 16 or later found; scalar_rgb", file=sys.stderr, flush=True)
+        mi.set_variant("scalar_rgb")
+        return "scalar_rgb"
     try:
         mi.set_variant("llvm_ad_rgb")
         return "llvm_ad_rgb"

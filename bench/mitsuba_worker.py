@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Mitsuba 3's path tracer behind bench/accuracy.py, run under the Python of
 bench/.venv-mitsuba (bench/mitsuba.sh --env says where it is and which LLVM
-the JIT may use). Sets llvm_ad_rgb where that runs, else scalar_rgb, and
+the JIT may use). Sets llvm_ad_rgb where that LLVM was found (16 or later,
+in DRJIT_LIBLLVM_PATH), else scalar_rgb, and
 prints "ready VARIANT". Then reads lines "SCENE.toml<TAB>SIZE<TAB>SPP<TAB>
 SEED<TAB>THREADS<TAB>OUT.pfm": renders the scene as bench/mitsuba_compare.py
 translates it (its path tracer, independent sampler, SIZE x SIZE, THREADS

@@ -257,6 +257,16 @@ else
   printf '[materials]\nglass = { type = "dielectric", ior = 1.5 }\n[[plane]]\npoint = [0, 0, 0]\nnormal = [0, 1, 0]\nmaterial = "glass"\n' > "$out/glass-plane.toml"
   bash "$tree/bench/mitsuba.sh" --scenes "$out/glass-plane.toml" --size 8 --spp 1 --app "$app" --out "$out/mitsuba-none" > "$out/mitsuba-none.log" 2>&1 || { cat "$out/mitsuba-none.log"; exit 1; }
   grep -q "^glass-plane: not compared: no counterpart for a dielectric plane" "$out/mitsuba-none.log" || { cat "$out/mitsuba-none.log"; echo "mitsuba: a glass plane was not refused"; exit 1; }
+  # The LLVM search takes the newest of 16 or later and passes over a
+  # library named without a version (llvm-14-dev's libLLVM.so).
+  for case in "/x/libLLVM.so /x/libLLVM-14.so.1 /y/libLLVM-19.so.1:/y/libLLVM-19.so.1" "/x/libLLVM-14.so /x/libLLVM.so:"; do
+    got=$(env -u DRJIT_LIBLLVM_PATH RT_LLVM_LIBS="${case%%:*}" bash "$tree/bench/mitsuba.sh" --env) || { echo "mitsuba: the LLVM search failed on ${case%%:*}"; exit 1; }
+    echo "$got" | grep -qx "llvm=${case#*:}" || { echo "$got"; echo "mitsuba: the LLVM search on ${case%%:*} did not give '${case#*:}'"; exit 1; }
+  done
+  # Without an LLVM found, the accuracy sweep's worker runs scalar_rgb: the
+  # JIT's own search may find an LLVM 15, which aborts at its first kernel.
+  ready=$(env -u DRJIT_LIBLLVM_PATH "$tree/bench/.venv-mitsuba/bin/python" "$tree/bench/mitsuba_worker.py" < /dev/null 2> /dev/null || true)
+  [ "$ready" = "ready scalar_rgb" ] || { echo "mitsuba: the worker without an LLVM said '$ready'"; exit 1; }
 fi
 
 # The quick runs left the committed results as they were.
