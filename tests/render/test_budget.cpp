@@ -161,8 +161,11 @@ TEST(Budget, ABudgetsImageIsItsTwoStreamsMean) {
 }
 
 // The pilots' first round costs what it costs; the second takes only what
-// pilot_share of a time budget holds (at a fixed cost scale, a count).
-// An error target takes every pilot pixel.
+// pilot_share of a time budget holds (at a fixed cost scale, a count), or
+// of the render time the first round predicts for an error target (its
+// slowest candidate's): a loose target's render (a few spp) costs less than
+// the first round, a tight one's (about 1600 spp) many times every pilot
+// pixel's, and where Whitted's bias is near the target all of them run.
 TEST(Budget, PilotsTakeTheirShareOfATimeBudget) {
     const test::Loaded s = cornell();
     BudgetSettings b;
@@ -174,7 +177,15 @@ TEST(Budget, PilotsTakeTheirShareOfATimeBudget) {
     EXPECT_EQ(large.pilot_pixels, b.pilot_pixels);
     b.time = 0.0f;
     b.error = 0.05f;
-    EXPECT_EQ(choose_by_budget(s, s.render, b).pilot_pixels, b.pilot_pixels);
+    const BudgetChoice tight = choose_by_budget(s, s.render, b);
+    EXPECT_EQ(tight.pilot_pixels, b.pilot_pixels) << explain_text(tight, b);
+    b.error = 0.9f;
+    const BudgetChoice loose = choose_by_budget(s, s.render, b);
+    EXPECT_EQ(loose.pilot_pixels, b.pilot_first) << explain_text(loose, b);
+    // Whitted's bias (about 25 %) near the target: every pilot pixel measures it.
+    b.error = 0.3f;
+    const BudgetChoice near = choose_by_budget(s, s.render, b);
+    EXPECT_EQ(near.pilot_pixels, b.pilot_pixels) << explain_text(near, b);
     // In between, at a fixed cost scale (a count of the work, where
     // counters are compiled in): the second round takes what the share
     // leaves, twice the first round's cost here.

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "base/check.h"
 #include "base/error.h"
@@ -216,6 +217,127 @@ struct PatchBias {
     double upper() const { return std::max(counted(), mean() + 2.0 * se()); }
 };
 
+// Estimates every candidate's variance, bias and cost from the pilots so
+// far and chooses (into out: its candidates, chosen and settings, which
+// hold the scene's settings on entry). norm: 1 / the image's mean radiance
+// squared; fixed_scale: seconds per work, 0 for measured. Returns, for an
+// error target, the longest predicted time of the candidates that meet it
+// (the chosen one's where none does; infinity where Whitted's bias is near
+// the target).
+double choose(BudgetChoice& out, const std::vector<Pilot>& pilots, const BudgetSettings& budget, double norm,
+              double fixed_scale) {
+    out.pilot_pixels = int(pilots[0].mean.size());
+    const SceneSettings& base = out.settings;
+    double total_work = 0.0, total_seconds = 0.0;
+    for (std::size_t k = 0; k < out.candidates.size(); ++k) {
+        BudgetCandidate& c = out.candidates[k];
+        const Pilot& pl = pilots[k];
+        c.pilot_seconds = pl.seconds;
+        c.work_per_spp = pl.work / budget.pilot_spp * double(base.width) * double(base.height) / double(pl.mean.size());
+        total_work += pl.work;
+        total_seconds += pl.seconds;
+    }
+    out.seconds_per_work = fixed_scale > 0.0 ? fixed_scale : total_seconds / total_work;
+
+    // Each integrator's pilots pooled: the mean of its candidates' pilot
+    // images, and that mean's per-pixel variance. Its light samples and
+    // strategy change the noise, not the expectation, so Whitted's bias is
+    // one figure, measured against path tracing's pooled image, the truth.
+    const std::size_t n = pilots[0].mean.size();
+    auto pooled = [&](IntegratorKind kind, std::vector<glm::vec3>& mean, std::vector<glm::vec3>& var) {
+        mean.assign(n, glm::vec3(0.0f));
+        var.assign(n, glm::vec3(0.0f));
+        const float count = float(std::count_if(out.candidates.begin(), out.candidates.end(),
+                                                [&](const BudgetCandidate& c) { return c.integrator == kind; }));
+        for (std::size_t k = 0; k < out.candidates.size(); ++k) {
+            if (out.candidates[k].integrator != kind) continue;
+            for (std::size_t i = 0; i < n; ++i) {
+                mean[i] += pilots[k].mean[i] / count;
+                var[i] += pilots[k].variance[i] / (count * count);
+            }
+        }
+    };
+    std::vector<glm::vec3> truth, truth_var, whitted, whitted_var;
+    pooled(IntegratorKind::Path, truth, truth_var);
+    pooled(IntegratorKind::Whitted, whitted, whitted_var);
+    // Whitted's bias over the pilots' patches (pilot_patch^2 pixels each).
+    const std::size_t per_patch = std::size_t(pilot_patch) * std::size_t(pilot_patch);
+    PatchBias bias;
+    for (std::size_t b = 0; b + per_patch <= n; b += per_patch)
+        for (int ch = 0; ch < 3; ++ch) {
+            double w = 0.0, t = 0.0, vw = 0.0, vt = 0.0;
+            for (std::size_t i = b; i < b + per_patch; ++i) {
+                w += double(whitted[i][ch]);
+                t += double(truth[i][ch]);
+                vw += double(whitted_var[i][ch]);
+                vt += double(truth_var[i][ch]);
+            }
+            bias.add(w, t, vw, vt, double(per_patch));
+        }
+    const double counted = bias.counted() * norm;
+
+    for (std::size_t k = 0; k < out.candidates.size(); ++k) {
+        BudgetCandidate& c = out.candidates[k];
+        double var = 0.0;
+        for (const glm::vec3& v : pilots[k].variance) var += double(v.x) + double(v.y) + double(v.z);
+        c.variance = var / (3.0 * double(n)) * budget.pilot_spp * norm;
+        if (c.integrator != IntegratorKind::Whitted) continue;
+        c.bias2_measured = bias.mean() * norm;
+        c.bias2_se = bias.se() * norm;
+        c.bias2 = counted;
+    }
+
+    // The choice.
+    const double left = budget.time > 0.0f ? double(budget.time) - out.pilot_seconds : 0.0;
+    std::size_t best = 0;
+    for (std::size_t k = 0; k < out.candidates.size(); ++k) {
+        BudgetCandidate& c = out.candidates[k];
+        const double per_spp = c.work_per_spp * out.seconds_per_work;
+        if (budget.time > 0.0f) {
+            c.spp = int(std::clamp(std::floor(left / per_spp), 1.0, double(max_budget_spp)));
+        } else {
+            const double room = double(budget.error) * double(budget.error) - c.bias2;
+            c.meets = room > 0.0 && c.variance / room <= double(max_budget_spp);
+            c.spp =
+                c.meets ? int(std::clamp(std::ceil(c.variance / room), 1.0, double(max_budget_spp))) : max_budget_spp;
+        }
+        c.predicted_error = std::sqrt(c.bias2 + c.variance / c.spp);
+        c.predicted_seconds = per_spp * c.spp;
+        const BudgetCandidate& b = out.candidates[best];
+        const bool better = budget.time > 0.0f   ? c.predicted_error < b.predicted_error
+                            : c.meets != b.meets ? c.meets
+                            : c.meets            ? c.predicted_seconds < b.predicted_seconds
+                                                 : c.predicted_error < b.predicted_error;
+        if (k > 0 && better) best = k;
+    }
+    out.chosen = best;
+    const BudgetCandidate& c = out.candidates[best];
+    out.too_small = budget.time > 0.0f && left < c.work_per_spp * out.seconds_per_work;
+    out.unmet = budget.error > 0.0f && !c.meets;
+    out.settings.integrator = c.integrator;
+    out.settings.light_samples = c.light_samples;
+    out.settings.light_strategy = c.light_strategy;
+    out.settings.sampler = SamplerKind::Sobol;
+    out.settings.noise = 0.0f;
+    out.settings.spp = c.spp;
+    // The longest of the candidates' times to the target: the chosen one's
+    // alone is the least of noisy figures, low where its pilot missed rare
+    // bright paths (cornell at 64 x 64 after the first round: 0.05 s, where
+    // its siblings said 2.4 to 8.3 s), and the render stops at 8 times its
+    // plan. Every pilot pixel where Whitted's bias is near the target (half
+    // to 1.5 times it), where the choice turns on it: 256 pixels put
+    // default's at 21 % for a target of 30 %, Whitted was chosen, and 33 %
+    // came out (its error is 30 % at any spp).
+    double longest = -1.0;
+    for (const BudgetCandidate& o : out.candidates) {
+        const double b = std::sqrt(o.bias2), e = double(budget.error);
+        if (o.integrator == IntegratorKind::Whitted && b >= 0.5 * e && b <= 1.5 * e)
+            return std::numeric_limits<double>::infinity();
+        if (o.meets) longest = std::max(longest, o.predicted_seconds);
+    }
+    return longest >= 0.0 ? longest : c.predicted_seconds;
+}
+
 }  // namespace
 
 std::string method_text(const BudgetCandidate& c) {
@@ -289,49 +411,6 @@ BudgetChoice choose_by_budget(const Scene& scene, const SceneSettings& base, con
         // What the round cost: seconds, or the fixed scale's (deterministic) figure.
         return fixed_scale > 0.0 ? work * fixed_scale : seconds;
     };
-    const std::size_t first =
-        std::min(patches.size(), std::size_t(std::max(1, budget.pilot_first / (pilot_patch * pilot_patch))));
-    const double spent = round(0, first), patch_cost = spent / double(first);
-    std::size_t more = patches.size() - first;
-    if (budget.time > 0.0f) {
-        const double room = double(budget.pilot_share) * double(budget.time) - spent;
-        more = std::min(more, std::size_t(std::max(0.0, std::floor(room / patch_cost))));
-    }
-    if (more > 0) round(first, first + more);
-    out.pilot_pixels = int(pilots[0].mean.size());
-    each_pixel(std::vector<glm::ivec2>(patches.begin(), patches.begin() + std::ptrdiff_t(first + more)), base.width,
-               base.height, [&](std::size_t i) { out.pilot_at.push_back(i); });
-    double total_work = 0.0;
-    for (std::size_t k = 0; k < out.candidates.size(); ++k) {
-        BudgetCandidate& c = out.candidates[k];
-        const Pilot& pl = pilots[k];
-        c.pilot_seconds = pl.seconds;
-        c.work_per_spp = pl.work / budget.pilot_spp * double(base.width) * double(base.height) / double(pl.mean.size());
-        total_work += pl.work;
-    }
-    out.seconds_per_work = fixed_scale > 0.0 ? fixed_scale : out.pilot_seconds / total_work;
-
-    // Each integrator's pilots pooled: the mean of its candidates' pilot
-    // images, and that mean's per-pixel variance. Its light samples and
-    // strategy change the noise, not the expectation, so Whitted's bias is
-    // one figure, measured against path tracing's pooled image, the truth.
-    const std::size_t n = pilots[0].mean.size();
-    auto pooled = [&](IntegratorKind kind, std::vector<glm::vec3>& mean, std::vector<glm::vec3>& var) {
-        mean.assign(n, glm::vec3(0.0f));
-        var.assign(n, glm::vec3(0.0f));
-        const float count = float(std::count_if(out.candidates.begin(), out.candidates.end(),
-                                                [&](const BudgetCandidate& c) { return c.integrator == kind; }));
-        for (std::size_t k = 0; k < out.candidates.size(); ++k) {
-            if (out.candidates[k].integrator != kind) continue;
-            for (std::size_t i = 0; i < n; ++i) {
-                mean[i] += pilots[k].mean[i] / count;
-                var[i] += pilots[k].variance[i] / (count * count);
-            }
-        }
-    };
-    std::vector<glm::vec3> truth, truth_var, whitted, whitted_var;
-    pooled(IntegratorKind::Path, truth, truth_var);
-    pooled(IntegratorKind::Whitted, whitted, whitted_var);
     // What errors are relative to: the image's mean radiance, from the
     // whole image at a quarter of its size and 4 samples (path tracing).
     // The pilots' patches may hold a small bright light more or less often
@@ -354,66 +433,22 @@ BudgetChoice choose_by_budget(const Scene& scene, const SceneSettings& base, con
     out.mean = m;
     const double norm = m > 0.0 ? 1.0 / (m * m) : 0.0;
 
-    // Whitted's bias over the pilots' patches (pilot_patch^2 pixels each).
-    const std::size_t per_patch = std::size_t(pilot_patch) * std::size_t(pilot_patch);
-    PatchBias bias;
-    for (std::size_t b = 0; b + per_patch <= n; b += per_patch)
-        for (int ch = 0; ch < 3; ++ch) {
-            double w = 0.0, t = 0.0, vw = 0.0, vt = 0.0;
-            for (std::size_t i = b; i < b + per_patch; ++i) {
-                w += double(whitted[i][ch]);
-                t += double(truth[i][ch]);
-                vw += double(whitted_var[i][ch]);
-                vt += double(truth_var[i][ch]);
-            }
-            bias.add(w, t, vw, vt, double(per_patch));
-        }
-    const double counted = bias.counted() * norm;
-
-    for (std::size_t k = 0; k < out.candidates.size(); ++k) {
-        BudgetCandidate& c = out.candidates[k];
-        double var = 0.0;
-        for (const glm::vec3& v : pilots[k].variance) var += double(v.x) + double(v.y) + double(v.z);
-        c.variance = var / (3.0 * double(n)) * budget.pilot_spp * norm;
-        if (c.integrator != IntegratorKind::Whitted) continue;
-        c.bias2_measured = bias.mean() * norm;
-        c.bias2_se = bias.se() * norm;
-        c.bias2 = counted;
-    }
-
-    // The choice.
-    const double left = budget.time > 0.0f ? double(budget.time) - out.pilot_seconds : 0.0;
-    std::size_t best = 0;
-    for (std::size_t k = 0; k < out.candidates.size(); ++k) {
-        BudgetCandidate& c = out.candidates[k];
-        const double per_spp = c.work_per_spp * out.seconds_per_work;
-        if (budget.time > 0.0f) {
-            c.spp = int(std::clamp(std::floor(left / per_spp), 1.0, double(max_budget_spp)));
-        } else {
-            const double room = double(budget.error) * double(budget.error) - c.bias2;
-            c.meets = room > 0.0 && c.variance / room <= double(max_budget_spp);
-            c.spp =
-                c.meets ? int(std::clamp(std::ceil(c.variance / room), 1.0, double(max_budget_spp))) : max_budget_spp;
-        }
-        c.predicted_error = std::sqrt(c.bias2 + c.variance / c.spp);
-        c.predicted_seconds = per_spp * c.spp;
-        const BudgetCandidate& b = out.candidates[best];
-        const bool better = budget.time > 0.0f   ? c.predicted_error < b.predicted_error
-                            : c.meets != b.meets ? c.meets
-                            : c.meets            ? c.predicted_seconds < b.predicted_seconds
-                                                 : c.predicted_error < b.predicted_error;
-        if (k > 0 && better) best = k;
-    }
-    out.chosen = best;
-    const BudgetCandidate& c = out.candidates[best];
-    out.too_small = budget.time > 0.0f && left < c.work_per_spp * out.seconds_per_work;
-    out.unmet = budget.error > 0.0f && !c.meets;
-    out.settings.integrator = c.integrator;
-    out.settings.light_samples = c.light_samples;
-    out.settings.light_strategy = c.light_strategy;
-    out.settings.sampler = SamplerKind::Sobol;
-    out.settings.noise = 0.0f;
-    out.settings.spp = c.spp;
+    const std::size_t first =
+        std::min(patches.size(), std::size_t(std::max(1, budget.pilot_first / (pilot_patch * pilot_patch))));
+    const double spent = round(0, first), patch_cost = spent / double(first);
+    std::size_t more = patches.size() - first;
+    // The second round: what pilot_share of the budget holds after the
+    // first, for a time; for a target, pilot_share of the render time the
+    // first round predicts (the longest candidate's: see choose). On first at
+    // 128 x 128, every pilot pixel had taken twice the 2 spp render's time.
+    const double planned = budget.time > 0.0f ? double(budget.time) : choose(out, pilots, budget, norm, fixed_scale);
+    const double room = double(budget.pilot_share) * planned - spent;
+    const double fits = patch_cost > 0.0 ? std::floor(room / patch_cost) : double(more);  // room may be infinite
+    more = std::size_t(std::clamp(fits, 0.0, double(more)));
+    if (more > 0) round(first, first + more);
+    each_pixel(std::vector<glm::ivec2>(patches.begin(), patches.begin() + std::ptrdiff_t(first + more)), base.width,
+               base.height, [&](std::size_t i) { out.pilot_at.push_back(i); });
+    choose(out, pilots, budget, norm, fixed_scale);
     return out;
 }
 

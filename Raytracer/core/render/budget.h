@@ -12,7 +12,8 @@
 // independent streams (two scrambles), a seed of its own; the render uses
 // Sobol' too. The pilots run in two rounds: pilot_first pixels each, then
 // as many more (up to pilot_pixels) as the first round's time says fit in
-// pilot_share of a time budget (all of them for an error target). Its
+// pilot_share of a time budget, or of the render time the first round
+// predicts for an error target (its slowest candidate's). Its
 // noise: the two streams' difference estimates the variance of the pixel's
 // mean at pilot_spp samples (independent replicates of a randomized
 // quasi-Monte Carlo estimate); times pilot_spp it is taken as the variance
@@ -45,11 +46,12 @@
 namespace rt {
 
 struct BudgetSettings {
-    float time = 0.0f;              // seconds (wall clock, this machine) for pilots and render; 0 = no time budget
-    float error = 0.0f;             // target relative RMSE (0.01 = 1 %); 0 = no error target
-    int pilot_pixels = 2304;        // the most pixels each pilot renders, in 4 x 4 patches spread over the image
-    int pilot_first = 256;          // the pixels of the first round of pilots, whose time says how many more fit
-    float pilot_share = 0.1f;       // --time: the share of the budget the pilots may take after their first round
+    float time = 0.0f;        // seconds (wall clock, this machine) for pilots and render; 0 = no time budget
+    float error = 0.0f;       // target relative RMSE (0.01 = 1 %); 0 = no error target
+    int pilot_pixels = 2304;  // the most pixels each pilot renders, in 4 x 4 patches spread over the image
+    int pilot_first = 256;    // the pixels of the first round of pilots, whose time says how many more fit
+    float pilot_share =
+        0.1f;  // the share of the budget (--error: the predicted render) pilots may take after their first round
     int pilot_spp = 8;              // pilot samples per pixel, even (the half-buffers)
     double seconds_per_work = 0.0;  // the cost scale; 0 = measured from the pilots (tests fix it; not without counters)
     float switch_factor = 2.0f;     // the render changes method where its error is this many times the prediction
