@@ -2,8 +2,10 @@
 // same inputs choose the same method and spp), a scene where Whitted is
 // exact picks Whitted, cornell under a long budget picks path tracing (its
 // Whitted bias is measured), a budget too small for any pass still renders
-// one sample per pixel and says so, the pilots take their share of a time
-// budget, the scene file's own method is weighed, a budget's image is its
+// one sample per pixel and says so, a pilot that missed its integrator's
+// rare bright paths is not chosen for it, the pilots take their share of a
+// time budget or an error target's render, the scene file's own method is
+// weighed, a budget's image is its
 // two streams' mean, an error target's render stops where its estimate
 // meets the target, a render whose error misses the prediction switches
 // to the method then predicted better, and a path tracer's miss puts
@@ -158,6 +160,27 @@ TEST(Budget, ABudgetsImageIsItsTwoStreamsMean) {
     EXPECT_FALSE(r.met);
     ASSERT_EQ(r.samples, 16);
     expect_two_streams(r.result.image, s, test::sized(c.settings, 16, 16, 8));
+}
+
+// Rare bright paths (cornell's caustics through its glass sphere) make
+// most of a path tracer's variance, the same for each of its candidates:
+// a pilot that missed them must not show a fraction of its siblings'
+// figure, or it is chosen for the luck of its pilot. From the first
+// round's 256 pixels each at this seed (a loose target takes no more),
+// path tracing with 1 light sample by solid angle measured 0.05 where the
+// others measured 1.2 to 4.1.
+TEST(Budget, APilotThatMissedTheRarePathsIsNotChosenForIt) {
+    const test::Loaded s = cornell();
+    BudgetSettings b;
+    b.error = 0.9f;
+    const BudgetChoice c = choose_by_budget(s, s.render, b);
+    ASSERT_EQ(c.pilot_pixels, b.pilot_first);
+    std::vector<double> path;
+    for (const BudgetCandidate& o : c.candidates)
+        if (o.integrator == IntegratorKind::Path) path.push_back(o.variance);
+    ASSERT_EQ(path.size(), 4u);
+    std::sort(path.begin(), path.end());
+    EXPECT_GT(path.front(), 0.25 * path[2]) << explain_text(c, b);
 }
 
 // The pilots' first round costs what it costs; the second takes only what

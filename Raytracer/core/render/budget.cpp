@@ -276,10 +276,36 @@ double choose(BudgetChoice& out, const std::vector<Pilot>& pilots, const BudgetS
         }
     const double counted = bias.counted() * norm;
 
+    // Each candidate's variance: the mean of its pilot pixels', in two
+    // parts. Its tail, the n / 64 pixels of the most variance, is its
+    // integrator's candidates' mean tail: rare bright paths (caustics,
+    // light seen through glass) make most of the variance, the same for
+    // every candidate of one integrator, and the pilot that missed them
+    // showed the least figure and was chosen (cornell at 0.31 s: path
+    // tracing's 0.06 where its render's was about 4). The rest is its own.
+    const std::size_t top = std::max<std::size_t>(1, n / 64);
+    std::vector<double> body(out.candidates.size()), tail(out.candidates.size());
+    for (std::size_t k = 0; k < out.candidates.size(); ++k) {
+        std::vector<double> d;
+        d.reserve(n);
+        for (const glm::vec3& v : pilots[k].variance) d.push_back(double(v.x) + double(v.y) + double(v.z));
+        const auto cut = d.end() - std::ptrdiff_t(std::min(top, d.size()));
+        std::nth_element(d.begin(), cut, d.end());
+        for (auto it = d.begin(); it != d.end(); ++it) (it < cut ? body[k] : tail[k]) += *it;
+    }
+    auto tail_of = [&](IntegratorKind kind) {
+        double sum = 0.0, count = 0.0;
+        for (std::size_t k = 0; k < out.candidates.size(); ++k)
+            if (out.candidates[k].integrator == kind) {
+                sum += tail[k];
+                count += 1.0;
+            }
+        return sum / count;
+    };
+    const double path_tail = tail_of(IntegratorKind::Path), whitted_tail = tail_of(IntegratorKind::Whitted);
     for (std::size_t k = 0; k < out.candidates.size(); ++k) {
         BudgetCandidate& c = out.candidates[k];
-        double var = 0.0;
-        for (const glm::vec3& v : pilots[k].variance) var += double(v.x) + double(v.y) + double(v.z);
+        const double var = body[k] + (c.integrator == IntegratorKind::Whitted ? whitted_tail : path_tail);
         c.variance = var / (3.0 * double(n)) * budget.pilot_spp * norm;
         if (c.integrator != IntegratorKind::Whitted) continue;
         c.bias2_measured = bias.mean() * norm;

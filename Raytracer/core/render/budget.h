@@ -19,7 +19,10 @@
 // quasi-Monte Carlo estimate); times pilot_spp it is taken as the variance
 // of one sample, so the error after N samples is predicted as variance / N
 // (Sobol' often converges faster, so this overstates the
-// error of long renders). Its bias: the path-traced pilots
+// error of long renders). Of a pilot's n pixels, the n / 64 of the most
+// variance count as the mean of those of its integrator's candidates:
+// rare bright paths, the same for each of them, make most of it, and a
+// pilot that missed them would be chosen for its luck. Its bias: the path-traced pilots
 // together are an unbiased image of the full light transport, the Whitted
 // pilots together Whitted's; their squared difference per patch mean, less
 // both means' variance, estimates Whitted's squared bias (counted where it
