@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Sets up and builds (scripts/setup.sh, plus what the window tests need), then
-# runs every test through ctest: the Release suite (290 tests, 89 s of
-# ctest on the AMD EPYC family 25 model 1, 2 cores, December 24, 2026, in a
-# fresh clone, its longest test the benchmark pipeline's smoke test, which
+# runs every test through ctest: the Release suite (292 tests, 83 s of
+# ctest on the AMD EPYC family 26 model 2, 2 cores, December 24, 2026, in a
+# built tree, its longest test the benchmark pipeline's smoke test, which
 # starts first; building first takes a few minutes).
 #   scripts/test.sh --ci   also runs clang-format's and clang-tidy's checks
 #                          (scripts/tidy.sh); the suite again in build-asan/
