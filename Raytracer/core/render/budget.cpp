@@ -220,12 +220,9 @@ struct PatchBias {
 // Estimates every candidate's variance, bias and cost from the pilots so
 // far and chooses (into out: its candidates, chosen and settings, which
 // hold the scene's settings on entry). norm: 1 / the image's mean radiance
-// squared; fixed_scale: seconds per work, 0 for measured. Returns, for an
-// error target, the longest predicted time of the candidates that meet it
-// (the chosen one's where none does; infinity where Whitted's bias is near
-// the target).
-double choose(BudgetChoice& out, const std::vector<Pilot>& pilots, const BudgetSettings& budget, double norm,
-              double fixed_scale) {
+// squared; fixed_scale: seconds per work, 0 for measured.
+void choose(BudgetChoice& out, const std::vector<Pilot>& pilots, const BudgetSettings& budget, double norm,
+            double fixed_scale) {
     out.pilot_pixels = int(pilots[0].mean.size());
     const SceneSettings& base = out.settings;
     double total_work = 0.0, total_seconds = 0.0;
@@ -284,28 +281,21 @@ double choose(BudgetChoice& out, const std::vector<Pilot>& pilots, const BudgetS
     // showed the least figure and was chosen (cornell at 0.31 s: path
     // tracing's 0.06 where its render's was about 4). The rest is its own.
     const std::size_t top = std::max<std::size_t>(1, n / 64);
-    std::vector<double> body(out.candidates.size()), tail(out.candidates.size());
+    std::vector<double> body(out.candidates.size());
+    std::array<double, 2> tail_sum{0.0, 0.0}, tail_count{0.0, 0.0};  // by integrator: path, Whitted
+    auto kind_of = [&](std::size_t k) { return out.candidates[k].integrator == IntegratorKind::Whitted ? 1 : 0; };
     for (std::size_t k = 0; k < out.candidates.size(); ++k) {
         std::vector<double> d;
         d.reserve(n);
         for (const glm::vec3& v : pilots[k].variance) d.push_back(double(v.x) + double(v.y) + double(v.z));
         const auto cut = d.end() - std::ptrdiff_t(std::min(top, d.size()));
         std::nth_element(d.begin(), cut, d.end());
-        for (auto it = d.begin(); it != d.end(); ++it) (it < cut ? body[k] : tail[k]) += *it;
+        for (auto it = d.begin(); it != d.end(); ++it) (it < cut ? body[k] : tail_sum[kind_of(k)]) += *it;
+        tail_count[kind_of(k)] += 1.0;
     }
-    auto tail_of = [&](IntegratorKind kind) {
-        double sum = 0.0, count = 0.0;
-        for (std::size_t k = 0; k < out.candidates.size(); ++k)
-            if (out.candidates[k].integrator == kind) {
-                sum += tail[k];
-                count += 1.0;
-            }
-        return sum / count;
-    };
-    const double path_tail = tail_of(IntegratorKind::Path), whitted_tail = tail_of(IntegratorKind::Whitted);
     for (std::size_t k = 0; k < out.candidates.size(); ++k) {
         BudgetCandidate& c = out.candidates[k];
-        const double var = body[k] + (c.integrator == IntegratorKind::Whitted ? whitted_tail : path_tail);
+        const double var = body[k] + tail_sum[kind_of(k)] / tail_count[kind_of(k)];
         c.variance = var / (3.0 * double(n)) * budget.pilot_spp * norm;
         if (c.integrator != IntegratorKind::Whitted) continue;
         c.bias2_measured = bias.mean() * norm;
@@ -346,22 +336,27 @@ double choose(BudgetChoice& out, const std::vector<Pilot>& pilots, const BudgetS
     out.settings.sampler = SamplerKind::Sobol;
     out.settings.noise = 0.0f;
     out.settings.spp = c.spp;
-    // The longest of the candidates' times to the target: the chosen one's
-    // alone is the least of noisy figures, low where its pilot missed rare
-    // bright paths (cornell at 64 x 64 after the first round: 0.05 s, where
-    // its siblings said 2.4 to 8.3 s), and the render stops at 8 times its
-    // plan. Every pilot pixel where Whitted's bias is near the target (half
-    // to 1.5 times it), where the choice turns on it: 256 pixels put
-    // default's at 21 % for a target of 30 %, Whitted was chosen, and 33 %
-    // came out (its error is 30 % at any spp).
+}
+
+// The render time an error target's first round of pilots plans, which the
+// second round takes pilot_share of: the longest of the candidates' times
+// to the target (the chosen one's where none meets it). The chosen one's
+// alone is the least of noisy figures, low where its pilot missed rare
+// bright paths (cornell at 64 x 64 after the first round: 0.05 s, where
+// its siblings said 2.4 to 8.3 s), and the render stops at 8 times its
+// plan. Infinite (every pilot pixel) where Whitted's bias is near the
+// target (half to 1.5 times it), where the choice turns on it: 256 pixels
+// put default's at 21 % for a target of 30 %, Whitted was chosen, and 33 %
+// came out (its error is 30 % at any spp).
+double planned_seconds(const BudgetChoice& ch, double target) {
     double longest = -1.0;
-    for (const BudgetCandidate& o : out.candidates) {
-        const double b = std::sqrt(o.bias2), e = double(budget.error);
-        if (o.integrator == IntegratorKind::Whitted && b >= 0.5 * e && b <= 1.5 * e)
+    for (const BudgetCandidate& o : ch.candidates) {
+        const double b = std::sqrt(o.bias2);
+        if (o.integrator == IntegratorKind::Whitted && b >= 0.5 * target && b <= 1.5 * target)
             return std::numeric_limits<double>::infinity();
         if (o.meets) longest = std::max(longest, o.predicted_seconds);
     }
-    return longest >= 0.0 ? longest : c.predicted_seconds;
+    return longest >= 0.0 ? longest : ch.candidates[ch.chosen].predicted_seconds;
 }
 
 }  // namespace
@@ -465,16 +460,17 @@ BudgetChoice choose_by_budget(const Scene& scene, const SceneSettings& base, con
     std::size_t more = patches.size() - first;
     // The second round: what pilot_share of the budget holds after the
     // first, for a time; for a target, pilot_share of the render time the
-    // first round predicts (the longest candidate's: see choose). On first at
+    // first round predicts (planned_seconds). On first at
     // 128 x 128, every pilot pixel had taken twice the 2 spp render's time.
-    const double planned = budget.time > 0.0f ? double(budget.time) : choose(out, pilots, budget, norm, fixed_scale);
+    if (budget.error > 0.0f) choose(out, pilots, budget, norm, fixed_scale);
+    const double planned = budget.time > 0.0f ? double(budget.time) : planned_seconds(out, double(budget.error));
     const double room = double(budget.pilot_share) * planned - spent;
     const double fits = patch_cost > 0.0 ? std::floor(room / patch_cost) : double(more);  // room may be infinite
     more = std::size_t(std::clamp(fits, 0.0, double(more)));
     if (more > 0) round(first, first + more);
     each_pixel(std::vector<glm::ivec2>(patches.begin(), patches.begin() + std::ptrdiff_t(first + more)), base.width,
                base.height, [&](std::size_t i) { out.pilot_at.push_back(i); });
-    choose(out, pilots, budget, norm, fixed_scale);
+    if (budget.time > 0.0f || more > 0) choose(out, pilots, budget, norm, fixed_scale);  // else chosen above
     return out;
 }
 
