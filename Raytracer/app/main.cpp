@@ -234,8 +234,8 @@ int render_to_file(const rt::app::Options& o, const rt::Scene& scene, const rt::
     const int tile = std::max(1, rs.tile);
     // Adaptive passes: the progress counts every pass's tiles as if no pixel stopped (an upper bound).
     int passes = rt::ProgressiveRender::pass_count(rs, rt::Schedule::Whole);
-    // A budget's passes in two streams: doubling from 1 (a time) or from an
-    // eighth of the plan to 8 times it (a target).
+    // A budget's passes, each the image's and its witness's: doubling from 1
+    // (a time) or from a quarter of the plan to 8 times it (a target).
     if (by_budget)
         passes = 2 * (1 + int(std::ceil(std::log2(by_budget->deadline > 0.0 ? double(std::max(1, rs.spp))
                                                                             : 8.0 * error_spp_factor))));

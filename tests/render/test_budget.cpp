@@ -5,9 +5,10 @@
 // one sample per pixel and says so, a pilot that missed its integrator's
 // rare bright paths is not chosen for it, the pilots take their share of a
 // time budget or an error target's render, the scene file's own method is
-// weighed, a budget's image is its
-// two streams' mean, an error target's render stops where its estimate
-// meets the target, a render whose error misses the prediction switches
+// weighed, a budget's image is one
+// Sobol' stream (render()'s at its samples), an error target's render
+// stops where its estimate meets the target and that estimate is its
+// error, a render whose error misses the prediction switches
 // to the method then predicted better, and a path tracer's miss puts
 // Whitted on trial against the render's image. (The app's refusals of
 // options that conflict with a budget: tests/app/test_app.cpp.)
@@ -61,15 +62,14 @@ SceneSettings with_method(const SceneSettings& from, const BudgetCandidate& c, i
     return out;
 }
 
-// A budget's image is its two streams' mean: one's samples (the settings'
-// seed) and the other's (the seed's second scramble), spp each.
-void expect_two_streams(const Image& got, const Scene& s, const SceneSettings& one) {
-    SceneSettings two = one;
-    two.seed = hash(one.seed, 0xe770ull);
-    const RenderResult x = render(s, one), y = render(s, two);
+// A budget's image is one Sobol' stream: render()'s of the same settings
+// (the seed's scramble) at its samples per pixel. (The witness's stream
+// only measures the error.)
+void expect_one_stream(const Image& got, const Scene& s, const SceneSettings& one) {
+    const RenderResult x = render(s, one);
     for (std::size_t i = 0; i < x.image.pixels.size(); ++i)
         for (int ch = 0; ch < 3; ++ch) {
-            const float want = (x.image.pixels[i][ch] + y.image.pixels[i][ch]) / 2.0f;
+            const float want = x.image.pixels[i][ch];
             ASSERT_NEAR(got.pixels[i][ch], want, 1e-5f * (1.0f + want)) << i;
         }
 }
@@ -147,9 +147,11 @@ TEST(Budget, ABudgetTooSmallStillRendersOneSamplePerPixel) {
     ASSERT_EQ(r.result.image.pixels.size(), std::size_t(64 * 64));
 }
 
-// A budget's image is the mean of its two streams: the seed's Sobol'
-// scramble and another's, each render()'s of the same samples.
-TEST(Budget, ABudgetsImageIsItsTwoStreamsMean) {
+// A budget's image is one Sobol' stream of all its samples, not the mean
+// of two independent streams of half as many: Sobol' converges faster
+// than 1 / samples, and two streams of 8 gave original-next's Whitted an
+// error of 0.59 where one of 16 gives 0.40.
+TEST(Budget, ABudgetsImageIsOneSobolStream) {
     test::Loaded s = cornell();
     s.render.width = s.render.height = 16;
     BudgetSettings b;
@@ -159,7 +161,7 @@ TEST(Budget, ABudgetsImageIsItsTwoStreamsMean) {
     const BudgetRender r = render_to_budget(s, c, b, 0.0, 16);
     EXPECT_FALSE(r.met);
     ASSERT_EQ(r.samples, 16);
-    expect_two_streams(r.result.image, s, test::sized(c.settings, 16, 16, 8));
+    expect_one_stream(r.result.image, s, test::sized(c.settings, 16, 16, 16));
 }
 
 // Rare bright paths (cornell's caustics through its glass sphere) make
@@ -247,8 +249,8 @@ TEST(Budget, TheScenesOwnMethodIsWeighed) {
               1);
 }
 
-// --error's render stops when the two streams' estimate meets the target,
-// and that estimate is the error against a converged image.
+// --error's render stops when its estimate (the witness's) meets the
+// target, and that estimate is the error against a converged image.
 TEST(Budget, AnErrorTargetStopsWhereItsEstimateMeetsIt) {
     test::Loaded s = cornell();
     s.render.width = s.render.height = 16;
@@ -307,7 +309,7 @@ TEST(Budget, AMissedPredictionSwitchesToPathTracing) {
     s.render.tile = 4;
     for (const bool by_time : {false, true}) {
         BudgetSettings b;
-        (by_time ? b.time : b.error) = by_time ? 1e4f : 0.003f;
+        (by_time ? b.time : b.error) = by_time ? 1e4f : 0.001f;
         b.seconds_per_work = 1e-8;
         BudgetChoice c = choose_by_budget(s, s.render, b);
         // Whitted, as the pilots choose it for the target where counters
@@ -315,8 +317,14 @@ TEST(Budget, AMissedPredictionSwitchesToPathTracing) {
         // as if (its bias 0.09 % loses to path tracing at 1e4 s).
         c.chosen = 4;
         ASSERT_EQ(c.candidates[c.chosen].integrator, IntegratorKind::Whitted) << explain_text(c, b);
-        for (BudgetCandidate& k : c.candidates) k.variance /= 100.0;
-        c.settings.spp = 32;  // a first pass of the pilots' 8 samples (4 per stream), then the check
+        // Its bias (the pilots' 0.09 %, their noise) set to 0: it would
+        // hold the prediction above what one Sobol' stream measures at 8
+        // spp, which is far below the pilots' 1 / samples rate on the plane.
+        for (BudgetCandidate& k : c.candidates) {
+            k.variance /= 100.0;
+            k.bias2 = 0.0;
+        }
+        c.settings.spp = 32;  // a first pass of the pilots' 8 samples, then the check
         const BudgetRender r = render_to_budget(s, c, b, by_time ? 1e4 : 0.0, by_time ? 64 : 4096);
         ASSERT_TRUE(r.switched) << by_time << " estimated " << r.estimate << " at " << r.samples << "\n"
                                 << explain_text(c, b);
@@ -377,13 +385,13 @@ TEST(Budget, AWhittedOnTrialIsMeasuredAgainstTheRender) {
 // Where Whitted is exact (the plane) and a path tracer chosen by hand
 // misses its prediction, the trial finds Whitted's bias near 0 and the
 // render goes on with Whitted, the trial's samples kept: the image is
-// Whitted's two streams' mean.
+// Whitted's one stream.
 TEST(Budget, AWhittedTrialCanTakeOver) {
     test::Loaded s = test::scene_from(plane_scene);
     s.render.width = s.render.height = 16;
     s.render.tile = 4;
     BudgetSettings b;
-    b.error = 0.003f;
+    b.error = 0.002f;
     b.seconds_per_work = 1e-8;
     BudgetChoice c = choose_by_budget(s, s.render, b);
     c.chosen = 0;
@@ -393,18 +401,21 @@ TEST(Budget, AWhittedTrialCanTakeOver) {
     // path tracer came out fastest was the machine's noise. The other path
     // tracers are as noisy and twice as costly, so none is predicted better;
     // Whitted costs two thirds of the chosen one (as counted: 990 against
-    // 1469 per sample).
+    // 1469 per sample), and its variance is a tenth of its pilots': the path
+    // tracer's is measured on one Sobol' stream, which beats the pilots'
+    // 1 / samples rate (4.6 times at 8 spp), Whitted's is not.
     const BudgetCandidate chosen = c.candidates[c.chosen];
     for (std::size_t k = 0; k < c.candidates.size(); ++k) {
         BudgetCandidate& o = c.candidates[k];
         if (o.integrator == IntegratorKind::Whitted) {
             o.work_per_spp = chosen.work_per_spp * 2.0 / 3.0;
+            o.variance /= 10.0;
         } else {
             o.variance = chosen.variance / 100.0;
             if (k != c.chosen) o.work_per_spp = 2.0 * chosen.work_per_spp;
         }
     }
-    c.settings.spp = 32;  // a first pass of the pilots' 8 samples (4 per stream), then the check
+    c.settings.spp = 32;  // a first pass of the pilots' 8 samples, then the check
     const BudgetRender r = render_to_budget(s, c, b, 0.0, 4096);
     ASSERT_TRUE(r.switched) << r.estimate << " at " << r.samples << "\n" << explain_text(c, b);
     const BudgetCandidate& w = c.candidates[r.method];
@@ -415,13 +426,12 @@ TEST(Budget, AWhittedTrialCanTakeOver) {
     const std::string line = switch_line(c, r, b);
     EXPECT_EQ(line.rfind("switched from path tracing", 0), 0u) << line;
     EXPECT_NE(line.find("on trial"), std::string::npos) << line;
-    ASSERT_EQ(r.samples % 2, 0);
-    expect_two_streams(r.result.image, s, with_method(c.settings, w, r.samples / 2));
+    expect_one_stream(r.result.image, s, with_method(c.settings, w, r.samples));
 }
 
 // Whitted chosen with a bias the pilots understated (set to 0 by hand on
 // cornell, where it is 32 %): its render does not miss its prediction, but
-// a path tracer on trial at 1 sample per stream measures the bias, and
+// a path tracer on trial at 2 samples per pixel measures the bias, and
 // the render goes on with the path tracer, the trial's samples kept.
 TEST(Budget, APathTracerOnTrialChecksWhittedsBias) {
     test::Loaded s = cornell();
@@ -436,13 +446,16 @@ TEST(Budget, APathTracerOnTrialChecksWhittedsBias) {
     for (BudgetCandidate& k : c.candidates)
         if (k.integrator == IntegratorKind::Whitted) k.bias2 = 0.0;
     const BudgetRender r = render_to_budget(s, c, b, 1e4, 64);
-    ASSERT_TRUE(r.switched) << r.estimate << " at " << r.samples << "\n" << explain_text(c, b);
+    ASSERT_TRUE(r.switched) << r.estimate << " at " << r.samples << ", trial " << r.trial_bias << "\n"
+                            << explain_text(c, b);
     EXPECT_FALSE(r.missed);
     const BudgetCandidate& p = c.candidates[r.method];
     EXPECT_EQ(p.integrator, IntegratorKind::Path);
-    EXPECT_GT(r.trial_bias, 0.15);
+    // As counted, a floor (what the mean difference is sure of): 14 % of
+    // the 32 % at this seed, from 2 samples of each on 16 patches.
+    EXPECT_GT(r.trial_bias, 0.1);
     const std::string line = switch_line(c, r, b);
     EXPECT_NE(line.find("on trial, Whitted's bias against the path tracer's image was"), std::string::npos) << line;
     ASSERT_EQ(r.samples, 64);
-    expect_two_streams(r.result.image, s, with_method(c.settings, p, 32));
+    expect_one_stream(r.result.image, s, with_method(c.settings, p, 64));
 }

@@ -30,19 +30,20 @@ struct Pilot {
 
 constexpr int pilot_patch = 4;  // patches of 4 x 4 pixels: their means estimate a smooth bias with less noise
 
-// The pilot pixels: patches on a grid over the image, each jittered in its
-// cell by the seed, as (x, y) of each patch's top-left pixel.
-std::vector<glm::ivec2> pilot_patches(int width, int height, int pixels, std::uint64_t seed) {
-    const int wanted = std::max(1, pixels / (pilot_patch * pilot_patch));
+// The pilot pixels: patches of size x size pixels on a grid over the image,
+// each jittered in its cell by the seed, as (x, y) of each patch's top-left
+// pixel.
+std::vector<glm::ivec2> pilot_patches(int width, int height, int pixels, std::uint64_t seed, int size = pilot_patch) {
+    const int wanted = std::max(1, pixels / (size * size));
     int gx = std::max(1, int(std::lround(std::sqrt(double(wanted) * width / height))));
-    gx = std::clamp(gx, 1, std::max(1, width / pilot_patch));
-    const int gy = std::clamp(wanted / gx, 1, std::max(1, height / pilot_patch));
+    gx = std::clamp(gx, 1, std::max(1, width / size));
+    const int gy = std::clamp(wanted / gx, 1, std::max(1, height / size));
     std::vector<glm::ivec2> out;
     for (int j = 0; j < gy; ++j)
         for (int i = 0; i < gx; ++i) {
             const int x0 = i * width / gx, x1 = (i + 1) * width / gx, y0 = j * height / gy, y1 = (j + 1) * height / gy;
             const std::uint64_t h = hash(seed, std::uint64_t(j) * 65536u + std::uint64_t(i));
-            const int rx = std::max(1, x1 - x0 - pilot_patch + 1), ry = std::max(1, y1 - y0 - pilot_patch + 1);
+            const int rx = std::max(1, x1 - x0 - size + 1), ry = std::max(1, y1 - y0 - size + 1);
             out.push_back({x0 + int(h % std::uint64_t(rx)), y0 + int((h >> 32) % std::uint64_t(ry))});
         }
     // A seeded shuffle (Fisher-Yates): any prefix is a random subset of the
@@ -52,64 +53,77 @@ std::vector<glm::ivec2> pilot_patches(int width, int height, int pixels, std::ui
 }
 
 // Two independent streams of one method's samples (the seed's scramble and
-// another's, hash(seed, salt)), each summed over its samples so far, at
-// the pixels pass.active marks (all without it).
+// another's, hash(seed, salt)), each summed over its samples so far at the
+// pixels its pass marks active (every pixel without a mask).
 struct Streams {
     std::array<RenderSettings, 2> p;
     std::array<Image, 2> sums;
     std::array<int, 2> done{0, 0};
-    PassState pass;
+    std::array<PassState, 2> pass;
 
-    explicit Streams(const RenderSettings& s, std::uint64_t salt = 0xe770ull, const PassState& only = {})
-        : p{s, s}, sums{Image(s.width, s.height), Image(s.width, s.height)}, pass(only) {
+    Streams(const RenderSettings& s, std::uint64_t salt, const PassState& first, const PassState& second)
+        : p{s, s}, sums{Image(s.width, s.height), Image(s.width, s.height)}, pass{first, second} {
         p[1].seed = hash(s.seed, salt);
     }
     // Samples [done, last) of stream k; false where cancelled.
     bool add(int k, int last, const Scene& scene, RayStats& stats, const TileCallback& on_tile,
              const std::atomic<bool>* cancel) {
-        const RenderResult r = render_samples(scene, p[k], done[k], last, sums[k], nullptr, on_tile, cancel, {}, pass);
+        const RenderResult r =
+            render_samples(scene, p[k], done[k], last, sums[k], nullptr, on_tile, cancel, {}, pass[k]);
         stats += r.stats;
         if (r.cancelled) return false;
         done[k] = last;
         return true;
     }
-    // Pixel i's squared difference of the two means over its channels, with
-    // both at the same count: E[((A - B) / 2)^2] = var(A) / 2, the variance
-    // of their mean.
-    double diff2(std::size_t i) const {
-        const glm::vec3 d = (sums[0].pixels[i] - sums[1].pixels[i]) / (2.0f * float(done[0]));
-        return double(d.x) * d.x + double(d.y) * d.y + double(d.z) * d.z;
+    // Pixel i's stream k mean in channel ch.
+    double pixel(int k, std::size_t i, int ch) const { return double(sums[k].pixels[i][ch]) / double(done[k]); }
+    // Pixel i's difference of the two means in channel ch (both streams at
+    // i, at the same count): E[(A - B)^2] = 2 var(A).
+    double diff(std::size_t i, int ch) const { return pixel(0, i, ch) - pixel(1, i, ch); }
+};
+
+// A budget's render of one method: stream 0 is the image, at every pixel;
+// stream 1, the witness, runs the same samples of an independent scramble
+// at the witness pixels alone (a share of the image on a jittered grid).
+// There the two streams' difference estimates the variance of one stream's
+// pixel mean, (A - B)^2 / 2: independent replicates of a randomized
+// quasi-Monte Carlo estimate (Owen 1997; L'Ecuyer and Lemieux 2002). So
+// the image is one Sobol' stream, which converges faster than the mean of
+// two streams of half its samples (original-next's Whitted at 16 spp:
+// 0.40 against 0.59), and its error is measured without the overstatement
+// of one stream's halves (its even and odd samples fall in different
+// strata).
+struct Witnessed {
+    Streams s;
+    const std::vector<std::size_t>* at;  // the witness pixels (y * width + x)
+
+    Witnessed(const RenderSettings& settings, const PassState& witness, const std::vector<std::size_t>& pixels)
+        : s(settings, 0xe770ull, PassState{}, witness), at(&pixels) {}
+    int samples() const { return s.done[0]; }
+    // The image's variance per pixel in each channel: the witness pixels'
+    // mean of (A - B)^2 / 2.
+    glm::dvec3 channel_variance() const {
+        glm::dvec3 v(0.0);
+        for (const std::size_t i : *at)
+            for (int ch = 0; ch < 3; ++ch) v[ch] += s.diff(i, ch) * s.diff(i, ch) / 2.0;
+        return at->empty() ? v : v / double(at->size());
     }
-    // Pixel i's mean of both streams in channel ch, and that mean's variance.
-    double pixel_mean(std::size_t i, int ch) const {
-        return (double(sums[0].pixels[i][ch]) + double(sums[1].pixels[i][ch])) / (2.0 * double(done[0]));
+    // That variance per pixel and channel.
+    double variance() const {
+        const glm::dvec3 v = channel_variance();
+        return (v.x + v.y + v.z) / 3.0;
     }
-    double pixel_variance(std::size_t i, int ch) const {
-        const double d = (double(sums[0].pixels[i][ch]) - double(sums[1].pixels[i][ch])) / (2.0 * double(done[0]));
-        return d * d;
+    // The image's mean radiance.
+    double mean() const {
+        double sum = 0.0;
+        for (const glm::vec3& c : s.sums[0].pixels) sum += double(c.x) + double(c.y) + double(c.z);
+        return sum / (3.0 * double(s.done[0]) * double(s.sums[0].pixels.size()));
     }
-    // That variance per pixel and channel over the pixels at (indices).
-    double variance_at(const std::vector<std::size_t>& at) const {
-        double var = 0.0;
-        for (const std::size_t i : at) var += diff2(i);
-        return at.empty() ? 0.0 : var / (3.0 * double(at.size()));
-    }
-    // That variance over the image, and its mean radiance.
-    void measure(double& variance, double& mean) const {
-        double var = 0.0, sum = 0.0;
-        for (std::size_t i = 0; i < sums[0].pixels.size(); ++i) {
-            var += diff2(i);
-            const glm::vec3 t = sums[0].pixels[i] + sums[1].pixels[i];
-            sum += double(t.x) + double(t.y) + double(t.z);
-        }
-        const double n3 = 3.0 * double(sums[0].pixels.size());
-        variance = var / n3;
-        mean = sum / (2.0 * double(done[0]) * n3);
-    }
+    double pixel_mean(std::size_t i, int ch) const { return s.pixel(0, i, ch); }
     Image image() const {
-        Image out(p[0].width, p[0].height);
-        const float n = float(std::max(1, done[0] + done[1]));
-        for (std::size_t i = 0; i < out.pixels.size(); ++i) out.pixels[i] = (sums[0].pixels[i] + sums[1].pixels[i]) / n;
+        Image out(s.p[0].width, s.p[0].height);
+        const float n = float(std::max(1, s.done[0]));
+        for (std::size_t i = 0; i < out.pixels.size(); ++i) out.pixels[i] = s.sums[0].pixels[i] / n;
         return out;
     }
 };
@@ -135,7 +149,7 @@ Pilot run_pilot(const Scene& scene, const RenderSettings& p, const std::vector<g
     pass.active = &active;
     RenderSettings q = p;
     q.spp = p.spp / 2;  // spp is even
-    Streams st(q, 0x5eedull, pass);
+    Streams st(q, 0x5eedull, pass, pass);
     RayStats stats;
     Pilot out;
     const auto t0 = std::chrono::steady_clock::now();
@@ -144,9 +158,12 @@ Pilot run_pilot(const Scene& scene, const RenderSettings& p, const std::vector<g
     out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     out.work = double(stats.box_tests + stats.object_tests + stats.rays());
     if (!(out.work > 0.0)) out.work = out.seconds;  // a build without counters (RT_STATS=0): time is the work
+    // Per channel: the mean of both streams, and its variance ((A - B) / 2)^2.
+    auto mean = [&](std::size_t i, int ch) { return float((st.pixel(0, i, ch) + st.pixel(1, i, ch)) / 2.0); };
+    auto variance = [&](std::size_t i, int ch) { return float(st.diff(i, ch) * st.diff(i, ch) / 4.0); };
     each([&](std::size_t i) {
-        out.mean.emplace_back(st.pixel_mean(i, 0), st.pixel_mean(i, 1), st.pixel_mean(i, 2));
-        out.variance.emplace_back(st.pixel_variance(i, 0), st.pixel_variance(i, 1), st.pixel_variance(i, 2));
+        out.mean.emplace_back(mean(i, 0), mean(i, 1), mean(i, 2));
+        out.variance.emplace_back(variance(i, 0), variance(i, 1), variance(i, 2));
     });
     return out;
 }
@@ -476,11 +493,13 @@ BudgetChoice choose_by_budget(const Scene& scene, const SceneSettings& base, con
 
 namespace {
 
-// Whitted's squared bias over the whole image, its streams w against a path
+// Whitted's squared bias over the whole image, its render w against a path
 // tracer's t at the same pixels, in patches of pilot_patch^2 pixels (none
-// counted in an image too small for one).
-PatchBias image_bias(const Streams& w, const Streams& t) {
-    const int width = t.p[0].width, height = t.p[0].height;
+// counted in an image too small for one). A pixel's variance is its
+// image's mean, from the witness: unbiased for the patches' sum.
+PatchBias image_bias(const Witnessed& w, const Witnessed& t) {
+    const int width = t.s.p[0].width, height = t.s.p[0].height;
+    const glm::dvec3 var_w = w.channel_variance(), var_t = t.channel_variance();
     PatchBias b;
     for (int y0 = 0; y0 + pilot_patch <= height; y0 += pilot_patch)
         for (int x0 = 0; x0 + pilot_patch <= width; x0 += pilot_patch)
@@ -491,8 +510,8 @@ PatchBias image_bias(const Streams& w, const Streams& t) {
                         const std::size_t i = std::size_t(y) * std::size_t(width) + std::size_t(x);
                         sw += w.pixel_mean(i, ch);
                         st += t.pixel_mean(i, ch);
-                        vw += w.pixel_variance(i, ch);
-                        vt += t.pixel_variance(i, ch);
+                        vw += var_w[ch];
+                        vt += var_t[ch];
                     }
                 b.add(sw, st, vw, vt, double(pilot_patch * pilot_patch));
             }
@@ -503,13 +522,10 @@ PatchBias image_bias(const Streams& w, const Streams& t) {
 struct Measured {
     std::size_t method;  // the candidate rendering
     double variance;     // its variance of one sample, as the pilots' (relative to choice.mean^2)
-    double variance_at;  // the same over the pilots' pixels alone
-    double rate;         // its seconds per sample per pixel
+    double rate;         // its seconds per sample per pixel (the witness's included)
     int samples;         // its samples per pixel so far
     double left;         // a time budget's seconds left
     double target2;      // an error target's square, relative to choice.mean^2
-    // The image's miss against the pilots' pixels (what the patches missed).
-    double place() const { return variance_at > 0.0 ? variance / variance_at : 1.0; }
     // The measured rate against the pilots' cost of candidate c.
     double cost_scale(const BudgetChoice& ch, const BudgetCandidate& c) const {
         return rate / (c.work_per_spp * ch.seconds_per_work);
@@ -517,17 +533,17 @@ struct Measured {
 };
 
 // The candidate predicted best once the render has measured one, every cost
-// scaled by the measured rate. Its miss has two parts: at the pilots' own
-// pixels (light paths their samples missed: the measured method's
-// integrator's), and the image against those pixels (what the patches
-// missed, a bright emitter's edge: every method's).
+// scaled by the measured rate. Its miss scales the variances of the
+// measured method's integrator: light paths their pilots' samples missed.
+// (The witness is a sample of the image, as the pilots' patches are: what
+// the patches missed cannot be told apart from what the samples missed.)
 struct Rechosen {
     std::size_t method;  // the candidate predicted best
     double figure;       // its predicted error in the time left (a time) or seconds to the target; < 0: none
 };
 Rechosen rechoose(const BudgetChoice& choice, const Measured& m, bool by_time) {
     const BudgetCandidate& c = choice.candidates[m.method];
-    const double place = m.place(), scale = m.variance / c.variance, cost_scale = m.cost_scale(choice, c);
+    const double scale = m.variance / c.variance, cost_scale = m.cost_scale(choice, c);
     std::size_t best = m.method;
     double best_figure = -1.0;
     for (std::size_t k = 0; k < choice.candidates.size(); ++k) {
@@ -538,7 +554,7 @@ Rechosen rechoose(const BudgetChoice& choice, const Measured& m, bool by_time) {
         // put it at 29 % where 100 % came out). Whitted goes on trial instead
         // (whitted_for_trial), its bias measured against the render's image.
         if (!self && o.integrator == IntegratorKind::Whitted) continue;
-        const double var = self ? m.variance : o.variance * (o.integrator == c.integrator ? scale : place);
+        const double var = self ? m.variance : o.integrator == c.integrator ? o.variance * scale : o.variance;
         const double per_spp = self ? m.rate : o.work_per_spp * choice.seconds_per_work * cost_scale;
         const double kept = self ? double(m.samples) : 0.0;  // its own samples stay
         double figure = 0.0;                                 // error for a time, seconds for a target
@@ -577,16 +593,16 @@ std::size_t most_efficient(const BudgetChoice& choice, IntegratorKind kind) {
 // same image, and Whitted's bias is measured between the two.
 struct TrialPlan {
     std::size_t method;  // the candidate on trial; choice.candidates.size() for no trial
-    int samples;         // its samples per stream
+    int samples;         // its samples per pixel
 };
 
 // - A path tracer that missed (and no other path tracer is predicted
 //   better): Whitted on trial at the render's samples, where its pilots'
-//   bias (a floor: they missed light) and variance, the image's miss
-//   against the pilots' pixels applied, could still beat path_figure (the
-//   path tracer's prediction, as rechoose's) after the trial.
-// - Whitted, from its first pass: a path tracer on trial at 1 sample per
-//   stream, where that costs at most trial_share of the time left and
+//   bias (a floor: they missed light) and variance could still beat
+//   path_figure (the path tracer's prediction, as rechoose's) after the
+//   trial.
+// - Whitted, from its first pass: a path tracer on trial at 2 samples per
+//   pixel, where that costs at most trial_share of the time left and
 //   trial_cost more predicted error (a time), or trial_share of the time
 //   so far and the pilots' time to the target; nothing else checks the
 //   bias the pilots measured (glass: 29 %, where Whitted's error is 100 %).
@@ -596,12 +612,12 @@ constexpr double trial_cost = 1.05, trial_share = 0.1;
 TrialPlan plan_trial(const BudgetChoice& choice, const Measured& m, double path_figure, bool missed, bool by_time) {
     const BudgetCandidate& c = choice.candidates[m.method];
     const std::size_t none = choice.candidates.size();
-    const double place = m.place(), cost_scale = m.cost_scale(choice, c);
+    const double cost_scale = m.cost_scale(choice, c);
     if (c.integrator == IntegratorKind::Whitted) {
         const std::size_t k = most_efficient(choice, IntegratorKind::Path);
         if (k == none) return {none, 0};
         const double trial = 2.0 * choice.candidates[k].work_per_spp * choice.seconds_per_work * cost_scale;
-        const TrialPlan yes{k, 1}, no{none, 0};
+        const TrialPlan yes{k, 2}, no{none, 0};
         if (by_time) {
             if (trial > trial_share * m.left) return no;
             auto error = [&](double left) { return std::sqrt(c.bias2 + c.variance / (m.samples + left / m.rate)); };
@@ -614,9 +630,9 @@ TrialPlan plan_trial(const BudgetChoice& choice, const Measured& m, double path_
     const std::size_t k = most_efficient(choice, IntegratorKind::Whitted);
     if (!missed || k == none || !(path_figure >= 0.0)) return {none, 0};
     const BudgetCandidate& o = choice.candidates[k];
-    const double per_spp = o.work_per_spp * choice.seconds_per_work * cost_scale, var = o.variance * place;
+    const double per_spp = o.work_per_spp * choice.seconds_per_work * cost_scale, var = o.variance;
     const double trial = double(m.samples) * per_spp;
-    const TrialPlan yes{k, m.samples / 2};
+    const TrialPlan yes{k, m.samples};
     if (by_time) {
         if (trial >= m.left) return {none, 0};
         const double spp = double(m.samples) + (m.left - trial) / per_spp;
@@ -636,25 +652,40 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
     RT_CHECK(by_time != (budget.error > 0.0f) && max_spp >= 2 && progressive(choice.settings.sampler));
     const auto t0 = std::chrono::steady_clock::now();
     auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
-    const int most = max_spp / 2;  // per stream
-    auto streams_of = [&](const BudgetCandidate& c) {
+    const int most = max_spp;
+    // The witness pixels: witness_share of the image, at least pilot_first
+    // (all of a small image), one per cell of a jittered grid.
+    const int width = choice.settings.width, height = choice.settings.height;
+    const double pixels = double(width) * double(height);
+    const int wanted =
+        int(std::min(pixels, std::max(double(budget.pilot_first), double(budget.witness_share) * pixels)));
+    std::vector<std::uint8_t> mask(std::size_t(width) * std::size_t(height), 0);
+    std::vector<std::size_t> witness;
+    for (const glm::ivec2& c : pilot_patches(width, height, wanted, hash(choice.settings.seed, 0x776974ull), 1)) {
+        const std::size_t i = std::size_t(c.y) * std::size_t(width) + std::size_t(c.x);
+        if (!mask[i]) witness.push_back(i);
+        mask[i] = 1;
+    }
+    PassState on_witness;
+    on_witness.active = &mask;
+    auto render_of = [&](const BudgetCandidate& c) {
         RenderSettings s = choice.settings;
         s.integrator = c.integrator;
         s.light_samples = c.light_samples;
         s.light_strategy = c.light_strategy;
         s.spp = most;
-        return Streams(s);
+        return Witnessed(s, on_witness, witness);
     };
     BudgetRender out;
     out.method = choice.chosen;
-    Streams s = streams_of(choice.candidates[out.method]);
+    Witnessed s = render_of(choice.candidates[out.method]);
     double started = 0.0;  // when the method rendering began
     // The first pass: 1 sample (a time); for a target, the largest power of
     // two within a quarter of the plan (the check below wants a power of
     // two; a plan of 32 spp or more has it at the pilots' samples or more).
     auto first_of = [&](double plan) {
         if (by_time) return 1;
-        return int(std::bit_floor(unsigned(std::clamp(plan / 8.0, 1.0, double(most)))));
+        return int(std::bit_floor(unsigned(std::clamp(plan / 4.0, 1.0, double(most)))));
     };
     int next = first_of(double(choice.settings.spp));
     // The rendering method's squared bias (relative to choice.mean^2): the
@@ -673,18 +704,17 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
         out.method = k;
     };
     while (true) {
-        if (!s.add(0, next, scene, out.result.stats, on_tile, cancel)) {
+        if (!s.s.add(0, next, scene, out.result.stats, on_tile, cancel)) {
             cancelled = true;
             break;
         }
         if (by_time && next == 1 && elapsed() >= deadline) break;  // the time held 1 sample per pixel
-        if (!s.add(1, next, scene, out.result.stats, on_tile, cancel)) {
+        if (!s.s.add(1, next, scene, out.result.stats, on_tile, cancel)) {
             cancelled = true;
             break;
         }
         const int done = next;
-        double var = 0.0, m = 0.0;
-        s.measure(var, m);
+        const double var = s.variance(), m = s.mean();
         // Relative to the image's own mean: the pilots' patches may hold a
         // small bright light more or less often than the image does (on
         // cornell their mean put the estimate at 0.30 where the error was 0.46).
@@ -694,26 +724,26 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
         out.estimate = std::sqrt(bias2 + rel_var);
         out.met = !by_time && out.estimate <= target;
         if (out.met || done >= most) break;
-        const double predicted = std::sqrt((method_bias2 + c.variance / (2.0 * done)) * conv);
-        // Once, at a power of two per stream, the pilots' own samples per
-        // pixel or more: Sobol's variance falls faster than 1 / samples
-        // between powers of two, so below the pilots' count the prediction
-        // is low by design (original-next's Whitted at 2 spp: 397 % where 19
-        // % was predicted, and 15 % came out at 46 spp), and between powers
-        // of two it is low too (6 per stream on the plane: twice the error).
-        const bool check_now = !checked && 2 * done >= budget.pilot_spp && std::has_single_bit(unsigned(done)) &&
+        const double predicted = std::sqrt((method_bias2 + c.variance / double(done)) * conv);
+        // Once, at a power of two, the pilots' own samples per pixel or
+        // more: Sobol's variance falls faster than 1 / samples between
+        // powers of two, so below the pilots' count the prediction is low by
+        // design (original-next's Whitted at 2 spp: 397 % where 19 % was
+        // predicted, and 15 % came out at 46 spp), and between powers of two
+        // it is low too (12 spp on the plane: twice the error).
+        const bool check_now = !checked && done >= budget.pilot_spp && std::has_single_bit(unsigned(done)) &&
                                predicted > 0.0 && c.variance > 0.0 && conv > 0.0;
-        // A trial, once: Whitted's bias checked by a path tracer from the
-        // first pass on; a path tracer's miss at the check tries Whitted.
-        const bool whitted = c.integrator == IntegratorKind::Whitted;
+        // A trial, once: Whitted's bias checked by a path tracer from its
+        // first pass of 2 samples or more (against 1 Whitted sample, the
+        // bias was lost in the noise on cornell at 16 x 16: 0 where it is 32
+        // %); a path tracer's miss at the check tries Whitted.
+        const bool whitted_trial = c.integrator == IntegratorKind::Whitted && done >= 2;
         const bool may_try = !tried && conv > 0.0 && m > 0.0;
-        const double per_spp = 2.0 * done / (choice.mean * choice.mean);  // to the pilots' figures
-        const Measured now = check_now || (may_try && whitted)
+        const Measured now = check_now || (may_try && whitted_trial)
                                  ? Measured{.method = out.method,
-                                            .variance = rel_var * 2.0 * done / conv,
-                                            .variance_at = s.variance_at(choice.pilot_at) * per_spp,
-                                            .rate = (elapsed() - started) / (2.0 * done),
-                                            .samples = 2 * done,
+                                            .variance = rel_var * double(done) / conv,
+                                            .rate = (elapsed() - started) / double(done),
+                                            .samples = done,
                                             .left = deadline - elapsed(),
                                             .target2 = target * target / conv}
                                  : Measured{};
@@ -724,8 +754,8 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
             missed = out.estimate > double(budget.switch_factor) * predicted;
             again = rechoose(choice, now, by_time);
             if (missed && again.method != out.method) {
-                switch_to(again.method, true, 2 * done, predicted);
-                s = streams_of(choice.candidates[again.method]);
+                switch_to(again.method, true, done, predicted);
+                s = render_of(choice.candidates[again.method]);
                 started = elapsed();
                 const BudgetCandidate& n = choice.candidates[again.method];
                 const double room = now.target2 - n.bias2;
@@ -733,15 +763,15 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
                 continue;
             }
         }
-        if (may_try && (whitted || (check_now && missed))) {
+        if (may_try && (whitted_trial || (check_now && missed))) {
             tried = true;
             const TrialPlan plan = plan_trial(choice, now, again.figure, missed, by_time);
             if (plan.method < choice.candidates.size()) {
                 const BudgetCandidate& o = choice.candidates[plan.method];
                 const double t_start = elapsed();
-                Streams t = streams_of(o);
-                if (!t.add(0, plan.samples, scene, out.result.stats, on_tile, cancel) ||
-                    !t.add(1, plan.samples, scene, out.result.stats, on_tile, cancel)) {
+                Witnessed t = render_of(o);
+                if (!t.s.add(0, plan.samples, scene, out.result.stats, on_tile, cancel) ||
+                    !t.s.add(1, plan.samples, scene, out.result.stats, on_tile, cancel)) {
                     cancelled = true;
                     break;
                 }
@@ -758,17 +788,15 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
                 const PatchBias pb = whitted_on_trial ? image_bias(t, s) : image_bias(s, t);
                 // Into Whitted, its bias two standard errors up; out of it, as counted.
                 const double wb2 = pb.count == 0 ? -1.0 : (whitted_on_trial ? pb.upper() : pb.counted()) / (m * m);
-                double tv = 0.0, tm = 0.0;
-                t.measure(tv, tm);
+                const double tv = t.variance(), tm = t.mean();
                 // The trial's variance of one sample: Whitted's measured; a
-                // path tracer's at 1 sample per stream is Sobol' at its worst,
-                // so the pilots' figure with the image's miss applied.
-                // Before the check (Whitted's first pass), the pilots' variances
-                // stand: Sobol's at 1 or 2 samples per stream is above its rate.
-                const double place = check_now ? now.place() : 1.0;
-                const double t_var = whitted_on_trial ? tv * 2.0 * plan.samples / (m * m) : o.variance * place * conv;
+                // path tracer's at 2 samples is Sobol' at its worst, so the
+                // pilots' figure. Before the check (Whitted's first pass), the
+                // pilots' variances stand: Sobol's at 1 or 2 samples is above
+                // its rate.
+                const double t_var = whitted_on_trial ? tv * double(plan.samples) / (m * m) : o.variance * conv;
                 const double t_b2 = whitted_on_trial ? wb2 : 0.0, c_b2 = whitted_on_trial ? 0.0 : wb2;
-                const double c_var = check_now ? rel_var * 2.0 * done : c.variance * conv, c_rate = now.rate;
+                const double c_var = check_now ? rel_var * double(done) : c.variance * conv, c_rate = now.rate;
                 // error in the time left (a time) or seconds to the target of
                 // a method at spp samples so far.
                 auto figure = [&](double b2, double var, double spp, double rate) {
@@ -776,21 +804,21 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
                     const double room = target * target - b2;
                     return room > 0.0 ? std::max(0.0, var / room - spp) * rate : -1.0;
                 };
-                const double mine = figure(c_b2, c_var, 2.0 * done, c_rate);
-                const double theirs = figure(t_b2, t_var, 2.0 * plan.samples, trial_rate);
+                const double mine = figure(c_b2, c_var, double(done), c_rate);
+                const double theirs = figure(t_b2, t_var, double(plan.samples), trial_rate);
                 // Said relative to the path tracer's mean, the truth's.
                 const double truth_mean = whitted_on_trial ? m : tm;
                 out.trial_bias = wb2 >= 0.0 && truth_mean > 0.0 ? std::sqrt(wb2) * m / truth_mean : -1.0;
                 out.tried = plan.method;
-                out.tried_at = 2 * done;
+                out.tried_at = done;
                 if (wb2 >= 0.0 && theirs >= 0.0 && (mine < 0.0 || theirs < mine)) {
-                    switch_to(plan.method, missed, 2 * done, predicted);
+                    switch_to(plan.method, missed, done, predicted);
                     method_bias2 = t_b2 / conv;
                     started = t_start;
                     s = std::move(t);
                     // Its samples stay: the next pass as any method's at this count.
                     const int d = plan.samples;
-                    out.estimate = std::sqrt(t_b2 + t_var / (2.0 * d));
+                    out.estimate = std::sqrt(t_b2 + t_var / double(d));
                     if (by_time) {
                         next = samples_in_time(d, std::min(most, 2 * d), elapsed() - started, deadline - elapsed());
                         if (next <= d) break;
@@ -798,8 +826,8 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
                         out.met = out.estimate <= target;
                         if (out.met) break;
                         const double room = target * target - t_b2;
-                        next = int(std::clamp(std::ceil(1.05 * t_var / (2.0 * room)), double(d + 1),
-                                              double(std::min(2 * d, most))));
+                        next = int(
+                            std::clamp(std::ceil(1.05 * t_var / room), double(d + 1), double(std::min(2 * d, most))));
                     }
                     continue;
                 }
@@ -818,7 +846,7 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
         }
     }
     out.result.cancelled = cancelled;
-    out.samples = s.done[0] + s.done[1];
+    out.samples = s.samples();
     out.result.image = s.image();
     out.result.seconds = elapsed();
     return out;

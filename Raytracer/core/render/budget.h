@@ -58,6 +58,7 @@ struct BudgetSettings {
     int pilot_spp = 8;              // pilot samples per pixel, even (the half-buffers)
     double seconds_per_work = 0.0;  // the cost scale; 0 = measured from the pilots (tests fix it; not without counters)
     float switch_factor = 2.0f;     // the render changes method where its error is this many times the prediction
+    float witness_share = 1.0f / 32.0f;  // the image's share (at least pilot_first pixels) the witness renders
 };
 
 // One method the renderer weighed, with what its pilot measured.
@@ -104,8 +105,8 @@ BudgetChoice choose_by_budget(const Scene& scene, const SceneSettings& base, con
 
 // What a budget's render did (render_to_budget).
 struct BudgetRender {
-    RenderResult result;            // the image: the mean of both streams' samples
-    int samples = 0;                // samples per pixel in the image (both streams)
+    RenderResult result;            // the image: one Sobol' stream (the seed's scramble)
+    int samples = 0;                // its samples per pixel
     double estimate = 0.0;          // the last estimated relative error (0 where only 1 sample per pixel ran)
     bool met = false;               // an error target: estimate <= the target
     std::size_t method = 0;         // the candidate that made the image: choice.chosen unless it switched
@@ -120,34 +121,36 @@ struct BudgetRender {
     int tried_at = 0;       // at the render's samples per pixel then
 };
 
-// The render of a budget's choice, as two independent Sobol' streams
-// (scrambled by the seed and by another) in passes. The two streams'
-// difference estimates the variance of their mean (independent replicates
-// of a randomized quasi-Monte Carlo estimate; Owen 1997, L'Ecuyer and
-// Lemieux 2002), which one Sobol' render's half-buffers overstate: its even
-// and odd samples fall in different strata. The estimated error after a
-// pass is sqrt(bias^2 + variance) / mean, the bias from the pilots, the
-// mean the render's own.
+// The render of a budget's choice in passes: the image is one Sobol'
+// stream (the seed's scramble), render()'s at the same samples; the
+// witness, an independent scramble of the same samples at
+// budget.witness_share of the pixels (at least pilot_first; one per cell of
+// a jittered grid), measures its error. At those pixels the two streams'
+// difference estimates the variance of one stream's mean (independent
+// replicates of a randomized quasi-Monte Carlo estimate; Owen 1997,
+// L'Ecuyer and Lemieux 2002), which one stream's half-buffers overstate
+// (its even and odd samples fall in different strata), and the mean of two
+// streams of half the samples would give away Sobol's convergence (on
+// original-next at 16 spp: 0.59 where one stream gives 0.40). The
+// estimated error after a pass is sqrt(bias^2 + variance) / mean, the bias
+// from the pilots, the mean the image's own.
 // - A time budget (budget.time > 0): passes of 1, 1, 2, 4, ... samples
-//   per stream until deadline seconds from the call; the pass the rate so
-//   far says would end later is cut to what fits (the first sample of the
-//   first stream always runs: at least 1 sample per pixel), and the render
-//   stops at max_spp.
+//   until deadline seconds from the call; the pass the rate so far says
+//   would end later is cut to what fits (the image's first sample always
+//   runs: at least 1 sample per pixel), and the render stops at max_spp.
 // - An error target: the first pass is the largest power of two within a
 //   quarter of choice.settings.spp (the pilots' plan); each next one is
 //   what the estimate says the target needs, 5 % more, at most doubling
 //   the samples so far; the render stops when the estimate meets
 //   budget.error, or at max_spp.
 // - The check: after the first pass of budget.pilot_spp samples or more
-//   that ends at a power of two per stream (between them, and below the
-//   pilots' count, Sobol's variance is above the pilots' 1 / samples
-//   extrapolation by design), where the estimate exceeds the pilots'
-//   prediction at those samples by more than budget.switch_factor, every
-//   candidate is predicted again with what the render measured. The miss
-//   at the pilots' own pixels scales the variances of the chosen method's
-//   integrator (light paths its samples missed); the image's against those
-//   pixels scales every method's (what the patches missed); the costs
-//   scale by the render's measured rate. For a time: the least error in
+//   that ends at a power of two (between them, and below the pilots'
+//   count, Sobol's variance is above the pilots' 1 / samples extrapolation
+//   by design), where the estimate exceeds the pilots' prediction at those
+//   samples by more than budget.switch_factor, every candidate is
+//   predicted again with what the render measured. The miss scales the
+//   variances of the chosen method's integrator (light paths its pilots'
+//   samples missed); the costs scale by the render's measured rate. For a time: the least error in
 //   the time left (the samples so far kept for the method itself); for a
 //   target: the least time to it. Where a path tracer wins, the render
 //   starts again with it (once), its samples discarded: the two methods'
@@ -160,12 +163,13 @@ struct BudgetRender {
 //   pixels, as the pilots'). A path tracer that missed at the check, with
 //   no better path tracer, tries Whitted at its own samples, where Whitted's
 //   pilots' bias (a floor) and variance could still win; the bias is taken
-//   two standard errors up. A Whitted render, after its first pass, tries
-//   a path tracer at 1 sample per stream, where that costs at most a tenth
-//   of the time left and 5 % more predicted error (a tenth of the time for
-//   a target): nothing else checks the bias the pilots measured. Where the
-//   method on trial is then predicted better, it goes on with the trial's
-//   samples kept; otherwise the trial's time is lost.
+//   two standard errors up. A Whitted render, after its first pass of 2
+//   samples or more, tries a path tracer at 2 samples per pixel, where that
+//   costs at most a tenth of the time left and 5 % more predicted error (a
+//   tenth of the time for a target): nothing else checks the bias the
+//   pilots measured. Where the method on trial is then predicted better, it
+//   goes on with the trial's samples kept; otherwise the trial's time is
+//   lost.
 BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, const BudgetSettings& budget,
                               double deadline, int max_spp, const TileCallback& on_tile = {},
                               const std::atomic<bool>* cancel = nullptr);
