@@ -217,9 +217,12 @@ TEST(Budget, PilotsTakeTheirShareOfATimeBudget) {
     if (!RT_STATS) return;
     b.seconds_per_work = 1e-8;
     b.error = 0.0f;
+    b.time = 1e-3f;
+    // The first round's counts (a measured scale weights each candidate's by its time).
+    const BudgetChoice counted = choose_by_budget(s, s.render, b);
     double first_round = 0.0;
-    for (const BudgetCandidate& c : small.candidates)
-        first_round += c.work_per_spp * b.pilot_spp * small.pilot_pixels / (64.0 * 64.0) * b.seconds_per_work;
+    for (const BudgetCandidate& c : counted.candidates)
+        first_round += c.work_per_spp * b.pilot_spp * counted.pilot_pixels / (64.0 * 64.0) * b.seconds_per_work;
     b.time = float(3.0 * first_round / double(b.pilot_share));
     const BudgetChoice mid = choose_by_budget(s, s.render, b);
     EXPECT_NEAR(mid.pilot_pixels, 3 * b.pilot_first, 16) << explain_text(mid, b);

@@ -30,7 +30,8 @@
 // mean difference is sure of; path tracing's is 0). Its cost: the
 // pilot's work (box and object tests plus rays, a deterministic count)
 // per sample per pixel, scaled to the full image, in seconds by the ratio
-// of all pilots' wall time to their work.
+// of all pilots' wall time to their work, each candidate's weighted by its
+// own pilot's seconds per work against that (within 0.7 to 1.4 of it).
 //
 // Errors are relative: the RMSE over pixels and channels divided by the
 // image's mean radiance, from a path-traced render of the whole image at a
