@@ -691,11 +691,15 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
     out.method = choice.chosen;
     Witnessed s = render_of(choice.candidates[out.method]);
     double started = 0.0;  // when the method rendering began
-    // The first pass: 1 sample (a time); for a target, the largest power of
-    // two within a quarter of the plan (the check below wants a power of
-    // two; a plan of 32 spp or more has it at the pilots' samples or more).
+    // The first pass: for a time, 2 samples where the plan holds 4 or more
+    // (a Whitted render's trial comes after it: after a pass of 1 it came
+    // later, with less time left, and glass kept Whitted in 3 of 5 runs at
+    // its own 0.6 s, 2.45 times the oracle's error), else 1; for a target,
+    // the largest power of two within a quarter of the plan (the check
+    // below wants a power of two; a plan of 32 spp or more has it at the
+    // pilots' samples or more).
     auto first_of = [&](double plan) {
-        if (by_time) return 1;
+        if (by_time) return plan >= 4.0 ? 2 : 1;
         return int(std::bit_floor(unsigned(std::clamp(plan / 4.0, 1.0, double(most)))));
     };
     int next = first_of(double(choice.settings.spp));

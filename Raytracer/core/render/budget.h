@@ -135,8 +135,9 @@ struct BudgetRender {
 // original-next at 16 spp: 0.59 where one stream gives 0.40). The
 // estimated error after a pass is sqrt(bias^2 + variance) / mean, the bias
 // from the pilots, the mean the image's own.
-// - A time budget (budget.time > 0): passes of 1, 1, 2, 4, ... samples
-//   until deadline seconds from the call; the pass the rate so far says
+// - A time budget (budget.time > 0): passes of 2, 2, 4, 8, ... samples
+//   (1, 1, 2, ... where the plan is under 4) until deadline seconds from
+//   the call; the pass the rate so far says
 //   would end later is cut to what fits (the image's first sample always
 //   runs: at least 1 sample per pixel), and the render stops at max_spp.
 // - An error target: the first pass is the largest power of two within a
