@@ -462,3 +462,56 @@ TEST(Budget, APathTracerOnTrialChecksWhittedsBias) {
     ASSERT_EQ(r.samples, 64);
     expect_one_stream(r.result.image, s, with_method(c.settings, p, 64));
 }
+
+// A Whitted image's error is relative to the path-traced mean, as every
+// error here is (the truth's, from the choice), not to its own mean, which
+// is low by its bias: relative to that, default's estimate at 200 spp was
+// 37 % where its error came out at 30 %, and the render never met its
+// target. On cornell with Whitted's bias set to 10 % by hand and a target
+// out of reach, the estimate at the most samples is that 10 % and the
+// noise left (against its own mean, over 15 %).
+TEST(Budget, AWhittedEstimateIsRelativeToTheTruthsMean) {
+    test::Loaded s = cornell();
+    s.render.width = s.render.height = 32;
+    s.render.tile = 8;
+    BudgetSettings b;
+    b.error = 1e-3f;
+    b.seconds_per_work = 1e-8;
+    BudgetChoice c = choose_by_budget(s, s.render, b);
+    c.chosen = 4;
+    ASSERT_EQ(c.candidates[c.chosen].integrator, IntegratorKind::Whitted) << explain_text(c, b);
+    c.candidates[c.chosen].bias2 = 0.1 * 0.1;
+    c.settings.spp = 256;
+    const BudgetRender r = render_to_budget(s, c, b, 0.0, 64);
+    EXPECT_FALSE(r.met);
+    EXPECT_EQ(r.samples, 64);
+    EXPECT_GE(r.estimate, 0.1);
+    EXPECT_LT(r.estimate, 0.125);  // measured: 0.113
+}
+
+// An error target is met with a stated confidence: Whitted's bias counts
+// two standard errors up. Cornell's Whitted bias (about 30 %) with a
+// target a standard error of its square above it: counted as measured, it
+// leaves a room of noise that a few hundred samples fill (default's 28 %
+// against 30 % was chosen in one run of three, and its render went to 8
+// times its plan); two standard errors up, no Whitted method meets it.
+TEST(Budget, AnErrorTargetCountsWhittedsBiasTwoStandardErrorsUp) {
+    const test::Loaded s = cornell();
+    BudgetSettings b;
+    b.error = 0.3f;  // near the bias: every pilot pixel, for both choices below
+    b.seconds_per_work = 1e-8;
+    const BudgetChoice first = choose_by_budget(s, s.render, b);
+    const BudgetCandidate& w = first.candidates[4];
+    ASSERT_EQ(w.integrator, IntegratorKind::Whitted);
+    ASSERT_GT(w.bias2, 0.0);
+    ASSERT_GT(w.bias2_se, 0.0);
+    b.error = float(std::sqrt(w.bias2 + w.bias2_se));
+    const BudgetChoice c = choose_by_budget(s, s.render, b);
+    ASSERT_EQ(c.pilot_pixels, first.pilot_pixels);
+    for (const BudgetCandidate& k : c.candidates) {
+        if (k.integrator == IntegratorKind::Whitted) {
+            EXPECT_FALSE(k.meets) << explain_text(c, b);
+        }
+    }
+    EXPECT_EQ(c.candidates[c.chosen].integrator, IntegratorKind::Path) << explain_text(c, b);
+}

@@ -340,7 +340,11 @@ void choose(BudgetChoice& out, const std::vector<Pilot>& pilots, const BudgetSet
         if (budget.time > 0.0f) {
             c.spp = int(std::clamp(std::floor(left / per_spp), 1.0, double(max_budget_spp)));
         } else {
-            const double room = double(budget.error) * double(budget.error) - c.bias2;
+            // Whitted's bias two standard errors up: a target met with that
+            // confidence (default's 28 % against a target of 30 % left a
+            // room of noise, Whitted was chosen in one run of three, and its
+            // render went to 8 times its plan).
+            const double room = double(budget.error) * double(budget.error) - c.bias2 - 2.0 * c.bias2_se;
             c.meets = room > 0.0 && c.variance / room <= double(max_budget_spp);
             c.spp =
                 c.meets ? int(std::clamp(std::ceil(c.variance / room), 1.0, double(max_budget_spp))) : max_budget_spp;
@@ -729,12 +733,16 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
             break;
         }
         const int done = next;
-        const double var = s.variance(), m = s.mean();
-        // Relative to the image's own mean: the pilots' patches may hold a
-        // small bright light more or less often than the image does (on
-        // cornell their mean put the estimate at 0.30 where the error was 0.46).
-        const double conv = m > 0.0 ? choice.mean * choice.mean / (m * m) : 0.0;
         const BudgetCandidate& c = choice.candidates[out.method];
+        // Relative to a path-traced image's own mean: the pilots' patches
+        // may hold a small bright light more or less often than the image
+        // does (on cornell their mean put the estimate at 0.30 where the
+        // error was 0.46). A Whitted image's mean is low by its bias, so
+        // relative to the choice's path-traced mean (against its own,
+        // default's at 200 spp was estimated 37 % where 30 % came out).
+        const double var = s.variance();
+        const double m = c.integrator == IntegratorKind::Whitted && choice.mean > 0.0 ? choice.mean : s.mean();
+        const double conv = m > 0.0 ? choice.mean * choice.mean / (m * m) : 0.0;
         const double bias2 = method_bias2 * conv, rel_var = m > 0.0 ? var / (m * m) : 0.0;
         out.estimate = std::sqrt(bias2 + rel_var);
         out.met = !by_time && out.estimate <= target;
