@@ -350,6 +350,31 @@ TEST(Budget, AMissedPredictionSwitchesToPathTracing) {
     }
 }
 
+// The check comes at a pilot stream's samples (4 of the pilots' 8): the
+// pilots measured streams of 4, the render's first 4 samples are one such.
+// Checked at 8 only, a render of 6 spp (default's path tracer at its own
+// 0.13 s) was never checked. The plane as above, at most 6 spp.
+TEST(Budget, TheCheckComesAtAPilotStreamsSamples) {
+    test::Loaded s = test::scene_from(plane_scene);
+    s.render.width = s.render.height = 16;
+    s.render.tile = 4;
+    BudgetSettings b;
+    b.time = 1e4f;
+    b.seconds_per_work = 1e-8;
+    BudgetChoice c = choose_by_budget(s, s.render, b);
+    c.chosen = 4;
+    ASSERT_EQ(c.candidates[c.chosen].integrator, IntegratorKind::Whitted) << explain_text(c, b);
+    for (BudgetCandidate& k : c.candidates) {
+        k.variance /= 100.0;
+        k.bias2 = 0.0;
+    }
+    const BudgetRender r = render_to_budget(s, c, b, 1e4, 6);
+    ASSERT_TRUE(r.switched) << r.estimate << " at " << r.samples << "\n" << explain_text(c, b);
+    EXPECT_TRUE(r.missed);
+    EXPECT_EQ(r.missed_at, 4);
+    EXPECT_EQ(c.candidates[r.method].integrator, IntegratorKind::Path);
+}
+
 // Whitted on trial: on cornell with path tracing's variance understated a
 // hundredfold and a Whitted made exact by hand, the render tries Whitted,
 // measures its bias against the render's image, and keeps path tracing.

@@ -748,13 +748,16 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
         out.met = !by_time && out.estimate <= target;
         if (out.met || done >= most) break;
         const double predicted = std::sqrt((method_bias2 + c.variance / double(done)) * conv);
-        // Once, at a power of two, the pilots' own samples per pixel or
-        // more: Sobol's variance falls faster than 1 / samples between
-        // powers of two, so below the pilots' count the prediction is low by
-        // design (original-next's Whitted at 2 spp: 397 % where 19 % was
-        // predicted, and 15 % came out at 46 spp), and between powers of two
-        // it is low too (12 spp on the plane: twice the error).
-        const bool check_now = !checked && done >= budget.pilot_spp && std::has_single_bit(unsigned(done)) &&
+        // Once, at a power of two, a pilot stream's samples (pilot_spp / 2)
+        // or more: the pilots measured streams of that many, so there the
+        // prediction is theirs; Sobol's variance falls faster than 1 /
+        // samples between powers of two, so below that count the prediction
+        // is low by design (original-next's Whitted at 2 spp: 397 % where 19
+        // % was predicted, and 15 % came out at 46 spp), and between powers
+        // of two it is low too (12 spp on the plane: twice the error). At
+        // the pilots' whole count (8), default's path tracer at its own 0.13
+        // s stopped at 6 spp unchecked: 0.38, where Whitted gives 0.32.
+        const bool check_now = !checked && 2 * done >= budget.pilot_spp && std::has_single_bit(unsigned(done)) &&
                                predicted > 0.0 && c.variance > 0.0 && conv > 0.0;
         // A trial, once: Whitted's bias checked by a path tracer from its
         // first pass of 2 samples or more (against 1 Whitted sample, the

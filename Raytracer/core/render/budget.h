@@ -145,10 +145,10 @@ struct BudgetRender {
 //   what the estimate says the target needs, 5 % more, at most doubling
 //   the samples so far; the render stops when the estimate meets
 //   budget.error, or at max_spp.
-// - The check: after the first pass of budget.pilot_spp samples or more
-//   that ends at a power of two (between them, and below the pilots'
-//   count, Sobol's variance is above the pilots' 1 / samples extrapolation
-//   by design), where the estimate exceeds the pilots' prediction at those
+// - The check: after the first pass of budget.pilot_spp / 2 samples (a
+//   pilot stream's) or more that ends at a power of two (between them, and
+//   below that count, Sobol's variance is above the pilots' 1 / samples
+//   extrapolation by design), where the estimate exceeds the pilots' prediction at those
 //   samples by more than budget.switch_factor, every candidate is
 //   predicted again with what the render measured. The miss scales the
 //   variances of the chosen method's integrator (light paths its pilots'
