@@ -62,6 +62,29 @@ SceneSettings with_method(const SceneSettings& from, const BudgetCandidate& c, i
     return out;
 }
 
+// The plane at 16 x 16 in 16 tiles (both threads).
+test::Loaded small_plane() {
+    test::Loaded s = test::scene_from(plane_scene);
+    s.render.width = s.render.height = 16;
+    s.render.tile = 4;
+    return s;
+}
+
+// The plane's choice with Whitted (candidate 4) chosen, every method's
+// variance understated a hundredfold and its bias (the pilots' 0.09 %,
+// their noise) set to 0: that bias would hold the prediction above what
+// one Sobol' stream measures at 8 spp, which is far below the pilots' 1 /
+// samples rate on the plane.
+BudgetChoice understated_whitted(const test::Loaded& s, const BudgetSettings& b) {
+    BudgetChoice c = choose_by_budget(s, s.render, b);
+    c.chosen = 4;
+    for (BudgetCandidate& k : c.candidates) {
+        k.variance /= 100.0;
+        k.bias2 = 0.0;
+    }
+    return c;
+}
+
 // A budget's image is one Sobol' stream: render()'s of the same settings
 // (the seed's scramble) at its samples per pixel. (The witness's stream
 // only measures the error.)
@@ -304,29 +327,19 @@ TEST(Budget, AnErrorTargetStopsWhereItsEstimateMeetsIt) {
 // for a target the least time to it, for a time the least error in the
 // time left (far off here: the render stops at its most samples first).
 // Here every method's variance is understated a hundredfold, on the plane
-// where Whitted is exact and chosen; the miss is at the pilots' own pixels
-// (at 16 x 16 they are the image), so it scales Whitted's figures alone.
+// where Whitted is exact and chosen; the miss scales the figures of
+// Whitted's methods alone (its integrator's).
 TEST(Budget, AMissedPredictionSwitchesToPathTracing) {
-    test::Loaded s = test::scene_from(plane_scene);
-    s.render.width = s.render.height = 16;
-    s.render.tile = 4;
+    const test::Loaded s = small_plane();
     for (const bool by_time : {false, true}) {
         BudgetSettings b;
         (by_time ? b.time : b.error) = by_time ? 1e4f : 0.001f;
         b.seconds_per_work = 1e-8;
-        BudgetChoice c = choose_by_budget(s, s.render, b);
         // Whitted, as the pilots choose it for the target where counters
         // count the costs (WhereWhittedIsExactItIsChosen), and for the time
         // as if (its bias 0.09 % loses to path tracing at 1e4 s).
-        c.chosen = 4;
+        BudgetChoice c = understated_whitted(s, b);
         ASSERT_EQ(c.candidates[c.chosen].integrator, IntegratorKind::Whitted) << explain_text(c, b);
-        // Its bias (the pilots' 0.09 %, their noise) set to 0: it would
-        // hold the prediction above what one Sobol' stream measures at 8
-        // spp, which is far below the pilots' 1 / samples rate on the plane.
-        for (BudgetCandidate& k : c.candidates) {
-            k.variance /= 100.0;
-            k.bias2 = 0.0;
-        }
         c.settings.spp = 32;  // a first pass of the pilots' 8 samples, then the check
         const BudgetRender r = render_to_budget(s, c, b, by_time ? 1e4 : 0.0, by_time ? 64 : 4096);
         ASSERT_TRUE(r.switched) << by_time << " estimated " << r.estimate << " at " << r.samples << "\n"
@@ -355,19 +368,12 @@ TEST(Budget, AMissedPredictionSwitchesToPathTracing) {
 // Checked at 8 only, a render of 6 spp (default's path tracer at its own
 // 0.13 s) was never checked. The plane as above, at most 6 spp.
 TEST(Budget, TheCheckComesAtAPilotStreamsSamples) {
-    test::Loaded s = test::scene_from(plane_scene);
-    s.render.width = s.render.height = 16;
-    s.render.tile = 4;
+    const test::Loaded s = small_plane();
     BudgetSettings b;
     b.time = 1e4f;
     b.seconds_per_work = 1e-8;
-    BudgetChoice c = choose_by_budget(s, s.render, b);
-    c.chosen = 4;
+    const BudgetChoice c = understated_whitted(s, b);
     ASSERT_EQ(c.candidates[c.chosen].integrator, IntegratorKind::Whitted) << explain_text(c, b);
-    for (BudgetCandidate& k : c.candidates) {
-        k.variance /= 100.0;
-        k.bias2 = 0.0;
-    }
     const BudgetRender r = render_to_budget(s, c, b, 1e4, 6);
     ASSERT_TRUE(r.switched) << r.estimate << " at " << r.samples << "\n" << explain_text(c, b);
     EXPECT_TRUE(r.missed);
@@ -415,9 +421,7 @@ TEST(Budget, AWhittedOnTrialIsMeasuredAgainstTheRender) {
 // render goes on with Whitted, the trial's samples kept: the image is
 // Whitted's one stream.
 TEST(Budget, AWhittedTrialCanTakeOver) {
-    test::Loaded s = test::scene_from(plane_scene);
-    s.render.width = s.render.height = 16;
-    s.render.tile = 4;
+    const test::Loaded s = small_plane();
     BudgetSettings b;
     b.error = 0.002f;
     b.seconds_per_work = 1e-8;

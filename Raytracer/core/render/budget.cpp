@@ -500,8 +500,6 @@ BudgetChoice choose_by_budget(const Scene& scene, const SceneSettings& base, con
     const double fits = patch_cost > 0.0 ? std::floor(room / patch_cost) : double(more);  // room may be infinite
     more = std::size_t(std::clamp(fits, 0.0, double(more)));
     if (more > 0) round(first, first + more);
-    each_pixel(std::vector<glm::ivec2>(patches.begin(), patches.begin() + std::ptrdiff_t(first + more)), base.width,
-               base.height, [&](std::size_t i) { out.pilot_at.push_back(i); });
     if (budget.time > 0.0f || more > 0) choose(out, pilots, budget, norm, fixed_scale);  // else chosen above
     return out;
 }
@@ -567,7 +565,7 @@ Rechosen rechoose(const BudgetChoice& choice, const Measured& m, bool by_time) {
         // Never to Whitted here: its bias is measured against the path-traced
         // pilots, and a miss shows the pilots missed light (on glass they
         // put it at 29 % where 100 % came out). Whitted goes on trial instead
-        // (whitted_for_trial), its bias measured against the render's image.
+        // (plan_trial), its bias measured against the render's image.
         if (!self && o.integrator == IntegratorKind::Whitted) continue;
         const double var = self ? m.variance : o.integrator == c.integrator ? o.variance * scale : o.variance;
         const double per_spp = self ? m.rate : o.work_per_spp * choice.seconds_per_work * cost_scale;
@@ -667,7 +665,6 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
     RT_CHECK(by_time != (budget.error > 0.0f) && max_spp >= 2 && progressive(choice.settings.sampler));
     const auto t0 = std::chrono::steady_clock::now();
     auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
-    const int most = max_spp;
     // The witness pixels: witness_share of the image, at least pilot_first
     // (all of a small image), one per cell of a jittered grid.
     const int width = choice.settings.width, height = choice.settings.height;
@@ -677,8 +674,8 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
     std::vector<std::uint8_t> mask(std::size_t(width) * std::size_t(height), 0);
     std::vector<std::size_t> witness;
     for (const glm::ivec2& c : pilot_patches(width, height, wanted, hash(choice.settings.seed, 0x776974ull), 1)) {
-        const std::size_t i = std::size_t(c.y) * std::size_t(width) + std::size_t(c.x);
-        if (!mask[i]) witness.push_back(i);
+        const std::size_t i = std::size_t(c.y) * std::size_t(width) + std::size_t(c.x);  // one per cell: no repeat
+        witness.push_back(i);
         mask[i] = 1;
     }
     PassState on_witness;
@@ -688,7 +685,7 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
         s.integrator = c.integrator;
         s.light_samples = c.light_samples;
         s.light_strategy = c.light_strategy;
-        s.spp = most;
+        s.spp = max_spp;
         return Witnessed(s, on_witness, witness);
     };
     BudgetRender out;
@@ -704,7 +701,7 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
     // pilots' samples or more).
     auto first_of = [&](double plan) {
         if (by_time) return plan >= 4.0 ? 2 : 1;
-        return int(std::bit_floor(unsigned(std::clamp(plan / 4.0, 1.0, double(most)))));
+        return int(std::bit_floor(unsigned(std::clamp(plan / 4.0, 1.0, double(max_spp)))));
     };
     int next = first_of(double(choice.settings.spp));
     // The rendering method's squared bias (relative to choice.mean^2): the
@@ -746,7 +743,7 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
         const double bias2 = method_bias2 * conv, rel_var = m > 0.0 ? var / (m * m) : 0.0;
         out.estimate = std::sqrt(bias2 + rel_var);
         out.met = !by_time && out.estimate <= target;
-        if (out.met || done >= most) break;
+        if (out.met || done >= max_spp) break;
         const double predicted = std::sqrt((method_bias2 + c.variance / double(done)) * conv);
         // Once, at a power of two, a pilot stream's samples (pilot_spp / 2)
         // or more: the pilots measured streams of that many, so there the
@@ -846,14 +843,14 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
                     const int d = plan.samples;
                     out.estimate = std::sqrt(t_b2 + t_var / double(d));
                     if (by_time) {
-                        next = samples_in_time(d, std::min(most, 2 * d), elapsed() - started, deadline - elapsed());
+                        next = samples_in_time(d, std::min(max_spp, 2 * d), elapsed() - started, deadline - elapsed());
                         if (next <= d) break;
                     } else {
                         out.met = out.estimate <= target;
                         if (out.met) break;
                         const double room = target * target - t_b2;
-                        next = int(
-                            std::clamp(std::ceil(1.05 * t_var / room), double(d + 1), double(std::min(2 * d, most))));
+                        next = int(std::clamp(std::ceil(1.05 * t_var / room), double(d + 1),
+                                              double(std::min(2 * d, max_spp))));
                     }
                     continue;
                 }
@@ -862,13 +859,13 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
         if (by_time) {
             // The last pass takes what the time left holds at the rate so far.
             const double now = elapsed();
-            next = samples_in_time(done, std::min(most, 2 * done), now - started, deadline - now);
+            next = samples_in_time(done, std::min(max_spp, 2 * done), now - started, deadline - now);
             if (next <= done) break;
         } else {
             // The variance falls as 1 / samples (Sobol' at least as fast).
             const double room = target * target - bias2;
             const double need = room > 0.0 ? std::ceil(1.05 * double(done) * rel_var / room) : 2.0 * done;
-            next = int(std::clamp(need, double(done + 1), double(std::min(2 * done, most))));
+            next = int(std::clamp(need, double(done + 1), double(std::min(2 * done, max_spp))));
         }
     }
     out.result.cancelled = cancelled;

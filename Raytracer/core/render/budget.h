@@ -86,7 +86,6 @@ struct BudgetChoice {
     std::size_t chosen = 0;                   // index into candidates
     double pilot_seconds = 0.0;               // all pilots' wall time
     int pilot_pixels = 0;                     // the pixels each pilot rendered (pilot_first and what the budget held)
-    std::vector<std::size_t> pilot_at;        // which: their indices (y * width + x), in the pilots' order
     double mean = 0.0;                        // the path-traced pilots' mean radiance: errors are relative to it
     double seconds_per_work = 0.0;            // the cost scale used
     bool too_small = false;                   // --time: the time left after the pilots holds less than 1 spp
