@@ -366,14 +366,19 @@ TEST(Budget, AMissedPredictionSwitchesToPathTracing) {
 // The check comes at a pilot stream's samples (4 of the pilots' 8): the
 // pilots measured streams of 4, the render's first 4 samples are one such.
 // Checked at 8 only, a render of 6 spp (default's path tracer at its own
-// 0.13 s) was never checked. The plane as above, at most 6 spp.
+// 0.13 s) was never checked. The plane as above, at most 6 spp, Whitted's
+// variance understated a hundredfold more, so that the path tracer's trial
+// after 2 samples (Whitted's pilots' variance against the path tracer's:
+// both are exact here) keeps Whitted.
 TEST(Budget, TheCheckComesAtAPilotStreamsSamples) {
     const test::Loaded s = small_plane();
     BudgetSettings b;
     b.time = 1e4f;
     b.seconds_per_work = 1e-8;
-    const BudgetChoice c = understated_whitted(s, b);
+    BudgetChoice c = understated_whitted(s, b);
     ASSERT_EQ(c.candidates[c.chosen].integrator, IntegratorKind::Whitted) << explain_text(c, b);
+    for (BudgetCandidate& k : c.candidates)
+        if (k.integrator == IntegratorKind::Whitted) k.variance /= 100.0;
     const BudgetRender r = render_to_budget(s, c, b, 1e4, 6);
     ASSERT_TRUE(r.switched) << r.estimate << " at " << r.samples << "\n" << explain_text(c, b);
     EXPECT_TRUE(r.missed);
@@ -483,8 +488,8 @@ TEST(Budget, APathTracerOnTrialChecksWhittedsBias) {
     EXPECT_FALSE(r.missed);
     const BudgetCandidate& p = c.candidates[r.method];
     EXPECT_EQ(p.integrator, IntegratorKind::Path);
-    // As counted, a floor (what the mean difference is sure of): 14 % of
-    // the 32 % at this seed, from 2 samples of each on 16 patches.
+    // 26 % of the 29 % (4 x 4 patches; 33 % per pixel) at this seed, from
+    // 2 samples of each on 16 patches (a floor before, 14 %).
     EXPECT_GT(r.trial_bias, 0.1);
     const std::string line = switch_line(c, r, b);
     EXPECT_NE(line.find("on trial, Whitted's bias against the path tracer's image was"), std::string::npos) << line;
@@ -543,4 +548,33 @@ TEST(Budget, AnErrorTargetCountsWhittedsBiasTwoStandardErrorsUp) {
         }
     }
     EXPECT_EQ(c.candidates[c.chosen].integrator, IntegratorKind::Path) << explain_text(c, b);
+}
+
+// A path tracer on trial measures a bias that a few pixels hold: glass's
+// Whitted misses the caustics under its spheres, where 50 of 16384 pixels
+// hold half its squared bias (94 % over 4 x 4 patches, 103 % per pixel, at
+// 128 x 128 against the bench's reference). The path tracer's variance is
+// there too, so its witness (512 pixels) misjudged it, and the bias, its
+// squared difference from Whitted less that variance, came out at 36 % and
+// 50 % at seeds 1 and 4 (1.03, 0.95 at 2 and 3): Whitted was kept at
+// glass's own time, 2.45 times the oracle's error. The product of two
+// independent images' differences needs no variance: 0.87 to 1.10.
+TEST(Budget, ATrialMeasuresABiasAFewPixelsHold) {
+    for (const std::uint64_t seed : {1u, 2u, 3u, 4u}) {
+        test::Loaded s = load_scene(test::source_path("scenes/glass.toml"));
+        s.render.width = s.render.height = 128;
+        s.render.tile = 16;
+        s.render.seed = seed;
+        s.prepare(s.render);
+        BudgetSettings b;
+        b.time = 1e4f;
+        b.seconds_per_work = 1e-8;
+        b.pilot_pixels = b.pilot_first;  // the pilots' figures do not enter the trial's
+        BudgetChoice c = choose_by_budget(s, s.render, b);
+        c.chosen = 4;
+        ASSERT_EQ(c.candidates[c.chosen].integrator, IntegratorKind::Whitted) << explain_text(c, b);
+        const BudgetRender r = render_to_budget(s, c, b, 1e4, 8);
+        EXPECT_GT(r.trial_bias, 0.7) << "seed " << seed;
+        EXPECT_LT(r.trial_bias, 1.3) << "seed " << seed;
+    }
 }

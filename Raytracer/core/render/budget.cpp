@@ -204,7 +204,19 @@ struct PatchBias {
     // One patch's channel: the sums over its q pixels of Whitted's and the
     // truth's means and of their variances.
     void add(double w, double t, double vw, double vt, double q) {
-        const double d = (w - t) / q, x = d * d - (vw + vt) / (q * q);
+        const double d = (w - t) / q;
+        add_x(d * d - (vw + vt) / (q * q), d);
+    }
+    // The same from two independent images of the truth, ta and tb: the
+    // product of the two differences is unbiased for the squared bias
+    // with no estimate of the truth's variance to subtract, which a
+    // witness of a few hundred pixels misjudges where rare bright paths
+    // make most of it.
+    void add_pair(double w, double ta, double tb, double vw, double q) {
+        const double da = (w - ta) / q, db = (w - tb) / q;
+        add_x(da * db - vw / (q * q), (da + db) / 2.0);
+    }
+    void add_x(double x, double d) {
         sum += x;
         sum2 += x * x;
         dsum += d;
@@ -509,24 +521,31 @@ namespace {
 // Whitted's squared bias over the whole image, its render w against a path
 // tracer's t at the same pixels, in patches of pilot_patch^2 pixels (none
 // counted in an image too small for one). A pixel's variance is its
-// image's mean, from the witness: unbiased for the patches' sum.
-PatchBias image_bias(const Witnessed& w, const Witnessed& t) {
+// image's mean, from the witness: unbiased for the patches' sum. paired: t's
+// two streams cover every pixel, and the product of their differences from
+// w takes the place of t's variance (PatchBias::add_pair): on glass, where
+// a few caustic pixels make most of the path tracer's variance, its witness
+// put Whitted's bias at 36 % where it is 103 %; the product gave 117 %.
+PatchBias image_bias(const Witnessed& w, const Witnessed& t, bool paired) {
     const int width = t.s.p[0].width, height = t.s.p[0].height;
     const glm::dvec3 var_w = w.channel_variance(), var_t = t.channel_variance();
+    const double q = double(pilot_patch * pilot_patch);
     PatchBias b;
     for (int y0 = 0; y0 + pilot_patch <= height; y0 += pilot_patch)
         for (int x0 = 0; x0 + pilot_patch <= width; x0 += pilot_patch)
             for (int ch = 0; ch < 3; ++ch) {
-                double sw = 0.0, st = 0.0, vw = 0.0, vt = 0.0;
+                double sw = 0.0, ta = 0.0, tb = 0.0;
                 for (int y = y0; y < y0 + pilot_patch; ++y)
                     for (int x = x0; x < x0 + pilot_patch; ++x) {
                         const std::size_t i = std::size_t(y) * std::size_t(width) + std::size_t(x);
                         sw += w.pixel_mean(i, ch);
-                        st += t.pixel_mean(i, ch);
-                        vw += var_w[ch];
-                        vt += var_t[ch];
+                        ta += t.s.pixel(0, i, ch);
+                        if (paired) tb += t.s.pixel(1, i, ch);
                     }
-                b.add(sw, st, vw, vt, double(pilot_patch * pilot_patch));
+                if (paired)
+                    b.add_pair(sw, ta, tb, q * var_w[ch], q);
+                else
+                    b.add(sw, ta, q * var_w[ch], q * var_t[ch], q);
             }
     return b;
 }
@@ -792,12 +811,22 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
             if (plan.method < choice.candidates.size()) {
                 const BudgetCandidate& o = choice.candidates[plan.method];
                 const double t_start = elapsed();
+                const bool whitted_on_trial = o.integrator == IntegratorKind::Whitted;
                 Witnessed t = render_of(o);
-                if (!t.s.add(0, plan.samples, scene, out.result.stats, on_tile, cancel) ||
-                    !t.s.add(1, plan.samples, scene, out.result.stats, on_tile, cancel)) {
+                // A path tracer on trial renders both its streams at every
+                // pixel, half its samples each: two independent images of
+                // the truth, whose differences from Whitted's multiply to
+                // its squared bias (image_pair_bias). Then its witness goes
+                // on at the witness pixels alone.
+                const bool pair = !whitted_on_trial;
+                const int per_stream = pair ? std::max(1, plan.samples / 2) : plan.samples;
+                if (pair) t.s.pass[1] = PassState{};
+                if (!t.s.add(0, per_stream, scene, out.result.stats, on_tile, cancel) ||
+                    !t.s.add(1, per_stream, scene, out.result.stats, on_tile, cancel)) {
                     cancelled = true;
                     break;
                 }
+                t.s.pass[1] = on_witness;
                 // Each method's figures relative to this render's mean, as the estimate.
                 // The trial's cost per sample is plan_trial's (the pilots' cost
                 // scaled by the render's measured rate): a trial of a few
@@ -807,8 +836,7 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
                 // decision is then the seed's.
                 const double at = elapsed(), left = deadline - at;
                 const double trial_rate = o.work_per_spp * choice.seconds_per_work * now.cost_scale(choice, c);
-                const bool whitted_on_trial = o.integrator == IntegratorKind::Whitted;
-                const PatchBias pb = whitted_on_trial ? image_bias(t, s) : image_bias(s, t);
+                const PatchBias pb = whitted_on_trial ? image_bias(t, s, false) : image_bias(s, t, true);
                 // Into Whitted, its bias two standard errors up; out of it, as counted.
                 const double wb2 = pb.count == 0 ? -1.0 : (whitted_on_trial ? pb.upper() : pb.counted()) / (m * m);
                 const double tv = t.variance(), tm = t.mean();
@@ -820,10 +848,11 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
                 const double t_var = whitted_on_trial ? tv * double(plan.samples) / (m * m) : o.variance * conv;
                 const double t_b2 = whitted_on_trial ? wb2 : 0.0, c_b2 = whitted_on_trial ? 0.0 : wb2;
                 const double c_var = check_now ? rel_var * double(done) : c.variance * conv, c_rate = now.rate;
-                // error in the time left (a time) or seconds to the target of
-                // a method at spp samples so far.
+                // error in the time left (a time; at most max_spp samples) or
+                // seconds to the target of a method at spp samples so far.
                 auto figure = [&](double b2, double var, double spp, double rate) {
-                    if (by_time) return std::sqrt(b2 + var / (spp + std::max(0.0, left) / rate));
+                    if (by_time)
+                        return std::sqrt(b2 + var / std::min(double(max_spp), spp + std::max(0.0, left) / rate));
                     const double room = target * target - b2;
                     return room > 0.0 ? std::max(0.0, var / room - spp) * rate : -1.0;
                 };
@@ -840,7 +869,7 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
                     started = t_start;
                     s = std::move(t);
                     // Its samples stay: the next pass as any method's at this count.
-                    const int d = plan.samples;
+                    const int d = per_stream;
                     out.estimate = std::sqrt(t_b2 + t_var / double(d));
                     if (by_time) {
                         next = samples_in_time(d, std::min(max_spp, 2 * d), elapsed() - started, deadline - elapsed());

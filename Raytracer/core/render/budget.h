@@ -165,12 +165,15 @@ struct BudgetRender {
 //   no better path tracer, tries Whitted at its own samples, where Whitted's
 //   pilots' bias (a floor) and variance could still win; the bias is taken
 //   two standard errors up. A Whitted render, after its first pass of 2
-//   samples or more, tries a path tracer at 2 samples per pixel, where that
-//   costs at most a tenth of the time left and 5 % more predicted error (a
-//   tenth of the time for a target): nothing else checks the bias the
-//   pilots measured. Where the method on trial is then predicted better, it
-//   goes on with the trial's samples kept; otherwise the trial's time is
-//   lost.
+//   samples or more, tries a path tracer at 2 samples per pixel (both its
+//   streams at every pixel, 1 sample each: the product of their
+//   differences from Whitted's image estimates the squared bias with no
+//   variance to subtract), where that costs at most a tenth of the time
+//   left and 5 % more predicted error (a tenth of the time for a target):
+//   nothing else checks the bias the pilots measured. Where the method on
+//   trial is then predicted better, it goes on with the trial's samples
+//   kept (the seed's stream; the witness's at the witness pixels);
+//   otherwise the trial's time is lost.
 BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, const BudgetSettings& budget,
                               double deadline, int max_spp, const TileCallback& on_tile = {},
                               const std::atomic<bool>* cancel = nullptr);
