@@ -70,14 +70,21 @@ test::Loaded small_plane() {
     return s;
 }
 
-// The plane's choice with Whitted (candidate 4) chosen, every method's
+// The first Whitted candidate.
+std::size_t first_whitted(const BudgetChoice& c) {
+    const auto it = std::find_if(c.candidates.begin(), c.candidates.end(),
+                                 [](const BudgetCandidate& k) { return k.integrator == IntegratorKind::Whitted; });
+    return std::size_t(it - c.candidates.begin());
+}
+
+// The plane's choice with Whitted (its first candidate) chosen, every method's
 // variance understated a hundredfold and its bias (the pilots' 0.09 %,
 // their noise) set to 0: that bias would hold the prediction above what
 // one Sobol' stream measures at 8 spp, which is far below the pilots' 1 /
 // samples rate on the plane.
 BudgetChoice understated_whitted(const test::Loaded& s, const BudgetSettings& b) {
     BudgetChoice c = choose_by_budget(s, s.render, b);
-    c.chosen = 4;
+    c.chosen = first_whitted(c);
     for (BudgetCandidate& k : c.candidates) {
         k.variance /= 100.0;
         k.bias2 = 0.0;
@@ -273,6 +280,38 @@ TEST(Budget, TheScenesOwnMethodIsWeighed) {
     EXPECT_EQ(d.candidates.size(), 8u);
     EXPECT_EQ(std::count_if(d.candidates.begin(), d.candidates.end(), [](const BudgetCandidate& k) { return k.own; }),
               1);
+}
+
+// Only what the scene's lights tell apart is weighed: the light strategy
+// places area lights' samples alone, light samples are taken of area
+// lights and the environment alone. Under a point light (the plane) the
+// eight variants are two methods, whose pilots render the pixels of the
+// four each stands for (all 3072 here, where eight pilots had 2240 each);
+// under materials' environment, four (1 and 4 light samples).
+TEST(Budget, OnlyWhatTheScenesLightsTellApartIsWeighed) {
+    BudgetSettings b;
+    b.time = 1e4f;
+    b.seconds_per_work = 1e-8;
+    const test::Loaded plane = test::scene_from(plane_scene);
+    const BudgetChoice c = choose_by_budget(plane, plane.render, b);
+    ASSERT_EQ(c.candidates.size(), 2u) << explain_text(c, b);
+    EXPECT_EQ(c.candidates[0].integrator, IntegratorKind::Path);
+    EXPECT_EQ(c.candidates[1].integrator, IntegratorKind::Whitted);
+    for (const BudgetCandidate& k : c.candidates) {
+        EXPECT_TRUE(k.own || k.integrator != plane.render.integrator);
+        EXPECT_EQ(k.light_samples, plane.render.light_samples);
+        EXPECT_EQ(k.light_strategy, plane.render.light_strategy);
+    }
+    EXPECT_EQ(c.pilot_pixels, 64 * 48);
+    test::Loaded sky = load_scene(test::source_path("scenes/materials.toml"));
+    sky.render.width = sky.render.height = 16;
+    sky.prepare(sky.render);
+    b.time = 1e-3f;
+    const BudgetChoice d = choose_by_budget(sky, sky.render, b);
+    ASSERT_EQ(d.candidates.size(), 4u) << explain_text(d, b);
+    for (const BudgetCandidate& k : d.candidates) EXPECT_EQ(k.light_strategy, sky.render.light_strategy);
+    EXPECT_EQ(d.candidates[0].light_samples, 1);
+    EXPECT_EQ(d.candidates[1].light_samples, 4);
 }
 
 // --error's render stops when its estimate (the witness's) meets the

@@ -418,13 +418,27 @@ BudgetChoice choose_by_budget(const Scene& scene, const SceneSettings& base, con
     RT_CHECK(budget.pilot_spp >= 2 && budget.pilot_spp % 2 == 0 && budget.pilot_pixels >= 1);
     BudgetChoice out;
     out.settings = base;
-    const std::vector<glm::ivec2> patches = pilot_patches(base.width, base.height, budget.pilot_pixels, base.seed);
 
     // The candidates: each integrator with 1 and 4 light samples by either
-    // strategy, and the scene file's own method (its starting point).
+    // strategy, and the scene file's own method (its starting point). The
+    // strategy places area lights' samples alone, and light samples are
+    // taken of area lights and the environment alone: without them, the
+    // variants are one method (the file's), whose pilots would only cost
+    // (a point light's scene paid 4 times its pilots' time, the
+    // environment-lit materials twice).
+    const bool strategies = !scene.area_lights.empty(), counts = strategies || scene.environment != nullptr;
+    const std::vector<LightStrategy> strategy_list =
+        strategies ? std::vector{LightStrategy::SolidAngle, LightStrategy::Area} : std::vector{base.light_strategy};
+    const std::vector<int> count_list = counts ? std::vector{1, 4} : std::vector{base.light_samples};
+    // Each of those renders the pixels the variants it stands for would
+    // have (at most): Whitted's bias is measured against the path tracers'
+    // pilots together, with as many samples as where the variants differ.
+    const int merged = int(4 / (strategy_list.size() * count_list.size()));
+    const std::vector<glm::ivec2> patches =
+        pilot_patches(base.width, base.height, budget.pilot_pixels * merged, base.seed);
     for (const IntegratorKind kind : {IntegratorKind::Path, IntegratorKind::Whitted})
-        for (const int ls : {1, 4})
-            for (const LightStrategy st : {LightStrategy::SolidAngle, LightStrategy::Area}) {
+        for (const int ls : count_list)
+            for (const LightStrategy st : strategy_list) {
                 BudgetCandidate c;
                 c.integrator = kind;
                 c.light_samples = ls;

@@ -6,7 +6,9 @@
 //
 // The candidates: Whitted and path tracing, each with 1 and 4 light samples
 // by either light strategy, and the scene file's own method where it is
-// none of these. Each renders a pilot: pixels of the image at its
+// none of these (without area lights one strategy, the file's; without
+// area lights or an environment one count of light samples, the file's:
+// the others would render the same method). Each renders a pilot: pixels of the image at its
 // own resolution (patches of 4 x 4 on a jittered grid, in an order the seed
 // shuffles, the same for every candidate), pilot_spp Sobol' samples as two
 // independent streams (two scrambles), a seed of its own; the render uses
@@ -52,7 +54,7 @@ namespace rt {
 struct BudgetSettings {
     float time = 0.0f;        // seconds (wall clock, this machine) for pilots and render; 0 = no time budget
     float error = 0.0f;       // target relative RMSE (0.01 = 1 %); 0 = no error target
-    int pilot_pixels = 2304;  // the most pixels each pilot renders, in 4 x 4 patches spread over the image
+    int pilot_pixels = 2304;  // the most pixels each pilot renders (times the variants it stands for), in 4 x 4 patches
     int pilot_first = 256;    // the pixels of the first round of pilots, whose time says how many more fit
     float pilot_share =
         0.1f;  // the share of the budget (--error: the predicted render) pilots may take after their first round
