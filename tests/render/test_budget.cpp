@@ -219,10 +219,8 @@ TEST(Budget, APilotThatMissedTheRarePathsIsNotChosenForIt) {
 // pilot_share of a time budget holds (at a fixed cost scale, a count), or
 // of the render time the first round predicts for an error target (its
 // slowest candidate's): a loose target's render (a few spp) costs less than
-// the first round, and where Whitted's bias is near the target all of them
-// run. Where the first round has settled the integrator (cornell at 5 %:
-// Whitted's bias, two standard errors up, is over it), there is no second
-// round: it had cost cornell at 0.3 0.13 s of 0.74 s.
+// the first round, a tight one's (about 1600 spp) many times every pilot
+// pixel's, and where Whitted's bias is near the target all of them run.
 TEST(Budget, PilotsTakeTheirShareOfATimeBudget) {
     const test::Loaded s = cornell();
     BudgetSettings b;
@@ -235,13 +233,7 @@ TEST(Budget, PilotsTakeTheirShareOfATimeBudget) {
     b.time = 0.0f;
     b.error = 0.05f;
     const BudgetChoice tight = choose_by_budget(s, s.render, b);
-    EXPECT_EQ(tight.pilot_pixels, b.pilot_first) << explain_text(tight, b);
-    // Where both integrators meet the target (the plane, where Whitted is
-    // exact, at 0.1 %), the second round takes its share.
-    const test::Loaded plane = test::scene_from(plane_scene);
-    b.error = 1e-3f;
-    const BudgetChoice both = choose_by_budget(plane, plane.render, b);
-    EXPECT_GT(both.pilot_pixels, 2 * b.pilot_first) << explain_text(both, b);
+    EXPECT_EQ(tight.pilot_pixels, b.pilot_pixels) << explain_text(tight, b);
     b.error = 0.9f;
     const BudgetChoice loose = choose_by_budget(s, s.render, b);
     EXPECT_EQ(loose.pilot_pixels, b.pilot_first) << explain_text(loose, b);

@@ -391,19 +391,8 @@ void choose(BudgetChoice& out, const std::vector<Pilot>& pilots, const BudgetSet
 // plan. Infinite (every pilot pixel) where Whitted's bias is near the
 // target (half to 1.5 times it), where the choice turns on it: 256 pixels
 // put default's at 21 % for a target of 30 %, Whitted was chosen, and 33 %
-// came out (its error is 30 % at any spp). None (0: no second round) where
-// the first round has settled the integrator: no candidate of the other
-// integrator than the chosen one's meets the target. That is Whitted's
-// bias counted two standard errors up (or no path tracer within the most
-// spp), which fewer pixels only make surer to rule Whitted out, and the
-// render checks its own error as it goes: on cornell at 0.3 a second
-// round of 0.13 s of the path tracers chose among variants within a
-// third of each other's time.
+// came out (its error is 30 % at any spp).
 double planned_seconds(const BudgetChoice& ch, double target) {
-    const IntegratorKind chosen = ch.candidates[ch.chosen].integrator;
-    if (std::none_of(ch.candidates.begin(), ch.candidates.end(),
-                     [&](const BudgetCandidate& o) { return o.integrator != chosen && o.meets; }))
-        return 0.0;
     double longest = -1.0;
     for (const BudgetCandidate& o : ch.candidates) {
         const double b = std::sqrt(o.bias2);

@@ -15,9 +15,7 @@
 // Sobol' too. The pilots run in two rounds: pilot_first pixels each, then
 // as many more (up to pilot_pixels) as the first round's time says fit in
 // pilot_share of a time budget, or of the render time the first round
-// predicts for an error target (its slowest candidate's; none where no
-// candidate of the other integrator than the chosen one's meets the
-// target: the first round has settled the integrator). Its
+// predicts for an error target (its slowest candidate's). Its
 // noise: the two streams' difference estimates the variance of the pixel's
 // mean at pilot_spp samples (independent replicates of a randomized
 // quasi-Monte Carlo estimate); times pilot_spp it is taken as the variance
