@@ -426,14 +426,15 @@ BudgetChoice choose_by_budget(const Scene& scene, const SceneSettings& base, con
     // variants are one method (the file's), whose pilots would only cost
     // (a point light's scene paid 4 times its pilots' time, the
     // environment-lit materials twice).
+    const std::vector<LightStrategy> all_strategies{LightStrategy::SolidAngle, LightStrategy::Area};
+    const std::vector<int> all_counts{1, 4};
     const bool strategies = !scene.area_lights.empty(), counts = strategies || scene.environment != nullptr;
-    const std::vector<LightStrategy> strategy_list =
-        strategies ? std::vector{LightStrategy::SolidAngle, LightStrategy::Area} : std::vector{base.light_strategy};
-    const std::vector<int> count_list = counts ? std::vector{1, 4} : std::vector{base.light_samples};
+    const std::vector<LightStrategy> strategy_list = strategies ? all_strategies : std::vector{base.light_strategy};
+    const std::vector<int> count_list = counts ? all_counts : std::vector{base.light_samples};
     // Each of those renders the pixels the variants it stands for would
     // have (at most): Whitted's bias is measured against the path tracers'
     // pilots together, with as many samples as where the variants differ.
-    const int merged = int(4 / (strategy_list.size() * count_list.size()));
+    const int merged = int(all_strategies.size() * all_counts.size() / (strategy_list.size() * count_list.size()));
     const std::vector<glm::ivec2> patches =
         pilot_patches(base.width, base.height, budget.pilot_pixels * merged, base.seed);
     for (const IntegratorKind kind : {IntegratorKind::Path, IntegratorKind::Whitted})
@@ -539,10 +540,11 @@ namespace {
 // two streams cover every pixel, and the product of their differences from
 // w takes the place of t's variance (PatchBias::add_pair): on glass, where
 // a few caustic pixels make most of the path tracer's variance, its witness
-// put Whitted's bias at 36 % where it is 103 %; the product gave 117 %.
+// put Whitted's bias at 36 % where it is 94 % (4 x 4 patches); the product
+// at 76 % to 110 % (seeds 1 to 6).
 PatchBias image_bias(const Witnessed& w, const Witnessed& t, bool paired) {
     const int width = t.s.p[0].width, height = t.s.p[0].height;
-    const glm::dvec3 var_w = w.channel_variance(), var_t = t.channel_variance();
+    const glm::dvec3 var_w = w.channel_variance(), var_t = paired ? glm::dvec3(0.0) : t.channel_variance();
     const double q = double(pilot_patch * pilot_patch);
     PatchBias b;
     for (int y0 = 0; y0 + pilot_patch <= height; y0 += pilot_patch)
@@ -830,11 +832,10 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
                 // A path tracer on trial renders both its streams at every
                 // pixel, half its samples each: two independent images of
                 // the truth, whose differences from Whitted's multiply to
-                // its squared bias (image_pair_bias). Then its witness goes
-                // on at the witness pixels alone.
-                const bool pair = !whitted_on_trial;
-                const int per_stream = pair ? std::max(1, plan.samples / 2) : plan.samples;
-                if (pair) t.s.pass[1] = PassState{};
+                // its squared bias (image_bias, paired). Then its witness
+                // goes on at the witness pixels alone.
+                const int per_stream = whitted_on_trial ? plan.samples : std::max(1, plan.samples / 2);
+                if (!whitted_on_trial) t.s.pass[1] = PassState{};
                 if (!t.s.add(0, per_stream, scene, out.result.stats, on_tile, cancel) ||
                     !t.s.add(1, per_stream, scene, out.result.stats, on_tile, cancel)) {
                     cancelled = true;
