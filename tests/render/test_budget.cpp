@@ -425,6 +425,50 @@ TEST(Budget, TheCheckComesAtAPilotStreamsSamples) {
     EXPECT_EQ(c.candidates[r.method].integrator, IntegratorKind::Path);
 }
 
+// A Whitted render whose error at the check is over the prediction by
+// less than switch_factor still predicts every method again, and switches
+// where a path tracer is then predicted better: Whitted's and a path
+// tracer's variance per unit time can be close (materials: 81 at 1 unit
+// against 30 at 2.6), and Whitted's pilots put its figure at 40 where the
+// check measured 94, 1.48 times the error, under the factor (1.49 times
+// the oracle's error at the scene's own time). The plane: Whitted's
+// variance understated 3 times (1.7 times the error), the path tracers'
+// set to half of Whitted's true figure, their cost to 1.5 times
+// Whitted's (as counted: 1469 against 990 per sample; set by hand for
+// builds without counters). The trial at 2 samples compares the two at
+// the most samples allowed (64), the pilots' figures, and keeps Whitted
+// (1 / 3 against 1 / 2); the check compares them per unit time, with
+// Whitted's measured (1 against 0.75).
+TEST(Budget, AWhittedRenderOverItsPredictionChoosesAgain) {
+    const test::Loaded s = small_plane();
+    BudgetSettings b;
+    b.time = 1e4f;
+    b.seconds_per_work = 1e-8;
+    BudgetChoice c = choose_by_budget(s, s.render, b);
+    c.chosen = first_whitted(c);
+    const BudgetCandidate w = c.candidates[c.chosen];
+    for (BudgetCandidate& k : c.candidates) {
+        k.bias2 = 0.0;
+        if (k.integrator == IntegratorKind::Whitted) {
+            k.variance /= 3.0;
+            k.work_per_spp = w.work_per_spp;
+        } else {
+            k.variance = 0.5 * w.variance;
+            k.work_per_spp = 1.5 * w.work_per_spp;
+        }
+    }
+    const BudgetRender r = render_to_budget(s, c, b, 1e4, 64);
+    ASSERT_TRUE(r.switched) << r.estimate << " at " << r.samples << "\n" << explain_text(c, b);
+    EXPECT_FALSE(r.missed);
+    EXPECT_TRUE(r.rechose);
+    EXPECT_EQ(r.missed_at, 4);
+    EXPECT_GT(r.missed_estimate, r.missed_predicted);
+    EXPECT_LT(r.missed_estimate, b.switch_factor * r.missed_predicted);
+    EXPECT_EQ(c.candidates[r.method].integrator, IntegratorKind::Path);
+    const std::string line = switch_line(c, r, b);
+    EXPECT_NE(line.find("a Whitted render chooses again at any excess"), std::string::npos) << line;
+}
+
 // Whitted on trial: on cornell with path tracing's variance understated a
 // hundredfold and a Whitted made exact by hand, the render tries Whitted,
 // measures its bias against the render's image, and keeps path tracing.

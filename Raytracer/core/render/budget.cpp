@@ -727,6 +727,11 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
     out.method = choice.chosen;
     Witnessed s = render_of(choice.candidates[out.method]);
     double started = 0.0;  // when the method rendering began
+    // A trial's seconds since then, which are not the method's: counted in
+    // its rate they halved materials' Whitted samples predicted at the
+    // check (figure 1.36 where 1.0 came out) and cut its last pass short.
+    double lost = 0.0;
+    auto own_seconds = [&] { return elapsed() - started - lost; };
     // The first pass: for a time, 2 samples where the plan holds 4 or more
     // (a Whitted render's trial comes after it: after a pass of 1 it came
     // later, with less time left, and glass kept Whitted in 3 of 5 runs at
@@ -800,7 +805,7 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
         const Measured now = check_now || (may_try && whitted_trial)
                                  ? Measured{.method = out.method,
                                             .variance = rel_var * double(done) / conv,
-                                            .rate = (elapsed() - started) / double(done),
+                                            .rate = own_seconds() / double(done),
                                             .samples = done,
                                             .left = deadline - elapsed(),
                                             .target2 = target * target / conv}
@@ -811,10 +816,19 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
             checked = true;
             missed = out.estimate > double(budget.switch_factor) * predicted;
             again = rechoose(choice, now, by_time);
-            if (missed && again.method != out.method) {
-                switch_to(again.method, true, done, predicted);
+            // A Whitted render re-chooses wherever its estimate is over the
+            // prediction: its variance and a path tracer's per unit time
+            // can be close (materials: 81 at 1 unit against 30 at 2.6), and
+            // heavy tails put its pilots' figure at 40 where the check
+            // measured 94 (1.48 times the error), under the factor; the
+            // samples so far count for it (rechoose keeps them).
+            const bool whitted_over = c.integrator == IntegratorKind::Whitted && out.estimate > predicted;
+            if ((missed || whitted_over) && again.method != out.method) {
+                switch_to(again.method, missed, done, predicted);
+                out.rechose = !missed;
                 s = render_of(choice.candidates[again.method]);
                 started = elapsed();
+                lost = 0.0;
                 const BudgetCandidate& n = choice.candidates[again.method];
                 const double room = now.target2 - n.bias2;
                 next = first_of(room > 0.0 ? n.variance / room : 2.0);
@@ -882,12 +896,13 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
                     switch_to(plan.method, missed, done, predicted);
                     method_bias2 = t_b2 / conv;
                     started = t_start;
+                    lost = 0.0;
                     s = std::move(t);
                     // Its samples stay: the next pass as any method's at this count.
                     const int d = per_stream;
                     out.estimate = std::sqrt(t_b2 + t_var / double(d));
                     if (by_time) {
-                        next = samples_in_time(d, std::min(max_spp, 2 * d), elapsed() - started, deadline - elapsed());
+                        next = samples_in_time(d, std::min(max_spp, 2 * d), own_seconds(), deadline - elapsed());
                         if (next <= d) break;
                     } else {
                         out.met = out.estimate <= target;
@@ -898,12 +913,13 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
                     }
                     continue;
                 }
+                lost += at - t_start;  // kept: the trial's time is not the method's
             }
         }
         if (by_time) {
             // The last pass takes what the time left holds at the rate so far.
             const double now = elapsed();
-            next = samples_in_time(done, std::min(max_spp, 2 * done), now - started, deadline - now);
+            next = samples_in_time(done, std::min(max_spp, 2 * done), now - started - lost, deadline - now);
             if (next <= done) break;
         } else {
             // The variance falls as 1 / samples (Sobol' at least as fast).
@@ -936,6 +952,9 @@ std::string switch_line(const BudgetChoice& ch, const BudgetRender& r, const Bud
     if (r.missed)
         s += "its estimated error " + percent(r.missed_estimate) + " was more than " + factor + " times the pilots' " +
              percent(r.missed_predicted) + ", and ";
+    else if (r.rechose)
+        s += "its estimated error " + percent(r.missed_estimate) + " was over the pilots' " +
+             percent(r.missed_predicted) + " (a Whitted render chooses again at any excess), and ";
     else
         s += "on trial, Whitted's bias against the path tracer's image was " + percent(r.trial_bias) +
              " where the pilots had put it at " + percent(std::sqrt(std::max(0.0, from.bias2))) + ", and ";

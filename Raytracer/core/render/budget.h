@@ -114,6 +114,7 @@ struct BudgetRender {
     std::size_t method = 0;         // the candidate that made the image: choice.chosen unless it switched
     bool switched = false;          // another method took over: after a miss, or a trial (below)
     bool missed = false;            // the check found the estimate over switch_factor times the prediction
+    bool rechose = false;           // a Whitted render's estimate was over it, under that factor, and it switched
     int missed_at = 0;              // where it switched: the first method's samples per pixel,
     double missed_estimate = 0.0;   // its estimated error there,
     double missed_predicted = 0.0;  // and what the pilots had predicted at those samples
@@ -150,8 +151,9 @@ struct BudgetRender {
 //   pilot stream's) or more that ends at a power of two (between them, and
 //   below that count, Sobol's variance is above the pilots' 1 / samples
 //   extrapolation by design), where the estimate exceeds the pilots' prediction at those
-//   samples by more than budget.switch_factor, every candidate is
-//   predicted again with what the render measured. The miss scales the
+//   samples by more than budget.switch_factor (a Whitted render: by any
+//   factor), every candidate is predicted again with what the render
+//   measured. The miss scales the
 //   variances of the chosen method's integrator (light paths its pilots'
 //   samples missed); the costs scale by the render's measured rate. For a time: the least error in
 //   the time left (the samples so far kept for the method itself); for a
@@ -175,7 +177,7 @@ struct BudgetRender {
 //   nothing else checks the bias the pilots measured. Where the method on
 //   trial is then predicted better, it goes on with the trial's samples
 //   kept (the seed's stream; the witness's at the witness pixels);
-//   otherwise the trial's time is lost.
+//   otherwise the trial's time is lost (and not counted in the method's rate).
 BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, const BudgetSettings& budget,
                               double deadline, int max_spp, const TileCallback& on_tile = {},
                               const std::atomic<bool>* cancel = nullptr);
