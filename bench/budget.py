@@ -177,7 +177,7 @@ def main():
                      "error": float(x["error"])} for x in csv.DictReader(f)]
     os.makedirs(os.path.join(a.out, "refs"), exist_ok=True)
     size = ["--width", str(a.size), "--height", str(a.size), "--headless"]
-    budgets = [float(b) for b in a.budgets.split(",")]
+    budgets = [float(b) for b in a.budgets.split(",") if b]
     targets = [float(e) for e in a.targets.split(",") if e]
     img = os.path.join(a.out, "run.pfm")
     frontier, results = [], []
