@@ -132,6 +132,36 @@ TEST(Budget, TheChoiceIsTheSeeds) {
     EXPECT_NE(three.candidates[0].variance, one.candidates[0].variance);
 }
 
+// Where Whitted's bias is near an error target, the pilots settle it with
+// every pilot pixel only where that costs less than Whitted could save;
+// else Whitted is not weighed. Default at 128 x 128 for 0.3: Whitted's
+// bias is 30.3 % (its render at 2048 spp), every pilot pixel took 0.1 s
+// where the path tracer's whole render takes 0.12 s (2.4 times the
+// oracle's time in all).
+TEST(Budget, ABiasNotWorthSettlingLeavesWhittedOut) {
+    test::Loaded s = load_scene(test::source_path("scenes/default.toml"));
+    s.render.width = s.render.height = 128;
+    s.prepare(s.render);
+    BudgetSettings b;
+    b.error = 0.3f;
+    b.seconds_per_work = 1e-8;
+    const BudgetChoice c = choose_by_budget(s, s.render, b);
+    EXPECT_TRUE(c.whitted_out) << explain_text(c, b);
+    EXPECT_EQ(c.candidates[c.chosen].integrator, IntegratorKind::Path) << explain_text(c, b);
+    EXPECT_LT(c.pilot_pixels, b.pilot_pixels);
+    for (const BudgetCandidate& k : c.candidates) EXPECT_TRUE(k.integrator == IntegratorKind::Path || !k.meets);
+    EXPECT_NE(choice_line(c, b).find("not weighed"), std::string::npos) << choice_line(c, b);
+    // Where the path tracers' render is long, settling it is worth every
+    // pilot pixel: cornell at 128 x 128 for 0.3 (its path tracer's render
+    // about 0.5 s, every pilot pixel about 0.15 s).
+    test::Loaded box = load_scene(test::source_path("scenes/cornell.toml"));
+    box.render.width = box.render.height = 128;
+    box.prepare(box.render);
+    const BudgetChoice d = choose_by_budget(box, box.render, b);
+    EXPECT_FALSE(d.whitted_out) << explain_text(d, b);
+    EXPECT_EQ(d.pilot_pixels, b.pilot_pixels) << explain_text(d, b);
+}
+
 TEST(Budget, WhereWhittedIsExactItIsChosen) {
     const test::Loaded s = test::scene_from(plane_scene);
     for (const bool by_time : {true, false}) {
@@ -237,10 +267,12 @@ TEST(Budget, PilotsTakeTheirShareOfATimeBudget) {
     b.error = 0.9f;
     const BudgetChoice loose = choose_by_budget(s, s.render, b);
     EXPECT_EQ(loose.pilot_pixels, b.pilot_first) << explain_text(loose, b);
-    // Whitted's bias (about 25 %) near the target: every pilot pixel measures it.
+    // Whitted's bias (about 25 %) near the target: every pilot pixel
+    // measures it, or (where they would cost more than Whitted could save)
+    // Whitted is not weighed (ABiasNotWorthSettlingLeavesWhittedOut).
     b.error = 0.3f;
     const BudgetChoice near = choose_by_budget(s, s.render, b);
-    EXPECT_EQ(near.pilot_pixels, b.pilot_pixels) << explain_text(near, b);
+    EXPECT_TRUE(near.pilot_pixels == b.pilot_pixels || near.whitted_out) << explain_text(near, b);
     // In between, at a fixed cost scale (a count of the work, where
     // counters are compiled in): the second round takes what the share
     // leaves, twice the first round's cost here.
@@ -615,8 +647,12 @@ TEST(Budget, AWhittedEstimateIsRelativeToTheTruthsMean) {
 TEST(Budget, AnErrorTargetCountsWhittedsBiasTwoStandardErrorsUp) {
     const test::Loaded s = cornell();
     BudgetSettings b;
-    b.error = 0.3f;  // near the bias: every pilot pixel, for both choices below
+    b.error = 0.3f;
     b.seconds_per_work = 1e-8;
+    // Every pilot pixel in the first round, for both choices below: Whitted
+    // is weighed wherever it could meet the target (no second round to
+    // cost more than it could save).
+    b.pilot_first = b.pilot_pixels;
     const BudgetChoice first = choose_by_budget(s, s.render, b);
     const BudgetCandidate& w = first.candidates[4];
     ASSERT_EQ(w.integrator, IntegratorKind::Whitted);
@@ -625,6 +661,7 @@ TEST(Budget, AnErrorTargetCountsWhittedsBiasTwoStandardErrorsUp) {
     b.error = float(std::sqrt(w.bias2 + w.bias2_se));
     const BudgetChoice c = choose_by_budget(s, s.render, b);
     ASSERT_EQ(c.pilot_pixels, first.pilot_pixels);
+    ASSERT_FALSE(c.whitted_out) << explain_text(c, b);
     for (const BudgetCandidate& k : c.candidates) {
         if (k.integrator == IntegratorKind::Whitted) {
             EXPECT_FALSE(k.meets) << explain_text(c, b);

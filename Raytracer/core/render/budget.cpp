@@ -357,7 +357,8 @@ void choose(BudgetChoice& out, const std::vector<Pilot>& pilots, const BudgetSet
             // room of noise, Whitted was chosen in one run of three, and its
             // render went to 8 times its plan).
             const double room = double(budget.error) * double(budget.error) - c.bias2 - 2.0 * c.bias2_se;
-            c.meets = room > 0.0 && c.variance / room <= double(max_budget_spp);
+            const bool out_of_it = out.whitted_out && c.integrator == IntegratorKind::Whitted;
+            c.meets = !out_of_it && room > 0.0 && c.variance / room <= double(max_budget_spp);
             c.spp =
                 c.meets ? int(std::clamp(std::ceil(c.variance / room), 1.0, double(max_budget_spp))) : max_budget_spp;
         }
@@ -388,19 +389,43 @@ void choose(BudgetChoice& out, const std::vector<Pilot>& pilots, const BudgetSet
 // alone is the least of noisy figures, low where its pilot missed rare
 // bright paths (cornell at 64 x 64 after the first round: 0.05 s, where
 // its siblings said 2.4 to 8.3 s), and the render stops at 8 times its
-// plan. Infinite (every pilot pixel) where Whitted's bias is near the
-// target (half to 1.5 times it), where the choice turns on it: 256 pixels
-// put default's at 21 % for a target of 30 %, Whitted was chosen, and 33 %
-// came out (its error is 30 % at any spp).
-double planned_seconds(const BudgetChoice& ch, double target) {
+// plan.
+double planned_seconds(const BudgetChoice& ch) {
     double longest = -1.0;
-    for (const BudgetCandidate& o : ch.candidates) {
-        const double b = std::sqrt(o.bias2);
-        if (o.integrator == IntegratorKind::Whitted && b >= 0.5 * target && b <= 1.5 * target)
-            return std::numeric_limits<double>::infinity();
+    for (const BudgetCandidate& o : ch.candidates)
         if (o.meets) longest = std::max(longest, o.predicted_seconds);
-    }
     return longest >= 0.0 ? longest : ch.candidates[ch.chosen].predicted_seconds;
+}
+
+// Whether Whitted's bias (as counted) is near an error target, half to 1.5
+// times it, where the choice turns on it: 256 pixels put default's at 21 %
+// for a target of 30 %, Whitted was chosen, and 33 % came out (its error
+// is 30 % at any spp).
+bool bias_near_target(const BudgetChoice& ch, double target) {
+    return std::any_of(ch.candidates.begin(), ch.candidates.end(), [&](const BudgetCandidate& o) {
+        const double b = std::sqrt(o.bias2);
+        return o.integrator == IntegratorKind::Whitted && b >= 0.5 * target && b <= 1.5 * target;
+    });
+}
+
+// What settling Whitted's bias could save for an error target: the least
+// time of the path tracers that meet it less Whitted's least with its bias
+// two standard errors down (0 where even that does not meet the target;
+// infinite where no path tracer meets it).
+double whitted_saving(const BudgetChoice& ch, double target, double seconds_per_work) {
+    double path = std::numeric_limits<double>::infinity(), whitted = path;
+    for (const BudgetCandidate& o : ch.candidates) {
+        if (o.integrator != IntegratorKind::Whitted) {
+            if (o.meets) path = std::min(path, o.predicted_seconds);
+            continue;
+        }
+        const double room = target * target - std::max(0.0, o.bias2_measured - 2.0 * o.bias2_se);
+        if (!(room > 0.0)) continue;
+        const double spp = std::clamp(std::ceil(o.variance / room), 1.0, double(max_budget_spp));
+        whitted = std::min(whitted, spp * o.work_per_spp * seconds_per_work);
+    }
+    if (std::isinf(path)) return path;
+    return std::isinf(whitted) ? 0.0 : std::max(0.0, path - whitted);
 }
 
 }  // namespace
@@ -522,12 +547,24 @@ BudgetChoice choose_by_budget(const Scene& scene, const SceneSettings& base, con
     // first round predicts (planned_seconds). On first at
     // 128 x 128, every pilot pixel had taken twice the 2 spp render's time.
     if (budget.error > 0.0f) choose(out, pilots, budget, norm, fixed_scale);
-    const double planned = budget.time > 0.0f ? double(budget.time) : planned_seconds(out, double(budget.error));
+    double planned = budget.time > 0.0f ? double(budget.time) : planned_seconds(out);
+    // Where Whitted's bias is near an error target, every pilot pixel, to
+    // settle it, unless they cost more than Whitted could save: then
+    // Whitted is out (default at 0.3, whose Whitted's bias is 30.3 %: every
+    // pilot pixel took 0.1 s, where the path tracer's whole render takes
+    // 0.12 s). What is lost so is at most what the pilots would have cost.
+    if (budget.error > 0.0f && bias_near_target(out, double(budget.error))) {
+        if (patch_cost * double(more) < whitted_saving(out, double(budget.error), out.seconds_per_work))
+            planned = std::numeric_limits<double>::infinity();
+        else
+            out.whitted_out = true;
+    }
     const double room = double(budget.pilot_share) * planned - spent;
     const double fits = patch_cost > 0.0 ? std::floor(room / patch_cost) : double(more);  // room may be infinite
     more = std::size_t(std::clamp(fits, 0.0, double(more)));
     if (more > 0) round(first, first + more);
-    if (budget.time > 0.0f || more > 0) choose(out, pilots, budget, norm, fixed_scale);  // else chosen above
+    if (budget.time > 0.0f || more > 0 || out.whitted_out)
+        choose(out, pilots, budget, norm, fixed_scale);  // else chosen above
     return out;
 }
 
@@ -978,6 +1015,9 @@ std::string choice_line(const BudgetChoice& ch, const BudgetSettings& budget) {
     if (whitted_bias >= 0.0) s += "; Whitted's bias here is " + percent(whitted_bias);
     if (ch.too_small)
         s += "; the budget of " + seconds_text(budget.time) + " leaves no time after the pilots: 1 sample per pixel";
+    if (ch.whitted_out)
+        s += "; Whitted's bias is near the target, and settling it would cost more than Whitted could save: "
+             "not weighed";
     if (ch.unmet) s += "; no method reaches " + percent(budget.error) + " within 65536 spp: the least error instead";
     return s;
 }

@@ -15,7 +15,10 @@
 // Sobol' too. The pilots run in two rounds: pilot_first pixels each, then
 // as many more (up to pilot_pixels) as the first round's time says fit in
 // pilot_share of a time budget, or of the render time the first round
-// predicts for an error target (its slowest candidate's). Its
+// predicts for an error target (its slowest candidate's; every pilot
+// pixel where Whitted's bias is near the target, unless they cost more
+// than Whitted could save with its bias two standard errors down, and
+// then Whitted is not weighed). Its
 // noise: the two streams' difference estimates the variance of the pixel's
 // mean at pilot_spp samples (independent replicates of a randomized
 // quasi-Monte Carlo estimate); times pilot_spp it is taken as the variance
@@ -60,7 +63,7 @@ struct BudgetSettings {
         0.1f;  // the share of the budget (--error: the predicted render) pilots may take after their first round
     int pilot_spp = 8;              // pilot samples per pixel, even (the half-buffers)
     double seconds_per_work = 0.0;  // the cost scale; 0 = measured from the pilots (tests fix it; not without counters)
-    float switch_factor = 2.0f;     // the render changes method where its error is this many times the prediction
+    float switch_factor = 2.0f;     // re-choose at this many times the predicted error (a Whitted render: any excess)
     float witness_share = 1.0f / 32.0f;  // the image's share (at least pilot_first pixels) the witness renders
 };
 
@@ -92,6 +95,7 @@ struct BudgetChoice {
     double seconds_per_work = 0.0;            // the cost scale used
     bool too_small = false;                   // --time: the time left after the pilots holds less than 1 spp
     bool unmet = false;                       // --error: no candidate meets the target; the least error is chosen
+    bool whitted_out = false;  // --error: Whitted's bias near the target, not worth settling: Whitted not weighed
 };
 
 // The method's name as --stats and the window say it ("path tracing, sobol,
