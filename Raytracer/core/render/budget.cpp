@@ -412,7 +412,7 @@ bool bias_near_target(const BudgetChoice& ch, double target) {
 // time of the path tracers that meet it less Whitted's least with its bias
 // two standard errors down (0 where even that does not meet the target;
 // infinite where no path tracer meets it).
-double whitted_saving(const BudgetChoice& ch, double target, double seconds_per_work) {
+double whitted_saving(const BudgetChoice& ch, double target) {
     double path = std::numeric_limits<double>::infinity(), whitted = path;
     for (const BudgetCandidate& o : ch.candidates) {
         if (o.integrator != IntegratorKind::Whitted) {
@@ -422,7 +422,7 @@ double whitted_saving(const BudgetChoice& ch, double target, double seconds_per_
         const double room = target * target - std::max(0.0, o.bias2_measured - 2.0 * o.bias2_se);
         if (!(room > 0.0)) continue;
         const double spp = std::clamp(std::ceil(o.variance / room), 1.0, double(max_budget_spp));
-        whitted = std::min(whitted, spp * o.work_per_spp * seconds_per_work);
+        whitted = std::min(whitted, spp * o.work_per_spp * ch.seconds_per_work);
     }
     if (std::isinf(path)) return path;
     return std::isinf(whitted) ? 0.0 : std::max(0.0, path - whitted);
@@ -554,7 +554,7 @@ BudgetChoice choose_by_budget(const Scene& scene, const SceneSettings& base, con
     // pilot pixel took 0.1 s, where the path tracer's whole render takes
     // 0.12 s). What is lost so is at most what the pilots would have cost.
     if (budget.error > 0.0f && bias_near_target(out, double(budget.error))) {
-        if (patch_cost * double(more) < whitted_saving(out, double(budget.error), out.seconds_per_work))
+        if (patch_cost * double(more) < whitted_saving(out, double(budget.error)))
             planned = std::numeric_limits<double>::infinity();
         else
             out.whitted_out = true;
@@ -768,7 +768,7 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
     // its rate they halved materials' Whitted samples predicted at the
     // check (figure 1.36 where 1.0 came out) and cut its last pass short.
     double lost = 0.0;
-    auto own_seconds = [&] { return elapsed() - started - lost; };
+    auto own_seconds = [&](double at) { return at - started - lost; };
     // The first pass: for a time, 2 samples where the plan holds 4 or more
     // (a Whitted render's trial comes after it: after a pass of 1 it came
     // later, with less time left, and glass kept Whitted in 3 of 5 runs at
@@ -842,7 +842,7 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
         const Measured now = check_now || (may_try && whitted_trial)
                                  ? Measured{.method = out.method,
                                             .variance = rel_var * double(done) / conv,
-                                            .rate = own_seconds() / double(done),
+                                            .rate = own_seconds(elapsed()) / double(done),
                                             .samples = done,
                                             .left = deadline - elapsed(),
                                             .target2 = target * target / conv}
@@ -939,7 +939,8 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
                     const int d = per_stream;
                     out.estimate = std::sqrt(t_b2 + t_var / double(d));
                     if (by_time) {
-                        next = samples_in_time(d, std::min(max_spp, 2 * d), own_seconds(), deadline - elapsed());
+                        next =
+                            samples_in_time(d, std::min(max_spp, 2 * d), own_seconds(elapsed()), deadline - elapsed());
                         if (next <= d) break;
                     } else {
                         out.met = out.estimate <= target;
@@ -956,7 +957,7 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
         if (by_time) {
             // The last pass takes what the time left holds at the rate so far.
             const double now = elapsed();
-            next = samples_in_time(done, std::min(max_spp, 2 * done), now - started - lost, deadline - now);
+            next = samples_in_time(done, std::min(max_spp, 2 * done), own_seconds(now), deadline - now);
             if (next <= done) break;
         } else {
             // The variance falls as 1 / samples (Sobol' at least as fast).
