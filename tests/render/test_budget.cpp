@@ -92,6 +92,26 @@ BudgetChoice understated_whitted(const test::Loaded& s, const BudgetSettings& b)
     return c;
 }
 
+// The plane's choice with Whitted (its first candidate) chosen and every
+// bias set to 0: Whitted's variance times whitted_scale, at its pilots'
+// cost; each path tracer's variance path_variance(its own, Whitted's), at
+// path_cost times Whitted's cost (set by hand: the counts differ in a
+// build without counters, where the pilots' costs are timed).
+template <class F>
+BudgetChoice plane_whitted_by_hand(const test::Loaded& s, const BudgetSettings& b, double whitted_scale,
+                                   F path_variance, double path_cost) {
+    BudgetChoice c = choose_by_budget(s, s.render, b);
+    c.chosen = first_whitted(c);
+    const BudgetCandidate w = c.candidates[c.chosen];
+    for (BudgetCandidate& k : c.candidates) {
+        k.bias2 = 0.0;
+        const bool whitted = k.integrator == IntegratorKind::Whitted;
+        k.variance = whitted ? whitted_scale * k.variance : path_variance(k.variance, w.variance);
+        k.work_per_spp = (whitted ? 1.0 : path_cost) * w.work_per_spp;
+    }
+    return c;
+}
+
 // A budget's image is one Sobol' stream: render()'s of the same settings
 // (the seed's scramble) at its samples per pixel. (The witness's stream
 // only measures the error.)
@@ -476,19 +496,8 @@ TEST(Budget, AWhittedRenderOverItsPredictionChoosesAgain) {
     BudgetSettings b;
     b.time = 1e4f;
     b.seconds_per_work = 1e-8;
-    BudgetChoice c = choose_by_budget(s, s.render, b);
-    c.chosen = first_whitted(c);
-    const BudgetCandidate w = c.candidates[c.chosen];
-    for (BudgetCandidate& k : c.candidates) {
-        k.bias2 = 0.0;
-        if (k.integrator == IntegratorKind::Whitted) {
-            k.variance /= 3.0;
-            k.work_per_spp = w.work_per_spp;
-        } else {
-            k.variance = 0.5 * w.variance;
-            k.work_per_spp = 1.5 * w.work_per_spp;
-        }
-    }
+    const BudgetChoice c = plane_whitted_by_hand(
+        s, b, 1.0 / 3.0, [](double, double whitted) { return 0.5 * whitted; }, 1.5);
     const BudgetRender r = render_to_budget(s, c, b, 1e4, 64);
     ASSERT_TRUE(r.switched) << r.estimate << " at " << r.samples << "\n" << explain_text(c, b);
     EXPECT_FALSE(r.missed);
@@ -499,6 +508,44 @@ TEST(Budget, AWhittedRenderOverItsPredictionChoosesAgain) {
     EXPECT_EQ(c.candidates[r.method].integrator, IntegratorKind::Path);
     const std::string line = switch_line(c, r, b);
     EXPECT_NE(line.find("a Whitted render chooses again at any excess"), std::string::npos) << line;
+}
+
+// A path tracer's trial over the whole image caps its pilots' variance,
+// in the trial and at the check: the pilots' patches hold a share of the
+// pixels, and on materials 4,608 of them put a path tracer's variance at
+// 16 to 61 (about 30 in long renders), so Whitted was kept at 1.06 times
+// the path tracer's error. On the plane the trial's 1 sample a stream
+// measures the path tracer's variance M at about 27 times its pilots' P
+// (Sobol's gain at 8 samples) and 32 times Whitted's W: here P is
+// overstated a thousandfold (37 M), the path tracers' cost set to a
+// hundredth of Whitted's (by hand: the counts differ without counters).
+// With Whitted's figure W / 3, the trial keeps Whitted (both at the most
+// samples, 64: the variances alone, M against W / 3) and its check (1.7
+// times the prediction) chooses again, by variance times cost: a path
+// tracer, by its trial's figure (M / 100 against W; the pilots' 12 W).
+// With Whitted's figure 100 W, the trial itself switches (M against 100
+// W; the pilots' 1200 W). Before, the pilots' figure stood, and Whitted
+// was kept both ways.
+TEST(Budget, APathTracersTrialCapsItsPilotsVariance) {
+    const test::Loaded s = small_plane();
+    for (const double whitted_scale : {1.0 / 3.0, 100.0}) {
+        BudgetSettings b;
+        b.time = 1e4f;
+        b.seconds_per_work = 1e-8;
+        const BudgetChoice c = plane_whitted_by_hand(
+            s, b, whitted_scale, [](double own, double) { return 1000.0 * own; }, 0.01);
+        const BudgetRender r = render_to_budget(s, c, b, 1e4, 64);
+        ASSERT_TRUE(r.switched) << whitted_scale << ": " << switch_line(c, r, b) << "\n" << explain_text(c, b);
+        EXPECT_EQ(c.candidates[r.method].integrator, IntegratorKind::Path);
+        EXPECT_EQ(r.method, r.tried);  // the path tracer on trial
+        EXPECT_GE(r.trial_variance, 0.0);
+        EXPECT_LT(r.trial_variance, 0.1);  // measured: 0.027
+        EXPECT_FALSE(r.missed);
+        EXPECT_EQ(r.rechose, whitted_scale < 1.0);
+        EXPECT_EQ(r.missed_at, whitted_scale < 1.0 ? 4 : 2);
+        const std::string line = switch_line(c, r, b);
+        EXPECT_NE(line.find("the path tracer's variance over the whole image"), std::string::npos) << line;
+    }
 }
 
 // Whitted on trial: on cornell with path tracing's variance understated a

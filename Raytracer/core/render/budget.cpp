@@ -113,6 +113,14 @@ struct Witnessed {
         const glm::dvec3 v = channel_variance();
         return (v.x + v.y + v.z) / 3.0;
     }
+    // The same over every pixel, where both streams cover the image (a
+    // path tracer's trial).
+    double whole_variance() const {
+        double v = 0.0;
+        for (std::size_t i = 0; i < s.sums[0].pixels.size(); ++i)
+            for (int ch = 0; ch < 3; ++ch) v += s.diff(i, ch) * s.diff(i, ch) / 2.0;
+        return v / (3.0 * double(std::max<std::size_t>(1, s.sums[0].pixels.size())));
+    }
     // The image's mean radiance.
     double mean() const {
         double sum = 0.0;
@@ -607,10 +615,14 @@ PatchBias image_bias(const Witnessed& w, const Witnessed& t, bool paired) {
 struct Measured {
     std::size_t method;  // the candidate rendering
     double variance;     // its variance of one sample, as the pilots' (relative to choice.mean^2)
-    double rate;         // its seconds per sample per pixel (the witness's included)
-    int samples;         // its samples per pixel so far
-    double left;         // a time budget's seconds left
-    double target2;      // an error target's square, relative to choice.mean^2
+    // A path tracer's trial over the whole image (-1: none): that candidate's
+    // variance of one sample there, as variance's, at most the pilots'.
+    std::size_t tried = std::numeric_limits<std::size_t>::max();
+    double tried_variance = -1.0;
+    double rate;     // its seconds per sample per pixel (the witness's included)
+    int samples;     // its samples per pixel so far
+    double left;     // a time budget's seconds left
+    double target2;  // an error target's square, relative to choice.mean^2
     // The measured rate against the pilots' cost of candidate c.
     double cost_scale(const BudgetChoice& ch, const BudgetCandidate& c) const {
         return rate / (c.work_per_spp * ch.seconds_per_work);
@@ -639,7 +651,8 @@ Rechosen rechoose(const BudgetChoice& choice, const Measured& m, bool by_time) {
         // put it at 29 % where 100 % came out). Whitted goes on trial instead
         // (plan_trial), its bias measured against the render's image.
         if (!self && o.integrator == IntegratorKind::Whitted) continue;
-        const double var = self ? m.variance : o.integrator == c.integrator ? o.variance * scale : o.variance;
+        const double pilots = o.integrator == c.integrator ? o.variance * scale : o.variance;
+        const double var = self ? m.variance : k == m.tried ? std::min(pilots, m.tried_variance) : pilots;
         const double per_spp = self ? m.rate : o.work_per_spp * choice.seconds_per_work * cost_scale;
         const double kept = self ? double(m.samples) : 0.0;  // its own samples stay
         double figure = 0.0;                                 // error for a time, seconds for a target
@@ -784,6 +797,9 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
     // The rendering method's squared bias (relative to choice.mean^2): the
     // pilots', or what a trial measured.
     double method_bias2 = choice.candidates[out.method].bias2;
+    // What a path tracer's trial measured of its variance (Measured::tried).
+    std::size_t trial_method = std::numeric_limits<std::size_t>::max();
+    double trial_variance = -1.0;
     bool checked = false, tried = false, cancelled = false;
     const double target = double(budget.error);
     // Another method takes over at `at` samples per pixel (after a miss at
@@ -842,6 +858,8 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
         const Measured now = check_now || (may_try && whitted_trial)
                                  ? Measured{.method = out.method,
                                             .variance = rel_var * double(done) / conv,
+                                            .tried = trial_method,
+                                            .tried_variance = trial_variance,
                                             .rate = own_seconds(elapsed()) / double(done),
                                             .samples = done,
                                             .left = deadline - elapsed(),
@@ -907,11 +925,24 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
                 const double wb2 = pb.count == 0 ? -1.0 : (whitted_on_trial ? pb.upper() : pb.counted()) / (m * m);
                 const double tv = t.variance(), tm = t.mean();
                 // The trial's variance of one sample: Whitted's measured; a
-                // path tracer's at 2 samples is Sobol' at its worst, so the
-                // pilots' figure. Before the check (Whitted's first pass), the
-                // pilots' variances stand: Sobol's at 1 or 2 samples is above
-                // its rate.
-                const double t_var = whitted_on_trial ? tv * double(plan.samples) / (m * m) : o.variance * conv;
+                // path tracer's, the pilots' figure or what its streams
+                // measured over the whole image, whichever is less. At 1 or
+                // 2 samples a stream, Sobol' is at its worst (its rate is
+                // above the pilots' where they hold: original-next 29 against
+                // 16), but every pixel counts, where the pilots' patches
+                // hold a share: on materials, 4,608 pixels put a path
+                // tracer's at 16 to 61 over eight seeds (about 30 in long
+                // renders), and Whitted was kept at its check at 1.06 times
+                // a path tracer's error. Before the check (Whitted's first
+                // pass), Whitted's pilots' variance stands: Sobol's at 1 or
+                // 2 samples is above its rate.
+                if (!whitted_on_trial) {
+                    trial_method = plan.method;
+                    trial_variance = t.whole_variance() * double(per_stream) / (m * m) / conv;
+                    out.trial_variance = o.variance > 0.0 ? trial_variance / o.variance : -1.0;
+                }
+                const double t_var = whitted_on_trial ? tv * double(plan.samples) / (m * m)
+                                                      : std::min(o.variance, trial_variance) * conv;
                 const double t_b2 = whitted_on_trial ? wb2 : 0.0, c_b2 = whitted_on_trial ? 0.0 : wb2;
                 const double c_var = check_now ? rel_var * double(done) : c.variance * conv, c_rate = now.rate;
                 // error in the time left (a time; at most max_spp samples) or
@@ -974,12 +1005,21 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
 }
 
 std::string switch_line(const BudgetChoice& ch, const BudgetRender& r, const BudgetSettings& budget) {
+    // Where a path tracer's trial measured less variance than its pilots.
+    std::string capped;
+    if (r.trial_variance >= 0.0 && r.trial_variance < 1.0) {
+        char b[96];
+        std::snprintf(b, sizeof b, "the path tracer's variance over the whole image %.2g times its pilots'",
+                      r.trial_variance);
+        capped = b;
+    }
     if (!r.switched && r.trial_bias >= 0.0) {
         const BudgetCandidate &kept = ch.candidates[r.method], &tried = ch.candidates[r.tried];
         const BudgetCandidate& w = kept.integrator == IntegratorKind::Whitted ? kept : tried;
         return "kept " + method_text(kept) + " after a trial of " + method_text(tried) + " at " +
                std::to_string(r.tried_at) + " spp: Whitted's bias against the path tracer's image " +
-               percent(r.trial_bias) + " (the pilots': " + percent(std::sqrt(std::max(0.0, w.bias2))) + ")";
+               percent(r.trial_bias) + " (the pilots': " + percent(std::sqrt(std::max(0.0, w.bias2))) + ")" +
+               (capped.empty() ? "" : "; " + capped);
     }
     if (!r.switched) return {};
     char factor[16];
@@ -992,10 +1032,15 @@ std::string switch_line(const BudgetChoice& ch, const BudgetRender& r, const Bud
              percent(r.missed_predicted) + ", and ";
     else if (r.rechose)
         s += "its estimated error " + percent(r.missed_estimate) + " was over the pilots' " +
-             percent(r.missed_predicted) + " (a Whitted render chooses again at any excess), and ";
+             percent(r.missed_predicted) + " (a Whitted render chooses again at any excess)" +
+             (capped.empty() || r.method != r.tried
+                  ? ""
+                  : "; on trial at " + std::to_string(r.tried_at) + " spp, " + capped) +
+             ", and ";
     else
         s += "on trial, Whitted's bias against the path tracer's image was " + percent(r.trial_bias) +
-             " where the pilots had put it at " + percent(std::sqrt(std::max(0.0, from.bias2))) + ", and ";
+             " where the pilots had put it at " + percent(std::sqrt(std::max(0.0, from.bias2))) +
+             (capped.empty() ? "" : ", " + capped) + ", and ";
     s += method_text(to) + " was predicted " +
          (budget.time > 0.0f ? "more accurate in the time left" : "faster to the target");
     if (r.missed && r.trial_bias >= 0.0 && to.integrator == IntegratorKind::Whitted)

@@ -126,6 +126,8 @@ struct BudgetRender {
         -1.0;               // Whitted's bias measured on a trial (Whitted's image against a path tracer's); < 0: none
     std::size_t tried = 0;  // the candidate on trial,
     int tried_at = 0;       // at the render's samples per pixel then
+    double trial_variance =
+        -1.0;  // a path tracer on trial: its variance over the whole image against its pilots' (< 0: none)
 };
 
 // The render of a budget's choice in passes: the image is one Sobol'
@@ -178,7 +180,10 @@ struct BudgetRender {
 //   differences from Whitted's image estimates the squared bias with no
 //   variance to subtract), where that costs at most a tenth of the time
 //   left and 5 % more predicted error (a tenth of the time for a target):
-//   nothing else checks the bias the pilots measured. Where the method on
+//   nothing else checks the bias the pilots measured. That path tracer's
+//   variance over the whole image (its two streams' difference) caps its
+//   pilots' figure, in the trial and at the check: the pilots' patches
+//   hold a share of the pixels. Where the method on
 //   trial is then predicted better, it goes on with the trial's samples
 //   kept (the seed's stream; the witness's at the witness pixels);
 //   otherwise the trial's time is lost (and not counted in the method's rate).
