@@ -264,7 +264,7 @@ int render_to_file(const rt::app::Options& o, const rt::Scene& scene, const rt::
             budget_lines += std::string("error target: ") + (b.met ? "met, " : "not met, ") + "estimated " + est +
                             " at " + std::to_string(done) + " spp (the pilots planned " + std::to_string(rs.spp) +
                             (b.switched ? " of the method first chosen" : "") +
-                            (b.met ? "" : "; the most allowed is 8 times that") + ")\n";
+                            (b.met ? "" : "; the most allowed is " + std::to_string(b.most) + " spp") + ")\n";
         }
     } else {
         result = rt::render(scene, rs, on_tile, &rt::app::cancel_flag());

@@ -717,6 +717,58 @@ TEST(Budget, AnErrorTargetCountsWhittedsBiasTwoStandardErrorsUp) {
     EXPECT_EQ(c.candidates[c.chosen].integrator, IntegratorKind::Path) << explain_text(c, b);
 }
 
+// An error target's Whitted render stops only after its trial: glass at
+// 0.6 chose Whitted (the pilots' bias 27 %, its plan 1 spp) and stopped at
+// its first sample, its estimate 56 %, where 116 % came out (Whitted's
+// bias there is about 100 %). Here at 64 x 64, Whitted's bias set to 0 by
+// hand: its estimate meets the target at once, the trial at 2 samples
+// finds the bias, and the path tracer goes on, allowed 8 times its own
+// plan (the caller's bound, 8 times Whitted's 1 spp, stopped it at 8).
+TEST(Budget, AnErrorTargetsWhittedRenderIsTriedBeforeItStops) {
+    test::Loaded s = load_scene(test::source_path("scenes/glass.toml"));
+    s.render.width = s.render.height = 64;
+    s.render.tile = 16;
+    s.prepare(s.render);
+    BudgetSettings b;
+    b.error = 0.6f;
+    b.seconds_per_work = 1e-8;
+    BudgetChoice c = choose_by_budget(s, s.render, b);
+    c.chosen = first_whitted(c);
+    c.candidates[c.chosen].bias2 = 0.0;
+    c.settings.spp = 1;
+    const BudgetRender r = render_to_budget(s, c, b, 0.0, 8);
+    ASSERT_TRUE(r.switched) << "estimated " << r.estimate << " at " << r.samples << "\n" << explain_text(c, b);
+    EXPECT_EQ(c.candidates[r.method].integrator, IntegratorKind::Path);
+    EXPECT_EQ(r.missed_at, 2);
+    EXPECT_GT(r.trial_bias, 0.6);
+    EXPECT_GT(r.most, 8);
+    EXPECT_TRUE(r.met) << r.estimate << " at " << r.samples << " of " << r.most;
+    EXPECT_GT(r.samples, 8);
+}
+
+// After a switch the estimate counts the new method's bias: a path
+// tracer's, none (it had counted Whitted's, and a path tracer that took
+// over from a biased Whitted never met a target). The plane, every
+// variance understated a hundredfold, Whitted's bias set to 50 % by hand,
+// a target of 0.1 %: the trial costs more than a tenth of the time so far
+// (a path tracer's samples cost more than Whitted's), the check chooses
+// a path tracer, and it meets the target.
+TEST(Budget, ASwitchCountsTheNewMethodsBias) {
+    const test::Loaded s = small_plane();
+    BudgetSettings b;
+    b.error = 0.001f;
+    b.seconds_per_work = 1e-8;
+    BudgetChoice c = understated_whitted(s, b);
+    c.candidates[c.chosen].bias2 = 0.5 * 0.5;
+    c.settings.spp = 32;
+    const BudgetRender r = render_to_budget(s, c, b, 0.0, 4096);
+    ASSERT_TRUE(r.switched) << switch_line(c, r, b);
+    EXPECT_LT(r.trial_bias, 0.0) << switch_line(c, r, b);  // no trial
+    EXPECT_EQ(c.candidates[r.method].integrator, IntegratorKind::Path);
+    EXPECT_TRUE(r.met) << r.estimate << " at " << r.samples;
+    EXPECT_LE(r.estimate, 0.001);
+}
+
 // A path tracer on trial measures a bias that a few pixels hold: glass's
 // Whitted misses the caustics under its spheres, where 50 of 16384 pixels
 // hold half its squared bias (94 % over 4 x 4 patches, 103 % per pixel, at

@@ -705,9 +705,11 @@ struct TrialPlan {
 //   so far and the pilots' time to the target; nothing else checks the
 //   bias the pilots measured (glass: 29 %, where Whitted's error is 100 %).
 //   A trial of 2 path-traced samples in 0.28 s on original-next left
-//   Whitted 12 spp where 16 had given 0.59 (0.80 came out).
+//   Whitted 12 spp where 16 had given 0.59 (0.80 came out). Where its
+//   estimate meets an error target (verify), always: it stops there.
 constexpr double trial_cost = 1.05, trial_share = 0.1;
-TrialPlan plan_trial(const BudgetChoice& choice, const Measured& m, double path_figure, bool missed, bool by_time) {
+TrialPlan plan_trial(const BudgetChoice& choice, const Measured& m, double path_figure, bool missed, bool by_time,
+                     bool verify) {
     const BudgetCandidate& c = choice.candidates[m.method];
     const std::size_t none = choice.candidates.size();
     const double cost_scale = m.cost_scale(choice, c);
@@ -716,6 +718,7 @@ TrialPlan plan_trial(const BudgetChoice& choice, const Measured& m, double path_
         if (k == none) return {none, 0};
         const double trial = 2.0 * choice.candidates[k].work_per_spp * choice.seconds_per_work * cost_scale;
         const TrialPlan yes{k, 2}, no{none, 0};
+        if (verify) return yes;
         if (by_time) {
             if (trial > trial_share * m.left) return no;
             auto error = [&](double left) { return std::sqrt(c.bias2 + c.variance / (m.samples + left / m.rate)); };
@@ -782,6 +785,13 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
     // check (figure 1.36 where 1.0 came out) and cut its last pass short.
     double lost = 0.0;
     auto own_seconds = [&](double at) { return at - started - lost; };
+    // The most samples: max_spp, for an error target max_spp times the
+    // plan of the method rendering over the first one's (the caller's
+    // bound is a multiple of the pilots' plan: after glass's Whitted, whose
+    // plan was 1 spp, its path tracer stopped at 8 with 2.4 times the
+    // target).
+    int most = max_spp;
+    const double first_plan = std::max(1.0, double(choice.settings.spp));
     // The first pass: for a time, 2 samples where the plan holds 4 or more
     // (a Whitted render's trial comes after it: after a pass of 1 it came
     // later, with less time left, and glass kept Whitted in 3 of 5 runs at
@@ -791,7 +801,7 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
     // pilots' samples or more).
     auto first_of = [&](double plan) {
         if (by_time) return plan >= 4.0 ? 2 : 1;
-        return int(std::bit_floor(unsigned(std::clamp(plan / 4.0, 1.0, double(max_spp)))));
+        return int(std::bit_floor(unsigned(std::clamp(plan / 4.0, 1.0, double(most)))));
     };
     int next = first_of(double(choice.settings.spp));
     // The rendering method's squared bias (relative to choice.mean^2): the
@@ -803,14 +813,19 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
     bool checked = false, tried = false, cancelled = false;
     const double target = double(budget.error);
     // Another method takes over at `at` samples per pixel (after a miss at
-    // the check, or a trial); its streams are the caller's to set.
-    auto switch_to = [&](std::size_t k, bool missed, int at, double predicted) {
+    // the check, or a trial), its bias the pilots' (a trial's is the
+    // caller's to set, and its streams), planned at `plan` spp for a target.
+    auto switch_to = [&](std::size_t k, bool missed, int at, double predicted, double plan) {
         out.switched = true;
         out.missed = missed;
         out.missed_at = at;
         out.missed_estimate = out.estimate;
         out.missed_predicted = predicted;
         out.method = k;
+        method_bias2 = choice.candidates[k].bias2;
+        if (!by_time)
+            most = int(
+                std::clamp(std::ceil(double(max_spp) * plan / first_plan), double(max_spp), double(max_budget_spp)));
     };
     while (true) {
         if (!s.s.add(0, next, scene, out.result.stats, on_tile, cancel)) {
@@ -836,7 +851,16 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
         const double bias2 = method_bias2 * conv, rel_var = m > 0.0 ? var / (m * m) : 0.0;
         out.estimate = std::sqrt(bias2 + rel_var);
         out.met = !by_time && out.estimate <= target;
-        if (out.met || done >= max_spp) break;
+        // An error target's Whitted render stops only after its trial, the
+        // one check of the pilots' bias, from 2 samples: glass at 0.6 stopped
+        // at Whitted's first sample, its estimate 56 % counting the pilots'
+        // bias of 27 %, where 116 % came out (its bias is 100 %).
+        const bool unverified = out.met && c.integrator == IntegratorKind::Whitted && !tried && done < most;
+        if (unverified && done < 2) {
+            next = 2;
+            continue;
+        }
+        if ((out.met && !unverified) || done >= most) break;
         const double predicted = std::sqrt((method_bias2 + c.variance / double(done)) * conv);
         // Once, at a power of two, a pilot stream's samples (pilot_spp / 2)
         // or more: the pilots measured streams of that many, so there the
@@ -879,20 +903,20 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
             // samples so far count for it (rechoose keeps them).
             const bool whitted_over = c.integrator == IntegratorKind::Whitted && out.estimate > predicted;
             if ((missed || whitted_over) && again.method != out.method) {
-                switch_to(again.method, missed, done, predicted);
+                const BudgetCandidate& n = choice.candidates[again.method];
+                const double room = now.target2 - n.bias2;
+                switch_to(again.method, missed, done, predicted, room > 0.0 ? n.variance / room : 1.0);
                 out.rechose = !missed;
                 s = render_of(choice.candidates[again.method]);
                 started = elapsed();
                 lost = 0.0;
-                const BudgetCandidate& n = choice.candidates[again.method];
-                const double room = now.target2 - n.bias2;
                 next = first_of(room > 0.0 ? n.variance / room : 2.0);
                 continue;
             }
         }
         if (may_try && (whitted_trial || (check_now && missed))) {
             tried = true;
-            const TrialPlan plan = plan_trial(choice, now, again.figure, missed, by_time);
+            const TrialPlan plan = plan_trial(choice, now, again.figure, missed, by_time, unverified);
             if (plan.method < choice.candidates.size()) {
                 const BudgetCandidate& o = choice.candidates[plan.method];
                 const double t_start = elapsed();
@@ -945,11 +969,10 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
                                                       : std::min(o.variance, trial_variance) * conv;
                 const double t_b2 = whitted_on_trial ? wb2 : 0.0, c_b2 = whitted_on_trial ? 0.0 : wb2;
                 const double c_var = check_now ? rel_var * double(done) : c.variance * conv, c_rate = now.rate;
-                // error in the time left (a time; at most max_spp samples) or
+                // error in the time left (a time; at most `most` samples) or
                 // seconds to the target of a method at spp samples so far.
                 auto figure = [&](double b2, double var, double spp, double rate) {
-                    if (by_time)
-                        return std::sqrt(b2 + var / std::min(double(max_spp), spp + std::max(0.0, left) / rate));
+                    if (by_time) return std::sqrt(b2 + var / std::min(double(most), spp + std::max(0.0, left) / rate));
                     const double room = target * target - b2;
                     return room > 0.0 ? std::max(0.0, var / room - spp) * rate : -1.0;
                 };
@@ -961,7 +984,8 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
                 out.tried = plan.method;
                 out.tried_at = done;
                 if (wb2 >= 0.0 && theirs >= 0.0 && (mine < 0.0 || theirs < mine)) {
-                    switch_to(plan.method, missed, done, predicted);
+                    const double t_room = target * target - t_b2;
+                    switch_to(plan.method, missed, done, predicted, t_room > 0.0 ? t_var / t_room : 1.0);
                     method_bias2 = t_b2 / conv;
                     started = t_start;
                     lost = 0.0;
@@ -970,34 +994,41 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
                     const int d = per_stream;
                     out.estimate = std::sqrt(t_b2 + t_var / double(d));
                     if (by_time) {
-                        next =
-                            samples_in_time(d, std::min(max_spp, 2 * d), own_seconds(elapsed()), deadline - elapsed());
+                        next = samples_in_time(d, std::min(most, 2 * d), own_seconds(elapsed()), deadline - elapsed());
                         if (next <= d) break;
                     } else {
                         out.met = out.estimate <= target;
                         if (out.met) break;
                         const double room = target * target - t_b2;
-                        next = int(std::clamp(std::ceil(1.05 * t_var / room), double(d + 1),
-                                              double(std::min(2 * d, max_spp))));
+                        next = int(
+                            std::clamp(std::ceil(1.05 * t_var / room), double(d + 1), double(std::min(2 * d, most))));
                     }
                     continue;
                 }
                 lost += at - t_start;  // kept: the trial's time is not the method's
+                // A Whitted kept: its bias at least what the trial counted.
+                if (!whitted_on_trial && wb2 >= 0.0) {
+                    method_bias2 = std::max(method_bias2, wb2 / conv);
+                    out.estimate = std::sqrt(method_bias2 * conv + rel_var);
+                    out.met = !by_time && out.estimate <= target;
+                }
             }
         }
+        if (out.met) break;  // an error target's Whitted render, verified
         if (by_time) {
             // The last pass takes what the time left holds at the rate so far.
             const double now = elapsed();
-            next = samples_in_time(done, std::min(max_spp, 2 * done), own_seconds(now), deadline - now);
+            next = samples_in_time(done, std::min(most, 2 * done), own_seconds(now), deadline - now);
             if (next <= done) break;
         } else {
             // The variance falls as 1 / samples (Sobol' at least as fast).
-            const double room = target * target - bias2;
+            const double room = target * target - method_bias2 * conv;
             const double need = room > 0.0 ? std::ceil(1.05 * double(done) * rel_var / room) : 2.0 * done;
-            next = int(std::clamp(need, double(done + 1), double(std::min(2 * done, max_spp))));
+            next = int(std::clamp(need, double(done + 1), double(std::min(2 * done, most))));
         }
     }
     out.result.cancelled = cancelled;
+    out.most = most;
     out.samples = s.samples();
     out.result.image = s.image();
     out.result.seconds = elapsed();

@@ -127,7 +127,8 @@ struct BudgetRender {
     std::size_t tried = 0;  // the candidate on trial,
     int tried_at = 0;       // at the render's samples per pixel then
     double trial_variance =
-        -1.0;  // a path tracer on trial: its variance over the whole image against its pilots' (< 0: none)
+        -1.0;      // a path tracer on trial: its variance over the whole image against its pilots' (< 0: none)
+    int most = 0;  // the most samples per pixel allowed: max_spp, scaled by the plans after an error target's switch
 };
 
 // The render of a budget's choice in passes: the image is one Sobol'
@@ -152,7 +153,8 @@ struct BudgetRender {
 //   quarter of choice.settings.spp (the pilots' plan); each next one is
 //   what the estimate says the target needs, 5 % more, at most doubling
 //   the samples so far; the render stops when the estimate meets
-//   budget.error, or at max_spp.
+//   budget.error (a Whitted render only after its trial, below), or at
+//   max_spp times the plan of the method rendering over the first one's.
 // - The check: after the first pass of budget.pilot_spp / 2 samples (a
 //   pilot stream's) or more that ends at a power of two (between them, and
 //   below that count, Sobol's variance is above the pilots' 1 / samples
@@ -179,14 +181,18 @@ struct BudgetRender {
 //   streams at every pixel, 1 sample each: the product of their
 //   differences from Whitted's image estimates the squared bias with no
 //   variance to subtract), where that costs at most a tenth of the time
-//   left and 5 % more predicted error (a tenth of the time for a target):
+//   left and 5 % more predicted error (a tenth of the time for a target,
+//   and always before a target's Whitted render stops, from 2 samples):
 //   nothing else checks the bias the pilots measured. That path tracer's
 //   variance over the whole image (its two streams' difference) caps its
 //   pilots' figure, in the trial and at the check: the pilots' patches
 //   hold a share of the pixels. Where the method on
 //   trial is then predicted better, it goes on with the trial's samples
 //   kept (the seed's stream; the witness's at the witness pixels);
-//   otherwise the trial's time is lost (and not counted in the method's rate).
+//   otherwise the trial's time is lost (and not counted in the method's
+//   rate), and a Whitted kept counts the larger of its pilots' bias and
+//   the trial's. After any switch, the estimate counts the new method's
+//   bias (a path tracer's: none).
 BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, const BudgetSettings& budget,
                               double deadline, int max_spp, const TileCallback& on_tile = {},
                               const std::atomic<bool>* cancel = nullptr);
