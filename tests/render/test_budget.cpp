@@ -717,6 +717,26 @@ TEST(Budget, AnErrorTargetCountsWhittedsBiasTwoStandardErrorsUp) {
     EXPECT_EQ(c.candidates[c.chosen].integrator, IntegratorKind::Path) << explain_text(c, b);
 }
 
+// Glass at 64 x 64 for an error target, Whitted (its first candidate)
+// chosen with its bias set to 0 by hand (the pilots missed it) and a plan
+// of `plan` spp.
+struct GlassWhitted {
+    test::Loaded s = load_scene(test::source_path("scenes/glass.toml"));
+    BudgetSettings b;
+    BudgetChoice c;
+    GlassWhitted(float error, int plan) {
+        s.render.width = s.render.height = 64;
+        s.render.tile = 16;
+        s.prepare(s.render);
+        b.error = error;
+        b.seconds_per_work = 1e-8;
+        c = choose_by_budget(s, s.render, b);
+        c.chosen = first_whitted(c);
+        c.candidates[c.chosen].bias2 = 0.0;
+        c.settings.spp = plan;
+    }
+};
+
 // An error target's Whitted render stops only after its trial: glass at
 // 0.6 chose Whitted (the pilots' bias 27 %, its plan 1 spp) and stopped at
 // its first sample, its estimate 56 %, where 116 % came out (Whitted's
@@ -725,18 +745,10 @@ TEST(Budget, AnErrorTargetCountsWhittedsBiasTwoStandardErrorsUp) {
 // finds the bias, and the path tracer goes on, allowed 8 times its own
 // plan (the caller's bound, 8 times Whitted's 1 spp, stopped it at 8).
 TEST(Budget, AnErrorTargetsWhittedRenderIsTriedBeforeItStops) {
-    test::Loaded s = load_scene(test::source_path("scenes/glass.toml"));
-    s.render.width = s.render.height = 64;
-    s.render.tile = 16;
-    s.prepare(s.render);
-    BudgetSettings b;
-    b.error = 0.6f;
-    b.seconds_per_work = 1e-8;
-    BudgetChoice c = choose_by_budget(s, s.render, b);
-    c.chosen = first_whitted(c);
-    c.candidates[c.chosen].bias2 = 0.0;
-    c.settings.spp = 1;
-    const BudgetRender r = render_to_budget(s, c, b, 0.0, 8);
+    const GlassWhitted g(0.6f, 1);
+    const BudgetChoice& c = g.c;
+    const BudgetSettings& b = g.b;
+    const BudgetRender r = render_to_budget(g.s, c, b, 0.0, 8);
     ASSERT_TRUE(r.switched) << "estimated " << r.estimate << " at " << r.samples << "\n" << explain_text(c, b);
     EXPECT_EQ(c.candidates[r.method].integrator, IntegratorKind::Path);
     EXPECT_EQ(r.missed_at, 2);
@@ -744,6 +756,27 @@ TEST(Budget, AnErrorTargetsWhittedRenderIsTriedBeforeItStops) {
     EXPECT_GT(r.most, 8);
     EXPECT_TRUE(r.met) << r.estimate << " at " << r.samples << " of " << r.most;
     EXPECT_GT(r.samples, 8);
+}
+
+// The same where the trial at its first pass was refused for its cost
+// (2 path-traced samples, more than a tenth of Whitted's whole plan) and
+// the target is met at a later pass: the trial runs then. Glass at 64 x
+// 64, Whitted's bias zeroed and a plan of 3 spp (first pass 1), a target
+// of 12 %, met at the bound of 8 spp; the path tracers' variance
+// understated a thousandfold, so the bound stays at 8 spp and the path
+// tracer stops there, short of the target.
+TEST(Budget, AWhittedRenderRefusedItsTrialAtFirstIsTriedWhenItMeets) {
+    GlassWhitted g(0.12f, 3);
+    for (BudgetCandidate& k : g.c.candidates)
+        if (k.integrator == IntegratorKind::Path) k.variance /= 1000.0;
+    const BudgetChoice& c = g.c;
+    const BudgetSettings& b = g.b;
+    const BudgetRender r = render_to_budget(g.s, c, b, 0.0, 8);
+    ASSERT_TRUE(r.switched) << "estimated " << r.estimate << " at " << r.samples << "\n" << explain_text(c, b);
+    EXPECT_EQ(c.candidates[r.method].integrator, IntegratorKind::Path);
+    EXPECT_EQ(r.tried_at, 8);  // met there, after a trial refused at 2
+    EXPECT_GT(r.trial_bias, 0.5);
+    EXPECT_FALSE(r.met);
 }
 
 // After a switch the estimate counts the new method's bias: a path

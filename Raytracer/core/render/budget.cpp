@@ -811,6 +811,7 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
     std::size_t trial_method = std::numeric_limits<std::size_t>::max();
     double trial_variance = -1.0;
     bool checked = false, tried = false, cancelled = false;
+    bool trial_ran = false;  // a trial rendered (tried: one was weighed)
     const double target = double(budget.error);
     // Another method takes over at `at` samples per pixel (after a miss at
     // the check, or a trial), its bias the pilots' (a trial's is the
@@ -855,12 +856,12 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
         // one check of the pilots' bias, from 2 samples: glass at 0.6 stopped
         // at Whitted's first sample, its estimate 56 % counting the pilots'
         // bias of 27 %, where 116 % came out (its bias is 100 %).
-        const bool unverified = out.met && c.integrator == IntegratorKind::Whitted && !tried && done < most;
+        const bool unverified = out.met && c.integrator == IntegratorKind::Whitted && !trial_ran;
         if (unverified && done < 2) {
             next = 2;
             continue;
         }
-        if ((out.met && !unverified) || done >= most) break;
+        if (!unverified && (out.met || done >= most)) break;
         const double predicted = std::sqrt((method_bias2 + c.variance / double(done)) * conv);
         // Once, at a power of two, a pilot stream's samples (pilot_spp / 2)
         // or more: the pilots measured streams of that many, so there the
@@ -878,7 +879,9 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
         // bias was lost in the noise on cornell at 16 x 16: 0 where it is 32
         // %); a path tracer's miss at the check tries Whitted.
         const bool whitted_trial = c.integrator == IntegratorKind::Whitted && done >= 2;
-        const bool may_try = !tried && conv > 0.0 && m > 0.0;
+        // Once; and where a Whitted render for a target, its trial refused
+        // for its cost at its first pass, meets the target later.
+        const bool may_try = (!tried || unverified) && conv > 0.0 && m > 0.0;
         const Measured now = check_now || (may_try && whitted_trial)
                                  ? Measured{.method = out.method,
                                             .variance = rel_var * double(done) / conv,
@@ -918,6 +921,7 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
             tried = true;
             const TrialPlan plan = plan_trial(choice, now, again.figure, missed, by_time, unverified);
             if (plan.method < choice.candidates.size()) {
+                trial_ran = true;
                 const BudgetCandidate& o = choice.candidates[plan.method];
                 const double t_start = elapsed();
                 const bool whitted_on_trial = o.integrator == IntegratorKind::Whitted;
@@ -1014,7 +1018,7 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
                 }
             }
         }
-        if (out.met) break;  // an error target's Whitted render, verified
+        if (out.met || done >= most) break;  // an error target's Whitted render, verified
         if (by_time) {
             // The last pass takes what the time left holds at the rate so far.
             const double now = elapsed();

@@ -182,7 +182,8 @@ struct BudgetRender {
 //   differences from Whitted's image estimates the squared bias with no
 //   variance to subtract), where that costs at most a tenth of the time
 //   left and 5 % more predicted error (a tenth of the time for a target,
-//   and always before a target's Whitted render stops, from 2 samples):
+//   and always before a target's Whitted render stops, from 2 samples,
+//   though refused at its first pass):
 //   nothing else checks the bias the pilots measured. That path tracer's
 //   variance over the whole image (its two streams' difference) caps its
 //   pilots' figure, in the trial and at the check: the pilots' patches
