@@ -45,6 +45,21 @@ position = [0, 3, 0]
 intensity = 50
 )";
 
+// A time budget of `seconds`, or an error target, at a fixed cost scale
+// (seconds per unit of work counted): the choice is the seed's.
+BudgetSettings timed(float seconds) {
+    BudgetSettings b;
+    b.time = seconds;
+    b.seconds_per_work = 1e-8;
+    return b;
+}
+BudgetSettings targeted(float error) {
+    BudgetSettings b;
+    b.error = error;
+    b.seconds_per_work = 1e-8;
+    return b;
+}
+
 test::Loaded cornell() {
     test::Loaded s = load_scene(test::source_path("scenes/cornell.toml"));
     s.render.width = 64;
@@ -162,9 +177,7 @@ TEST(Budget, ABiasNotWorthSettlingLeavesWhittedOut) {
     test::Loaded s = load_scene(test::source_path("scenes/default.toml"));
     s.render.width = s.render.height = 128;
     s.prepare(s.render);
-    BudgetSettings b;
-    b.error = 0.3f;
-    b.seconds_per_work = 1e-8;
+    BudgetSettings b = targeted(0.3f);
     const BudgetChoice c = choose_by_budget(s, s.render, b);
     EXPECT_TRUE(c.whitted_out) << explain_text(c, b);
     EXPECT_EQ(c.candidates[c.chosen].integrator, IntegratorKind::Path) << explain_text(c, b);
@@ -315,9 +328,7 @@ TEST(Budget, PilotsTakeTheirShareOfATimeBudget) {
 TEST(Budget, TheScenesOwnMethodIsWeighed) {
     const test::Loaded s = cornell();
     ASSERT_EQ(s.render.light_samples, 8);
-    BudgetSettings b;
-    b.error = 0.05f;
-    b.seconds_per_work = 1e-8;
+    BudgetSettings b = targeted(0.05f);
     const BudgetChoice c = choose_by_budget(s, s.render, b);
     ASSERT_EQ(c.candidates.size(), 9u);
     EXPECT_TRUE(c.candidates.back().own);
@@ -341,9 +352,7 @@ TEST(Budget, TheScenesOwnMethodIsWeighed) {
 // four each stands for (all 3072 here, where eight pilots had 2240 each);
 // under materials' environment, four (1 and 4 light samples).
 TEST(Budget, OnlyWhatTheScenesLightsTellApartIsWeighed) {
-    BudgetSettings b;
-    b.time = 1e4f;
-    b.seconds_per_work = 1e-8;
+    BudgetSettings b = timed(1e4f);
     const test::Loaded plane = test::scene_from(plane_scene);
     const BudgetChoice c = choose_by_budget(plane, plane.render, b);
     ASSERT_EQ(c.candidates.size(), 2u) << explain_text(c, b);
@@ -373,9 +382,7 @@ TEST(Budget, AnErrorTargetStopsWhereItsEstimateMeetsIt) {
     s.render.width = s.render.height = 16;
     s.render.tile = 4;                           // 16 tiles: both threads
     s.render.integrator = IntegratorKind::Path;  // the truth
-    BudgetSettings b;
-    b.error = 0.2f;
-    b.seconds_per_work = 1e-8;
+    BudgetSettings b = targeted(0.2f);
     const BudgetChoice c = choose_by_budget(s, s.render, b);
     const BudgetRender e = render_to_budget(s, c, b, 0.0, 8 * c.settings.spp);
     EXPECT_TRUE(e.met) << e.estimate;
@@ -463,9 +470,7 @@ TEST(Budget, AMissedPredictionSwitchesToPathTracing) {
 // both are exact here) keeps Whitted.
 TEST(Budget, TheCheckComesAtAPilotStreamsSamples) {
     const test::Loaded s = small_plane();
-    BudgetSettings b;
-    b.time = 1e4f;
-    b.seconds_per_work = 1e-8;
+    BudgetSettings b = timed(1e4f);
     BudgetChoice c = understated_whitted(s, b);
     ASSERT_EQ(c.candidates[c.chosen].integrator, IntegratorKind::Whitted) << explain_text(c, b);
     for (BudgetCandidate& k : c.candidates)
@@ -493,9 +498,7 @@ TEST(Budget, TheCheckComesAtAPilotStreamsSamples) {
 // Whitted's measured (1 against 0.75).
 TEST(Budget, AWhittedRenderOverItsPredictionChoosesAgain) {
     const test::Loaded s = small_plane();
-    BudgetSettings b;
-    b.time = 1e4f;
-    b.seconds_per_work = 1e-8;
+    BudgetSettings b = timed(1e4f);
     const BudgetChoice c = plane_whitted_by_hand(
         s, b, 1.0 / 3.0, [](double, double whitted) { return 0.5 * whitted; }, 1.5);
     const BudgetRender r = render_to_budget(s, c, b, 1e4, 64);
@@ -529,9 +532,7 @@ TEST(Budget, AWhittedRenderOverItsPredictionChoosesAgain) {
 TEST(Budget, APathTracersTrialCapsItsPilotsVariance) {
     const test::Loaded s = small_plane();
     for (const double whitted_scale : {1.0 / 3.0, 100.0}) {
-        BudgetSettings b;
-        b.time = 1e4f;
-        b.seconds_per_work = 1e-8;
+        BudgetSettings b = timed(1e4f);
         const BudgetChoice c = plane_whitted_by_hand(
             s, b, whitted_scale, [](double own, double) { return 1000.0 * own; }, 0.01);
         const BudgetRender r = render_to_budget(s, c, b, 1e4, 64);
@@ -559,9 +560,7 @@ TEST(Budget, AWhittedOnTrialIsMeasuredAgainstTheRender) {
     s.render.width = s.render.height = 16;
     s.render.tile = 4;
     s.render.integrator = IntegratorKind::Path;
-    BudgetSettings b;
-    b.error = 0.25f;
-    b.seconds_per_work = 1e-8;
+    BudgetSettings b = targeted(0.25f);
     BudgetChoice c = choose_by_budget(s, s.render, b);
     ASSERT_EQ(c.candidates[c.chosen].integrator, IntegratorKind::Path) << explain_text(c, b);
     c.candidates[c.chosen].variance /= 100.0;
@@ -589,9 +588,7 @@ TEST(Budget, AWhittedOnTrialIsMeasuredAgainstTheRender) {
 // Whitted's one stream.
 TEST(Budget, AWhittedTrialCanTakeOver) {
     const test::Loaded s = small_plane();
-    BudgetSettings b;
-    b.error = 0.002f;
-    b.seconds_per_work = 1e-8;
+    BudgetSettings b = targeted(0.002f);
     BudgetChoice c = choose_by_budget(s, s.render, b);
     c.chosen = 0;
     ASSERT_EQ(c.candidates[c.chosen].integrator, IntegratorKind::Path) << explain_text(c, b);
@@ -636,9 +633,7 @@ TEST(Budget, APathTracerOnTrialChecksWhittedsBias) {
     test::Loaded s = cornell();
     s.render.width = s.render.height = 16;
     s.render.tile = 4;
-    BudgetSettings b;
-    b.time = 1e4f;
-    b.seconds_per_work = 1e-8;
+    BudgetSettings b = timed(1e4f);
     BudgetChoice c = choose_by_budget(s, s.render, b);
     c.chosen = 4;
     ASSERT_EQ(c.candidates[c.chosen].integrator, IntegratorKind::Whitted) << explain_text(c, b);
@@ -670,9 +665,7 @@ TEST(Budget, AWhittedEstimateIsRelativeToTheTruthsMean) {
     test::Loaded s = cornell();
     s.render.width = s.render.height = 32;
     s.render.tile = 8;
-    BudgetSettings b;
-    b.error = 1e-3f;
-    b.seconds_per_work = 1e-8;
+    BudgetSettings b = targeted(1e-3f);
     BudgetChoice c = choose_by_budget(s, s.render, b);
     c.chosen = 4;
     ASSERT_EQ(c.candidates[c.chosen].integrator, IntegratorKind::Whitted) << explain_text(c, b);
@@ -693,9 +686,7 @@ TEST(Budget, AWhittedEstimateIsRelativeToTheTruthsMean) {
 // times its plan); two standard errors up, no Whitted method meets it.
 TEST(Budget, AnErrorTargetCountsWhittedsBiasTwoStandardErrorsUp) {
     const test::Loaded s = cornell();
-    BudgetSettings b;
-    b.error = 0.3f;
-    b.seconds_per_work = 1e-8;
+    BudgetSettings b = targeted(0.3f);
     // Every pilot pixel in the first round, for both choices below: Whitted
     // is weighed wherever it could meet the target (no second round to
     // cost more than it could save).
@@ -728,8 +719,7 @@ struct GlassWhitted {
         s.render.width = s.render.height = 64;
         s.render.tile = 16;
         s.prepare(s.render);
-        b.error = error;
-        b.seconds_per_work = 1e-8;
+        b = targeted(error);
         c = choose_by_budget(s, s.render, b);
         c.chosen = first_whitted(c);
         c.candidates[c.chosen].bias2 = 0.0;
@@ -788,9 +778,7 @@ TEST(Budget, AWhittedRenderRefusedItsTrialAtFirstIsTriedWhenItMeets) {
 // a path tracer, and it meets the target.
 TEST(Budget, ASwitchCountsTheNewMethodsBias) {
     const test::Loaded s = small_plane();
-    BudgetSettings b;
-    b.error = 0.001f;
-    b.seconds_per_work = 1e-8;
+    BudgetSettings b = targeted(0.001f);
     BudgetChoice c = understated_whitted(s, b);
     c.candidates[c.chosen].bias2 = 0.5 * 0.5;
     c.settings.spp = 32;
@@ -818,9 +806,7 @@ TEST(Budget, ATrialMeasuresABiasAFewPixelsHold) {
         s.render.tile = 16;
         s.render.seed = seed;
         s.prepare(s.render);
-        BudgetSettings b;
-        b.time = 1e4f;
-        b.seconds_per_work = 1e-8;
+        BudgetSettings b = timed(1e4f);
         b.pilot_pixels = b.pilot_first;  // the pilots' figures do not enter the trial's
         BudgetChoice c = choose_by_budget(s, s.render, b);
         c.chosen = 4;

@@ -103,10 +103,7 @@ struct Witnessed {
     // The image's variance per pixel in each channel: the witness pixels'
     // mean of (A - B)^2 / 2.
     glm::dvec3 channel_variance() const {
-        glm::dvec3 v(0.0);
-        for (const std::size_t i : *at)
-            for (int ch = 0; ch < 3; ++ch) v[ch] += s.diff(i, ch) * s.diff(i, ch) / 2.0;
-        return at->empty() ? v : v / double(at->size());
+        return variance_over(at->size(), [&](std::size_t j) { return (*at)[j]; });
     }
     // That variance per pixel and channel.
     double variance() const {
@@ -116,10 +113,17 @@ struct Witnessed {
     // The same over every pixel, where both streams cover the image (a
     // path tracer's trial).
     double whole_variance() const {
-        double v = 0.0;
-        for (std::size_t i = 0; i < s.sums[0].pixels.size(); ++i)
-            for (int ch = 0; ch < 3; ++ch) v += s.diff(i, ch) * s.diff(i, ch) / 2.0;
-        return v / (3.0 * double(std::max<std::size_t>(1, s.sums[0].pixels.size())));
+        const glm::dvec3 v = variance_over(s.sums[0].pixels.size(), [](std::size_t i) { return i; });
+        return (v.x + v.y + v.z) / 3.0;
+    }
+    // The mean of (A - B)^2 / 2 per channel over n pixels, pixel(j) the
+    // j-th's index.
+    template <class F>
+    glm::dvec3 variance_over(std::size_t n, F pixel) const {
+        glm::dvec3 v(0.0);
+        for (std::size_t j = 0; j < n; ++j)
+            for (int ch = 0; ch < 3; ++ch) v[ch] += s.diff(pixel(j), ch) * s.diff(pixel(j), ch) / 2.0;
+        return n == 0 ? v : v / double(n);
     }
     // The image's mean radiance.
     double mean() const {
@@ -807,11 +811,10 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
     // The rendering method's squared bias (relative to choice.mean^2): the
     // pilots', or what a trial measured.
     double method_bias2 = choice.candidates[out.method].bias2;
-    // What a path tracer's trial measured of its variance (Measured::tried).
-    std::size_t trial_method = std::numeric_limits<std::size_t>::max();
+    // What a path tracer's trial (out.tried) measured of its variance
+    // (Measured::tried); < 0: none.
     double trial_variance = -1.0;
-    bool checked = false, tried = false, cancelled = false;
-    bool trial_ran = false;  // a trial rendered (tried: one was weighed)
+    bool checked = false, tried = false, cancelled = false;  // tried: a trial weighed (out.tried_at: one ran)
     const double target = double(budget.error);
     // Another method takes over at `at` samples per pixel (after a miss at
     // the check, or a trial), its bias the pilots' (a trial's is the
@@ -856,7 +859,7 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
         // one check of the pilots' bias, from 2 samples: glass at 0.6 stopped
         // at Whitted's first sample, its estimate 56 % counting the pilots'
         // bias of 27 %, where 116 % came out (its bias is 100 %).
-        const bool unverified = out.met && c.integrator == IntegratorKind::Whitted && !trial_ran;
+        const bool unverified = out.met && c.integrator == IntegratorKind::Whitted && out.tried_at == 0;
         if (unverified && done < 2) {
             next = 2;
             continue;
@@ -885,7 +888,7 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
         const Measured now = check_now || (may_try && whitted_trial)
                                  ? Measured{.method = out.method,
                                             .variance = rel_var * double(done) / conv,
-                                            .tried = trial_method,
+                                            .tried = trial_variance >= 0.0 ? out.tried : choice.candidates.size(),
                                             .tried_variance = trial_variance,
                                             .rate = own_seconds(elapsed()) / double(done),
                                             .samples = done,
@@ -907,13 +910,13 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
             const bool whitted_over = c.integrator == IntegratorKind::Whitted && out.estimate > predicted;
             if ((missed || whitted_over) && again.method != out.method) {
                 const BudgetCandidate& n = choice.candidates[again.method];
-                const double room = now.target2 - n.bias2;
-                switch_to(again.method, missed, done, predicted, room > 0.0 ? n.variance / room : 1.0);
+                const double room = now.target2 - n.bias2, plan = room > 0.0 ? n.variance / room : 2.0;
+                switch_to(again.method, missed, done, predicted, plan);
                 out.rechose = !missed;
                 s = render_of(choice.candidates[again.method]);
                 started = elapsed();
                 lost = 0.0;
-                next = first_of(room > 0.0 ? n.variance / room : 2.0);
+                next = first_of(plan);
                 continue;
             }
         }
@@ -921,7 +924,6 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
             tried = true;
             const TrialPlan plan = plan_trial(choice, now, again.figure, missed, by_time, unverified);
             if (plan.method < choice.candidates.size()) {
-                trial_ran = true;
                 const BudgetCandidate& o = choice.candidates[plan.method];
                 const double t_start = elapsed();
                 const bool whitted_on_trial = o.integrator == IntegratorKind::Whitted;
@@ -965,7 +967,6 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
                 // pass), Whitted's pilots' variance stands: Sobol's at 1 or
                 // 2 samples is above its rate.
                 if (!whitted_on_trial) {
-                    trial_method = plan.method;
                     trial_variance = t.whole_variance() * double(per_stream) / (m * m) / conv;
                     out.trial_variance = o.variance > 0.0 ? trial_variance / o.variance : -1.0;
                 }
@@ -988,8 +989,9 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
                 out.tried = plan.method;
                 out.tried_at = done;
                 if (wb2 >= 0.0 && theirs >= 0.0 && (mine < 0.0 || theirs < mine)) {
-                    const double t_room = target * target - t_b2;
-                    switch_to(plan.method, missed, done, predicted, t_room > 0.0 ? t_var / t_room : 1.0);
+                    // (theirs >= 0: for a target, room > 0)
+                    const double room = target * target - t_b2;
+                    switch_to(plan.method, missed, done, predicted, by_time ? 0.0 : t_var / room);
                     method_bias2 = t_b2 / conv;
                     started = t_start;
                     lost = 0.0;
@@ -1003,7 +1005,6 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
                     } else {
                         out.met = out.estimate <= target;
                         if (out.met) break;
-                        const double room = target * target - t_b2;
                         next = int(
                             std::clamp(std::ceil(1.05 * t_var / room), double(d + 1), double(std::min(2 * d, most))));
                     }
