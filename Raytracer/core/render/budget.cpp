@@ -26,6 +26,7 @@ constexpr int max_budget_spp = 65536;
 struct Pilot {
     std::vector<glm::vec3> mean, variance;  // per pilot pixel, patch by patch (pilot_patch^2 pixels each)
     double work = 0.0, seconds = 0.0;
+    double timed = 0.0;  // twice its faster stream's seconds: its cost, less a burst of load on one stream
 };
 
 constexpr int pilot_patch = 4;  // patches of 4 x 4 pixels: their means estimate a smooth bias with less noise
@@ -164,10 +165,14 @@ Pilot run_pilot(const Scene& scene, const RenderSettings& p, const std::vector<g
     Streams st(q, 0x5eedull, pass, pass);
     RayStats stats;
     Pilot out;
-    const auto t0 = std::chrono::steady_clock::now();
-    for (int k = 0; k < 2; ++k)
+    std::array<double, 2> took{};
+    for (int k = 0; k < 2; ++k) {
+        const auto t0 = std::chrono::steady_clock::now();
         if (!st.add(k, q.spp, scene, stats, {}, cancel)) throw Cancelled();
-    out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        took[std::size_t(k)] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    }
+    out.seconds = took[0] + took[1];
+    out.timed = 2.0 * std::min(took[0], took[1]);
     out.work = double(stats.box_tests + stats.object_tests + stats.rays());
     if (!(out.work > 0.0)) out.work = out.seconds;  // a build without counters (RT_STATS=0): time is the work
     // Per channel: the mean of both streams, and its variance ((A - B) / 2)^2.
@@ -185,6 +190,7 @@ void append(Pilot& a, const Pilot& b) {
     a.variance.insert(a.variance.end(), b.variance.begin(), b.variance.end());
     a.work += b.work;
     a.seconds += b.seconds;
+    a.timed += b.timed;
 }
 
 double mean_of(const std::vector<glm::vec3>& v) {
@@ -266,7 +272,7 @@ void choose(BudgetChoice& out, const std::vector<Pilot>& pilots, const BudgetSet
             double fixed_scale) {
     out.pilot_pixels = int(pilots[0].mean.size());
     const SceneSettings& base = out.settings;
-    double total_work = 0.0, total_seconds = 0.0;
+    double total_work = 0.0, total_seconds = 0.0, total_timed = 0.0;
     for (std::size_t k = 0; k < out.candidates.size(); ++k) {
         BudgetCandidate& c = out.candidates[k];
         const Pilot& pl = pilots[k];
@@ -274,19 +280,23 @@ void choose(BudgetChoice& out, const std::vector<Pilot>& pilots, const BudgetSet
         c.work_per_spp = pl.work / budget.pilot_spp * double(base.width) * double(base.height) / double(pl.mean.size());
         total_work += pl.work;
         total_seconds += pl.seconds;
+        total_timed += pl.timed;
     }
     out.seconds_per_work = fixed_scale > 0.0 ? fixed_scale : total_seconds / total_work;
-    // Measured costs: each candidate's work weighted by its own pilot's
-    // seconds per work against all pilots' (within 0.7 to 1.4 of it, so a
-    // burst of load on one pilot costs it at most that). The counts leave
-    // out the light sampling's arithmetic: per unit of work, cornell's path
-    // tracer by solid angle took 12.9 ns, by area 10.6 ns, and area's 64 spp
-    // came in 0.53 s where solid angle's took 0.74 s at the same error.
-    if (fixed_scale <= 0.0)
+    // Measured costs: each candidate's work weighted by its pilot's seconds
+    // per work against all pilots' (within 0.7 to 1.4 of it). The counts
+    // leave out the light sampling's arithmetic: per unit of work, cornell's
+    // path tracer by solid angle took 12.9 ns, by area 10.6 ns, and area's
+    // 64 spp came in 0.53 s where solid angle's took 0.74 s at the same
+    // error. A pilot's seconds here are twice its faster stream's: on
+    // default at its own 0.13 s (pilots of 1 to 3 ms), path tracing with 4
+    // light samples by area came out 0.56 to 0.97 times the mean over four
+    // runs timed whole, 0.76 to 0.83 so.
+    if (fixed_scale <= 0.0 && total_timed > 0.0)
         for (std::size_t k = 0; k < out.candidates.size(); ++k)
-            if (pilots[k].work > 0.0 && pilots[k].seconds > 0.0)
+            if (pilots[k].work > 0.0 && pilots[k].timed > 0.0)
                 out.candidates[k].work_per_spp *=
-                    std::clamp(pilots[k].seconds / pilots[k].work / out.seconds_per_work, 0.7, 1.4);
+                    std::clamp(pilots[k].timed / pilots[k].work / (total_timed / total_work), 0.7, 1.4);
 
     // Each integrator's pilots pooled: the mean of its candidates' pilot
     // images, and that mean's per-pixel variance. Its light samples and
