@@ -256,7 +256,11 @@ int render_to_file(const rt::app::Options& o, const rt::Scene& scene, const rt::
         char est[64];
         std::snprintf(est, sizeof est, "%.3g %%", 100.0 * b.estimate);
         if (by_time) {
-            budget_lines += "time budget: " + std::to_string(done) + " spp" +
+            char doubled[64] = "";
+            if (b.doubled_share > 0.0)
+                std::snprintf(doubled, sizeof doubled, " (%d at %.0f %% of the pixels)", 2 * done,
+                              100.0 * b.doubled_share);
+            budget_lines += "time budget: " + std::to_string(done) + " spp" + doubled +
                             (done >= 2 ? std::string(", estimated error ") + est : std::string()) +
                             " (the pilots planned " + std::to_string(rs.spp) +
                             (b.switched ? " of the method first chosen" : "") + ")\n";

@@ -9,8 +9,9 @@
 // Sobol' stream (render()'s at its samples), an error target's render
 // stops where its estimate meets the target and that estimate is its
 // error, a render whose error misses the prediction switches
-// to the method then predicted better, and a path tracer's miss puts
-// Whitted on trial against the render's image. (The app's refusals of
+// to the method then predicted better, a path tracer's miss puts
+// Whitted on trial against the render's image, and a Whitted render's
+// last pass ends at a power of two at a share of the pixels. (The app's refusals of
 // options that conflict with a budget: tests/app/test_app.cpp.)
 #include <algorithm>
 #include <cmath>
@@ -25,9 +26,12 @@ using namespace rt;
 
 namespace {
 
-// A point light over one diffuse plane and a black sky: no interreflection,
-// so Whitted's image is the full light transport.
-const char* plane_scene = R"(
+// One diffuse plane under a black sky, at 64 x 48: no interreflection, so
+// Whitted's image is the full light transport. Under a point light
+// (plane_scene), or a rectangular one (lit_plane_scene: Whitted's
+// integrand, the pixel's and the light sample's dimensions with no
+// shadows, is smooth, where Sobol' converges fastest).
+const std::string plane_only = R"(
 [render]
 width = 64
 height = 48
@@ -40,9 +44,19 @@ grey = { albedo = [0.5, 0.5, 0.5] }
 point = [0, 0, 0]
 normal = [0, 1, 0]
 material = "grey"
+)";
+const std::string plane_scene = plane_only + R"(
 [[light]]
 position = [0, 3, 0]
 intensity = 50
+)";
+const std::string lit_plane_scene = plane_only + R"(
+[[light]]
+type = "rect"
+corner = [-1, 2, -1]
+edge1 = [2, 0, 0]
+edge2 = [0, 0, 2]
+radiance = 5
 )";
 
 // A time budget of `seconds`, or an error target, at a fixed cost scale
@@ -815,4 +829,60 @@ TEST(Budget, ATrialMeasuresABiasAFewPixelsHold) {
         EXPECT_GT(r.trial_bias, 0.7) << "seed " << seed;
         EXPECT_LT(r.trial_bias, 1.3) << "seed " << seed;
     }
+}
+
+// A time budget's last pass that the time cuts short of the next power of
+// two: a Whitted render takes it to that power of two at a share of the
+// pixels (Sobol' gains little between powers of two, and can lose), the
+// other pixels staying at the power below. At the same cost, that image is
+// nearer the truth than one with the samples spread over every pixel. The
+// clock is the fixed cost scale's (the work counted), so the passes are the
+// seed's; a build without counters (RT_STATS=OFF) times them.
+TEST(Budget, AWhittedRendersLastPassEndsAtAPowerOfTwo) {
+    if (!RT_STATS) GTEST_SKIP() << "the passes are timed without counters";
+    test::Loaded s = test::scene_from(lit_plane_scene);
+    s.render.width = s.render.height = 32;
+    const BudgetSettings b = timed(1.0f);
+    BudgetChoice c = choose_by_budget(s, s.render, b);
+    c.chosen = first_whitted(c);
+    for (BudgetCandidate& k : c.candidates) k.bias2 = 0.0;  // no trial takes over
+    // The time 16 spp take, then 30 % more: the last pass holds about 5 of 16.
+    const double at16 = render_to_budget(s, c, b, 1e9, 16).result.seconds;
+    const BudgetRender r = render_to_budget(s, c, b, 1.3 * at16, 65536);
+    ASSERT_EQ(c.candidates[r.method].integrator, IntegratorKind::Whitted) << switch_line(c, r, b);
+    ASSERT_EQ(r.samples, 16);
+    ASSERT_GT(r.doubled_share, 0.1);
+    ASSERT_LT(r.doubled_share, 0.6);
+    const SceneSettings w = with_method(c.settings, c.candidates[r.method], 16);
+    SceneSettings ws = w;
+    ws.width = ws.height = 32;
+    const Image at_16 = render(s, ws).image;
+    ws.spp = 32;
+    const Image at_32 = render(s, ws).image;
+    // Each pixel is one stream at 16 or 32 samples (counted where the two differ).
+    std::size_t doubled = 0, told = 0;
+    auto near = [](float a, float b) { return std::fabs(a - b) <= 1e-5f * (1.0f + b); };
+    for (std::size_t i = 0; i < at_16.pixels.size(); ++i) {
+        const float got = r.result.image.pixels[i].x, a = at_16.pixels[i].x, b = at_32.pixels[i].x;
+        ASSERT_TRUE(near(got, a) || near(got, b)) << i << ": " << got << " against " << a << " and " << b;
+        if (near(a, b)) continue;
+        ++told;
+        doubled += near(got, b);
+    }
+    ASSERT_GT(told, at_16.pixels.size() / 2);
+    EXPECT_NEAR(double(doubled) / double(told), r.doubled_share, 0.05);
+    // Against the truth (Whitted at 1024 spp), at the same samples in all.
+    ws.spp = 1024;
+    const Image truth = render(s, ws).image;
+    ws.spp = int(std::lround(16.0 * (1.0 + r.doubled_share)));
+    const Image spread = render(s, ws).image;
+    auto error = [&](const Image& x) {
+        double e = 0.0;
+        for (std::size_t i = 0; i < x.pixels.size(); ++i) {
+            const glm::vec3 d = x.pixels[i] - truth.pixels[i];
+            e += double(glm::dot(d, d));
+        }
+        return std::sqrt(e);
+    };
+    EXPECT_LT(error(r.result.image), error(spread)) << ws.spp << " spp at every pixel";
 }

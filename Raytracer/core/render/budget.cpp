@@ -133,12 +133,28 @@ struct Witnessed {
         return sum / (3.0 * double(s.done[0]) * double(s.sums[0].pixels.size()));
     }
     double pixel_mean(std::size_t i, int ch) const { return s.pixel(0, i, ch); }
+    // A time budget's last pass at a share of the pixels (last_pass):
+    // those pixels take samples() more, to twice samples(), the image's
+    // stream alone. The streams' figures above stand for samples().
+    void add_at_share(const std::vector<std::uint8_t>& pixels, const Scene& scene, RayStats& stats,
+                      const TileCallback& on_tile, const std::atomic<bool>* cancel, bool& cancelled) {
+        PassState pass;
+        pass.active = &pixels;
+        const RenderResult r =
+            render_samples(scene, s.p[0], s.done[0], 2 * s.done[0], s.sums[0], nullptr, on_tile, cancel, {}, pass);
+        stats += r.stats;
+        cancelled = r.cancelled;
+        doubled = &pixels;
+    }
+    // Pixel i's samples in the image.
+    int samples_at(std::size_t i) const { return doubled != nullptr && (*doubled)[i] ? 2 * s.done[0] : s.done[0]; }
     Image image() const {
         Image out(s.p[0].width, s.p[0].height);
-        const float n = float(std::max(1, s.done[0]));
-        for (std::size_t i = 0; i < out.pixels.size(); ++i) out.pixels[i] = s.sums[0].pixels[i] / n;
+        for (std::size_t i = 0; i < out.pixels.size(); ++i)
+            out.pixels[i] = s.sums[0].pixels[i] / float(std::max(1, samples_at(i)));
         return out;
     }
+    const std::vector<std::uint8_t>* doubled = nullptr;  // the pixels the last pass doubled (add_at_share)
 };
 
 // Calls f with the index (y * width + x) of each pixel of the patches, patch
@@ -758,6 +774,33 @@ TrialPlan plan_trial(const BudgetChoice& choice, const Measured& m, double path_
     return trial + std::max(0.0, var / room - double(m.samples)) * per_spp < path_figure ? yes : TrialPlan{none, 0};
 }
 
+// A time budget's last pass, from d samples per pixel (a power of two)
+// toward d (1 + f), f < 1: share > 0 where d more samples at that share of
+// the pixels (each pixel then at a power of two) are predicted better than
+// f d more at every pixel, and factor, the variance that leaves against
+// d's. Sobol' (shuffled and padded, Burley 2020) gains little between
+// powers of two and can lose: original-next's Whitted at 16, 20 and 24 spp
+// gave 0.396, 0.448 and 0.397 (pbrt-v4 rounds its Sobol' samplers' counts
+// up to powers of two). With the variance of a pixel's mean falling as
+// n^-a, f d more at every pixel leave (1 + f^(2-a)) / (1 + f)^2 of d's
+// variance (their own is (1 / f)^a times d's, weighed f / (1 + f)); d
+// more at a share f, 1 - f (1 - 2^-a). Whitted's a is about 1.5 (its
+// variance fell 2.8 times a doubling, the median over the accuracy
+// sweep's scenes from 2 to 256 spp; its integrand has the pixel's and a
+// light sample's dimensions alone): the share wins at every f. A path
+// tracer's is about 1 (2.2, and 1.4 to 1.9 on materials): every pixel.
+struct LastPass {
+    double share = 0.0;   // the pixels' share to double; 0: every pixel, f d more
+    double factor = 1.0;  // the variance after it against d's
+};
+LastPass last_pass(IntegratorKind kind, double f) {
+    if (!(f > 0.0) || f >= 1.0) return {};
+    const double a = kind == IntegratorKind::Whitted ? 1.5 : 1.0;
+    const double every = (1.0 + std::pow(f, 2.0 - a)) / ((1.0 + f) * (1.0 + f));
+    const double share = 1.0 - f * (1.0 - std::exp2(-a));
+    return share < every ? LastPass{f, share} : LastPass{0.0, every};
+}
+
 }  // namespace
 
 BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, const BudgetSettings& budget,
@@ -765,8 +808,17 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
                               const std::atomic<bool>* cancel) {
     const bool by_time = budget.time > 0.0f;
     RT_CHECK(by_time != (budget.error > 0.0f) && max_spp >= 2 && progressive(choice.settings.sampler));
+    BudgetRender out;
+    // The clock: a fixed cost scale's (budget.seconds_per_work, as the
+    // pilots') makes it the work counted so far at that scale, so a time
+    // budget's passes are the seed's (tests); else the wall clock.
+    const double fixed_scale = RT_STATS ? budget.seconds_per_work : 0.0;
     const auto t0 = std::chrono::steady_clock::now();
-    auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+    auto elapsed = [&] {
+        const RayStats& st = out.result.stats;
+        return fixed_scale > 0.0 ? double(st.box_tests + st.object_tests + st.rays()) * fixed_scale
+                                 : std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    };
     // The witness pixels: witness_share of the image, at least pilot_first
     // (all of a small image), one per cell of a jittered grid.
     const int width = choice.settings.width, height = choice.settings.height;
@@ -790,7 +842,6 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
         s.spp = max_spp;
         return Witnessed(s, on_witness, witness);
     };
-    BudgetRender out;
     out.method = choice.chosen;
     Witnessed s = render_of(choice.candidates[out.method]);
     double started = 0.0;  // when the method rendering began
@@ -825,6 +876,7 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
     // (Measured::tried); < 0: none.
     double trial_variance = -1.0;
     bool checked = false, tried = false, cancelled = false;  // tried: a trial weighed (out.tried_at: one ran)
+    std::vector<std::uint8_t> doubled;                       // the pixels a last pass at a share doubles (last_pass)
     const double target = double(budget.error);
     // Another method takes over at `at` samples per pixel (after a miss at
     // the check, or a trial), its bias the pilots' (a trial's is the
@@ -1035,6 +1087,23 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
             const double now = elapsed();
             next = samples_in_time(done, std::min(most, 2 * done), own_seconds(now), deadline - now);
             if (next <= done) break;
+            const LastPass last = std::has_single_bit(unsigned(done)) && 2 * done <= most
+                                      ? last_pass(c.integrator, double(next - done) / double(done))
+                                      : LastPass{};
+            if (last.share > 0.0) {
+                // The share's pixels by a hash of the seed and the pixel:
+                // a scatter, not a band of less noise.
+                doubled.assign(s.s.sums[0].pixels.size(), 0);
+                std::size_t count = 0;
+                for (std::size_t i = 0; i < doubled.size(); ++i) {
+                    doubled[i] = double(hash(choice.settings.seed, 0xd0b1ull + i) >> 11) * 0x1p-53 < last.share;
+                    count += doubled[i];
+                }
+                s.add_at_share(doubled, scene, out.result.stats, on_tile, cancel, cancelled);
+                out.doubled_share = double(count) / double(doubled.size());
+                out.estimate = std::sqrt(method_bias2 * conv + rel_var * last.factor);
+                break;
+            }
         } else {
             // The variance falls as 1 / samples (Sobol' at least as fast).
             const double room = target * target - method_bias2 * conv;

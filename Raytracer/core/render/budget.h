@@ -112,7 +112,8 @@ BudgetChoice choose_by_budget(const Scene& scene, const SceneSettings& base, con
 // What a budget's render did (render_to_budget).
 struct BudgetRender {
     RenderResult result;            // the image: one Sobol' stream (the seed's scramble)
-    int samples = 0;                // its samples per pixel
+    int samples = 0;                // its samples per pixel (twice that at doubled_share of the pixels)
+    double doubled_share = 0.0;     // a time budget's last pass: the share of the pixels it took to 2 x samples
     double estimate = 0.0;          // the last estimated relative error (0 where only 1 sample per pixel ran)
     bool met = false;               // an error target: estimate <= the target
     std::size_t method = 0;         // the candidate that made the image: choice.chosen unless it switched
@@ -149,6 +150,13 @@ struct BudgetRender {
 //   the call; the pass the rate so far says
 //   would end later is cut to what fits (the image's first sample always
 //   runs: at least 1 sample per pixel), and the render stops at max_spp.
+//   A Whitted render's cut pass from a power of two d instead takes d
+//   more samples at the share of the pixels that fits (a hash of the seed
+//   and the pixel picks them; samples says d, doubled_share the share):
+//   Sobol' gains little between powers of two, and on Whitted's smooth
+//   integrand it can lose (a lit plane: 23 spp at every pixel gave 2.3
+//   times the error of 16 with 32 at 46 % of the pixels). The witness does
+//   not run in that pass.
 // - An error target: the first pass is the largest power of two within a
 //   quarter of choice.settings.spp (the pilots' plan); each next one is
 //   what the estimate says the target needs, 5 % more, at most doubling
