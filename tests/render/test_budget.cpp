@@ -766,13 +766,19 @@ TEST(Budget, AnErrorTargetsWhittedRenderIsTriedBeforeItStops) {
 // (2 path-traced samples, more than a tenth of Whitted's whole plan) and
 // the target is met at a later pass: the trial runs then. Glass at 64 x
 // 64, Whitted's bias zeroed and a plan of 3 spp (first pass 1), a target
-// of 12 %, met at the bound of 8 spp; the path tracers' variance
-// understated a thousandfold, so the bound stays at 8 spp and the path
-// tracer stops there, short of the target.
+// of 12 %, met at the bound of 8 spp; the path tracers' samples set by
+// hand to cost 20 of Whitted's (so 2 of them cost more than a tenth of
+// anything up to the bound) and their variance understated a
+// thousandfold, so the bound stays at 8 spp and the path tracer stops
+// there, short of the target.
 TEST(Budget, AWhittedRenderRefusedItsTrialAtFirstIsTriedWhenItMeets) {
     GlassWhitted g(0.12f, 3);
+    const double whitted_work = g.c.candidates[g.c.chosen].work_per_spp;
     for (BudgetCandidate& k : g.c.candidates)
-        if (k.integrator == IntegratorKind::Path) k.variance /= 1000.0;
+        if (k.integrator == IntegratorKind::Path) {
+            k.variance /= 1000.0;
+            k.work_per_spp = 20.0 * whitted_work;
+        }
     const BudgetChoice& c = g.c;
     const BudgetSettings& b = g.b;
     const BudgetRender r = render_to_budget(g.s, c, b, 0.0, 8);

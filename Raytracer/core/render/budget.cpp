@@ -21,6 +21,13 @@ namespace {
 // The most samples per pixel a budget may choose (the --spp row's maximum).
 constexpr int max_budget_spp = 65536;
 
+// Sobol's convergence by integrator: the variance of a pixel's mean falls
+// about as samples^-a. Whitted's fell 2.8 times a doubling (a = 1.5; the
+// median over the accuracy sweep's scenes from 2 to 256 spp; its integrand
+// has the pixel's and a light sample's dimensions alone), a path tracer's
+// about 2.2 (materials' 1.4 to 1.9): a = 1, as independent samples'.
+constexpr double variance_rate(IntegratorKind kind) { return kind == IntegratorKind::Whitted ? 1.5 : 1.0; }
+
 // A pilot: the mean and the variance of the mean (per channel) of the
 // pixels of its patches, at the image's own resolution.
 struct Pilot {
@@ -782,20 +789,17 @@ TrialPlan plan_trial(const BudgetChoice& choice, const Measured& m, double path_
 // powers of two and can lose: original-next's Whitted at 16, 20 and 24 spp
 // gave 0.396, 0.448 and 0.397 (pbrt-v4 rounds its Sobol' samplers' counts
 // up to powers of two). With the variance of a pixel's mean falling as
-// n^-a, f d more at every pixel leave (1 + f^(2-a)) / (1 + f)^2 of d's
-// variance (their own is (1 / f)^a times d's, weighed f / (1 + f)); d
-// more at a share f, 1 - f (1 - 2^-a). Whitted's a is about 1.5 (its
-// variance fell 2.8 times a doubling, the median over the accuracy
-// sweep's scenes from 2 to 256 spp; its integrand has the pixel's and a
-// light sample's dimensions alone): the share wins at every f. A path
-// tracer's is about 1 (2.2, and 1.4 to 1.9 on materials): every pixel.
+// n^-a (variance_rate), f d more at every pixel leave (1 + f^(2-a)) /
+// (1 + f)^2 of d's variance (their own is (1 / f)^a times d's, weighed
+// f / (1 + f)); d more at a share f, 1 - f (1 - 2^-a). At Whitted's 1.5
+// the share wins at every f; at a path tracer's 1, every pixel.
 struct LastPass {
     double share = 0.0;   // the pixels' share to double; 0: every pixel, f d more
     double factor = 1.0;  // the variance after it against d's
 };
 LastPass last_pass(IntegratorKind kind, double f) {
     if (!(f > 0.0) || f >= 1.0) return {};
-    const double a = kind == IntegratorKind::Whitted ? 1.5 : 1.0;
+    const double a = variance_rate(kind);
     const double every = (1.0 + std::pow(f, 2.0 - a)) / ((1.0 + f) * (1.0 + f));
     const double share = 1.0 - f * (1.0 - std::exp2(-a));
     return share < every ? LastPass{f, share} : LastPass{0.0, every};
