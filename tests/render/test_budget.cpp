@@ -10,8 +10,10 @@
 // stops where its estimate meets the target and that estimate is its
 // error, a render whose error misses the prediction switches
 // to the method then predicted better, a path tracer's miss puts
-// Whitted on trial against the render's image, and a Whitted render's
-// last pass ends at a power of two at a share of the pixels. (The app's refusals of
+// Whitted on trial against the render's image, a Whitted render's last
+// pass ends at a power of two at a share of the pixels, and an error
+// target's estimate counts the image's heaviest pixels and its bound
+// follows its check. (The app's refusals of
 // options that conflict with a budget: tests/app/test_app.cpp.)
 #include <algorithm>
 #include <cmath>
@@ -57,6 +59,19 @@ corner = [-1, 2, -1]
 edge1 = [2, 0, 0]
 edge2 = [0, 0, 2]
 radiance = 5
+)";
+
+// The plane at 128 x 128 under a small, bright square light in view: the
+// pixels on the light's edge (about 20, where a pixel's samples fall on
+// and off it) make most of Whitted's variance, and a witness of 1 pixel in
+// 32 holds few of them or none.
+const std::string bright_edge_scene = plane_only + R"(
+[[light]]
+type = "rect"
+corner = [-0.1, 0.5, 0]
+edge1 = [0, 0.2, 0]
+edge2 = [0.2, 0, 0]
+radiance = 200
 )";
 
 // A time budget of `seconds`, or an error target, at a fixed cost scale
@@ -674,7 +689,8 @@ TEST(Budget, APathTracerOnTrialChecksWhittedsBias) {
 // 37 % where its error came out at 30 %, and the render never met its
 // target. On cornell with Whitted's bias set to 10 % by hand and a target
 // out of reach, the estimate at the most samples is that 10 % and the
-// noise left (against its own mean, over 15 %).
+// noise left (against its own mean, over 15 %): 12.5 %, where its image
+// against Whitted's at 8192 spp gives 13.4 %.
 TEST(Budget, AWhittedEstimateIsRelativeToTheTruthsMean) {
     test::Loaded s = cornell();
     s.render.width = s.render.height = 32;
@@ -689,7 +705,7 @@ TEST(Budget, AWhittedEstimateIsRelativeToTheTruthsMean) {
     EXPECT_FALSE(r.met);
     EXPECT_EQ(r.samples, 64);
     EXPECT_GE(r.estimate, 0.1);
-    EXPECT_LT(r.estimate, 0.125);  // measured: 0.113
+    EXPECT_LT(r.estimate, 0.145);
 }
 
 // An error target is met with a stated confidence: Whitted's bias counts
@@ -766,7 +782,7 @@ TEST(Budget, AnErrorTargetsWhittedRenderIsTriedBeforeItStops) {
 // (2 path-traced samples, more than a tenth of Whitted's whole plan) and
 // the target is met at a later pass: the trial runs then. Glass at 64 x
 // 64, Whitted's bias zeroed and a plan of 3 spp (first pass 1), a target
-// of 12 %, met at the bound of 8 spp; the path tracers' samples set by
+// of 12 %, met at a later pass; the path tracers' samples set by
 // hand to cost 20 of Whitted's (so 2 of them cost more than a tenth of
 // anything up to the bound) and their variance understated a
 // thousandfold, so the bound stays at 8 spp and the path tracer stops
@@ -784,7 +800,7 @@ TEST(Budget, AWhittedRenderRefusedItsTrialAtFirstIsTriedWhenItMeets) {
     const BudgetRender r = render_to_budget(g.s, c, b, 0.0, 8);
     ASSERT_TRUE(r.switched) << "estimated " << r.estimate << " at " << r.samples << "\n" << explain_text(c, b);
     EXPECT_EQ(c.candidates[r.method].integrator, IntegratorKind::Path);
-    EXPECT_EQ(r.tried_at, 8);  // met there, after a trial refused at 2
+    EXPECT_GT(r.tried_at, 2);  // where it met the target, after a trial refused at 2
     EXPECT_GT(r.trial_bias, 0.5);
     EXPECT_FALSE(r.met);
 }
@@ -891,4 +907,59 @@ TEST(Budget, AWhittedRendersLastPassEndsAtAPowerOfTwo) {
         return std::sqrt(e);
     };
     EXPECT_LT(error(r.result.image), error(spread)) << ws.spp << " spp at every pixel";
+}
+
+// An error target's bound on samples follows the plan its check measured:
+// the plane with Whitted chosen, every Whitted variance understated a
+// hundredfold (a plan of 1 spp, so the caller's bound is 8) and the path
+// tracers' made a thousandfold worse (never predicted better). Before,
+// the render stopped at that bound, short of a target its check had shown
+// needs more (materials' path tracer, planned at 6 spp from a first round
+// of pilots that missed its rare bright paths, stopped unmet at 48).
+TEST(Budget, AnErrorTargetsBoundFollowsItsCheck) {
+    const test::Loaded s = small_plane();
+    const BudgetSettings b = targeted(0.002f);
+    BudgetChoice c = understated_whitted(s, b);
+    for (BudgetCandidate& k : c.candidates)
+        if (k.integrator == IntegratorKind::Path) k.variance *= 1e5;
+    c.settings.spp = 1;
+    const BudgetRender r = render_to_budget(s, c, b, 0.0, 8);
+    ASSERT_EQ(c.candidates[r.method].integrator, IntegratorKind::Whitted) << switch_line(c, r, b);
+    EXPECT_GT(r.most, 8);
+    EXPECT_TRUE(r.met) << r.estimate << " at " << r.samples << " of " << r.most;
+    EXPECT_GT(r.samples, 8);
+}
+
+// An error target's estimate counts the image's heaviest pixels: a few on
+// a bright light's edge make most of the variance, which the witness's
+// grid (1 pixel in 32) misses. Original-next at a target of 1.0 chose
+// Whitted, met it at 2 spp by the witness's 21.8 %, and 197 % came out.
+// Here the estimate at the render's stop is set against the variance of
+// its image (its difference from an image of another seed at the same
+// samples, over every pixel).
+TEST(Budget, AnErrorTargetsEstimateCountsTheHeaviestPixels) {
+    test::Loaded s = test::scene_from(bright_edge_scene);
+    s.render.width = s.render.height = 128;
+    const BudgetSettings b = targeted(0.1f);
+    BudgetChoice c = choose_by_budget(s, s.render, b);
+    c.chosen = first_whitted(c);
+    for (BudgetCandidate& k : c.candidates) {
+        k.bias2 = 0.0;
+        if (k.integrator == IntegratorKind::Path) k.variance = 1e6;  // never predicted better
+    }
+    const BudgetRender r = render_to_budget(s, c, b, 0.0, 256);
+    ASSERT_EQ(c.candidates[r.method].integrator, IntegratorKind::Whitted) << switch_line(c, r, b);
+    SceneSettings other = with_method(c.settings, c.candidates[r.method], r.samples);
+    other.width = other.height = 128;
+    other.seed = c.settings.seed + 17;
+    const Image b_image = render(s, other).image;
+    double var = 0.0, mean = 0.0;
+    for (std::size_t i = 0; i < b_image.pixels.size(); ++i) {
+        const glm::vec3 d = r.result.image.pixels[i] - b_image.pixels[i];
+        var += double(glm::dot(d, d)) / 6.0;  // (A - B)^2 / 2, the channels' mean
+        mean += double(b_image.pixels[i].x + b_image.pixels[i].y + b_image.pixels[i].z) / 3.0;
+    }
+    const double n = double(b_image.pixels.size()), error = std::sqrt(var / n) / (mean / n);
+    EXPECT_GT(r.estimate, 0.7 * error) << "at " << r.samples << " spp";
+    EXPECT_LT(r.estimate, 1.5 * error) << "at " << r.samples << " spp";
 }

@@ -103,11 +103,64 @@ struct Streams {
 // strata).
 struct Witnessed {
     Streams s;
+
+    Image odd;                           // the image stream's odd samples' sums (add_image), for its halves
+    bool halves = true;                  // odd holds every odd sample so far (not after a trial's samples taken over)
     const std::vector<std::size_t>* at;  // the witness pixels (y * width + x)
 
     Witnessed(const RenderSettings& settings, const PassState& witness, const std::vector<std::size_t>& pixels)
-        : s(settings, 0xe770ull, PassState{}, witness), at(&pixels) {}
+        : s(settings, 0xe770ull, PassState{}, witness), odd(settings.width, settings.height), at(&pixels) {}
     int samples() const { return s.done[0]; }
+    // The image stream's samples to last, its odd ones kept apart too.
+    bool add_image(int last, const Scene& scene, RayStats& stats, const TileCallback& on_tile,
+                   const std::atomic<bool>* cancel) {
+        s.pass[0].odd = &odd;
+        const bool ok = s.add(0, last, scene, stats, on_tile, cancel);
+        s.pass[0].odd = nullptr;
+        return ok;
+    }
+    // The image's heaviest pixels by its stream's halves (the means of its
+    // even and odd samples): the k of the most variance by that figure,
+    // which overstates Sobol's (it only ranks them here). None where the
+    // halves are not kept.
+    std::vector<std::size_t> heaviest(std::size_t k) const {
+        const std::size_t n = s.sums[0].pixels.size();
+        const int done = s.done[0], n_odd = done / 2, n_even = done - n_odd;
+        if (!halves || n_odd == 0 || k == 0 || k >= n) return {};
+        std::vector<double> h(n);
+        for (std::size_t i = 0; i < n; ++i) {
+            const glm::dvec3 o = glm::dvec3(odd.pixels[i]), e = glm::dvec3(s.sums[0].pixels[i]) - o;
+            const glm::dvec3 d = e / double(n_even) - o / double(n_odd);
+            h[i] = glm::dot(d, d);
+        }
+        std::vector<std::size_t> order(n);
+        for (std::size_t i = 0; i < n; ++i) order[i] = i;
+        std::nth_element(order.begin(), order.begin() + std::ptrdiff_t(k), order.end(),
+                         [&](std::size_t a, std::size_t b) { return h[a] > h[b]; });
+        order.resize(k);
+        return order;
+    }
+    // variance(), with the heavy pixels (where the witness stream runs too,
+    // out of the witness's grid) counted each, the rest as the witness
+    // pixels' mean among them.
+    double variance_heavy(const std::vector<std::size_t>& heavy, const std::vector<std::uint8_t>& is_heavy) const {
+        auto w = [&](std::size_t i) {
+            double v = 0.0;
+            for (int ch = 0; ch < 3; ++ch) v += s.diff(i, ch) * s.diff(i, ch) / 6.0;  // (A - B)^2 / 2, channels' mean
+            return v;
+        };
+        const std::size_t n = s.sums[0].pixels.size();
+        double heavy_sum = 0.0, rest = 0.0;
+        std::size_t rest_count = 0;
+        for (const std::size_t i : heavy) heavy_sum += w(i);
+        for (const std::size_t i : *at)
+            if (!is_heavy[i]) {
+                rest += w(i);
+                ++rest_count;
+            }
+        if (rest_count == 0 || heavy.empty()) return variance();
+        return (heavy_sum + double(n - heavy.size()) * rest / double(rest_count)) / double(n);
+    }
     // The image's variance per pixel in each channel: the witness pixels'
     // mean of (A - B)^2 / 2.
     glm::dvec3 channel_variance() const {
@@ -861,6 +914,9 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
     // target).
     int most = max_spp;
     const double first_plan = std::max(1.0, double(choice.settings.spp));
+    auto bound_for = [&](double plan) {
+        return int(std::clamp(std::ceil(double(max_spp) * plan / first_plan), double(max_spp), double(max_budget_spp)));
+    };
     // The first pass: for a time, 2 samples where the plan holds 4 or more
     // (a Whitted render's trial comes after it: after a pass of 1 it came
     // later, with less time left, and glass kept Whitted in 3 of 5 runs at
@@ -881,6 +937,9 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
     double trial_variance = -1.0;
     bool checked = false, tried = false, cancelled = false;  // tried: a trial weighed (out.tried_at: one ran)
     std::vector<std::uint8_t> doubled;                       // the pixels a last pass at a share doubles (last_pass)
+    // An error target's heavy pixels (below), where the witness's stream runs too.
+    std::vector<std::size_t> heavy;
+    std::vector<std::uint8_t> is_heavy(mask.size(), 0);
     const double target = double(budget.error);
     // Another method takes over at `at` samples per pixel (after a miss at
     // the check, or a trial), its bias the pilots' (a trial's is the
@@ -893,12 +952,10 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
         out.missed_predicted = predicted;
         out.method = k;
         method_bias2 = choice.candidates[k].bias2;
-        if (!by_time)
-            most = int(
-                std::clamp(std::ceil(double(max_spp) * plan / first_plan), double(max_spp), double(max_budget_spp)));
+        if (!by_time) most = bound_for(plan);
     };
     while (true) {
-        if (!s.s.add(0, next, scene, out.result.stats, on_tile, cancel)) {
+        if (!s.add_image(next, scene, out.result.stats, on_tile, cancel)) {
             cancelled = true;
             break;
         }
@@ -915,7 +972,38 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
         // error was 0.46). A Whitted image's mean is low by its bias, so
         // relative to the choice's path-traced mean (against its own,
         // default's at 200 spp was estimated 37 % where 30 % came out).
-        const double var = s.variance();
+        // An error target's heavy pixels: each pass, the image's n / 256
+        // heaviest by its halves join them, their witness samples caught up.
+        // A few pixels (a bright light's edge seen directly) can make most
+        // of the variance, which a witness of 1 pixel in 32 misses: on
+        // original-next at 128 x 128, Whitted's estimate at 8 spp was 48 %
+        // where 84 % came out.
+        const bool with_heavy = !by_time && choice.candidates[out.method].integrator == IntegratorKind::Whitted;
+        if (with_heavy) {
+            std::vector<std::uint8_t> fresh(is_heavy.size(), 0);
+            bool any = false;
+            for (const std::size_t i : s.heaviest(is_heavy.size() / 256)) {
+                if (is_heavy[i]) continue;
+                is_heavy[i] = 1;
+                heavy.push_back(i);
+                if (mask[i]) continue;  // a witness pixel: its samples are there
+                fresh[i] = 1;
+                any = true;
+            }
+            if (any) {
+                PassState up;
+                up.active = &fresh;
+                const RenderResult r =
+                    render_samples(scene, s.s.p[1], 0, done, s.s.sums[1], nullptr, on_tile, cancel, {}, up);
+                out.result.stats += r.stats;
+                if (r.cancelled) {
+                    cancelled = true;
+                    break;
+                }
+                for (std::size_t i = 0; i < fresh.size(); ++i) mask[i] = mask[i] || fresh[i];
+            }
+        }
+        const double var = with_heavy ? s.variance_heavy(heavy, is_heavy) : s.variance();
         const double m = c.integrator == IntegratorKind::Whitted && choice.mean > 0.0 ? choice.mean : s.mean();
         const double conv = m > 0.0 ? choice.mean * choice.mean / (m * m) : 0.0;
         const double bias2 = method_bias2 * conv, rel_var = m > 0.0 ? var / (m * m) : 0.0;
@@ -985,6 +1073,12 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
                 next = first_of(plan);
                 continue;
             }
+            // An error target's bound follows the plan the check measured,
+            // as a switch's does: materials' path tracer, planned at 6 spp
+            // from a first round of pilots that missed its rare bright
+            // paths, stopped unmet at its bound of 48 where it measured 79 %.
+            const double room = now.target2 - c.bias2;
+            if (!by_time && room > 0.0) most = std::max(most, bound_for(now.variance / room));
         }
         if (may_try && (whitted_trial || (check_now && missed))) {
             tried = true;
@@ -1062,6 +1156,7 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
                     started = t_start;
                     lost = 0.0;
                     s = std::move(t);
+                    s.halves = false;  // its first samples ran without their halves
                     // Its samples stay: the next pass as any method's at this count.
                     const int d = per_stream;
                     out.estimate = std::sqrt(t_b2 + t_var / double(d));
