@@ -482,17 +482,21 @@ void choose(BudgetChoice& out, const std::vector<Pilot>& pilots, const BudgetSet
 }
 
 // The render time an error target's first round of pilots plans, which the
-// second round takes pilot_share of: the longest of the candidates' times
-// to the target (the chosen one's where none meets it). The chosen one's
-// alone is the least of noisy figures, low where its pilot missed rare
-// bright paths (cornell at 64 x 64 after the first round: 0.05 s, where
-// its siblings said 2.4 to 8.3 s), and the render stops at 8 times its
-// plan.
-double planned_seconds(const BudgetChoice& ch) {
-    double longest = -1.0;
-    for (const BudgetCandidate& o : ch.candidates)
-        if (o.meets) longest = std::max(longest, o.predicted_seconds);
-    return longest >= 0.0 ? longest : ch.candidates[ch.chosen].predicted_seconds;
+// second round takes pilot_share of: the chosen one's cost per sample
+// times the most samples any candidate of its integrator needs to meet the
+// target (the chosen one's plan where none meets it), its variance falling
+// as Sobol's does (variance_rate) from the pilots' samples.
+double planned_seconds(const BudgetChoice& ch, double target, int pilot_spp) {
+    const BudgetCandidate& c = ch.candidates[ch.chosen];
+    double most = -1.0;
+    for (const BudgetCandidate& o : ch.candidates) {
+        const double room = target * target - o.bias2 - 2.0 * o.bias2_se;  // as choose()'s
+        if (!o.meets || o.integrator != c.integrator || !(room > 0.0)) continue;
+        const double p = double(pilot_spp);
+        most = std::max(most, p * std::pow(o.variance / (p * room), 1.0 / variance_rate(o.integrator)));
+    }
+    const double spp = most >= 0.0 ? std::min(most, double(max_budget_spp)) : double(c.spp);
+    return spp * c.work_per_spp * ch.seconds_per_work;
 }
 
 // Whether Whitted's bias (as counted) is near an error target, half to 1.5
@@ -645,7 +649,8 @@ BudgetChoice choose_by_budget(const Scene& scene, const SceneSettings& base, con
     // first round predicts (planned_seconds). On first at
     // 128 x 128, every pilot pixel had taken twice the 2 spp render's time.
     if (budget.error > 0.0f) choose(out, pilots, budget, norm, fixed_scale);
-    double planned = budget.time > 0.0f ? double(budget.time) : planned_seconds(out);
+    double planned =
+        budget.time > 0.0f ? double(budget.time) : planned_seconds(out, double(budget.error), budget.pilot_spp);
     // Where Whitted's bias is near an error target, every pilot pixel, to
     // settle it, unless they cost more than Whitted could save: then
     // Whitted is out (default at 0.3, whose Whitted's bias is 30.3 %: every
