@@ -131,7 +131,8 @@ struct Witnessed {
         for (std::size_t i = 0; i < n; ++i) {
             const glm::dvec3 o = glm::dvec3(odd.pixels[i]), e = glm::dvec3(s.sums[0].pixels[i]) - o;
             const glm::dvec3 d = e / double(n_even) - o / double(n_odd);
-            h[i] = glm::dot(d, d);
+            const double x = glm::dot(d, d);
+            h[i] = std::isfinite(x) ? x : 0.0;  // a strict order for nth_element
         }
         std::vector<std::size_t> order(n);
         for (std::size_t i = 0; i < n; ++i) order[i] = i;
@@ -998,8 +999,9 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
             if (any) {
                 PassState up;
                 up.active = &fresh;
+                // (Not a pass of the image: no tiles for the progress line.)
                 const RenderResult r =
-                    render_samples(scene, s.s.p[1], 0, done, s.s.sums[1], nullptr, on_tile, cancel, {}, up);
+                    render_samples(scene, s.s.p[1], 0, done, s.s.sums[1], nullptr, {}, cancel, {}, up);
                 out.result.stats += r.stats;
                 if (r.cancelled) {
                     cancelled = true;

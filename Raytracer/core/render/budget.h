@@ -15,7 +15,9 @@
 // Sobol' too. The pilots run in two rounds: pilot_first pixels each, then
 // as many more (up to pilot_pixels) as the first round's time says fit in
 // pilot_share of a time budget, or of the render time the first round
-// predicts for an error target (its slowest candidate's; every pilot
+// predicts for an error target (the chosen one's cost per sample times
+// the most samples a candidate of its integrator needs, Whitted's variance
+// falling as samples^-1.5; every pilot
 // pixel where Whitted's bias is near the target, unless they cost more
 // than Whitted could save with its bias two standard errors down, and
 // then Whitted is not weighed). Its
@@ -162,7 +164,14 @@ struct BudgetRender {
 //   what the estimate says the target needs, 5 % more, at most doubling
 //   the samples so far; the render stops when the estimate meets
 //   budget.error (a Whitted render only after its trial, below), or at
-//   max_spp times the plan of the method rendering over the first one's.
+//   max_spp times the plan of the method rendering over the first one's
+//   (or of the plan its check measured, where more). A Whitted render's
+//   estimate counts its heaviest pixels too: after each pass the 1/256
+//   of the pixels with the most variance by the image stream's halves
+//   join a set where the witness's stream runs as well (its samples
+//   caught up), each counted at its own figure, the rest as the witness
+//   grid's mean (a bright light's edge seen directly can hold most of
+//   the variance in a few pixels the grid misses).
 // - The check: after the first pass of budget.pilot_spp / 2 samples (a
 //   pilot stream's) or more that ends at a power of two (between them, and
 //   below that count, Sobol's variance is above the pilots' 1 / samples
