@@ -93,11 +93,15 @@ void print_stats(const rt::Scene& scene, const rt::SceneSettings& rs, const rt::
             early += n < std::uint32_t(rs.spp);
         }
         mean_spp = sum / double(samples.size());
-        std::printf(
-            "adaptive       noise %g: %.1f samples per pixel on average (%u to %u), %.1f %% of pixels stopped before "
-            "%d\n",
-            double(rs.noise), mean_spp, *std::min_element(samples.begin(), samples.end()),
-            *std::max_element(samples.begin(), samples.end()), 100.0 * double(early) / double(samples.size()), rs.spp);
+        const unsigned least = *std::min_element(samples.begin(), samples.end()),
+                       most = *std::max_element(samples.begin(), samples.end());
+        if (rs.noise > 0.0f)
+            std::printf(
+                "adaptive       noise %g: %.1f samples per pixel on average (%u to %u), %.1f %% of pixels stopped "
+                "before %d\n",
+                double(rs.noise), mean_spp, least, most, 100.0 * double(early) / double(samples.size()), rs.spp);
+        else  // a time budget's last pass at a share of the pixels
+            std::printf("samples        %.1f per pixel on average (%u to %u)\n", mean_spp, least, most);
     }
     if (rs.integrator == rt::IntegratorKind::Path)
         std::printf("integrator     path (at most %d bounces, roulette from bounce %d)\n", rs.max_bounces,

@@ -882,11 +882,15 @@ TEST(Budget, AWhittedRendersLastPassEndsAtAPowerOfTwo) {
     ws.spp = 32;
     const Image at_32 = render(s, ws).image;
     // Each pixel is one stream at 16 or 32 samples (counted where the two differ).
+    // The result's samples say which (as adaptive sampling's do; --stats).
     std::size_t doubled = 0, told = 0;
     auto near = [](float a, float b) { return std::fabs(a - b) <= 1e-5f * (1.0f + b); };
+    ASSERT_EQ(r.result.samples.size(), at_16.pixels.size());
     for (std::size_t i = 0; i < at_16.pixels.size(); ++i) {
         const float got = r.result.image.pixels[i].x, a = at_16.pixels[i].x, b = at_32.pixels[i].x;
-        ASSERT_TRUE(near(got, a) || near(got, b)) << i << ": " << got << " against " << a << " and " << b;
+        ASSERT_TRUE(r.result.samples[i] == 16u || r.result.samples[i] == 32u) << i;
+        ASSERT_TRUE(near(got, r.result.samples[i] == 32u ? b : a))
+            << i << ": " << got << " against " << a << " and " << b;
         if (near(a, b)) continue;
         ++told;
         doubled += near(got, b);

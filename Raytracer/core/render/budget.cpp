@@ -1207,6 +1207,8 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
                 }
                 s.add_at_share(doubled, scene, out.result.stats, on_tile, cancel, cancelled);
                 out.doubled_share = double(count) / double(doubled.size());
+                out.result.samples.resize(doubled.size());  // each pixel's count, as adaptive sampling's
+                for (std::size_t i = 0; i < doubled.size(); ++i) out.result.samples[i] = std::uint32_t(s.samples_at(i));
                 out.estimate = std::sqrt(method_bias2 * conv + rel_var * last.factor);
                 break;
             }

@@ -30,7 +30,7 @@ using TileCallback = std::function<void(const Tile&)>;
 
 struct RenderResult {
     Image image;
-    std::vector<std::uint32_t> samples;  // adaptive sampling: the samples each pixel took (row-major); else empty
+    std::vector<std::uint32_t> samples;  // the samples each pixel took (row-major) where they differ; else empty
     RayStats stats;
     double seconds = 0.0;    // wall time of the render (not of prepare())
     bool cancelled = false;  // stopped early through the cancel flag; the image is incomplete
