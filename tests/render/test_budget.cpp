@@ -875,8 +875,7 @@ TEST(Budget, AWhittedRendersLastPassEndsAtAPowerOfTwo) {
     ASSERT_EQ(r.samples, 16);
     ASSERT_GT(r.doubled_share, 0.1);
     ASSERT_LT(r.doubled_share, 0.6);
-    const SceneSettings w = with_method(c.settings, c.candidates[r.method], 16);
-    SceneSettings ws = w;
+    SceneSettings ws = with_method(c.settings, c.candidates[r.method], 16);
     ws.width = ws.height = 32;
     const Image at_16 = render(s, ws).image;
     ws.spp = 32;

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <numeric>
 
 #include "base/check.h"
 #include "base/error.h"
@@ -135,7 +136,7 @@ struct Witnessed {
             h[i] = std::isfinite(x) ? x : 0.0;  // a strict order for nth_element
         }
         std::vector<std::size_t> order(n);
-        for (std::size_t i = 0; i < n; ++i) order[i] = i;
+        std::iota(order.begin(), order.end(), std::size_t(0));
         std::nth_element(order.begin(), order.begin() + std::ptrdiff_t(k), order.end(),
                          [&](std::size_t a, std::size_t b) { return h[a] > h[b]; });
         order.resize(k);
@@ -146,9 +147,8 @@ struct Witnessed {
     // pixels' mean among them.
     double variance_heavy(const std::vector<std::size_t>& heavy, const std::vector<std::uint8_t>& is_heavy) const {
         auto w = [&](std::size_t i) {
-            double v = 0.0;
-            for (int ch = 0; ch < 3; ++ch) v += s.diff(i, ch) * s.diff(i, ch) / 6.0;  // (A - B)^2 / 2, channels' mean
-            return v;
+            const glm::dvec3 v = pixel_variance(i);
+            return (v.x + v.y + v.z) / 3.0;
         };
         const std::size_t n = s.sums[0].pixels.size();
         double heavy_sum = 0.0, rest = 0.0;
@@ -183,9 +183,14 @@ struct Witnessed {
     template <class F>
     glm::dvec3 variance_over(std::size_t n, F pixel) const {
         glm::dvec3 v(0.0);
-        for (std::size_t j = 0; j < n; ++j)
-            for (int ch = 0; ch < 3; ++ch) v[ch] += s.diff(pixel(j), ch) * s.diff(pixel(j), ch) / 2.0;
+        for (std::size_t j = 0; j < n; ++j) v += pixel_variance(pixel(j));
         return n == 0 ? v : v / double(n);
+    }
+    // Pixel i's (A - B)^2 / 2 per channel (both streams there).
+    glm::dvec3 pixel_variance(std::size_t i) const {
+        glm::dvec3 v(0.0);
+        for (int ch = 0; ch < 3; ++ch) v[ch] = s.diff(i, ch) * s.diff(i, ch) / 2.0;
+        return v;
     }
     // The image's mean radiance.
     double mean() const {
@@ -341,6 +346,13 @@ struct PatchBias {
     double upper() const { return std::max(counted(), mean() + 2.0 * se()); }
 };
 
+// The room an error target leaves candidate c's noise: the target squared
+// less its bias two standard errors up, so a target is met with that
+// confidence (default's 28 % against a target of 30 % left a room of
+// noise, Whitted was chosen in one run of three, and its render went to 8
+// times its plan). <= 0: the bias alone may exceed the target.
+double target_room(const BudgetCandidate& c, double target) { return target * target - c.bias2 - 2.0 * c.bias2_se; }
+
 // Estimates every candidate's variance, bias and cost from the pilots so
 // far and chooses (into out: its candidates, chosen and settings, which
 // hold the scene's settings on entry). norm: 1 / the image's mean radiance
@@ -451,11 +463,7 @@ void choose(BudgetChoice& out, const std::vector<Pilot>& pilots, const BudgetSet
         if (budget.time > 0.0f) {
             c.spp = int(std::clamp(std::floor(left / per_spp), 1.0, double(max_budget_spp)));
         } else {
-            // Whitted's bias two standard errors up: a target met with that
-            // confidence (default's 28 % against a target of 30 % left a
-            // room of noise, Whitted was chosen in one run of three, and its
-            // render went to 8 times its plan).
-            const double room = double(budget.error) * double(budget.error) - c.bias2 - 2.0 * c.bias2_se;
+            const double room = target_room(c, double(budget.error));
             const bool out_of_it = out.whitted_out && c.integrator == IntegratorKind::Whitted;
             c.meets = !out_of_it && room > 0.0 && c.variance / room <= double(max_budget_spp);
             c.spp =
@@ -491,7 +499,7 @@ double planned_seconds(const BudgetChoice& ch, double target, int pilot_spp) {
     const BudgetCandidate& c = ch.candidates[ch.chosen];
     double most = -1.0;
     for (const BudgetCandidate& o : ch.candidates) {
-        const double room = target * target - o.bias2 - 2.0 * o.bias2_se;  // as choose()'s
+        const double room = target_room(o, target);
         if (!o.meets || o.integrator != c.integrator || !(room > 0.0)) continue;
         const double p = double(pilot_spp);
         most = std::max(most, p * std::pow(o.variance / (p * room), 1.0 / variance_rate(o.integrator)));
@@ -854,14 +862,14 @@ TrialPlan plan_trial(const BudgetChoice& choice, const Measured& m, double path_
 // the share wins at every f; at a path tracer's 1, every pixel.
 struct LastPass {
     double share = 0.0;   // the pixels' share to double; 0: every pixel, f d more
-    double factor = 1.0;  // the variance after it against d's
+    double factor = 1.0;  // the variance after it against d's (where share > 0)
 };
 LastPass last_pass(IntegratorKind kind, double f) {
     if (!(f > 0.0) || f >= 1.0) return {};
     const double a = variance_rate(kind);
     const double every = (1.0 + std::pow(f, 2.0 - a)) / ((1.0 + f) * (1.0 + f));
     const double share = 1.0 - f * (1.0 - std::exp2(-a));
-    return share < every ? LastPass{f, share} : LastPass{0.0, every};
+    return share < every ? LastPass{f, share} : LastPass{};
 }
 
 }  // namespace
@@ -984,7 +992,7 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
         // of the variance, which a witness of 1 pixel in 32 misses: on
         // original-next at 128 x 128, Whitted's estimate at 8 spp was 48 %
         // where 84 % came out.
-        const bool with_heavy = !by_time && choice.candidates[out.method].integrator == IntegratorKind::Whitted;
+        const bool with_heavy = !by_time && c.integrator == IntegratorKind::Whitted;
         if (with_heavy) {
             std::vector<std::uint8_t> fresh(is_heavy.size(), 0);
             bool any = false;
@@ -993,7 +1001,7 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
                 is_heavy[i] = 1;
                 heavy.push_back(i);
                 if (mask[i]) continue;  // a witness pixel: its samples are there
-                fresh[i] = 1;
+                fresh[i] = mask[i] = 1;
                 any = true;
             }
             if (any) {
@@ -1007,7 +1015,6 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
                     cancelled = true;
                     break;
                 }
-                for (std::size_t i = 0; i < fresh.size(); ++i) mask[i] = mask[i] || fresh[i];
             }
         }
         const double var = with_heavy ? s.variance_heavy(heavy, is_heavy) : s.variance();
