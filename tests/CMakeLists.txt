@@ -32,6 +32,7 @@ add_executable(rt_tests
   io/test_fuzz_regressions.cpp
   app/test_app.cpp
   app/test_faults.cpp
+  app/test_report.cpp
   app/test_setting_table.cpp
   app/test_window.cpp
   app/test_isa.cpp

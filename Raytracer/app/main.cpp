@@ -64,7 +64,9 @@ bool report_due(Clock::time_point start, Clock::time_point& last, Clock::time_po
 // try_lock keeps them from queueing on it.
 class Progress {
 public:
-    explicit Progress(int tiles) : tiles_(tiles), start_(Clock::now()), last_(start_) {}
+    // deadline, open_ended: progress_figures's (a budget's render).
+    explicit Progress(int tiles, double deadline = 0.0, bool open_ended = false)
+        : tiles_(tiles), deadline_(deadline), open_ended_(open_ended), start_(Clock::now()), last_(start_) {}
     void tile_done() {
         const int done = ++done_;
         std::unique_lock lock(mutex_, std::try_to_lock);
@@ -73,11 +75,11 @@ public:
         if (!report_due(start_, last_, now, terminal_) && !(terminal_ && shown_ && done == tiles_)) return;
         shown_ = true;
         const double elapsed = std::chrono::duration<double>(now - start_).count();
-        const double left = elapsed * (tiles_ - done) / done;
+        const rt::app::ProgressFigures f = rt::app::progress_figures(done, tiles_, elapsed, deadline_, open_ended_);
         std::fprintf(stderr,
                      terminal_ ? "\rrendering %3d%%  %6.1f s elapsed, about %6.1f s left "
                                : "rendering %d%%, %.1f s elapsed, about %.1f s left\n",
-                     100 * done / tiles_, elapsed, left);
+                     int(100.0 * f.share), elapsed, f.left);
         std::fflush(stderr);
     }
     void finish() {
@@ -86,6 +88,8 @@ public:
 
 private:
     const int tiles_;
+    const double deadline_;
+    const bool open_ended_;
     const bool terminal_ = stderr_is_terminal();
     std::atomic<int> done_{0};
     std::mutex mutex_;
@@ -239,7 +243,8 @@ int render_to_file(const rt::app::Options& o, const rt::Scene& scene, const rt::
     if (by_budget)
         passes = 2 * (1 + int(std::ceil(std::log2(by_budget->deadline > 0.0 ? double(std::max(1, rs.spp))
                                                                             : 8.0 * error_spp_factor))));
-    Progress progress(((rs.width + tile - 1) / tile) * ((rs.height + tile - 1) / tile) * passes);
+    Progress progress(((rs.width + tile - 1) / tile) * ((rs.height + tile - 1) / tile) * passes,
+                      by_budget ? by_budget->deadline : 0.0, by_budget != nullptr);
     const auto on_tile = [&](const rt::Tile&) { progress.tile_done(); };
     int done = rs.spp;
     rt::RenderResult result;

@@ -30,6 +30,14 @@ std::string si(double v) {
 
 }  // namespace
 
+ProgressFigures progress_figures(int tiles_done, int tiles, double elapsed, double deadline, bool open_ended) {
+    constexpr double most_open = 0.99;  // an open-ended render's share until it ends
+    if (deadline > 0.0) return {std::clamp(elapsed / deadline, 0.0, most_open), std::max(0.0, deadline - elapsed)};
+    const double share = tiles > 0 ? std::min(1.0, double(tiles_done) / double(tiles)) : 0.0;
+    const double left = tiles_done > 0 ? std::max(0.0, elapsed * double(tiles - tiles_done) / double(tiles_done)) : 0.0;
+    return {open_ended ? std::min(share, most_open) : share, left};
+}
+
 const char* instruction_set() {
     if (compiled_isa() != Isa::sse2) return isa_names[int(compiled_isa())];  // a wide copy, or RT_NATIVE's
 #if defined(__AVX__)
