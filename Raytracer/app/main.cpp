@@ -238,11 +238,10 @@ int render_to_file(const rt::app::Options& o, const rt::Scene& scene, const rt::
     const int tile = std::max(1, rs.tile);
     // Adaptive passes: the progress counts every pass's tiles as if no pixel stopped (an upper bound).
     int passes = rt::ProgressiveRender::pass_count(rs, rt::Schedule::Whole);
-    // A budget's passes, each the image's and its witness's: doubling from 1
-    // (a time) or from a quarter of the plan to 8 times it (a target).
-    if (by_budget)
-        passes = 2 * (1 + int(std::ceil(std::log2(by_budget->deadline > 0.0 ? double(std::max(1, rs.spp))
-                                                                            : 8.0 * error_spp_factor))));
+    // A time budget's line counts by its clock (progress_figures): no tiles.
+    // An error target's passes, each the image's and its witness's, double
+    // from a quarter of the plan to 8 times it.
+    if (by_budget) passes = by_budget->deadline > 0.0 ? 0 : 2 * (1 + int(std::ceil(std::log2(8.0 * error_spp_factor))));
     Progress progress(((rs.width + tile - 1) / tile) * ((rs.height + tile - 1) / tile) * passes,
                       by_budget ? by_budget->deadline : 0.0, by_budget != nullptr);
     const auto on_tile = [&](const rt::Tile&) { progress.tile_done(); };

@@ -201,16 +201,17 @@ struct Witnessed {
     double pixel_mean(std::size_t i, int ch) const { return s.pixel(0, i, ch); }
     // A time budget's last pass at a share of the pixels (last_pass):
     // those pixels take samples() more, to twice samples(), the image's
-    // stream alone. The streams' figures above stand for samples().
-    void add_at_share(const std::vector<std::uint8_t>& pixels, const Scene& scene, RayStats& stats,
-                      const TileCallback& on_tile, const std::atomic<bool>* cancel, bool& cancelled) {
+    // stream alone. The streams' figures above stand for samples(). False
+    // where cancelled, as add's.
+    bool add_at_share(const std::vector<std::uint8_t>& pixels, const Scene& scene, RayStats& stats,
+                      const TileCallback& on_tile, const std::atomic<bool>* cancel) {
         PassState pass;
         pass.active = &pixels;
         const RenderResult r =
             render_samples(scene, s.p[0], s.done[0], 2 * s.done[0], s.sums[0], nullptr, on_tile, cancel, {}, pass);
         stats += r.stats;
-        cancelled = r.cancelled;
         doubled = &pixels;
+        return !r.cancelled;
     }
     // Pixel i's samples in the image.
     int samples_at(std::size_t i) const { return doubled != nullptr && (*doubled)[i] ? 2 * s.done[0] : s.done[0]; }
@@ -1212,7 +1213,7 @@ BudgetRender render_to_budget(const Scene& scene, const BudgetChoice& choice, co
                     doubled[i] = double(hash(choice.settings.seed, 0xd0b1ull + i) >> 11) * 0x1p-53 < last.share;
                     count += doubled[i];
                 }
-                s.add_at_share(doubled, scene, out.result.stats, on_tile, cancel, cancelled);
+                if (!s.add_at_share(doubled, scene, out.result.stats, on_tile, cancel)) cancelled = true;
                 out.doubled_share = double(count) / double(doubled.size());
                 out.result.samples.resize(doubled.size());  // each pixel's count, as adaptive sampling's
                 for (std::size_t i = 0; i < doubled.size(); ++i) out.result.samples[i] = std::uint32_t(s.samples_at(i));
